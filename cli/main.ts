@@ -1,0 +1,48 @@
+/**
+ * The `elastic-ffd` command line: a thin dispatcher over the library. Each
+ * sub-command lives in cli/commands/<name>.ts and exports
+ * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
+ */
+import { ElasticFFDError } from '../src/core/errors.ts';
+
+const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {
+  deform: { summary: 'deform a point set or mesh (JSON, OBJ, PLY) with a lattice file', load: () => import('./commands/deform.ts') },
+  inspect: { summary: 'print the bones, meshes and lattices of a character (--builtin or a .glb/.gltf)', load: () => import('./commands/inspect.ts') },
+  simulate: { summary: 'run a reach / hold / release scenario headless, with trace and plot', load: () => import('./commands/simulate.ts') },
+  bake: { summary: 'bake a reach scenario to a glTF with bone animation and morph targets', load: () => import('./commands/bake.ts') },
+  bench: { summary: 'run the benchmarks (same as npm run bench)', load: () => import('./commands/bench.ts') },
+};
+
+function help(): string {
+  const lines = ['usage: elastic-ffd <command> [options]', '', 'commands:'];
+  for (const [name, c] of Object.entries(COMMANDS)) lines.push(`  ${name.padEnd(9)} ${c.summary}`);
+  lines.push('', "run 'elastic-ffd <command> --help' for a command's options");
+  return lines.join('\n');
+}
+
+export async function main(argv: string[]): Promise<number> {
+  const [name, ...rest] = argv;
+  if (!name || name === '--help' || name === '-h' || name === 'help') {
+    console.log(help());
+    return name ? 0 : 2;
+  }
+  const cmd = COMMANDS[name];
+  if (!cmd) {
+    console.error(`elastic-ffd: unknown command '${name}'\n\n${help()}`);
+    return 2;
+  }
+  const mod = await cmd.load();
+  if (rest.includes('--help') || rest.includes('-h')) {
+    console.log(mod.usage);
+    return 0;
+  }
+  try {
+    return await mod.run(rest);
+  } catch (err) {
+    if (err instanceof ElasticFFDError || (err instanceof Error && (err as NodeJS.ErrnoException).code)) {
+      console.error(`elastic-ffd ${name}: ${err.message}`);
+      return 1;
+    }
+    throw err;
+  }
+}

@@ -1,0 +1,4 @@
+export * as vec3 from './vec3.ts';
+export * as quat from './quat.ts';
+export * as mat4 from './mat4.ts';
+export type { NumArray, Vec3, Quat, Mat4 } from './types.ts';
