@@ -58,8 +58,15 @@ export interface DynamicsRigDesc {
   volumeExponent?: number;
 }
 
+/** A joint limit for CCD, in the joint's rest local frame (radians). */
+export type JointLimitDesc =
+  | { kind: 'hinge'; axis: [number, number, number]; min: number; max: number }
+  | { kind: 'cone'; axis?: [number, number, number]; maxAngle: number; maxTwist?: number };
+
 export interface RigDesc {
   limbs: LimbRigDesc[];
+  /** Optional CCD joint limits by bone name. */
+  limits?: Record<string, JointLimitDesc>;
   /** Lattices; those on a limb's elastic bones stretch, the others only jiggle. */
   lattices: LatticeRigDesc[];
   dynamics?: DynamicsRigDesc;
@@ -68,5 +75,5 @@ export interface RigDesc {
 export const LATTICE_RIG_DEFAULTS: Omit<LatticeRigDesc, 'bone'> = {
   degree: [3, 2, 2],
   padding: 0.08,
-  selection: { mode: 'weights', threshold: 0.5, includeDescendants: false },
+  selection: { mode: 'weights', threshold: 0.05, includeDescendants: false },
 };

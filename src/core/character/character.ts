@@ -1,0 +1,507 @@
+/**
+ * The elastic character: owns the per-frame update and every buffer it needs.
+ *
+ * One frame, `update(dt)`, in this order:
+ *   1. targets   each reaching limb's IK target moves toward its goal;
+ *   2. IK        CCD orients the chain, planning with the stretched lengths it
+ *                will need: a solve at rest length, then the residual is
+ *                turned into a stretch of the elastic segments (clamped to
+ *                maxStretch) and the chain is solved again with it;
+ *   3. springs   the stretched lattice is the springs' target; the control
+ *                points move toward it (fixed internal step);
+ *   4. hierarchy offsets  each elastic bone's children are translated along
+ *                the bone by the current stretch of the lattice's far end
+ *                (paper 3.1), read from the same control points that deform
+ *                the mesh, so the forearm and the hand meet without a gap;
+ *   5. skeleton  one forward loop: world and skin matrices;
+ *   6. skinning  linear blend skinning of all vertices (positions, normals);
+ *   7. lattices  each bone lattice deforms its selected vertices in bone space;
+ *   8. output    `positions` and `normals`, world space.
+ * (The issue's order puts springs after the offsets; measuring the offsets on
+ * the control points after this frame's spring step keeps offsets and
+ * deformation consistent in the same frame, one frame less of lag.)
+ *
+ * Nothing is allocated in `update()` in steady state: every scratch vector is
+ * created in the constructor. `test/core/character/character.test.ts` counts
+ * heap growth over 10,000 frames.
+ */
+import { ElasticFFDError } from '../errors.ts';
+import { createChain, effectorPosition, solveCCD, type CCDChain, type CCDResult, type JointLimit } from '../ik/index.ts';
+import { quat, vec3 } from '../math/index.ts';
+import type { CharacterModel, SkinnedMeshDesc } from '../model.ts';
+import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, type SelectionDesc } from '../rig/types.ts';
+import { Skeleton } from '../skeleton/index.ts';
+import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
+import { BoneLattice } from '../deformer/bone-lattice.ts';
+import { selectVertices } from '../deformer/selection.ts';
+import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
+
+export type CharacterEvent = 'reached' | 'released' | 'settled';
+
+/** Runtime state of one reaching limb. */
+export interface Limb {
+  readonly name: string;
+  /** IK chain bone indices, root .. effector. */
+  readonly chain: CCDChain;
+  /** Elastic lattices of this limb (indices into Character.lattices). */
+  readonly elastic: number[];
+  /** The goal the user set (world space), or null. */
+  target: Float64Array | null;
+  /** Where the IK aims this frame (moves toward target). */
+  readonly ikTarget: Float64Array;
+  /** Largest current stretch ratio of its elastic segments (1 = rest). */
+  stretch: number;
+  /** Stretch the IK asked for this frame. */
+  stretchTarget: number;
+  /** Residual distance of the last IK solve (world units). */
+  residual: number;
+  reached: boolean;
+  settling: boolean;
+  /** Rest reach: chain root to effector, straight, world units at rest. */
+  restReachLength: number;
+  /** Sum of the rest lengths of the elastic segments, world units. */
+  elasticLength: number;
+}
+
+export class Character {
+  readonly model: CharacterModel;
+  readonly rig: RigDesc;
+  readonly skeleton: Skeleton;
+  /** World-space output, 3 per vertex, model.mesh order. Owned here; a renderer may share it. */
+  readonly positions: Float32Array;
+  readonly normals: Float32Array;
+  readonly limbs: Limb[] = [];
+  lattices: BoneLattice[] = [];
+  readonly vertexCount: number;
+  /** Vertices whose skin weights were renormalised on load. */
+  readonly renormalizedWeights: number;
+  options: CharacterOptions;
+  simTime = 0;
+
+  private readonly mesh: SkinnedMeshDesc;
+  private readonly skinning = new SkinningJob();
+  private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
+  private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
+  private readonly v = new Float64Array(3);
+  private readonly w = new Float64Array(3);
+  private readonly q = new Float64Array(4);
+  private readonly restPose: Float64Array;
+  private readonly latticeOfBone: Int32Array;
+  private readonly childrenOf: Int32Array[];
+  private readonly vertexLists: Map<string, ArrayLike<number>>;
+
+  constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
+    this.model = model;
+    this.rig = rig;
+    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options });
+    this.skeleton = new Skeleton(model.skeleton, `${model.name}: skeleton`);
+    const sk = this.skeleton;
+    const src = model.mesh;
+    this.vertexCount = src.positions.length / 3;
+    // Own copies of the weights: normalised here, whatever the loader did.
+    this.mesh = { ...src, joints: Uint16Array.from(src.joints), weights: Float32Array.from(src.weights) };
+    this.renormalizedWeights = normalizeSkinWeights(this.mesh.joints, this.mesh.weights, sk.count, `${model.name}: mesh`).renormalized;
+    this.positions = Float32Array.from(src.positions);
+    this.normals = Float32Array.from(src.normals);
+    this.vertexLists = vertexLists;
+
+    const sj = this.skinning;
+    sj.skinMatrices = sk.skinMatrices;
+    sj.positionsIn = src.positions; sj.normalsIn = src.normals;
+    sj.joints = this.mesh.joints; sj.weights = this.mesh.weights;
+    sj.positionsOut = this.positions; sj.normalsOut = this.normals;
+    sj.count = this.vertexCount;
+    sj.validate();
+
+    this.restPose = Float64Array.from(sk.restRotations);
+    this.childrenOf = [];
+    for (let b = 0; b < sk.count; b++) this.childrenOf.push(Int32Array.from([]));
+    const kids: number[][] = Array.from({ length: sk.count }, () => []);
+    for (let b = 0; b < sk.count; b++) if (sk.parents[b] >= 0) kids[sk.parents[b]].push(b);
+    for (let b = 0; b < sk.count; b++) this.childrenOf[b] = Int32Array.from(kids[b]);
+    this.latticeOfBone = new Int32Array(sk.count).fill(-1);
+
+    // Limbs
+    const shared = new Map<number, number>();
+    for (const limb of rig.limbs) for (const n of limb.chain) { const b = sk.boneIndex(n); shared.set(b, (shared.get(b) ?? 0) + 1); }
+    rig.limbs.forEach((desc, li) => {
+      const where = `rig: limbs[${li}]`;
+      const limits: (JointLimit | null)[] = desc.chain.map((n) => (rig.limits?.[n] as JointLimit | undefined) ?? null);
+      const weights = desc.chain.map((n) => ((shared.get(sk.boneIndex(n)) ?? 0) > 1 ? 0.25 : 1));
+      // Joints shared by several limbs (spine, chest) lean only a little unless the rig limits them.
+      desc.chain.forEach((n, i) => {
+        if (!limits[i] && (shared.get(sk.boneIndex(n)) ?? 0) > 1) limits[i] = { kind: 'cone', maxAngle: 0.3 } as JointLimit;
+      });
+      const chain = createChain(sk, desc.chain, { limits, weights }, where);
+      const eff = chain.joints[chain.joints.length - 1];
+      if (desc.effectorOffset) chain.effectorOffset.set(desc.effectorOffset);
+      else { sk.localTail(this.v, eff); vec3.scale(chain.effectorOffset, this.v, 0.5); }
+      for (const n of desc.elastic) if (!desc.chain.includes(n)) throw new ElasticFFDError(`${where}.elastic`, `bone '${n}' is not in the chain`);
+      this.limbs.push({
+        name: desc.name, chain, elastic: [], target: null, ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1,
+        residual: 0, reached: false, settling: false, restReachLength: 0, elasticLength: 0,
+      });
+    });
+    this.buildLattices();
+    this.skeleton.resetPose();
+    this.skeleton.updateWorld();
+    this.measureLimbs();
+    this.runSkinAndLattices();
+  }
+
+  // ---------------------------------------------------------------- building
+
+  private latticeDescs(): { desc: LatticeRigDesc; elastic: boolean }[] {
+    const sk = this.skeleton;
+    const elasticBones = new Set<string>();
+    for (const l of this.rig.limbs) for (const n of l.elastic) elasticBones.add(n);
+    const out: { desc: LatticeRigDesc; elastic: boolean }[] = [];
+    const seen = new Set<string>();
+    for (const d of this.rig.lattices) {
+      sk.requireBone(d.bone, 'rig: lattices');
+      if (seen.has(d.bone)) throw new ElasticFFDError('rig: lattices', `two lattices on bone '${d.bone}'`);
+      seen.add(d.bone);
+      out.push({ desc: { ...LATTICE_RIG_DEFAULTS, ...d }, elastic: elasticBones.has(d.bone) });
+    }
+    for (const b of elasticBones) if (!seen.has(b)) out.push({ desc: { ...LATTICE_RIG_DEFAULTS, bone: b }, elastic: true });
+    return out;
+  }
+
+  private buildLattices(): void {
+    const sk = this.skeleton, o = this.options;
+    this.latticeOfBone.fill(-1);
+    for (const limb of this.limbs) limb.elastic.length = 0;
+    const lattices: BoneLattice[] = [];
+    this.latticeDescs().forEach(({ desc, elastic }, i) => {
+      const where = `rig: lattices[${i}] (bone '${desc.bone}')`;
+      const bone = sk.requireBone(desc.bone, where);
+      let selection: SelectionDesc = desc.selection;
+      let list: ArrayLike<number> | null = this.vertexLists.get(desc.bone) ?? null;
+      if (o.selection === 'weights' && selection.mode !== 'weights') selection = { ...LATTICE_RIG_DEFAULTS.selection } as SelectionDesc;
+      if (o.selection === 'list' && selection.mode !== 'list') {
+        if (!list) list = selectVertices(this.mesh, bone, sk.subtreeEnd, { mode: 'weights', threshold: 0.5, includeDescendants: false }, null, where).indices;
+        selection = { mode: 'list' };
+      }
+      const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
+      const lat = new BoneLattice(sk, this.mesh, {
+        bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
+        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps },
+        inertia: o.inertia,
+      }, where);
+      lat.job.count = this.vertexCount;
+      lat.job.positionsIn = this.positions; lat.job.positionsOut = this.positions;
+      lat.job.normalsIn = this.normals; lat.job.normalsOut = this.normals;
+      lat.job.fromVolume = sk.world.subarray(bone * 16, bone * 16 + 16);
+      lat.job.validate();
+      this.latticeOfBone[bone] = lattices.length;
+      lattices.push(lat);
+    });
+    this.lattices = lattices;
+    this.limbs.forEach((limb, li) => {
+      for (const n of this.rig.limbs[li].elastic) limb.elastic.push(this.latticeOfBone[sk.boneIndex(n)]);
+    });
+  }
+
+  /** Rest reach and elastic length of each limb, world units, from the rest pose. */
+  private measureLimbs(): void {
+    const sk = this.skeleton;
+    for (const limb of this.limbs) {
+      const j = limb.chain.joints;
+      let reach = 0;
+      for (let i = 1; i < j.length; i++) reach += vec3.distance(sk.jointPosition(this.v, j[i - 1]), sk.jointPosition(this.w, j[i]));
+      sk.jointPosition(this.v, j[j.length - 1]);
+      effectorPosition(this.w, sk, limb.chain);
+      reach += vec3.distance(this.v, this.w);
+      limb.restReachLength = reach;
+      let el = 0;
+      for (const li of limb.elastic) el += this.worldLength(this.lattices[li]);
+      limb.elasticLength = el;
+    }
+  }
+
+  private worldLength(lat: BoneLattice): number {
+    const m = this.skeleton.world, o = lat.bone * 16, t = lat.tail;
+    const x = m[o] * t[0] + m[o + 4] * t[1] + m[o + 8] * t[2];
+    const y = m[o + 1] * t[0] + m[o + 5] * t[1] + m[o + 9] * t[2];
+    const z = m[o + 2] * t[0] + m[o + 6] * t[1] + m[o + 10] * t[2];
+    return Math.hypot(x, y, z);
+  }
+
+  // ---------------------------------------------------------------- public API
+
+  /** Sum over lattices of the vertices each deforms (a vertex in two lattices counts twice). */
+  get deformedVertexCount(): number {
+    let n = 0;
+    for (const l of this.lattices) n += l.vertexCount;
+    return n;
+  }
+
+  /** Changes options; a new degree or selection mode rebuilds the lattices (their motion restarts at rest). */
+  setOptions(partial: Partial<CharacterOptions>): void {
+    const before = this.options;
+    const next = resolveOptions({ ...before, ...partial });
+    this.options = next;
+    const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
+    if (rebuild) {
+      const stretch = this.lattices.map((l) => l.stretchTarget);
+      this.buildLattices();
+      this.lattices.forEach((l, i) => { l.setStretchTarget(stretch[i] ?? 1, this.exponent()); l.snapToTargets(); });
+      return;
+    }
+    for (const l of this.lattices) {
+      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps });
+      l.inertia = next.inertia;
+      l.springs.wake();
+    }
+  }
+
+  limbIndex(limb: number | string): number {
+    const i = typeof limb === 'number' ? limb : this.limbs.findIndex((l) => l.name === limb);
+    if (!(i >= 0 && i < this.limbs.length)) {
+      throw new ElasticFFDError('limb', `unknown limb ${JSON.stringify(limb)} (limbs: ${this.limbs.map((l) => l.name).join(', ') || 'none'})`);
+    }
+    return i;
+  }
+
+  /** Sets (or with null releases) the goal of a limb, world space. */
+  reach(limb: number | string, target: ArrayLike<number> | null): void {
+    const i = this.limbIndex(limb);
+    const l = this.limbs[i];
+    if (target === null) {
+      if (l.target) { l.target = null; l.reached = false; l.settling = true; this.emit('released', i); }
+      return;
+    }
+    if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
+      throw new ElasticFFDError('target', `expected three finite numbers, got [${Array.from(target as ArrayLike<number>).join(', ')}]`);
+    }
+    if (!l.target) {
+      l.target = new Float64Array(3);
+      this.handPosition(l.ikTarget, i);
+    }
+    vec3.set(l.target, target[0], target[1], target[2]);
+    l.reached = false;
+    l.settling = false;
+  }
+
+  /** The limb whose chain root is nearest to `target` (ties: the first). */
+  nearestLimb(target: ArrayLike<number>): number {
+    let best = -1, bestD = Infinity;
+    const p = vec3.set(this.w, target[0], target[1], target[2]);
+    this.limbs.forEach((_, i) => {
+      const d = vec3.distance(this.chainRoot(this.v, i), p);
+      if (d < bestD) { bestD = d; best = i; }
+    });
+    return best;
+  }
+
+  /** World position of the limb's effector (the hand). */
+  handPosition<T extends Float64Array | number[]>(out: T, limb: number): T {
+    effectorPosition(out, this.skeleton, this.limbs[limb].chain);
+    return out;
+  }
+
+  chainRoot<T extends Float64Array | number[]>(out: T, limb: number): T {
+    this.skeleton.jointPosition(out, this.limbs[limb].chain.joints[0]);
+    return out;
+  }
+
+  /** Reach at rest length (straight chain), world units. */
+  restReach(limb: number): number {
+    return this.limbs[limb].restReachLength;
+  }
+
+  /** Reach with every elastic segment at maxStretch, world units. */
+  maxReach(limb: number): number {
+    const l = this.limbs[limb];
+    return l.restReachLength + (this.options.maxStretch - 1) * l.elasticLength;
+  }
+
+  on(event: CharacterEvent, cb: (limb: number) => void): () => void {
+    this.listeners[event].push(cb);
+    return () => { const a = this.listeners[event]; const k = a.indexOf(cb); if (k >= 0) a.splice(k, 1); };
+  }
+
+  /** Puts every lattice on its targets at rest and forgets motion history (after moving the character far). */
+  teleport(): void {
+    for (const l of this.lattices) { l.snapToTargets(); l.resetInertia(); }
+  }
+
+  /** Back to the rest pose, goals cleared, springs at rest. */
+  reset(): void {
+    for (const l of this.limbs) { l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; }
+    this.skeleton.resetPose();
+    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); }
+    this.skeleton.updateWorld();
+    this.runSkinAndLattices();
+  }
+
+  /**
+   * Advances the character by `dt` seconds of frame time (scaled by
+   * options.timeScale). A huge dt (a tab hidden for a while) is absorbed: IK
+   * easing uses at most 0.1 s, and the springs cap their sub-steps.
+   */
+  update(dt: number): void {
+    if (!(dt >= 0) || !Number.isFinite(dt)) throw new ElasticFFDError('dt', `expected a finite time step >= 0 s, got ${dt}`);
+    const o = this.options;
+    const h = dt * o.timeScale;
+    const ease = Math.min(h, 0.1);
+    this.simTime += h;
+    const sk = this.skeleton;
+    const exponent = this.exponent();
+
+    // 1-2. targets and IK
+    for (let i = 0; i < this.limbs.length; i++) {
+      const limb = this.limbs[i];
+      if (limb.target) {
+        vec3.lerp(limb.ikTarget, limb.ikTarget, limb.target, 1 - Math.exp(-o.reachSpeed * ease));
+        this.solveLimb(limb);
+      } else {
+        this.relax(limb, 1 - Math.exp(-o.releaseSpeed * ease));
+        limb.stretchTarget = 1;
+      }
+      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent);
+    }
+
+    // 3. springs
+    for (const lat of this.lattices) lat.stepSprings(h);
+
+    // 4-5. hierarchy offsets from the lattices' far ends, then the skeleton
+    this.applyOffsets();
+    sk.updateWorld();
+    for (const lat of this.lattices) lat.trackInertia(h);
+
+    // 6-8. skinning and lattices
+    this.runSkinAndLattices();
+
+    // stretch readout and events
+    for (let i = 0; i < this.limbs.length; i++) {
+      const limb = this.limbs[i];
+      let s = 1;
+      for (const li of limb.elastic) s = Math.max(s, this.lattices[li].currentStretch());
+      limb.stretch = s;
+      if (limb.target && !limb.reached) {
+        this.handPosition(this.v, i);
+        if (vec3.distance(this.v, limb.target) <= o.reachedTolerance * limb.restReachLength) { limb.reached = true; this.emit('reached', i); }
+      }
+      if (limb.settling && this.limbAtRest(limb)) { limb.settling = false; this.emit('settled', i); }
+    }
+  }
+
+  // ---------------------------------------------------------------- internals
+
+  private exponent(): number {
+    return this.options.volumePreservation ? Math.min(0, Math.max(-1, this.options.volumeExponent)) : 0;
+  }
+
+  /** Writes the children offsets for stretch factor lambda of the limb's elastic bones (planning). */
+  private setPlannedOffsets(limb: Limb, lambda: number): void {
+    for (const li of limb.elastic) this.setChildOffsets(this.lattices[li], (lambda - 1) * this.lattices[li].length);
+  }
+
+  private setChildOffsets(lat: BoneLattice, d: number): void {
+    const off = this.skeleton.offsets, kids = this.childrenOf[lat.bone];
+    for (let c = 0; c < kids.length; c++) {
+      const k = kids[c] * 3;
+      off[k] = d * lat.dir[0]; off[k + 1] = d * lat.dir[1]; off[k + 2] = d * lat.dir[2];
+    }
+  }
+
+  private applyOffsets(): void {
+    for (const lat of this.lattices) this.setChildOffsets(lat, lat.tailDisplacement());
+  }
+
+  private solveLimb(limb: Limb): void {
+    const sk = this.skeleton, o = this.options;
+    const tol = o.ikTolerance * limb.restReachLength;
+    const ccd = { iterations: o.ikIterations, tolerance: tol };
+    const first = limb.chain.joints[0];
+    const end = sk.subtreeEnd[first];
+    let lambda = 1;
+    this.setPlannedOffsets(limb, 1);
+    sk.updateWorld(first, end);
+    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    // Two refinements: the residual becomes extra length along the elastic bones.
+    for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
+      lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
+      this.setPlannedOffsets(limb, lambda);
+      sk.updateWorld(first, end);
+      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    }
+    limb.residual = this.ccdResult.residual;
+    limb.stretchTarget = lambda;
+  }
+
+  /** Turns a released chain back toward its rest rotations by fraction t. */
+  private relax(limb: Limb, t: number): void {
+    const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, q = this.q;
+    for (let i = 0; i < j.length; i++) {
+      const o = j[i] * 4;
+      q[0] = r[o]; q[1] = r[o + 1]; q[2] = r[o + 2]; q[3] = r[o + 3];
+      slerpInto(q, q, this.restPose, o, t);
+      r[o] = q[0]; r[o + 1] = q[1]; r[o + 2] = q[2]; r[o + 3] = q[3];
+    }
+  }
+
+  private limbAtRest(limb: Limb): boolean {
+    const r = this.skeleton.localRotations, j = limb.chain.joints;
+    for (let i = 0; i < j.length; i++) {
+      const o = j[i] * 4;
+      const d = Math.abs(r[o] * this.restPose[o] + r[o + 1] * this.restPose[o + 1] + r[o + 2] * this.restPose[o + 2] + r[o + 3] * this.restPose[o + 3]);
+      if (d < 1 - 1e-8) return false;
+    }
+    for (const li of limb.elastic) if (!this.lattices[li].springs.sleeping) return false;
+    return true;
+  }
+
+  private runSkinAndLattices(): void {
+    this.skinning.run();
+    for (const lat of this.lattices) lat.deform(this.positions, this.normals, this.vertexCount);
+  }
+
+  private emit(event: CharacterEvent, limb: number): void {
+    for (const cb of this.listeners[event]) cb(limb);
+  }
+}
+
+/** out = slerp(a, rest[o..o+4], t) without allocating. */
+function slerpInto(out: Float64Array, a: Float64Array, rest: Float64Array, o: number, t: number): void {
+  let bx = rest[o], by = rest[o + 1], bz = rest[o + 2], bw = rest[o + 3];
+  let c = a[0] * bx + a[1] * by + a[2] * bz + a[3] * bw;
+  if (c < 0) { c = -c; bx = -bx; by = -by; bz = -bz; bw = -bw; }
+  let s0 = 1 - t, s1 = t;
+  if (c < 1 - 1e-9) { const om = Math.acos(Math.min(1, c)), so = Math.sin(om); s0 = Math.sin((1 - t) * om) / so; s1 = Math.sin(t * om) / so; }
+  out[0] = s0 * a[0] + s1 * bx; out[1] = s0 * a[1] + s1 * by; out[2] = s0 * a[2] + s1 * bz; out[3] = s0 * a[3] + s1 * bw;
+  quat.normalize(out, out);
+  // Close enough: snap, so that a released limb reaches its rest pose exactly and can settle.
+  if (c > 1 - 1e-10) { out[0] = rest[o]; out[1] = rest[o + 1]; out[2] = rest[o + 2]; out[3] = rest[o + 3]; }
+}
+
+function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
+  const d = rig.dynamics ?? {};
+  const out: Partial<CharacterOptions> = {};
+  if (d.frequency !== undefined) out.frequency = d.frequency;
+  if (d.dampingRatio !== undefined) out.dampingRatio = d.dampingRatio;
+  if (d.integrator !== undefined) out.integrator = d.integrator;
+  if (d.maxStretch !== undefined) out.maxStretch = d.maxStretch;
+  if (d.volumeExponent !== undefined) { out.volumeExponent = d.volumeExponent; out.volumePreservation = d.volumeExponent !== 0; }
+  return out;
+}
+
+/** Validates options, naming the one at fault. */
+export function resolveOptions(o: CharacterOptions): CharacterOptions {
+  const positive = ['frequency', 'fixedStep', 'reachSpeed', 'releaseSpeed', 'timeScale'] as const;
+  for (const k of positive) if (!(o[k] > 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number > 0, got ${o[k]}`);
+  if (!(o.dampingRatio >= 0) || !Number.isFinite(o.dampingRatio)) throw new ElasticFFDError('options.dampingRatio', `expected a finite number >= 0, got ${o.dampingRatio}`);
+  if (!(o.maxStretch >= 1) || !Number.isFinite(o.maxStretch)) throw new ElasticFFDError('options.maxStretch', `expected a finite number >= 1, got ${o.maxStretch}`);
+  if (!Number.isInteger(o.maxSubSteps) || o.maxSubSteps < 1) throw new ElasticFFDError('options.maxSubSteps', `expected an integer >= 1, got ${o.maxSubSteps}`);
+  if (!Number.isInteger(o.ikIterations) || o.ikIterations < 1) throw new ElasticFFDError('options.ikIterations', `expected an integer >= 1, got ${o.ikIterations}`);
+  if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError('options.integrator', `expected 'verlet' or 'exact', got ${JSON.stringify(o.integrator)}`);
+  if (!['rig', 'weights', 'list'].includes(o.selection)) throw new ElasticFFDError('options.selection', `expected 'rig', 'weights' or 'list', got ${JSON.stringify(o.selection)}`);
+  if (o.degree !== null) {
+    if (!Array.isArray(o.degree) || o.degree.length !== 3 || o.degree.some((d) => !Number.isInteger(d) || d < 1 || d > 8)) {
+      throw new ElasticFFDError('options.degree', `expected three integers 1..8, got ${JSON.stringify(o.degree)}`);
+    }
+  }
+  if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
+  return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
+}

@@ -1,0 +1,63 @@
+import type { Degree3 } from '../rig/types.ts';
+
+/**
+ * Options of a `Character`, shared by the library, the web app's panel and the
+ * CLI. Times in seconds, frequencies in Hz; lengths are relative (ratios of a
+ * bone or limb length), so the same options suit a 1.6 m human and a
+ * 79-unit fox.
+ */
+export interface CharacterOptions {
+  /** Spring natural frequency of the lattice control points, Hz. */
+  frequency: number;
+  /** Spring damping ratio ζ (1 = critical). */
+  dampingRatio: number;
+  /** 'verlet' is the paper's position Verlet (eq. 3); 'exact' is the closed-form step, stable at any step. */
+  integrator: 'verlet' | 'exact';
+  /** Internal fixed step of the springs, seconds. */
+  fixedStep: number;
+  /** Cap of spring sub-steps per update (a huge dt is cut there: no explosion, no teleport). */
+  maxSubSteps: number;
+  /** Largest stretch of an elastic segment, ratio of its rest length (>= 1). */
+  maxStretch: number;
+  /** Squash and stretch: thin a stretched segment so its volume is kept. */
+  volumePreservation: boolean;
+  /** Cross-section scales by stretch^volumeExponent (-0.5 preserves volume); clamped to [-1, 0]. */
+  volumeExponent: number;
+  /** Lattice degree per axis (axis 0 along the bone); null keeps the rig's. */
+  degree: Degree3 | null;
+  /** Vertex selection: the rig's, by skin weights, or by vertex lists (the rig's lists, else a hard 0/1 list from weights >= 0.5). */
+  selection: 'rig' | 'weights' | 'list';
+  /** How fast the IK target travels from the hand to the goal, 1/s (exponential approach). */
+  reachSpeed: number;
+  /** How fast a released chain turns back to its rest pose, 1/s. */
+  releaseSpeed: number;
+  /** CCD iterations per solve and tolerance (ratio of the limb's rest reach). */
+  ikIterations: number;
+  ikTolerance: number;
+  /** A limb has 'reached' when its hand is this close to the goal (ratio of its rest reach). */
+  reachedTolerance: number;
+  /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
+  inertia: number;
+  /** Time scale (slow motion < 1). */
+  timeScale: number;
+}
+
+export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
+  frequency: 2.5,
+  dampingRatio: 0.25,
+  integrator: 'verlet',
+  fixedStep: 1 / 240,
+  maxSubSteps: 16,
+  maxStretch: 2.5,
+  volumePreservation: true,
+  volumeExponent: -0.5,
+  degree: null,
+  selection: 'rig',
+  reachSpeed: 10,
+  releaseSpeed: 6,
+  ikIterations: 12,
+  ikTolerance: 1e-4,
+  reachedTolerance: 0.02,
+  inertia: 0.6,
+  timeScale: 1,
+} as CharacterOptions);

@@ -1,0 +1,276 @@
+/**
+ * A bone-attached lattice: the paper's deformer (sections 3, 3.1 and 4).
+ *
+ * Spaces. The lattice lives in its bone's space (the frame of the bone's world
+ * matrix T_i^W, in that frame's units). Each frame a skinned world-space vertex
+ * x is taken into bone space, x_zero = (T_i^W)^-1 x (eq. 1), deformed by the
+ * Bézier volume, and taken back with T_i^W; `FFDJob` does the three steps in
+ * one pass. In the bind pose, bone space = IBM_i * model space, which is where
+ * the box is fitted.
+ *
+ * Box. Axis 0 runs along the bone (joint -> tail; documented choice instead of
+ * the paper's bone-frame x, y, z, so the stretch acts along one lattice axis
+ * whatever the rig's bone-axis convention), axes 1 and 2 across it. The box is
+ * fitted tightly to the selected vertices in the bind pose plus a padding
+ * (a fraction of the bone length) on every side.
+ *
+ * Dynamics. The control points are unit-mass particles on damped springs
+ * (`SpringSystem`) in bone space, pulled toward target control points: the
+ * rest grid, or the lattice of the stretch map (stretch.ts) for an elastic
+ * segment. Because the springs live in bone space, moving or rotating the
+ * character carries them along rigidly: no whiplash on a teleport. Jiggle
+ * lattices (not on a reaching chain) get their secondary motion from an
+ * inertial shift of their targets instead (the bone's acceleration, in bone
+ * space, divided by the spring stiffness: the static deflection a real spring
+ * would show), weighted to vanish at the joint.
+ *
+ * Control points are kept in one packed Float32Array (`volume.controlPoints`),
+ * the buffer the CPU kernel reads and a GPU shader can read as it is.
+ */
+import { createVolume, FFDJob, evaluatePoint, type BezierVolume } from '../bezier/index.ts';
+import { ElasticFFDError } from '../errors.ts';
+import { mat4, vec3 } from '../math/index.ts';
+import type { SkinnedMeshDesc } from '../model.ts';
+import type { Degree3 } from '../rig/types.ts';
+import type { Skeleton } from '../skeleton/index.ts';
+import { SpringSystem, type SpringOptions } from '../springs/index.ts';
+import { LatticeInterpolator } from './interpolate.ts';
+import type { VertexSelection } from './selection.ts';
+import { squashCoefficient, stretchPoint } from './stretch.ts';
+
+export interface BoneLatticeSetup {
+  bone: number;
+  degree: Degree3;
+  /** Padding around the fitted vertices, fraction of the bone length. */
+  padding: number;
+  selection: VertexSelection;
+  /** True for a segment that stretches (on a limb); false for a jiggle lattice. */
+  elastic: boolean;
+  springs: Partial<SpringOptions>;
+  /** How much of the bone's acceleration a jiggle lattice feels, 0..1. */
+  inertia: number;
+}
+
+export class BoneLattice {
+  readonly bone: number;
+  readonly boneName: string;
+  readonly elastic: boolean;
+  readonly selection: VertexSelection;
+  /** Bone space; `controlPoints` is the packed Float32Array the kernels read. */
+  readonly volume: BezierVolume;
+  readonly restControlPoints: Float32Array;
+  /** Spring targets, bone space (a view of `springs.targets`). */
+  readonly targetControlPoints: Float64Array;
+  readonly springs: SpringSystem;
+  /** Unit bone direction and rest tail, bone space. */
+  readonly dir = new Float64Array(3);
+  readonly tail = new Float64Array(3);
+  /** Rest length joint -> tail, bone-space units. */
+  readonly length: number;
+  readonly job = new FFDJob();
+  /** Stretch factor of the current targets (1 = rest) and their squash coefficient. */
+  stretchTarget = 1;
+  squash = 0;
+  inertia: number;
+
+  private readonly interp: LatticeInterpolator;
+  private readonly worldView: Float64Array; // this bone's 16 entries of skeleton.world (a view made once)
+  private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
+  private readonly restTau: Float64Array; // axial parameter τ of each rest control point
+  private readonly toBone = mat4.create();
+  private readonly tmp = new Float64Array(3);
+  private readonly tmp2 = new Float64Array(3);
+  // inertia tracking (world space)
+  private readonly lastPos = new Float64Array(3);
+  private readonly lastVel = new Float64Array(3);
+  private readonly shift = new Float64Array(3);
+  private history = 0;
+
+  constructor(skeleton: Skeleton, mesh: SkinnedMeshDesc, setup: BoneLatticeSetup, where: string) {
+    const bone = setup.bone;
+    this.bone = bone;
+    this.boneName = skeleton.names[bone];
+    this.elastic = setup.elastic;
+    this.selection = setup.selection;
+    this.inertia = setup.inertia;
+    const nSel = setup.selection.indices.length;
+    if (nSel === 0) throw new ElasticFFDError(where, `the lattice on bone '${this.boneName}' selects no vertex (lower the weight threshold or list vertices)`);
+
+    skeleton.localTail(this.tail, bone);
+    this.length = vec3.length(this.tail);
+    if (!(this.length > 0)) throw new ElasticFFDError(where, `bone '${this.boneName}' has zero length`);
+    vec3.scale(this.dir, this.tail, 1 / this.length);
+
+    // Box axes: along the bone, then two across it.
+    const e0 = this.dir, e1 = vec3.anyPerpendicular(new Float64Array(3), e0), e2 = vec3.cross(new Float64Array(3), e0, e1);
+    vec3.normalize(e2, e2);
+    const ibm = skeleton.inverseBindMatrices.subarray(bone * 16, bone * 16 + 16);
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    const p = this.tmp;
+    const pos = mesh.positions;
+    for (let q = 0; q < nSel; q++) {
+      const v = setup.selection.indices[q];
+      vec3.set(p, pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2]);
+      mat4.transformPoint(p, ibm, p);
+      const c = [vec3.dot(p, e0), vec3.dot(p, e1), vec3.dot(p, e2)];
+      for (let a = 0; a < 3; a++) { if (c[a] < lo[a]) lo[a] = c[a]; if (c[a] > hi[a]) hi[a] = c[a]; }
+    }
+    const pad = Math.max(setup.padding, 0) * this.length;
+    const minSize = 1e-3 * this.length;
+    const origin = new Float64Array(3), size = new Float64Array(3);
+    for (let a = 0; a < 3; a++) {
+      let l0 = lo[a] - pad, h0 = hi[a] + pad;
+      if (h0 - l0 < minSize) { const mid = (l0 + h0) / 2; l0 = mid - minSize / 2; h0 = mid + minSize / 2; }
+      size[a] = h0 - l0;
+      lo[a] = l0;
+    }
+    for (let a = 0; a < 3; a++) origin[a] = lo[0] * e0[a] + lo[1] * e1[a] + lo[2] * e2[a];
+    const axes = new Float64Array([...e0, ...e1, ...e2]);
+    this.volume = createVolume({ degree: setup.degree, origin, size, axes, precision: 'f32' }, where);
+    const cpCount = this.volume.controlPoints.length / 3;
+    this.restControlPoints = Float32Array.from(this.volume.controlPoints);
+    this.restTau = new Float64Array(cpCount);
+    for (let c = 0; c < cpCount; c++) {
+      this.restTau[c] = (this.restControlPoints[c * 3] * e0[0] + this.restControlPoints[c * 3 + 1] * e0[1] + this.restControlPoints[c * 3 + 2] * e0[2]) / this.length;
+    }
+    this.interp = new LatticeInterpolator(setup.degree);
+    this.worldView = skeleton.world.subarray(bone * 16, bone * 16 + 16);
+    this.stretchMap = (out, q) => { stretchPoint(out, q, this.dir, this.length, this.stretchTarget, this.squash); };
+    // Settle threshold relative to the bone's length: the same motion sleeps at any model scale.
+    this.springs = new SpringSystem(cpCount, setup.springs, this.length);
+    this.targetControlPoints = this.springs.targets;
+    for (let i = 0; i < cpCount * 3; i++) this.springs.targets[i] = this.restControlPoints[i];
+    this.springs.reset();
+
+    const job = this.job;
+    job.volume = this.volume;
+    job.indices = setup.selection.indices;
+    job.blend = setup.selection.blend;
+    job.precision = 'f32';
+    job.toVolume = this.toBone;
+  }
+
+  /** Number of vertices this lattice deforms. */
+  get vertexCount(): number {
+    return this.selection.indices.length;
+  }
+
+  /**
+   * Sets the spring targets to the stretch map with factor `lambda` and volume
+   * exponent `exponent` (0 = no squash). Recomputes only when they changed.
+   */
+  setStretchTarget(lambda: number, exponent: number): void {
+    const c = squashCoefficient(lambda, exponent);
+    if (lambda === this.stretchTarget && c === this.squash) return;
+    this.stretchTarget = lambda;
+    this.squash = c;
+    this.writeTargets();
+  }
+
+  private writeTargets(): void {
+    const targets = this.springs.targets;
+    if (this.stretchTarget === 1 && this.squash === 0) {
+      for (let i = 0; i < targets.length; i++) targets[i] = this.restControlPoints[i];
+    } else {
+      this.interp.fit(targets, this.volume, this.stretchMap);
+    }
+    if (!this.elastic && this.inertia > 0) this.applyInertialShift();
+    this.springs.targetsChanged();
+  }
+
+  /**
+   * Jiggle lattices: tracks the bone's world acceleration (finite differences
+   * over frames) and shifts the targets by -a/k in bone space, weighted by the
+   * control point's place along the bone (0 at the joint). Called once per frame.
+   */
+  trackInertia(dt: number): void {
+    if (this.elastic || this.inertia <= 0 || !(dt > 1e-4)) return;
+    const w = this.worldView;
+    const px = w[12], py = w[13], pz = w[14];
+    const vx = (px - this.lastPos[0]) / dt, vy = (py - this.lastPos[1]) / dt, vz = (pz - this.lastPos[2]) / dt;
+    let ax = 0, ay = 0, az = 0;
+    if (this.history >= 2) {
+      ax = (vx - this.lastVel[0]) / dt; ay = (vy - this.lastVel[1]) / dt; az = (vz - this.lastVel[2]) / dt;
+    }
+    this.history = Math.min(this.history + 1, 2);
+    vec3.set(this.lastPos, px, py, pz);
+    vec3.set(this.lastVel, vx, vy, vz);
+    // world acceleration -> bone space direction (inverse of the rotation-scale block)
+    const inv = this.toBone;
+    mat4.invert(inv, w);
+    vec3.set(this.tmp2, ax, ay, az);
+    mat4.transformDirection(this.tmp2, inv, this.tmp2);
+    const k = (2 * Math.PI * this.springs.options.frequency) ** 2;
+    vec3.scale(this.tmp2, this.tmp2, -this.inertia / k);
+    // never more than a quarter of the bone length (a teleport or a hitch is not a force)
+    const m = vec3.length(this.tmp2), cap = 0.25 * this.length;
+    if (m > cap) vec3.scale(this.tmp2, this.tmp2, cap / m);
+    if (vec3.distance(this.tmp2, this.shift) > 1e-6 * this.length) {
+      vec3.copy(this.shift, this.tmp2);
+      this.writeTargets();
+    }
+  }
+
+  /** Forget the motion history (after a teleport). */
+  resetInertia(): void {
+    this.history = 0;
+    this.shift.fill(0);
+  }
+
+  private applyInertialShift(): void {
+    const targets = this.springs.targets, tau = this.restTau, s = this.shift, d = this.dir;
+    const sa = vec3.dot(s, d);
+    for (let c = 0; c < tau.length; c++) {
+      const t = Math.min(1, Math.max(0, tau[c]));
+      const lateral = 4 * t * (1 - t), axial = t;
+      for (let a = 0; a < 3; a++) targets[c * 3 + a] += lateral * (s[a] - sa * d[a]) + axial * sa * d[a];
+    }
+  }
+
+  /** Advances the springs by dt seconds and copies their state into the packed control points. */
+  stepSprings(dt: number): number {
+    const steps = this.springs.advance(dt);
+    if (steps > 0) {
+      const cp = this.volume.controlPoints, x = this.springs.positions;
+      for (let i = 0; i < cp.length; i++) cp[i] = x[i];
+    }
+    return steps;
+  }
+
+  /** Puts the control points on their targets at rest (no motion). */
+  snapToTargets(): void {
+    this.springs.reset();
+    const cp = this.volume.controlPoints, x = this.springs.positions;
+    for (let i = 0; i < cp.length; i++) cp[i] = x[i];
+  }
+
+  /**
+   * Displacement of the bone's tail along the bone under the current lattice
+   * (bone-space units): how far the hierarchy of deformations moves the
+   * children (paper 3.1, restricted to the bone's direction).
+   */
+  tailDisplacement(): number {
+    const q = evaluatePoint(this.tmp, this.volume, this.tail);
+    return (q[0] - this.tail[0]) * this.dir[0] + (q[1] - this.tail[1]) * this.dir[1] + (q[2] - this.tail[2]) * this.dir[2];
+  }
+
+  /** Current stretch ratio of the segment: deformed length / rest length. */
+  currentStretch(): number {
+    return (this.length + this.tailDisplacement()) / this.length;
+  }
+
+  /**
+   * Deforms the selected vertices of `positions`/`normals` (world space, in
+   * place) through this lattice, with the bone's current world matrix.
+   */
+  deform(positions: Float32Array, normals: Float32Array | null, count: number): number {
+    const world = this.worldView;
+    const job = this.job;
+    if (!mat4.invert(this.toBone, world)) throw new ElasticFFDError(`bone '${this.boneName}'`, 'world matrix is singular');
+    job.fromVolume = world;
+    job.positionsIn = positions; job.positionsOut = positions;
+    job.normalsIn = normals; job.normalsOut = normals;
+    job.count = count;
+    return job.run();
+  }
+}

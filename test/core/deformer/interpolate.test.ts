@@ -1,0 +1,108 @@
+import { describe, expect, it } from 'vitest';
+import { LatticeInterpolator, bernsteinCollocationInverse } from '../../../src/core/deformer/interpolate.ts';
+import { squashCoefficient, squashProfile, stretchPoint } from '../../../src/core/deformer/stretch.ts';
+
+function binom(n: number, k: number): number {
+  let r = 1;
+  for (let i = 1; i <= k; i++) r = (r * (n - k + i)) / i;
+  return r;
+}
+const bern = (i: number, n: number, x: number) => binom(n, i) * x ** i * (1 - x) ** (n - i);
+
+/** Textbook triple sum over the control points at local (s,t,u). */
+function bezier(cp: ArrayLike<number>, [l, m, n]: number[], s: number, t: number, u: number): number[] {
+  const out = [0, 0, 0];
+  for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let k = 0; k <= n; k++) {
+    const b = bern(i, l, s) * bern(j, m, t) * bern(k, n, u);
+    const o = ((i * (m + 1) + j) * (n + 1) + k) * 3;
+    for (let a = 0; a < 3; a++) out[a] += b * cp[o + a];
+  }
+  return out;
+}
+
+function rng(seed: number) {
+  let s = seed >>> 0;
+  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32);
+}
+
+describe('Bernstein interpolation', () => {
+  it('the collocation inverse times the collocation matrix is the identity', () => {
+    for (let n = 1; n <= 8; n++) {
+      const inv = bernsteinCollocationInverse(n);
+      for (let r = 0; r < n + 1; r++) for (let c = 0; c < n + 1; c++) {
+        let acc = 0;
+        for (let k = 0; k < n + 1; k++) acc += inv[r * (n + 1) + k] * bern(c, n, k / n);
+        expect(acc).toBeCloseTo(r === c ? 1 : 0, 9);
+      }
+    }
+  });
+
+  it('reproduces a random polynomial map of degree <= the lattice degree exactly', () => {
+    const r = rng(7);
+    for (const degree of [[1, 1, 1], [2, 1, 3], [3, 2, 2], [4, 4, 1], [5, 3, 2]]) {
+      const [l, m, n] = degree;
+      // random coefficients of a polynomial in (s,t,u) with degree <= (l,m,n)
+      const coef: number[][] = [];
+      for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let k = 0; k <= n; k++) coef.push([i, j, k, r() - 0.5, r() - 0.5, r() - 0.5]);
+      const poly = (s: number, t: number, u: number) => {
+        const v = [0, 0, 0];
+        for (const [i, j, k, a, b, c] of coef) { const x = s ** i * t ** j * u ** k; v[0] += a * x; v[1] += b * x; v[2] += c * x; }
+        return v;
+      };
+      // a rotated, offset box
+      const c = Math.cos(0.4), sn = Math.sin(0.4);
+      const frame = { degree, origin: [0.3, -0.2, 1], axes: [c, sn, 0, -sn, c, 0, 0, 0, 1], size: [2, 0.5, 1.5] };
+      const toLocal = (p: ArrayLike<number>) => {
+        const d = [p[0] - frame.origin[0], p[1] - frame.origin[1], p[2] - frame.origin[2]];
+        return [0, 1, 2].map((a) => (d[0] * frame.axes[a * 3] + d[1] * frame.axes[a * 3 + 1] + d[2] * frame.axes[a * 3 + 2]) / frame.size[a]);
+      };
+      const cp = new Float64Array((l + 1) * (m + 1) * (n + 1) * 3);
+      new LatticeInterpolator(degree).fit(cp, frame, (out, p) => { const [s, t, u] = toLocal(p); out.set(poly(s, t, u)); });
+      for (let q = 0; q < 20; q++) {
+        const s = r(), t = r(), u = r();
+        const got = bezier(cp, degree, s, t, u), want = poly(s, t, u);
+        for (let a = 0; a < 3; a++) expect(got[a]).toBeCloseTo(want[a], 10);
+      }
+    }
+  });
+});
+
+describe('stretch map', () => {
+  it('moves the tail by exactly (lambda-1) L along the bone and keeps both end sections', () => {
+    const dir = [0, 1, 0], L = 0.3;
+    const c = squashCoefficient(2, -0.5);
+    const tail = stretchPoint(new Float64Array(3), [0, L, 0], dir, L, 2, c);
+    expect(tail[1]).toBeCloseTo(2 * L, 15);
+    const rim = stretchPoint(new Float64Array(3), [0.05, L, 0.02], dir, L, 2, c);
+    expect(rim[0]).toBeCloseTo(0.05, 15);
+    expect(rim[2]).toBeCloseTo(0.02, 15);
+    const base = stretchPoint(new Float64Array(3), [0.05, 0, 0], dir, L, 2, c);
+    expect(Array.from(base)).toEqual([0.05, 0, 0]);
+  });
+
+  it('the squash profile keeps the volume factor lambda^(1+2e) (numeric quadrature of the section area)', () => {
+    for (const lambda of [0.7, 1.5, 2, 2.5, 3]) {
+      for (const e of [-0.5, -0.25]) {
+        const c = squashCoefficient(lambda, e);
+        // Simpson's rule on lambda * ∫ s(τ)² dτ
+        const N = 200;
+        let acc = 0;
+        for (let i = 0; i <= N; i++) {
+          const w = i === 0 || i === N ? 1 : i % 2 ? 4 : 2;
+          acc += w * squashProfile(i / N, c) ** 2;
+        }
+        const volume = (lambda * acc) / (3 * N);
+        expect(volume).toBeCloseTo(lambda ** (1 + 2 * e), 6);
+      }
+    }
+  });
+
+  it('exponent 0 turns squash off and extreme stretches are clamped, never NaN', () => {
+    expect(squashCoefficient(2, 0)).toBe(0);
+    for (const lambda of [10, 100, 1e6]) {
+      const c = squashCoefficient(lambda, -0.5);
+      expect(Number.isFinite(c)).toBe(true);
+      expect(squashProfile(0.5, c)).toBeGreaterThanOrEqual(0.2 - 1e-12);
+    }
+  });
+});
