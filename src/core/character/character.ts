@@ -326,6 +326,17 @@ export class Character {
     for (const l of this.lattices) { l.snapToTargets(); l.resetInertia(); }
   }
 
+  /**
+   * Recomputes the output (offsets, skeleton, skinning, lattices) from the
+   * current pose and control points without advancing time: after editing the
+   * pose or a lattice by hand, or while paused.
+   */
+  refresh(): void {
+    this.applyOffsets();
+    this.skeleton.updateWorld();
+    this.runSkinAndLattices();
+  }
+
   /** Back to the rest pose, goals cleared, springs at rest. */
   reset(): void {
     for (const l of this.limbs) { l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; }

@@ -1,0 +1,141 @@
+/**
+ * The reach / hold / release / settle scenario, headless: the target is set at
+ * time 0 and held for `hold` seconds, then released; the run lasts `duration`
+ * seconds in all, at `fps` frames per second. Shared by `elastic-ffd simulate`,
+ * `elastic-ffd bake` and the web app's download button, so they all play the
+ * same motion.
+ */
+import { ElasticFFDError } from '../errors.ts';
+import { vec3 } from '../math/index.ts';
+import type { Character } from './character.ts';
+
+export interface ScenarioOptions {
+  /** Limb name or index; null picks the limb whose chain root is nearest the target. */
+  limb: string | number | null;
+  /** World-space target. */
+  target: [number, number, number];
+  /** Seconds the target is held before release. */
+  hold: number;
+  /** Seconds in all. */
+  duration: number;
+  /** Frames per second of the run (the springs sub-step at their own fixed step). */
+  fps: number;
+}
+
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+
+export interface ScenarioFrame {
+  time: number;
+  hand: [number, number, number];
+  target: [number, number, number] | null;
+  /** One stretch ratio per elastic segment of the limb. */
+  stretch: number[];
+  /** Spring energy of the limb's lattices (unit mass). */
+  energy: number;
+  distance: number;
+}
+
+export interface ScenarioSummary {
+  limb: string;
+  /** The hand came within `reachedTolerance` of the target while it was held. */
+  reached: boolean;
+  /** Closest hand-to-target distance while held, world units. */
+  closest: number;
+  /** Hand-to-target distance at the moment of release, world units. */
+  distanceAtRelease: number;
+  peakStretch: number;
+  /** Peak stretch above the stretch held at release (cartoon overshoot), ratio. */
+  overshoot: number;
+  /** Seconds after release until the limb stays within 1% of rest stretch; null if it never settles in the run. */
+  settleTime: number | null;
+  frames: number;
+}
+
+export function validateScenario(o: ScenarioOptions): void {
+  if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
+    throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
+  }
+  if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
+  if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
+  if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+}
+
+/**
+ * Runs the scenario on `character` (from its current state) and returns every
+ * frame (frame 0 is the state before the first update) and a summary.
+ * `onFrame` is called after each frame's update, e.g. to record the pose.
+ */
+export function runScenario(
+  character: Character,
+  options: ScenarioOptions,
+  onFrame?: (frame: ScenarioFrame, index: number) => void,
+): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
+  validateScenario(options);
+  const limb = options.limb === null ? character.nearestLimb(options.target) : character.limbIndex(options.limb);
+  if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
+  const L = character.limbs[limb];
+  const dt = 1 / options.fps;
+  const n = Math.round(options.duration * options.fps);
+  const releaseFrame = Math.round(options.hold * options.fps);
+  const frames: ScenarioFrame[] = [];
+  const hand = new Float64Array(3);
+  const tgt = options.target;
+  const tolerance = character.options.reachedTolerance * L.restReachLength;
+
+  const record = (time: number, held: boolean): ScenarioFrame => {
+    character.handPosition(hand, limb);
+    let energy = 0;
+    for (const li of L.elastic) energy += character.lattices[li].springs.energy();
+    const f: ScenarioFrame = {
+      time,
+      hand: [hand[0], hand[1], hand[2]],
+      target: held ? [tgt[0], tgt[1], tgt[2]] : null,
+      stretch: L.elastic.map((li) => character.lattices[li].currentStretch()),
+      energy,
+      distance: vec3.distance(hand, tgt),
+    };
+    frames.push(f);
+    return f;
+  };
+
+  if (releaseFrame > 0) character.reach(limb, tgt);
+  const f0 = record(0, releaseFrame > 0);
+  onFrame?.(f0, 0);
+  for (let i = 1; i <= n; i++) {
+    if (i === releaseFrame + 1 || (releaseFrame === 0 && i === 1)) character.reach(limb, null);
+    character.update(dt);
+    const f = record(i * dt, i <= releaseFrame);
+    onFrame?.(f, i);
+  }
+
+  // summary
+  let closest = Infinity, peak = 1, atRelease = NaN, stretchAtRelease = 1;
+  for (let i = 0; i < frames.length; i++) {
+    const f = frames[i];
+    const s = Math.max(1, ...f.stretch);
+    if (s > peak) peak = s;
+    if (i <= releaseFrame) closest = Math.min(closest, f.distance);
+    if (i === Math.min(releaseFrame, frames.length - 1)) { atRelease = f.distance; stretchAtRelease = s; }
+  }
+  let settleTime: number | null = null;
+  if (releaseFrame < n) {
+    let last = -1;
+    for (let i = releaseFrame + 1; i < frames.length; i++) {
+      if (Math.max(1, ...frames[i].stretch) - 1 > 0.01) last = i;
+    }
+    if (last < frames.length - 1) settleTime = Math.max(0, ((last < 0 ? releaseFrame : last) + 1 - releaseFrame) * dt);
+  }
+  return {
+    frames,
+    summary: {
+      limb: L.name,
+      reached: closest <= tolerance,
+      closest: closest === Infinity ? NaN : closest,
+      distanceAtRelease: atRelease,
+      peakStretch: peak,
+      overshoot: Math.max(0, peak - stretchAtRelease),
+      settleTime,
+      frames: frames.length,
+    },
+  };
+}

@@ -1,0 +1,39 @@
+// Nothing is allocated per frame in steady state: run 10,000 frames in a child
+// Node process whose young generation is large enough that no garbage
+// collection happens during the measurement, so every allocated byte shows in
+// heapUsed. A single small object per frame would add >= 160 kB.
+import { describe, expect, it } from 'vitest';
+import { execFileSync } from 'node:child_process';
+import { join } from 'node:path';
+
+const root = join(import.meta.dirname, '../../..');
+
+describe('Character.update allocation', () => {
+  it('heap grows by less than 16 bytes per frame over 10,000 reaching frames', () => {
+    const script = `
+      import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+      import { Character } from './src/core/character/index.ts';
+      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      const root = ch.chainRoot([0, 0, 0], 0);
+      const r = ch.restReach(0) * 1.6;
+      let t = 0;
+      const target = new Float64Array(3);
+      const step = () => {
+        t += 1 / 60;
+        // a moving target keeps IK, stretch and springs busy every frame
+        target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
+        ch.reach(0, target);
+        ch.update(1 / 60);
+      };
+      for (let i = 0; i < 3000; i++) step();
+      globalThis.gc();
+      const before = process.memoryUsage().heapUsed;
+      for (let i = 0; i < 10000; i++) step();
+      const after = process.memoryUsage().heapUsed;
+      console.log(JSON.stringify({ growth: after - before }));
+    `;
+    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+    const { growth } = JSON.parse(out.trim().split('\n').pop()!);
+    expect(growth).toBeLessThan(10000 * 16);
+  });
+});

@@ -1,0 +1,145 @@
+// Section 4 of the paper on the built-in character: reach, stretch the rest of
+// the way, spring back; frame-rate independence; huge time steps.
+import { describe, expect, it } from 'vitest';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
+import { Character } from '../../../src/core/character/index.ts';
+import { runScenario } from '../../../src/core/character/scenario.ts';
+import { vec3 } from '../../../src/core/math/index.ts';
+
+const model = createBuiltinCharacter();
+const make = (o = {}) => new Character(model, BUILTIN_RIG, o);
+
+/** A point at `ratio` of the limb's rest reach from its chain root, sideways and a little forward. */
+function targetAt(ch: Character, limb: number, ratio: number): [number, number, number] {
+  const root = ch.chainRoot(new Float64Array(3), limb);
+  const side = root[0] >= 0 ? 1 : -1;
+  const dir = vec3.normalize(new Float64Array(3), [side * 0.8, 0.1, 0.6]);
+  const r = ch.restReach(limb) * ratio;
+  return [root[0] + dir[0] * r, root[1] + dir[1] * r, root[2] + dir[2] * r];
+}
+
+function run(ch: Character, seconds: number, fps = 60) {
+  for (let i = 0; i < Math.round(seconds * fps); i++) ch.update(1 / fps);
+}
+
+describe('reach and stretch', () => {
+  it('reaches a target within plain reach without stretching', () => {
+    const ch = make();
+    const t = targetAt(ch, 0, 0.7);
+    ch.reach(0, t);
+    run(ch, 2);
+    const hand = ch.handPosition(new Float64Array(3), 0);
+    expect(vec3.distance(hand, t)).toBeLessThan(0.01 * ch.restReach(0));
+    expect(ch.limbs[0].stretch).toBeLessThan(1.01);
+  });
+
+  it('covers the rest of the way by stretching, and the hand arrives', () => {
+    const ch = make();
+    const limb = ch.nearestLimb([1, 1.3, 0.3]);
+    const t = targetAt(ch, limb, 1.5);
+    const events: string[] = [];
+    ch.on('reached', () => events.push('reached'));
+    ch.reach(limb, t);
+    run(ch, 3);
+    const hand = ch.handPosition(new Float64Array(3), limb);
+    expect(vec3.distance(hand, t)).toBeLessThan(0.02 * ch.restReach(limb));
+    expect(ch.limbs[limb].stretch).toBeGreaterThan(1.2);
+    expect(events).toEqual(['reached']);
+  });
+
+  it('a target beyond the maximum stretch: fully stretched toward it, not reached, no NaN', () => {
+    const ch = make({ maxStretch: 2 });
+    const t = targetAt(ch, 0, 6);
+    ch.reach(0, t);
+    run(ch, 4);
+    expect(ch.limbs[0].stretch).toBeGreaterThan(1.9);
+    expect(ch.limbs[0].stretch).toBeLessThan(2.05);
+    const hand = ch.handPosition(new Float64Array(3), 0);
+    const root = ch.chainRoot(new Float64Array(3), 0);
+    // pointing at it: the hand lies close to the root->target line
+    const d = vec3.normalize(new Float64Array(3), vec3.sub(new Float64Array(3), t, root));
+    const h = vec3.sub(new Float64Array(3), hand, root);
+    const along = vec3.dot(h, d);
+    const off = Math.sqrt(Math.max(0, vec3.dot(h, h) - along * along));
+    expect(off).toBeLessThan(0.05 * along);
+    expect(vec3.distance(hand, t)).toBeGreaterThan(0.5);
+    for (const v of ch.positions) expect(Number.isFinite(v)).toBe(true);
+  });
+
+  it('targets behind the character, inside the body or on a joint: no NaN', () => {
+    const ch = make();
+    const root = ch.chainRoot(new Float64Array(3), 0);
+    for (const t of [[0, 1.2, -1.5], [0, 1.0, 0], [root[0], root[1], root[2]], [0, -3, 0]]) {
+      ch.reach(0, t);
+      run(ch, 0.5);
+      for (const v of ch.positions) expect(Number.isFinite(v)).toBe(true);
+      expect(ch.limbs[0].stretch).toBeLessThanOrEqual(ch.options.maxStretch + 0.1);
+    }
+  });
+
+  it('released, the arm springs back to rest and settles within 3 s', () => {
+    const ch = make();
+    const restPositions = Float32Array.from(ch.positions);
+    const t = targetAt(ch, 0, 1.6);
+    const events: string[] = [];
+    ch.on('released', () => events.push('released'));
+    ch.on('settled', () => events.push('settled'));
+    ch.reach(0, t);
+    run(ch, 2);
+    expect(ch.limbs[0].stretch).toBeGreaterThan(1.2);
+    ch.reach(0, null);
+    run(ch, 3);
+    expect(ch.limbs[0].stretch).toBeLessThan(1.01);
+    expect(events).toEqual(['released', 'settled']);
+    let maxDev = 0;
+    for (let i = 0; i < restPositions.length; i++) maxDev = Math.max(maxDev, Math.abs(ch.positions[i] - restPositions[i]));
+    expect(maxDev).toBeLessThan(0.005);
+  });
+
+  it('the limb overshoots and wobbles into place (cartoon), with the paper Verlet and the exact integrator alike', () => {
+    for (const integrator of ['verlet', 'exact'] as const) {
+      const ch = make({ integrator });
+      const { frames, summary } = runScenario(ch, { limb: 0, target: targetAt(ch, 0, 1.6), hold: 2.5, duration: 5, fps: 60 });
+      expect(summary.reached).toBe(true);
+      expect(summary.overshoot).toBeGreaterThan(0.005);
+      expect(summary.settleTime).not.toBeNull();
+      expect(frames.length).toBe(301);
+    }
+  });
+});
+
+describe('frame-rate independence and time steps', () => {
+  it('the same input gives the same hand trajectory at 30, 60 and 144 fps (within 1% of the stretch)', () => {
+    const traj = (fps: number) => {
+      const ch = make();
+      const t = targetAt(ch, 0, 1.6);
+      const { frames } = runScenario(ch, { limb: 0, target: t, hold: 1.5, duration: 3, fps });
+      return { frames, stretchLength: (Math.max(...frames.map((f) => Math.max(...f.stretch))) - 1) * ch.limbs[0].elasticLength };
+    };
+    const ref = traj(144);
+    for (const fps of [30, 60]) {
+      const other = traj(fps);
+      // compare at common times: every 1/30 s
+      for (let k = 0; k <= 90; k++) {
+        const time = k / 30;
+        const a = ref.frames[Math.round(time * 144)], b = other.frames[Math.round(time * fps)];
+        expect(Math.abs(a.time - b.time)).toBeLessThan(1e-9);
+        expect(vec3.distance(a.hand, b.hand)).toBeLessThan(0.01 * ref.stretchLength + 1e-3 * 0);
+      }
+    }
+  });
+
+  it('a huge dt (a tab hidden for 10 s) neither explodes nor teleports', () => {
+    const ch = make();
+    ch.reach(0, targetAt(ch, 0, 1.5));
+    run(ch, 0.3);
+    const before = ch.handPosition(new Float64Array(3), 0);
+    ch.update(10);
+    const after = ch.handPosition(new Float64Array(3), 0);
+    for (const v of ch.positions) expect(Number.isFinite(v)).toBe(true);
+    expect(vec3.distance(before, after)).toBeLessThan(ch.maxReach(0));
+    expect(ch.limbs[0].stretch).toBeLessThan(ch.options.maxStretch + 0.3);
+    expect(() => ch.update(Number.NaN)).toThrow(/dt/);
+    expect(() => ch.update(-1)).toThrow(/dt/);
+  });
+});
