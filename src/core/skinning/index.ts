@@ -1,0 +1,2 @@
+export { SkinningJob, normalizeSkinWeights, WEIGHT_SUM_TOLERANCE } from './skinning.ts';
+export type { NormalizeSkinWeightsResult } from './skinning.ts';
