@@ -230,10 +230,12 @@ function bodyTube(j: BuiltinJoints, c: PartCounts): TubeSpec {
     color: (p) => {
       if (p[1] < 0.845) return C.trousers;
       if (p[1] < 1.17) return C.shirt;
-      // hair: above the forehead in front, down to the nape at the back
+      // hair: above the forehead in front, down to the nape at the back, with a
+      // soft edge (a hard one zigzags across the coarse triangles)
       const dx = p[0], dy = p[1] - P.headCentreY, dz = p[2];
       const l = Math.hypot(dx, dy, dz);
-      return dy / l > 0.42 - 0.85 * Math.max(0, -dz / l) ? C.hair : C.skin;
+      const h = smoothstep((dy / l - (0.42 - 0.85 * Math.max(0, -dz / l))) / 0.3 + 0.5);
+      return [0, 1, 2].map((k) => C.skin[k] + h * (C.hair[k] - C.skin[k])) as RGB;
     },
   };
 }

@@ -42,8 +42,8 @@ const deg = (d: number) => (d * Math.PI) / 180;
  * way an elbow bends; 0 is the straight rest arm.
  */
 export const BUILTIN_LIMITS: Record<string, JointLimitDesc> = deepFreeze({
-  spine: { kind: 'cone', maxAngle: deg(15) },
-  chest: { kind: 'cone', maxAngle: deg(15) },
+  spine: { kind: 'cone', maxAngle: deg(10) },
+  chest: { kind: 'cone', maxAngle: deg(10) },
   'shoulder.L': { kind: 'cone', maxAngle: deg(20) },
   'shoulder.R': { kind: 'cone', maxAngle: deg(20) },
   'upperarm.L': { kind: 'cone', maxAngle: deg(110) },
