@@ -3,3 +3,5 @@ export * from './report.ts';
 export * from './gltf.ts';
 export { buildCharacterModel, computeNormals } from './model-builder.ts';
 export type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from './model-builder.ts';
+export * from './rig-io.ts';
+export * from './load-character.ts';

@@ -1,0 +1,242 @@
+/**
+ * `elastic-ffd inspect [model.glb | --builtin] [--json]`: what a character is
+ * made of, and a rig description to start from. Prints the meshes (each merged
+ * primitive and its vertex range: vertex-list files use these indices), the
+ * skins, the bones as a tree with how many vertices each one mostly moves, the
+ * loader's warnings and skipped parts, the limbs the auto-rigger found, and the
+ * suggested rig JSON (copy it into a rig file, edit, pass it with --rig).
+ * With `--rig rig.json` the given rig file is checked against the model
+ * instead and printed with its defaults filled in.
+ */
+import { parseArgs } from 'node:util';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { ElasticFFDError } from '../../src/core/errors.ts';
+import type { CharacterModel } from '../../src/core/model.ts';
+import { MAX_INFLUENCES } from '../../src/core/model.ts';
+import { autoRig, restJointPositions } from '../../src/core/rig/autorig.ts';
+import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
+import type { RigDesc } from '../../src/core/rig/types.ts';
+import { loadGltf } from '../../src/io/gltf.ts';
+import type { LoadReport } from '../../src/io/report.ts';
+import { readRigFile } from '../../src/io/rig-io.ts';
+
+export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
+
+Prints the meshes, skins, bones (as a tree), vertex counts, the limbs found by
+the auto-rigger and a suggested rig description (JSON for a rig file).
+With no file, inspects the built-in character.
+
+options:
+  --builtin        the built-in character (default when no file is given)
+  --rig rig.json   check this rig file against the model and print it (defaults filled in)
+  --legs           let the auto-rigger look for legs too
+  --neck           ... and a neck
+  --tail           ... and a tail
+  --json           print everything as one JSON object`;
+
+export interface BoneLine {
+  index: number;
+  name: string;
+  parent: number;
+  depth: number;
+  /** Vertices whose largest skin weight is on this bone. */
+  vertices: number;
+  /** Rest joint position, world space (model units). */
+  position: [number, number, number];
+}
+
+/**
+ * One line of lattice information: how many vertices a lattice deforms.
+ * ---- LATTICE INFO HOOK -------------------------------------------------------
+ * Filled in by `latticeInfo` below; the deformer module (src/core/deformer)
+ * is the one that knows how a lattice selects and fits its vertices.
+ */
+export interface LatticeInfo {
+  bone: string;
+  /** Vertices the lattice deforms (selected by its rule). */
+  vertices: number;
+  /** Free text: degree, box size, selection rule... */
+  detail?: string;
+}
+
+/**
+ * ---- LATTICE INFO HOOK: to be completed by the deformer module's author. ----
+ * Return one `LatticeInfo` per lattice of `rig` (in `rig.lattices` order), or
+ * null while this is not wired in; `inspect` prints "not available" then.
+ */
+export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] | null {
+  void model; void rig;
+  return null;
+}
+
+export interface InspectResult {
+  name: string;
+  source: string;
+  vertices: number;
+  triangles: number;
+  report: LoadReport | null;
+  bones: BoneLine[];
+  found: string[];
+  rig: RigDesc;
+  /** 'auto' (auto-rigged), 'builtin' (the built-in character's rig) or the rig file's path. */
+  rigSource: string;
+  lattices: LatticeInfo[] | null;
+}
+
+/** Everything `inspect` prints, as data (the CLI formats it; tests read it). */
+export async function inspectCharacter(file: string | null, opts: { rig?: string; auto?: Partial<AutoRigOptions> } = {}): Promise<InspectResult> {
+  let model: CharacterModel;
+  let report: LoadReport | null = null;
+  let builtinRig: RigDesc | null = null;
+  if (file === null) {
+    model = createBuiltinCharacter();
+    builtinRig = BUILTIN_RIG;
+  } else {
+    ({ model, report } = await loadGltf(file));
+  }
+  const auto = autoRig(model, opts.auto);
+  let rig: RigDesc, rigSource: string;
+  if (opts.rig) {
+    rig = await readRigFile(opts.rig, model.skeleton, model.mesh.positions.length / 3);
+    rigSource = opts.rig;
+  } else if (builtinRig) {
+    rig = builtinRig;
+    rigSource = 'builtin';
+  } else {
+    rig = auto.rig;
+    rigSource = 'auto';
+  }
+  return {
+    name: model.name,
+    source: file ?? 'built-in character',
+    vertices: model.mesh.positions.length / 3,
+    triangles: model.mesh.indices.length / 3,
+    report,
+    bones: boneLines(model),
+    found: auto.found,
+    rig,
+    rigSource,
+    lattices: latticeInfo(model, rig),
+  };
+}
+
+export function boneLines(model: CharacterModel): BoneLine[] {
+  const { names, parents } = model.skeleton;
+  const counts = new Int32Array(names.length);
+  const { joints, weights } = model.mesh;
+  for (let v = 0; v < weights.length / MAX_INFLUENCES; v++) {
+    let best = -1, bw = -1;
+    for (let s = 0; s < MAX_INFLUENCES; s++) {
+      const w = weights[v * MAX_INFLUENCES + s];
+      if (w > bw) { bw = w; best = joints[v * MAX_INFLUENCES + s]; }
+    }
+    if (bw > 0) counts[best]++;
+  }
+  const P = restJointPositions(model.skeleton);
+  const depth = new Int32Array(names.length);
+  return names.map((name, i) => {
+    depth[i] = parents[i] >= 0 ? depth[parents[i]] + 1 : 0;
+    const r = (x: number) => Math.round(x * 1e4) / 1e4 + 0;
+    return { index: i, name, parent: parents[i], depth: depth[i], vertices: counts[i], position: [r(P[i * 3]), r(P[i * 3 + 1]), r(P[i * 3 + 2])] };
+  });
+}
+
+/** The bones as an indented tree (box-drawing characters). */
+export function boneTree(bones: readonly BoneLine[]): string[] {
+  const children: number[][] = bones.map(() => []);
+  const roots: number[] = [];
+  for (const b of bones) (b.parent >= 0 ? children[b.parent] : roots).push(b.index);
+  const width = Math.max(...bones.map((b) => b.depth * 3 + b.name.length)) + 2;
+  const lines: string[] = [];
+  const walk = (i: number, prefix: string, last: boolean, top: boolean) => {
+    const b = bones[i];
+    const label = `${top ? '' : `${prefix}${last ? '└─ ' : '├─ '}`}${b.name}`;
+    lines.push(`  ${label.padEnd(width)} ${String(b.vertices).padStart(6)} verts  at (${b.position.join(', ')})`);
+    const ch = children[i];
+    ch.forEach((c, k) => walk(c, top ? '' : `${prefix}${last ? '   ' : '│  '}`, k === ch.length - 1, false));
+  };
+  roots.forEach((r) => walk(r, '', true, true));
+  return lines;
+}
+
+function formatText(r: InspectResult): string {
+  const out: string[] = [];
+  const rep = r.report;
+  if (rep) {
+    out.push(`${r.source}: ${rep.meshes} mesh(es), ${rep.primitives} primitive(s), ${rep.skins} skin(s); loaded ${rep.joints} joints, ${rep.vertices} vertices, ${rep.triangles} triangles`);
+    out.push('', 'meshes (merged in this order; vertex-list files use these vertex indices):');
+    for (const p of rep.parts) {
+      const bind = p.skin >= 0 ? `skin ${p.skin}` : `rigid on '${p.bone}'`;
+      out.push(`  ${p.where.replace(`${rep.file}: `, '')}  node '${p.node}'  ${bind}  vertices ${p.firstVertex}..${p.firstVertex + p.vertexCount - 1} (${p.vertexCount})  triangles ${p.indexCount / 3}  material ${p.material}`);
+    }
+  } else {
+    out.push(`${r.source} '${r.name}': ${r.bones.length} bones, ${r.vertices} vertices, ${r.triangles} triangles`);
+  }
+  out.push('', `skeleton (${r.bones.length} bones; verts = vertices whose largest weight is on the bone; rest positions in world space):`);
+  out.push(...boneTree(r.bones));
+  if (rep) {
+    out.push('', 'warnings:', ...(rep.warnings.length ? rep.warnings.map((w) => `  - ${w}`) : ['  (none)']));
+    out.push('', 'skipped (not elastic):', ...(rep.skipped.length ? rep.skipped.map((w) => `  - ${w}`) : ['  (none)']));
+  }
+  out.push('', 'auto-rig found:', ...r.found.map((f) => `  ${f}`));
+  out.push('', 'lattices:');
+  if (r.lattices) for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
+  else out.push(`  ${r.rig.lattices.map((l) => l.bone).join(', ') || '(none)'} (vertex counts per lattice: not available yet)`);
+  const title = r.rigSource === 'auto'
+    ? 'suggested rig description (save as rig.json, edit, pass with --rig):'
+    : r.rigSource === 'builtin' ? "the built-in character's rig:" : `rig file ${r.rigSource} (checked, defaults filled in):`;
+  out.push('', title, compactJson(r.rig));
+  return out.join('\n');
+}
+
+/** JSON with 2-space indents, but arrays of numbers and strings kept on one line. */
+export function compactJson(value: unknown, indent = ''): string {
+  if (Array.isArray(value)) {
+    if (value.every((x) => x === null || typeof x !== 'object')) return `[${value.map((x) => JSON.stringify(x)).join(', ')}]`;
+    const inner = indent + '  ';
+    return `[\n${value.map((x) => inner + compactJson(x, inner)).join(',\n')}\n${indent}]`;
+  }
+  if (value && typeof value === 'object') {
+    const entries = Object.entries(value).filter(([, v]) => v !== undefined);
+    if (!entries.length) return '{}';
+    const inner = indent + '  ';
+    return `{\n${entries.map(([k, v]) => `${inner}${JSON.stringify(k)}: ${compactJson(v, inner)}`).join(',\n')}\n${indent}}`;
+  }
+  return JSON.stringify(value);
+}
+
+export async function run(args: string[]): Promise<number> {
+  let parsed;
+  try {
+    parsed = parseArgs({
+      args,
+      allowPositionals: true,
+      options: {
+        builtin: { type: 'boolean' }, json: { type: 'boolean' }, rig: { type: 'string' },
+        legs: { type: 'boolean' }, neck: { type: 'boolean' }, tail: { type: 'boolean' },
+      },
+    });
+  } catch (err) {
+    console.error(`elastic-ffd inspect: ${(err as Error).message}\n\n${usage}`);
+    return 2;
+  }
+  const { values, positionals } = parsed;
+  if (positionals.length > 1) {
+    console.error(`elastic-ffd inspect: expected at most one model file, got ${positionals.length}\n\n${usage}`);
+    return 2;
+  }
+  if (values.builtin && positionals.length) {
+    console.error(`elastic-ffd inspect: give either --builtin or a model file, not both\n\n${usage}`);
+    return 2;
+  }
+  const file = positionals[0] ?? null;
+  if (file !== null && !/\.(glb|gltf)$/i.test(file)) {
+    throw new ElasticFFDError(file, 'expected a .glb or .gltf file');
+  }
+  const result = await inspectCharacter(file, {
+    rig: values.rig,
+    auto: { legs: !!values.legs, neck: !!values.neck, tail: !!values.tail },
+  });
+  console.log(values.json ? JSON.stringify(result, null, 2) : formatText(result));
+  return 0;
+}
