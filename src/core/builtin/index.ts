@@ -24,9 +24,9 @@ export type { BuiltinPart } from './tube.ts';
 
 export interface BuiltinOptions {
   /**
-   * Vertices around each ring of the body and the arms (legs and shoes get
-   * half as many, eyes a third). Also sets the ring density elsewhere than
-   * the forearms. Integer, 8..128.
+   * Vertices around each arm ring (the body gets 5/6 of it, legs and shoes
+   * about 5/12 rounded to an even number, eyes 1/3). Also sets the ring
+   * density of the parts other than the forearms. Integer, 8..128.
    */
   segments: number;
   /** Rings along each forearm (the stretching part). Integer, 2..256. */
@@ -35,7 +35,7 @@ export interface BuiltinOptions {
   armAngle: number;
 }
 
-/** Defaults: 2,670 vertices, 5,304 triangles. */
+/** Defaults: 2,646 vertices, 5,256 triangles (the paper's model: 2,552 and 4,895). */
 export const BUILTIN_DEFAULTS: Readonly<BuiltinOptions> = Object.freeze({
   segments: 24,
   forearmRings: 20,
