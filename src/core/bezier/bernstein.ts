@@ -1,0 +1,88 @@
+/**
+ * Bernstein polynomials B(i,n,x) = C(n,i) x^i (1-x)^(n-i) of degree 1..8 and
+ * the change of basis to monomials (power basis).
+ *
+ * Design note: the basis values are computed with the triangular (de
+ * Casteljau) recurrence B(i,n) = (1-x) B(i,n-1) + x B(i-1,n-1): no powers, no
+ * binomials, stable for every x in [0,1], n(n+1)/2 multiply-adds. Derivatives
+ * use B'(i,n,x) = n (B(i-1,n-1,x) - B(i,n-1,x)), taken from the degree n-1 row
+ * of the same recurrence, so value and derivative cost one pass.
+ *
+ * All functions write into caller-owned arrays and allocate nothing.
+ */
+import { ElasticFFDError } from '../errors.ts';
+
+/** Highest Bézier degree per axis the library supports. */
+export const MAX_DEGREE = 8;
+
+const BINOM = new Float64Array((MAX_DEGREE + 1) * (MAX_DEGREE + 1));
+for (let n = 0; n <= MAX_DEGREE; n++) {
+  BINOM[n * (MAX_DEGREE + 1)] = 1;
+  for (let k = 1; k <= n; k++) {
+    BINOM[n * (MAX_DEGREE + 1) + k] = BINOM[(n - 1) * (MAX_DEGREE + 1) + k - 1] + (k <= n - 1 ? BINOM[(n - 1) * (MAX_DEGREE + 1) + k] : 0);
+  }
+}
+
+/** C(n, k) for 0 <= k <= n <= MAX_DEGREE (0 outside that range). */
+export function binomial(n: number, k: number): number {
+  if (!(n >= 0 && n <= MAX_DEGREE && k >= 0 && k <= n)) return 0;
+  return BINOM[n * (MAX_DEGREE + 1) + k];
+}
+
+/** Throws unless `d` is an integer degree in 1..MAX_DEGREE. */
+export function assertDegree(where: string, d: unknown): asserts d is number {
+  if (typeof d !== 'number' || !Number.isInteger(d) || d < 1 || d > MAX_DEGREE) {
+    throw new ElasticFFDError(where, `expected an integer degree from 1 to ${MAX_DEGREE}, got ${JSON.stringify(d)}`);
+  }
+}
+
+/**
+ * out[0..n] = B(i,n,x), i = 0..n. `out` needs n+1 entries; x may lie outside
+ * [0,1] (the polynomials are evaluated as they are). Returns out.
+ */
+export function bernsteinBasis(out: Float64Array, n: number, x: number): Float64Array {
+  const y = 1 - x;
+  out[0] = 1;
+  for (let j = 1; j <= n; j++) {
+    let saved = 0;
+    for (let i = 0; i < j; i++) {
+      const b = out[i];
+      out[i] = saved + y * b;
+      saved = x * b;
+    }
+    out[j] = saved;
+  }
+  return out;
+}
+
+/**
+ * out[i] = B(i,n,x) and dout[i] = d/dx B(i,n,x), i = 0..n (n >= 1). `out` and
+ * `dout` need n+1 entries each and must be different arrays.
+ */
+export function bernsteinBasisAndDerivative(out: Float64Array, dout: Float64Array, n: number, x: number): void {
+  bernsteinBasis(out, n - 1, x);
+  // derivative from the degree n-1 row
+  dout[0] = -n * out[0];
+  for (let i = 1; i < n; i++) dout[i] = n * (out[i - 1] - out[i]);
+  dout[n] = n * out[n - 1];
+  // one more step of the recurrence to reach degree n
+  const y = 1 - x;
+  let saved = 0;
+  for (let i = 0; i < n; i++) {
+    const b = out[i];
+    out[i] = saved + y * b;
+    saved = x * b;
+  }
+  out[n] = saved;
+}
+
+/**
+ * Entry [a][i] of the Bernstein-to-monomial matrix of degree n: the
+ * coefficient of x^a in B(i,n,x), C(n,a) C(a,i) (-1)^(a-i) for i <= a, else 0.
+ * So sum_i B(i,n,x) P_i = sum_a x^a (sum_i M[a][i] P_i).
+ */
+export function powerBasisEntry(n: number, a: number, i: number): number {
+  if (i > a) return 0;
+  const v = binomial(n, a) * binomial(a, i);
+  return (a - i) & 1 ? -v : v;
+}

@@ -1,0 +1,325 @@
+/**
+ * FFDJob: deforms a batch of vertices (and optionally their normals) with one
+ * Bézier volume. The per-frame operation of a bone lattice (paper section 3):
+ *
+ *   q   = toVolume · p                      (e.g. inverse bone world matrix, eq. 1)
+ *   q'  = q + w (X(q) - q)                  (X: the volume's map; w: blend weight, default 1)
+ *   p'  = fromVolume · q'                   (e.g. the bone world matrix)
+ *   n'  = normalize((A_from Jw A_to)^-T n)  Jw = I + w (dX/dq - I), A_*: the matrices' 3x3 parts
+ *
+ * Vertices outside the box are left exactly as they are (copied when the
+ * output is another array), and so are their normals. That assumes
+ * fromVolume = toVolume^-1 (the usual pair); the job does not check it.
+ *
+ * Two paths (`precision`):
+ * - 'f32' (default): the fast path. Generated kernel per degree triple, Horner
+ *   on the power-basis form of the lattice's displacement from rest, computed
+ *   in run() into job-owned scratch (once per run). Meant for Float32Array
+ *   positions and control points (the packed buffer a shader reads); any
+ *   element type works.
+ * - 'f64': reference grade. Factored Bernstein sums, float64 throughout.
+ * Both compute in float64 (JS arithmetic); see kernels.ts for the design note.
+ *
+ * Ownership: the job keeps references to the arrays it is given and writes
+ * only positionsOut / normalsOut (only the processed vertices: those in
+ * `indices`, or all `count`). positionsOut may be positionsIn (in place),
+ * normalsOut may be normalsIn; no other overlap is allowed (validate checks).
+ * run() allocates nothing once the kernel for its degree/variant exists
+ * (first run of a new combination generates and caches it; scratch grows
+ * when a larger degree is seen).
+ */
+import { ElasticFFDError } from '../errors.ts';
+import { powerBasisEntry } from './bernstein.ts';
+import {
+  GenericScratch, KERNEL_CHUNK, P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO, PARAMS_LENGTH,
+  genericKernel, getGeneratedKernel, kernelKey, type FFDKernel, type IndexArray, type KernelVariant, type PositionArray,
+} from './kernels.ts';
+import { det3, cofactor3 } from './mat3.ts';
+import { FFD_INSIDE_TOLERANCE, controlPointCount, validateVolume, type BezierVolume } from './volume.ts';
+
+export interface FFDOptions {
+  /** 'f32': fast generated kernel (default); 'f64': reference-grade Bernstein path. */
+  precision: 'f64' | 'f32';
+  /** Inside tolerance in local coordinates (fraction of the box size), >= 0. */
+  tolerance: number;
+}
+
+export const FFD_DEFAULTS: Readonly<FFDOptions> = Object.freeze({ precision: 'f32', tolerance: FFD_INSIDE_TOLERANCE });
+
+const MAT3 = new Float64Array(9);
+const COF = new Float64Array(9);
+
+function isPositionArray(a: unknown): a is PositionArray {
+  return a instanceof Float32Array || a instanceof Float64Array;
+}
+
+function overlaps(a: ArrayBufferView, b: ArrayBufferView): boolean {
+  if (a.buffer !== b.buffer) return false;
+  return a.byteOffset < b.byteOffset + b.byteLength && b.byteOffset < a.byteOffset + a.byteLength;
+}
+
+export class FFDJob {
+  /** The lattice; its space is "the volume's space". */
+  volume: BezierVolume | null = null;
+  /** 3 per vertex, input space (volume's space when toVolume is null). */
+  positionsIn: Float32Array | Float64Array | null = null;
+  /** 3 per vertex, same space as positionsIn; may be the same array (in place). */
+  positionsOut: Float32Array | Float64Array | null = null;
+  /** Vertex count of the arrays (each holds exactly 3 * count numbers). */
+  count = 0;
+  /** Optional subset of vertices (each < count); only those are read and written. */
+  indices: Uint32Array | Int32Array | null = null;
+  /** Optional, 3 per vertex, same space as positionsIn; deformed with the blended Jacobian. */
+  normalsIn: Float32Array | Float64Array | null = null;
+  /** Set together with normalsIn; may alias it. Written normalised. */
+  normalsOut: Float32Array | Float64Array | null = null;
+  /** Optional 4x4 column-major affine: input space -> volume's space. Set together with fromVolume. */
+  toVolume: Float64Array | null = null;
+  /** Optional 4x4 column-major affine: volume's space -> output space (normally toVolume^-1). */
+  fromVolume: Float64Array | null = null;
+  /** Optional weight per processed vertex in [0, 1]: blend[q] for indices[q], or for vertex q when no indices. */
+  blend: Float32Array | null = null;
+  precision: 'f64' | 'f32';
+  /** Inside tolerance, local units (see FFD_INSIDE_TOLERANCE). */
+  tolerance: number;
+  /** Output of run(): how many processed vertices were inside the box. */
+  insideCount = 0;
+  /**
+   * Output of run(): the kernel used, 'generated' (power basis, the fast
+   * path) or 'generic' (Bernstein loops: precision 'f64', or 'f32' where
+   * kernel generation is unavailable or the lattice too large for it).
+   */
+  lastPath: 'generated' | 'generic' | null = null;
+
+  // ---- job-owned scratch (never shared; sized for the largest degree seen) ----
+  /** Per-run parameters (kernels.ts layout). */
+  private readonly params = new Float64Array(PARAMS_LENGTH);
+  /** Displacement from rest, Bernstein coefficients, volume's space. */
+  private disp = new Float64Array(0);
+  /** Power-basis coefficients and a pass buffer. */
+  private coef = new Float64Array(0);
+  private tmp = new Float64Array(0);
+  private readonly generic = new GenericScratch();
+  private readonly variant: KernelVariant = { normals: false, indices: false, blend: false, transform: false };
+  private kernel: FFDKernel | null = null;
+  private kernelKeyValue = -1;
+
+  constructor(options: Partial<FFDOptions> = {}) {
+    this.precision = options.precision ?? FFD_DEFAULTS.precision;
+    this.tolerance = options.tolerance ?? FFD_DEFAULTS.tolerance;
+  }
+
+  /** O(1) checks run() makes too: presence, types and lengths. */
+  private checkShapes(): void {
+    const v = this.volume;
+    if (v === null || typeof v !== 'object') throw new ElasticFFDError('FFDJob.volume', 'expected a BezierVolume, got null');
+    const d = v.degree;
+    if (!Array.isArray(d) || d.length !== 3) throw new ElasticFFDError('FFDJob.volume.degree', 'expected [l, m, n]');
+    for (let a = 0; a < 3; a++) {
+      if (!Number.isInteger(d[a]) || d[a] < 1 || d[a] > 8) throw new ElasticFFDError(`FFDJob.volume.degree[${a}]`, `expected an integer from 1 to 8, got ${d[a]}`);
+    }
+    const ncp = controlPointCount(d) * 3;
+    if (!isPositionArray(v.controlPoints) || v.controlPoints.length !== ncp) {
+      throw new ElasticFFDError('FFDJob.volume.controlPoints', `expected a Float32Array or Float64Array of ${ncp} numbers for degree [${d.join(', ')}], got ${v.controlPoints?.length}`);
+    }
+    if (!(v.origin?.length === 3)) throw new ElasticFFDError('FFDJob.volume.origin', 'expected 3 numbers');
+    if (!(v.axes?.length === 9)) throw new ElasticFFDError('FFDJob.volume.axes', 'expected 9 numbers');
+    if (!(v.size?.length === 3)) throw new ElasticFFDError('FFDJob.volume.size', 'expected 3 numbers');
+    const count = this.count;
+    if (!Number.isInteger(count) || count < 0) throw new ElasticFFDError('FFDJob.count', `expected a vertex count (integer >= 0), got ${count}`);
+    if (!isPositionArray(this.positionsIn)) throw new ElasticFFDError('FFDJob.positionsIn', 'expected a Float32Array or Float64Array');
+    if (!isPositionArray(this.positionsOut)) throw new ElasticFFDError('FFDJob.positionsOut', 'expected a Float32Array or Float64Array');
+    if (this.positionsIn.length !== count * 3) throw new ElasticFFDError('FFDJob.positionsIn', `expected 3 * count = ${count * 3} numbers, got ${this.positionsIn.length}`);
+    if (this.positionsOut.length !== count * 3) throw new ElasticFFDError('FFDJob.positionsOut', `expected 3 * count = ${count * 3} numbers, got ${this.positionsOut.length}`);
+    const idx = this.indices;
+    if (idx !== null && !(idx instanceof Uint32Array || idx instanceof Int32Array)) throw new ElasticFFDError('FFDJob.indices', 'expected a Uint32Array, an Int32Array or null');
+    const processed = idx !== null ? idx.length : count;
+    if (this.blend !== null) {
+      if (!(this.blend instanceof Float32Array)) throw new ElasticFFDError('FFDJob.blend', 'expected a Float32Array or null');
+      if (this.blend.length !== processed) {
+        throw new ElasticFFDError('FFDJob.blend', `expected one weight per processed vertex (${processed}, ${idx !== null ? 'indices.length' : 'count'}), got ${this.blend.length}`);
+      }
+    }
+    if ((this.normalsIn === null) !== (this.normalsOut === null)) throw new ElasticFFDError(this.normalsIn === null ? 'FFDJob.normalsIn' : 'FFDJob.normalsOut', 'normalsIn and normalsOut go together: set both or neither');
+    if (this.normalsIn !== null) {
+      if (!isPositionArray(this.normalsIn) || this.normalsIn.length !== count * 3) throw new ElasticFFDError('FFDJob.normalsIn', `expected a Float32Array or Float64Array of 3 * count = ${count * 3} numbers`);
+      if (!isPositionArray(this.normalsOut) || this.normalsOut.length !== count * 3) throw new ElasticFFDError('FFDJob.normalsOut', `expected a Float32Array or Float64Array of 3 * count = ${count * 3} numbers`);
+    }
+    if ((this.toVolume === null) !== (this.fromVolume === null)) throw new ElasticFFDError(this.toVolume === null ? 'FFDJob.toVolume' : 'FFDJob.fromVolume', 'toVolume and fromVolume go together: set both or neither');
+    if (this.toVolume !== null && !(this.toVolume.length === 16)) throw new ElasticFFDError('FFDJob.toVolume', 'expected a 4x4 column-major matrix (16 numbers)');
+    if (this.fromVolume !== null && !(this.fromVolume.length === 16)) throw new ElasticFFDError('FFDJob.fromVolume', 'expected a 4x4 column-major matrix (16 numbers)');
+    if (this.precision !== 'f32' && this.precision !== 'f64') throw new ElasticFFDError('FFDJob.precision', `expected 'f32' or 'f64', got ${JSON.stringify(this.precision)}`);
+    if (!(this.tolerance >= 0 && this.tolerance < Infinity)) throw new ElasticFFDError('FFDJob.tolerance', `expected a finite number >= 0, got ${this.tolerance}`);
+  }
+
+  /**
+   * Full check of every field (O(indices + control points)): shapes, the
+   * volume (finite, sizes > 0, orthonormal axes), index range, blend weights
+   * in [0, 1], finite affine matrices, no forbidden aliasing. Throws
+   * ElasticFFDError naming the field (and index) at fault. Call it after
+   * setting the job up or changing its arrays; run() only repeats the O(1) checks.
+   */
+  validate(): void {
+    this.checkShapes();
+    validateVolume(this.volume as BezierVolume, 'FFDJob.volume');
+    const count = this.count;
+    const idx = this.indices;
+    if (idx !== null) {
+      for (let q = 0; q < idx.length; q++) {
+        const i = idx[q];
+        if (!(i >= 0 && i < count)) throw new ElasticFFDError(`FFDJob.indices[${q}]`, `expected a vertex index from 0 to ${count - 1}, got ${i}`);
+      }
+    }
+    const blend = this.blend;
+    if (blend !== null) {
+      for (let q = 0; q < blend.length; q++) {
+        if (!(blend[q] >= 0 && blend[q] <= 1)) throw new ElasticFFDError(`FFDJob.blend[${q}]`, `expected a weight in [0, 1], got ${blend[q]}`);
+      }
+    }
+    for (const [name, m] of [['toVolume', this.toVolume], ['fromVolume', this.fromVolume]] as const) {
+      if (m === null) continue;
+      for (let i = 0; i < 16; i++) {
+        if (!Number.isFinite(m[i])) throw new ElasticFFDError(`FFDJob.${name}[${i}]`, `expected a finite number, got ${m[i]}`);
+      }
+      if (Math.abs(m[3]) > 1e-12 || Math.abs(m[7]) > 1e-12 || Math.abs(m[11]) > 1e-12 || Math.abs(m[15] - 1) > 1e-12) {
+        throw new ElasticFFDError(`FFDJob.${name}`, 'expected an affine matrix (bottom row 0, 0, 0, 1; entries 3, 7, 11, 15)');
+      }
+    }
+    const pin = this.positionsIn as PositionArray, pout = this.positionsOut as PositionArray;
+    if (pin !== pout && overlaps(pin, pout)) throw new ElasticFFDError('FFDJob.positionsOut', 'overlaps positionsIn without being the same array: use the same array (in place) or separate memory');
+    const nin = this.normalsIn, nout = this.normalsOut;
+    if (nin !== null && nout !== null) {
+      if (nin !== nout && overlaps(nin, nout)) throw new ElasticFFDError('FFDJob.normalsOut', 'overlaps normalsIn without being the same array');
+      if (overlaps(nout, pin) || overlaps(nout, pout)) throw new ElasticFFDError('FFDJob.normalsOut', 'overlaps the positions');
+      if (overlaps(pout, nin)) throw new ElasticFFDError('FFDJob.positionsOut', 'overlaps normalsIn');
+    }
+  }
+
+  /** Fills params and disp (and coef for the fast path) from the current fields. */
+  private prepare(volume: BezierVolume, fast: boolean): void {
+    const P = this.params;
+    const o = volume.origin, ax = volume.axes, sz = volume.size;
+    const to = this.toVolume, from = this.fromVolume;
+    for (let c = 0; c < 4; c++) {
+      for (let r = 0; r < 3; r++) {
+        P[P_TO + c * 3 + r] = to !== null ? to[c * 4 + r] : (c === r ? 1 : 0);
+        P[P_FROM + c * 3 + r] = from !== null ? from[c * 4 + r] : (c === r ? 1 : 0);
+      }
+    }
+    for (let a = 0; a < 3; a++) { P[P_ORIGIN + a] = o[a]; P[P_SIZE + a] = sz[a]; }
+    for (let i = 0; i < 9; i++) P[P_AXES + i] = ax[i];
+    for (let a = 0; a < 3; a++) for (let c = 0; c < 3; c++) P[P_S + a * 3 + c] = ax[a * 3 + c] / sz[a];
+    let sign = 1;
+    for (let mi = 0; mi < 2; mi++) {
+      const base = mi === 0 ? P_TO : P_FROM;
+      for (let i = 0; i < 9; i++) MAT3[i] = P[base + i];
+      cofactor3(COF, MAT3);
+      for (let i = 0; i < 9; i++) P[(mi === 0 ? P_COF_TO : P_COF_FROM) + i] = COF[i];
+      if (det3(MAT3) < 0) sign = -sign;
+    }
+    P[P_SIGN] = sign;
+    P[P_LO] = -this.tolerance;
+    P[P_HI] = 1 + this.tolerance;
+
+    // displacement D = P - R (R: rest grid, same formula as restControlPoints)
+    const l = volume.degree[0], m = volume.degree[1], n = volume.degree[2];
+    const N = controlPointCount(volume.degree) * 3;
+    if (this.disp.length < N) {
+      this.disp = new Float64Array(N);
+      this.coef = new Float64Array(N);
+      this.tmp = new Float64Array(N);
+    }
+    const D = this.disp, cp = volume.controlPoints;
+    let p = 0;
+    for (let i = 0; i <= l; i++) {
+      const fi = (i / l) * sz[0];
+      for (let j = 0; j <= m; j++) {
+        const fj = (j / m) * sz[1];
+        for (let k = 0; k <= n; k++) {
+          const fk = (k / n) * sz[2];
+          D[p] = cp[p] - (o[0] + fi * ax[0] + fj * ax[3] + fk * ax[6]);
+          D[p + 1] = cp[p + 1] - (o[1] + fi * ax[1] + fj * ax[4] + fk * ax[7]);
+          D[p + 2] = cp[p + 2] - (o[2] + fi * ax[2] + fj * ax[5] + fk * ax[8]);
+          p += 3;
+        }
+      }
+    }
+    if (!fast) return;
+    // power basis, one axis at a time: coef[a][b][c] = Σ M_l[a][i] M_m[b][j] M_n[c][k] D[i][j][k]
+    const T = this.tmp, C = this.coef;
+    const m1 = m + 1, n1 = n + 1;
+    for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let c = 0; c <= n; c++) {
+      let x = 0, y = 0, z = 0;
+      for (let k = 0; k <= c; k++) {
+        const e = powerBasisEntry(n, c, k), q = ((i * m1 + j) * n1 + k) * 3;
+        x += e * D[q]; y += e * D[q + 1]; z += e * D[q + 2];
+      }
+      const r = ((i * m1 + j) * n1 + c) * 3;
+      T[r] = x; T[r + 1] = y; T[r + 2] = z;
+    }
+    for (let i = 0; i <= l; i++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
+      let x = 0, y = 0, z = 0;
+      for (let j = 0; j <= b; j++) {
+        const e = powerBasisEntry(m, b, j), q = ((i * m1 + j) * n1 + c) * 3;
+        x += e * T[q]; y += e * T[q + 1]; z += e * T[q + 2];
+      }
+      const r = ((i * m1 + b) * n1 + c) * 3;
+      C[r] = x; C[r + 1] = y; C[r + 2] = z;
+    }
+    for (let a = 0; a <= l; a++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
+      let x = 0, y = 0, z = 0;
+      for (let i = 0; i <= a; i++) {
+        const e = powerBasisEntry(l, a, i), q = ((i * m1 + b) * n1 + c) * 3;
+        x += e * C[q]; y += e * C[q + 1]; z += e * C[q + 2];
+      }
+      const r = ((a * m1 + b) * n1 + c) * 3;
+      T[r] = x; T[r + 1] = y; T[r + 2] = z;
+    }
+    // result is in T: swap so that coef holds it
+    this.tmp = C;
+    this.coef = T;
+  }
+
+  /**
+   * Deforms the processed vertices (and normals) into the output arrays.
+   * Returns insideCount. Throws ElasticFFDError before writing anything when
+   * a field has the wrong shape (O(1) checks; see validate for the full ones).
+   */
+  run(): number {
+    this.checkShapes();
+    const volume = this.volume as BezierVolume;
+    const pin = this.positionsIn as PositionArray, pout = this.positionsOut as PositionArray;
+    const idx: IndexArray | null = this.indices;
+    const nin = this.normalsIn, nout = this.normalsOut;
+    const v = this.variant;
+    v.normals = nin !== null;
+    v.indices = idx !== null;
+    v.blend = this.blend !== null;
+    v.transform = this.toVolume !== null;
+    const l = volume.degree[0], m = volume.degree[1], n = volume.degree[2];
+    const processed = idx !== null ? idx.length : this.count;
+    let kernel: FFDKernel | null = null;
+    if (this.precision === 'f32') {
+      const key = kernelKey(l, m, n, v, pin, pout, idx, nin, nout);
+      if (key !== this.kernelKeyValue) {
+        this.kernel = getGeneratedKernel(key, l, m, n, v);
+        this.kernelKeyValue = key;
+      }
+      kernel = this.kernel;
+    }
+    this.prepare(volume, kernel !== null);
+    let inside = 0;
+    if (kernel !== null) {
+      const C = this.coef, P = this.params, blend = this.blend;
+      for (let q0 = 0; q0 < processed; q0 += KERNEL_CHUNK) {
+        inside += kernel(C, P, pin, pout, q0, Math.min(processed, q0 + KERNEL_CHUNK), idx, blend, nin, nout);
+      }
+    } else {
+      inside = genericKernel(l, m, n, v, this.generic, this.disp, this.params, pin, pout, processed, idx, this.blend, nin, nout);
+    }
+    this.insideCount = inside;
+    this.lastPath = kernel !== null ? 'generated' : 'generic';
+    return inside;
+  }
+
+}
