@@ -25,7 +25,7 @@ export type { BuiltinPart } from './tube.ts';
 export interface BuiltinOptions {
   /**
    * Vertices around each arm ring (the body gets 5/6 of it, legs and shoes
-   * about 5/12 rounded to an even number, eyes 1/3). Also sets the ring
+   * about 5/12 rounded to an even number, eyes 1/2.4). Also sets the ring
    * density of the parts other than the forearms. Integer, 8..128.
    */
   segments: number;
@@ -35,7 +35,7 @@ export interface BuiltinOptions {
   armAngle: number;
 }
 
-/** Defaults: 2,646 vertices, 5,256 triangles (the paper's model: 2,552 and 4,895). */
+/** Defaults: 2,682 vertices, 5,328 triangles (the paper's model: 2,552 and 4,895). */
 export const BUILTIN_DEFAULTS: Readonly<BuiltinOptions> = Object.freeze({
   segments: 24,
   forearmRings: 20,

@@ -58,7 +58,7 @@ export function partCounts(segments: number, forearmRings: number): PartCounts {
     segments,
     bodySegments: Math.max(8, Math.round((segments * 5) / 6)),
     legSegments: 2 * Math.max(4, Math.round((segments * 5) / 24)),
-    eyeSegments: Math.max(6, Math.round(segments / 3)),
+    eyeSegments: Math.max(8, Math.round(segments / 2.4)),
     upperArmRings: Math.max(3, Math.round((segments * 5) / 24)),
     forearmRings,
     handRings: sixth,
@@ -66,7 +66,7 @@ export function partCounts(segments: number, forearmRings: number): PartCounts {
     thighRings: sixth,
     shinRings: sixth,
     shoeRings: sixth,
-    eyeRings: sixth,
+    eyeRings: Math.max(5, Math.round(segments / 5)),
     bodySpacing: 0.96 / segments,
   };
 }
@@ -360,10 +360,10 @@ function shoeTube(c: PartCounts, side: 'L' | 'R'): TubeSpec {
 /** A sphere looking out of the head, pupil at its front pole; rigid to the head. */
 function eyeTube(c: PartCounts, side: 'L' | 'R'): TubeSpec {
   const sx = side === 'L' ? 1 : -1;
-  const r = 0.034;
-  const centre: V3 = [sx * 0.064, P.headCentreY + 0.03, 0.138];
-  const l = Math.hypot(sx * 0.35, 0.1, 1);
-  const t: V3 = [(sx * 0.35) / l, 0.1 / l, 1 / l];
+  const r = 0.036;
+  const centre: V3 = [sx * 0.066, P.headCentreY + 0.03, 0.142];
+  const l = Math.hypot(sx * 0.12, 0.05, 1);
+  const t: V3 = [(sx * 0.12) / l, 0.05 / l, 1 / l];
   const f = boneFrame(t); // f.y = t
   const u = f.z, v = f.x; // u x v = t
   const head: Influence = { bones: [idx('head')], weights: [1] };
@@ -381,7 +381,7 @@ function eyeTube(c: PartCounts, side: 'L' | 'R'): TubeSpec {
     end: { point: add(centre, t, r), influence: head },
     color: (p) => {
       const a = ((p[0] - centre[0]) * t[0] + (p[1] - centre[1]) * t[1] + (p[2] - centre[2]) * t[2]) / r;
-      return a > 0.7 ? BUILTIN_COLORS.pupil : BUILTIN_COLORS.eyeWhite;
+      return a > 0.8 ? BUILTIN_COLORS.pupil : BUILTIN_COLORS.eyeWhite;
     },
   };
 }
