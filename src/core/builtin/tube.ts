@@ -15,7 +15,7 @@
  */
 import type { V3 } from './skeleton.ts';
 
-export type RGB = [number, number, number];
+export type RGB = readonly [number, number, number];
 
 /** Skin influences of a vertex: up to 4 bones, weights summing to 1. */
 export interface Influence {

@@ -257,7 +257,7 @@ describe('builtin mesh', () => {
   it('colours every vertex in 0..1: skin on forearms and hands, shoe colours on the (rigid) shoes', () => {
     const c = mesh.colors!;
     for (let i = 0; i < c.length; i++) { expect(c[i]).toBeGreaterThanOrEqual(0); expect(c[i]).toBeLessThanOrEqual(1); }
-    const is = (v: number, rgb: number[]) => rgb.every((x, k) => Math.abs(c[3 * v + k] - x) < 1e-6);
+    const is = (v: number, rgb: readonly number[]) => rgb.every((x, k) => Math.abs(c[3 * v + k] - x) < 1e-6);
     for (let v = 0; v < nv; v++) {
       if (weightOf(model, v, [bone('forearm.L'), bone('hand.L'), bone('hand.R')]) >= 0.5) expect(is(v, BUILTIN_COLORS.skin)).toBe(true);
     }
