@@ -192,8 +192,8 @@ describe('FFDJob positions', () => {
   it('applies toVolume / fromVolume: out = M F(M^-1 p) for a bone matrix M', () => {
     const v = randomVolume([2, 4, 3], 11);
     const q = Math.hypot(0.3, -0.2, 0.5, 0.787);
-    const M = mat4.fromRotationTranslationScale(mat4.create(), [0.3 / q, -0.2 / q, 0.5 / q, 0.787 / q], [1, -2, 0.5], [1.3, 1.3, 1.3]);
-    const Minv = mat4.invert(mat4.create(), M)!;
+    const M = <Float64Array>mat4.fromRotationTranslationScale(mat4.create(), [0.3 / q, -0.2 / q, 0.5 / q, 0.787 / q], [1, -2, 0.5], [1.3, 1.3, 1.3]);
+    const Minv = mat4.invert(mat4.create(), M) as Float64Array;
     const local = randomPoints(v, 25, 7);
     const world = new Float64Array(local.length);
     for (let k = 0; k < 25; k++) world.set(mat4.transformPoint(new Float64Array(3), M, vertex(local, k)), k * 3);
@@ -252,8 +252,8 @@ describe('FFDJob normals', () => {
   it('with blend and matrices: n\' = normalize((A_from (I + w (J - I)) A_to)^-T n)', () => {
     const v = randomVolume([3, 3, 3], 13, 'f32', 0.15);
     const ql = Math.hypot(0.2, 0.5, -0.3, 0.8); // a general rotation, non-uniform scale
-    const M = mat4.fromRotationTranslationScale(mat4.create(), [0.2 / ql, 0.5 / ql, -0.3 / ql, 0.8 / ql], [0.2, 0.1, -3], [0.8, 1.1, 1.4]);
-    const Minv = mat4.invert(mat4.create(), M)!;
+    const M = <Float64Array>mat4.fromRotationTranslationScale(mat4.create(), [0.2 / ql, 0.5 / ql, -0.3 / ql, 0.8 / ql], [0.2, 0.1, -3], [0.8, 1.1, 1.4]);
+    const Minv = mat4.invert(mat4.create(), M) as Float64Array;
     const local = randomPoints(v, 30, 14);
     const world = new Float32Array(local.length);
     for (let k = 0; k < 30; k++) world.set(mat4.transformPoint(new Float64Array(3), M, vertex(local, k)), k * 3);
