@@ -23,6 +23,6 @@ export async function loadCharacterSource(file: string | null, rigFile: string |
   if (!file) {
     return { label: 'built-in character', model: createBuiltinCharacter(), rig: BUILTIN_RIG, vertexLists: new Map(), notes: [], file: null };
   }
-  const { loadGltfCharacter } = await import('./gltf-source.ts');
+  const { loadGltfCharacter } = await import('../src/io/load-character.ts');
   return loadGltfCharacter(file, rigFile);
 }

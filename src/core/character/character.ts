@@ -61,6 +61,14 @@ export interface Limb {
   restReachLength: number;
   /** Sum of the rest lengths of the elastic segments, world units. */
   elasticLength: number;
+  /**
+   * Index in the chain of the limb's own root: the first joint no other limb
+   * shares (the shoulder of an arm whose chain starts at the spine). Reach is
+   * measured from there; the shared joints only lean.
+   */
+  ownRoot: number;
+  /** Per chain joint: 1 if another limb's chain has it too. */
+  shared: Uint8Array;
 }
 
 export class Character {
@@ -82,6 +90,7 @@ export class Character {
   private readonly skinning = new SkinningJob();
   private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
   private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
+  private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
   private readonly v = new Float64Array(3);
   private readonly w = new Float64Array(3);
   private readonly q = new Float64Array(4);
@@ -137,9 +146,12 @@ export class Character {
       if (desc.effectorOffset) chain.effectorOffset.set(desc.effectorOffset);
       else { sk.localTail(this.v, eff); vec3.scale(chain.effectorOffset, this.v, 0.5); }
       for (const n of desc.elastic) if (!desc.chain.includes(n)) throw new ElasticFFDError(`${where}.elastic`, `bone '${n}' is not in the chain`);
+      const sharedMask = Uint8Array.from(desc.chain.map((n) => ((shared.get(sk.boneIndex(n)) ?? 0) > 1 ? 1 : 0)));
+      let ownRoot = sharedMask.indexOf(0);
+      if (ownRoot < 0 || ownRoot >= desc.chain.length - 1) ownRoot = 0;
       this.limbs.push({
         name: desc.name, chain, elastic: [], target: null, ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1,
-        residual: 0, reached: false, settling: false, restReachLength: 0, elasticLength: 0,
+        residual: 0, reached: false, settling: false, restReachLength: 0, elasticLength: 0, ownRoot, shared: sharedMask,
       });
     });
     this.buildLattices();
@@ -185,7 +197,7 @@ export class Character {
       const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
       const lat = new BoneLattice(sk, this.mesh, {
         bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps },
+        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
         inertia: o.inertia,
       }, where);
       lat.job.count = this.vertexCount;
@@ -208,7 +220,7 @@ export class Character {
     for (const limb of this.limbs) {
       const j = limb.chain.joints;
       let reach = 0;
-      for (let i = 1; i < j.length; i++) reach += vec3.distance(sk.jointPosition(this.v, j[i - 1]), sk.jointPosition(this.w, j[i]));
+      for (let i = limb.ownRoot + 1; i < j.length; i++) reach += vec3.distance(sk.jointPosition(this.v, j[i - 1]), sk.jointPosition(this.w, j[i]));
       sk.jointPosition(this.v, j[j.length - 1]);
       effectorPosition(this.w, sk, limb.chain);
       reach += vec3.distance(this.v, this.w);
@@ -249,7 +261,7 @@ export class Character {
       return;
     }
     for (const l of this.lattices) {
-      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps });
+      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps, sleepEnergy: next.sleepEnergy });
       l.inertia = next.inertia;
       l.springs.wake();
     }
@@ -300,12 +312,14 @@ export class Character {
     return out;
   }
 
+  /** World position of the limb's own root joint (the shoulder of an arm): where its reach is measured from. */
   chainRoot<T extends Float64Array | number[]>(out: T, limb: number): T {
-    this.skeleton.jointPosition(out, this.limbs[limb].chain.joints[0]);
+    const l = this.limbs[limb];
+    this.skeleton.jointPosition(out, l.chain.joints[l.ownRoot]);
     return out;
   }
 
-  /** Reach at rest length (straight chain), world units. */
+  /** Reach from chainRoot at rest length (straight, not counting the lean of shared joints), world units. */
   restReach(limb: number): number {
     return this.limbs[limb].restReachLength;
   }
@@ -370,7 +384,7 @@ export class Character {
         this.relax(limb, 1 - Math.exp(-o.releaseSpeed * ease));
         limb.stretchTarget = 1;
       }
-      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent);
+      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
     }
 
     // 3. springs
@@ -424,7 +438,9 @@ export class Character {
   private solveLimb(limb: Limb): void {
     const sk = this.skeleton, o = this.options;
     const tol = o.ikTolerance * limb.restReachLength;
-    const ccd = { iterations: o.ikIterations, tolerance: tol };
+    const ccd = this.ccdOptions;
+    ccd.iterations = o.ikIterations;
+    ccd.tolerance = tol;
     const first = limb.chain.joints[0];
     const end = sk.subtreeEnd[first];
     let lambda = 1;
@@ -442,10 +458,11 @@ export class Character {
     limb.stretchTarget = lambda;
   }
 
-  /** Turns a released chain back toward its rest rotations by fraction t. */
+  /** Turns a released chain back toward its rest rotations by fraction t (not the joints a reaching limb shares). */
   private relax(limb: Limb, t: number): void {
     const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, q = this.q;
     for (let i = 0; i < j.length; i++) {
+      if (limb.shared[i] && this.usedByReachingLimb(j[i])) continue;
       const o = j[i] * 4;
       q[0] = r[o]; q[1] = r[o + 1]; q[2] = r[o + 2]; q[3] = r[o + 3];
       slerpInto(q, q, this.restPose, o, t);
@@ -453,9 +470,20 @@ export class Character {
     }
   }
 
+  private usedByReachingLimb(bone: number): boolean {
+    for (let k = 0; k < this.limbs.length; k++) {
+      const other = this.limbs[k];
+      if (!other.target) continue;
+      const j = other.chain.joints;
+      for (let i = 0; i < j.length; i++) if (j[i] === bone) return true;
+    }
+    return false;
+  }
+
   private limbAtRest(limb: Limb): boolean {
     const r = this.skeleton.localRotations, j = limb.chain.joints;
     for (let i = 0; i < j.length; i++) {
+      if (limb.shared[i] && this.usedByReachingLimb(j[i])) continue;
       const o = j[i] * 4;
       const d = Math.abs(r[o] * this.restPose[o] + r[o + 1] * this.restPose[o + 1] + r[o + 2] * this.restPose[o + 2] + r[o + 3] * this.restPose[o + 3]);
       if (d < 1 - 1e-8) return false;

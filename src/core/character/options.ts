@@ -38,6 +38,12 @@ export interface CharacterOptions {
   reachedTolerance: number;
   /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
   inertia: number;
+  /**
+   * The springs of a lattice sleep when their energy (unit mass, summed over
+   * its control points) falls below sleepEnergy · (bone length)²: about
+   * 1e-6 means motion well under a thousandth of the bone length.
+   */
+  sleepEnergy: number;
   /** Time scale (slow motion < 1). */
   timeScale: number;
 }
@@ -59,5 +65,6 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   ikTolerance: 1e-4,
   reachedTolerance: 0.02,
   inertia: 0.6,
+  sleepEnergy: 1e-6,
   timeScale: 1,
 } as CharacterOptions);

@@ -159,12 +159,15 @@ export class BoneLattice {
    * Sets the spring targets to the stretch map with factor `lambda` and volume
    * exponent `exponent` (0 = no squash). Recomputes only when they changed.
    */
-  setStretchTarget(lambda: number, exponent: number): void {
+  setStretchTarget(lambda: number, exponent: number, step = false): void {
     const c = squashCoefficient(lambda, exponent);
     if (lambda === this.stretchTarget && c === this.squash) return;
     this.stretchTarget = lambda;
     this.squash = c;
     this.writeTargets();
+    // A step (a release): the springs see the new targets from the start of
+    // the frame, not a ramp over it, so the snap-back is the same at any frame rate.
+    if (step) this.springs.jumpTargets();
   }
 
   private writeTargets(): void {

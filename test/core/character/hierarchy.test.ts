@@ -35,7 +35,8 @@ describe('hierarchy of deformations', () => {
     // the hand's lattice rides on the hand bone: its frame moved by the same 0.2 m, not rotated
     const after = ch.skeleton.world.subarray(handBone * 16, handBone * 16 + 16);
     for (let i = 0; i < 12; i++) expect(after[i]).toBeCloseTo(handLatticeBefore[i], 12);
-    expect(after[12] - handLatticeBefore[12]).toBeCloseTo(0.2, 9);
+    // (control points are packed as float32: exact to ~1e-8 m)
+    expect(after[12] - handLatticeBefore[12]).toBeCloseTo(0.2, 7);
     // the upper arm and the body are untouched
     for (const part of ['upper', 'body'] as const) {
       const [a, b] = model.parts[part];

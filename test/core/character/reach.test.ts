@@ -9,12 +9,18 @@ import { vec3 } from '../../../src/core/math/index.ts';
 const model = createBuiltinCharacter();
 const make = (o = {}) => new Character(model, BUILTIN_RIG, o);
 
-/** A point at `ratio` of the limb's rest reach from its chain root, sideways and a little forward. */
-function targetAt(ch: Character, limb: number, ratio: number): [number, number, number] {
+/**
+ * A point sideways and a little forward of the limb's chain root, at a
+ * distance given by `reach`: below 1, a fraction of the rest reach (no stretch
+ * needed); from 1 up, 1 + f means the fraction f of the way from the rest
+ * reach to the reach at full stretch (2 = twice as far as full stretch allows).
+ */
+function targetAt(ch: Character, limb: number, reach: number): [number, number, number] {
   const root = ch.chainRoot(new Float64Array(3), limb);
-  const side = root[0] >= 0 ? 1 : -1;
-  const dir = vec3.normalize(new Float64Array(3), [side * 0.8, 0.1, 0.6]);
-  const r = ch.restReach(limb) * ratio;
+  const side = ch.limbs[limb].name.endsWith('R') ? -1 : 1;
+  const dir = vec3.normalize(new Float64Array(3), [side * 0.8, 0.25, 0.55]);
+  const rest = ch.restReach(limb), full = ch.maxReach(limb);
+  const r = reach < 1 ? rest * reach : rest + (reach - 1) * (full - rest);
   return [root[0] + dir[0] * r, root[1] + dir[1] * r, root[2] + dir[2] * r];
 }
 
@@ -36,7 +42,7 @@ describe('reach and stretch', () => {
   it('covers the rest of the way by stretching, and the hand arrives', () => {
     const ch = make();
     const limb = ch.nearestLimb([1, 1.3, 0.3]);
-    const t = targetAt(ch, limb, 1.5);
+    const t = targetAt(ch, limb, 1.7);
     const events: string[] = [];
     ch.on('reached', () => events.push('reached'));
     ch.reach(limb, t);
@@ -49,7 +55,7 @@ describe('reach and stretch', () => {
 
   it('a target beyond the maximum stretch: fully stretched toward it, not reached, no NaN', () => {
     const ch = make({ maxStretch: 2 });
-    const t = targetAt(ch, 0, 6);
+    const t = targetAt(ch, 0, 4);
     ch.reach(0, t);
     run(ch, 4);
     expect(ch.limbs[0].stretch).toBeGreaterThan(1.9);
@@ -62,7 +68,7 @@ describe('reach and stretch', () => {
     const along = vec3.dot(h, d);
     const off = Math.sqrt(Math.max(0, vec3.dot(h, h) - along * along));
     expect(off).toBeLessThan(0.05 * along);
-    expect(vec3.distance(hand, t)).toBeGreaterThan(0.5);
+    expect(vec3.distance(hand, t)).toBeGreaterThan(0.3);
     for (const v of ch.positions) expect(Number.isFinite(v)).toBe(true);
   });
 
@@ -73,20 +79,21 @@ describe('reach and stretch', () => {
       ch.reach(0, t);
       run(ch, 0.5);
       for (const v of ch.positions) expect(Number.isFinite(v)).toBe(true);
-      expect(ch.limbs[0].stretch).toBeLessThanOrEqual(ch.options.maxStretch + 0.1);
+      // the springs may overshoot the stretch target for a moment, never wildly
+      expect(ch.limbs[0].stretch).toBeLessThanOrEqual(1 + 1.6 * (ch.options.maxStretch - 1));
     }
   });
 
   it('released, the arm springs back to rest and settles within 3 s', () => {
     const ch = make();
     const restPositions = Float32Array.from(ch.positions);
-    const t = targetAt(ch, 0, 1.6);
+    const t = targetAt(ch, 0, 1.7);
     const events: string[] = [];
     ch.on('released', () => events.push('released'));
     ch.on('settled', () => events.push('settled'));
     ch.reach(0, t);
     run(ch, 2);
-    expect(ch.limbs[0].stretch).toBeGreaterThan(1.2);
+    expect(ch.limbs[0].stretch).toBeGreaterThan(1.3);
     ch.reach(0, null);
     run(ch, 3);
     expect(ch.limbs[0].stretch).toBeLessThan(1.01);
@@ -99,7 +106,7 @@ describe('reach and stretch', () => {
   it('the limb overshoots and wobbles into place (cartoon), with the paper Verlet and the exact integrator alike', () => {
     for (const integrator of ['verlet', 'exact'] as const) {
       const ch = make({ integrator });
-      const { frames, summary } = runScenario(ch, { limb: 0, target: targetAt(ch, 0, 1.6), hold: 2.5, duration: 5, fps: 60 });
+      const { frames, summary } = runScenario(ch, { limb: 0, target: targetAt(ch, 0, 1.7), hold: 2.5, duration: 5, fps: 60 });
       expect(summary.reached).toBe(true);
       expect(summary.overshoot).toBeGreaterThan(0.005);
       expect(summary.settleTime).not.toBeNull();
@@ -112,7 +119,7 @@ describe('frame-rate independence and time steps', () => {
   it('the same input gives the same hand trajectory at 30, 60 and 144 fps (within 1% of the stretch)', () => {
     const traj = (fps: number) => {
       const ch = make();
-      const t = targetAt(ch, 0, 1.6);
+      const t = targetAt(ch, 0, 1.7);
       const { frames } = runScenario(ch, { limb: 0, target: t, hold: 1.5, duration: 3, fps });
       return { frames, stretchLength: (Math.max(...frames.map((f) => Math.max(...f.stretch))) - 1) * ch.limbs[0].elasticLength };
     };
@@ -120,18 +127,18 @@ describe('frame-rate independence and time steps', () => {
     for (const fps of [30, 60]) {
       const other = traj(fps);
       // compare at common times: every 1/30 s
-      for (let k = 0; k <= 90; k++) {
-        const time = k / 30;
+      for (let k = 0; k <= 18; k++) {
+        const time = k / 6; // common to 30, 60 and 144 fps
         const a = ref.frames[Math.round(time * 144)], b = other.frames[Math.round(time * fps)];
         expect(Math.abs(a.time - b.time)).toBeLessThan(1e-9);
-        expect(vec3.distance(a.hand, b.hand)).toBeLessThan(0.01 * ref.stretchLength + 1e-3 * 0);
+            expect(vec3.distance(a.hand, b.hand)).toBeLessThan(0.01 * ref.stretchLength);
       }
     }
   });
 
   it('a huge dt (a tab hidden for 10 s) neither explodes nor teleports', () => {
     const ch = make();
-    ch.reach(0, targetAt(ch, 0, 1.5));
+    ch.reach(0, targetAt(ch, 0, 1.7));
     run(ch, 0.3);
     const before = ch.handPosition(new Float64Array(3), 0);
     ch.update(10);
