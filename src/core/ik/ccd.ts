@@ -38,13 +38,16 @@
  * - Degenerate cases never make NaN: a target or effector on a joint skips
  *   that joint's step; a target straight behind (opposite vectors) gives a
  *   half turn about a fixed perpendicular axis (deterministic).
- * - Cost, measured with a throwaway probe (Node 20, one shared core): a
- *   3-joint arm with a 20-bone hand below it, 16 iterations (an unreachable
- *   target, so all of them run): ~11 µs per solve; nothing allocated.
+ * - Cost, measured with a throwaway probe (Node 20, ESM, on the 2 shared
+ *   cores under a load average of ~7, so an upper bound): a 3-joint arm with
+ *   cone/hinge limits and a 20-bone hand below it, 16 iterations (an
+ *   unreachable target, so all of them run): ~21 µs per solve. No object or
+ *   array is allocated; V8 still boxes some float arguments and results of
+ *   non-inlined calls (~30 bytes per solve, measured with heapUsed).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { mat4, quat, vec3 } from '../math/index.ts';
-import type { Vec3 } from '../math/index.ts';
+import type { Quat, Vec3 } from '../math/index.ts';
 import type { Skeleton } from '../skeleton/skeleton.ts';
 
 export type JointLimit =
@@ -105,12 +108,25 @@ export interface CreateChainOptions {
 
 const EPS = 1e-12;
 
+// Math.hypot is several times slower than sqrt of the sum in V8; these run in the solver's inner loop.
+function len3(x: number, y: number, z: number): number {
+  return Math.sqrt(x * x + y * y + z * z);
+}
+/** Normalises q in place; a zero quaternion becomes the identity. */
+function qnormalize(q: Quat): Quat {
+  const l = Math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(l > 0)) { q[0] = 0; q[1] = 0; q[2] = 0; q[3] = 1; return q; }
+  const k = 1 / l;
+  q[0] *= k; q[1] *= k; q[2] *= k; q[3] *= k;
+  return q;
+}
+
 function tuple(where: string, a: unknown): [number, number, number] {
   const v = a as ArrayLike<number> | undefined;
   if (!v || v.length !== 3 || !Number.isFinite(v[0]) || !Number.isFinite(v[1]) || !Number.isFinite(v[2])) {
     throw new ElasticFFDError(where, `expected 3 finite numbers, got ${v ? Array.from(v as ArrayLike<number>).join(', ') : v}`);
   }
-  const l = Math.hypot(v[0], v[1], v[2]);
+  const l = len3(v[0], v[1], v[2]);
   if (!(l > EPS)) throw new ElasticFFDError(where, 'expected a non-zero axis');
   return [v[0] / l, v[1] / l, v[2] / l];
 }
@@ -120,7 +136,7 @@ function defaultConeAxis(out: Vec3, skeleton: Skeleton, bone: number): Vec3 {
   skeleton.localTail(out, bone);
   const s = skeleton.restScales, o = 3 * bone;
   const x = out[0] * s[o], y = out[1] * s[o + 1], z = out[2] * s[o + 2];
-  const l = Math.hypot(x, y, z);
+  const l = len3(x, y, z);
   if (!(l > EPS)) throw new ElasticFFDError(`${skeleton.where} bone ${bone} "${skeleton.names[bone]}"`, 'the bone direction vanishes under its rest scale');
   out[0] = x / l; out[1] = y / l; out[2] = z / l;
   return out;
@@ -296,10 +312,10 @@ function twistAngle(q: Float64Array, a: Float64Array | number[]): number {
 function projectCone(d: Float64Array, c: Float64Array | number[], maxAngle: number, maxTwist: number | undefined): void {
   if (d[3] < 0) { d[0] = -d[0]; d[1] = -d[1]; d[2] = -d[2]; d[3] = -d[3]; }
   const p = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
-  quat.normalize(sTw, quat.set(sTw, c[0] * p, c[1] * p, c[2] * p, d[3])); // twist (identity when undefined)
+  qnormalize(quat.set(sTw, c[0] * p, c[1] * p, c[2] * p, d[3])); // twist (identity when undefined)
   quat.multiply(sQ, d, quat.conjugate(sQ, sTw)); // swing = d * twist^-1
   if (sQ[3] < 0) { sQ[0] = -sQ[0]; sQ[1] = -sQ[1]; sQ[2] = -sQ[2]; sQ[3] = -sQ[3]; }
-  const sv = Math.hypot(sQ[0], sQ[1], sQ[2]);
+  const sv = len3(sQ[0], sQ[1], sQ[2]);
   if (2 * Math.atan2(sv, sQ[3]) > maxAngle) {
     const k = Math.sin(maxAngle / 2) / sv;
     sQ[0] *= k; sQ[1] *= k; sQ[2] *= k; sQ[3] = Math.cos(maxAngle / 2);
@@ -314,7 +330,7 @@ function projectCone(d: Float64Array, c: Float64Array | number[], maxAngle: numb
 /** Clamps the rotation in sR (bone j, rest rotation in sRest) into a cone limit, in place. */
 function clampCone(skeleton: Skeleton, limit: Extract<JointLimit, { kind: 'cone' }>, j: number): void {
   if (limit.axis !== undefined) {
-    const a = limit.axis, al = Math.hypot(a[0], a[1], a[2]) || 1;
+    const a = limit.axis, al = len3(a[0], a[1], a[2]) || 1;
     sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
   } else defaultConeAxis(sC, skeleton, j);
   quat.multiply(sD, quat.conjugate(sD, sRest), sR); // D = rest^-1 R
@@ -341,21 +357,21 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
   sB[0] = sT[0] - jx; sB[1] = sT[1] - jy; sB[2] = sT[2] - jz;
 
   const lr = skeleton.localRotations, o4 = 4 * j;
-  quat.normalize(sR, quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
+  qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
   const rr = skeleton.restRotations;
   quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
   const limit = chain.limits[k];
 
   if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
     const h = limit.axis;
-    const hl = Math.hypot(h[0], h[1], h[2]) || 1;
+    const hl = len3(h[0], h[1], h[2]) || 1;
     sAxis[0] = h[0] / hl; sAxis[1] = h[1] / hl; sAxis[2] = h[2] / hl;
     quat.rotateVec3(sHp, sRest, sAxis); // hinge axis in parent space
     const da = sA[0] * sHp[0] + sA[1] * sHp[1] + sA[2] * sHp[2];
     const db = sB[0] * sHp[0] + sB[1] * sHp[1] + sB[2] * sHp[2];
     for (let c = 0; c < 3; c++) { sA[c] -= da * sHp[c]; sB[c] -= db * sHp[c]; }
     let phi = 0;
-    if (Math.hypot(sA[0], sA[1], sA[2]) > EPS && Math.hypot(sB[0], sB[1], sB[2]) > EPS) {
+    if (len3(sA[0], sA[1], sA[2]) > EPS && len3(sB[0], sB[1], sB[2]) > EPS) {
       const cx = sA[1] * sB[2] - sA[2] * sB[1], cy = sA[2] * sB[0] - sA[0] * sB[2], cz = sA[0] * sB[1] - sA[1] * sB[0];
       phi = Math.atan2(cx * sHp[0] + cy * sHp[1] + cz * sHp[2], sA[0] * sB[0] + sA[1] * sB[1] + sA[2] * sB[2]);
     }
@@ -367,7 +383,7 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
     quat.setAxisAngle(sD, sAxis, theta);
     quat.multiply(sR, sRest, sD);
   } else {
-    const la = Math.hypot(sA[0], sA[1], sA[2]), lb = Math.hypot(sB[0], sB[1], sB[2]);
+    const la = len3(sA[0], sA[1], sA[2]), lb = len3(sB[0], sB[1], sB[2]);
     if (la > EPS && lb > EPS) {
       for (let c = 0; c < 3; c++) { sA[c] /= la; sB[c] /= lb; }
       quat.fromUnitVectors(sQ, sA, sB);
@@ -376,7 +392,7 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
     }
     if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
   }
-  quat.normalize(sR, sR);
+  qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
   return true;
 }
@@ -393,13 +409,13 @@ function straightOvershoot(skeleton: Skeleton, chain: CCDChain, target: Vec3): b
   const rx = w[r + 12], ry = w[r + 13], rz = w[r + 14];
   effectorPosition(sE, skeleton, chain);
   const ux = sE[0] - rx, uy = sE[1] - ry, uz = sE[2] - rz;
-  const l = Math.hypot(ux, uy, uz);
-  if (!(l > EPS) || !(Math.hypot(target[0] - rx, target[1] - ry, target[2] - rz) < l)) return false;
+  const l = len3(ux, uy, uz);
+  if (!(l > EPS) || !(len3(target[0] - rx, target[1] - ry, target[2] - rz) < l)) return false;
   for (let k = 1; k < J.length; k++) {
     const o = 16 * J[k];
     const px = w[o + 12] - rx, py = w[o + 13] - ry, pz = w[o + 14] - rz;
     const cx = py * uz - pz * uy, cy = pz * ux - px * uz, cz = px * uy - py * ux;
-    if (Math.hypot(cx, cy, cz) / l > 1e-7 * l) return false;
+    if (len3(cx, cy, cz) / l > 1e-7 * l) return false;
   }
   sAxis[0] = ux; sAxis[1] = uy; sAxis[2] = uz; // the chain's direction, for bendJoint
   return true;
@@ -413,11 +429,11 @@ function straightOvershoot(skeleton: Skeleton, chain: CCDChain, target: Vec3): b
 function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   if (!(chain.weights[k] > 0)) return false;
   const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
-  quat.normalize(sR, quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
+  qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
   quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
   const limit = chain.limits[k];
   if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
-    const h = limit.axis, hl = Math.hypot(h[0], h[1], h[2]) || 1;
+    const h = limit.axis, hl = len3(h[0], h[1], h[2]) || 1;
     sHp[0] = h[0] / hl; sHp[1] = h[1] / hl; sHp[2] = h[2] / hl;
     quat.multiply(sD, quat.conjugate(sD, sRest), sR);
     const t = twistAngle(sD, sHp);
@@ -431,11 +447,11 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
     if (mat4.invert(sInv, sP) === null) return false;
     vec3.anyPerpendicular(sHp, sAxis);
     mat4.transformDirection(sHp, sInv, sHp);
-    vec3.normalize(sHp, sHp);
+    vec3.normalize(sHp, sHp); // (once per solve at most)
     quat.multiply(sR, quat.setAxisAngle(sQ, sHp, UNBEND_ANGLE), sR);
     if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
   }
-  quat.normalize(sR, sR);
+  qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
   return true;
 }
@@ -463,7 +479,7 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   for (let i = 0; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
 
   effectorPosition(sE, skeleton, chain);
-  let residual = Math.hypot(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+  let residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
   let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
     for (let k = n - 1; k >= 0; k--) {
@@ -473,17 +489,17 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     it++;
     effectorPosition(sE, skeleton, chain);
     const prev = residual;
-    residual = Math.hypot(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+    residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
     // A straight chain pointing through a target nearer than its tip is a fixed point of CCD
-    // (every joint already points at it): bend it once, then descend from there.
-    if (!bent && !(residual < prev * (1 - 1e-9)) && residual > tolerance && straightOvershoot(skeleton, chain, target)) {
+    // (every joint already points at it): bend it once, then descend from there (if a sweep is left).
+    if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance && straightOvershoot(skeleton, chain, target)) {
       bent = true;
       for (let k = 1; k < n; k++) {
         if (!bendJoint(skeleton, chain, k)) continue;
         for (let i = posBuf[k]; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
       }
       effectorPosition(sE, skeleton, chain);
-      residual = Math.hypot(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+      residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
     }
   }
   const root = J[0];

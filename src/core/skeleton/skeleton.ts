@@ -16,9 +16,11 @@
  * - The local matrix is built from the quaternion with the `2 / |q|^2` form,
  *   so a slightly non-unit quaternion written by an animation blend still gives
  *   a pure rotation (and a zero quaternion gives the identity, never NaN).
- * - Cost, measured with a throwaway probe (Node 20, one shared core):
- *   `updateWorld()` over 100 bones takes about 1.5 µs (~65 M bones/s), world
- *   and skin matrices both; nothing is allocated.
+ * - Cost, measured with a throwaway probe (Node 20, ESM, on the 2 shared
+ *   cores under a load average of ~7, so an upper bound): `updateWorld()` over
+ *   a 100-bone chain, world and skin matrices both, ~5.5 µs (~18 M bones/s);
+ *   the same loop written with `subarray` views and `mat4` calls took ~10x as
+ *   long, and unrolling the row loop by hand gained nothing measurable.
  *
  * Spaces: a bone's local transform T_i^F is relative to its parent's bone
  * space (the root's parent is `rootMatrix`); world[i] = T_parent^W * T_i^F maps

@@ -14,9 +14,10 @@
  *   for a singular M (it is then left as the input normal).
  * - Weights are used as they are (no division by their sum per vertex):
  *   `normalizeSkinWeights` makes them sum to 1 once, when the mesh is loaded.
- * - Cost, measured with a throwaway probe (Node 20, one shared core, 100k
- *   vertices, 4 influences each): positions only ~30 M verts/s, positions and
- *   normals ~20 M verts/s; 8 influences ~17 / ~13 M verts/s.
+ * - Cost, measured with a throwaway probe (Node 20, ESM, 100k vertices over
+ *   100 bones, on the 2 shared cores under a load average of ~7, so an upper
+ *   bound): 4 influences ~23 M verts/s positions only, ~19 M with normals;
+ *   8 influences ~14 M either way.
  *
  * Spaces: inputs are model (bind) space, `skinMatrices` (Skeleton.skinMatrices:
  * world * inverseBind, 16 per bone) map model space to world space, so outputs
