@@ -216,7 +216,7 @@ export function createChain(skeleton: Skeleton, jointNames: string[], options: C
   const byName = <T>(field: string, given: ArrayLike<T> | Record<string, T> | undefined, fallback: T): T[] => {
     const out: T[] = new Array(n).fill(fallback);
     if (given === undefined) return out;
-    if (Array.isArray(given) || ArrayBuffer.isView(given)) {
+    if (Array.isArray(given) || Symbol.iterator in (given as object)) { // an array or typed array; a by-name record is a plain object
       const a = given as ArrayLike<T>;
       if (a.length !== n) throw new ElasticFFDError(`${where}.${field}`, `expected ${n} entries (one per joint), got ${a.length}`);
       for (let k = 0; k < n; k++) if (a[k] !== undefined && a[k] !== null) out[k] = a[k];

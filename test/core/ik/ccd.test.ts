@@ -162,7 +162,8 @@ describe('solveCCD reaching', () => {
     solveCCD(sk, locked, [1.2, 0.6, 0.1], { iterations: 50, tolerance: 1e-9 });
     expect(Array.from(sk.localRotations.subarray(0, 4))).toEqual(rest);
     sk.resetPose(); sk.updateWorld();
-    const soft = createChain(sk, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], weights: [0.3, 0.5, 0.5] });
+    const soft = createChain(sk, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], weights: Float64Array.from([0.3, 0.5, 0.5]) });
+    expect(Array.from(soft.weights)).toEqual([0.3, 0.5, 0.5]);
     const res = solveCCD(sk, soft, [0.4, 1.2, -0.5], { iterations: 3000, tolerance: 1e-6 });
     expect(res.reached).toBe(true);
   });
