@@ -293,6 +293,32 @@ export function autoRig(model: CharacterModel, options: Partial<AutoRigOptions> 
   };
   const direction = (p: Pair) => sub(pos(p.levels[p.levels.length - 1][0]), pos(p.branch));
 
+  /**
+   * Which joints of a mirrored chain are the forearm and the hand. The chain
+   * stops at its first branching joint b (fingers, claws): when b's children
+   * are short next to the bone leading to b, b is the hand (its children are
+   * fingers) and its parent the forearm; when they are long, b is the forearm
+   * and its best-continuing child the hand. A chain that does not branch ends
+   * with the hand when it has 3 joints or more, with the forearm otherwise.
+   */
+  const geometryArm = (levels: number[]): { arm: number[]; elastic: number[]; note: string } => {
+    const i = levels.findIndex((b) => children[b].length >= 2);
+    if (i >= 0) {
+      const b = levels[i];
+      const arm = levels.slice(0, i + 1);
+      const dIn = i > 0 ? len(sub(pos(b), pos(levels[i - 1]))) : 0;
+      const dOut = Math.max(...children[b].map((c) => len(sub(pos(c), pos(b)))));
+      if (i > 0 && dOut < 0.6 * dIn) return { arm, elastic: [levels[i - 1]], note: '' };
+      arm.push(bestContinuation(children[b], b));
+      return { arm, elastic: [b], note: '' };
+    }
+    const arm = [...levels];
+    if (arm.length >= 3) return { arm, elastic: [arm[arm.length - 2]], note: '' };
+    const last = arm[arm.length - 1];
+    if (children[last].length) { arm.push(children[last][0]); return { arm, elastic: [last], note: '' }; }
+    return { arm, elastic: [last], note: ' (no hand bone: the forearm is the effector)' };
+  };
+
   if (o.arms) {
     const byName = [armByName('L'), armByName('R')].filter((l): l is Limb => l !== null);
     if (byName.length) {
@@ -307,11 +333,8 @@ export function autoRig(model: CharacterModel, options: Partial<AutoRigOptions> 
       if (armPair) {
         const prefix = [...spinePrefix(armPair.branch, () => false), armPair.branch].filter((b) => parents[b] >= 0).slice(-Math.max(0, o.spineBones));
         for (const [k, s] of [[0, 'L'], [1, 'R']] as const) {
-          const arm = armPair.levels.map((lv) => lv[k]);
-          if (arm.length === 2 && children[arm[1]].length) arm.push(bestContinuation(children[arm[1]], arm[1]));
+          const { arm, elastic, note } = geometryArm(armPair.levels.map((lv) => lv[k]));
           const chain = [...prefix, ...arm];
-          const elastic = arm.length >= 3 ? [arm[arm.length - 2]] : [arm[arm.length - 1]];
-          const note = arm.length >= 3 ? '' : ' (no hand bone: the forearm is the effector)';
           limbs.push({ name: `arm.${s}`, chain, elastic, line: '' });
           found.push(`arm.${s}: from the geometry (no arm names): ${fmt(chain)}; elastic ${names[elastic[0]]}, effector ${names[chain[chain.length - 1]]}${note}`);
         }
