@@ -334,6 +334,18 @@ export class SpringSystem {
   }
 
   /**
+   * Call after writing targets that jump (a release, a snap): the new targets
+   * hold from the current simulated time on, instead of being ramped over the
+   * next advance() (the default, right for targets that move continuously), so
+   * a step input gives the same motion at any frame rate. Wakes a sleeping
+   * system if they moved beyond the sleep threshold.
+   */
+  jumpTargets(): void {
+    this.targetsChanged();
+    this.simTargets.set(this.targets);
+  }
+
+  /**
    * Call after writing `positions` and/or `velocities` directly (for either
    * integrator): rebuilds `previous` from them, relative to `simTargets`, and
    * wakes the system.
