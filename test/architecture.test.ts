@@ -38,8 +38,9 @@ describe('architecture', () => {
       }
       // Globals of the DOM or Node used directly
       const code = text.replace(/\/\*[\s\S]*?\*\//g, '').replace(/\/\/.*$/gm, '');
-      for (const g of ['document.', 'window.', 'process.', 'Buffer.', 'require(']) {
-        if (code.includes(g)) bad.push(`${relative(root, file)} uses ${g.replace(/[.(]$/, '')}`);
+      for (const g of ['document', 'window', 'process', 'Buffer', 'require']) {
+        // the global itself, not a longer name that ends with it (ArrayBuffer.isView is fine)
+        if (new RegExp(`(?<![\\w$.])${g}\\s*[.(]`).test(code)) bad.push(`${relative(root, file)} uses ${g}`);
       }
     }
     expect(bad).toEqual([]);
