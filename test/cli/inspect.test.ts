@@ -1,0 +1,107 @@
+// `elastic-ffd inspect`: through the CLI dispatcher, on a real model and on
+// the built-in character; the printed JSON is checked against stats.json and
+// the suggested rig must be a valid rig file for the model.
+import { describe, expect, it, vi, afterEach } from 'vitest';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { main } from '../../cli/main.ts';
+import { boneTree, compactJson, inspectCharacter } from '../../cli/commands/inspect.ts';
+import { BUILTIN_RIG } from '../../src/core/builtin/index.ts';
+import { parseRig } from '../../src/core/rig/rigfile.ts';
+import { loadGltf } from '../../src/io/gltf.ts';
+import { HAVE_MODELS, modelPath, modelStats } from '../io/models.ts';
+
+async function capture(argv: string[]): Promise<{ code: number; out: string; err: string }> {
+  const out: string[] = [], err: string[] = [];
+  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
+  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
+  try {
+    const code = await main(argv);
+    return { code, out: out.join('\n'), err: err.join('\n') };
+  } finally {
+    log.mockRestore(); error.mockRestore();
+  }
+}
+
+afterEach(() => vi.restoreAllMocks());
+
+describe('inspect', () => {
+  it.skipIf(!HAVE_MODELS)('prints a glTF model as JSON: counts of stats.json, the bone tree, a rig that parses', async () => {
+    const s = modelStats().find((x) => x.file === 'CesiumMan.glb')!;
+    const { code, out } = await capture(['inspect', modelPath('CesiumMan.glb'), '--json']);
+    expect(code).toBe(0);
+    const r = JSON.parse(out);
+    expect(r.report).toMatchObject({ vertices: s.vertices, triangles: s.triangles, joints: s.uniqueJoints, meshes: s.meshes, skins: s.skins });
+    expect(r.bones.length).toBe(s.uniqueJoints);
+    expect(r.bones.reduce((a: number, b: { vertices: number }) => a + b.vertices, 0)).toBe(s.vertices);
+    expect(r.rigSource).toBe('auto');
+    expect(r.found.some((f: string) => f.startsWith('arm.L'))).toBe(true);
+    const { model } = await loadGltf(modelPath('CesiumMan.glb'));
+    expect(parseRig(r.rig, model.skeleton, 'suggested')).toEqual(r.rig);
+    expect(r.lattices).toBeNull(); // the lattice-info hook is not wired in yet
+  });
+
+  it.skipIf(!HAVE_MODELS)('prints text: meshes with vertex ranges, the tree, warnings, found limbs, the suggested rig', async () => {
+    const { code, out } = await capture(['inspect', modelPath('RobotExpressive.glb')]);
+    expect(code).toBe(0);
+    expect(out).toMatch(/14 mesh\(es\), 19 primitive\(s\), 2 skin\(s\); loaded 43 joints, 7214 vertices, 3237 triangles/);
+    expect(out).toMatch(/meshes\[5\] 'Arm\.L'\.primitives\[0\]  node 'Arm\.L'  rigid on 'UpperArm\.L'  vertices 3950\.\.4245 \(296\)/);
+    expect(out).toMatch(/│  │        ├─ Shoulder\.L/);
+    expect(out).toMatch(/morph targets: ignored/);
+    expect(out).toMatch(/arm\.R: by name: Abdomen > Torso > Shoulder\.R > UpperArm\.R > LowerArm\.R > Palm2\.R/);
+    const json = out.slice(out.indexOf('suggested rig description'));
+    expect(JSON.parse(json.slice(json.indexOf('{'))).limbs.length).toBe(2);
+  });
+
+  it('inspects the built-in character by default, with its own rig', async () => {
+    const { code, out } = await capture(['inspect', '--json']);
+    expect(code).toBe(0);
+    const r = JSON.parse(out);
+    expect(r.source).toBe('built-in character');
+    expect(r.rigSource).toBe('builtin');
+    expect(r.rig).toEqual(JSON.parse(JSON.stringify(BUILTIN_RIG)));
+    expect(r.found.some((f: string) => /^arm\.L: by name/.test(f))).toBe(true);
+    const text = await capture(['inspect', '--builtin']);
+    expect(text.out).toMatch(/built-in character 'builtin': 19 bones/);
+  });
+
+  it('checks a rig file given with --rig', async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'effd-inspect-'));
+    try {
+      const rigPath = join(dir, 'rig.json');
+      writeFileSync(rigPath, JSON.stringify({ limbs: [{ name: 'arm.L', chain: ['upperarm.L', 'forearm.L', 'hand.L'] }] }));
+      const r = await inspectCharacter(null, { rig: rigPath });
+      expect(r.rigSource).toBe(rigPath);
+      expect(r.rig.lattices.map((l) => l.bone)).toEqual(['forearm.L']);
+      writeFileSync(rigPath, JSON.stringify({ limbs: [{ name: 'arm.L', chain: ['upperarm.L', 'forearm.X'] }] }));
+      const bad = await capture(['inspect', '--rig', rigPath]);
+      expect(bad.code).toBe(1);
+      expect(bad.err).toMatch(/rig\.json: limbs\[0\]\.chain\[1\]: unknown bone 'forearm\.X'/);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
+  it('fails cleanly on bad input', async () => {
+    expect((await capture(['inspect', 'a.glb', 'b.glb'])).code).toBe(2);
+    expect((await capture(['inspect', '--builtin', 'a.glb'])).code).toBe(2);
+    const missing = await capture(['inspect', join(tmpdir(), 'does-not-exist.glb')]);
+    expect(missing.code).toBe(1);
+    expect(missing.err).toMatch(/does-not-exist\.glb: cannot read the file/);
+    expect((await capture(['inspect', 'model.obj'])).err).toMatch(/expected a \.glb or \.gltf file/);
+  });
+
+  it('draws a tree and keeps short arrays on one line', () => {
+    const lines = boneTree([
+      { index: 0, name: 'a', parent: -1, depth: 0, vertices: 1, position: [0, 0, 0] },
+      { index: 1, name: 'b', parent: 0, depth: 1, vertices: 2, position: [0, 1, 0] },
+      { index: 2, name: 'c', parent: 1, depth: 2, vertices: 3, position: [0, 2, 0] },
+      { index: 3, name: 'd', parent: 0, depth: 1, vertices: 4, position: [1, 0, 0] },
+    ]);
+    expect(lines.map((l) => l.slice(2).replace(/\s+\d+ verts.*$/, ''))).toEqual(['a', '├─ b', '│  └─ c', '└─ d']);
+    const obj = { a: [1, 2], b: [{ c: 'x' }] };
+    expect(JSON.parse(compactJson(obj))).toEqual(obj);
+    expect(compactJson(obj)).toContain('"a": [1, 2]');
+  });
+});
