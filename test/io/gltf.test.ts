@@ -36,10 +36,12 @@ describe.skipIf(!HAVE_MODELS)('loading the real test characters', () => {
         let maxIndex = 0;
         for (const i of model.mesh.indices) maxIndex = Math.max(maxIndex, i);
         expect(maxIndex).toBeLessThan(nv);
+        let worstNormal = 0;
         for (let v = 0; v < nv; v++) {
           const l = Math.hypot(model.mesh.normals[v * 3], model.mesh.normals[v * 3 + 1], model.mesh.normals[v * 3 + 2]);
-          expect(Math.abs(l - 1)).toBeLessThan(1e-5);
+          worstNormal = Math.max(worstNormal, Math.abs(l - 1));
         }
+        expect(worstNormal).toBeLessThan(1e-5);
         // groups tile the index buffer, one per source primitive
         let at = 0;
         for (const g of model.mesh.groups!) { expect(g.start).toBe(at); at += g.count; }
@@ -51,14 +53,15 @@ describe.skipIf(!HAVE_MODELS)('loading the real test characters', () => {
         const { model } = await loaded;
         const { joints, weights } = model.mesh;
         const B = model.skeleton.names.length;
-        let worst = 0, influences = 0;
+        let worst = 0, influences = 0, maxJoint = 0;
         for (let v = 0; v < weights.length / 8; v++) {
           let sum = 0, nz = 0;
-          for (let k = 0; k < 8; k++) { sum += weights[v * 8 + k]; if (weights[v * 8 + k] > 0) nz++; expect(joints[v * 8 + k]).toBeLessThan(B); }
+          for (let k = 0; k < 8; k++) { sum += weights[v * 8 + k]; if (weights[v * 8 + k] > 0) nz++; maxJoint = Math.max(maxJoint, joints[v * 8 + k]); }
           worst = Math.max(worst, Math.abs(sum - 1));
           influences = Math.max(influences, nz);
         }
         expect(worst).toBeLessThan(1e-6);
+        expect(maxJoint).toBeLessThan(B);
         expect(influences).toBeLessThanOrEqual(Math.max(1, s.maxInfluencesPerVertex));
       });
 
