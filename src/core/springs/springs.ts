@@ -16,7 +16,7 @@
  *   force term is ours: with the literal `a h²` the scheme is only first order
  *   in time as soon as d > 0 (its local error has a k·c·h³ term; measured: the
  *   error ratio when halving h tends to 2, not 4, and at the defaults the
- *   natural frequency comes out ~0.8 % off). With it the scheme is second
+ *   damped frequency comes out 0.9 % high). With it the scheme is second
  *   order (measured ratio 4.0), its stability limit is exactly ω h < 2 for any
  *   damping, and its discrete energy (see the tests) shrinks by exactly (1 - d)
  *   per step. With c = 0 it is eq. 3 verbatim. Verlet's state is (positions,
@@ -43,7 +43,10 @@
  * The targets the caller writes are the targets at the caller's time; the
  * sub-steps of a frame see them linearly interpolated from the target at the
  * simulated time (`simTargets`) to the new ones, so a moving target is seen
- * the same at 30 and at 144 frames per second.
+ * the same at 30 and at 144 frames per second. A target that jumps (a
+ * release) is marked with `jumpTargets()`: it then holds from the simulated
+ * time on, instead of being ramped over a frame whose length depends on the
+ * frame rate.
  *
  * Sleep. When, after a call's sub-steps, the energy (kinetic + spring
  * potential, unit mass, summed over the particles) falls below
@@ -54,8 +57,13 @@
  * Because the threshold is relative to the caller's length scale, a 79-unit
  * fox and a 1.5 m human sleep at the same moment of the same motion.
  *
- * Measured (Node 20, this machine, 64 particles, one core, noisy): see
- * docs/springs.md; a sub-step costs a few nanoseconds per particle.
+ * Measured (Node 20.20, 2 shared cores under load, throwaway probe, medians
+ * of 7): one sub-step costs ~17-19 ns per particle (3 axes) for either
+ * integrator, at 64 and at 1000 particles; a 4x4x4 lattice at 60 fps (4
+ * sub-steps a frame) is ~5 us a frame. Asleep, advance() on 64 particles is
+ * ~0.4 us (one pass comparing the targets). Error at the default step
+ * (1/240 s, 2.5 Hz, ζ 0.25, 2 s): literal eq. 3 1.35e-2 of the amplitude
+ * (ratio 2.07 when halving h), this scheme 5.4e-4 (ratio 4.00).
  *
  * Ownership: the system owns its five arrays (3 numbers per particle, x y z);
  * the caller writes `targets` (and may read everything). Nothing allocates
@@ -329,8 +337,8 @@ export class SpringSystem {
 
   /** Call after writing targets: wakes a sleeping system if they moved beyond the sleep threshold. */
   targetsChanged(): void {
-    assertFiniteArray('targets', this.targets, 3);
-    if (this.asleep && this.targetsMoved()) this.wake();
+    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    else if (this.targetsMoved()) this.wake();
   }
 
   /**
@@ -367,11 +375,9 @@ export class SpringSystem {
     if (this.opts.integrator === 'verlet' && !(Math.sqrt(this.k) * h < 2)) {
       throw new ElasticFFDError('h', `Verlet is unstable when ω·h >= 2 (ω = ${Math.sqrt(this.k)} rad/s, h = ${h} s); use the 'exact' integrator`);
     }
-    assertFiniteArray('targets', this.targets, 3);
-    if (this.asleep) {
-      if (!this.targetsMoved()) return;
-      this.wake();
-    }
+    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    else if (!this.targetsMoved()) return;
+    else this.wake();
     this.simTargets.set(this.targets);
     this.integrate(1, h, h);
   }
@@ -386,16 +392,17 @@ export class SpringSystem {
     if (typeof dt !== 'number' || !Number.isFinite(dt) || dt < 0) {
       throw new ElasticFFDError('dt', `expected a finite frame time >= 0 in seconds, got ${String(dt)}`);
     }
-    assertFiniteArray('targets', this.targets, 3);
+    // asleep, the one pass over the targets both checks them and looks for a move
+    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    else if (!this.targetsMoved()) {
+      this.fellAsleep = false; this.droppedTime = 0; this.alpha = 0;
+      this.wokeUp = this.pendingWoke; this.pendingWoke = false;
+      return 0;
+    } else this.wake();
     this.fellAsleep = false;
     this.droppedTime = 0;
     this.wokeUp = this.pendingWoke;
     this.pendingWoke = false;
-    if (this.asleep) {
-      if (!this.targetsMoved()) { this.alpha = 0; return 0; }
-      this.asleep = false;
-      this.wokeUp = true;
-    }
     const o = this.opts, h = o.fixedStep;
     let acc = this.acc + dt;
     let n = Math.floor(acc / h + 1e-9);
@@ -459,6 +466,7 @@ export class SpringSystem {
     const t = this.targets, s = this.simTargets;
     let d2 = 0;
     for (let j = 0; j < t.length; j++) { const d = t[j] - s[j]; d2 += d * d; }
+    if (!Number.isFinite(d2)) { assertFiniteArray('targets', t, 3); return true; } // names a bad target
     return 0.5 * this.k * d2 > this.opts.sleepEnergy * this.scale * this.scale;
   }
 

@@ -159,6 +159,14 @@ describe('long frames (a hidden tab)', () => {
     s.targets[1] = Number.NaN;
     expect(whereOf(() => s.advance(1 / 60))).toBe('targets[0][1]');
     expect(s.positions[0]).toBe(1);
+    // asleep too (the sleeping pass over the targets checks them)
+    const asleep = new SpringSystem(2);
+    asleep.reset();
+    asleep.targets[5] = Infinity;
+    expect(whereOf(() => asleep.advance(1 / 60))).toBe('targets[1][2]');
+    expect(whereOf(() => asleep.targetsChanged())).toBe('targets[1][2]');
+    expect(whereOf(() => asleep.step(1 / 240))).toBe('targets[1][2]');
+    expect(asleep.sleeping).toBe(true);
   });
 });
 
