@@ -30,7 +30,7 @@ describe.skipIf(!HAVE_MODELS)('modelFromThree on GLTFLoader scenes', () => {
   for (const s of modelStats().filter((x) => x.file.endsWith('.glb'))) {
     it(`${s.file}: the same model as the gltf-transform loader`, async () => {
       const gltf = await parse(s.file);
-      const three = modelFromThree(gltf.scene, s.file, { associations: gltf.parser.associations as never });
+      const three = modelFromThree(gltf.scene, s.file, { associations: gltf.parser.associations });
       const node = await loadGltf(modelPath(s.file));
       const a = three.model, b = node.model;
       expect(a.skeleton.names.length).toBe(s.uniqueJoints);
