@@ -34,6 +34,8 @@ export interface CharacterOptions {
   /** CCD iterations per solve and tolerance (ratio of the limb's rest reach). */
   ikIterations: number;
   ikTolerance: number;
+  /** Start each frame's CCD from the rest pose (frame-rate independent) rather than the last pose. */
+  ikFromRest: boolean;
   /** A limb has 'reached' when its hand is this close to the goal (ratio of its rest reach). */
   reachedTolerance: number;
   /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
@@ -63,6 +65,7 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   releaseSpeed: 6,
   ikIterations: 12,
   ikTolerance: 1e-4,
+  ikFromRest: true,
   reachedTolerance: 0.02,
   inertia: 0.6,
   sleepEnergy: 1e-6,

@@ -74,7 +74,8 @@ export class BoneLattice {
   inertia: number;
 
   private readonly interp: LatticeInterpolator;
-  private readonly worldView: Float64Array; // this bone's 16 entries of skeleton.world (a view made once)
+  private readonly worldView: Float64Array;
+  private readonly blended: Float64Array; // interpolated spring state (scratch) // this bone's 16 entries of skeleton.world (a view made once)
   private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
   private readonly restTau: Float64Array; // axial parameter τ of each rest control point
   private readonly toBone = mat4.create();
@@ -139,6 +140,7 @@ export class BoneLattice {
     // Settle threshold relative to the bone's length: the same motion sleeps at any model scale.
     this.springs = new SpringSystem(cpCount, setup.springs, this.length);
     this.targetControlPoints = this.springs.targets;
+    this.blended = new Float64Array(cpCount * 3);
     for (let i = 0; i < cpCount * 3; i++) this.springs.targets[i] = this.restControlPoints[i];
     this.springs.reset();
 
@@ -230,13 +232,15 @@ export class BoneLattice {
     }
   }
 
-  /** Advances the springs by dt seconds and copies their state into the packed control points. */
+  /**
+   * Advances the springs by dt seconds and copies their state into the packed
+   * control points: the state interpolated to the caller's clock (previous +
+   * alpha (positions - previous)), so the motion is the same at any frame rate.
+   */
   stepSprings(dt: number): number {
     const steps = this.springs.advance(dt);
-    if (steps > 0) {
-      const cp = this.volume.controlPoints, x = this.springs.positions;
-      for (let i = 0; i < cp.length; i++) cp[i] = x[i];
-    }
+    const cp = this.volume.controlPoints, x = this.springs.interpolate(this.blended);
+    for (let i = 0; i < cp.length; i++) cp[i] = x[i];
     return steps;
   }
 
