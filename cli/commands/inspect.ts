@@ -17,7 +17,8 @@ import { autoRig, restJointPositions } from '../../src/core/rig/autorig.ts';
 import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
-import type { LoadReport } from '../../src/io/report.ts';
+import { Character } from '../../src/core/character/index.ts';
+import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
 
 export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
@@ -65,8 +66,16 @@ export interface LatticeInfo {
  * null while this is not wired in; `inspect` prints "not available" then.
  */
 export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] | null {
-  void model; void rig;
-  return null;
+  // Build the character: its lattices are fitted and select their vertices exactly as at run time.
+  const ch = new Character(model, rig);
+  return ch.lattices.map((l) => {
+    const d = l.volume.degree, sz = l.volume.size;
+    return {
+      bone: l.boneName,
+      vertices: l.vertexCount,
+      detail: `${l.elastic ? 'elastic' : 'jiggle'}, degree ${d.join('x')} (${(d[0] + 1) * (d[1] + 1) * (d[2] + 1)} control points), box ${Array.from(sz, (v) => v.toPrecision(3)).join(' x ')} (bone space)`,
+    };
+  });
 }
 
 export interface InspectResult {

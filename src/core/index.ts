@@ -17,3 +17,8 @@ export { squashCoefficient, squashProfile, stretchPoint, MAX_SQUASH } from './de
 export { autoRig } from './rig/autorig.ts';
 export { parseRig } from './rig/rigfile.ts';
 export { parseVertexList } from './rig/vertex-list.ts';
+export * from './scene/report.ts';
+export { buildCharacterModel, computeNormals, type SceneDesc, type SceneNode, type ScenePrimitive, type SceneSkin } from './scene/model-builder.ts';
+export { AUTORIG_DEFAULTS, classifyBoneName, type AutoRigOptions } from './rig/autorig.ts';
+export { resolveBoneName, threeSanitizeName } from './rig/rigfile.ts';
+export { formatVertexList } from './rig/vertex-list.ts';

@@ -24,11 +24,11 @@ import type { ILogger } from '@gltf-transform/core';
 import { ElasticFFDError, assertFiniteArray } from '../core/errors.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
-import { buildCharacterModel } from './model-builder.ts';
-import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from './model-builder.ts';
-import type { LoadReport } from './report.ts';
+import { buildCharacterModel } from '../core/scene/model-builder.ts';
+import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
+import type { LoadReport } from '../core/scene/report.ts';
 
-export type { LoadReport, LoadedPart } from './report.ts';
+export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
 export interface GltfLoadResult {
   model: CharacterModel;

@@ -10,7 +10,7 @@ import { autoRig } from '../core/rig/autorig.ts';
 import type { AutoRigOptions } from '../core/rig/autorig.ts';
 import type { RigDesc } from '../core/rig/types.ts';
 import { loadGltf } from './gltf.ts';
-import type { LoadReport } from './report.ts';
+import type { LoadReport } from '../core/scene/report.ts';
 import { readRigFile } from './rig-io.ts';
 
 export interface GltfCharacter {

@@ -5,7 +5,7 @@
  *
  * Design note: the scene is described as a `SceneDesc` (nodes with world
  * matrices, skins, primitives in traversal order) and handed to the same
- * builder as the Node loader (`src/io/model-builder.ts`, pure TypeScript with
+ * builder as the Node loader (`src/core/scene/model-builder.ts`, pure TypeScript with
  * no Node import), so both paths agree on bone order, vertex order and
  * bind-space positions. Differences that come from three.js itself:
  * - names: three.js sanitises node names (`Foot.L` -> `FootL`, `Bone.001` ->
@@ -23,11 +23,11 @@ import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute, Mater
 import { ElasticFFDError } from '../core/errors.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
-import { buildCharacterModel } from '../io/model-builder.ts';
-import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../io/model-builder.ts';
-import type { LoadReport } from '../io/report.ts';
+import { buildCharacterModel } from '../core/scene/model-builder.ts';
+import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
+import type { LoadReport } from '../core/scene/report.ts';
 
-export type { LoadReport, LoadedPart } from '../io/report.ts';
+export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
 /** What GLTFLoader records per object in `gltf.parser.associations`. */
 export interface ThreeAssociation {

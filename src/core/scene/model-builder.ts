@@ -39,11 +39,11 @@
  *   direction from the parent joint. Without a tail a leaf bone (a hand, a
  *   head) has no length.
  */
-import { ElasticFFDError, assertFiniteArray } from '../core/errors.ts';
-import { mat4 } from '../core/math/index.ts';
-import type { CharacterModel, SkeletonDesc, SkinnedMeshDesc } from '../core/model.ts';
-import { MAX_INFLUENCES } from '../core/model.ts';
-import { normalizeSkinWeights } from '../core/skinning/skinning.ts';
+import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
+import { mat4 } from '../math/index.ts';
+import type { CharacterModel, SkeletonDesc, SkinnedMeshDesc } from '../model.ts';
+import { MAX_INFLUENCES } from '../model.ts';
+import { normalizeSkinWeights } from '../skinning/skinning.ts';
 import type { LoadedPart, LoadReport } from './report.ts';
 
 /** One node of the source scene graph. */
