@@ -77,6 +77,41 @@ export function bernsteinBasisAndDerivative(out: Float64Array, dout: Float64Arra
 }
 
 /**
+ * Hot-path form of the two functions above: x is read from src[k] and
+ * `dout` may be null (values only). Taking no floating-point argument
+ * matters in V8: a double passed to a function that is not inlined is boxed
+ * (a heap allocation per call); a double read from a typed array is not.
+ */
+export function bernsteinBasisFrom(out: Float64Array, dout: Float64Array | null, n: number, src: Float64Array, k: number): void {
+  const x = src[k], y = 1 - x;
+  const top = dout === null ? n : n - 1;
+  out[0] = 1;
+  for (let j = 1; j <= top; j++) {
+    let saved = 0;
+    for (let i = 0; i < j; i++) {
+      const b = out[i];
+      out[i] = saved + y * b;
+      saved = x * b;
+    }
+    out[j] = saved;
+  }
+  if (dout === null) return;
+  dout[0] = -n * out[0];
+  for (let i = 1; i < n; i++) dout[i] = n * (out[i - 1] - out[i]);
+  dout[n] = n * out[n - 1];
+  let saved = 0;
+  for (let i = 0; i < n; i++) {
+    const b = out[i];
+    out[i] = saved + y * b;
+    saved = x * b;
+  }
+  out[n] = saved;
+}
+
+/** POWER[(n*9 + a)*9 + i] = powerBasisEntry(n, a, i), for table lookups in hot loops. */
+export const POWER_BASIS = new Float64Array((MAX_DEGREE + 1) ** 3);
+
+/**
  * Entry [a][i] of the Bernstein-to-monomial matrix of degree n: the
  * coefficient of x^a in B(i,n,x), C(n,a) C(a,i) (-1)^(a-i) for i <= a, else 0.
  * So sum_i B(i,n,x) P_i = sum_a x^a (sum_i M[a][i] P_i).
@@ -85,4 +120,8 @@ export function powerBasisEntry(n: number, a: number, i: number): number {
   if (i > a) return 0;
   const v = binomial(n, a) * binomial(a, i);
   return (a - i) & 1 ? -v : v;
+}
+
+for (let n = 1; n <= MAX_DEGREE; n++) {
+  for (let a = 0; a <= n; a++) for (let i = 0; i <= n; i++) POWER_BASIS[(n * (MAX_DEGREE + 1) + a) * (MAX_DEGREE + 1) + i] = powerBasisEntry(n, a, i);
 }

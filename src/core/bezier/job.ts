@@ -29,12 +29,12 @@
  * when a larger degree is seen).
  */
 import { ElasticFFDError } from '../errors.ts';
-import { powerBasisEntry } from './bernstein.ts';
+import { MAX_DEGREE, POWER_BASIS } from './bernstein.ts';
 import {
   GenericScratch, KERNEL_CHUNK, P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO, PARAMS_LENGTH,
   genericKernel, getGeneratedKernel, kernelKey, type FFDKernel, type IndexArray, type KernelVariant, type PositionArray,
 } from './kernels.ts';
-import { det3, cofactor3 } from './mat3.ts';
+import { cofactor3 } from './mat3.ts';
 import { FFD_INSIDE_TOLERANCE, controlPointCount, validateVolume, type BezierVolume } from './volume.ts';
 
 export interface FFDOptions {
@@ -215,7 +215,8 @@ export class FFDJob {
       for (let i = 0; i < 9; i++) MAT3[i] = P[base + i];
       cofactor3(COF, MAT3);
       for (let i = 0; i < 9; i++) P[(mi === 0 ? P_COF_TO : P_COF_FROM) + i] = COF[i];
-      if (det3(MAT3) < 0) sign = -sign;
+      // det = column 0 · cofactor column 0 (inline: a double returned by a call would be boxed)
+      if (MAT3[0] * COF[0] + MAT3[1] * COF[1] + MAT3[2] * COF[2] < 0) sign = -sign;
     }
     P[P_SIGN] = sign;
     P[P_LO] = -this.tolerance;
@@ -248,10 +249,12 @@ export class FFDJob {
     // power basis, one axis at a time: coef[a][b][c] = Σ M_l[a][i] M_m[b][j] M_n[c][k] D[i][j][k]
     const T = this.tmp, C = this.coef;
     const m1 = m + 1, n1 = n + 1;
+    const W = MAX_DEGREE + 1, PB = POWER_BASIS;
+    const rowN = n * W, rowM = m * W, rowL = l * W;
     for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let c = 0; c <= n; c++) {
       let x = 0, y = 0, z = 0;
       for (let k = 0; k <= c; k++) {
-        const e = powerBasisEntry(n, c, k), q = ((i * m1 + j) * n1 + k) * 3;
+        const e = PB[(rowN + c) * W + k], q = ((i * m1 + j) * n1 + k) * 3;
         x += e * D[q]; y += e * D[q + 1]; z += e * D[q + 2];
       }
       const r = ((i * m1 + j) * n1 + c) * 3;
@@ -260,7 +263,7 @@ export class FFDJob {
     for (let i = 0; i <= l; i++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
       let x = 0, y = 0, z = 0;
       for (let j = 0; j <= b; j++) {
-        const e = powerBasisEntry(m, b, j), q = ((i * m1 + j) * n1 + c) * 3;
+        const e = PB[(rowM + b) * W + j], q = ((i * m1 + j) * n1 + c) * 3;
         x += e * T[q]; y += e * T[q + 1]; z += e * T[q + 2];
       }
       const r = ((i * m1 + b) * n1 + c) * 3;
@@ -269,7 +272,7 @@ export class FFDJob {
     for (let a = 0; a <= l; a++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
       let x = 0, y = 0, z = 0;
       for (let i = 0; i <= a; i++) {
-        const e = powerBasisEntry(l, a, i), q = ((i * m1 + b) * n1 + c) * 3;
+        const e = PB[(rowL + a) * W + i], q = ((i * m1 + b) * n1 + c) * 3;
         x += e * C[q]; y += e * C[q + 1]; z += e * C[q + 2];
       }
       const r = ((a * m1 + b) * n1 + c) * 3;

@@ -28,7 +28,7 @@
  *   `toLocal` (multiplying by 1/size: 6% faster than dividing, measured), so
  *   inside/outside decisions agree between paths.
  */
-import { MAX_DEGREE, bernsteinBasis, bernsteinBasisAndDerivative } from './bernstein.ts';
+import { MAX_DEGREE, bernsteinBasisFrom } from './bernstein.ts';
 
 export type PositionArray = Float32Array | Float64Array;
 export type IndexArray = Uint32Array | Int32Array;
@@ -219,7 +219,7 @@ export function generateKernelSource(l: number, m: number, n: number, v: KernelV
     }
   }
   L.push(v.blend ? 'const w = blend[q];' : 'const w = 1;');
-  L.push('const X = qx + w*dx, Y = qy + w*dy, Z = qz + w*dz;');
+  L.push(v.blend ? 'const X = qx + w*dx, Y = qy + w*dy, Z = qz + w*dz;' : 'const X = qx + dx, Y = qy + dy, Z = qz + dz;');
   if (v.transform) {
     L.push('pout[o] = F0*X + F3*Y + F6*Z + F9; pout[o + 1] = F1*X + F4*Y + F7*Z + F10; pout[o + 2] = F2*X + F5*Y + F8*Z + F11;');
   } else {
@@ -310,6 +310,8 @@ export class GenericScratch {
   readonly ds = new Float64Array(MAX_DEGREE + 1);
   readonly dt = new Float64Array(MAX_DEGREE + 1);
   readonly du = new Float64Array(MAX_DEGREE + 1);
+  /** s, t, u of the current vertex (passed to the basis through memory, see bernsteinBasisFrom). */
+  readonly stu = new Float64Array(3);
 }
 
 /**
@@ -324,7 +326,7 @@ export function genericKernel(
   idx: IndexArray | null, blend: Float32Array | null,
   nin: PositionArray | null, nout: PositionArray | null,
 ): number {
-  const bs = scratch.bs, bt = scratch.bt, bu = scratch.bu, ds = scratch.ds, dt = scratch.dt, du = scratch.du;
+  const bs = scratch.bs, bt = scratch.bt, bu = scratch.bu, ds = scratch.ds, dt = scratch.dt, du = scratch.du, stu = scratch.stu;
   const ox = P[P_ORIGIN], oy = P[P_ORIGIN + 1], oz = P[P_ORIGIN + 2];
   const a0 = P[P_AXES], a1 = P[P_AXES + 1], a2 = P[P_AXES + 2], a3 = P[P_AXES + 3], a4 = P[P_AXES + 4], a5 = P[P_AXES + 5], a6 = P[P_AXES + 6], a7 = P[P_AXES + 7], a8 = P[P_AXES + 8];
   const i0 = 1 / P[P_SIZE], i1 = 1 / P[P_SIZE + 1], i2 = 1 / P[P_SIZE + 2];
@@ -355,7 +357,8 @@ export function genericKernel(
     let dx = 0, dy = 0, dz = 0;
     let sx = 0, sy = 0, sz = 0, tx = 0, ty = 0, tz = 0, ux = 0, uy = 0, uz = 0;
     if (!normals) {
-      bernsteinBasis(bs, l, s); bernsteinBasis(bt, m, t); bernsteinBasis(bu, n, u);
+      stu[0] = s; stu[1] = t; stu[2] = u;
+      bernsteinBasisFrom(bs, null, l, stu, 0); bernsteinBasisFrom(bt, null, m, stu, 1); bernsteinBasisFrom(bu, null, n, stu, 2);
       let p = 0;
       for (let i = 0; i <= l; i++) {
         let ex = 0, ey = 0, ez = 0;
@@ -373,7 +376,8 @@ export function genericKernel(
         dx += b * ex; dy += b * ey; dz += b * ez;
       }
     } else {
-      bernsteinBasisAndDerivative(bs, ds, l, s); bernsteinBasisAndDerivative(bt, dt, m, t); bernsteinBasisAndDerivative(bu, du, n, u);
+      stu[0] = s; stu[1] = t; stu[2] = u;
+      bernsteinBasisFrom(bs, ds, l, stu, 0); bernsteinBasisFrom(bt, dt, m, stu, 1); bernsteinBasisFrom(bu, du, n, stu, 2);
       let p = 0;
       for (let i = 0; i <= l; i++) {
         let ex = 0, ey = 0, ez = 0, etx = 0, ety = 0, etz = 0, eux = 0, euy = 0, euz = 0;

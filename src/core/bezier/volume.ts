@@ -26,8 +26,8 @@
 import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
 import type { Vec3 } from '../math/index.ts';
 import type { Degree3 } from '../rig/types.ts';
-import { MAX_DEGREE, assertDegree, bernsteinBasis, bernsteinBasisAndDerivative } from './bernstein.ts';
-import { cofactor3, det3 } from './mat3.ts';
+import { MAX_DEGREE, assertDegree, bernsteinBasisFrom } from './bernstein.ts';
+import { cofactor3 } from './mat3.ts';
 
 export type { Degree3 };
 
@@ -263,14 +263,20 @@ const COF = new Float64Array(9);
 
 /**
  * X(s,t,u) without the inside test (the polynomial itself, any s,t,u), in the
- * volume's space. out may alias nothing of the volume.
+ * volume's space. Returns out.
  */
 export function evaluateLocal(out: Vec3, volume: BezierVolume, s: number, t: number, u: number): Vec3 {
+  LOCAL[0] = s; LOCAL[1] = t; LOCAL[2] = u;
+  return evaluateAtLocal(out, volume);
+}
+
+/** X at the local coordinates in LOCAL (kept in memory so that no double crosses a call, see bernsteinBasisFrom). */
+function evaluateAtLocal(out: Vec3, volume: BezierVolume): Vec3 {
   const deg = volume.degree, l = deg[0], m = deg[1], n = deg[2];
   const cp = volume.controlPoints;
-  bernsteinBasis(BS, l, s);
-  bernsteinBasis(BT, m, t);
-  bernsteinBasis(BU, n, u);
+  bernsteinBasisFrom(BS, null, l, LOCAL, 0);
+  bernsteinBasisFrom(BT, null, m, LOCAL, 1);
+  bernsteinBasisFrom(BU, null, n, LOCAL, 2);
   let x = 0, y = 0, z = 0;
   let p = 0;
   for (let i = 0; i <= l; i++) {
@@ -292,13 +298,20 @@ export function evaluateLocal(out: Vec3, volume: BezierVolume, s: number, t: num
   return out;
 }
 
-/** XD = [X, dX/ds, dX/dt, dX/du] at local (s,t,u), one pass. */
-function evaluateWithPartials(volume: BezierVolume, s: number, t: number, u: number): void {
+/** Whether LOCAL is inside the box (inline form of isInsideLocal, default tolerance). */
+function localInside(): boolean {
+  const lo = -FFD_INSIDE_TOLERANCE, hi = 1 + FFD_INSIDE_TOLERANCE;
+  const s = LOCAL[0], t = LOCAL[1], u = LOCAL[2];
+  return s >= lo && s <= hi && t >= lo && t <= hi && u >= lo && u <= hi;
+}
+
+/** XD = [X, dX/ds, dX/dt, dX/du] at the local coordinates in LOCAL, one pass. */
+function evaluateWithPartials(volume: BezierVolume): void {
   const deg = volume.degree, l = deg[0], m = deg[1], n = deg[2];
   const cp = volume.controlPoints;
-  bernsteinBasisAndDerivative(BS, DS, l, s);
-  bernsteinBasisAndDerivative(BT, DT, m, t);
-  bernsteinBasisAndDerivative(BU, DU, n, u);
+  bernsteinBasisFrom(BS, DS, l, LOCAL, 0);
+  bernsteinBasisFrom(BT, DT, m, LOCAL, 1);
+  bernsteinBasisFrom(BU, DU, n, LOCAL, 2);
   XD.fill(0);
   let p = 0;
   for (let i = 0; i <= l; i++) {
@@ -333,12 +346,11 @@ function evaluateWithPartials(volume: BezierVolume, s: number, t: number, u: num
  */
 export function evaluatePoint(out: Vec3, volume: BezierVolume, p: Vec3): Vec3 {
   toLocal(LOCAL, volume, p);
-  const s = LOCAL[0], t = LOCAL[1], u = LOCAL[2];
-  if (!isInsideLocal(s, t, u)) {
+  if (!localInside()) {
     out[0] = p[0]; out[1] = p[1]; out[2] = p[2];
     return out;
   }
-  return evaluateLocal(out, volume, s, t, u);
+  return evaluateAtLocal(out, volume);
 }
 
 /**
@@ -348,12 +360,11 @@ export function evaluatePoint(out: Vec3, volume: BezierVolume, p: Vec3): Vec3 {
  */
 export function jacobian(out: Float64Array, volume: BezierVolume, p: Vec3): Float64Array {
   toLocal(LOCAL, volume, p);
-  const s = LOCAL[0], t = LOCAL[1], u = LOCAL[2];
-  if (!isInsideLocal(s, t, u)) {
+  if (!localInside()) {
     out.fill(0); out[0] = out[4] = out[8] = 1;
     return out;
   }
-  evaluateWithPartials(volume, s, t, u);
+  evaluateWithPartials(volume);
   // dX/dp = [Xs Xt Xu] * S, S row a = axis_a / size_a
   const ax = volume.axes, sz = volume.size;
   for (let c = 0; c < 3; c++) {
@@ -371,12 +382,12 @@ export function jacobian(out: Float64Array, volume: BezierVolume, p: Vec3): Floa
 export function deformNormal(out: Vec3, volume: BezierVolume, p: Vec3, n: Vec3): Vec3 {
   jacobian(J, volume, p);
   cofactor3(COF, J); // = det(J) J^-T
-  const sign = det3(J) < 0 ? -1 : 1;
+  const sign = J[0] * COF[0] + J[1] * COF[1] + J[2] * COF[2] < 0 ? -1 : 1; // det(J), inline
   const nx = n[0], ny = n[1], nz = n[2];
   const x = COF[0] * nx + COF[3] * ny + COF[6] * nz;
   const y = COF[1] * nx + COF[4] * ny + COF[7] * nz;
   const z = COF[2] * nx + COF[5] * ny + COF[8] * nz;
-  const len = Math.hypot(x, y, z);
+  const len = Math.sqrt(x * x + y * y + z * z); // not Math.hypot: V8 boxes its arguments
   if (!(len > 0) || !Number.isFinite(len)) {
     out[0] = nx; out[1] = ny; out[2] = nz;
     return out;

@@ -1,0 +1,102 @@
+/**
+ * The character pipeline, one core:
+ * - 'skinning': linear blend skinning alone (SkinningJob, positions + normals),
+ *   vertices per second, on the built-in character and on a 100k-vertex mesh
+ *   with 4 influences per vertex over the built-in skeleton;
+ * - 'pose-update': one full pose update of the built-in character at rest
+ *   targets (IK not active: skeleton, springs asleep, skinning, 3 lattices);
+ * - 'reach-update': one full update while reaching a moving target beyond
+ *   plain reach (targets, CCD IK with stretch planning, springs, hierarchy
+ *   offsets, skeleton, skinning, 3 lattices), the paper's workload. The paper
+ *   reports 250 frames/s in 2009 including rendering; the target here is
+ *   >= 5,000 updates/s.
+ * Time cases report microseconds per update.
+ */
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { Character } from '../../src/core/character/index.ts';
+import { SkinningJob } from '../../src/core/skinning/index.ts';
+import { Skeleton } from '../../src/core/skeleton/index.ts';
+import { quat } from '../../src/core/math/index.ts';
+import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+
+function skinningCase(label: string, vertices: number | null): BenchCase {
+  let job: SkinningJob | null = null;
+  const model = createBuiltinCharacter();
+  const n = vertices ?? model.mesh.positions.length / 3;
+  return {
+    name: 'skinning',
+    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true },
+    unit: 'verts/s',
+    work: n,
+    setup() {
+      const sk = new Skeleton(model.skeleton);
+      const r = seededRandom(7);
+      // a posed skeleton: every bone turned a little
+      for (let b = 0; b < sk.count; b++) {
+        const q = quat.normalize(new Float64Array(4), [r() * 0.2, r() * 0.2, r() * 0.2, 1]);
+        sk.localRotations.set(q, b * 4);
+      }
+      sk.updateWorld();
+      let positions = model.mesh.positions, normals = model.mesh.normals, joints = model.mesh.joints, weights = model.mesh.weights;
+      if (vertices) {
+        positions = new Float32Array(n * 3); normals = new Float32Array(n * 3);
+        joints = new Uint16Array(n * 8); weights = new Float32Array(n * 8);
+        for (let v = 0; v < n; v++) {
+          for (let a = 0; a < 3; a++) positions[v * 3 + a] = r() - 0.5;
+          normals[v * 3 + 1] = 1;
+          let sum = 0;
+          for (let s = 0; s < 4; s++) { joints[v * 8 + s] = Math.floor(r() * sk.count); const w = r() + 0.01; weights[v * 8 + s] = w; sum += w; }
+          for (let s = 0; s < 4; s++) weights[v * 8 + s] /= sum;
+        }
+      }
+      job = new SkinningJob();
+      job.skinMatrices = sk.skinMatrices;
+      job.positionsIn = positions; job.normalsIn = normals; job.joints = joints; job.weights = weights;
+      job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
+      job.validate();
+    },
+    run() { job!.run(); },
+    teardown() { job = null; },
+  };
+}
+
+function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
+  let ch: Character | null = null;
+  let t = 0;
+  const target = new Float64Array(3);
+  let root: Float64Array, radius = 0;
+  return {
+    name,
+    params: { character: 'builtin', lattices: 3 },
+    unit: 'us',
+    measure: 'time',
+    setup() {
+      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      root = ch.chainRoot(new Float64Array(3), 0);
+      radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
+      this.params.vertices = ch.vertexCount;
+      this.params.deformed = ch.deformedVertexCount;
+    },
+    run() {
+      const c = ch!;
+      t += 1 / 60;
+      if (name === 'reach-update') {
+        target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+        c.reach(0, target);
+      }
+      c.update(1 / 60);
+    },
+    teardown() { ch = null; },
+  };
+}
+
+export const suite: BenchSuite = {
+  name: 'character',
+  description: 'skinning alone, and the full per-frame update of the built-in character',
+  cases: (ctx) => [
+    skinningCase('builtin', null),
+    ...(ctx.quick ? [] : [skinningCase('random', 100_000)]),
+    updateCase('pose-update'),
+    updateCase('reach-update'),
+  ],
+};

@@ -1,0 +1,7 @@
+// The benchmark suites, one line each (see bench/harness.ts for the interface).
+// Loaded lazily, in this order.
+import type { BenchSuite } from '../harness.ts';
+
+export const SUITES: Array<() => Promise<BenchSuite>> = [
+  () => import('./ffd.ts').then((m) => m.suite),
+];
