@@ -83,7 +83,10 @@ export class CharacterMesh {
     geometry.setIndex(new THREE.BufferAttribute(mesh.indices, 1));
     if (mesh.colors) geometry.setAttribute('color', new THREE.BufferAttribute(mesh.colors, 3));
     if (mesh.uvs) geometry.setAttribute('uv', new THREE.BufferAttribute(mesh.uvs, 2));
-    if (mesh.groups) for (const g of mesh.groups) geometry.addGroup(g.start, g.count, g.material);
+    // Groups matter only with an array of materials; an index outside it (-1: none) takes the last one.
+    if (mesh.groups && Array.isArray(material) && material.length > 0) {
+      for (const g of mesh.groups) geometry.addGroup(g.start, g.count, g.material >= 0 && g.material < material.length ? g.material : material.length - 1);
+    }
     this.geometry = geometry;
     this.bindArrays();
 

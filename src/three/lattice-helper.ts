@@ -60,7 +60,7 @@ export class LatticeHelper {
   private readonly lines: THREE.LineSegments;
   /** The lattices and arrays the geometry was built for. */
   private builtFor: readonly LatticeView[] | null = null;
-  private builtArrays: Float32Array[] = [];
+  private builtArrays: (Float32Array | Float64Array)[] = [];
 
   constructor(character: CharacterView, options: Partial<LatticeHelperOptions> = {}) {
     this.character = character;

@@ -23,7 +23,7 @@ export interface BezierVolumeView {
    * Control points, 3 floats each, in the space of the lattice's bone (bone
    * space, model units). Point (i, j, k) is at `latticeIndex(i, j, k, degree)`.
    */
-  readonly controlPoints: Float32Array;
+  readonly controlPoints: Float32Array | Float64Array;
   /** Degree per axis [l, m, n]: (l+1)(m+1)(n+1) control points. */
   readonly degree: ArrayLike<number>;
 }
@@ -34,7 +34,7 @@ export interface LatticeView {
   readonly boneName?: string;
   readonly volume: BezierVolumeView;
   /** Rest control points, same layout and space as `volume.controlPoints`. */
-  readonly restControlPoints: Float32Array;
+  readonly restControlPoints: Float32Array | Float64Array;
   readonly vertexCount?: number;
 }
 

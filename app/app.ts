@@ -1,0 +1,326 @@
+/**
+ * The demonstration (paper section 4): "the user clicks an object far from the
+ * character, which stretches as far as its body allows, then the elastic arm
+ * reaches it". ElasticApp owns the stage, the current Character and its
+ * three.js views, the clickable objects, and the frame loop.
+ *
+ * Interaction. A click (pointer moved < 5 CSS px between down and up; more is
+ * an orbit drag) on an object sends the nearer arm (by chain-root distance) to
+ * it; when the hand arrives the arm holds it: the object stays where it is and
+ * the hand stays on it (it glows). Clicking the same object again, or the
+ * ground, releases it and the arm springs back. With nothing held, a click on
+ * the ground sends the nearer arm toward that point of the ground.
+ *
+ * Time. Each frame passes the real frame time (capped at MAX_FRAME_DT, so a
+ * tab coming back from the background does not jump; the core also clamps and
+ * caps its spring sub-steps), or a fixed step with `?dt=`.
+ */
+import * as THREE from 'three';
+import { Character } from '../src/core/character/index.ts';
+import { CharacterMesh } from '../src/three/character-mesh.ts';
+import { LatticeHelper } from '../src/three/lattice-helper.ts';
+import { BoneHelper } from '../src/three/skeleton-helper.ts';
+import { TargetHelper } from '../src/three/target-helper.ts';
+import { placeObjects, type ArmReach } from './objects.ts';
+import { armReach, findArms } from './arms.ts';
+import { createSceneObject, disposeSceneObject, styleSceneObject, type SceneObject } from './scene-objects.ts';
+import type { Stage } from './stage.ts';
+import { MAX_FRAME_DT } from './params.ts';
+import type { Overlay } from './overlay.ts';
+
+export interface DisplayOptions {
+  lattices: boolean;
+  controlPoints: boolean;
+  skeleton: boolean;
+  targets: boolean;
+  wireframe: boolean;
+}
+
+/** A click is a pointer that moved less than this between down and up (CSS px). */
+export const CLICK_SLOP_PX = 5;
+
+type Vec3 = [number, number, number];
+
+export class ElasticApp {
+  readonly stage: Stage;
+  readonly overlay: Overlay;
+  character!: Character;
+  characterName = '';
+  view!: CharacterMesh;
+  latticeHelper!: LatticeHelper;
+  boneHelper!: BoneHelper;
+  targetHelper!: TargetHelper;
+  objects: SceneObject[] = [];
+  /** Limb indices of the arms, the left (+X) one first. */
+  arms: number[] = [];
+  /** Rest-pose reach of each arm (same order as `arms`). */
+  reaches: ArmReach[] = [];
+  /** Hand position of each limb in the rest pose, world space. */
+  restHands: [number, number, number][] = [];
+  /** Per limb: the ground point it reaches for (not an object), or null. */
+  groundTargets: (Vec3 | null)[] = [];
+  readonly display: DisplayOptions = { lattices: false, controlPoints: true, skeleton: false, targets: true, wireframe: false };
+  paused = false;
+  /** Fixed simulated step per frame (s), or null for the real frame time. */
+  fixedDt: number | null = null;
+  /** Character height and ground level (world units), from the rest pose. */
+  height = 1;
+  groundY = 0;
+  /** The limb the chart follows (the last one sent to a target). */
+  focusLimb = 0;
+  frameMs = 16.7;
+  updateMs = 0;
+  frames = 0;
+  /** Called after a new character is installed (the panel rebuilds its lattice controls). */
+  onCharacterChanged: (() => void) | null = null;
+
+  private pendingSteps = 0;
+  private lastNow = -1;
+  private readonly raycaster = new THREE.Raycaster();
+  private readonly ndc = new THREE.Vector2();
+  private readonly tmp = new Float64Array(3);
+  private readonly tmp2 = new Float64Array(3);
+  private readonly v3 = new THREE.Vector3();
+  private unsubscribe: (() => void)[] = [];
+  private characterShadow: THREE.Mesh | null = null;
+
+  constructor(stage: Stage, overlay: Overlay) {
+    this.stage = stage;
+    this.overlay = overlay;
+  }
+
+  /** Installs a character (the built-in one, or one loaded from a file), replacing the previous one. */
+  setCharacter(character: Character, name: string, materials?: THREE.Material[] | null): void {
+    const old = this.character as Character | undefined;
+    // Build everything new first, so that a failure leaves the old character running.
+    const view = new CharacterMesh(character, materials ?? undefined);
+    const lattices = new LatticeHelper(character, { showEdges: true, showPoints: this.display.controlPoints });
+    const bones = new BoneHelper(character.skeleton);
+    const targets = new TargetHelper(character, { radius: 0.025 * this.measureHeight(character) });
+    if (old) {
+      for (const u of this.unsubscribe) u();
+      this.unsubscribe = [];
+      this.view.dispose();
+      this.latticeHelper.dispose();
+      this.boneHelper.dispose();
+      this.targetHelper.dispose();
+      this.characterShadow?.removeFromParent();
+    }
+    this.character = character;
+    this.characterName = name;
+    this.view = view;
+    this.latticeHelper = lattices;
+    this.boneHelper = bones;
+    this.targetHelper = targets;
+    const scene = this.stage.scene;
+    scene.add(view.mesh, lattices.object, bones.object, targets.object);
+    this.applyDisplay();
+
+    // Size and placement from the rest pose.
+    const box = this.restBox(character);
+    this.height = Math.max(1e-6, box.max.y - box.min.y);
+    this.groundY = box.min.y;
+    const cx = (box.min.x + box.max.x) / 2, cz = (box.min.z + box.max.z) / 2;
+    this.stage.frame(this.height, this.groundY, cx, cz);
+    this.characterShadow = this.stage.blobShadow(0.3 * this.height);
+    this.characterShadow.position.x = cx;
+    this.characterShadow.position.z = cz;
+    scene.add(this.characterShadow);
+
+    this.arms = findArms(character);
+    this.reaches = this.arms.map((limb) => armReach(character, limb));
+    this.restHands = character.limbs.map((_, i) => {
+      const h = character.handPosition(this.tmp, i);
+      return [h[0], h[1], h[2]] as [number, number, number];
+    });
+    this.groundTargets = character.limbs.map(() => null);
+    this.focusLimb = this.arms[0] ?? 0;
+    this.placeObjects();
+    this.unsubscribe.push(
+      character.on('reached', (limb) => {
+        for (const o of this.objects) if (o.limb === limb) o.held = true;
+      }),
+    );
+    this.overlay.maxStretch = character.options.maxStretch;
+    this.overlay.maxDistance = this.arms.length ? character.maxReach(this.arms[0]) : this.height;
+    this.onCharacterChanged?.();
+  }
+
+  private measureHeight(character: Character): number {
+    const b = this.restBox(character);
+    return Math.max(1e-6, b.max.y - b.min.y);
+  }
+
+  private restBox(character: Character): THREE.Box3 {
+    const p = character.positions;
+    const box = new THREE.Box3();
+    for (let i = 0; i < p.length; i += 3) box.expandByPoint(this.v3.set(p[i], p[i + 1], p[i + 2]));
+    return box;
+  }
+
+  /** (Re)places the objects from the current reach of the arms. */
+  placeObjects(): void {
+    for (const o of this.objects) disposeSceneObject(o);
+    this.objects = [];
+    // Reaches scale with the current maximum stretch (the panel may change it).
+    const ms = this.character.options.maxStretch;
+    const reaches = this.reaches.slice(0, 2).map((r) => {
+      const el = r.maxStretch > 1 ? (r.maxReach - r.restReach) / (r.maxStretch - 1) : 0;
+      return { ...r, maxStretch: ms, maxReach: r.restReach + (ms - 1) * el };
+    });
+    for (const spec of placeObjects(reaches, this.height, this.groundY)) {
+      const o = createSceneObject(spec, this.stage, this.groundY);
+      this.objects.push(o);
+      this.stage.scene.add(o.group);
+    }
+  }
+
+  applyDisplay(): void {
+    const d = this.display;
+    this.latticeHelper.visible = d.lattices;
+    this.latticeHelper.options.showPoints = d.controlPoints;
+    this.boneHelper.visible = d.skeleton;
+    this.targetHelper.object.visible = d.targets;
+    const m = this.view.material;
+    for (const mat of Array.isArray(m) ? m : [m]) if ('wireframe' in mat) (mat as THREE.MeshStandardMaterial).wireframe = d.wireframe;
+  }
+
+  /** Advances one frame step while paused. */
+  step(): void {
+    this.pendingSteps++;
+  }
+
+  /** Releases every limb. */
+  releaseAll(): void {
+    this.character.limbs.forEach((l, i) => {
+      if (l.target) this.character.reach(i, null);
+    });
+    for (const o of this.objects) { o.limb = -1; o.held = false; }
+    this.groundTargets.fill(null);
+  }
+
+  /** The arm nearest to a point: distance from its own shoulder (rest pose; see arms.ts). */
+  nearestArm(p: ArrayLike<number>): number {
+    let best = this.arms[0] ?? 0, bestD = Infinity;
+    for (const r of this.reaches) {
+      const d = Math.hypot(r.root[0] - p[0], r.root[1] - p[1], r.root[2] - p[2]);
+      if (d < bestD) { bestD = d; best = r.limb; }
+    }
+    return best;
+  }
+
+  private releaseLimb(limb: number): void {
+    this.character.reach(limb, null);
+    for (const o of this.objects) if (o.limb === limb) { o.limb = -1; o.held = false; }
+    this.groundTargets[limb] = null;
+  }
+
+  /** Sends the nearer arm to an object, or releases it if it is already the target. */
+  clickObject(o: SceneObject): void {
+    if (o.limb >= 0) {
+      this.releaseLimb(o.limb);
+      return;
+    }
+    const limb = this.nearestArm(o.spec.position);
+    // The arm lets go of what it held and goes straight for the new object.
+    for (const other of this.objects) if (other.limb === limb) { other.limb = -1; other.held = false; }
+    o.limb = limb;
+    o.held = false;
+    this.groundTargets[limb] = null;
+    this.character.reach(limb, o.spec.position);
+    this.focusLimb = limb;
+  }
+
+  clickGround(point: THREE.Vector3): void {
+    if (this.character.limbs.some((l) => l.target !== null)) {
+      this.releaseAll();
+      return;
+    }
+    const p: Vec3 = [point.x, this.groundY + 0.03 * this.height, point.z];
+    const limb = this.nearestArm(p);
+    this.groundTargets[limb] = p;
+    this.character.reach(limb, p);
+    this.focusLimb = limb;
+  }
+
+  /** Handles a click at client (CSS px) coordinates: picks an object, else the ground. */
+  clickAt(clientX: number, clientY: number): string {
+    const el = this.stage.renderer.domElement;
+    const rect = el.getBoundingClientRect();
+    this.ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(this.ndc, this.stage.camera);
+    const hits = this.raycaster.intersectObjects(this.objects.map((o) => o.group), true);
+    for (const h of hits) {
+      let n: THREE.Object3D | null = h.object;
+      while (n && n.userData.objectName === undefined) n = n.parent;
+      const o = n ? this.objects.find((x) => x.spec.name === n!.userData.objectName) : undefined;
+      if (o) {
+        this.clickObject(o);
+        return o.spec.name;
+      }
+    }
+    const g = this.raycaster.intersectObject(this.stage.ground, false)[0];
+    if (g) {
+      this.clickGround(g.point);
+      return 'ground';
+    }
+    return 'none';
+  }
+
+  /** One frame: simulation (unless paused), views, overlay, render. `now` in ms (requestAnimationFrame time). */
+  frame(now: number): void {
+    const realDt = this.lastNow < 0 ? 1 / 60 : Math.max(0, (now - this.lastNow) / 1000);
+    this.lastNow = now;
+    this.frames++;
+    this.frameMs += (Math.min(realDt, 1) * 1000 - this.frameMs) * 0.1;
+    const c = this.character;
+    const stepping = this.pendingSteps > 0;
+    if (!this.paused || stepping) {
+      const dt = this.fixedDt ?? (stepping ? 1 / 60 : Math.min(realDt, MAX_FRAME_DT));
+      if (stepping) this.pendingSteps--;
+      const t0 = performance.now();
+      c.update(dt);
+      const t1 = performance.now();
+      this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
+    }
+    this.view.sync();
+    if (this.latticeHelper.visible) this.latticeHelper.update();
+    if (this.boneHelper.visible) this.boneHelper.update();
+    if (this.targetHelper.object.visible) this.targetHelper.update();
+    for (const o of this.objects) styleSceneObject(o, now / 1000);
+
+    const f = this.focusLimb;
+    const limb = c.limbs[f];
+    let dist = NaN;
+    if (limb && limb.target) {
+      const h = c.handPosition(this.tmp2, f);
+      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
+    }
+    this.overlay.maxStretch = c.options.maxStretch;
+    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
+    this.overlay.update(
+      {
+        fps: 1000 / Math.max(1e-3, this.frameMs),
+        frameMs: this.frameMs,
+        updateMs: this.updateMs,
+        vertices: c.positions.length / 3,
+        deformedVertices: c.deformedVertexCount,
+        lattices: c.lattices.length,
+        simTime: c.simTime,
+        paused: this.paused,
+        characterName: this.characterName,
+      },
+      now,
+    );
+    this.stage.controls.update();
+    this.stage.renderer.render(this.stage.scene, this.stage.camera);
+  }
+
+  /** Screen position (CSS px, viewport) of a world point; NaN when behind the camera. */
+  screenOf(p: ArrayLike<number>): [number, number] {
+    const rect = this.stage.renderer.domElement.getBoundingClientRect();
+    const v = this.v3.set(p[0], p[1], p[2]).project(this.stage.camera);
+    if (v.z > 1) return [NaN, NaN];
+    return [rect.left + ((v.x + 1) / 2) * rect.width, rect.top + ((1 - v.y) / 2) * rect.height];
+  }
+}

@@ -1,0 +1,141 @@
+/**
+ * `window.elasticFFD`: a read-only inspection object for people and tests
+ * (documented in docs/app.md). `state()` returns a fresh plain-data snapshot;
+ * nothing in it is live, and nothing on the object changes the app.
+ */
+import type { ElasticApp } from './app.ts';
+import type { MessageBar } from './overlay.ts';
+
+type V3 = [number, number, number];
+
+export interface LimbState {
+  name: string;
+  /** True for the limbs the app treats as arms (clicks send them). */
+  arm: boolean;
+  /** World position of the effector (the middle of the hand), model units. */
+  hand: V3;
+  /** The limb's goal, world space, or null. */
+  target: V3 | null;
+  /** Largest stretch ratio of the limb's elastic segments (1 = rest). */
+  stretch: number;
+  /** Hand position in the rest pose (where a released arm comes back to). */
+  restHand: V3;
+  /** Chain root, reach at rest length and at full stretch (Character.chainRoot / restReach / maxReach). */
+  chainRoot: V3;
+  restReach: number;
+  maxReach: number;
+}
+
+export interface ObjectState {
+  name: string;
+  kind: 'near' | 'stretch' | 'beyond';
+  position: V3;
+  /** Centre on screen, CSS pixels in the viewport (NaN when behind the camera). */
+  screen: [number, number];
+  radius: number;
+  /** Name of the limb reaching for it or holding it, or null. */
+  targetedBy: string | null;
+  /** True once the hand got there (and holds it). */
+  held: boolean;
+  /** Stretch a straight arm from the shoulder would need (placement plan). */
+  plannedStretch: number;
+}
+
+export interface AppState {
+  ready: boolean;
+  loading: boolean;
+  characterName: string;
+  /** Character height and ground level, model units (2 cm on a 1.6 m character = height / 80). */
+  height: number;
+  groundY: number;
+  simTime: number;
+  paused: boolean;
+  /** The ?dt= fixed step, or null. */
+  fixedDt: number | null;
+  frames: number;
+  vertices: number;
+  deformedVertices: number;
+  lattices: number;
+  /** Control points the lattice helper holds (0 before it is first shown). */
+  latticePoints: number;
+  display: { lattices: boolean; controlPoints: boolean; skeleton: boolean; targets: boolean; wireframe: boolean };
+  options: Record<string, unknown>;
+  limbs: LimbState[];
+  objects: ObjectState[];
+  timings: { frameMs: number; updateMs: number; fps: number };
+  /** What the renderer drew in the last frame (three's renderer.info.render). */
+  render: { calls: number; triangles: number; lines: number; points: number };
+  viewport: { width: number; height: number; pixelRatio: number };
+  /** The visible message (#message), or null. */
+  message: { text: string; kind: string | null } | null;
+}
+
+export interface Inspector {
+  readonly version: 1;
+  state(): AppState;
+}
+
+const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
+
+export function createInspector(app: ElasticApp, message: MessageBar, status: { ready: boolean; loading: boolean }): Inspector {
+  const hand = new Float64Array(3);
+  const root = new Float64Array(3);
+  return Object.freeze({
+    version: 1 as const,
+    state(): AppState {
+      const c = app.character;
+      if (!c) {
+        return {
+          ready: false, loading: status.loading, characterName: '', height: 0, groundY: 0, simTime: 0, paused: app.paused, fixedDt: app.fixedDt,
+          frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
+          timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0 },
+          viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
+        };
+      }
+      const info = app.stage.renderer.info.render;
+      const canvas = app.stage.renderer.domElement;
+      return {
+        ready: status.ready,
+        loading: status.loading,
+        characterName: app.characterName,
+        height: app.height,
+        groundY: app.groundY,
+        simTime: c.simTime,
+        paused: app.paused,
+        fixedDt: app.fixedDt,
+        frames: app.frames,
+        vertices: c.positions.length / 3,
+        deformedVertices: c.deformedVertexCount,
+        lattices: c.lattices.length,
+        latticePoints: app.latticeHelper.pointCount,
+        display: { ...app.display },
+        options: JSON.parse(JSON.stringify(c.options)) as Record<string, unknown>,
+        limbs: c.limbs.map((l, i) => ({
+          name: l.name,
+          arm: app.arms.includes(i),
+          hand: v3(c.handPosition(hand, i)),
+          target: l.target ? v3(l.target) : null,
+          stretch: l.stretch,
+          restHand: app.restHands[i] ? [...app.restHands[i]] : v3(c.handPosition(hand, i)),
+          chainRoot: v3(c.chainRoot(root, i)),
+          restReach: c.restReach(i),
+          maxReach: c.maxReach(i),
+        })),
+        objects: app.objects.map((o) => ({
+          name: o.spec.name,
+          kind: o.spec.kind,
+          position: [...o.spec.position],
+          screen: app.screenOf(o.spec.position),
+          radius: o.spec.radius,
+          targetedBy: o.limb >= 0 ? c.limbs[o.limb].name : null,
+          held: o.held,
+          plannedStretch: o.spec.plannedStretch,
+        })),
+        timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / Math.max(1e-3, app.frameMs) },
+        render: { calls: info.calls, triangles: info.triangles, lines: info.lines, points: info.points },
+        viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
+        message: message.text ? { text: message.text, kind: message.kind } : null,
+      };
+    },
+  });
+}

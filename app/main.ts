@@ -1,0 +1,156 @@
+/**
+ * Entry of the web app: builds the stage, the built-in character, the panel,
+ * the overlay, picking, file drop and the `window.elasticFFD` inspector, then
+ * runs the frame loop. See docs/app.md.
+ */
+import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
+import { Character } from '../src/core/character/index.ts';
+import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
+import { checkGltfBytes } from './gltf-check.ts';
+import { createInspector, type Inspector } from './inspect.ts';
+import { MessageBar, Overlay } from './overlay.ts';
+import { createPanel } from './panel.ts';
+import { parseParams } from './params.ts';
+import { createStage } from './stage.ts';
+
+declare global {
+  interface Window {
+    elasticFFD: Inspector;
+  }
+}
+
+const container = document.getElementById('app')!;
+const message = new MessageBar(document.body);
+message.element.addEventListener('click', () => message.clear());
+const status = { ready: false, loading: false };
+const { params, errors } = parseParams(location.search);
+
+function describe(e: unknown): string {
+  return e instanceof Error ? e.message : String(e);
+}
+
+function start(): void {
+  let stage;
+  try {
+    stage = createStage(container, params.antialias);
+  } catch (e) {
+    message.show(`WebGL2 is not available in this browser: ${describe(e)}`, 'error');
+    return;
+  }
+  const overlay = new Overlay(document.body);
+  const app = new ElasticApp(stage, overlay);
+  app.fixedDt = params.fixedDt;
+  app.paused = params.paused;
+  const inspector = createInspector(app, message, status);
+  Object.defineProperty(window, 'elasticFFD', { value: inspector, writable: false, configurable: false, enumerable: true });
+
+  const loadBuiltin = () => {
+    const model = createBuiltinCharacter();
+    app.setCharacter(new Character(model, BUILTIN_RIG), 'built-in character');
+  };
+  loadBuiltin();
+
+  // ---- files: drop on the page, or the file input
+  const input = document.getElementById('file-input') as HTMLInputElement;
+  const dropZone = document.getElementById('drop-zone')!;
+  const loadFile = async (file: File) => {
+    if (status.loading) return;
+    status.loading = true;
+    message.show(`Loading ${file.name}…`, 'info');
+    try {
+      const bytes = await file.arrayBuffer();
+      checkGltfBytes(bytes, file.name);
+      const { characterFromFile } = await import('./loader.ts');
+      const loaded = await characterFromFile(bytes, file.name);
+      app.setCharacter(loaded.character, loaded.name, loaded.materials);
+      const c = loaded.character;
+      const text = `Loaded ${file.name}: ${c.positions.length / 3} vertices, ${c.lattices.length} lattices, ${c.limbs.length} reaching limbs.`;
+      message.show(loaded.notes.length ? `${text}\n${loaded.notes.join('\n')}` : text, loaded.notes.length ? 'error' : 'info');
+    } catch (e) {
+      console.error(e);
+      message.show(`Cannot use ${file.name}: ${describe(e)}\nThe previous character is still here.`, 'error');
+    } finally {
+      status.loading = false;
+      input.value = '';
+    }
+  };
+  input.addEventListener('change', () => {
+    const f = input.files?.[0];
+    if (f) void loadFile(f);
+  });
+  let dragDepth = 0;
+  window.addEventListener('dragenter', (e) => {
+    e.preventDefault();
+    dragDepth++;
+    dropZone.hidden = false;
+  });
+  window.addEventListener('dragleave', () => {
+    dragDepth = Math.max(0, dragDepth - 1);
+    if (dragDepth === 0) dropZone.hidden = true;
+  });
+  window.addEventListener('dragover', (e) => e.preventDefault());
+  window.addEventListener('drop', (e) => {
+    e.preventDefault();
+    dragDepth = 0;
+    dropZone.hidden = true;
+    const f = e.dataTransfer?.files?.[0];
+    if (f) void loadFile(f);
+    else message.show('Nothing to load: drop a .glb file.', 'error');
+  });
+
+  if (params.ui) {
+    createPanel(app, {
+      pickFile: () => input.click(),
+      builtin: () => {
+        loadBuiltin();
+        message.show('Built-in character.', 'info');
+      },
+    });
+  }
+  window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
+
+  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag
+  const canvas = stage.renderer.domElement;
+  let down: { x: number; y: number; id: number } | null = null;
+  canvas.addEventListener('pointerdown', (e) => {
+    if (e.button === 0) down = { x: e.clientX, y: e.clientY, id: e.pointerId };
+  });
+  canvas.addEventListener('pointerup', (e) => {
+    if (!down || e.pointerId !== down.id) return;
+    const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
+    down = null;
+    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY);
+  });
+  canvas.addEventListener('pointercancel', () => (down = null));
+
+  // ---- resize and high-DPI
+  const onResize = () => stage.resize();
+  window.addEventListener('resize', onResize);
+  new ResizeObserver(onResize).observe(container);
+
+  for (const e of errors) message.show(e, 'error');
+  if (params.model) {
+    fetch(params.model)
+      .then((r) => {
+        if (!r.ok) throw new Error(`HTTP ${r.status}`);
+        return r.blob();
+      })
+      .then((b) => loadFile(new File([b], params.model!.split('/').pop() || 'model.glb')))
+      .catch((e) => message.show(`Cannot fetch ${params.model}: ${describe(e)}`, 'error'));
+  }
+
+  let failed = false;
+  stage.renderer.setAnimationLoop((now) => {
+    if (failed) return;
+    try {
+      app.frame(now);
+      status.ready = true;
+    } catch (e) {
+      failed = true;
+      console.error(e);
+      message.show(`The simulation stopped: ${describe(e)}`, 'error');
+    }
+  });
+}
+
+start();

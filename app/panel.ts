@@ -1,0 +1,90 @@
+/**
+ * The control panel (lil-gui): dynamics (frequency, damping, integrator,
+ * maximum stretch, volume preservation), lattices (degree per axis: rebuilds
+ * them; vertex selection mode), display toggles, time (slow motion, pause,
+ * single step, reset) and loading a .glb file.
+ */
+import GUI from 'lil-gui';
+import type { CharacterOptions } from '../src/core/character/index.ts';
+import type { ElasticApp } from './app.ts';
+
+export interface PanelHooks {
+  /** Opens the file picker. */
+  pickFile(): void;
+  /** Reloads the built-in character. */
+  builtin(): void;
+}
+
+export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
+  const gui = new GUI({ title: 'elastic-ffd' });
+  gui.domElement.id = 'panel';
+  const ui = {
+    frequency: 0, dampingRatio: 0, integrator: 'verlet' as CharacterOptions['integrator'], maxStretch: 0, volumePreservation: true,
+    along: 3, across1: 2, across2: 2, selection: 'rig' as CharacterOptions['selection'],
+    slowMotion: 1,
+  };
+  const set = (o: Partial<CharacterOptions>) => {
+    try {
+      app.character.setOptions(o);
+    } catch (e) {
+      window.dispatchEvent(new CustomEvent('elastic-ffd:error', { detail: e instanceof Error ? e.message : String(e) }));
+    }
+  };
+
+  const dyn = gui.addFolder('Dynamics');
+  const cFreq = dyn.add(ui, 'frequency', 0.2, 10, 0.05).name('frequency (Hz)').onChange((v: number) => set({ frequency: v }));
+  const cDamp = dyn.add(ui, 'dampingRatio', 0, 2, 0.01).name('damping ratio').onChange((v: number) => set({ dampingRatio: v }));
+  const cInt = dyn.add(ui, 'integrator', { 'paper Verlet': 'verlet', exact: 'exact' }).name('integrator').onChange((v: CharacterOptions['integrator']) => set({ integrator: v }));
+  const cMax = dyn.add(ui, 'maxStretch', 1, 4, 0.05).name('max stretch').onChange((v: number) => {
+    set({ maxStretch: v });
+  });
+  const cVol = dyn.add(ui, 'volumePreservation').name('volume preservation').onChange((v: boolean) => set({ volumePreservation: v }));
+  dyn.add({ place: () => app.placeObjects() }, 'place').name('re-place objects for this stretch');
+
+  const lat = gui.addFolder('Lattices');
+  const degree = () => set({ degree: [ui.along, ui.across1, ui.across2] });
+  const cAlong = lat.add(ui, 'along', 1, 6, 1).name('degree along bone').onFinishChange(degree);
+  const cA1 = lat.add(ui, 'across1', 1, 6, 1).name('degree across (1)').onFinishChange(degree);
+  const cA2 = lat.add(ui, 'across2', 1, 6, 1).name('degree across (2)').onFinishChange(degree);
+  const cSel = lat.add(ui, 'selection', { 'rig default': 'rig', 'skin weights': 'weights', 'vertex list': 'list' }).name('vertex selection').onChange((v: CharacterOptions['selection']) => set({ selection: v }));
+
+  const show = gui.addFolder('Display');
+  const d = app.display;
+  show.add(d, 'lattices').name('show lattices').onChange(() => app.applyDisplay());
+  show.add(d, 'controlPoints').name('show control points').onChange(() => app.applyDisplay());
+  show.add(d, 'skeleton').name('show skeleton').onChange(() => app.applyDisplay());
+  show.add(d, 'targets').name('show IK targets').onChange(() => app.applyDisplay());
+  show.add(d, 'wireframe').name('wireframe').onChange(() => app.applyDisplay());
+
+  const time = gui.addFolder('Time');
+  const cSlow = time.add(ui, 'slowMotion', 0.05, 1, 0.05).name('slow motion').onChange((v: number) => set({ timeScale: v }));
+  time.add(app, 'paused').name('pause').listen();
+  time.add({ step: () => app.step() }, 'step').name('single step');
+  time.add({ release: () => app.releaseAll() }, 'release').name('release all');
+  time.add({ reset: () => { app.releaseAll(); app.character.reset(); } }, 'reset').name('reset pose');
+
+  const file = gui.addFolder('Character');
+  file.add(hooks, 'pickFile').name('load .glb file…');
+  file.add(hooks, 'builtin').name('built-in character');
+
+  /** Reads the current character's options into the controls. */
+  const refresh = () => {
+    const o = app.character.options;
+    ui.frequency = o.frequency;
+    ui.dampingRatio = o.dampingRatio;
+    ui.integrator = o.integrator;
+    ui.maxStretch = o.maxStretch;
+    ui.volumePreservation = o.volumePreservation;
+    ui.selection = o.selection;
+    ui.slowMotion = o.timeScale;
+    const first = app.character.lattices[0];
+    const dg = o.degree ?? (first ? first.volume.degree : [3, 2, 2]);
+    ui.along = dg[0];
+    ui.across1 = dg[1];
+    ui.across2 = dg[2];
+    for (const c of [cFreq, cDamp, cInt, cMax, cVol, cAlong, cA1, cA2, cSel, cSlow]) c.updateDisplay();
+  };
+  refresh();
+  app.onCharacterChanged = refresh;
+  return gui;
+}

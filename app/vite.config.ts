@@ -1,0 +1,28 @@
+// Vite configuration of the web app (root: app/). `npm start` runs app/serve.mjs,
+// which uses this file; `npm run build:app` builds it into app/dist.
+import { defineConfig } from 'vite';
+import { fileURLToPath } from 'node:url';
+
+const appDir = fileURLToPath(new URL('.', import.meta.url));
+
+export default defineConfig({
+  root: appDir,
+  // Relative paths so the built app works from any folder or sub-path.
+  base: './',
+  clearScreen: false,
+  server: {
+    host: '127.0.0.1',
+    // The app imports ../src (the library): allow the repository root.
+    fs: { allow: [fileURLToPath(new URL('..', import.meta.url))] },
+  },
+  // Pre-bundle the dependencies up front so that the first page load does not
+  // discover them and reload the page (which would also upset the browser tests).
+  optimizeDeps: {
+    include: ['three', 'three/addons/controls/OrbitControls.js', 'three/addons/loaders/GLTFLoader.js', 'lil-gui'],
+  },
+  build: {
+    outDir: 'dist',
+    emptyOutDir: true,
+    target: 'es2022',
+  },
+});

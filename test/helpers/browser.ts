@@ -1,0 +1,152 @@
+/**
+ * Browser test harness: starts the app the way `npm start` does
+ * (`node app/serve.mjs --port 0`, reading the printed URL) and drives Debian's
+ * Chromium through playwright-core (WebGL2 on SwiftShader: no GPU needed).
+ * Never downloads a browser: when /usr/bin/chromium (or $CHROMIUM) is missing,
+ * `browserAvailable` is false and the browser tests skip with a notice.
+ */
+import { spawn, type ChildProcess } from 'node:child_process';
+import { existsSync, mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import type { Browser, Page } from 'playwright-core';
+
+export const root = join(import.meta.dirname, '..', '..');
+export const outputDir = join(root, 'test-output');
+export const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+export const browserAvailable = existsSync(chromiumPath);
+if (!browserAvailable) {
+  console.warn(`[browser tests] SKIPPED: no Chromium at ${chromiumPath} (install Debian's chromium or set CHROMIUM=/path)`);
+}
+
+export const CHROMIUM_ARGS = [
+  '--enable-unsafe-swiftshader',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--disable-quic',
+  '--use-gl=angle',
+  '--use-angle=swiftshader',
+];
+
+export interface AppServer {
+  url: string;
+  process: ChildProcess;
+  close(): Promise<void>;
+}
+
+/** Spawns `node app/serve.mjs --port 0` and resolves with the URL it prints. */
+export function startApp(timeoutMs = 60_000): Promise<AppServer> {
+  return new Promise((resolve, reject) => {
+    const child = spawn(process.execPath, [join(root, 'app', 'serve.mjs'), '--port', '0', '--no-watch'], {
+      cwd: root,
+      env: { ...process.env, ELASTIC_FFD_QUIET: '1' },
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
+    let out = '';
+    const timer = setTimeout(() => {
+      child.kill('SIGTERM');
+      reject(new Error(`app server did not print its URL within ${timeoutMs} ms:\n${out}`));
+    }, timeoutMs);
+    const onData = (d: Buffer) => {
+      out += d.toString();
+      const m = /elastic-ffd app: (http:\/\/\S+)/.exec(out);
+      if (m) {
+        clearTimeout(timer);
+        resolve({
+          url: m[1],
+          process: child,
+          close: () =>
+            new Promise<void>((done) => {
+              if (child.exitCode !== null) return done();
+              child.once('exit', () => done());
+              child.kill('SIGTERM');
+              setTimeout(() => child.kill('SIGKILL'), 5000).unref();
+            }),
+        });
+      }
+    };
+    child.stdout!.on('data', onData);
+    child.stderr!.on('data', onData);
+    child.once('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`app server exited with code ${code}:\n${out}`));
+    });
+  });
+}
+
+export async function launchBrowser(): Promise<Browser> {
+  const { chromium } = await import('playwright-core');
+  return chromium.launch({ executablePath: chromiumPath, headless: true, args: CHROMIUM_ARGS });
+}
+
+export interface Session {
+  server: AppServer;
+  browser: Browser;
+  page: Page;
+  /** Console errors and page errors seen so far. */
+  errors: string[];
+  close(): Promise<void>;
+}
+
+/** One server, one browser, one page (reuse it across the tests of a file). */
+export async function openApp(query = '', viewport = { width: 1000, height: 700 }): Promise<Session> {
+  const server = await startApp();
+  let browser: Browser | null = null;
+  try {
+    browser = await launchBrowser();
+    const page = await browser.newPage({ viewport });
+    const errors: string[] = [];
+    page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+    page.on('console', (m) => {
+      if (m.type() === 'error') errors.push(`console: ${m.text()}`);
+    });
+    await page.goto(server.url + query, { waitUntil: 'load', timeout: 90_000 });
+    // A reload under the tests would lose their state: report it.
+    page.on('framenavigated', (f) => {
+      if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
+    });
+    await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
+    const b = browser;
+    return {
+      server,
+      browser: b,
+      page,
+      errors,
+      close: async () => {
+        await b.close().catch(() => {});
+        await server.close();
+      },
+    };
+  } catch (e) {
+    await browser?.close().catch(() => {});
+    await server.close();
+    throw e;
+  }
+}
+
+/** Polls `window.elasticFFD.state()` in the page until `predicate(state)` holds (the predicate runs in Node). */
+export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, timeoutMs = 60_000): Promise<T> {
+  const t0 = Date.now();
+  let last: T | undefined;
+  while (Date.now() - t0 < timeoutMs) {
+    last = (await page.evaluate(() => (window as any).elasticFFD.state())) as T;
+    if (predicate(last)) return last;
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  const l = last as { message?: unknown; simTime?: number; frames?: number } | undefined;
+  throw new Error(
+    `timed out after ${timeoutMs} ms waiting for ${what}; message: ${JSON.stringify(l?.message)}, simTime ${l?.simTime}, frames ${l?.frames}; ` +
+      `last state: ${JSON.stringify(last)?.slice(0, 3000)}`,
+  );
+}
+
+export function state<T = any>(page: Page): Promise<T> {
+  return page.evaluate(() => (window as any).elasticFFD.state()) as Promise<T>;
+}
+
+export async function screenshot(page: Page, name: string): Promise<string> {
+  mkdirSync(outputDir, { recursive: true });
+  const path = join(outputDir, `${name}.png`);
+  await page.screenshot({ path });
+  return path;
+}
