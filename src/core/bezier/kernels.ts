@@ -77,12 +77,17 @@ export const KERNEL_CHUNK = 512;
 /** Above this many coefficients (3 per control point) the generated kernel reads them from C instead of locals. */
 export const LOCALS_LIMIT = 3 * 729;
 /**
- * Longest generated source used. Beyond ~40-50 kB V8 (Node 20) stops
- * optimising the function (bytecode size limit) and it runs 50x slower than
- * the generic kernel; measured: 7x7x7 positions-only (48 kB) is not optimised,
- * 6x6x6 (32 kB) is. Larger lattices and variants use the generic kernel.
+ * Largest generated kernels used: at most this many arithmetic operators in
+ * the source and this many control points. Beyond that V8 (Node 20) compiles
+ * the function slowly or not at all (bytecode / register limits) and it runs
+ * up to 50x slower than the generic kernel. Measured (degrees, operators,
+ * M verts/s): 6,6,6 positions 2124 ops 2.4; 7,7,5 2370 ops 2.1; 5,5,5 with
+ * normals 2787 ops 1.8 (generic: 0.3); 8,4,4 normals 2895 ops 1.7;
+ * 7,7,6 positions (448 points) 2754 ops 0.8 (generic ~0.8); 8,8,5 positions
+ * 2982 ops 0.08 (not optimised). Larger lattices use the generic kernel.
  */
-export const GENERATED_SOURCE_LIMIT = 40_000;
+export const GENERATED_OPS_LIMIT = 2800;
+export const GENERATED_POINTS_LIMIT = 400;
 
 let canGenerate: boolean | null = null;
 /** Whether this runtime lets us build kernels with `new Function` (false under a strict CSP). */
@@ -287,7 +292,7 @@ export function kernelKey(
  * The generated kernel for `key` (see kernelKey; the other arguments must be
  * those it was computed from). Built on first use and cached for the
  * process; null when kernel generation is unavailable or the kernel would
- * be too large to be optimised (GENERATED_SOURCE_LIMIT): the caller then
+ * be too large to be optimised (GENERATED_OPS_LIMIT, GENERATED_POINTS_LIMIT): the caller then
  * uses genericKernel.
  */
 export function getGeneratedKernel(key: number, l: number, m: number, n: number, v: KernelVariant): FFDKernel | null {
@@ -295,7 +300,8 @@ export function getGeneratedKernel(key: number, l: number, m: number, n: number,
   if (k !== undefined) return k;
   if (!kernelGenerationAvailable()) return null;
   const source = generateKernelSource(l, m, n, v, `key ${key}`);
-  const made = source.length <= GENERATED_SOURCE_LIMIT
+  const ops = source.match(/[*+-]/g)?.length ?? 0;
+  const made = ops <= GENERATED_OPS_LIMIT && (l + 1) * (m + 1) * (n + 1) <= GENERATED_POINTS_LIMIT
     ? new Function('C', 'P', 'pin', 'pout', 'q0', 'q1', 'idx', 'blend', 'nin', 'nout', source) as FFDKernel
     : null;
   CACHE.set(key, made);
