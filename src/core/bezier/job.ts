@@ -67,7 +67,7 @@ export class FFDJob {
   positionsOut: Float32Array | Float64Array | null = null;
   /** Vertex count of the arrays (each holds exactly 3 * count numbers). */
   count = 0;
-  /** Optional subset of vertices (each < count); only those are read and written. */
+  /** Optional subset of vertices (each < count, each at most once); only those are read and written. */
   indices: Uint32Array | Int32Array | null = null;
   /** Optional, 3 per vertex, same space as positionsIn; deformed with the blended Jacobian. */
   normalsIn: Float32Array | Float64Array | null = null;
@@ -165,9 +165,12 @@ export class FFDJob {
     const count = this.count;
     const idx = this.indices;
     if (idx !== null) {
+      const seen = new Uint8Array(count); // validate() may allocate; run() does not
       for (let q = 0; q < idx.length; q++) {
         const i = idx[q];
         if (!(i >= 0 && i < count)) throw new ElasticFFDError(`FFDJob.indices[${q}]`, `expected a vertex index from 0 to ${count - 1}, got ${i}`);
+        if (seen[i]) throw new ElasticFFDError(`FFDJob.indices[${q}]`, `vertex ${i} is listed twice (in place it would be deformed twice)`);
+        seen[i] = 1;
       }
     }
     const blend = this.blend;

@@ -317,6 +317,7 @@ describe('FFDJob validation', () => {
     ['missing positionsOut', (j) => { j.positionsOut = null; }, /FFDJob\.positionsOut/, /Float32Array or Float64Array/],
     ['index out of range', (j) => { j.indices = new Uint32Array([0, 4]); }, /FFDJob\.indices\[1\]/, /0 to 3, got 4/],
     ['negative index', (j) => { j.indices = new Int32Array([-1]); }, /FFDJob\.indices\[0\]/, /got -1/],
+    ['repeated index', (j) => { j.indices = new Uint32Array([2, 0, 2]); }, /FFDJob\.indices\[2\]/, /vertex 2 is listed twice/],
     ['blend length', (j) => { j.indices = new Uint32Array([1, 2]); j.blend = new Float32Array(4); }, /FFDJob\.blend/, /\(2, indices\.length\), got 4/],
     ['blend weight', (j) => { j.blend = new Float32Array([0, 1, 1.5, 0]); }, /FFDJob\.blend\[2\]/, /\[0, 1\], got 1\.5/],
     ['normals without output', (j) => { j.normalsIn = new Float64Array(12); }, /FFDJob\.normalsOut/, /set both or neither/],
