@@ -29,7 +29,7 @@
  * 'ms'). setup() may add params (e.g. which kernel it got).
  *
  * ---- How it measures --------------------------------------------------------
- * Per case: setup, warm-up (calls for >= warmupMs, at least 2), then up to
+ * Per case: setup, warm-up (calls for >= warmupMs, at least 3), then up to
  * `runs` runs, each timing as many calls as fill minRunMs (at least one), and
  * stopping early (never below 3 runs) once the case has used maxCaseMs. The
  * record's `median` is the median over runs; `min`/`max` are the extremes.
@@ -92,7 +92,7 @@ export const BENCH_DEFAULTS: Readonly<BenchOptions> = Object.freeze({
   quick: false, filter: null, json: false, runs: 7, minRunMs: 150, warmupMs: 300, maxCaseMs: 8000,
 });
 
-const QUICK: Partial<BenchOptions> = { runs: 3, minRunMs: 40, warmupMs: 80, maxCaseMs: 2000 };
+const QUICK: Partial<BenchOptions> = { runs: 3, minRunMs: 40, warmupMs: 250, maxCaseMs: 2000 };
 
 /** Seeded PRNG (mulberry32), uniform in [0, 1): the same inputs on every run and machine. */
 export function seededRandom(seed: number): () => number {
@@ -124,7 +124,7 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
     const work = c.work ?? 1;
     let t0 = performance.now();
     let calls = 0;
-    while (calls < 2 || performance.now() - t0 < o.warmupMs) { c.run(); calls++; }
+    while (calls < 3 || performance.now() - t0 < o.warmupMs) { c.run(); calls++; }
     const values: number[] = [];
     const start = performance.now();
     for (let r = 0; r < o.runs; r++) {
