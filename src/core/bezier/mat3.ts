@@ -1,13 +1,8 @@
 /**
- * The few 3x3 helpers the Bézier module needs (src/core/math has 4x4 only).
+ * The 3x3 helper the Bézier module needs (src/core/math has 4x4 only).
  * Column-major like the rest of the library: m[col*3 + row]. Allocation-free;
  * `out` may alias the inputs.
  */
-
-/** det(m) of a column-major 3x3. */
-export function det3(m: ArrayLike<number>): number {
-  return m[0] * (m[4] * m[8] - m[7] * m[5]) - m[3] * (m[1] * m[8] - m[7] * m[2]) + m[6] * (m[1] * m[5] - m[4] * m[2]);
-}
 
 /**
  * out = cof(m), the cofactor matrix (column-major): cof(m) = det(m) m^-T, so
