@@ -132,8 +132,16 @@ export interface BakeStats {
   dropped: string[];
 }
 
+/** The model vertices a primitive of the baked mesh holds: model vertex `first + i` is its vertex i. */
+export interface PrimitiveRange {
+  first: number;
+  count: number;
+}
+
 export interface BakeResult {
   document: Document;
+  /** Per primitive of the baked mesh (in order), the range of model vertices it holds (all of them when the vertex buffer is shared). */
+  layout: PrimitiveRange[];
   frames: ScenarioFrame[];
   summary: ScenarioSummary;
   stats: BakeStats;
@@ -307,7 +315,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
 
   // ---- the document
   progress?.('document', 0, 1);
-  const { document, primitives, dropped } = buildDocument(source, character, {
+  const { document, layout, dropped } = buildDocument(source, character, {
     joints, weights, trans, rot, scl, F, fps: scenario.fps,
     rank: r, posBasis, nrmBasis, morphWeights: basis.weights, keep: Int32Array.from(keep, (k) => dv[k]),
   });
@@ -324,7 +332,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
 
   const stats: BakeStats = {
     frames: F, fps: scenario.fps, duration: (F - 1) / scenario.fps,
-    joints: B, vertices: N, triangles: mesh.indices.length / 3, primitives,
+    joints: B, vertices: N, triangles: mesh.indices.length / 3, primitives: layout.length,
     deformedVertices: K, morphTargets: r, morphError, morphTolerance: tol,
     morphConverged: basis.converged && morphError <= tol,
     normalErrorDegrees,
@@ -333,7 +341,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
     singularValues: Array.from(basis.singularValues),
     dropped,
   };
-  return { document, frames, summary, stats, character };
+  return { document, frames, summary, stats, character, layout };
 }
 
 /** Bakes and writes a binary glTF (.glb), in Node or the browser. */
@@ -361,7 +369,7 @@ interface Baked {
   keep: Int32Array;
 }
 
-function buildDocument(source: BakeSource, character: Character, baked: Baked): { document: Document; primitives: number; dropped: string[] } {
+function buildDocument(source: BakeSource, character: Character, baked: Baked): { document: Document; layout: PrimitiveRange[]; dropped: string[] } {
   const { model } = source;
   const sk = character.skeleton, mesh = model.mesh;
   const B = sk.count, N = character.vertexCount, F = baked.F;
@@ -399,34 +407,6 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     .setInverseBindMatrices(acc('inverseBindMatrices', 'MAT4', Float32Array.from(sk.inverseBindMatrices)));
   for (const n of jointNodes) skin.addJoint(n);
 
-  // --- vertex attributes (shared by every primitive)
-  const position = acc('POSITION', 'VEC3', Float32Array.from(mesh.positions));
-  const normal = acc('NORMAL', 'VEC3', Float32Array.from(mesh.normals));
-  const uv = mesh.uvs ? acc('TEXCOORD_0', 'VEC2', Float32Array.from(mesh.uvs)) : null;
-  const color = mesh.colors ? acc('COLOR_0', 'VEC3', Float32Array.from(mesh.colors)) : null;
-  const sets = packInfluences(baked.joints, baked.weights, N, B);
-  const jointAcc = sets.joints.map((j, i) => acc(`JOINTS_${i}`, 'VEC4', j));
-  const weightAcc = sets.weights.map((w, i) => acc(`WEIGHTS_${i}`, 'VEC4', w));
-
-  // --- morph targets (sparse: only the deformed vertices are stored)
-  const r = baked.rank, R = baked.keep.length * 3;
-  // Sparse storage (index + value per deformed vertex) only where it is smaller than dense.
-  const sparse = baked.keep.length * (12 + (N > 65535 ? 4 : 2)) < N * 12;
-  const targetPos: Accessor[] = [], targetNrm: Accessor[] = [];
-  for (let t = 0; t < r; t++) {
-    const p = new Float32Array(N * 3);
-    const nn = baked.nrmBasis ? new Float32Array(N * 3) : null;
-    for (let i = 0; i < baked.keep.length; i++) {
-      const v = baked.keep[i];
-      for (let c = 0; c < 3; c++) {
-        p[v * 3 + c] = baked.posBasis[t * R + i * 3 + c];
-        if (nn) nn[v * 3 + c] = baked.nrmBasis![t * R + i * 3 + c];
-      }
-    }
-    targetPos.push(acc(`morph ${t} POSITION`, 'VEC3', p).setSparse(sparse));
-    if (nn) targetNrm.push(acc(`morph ${t} NORMAL`, 'VEC3', nn).setSparse(sparse));
-  }
-
   // --- materials
   const groups = mesh.groups && mesh.groups.length ? mesh.groups : [{ start: 0, count: mesh.indices.length, material: -1 }];
   const usedMaterials = new Set(groups.map((g) => g.material).filter((i) => i >= 0));
@@ -437,33 +417,78 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     dropped.push(...copied.dropped);
     dropped.push(...sourceDrops(source.document));
   }
+  const hasColor = !!mesh.colors;
   let fallback: Material | null = null;
   const materialFor = (index: number): Material | null => {
     const m = materials.get(index);
     if (m) return m;
-    if (!color && source.document) return null; // the source had no material here either: the viewer's default
+    if (!hasColor && source.document) return null; // the source had no material here either: the viewer's default
     // The built-in character (or a glTF primitive without a material but with vertex colours): plain matte,
     // coloured by COLOR_0 (glTF multiplies it into the base colour).
-    fallback ??= doc.createMaterial(color ? 'vertex colours' : 'default').setBaseColorFactor([1, 1, 1, 1]).setMetallicFactor(0).setRoughnessFactor(0.8);
+    fallback ??= doc.createMaterial(hasColor ? 'vertex colours' : 'default').setBaseColorFactor([1, 1, 1, 1]).setMetallicFactor(0).setRoughnessFactor(0.8);
     return fallback;
+  };
+
+  // --- vertex layout: one vertex range per primitive when the groups use disjoint ranges (as loaded
+  // glTF primitives do), so that a viewer skins each vertex once; else one shared vertex buffer.
+  const ranges = groups.map((g) => {
+    let lo = Infinity, hi = -1;
+    for (let i = g.start; i < g.start + g.count; i++) { const x = mesh.indices[i]; if (x < lo) lo = x; if (x > hi) hi = x; }
+    return hi < 0 ? { first: 0, count: 0 } : { first: lo, count: hi - lo + 1 };
+  });
+  const order = ranges.map((_, i) => i).sort((x, y) => ranges[x].first - ranges[y].first);
+  let disjoint = groups.length > 1;
+  for (let k = 1; k < order.length && disjoint; k++) {
+    const p = ranges[order[k - 1]], q = ranges[order[k]];
+    if (q.count > 0 && p.count > 0 && q.first < p.first + p.count) disjoint = false;
+  }
+  const layout: PrimitiveRange[] = disjoint ? ranges : groups.map(() => ({ first: 0, count: N }));
+
+  const sets = packInfluences(baked.joints, baked.weights, N, B);
+  const r = baked.rank, R = baked.keep.length * 3;
+  const rowOf = new Int32Array(N).fill(-1);
+  baked.keep.forEach((v, i) => { rowOf[v] = i; });
+  const slice = <T extends Float32Array | Uint8Array | Uint16Array>(a: T, per: number, first: number, count: number): T => a.slice(first * per, (first + count) * per) as T;
+  const shared = new Map<string, Accessor>();
+  const attribute = (key: string, type: 'VEC2' | 'VEC3' | 'VEC4', make: () => Float32Array | Uint8Array | Uint16Array): Accessor => {
+    if (!disjoint) { let x = shared.get(key); if (!x) { x = acc(key, type, make()); shared.set(key, x); } return x; }
+    return acc(key, type, make());
   };
 
   // --- mesh and primitives
   const gmesh: Mesh = doc.createMesh(name);
-  const IndexArray = N > 65535 ? Uint32Array : Uint16Array;
   groups.forEach((g, gi) => {
+    const { first, count } = layout[gi];
+    const IndexArray = count > 65535 ? Uint32Array : Uint16Array;
+    const idx = new IndexArray(g.count);
+    for (let i = 0; i < g.count; i++) idx[i] = mesh.indices[g.start + i] - first;
     const prim: Primitive = doc.createPrimitive()
-      .setAttribute('POSITION', position).setAttribute('NORMAL', normal)
-      .setIndices(acc(`indices ${gi}`, 'SCALAR', IndexArray.from(mesh.indices.subarray(g.start, g.start + g.count))));
-    if (uv) prim.setAttribute('TEXCOORD_0', uv);
-    if (color) prim.setAttribute('COLOR_0', color);
-    jointAcc.forEach((a, i) => prim.setAttribute(`JOINTS_${i}`, a));
-    weightAcc.forEach((a, i) => prim.setAttribute(`WEIGHTS_${i}`, a));
+      .setAttribute('POSITION', attribute('POSITION', 'VEC3', () => slice(mesh.positions, 3, first, count)))
+      .setAttribute('NORMAL', attribute('NORMAL', 'VEC3', () => slice(mesh.normals, 3, first, count)))
+      .setIndices(acc(`indices ${gi}`, 'SCALAR', idx));
+    if (mesh.uvs) prim.setAttribute('TEXCOORD_0', attribute('TEXCOORD_0', 'VEC2', () => slice(mesh.uvs!, 2, first, count)));
+    if (mesh.colors) prim.setAttribute('COLOR_0', attribute('COLOR_0', 'VEC3', () => slice(mesh.colors!, 3, first, count)));
+    sets.joints.forEach((j, i) => prim.setAttribute(`JOINTS_${i}`, attribute(`JOINTS_${i}`, 'VEC4', () => slice(j, 4, first, count))));
+    sets.weights.forEach((w, i) => prim.setAttribute(`WEIGHTS_${i}`, attribute(`WEIGHTS_${i}`, 'VEC4', () => slice(w, 4, first, count))));
     const mat = materialFor(g.material);
     if (mat) prim.setMaterial(mat);
+    // morph targets: sparse (index + value per deformed vertex) where fewer than half the vertices move
+    let moving = 0;
+    for (let v = first; v < first + count; v++) if (rowOf[v] >= 0) moving++;
+    const sparse = moving < count / 2;
     for (let t = 0; t < r; t++) {
-      const target = doc.createPrimitiveTarget(`morph ${t}`).setAttribute('POSITION', targetPos[t]);
-      if (targetNrm[t]) target.setAttribute('NORMAL', targetNrm[t]);
+      const key = `morph ${t}`;
+      const make = (basis: Float64Array) => () => {
+        const out = new Float32Array(count * 3);
+        for (let v = first; v < first + count; v++) {
+          const i = rowOf[v];
+          if (i < 0) continue;
+          for (let c = 0; c < 3; c++) out[(v - first) * 3 + c] = basis[t * R + i * 3 + c];
+        }
+        return out;
+      };
+      const target = doc.createPrimitiveTarget(key).setAttribute('POSITION', attribute(`${key} POSITION`, 'VEC3', make(baked.posBasis)).setSparse(sparse));
+      if (baked.nrmBasis) target.setAttribute('NORMAL', attribute(`${key} NORMAL`, 'VEC3', make(baked.nrmBasis)).setSparse(sparse));
       prim.addTarget(target);
     }
     gmesh.addPrimitive(prim);
@@ -492,7 +517,7 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     channel(jointNodes[b], 'scale', acc(`${sk.names[b]} scale`, 'VEC3', s));
   }
   if (r > 0) channel(meshNode, 'weights', acc('morph weights', 'SCALAR', Float32Array.from(baked.morphWeights)));
-  return { document: doc, primitives: groups.length, dropped };
+  return { document: doc, layout, dropped };
 }
 
 /** What the loaded model never had from the source document (the loader ignores them). */

@@ -1,0 +1,146 @@
+/**
+ * `elastic-ffd bake [model.glb | --builtin] --reach x,y,z -o out.glb`: runs
+ * the reach / hold / release / settle scenario and writes a glTF that plays
+ * it back in any viewer (bone animation + morph targets, src/io/bake.ts).
+ *
+ * Everything that can be wrong with the command line is checked before the
+ * model is read, and the file is written once, at the end, through
+ * `writeFileAtomic`: on any error nothing is written.
+ */
+import { extname } from 'node:path';
+import { parseArgs } from 'node:util';
+import { Format, NodeIO } from '@gltf-transform/core';
+import type { Document, ILogger } from '@gltf-transform/core';
+import { validateScenario } from '../../src/core/character/scenario.ts';
+import { ElasticFFDError } from '../../src/core/errors.ts';
+import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.ts';
+import { loadCharacterSource } from '../character-source.ts';
+import { writeFileAtomic } from '../formats/atomic.ts';
+import { createProgress } from '../progress.ts';
+import { parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+
+export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
+
+Runs the reach / hold / release / settle scenario (as 'simulate' does) and
+writes a glTF that plays it back in any viewer: bone animation (translation,
+rotation, scale per joint, a key per frame) and the lattice deformation as
+morph targets with animated weights. The rest pose of the mesh is the model's
+bind pose; materials, textures, UVs and vertex colours are kept.
+
+options:
+  -o, --output file    the .glb (binary) or .gltf (one JSON file, data embedded) to write (required)
+  --builtin            the built-in character (default when no file is given)
+  --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
+  --reach x,y,z        target, world space (model units)
+  --limb name          limb to reach with (default: the one nearer the target)
+  --hold s             seconds the target is held (default 1.5)
+  --duration s         seconds in all (default 4)
+  --fps n              frames per second, one animation key per frame (default 60)
+  --integrator name    verlet (the paper's) or exact
+  --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
+  --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
+  --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
+  --json               print the summary as JSON`;
+
+const quietLogger: ILogger = { debug: () => {}, info: () => {}, warn: () => {}, error: () => {} };
+
+const STAGE_LABEL: Record<BakeStage, string> = { simulate: 'simulating', basis: 'morph basis', document: 'building glTF' };
+
+export async function run(args: string[]): Promise<number> {
+  const { values, positionals } = parseArgs({
+    args, allowPositionals: true,
+    options: {
+      ...SCENARIO_FLAGS,
+      output: { type: 'string', short: 'o' },
+      tolerance: { type: 'string' },
+      'max-targets': { type: 'string' },
+      'no-normals': { type: 'boolean' },
+      json: { type: 'boolean' },
+    },
+  });
+  // ---- everything about the command line, before reading anything
+  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const output = values.output;
+  if (!output) throw new ElasticFFDError('-o', 'is required: the .glb or .gltf file to write');
+  const ext = extname(output).toLowerCase();
+  if (ext !== '.glb' && ext !== '.gltf') throw new ElasticFFDError('-o', `expected a .glb or .gltf file name, got '${output}'`);
+  const scenario = scenarioFromFlags(values);
+  validateScenario(scenario);
+  const tolerance = parseNumber(values.tolerance, '--tolerance', BAKE_DEFAULTS.tolerance);
+  if (!(tolerance > 0)) throw new ElasticFFDError('--tolerance', `expected a fraction of the model height > 0, got ${tolerance}`);
+  const maxTargets = parseNumber(values['max-targets'], '--max-targets', BAKE_DEFAULTS.maxMorphTargets);
+  if (!Number.isInteger(maxTargets) || maxTargets < 0 || maxTargets > 256) throw new ElasticFFDError('--max-targets', `expected an integer 0..256, got ${values['max-targets']}`);
+  const integrator = values.integrator;
+  if (integrator !== undefined && integrator !== 'verlet' && integrator !== 'exact') throw new ElasticFFDError('--integrator', `expected verlet or exact, got '${integrator}'`);
+
+  // ---- the character
+  const file = values.builtin ? null : (positionals[0] ?? null);
+  const src = await loadCharacterSource(file, values.rig ?? null);
+  if (!file && values.rig) {
+    // loadCharacterSource keeps the built-in rig; bake honours --rig for the built-in character too
+    const { readRigFile } = await import('../../src/io/rig-io.ts');
+    src.rig = await readRigFile(values.rig, src.model.skeleton, src.model.mesh.positions.length / 3);
+    src.vertexLists = new Map();
+    for (const l of src.rig.lattices) if (l.selection.mode === 'list' && l.selection.vertices) src.vertexLists.set(l.bone, l.selection.vertices);
+    src.notes.push(`rig: ${values.rig}`);
+  }
+  let document: Document | null = null;
+  if (file) {
+    const { readGltfDocument } = await import('../../src/io/gltf.ts');
+    document = (await readGltfDocument(file)).document;
+  }
+
+  // ---- bake
+  const progress = createProgress(process.stderr);
+  const t0 = performance.now();
+  let bytes: Uint8Array;
+  let result: ReturnType<typeof bakeScenario>;
+  try {
+    result = bakeScenario({ ...src, document }, scenario, {
+      character: integrator ? { integrator } : {},
+      tolerance, maxMorphTargets: maxTargets, normals: !values['no-normals'],
+      onProgress: (stage, done, total) => progress.update(STAGE_LABEL[stage], done, total),
+    });
+    progress.update('writing', 0, 1);
+    bytes = ext === '.glb' ? await new NodeIO().setLogger(quietLogger).writeBinary(result.document) : await embeddedGltf(result.document);
+    await writeFileAtomic(output, bytes);
+  } finally {
+    progress.done();
+  }
+  const ms = performance.now() - t0;
+
+  // ---- report
+  const { summary, stats } = result;
+  if (values.json) {
+    console.log(JSON.stringify({ source: src.label, output, bytes: bytes.length, wallMs: ms, summary, stats }));
+    return 0;
+  }
+  for (const n of src.notes) console.log(n);
+  for (const d of stats.dropped) console.log(`not carried: ${d}`);
+  if (!stats.morphConverged) console.log(`warning: ${stats.morphTargets} morph targets (--max-targets) leave an error of ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`);
+  const reached = summary.reached ? `reached the target (closest ${summary.closest.toPrecision(3)})` : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
+  console.log(
+    `${src.label}, ${summary.limb}: ${reached}, peak stretch ${summary.peakStretch.toFixed(3)}; ` +
+    `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (error ${fmt(stats.morphError)} <= ${fmt(stats.morphTolerance)}); ` +
+    `${bytes.length.toLocaleString('en-US')} bytes to ${output} in ${(ms / 1000).toFixed(2)} s`,
+  );
+  return 0;
+}
+
+function fmt(x: number): string {
+  return x.toPrecision(2);
+}
+
+/** A single-file .gltf: the JSON with its buffers and images as base64 data: URIs. */
+async function embeddedGltf(doc: Document): Promise<Uint8Array> {
+  const io = new NodeIO().setLogger(quietLogger);
+  const { json, resources } = await io.writeJSON(doc, { format: Format.GLTF });
+  const dataUri = (uri: string, mime: string): string => {
+    const bytes = resources[uri];
+    if (!bytes) throw new ElasticFFDError('-o', `internal: resource '${uri}' missing from the written glTF`);
+    return `data:${mime};base64,${Buffer.from(bytes).toString('base64')}`;
+  };
+  for (const b of json.buffers ?? []) if (b.uri) b.uri = dataUri(b.uri, 'application/octet-stream');
+  for (const im of json.images ?? []) if (im.uri) im.uri = dataUri(im.uri, im.mimeType ?? 'image/png');
+  return new TextEncoder().encode(JSON.stringify(json));
+}
