@@ -10,7 +10,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import type { GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { WebIO } from '@gltf-transform/core';
-import { validateBytes } from 'gltf-validator';
+import { createRequire } from 'node:module';
 import { BUILTIN_COLORS, BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
 import { runScenario, type ScenarioOptions } from '../../src/core/character/scenario.ts';
@@ -24,6 +24,10 @@ import { loadGltfCharacter } from '../../src/io/load-character.ts';
 import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from './models.ts';
 
 // ------------------------------------------------------------------ helpers
+
+/** The Khronos validator (npm gltf-validator ships no type declarations). */
+interface ValidatorReport { issues: { numErrors: number; numWarnings: number; messages: { code: string; pointer: string; severity: number }[] } }
+const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { validateBytes(data: Uint8Array, options?: { maxIssues?: number }): Promise<ValidatorReport> };
 
 /** Deterministic pseudo-random numbers in [-1, 1) (mulberry32). */
 function rng(seed: number): () => number {
@@ -162,7 +166,7 @@ async function checkPlayback(bytes: Uint8Array, result: BakeResult, live: Float3
 
 async function validate(bytes: Uint8Array): Promise<{ errors: number; warnings: number; codes: string[] }> {
   const r = await validateBytes(bytes, { maxIssues: 50 });
-  return { errors: r.issues.numErrors, warnings: r.issues.numWarnings, codes: r.issues.messages.filter((m: { severity: number }) => m.severity <= 1).map((m: { code: string; pointer: string }) => `${m.code} ${m.pointer}`) };
+  return { errors: r.issues.numErrors, warnings: r.issues.numWarnings, codes: r.issues.messages.filter((m) => m.severity <= 1).map((m) => `${m.code} ${m.pointer}`) };
 }
 
 function writeGlb(result: BakeResult): Promise<Uint8Array> {
