@@ -1,7 +1,7 @@
 /**
  * Meshes of the clickable objects (see objects.ts for where they go): each is
  * a group with the object itself, a thin pedestal to the ground (or a string,
- * for the balloon) and a blob shadow. Picking any part picks the object.
+ * for the balloon) and a blob shadow. Only the object itself is pickable.
  */
 import * as THREE from 'three';
 import type { ObjectSpec } from './objects.ts';
@@ -55,6 +55,8 @@ export function createSceneObject(spec: ObjectSpec, stage: Stage, groundY: numbe
     );
     pedestal.position.set(spec.position[0], groundY + stem / 2, spec.position[2]);
     pedestal.name = `${spec.name}-pedestal`;
+    // Not pickable: a pedestal may pass in front of another object on screen.
+    pedestal.raycast = () => {};
     group.add(pedestal);
   }
   const shadow = stage.blobShadow(1.6 * spec.radius);

@@ -9,7 +9,10 @@
  * Screenshots of each moment go to test-output/.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
 import { browserAvailable, openApp, screenshot, state, waitForState, type Session } from '../helpers/browser.ts';
+import { HAVE_MODELS, MODELS_DIR } from '../io/models.ts';
 import type { AppState, ObjectState } from '../../app/inspect.ts';
 
 const d = browserAvailable ? describe : describe.skip;
@@ -222,4 +225,32 @@ d('web app in Chromium', () => {
     await waitForState<AppState>(s.page, (x) => x.frames > st.frames + 5 && x.simTime > st.simTime, 'more frames');
     await screenshot(s.page, 'bad-file');
   });
+
+  it('a glTF file with nothing to animate shows why, and keeps the character', async () => {
+    const before = await state<AppState>(s.page);
+    // Valid glTF 2.0, one empty node: no mesh, no skin.
+    const gltf = JSON.stringify({ asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ name: 'empty' }] });
+    await s.page.setInputFiles('#file-input', { name: 'empty.gltf', mimeType: 'model/gltf+json', buffer: Buffer.from(gltf) });
+    const st = await waitForState<AppState>(s.page, (x) => x.message?.kind === 'error' && /empty\.gltf/.test(x.message.text) && !x.loading, 'an error message for empty.gltf');
+    expect(st.message!.text).toMatch(/Cannot use empty\.gltf/);
+    expect(st.characterName).toBe(before.characterName);
+    expect(st.vertices).toBe(before.vertices);
+    await waitForState<AppState>(s.page, (x) => x.frames > st.frames + 5, 'more frames');
+  });
+
+  const cesium = join(MODELS_DIR, 'CesiumMan.glb');
+  (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('a real .glb (CesiumMan) loads, is auto-rigged, and reaches like the built-in one', async () => {
+    await s.page.setInputFiles('#file-input', cesium);
+    const st = await waitForState<AppState>(s.page, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded', 30_000);
+    expect(st.vertices).toBe(3273);
+    expect(st.limbs.filter((l) => l.arm).length).toBe(2);
+    expect(st.objects.length).toBeGreaterThanOrEqual(6);
+    const k = st.height / 1.6;
+    const near = st.objects.find((o) => o.kind === 'near')!;
+    await s.page.mouse.click(near.screen[0], near.screen[1]);
+    const held = await waitForState<AppState>(s.page, (x) => x.objects.find((o) => o.name === near.name)!.held, `${near.name} held by CesiumMan`);
+    const limb = held.limbs.find((l) => l.name === held.objects.find((o) => o.name === near.name)!.targetedBy)!;
+    expect(dist(limb.hand, near.position)).toBeLessThan(0.02 * k);
+    await screenshot(s.page, 'cesium-man');
+  }, 120_000);
 });
