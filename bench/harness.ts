@@ -26,7 +26,7 @@
  *
  * Measures: 'throughput' (default; `work` units per run() call, reported per
  * second in `unit`, e.g. 'verts/s') or 'time' (milliseconds per call, `unit`
- * 'ms'). setup() may add params (e.g. which kernel it got).
+ * 'ms', or microseconds with `unit` 'us'). setup() may add params (e.g. which kernel it got).
  *
  * ---- How it measures --------------------------------------------------------
  * Per case: setup, warm-up (calls for >= warmupMs, at least 3), then up to
@@ -132,7 +132,7 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
       t0 = performance.now();
       let dt = 0;
       do { c.run(); n++; dt = performance.now() - t0; } while (dt < o.minRunMs);
-      values.push(time ? dt / n : (work * n) / (dt / 1000));
+      values.push(time ? (c.unit === 'us' ? (1000 * dt) / n : dt / n) : (work * n) / (dt / 1000));
       if (r >= 2 && performance.now() - start > o.maxCaseMs) break;
     }
     return {

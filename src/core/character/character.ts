@@ -91,6 +91,10 @@ export class Character {
   readonly renormalizedWeights: number;
   options: CharacterOptions;
   simTime = 0;
+  /** Incremented whenever positions/normals are rewritten (a renderer uploads only then). */
+  outputVersion = 0;
+  private dirty = true;
+  private readonly lastSkin: Float64Array;
 
   private readonly mesh: SkinnedMeshDesc;
   private readonly skinning = new SkinningJob();
@@ -130,6 +134,7 @@ export class Character {
     sj.validate();
 
     this.restPose = Float64Array.from(sk.restRotations);
+    this.lastSkin = new Float64Array(sk.skinMatrices.length);
     this.childrenOf = [];
     for (let b = 0; b < sk.count; b++) this.childrenOf.push(Int32Array.from([]));
     const kids: number[][] = Array.from({ length: sk.count }, () => []);
@@ -217,6 +222,7 @@ export class Character {
       lattices.push(lat);
     });
     this.lattices = lattices;
+    this.dirty = true;
     this.limbs.forEach((limb, li) => {
       for (const n of this.rig.limbs[li].elastic) limb.elastic.push(this.latticeOfBone[sk.boneIndex(n)]);
     });
@@ -356,7 +362,7 @@ export class Character {
   refresh(): void {
     this.applyOffsets();
     this.skeleton.updateWorld();
-    this.runSkinAndLattices();
+    this.runSkinAndLattices(true);
   }
 
   /** Back to the rest pose, goals cleared, springs at rest. */
@@ -464,10 +470,22 @@ export class Character {
         r[q] = rest[q]; r[q + 1] = rest[q + 1]; r[q + 2] = rest[q + 2]; r[q + 3] = rest[q + 3];
       }
     }
+    // First guess of the stretch: what the straight limb lacks to reach (the
+    // body's lean may cover some of it; the refinements correct the guess).
+    // Starting there instead of at rest length saves one solve for far targets.
     this.setPlannedOffsets(limb, 1);
     sk.updateWorld(first, end);
+    if (limb.elasticLength > 0) {
+      sk.jointPosition(this.v, limb.chain.joints[limb.ownRoot]);
+      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
+      if (lack > 0) {
+        lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
+        this.setPlannedOffsets(limb, lambda);
+        sk.updateWorld(first, end);
+      }
+    }
     solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
-    // Two refinements: the residual becomes extra length along the elastic bones.
+    // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.setPlannedOffsets(limb, lambda);
@@ -514,9 +532,22 @@ export class Character {
     return true;
   }
 
-  private runSkinAndLattices(): void {
+  /**
+   * Skinning, then each lattice that is not at rest. Updates only what
+   * changed: when no skin matrix and no control point moved since the last
+   * call (an idle character), the output is already right and nothing runs;
+   * a lattice exactly at rest is the identity and is skipped.
+   */
+  private runSkinAndLattices(force = false): void {
+    const m = this.skeleton.skinMatrices, last = this.lastSkin;
+    let changed = force || this.dirty;
+    for (let i = 0; i < m.length; i++) if (m[i] !== last[i]) { changed = true; last[i] = m[i]; }
+    for (const lat of this.lattices) if (lat.changed) changed = true;
+    if (!changed) return;
+    this.dirty = false;
     this.skinning.run();
-    for (const lat of this.lattices) lat.deform(this.positions, this.normals, this.vertexCount);
+    for (const lat of this.lattices) if (!lat.atRest) lat.deform(this.positions, this.normals, this.vertexCount);
+    this.outputVersion++;
   }
 
   private emit(event: CharacterEvent, limb: number): void {

@@ -72,6 +72,10 @@ export class BoneLattice {
   stretchTarget = 1;
   squash = 0;
   inertia: number;
+  /** The control points moved in the last stepSprings(). */
+  changed = true;
+  /** The control points are exactly the rest grid: the map is the identity and deform() can be skipped. */
+  atRest = true;
 
   private readonly interp: LatticeInterpolator;
   private readonly worldView: Float64Array;
@@ -239,16 +243,27 @@ export class BoneLattice {
    */
   stepSprings(dt: number): number {
     const steps = this.springs.advance(dt);
-    const cp = this.volume.controlPoints, x = this.springs.interpolate(this.blended);
-    for (let i = 0; i < cp.length; i++) cp[i] = x[i];
+    const cp = this.volume.controlPoints, x = this.springs.interpolate(this.blended), rest = this.restControlPoints;
+    let changed = false, atRest = true;
+    for (let i = 0; i < cp.length; i++) {
+      const before = cp[i];
+      cp[i] = x[i];
+      if (cp[i] !== before) changed = true;
+      if (cp[i] !== rest[i]) atRest = false;
+    }
+    this.changed = changed;
+    this.atRest = atRest;
     return steps;
   }
 
   /** Puts the control points on their targets at rest (no motion). */
   snapToTargets(): void {
     this.springs.reset();
-    const cp = this.volume.controlPoints, x = this.springs.positions;
-    for (let i = 0; i < cp.length; i++) cp[i] = x[i];
+    const cp = this.volume.controlPoints, x = this.springs.positions, rest = this.restControlPoints;
+    let atRest = true;
+    for (let i = 0; i < cp.length; i++) { cp[i] = x[i]; if (cp[i] !== rest[i]) atRest = false; }
+    this.changed = true;
+    this.atRest = atRest;
   }
 
   /**
