@@ -22,15 +22,19 @@
  *   vertex error over all frames is measured, and the first rank that meets
  *   the tolerance is kept. That is the SVD of A up to the QR's tight
  *   tolerance, with the error measured on the data rather than estimated.
- * - The error of a vertex is |e| scaled by `rowScale` (an upper bound of the
- *   norm of the 3x3 matrix that maps the offset to world space: for baked
- *   morphs, the blended skinning matrix), so the tolerance is in world units.
+ * - The error of a vertex is |e| scaled by `rowScale` (e.g. an upper bound
+ *   of the norm of the 3x3 matrix that maps the offset to world space), so
+ *   the tolerance can be in world units. (`bake.ts` scales the rows of A
+ *   itself, so that an error of 1 is the tolerance for positions and normals
+ *   alike, and passes ones.)
  * - Each basis vector is scaled so that its weights lie in [-1, 1] (largest
  *   magnitude exactly 1): viewers that show morph weights as sliders (Blender)
  *   get a usable range.
- * - Measured on the built-in character (913 deformed vertices, 121 frames,
- *   4 s at 30 fps): QR stops at k = 16 for a tolerance of 1.7e-4 m; the whole
- *   basis takes ~15 ms. Numbers for the real models are in docs/bake.md.
+ * - Measured on the built-in character (893 deformed vertices, positions and
+ *   normals: 5,358 rows; throwaway probe on the 2 shared cores, December
+ *   2026): 121 frames, QR rank 17, 10 vectors kept, 0.2-0.5 s; 241 frames,
+ *   QR rank 19, 13 kept, 0.5-0.8 s. O(R F k): a one-time cost of the bake,
+ *   not a per-frame one.
  *
  * Pure TypeScript: no Node, no three.js, no glTF.
  */

@@ -13,8 +13,8 @@
  *   transform, which glTF ignores for skinned meshes, can mislead no viewer).
  * - The mesh is the model in its bind pose (the rest pose): bind-space
  *   positions, normals, TEXCOORD_0, COLOR_0, the Character's normalised skin
- *   weights (up to 8: JOINTS_0/1), one primitive per material group sharing
- *   the vertex attributes.
+ *   weights (up to 8: JOINTS_0/1), one primitive per material group (see
+ *   "Vertex layout" below).
  * - Animation `reach`, LINEAR, a key at every simulated frame (time i / fps):
  *   per joint node translation (local translation + `skeleton.offsets`, the
  *   hierarchy-of-deformations stretch), rotation (kept in one hemisphere from
@@ -33,17 +33,29 @@
  *   that skins normals by M shades the stretched limb as the library does.
  * - Encoding: a reduced basis (`bake-basis.ts`: pivoted QR, then the SVD of
  *   the compressed offsets), not one target per frame. Measured on the
- *   built-in character, 4 s at 30 fps (121 frames, ~900 deformed vertices a
- *   frame): one sparse target per frame would be ~98,000 stored vertex
- *   offsets (~1.4 MB, and it grows with the frame count); the basis needs ~12
- *   targets for a 0.17 mm tolerance (~0.2 MB with normals), whatever the frame
- *   count, because the deformation of a lattice in its bone's space has few
- *   degrees of freedom. The price is that the frames are reproduced within
- *   the tolerance rather than exactly: the rank is chosen as the smallest
- *   whose measured worst vertex error (world units, bounded through the
- *   largest singular value of M over the run) is within `tolerance`, and that
- *   error is reported (`BakeStats.morphError`). Targets are sparse accessors
- *   holding only the deformed vertices; weights are scaled into [-1, 1].
+ *   built-in character reaching 1.3 x its rest reach, 4 s at 30 fps (121
+ *   frames, 893 vertices that ever move; a throwaway probe, December 2026):
+ *   one sparse target per frame would store ~71,000 vertex offsets (~1.0 MB
+ *   of targets for positions, ~1.85 MB with normals) and grows with the frame
+ *   count; the basis needs 10 targets for the default tolerance (1e-4 x
+ *   height = 0.16 mm; measured error 0.11 mm, normals within 0.5 degrees):
+ *   553 KB for the whole file (426 KB without normals); at 60 fps, 13
+ *   targets and 730 KB. The deformation of a lattice in its bone's space has
+ *   few degrees of freedom (for rigidly bound vertices it is exactly the span
+ *   of the spring modes), so the rank grows slowly with the frame count. The
+ *   price: frames are reproduced within the tolerance, not exactly. The rank
+ *   is the smallest whose measured worst vertex error (world units, bounded
+ *   through the largest singular value of M over the run) is within
+ *   `tolerance` while every normal is within `normalTolerance`; the error is
+ *   reported (`BakeStats.morphError`, `normalErrorDegrees`). Positions and
+ *   normals share one basis (rows scaled so that 1 is each one's tolerance).
+ *   Targets are sparse accessors (deformed vertices only) where fewer than
+ *   half the vertices move; weights are scaled into [-1, 1]. At any moment
+ *   all targets are active (a renderer that caps active morphs at 4 or 8 would
+ *   need a lower --max-targets).
+ * - Vertex layout: loaded glTF primitives keep their own vertex ranges (one
+ *   primitive per material group, disjoint ranges), so a viewer skins each
+ *   vertex once; only overlapping groups share one vertex buffer.
  * - Vertices that never leave plain skinning by more than 1% of the
  *   tolerance are left out of the targets (their error counts in morphError).
  *
