@@ -24,5 +24,7 @@ export default defineConfig({
     outDir: 'dist',
     emptyOutDir: true,
     target: 'es2022',
+    // three.js alone is ~700 kB minified; the glTF loader is split into its own chunk.
+    chunkSizeWarningLimit: 1000,
   },
 });

@@ -7,3 +7,4 @@ export * from './lattice-helper.ts';
 export * from './lattice-pack.ts';
 export * from './skeleton-helper.ts';
 export * from './target-helper.ts';
+export * from './model-from-three.ts';

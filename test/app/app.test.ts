@@ -175,6 +175,15 @@ d('web app in Chromium', () => {
     expect(st.render.lines - linesBefore).toBe(3 * 75);
     expect(st.render.points).toBe(st.latticePoints);
     await screenshot(s.page, 'lattices');
+    // With the lattices shown, the left arm stretches for the gem: the forearm's lattice
+    // follows (its control points move, coloured by displacement).
+    await clickObject('gem');
+    await waitForState<AppState>(s.page, (x) => object(x, 'gem').held, 'the gem held');
+    const t1 = (await state<AppState>(s.page)).simTime;
+    await waitForState<AppState>(s.page, (x) => x.simTime > t1 + 1, 'a simulated second');
+    await screenshot(s.page, 'lattices-stretched');
+    await clickObject('gem');
+    await waitAtRest('arm.L', 'the left arm back at rest');
     // Degree along the bone 3 -> 5, typed into the panel: 6*3*3 = 54 points per lattice.
     const along = s.page.getByRole('textbox', { name: 'degree along bone' });
     await along.fill('5');
@@ -187,6 +196,19 @@ d('web app in Chromium', () => {
     await waitForState<AppState>(s.page, (x) => x.latticePoints === 3 * 36, 'lattices back at degree 3', 30_000);
     await s.page.getByRole('checkbox', { name: 'show lattices' }).click();
     await waitForState<AppState>(s.page, (x) => !x.display.lattices && x.render.lines === linesBefore, 'lattices hidden');
+  });
+
+  it('pauses, steps one frame at a time, and resumes', async () => {
+    await s.page.getByRole('checkbox', { name: 'pause' }).click();
+    const p = await waitForState<AppState>(s.page, (x) => x.paused, 'paused');
+    const t = (await waitForState<AppState>(s.page, (x) => x.frames > p.frames + 3, 'frames while paused')).simTime;
+    expect(t).toBe(p.simTime); // frames go on, simulated time does not
+    await s.page.getByRole('button', { name: 'single step' }).click();
+    const stepped = await waitForState<AppState>(s.page, (x) => x.simTime > t, 'one step');
+    expect(stepped.simTime - t).toBeCloseTo(stepped.fixedDt ?? 1 / 60, 9);
+    await s.page.getByRole('checkbox', { name: 'pause' }).click();
+    const go = await waitForState<AppState>(s.page, (x) => !x.paused && x.simTime > stepped.simTime, 'running again');
+    expect(go.paused).toBe(false);
   });
 
   it('follows a resize of the window', async () => {

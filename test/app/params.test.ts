@@ -1,0 +1,33 @@
+// URL parameters of the app and the first check of a dropped file (pure functions).
+import { describe, expect, it } from 'vitest';
+import { MAX_FRAME_DT, parseParams } from '../../app/params.ts';
+import { checkGltfBytes } from '../../app/gltf-check.ts';
+
+describe('parseParams', () => {
+  it('reads dt, paused, ui, aa and model', () => {
+    const { params, errors } = parseParams('?dt=0.05&paused=1&ui=0&aa=0&model=/m.glb');
+    expect(errors).toEqual([]);
+    expect(params).toEqual({ fixedDt: 0.05, paused: true, ui: false, antialias: false, model: '/m.glb' });
+    expect(parseParams('').params).toEqual({ fixedDt: null, paused: false, ui: true, antialias: true, model: null });
+  });
+
+  it('refuses a dt that is not a positive number up to MAX_FRAME_DT, and says so', () => {
+    for (const bad of ['0', '-1', 'abc', String(MAX_FRAME_DT * 2)]) {
+      const { params, errors } = parseParams(`?dt=${bad}`);
+      expect(params.fixedDt).toBeNull();
+      expect(errors[0]).toMatch(new RegExp(`\\?dt=${bad.replace('.', '\\.')}: expected seconds`));
+    }
+  });
+});
+
+describe('checkGltfBytes', () => {
+  const bytes = (s: string | number[]) => (typeof s === 'string' ? new TextEncoder().encode(s) : new Uint8Array(s)).buffer as ArrayBuffer;
+  it('tells a .glb (magic "glTF") from a .gltf JSON', () => {
+    expect(checkGltfBytes(bytes([0x67, 0x6c, 0x54, 0x46, 2, 0, 0, 0, 12, 0, 0, 0]), 'a.glb')).toBe('glb');
+    expect(checkGltfBytes(bytes('  {"asset":{"version":"2.0"}}'), 'a.gltf')).toBe('gltf');
+  });
+  it('refuses anything else, naming the file', () => {
+    expect(() => checkGltfBytes(bytes('PK\u0003\u0004 zip file'), 'bad.glb')).toThrow(/^bad\.glb: not a glTF file/);
+    expect(() => checkGltfBytes(new ArrayBuffer(0), 'none.glb')).toThrow(/none\.glb: the file is empty/);
+  });
+});
