@@ -116,7 +116,8 @@ export async function run(args: string[]): Promise<number> {
     return 0;
   }
   for (const n of src.notes) console.log(n);
-  for (const d of stats.dropped) console.log(`not carried: ${d}`);
+  if (stats.dropped.length) console.log('from the source, not in the bake:');
+  for (const d of stats.dropped) console.log(`  ${d}`);
   if (!stats.morphConverged) console.log(`warning: ${stats.morphTargets} morph targets (--max-targets) leave an error of ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`);
   const reached = summary.reached ? `reached the target (closest ${summary.closest.toPrecision(3)})` : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
   console.log(
