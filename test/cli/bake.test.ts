@@ -73,7 +73,7 @@ describe('elastic-ffd bake: output', () => {
     expect(r.code).toBe(0);
     expect(r.stderrWrites).toBe(0); // not a TTY under the test runner: no progress bar
     const bytes = readFileSync(out);
-    const m = /built-in character, arm\.[LR]: (reached|did not reach) the target .*; 11 frames, 19 joints, (\d+) morph targets .*; ([\d,]+) bytes to /.exec(r.out);
+    const m = /built-in character, arm\.[LR]: (?:reached|did not reach) the target .*; 11 frames, 19 joints, (\d+) morph targets .*; ([\d,]+) bytes to /.exec(r.out);
     expect(m, r.out).not.toBeNull();
     expect(Number(m![2].replace(/,/g, ''))).toBe(bytes.length);
     expect(Number(m![1])).toBeGreaterThan(0);
