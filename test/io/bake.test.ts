@@ -173,7 +173,7 @@ function writeGlb(result: BakeResult): Promise<Uint8Array> {
   return new WebIO().writeBinary(result.document);
 }
 
-const SHORT = { hold: 0.8, duration: 1.5, fps: 20 } as const;
+const SHORT = { hold: 1, duration: 1.5, fps: 20 } as const;
 
 // ------------------------------------------------------------------ the reduced basis
 
