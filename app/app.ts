@@ -26,7 +26,7 @@ import { armReach, findArms } from './arms.ts';
 import { createSceneObject, disposeSceneObject, styleSceneObject, type SceneObject } from './scene-objects.ts';
 import type { Stage } from './stage.ts';
 import { MAX_FRAME_DT } from './params.ts';
-import type { Overlay } from './overlay.ts';
+import type { Overlay, OverlayStats } from './overlay.ts';
 
 export interface DisplayOptions {
   lattices: boolean;
@@ -75,6 +75,7 @@ export class ElasticApp {
   onCharacterChanged: (() => void) | null = null;
 
   private pendingSteps = 0;
+  private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '' };
   private lastNow = -1;
   private readonly raycaster = new THREE.Raycaster();
   private readonly ndc = new THREE.Vector2();
@@ -298,20 +299,17 @@ export class ElasticApp {
     }
     this.overlay.maxStretch = c.options.maxStretch;
     this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
-    this.overlay.update(
-      {
-        fps: 1000 / Math.max(1e-3, this.frameMs),
-        frameMs: this.frameMs,
-        updateMs: this.updateMs,
-        vertices: c.positions.length / 3,
-        deformedVertices: c.deformedVertexCount,
-        lattices: c.lattices.length,
-        simTime: c.simTime,
-        paused: this.paused,
-        characterName: this.characterName,
-      },
-      now,
-    );
+    const st = this.stats;
+    st.fps = 1000 / Math.max(1e-3, this.frameMs);
+    st.frameMs = this.frameMs;
+    st.updateMs = this.updateMs;
+    st.vertices = c.positions.length / 3;
+    st.deformedVertices = c.deformedVertexCount;
+    st.lattices = c.lattices.length;
+    st.simTime = c.simTime;
+    st.paused = this.paused;
+    st.characterName = this.characterName;
+    this.overlay.update(st, now);
     this.stage.controls.update();
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }

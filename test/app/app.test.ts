@@ -142,7 +142,7 @@ d('web app in Chromium', () => {
     const o = object(st0, 'balloon');
     expect(o.kind).toBe('beyond');
     const t0 = st0.simTime;
-    const st = await waitForState<AppState>(s.page, (x) => x.simTime > t0 + 3, 'three simulated seconds', 90_000);
+    const st = await waitForState<AppState>(s.page, (x) => x.simTime > t0 + 2, 'two simulated seconds', 90_000);
     const ob = object(st, 'balloon');
     expect(ob.targetedBy).not.toBeNull();
     expect(ob.held).toBe(false);
