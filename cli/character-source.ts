@@ -4,6 +4,7 @@
  * and inspect so they all read a model the same way.
  */
 import { createBuiltinCharacter, BUILTIN_RIG } from '../src/core/builtin/index.ts';
+import type { Document } from '@gltf-transform/core';
 import type { CharacterModel } from '../src/core/model.ts';
 import type { RigDesc } from '../src/core/rig/types.ts';
 
@@ -17,11 +18,22 @@ export interface CharacterSource {
   notes: string[];
   /** Path of the source file, or null for the built-in character. */
   file: string | null;
+  /** The glTF document of a file source (for its materials and textures), null for the built-in character. */
+  document: Document | null;
 }
 
 export async function loadCharacterSource(file: string | null, rigFile: string | null): Promise<CharacterSource> {
   if (!file) {
-    return { label: 'built-in character', model: createBuiltinCharacter(), rig: BUILTIN_RIG, vertexLists: new Map(), notes: [], file: null };
+    const model = createBuiltinCharacter();
+    const src: CharacterSource = { label: 'built-in character', model, rig: BUILTIN_RIG, vertexLists: new Map(), notes: [], file: null, document: null };
+    if (rigFile) {
+      // a rig file applies to the built-in character too
+      const { readRigFile } = await import('../src/io/rig-io.ts');
+      src.rig = await readRigFile(rigFile, model.skeleton, model.mesh.positions.length / 3);
+      for (const l of src.rig.lattices) if (l.selection.mode === 'list' && l.selection.vertices) src.vertexLists.set(l.bone, l.selection.vertices);
+      src.notes.push(`rig: ${rigFile}`);
+    }
+    return src;
   }
   const { loadGltfCharacter } = await import('../src/io/load-character.ts');
   return loadGltfCharacter(file, rigFile);

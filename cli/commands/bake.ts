@@ -76,19 +76,7 @@ export async function run(args: string[]): Promise<number> {
   // ---- the character
   const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
-  if (!file && values.rig) {
-    // loadCharacterSource keeps the built-in rig; bake honours --rig for the built-in character too
-    const { readRigFile } = await import('../../src/io/rig-io.ts');
-    src.rig = await readRigFile(values.rig, src.model.skeleton, src.model.mesh.positions.length / 3);
-    src.vertexLists = new Map();
-    for (const l of src.rig.lattices) if (l.selection.mode === 'list' && l.selection.vertices) src.vertexLists.set(l.bone, l.selection.vertices);
-    src.notes.push(`rig: ${values.rig}`);
-  }
-  let document: Document | null = null;
-  if (file) {
-    const { readGltfDocument } = await import('../../src/io/gltf.ts');
-    document = (await readGltfDocument(file)).document;
-  }
+  const document: Document | null = src.document;
 
   // ---- bake
   const progress = createProgress(process.stderr);

@@ -5,6 +5,7 @@
  * was loaded and found. This is what the CLI commands need; the shape matches
  * cli/character-source.ts's `CharacterSource`.
  */
+import type { Document } from '@gltf-transform/core';
 import type { CharacterModel } from '../core/model.ts';
 import { autoRig } from '../core/rig/autorig.ts';
 import type { AutoRigOptions } from '../core/rig/autorig.ts';
@@ -23,10 +24,12 @@ export interface GltfCharacter {
   notes: string[];
   file: string;
   report: LoadReport;
+  /** The glTF document as read (materials, textures: what a bake keeps). */
+  document: Document;
 }
 
 export async function loadGltfCharacter(file: string, rigFile: string | null, autoRigOptions?: Partial<AutoRigOptions>): Promise<GltfCharacter> {
-  const { model, report } = await loadGltf(file);
+  const { model, report, document } = await loadGltf(file);
   const notes: string[] = [
     `${file}: ${report.joints} joints, ${report.vertices} vertices, ${report.triangles} triangles`,
     ...report.warnings.map((w) => `warning: ${w}`),
@@ -43,5 +46,5 @@ export async function loadGltfCharacter(file: string, rigFile: string | null, au
   }
   const vertexLists = new Map<string, ArrayLike<number>>();
   for (const l of rig.lattices) if (l.selection.mode === 'list' && l.selection.vertices) vertexLists.set(l.bone, l.selection.vertices);
-  return { label: model.name, model, rig, vertexLists, notes, file, report };
+  return { label: model.name, model, rig, vertexLists, notes, file, report, document };
 }

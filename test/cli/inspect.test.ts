@@ -39,7 +39,19 @@ describe('inspect', () => {
     expect(r.found.some((f: string) => f.startsWith('arm.L'))).toBe(true);
     const { model } = await loadGltf(modelPath('CesiumMan.glb'));
     expect(parseRig(r.rig, model.skeleton, 'suggested')).toEqual(r.rig);
-    expect(r.lattices).toBeNull(); // the lattice-info hook is not wired in yet
+    // one line per lattice of the rig; each deforms exactly the vertices with weight on its bone
+    expect(r.lattices.map((l: { bone: string }) => l.bone)).toEqual(r.rig.lattices.map((l: { bone: string }) => l.bone));
+    for (const l of r.lattices) {
+      const b = model.skeleton.names.indexOf(l.bone);
+      let n = 0;
+      for (let v = 0; v < model.mesh.positions.length / 3; v++) {
+        let w = 0;
+        for (let k = 0; k < 8; k++) if (model.mesh.joints[v * 8 + k] === b) w += model.mesh.weights[v * 8 + k];
+        if (w > 0 && w >= r.rig.lattices.find((x: { bone: string }) => x.bone === l.bone).selection.threshold) n++;
+      }
+      expect(l.vertices).toBe(n);
+      expect(n).toBeGreaterThan(0);
+    }
   });
 
   it.skipIf(!HAVE_MODELS)('prints text: meshes with vertex ranges, the tree, warnings, found limbs, the suggested rig', async () => {
