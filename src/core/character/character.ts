@@ -75,6 +75,10 @@ export interface Limb {
   ownRoot: number;
   /** Per chain joint: 1 if another limb's chain has it too. */
   shared: Uint8Array;
+  /** Effector point at rest, in the effector bone's space (chain.effectorOffset is this, stretched). */
+  baseEffector: Float64Array;
+  /** Lattice index when the effector bone itself stretches (a one-bone limb), else -1. */
+  effectorLattice: number;
 }
 
 export class Character {
@@ -165,6 +169,7 @@ export class Character {
       this.limbs.push({
         name: desc.name, chain, elastic: [], target: null, ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1,
         residual: 0, reached: false, settling: false, restReachLength: 0, elasticLength: 0, ownRoot, shared: sharedMask,
+        baseEffector: Float64Array.from(chain.effectorOffset), effectorLattice: -1,
       });
     });
     this.buildLattices();
@@ -225,6 +230,8 @@ export class Character {
     this.dirty = true;
     this.limbs.forEach((limb, li) => {
       for (const n of this.rig.limbs[li].elastic) limb.elastic.push(this.latticeOfBone[sk.boneIndex(n)]);
+      const eff = limb.chain.joints[limb.chain.joints.length - 1];
+      limb.effectorLattice = limb.elastic.includes(this.latticeOfBone[eff]) ? this.latticeOfBone[eff] : -1;
     });
   }
 
@@ -436,6 +443,14 @@ export class Character {
   /** Writes the children offsets for stretch factor lambda of the limb's elastic bones (planning). */
   private setPlannedOffsets(limb: Limb, lambda: number): void {
     for (const li of limb.elastic) this.setChildOffsets(this.lattices[li], (lambda - 1) * this.lattices[li].length);
+    if (limb.effectorLattice >= 0) this.stretchEffector(limb, lambda - 1);
+  }
+
+  /** A limb whose effector bone stretches: its effector point moves with the stretch (fraction `f` of the bone length). */
+  private stretchEffector(limb: Limb, f: number): void {
+    const lat = this.lattices[limb.effectorLattice], b = limb.baseEffector, d = lat.dir, e = limb.chain.effectorOffset;
+    const a = f * (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
+    e[0] = b[0] + a * d[0]; e[1] = b[1] + a * d[1]; e[2] = b[2] + a * d[2];
   }
 
   private setChildOffsets(lat: BoneLattice, d: number): void {
@@ -448,6 +463,9 @@ export class Character {
 
   private applyOffsets(): void {
     for (const lat of this.lattices) this.setChildOffsets(lat, lat.tailDisplacement());
+    for (const limb of this.limbs) {
+      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; this.stretchEffector(limb, lat.tailDisplacement() / lat.length); }
+    }
   }
 
   private solveLimb(limb: Limb): void {

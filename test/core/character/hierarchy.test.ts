@@ -124,3 +124,18 @@ describe('hierarchy of deformations', () => {
     expect(meshVolume(ch.positions, tris) / v0).toBeCloseTo(2, 2);
   });
 });
+
+describe('a limb whose effector bone is itself elastic', () => {
+  it('carries its effector point with the stretch, so the limb can still reach', () => {
+    const model = makeArmModel();
+    const oneBone: RigDesc = { limbs: [{ name: 'fore', chain: ['upper', 'fore'], elastic: ['fore'], effectorOffset: [0.3, 0, 0] }], lattices: [lattice('fore')] };
+    const ch = new Character(model, oneBone);
+    // straight out along the arm, 0.2 m beyond the forearm's tip: only stretching gets there
+    const target = [0.2 + 0.3 + 0.3 + 0.2, 1.4, 0];
+    ch.reach(0, target);
+    for (let i = 0; i < 240; i++) ch.update(1 / 60);
+    const hand = ch.handPosition(new Float64Array(3), 0);
+    expect(Math.hypot(hand[0] - target[0], hand[1] - target[1], hand[2] - target[2])).toBeLessThan(0.01);
+    expect(ch.limbs[0].stretch).toBeGreaterThan(1.6);
+  });
+});
