@@ -20,8 +20,24 @@ function help(): string {
   return lines.join('\n');
 }
 
+/**
+ * `--reach -0.9,1,0` and `--duration -2`: a flag followed by a value that
+ * starts with a minus and a digit is joined as `--flag=value`, so negative
+ * numbers need no '=' (node's parseArgs would take them for options).
+ */
+export function joinNegativeValues(args: string[]): string[] {
+  const out: string[] = [];
+  for (let i = 0; i < args.length; i++) {
+    const a = args[i], next = args[i + 1];
+    if (a.startsWith('--') && !a.includes('=') && next !== undefined && /^-[\d.]/.test(next)) { out.push(`${a}=${next}`); i++; }
+    else out.push(a);
+  }
+  return out;
+}
+
 export async function main(argv: string[]): Promise<number> {
-  const [name, ...rest] = argv;
+  const [name, ...given] = argv;
+  const rest = joinNegativeValues(given);
   if (!name || name === '--help' || name === '-h' || name === 'help') {
     console.log(help());
     return name ? 0 : 2;

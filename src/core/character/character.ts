@@ -356,6 +356,23 @@ export class Character {
     return () => { const a = this.listeners[event]; const k = a.indexOf(cb); if (k >= 0) a.splice(k, 1); };
   }
 
+  /**
+   * Moves the whole character by (dx, dy, dz), world units, in one frame: the
+   * root transform, and the goals and IK targets of reaching limbs with it.
+   * The springs live in bone space and the jiggle lattices take the jump for a
+   * teleport, so nothing whips.
+   */
+  moveBy(dx: number, dy: number, dz: number): void {
+    if (!(Number.isFinite(dx) && Number.isFinite(dy) && Number.isFinite(dz))) throw new ElasticFFDError('moveBy', `expected three finite numbers, got ${dx}, ${dy}, ${dz}`);
+    const r = this.skeleton.rootMatrix;
+    r[12] += dx; r[13] += dy; r[14] += dz;
+    for (const l of this.limbs) {
+      l.ikTarget[0] += dx; l.ikTarget[1] += dy; l.ikTarget[2] += dz;
+      if (l.target) { l.target[0] += dx; l.target[1] += dy; l.target[2] += dz; }
+    }
+    this.skeleton.updateWorld();
+  }
+
   /** Puts every lattice on its targets at rest and forgets motion history (after moving the character far). */
   teleport(): void {
     for (const l of this.lattices) { l.snapToTargets(); l.resetInertia(); }
@@ -394,6 +411,10 @@ export class Character {
     this.simTime += h;
     const sk = this.skeleton;
     const exponent = this.exponent();
+
+    // The caller may have moved the root (rootMatrix) or posed bones since the
+    // last frame: bring every world matrix up to date before planning (1-2 µs).
+    sk.updateWorld();
 
     // 1-2. targets and IK
     this.solvedThisFrame.fill(0);

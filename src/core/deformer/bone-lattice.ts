@@ -196,6 +196,13 @@ export class BoneLattice {
     if (this.elastic || this.inertia <= 0 || !(dt > 1e-4)) return;
     const w = this.worldView;
     const px = w[12], py = w[13], pz = w[14];
+    // A jump of more than twice the bone's length in one frame is a teleport,
+    // not a motion: forget the history instead of kicking the springs.
+    if (this.history > 0) {
+      const jump = Math.hypot(px - this.lastPos[0], py - this.lastPos[1], pz - this.lastPos[2]);
+      const len = this.length * Math.hypot(w[0], w[1], w[2]); // bone length in world units (scale of axis 0)
+      if (jump > 2 * len) this.history = 0;
+    }
     const vx = (px - this.lastPos[0]) / dt, vy = (py - this.lastPos[1]) / dt, vz = (pz - this.lastPos[2]) / dt;
     let ax = 0, ay = 0, az = 0;
     if (this.history >= 2) {

@@ -150,3 +150,26 @@ describe('frame-rate independence and time steps', () => {
     expect(() => ch.update(-1)).toThrow(/dt/);
   });
 });
+
+describe('teleport', () => {
+  it('moving the whole character 100 m in one frame while reaching causes no whiplash', () => {
+    const a = make(), b = make();
+    const t = targetAt(a, 0, 1.7);
+    for (const ch of [a, b]) { ch.reach(0, t); run(ch, 0.5); }
+    // b jumps 100 m along x (its root transform), its goal with it
+    b.moveBy(100, 0, 0);
+    expect(Array.from(b.limbs[0].target!)).toEqual([t[0] + 100, t[1], t[2]]);
+    // same motion, shifted: the springs live in bone space and the jiggle
+    // lattice takes the jump for a teleport, not an acceleration. Within 3e-5 m
+    // (float32 output at 100 m is ~8e-6); without the teleport detection the
+    // neck would get a kick of ~1.7e-4 m here.
+    let worst = 0;
+    for (let i = 0; i < 6; i++) {
+      a.update(1 / 60); b.update(1 / 60);
+      for (let v = 0; v < a.vertexCount; v++) {
+        worst = Math.max(worst, Math.abs(b.positions[v * 3] - a.positions[v * 3] - 100), Math.abs(b.positions[v * 3 + 1] - a.positions[v * 3 + 1]), Math.abs(b.positions[v * 3 + 2] - a.positions[v * 3 + 2]));
+      }
+    }
+    expect(worst).toBeLessThan(3e-5);
+  });
+});

@@ -1,0 +1,84 @@
+// `elastic-ffd simulate` through the CLI dispatcher (in-process): the summary
+// agrees with the trace it writes, the trace has the documented shape, the plot
+// is an SVG with both curves, and bad input gives a clear error, exit code 1
+// and no file.
+import { afterAll, beforeAll, describe, expect, it, vi } from 'vitest';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { main } from '../../cli/main.ts';
+
+async function capture(argv: string[]): Promise<{ code: number; out: string; err: string }> {
+  const out: string[] = [], err: string[] = [];
+  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
+  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
+  try {
+    let code: number;
+    try { code = await main(argv); } catch (e) { err.push(String((e as Error).message)); code = 1; }
+    return { code, out: out.join('\n'), err: err.join('\n') };
+  } finally {
+    log.mockRestore(); error.mockRestore();
+  }
+}
+
+let dir: string;
+beforeAll(() => { dir = mkdtempSync(join(tmpdir(), 'effd-sim-')); });
+afterAll(() => { rmSync(dir, { recursive: true, force: true }); });
+
+describe('elastic-ffd simulate', () => {
+  it('runs the scenario and writes a trace and a plot that agree with the summary', async () => {
+    const trace = join(dir, 'trace.json'), plot = join(dir, 'plot.svg');
+    const { code, out } = await capture(['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--hold', '1.5', '--duration', '3', '--fps', '30', '--trace', trace, '--plot', plot, '--json']);
+    expect(code).toBe(0);
+    const summary = JSON.parse(out.trim().split('\n').pop()!);
+    const t = JSON.parse(readFileSync(trace, 'utf8'));
+    expect(t.frames.length).toBe(91); // frame 0 plus 3 s at 30 fps
+    for (const f of t.frames) {
+      expect(f.hand.every(Number.isFinite)).toBe(true);
+      expect(f.stretch.length).toBe(1); // one elastic segment on each arm of the built-in rig
+      expect(Number.isFinite(f.energy)).toBe(true);
+    }
+    // the target is given while held, null after release (1.5 s at 30 fps = frame 45)
+    expect(t.frames[45].target).toEqual([0.9, 1.2, 0.4]);
+    expect(t.frames[46].target).toBeNull();
+    // the summary is what the frames say
+    const peak = Math.max(...t.frames.map((f: { stretch: number[] }) => f.stretch[0]));
+    expect(summary.peakStretch).toBeCloseTo(peak, 12);
+    const closest = Math.min(...t.frames.slice(0, 46).map((f: { hand: number[] }) => Math.hypot(f.hand[0] - 0.9, f.hand[1] - 1.2, f.hand[2] - 0.4)));
+    expect(summary.closest).toBeCloseTo(closest, 9);
+    expect(summary.reached).toBe(true);
+    expect(summary.peakStretch).toBeGreaterThan(1.05);
+    expect(summary.limb).toBe('arm.L'); // the nearer arm: the target is on the character's left (+X)
+    const svg = readFileSync(plot, 'utf8');
+    expect(svg.startsWith('<svg')).toBe(true);
+    expect((svg.match(/<polyline /g) ?? []).length).toBe(2);
+    expect(svg).toContain('release');
+  });
+
+  it('prints a one-line summary by default', async () => {
+    const { code, out } = await capture(['simulate', '--reach', '-0.9,1.2,0.4', '--duration', '1', '--hold', '0.5']);
+    expect(code).toBe(0);
+    expect(out).toMatch(/arm\.R: (reached|did not reach)/);
+    expect(out).toMatch(/peak stretch \d/);
+  });
+
+  it.each([
+    [['--reach', '1,nope,2'], /--reach: expected three finite numbers/],
+    [['--reach', '1,2'], /--reach: expected three finite numbers/],
+    [['--reach', '1,2,Infinity'], /--reach: expected three finite numbers/],
+    [['--reach', '1,1,1', '--limb', 'tail'], /unknown limb "tail" \(limbs: arm\.L, arm\.R\)/],
+    [['--reach', '1,1,1', '--duration=-1'], /--duration: expected a duration >= 0/],
+    [['--reach', '1,1,1', '--hold=-2'], /--hold: expected a duration >= 0/],
+    [['--reach', '1,1,1', '--hold', '-2'], /--hold: expected a duration >= 0/],
+    [['--reach', '1,1,1', '--fps', '0'], /--fps: expected frames per second/],
+    [[], /--reach: is required/],
+  ])('refuses %j with a clear error and writes nothing', async (args, message) => {
+    const trace = join(dir, 'bad-trace.json'), plot = join(dir, 'bad-plot.svg');
+    const { code, err } = await capture(['simulate', ...(args as string[]), '--trace', trace, '--plot', plot]);
+    expect(code).toBe(1);
+    expect(err).toMatch(message as RegExp);
+    expect(existsSync(trace)).toBe(false);
+    expect(existsSync(plot)).toBe(false);
+    expect(readdirSync(dir).filter((f) => f.startsWith('bad-') || f.includes('.tmp'))).toEqual([]);
+  });
+});
