@@ -48,7 +48,8 @@ export function lineChartSVG(opts: { title: string; times: number[]; series: Plo
   opts.series.forEach((s, k) => {
     const pts = s.values.map((v, i) => (Number.isFinite(v) ? `${x(opts.times[i]).toFixed(2)},${y(v, s.axis).toFixed(2)}` : null)).filter(Boolean);
     parts.push(`<polyline fill="none" stroke="${s.color}" stroke-width="2" points="${pts.join(' ')}"/>`);
-    parts.push(`<rect x="${m.l + 10}" y="${m.t + 24 + k * 16}" width="12" height="3" fill="${s.color}"/><text x="${m.l + 28}" y="${m.t + 29 + k * 16}">${esc(s.label)} (${s.axis} axis)</text>`);
+    const lx = m.l + pw - 290, ly = m.t + ph - 40 + k * 16;
+    parts.push(`<rect x="${lx}" y="${ly - 5}" width="12" height="3" fill="${s.color}"/><text x="${lx + 18}" y="${ly}">${esc(s.label)} (${s.axis} axis)</text>`);
   });
   parts.push('</svg>');
   return parts.join('\n') + '\n';

@@ -86,7 +86,7 @@ export async function run(args: string[]): Promise<number> {
       title: `${src.label}: ${summary.limb} reaching [${scenario.target.join(', ')}]`,
       times: frames.map((f) => f.time),
       series: [
-        { label: 'stretch (largest segment ratio)', color: '#d62728', axis: 'left', values: frames.map((f) => Math.max(1, ...f.stretch)) },
+        { label: 'stretch (largest segment ratio)', color: '#d62728', axis: 'left', values: frames.map((f) => Math.max(...f.stretch)) },
         { label: 'hand to target distance', color: '#1f77b4', axis: 'right', values: frames.map((f) => f.distance) },
       ],
       markers: [{ time: scenario.hold, label: 'release' }],

@@ -52,7 +52,7 @@ export interface CharacterOptions {
 
 export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   frequency: 2.5,
-  dampingRatio: 0.25,
+  dampingRatio: 0.4,
   integrator: 'verlet',
   fixedStep: 1 / 240,
   maxSubSteps: 16,

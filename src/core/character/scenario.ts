@@ -46,7 +46,7 @@ export interface ScenarioSummary {
   peakStretch: number;
   /** Peak stretch above the stretch held at release (cartoon overshoot), ratio. */
   overshoot: number;
-  /** Seconds after release until the limb stays within 1% of rest stretch; null if it never settles in the run. */
+  /** Seconds after release until every elastic segment stays within 1% of its rest length (stretched or compressed); null if it never settles in the run. */
   settleTime: number | null;
   frames: number;
 }
@@ -121,7 +121,10 @@ export function runScenario(
   if (releaseFrame < n) {
     let last = -1;
     for (let i = releaseFrame + 1; i < frames.length; i++) {
-      if (Math.max(1, ...frames[i].stretch) - 1 > 0.01) last = i;
+      // stretched or compressed (the spring-back undershoots below rest length)
+      let dev = 0;
+      for (const s of frames[i].stretch) dev = Math.max(dev, Math.abs(s - 1));
+      if (dev > 0.01) last = i;
     }
     if (last < frames.length - 1) settleTime = Math.max(0, ((last < 0 ? releaseFrame : last) + 1 - releaseFrame) * dt);
   }
