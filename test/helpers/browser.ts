@@ -8,7 +8,7 @@
 import { spawn, type ChildProcess } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import type { Browser, Page } from 'playwright-core';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
 
 export const root = join(import.meta.dirname, '..', '..');
 export const outputDir = join(root, 'test-output');
@@ -79,12 +79,57 @@ export async function launchBrowser(): Promise<Browser> {
   return chromium.launch({ executablePath: chromiumPath, headless: true, args: CHROMIUM_ARGS });
 }
 
+export interface AppPage {
+  /** Its own browser context (cookies, downloads, Playwright's clock are per context). */
+  context: BrowserContext;
+  page: Page;
+  /** Console errors and page errors seen so far. */
+  errors: string[];
+  close(): Promise<void>;
+}
+
+export interface PageOptions {
+  viewport?: { width: number; height: number };
+  /** Runs on the new page before it loads the app (e.g. `page.clock.install()`). */
+  beforeLoad?: (page: Page) => Promise<void>;
+}
+
+/**
+ * Opens the app at `url` in a new context of `browser` and waits until it
+ * draws frames; console and page errors are collected, and a reload under
+ * the test is reported as one.
+ */
+export async function openAppPage(browser: Browser, url: string, options: PageOptions = {}): Promise<AppPage> {
+  const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, acceptDownloads: true });
+  try {
+    const page = await context.newPage();
+    const errors: string[] = [];
+    page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+    page.on('console', (m) => {
+      if (m.type() === 'error') errors.push(`console: ${m.text()}`);
+    });
+    await options.beforeLoad?.(page);
+    await page.goto(url, { waitUntil: 'load', timeout: 90_000 });
+    // A reload under the tests would lose their state: report it.
+    page.on('framenavigated', (f) => {
+      if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
+    });
+    await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
+    return { context, page, errors, close: () => context.close().catch(() => {}) };
+  } catch (e) {
+    await context.close().catch(() => {});
+    throw e;
+  }
+}
+
 export interface Session {
   server: AppServer;
   browser: Browser;
   page: Page;
   /** Console errors and page errors seen so far. */
   errors: string[];
+  /** Another page of the same server and browser, in its own context (close it when done). */
+  openPage(query?: string, options?: PageOptions): Promise<AppPage>;
   close(): Promise<void>;
 }
 
@@ -94,24 +139,14 @@ export async function openApp(query = '', viewport = { width: 1000, height: 700 
   let browser: Browser | null = null;
   try {
     browser = await launchBrowser();
-    const page = await browser.newPage({ viewport });
-    const errors: string[] = [];
-    page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
-    page.on('console', (m) => {
-      if (m.type() === 'error') errors.push(`console: ${m.text()}`);
-    });
-    await page.goto(server.url + query, { waitUntil: 'load', timeout: 90_000 });
-    // A reload under the tests would lose their state: report it.
-    page.on('framenavigated', (f) => {
-      if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
-    });
-    await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
     const b = browser;
+    const main = await openAppPage(b, server.url + query, { viewport });
     return {
       server,
       browser: b,
-      page,
-      errors,
+      page: main.page,
+      errors: main.errors,
+      openPage: (q = '', options = {}) => openAppPage(b, server.url + q, { viewport, ...options }),
       close: async () => {
         await b.close().catch(() => {});
         await server.close();
