@@ -41,6 +41,23 @@ export const CLICK_SLOP_PX = 5;
 
 type Vec3 = [number, number, number];
 
+/** What the current character was made from, beyond its model and rig (for a bake: bake.ts). */
+export interface CharacterSource {
+  /** Vertex lists by bone name, as passed to the Character. */
+  vertexLists: Map<string, ArrayLike<number>>;
+  /** The file the user dropped (its bytes, kept for the bake to read its materials), or null for the built-in character. */
+  file: { name: string; bytes: ArrayBuffer } | null;
+}
+
+/** The current scenario: the last target the user clicked and the limb sent to it. */
+export interface ClickedTarget {
+  /** World space, model units. */
+  target: Vec3;
+  limb: number;
+  /** The object's name, or 'ground'. */
+  what: string;
+}
+
 export class ElasticApp {
   readonly stage: Stage;
   readonly overlay: Overlay;
@@ -71,6 +88,10 @@ export class ElasticApp {
   frameMs = 16.7;
   updateMs = 0;
   frames = 0;
+  /** What the current character was made from (set by setCharacter). */
+  source: CharacterSource = { vertexLists: new Map(), file: null };
+  /** The last target clicked (object or ground point) and its limb; null before the first click on this character. */
+  scenario: ClickedTarget | null = null;
   /** Called after a new character is installed (the panel rebuilds its lattice controls). */
   onCharacterChanged: (() => void) | null = null;
 
@@ -90,8 +111,11 @@ export class ElasticApp {
     this.overlay = overlay;
   }
 
-  /** Installs a character (the built-in one, or one loaded from a file), replacing the previous one. */
-  setCharacter(character: Character, name: string, materials?: THREE.Material[] | null): void {
+  /**
+   * Installs a character (the built-in one, or one loaded from a file), replacing the previous one.
+   * `source`: the vertex lists the Character was built with and the dropped file (for the bake).
+   */
+  setCharacter(character: Character, name: string, materials?: THREE.Material[] | null, source?: Partial<CharacterSource>): void {
     const old = this.character as Character | undefined;
     // Build everything new first, so that a failure leaves the old character running.
     const view = new CharacterMesh(character, materials ?? undefined);
@@ -109,6 +133,8 @@ export class ElasticApp {
     }
     this.character = character;
     this.characterName = name;
+    this.source = { vertexLists: source?.vertexLists ?? new Map(), file: source?.file ?? null };
+    this.scenario = null;
     this.view = view;
     this.latticeHelper = lattices;
     this.boneHelper = bones;
@@ -230,6 +256,7 @@ export class ElasticApp {
     this.groundTargets[limb] = null;
     this.character.reach(limb, o.spec.position);
     this.focusLimb = limb;
+    this.scenario = { target: [...o.spec.position], limb, what: o.spec.name };
   }
 
   clickGround(point: THREE.Vector3): void {
@@ -242,6 +269,7 @@ export class ElasticApp {
     this.groundTargets[limb] = p;
     this.character.reach(limb, p);
     this.focusLimb = limb;
+    this.scenario = { target: [...p], limb, what: 'ground' };
   }
 
   /** Handles a click at client (CSS px) coordinates: picks an object, else the ground. */

@@ -4,6 +4,7 @@
  * nothing in it is live, and nothing on the object changes the app.
  */
 import type { ElasticApp } from './app.ts';
+import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
 
 type V3 = [number, number, number];
@@ -68,6 +69,8 @@ export interface AppState {
   viewport: { width: number; height: number; pixelRatio: number };
   /** The visible message (#message), or null. */
   message: { text: string; kind: string | null } | null;
+  /** The last bake of the panel's "download scenario as .glb" (a copy), or null before the first. */
+  lastBake: BakeState | null;
 }
 
 export interface Inspector {
@@ -77,7 +80,7 @@ export interface Inspector {
 
 const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
 
-export function createInspector(app: ElasticApp, message: MessageBar, status: { ready: boolean; loading: boolean }): Inspector {
+export function createInspector(app: ElasticApp, message: MessageBar, status: { ready: boolean; loading: boolean }, baker: BakeController | null = null): Inspector {
   const hand = new Float64Array(3);
   const root = new Float64Array(3);
   return Object.freeze({
@@ -90,6 +93,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0 },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
+          lastBake: baker?.snapshot() ?? null,
         };
       }
       const info = app.stage.renderer.info.render;
@@ -135,6 +139,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         render: { calls: info.calls, triangles: info.triangles, lines: info.lines, points: info.points },
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
+        lastBake: baker?.snapshot() ?? null,
       };
     },
   });

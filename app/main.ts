@@ -6,6 +6,7 @@
 import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
 import { Character } from '../src/core/character/index.ts';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
+import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
 import { createInspector, type Inspector } from './inspect.ts';
 import { MessageBar, Overlay } from './overlay.ts';
@@ -41,7 +42,8 @@ function start(): void {
   const app = new ElasticApp(stage, overlay);
   app.fixedDt = params.fixedDt;
   app.paused = params.paused;
-  const inspector = createInspector(app, message, status);
+  const baker = new BakeController(app, message);
+  const inspector = createInspector(app, message, status, baker);
   Object.defineProperty(window, 'elasticFFD', { value: inspector, writable: false, configurable: false, enumerable: true });
 
   const loadBuiltin = () => {
@@ -62,7 +64,7 @@ function start(): void {
       checkGltfBytes(bytes, file.name);
       const { characterFromFile } = await import('./loader.ts');
       const loaded = await characterFromFile(bytes, file.name);
-      app.setCharacter(loaded.character, loaded.name, loaded.materials);
+      app.setCharacter(loaded.character, loaded.name, loaded.materials, { file: { name: file.name, bytes } });
       const c = loaded.character;
       const text = `Loaded ${file.name}: ${c.positions.length / 3} vertices, ${c.lattices.length} lattices, ${c.limbs.length} reaching limbs.`;
       message.show(loaded.notes.length ? `${text}\n${loaded.notes.join('\n')}` : text, loaded.notes.length ? 'error' : 'info');
@@ -105,6 +107,8 @@ function start(): void {
         loadBuiltin();
         message.show('Built-in character.', 'info');
       },
+      bake: () => void baker.bake(),
+      bakeSettings: baker.settings,
     });
   }
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));

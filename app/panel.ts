@@ -2,17 +2,23 @@
  * The control panel (lil-gui): dynamics (frequency, damping, integrator,
  * maximum stretch, volume preservation), lattices (degree per axis: rebuilds
  * them; vertex selection mode), display toggles, time (slow motion, pause,
- * single step, reset) and loading a .glb file.
+ * single step, reset), loading a .glb file, and baking the current scenario
+ * to a .glb download (bake.ts).
  */
 import GUI from 'lil-gui';
 import type { CharacterOptions } from '../src/core/character/index.ts';
 import type { ElasticApp } from './app.ts';
+import type { BakeSettings } from './bake.ts';
 
 export interface PanelHooks {
   /** Opens the file picker. */
   pickFile(): void;
   /** Reloads the built-in character. */
   builtin(): void;
+  /** Bakes the current scenario and downloads it (BakeController.bake). */
+  bake(): void;
+  /** The Bake folder's values (hold, duration, fps), edited in place. */
+  bakeSettings: BakeSettings;
 }
 
 export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
@@ -66,6 +72,12 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
   const file = gui.addFolder('Character');
   file.add(hooks, 'pickFile').name('load .glb file…');
   file.add(hooks, 'builtin').name('built-in character');
+
+  const bake = gui.addFolder('Bake');
+  bake.add(hooks.bakeSettings, 'hold', 0, 20, 0.1).name('hold (s)');
+  bake.add(hooks.bakeSettings, 'duration', 0.5, 30, 0.1).name('duration (s)');
+  bake.add(hooks.bakeSettings, 'fps', 1, 120, 1).name('fps');
+  bake.add(hooks, 'bake').name('download scenario as .glb');
 
   /** Reads the current character's options into the controls. */
   const refresh = () => {

@@ -18,8 +18,11 @@ export default defineConfig({
   // Pre-bundle the dependencies up front so that the first page load does not
   // discover them and reload the page (which would also upset the browser tests).
   optimizeDeps: {
-    include: ['three', 'three/addons/controls/OrbitControls.js', 'three/addons/loaders/GLTFLoader.js', 'lil-gui'],
+    // @gltf-transform/core: the bake worker's (bake-worker.ts).
+    include: ['three', 'three/addons/controls/OrbitControls.js', 'three/addons/loaders/GLTFLoader.js', 'lil-gui', '@gltf-transform/core'],
   },
+  // The bake worker is an ES module worker (`new Worker(new URL(...), { type: 'module' })`).
+  worker: { format: 'es' },
   build: {
     outDir: 'dist',
     emptyOutDir: true,
