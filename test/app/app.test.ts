@@ -7,13 +7,58 @@
  * (no antialiasing, for speed). Distances are scaled to the character:
  * 2 cm on a 1.6 m character is height / 80.
  * Screenshots of each moment go to test-output/.
+ *
+ * The Bake folder's downloads are captured with Playwright and checked with
+ * the Khronos glTF validator and by reading the GLB's JSON chunk. The paused
+ * tab coming back runs on a second page (real frame times, Playwright's fake
+ * clock) in the same browser.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
 import { join } from 'node:path';
+import type { Download, Page } from 'playwright-core';
 import { browserAvailable, openApp, screenshot, state, waitForState, type Session } from '../helpers/browser.ts';
 import { HAVE_MODELS, MODELS_DIR } from '../io/models.ts';
 import type { AppState, ObjectState } from '../../app/inspect.ts';
+import { MAX_FRAME_DT } from '../../app/params.ts';
+import { SCENARIO_DEFAULTS } from '../../src/core/character/scenario.ts';
+
+/** The Khronos validator (npm gltf-validator ships no type declarations), loaded as test/io/bake.test.ts does. */
+interface ValidatorReport { issues: { numErrors: number; numWarnings: number; messages: { code: string; pointer: string; severity: number; message: string }[] } }
+const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { validateBytes(data: Uint8Array, options?: { maxIssues?: number }): Promise<ValidatorReport> };
+
+/** The JSON chunk of a GLB (glTF 2.0 binary: 12-byte header, then a JSON chunk), parsed. */
+interface GltfJson {
+  /** The bake's record (top-level `extras`, where gltf-transform writes the root's extras). */
+  extras?: { elasticFFD?: { scenario: { target: number[]; limb: string; hold: number; duration: number; fps: number }; summary: { reached: boolean } } };
+  accessors: { count: number; max?: number[]; min?: number[] }[];
+  meshes: { primitives: { targets?: unknown[]; material?: number }[]; extras?: { targetNames?: string[] } }[];
+  animations?: { name?: string; channels: { sampler: number; target: { node?: number; path: string } }[]; samplers: { input: number; output: number }[] }[];
+  materials?: { name?: string; pbrMetallicRoughness?: { baseColorTexture?: { index: number } } }[];
+  textures?: unknown[];
+  images?: unknown[];
+}
+function glbJson(bytes: Uint8Array): GltfJson {
+  const v = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (v.getUint32(0, true) !== 0x46546c67) throw new Error('not a GLB: no "glTF" magic');
+  if (v.getUint32(4, true) !== 2) throw new Error(`GLB version ${v.getUint32(4, true)}`);
+  if (v.getUint32(8, true) !== bytes.byteLength) throw new Error(`GLB length field ${v.getUint32(8, true)} != file size ${bytes.byteLength}`);
+  const len = v.getUint32(12, true);
+  if (v.getUint32(16, true) !== 0x4e4f534a) throw new Error('first GLB chunk is not JSON');
+  return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + len))) as GltfJson;
+}
+
+/** Reads a captured download's bytes. */
+async function downloadedBytes(d: Download): Promise<Uint8Array> {
+  const path = await d.path();
+  return new Uint8Array(readFileSync(path));
+}
+
+/** Every number in a limb's state is finite (hand, target, stretch, rest data). */
+function limbsFinite(st: AppState): boolean {
+  return st.limbs.every((l) => [...l.hand, ...(l.target ?? []), l.stretch, ...l.chainRoot, l.restReach, l.maxReach].every(Number.isFinite)) && Number.isFinite(st.simTime);
+}
 
 const d = browserAvailable ? describe : describe.skip;
 
@@ -85,6 +130,30 @@ d('web app in Chromium', () => {
     expect(s.errors).toEqual([]);
   });
 
+  it('the Bake folder starts at the scenario defaults; with no target yet the button says so and downloads nothing', async () => {
+    const p = s.page;
+    // lil-gui number controllers are a text box and a slider, named by their label.
+    expect(Number(await p.getByRole('textbox', { name: 'hold (s)' }).inputValue())).toBe(SCENARIO_DEFAULTS.hold);
+    expect(Number(await p.getByRole('textbox', { name: 'duration (s)' }).inputValue())).toBe(SCENARIO_DEFAULTS.duration);
+    expect(Number(await p.getByRole('textbox', { name: 'fps' }).inputValue())).toBe(SCENARIO_DEFAULTS.fps);
+    const downloads: Download[] = [];
+    const onDownload = (d: Download) => downloads.push(d);
+    p.on('download', onDownload);
+    try {
+      const before = await state<AppState>(p);
+      expect(before.limbs.every((l) => l.target === null)).toBe(true);
+      await p.getByRole('button', { name: 'download scenario as .glb' }).click();
+      const st = await waitForState<AppState>(p, (x) => /Nothing to bake/.test(x.message?.text ?? ''), 'the no-target message');
+      expect(st.message!.text).toMatch(/click an object/);
+      // Give a download every chance to appear: ten more frames.
+      await waitForState<AppState>(p, (x) => x.frames > st.frames + 10, 'ten more frames');
+      expect(downloads).toEqual([]);
+      expect((await state<AppState>(p)).lastBake).toBeNull();
+    } finally {
+      p.off('download', onDownload);
+    }
+  });
+
   it('an orbit drag that starts on an object is not a click', async () => {
     const o = object(await state<AppState>(s.page), 'apple');
     await s.page.mouse.move(o.screen[0], o.screen[1]);
@@ -136,6 +205,70 @@ d('web app in Chromium', () => {
       expect(t).toBeLessThan(3);
     });
   }
+
+  /** Clicks the Bake button and returns the captured download and the state once the bake is done. */
+  async function bakeDownload(p: Page): Promise<{ download: Download; bytes: Uint8Array; st: AppState; framesDuring: number }> {
+    const before = await state<AppState>(p);
+    const [download] = await Promise.all([p.waitForEvent('download', { timeout: 60_000 }), p.getByRole('button', { name: 'download scenario as .glb' }).click()]);
+    const bytes = await downloadedBytes(download);
+    const st = await waitForState<AppState>(p, (x) => x.lastBake?.status === 'done' && x.lastBake.fileName === download.suggestedFilename() && x.lastBake.bytes === bytes.byteLength, 'the bake done');
+    return { download, bytes, st, framesDuring: st.frames - before.frames };
+  }
+
+  it('a stretched reach baked from the panel: a valid .glb of this target and limb, with animation and morph targets, while the live arm keeps holding', async () => {
+    const p = s.page;
+    // Shorter than the defaults (fewer frames to bake): 1 s held, 3 s in all, 30 keys per second.
+    for (const [name, value] of [['hold (s)', '1'], ['duration (s)', '3'], ['fps', '30']] as const) {
+      const box = p.getByRole('textbox', { name });
+      await box.fill(value);
+      await box.press('Enter');
+    }
+    await clickObject('gem');
+    const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', 90_000);
+    const gem = object(held, 'gem');
+    const limb = gem.targetedBy!;
+    const { download, bytes, st, framesDuring } = await bakeDownload(p);
+    expect(download.suggestedFilename()).toBe('elastic-ffd-built-in-character.glb');
+    const b = st.lastBake!;
+    expect(b.bytes).toBe(bytes.byteLength);
+    expect(b.inWorker).toBe(true);
+    expect(st.message!.text).toMatch(new RegExp(`Baked ${limb.replace('.', '\\.')} reaching for the gem: ${b.frames} frames, ${b.morphTargets} morph targets, [\\d,]+ kB`));
+
+    // The Khronos validator: no errors.
+    const report = await validateBytes(bytes, { maxIssues: 20 });
+    expect(report.issues.messages.filter((m) => m.severity === 0).map((m) => `${m.code} ${m.pointer}: ${m.message}`)).toEqual([]);
+    expect(report.issues.numErrors).toBe(0);
+
+    // What the file says: the scenario of this click, at the panel's settings.
+    const json = glbJson(bytes);
+    const sc = json.extras!.elasticFFD!.scenario;
+    expect(sc.limb).toBe(limb);
+    expect(dist(sc.target, gem.position)).toBeLessThan(1e-6 * scale);
+    expect([sc.hold, sc.duration, sc.fps]).toEqual([1, 3, 30]);
+    // One animation with a key per frame (3 s at 30 fps: 91 keys, 0 to 3 s), bone channels and morph weights.
+    expect(json.animations!.length).toBe(1);
+    const anim = json.animations![0];
+    const input = json.accessors[anim.samplers[0].input];
+    expect(input.count).toBe(3 * 30 + 1);
+    expect(input.max![0]).toBeCloseTo(3, 5);
+    expect(b.frames).toBe(input.count);
+    expect(anim.channels.some((c) => c.target.path === 'rotation')).toBe(true);
+    expect(anim.channels.some((c) => c.target.path === 'weights')).toBe(true);
+    const targets = json.meshes[0].primitives[0].targets ?? [];
+    expect(targets.length).toBeGreaterThan(0);
+    expect(targets.length).toBe(b.morphTargets);
+    expect(json.extras!.elasticFFD!.summary.reached).toBe(true);
+
+    // The live character was not used for the bake: it kept drawing frames and still holds the gem.
+    expect(framesDuring).toBeGreaterThan(0);
+    const after = object(st, 'gem');
+    expect(after.held).toBe(true);
+    expect(after.targetedBy).toBe(limb);
+    const l = st.limbs.find((x) => x.name === limb)!;
+    expect(dist(l.hand, gem.position)).toBeLessThan(0.02 * scale);
+    await clickObject('gem');
+    await waitAtRest(limb, `${limb} back at rest`);
+  });
 
   it('the object beyond maximum stretch is not reached: the arm stops fully stretched', async () => {
     const st0 = await clickObject('balloon');
@@ -274,5 +407,128 @@ d('web app in Chromium', () => {
     const limb = held.limbs.find((l) => l.name === held.objects.find((o) => o.name === near.name)!.targetedBy)!;
     expect(dist(limb.hand, near.position)).toBeLessThan(0.02 * k);
     await screenshot(s.page, 'cesium-man');
+    // Its bake carries the file's textured material (read again from the dropped bytes with gltf-transform).
+    const { download, bytes, st: baked } = await bakeDownload(s.page);
+    expect(download.suggestedFilename()).toBe('elastic-ffd-CesiumMan.glb');
+    expect(baked.lastBake!.withDocument).toBe(true);
+    expect((await validateBytes(bytes, { maxIssues: 20 })).issues.numErrors).toBe(0);
+    const json = glbJson(bytes);
+    expect(json.extras!.elasticFFD!.scenario.limb).toBe(limb.name);
+    expect(json.animations!.length).toBe(1);
+    expect(json.meshes[0].primitives[0].targets!.length).toBeGreaterThan(0);
+    const mat = json.materials![json.meshes[0].primitives[0].material!];
+    expect(mat.pbrMetallicRoughness?.baseColorTexture).toBeDefined();
+    expect(json.images!.length).toBeGreaterThan(0);
+  }, 120_000);
+
+  it('without module workers the bake runs on the page and downloads the same kind of file', async () => {
+    // A page where Worker does not exist (as in an old or locked-down browser).
+    const q = await s.openPage('?dt=0.05&aa=0', {
+      beforeLoad: async (page) => {
+        await page.addInitScript(() => {
+          delete (globalThis as { Worker?: unknown }).Worker;
+        });
+      },
+    });
+    try {
+      const p = q.page;
+      expect(await p.evaluate(() => typeof Worker)).toBe('undefined');
+      for (const [name, value] of [['duration (s)', '1.5'], ['fps', '20']] as const) {
+        const box = p.getByRole('textbox', { name });
+        await box.fill(value);
+        await box.press('Enter');
+      }
+      const o = object(await state<AppState>(p), 'apple');
+      await p.mouse.click(o.screen[0], o.screen[1]);
+      await waitForState<AppState>(p, (x) => object(x, 'apple').targetedBy !== null, 'the apple targeted');
+      const { bytes, st } = await bakeDownload(p);
+      expect(st.lastBake!.inWorker).toBe(false);
+      expect((await validateBytes(bytes, { maxIssues: 20 })).issues.numErrors).toBe(0);
+      const json = glbJson(bytes);
+      expect(json.accessors[json.animations![0].samplers[0].input].count).toBe(1.5 * 20 + 1);
+      expect(json.extras!.elasticFFD!.scenario.target).toEqual(o.position);
+      expect(q.errors).toEqual([]);
+    } finally {
+      await q.close();
+    }
+  }, 120_000);
+
+  it('a paused tab coming back: one frame sees a 10 s gap while an arm is stretched, and the arm goes on reaching, holding and springing back', async () => {
+    // A second page with real frame times (no ?dt=) and Playwright's fake clock, which
+    // also drives requestAnimationFrame: pausing the clock stops the frames, as a hidden
+    // tab does; fastForward then fires the one pending frame 10 s later, as the first
+    // frame of a tab coming back sees it.
+    const q = await s.openPage('?aa=0', { beforeLoad: (page) => page.clock.install() });
+    try {
+      const p = q.page;
+      const st0 = await state<AppState>(p);
+      const k = st0.height / 1.6;
+      const maxStretch = st0.options.maxStretch as number;
+      const bound = 1 + 1.6 * (maxStretch - 1);
+      const sane = (x: AppState) => limbsFinite(x) && x.limbs.every((l) => l.stretch <= bound);
+      const o = object(st0, 'gem');
+      await p.mouse.click(o.screen[0], o.screen[1]);
+      const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', 90_000);
+      const limb = object(held, 'gem').targetedBy!;
+
+      /** Stops the page's time (pauseAt needs a moment still ahead of the page's clock when it arrives: retried further ahead). */
+      const pause = async () => {
+        for (let ahead = 50; ; ahead *= 2) {
+          try {
+            await p.clock.pauseAt(await p.evaluate((ms) => Date.now() + ms, ahead));
+            return;
+          } catch (e) {
+            if (ahead > 2000 || !/to the past/.test(String(e))) throw e;
+          }
+        }
+      };
+      /** Stops time, then lets one frame see a 10 s gap; returns the states around that frame. */
+      const gap = async () => {
+        await pause();
+        const a = await state<AppState>(p);
+        await p.clock.fastForward('00:10');
+        const b = await waitForState<AppState>(p, (x) => x.frames > a.frames, 'the frame after the gap', 10_000);
+        await p.clock.resume();
+        return { a, b };
+      };
+
+      // While held, fully stretched.
+      const g1 = await gap();
+      expect(g1.a.limbs.find((l) => l.name === limb)!.stretch).toBeGreaterThan(1.3);
+      expect(g1.b.frames).toBe(g1.a.frames + 1); // exactly one frame
+      // That frame passed the simulation the longest step the app allows (the gap was far longer).
+      expect(g1.b.simTime - g1.a.simTime).toBeCloseTo(MAX_FRAME_DT, 9);
+      expect(sane(g1.b)).toBe(true);
+      // Still holding: the hand back on the gem after one more simulated second, every state sane on the way.
+      let worst = 0;
+      const later = await waitForState<AppState>(p, (x) => {
+        if (!sane(x)) throw new Error(`non-finite or runaway state after the gap: ${JSON.stringify(x.limbs)}`);
+        worst = Math.max(worst, ...x.limbs.map((l) => l.stretch));
+        return x.simTime > g1.b.simTime + 1;
+      }, 'one simulated second after the gap');
+      expect(object(later, 'gem').held).toBe(true);
+      expect(object(later, 'gem').targetedBy).toBe(limb);
+      expect(dist(later.limbs.find((l) => l.name === limb)!.hand, o.position)).toBeLessThan(0.02 * k);
+
+      // Released, and the gap comes while the arm is springing back.
+      await p.mouse.click(o.screen[0], o.screen[1]);
+      await waitForState<AppState>(p, (x) => x.limbs.find((l) => l.name === limb)!.target === null, 'released');
+      const g2 = await gap();
+      expect(g2.b.simTime - g2.a.simTime).toBeCloseTo(MAX_FRAME_DT, 9);
+      expect(sane(g2.b)).toBe(true);
+      const t0 = g2.b.simTime;
+      const rest = await waitForState<AppState>(p, (x) => {
+        if (!sane(x)) throw new Error(`non-finite or runaway state after the gap: ${JSON.stringify(x.limbs)}`);
+        worst = Math.max(worst, ...x.limbs.map((l) => l.stretch));
+        const l = x.limbs.find((q2) => q2.name === limb)!;
+        return Math.abs(l.stretch - 1) < 0.01 && dist(l.hand, l.restHand) < 0.01 * k;
+      }, `${limb} back at rest after the gap`);
+      expect(rest.simTime - t0).toBeLessThan(3);
+      expect(worst).toBeLessThanOrEqual(bound);
+      expect(q.errors).toEqual([]);
+      await screenshot(p, 'after-background-gap');
+    } finally {
+      await q.close();
+    }
   }, 120_000);
 });
