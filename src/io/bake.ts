@@ -219,6 +219,10 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
 
   const F = Math.round(scenario.duration * scenario.fps) + 1;
   const trans = new Float32Array(F * B * 3), rot = new Float32Array(F * B * 4), scl = new Float32Array(F * B * 3);
+  // effector point of each limb, in its effector bone's space, per frame (it
+  // moves when the effector bone itself stretches)
+  const NL = character.limbs.length;
+  const effectors = new Float32Array(F * NL * 3);
   const offs = new Float64Array(F * D * 3);
   const nrms = o.normals ? new Float64Array(F * D * 3) : null;
   const mScale = new Float64Array(D);
@@ -229,6 +233,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
 
   const record = (f: number): void => {
     const lt = sk.localTranslations, off = sk.offsets, lr = sk.localRotations, ls = sk.localScales;
+    for (let l = 0; l < NL; l++) effectors.set(character.limbs[l].chain.effectorOffset, (f * NL + l) * 3);
     for (let b = 0; b < B; b++) {
       const t3 = (f * B + b) * 3, t4 = (f * B + b) * 4;
       trans[t3] = lt[b * 3] + off[b * 3]; trans[t3 + 1] = lt[b * 3 + 1] + off[b * 3 + 1]; trans[t3 + 2] = lt[b * 3 + 2] + off[b * 3 + 2];
@@ -328,7 +333,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   // ---- the document
   progress?.('document', 0, 1);
   const { document, layout, dropped } = buildDocument(source, character, {
-    joints, weights, trans, rot, scl, F, fps: scenario.fps,
+    joints, weights, trans, rot, scl, effectors, F, fps: scenario.fps,
     rank: r, posBasis, nrmBasis, morphWeights: basis.weights, keep: Int32Array.from(keep, (k) => dv[k]),
   });
   const asset = document.getRoot().getAsset();
@@ -370,6 +375,8 @@ interface Baked {
   trans: Float32Array;
   rot: Float32Array;
   scl: Float32Array;
+  /** Effector offset per frame per limb (3 each, effector bone space). */
+  effectors: Float32Array;
   F: number;
   fps: number;
   /** Morph targets: r vectors of 3 per kept vertex (bind space, model units), normal deltas the same way, weights r per frame. */
@@ -415,6 +422,13 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     (sk.parents[b] >= 0 ? jointNodes[sk.parents[b]] : armature).addChild(n);
     jointNodes.push(n);
   }
+  // One node per limb at its effector (the hand): a child of the effector
+  // bone, animated below, so a viewer can attach things to the hand.
+  const effectorNodes = character.limbs.map((l) => {
+    const n = doc.createNode(`${l.name} effector`);
+    jointNodes[l.chain.joints[l.chain.joints.length - 1]].addChild(n);
+    return n;
+  });
   const skin = doc.createSkin(`${name} skin`).setSkeleton(armature)
     .setInverseBindMatrices(acc('inverseBindMatrices', 'MAT4', Float32Array.from(sk.inverseBindMatrices)));
   for (const n of jointNodes) skin.addJoint(n);
@@ -528,6 +542,13 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     channel(jointNodes[b], 'rotation', acc(`${sk.names[b]} rotation`, 'VEC4', q));
     channel(jointNodes[b], 'scale', acc(`${sk.names[b]} scale`, 'VEC3', s));
   }
+  const NL = effectorNodes.length;
+  effectorNodes.forEach((n, l) => {
+    const t = new Float32Array(F * 3);
+    for (let f = 0; f < F; f++) for (let c = 0; c < 3; c++) t[f * 3 + c] = baked.effectors[(f * NL + l) * 3 + c];
+    n.setTranslation([t[0], t[1], t[2]]);
+    channel(n, 'translation', acc(`${n.getName()} translation`, 'VEC3', t));
+  });
   if (r > 0) channel(meshNode, 'weights', acc('morph weights', 'SCALAR', Float32Array.from(baked.morphWeights)));
   return { document: doc, layout, dropped };
 }

@@ -127,7 +127,7 @@ interface Check { hand: number; vertex: number; deformation: number; frames: num
 
 /**
  * Plays the bake back in three.js and compares, at every baked frame, the
- * hand (effector bone world matrix times the chain's effector offset) with
+ * hand (the world position of the baked effector node of the limb) with
  * the scenario's frames[i].hand, and every deformed vertex with the live
  * run. Also measures how far the deformation is from plain skinning (the
  * same playback with the morph weights zeroed), so that a bake with no
@@ -136,15 +136,16 @@ interface Check { hand: number; vertex: number; deformation: number; frames: num
 async function checkPlayback(bytes: Uint8Array, result: BakeResult, live: Float32Array[], stripTextures: boolean): Promise<Check> {
   const pb = await playback(bytes, result, stripTextures);
   expect(pb.times.length).toBe(result.frames.length);
-  const limb = result.character.limbs.find((l) => l.name === result.summary.limb)!;
-  const eff = limb.chain.joints[limb.chain.joints.length - 1];
-  const off = new THREE.Vector3(limb.chain.effectorOffset[0], limb.chain.effectorOffset[1], limb.chain.effectorOffset[2]);
+  // the hand: the baked effector node of the limb (a child of its effector bone)
+  const effector = pb.gltf.scene.getObjectByName(`${result.summary.limb} effector`.replace(/[\s.]/g, (c) => (c === '.' ? '' : '_')))
+    ?? pb.gltf.scene.getObjectByName(`${result.summary.limb} effector`);
+  expect(effector, 'effector node').toBeTruthy();
   const dv = deformedVertices(result);
   const v = new THREE.Vector3(), h = new THREE.Vector3();
   let hand = 0, vertex = 0, deformation = 0;
   for (let f = 0; f < pb.times.length; f++) {
     pb.setFrame(f);
-    h.copy(off).applyMatrix4(pb.bones[eff].matrixWorld);
+    effector!.getWorldPosition(h);
     const fh = result.frames[f].hand;
     hand = Math.max(hand, Math.hypot(h.x - fh[0], h.y - fh[1], h.z - fh[2]));
     const ref = live[f];
