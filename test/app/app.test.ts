@@ -401,7 +401,17 @@ d('web app in Chromium', () => {
     expect(st.limbs.filter((l) => l.arm).length).toBe(2);
     expect(st.objects.length).toBeGreaterThanOrEqual(6);
     const k = st.height / 1.6;
-    const near = st.objects.find((o) => o.kind === 'near')!;
+    // The view is framed on the new character over the next frames: click only
+    // once the object's screen position has stopped moving (on a loaded
+    // machine the first state can be a frame or two early).
+    let near = st.objects.find((o) => o.kind === 'near')!;
+    for (let tries = 0; tries < 50; tries++) {
+      await s.page.waitForTimeout(100);
+      const again = (await state<AppState>(s.page)).objects.find((o) => o.name === near.name)!;
+      const still = Math.hypot(again.screen[0] - near.screen[0], again.screen[1] - near.screen[1]) < 0.5;
+      near = again;
+      if (still) break;
+    }
     await s.page.mouse.click(near.screen[0], near.screen[1]);
     const held = await waitForState<AppState>(s.page, (x) => x.objects.find((o) => o.name === near.name)!.held, `${near.name} held by CesiumMan`);
     const limb = held.limbs.find((l) => l.name === held.objects.find((o) => o.name === near.name)!.targetedBy)!;
