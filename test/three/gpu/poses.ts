@@ -1,0 +1,18 @@
+// Poses for the GPU tests (shared by the Node tests and the browser page).
+import type { Character } from '../../../src/core/character/character.ts';
+
+/**
+ * The first two limbs (the arms) sent beyond their rest reach (limb 0: 1.7 x
+ * its rest reach, limb 1: 1.5 x, to the sides and forward), then `frames`
+ * frames of 1/60 s: the elastic segments stretch toward maxStretch while
+ * the springs still move (40 frames: mid-motion), jiggle lattices (the
+ * built-in neck) move with the body's lean. Deterministic.
+ */
+export function stretchPose(ch: Character, frames = 40): void {
+  const dirs = [[0.8, 0.1, 0.6, 1.7], [-0.9, 0.3, 0.4, 1.5]];
+  for (let i = 0; i < Math.min(2, ch.limbs.length); i++) {
+    const r = ch.chainRoot([0, 0, 0], i), R = ch.restReach(i), [x, y, z, k] = dirs[i];
+    ch.reach(i, [r[0] + k * R * x, r[1] + k * R * y, r[2] + k * R * z]);
+  }
+  for (let i = 0; i < frames; i++) ch.update(1 / 60);
+}
