@@ -8,7 +8,8 @@
  * - what the vertex shader computes (read back from a float render target)
  *   agrees with gpuReferenceVertex on the same uploaded arrays, for every
  *   vertex of the built-in character in a stretched pose (and of a rig with
- *   up to 3 lattices per vertex at degree [8, 2, 3]); the tolerance is 1e-4
+ *   up to 3 lattices per vertex at degree [8, 2, 3], and with 8 skin
+ *   influences per vertex); the tolerance is 1e-4
  *   of the character's height (positions) and 1e-4 (unit normals): float32 on
  *   both sides, same operations; a GPU may fuse multiply-adds or round sqrt
  *   and division differently, an ulp at a time (~1e-7 relative);
@@ -30,7 +31,7 @@ const d = browserAvailable ? describe : describe.skip;
 
 interface ErrorInfo { name: string; where: string; message: string }
 interface DeformCase {
-  name: string; vertices: number; maxLatticesPerVertex: number; stretch: number[]; degrees: number[][]; boxes: number[];
+  name: string; vertices: number; influences: number; maxLatticesPerVertex: number; stretch: number[]; degrees: number[][]; boxes: number[];
   gpuP: number[]; gpuN: number[]; refP: number[]; refN: number[]; cpuP: number[]; cpuN: number[];
 }
 interface Result {
@@ -99,7 +100,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
   });
 
   it('the shader agrees with gpuReferenceVertex and with the core for every vertex of the stretched character', () => {
-    expect(result.cases.length).toBe(2);
+    expect(result.cases.length).toBe(3);
     for (const c of result.cases) {
       const h = heightOf(c.cpuP);
       expect(h).toBeGreaterThan(1);
@@ -116,6 +117,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
     }
     expect(result.cases[1].maxLatticesPerVertex).toBe(3);
     expect(result.cases[1].degrees.every((dg) => dg[0] === 8)).toBe(true);
+    expect(result.cases.map((c) => c.influences)).toEqual([4, 4, 8]);
   });
 
   it('the patched material draws the same image as the CPU CharacterMesh (shadow included)', () => {

@@ -12,7 +12,7 @@ import { Character } from '../../../src/core/character/character.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { CharacterMesh } from '../../../src/three/character-mesh.ts';
 import { GPUCharacterMesh, checkDeformShader, gpuReferenceDeform, standaloneVertexShader } from '../../../src/three/gpu/index.ts';
-import { overlappingRig } from './rigs.ts';
+import { overlappingRig, spreadWeights } from './rigs.ts';
 import { stretchPose } from './poses.ts';
 
 interface ErrorInfo { name: string; where: string; message: string }
@@ -35,7 +35,7 @@ function deformCase(renderer: THREE.WebGLRenderer, name: string, ch: Character) 
   gpuReferenceDeform(refP, refN, view.pack);
   const boxes = ch.lattices.map((l) => Math.max(l.volume.size[0], l.volume.size[1], l.volume.size[2]));
   const out = {
-    name, vertices: n, maxLatticesPerVertex: view.pack.maxLatticesPerVertex, stretch: ch.limbs.map((l) => l.stretch),
+    name, vertices: n, influences: view.pack.influences, maxLatticesPerVertex: view.pack.maxLatticesPerVertex, stretch: ch.limbs.map((l) => l.stretch),
     degrees: ch.lattices.map((l) => Array.from(l.volume.degree)), boxes,
     gpuP: Array.from(gpuP), gpuN: Array.from(gpuN), refP: Array.from(refP), refN: Array.from(refN),
     cpuP: Array.from(ch.positions), cpuN: Array.from(ch.normals),
@@ -151,7 +151,13 @@ async function run() {
   stretchPose(builtin);
   const overlapping = new Character(createBuiltinCharacter(), overlappingRig(), { degree: [8, 2, 3] });
   stretchPose(overlapping);
-  const cases = [deformCase(renderer, 'built-in character, both arms stretched', builtin), deformCase(renderer, 'overlapping lattices, degree [8, 2, 3]', overlapping)];
+  const eight = new Character(spreadWeights(createBuiltinCharacter()), BUILTIN_RIG);
+  stretchPose(eight);
+  const cases = [
+    deformCase(renderer, 'built-in character, both arms stretched', builtin),
+    deformCase(renderer, 'overlapping lattices, degree [8, 2, 3]', overlapping),
+    deformCase(renderer, 'eight influences per vertex', eight),
+  ];
   const image = imageCase(renderer);
   return { info, errors, cases, image };
 }

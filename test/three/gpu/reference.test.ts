@@ -23,7 +23,7 @@ import { GPUDeformPack } from '../../../src/three/gpu/pack.ts';
 import { gpuReferenceDeform, gpuReferenceVertex } from '../../../src/three/gpu/reference.ts';
 import type { GPUDeformInputs } from '../../../src/three/gpu/layout.ts';
 import { HAVE_MODELS, modelPath } from '../../io/models.ts';
-import { overlappingRig } from './rigs.ts';
+import { overlappingRig, spreadWeights } from './rigs.ts';
 import { stretchPose } from './poses.ts';
 
 /** Largest world-space extent of each lattice's box (its bone's current world matrix applied to the axes). */
@@ -117,6 +117,15 @@ describe('gpuReferenceVertex against the core CPU path', () => {
     expect(pack.maxLatticesPerVertex).toBe(3);
     pack.dispose();
     expectAgreement(ch, 'overlapping');
+  });
+
+  it('eight influences per vertex (slots 4..7 used)', () => {
+    const ch = new Character(spreadWeights(createBuiltinCharacter()), BUILTIN_RIG);
+    stretchPose(ch);
+    const pack = new GPUDeformPack(ch);
+    expect(pack.influences).toBe(8);
+    pack.dispose();
+    expectAgreement(ch, '8 influences');
   });
 
   it.skipIf(!HAVE_MODELS)('the shared glTF characters, auto-rigged, both arms stretched', async () => {
