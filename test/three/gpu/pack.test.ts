@@ -193,7 +193,7 @@ describe('GPUDeformPack.update uploads only what changed', () => {
 describe('GPUDeformPack input checks', () => {
   const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
   const base = ch.lattices[0];
-  const fake = (over: Partial<GPULatticeView> & { volume?: Partial<GPULatticeView['volume']> }): GPULatticeView => ({
+  const fake = (over: Omit<Partial<GPULatticeView>, 'volume'> & { volume?: Partial<GPULatticeView['volume']> }): GPULatticeView => ({
     bone: base.bone, boneName: base.boneName, restControlPoints: base.restControlPoints, selection: base.selection,
     ...over,
     volume: { ...base.volume, ...(over.volume ?? {}) } as GPULatticeView['volume'],
