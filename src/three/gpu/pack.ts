@@ -15,7 +15,7 @@
  * float32) with what the texture holds and flags a texture for upload only
  * when one differs. An idle character uploads nothing; a reaching one uploads
  * the skin and frame textures (19 bones + 3 lattices: 130 texels, 2 kB) and,
- * while its springs move, the points (150 texels). Nothing is allocated per
+ * while its springs move, the points (114 texels, 1.8 kB). Nothing is allocated per
  * call; `rebuild()` (when the core replaced its lattices: a new degree or
  * selection) allocates the lattice parts again.
  *
