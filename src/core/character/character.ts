@@ -274,6 +274,7 @@ export class Character {
     const before = this.options;
     const next = resolveOptions({ ...before, ...partial });
     this.options = next;
+    if (next.cpuDeform && !before.cpuDeform) this.dirty = true; // the output went stale meanwhile
     const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
     if (rebuild) {
       const stretch = this.lattices.map((l) => l.stretchTarget);
@@ -578,6 +579,7 @@ export class Character {
    * a lattice exactly at rest is the identity and is skipped.
    */
   private runSkinAndLattices(force = false): void {
+    if (!this.options.cpuDeform && !force) return;
     const m = this.skeleton.skinMatrices, last = this.lastSkin;
     let changed = force || this.dirty;
     for (let i = 0; i < m.length; i++) if (m[i] !== last[i]) { changed = true; last[i] = m[i]; }

@@ -46,6 +46,14 @@ export interface CharacterOptions {
    * 1e-6 means motion well under a thousandth of the bone length.
    */
   sleepEnergy: number;
+  /**
+   * Compute skinning and lattices on the CPU into `positions`/`normals`
+   * (default). False when a GPU view (src/three/gpu) deforms the mesh in its
+   * vertex shader from the skeleton and the lattices: update() then still runs
+   * targets, IK, springs, offsets and the skeleton, but leaves the output arrays
+   * as they are (stale) and `outputVersion` unchanged.
+   */
+  cpuDeform: boolean;
   /** Time scale (slow motion < 1). */
   timeScale: number;
 }
@@ -69,5 +77,6 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   reachedTolerance: 0.02,
   inertia: 0.6,
   sleepEnergy: 1e-6,
+  cpuDeform: true,
   timeScale: 1,
 } as CharacterOptions);

@@ -173,3 +173,20 @@ describe('teleport', () => {
     expect(worst).toBeLessThan(3e-5);
   });
 });
+
+describe('cpuDeform: false (a GPU view deforms the mesh)', () => {
+  it('leaves the output arrays alone but runs IK, springs and the skeleton; turning it back on catches up', () => {
+    const gpu = make({ cpuDeform: false }), cpu = make();
+    const before = Float32Array.from(gpu.positions), version = gpu.outputVersion;
+    const t = targetAt(cpu, 0, 1.7);
+    for (const ch of [gpu, cpu]) { ch.reach(0, t); run(ch, 1); }
+    expect(Array.from(gpu.positions)).toEqual(Array.from(before));
+    expect(gpu.outputVersion).toBe(version);
+    // the same motion underneath: skeleton and control points agree with the CPU-deforming twin
+    expect(Array.from(gpu.skeleton.world)).toEqual(Array.from(cpu.skeleton.world));
+    expect(Array.from(gpu.lattices[0].volume.controlPoints)).toEqual(Array.from(cpu.lattices[0].volume.controlPoints));
+    gpu.setOptions({ cpuDeform: true });
+    gpu.update(0);
+    expect(Array.from(gpu.positions)).toEqual(Array.from(cpu.positions));
+  });
+});
