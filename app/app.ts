@@ -14,10 +14,25 @@
  * Time. Each frame passes the real frame time (capped at MAX_FRAME_DT, so a
  * tab coming back from the background does not jump; the core also clamps and
  * caps its spring sub-steps), or a fixed step with `?dt=`.
+ *
+ * Render paths. The character is drawn by one view at a time: the CPU path
+ * (`CharacterMesh` over the core's `positions` / `normals`, which
+ * `Character.update` skins and deforms) or the GPU path (`GPUCharacterMesh`:
+ * skinning and the lattices in the vertex shader; the core runs with
+ * `cpuDeform: false`, so its `positions` / `normals` go stale). Nothing else
+ * in the app reads those arrays after a character is installed: the rest box
+ * (size, framing, blob shadow) is measured before the GPU view takes over,
+ * picking hits only the objects and the ground, hands and reaches come from
+ * the skeleton, and a bake simulates a fresh Character with `cpuDeform: true`.
+ * The GPU view is compiled before it replaces the CPU one; any failure
+ * (a shader the driver refuses, a vertex in more lattices than the shader
+ * handles, now or after a lattice rebuild) keeps or puts back the CPU view
+ * and says why through `onNotice`.
  */
 import * as THREE from 'three';
 import { Character } from '../src/core/character/index.ts';
 import { CharacterMesh } from '../src/three/character-mesh.ts';
+import { GPUCharacterMesh } from '../src/three/gpu/gpu-character-mesh.ts';
 import { LatticeHelper } from '../src/three/lattice-helper.ts';
 import { BoneHelper } from '../src/three/skeleton-helper.ts';
 import { TargetHelper } from '../src/three/target-helper.ts';
@@ -34,7 +49,12 @@ export interface DisplayOptions {
   skeleton: boolean;
   targets: boolean;
   wireframe: boolean;
+  /** The user's choice of the GPU path (vertex shader); set back to false when it cannot be used. */
+  gpu: boolean;
 }
+
+/** Which view draws the character: `CharacterMesh` (CPU skinning + FFD) or `GPUCharacterMesh` (vertex shader). */
+export type RenderPath = 'cpu' | 'gpu';
 
 /** A click is a pointer that moved less than this between down and up (CSS px). */
 export const CLICK_SLOP_PX = 5;
@@ -63,7 +83,13 @@ export class ElasticApp {
   readonly overlay: Overlay;
   character!: Character;
   characterName = '';
-  view!: CharacterMesh;
+  view!: CharacterMesh | GPUCharacterMesh;
+  /** The path of `view`. */
+  renderPath: RenderPath = 'cpu';
+  /** Why the GPU path was last refused or dropped (null when it was not). */
+  gpuError: string | null = null;
+  /** Messages for the user (main.ts shows them in #message). */
+  onNotice: ((text: string, kind: 'error' | 'info') => void) | null = null;
   latticeHelper!: LatticeHelper;
   boneHelper!: BoneHelper;
   targetHelper!: TargetHelper;
@@ -76,7 +102,7 @@ export class ElasticApp {
   restHands: [number, number, number][] = [];
   /** Per limb: the ground point it reaches for (not an object), or null. */
   groundTargets: (Vec3 | null)[] = [];
-  readonly display: DisplayOptions = { lattices: false, controlPoints: true, skeleton: false, targets: true, wireframe: false };
+  readonly display: DisplayOptions = { lattices: false, controlPoints: true, skeleton: false, targets: true, wireframe: false, gpu: false };
   paused = false;
   /** Fixed simulated step per frame (s), or null for the real frame time. */
   fixedDt: number | null = null;
@@ -96,7 +122,7 @@ export class ElasticApp {
   onCharacterChanged: (() => void) | null = null;
 
   private pendingSteps = 0;
-  private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '' };
+  private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '', path: 'cpu' };
   private lastNow = -1;
   private readonly raycaster = new THREE.Raycaster();
   private readonly ndc = new THREE.Vector2();
@@ -105,6 +131,8 @@ export class ElasticApp {
   private readonly v3 = new THREE.Vector3();
   private unsubscribe: (() => void)[] = [];
   private characterShadow: THREE.Mesh | null = null;
+  /** The current character's materials (a dropped file's, by group), or null for the view's default; both views are built from them. */
+  private materials: THREE.Material[] | null = null;
 
   constructor(stage: Stage, overlay: Overlay) {
     this.stage = stage;
@@ -117,7 +145,13 @@ export class ElasticApp {
    */
   setCharacter(character: Character, name: string, materials?: THREE.Material[] | null, source?: Partial<CharacterSource>): void {
     const old = this.character as Character | undefined;
+    // The rest box below reads the core's positions: make sure they are computed.
+    if (!character.options.cpuDeform) {
+      character.setOptions({ cpuDeform: true });
+      character.refresh();
+    }
     // Build everything new first, so that a failure leaves the old character running.
+    // The CPU view first; the GPU path, when chosen, replaces it below (or falls back to it).
     const view = new CharacterMesh(character, materials ?? undefined);
     const lattices = new LatticeHelper(character, { showEdges: true, showPoints: this.display.controlPoints });
     const bones = new BoneHelper(character.skeleton);
@@ -136,6 +170,8 @@ export class ElasticApp {
     this.source = { vertexLists: source?.vertexLists ?? new Map(), file: source?.file ?? null };
     this.scenario = null;
     this.view = view;
+    this.renderPath = 'cpu';
+    this.materials = materials ?? null;
     this.latticeHelper = lattices;
     this.boneHelper = bones;
     this.targetHelper = targets;
@@ -170,7 +206,76 @@ export class ElasticApp {
     );
     this.overlay.maxStretch = character.options.maxStretch;
     this.overlay.maxDistance = this.arms.length ? character.maxReach(this.arms[0]) : this.height;
+    if (this.display.gpu) this.setRenderPath('gpu');
     this.onCharacterChanged?.();
+  }
+
+  /**
+   * Switches the view of the current character to the CPU or the GPU path.
+   * The GPU view is built and compiled (`GPUCharacterMesh.compile`) before it
+   * replaces the CPU one; when that fails the CPU view stays, `gpuError` and
+   * a notice say why, and `display.gpu` goes back to false. Returns true when
+   * `path` is the path drawn afterwards.
+   */
+  setRenderPath(path: RenderPath): boolean {
+    if (path === this.renderPath) {
+      this.display.gpu = path === 'gpu';
+      return true;
+    }
+    const c = this.character;
+    if (path === 'cpu') {
+      this.installCPUView();
+      return true;
+    }
+    const { scene, renderer, camera } = this.stage;
+    const old = this.view.mesh;
+    let view: GPUCharacterMesh | null = null;
+    try {
+      view = new GPUCharacterMesh(c, this.materials ?? undefined);
+      view.update();
+      scene.add(view.mesh);
+      old.visible = false; // compile() compiles what is visible in the scene: the new view with this scene's lights and fog
+      view.compile(renderer, scene, camera);
+    } catch (e) {
+      view?.dispose();
+      old.visible = true;
+      this.refuseGPU(e, 'cannot be used');
+      return false;
+    }
+    this.view.dispose();
+    this.view = view;
+    this.renderPath = 'gpu';
+    this.display.gpu = true;
+    if (this.gpuError !== null) this.onNotice?.('Drawing on the GPU path (vertex shader).', 'info'); // in place of the last refusal
+    this.gpuError = null;
+    c.setOptions({ cpuDeform: false }); // the vertex shader deforms; the core keeps IK, springs and the skeleton
+    this.applyDisplay();
+    return true;
+  }
+
+  /** The CPU view in place of the current one (the core deforms again: its stale output is recomputed now, also while paused). */
+  private installCPUView(): void {
+    const c = this.character;
+    c.setOptions({ cpuDeform: true });
+    c.refresh();
+    const view = new CharacterMesh(c, this.materials ?? undefined);
+    this.view.dispose();
+    this.view = view;
+    this.stage.scene.add(view.mesh);
+    this.renderPath = 'cpu';
+    this.display.gpu = false;
+    this.applyDisplay();
+  }
+
+  private refuseGPU(e: unknown, what: string): void {
+    const text = e instanceof Error ? e.message : String(e);
+    console.warn('elastic-ffd: GPU path', what, e);
+    this.gpuError = text;
+    this.display.gpu = false;
+    // Shader logs can be long: the first lines say what failed.
+    const lines = text.split('\n');
+    const shown = lines.length > 8 ? `${lines.slice(0, 8).join('\n')}\n…` : text;
+    this.onNotice?.(`GPU path ${what}, drawing on the CPU path: ${shown}`, 'error');
   }
 
   private measureHeight(character: Character): number {
@@ -312,7 +417,15 @@ export class ElasticApp {
       const t1 = performance.now();
       this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
     }
-    this.view.sync();
+    if (this.view instanceof GPUCharacterMesh) {
+      try {
+        this.view.update(); // a lattice rebuild (degree, selection) re-lays the textures here, and may be refused
+      } catch (e) {
+        this.installCPUView();
+        this.refuseGPU(e, 'stopped');
+      }
+    }
+    if (this.view instanceof CharacterMesh) this.view.sync();
     if (this.latticeHelper.visible) this.latticeHelper.update();
     if (this.boneHelper.visible) this.boneHelper.update();
     if (this.targetHelper.object.visible) this.targetHelper.update();
@@ -337,6 +450,7 @@ export class ElasticApp {
     st.simTime = c.simTime;
     st.paused = this.paused;
     st.characterName = this.characterName;
+    st.path = this.renderPath;
     this.overlay.update(st, now);
     this.stage.controls.update();
     this.stage.renderer.render(this.stage.scene, this.stage.camera);

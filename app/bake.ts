@@ -131,7 +131,8 @@ export class BakeController {
       model: c.model,
       rig: c.rig,
       vertexLists: app.source.vertexLists,
-      options: { ...c.options, timeScale: 1 },
+      // cpuDeform: the bake reads the deformed vertices (the live character may run without them on the GPU path).
+      options: { ...c.options, timeScale: 1, cpuDeform: true },
       scenario: { target: [...sc.target], limb, hold: s.hold, duration: s.duration, fps: s.fps },
       label: app.characterName,
       file: app.source.file,

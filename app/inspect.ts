@@ -59,13 +59,18 @@ export interface AppState {
   lattices: number;
   /** Control points the lattice helper holds (0 before it is first shown). */
   latticePoints: number;
-  display: { lattices: boolean; controlPoints: boolean; skeleton: boolean; targets: boolean; wireframe: boolean };
+  /** `gpu`: the GPU path toggle (false again after the GPU path was refused). */
+  display: { lattices: boolean; controlPoints: boolean; skeleton: boolean; targets: boolean; wireframe: boolean; gpu: boolean };
   options: Record<string, unknown>;
   limbs: LimbState[];
   objects: ObjectState[];
   timings: { frameMs: number; updateMs: number; fps: number };
-  /** What the renderer drew in the last frame (three's renderer.info.render). */
-  render: { calls: number; triangles: number; lines: number; points: number };
+  /**
+   * What the renderer drew in the last frame (three's renderer.info.render), the path that draws
+   * the character ('cpu': CharacterMesh, 'gpu': GPUCharacterMesh) and why the GPU path was last
+   * refused or dropped (null when it was not).
+   */
+  render: { calls: number; triangles: number; lines: number; points: number; path: 'cpu' | 'gpu'; gpuError: string | null };
   viewport: { width: number; height: number; pixelRatio: number };
   /** The visible message (#message), or null. */
   message: { text: string; kind: string | null } | null;
@@ -91,7 +96,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         return {
           ready: false, loading: status.loading, characterName: '', height: 0, groundY: 0, simTime: 0, paused: app.paused, fixedDt: app.fixedDt,
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
-          timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0 },
+          timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
           lastBake: baker?.snapshot() ?? null,
         };
@@ -136,7 +141,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           plannedStretch: o.spec.plannedStretch,
         })),
         timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / Math.max(1e-3, app.frameMs) },
-        render: { calls: info.calls, triangles: info.triangles, lines: info.lines, points: info.points },
+        render: { calls: info.calls, triangles: info.triangles, lines: info.lines, points: info.points, path: app.renderPath, gpuError: app.gpuError },
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,

@@ -42,6 +42,8 @@ function start(): void {
   const app = new ElasticApp(stage, overlay);
   app.fixedDt = params.fixedDt;
   app.paused = params.paused;
+  app.display.gpu = params.gpu; // setCharacter then tries the GPU path
+  app.onNotice = (text, kind) => message.show(text, kind);
   const baker = new BakeController(app, message);
   const inspector = createInspector(app, message, status, baker);
   Object.defineProperty(window, 'elasticFFD', { value: inspector, writable: false, configurable: false, enumerable: true });
@@ -64,10 +66,13 @@ function start(): void {
       checkGltfBytes(bytes, file.name);
       const { characterFromFile } = await import('./loader.ts');
       const loaded = await characterFromFile(bytes, file.name);
+      const gpu = app.display.gpu;
       app.setCharacter(loaded.character, loaded.name, loaded.materials, { file: { name: file.name, bytes } });
       const c = loaded.character;
       const text = `Loaded ${file.name}: ${c.positions.length / 3} vertices, ${c.lattices.length} lattices, ${c.limbs.length} reaching limbs.`;
-      message.show(loaded.notes.length ? `${text}\n${loaded.notes.join('\n')}` : text, loaded.notes.length ? 'error' : 'info');
+      const notes = [...loaded.notes];
+      if (gpu && app.renderPath !== 'gpu') notes.push(`GPU path cannot be used for it, drawing on the CPU path: ${app.gpuError ?? 'unknown reason'}`);
+      message.show(notes.length ? `${text}\n${notes.join('\n')}` : text, notes.length ? 'error' : 'info');
     } catch (e) {
       console.error(e);
       message.show(`Cannot use ${file.name}: ${describe(e)}\nThe previous character is still here.`, 'error');
@@ -104,8 +109,9 @@ function start(): void {
     createPanel(app, {
       pickFile: () => input.click(),
       builtin: () => {
+        const gpu = app.display.gpu;
         loadBuiltin();
-        message.show('Built-in character.', 'info');
+        if (!(gpu && app.renderPath !== 'gpu')) message.show('Built-in character.', 'info'); // else the GPU refusal stays shown
       },
       bake: () => void baker.bake(),
       bakeSettings: baker.settings,

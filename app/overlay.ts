@@ -15,6 +15,8 @@ export interface OverlayStats {
   simTime: number;
   paused: boolean;
   characterName: string;
+  /** Which view draws the character: 'cpu' (CharacterMesh) or 'gpu' (vertex shader). */
+  path: 'cpu' | 'gpu';
 }
 
 const SAMPLES = 600;
@@ -73,7 +75,7 @@ export class Overlay {
       this.text.textContent =
         `${stats.characterName}\n` +
         `${stats.fps.toFixed(0).padStart(3)} fps   frame ${stats.frameMs.toFixed(1)} ms\n` +
-        `update ${stats.updateMs.toFixed(2)} ms${stats.paused ? '   PAUSED' : ''}\n` +
+        `update ${stats.updateMs.toFixed(2)} ms   ${stats.path === 'gpu' ? 'GPU' : 'CPU'} path${stats.paused ? '   PAUSED' : ''}\n` +
         `deformed ${stats.deformedVertices} / ${stats.vertices} vertices, ${stats.lattices} lattices\n` +
         `sim time ${stats.simTime.toFixed(2)} s`;
     }

@@ -2,7 +2,7 @@
  * The control panel (lil-gui): dynamics (frequency, damping, integrator,
  * maximum stretch, volume preservation), lattices (degree per axis: rebuilds
  * them; vertex selection mode), display toggles, time (slow motion, pause,
- * single step, reset), loading a .glb file, and baking the current scenario
+ * single step, reset; the GPU path toggle), loading a .glb file, and baking the current scenario
  * to a .glb download (bake.ts).
  */
 import GUI from 'lil-gui';
@@ -61,6 +61,8 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
   show.add(d, 'skeleton').name('show skeleton').onChange(() => app.applyDisplay());
   show.add(d, 'targets').name('show IK targets').onChange(() => app.applyDisplay());
   show.add(d, 'wireframe').name('wireframe').onChange(() => app.applyDisplay());
+  // listen(): the app turns it back off when the GPU path cannot be used (the reason goes to #message).
+  show.add(d, 'gpu').name('GPU path (vertex shader)').listen().onChange((v: boolean) => app.setRenderPath(v ? 'gpu' : 'cpu'));
 
   const time = gui.addFolder('Time');
   const cSlow = time.add(ui, 'slowMotion', 0.05, 1, 0.05).name('slow motion').onChange((v: number) => set({ timeScale: v }));

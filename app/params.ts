@@ -7,6 +7,7 @@
  *   ?ui=0           hide the control panel.
  *   ?model=URL      load this .glb instead of the built-in character.
  *   ?aa=0           no antialiasing (software renderers run about twice as fast without it).
+ *   ?gpu=1          draw on the GPU path (skinning + lattices in the vertex shader; app.ts).
  */
 export interface AppParams {
   fixedDt: number | null;
@@ -14,6 +15,8 @@ export interface AppParams {
   ui: boolean;
   model: string | null;
   antialias: boolean;
+  /** Start on the GPU path (GPUCharacterMesh). */
+  gpu: boolean;
 }
 
 /** Longest real frame time passed to the simulation, seconds (a paused tab coming back). */
@@ -34,5 +37,5 @@ export function parseParams(search: string): { params: AppParams; errors: string
     if (v === null) return dflt;
     return !(v === '0' || v === 'false' || v === 'no');
   };
-  return { params: { fixedDt, paused: flag('paused', false), ui: flag('ui', true), model: q.get('model'), antialias: flag('aa', true) }, errors };
+  return { params: { fixedDt, paused: flag('paused', false), ui: flag('ui', true), model: q.get('model'), antialias: flag('aa', true), gpu: flag('gpu', false) }, errors };
 }
