@@ -8,6 +8,10 @@
  * 2 cm on a 1.6 m character is height / 80.
  * Screenshots of each moment go to test-output/.
  *
+ * The GPU path (Display toggle, `?gpu=1`) is checked against the CPU path
+ * image for image: the same paused pose screenshotted on both (the page's own
+ * overlay elements hidden), compared pixel by pixel.
+ *
  * The Bake folder's downloads are captured with Playwright and checked with
  * the Khronos glTF validator and by reading the GLB's JSON chunk. The paused
  * tab coming back runs on a second page (real frame times, Playwright's fake
@@ -18,7 +22,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { join } from 'node:path';
 import type { Download, Page } from 'playwright-core';
-import { browserAvailable, openApp, screenshot, state, waitForState, type Session } from '../helpers/browser.ts';
+import { browserAvailable, canvasShot, diffImages, openApp, screenshot, state, waitForState, type RgbaImage, type Session } from '../helpers/browser.ts';
 import { HAVE_MODELS, MODELS_DIR } from '../io/models.ts';
 import type { AppState, ObjectState } from '../../app/inspect.ts';
 import { MAX_FRAME_DT } from '../../app/params.ts';
@@ -110,6 +114,42 @@ d('web app in Chromium', () => {
     return st.simTime - t0;
   }
 
+  const gpuToggle = () => s.page.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
+  const pauseBox = () => s.page.getByRole('checkbox', { name: 'pause' });
+
+  /** Types a degree along the bone into the panel and waits for the rebuild. */
+  async function setDegreeAlong(n: number): Promise<AppState> {
+    const along = s.page.getByRole('textbox', { name: 'degree along bone' });
+    await along.fill(String(n));
+    await along.press('Enter');
+    return waitForState<AppState>(s.page, (x) => (x.options.degree as number[] | null)?.[0] === n, `lattices rebuilt at degree ${n} along the bone`);
+  }
+
+  /**
+   * Screenshots of one paused pose on the current path, then on the other one
+   * (switched with the Display toggle), each taken a few frames after the
+   * state settled. Returns both images and the states they were taken at.
+   */
+  async function bothPaths(name: string): Promise<{ first: RgbaImage; second: RgbaImage; a: AppState; b: AppState }> {
+    const p = s.page;
+    if (!(await state<AppState>(p)).paused) await pauseBox().click();
+    const paused = await waitForState<AppState>(p, (x) => x.paused, 'paused');
+    const a = await waitForState<AppState>(p, (x) => x.frames > paused.frames + 2, 'frames while paused');
+    const first = await canvasShot(p, `${name}-${a.render.path}`);
+    await gpuToggle().click();
+    const switched = await waitForState<AppState>(p, (x) => x.render.path !== a.render.path, 'the other path');
+    const b = await waitForState<AppState>(p, (x) => x.frames > switched.frames + 2, 'frames on the other path');
+    const second = await canvasShot(p, `${name}-${b.render.path}`);
+    return { first, second, a, b };
+  }
+
+  /** The GPU and the CPU images of one pose: at most 1 pixel in 10,000 differs by more than 8 of 255 in a channel. */
+  function expectSameImage(first: RgbaImage, second: RgbaImage): void {
+    const d = diffImages(first, second, 8);
+    expect(first.width).toBeGreaterThan(0);
+    expect(d.differing).toBeLessThanOrEqual(Math.floor(d.pixels * 1e-4));
+  }
+
   it('starts: the built-in character, six objects on screen, drawn, no errors', async () => {
     const st = await state<AppState>(s.page);
     expect(st.characterName).toMatch(/built-in/);
@@ -126,6 +166,8 @@ d('web app in Chromium', () => {
       expect(o.screen[1]).toBeLessThan(st.viewport.height);
     }
     expect(st.render.triangles).toBeGreaterThan(1000);
+    expect(st.render.path).toBe('cpu');
+    expect(st.options.cpuDeform).toBe(true);
     await screenshot(s.page, 'app-start');
     expect(s.errors).toEqual([]);
   });
@@ -344,6 +386,74 @@ d('web app in Chromium', () => {
     expect(go.paused).toBe(false);
   });
 
+  it('the GPU path (Display toggle): the core stops deforming, a lattice rebuild and a stretched reach work, and the paused pose draws the same image as the CPU path', async () => {
+    const p = s.page;
+    await gpuToggle().click();
+    const on = await waitForState<AppState>(p, (x) => x.render.path === 'gpu', 'the GPU path');
+    expect(on.display.gpu).toBe(true);
+    expect(on.options.cpuDeform).toBe(false);
+    expect(on.render.gpuError).toBeNull();
+    expect(on.message?.kind ?? null).not.toBe('error');
+    // A rebuild of the lattices while the GPU view draws them: degree 3 -> 5 along the bone.
+    const rebuilt = await setDegreeAlong(5);
+    expect(rebuilt.render.path).toBe('gpu');
+    // The gem, clicked as on the CPU path, is reached by stretching.
+    await clickObject('gem');
+    const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held on the GPU path', 90_000);
+    const later = await waitForState<AppState>(p, (x) => x.simTime > held.simTime + 1, 'one more simulated second');
+    const gem = object(later, 'gem');
+    const limb = later.limbs.find((l) => l.name === gem.targetedBy)!;
+    expect(limb.stretch).toBeGreaterThan(1.3);
+    expect(dist(limb.hand, gem.position)).toBeLessThan(0.02 * scale);
+    expect(later.render.path).toBe('gpu');
+    // The same paused pose on both paths: the vertex shader against the core's CPU deformation.
+    const { first, second, a, b } = await bothPaths('stretched-gem');
+    expect([a.render.path, b.render.path]).toEqual(['gpu', 'cpu']);
+    expect(b.options.cpuDeform).toBe(true);
+    expect(b.simTime).toBe(a.simTime);
+    expectSameImage(first, second);
+    // Back as it was: degree 3, running, the gem let go.
+    await setDegreeAlong(3);
+    await pauseBox().click();
+    await waitForState<AppState>(p, (x) => !x.paused, 'running');
+    await clickObject('gem');
+    await waitAtRest(limb.name, `${limb.name} back at rest`);
+  });
+
+  it('when the GPU path fails (here a driver that refuses its shader, simulated by WebGL2 shaderSource) the app says why and stays on the CPU path', async () => {
+    const p = s.page;
+    // Every shader holding the deformation chunk gets a preprocessor #error: the real compile fails.
+    await p.evaluate(() => {
+      const proto = WebGL2RenderingContext.prototype as unknown as { shaderSource(sh: WebGLShader, src: string): void; effdTestOriginal?: (sh: WebGLShader, src: string) => void };
+      const original = proto.shaderSource;
+      proto.effdTestOriginal = original;
+      proto.shaderSource = function (this: WebGL2RenderingContext, sh: WebGLShader, src: string) {
+        original.call(this, sh, src.includes('effdDeform') ? src.replace(/^(#version[^\n]*\n)/, '$1#error simulated driver refusal\n') : src);
+      };
+    });
+    try {
+      await gpuToggle().click();
+      const st = await waitForState<AppState>(p, (x) => x.message?.kind === 'error' && /GPU path/.test(x.message.text), 'the GPU refusal in #message');
+      expect(st.message!.text).toMatch(/GPU path cannot be used, drawing on the CPU path/);
+      expect(st.message!.text).toMatch(/simulated driver refusal/);
+      expect(st.render.path).toBe('cpu');
+      expect(st.render.gpuError).toMatch(/does not compile/);
+      expect(st.display.gpu).toBe(false);
+      expect(await gpuToggle().isChecked()).toBe(false);
+      expect(st.options.cpuDeform).toBe(true);
+      expect(await p.locator('#message').isVisible()).toBe(true);
+      await waitForState<AppState>(p, (x) => x.frames > st.frames + 3 && x.simTime > st.simTime, 'frames after the refusal');
+    } finally {
+      await p.evaluate(() => {
+        const proto = WebGL2RenderingContext.prototype as unknown as { shaderSource: unknown; effdTestOriginal?: unknown };
+        if (proto.effdTestOriginal) proto.shaderSource = proto.effdTestOriginal;
+        delete proto.effdTestOriginal;
+      });
+    }
+    await screenshot(p, 'gpu-refused');
+    await p.locator('#message').click(); // dismissed
+  });
+
   it('follows a resize of the window', async () => {
     await s.page.setViewportSize({ width: 700, height: 500 });
     const st = await waitForState<AppState>(s.page, (x) => x.viewport.width === 700 && x.viewport.height === 500, 'the canvas resized');
@@ -431,9 +541,36 @@ d('web app in Chromium', () => {
     expect(json.images!.length).toBeGreaterThan(0);
   }, 120_000);
 
-  it('without module workers the bake runs on the page and downloads the same kind of file', async () => {
-    // A page where Worker does not exist (as in an old or locked-down browser).
-    const q = await s.openPage('?dt=0.05&aa=0', {
+  (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('CesiumMan on the GPU path: its textured material patched, the same image as the CPU path, and the path kept across character changes', async () => {
+    const p = s.page;
+    expect((await state<AppState>(p)).characterName).toBe('CesiumMan');
+    // The paused pose (an arm on the object it holds) on the CPU path, then on the GPU path.
+    const { first, second, a, b } = await bothPaths('cesium-man');
+    expect([a.render.path, b.render.path]).toEqual(['cpu', 'gpu']);
+    expect(b.options.cpuDeform).toBe(false);
+    expectSameImage(first, second);
+    await pauseBox().click();
+    // The built-in character from the panel, then the file again: the GPU path stays chosen and draws each.
+    await p.getByRole('button', { name: 'built-in character' }).click();
+    const builtin = await waitForState<AppState>(p, (x) => /built-in/.test(x.characterName), 'the built-in character');
+    expect(builtin.render.path).toBe('gpu');
+    expect(builtin.options.cpuDeform).toBe(false);
+    await p.setInputFiles('#file-input', cesium);
+    const again = await waitForState<AppState>(p, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded again', 30_000);
+    expect(again.render.path).toBe('gpu');
+    expect(again.options.cpuDeform).toBe(false);
+    expect(again.message?.kind).toBe('info'); // "Loaded CesiumMan.glb: ..." with nothing refused
+    const drawn = await waitForState<AppState>(p, (x) => x.frames > again.frames + 2 && x.simTime > again.simTime, 'frames of CesiumMan on the GPU path');
+    expect(drawn.render.triangles).toBeGreaterThan(4000);
+    await screenshot(p, 'cesium-man-gpu-reloaded');
+    await gpuToggle().click();
+    await waitForState<AppState>(p, (x) => x.render.path === 'cpu' && x.options.cpuDeform === true, 'back on the CPU path');
+  }, 60_000);
+
+  it('without module workers the bake runs on the page and downloads the same kind of file (on the GPU path, ?gpu=1)', async () => {
+    // A page where Worker does not exist (as in an old or locked-down browser), started
+    // on the GPU path: the live character does not deform on the CPU, the bake must.
+    const q = await s.openPage('?dt=0.05&aa=0&gpu=1', {
       beforeLoad: async (page) => {
         await page.addInitScript(() => {
           delete (globalThis as { Worker?: unknown }).Worker;
@@ -443,6 +580,11 @@ d('web app in Chromium', () => {
     try {
       const p = q.page;
       expect(await p.evaluate(() => typeof Worker)).toBe('undefined');
+      const st0 = await state<AppState>(p);
+      expect(st0.render.path).toBe('gpu');
+      expect(st0.display.gpu).toBe(true);
+      expect(st0.options.cpuDeform).toBe(false);
+      expect(await p.getByRole('checkbox', { name: 'GPU path (vertex shader)' }).isChecked()).toBe(true);
       for (const [name, value] of [['duration (s)', '1.5'], ['fps', '20']] as const) {
         const box = p.getByRole('textbox', { name });
         await box.fill(value);
@@ -453,10 +595,18 @@ d('web app in Chromium', () => {
       await waitForState<AppState>(p, (x) => object(x, 'apple').targetedBy !== null, 'the apple targeted');
       const { bytes, st } = await bakeDownload(p);
       expect(st.lastBake!.inWorker).toBe(false);
+      expect(st.render.path).toBe('gpu');
       expect((await validateBytes(bytes, { maxIssues: 20 })).issues.numErrors).toBe(0);
       const json = glbJson(bytes);
       expect(json.accessors[json.animations![0].samplers[0].input].count).toBe(1.5 * 20 + 1);
       expect(json.extras!.elasticFFD!.scenario.target).toEqual(o.position);
+      // The same scenario baked again on the CPU path gives the same file, byte for byte: the bake
+      // deforms its own fresh Character on the CPU whichever path draws the live one.
+      await p.getByRole('checkbox', { name: 'GPU path (vertex shader)' }).click();
+      await waitForState<AppState>(p, (x) => x.render.path === 'cpu' && x.options.cpuDeform === true, 'the CPU path');
+      const again = await bakeDownload(p);
+      expect(again.bytes.byteLength).toBe(bytes.byteLength);
+      expect(Buffer.compare(Buffer.from(again.bytes), Buffer.from(bytes))).toBe(0);
       expect(q.errors).toEqual([]);
     } finally {
       await q.close();

@@ -4,11 +4,12 @@ import { MAX_FRAME_DT, parseParams } from '../../app/params.ts';
 import { checkGltfBytes } from '../../app/gltf-check.ts';
 
 describe('parseParams', () => {
-  it('reads dt, paused, ui, aa and model', () => {
-    const { params, errors } = parseParams('?dt=0.05&paused=1&ui=0&aa=0&model=/m.glb');
+  it('reads dt, paused, ui, aa, gpu and model', () => {
+    const { params, errors } = parseParams('?dt=0.05&paused=1&ui=0&aa=0&gpu=1&model=/m.glb');
     expect(errors).toEqual([]);
-    expect(params).toEqual({ fixedDt: 0.05, paused: true, ui: false, antialias: false, model: '/m.glb' });
-    expect(parseParams('').params).toEqual({ fixedDt: null, paused: false, ui: true, antialias: true, model: null });
+    expect(params).toEqual({ fixedDt: 0.05, paused: true, ui: false, antialias: false, gpu: true, model: '/m.glb' });
+    expect(parseParams('').params).toEqual({ fixedDt: null, paused: false, ui: true, antialias: true, gpu: false, model: null });
+    for (const off of ['0', 'false', 'no']) expect(parseParams(`?gpu=${off}`).params.gpu).toBe(false);
   });
 
   it('refuses a dt that is not a positive number up to MAX_FRAME_DT, and says so', () => {

@@ -8,6 +8,7 @@
 import { spawn, type ChildProcess } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
+import { inflateSync } from 'node:zlib';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 
 export const root = join(import.meta.dirname, '..', '..');
@@ -184,4 +185,93 @@ export async function screenshot(page: Page, name: string): Promise<string> {
   const path = join(outputDir, `${name}.png`);
   await page.screenshot({ path });
   return path;
+}
+
+/** An 8-bit RGBA image: 4 bytes per pixel, rows top to bottom. */
+export interface RgbaImage {
+  width: number;
+  height: number;
+  data: Uint8Array;
+}
+
+/**
+ * Decodes a PNG as Chromium's screenshots write it (PNG spec, ISO/IEC 15948:
+ * 8 bits per channel, colour type 2 (RGB) or 6 (RGBA), not interlaced) into
+ * RGBA; anything else throws. Chunks: IHDR, the IDAT stream (zlib), per-row
+ * filters 0-4 undone with the spec's Paeth predictor.
+ */
+export function decodePng(png: Uint8Array): RgbaImage {
+  const sig = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
+  if (!sig.every((b, i) => png[i] === b)) throw new Error('decodePng: not a PNG (signature)');
+  const view = new DataView(png.buffer, png.byteOffset, png.byteLength);
+  let width = 0, height = 0, colorType = -1;
+  const idat: Uint8Array[] = [];
+  for (let o = 8; o + 8 <= png.length; ) {
+    const len = view.getUint32(o);
+    const type = String.fromCharCode(png[o + 4], png[o + 5], png[o + 6], png[o + 7]);
+    const body = png.subarray(o + 8, o + 8 + len);
+    if (type === 'IHDR') {
+      width = view.getUint32(o + 8);
+      height = view.getUint32(o + 12);
+      const depth = body[8], interlace = body[12];
+      colorType = body[9];
+      if (depth !== 8 || (colorType !== 2 && colorType !== 6) || interlace !== 0) {
+        throw new Error(`decodePng: bit depth ${depth}, colour type ${colorType}, interlace ${interlace}: only 8-bit RGB / RGBA, not interlaced`);
+      }
+    } else if (type === 'IDAT') idat.push(body);
+    else if (type === 'IEND') break;
+    o += 12 + len;
+  }
+  const raw = new Uint8Array(inflateSync(Buffer.concat(idat)));
+  const bpp = colorType === 6 ? 4 : 3, stride = width * bpp;
+  if (raw.length !== height * (stride + 1)) throw new Error(`decodePng: ${raw.length} bytes of image data, expected ${height * (stride + 1)}`);
+  const cur = new Uint8Array(stride), prev = new Uint8Array(stride);
+  const data = new Uint8Array(4 * width * height);
+  for (let y = 0; y < height; y++) {
+    const f = raw[y * (stride + 1)], row = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let i = 0; i < stride; i++) {
+      const a = i >= bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= bpp ? prev[i - bpp] : 0;
+      let p: number;
+      if (f === 0) p = 0;
+      else if (f === 1) p = a;
+      else if (f === 2) p = b;
+      else if (f === 3) p = (a + b) >> 1;
+      else if (f === 4) {
+        const q = a + b - c, pa = Math.abs(q - a), pb = Math.abs(q - b), pc = Math.abs(q - c);
+        p = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+      } else throw new Error(`decodePng: row ${y}: unknown filter ${f}`);
+      cur[i] = (row[i] + p) & 255;
+    }
+    for (let x = 0; x < width; x++) {
+      const s = x * bpp, d = 4 * (y * width + x);
+      data[d] = cur[s]; data[d + 1] = cur[s + 1]; data[d + 2] = cur[s + 2]; data[d + 3] = bpp === 4 ? cur[s + 3] : 255;
+    }
+    prev.set(cur);
+  }
+  return { width, height, data };
+}
+
+/** Pixels of two same-sized images whose largest channel difference exceeds `threshold` (0-255), and that largest difference. */
+export function diffImages(a: RgbaImage, b: RgbaImage, threshold: number): { differing: number; maxDiff: number; pixels: number } {
+  if (a.width !== b.width || a.height !== b.height) throw new Error(`diffImages: ${a.width}x${a.height} vs ${b.width}x${b.height}`);
+  let differing = 0, maxDiff = 0;
+  for (let i = 0; i < a.data.length; i += 4) {
+    const d = Math.max(Math.abs(a.data[i] - b.data[i]), Math.abs(a.data[i + 1] - b.data[i + 1]), Math.abs(a.data[i + 2] - b.data[i + 2]), Math.abs(a.data[i + 3] - b.data[i + 3]));
+    if (d > threshold) differing++;
+    if (d > maxDiff) maxDiff = d;
+  }
+  return { differing, maxDiff, pixels: a.width * a.height };
+}
+
+/** The page's own elements drawn over the 3D view (stats, chart, panel, hint, message), hidden for `canvasShot`. */
+export const OVERLAY_ELEMENTS_HIDDEN = '#overlay, #panel, #hint, #message, .lil-gui { visibility: hidden !important; }';
+
+/**
+ * A screenshot of the 3D view alone (the page's overlay elements hidden for
+ * the shot only), saved as test-output/<name>.png and decoded.
+ */
+export async function canvasShot(page: Page, name: string): Promise<RgbaImage> {
+  mkdirSync(outputDir, { recursive: true });
+  const png = await page.screenshot({ path: join(outputDir, `${name}.png`), style: OVERLAY_ELEMENTS_HIDDEN });
+  return decodePng(new Uint8Array(png));
 }
