@@ -182,7 +182,8 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const o = resolveOptions(options);
   validateScenario(scenario);
   const { model, rig } = source;
-  const character = new Character(model, rig, o.character, source.vertexLists ?? new Map());
+  // The bake reads the CPU output (positions) every frame: cpuDeform is forced on.
+  const character = new Character(model, rig, { ...o.character, cpuDeform: true }, source.vertexLists ?? new Map());
   if (scenario.limb !== null) character.limbIndex(scenario.limb);
   else if (character.limbs.length === 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach (the rig has no limbs)');
   const sk = character.skeleton;

@@ -494,3 +494,14 @@ describe.skipIf(!HAVE_MODELS)('bake: the real models (shared/models)', () => {
     expect(brain.notes.some((n) => /from the geometry/.test(n))).toBe(true);
   });
 });
+
+describe('bake options', () => {
+  it('a bake asked for with cpuDeform: false still deforms on the CPU (it reads the positions): same file as the default', async () => {
+    const model = createBuiltinCharacter();
+    const src: BakeSource = { model, rig: BUILTIN_RIG };
+    const sc: ScenarioOptions = { target: [0.9, 1.2, 0.4], limb: null, hold: 0.5, duration: 1, fps: 10 };
+    const a = await writeGlb(bakeScenario(src, sc));
+    const b = await writeGlb(bakeScenario(src, sc, { character: { cpuDeform: false } }));
+    expect(Buffer.from(b).equals(Buffer.from(a))).toBe(true);
+  });
+});
