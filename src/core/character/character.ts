@@ -139,11 +139,9 @@ export class Character {
 
     this.restPose = Float64Array.from(sk.restRotations);
     this.lastSkin = new Float64Array(sk.skinMatrices.length);
-    this.childrenOf = [];
-    for (let b = 0; b < sk.count; b++) this.childrenOf.push(Int32Array.from([]));
     const kids: number[][] = Array.from({ length: sk.count }, () => []);
     for (let b = 0; b < sk.count; b++) if (sk.parents[b] >= 0) kids[sk.parents[b]].push(b);
-    for (let b = 0; b < sk.count; b++) this.childrenOf[b] = Int32Array.from(kids[b]);
+    this.childrenOf = kids.map((k) => Int32Array.from(k));
     this.latticeOfBone = new Int32Array(sk.count).fill(-1);
     this.solvedThisFrame = new Uint8Array(sk.count);
 
