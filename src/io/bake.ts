@@ -72,7 +72,7 @@ import { mat4 } from '../core/math/index.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import type { RigDesc } from '../core/rig/types.ts';
-import { SkinningJob, normalizeSkinWeights } from '../core/skinning/skinning.ts';
+import { SkinningJob } from '../core/skinning/skinning.ts';
 import { invert3, largestSingularValue3, reducedBasis, type ReducedBasis } from './bake-basis.ts';
 import { copyMaterials } from './bake-materials.ts';
 
@@ -191,10 +191,9 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const N = character.vertexCount;
   const mesh = model.mesh;
 
-  // Skin weights as the Character uses them (its copy is private): normalised the same way.
-  const joints = Uint16Array.from(mesh.joints);
-  const weights = Float32Array.from(mesh.weights);
-  normalizeSkinWeights(joints, weights, B, `${model.name}: mesh`);
+  // Skin weights exactly as the Character skins with (normalised on load).
+  const joints = character.skinJoints;
+  const weights = character.skinWeights;
   const plain = new Float32Array(N * 3);
   const sj = new SkinningJob();
   sj.skinMatrices = sk.skinMatrices; sj.positionsIn = mesh.positions; sj.joints = joints; sj.weights = weights;

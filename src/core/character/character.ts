@@ -93,6 +93,13 @@ export class Character {
   readonly vertexCount: number;
   /** Vertices whose skin weights were renormalised on load. */
   readonly renormalizedWeights: number;
+  /**
+   * The skin influences the Character skins with: its own copies of
+   * model.mesh.joints/weights (8 per vertex), normalised on load. Read-only for
+   * callers (the bake and the GPU path use them rather than normalising again).
+   */
+  readonly skinJoints: Uint16Array;
+  readonly skinWeights: Float32Array;
   options: CharacterOptions;
   simTime = 0;
   /** Incremented whenever positions/normals are rewritten (a renderer uploads only then). */
@@ -125,6 +132,8 @@ export class Character {
     // Own copies of the weights: normalised here, whatever the loader did.
     this.mesh = { ...src, joints: Uint16Array.from(src.joints), weights: Float32Array.from(src.weights) };
     this.renormalizedWeights = normalizeSkinWeights(this.mesh.joints, this.mesh.weights, sk.count, `${model.name}: mesh`).renormalized;
+    this.skinJoints = this.mesh.joints;
+    this.skinWeights = this.mesh.weights;
     this.positions = Float32Array.from(src.positions);
     this.normals = Float32Array.from(src.normals);
     this.vertexLists = vertexLists;

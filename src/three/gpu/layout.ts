@@ -84,6 +84,15 @@ export interface GPUCharacterView {
   };
   /** Applied in this order (a vertex in two lattices gets the second one's map of the first one's output). */
   readonly lattices: readonly GPULatticeView[];
+  /**
+   * The normalised skin influences the view already skins with (a core
+   * `Character` has them), 8 per vertex; when absent the pack copies
+   * model.mesh's and normalises them the same way.
+   */
+  readonly skinJoints?: Uint16Array;
+  readonly skinWeights?: Float32Array;
+  /** Vertices whose weights were renormalised (with skinJoints/skinWeights). */
+  readonly renormalizedWeights?: number;
 }
 
 /**

@@ -122,13 +122,17 @@ export class GPUDeformPack implements GPUDeformInputs {
     if (mesh.normals.length !== mesh.positions.length) throw new ElasticFFDError('model.mesh.normals', `expected ${mesh.positions.length} numbers (3 per vertex), got ${mesh.normals.length}`);
     this.bindPositions = mesh.positions;
     this.bindNormals = mesh.normals;
-    // Own copies, normalised exactly as the core's Character does on load.
-    this.joints = Uint16Array.from(mesh.joints);
-    this.weights = Float32Array.from(mesh.weights);
+    // The influences the view skins with (a Character's, normalised on load),
+    // else own copies normalised the same way. Read, never written, here.
+    const shared = character.skinJoints && character.skinWeights;
+    this.joints = shared ? character.skinJoints! : Uint16Array.from(mesh.joints);
+    this.weights = shared ? character.skinWeights! : Float32Array.from(mesh.weights);
     if (this.weights.length !== MAX_INFLUENCES * this.vertexCount) {
       throw new ElasticFFDError('model.mesh.weights', `expected ${MAX_INFLUENCES * this.vertexCount} numbers (8 per vertex), got ${this.weights.length}`);
     }
-    this.renormalizedWeights = normalizeSkinWeights(this.joints, this.weights, this.boneCount, `${character.model.name}: mesh`).renormalized;
+    this.renormalizedWeights = shared
+      ? (character.renormalizedWeights ?? 0)
+      : normalizeSkinWeights(this.joints, this.weights, this.boneCount, `${character.model.name}: mesh`).renormalized;
     let eight = false;
     for (let v = 0; v < this.vertexCount && !eight; v++) for (let s = 4; s < 8; s++) if (this.weights[8 * v + s] !== 0) { eight = true; break; }
     this.influences = eight ? 8 : 4;
