@@ -21,6 +21,7 @@ import { invert3, largestSingularValue3, maxVertexError, reducedBasis, symmetric
 import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/io/bake.ts';
 import { readGltfDocument } from '../../src/io/gltf.ts';
 import { loadGltfCharacter } from '../../src/io/load-character.ts';
+import { rng as uniform } from '../helpers/random.ts';
 import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from './models.ts';
 
 // ------------------------------------------------------------------ helpers
@@ -31,14 +32,8 @@ const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { 
 
 /** Deterministic pseudo-random numbers in [-1, 1) (mulberry32). */
 function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return (((t ^ (t >>> 14)) >>> 0) / 4294967296) * 2 - 1;
-  };
+  const r = uniform(seed);
+  return () => r() * 2 - 1;
 }
 
 /** The test tolerance of the issue: 1 mm on a 1.7 m character, scaled to the model (rest y extent, independent of the bake). */

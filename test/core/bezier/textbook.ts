@@ -104,17 +104,8 @@ export function matMul3(A: number[][], B: number[][]): number[][] {
   return [0, 1, 2].map((r) => [0, 1, 2].map((c) => A[r][0] * B[0][c] + A[r][1] * B[1][c] + A[r][2] * B[2][c]));
 }
 
-/** Seeded PRNG (mulberry32) in [0, 1). */
-export function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+import { rng } from '../../helpers/random.ts';
+export { rng };
 
 /** A rotation matrix (rows = axes, orthonormal, right-handed) from a seeded random unit quaternion. */
 export function randomAxes(r: () => number): number[] {
