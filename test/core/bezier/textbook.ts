@@ -6,6 +6,10 @@
  * Slow on purpose: it is the truth the fast kernels are measured against.
  */
 
+import { rng } from '../../helpers/random.ts';
+
+export { rng };
+
 export function factorial(n: number): number {
   let f = 1;
   for (let i = 2; i <= n; i++) f *= i;
@@ -104,8 +108,6 @@ export function matMul3(A: number[][], B: number[][]): number[][] {
   return [0, 1, 2].map((r) => [0, 1, 2].map((c) => A[r][0] * B[0][c] + A[r][1] * B[1][c] + A[r][2] * B[2][c]));
 }
 
-import { rng } from '../../helpers/random.ts';
-export { rng };
 
 /** A rotation matrix (rows = axes, orthonormal, right-handed) from a seeded random unit quaternion. */
 export function randomAxes(r: () => number): number[] {
