@@ -453,7 +453,7 @@ export class Character {
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) s = Math.max(s, this.lattices[li].currentStretch());
+      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured by applyOffsets this frame
       limb.stretch = s;
       if (limb.target && !limb.reached) {
         this.handPosition(this.v, i);
@@ -491,9 +491,9 @@ export class Character {
   }
 
   private applyOffsets(): void {
-    for (const lat of this.lattices) this.setChildOffsets(lat, lat.tailDisplacement());
+    for (const lat of this.lattices) this.setChildOffsets(lat, lat.measureTail());
     for (const limb of this.limbs) {
-      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; this.stretchEffector(limb, lat.tailDisplacement() / lat.length); }
+      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; this.stretchEffector(limb, lat.tailOffset / lat.length); }
     }
   }
 

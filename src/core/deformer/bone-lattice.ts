@@ -283,6 +283,15 @@ export class BoneLattice {
     return (q[0] - this.tail[0]) * this.dir[0] + (q[1] - this.tail[1]) * this.dir[1] + (q[2] - this.tail[2]) * this.dir[2];
   }
 
+  /** The last measureTail() result (bone-space units). */
+  tailOffset = 0;
+
+  /** tailDisplacement(), kept in `tailOffset` for the rest of the frame. */
+  measureTail(): number {
+    this.tailOffset = this.tailDisplacement();
+    return this.tailOffset;
+  }
+
   /** Current stretch ratio of the segment: deformed length / rest length. */
   currentStretch(): number {
     return (this.length + this.tailDisplacement()) / this.length;
