@@ -2,6 +2,7 @@
 export * from './math/index.ts';
 export * from './errors.ts';
 export * from './model.ts';
+export * from './anim/index.ts';
 export * from './rig/types.ts';
 export * from './bezier/index.ts';
 export * from './skeleton/index.ts';

@@ -1,3 +1,5 @@
+import type { AnimationClip } from './anim/clip.ts';
+
 /**
  * A rigged character as plain data: what a loader (glTF, the built-in
  * generator) produces and what the runtime (`Skeleton`, skinning, deformers,
@@ -58,6 +60,8 @@ export interface CharacterModel {
   name: string;
   skeleton: SkeletonDesc;
   mesh: SkinnedMeshDesc;
+  /** The model's own animations (glTF animations, the built-in character's clips); absent or empty when it has none. */
+  clips?: AnimationClip[];
 }
 
 export const MAX_INFLUENCES = 8;
