@@ -27,6 +27,8 @@ import { MAX_INFLUENCES } from '../core/model.ts';
 import { buildCharacterModel } from '../core/scene/model-builder.ts';
 import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
 import type { LoadReport } from '../core/scene/report.ts';
+import { checkGltf, parseJson, resolveGltfLimits, splitGlb } from './gltf-check.ts';
+import type { GltfLimits } from './gltf-check.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
@@ -38,8 +40,8 @@ export interface GltfLoadResult {
 }
 
 /** Reads and converts a skinned glTF file. Throws `ElasticFFDError` naming the file (and accessor/node) on bad input. */
-export async function loadGltf(path: string): Promise<GltfLoadResult> {
-  const { document, warnings } = await readGltfDocument(path);
+export async function loadGltf(path: string, limits: Partial<GltfLimits> = {}): Promise<GltfLoadResult> {
+  const { document, warnings } = await readGltfDocument(path, limits);
   const { model, report } = modelFromDocument(document, path, { warnings });
   return { model, report, document };
 }
@@ -48,7 +50,8 @@ export async function loadGltf(path: string): Promise<GltfLoadResult> {
  * Reads a glTF document safely (URIs checked before reading, see the design
  * note). `warnings` collects gltf-transform's own warnings and missing images.
  */
-export async function readGltfDocument(path: string): Promise<{ document: Document; warnings: string[] }> {
+export async function readGltfDocument(path: string, limits: Partial<GltfLimits> = {}): Promise<{ document: Document; warnings: string[] }> {
+  const checkLimits = resolveGltfLimits(limits);
   const file = path;
   let bytes: Uint8Array;
   try {
@@ -60,18 +63,15 @@ export async function readGltfDocument(path: string): Promise<{ document: Docume
   const warnings: string[] = [];
   let json: unknown;
   const resources: Record<string, Uint8Array> = {};
+  let glbBin: Uint8Array | null = null;
   if (bytes.length >= 4 && bytes[0] === 0x67 && bytes[1] === 0x6c && bytes[2] === 0x54 && bytes[3] === 0x46) {
     const glb = splitGlb(bytes, file);
     json = glb.json;
-    if (glb.bin) resources['@glb.bin'] = glb.bin;
+    if (glb.bin) resources['@glb.bin'] = glbBin = glb.bin;
   } else {
-    let text = new TextDecoder('utf-8').decode(bytes);
-    if (text.charCodeAt(0) === 0xfeff) text = text.slice(1);
-    try {
-      json = JSON.parse(text);
-    } catch {
-      throw new ElasticFFDError(file, 'not a glTF file: neither a GLB (it does not start with "glTF") nor JSON');
-    }
+    const text = new TextDecoder('utf-8').decode(bytes);
+    if (!/^\s*[{[]/.test(text.charCodeAt(0) === 0xfeff ? text.slice(1) : text)) throw new ElasticFFDError(file, 'not a glTF file: neither a GLB (it does not start with "glTF") nor JSON');
+    json = parseJson(text, file);
   }
   checkGltfJson(json, file);
   const gltf = json as GltfJson;
@@ -111,12 +111,16 @@ export async function readGltfDocument(path: string): Promise<{ document: Docume
     }
   }
 
+  // The pre-pass (src/io/gltf-check.ts): every index, range, count and number, before gltf-transform reads anything.
+  checkGltf(gltf, file, { glbBin, resources, fileBytes: bytes.length }, checkLimits);
+
   const io = new NodeIO().setLogger(collectingLogger(warnings));
   try {
     const document = await io.readJSON({ json: gltf as never, resources: resources as Record<string, Uint8Array<ArrayBuffer>> });
     return { document, warnings };
   } catch (err) {
-    throw new ElasticFFDError(file, `not a valid glTF 2.0 file: ${(err as Error).message}`);
+    // The pre-pass should leave gltf-transform nothing to refuse: reaching here is a gap in it.
+    throw new ElasticFFDError(file, `internal error: the file passed elastic-ffd's checks but gltf-transform could not read it; please report this with the file`);
   }
 }
 
@@ -142,35 +146,6 @@ function checkGltfJson(json: unknown, file: string): void {
       if (uri !== undefined && typeof uri !== 'string') throw new ElasticFFDError(`${file}: ${key}[${i}].uri`, 'expected a string');
     });
   }
-}
-
-/** Splits a GLB container: header, JSON chunk, optional BIN chunk (GLB 2.0 layout). */
-function splitGlb(bytes: Uint8Array, file: string): { json: unknown; bin: Uint8Array | null } {
-  if (bytes.length < 20) throw new ElasticFFDError(file, `truncated GLB: ${bytes.length} bytes, less than a header and a chunk header`);
-  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const version = dv.getUint32(4, true);
-  if (version !== 2) throw new ElasticFFDError(file, `GLB version ${version}: only glTF 2.0 is supported`);
-  const length = dv.getUint32(8, true);
-  if (length > bytes.length) throw new ElasticFFDError(file, `truncated GLB: the header says ${length} bytes, the file has ${bytes.length}`);
-  const jsonLength = dv.getUint32(12, true), jsonType = dv.getUint32(16, true);
-  if (jsonType !== 0x4e4f534a) throw new ElasticFFDError(file, 'corrupt GLB: the first chunk is not JSON');
-  if (20 + jsonLength > length) throw new ElasticFFDError(file, `truncated GLB: the JSON chunk (${jsonLength} bytes) runs past the end of the data`);
-  let json: unknown;
-  try {
-    json = JSON.parse(new TextDecoder('utf-8').decode(bytes.subarray(20, 20 + jsonLength)));
-  } catch {
-    throw new ElasticFFDError(file, 'corrupt GLB: the JSON chunk is not valid JSON');
-  }
-  let bin: Uint8Array | null = null;
-  const at = 20 + jsonLength;
-  if (at + 8 <= length) {
-    const binLength = dv.getUint32(at, true), binType = dv.getUint32(at + 4, true);
-    if (binType === 0x004e4942) {
-      if (at + 8 + binLength > length) throw new ElasticFFDError(file, `truncated GLB: the BIN chunk (${binLength} bytes) runs past the end of the data`);
-      bin = bytes.subarray(at + 8, at + 8 + binLength);
-    }
-  }
-  return { json, bin };
 }
 
 /**

@@ -111,7 +111,7 @@ describe('glTF loader errors', () => {
     const bytes = readFileSync(modelPath('RiggedSimple.glb'));
     const p = join(dir, 'cut.glb');
     writeFileSync(p, bytes.subarray(0, Math.floor(bytes.length / 2)));
-    await expectError(p, /cut\.glb$/, /truncated GLB: the header says 15104 bytes, the file has 7552/);
+    await expectError(p, /cut\.glb: GLB header length$/, /truncated GLB: the header says 15104 bytes, the file has 7552/);
     writeFileSync(p, bytes.subarray(0, 16));
     await expectError(p, /cut\.glb$/, /truncated GLB/);
   });
