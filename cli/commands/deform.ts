@@ -7,11 +7,11 @@
  * left as they are (see cli/formats/obj.ts). The output is written atomically:
  * on any error there is no output file.
  */
-import { readFile } from 'node:fs/promises';
 import { parseArgs } from 'node:util';
 import { FFDJob } from '../../src/core/bezier/job.ts';
 import { parseLattice } from '../../src/core/bezier/lattice-file.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
+import { parseJsonInput, readTextInput } from '../../src/io/input.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { formatOf, parsePointSet } from '../formats/pointset.ts';
 
@@ -30,13 +30,9 @@ options:
   --precision P       f64 (default): reference-grade Bernstein kernel;
                       f32: the fast generated kernel (the runtime's path)`;
 
-/** Reads a text file, turning file system errors into ElasticFFDError naming the file. */
-export async function readTextFile(path: string, what: string): Promise<string> {
-  try {
-    return await readFile(path, 'utf8');
-  } catch (err) {
-    throw new ElasticFFDError(path, `cannot read the ${what}: ${(err as Error).message}`);
-  }
+/** Reads a text file (see src/io/input.ts), turning file system errors into ElasticFFDError naming the file. */
+export async function readTextFile(path: string, what: string, keepBom = false): Promise<string> {
+  return readTextInput(path, what, { keepBom });
 }
 
 export async function run(args: string[]): Promise<number> {
@@ -68,14 +64,9 @@ export async function run(args: string[]): Promise<number> {
   if (outFormat !== format) throw new ElasticFFDError(outPath, `the output is written in the input's format (.${format}); got a .${outFormat} name`);
 
   const latticeText = await readTextFile(latticePath, 'lattice file');
-  let latticeJson: unknown;
-  try {
-    latticeJson = JSON.parse(latticeText);
-  } catch (err) {
-    throw new ElasticFFDError(latticePath, `not valid JSON (${(err as Error).message})`);
-  }
+  const latticeJson = parseJsonInput(latticeText, latticePath, { float32: true });
   const volume = parseLattice(latticeJson, latticePath, precision);
-  const set = parsePointSet(await readTextFile(inPath, 'input'), format, inPath);
+  const set = parsePointSet(await readTextFile(inPath, 'input', true), format, inPath);
 
   const count = set.positions.length / 3;
   const job = new FFDJob({ precision });
@@ -94,8 +85,20 @@ export async function run(args: string[]): Promise<number> {
   const inside = job.run();
   const ms = performance.now() - t0;
 
+  // written only when complete and finite
+  checkFiniteOutput(positionsOut, inPath, 'deformed point');
+  if (normalsOut) checkFiniteOutput(normalsOut, inPath, 'transformed normal');
   await writeFileAtomic(outPath, set.write(positionsOut, normalsOut));
   const normals = set.normals ? ', normals transformed' : '';
   console.log(`deformed ${count} points (${inside} inside the lattice${normals}) in ${ms.toFixed(2)} ms [${precision}, ${job.lastPath} kernel] -> ${outPath}`);
   return 0;
+}
+
+/** Refuses to write a non-finite value: names the input point (index) whose result overflowed. */
+function checkFiniteOutput(values: Float64Array, inPath: string, what: string): void {
+  for (let i = 0; i < values.length; i++) {
+    if (!Number.isFinite(values[i])) {
+      throw new ElasticFFDError(`${inPath}: point ${Math.floor(i / 3)}`, `the ${what} is not finite (${values[i]}): the lattice maps it beyond the number range; nothing written`);
+    }
+  }
 }

@@ -6,6 +6,8 @@
  */
 import { open, rename, unlink } from 'node:fs/promises';
 import { basename, dirname, join } from 'node:path';
+import { ElasticFFDError } from '../../src/core/errors.ts';
+import { fsReason } from '../../src/io/input.ts';
 
 let counter = 0;
 
@@ -14,7 +16,10 @@ export function temporaryPathFor(path: string): string {
   return join(dirname(path), `.${basename(path)}.${process.pid}.${++counter}.tmp`);
 }
 
-/** Writes `data` to `path` atomically (see above). Rejects with the file system error. */
+/**
+ * Writes `data` to `path` atomically (see above). Rejects with an
+ * ElasticFFDError naming `path` (never the temporary file) and the reason.
+ */
 export async function writeFileAtomic(path: string, data: string | Uint8Array): Promise<void> {
   const tmp = temporaryPathFor(path);
   let handle: Awaited<ReturnType<typeof open>> | null = null;
@@ -28,6 +33,8 @@ export async function writeFileAtomic(path: string, data: string | Uint8Array): 
   } catch (err) {
     if (handle) await handle.close().catch(() => undefined);
     await unlink(tmp).catch(() => undefined);
-    throw err;
+    const code = (err as NodeJS.ErrnoException).code;
+    const reason = code === 'ENOENT' ? `the folder '${dirname(path)}' does not exist` : fsReason(err, path);
+    throw new ElasticFFDError(path, `cannot write the file: ${reason}`);
   }
 }

@@ -60,7 +60,15 @@ export function parsePly(text: string, file: string): PointSet {
     if (p.list || !FLOAT_TYPES.has(p.type)) throw new ElasticFFDError(`${at(vertexEl.headerLine)}`, `vertex property '${p.name}' is '${p.list ? 'list' : p.type}'; deforming needs float or double`);
   }
 
-  // body: element instances in header order, one per line
+  // body: element instances in header order, one per line; the counts are checked against the
+  // lines the file has before anything is allocated from them
+  const declared = elements.reduce((n, e) => n + e.count, 0);
+  let bodyLines = L.lines.length - (i + 1);
+  while (bodyLines > 0 && L.lines[i + bodyLines].trim() === '') bodyLines--;
+  if (declared > bodyLines) {
+    const el = elements.find((e) => e.count > bodyLines) ?? elements[elements.length - 1];
+    throw new ElasticFFDError(at(el.headerLine), `the header declares ${declared} element lines in all (element '${el.name}' ${el.count}), the file has ${bodyLines} lines after 'end_header'`);
+  }
   const positions = new Float64Array(vertexEl.count * 3);
   const normals = hasNormals ? new Float64Array(vertexEl.count * 3) : null;
   /** per vertex: line index and [start, end) spans of x, y, z, nx, ny, nz tokens */

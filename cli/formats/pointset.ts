@@ -54,24 +54,31 @@ export function formatNumber(x: number): string {
   return Object.is(x, -0) ? '-0' : String(x);
 }
 
-/** Lines of a text file with its line-ending style, so that it can be written back as it was. */
+/** Lines of a text file with its line-ending style and byte-order mark, so that it can be written back as it was. */
 export interface Lines {
   lines: string[];
   eol: string;
   finalEol: boolean;
+  /** The text started with a UTF-8 byte-order mark (kept on writing). */
+  bom: boolean;
 }
 
-/** Splits on LF or CRLF; joinLines writes CRLF back if the file used it anywhere. */
+/**
+ * Splits on LF, CRLF or CR alone (old Mac files); joinLines writes back the
+ * file's style: CRLF if it used it anywhere, else CR if it used that, else LF.
+ */
 export function splitLines(text: string): Lines {
-  const eol = text.includes('\r\n') ? '\r\n' : '\n';
-  if (text.length === 0) return { lines: [], eol, finalEol: false };
-  const finalEol = text.endsWith('\n');
+  const bom = text.charCodeAt(0) === 0xfeff;
+  if (bom) text = text.slice(1);
+  const eol = text.includes('\r\n') ? '\r\n' : text.includes('\r') ? '\r' : '\n';
+  if (text.length === 0) return { lines: [], eol, finalEol: false, bom };
+  const finalEol = text.endsWith('\n') || text.endsWith('\r');
   const body = finalEol ? text.slice(0, text.endsWith('\r\n') ? -2 : -1) : text;
-  return { lines: body.split(/\r?\n/), eol, finalEol };
+  return { lines: body.split(/\r\n|\r|\n/), eol, finalEol, bom };
 }
 
 export function joinLines(l: Lines): string {
-  return l.lines.join(l.eol) + (l.finalEol ? l.eol : '');
+  return (l.bom ? '\ufeff' : '') + l.lines.join(l.eol) + (l.finalEol ? l.eol : '');
 }
 
 /** Strict number token: what JSON/OBJ/PLY writers produce (no hex, no 'Infinity', no empty). */

@@ -29,6 +29,7 @@ import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/sc
 import type { LoadReport } from '../core/scene/report.ts';
 import { checkGltf, parseJson, resolveGltfLimits, splitGlb } from './gltf-check.ts';
 import type { GltfLimits } from './gltf-check.ts';
+import { fsReason } from './input.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
@@ -57,7 +58,7 @@ export async function readGltfDocument(path: string, limits: Partial<GltfLimits>
   try {
     bytes = await readFile(path);
   } catch (err) {
-    throw new ElasticFFDError(file, `cannot read the file: ${(err as Error).message}`);
+    throw new ElasticFFDError(file, `cannot read the file: ${fsReason(err, path)}`);
   }
   const dir = dirname(resolve(path));
   const warnings: string[] = [];
@@ -88,7 +89,7 @@ export async function readGltfDocument(path: string, limits: Partial<GltfLimits>
     try {
       resources[uri] = await readFile(full);
     } catch (err) {
-      throw new ElasticFFDError(where, `cannot read buffer '${uri}': ${(err as Error).message}`);
+      throw new ElasticFFDError(where, `cannot read buffer '${uri}': ${fsReason(err, full)}`);
     }
     const want = buffers[i].byteLength;
     if (typeof want === 'number' && resources[uri].byteLength < want) {

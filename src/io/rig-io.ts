@@ -9,7 +9,6 @@
  * file's folder (same rule as glTF buffer URIs: no absolute paths, no `..`
  * escape, no URI scheme).
  */
-import { readFile } from 'node:fs/promises';
 import { dirname, resolve } from 'node:path';
 import { ElasticFFDError } from '../core/errors.ts';
 import { parseRig } from '../core/rig/rigfile.ts';
@@ -18,19 +17,10 @@ import type { RigDesc } from '../core/rig/types.ts';
 import { parseVertexList } from '../core/rig/vertex-list.ts';
 import type { VertexList } from '../core/rig/vertex-list.ts';
 import { resourcePath } from './gltf.ts';
+import { readJsonInput } from './input.ts';
 
 async function readJsonFile(path: string, what: string): Promise<unknown> {
-  let text: string;
-  try {
-    text = await readFile(path, 'utf8');
-  } catch (err) {
-    throw new ElasticFFDError(path, `cannot read the ${what}: ${(err as Error).message}`);
-  }
-  try {
-    return JSON.parse(text.charCodeAt(0) === 0xfeff ? text.slice(1) : text);
-  } catch (err) {
-    throw new ElasticFFDError(path, `the ${what} is not valid JSON: ${(err as Error).message}`);
-  }
+  return readJsonInput(path, what);
 }
 
 /** Reads and checks a vertex-list file against a model's bone names and vertex count. */

@@ -176,7 +176,7 @@ describe('elastic-ffd deform: bad input gives an error, a non-zero exit and no o
     ['degree 0', () => ['--lattice', lat({ degree: [1, 0, 1] }), '--in', goodJson()], /degree\[1\]: expected an integer degree from 1 to 8, got 0/],
     ['degree 9', () => ['--lattice', lat({ degree: [9, 1, 1] }), '--in', goodJson()], /degree\[0\].*got 9/],
     ['a non-finite number', () => ['--lattice', file('inf.json', '{"degree":[1,1,1],"origin":[0,0,1e999],"size":[1,1,1]}'), '--in', goodJson()], /origin\[2\]: expected a finite number, got Infinity/],
-    ['zero size', () => ['--lattice', lat({ size: [1, 0, 1] }), '--in', goodJson()], /size\[1\]: expected a box size > 0, got 0/],
+    ['zero size', () => ['--lattice', lat({ size: [1, 0, 1] }), '--in', goodJson()], /size\[1\]: expected a box size >= 1e-9, got 0/],
     ['negative size', () => ['--lattice', lat({ size: [-1, 1, 1] }), '--in', goodJson()], /size\[0\].*got -1/],
     ['non-orthonormal axes', () => ['--lattice', lat({ axes: [[1, 0, 0], [1, 1, 0], [0, 0, 1]] }), '--in', goodJson()], /axes: expected three orthonormal axes/],
     ['a malformed lattice file', () => ['--lattice', file('broken.json', '{"degree": [1,1,'), '--in', goodJson()], /broken\.json: not valid JSON/],
@@ -189,7 +189,7 @@ describe('elastic-ffd deform: bad input gives an error, a non-zero exit and no o
     ['malformed JSON input', () => ['--lattice', goodLattice, '--in', file('cut.json', '[[0,0,0],')], /cut\.json: not valid JSON/],
     ['a binary PLY', () => ['--lattice', goodLattice, '--in', file('bin.ply', 'ply\nformat binary_little_endian 1.0\nelement vertex 0\nend_header\n')], /bin\.ply:2: only ASCII PLY is supported/],
     ['a PLY row with too few values', () => ['--lattice', goodLattice, '--in', file('short.ply', 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1\n')], /short\.ply:9: expected 3 values for element 'vertex'/],
-    ['a truncated PLY', () => ['--lattice', goodLattice, '--in', file('trunc.ply', 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n')], /trunc\.ply: PLY body ends early/],
+    ['a truncated PLY', () => ['--lattice', goodLattice, '--in', file('trunc.ply', 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n')], /trunc\.ply:3: the header declares 3 element lines in all \(element 'vertex' 3\), the file has 1 lines/],
     ['an unknown input format', () => ['--lattice', goodLattice, '--in', file('pts.xyz', '0 0 0\n')], /unknown point set format '\.xyz'/],
   ];
   for (const [name, args, re] of cases) {

@@ -114,7 +114,7 @@ describe('writeFileAtomic', () => {
 
   it('rejects, creating nothing, when the folder does not exist', async () => {
     const p = join(dir, 'missing', 'b.txt');
-    await expect(writeFileAtomic(p, 'x')).rejects.toThrow(/ENOENT/);
+    await expect(writeFileAtomic(p, 'x')).rejects.toThrow(/missing\/b\.txt: cannot write the file: the folder .*missing' does not exist/);
     expect(existsSync(join(dir, 'missing'))).toBe(false);
   });
 });

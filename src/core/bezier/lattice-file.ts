@@ -36,8 +36,20 @@ function describe(v: unknown): string {
   return s.length > 40 ? `${s.slice(0, 37)}...` : s;
 }
 
+/**
+ * Largest |coordinate| of a lattice file (origin, size, axes, control points),
+ * model units. The Bézier sums take differences and products of control
+ * points; in float32 (`--precision f32`, the runtime's path) a value past
+ * about 1e19 squares to infinity, so the bound leaves a wide margin; no
+ * real model is near it.
+ */
+export const LATTICE_MAX_COORDINATE = 1e9;
+/** Smallest box size, model units: local coordinates divide by it. */
+export const LATTICE_MIN_SIZE = 1e-9;
+
 function numberAt(file: string, field: string, v: unknown): number {
   if (typeof v !== 'number' || !Number.isFinite(v)) throw new ElasticFFDError(`${file}: ${field}`, `expected a finite number, got ${describe(v)}`);
+  if (Math.abs(v) > LATTICE_MAX_COORDINATE) throw new ElasticFFDError(`${file}: ${field}`, `expected a coordinate within ±${LATTICE_MAX_COORDINATE}, got ${v}`);
   return v;
 }
 
@@ -75,7 +87,7 @@ export function parseLattice(value: unknown, file: string, precision: 'f64' | 'f
   const origin = triple(file, 'origin', o.origin, 'the box corner [x, y, z]');
   const size = triple(file, 'size', o.size, 'the box size [sx, sy, sz]');
   for (let a = 0; a < 3; a++) {
-    if (!(size[a] > 0)) throw new ElasticFFDError(`${file}: size[${a}]`, `expected a box size > 0, got ${size[a]}`);
+    if (!(size[a] >= LATTICE_MIN_SIZE)) throw new ElasticFFDError(`${file}: size[${a}]`, `expected a box size >= ${LATTICE_MIN_SIZE}, got ${size[a]}`);
   }
   let axes: number[] | undefined;
   if (o.axes !== undefined) {
