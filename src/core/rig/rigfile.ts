@@ -31,6 +31,28 @@ export interface ParseRigOptions {
 
 export const MAX_LATTICE_DEGREE = 8;
 
+/**
+ * Ranges of the rig file's numbers: each bound keeps the simulation's
+ * arithmetic far from overflow and is far beyond any useful setting
+ * (docs/rig-format.md and docs/gltf.md, "What is checked").
+ * - frequency: springs at more than 100 Hz cannot be seen at display rates
+ *   (and Verlet at the default 1/240 s step is stable only below 76 Hz;
+ *   the character checks that for the chosen integrator);
+ * - dampingRatio: 100 is a hundred times critical, a spring that no longer
+ *   moves; the damping c = 2·ζ·2πf must stay finite;
+ * - padding: the lattice box grows by padding x bone length on each side;
+ *   10 bone lengths already holds the whole character;
+ * - maxStretch: a segment 100 times its rest length;
+ * - vectors (effectorOffset, axes): model units within ±1e9, as glTF data.
+ */
+export const RIG_RANGES = Object.freeze({
+  frequency: [0, 100] as const,
+  dampingRatio: [0, 100] as const,
+  padding: [0, 10] as const,
+  maxStretch: [1, 100] as const,
+  vector: 1e9,
+});
+
 /** three.js's `PropertyBinding.sanitizeNodeName`: spaces to `_`, `[ ] . : /` removed. */
 export function threeSanitizeName(name: string): string {
   return name.replace(/\s/g, '_').replace(/[[\].:/]/g, '');
@@ -134,11 +156,20 @@ function finite(v: unknown, where: string, what: string): number {
   return v;
 }
 
+/** A finite number in [lo, hi] (the bound named in the message). */
+function ranged(v: unknown, where: string, what: string, lo: number, hi: number, loOpen = false): number {
+  const x = finite(v, where, what);
+  if (loOpen ? !(x > lo) : !(x >= lo)) throw new ElasticFFDError(where, `expected ${what} ${loOpen ? '>' : '>='} ${lo}, got ${x}`);
+  if (!(x <= hi)) throw new ElasticFFDError(where, `expected ${what} <= ${hi}, got ${x}`);
+  return x;
+}
+
 function vec3(v: unknown, where: string, what: string, nonZero = false): [number, number, number] {
   const a = array(v, where, `${what}: [x, y, z]`);
   if (a.length !== 3) throw new ElasticFFDError(where, `expected ${what}: 3 numbers [x, y, z], got ${a.length}`);
+  const V = RIG_RANGES.vector;
   const out: [number, number, number] = [
-    finite(a[0], `${where}[0]`, 'a number'), finite(a[1], `${where}[1]`, 'a number'), finite(a[2], `${where}[2]`, 'a number'),
+    ranged(a[0], `${where}[0]`, 'a number', -V, V), ranged(a[1], `${where}[1]`, 'a number', -V, V), ranged(a[2], `${where}[2]`, 'a number', -V, V),
   ];
   if (nonZero && out[0] === 0 && out[1] === 0 && out[2] === 0) throw new ElasticFFDError(where, `expected ${what}, a non-zero vector`);
   return out;
@@ -232,9 +263,7 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
     const lattice = defaultLattice(b);
     if (o.degree !== undefined) lattice.degree = degree(o.degree, field(where, `${at}.degree`));
     if (o.padding !== undefined) {
-      const p = finite(o.padding, field(where, `${at}.padding`), 'a padding (fraction of the bone length)');
-      if (p < 0) throw new ElasticFFDError(field(where, `${at}.padding`), `expected a padding >= 0, got ${p}`);
-      lattice.padding = p;
+      lattice.padding = ranged(o.padding, field(where, `${at}.padding`), 'a padding (fraction of the bone length)', ...RIG_RANGES.padding);
     }
     if (o.selection !== undefined) lattice.selection = selection(o.selection, field(where, `${at}.selection`), options.vertexCount);
     lattices.push(lattice);
@@ -359,23 +388,17 @@ function dynamics(v: unknown, where: string): DynamicsRigDesc {
   onlyKeys(o, ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'], where);
   const d: DynamicsRigDesc = {};
   if (o.frequency !== undefined) {
-    const f = finite(o.frequency, `${where}.frequency`, 'a spring frequency in Hz');
-    if (f <= 0) throw new ElasticFFDError(`${where}.frequency`, `expected a frequency > 0 Hz, got ${f}`);
-    d.frequency = f;
+    d.frequency = ranged(o.frequency, `${where}.frequency`, 'a spring frequency in Hz', RIG_RANGES.frequency[0], RIG_RANGES.frequency[1], true);
   }
   if (o.dampingRatio !== undefined) {
-    const z = finite(o.dampingRatio, `${where}.dampingRatio`, 'a damping ratio');
-    if (z < 0) throw new ElasticFFDError(`${where}.dampingRatio`, `expected a damping ratio >= 0 (1 = critical), got ${z}`);
-    d.dampingRatio = z;
+    d.dampingRatio = ranged(o.dampingRatio, `${where}.dampingRatio`, 'a damping ratio (1 = critical)', ...RIG_RANGES.dampingRatio);
   }
   if (o.integrator !== undefined) {
     if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError(`${where}.integrator`, `expected "verlet" or "exact", got ${describe(o.integrator)}`);
     d.integrator = o.integrator;
   }
   if (o.maxStretch !== undefined) {
-    const s = finite(o.maxStretch, `${where}.maxStretch`, 'the largest stretch ratio');
-    if (s < 1) throw new ElasticFFDError(`${where}.maxStretch`, `expected a stretch ratio >= 1, got ${s}`);
-    d.maxStretch = s;
+    d.maxStretch = ranged(o.maxStretch, `${where}.maxStretch`, 'the largest stretch ratio', ...RIG_RANGES.maxStretch);
   }
   if (o.volumeExponent !== undefined) {
     const e = finite(o.volumeExponent, `${where}.volumeExponent`, 'a volume exponent');

@@ -89,7 +89,12 @@ describe('parseRig', () => {
     ['list duplicate', { lattices: [{ bone: 'neck', selection: { vertices: [4, 5, 4] } }] }, 'rig.json: lattices[0].selection.vertices[2]', /listed twice \(first at vertices\[0\]\)/],
     ['list out of range', { lattices: [{ bone: 'neck', selection: { vertices: [4, 100] } }] }, 'rig.json: lattices[0].selection.vertices[1]', /out of range \(the mesh has 100 vertices: 0\.\.99\)/],
     ['two lattices on a bone', { lattices: [{ bone: 'neck' }, { bone: 'neck' }] }, 'rig.json: lattices[1].bone', /two lattices/],
-    ['frequency 0', { dynamics: { frequency: 0 } }, 'rig.json: dynamics.frequency', /> 0 Hz/],
+    ['frequency 0', { dynamics: { frequency: 0 } }, 'rig.json: dynamics.frequency', /frequency in Hz > 0, got 0/],
+    // ranges that keep the simulation finite (issue 15: 1e308 and 1e15 filled the trace with NaN)
+    ['frequency 1e308', { dynamics: { frequency: 1e308 } }, 'rig.json: dynamics.frequency', /<= 100, got 1e\+308/],
+    ['dampingRatio 1e15', { dynamics: { dampingRatio: 1e15 } }, 'rig.json: dynamics.dampingRatio', /<= 100, got 1000000000000000/],
+    ['padding 1e308', { lattices: [{ bone: 'neck', padding: 1e308 }] }, 'rig.json: lattices[0].padding', /<= 10, got 1e\+308/],
+    ['maxStretch 1e308', { dynamics: { maxStretch: 1e308 } }, 'rig.json: dynamics.maxStretch', /<= 100, got 1e\+308/],
     ['dampingRatio < 0', { dynamics: { dampingRatio: -0.1 } }, 'rig.json: dynamics.dampingRatio', />= 0/],
     ['maxStretch < 1', { dynamics: { maxStretch: 0.9 } }, 'rig.json: dynamics.maxStretch', />= 1/],
     ['volumeExponent > 0', { dynamics: { volumeExponent: 0.5 } }, 'rig.json: dynamics.volumeExponent', /\[-1, 0\]/],
