@@ -22,7 +22,7 @@ export interface CharacterSource {
   document: Document | null;
 }
 
-export async function loadCharacterSource(file: string | null, rigFile: string | null): Promise<CharacterSource> {
+export async function loadCharacterSource(file: string | null, rigFile: string | null, maxVertices?: number): Promise<CharacterSource> {
   if (!file) {
     const model = createBuiltinCharacter();
     const src: CharacterSource = { label: 'built-in character', model, rig: BUILTIN_RIG, vertexLists: new Map(), notes: [], file: null, document: null };
@@ -36,5 +36,5 @@ export async function loadCharacterSource(file: string | null, rigFile: string |
     return src;
   }
   const { loadGltfCharacter } = await import('../src/io/load-character.ts');
-  return loadGltfCharacter(file, rigFile);
+  return loadGltfCharacter(file, rigFile, undefined, maxVertices === undefined ? {} : { maxVertices });
 }

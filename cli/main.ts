@@ -59,6 +59,11 @@ export async function main(argv: string[]): Promise<number> {
       console.error(`elastic-ffd ${name}: ${err.message}`);
       return 1;
     }
-    throw err;
+    // Anything else is a bug of elastic-ffd, not a fault of the input: say so, name the input, ask for
+    // a report; no exception text (it means nothing to a user). ELASTIC_FFD_DEBUG=1 shows it.
+    const inputs = rest.filter((a) => !a.startsWith('-')).join(' ');
+    console.error(`elastic-ffd ${name}: internal error${inputs ? ` while working on ${inputs}` : ''}: this is a bug in elastic-ffd, not a problem elastic-ffd found in the input; please report it with the command line and the input files`);
+    if (process.env.ELASTIC_FFD_DEBUG) console.error(err);
+    return 70;
   }
 }

@@ -17,7 +17,9 @@ import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.t
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
-import { parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { SCENARIO_MAX_FRAMES } from '../../src/core/character/scenario.ts';
+import { GLTF_LIMITS } from '../../src/io/gltf-check.ts';
+import { maxVerticesFromFlags, parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
@@ -37,6 +39,8 @@ options:
   --duration s         seconds in all (default 4)
   --fps n              frames per second, one animation key per frame (default 60)
   --integrator name    verlet (the paper's) or exact
+  --max-frames n       most frames, duration x fps (default ${SCENARIO_MAX_FRAMES})
+  --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
   --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
@@ -65,6 +69,7 @@ export async function run(args: string[]): Promise<number> {
   const ext = extname(output).toLowerCase();
   if (ext !== '.glb' && ext !== '.gltf') throw new ElasticFFDError('-o', `expected a .glb or .gltf file name, got '${output}'`);
   const scenario = scenarioFromFlags(values);
+  const maxVertices = maxVerticesFromFlags(values);
   validateScenario(scenario);
   const tolerance = parseNumber(values.tolerance, '--tolerance', BAKE_DEFAULTS.tolerance);
   if (!(tolerance > 0)) throw new ElasticFFDError('--tolerance', `expected a fraction of the model height > 0, got ${tolerance}`);
@@ -75,7 +80,7 @@ export async function run(args: string[]): Promise<number> {
 
   // ---- the character
   const file = values.builtin ? null : (positionals[0] ?? null);
-  const src = await loadCharacterSource(file, values.rig ?? null);
+  const src = await loadCharacterSource(file, values.rig ?? null, maxVertices);
   const document: Document | null = src.document;
 
   // ---- bake
@@ -90,6 +95,7 @@ export async function run(args: string[]): Promise<number> {
       onProgress: (stage, done, total) => progress.update(STAGE_LABEL[stage], done, total),
     });
     progress.update('writing', 0, 1);
+    checkFiniteDocument(result.document); // written only when every value is finite
     bytes = ext === '.glb' ? await new NodeIO().setLogger(quietLogger).writeBinary(result.document) : await embeddedGltf(result.document);
     await writeFileAtomic(output, bytes);
   } finally {
@@ -132,4 +138,18 @@ async function embeddedGltf(doc: Document): Promise<Uint8Array> {
   for (const b of json.buffers ?? []) if (b.uri) b.uri = dataUri(b.uri, 'application/octet-stream');
   for (const im of json.images ?? []) if (im.uri) im.uri = dataUri(im.uri, im.mimeType ?? 'image/png');
   return new TextEncoder().encode(JSON.stringify(json));
+}
+
+/** Every accessor of the baked document holds finite values, or nothing is written (a failure is the bake's fault). */
+function checkFiniteDocument(doc: Document): void {
+  doc.getRoot().listAccessors().forEach((acc, i) => {
+    const a = acc.getArray();
+    if (!a) return;
+    for (let k = 0; k < a.length; k++) {
+      if (!Number.isFinite(a[k])) {
+        throw new ElasticFFDError(`bake: accessors[${i}]${acc.getName() ? ` '${acc.getName()}'` : ''}[${Math.floor(k / acc.getElementSize())}]`,
+          'internal error: the bake produced a non-finite value; nothing written (please report this with the command line and input files)');
+      }
+    }
+  });
 }

@@ -20,6 +20,8 @@ import { loadGltf } from '../../src/io/gltf.ts';
 import { Character } from '../../src/core/character/index.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
+import { GLTF_LIMITS } from '../../src/io/gltf-check.ts';
+import { maxVerticesFromFlags } from './simulate.ts';
 
 export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
 
@@ -33,6 +35,7 @@ options:
   --legs           let the auto-rigger look for legs too
   --neck           ... and a neck
   --tail           ... and a tail
+  --max-vertices n most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --json           print everything as one JSON object`;
 
 export interface BoneLine {
@@ -93,7 +96,7 @@ export interface InspectResult {
 }
 
 /** Everything `inspect` prints, as data (the CLI formats it; tests read it). */
-export async function inspectCharacter(file: string | null, opts: { rig?: string; auto?: Partial<AutoRigOptions> } = {}): Promise<InspectResult> {
+export async function inspectCharacter(file: string | null, opts: { rig?: string; auto?: Partial<AutoRigOptions>; maxVertices?: number } = {}): Promise<InspectResult> {
   let model: CharacterModel;
   let report: LoadReport | null = null;
   let builtinRig: RigDesc | null = null;
@@ -101,7 +104,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     model = createBuiltinCharacter();
     builtinRig = BUILTIN_RIG;
   } else {
-    ({ model, report } = await loadGltf(file));
+    ({ model, report } = await loadGltf(file, opts.maxVertices === undefined ? {} : { maxVertices: opts.maxVertices }));
   }
   const auto = autoRig(model, opts.auto);
   let rig: RigDesc, rigSource: string;
@@ -223,6 +226,7 @@ export async function run(args: string[]): Promise<number> {
       options: {
         builtin: { type: 'boolean' }, json: { type: 'boolean' }, rig: { type: 'string' },
         legs: { type: 'boolean' }, neck: { type: 'boolean' }, tail: { type: 'boolean' },
+        'max-vertices': { type: 'string' },
       },
     });
   } catch (err) {
@@ -245,6 +249,7 @@ export async function run(args: string[]): Promise<number> {
   const result = await inspectCharacter(file, {
     rig: values.rig,
     auto: { legs: !!values.legs, neck: !!values.neck, tail: !!values.tail },
+    maxVertices: maxVerticesFromFlags(values),
   });
   console.log(values.json ? JSON.stringify(result, null, 2) : formatText(result));
   return 0;

@@ -1,9 +1,10 @@
 import { parseArgs } from 'node:util';
 import { Character } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, type ScenarioOptions } from '../../src/core/character/scenario.ts';
+import { runScenario, SCENARIO_DEFAULTS, SCENARIO_MAX_FRAMES, validateScenario, type ScenarioFrame, type ScenarioOptions } from '../../src/core/character/scenario.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
-import { writeFileAtomic } from '../formats/atomic.ts';
+import { writeFilesAtomic } from '../formats/atomic.ts';
+import { GLTF_LIMITS } from '../../src/io/gltf-check.ts';
 import { lineChartSVG } from '../svg-plot.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
@@ -20,6 +21,8 @@ options:
   --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
   --fps n              frames per second (default ${SCENARIO_DEFAULTS.fps})
   --integrator name    verlet (the paper's) or exact
+  --max-frames n       most frames, duration x fps (default ${SCENARIO_MAX_FRAMES})
+  --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --trace out.json     write every frame: time, hand, target, stretch, energy
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
@@ -50,6 +53,8 @@ export const SCENARIO_FLAGS = {
   duration: { type: 'string' },
   fps: { type: 'string' },
   integrator: { type: 'string' },
+  'max-vertices': { type: 'string' },
+  'max-frames': { type: 'string' },
 } as const;
 
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
@@ -59,6 +64,7 @@ export function scenarioFromFlags(values: Record<string, string | boolean | unde
     hold: parseNumber(values.hold as string | undefined, '--hold', SCENARIO_DEFAULTS.hold),
     duration: parseNumber(values.duration as string | undefined, '--duration', SCENARIO_DEFAULTS.duration),
     fps: parseNumber(values.fps as string | undefined, '--fps', SCENARIO_DEFAULTS.fps),
+    maxFrames: parseNumber(values['max-frames'] as string | undefined, '--max-frames', SCENARIO_MAX_FRAMES),
   };
 }
 
@@ -69,30 +75,36 @@ export async function run(args: string[]): Promise<number> {
   });
   if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
   const scenario = scenarioFromFlags(values);
+  validateScenario(scenario); // the work cap and the ranges, before the model is read
   const file = values.builtin ? null : (positionals[0] ?? null);
-  const src = await loadCharacterSource(file, values.rig ?? null);
+  const src = await loadCharacterSource(file, values.rig ?? null, maxVerticesFromFlags(values));
   const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);
   const ms = performance.now() - t0;
 
+  // outputs: every value checked finite, then all files written together (none on failure)
+  checkFiniteFrames(frames);
+  const outputs: { path: string; data: string }[] = [];
   if (values.trace) {
     const trace = { source: src.label, limb: summary.limb, fps: scenario.fps, hold: scenario.hold, summary, frames };
-    await writeFileAtomic(values.trace, JSON.stringify(trace) + '\n');
+    outputs.push({ path: values.trace, data: JSON.stringify(trace) + '\n' });
   }
   if (values.plot) {
     const svg = lineChartSVG({
       title: `${src.label}: ${summary.limb} reaching [${scenario.target.join(', ')}]`,
       times: frames.map((f) => f.time),
       series: [
-        { label: 'stretch (largest segment ratio)', color: '#d62728', axis: 'left', values: frames.map((f) => Math.max(...f.stretch)) },
+        { label: 'stretch (largest segment ratio)', color: '#d62728', axis: 'left', values: frames.map((f) => (f.stretch.length ? Math.max(...f.stretch) : 1)) },
         { label: 'hand to target distance', color: '#1f77b4', axis: 'right', values: frames.map((f) => f.distance) },
       ],
       markers: [{ time: scenario.hold, label: 'release' }],
     });
-    await writeFileAtomic(values.plot, svg);
+    if (/NaN|Infinity/.test(svg)) throw new ElasticFFDError(values.plot, 'internal error: the plot holds a non-finite coordinate; nothing written (please report this with the command line)');
+    outputs.push({ path: values.plot, data: svg });
   }
+  await writeFilesAtomic(outputs);
   if (values.json) {
     console.log(JSON.stringify({ source: src.label, ...summary, wallMs: ms }));
   } else {
@@ -104,4 +116,26 @@ export async function run(args: string[]): Promise<number> {
     console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
+}
+
+/** --max-vertices: the glTF vertex cap (src/io/gltf-check.ts), or undefined for the default. */
+export function maxVerticesFromFlags(values: Record<string, string | boolean | undefined>): number | undefined {
+  const v = values['max-vertices'] as string | undefined;
+  if (v === undefined) return undefined;
+  const n = parseNumber(v, '--max-vertices', GLTF_LIMITS.maxVertices);
+  if (!Number.isInteger(n) || n < 1) throw new ElasticFFDError('--max-vertices', `expected an integer >= 1, got '${v}'`);
+  return n;
+}
+
+/**
+ * Every number a trace or plot would hold must be finite (JSON would write
+ * NaN as null). A failure here is the simulation's fault, not the input's.
+ */
+export function checkFiniteFrames(frames: readonly ScenarioFrame[]): void {
+  for (let i = 0; i < frames.length; i++) {
+    const f = frames[i];
+    const bad = !Number.isFinite(f.time) || !Number.isFinite(f.energy) || !Number.isFinite(f.distance)
+      || f.hand.some((x) => !Number.isFinite(x)) || f.stretch.some((x) => !Number.isFinite(x));
+    if (bad) throw new ElasticFFDError(`frame ${i}`, 'internal error: the simulation produced a non-finite value; nothing written (please report this with the command line and input files)');
+  }
 }

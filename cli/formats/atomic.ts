@@ -38,3 +38,40 @@ export async function writeFileAtomic(path: string, data: string | Uint8Array): 
     throw new ElasticFFDError(path, `cannot write the file: ${reason}`);
   }
 }
+
+/**
+ * Writes several files as one: every temporary file is written and flushed
+ * first; only when all succeeded are they renamed over their targets. On a
+ * failure no temporary file is left and no target has been touched.
+ */
+export async function writeFilesAtomic(files: readonly { path: string; data: string | Uint8Array }[]): Promise<void> {
+  const temps: string[] = [];
+  try {
+    for (const f of files) {
+      const tmp = temporaryPathFor(f.path);
+      let handle: Awaited<ReturnType<typeof open>> | null = null;
+      try {
+        handle = await open(tmp, 'wx');
+        temps.push(tmp);
+        await handle.writeFile(f.data);
+        await handle.sync();
+      } catch (err) {
+        const code = (err as NodeJS.ErrnoException).code;
+        const reason = code === 'ENOENT' ? `the folder '${dirname(f.path)}' does not exist` : fsReason(err, f.path);
+        throw new ElasticFFDError(f.path, `cannot write the file: ${reason}`);
+      } finally {
+        if (handle) await handle.close().catch(() => undefined);
+      }
+    }
+    for (let i = 0; i < files.length; i++) {
+      try {
+        await rename(temps[i], files[i].path);
+      } catch (err) {
+        throw new ElasticFFDError(files[i].path, `cannot write the file: ${fsReason(err, files[i].path)}`);
+      }
+    }
+  } catch (err) {
+    for (const t of temps) await unlink(t).catch(() => undefined);
+    throw err;
+  }
+}

@@ -77,6 +77,9 @@ import { invert3, largestSingularValue3, reducedBasis, type ReducedBasis } from 
 import { copyMaterials } from './bake-materials.ts';
 
 /** What to bake: the model and its rig (as `loadCharacterSource` gives them), and optionally the glTF it came from. */
+/** Most frames x deformed vertices a bake keeps (see the work cap in bakeScenario; docs/gltf.md). */
+export const BAKE_MAX_FRAME_VERTICES = 10_000_000;
+
 export interface BakeSource {
   model: CharacterModel;
   rig: RigDesc;
@@ -218,6 +221,11 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const D = dv.length;
 
   const F = Math.round(scenario.duration * scenario.fps) + 1;
+  // Work cap: the bake keeps offsets (and normals) of every deformed vertex in every frame, and its
+  // basis matrix, about 72 bytes per frame-vertex: refused before anything of that size is allocated.
+  if (F * D > BAKE_MAX_FRAME_VERTICES) {
+    throw new ElasticFFDError('--duration', `${F} frames x ${D} deformed vertices is ${F * D} frame-vertices, more than the bake's limit of ${BAKE_MAX_FRAME_VERTICES} (about ${Math.round(BAKE_MAX_FRAME_VERTICES * 72 / 2 ** 20)} MiB); shorten --duration or lower --fps`);
+  }
   const trans = new Float32Array(F * B * 3), rot = new Float32Array(F * B * 4), scl = new Float32Array(F * B * 3);
   // effector point of each limb, in its effector bone's space, per frame (it
   // moves when the effector bone itself stretches)

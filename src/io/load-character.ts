@@ -11,6 +11,7 @@ import { autoRig } from '../core/rig/autorig.ts';
 import type { AutoRigOptions } from '../core/rig/autorig.ts';
 import type { RigDesc } from '../core/rig/types.ts';
 import { loadGltf } from './gltf.ts';
+import type { GltfLimits } from './gltf-check.ts';
 import type { LoadReport } from '../core/scene/report.ts';
 import { readRigFile } from './rig-io.ts';
 
@@ -28,8 +29,10 @@ export interface GltfCharacter {
   document: Document;
 }
 
-export async function loadGltfCharacter(file: string, rigFile: string | null, autoRigOptions?: Partial<AutoRigOptions>): Promise<GltfCharacter> {
-  const { model, report, document } = await loadGltf(file);
+export async function loadGltfCharacter(
+  file: string, rigFile: string | null, autoRigOptions?: Partial<AutoRigOptions>, limits: Partial<GltfLimits> = {},
+): Promise<GltfCharacter> {
+  const { model, report, document } = await loadGltf(file, limits);
   const notes: string[] = [
     `${file}: ${report.joints} joints, ${report.vertices} vertices, ${report.triangles} triangles`,
     ...report.warnings.map((w) => `warning: ${w}`),

@@ -20,7 +20,20 @@ export interface ScenarioOptions {
   duration: number;
   /** Frames per second of the run (the springs sub-step at their own fixed step). */
   fps: number;
+  /** Most frames (round(duration x fps)) a run may ask for; the CLI's --max-frames (default SCENARIO_MAX_FRAMES). */
+  maxFrames?: number;
 }
+
+/**
+ * Default cap on round(duration x fps): 36,000 frames, ten minutes at 60 fps.
+ * The run keeps every frame (trace, plot, bake keys), so the work and memory
+ * grow with it; a mistyped --duration or --fps is refused at once instead of
+ * running for hours.
+ */
+export const SCENARIO_MAX_FRAMES = 36_000;
+
+/** Largest |coordinate| of a target, model units (as glTF data: squared distances stay finite in float32). */
+export const SCENARIO_MAX_COORDINATE = 1e9;
 
 export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
 
@@ -55,9 +68,18 @@ export function validateScenario(o: ScenarioOptions): void {
   if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
     throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
   }
+  if (o.target.some((v) => Math.abs(v) > SCENARIO_MAX_COORDINATE)) {
+    throw new ElasticFFDError('--reach', `expected coordinates within ±${SCENARIO_MAX_COORDINATE} (model units), got ${o.target.join(',')}`);
+  }
   if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
   if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
   if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  const max = o.maxFrames ?? SCENARIO_MAX_FRAMES;
+  if (!(max >= 1) || !Number.isInteger(max)) throw new ElasticFFDError('--max-frames', `expected an integer >= 1, got ${max}`);
+  const frames = Math.round(o.duration * o.fps);
+  if (frames > max) {
+    throw new ElasticFFDError('--duration', `${o.duration} s at ${o.fps} fps is ${frames} frames, more than the limit of ${max} (shorten --duration, lower --fps, or raise the limit with --max-frames)`);
+  }
 }
 
 /**
