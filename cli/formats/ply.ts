@@ -28,6 +28,7 @@ export function parsePly(text: string, file: string): PointSet {
     if (t[0] === 'end_header') break;
     if (t[0] === 'format') {
       if (t[1] !== 'ascii') throw new ElasticFFDError(at(i), `only ASCII PLY is supported, this file is '${t[1]}' (convert it to ASCII, e.g. with MeshLab or Blender)`);
+      if (t[2] !== '1.0' || t.length !== 3) throw new ElasticFFDError(at(i), `expected 'format ascii 1.0' (the only PLY version), got '${L.lines[i].trim().slice(0, 60)}'`);
       sawFormat = true;
     } else if (t[0] === 'element') {
       const count = Number(t[2]);

@@ -141,33 +141,40 @@ function lineCol(text: string, pos: number): string {
 export function checkJsonTree(value: unknown, where: string, opts: { maxDepth?: number; float32?: boolean; names?: boolean } = {}): void {
   const maxDepth = opts.maxDepth ?? GLTF_LIMITS.maxJsonDepth;
   const limit = opts.float32 ? FLOAT32_MAX : Number.MAX_VALUE;
-  const stack: { v: unknown; path: string; depth: number; free: boolean }[] = [{ v: value, path: '', depth: 0, free: false }];
-  const at = (p: string) => (p ? `${where}: ${p}` : where);
+  // Each entry keeps its parent and key; the path string is built only for a message.
+  interface Entry { v: unknown; key: string | number; up: Entry | null; depth: number; free: boolean }
+  const stack: Entry[] = [{ v: value, key: '', up: null, depth: 0, free: false }];
+  const at = (e: Entry, extra = '') => {
+    let p = extra;
+    for (let x: Entry | null = e; x && x.up; x = x.up) {
+      const parent = x.up.v;
+      let seg = typeof x.key === 'number' ? `[${x.key}]` : x.up.up ? `.${x.key}` : String(x.key);
+      if (typeof x.key === 'number' && opts.names && x.up.depth === 1 && typeof (parent as Obj[])[x.key]?.name === 'string') {
+        seg += ` '${String(((parent as Obj[])[x.key] as Obj).name).slice(0, 60)}'`; // top-level glTF arrays: named as the loader does
+      }
+      p = seg + p;
+    }
+    return p ? `${where}: ${p}` : where;
+  };
   while (stack.length) {
-    const { v, path, depth, free } = stack.pop()!;
+    const e = stack.pop()!;
+    const { v, depth, free } = e;
     if (typeof v === 'number') {
       if (free) continue;
-      if (!Number.isFinite(v)) throw new ElasticFFDError(at(path), `expected a finite number, got ${v}`);
-      if (Math.abs(v) > limit) throw new ElasticFFDError(at(path), `expected a number within float32 range (|x| <= 3.4e38), got ${v}`);
+      if (!Number.isFinite(v)) throw new ElasticFFDError(at(e), `expected a finite number, got ${v}`);
+      if (Math.abs(v) > limit) throw new ElasticFFDError(at(e), `expected a number within float32 range (|x| <= 3.4e38), got ${v}`);
       continue;
     }
     if (typeof v !== 'object' || v === null) continue;
-    if (depth >= maxDepth) throw new ElasticFFDError(at(path), `JSON nested deeper than ${maxDepth} levels`);
+    if (depth >= maxDepth) throw new ElasticFFDError(at(e), `JSON nested deeper than ${maxDepth} levels`);
     if (Array.isArray(v)) {
-      for (let i = v.length - 1; i >= 0; i--) {
-        // top-level glTF arrays: name the item as the loader does (`nodes[0] 'Hips'`)
-        const nm = opts.names && depth === 1 && typeof (v[i] as Obj | null)?.name === 'string' ? ` '${String((v[i] as Obj).name).slice(0, 60)}'` : '';
-        stack.push({ v: v[i], path: `${path}[${i}]${nm}`, depth: depth + 1, free });
-      }
+      for (let i = v.length - 1; i >= 0; i--) stack.push({ v: v[i], key: i, up: e, depth: depth + 1, free });
     } else {
-      const keys = Object.keys(v);
-      for (let i = keys.length - 1; i >= 0; i--) {
-        const k = keys[i];
+      for (const k of Object.keys(v)) {
         const child = (v as Obj)[k];
-        const p = path ? `${path}.${k}` : k;
-        if (opts.names && !free && k === 'name' && typeof child !== 'string') throw new ElasticFFDError(at(p), `expected a string, got ${describe(child)}`);
+        if (opts.names && !free && k === 'name' && typeof child !== 'string') throw new ElasticFFDError(at(e, e.up ? `.${k}` : k), `expected a string, got ${describe(child)}`);
         // extras and extensions are application data: depth-limited, numbers not checked
-        stack.push({ v: child, path: p, depth: depth + 1, free: free || (opts.names === true && (k === 'extras' || k === 'extensions')) });
+        stack.push({ v: child, key: k, up: e, depth: depth + 1, free: free || (opts.names === true && (k === 'extras' || k === 'extensions')) });
       }
     }
   }
@@ -214,6 +221,7 @@ export function checkGltf(json: unknown, file: string, src: GltfBufferSource, li
   const fail = (path: string, msg: string): never => { throw new ElasticFFDError(W(path), msg); };
   if (typeof json !== 'object' || json === null || Array.isArray(json)) throw new ElasticFFDError(file, `not a glTF file: expected a JSON object, got ${describe(json)}`);
   const root = json as Obj;
+  if (Array.isArray(root.nodes) && root.nodes.length > limits.maxNodes) fail('nodes', `${root.nodes.length} nodes, more than the limit of ${limits.maxNodes}`);
   checkJsonTree(root, file, { maxDepth: limits.maxJsonDepth, float32: true, names: true });
 
   const asset = root.asset;

@@ -1,0 +1,36 @@
+/**
+ * `npm run fuzz -- --cases N --seed S [--soak STEPS] [--sim RUNS] [--show K]`:
+ * the long fuzz run of issue 15. N seeded CLI cases (glTF/GLB mutants of the
+ * shared models through inspect and bake, lattice and point files through
+ * deform, rig and vertex-list files through inspect and simulate, flags),
+ * run in-process (test/fuzz/harness.ts), then the simulation side through the
+ * Character API. Prints the table (docs/gltf.md shows one) and every case that
+ * breaks the promise; exits 1 if there is any.
+ */
+import { parseArgs } from 'node:util';
+import { failures, newSimStats, runFuzz, simulationRun, table } from '../test/fuzz/harness.ts';
+import { rng } from '../test/helpers/random.ts';
+
+const { values } = parseArgs({ options: { cases: { type: 'string' }, seed: { type: 'string' }, soak: { type: 'string' }, sim: { type: 'string' }, show: { type: 'string' } } });
+const n = Number(values.cases ?? 1000), seed = Number(values.seed ?? 1), soak = Number(values.soak ?? 1e6), simRuns = Number(values.sim ?? 200), show = Number(values.show ?? 20);
+for (const [k, v] of Object.entries({ cases: n, seed, soak, sim: simRuns, show })) {
+  if (!Number.isInteger(v) || v < 0) { console.error(`fuzz: --${k} expects an integer >= 0, got ${v}`); process.exit(2); }
+}
+const t0 = performance.now();
+const results = await runFuzz(n, seed, (_r, i) => { if (i % 500 === 0) process.stderr.write(`  ${i} cases, ${((performance.now() - t0) / 1000).toFixed(0)} s\n`); });
+const cliS = (performance.now() - t0) / 1000;
+const stats = newSimStats();
+const r = rng(seed ^ 0x5eed);
+const t1 = performance.now();
+for (let i = 0; i < simRuns; i++) simulationRun(r, 60 + Math.floor(r() * 600), stats);
+if (soak > 0) simulationRun(rng(seed + 7), soak, stats);
+const simS = (performance.now() - t1) / 1000;
+
+console.log(`npm run fuzz -- --cases ${n} --seed ${seed} --sim ${simRuns} --soak ${soak}`);
+console.log(`${results.length} CLI cases in ${cliS.toFixed(0)} s\n`);
+console.log(table(results));
+console.log(`\nsimulation (Character API): ${stats.runs} runs, ${stats.steps.toLocaleString('en-US')} steps (one soak of ${soak.toLocaleString('en-US')}), ${stats.refused} calls refused (NaN/infinite target, negative or non-finite step), ${stats.nan} non-finite, ${stats.overBound} stretch outside its bound (largest stretch ${stats.worstStretch.toFixed(3)}, bound ${stats.bound.toFixed(2)}), in ${simS.toFixed(0)} s`);
+const bad = failures(results);
+for (const f of bad.slice(0, show)) console.log(`  ${f.outcome} (${f.ms.toFixed(0)} ms) [${f.kind}] ${f.label}\n      ${f.message}`);
+for (const f of stats.failures.slice(0, show)) console.log(`  simulation: ${f}`);
+process.exitCode = bad.length || stats.failures.length ? 1 : 0;
