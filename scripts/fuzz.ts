@@ -23,13 +23,13 @@ const stats = newSimStats();
 const r = rng(seed ^ 0x5eed);
 const t1 = performance.now();
 for (let i = 0; i < simRuns; i++) simulationRun(r, 60 + Math.floor(r() * 600), stats);
-if (soak > 0) simulationRun(rng(seed + 7), soak, stats);
+if (soak > 0) simulationRun(rng(seed + 7), soak, stats, true);
 const simS = (performance.now() - t1) / 1000;
 
 console.log(`npm run fuzz -- --cases ${n} --seed ${seed} --sim ${simRuns} --soak ${soak}`);
 console.log(`${results.length} CLI cases in ${cliS.toFixed(0)} s\n`);
 console.log(table(results));
-console.log(`\nsimulation (Character API): ${stats.runs} runs, ${stats.steps.toLocaleString('en-US')} steps (one soak of ${soak.toLocaleString('en-US')}), ${stats.refused} calls refused (NaN/infinite target, negative or non-finite step), ${stats.nan} non-finite, ${stats.overBound} stretch outside its bound (largest stretch ${stats.worstStretch.toFixed(3)}, bound ${stats.bound.toFixed(2)}), in ${simS.toFixed(0)} s`);
+console.log(`\nsimulation (Character API): ${stats.runs} runs, ${stats.steps.toLocaleString('en-US')} steps (one soak of ${soak.toLocaleString('en-US')}), ${stats.refused} calls refused (NaN/infinite target, negative or non-finite step), ${stats.nan} non-finite, ${stats.overBound} stretch outside its bound (largest stretch ${stats.worstStretch.toFixed(3)}, its run's bound ${stats.bound.toFixed(2)}), in ${simS.toFixed(0)} s`);
 const bad = failures(results);
 for (const f of bad.slice(0, show)) console.log(`  ${f.outcome} (${f.ms.toFixed(0)} ms) [${f.kind}] ${f.label}\n      ${f.message}`);
 for (const f of stats.failures.slice(0, show)) console.log(`  simulation: ${f}`);

@@ -43,7 +43,7 @@ export interface CaseResult {
 
 type Rand = () => number;
 
-const JS_TEXT = /Cannot read prop|Cannot set prop|is not a function|is not iterable|is not defined|Maximum call stack|Invalid (typed )?array length|out of bounds|outside the bounds|Offset is outside|Unexpected token|Unexpected end of JSON|Unexpected non-whitespace|in JSON at position|TypeError|RangeError|SyntaxError|ReferenceError|ERR_[A-Z_]+|\bE(NOENT|ACCES|ISDIR|NOTDIR|EXIST):|allocation failed|undefined|\[object Object\]/;
+export const JS_TEXT = /Cannot read prop|Cannot set prop|is not a function|is not iterable|is not defined|Maximum call stack|Invalid (typed )?array length|out of bounds|outside the bounds|Offset is outside|Unexpected token|Unexpected end of JSON|Unexpected non-whitespace|in JSON at position|TypeError|RangeError|SyntaxError|ReferenceError|ERR_[A-Z_]+|\bE(NOENT|ACCES|ISDIR|NOTDIR|EXIST):|allocation failed|undefined|\[object Object\]/;
 
 // ---------------------------------------------------------------------------------------------
 // running the CLI in-process
@@ -75,7 +75,8 @@ function listDir(dir: string): string[] {
 }
 
 /** Every number in the JSON text is finite (JSON.stringify writes NaN and Infinity as null). */
-function jsonFinite(text: string): boolean {
+export function jsonFinite(text: string): boolean {
+  if (text.charCodeAt(0) === 0xfeff) text = text.slice(1);
   if (/\bNaN\b|Infinity/.test(text)) return false;
   const v = JSON.parse(text);
   const stack: unknown[] = [v];
@@ -280,7 +281,7 @@ export function packGlb(json: unknown, bin: Uint8Array | null): Uint8Array {
 type Json = Record<string, any>; // eslint-disable-line @typescript-eslint/no-explicit-any
 
 /** The structural classes of the issue, each one function of (json, random). */
-const GLTF_CLASSES: [string, (j: Json, r: Rand) => void][] = [
+export const GLTF_CLASSES: [string, (j: Json, r: Rand) => void][] = [
   ['node its own child', (j, r) => { const i = Math.floor(r() * j.nodes.length); (j.nodes[i].children ??= []).push(i); }],
   ['ancestor as child', (j, r) => {
     const withKids = j.nodes.map((n: Json, i: number) => [n, i]).filter(([n]: [Json]) => n.children?.length);
@@ -530,13 +531,22 @@ export function flagCase(r: Rand) {
 export interface SimStats { runs: number; steps: number; refused: number; nan: number; overBound: number; worstStretch: number; bound: number; failures: string[] }
 
 /**
- * The largest stretch a limb may show: the IK asks for at most maxStretch;
- * the springs (a damped oscillator per control point, ζ > 0) overshoot a
- * jump of their target by at most the jump itself, so no segment can exceed
- * 1 + 2 (maxStretch - 1), nor go below 1 - (maxStretch - 1) x 2.
+ * The range a segment's stretch can reach, from linear systems theory: each
+ * control point is a damped oscillator (ratio ζ) following a target whose
+ * stretch the IK keeps in [1, S] (S = maxStretch), and the stretch readout is
+ * linear in the control points. With h the oscillator's impulse response
+ * (∫h = 1), x - 1 = ∫ h(τ)(T(t - τ) - 1) dτ is largest when T = S wherever
+ * h > 0 and T = 1 wherever h < 0: 1 + (S - 1) ∫h⁺. For an underdamped
+ * oscillator the areas of h's half-waves shrink by q = exp(-πζ/√(1 - ζ²)),
+ * so ∫h⁺ = 1/(1 - q) and ∫h⁻ = q/(1 - q); for ζ >= 1, q = 0 (no overshoot).
+ * So stretch ∈ [1 - (S - 1) q/(1 - q), 1 + (S - 1)/(1 - q)], for any target
+ * motion whatsoever (toggled every frame, at resonance...). 2% of S - 1 is
+ * allowed for the time discretisation.
  */
-export function stretchBound(maxStretch: number): [number, number] {
-  return [1 - 2 * (maxStretch - 1), 1 + 2 * (maxStretch - 1)];
+export function stretchBound(maxStretch: number, dampingRatio: number): [number, number] {
+  const q = dampingRatio >= 1 ? 0 : Math.exp((-Math.PI * dampingRatio) / Math.sqrt(1 - dampingRatio * dampingRatio));
+  const s = maxStretch - 1, slack = 0.02 * s;
+  return [1 - (s * q) / (1 - q) - slack, 1 + s / (1 - q) + slack];
 }
 
 const SIM_TARGETS = (r: Rand, shoulder: number[], body: number[]): number[] => pick(r, [
@@ -548,13 +558,13 @@ const SIM_TARGETS = (r: Rand, shoulder: number[], body: number[]): number[] => p
 const SIM_STEPS = [0, 1e-9, 1 / 240, 1 / 60, 1 / 30, 0.1, 1, 10, 1e6, -1 / 60, -1, NaN, Infinity];
 
 /** One random run of the character API; `steps` frames. */
-export function simulationRun(r: Rand, steps: number, stats: SimStats): void {
+export function simulationRun(r: Rand, steps: number, stats: SimStats, soak = false): void {
   const model = createBuiltinCharacter();
-  const options = { integrator: pick(r, ['verlet', 'exact'] as const), dampingRatio: pick(r, [0.05, 0.4, 1, 3]), frequency: pick(r, [1, 2.5, 8]), cpuDeform: r() < 0.2 };
+  // a soak runs the skeleton, IK and springs only (the vertices are checked in the short runs)
+  const options = { integrator: pick(r, ['verlet', 'exact'] as const), dampingRatio: pick(r, [0.05, 0.4, 1, 3]), frequency: pick(r, [1, 2.5, 8]), cpuDeform: !soak && r() < 0.2 };
   const ch = new Character(model, BUILTIN_RIG, options);
   const maxStretch = ch.options.maxStretch;
-  const [lo, hi] = stretchBound(maxStretch);
-  stats.bound = hi;
+  const [lo, hi] = stretchBound(maxStretch, ch.options.dampingRatio);
   stats.runs++;
   const limb = Math.floor(r() * ch.limbs.length);
   const rest = restJointPositions(model.skeleton);
@@ -582,8 +592,8 @@ export function simulationRun(r: Rand, steps: number, stats: SimStats): void {
     for (const li of ch.limbs[limb].elastic) {
       const st = ch.lattices[li].currentStretch();
       if (!Number.isFinite(st)) { stats.nan++; stats.failures.push(`stretch ${st} at step ${s} (dt ${dt})`); return; }
-      if (st > stats.worstStretch) stats.worstStretch = st;
-      if (st > hi + 1e-9 || st < lo - 1e-9) { stats.overBound++; stats.failures.push(`stretch ${st} outside [${lo}, ${hi}] at step ${s}`); return; }
+      if (st > stats.worstStretch) { stats.worstStretch = st; stats.bound = hi; }
+      if (st > hi + 1e-9 || st < lo - 1e-9) { stats.overBound++; stats.failures.push(`stretch ${st} outside [${lo.toFixed(3)}, ${hi.toFixed(3)}] (ζ ${ch.options.dampingRatio}, ${options.integrator}) at step ${s}`); return; }
     }
     ch.handPosition(hand, limb);
     if (!Number.isFinite(hand[0] + hand[1] + hand[2])) { stats.nan++; stats.failures.push(`hand not finite at step ${s} (dt ${dt})`); return; }
