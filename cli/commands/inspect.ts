@@ -18,6 +18,7 @@ import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { Character } from '../../src/core/character/index.ts';
+import type { RigWarning } from '../../src/core/rig/check.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
 
@@ -46,12 +47,7 @@ export interface BoneLine {
   position: [number, number, number];
 }
 
-/**
- * One line of lattice information: how many vertices a lattice deforms.
- * ---- LATTICE INFO HOOK -------------------------------------------------------
- * Filled in by `latticeInfo` below; the deformer module (src/core/deformer)
- * is the one that knows how a lattice selects and fits its vertices.
- */
+/** One line of lattice information: how many vertices a lattice deforms, its kind, degree and box. */
 export interface LatticeInfo {
   bone: string;
   /** Vertices the lattice deforms (selected by its rule). */
@@ -61,14 +57,13 @@ export interface LatticeInfo {
 }
 
 /**
- * ---- LATTICE INFO HOOK: to be completed by the deformer module's author. ----
- * Return one `LatticeInfo` per lattice of `rig` (in `rig.lattices` order), or
- * null while this is not wired in; `inspect` prints "not available" then.
+ * One `LatticeInfo` per lattice the character builds (the rig's, then those
+ * added for elastic bones), and the rig checks' warnings, from a Character
+ * built as at run time (its lattices fitted, its vertices selected).
  */
-export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] | null {
-  // Build the character: its lattices are fitted and select their vertices exactly as at run time.
+export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[] } {
   const ch = new Character(model, rig);
-  return ch.lattices.map((l) => {
+  const lattices = ch.lattices.map((l) => {
     const d = l.volume.degree, sz = l.volume.size;
     return {
       bone: l.boneName,
@@ -76,6 +71,7 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] 
       detail: `${l.elastic ? 'elastic' : 'jiggle'}, degree ${d.join('x')} (${(d[0] + 1) * (d[1] + 1) * (d[2] + 1)} control points), box ${Array.from(sz, (v) => v.toPrecision(3)).join(' x ')} (bone space)`,
     };
   });
+  return { lattices, warnings: ch.rigWarnings() };
 }
 
 export interface InspectResult {
@@ -89,7 +85,9 @@ export interface InspectResult {
   rig: RigDesc;
   /** 'auto' (auto-rigged), 'builtin' (the built-in character's rig) or the rig file's path. */
   rigSource: string;
-  lattices: LatticeInfo[] | null;
+  lattices: LatticeInfo[];
+  /** The rig checks' warnings (src/core/rig/check.ts): the rig runs, but something will look wrong. */
+  rigWarnings: RigWarning[];
 }
 
 /** Everything `inspect` prints, as data (the CLI formats it; tests read it). */
@@ -115,6 +113,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     rig = auto.rig;
     rigSource = 'auto';
   }
+  const built = latticeInfo(model, rig);
   return {
     name: model.name,
     source: file ?? 'built-in character',
@@ -125,7 +124,8 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     found: auto.found,
     rig,
     rigSource,
-    lattices: latticeInfo(model, rig),
+    lattices: built.lattices,
+    rigWarnings: built.warnings,
   };
 }
 
@@ -189,8 +189,8 @@ function formatText(r: InspectResult): string {
   }
   out.push('', 'auto-rig found:', ...r.found.map((f) => `  ${f}`));
   out.push('', 'lattices:');
-  if (r.lattices) for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
-  else out.push(`  ${r.rig.lattices.map((l) => l.bone).join(', ') || '(none)'} (vertex counts per lattice: not available yet)`);
+  for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
+  out.push('', 'rig checks:', ...(r.rigWarnings.length ? r.rigWarnings.map((w) => `  - ${w.where}: ${w.message}`) : ['  (no warnings)']));
   const title = r.rigSource === 'auto'
     ? 'suggested rig description (save as rig.json, edit, pass with --rig):'
     : r.rigSource === 'builtin' ? "the built-in character's rig:" : `rig file ${r.rigSource} (checked, defaults filled in):`;

@@ -95,6 +95,29 @@ describe('inspect', () => {
     }
   });
 
+  it('prints the rig checks: a vertex list covering the elbow half of the forearm (issue 12 probe)', async () => {
+    const { Character } = await import('../../src/core/character/index.ts');
+    const { createBuiltinCharacter } = await import('../../src/core/builtin/index.ts');
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const lat = ch.lattices.find((l) => l.boneName === 'forearm.L')!;
+    const half = Array.from(lat.selection.indices).filter((v) => lat.vertexTau(v) < 0.5);
+    const dir = mkdtempSync(join(tmpdir(), 'effd-check-'));
+    try {
+      writeFileSync(join(dir, 'half.json'), JSON.stringify({ bone: 'forearm.L', vertices: half }));
+      const rig = { ...BUILTIN_RIG, lattices: BUILTIN_RIG.lattices.map((l) => (l.bone === 'forearm.L' ? { ...l, selection: { mode: 'list', file: 'half.json' } } : l)) };
+      writeFileSync(join(dir, 'rig.json'), JSON.stringify(rig));
+      const text = await capture(['inspect', '--rig', join(dir, 'rig.json')]);
+      expect(text.code).toBe(0);
+      const i = BUILTIN_RIG.lattices.findIndex((l) => l.bone === 'forearm.L');
+      expect(text.out).toMatch(new RegExp(`rig checks:[\\s\\S]*rig\\.lattices\\[${i}\\]: the ${half.length} selected vertices of the lattice on 'forearm\\.L' do not reach the bone's tail`));
+      const json = JSON.parse((await capture(['inspect', '--rig', join(dir, 'rig.json'), '--json'])).out);
+      expect(json.rigWarnings.map((w: { code: string; where: string }) => `${w.where} ${w.code}`)).toContain(`rig.lattices[${i}] tail-outside-selection`);
+      expect(json.rigWarnings.map((w: { code: string; where: string }) => `${w.where} ${w.code}`)).toContain(`rig.lattices[${i}].selection seam-cut`);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
   it('fails cleanly on bad input', async () => {
     expect((await capture(['inspect', 'a.glb', 'b.glb'])).code).toBe(2);
     expect((await capture(['inspect', '--builtin', 'a.glb'])).code).toBe(2);

@@ -40,6 +40,7 @@ import { Skeleton } from '../skeleton/index.ts';
 import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
 import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
+import { checkRig, type RigWarning, type SeamProbe } from '../rig/check.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
@@ -268,6 +269,30 @@ export class Character {
   }
 
   // ---------------------------------------------------------------- public API
+
+  /**
+   * Warnings about the rig as built (src/core/rig/check.ts): the rig runs,
+   * but something will look wrong. The seam test deforms a probe copy of this
+   * character (same model, rig, options and vertex lists) with each elastic
+   * lattice held at the probe stretch in turn; this character is not touched.
+   */
+  rigWarnings(probeStretch = Math.min(2, this.options.maxStretch)): RigWarning[] {
+    const probes: (SeamProbe | null)[] = this.lattices.map(() => null);
+    if (probeStretch > 1) {
+      const probe = new Character(this.model, this.rig, { ...this.options, cpuDeform: true }, this.vertexLists);
+      const rest = Float32Array.from(probe.positions);
+      probe.lattices.forEach((lat, i) => {
+        if (!lat.elastic) return;
+        lat.setStretchTarget(probeStretch, probe.exponent());
+        lat.snapToTargets();
+        probe.refresh();
+        probes[i] = { rest, stretched: Float32Array.from(probe.positions), lambda: probeStretch, extra: (probeStretch - 1) * probe.worldLength(lat) };
+        lat.setStretchTarget(1, 0);
+        lat.snapToTargets();
+      });
+    }
+    return checkRig({ mesh: this.mesh, vertexCount: this.vertexCount, lattices: this.lattices, limbs: this.limbs, volumePreservation: this.options.volumePreservation, probes });
+  }
 
   /** Sum over lattices of the vertices each deforms (a vertex in two lattices counts twice). */
   get deformedVertexCount(): number {

@@ -72,12 +72,20 @@ export class BoneLattice {
   stretchTarget = 1;
   squash = 0;
   inertia: number;
+  /**
+   * True when the selected vertices alone did not span the bone segment
+   * (joint to tail) and the box was extended to hold it (rig check
+   * 'tail-outside-selection' reports it).
+   */
+  readonly boxExtendedToTail: boolean;
   /** The control points moved in the last stepSprings(). */
   changed = true;
   /** The control points are exactly the rest grid: the map is the identity and deform() can be skipped. */
   atRest = true;
 
   private readonly interp: LatticeInterpolator;
+  private readonly bindPositions: Float32Array; // model.mesh positions (bind space), shared
+  private readonly bindToBone: Float64Array; // the bone's inverse bind matrix (a view)
   private readonly worldView: Float64Array;
   private readonly blended: Float64Array; // interpolated spring state (scratch) // this bone's 16 entries of skeleton.world (a view made once)
   private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
@@ -110,6 +118,8 @@ export class BoneLattice {
     const e0 = this.dir, e1 = vec3.anyPerpendicular(new Float64Array(3), e0), e2 = vec3.cross(new Float64Array(3), e0, e1);
     vec3.normalize(e2, e2);
     const ibm = skeleton.inverseBindMatrices.subarray(bone * 16, bone * 16 + 16);
+    this.bindToBone = ibm;
+    this.bindPositions = mesh.positions;
     const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
     const p = this.tmp;
     const pos = mesh.positions;
@@ -120,6 +130,14 @@ export class BoneLattice {
       const c = [vec3.dot(p, e0), vec3.dot(p, e1), vec3.dot(p, e2)];
       for (let a = 0; a < 3; a++) { if (c[a] < lo[a]) lo[a] = c[a]; if (c[a] > hi[a]) hi[a] = c[a]; }
     }
+    // The box also holds the bone segment, joint (0) to tail (length along e0,
+    // 0 across): the tail's displacement is what carries the children (the
+    // hand), and a box fitted to a partial selection (a vertex list covering
+    // only the elbow half) would leave the tail outside, where the map is the
+    // identity: the stretch would then never reach the hand.
+    this.boxExtendedToTail = hi[0] < this.length || lo[0] > 0 || lo[1] > 0 || hi[1] < 0 || lo[2] > 0 || hi[2] < 0;
+    lo[0] = Math.min(lo[0], 0); hi[0] = Math.max(hi[0], this.length);
+    for (let a = 1; a < 3; a++) { lo[a] = Math.min(lo[a], 0); hi[a] = Math.max(hi[a], 0); }
     const pad = Math.max(setup.padding, 0) * this.length;
     const minSize = 1e-3 * this.length;
     const origin = new Float64Array(3), size = new Float64Array(3);
@@ -154,6 +172,20 @@ export class BoneLattice {
     job.blend = setup.selection.blend;
     job.precision = 'f32';
     job.toVolume = this.toBone;
+  }
+
+  /** Lattice degree per axis (axis 0 along the bone). */
+  get degree(): Readonly<Degree3> {
+    return this.volume.degree;
+  }
+
+  /** Rest position of mesh vertex v along the bone: 0 at the joint, 1 at the tail (not clamped). */
+  vertexTau(v: number): number {
+    const m = this.bindToBone, p = this.bindPositions, x = p[v * 3], y = p[v * 3 + 1], z = p[v * 3 + 2], d = this.dir;
+    const bx = m[0] * x + m[4] * y + m[8] * z + m[12];
+    const by = m[1] * x + m[5] * y + m[9] * z + m[13];
+    const bz = m[2] * x + m[6] * y + m[10] * z + m[14];
+    return (bx * d[0] + by * d[1] + bz * d[2]) / this.length;
   }
 
   /** Number of vertices this lattice deforms. */
