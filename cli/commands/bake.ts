@@ -32,11 +32,12 @@ options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
   --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: the one nearer the target)
+  --limb name          limb to reach with (default: chosen by the target: an arm, a leg near the floor, the neck at face height)
   --hold s             seconds the target is held (default 1.5)
   --duration s         seconds in all (default 4)
   --fps n              frames per second, one animation key per frame (default 60)
   --integrator name    verlet (the paper's) or exact
+  --carry path.json    grab and carry along timed points (see 'simulate --help')
   --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
   --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)

@@ -1,6 +1,7 @@
 import { parseArgs } from 'node:util';
 import { Character } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, type ScenarioOptions } from '../../src/core/character/scenario.ts';
+import { readFileSync } from 'node:fs';
+import { runScenario, SCENARIO_DEFAULTS, validateCarryPath, type CarryPoint, type ScenarioOptions } from '../../src/core/character/scenario.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
@@ -15,11 +16,13 @@ options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description for a glTF model (default: auto-rig)
   --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: the one nearer the target)
+  --limb name          limb to reach with (default: chosen by the target: an arm, a leg near the floor, the neck at face height)
   --hold s             seconds the target is held (default ${SCENARIO_DEFAULTS.hold})
   --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
   --fps n              frames per second (default ${SCENARIO_DEFAULTS.fps})
   --integrator name    verlet (the paper's) or exact
+  --carry path.json    grab and carry: once the hand has the target, carry it along
+                       timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
   --trace out.json     write every frame: time, hand, target, stretch, energy
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
@@ -50,7 +53,20 @@ export const SCENARIO_FLAGS = {
   duration: { type: 'string' },
   fps: { type: 'string' },
   integrator: { type: 'string' },
+  carry: { type: 'string' },
 } as const;
+
+/** Reads a carry path file ({"points": [...]} or a bare array), naming the file and the point at fault. */
+export function readCarryPath(file: string): CarryPoint[] {
+  let text: string;
+  try { text = readFileSync(file, 'utf8'); } catch { throw new ElasticFFDError(file, 'cannot read the carry path file'); }
+  let json: unknown;
+  try { json = JSON.parse(text.replace(/^\uFEFF/, '')); } catch (e) { throw new ElasticFFDError(file, `not valid JSON (${(e as Error).message})`); }
+  const points = Array.isArray(json) ? json : (json as { points?: unknown } | null)?.points;
+  const where = Array.isArray(json) ? file : `${file}: points`;
+  validateCarryPath(points, where);
+  return points;
+}
 
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
   return {
@@ -59,6 +75,7 @@ export function scenarioFromFlags(values: Record<string, string | boolean | unde
     hold: parseNumber(values.hold as string | undefined, '--hold', SCENARIO_DEFAULTS.hold),
     duration: parseNumber(values.duration as string | undefined, '--duration', SCENARIO_DEFAULTS.duration),
     fps: parseNumber(values.fps as string | undefined, '--fps', SCENARIO_DEFAULTS.fps),
+    ...(typeof values.carry === 'string' ? { path: readCarryPath(values.carry) } : {}),
   };
 }
 
@@ -100,8 +117,9 @@ export async function run(args: string[]): Promise<number> {
     const reached = summary.reached
       ? `reached the target (closest ${summary.closest.toPrecision(3)}, at release ${summary.distanceAtRelease.toPrecision(3)})`
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
+    const carried = summary.carryDistance === null ? '' : `; carried it, hand within ${summary.carryDistance.toPrecision(3)} of it`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

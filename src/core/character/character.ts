@@ -119,6 +119,7 @@ export class Character {
   private readonly restPose: Float64Array;
   private readonly latticeOfBone: Int32Array;
   private readonly solvedThisFrame: Uint8Array;
+  private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
   private readonly childrenOf: Int32Array[];
   private readonly vertexLists: Map<string, ArrayLike<number>>;
 
@@ -154,6 +155,7 @@ export class Character {
     this.childrenOf = kids.map((k) => Int32Array.from(k));
     this.latticeOfBone = new Int32Array(sk.count).fill(-1);
     this.solvedThisFrame = new Uint8Array(sk.count);
+    this.savedWeights = new Float64Array(sk.count);
 
     // Limbs
     const shared = new Map<number, number>();
@@ -347,6 +349,25 @@ export class Character {
     vec3.set(l.target, target[0], target[1], target[2]);
     l.reached = false;
     l.settling = false;
+  }
+
+  /**
+   * Moves the goal of a limb that is reaching, without starting the reach
+   * over: `reached` stays as it is (a carried object, a dragged target), and
+   * once reached the IK aims at the new goal at once.
+   * A limb that is not reaching starts to, as with reach().
+   */
+  moveTarget(limb: number | string, target: ArrayLike<number>): void {
+    const i = this.limbIndex(limb);
+    const l = this.limbs[i];
+    if (!l.target) { this.reach(i, target); return; }
+    if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
+      throw new ElasticFFDError('target', `expected three finite numbers, got [${Array.from(target as ArrayLike<number>).join(', ')}]`);
+    }
+    vec3.set(l.target, target[0], target[1], target[2]);
+    // The hand holds what it reached: its IK target follows the object
+    // directly instead of easing toward it (only the springs may lag).
+    if (l.reached) vec3.copy(l.ikTarget, l.target);
   }
 
   /** The limb whose chain root is nearest to `target` (ties: the first). */
@@ -556,6 +577,11 @@ export class Character {
         sk.updateWorld(first, end);
       }
     }
+    // Joints another limb solved this frame (the spine under two reaching
+    // arms) are locked for this solve: turning them would move that limb's
+    // hand off its target after it was placed.
+    const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame, jj = limb.chain.joints;
+    for (let i = 0; i < jj.length; i++) { saved[i] = jw[i]; if (done[jj[i]]) jw[i] = 0; }
     solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
@@ -564,6 +590,7 @@ export class Character {
       sk.updateWorld(first, end);
       solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
     }
+    for (let i = 0; i < jj.length; i++) jw[i] = saved[i];
     limb.residual = this.ccdResult.residual;
     limb.stretchTarget = lambda;
     const j = limb.chain.joints;

@@ -8,12 +8,20 @@
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
 import type { Character } from './character.ts';
+import { chooseLimb } from './reaching.ts';
 
 export interface ScenarioOptions {
-  /** Limb name or index; null picks the limb whose chain root is nearest the target. */
+  /** Limb name or index; null lets `chooseLimb` pick (reaching.ts: arms by default, a leg near the floor, the neck at face height). */
   limb: string | number | null;
-  /** World-space target. */
+  /** World-space target (with a carry `path`: where the object is picked up, the path's first point). */
   target: [number, number, number];
+  /**
+   * Grab and carry: once the hand has reached the target, the object moves
+   * along these timed points (seconds from the start, world space; linear in
+   * between, held at the last) and the hand carries it until release. Absent:
+   * the target stays where it is.
+   */
+  path?: CarryPoint[];
   /** Seconds the target is held before release. */
   hold: number;
   /** Seconds in all. */
@@ -21,6 +29,14 @@ export interface ScenarioOptions {
   /** Frames per second of the run (the springs sub-step at their own fixed step). */
   fps: number;
 }
+
+export interface CarryPoint {
+  time: number;
+  target: [number, number, number];
+}
+
+/** Most points a carry path may have. */
+export const MAX_CARRY_POINTS = 10_000;
 
 export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
 
@@ -46,6 +62,12 @@ export interface ScenarioSummary {
   peakStretch: number;
   /** Peak stretch above the stretch held at release (cartoon overshoot), ratio. */
   overshoot: number;
+  /**
+   * With a carry path: the largest hand-to-object distance from the moment
+   * the hand first reached the object until release (world units); null
+   * without a path or if the hand never reached it.
+   */
+  carryDistance: number | null;
   /** Seconds after release until every elastic segment stays within 1% of its rest length (stretched or compressed); null if it never settles in the run. */
   settleTime: number | null;
   frames: number;
@@ -58,6 +80,37 @@ export function validateScenario(o: ScenarioOptions): void {
   if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
   if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
   if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  if (o.path !== undefined) validateCarryPath(o.path, 'scenario.path');
+}
+
+/** Checks a carry path (times ascending, >= 0, finite targets), naming the point at fault. */
+export function validateCarryPath(path: unknown, where: string): asserts path is CarryPoint[] {
+  if (!Array.isArray(path)) throw new ElasticFFDError(where, `expected an array of {time, target} points, got ${typeof path}`);
+  if (path.length === 0) throw new ElasticFFDError(where, 'expected at least one point');
+  if (path.length > MAX_CARRY_POINTS) throw new ElasticFFDError(where, `expected at most ${MAX_CARRY_POINTS} points, got ${path.length}`);
+  let last = -Infinity;
+  path.forEach((p: unknown, i) => {
+    const at = `${where}[${i}]`;
+    if (p === null || typeof p !== 'object') throw new ElasticFFDError(at, 'expected an object {time, target}');
+    const { time, target } = p as { time: unknown; target: unknown };
+    if (typeof time !== 'number' || !Number.isFinite(time) || time < 0) throw new ElasticFFDError(`${at}.time`, `expected seconds >= 0, got ${JSON.stringify(time)}`);
+    if (time < last) throw new ElasticFFDError(`${at}.time`, `expected times in ascending order, got ${time} after ${last}`);
+    last = time;
+    if (!Array.isArray(target) || target.length !== 3 || target.some((v) => typeof v !== 'number' || !Number.isFinite(v) || Math.abs(v) > 1e9)) {
+      throw new ElasticFFDError(`${at}.target`, `expected three finite numbers [x, y, z], got ${JSON.stringify(target)}`);
+    }
+  });
+}
+
+/** out = the carry path's point at time t (linear between points, clamped at both ends). */
+export function carryPointAt(out: [number, number, number], path: readonly CarryPoint[], t: number): [number, number, number] {
+  let k = 0;
+  while (k + 1 < path.length && path[k + 1].time <= t) k++;
+  const a = path[k], b = path[Math.min(k + 1, path.length - 1)];
+  const span = b.time - a.time;
+  const f = span > 0 ? Math.min(1, Math.max(0, (t - a.time) / span)) : 0;
+  for (let i = 0; i < 3; i++) out[i] = a.target[i] + f * (b.target[i] - a.target[i]);
+  return out;
 }
 
 /**
@@ -71,7 +124,7 @@ export function runScenario(
   onFrame?: (frame: ScenarioFrame, index: number) => void,
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
-  const limb = options.limb === null ? character.nearestLimb(options.target) : character.limbIndex(options.limb);
+  const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
   if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
@@ -79,7 +132,11 @@ export function runScenario(
   const releaseFrame = Math.round(options.hold * options.fps);
   const frames: ScenarioFrame[] = [];
   const hand = new Float64Array(3);
-  const tgt = options.target;
+  const path = options.path ?? null;
+  // the object: where it stands until the hand has it, then carried along the path
+  const tgt: [number, number, number] = [options.target[0], options.target[1], options.target[2]];
+  let grabbed = -1; // frame the hand first reached the object, -1 before
+  let carryDistance = 0;
   const tolerance = character.options.reachedTolerance * L.restReachLength;
 
   const record = (time: number, held: boolean): ScenarioFrame => {
@@ -103,8 +160,16 @@ export function runScenario(
   onFrame?.(f0, 0);
   for (let i = 1; i <= n; i++) {
     if (i === releaseFrame + 1 || (releaseFrame === 0 && i === 1)) character.reach(limb, null);
+    if (path && grabbed >= 0 && i <= releaseFrame) {
+      carryPointAt(tgt, path, i * dt);
+      character.moveTarget(limb, tgt);
+    }
     character.update(dt);
     const f = record(i * dt, i <= releaseFrame);
+    if (path && i <= releaseFrame) {
+      if (grabbed < 0 && f.distance <= tolerance) grabbed = i;
+      if (grabbed >= 0) carryDistance = Math.max(carryDistance, f.distance);
+    }
     onFrame?.(f, i);
   }
 
@@ -137,6 +202,7 @@ export function runScenario(
       distanceAtRelease: atRelease,
       peakStretch: peak,
       overshoot: Math.max(0, peak - stretchAtRelease),
+      carryDistance: path && grabbed >= 0 ? carryDistance : null,
       settleTime,
       frames: frames.length,
     },
