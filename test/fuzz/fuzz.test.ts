@@ -24,9 +24,9 @@ describe('fuzz harness: its judges see a planted violation', () => {
 });
 
 describe('fuzz sample (seeded)', () => {
-  it('250 CLI cases: every one accepted with finite output or refused cleanly, in under a second', { timeout: 120_000 }, async () => {
+  it('250 CLI cases: every one accepted with finite output or refused cleanly', { timeout: 120_000 }, async () => {
     const results = await runFuzz(250, 15);
-    const bad = failures(results);
+    const bad = failures(results, { timed: false }); // refusal times: npm run fuzz (no timed tests)
     if (bad.length) console.log(table(results), '\n', bad.slice(0, 10));
     expect(bad.map((b) => `${b.outcome} ${b.ms.toFixed(0)} ms [${b.kind}] ${b.label}: ${b.message}`)).toEqual([]);
     if (HAVE_MODELS) expect(results.filter((r) => r.kind.startsWith('shared models')).map((r) => r.outcome)).toEqual(Array(7).fill('accepted'));

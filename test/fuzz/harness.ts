@@ -633,8 +633,9 @@ export function table(results: CaseResult[]): string {
 }
 
 /** The cases that count against the issue's promise. */
-export function failures(results: CaseResult[]): CaseResult[] {
-  return results.filter((r) => !['accepted', 'refused'].includes(r.outcome) || (r.outcome !== 'accepted' && r.ms > 1000));
+export function failures(results: CaseResult[], opts: { timed?: boolean } = {}): CaseResult[] {
+  const timed = opts.timed ?? true;
+  return results.filter((r) => !['accepted', 'refused'].includes(r.outcome) || (timed && r.outcome !== 'accepted' && r.ms > 1000));
 }
 
 /** Runs `n` CLI cases (seeded), in the issue's proportions; `onCase` sees each result. */
