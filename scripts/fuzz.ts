@@ -5,9 +5,11 @@
  * deform, rig and vertex-list files through inspect and simulate, flags),
  * run in-process (test/fuzz/harness.ts), then the simulation side through the
  * Character API. Prints the table (docs/gltf.md shows one) and every case that
- * breaks the promise; exits 1 if there is any.
+ * breaks the promise; exits 1 if there is any. A case that runs past 30 s is
+ * a hang: a watchdog thread prints it and kills the run.
  */
 import { parseArgs } from 'node:util';
+import { Worker } from 'node:worker_threads';
 import { failures, newSimStats, runFuzz, simulationRun, table } from '../test/fuzz/harness.ts';
 import { rng } from '../test/helpers/random.ts';
 
@@ -16,14 +18,41 @@ const n = Number(values.cases ?? 1000), seed = Number(values.seed ?? 1), soak = 
 for (const [k, v] of Object.entries({ cases: n, seed, soak, sim: simRuns, show })) {
   if (!Number.isInteger(v) || v < 0) { console.error(`fuzz: --${k} expects an integer >= 0, got ${v}`); process.exit(2); }
 }
+// Hang watchdog: the cases run in this thread, so a case that never returns cannot be timed out
+// from here. A worker watches a heartbeat; after 30 s without one it prints the case and kills
+// the run (a hang is a failure of the promise, reported with the input that caused it).
+const beat = new Int32Array(new SharedArrayBuffer(4));
+const label = new Uint8Array(new SharedArrayBuffer(1024));
+const watchdog = new Worker(`
+  const { workerData } = require('node:worker_threads');
+  const fs = require('node:fs');
+  const beat = new Int32Array(workerData.beat), label = new Uint8Array(workerData.label);
+  let last = -1, since = Date.now();
+  setInterval(() => {
+    const b = Atomics.load(beat, 0);
+    if (b !== last) { last = b; since = Date.now(); return; }
+    if (Date.now() - since > 30000) {
+      const end = label.indexOf(0);
+      fs.writeSync(2, 'fuzz: HANG > 30 s in case ' + b + ': ' + Buffer.from(label.subarray(0, end < 0 ? label.length : end)).toString() + '\\n');
+      process.kill(process.pid, 'SIGKILL');
+    }
+  }, 1000);
+`, { eval: true, workerData: { beat: beat.buffer, label: label.buffer } });
+watchdog.unref();
+const enc = new TextEncoder();
+const onStart = (text: string) => {
+  label.fill(0);
+  enc.encodeInto(text.slice(0, 1000), label);
+  Atomics.add(beat, 0, 1);
+};
 const t0 = performance.now();
-const results = await runFuzz(n, seed, (_r, i) => { if (i % 500 === 0) process.stderr.write(`  ${i} cases, ${((performance.now() - t0) / 1000).toFixed(0)} s\n`); });
+const results = await runFuzz(n, seed, (_r, i) => { if (i % 500 === 0) process.stderr.write(`  ${i} cases, ${((performance.now() - t0) / 1000).toFixed(0)} s\n`); }, onStart);
 const cliS = (performance.now() - t0) / 1000;
 const stats = newSimStats();
 const r = rng(seed ^ 0x5eed);
 const t1 = performance.now();
-for (let i = 0; i < simRuns; i++) simulationRun(r, 60 + Math.floor(r() * 600), stats);
-if (soak > 0) simulationRun(rng(seed + 7), soak, stats, true);
+for (let i = 0; i < simRuns; i++) { onStart(`simulation run ${i}`); simulationRun(r, 60 + Math.floor(r() * 600), stats); }
+if (soak > 0) { onStart(`soak of ${soak} steps`); simulationRun(rng(seed + 7), soak, stats, true, onStart); }
 const simS = (performance.now() - t1) / 1000;
 
 console.log(`npm run fuzz -- --cases ${n} --seed ${seed} --sim ${simRuns} --soak ${soak}`);

@@ -558,7 +558,7 @@ const SIM_TARGETS = (r: Rand, shoulder: number[], body: number[]): number[] => p
 const SIM_STEPS = [0, 1e-9, 1 / 240, 1 / 60, 1 / 30, 0.1, 1, 10, 1e6, -1 / 60, -1, NaN, Infinity];
 
 /** One random run of the character API; `steps` frames. */
-export function simulationRun(r: Rand, steps: number, stats: SimStats, soak = false): void {
+export function simulationRun(r: Rand, steps: number, stats: SimStats, soak = false, heartbeat?: (label: string) => void): void {
   const model = createBuiltinCharacter();
   // a soak runs the skeleton, IK and springs only (the vertices are checked in the short runs)
   const options = { integrator: pick(r, ['verlet', 'exact'] as const), dampingRatio: pick(r, [0.05, 0.4, 1, 3]), frequency: pick(r, [1, 2.5, 8]), cpuDeform: !soak && r() < 0.2 };
@@ -574,6 +574,7 @@ export function simulationRun(r: Rand, steps: number, stats: SimStats, soak = fa
   const toggle = r() < 0.4;
   const hand = new Float64Array(3);
   for (let s = 0; s < steps; s++) {
+    if (heartbeat && s % 10_000 === 0) heartbeat(`soak step ${s}`);
     try {
       if (toggle) ch.reach(limb, s % 2 ? null : SIM_TARGETS(r, shoulder, body));
       else if (r() < 0.02) ch.reach(limb, r() < 0.3 ? null : SIM_TARGETS(r, shoulder, body));
@@ -639,26 +640,27 @@ export function failures(results: CaseResult[], opts: { timed?: boolean } = {}):
 }
 
 /** Runs `n` CLI cases (seeded), in the issue's proportions; `onCase` sees each result. */
-export async function runFuzz(n: number, seed: number, onCase?: (r: CaseResult, i: number) => void): Promise<CaseResult[]> {
+export async function runFuzz(n: number, seed: number, onCase?: (r: CaseResult, i: number) => void, onStart?: (label: string) => void): Promise<CaseResult[]> {
   const r = rng(seed);
   const root = mkdtempSync(join(tmpdir(), 'elastic-ffd-fuzz-'));
   const results: CaseResult[] = [];
   const push = (res: CaseResult) => { results.push(res); onCase?.(res, results.length); };
+  const runOne = (c: Parameters<typeof runCase>[0]) => { onStart?.(`[${c.kind}] ${c.label}`); return runCase(c, root); };
   try {
     const haveModels = loadModels().length > 0;
-    if (haveModels) for (const c of validModelCases()) push(await runCase(c, root));
+    if (haveModels) for (const c of validModelCases()) push(await runOne(c));
     let bakes = 0;
     for (let i = 0; i < n; i++) {
       const x = r();
       if (x < 0.35 && haveModels) {
         const c = gltfCase(r);
-        const res = await runCase(c, root);
+        const res = await runOne(c);
         push(res);
         // a share of the accepted mutants of the small models is baked as well
-        if (res.outcome === 'accepted' && !/BrainStem|Robot|Cesium/.test(c.model) && (bakes < 8 || r() < 0.25)) { bakes++; push(await runCase(bakeCaseFrom(c), root)); }
-      } else if (x < 0.68) push(await runCase(deformCase(r), root));
-      else if (x < 0.97) push(await runCase(rigCase(r), root));
-      else push(await runCase(flagCase(r), root));
+        if (res.outcome === 'accepted' && !/BrainStem|Robot|Cesium/.test(c.model) && (bakes < 8 || r() < 0.25)) { bakes++; push(await runOne(bakeCaseFrom(c))); }
+      } else if (x < 0.68) push(await runOne(deformCase(r)));
+      else if (x < 0.97) push(await runOne(rigCase(r)));
+      else push(await runOne(flagCase(r)));
     }
   } finally {
     rmSync(root, { recursive: true, force: true });
