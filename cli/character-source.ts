@@ -3,6 +3,7 @@
  * file, with a rig file (`--rig`) or auto-rigging. Shared by simulate, bake
  * and inspect so they all read a model the same way.
  */
+import { basename, extname } from 'node:path';
 import { createBuiltinCharacter, BUILTIN_RIG } from '../src/core/builtin/index.ts';
 import type { Document } from '@gltf-transform/core';
 import type { CharacterModel } from '../src/core/model.ts';
@@ -37,4 +38,19 @@ export async function loadCharacterSource(file: string | null, rigFile: string |
   }
   const { loadGltfCharacter } = await import('../src/io/load-character.ts');
   return loadGltfCharacter(file, rigFile, undefined, maxVertices === undefined ? {} : { maxVertices });
+}
+
+/**
+ * The core names a loaded model by its name (the file's base name, e.g.
+ * `robot: skeleton bone 3 ...`); on the command line the message should name
+ * the file the user gave. Returns the message with the model name replaced
+ * by the path of the .glb/.gltf argument it came from (unchanged otherwise).
+ */
+export function messageNamingFile(message: string, args: readonly string[]): string {
+  for (const a of args) {
+    if (a.startsWith('-') || !/\.(glb|gltf)$/i.test(a)) continue;
+    const name = basename(a, extname(a));
+    if (message.startsWith(`${name}: `) || message.startsWith(`${name} `)) return `${a}: ${message.slice(name.length + (message[name.length] === ':' ? 2 : 1))}`;
+  }
+  return message;
 }

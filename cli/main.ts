@@ -4,6 +4,7 @@
  * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
  */
 import { ElasticFFDError } from '../src/core/errors.ts';
+import { messageNamingFile } from './character-source.ts';
 
 const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {
   deform: { summary: 'deform a point set or mesh (JSON, OBJ, PLY) with a lattice file', load: () => import('./commands/deform.ts') },
@@ -56,7 +57,7 @@ export async function main(argv: string[]): Promise<number> {
     return await mod.run(rest);
   } catch (err) {
     if (err instanceof ElasticFFDError || (err instanceof Error && (err as NodeJS.ErrnoException).code)) {
-      console.error(`elastic-ffd ${name}: ${err.message}`);
+      console.error(`elastic-ffd ${name}: ${messageNamingFile(err.message, rest)}`);
       return 1;
     }
     // Anything else is a bug of elastic-ffd, not a fault of the input: say so, name the input, ask for

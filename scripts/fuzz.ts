@@ -60,6 +60,6 @@ console.log(`${results.length} CLI cases in ${cliS.toFixed(0)} s\n`);
 console.log(table(results));
 console.log(`\nsimulation (Character API): ${stats.runs} runs, ${stats.steps.toLocaleString('en-US')} steps (one soak of ${soak.toLocaleString('en-US')}), ${stats.refused} calls refused (NaN/infinite target, negative or non-finite step), ${stats.nan} non-finite, ${stats.overBound} stretch outside its bound (largest stretch ${stats.worstStretch.toFixed(3)}, its run's bound ${stats.bound.toFixed(2)}), in ${simS.toFixed(0)} s`);
 const bad = failures(results);
-for (const f of bad.slice(0, show)) console.log(`  ${f.outcome} (${f.ms.toFixed(0)} ms) [${f.kind}] ${f.label}\n      ${f.message}`);
+for (const f of bad.slice(0, show)) console.log(`  ${f.outcome} (${f.ms.toFixed(0)} ms${f.retimedMs === undefined ? '' : `, ${f.retimedMs.toFixed(0)} ms alone`}) [${f.kind}] ${f.label}\n      ${f.message}`);
 for (const f of stats.failures.slice(0, show)) console.log(`  simulation: ${f}`);
 process.exitCode = bad.length || stats.failures.length ? 1 : 0;

@@ -23,6 +23,7 @@ import { Accessor, Document, NodeIO, Primitive } from '@gltf-transform/core';
 import type { ILogger } from '@gltf-transform/core';
 import { ElasticFFDError, assertFiniteArray } from '../core/errors.ts';
 import type { CharacterModel } from '../core/model.ts';
+import { Skeleton } from '../core/skeleton/skeleton.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import { buildCharacterModel } from '../core/scene/model-builder.ts';
 import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
@@ -43,8 +44,17 @@ export interface GltfLoadResult {
 /** Reads and converts a skinned glTF file. Throws `ElasticFFDError` naming the file (and accessor/node) on bad input. */
 export async function loadGltf(path: string, limits: Partial<GltfLimits> = {}): Promise<GltfLoadResult> {
   const { document, warnings } = await readGltfDocument(path, limits);
-  const { model, report } = modelFromDocument(document, path, { warnings });
-  return { model, report, document };
+  try {
+    const { model, report } = modelFromDocument(document, path, { warnings });
+    new Skeleton(model.skeleton, `${path}: skeleton`); // its checks (invertible matrices, order) name the file
+    return { model, report, document };
+  } catch (err) {
+    // the core's checks (skeleton, skin) name the model, not the file: put the file in front
+    if (err instanceof ElasticFFDError && !err.where.startsWith(path)) {
+      throw new ElasticFFDError(err.where ? `${path}: ${err.where}` : path, err.where ? err.message.slice(err.where.length + 2) : err.message);
+    }
+    throw err;
+  }
 }
 
 /**
@@ -136,7 +146,7 @@ function checkGltfJson(json: unknown, file: string): void {
   const asset = (json as GltfJson).asset;
   if (!asset || typeof asset !== 'object') throw new ElasticFFDError(file, "not a glTF file: no 'asset' object (glTF requires asset.version)");
   if (typeof asset.version !== 'string' || !/^2\.\d+$/.test(asset.version)) {
-    throw new ElasticFFDError(`${file}: asset.version`, `expected glTF "2.x", got ${JSON.stringify(asset.version)}`);
+    throw new ElasticFFDError(`${file}: asset.version`, `expected glTF "2.x", got ${asset.version === undefined ? 'nothing' : JSON.stringify(asset.version)}`);
   }
   for (const key of ['buffers', 'images'] as const) {
     const a = (json as Record<string, unknown>)[key];
