@@ -5,11 +5,15 @@
  * three.js views, the clickable objects, and the frame loop.
  *
  * Interaction. A click (pointer moved < 5 CSS px between down and up; more is
- * an orbit drag) on an object sends the nearer arm (by chain-root distance) to
- * it; when the hand arrives the arm holds it: the object stays where it is and
- * the hand stays on it (it glows). Clicking the same object again, or the
- * ground, releases it and the arm springs back. With nothing held, a click on
- * the ground sends the nearer arm toward that point of the ground.
+ * an orbit drag) on an object sends a limb to it: the one `chooseLimb` picks
+ * (src/core/character/reaching.ts: an arm by default, a leg for an object near
+ * the floor, the head at face height; `limbChoice` forces a role); a
+ * shift-click, or an object marked large, sends both arms, each hand to its
+ * side of it. When the hand arrives it grabs the object (grab.ts): the object
+ * rides on the hand, and dragging it moves the arm's goal (the elastic arm
+ * follows). Clicking the same object again, or the ground, releases it: the
+ * arm springs back and the object goes home to its stand. With nothing held,
+ * a click on the ground sends a limb toward that point of the ground.
  *
  * Time. Each frame passes the real frame time (capped at MAX_FRAME_DT, so a
  * tab coming back from the background does not jump; the core also clamps and
@@ -30,17 +34,20 @@
  * and says why through `onNotice`.
  */
 import * as THREE from 'three';
-import { Character } from '../src/core/character/index.ts';
+import { Character, chooseLimb, limbRole, twoHandGrip, type LimbRole } from '../src/core/character/index.ts';
 import { CharacterMesh } from '../src/three/character-mesh.ts';
 import { GPUCharacterMesh } from '../src/three/gpu/gpu-character-mesh.ts';
 import { LatticeHelper } from '../src/three/lattice-helper.ts';
 import { BoneHelper } from '../src/three/skeleton-helper.ts';
 import { TargetHelper } from '../src/three/target-helper.ts';
-import { placeObjects, type ArmReach } from './objects.ts';
+import { largeObject, placeObjects, type ArmReach } from './objects.ts';
 import { armReach, findArms } from './arms.ts';
 import { createSceneObject, disposeSceneObject, styleSceneObject, type SceneObject } from './scene-objects.ts';
 import type { Stage } from './stage.ts';
 import { MAX_FRAME_DT } from './params.ts';
+import { Grabber } from './grab.ts';
+import type { RigEditor } from './editor.ts';
+import type { RigDesc } from '../src/core/rig/types.ts';
 import type { Overlay, OverlayStats } from './overlay.ts';
 
 export interface DisplayOptions {
@@ -118,6 +125,12 @@ export class ElasticApp {
   source: CharacterSource = { vertexLists: new Map(), file: null };
   /** The last target clicked (object or ground point) and its limb; null before the first click on this character. */
   scenario: ClickedTarget | null = null;
+  /** Which limb a click sends: 'auto' (chooseLimb's rules) or a role the character has (the panel's "reach with"). */
+  limbChoice: LimbRole | 'auto' = 'auto';
+  /** The rig editor (editor.ts), when the panel is shown. */
+  editor: RigEditor | null = null;
+  /** Objects in a hand, dragging them, sending them home (grab.ts). */
+  readonly grabber = new Grabber();
   /** Called after a new character is installed (the panel rebuilds its lattice controls). */
   onCharacterChanged: (() => void) | null = null;
 
@@ -200,14 +213,31 @@ export class ElasticApp {
     this.focusLimb = this.arms[0] ?? 0;
     this.placeObjects();
     this.unsubscribe.push(
-      character.on('reached', (limb) => {
-        for (const o of this.objects) if (o.limb === limb) o.held = true;
-      }),
+      character.on('reached', (limb) => this.grabber.reached(character, this.objects, limb)),
     );
     this.overlay.maxStretch = character.options.maxStretch;
     this.overlay.maxDistance = this.arms.length ? character.maxReach(this.arms[0]) : this.height;
     if (this.display.gpu) this.setRenderPath('gpu');
     this.onCharacterChanged?.();
+  }
+
+  /**
+   * Rebuilds the current character with another rig (the rig editor's live
+   * preview): same model, materials, file and options; the rig's own
+   * dynamics override the options they name. Throws (the old character stays)
+   * when the core refuses the rig.
+   */
+  replaceRig(rig: RigDesc): void {
+    const c = this.character;
+    const d = rig.dynamics ?? {};
+    const options = { ...c.options };
+    if (d.maxStretch !== undefined) options.maxStretch = d.maxStretch;
+    if (d.frequency !== undefined) options.frequency = d.frequency;
+    if (d.dampingRatio !== undefined) options.dampingRatio = d.dampingRatio;
+    if (d.integrator !== undefined) options.integrator = d.integrator;
+    const next = new Character(c.model, rig, { ...options, cpuDeform: true }, this.source.vertexLists);
+    next.moveBy(c.skeleton.rootMatrix[12] - next.skeleton.rootMatrix[12], c.skeleton.rootMatrix[13] - next.skeleton.rootMatrix[13], c.skeleton.rootMatrix[14] - next.skeleton.rootMatrix[14]);
+    this.setCharacter(next, this.characterName, this.materials, this.source);
   }
 
   /**
@@ -294,13 +324,15 @@ export class ElasticApp {
   placeObjects(): void {
     for (const o of this.objects) disposeSceneObject(o);
     this.objects = [];
+    this.grabber.clear();
     // Reaches scale with the current maximum stretch (the panel may change it).
     const ms = this.character.options.maxStretch;
     const reaches = this.reaches.slice(0, 2).map((r) => {
       const el = r.maxStretch > 1 ? (r.maxReach - r.restReach) / (r.maxStretch - 1) : 0;
       return { ...r, maxStretch: ms, maxReach: r.restReach + (ms - 1) * el };
     });
-    for (const spec of placeObjects(reaches, this.height, this.groundY)) {
+    const ball = largeObject(reaches, this.height, this.groundY);
+    for (const spec of [...placeObjects(reaches, this.height, this.groundY), ...(ball ? [ball] : [])]) {
       const o = createSceneObject(spec, this.stage, this.groundY);
       this.objects.push(o);
       this.stage.scene.add(o.group);
@@ -327,8 +359,14 @@ export class ElasticApp {
     this.character.limbs.forEach((l, i) => {
       if (l.target) this.character.reach(i, null);
     });
-    for (const o of this.objects) { o.limb = -1; o.held = false; }
+    for (const o of this.objects) this.letGo(o);
     this.groundTargets.fill(null);
+  }
+
+  /** The object is no longer reached for or held; a held one goes home to its stand. */
+  private letGo(o: SceneObject): void {
+    if (o.limbs.length) this.grabber.release(o);
+    o.limb = -1; o.limbs = []; o.held = false;
   }
 
   /** The arm nearest to a point: distance from its own shoulder (rest pose; see arms.ts). */
@@ -343,25 +381,74 @@ export class ElasticApp {
 
   private releaseLimb(limb: number): void {
     this.character.reach(limb, null);
-    for (const o of this.objects) if (o.limb === limb) { o.limb = -1; o.held = false; }
+    for (const o of this.objects) {
+      if (!o.limbs.includes(limb)) continue;
+      for (const l of o.limbs) if (l !== limb) this.character.reach(l, null); // a two-hand grip lets go with both
+      this.letGo(o);
+    }
     this.groundTargets[limb] = null;
   }
 
-  /** Sends the nearer arm to an object, or releases it if it is already the target. */
-  clickObject(o: SceneObject): void {
-    if (o.limb >= 0) {
-      this.releaseLimb(o.limb);
+  /** The limb a click on `p` sends (see limbChoice). */
+  limbFor(p: ArrayLike<number>): number {
+    const prefer = this.limbChoice !== 'auto' && this.character.limbs.some((l) => limbRole(l.name) === this.limbChoice) ? this.limbChoice : 'auto';
+    const limb = chooseLimb(this.character, p, { prefer });
+    return limb >= 0 ? limb : this.nearestArm(p);
+  }
+
+  /**
+   * Sends a limb to an object (both arms when `both`, or when the object is
+   * marked large), or releases it if it is already the target.
+   */
+  clickObject(o: SceneObject, both = false): void {
+    if (o.limbs.length) {
+      this.releaseLimb(o.limbs[0]);
       return;
     }
-    const limb = this.nearestArm(o.spec.position);
-    // The arm lets go of what it held and goes straight for the new object.
-    for (const other of this.objects) if (other.limb === limb) { other.limb = -1; other.held = false; }
-    o.limb = limb;
+    const grip = both || o.spec.large ? twoHandGrip(this.character, o.spec.position, 0.8 * o.spec.radius) : null;
+    const limbs = grip ? grip.limbs : [this.limbFor(o.spec.position)];
+    // The limbs let go of what they held and go straight for the new object.
+    for (const other of this.objects) if (other.limbs.some((l) => limbs.includes(l))) this.releaseLimb(other.limbs.find((l) => limbs.includes(l))!);
+    o.limbs = limbs.slice();
+    o.limb = limbs[0];
     o.held = false;
-    this.groundTargets[limb] = null;
-    this.character.reach(limb, o.spec.position);
-    this.focusLimb = limb;
-    this.scenario = { target: [...o.spec.position], limb, what: o.spec.name };
+    limbs.forEach((limb, k) => {
+      this.groundTargets[limb] = null;
+      this.character.reach(limb, grip ? grip.targets[k] : o.spec.position);
+    });
+    this.focusLimb = limbs[0];
+    this.scenario = { target: grip ? [...grip.targets[0]] : [...o.spec.position], limb: limbs[0], what: o.spec.name };
+  }
+
+  /** The object under the pointer (client CSS px), or null. */
+  objectAt(clientX: number, clientY: number): SceneObject | null {
+    this.pointerRay(clientX, clientY);
+    const hits = this.raycaster.intersectObjects(this.objects.map((o) => o.group), true);
+    for (const h of hits) {
+      let n: THREE.Object3D | null = h.object;
+      while (n && n.userData.objectName === undefined) n = n.parent;
+      const o = n ? this.objects.find((x) => x.spec.name === n!.userData.objectName) : undefined;
+      if (o) return o;
+    }
+    return null;
+  }
+
+  /** Starts dragging the held object under the pointer (its arm follows); false when there is none. */
+  startDrag(clientX: number, clientY: number): boolean {
+    const o = this.objectAt(clientX, clientY);
+    if (!o || !this.grabber.holds(o)) return false;
+    return this.grabber.startDrag(o, this.character, this.stage.camera, this.ndc.x, this.ndc.y);
+  }
+
+  dragTo(clientX: number, clientY: number): void {
+    this.pointerRay(clientX, clientY);
+    this.grabber.dragTo(this.character, this.stage.camera, this.ndc.x, this.ndc.y);
+  }
+
+  private pointerRay(clientX: number, clientY: number): void {
+    const rect = this.stage.renderer.domElement.getBoundingClientRect();
+    this.ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(this.ndc, this.stage.camera);
   }
 
   clickGround(point: THREE.Vector3): void {
@@ -370,28 +457,19 @@ export class ElasticApp {
       return;
     }
     const p: Vec3 = [point.x, this.groundY + 0.03 * this.height, point.z];
-    const limb = this.nearestArm(p);
+    const limb = this.limbFor(p);
     this.groundTargets[limb] = p;
     this.character.reach(limb, p);
     this.focusLimb = limb;
     this.scenario = { target: [...p], limb, what: 'ground' };
   }
 
-  /** Handles a click at client (CSS px) coordinates: picks an object, else the ground. */
-  clickAt(clientX: number, clientY: number): string {
-    const el = this.stage.renderer.domElement;
-    const rect = el.getBoundingClientRect();
-    this.ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
-    this.raycaster.setFromCamera(this.ndc, this.stage.camera);
-    const hits = this.raycaster.intersectObjects(this.objects.map((o) => o.group), true);
-    for (const h of hits) {
-      let n: THREE.Object3D | null = h.object;
-      while (n && n.userData.objectName === undefined) n = n.parent;
-      const o = n ? this.objects.find((x) => x.spec.name === n!.userData.objectName) : undefined;
-      if (o) {
-        this.clickObject(o);
-        return o.spec.name;
-      }
+  /** Handles a click at client (CSS px) coordinates: picks an object (both arms with `both`), else the ground. */
+  clickAt(clientX: number, clientY: number, both = false): string {
+    const o = this.objectAt(clientX, clientY);
+    if (o) {
+      this.clickObject(o, both);
+      return o.spec.name;
     }
     const g = this.raycaster.intersectObject(this.stage.ground, false)[0];
     if (g) {
@@ -416,6 +494,7 @@ export class ElasticApp {
       c.update(dt);
       const t1 = performance.now();
       this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
+      this.grabber.frame(c, dt * c.options.timeScale);
     }
     if (this.view instanceof GPUCharacterMesh) {
       try {
@@ -426,6 +505,7 @@ export class ElasticApp {
       }
     }
     if (this.view instanceof CharacterMesh) this.view.sync();
+    this.editor?.frame();
     if (this.latticeHelper.visible) this.latticeHelper.update();
     if (this.boneHelper.visible) this.boneHelper.update();
     if (this.targetHelper.object.visible) this.targetHelper.update();

@@ -6,6 +6,7 @@
 import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
+import type { EditorState } from './editor.ts';
 
 type V3 = [number, number, number];
 
@@ -30,12 +31,17 @@ export interface LimbState {
 export interface ObjectState {
   name: string;
   kind: 'near' | 'stretch' | 'beyond';
+  /** Its stand: where it is placed, what a click reaches for, where it goes back to. */
   position: V3;
+  /** Where it is drawn now: on the hand(s) while held, on its way home after a release. */
+  current: V3;
   /** Centre on screen, CSS pixels in the viewport (NaN when behind the camera). */
   screen: [number, number];
   radius: number;
-  /** Name of the limb reaching for it or holding it, or null. */
+  /** Name of the limb reaching for it or holding it, or null (the first of `limbs`). */
   targetedBy: string | null;
+  /** Every limb reaching for it or holding it (two for a two-hand grip). */
+  limbs: string[];
   /** True once the hand got there (and holds it). */
   held: boolean;
   /** Stretch a straight arm from the shoulder would need (placement plan). */
@@ -76,11 +82,17 @@ export interface AppState {
   message: { text: string; kind: string | null } | null;
   /** The last bake of the panel's "download scenario as .glb" (a copy), or null before the first. */
   lastBake: BakeState | null;
+  /** The rig editor (editor.ts), or null without the panel. */
+  editor: EditorState | null;
+  /** Which limb a click sends ('auto' or a role). */
+  limbChoice: string;
 }
 
 export interface Inspector {
   readonly version: 1;
   state(): AppState;
+  /** Screen position (CSS px, viewport) of a world point; NaN when behind the camera. Reads only. */
+  screenOf(p: [number, number, number]): [number, number];
 }
 
 const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
@@ -90,6 +102,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
   const root = new Float64Array(3);
   return Object.freeze({
     version: 1 as const,
+    screenOf: (p: [number, number, number]) => app.screenOf(p),
     state(): AppState {
       const c = app.character;
       if (!c) {
@@ -98,7 +111,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
-          lastBake: baker?.snapshot() ?? null,
+          lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice,
         };
       }
       const info = app.stage.renderer.info.render;
@@ -134,9 +147,11 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           name: o.spec.name,
           kind: o.spec.kind,
           position: [...o.spec.position],
-          screen: app.screenOf(o.spec.position),
+          current: [o.body.position.x, o.body.position.y, o.body.position.z],
+          screen: app.screenOf([o.body.position.x, o.body.position.y, o.body.position.z]),
           radius: o.spec.radius,
           targetedBy: o.limb >= 0 ? c.limbs[o.limb].name : null,
+          limbs: o.limbs.map((l) => c.limbs[l].name),
           held: o.held,
           plannedStretch: o.spec.plannedStretch,
         })),
@@ -145,6 +160,8 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,
+        editor: app.editor?.state() ?? null,
+        limbChoice: app.limbChoice,
       };
     },
   });

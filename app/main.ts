@@ -13,6 +13,7 @@ import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
 import { parseParams } from './params.ts';
 import { createStage } from './stage.ts';
+import { RigEditor } from './editor.ts';
 
 declare global {
   interface Window {
@@ -105,6 +106,7 @@ function start(): void {
     else message.show('Nothing to load: drop a .glb file.', 'error');
   });
 
+  let editor: RigEditor | null = null;
   if (params.ui) {
     createPanel(app, {
       pickFile: () => input.click(),
@@ -116,22 +118,42 @@ function start(): void {
       bake: () => void baker.bake(),
       bakeSettings: baker.settings,
     });
+    editor = new RigEditor(app, { notice: (text, kind) => message.show(text, kind) });
+    const panelRefresh = app.onCharacterChanged;
+    const ed = editor;
+    app.onCharacterChanged = () => { panelRefresh?.(); ed.sync(); };
   }
+  app.editor = editor;
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
 
-  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag
+  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag,
+  // or, starting on an object a hand holds, a carry (the arm follows the pointer).
+  // Shift-click sends both arms. While the rig editor paints, the pointer paints.
   const canvas = stage.renderer.domElement;
-  let down: { x: number; y: number; id: number } | null = null;
+  let down: { x: number; y: number; id: number; carry: boolean } | null = null;
   canvas.addEventListener('pointerdown', (e) => {
-    if (e.button === 0) down = { x: e.clientX, y: e.clientY, id: e.pointerId };
+    if (e.button !== 0) return;
+    if (editor?.pointerDown(e)) return;
+    const carry = app.startDrag(e.clientX, e.clientY);
+    if (carry) stage.controls.enabled = false;
+    down = { x: e.clientX, y: e.clientY, id: e.pointerId, carry };
+  });
+  canvas.addEventListener('pointermove', (e) => {
+    if (editor?.pointerMove(e)) return;
+    if (down?.carry && e.pointerId === down.id) app.dragTo(e.clientX, e.clientY);
   });
   canvas.addEventListener('pointerup', (e) => {
+    if (editor?.pointerUp(e)) return;
     if (!down || e.pointerId !== down.id) return;
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
+    if (down.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
     down = null;
-    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY);
+    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY, e.shiftKey);
   });
-  canvas.addEventListener('pointercancel', () => (down = null));
+  canvas.addEventListener('pointercancel', () => {
+    if (down?.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
+    down = null;
+  });
 
   // ---- resize and high-DPI
   const onResize = () => stage.resize();

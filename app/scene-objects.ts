@@ -13,8 +13,10 @@ export interface SceneObject {
   /** The object's own mesh (its material glows while held). */
   body: THREE.Mesh;
   material: THREE.MeshStandardMaterial;
-  /** Limb holding or reaching for it, or -1. */
+  /** Limb holding or reaching for it, or -1 (the first of `limbs`). */
   limb: number;
+  /** Every limb holding or reaching for it: none, one, or two for a two-hand grip. */
+  limbs: number[];
   held: boolean;
 }
 
@@ -65,7 +67,7 @@ export function createSceneObject(spec: ObjectSpec, stage: Stage, groundY: numbe
   shadow.raycast = () => {}; // not pickable
   group.add(shadow);
   group.userData.objectName = spec.name;
-  return { spec, group, body, material, limb: -1, held: false };
+  return { spec, group, body, material, limb: -1, limbs: [], held: false };
 }
 
 /** Updates the glow of an object from its state (reaching: faint, held: bright). */

@@ -17,6 +17,7 @@ export { LatticeInterpolator, bernsteinCollocationInverse } from './deformer/int
 export { squashCoefficient, squashProfile, stretchPoint, MAX_SQUASH } from './deformer/stretch.ts';
 export { autoRig } from './rig/autorig.ts';
 export { parseRig } from './rig/rigfile.ts';
+export { formatRig } from './rig/rig-format.ts';
 export { checkRig, SEAM_GAP, type RigWarning, type RigWarningCode, type RigCheckInput, type CheckedLattice, type SeamProbe } from './rig/check.ts';
 export { parseVertexList } from './rig/vertex-list.ts';
 export * from './scene/report.ts';

@@ -85,3 +85,24 @@ describe('placement on the built-in character (core Character)', () => {
     }
   });
 });
+
+describe('the large object (two hands)', () => {
+  it('sits between the shoulders in front, and each hand at its side needs the planned stretch on the real character', async () => {
+    const { largeObject, BALL_STRETCH } = await import('../../app/objects.ts');
+    const { twoHandGrip } = await import('../../src/core/character/reaching.ts');
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const arms = findArms(ch).map((l) => armReach(ch, l));
+    const ball = largeObject(arms, 1.6, 0)!;
+    expect(ball.large).toBe(true);
+    expect(Math.abs(ball.position[0])).toBeLessThan(1e-9);
+    expect(ball.position[2]).toBeGreaterThan(0.3);
+    const grip = twoHandGrip(ch, ball.position, 0.8 * ball.radius)!;
+    for (const k of [0, 1]) {
+      const a = arms.find((x) => x.limb === grip.limbs[k])!;
+      const d = dist(grip.targets[k], a.root);
+      const elastic = (a.maxReach - a.restReach) / (a.maxStretch - 1);
+      expect(1 + (d - a.restReach) / elastic).toBeCloseTo(BALL_STRETCH, 6);
+    }
+    expect(largeObject(arms.slice(0, 1), 1.6, 0)).toBeNull();
+  });
+});
