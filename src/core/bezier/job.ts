@@ -17,8 +17,12 @@
  *   in run() into job-owned scratch (once per run). Meant for Float32Array
  *   positions and control points (the packed buffer a shader reads); any
  *   element type works.
+ *   With `kernel: 'wasm'` (the default) and Float32Array positions/normals
+ *   the f32 path runs the WebAssembly SIMD kernel instead (src/core/wasm:
+ *   Bernstein in float32 arithmetic, four vertices per instruction; within
+ *   1e-6 of the box size of the JS kernel, tested on every degree).
  * - 'f64': reference grade. Factored Bernstein sums, float64 throughout.
- * Both compute in float64 (JS arithmetic); see kernels.ts for the design note.
+ * The JS kernels compute in float64 (JS arithmetic); see kernels.ts for the design note.
  *
  * Ownership: the job keeps references to the arrays it is given and writes
  * only positionsOut / normalsOut (only the processed vertices: those in
@@ -36,15 +40,23 @@ import {
 } from './kernels.ts';
 import { cofactor3 } from './mat3.ts';
 import { FFD_INSIDE_TOLERANCE, controlPointCount, validateVolume, type BezierVolume } from './volume.ts';
+import { WasmFFDRunner } from '../wasm/ffd.ts';
+import { KERNEL_CHOICES, wasmKernels, type KernelChoice } from '../wasm/runtime.ts';
 
 export interface FFDOptions {
   /** 'f32': fast generated kernel (default); 'f64': reference-grade Bernstein path. */
   precision: 'f64' | 'f32';
   /** Inside tolerance in local coordinates (fraction of the box size), >= 0. */
   tolerance: number;
+  /**
+   * Kernel of the 'f32' path: 'wasm' (WebAssembly SIMD, src/core/wasm; the
+   * default) where the engine has it and the position/normal arrays are
+   * Float32Array, else the JS kernels; 'js' always the JS kernels.
+   */
+  kernel: KernelChoice;
 }
 
-export const FFD_DEFAULTS: Readonly<FFDOptions> = Object.freeze({ precision: 'f32', tolerance: FFD_INSIDE_TOLERANCE });
+export const FFD_DEFAULTS: Readonly<FFDOptions> = Object.freeze({ precision: 'f32', tolerance: FFD_INSIDE_TOLERANCE, kernel: 'wasm' });
 
 const MAT3 = new Float64Array(9);
 const COF = new Float64Array(9);
@@ -82,14 +94,18 @@ export class FFDJob {
   precision: 'f64' | 'f32';
   /** Inside tolerance, local units (see FFD_INSIDE_TOLERANCE). */
   tolerance: number;
+  /** 'wasm' or 'js' (FFDOptions.kernel); read at each run. */
+  kernel: KernelChoice;
   /** Output of run(): how many processed vertices were inside the box. */
   insideCount = 0;
   /**
    * Output of run(): the kernel used, 'generated' (power basis, the fast
    * path) or 'generic' (Bernstein loops: precision 'f64', or 'f32' where
-   * kernel generation is unavailable or the lattice too large for it).
+   * kernel generation is unavailable or the lattice too large for it), or
+   * 'wasm' (WebAssembly SIMD, float32 arithmetic: kernel 'wasm', precision
+   * 'f32', Float32Array positions and normals, and an engine with SIMD128).
    */
-  lastPath: 'generated' | 'generic' | null = null;
+  lastPath: 'generated' | 'generic' | 'wasm' | null = null;
 
   // ---- job-owned scratch (never shared; sized for the largest degree seen) ----
   /** Per-run parameters (kernels.ts layout). */
@@ -101,12 +117,14 @@ export class FFDJob {
   private tmp = new Float64Array(0);
   private readonly generic = new GenericScratch();
   private readonly variant: KernelVariant = { normals: false, indices: false, blend: false, transform: false };
-  private kernel: FFDKernel | null = null;
+  private jsKernel: FFDKernel | null = null;
   private kernelKeyValue = -1;
+  private wasm: WasmFFDRunner | null = null;
 
   constructor(options: Partial<FFDOptions> = {}) {
     this.precision = options.precision ?? FFD_DEFAULTS.precision;
     this.tolerance = options.tolerance ?? FFD_DEFAULTS.tolerance;
+    this.kernel = options.kernel ?? FFD_DEFAULTS.kernel;
   }
 
   /** O(1) checks run() makes too: presence, types and lengths. */
@@ -150,6 +168,7 @@ export class FFDJob {
     if (this.fromVolume !== null && !(this.fromVolume.length === 16)) throw new ElasticFFDError('FFDJob.fromVolume', 'expected a 4x4 column-major matrix (16 numbers)');
     if (this.precision !== 'f32' && this.precision !== 'f64') throw new ElasticFFDError('FFDJob.precision', `expected 'f32' or 'f64', got ${JSON.stringify(this.precision)}`);
     if (!(this.tolerance >= 0 && this.tolerance < Infinity)) throw new ElasticFFDError('FFDJob.tolerance', `expected a finite number >= 0, got ${this.tolerance}`);
+    if (!KERNEL_CHOICES.includes(this.kernel)) throw new ElasticFFDError('FFDJob.kernel', `expected 'wasm' or 'js', got ${JSON.stringify(this.kernel)}`);
   }
 
   /**
@@ -304,14 +323,27 @@ export class FFDJob {
     v.transform = this.toVolume !== null;
     const l = volume.degree[0], m = volume.degree[1], n = volume.degree[2];
     const processed = idx !== null ? idx.length : this.count;
+    if (this.precision === 'f32' && this.kernel === 'wasm' && pin instanceof Float32Array && pout instanceof Float32Array
+      && (nin === null || (nin instanceof Float32Array && nout instanceof Float32Array))) {
+      const wk = wasmKernels();
+      if (wk !== null) {
+        this.prepare(volume, false);
+        if (this.wasm === null) this.wasm = new WasmFFDRunner();
+        const inside = this.wasm.run(wk, l, m, n, this.params, this.disp, pin, pout, this.count, idx, this.blend,
+          nin as Float32Array | null, nout as Float32Array | null, v.transform);
+        this.insideCount = inside;
+        this.lastPath = 'wasm';
+        return inside;
+      }
+    }
     let kernel: FFDKernel | null = null;
     if (this.precision === 'f32') {
       const key = kernelKey(l, m, n, v, pin, pout, idx, nin, nout);
       if (key !== this.kernelKeyValue) {
-        this.kernel = getGeneratedKernel(key, l, m, n, v);
+        this.jsKernel = getGeneratedKernel(key, l, m, n, v);
         this.kernelKeyValue = key;
       }
-      kernel = this.kernel;
+      kernel = this.jsKernel;
     }
     this.prepare(volume, kernel !== null);
     let inside = 0;

@@ -25,6 +25,19 @@
  */
 import { ElasticFFDError } from '../errors.ts';
 import { MAX_INFLUENCES } from '../model.ts';
+import { KERNEL_CHOICES, wasmKernels, type KernelChoice } from '../wasm/runtime.ts';
+import { WasmSkinRunner } from '../wasm/skinning.ts';
+
+export interface SkinningOptions {
+  /**
+   * 'wasm' (default): the WebAssembly SIMD kernel (src/core/wasm, float32
+   * arithmetic) where the engine has it, else the JS kernel; 'js': always the
+   * JS kernel (float64 arithmetic).
+   */
+  kernel: KernelChoice;
+}
+
+export const SKINNING_DEFAULTS: Readonly<Required<SkinningOptions>> = Object.freeze({ kernel: 'wasm' });
 
 /** A vertex whose weights sum to 1 within this is left as it is by normalizeSkinWeights (float32 rounding of 8 weights is ~5e-7). */
 export const WEIGHT_SUM_TOLERANCE = 1e-6;
@@ -88,6 +101,16 @@ function same(a: View, b: View): boolean {
  * again whenever a buffer or `count` changes), then `run()` per frame.
  * Buffers are owned by the caller. `positionsOut` may be `positionsIn` itself
  * (in place), and `normalsOut` may be `normalsIn`; no other overlap is allowed.
+ *
+ * Subset mode: with `indices` set, run() skins only the listed vertices
+ * (`indexCount` of them) and leaves every other output vertex untouched (for
+ * a list from SkinDirtyTracker: only the vertices whose bones moved).
+ *
+ * Kernel 'wasm': validate() packs the used slots of joints and weights into
+ * WebAssembly memory (as it already fixes `usedSlots`: call validate() again
+ * after changing joints, weights, count or the bone count); run() copies the
+ * matrices, positions and normals in and the results out. Before validate(),
+ * or where WebAssembly SIMD is missing, run() uses the JS kernel (`lastPath`).
  */
 export class SkinningJob {
   /** Model space to world space per bone, 16 each (Skeleton.skinMatrices). */
@@ -104,8 +127,21 @@ export class SkinningJob {
   positionsOut: Float32Array | null = null;
   /** World space unit normals, 3 per vertex; optional. */
   normalsOut: Float32Array | null = null;
-  /** Vertices to skin: 0 .. count-1. */
+  /** Vertices of the mesh: 0 .. count-1 (all are skinned unless `indices` is set). */
   count = 0;
+  /** Subset mode: skin only these vertices, the first `indexCount` (each < count, each at most once: in place a repeat would be skinned twice). */
+  indices: Uint32Array | null = null;
+  /** How many of `indices` to skin; -1 (default): all of them. */
+  indexCount = -1;
+  /** 'wasm' or 'js' (SkinningOptions.kernel). */
+  kernel: KernelChoice;
+  /** Output of run(): the kernel that ran. */
+  lastPath: 'js' | 'wasm' | null = null;
+  private wasm: WasmSkinRunner | null = null;
+
+  constructor(options: Partial<SkinningOptions> = {}) {
+    this.kernel = options.kernel ?? SKINNING_DEFAULTS.kernel;
+  }
 
   /**
    * Throws ElasticFFDError naming the field (and vertex/slot) at fault: missing
@@ -146,6 +182,22 @@ export class SkinningJob {
       }
     }
     this.usedSlots = used;
+    this.checkIndices();
+    if (!KERNEL_CHOICES.includes(this.kernel)) throw new ElasticFFDError(`${W}.kernel`, `expected 'wasm' or 'js', got ${JSON.stringify(this.kernel)}`);
+    const wk = this.kernel === 'wasm' && bones < 65535 ? wasmKernels() : null;
+    if (wk !== null) {
+      if (this.wasm === null) this.wasm = new WasmSkinRunner();
+      this.wasm.pack(wk, this, j, w, count, used, bones);
+    }
+  }
+
+  private checkIndices(): number {
+    const idx = this.indices;
+    if (idx === null) return this.count;
+    if (!(idx instanceof Uint32Array)) throw new ElasticFFDError('SkinningJob.indices', 'expected a Uint32Array or null');
+    const n = this.indexCount < 0 ? idx.length : this.indexCount;
+    if (!Number.isInteger(n) || n > idx.length) throw new ElasticFFDError('SkinningJob.indexCount', `expected -1 or an integer from 0 to indices.length (${idx.length}), got ${this.indexCount}`);
+    return n;
   }
 
   /**
@@ -158,9 +210,10 @@ export class SkinningJob {
   usedSlots = MAX_INFLUENCES;
 
   /**
-   * Skins vertices 0..count-1. Allocates nothing. Trusts `validate()` for the
-   * joint indices and weights; checks only that the buffers are there. A
-   * vertex whose weights are all zero (un-normalised data) is copied unchanged.
+   * Skins vertices 0..count-1 (or the listed ones). Allocates nothing. Trusts
+   * `validate()` for the joint indices and weights; checks that the buffers
+   * are there and each listed index is < count. A vertex whose weights are
+   * all zero (un-normalised data) is copied unchanged.
    */
   run(): void {
     const M = this.skinMatrices, P = this.positionsIn, PO = this.positionsOut, J = this.joints, Wt = this.weights;
@@ -169,8 +222,22 @@ export class SkinningJob {
     if (P.length < 3 * count || PO.length < 3 * count || J.length < 8 * count || Wt.length < 8 * count) throw new ElasticFFDError('SkinningJob.count', `buffers are shorter than count ${count} needs (call validate())`);
     const doNormals = N !== null && NO !== null;
     if (doNormals && (N.length < 3 * count || NO.length < 3 * count)) throw new ElasticFFDError('SkinningJob.count', `normal buffers are shorter than count ${count} needs (call validate())`);
+    const n = this.checkIndices();
+    const idx = this.indices;
+    if (this.kernel === 'wasm' && this.wasm !== null) {
+      const wk = wasmKernels();
+      if (wk !== null && this.wasm.packedFor(wk, count, M.length / 16)) {
+        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n);
+        this.lastPath = 'wasm';
+        return;
+      }
+    }
+    this.lastPath = 'js';
     const slots = this.usedSlots;
-    for (let v = 0; v < count; v++) {
+    const processed = idx === null ? count : n;
+    for (let q = 0; q < processed; q++) {
+      const v = idx === null ? q : idx[q];
+      if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
       const o8 = 8 * v, o3 = 3 * v;
       let m0 = 0, m1 = 0, m2 = 0, m4 = 0, m5 = 0, m6 = 0, m8 = 0, m9 = 0, m10 = 0, m12 = 0, m13 = 0, m14 = 0;
       let any = false;

@@ -1,0 +1,423 @@
+/*
+ * elastic-ffd WebAssembly SIMD128 kernels: Bézier FFD (float32, every degree
+ * 1..8 per axis, optional normals) and linear blend skinning (1..8
+ * influences, optional normals). Built by scripts/build-wasm.mjs
+ * (`npm run build:wasm`) with clang-16:
+ *   clang-16 --target=wasm32 -msimd128 -O3 -nostdlib -Wl,--no-entry ...
+ * The JavaScript side (runtime.ts) owns the memory layout: it copies the
+ * per-frame inputs into linear memory, calls a kernel, copies the outputs back.
+ *
+ * Design note (numbers: docs/wasm.md, `npm run bench -- --filter path=`).
+ * - FFD: four vertices per call of the core, one per SIMD lane (structure of
+ *   arrays after a 3x4 transpose of the xyz stream). Each control point's
+ *   displacement is splatted from memory and multiply-added into the four
+ *   lanes. With four vertices per instruction the Bernstein form costs the
+ *   same as Horner on the power basis (one multiply-add per coefficient per
+ *   axis either way; the basis itself is ~3 lerps per degree per axis), so
+ *   we use Bernstein everywhere: it is stable in float32 at every degree
+ *   (Horner on monomials loses ~5e-4 of the box at degree 5, measured in
+ *   shared/notes/performance.md), and one algorithm serves all 512 degree
+ *   triples. The tricubic and trilinear cores are instantiated with constant
+ *   degrees (loops fully unrolled by clang); the rest use the same code with
+ *   run-time loop bounds.
+ * - Like the JS kernels, the lattice is evaluated as its displacement from
+ *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
+ *   stay small.
+ * - Skinning: one vertex at a time with the skin matrix columns as vectors
+ *   (M = Σ w S_j is four vector multiply-adds per influence), normals by the
+ *   cofactor matrix (c1×c2, c2×c0, c0×c1) as the JS SkinningJob.
+ */
+#include <wasm_simd128.h>
+#include <stdint.h>
+
+typedef v128_t f4;
+
+#define EXPORT(name) __attribute__((export_name(#name)))
+#define INLINE static inline __attribute__((always_inline))
+
+/* ---- FFD parameters (float32, written by runtime.ts; offsets in floats) ---- */
+enum {
+  F_TO = 0,        /* 12: toVolume columns 0..2 (xyz each) and translation */
+  F_FROM = 12,     /* 12: fromVolume, same layout */
+  F_ORIGIN = 24,   /* 3 */
+  F_AXES = 27,     /* 9: rows (axis a = F_AXES + 3a) */
+  F_INVSIZE = 36,  /* 3: 1 / size */
+  F_S = 39,        /* 9: S[a][c] = axes[a][c] / size[a] */
+  F_COF_TO = 48,   /* 9: cofactor of toVolume's 3x3, column-major */
+  F_COF_FROM = 57, /* 9 */
+  F_SIGN = 66,     /* sign(det to * det from) */
+  F_LO = 67, F_HI = 68,
+  F_LENGTH = 72
+};
+
+enum { FLAG_TRANSFORM = 1, FLAG_BLEND = 2 };
+
+#define MAXD 8
+
+INLINE f4 splat(float x) { return wasm_f32x4_splat(x); }
+INLINE f4 lds(const float *p) { return wasm_v128_load32_splat(p); }
+INLINE f4 add(f4 a, f4 b) { return wasm_f32x4_add(a, b); }
+INLINE f4 sub(f4 a, f4 b) { return wasm_f32x4_sub(a, b); }
+INLINE f4 mul(f4 a, f4 b) { return wasm_f32x4_mul(a, b); }
+INLINE f4 madd(f4 acc, f4 a, f4 b) { return wasm_f32x4_add(acc, wasm_f32x4_mul(a, b)); }
+
+/* xyz of 4 consecutive vertices (12 floats) -> x, y, z vectors, and back. */
+INLINE void load3x4(const float *p, f4 *x, f4 *y, f4 *z) {
+  f4 a = wasm_v128_load(p), b = wasm_v128_load(p + 4), c = wasm_v128_load(p + 8);
+  f4 xab = wasm_i32x4_shuffle(a, b, 0, 3, 6, 7);
+  f4 yab = wasm_i32x4_shuffle(a, b, 1, 4, 7, 7);
+  f4 zab = wasm_i32x4_shuffle(a, b, 2, 5, 5, 5);
+  *x = wasm_i32x4_shuffle(xab, c, 0, 1, 2, 5);
+  *y = wasm_i32x4_shuffle(yab, c, 0, 1, 2, 6);
+  *z = wasm_i32x4_shuffle(zab, c, 0, 1, 4, 7);
+}
+INLINE void store3x4(float *p, f4 x, f4 y, f4 z) {
+  f4 xy = wasm_i32x4_shuffle(x, y, 0, 4, 1, 5);
+  f4 a = wasm_i32x4_shuffle(xy, z, 0, 1, 4, 2);
+  f4 yz = wasm_i32x4_shuffle(y, z, 1, 5, 2, 6);
+  f4 b = wasm_i32x4_shuffle(yz, x, 0, 1, 6, 2);
+  f4 t = wasm_i32x4_shuffle(x, y, 3, 7, 3, 7);
+  f4 c = wasm_i32x4_shuffle(z, t, 2, 4, 5, 3);
+  wasm_v128_store(p, a); wasm_v128_store(p + 4, b); wasm_v128_store(p + 8, c);
+}
+
+/* Bernstein basis of degree d at x (4 lanes): B[0..d]; triangular recurrence. */
+INLINE void basis(f4 *B, int d, f4 x) {
+  f4 x1 = sub(splat(1.0f), x);
+  B[0] = splat(1.0f);
+  for (int k = 1; k <= d; k++) {
+    f4 prev = wasm_f32x4_const_splat(0.0f);
+    for (int i = 0; i < k; i++) {
+      f4 b = B[i];
+      B[i] = madd(mul(x1, b), x, prev);
+      prev = b;
+    }
+    B[k] = mul(x, prev);
+  }
+}
+
+/* Basis and derivative: dB_i = d (B^{d-1}_{i-1} - B^{d-1}_i). */
+INLINE void basisd(f4 *B, f4 *dB, int d, f4 x) {
+  f4 x1 = sub(splat(1.0f), x);
+  B[0] = splat(1.0f);
+  for (int k = 1; k < d; k++) {
+    f4 prev = wasm_f32x4_const_splat(0.0f);
+    for (int i = 0; i < k; i++) {
+      f4 b = B[i];
+      B[i] = madd(mul(x1, b), x, prev);
+      prev = b;
+    }
+    B[k] = mul(x, prev);
+  }
+  f4 dd = splat((float)d);
+  dB[0] = mul(dd, sub(wasm_f32x4_const_splat(0.0f), B[0]));
+  for (int i = 1; i < d; i++) dB[i] = mul(dd, sub(B[i - 1], B[i]));
+  dB[d] = mul(dd, B[d - 1]);
+  /* elevate B to degree d */
+  f4 prev = wasm_f32x4_const_splat(0.0f);
+  for (int i = 0; i < d; i++) {
+    f4 b = B[i];
+    B[i] = madd(mul(x1, b), x, prev);
+    prev = b;
+  }
+  B[d] = mul(x, prev);
+}
+
+INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
+  f4 m = wasm_v128_and(wasm_f32x4_ge(s, lo), wasm_f32x4_le(s, hi));
+  m = wasm_v128_and(m, wasm_v128_and(wasm_f32x4_ge(t, lo), wasm_f32x4_le(t, hi)));
+  return wasm_v128_and(m, wasm_v128_and(wasm_f32x4_ge(u, lo), wasm_f32x4_le(u, hi)));
+}
+
+/*
+ * Four vertices: p (12 floats in, 12 out), optional n (12 in, 12 out), w (4 blend weights or null).
+ * Returns the inside mask as a 4-bit number.
+ */
+INLINE int ffd4(const int L, const int M, const int N, const int normals, int flags,
+                const float *P, const float *D,
+                const float *pin, float *pout, const float *nin, float *nout, const float *wq) {
+  f4 x, y, z;
+  load3x4(pin, &x, &y, &z);
+  f4 qx = x, qy = y, qz = z;
+  const int transform = flags & FLAG_TRANSFORM;
+  if (transform) {
+    qx = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x), lds(P + F_TO + 3), y), lds(P + F_TO + 6), z);
+    qy = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x), lds(P + F_TO + 4), y), lds(P + F_TO + 7), z);
+    qz = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x), lds(P + F_TO + 5), y), lds(P + F_TO + 8), z);
+  }
+  f4 rx = sub(qx, lds(P + F_ORIGIN)), ry = sub(qy, lds(P + F_ORIGIN + 1)), rz = sub(qz, lds(P + F_ORIGIN + 2));
+  f4 s = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
+  f4 t = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
+  f4 u = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
+  f4 in = inside_mask(s, t, u, lds(P + F_LO), lds(P + F_HI));
+  int bits = wasm_i32x4_bitmask(in);
+  if (bits == 0) {
+    if (pout != pin) store3x4(pout, x, y, z);
+    if (normals && nout != nin) {
+      wasm_v128_store(nout, wasm_v128_load(nin));
+      wasm_v128_store(nout + 4, wasm_v128_load(nin + 4));
+      wasm_v128_store(nout + 8, wasm_v128_load(nin + 8));
+    }
+    return 0;
+  }
+  /* outside lanes evaluate at 0 (finite; their result is discarded) */
+  f4 zero = wasm_f32x4_const_splat(0.0f);
+  s = wasm_v128_bitselect(s, zero, in);
+  t = wasm_v128_bitselect(t, zero, in);
+  u = wasm_v128_bitselect(u, zero, in);
+  f4 bs[MAXD + 1], bt[MAXD + 1], bu[MAXD + 1];
+  f4 ds[MAXD + 1], dt[MAXD + 1], du[MAXD + 1];
+  f4 dx = zero, dy = zero, dz = zero;
+  f4 sx = zero, sy = zero, sz = zero, tx = zero, ty = zero, tz = zero, ux = zero, uy = zero, uz = zero;
+  if (!normals) {
+    basis(bs, L, s); basis(bt, M, t); basis(bu, N, u);
+    const float *p = D;
+    for (int i = 0; i <= L; i++) {
+      f4 ex = zero, ey = zero, ez = zero;
+      for (int j = 0; j <= M; j++) {
+        f4 cx = zero, cy = zero, cz = zero;
+        for (int k = 0; k <= N; k++) {
+          f4 b = bu[k];
+          cx = madd(cx, b, lds(p)); cy = madd(cy, b, lds(p + 1)); cz = madd(cz, b, lds(p + 2));
+          p += 3;
+        }
+        f4 b = bt[j];
+        ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz);
+      }
+      f4 b = bs[i];
+      dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez);
+    }
+  } else {
+    basisd(bs, ds, L, s); basisd(bt, dt, M, t); basisd(bu, du, N, u);
+    const float *p = D;
+    for (int i = 0; i <= L; i++) {
+      f4 ex = zero, ey = zero, ez = zero, etx = zero, ety = zero, etz = zero, eux = zero, euy = zero, euz = zero;
+      for (int j = 0; j <= M; j++) {
+        f4 cx = zero, cy = zero, cz = zero, cux = zero, cuy = zero, cuz = zero;
+        for (int k = 0; k <= N; k++) {
+          f4 b = bu[k], d = du[k];
+          f4 px = lds(p), py = lds(p + 1), pz = lds(p + 2);
+          cx = madd(cx, b, px); cy = madd(cy, b, py); cz = madd(cz, b, pz);
+          cux = madd(cux, d, px); cuy = madd(cuy, d, py); cuz = madd(cuz, d, pz);
+          p += 3;
+        }
+        f4 b = bt[j], d = dt[j];
+        ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz);
+        etx = madd(etx, d, cx); ety = madd(ety, d, cy); etz = madd(etz, d, cz);
+        eux = madd(eux, b, cux); euy = madd(euy, b, cuy); euz = madd(euz, b, cuz);
+      }
+      f4 b = bs[i], d = ds[i];
+      dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez);
+      sx = madd(sx, d, ex); sy = madd(sy, d, ey); sz = madd(sz, d, ez);
+      tx = madd(tx, b, etx); ty = madd(ty, b, ety); tz = madd(tz, b, etz);
+      ux = madd(ux, b, eux); uy = madd(uy, b, euy); uz = madd(uz, b, euz);
+    }
+  }
+  f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq) : splat(1.0f);
+  f4 X = madd(qx, w, dx), Y = madd(qy, w, dy), Z = madd(qz, w, dz);
+  if (transform) {
+    f4 ox = madd(madd(madd(lds(P + F_FROM + 9), lds(P + F_FROM + 0), X), lds(P + F_FROM + 3), Y), lds(P + F_FROM + 6), Z);
+    f4 oy = madd(madd(madd(lds(P + F_FROM + 10), lds(P + F_FROM + 1), X), lds(P + F_FROM + 4), Y), lds(P + F_FROM + 7), Z);
+    f4 oz = madd(madd(madd(lds(P + F_FROM + 11), lds(P + F_FROM + 2), X), lds(P + F_FROM + 5), Y), lds(P + F_FROM + 8), Z);
+    X = ox; Y = oy; Z = oz;
+  }
+  X = wasm_v128_bitselect(X, x, in);
+  Y = wasm_v128_bitselect(Y, y, in);
+  Z = wasm_v128_bitselect(Z, z, in);
+  store3x4(pout, X, Y, Z);
+  if (normals) {
+    f4 one = splat(1.0f);
+    f4 S0 = lds(P + F_S + 0), S1 = lds(P + F_S + 1), S2 = lds(P + F_S + 2);
+    f4 S3 = lds(P + F_S + 3), S4 = lds(P + F_S + 4), S5 = lds(P + F_S + 5);
+    f4 S6 = lds(P + F_S + 6), S7 = lds(P + F_S + 7), S8 = lds(P + F_S + 8);
+    /* Jw = I + w [dD/ds dD/dt dD/du] S (volume space) */
+    f4 J00 = madd(one, w, madd(madd(mul(sx, S0), tx, S3), ux, S6));
+    f4 J01 = mul(w, madd(madd(mul(sx, S1), tx, S4), ux, S7));
+    f4 J02 = mul(w, madd(madd(mul(sx, S2), tx, S5), ux, S8));
+    f4 J10 = mul(w, madd(madd(mul(sy, S0), ty, S3), uy, S6));
+    f4 J11 = madd(one, w, madd(madd(mul(sy, S1), ty, S4), uy, S7));
+    f4 J12 = mul(w, madd(madd(mul(sy, S2), ty, S5), uy, S8));
+    f4 J20 = mul(w, madd(madd(mul(sz, S0), tz, S3), uz, S6));
+    f4 J21 = mul(w, madd(madd(mul(sz, S1), tz, S4), uz, S7));
+    f4 J22 = madd(one, w, madd(madd(mul(sz, S2), tz, S5), uz, S8));
+    f4 K00 = sub(mul(J11, J22), mul(J12, J21)), K01 = sub(mul(J12, J20), mul(J10, J22)), K02 = sub(mul(J10, J21), mul(J11, J20));
+    f4 K10 = sub(mul(J02, J21), mul(J01, J22)), K11 = sub(mul(J00, J22), mul(J02, J20)), K12 = sub(mul(J01, J20), mul(J00, J21));
+    f4 K20 = sub(mul(J01, J12), mul(J02, J11)), K21 = sub(mul(J02, J10), mul(J00, J12)), K22 = sub(mul(J00, J11), mul(J01, J10));
+    f4 det = madd(madd(mul(J00, K00), J01, K01), J02, K02);
+    f4 nx0, ny0, nz0;
+    load3x4(nin, &nx0, &ny0, &nz0);
+    f4 n1x = nx0, n1y = ny0, n1z = nz0;
+    if (transform) {
+      const float *A = P + F_COF_TO;
+      n1x = madd(madd(mul(lds(A + 0), nx0), lds(A + 3), ny0), lds(A + 6), nz0);
+      n1y = madd(madd(mul(lds(A + 1), nx0), lds(A + 4), ny0), lds(A + 7), nz0);
+      n1z = madd(madd(mul(lds(A + 2), nx0), lds(A + 5), ny0), lds(A + 8), nz0);
+    }
+    f4 n2x = madd(madd(mul(K00, n1x), K01, n1y), K02, n1z);
+    f4 n2y = madd(madd(mul(K10, n1x), K11, n1y), K12, n1z);
+    f4 n2z = madd(madd(mul(K20, n1x), K21, n1y), K22, n1z);
+    if (transform) {
+      const float *B = P + F_COF_FROM;
+      f4 mx = madd(madd(mul(lds(B + 0), n2x), lds(B + 3), n2y), lds(B + 6), n2z);
+      f4 my = madd(madd(mul(lds(B + 1), n2x), lds(B + 4), n2y), lds(B + 7), n2z);
+      f4 mz = madd(madd(mul(lds(B + 2), n2x), lds(B + 5), n2y), lds(B + 8), n2z);
+      n2x = mx; n2y = my; n2z = mz;
+    }
+    f4 len = wasm_f32x4_sqrt(madd(madd(mul(n2x, n2x), n2y, n2y), n2z, n2z));
+    f4 sgn = lds(P + F_SIGN);
+    f4 sg = wasm_v128_bitselect(wasm_f32x4_neg(sgn), sgn, wasm_f32x4_lt(det, zero));
+    f4 k = wasm_f32x4_div(sg, len);
+    f4 ok = wasm_v128_and(in, wasm_v128_and(wasm_f32x4_gt(len, zero), wasm_f32x4_lt(len, splat(__builtin_inff()))));
+    f4 ox = wasm_v128_bitselect(mul(n2x, k), nx0, ok);
+    f4 oy = wasm_v128_bitselect(mul(n2y, k), ny0, ok);
+    f4 oz = wasm_v128_bitselect(mul(n2z, k), nz0, ok);
+    store3x4(nout, ox, oy, oz);
+  }
+  return bits;
+}
+
+INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
+
+/* Batch driver: full groups of 4 in place from the arrays, the tail through a padded copy. */
+INLINE int ffd_batch(const int L, const int M, const int N, const int normals, int flags,
+                     const float *P, const float *D,
+                     const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  int inside = 0;
+  int q = 0;
+  for (; q + 4 <= count; q += 4) {
+    inside += popcount4(ffd4(L, M, N, normals, flags, P, D, pin + 3 * q, pout + 3 * q,
+                             normals ? nin + 3 * q : 0, normals ? nout + 3 * q : 0, blend ? blend + q : 0));
+  }
+  int rest = count - q;
+  if (rest > 0) {
+    float tp[12], tn[12], tw[4];
+    for (int i = 0; i < 12; i++) { tp[i] = 0.0f; tn[i] = 0.0f; }
+    for (int i = 0; i < 4; i++) tw[i] = 1.0f;
+    for (int i = 0; i < 3 * rest; i++) { tp[i] = pin[3 * q + i]; if (normals) tn[i] = nin[3 * q + i]; }
+    if (blend) for (int i = 0; i < rest; i++) tw[i] = blend[q + i];
+    /* padding lanes repeat lane 0 so that they do not change the result */
+    for (int i = rest; i < 4; i++) for (int c = 0; c < 3; c++) { tp[3 * i + c] = tp[c]; tn[3 * i + c] = tn[c]; }
+    int bits = ffd4(L, M, N, normals, flags, P, D, tp, tp, tn, tn, tw) & ((1 << rest) - 1);
+    inside += popcount4(bits);
+    for (int i = 0; i < 3 * rest; i++) { pout[3 * q + i] = tp[i]; if (normals) nout[3 * q + i] = tn[i]; }
+  }
+  return inside;
+}
+
+/* Specialisations (constant degrees, loops unrolled by clang). */
+static int ffd_333(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  return normals ? ffd_batch(3, 3, 3, 1, flags, P, D, pin, pout, nin, nout, blend, count)
+                 : ffd_batch(3, 3, 3, 0, flags, P, D, pin, pout, nin, nout, blend, count);
+}
+static int ffd_222(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  return normals ? ffd_batch(2, 2, 2, 1, flags, P, D, pin, pout, nin, nout, blend, count)
+                 : ffd_batch(2, 2, 2, 0, flags, P, D, pin, pout, nin, nout, blend, count);
+}
+static int ffd_111(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  return normals ? ffd_batch(1, 1, 1, 1, flags, P, D, pin, pout, nin, nout, blend, count)
+                 : ffd_batch(1, 1, 1, 0, flags, P, D, pin, pout, nin, nout, blend, count);
+}
+static int ffd_any(int l, int m, int n, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  return normals ? ffd_batch(l, m, n, 1, flags, P, D, pin, pout, nin, nout, blend, count)
+                 : ffd_batch(l, m, n, 0, flags, P, D, pin, pout, nin, nout, blend, count);
+}
+
+/*
+ * FFD of `count` vertices. P: F_LENGTH floats; D: (l+1)(m+1)(n+1)*3 floats,
+ * layout ((i*(m+1)+j)*(n+1)+k)*3+axis. nin/nout 0 for no normals, blend 0 for
+ * weight 1. pout may equal pin, nout may equal nin. Returns the inside count.
+ */
+EXPORT(ffd_f32)
+int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
+            const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+  int normals = nin != 0 && nout != 0;
+  if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
+  if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count);
+  if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, D, pin, pout, nin, nout, blend, count);
+  if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, D, pin, pout, nin, nout, blend, count);
+  return ffd_any(l, m, n, normals, flags, P, D, pin, pout, nin, nout, blend, count);
+}
+
+/* ---- Linear blend skinning ---- */
+
+INLINE f4 cross3(f4 a, f4 b) {
+  f4 a_yzx = wasm_i32x4_shuffle(a, a, 1, 2, 0, 3), a_zxy = wasm_i32x4_shuffle(a, a, 2, 0, 1, 3);
+  f4 b_yzx = wasm_i32x4_shuffle(b, b, 1, 2, 0, 3), b_zxy = wasm_i32x4_shuffle(b, b, 2, 0, 1, 3);
+  return sub(mul(a_yzx, b_zxy), mul(a_zxy, b_yzx));
+}
+INLINE float hsum3(f4 a) {
+  return wasm_f32x4_extract_lane(a, 0) + wasm_f32x4_extract_lane(a, 1) + wasm_f32x4_extract_lane(a, 2);
+}
+INLINE void store3(float *p, f4 v) {
+  wasm_v128_store64_lane(p, v, 0);
+  wasm_v128_store32_lane(p + 2, v, 2);
+}
+INLINE f4 load3(const float *p) {
+  return wasm_v128_load32_lane(p + 2, wasm_v128_load64_zero(p), 2);
+}
+
+INLINE void skin1(const int S, const float *mats, const uint16_t *J, const float *W,
+                  const float *pin, float *pout, const float *nin, float *nout) {
+  f4 c0 = wasm_f32x4_const_splat(0.0f), c1 = c0, c2 = c0, c3 = c0;
+  for (int s = 0; s < S; s++) {
+    const float *b = mats + 16 * J[s];
+    f4 w = lds(W + s);
+    c0 = madd(c0, w, wasm_v128_load(b));
+    c1 = madd(c1, w, wasm_v128_load(b + 4));
+    c2 = madd(c2, w, wasm_v128_load(b + 8));
+    c3 = madd(c3, w, wasm_v128_load(b + 12));
+  }
+  f4 p = load3(pin);
+  f4 px = wasm_i32x4_shuffle(p, p, 0, 0, 0, 0), py = wasm_i32x4_shuffle(p, p, 1, 1, 1, 1), pz = wasm_i32x4_shuffle(p, p, 2, 2, 2, 2);
+  store3(pout, madd(madd(madd(c3, c0, px), c1, py), c2, pz));
+  if (nin) {
+    f4 a = cross3(c1, c2), b = cross3(c2, c0), c = cross3(c0, c1);
+    float det = hsum3(mul(c0, a));
+    /* cofactor matrix with columns a, b, c: r = a nx + b ny + c nz (SkinningJob: rx = a0 nx + b0 ny + c0 nz) */
+    f4 n = load3(nin);
+    f4 nx = wasm_i32x4_shuffle(n, n, 0, 0, 0, 0), ny = wasm_i32x4_shuffle(n, n, 1, 1, 1, 1), nz = wasm_i32x4_shuffle(n, n, 2, 2, 2, 2);
+    f4 r = madd(madd(mul(a, nx), b, ny), c, nz);
+    float l = __builtin_sqrtf(hsum3(mul(r, r)));
+    if (l > 0.0f && det != 0.0f) {
+      store3(nout, mul(r, splat((det < 0.0f ? -1.0f : 1.0f) / l)));
+    } else {
+      store3(nout, n);
+    }
+  }
+}
+
+INLINE void skin_batch(const int S, const float *mats, const uint16_t *J, const float *W,
+                       const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count) {
+  if (idx) {
+    for (int q = 0; q < count; q++) {
+      uint32_t v = idx[q];
+      skin1(S, mats, J + S * v, W + S * v, pin + 3 * q, pout + 3 * q, nin ? nin + 3 * q : 0, nout + 3 * q);
+    }
+  } else {
+    for (int q = 0; q < count; q++) {
+      skin1(S, mats, J + S * q, W + S * q, pin + 3 * q, pout + 3 * q, nin ? nin + 3 * q : 0, nout + 3 * q);
+    }
+  }
+}
+
+/*
+ * Skins `count` vertices. mats: 16 floats per bone (column-major 4x4, 16-byte
+ * aligned). J, W: `slots` joints (u16) and weights (f32) per vertex, zero
+ * weights pointing at a valid bone (runtime.ts packs them so). pin/nin: 3 floats
+ * per processed vertex (compact); pout/nout likewise. idx: vertex numbers of
+ * the processed vertices (for J and W), or 0 for 0..count-1. nin 0: no normals.
+ */
+EXPORT(skin_f32)
+void skin_f32(int slots, const float *mats, const uint16_t *J, const float *W,
+              const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count) {
+  switch (slots) {
+    case 1: skin_batch(1, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 2: skin_batch(2, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 3: skin_batch(3, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 4: skin_batch(4, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 5: skin_batch(5, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 6: skin_batch(6, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    case 7: skin_batch(7, mats, J, W, pin, pout, nin, nout, idx, count); break;
+    default: skin_batch(8, mats, J, W, pin, pout, nin, nout, idx, count); break;
+  }
+}
