@@ -1,2 +1,3 @@
-export { SkinningJob, normalizeSkinWeights, WEIGHT_SUM_TOLERANCE } from './skinning.ts';
-export type { NormalizeSkinWeightsResult } from './skinning.ts';
+export { SkinningJob, normalizeSkinWeights, WEIGHT_SUM_TOLERANCE, SKINNING_DEFAULTS } from './skinning.ts';
+export type { NormalizeSkinWeightsResult, SkinningOptions } from './skinning.ts';
+export { SkinDirtyTracker } from './dirty.ts';

@@ -70,13 +70,14 @@ describe('FFDJob positions', () => {
     expect(worst).toBeLessThan(1e-12);
   });
 
-  it("'f32' (Float32Array data) agrees with the float64 textbook within 1e-5 of the box size, every degree on every axis", () => {
+  it("'f32' JS kernels (Float32Array data) agree with the float64 textbook within 1e-5 of the box size, every degree on every axis", () => {
     let worst = 0;
     const paths = new Set<string>();
     for (const [q, degree] of sampleDegrees(5).entries()) {
       const v = randomVolume(degree, 400 + q, 'f32');
       const pin = randomPoints(v, 15, q, 'f32');
       const j = job(v, pin, 'f32');
+      j.kernel = 'js'; // the WebAssembly kernel: test/core/wasm/ffd.test.ts
       j.run();
       paths.add(j.lastPath!);
       for (let k = 0; k < 15; k++) worst = Math.max(worst, dist(vertex(j.positionsOut!, k), textbookPoint(v, vertex(pin, k))));

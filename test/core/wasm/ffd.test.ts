@@ -1,0 +1,219 @@
+// FFDJob's WebAssembly kernel (src/core/wasm) against the JS f32 kernel (its
+// reference: float64 arithmetic, itself tested against the textbook in
+// test/core/bezier/job.test.ts) and against the textbook directly.
+import { afterEach, describe, expect, it } from 'vitest';
+import { FFDJob, createVolume, type BezierVolume, type Degree3 } from '../../../src/core/bezier/index.ts';
+import { ElasticFFDError } from '../../../src/core/errors.ts';
+import { mat4 } from '../../../src/core/math/index.ts';
+import { resetWasmKernelsForTesting, wasmKernels, wasmSimdSupported } from '../../../src/core/wasm/runtime.ts';
+import { randomAxes, restGrid, rng, sampleDegrees, textbookPoint } from '../bezier/textbook.ts';
+
+const ORIGIN = [-0.3, 0.8, 1.1];
+const SIZE = [1.2, 0.9, 2.0];
+const BOX = Math.max(...SIZE);
+
+/** Control points moved by up to `amp` of the box from rest (seeded). */
+function randomVolume(degree: Degree3, seed: number, amp = 0.25): BezierVolume {
+  const r = rng(seed);
+  const axes = randomAxes(r);
+  const rest = restGrid({ degree, origin: ORIGIN, axes, size: SIZE });
+  return createVolume({ degree, origin: ORIGIN, size: SIZE, axes, controlPoints: rest.map((x) => x + (r() - 0.5) * 2 * amp), precision: 'f32' });
+}
+
+/** n points, local coordinates uniform in [-0.1, 1.1]^3 (most inside), and n random unit normals. */
+function randomPoints(v: BezierVolume, n: number, seed: number): { p: Float32Array; nrm: Float32Array } {
+  const r = rng(seed);
+  const p = new Float32Array(n * 3), nrm = new Float32Array(n * 3);
+  for (let q = 0; q < n; q++) {
+    const f = [0, 1, 2].map((a) => (-0.1 + 1.2 * r()) * v.size[a]);
+    for (let a = 0; a < 3; a++) p[q * 3 + a] = v.origin[a] + f[0] * v.axes[a] + f[1] * v.axes[3 + a] + f[2] * v.axes[6 + a];
+    const x = r() - 0.5, y = r() - 0.5, z = r() - 0.5, l = Math.hypot(x, y, z);
+    nrm[q * 3] = x / l; nrm[q * 3 + 1] = y / l; nrm[q * 3 + 2] = z / l;
+  }
+  return { p, nrm };
+}
+
+interface Setup {
+  normals?: boolean; indices?: Uint32Array | null; blend?: Float32Array | null;
+  to?: Float64Array | null; from?: Float64Array | null; inPlace?: boolean;
+}
+
+function runBoth(v: BezierVolume, p: Float32Array, nrm: Float32Array, s: Setup = {}) {
+  const res = (['js', 'wasm'] as const).map((kernel) => {
+    const j = new FFDJob({ kernel });
+    j.volume = v; j.count = p.length / 3;
+    j.positionsIn = s.inPlace ? p.slice() : p;
+    j.positionsOut = s.inPlace ? j.positionsIn : new Float32Array(p.length).fill(7);
+    if (s.normals) { j.normalsIn = s.inPlace ? nrm.slice() : nrm; j.normalsOut = s.inPlace ? j.normalsIn : new Float32Array(p.length).fill(7); }
+    j.indices = s.indices ?? null; j.blend = s.blend ?? null;
+    j.toVolume = s.to ?? null; j.fromVolume = s.from ?? null;
+    j.validate();
+    const inside = j.run();
+    return { j, inside, pos: j.positionsOut as Float32Array, nrm: j.normalsOut as Float32Array | null };
+  });
+  return { js: res[0], wasm: res[1] };
+}
+
+function maxDiff(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  let e = 0;
+  for (let i = 0; i < a.length; i++) e = Math.max(e, Math.abs(a[i] - b[i]));
+  return e;
+}
+
+afterEach(() => resetWasmKernelsForTesting());
+
+describe('WebAssembly FFD kernel', () => {
+  it('is available in this Node (SIMD128)', () => {
+    expect(wasmSimdSupported()).toBe(true);
+    expect(wasmKernels()).not.toBeNull();
+  });
+
+  it('positions within 1e-6 of the box size of the JS f32 kernel on all 512 degree triples', () => {
+    let worst = 0, inside = 0, total = 0;
+    for (let l = 1; l <= 8; l++) for (let m = 1; m <= 8; m++) for (let n = 1; n <= 8; n++) {
+      const v = randomVolume([l, m, n], l * 100 + m * 10 + n);
+      const { p, nrm } = randomPoints(v, 13, l * 64 + m * 8 + n); // 13: three groups of 4 and a tail of 1
+      const { js, wasm } = runBoth(v, p, nrm);
+      expect(wasm.j.lastPath).toBe('wasm');
+      expect(js.j.lastPath).not.toBe('wasm');
+      expect(wasm.inside).toBe(js.inside);
+      worst = Math.max(worst, maxDiff(wasm.pos, js.pos));
+      inside += js.inside; total += 13;
+    }
+    expect(inside).toBeGreaterThan(total / 2);
+    expect(inside).toBeLessThan(total);
+    expect(worst / BOX).toBeLessThan(1e-6);
+  });
+
+  it('normals within 1e-6 of the JS kernel (unit vectors) and positions as above, every degree on every axis', () => {
+    // amplitude 0.3 of a control-point spacing: a fold-free lattice, where J^-T n is well conditioned
+    let worstP = 0, worstN = 0;
+    for (const [q, degree] of sampleDegrees(11).entries()) {
+      const amp = 0.3 * Math.min(...SIZE) / Math.max(...degree);
+      const v = randomVolume(degree, 900 + q, amp);
+      const { p, nrm } = randomPoints(v, 22, q);
+      const { js, wasm } = runBoth(v, p, nrm, { normals: true });
+      expect(wasm.j.lastPath).toBe('wasm');
+      expect(wasm.inside).toBe(js.inside);
+      worstP = Math.max(worstP, maxDiff(wasm.pos, js.pos));
+      worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+    }
+    expect(worstP / BOX).toBeLessThan(1e-6);
+    expect(worstN).toBeLessThan(1e-6);
+  });
+
+  it('agrees with the float64 textbook within 1e-6 of the box size on sampled degrees (every degree on every axis)', () => {
+    let worst = 0;
+    for (const [q, degree] of sampleDegrees(5).entries()) {
+      const v = randomVolume(degree, 400 + q);
+      const { p, nrm } = randomPoints(v, 9, q);
+      const { wasm } = runBoth(v, p, nrm);
+      for (let k = 0; k < 9; k++) {
+        const want = textbookPoint(v, [p[k * 3], p[k * 3 + 1], p[k * 3 + 2]]);
+        for (let a = 0; a < 3; a++) worst = Math.max(worst, Math.abs(wasm.pos[k * 3 + a] - want[a]));
+      }
+    }
+    expect(worst / BOX).toBeLessThan(1e-6);
+  });
+
+  it('deformer configuration (indices, blend, bone matrices, in place, normals) matches JS; unlisted vertices untouched', () => {
+    for (const degree of [[3, 3, 3], [2, 5, 1], [8, 1, 4], [1, 1, 1]] as Degree3[]) {
+      const amp = 0.3 * Math.min(...SIZE) / Math.max(...degree);
+      const v = randomVolume(degree, 7, amp);
+      const { p, nrm } = randomPoints(v, 301, 3);
+      const r = rng(5);
+      const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
+      const inv = mat4.invert(mat4.create(), bone) as Float64Array;
+      // world points = bone * volume points
+      const tmp = new Float64Array(3);
+      for (let q = 0; q < 301; q++) {
+        tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); p.set(tmp, q * 3);
+      }
+      const idx = new Uint32Array(Array.from({ length: 301 }, (_, q) => q).filter((q) => q % 3 !== 1));
+      const blend = new Float32Array(idx.length).map(() => 0.3 + 0.7 * r());
+      for (const inPlace of [false, true]) {
+        const { js, wasm } = runBoth(v, p, nrm, { normals: true, indices: idx, blend, to: inv, from: bone, inPlace });
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        expect(maxDiff(wasm.pos, js.pos) / BOX).toBeLessThan(1e-6);
+        expect(maxDiff(wasm.nrm!, js.nrm!)).toBeLessThan(1e-6);
+        for (let q = 1; q < 301; q += 3) { // not listed: never written (7 where not in place, the input in place)
+          for (let a = 0; a < 3; a++) expect(wasm.pos[q * 3 + a]).toBe(inPlace ? p[q * 3 + a] : 7);
+        }
+      }
+    }
+  });
+
+  it('vertex counts that are not a multiple of 4 (the padded tail) and zero', () => {
+    const v = randomVolume([3, 3, 3], 3);
+    for (const n of [0, 1, 2, 3, 5, 6, 7]) {
+      const { p, nrm } = randomPoints(v, n, n);
+      const { js, wasm } = runBoth(v, p, nrm, { normals: true });
+      expect(wasm.inside).toBe(js.inside);
+      expect(maxDiff(wasm.pos, js.pos) / BOX).toBeLessThan(1e-6);
+      expect(maxDiff(wasm.nrm!, js.nrm!)).toBeLessThan(1e-5);
+    }
+  });
+
+  it('vertices outside the box come back bit-for-bit, and so do all at rest', () => {
+    const v = randomVolume([3, 2, 4], 9);
+    const { p, nrm } = randomPoints(v, 400, 1);
+    const { js, wasm } = runBoth(v, p, nrm, { normals: true });
+    let outside = 0;
+    for (let q = 0; q < 400; q++) {
+      if (js.pos[q * 3] !== p[q * 3] || js.pos[q * 3 + 1] !== p[q * 3 + 1] || js.pos[q * 3 + 2] !== p[q * 3 + 2]) continue;
+      outside++;
+      for (let a = 0; a < 3; a++) { expect(wasm.pos[q * 3 + a]).toBe(p[q * 3 + a]); expect(wasm.nrm![q * 3 + a]).toBe(nrm[q * 3 + a]); }
+    }
+    expect(outside).toBeGreaterThan(10);
+    const rest = randomVolume([3, 3, 3], 1, 0);
+    const r2 = runBoth(rest, p, nrm);
+    expect(Array.from(r2.wasm.pos)).toEqual(Array.from(p));
+  });
+
+  it("kernel 'js', Float64Array data and an engine without WebAssembly SIMD use the JS kernels (same results)", () => {
+    const v = randomVolume([3, 3, 3], 2);
+    const { p, nrm } = randomPoints(v, 50, 2);
+    const ref = runBoth(v, p, nrm, { normals: true }).js;
+    const j = new FFDJob({ kernel: 'js' });
+    j.volume = v; j.count = 50; j.positionsIn = p; j.positionsOut = new Float32Array(150);
+    j.run();
+    expect(j.lastPath).toBe('generated');
+    const d = new FFDJob(); // default kernel 'wasm', Float64Array data
+    d.volume = v; d.count = 50; d.positionsIn = Float64Array.from(p); d.positionsOut = new Float64Array(150);
+    d.run();
+    expect(d.lastPath).toBe('generated');
+    // no WebAssembly at all, then WebAssembly without SIMD (validate() fails)
+    for (const engine of [null, { validate: () => false } as never]) {
+      resetWasmKernelsForTesting(engine);
+      expect(wasmKernels()).toBeNull();
+      const f = runBoth(v, p, nrm, { normals: true }).wasm;
+      expect(f.j.lastPath).toBe('generated');
+      expect(Array.from(f.pos)).toEqual(Array.from(ref.pos));
+      expect(Array.from(f.nrm!)).toEqual(Array.from(ref.nrm!));
+    }
+  });
+
+  it('survives linear-memory growth between runs (views rebuilt)', () => {
+    const v = randomVolume([2, 3, 2], 4);
+    const small = randomPoints(v, 37, 1);
+    const a = runBoth(v, small.p, small.nrm, { normals: true }).wasm;
+    const k = wasmKernels()!;
+    const before = k.memoryBytes;
+    const big = randomPoints(v, 200_000, 2); // 2.4 MB per array: grows the memory
+    const b = runBoth(v, big.p, big.nrm, { normals: true });
+    expect(k.memoryBytes).toBeGreaterThan(before);
+    expect(maxDiff(b.wasm.pos, b.js.pos) / BOX).toBeLessThan(1e-6);
+    a.j.run(); // the small job again, through rebuilt views
+    const again = runBoth(v, small.p, small.nrm, { normals: true }).js;
+    expect(maxDiff(a.pos, again.pos) / BOX).toBeLessThan(1e-6);
+  });
+
+  it('validate() rejects an unknown kernel, naming the field', () => {
+    const j = new FFDJob({ kernel: 'gpu' as never });
+    const v = randomVolume([1, 1, 1], 1);
+    j.volume = v; j.count = 1; j.positionsIn = new Float32Array(3); j.positionsOut = new Float32Array(3);
+    expect(() => j.validate()).toThrow(ElasticFFDError);
+    expect(() => j.validate()).toThrow(/FFDJob\.kernel.*'wasm' or 'js'/);
+  });
+});

@@ -1,0 +1,206 @@
+// SkinningJob's WebAssembly kernel against its JS kernel (float64 arithmetic,
+// itself tested against explicit matrix algebra in test/core/skinning), the
+// subset mode against full skinning, and SkinDirtyTracker against a scan.
+import { afterEach, describe, expect, it } from 'vitest';
+import { SkinDirtyTracker, SkinningJob } from '../../../src/core/skinning/index.ts';
+import { resetWasmKernelsForTesting } from '../../../src/core/wasm/runtime.ts';
+import { rng } from '../../helpers/random.ts';
+
+interface Mesh { positions: Float32Array; normals: Float32Array; joints: Uint16Array; weights: Float32Array; count: number }
+
+/** n vertices with `k` influences among `bones` (normalised; some slots zero, joints of zero slots garbage). */
+function randomMesh(n: number, bones: number, k: number, seed: number): Mesh {
+  const r = rng(seed);
+  const positions = new Float32Array(3 * n), normals = new Float32Array(3 * n);
+  const joints = new Uint16Array(8 * n), weights = new Float32Array(8 * n);
+  for (let v = 0; v < n; v++) {
+    for (let a = 0; a < 3; a++) positions[3 * v + a] = 4 * r() - 2;
+    const x = r() - 0.5, y = r() - 0.5, z = r() - 0.5, l = Math.hypot(x, y, z);
+    normals[3 * v] = x / l; normals[3 * v + 1] = y / l; normals[3 * v + 2] = z / l;
+    let sum = 0;
+    for (let s = 0; s < 8; s++) {
+      joints[8 * v + s] = s < k ? Math.floor(r() * bones) : 60000; // unused slots: out of range, weight 0
+      if (s < k && (s === 0 || r() > 0.2)) { weights[8 * v + s] = r() + 0.01; sum += weights[8 * v + s]; }
+    }
+    for (let s = 0; s < 8; s++) weights[8 * v + s] /= sum;
+  }
+  // one vertex with no weight at all (left as it is)
+  weights.fill(0, 8 * (n >> 1), 8 * (n >> 1) + 8);
+  return { positions, normals, joints, weights, count: n };
+}
+
+/** Skin matrices: random rotation-ish 3x3 with scale and shear, translation; column-major 4x4. */
+function randomSkin(bones: number, seed: number): Float64Array {
+  const r = rng(seed);
+  const m = new Float64Array(bones * 16);
+  for (let b = 0; b < bones; b++) {
+    for (let c = 0; c < 3; c++) for (let rr = 0; rr < 3; rr++) m[b * 16 + c * 4 + rr] = (c === rr ? 0.8 + 0.4 * r() : 0) + 0.3 * (r() - 0.5);
+    for (let rr = 0; rr < 3; rr++) m[b * 16 + 12 + rr] = 2 * (r() - 0.5);
+    m[b * 16 + 15] = 1;
+  }
+  return m;
+}
+
+function makeJob(kernel: 'js' | 'wasm', mesh: Mesh, skin: Float64Array, normals: boolean, inPlace = false): SkinningJob {
+  const j = new SkinningJob({ kernel });
+  j.skinMatrices = skin; j.joints = mesh.joints; j.weights = mesh.weights; j.count = mesh.count;
+  j.positionsIn = inPlace ? mesh.positions.slice() : mesh.positions;
+  j.positionsOut = inPlace ? j.positionsIn : new Float32Array(3 * mesh.count);
+  if (normals) { j.normalsIn = inPlace ? mesh.normals.slice() : mesh.normals; j.normalsOut = inPlace ? j.normalsIn : new Float32Array(3 * mesh.count); }
+  j.validate();
+  return j;
+}
+
+function maxDiff(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  let e = 0;
+  for (let i = 0; i < a.length; i++) e = Math.max(e, Math.abs(a[i] - b[i]));
+  return e;
+}
+
+afterEach(() => resetWasmKernelsForTesting());
+
+describe('WebAssembly skinning kernel', () => {
+  it('positions and normals match the JS kernel for 1..8 influences (float32: within 1e-6 of the coordinates\' scale, 1e-6 on unit normals)', () => {
+    const bones = 23, skin = randomSkin(bones, 3);
+    for (let k = 1; k <= 8; k++) {
+      const mesh = randomMesh(203, bones, k, k);
+      for (const normals of [false, true]) {
+        const js = makeJob('js', mesh, skin, normals), wasm = makeJob('wasm', mesh, skin, normals);
+        js.run(); wasm.run();
+        expect(js.lastPath).toBe('js');
+        expect(wasm.lastPath).toBe('wasm');
+        expect(wasm.usedSlots).toBe(k);
+        expect(maxDiff(wasm.positionsOut!, js.positionsOut!) / 4).toBeLessThan(1e-6); // coordinates span ~4 units
+        if (normals) expect(maxDiff(wasm.normalsOut!, js.normalsOut!)).toBeLessThan(1e-6);
+        const v0 = 203 >> 1; // the weightless vertex stays where it is
+        for (let a = 0; a < 3; a++) expect(wasm.positionsOut![3 * v0 + a]).toBe(mesh.positions[3 * v0 + a]);
+      }
+    }
+  });
+
+  it('in place gives the same result; skin matrices changed between runs are picked up', () => {
+    const bones = 9, mesh = randomMesh(50, bones, 4, 2);
+    const skin = randomSkin(bones, 1);
+    const ref = makeJob('js', mesh, skin, true), w = makeJob('wasm', mesh, skin, true, true);
+    ref.run(); w.run();
+    expect(maxDiff(w.positionsOut!, ref.positionsOut!)).toBeLessThan(4e-6);
+    skin.set(randomSkin(bones, 2));
+    const w2 = makeJob('wasm', mesh, skin, true);
+    w2.run(); ref.run();
+    expect(maxDiff(w2.positionsOut!, ref.positionsOut!)).toBeLessThan(4e-6);
+    expect(maxDiff(w2.normalsOut!, ref.normalsOut!)).toBeLessThan(1e-6);
+  });
+
+  it('falls back to the JS kernel without WebAssembly (and before validate())', () => {
+    const bones = 5, mesh = randomMesh(40, bones, 3, 4), skin = randomSkin(bones, 4);
+    const ref = makeJob('js', mesh, skin, true); ref.run();
+    resetWasmKernelsForTesting(null);
+    const j = makeJob('wasm', mesh, skin, true); j.run();
+    expect(j.lastPath).toBe('js');
+    expect(Array.from(j.positionsOut!)).toEqual(Array.from(ref.positionsOut!));
+    resetWasmKernelsForTesting();
+    const n = new SkinningJob();
+    n.skinMatrices = skin; n.joints = mesh.joints; n.weights = mesh.weights; n.count = 40;
+    n.positionsIn = mesh.positions; n.positionsOut = new Float32Array(120);
+    n.run();
+    expect(n.lastPath).toBe('js');
+  });
+});
+
+describe('SkinningJob subset mode', () => {
+  for (const kernel of ['js', 'wasm'] as const) {
+    it(`${kernel}: skins exactly the listed vertices as full skinning does, and writes no other`, () => {
+      const bones = 11, mesh = randomMesh(300, bones, 4, 9), skin = randomSkin(bones, 9);
+      const full = makeJob(kernel, mesh, skin, true); full.run();
+      const sub = makeJob(kernel, mesh, skin, true);
+      sub.positionsOut!.fill(5); sub.normalsOut!.fill(5);
+      const list = new Uint32Array(300);
+      let n = 0;
+      for (let v = 299; v >= 0; v -= 3) list[n++] = v; // unsorted, 100 of them
+      sub.indices = list; sub.indexCount = n;
+      sub.validate(); sub.run();
+      expect(sub.lastPath).toBe(kernel);
+      for (let v = 0; v < 300; v++) {
+        const listed = (299 - v) % 3 === 0;
+        for (let a = 0; a < 3; a++) {
+          expect(sub.positionsOut![3 * v + a]).toBe(listed ? full.positionsOut![3 * v + a] : 5);
+          expect(sub.normalsOut![3 * v + a]).toBe(listed ? full.normalsOut![3 * v + a] : 5);
+        }
+      }
+    });
+  }
+
+  it('rejects an index out of range and a bad indexCount, naming the field', () => {
+    const mesh = randomMesh(10, 3, 2, 1), skin = randomSkin(3, 1);
+    for (const kernel of ['js', 'wasm'] as const) {
+      const j = makeJob(kernel, mesh, skin, false);
+      j.indices = new Uint32Array([1, 10]);
+      expect(() => j.run()).toThrow(/SkinningJob\.indices\[1\].*0\.\.9, got 10/);
+      j.indexCount = 3;
+      expect(() => j.run()).toThrow(/SkinningJob\.indexCount/);
+    }
+  });
+});
+
+describe('SkinDirtyTracker', () => {
+  it('lists each vertex influenced by a marked bone exactly once (against a scan of all vertices)', () => {
+    const bones = 17, mesh = randomMesh(500, bones, 5, 12);
+    const t = new SkinDirtyTracker(mesh.joints, mesh.weights, 500, bones);
+    const r = rng(3);
+    for (let frame = 0; frame < 20; frame++) {
+      const marked = new Set<number>();
+      const k = Math.floor(r() * 4);
+      for (let i = 0; i < k; i++) { const b = Math.floor(r() * bones); marked.add(b); t.markBone(b); t.markBone(b); }
+      const n = t.collect();
+      const got = Array.from(t.vertices.subarray(0, n));
+      expect(new Set(got).size).toBe(n); // no repeats
+      const want: number[] = [];
+      for (let v = 0; v < 500; v++) {
+        let hit = false;
+        for (let s = 0; s < 8; s++) if (mesh.weights[8 * v + s] > 0 && marked.has(mesh.joints[8 * v + s])) hit = true;
+        if (hit) want.push(v);
+      }
+      expect(got.sort((a, b) => a - b)).toEqual(want);
+    }
+  });
+
+  it('markChangedMatrices marks all bones first, then only those whose matrix changed', () => {
+    const bones = 6, mesh = randomMesh(100, bones, 2, 2);
+    const t = new SkinDirtyTracker(mesh.joints, mesh.weights, 100, bones);
+    const skin = randomSkin(bones, 1);
+    expect(t.markChangedMatrices(skin)).toBe(bones);
+    const all = t.collect();
+    expect(all).toBe(99); // every vertex but the weightless one
+    expect(t.markChangedMatrices(skin)).toBe(0);
+    expect(t.collect()).toBe(0);
+    skin[2 * 16 + 13] += 0.5;
+    expect(t.markChangedMatrices(skin)).toBe(1);
+    const n = t.collect();
+    expect(n).toBe(t.boneStart[3] - t.boneStart[2]);
+  });
+
+  it('tracker + subset skinning equals full skinning every frame while bones move one at a time', () => {
+    for (const kernel of ['js', 'wasm'] as const) {
+      const bones = 8, mesh = randomMesh(400, bones, 3, 5);
+      const skin = randomSkin(bones, 5);
+      const full = makeJob(kernel, mesh, skin, true);
+      const sub = makeJob(kernel, mesh, skin, true);
+      const t = new SkinDirtyTracker(mesh.joints, mesh.weights, 400, bones);
+      sub.indices = t.vertices;
+      // the weightless vertex belongs to no bone: skin everything once (frame 0)
+      sub.indexCount = -1; sub.indices = null; sub.run(); sub.indices = t.vertices;
+      t.markChangedMatrices(skin); t.collect();
+      const r = rng(8);
+      for (let frame = 0; frame < 10; frame++) {
+        const b = Math.floor(r() * bones);
+        skin[b * 16 + 12] += 0.1 * (r() - 0.5);
+        skin[b * 16 + 1] += 0.05 * (r() - 0.5);
+        t.markChangedMatrices(skin);
+        sub.indexCount = t.collect();
+        sub.run(); full.run();
+        expect(Array.from(sub.positionsOut!)).toEqual(Array.from(full.positionsOut!));
+        expect(Array.from(sub.normalsOut!)).toEqual(Array.from(full.normalsOut!));
+      }
+    }
+  });
+});
