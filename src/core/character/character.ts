@@ -144,6 +144,7 @@ export class Character {
     sj.joints = this.mesh.joints; sj.weights = this.mesh.weights;
     sj.positionsOut = this.positions; sj.normalsOut = this.normals;
     sj.count = this.vertexCount;
+    sj.kernel = this.options.kernel;
     sj.validate();
 
     this.restPose = Float64Array.from(sk.restRotations);
@@ -229,6 +230,7 @@ export class Character {
       lat.job.positionsIn = this.positions; lat.job.positionsOut = this.positions;
       lat.job.normalsIn = this.normals; lat.job.normalsOut = this.normals;
       lat.job.fromVolume = sk.world.subarray(bone * 16, bone * 16 + 16);
+      lat.job.kernel = o.kernel;
       lat.job.validate();
       this.latticeOfBone[bone] = lattices.length;
       lattices.push(lat);
@@ -282,6 +284,10 @@ export class Character {
     const next = resolveOptions({ ...before, ...partial });
     this.options = next;
     if (next.cpuDeform && !before.cpuDeform) this.dirty = true; // the output went stale meanwhile
+    if (next.kernel !== before.kernel) {
+      this.skinning.kernel = next.kernel; this.skinning.validate(); // validate() packs the weights for 'wasm'
+      for (const l of this.lattices) l.job.kernel = next.kernel;
+    }
     const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
     if (rebuild) {
       const stretch = this.lattices.map((l) => l.stretchTarget);
@@ -643,5 +649,6 @@ export function resolveOptions(o: CharacterOptions): CharacterOptions {
     }
   }
   if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
+  if (o.kernel !== 'wasm' && o.kernel !== 'js') throw new ElasticFFDError('options.kernel', `expected 'wasm' or 'js', got ${JSON.stringify(o.kernel)}`);
   return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
 }

@@ -1,4 +1,5 @@
 import type { Degree3 } from '../rig/types.ts';
+import type { KernelChoice } from '../wasm/runtime.ts';
 
 /**
  * Options of a `Character`, shared by the library, the web app's panel and the
@@ -56,6 +57,12 @@ export interface CharacterOptions {
   cpuDeform: boolean;
   /** Time scale (slow motion < 1). */
   timeScale: number;
+  /**
+   * CPU kernels of skinning and the lattices: 'wasm' (WebAssembly SIMD,
+   * float32 arithmetic, where the engine has it; else the JS kernels) or 'js'
+   * (float64 arithmetic). See src/core/wasm.
+   */
+  kernel: KernelChoice;
 }
 
 export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
@@ -79,4 +86,5 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   sleepEnergy: 1e-6,
   cpuDeform: true,
   timeScale: 1,
+  kernel: 'wasm',
 } as CharacterOptions);
