@@ -10,7 +10,9 @@
  *   offsets, skeleton, skinning, 3 lattices), the paper's workload. The paper
  *   reports 250 frames/s in 2009 including rendering; the target here is
  *   >= 5,000 updates/s.
- * Time cases report microseconds per update.
+ * Time cases report microseconds per update. `path`: the kernels of
+ * skinning and the lattices, 'wasm' (WebAssembly SIMD) or 'js' (the
+ * Character's / SkinningJob's `kernel` option).
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
@@ -19,13 +21,13 @@ import { Skeleton } from '../../src/core/skeleton/index.ts';
 import { quat } from '../../src/core/math/index.ts';
 import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
 
-function skinningCase(label: string, vertices: number | null): BenchCase {
+function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js'): BenchCase {
   let job: SkinningJob | null = null;
   const model = createBuiltinCharacter();
   const n = vertices ?? model.mesh.positions.length / 3;
   return {
     name: 'skinning',
-    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true },
+    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true, path: kernel },
     unit: 'verts/s',
     work: n,
     setup() {
@@ -49,29 +51,31 @@ function skinningCase(label: string, vertices: number | null): BenchCase {
           for (let s = 0; s < 4; s++) weights[v * 8 + s] /= sum;
         }
       }
-      job = new SkinningJob();
+      job = new SkinningJob({ kernel });
       job.skinMatrices = sk.skinMatrices;
       job.positionsIn = positions; job.normalsIn = normals; job.joints = joints; job.weights = weights;
       job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
       job.validate();
+      job.run();
+      this.params.path = job.lastPath!;
     },
     run() { job!.run(); },
     teardown() { job = null; },
   };
 }
 
-function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
+function updateCase(name: 'pose-update' | 'reach-update', kernel: 'wasm' | 'js'): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
   return {
     name,
-    params: { character: 'builtin', lattices: 3 },
+    params: { character: 'builtin', lattices: 3, path: kernel },
     unit: 'us',
     measure: 'time',
     setup() {
-      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel });
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -93,10 +97,10 @@ function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
 export const suite: BenchSuite = {
   name: 'character',
   description: 'skinning alone, and the full per-frame update of the built-in character',
-  cases: (ctx) => [
-    skinningCase('builtin', null),
-    ...(ctx.quick ? [] : [skinningCase('random', 100_000)]),
-    updateCase('pose-update'),
-    updateCase('reach-update'),
-  ],
+  cases: (ctx) => (['js', 'wasm'] as const).flatMap((k) => [
+    skinningCase('builtin', null, k),
+    ...(ctx.quick ? [] : [skinningCase('random', 100_000, k)]),
+    updateCase('pose-update', k),
+    updateCase('reach-update', k),
+  ]),
 };

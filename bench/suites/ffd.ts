@@ -5,6 +5,9 @@
  * 'f64' (Float64Array data, reference path). Every point lies inside the box
  * (the worst case: outside points cost only the inside test). Control points
  * are the rest grid moved by up to 15% of the box (seeded).
+ * `path`: 'wasm' (the WebAssembly SIMD kernel, FFDJob kernel 'wasm') or 'js'
+ * (the JS kernels; `jsKernel` says which: 'generated' or 'generic'), for
+ * f32; f64 is always JS.
  * Extra 4x4x4 cases: with normals, and in the deformers' configuration
  * (a third of 300k vertices by index, blend weights, bone matrices, in place,
  * normals). In place, each run first restores the selected vertices' input
@@ -18,7 +21,7 @@ import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
 
 interface Prepared { job: FFDJob; reset: (() => void) | null }
 
-function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer'): Prepared {
+function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer', kernel: 'wasm' | 'js'): Prepared {
   const r = seededRandom(1000 + degree);
   const volume = createVolume({ degree: [degree, degree, degree], origin: [-0.5, 0, -0.5], size: [1, 2, 1], precision });
   for (let i = 0; i < volume.controlPoints.length; i++) volume.controlPoints[i] += (r() - 0.5) * 0.3;
@@ -28,7 +31,7 @@ function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra
   for (let q = 0; q < total; q++) {
     pos[q * 3] = -0.5 + r(); pos[q * 3 + 1] = 2 * r(); pos[q * 3 + 2] = -0.5 + r();
   }
-  const job = new FFDJob({ precision });
+  const job = new FFDJob({ precision, kernel });
   job.volume = volume;
   job.count = total;
   if (extra === 'deformer') {
@@ -71,19 +74,20 @@ function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra
   };
 }
 
-function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain'): BenchCase {
+function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain', kernel: 'wasm' | 'js' = 'js'): BenchCase {
   let job: FFDJob | null = null;
   let reset: (() => void) | null = null;
   const d = degree + 1;
   const c: BenchCase = {
     name: 'ffd',
-    params: { lattice: `${d}x${d}x${d}`, precision, vertices: points, ...(extra !== 'plain' ? { config: extra } : {}) },
+    params: { lattice: `${d}x${d}x${d}`, precision, vertices: points, ...(extra !== 'plain' ? { config: extra } : {}), path: kernel },
     unit: 'verts/s',
     work: points,
     setup() {
-      ({ job, reset } = makeJob(points, degree, precision, extra));
+      ({ job, reset } = makeJob(points, degree, precision, extra, kernel));
       job.run();
-      c.params.path = `js-${job.lastPath}`;
+      if (job.lastPath === 'wasm') c.params.path = 'wasm';
+      else { c.params.path = 'js'; c.params.jsKernel = job.lastPath!; }
     },
     run() {
       if (reset !== null) reset();
@@ -101,11 +105,15 @@ export const suite: BenchSuite = {
     const cases: BenchCase[] = [];
     for (const degree of [1, 3, 5]) {
       for (const points of ctx.quick ? [100_000] : [100_000, 1_000_000]) {
-        for (const precision of ['f32', 'f64'] as const) cases.push(ffdCase(points, degree, precision));
+        cases.push(ffdCase(points, degree, 'f32', 'plain', 'js'));
+        cases.push(ffdCase(points, degree, 'f32', 'plain', 'wasm'));
+        cases.push(ffdCase(points, degree, 'f64'));
       }
     }
-    cases.push(ffdCase(100_000, 3, 'f32', 'normals'));
-    cases.push(ffdCase(100_000, 3, 'f32', 'deformer'));
+    for (const kernel of ['js', 'wasm'] as const) {
+      cases.push(ffdCase(100_000, 3, 'f32', 'normals', kernel));
+      cases.push(ffdCase(100_000, 3, 'f32', 'deformer', kernel));
+    }
     return cases;
   },
 };

@@ -56,7 +56,7 @@ describe('bench harness', () => {
     const ffd = suites.find((s) => s.name === 'ffd')!;
     const labels = ffd.cases({ quick: false }).map(caseLabel);
     for (const lattice of ['2x2x2', '4x4x4', '6x6x6']) for (const vertices of [100000, 1000000]) for (const precision of ['f32', 'f64']) {
-      expect(labels).toContain(`ffd lattice=${lattice} precision=${precision} vertices=${vertices}`);
+      for (const path of precision === 'f32' ? ['js', 'wasm'] : ['js']) expect(labels).toContain(`ffd lattice=${lattice} precision=${precision} vertices=${vertices} path=${path}`);
     }
     expect(ffd.cases({ quick: true }).every((c) => c.params.vertices === 100000)).toBe(true);
   });
@@ -65,12 +65,12 @@ describe('bench harness', () => {
     const out: string[] = [];
     vi.spyOn(console, 'log').mockImplementation((s) => { out.push(String(s)); });
     vi.spyOn(process.stderr, 'write').mockImplementation(() => true);
-    const code = await benchMain(['--json', '--quick', '--runs', '2', '--filter', 'lattice=2x2x2 precision=f32 vertices=100000']);
+    const code = await benchMain(['--json', '--quick', '--runs', '2', '--filter', 'lattice=2x2x2 precision=f32 vertices=100000 path=js']);
     expect(code).toBe(0);
     expect(out).toHaveLength(1);
     const recs = JSON.parse(out[0]);
     expect(recs).toHaveLength(1);
-    expect(recs[0]).toMatchObject({ name: 'ffd', unit: 'verts/s', runs: 2, params: { lattice: '2x2x2', precision: 'f32', vertices: 100000, path: 'js-generated' } });
+    expect(recs[0]).toMatchObject({ name: 'ffd', unit: 'verts/s', runs: 2, params: { lattice: '2x2x2', precision: 'f32', vertices: 100000, path: 'js', jsKernel: 'generated' } });
     expect(recs[0].median).toBeGreaterThan(0);
   });
 

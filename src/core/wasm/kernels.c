@@ -17,9 +17,7 @@
  *   we use Bernstein everywhere: it is stable in float32 at every degree
  *   (Horner on monomials loses ~5e-4 of the box at degree 5, measured in
  *   shared/notes/performance.md), and one algorithm serves all 512 degree
- *   triples. The tricubic and trilinear cores are instantiated with constant
- *   degrees (loops fully unrolled by clang); the rest use the same code with
- *   run-time loop bounds.
+ *   triples. See "Specialisations" below for which degrees get unrolled code.
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -81,6 +79,23 @@ INLINE void store3x4(float *p, f4 x, f4 y, f4 z) {
   wasm_v128_store(p, a); wasm_v128_store(p + 4, b); wasm_v128_store(p + 8, c);
 }
 
+/* The same for 4 vertices listed by ix (float offsets of their x; gather / scatter by lane). */
+INLINE void load3x4i(const float *p, const uint32_t *ix, f4 *x, f4 *y, f4 *z) {
+  const float *a = p + ix[0], *b = p + ix[1], *c = p + ix[2], *d = p + ix[3];
+  *x = wasm_f32x4_make(a[0], b[0], c[0], d[0]);
+  *y = wasm_f32x4_make(a[1], b[1], c[1], d[1]);
+  *z = wasm_f32x4_make(a[2], b[2], c[2], d[2]);
+}
+INLINE void store3x4i(float *p, const uint32_t *ix, f4 x, f4 y, f4 z) {
+  float *a = p + ix[0], *b = p + ix[1], *c = p + ix[2], *d = p + ix[3];
+  a[0] = wasm_f32x4_extract_lane(x, 0); a[1] = wasm_f32x4_extract_lane(y, 0); a[2] = wasm_f32x4_extract_lane(z, 0);
+  b[0] = wasm_f32x4_extract_lane(x, 1); b[1] = wasm_f32x4_extract_lane(y, 1); b[2] = wasm_f32x4_extract_lane(z, 1);
+  c[0] = wasm_f32x4_extract_lane(x, 2); c[1] = wasm_f32x4_extract_lane(y, 2); c[2] = wasm_f32x4_extract_lane(z, 2);
+  d[0] = wasm_f32x4_extract_lane(x, 3); d[1] = wasm_f32x4_extract_lane(y, 3); d[2] = wasm_f32x4_extract_lane(z, 3);
+}
+INLINE void ld3(const float *p, const uint32_t *ix, f4 *x, f4 *y, f4 *z) { if (ix) load3x4i(p, ix, x, y, z); else load3x4(p, x, y, z); }
+INLINE void st3(float *p, const uint32_t *ix, f4 x, f4 y, f4 z) { if (ix) store3x4i(p, ix, x, y, z); else store3x4(p, x, y, z); }
+
 /* Bernstein basis of degree d at x (4 lanes): B[0..d]; triangular recurrence. */
 INLINE void basis(f4 *B, int d, f4 x) {
   f4 x1 = sub(splat(1.0f), x);
@@ -135,9 +150,9 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
  */
 INLINE int ffd4(const int L, const int M, const int N, const int normals, int flags,
                 const float *P, const float *D,
-                const float *pin, float *pout, const float *nin, float *nout, const float *wq) {
+                const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
   f4 x, y, z;
-  load3x4(pin, &x, &y, &z);
+  ld3(pin, ix, &x, &y, &z);
   f4 qx = x, qy = y, qz = z;
   const int transform = flags & FLAG_TRANSFORM;
   if (transform) {
@@ -152,11 +167,11 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, int fl
   f4 in = inside_mask(s, t, u, lds(P + F_LO), lds(P + F_HI));
   int bits = wasm_i32x4_bitmask(in);
   if (bits == 0) {
-    if (pout != pin) store3x4(pout, x, y, z);
+    if (pout != pin) st3(pout, ix, x, y, z);
     if (normals && nout != nin) {
-      wasm_v128_store(nout, wasm_v128_load(nin));
-      wasm_v128_store(nout + 4, wasm_v128_load(nin + 4));
-      wasm_v128_store(nout + 8, wasm_v128_load(nin + 8));
+      f4 a, b, c;
+      ld3(nin, ix, &a, &b, &c);
+      st3(nout, ix, a, b, c);
     }
     return 0;
   }
@@ -224,7 +239,7 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, int fl
   X = wasm_v128_bitselect(X, x, in);
   Y = wasm_v128_bitselect(Y, y, in);
   Z = wasm_v128_bitselect(Z, z, in);
-  store3x4(pout, X, Y, Z);
+  st3(pout, ix, X, Y, Z);
   if (normals) {
     f4 one = splat(1.0f);
     f4 S0 = lds(P + F_S + 0), S1 = lds(P + F_S + 1), S2 = lds(P + F_S + 2);
@@ -245,7 +260,7 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, int fl
     f4 K20 = sub(mul(J01, J12), mul(J02, J11)), K21 = sub(mul(J02, J10), mul(J00, J12)), K22 = sub(mul(J00, J11), mul(J01, J10));
     f4 det = madd(madd(mul(J00, K00), J01, K01), J02, K02);
     f4 nx0, ny0, nz0;
-    load3x4(nin, &nx0, &ny0, &nz0);
+    ld3(nin, ix, &nx0, &ny0, &nz0);
     f4 n1x = nx0, n1y = ny0, n1z = nz0;
     if (transform) {
       const float *A = P + F_COF_TO;
@@ -271,22 +286,43 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, int fl
     f4 ox = wasm_v128_bitselect(mul(n2x, k), nx0, ok);
     f4 oy = wasm_v128_bitselect(mul(n2y, k), ny0, ok);
     f4 oz = wasm_v128_bitselect(mul(n2z, k), nz0, ok);
-    store3x4(nout, ox, oy, oz);
+    st3(nout, ix, ox, oy, oz);
   }
   return bits;
 }
 
 INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
 
-/* Batch driver: full groups of 4 in place from the arrays, the tail through a padded copy. */
+/*
+ * Batch driver. Contiguous (idx 0): full groups of 4 straight from the
+ * arrays, the tail through a padded copy. Listed (idx): vertex idx[q] - base
+ * of the arrays, gathered and scattered by lane; the tail repeats lane 0
+ * (which then stores the same result to the same place).
+ */
 INLINE int ffd_batch(const int L, const int M, const int N, const int normals, int flags,
                      const float *P, const float *D,
-                     const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+                     const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count,
+                     const uint32_t *idx, uint32_t base) {
   int inside = 0;
   int q = 0;
+  if (idx) {
+    uint32_t ix[4];
+    float tw[4];
+    for (; q < count; q += 4) {
+      int n = count - q < 4 ? count - q : 4;
+      for (int i = 0; i < 4; i++) {
+        int k = i < n ? q + i : q;
+        ix[i] = 3 * (idx[k] - base);
+        tw[i] = blend ? blend[k] : 1.0f;
+      }
+      int bits = ffd4(L, M, N, normals, flags, P, D, pin, pout, nin, nout, tw, ix) & ((1 << n) - 1);
+      inside += popcount4(bits);
+    }
+    return inside;
+  }
   for (; q + 4 <= count; q += 4) {
     inside += popcount4(ffd4(L, M, N, normals, flags, P, D, pin + 3 * q, pout + 3 * q,
-                             normals ? nin + 3 * q : 0, normals ? nout + 3 * q : 0, blend ? blend + q : 0));
+                             normals ? nin + 3 * q : 0, normals ? nout + 3 * q : 0, blend ? blend + q : 0, 0));
   }
   int rest = count - q;
   if (rest > 0) {
@@ -297,45 +333,64 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, i
     if (blend) for (int i = 0; i < rest; i++) tw[i] = blend[q + i];
     /* padding lanes repeat lane 0 so that they do not change the result */
     for (int i = rest; i < 4; i++) for (int c = 0; c < 3; c++) { tp[3 * i + c] = tp[c]; tn[3 * i + c] = tn[c]; }
-    int bits = ffd4(L, M, N, normals, flags, P, D, tp, tp, tn, tn, tw) & ((1 << rest) - 1);
+    int bits = ffd4(L, M, N, normals, flags, P, D, tp, tp, tn, tn, tw, 0) & ((1 << rest) - 1);
     inside += popcount4(bits);
     for (int i = 0; i < 3 * rest; i++) { pout[3 * q + i] = tp[i]; if (normals) nout[3 * q + i] = tn[i]; }
   }
   return inside;
 }
 
-/* Specialisations (constant degrees, loops unrolled by clang). */
-static int ffd_333(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
-  return normals ? ffd_batch(3, 3, 3, 1, flags, P, D, pin, pout, nin, nout, blend, count)
-                 : ffd_batch(3, 3, 3, 0, flags, P, D, pin, pout, nin, nout, blend, count);
-}
-static int ffd_222(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
-  return normals ? ffd_batch(2, 2, 2, 1, flags, P, D, pin, pout, nin, nout, blend, count)
-                 : ffd_batch(2, 2, 2, 0, flags, P, D, pin, pout, nin, nout, blend, count);
-}
-static int ffd_111(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
-  return normals ? ffd_batch(1, 1, 1, 1, flags, P, D, pin, pout, nin, nout, blend, count)
-                 : ffd_batch(1, 1, 1, 0, flags, P, D, pin, pout, nin, nout, blend, count);
-}
-static int ffd_any(int l, int m, int n, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
-  return normals ? ffd_batch(l, m, n, 1, flags, P, D, pin, pout, nin, nout, blend, count)
-                 : ffd_batch(l, m, n, 0, flags, P, D, pin, pout, nin, nout, blend, count);
-}
+/*
+ * Specialisations. Fully constant degrees for the common lattices (3,3,3;
+ * 3,2,2, the rig default; 2,2,2; 1,1,1); otherwise the innermost degree n is
+ * a constant (8 instantiations: the innermost sum, 3 multiply-adds per
+ * control point, is unrolled with its basis in registers) and l, m are loop
+ * bounds.
+ */
+#define FFD_SPECIAL(L, M, N) \
+  static int ffd_##L##M##N(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
+    return normals ? ffd_batch(L, M, N, 1, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(L, M, N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+  }
+FFD_SPECIAL(3, 3, 3)
+FFD_SPECIAL(3, 2, 2)
+FFD_SPECIAL(2, 2, 2)
+FFD_SPECIAL(1, 1, 1)
+
+#define FFD_INNER(N) \
+  static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
+    return normals ? ffd_batch(l, m, N, 1, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(l, m, N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+  }
+FFD_INNER(1) FFD_INNER(2) FFD_INNER(3) FFD_INNER(4) FFD_INNER(5) FFD_INNER(6) FFD_INNER(7) FFD_INNER(8)
 
 /*
- * FFD of `count` vertices. P: F_LENGTH floats; D: (l+1)(m+1)(n+1)*3 floats,
- * layout ((i*(m+1)+j)*(n+1)+k)*3+axis. nin/nout 0 for no normals, blend 0 for
- * weight 1. pout may equal pin, nout may equal nin. Returns the inside count.
+ * FFD of `count` vertices: 0..count-1 of the arrays, or with idx the
+ * vertices idx[q] - base (q < count; each listed once). P: F_LENGTH floats;
+ * D: (l+1)(m+1)(n+1)*3 floats, layout ((i*(m+1)+j)*(n+1)+k)*3+axis. nin/nout
+ * 0 for no normals, blend (one per q) 0 for weight 1. pout may equal pin, nout
+ * may equal nin. Returns the inside count.
  */
 EXPORT(ffd_f32)
 int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
-            const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count) {
+            const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count,
+            const uint32_t *idx, uint32_t base) {
   int normals = nin != 0 && nout != 0;
   if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
-  if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count);
-  if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, D, pin, pout, nin, nout, blend, count);
-  if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, D, pin, pout, nin, nout, blend, count);
-  return ffd_any(l, m, n, normals, flags, P, D, pin, pout, nin, nout, blend, count);
+  if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  switch (n) {
+    case 1: return ffd_n1(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 2: return ffd_n2(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 3: return ffd_n3(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 4: return ffd_n4(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 5: return ffd_n5(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 6: return ffd_n6(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    case 7: return ffd_n7(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+    default: return ffd_n8(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  }
 }
 
 /* ---- Linear blend skinning ---- */

@@ -12,7 +12,7 @@ export interface WasmMemoryLike {
 export interface WasmKernelExports {
   readonly memory: WasmMemoryLike;
   readonly __heap_base: { readonly value: number };
-  ffd_f32(l: number, m: number, n: number, flags: number, P: number, D: number, pin: number, pout: number, nin: number, nout: number, blend: number, count: number): number;
+  ffd_f32(l: number, m: number, n: number, flags: number, P: number, D: number, pin: number, pout: number, nin: number, nout: number, blend: number, count: number, idx: number, base: number): number;
   skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number): void;
 }
 

@@ -144,6 +144,23 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
+  it("listed vertices both ways: 'span' (memcpy of the index range) and 'gather' (a sparse list), in place and not", () => {
+    const v = randomVolume([3, 2, 2], 12, 0.05);
+    const { p, nrm } = randomPoints(v, 5000, 4);
+    const r = rng(2);
+    const dense = new Uint32Array(Array.from({ length: 900 }, (_, q) => 2000 + q).filter(() => r() < 0.7));
+    const sparse = new Uint32Array([4999, 3, 1777, 250, 4000, 12, 2500]);
+    for (const [idx, mode] of [[dense, 'span'], [sparse, 'gather']] as const) {
+      for (const inPlace of [false, true]) {
+        const { js, wasm } = runBoth(v, p, nrm, { normals: true, indices: idx, inPlace, blend: new Float32Array(idx.length).fill(0.75) });
+        expect((wasm.j as unknown as { wasm: { lastMode: string } }).wasm.lastMode).toBe(mode);
+        expect(wasm.inside).toBe(js.inside);
+        expect(maxDiff(wasm.pos, js.pos) / BOX).toBeLessThan(1e-6);
+        expect(maxDiff(wasm.nrm!, js.nrm!)).toBeLessThan(1e-6);
+      }
+    }
+  });
+
   it('vertex counts that are not a multiple of 4 (the padded tail) and zero', () => {
     const v = randomVolume([3, 3, 3], 3);
     for (const n of [0, 1, 2, 3, 5, 6, 7]) {

@@ -1,0 +1,115 @@
+/**
+ * Whole-character workloads of issue 14, milliseconds per update, one core:
+ * - 'paper-workload': the built-in character with `forearmRings: 60` (each
+ *   forearm lattice and the neck lattice about 1,500 vertices; the record's
+ *   `lattice*` params give the counts), reaching a moving target beyond plain
+ *   reach (`phase: 'reach-update'`), and skinning all its vertices once
+ *   (`phase: 'skinning'`, same mesh, same path) for the ratio the issue asks
+ *   (reach-update <= 1.5x skinning). Goal: <= 0.2 ms per update.
+ * - 'million': a synthetic skinned character of 1,000,000 vertices over the
+ *   built-in skeleton and rig: 100,000 copies of the vertices of each of the
+ *   three lattices' selections and 700,000 of the rest, each a copy of a
+ *   built-in vertex (same joints and weights) moved by up to 1 mm, so each
+ *   lattice deforms ~100k vertices. Reaching. Goal: <= 20 ms per update.
+ * `path`: the Character's `kernel` option ('wasm' or 'js').
+ */
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { Character } from '../../src/core/character/index.ts';
+import type { CharacterModel } from '../../src/core/model.ts';
+import { SkinningJob } from '../../src/core/skinning/index.ts';
+import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+
+type Kernel = 'wasm' | 'js';
+
+function paperModel(): CharacterModel {
+  return createBuiltinCharacter({ forearmRings: 60 });
+}
+
+/** The synthetic 1M-vertex model (see the file comment). */
+function millionModel(): CharacterModel {
+  const base = createBuiltinCharacter();
+  const probe = new Character(base, BUILTIN_RIG);
+  const sets = probe.lattices.map((l) => Array.from(l.selection.indices));
+  const inAny = new Uint8Array(probe.vertexCount);
+  for (const s of sets) for (const v of s) inAny[v] = 1;
+  const rest: number[] = [];
+  for (let v = 0; v < probe.vertexCount; v++) if (!inAny[v]) rest.push(v);
+  const plan: Array<[number[], number]> = [...sets.map((s) => [s, 100_000] as [number[], number]), [rest, 1_000_000 - 100_000 * sets.length]];
+  const N = plan.reduce((a, [, n]) => a + n, 0);
+  const m = base.mesh;
+  const positions = new Float32Array(N * 3), normals = new Float32Array(N * 3);
+  const joints = new Uint16Array(N * 8), weights = new Float32Array(N * 8);
+  const r = seededRandom(11);
+  let o = 0;
+  for (const [src, n] of plan) {
+    for (let q = 0; q < n; q++, o++) {
+      const v = src[Math.floor(r() * src.length)];
+      for (let a = 0; a < 3; a++) { positions[o * 3 + a] = m.positions[v * 3 + a] + 0.002 * (r() - 0.5); normals[o * 3 + a] = m.normals[v * 3 + a]; }
+      joints.set(m.joints.subarray(v * 8, v * 8 + 8), o * 8);
+      weights.set(m.weights.subarray(v * 8, v * 8 + 8), o * 8);
+    }
+  }
+  return { name: 'million', skeleton: base.skeleton, mesh: { positions, normals, joints, weights, indices: new Uint32Array(0) } };
+}
+
+function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel): BenchCase {
+  let ch: Character | null = null;
+  let t = 0;
+  const target = new Float64Array(3);
+  let root: Float64Array, radius = 0;
+  return {
+    name,
+    params: { phase: 'reach-update', path: kernel },
+    unit: 'ms',
+    measure: 'time',
+    setup() {
+      ch = new Character(make(), BUILTIN_RIG, { kernel });
+      root = ch.chainRoot(new Float64Array(3), 0);
+      radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
+      this.params.vertices = ch.vertexCount;
+      ch.lattices.forEach((l, i) => { this.params[`lattice${i}`] = l.vertexCount; });
+    },
+    run() {
+      const c = ch!;
+      t += 1 / 60;
+      target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+      c.reach(0, target);
+      c.update(1 / 60);
+    },
+    teardown() { ch = null; },
+  };
+}
+
+function skinAllCase(name: 'paper-workload', kernel: Kernel, make: () => CharacterModel): BenchCase {
+  let job: SkinningJob | null = null;
+  return {
+    name,
+    params: { phase: 'skinning', path: kernel },
+    unit: 'ms',
+    measure: 'time',
+    setup() {
+      const model = make();
+      const ch = new Character(model, BUILTIN_RIG, { kernel });
+      const n = ch.vertexCount;
+      job = new SkinningJob({ kernel });
+      job.skinMatrices = ch.skeleton.skinMatrices;
+      job.positionsIn = model.mesh.positions; job.normalsIn = model.mesh.normals;
+      job.joints = ch.skinJoints; job.weights = ch.skinWeights;
+      job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
+      job.validate();
+      this.params.vertices = n;
+    },
+    run() { job!.run(); },
+    teardown() { job = null; },
+  };
+}
+
+export const suite: BenchSuite = {
+  name: 'workload',
+  description: "issue 14's whole-character workloads: paper-sized character reaching, and a 1M-vertex one",
+  cases: (ctx) => (['js', 'wasm'] as const).flatMap((k) => [
+    reachCase('paper-workload', k, paperModel),
+    skinAllCase('paper-workload', k, paperModel),
+    ...(ctx.quick ? [] : [reachCase('million', k, millionModel)]),
+  ]),
+};
