@@ -304,38 +304,41 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, i
                      const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count,
                      const uint32_t *idx, uint32_t base) {
   int inside = 0;
-  int q = 0;
-  if (idx) {
-    uint32_t ix[4];
-    float tw[4];
-    for (; q < count; q += 4) {
-      int n = count - q < 4 ? count - q : 4;
+  uint32_t ix[4];
+  float tp[12], tn[12], tw[4];
+  /* one call site of ffd4 (inlined once per instantiation: half the code of one per mode) */
+  for (int q = 0; q < count; q += 4) {
+    int n = count - q < 4 ? count - q : 4;
+    const float *a = pin, *c = nin, *w = 0;
+    float *b = pout, *d = nout;
+    const uint32_t *x = 0;
+    int tail = 0;
+    if (idx) {
       for (int i = 0; i < 4; i++) {
         int k = i < n ? q + i : q;
         ix[i] = 3 * (idx[k] - base);
         tw[i] = blend ? blend[k] : 1.0f;
       }
-      int bits = ffd4(L, M, N, normals, flags, P, D, pin, pout, nin, nout, tw, ix) & ((1 << n) - 1);
-      inside += popcount4(bits);
+      x = ix; w = tw;
+    } else if (n == 4) {
+      a = pin + 3 * q; b = pout + 3 * q;
+      if (normals) { c = nin + 3 * q; d = nout + 3 * q; }
+      w = blend ? blend + q : 0;
+    } else {
+      /* the tail through a padded copy; padding lanes repeat lane 0 */
+      tail = 1;
+      for (int i = 0; i < 12; i++) {
+        int e = i < 3 * n ? i : i % 3;
+        tp[i] = pin[3 * q + e];
+        tn[i] = normals ? nin[3 * q + e] : 0.0f;
+      }
+      for (int i = 0; i < 4; i++) tw[i] = blend && i < n ? blend[q + i] : (blend ? blend[q] : 1.0f);
+      a = tp; b = tp; c = tn; d = tn; w = tw;
     }
-    return inside;
-  }
-  for (; q + 4 <= count; q += 4) {
-    inside += popcount4(ffd4(L, M, N, normals, flags, P, D, pin + 3 * q, pout + 3 * q,
-                             normals ? nin + 3 * q : 0, normals ? nout + 3 * q : 0, blend ? blend + q : 0, 0));
-  }
-  int rest = count - q;
-  if (rest > 0) {
-    float tp[12], tn[12], tw[4];
-    for (int i = 0; i < 12; i++) { tp[i] = 0.0f; tn[i] = 0.0f; }
-    for (int i = 0; i < 4; i++) tw[i] = 1.0f;
-    for (int i = 0; i < 3 * rest; i++) { tp[i] = pin[3 * q + i]; if (normals) tn[i] = nin[3 * q + i]; }
-    if (blend) for (int i = 0; i < rest; i++) tw[i] = blend[q + i];
-    /* padding lanes repeat lane 0 so that they do not change the result */
-    for (int i = rest; i < 4; i++) for (int c = 0; c < 3; c++) { tp[3 * i + c] = tp[c]; tn[3 * i + c] = tn[c]; }
-    int bits = ffd4(L, M, N, normals, flags, P, D, tp, tp, tn, tn, tw, 0) & ((1 << rest) - 1);
-    inside += popcount4(bits);
-    for (int i = 0; i < 3 * rest; i++) { pout[3 * q + i] = tp[i]; if (normals) nout[3 * q + i] = tn[i]; }
+    inside += popcount4(ffd4(L, M, N, normals, flags, P, D, a, b, c, d, w, x) & ((1 << n) - 1));
+    if (tail) {
+      for (int i = 0; i < 3 * n; i++) { pout[3 * q + i] = tp[i]; if (normals) nout[3 * q + i] = tn[i]; }
+    }
   }
   return inside;
 }
