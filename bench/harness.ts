@@ -76,6 +76,8 @@ export interface BenchRecord {
   min: number;
   max: number;
   suite: string;
+  /** Present with --cpu: the clock was this process's CPU time, not the wall clock. */
+  clock?: 'cpu';
 }
 
 export interface BenchOptions {
@@ -86,11 +88,24 @@ export interface BenchOptions {
   minRunMs: number;
   warmupMs: number;
   maxCaseMs: number;
+  /**
+   * 'cpu': time runs by this process's CPU time (user + system) instead of
+   * the wall clock: on a shared, overloaded machine the wall clock counts the
+   * time other processes hold the core (measured here at a load average of
+   * ~20 on 2 cores: wall-clock figures 10-20x worse than CPU time).
+   */
+  clock: 'wall' | 'cpu';
 }
 
 export const BENCH_DEFAULTS: Readonly<BenchOptions> = Object.freeze({
-  quick: false, filter: null, json: false, runs: 7, minRunMs: 150, warmupMs: 300, maxCaseMs: 8000,
+  quick: false, filter: null, json: false, runs: 7, minRunMs: 150, warmupMs: 300, maxCaseMs: 8000, clock: 'wall',
 });
+
+/** Milliseconds of this process's CPU time (user + system). */
+function cpuNow(): number {
+  const u = process.cpuUsage();
+  return (u.user + u.system) / 1000;
+}
 
 const QUICK: Partial<BenchOptions> = { runs: 3, minRunMs: 40, warmupMs: 250, maxCaseMs: 2000 };
 
@@ -122,6 +137,7 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
   try {
     const time = c.measure === 'time';
     const work = c.work ?? 1;
+    const now = o.clock === 'cpu' ? cpuNow : () => performance.now();
     let t0 = performance.now();
     let calls = 0;
     while (calls < 3 || performance.now() - t0 < o.warmupMs) { c.run(); calls++; }
@@ -129,15 +145,15 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
     const start = performance.now();
     for (let r = 0; r < o.runs; r++) {
       let n = 0;
-      t0 = performance.now();
+      t0 = now();
       let dt = 0;
-      do { c.run(); n++; dt = performance.now() - t0; } while (dt < o.minRunMs);
+      do { c.run(); n++; dt = now() - t0; } while (dt < o.minRunMs);
       values.push(time ? (c.unit === 'us' ? (1000 * dt) / n : dt / n) : (work * n) / (dt / 1000));
       if (r >= 2 && performance.now() - start > o.maxCaseMs) break;
     }
     return {
       name: c.name, params: { ...c.params }, median: median(values), unit: c.unit, runs: values.length,
-      min: Math.min(...values), max: Math.max(...values), suite,
+      min: Math.min(...values), max: Math.max(...values), suite, ...(o.clock === 'cpu' ? { clock: 'cpu' as const } : {}),
     };
   } finally {
     await c.teardown?.();
@@ -159,6 +175,7 @@ export function parseBenchArgs(argv: string[]): BenchOptions | string {
     else if (a === '--quick') o.quick = true;
     else if (a === '--filter') { const v = argv[++i]; if (v === undefined) return '--filter needs a substring'; o.filter = v; }
     else if (a.startsWith('--filter=')) o.filter = a.slice(9);
+    else if (a === '--cpu') o.clock = 'cpu';
     else if (a === '--runs') { const v = Number(argv[++i]); if (!Number.isInteger(v) || v < 1) return '--runs needs a positive integer'; runs = v; }
     else return `unknown option '${a}'`;
   }
@@ -167,7 +184,7 @@ export function parseBenchArgs(argv: string[]): BenchOptions | string {
   return o;
 }
 
-export const BENCH_USAGE = `usage: npm run bench -- [--json] [--filter <substring>] [--quick] [--runs N]
+export const BENCH_USAGE = `usage: npm run bench -- [--json] [--filter <substring>] [--quick] [--runs N] [--cpu]
        elastic-ffd bench [same options]
 
 Runs the benchmark suites of bench/suites/ (seeded inputs, warm-up, median of
@@ -177,7 +194,8 @@ several runs) and prints a table, or with --json one JSON array of records
   --json             JSON only on stdout (progress goes to stderr)
   --filter S         only cases whose label contains S (label: "name key=value ...")
   --quick            fewer, smaller cases and shorter runs
-  --runs N           timed runs per case (default ${BENCH_DEFAULTS.runs}; --quick ${QUICK.runs})`;
+  --runs N           timed runs per case (default ${BENCH_DEFAULTS.runs}; --quick ${QUICK.runs})
+  --cpu              time by this process's CPU time instead of the wall clock (a shared, loaded machine)`;
 
 /** The whole `bench` command. Returns the exit code. */
 export async function benchMain(argv: string[]): Promise<number> {
@@ -187,7 +205,7 @@ export async function benchMain(argv: string[]): Promise<number> {
   const progress = o.json ? (s: string) => process.stderr.write(s + '\n') : (s: string) => console.log(s);
   const records: BenchRecord[] = [];
   const ctx: BenchContext = { quick: o.quick };
-  if (!o.json) progress(`node ${process.version}, ${o.quick ? 'quick, ' : ''}${o.runs} runs per case${o.filter ? `, filter '${o.filter}'` : ''}`);
+  if (!o.json) progress(`node ${process.version}, ${o.quick ? 'quick, ' : ''}${o.runs} runs per case${o.filter ? `, filter '${o.filter}'` : ''}${o.clock === 'cpu' ? ', CPU-time clock' : ''}`);
   for (const load of SUITES) {
     const suite = await load();
     const cases = suite.cases(ctx).filter((c) => o.filter === null || caseLabel(c).includes(o.filter) || suite.name.includes(o.filter));

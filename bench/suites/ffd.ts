@@ -7,7 +7,9 @@
  * are the rest grid moved by up to 15% of the box (seeded).
  * `path`: 'wasm' (the WebAssembly SIMD kernel, FFDJob kernel 'wasm') or 'js'
  * (the JS kernels; `jsKernel` says which: 'generated' or 'generic'), for
- * f32; f64 is always JS.
+ * f32; f64 is always JS. 'wasm-kernel' (4x4x4 only): the kernel call alone,
+ * without copying the vertices into and out of linear memory (their cost
+ * is the difference to 'wasm').
  * Extra 4x4x4 cases: with normals, and in the deformers' configuration
  * (a third of 300k vertices by index, blend weights, bone matrices, in place,
  * normals). In place, each run first restores the selected vertices' input
@@ -74,7 +76,7 @@ function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra
   };
 }
 
-function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain', kernel: 'wasm' | 'js' = 'js'): BenchCase {
+function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain', kernel: 'wasm' | 'js' | 'wasm-kernel' = 'js'): BenchCase {
   let job: FFDJob | null = null;
   let reset: (() => void) | null = null;
   const d = degree + 1;
@@ -84,12 +86,18 @@ function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra
     unit: 'verts/s',
     work: points,
     setup() {
-      ({ job, reset } = makeJob(points, degree, precision, extra, kernel));
+      ({ job, reset } = makeJob(points, degree, precision, extra, kernel === 'js' ? 'js' : 'wasm'));
       job.run();
+      if (kernel === 'wasm-kernel') {
+        if (job.lastPath !== 'wasm') throw new Error('wasm-kernel case: WebAssembly SIMD unavailable');
+        c.params.path = 'wasm-kernel';
+        return;
+      }
       if (job.lastPath === 'wasm') c.params.path = 'wasm';
       else { c.params.path = 'js'; c.params.jsKernel = job.lastPath!; }
     },
     run() {
+      if (kernel === 'wasm-kernel') { (job as unknown as { wasm: { replayKernel(): number } }).wasm.replayKernel(); return; }
       if (reset !== null) reset();
       job!.run();
     },
@@ -110,10 +118,12 @@ export const suite: BenchSuite = {
         cases.push(ffdCase(points, degree, 'f64'));
       }
     }
+    cases.push(ffdCase(ctx.quick ? 100_000 : 1_000_000, 3, 'f32', 'plain', 'wasm-kernel'));
     for (const kernel of ['js', 'wasm'] as const) {
       cases.push(ffdCase(100_000, 3, 'f32', 'normals', kernel));
       cases.push(ffdCase(100_000, 3, 'f32', 'deformer', kernel));
     }
+    cases.push(ffdCase(100_000, 3, 'f32', 'normals', 'wasm-kernel'));
     return cases;
   },
 };

@@ -16,6 +16,17 @@ describe('bench harness', () => {
     expect(parseBenchArgs(['--fast'])).toMatch(/unknown option '--fast'/);
     expect(parseBenchArgs(['--runs', '0'])).toMatch(/positive integer/);
     expect(parseBenchArgs(['--filter'])).toMatch(/needs a substring/);
+    expect(parseBenchArgs(['--cpu'])).toMatchObject({ clock: 'cpu' });
+    expect(BENCH_DEFAULTS.clock).toBe('wall');
+  });
+
+  it('--cpu: records say their clock was CPU time, and are positive', async () => {
+    const c: BenchCase = { name: 'toy', params: {}, unit: 'ops/s', work: 1, run() { let x = 0; for (let i = 0; i < 20000; i++) x += Math.sqrt(i); if (x < 0) throw new Error(); } };
+    const rec = await measureCase(c, 'toys', { ...BENCH_DEFAULTS, runs: 3, minRunMs: 2, warmupMs: 1, clock: 'cpu' });
+    expect(rec.clock).toBe('cpu');
+    expect(rec.median).toBeGreaterThan(0);
+    const wall = await measureCase(c, 'toys', { ...BENCH_DEFAULTS, runs: 3, minRunMs: 2, warmupMs: 1 });
+    expect('clock' in wall).toBe(false);
   });
 
   it('measures a case: setup once, warm-up, runs, teardown; median between min and max', async () => {

@@ -53,6 +53,20 @@ export class WasmFFDRunner {
   private readonly noutSub = new SubView();
   /** Output of run(): 'all', 'span' or 'gather' (tests, bench). */
   lastMode: 'all' | 'span' | 'gather' = 'all';
+  /** The last kernel call's arguments (replayKernel). */
+  private readonly lastArgs = new Int32Array(14);
+  private lastKernels: WasmKernels | null = null;
+
+  /**
+   * Calls the kernel again on what the last run left in linear memory, with
+   * no copies in or out (bench: the copies' share of a run). Positions in
+   * place are then deformed twice; only for timing.
+   */
+  replayKernel(): number {
+    const a = this.lastArgs, k = this.lastKernels;
+    if (k === null) return 0;
+    return k.exports.ffd_f32(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13]);
+  }
 
   /**
    * One run. P: FFDJob's float64 parameter block (bezier/kernels.ts layout);
@@ -127,7 +141,11 @@ export class WasmFFDRunner {
     }
     if (blend !== null) F.set(blend, pBlend >> 2);
     const flags = (transform ? FLAG_TRANSFORM : 0) | (blend !== null ? FLAG_BLEND : 0);
-    const inside = k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pBlend, processed, pIdx, mode === 'span' ? lo : 0);
+    const la = this.lastArgs;
+    la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = pPout;
+    la[8] = pNin; la[9] = pNout; la[10] = pBlend; la[11] = processed; la[12] = pIdx; la[13] = mode === 'span' ? lo : 0;
+    this.lastKernels = k;
+    const inside = k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pBlend, processed, pIdx, la[13]);
     // vertices out
     if (mode !== 'gather') {
       pout.set(this.posView.get(k, pPout, span * 3), lo * 3);
