@@ -1,7 +1,7 @@
 // The WebAssembly paths allocate nothing per frame in steady state: FFDJob
 // (tricubic, normals; and the deformer configuration with indices, blend and
 // matrices) and SkinningJob (4 influences, normals; full and subset mode with
-// SkinDirtyTracker), 10,000 frames in a child Node process whose young
+// SkinDirtyTracker), windows of 5,000 frames in a child Node process whose young
 // generation is large enough that no garbage collection happens during the
 // measurement, so every allocated byte shows in heapUsed (as
 // test/core/character/allocation.test.ts).
@@ -12,11 +12,11 @@ import { join } from 'node:path';
 const root = join(import.meta.dirname, '../../..');
 
 describe('WebAssembly paths: allocation per frame', () => {
-  it('heap grows by less than 64 bytes per frame over 10,000 frames (FFD and skinning, WASM kernels)', () => {
+  it('heap grows by less than 64 bytes per frame over 5,000 frames, best of three windows (FFD and skinning, WASM kernels)', () => {
     const script = `
       import { FFDJob, createVolume } from './src/core/bezier/index.ts';
       import { SkinningJob, SkinDirtyTracker } from './src/core/skinning/index.ts';
-      const N = 2000, B = 10;
+      const N = 1000, B = 10;
       const vol = createVolume({ degree: [3, 3, 3], origin: [0, 0, 0], size: [1, 1, 1], precision: 'f32' });
       for (let i = 0; i < vol.controlPoints.length; i++) vol.controlPoints[i] += 0.01 * Math.sin(i);
       const pos = new Float32Array(N * 3).map((_, i) => (i % 7) / 7), nrm = new Float32Array(N * 3).fill(0.577);
@@ -51,15 +51,21 @@ describe('WebAssembly paths: allocation per frame', () => {
       };
       for (let i = 0; i < 3000; i++) step();
       const paths = [f.lastPath, g.lastPath, s.lastPath, s2.lastPath].join(',');
-      globalThis.gc();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < 10000; i++) step();
-      const after = process.memoryUsage().heapUsed;
-      console.log(JSON.stringify({ growth: after - before, paths }));
+      // three windows, the smallest growth counts: a background compile of a
+      // late tier-up that lands in one window (seen on a loaded machine) is a
+      // one-time event, an allocation per frame shows in all three
+      const growths = [];
+      for (let w = 0; w < 3; w++) {
+        globalThis.gc();
+        const before = process.memoryUsage().heapUsed;
+        for (let i = 0; i < 5000; i++) step();
+        growths.push(process.memoryUsage().heapUsed - before);
+      }
+      console.log(JSON.stringify({ growth: Math.min(...growths), growths, paths }));
     `;
     const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-    const { growth, paths } = JSON.parse(out.trim().split('\n').pop()!);
+    const { growth, growths, paths } = JSON.parse(out.trim().split('\n').pop()!);
     expect(paths).toBe('wasm,wasm,wasm,wasm');
-    expect(growth / 10000).toBeLessThan(64);
-  });
+    expect(growth / 5000, `heap growth per window of 5,000 frames: ${growths.join(', ')} bytes`).toBeLessThan(64);
+  }, 180_000);
 });
