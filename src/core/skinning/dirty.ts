@@ -12,6 +12,8 @@
  * the marked bones), nothing proportional to the mesh; allocation-free.
  * A vertex not listed keeps last frame's skinned output (SkinningJob subset
  * mode: `job.indices = tracker.vertices; job.indexCount = tracker.collect()`).
+ * `addVertices` appends vertices to redo for other reasons (a lattice that
+ * deforms the skinned output in place).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { MAX_INFLUENCES } from '../model.ts';
@@ -130,6 +132,28 @@ export class SkinDirtyTracker {
       }
     }
     this.markedCount = 0;
+    this.listed = n;
+    return n;
+  }
+
+  private listed = 0;
+
+  /**
+   * Adds `list[0..count)` (vertex indices) to this frame's `vertices` after
+   * collect(), skipping those already listed (same stamp), and returns the
+   * new total. For vertices that must be redone although none of their bones
+   * moved: e.g. a lattice's selection when the lattice deforms in place after
+   * skinning (this frame or last). O(count), allocation-free.
+   */
+  addVertices(list: ArrayLike<number>, count = list.length): number {
+    const st = this.stamp, out = this.vertices, f = this.frame, V = this.vertexCount;
+    let n = this.listed;
+    for (let q = 0; q < count; q++) {
+      const v = list[q];
+      if (!(v >= 0 && v < V)) throw new ElasticFFDError(`SkinDirtyTracker.addVertices[${q}]`, `expected a vertex index 0..${V - 1}, got ${v}`);
+      if (st[v] !== f) { st[v] = f; out[n++] = v; }
+    }
+    this.listed = n;
     return n;
   }
 }

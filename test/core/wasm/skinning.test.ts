@@ -179,6 +179,23 @@ describe('SkinDirtyTracker', () => {
     expect(n).toBe(t.boneStart[3] - t.boneStart[2]);
   });
 
+  it('addVertices appends after collect() without repeats and rejects an index out of range', () => {
+    const bones = 4, mesh = randomMesh(60, bones, 1, 3);
+    const t = new SkinDirtyTracker(mesh.joints, mesh.weights, 60, bones);
+    t.markBone(2);
+    const n = t.collect();
+    const first = Array.from(t.vertices.subarray(0, n));
+    const extra = [first[0] ?? 0, 59, 30, 59, 0];
+    const total = t.addVertices(extra);
+    const got = Array.from(t.vertices.subarray(0, total));
+    expect(got.slice(0, n)).toEqual(first);
+    expect(new Set(got).size).toBe(total);
+    expect(new Set(got)).toEqual(new Set([...first, ...extra]));
+    expect(() => t.addVertices([60])).toThrow(/SkinDirtyTracker\.addVertices\[0\].*0\.\.59, got 60/);
+    t.collect(); // a new frame: nothing listed, the stamps no longer count
+    expect(t.addVertices([59])).toBe(1);
+  });
+
   it('tracker + subset skinning equals full skinning every frame while bones move one at a time', () => {
     for (const kernel of ['js', 'wasm'] as const) {
       const bones = 8, mesh = randomMesh(400, bones, 3, 5);
