@@ -6,10 +6,13 @@
  * docs/wasm.md).
  * - The jobs keep taking ordinary caller-owned typed arrays. A run copies
  *   its inputs into linear memory (`TypedArray.set`, a memcpy), calls the
- *   kernel, and copies the outputs back. The copies cost ~10-15% of a
- *   tricubic FFD run and ~25% of a 4-influence skinning run with normals, a
- *   price paid for keeping every caller (Character, bake, GPU pack, workers)
- *   unchanged and the kernels free of aliasing rules. Static per-mesh data
+ *   kernel, and copies the outputs back. Measured (bench `ffd` cases
+ *   path=wasm against path=wasm-kernel, the kernel alone, --cpu, on the
+ *   loaded 2-core EPYC): ~6% of a tricubic run with normals at 100k
+ *   vertices, 10-30% of a positions-only run at 1M (24 MB moved per run,
+ *   memory bound). That is the price of keeping every caller (Character,
+ *   bake, GPU pack, workers) unchanged: views into linear memory handed to
+ *   callers would detach whenever the memory grows. Static per-mesh data
  *   (skin joints and weights) is packed into linear memory once, at
  *   SkinningJob.validate(), not per frame.
  * - No per-frame allocation: per-frame data goes to one shared scratch
