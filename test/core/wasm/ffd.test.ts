@@ -5,7 +5,7 @@ import { afterEach, describe, expect, it } from 'vitest';
 import { FFDJob, createVolume, type BezierVolume, type Degree3 } from '../../../src/core/bezier/index.ts';
 import { ElasticFFDError } from '../../../src/core/errors.ts';
 import { mat4 } from '../../../src/core/math/index.ts';
-import { resetWasmKernelsForTesting, wasmKernels, wasmSimdSupported } from '../../../src/core/wasm/runtime.ts';
+import { initWasmKernels, resetWasmKernelsForTesting, wasmKernels, wasmSimdSupported } from '../../../src/core/wasm/runtime.ts';
 import { randomAxes, restGrid, rng, sampleDegrees, textbookPoint } from '../bezier/textbook.ts';
 
 const ORIGIN = [-0.3, 0.8, 1.1];
@@ -209,6 +209,26 @@ describe('WebAssembly FFD kernel', () => {
       expect(Array.from(f.pos)).toEqual(Array.from(ref.pos));
       expect(Array.from(f.nrm!)).toEqual(Array.from(ref.nrm!));
     }
+  });
+
+  it('where synchronous compilation is refused (a browser main thread), JS until initWasmKernels() resolves, then WASM', async () => {
+    const W = (globalThis as unknown as { WebAssembly: { validate(b: Uint8Array): boolean; compile(b: Uint8Array): Promise<object>; Instance: unknown } }).WebAssembly;
+    const refusing = {
+      validate: (b: Uint8Array) => W.validate(b),
+      Module: function Module() { throw new RangeError('WebAssembly.Module(): buffer size is larger than 4 KB on the main thread'); },
+      Instance: W.Instance,
+      compile: (b: Uint8Array) => W.compile(b),
+    };
+    resetWasmKernelsForTesting(refusing as never);
+    expect(wasmKernels()).toBeNull();
+    const v = randomVolume([3, 3, 3], 8);
+    const { p, nrm } = randomPoints(v, 21, 8);
+    const before = runBoth(v, p, nrm, { normals: true });
+    expect(before.wasm.j.lastPath).toBe('generated');
+    expect(await initWasmKernels()).not.toBeNull();
+    const after = runBoth(v, p, nrm, { normals: true });
+    expect(after.wasm.j.lastPath).toBe('wasm');
+    expect(maxDiff(after.wasm.pos, after.js.pos) / BOX).toBeLessThan(1e-6);
   });
 
   it('survives linear-memory growth between runs (views rebuilt)', () => {
