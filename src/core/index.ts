@@ -7,6 +7,7 @@ export * from './rig/types.ts';
 export * from './bezier/index.ts';
 export * from './skeleton/index.ts';
 export * from './skinning/index.ts';
+export { initWasmKernels, wasmSimdSupported, KERNEL_CHOICES, type KernelChoice } from './wasm/runtime.ts';
 export * from './ik/index.ts';
 export * from './springs/index.ts';
 export * from './character/index.ts';
