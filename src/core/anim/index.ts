@@ -1,2 +1,3 @@
 export * from './clip.ts';
 export * from './pose.ts';
+export * from './sample.ts';
