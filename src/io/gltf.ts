@@ -25,7 +25,7 @@ import { ElasticFFDError, assertFiniteArray } from '../core/errors.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import { buildCharacterModel } from '../core/scene/model-builder.ts';
-import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
+import type { SceneAnimation, SceneChannel, SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
 import type { LoadReport } from '../core/scene/report.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
@@ -317,8 +317,34 @@ export function modelFromDocument(
   if (converted) warnings.push(`${converted} triangle strip/fan primitive(s) converted to triangle lists`);
   if (morphs) warnings.push(`${morphs} primitive(s) have morph targets: ignored (the base shape is used)`);
   if (extraSets) warnings.push(`${extraSets} primitive(s) have more than 8 influences (JOINTS_2...): only JOINTS_0/1 and WEIGHTS_0/1 are used`);
-  const animations = root.listAnimations();
-  if (animations.length) warnings.push(`${animations.length} animation(s) in the file, not used by the model (${animations.map((a, i) => a.getName() || `#${i}`).join(', ')})`);
+  const animations: SceneAnimation[] = root.listAnimations().map((a, ai) => {
+    const where = `${file}: ${label('animations', ai, a.getName())}`;
+    const samplers = a.listSamplers();
+    const channels: SceneChannel[] = [];
+    a.listChannels().forEach((c, ci) => {
+      const cw = `${where}.channels[${ci}]`;
+      const target = c.getTargetNode(), path = c.getTargetPath(), sampler = c.getSampler();
+      if (!target || !path) { warnings.push(`${cw}: no target node or path: not used`); return; }
+      if (!sampler) throw new ElasticFFDError(`${cw}.sampler`, 'missing sampler');
+      const sw = `${where}.samplers[${samplers.indexOf(sampler)}]`;
+      const input = sampler.getInput(), output = sampler.getOutput();
+      if (!input) throw new ElasticFFDError(`${sw}.input`, 'missing accessor');
+      if (!output) throw new ElasticFFDError(`${sw}.output`, 'missing accessor');
+      if (input.getType() !== 'SCALAR') throw new ElasticFFDError(`${sw}.input`, `expected a SCALAR accessor of key times, got ${input.getType()}`);
+      const interpolation = sampler.getInterpolation();
+      if (path !== 'weights') {
+        const want = path === 'rotation' ? 'VEC4' : 'VEC3';
+        if (output.getType() !== want) throw new ElasticFFDError(`${sw}.output`, `expected a ${want} accessor for ${path}, got ${output.getType()}`);
+      }
+      const size = path === 'rotation' ? 4 : path === 'weights' ? 1 : 3;
+      channels.push({
+        node: nodeIndex.get(target)!, path, interpolation,
+        times: readAccessor(input, 1), values: readAccessor(output, size === 1 ? output.getElementSize() : size),
+        where: `${cw} (${sw})`,
+      });
+    });
+    return { name: a.getName() ?? '', index: ai, channels, where };
+  });
 
   let primitiveCount = 0;
   for (const m of root.listMeshes()) primitiveCount += m.listPrimitives().length;
@@ -327,7 +353,7 @@ export function modelFromDocument(
     name: options.name ?? basename(file, extname(file)),
     nodes, roots, skins, primitives,
     counts: { meshes: root.listMeshes().length, primitives: primitiveCount, skins: root.listSkins().length },
-    warnings, skipped,
+    warnings, skipped, animations,
   };
   return buildCharacterModel(desc);
 }

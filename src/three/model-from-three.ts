@@ -19,12 +19,14 @@
  * `joint_<glTF node index>` and to number meshes and materials as the file
  * does, exactly as the Node loader; without it, traversal order is used.
  */
-import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute, Material, Mesh, Object3D, Skeleton, SkinnedMesh } from 'three';
+import type { AnimationClip as ThreeAnimationClip, BufferAttribute, BufferGeometry, InterleavedBufferAttribute, Material, Mesh, Object3D, Skeleton, SkinnedMesh } from 'three';
+import { InterpolateDiscrete, InterpolateLinear, PropertyBinding } from 'three';
+import type { ChannelPath, Interpolation } from '../core/anim/clip.ts';
 import { ElasticFFDError } from '../core/errors.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import { buildCharacterModel } from '../core/scene/model-builder.ts';
-import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
+import type { SceneAnimation, SceneChannel, SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
 import type { LoadReport } from '../core/scene/report.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
@@ -42,6 +44,11 @@ export interface ModelFromThreeOptions {
   associations?: Map<unknown, ThreeAssociation>;
   /** Name for messages and the report (default: `name`). */
   file?: string;
+  /**
+   * GLTFLoader's `gltf.animations`: each becomes a clip of the model (see
+   * `threeAnimations` for how tracks are matched to bones). Absent: no clips.
+   */
+  animations?: readonly ThreeAnimationClip[];
 }
 
 type Attr = BufferAttribute | InterleavedBufferAttribute;
@@ -185,6 +192,7 @@ export function modelFromThree(root: Object3D, name: string, options: ModelFromT
     file, name, nodes, roots: [0], skins, primitives,
     counts: { meshes: meshCount, primitives: meshCount, skins: skins.length },
     warnings, skipped,
+    animations: options.animations ? threeAnimations(options.animations, objects, root, file, warnings) : undefined,
   };
   return buildCharacterModel(desc);
 }
@@ -199,5 +207,57 @@ function readAttr(a: Attr, size: number, where: string): Float32Array {
       out[v * size + k] = x;
     }
   }
+  return out;
+}
+
+const TRACK_PATHS: Record<string, ChannelPath | 'weights'> = { position: 'translation', quaternion: 'rotation', scale: 'scale', morphTargetInfluences: 'weights' };
+
+/**
+ * three.js AnimationClips (as GLTFLoader makes them) as scene animations.
+ * - A track `<node>.<property>` targets the object that three.js's
+ *   `PropertyBinding.findNode` would bind: the root, else the first object in
+ *   depth-first order whose (sanitised) name or uuid is `<node>` (GLTFLoader
+ *   names a track after the node's name, or its uuid when it has none).
+ * - position / quaternion / scale are translation / rotation / scale;
+ *   morphTargetInfluences are morph weights (reported, not used); a track on
+ *   any other property, or on no object under `root`, is reported.
+ * - Interpolation: InterpolateDiscrete is STEP, InterpolateLinear LINEAR, and
+ *   a track carrying GLTFLoader's CUBICSPLINE interpolant factory is
+ *   CUBICSPLINE (values in glTF's in-tangent, value, out-tangent layout, as
+ *   GLTFLoader keeps them). InterpolateSmooth (three's own Catmull-Rom, not a
+ *   glTF mode) is reported and not used.
+ * - GLTFLoader names an unnamed glTF animation `animation_<index>`; that name
+ *   at its own index is read as unnamed, so that the clip is `clip<index>` as
+ *   on the Node route.
+ */
+export function threeAnimations(clips: readonly ThreeAnimationClip[], objects: readonly Object3D[], root: Object3D, file: string, warnings: string[]): SceneAnimation[] {
+  const byName = new Map<string, number>();
+  objects.forEach((o, i) => {
+    if (o.name && !byName.has(o.name)) byName.set(o.name, i);
+    if (!byName.has(o.uuid)) byName.set(o.uuid, i);
+  });
+  const unused: string[] = [];
+  const out = clips.map((clip, ci) => {
+    const where = `${file}: animations[${ci}]${clip.name ? ` '${clip.name}'` : ''}`;
+    const channels: SceneChannel[] = [];
+    clip.tracks.forEach((track, ti) => {
+      const tw = `${where}.tracks[${ti}] '${track.name}'`;
+      const parsed = PropertyBinding.parseTrackName(track.name);
+      const node = parsed.nodeName === root.name || parsed.nodeName === root.uuid ? 0 : byName.get(parsed.nodeName ?? '');
+      const path = TRACK_PATHS[parsed.propertyName];
+      if (node === undefined) { unused.push(`${tw}: no object of that name under the root`); return; }
+      if (!path || parsed.propertyIndex !== undefined || parsed.objectName !== undefined) { unused.push(`${tw}: property '${parsed.propertyName}' is not a transform`); return; }
+      const factory = (track as unknown as { createInterpolant?: { isInterpolantFactoryMethodGLTFCubicSpline?: boolean } }).createInterpolant;
+      let interpolation: Interpolation;
+      if (factory?.isInterpolantFactoryMethodGLTFCubicSpline) interpolation = 'CUBICSPLINE';
+      else if (track.getInterpolation() === InterpolateDiscrete) interpolation = 'STEP';
+      else if (track.getInterpolation() === InterpolateLinear) interpolation = 'LINEAR';
+      else { unused.push(`${tw}: three.js smooth (Catmull-Rom) interpolation is not a glTF interpolation`); return; }
+      channels.push({ node, path, interpolation, times: Float32Array.from(track.times), values: Float32Array.from(track.values), where: tw });
+    });
+    const unnamed = clip.name === `animation_${ci}`;
+    return { name: unnamed ? '' : clip.name, index: ci, channels, where };
+  });
+  if (unused.length) warnings.push(`animations: ${unused.length} track(s) not used: ${unused.join('; ')}`);
   return out;
 }

@@ -154,7 +154,9 @@ describe.skipIf(!HAVE_MODELS)('loading the real test characters', () => {
     expect(report.warnings.some((w) => /without a skin hang from a bone/.test(w))).toBe(true);
     expect(report.warnings.some((w) => /morph targets/.test(w))).toBe(true);
     expect(report.warnings.some((w) => /752 vertex weight set/.test(w))).toBe(true);
-    expect(report.warnings.some((w) => /14 animation/.test(w))).toBe(true);
+    // every animation is a clip; the Head's morph-weight channels are reported as not used
+    expect(model.clips!.map((c) => c.name)).toEqual(['Dance', 'Death', 'Idle', 'Jump', 'No', 'Punch', 'Running', 'Sitting', 'Standing', 'ThumbsUp', 'Walking', 'WalkJump', 'Wave', 'Yes']);
+    expect(report.warnings.some((w) => /morph-target weights channels not used .* in 14 clip\(s\)/.test(w))).toBe(true);
   });
 
   it('loads SimpleSkin.gltf (embedded data: URIs) exactly as SimpleSkin.glb', async () => {

@@ -45,6 +45,9 @@ import type { CharacterModel, SkeletonDesc, SkinnedMeshDesc } from '../model.ts'
 import { MAX_INFLUENCES } from '../model.ts';
 import { normalizeSkinWeights } from '../skinning/skinning.ts';
 import type { LoadedPart, LoadReport } from './report.ts';
+import { buildClips, type SceneAnimation } from './clip-builder.ts';
+
+export type { SceneAnimation, SceneChannel } from './clip-builder.ts';
 
 /** One node of the source scene graph. */
 export interface SceneNode {
@@ -114,6 +117,8 @@ export interface SceneDesc {
   /** Warnings and skipped items found by the reader itself. */
   warnings: string[];
   skipped: string[];
+  /** The source's animations, as read (clip-builder.ts turns them into `CharacterModel.clips`). */
+  animations?: SceneAnimation[];
 }
 
 /** Entry tolerance when checking that two skins' IBMs differ by one common transform. */
@@ -387,6 +392,14 @@ export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; 
   skeleton.tails = computeTails(scene, boneNodes, boneOfNode, skeleton, mesh, worldInv);
 
   const model: CharacterModel = { name: scene.name, skeleton, mesh };
+  if (scene.animations && scene.animations.length) {
+    model.clips = buildClips(scene.animations, {
+      parents: nodes.map((n) => n.parent),
+      worlds: nodes.map((n) => n.world),
+      boneOfNode, boneNodes, boneParents: parents, rootMatrix,
+      label: (n) => `nodes[${nodes[n].index}]${nodes[n].name ? ` '${nodes[n].name}'` : ''}`,
+    }, warnings);
+  }
   const report: LoadReport = {
     file,
     meshes: scene.counts.meshes, primitives: scene.counts.primitives, skins: scene.counts.skins,
