@@ -15,11 +15,13 @@ import { ElasticFFDError } from '../errors.ts';
 import type { CharacterModel } from '../model.ts';
 import { buildParts, partCounts } from './parts.ts';
 import { buildSkeleton, builtinJoints } from './skeleton.ts';
+import { createBuiltinClips } from './clips.ts';
 import type { BuiltinPart } from './tube.ts';
 
 export { BUILTIN_RIG, BUILTIN_LIMITS, createBuiltinRig, type BuiltinJointLimit } from './rig.ts';
 export { BUILTIN_BONE_NAMES, PROPORTIONS as BUILTIN_PROPORTIONS, type BuiltinBoneName } from './skeleton.ts';
 export { BUILTIN_COLORS } from './parts.ts';
+export { BUILTIN_CLIP_NAMES, BUILTIN_CLIP_RATE, createBuiltinClips } from './clips.ts';
 export type { BuiltinPart } from './tube.ts';
 
 export interface BuiltinOptions {
@@ -86,6 +88,7 @@ export function createBuiltinCharacterWithParts(options?: Partial<BuiltinOptions
       weights: new Float32Array(b.weights),
       colors: new Float32Array(b.colors),
     },
+    clips: createBuiltinClips(skeleton),
   };
   return { model, parts: b.parts.map((p) => ({ ...p })) };
 }
