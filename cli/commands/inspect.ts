@@ -3,7 +3,8 @@
  * made of, and a rig description to start from. Prints the meshes (each merged
  * primitive and its vertex range: vertex-list files use these indices), the
  * skins, the bones as a tree with how many vertices each one mostly moves, the
- * loader's warnings and skipped parts, the limbs the auto-rigger found, and the
+ * loader's warnings and skipped parts, the model's animation clips (name,
+ * duration, channels, animated joints), the limbs the auto-rigger found, and the
  * suggested rig JSON (copy it into a rig file, edit, pass it with --rig).
  * With `--rig rig.json` the given rig file is checked against the model
  * instead and printed with its defaults filled in.
@@ -20,11 +21,12 @@ import { loadGltf } from '../../src/io/gltf.ts';
 import { Character } from '../../src/core/character/index.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
+import { clipBones } from '../../src/core/anim/clip.ts';
 
 export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
 
-Prints the meshes, skins, bones (as a tree), vertex counts, the limbs found by
-the auto-rigger and a suggested rig description (JSON for a rig file).
+Prints the meshes, skins, bones (as a tree), vertex counts, the animation clips
+(name, duration, channels, animated joints), the limbs found by the auto-rigger and a suggested rig description (JSON for a rig file).
 With no file, inspects the built-in character.
 
 options:
@@ -78,6 +80,35 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] 
   });
 }
 
+/** One animation clip of the model. */
+export interface ClipLine {
+  /** Index in the model's clips (what `--clip INDEX` takes). */
+  index: number;
+  name: string;
+  /** Seconds. */
+  duration: number;
+  /** Channels (one per animated joint and path: translation, rotation, scale). */
+  channels: number;
+  /** Names of the joints the clip animates, in bone order. */
+  joints: string[];
+  /** Interpolations used, each once (STEP, LINEAR, CUBICSPLINE). */
+  interpolations: string[];
+  /** Key times, summed over channels. */
+  keys: number;
+}
+
+export function clipLines(model: CharacterModel): ClipLine[] {
+  return (model.clips ?? []).map((c, index) => ({
+    index,
+    name: c.name,
+    duration: c.duration,
+    channels: c.channels.length,
+    joints: clipBones(c).map((b) => model.skeleton.names[b]),
+    interpolations: [...new Set(c.channels.map((ch) => ch.interpolation))],
+    keys: c.channels.reduce((a, ch) => a + ch.times.length, 0),
+  }));
+}
+
 export interface InspectResult {
   name: string;
   source: string;
@@ -85,6 +116,8 @@ export interface InspectResult {
   triangles: number;
   report: LoadReport | null;
   bones: BoneLine[];
+  /** The model's animation clips (glTF animations, the built-in character's clips). */
+  clips: ClipLine[];
   found: string[];
   rig: RigDesc;
   /** 'auto' (auto-rigged), 'builtin' (the built-in character's rig) or the rig file's path. */
@@ -122,6 +155,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     triangles: model.mesh.indices.length / 3,
     report,
     bones: boneLines(model),
+    clips: clipLines(model),
     found: auto.found,
     rig,
     rigSource,
@@ -186,6 +220,12 @@ function formatText(r: InspectResult): string {
   if (rep) {
     out.push('', 'warnings:', ...(rep.warnings.length ? rep.warnings.map((w) => `  - ${w}`) : ['  (none)']));
     out.push('', 'skipped (not elastic):', ...(rep.skipped.length ? rep.skipped.map((w) => `  - ${w}`) : ['  (none)']));
+  }
+  out.push('', `clips (${r.clips.length}):`);
+  if (!r.clips.length) out.push('  (none)');
+  const nameWidth = Math.max(0, ...r.clips.map((c) => c.name.length));
+  for (const c of r.clips) {
+    out.push(`  ${String(c.index).padStart(2)} ${c.name.padEnd(nameWidth)}  ${c.duration.toFixed(3)} s  ${String(c.channels).padStart(3)} channels (${c.interpolations.join(', ') || 'none'})  ${c.joints.length} joints: ${c.joints.join(', ') || '(none)'}`);
   }
   out.push('', 'auto-rig found:', ...r.found.map((f) => `  ${f}`));
   out.push('', 'lattices:');

@@ -78,6 +78,42 @@ describe('inspect', () => {
     expect(text.out).toMatch(/built-in character 'builtin': 19 bones/);
   });
 
+  it.skipIf(!HAVE_MODELS)('lists the clips of a glTF file, in text and in --json, against the file read with gltf-transform', async () => {
+    const { NodeIO } = await import('@gltf-transform/core');
+    const doc = await new NodeIO().read(modelPath('RobotExpressive.glb'));
+    const anims = doc.getRoot().listAnimations();
+    const { code, out } = await capture(['inspect', modelPath('RobotExpressive.glb'), '--json']);
+    expect(code).toBe(0);
+    const r = JSON.parse(out);
+    expect(r.clips.map((c: { name: string }) => c.name)).toEqual(anims.map((a) => a.getName()));
+    // README of the models: Dance 3.33 s, Wave 1.83 s, 14 clips
+    expect(r.clips.length).toBe(14);
+    expect(r.clips.find((c: { name: string }) => c.name === 'Dance').duration).toBeCloseTo(3.333, 3);
+    expect(r.clips.find((c: { name: string }) => c.name === 'Wave').duration).toBeCloseTo(1.833, 3);
+    anims.forEach((a, i) => {
+      const joints = a.listChannels().filter((c) => c.getTargetPath() !== 'weights');
+      const c = r.clips[i];
+      expect(c.index).toBe(i);
+      expect(c.channels).toBe(joints.length); // every joint channel; the Head's morph weights are not a joint channel
+      expect([...c.joints].sort()).toEqual([...new Set(joints.map((ch) => ch.getTargetNode()!.getName()))].sort());
+      expect(c.interpolations).toEqual(['LINEAR']);
+    });
+    const text = await capture(['inspect', modelPath('RobotExpressive.glb')]);
+    expect(text.out).toMatch(/^clips \(14\):$/m);
+    expect(text.out).toMatch(/^ +12 Wave +1\.833 s +17 channels \(LINEAR\) +17 joints: Body, Head, Shoulder\.R, UpperArm\.R/m);
+    const cesium = await inspectCharacter(modelPath('CesiumMan.glb'));
+    expect(cesium.clips).toMatchObject([{ index: 0, name: 'clip0', channels: 57, interpolations: ['LINEAR'] }]);
+    expect(cesium.clips[0].joints.length).toBe(19);
+  });
+
+  it('lists the built-in character\'s clips', async () => {
+    const r = await inspectCharacter(null);
+    expect(r.clips.map((c) => [c.name, c.duration])).toEqual([['idle', 4], ['walk', 1], ['wave', 2]]);
+    expect(r.clips[2].joints).toContain('forearm.R');
+    const text = await capture(['inspect', '--builtin']);
+    expect(text.out).toMatch(/^clips \(3\):\n +0 idle +4\.000 s/m);
+  });
+
   it('checks a rig file given with --rig', async () => {
     const dir = mkdtempSync(join(tmpdir(), 'effd-inspect-'));
     try {

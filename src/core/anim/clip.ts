@@ -90,3 +90,8 @@ export function validateClip(clip: AnimationClip, boneCount: number, where = 'cl
     }
   }
 }
+
+/** The bones a clip animates (any path), ascending, each once. */
+export function clipBones(clip: AnimationClip): number[] {
+  return [...new Set(clip.channels.map((c) => c.bone))].sort((a, b) => a - b);
+}
