@@ -3,7 +3,7 @@
 // (checked on joint positions computed by the Skeleton from sampled poses).
 import { describe, expect, it } from 'vitest';
 import { SamplingJob, createLocalPose, validateClip, type AnimationClip } from '../../../src/core/anim/index.ts';
-import { BUILTIN_CLIP_NAMES, BUILTIN_PROPORTIONS, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
+import { BUILTIN_CLIP_NAMES, BUILTIN_LIMITS, BUILTIN_PROPORTIONS, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Skeleton } from '../../../src/core/skeleton/index.ts';
 import { SkinningJob } from '../../../src/core/skinning/index.ts';
 import type { CharacterModel } from '../../../src/core/model.ts';
@@ -118,6 +118,34 @@ describe('built-in clips', () => {
       for (const b of left) for (let i = 0; i < 4; i++) expect(sk.localRotations[4 * b + i]).toBe(model.skeleton.restRotations[4 * b + i]);
     }
     expect(Math.max(...xs) - Math.min(...xs)).toBeGreaterThan(0.08);
+  });
+
+  it('keep every joint inside BUILTIN_LIMITS (cones about the bone, the elbow hinge 0..150 degrees)', () => {
+    for (const c of model.clips!) {
+      for (const t of times(c, 80)) {
+        const sk = posed(model, c, t);
+        for (const [bone, limit] of Object.entries(BUILTIN_LIMITS)) {
+          const b = sk.boneIndex(bone);
+          const r = model.skeleton.restRotations.subarray(4 * b, 4 * b + 4), q = sk.localRotations.subarray(4 * b, 4 * b + 4);
+          // D = rest^-1 * q, in the joint's rest frame
+          const [ax, ay, az, aw] = [-r[0], -r[1], -r[2], r[3]], [bx, by, bz, bw] = q;
+          let d = [aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz];
+          if (d[3] < 0) d = d.map((x) => -x);
+          const at = `${c.name} t=${t.toFixed(3)} ${bone}`;
+          if (limit.kind === 'hinge') {
+            expect(Math.hypot(d[1], d[2]), at).toBeLessThan(1e-6); // about local x only
+            const angle = 2 * Math.atan2(d[0], d[3]);
+            expect(angle, at).toBeGreaterThanOrEqual(limit.min! - 1e-9);
+            expect(angle, at).toBeLessThanOrEqual(limit.max!);
+          } else {
+            // swing: the bone's direction (local +y) turned by D, angle to the rest direction
+            const [x, y, z, w] = d;
+            const dy = [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)];
+            expect(Math.acos(Math.min(1, dy[1])), at).toBeLessThanOrEqual(limit.maxAngle);
+          }
+        }
+      }
+    }
   });
 
   it('deform the mesh finitely at every key time (skinning the sampled poses)', () => {
