@@ -5,4 +5,5 @@ import type { BenchSuite } from '../harness.ts';
 export const SUITES: Array<() => Promise<BenchSuite>> = [
   () => import('./ffd.ts').then((m) => m.suite),
   () => import('./character.ts').then((m) => m.suite),
+  () => import('./anim.ts').then((m) => m.suite),
 ];

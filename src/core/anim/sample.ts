@@ -26,7 +26,14 @@
  *   animated channels: bones or paths the clip does not animate keep rest.
  *   The copy is ~10 floats per bone; it keeps run() free of per-bone tables.
  * - Output rotations are normalised for every interpolation (glTF requires
- *   unit keys; a float32 key rounds to ~1e-7 off unit).
+ *   unit keys; a float32 key rounds to ~1e-7 off unit, and BrainStem's keys
+ *   are up to 1e-5 off).
+ * - Cost, measured with `npm run bench -- --quick` (bench/suites/anim.ts; AMD
+ *   EPYC, 2 shared cores under a load average of ~20, so upper bounds): the
+ *   built-in `walk` (19 bones, 14 channels) 7-14 us per frame, about 5-8% of
+ *   the built-in character's `pose-update` (185 us) in the same run; 100
+ *   bones x 3 CUBICSPLINE channels of 2,000 keys 59 us (~0.2 us per channel).
+ *   BlendJob on 19 bones with slerp: 4.8 us.
  *
  * Units: times in seconds; translations in model units; rotations unit
  * quaternions x, y, z, w; all local (parent bone space), as LocalPose.
