@@ -91,7 +91,8 @@ const CASES: { file: string; clips: string[] }[] = [
 ];
 
 describe.skipIf(!HAVE_MODELS)('glTF clips against three.js', () => {
-  for (const { file, clips } of CASES) {
+  const routeFiles = modelStats().map((s) => s.file).filter((f) => f.endsWith('.glb'));
+  for (const file of routeFiles) {
     it(`${file}: the Node and three.js routes read the same clips and sample the same pose`, async () => {
       const gltf = await parse(file);
       const three = modelFromThree(gltf.scene, file, { associations: gltf.parser.associations, animations: gltf.animations });
@@ -115,7 +116,9 @@ describe.skipIf(!HAVE_MODELS)('glTF clips against three.js', () => {
         }
       }
     });
+  }
 
+  for (const { file, clips } of CASES) {
     for (const name of clips) {
       it(`${file} '${name}': core skinning of the sampled pose equals three.js SkinnedMesh + AnimationMixer within 1e-5 of the height`, async () => {
         const gltf = await parse(file);
