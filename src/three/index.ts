@@ -8,4 +8,5 @@ export * from './lattice-pack.ts';
 export * from './skeleton-helper.ts';
 export * from './target-helper.ts';
 export * from './model-from-three.ts';
+export * from './pose-from-three.ts';
 export * from './gpu/index.ts';

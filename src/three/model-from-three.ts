@@ -53,7 +53,12 @@ export interface ModelFromThreeOptions {
 
 type Attr = BufferAttribute | InterleavedBufferAttribute;
 
-export function modelFromThree(root: Object3D, name: string, options: ModelFromThreeOptions = {}): { model: CharacterModel; report: LoadReport } {
+/**
+ * The model and its report, and `bones`: the Object3D of each model bone, in
+ * bone order (what `ThreePoseJob` reads when three.js's AnimationMixer drives
+ * the scene).
+ */
+export function modelFromThree(root: Object3D, name: string, options: ModelFromThreeOptions = {}): { model: CharacterModel; report: LoadReport; bones: Object3D[] } {
   const file = options.file ?? name;
   const assoc = options.associations;
   root.updateMatrixWorld(true);
@@ -194,7 +199,8 @@ export function modelFromThree(root: Object3D, name: string, options: ModelFromT
     warnings, skipped,
     animations: options.animations ? threeAnimations(options.animations, objects, root, file, warnings) : undefined,
   };
-  return buildCharacterModel(desc);
+  const built = buildCharacterModel(desc);
+  return { model: built.model, report: built.report, bones: built.boneNodes.map((n) => objects[n]) };
 }
 
 function readAttr(a: Attr, size: number, where: string): Float32Array {

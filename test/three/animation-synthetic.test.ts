@@ -15,13 +15,14 @@ import type { Node as GNode } from '@gltf-transform/core';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import type { GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { AnimationMixer, Vector3, type SkinnedMesh } from 'three';
-import { SamplingJob, createLocalPose, type AnimationClip } from '../../src/core/anim/index.ts';
+import { SamplingJob, createLocalPose, type AnimationClip, type LocalPose } from '../../src/core/anim/index.ts';
 import { mat4 } from '../../src/core/math/index.ts';
 import type { CharacterModel } from '../../src/core/model.ts';
 import { Skeleton } from '../../src/core/skeleton/index.ts';
 import { SkinningJob } from '../../src/core/skinning/index.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { modelFromThree } from '../../src/three/model-from-three.ts';
+import { ThreePoseJob } from '../../src/three/pose-from-three.ts';
 import { rng } from '../helpers/random.ts';
 
 let dir: string;
@@ -114,9 +115,12 @@ function sampleInto(sk: Skeleton, model: CharacterModel, clip: AnimationClip, t:
   sk.localTranslations.set(pose.translations); sk.localRotations.set(pose.rotations); sk.localScales.set(pose.scales);
   sk.updateWorld();
 }
-function core(model: CharacterModel, clip: AnimationClip, t: number): Float32Array {
+function core(model: CharacterModel, clip: AnimationClip, t: number, pose?: LocalPose): Float32Array {
   const sk = new Skeleton(model.skeleton);
-  sampleInto(sk, model, clip, t);
+  if (pose) {
+    sk.localTranslations.set(pose.translations); sk.localRotations.set(pose.rotations); sk.localScales.set(pose.scales);
+    sk.updateWorld();
+  } else sampleInto(sk, model, clip, t);
   const job = new SkinningJob();
   job.skinMatrices = sk.skinMatrices; job.positionsIn = model.mesh.positions; job.joints = model.mesh.joints; job.weights = model.mesh.weights;
   job.positionsOut = new Float32Array(model.mesh.positions.length); job.count = model.mesh.positions.length / 3;
@@ -199,6 +203,27 @@ describe('clips from a synthetic glTF', () => {
       expect(moved).toBeGreaterThan(0.1);
     });
   }
+
+  it("ThreePoseJob reads what three.js's mixer plays, even the moving node above the skeleton that clips cannot fold", async () => {
+    const { gltf, three } = await load();
+    const model = three.model, clip = model.clips![2];
+    expect(clip.name).toBe('moving');
+    const mixer = new AnimationMixer(gltf.scene);
+    mixer.clipAction(gltf.animations[2]).play();
+    const job = new ThreePoseJob();
+    job.skeleton = model.skeleton; job.bones = three.bones; job.output = createLocalPose(model.skeleton);
+    job.validate();
+    let worst = 0, sampledOff = 0;
+    for (const t of [0.1, 0.3, 0.55, 0.8, 0.95]) {
+      mixer.setTime(t);
+      const truth = threePositions(gltf);
+      job.run();
+      worst = Math.max(worst, maxDist(core(model, clip, t, job.output), truth));
+      sampledOff = Math.max(sampledOff, maxDist(core(model, clip, t), truth));
+    }
+    expect(worst).toBeLessThan(2e-5);
+    expect(sampledOff).toBeGreaterThan(0.1); // the clip dropped Top's rotation (reported): three.js turns the whole arm
+  });
 
   it('refuses key times that do not increase, naming the animation, channel and sampler', async () => {
     const doc = new Document();

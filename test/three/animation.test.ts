@@ -23,6 +23,7 @@ import { Skeleton } from '../../src/core/skeleton/index.ts';
 import { SkinningJob } from '../../src/core/skinning/index.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { modelFromThree } from '../../src/three/model-from-three.ts';
+import { ThreePoseJob } from '../../src/three/pose-from-three.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { HAVE_MODELS, glbWithoutTextures, modelPath, modelStats } from '../io/models.ts';
 
@@ -39,10 +40,10 @@ function sample(model: CharacterModel, clip: AnimationClip, t: number, out = cre
   return out;
 }
 
-/** World positions from the core: sampled pose -> Skeleton.updateWorld -> SkinningJob. */
-function coreDeform(model: CharacterModel, clip: AnimationClip, t: number): Float32Array {
+/** World positions from the core: sampled pose (or the given one) -> Skeleton.updateWorld -> SkinningJob. */
+function coreDeform(model: CharacterModel, clip: AnimationClip, t: number, given?: LocalPose): Float32Array {
   const sk = new Skeleton(model.skeleton);
-  const pose = sample(model, clip, t);
+  const pose = given ?? sample(model, clip, t);
   sk.localTranslations.set(pose.translations); sk.localRotations.set(pose.rotations); sk.localScales.set(pose.scales);
   sk.updateWorld();
   const job = new SkinningJob();
@@ -153,5 +154,30 @@ describe.skipIf(!HAVE_MODELS)('glTF clips against three.js', () => {
         console.log(`${file} '${name}': worst core vs three.js distance ${(worst / size).toExponential(2)} of the height over ${times.length} times (${(worstUnit / size).toExponential(2)} with three's bone quaternions normalised)`);
       });
     }
+  }
+
+  for (const { file, clips } of CASES) {
+    it(`${file} '${clips[0]}': AnimationMixer driving three.js's bones, read back with ThreePoseJob, gives the sampled pose`, async () => {
+      const gltf = await parse(file);
+      const { model, report, bones } = modelFromThree(gltf.scene, file, { associations: gltf.parser.associations, animations: gltf.animations });
+      const clip = model.clips!.find((c) => c.name === clips[0])!;
+      const mixer = new AnimationMixer(gltf.scene);
+      mixer.clipAction(gltf.animations[model.clips!.indexOf(clip)]).play();
+      const job = new ThreePoseJob();
+      job.skeleton = model.skeleton; job.bones = bones; job.output = createLocalPose(model.skeleton);
+      job.validate();
+      const size = height(file);
+      expect(report.joints).toBe(bones.length);
+      for (let k = 0; k < 10; k++) {
+        const t = clip.duration * (k + 0.43) / 10;
+        mixer.setTime(t);
+        gltf.scene.updateMatrixWorld(true);
+        job.run();
+        const sampled = sample(model, clip, t);
+        for (let i = 0; i < sampled.translations.length; i++) expect(Math.abs(job.output.translations[i] - sampled.translations[i])).toBeLessThan(1e-5 * size);
+        // the two poses skin the mesh to the same place (three.js leaves BrainStem's slightly non-unit keys unnormalised: 1e-5)
+        expect(maxDist(coreDeform(model, clip, t, job.output), coreDeform(model, clip, t))).toBeLessThan(1e-5 * size);
+      }
+    });
   }
 });

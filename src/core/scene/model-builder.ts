@@ -124,7 +124,12 @@ export interface SceneDesc {
 /** Entry tolerance when checking that two skins' IBMs differ by one common transform. */
 const IBM_TOLERANCE = 1e-4;
 
-export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; report: LoadReport } {
+/**
+ * The model, its report, and `boneNodes`: the scene node (index into
+ * `scene.nodes`) of each bone, in bone order, for callers that drive or read
+ * the source scene's nodes (the three.js route's `ThreePoseJob`).
+ */
+export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; report: LoadReport; boneNodes: number[] } {
   const { file, nodes } = scene;
   const warnings = [...scene.warnings];
   const skipped = [...scene.skipped];
@@ -406,7 +411,7 @@ export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; 
     joints: boneCount, vertices: vertexTotal, triangles: indexTotal / 3,
     warnings, skipped, parts,
   };
-  return { model, report };
+  return { model, report, boneNodes };
 }
 
 function countSet(a: Uint8Array): number {
