@@ -23,10 +23,11 @@
  *   not a TRS: that bone's channels are dropped and reported.
  * - A channel on a non-joint node above joints changes P_b of the bones
  *   below it. When its keys are all the same value (BrainStem animates the
- *   node above its root joint with one constant rotation, 0.1 degrees off
- *   its rest rotation), P_b is again a fixed matrix for the clip and the fold
- *   above stays exact; the bones below then get every path (constant
- *   single-key channels for the paths the file does not animate). A
+ *   node above its root joint with T, R and S keys that all equal its rest
+ *   transform), P_b is again a fixed matrix for the clip and the fold above
+ *   stays exact; when that matrix differs from the rest fold, the bones below
+ *   get every path (constant single-key channels for the paths the file does
+ *   not animate; test/three/animation-synthetic.test.ts covers it). A
  *   non-joint node whose values change cannot be folded without resampling
  *   two animations into one: its channels are dropped and reported, as are
  *   channels on nodes that are not above any joint (a rigid mesh under a
