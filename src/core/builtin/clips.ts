@@ -21,9 +21,10 @@
  *   0.6 about x, the hips shift 12 mm sideways and roll 1.5 (legs counter-roll
  *   to stay upright), arms sway 3 about x and lift 1.5; walk (1.0 s a cycle,
  *   two steps): thighs swing +-25 about x, knees bend up to 50 in the swing
- *   phase, arms swing +-18 against the legs, the hips bob 15 mm and yaw +-4.
- *   Joint angles stay inside BUILTIN_LIMITS' elbow hinge (the forearms only
- *   bend forward, by 8..35 degrees).
+ *   phase, arms swing +-18 against the legs, the hips bob 15 mm and yaw +-4;
+ *   wave: the right upper arm rises 60 and twists 90, the elbow bends 40..80.
+ *   Every joint stays inside BUILTIN_LIMITS (the forearms only bend forward,
+ *   6..80 degrees; test/core/builtin/clips.test.ts checks every key).
  */
 import type { AnimationClip, ClipChannel } from '../anim/clip.ts';
 import * as quat from '../math/quat.ts';
