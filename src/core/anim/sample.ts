@@ -30,8 +30,8 @@
  *   are up to 1e-5 off).
  * - Cost, measured with `npm run bench -- --quick` (bench/suites/anim.ts; AMD
  *   EPYC, 2 shared cores under a load average of ~20, so upper bounds): the
- *   built-in `walk` (19 bones, 14 channels) 7-14 us per frame, about 5-8% of
- *   the built-in character's `pose-update` (185 us) in the same run; 100
+ *   built-in `walk` (19 bones, 14 channels) 14 us per frame against 185 us
+ *   for the built-in character's `pose-update` in the same run (~8%); 100
  *   bones x 3 CUBICSPLINE channels of 2,000 keys 59 us (~0.2 us per channel).
  *   BlendJob on 19 bones with slerp: 4.8 us.
  *
