@@ -12,8 +12,10 @@
  * animated node above the skeleton) lands in the bone below it, frame by
  * frame, with no resampling. A sheared product (non-uniform scale under a
  * rotation) is kept as its nearest TRS, as at load; a bone under a parent
- * with a zero scale (no inverse) gets the identity. Allocates nothing per
- * run(): the matrices are read from `Object3D.matrixWorld` (call
+ * with a zero scale (no inverse) gets the identity. Creates no object or
+ * array per
+ * run() (measured ~120 B of boxed doubles per run for 40 bones): the
+ * matrices are read from `Object3D.matrixWorld` (call
  * `scene.updateMatrixWorld()` after the mixer, before run()).
  */
 import type { Object3D } from 'three';
@@ -52,7 +54,7 @@ export class ThreePoseJob {
     if (!mat4.invert(this.rootInv, skeleton.rootMatrix ?? mat4.create())) throw new ElasticFFDError(`${W}.skeleton.rootMatrix`, 'singular matrix');
   }
 
-  /** Writes `output` from the bones' current matrixWorld. Allocates nothing (call validate() once first). */
+  /** Writes `output` from the bones' current matrixWorld. Creates no object (call validate() once first). */
   run(): void {
     const { skeleton, bones, output } = this;
     if (!skeleton || !bones || !output) throw new ElasticFFDError('ThreePoseJob', 'skeleton, bones and output must be set (call validate() first)');
