@@ -12,11 +12,10 @@
  * animated node above the skeleton) lands in the bone below it, frame by
  * frame, with no resampling. A sheared product (non-uniform scale under a
  * rotation) is kept as its nearest TRS, as at load; a bone under a parent
- * with a zero scale (no inverse) gets the identity. Creates no object or
- * array per
- * run() (measured ~120 B of boxed doubles per run for 40 bones): the
- * matrices are read from `Object3D.matrixWorld` (call
- * `scene.updateMatrixWorld()` after the mixer, before run()).
+ * with a zero scale (no inverse) gets the identity. run() creates no object
+ * or array (measured: ~120 B of V8's boxed doubles per run for 40 bones); it
+ * reads `Object3D.matrixWorld` (call `scene.updateMatrixWorld()` after the
+ * mixer, before run()).
  */
 import type { Object3D } from 'three';
 import type { LocalPose } from '../core/anim/pose.ts';
