@@ -18,6 +18,10 @@
  *   100 bones, on the 2 shared cores under a load average of ~7, so an upper
  *   bound): 4 influences ~23 M verts/s positions only, ~19 M with normals;
  *   8 influences ~14 M either way.
+ * - The WebAssembly SIMD kernel (kernel 'wasm', the default; src/core/wasm,
+ *   docs/wasm.md) does the same per vertex in float32 with the matrix
+ *   columns as vectors: 2.6x this JS kernel at 4 influences with normals in
+ *   one `npm run bench -- --cpu --filter "skinning mesh=random"` run.
  *
  * Spaces: inputs are model (bind) space, `skinMatrices` (Skeleton.skinMatrices:
  * world * inverseBind, 16 per bone) map model space to world space, so outputs
