@@ -7,6 +7,7 @@ import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
 import type { EditorState } from './editor.ts';
+import { wasmKernels } from '../src/core/wasm/runtime.ts';
 
 type V3 = [number, number, number];
 
@@ -86,6 +87,8 @@ export interface AppState {
   editor: EditorState | null;
   /** Which limb a click sends ('auto' or a role). */
   limbChoice: string;
+  /** The kernels skinning and the lattices run on: 'wasm' once the WebAssembly SIMD module is compiled (main.ts waits for it), else 'js'. */
+  kernels: 'wasm' | 'js';
 }
 
 export interface Inspector {
@@ -111,7 +114,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
-          lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice,
+          lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice, kernels: wasmKernels() ? 'wasm' : 'js',
         };
       }
       const info = app.stage.renderer.info.render;
@@ -162,6 +165,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         lastBake: baker?.snapshot() ?? null,
         editor: app.editor?.state() ?? null,
         limbChoice: app.limbChoice,
+        kernels: wasmKernels() ? 'wasm' : 'js',
       };
     },
   });

@@ -5,6 +5,7 @@
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
 import { Character } from '../src/core/character/index.ts';
+import { initWasmKernels } from '../src/core/wasm/runtime.ts';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
@@ -31,7 +32,12 @@ function describe(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
 
-function start(): void {
+async function start(): Promise<void> {
+  // The WebAssembly SIMD kernels: Chromium's main thread refuses to compile
+  // them synchronously, so the jobs would run the JS kernels until this has
+  // resolved. Where WebAssembly SIMD is missing it resolves to null and the
+  // JS kernels run (src/core/wasm/runtime.ts).
+  await initWasmKernels().catch(() => null);
   let stage;
   try {
     stage = createStage(container, params.antialias);
@@ -185,4 +191,4 @@ function start(): void {
   });
 }
 
-start();
+void start();

@@ -29,7 +29,9 @@ d('authoring in the app (Chromium)', () => {
   beforeAll(async () => {
     dir = mkdtempSync(join(tmpdir(), 'effd-author-'));
     s = await openApp('?dt=0.05&aa=0');
-    scale = (await state<AppState>(s.page)).height / 1.6;
+    const st = await state<AppState>(s.page);
+    scale = st.height / 1.6;
+    expect(st.kernels).toBe('wasm'); // main.ts compiles the WebAssembly SIMD kernels before the first character
     await s.page.locator('#rig-editor > .lil-title').click(); // open the editor's panel
   }, 180_000);
 
