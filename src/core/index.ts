@@ -7,6 +7,7 @@ export * from './rig/types.ts';
 export * from './bezier/index.ts';
 export * from './skeleton/index.ts';
 export * from './skinning/index.ts';
+export { initWasmKernels, wasmSimdSupported, KERNEL_CHOICES, type KernelChoice } from './wasm/runtime.ts';
 export * from './ik/index.ts';
 export * from './springs/index.ts';
 export * from './character/index.ts';
@@ -17,6 +18,7 @@ export { LatticeInterpolator, bernsteinCollocationInverse } from './deformer/int
 export { squashCoefficient, squashProfile, stretchPoint, MAX_SQUASH } from './deformer/stretch.ts';
 export { autoRig } from './rig/autorig.ts';
 export { parseRig } from './rig/rigfile.ts';
+export { formatRig } from './rig/rig-format.ts';
 export { checkRig, SEAM_GAP, type RigWarning, type RigWarningCode, type RigCheckInput, type CheckedLattice, type SeamProbe } from './rig/check.ts';
 export { parseVertexList } from './rig/vertex-list.ts';
 export * from './scene/report.ts';
