@@ -98,7 +98,8 @@ export class RigEditor {
     // Its own panel, on the left (the main panel is on the right): a mode of its own.
     const f = new GUI({ title: 'Rig editor' });
     f.domElement.id = 'rig-editor';
-    Object.assign(f.domElement.style, { left: '8px', right: 'auto', top: 'auto', bottom: '32px', maxHeight: '62vh', overflowY: 'auto' });
+    // Top left under the overlay (its stats and chart end at about 190 px), clear of the scene's middle.
+    Object.assign(f.domElement.style, { left: '8px', right: 'auto', top: '196px', maxHeight: 'calc(100vh - 240px)', overflowY: 'auto' });
     this.folder = f;
     f.add(this, 'editing').name('edit the rig').onChange(() => this.sync());
     f.add(app, 'limbChoice', { 'auto (arms; legs low, head high)': 'auto', arms: 'arm', legs: 'leg', 'neck / head': 'neck', tail: 'tail' }).name('a click sends');

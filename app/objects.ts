@@ -120,20 +120,22 @@ export function placeObjects(arms: readonly ArmReach[], height: number, groundY:
 export const BALL_STRETCH = 1.35;
 
 /**
- * The large object (two arms): a ball in front of the chest, between the
- * shoulders, so far forward that each hand, gripping its side (0.8 radius
- * out from the centre, as `twoHandGrip` places them), needs a stretch of
- * BALL_STRETCH. Null with fewer than two arms.
+ * The large object (two arms): a ball low in front of the body, between the
+ * shoulders (below the other objects on screen, so it hides none of them),
+ * so far forward that each hand, gripping its side (0.8 radius out from the
+ * centre, as `twoHandGrip` places them), needs a stretch of BALL_STRETCH.
+ * Null with fewer than two arms.
  */
 export function largeObject(arms: readonly ArmReach[], height: number, groundY: number): ObjectSpec | null {
   if (arms.length < 2) return null;
   const [l, r] = arms;
-  const radius = 0.08 * height;
-  const cx = (l.root[0] + r.root[0]) / 2, cy = (l.root[1] + r.root[1]) / 2 - 0.12 * height, cz = (l.root[2] + r.root[2]) / 2;
+  const radius = 0.07 * height;
+  const drop = 0.3 * height;
+  const cx = (l.root[0] + r.root[0]) / 2, cy = (l.root[1] + r.root[1]) / 2 - drop, cz = (l.root[2] + r.root[2]) / 2;
   const half = Math.hypot(l.root[0] - r.root[0], l.root[2] - r.root[2]) / 2;
   const elastic = l.maxStretch > 1 ? (l.maxReach - l.restReach) / (l.maxStretch - 1) : 0;
   const need = l.restReach + (Math.min(BALL_STRETCH, 1 + 0.85 * (l.maxStretch - 1)) - 1) * elastic;
-  const lateral = Math.abs(half - 0.8 * radius), drop = 0.12 * height;
+  const lateral = Math.abs(half - 0.8 * radius);
   const forward = Math.sqrt(Math.max(0, need * need - lateral * lateral - drop * drop));
   const position: [number, number, number] = [cx, Math.max(groundY + 2 * radius, cy), cz + forward];
   const dist = Math.hypot(lateral, drop, forward);
