@@ -1,0 +1,158 @@
+// The layering rule of the project (docs/design.md), as a checker that walks
+// the import graph. Each layer has the folders it may reach and the packages it
+// may import; the walk starts at every file of a layer and follows local
+// imports transitively, so a file of src/three that imports a src/core file
+// that imports src/io (which uses node:fs) is refused with the whole chain.
+// Specifiers come from TypeScript's own pre-processor (static imports,
+// `export ... from`, `import type`, dynamic `import()`), not a regular
+// expression. The package's self-reference (`elastic-ffd/core`) is resolved
+// through package.json `exports` like any local file.
+import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
+import { builtinModules } from 'node:module';
+import { dirname, join, relative, resolve } from 'node:path';
+import ts from 'typescript';
+
+export type Layer = 'core' | 'three' | 'io' | 'app' | 'cli' | 'bench' | 'test' | 'scripts' | 'other';
+
+export interface LayerRule {
+  /** Folders (layers) this layer's files may reach, transitively. */
+  reach: Layer[];
+  /** May it import this package (a bare specifier, `node:` included)? */
+  pkg(spec: string): boolean;
+}
+
+const NODE = new Set(builtinModules);
+export const isNodeBuiltin = (spec: string): boolean => spec.startsWith('node:') || NODE.has(spec.split('/')[0]);
+const pkgName = (spec: string): string => (spec.startsWith('@') ? spec.split('/').slice(0, 2).join('/') : spec.split('/')[0]);
+
+/** The rules, given the project's package.json (its own npm dependencies). */
+export function projectRules(pkgJson: { dependencies?: Record<string, string> }): Partial<Record<Layer, LayerRule>> {
+  const deps = new Set(Object.keys(pkgJson.dependencies ?? {}));
+  return {
+    // core: pure TypeScript, no package at all (three, DOM or Node).
+    core: { reach: ['core'], pkg: () => false },
+    // three: the core and three.js (a peer dependency), nothing of Node.
+    three: { reach: ['core', 'three'], pkg: (s) => pkgName(s) === 'three' },
+    // io: the core, Node and the package's own dependencies (gltf-transform).
+    io: { reach: ['core', 'io'], pkg: (s) => isNodeBuiltin(s) || deps.has(pkgName(s)) },
+    // app runs in the browser: nothing of Node, nothing of cli/ or bench/.
+    app: { reach: ['core', 'three', 'io', 'app'], pkg: (s) => !isNodeBuiltin(s) },
+    cli: { reach: ['core', 'three', 'io', 'cli', 'bench'], pkg: () => true },
+    bench: { reach: ['core', 'three', 'io', 'bench'], pkg: () => true },
+  };
+}
+
+/** Node-side files of app/ (the dev server and Vite's config), exempt from the browser rule. */
+export const APP_NODE_FILES = ['app/serve.mjs', 'app/vite.config.ts'];
+
+export function layerOf(rel: string): Layer {
+  const r = rel.split('\\').join('/');
+  if (r.startsWith('src/core/')) return 'core';
+  if (r.startsWith('src/three/')) return 'three';
+  if (r.startsWith('src/io/')) return 'io';
+  for (const l of ['app', 'cli', 'bench', 'test', 'scripts'] as const) if (r.startsWith(`${l}/`)) return l;
+  return 'other';
+}
+
+/** Import specifiers of a source text, in order. */
+export function importsOf(text: string): string[] {
+  return ts.preProcessFile(text, true, true).importedFiles.map((f) => f.fileName);
+}
+
+const SOURCE = /\.(ts|mts|js|mjs)$/;
+
+export function sourcesUnder(dir: string): string[] {
+  if (!existsSync(dir)) return [];
+  const out: string[] = [];
+  for (const name of readdirSync(dir)) {
+    const p = join(dir, name);
+    if (statSync(p).isDirectory()) out.push(...sourcesUnder(p));
+    else if (SOURCE.test(name) && !name.endsWith('.d.ts')) out.push(p);
+  }
+  return out;
+}
+
+export interface CheckOptions {
+  /** Extra or replaced files, by path relative to root (a planted import, in the self-test). */
+  overlay?: Record<string, string>;
+}
+
+/** Every violation of the layering rule under `root`, as readable lines (empty: clean). */
+export function checkLayers(root: string, opts: CheckOptions = {}): string[] {
+  const overlay = new Map(Object.entries(opts.overlay ?? {}).map(([k, v]) => [resolve(root, k), v]));
+  const exists = (p: string): boolean => overlay.has(p) || (existsSync(p) && statSync(p).isFile());
+  const read = (p: string): string => overlay.get(p) ?? readFileSync(p, 'utf8');
+  const pkgJson = JSON.parse(read(join(root, 'package.json'))) as { name?: string; dependencies?: Record<string, string>; exports?: Record<string, string> };
+  const rules = projectRules(pkgJson);
+  const rel = (p: string): string => relative(root, p).split('\\').join('/');
+
+  /** A local file for a specifier, `null` for a package, `undefined` when it cannot be found. */
+  const resolveSpec = (from: string, spec: string): string | null | undefined => {
+    const bare = spec.split('?')[0];
+    let base: string;
+    if (bare.startsWith('.') || bare.startsWith('/')) base = resolve(dirname(from), bare);
+    else if (pkgJson.name && (bare === pkgJson.name || bare.startsWith(`${pkgJson.name}/`))) {
+      const key = `.${bare.slice(pkgJson.name.length)}`;
+      const target = pkgJson.exports?.[key];
+      if (typeof target !== 'string') return undefined;
+      base = resolve(root, target);
+    } else return null;
+    const tries = [base, base.replace(/\.js$/, '.ts'), `${base}.ts`, join(base, 'index.ts')];
+    return tries.find(exists);
+  };
+
+  const imports = new Map<string, { spec: string; target: string | null | undefined }[]>();
+  const edges = (file: string) => {
+    let e = imports.get(file);
+    if (!e) {
+      e = importsOf(read(file)).map((spec) => ({ spec, target: resolveSpec(file, spec) }));
+      imports.set(file, e);
+    }
+    return e;
+  };
+
+  const starts = [...new Set([...sourcesUnder(join(root, 'src')), ...['app', 'cli', 'bench'].flatMap((d) => sourcesUnder(join(root, d))), ...overlay.keys()])];
+  const bad = new Set<string>();
+  for (const start of starts) {
+    const layer = layerOf(rel(start));
+    const rule = rules[layer];
+    if (!rule || APP_NODE_FILES.includes(rel(start))) continue;
+    // Depth-first walk from `start`, with the chain that led to each file.
+    const seen = new Set<string>([start]);
+    const stack: { file: string; chain: string[] }[] = [{ file: start, chain: [rel(start)] }];
+    while (stack.length) {
+      const { file, chain } = stack.pop()!;
+      for (const { spec, target } of edges(file)) {
+        const via = [...chain, `'${spec}'`].join(' -> ');
+        if (target === undefined) bad.add(`${layer}: ${via}: cannot be resolved`);
+        else if (target === null) {
+          if (!rule.pkg(spec)) bad.add(`${layer}: ${via}: package not allowed in ${layer}`);
+        } else {
+          const tl = layerOf(rel(target));
+          if (!rule.reach.includes(tl)) bad.add(`${layer}: ${via}: reaches ${tl} (${rel(target)})`);
+          else if (!seen.has(target)) {
+            seen.add(target);
+            stack.push({ file: target, chain: [...chain, rel(target)] });
+          }
+        }
+      }
+    }
+  }
+  return [...bad].sort();
+}
+
+/** Direct uses of DOM or Node globals in src/core (the compiler checks too: src/core/tsconfig.json). */
+export function coreGlobals(root: string, opts: CheckOptions = {}): string[] {
+  const overlay = new Map(Object.entries(opts.overlay ?? {}).map(([k, v]) => [resolve(root, k), v]));
+  const files = [...new Set([...sourcesUnder(join(root, 'src/core')), ...[...overlay.keys()].filter((p) => layerOf(relative(root, p)) === 'core')])];
+  const bad: string[] = [];
+  for (const file of files) {
+    const text = overlay.get(file) ?? readFileSync(file, 'utf8');
+    const code = text.replace(/\/\*[\s\S]*?\*\//g, '').replace(/\/\/.*$/gm, '');
+    for (const g of ['document', 'window', 'process', 'Buffer', 'require', 'navigator', 'self']) {
+      // the global itself, not a longer name that ends with it (ArrayBuffer.isView is fine)
+      if (new RegExp(`(?<![\\w$.])${g}\\s*[.(\\[]`).test(code)) bad.push(`${relative(root, file)} uses ${g}`);
+    }
+  }
+  return bad;
+}
