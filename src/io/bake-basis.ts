@@ -253,38 +253,3 @@ export function symmetricEigen(S: Float64Array, n: number): { values: Float64Arr
   for (let i = 0; i < n; i++) values[i] = a[i * n + i];
   return { values, vectors: v };
 }
-
-/** Inverse of a column-major 3x3 into out (9); false (out untouched) when it is singular relative to its scale. */
-export function invert3(out: Float64Array, m: ArrayLike<number>): boolean {
-  const a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5], g = m[6], h = m[7], i = m[8];
-  // m = [a d g; b e h; c f i] (column-major); cofactors of the first column
-  const A = e * i - f * h, Bc = -(d * i - f * g), C = d * h - e * g;
-  const det = a * A + b * Bc + c * C;
-  let scale = 0;
-  for (let k = 0; k < 9; k++) scale = Math.max(scale, Math.abs(m[k]));
-  if (!(Math.abs(det) > 1e-9 * scale * scale * scale)) return false;
-  const r = 1 / det;
-  // inverse(row, col) = cofactor(col, row) / det
-  out[0] = A * r; out[1] = -(b * i - c * h) * r; out[2] = (b * f - c * e) * r;
-  out[3] = Bc * r; out[4] = (a * i - c * g) * r; out[5] = -(a * f - c * d) * r;
-  out[6] = C * r; out[7] = -(a * h - b * g) * r; out[8] = (a * e - b * d) * r;
-  return true;
-}
-
-/** Largest singular value of a column-major 3x3: sqrt of the largest eigenvalue of M^T M (closed form for symmetric 3x3). */
-export function largestSingularValue3(m: ArrayLike<number>): number {
-  const a00 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
-  const a11 = m[3] * m[3] + m[4] * m[4] + m[5] * m[5];
-  const a22 = m[6] * m[6] + m[7] * m[7] + m[8] * m[8];
-  const a01 = m[0] * m[3] + m[1] * m[4] + m[2] * m[5];
-  const a02 = m[0] * m[6] + m[1] * m[7] + m[2] * m[8];
-  const a12 = m[3] * m[6] + m[4] * m[7] + m[5] * m[8];
-  const p1 = a01 * a01 + a02 * a02 + a12 * a12;
-  if (p1 <= 1e-30 * (a00 * a00 + a11 * a11 + a22 * a22)) return Math.sqrt(Math.max(a00, a11, a22));
-  const q = (a00 + a11 + a22) / 3;
-  const p = Math.sqrt(((a00 - q) ** 2 + (a11 - q) ** 2 + (a22 - q) ** 2 + 2 * p1) / 6);
-  const b00 = (a00 - q) / p, b11 = (a11 - q) / p, b22 = (a22 - q) / p, b01 = a01 / p, b02 = a02 / p, b12 = a12 / p;
-  const detB = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
-  const phi = Math.acos(Math.min(1, Math.max(-1, detB / 2))) / 3;
-  return Math.sqrt(Math.max(0, q + 2 * p * Math.cos(phi)));
-}

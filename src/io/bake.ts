@@ -73,7 +73,8 @@ import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import type { RigDesc } from '../core/rig/types.ts';
 import { SkinningJob } from '../core/skinning/skinning.ts';
-import { invert3, largestSingularValue3, reducedBasis, type ReducedBasis } from './bake-basis.ts';
+import { invert as invert3, largestSingularValue as largestSingularValue3 } from '../core/math/mat3.ts';
+import { reducedBasis, type ReducedBasis } from './bake-basis.ts';
 import { copyMaterials } from './bake-materials.ts';
 
 /** What to bake: the model and its rig (as `loadCharacterSource` gives them), and optionally the glTF it came from. */

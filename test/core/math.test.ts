@@ -1,10 +1,8 @@
 import { describe, expect, it } from 'vitest';
-import { mat4, quat, vec3 } from '../../src/core/math/index.ts';
+import { mat3, mat4, quat, vec3 } from '../../src/core/math/index.ts';
+import { rng } from '../helpers/random.ts';
 
-function rand(seed: number) {
-  let s = seed >>> 0;
-  return () => ((s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32);
-}
+const rand = rng;
 
 describe('math', () => {
   it('TRS matrix inverse times itself is the identity', () => {
@@ -61,5 +59,54 @@ describe('math', () => {
     const v = vec3.create(1, 2, 3);
     vec3.cross(v, v, [0, 0, 1]);
     expect(Array.from(v)).toEqual([2, -1, 0]);
+  });
+
+  it('mat3.invert gives M M^-1 = I, refuses a singular matrix; largestSingularValue matches known spectra', () => {
+    const r = rng(2);
+    for (let t = 0; t < 20; t++) {
+      const m = Float64Array.from({ length: 9 }, () => r() * 2);
+      const inv = new Float64Array(9);
+      expect(mat3.invert(inv, m)).toBe(inv);
+      for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) {
+        let s = 0;
+        for (let k = 0; k < 3; k++) s += m[k * 3 + i] * inv[j * 3 + k]; // (M * inv)[i][j], column-major
+        expect(s).toBeCloseTo(i === j ? 1 : 0, 9);
+      }
+    }
+    expect(mat3.invert(new Float64Array(9), [1, 2, 3, 2, 4, 6, 0, 1, 1])).toBeNull();
+    // rotation (36.87 deg about z) times diag(2, 3, 0.5): singular values 3, 2, 0.5
+    const c = 0.8, s = 0.6;
+    const rs = [c * 2, s * 2, 0, -s * 3, c * 3, 0, 0, 0, 0.5];
+    expect(mat3.largestSingularValue(rs)).toBeCloseTo(3, 12);
+    expect(mat3.largestSingularValue([c, s, 0, -s, c, 0, 0, 0, 1])).toBeCloseTo(1, 12);
+    // a general matrix: against power iteration on M^T M
+    const m = [1, 2, 0.5, -1, 0.3, 2, 0.7, -0.2, 1.5];
+    let x = [1, 1, 1], lambda = 0;
+    for (let it = 0; it < 500; it++) {
+      const y = [0, 1, 2].map((i) => m[i] * x[0] + m[3 + i] * x[1] + m[6 + i] * x[2]);
+      const z = [0, 1, 2].map((j) => m[j * 3] * y[0] + m[j * 3 + 1] * y[1] + m[j * 3 + 2] * y[2]);
+      lambda = Math.hypot(z[0], z[1], z[2]);
+      x = z.map((q) => q / lambda);
+    }
+    expect(mat3.largestSingularValue(m)).toBeCloseTo(Math.sqrt(lambda), 10);
+  });
+
+  it('mat3 cofactor is det(M) M^-T, determinant matches the 4x4 upper block, out may alias', () => {
+    const r = rng(5);
+    for (let t = 0; t < 20; t++) {
+      const m = Float64Array.from({ length: 9 }, () => r() * 2 - 1);
+      const inv = mat3.invert(mat3.create(), m)!;
+      const det = mat3.determinant(m);
+      const cof = mat3.cofactor(mat3.create(), m);
+      // cof(row i, col j) = det * inv(row j, col i)
+      for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) expect(cof[j * 3 + i]).toBeCloseTo(det * inv[i * 3 + j], 12);
+      const m4 = mat4.create();
+      for (let c = 0; c < 3; c++) for (let k = 0; k < 3; k++) m4[c * 4 + k] = m[c * 3 + k];
+      m4[12] = 5; m4[13] = -2;
+      expect(mat3.determinant(mat3.fromMat4(mat3.create(), m4))).toBeCloseTo(det, 14);
+      const alias = Float64Array.from(m);
+      mat3.cofactor(alias, alias);
+      for (let k = 0; k < 9; k++) expect(alias[k]).toBeCloseTo(cof[k], 14);
+    }
   });
 });

@@ -17,7 +17,7 @@ import { runScenario, type ScenarioOptions } from '../../src/core/character/scen
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import type { CharacterModel } from '../../src/core/model.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
-import { invert3, largestSingularValue3, maxVertexError, reducedBasis, symmetricEigen } from '../../src/io/bake-basis.ts';
+import { maxVertexError, reducedBasis, symmetricEigen } from '../../src/io/bake-basis.ts';
 import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/io/bake.ts';
 import { readGltfDocument } from '../../src/io/gltf.ts';
 import { loadGltfCharacter } from '../../src/io/load-character.ts';
@@ -191,36 +191,6 @@ describe('reduced basis (bake-basis.ts)', () => {
         expect(dot).toBeCloseTo(c === d ? 1 : 0, 10);
       }
     }
-  });
-
-  it('invert3 gives M M^-1 = I, refuses a singular matrix; largestSingularValue3 matches known spectra', () => {
-    const r = rng(2);
-    for (let t = 0; t < 20; t++) {
-      const m = Float64Array.from({ length: 9 }, () => r() * 2);
-      const inv = new Float64Array(9);
-      expect(invert3(inv, m)).toBe(true);
-      for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) {
-        let s = 0;
-        for (let k = 0; k < 3; k++) s += m[k * 3 + i] * inv[j * 3 + k]; // (M * inv)[i][j], column-major
-        expect(s).toBeCloseTo(i === j ? 1 : 0, 9);
-      }
-    }
-    expect(invert3(new Float64Array(9), [1, 2, 3, 2, 4, 6, 0, 1, 1])).toBe(false);
-    // rotation (36.87 deg about z) times diag(2, 3, 0.5): singular values 3, 2, 0.5
-    const c = 0.8, s = 0.6;
-    const rs = [c * 2, s * 2, 0, -s * 3, c * 3, 0, 0, 0, 0.5];
-    expect(largestSingularValue3(rs)).toBeCloseTo(3, 12);
-    expect(largestSingularValue3([c, s, 0, -s, c, 0, 0, 0, 1])).toBeCloseTo(1, 12);
-    // a general matrix: against power iteration on M^T M
-    const m = [1, 2, 0.5, -1, 0.3, 2, 0.7, -0.2, 1.5];
-    let x = [1, 1, 1], lambda = 0;
-    for (let it = 0; it < 500; it++) {
-      const y = [0, 1, 2].map((i) => m[i] * x[0] + m[3 + i] * x[1] + m[6 + i] * x[2]);
-      const z = [0, 1, 2].map((j) => m[j * 3] * y[0] + m[j * 3 + 1] * y[1] + m[j * 3 + 2] * y[2]);
-      lambda = Math.hypot(z[0], z[1], z[2]);
-      x = z.map((q) => q / lambda);
-    }
-    expect(largestSingularValue3(m)).toBeCloseTo(Math.sqrt(lambda), 10);
   });
 
   it('finds the exact rank of low-rank data and reproduces every frame within the tolerance', () => {

@@ -34,7 +34,7 @@ import {
   GenericScratch, KERNEL_CHUNK, P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO, PARAMS_LENGTH,
   genericKernel, getGeneratedKernel, kernelKey, type FFDKernel, type IndexArray, type KernelVariant, type PositionArray,
 } from './kernels.ts';
-import { cofactor3 } from './mat3.ts';
+import { cofactor as cofactor3 } from '../math/mat3.ts';
 import { FFD_INSIDE_TOLERANCE, controlPointCount, validateVolume, type BezierVolume } from './volume.ts';
 
 export interface FFDOptions {

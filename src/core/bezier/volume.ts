@@ -27,7 +27,7 @@ import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
 import type { Vec3 } from '../math/index.ts';
 import type { Degree3 } from '../rig/types.ts';
 import { MAX_DEGREE, assertDegree, bernsteinBasisFrom } from './bernstein.ts';
-import { cofactor3 } from './mat3.ts';
+import { cofactor as cofactor3 } from '../math/mat3.ts';
 
 export type { Degree3 };
 

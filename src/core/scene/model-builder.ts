@@ -40,7 +40,7 @@
  *   head) has no length.
  */
 import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
-import { mat4 } from '../math/index.ts';
+import { mat3, mat4 } from '../math/index.ts';
 import type { CharacterModel, SkeletonDesc, SkinnedMeshDesc } from '../model.ts';
 import { MAX_INFLUENCES } from '../model.ts';
 import { normalizeSkinWeights } from '../skinning/skinning.ts';
@@ -318,7 +318,7 @@ export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; 
       mat4.multiply(tmp, worldInv[b], nodes[prim.node].world);
       mat4.multiply(M, ibmInv, tmp);
       haveM = true;
-      flip = det3(nodes[prim.node].world) < 0;
+      flip = mat3.determinant(mat3.fromMat4(mat3.create(), nodes[prim.node].world)) < 0;
       joints = new Uint16Array(n * MAX_INFLUENCES);
       weights = new Float32Array(n * MAX_INFLUENCES);
       for (let v = 0; v < n; v++) { joints[v * MAX_INFLUENCES] = b; weights[v * MAX_INFLUENCES] = 1; }
@@ -400,10 +400,6 @@ function countSet(a: Uint8Array): number {
   let n = 0;
   for (let i = 0; i < a.length; i++) n += a[i];
   return n;
-}
-
-function det3(m: ArrayLike<number>): number {
-  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]);
 }
 
 /** Positions by M, normals by M's inverse transpose (renormalised). In place. */

@@ -30,7 +30,7 @@
 import * as THREE from 'three';
 import { ElasticFFDError } from '../../core/errors.ts';
 import { mat4 } from '../../core/math/index.ts';
-import { cofactor3 } from '../../core/bezier/mat3.ts';
+import { cofactor as cofactor3 } from '../../core/math/mat3.ts';
 import { normalizeSkinWeights } from '../../core/skinning/skinning.ts';
 import { MAX_INFLUENCES } from '../../core/model.ts';
 import { LatticePack } from '../lattice-pack.ts';
