@@ -41,17 +41,8 @@ export function assertDegree(where: string, d: unknown): asserts d is number {
  * [0,1] (the polynomials are evaluated as they are). Returns out.
  */
 export function bernsteinBasis(out: Float64Array, n: number, x: number): Float64Array {
-  const y = 1 - x;
-  out[0] = 1;
-  for (let j = 1; j <= n; j++) {
-    let saved = 0;
-    for (let i = 0; i < j; i++) {
-      const b = out[i];
-      out[i] = saved + y * b;
-      saved = x * b;
-    }
-    out[j] = saved;
-  }
+  X[0] = x;
+  bernsteinBasisFrom(out, null, n, X, 0);
   return out;
 }
 
@@ -60,25 +51,16 @@ export function bernsteinBasis(out: Float64Array, n: number, x: number): Float64
  * `dout` need n+1 entries each and must be different arrays.
  */
 export function bernsteinBasisAndDerivative(out: Float64Array, dout: Float64Array, n: number, x: number): void {
-  bernsteinBasis(out, n - 1, x);
-  // derivative from the degree n-1 row
-  dout[0] = -n * out[0];
-  for (let i = 1; i < n; i++) dout[i] = n * (out[i - 1] - out[i]);
-  dout[n] = n * out[n - 1];
-  // one more step of the recurrence to reach degree n
-  const y = 1 - x;
-  let saved = 0;
-  for (let i = 0; i < n; i++) {
-    const b = out[i];
-    out[i] = saved + y * b;
-    saved = x * b;
-  }
-  out[n] = saved;
+  X[0] = x;
+  bernsteinBasisFrom(out, dout, n, X, 0);
 }
 
+/** Scratch for the two wrappers above (module state; they are not re-entrant, nor need to be). */
+const X = new Float64Array(1);
+
 /**
- * Hot-path form of the two functions above: x is read from src[k] and
- * `dout` may be null (values only). Taking no floating-point argument
+ * The one implementation of the basis (the two functions above wrap it): x
+ * is read from src[k] and `dout` may be null (values only). Taking no floating-point argument
  * matters in V8: a double passed to a function that is not inlined is boxed
  * (a heap allocation per call); a double read from a typed array is not.
  */
@@ -106,6 +88,35 @@ export function bernsteinBasisFrom(out: Float64Array, dout: Float64Array | null,
     saved = x * b;
   }
   out[n] = saved;
+}
+
+/**
+ * The reference Bernstein triple sum: out = sum_ijk B(i,l,s) B(j,m,t) B(k,n,u)
+ * c[ijk] for the basis rows bs, bt, bu (from bernsteinBasisFrom) and 3-vector
+ * coefficients c, index ((i*(m+1) + j)*(n+1) + k)*3, k fastest. BezierVolume's
+ * evaluate uses it; the per-vertex kernels (kernels.ts) and the GPU shader
+ * inline the same loop nest as deliberate mirrors and are tested against it.
+ */
+export function tripleSum(out: Float64Array, c: ArrayLike<number>, l: number, m: number, n: number, bs: Float64Array, bt: Float64Array, bu: Float64Array): Float64Array {
+  let x = 0, y = 0, z = 0;
+  let p = 0;
+  for (let i = 0; i <= l; i++) {
+    let ex = 0, ey = 0, ez = 0;
+    for (let j = 0; j <= m; j++) {
+      let cx = 0, cy = 0, cz = 0;
+      for (let k = 0; k <= n; k++) {
+        const b = bu[k];
+        cx += b * c[p]; cy += b * c[p + 1]; cz += b * c[p + 2];
+        p += 3;
+      }
+      const b = bt[j];
+      ex += b * cx; ey += b * cy; ez += b * cz;
+    }
+    const b = bs[i];
+    x += b * ex; y += b * ey; z += b * ez;
+  }
+  out[0] = x; out[1] = y; out[2] = z;
+  return out;
 }
 
 /** POWER[(n*9 + a)*9 + i] = powerBasisEntry(n, a, i), for table lookups in hot loops. */

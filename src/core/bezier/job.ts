@@ -35,7 +35,7 @@ import {
   genericKernel, getGeneratedKernel, kernelKey, type FFDKernel, type IndexArray, type KernelVariant, type PositionArray,
 } from './kernels.ts';
 import { cofactor as cofactor3 } from '../math/mat3.ts';
-import { FFD_INSIDE_TOLERANCE, controlPointCount, validateVolume, type BezierVolume } from './volume.ts';
+import { FFD_INSIDE_TOLERANCE, controlPointCount, restGrid, validateVolume, type BezierVolume } from './volume.ts';
 
 export interface FFDOptions {
   /** 'f32': fast generated kernel (default); 'f64': reference-grade Bernstein path. */
@@ -225,7 +225,7 @@ export class FFDJob {
     P[P_LO] = -this.tolerance;
     P[P_HI] = 1 + this.tolerance;
 
-    // displacement D = P - R (R: rest grid, same formula as restControlPoints)
+    // displacement D = P - R (R: the rest grid, restGrid of volume.ts)
     const l = volume.degree[0], m = volume.degree[1], n = volume.degree[2];
     const N = controlPointCount(volume.degree) * 3;
     if (this.disp.length < N) {
@@ -234,20 +234,8 @@ export class FFDJob {
       this.tmp = new Float64Array(N);
     }
     const D = this.disp, cp = volume.controlPoints;
-    let p = 0;
-    for (let i = 0; i <= l; i++) {
-      const fi = (i / l) * sz[0];
-      for (let j = 0; j <= m; j++) {
-        const fj = (j / m) * sz[1];
-        for (let k = 0; k <= n; k++) {
-          const fk = (k / n) * sz[2];
-          D[p] = cp[p] - (o[0] + fi * ax[0] + fj * ax[3] + fk * ax[6]);
-          D[p + 1] = cp[p + 1] - (o[1] + fi * ax[1] + fj * ax[4] + fk * ax[7]);
-          D[p + 2] = cp[p + 2] - (o[2] + fi * ax[2] + fj * ax[5] + fk * ax[8]);
-          p += 3;
-        }
-      }
-    }
+    restGrid(D, volume.degree, o, ax, sz);
+    for (let p = 0; p < N; p++) D[p] = cp[p] - D[p];
     if (!fast) return;
     // power basis, one axis at a time: coef[a][b][c] = Σ M_l[a][i] M_m[b][j] M_n[c][k] D[i][j][k]
     const T = this.tmp, C = this.coef;

@@ -358,6 +358,11 @@ export function genericKernel(
     const w = v.blend && blend !== null ? blend[q] : 1;
     let dx = 0, dy = 0, dz = 0;
     let sx = 0, sy = 0, sz = 0, tx = 0, ty = 0, tz = 0, ux = 0, uy = 0, uz = 0;
+    // Deliberate mirror of bernstein.ts tripleSum (and, with the derivatives,
+    // of volume.ts evaluateWithPartials), inlined so that the per-vertex loop
+    // makes no call and keeps its sums in registers; test/core/bezier/job.test.ts
+    // holds this path, and volume.test.ts tripleSum, to the independent
+    // textbook sum (test/core/bezier/textbook.ts) at 1e-12.
     if (!normals) {
       stu[0] = s; stu[1] = t; stu[2] = u;
       bernsteinBasisFrom(bs, null, l, stu, 0); bernsteinBasisFrom(bt, null, m, stu, 1); bernsteinBasisFrom(bu, null, n, stu, 2);

@@ -26,7 +26,7 @@
 import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
 import type { Vec3 } from '../math/index.ts';
 import type { Degree3 } from '../rig/types.ts';
-import { MAX_DEGREE, assertDegree, bernsteinBasisFrom } from './bernstein.ts';
+import { MAX_DEGREE, assertDegree, bernsteinBasisFrom, tripleSum } from './bernstein.ts';
 import { cofactor as cofactor3 } from '../math/mat3.ts';
 
 export type { Degree3 };
@@ -203,10 +203,20 @@ export function validateVolume(volume: BezierVolume, where = 'volume'): void {
  * be volume.controlPoints itself.
  */
 export function restControlPoints<T extends Float64Array | Float32Array>(out: T, volume: BezierVolume): T {
-  const l = volume.degree[0], m = volume.degree[1], n = volume.degree[2];
   const count = controlPointCount(volume.degree);
   if (out.length !== count * 3) throw new ElasticFFDError('restControlPoints.out', `expected ${count * 3} numbers for degree [${volume.degree.join(', ')}], got ${out.length}`);
-  const o = volume.origin, ax = volume.axes, sz = volume.size;
+  return restGrid(out, volume.degree, volume.origin, volume.axes, volume.size);
+}
+
+/**
+ * The one rest grid: node (i, j, k) at origin + (i/l) size[0] axis0 + (j/m)
+ * size[1] axis1 + (k/n) size[2] axis2 (axes: 9 numbers, three axes as rows),
+ * written at ((i*(m+1) + j)*(n+1) + k)*3 into out (which needs at least that
+ * many numbers; nothing is checked: restControlPoints is the checked form).
+ * Used by restControlPoints, FFDJob's displacements and the lattice fit.
+ */
+export function restGrid<T extends { [i: number]: number }>(out: T, degree: ArrayLike<number>, o: ArrayLike<number>, ax: ArrayLike<number>, sz: ArrayLike<number>): T {
+  const l = degree[0], m = degree[1], n = degree[2];
   let p = 0;
   for (let i = 0; i <= l; i++) {
     const fi = (i / l) * sz[0];
@@ -277,26 +287,11 @@ function evaluateAtLocal(out: Vec3, volume: BezierVolume): Vec3 {
   bernsteinBasisFrom(BS, null, l, LOCAL, 0);
   bernsteinBasisFrom(BT, null, m, LOCAL, 1);
   bernsteinBasisFrom(BU, null, n, LOCAL, 2);
-  let x = 0, y = 0, z = 0;
-  let p = 0;
-  for (let i = 0; i <= l; i++) {
-    let ex = 0, ey = 0, ez = 0;
-    for (let j = 0; j <= m; j++) {
-      let cx = 0, cy = 0, cz = 0;
-      for (let k = 0; k <= n; k++) {
-        const b = BU[k];
-        cx += b * cp[p]; cy += b * cp[p + 1]; cz += b * cp[p + 2];
-        p += 3;
-      }
-      const b = BT[j];
-      ex += b * cx; ey += b * cy; ez += b * cz;
-    }
-    const b = BS[i];
-    x += b * ex; y += b * ey; z += b * ez;
-  }
-  out[0] = x; out[1] = y; out[2] = z;
+  tripleSum(SUM, cp, l, m, n, BS, BT, BU);
+  out[0] = SUM[0]; out[1] = SUM[1]; out[2] = SUM[2];
   return out;
 }
+const SUM = new Float64Array(3);
 
 /** Whether LOCAL is inside the box (inline form of isInsideLocal, default tolerance). */
 function localInside(): boolean {
@@ -305,7 +300,11 @@ function localInside(): boolean {
   return s >= lo && s <= hi && t >= lo && t <= hi && u >= lo && u <= hi;
 }
 
-/** XD = [X, dX/ds, dX/dt, dX/du] at the local coordinates in LOCAL, one pass. */
+/**
+ * XD = [X, dX/ds, dX/dt, dX/du] at the local coordinates in LOCAL, one pass:
+ * tripleSum (bernstein.ts) extended with the three derivative sums, so the
+ * basis is evaluated once (a deliberate mirror of tripleSum's loop nest).
+ */
 function evaluateWithPartials(volume: BezierVolume): void {
   const deg = volume.degree, l = deg[0], m = deg[1], n = deg[2];
   const cp = volume.controlPoints;

@@ -14,6 +14,7 @@
  * a 4x3x3 lattice, done only when the stretch changes.
  */
 import { ElasticFFDError } from '../errors.ts';
+import { restGrid } from '../bezier/volume.ts';
 
 const inverseCache: (Float64Array | undefined)[] = [];
 
@@ -92,23 +93,13 @@ export class LatticeInterpolator {
    */
   fit(out: Float32Array | Float64Array, frame: LatticeFrame, map: (out: Float64Array, p: Float64Array) => void): void {
     const { l, m, n, values, tmp, p, q } = this;
-    const ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2];
-    const ax = frame.axes, sz = frame.size;
-    let o = 0;
-    for (let i = 0; i <= l; i++) {
-      const s = (i / l) * sz[0];
-      for (let j = 0; j <= m; j++) {
-        const t = (j / m) * sz[1];
-        for (let k = 0; k <= n; k++) {
-          const u = (k / n) * sz[2];
-          p[0] = ox + s * ax[0] + t * ax[3] + u * ax[6];
-          p[1] = oy + s * ax[1] + t * ax[4] + u * ax[7];
-          p[2] = oz + s * ax[2] + t * ax[5] + u * ax[8];
-          map(q, p);
-          values[o] = q[0]; values[o + 1] = q[1]; values[o + 2] = q[2];
-          o += 3;
-        }
-      }
+    // the parameter nodes are the rest grid of the frame; map each in place
+    restGrid(values, frame.degree, frame.origin, frame.axes, frame.size);
+    const count = (l + 1) * (m + 1) * (n + 1);
+    for (let o = 0; o < count * 3; o += 3) {
+      p[0] = values[o]; p[1] = values[o + 1]; p[2] = values[o + 2];
+      map(q, p);
+      values[o] = q[0]; values[o + 1] = q[1]; values[o + 2] = q[2];
     }
     // Apply A_l^-1 along i, A_m^-1 along j, A_n^-1 along k (each pass a small matrix product).
     const Il = bernsteinCollocationInverse(l), Im = bernsteinCollocationInverse(m), In = bernsteinCollocationInverse(n);

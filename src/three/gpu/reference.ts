@@ -32,8 +32,13 @@ function dot3(ax: number, ay: number, az: number, bx: number, by: number, bz: nu
   return f(f(f(ax * bx) + f(ay * by)) + f(az * bz));
 }
 
-/** effdBasis: B(i,n,x) into b, d/dx into d, i = 0..n. */
-function basis(n: number, x: number, b: Float32Array, d: Float32Array): void {
+/**
+ * effdBasis: B(i,n,x) into b, d/dx into d, i = 0..n. A deliberate mirror of
+ * the core's one basis (bernsteinBasisFrom in src/core/bezier/bernstein.ts) in
+ * float32 and with the shader's fixed loop bounds; reference.test.ts holds it
+ * to the core's basis.
+ */
+export function gpuReferenceBasis(n: number, x: number, b: Float32Array, d: Float32Array): void {
   const y = f(1 - x);
   b.fill(0);
   d.fill(0);
@@ -97,9 +102,9 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
   if (!(s >= lo && s <= hi && tt >= lo && tt <= hi && u >= lo && u <= hi)) return;
   const h = 4 * L; // LatticePack header texel L: [first, l, m, n]
   const l = P[h + 1], m = P[h + 2], nk = P[h + 3];
-  basis(l, s, BS, DS);
-  basis(m, tt, BT, DT);
-  basis(nk, u, BU, DU);
+  gpuReferenceBasis(l, s, BS, DS);
+  gpuReferenceBasis(m, tt, BT, DT);
+  gpuReferenceBasis(nk, u, BU, DU);
   let Xx = 0, Xy = 0, Xz = 0, Xsx = 0, Xsy = 0, Xsz = 0, Xtx = 0, Xty = 0, Xtz = 0, Xux = 0, Xuy = 0, Xuz = 0;
   let idx = P[h];
   for (let i = 0; i <= GPU_MAX_DEGREE; i++) {

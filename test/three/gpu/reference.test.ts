@@ -20,7 +20,8 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/i
 import { Character } from '../../../src/core/character/character.ts';
 import { loadGltfCharacter } from '../../../src/io/load-character.ts';
 import { GPUDeformPack } from '../../../src/three/gpu/pack.ts';
-import { gpuReferenceDeform, gpuReferenceVertex } from '../../../src/three/gpu/reference.ts';
+import { gpuReferenceBasis, gpuReferenceDeform, gpuReferenceVertex } from '../../../src/three/gpu/reference.ts';
+import { bernsteinBasisAndDerivative } from '../../../src/core/bezier/bernstein.ts';
 import type { GPUDeformInputs } from '../../../src/three/gpu/layout.ts';
 import { HAVE_MODELS, modelPath } from '../../io/models.ts';
 import { overlappingRig, spreadWeights } from './rigs.ts';
@@ -83,6 +84,21 @@ function expectAgreement(ch: Character, label: string): Errors {
 }
 
 describe('gpuReferenceVertex against the core CPU path', () => {
+  it('its basis (the shader\'s, in float32) is the core\'s Bernstein basis to float32 rounding, every degree 1..8', () => {
+    const b = new Float32Array(9), d = new Float32Array(9), B = new Float64Array(9), D = new Float64Array(9);
+    let worst = 0;
+    for (let n = 1; n <= 8; n++) {
+      for (let q = 0; q <= 20; q++) {
+        const x = Math.fround(q / 20);
+        gpuReferenceBasis(n, x, b, d);
+        bernsteinBasisAndDerivative(B, D, n, x);
+        // relative to the size of the derivative row (up to n * C(n-1, .) ~ 280)
+        for (let i = 0; i <= n; i++) worst = Math.max(worst, Math.abs(b[i] - B[i]), Math.abs(d[i] - D[i]) / n);
+      }
+    }
+    expect(worst).toBeLessThan(1e-5);
+  });
+
   it('at rest: the lattices are skipped, positions are exact', () => {
     const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
     const e = expectAgreement(ch, 'rest');
