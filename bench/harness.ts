@@ -6,7 +6,7 @@
  * A suite is a module in bench/suites/ exporting `suite: BenchSuite`, listed
  * with one line in bench/suites/index.ts. `cases(ctx)` returns the cases;
  * nothing heavy happens there: each case allocates its inputs in `setup()`
- * (seeded: use `seededRandom`) and drops them in `teardown()`, so that only
+ * (seeded: use `seededRandom` from bench/suite.ts, where the interface lives) and drops them in `teardown()`, so that only
  * one case's data is alive at a time. `run()` is the timed operation.
  *
  *   export const suite: BenchSuite = {
@@ -37,35 +37,10 @@
  * {"name","params":{...},"median","unit","runs", ...} (docs: performance.md).
  */
 import { SUITES } from './suites/index.ts';
+import type { BenchCase, BenchContext, ParamValue } from './suite.ts';
 
-export type ParamValue = string | number | boolean;
-
-export interface BenchContext {
-  /** --quick: fewer and smaller cases, shorter runs. */
-  quick: boolean;
-}
-
-export interface BenchCase {
-  /** Record name, e.g. 'ffd'. */
-  name: string;
-  /** What distinguishes this case; printed and matched by --filter. setup() may add entries. */
-  params: Record<string, ParamValue>;
-  /** 'verts/s' and the like for throughput, 'ms' for time. */
-  unit: string;
-  /** Default 'throughput'. */
-  measure?: 'throughput' | 'time';
-  /** Work units per run() call (throughput only), e.g. vertices. */
-  work?: number;
-  setup?(): void | Promise<void>;
-  run(): void;
-  teardown?(): void | Promise<void>;
-}
-
-export interface BenchSuite {
-  name: string;
-  description: string;
-  cases(ctx: BenchContext): BenchCase[];
-}
+export type { BenchCase, BenchContext, BenchSuite, ParamValue } from './suite.ts';
+export { seededRandom } from './suite.ts';
 
 export interface BenchRecord {
   name: string;
@@ -93,18 +68,6 @@ export const BENCH_DEFAULTS: Readonly<BenchOptions> = Object.freeze({
 });
 
 const QUICK: Partial<BenchOptions> = { runs: 3, minRunMs: 40, warmupMs: 250, maxCaseMs: 2000 };
-
-/** Seeded PRNG (mulberry32), uniform in [0, 1): the same inputs on every run and machine. */
-export function seededRandom(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 export function caseLabel(c: { name: string; params: Record<string, ParamValue> }): string {
   return [c.name, ...Object.entries(c.params).map(([k, v]) => `${k}=${v}`)].join(' ');

@@ -7,7 +7,7 @@ import { describe, expect, it } from 'vitest';
 import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
-import { checkLayers, coreGlobals, importsOf } from './helpers/layers.ts';
+import { checkLayers, coreGlobals, importCycles, importsOf } from './helpers/layers.ts';
 
 const root = join(import.meta.dirname, '..');
 
@@ -38,6 +38,15 @@ const CLEAN = {
 describe('architecture', () => {
   it('the project keeps every layer rule (transitively)', () => {
     expect(checkLayers(root)).toEqual([]);
+  });
+
+  it('no import cycles (a helper in the wrong file makes one)', () => {
+    expect(importCycles(root)).toEqual([]);
+  });
+
+  it('the cycle check fails on a planted cycle', () => {
+    const bad = importCycles(root, { overlay: { 'bench/suite.ts': "import './harness.ts';\nexport const x = 1;\n" } });
+    expect(bad.some((c) => c.includes('bench/harness.ts') && c.includes('bench/suite.ts'))).toBe(true);
   });
 
   it('src/core uses no DOM or Node global directly', () => {

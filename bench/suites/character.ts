@@ -17,7 +17,7 @@ import { Character } from '../../src/core/character/index.ts';
 import { SkinningJob } from '../../src/core/skinning/index.ts';
 import { Skeleton } from '../../src/core/skeleton/index.ts';
 import { quat } from '../../src/core/math/index.ts';
-import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 function skinningCase(label: string, vertices: number | null): BenchCase {
   let job: SkinningJob | null = null;

@@ -14,7 +14,7 @@
 import { FFDJob } from '../../src/core/bezier/job.ts';
 import { createVolume } from '../../src/core/bezier/volume.ts';
 import { mat4 } from '../../src/core/math/index.ts';
-import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 interface Prepared { job: FFDJob; reset: (() => void) | null }
 

@@ -1,6 +1,6 @@
 // The benchmark suites, one line each (see bench/harness.ts for the interface).
 // Loaded lazily, in this order.
-import type { BenchSuite } from '../harness.ts';
+import type { BenchSuite } from '../suite.ts';
 
 export const SUITES: Array<() => Promise<BenchSuite>> = [
   () => import('./ffd.ts').then((m) => m.suite),

@@ -1,6 +1,6 @@
 /** A point set as a JSON array of [x, y, z] (see pointset.ts). */
 import { ElasticFFDError } from '../../src/core/errors.ts';
-import { formatNumber, type PointSet } from './pointset.ts';
+import { formatNumber, type PointSet } from './text.ts';
 
 export function parseJsonPoints(text: string, file: string): PointSet {
   let value: unknown;

@@ -7,7 +7,7 @@
  * differently (recompute normals downstream if needed).
  */
 import { ElasticFFDError } from '../../src/core/errors.ts';
-import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './pointset.ts';
+import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './text.ts';
 
 interface VertexLine {
   line: number;

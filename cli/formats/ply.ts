@@ -7,7 +7,7 @@
  * double properties: integer coordinates could not hold deformed values.
  */
 import { ElasticFFDError } from '../../src/core/errors.ts';
-import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './pointset.ts';
+import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './text.ts';
 
 interface Property { name: string; type: string; list: boolean }
 interface Element { name: string; count: number; properties: Property[]; headerLine: number }

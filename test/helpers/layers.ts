@@ -156,3 +156,47 @@ export function coreGlobals(root: string, opts: CheckOptions = {}): string[] {
   }
   return bad;
 }
+
+/**
+ * Import cycles among the project's files (src, app, cli, bench), type-only
+ * imports included: each strongly connected component of two or more files,
+ * as a sorted list of paths. A cycle means a helper lives in the wrong file.
+ */
+export function importCycles(root: string, opts: CheckOptions = {}): string[][] {
+  const overlay = new Map(Object.entries(opts.overlay ?? {}).map(([k, v]) => [resolve(root, k), v]));
+  const read = (p: string): string => overlay.get(p) ?? readFileSync(p, 'utf8');
+  const exists = (p: string): boolean => overlay.has(p) || (existsSync(p) && statSync(p).isFile());
+  const files = [...new Set([...['src', 'app', 'cli', 'bench'].flatMap((d) => sourcesUnder(join(root, d))), ...overlay.keys()])];
+  const next = new Map<string, string[]>();
+  for (const f of files) {
+    const out: string[] = [];
+    for (const spec of importsOf(read(f))) {
+      const bare = spec.split('?')[0];
+      if (!bare.startsWith('.')) continue;
+      const base = resolve(dirname(f), bare);
+      const t = [base, base.replace(/\.js$/, '.ts'), `${base}.ts`, join(base, 'index.ts')].find(exists);
+      if (t) out.push(t);
+    }
+    next.set(f, out);
+  }
+  // Tarjan's strongly connected components (iterative enough for this size: recursion depth = longest import chain)
+  let index = 0;
+  const idx = new Map<string, number>(), low = new Map<string, number>(), on = new Set<string>(), stack: string[] = [];
+  const cycles: string[][] = [];
+  const visit = (v: string): void => {
+    idx.set(v, index); low.set(v, index); index++;
+    stack.push(v); on.add(v);
+    for (const w of next.get(v) ?? []) {
+      if (!idx.has(w)) { visit(w); low.set(v, Math.min(low.get(v)!, low.get(w)!)); }
+      else if (on.has(w)) low.set(v, Math.min(low.get(v)!, idx.get(w)!));
+    }
+    if (low.get(v) === idx.get(v)) {
+      const comp: string[] = [];
+      let w: string;
+      do { w = stack.pop()!; on.delete(w); comp.push(w); } while (w !== v);
+      if (comp.length > 1 || (next.get(v) ?? []).includes(v)) cycles.push(comp.map((p) => relative(root, p).split('\\').join('/')).sort());
+    }
+  };
+  for (const f of files) if (!idx.has(f)) visit(f);
+  return cycles;
+}

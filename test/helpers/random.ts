@@ -1,11 +1,3 @@
-/** Seeded PRNG (mulberry32), uniform in [0, 1): the same test inputs on every run and machine. */
-export function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+// The one seeded PRNG (mulberry32, uniform in [0, 1)) of the project lives
+// with the benchmarks (bench/suite.ts); the tests use the same one.
+export { seededRandom as rng } from '../../bench/suite.ts';

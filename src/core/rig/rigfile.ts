@@ -12,7 +12,7 @@
  *
  * Pure data checking: no file access (src/io reads the files and vertex lists).
  */
-import { ElasticFFDError } from '../errors.ts';
+import { ElasticFFDError, describeValue, finite } from '../errors.ts';
 import { LATTICE_RIG_DEFAULTS } from './types.ts';
 import type {
   Degree3, DynamicsRigDesc, JointLimitDesc, LatticeRigDesc, LimbRigDesc, RigDesc, SelectionDesc,
@@ -98,13 +98,7 @@ function editDistance(a: string, b: string): number {
 
 type Obj = Record<string, unknown>;
 
-function describe(v: unknown): string {
-  if (v === null) return 'null';
-  if (Array.isArray(v)) return 'an array';
-  if (typeof v === 'string') return `the string ${JSON.stringify(v.length > 40 ? `${v.slice(0, 40)}...` : v)}`;
-  if (typeof v === 'object') return 'an object';
-  return `${typeof v} ${String(v)}`;
-}
+const describe = describeValue;
 
 function object(v: unknown, where: string, what: string): Obj {
   if (typeof v !== 'object' || v === null || Array.isArray(v)) throw new ElasticFFDError(where, `expected ${what} (a JSON object), got ${describe(v)}`);
@@ -129,16 +123,11 @@ function string(v: unknown, where: string, what: string): string {
   return v;
 }
 
-function finite(v: unknown, where: string, what: string): number {
-  if (typeof v !== 'number' || !Number.isFinite(v)) throw new ElasticFFDError(where, `expected ${what} (a finite number), got ${describe(v)}`);
-  return v;
-}
-
 function vec3(v: unknown, where: string, what: string, nonZero = false): [number, number, number] {
   const a = array(v, where, `${what}: [x, y, z]`);
   if (a.length !== 3) throw new ElasticFFDError(where, `expected ${what}: 3 numbers [x, y, z], got ${a.length}`);
   const out: [number, number, number] = [
-    finite(a[0], `${where}[0]`, 'a number'), finite(a[1], `${where}[1]`, 'a number'), finite(a[2], `${where}[2]`, 'a number'),
+    finite(`${where}[0]`, a[0], 'a number'), finite(`${where}[1]`, a[1], 'a number'), finite(`${where}[2]`, a[2], 'a number'),
   ];
   if (nonZero && out[0] === 0 && out[1] === 0 && out[2] === 0) throw new ElasticFFDError(where, `expected ${what}, a non-zero vector`);
   return out;
@@ -232,7 +221,7 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
     const lattice = defaultLattice(b);
     if (o.degree !== undefined) lattice.degree = degree(o.degree, field(where, `${at}.degree`));
     if (o.padding !== undefined) {
-      const p = finite(o.padding, field(where, `${at}.padding`), 'a padding (fraction of the bone length)');
+      const p = finite(field(where, `${at}.padding`), o.padding, 'a padding (fraction of the bone length)');
       if (p < 0) throw new ElasticFFDError(field(where, `${at}.padding`), `expected a padding >= 0, got ${p}`);
       lattice.padding = p;
     }
@@ -293,7 +282,7 @@ function selection(v: unknown, where: string, vertexCount: number | undefined): 
     const def = LATTICE_RIG_DEFAULTS.selection;
     let threshold = def.mode === 'weights' ? def.threshold : 0.5;
     if (o.threshold !== undefined) {
-      threshold = finite(o.threshold, `${where}.threshold`, 'a weight threshold in [0, 1]');
+      threshold = finite(`${where}.threshold`, o.threshold, 'a weight threshold in [0, 1]');
       if (threshold < 0 || threshold > 1) throw new ElasticFFDError(`${where}.threshold`, `expected a weight threshold in [0, 1], got ${threshold}`);
     }
     let includeDescendants = def.mode === 'weights' ? def.includeDescendants : false;
@@ -332,20 +321,20 @@ function jointLimit(v: unknown, where: string): JointLimitDesc {
   if (o.kind === 'hinge') {
     onlyKeys(o, ['kind', 'axis', 'min', 'max'], where);
     const axis = vec3(o.axis, `${where}.axis`, 'the hinge axis in the joint\'s rest local frame', true);
-    const min = finite(o.min, `${where}.min`, 'the smallest angle, radians');
-    const max = finite(o.max, `${where}.max`, 'the largest angle, radians');
+    const min = finite(`${where}.min`, o.min, 'the smallest angle, radians');
+    const max = finite(`${where}.max`, o.max, 'the largest angle, radians');
     if (min > max) throw new ElasticFFDError(`${where}.min`, `expected min <= max, got min ${min} > max ${max}`);
     if (min < -2 * Math.PI || max > 2 * Math.PI) throw new ElasticFFDError(where, `expected angles in radians within [-2π, 2π], got [${min}, ${max}]`);
     return { kind: 'hinge', axis, min, max };
   }
   if (o.kind === 'cone') {
     onlyKeys(o, ['kind', 'axis', 'maxAngle', 'maxTwist'], where);
-    const maxAngle = finite(o.maxAngle, `${where}.maxAngle`, 'the cone half-angle, radians');
+    const maxAngle = finite(`${where}.maxAngle`, o.maxAngle, 'the cone half-angle, radians');
     if (maxAngle < 0 || maxAngle > Math.PI) throw new ElasticFFDError(`${where}.maxAngle`, `expected an angle in [0, π] radians, got ${maxAngle}`);
     const limit: JointLimitDesc = { kind: 'cone', maxAngle };
     if (o.axis !== undefined) limit.axis = vec3(o.axis, `${where}.axis`, 'the cone axis in the joint\'s rest local frame', true);
     if (o.maxTwist !== undefined) {
-      const t = finite(o.maxTwist, `${where}.maxTwist`, 'the largest twist, radians');
+      const t = finite(`${where}.maxTwist`, o.maxTwist, 'the largest twist, radians');
       if (t < 0 || t > Math.PI) throw new ElasticFFDError(`${where}.maxTwist`, `expected an angle in [0, π] radians, got ${t}`);
       limit.maxTwist = t;
     }
@@ -359,12 +348,12 @@ function dynamics(v: unknown, where: string): DynamicsRigDesc {
   onlyKeys(o, ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'], where);
   const d: DynamicsRigDesc = {};
   if (o.frequency !== undefined) {
-    const f = finite(o.frequency, `${where}.frequency`, 'a spring frequency in Hz');
+    const f = finite(`${where}.frequency`, o.frequency, 'a spring frequency in Hz');
     if (f <= 0) throw new ElasticFFDError(`${where}.frequency`, `expected a frequency > 0 Hz, got ${f}`);
     d.frequency = f;
   }
   if (o.dampingRatio !== undefined) {
-    const z = finite(o.dampingRatio, `${where}.dampingRatio`, 'a damping ratio');
+    const z = finite(`${where}.dampingRatio`, o.dampingRatio, 'a damping ratio');
     if (z < 0) throw new ElasticFFDError(`${where}.dampingRatio`, `expected a damping ratio >= 0 (1 = critical), got ${z}`);
     d.dampingRatio = z;
   }
@@ -373,12 +362,12 @@ function dynamics(v: unknown, where: string): DynamicsRigDesc {
     d.integrator = o.integrator;
   }
   if (o.maxStretch !== undefined) {
-    const s = finite(o.maxStretch, `${where}.maxStretch`, 'the largest stretch ratio');
+    const s = finite(`${where}.maxStretch`, o.maxStretch, 'the largest stretch ratio');
     if (s < 1) throw new ElasticFFDError(`${where}.maxStretch`, `expected a stretch ratio >= 1, got ${s}`);
     d.maxStretch = s;
   }
   if (o.volumeExponent !== undefined) {
-    const e = finite(o.volumeExponent, `${where}.volumeExponent`, 'a volume exponent');
+    const e = finite(`${where}.volumeExponent`, o.volumeExponent, 'a volume exponent');
     if (e < -1 || e > 0) throw new ElasticFFDError(`${where}.volumeExponent`, `expected an exponent in [-1, 0] (-0.5 keeps the volume, 0 turns it off), got ${e}`);
     d.volumeExponent = e;
   }

@@ -69,7 +69,7 @@
  * the caller writes `targets` (and may read everything). Nothing allocates
  * after construction except `setOptions` (one frozen options object).
  */
-import { ElasticFFDError, assertFiniteArray } from '../errors.ts';
+import { ElasticFFDError, assertFiniteArray, finite } from '../errors.ts';
 
 export type Integrator = 'verlet' | 'exact';
 
@@ -99,12 +99,6 @@ export const SPRING_DEFAULTS: Readonly<SpringOptions> = Object.freeze({
 
 const TWO_PI = 2 * Math.PI;
 
-function finite(where: string, v: unknown, what: string): number {
-  if (typeof v !== 'number' || !Number.isFinite(v)) {
-    throw new ElasticFFDError(where, `expected ${what}, got ${String(v)}`);
-  }
-  return v;
-}
 function positive(where: string, v: unknown, what: string): number {
   const x = finite(where, v, what);
   if (!(x > 0)) throw new ElasticFFDError(where, `expected ${what}, got ${x}`);
