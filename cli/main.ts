@@ -4,6 +4,7 @@
  * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
  */
 import { ElasticFFDError } from '../src/core/errors.ts';
+import { asFlagError } from './options.ts';
 
 const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {
   deform: { summary: 'deform a point set or mesh (JSON, OBJ, PLY) with a lattice file', load: () => import('./commands/deform.ts') },
@@ -54,7 +55,9 @@ export async function main(argv: string[]): Promise<number> {
   }
   try {
     return await mod.run(rest);
-  } catch (err) {
+  } catch (thrown) {
+    // the library names its fields (scenario.target); the user typed flags (--reach)
+    const err = asFlagError(thrown);
     if (err instanceof ElasticFFDError || (err instanceof Error && (err as NodeJS.ErrnoException).code)) {
       console.error(`elastic-ffd ${name}: ${err.message}`);
       return 1;

@@ -13,32 +13,28 @@ import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
 import { validateScenario } from '../../src/core/character/scenario.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
-import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.ts';
+import { bakeScenario, type BakeOptions, type BakeStage } from '../../src/io/bake.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
-import { parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { BAKE_FLAG_GROUP, CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
+import { characterFromFlags, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
 Runs the reach / hold / release / settle scenario (as 'simulate' does) and
 writes a glTF that plays it back in any viewer: bone animation (translation,
-rotation, scale per joint, a key per frame) and the lattice deformation as
-morph targets with animated weights. The rest pose of the mesh is the model's
-bind pose; materials, textures, UVs and vertex colours are kept.
+rotation, scale per joint, a key per frame at --fps) and the lattice
+deformation as morph targets with animated weights. The rest pose of the mesh
+is the model's bind pose; materials, textures, UVs and vertex colours are kept.
 
 options:
   -o, --output file    the .glb (binary) or .gltf (one JSON file, data embedded) to write (required)
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
-  --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: the one nearer the target)
-  --hold s             seconds the target is held (default 1.5)
-  --duration s         seconds in all (default 4)
-  --fps n              frames per second, one animation key per frame (default 60)
-  --integrator name    verlet (the paper's) or exact
-  --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
-  --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
+${helpLines(SCENARIO_FLAG_GROUP)}
+${helpLines(CHARACTER_FLAGS)}
+${helpLines(BAKE_FLAG_GROUP)}
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
   --json               print the summary as JSON`;
 
@@ -52,8 +48,7 @@ export async function run(args: string[]): Promise<number> {
     options: {
       ...SCENARIO_FLAGS,
       output: { type: 'string', short: 'o' },
-      tolerance: { type: 'string' },
-      'max-targets': { type: 'string' },
+      ...parseArgsOptions(BAKE_FLAG_GROUP),
       'no-normals': { type: 'boolean' },
       json: { type: 'boolean' },
     },
@@ -66,12 +61,8 @@ export async function run(args: string[]): Promise<number> {
   if (ext !== '.glb' && ext !== '.gltf') throw new ElasticFFDError('-o', `expected a .glb or .gltf file name, got '${output}'`);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario);
-  const tolerance = parseNumber(values.tolerance, '--tolerance', BAKE_DEFAULTS.tolerance);
-  if (!(tolerance > 0)) throw new ElasticFFDError('--tolerance', `expected a fraction of the model height > 0, got ${tolerance}`);
-  const maxTargets = parseNumber(values['max-targets'], '--max-targets', BAKE_DEFAULTS.maxMorphTargets);
-  if (!Number.isInteger(maxTargets) || maxTargets < 0 || maxTargets > 256) throw new ElasticFFDError('--max-targets', `expected an integer 0..256, got ${values['max-targets']}`);
-  const integrator = values.integrator;
-  if (integrator !== undefined && integrator !== 'verlet' && integrator !== 'exact') throw new ElasticFFDError('--integrator', `expected verlet or exact, got '${integrator}'`);
+  const character = characterFromFlags(values);
+  const bake = readFlags(BAKE_FLAG_GROUP, values) as Partial<BakeOptions>;
 
   // ---- the character
   const file = values.builtin ? null : (positionals[0] ?? null);
@@ -85,8 +76,7 @@ export async function run(args: string[]): Promise<number> {
   let result: ReturnType<typeof bakeScenario>;
   try {
     result = bakeScenario({ ...src, document }, scenario, {
-      character: integrator ? { integrator } : {},
-      tolerance, maxMorphTargets: maxTargets, normals: !values['no-normals'],
+      character, ...bake, normals: !values['no-normals'],
       onProgress: (stage, done, total) => progress.update(STAGE_LABEL[stage], done, total),
     });
     progress.update('writing', 0, 1);

@@ -1,10 +1,11 @@
 import { parseArgs } from 'node:util';
-import { Character } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, type ScenarioOptions } from '../../src/core/character/scenario.ts';
+import { Character, type CharacterOptions } from '../../src/core/character/index.ts';
+import { runScenario, SCENARIO_DEFAULTS, validateScenario, type ScenarioOptions } from '../../src/core/character/scenario.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';
+import { CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
 
@@ -14,52 +15,26 @@ held for --hold seconds, then released; the run lasts --duration seconds.
 options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description for a glTF model (default: auto-rig)
-  --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: the one nearer the target)
-  --hold s             seconds the target is held (default ${SCENARIO_DEFAULTS.hold})
-  --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
-  --fps n              frames per second (default ${SCENARIO_DEFAULTS.fps})
-  --integrator name    verlet (the paper's) or exact
+${helpLines(SCENARIO_FLAG_GROUP)}
+${helpLines(CHARACTER_FLAGS)}
   --trace out.json     write every frame: time, hand, target, stretch, energy
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
 
-export function parseVector(text: string | undefined, flag: string): [number, number, number] {
-  if (text === undefined) throw new ElasticFFDError(flag, 'is required (three numbers x,y,z)');
-  const parts = text.split(',').map((s) => s.trim());
-  const v = parts.map(Number);
-  if (parts.length !== 3 || parts.some((p) => p === '') || v.some((x) => !Number.isFinite(x))) {
-    throw new ElasticFFDError(flag, `expected three finite numbers x,y,z, got '${text}'`);
-  }
-  return [v[0], v[1], v[2]];
-}
-
-export function parseNumber(text: string | undefined, flag: string, fallback: number): number {
-  if (text === undefined) return fallback;
-  const v = Number(text);
-  if (text.trim() === '' || !Number.isFinite(v)) throw new ElasticFFDError(flag, `expected a number, got '${text}'`);
-  return v;
-}
-
+/** The flags of a scenario command: the scenario's and the Character's (from the options schema), and the character source. */
 export const SCENARIO_FLAGS = {
   builtin: { type: 'boolean' },
   rig: { type: 'string' },
-  reach: { type: 'string' },
-  limb: { type: 'string' },
-  hold: { type: 'string' },
-  duration: { type: 'string' },
-  fps: { type: 'string' },
-  integrator: { type: 'string' },
+  ...parseArgsOptions(SCENARIO_FLAG_GROUP, CHARACTER_FLAGS),
 } as const;
 
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
-  return {
-    target: parseVector(values.reach as string | undefined, '--reach'),
-    limb: (values.limb as string | undefined) ?? null,
-    hold: parseNumber(values.hold as string | undefined, '--hold', SCENARIO_DEFAULTS.hold),
-    duration: parseNumber(values.duration as string | undefined, '--duration', SCENARIO_DEFAULTS.duration),
-    fps: parseNumber(values.fps as string | undefined, '--fps', SCENARIO_DEFAULTS.fps),
-  };
+  return { ...SCENARIO_DEFAULTS, ...readFlags(SCENARIO_FLAG_GROUP, values) } as ScenarioOptions;
+}
+
+/** The Character options the command line gives (absent flags: the rig's or the library's defaults). */
+export function characterFromFlags(values: Record<string, string | boolean | undefined>): Partial<CharacterOptions> {
+  return readFlags(CHARACTER_FLAGS, values) as Partial<CharacterOptions>;
 }
 
 export async function run(args: string[]): Promise<number> {
@@ -69,9 +44,11 @@ export async function run(args: string[]): Promise<number> {
   });
   if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
   const scenario = scenarioFromFlags(values);
+  validateScenario(scenario);
+  const options = characterFromFlags(values);
   const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
-  const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
+  const character = new Character(src.model, src.rig, options, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);

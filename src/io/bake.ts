@@ -73,6 +73,8 @@ import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import type { RigDesc } from '../core/rig/types.ts';
 import { SkinningJob } from '../core/skinning/skinning.ts';
+import { BAKE_OPTIONS } from '../core/options/bake.ts';
+import { checkOption, defaultsOf, type SameKeys } from '../core/options/schema.ts';
 import { invert as invert3, largestSingularValue as largestSingularValue3 } from '../core/math/mat3.ts';
 import { reducedBasis, type ReducedBasis } from './bake-basis.ts';
 import { copyMaterials } from './bake-materials.ts';
@@ -106,12 +108,11 @@ export interface BakeOptions {
   onProgress: ((stage: BakeStage, done: number, total: number) => void) | null;
 }
 
+true satisfies SameKeys<typeof BAKE_OPTIONS, Omit<BakeOptions, 'character' | 'onProgress'>>;
+/** The numbers from the options schema (src/core/options/bake.ts). */
 export const BAKE_DEFAULTS: Readonly<BakeOptions> = Object.freeze({
   character: {},
-  tolerance: 1e-4,
-  maxMorphTargets: 32,
-  normals: true,
-  normalTolerance: 2,
+  ...defaultsOf<Omit<BakeOptions, 'character' | 'onProgress'>>(BAKE_OPTIONS),
   onProgress: null,
 });
 
@@ -167,10 +168,7 @@ const NEGLIGIBLE = 0.01;
 
 function resolveOptions(options: Partial<BakeOptions>): BakeOptions {
   const o: BakeOptions = { ...BAKE_DEFAULTS, ...options };
-  if (!(o.tolerance > 0) || !Number.isFinite(o.tolerance)) throw new ElasticFFDError('bake options.tolerance', `expected a finite number > 0 (fraction of the model height), got ${o.tolerance}`);
-  if (!Number.isInteger(o.maxMorphTargets) || o.maxMorphTargets < 0 || o.maxMorphTargets > 256) throw new ElasticFFDError('bake options.maxMorphTargets', `expected an integer 0..256, got ${o.maxMorphTargets}`);
-  if (!(o.normalTolerance > 0 && o.normalTolerance <= 90)) throw new ElasticFFDError('bake options.normalTolerance', `expected degrees in (0, 90], got ${o.normalTolerance}`);
-  if (typeof o.normals !== 'boolean') throw new ElasticFFDError('bake options.normals', `expected true or false, got ${String(o.normals)}`);
+  for (const [k, spec] of Object.entries(BAKE_OPTIONS)) checkOption(`bake.${k}`, spec, o[k as keyof typeof BAKE_OPTIONS]);
   return o;
 }
 

@@ -115,10 +115,10 @@ describe('elastic-ffd bake: bad input leaves no file', () => {
     ['an output that is not .glb/.gltf', () => ['bake', ...REACH, '-o', join(dir, 'out.obj')], /expected a \.glb or \.gltf/],
     ['a non-finite --reach (NaN)', () => ['bake', '--reach', 'NaN,1,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
     ['a non-finite --reach (Infinity)', () => ['bake', '--reach', '1,Infinity,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
-    ['a negative --hold', () => ['bake', ...REACH, '--hold=-1', '-o', join(dir, 'out.glb')], /--hold: expected a duration >= 0/],
-    ['a negative --duration', () => ['bake', ...REACH, '--duration=-2', '-o', join(dir, 'out.glb')], /--duration: expected a duration >= 0/],
+    ['a negative --hold', () => ['bake', ...REACH, '--hold=-1', '-o', join(dir, 'out.glb')], /--hold: expected a finite number >= 0 \(s\), got/],
+    ['a negative --duration', () => ['bake', ...REACH, '--duration=-2', '-o', join(dir, 'out.glb')], /--duration: expected a finite number >= 0 \(s\), got/],
     // without '=': the dispatcher joins a flag and a negative number
-    ['a negative --duration written as two words', () => ['bake', ...REACH, '--duration', '-2', '-o', join(dir, 'out.glb')], /--duration: expected a duration >= 0/],
+    ['a negative --duration written as two words', () => ['bake', ...REACH, '--duration', '-2', '-o', join(dir, 'out.glb')], /--duration: expected a finite number >= 0 \(s\), got/],
     ['not a glTF', () => ['bake', join(dir, 'not-gltf.glb'), ...REACH, '-o', join(dir, 'out.glb')], /not a glTF file/],
     ['a truncated file', () => ['bake', join(dir, 'truncated.glb'), ...REACH, '-o', join(dir, 'out.glb')], /truncated GLB/],
     ['a buffer URI outside the folder', () => ['bake', join(dir, 'escape.gltf'), ...REACH, '-o', join(dir, 'out.glb')], /refused URI '\.\.\/secret\.bin'.*outside the file's folder/],

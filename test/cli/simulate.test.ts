@@ -67,11 +67,17 @@ describe('elastic-ffd simulate', () => {
     [['--reach', '1,2'], /--reach: expected three finite numbers/],
     [['--reach', '1,2,Infinity'], /--reach: expected three finite numbers/],
     [['--reach', '1,1,1', '--limb', 'tail'], /unknown limb "tail" \(limbs: arm\.L, arm\.R\)/],
-    [['--reach', '1,1,1', '--duration=-1'], /--duration: expected a duration >= 0/],
-    [['--reach', '1,1,1', '--hold=-2'], /--hold: expected a duration >= 0/],
-    [['--reach', '1,1,1', '--hold', '-2'], /--hold: expected a duration >= 0/],
-    [['--reach', '1,1,1', '--fps', '0'], /--fps: expected frames per second/],
+    [['--reach', '1,1,1', '--duration=-1'], /--duration: expected a finite number >= 0 \(s\), got/],
+    [['--reach', '1,1,1', '--hold=-2'], /--hold: expected a finite number >= 0 \(s\), got/],
+    [['--reach', '1,1,1', '--hold', '-2'], /--hold: expected a finite number >= 0 \(s\), got/],
+    [['--reach', '1,1,1', '--fps', '0'], /--fps: expected a finite number in \(0, 10000\] \(1\/s\), got/],
     [[], /--reach: is required/],
+    // flags derived from the options schema, checked by it, errors named by flag
+    [['--reach', '1,1,1', '--integrator', 'euler'], /--integrator: expected one of 'verlet', 'exact'/],
+    [['--reach', '1,1,1', '--damping-ratio', '-1'], /--damping-ratio: expected a finite number >= 0/],
+    [['--reach', '1,1,1', '--max-stretch', 'lots'], /--max-stretch: expected a finite number >= 1/],
+    // a check in the library (options.frequency) reaches the user as the flag
+    [['--reach', '1,1,1', '--frequency', '100'], /--frequency: Verlet is unstable/],
   ])('refuses %j with a clear error and writes nothing', async (args, message) => {
     const trace = join(dir, 'bad-trace.json'), plot = join(dir, 'bad-plot.svg');
     const { code, err } = await capture(['simulate', ...(args as string[]), '--trace', trace, '--plot', plot]);
@@ -82,3 +88,25 @@ describe('elastic-ffd simulate', () => {
     expect(readdirSync(dir).filter((f) => f.startsWith('bad-') || f.includes('.tmp'))).toEqual([]);
   });
 });
+
+describe('library fields map to CLI flags', () => {
+  it('asFlagError renames the fields a flag sets and leaves the rest', async () => {
+    const { asFlagError, FIELD_FLAGS } = await import('../../cli/options.ts');
+    const { ElasticFFDError } = await import('../../src/core/errors.ts');
+    expect(FIELD_FLAGS.get('scenario.target')).toBe('--reach');
+    expect(FIELD_FLAGS.get('options.dampingRatio')).toBe('--damping-ratio');
+    expect(FIELD_FLAGS.get('bake.maxMorphTargets')).toBe('--max-targets');
+    const e = asFlagError(new ElasticFFDError('scenario.target', 'expected three finite numbers [x, y, z], got undefined')) as Error;
+    expect(e.message).toBe('--reach: expected three finite numbers [x, y, z], got undefined');
+    const other = new ElasticFFDError('rig.json: dynamics.frequency', 'x');
+    expect(asFlagError(other)).toBe(other);
+  });
+
+  it('the simulate help lists the schema defaults', async () => {
+    const { usage } = await import('../../cli/commands/simulate.ts');
+    const { CHARACTER_DEFAULTS } = await import('../../src/core/character/options.ts');
+    expect(usage).toMatch(new RegExp(`--damping-ratio f .*default ${CHARACTER_DEFAULTS.dampingRatio}\\)`));
+    expect(usage).toMatch(/--integrator verlet\|exact /);
+  });
+});
+

@@ -363,14 +363,14 @@ describe('bake: the built-in character', () => {
 
   it('bad input throws ElasticFFDError naming what is wrong, before anything is built', () => {
     const t = scenario.target;
-    expect(() => bakeScenario(source, { ...scenario, target: [NaN, 1, 0] })).toThrow(/--reach/);
-    expect(() => bakeScenario(source, { ...scenario, target: [Infinity, 1, 0] })).toThrow(/--reach/);
-    expect(() => bakeScenario(source, { ...scenario, hold: -1 })).toThrow(/--hold/);
-    expect(() => bakeScenario(source, { ...scenario, duration: -2 })).toThrow(/--duration/);
-    expect(() => bakeScenario(source, { ...scenario, fps: 0 })).toThrow(/--fps/);
+    expect(() => bakeScenario(source, { ...scenario, target: [NaN, 1, 0] })).toThrow(/^scenario\.target: expected three finite numbers/);
+    expect(() => bakeScenario(source, { ...scenario, target: [Infinity, 1, 0] })).toThrow(/^scenario\.target: expected three finite numbers/);
+    expect(() => bakeScenario(source, { ...scenario, hold: -1 })).toThrow(/^scenario\.hold: /);
+    expect(() => bakeScenario(source, { ...scenario, duration: -2 })).toThrow(/^scenario\.duration: /);
+    expect(() => bakeScenario(source, { ...scenario, fps: 0 })).toThrow(/^scenario\.fps: /);
     expect(() => bakeScenario(source, { ...scenario, target: t, limb: 'tail' })).toThrow(/unknown limb "tail"/);
-    expect(() => bakeScenario(source, scenario, { tolerance: 0 })).toThrow(/bake options\.tolerance/);
-    expect(() => bakeScenario(source, scenario, { maxMorphTargets: -1 })).toThrow(/bake options\.maxMorphTargets/);
+    expect(() => bakeScenario(source, scenario, { tolerance: 0 })).toThrow(/bake\.tolerance: expected a finite number > 0/);
+    expect(() => bakeScenario(source, scenario, { maxMorphTargets: -1 })).toThrow(/bake\.maxMorphTargets: expected an integer in \[0, 256\]/);
     const badRig: RigDesc = { ...BUILTIN_RIG, lattices: [{ ...BUILTIN_RIG.lattices[0], bone: 'no-such-bone' }] };
     expect(() => bakeScenario({ model, rig: badRig }, scenario)).toThrow(/no bone named "no-such-bone"/);
   });

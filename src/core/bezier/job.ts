@@ -116,7 +116,7 @@ export class FFDJob {
     const d = v.degree;
     if (!Array.isArray(d) || d.length !== 3) throw new ElasticFFDError('FFDJob.volume.degree', 'expected [l, m, n]');
     for (let a = 0; a < 3; a++) {
-      if (!Number.isInteger(d[a]) || d[a] < 1 || d[a] > 8) throw new ElasticFFDError(`FFDJob.volume.degree[${a}]`, `expected an integer from 1 to 8, got ${d[a]}`);
+      if (!Number.isInteger(d[a]) || d[a] < 1 || d[a] > MAX_DEGREE) throw new ElasticFFDError(`FFDJob.volume.degree[${a}]`, `expected an integer from 1 to ${MAX_DEGREE}, got ${d[a]}`);
     }
     const ncp = controlPointCount(d) * 3;
     if (!isPositionArray(v.controlPoints) || v.controlPoints.length !== ncp) {

@@ -28,8 +28,9 @@
  * deformation consistent in the same frame, one frame less of lag.)
  *
  * Nothing is allocated in `update()` in steady state: every scratch vector is
- * created in the constructor. `test/core/character/character.test.ts` counts
- * heap growth over 10,000 frames.
+ * created in the constructor. `test/core/character/allocation.test.ts` bounds
+ * heap growth over 10,000 frames (under 512 B per frame: V8 still boxes some
+ * float arguments of non-inlined calls).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { createChain, effectorPosition, solveCCD, type CCDChain, type CCDResult, type JointLimit } from '../ik/index.ts';
@@ -41,6 +42,9 @@ import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
 import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { checkOptions } from '../options/schema.ts';
+import { checkVerletStability } from '../springs/springs.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
 
@@ -124,7 +128,7 @@ export class Character {
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
     this.rig = rig;
-    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options });
+    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options }, options);
     this.skeleton = new Skeleton(model.skeleton, `${model.name}: skeleton`);
     const sk = this.skeleton;
     const src = model.mesh;
@@ -279,7 +283,7 @@ export class Character {
   /** Changes options; a new degree or selection mode rebuilds the lattices (their motion restarts at rest). */
   setOptions(partial: Partial<CharacterOptions>): void {
     const before = this.options;
-    const next = resolveOptions({ ...before, ...partial });
+    const next = resolveOptions({ ...before, ...partial }, partial);
     this.options = next;
     if (next.cpuDeform && !before.cpuDeform) this.dirty = true; // the output went stale meanwhile
     const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
@@ -627,21 +631,9 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   return out;
 }
 
-/** Validates options, naming the one at fault. */
-export function resolveOptions(o: CharacterOptions): CharacterOptions {
-  const positive = ['frequency', 'fixedStep', 'reachSpeed', 'releaseSpeed', 'timeScale'] as const;
-  for (const k of positive) if (!(o[k] > 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number > 0, got ${o[k]}`);
-  if (!(o.dampingRatio >= 0) || !Number.isFinite(o.dampingRatio)) throw new ElasticFFDError('options.dampingRatio', `expected a finite number >= 0, got ${o.dampingRatio}`);
-  if (!(o.maxStretch >= 1) || !Number.isFinite(o.maxStretch)) throw new ElasticFFDError('options.maxStretch', `expected a finite number >= 1, got ${o.maxStretch}`);
-  if (!Number.isInteger(o.maxSubSteps) || o.maxSubSteps < 1) throw new ElasticFFDError('options.maxSubSteps', `expected an integer >= 1, got ${o.maxSubSteps}`);
-  if (!Number.isInteger(o.ikIterations) || o.ikIterations < 1) throw new ElasticFFDError('options.ikIterations', `expected an integer >= 1, got ${o.ikIterations}`);
-  if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError('options.integrator', `expected 'verlet' or 'exact', got ${JSON.stringify(o.integrator)}`);
-  if (!['rig', 'weights', 'list'].includes(o.selection)) throw new ElasticFFDError('options.selection', `expected 'rig', 'weights' or 'list', got ${JSON.stringify(o.selection)}`);
-  if (o.degree !== null) {
-    if (!Array.isArray(o.degree) || o.degree.length !== 3 || o.degree.some((d) => !Number.isInteger(d) || d < 1 || d > 8)) {
-      throw new ElasticFFDError('options.degree', `expected three integers 1..8, got ${JSON.stringify(o.degree)}`);
-    }
-  }
-  if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
-  return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
+/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). */
+export function resolveOptions(o: CharacterOptions, changed: object = o): CharacterOptions {
+  checkOptions('options', CHARACTER_OPTIONS, o, changed);
+  checkVerletStability(o, changed);
+  return o;
 }

@@ -1,3 +1,6 @@
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { defaultsOf, type SameKeys } from '../options/schema.ts';
+import type { Integrator } from '../options/springs.ts';
 import type { Degree3 } from '../rig/types.ts';
 
 /**
@@ -12,7 +15,7 @@ export interface CharacterOptions {
   /** Spring damping ratio ζ (1 = critical). */
   dampingRatio: number;
   /** 'verlet' is the paper's position Verlet (eq. 3); 'exact' is the closed-form step, stable at any step. */
-  integrator: 'verlet' | 'exact';
+  integrator: Integrator;
   /** Internal fixed step of the springs, seconds. */
   fixedStep: number;
   /** Cap of spring sub-steps per update (a huge dt is cut there: no explosion, no teleport). */
@@ -21,7 +24,7 @@ export interface CharacterOptions {
   maxStretch: number;
   /** Squash and stretch: thin a stretched segment so its volume is kept. */
   volumePreservation: boolean;
-  /** Cross-section scales by stretch^volumeExponent (-0.5 preserves volume); clamped to [-1, 0]. */
+  /** Cross-section scales by stretch^volumeExponent (-0.5 preserves volume), in [-1, 0]. */
   volumeExponent: number;
   /** Lattice degree per axis (axis 0 along the bone); null keeps the rig's. */
   degree: Degree3 | null;
@@ -58,25 +61,9 @@ export interface CharacterOptions {
   timeScale: number;
 }
 
-export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
-  frequency: 2.5,
-  dampingRatio: 0.4,
-  integrator: 'verlet',
-  fixedStep: 1 / 240,
-  maxSubSteps: 16,
-  maxStretch: 2.5,
-  volumePreservation: true,
-  volumeExponent: -0.5,
-  degree: null,
-  selection: 'rig',
-  reachSpeed: 10,
-  releaseSpeed: 6,
-  ikIterations: 12,
-  ikTolerance: 1e-4,
-  ikFromRest: true,
-  reachedTolerance: 0.02,
-  inertia: 0.6,
-  sleepEnergy: 1e-6,
-  cpuDeform: true,
-  timeScale: 1,
-} as CharacterOptions);
+// The table of these options (type, default, range, unit, doc) is the schema's
+// (src/core/options/character.ts): the defaults, the checks, the CLI flags, the
+// panel and the docs table come from it. A key missing there is a compile error.
+true satisfies SameKeys<typeof CHARACTER_OPTIONS, CharacterOptions>;
+
+export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = defaultsOf<CharacterOptions>(CHARACTER_OPTIONS);

@@ -8,6 +8,8 @@
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
 import type { Character } from './character.ts';
+import { SCENARIO_OPTIONS } from '../options/scenario.ts';
+import { checkOptions, defaultsOf, type SameKeys } from '../options/schema.ts';
 
 export interface ScenarioOptions {
   /** Limb name or index; null picks the limb whose chain root is nearest the target. */
@@ -22,7 +24,12 @@ export interface ScenarioOptions {
   fps: number;
 }
 
-export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+true satisfies SameKeys<typeof SCENARIO_OPTIONS, ScenarioOptions>;
+/** From the options schema (src/core/options/scenario.ts); the target has no default. */
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = (() => {
+  const { target: _none, ...rest } = defaultsOf<ScenarioOptions>(SCENARIO_OPTIONS);
+  return Object.freeze(rest);
+})();
 
 export interface ScenarioFrame {
   time: number;
@@ -51,13 +58,9 @@ export interface ScenarioSummary {
   frames: number;
 }
 
+/** Throws ElasticFFDError naming `scenario.<field>` (the CLI maps fields to its flags: cli/options.ts). */
 export function validateScenario(o: ScenarioOptions): void {
-  if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
-    throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
-  }
-  if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
-  if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
-  if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  checkOptions('scenario', SCENARIO_OPTIONS, o);
 }
 
 /**
@@ -72,7 +75,7 @@ export function runScenario(
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
   const limb = options.limb === null ? character.nearestLimb(options.target) : character.limbIndex(options.limb);
-  if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
+  if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
   const n = Math.round(options.duration * options.fps);

@@ -14,6 +14,7 @@
  * a 4x3x3 lattice, done only when the stretch changes.
  */
 import { ElasticFFDError } from '../errors.ts';
+import { MAX_DEGREE } from '../bezier/bernstein.ts';
 import { restGrid } from '../bezier/volume.ts';
 
 const inverseCache: (Float64Array | undefined)[] = [];
@@ -26,7 +27,7 @@ function binomial(n: number, k: number): number {
 
 /** Inverse of the Bernstein collocation matrix A[r][i] = B(i, n, r/n), row-major (n+1)^2. Cached. */
 export function bernsteinCollocationInverse(n: number): Float64Array {
-  if (!Number.isInteger(n) || n < 1 || n > 8) throw new ElasticFFDError('degree', `expected an integer 1..8, got ${n}`);
+  if (!Number.isInteger(n) || n < 1 || n > MAX_DEGREE) throw new ElasticFFDError('degree', `expected an integer 1..${MAX_DEGREE}, got ${n}`);
   const cached = inverseCache[n];
   if (cached) return cached;
   const N = n + 1;

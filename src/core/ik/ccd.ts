@@ -33,18 +33,25 @@
  *   toward 200 random reachable targets (tolerance 1e-5 of the reach): median
  *   11 iterations, 95th percentile ~130; targets within ~2% of full extension
  *   converge linearly and slowly (up to ~1200 iterations), the known weakness
- *   of CCD. Per frame, starting from the last frame's pose, and with the
- *   elastic limb covering the residual, 16 iterations are plenty.
+ *   of CCD. solveCCD starts from whatever pose the skeleton holds. The
+ *   Character restarts each frame from the rest pose by default (ikFromRest:
+ *   the pose is then a function of the target, frame-rate independent) and
+ *   runs CCD_DEFAULTS.iterations = 12, about the median above: the elastic
+ *   limb covers the residual. With ikFromRest false it starts from the last
+ *   frame's pose (warm start) and converges in fewer.
  * - Degenerate cases never make NaN: a target or effector on a joint skips
  *   that joint's step; a target straight behind (opposite vectors) gives a
  *   half turn about a fixed perpendicular axis (deterministic).
  * - Cost, measured with a throwaway probe (Node 20, ESM, on the 2 shared
  *   cores under a load average of ~7, so an upper bound): a 3-joint arm with
  *   cone/hinge limits and a 20-bone hand below it, 16 iterations (an
- *   unreachable target, so all of them run): ~21 µs per solve. No object or
+ *   unreachable target, so all of them run): ~21 µs per solve (16 was the
+ *   default then; 12 now). No object or
  *   array is allocated; V8 still boxes some float arguments and results of
  *   non-inlined calls (~30 bytes per solve, measured with heapUsed).
  */
+import { CCD_OPTIONS } from '../options/ccd.ts';
+import { checkOption, defaultsOf, type SameKeys } from '../options/schema.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { mat4, quat, vec3 } from '../math/index.ts';
 import type { Quat, Vec3 } from '../math/index.ts';
@@ -86,7 +93,9 @@ export interface CCDOptions {
   /** Stop when the effector is this close to the target (model units). */
   tolerance: number;
 }
-export const CCD_DEFAULTS: CCDOptions = Object.freeze({ iterations: 16, tolerance: 1e-4 });
+true satisfies SameKeys<typeof CCD_OPTIONS, CCDOptions>;
+/** From the options schema (src/core/options/ccd.ts); the Character's ikIterations default is the same. */
+export const CCD_DEFAULTS: CCDOptions = defaultsOf<CCDOptions>(CCD_OPTIONS);
 
 export interface CCDResult {
   /** Distance effector -> target after the solve (model units): what an elastic limb has to cover by stretching. */
@@ -470,8 +479,8 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
   const { iterations, tolerance } = options;
-  if (!(Number.isInteger(iterations) && iterations >= 0)) throw new ElasticFFDError('solveCCD: options.iterations', `expected an integer >= 0, got ${iterations}`);
-  if (!(tolerance >= 0 && tolerance < Infinity)) throw new ElasticFFDError('solveCCD: options.tolerance', `expected a finite number >= 0 (model units), got ${tolerance}`);
+  checkOption('solveCCD: options.iterations', CCD_OPTIONS.iterations, iterations);
+  checkOption('solveCCD: options.tolerance', CCD_OPTIONS.tolerance, tolerance);
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = buildPath(skeleton, J);

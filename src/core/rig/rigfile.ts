@@ -12,7 +12,10 @@
  *
  * Pure data checking: no file access (src/io reads the files and vertex lists).
  */
+import { MAX_DEGREE } from '../bezier/bernstein.ts';
 import { ElasticFFDError, describeValue, finite } from '../errors.ts';
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { checkOption } from '../options/schema.ts';
 import { LATTICE_RIG_DEFAULTS } from './types.ts';
 import type {
   Degree3, DynamicsRigDesc, JointLimitDesc, LatticeRigDesc, LimbRigDesc, RigDesc, SelectionDesc,
@@ -29,7 +32,7 @@ export interface ParseRigOptions {
   vertexCount?: number;
 }
 
-export const MAX_LATTICE_DEGREE = 8;
+
 
 /** three.js's `PropertyBinding.sanitizeNodeName`: spaces to `_`, `[ ] . : /` removed. */
 export function threeSanitizeName(name: string): string {
@@ -264,11 +267,11 @@ function defaultLattice(bone: string): LatticeRigDesc {
 }
 
 function degree(v: unknown, where: string): Degree3 {
-  const a = array(v, where, `a Bézier degree per axis [along, across, across], integers 1..${MAX_LATTICE_DEGREE}`);
+  const a = array(v, where, `a Bézier degree per axis [along, across, across], integers 1..${MAX_DEGREE}`);
   if (a.length !== 3) throw new ElasticFFDError(where, `expected 3 degrees [along, across, across], got ${a.length}`);
   return a.map((x, k) => {
-    if (typeof x !== 'number' || !Number.isInteger(x) || x < 1 || x > MAX_LATTICE_DEGREE) {
-      throw new ElasticFFDError(`${where}[${k}]`, `expected an integer degree 1..${MAX_LATTICE_DEGREE}, got ${describe(x)}`);
+    if (typeof x !== 'number' || !Number.isInteger(x) || x < 1 || x > MAX_DEGREE) {
+      throw new ElasticFFDError(`${where}[${k}]`, `expected an integer degree 1..${MAX_DEGREE}, got ${describe(x)}`);
     }
     return x;
   }) as Degree3;
@@ -343,33 +346,17 @@ function jointLimit(v: unknown, where: string): JointLimitDesc {
   throw new ElasticFFDError(`${where}.kind`, `expected "hinge" or "cone", got ${describe(o.kind)}`);
 }
 
+/** The rig file's dynamics: a subset of the Character's options, checked by the same schema (src/core/options/character.ts). */
+const DYNAMICS_KEYS = ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'] as const satisfies readonly (keyof DynamicsRigDesc)[];
+
 function dynamics(v: unknown, where: string): DynamicsRigDesc {
   const o = object(v, where, 'the dynamics of the elastic lattices');
-  onlyKeys(o, ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'], where);
-  const d: DynamicsRigDesc = {};
-  if (o.frequency !== undefined) {
-    const f = finite(`${where}.frequency`, o.frequency, 'a spring frequency in Hz');
-    if (f <= 0) throw new ElasticFFDError(`${where}.frequency`, `expected a frequency > 0 Hz, got ${f}`);
-    d.frequency = f;
+  onlyKeys(o, DYNAMICS_KEYS, where);
+  const d: Record<string, unknown> = {};
+  for (const k of DYNAMICS_KEYS) {
+    if (o[k] === undefined) continue;
+    checkOption(`${where}.${k}`, CHARACTER_OPTIONS[k], o[k]);
+    d[k] = o[k];
   }
-  if (o.dampingRatio !== undefined) {
-    const z = finite(`${where}.dampingRatio`, o.dampingRatio, 'a damping ratio');
-    if (z < 0) throw new ElasticFFDError(`${where}.dampingRatio`, `expected a damping ratio >= 0 (1 = critical), got ${z}`);
-    d.dampingRatio = z;
-  }
-  if (o.integrator !== undefined) {
-    if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError(`${where}.integrator`, `expected "verlet" or "exact", got ${describe(o.integrator)}`);
-    d.integrator = o.integrator;
-  }
-  if (o.maxStretch !== undefined) {
-    const s = finite(`${where}.maxStretch`, o.maxStretch, 'the largest stretch ratio');
-    if (s < 1) throw new ElasticFFDError(`${where}.maxStretch`, `expected a stretch ratio >= 1, got ${s}`);
-    d.maxStretch = s;
-  }
-  if (o.volumeExponent !== undefined) {
-    const e = finite(`${where}.volumeExponent`, o.volumeExponent, 'a volume exponent');
-    if (e < -1 || e > 0) throw new ElasticFFDError(`${where}.volumeExponent`, `expected an exponent in [-1, 0] (-0.5 keeps the volume, 0 turns it off), got ${e}`);
-    d.volumeExponent = e;
-  }
-  return d;
+  return d as DynamicsRigDesc;
 }

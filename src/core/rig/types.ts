@@ -5,6 +5,7 @@
  * what a file leaves out. Lengths are relative to bone length where noted, so
  * one rig works at any model scale.
  */
+import type { Integrator } from '../options/springs.ts';
 export type Degree3 = [number, number, number];
 
 /** How a lattice chooses the vertices it deforms (paper section 3). */
@@ -51,10 +52,10 @@ export interface DynamicsRigDesc {
   frequency?: number;
   /** Spring damping ratio (0 = no damping, 1 = critical). */
   dampingRatio?: number;
-  integrator?: 'verlet' | 'exact';
+  integrator?: Integrator;
   /** Largest stretch of an elastic segment, as a ratio of its rest length (>= 1). */
   maxStretch?: number;
-  /** Volume preservation: cross-section scales by stretch^exponent; 0 turns it off. Clamped to [-1, 0]. */
+  /** Volume preservation: cross-section scales by stretch^exponent, in [-1, 0]; 0 turns it off. */
   volumeExponent?: number;
 }
 

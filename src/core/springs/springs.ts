@@ -70,8 +70,10 @@
  * after construction except `setOptions` (one frozen options object).
  */
 import { ElasticFFDError, assertFiniteArray, finite } from '../errors.ts';
+import { checkOptions, defaultsOf, type SameKeys } from '../options/schema.ts';
+import { SPRING_OPTIONS, type Integrator } from '../options/springs.ts';
 
-export type Integrator = 'verlet' | 'exact';
+export type { Integrator };
 
 export interface SpringOptions {
   /** Natural (undamped) frequency f, Hz. k = (2π f)². */
@@ -87,15 +89,11 @@ export interface SpringOptions {
   /** Sleep threshold: total energy / lengthScale², 1/s². 0 disables sleeping. */
   sleepEnergy: number;
 }
+// the schema has exactly these keys (a compile error otherwise)
+true satisfies SameKeys<typeof SPRING_OPTIONS, SpringOptions>;
 
-export const SPRING_DEFAULTS: Readonly<SpringOptions> = Object.freeze({
-  frequency: 2.5,
-  dampingRatio: 0.25,
-  integrator: 'verlet' as Integrator,
-  fixedStep: 1 / 240,
-  maxSubSteps: 16,
-  sleepEnergy: 1e-8,
-});
+/** The defaults, from the options schema (src/core/options/springs.ts), as the Character runs them. */
+export const SPRING_DEFAULTS: Readonly<SpringOptions> = defaultsOf<SpringOptions>(SPRING_OPTIONS);
 
 const TWO_PI = 2 * Math.PI;
 
@@ -172,25 +170,17 @@ function shift3(p: Float64Array, dx: number, dy: number, dz: number): void {
   for (let j = 0; j < p.length; j += 3) { p[j] += dx; p[j + 1] += dy; p[j + 2] += dz; }
 }
 
-const OPTION_KEYS = Object.keys(SPRING_DEFAULTS) as (keyof SpringOptions)[];
-
-/** Throws `ElasticFFDError` naming `options.<key>` unless `o` is a valid, complete set. */
+/** Throws `ElasticFFDError` naming `options.<key>` unless `o` is a valid, complete set (the schema's checks, then Verlet's stability). */
 export function validateSpringOptions(o: SpringOptions, changed: Partial<SpringOptions> = o): void {
-  for (const key of Object.keys(changed)) {
-    if (!(OPTION_KEYS as string[]).includes(key)) {
-      throw new ElasticFFDError(`options.${key}`, `unknown spring option; expected one of ${OPTION_KEYS.join(', ')}`);
-    }
-  }
-  positive('options.frequency', o.frequency, 'a natural frequency > 0 in Hz');
-  nonNegative('options.dampingRatio', o.dampingRatio, 'a damping ratio >= 0');
-  if (o.integrator !== 'verlet' && o.integrator !== 'exact') {
-    throw new ElasticFFDError('options.integrator', `expected 'verlet' or 'exact', got ${String(o.integrator)}`);
-  }
-  positive('options.fixedStep', o.fixedStep, 'a step > 0 in seconds');
-  if (!Number.isInteger(o.maxSubSteps) || o.maxSubSteps < 1) {
-    throw new ElasticFFDError('options.maxSubSteps', `expected an integer >= 1, got ${String(o.maxSubSteps)}`);
-  }
-  nonNegative('options.sleepEnergy', o.sleepEnergy, 'a relative energy threshold >= 0 (1/s²)');
+  checkOptions('options', SPRING_OPTIONS, o, changed);
+  checkVerletStability(o, changed);
+}
+
+/**
+ * Throws unless the integrator is stable at these options (Verlet: 2π·frequency·fixedStep < 2).
+ * Blames `options.frequency` when the caller changed it and not the step, else `options.fixedStep`.
+ */
+export function checkVerletStability(o: Pick<SpringOptions, 'integrator' | 'frequency' | 'fixedStep'>, changed: object = o): void {
   if (o.integrator === 'verlet') {
     const wh = TWO_PI * o.frequency * o.fixedStep;
     if (!(wh < 2)) {

@@ -4,4 +4,4 @@ export { GPUDeformPack, GPU_DEFORM_PACK_DEFAULTS, UPLOAD_SKIN, UPLOAD_FRAMES, UP
 export { deformChunk, patchVertexShader, checkDeformShader, standaloneVertexShader, type DeformChunkOptions } from './shader.ts';
 export { gpuReferenceVertex, gpuReferenceDeform } from './reference.ts';
 // Texel offsets (F_*) stay in layout.ts; the limits and the data shapes are public.
-export { GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, FRAME_TEXELS, SKIN_TEXELS, type GPUCharacterView, type GPULatticeView, type GPUDeformInputs } from './layout.ts';
+export { GPU_MAX_LATTICES_PER_VERTEX, FRAME_TEXELS, SKIN_TEXELS, type GPUCharacterView, type GPULatticeView, type GPUDeformInputs } from './layout.ts';

@@ -26,8 +26,9 @@
  */
 import type { CharacterModel } from '../../core/model.ts';
 
-/** Highest Bézier degree per axis the shader evaluates (the core's MAX_DEGREE). */
-export const GPU_MAX_DEGREE = 8;
+/** Highest Bézier degree per axis the shader evaluates: the core's one MAX_DEGREE. */
+export { MAX_DEGREE } from '../../core/bezier/bernstein.ts';
+
 /** Lattices one vertex can belong to on the GPU path (two vec4 attributes). */
 export const GPU_MAX_LATTICES_PER_VERTEX = 4;
 /** Texels per bone in the skin texture. */
@@ -58,7 +59,7 @@ export interface GPULatticeView {
   readonly volume: {
     /** Control points, bone space, model units; 3 per point, the core's order ((i*(m+1)+j)*(n+1)+k). */
     readonly controlPoints: Float32Array | Float64Array;
-    /** [l, m, n], each 1..GPU_MAX_DEGREE. */
+    /** [l, m, n], each 1..MAX_DEGREE. */
     readonly degree: ArrayLike<number>;
     /** Box corner, bone space. */
     readonly origin: ArrayLike<number>;

@@ -36,7 +36,7 @@ import { MAX_INFLUENCES } from '../../core/model.ts';
 import { LatticePack } from '../lattice-pack.ts';
 import { latticePointCount } from '../lattice-layout.ts';
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, SKIN_TEXELS,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, SKIN_TEXELS,
   type GPUCharacterView, type GPUDeformInputs, type GPULatticeView,
 } from './layout.ts';
 
@@ -173,7 +173,7 @@ export class GPUDeformPack implements GPUDeformInputs {
       const where = `lattices[${q}]${lat.boneName ? ` (bone '${lat.boneName}')` : ''}`;
       const d = lat.volume.degree;
       for (let a = 0; a < 3; a++) {
-        if (!Number.isInteger(d[a]) || d[a] < 1 || d[a] > GPU_MAX_DEGREE) throw new ElasticFFDError(`${where}.volume.degree[${a}]`, `expected an integer from 1 to ${GPU_MAX_DEGREE}, got ${d[a]}`);
+        if (!Number.isInteger(d[a]) || d[a] < 1 || d[a] > MAX_DEGREE) throw new ElasticFFDError(`${where}.volume.degree[${a}]`, `expected an integer from 1 to ${MAX_DEGREE}, got ${d[a]}`);
       }
       const points = 3 * latticePointCount(d);
       if (lat.volume.controlPoints.length !== points) throw new ElasticFFDError(`${where}.volume.controlPoints`, `expected ${points} numbers, got ${lat.volume.controlPoints.length}`);

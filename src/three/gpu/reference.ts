@@ -15,12 +15,12 @@
  * Allocation-free (module scratch; not re-entrant).
  */
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
   type GPUDeformInputs,
 } from './layout.ts';
 
 const f = Math.fround;
-const W = GPU_MAX_DEGREE + 1;
+const W = MAX_DEGREE + 1;
 // Float32Array scratch: a store rounds to float32, as a GLSL float variable holds it.
 const BS = new Float32Array(W), DS = new Float32Array(W), BT = new Float32Array(W), DT = new Float32Array(W), BU = new Float32Array(W), DU = new Float32Array(W);
 /** Skin matrix columns m0..m3 (xyz each), then the vertex state p (xyz) and n (xyz). */
@@ -43,10 +43,10 @@ export function gpuReferenceBasis(n: number, x: number, b: Float32Array, d: Floa
   b.fill(0);
   d.fill(0);
   b[0] = 1;
-  for (let j = 1; j < GPU_MAX_DEGREE; j++) {
+  for (let j = 1; j < MAX_DEGREE; j++) {
     if (j >= n) break;
     let saved = 0;
-    for (let i = 0; i < GPU_MAX_DEGREE; i++) {
+    for (let i = 0; i < MAX_DEGREE; i++) {
       if (i >= j) break;
       const t = b[i];
       b[i] = f(saved + f(y * t));
@@ -56,13 +56,13 @@ export function gpuReferenceBasis(n: number, x: number, b: Float32Array, d: Floa
   }
   const fn = n;
   d[0] = f(-fn * b[0]);
-  for (let i = 1; i < GPU_MAX_DEGREE; i++) {
+  for (let i = 1; i < MAX_DEGREE; i++) {
     if (i >= n) break;
     d[i] = f(fn * f(b[i - 1] - b[i]));
   }
   d[n] = f(fn * b[n - 1]);
   let saved = 0;
-  for (let i = 0; i < GPU_MAX_DEGREE; i++) {
+  for (let i = 0; i < MAX_DEGREE; i++) {
     if (i >= n) break;
     const t = b[i];
     b[i] = f(saved + f(y * t));
@@ -107,13 +107,13 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
   gpuReferenceBasis(nk, u, BU, DU);
   let Xx = 0, Xy = 0, Xz = 0, Xsx = 0, Xsy = 0, Xsz = 0, Xtx = 0, Xty = 0, Xtz = 0, Xux = 0, Xuy = 0, Xuz = 0;
   let idx = P[h];
-  for (let i = 0; i <= GPU_MAX_DEGREE; i++) {
+  for (let i = 0; i <= MAX_DEGREE; i++) {
     if (i > l) break;
     let ex = 0, ey = 0, ez = 0, etx = 0, ety = 0, etz = 0, eux = 0, euy = 0, euz = 0;
-    for (let j = 0; j <= GPU_MAX_DEGREE; j++) {
+    for (let j = 0; j <= MAX_DEGREE; j++) {
       if (j > m) break;
       let cx = 0, cy = 0, cz = 0, cux = 0, cuy = 0, cuz = 0;
-      for (let k = 0; k <= GPU_MAX_DEGREE; k++) {
+      for (let k = 0; k <= MAX_DEGREE; k++) {
         if (k > nk) break;
         const pp = 4 * idx;
         const Px = P[pp], Py = P[pp + 1], Pz = P[pp + 2];

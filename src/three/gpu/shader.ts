@@ -25,11 +25,11 @@
  * rebuilt per point. The price is float32 rounding of |P| (~1e-7 of the
  * bone's size) where the core is exact at rest; a lattice exactly at rest is
  * skipped, as the core skips it, so an idle character is exact.
- * Loops have constant bounds (GPU_MAX_DEGREE) and break early.
+ * Loops have constant bounds (MAX_DEGREE) and break early.
  */
 import { ElasticFFDError } from '../../core/errors.ts';
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
 } from './layout.ts';
 
 export interface DeformChunkOptions {
@@ -53,7 +53,7 @@ function glslFloat(x: number): string {
  * `void main()` and call `effdDeform()` first thing in main.
  */
 export function deformChunk(options: DeformChunkOptions): string {
-  const D = GPU_MAX_DEGREE;
+  const D = MAX_DEGREE;
   return /* glsl */ `
 // ---- elastic-ffd GPU deformation (src/three/gpu/shader.ts) ----
 #define EFFD_MAX_DEGREE ${D}

@@ -83,7 +83,7 @@ describe('frame-rate independence', () => {
 
   it('interpolate() is the state one fixed step behind the caller clock, at any frame rate', () => {
     // constant target: the closed form at t - fixedStep, up to the error of linear interpolation (ω h)²/8
-    const frequency = 2.5, ratio = 0.25, omega = omegaOf(frequency), h = SPRING_DEFAULTS.fixedStep;
+    const frequency = SPRING_DEFAULTS.frequency, ratio = SPRING_DEFAULTS.dampingRatio, omega = omegaOf(frequency), h = SPRING_DEFAULTS.fixedStep;
     for (const fps of [30, 60, 144, 50, 1000]) {
       const s = new SpringSystem(1, { integrator: 'exact', sleepEnergy: 0 });
       s.positions[0] = 1; s.stateChanged();
@@ -367,7 +367,7 @@ describe('parameters', () => {
     }
   });
 
-  it('defaults: a visible wobble (ζ about 0.25) that settles within ~1.5 s (amplitude below 1 %)', () => {
+  it('defaults: a visible wobble (ζ 0.4: the analytic overshoot exp(-πζ/√(1-ζ²)) = 25%) that settles within ~1.5 s (amplitude below 1 %)', () => {
     const s = new SpringSystem(1, { sleepEnergy: 0 });
     s.positions[0] = 1; s.stateChanged();
     let overshoot = 0, after = 0;
@@ -376,12 +376,14 @@ describe('parameters', () => {
       overshoot = Math.min(overshoot, s.positions[0]);
       if (f >= 90) after = Math.max(after, Math.abs(s.positions[0]), Math.abs(s.velocities[0]) / omegaOf(SPRING_DEFAULTS.frequency));
     }
-    expect(overshoot).toBeLessThan(-0.3); // it visibly swings past the target
+    const z = SPRING_DEFAULTS.dampingRatio;
+    expect(overshoot).toBeCloseTo(-Math.exp((-Math.PI * z) / Math.sqrt(1 - z * z)), 2); // it visibly swings past the target
+    expect(overshoot).toBeLessThan(-0.2);
     expect(after).toBeLessThan(0.01);
   });
 
   it('switching integrators and step sizes mid-motion keeps the motion continuous', () => {
-    const frequency = 2.5, ratio = 0.25, omega = omegaOf(frequency);
+    const frequency = SPRING_DEFAULTS.frequency, ratio = SPRING_DEFAULTS.dampingRatio, omega = omegaOf(frequency);
     const s = new SpringSystem(1, { sleepEnergy: 0 });
     s.positions[0] = 1; s.stateChanged();
     let t = 0;

@@ -1,0 +1,44 @@
+/**
+ * The options of a Character (src/core/character/options.ts holds the
+ * CharacterOptions interface and checks at compile time that this table has
+ * exactly its keys). Lengths are relative (ratios of a bone or limb length),
+ * so the same options suit a 1.6 m human and a 79-unit fox.
+ */
+import { CCD_OPTIONS } from './ccd.ts';
+import type { BooleanSpec, DegreeSpec, EnumSpec, NumberSpec } from './schema.ts';
+import { SPRING_OPTIONS } from './springs.ts';
+
+export const SELECTIONS = ['rig', 'weights', 'list'] as const;
+
+export const CHARACTER_OPTIONS = {
+  ...SPRING_OPTIONS,
+  maxStretch: {
+    type: 'number', default: 2.5, min: 1, unit: 'ratio of the rest length', label: 'max stretch', ui: { min: 1, max: 4, step: 0.05 },
+    doc: 'largest stretch of an elastic segment',
+  } as NumberSpec,
+  volumePreservation: { type: 'boolean', default: true, flag: false, label: 'volume preservation', doc: 'squash and stretch: thin a stretched segment so its volume is kept' } as BooleanSpec,
+  volumeExponent: {
+    type: 'number', default: -0.5, min: -1, max: 0, unit: '',
+    doc: 'the cross-section scales by stretch^volumeExponent; -0.5 keeps the volume, 0 turns it off',
+  } as NumberSpec,
+  degree: { type: 'degree3', default: null, flag: false, doc: "lattice degree per axis (axis 0 along the bone); null keeps the rig's" } as DegreeSpec,
+  selection: {
+    type: 'enum', default: 'rig', values: SELECTIONS, labels: ['rig default', 'skin weights', 'vertex list'], label: 'vertex selection', flag: false,
+    doc: "the rig's, by skin weights, or by vertex lists (the rig's lists, else a hard 0/1 list from weights >= 0.5)",
+  } as EnumSpec<(typeof SELECTIONS)[number]>,
+  reachSpeed: { type: 'number', default: 10, min: 0, minOpen: true, unit: '1/s', flag: false, doc: 'how fast the IK target travels from the hand to the goal (exponential approach)' } as NumberSpec,
+  releaseSpeed: { type: 'number', default: 6, min: 0, minOpen: true, unit: '1/s', flag: false, doc: 'how fast a released chain turns back to its rest pose' } as NumberSpec,
+  ikIterations: { ...CCD_OPTIONS.iterations, min: 1, flag: false, doc: 'CCD iterations per solve' } as NumberSpec,
+  ikTolerance: { type: 'number', default: 1e-4, min: 0, unit: "ratio of the limb's rest reach", flag: false, doc: 'CCD tolerance' } as NumberSpec,
+  ikFromRest: {
+    type: 'boolean', default: true, flag: false,
+    doc: "start each frame's CCD from the rest pose (the pose is a function of the target: frame-rate independent); false: from the last frame's pose",
+  } as BooleanSpec,
+  reachedTolerance: { type: 'number', default: 0.02, min: 0, unit: "ratio of the limb's rest reach", flag: false, doc: "the 'reached' event fires when the hand is this close to the goal" } as NumberSpec,
+  inertia: { type: 'number', default: 0.6, min: 0, max: 1, unit: '', flag: false, doc: "fraction of the bone's acceleration that jiggle lattices feel" } as NumberSpec,
+  cpuDeform: {
+    type: 'boolean', default: true, flag: false,
+    doc: 'skin and deform on the CPU into positions/normals; false when a GPU view (src/three/gpu) deforms in its vertex shader',
+  } as BooleanSpec,
+  timeScale: { type: 'number', default: 1, min: 0, minOpen: true, unit: '', flag: false, label: 'slow motion', ui: { min: 0.05, max: 1, step: 0.05 }, doc: 'slow motion below 1' } as NumberSpec,
+} as const;

@@ -1,0 +1,10 @@
+/** The reach / hold / release scenario (runScenario; `simulate`, `bake`, the app's download). Errors name `scenario.<field>`. */
+import type { NameSpec, NumberSpec, Vec3Spec } from './schema.ts';
+
+export const SCENARIO_OPTIONS = {
+  limb: { type: 'name', default: null, doc: 'limb name or index; null: the limb whose chain root is nearest the target' } as NameSpec,
+  target: { type: 'vec3', default: undefined, flag: 'reach', doc: 'the target, world space (model units)' } as Vec3Spec,
+  hold: { type: 'number', default: 1.5, min: 0, unit: 's', doc: 'seconds the target is held before release' } as NumberSpec,
+  duration: { type: 'number', default: 4, min: 0, unit: 's', doc: 'seconds in all' } as NumberSpec,
+  fps: { type: 'number', default: 60, min: 0, minOpen: true, max: 10000, unit: '1/s', doc: 'frames per second of the run (the springs sub-step at their own fixed step)' } as NumberSpec,
+} as const;
