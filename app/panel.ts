@@ -1,5 +1,6 @@
 /**
- * The control panel (lil-gui): dynamics (frequency, damping, integrator,
+ * The control panel (lil-gui). Controls of Character options take their range,
+ * step, labels and tooltip from the options schema (src/core/options/). Folders: dynamics (frequency, damping, integrator,
  * maximum stretch, volume preservation), lattices (degree per axis: rebuilds
  * them; vertex selection mode), display toggles, time (slow motion, pause,
  * single step, reset; the GPU path toggle), loading a .glb file, and baking the current scenario
@@ -7,6 +8,7 @@
  */
 import GUI from 'lil-gui';
 import type { CharacterOptions } from '../src/core/character/index.ts';
+import { CHARACTER_OPTIONS, MAX_DEGREE, type OptionSpec } from '../src/core/index.ts';
 import type { ElasticApp } from './app.ts';
 import type { BakeSettings } from './bake.ts';
 
@@ -37,22 +39,35 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
     }
   };
 
+  // Controls of Character options come from the options schema (src/core/options/character.ts):
+  // slider range, step, labels of an enum's values, the label and the tooltip.
+  type Key = 'frequency' | 'dampingRatio' | 'integrator' | 'maxStretch' | 'volumePreservation' | 'selection' | 'timeScale';
+  const option = (folder: GUI, key: Key, uiKey: keyof typeof ui = key as keyof typeof ui) => {
+    const s = CHARACTER_OPTIONS[key] as OptionSpec;
+    let c;
+    if (s.type === 'enum') c = folder.add(ui, uiKey, Object.fromEntries(s.values.map((v, i) => [s.labels?.[i] ?? v, v])));
+    else if (s.type === 'number' || s.type === 'integer') {
+      const r = s.ui ?? { min: s.min ?? 0, max: s.max ?? 1, step: 0.01 };
+      c = folder.add(ui, uiKey, r.min, r.max, r.step);
+    } else c = folder.add(ui, uiKey);
+    c.domElement.title = s.doc;
+    return c.name(s.label ?? key).onChange((v: never) => set({ [key]: v }));
+  };
+
   const dyn = gui.addFolder('Dynamics');
-  const cFreq = dyn.add(ui, 'frequency', 0.2, 10, 0.05).name('frequency (Hz)').onChange((v: number) => set({ frequency: v }));
-  const cDamp = dyn.add(ui, 'dampingRatio', 0, 2, 0.01).name('damping ratio').onChange((v: number) => set({ dampingRatio: v }));
-  const cInt = dyn.add(ui, 'integrator', { 'paper Verlet': 'verlet', exact: 'exact' }).name('integrator').onChange((v: CharacterOptions['integrator']) => set({ integrator: v }));
-  const cMax = dyn.add(ui, 'maxStretch', 1, 4, 0.05).name('max stretch').onChange((v: number) => {
-    set({ maxStretch: v });
-  });
-  const cVol = dyn.add(ui, 'volumePreservation').name('volume preservation').onChange((v: boolean) => set({ volumePreservation: v }));
+  const cFreq = option(dyn, 'frequency');
+  const cDamp = option(dyn, 'dampingRatio');
+  const cInt = option(dyn, 'integrator');
+  const cMax = option(dyn, 'maxStretch');
+  const cVol = option(dyn, 'volumePreservation');
   dyn.add({ place: () => app.placeObjects() }, 'place').name('re-place objects for this stretch');
 
   const lat = gui.addFolder('Lattices');
   const degree = () => set({ degree: [ui.along, ui.across1, ui.across2] });
-  const cAlong = lat.add(ui, 'along', 1, 6, 1).name('degree along bone').onFinishChange(degree);
-  const cA1 = lat.add(ui, 'across1', 1, 6, 1).name('degree across (1)').onFinishChange(degree);
-  const cA2 = lat.add(ui, 'across2', 1, 6, 1).name('degree across (2)').onFinishChange(degree);
-  const cSel = lat.add(ui, 'selection', { 'rig default': 'rig', 'skin weights': 'weights', 'vertex list': 'list' }).name('vertex selection').onChange((v: CharacterOptions['selection']) => set({ selection: v }));
+  const cAlong = lat.add(ui, 'along', 1, MAX_DEGREE, 1).name('degree along bone').onFinishChange(degree);
+  const cA1 = lat.add(ui, 'across1', 1, MAX_DEGREE, 1).name('degree across (1)').onFinishChange(degree);
+  const cA2 = lat.add(ui, 'across2', 1, MAX_DEGREE, 1).name('degree across (2)').onFinishChange(degree);
+  const cSel = option(lat, 'selection');
 
   const show = gui.addFolder('Display');
   const d = app.display;
@@ -65,7 +80,7 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
   show.add(d, 'gpu').name('GPU path (vertex shader)').listen().onChange((v: boolean) => app.setRenderPath(v ? 'gpu' : 'cpu'));
 
   const time = gui.addFolder('Time');
-  const cSlow = time.add(ui, 'slowMotion', 0.05, 1, 0.05).name('slow motion').onChange((v: number) => set({ timeScale: v }));
+  const cSlow = option(time, 'timeScale', 'slowMotion');
   time.add(app, 'paused').name('pause').listen();
   time.add({ step: () => app.step() }, 'step').name('single step');
   time.add({ release: () => app.releaseAll() }, 'release').name('release all');

@@ -1,6 +1,7 @@
 // Public entry of the engine-agnostic core (`elastic-ffd/core`).
 export * from './math/index.ts';
 export * from './errors.ts';
+export * from './options/index.ts';
 export * from './model.ts';
 export * from './anim/index.ts';
 export * from './rig/types.ts';
