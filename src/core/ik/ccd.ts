@@ -38,7 +38,7 @@
  *   the pose is then a function of the target, frame-rate independent) and
  *   runs CCD_DEFAULTS.iterations = 12, about the median above: the elastic
  *   limb covers the residual. With ikFromRest false it starts from the last
- *   frame's pose (warm start) and converges in fewer.
+ *   frame's pose (a warm start).
  * - Degenerate cases never make NaN: a target or effector on a joint skips
  *   that joint's step; a target straight behind (opposite vectors) gives a
  *   half turn about a fixed perpendicular axis (deterministic).

@@ -64,7 +64,8 @@ export function defaultsOf<O>(table: OptionTable<O>): Readonly<O> {
   return Object.freeze(out) as Readonly<O>;
 }
 
-const fmt = (x: number): string => (x === 1 / 240 ? '1/240' : String(x));
+/** A number as the docs and the help write it: 1/240, 1e-6, 2.5. */
+const fmt = (x: number): string => (x === 1 / 240 ? '1/240' : x !== 0 && Math.abs(x) < 1e-3 ? x.toExponential() : String(x));
 
 /** What a spec allows, as an error message and the docs say it ("a number > 0", "one of 'verlet', 'exact'"). */
 export function describeSpec(s: OptionSpec): string {
@@ -153,7 +154,7 @@ export function markdownTable<O>(table: OptionTable<O>, keys: readonly (keyof O 
   const rows = ['| option | type | default | range | unit | meaning |', '|---|---|---|---|---|---|'];
   for (const k of keys) {
     const s = (table as Record<string, OptionSpec>)[k];
-    const type = s.type === 'enum' ? s.values.map((v) => `'${v}'`).join(' \\| ') : s.type === 'degree3' ? `[l, m, n] \\| null` : s.type;
+    const type = s.type === 'enum' ? s.values.map((v) => `'${v}'`).join(' \\| ') : s.type === 'degree3' ? '[l, m, n] \\| null' : s.type === 'vec3' ? '[x, y, z]' : s.type === 'name' ? 'string \\| number \\| null' : s.type;
     const range = s.type === 'number' || s.type === 'integer' ? rangeText(s) : s.type === 'degree3' ? `1..${MAX_DEGREE} each` : '';
     const unit = s.type === 'number' || s.type === 'integer' ? s.unit ?? '' : '';
     rows.push(`| \`${k}\` | ${type} | ${defaultText(s).replace(/\|/g, '\\|')} | ${range} | ${unit} | ${s.doc.replace(/\|/g, '\\|')} |`);
