@@ -16,6 +16,7 @@
 import * as THREE from 'three';
 import { ElasticFFDError } from '../core/errors.ts';
 import { displacementColor } from './colors.ts';
+import { SceneHelper } from './scene-helper.ts';
 import { latticeEdges, latticePointCount } from './lattice-layout.ts';
 import type { CharacterView, LatticeView } from './types.ts';
 
@@ -38,9 +39,7 @@ export const LATTICE_HELPER_DEFAULTS: LatticeHelperOptions = {
   showPoints: true,
 };
 
-export class LatticeHelper {
-  /** Add this to the scene. */
-  readonly object = new THREE.Group();
+export class LatticeHelper extends SceneHelper {
   readonly options: LatticeHelperOptions;
   /** World-space control points of all lattices, 3 per point (owned by the helper). */
   positions = new Float32Array(0);
@@ -63,6 +62,7 @@ export class LatticeHelper {
   private builtArrays: (Float32Array | Float64Array)[] = [];
 
   constructor(character: CharacterView, options: Partial<LatticeHelperOptions> = {}) {
+    super();
     this.character = character;
     this.options = { ...LATTICE_HELPER_DEFAULTS, ...options };
     if (!(this.options.displacementScale > 0)) {
@@ -197,15 +197,6 @@ export class LatticeHelper {
     const ca = this.geometryPoints.getAttribute('color') as THREE.BufferAttribute;
     pa.needsUpdate = true;
     ca.needsUpdate = true;
-  }
-
-  set visible(v: boolean) {
-    this.object.visible = v;
-    if (v) this.update();
-  }
-
-  get visible(): boolean {
-    return this.object.visible;
   }
 
   dispose(): void {

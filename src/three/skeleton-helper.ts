@@ -7,6 +7,7 @@
  * which the core does not have.
  */
 import * as THREE from 'three';
+import { SceneHelper } from './scene-helper.ts';
 import type { SkeletonView } from './types.ts';
 
 export interface BoneHelperOptions {
@@ -22,8 +23,7 @@ export const BONE_HELPER_DEFAULTS: BoneHelperOptions = {
   jointSize: 5,
 };
 
-export class BoneHelper {
-  readonly object = new THREE.Group();
+export class BoneHelper extends SceneHelper {
   readonly options: BoneHelperOptions;
   /** Joint positions, world space, 3 per bone (owned by the helper). */
   readonly joints: Float32Array;
@@ -36,6 +36,7 @@ export class BoneHelper {
   private readonly pointMaterial: THREE.PointsMaterial;
 
   constructor(skeleton: SkeletonView, options: Partial<BoneHelperOptions> = {}) {
+    super();
     this.skeleton = skeleton;
     this.options = { ...BONE_HELPER_DEFAULTS, ...options };
     const n = skeleton.parents.length;
@@ -74,15 +75,6 @@ export class BoneHelper {
       j[3 * b + 2] = w[16 * b + 14];
     }
     (this.geometry.getAttribute('position') as THREE.BufferAttribute).needsUpdate = true;
-  }
-
-  set visible(v: boolean) {
-    this.object.visible = v;
-    if (v) this.update();
-  }
-
-  get visible(): boolean {
-    return this.object.visible;
   }
 
   dispose(): void {

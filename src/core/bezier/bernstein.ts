@@ -78,6 +78,10 @@ export function bernsteinBasisFrom(out: Float64Array, dout: Float64Array | null,
     out[j] = saved;
   }
   if (dout === null) return;
+  // The last step of the recurrence below repeats the loop above on purpose:
+  // folding it into the loop (a branch at j = n) made the value+derivative
+  // path 16% (n = 3) to 30% (n = 8) slower (A/B in one process, 7 runs each,
+  // median, Node 20 on the shared 2-core EPYC).
   dout[0] = -n * out[0];
   for (let i = 1; i < n; i++) dout[i] = n * (out[i - 1] - out[i]);
   dout[n] = n * out[n - 1];

@@ -44,7 +44,7 @@ import { selectVertices } from '../deformer/selection.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { CHARACTER_OPTIONS } from '../options/character.ts';
 import { checkOptions } from '../options/schema.ts';
-import { checkVerletStability } from '../springs/springs.ts';
+import { checkVerletStability, springOptionsOf } from '../springs/springs.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
 
@@ -226,7 +226,7 @@ export class Character {
       const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
       const lat = new BoneLattice(sk, this.mesh, {
         bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
+        springs: springOptionsOf(o),
         inertia: o.inertia,
       }, where);
       lat.job.count = this.vertexCount;
@@ -294,7 +294,7 @@ export class Character {
       return;
     }
     for (const l of this.lattices) {
-      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps, sleepEnergy: next.sleepEnergy });
+      l.springs.setOptions(springOptionsOf(next));
       l.inertia = next.inertia;
       l.springs.wake();
     }

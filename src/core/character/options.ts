@@ -1,6 +1,6 @@
 import { CHARACTER_OPTIONS } from '../options/character.ts';
 import { defaultsOf, type SameKeys } from '../options/schema.ts';
-import type { Integrator } from '../options/springs.ts';
+import type { SpringOptions } from '../springs/springs.ts';
 import type { Degree3 } from '../rig/types.ts';
 
 /**
@@ -9,17 +9,11 @@ import type { Degree3 } from '../rig/types.ts';
  * bone or limb length), so the same options suit a 1.6 m human and a
  * 79-unit fox.
  */
-export interface CharacterOptions {
-  /** Spring natural frequency of the lattice control points, Hz. */
-  frequency: number;
-  /** Spring damping ratio ζ (1 = critical). */
-  dampingRatio: number;
-  /** 'verlet' is the paper's position Verlet (eq. 3); 'exact' is the closed-form step, stable at any step. */
-  integrator: Integrator;
-  /** Internal fixed step of the springs, seconds. */
-  fixedStep: number;
-  /** Cap of spring sub-steps per update (a huge dt is cut there: no explosion, no teleport). */
-  maxSubSteps: number;
+export interface CharacterOptions extends SpringOptions {
+  // frequency, dampingRatio, integrator, fixedStep, maxSubSteps, sleepEnergy:
+  // the springs' options (SpringOptions), the same for every lattice. The
+  // springs' lengthScale is the lattice's bone length: they sleep when their
+  // energy falls below sleepEnergy · (bone length)².
   /** Largest stretch of an elastic segment, ratio of its rest length (>= 1). */
   maxStretch: number;
   /** Squash and stretch: thin a stretched segment so its volume is kept. */
@@ -43,12 +37,6 @@ export interface CharacterOptions {
   reachedTolerance: number;
   /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
   inertia: number;
-  /**
-   * The springs of a lattice sleep when their energy (unit mass, summed over
-   * its control points) falls below sleepEnergy · (bone length)²: about
-   * 1e-6 means motion well under a thousandth of the bone length.
-   */
-  sleepEnergy: number;
   /**
    * Compute skinning and lattices on the CPU into `positions`/`normals`
    * (default). False when a GPU view (src/three/gpu) deforms the mesh in its

@@ -170,6 +170,13 @@ function shift3(p: Float64Array, dx: number, dy: number, dz: number): void {
   for (let j = 0; j < p.length; j += 3) { p[j] += dx; p[j + 1] += dy; p[j + 2] += dz; }
 }
 
+/** The spring options out of a larger set (a Character's options): the keys of the schema's SPRING_OPTIONS. */
+export function springOptionsOf(o: SpringOptions): SpringOptions {
+  const out: Record<string, unknown> = {};
+  for (const k of Object.keys(SPRING_OPTIONS)) out[k] = o[k as keyof SpringOptions];
+  return out as unknown as SpringOptions;
+}
+
 /** Throws `ElasticFFDError` naming `options.<key>` unless `o` is a valid, complete set (the schema's checks, then Verlet's stability). */
 export function validateSpringOptions(o: SpringOptions, changed: Partial<SpringOptions> = o): void {
   checkOptions('options', SPRING_OPTIONS, o, changed);
