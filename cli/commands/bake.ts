@@ -34,6 +34,7 @@ options:
   --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
 ${helpLines(SCENARIO_FLAG_GROUP)}
 ${helpLines(CHARACTER_FLAGS)}
+  --carry path.json    grab and carry along timed points (see 'simulate --help')
 ${helpLines(BAKE_FLAG_GROUP)}
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
   --json               print the summary as JSON`;

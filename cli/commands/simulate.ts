@@ -1,6 +1,7 @@
 import { parseArgs } from 'node:util';
+import { readFileSync } from 'node:fs';
 import { Character, type CharacterOptions } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, validateScenario, type ScenarioOptions } from '../../src/core/character/scenario.ts';
+import { runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioOptions } from '../../src/core/character/scenario.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
@@ -17,6 +18,8 @@ options:
   --rig rig.json       rig description for a glTF model (default: auto-rig)
 ${helpLines(SCENARIO_FLAG_GROUP)}
 ${helpLines(CHARACTER_FLAGS)}
+  --carry path.json    grab and carry: once the hand has the target, carry it along
+                       timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
   --trace out.json     write every frame: time, hand, target, stretch, energy
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
@@ -26,10 +29,27 @@ export const SCENARIO_FLAGS = {
   builtin: { type: 'boolean' },
   rig: { type: 'string' },
   ...parseArgsOptions(SCENARIO_FLAG_GROUP, CHARACTER_FLAGS),
+  carry: { type: 'string' },
 } as const;
 
+/** Reads a carry path file ({"points": [...]} or a bare array), naming the file and the point at fault. */
+export function readCarryPath(file: string): CarryPoint[] {
+  let text: string;
+  try { text = readFileSync(file, 'utf8'); } catch { throw new ElasticFFDError(file, 'cannot read the carry path file'); }
+  let json: unknown;
+  try { json = JSON.parse(text.replace(/^\uFEFF/, '')); } catch (e) { throw new ElasticFFDError(file, `not valid JSON (${(e as Error).message})`); }
+  const points = Array.isArray(json) ? json : (json as { points?: unknown } | null)?.points;
+  const where = Array.isArray(json) ? file : `${file}: points`;
+  validateCarryPath(points, where);
+  return points;
+}
+
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
-  return { ...SCENARIO_DEFAULTS, ...readFlags(SCENARIO_FLAG_GROUP, values) } as ScenarioOptions;
+  return {
+    ...SCENARIO_DEFAULTS,
+    ...readFlags(SCENARIO_FLAG_GROUP, values),
+    ...(typeof values.carry === 'string' ? { path: readCarryPath(values.carry) } : {}),
+  } as ScenarioOptions;
 }
 
 /** The Character options the command line gives (absent flags: the rig's or the library's defaults). */
@@ -77,8 +97,9 @@ export async function run(args: string[]): Promise<number> {
     const reached = summary.reached
       ? `reached the target (closest ${summary.closest.toPrecision(3)}, at release ${summary.distanceAtRelease.toPrecision(3)})`
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
+    const carried = summary.carryDistance === null ? '' : `; carried it, hand within ${summary.carryDistance.toPrecision(3)} of it`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

@@ -184,7 +184,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   // The bake reads the CPU output (positions) every frame: cpuDeform is forced on.
   const character = new Character(model, rig, { ...o.character, cpuDeform: true }, source.vertexLists ?? new Map());
   if (scenario.limb !== null) character.limbIndex(scenario.limb);
-  else if (character.limbs.length === 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach (the rig has no limbs)');
+  else if (character.limbs.length === 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach (the rig has no limbs)');
   const sk = character.skeleton;
   const B = sk.count;
   const N = character.vertexCount;

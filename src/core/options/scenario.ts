@@ -2,7 +2,7 @@
 import type { NameSpec, NumberSpec, Vec3Spec } from './schema.ts';
 
 export const SCENARIO_OPTIONS = {
-  limb: { type: 'name', default: null, doc: 'limb name or index; null: the limb whose chain root is nearest the target' } as NameSpec,
+  limb: { type: 'name', default: null, doc: 'limb name or index; null lets chooseLimb pick (arms by default, a leg near the floor, the neck at face height)' } as NameSpec,
   target: { type: 'vec3', default: undefined, flag: 'reach', doc: 'the target, world space (model units)' } as Vec3Spec,
   hold: { type: 'number', default: 1.5, min: 0, unit: 's', doc: 'seconds the target is held before release' } as NumberSpec,
   duration: { type: 'number', default: 4, min: 0, unit: 's', doc: 'seconds in all' } as NumberSpec,
