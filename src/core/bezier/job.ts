@@ -239,36 +239,9 @@ export class FFDJob {
     if (!fast) return;
     // power basis, one axis at a time: coef[a][b][c] = Σ M_l[a][i] M_m[b][j] M_n[c][k] D[i][j][k]
     const T = this.tmp, C = this.coef;
-    const m1 = m + 1, n1 = n + 1;
-    const W = MAX_DEGREE + 1, PB = POWER_BASIS;
-    const rowN = n * W, rowM = m * W, rowL = l * W;
-    for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let c = 0; c <= n; c++) {
-      let x = 0, y = 0, z = 0;
-      for (let k = 0; k <= c; k++) {
-        const e = PB[(rowN + c) * W + k], q = ((i * m1 + j) * n1 + k) * 3;
-        x += e * D[q]; y += e * D[q + 1]; z += e * D[q + 2];
-      }
-      const r = ((i * m1 + j) * n1 + c) * 3;
-      T[r] = x; T[r + 1] = y; T[r + 2] = z;
-    }
-    for (let i = 0; i <= l; i++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
-      let x = 0, y = 0, z = 0;
-      for (let j = 0; j <= b; j++) {
-        const e = PB[(rowM + b) * W + j], q = ((i * m1 + j) * n1 + c) * 3;
-        x += e * T[q]; y += e * T[q + 1]; z += e * T[q + 2];
-      }
-      const r = ((i * m1 + b) * n1 + c) * 3;
-      C[r] = x; C[r + 1] = y; C[r + 2] = z;
-    }
-    for (let a = 0; a <= l; a++) for (let b = 0; b <= m; b++) for (let c = 0; c <= n; c++) {
-      let x = 0, y = 0, z = 0;
-      for (let i = 0; i <= a; i++) {
-        const e = PB[(rowL + a) * W + i], q = ((i * m1 + b) * n1 + c) * 3;
-        x += e * C[q]; y += e * C[q + 1]; z += e * C[q + 2];
-      }
-      const r = ((a * m1 + b) * n1 + c) * 3;
-      T[r] = x; T[r + 1] = y; T[r + 2] = z;
-    }
+    powerPass(T, D, l, m, n, 2);
+    powerPass(C, T, l, m, n, 1);
+    powerPass(T, C, l, m, n, 0);
     // result is in T: swap so that coef holds it
     this.tmp = C;
     this.coef = T;
@@ -316,4 +289,31 @@ export class FFDJob {
     return inside;
   }
 
+}
+
+/**
+ * One axis of the change to the power basis: dst[.., a, ..] = Σ_{q<=a}
+ * M_d[a][q] src[.., q, ..] along `axis` (0: i, 1: j, 2: k) of the
+ * (l+1)(m+1)(n+1) grid of 3-vectors (index ((i*(m+1)+j)*(n+1)+k)*3), d the
+ * degree on that axis. FFDJob applies it once per axis.
+ */
+function powerPass(dst: Float64Array, src: Float64Array, l: number, m: number, n: number, axis: 0 | 1 | 2): void {
+  const W = MAX_DEGREE + 1, PB = POWER_BASIS;
+  const d = axis === 0 ? l : axis === 1 ? m : n;
+  const stride = axis === 0 ? (m + 1) * (n + 1) * 3 : axis === 1 ? (n + 1) * 3 : 3;
+  const row = d * W;
+  // every line along `axis`: the cells whose index on that axis is 0
+  const I = axis === 0 ? 0 : l, J = axis === 1 ? 0 : m, K = axis === 2 ? 0 : n;
+  for (let i = 0; i <= I; i++) for (let j = 0; j <= J; j++) for (let k = 0; k <= K; k++) {
+    const base = ((i * (m + 1) + j) * (n + 1) + k) * 3;
+    for (let a = 0; a <= d; a++) {
+      let x = 0, y = 0, z = 0;
+      for (let q = 0; q <= a; q++) {
+        const e = PB[(row + a) * W + q], o = base + q * stride;
+        x += e * src[o]; y += e * src[o + 1]; z += e * src[o + 2];
+      }
+      const r = base + a * stride;
+      dst[r] = x; dst[r + 1] = y; dst[r + 2] = z;
+    }
+  }
 }
