@@ -30,12 +30,8 @@
  * and says why through `onNotice`.
  */
 import * as THREE from 'three';
-import { Character } from '../src/core/character/index.ts';
-import { CharacterMesh } from '../src/three/character-mesh.ts';
-import { GPUCharacterMesh } from '../src/three/gpu/gpu-character-mesh.ts';
-import { LatticeHelper } from '../src/three/lattice-helper.ts';
-import { BoneHelper } from '../src/three/skeleton-helper.ts';
-import { TargetHelper } from '../src/three/target-helper.ts';
+import { Character } from 'elastic-ffd/core';
+import { CharacterMesh, GPUCharacterMesh, LatticeHelper, BoneHelper, TargetHelper } from 'elastic-ffd/three';
 import { placeObjects, type ArmReach } from './objects.ts';
 import { armReach, findArms } from './arms.ts';
 import { createSceneObject, disposeSceneObject, styleSceneObject, type SceneObject } from './scene-objects.ts';

@@ -3,7 +3,7 @@
  * measured on a Character in its rest pose (call before any reach), used to
  * place the objects (objects.ts) and to choose the nearer arm for a click.
  */
-import type { Character } from '../src/core/character/index.ts';
+import type { Character } from 'elastic-ffd/core';
 import type { ArmReach } from './objects.ts';
 
 /** Limbs whose name says arm or hand (all limbs when none does), left (+X shoulder) first. */

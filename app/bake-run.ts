@@ -13,11 +13,8 @@
  * says so in `notes`.
  */
 import { WebIO, type Document } from '@gltf-transform/core';
-import type { CharacterOptions } from '../src/core/character/options.ts';
-import type { ScenarioOptions, ScenarioSummary } from '../src/core/character/scenario.ts';
-import type { CharacterModel } from '../src/core/model.ts';
-import type { RigDesc } from '../src/core/rig/types.ts';
-import { bakeScenario, type BakeStage } from '../src/io/bake.ts';
+import type { CharacterOptions, ScenarioOptions, ScenarioSummary, CharacterModel, RigDesc } from 'elastic-ffd/core';
+import { bakeScenario, type BakeStage } from 'elastic-ffd/bake';
 
 /** Everything a bake needs, structured-clonable (it is posted to the worker). */
 export interface BakeRequest {

@@ -2,7 +2,7 @@
  * The panel's "download scenario as .glb": bakes the reach / hold / release /
  * settle scenario of the current target (the last object or ground point the
  * user clicked, and the limb that reached for it) into a .glb with
- * `bakeScenario` (src/io/bake.ts) and downloads it.
+ * `bakeScenario` (src/bake/bake.ts) and downloads it.
  *
  * The bake runs on a fresh Character built from the current model, rig,
  * vertex lists and panel options (timeScale set to 1: slow motion is a way of
@@ -12,8 +12,8 @@
  * one core. Where module workers are missing it runs on the page, in one go
  * (the page then stops for that long).
  */
-import { SCENARIO_DEFAULTS } from '../src/core/character/scenario.ts';
-import type { BakeStage } from '../src/io/bake.ts';
+import { SCENARIO_DEFAULTS } from 'elastic-ffd/core';
+import type { BakeStage } from 'elastic-ffd/bake';
 import type { ElasticApp } from './app.ts';
 import type { BakeOutcome, BakeProgress, BakeRequest } from './bake-run.ts';
 import type { MessageBar } from './overlay.ts';

@@ -8,9 +8,8 @@
  */
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-import { Character } from '../src/core/character/index.ts';
-import { autoRig } from '../src/core/rig/autorig.ts';
-import { modelFromThree, type ThreeAssociation } from '../src/three/model-from-three.ts';
+import { Character, autoRig } from 'elastic-ffd/core';
+import { modelFromThree, type ThreeAssociation } from 'elastic-ffd/three';
 import { checkGltfBytes } from './gltf-check.ts';
 
 export interface LoadedCharacter {

@@ -3,8 +3,7 @@
  * the overlay, picking, file drop and the `window.elasticFFD` inspector, then
  * runs the frame loop. See docs/app.md.
  */
-import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
-import { Character } from '../src/core/character/index.ts';
+import { BUILTIN_RIG, createBuiltinCharacter, Character } from 'elastic-ffd/core';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';

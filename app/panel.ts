@@ -7,8 +7,7 @@
  * to a .glb download (bake.ts).
  */
 import GUI from 'lil-gui';
-import type { CharacterOptions } from '../src/core/character/index.ts';
-import { CHARACTER_OPTIONS, MAX_DEGREE, type OptionSpec } from '../src/core/index.ts';
+import { type CharacterOptions, CHARACTER_OPTIONS, MAX_DEGREE, type OptionSpec } from 'elastic-ffd/core';
 import type { ElasticApp } from './app.ts';
 import type { BakeSettings } from './bake.ts';
 

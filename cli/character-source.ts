@@ -3,10 +3,8 @@
  * file, with a rig file (`--rig`) or auto-rigging. Shared by simulate, bake
  * and inspect so they all read a model the same way.
  */
-import { createBuiltinCharacter, BUILTIN_RIG } from '../src/core/builtin/index.ts';
+import { createBuiltinCharacter, BUILTIN_RIG, type CharacterModel, type RigDesc } from 'elastic-ffd/core';
 import type { Document } from '@gltf-transform/core';
-import type { CharacterModel } from '../src/core/model.ts';
-import type { RigDesc } from '../src/core/rig/types.ts';
 
 export interface CharacterSource {
   label: string;
@@ -28,13 +26,13 @@ export async function loadCharacterSource(file: string | null, rigFile: string |
     const src: CharacterSource = { label: 'built-in character', model, rig: BUILTIN_RIG, vertexLists: new Map(), notes: [], file: null, document: null };
     if (rigFile) {
       // a rig file applies to the built-in character too
-      const { readRigFile } = await import('../src/io/rig-io.ts');
+      const { readRigFile } = await import('elastic-ffd/io');
       src.rig = await readRigFile(rigFile, model.skeleton, model.mesh.positions.length / 3);
       for (const l of src.rig.lattices) if (l.selection.mode === 'list' && l.selection.vertices) src.vertexLists.set(l.bone, l.selection.vertices);
       src.notes.push(`rig: ${rigFile}`);
     }
     return src;
   }
-  const { loadGltfCharacter } = await import('../src/io/load-character.ts');
+  const { loadGltfCharacter } = await import('elastic-ffd/io');
   return loadGltfCharacter(file, rigFile);
 }

@@ -3,7 +3,7 @@
  * sub-command lives in cli/commands/<name>.ts and exports
  * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
  */
-import { ElasticFFDError } from '../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
 import { asFlagError } from './options.ts';
 
 const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {

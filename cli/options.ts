@@ -5,10 +5,7 @@
  * offers. The core's errors name fields (`scenario.target`); `asFlagError`
  * maps them to the flags (`--reach`) before they reach the user.
  */
-import { ElasticFFDError } from '../src/core/errors.ts';
-import {
-  BAKE_OPTIONS, CHARACTER_OPTIONS, SCENARIO_OPTIONS, checkOption, defaultText, describeSpec, flagName, type OptionSpec,
-} from '../src/core/options/index.ts';
+import { ElasticFFDError, BAKE_OPTIONS, CHARACTER_OPTIONS, SCENARIO_OPTIONS, checkOption, defaultText, describeSpec, flagName, type OptionSpec } from 'elastic-ffd/core';
 
 export interface FlagGroup {
   /** The `where` prefix of the group's errors in the library. */

@@ -7,7 +7,7 @@ import { describe, expect, it } from 'vitest';
 import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
-import { checkLayers, coreGlobals, importCycles, importsOf } from './helpers/layers.ts';
+import { checkLayers, coreGlobals, deepImports, importCycles, importsOf } from './helpers/layers.ts';
 
 const root = join(import.meta.dirname, '..');
 
@@ -15,7 +15,7 @@ const root = join(import.meta.dirname, '..');
 function fixture(files: Record<string, string>): { dir: string; done(): void } {
   const dir = mkdtempSync(join(tmpdir(), 'effd-arch-'));
   const all: Record<string, string> = {
-    'package.json': JSON.stringify({ name: 'elastic-ffd', dependencies: { '@gltf-transform/core': '*' }, exports: { './core': './src/core/index.ts' } }),
+    'package.json': JSON.stringify({ name: 'elastic-ffd', dependencies: { '@gltf-transform/core': '*' }, exports: { './core': './src/core/index.ts', './io': './src/io/gltf.ts', './bake': './src/bake/index.ts' } }),
     ...files,
   };
   for (const [p, text] of Object.entries(all)) {
@@ -38,6 +38,15 @@ const CLEAN = {
 describe('architecture', () => {
   it('the project keeps every layer rule (transitively)', () => {
     expect(checkLayers(root)).toEqual([]);
+  });
+
+  it('app/, cli/ and bench/ use the public entries (elastic-ffd/core, /three, /io, /bake), no deep path into src/', () => {
+    expect(deepImports(root)).toEqual([]);
+  });
+
+  it('the deep-import check fails on a planted deep import', () => {
+    const bad = deepImports(root, { overlay: { 'cli/__planted.ts': "import { autoRig } from '../src/core/rig/autorig.ts';\nexport { autoRig };\n" } });
+    expect(bad).toEqual(["cli/__planted.ts imports '../src/core/rig/autorig.ts': use the public entry elastic-ffd/core"]);
   });
 
   it('no import cycles (a helper in the wrong file makes one)', () => {
@@ -73,8 +82,11 @@ describe('architecture', () => {
       ['three imports Node', 'src/three/bad.ts', "import { join } from 'node:path';\n", /three: .*'node:path': package not allowed/],
       ['io imports three', 'src/io/bad.ts', "import * as THREE from 'three';\n", /io: .*'three': package not allowed/],
       ['io reaches cli', 'src/io/bad.ts', "import '../../cli/main.ts';\n", /io: .*reaches cli/],
-      ['app (browser) reaches node:fs through io', 'app/bad.ts', "export { readFile } from '../src/io/gltf.ts';\n", /app: app\/bad\.ts -> src\/io\/gltf\.ts -> 'node:fs\/promises': package not allowed/],
+      ['app (browser) reaches io (Node)', 'app/bad.ts', "export { readFile } from '../src/io/gltf.ts';\n", /app: app\/bad\.ts -> '..\/src\/io\/gltf\.ts': reaches io/],
       ['bench reaches app', 'bench/bad.ts', "import '../app/main.ts';\n", /bench: .*reaches app/],
+      ['the bake imports Node', 'src/bake/bad.ts', "import { readFile } from 'node:fs/promises';\n", /bake: .*'node:fs\/promises': package not allowed/],
+      ['the bake reaches io', 'src/bake/bad.ts', "export * from '../io/gltf.ts';\n", /bake: .*reaches io/],
+      ['app reaches io (Node) through the package entry', 'app/bad.ts', "export * from 'elastic-ffd/io';\n", /app: app\/bad\.ts -> 'elastic-ffd\/io': reaches io/],
       ['an import that does not resolve', 'src/core/bad.ts', "import './missing.ts';\n", /cannot be resolved/],
     ])('%s', (_name, path, text, expected) => {
       const f = fixture({ ...CLEAN, [path]: text });

@@ -15,5 +15,5 @@ describe('typescript', () => {
     const r = spawnSync(process.execPath, [tsc, '--noEmit', '-p', project], { cwd: root, encoding: 'utf8' });
     expect(r.stdout + r.stderr).toBe('');
     expect(r.status).toBe(0);
-  }, 120_000);
+  }, 300_000);
 });

@@ -12,11 +12,7 @@
  *   >= 5,000 updates/s.
  * Time cases report microseconds per update.
  */
-import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { Character } from '../../src/core/character/index.ts';
-import { SkinningJob } from '../../src/core/skinning/index.ts';
-import { Skeleton } from '../../src/core/skeleton/index.ts';
-import { quat } from '../../src/core/math/index.ts';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, SkinningJob, Skeleton, quat } from 'elastic-ffd/core';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 function skinningCase(label: string, vertices: number | null): BenchCase {

@@ -11,9 +11,7 @@
  * positions and normals (as skinning rewrites them every frame); that copy
  * is timed too (about 1% of the case).
  */
-import { FFDJob } from '../../src/core/bezier/job.ts';
-import { createVolume } from '../../src/core/bezier/volume.ts';
-import { mat4 } from '../../src/core/math/index.ts';
+import { FFDJob, createVolume, mat4 } from 'elastic-ffd/core';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 interface Prepared { job: FFDJob; reset: (() => void) | null }

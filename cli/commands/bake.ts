@@ -1,7 +1,7 @@
 /**
  * `elastic-ffd bake [model.glb | --builtin] --reach x,y,z -o out.glb`: runs
  * the reach / hold / release / settle scenario and writes a glTF that plays
- * it back in any viewer (bone animation + morph targets, src/io/bake.ts).
+ * it back in any viewer (bone animation + morph targets, src/bake/bake.ts).
  *
  * Everything that can be wrong with the command line is checked before the
  * model is read, and the file is written once, at the end, through
@@ -11,9 +11,8 @@ import { extname } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
-import { validateScenario } from '../../src/core/character/scenario.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import { bakeScenario, type BakeOptions, type BakeStage } from '../../src/io/bake.ts';
+import { validateScenario, ElasticFFDError } from 'elastic-ffd/core';
+import { bakeScenario, type BakeOptions, type BakeStage } from 'elastic-ffd/bake';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';

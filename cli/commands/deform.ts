@@ -9,9 +9,7 @@
  */
 import { readFile } from 'node:fs/promises';
 import { parseArgs } from 'node:util';
-import { FFDJob } from '../../src/core/bezier/job.ts';
-import { parseLattice } from '../../src/core/bezier/lattice-file.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { FFDJob, parseLattice, ElasticFFDError } from 'elastic-ffd/core';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { formatOf, parsePointSet } from '../formats/pointset.ts';
 

@@ -9,18 +9,8 @@
  * instead and printed with its defaults filled in.
  */
 import { parseArgs } from 'node:util';
-import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import type { CharacterModel } from '../../src/core/model.ts';
-import { MAX_INFLUENCES } from '../../src/core/model.ts';
-import { autoRig, restJointPositions } from '../../src/core/rig/autorig.ts';
-import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
-import type { RigDesc } from '../../src/core/rig/types.ts';
-import { loadGltf } from '../../src/io/gltf.ts';
-import { Character } from '../../src/core/character/index.ts';
-import type { RigWarning } from '../../src/core/rig/check.ts';
-import type { LoadReport } from '../../src/core/scene/report.ts';
-import { readRigFile } from '../../src/io/rig-io.ts';
+import { BUILTIN_RIG, createBuiltinCharacter, ElasticFFDError, type CharacterModel, MAX_INFLUENCES, autoRig, restJointPositions, type AutoRigOptions, type RigDesc, Character, type RigWarning, type LoadReport } from 'elastic-ffd/core';
+import { loadGltf, readRigFile } from 'elastic-ffd/io';
 
 export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
 

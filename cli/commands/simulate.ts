@@ -1,8 +1,6 @@
 import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
-import { Character, type CharacterOptions } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioOptions } from '../../src/core/character/scenario.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioOptions, ElasticFFDError } from 'elastic-ffd/core';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';

@@ -1,5 +1,5 @@
 /** A point set as a JSON array of [x, y, z] (see pointset.ts). */
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
 import { formatNumber, type PointSet } from './text.ts';
 
 export function parseJsonPoints(text: string, file: string): PointSet {

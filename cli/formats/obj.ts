@@ -6,7 +6,7 @@
  * per vertex, so one `vn` can belong to vertices the lattice moves
  * differently (recompute normals downstream if needed).
  */
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
 import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './text.ts';
 
 interface VertexLine {

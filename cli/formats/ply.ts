@@ -6,7 +6,7 @@
  * is refused with a clear message. x, y, z (and normals) must be float or
  * double properties: integer coordinates could not hold deformed values.
  */
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
 import { formatNumber, joinLines, parseNumberToken, splitLines, type PointSet } from './text.ts';
 
 interface Property { name: string; type: string; list: boolean }

@@ -7,7 +7,7 @@
  * commands. Errors are ElasticFFDError naming `file:line` or `file: [index]`.
  */
 import { extname } from 'node:path';
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
 import { parseJsonPoints } from './json-points.ts';
 import { parseObj } from './obj.ts';
 import { parsePly } from './ply.ts';

@@ -16,7 +16,7 @@ export { BoneLattice, type BoneLatticeSetup } from './deformer/bone-lattice.ts';
 export { selectVertices, type VertexSelection } from './deformer/selection.ts';
 export { LatticeInterpolator, bernsteinCollocationInverse } from './deformer/interpolate.ts';
 export { squashCoefficient, squashProfile, stretchPoint, MAX_SQUASH } from './deformer/stretch.ts';
-export { autoRig } from './rig/autorig.ts';
+export { autoRig, restJointPositions } from './rig/autorig.ts';
 export { parseRig } from './rig/rigfile.ts';
 export { checkRig, SEAM_GAP, type RigWarning, type RigWarningCode, type RigCheckInput, type CheckedLattice, type SeamProbe } from './rig/check.ts';
 export { parseVertexList } from './rig/vertex-list.ts';

@@ -13,7 +13,7 @@ import { Document, NodeIO } from '@gltf-transform/core';
 import { main } from '../../cli/main.ts';
 import { createProgress } from '../../cli/progress.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { bakeToGLB } from '../../src/io/bake.ts';
+import { bakeToGLB } from '../../src/bake/bake.ts';
 
 interface ValidatorReport { issues: { numErrors: number; numWarnings: number } }
 const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { validateBytes(data: Uint8Array): Promise<ValidatorReport> };

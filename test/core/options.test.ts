@@ -14,7 +14,7 @@ import {
   allows, checkOptions, markdownTable, type OptionSpec,
 } from '../../src/core/options/index.ts';
 import { SPRING_DEFAULTS } from '../../src/core/springs/springs.ts';
-import { BAKE_DEFAULTS } from '../../src/io/bake.ts';
+import { BAKE_DEFAULTS } from '../../src/bake/bake.ts';
 import { DOC_TABLES, docTable, withTable } from '../../scripts/options-docs.ts';
 import { sourcesUnder } from '../helpers/layers.ts';
 

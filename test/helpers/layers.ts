@@ -12,7 +12,7 @@ import { builtinModules } from 'node:module';
 import { dirname, join, relative, resolve } from 'node:path';
 import ts from 'typescript';
 
-export type Layer = 'core' | 'three' | 'io' | 'app' | 'cli' | 'bench' | 'test' | 'scripts' | 'other';
+export type Layer = 'core' | 'three' | 'io' | 'bake' | 'app' | 'cli' | 'bench' | 'test' | 'scripts' | 'other';
 
 export interface LayerRule {
   /** Folders (layers) this layer's files may reach, transitively. */
@@ -35,10 +35,12 @@ export function projectRules(pkgJson: { dependencies?: Record<string, string> })
     three: { reach: ['core', 'three'], pkg: (s) => pkgName(s) === 'three' },
     // io: the core, Node and the package's own dependencies (gltf-transform).
     io: { reach: ['core', 'io'], pkg: (s) => isNodeBuiltin(s) || deps.has(pkgName(s)) },
-    // app runs in the browser: nothing of Node, nothing of cli/ or bench/.
-    app: { reach: ['core', 'three', 'io', 'app'], pkg: (s) => !isNodeBuiltin(s) },
-    cli: { reach: ['core', 'three', 'io', 'cli', 'bench'], pkg: () => true },
-    bench: { reach: ['core', 'three', 'io', 'bench'], pkg: () => true },
+    // bake: the core and gltf-transform, nothing of Node (it runs in the browser too).
+    bake: { reach: ['core', 'bake'], pkg: (s) => !isNodeBuiltin(s) && deps.has(pkgName(s)) },
+    // app runs in the browser: nothing of Node (so not src/io), nothing of cli/ or bench/.
+    app: { reach: ['core', 'three', 'bake', 'app'], pkg: (s) => !isNodeBuiltin(s) },
+    cli: { reach: ['core', 'three', 'io', 'bake', 'cli', 'bench'], pkg: () => true },
+    bench: { reach: ['core', 'three', 'io', 'bake', 'bench'], pkg: () => true },
   };
 }
 
@@ -50,6 +52,7 @@ export function layerOf(rel: string): Layer {
   if (r.startsWith('src/core/')) return 'core';
   if (r.startsWith('src/three/')) return 'three';
   if (r.startsWith('src/io/')) return 'io';
+  if (r.startsWith('src/bake/')) return 'bake';
   for (const l of ['app', 'cli', 'bench', 'test', 'scripts'] as const) if (r.startsWith(`${l}/`)) return l;
   return 'other';
 }
@@ -199,4 +202,23 @@ export function importCycles(root: string, opts: CheckOptions = {}): string[][] 
   };
   for (const f of files) if (!idx.has(f)) visit(f);
   return cycles;
+}
+
+/**
+ * Imports of app/, cli/ and bench/ that reach into src/ by a path instead of
+ * the package's public entries (`elastic-ffd/core`, `/three`, `/io`, `/bake`):
+ * what a user of the package cannot write is not used by its own front ends.
+ */
+export function deepImports(root: string, opts: CheckOptions = {}): string[] {
+  const overlay = new Map(Object.entries(opts.overlay ?? {}).map(([k, v]) => [resolve(root, k), v]));
+  const files = [...new Set([...['app', 'cli', 'bench'].flatMap((d) => sourcesUnder(join(root, d))), ...[...overlay.keys()].filter((p) => ['app', 'cli', 'bench'].includes(layerOf(relative(root, p))))])];
+  const bad: string[] = [];
+  for (const f of files) {
+    for (const spec of importsOf(overlay.get(f) ?? readFileSync(f, 'utf8'))) {
+      if (!spec.startsWith('.')) continue;
+      const target = relative(root, resolve(dirname(f), spec)).split('\\').join('/');
+      if (target.startsWith('src/')) bad.push(`${relative(root, f).split('\\').join('/')} imports '${spec}': use the public entry elastic-ffd/${layerOf(target)}`);
+    }
+  }
+  return bad;
 }

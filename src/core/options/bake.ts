@@ -1,4 +1,4 @@
-/** The bake's own options (bakeScenario in src/io/bake.ts; `elastic-ffd bake`, the app's download). Errors name `bake.<field>`. */
+/** The bake's own options (bakeScenario in src/bake/bake.ts; `elastic-ffd bake`, the app's download). Errors name `bake.<field>`. */
 import type { BooleanSpec, NumberSpec } from './schema.ts';
 
 export const BAKE_OPTIONS = {

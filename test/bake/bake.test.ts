@@ -1,4 +1,4 @@
-// Baking the reach scenario to glTF (src/io/bake.ts, bake-basis.ts), checked
+// Baking the reach scenario to glTF (src/bake/bake.ts, bake-basis.ts), checked
 // against independent truths: the Khronos validator on the written bytes,
 // three.js GLTFLoader + AnimationMixer playback (bone world matrices and
 // SkinnedMesh.getVertexPosition, which applies morph targets then skinning)
@@ -17,12 +17,12 @@ import { runScenario, type ScenarioOptions } from '../../src/core/character/scen
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import type { CharacterModel } from '../../src/core/model.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
-import { maxVertexError, reducedBasis, symmetricEigen } from '../../src/io/bake-basis.ts';
-import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/io/bake.ts';
+import { maxVertexError, reducedBasis, symmetricEigen } from '../../src/bake/bake-basis.ts';
+import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/bake/bake.ts';
 import { readGltfDocument } from '../../src/io/gltf.ts';
 import { loadGltfCharacter } from '../../src/io/load-character.ts';
 import { rng as uniform } from '../helpers/random.ts';
-import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from './models.ts';
+import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from '../io/models.ts';
 
 // ------------------------------------------------------------------ helpers
 
