@@ -10,7 +10,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
 import { Document, NodeIO } from '@gltf-transform/core';
-import { main } from '../../cli/main.ts';
+import { captureCli } from '../helpers/cli.ts';
 import { createProgress } from '../../cli/progress.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { bakeToGLB } from '../../src/bake/bake.ts';
@@ -20,18 +20,7 @@ const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { 
 
 const repoRoot = join(import.meta.dirname, '..', '..');
 
-async function capture(argv: string[]): Promise<{ code: number; out: string; err: string; stderrWrites: number }> {
-  const out: string[] = [], err: string[] = [];
-  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
-  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
-  const write = vi.spyOn(process.stderr, 'write');
-  try {
-    const code = await main(argv);
-    return { code, out: out.join('\n'), err: err.join('\n'), stderrWrites: write.mock.calls.length };
-  } finally {
-    log.mockRestore(); error.mockRestore(); write.mockRestore();
-  }
-}
+const capture = (argv: string[]) => captureCli(argv);
 
 let base: string; // secret.bin lives here, outside the model folder
 let dir: string; // inputs and outputs

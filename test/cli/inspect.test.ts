@@ -5,24 +5,14 @@ import { describe, expect, it, vi, afterEach } from 'vitest';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { main } from '../../cli/main.ts';
+import { captureCli } from '../helpers/cli.ts';
 import { boneTree, compactJson, inspectCharacter } from '../../cli/commands/inspect.ts';
 import { BUILTIN_RIG } from '../../src/core/builtin/index.ts';
 import { parseRig } from '../../src/core/rig/rigfile.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { HAVE_MODELS, modelPath, modelStats } from '../io/models.ts';
 
-async function capture(argv: string[]): Promise<{ code: number; out: string; err: string }> {
-  const out: string[] = [], err: string[] = [];
-  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
-  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
-  try {
-    const code = await main(argv);
-    return { code, out: out.join('\n'), err: err.join('\n') };
-  } finally {
-    log.mockRestore(); error.mockRestore();
-  }
-}
+const capture = (argv: string[]) => captureCli(argv);
 
 afterEach(() => vi.restoreAllMocks());
 

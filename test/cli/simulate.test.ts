@@ -6,20 +6,9 @@ import { afterAll, beforeAll, describe, expect, it, vi } from 'vitest';
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { main } from '../../cli/main.ts';
+import { captureCli } from '../helpers/cli.ts';
 
-async function capture(argv: string[]): Promise<{ code: number; out: string; err: string }> {
-  const out: string[] = [], err: string[] = [];
-  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
-  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
-  try {
-    let code: number;
-    try { code = await main(argv); } catch (e) { err.push(String((e as Error).message)); code = 1; }
-    return { code, out: out.join('\n'), err: err.join('\n') };
-  } finally {
-    log.mockRestore(); error.mockRestore();
-  }
-}
+const capture = (argv: string[]) => captureCli(argv, { catchThrown: true });
 
 let dir: string;
 beforeAll(() => { dir = mkdtempSync(join(tmpdir(), 'effd-sim-')); });
