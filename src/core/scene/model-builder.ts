@@ -45,6 +45,9 @@ import type { CharacterModel, SkeletonDesc, SkinnedMeshDesc } from '../model.ts'
 import { MAX_INFLUENCES } from '../model.ts';
 import { normalizeSkinWeights } from '../skinning/skinning.ts';
 import type { LoadedPart, LoadReport } from './report.ts';
+import { buildClips, type SceneAnimation } from './clip-builder.ts';
+
+export type { SceneAnimation, SceneChannel } from './clip-builder.ts';
 
 /** One node of the source scene graph. */
 export interface SceneNode {
@@ -114,12 +117,19 @@ export interface SceneDesc {
   /** Warnings and skipped items found by the reader itself. */
   warnings: string[];
   skipped: string[];
+  /** The source's animations, as read (clip-builder.ts turns them into `CharacterModel.clips`). */
+  animations?: SceneAnimation[];
 }
 
 /** Entry tolerance when checking that two skins' IBMs differ by one common transform. */
 const IBM_TOLERANCE = 1e-4;
 
-export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; report: LoadReport } {
+/**
+ * The model, its report, and `boneNodes`: the scene node (index into
+ * `scene.nodes`) of each bone, in bone order, for callers that drive or read
+ * the source scene's nodes (the three.js route's `ThreePoseJob`).
+ */
+export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; report: LoadReport; boneNodes: number[] } {
   const { file, nodes } = scene;
   const warnings = [...scene.warnings];
   const skipped = [...scene.skipped];
@@ -387,13 +397,21 @@ export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; 
   skeleton.tails = computeTails(scene, boneNodes, boneOfNode, skeleton, mesh, worldInv);
 
   const model: CharacterModel = { name: scene.name, skeleton, mesh };
+  if (scene.animations && scene.animations.length) {
+    model.clips = buildClips(scene.animations, {
+      parents: nodes.map((n) => n.parent),
+      worlds: nodes.map((n) => n.world),
+      boneOfNode, boneNodes, boneParents: parents, rootMatrix,
+      label: (n) => `nodes[${nodes[n].index}]${nodes[n].name ? ` '${nodes[n].name}'` : ''}`,
+    }, warnings);
+  }
   const report: LoadReport = {
     file,
     meshes: scene.counts.meshes, primitives: scene.counts.primitives, skins: scene.counts.skins,
     joints: boneCount, vertices: vertexTotal, triangles: indexTotal / 3,
     warnings, skipped, parts,
   };
-  return { model, report };
+  return { model, report, boneNodes };
 }
 
 function countSet(a: Uint8Array): number {
