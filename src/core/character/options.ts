@@ -2,6 +2,7 @@ import { CHARACTER_OPTIONS } from '../options/character.ts';
 import { defaultsOf, type SameKeys } from '../options/schema.ts';
 import type { SpringOptions } from '../springs/springs.ts';
 import type { Degree3 } from '../rig/types.ts';
+import type { KernelChoice } from '../wasm/runtime.ts';
 
 /**
  * Options of a `Character`, shared by the library, the web app's panel and the
@@ -47,6 +48,12 @@ export interface CharacterOptions extends SpringOptions {
   cpuDeform: boolean;
   /** Time scale (slow motion < 1). */
   timeScale: number;
+  /**
+   * CPU kernels of skinning and the lattices: 'wasm' (WebAssembly SIMD,
+   * float32 arithmetic, where the engine has it; else the JS kernels) or 'js'
+   * (float64 arithmetic). See src/core/wasm.
+   */
+  kernel: KernelChoice;
 }
 
 // The table of these options (type, default, range, unit, doc) is the schema's

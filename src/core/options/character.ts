@@ -7,6 +7,7 @@
 import { CCD_OPTIONS } from './ccd.ts';
 import type { BooleanSpec, DegreeSpec, EnumSpec, NumberSpec } from './schema.ts';
 import { SPRING_OPTIONS } from './springs.ts';
+import { KERNEL_CHOICES, type KernelChoice } from '../wasm/runtime.ts';
 
 export const SELECTIONS = ['rig', 'weights', 'list'] as const;
 
@@ -40,5 +41,9 @@ export const CHARACTER_OPTIONS = {
     type: 'boolean', default: true, flag: false,
     doc: 'skin and deform on the CPU into positions/normals; false when a GPU view (src/three/gpu) deforms in its vertex shader',
   } as BooleanSpec,
+  kernel: {
+    type: 'enum', default: 'wasm', values: KERNEL_CHOICES, flag: false,
+    doc: "CPU kernels of skinning and the lattices: 'wasm' (WebAssembly SIMD, float32, where available; else JS) or 'js' (float64); docs/wasm.md",
+  } as EnumSpec<KernelChoice>,
   timeScale: { type: 'number', default: 1, min: 0, minOpen: true, unit: '', flag: false, label: 'slow motion', ui: { min: 0.05, max: 1, step: 0.05 }, doc: 'slow motion below 1' } as NumberSpec,
 } as const;
