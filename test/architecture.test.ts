@@ -53,9 +53,12 @@ describe('architecture', () => {
     expect(importCycles(root)).toEqual([]);
   });
 
-  it('the cycle check fails on a planted cycle', () => {
-    const bad = importCycles(root, { overlay: { 'bench/suite.ts': "import './harness.ts';\nexport const x = 1;\n" } });
+  it('the cycle check fails on a planted cycle, and not on a type-only one', () => {
+    const bad = importCycles(root, { overlay: { 'bench/suite.ts': "import { BENCH_DEFAULTS } from './harness.ts';\nexport const x = BENCH_DEFAULTS;\n" } });
     expect(bad.some((c) => c.includes('bench/harness.ts') && c.includes('bench/suite.ts'))).toBe(true);
+    for (const typeOnly of ["import type { BenchOptions } from './harness.ts';\n", "import { type BenchOptions } from './harness.ts';\n", "export type { BenchOptions } from './harness.ts';\n"]) {
+      expect(importCycles(root, { overlay: { 'bench/suite.ts': `${typeOnly}export const x = 1;\n` } }), typeOnly).toEqual([]);
+    }
   });
 
   it('src/core uses no DOM or Node global directly', () => {

@@ -57,6 +57,31 @@ export function layerOf(rel: string): Layer {
   return 'other';
 }
 
+/**
+ * Specifiers of the imports that exist at run time: not `import type`,
+ * `export type ... from`, nor an import whose every named binding is
+ * `type X` (TypeScript and esbuild erase those).
+ */
+export function valueImportsOf(text: string): string[] {
+  const sf = ts.createSourceFile('x.ts', text, ts.ScriptTarget.ES2022, true);
+  const out: string[] = [];
+  const visit = (n: ts.Node): void => {
+    if (ts.isImportDeclaration(n) && ts.isStringLiteral(n.moduleSpecifier)) {
+      const c = n.importClause;
+      const typeOnly = c !== undefined && (c.isTypeOnly || (!c.name && c.namedBindings !== undefined && ts.isNamedImports(c.namedBindings) && c.namedBindings.elements.length > 0 && c.namedBindings.elements.every((e) => e.isTypeOnly)));
+      if (!typeOnly) out.push(n.moduleSpecifier.text);
+    } else if (ts.isExportDeclaration(n) && n.moduleSpecifier && ts.isStringLiteral(n.moduleSpecifier)) {
+      const typeOnly = n.isTypeOnly || (n.exportClause !== undefined && ts.isNamedExports(n.exportClause) && n.exportClause.elements.length > 0 && n.exportClause.elements.every((e) => e.isTypeOnly));
+      if (!typeOnly) out.push(n.moduleSpecifier.text);
+    } else if (ts.isCallExpression(n) && n.expression.kind === ts.SyntaxKind.ImportKeyword && n.arguments.length > 0 && ts.isStringLiteral(n.arguments[0])) {
+      out.push(n.arguments[0].text);
+    }
+    ts.forEachChild(n, visit);
+  };
+  visit(sf);
+  return out;
+}
+
 /** Import specifiers of a source text, in order. */
 export function importsOf(text: string): string[] {
   return ts.preProcessFile(text, true, true).importedFiles.map((f) => f.fileName);
@@ -161,9 +186,11 @@ export function coreGlobals(root: string, opts: CheckOptions = {}): string[] {
 }
 
 /**
- * Import cycles among the project's files (src, app, cli, bench), type-only
- * imports included: each strongly connected component of two or more files,
- * as a sorted list of paths. A cycle means a helper lives in the wrong file.
+ * Import cycles at run time among the project's files (src, app, cli,
+ * bench): each strongly connected component of two or more files, as a
+ * sorted list of paths. Type-only imports are erased by the compiler and do
+ * not count (two classes that name each other's type are no cycle); a value
+ * cycle means a helper lives in the wrong file.
  */
 export function importCycles(root: string, opts: CheckOptions = {}): string[][] {
   const overlay = new Map(Object.entries(opts.overlay ?? {}).map(([k, v]) => [resolve(root, k), v]));
@@ -173,7 +200,7 @@ export function importCycles(root: string, opts: CheckOptions = {}): string[][] 
   const next = new Map<string, string[]>();
   for (const f of files) {
     const out: string[] = [];
-    for (const spec of importsOf(read(f))) {
+    for (const spec of valueImportsOf(read(f))) {
       const bare = spec.split('?')[0];
       if (!bare.startsWith('.')) continue;
       const base = resolve(dirname(f), bare);
