@@ -39,6 +39,6 @@ describe("Character option 'kernel'", () => {
     ch.setOptions({ kernel: 'wasm' });
     reachFrames(ch, 3);
     expect((ch as unknown as { skinning: { lastPath: string } }).skinning.lastPath).toBe('wasm');
-    expect(() => ch.setOptions({ kernel: 'gpu' as never })).toThrow(/options\.kernel.*'wasm' or 'js'/);
+    expect(() => ch.setOptions({ kernel: 'gpu' as never })).toThrow(/options\.kernel: expected one of 'wasm', 'js'/);
   });
 });
