@@ -3,7 +3,7 @@
  * the overlay, picking, file drop and the `window.elasticFFD` inspector, then
  * runs the frame loop. See docs/app.md.
  */
-import { BUILTIN_RIG, createBuiltinCharacter, Character } from 'elastic-ffd/core';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, initWasmKernels } from 'elastic-ffd/core';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
@@ -30,7 +30,12 @@ function describe(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
 
-function start(): void {
+async function start(): Promise<void> {
+  // The WebAssembly SIMD kernels: Chromium's main thread refuses to compile
+  // them synchronously, so the jobs would run the JS kernels until this has
+  // resolved. Where WebAssembly SIMD is missing it resolves to null and the
+  // JS kernels run (src/core/wasm/runtime.ts).
+  await initWasmKernels().catch(() => null);
   let stage;
   try {
     stage = createStage(container, params.antialias);
@@ -184,4 +189,4 @@ function start(): void {
   });
 }
 
-start();
+void start();
