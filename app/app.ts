@@ -34,12 +34,8 @@
  * and says why through `onNotice`.
  */
 import * as THREE from 'three';
-import { Character, chooseLimb, limbRole, twoHandGrip, type LimbRole } from '../src/core/character/index.ts';
-import { CharacterMesh } from '../src/three/character-mesh.ts';
-import { GPUCharacterMesh } from '../src/three/gpu/gpu-character-mesh.ts';
-import { LatticeHelper } from '../src/three/lattice-helper.ts';
-import { BoneHelper } from '../src/three/skeleton-helper.ts';
-import { TargetHelper } from '../src/three/target-helper.ts';
+import { Character, chooseLimb, limbRole, twoHandGrip, type LimbRole, type RigDesc } from 'elastic-ffd/core';
+import { CharacterMesh, GPUCharacterMesh, LatticeHelper, BoneHelper, TargetHelper } from 'elastic-ffd/three';
 import { largeObject, placeObjects, type ArmReach } from './objects.ts';
 import { armReach, findArms } from './arms.ts';
 import { createSceneObject, disposeSceneObject, styleSceneObject, type SceneObject } from './scene-objects.ts';
@@ -47,7 +43,6 @@ import type { Stage } from './stage.ts';
 import { MAX_FRAME_DT } from './params.ts';
 import { Grabber } from './grab.ts';
 import type { RigEditor } from './editor.ts';
-import type { RigDesc } from '../src/core/rig/types.ts';
 import type { Overlay, OverlayStats } from './overlay.ts';
 
 export interface DisplayOptions {

@@ -7,7 +7,7 @@ import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
 import type { EditorState } from './editor.ts';
-import { wasmKernels } from '../src/core/wasm/runtime.ts';
+import { wasmKernels } from 'elastic-ffd/core';
 
 type V3 = [number, number, number];
 

@@ -1,13 +1,14 @@
 // Public entry of the engine-agnostic core (`elastic-ffd/core`).
 export * from './math/index.ts';
 export * from './errors.ts';
+export * from './options/index.ts';
 export * from './model.ts';
 export * from './anim/index.ts';
 export * from './rig/types.ts';
 export * from './bezier/index.ts';
 export * from './skeleton/index.ts';
 export * from './skinning/index.ts';
-export { initWasmKernels, wasmSimdSupported, KERNEL_CHOICES, type KernelChoice } from './wasm/runtime.ts';
+export { initWasmKernels, wasmKernels, wasmSimdSupported, KERNEL_CHOICES, type KernelChoice } from './wasm/runtime.ts';
 export * from './ik/index.ts';
 export * from './springs/index.ts';
 export * from './character/index.ts';
@@ -16,7 +17,7 @@ export { BoneLattice, type BoneLatticeSetup } from './deformer/bone-lattice.ts';
 export { selectVertices, type VertexSelection } from './deformer/selection.ts';
 export { LatticeInterpolator, bernsteinCollocationInverse } from './deformer/interpolate.ts';
 export { squashCoefficient, squashProfile, stretchPoint, MAX_SQUASH } from './deformer/stretch.ts';
-export { autoRig } from './rig/autorig.ts';
+export { autoRig, restJointPositions } from './rig/autorig.ts';
 export { parseRig } from './rig/rigfile.ts';
 export { formatRig } from './rig/rig-format.ts';
 export { checkRig, SEAM_GAP, type RigWarning, type RigWarningCode, type RigCheckInput, type CheckedLattice, type SeamProbe } from './rig/check.ts';

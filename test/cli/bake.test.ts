@@ -10,28 +10,17 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
 import { Document, NodeIO } from '@gltf-transform/core';
-import { main } from '../../cli/main.ts';
+import { captureCli } from '../helpers/cli.ts';
 import { createProgress } from '../../cli/progress.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { bakeToGLB } from '../../src/io/bake.ts';
+import { bakeToGLB } from '../../src/bake/bake.ts';
 
 interface ValidatorReport { issues: { numErrors: number; numWarnings: number } }
 const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { validateBytes(data: Uint8Array): Promise<ValidatorReport> };
 
 const repoRoot = join(import.meta.dirname, '..', '..');
 
-async function capture(argv: string[]): Promise<{ code: number; out: string; err: string; stderrWrites: number }> {
-  const out: string[] = [], err: string[] = [];
-  const log = vi.spyOn(console, 'log').mockImplementation((...a) => { out.push(a.join(' ')); });
-  const error = vi.spyOn(console, 'error').mockImplementation((...a) => { err.push(a.join(' ')); });
-  const write = vi.spyOn(process.stderr, 'write');
-  try {
-    const code = await main(argv);
-    return { code, out: out.join('\n'), err: err.join('\n'), stderrWrites: write.mock.calls.length };
-  } finally {
-    log.mockRestore(); error.mockRestore(); write.mockRestore();
-  }
-}
+const capture = (argv: string[]) => captureCli(argv);
 
 let base: string; // secret.bin lives here, outside the model folder
 let dir: string; // inputs and outputs
@@ -115,10 +104,10 @@ describe('elastic-ffd bake: bad input leaves no file', () => {
     ['an output that is not .glb/.gltf', () => ['bake', ...REACH, '-o', join(dir, 'out.obj')], /expected a \.glb or \.gltf/],
     ['a non-finite --reach (NaN)', () => ['bake', '--reach', 'NaN,1,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
     ['a non-finite --reach (Infinity)', () => ['bake', '--reach', '1,Infinity,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
-    ['a negative --hold', () => ['bake', ...REACH, '--hold=-1', '-o', join(dir, 'out.glb')], /--hold: expected a duration >= 0/],
-    ['a negative --duration', () => ['bake', ...REACH, '--duration=-2', '-o', join(dir, 'out.glb')], /--duration: expected a duration >= 0/],
+    ['a negative --hold', () => ['bake', ...REACH, '--hold=-1', '-o', join(dir, 'out.glb')], /--hold: expected a finite number >= 0 \(s\), got/],
+    ['a negative --duration', () => ['bake', ...REACH, '--duration=-2', '-o', join(dir, 'out.glb')], /--duration: expected a finite number >= 0 \(s\), got/],
     // without '=': the dispatcher joins a flag and a negative number
-    ['a negative --duration written as two words', () => ['bake', ...REACH, '--duration', '-2', '-o', join(dir, 'out.glb')], /--duration: expected a duration >= 0/],
+    ['a negative --duration written as two words', () => ['bake', ...REACH, '--duration', '-2', '-o', join(dir, 'out.glb')], /--duration: expected a finite number >= 0 \(s\), got/],
     ['not a glTF', () => ['bake', join(dir, 'not-gltf.glb'), ...REACH, '-o', join(dir, 'out.glb')], /not a glTF file/],
     ['a truncated file', () => ['bake', join(dir, 'truncated.glb'), ...REACH, '-o', join(dir, 'out.glb')], /truncated GLB/],
     ['a buffer URI outside the folder', () => ['bake', join(dir, 'escape.gltf'), ...REACH, '-o', join(dir, 'out.glb')], /refused URI '\.\.\/secret\.bin'.*outside the file's folder/],
