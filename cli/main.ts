@@ -3,7 +3,8 @@
  * sub-command lives in cli/commands/<name>.ts and exports
  * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
  */
-import { ElasticFFDError } from '../src/core/errors.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
+import { asFlagError } from './options.ts';
 import { messageNamingFile } from './character-source.ts';
 
 const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {
@@ -55,7 +56,9 @@ export async function main(argv: string[]): Promise<number> {
   }
   try {
     return await mod.run(rest);
-  } catch (err) {
+  } catch (thrown) {
+    // the library names its fields (scenario.target); the user typed flags (--reach)
+    const err = asFlagError(thrown);
     if (err instanceof ElasticFFDError || (err instanceof Error && (err as NodeJS.ErrnoException).code)) {
       console.error(`elastic-ffd ${name}: ${messageNamingFile(err.message, rest)}`);
       return 1;

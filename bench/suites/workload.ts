@@ -13,11 +13,8 @@
  *   lattice deforms ~100k vertices. Reaching. Goal: <= 20 ms per update.
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
-import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { Character } from '../../src/core/character/index.ts';
-import type { CharacterModel } from '../../src/core/model.ts';
-import { SkinningJob } from '../../src/core/skinning/index.ts';
-import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, SkinningJob } from 'elastic-ffd/core';
+import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 type Kernel = 'wasm' | 'js';
 

@@ -1,7 +1,7 @@
 /**
  * `elastic-ffd bake [model.glb | --builtin] --reach x,y,z -o out.glb`: runs
  * the reach / hold / release / settle scenario and writes a glTF that plays
- * it back in any viewer (bone animation + morph targets, src/io/bake.ts).
+ * it back in any viewer (bone animation + morph targets, src/bake/bake.ts).
  *
  * Everything that can be wrong with the command line is checked before the
  * model is read, and the file is written once, at the end, through
@@ -11,39 +11,32 @@ import { extname } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
-import { validateScenario } from '../../src/core/character/scenario.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.ts';
+import { validateScenario, ElasticFFDError } from 'elastic-ffd/core';
+import { bakeScenario, type BakeOptions, type BakeStage } from 'elastic-ffd/bake';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
-import { SCENARIO_MAX_FRAMES } from '../../src/core/character/scenario.ts';
-import { GLTF_LIMITS } from '../../src/io/gltf-check.ts';
-import { maxVerticesFromFlags, parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { GLTF_LIMITS } from 'elastic-ffd/io';
+import { BAKE_FLAG_GROUP, CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
+import { characterFromFlags, maxVerticesFromFlags, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
 Runs the reach / hold / release / settle scenario (as 'simulate' does) and
 writes a glTF that plays it back in any viewer: bone animation (translation,
-rotation, scale per joint, a key per frame) and the lattice deformation as
-morph targets with animated weights. The rest pose of the mesh is the model's
-bind pose; materials, textures, UVs and vertex colours are kept.
+rotation, scale per joint, a key per frame at --fps) and the lattice
+deformation as morph targets with animated weights. The rest pose of the mesh
+is the model's bind pose; materials, textures, UVs and vertex colours are kept.
 
 options:
   -o, --output file    the .glb (binary) or .gltf (one JSON file, data embedded) to write (required)
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
-  --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: chosen by the target: an arm, a leg near the floor, the neck at face height)
-  --hold s             seconds the target is held (default 1.5)
-  --duration s         seconds in all (default 4)
-  --fps n              frames per second, one animation key per frame (default 60)
-  --integrator name    verlet (the paper's) or exact
-  --max-frames n       most frames, duration x fps (default ${SCENARIO_MAX_FRAMES})
+${helpLines(SCENARIO_FLAG_GROUP)}
+${helpLines(CHARACTER_FLAGS)}
   --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --carry path.json    grab and carry along timed points (see 'simulate --help')
-  --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
-  --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
+${helpLines(BAKE_FLAG_GROUP)}
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
   --json               print the summary as JSON`;
 
@@ -57,8 +50,7 @@ export async function run(args: string[]): Promise<number> {
     options: {
       ...SCENARIO_FLAGS,
       output: { type: 'string', short: 'o' },
-      tolerance: { type: 'string' },
-      'max-targets': { type: 'string' },
+      ...parseArgsOptions(BAKE_FLAG_GROUP),
       'no-normals': { type: 'boolean' },
       json: { type: 'boolean' },
     },
@@ -72,12 +64,8 @@ export async function run(args: string[]): Promise<number> {
   const scenario = scenarioFromFlags(values);
   const maxVertices = maxVerticesFromFlags(values);
   validateScenario(scenario);
-  const tolerance = parseNumber(values.tolerance, '--tolerance', BAKE_DEFAULTS.tolerance);
-  if (!(tolerance > 0)) throw new ElasticFFDError('--tolerance', `expected a fraction of the model height > 0, got ${tolerance}`);
-  const maxTargets = parseNumber(values['max-targets'], '--max-targets', BAKE_DEFAULTS.maxMorphTargets);
-  if (!Number.isInteger(maxTargets) || maxTargets < 0 || maxTargets > 256) throw new ElasticFFDError('--max-targets', `expected an integer 0..256, got ${values['max-targets']}`);
-  const integrator = values.integrator;
-  if (integrator !== undefined && integrator !== 'verlet' && integrator !== 'exact') throw new ElasticFFDError('--integrator', `expected verlet or exact, got '${integrator}'`);
+  const character = characterFromFlags(values);
+  const bake = readFlags(BAKE_FLAG_GROUP, values) as Partial<BakeOptions>;
 
   // ---- the character
   const file = values.builtin ? null : (positionals[0] ?? null);
@@ -91,8 +79,7 @@ export async function run(args: string[]): Promise<number> {
   let result: ReturnType<typeof bakeScenario>;
   try {
     result = bakeScenario({ ...src, document }, scenario, {
-      character: integrator ? { integrator } : {},
-      tolerance, maxMorphTargets: maxTargets, normals: !values['no-normals'],
+      character, ...bake, normals: !values['no-normals'],
       onProgress: (stage, done, total) => progress.update(STAGE_LABEL[stage], done, total),
     });
     progress.update('writing', 0, 1);

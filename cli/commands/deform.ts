@@ -8,10 +8,8 @@
  * on any error there is no output file.
  */
 import { parseArgs } from 'node:util';
-import { FFDJob } from '../../src/core/bezier/job.ts';
-import { parseLattice } from '../../src/core/bezier/lattice-file.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import { parseJsonInput, readTextInput } from '../../src/io/input.ts';
+import { FFDJob, parseLattice, ElasticFFDError } from 'elastic-ffd/core';
+import { parseJsonInput, readTextInput } from 'elastic-ffd/io';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { formatOf, parsePointSet } from '../formats/pointset.ts';
 

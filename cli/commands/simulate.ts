@@ -1,13 +1,11 @@
 import { parseArgs } from 'node:util';
-import { Character } from '../../src/core/character/index.ts';
 import { readFileSync } from 'node:fs';
-import { runScenario, SCENARIO_DEFAULTS, SCENARIO_MAX_FRAMES, validateCarryPath, validateScenario, type CarryPoint, type ScenarioFrame, type ScenarioOptions } from '../../src/core/character/scenario.ts';
-import { fsReason, parseJsonInput } from '../../src/io/input.ts';
-import { ElasticFFDError } from '../../src/core/errors.ts';
+import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioFrame, type ScenarioOptions, ElasticFFDError } from 'elastic-ffd/core';
+import { fsReason, parseJsonInput, GLTF_LIMITS } from 'elastic-ffd/io';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFilesAtomic } from '../formats/atomic.ts';
-import { GLTF_LIMITS } from '../../src/io/gltf-check.ts';
 import { lineChartSVG } from '../svg-plot.ts';
+import { CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
 
@@ -17,13 +15,8 @@ held for --hold seconds, then released; the run lasts --duration seconds.
 options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description for a glTF model (default: auto-rig)
-  --reach x,y,z        target, world space (model units)
-  --limb name          limb to reach with (default: chosen by the target: an arm, a leg near the floor, the neck at face height)
-  --hold s             seconds the target is held (default ${SCENARIO_DEFAULTS.hold})
-  --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
-  --fps n              frames per second (default ${SCENARIO_DEFAULTS.fps})
-  --integrator name    verlet (the paper's) or exact
-  --max-frames n       most frames, duration x fps (default ${SCENARIO_MAX_FRAMES})
+${helpLines(SCENARIO_FLAG_GROUP)}
+${helpLines(CHARACTER_FLAGS)}
   --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --carry path.json    grab and carry: once the hand has the target, carry it along
                        timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
@@ -31,34 +24,12 @@ options:
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
 
-export function parseVector(text: string | undefined, flag: string): [number, number, number] {
-  if (text === undefined) throw new ElasticFFDError(flag, 'is required (three numbers x,y,z)');
-  const parts = text.split(',').map((s) => s.trim());
-  const v = parts.map(Number);
-  if (parts.length !== 3 || parts.some((p) => p === '') || v.some((x) => !Number.isFinite(x))) {
-    throw new ElasticFFDError(flag, `expected three finite numbers x,y,z, got '${text}'`);
-  }
-  return [v[0], v[1], v[2]];
-}
-
-export function parseNumber(text: string | undefined, flag: string, fallback: number): number {
-  if (text === undefined) return fallback;
-  const v = Number(text);
-  if (text.trim() === '' || !Number.isFinite(v)) throw new ElasticFFDError(flag, `expected a number, got '${text}'`);
-  return v;
-}
-
+/** The flags of a scenario command: the scenario's and the Character's (from the options schema), and the character source. */
 export const SCENARIO_FLAGS = {
   builtin: { type: 'boolean' },
   rig: { type: 'string' },
-  reach: { type: 'string' },
-  limb: { type: 'string' },
-  hold: { type: 'string' },
-  duration: { type: 'string' },
-  fps: { type: 'string' },
-  integrator: { type: 'string' },
+  ...parseArgsOptions(SCENARIO_FLAG_GROUP, CHARACTER_FLAGS),
   'max-vertices': { type: 'string' },
-  'max-frames': { type: 'string' },
   carry: { type: 'string' },
 } as const;
 
@@ -75,14 +46,15 @@ export function readCarryPath(file: string): CarryPoint[] {
 
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
   return {
-    target: parseVector(values.reach as string | undefined, '--reach'),
-    limb: (values.limb as string | undefined) ?? null,
-    hold: parseNumber(values.hold as string | undefined, '--hold', SCENARIO_DEFAULTS.hold),
-    duration: parseNumber(values.duration as string | undefined, '--duration', SCENARIO_DEFAULTS.duration),
-    fps: parseNumber(values.fps as string | undefined, '--fps', SCENARIO_DEFAULTS.fps),
-    maxFrames: parseNumber(values['max-frames'] as string | undefined, '--max-frames', SCENARIO_MAX_FRAMES),
+    ...SCENARIO_DEFAULTS,
+    ...readFlags(SCENARIO_FLAG_GROUP, values),
     ...(typeof values.carry === 'string' ? { path: readCarryPath(values.carry) } : {}),
-  };
+  } as ScenarioOptions;
+}
+
+/** The Character options the command line gives (absent flags: the rig's or the library's defaults). */
+export function characterFromFlags(values: Record<string, string | boolean | undefined>): Partial<CharacterOptions> {
+  return readFlags(CHARACTER_FLAGS, values) as Partial<CharacterOptions>;
 }
 
 export async function run(args: string[]): Promise<number> {
@@ -93,9 +65,10 @@ export async function run(args: string[]): Promise<number> {
   if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario); // the work cap and the ranges, before the model is read
+  const options = characterFromFlags(values);
   const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null, maxVerticesFromFlags(values));
-  const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
+  const character = new Character(src.model, src.rig, options, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);
@@ -138,10 +111,11 @@ export async function run(args: string[]): Promise<number> {
 
 /** --max-vertices: the glTF vertex cap (src/io/gltf-check.ts), or undefined for the default. */
 export function maxVerticesFromFlags(values: Record<string, string | boolean | undefined>): number | undefined {
-  const v = values['max-vertices'] as string | undefined;
+  const v = values['max-vertices'];
   if (v === undefined) return undefined;
-  const n = parseNumber(v, '--max-vertices', GLTF_LIMITS.maxVertices);
-  if (!Number.isInteger(n) || n < 1) throw new ElasticFFDError('--max-vertices', `expected an integer >= 1, got '${v}'`);
+  const t = String(v).trim();
+  const n = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) ? Number(t) : NaN;
+  if (!Number.isSafeInteger(n) || n < 1) throw new ElasticFFDError('--max-vertices', `expected an integer >= 1, got '${v}'`);
   return n;
 }
 

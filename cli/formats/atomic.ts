@@ -6,8 +6,8 @@
  */
 import { open, rename, unlink } from 'node:fs/promises';
 import { basename, dirname, join } from 'node:path';
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import { fsReason } from '../../src/io/input.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
+import { fsReason } from 'elastic-ffd/io';
 
 let counter = 0;
 

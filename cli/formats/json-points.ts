@@ -1,7 +1,7 @@
 /** A point set as a JSON array of [x, y, z] (see pointset.ts). */
-import { ElasticFFDError } from '../../src/core/errors.ts';
-import { parseJsonInput } from '../../src/io/input.ts';
-import { formatNumber, type PointSet } from './pointset.ts';
+import { ElasticFFDError } from 'elastic-ffd/core';
+import { parseJsonInput } from 'elastic-ffd/io';
+import { formatNumber, type PointSet } from './text.ts';
 
 export function parseJsonPoints(text: string, file: string): PointSet {
   const bom = text.charCodeAt(0) === 0xfeff;

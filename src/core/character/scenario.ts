@@ -8,6 +8,8 @@
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
 import type { Character } from './character.ts';
+import { SCENARIO_OPTIONS } from '../options/scenario.ts';
+import { checkOptions, defaultsOf, type SameKeys } from '../options/schema.ts';
 import { chooseLimb } from './reaching.ts';
 
 export interface ScenarioOptions {
@@ -28,7 +30,7 @@ export interface ScenarioOptions {
   duration: number;
   /** Frames per second of the run (the springs sub-step at their own fixed step). */
   fps: number;
-  /** Most frames (round(duration x fps)) a run may ask for; the CLI's --max-frames (default SCENARIO_MAX_FRAMES). */
+  /** Most frames (round(duration x fps)) a run may ask for; the CLI's --max-frames (absent: SCENARIO_MAX_FRAMES, the schema's default). */
   maxFrames?: number;
 }
 
@@ -38,7 +40,7 @@ export interface ScenarioOptions {
  * grow with it; a mistyped --duration or --fps is refused at once instead of
  * running for hours.
  */
-export const SCENARIO_MAX_FRAMES = 36_000;
+export const SCENARIO_MAX_FRAMES: number = SCENARIO_OPTIONS.maxFrames.default;
 
 /** Largest |coordinate| of a target, model units (as glTF data: squared distances stay finite in float32). */
 export const SCENARIO_MAX_COORDINATE = 1e9;
@@ -50,7 +52,12 @@ export interface CarryPoint {
 /** Most points a carry path may have. */
 export const MAX_CARRY_POINTS = 10_000;
 
-export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+true satisfies SameKeys<typeof SCENARIO_OPTIONS, Omit<ScenarioOptions, 'path'>>;
+/** From the options schema (src/core/options/scenario.ts); the target has no default. */
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = (() => {
+  const { target: _none, ...rest } = defaultsOf<Omit<ScenarioOptions, 'path'>>(SCENARIO_OPTIONS);
+  return Object.freeze(rest);
+})();
 
 export interface ScenarioFrame {
   time: number;
@@ -85,21 +92,18 @@ export interface ScenarioSummary {
   frames: number;
 }
 
+/** Throws ElasticFFDError naming `scenario.<field>` (the CLI maps fields to its flags: cli/options.ts). */
 export function validateScenario(o: ScenarioOptions): void {
-  if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
-    throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
-  }
-  if (o.target.some((v) => Math.abs(v) > SCENARIO_MAX_COORDINATE)) {
-    throw new ElasticFFDError('--reach', `expected coordinates within ±${SCENARIO_MAX_COORDINATE} (model units), got ${o.target.join(',')}`);
-  }
-  if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
-  if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
-  if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  // the carry path is checked by its own function below (a list, not a table option); maxFrames may be left out (the default cap)
   const max = o.maxFrames ?? SCENARIO_MAX_FRAMES;
-  if (!(max >= 1) || !Number.isInteger(max)) throw new ElasticFFDError('--max-frames', `expected an integer >= 1, got ${max}`);
+  checkOptions<Omit<ScenarioOptions, 'path'>>('scenario', SCENARIO_OPTIONS, { ...o, maxFrames: max }, {});
+  if (o.target.some((v) => Math.abs(v) > SCENARIO_MAX_COORDINATE)) {
+    throw new ElasticFFDError('scenario.target', `expected coordinates within ±${SCENARIO_MAX_COORDINATE} (model units), got ${o.target.join(',')}`);
+  }
+  // the work cap, after the ranges: refused at once instead of running for hours
   const frames = Math.round(o.duration * o.fps);
   if (frames > max) {
-    throw new ElasticFFDError('--duration', `${o.duration} s at ${o.fps} fps is ${frames} frames, more than the limit of ${max} (shorten --duration, lower --fps, or raise the limit with --max-frames)`);
+    throw new ElasticFFDError('scenario.duration', `${o.duration} s at ${o.fps} fps is ${frames} frames, more than the limit of ${max} (shorten --duration, lower --fps, or raise the limit with --max-frames)`);
   }
   if (o.path !== undefined) validateCarryPath(o.path, 'scenario.path');
 }
@@ -146,7 +150,7 @@ export function runScenario(
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
   const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
-  if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
+  if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
   const n = Math.round(options.duration * options.fps);

@@ -12,7 +12,10 @@
  *
  * Pure data checking: no file access (src/io reads the files and vertex lists).
  */
-import { ElasticFFDError } from '../errors.ts';
+import { MAX_DEGREE } from '../bezier/bernstein.ts';
+import { ElasticFFDError, describeValue, finite } from '../errors.ts';
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { checkOption } from '../options/schema.ts';
 import { LATTICE_RIG_DEFAULTS } from './types.ts';
 import type {
   Degree3, DynamicsRigDesc, JointLimitDesc, LatticeRigDesc, LimbRigDesc, RigDesc, SelectionDesc,
@@ -29,27 +32,19 @@ export interface ParseRigOptions {
   vertexCount?: number;
 }
 
-export const MAX_LATTICE_DEGREE = 8;
-
 /**
- * Ranges of the rig file's numbers: each bound keeps the simulation's
+ * Ranges of the rig file's own numbers: each bound keeps the simulation's
  * arithmetic far from overflow and is far beyond any useful setting
- * (docs/rig-format.md and docs/gltf.md, "What is checked").
- * - frequency: springs at more than 100 Hz cannot be seen at display rates
- *   (and Verlet at the default 1/240 s step is stable only below 76 Hz;
- *   the character checks that for the chosen integrator);
- * - dampingRatio: 100 is a hundred times critical, a spring that no longer
- *   moves; the damping c = 2·ζ·2πf must stay finite;
+ * (docs/rig-format.md and docs/gltf.md, "What is checked"). The dynamics
+ * (frequency <= 100 Hz, dampingRatio <= 100, maxStretch <= 100) are the
+ * Character's options and are capped in their schema table
+ * (src/core/options/springs.ts, character.ts: `cap`).
  * - padding: the lattice box grows by padding x bone length on each side;
  *   10 bone lengths already holds the whole character;
- * - maxStretch: a segment 100 times its rest length;
  * - vectors (effectorOffset, axes): model units within ±1e9, as glTF data.
  */
 export const RIG_RANGES = Object.freeze({
-  frequency: [0, 100] as const,
-  dampingRatio: [0, 100] as const,
   padding: [0, 10] as const,
-  maxStretch: [1, 100] as const,
   vector: 1e9,
 });
 
@@ -120,14 +115,7 @@ function editDistance(a: string, b: string): number {
 
 type Obj = Record<string, unknown>;
 
-function describe(v: unknown): string {
-  if (v === undefined) return 'nothing';
-  if (v === null) return 'null';
-  if (Array.isArray(v)) return 'an array';
-  if (typeof v === 'string') return `the string ${JSON.stringify(v.length > 40 ? `${v.slice(0, 40)}...` : v)}`;
-  if (typeof v === 'object') return 'an object';
-  return `${typeof v} ${String(v)}`;
-}
+const describe = describeValue;
 
 function object(v: unknown, where: string, what: string): Obj {
   if (typeof v !== 'object' || v === null || Array.isArray(v)) throw new ElasticFFDError(where, `expected ${what} (a JSON object), got ${describe(v)}`);
@@ -152,14 +140,9 @@ function string(v: unknown, where: string, what: string): string {
   return v;
 }
 
-function finite(v: unknown, where: string, what: string): number {
-  if (typeof v !== 'number' || !Number.isFinite(v)) throw new ElasticFFDError(where, `expected ${what} (a finite number), got ${describe(v)}`);
-  return v;
-}
-
 /** A finite number in [lo, hi] (the bound named in the message). */
 function ranged(v: unknown, where: string, what: string, lo: number, hi: number, loOpen = false): number {
-  const x = finite(v, where, what);
+  const x = finite(where, v, what);
   if (loOpen ? !(x > lo) : !(x >= lo)) throw new ElasticFFDError(where, `expected ${what} ${loOpen ? '>' : '>='} ${lo}, got ${x}`);
   if (!(x <= hi)) throw new ElasticFFDError(where, `expected ${what} <= ${hi}, got ${x}`);
   return x;
@@ -305,11 +288,11 @@ function defaultLattice(bone: string): LatticeRigDesc {
 }
 
 function degree(v: unknown, where: string): Degree3 {
-  const a = array(v, where, `a Bézier degree per axis [along, across, across], integers 1..${MAX_LATTICE_DEGREE}`);
+  const a = array(v, where, `a Bézier degree per axis [along, across, across], integers 1..${MAX_DEGREE}`);
   if (a.length !== 3) throw new ElasticFFDError(where, `expected 3 degrees [along, across, across], got ${a.length}`);
   return a.map((x, k) => {
-    if (typeof x !== 'number' || !Number.isInteger(x) || x < 1 || x > MAX_LATTICE_DEGREE) {
-      throw new ElasticFFDError(`${where}[${k}]`, `expected an integer degree 1..${MAX_LATTICE_DEGREE}, got ${describe(x)}`);
+    if (typeof x !== 'number' || !Number.isInteger(x) || x < 1 || x > MAX_DEGREE) {
+      throw new ElasticFFDError(`${where}[${k}]`, `expected an integer degree 1..${MAX_DEGREE}, got ${describe(x)}`);
     }
     return x;
   }) as Degree3;
@@ -323,7 +306,7 @@ function selection(v: unknown, where: string, vertexCount: number | undefined): 
     const def = LATTICE_RIG_DEFAULTS.selection;
     let threshold = def.mode === 'weights' ? def.threshold : 0.5;
     if (o.threshold !== undefined) {
-      threshold = finite(o.threshold, `${where}.threshold`, 'a weight threshold in [0, 1]');
+      threshold = finite(`${where}.threshold`, o.threshold, 'a weight threshold in [0, 1]');
       if (threshold < 0 || threshold > 1) throw new ElasticFFDError(`${where}.threshold`, `expected a weight threshold in [0, 1], got ${threshold}`);
     }
     let includeDescendants = def.mode === 'weights' ? def.includeDescendants : false;
@@ -362,20 +345,20 @@ function jointLimit(v: unknown, where: string): JointLimitDesc {
   if (o.kind === 'hinge') {
     onlyKeys(o, ['kind', 'axis', 'min', 'max'], where);
     const axis = vec3(o.axis, `${where}.axis`, 'the hinge axis in the joint\'s rest local frame', true);
-    const min = finite(o.min, `${where}.min`, 'the smallest angle, radians');
-    const max = finite(o.max, `${where}.max`, 'the largest angle, radians');
+    const min = finite(`${where}.min`, o.min, 'the smallest angle, radians');
+    const max = finite(`${where}.max`, o.max, 'the largest angle, radians');
     if (min > max) throw new ElasticFFDError(`${where}.min`, `expected min <= max, got min ${min} > max ${max}`);
     if (min < -2 * Math.PI || max > 2 * Math.PI) throw new ElasticFFDError(where, `expected angles in radians within [-2π, 2π], got [${min}, ${max}]`);
     return { kind: 'hinge', axis, min, max };
   }
   if (o.kind === 'cone') {
     onlyKeys(o, ['kind', 'axis', 'maxAngle', 'maxTwist'], where);
-    const maxAngle = finite(o.maxAngle, `${where}.maxAngle`, 'the cone half-angle, radians');
+    const maxAngle = finite(`${where}.maxAngle`, o.maxAngle, 'the cone half-angle, radians');
     if (maxAngle < 0 || maxAngle > Math.PI) throw new ElasticFFDError(`${where}.maxAngle`, `expected an angle in [0, π] radians, got ${maxAngle}`);
     const limit: JointLimitDesc = { kind: 'cone', maxAngle };
     if (o.axis !== undefined) limit.axis = vec3(o.axis, `${where}.axis`, 'the cone axis in the joint\'s rest local frame', true);
     if (o.maxTwist !== undefined) {
-      const t = finite(o.maxTwist, `${where}.maxTwist`, 'the largest twist, radians');
+      const t = finite(`${where}.maxTwist`, o.maxTwist, 'the largest twist, radians');
       if (t < 0 || t > Math.PI) throw new ElasticFFDError(`${where}.maxTwist`, `expected an angle in [0, π] radians, got ${t}`);
       limit.maxTwist = t;
     }
@@ -384,27 +367,17 @@ function jointLimit(v: unknown, where: string): JointLimitDesc {
   throw new ElasticFFDError(`${where}.kind`, `expected "hinge" or "cone", got ${describe(o.kind)}`);
 }
 
+/** The rig file's dynamics: a subset of the Character's options, checked by the same schema (src/core/options/character.ts). */
+const DYNAMICS_KEYS = ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'] as const satisfies readonly (keyof DynamicsRigDesc)[];
+
 function dynamics(v: unknown, where: string): DynamicsRigDesc {
   const o = object(v, where, 'the dynamics of the elastic lattices');
-  onlyKeys(o, ['frequency', 'dampingRatio', 'integrator', 'maxStretch', 'volumeExponent'], where);
-  const d: DynamicsRigDesc = {};
-  if (o.frequency !== undefined) {
-    d.frequency = ranged(o.frequency, `${where}.frequency`, 'a spring frequency in Hz', RIG_RANGES.frequency[0], RIG_RANGES.frequency[1], true);
+  onlyKeys(o, DYNAMICS_KEYS, where);
+  const d: Record<string, unknown> = {};
+  for (const k of DYNAMICS_KEYS) {
+    if (o[k] === undefined) continue;
+    checkOption(`${where}.${k}`, CHARACTER_OPTIONS[k], o[k]);
+    d[k] = o[k];
   }
-  if (o.dampingRatio !== undefined) {
-    d.dampingRatio = ranged(o.dampingRatio, `${where}.dampingRatio`, 'a damping ratio (1 = critical)', ...RIG_RANGES.dampingRatio);
-  }
-  if (o.integrator !== undefined) {
-    if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError(`${where}.integrator`, `expected "verlet" or "exact", got ${describe(o.integrator)}`);
-    d.integrator = o.integrator;
-  }
-  if (o.maxStretch !== undefined) {
-    d.maxStretch = ranged(o.maxStretch, `${where}.maxStretch`, 'the largest stretch ratio', ...RIG_RANGES.maxStretch);
-  }
-  if (o.volumeExponent !== undefined) {
-    const e = finite(o.volumeExponent, `${where}.volumeExponent`, 'a volume exponent');
-    if (e < -1 || e > 0) throw new ElasticFFDError(`${where}.volumeExponent`, `expected an exponent in [-1, 0] (-0.5 keeps the volume, 0 turns it off), got ${e}`);
-    d.volumeExponent = e;
-  }
-  return d;
+  return d as DynamicsRigDesc;
 }
