@@ -42,9 +42,9 @@ export async function loadCharacterSource(file: string | null, rigFile: string |
  * The core names a loaded model by its name (the file's base name, e.g.
  * `robot: skeleton bone 3 ...`); on the command line the message should name
  * the file the user gave. Returns the message with the model name replaced
- * by the path of the .glb/.gltf argument it came from, and a rig error when
- * no --rig was given by the model file (the rig was auto-rigged from it);
- * unchanged otherwise.
+ * by the path of the .glb/.gltf argument it came from, and a rig error (`rig: ...`)
+ * by the --rig file, or when no --rig was given by the model file (the rig
+ * was auto-rigged from it); unchanged otherwise.
  */
 export function messageNamingFile(message: string, args: readonly string[]): string {
   // no --rig file: a rig error is about the rig auto-rigged from the model file
@@ -52,6 +52,10 @@ export function messageNamingFile(message: string, args: readonly string[]): str
   if (model && !args.some((a) => a === '--rig' || a.startsWith('--rig=')) && message.startsWith('rig: ')) {
     return `${model}: the auto-rigged rig: ${message.slice(5)}`;
   }
+  // a --rig file: a rig error the core found (e.g. its dynamics with the step) is about that file
+  const r = args.findIndex((a) => a === '--rig' || a.startsWith('--rig='));
+  const rigFile = r < 0 ? undefined : args[r] === '--rig' ? args[r + 1] : args[r].slice(6);
+  if (rigFile && message.startsWith('rig: ')) return `${rigFile}: ${message.slice(5)}`;
   for (const a of args) {
     if (a.startsWith('-') || !/\.(glb|gltf)$/i.test(a)) continue;
     const name = basename(a, extname(a));

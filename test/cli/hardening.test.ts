@@ -76,6 +76,15 @@ describe('work caps and outputs', () => {
     const r2 = await runCli(['simulate', '--builtin', '--reach', '0.5,1.4,0.3', '--duration', '1', '--fps', '60', '--max-frames', '30', '--json']);
     expect(r2.err).toMatch(/60 frames, more than the limit of 30/);
   });
+  it("a rig file's frequency that Verlet cannot step at the default step is blamed on the rig file, not on --fixed-step", async () => {
+    const rig = file('fast.json', JSON.stringify({ dynamics: { frequency: 100 } }));
+    const r = await runCli(['simulate', '--builtin', '--rig', rig, '--reach', '0.5,1.4,0.3']);
+    expect(r.code).toBe(1);
+    expect(r.err).toContain(`${rig}: dynamics.frequency: Verlet is unstable when 2π·frequency·fixedStep >= 2 (got 2.618 with frequency 100 Hz`);
+    // the user gave the step: then it is the step's fault
+    const r2 = await runCli(['simulate', '--builtin', '--rig', rig, '--reach', '0.5,1.4,0.3', '--fixed-step', '0.01']);
+    expect(r2.err).toMatch(/--fixed-step: Verlet is unstable/);
+  });
   it('simulate writes trace and plot together: a plot into a missing folder leaves no trace and no temporary file', async () => {
     const out = outDir();
     const r = await runCli(['simulate', '--builtin', '--reach', '0.5,1.4,0.3', '--duration', '0.2', '--fps', '30',

@@ -130,7 +130,17 @@ export class Character {
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
     this.rig = rig;
-    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options }, options);
+    const fromRig = dynamicsOf(rig);
+    try {
+      this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...fromRig, ...options }, options);
+    } catch (err) {
+      // Verlet's stability is a property of frequency and step together: when the rig file set the
+      // frequency and the caller gave neither, the rig's field is at fault, not the (default) step.
+      if (err instanceof ElasticFFDError && err.where === 'options.fixedStep' && 'frequency' in fromRig && !('frequency' in options) && !('fixedStep' in options)) {
+        throw new ElasticFFDError('rig: dynamics.frequency', err.message.slice(err.where.length + 2));
+      }
+      throw err;
+    }
     this.skeleton = new Skeleton(model.skeleton, `${model.name}: skeleton`);
     const sk = this.skeleton;
     const src = model.mesh;
