@@ -405,18 +405,58 @@ export class ElasticApp {
   frame(now: number): void {
     const realDt = this.lastNow < 0 ? 1 / 60 : Math.max(0, (now - this.lastNow) / 1000);
     this.lastNow = now;
-    this.frames++;
     this.frameMs += (Math.min(realDt, 1) * 1000 - this.frameMs) * 0.1;
+    this.simulateFrame(Math.min(realDt, MAX_FRAME_DT));
+    this.draw(now);
+  }
+
+  /**
+   * Runs `frames` frames at once as the frame loop would run them (the
+   * simulation advances unless paused; a pending single step is taken, one per
+   * frame), drawing none of them: the next drawn frame shows the result. A
+   * frame's step is `fixedDt`, else 1/60 s (there is no real frame time to
+   * pass). This is what `window.elasticFFD.advance` calls: the browser tests
+   * drive simulated time with it (and Playwright's clock, which stops the loop)
+   * instead of waiting for frames on the wall clock.
+   */
+  advance(frames: number): void {
+    for (let i = 0; i < frames; i++) this.simulateFrame(1 / 60);
+  }
+
+  /**
+   * The per-frame work that is not drawing: the simulation step, the chart's
+   * sample, the damped camera. `realDt` (s, capped) is the step when there is
+   * no fixed step and no single step.
+   */
+  private simulateFrame(realDt: number): void {
+    this.frames++;
     const c = this.character;
     const stepping = this.pendingSteps > 0;
     if (!this.paused || stepping) {
-      const dt = this.fixedDt ?? (stepping ? 1 / 60 : Math.min(realDt, MAX_FRAME_DT));
+      const dt = this.fixedDt ?? (stepping ? 1 / 60 : realDt);
       if (stepping) this.pendingSteps--;
       const t0 = performance.now();
       c.update(dt);
       const t1 = performance.now();
       this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
     }
+    // The chart takes a sample per frame, drawn or not.
+    const f = this.focusLimb;
+    const limb = c.limbs[f];
+    let dist = NaN;
+    if (limb && limb.target) {
+      const h = c.handPosition(this.tmp2, f);
+      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
+    }
+    this.overlay.maxStretch = c.options.maxStretch;
+    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
+    // The orbit controls are damped: the camera moves on a little each frame after a drag.
+    this.stage.controls.update();
+  }
+
+  /** The drawing part of one frame: views, helpers, overlay, render. `now` in ms. */
+  private draw(now: number): void {
+    const c = this.character;
     if (this.view instanceof GPUCharacterMesh) {
       try {
         this.view.update(); // a lattice rebuild (degree, selection) re-lays the textures here, and may be refused
@@ -430,16 +470,6 @@ export class ElasticApp {
     if (this.boneHelper.visible) this.boneHelper.update();
     if (this.targetHelper.object.visible) this.targetHelper.update();
     for (const o of this.objects) styleSceneObject(o, now / 1000);
-
-    const f = this.focusLimb;
-    const limb = c.limbs[f];
-    let dist = NaN;
-    if (limb && limb.target) {
-      const h = c.handPosition(this.tmp2, f);
-      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
-    }
-    this.overlay.maxStretch = c.options.maxStretch;
-    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
     const st = this.stats;
     st.fps = 1000 / Math.max(1e-3, this.frameMs);
     st.frameMs = this.frameMs;
@@ -452,7 +482,6 @@ export class ElasticApp {
     st.characterName = this.characterName;
     st.path = this.renderPath;
     this.overlay.update(st, now);
-    this.stage.controls.update();
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }
 

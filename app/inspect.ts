@@ -1,7 +1,8 @@
 /**
- * `window.elasticFFD`: a read-only inspection object for people and tests
- * (documented in docs/app.md). `state()` returns a fresh plain-data snapshot;
- * nothing in it is live, and nothing on the object changes the app.
+ * `window.elasticFFD`: an inspection object for people and tests (documented
+ * in docs/app.md). `state()` returns a fresh plain-data snapshot; nothing in it
+ * is live. The one thing on it that changes the app is `advance(frames)`, the
+ * test driver: it runs frames of the simulation at once (ElasticApp.advance).
  */
 import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
@@ -81,6 +82,13 @@ export interface AppState {
 export interface Inspector {
   readonly version: 1;
   state(): AppState;
+  /**
+   * Runs `frames` frames (an integer 0..100000) of the frame loop at once without
+   * drawing them, as the loop would run them (nothing advances while paused but
+   * pending single steps); each frame's step is `?dt=`, else 1/60 s. Returns
+   * `state()` after them. The browser tests drive simulated time with it.
+   */
+  advance(frames: number): AppState;
 }
 
 const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
@@ -88,8 +96,13 @@ const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
 export function createInspector(app: ElasticApp, message: MessageBar, status: { ready: boolean; loading: boolean }, baker: BakeController | null = null): Inspector {
   const hand = new Float64Array(3);
   const root = new Float64Array(3);
-  return Object.freeze({
+  const inspector: Inspector = Object.freeze({
     version: 1 as const,
+    advance(frames: number): AppState {
+      if (!Number.isInteger(frames) || frames < 0 || frames > 100_000) throw new Error(`elasticFFD.advance(frames): expected an integer 0..100000, got ${frames}`);
+      if (app.character) app.advance(frames);
+      return inspector.state();
+    },
     state(): AppState {
       const c = app.character;
       if (!c) {
@@ -148,4 +161,5 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
       };
     },
   });
+  return inspector;
 }

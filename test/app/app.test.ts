@@ -1,12 +1,16 @@
 /**
  * The web app in a real browser (Chromium, WebGL2 on SwiftShader), driven
  * with real mouse clicks at the objects' screen positions reported by
- * `window.elasticFFD.state()`. One server, one browser, one page for the whole
- * file. The page runs with `?dt=0.05` (a fixed simulated step per frame, so
- * the simulation does not depend on how fast SwiftShader renders) and `?aa=0`
- * (no antialiasing, for speed). Distances are scaled to the character:
- * 2 cm on a 1.6 m character is height / 80.
- * Screenshots of each moment go to test-output/.
+ * `window.elasticFFD.state()`. One server, one browser (the run's shared ones,
+ * test/helpers/browser.ts), one page for the whole file. The page runs with
+ * `?dt=0.05` (a fixed simulated step per frame) and `?aa=0` (no antialiasing,
+ * for speed), and it is driven: Playwright's clock is paused, so the app draws
+ * no frame and fires no timer by itself; the tests run frames with `step` and
+ * `waitForState` (the app's `window.elasticFFD.advance` and one frame of its
+ * own loop), so what they see does not depend on how fast SwiftShader renders
+ * or how loaded the machine is, and every wait is bounded in simulated time.
+ * Distances are scaled to the character: 2 cm on a 1.6 m character is
+ * height / 80. Screenshots of each moment go to test-output/.
  *
  * The GPU path (Display toggle, `?gpu=1`) is checked against the CPU path
  * image for image: the same paused pose screenshotted on both (the page's own
@@ -14,15 +18,15 @@
  *
  * The Bake folder's downloads are captured with Playwright and checked with
  * the Khronos glTF validator and by reading the GLB's JSON chunk. The paused
- * tab coming back runs on a second page (real frame times, Playwright's fake
- * clock) in the same browser.
+ * tab coming back runs on a second page (real frame times: the frame time the
+ * paused clock gives it) in the same browser.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { existsSync, readFileSync } from 'node:fs';
+import { existsSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { join } from 'node:path';
 import type { Download, Page } from 'playwright-core';
-import { browserAvailable, canvasShot, diffImages, openApp, screenshot, state, waitForState, type RgbaImage, type Session } from '../helpers/browser.ts';
+import { browserAvailable, canvasShot, diffImages, openApp, pumpUntil, screenshot, state, step, waitForState, type RgbaImage, type Session } from '../helpers/browser.ts';
 import { HAVE_MODELS, MODELS_DIR } from '../io/models.ts';
 import type { AppState, ObjectState } from '../../app/inspect.ts';
 import { MAX_FRAME_DT } from '../../app/params.ts';
@@ -53,10 +57,11 @@ function glbJson(bytes: Uint8Array): GltfJson {
   return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + len))) as GltfJson;
 }
 
-/** Reads a captured download's bytes. */
+/** Reads a captured download's bytes (a stream: `path()` is not available from the shared browser, which is connected to). */
 async function downloadedBytes(d: Download): Promise<Uint8Array> {
-  const path = await d.path();
-  return new Uint8Array(readFileSync(path));
+  const chunks: Buffer[] = [];
+  for await (const c of await d.createReadStream()) chunks.push(c as Buffer);
+  return new Uint8Array(Buffer.concat(chunks));
 }
 
 /** Every number in a limb's state is finite (hand, target, stretch, rest data). */
@@ -203,7 +208,9 @@ d('web app in Chromium', () => {
     await s.page.mouse.move(o.screen[0] + 15, o.screen[1] + 4, { steps: 4 });
     await s.page.mouse.move(o.screen[0] + 30, o.screen[1] + 8, { steps: 4 });
     await s.page.mouse.up();
-    const after = await state<AppState>(s.page);
+    // The orbit controls are damped: frames carry the camera on (by a factor 0.88 a
+    // frame), then it stops; 300 frames leave less than 1e-16 of the drag to come.
+    const after = await step<AppState>(s.page, 300);
     expect(after.limbs.every((l) => l.target === null)).toBe(true);
     // The camera moved: the apple is elsewhere on screen.
     expect(dist([...object(after, 'apple').screen, 0], [...o.screen, 0])).toBeGreaterThan(3);
@@ -248,13 +255,23 @@ d('web app in Chromium', () => {
     });
   }
 
-  /** Clicks the Bake button and returns the captured download and the state once the bake is done. */
-  async function bakeDownload(p: Page): Promise<{ download: Download; bytes: Uint8Array; st: AppState; framesDuring: number }> {
+  /**
+   * Clicks the Bake button and returns the captured download, the state once
+   * the bake is done, and the simulated time the live character advanced
+   * between the click and the download. No frame runs meanwhile (a worker bake
+   * needs none), unless `pumpClock`: a bake on the page waits for a page timer
+   * (to let its message paint), so the page's clock is run, a frame at a time,
+   * until the download comes.
+   */
+  async function bakeDownload(p: Page, pumpClock = false): Promise<{ download: Download; bytes: Uint8Array; st: AppState; simDuring: number }> {
     const before = await state<AppState>(p);
-    const [download] = await Promise.all([p.waitForEvent('download', { timeout: 60_000 }), p.getByRole('button', { name: 'download scenario as .glb' }).click()]);
+    const downloaded = p.waitForEvent('download', { timeout: 60_000 });
+    await p.getByRole('button', { name: 'download scenario as .glb' }).click();
+    const download = pumpClock ? await pumpUntil(p, downloaded) : await downloaded;
+    const atDownload = await state<AppState>(p);
     const bytes = await downloadedBytes(download);
     const st = await waitForState<AppState>(p, (x) => x.lastBake?.status === 'done' && x.lastBake.fileName === download.suggestedFilename() && x.lastBake.bytes === bytes.byteLength, 'the bake done');
-    return { download, bytes, st, framesDuring: st.frames - before.frames };
+    return { download, bytes, st, simDuring: atDownload.simTime - before.simTime };
   }
 
   it('a stretched reach baked from the panel: a valid .glb of this target and limb, with animation and morph targets, while the live arm keeps holding', async () => {
@@ -269,7 +286,7 @@ d('web app in Chromium', () => {
     const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', 90_000);
     const gem = object(held, 'gem');
     const limb = gem.targetedBy!;
-    const { download, bytes, st, framesDuring } = await bakeDownload(p);
+    const { download, bytes, st, simDuring } = await bakeDownload(p);
     expect(download.suggestedFilename()).toBe('elastic-ffd-built-in-character.glb');
     const b = st.lastBake!;
     expect(b.bytes).toBe(bytes.byteLength);
@@ -301,8 +318,9 @@ d('web app in Chromium', () => {
     expect(targets.length).toBe(b.morphTargets);
     expect(json.extras!.elasticFFD!.summary.reached).toBe(true);
 
-    // The live character was not used for the bake: it kept drawing frames and still holds the gem.
-    expect(framesDuring).toBeGreaterThan(0);
+    // The live character was not used for the bake: no frame ran while the worker baked (the
+    // page's clock is paused), and its simulated time did not move; it still holds the gem.
+    expect(simDuring).toBe(0);
     const after = object(st, 'gem');
     expect(after.held).toBe(true);
     expect(after.targetedBy).toBe(limb);
@@ -439,6 +457,7 @@ d('web app in Chromium', () => {
       expect(st.render.path).toBe('cpu');
       expect(st.render.gpuError).toMatch(/does not compile/);
       expect(st.display.gpu).toBe(false);
+      await step(p); // lil-gui's listen() shows display.gpu on the next animation frame
       expect(await gpuToggle().isChecked()).toBe(false);
       expect(st.options.cpuDeform).toBe(true);
       expect(await p.locator('#message').isVisible()).toBe(true);
@@ -511,13 +530,12 @@ d('web app in Chromium', () => {
     expect(st.limbs.filter((l) => l.arm).length).toBe(2);
     expect(st.objects.length).toBeGreaterThanOrEqual(6);
     const k = st.height / 1.6;
-    // The view is framed on the new character over the next frames: click only
-    // once the object's screen position has stopped moving (on a loaded
-    // machine the first state can be a frame or two early).
+    // The view is framed on the new character (the damped orbit controls may
+    // carry it on for a few frames): click once the object's screen position
+    // stopped moving from one frame to the next.
     let near = st.objects.find((o) => o.kind === 'near')!;
     for (let tries = 0; tries < 50; tries++) {
-      await s.page.waitForTimeout(100);
-      const again = (await state<AppState>(s.page)).objects.find((o) => o.name === near.name)!;
+      const again = (await step<AppState>(s.page)).objects.find((o) => o.name === near.name)!;
       const still = Math.hypot(again.screen[0] - near.screen[0], again.screen[1] - near.screen[1]) < 0.5;
       near = again;
       if (still) break;
@@ -593,7 +611,7 @@ d('web app in Chromium', () => {
       const o = object(await state<AppState>(p), 'apple');
       await p.mouse.click(o.screen[0], o.screen[1]);
       await waitForState<AppState>(p, (x) => object(x, 'apple').targetedBy !== null, 'the apple targeted');
-      const { bytes, st } = await bakeDownload(p);
+      const { bytes, st } = await bakeDownload(p, true);
       expect(st.lastBake!.inWorker).toBe(false);
       expect(st.render.path).toBe('gpu');
       expect((await validateBytes(bytes, { maxIssues: 20 })).issues.numErrors).toBe(0);
@@ -604,7 +622,7 @@ d('web app in Chromium', () => {
       // deforms its own fresh Character on the CPU whichever path draws the live one.
       await p.getByRole('checkbox', { name: 'GPU path (vertex shader)' }).click();
       await waitForState<AppState>(p, (x) => x.render.path === 'cpu' && x.options.cpuDeform === true, 'the CPU path');
-      const again = await bakeDownload(p);
+      const again = await bakeDownload(p, true);
       expect(again.bytes.byteLength).toBe(bytes.byteLength);
       expect(Buffer.compare(Buffer.from(again.bytes), Buffer.from(bytes))).toBe(0);
       expect(q.errors).toEqual([]);
@@ -614,11 +632,12 @@ d('web app in Chromium', () => {
   }, 120_000);
 
   it('a paused tab coming back: one frame sees a 10 s gap while an arm is stretched, and the arm goes on reaching, holding and springing back', async () => {
-    // A second page with real frame times (no ?dt=) and Playwright's fake clock, which
-    // also drives requestAnimationFrame: pausing the clock stops the frames, as a hidden
-    // tab does; fastForward then fires the one pending frame 10 s later, as the first
-    // frame of a tab coming back sees it.
-    const q = await s.openPage('?aa=0', { beforeLoad: (page) => page.clock.install() });
+    // A second page with real frame times (no ?dt=): each frame of its loop passes the time
+    // since the last one on the page's clock, which is Playwright's and paused (a driven
+    // page): a frame the test runs sees 16 ms. A pending animation frame is what a hidden
+    // tab has; fastForward then fires it once, 10 s later, as the first frame of a tab
+    // coming back sees it.
+    const q = await s.openPage('?aa=0');
     try {
       const p = q.page;
       const st0 = await state<AppState>(p);
@@ -628,29 +647,17 @@ d('web app in Chromium', () => {
       const sane = (x: AppState) => limbsFinite(x) && x.limbs.every((l) => l.stretch <= bound);
       const o = object(st0, 'gem');
       await p.mouse.click(o.screen[0], o.screen[1]);
-      const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', 90_000);
+      const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', { maxFrames: 1200 });
       const limb = object(held, 'gem').targetedBy!;
 
-      /** Stops the page's time (pauseAt needs a moment still ahead of the page's clock when it arrives: retried further ahead). */
-      const pause = async () => {
-        for (let ahead = 50; ; ahead *= 2) {
-          try {
-            await p.clock.pauseAt(await p.evaluate((ms) => Date.now() + ms, ahead));
-            return;
-          } catch (e) {
-            if (ahead > 2000 || !/to the past/.test(String(e))) throw e;
-          }
-        }
-      };
-      /** Stops time, then lets one frame see a 10 s gap; returns the states around that frame. */
+      /** Lets one frame see a 10 s gap; returns the states around that frame. */
       const gap = async () => {
-        await pause();
         const a = await state<AppState>(p);
         await p.clock.fastForward('00:10');
-        const b = await waitForState<AppState>(p, (x) => x.frames > a.frames, 'the frame after the gap', 10_000);
-        await p.clock.resume();
+        const b = await state<AppState>(p);
         return { a, b };
       };
+      const sampled = { framesPerPoll: 3, maxFrames: 1200 };
 
       // While held, fully stretched.
       const g1 = await gap();
@@ -665,7 +672,7 @@ d('web app in Chromium', () => {
         if (!sane(x)) throw new Error(`non-finite or runaway state after the gap: ${JSON.stringify(x.limbs)}`);
         worst = Math.max(worst, ...x.limbs.map((l) => l.stretch));
         return x.simTime > g1.b.simTime + 1;
-      }, 'one simulated second after the gap');
+      }, 'one simulated second after the gap', sampled);
       expect(object(later, 'gem').held).toBe(true);
       expect(object(later, 'gem').targetedBy).toBe(limb);
       expect(dist(later.limbs.find((l) => l.name === limb)!.hand, o.position)).toBeLessThan(0.02 * k);
@@ -682,7 +689,7 @@ d('web app in Chromium', () => {
         worst = Math.max(worst, ...x.limbs.map((l) => l.stretch));
         const l = x.limbs.find((q2) => q2.name === limb)!;
         return Math.abs(l.stretch - 1) < 0.01 && dist(l.hand, l.restHand) < 0.01 * k;
-      }, `${limb} back at rest after the gap`);
+      }, `${limb} back at rest after the gap`, sampled);
       expect(rest.simTime - t0).toBeLessThan(3);
       expect(worst).toBeLessThanOrEqual(bound);
       expect(q.errors).toEqual([]);

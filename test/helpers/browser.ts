@@ -4,6 +4,21 @@
  * Chromium through playwright-core (WebGL2 on SwiftShader: no GPU needed).
  * Never downloads a browser: when /usr/bin/chromium (or $CHROMIUM) is missing,
  * `browserAvailable` is false and the browser tests skip with a notice.
+ *
+ * Shared: under vitest, one Chromium and one app server serve every test file
+ * of a run (test/helpers/browser-global.ts starts them on first use, in
+ * vitest's main process, and stops them at the end); each file, and each page
+ * it opens, gets its own browser context. Outside vitest each `openApp` /
+ * `sharedBrowser` call launches its own.
+ *
+ * Simulated time: an app page is *driven* by default. Playwright's clock is
+ * installed before the app loads and paused once it draws, so nothing runs by
+ * itself (no frames, no timers); the test moves the page on with `step(page,
+ * n)` (n frames of the app's loop, `window.elasticFFD.advance` for all but the
+ * last, which the loop draws) and `waitForState`, which steps a few frames
+ * between polls and gives up after a budget of simulated seconds. Nothing
+ * waits on the wall clock, and a loaded machine changes how long a test takes,
+ * not what it sees.
  */
 import { spawn, type ChildProcess } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
@@ -31,7 +46,8 @@ export const CHROMIUM_ARGS = [
 
 export interface AppServer {
   url: string;
-  process: ChildProcess;
+  /** The server process (null for the shared one, which this caller does not own). */
+  process: ChildProcess | null;
   close(): Promise<void>;
 }
 
@@ -80,6 +96,43 @@ export async function launchBrowser(): Promise<Browser> {
   return chromium.launch({ executablePath: chromiumPath, headless: true, args: CHROMIUM_ARGS });
 }
 
+/** Where the shared browser and app server of this vitest run are asked for (browser-global.ts), or null outside vitest. */
+async function brokerUrl(): Promise<string | null> {
+  if (!process.env.VITEST || process.env.ELASTIC_FFD_OWN_BROWSER) return null;
+  const { inject } = await import('vitest');
+  return (inject as (k: string) => unknown)('elasticFFDBrowserBroker') as string | null ?? null;
+}
+
+async function ask(what: 'browser' | 'app'): Promise<string | null> {
+  const url = await brokerUrl();
+  if (!url) return null;
+  const r = await fetch(`${url}/${what}`);
+  const body = (await r.json()) as { value?: string; error?: string };
+  if (!r.ok || !body.value) throw new Error(`shared ${what}: ${body.error ?? r.status}`);
+  return body.value;
+}
+
+/**
+ * The run's shared Chromium (connected over Playwright's protocol), or a new
+ * one outside vitest. `close()` on it closes this caller's contexts and
+ * disconnects; the shared browser itself stops at the end of the run.
+ * Downloads: use `download.createReadStream()` or `saveAs()`, not
+ * `download.path()` (not available over a connection).
+ */
+export async function sharedBrowser(): Promise<Browser> {
+  const ws = await ask('browser');
+  if (!ws) return launchBrowser();
+  const { chromium } = await import('playwright-core');
+  return chromium.connect(ws, { timeout: 60_000 });
+}
+
+/** The run's shared app server (`close()` leaves it running), or a new one outside vitest. */
+export async function sharedApp(): Promise<AppServer> {
+  const url = await ask('app');
+  if (!url) return startApp();
+  return { url, process: null, close: async () => {} };
+}
+
 export interface AppPage {
   /** Its own browser context (cookies, downloads, Playwright's clock are per context). */
   context: BrowserContext;
@@ -91,15 +144,64 @@ export interface AppPage {
 
 export interface PageOptions {
   viewport?: { width: number; height: number };
-  /** Runs on the new page before it loads the app (e.g. `page.clock.install()`). */
+  /** Runs on the new page before it loads the app (after the clock is installed on a driven page). */
   beforeLoad?: (page: Page) => Promise<void>;
+  /**
+   * Drive simulated time (default true): Playwright's clock is installed
+   * before the app loads and paused once it draws three frames; from then on
+   * frames and timers run only when the test says (`step`, `waitForState`,
+   * `page.clock.runFor` / `fastForward`). With false the page runs on the
+   * wall clock (its own frame loop) and `waitForState` polls it.
+   */
+  driven?: boolean;
+}
+
+/** Pages whose clock the tests drive (see PageOptions.driven). */
+const drivenPages = new WeakSet<Page>();
+
+/** True when `page` was opened driven (its clock paused, frames run only by `step`). */
+export function isDriven(page: Page): boolean {
+  return drivenPages.has(page);
 }
 
 /**
- * Opens the app at `url` in a new context of `browser` and waits until it
- * draws frames; console and page errors are collected, and a reload under
- * the test is reported as one.
+ * Stops the page's clock (`pauseAt` needs a moment still ahead of the page's
+ * clock when the call arrives: retried further ahead).
  */
+export async function pauseClock(page: Page): Promise<void> {
+  for (let ahead = 50; ; ahead *= 2) {
+    try {
+      await page.clock.pauseAt(await page.evaluate((ms) => Date.now() + ms, ahead));
+      return;
+    } catch (e) {
+      if (ahead > 5000 || !/to the past/.test(String(e))) throw e;
+    }
+  }
+}
+
+/** One frame of the app's own loop on a paused clock: the next animation frame (and any timer due within 16 ms) runs. */
+async function loopFrame(page: Page): Promise<void> {
+  await page.clock.runFor(16);
+}
+
+/**
+ * Runs `frames` (>= 1) frames of the app on a driven page: all but the last
+ * with `window.elasticFFD.advance` (simulated, not drawn), the last by the
+ * app's own loop (simulated and drawn; timers due within its 16 ms of page
+ * time fire too). Returns the state after it. On a page that is not driven,
+ * waits until the page drew `frames` more frames.
+ */
+export async function step<T = any>(page: Page, frames = 1): Promise<T> {
+  if (!Number.isInteger(frames) || frames < 1) throw new Error(`step: frames must be an integer >= 1, got ${frames}`);
+  if (!drivenPages.has(page)) {
+    const f0 = (await state<{ frames: number }>(page)).frames;
+    return waitForState<T>(page, (s: any) => s.frames >= f0 + frames, `${frames} more frames`);
+  }
+  if (frames > 1) await page.evaluate((n) => (window as any).elasticFFD.advance(n), frames - 1);
+  await loopFrame(page);
+  return state<T>(page);
+}
+
 export async function openAppPage(browser: Browser, url: string, options: PageOptions = {}): Promise<AppPage> {
   const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, acceptDownloads: true });
   try {
@@ -109,6 +211,8 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
     page.on('console', (m) => {
       if (m.type() === 'error') errors.push(`console: ${m.text()}`);
     });
+    const driven = options.driven ?? true;
+    if (driven) await page.clock.install();
     await options.beforeLoad?.(page);
     await page.goto(url, { waitUntil: 'load', timeout: 90_000 });
     // A reload under the tests would lose their state: report it.
@@ -116,6 +220,10 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
       if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
     });
     await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
+    if (driven) {
+      await pauseClock(page);
+      drivenPages.add(page);
+    }
     return { context, page, errors, close: () => context.close().catch(() => {}) };
   } catch (e) {
     await context.close().catch(() => {});
@@ -134,14 +242,18 @@ export interface Session {
   close(): Promise<void>;
 }
 
-/** One server, one browser, one page (reuse it across the tests of a file). */
-export async function openApp(query = '', viewport = { width: 1000, height: 700 }): Promise<Session> {
-  const server = await startApp();
+/**
+ * One server, one browser, one page (reuse it across the tests of a file).
+ * Under vitest the server and the browser are the run's shared ones (the page
+ * has its own context); the page is driven unless `options.driven` is false.
+ */
+export async function openApp(query = '', viewport = { width: 1000, height: 700 }, options: Omit<PageOptions, 'viewport'> = {}): Promise<Session> {
+  const server = await sharedApp();
   let browser: Browser | null = null;
   try {
-    browser = await launchBrowser();
+    browser = await sharedBrowser();
     const b = browser;
-    const main = await openAppPage(b, server.url + query, { viewport });
+    const main = await openAppPage(b, server.url + query, { viewport, ...options });
     return {
       server,
       browser: b,
@@ -160,18 +272,66 @@ export async function openApp(query = '', viewport = { width: 1000, height: 700 
   }
 }
 
-/** Polls `window.elasticFFD.state()` in the page until `predicate(state)` holds (the predicate runs in Node). */
-export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, timeoutMs = 60_000): Promise<T> {
+/**
+ * Runs a driven page's clock a frame (16 ms of page time) at a time until
+ * `promise` settles, and returns its value: for work in the page that waits
+ * on a page timer (an undriven page needs no pumping and just awaits it).
+ * Bounded by `maxFrames` (default 2000); each frame is drawn, so keep it to
+ * waits that need it.
+ */
+export async function pumpUntil<T>(page: Page, promise: Promise<T>, maxFrames = 2000): Promise<T> {
+  let settled = false;
+  const watched = promise.finally(() => (settled = true));
+  watched.catch(() => {});
+  if (!drivenPages.has(page)) return watched;
+  for (let i = 0; i < maxFrames && !settled; i++) {
+    await loopFrame(page);
+    await Promise.race([watched.catch(() => {}), Promise.resolve()]);
+  }
+  if (!settled) throw new Error(`pumpUntil: not settled after ${maxFrames} frames of page time`);
+  return watched;
+}
+
+export interface WaitOptions {
+  /** Wall-clock safety net, ms (default 60 s): only for a page that hangs or work outside the page's clock (a worker, a file read). */
+  timeoutMs?: number;
+  /** Driven pages: frames run between polls (default 5: a quarter of a simulated second at `?dt=0.05`). */
+  framesPerPoll?: number;
+  /** Driven pages: give up after this many frames (default 400: 20 simulated seconds at `?dt=0.05`). */
+  maxFrames?: number;
+}
+
+/**
+ * Reads `window.elasticFFD.state()` until `predicate(state)` holds (the
+ * predicate runs in Node) and returns that state. On a driven page the first
+ * poll is the current state, and `framesPerPoll` frames run between polls
+ * (`step`) up to `maxFrames`; otherwise it polls the running page every 200 ms.
+ * The fourth argument may be the wall-clock timeout (ms) alone, as before.
+ */
+export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, options: number | WaitOptions = {}): Promise<T> {
+  const o: WaitOptions = typeof options === 'number' ? { timeoutMs: options } : options;
+  const timeoutMs = o.timeoutMs ?? 60_000;
+  const driven = drivenPages.has(page);
+  const perPoll = o.framesPerPoll ?? 5;
+  const maxFrames = o.maxFrames ?? 400;
   const t0 = Date.now();
-  let last: T | undefined;
-  while (Date.now() - t0 < timeoutMs) {
-    last = (await page.evaluate(() => (window as any).elasticFFD.state())) as T;
+  let ran = 0;
+  let last = await state<T>(page);
+  for (;;) {
     if (predicate(last)) return last;
-    await new Promise((r) => setTimeout(r, 200));
+    if (Date.now() - t0 > timeoutMs || (driven && ran >= maxFrames)) break;
+    if (driven) {
+      last = await step<T>(page, perPoll);
+      ran += perPoll;
+    } else {
+      await new Promise((r) => setTimeout(r, 200));
+      last = await state<T>(page);
+    }
   }
   const l = last as { message?: unknown; simTime?: number; frames?: number } | undefined;
+  const why = driven && ran >= maxFrames ? `${ran} frames` : `${timeoutMs} ms`;
   throw new Error(
-    `timed out after ${timeoutMs} ms waiting for ${what}; message: ${JSON.stringify(l?.message)}, simTime ${l?.simTime}, frames ${l?.frames}; ` +
+    `gave up after ${why} waiting for ${what}; message: ${JSON.stringify(l?.message)}, simTime ${l?.simTime}, frames ${l?.frames}; ` +
       `last state: ${JSON.stringify(last)?.slice(0, 3000)}`,
   );
 }
