@@ -1,0 +1,58 @@
+// The shipped command line is built JavaScript: bin/elastic-ffd.mjs loads
+// dist/cli/main.js (built by scripts/build-cli.mjs, which npm's `prepare` and
+// the test run's globalSetup run), runs with tsx unavailable, and says how to
+// build it where it was never built. tsx is no runtime dependency.
+import { execFile } from 'node:child_process';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { promisify } from 'node:util';
+import { afterAll, describe, expect, it } from 'vitest';
+
+const root = join(import.meta.dirname, '..', '..');
+const bin = join(root, 'bin', 'elastic-ffd.mjs');
+const run = promisify(execFile);
+const dir = mkdtempSync(join(tmpdir(), 'elastic-ffd-build-'));
+afterAll(() => rmSync(dir, { recursive: true, force: true }));
+
+/** A module hook (node --import) under which any import of tsx fails, as where it is not installed. */
+const NO_TSX =
+  'data:text/javascript,' +
+  encodeURIComponent(
+    `import { register } from 'node:module';
+register('data:text/javascript,' + encodeURIComponent("export async function resolve(s, c, next) { if (/^tsx(\\\\/|$)/.test(s)) throw Object.assign(new Error('tsx is not installed here'), { code: 'ERR_MODULE_NOT_FOUND' }); return next(s, c); }"));`,
+  );
+
+describe('the built CLI', () => {
+  it('package.json: tsx only a devDependency; prepare builds the CLI; dist/ is shipped and git-ignored', () => {
+    const pkg = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8'));
+    expect(Object.keys(pkg.dependencies)).not.toContain('tsx');
+    expect(pkg.devDependencies.tsx).toBeDefined();
+    expect(pkg.scripts.prepare).toMatch(/scripts\/build-cli\.mjs/);
+    expect(pkg.files).toContain('dist/');
+    expect(readFileSync(join(root, '.gitignore'), 'utf8').split('\n')).toContain('dist/');
+    expect(existsSync(join(root, 'dist', 'cli', 'main.js'))).toBe(true);
+  });
+
+  it('bin/elastic-ffd.mjs runs the built JavaScript with tsx unavailable: --help and inspect --builtin', async () => {
+    // The hook is seen to work: loading tsx under it fails.
+    await expect(run(process.execPath, ['--import', NO_TSX, '-e', "await import('tsx/esm/api')", '--input-type=module'], { cwd: root })).rejects.toThrow(/tsx is not installed here/);
+    const help = await run(process.execPath, ['--import', NO_TSX, bin, '--help'], { cwd: root });
+    expect(help.stdout).toMatch(/^usage: elastic-ffd <command>/);
+    const inspect = await run(process.execPath, ['--import', NO_TSX, bin, 'inspect', '--builtin', '--json'], { cwd: root, maxBuffer: 16 << 20 });
+    const report = JSON.parse(inspect.stdout);
+    expect(report.bones.length).toBe(19);
+  });
+
+  it('where it was never built, says how to build it and exits 1', async () => {
+    mkdirSync(join(dir, 'bin'));
+    copyFileSync(bin, join(dir, 'bin', 'elastic-ffd.mjs'));
+    const err = await run(process.execPath, [join(dir, 'bin', 'elastic-ffd.mjs'), '--help'], { cwd: dir }).then(
+      () => null,
+      (e: { code: number; stderr: string; stdout: string }) => e,
+    );
+    expect(err?.code).toBe(1);
+    expect(err?.stderr).toMatch(/the command line is not built \(no dist\/cli\/main\.js\): run 'npm run build'/);
+    expect(err?.stdout).toBe('');
+  });
+});
