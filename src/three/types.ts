@@ -36,6 +36,8 @@ export interface LatticeView {
   /** Rest control points, same layout and space as `volume.controlPoints`. */
   readonly restControlPoints: Float32Array | Float64Array;
   readonly vertexCount?: number;
+  /** The vertices the lattice deforms (model.mesh order); absent: it may move any vertex. */
+  readonly selection?: { readonly indices: ArrayLike<number> };
 }
 
 export interface CharacterView {
@@ -46,4 +48,15 @@ export interface CharacterView {
   readonly normals: Float32Array;
   readonly skeleton: SkeletonView;
   readonly lattices: readonly LatticeView[];
+  /**
+   * What a renderer needs to upload only what moved (`CharacterMesh`, `changes: 'inputs'`);
+   * a `Character` has them all. `outputVersion`: incremented whenever the core rewrites
+   * `positions` / `normals`. `options`: replaced (a new object) whenever the options
+   * change. `skinJoints` / `skinWeights`: the influences the core skins with (8 per
+   * vertex; absent: model.mesh's).
+   */
+  readonly outputVersion?: number;
+  readonly options?: object;
+  readonly skinJoints?: Uint16Array;
+  readonly skinWeights?: Float32Array;
 }
