@@ -5,6 +5,18 @@ import { fileURLToPath } from 'node:url';
 
 const appDir = fileURLToPath(new URL('.', import.meta.url));
 
+/**
+ * Cross-origin isolation (`crossOriginIsolated`, which SharedArrayBuffer needs
+ * for deforming on worker threads): the page and its workers are served with
+ * COOP same-origin and COEP require-corp. Everything the app loads is its own
+ * (same origin), or a Blob URL it made; a `?model=URL` on another origin loads
+ * only if that server answers CORS (fetch) or sends Cross-Origin-Resource-Policy.
+ */
+export const ISOLATION_HEADERS = {
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
 export default defineConfig({
   root: appDir,
   // Relative paths so the built app works from any folder or sub-path.
@@ -14,7 +26,9 @@ export default defineConfig({
     host: '127.0.0.1',
     // The app imports ../src (the library): allow the repository root.
     fs: { allow: [fileURLToPath(new URL('..', import.meta.url))] },
+    headers: ISOLATION_HEADERS,
   },
+  preview: { headers: ISOLATION_HEADERS },
   // Pre-bundle the dependencies up front so that the first page load does not
   // discover them and reload the page (which would also upset the browser tests).
   optimizeDeps: {

@@ -173,6 +173,8 @@ d('web app in Chromium', () => {
     expect(st.render.triangles).toBeGreaterThan(1000);
     expect(st.render.path).toBe('cpu');
     expect(st.options.cpuDeform).toBe(true);
+    // Served with COOP/COEP (app/vite.config.ts): cross-origin isolated, SharedArrayBuffer there, and everything loaded.
+    expect(await s.page.evaluate(() => [crossOriginIsolated, typeof SharedArrayBuffer])).toEqual([true, 'function']);
     await screenshot(s.page, 'app-start');
     expect(s.errors).toEqual([]);
   });
@@ -637,7 +639,9 @@ d('web app in Chromium', () => {
     // page): a frame the test runs sees 16 ms. A pending animation frame is what a hidden
     // tab has; fastForward then fires it once, 10 s later, as the first frame of a tab
     // coming back sees it.
-    const q = await s.openPage('?aa=0');
+    // A smaller view than the main page's (this test draws a frame every few simulated
+    // frames), without the panel (which would cover the gem at this size).
+    const q = await s.openPage('?aa=0&ui=0', { viewport: { width: 640, height: 450 } });
     try {
       const p = q.page;
       const st0 = await state<AppState>(p);
@@ -647,7 +651,7 @@ d('web app in Chromium', () => {
       const sane = (x: AppState) => limbsFinite(x) && x.limbs.every((l) => l.stretch <= bound);
       const o = object(st0, 'gem');
       await p.mouse.click(o.screen[0], o.screen[1]);
-      const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', { maxFrames: 1200 });
+      const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held', { framesPerPoll: 15, maxFrames: 1200 });
       const limb = object(held, 'gem').targetedBy!;
 
       /** Lets one frame see a 10 s gap; returns the states around that frame. */
@@ -657,7 +661,7 @@ d('web app in Chromium', () => {
         const b = await state<AppState>(p);
         return { a, b };
       };
-      const sampled = { framesPerPoll: 3, maxFrames: 1200 };
+      const sampled = { framesPerPoll: 6, maxFrames: 1200 }; // a state every 0.1 simulated second
 
       // While held, fully stretched.
       const g1 = await gap();

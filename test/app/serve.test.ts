@@ -36,8 +36,15 @@ describe('app/serve.mjs', () => {
         child.once('exit', (code) => reject(new Error(`exited with ${code}:\n${out}`)));
       });
       expect(Number(new URL(url).port)).toBeGreaterThan(0);
-      const html = await (await fetch(url)).text();
+      const res = await fetch(url);
+      const html = await res.text();
       expect(html).toMatch(/<title>elastic-ffd/);
+      // Cross-origin isolation (SharedArrayBuffer): the page and what it loads carry COOP and COEP.
+      expect(res.headers.get('cross-origin-opener-policy')).toBe('same-origin');
+      expect(res.headers.get('cross-origin-embedder-policy')).toBe('require-corp');
+      const worker = await fetch(new URL('bake-worker.ts', url));
+      expect(worker.status).toBe(200);
+      expect(worker.headers.get('cross-origin-embedder-policy')).toBe('require-corp');
       expect(html).toMatch(/main\.ts/);
     } finally {
       child.kill('SIGTERM');

@@ -1,7 +1,7 @@
 /**
  * The GPU path in a real browser: headless Chromium, WebGL2 on SwiftShader
  * (IEEE float32 arithmetic in software). One Vite server for this folder's
- * page, one browser, one page (test/three/gpu/page.ts does the drawing and
+ * page, the run's shared browser (test/helpers/browser.ts), one page (test/three/gpu/page.ts does the drawing and
  * returns plain data; the assertions are here).
  *
  * Checks:
@@ -25,7 +25,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import type { ViteDevServer } from 'vite';
-import { browserAvailable, launchBrowser, outputDir, root } from '../../helpers/browser.ts';
+import { browserAvailable, outputDir, root, sharedBrowser } from '../../helpers/browser.ts';
 
 const d = browserAvailable ? describe : describe.skip;
 
@@ -78,7 +78,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
     await server.listen();
     const address = server.httpServer!.address();
     const port = typeof address === 'object' && address ? address.port : 0;
-    browser = await launchBrowser();
+    browser = await sharedBrowser(); // the run's shared Chromium (its own context here)
     page = await browser.newPage({ viewport: { width: 320, height: 240 } });
     page.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
     page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
