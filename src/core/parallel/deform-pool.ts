@@ -1,0 +1,296 @@
+/**
+ * Skinning + FFD of one character split over threads (worker pool), engine
+ * agnostic: this module uses only SharedArrayBuffer and Atomics (plain
+ * JavaScript); the thread itself comes from an adapter that knows how to start
+ * one (src/parallel/node.ts: worker_threads). See docs/design.md.
+ *
+ * Split. The vertices are cut into `parts` contiguous ranges of (nearly) equal
+ * size. Part k skins its range, then runs each lattice that is not at rest on
+ * the lattice's selected vertices that fall in its range (the selection is
+ * ascending: a binary search gives the slice; its blend weights are the same
+ * slice). A vertex is skinned and deformed by one part, in the same order as
+ * `Character` does it (skin, then lattice 0, 1, ...), with the same kernels,
+ * and the parts never write one another's vertices: the result equals the
+ * single-thread output bit for bit.
+ *
+ * Memory. The rest positions, normals and skin influences are copied once into
+ * SharedArrayBuffers; the outputs (`positions`, `normals`) are shared too.
+ * Each `update()` copies what moved from the Character: the skin matrices
+ * (16 per bone), and per lattice its control points, its bone's world matrix
+ * and inverse, and whether it is at rest.
+ *
+ * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
+ * counts the worker parts still running, [STOP] ends the workers, [READY]
+ * counts the workers that finished their setup. The calling thread runs part
+ * 0 itself and then waits for [LEFT] to reach 0 (`Atomics.wait`: allowed on
+ * Node's main thread and in workers, not on a browser page's main thread).
+ * Nothing is allocated per frame.
+ *
+ * Small characters stay on the calling thread: below `minVertices` (or with
+ * `workers: 0`) there is one part and no worker is started.
+ */
+import { createVolume, FFDJob } from '../bezier/index.ts';
+import type { Character } from '../character/index.ts';
+import { ElasticFFDError } from '../errors.ts';
+import { mat4 } from '../math/index.ts';
+import { SkinningJob } from '../skinning/index.ts';
+
+export interface DeformPoolOptions {
+  /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
+  workers?: number;
+  /** Characters with fewer vertices than this stay on the calling thread. */
+  minVertices?: number;
+}
+
+export const DEFORM_POOL_DEFAULTS: Readonly<Required<DeformPoolOptions>> = Object.freeze({
+  workers: 2,
+  minVertices: 50_000,
+});
+
+/** The one place pool options are completed and checked. */
+export function resolveDeformPoolOptions(o: DeformPoolOptions): Required<DeformPoolOptions> {
+  const r = { ...DEFORM_POOL_DEFAULTS, ...o };
+  if (!Number.isInteger(r.workers) || r.workers < 0 || r.workers > 64) throw new ElasticFFDError('DeformPoolOptions.workers', `expected an integer 0..64, got ${r.workers}`);
+  if (!(r.minVertices >= 0)) throw new ElasticFFDError('DeformPoolOptions.minVertices', `expected a number >= 0, got ${r.minVertices}`);
+  return r;
+}
+
+/** [start, end) of part k of `count` items cut into `parts` nearly equal contiguous ranges. */
+export function partRange(out: Int32Array | number[], count: number, parts: number, k: number): Int32Array | number[] {
+  out[0] = Math.floor((count * k) / parts);
+  out[1] = Math.floor((count * (k + 1)) / parts);
+  return out;
+}
+
+/** First position in ascending `a` whose value is >= v. */
+function lowerBound(a: ArrayLike<number>, v: number): number {
+  let lo = 0, hi = a.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (a[mid] < v) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+const GEN = 0, LEFT = 1, STOP = 2, READY = 3;
+
+/** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
+export interface DeformShared {
+  control: SharedArrayBuffer;
+  vertexCount: number;
+  parts: number;
+  positionsIn: SharedArrayBuffer;
+  normalsIn: SharedArrayBuffer;
+  joints: SharedArrayBuffer;
+  weights: SharedArrayBuffer;
+  skinMatrices: SharedArrayBuffer;
+  positionsOut: SharedArrayBuffer;
+  normalsOut: SharedArrayBuffer;
+  /** Int32 per lattice: 1 while it is at rest (skipped). */
+  latticeAtRest: SharedArrayBuffer;
+  lattices: {
+    degree: [number, number, number];
+    origin: number[];
+    size: number[];
+    axes: number[];
+    precision: 'f32' | 'f64';
+    controlPoints: SharedArrayBuffer;
+    /** Bone world matrix (16) then its inverse (16). */
+    matrices: SharedArrayBuffer;
+    indices: SharedArrayBuffer;
+    blend: SharedArrayBuffer | null;
+  }[];
+}
+
+/** One part's jobs over the shared arrays: the calling thread's and each worker's. */
+export class DeformPart {
+  private readonly skin = new SkinningJob();
+  private readonly ffd: FFDJob[] = [];
+  private readonly atRest: Int32Array;
+
+  constructor(shared: DeformShared, part: number) {
+    const n = shared.vertexCount;
+    const [s, e] = partRange([0, 0], n, shared.parts, part);
+    const sk = this.skin;
+    sk.skinMatrices = new Float64Array(shared.skinMatrices);
+    sk.positionsIn = new Float32Array(shared.positionsIn, 12 * s, 3 * (e - s));
+    sk.normalsIn = new Float32Array(shared.normalsIn, 12 * s, 3 * (e - s));
+    sk.joints = new Uint16Array(shared.joints, 16 * s, 8 * (e - s));
+    sk.weights = new Float32Array(shared.weights, 32 * s, 8 * (e - s));
+    sk.positionsOut = new Float32Array(shared.positionsOut, 12 * s, 3 * (e - s));
+    sk.normalsOut = new Float32Array(shared.normalsOut, 12 * s, 3 * (e - s));
+    sk.count = e - s;
+    sk.validate();
+    this.atRest = new Int32Array(shared.latticeAtRest);
+    const positions = new Float32Array(shared.positionsOut), normals = new Float32Array(shared.normalsOut);
+    shared.lattices.forEach((l, i) => {
+      const all = new Uint32Array(l.indices);
+      const lo = lowerBound(all, s), hi = lowerBound(all, e);
+      const volume = createVolume({ degree: l.degree, origin: l.origin, size: l.size, axes: l.axes, precision: l.precision }, `DeformPart: lattice ${i}`);
+      const cp = l.precision === 'f32' ? new Float32Array(l.controlPoints) : new Float64Array(l.controlPoints);
+      const job = new FFDJob({ precision: l.precision });
+      job.volume = { ...volume, controlPoints: cp };
+      const m = new Float64Array(l.matrices);
+      job.fromVolume = m.subarray(0, 16);
+      job.toVolume = m.subarray(16, 32);
+      job.indices = all.subarray(lo, hi);
+      job.blend = l.blend ? new Float32Array(l.blend).subarray(lo, hi) : null;
+      job.positionsIn = positions; job.positionsOut = positions;
+      job.normalsIn = normals; job.normalsOut = normals;
+      job.count = n;
+      this.ffd.push(job);
+    });
+  }
+
+  run(): void {
+    this.skin.run();
+    for (let l = 0; l < this.ffd.length; l++) if (this.atRest[l] === 0 && this.ffd[l].indices!.length > 0) this.ffd[l].run();
+  }
+}
+
+/** A worker thread as the pool sees it (the adapter makes one). */
+export interface PoolWorker {
+  terminate(): unknown;
+}
+
+/** Starts a worker that calls `runDeformWorker(shared, part)` (the adapter's worker script). */
+export type StartWorker = (shared: DeformShared, part: number) => PoolWorker;
+
+/** The worker side: sets up its part, says it is ready, then runs a part per generation until told to stop. Blocks its thread. */
+export function runDeformWorker(shared: DeformShared, part: number): void {
+  const control = new Int32Array(shared.control);
+  const job = new DeformPart(shared, part);
+  Atomics.add(control, READY, 1);
+  Atomics.notify(control, READY);
+  let seen = Atomics.load(control, GEN);
+  for (;;) {
+    Atomics.wait(control, GEN, seen);
+    if (Atomics.load(control, STOP) !== 0) return;
+    const g = Atomics.load(control, GEN);
+    if (g === seen) continue;
+    seen = g;
+    job.run();
+    if (Atomics.sub(control, LEFT, 1) === 1) Atomics.notify(control, LEFT);
+  }
+}
+
+function sharedCopy<T extends Float32Array | Float64Array | Uint16Array | Uint32Array>(src: T, Ctor: { new (b: SharedArrayBuffer): T; BYTES_PER_ELEMENT: number }): { buffer: SharedArrayBuffer; view: T } {
+  const buffer = new SharedArrayBuffer(Math.max(Ctor.BYTES_PER_ELEMENT, src.length * Ctor.BYTES_PER_ELEMENT));
+  const view = new Ctor(buffer);
+  view.set(src as never);
+  return { buffer, view };
+}
+
+/**
+ * Skinning + lattices of a `Character` on `workers` threads plus the calling
+ * one. Run the character with `cpuDeform: false` (it then skips its own
+ * skinning and lattices), and call `update()` after each `character.update()`:
+ * `positions` / `normals` then hold what the character would have written.
+ * A lattice rebuild (a new degree or selection) needs a new pool.
+ */
+export class DeformPool {
+  readonly positions: Float32Array;
+  readonly normals: Float32Array;
+  /** Parts (threads) the vertices are split over; 1: the calling thread alone. */
+  readonly parts: number;
+  readonly options: Readonly<Required<DeformPoolOptions>>;
+  private readonly character: Character;
+  private readonly shared: DeformShared;
+  private readonly control: Int32Array;
+  private readonly own: DeformPart;
+  private readonly workers: PoolWorker[] = [];
+  private readonly skin: Float64Array;
+  private readonly cps: (Float32Array | Float64Array)[];
+  /** Per lattice: its bone's world matrix and the inverse (views of the shared matrices). */
+  private readonly mats: { world: Float64Array; inverse: Float64Array }[];
+  private readonly atRest: Int32Array;
+  private readonly lattices: readonly unknown[];
+
+  constructor(character: Character, startWorker: StartWorker | null, options: DeformPoolOptions = {}) {
+    this.options = Object.freeze(resolveDeformPoolOptions(options));
+    this.character = character;
+    const n = character.vertexCount;
+    const threads = startWorker && n >= this.options.minVertices ? this.options.workers : 0;
+    this.parts = 1 + threads;
+    const mesh = character.model.mesh;
+    const pos = sharedCopy(mesh.positions, Float32Array), nrm = sharedCopy(mesh.normals, Float32Array);
+    const out = sharedCopy(character.positions, Float32Array), outN = sharedCopy(character.normals, Float32Array);
+    const skin = sharedCopy(character.skeleton.skinMatrices, Float64Array);
+    this.positions = out.view;
+    this.normals = outN.view;
+    this.skin = skin.view;
+    this.lattices = character.lattices;
+    const lat = character.lattices.map((l) => {
+      const v = l.volume;
+      const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
+      const cp = precision === 'f32' ? sharedCopy(v.controlPoints as Float32Array, Float32Array) : sharedCopy(v.controlPoints as Float64Array, Float64Array);
+      const matrices = new SharedArrayBuffer(32 * 8);
+      return {
+        desc: {
+          degree: [v.degree[0], v.degree[1], v.degree[2]] as [number, number, number],
+          origin: Array.from(v.origin), size: Array.from(v.size), axes: Array.from(v.axes), precision,
+          controlPoints: cp.buffer, matrices,
+          indices: sharedCopy(l.selection.indices, Uint32Array).buffer,
+          blend: l.selection.blend ? sharedCopy(l.selection.blend, Float32Array).buffer : null,
+        },
+        cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), inverse: new Float64Array(matrices, 128, 16) },
+      };
+    });
+    this.cps = lat.map((l) => l.cp);
+    this.mats = lat.map((l) => l.mats);
+    const atRest = new SharedArrayBuffer(4 * Math.max(1, lat.length));
+    this.atRest = new Int32Array(atRest);
+    this.shared = {
+      control: new SharedArrayBuffer(16), vertexCount: n, parts: this.parts,
+      positionsIn: pos.buffer, normalsIn: nrm.buffer,
+      joints: sharedCopy(character.skinJoints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
+      skinMatrices: skin.buffer, positionsOut: out.buffer, normalsOut: outN.buffer, latticeAtRest: atRest,
+      lattices: lat.map((l) => l.desc),
+    };
+    this.control = new Int32Array(this.shared.control);
+    this.own = new DeformPart(this.shared, 0);
+    for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
+  }
+
+  /** True once every worker finished its setup (`update()` waits for it otherwise). */
+  get ready(): boolean {
+    return Atomics.load(this.control, READY) === this.parts - 1;
+  }
+
+  /** Skinning + lattices of the character's current pose into `positions` / `normals`, split over the parts. */
+  update(): void {
+    const c = this.character;
+    if (c.lattices !== this.lattices) throw new ElasticFFDError('DeformPool.update', 'the character rebuilt its lattices (new degree or selection): make a new pool');
+    this.skin.set(c.skeleton.skinMatrices);
+    const lats = c.lattices;
+    for (let l = 0; l < lats.length; l++) {
+      const lat = lats[l];
+      this.atRest[l] = lat.atRest ? 1 : 0;
+      if (lat.atRest) continue;
+      this.cps[l].set(lat.volume.controlPoints);
+      const m = this.mats[l];
+      const w = c.skeleton.world, o = 16 * lat.bone;
+      for (let i = 0; i < 16; i++) m.world[i] = w[o + i];
+      if (!mat4.invert(m.inverse, m.world)) throw new ElasticFFDError(`bone '${lat.boneName}'`, 'world matrix is singular');
+    }
+    const ctl = this.control, workers = this.parts - 1;
+    if (workers > 0) {
+      for (let r = Atomics.load(ctl, READY); r < workers; r = Atomics.load(ctl, READY)) Atomics.wait(ctl, READY, r);
+      Atomics.store(ctl, LEFT, workers);
+      Atomics.add(ctl, GEN, 1);
+      Atomics.notify(ctl, GEN);
+    }
+    this.own.run();
+    if (workers > 0) for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
+  }
+
+  /** Stops the workers. */
+  close(): void {
+    Atomics.store(this.control, STOP, 1);
+    Atomics.add(this.control, GEN, 1);
+    Atomics.notify(this.control, GEN);
+    for (const w of this.workers) w.terminate();
+    this.workers.length = 0;
+  }
+}

@@ -1,0 +1,48 @@
+/**
+ * The worker pool of src/core/parallel on Node: each worker is a
+ * `worker_threads` Worker running node-worker.ts, handed the shared buffers as
+ * `workerData`. From the TypeScript sources (tests, bench) the worker first
+ * registers tsx's loader (a devDependency); built JavaScript needs nothing.
+ *
+ *   const pool = await createNodeDeformPool(character, { workers: 2 });
+ *   character.setOptions({ cpuDeform: false });
+ *   // each frame: character.update(dt); pool.update();  -> pool.positions, pool.normals
+ *   pool.close();
+ */
+import { createRequire } from 'node:module';
+import { pathToFileURL } from 'node:url';
+import { Worker } from 'node:worker_threads';
+import { DeformPool, type DeformPoolOptions, type DeformShared } from '../core/parallel/deform-pool.ts';
+import type { Character } from '../core/character/index.ts';
+
+const fromSource = import.meta.url.endsWith('.ts');
+const script = new URL(fromSource ? './node-worker.ts' : './node-worker.js', import.meta.url);
+
+function startNodeWorker(shared: DeformShared, part: number): Worker {
+  const options = { workerData: { shared, part }, name: `elastic-ffd deform ${part}` };
+  let w: Worker;
+  if (fromSource) {
+    // TypeScript sources: the worker registers tsx's loader, then imports its script.
+    const tsx = pathToFileURL(createRequire(import.meta.url).resolve('tsx/esm/api').replace(/\.cjs$/, '.mjs')).href;
+    w = new Worker(`import(${JSON.stringify(tsx)}).then((t) => { t.register(); return import(${JSON.stringify(script.href)}); });`, { ...options, eval: true });
+  } else {
+    w = new Worker(script, options);
+  }
+  w.unref(); // a pool left open does not keep the process alive
+  return w;
+}
+
+/** A DeformPool whose workers are worker_threads; resolves once every worker is set up. */
+export async function createNodeDeformPool(character: Character, options: DeformPoolOptions = {}): Promise<DeformPool> {
+  const errors: Error[] = [];
+  const pool = new DeformPool(character, (shared, part) => {
+    const w = startNodeWorker(shared, part);
+    w.on('error', (e) => errors.push(e));
+    return w;
+  }, options);
+  while (!pool.ready) {
+    if (errors.length) { pool.close(); throw errors[0]; }
+    await new Promise((r) => setImmediate(r));
+  }
+  return pool;
+}

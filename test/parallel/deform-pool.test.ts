@@ -1,0 +1,84 @@
+// The deform pool (src/core/parallel, Node adapter src/parallel/node.ts): the
+// vertices split over worker threads give the same positions and normals, bit
+// for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
+// and release; small characters stay on the calling thread; options are checked.
+import { afterAll, describe, expect, it } from 'vitest';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { Character } from '../../src/core/character/index.ts';
+import { DeformPool, partRange } from '../../src/core/parallel/deform-pool.ts';
+import { createNodeDeformPool } from '../../src/parallel/node.ts';
+
+const pools: DeformPool[] = [];
+afterAll(() => pools.forEach((p) => p.close()));
+
+/** Vertices whose position or normal differ (exactly) between two outputs. */
+function differing(a: { positions: Float32Array; normals: Float32Array }, b: { positions: Float32Array; normals: Float32Array }): number {
+  let k = 0;
+  for (let i = 0; i < a.positions.length; i += 3) {
+    for (let c = 0; c < 3; c++) if (a.positions[i + c] !== b.positions[i + c] || a.normals[i + c] !== b.normals[i + c]) { k++; break; }
+  }
+  return k;
+}
+
+describe('deform pool', () => {
+  it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
+    for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
+      let next = 0;
+      for (let k = 0; k < parts; k++) {
+        const [s, e] = partRange([0, 0], n, parts, k);
+        expect(s).toBe(next);
+        expect(e - s).toBeGreaterThanOrEqual(Math.floor(n / parts));
+        expect(e - s).toBeLessThanOrEqual(Math.ceil(n / parts));
+        next = e;
+      }
+      expect(next).toBe(n);
+    }
+  });
+
+  it('split over 2 worker threads and the calling one: the same output as the single-thread Character, bit for bit, every frame of a reach, hold and release', async () => {
+    const model = createBuiltinCharacter({ forearmRings: 60 });
+    const reference = new Character(model, BUILTIN_RIG);
+    const split = new Character(model, BUILTIN_RIG, { cpuDeform: false });
+    const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0 });
+    pools.push(pool);
+    expect(pool.parts).toBe(3);
+    const limb = reference.limbs.findIndex((l) => l.name === 'arm.L');
+    const target = new Float64Array(3);
+    reference.handPosition(target, limb);
+    target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
+    let stretched = 1;
+    for (let f = 0; f < 240; f++) {
+      if (f === 5) { reference.reach(limb, target); split.reach(limb, target); }
+      if (f === 120) { reference.reach(limb, null); split.reach(limb, null); }
+      reference.update(1 / 60);
+      split.update(1 / 60);
+      pool.update();
+      stretched = Math.max(stretched, reference.limbs[limb].stretch);
+      expect(differing(pool, reference), `frame ${f}`).toBe(0);
+    }
+    expect(stretched).toBeGreaterThan(1.3); // the lattices really worked
+    // The core's own arrays were not written (cpuDeform: false): the pool's output is its own.
+    expect(differing(split, reference)).toBeGreaterThan(0);
+  });
+
+  it('a character below minVertices stays on the calling thread (one part, no worker) with the same output', async () => {
+    const model = createBuiltinCharacter();
+    const reference = new Character(model, BUILTIN_RIG);
+    const small = new Character(model, BUILTIN_RIG, { cpuDeform: false });
+    const pool = await createNodeDeformPool(small, { workers: 2 }); // default minVertices 50,000 > 2,682
+    pools.push(pool);
+    expect(pool.parts).toBe(1);
+    reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
+    for (let f = 0; f < 60; f++) { reference.update(1 / 60); small.update(1 / 60); pool.update(); }
+    expect(differing(pool, reference)).toBe(0);
+  });
+
+  it('bad options and a rebuilt lattice set are refused in the project\'s words', async () => {
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false });
+    expect(() => new DeformPool(ch, null, { workers: -1 })).toThrow(/DeformPoolOptions\.workers: expected an integer 0\.\.64, got -1/);
+    expect(() => new DeformPool(ch, null, { minVertices: Number.NaN })).toThrow(/DeformPoolOptions\.minVertices/);
+    const pool = new DeformPool(ch, null);
+    ch.setOptions({ degree: [4, 2, 2] });
+    expect(() => pool.update()).toThrow(/rebuilt its lattices/);
+  });
+});
