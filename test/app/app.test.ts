@@ -73,7 +73,9 @@ const d = browserAvailable ? describe : describe.skip;
 
 const dist = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
-d('web app in Chromium', () => {
+// Generous per-test limits: they are safety nets for a loaded machine (the steps are bounded in
+// simulated frames; what takes wall time is SwiftShader drawing and the bake worker's CPU work).
+d('web app in Chromium', { timeout: 240_000 }, () => {
   let s: Session;
   let scale = 1; // model units per "1.6 m"
 
@@ -267,12 +269,12 @@ d('web app in Chromium', () => {
    */
   async function bakeDownload(p: Page, pumpClock = false): Promise<{ download: Download; bytes: Uint8Array; st: AppState; simDuring: number }> {
     const before = await state<AppState>(p);
-    const downloaded = p.waitForEvent('download', { timeout: 60_000 });
+    const downloaded = p.waitForEvent('download', { timeout: 200_000 }); // the worker's bake is real CPU work
     await p.getByRole('button', { name: 'download scenario as .glb' }).click();
     const download = pumpClock ? await pumpUntil(p, downloaded) : await downloaded;
     const atDownload = await state<AppState>(p);
     const bytes = await downloadedBytes(download);
-    const st = await waitForState<AppState>(p, (x) => x.lastBake?.status === 'done' && x.lastBake.fileName === download.suggestedFilename() && x.lastBake.bytes === bytes.byteLength, 'the bake done');
+    const st = await waitForState<AppState>(p, (x) => x.lastBake?.status === 'done' && x.lastBake.fileName === download.suggestedFilename() && x.lastBake.bytes === bytes.byteLength, 'the bake done', { timeoutMs: 200_000 });
     return { download, bytes, st, simDuring: atDownload.simTime - before.simTime };
   }
 
@@ -527,7 +529,7 @@ d('web app in Chromium', () => {
   const cesium = join(MODELS_DIR, 'CesiumMan.glb');
   (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('a real .glb (CesiumMan) loads, is auto-rigged, and reaches like the built-in one', async () => {
     await s.page.setInputFiles('#file-input', cesium);
-    const st = await waitForState<AppState>(s.page, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded', 30_000);
+    const st = await waitForState<AppState>(s.page, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded', 120_000);
     expect(st.vertices).toBe(3273);
     expect(st.limbs.filter((l) => l.arm).length).toBe(2);
     expect(st.objects.length).toBeGreaterThanOrEqual(6);
@@ -559,7 +561,7 @@ d('web app in Chromium', () => {
     const mat = json.materials![json.meshes[0].primitives[0].material!];
     expect(mat.pbrMetallicRoughness?.baseColorTexture).toBeDefined();
     expect(json.images!.length).toBeGreaterThan(0);
-  }, 120_000);
+  }, 240_000);
 
   (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('CesiumMan on the GPU path: its textured material patched, the same image as the CPU path, and the path kept across character changes', async () => {
     const p = s.page;
@@ -576,7 +578,7 @@ d('web app in Chromium', () => {
     expect(builtin.render.path).toBe('gpu');
     expect(builtin.options.cpuDeform).toBe(false);
     await p.setInputFiles('#file-input', cesium);
-    const again = await waitForState<AppState>(p, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded again', 30_000);
+    const again = await waitForState<AppState>(p, (x) => x.characterName === 'CesiumMan' && !x.loading, 'CesiumMan loaded again', 120_000);
     expect(again.render.path).toBe('gpu');
     expect(again.options.cpuDeform).toBe(false);
     expect(again.message?.kind).toBe('info'); // "Loaded CesiumMan.glb: ..." with nothing refused
@@ -585,7 +587,7 @@ d('web app in Chromium', () => {
     await screenshot(p, 'cesium-man-gpu-reloaded');
     await gpuToggle().click();
     await waitForState<AppState>(p, (x) => x.render.path === 'cpu' && x.options.cpuDeform === true, 'back on the CPU path');
-  }, 60_000);
+  }, 240_000);
 
   it('without module workers the bake runs on the page and downloads the same kind of file (on the GPU path, ?gpu=1)', async () => {
     // A page where Worker does not exist (as in an old or locked-down browser), started
@@ -631,7 +633,7 @@ d('web app in Chromium', () => {
     } finally {
       await q.close();
     }
-  }, 120_000);
+  }, 240_000);
 
   it('a paused tab coming back: one frame sees a 10 s gap while an arm is stretched, and the arm goes on reaching, holding and springing back', async () => {
     // A second page with real frame times (no ?dt=): each frame of its loop passes the time
@@ -701,5 +703,5 @@ d('web app in Chromium', () => {
     } finally {
       await q.close();
     }
-  }, 120_000);
+  }, 240_000);
 });
