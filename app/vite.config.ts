@@ -22,6 +22,10 @@ export default defineConfig({
   // Relative paths so the built app works from any folder or sub-path.
   base: './',
   clearScreen: false,
+  // The pre-bundled dependencies are cached next to the app (git-ignored), not in
+  // node_modules/.vite: checkouts sharing one node_modules (worktrees) would otherwise
+  // rewrite one another's cache under a running server, whose module fetches then fail.
+  cacheDir: fileURLToPath(new URL('./.vite', import.meta.url)),
   server: {
     host: '127.0.0.1',
     // The app imports ../src (the library): allow the repository root.

@@ -21,7 +21,6 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import type { ViteDevServer } from 'vite';
@@ -70,7 +69,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
       configFile: false,
       root: import.meta.dirname,
       logLevel: 'error',
-      cacheDir: join(tmpdir(), 'elastic-ffd-gpu-test-vite'),
+      cacheDir: join(root, '.vite', 'gpu-test'), // this checkout's own (git-ignored): not shared with other checkouts
       // three is served as the ES modules it ships (no pre-bundling, no reload on discovery)
       optimizeDeps: { noDiscovery: true, include: [] },
       server: { host: '127.0.0.1', port: 0, hmr: false, watch: null, fs: { allow: [root] } },
