@@ -80,7 +80,7 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
   let scale = 1; // model units per "1.6 m"
 
   beforeAll(async () => {
-    s = await openApp('?dt=0.05&aa=0');
+    s = await openApp('?dt=0.05&aa=0', { width: 1000, height: 700 }, { driven: true });
     const st = await state<AppState>(s.page);
     scale = st.height / 1.6;
   }, 180_000);
@@ -105,7 +105,15 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
   /** Releases everything with a click on the ground (a spot left of the character, near the bottom). */
   async function clickGround(): Promise<void> {
     const st = await state<AppState>(s.page);
-    await s.page.mouse.click(st.viewport.width * 0.12, st.viewport.height * 0.92);
+    // An info message clears itself after 5 s of page time, which a driven page may never
+    // reach: dismiss it (a click) so that it does not cover the spot.
+    if (st.message) await s.page.locator('#message').click();
+    // The spot: left of the character near the bottom, where the 3D view is not covered by a panel.
+    const [x, y] = await s.page.evaluate(([w, h]) => {
+      for (let yy = 0.92 * h; yy > 0.6 * h; yy -= 8) if (document.elementFromPoint(0.12 * w, yy) instanceof HTMLCanvasElement) return [0.12 * w, yy];
+      return [0.12 * w, 0.92 * h];
+    }, [st.viewport.width, st.viewport.height]);
+    await s.page.mouse.click(x, y);
   }
 
   async function waitAtRest(limb: string, what: string): Promise<number> {
@@ -593,6 +601,7 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
     // A page where Worker does not exist (as in an old or locked-down browser), started
     // on the GPU path: the live character does not deform on the CPU, the bake must.
     const q = await s.openPage('?dt=0.05&aa=0&gpu=1', {
+      driven: true,
       beforeLoad: async (page) => {
         await page.addInitScript(() => {
           delete (globalThis as { Worker?: unknown }).Worker;
@@ -643,7 +652,7 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
     // coming back sees it.
     // A smaller view than the main page's (this test draws a frame every few simulated
     // frames), without the panel (which would cover the gem at this size).
-    const q = await s.openPage('?aa=0&ui=0', { viewport: { width: 640, height: 450 } });
+    const q = await s.openPage('?aa=0&ui=0', { viewport: { width: 640, height: 450 }, driven: true });
     try {
       const p = q.page;
       const st0 = await state<AppState>(p);

@@ -11,7 +11,7 @@
  * it opens, gets its own browser context. Outside vitest each `openApp` /
  * `sharedBrowser` call launches its own.
  *
- * Simulated time: an app page is *driven* by default. Playwright's clock is
+ * Simulated time: an app page opened with `driven: true` is *driven*. Playwright's clock is
  * installed before the app loads and paused once it draws, so nothing runs by
  * itself (no frames, no timers); the test moves the page on with `step(page,
  * n)` (n frames of the app's loop, `window.elasticFFD.advance` for all but the
@@ -147,7 +147,8 @@ export interface PageOptions {
   /** Runs on the new page before it loads the app (after the clock is installed on a driven page). */
   beforeLoad?: (page: Page) => Promise<void>;
   /**
-   * Drive simulated time (default true): Playwright's clock is installed
+   * Drive simulated time (default false, for the tests written against the
+   * running page; test/app/app.test.ts opts in): Playwright's clock is installed
    * before the app loads and paused once it draws three frames; from then on
    * frames and timers run only when the test says (`step`, `waitForState`,
    * `page.clock.runFor` / `fastForward`). With false the page runs on the
@@ -211,7 +212,7 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
     page.on('console', (m) => {
       if (m.type() === 'error') errors.push(`console: ${m.text()}`);
     });
-    const driven = options.driven ?? true;
+    const driven = options.driven ?? false;
     if (driven) await page.clock.install();
     await options.beforeLoad?.(page);
     await page.goto(url, { waitUntil: 'load', timeout: 90_000 });
@@ -245,7 +246,7 @@ export interface Session {
 /**
  * One server, one browser, one page (reuse it across the tests of a file).
  * Under vitest the server and the browser are the run's shared ones (the page
- * has its own context); the page is driven unless `options.driven` is false.
+ * has its own context); the page is driven when `options.driven` is true.
  */
 export async function openApp(query = '', viewport = { width: 1000, height: 700 }, options: Omit<PageOptions, 'viewport'> = {}): Promise<Session> {
   const server = await sharedApp();
