@@ -55,7 +55,10 @@ export interface Limb {
   target: Float64Array | null;
   /** Where the IK aims this frame (moves toward target). */
   readonly ikTarget: Float64Array;
-  /** Largest current stretch ratio of its elastic segments (1 = rest). */
+  /**
+   * Current stretch ratio of its elastic segments (1 = rest): the ratio of the
+   * segment farthest from 1, so the squash after a release reads below 1.
+   */
   stretch: number;
   /** Stretch the IK asked for this frame. */
   stretchTarget: number;
@@ -401,7 +404,7 @@ export class Character {
   reset(): void {
     for (const l of this.limbs) { l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; }
     this.skeleton.resetPose();
-    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); }
+    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); l.childOffset = 0; }
     this.skeleton.updateWorld();
     this.runSkinAndLattices();
   }
@@ -453,7 +456,10 @@ export class Character {
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured by applyOffsets this frame
+      for (const li of limb.elastic) { // measured by applyOffsets this frame
+        const lat = this.lattices[li], r = (lat.length + lat.tailOffset) / lat.length;
+        if (Math.abs(r - 1) > Math.abs(s - 1)) s = r;
+      }
       limb.stretch = s;
       if (limb.target && !limb.reached) {
         this.handPosition(this.v, i);
@@ -483,6 +489,7 @@ export class Character {
   }
 
   private setChildOffsets(lat: BoneLattice, d: number): void {
+    lat.childOffset = d;
     const off = this.skeleton.offsets, kids = this.childrenOf[lat.bone];
     for (let c = 0; c < kids.length; c++) {
       const k = kids[c] * 3;

@@ -36,7 +36,7 @@ import type { Skeleton } from '../skeleton/index.ts';
 import { SpringSystem, type SpringOptions } from '../springs/index.ts';
 import { LatticeInterpolator } from './interpolate.ts';
 import type { VertexSelection } from './selection.ts';
-import { squashCoefficient, stretchPoint } from './stretch.ts';
+import { squashCoefficient, squashMoments, stretchPoint, type SquashMoments } from './stretch.ts';
 
 export interface BoneLatticeSetup {
   bone: number;
@@ -72,6 +72,23 @@ export class BoneLattice {
   stretchTarget = 1;
   squash = 0;
   inertia: number;
+  /**
+   * The hierarchy offset this frame's skeleton gives the bone's children
+   * (bone-space units along `dir`; set by the Character with the offsets). The
+   * skinned position of a vertex includes W_d times that translation, W_d = its
+   * skin weight on the bone's descendants: deform() takes it out before
+   * evaluating the lattice, so the lattice sees every vertex where it was
+   * fitted (see `shiftWeight`).
+   */
+  childOffset = 0;
+  /**
+   * Per selected vertex (aligned with selection.indices): W_d, its skin weight
+   * on the bone's descendants, bones (bone, subtreeEnd[bone]) (normalised weights).
+   */
+  readonly shiftWeight: Float32Array;
+  /** Descendant bone range [shiftBones[0], shiftBones[1]) whose weights make W_d. */
+  readonly shiftBones: Int32Array;
+  private readonly shifted: Uint32Array; // indices q into selection of the vertices with W_d > 0
   /** The control points moved in the last stepSprings(). */
   changed = true;
   /** The control points are exactly the rest grid: the map is the identity and deform() can be skipped. */
@@ -81,6 +98,14 @@ export class BoneLattice {
   private readonly worldView: Float64Array;
   private readonly blended: Float64Array; // interpolated spring state (scratch) // this bone's 16 entries of skeleton.world (a view made once)
   private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
+  /**
+   * The squash profile's range along dir, bone space: the axial extent of the
+   * selected vertices at rest, widened to hold [0, length] (stretch.ts).
+   */
+  readonly squashRange = new Float64Array(2);
+  /** The smooth (degree-4) squash bump, or the quadratic one on a lattice of degree < 4 along the bone. */
+  readonly smoothSquash: boolean;
+  private readonly moments: SquashMoments;
   private readonly restTau: Float64Array; // axial parameter τ of each rest control point
   private readonly toBone = mat4.create();
   private readonly tmp = new Float64Array(3);
@@ -120,6 +145,7 @@ export class BoneLattice {
       const c = [vec3.dot(p, e0), vec3.dot(p, e1), vec3.dot(p, e2)];
       for (let a = 0; a < 3; a++) { if (c[a] < lo[a]) lo[a] = c[a]; if (c[a] > hi[a]) hi[a] = c[a]; }
     }
+    this.squashRange[0] = Math.min(lo[0], 0); this.squashRange[1] = Math.max(hi[0], this.length);
     const pad = Math.max(setup.padding, 0) * this.length;
     const minSize = 1e-3 * this.length;
     const origin = new Float64Array(3), size = new Float64Array(3);
@@ -138,9 +164,24 @@ export class BoneLattice {
     for (let c = 0; c < cpCount; c++) {
       this.restTau[c] = (this.restControlPoints[c * 3] * e0[0] + this.restControlPoints[c * 3 + 1] * e0[1] + this.restControlPoints[c * 3 + 2] * e0[2]) / this.length;
     }
+    // W_d per selected vertex: the wrist band of a forearm is bound partly to the hand.
+    this.shiftBones = Int32Array.of(bone + 1, skeleton.subtreeEnd[bone]);
+    this.shiftWeight = new Float32Array(nSel);
+    const shifted: number[] = [];
+    for (let q = 0; q < nSel; q++) {
+      const v = setup.selection.indices[q];
+      let wd = 0;
+      for (let s = 0; s < 8; s++) { const j = mesh.joints[v * 8 + s]; if (j > bone && j < this.shiftBones[1]) wd += mesh.weights[v * 8 + s]; }
+      this.shiftWeight[q] = wd;
+      if (wd > 0) shifted.push(q);
+    }
+    this.shifted = Uint32Array.from(shifted);
     this.interp = new LatticeInterpolator(setup.degree);
     this.worldView = skeleton.world.subarray(bone * 16, bone * 16 + 16);
-    this.stretchMap = (out, q) => { stretchPoint(out, q, this.dir, this.length, this.stretchTarget, this.squash); };
+    const [a0, a1] = this.squashRange;
+    this.smoothSquash = setup.degree[0] >= 4;
+    this.moments = squashMoments(-a0 / (a1 - a0), (this.length - a0) / (a1 - a0), this.smoothSquash);
+    this.stretchMap = (out, q) => { stretchPoint(out, q, this.dir, this.length, this.stretchTarget, this.squash, a0, a1, this.smoothSquash); };
     // Settle threshold relative to the bone's length: the same motion sleeps at any model scale.
     this.springs = new SpringSystem(cpCount, setup.springs, this.length);
     this.targetControlPoints = this.springs.targets;
@@ -166,7 +207,7 @@ export class BoneLattice {
    * exponent `exponent` (0 = no squash). Recomputes only when they changed.
    */
   setStretchTarget(lambda: number, exponent: number, step = false): void {
-    const c = squashCoefficient(lambda, exponent);
+    const c = squashCoefficient(lambda, exponent, this.moments);
     if (lambda === this.stretchTarget && c === this.squash) return;
     this.stretchTarget = lambda;
     this.squash = c;
@@ -309,6 +350,32 @@ export class BoneLattice {
     job.positionsIn = positions; job.positionsOut = positions;
     job.normalsIn = normals; job.normalsOut = normals;
     job.count = count;
-    return job.run();
+    // The hierarchy offset (world space): every descendant skin matrix carries
+    // the translation world3x3 * (childOffset dir). A vertex bound partly to
+    // the hand was moved by W_d of it before the lattice: evaluated there, the
+    // wrist band was stretched a second time (overshoot), thickened by the
+    // squash profile past the tail (the bell), or pushed out of the box and
+    // left unthinned (the step ring). Taken out here, put back after: the
+    // lattice maps each vertex from where it was fitted, and the translation
+    // the skeleton gives it is added unchanged. (Measured on the built-in
+    // character at stretch 2.5: the largest ring-to-ring radius jump at the
+    // wrist went from 27% of the forearm radius to the smooth profile's own;
+    // test/core/deformer/wrist-profile.test.ts.)
+    const d = this.childOffset, shifted = this.shifted;
+    if (d === 0 || shifted.length === 0) return job.run();
+    const sx = d * (world[0] * this.dir[0] + world[4] * this.dir[1] + world[8] * this.dir[2]);
+    const sy = d * (world[1] * this.dir[0] + world[5] * this.dir[1] + world[9] * this.dir[2]);
+    const sz = d * (world[2] * this.dir[0] + world[6] * this.dir[1] + world[10] * this.dir[2]);
+    const idx = this.selection.indices, wd = this.shiftWeight;
+    for (let i = 0; i < shifted.length; i++) {
+      const q = shifted[i], v = idx[q] * 3, k = wd[q];
+      positions[v] -= k * sx; positions[v + 1] -= k * sy; positions[v + 2] -= k * sz;
+    }
+    const inside = job.run();
+    for (let i = 0; i < shifted.length; i++) {
+      const q = shifted[i], v = idx[q] * 3, k = wd[q];
+      positions[v] += k * sx; positions[v + 1] += k * sy; positions[v + 2] += k * sz;
+    }
+    return inside;
   }
 }

@@ -73,7 +73,7 @@ export interface RigDesc {
 }
 
 export const LATTICE_RIG_DEFAULTS: Omit<LatticeRigDesc, 'bone'> = {
-  degree: [3, 2, 2],
+  degree: [4, 2, 2],
   padding: 0.08,
   selection: { mode: 'weights', threshold: 0.05, includeDescendants: false },
 };

@@ -141,6 +141,7 @@ export class GPUCharacterMesh {
     const pack = this.pack, g = this.geometry, K = GPU_MAX_LATTICES_PER_VERTEX;
     g.setAttribute('effdLattices', new THREE.BufferAttribute(pack.latticeIds, K));
     g.setAttribute('effdLatticeBlend', new THREE.BufferAttribute(pack.latticeBlend, K));
+    g.setAttribute('effdLatticeShift', new THREE.BufferAttribute(pack.latticeShift, K));
     this.uniforms.effdFrames.value = pack.frameTexture;
     this.uniforms.effdPoints.value = pack.pointTexture;
     this.layoutVersion = pack.layoutVersion;

@@ -21,6 +21,10 @@
  *                                 transpose: maps normals); w of the first:
  *                                 sign(det(to) det(from))
  *                  F_COF_FROM ..+2 columns of cof(fromVolume 3x3)
+ *                  F_SHIFT        xyz: the hierarchy offset of the bone's children,
+ *                                 bone space (childOffset * dir): a vertex with
+ *                                 descendant weight W_d (effdLatticeShift) is
+ *                                 evaluated at q - W_d shift (the core's deform())
  * point texture  LatticePack (src/three/lattice-pack.ts), as it is: header texel q =
  *                [first point texel, l, m, n], control points [x, y, z, 1] in bone space.
  */
@@ -39,8 +43,9 @@ export const F_ORIGIN = 8;
 export const F_AXES = 9;
 export const F_COF_TO = 12;
 export const F_COF_FROM = 15;
+export const F_SHIFT = 18;
 /** Texels per lattice in the frame texture. */
-export const FRAME_TEXELS = 18;
+export const FRAME_TEXELS = 19;
 
 /**
  * Inside test of the box in local coordinates, as the core's FFDJob
@@ -71,6 +76,16 @@ export interface GPULatticeView {
   readonly restControlPoints: Float32Array | Float64Array;
   /** The vertices it deforms (ascending) and each one's blend weight w: p' = p + w (F(p) - p). */
   readonly selection: { readonly indices: ArrayLike<number>; readonly blend: ArrayLike<number> };
+  /**
+   * Optional (a core BoneLattice has them): per selected vertex its skin
+   * weight W_d on the bone's descendants, the bone direction (bone space) and
+   * the offset its children have this frame along it. The lattice evaluates
+   * each vertex at q - W_d childOffset dir (where it was fitted) and adds that
+   * translation back. Absent: no shift.
+   */
+  readonly shiftWeight?: ArrayLike<number>;
+  readonly dir?: ArrayLike<number>;
+  readonly childOffset?: number;
 }
 
 /** What the GPU path reads from a core `Character` (which satisfies it as it is). */
@@ -115,6 +130,8 @@ export interface GPUDeformInputs {
   readonly latticeIds: Float32Array;
   /** Blend weight per latticeIds entry (0 where the id is -1). */
   readonly latticeBlend: Float32Array;
+  /** Descendant weight W_d per latticeIds entry (GPULatticeView.shiftWeight; 0 where absent). */
+  readonly latticeShift: Float32Array;
   /** Skin texture data (see the file comment). */
   readonly skin: Float32Array;
   /** Frame texture data. */

@@ -36,7 +36,7 @@ import { MAX_INFLUENCES } from '../../core/model.ts';
 import { LatticePack } from '../lattice-pack.ts';
 import { latticePointCount } from '../lattice-layout.ts';
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, SKIN_TEXELS,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, SKIN_TEXELS,
   type GPUCharacterView, type GPUDeformInputs, type GPULatticeView,
 } from './layout.ts';
 
@@ -84,6 +84,7 @@ export class GPUDeformPack implements GPUDeformInputs {
   readonly renormalizedWeights: number;
   latticeIds!: Float32Array;
   latticeBlend!: Float32Array;
+  latticeShift!: Float32Array;
   readonly skin: Float32Array;
   readonly skinTexture: THREE.DataTexture;
   frames!: Float32Array;
@@ -167,6 +168,7 @@ export class GPUDeformPack implements GPUDeformInputs {
     const n = this.vertexCount, K = GPU_MAX_LATTICES_PER_VERTEX;
     const ids = new Float32Array(K * n).fill(-1);
     const blend = new Float32Array(K * n);
+    const shift = new Float32Array(K * n);
     const count = new Uint8Array(n);
     let most = 0;
     lattices.forEach((lat, q) => {
@@ -182,6 +184,8 @@ export class GPUDeformPack implements GPUDeformInputs {
       for (let a = 0; a < 3; a++) if (!(lat.volume.size[a] > 0)) throw new ElasticFFDError(`${where}.volume.size[${a}]`, `expected a box extent > 0, got ${lat.volume.size[a]}`);
       const sel = lat.selection;
       if (sel.blend.length !== sel.indices.length) throw new ElasticFFDError(`${where}.selection.blend`, `expected one weight per selected vertex (${sel.indices.length}), got ${sel.blend.length}`);
+      const wd = lat.shiftWeight;
+      if (wd && wd.length !== sel.indices.length) throw new ElasticFFDError(`${where}.shiftWeight`, `expected one weight per selected vertex (${sel.indices.length}), got ${wd.length}`);
       for (let i = 0; i < sel.indices.length; i++) {
         const v = sel.indices[i], b = sel.blend[i];
         if (!(Number.isInteger(v) && v >= 0 && v < n)) throw new ElasticFFDError(`${where}.selection.indices[${i}]`, `expected a vertex index 0..${n - 1}, got ${v}`);
@@ -193,12 +197,14 @@ export class GPUDeformPack implements GPUDeformInputs {
         }
         ids[K * v + slot] = q;
         blend[K * v + slot] = b;
+        shift[K * v + slot] = wd ? wd[i] : 0;
         count[v] = slot + 1;
         if (slot + 1 > most) most = slot + 1;
       }
     });
     this.latticeIds = ids;
     this.latticeBlend = blend;
+    this.latticeShift = shift;
     this.maxLatticesPerVertex = most;
     this.lattices = lattices;
     this.worldViews = lattices.map((l) => this.character.skeleton.world.subarray(16 * l.bone, 16 * l.bone + 16));
@@ -295,6 +301,8 @@ export class GPUDeformPack implements GPUDeformInputs {
       }
     }
     st[4 * F_COF_TO + 3] = sign;
+    const d = lat.childOffset ?? 0, dir = lat.dir;
+    st[4 * F_SHIFT] = dir ? d * dir[0] : 0; st[4 * F_SHIFT + 1] = dir ? d * dir[1] : 0; st[4 * F_SHIFT + 2] = dir ? d * dir[2] : 0; st[4 * F_SHIFT + 3] = 0;
     let changed = false;
     for (let i = 0; i < st.length; i++) {
       const v = fround(st[i]);

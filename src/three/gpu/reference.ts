@@ -15,7 +15,7 @@
  * Allocation-free (module scratch; not re-entrant).
  */
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
   type GPUDeformInputs,
 } from './layout.ts';
 
@@ -76,8 +76,8 @@ function influence(skin: Float32Array, joint: number, w: number): boolean {
   return true;
 }
 
-/** effdLattice: lattice L with blend w on the state PN (world space), in place. */
-function lattice(inp: GPUDeformInputs, L: number, w: number): void {
+/** effdLattice: lattice L with blend w and descendant weight wd on the state PN (world space), in place. */
+function lattice(inp: GPUDeformInputs, L: number, w: number, wd: number): void {
   const F = inp.frames, P = inp.points;
   const fb = 4 * (L * FRAME_TEXELS); // float offset of the lattice's first frame texel
   const o = fb + 4 * F_ORIGIN;
@@ -85,9 +85,11 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
   const px = PN[0], py = PN[1], pz = PN[2];
   const t = fb + 4 * F_TO;
   // q = t0 * p.x + t1 * p.y + t2 * p.z + t3 (world -> bone space)
-  const qx = f(dot3(F[t], F[t + 4], F[t + 8], px, py, pz) + F[t + 12]);
-  const qy = f(dot3(F[t + 1], F[t + 5], F[t + 9], px, py, pz) + F[t + 13]);
-  const qz = f(dot3(F[t + 2], F[t + 6], F[t + 10], px, py, pz) + F[t + 14]);
+  // minus wd times the children's offset: the lattice sees the vertex where it was fitted
+  const sh = fb + 4 * F_SHIFT, shx = f(wd * F[sh]), shy = f(wd * F[sh + 1]), shz = f(wd * F[sh + 2]);
+  const qx = f(f(dot3(F[t], F[t + 4], F[t + 8], px, py, pz) + F[t + 12]) - shx);
+  const qy = f(f(dot3(F[t + 1], F[t + 5], F[t + 9], px, py, pz) + F[t + 13]) - shy);
+  const qz = f(f(dot3(F[t + 2], F[t + 6], F[t + 10], px, py, pz) + F[t + 14]) - shz);
   const a = fb + 4 * F_AXES; // a0 at a, a1 at a + 4, a2 at a + 8; w = 1/size
   const rx = f(qx - F[o]), ry = f(qy - F[o + 1]), rz = f(qz - F[o + 2]);
   const s = f(dot3(rx, ry, rz, F[a], F[a + 1], F[a + 2]) * F[a + 3]);
@@ -129,7 +131,7 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
     Xux = f(Xux + f(b * eux)); Xuy = f(Xuy + f(b * euy)); Xuz = f(Xuz + f(b * euz));
   }
   // Q = q + w (X - q), then p = f0 * Q.x + f1 * Q.y + f2 * Q.z + f3 (bone -> world space)
-  const Qx = f(qx + f(w * f(Xx - qx))), Qy = f(qy + f(w * f(Xy - qy))), Qz = f(qz + f(w * f(Xz - qz)));
+  const Qx = f(f(qx + f(w * f(Xx - qx))) + shx), Qy = f(f(qy + f(w * f(Xy - qy))) + shy), Qz = f(f(qz + f(w * f(Xz - qz))) + shz);
   const fr = fb + 4 * F_FROM;
   PN[0] = f(dot3(F[fr], F[fr + 4], F[fr + 8], Qx, Qy, Qz) + F[fr + 12]);
   PN[1] = f(dot3(F[fr + 1], F[fr + 5], F[fr + 9], Qx, Qy, Qz) + F[fr + 13]);
@@ -198,11 +200,11 @@ export function gpuReferenceVertex<T extends Float32Array | Float64Array | numbe
       PN[3] = f(rx * k); PN[4] = f(ry * k); PN[5] = f(rz * k);
     }
   }
-  const ids = inputs.latticeIds, bl = inputs.latticeBlend, K = GPU_MAX_LATTICES_PER_VERTEX;
+  const ids = inputs.latticeIds, bl = inputs.latticeBlend, sw = inputs.latticeShift, K = GPU_MAX_LATTICES_PER_VERTEX;
   for (let k = 0; k < K; k++) {
     const id = ids[K * vertex + k];
     if (id < 0) break;
-    lattice(inputs, id, bl[K * vertex + k]);
+    lattice(inputs, id, bl[K * vertex + k], sw[K * vertex + k]);
   }
   for (let i = 0; i < 6; i++) out[i] = PN[i];
   return out;

@@ -29,7 +29,7 @@
  */
 import { ElasticFFDError } from '../../core/errors.ts';
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
 } from './layout.ts';
 
 export interface DeformChunkOptions {
@@ -70,6 +70,7 @@ in vec4 effdWeights1;
 #endif
 in vec4 effdLattices;     // lattice ids, ascending (the core's order); -1 after the last
 in vec4 effdLatticeBlend; // w per lattice: p' = p + w (F(p) - p)
+in vec4 effdLatticeShift; // W_d per lattice: weight on the lattice bone's descendants
 
 vec3 effdPosition; // world space, model units
 vec3 effdNormal;   // world space, unit
@@ -126,13 +127,14 @@ void effdBasis(int n, float x, out float b[EFFD_MAX_DEGREE + 1], out float d[EFF
 }
 
 // Lattice L with blend weight w: p (world space) and n (world space, unit) in place.
-void effdLattice(int L, float w, inout vec3 p, inout vec3 n) {
+void effdLattice(int L, float w, float wd, inout vec3 p, inout vec3 n) {
   int f = L * ${FRAME_TEXELS};
   vec4 o = effdTexel(effdFrames, f + ${F_ORIGIN}); // box corner (bone space); w: 0 = lattice at rest
   if (o.w == 0.0) return;
   vec3 t0 = effdTexel(effdFrames, f + ${F_TO}).xyz, t1 = effdTexel(effdFrames, f + ${F_TO + 1}).xyz;
   vec3 t2 = effdTexel(effdFrames, f + ${F_TO + 2}).xyz, t3 = effdTexel(effdFrames, f + ${F_TO + 3}).xyz;
-  vec3 q = t0 * p.x + t1 * p.y + t2 * p.z + t3; // world -> bone space
+  vec3 sh = wd * effdTexel(effdFrames, f + ${F_SHIFT}).xyz; // the children's offset this vertex carries
+  vec3 q = (t0 * p.x + t1 * p.y + t2 * p.z + t3) - sh; // world -> bone space, where the lattice was fitted
   vec4 a0 = effdTexel(effdFrames, f + ${F_AXES}), a1 = effdTexel(effdFrames, f + ${F_AXES + 1}), a2 = effdTexel(effdFrames, f + ${F_AXES + 2});
   vec3 r = q - o.xyz;
   float s = (r.x * a0.x + r.y * a0.y + r.z * a0.z) * a0.w;
@@ -169,7 +171,7 @@ void effdLattice(int L, float w, inout vec3 p, inout vec3 n) {
     Xt += bs[i] * et;
     Xu += bs[i] * eu;
   }
-  vec3 Q = q + w * (X - q);
+  vec3 Q = q + w * (X - q) + sh; // the offset back on: the skeleton's translation, unchanged
   vec3 f0 = effdTexel(effdFrames, f + ${F_FROM}).xyz, f1 = effdTexel(effdFrames, f + ${F_FROM + 1}).xyz;
   vec3 f2 = effdTexel(effdFrames, f + ${F_FROM + 2}).xyz, f3 = effdTexel(effdFrames, f + ${F_FROM + 3}).xyz;
   p = f0 * Q.x + f1 * Q.y + f2 * Q.z + f3; // bone -> world space
@@ -233,7 +235,7 @@ void effdDeform() {
   for (int k = 0; k < ${GPU_MAX_LATTICES_PER_VERTEX}; k++) {
     float id = effdLattices[k];
     if (id < 0.0) break;
-    effdLattice(int(id), effdLatticeBlend[k], p, n);
+    effdLattice(int(id), effdLatticeBlend[k], effdLatticeShift[k], p, n);
   }
   effdPosition = p;
   effdNormal = n;

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { LatticeInterpolator, bernsteinCollocationInverse } from '../../../src/core/deformer/interpolate.ts';
-import { squashCoefficient, squashProfile, stretchPoint } from '../../../src/core/deformer/stretch.ts';
+import { MAX_SQUASH, squashCoefficient, squashProfile, stretchPoint } from '../../../src/core/deformer/stretch.ts';
 
 function binom(n: number, k: number): number {
   let r = 1;
@@ -81,9 +81,10 @@ describe('stretch map', () => {
   });
 
   it('the squash profile keeps the volume factor lambda^(1+2e) (numeric quadrature of the section area)', () => {
-    for (const lambda of [0.7, 1.5, 2, 2.5, 3]) {
+    for (const lambda of [0.7, 1.5, 2, 2.5]) {
       for (const e of [-0.5, -0.25]) {
         const c = squashCoefficient(lambda, e);
+        expect(c).toBeLessThan(MAX_SQUASH); // not clamped up to the default maxStretch
         // Simpson's rule on lambda * ∫ s(τ)² dτ
         const N = 200;
         let acc = 0;
@@ -102,7 +103,7 @@ describe('stretch map', () => {
     for (const lambda of [10, 100, 1e6]) {
       const c = squashCoefficient(lambda, -0.5);
       expect(Number.isFinite(c)).toBe(true);
-      expect(squashProfile(0.5, c)).toBeGreaterThanOrEqual(0.2 - 1e-12);
+      expect(squashProfile(0.5, c)).toBeGreaterThanOrEqual(1 - MAX_SQUASH - 1e-12);
     }
   });
 });

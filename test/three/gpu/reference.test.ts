@@ -63,7 +63,7 @@ function compare(ch: Character): Errors {
   // The same inputs without lattice membership: skinning only.
   const skinOnly: GPUDeformInputs = {
     bindPositions: pack.bindPositions, bindNormals: pack.bindNormals, joints: pack.joints, weights: pack.weights, influences: pack.influences,
-    latticeIds: new Float32Array(pack.latticeIds.length).fill(-1), latticeBlend: pack.latticeBlend, skin: pack.skin, frames: pack.frames, points: pack.points,
+    latticeIds: new Float32Array(pack.latticeIds.length).fill(-1), latticeBlend: pack.latticeBlend, latticeShift: pack.latticeShift, skin: pack.skin, frames: pack.frames, points: pack.points,
   };
   const one = new Float32Array(6);
   for (let v = 0; v < n; v++) {
