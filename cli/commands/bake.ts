@@ -8,7 +8,6 @@
  * `writeFileAtomic`: on any error nothing is written.
  */
 import { extname } from 'node:path';
-import { parseArgs } from 'node:util';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
 import { validateScenario } from '../../src/core/character/scenario.ts';
@@ -17,7 +16,8 @@ import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.t
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
-import { parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { modelFileArg, parseCommandArgs } from '../args.ts';
+import { describeStretch, parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
@@ -47,19 +47,16 @@ const quietLogger: ILogger = { debug: () => {}, info: () => {}, warn: () => {}, 
 const STAGE_LABEL: Record<BakeStage, string> = { simulate: 'simulating', basis: 'morph basis', document: 'building glTF' };
 
 export async function run(args: string[]): Promise<number> {
-  const { values, positionals } = parseArgs({
-    args, allowPositionals: true,
-    options: {
-      ...SCENARIO_FLAGS,
-      output: { type: 'string', short: 'o' },
-      tolerance: { type: 'string' },
-      'max-targets': { type: 'string' },
-      'no-normals': { type: 'boolean' },
-      json: { type: 'boolean' },
-    },
-  });
+  const { values, positionals } = parseCommandArgs(args, {
+    ...SCENARIO_FLAGS,
+    output: { type: 'string', short: 'o' },
+    tolerance: { type: 'string' },
+    'max-targets': { type: 'string' },
+    'no-normals': { type: 'boolean' },
+    json: { type: 'boolean' },
+  } as const);
   // ---- everything about the command line, before reading anything
-  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const file = modelFileArg(positionals, values.builtin, args);
   const output = values.output;
   if (!output) throw new ElasticFFDError('-o', 'is required: the .glb or .gltf file to write');
   const ext = extname(output).toLowerCase();
@@ -74,7 +71,6 @@ export async function run(args: string[]): Promise<number> {
   if (integrator !== undefined && integrator !== 'verlet' && integrator !== 'exact') throw new ElasticFFDError('--integrator', `expected verlet or exact, got '${integrator}'`);
 
   // ---- the character
-  const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
   const document: Document | null = src.document;
 
@@ -108,9 +104,13 @@ export async function run(args: string[]): Promise<number> {
   for (const d of stats.dropped) console.log(`  ${d}`);
   if (!stats.morphConverged) console.log(`warning: ${stats.morphTargets} morph targets (--max-targets) leave an error of ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`);
   const reached = summary.reached ? `reached the target (closest ${summary.closest.toPrecision(3)})` : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
+  // measured error first, then the tolerance, and which side of it the error is
+  const accuracy = stats.morphError <= stats.morphTolerance
+    ? `morph error ${fmt(stats.morphError)}, within the tolerance ${fmt(stats.morphTolerance)}`
+    : `morph error ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`;
   console.log(
-    `${src.label}, ${summary.limb}: ${reached}, peak stretch ${summary.peakStretch.toFixed(3)}; ` +
-    `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (error ${fmt(stats.morphError)} <= ${fmt(stats.morphTolerance)}); ` +
+    `${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, scenario.duration > scenario.hold)}; ` +
+    `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (${accuracy}); ` +
     `${bytes.length.toLocaleString('en-US')} bytes to ${output} in ${(ms / 1000).toFixed(2)} s`,
   );
   return 0;

@@ -8,7 +8,7 @@
  * on any error there is no output file.
  */
 import { readFile } from 'node:fs/promises';
-import { parseArgs } from 'node:util';
+import { parseCommandArgs } from '../args.ts';
 import { FFDJob } from '../../src/core/bezier/job.ts';
 import { parseLattice } from '../../src/core/bezier/lattice-file.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
@@ -42,12 +42,9 @@ export async function readTextFile(path: string, what: string): Promise<string> 
 export async function run(args: string[]): Promise<number> {
   let values: { lattice?: string; in?: string; out?: string; precision?: string };
   try {
-    ({ values } = parseArgs({
-      args,
-      options: { lattice: { type: 'string' }, in: { type: 'string' }, out: { type: 'string' }, precision: { type: 'string' } },
-      strict: true,
-      allowPositionals: false,
-    }));
+    const parsed = parseCommandArgs(args, { lattice: { type: 'string' }, in: { type: 'string' }, out: { type: 'string' }, precision: { type: 'string' } } as const);
+    if (parsed.positionals.length) throw new ElasticFFDError('arguments', `unexpected argument '${parsed.positionals[0]}' (the input is given with --in)`);
+    values = parsed.values;
   } catch (err) {
     console.error(`elastic-ffd deform: ${(err as Error).message}\n\n${usage}`);
     return 2;

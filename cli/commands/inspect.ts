@@ -8,7 +8,7 @@
  * With `--rig rig.json` the given rig file is checked against the model
  * instead and printed with its defaults filled in.
  */
-import { parseArgs } from 'node:util';
+import { parseCommandArgs } from '../args.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import type { CharacterModel } from '../../src/core/model.ts';
@@ -18,6 +18,7 @@ import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { Character } from '../../src/core/character/index.ts';
+import { runScenario } from '../../src/core/character/scenario.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
 
@@ -78,6 +79,79 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] 
   });
 }
 
+/** Suggested `--reach` targets for one limb (world space, model units). */
+export interface LimbTargets {
+  limb: string;
+  /** Within plain reach: no stretch needed. */
+  near: [number, number, number];
+  /** Beyond the rest reach, within the maximum: the forearm stretches. */
+  stretch: [number, number, number];
+  /** Beyond the reach at full stretch: the limb reaches as far as it can and misses. */
+  outOfReach: [number, number, number];
+  /** Whether the reach scenario reached `stretch` (false: even a 10% stretch target was missed). */
+  stretchReached: boolean;
+}
+
+/**
+ * Directions (outward side, up, forward; the character faces +Z) and
+ * distances of the suggested targets: near at 0.75 of the rest reach from the
+ * limb's own root (the shoulder), stretch where a straight arm would need 40%
+ * of the extra length maxStretch allows, out of reach at 1.3 x the full reach.
+ * A character with a single limb (no arms: a strip, a tail) gets them along
+ * the limb's rest direction instead: near is the rest hand moved sideways
+ * (+Z) by a fifth of the reach, stretch and out of reach lie straight on.
+ * The stretch target is moved closer until the reach scenario reaches it.
+ * Measured by test/cli/inspect.test.ts with the reach scenario on the built-in
+ * character and every shared model: near reaches without stretching, stretch
+ * reaches with a stretch, out of reach misses.
+ */
+const TARGET_DIRS = { near: [0.45, -0.35, 0.82], stretch: [0.75, 0.05, 0.65], outOfReach: [0.35, 0.3, 0.9] } as const;
+
+/** One set of suggested targets per limb of `rig` on `model`. */
+export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?: Map<string, ArrayLike<number>>): LimbTargets[] {
+  const ch = new Character(model, rig, {}, vertexLists);
+  const roots = ch.limbs.map((_, i) => ch.chainRoot([0, 0, 0], i));
+  const midX = roots.reduce((a, r) => a + r[0], 0) / Math.max(1, roots.length);
+  // three significant digits of the character's size (a limb's reach), not of each coordinate
+  const scale = Math.max(...ch.limbs.map((_, i) => ch.restReach(i)), 1e-9);
+  const step = 10 ** (Math.floor(Math.log10(scale)) - 2), digits = Math.max(0, -Math.floor(Math.log10(step)));
+  const r = (x: number) => Number((Math.round(x / step) * step).toFixed(digits)) + 0;
+  // The stretch target is checked with the reach scenario (hold 1.5 s at 30 fps,
+  // ~45 updates): where the body's limits stop the limb short of a 40% stretch,
+  // the target comes closer (30%, 20%, 10%) until it is reached.
+  const reaches = (limb: string, target: [number, number, number]) => {
+    const c = new Character(model, rig, {}, vertexLists);
+    return runScenario(c, { limb, target, hold: 1.5, duration: 1.5, fps: 30 }).summary.reached;
+  };
+  return ch.limbs.map((l, i) => {
+    const root = roots[i], hand = ch.handPosition([0, 0, 0], i);
+    const rest = ch.restReach(i), max = ch.maxReach(i), ms = ch.options.maxStretch;
+    const elastic = ms > 1 ? (max - rest) / (ms - 1) : 0;
+    // outward: away from the other limbs' roots, else the side the rest hand lies on
+    const off = roots.length > 1 ? root[0] - midX : hand[0] - root[0];
+    const side = off < 0 ? -1 : 1;
+    const at = (d: readonly number[], dist: number): [number, number, number] => {
+      const n = Math.hypot(d[0], d[1], d[2]);
+      return [r(root[0] + (dist * side * d[0]) / n), r(root[1] + (dist * d[1]) / n), r(root[2] + (dist * d[2]) / n)];
+    };
+    if (roots.length === 1) {
+      const d = [hand[0] - root[0], hand[1] - root[1], hand[2] - root[2]];
+      const n = Math.hypot(d[0], d[1], d[2]) || 1;
+      const along = (dist: number): [number, number, number] => [r(root[0] + (dist * d[0]) / n), r(root[1] + (dist * d[1]) / n), r(root[2] + (dist * d[2]) / n)];
+      const found = [0.4, 0.3, 0.2, 0.1].map((f) => along(rest + f * (ms - 1) * elastic)).find((t) => reaches(l.name, t));
+      return { limb: l.name, near: [r(hand[0]), r(hand[1]), r(hand[2] + 0.2 * rest)], stretch: found ?? along(rest + 0.4 * (ms - 1) * elastic), outOfReach: along(1.3 * max), stretchReached: !!found };
+    }
+    const found = [0.4, 0.3, 0.2, 0.1].map((f) => at(TARGET_DIRS.stretch, rest + f * (ms - 1) * elastic)).find((t) => reaches(l.name, t));
+    return {
+      limb: l.name,
+      near: at(TARGET_DIRS.near, 0.75 * rest),
+      stretch: found ?? at(TARGET_DIRS.stretch, rest + 0.4 * (ms - 1) * elastic),
+      outOfReach: at(TARGET_DIRS.outOfReach, 1.3 * max),
+      stretchReached: !!found,
+    };
+  });
+}
+
 export interface InspectResult {
   name: string;
   source: string;
@@ -90,6 +164,8 @@ export interface InspectResult {
   /** 'auto' (auto-rigged), 'builtin' (the built-in character's rig) or the rig file's path. */
   rigSource: string;
   lattices: LatticeInfo[] | null;
+  /** Suggested --reach targets per limb (simulate, bake). */
+  targets: LimbTargets[];
 }
 
 /** Everything `inspect` prints, as data (the CLI formats it; tests read it). */
@@ -126,6 +202,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     rig,
     rigSource,
     lattices: latticeInfo(model, rig),
+    targets: suggestTargets(model, rig),
   };
 }
 
@@ -191,6 +268,12 @@ function formatText(r: InspectResult): string {
   out.push('', 'lattices:');
   if (r.lattices) for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
   else out.push(`  ${r.rig.lattices.map((l) => l.bone).join(', ') || '(none)'} (vertex counts per lattice: not available yet)`);
+  out.push('', 'suggested targets (world space; pass one to simulate or bake as --reach x,y,z):');
+  if (!r.targets.length) out.push('  (no limb)');
+  for (const t of r.targets) {
+    const note = t.stretchReached ? '' : ' (the limb stops short of it: a check run did not reach it)';
+    out.push(`  ${t.limb}: near ${t.near.join(',')}   stretch ${t.stretch.join(',')}${note}   out of reach ${t.outOfReach.join(',')}`);
+  }
   const title = r.rigSource === 'auto'
     ? 'suggested rig description (save as rig.json, edit, pass with --rig):'
     : r.rigSource === 'builtin' ? "the built-in character's rig:" : `rig file ${r.rigSource} (checked, defaults filled in):`;
@@ -217,14 +300,10 @@ export function compactJson(value: unknown, indent = ''): string {
 export async function run(args: string[]): Promise<number> {
   let parsed;
   try {
-    parsed = parseArgs({
-      args,
-      allowPositionals: true,
-      options: {
-        builtin: { type: 'boolean' }, json: { type: 'boolean' }, rig: { type: 'string' },
-        legs: { type: 'boolean' }, neck: { type: 'boolean' }, tail: { type: 'boolean' },
-      },
-    });
+    parsed = parseCommandArgs(args, {
+      builtin: { type: 'boolean' }, json: { type: 'boolean' }, rig: { type: 'string' },
+      legs: { type: 'boolean' }, neck: { type: 'boolean' }, tail: { type: 'boolean' },
+    } as const);
   } catch (err) {
     console.error(`elastic-ffd inspect: ${(err as Error).message}\n\n${usage}`);
     return 2;

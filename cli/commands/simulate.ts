@@ -1,6 +1,6 @@
-import { parseArgs } from 'node:util';
 import { Character } from '../../src/core/character/index.ts';
-import { runScenario, SCENARIO_DEFAULTS, type ScenarioOptions } from '../../src/core/character/scenario.ts';
+import { runScenario, SCENARIO_DEFAULTS, type ScenarioOptions, type ScenarioSummary } from '../../src/core/character/scenario.ts';
+import { modelFileArg, parseCommandArgs } from '../args.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
@@ -14,7 +14,8 @@ held for --hold seconds, then released; the run lasts --duration seconds.
 options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description for a glTF model (default: auto-rig)
-  --reach x,y,z        target, world space (model units)
+  --reach x,y,z        target, world space (model units), commas and no spaces:
+                       --reach 0.9,1.2,0.4 ('inspect' suggests targets for each limb)
   --limb name          limb to reach with (default: the one nearer the target)
   --hold s             seconds the target is held (default ${SCENARIO_DEFAULTS.hold})
   --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
@@ -25,11 +26,11 @@ options:
   --json               print the summary as JSON`;
 
 export function parseVector(text: string | undefined, flag: string): [number, number, number] {
-  if (text === undefined) throw new ElasticFFDError(flag, 'is required (three numbers x,y,z)');
+  if (text === undefined) throw new ElasticFFDError(flag, `is required: x,y,z, three numbers separated by commas (e.g. ${flag} 0.9,1.2,0.4)`);
   const parts = text.split(',').map((s) => s.trim());
   const v = parts.map(Number);
   if (parts.length !== 3 || parts.some((p) => p === '') || v.some((x) => !Number.isFinite(x))) {
-    throw new ElasticFFDError(flag, `expected three finite numbers x,y,z, got '${text}'`);
+    throw new ElasticFFDError(flag, `expected x,y,z: three finite numbers separated by commas (e.g. ${flag} 0.9,1.2,0.4), got '${text}'`);
   }
   return [v[0], v[1], v[2]];
 }
@@ -62,14 +63,30 @@ export function scenarioFromFlags(values: Record<string, string | boolean | unde
   };
 }
 
+/**
+ * The stretch figures of a summary, each named for what it is: the measured
+ * peak, the largest stretch the IK planned (bounded by maxStretch) and, when
+ * the peak is above the plan, that the springs swung past it; the squash after
+ * release and how far below rest length it went.
+ */
+export function describeStretch(s: ScenarioSummary, released: boolean): string {
+  const f = (x: number) => x.toFixed(3);
+  const plan = s.plannedStretch >= s.maxStretch - 5e-4 ? `planned ${f(s.plannedStretch)}, the max stretch` : `planned ${f(s.plannedStretch)}, max stretch ${s.maxStretch}`;
+  const swing = s.peakStretch > s.plannedStretch + 5e-4 ? `; the springs swing ${f(s.peakStretch - s.plannedStretch)} past the plan` : '';
+  let text = `peak stretch ${f(s.peakStretch)} (measured; ${plan}${swing})`;
+  if (released) {
+    text += s.undershoot >= 5e-4
+      ? `; after release squash ${f(s.squash)} (undershoot ${f(s.undershoot)} below rest length)`
+      : '; after release no squash below rest length';
+  }
+  return text;
+}
+
 export async function run(args: string[]): Promise<number> {
-  const { values, positionals } = parseArgs({
-    args, allowPositionals: true,
-    options: { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } },
-  });
-  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const options = { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } } as const;
+  const { values, positionals } = parseCommandArgs(args, options);
+  const file = modelFileArg(positionals, values.builtin, args);
   const scenario = scenarioFromFlags(values);
-  const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
   const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
@@ -86,7 +103,7 @@ export async function run(args: string[]): Promise<number> {
       title: `${src.label}: ${summary.limb} reaching [${scenario.target.join(', ')}]`,
       times: frames.map((f) => f.time),
       series: [
-        { label: 'stretch (largest segment ratio)', color: '#d62728', axis: 'left', values: frames.map((f) => Math.max(...f.stretch)) },
+        { label: 'stretch (segment ratio farthest from rest)', color: '#d62728', axis: 'left', values: frames.map((f) => f.stretch.reduce((a, b) => (Math.abs(b - 1) > Math.abs(a - 1) ? b : a), 1)) },
         { label: 'hand to target distance', color: '#1f77b4', axis: 'right', values: frames.map((f) => f.distance) },
       ],
       markers: [{ time: scenario.hold, label: 'release' }],
@@ -101,7 +118,8 @@ export async function run(args: string[]): Promise<number> {
       ? `reached the target (closest ${summary.closest.toPrecision(3)}, at release ${summary.distanceAtRelease.toPrecision(3)})`
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    const released = scenario.duration > scenario.hold;
+    console.log(`${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, released)}; overshoot ${summary.overshoot.toFixed(3)} above the stretch at release; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

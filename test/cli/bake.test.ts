@@ -113,8 +113,8 @@ describe('elastic-ffd bake: bad input leaves no file', () => {
   const cases: [string, () => string[], RegExp][] = [
     ['missing -o', () => ['bake', ...REACH], /-o: is required/],
     ['an output that is not .glb/.gltf', () => ['bake', ...REACH, '-o', join(dir, 'out.obj')], /expected a \.glb or \.gltf/],
-    ['a non-finite --reach (NaN)', () => ['bake', '--reach', 'NaN,1,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
-    ['a non-finite --reach (Infinity)', () => ['bake', '--reach', '1,Infinity,0', '-o', join(dir, 'out.glb')], /--reach: expected three finite numbers/],
+    ['a non-finite --reach (NaN)', () => ['bake', '--reach', 'NaN,1,0', '-o', join(dir, 'out.glb')], /--reach: expected x,y,z: three finite numbers separated by commas \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
+    ['a non-finite --reach (Infinity)', () => ['bake', '--reach', '1,Infinity,0', '-o', join(dir, 'out.glb')], /--reach: expected x,y,z: three finite numbers separated by commas \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
     ['a negative --hold', () => ['bake', ...REACH, '--hold=-1', '-o', join(dir, 'out.glb')], /--hold: expected a duration >= 0/],
     ['a negative --duration', () => ['bake', ...REACH, '--duration=-2', '-o', join(dir, 'out.glb')], /--duration: expected a duration >= 0/],
     // without '=': the dispatcher joins a flag and a negative number

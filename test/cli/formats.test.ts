@@ -114,7 +114,8 @@ describe('writeFileAtomic', () => {
 
   it('rejects, creating nothing, when the folder does not exist', async () => {
     const p = join(dir, 'missing', 'b.txt');
-    await expect(writeFileAtomic(p, 'x')).rejects.toThrow(/ENOENT/);
+    // the message names the path the user gave, not the hidden temporary file
+    await expect(writeFileAtomic(p, 'x')).rejects.toThrow(`${p}: cannot write: the folder '${join(dir, 'missing')}' does not exist`);
     expect(existsSync(join(dir, 'missing'))).toBe(false);
   });
 });

@@ -63,9 +63,9 @@ describe('elastic-ffd simulate', () => {
   });
 
   it.each([
-    [['--reach', '1,nope,2'], /--reach: expected three finite numbers/],
-    [['--reach', '1,2'], /--reach: expected three finite numbers/],
-    [['--reach', '1,2,Infinity'], /--reach: expected three finite numbers/],
+    [['--reach', '1,nope,2'], /--reach: expected x,y,z: three finite numbers separated by commas \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
+    [['--reach', '1,2'], /--reach: expected x,y,z: three finite numbers separated by commas \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
+    [['--reach', '1,2,Infinity'], /--reach: expected x,y,z: three finite numbers separated by commas \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
     [['--reach', '1,1,1', '--limb', 'tail'], /unknown limb "tail" \(limbs: arm\.L, arm\.R\)/],
     [['--reach', '1,1,1', '--duration=-1'], /--duration: expected a duration >= 0/],
     [['--reach', '1,1,1', '--hold=-2'], /--hold: expected a duration >= 0/],

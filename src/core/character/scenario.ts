@@ -28,8 +28,10 @@ export interface ScenarioFrame {
   time: number;
   hand: [number, number, number];
   target: [number, number, number] | null;
-  /** One stretch ratio per elastic segment of the limb. */
+  /** One stretch ratio per elastic segment of the limb (measured: the springs' state). */
   stretch: number[];
+  /** The stretch the IK planned this frame (the springs' target; 1 after release; <= maxStretch). */
+  planned: number;
   /** Spring energy of the limb's lattices (unit mass). */
   energy: number;
   distance: number;
@@ -43,9 +45,18 @@ export interface ScenarioSummary {
   closest: number;
   /** Hand-to-target distance at the moment of release, world units. */
   distanceAtRelease: number;
+  /** Largest measured stretch ratio of the limb's segments (the springs may swing past the plan). */
   peakStretch: number;
+  /** Largest stretch the IK planned (the springs' target), never above maxStretch. */
+  plannedStretch: number;
+  /** The character's maxStretch option: the bound of the plan, not of the springs' swing. */
+  maxStretch: number;
   /** Peak stretch above the stretch held at release (cartoon overshoot), ratio. */
   overshoot: number;
+  /** Lowest stretch ratio after release (the spring-back squash; 1 when it never goes below rest, or no release in the run). */
+  squash: number;
+  /** How far the squash goes below rest length: max(0, 1 - squash). */
+  undershoot: number;
   /** Seconds after release until every elastic segment stays within 1% of its rest length (stretched or compressed); null if it never settles in the run. */
   settleTime: number | null;
   frames: number;
@@ -91,6 +102,7 @@ export function runScenario(
       hand: [hand[0], hand[1], hand[2]],
       target: held ? [tgt[0], tgt[1], tgt[2]] : null,
       stretch: L.elastic.map((li) => character.lattices[li].currentStretch()),
+      planned: L.stretchTarget,
       energy,
       distance: vec3.distance(hand, tgt),
     };
@@ -109,11 +121,13 @@ export function runScenario(
   }
 
   // summary
-  let closest = Infinity, peak = 1, atRelease = NaN, stretchAtRelease = 1;
+  let closest = Infinity, peak = 1, atRelease = NaN, stretchAtRelease = 1, planned = 1, squash = 1;
   for (let i = 0; i < frames.length; i++) {
     const f = frames[i];
     const s = Math.max(1, ...f.stretch);
     if (s > peak) peak = s;
+    if (f.planned > planned) planned = f.planned;
+    if (i > releaseFrame) squash = Math.min(squash, ...f.stretch);
     if (i <= releaseFrame) closest = Math.min(closest, f.distance);
     if (i === Math.min(releaseFrame, frames.length - 1)) { atRelease = f.distance; stretchAtRelease = s; }
   }
@@ -136,7 +150,11 @@ export function runScenario(
       closest: closest === Infinity ? NaN : closest,
       distanceAtRelease: atRelease,
       peakStretch: peak,
+      plannedStretch: planned,
+      maxStretch: character.options.maxStretch,
       overshoot: Math.max(0, peak - stretchAtRelease),
+      squash,
+      undershoot: Math.max(0, 1 - squash),
       settleTime,
       frames: frames.length,
     },
