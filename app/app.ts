@@ -56,6 +56,9 @@ export interface DisplayOptions {
 /** Which view draws the character: `CharacterMesh` (CPU skinning + FFD) or `GPUCharacterMesh` (vertex shader). */
 export type RenderPath = 'cpu' | 'gpu';
 
+/** Longest simulation step between chart samples, seconds (a drawn frame may hold several). */
+export const SIM_STEP = 1 / 60;
+
 /** A click is a pointer that moved less than this between down and up (CSS px). */
 export const CLICK_SLOP_PX = 5;
 
@@ -120,6 +123,8 @@ export class ElasticApp {
   scenario: ClickedTarget | null = null;
   /** Called after a new character is installed (the panel rebuilds its lattice controls). */
   onCharacterChanged: (() => void) | null = null;
+  /** Called each frame after the simulation and the views, before the render (labels follow the objects). */
+  onFrameDrawn: (() => void) | null = null;
 
   private pendingSteps = 0;
   private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '', path: 'cpu' };
@@ -377,8 +382,8 @@ export class ElasticApp {
     this.scenario = { target: [...p], limb, what: 'ground' };
   }
 
-  /** Handles a click at client (CSS px) coordinates: picks an object, else the ground. */
-  clickAt(clientX: number, clientY: number): string {
+  /** What is under client (CSS px) coordinates: an object, else a point of the ground, else nothing. Acts on nothing. */
+  pick(clientX: number, clientY: number): { object: SceneObject } | { ground: THREE.Vector3 } | null {
     const el = this.stage.renderer.domElement;
     const rect = el.getBoundingClientRect();
     this.ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
@@ -388,17 +393,52 @@ export class ElasticApp {
       let n: THREE.Object3D | null = h.object;
       while (n && n.userData.objectName === undefined) n = n.parent;
       const o = n ? this.objects.find((x) => x.spec.name === n!.userData.objectName) : undefined;
-      if (o) {
-        this.clickObject(o);
-        return o.spec.name;
-      }
+      if (o) return { object: o };
     }
     const g = this.raycaster.intersectObject(this.stage.ground, false)[0];
-    if (g) {
-      this.clickGround(g.point);
+    return g ? { ground: g.point.clone() } : null;
+  }
+
+  /** Handles a click at client (CSS px) coordinates: picks an object, else the ground. */
+  clickAt(clientX: number, clientY: number): string {
+    const p = this.pick(clientX, clientY);
+    if (p && 'object' in p) {
+      this.clickObject(p.object);
+      return p.object.spec.name;
+    }
+    if (p && 'ground' in p) {
+      this.clickGround(p.ground);
       return 'ground';
     }
     return 'none';
+  }
+
+  /**
+   * Advances the simulation by `dt` seconds in steps of at most SIM_STEP, each
+   * sampled into the chart: on a slow renderer (a drawn frame every 0.25 s)
+   * the release, the squash and the rebound are all simulated and charted,
+   * and the springs never lose time to their sub-step cap (maxSubSteps x
+   * fixedStep = 1/15 s per update).
+   */
+  private simulate(dt: number): void {
+    const c = this.character;
+    const n = Math.max(1, Math.ceil(dt / SIM_STEP - 1e-9));
+    for (let k = 0; k < n; k++) {
+      c.update(dt / n);
+      if (k < n - 1) this.sampleChart();
+    }
+  }
+
+  /** One chart sample of the focused limb: its stretch and the hand's distance to its target. */
+  private sampleChart(): void {
+    const c = this.character, f = this.focusLimb, limb = c.limbs[f];
+    let dist = NaN;
+    if (limb && limb.target) {
+      const h = c.handPosition(this.tmp2, f);
+      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
+    }
+    this.overlay.maxStretch = c.options.maxStretch;
+    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
   }
 
   /** One frame: simulation (unless paused), views, overlay, render. `now` in ms (requestAnimationFrame time). */
@@ -413,7 +453,7 @@ export class ElasticApp {
       const dt = this.fixedDt ?? (stepping ? 1 / 60 : Math.min(realDt, MAX_FRAME_DT));
       if (stepping) this.pendingSteps--;
       const t0 = performance.now();
-      c.update(dt);
+      this.simulate(dt);
       const t1 = performance.now();
       this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
     }
@@ -431,15 +471,8 @@ export class ElasticApp {
     if (this.targetHelper.object.visible) this.targetHelper.update();
     for (const o of this.objects) styleSceneObject(o, now / 1000);
 
-    const f = this.focusLimb;
-    const limb = c.limbs[f];
-    let dist = NaN;
-    if (limb && limb.target) {
-      const h = c.handPosition(this.tmp2, f);
-      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
-    }
-    this.overlay.maxStretch = c.options.maxStretch;
-    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
+    this.sampleChart();
+    this.onFrameDrawn?.();
     const st = this.stats;
     st.fps = 1000 / Math.max(1e-3, this.frameMs);
     st.frameMs = this.frameMs;

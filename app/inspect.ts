@@ -3,6 +3,7 @@
  * (documented in docs/app.md). `state()` returns a fresh plain-data snapshot;
  * nothing in it is live, and nothing on the object changes the app.
  */
+import type { ChartState } from './overlay.ts';
 import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
@@ -25,6 +26,12 @@ export interface LimbState {
   chainRoot: V3;
   restReach: number;
   maxReach: number;
+  /**
+   * Each joint of the limb's IK chain, root to effector: bone name, world
+   * position (this frame's skeleton, hierarchy offsets included) and its
+   * screen position (CSS px, viewport; NaN behind the camera).
+   */
+  joints: { name: string; world: V3; screen: [number, number] }[];
 }
 
 export interface ObjectState {
@@ -76,6 +83,8 @@ export interface AppState {
   message: { text: string; kind: string | null } | null;
   /** The last bake of the panel's "download scenario as .glb" (a copy), or null before the first. */
   lastBake: BakeState | null;
+  /** The chart (overlay.ts): its samples over the window shown, and its stretch axis. */
+  chart: ChartState;
 }
 
 export interface Inspector {
@@ -99,6 +108,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
           lastBake: baker?.snapshot() ?? null,
+          chart: app.overlay.chartState(),
         };
       }
       const info = app.stage.renderer.info.render;
@@ -129,6 +139,10 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           chainRoot: v3(c.chainRoot(root, i)),
           restReach: c.restReach(i),
           maxReach: c.maxReach(i),
+          joints: Array.from(l.chain.joints, (b) => {
+            const w = v3(c.skeleton.jointPosition(hand, b));
+            return { name: c.skeleton.names[b], world: w, screen: app.screenOf(w) };
+          }),
         })),
         objects: app.objects.map((o) => ({
           name: o.spec.name,
@@ -145,6 +159,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,
+        chart: app.overlay.chartState(),
       };
     },
   });

@@ -9,6 +9,8 @@ import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
 import { createInspector, type Inspector } from './inspect.ts';
+import { ObjectLabels } from './labels.ts';
+import { RenderQuality, isSoftwareRenderer } from './quality.ts';
 import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
 import { parseParams } from './params.ts';
@@ -33,7 +35,10 @@ function describe(e: unknown): string {
 function start(): void {
   let stage;
   try {
-    stage = createStage(container, params.antialias);
+    // A software renderer (SwiftShader, llvmpipe) draws 1-5 fps at 1280x800 with
+    // antialiasing: start without it there (quality.ts), unless ?aa= says otherwise.
+    const aa = new URLSearchParams(location.search).has('aa') ? params.antialias : params.antialias && !isSoftwareRenderer();
+    stage = createStage(container, aa);
   } catch (e) {
     message.show(`WebGL2 is not available in this browser: ${describe(e)}`, 'error');
     return;
@@ -132,6 +137,13 @@ function start(): void {
     if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY);
   });
   canvas.addEventListener('pointercancel', () => (down = null));
+
+  // ---- labels, hover and the cursor: what a click will do (labels.ts)
+  const labels = new ObjectLabels(document.body, app);
+  const quality = new RenderQuality(stage);
+  app.onFrameDrawn = () => { labels.update(); quality.frame(performance.now()); };
+  canvas.addEventListener('pointermove', (e) => { if (!down) labels.pointer(canvas, e.clientX, e.clientY); });
+  canvas.addEventListener('pointerleave', () => labels.leave(canvas));
 
   // ---- resize and high-DPI
   const onResize = () => stage.resize();

@@ -60,15 +60,23 @@ interface Slot {
   arm: 0 | 1;
 }
 
-/** The six slots of the demonstration. */
+/**
+ * The six slots of the demonstration. Issue 11: the objects stand beside the
+ * character, not in front of its torso (the camera, camera.ts, looks at it
+ * from the front-left), so a reaching arm crosses the screen instead of
+ * pointing at the viewer, and no pedestal cuts the body on screen.
+ */
 export const OBJECT_SLOTS: readonly Slot[] = [
-  { name: 'apple', kind: 'near', shape: 'sphere', color: 0xe8332a, dir: [0.45, -0.35, 0.82], amount: 0.75, arm: 0 },
-  { name: 'cup', kind: 'near', shape: 'cup', color: 0x2a7de8, dir: [0.3, -0.25, 0.9], amount: 0.8, arm: 1 },
-  { name: 'gem', kind: 'stretch', shape: 'gem', color: 0xf2b705, dir: [0.75, 0.05, 0.65], amount: 1.7, arm: 0 },
-  { name: 'gift', kind: 'stretch', shape: 'box', color: 0x9b3fd1, dir: [0.7, -0.15, 0.7], amount: 1.8, arm: 1 },
-  { name: 'lamp', kind: 'stretch', shape: 'cone', color: 0x22b35a, dir: [0.3, 0.5, 0.8], amount: 1.9, arm: 0 },
-  { name: 'balloon', kind: 'beyond', shape: 'balloon', color: 0xff5fa2, dir: [0.35, 0.3, 0.9], amount: 1.3, arm: 1 },
+  { name: 'apple', kind: 'near', shape: 'sphere', color: 0xe8332a, dir: [0.7, -0.5, 0.5], amount: 0.75, arm: 0 },
+  { name: 'cup', kind: 'near', shape: 'cup', color: 0x2a7de8, dir: [0.65, -0.45, 0.6], amount: 0.8, arm: 1 },
+  { name: 'gem', kind: 'stretch', shape: 'gem', color: 0xf2b705, dir: [0.93, 0.05, 0.36], amount: 1.7, arm: 0 },
+  { name: 'gift', kind: 'stretch', shape: 'box', color: 0x9b3fd1, dir: [0.9, -0.2, 0.38], amount: 1.8, arm: 1 },
+  { name: 'lamp', kind: 'stretch', shape: 'cone', color: 0x22b35a, dir: [0.75, 0.55, 0.36], amount: 1.9, arm: 0 },
+  { name: 'balloon', kind: 'beyond', shape: 'balloon', color: 0xff5fa2, dir: [0.7, 0.35, 0.62], amount: 1.3, arm: 1 },
 ];
+
+/** Smallest distance between two object centres, in object radii (they never touch: 2 would). */
+export const MIN_SEPARATION = 2.6;
 
 /**
  * Places the demonstration objects for two arms (`arms[0]` the left, +X side;
@@ -80,7 +88,9 @@ export function placeObjects(arms: readonly ArmReach[], height: number, groundY:
   const out: ObjectSpec[] = [];
   for (const slot of OBJECT_SLOTS) {
     const arm = arms[Math.min(slot.arm, arms.length - 1)];
-    const side = arms.length === 1 ? (arm.root[0] >= 0 ? 1 : -1) : slot.arm === 0 ? 1 : -1;
+    // One arm (a strip, a tail): the other arm's slots go to the mirror side, so no two share a place.
+    const own = arm.root[0] >= 0 ? 1 : -1;
+    const side = arms.length === 1 ? (slot.arm === 0 ? own : -own) : slot.arm === 0 ? 1 : -1;
     const [a, b, c] = slot.dir;
     const len = Math.hypot(a, b, c);
     const dx = (side * a) / len, dy = b / len, dz = c / len;
@@ -111,5 +121,36 @@ export function placeObjects(arms: readonly ArmReach[], height: number, groundY:
       plannedStretch: elastic > 0 ? 1 + (dist - arm.restReach) / elastic : dist / arm.restReach,
     });
   }
+  separate(out, arms, groundY);
   return out;
+}
+
+/**
+ * Moves objects apart until no two centres are closer than MIN_SEPARATION
+ * radii (any model size: a tiny model's reaches can put slots within a few
+ * radii). The later object of a pair is raised; its planned stretch is
+ * measured again from its new place.
+ */
+function separate(out: ObjectSpec[], arms: readonly ArmReach[], groundY: number): void {
+  for (let pass = 0; pass < 4; pass++) {
+    let moved = false;
+    for (let j = 1; j < out.length; j++) {
+      for (let i = 0; i < j; i++) {
+        const a = out[i].position, b = out[j].position, min = MIN_SEPARATION * Math.max(out[i].radius, out[j].radius);
+        const d = Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+        if (d >= min) continue;
+        // raise b until |a - b| = min (horizontal offset kept)
+        const h = Math.hypot(a[0] - b[0], a[2] - b[2]);
+        b[1] = Math.max(groundY + 2 * out[j].radius, a[1] + Math.sqrt(Math.max(0, min * min - h * h)) * 1.0001);
+        moved = true;
+      }
+    }
+    if (!moved) break;
+  }
+  for (const s of out) {
+    const arm = arms.find((a) => a.limb === s.limb) ?? arms[0];
+    const elastic = arm.maxStretch > 1 ? (arm.maxReach - arm.restReach) / (arm.maxStretch - 1) : 0;
+    const dist = Math.hypot(s.position[0] - arm.root[0], s.position[1] - arm.root[1], s.position[2] - arm.root[2]);
+    s.plannedStretch = elastic > 0 ? 1 + (dist - arm.restReach) / elastic : dist / arm.restReach;
+  }
 }

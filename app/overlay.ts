@@ -21,6 +21,19 @@ export interface OverlayStats {
 
 const SAMPLES = 600;
 
+/** What the chart holds (AppState.chart): samples in the window, their stretch range, the axis. */
+export interface ChartState {
+  samples: number;
+  /** Lowest and highest stretch sample in the window (1 when empty). */
+  minStretch: number;
+  maxStretch: number;
+  /** Stretch axis ends and the value labels drawn on it. */
+  axis: { stretchLo: number; stretchHi: number; labels: string[] };
+  /** Simulated time of the first and last sample in the window, s. */
+  from: number;
+  to: number;
+}
+
 export class Overlay {
   readonly element: HTMLElement;
   private readonly text: HTMLElement;
@@ -40,6 +53,10 @@ export class Overlay {
   maxStretch = 2.5;
   /** Upper end of the distance axis, world units (set from the character's reach). */
   maxDistance = 1;
+  /** Lower end of the stretch axis: below rest length, so the squash after a release shows. */
+  minStretch = 0.6;
+  /** Last stretch sample pushed (the readout next to the chart). */
+  lastStretch = 1;
 
   constructor(parent: HTMLElement) {
     this.element = document.createElement('div');
@@ -49,7 +66,7 @@ export class Overlay {
     this.canvas = document.createElement('canvas');
     this.canvas.id = 'chart';
     this.canvas.width = 260;
-    this.canvas.height = 90;
+    this.canvas.height = 110;
     this.element.append(this.text, this.canvas);
     parent.appendChild(this.element);
     const ctx = this.canvas.getContext('2d');
@@ -62,11 +79,33 @@ export class Overlay {
     const last = this.size > 0 ? this.t[(this.head + SAMPLES - 1) % SAMPLES] : -Infinity;
     if (time < last) this.size = 0;
     else if (time - last < 1 / 60) return; // enough resolution for the chart
+    this.lastStretch = stretch;
     this.t[this.head] = time;
     this.stretch[this.head] = stretch;
     this.dist[this.head] = handDistance;
     this.head = (this.head + 1) % SAMPLES;
     this.size = Math.min(SAMPLES, this.size + 1);
+  }
+
+  /** The chart's contents (for the inspector and the tests). */
+  chartState(): ChartState {
+    const newest = this.size ? this.t[(this.head + SAMPLES - 1) % SAMPLES] : 0;
+    const t0 = newest - this.windowSeconds;
+    let lo = Infinity, hi = -Infinity, n = 0, from = newest;
+    for (let s = 0; s < this.size; s++) {
+      const i = (this.head + SAMPLES - this.size + s) % SAMPLES;
+      if (this.t[i] < t0) continue;
+      n++;
+      if (this.t[i] < from) from = this.t[i];
+      lo = Math.min(lo, this.stretch[i]); hi = Math.max(hi, this.stretch[i]);
+    }
+    const a = this.stretchAxis();
+    return { samples: n, minStretch: n ? lo : 1, maxStretch: n ? hi : 1, axis: { stretchLo: a.lo, stretchHi: a.hi, labels: a.ticks.map((v) => a.label(v)) }, from, to: newest };
+  }
+
+  private stretchAxis() {
+    const lo = Math.min(this.minStretch, 0.95), hi = Math.max(1.01, this.maxStretch);
+    return { lo, hi, ticks: [lo, 1, (1 + hi) / 2, hi], label: (v: number) => v.toFixed(v === 1 ? 0 : 1) };
   }
 
   update(stats: OverlayStats, now: number): void {
@@ -93,24 +132,42 @@ export class Overlay {
     ctx.fillRect(0, 0, w, h);
     ctx.font = '10px ui-monospace, monospace';
     ctx.fillStyle = '#ffb347';
-    ctx.fillText('stretch', 4, 11);
+    ctx.fillText(`stretch ${this.lastStretch.toFixed(3)}`, 4, 11);
     ctx.fillStyle = '#6fd3ff';
-    ctx.fillText('hand to target', 58, 11);
+    ctx.fillText('hand to target', 120, 11);
+    // Plot area, with room for the axis values: stretch on the left, distance on the right, time below.
+    const left = 30, right = w - 34, top = 18, bottom = h - 14;
+    const axis = this.stretchAxis();
+    const sLo = axis.lo, sHi = axis.hi, dHi = Math.max(1e-6, this.maxDistance);
+    const ys = (v: number) => bottom - Math.min(1, Math.max(0, (v - sLo) / (sHi - sLo))) * (bottom - top);
+    ctx.textBaseline = 'middle';
+    for (const v of axis.ticks) {
+      const y = ys(v);
+      ctx.strokeStyle = v === 1 ? 'rgba(255,255,255,0.45)' : 'rgba(255,255,255,0.12)';
+      ctx.beginPath(); ctx.moveTo(left, y); ctx.lineTo(right, y); ctx.stroke();
+      ctx.fillStyle = '#ffb347';
+      ctx.textAlign = 'right';
+      ctx.fillText(axis.label(v), left - 3, y);
+    }
+    ctx.fillStyle = '#6fd3ff';
+    ctx.textAlign = 'left';
+    ctx.fillText(fmtDistance(dHi), right + 3, top);
+    ctx.fillText('0', right + 3, bottom);
+    ctx.textBaseline = 'alphabetic';
+    ctx.textAlign = 'left';
     if (this.size === 0) return;
     const newest = this.t[(this.head + SAMPLES - 1) % SAMPLES];
     const t0 = newest - this.windowSeconds;
-    const top = 16, bottom = h - 4;
-    // stretch 1 .. maxStretch; distance 0 .. maxDistance
+    ctx.fillStyle = 'rgba(255,255,255,0.7)';
+    ctx.fillText(`${Math.max(0, t0).toFixed(1)} s`, left, h - 3);
+    ctx.textAlign = 'right';
+    ctx.fillText(`${newest.toFixed(1)} s (sim time)`, right, h - 3);
+    ctx.textAlign = 'left';
+    // stretch sLo .. maxStretch (1 = rest, marked); distance 0 .. maxDistance
     const series: [Float32Array, string, number, number][] = [
-      [this.stretch, '#ffb347', 1, Math.max(1.01, this.maxStretch)],
-      [this.dist, '#6fd3ff', 0, Math.max(1e-6, this.maxDistance)],
+      [this.stretch, '#ffb347', sLo, sHi],
+      [this.dist, '#6fd3ff', 0, dHi],
     ];
-    // Line at stretch 1 (rest)
-    ctx.strokeStyle = 'rgba(255,255,255,0.15)';
-    ctx.beginPath();
-    ctx.moveTo(0, bottom);
-    ctx.lineTo(w, bottom);
-    ctx.stroke();
     for (const [data, color, lo, hi] of series) {
       ctx.strokeStyle = color;
       ctx.lineWidth = 1.5;
@@ -121,7 +178,7 @@ export class Overlay {
         if (this.t[i] < t0) continue;
         const v = data[i];
         if (!Number.isFinite(v)) { pen = false; continue; }
-        const x = ((this.t[i] - t0) / this.windowSeconds) * w;
+        const x = left + ((this.t[i] - t0) / this.windowSeconds) * (right - left);
         const y = bottom - Math.min(1, Math.max(0, (v - lo) / (hi - lo))) * (bottom - top);
         if (pen) ctx.lineTo(x, y);
         else ctx.moveTo(x, y);
@@ -130,6 +187,11 @@ export class Overlay {
       ctx.stroke();
     }
   }
+}
+
+/** A distance for an axis label: 3 significant digits, no exponent for ordinary sizes. */
+function fmtDistance(d: number): string {
+  return d >= 0.01 && d < 1e4 ? String(Number(d.toPrecision(2))) : d.toExponential(0);
 }
 
 /** The visible message line (#message): errors of a dropped file, hints. */

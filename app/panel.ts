@@ -56,8 +56,12 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
 
   const show = gui.addFolder('Display');
   const d = app.display;
-  show.add(d, 'lattices').name('show lattices').onChange(() => app.applyDisplay());
-  show.add(d, 'controlPoints').name('show control points').onChange(() => app.applyDisplay());
+  // The control points are drawn with the lattices: that toggle does something only while they are shown.
+  const points = { enable: (_on: boolean) => {} };
+  show.add(d, 'lattices').name('show lattices').onChange(() => { points.enable(d.lattices); app.applyDisplay(); });
+  const cPoints = show.add(d, 'controlPoints').name('show control points').onChange(() => app.applyDisplay());
+  points.enable = (on) => { cPoints.enable(on); };
+  points.enable(d.lattices);
   show.add(d, 'skeleton').name('show skeleton').onChange(() => app.applyDisplay());
   show.add(d, 'targets').name('show IK targets').onChange(() => app.applyDisplay());
   show.add(d, 'wireframe').name('wireframe').onChange(() => app.applyDisplay());

@@ -6,6 +6,7 @@
  */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { defaultView } from './camera.ts';
 
 export interface Stage {
   renderer: THREE.WebGLRenderer;
@@ -16,6 +17,8 @@ export interface Stage {
   /** Frames the camera on a character of this height (world units) standing at (cx, groundY, cz). */
   frame(height: number, groundY: number, cx: number, cz: number): void;
   resize(): void;
+  /** Scale of the pixel ratio (1: min(devicePixelRatio, 2)); quality.ts lowers it on slow renderers. */
+  pixelScale: number;
   /** A soft round shadow on the ground (a textured quad), radius in world units. */
   blobShadow(radius: number): THREE.Mesh;
 }
@@ -70,6 +73,7 @@ export function createStage(container: HTMLElement, antialias = true): Stage {
     camera,
     controls,
     ground,
+    pixelScale: 1,
     frame(height, groundY, cx, cz) {
       groundLevel = groundY;
       const h = height > 0 ? height : 1;
@@ -80,10 +84,9 @@ export function createStage(container: HTMLElement, antialias = true): Stage {
       scene.fog = new THREE.Fog(0xbfe3f5, 7 * h, 20 * h);
       camera.near = 0.01 * h;
       camera.far = 60 * h;
-      // Shifted toward the character's left (+X, screen right) so that the panel on the
-      // right of the page does not hide the objects on that side.
-      camera.position.set(cx + 0.45 * h, groundY + 1.05 * h, cz + 2.9 * h);
-      controls.target.set(cx + 0.15 * h, groundY + 0.62 * h, cz + 0.35 * h);
+      const view = defaultView(h, groundY, cx, cz); // camera.ts: the reaching arm across the screen
+      camera.position.set(...view.position);
+      controls.target.set(...view.target);
       controls.minDistance = 0.3 * h;
       controls.maxDistance = 12 * h;
       controls.maxPolarAngle = Math.PI * 0.495;
@@ -93,7 +96,7 @@ export function createStage(container: HTMLElement, antialias = true): Stage {
     resize() {
       const el = renderer.domElement.parentElement ?? document.body;
       const w = Math.max(1, el.clientWidth), h = Math.max(1, el.clientHeight);
-      renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+      renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2) * stage.pixelScale);
       renderer.setSize(w, h, true);
       camera.aspect = w / h;
       camera.updateProjectionMatrix();

@@ -27,6 +27,7 @@ import { MAX_INFLUENCES } from '../core/model.ts';
 import { buildCharacterModel } from '../core/scene/model-builder.ts';
 import type { SceneDesc, SceneNode, ScenePrimitive, SceneSkin } from '../core/scene/model-builder.ts';
 import type { LoadReport } from '../core/scene/report.ts';
+import { bufferReadError, checkRequiredExtensions } from '../core/scene/gltf-json.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
@@ -74,6 +75,8 @@ export async function readGltfDocument(path: string): Promise<{ document: Docume
     }
   }
   checkGltfJson(json, file);
+  // gltf-transform's core reader is used without extensions: none can be decoded
+  checkRequiredExtensions(json, file, []);
   const gltf = json as GltfJson;
 
   // Resources: refuse unsafe URIs before reading anything.
@@ -88,7 +91,8 @@ export async function readGltfDocument(path: string): Promise<{ document: Docume
     try {
       resources[uri] = await readFile(full);
     } catch (err) {
-      throw new ElasticFFDError(where, `cannot read buffer '${uri}': ${(err as Error).message}`);
+      const e = err as NodeJS.ErrnoException;
+      throw bufferReadError(file, i, uri, e.code === 'ENOENT' ? `no such file beside ${basename(file)}` : e.message);
     }
     const want = buffers[i].byteLength;
     if (typeof want === 'number' && resources[uri].byteLength < want) {
