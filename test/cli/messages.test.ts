@@ -173,6 +173,19 @@ describe('inspect suggests targets that do what they say', () => {
     }, 120_000);
   }
 
+  it("the README's examples are the suggested stretch targets (built-in character, CesiumMan's arm.L)", async () => {
+    const readme = readFileSync(join(import.meta.dirname, '..', '..', 'README.md'), 'utf8');
+    const builtin = /simulate --builtin --reach ([-\d.,]+)/.exec(readme)![1];
+    const b = await loadCharacterSource(null, null);
+    expect(builtin).toBe(suggestTargets(b.model, b.rig).find((t) => t.limb === 'arm.L')!.stretch.join(','));
+    expect(readme).toContain(`arm.L: near ${suggestTargets(b.model, b.rig)[0].near.join(',')}   stretch ${builtin}`);
+    if (!HAVE_MODELS) return;
+    const cesium = /simulate CesiumMan\.glb --reach ([-\d.,]+)/.exec(readme)![1];
+    expect(/bake CesiumMan\.glb --reach ([-\d.,]+)/.exec(readme)![1]).toBe(cesium);
+    const c = await loadCharacterSource(modelPath('CesiumMan.glb'), null);
+    expect(cesium).toBe(suggestTargets(c.model, c.rig, c.vertexLists).find((t) => t.limb === 'arm.L')!.stretch.join(','));
+  });
+
   it('prints them', async () => {
     const r = await capture(['inspect']);
     expect(r.out).toContain('suggested targets (world space; pass one to simulate or bake as --reach x,y,z):');
