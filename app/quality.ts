@@ -6,7 +6,7 @@
  *   SwiftShader, llvmpipe or a software rasteriser) turns antialiasing off
  *   (about twice as fast there; main.ts, unless ?aa= is given);
  * - while running, `RenderQuality` watches the drawn frame rate and lowers the
- *   pixel ratio (x0.75 a step, down to 0.35 of the device's) while it stays
+ *   pixel ratio (x0.75 a step, down to 0.5 of the device's) while it stays
  *   under MIN_FPS, and raises it again above 2 x MIN_FPS.
  * The simulation does not depend on it: app.ts steps at most SIM_STEP at a
  * time between drawn frames and charts every step.
@@ -15,7 +15,7 @@ import type { Stage } from './stage.ts';
 
 /** The frame rate the drawing resolution is lowered to keep, frames per second. */
 export const MIN_FPS = 20;
-const LOWEST = 0.35;
+const LOWEST = 0.5;
 
 /** True when the browser's WebGL renderer is a software one. */
 export function isSoftwareRenderer(): boolean {
