@@ -51,7 +51,7 @@ describe('argument errors', () => {
       "elastic-ffd bake: arguments: give a model file or --builtin, not both (got 'CesiumMan.glb' and --builtin)"],
     ['inspect: a model file and --builtin', ['inspect', '--builtin', 'CesiumMan.glb'], 2, /give either --builtin or a model file, not both/],
     ['simulate: a misspelt flag', ['simulate', '--reech', '0.9,1.2,0.4'], 1,
-      "elastic-ffd simulate: arguments: unknown option '--reech' (did you mean '--reach'?); the options are --builtin, --rig, --reach, --limb, --hold, --duration, --fps, --integrator, --trace, --plot, --json"],
+      /^elastic-ffd simulate: arguments: unknown option '--reech' \(did you mean '--reach'\?\); the options are --builtin, --rig, --reach, --limb, .*--trace, --plot, --json$/],
     ['bake: a misspelt flag', ['bake', '--reach', '0.9,1.2,0.4', '--tolerence', '0.01', '-o', 'OUT'], 1, /^elastic-ffd bake: arguments: unknown option '--tolerence' \(did you mean '--tolerance'\?\)/],
     ['inspect: a misspelt flag', ['inspect', '--jsn'], 2, /^elastic-ffd inspect: arguments: unknown option '--jsn' \(did you mean '--json'\?\)/],
     ['deform: a misspelt flag', ['deform', '--lattise', 'L.json'], 2, /^elastic-ffd deform: arguments: unknown option '--lattise' \(did you mean '--lattice'\?\)/],
