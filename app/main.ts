@@ -37,7 +37,9 @@ function start(): void {
   try {
     // A software renderer (SwiftShader, llvmpipe) draws 1-5 fps at 1280x800 with
     // antialiasing: start without it there (quality.ts), unless ?aa= says otherwise.
-    const aa = new URLSearchParams(location.search).has('aa') ? params.antialias : params.antialias && !isSoftwareRenderer();
+    // ?aa= given: the drawing quality is as asked, fixed (no adaptation either; the browser tests use it).
+    const fixedQuality = new URLSearchParams(location.search).has('aa');
+    const aa = fixedQuality ? params.antialias : params.antialias && !isSoftwareRenderer();
     stage = createStage(container, aa);
   } catch (e) {
     message.show(`WebGL2 is not available in this browser: ${describe(e)}`, 'error');
@@ -140,8 +142,8 @@ function start(): void {
 
   // ---- labels, hover and the cursor: what a click will do (labels.ts)
   const labels = new ObjectLabels(document.body, app);
-  const quality = new RenderQuality(stage);
-  app.onFrameDrawn = () => { labels.update(); quality.frame(performance.now()); };
+  const quality = new URLSearchParams(location.search).has('aa') ? null : new RenderQuality(stage);
+  app.onFrameDrawn = () => { labels.update(); quality?.frame(performance.now()); };
   canvas.addEventListener('pointermove', (e) => { if (!down) labels.pointer(canvas, e.clientX, e.clientY); });
   canvas.addEventListener('pointerleave', () => labels.leave(canvas));
 

@@ -8,6 +8,7 @@
  * - while running, `RenderQuality` watches the drawn frame rate and lowers the
  *   pixel ratio (x0.75 a step, down to 0.5 of the device's) while it stays
  *   under MIN_FPS, and raises it again above 2 x MIN_FPS.
+ * With `?aa=` in the URL the quality is the one asked for: neither measure runs.
  * The simulation does not depend on it: app.ts steps at most SIM_STEP at a
  * time between drawn frames and charts every step.
  */

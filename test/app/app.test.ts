@@ -344,10 +344,11 @@ d('web app in Chromium', () => {
     await s.page.getByRole('checkbox', { name: 'show lattices' }).click();
     // renderer.info of the last frame: the lattice edges are line segments, the control points points.
     const st = await waitForState<AppState>(s.page, (x) => x.display.lattices && x.render.lines > linesBefore, 'lattice lines drawn');
-    // The built-in rig: 3 lattices of degree (3, 2, 2): 4*3*3 = 36 points and 3*3*3 + 4*2*3 + 4*3*2 = 75 edges each.
+    // The built-in rig: 3 lattices of degree (4, 2, 2) (LATTICE_RIG_DEFAULTS): 5*3*3 = 45 points and
+    // 4*3*3 + 5*2*3 + 5*3*2 = 96 edges each.
     expect(st.lattices).toBe(3);
-    expect(st.latticePoints).toBe(3 * 36);
-    expect(st.render.lines - linesBefore).toBe(3 * 75);
+    expect(st.latticePoints).toBe(3 * 45);
+    expect(st.render.lines - linesBefore).toBe(3 * 96);
     expect(st.render.points).toBe(st.latticePoints);
     await screenshot(s.page, 'lattices');
     // With the lattices shown, the left arm stretches for the gem: the forearm's lattice
@@ -359,16 +360,16 @@ d('web app in Chromium', () => {
     await screenshot(s.page, 'lattices-stretched');
     await clickObject('gem');
     await waitAtRest('arm.L', 'the left arm back at rest');
-    // Degree along the bone 3 -> 5, typed into the panel: 6*3*3 = 54 points per lattice.
+    // Degree along the bone 4 -> 5, typed into the panel: 6*3*3 = 54 points per lattice.
     const along = s.page.getByRole('textbox', { name: 'degree along bone' });
     await along.fill('5');
     await along.press('Enter');
     const rebuilt = await waitForState<AppState>(s.page, (x) => x.latticePoints === 3 * 54, 'lattices rebuilt at degree 5', 30_000);
     expect((rebuilt.options.degree as number[])[0]).toBe(5);
     expect(rebuilt.render.points).toBe(3 * 54);
-    await along.fill('3');
+    await along.fill('4');
     await along.press('Enter');
-    await waitForState<AppState>(s.page, (x) => x.latticePoints === 3 * 36, 'lattices back at degree 3', 30_000);
+    await waitForState<AppState>(s.page, (x) => x.latticePoints === 3 * 45, 'lattices back at degree 4', 30_000);
     await s.page.getByRole('checkbox', { name: 'show lattices' }).click();
     await waitForState<AppState>(s.page, (x) => !x.display.lattices && x.render.lines === linesBefore, 'lattices hidden');
   });
@@ -394,7 +395,7 @@ d('web app in Chromium', () => {
     expect(on.options.cpuDeform).toBe(false);
     expect(on.render.gpuError).toBeNull();
     expect(on.message?.kind ?? null).not.toBe('error');
-    // A rebuild of the lattices while the GPU view draws them: degree 3 -> 5 along the bone.
+    // A rebuild of the lattices while the GPU view draws them: degree 4 -> 5 along the bone.
     const rebuilt = await setDegreeAlong(5);
     expect(rebuilt.render.path).toBe('gpu');
     // The gem, clicked as on the CPU path, is reached by stretching.
@@ -412,8 +413,8 @@ d('web app in Chromium', () => {
     expect(b.options.cpuDeform).toBe(true);
     expect(b.simTime).toBe(a.simTime);
     expectSameImage(first, second);
-    // Back as it was: degree 3, running, the gem let go.
-    await setDegreeAlong(3);
+    // Back as it was: degree 4 (the default), running, the gem let go.
+    await setDegreeAlong(4);
     await pauseBox().click();
     await waitForState<AppState>(p, (x) => !x.paused, 'running');
     await clickObject('gem');
