@@ -203,9 +203,11 @@ d('web app in Chromium', () => {
     await s.page.mouse.move(o.screen[0] + 15, o.screen[1] + 4, { steps: 4 });
     await s.page.mouse.move(o.screen[0] + 30, o.screen[1] + 8, { steps: 4 });
     await s.page.mouse.up();
-    const after = await state<AppState>(s.page);
+    const up = await state<AppState>(s.page);
+    expect(up.limbs.every((l) => l.target === null)).toBe(true);
+    // The camera moved: the apple is elsewhere on screen (OrbitControls damps the turn over a few drawn frames).
+    const after = await waitForState<AppState>(s.page, (x) => x.frames > up.frames + 8, 'a few frames after the drag');
     expect(after.limbs.every((l) => l.target === null)).toBe(true);
-    // The camera moved: the apple is elsewhere on screen.
     expect(dist([...object(after, 'apple').screen, 0], [...o.screen, 0])).toBeGreaterThan(3);
   });
 
