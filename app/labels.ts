@@ -32,7 +32,7 @@ export function previewClick(app: ElasticApp, clientX: number, clientY: number):
   if (p && 'object' in p) {
     const o = p.object;
     if (o.limb >= 0) return { cursor: 'alias', hint: `click: let go of the ${o.spec.name} (the arm springs back)`, object: o.spec.name };
-    const arm = c.limbs[app.nearestArm(o.spec.position)]?.name ?? 'arm';
+    const arm = o.spec.large ? 'both arms' : (c.limbs[app.limbFor(o.spec.position)]?.name ?? 'arm');
     const what = o.spec.kind === 'near' ? 'within reach'
       : o.spec.kind === 'stretch' ? `needs a stretch of about ×${o.spec.plannedStretch.toFixed(1)}`
       : 'out of reach: the arm stretches as far as it can';

@@ -5,6 +5,7 @@
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
 import { Character } from '../src/core/character/index.ts';
+import { initWasmKernels } from '../src/core/wasm/runtime.ts';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
@@ -15,6 +16,7 @@ import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
 import { parseParams } from './params.ts';
 import { createStage } from './stage.ts';
+import { RigEditor } from './editor.ts';
 
 declare global {
   interface Window {
@@ -32,7 +34,12 @@ function describe(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
 
-function start(): void {
+async function start(): Promise<void> {
+  // The WebAssembly SIMD kernels: Chromium's main thread refuses to compile
+  // them synchronously, so the jobs would run the JS kernels until this has
+  // resolved. Where WebAssembly SIMD is missing it resolves to null and the
+  // JS kernels run (src/core/wasm/runtime.ts).
+  await initWasmKernels().catch(() => null);
   let stage;
   try {
     // A software renderer (SwiftShader, llvmpipe) draws 1-5 fps at 1280x800 with
@@ -112,6 +119,7 @@ function start(): void {
     else message.show('Nothing to load: drop a .glb file.', 'error');
   });
 
+  let editor: RigEditor | null = null;
   if (params.ui) {
     createPanel(app, {
       pickFile: () => input.click(),
@@ -123,22 +131,42 @@ function start(): void {
       bake: () => void baker.bake(),
       bakeSettings: baker.settings,
     });
+    editor = new RigEditor(app, { notice: (text, kind) => message.show(text, kind) });
+    const panelRefresh = app.onCharacterChanged;
+    const ed = editor;
+    app.onCharacterChanged = () => { panelRefresh?.(); ed.sync(); };
   }
+  app.editor = editor;
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
 
-  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag
+  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag,
+  // or, starting on an object a hand holds, a carry (the arm follows the pointer).
+  // Shift-click sends both arms. While the rig editor paints, the pointer paints.
   const canvas = stage.renderer.domElement;
-  let down: { x: number; y: number; id: number } | null = null;
+  let down: { x: number; y: number; id: number; carry: boolean } | null = null;
   canvas.addEventListener('pointerdown', (e) => {
-    if (e.button === 0) down = { x: e.clientX, y: e.clientY, id: e.pointerId };
+    if (e.button !== 0) return;
+    if (editor?.pointerDown(e)) return;
+    const carry = app.startDrag(e.clientX, e.clientY);
+    if (carry) stage.controls.enabled = false;
+    down = { x: e.clientX, y: e.clientY, id: e.pointerId, carry };
+  });
+  canvas.addEventListener('pointermove', (e) => {
+    if (editor?.pointerMove(e)) return;
+    if (down?.carry && e.pointerId === down.id) app.dragTo(e.clientX, e.clientY);
   });
   canvas.addEventListener('pointerup', (e) => {
+    if (editor?.pointerUp(e)) return;
     if (!down || e.pointerId !== down.id) return;
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
+    if (down.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
     down = null;
-    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY);
+    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY, e.shiftKey);
   });
-  canvas.addEventListener('pointercancel', () => (down = null));
+  canvas.addEventListener('pointercancel', () => {
+    if (down?.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
+    down = null;
+  });
 
   // ---- labels, hover and the cursor: what a click will do (labels.ts)
   const labels = new ObjectLabels(document.body, app);
@@ -177,4 +205,4 @@ function start(): void {
   });
 }
 
-start();
+void start();

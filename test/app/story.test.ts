@@ -46,7 +46,8 @@ d('issue 11: the scene tells the story', () => {
     const x0 = Math.min(sh[0][0], sh[1][0]), x1 = Math.max(sh[0][0], sh[1][0]);
     const top = Math.min(sh[0][1], sh[1][1]);
     const hip = st.limbs[0].joints[0].screen[1]; // the spine joint
-    for (const o of st.objects) {
+    // (the large ball of the two-hand grip, issue 12, is meant to be held in front of the chest)
+    for (const o of st.objects.filter((x) => x.name !== 'ball')) {
       const inTorso = o.screen[0] > x0 && o.screen[0] < x1 && o.screen[1] > top && o.screen[1] < hip + 0.5 * (hip - top);
       expect(inTorso, `${o.name} at ${o.screen} is in front of the torso (${x0}..${x1}, ${top}..${hip})`).toBe(false);
       // its pedestal (a pole down to the ground) does not cross the torso either: the object is beside it
