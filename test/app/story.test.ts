@@ -72,7 +72,7 @@ d('issue 11: the scene tells the story', () => {
     expect(await s.page.$eval('#click-hint', (e) => e.textContent)).toMatch(new RegExp(`^click: arm\\.[LR] reaches for the ${gem.name} \\(needs a stretch of about ×\\d\\.\\d\\)$`));
     await waitForState<AppState>(s.page, (x) => x.frames > st.frames + 1, 'a frame drawn after the hover');
     expect(await s.page.$eval(`.object-label[data-object="${gem.name}"]`, (e) => (e as HTMLElement).dataset.hover)).toBe('1');
-    await s.page.mouse.move(st.viewport.width * 0.12, st.viewport.height * 0.93); // the ground, left of the character
+    await s.page.mouse.move(st.viewport.width * 0.64, st.viewport.height * 0.9); // the ground, right of the character (the rig editor panel is bottom left)
     expect(await s.page.$eval('#viewport', (c) => (c as HTMLElement).style.cursor)).toBe('crosshair');
     expect(await s.page.$eval('#click-hint', (e) => e.textContent)).toMatch(/^click: reach toward this point of the ground/);
     await screenshot(s.page, 'story-default-view');
