@@ -23,11 +23,7 @@
  */
 import GUI, { type Controller } from 'lil-gui';
 import * as THREE from 'three';
-import { Character } from '../src/core/character/index.ts';
-import { formatRig } from '../src/core/rig/rig-format.ts';
-import { parseRig } from '../src/core/rig/rigfile.ts';
-import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc } from '../src/core/rig/types.ts';
-import { formatVertexList, parseVertexList } from '../src/core/rig/vertex-list.ts';
+import { Character, formatRig, parseRig, LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, formatVertexList, parseVertexList } from 'elastic-ffd/core';
 import type { ElasticApp } from './app.ts';
 
 export interface EditorHooks {

@@ -18,7 +18,7 @@
  * stand; `current` is where it is drawn.
  */
 import * as THREE from 'three';
-import type { Character } from '../src/core/character/index.ts';
+import type { Character } from 'elastic-ffd/core';
 import type { SceneObject } from './scene-objects.ts';
 
 type Vec3 = [number, number, number];

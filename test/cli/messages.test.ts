@@ -60,11 +60,10 @@ describe('argument errors', () => {
       'elastic-ffd simulate: --reach: expected x,y,z: three numbers separated by commas, no spaces (e.g. --reach 0.9,1.2,0.4), got the extra argument(s) 1.2 0.4'],
     ['--reach with spaces after a model file (bake)', ['bake', 'model.glb', '--reach', '0.9', '1.2', '0.4', '-o', 'OUT'], 1,
       /^elastic-ffd bake: --reach: expected x,y,z: three numbers separated by commas, no spaces \(e\.g\. --reach 0\.9,1\.2,0\.4\)/],
-    ['--reach with one number', ['simulate', '--reach', '0.9'], 1,
-      "elastic-ffd simulate: --reach: expected x,y,z: three finite numbers separated by commas (e.g. --reach 0.9,1.2,0.4), got '0.9'"],
+    ['--reach with one number', ['simulate', '--reach', '0.9'], 1, "elastic-ffd simulate: --reach: expected three finite numbers x,y,z, got '0.9'"],
     ['--reach without a value', ['simulate', '--reach'], 1, 'elastic-ffd simulate: --reach: needs a value'],
     ['a value given to a switch', ['simulate', '--reach', '1,1,1', '--json=yes'], 1, 'elastic-ffd simulate: --json: takes no value'],
-    ['no --reach at all', ['simulate'], 1, 'elastic-ffd simulate: --reach: is required: x,y,z, three numbers separated by commas (e.g. --reach 0.9,1.2,0.4)'],
+    ['no --reach at all', ['simulate'], 1, 'elastic-ffd simulate: --reach: is required (three finite numbers x,y,z)'],
   ];
   for (const [what, argv, code, message] of cases) {
     it(what, async () => {

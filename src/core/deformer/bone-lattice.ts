@@ -89,6 +89,7 @@ export class BoneLattice {
   /** Descendant bone range [shiftBones[0], shiftBones[1]) whose weights make W_d. */
   readonly shiftBones: Int32Array;
   private readonly shifted: Uint32Array; // indices q into selection of the vertices with W_d > 0
+  private readonly shiftKeep: Float64Array; // per shifted vertex: skinned position, then as shifted (scratch)
   /**
    * True when the selected vertices alone did not span the bone segment
    * (joint to tail) and the box was extended to hold it (rig check
@@ -195,6 +196,7 @@ export class BoneLattice {
       if (wd > 0) shifted.push(q);
     }
     this.shifted = Uint32Array.from(shifted);
+    this.shiftKeep = new Float64Array(6 * shifted.length);
     this.interp = new LatticeInterpolator(setup.degree);
     this.worldView = skeleton.world.subarray(bone * 16, bone * 16 + 16);
     const [a0, a1] = this.squashRange;
@@ -399,15 +401,22 @@ export class BoneLattice {
     const sx = d * (world[0] * this.dir[0] + world[4] * this.dir[1] + world[8] * this.dir[2]);
     const sy = d * (world[1] * this.dir[0] + world[5] * this.dir[1] + world[9] * this.dir[2]);
     const sz = d * (world[2] * this.dir[0] + world[6] * this.dir[1] + world[10] * this.dir[2]);
-    const idx = this.selection.indices, wd = this.shiftWeight;
+    // The skinned positions are kept in float64 and the lattice's displacement
+    // is added to them: one float32 rounding, as without the shift (a shift
+    // out and back in float32 would round twice: 3e-5 at 100 m from the origin).
+    const idx = this.selection.indices, wd = this.shiftWeight, keep = this.shiftKeep;
     for (let i = 0; i < shifted.length; i++) {
-      const q = shifted[i], v = idx[q] * 3, k = wd[q];
-      positions[v] -= k * sx; positions[v + 1] -= k * sy; positions[v + 2] -= k * sz;
+      const q = shifted[i], v = idx[q] * 3, k = wd[q], o = i * 6;
+      keep[o] = positions[v]; keep[o + 1] = positions[v + 1]; keep[o + 2] = positions[v + 2];
+      positions[v] = keep[o] - k * sx; positions[v + 1] = keep[o + 1] - k * sy; positions[v + 2] = keep[o + 2] - k * sz;
+      keep[o + 3] = positions[v]; keep[o + 4] = positions[v + 1]; keep[o + 5] = positions[v + 2]; // as stored (float32)
     }
     const inside = job.run();
     for (let i = 0; i < shifted.length; i++) {
-      const q = shifted[i], v = idx[q] * 3, k = wd[q];
-      positions[v] += k * sx; positions[v + 1] += k * sy; positions[v + 2] += k * sz;
+      const q = shifted[i], v = idx[q] * 3, o = i * 6;
+      positions[v] = keep[o] + (positions[v] - keep[o + 3]);
+      positions[v + 1] = keep[o + 1] + (positions[v + 1] - keep[o + 4]);
+      positions[v + 2] = keep[o + 2] + (positions[v + 2] - keep[o + 5]);
     }
     return inside;
   }
