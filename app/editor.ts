@@ -23,11 +23,7 @@
  */
 import GUI, { type Controller } from 'lil-gui';
 import * as THREE from 'three';
-import { Character } from '../src/core/character/index.ts';
-import { formatRig } from '../src/core/rig/rig-format.ts';
-import { parseRig } from '../src/core/rig/rigfile.ts';
-import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc } from '../src/core/rig/types.ts';
-import { formatVertexList, parseVertexList } from '../src/core/rig/vertex-list.ts';
+import { Character, formatRig, parseRig, LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, formatVertexList, parseVertexList } from 'elastic-ffd/core';
 import type { ElasticApp } from './app.ts';
 
 export interface EditorHooks {
@@ -98,7 +94,8 @@ export class RigEditor {
     // Its own panel, on the left (the main panel is on the right): a mode of its own.
     const f = new GUI({ title: 'Rig editor' });
     f.domElement.id = 'rig-editor';
-    Object.assign(f.domElement.style, { left: '8px', right: 'auto', top: 'auto', bottom: '32px', maxHeight: '62vh', overflowY: 'auto' });
+    // Top left under the overlay (its stats and chart end at about 190 px), clear of the scene's middle.
+    Object.assign(f.domElement.style, { left: '8px', right: 'auto', top: '196px', maxHeight: 'calc(100vh - 240px)', overflowY: 'auto' });
     this.folder = f;
     f.add(this, 'editing').name('edit the rig').onChange(() => this.sync());
     f.add(app, 'limbChoice', { 'auto (arms; legs low, head high)': 'auto', arms: 'arm', legs: 'leg', 'neck / head': 'neck', tail: 'tail' }).name('a click sends');

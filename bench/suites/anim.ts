@@ -7,10 +7,8 @@
  * - 'blend': BlendJob.run() cross-fading two poses of the built-in skeleton
  *   (19 bones, slerp), microseconds per frame.
  */
-import { BlendJob, SamplingJob, createLocalPose, type AnimationClip, type ClipChannel } from '../../src/core/anim/index.ts';
-import { createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import type { SkeletonDesc } from '../../src/core/model.ts';
-import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+import { BlendJob, SamplingJob, createLocalPose, type AnimationClip, type ClipChannel, createBuiltinCharacter, type SkeletonDesc } from 'elastic-ffd/core';
+import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 function denseClip(bones: number, keys: number): { skeleton: SkeletonDesc; clip: AnimationClip } {
   const r = seededRandom(5);

@@ -1,3 +1,6 @@
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { defaultsOf, type SameKeys } from '../options/schema.ts';
+import type { SpringOptions } from '../springs/springs.ts';
 import type { Degree3 } from '../rig/types.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 
@@ -7,22 +10,16 @@ import type { KernelChoice } from '../wasm/runtime.ts';
  * bone or limb length), so the same options suit a 1.6 m human and a
  * 79-unit fox.
  */
-export interface CharacterOptions {
-  /** Spring natural frequency of the lattice control points, Hz. */
-  frequency: number;
-  /** Spring damping ratio ζ (1 = critical). */
-  dampingRatio: number;
-  /** 'verlet' is the paper's position Verlet (eq. 3); 'exact' is the closed-form step, stable at any step. */
-  integrator: 'verlet' | 'exact';
-  /** Internal fixed step of the springs, seconds. */
-  fixedStep: number;
-  /** Cap of spring sub-steps per update (a huge dt is cut there: no explosion, no teleport). */
-  maxSubSteps: number;
+export interface CharacterOptions extends SpringOptions {
+  // frequency, dampingRatio, integrator, fixedStep, maxSubSteps, sleepEnergy:
+  // the springs' options (SpringOptions), the same for every lattice. The
+  // springs' lengthScale is the lattice's bone length: they sleep when their
+  // energy falls below sleepEnergy · (bone length)².
   /** Largest stretch of an elastic segment, ratio of its rest length (>= 1). */
   maxStretch: number;
   /** Squash and stretch: thin a stretched segment so its volume is kept. */
   volumePreservation: boolean;
-  /** Cross-section scales by stretch^volumeExponent (-0.5 preserves volume); clamped to [-1, 0]. */
+  /** Cross-section scales by stretch^volumeExponent (-0.5 preserves volume), in [-1, 0]. */
   volumeExponent: number;
   /** Lattice degree per axis (axis 0 along the bone); null keeps the rig's. */
   degree: Degree3 | null;
@@ -42,12 +39,6 @@ export interface CharacterOptions {
   /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
   inertia: number;
   /**
-   * The springs of a lattice sleep when their energy (unit mass, summed over
-   * its control points) falls below sleepEnergy · (bone length)²: about
-   * 1e-6 means motion well under a thousandth of the bone length.
-   */
-  sleepEnergy: number;
-  /**
    * Compute skinning and lattices on the CPU into `positions`/`normals`
    * (default). False when a GPU view (src/three/gpu) deforms the mesh in its
    * vertex shader from the skeleton and the lattices: update() then still runs
@@ -65,26 +56,9 @@ export interface CharacterOptions {
   kernel: KernelChoice;
 }
 
-export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
-  frequency: 2.5,
-  dampingRatio: 0.4,
-  integrator: 'verlet',
-  fixedStep: 1 / 240,
-  maxSubSteps: 16,
-  maxStretch: 2.5,
-  volumePreservation: true,
-  volumeExponent: -0.5,
-  degree: null,
-  selection: 'rig',
-  reachSpeed: 10,
-  releaseSpeed: 6,
-  ikIterations: 12,
-  ikTolerance: 1e-4,
-  ikFromRest: true,
-  reachedTolerance: 0.02,
-  inertia: 0.6,
-  sleepEnergy: 1e-6,
-  cpuDeform: true,
-  timeScale: 1,
-  kernel: 'wasm',
-} as CharacterOptions);
+// The table of these options (type, default, range, unit, doc) is the schema's
+// (src/core/options/character.ts): the defaults, the checks, the CLI flags, the
+// panel and the docs table come from it. A key missing there is a compile error.
+true satisfies SameKeys<typeof CHARACTER_OPTIONS, CharacterOptions>;
+
+export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = defaultsOf<CharacterOptions>(CHARACTER_OPTIONS);

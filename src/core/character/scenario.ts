@@ -8,6 +8,8 @@
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
 import type { Character } from './character.ts';
+import { SCENARIO_OPTIONS } from '../options/scenario.ts';
+import { checkOptions, defaultsOf, type SameKeys } from '../options/schema.ts';
 import { chooseLimb } from './reaching.ts';
 
 export interface ScenarioOptions {
@@ -38,14 +40,21 @@ export interface CarryPoint {
 /** Most points a carry path may have. */
 export const MAX_CARRY_POINTS = 10_000;
 
-export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+true satisfies SameKeys<typeof SCENARIO_OPTIONS, Omit<ScenarioOptions, 'path'>>;
+/** From the options schema (src/core/options/scenario.ts); the target has no default. */
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = (() => {
+  const { target: _none, ...rest } = defaultsOf<Omit<ScenarioOptions, 'path'>>(SCENARIO_OPTIONS);
+  return Object.freeze(rest);
+})();
 
 export interface ScenarioFrame {
   time: number;
   hand: [number, number, number];
   target: [number, number, number] | null;
-  /** One stretch ratio per elastic segment of the limb. */
+  /** One stretch ratio per elastic segment of the limb (measured: the springs' state). */
   stretch: number[];
+  /** The stretch the IK planned this frame (the springs' target; 1 after release; <= maxStretch). */
+  planned: number;
   /** Spring energy of the limb's lattices (unit mass). */
   energy: number;
   distance: number;
@@ -59,9 +68,18 @@ export interface ScenarioSummary {
   closest: number;
   /** Hand-to-target distance at the moment of release, world units. */
   distanceAtRelease: number;
+  /** Largest measured stretch ratio of the limb's segments (the springs may swing past the plan). */
   peakStretch: number;
+  /** Largest stretch the IK planned (the springs' target), never above maxStretch. */
+  plannedStretch: number;
+  /** The character's maxStretch option: the bound of the plan, not of the springs' swing. */
+  maxStretch: number;
   /** Peak stretch above the stretch held at release (cartoon overshoot), ratio. */
   overshoot: number;
+  /** Lowest stretch ratio after release (the spring-back squash; 1 when it never goes below rest, or no release in the run). */
+  squash: number;
+  /** How far the squash goes below rest length: max(0, 1 - squash). */
+  undershoot: number;
   /**
    * With a carry path: the largest hand-to-object distance from the moment
    * the hand first reached the object until release (world units); null
@@ -73,13 +91,10 @@ export interface ScenarioSummary {
   frames: number;
 }
 
+/** Throws ElasticFFDError naming `scenario.<field>` (the CLI maps fields to its flags: cli/options.ts). */
 export function validateScenario(o: ScenarioOptions): void {
-  if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
-    throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
-  }
-  if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
-  if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
-  if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  // the carry path is checked by its own function below (a list, not a table option)
+  checkOptions<Omit<ScenarioOptions, 'path'>>('scenario', SCENARIO_OPTIONS, o, {});
   if (o.path !== undefined) validateCarryPath(o.path, 'scenario.path');
 }
 
@@ -125,7 +140,7 @@ export function runScenario(
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
   const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
-  if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
+  if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
   const n = Math.round(options.duration * options.fps);
@@ -148,6 +163,7 @@ export function runScenario(
       hand: [hand[0], hand[1], hand[2]],
       target: held ? [tgt[0], tgt[1], tgt[2]] : null,
       stretch: L.elastic.map((li) => character.lattices[li].currentStretch()),
+      planned: L.stretchTarget,
       energy,
       distance: vec3.distance(hand, tgt),
     };
@@ -174,11 +190,13 @@ export function runScenario(
   }
 
   // summary
-  let closest = Infinity, peak = 1, atRelease = NaN, stretchAtRelease = 1;
+  let closest = Infinity, peak = 1, atRelease = NaN, stretchAtRelease = 1, planned = 1, squash = 1;
   for (let i = 0; i < frames.length; i++) {
     const f = frames[i];
     const s = Math.max(1, ...f.stretch);
     if (s > peak) peak = s;
+    if (f.planned > planned) planned = f.planned;
+    if (i > releaseFrame) squash = Math.min(squash, ...f.stretch);
     if (i <= releaseFrame) closest = Math.min(closest, f.distance);
     if (i === Math.min(releaseFrame, frames.length - 1)) { atRelease = f.distance; stretchAtRelease = s; }
   }
@@ -201,7 +219,11 @@ export function runScenario(
       closest: closest === Infinity ? NaN : closest,
       distanceAtRelease: atRelease,
       peakStretch: peak,
+      plannedStretch: planned,
+      maxStretch: character.options.maxStretch,
       overshoot: Math.max(0, peak - stretchAtRelease),
+      squash,
+      undershoot: Math.max(0, 1 - squash),
       carryDistance: path && grabbed >= 0 ? carryDistance : null,
       settleTime,
       frames: frames.length,

@@ -15,12 +15,12 @@
  * Allocation-free (module scratch; not re-entrant).
  */
 import {
-  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, GPU_MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
   type GPUDeformInputs,
 } from './layout.ts';
 
 const f = Math.fround;
-const W = GPU_MAX_DEGREE + 1;
+const W = MAX_DEGREE + 1;
 // Float32Array scratch: a store rounds to float32, as a GLSL float variable holds it.
 const BS = new Float32Array(W), DS = new Float32Array(W), BT = new Float32Array(W), DT = new Float32Array(W), BU = new Float32Array(W), DU = new Float32Array(W);
 /** Skin matrix columns m0..m3 (xyz each), then the vertex state p (xyz) and n (xyz). */
@@ -32,16 +32,21 @@ function dot3(ax: number, ay: number, az: number, bx: number, by: number, bz: nu
   return f(f(f(ax * bx) + f(ay * by)) + f(az * bz));
 }
 
-/** effdBasis: B(i,n,x) into b, d/dx into d, i = 0..n. */
-function basis(n: number, x: number, b: Float32Array, d: Float32Array): void {
+/**
+ * effdBasis: B(i,n,x) into b, d/dx into d, i = 0..n. A deliberate mirror of
+ * the core's one basis (bernsteinBasisFrom in src/core/bezier/bernstein.ts) in
+ * float32 and with the shader's fixed loop bounds; reference.test.ts holds it
+ * to the core's basis.
+ */
+export function gpuReferenceBasis(n: number, x: number, b: Float32Array, d: Float32Array): void {
   const y = f(1 - x);
   b.fill(0);
   d.fill(0);
   b[0] = 1;
-  for (let j = 1; j < GPU_MAX_DEGREE; j++) {
+  for (let j = 1; j < MAX_DEGREE; j++) {
     if (j >= n) break;
     let saved = 0;
-    for (let i = 0; i < GPU_MAX_DEGREE; i++) {
+    for (let i = 0; i < MAX_DEGREE; i++) {
       if (i >= j) break;
       const t = b[i];
       b[i] = f(saved + f(y * t));
@@ -51,13 +56,13 @@ function basis(n: number, x: number, b: Float32Array, d: Float32Array): void {
   }
   const fn = n;
   d[0] = f(-fn * b[0]);
-  for (let i = 1; i < GPU_MAX_DEGREE; i++) {
+  for (let i = 1; i < MAX_DEGREE; i++) {
     if (i >= n) break;
     d[i] = f(fn * f(b[i - 1] - b[i]));
   }
   d[n] = f(fn * b[n - 1]);
   let saved = 0;
-  for (let i = 0; i < GPU_MAX_DEGREE; i++) {
+  for (let i = 0; i < MAX_DEGREE; i++) {
     if (i >= n) break;
     const t = b[i];
     b[i] = f(saved + f(y * t));
@@ -76,8 +81,8 @@ function influence(skin: Float32Array, joint: number, w: number): boolean {
   return true;
 }
 
-/** effdLattice: lattice L with blend w on the state PN (world space), in place. */
-function lattice(inp: GPUDeformInputs, L: number, w: number): void {
+/** effdLattice: lattice L with blend w and descendant weight wd on the state PN (world space), in place. */
+function lattice(inp: GPUDeformInputs, L: number, w: number, wd: number): void {
   const F = inp.frames, P = inp.points;
   const fb = 4 * (L * FRAME_TEXELS); // float offset of the lattice's first frame texel
   const o = fb + 4 * F_ORIGIN;
@@ -85,9 +90,11 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
   const px = PN[0], py = PN[1], pz = PN[2];
   const t = fb + 4 * F_TO;
   // q = t0 * p.x + t1 * p.y + t2 * p.z + t3 (world -> bone space)
-  const qx = f(dot3(F[t], F[t + 4], F[t + 8], px, py, pz) + F[t + 12]);
-  const qy = f(dot3(F[t + 1], F[t + 5], F[t + 9], px, py, pz) + F[t + 13]);
-  const qz = f(dot3(F[t + 2], F[t + 6], F[t + 10], px, py, pz) + F[t + 14]);
+  // minus wd times the children's offset: the lattice sees the vertex where it was fitted
+  const sh = fb + 4 * F_SHIFT, shx = f(wd * F[sh]), shy = f(wd * F[sh + 1]), shz = f(wd * F[sh + 2]);
+  const qx = f(f(dot3(F[t], F[t + 4], F[t + 8], px, py, pz) + F[t + 12]) - shx);
+  const qy = f(f(dot3(F[t + 1], F[t + 5], F[t + 9], px, py, pz) + F[t + 13]) - shy);
+  const qz = f(f(dot3(F[t + 2], F[t + 6], F[t + 10], px, py, pz) + F[t + 14]) - shz);
   const a = fb + 4 * F_AXES; // a0 at a, a1 at a + 4, a2 at a + 8; w = 1/size
   const rx = f(qx - F[o]), ry = f(qy - F[o + 1]), rz = f(qz - F[o + 2]);
   const s = f(dot3(rx, ry, rz, F[a], F[a + 1], F[a + 2]) * F[a + 3]);
@@ -97,18 +104,18 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
   if (!(s >= lo && s <= hi && tt >= lo && tt <= hi && u >= lo && u <= hi)) return;
   const h = 4 * L; // LatticePack header texel L: [first, l, m, n]
   const l = P[h + 1], m = P[h + 2], nk = P[h + 3];
-  basis(l, s, BS, DS);
-  basis(m, tt, BT, DT);
-  basis(nk, u, BU, DU);
+  gpuReferenceBasis(l, s, BS, DS);
+  gpuReferenceBasis(m, tt, BT, DT);
+  gpuReferenceBasis(nk, u, BU, DU);
   let Xx = 0, Xy = 0, Xz = 0, Xsx = 0, Xsy = 0, Xsz = 0, Xtx = 0, Xty = 0, Xtz = 0, Xux = 0, Xuy = 0, Xuz = 0;
   let idx = P[h];
-  for (let i = 0; i <= GPU_MAX_DEGREE; i++) {
+  for (let i = 0; i <= MAX_DEGREE; i++) {
     if (i > l) break;
     let ex = 0, ey = 0, ez = 0, etx = 0, ety = 0, etz = 0, eux = 0, euy = 0, euz = 0;
-    for (let j = 0; j <= GPU_MAX_DEGREE; j++) {
+    for (let j = 0; j <= MAX_DEGREE; j++) {
       if (j > m) break;
       let cx = 0, cy = 0, cz = 0, cux = 0, cuy = 0, cuz = 0;
-      for (let k = 0; k <= GPU_MAX_DEGREE; k++) {
+      for (let k = 0; k <= MAX_DEGREE; k++) {
         if (k > nk) break;
         const pp = 4 * idx;
         const Px = P[pp], Py = P[pp + 1], Pz = P[pp + 2];
@@ -129,7 +136,7 @@ function lattice(inp: GPUDeformInputs, L: number, w: number): void {
     Xux = f(Xux + f(b * eux)); Xuy = f(Xuy + f(b * euy)); Xuz = f(Xuz + f(b * euz));
   }
   // Q = q + w (X - q), then p = f0 * Q.x + f1 * Q.y + f2 * Q.z + f3 (bone -> world space)
-  const Qx = f(qx + f(w * f(Xx - qx))), Qy = f(qy + f(w * f(Xy - qy))), Qz = f(qz + f(w * f(Xz - qz)));
+  const Qx = f(f(qx + f(w * f(Xx - qx))) + shx), Qy = f(f(qy + f(w * f(Xy - qy))) + shy), Qz = f(f(qz + f(w * f(Xz - qz))) + shz);
   const fr = fb + 4 * F_FROM;
   PN[0] = f(dot3(F[fr], F[fr + 4], F[fr + 8], Qx, Qy, Qz) + F[fr + 12]);
   PN[1] = f(dot3(F[fr + 1], F[fr + 5], F[fr + 9], Qx, Qy, Qz) + F[fr + 13]);
@@ -198,11 +205,11 @@ export function gpuReferenceVertex<T extends Float32Array | Float64Array | numbe
       PN[3] = f(rx * k); PN[4] = f(ry * k); PN[5] = f(rz * k);
     }
   }
-  const ids = inputs.latticeIds, bl = inputs.latticeBlend, K = GPU_MAX_LATTICES_PER_VERTEX;
+  const ids = inputs.latticeIds, bl = inputs.latticeBlend, sw = inputs.latticeShift, K = GPU_MAX_LATTICES_PER_VERTEX;
   for (let k = 0; k < K; k++) {
     const id = ids[K * vertex + k];
     if (id < 0) break;
-    lattice(inputs, id, bl[K * vertex + k]);
+    lattice(inputs, id, bl[K * vertex + k], sw[K * vertex + k]);
   }
   for (let i = 0; i < 6; i++) out[i] = PN[i];
   return out;
