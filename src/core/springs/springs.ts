@@ -65,6 +65,19 @@
  * (1/240 s, 2.5 Hz, ζ 0.25, 2 s): literal eq. 3 1.35e-2 of the amplitude
  * (ratio 2.07 when halving h), this scheme 5.4e-4 (ratio 4.00).
  *
+ * Forces and stiffness per particle (issue 10). `forces` holds an external
+ * acceleration per particle (caller's space and units per s², unit mass:
+ * gravity, wind), held constant over a frame. A constant force F on a spring
+ * of stiffness k is the same spring pulled toward T + F/k (its static
+ * deflection), so both integrators take it as a shift of the target and stay
+ * exact (the 'exact' step) or second order (Verlet) with it. `setStiffnessScale`
+ * gives each particle a stiffness multiplier s (k_i = s k); its damping is
+ * c_i = c sqrt(s), so every particle keeps the configured damping ratio ζ
+ * (a poke's wobble decays at ζ wherever it lands). With all multipliers 1 and
+ * no force, every coefficient and every target is bitwise what it was before
+ * these features, so the motion is exactly the same. `addImpulse` and
+ * `setParticle` edit one particle's state (a poke; a collider's projection).
+ *
  * Ownership: the system owns its five arrays (3 numbers per particle, x y z);
  * the caller writes `targets` (and may read everything). Nothing allocates
  * after construction except `setOptions` (one frozen options object).
@@ -231,6 +244,14 @@ export class SpringSystem {
   wokeUp = false;
   /** Seconds of the last advance()'s dt dropped by the sub-step cap. */
   droppedTime = 0;
+  /**
+   * External acceleration per particle, 3 per particle (caller's space,
+   * units/s², unit mass), held over each advance(): the caller writes it, then
+   * calls forcesChanged(). Zero by default.
+   */
+  readonly forces: Float64Array;
+  /** Stiffness multiplier per particle (1 = the options' stiffness); set with setStiffnessScale(). */
+  readonly stiffnessScale: Float64Array;
 
   private opts: Readonly<SpringOptions>;
   private scale: number;
@@ -245,7 +266,15 @@ export class SpringSystem {
   private exH = Number.NaN;
   private readonly mx = new Float64Array(4);
   private vH = Number.NaN;
-  private vLam = 0; private vBK = 0; private vHalfHK = 0; private vInvDen = 0;
+  // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
+  private readonly pk: Float64Array;
+  private readonly pc: Float64Array;
+  private readonly pInvK: Float64Array;
+  private readonly pCoef: Float64Array;
+  /** Forces in force when the system fell asleep (a change beyond the threshold wakes it). */
+  private readonly restForces: Float64Array;
+  private uniform = true;
+  private hasForces = false;
 
   constructor(count: number, options: Partial<SpringOptions> = {}, lengthScale = 1) {
     if (!Number.isInteger(count) || count < 0) throw new ElasticFFDError('count', `expected an integer >= 0, got ${String(count)}`);
@@ -259,7 +288,82 @@ export class SpringSystem {
     this.velocities = new Float64Array(count * 3);
     this.targets = new Float64Array(count * 3);
     this.simTargets = new Float64Array(count * 3);
+    this.forces = new Float64Array(count * 3);
+    this.restForces = new Float64Array(count * 3);
+    this.stiffnessScale = new Float64Array(count).fill(1);
+    this.pk = new Float64Array(count);
+    this.pc = new Float64Array(count);
+    this.pInvK = new Float64Array(count);
+    this.pCoef = new Float64Array(count * 5);
     this.updateCoefficients();
+  }
+
+  /**
+   * Sets each particle's stiffness multiplier (> 0; k_i = s_i k, c_i = c sqrt(s_i):
+   * the damping ratio is kept). Throws naming `stiffnessScale[i]` for a bad one,
+   * or when Verlet would be unstable at the fixed step.
+   */
+  setStiffnessScale(scale: ArrayLike<number>): void {
+    if (scale.length !== this.count) throw new ElasticFFDError('stiffnessScale', `expected ${this.count} multipliers (one per particle), got ${scale.length}`);
+    let max = 0;
+    for (let i = 0; i < this.count; i++) {
+      positive(`stiffnessScale[${i}]`, scale[i], 'a stiffness multiplier > 0');
+      max = Math.max(max, scale[i]);
+    }
+    if (this.opts.integrator === 'verlet' && !(TWO_PI * this.opts.frequency * Math.sqrt(max) * this.opts.fixedStep < 2)) {
+      throw new ElasticFFDError('stiffnessScale', `Verlet is unstable when 2π·frequency·sqrt(multiplier)·fixedStep >= 2 (largest multiplier ${max}); use a smaller fixedStep or the 'exact' integrator`);
+    }
+    // the equilibrium moves with k when forces act: keep the Verlet state consistent
+    this.stiffnessScale.set(scale);
+    this.updateCoefficients();
+    this.prevH = Number.NaN;
+    this.wake();
+  }
+
+  /**
+   * Call after writing `forces`: checks them (finite) and wakes a sleeping
+   * system when the equilibrium they move exceeds the sleep threshold.
+   */
+  forcesChanged(): void {
+    const f = this.forces, r = this.restForces, ik = this.pInvK;
+    let any = false, pot = 0;
+    for (let i = 0; i < this.count; i++) {
+      for (let a = 0; a < 3; a++) {
+        const j = i * 3 + a, v = f[j];
+        if (!Number.isFinite(v)) throw new ElasticFFDError(`forces[${j}]`, `expected a finite acceleration, got ${v}`);
+        if (v !== 0) any = true;
+        const d = (v - r[j]) * ik[i];
+        pot += this.pk[i] * d * d;
+      }
+    }
+    this.hasForces = any;
+    if (this.asleep && 0.5 * pot > this.opts.sleepEnergy * this.scale * this.scale) this.wake();
+  }
+
+  /**
+   * Adds a velocity change (units/s, caller's space) to particle i: an impulse
+   * on a unit mass. Wakes the system.
+   */
+  addImpulse(i: number, dvx: number, dvy: number, dvz: number): void {
+    const v = this.velocities, j = i * 3;
+    this.setParticle(i, this.positions[j], this.positions[j + 1], this.positions[j + 2], v[j] + dvx, v[j + 1] + dvy, v[j + 2] + dvz);
+  }
+
+  /**
+   * Sets particle i's position and velocity (caller's space and units),
+   * keeping the integrator's state consistent (Verlet's previous position is
+   * rebuilt for that particle only). Wakes the system.
+   */
+  setParticle(i: number, x: number, y: number, z: number, vx: number, vy: number, vz: number): void {
+    if (!(Number.isInteger(i) && i >= 0 && i < this.count)) throw new ElasticFFDError('particle', `expected an index 0..${this.count - 1}, got ${i}`);
+    if (!(Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z) && Number.isFinite(vx) && Number.isFinite(vy) && Number.isFinite(vz))) {
+      throw new ElasticFFDError(`particle ${i}`, 'expected a finite position and velocity');
+    }
+    const j = i * 3, X = this.positions, V = this.velocities;
+    X[j] = x; X[j + 1] = y; X[j + 2] = z;
+    V[j] = vx; V[j + 1] = vy; V[j + 2] = vz;
+    if (this.asleep) { this.asleep = false; this.pendingWoke = true; }
+    if (this.prevH === this.prevH) this.rebuildPreviousOf(i, this.prevH);
   }
 
   /** The options in force (frozen; change them with setOptions). */
@@ -372,8 +476,10 @@ export class SpringSystem {
    */
   step(h: number): void {
     positive('h', h, 'a step > 0 in seconds');
-    if (this.opts.integrator === 'verlet' && !(Math.sqrt(this.k) * h < 2)) {
-      throw new ElasticFFDError('h', `Verlet is unstable when ω·h >= 2 (ω = ${Math.sqrt(this.k)} rad/s, h = ${h} s); use the 'exact' integrator`);
+    let kMax = this.k;
+    for (let i = 0; i < this.count; i++) if (this.pk[i] > kMax) kMax = this.pk[i];
+    if (this.opts.integrator === 'verlet' && !(Math.sqrt(kMax) * h < 2)) {
+      throw new ElasticFFDError('h', `Verlet is unstable when ω·h >= 2 (ω = ${Math.sqrt(kMax)} rad/s, h = ${h} s); use the 'exact' integrator`);
     }
     if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
     else if (!this.targetsMoved()) return;
@@ -432,12 +538,27 @@ export class SpringSystem {
   energy(): number {
     const x = this.positions, v = this.velocities, t = this.targets, k = this.k;
     let kin = 0, pot = 0;
-    for (let j = 0; j < x.length; j++) {
-      const y = x[j] - t[j];
-      kin += v[j] * v[j];
-      pot += y * y;
+    if (this.uniform && !this.hasForces) {
+      for (let j = 0; j < x.length; j++) {
+        const y = x[j] - t[j];
+        kin += v[j] * v[j];
+        pot += y * y;
+      }
+      return 0.5 * (kin + k * pot);
     }
-    return 0.5 * (kin + k * pot);
+    // relative to the equilibrium T + F/k_i, each particle with its own k_i
+    const f = this.forces, pk = this.pk, ik = this.pInvK;
+    for (let i = 0; i < this.count; i++) {
+      let p = 0;
+      for (let a = 0; a < 3; a++) {
+        const j = i * 3 + a;
+        const y = x[j] - (t[j] + f[j] * ik[i]);
+        kin += v[j] * v[j];
+        p += y * y;
+      }
+      pot += pk[i] * p;
+    }
+    return 0.5 * (kin + pot);
   }
 
   /**
@@ -460,6 +581,15 @@ export class SpringSystem {
     this.c = dampingFromRatio(this.opts.dampingRatio, this.opts.frequency);
     this.exH = Number.NaN;
     this.vH = Number.NaN;
+    let uniform = true;
+    for (let i = 0; i < this.count; i++) {
+      const s = this.stiffnessScale[i];
+      if (s !== 1) uniform = false;
+      this.pk[i] = this.k * s;
+      this.pc[i] = s === 1 ? this.c : this.c * Math.sqrt(s);
+      this.pInvK[i] = 1 / this.pk[i];
+    }
+    this.uniform = uniform;
   }
 
   private targetsMoved(): boolean {
@@ -472,7 +602,12 @@ export class SpringSystem {
 
   private rest(): void {
     this.positions.set(this.targets);
-    this.previous.set(this.targets);
+    if (this.hasForces) {
+      const x = this.positions, f = this.forces, ik = this.pInvK;
+      for (let i = 0; i < this.count; i++) for (let a = 0; a < 3; a++) x[i * 3 + a] += f[i * 3 + a] * ik[i];
+    }
+    this.restForces.set(this.forces);
+    this.previous.set(this.positions);
     this.simTargets.set(this.targets);
     this.velocities.fill(0);
     this.acc = 0;
@@ -481,10 +616,24 @@ export class SpringSystem {
 
   /** previous := x - h v_{-1/2}, the Verlet state of (x, v) for step h (inverse of the velocity estimate). */
   private rebuildPrevious(h: number): void {
-    const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets;
-    const den = 1 + 0.5 * this.c * h, halfHK = 0.5 * h * this.k;
-    for (let j = 0; j < x.length; j++) p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - t[j]));
+    if (this.uniform && !this.hasForces) {
+      const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets;
+      const den = 1 + 0.5 * this.c * h, halfHK = 0.5 * h * this.k;
+      for (let j = 0; j < x.length; j++) p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - t[j]));
+    } else {
+      for (let i = 0; i < this.count; i++) this.rebuildPreviousOf(i, h);
+    }
     this.prevH = h;
+  }
+
+  /** rebuildPrevious for particle i, with its own k_i, c_i and equilibrium simTargets + F/k_i. */
+  private rebuildPreviousOf(i: number, h: number): void {
+    const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets, f = this.forces;
+    const den = 1 + 0.5 * this.pc[i] * h, halfHK = 0.5 * h * this.pk[i], ik = this.pInvK[i];
+    for (let a = 0; a < 3; a++) {
+      const j = i * 3 + a;
+      p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - (t[j] + f[j] * ik)));
+    }
   }
 
   /**
@@ -495,44 +644,60 @@ export class SpringSystem {
     const x = this.positions, p = this.previous, v = this.velocities, t = this.targets, f = this.simTargets;
     const len = x.length;
     const invP = 1 / pending;
+    const cf = this.pCoef, fo = this.forces, ikp = this.pInvK, cnt = this.count;
     if (this.opts.integrator === 'verlet') {
       if (this.vH !== h) {
-        const lam = Math.exp(-this.c * h); // 1 - d
-        this.vLam = lam;
-        this.vBK = 0.5 * (1 + lam) * this.k * h * h; // (1 - d/2) k h²
-        this.vHalfHK = 0.5 * h * this.k;
-        this.vInvDen = 1 / (1 + 0.5 * this.c * h);
+        // per particle: lam = 1 - d = exp(-c_i h), bk = (1 - d/2) k_i h², k_i h / 2, 1 / (1 + c_i h / 2)
+        for (let i = 0; i < cnt; i++) {
+          const lam = Math.exp(-this.pc[i] * h);
+          cf[i * 5] = lam;
+          cf[i * 5 + 1] = 0.5 * (1 + lam) * this.pk[i] * h * h;
+          cf[i * 5 + 2] = 0.5 * h * this.pk[i];
+          cf[i * 5 + 3] = 1 / (1 + 0.5 * this.pc[i] * h);
+        }
         this.vH = h;
       }
       if (this.prevH !== h) this.rebuildPrevious(h);
-      const lam = this.vLam, bk = this.vBK, halfHK = this.vHalfHK, invDen = this.vInvDen, invH = 1 / h;
+      const invH = 1 / h;
       for (let s = 1; s <= n; s++) {
         const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let j = 0; j < len; j++) {
-          const fj = f[j], dT = t[j] - fj;
-          const xj = x[j];
-          const xn = xj + lam * (xj - p[j]) - bk * (xj - (fj + u0 * dT));
-          p[j] = xj;
-          x[j] = xn;
-          v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + u1 * dT))) * invDen;
+        for (let i = 0; i < cnt; i++) {
+          const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
+          for (let j = i * 3, e = j + 3; j < e; j++) {
+            const fj = f[j] + fo[j] * ik, dT = t[j] - f[j];
+            const xj = x[j];
+            const xn = xj + lam * (xj - p[j]) - bk * (xj - (fj + u0 * dT));
+            p[j] = xj;
+            x[j] = xn;
+            v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + u1 * dT))) * invDen;
+          }
         }
       }
     } else {
-      const m = this.mx;
-      if (this.exH !== h) { dampedOscillatorTransition(m, this.k, this.c, h); this.exH = h; }
-      const m00 = m[0], m01 = m[1], m10 = m[2], m11 = m[3];
-      const cOverK = this.c / this.k, invH = 1 / h;
+      if (this.exH !== h) {
+        const m = this.mx;
+        for (let i = 0; i < cnt; i++) {
+          dampedOscillatorTransition(m, this.pk[i], this.pc[i], h);
+          cf[i * 5] = m[0]; cf[i * 5 + 1] = m[1]; cf[i * 5 + 2] = m[2]; cf[i * 5 + 3] = m[3];
+          cf[i * 5 + 4] = this.pc[i] / this.pk[i];
+        }
+        this.exH = h;
+      }
+      const invH = 1 / h;
       for (let s = 1; s <= n; s++) {
         const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let j = 0; j < len; j++) {
-          const fj = f[j], dT = t[j] - fj;
-          const t0 = fj + u0 * dT, t1 = fj + u1 * dT;
-          const slope = (t1 - t0) * invH, shift = cOverK * slope;
-          const xj = x[j];
-          const e = xj - t0 + shift, ev = v[j] - slope;
-          p[j] = xj;
-          x[j] = m00 * e + m01 * ev + t1 - shift;
-          v[j] = m10 * e + m11 * ev + slope;
+        for (let i = 0; i < cnt; i++) {
+          const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i];
+          for (let j = i * 3, e = j + 3; j < e; j++) {
+            const fj = f[j], dT = t[j] - fj, sh = fo[j] * ik;
+            const t0 = fj + u0 * dT, t1 = fj + u1 * dT;
+            const slope = (t1 - t0) * invH, shift = cOverK * slope;
+            const xj = x[j];
+            const e0 = xj - (t0 + sh) + shift, ev = v[j] - slope;
+            p[j] = xj;
+            x[j] = m00 * e0 + m01 * ev + (t1 + sh) - shift;
+            v[j] = m10 * e0 + m11 * ev + slope;
+          }
         }
       }
       this.prevH = h;
