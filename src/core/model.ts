@@ -1,4 +1,5 @@
 import type { AnimationClip } from './anim/clip.ts';
+import type { ColliderDesc } from './collide/shapes.ts';
 
 /**
  * A rigged character as plain data: what a loader (glTF, the built-in
@@ -62,6 +63,8 @@ export interface CharacterModel {
   mesh: SkinnedMeshDesc;
   /** The model's own animations (glTF animations, the built-in character's clips); absent or empty when it has none. */
   clips?: AnimationClip[];
+  /** Body colliders the file carries (VRMC_springBone), bone space; absent when none (issue 10). */
+  colliders?: ColliderDesc[];
 }
 
 export const MAX_INFLUENCES = 8;

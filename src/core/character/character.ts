@@ -41,6 +41,8 @@ import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
 import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
+import { constrainSprings } from '../collide/index.ts';
+import { MotionForces, REFERENCE_HEIGHT, buildCollision, checkMotionOptions, latticeDynamicsFor, type CollisionState } from './motion.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
 
@@ -120,6 +122,15 @@ export class Character {
   private readonly solvedThisFrame: Uint8Array;
   private readonly childrenOf: Int32Array[];
   private readonly vertexLists: Map<string, ArrayLike<number>>;
+  // --- secondary motion and colliders (issue 10; motion.ts) ---
+  /** Rest height of the model (largest extent of its rest-pose bounding box), world units. */
+  readonly modelHeight: number;
+  /** Colliders and each limb's collision state; null when options.colliders is 'none' (or none were found). */
+  collision: CollisionState | null = null;
+  /** Largest depth of a reaching limb's deformed vertex inside a collider in the last output, world units (0 without colliders). */
+  penetration = 0;
+  private readonly forces = new MotionForces();
+  private readonly planTarget = new Float64Array(3);
 
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
@@ -184,6 +195,32 @@ export class Character {
     this.skeleton.updateWorld();
     this.measureLimbs();
     this.runSkinAndLattices();
+    this.modelHeight = restHeight(this.restSkinned());
+    this.buildCollision();
+  }
+
+  /** The rest pose's skinned world positions (a new array; the pose is restored after). */
+  private restSkinned(): Float32Array {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = new Float32Array(this.positions.length);
+    sk.resetPose(); sk.offsets.fill(0); sk.updateWorld();
+    this.skinning.positionsOut = rest; this.skinning.normalsOut = new Float32Array(rest.length);
+    this.skinning.run();
+    this.skinning.positionsOut = this.positions; this.skinning.normalsOut = this.normals;
+    restore();
+    return rest;
+  }
+
+  /** (Re)builds the colliders for options.colliders at the rest pose (issue 10; motion.ts). */
+  private buildCollision(): void {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = this.options.colliders !== 'none' ? this.restSkinned() : this.positions;
+    this.collision = buildCollision({
+      mode: this.options.colliders, skeleton: sk, mesh: this.mesh, rig: this.rig, fileColliders: this.model.colliders ?? [],
+      restPositions: rest, height: this.modelHeight, marginFraction: this.options.collisionMargin,
+      limbs: this.limbs.map((l) => ({ chain: l.chain, elasticBones: l.elastic.map((li) => this.lattices[li].bone) })), lattices: this.lattices,
+    });
+    restore();
   }
 
   // ---------------------------------------------------------------- building
@@ -220,11 +257,13 @@ export class Character {
         selection = { mode: 'list' };
       }
       const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
+      const dyn = latticeDynamicsFor(desc.bone, this.rig, o); // per-lattice dynamics (issue 10)
       const lat = new BoneLattice(sk, this.mesh, {
         bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
+        springs: { frequency: dyn.frequency, dampingRatio: dyn.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
         inertia: o.inertia,
       }, where);
+      if (dyn.stiffnessProfile.some((m) => m !== 1)) lat.setStiffnessProfile(dyn.stiffnessProfile);
       lat.job.count = this.vertexCount;
       lat.job.positionsIn = this.positions; lat.job.positionsOut = this.positions;
       lat.job.normalsIn = this.normals; lat.job.normalsOut = this.normals;
@@ -287,13 +326,37 @@ export class Character {
       const stretch = this.lattices.map((l) => l.stretchTarget);
       this.buildLattices();
       this.lattices.forEach((l, i) => { l.setStretchTarget(stretch[i] ?? 1, this.exponent()); l.snapToTargets(); });
+      this.buildCollision();
       return;
     }
     for (const l of this.lattices) {
-      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps, sleepEnergy: next.sleepEnergy });
+      const dyn = latticeDynamicsFor(l.boneName, this.rig, next);
+      l.springs.setOptions({ frequency: dyn.frequency, dampingRatio: dyn.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps, sleepEnergy: next.sleepEnergy });
+      if (JSON.stringify(before.stiffnessProfile) !== JSON.stringify(next.stiffnessProfile) || JSON.stringify(before.latticeDynamics) !== JSON.stringify(next.latticeDynamics)) {
+        l.setStiffnessProfile(dyn.stiffnessProfile);
+      }
       l.inertia = next.inertia;
       l.springs.wake();
     }
+    if (before.colliders !== next.colliders || before.collisionMargin !== next.collisionMargin) this.buildCollision();
+  }
+
+  /**
+   * A poke (issue 10): the lattice nearest to `point` (world) gets the
+   * velocity change `impulse` (world units/s) on its control points, with a
+   * falloff (motion.ts). Returns the lattice's index, -1 when there is none.
+   */
+  poke(point: ArrayLike<number>, impulse: ArrayLike<number>): number {
+    for (let a = 0; a < 3; a++) {
+      if (!Number.isFinite(point[a])) throw new ElasticFFDError('poke: point', `expected three finite numbers, got [${Array.from(point).join(', ')}]`);
+      if (!Number.isFinite(impulse[a])) throw new ElasticFFDError('poke: impulse', `expected three finite numbers, got [${Array.from(impulse).join(', ')}]`);
+    }
+    return this.forces.poke(this.lattices, this.skeleton.world, point, impulse);
+  }
+
+  /** World scale of gravity and wind (options.forceUnits). */
+  get forceScale(): number {
+    return this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1;
   }
 
   limbIndex(limb: number | string): number {
@@ -438,16 +501,19 @@ export class Character {
       for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
     }
 
-    // 3. springs
+    // 3. springs (gravity and wind first: issue 10, motion.ts)
+    this.forces.write(this.lattices, sk.world, this.simTime, o, this.forceScale);
     for (const lat of this.lattices) lat.stepSprings(h);
 
     // 4-5. hierarchy offsets from the lattices' far ends, then the skeleton
     this.applyOffsets();
     sk.updateWorld();
     for (const lat of this.lattices) lat.trackInertia(h);
+    this.constrainLattices();
 
     // 6-8. skinning and lattices
     this.runSkinAndLattices();
+    this.projectLimbs();
 
     // stretch readout and events
     for (let i = 0; i < this.limbs.length; i++) {
@@ -506,6 +572,10 @@ export class Character {
     const first = limb.chain.joints[0];
     const end = sk.subtreeEnd[first];
     let lambda = 1;
+    // colliders (issue 10): aim at the target moved out of the body
+    const lc = this.collision?.limbs[this.limbs.indexOf(limb)] ?? null;
+    const aim = lc ? this.planTarget : limb.ikTarget;
+
     if (o.ikFromRest) {
       // Restart from the rest pose (joints another limb solved this frame excepted):
       // the pose is then a function of the target alone, the same at any frame rate.
@@ -522,23 +592,26 @@ export class Character {
     // Starting there instead of at rest length saves one solve for far targets.
     this.setPlannedOffsets(limb, 1);
     sk.updateWorld(first, end);
+    // (the colliders where this frame's solve starts from: the pose is still a function of the target)
+    if (lc) { this.collision!.colliders.update(sk.world); aim.set(limb.ikTarget); lc.projectTarget(aim); }
     if (limb.elasticLength > 0) {
       sk.jointPosition(this.v, limb.chain.joints[limb.ownRoot]);
-      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
+      const lack = vec3.distance(this.v, aim) - limb.restReachLength;
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
         this.setPlannedOffsets(limb, lambda);
         sk.updateWorld(first, end);
       }
     }
-    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.setPlannedOffsets(limb, lambda);
       sk.updateWorld(first, end);
-      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     }
+    if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts)
     limb.residual = this.ccdResult.residual;
     limb.stretchTarget = lambda;
     const j = limb.chain.joints;
@@ -598,6 +671,32 @@ export class Character {
     this.outputVersion++;
   }
 
+  /** Lattice control points out of the colliders (issue 10; collide/limb.ts). */
+  private constrainLattices(): void {
+    const c = this.collision;
+    if (!c) return;
+    c.colliders.update(this.skeleton.world);
+    for (let i = 0; i < this.lattices.length; i++) {
+      const lat = this.lattices[i];
+      const before = lat.changed;
+      constrainSprings(lat.springs, lat.volume.controlPoints, this.skeleton.world.subarray(lat.bone * 16, lat.bone * 16 + 16), c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      lat.changed = before || lat.changed;
+    }
+  }
+
+  /** The reaching limbs' deformed vertices out of the colliders; sets `penetration` (issue 10). */
+  private projectLimbs(): void {
+    const c = this.collision;
+    this.penetration = 0;
+    if (!c || !this.options.cpuDeform) return;
+    let worst = 0;
+    for (const lc of c.limbs) if (lc) worst = Math.max(worst, lc.projectVertices(this.positions));
+    // what is left after the projection (0 unless two colliders enclose a vertex)
+    let left = 0;
+    if (worst > 0) { for (const lc of c.limbs) if (lc) left = Math.max(left, lc.penetration(this.positions)); this.outputVersion++; }
+    this.penetration = left;
+  }
+
   private emit(event: CharacterEvent, limb: number): void {
     for (const cb of this.listeners[event]) cb(limb);
   }
@@ -627,8 +726,23 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   return out;
 }
 
+/** Saves the skeleton's pose (local TRS and offsets); the returned function puts it back and updates the world. */
+function savePose(sk: Skeleton): () => void {
+  const t = Float64Array.from(sk.localTranslations), r = Float64Array.from(sk.localRotations), sc = Float64Array.from(sk.localScales), off = Float64Array.from(sk.offsets);
+  return () => { sk.localTranslations.set(t); sk.localRotations.set(r); sk.localScales.set(sc); sk.offsets.set(off); sk.updateWorld(); };
+}
+
+/** Largest extent of the bounding box of world positions (3 per vertex). */
+function restHeight(p: Float32Array): number {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < p.length; i += 3) for (let a = 0; a < 3; a++) { if (p[i + a] < lo[a]) lo[a] = p[i + a]; if (p[i + a] > hi[a]) hi[a] = p[i + a]; }
+  const h = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  return h > 0 ? h : 1;
+}
+
 /** Validates options, naming the one at fault. */
 export function resolveOptions(o: CharacterOptions): CharacterOptions {
+  checkMotionOptions(o); // gravity, wind, per-lattice dynamics, colliders (motion.ts)
   const positive = ['frequency', 'fixedStep', 'reachSpeed', 'releaseSpeed', 'timeScale'] as const;
   for (const k of positive) if (!(o[k] > 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number > 0, got ${o[k]}`);
   if (!(o.dampingRatio >= 0) || !Number.isFinite(o.dampingRatio)) throw new ElasticFFDError('options.dampingRatio', `expected a finite number >= 0, got ${o.dampingRatio}`);

@@ -1,4 +1,5 @@
 import type { Degree3 } from '../rig/types.ts';
+import { MOTION_DEFAULTS, type MotionOptions } from './motion.ts';
 
 /**
  * Options of a `Character`, shared by the library, the web app's panel and the
@@ -6,7 +7,7 @@ import type { Degree3 } from '../rig/types.ts';
  * bone or limb length), so the same options suit a 1.6 m human and a
  * 79-unit fox.
  */
-export interface CharacterOptions {
+export interface CharacterOptions extends MotionOptions {
   /** Spring natural frequency of the lattice control points, Hz. */
   frequency: number;
   /** Spring damping ratio ζ (1 = critical). */
@@ -79,4 +80,5 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   sleepEnergy: 1e-6,
   cpuDeform: true,
   timeScale: 1,
+  ...MOTION_DEFAULTS, // gravity, wind, per-lattice dynamics, colliders (motion.ts)
 } as CharacterOptions);

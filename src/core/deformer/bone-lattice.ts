@@ -263,6 +263,66 @@ export class BoneLattice {
     return steps;
   }
 
+  /** Number of control-point layers along the bone (degree along it + 1). */
+  get layers(): number {
+    return this.volume.degree[0] + 1;
+  }
+
+  /**
+   * Per-layer stiffness multipliers (issue 10): `profile` runs from the root
+   * layer of control points (at the joint) to the tip layer, linearly
+   * interpolated over the lattice's layers ([1] or null: uniform, today's).
+   */
+  setStiffnessProfile(profile: readonly number[] | null): void {
+    const n = this.layers, cpCount = this.restTau.length, scale = new Float64Array(cpCount);
+    const [l, m, k] = this.volume.degree;
+    for (let i = 0; i <= l; i++) {
+      let s = 1;
+      if (profile && profile.length > 0) {
+        const u = n > 1 ? (i / (n - 1)) * (profile.length - 1) : 0, a = Math.floor(u), b = Math.min(profile.length - 1, a + 1);
+        s = profile[a] + (u - a) * (profile[b] - profile[a]);
+      }
+      for (let j = 0; j <= m; j++) for (let q = 0; q <= k; q++) scale[this.cpIndex(i, j, q)] = s;
+    }
+    this.springs.setStiffnessScale(scale);
+  }
+
+  /** Index of control point (i along the bone, j, k across) in the packed arrays. */
+  cpIndex(i: number, j: number, k: number): number {
+    const [, m, n] = this.volume.degree;
+    return (i * (m + 1) + j) * (n + 1) + k;
+  }
+
+  /**
+   * How much a control point follows an external force or a poke: 4τ(1-τ)
+   * across the bone and τ along it (τ its rest place along the bone, 0 at the
+   * joint, 1 at the tail, clamped), the weighting of the inertial shift, so the
+   * joints stay put and the limb bows between them.
+   */
+  mobility(c: number, lateral: boolean): number {
+    const t = Math.min(1, Math.max(0, this.restTau[c]));
+    return lateral ? 4 * t * (1 - t) : t;
+  }
+
+  /**
+   * Sets the springs' external acceleration from a bone-space acceleration
+   * (ax, ay, az; bone-space units/s²), weighted per control point by its
+   * mobility. Wakes the springs when it matters.
+   */
+  setForce(ax: number, ay: number, az: number): void {
+    const f = this.springs.forces, d = this.dir, tau = this.restTau;
+    const sa = ax * d[0] + ay * d[1] + az * d[2];
+    const lx = ax - sa * d[0], ly = ay - sa * d[1], lz = az - sa * d[2];
+    for (let c = 0; c < tau.length; c++) {
+      const t = Math.min(1, Math.max(0, tau[c]));
+      const wl = 4 * t * (1 - t), wa = t;
+      f[c * 3] = wl * lx + wa * sa * d[0];
+      f[c * 3 + 1] = wl * ly + wa * sa * d[1];
+      f[c * 3 + 2] = wl * lz + wa * sa * d[2];
+    }
+    this.springs.forcesChanged();
+  }
+
   /** Puts the control points on their targets at rest (no motion). */
   snapToTargets(): void {
     this.springs.reset();

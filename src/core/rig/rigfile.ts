@@ -15,7 +15,7 @@
 import { ElasticFFDError } from '../errors.ts';
 import { LATTICE_RIG_DEFAULTS } from './types.ts';
 import type {
-  Degree3, DynamicsRigDesc, JointLimitDesc, LatticeRigDesc, LimbRigDesc, RigDesc, SelectionDesc,
+  ColliderRigDesc, Degree3, DynamicsRigDesc, JointLimitDesc, LatticeDynamicsDesc, LatticeRigDesc, LimbRigDesc, RigDesc, SelectionDesc,
 } from './types.ts';
 
 /** The bones a rig refers to: names, and parents (-1 for a root) for the ancestor checks. */
@@ -165,7 +165,7 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
   const parents = isNameList(skeleton) ? undefined : skeleton.parents;
   if (parents && parents.length !== names.length) throw new ElasticFFDError(`${where}: skeleton`, `${names.length} names but ${parents.length} parents`);
   const root = object(json, where, 'a rig description');
-  onlyKeys(root, ['limbs', 'lattices', 'limits', 'dynamics'], where, true);
+  onlyKeys(root, ['limbs', 'lattices', 'limits', 'dynamics', 'colliders'], where, true);
 
   const bone = (v: unknown, at: string): string => {
     const name = string(v, field(where, at), 'a bone name');
@@ -225,7 +225,7 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
   latticesJson.forEach((lj, li) => {
     const at = `lattices[${li}]`;
     const o = object(lj, field(where, at), 'a lattice');
-    onlyKeys(o, ['bone', 'degree', 'padding', 'selection'], field(where, at));
+    onlyKeys(o, ['bone', 'degree', 'padding', 'selection', 'dynamics'], field(where, at));
     const b = bone(o.bone, `${at}.bone`);
     if (latticeBones.has(b)) throw new ElasticFFDError(field(where, `${at}.bone`), `bone '${b}' has two lattices`);
     latticeBones.add(b);
@@ -237,6 +237,7 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
       lattice.padding = p;
     }
     if (o.selection !== undefined) lattice.selection = selection(o.selection, field(where, `${at}.selection`), options.vertexCount);
+    if (o.dynamics !== undefined) lattice.dynamics = latticeDynamics(o.dynamics, field(where, `${at}.dynamics`));
     lattices.push(lattice);
   });
   for (const limb of limbs) for (const e of limb.elastic) {
@@ -262,7 +263,54 @@ export function parseRig(json: unknown, skeleton: RigSkeleton | readonly string[
 
   // dynamics
   if (root.dynamics !== undefined) rig.dynamics = dynamics(root.dynamics, field(where, 'dynamics'));
+
+  // colliders (issue 10)
+  if (root.colliders !== undefined) {
+    rig.colliders = array(root.colliders, field(where, 'colliders'), 'a list of colliders').map((cj, ci) => {
+      const at = `colliders[${ci}]`;
+      const o = object(cj, field(where, at), 'a collider ({"bone", "offset", "radius"} and a "tail" for a capsule)');
+      onlyKeys(o, ['bone', 'shape', 'offset', 'tail', 'radius'], field(where, at));
+      const c: ColliderRigDesc = {
+        bone: bone(o.bone, `${at}.bone`),
+        offset: o.offset === undefined ? [0, 0, 0] : vec3(o.offset, field(where, `${at}.offset`), "the centre (or a capsule's first end) in the bone's space"),
+        radius: finite(o.radius, field(where, `${at}.radius`), 'a radius (model units)'),
+      };
+      if (!(c.radius > 0)) throw new ElasticFFDError(field(where, `${at}.radius`), `expected a radius > 0, got ${c.radius}`);
+      const shape = o.shape ?? (o.tail !== undefined ? 'capsule' : 'sphere');
+      if (shape !== 'sphere' && shape !== 'capsule') throw new ElasticFFDError(field(where, `${at}.shape`), `expected "sphere" or "capsule", got ${describe(shape)}`);
+      if (shape === 'capsule') {
+        if (o.tail === undefined) throw new ElasticFFDError(field(where, `${at}.tail`), "a capsule needs 'tail' (its second end in the bone's space)");
+        c.tail = vec3(o.tail, field(where, `${at}.tail`), "a capsule's second end in the bone's space");
+      } else if (o.tail !== undefined) throw new ElasticFFDError(field(where, `${at}.tail`), "a sphere has no 'tail' (use \"shape\": \"capsule\")");
+      return c;
+    });
+  }
   return rig;
+}
+
+/** Most entries of a stiffness profile. */
+export const MAX_STIFFNESS_PROFILE = 16;
+
+/** Checks a stiffness profile (the rig's, or an option's), naming `where[k]`. */
+export function checkStiffnessProfile(v: unknown, where: string): number[] {
+  const a = array(v, where, 'stiffness multipliers from the root layer to the tip layer, e.g. [1, 0.6, 0.3]');
+  if (a.length < 1 || a.length > MAX_STIFFNESS_PROFILE) throw new ElasticFFDError(where, `expected 1 to ${MAX_STIFFNESS_PROFILE} multipliers, got ${a.length}`);
+  return a.map((x, k) => {
+    const m = finite(x, `${where}[${k}]`, 'a stiffness multiplier');
+    if (!(m > 0) || m > 100) throw new ElasticFFDError(`${where}[${k}]`, `expected a stiffness multiplier in (0, 100], got ${m}`);
+    return m;
+  });
+}
+
+function latticeDynamics(v: unknown, where: string): LatticeDynamicsDesc {
+  const o = object(v, where, "the lattice's dynamics");
+  onlyKeys(o, ['frequency', 'dampingRatio', 'stiffnessProfile'], where);
+  const d = dynamics({ ...(o.frequency !== undefined ? { frequency: o.frequency } : {}), ...(o.dampingRatio !== undefined ? { dampingRatio: o.dampingRatio } : {}) }, where);
+  const out: LatticeDynamicsDesc = {};
+  if (d.frequency !== undefined) out.frequency = d.frequency;
+  if (d.dampingRatio !== undefined) out.dampingRatio = d.dampingRatio;
+  if (o.stiffnessProfile !== undefined) out.stiffnessProfile = checkStiffnessProfile(o.stiffnessProfile, `${where}.stiffnessProfile`);
+  return out;
 }
 
 function isNameList(s: RigSkeleton | readonly string[]): s is readonly string[] {

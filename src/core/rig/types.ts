@@ -32,6 +32,30 @@ export interface LatticeRigDesc {
   /** Padding around the fitted vertices, as a fraction of the bone length. */
   padding: number;
   selection: SelectionDesc;
+  /** This lattice's own dynamics (issue 10); what it leaves out comes from the rig's `dynamics` and the options. */
+  dynamics?: LatticeDynamicsDesc;
+}
+
+/** Per-lattice dynamics (all optional). */
+export interface LatticeDynamicsDesc {
+  /** Spring natural frequency, Hz. */
+  frequency?: number;
+  /** Spring damping ratio (0 = no damping, 1 = critical). */
+  dampingRatio?: number;
+  /**
+   * Stiffness multipliers along the bone, from the root layer of control
+   * points to the tip layer (e.g. [1, 0.6, 0.3]), interpolated linearly over
+   * the lattice's layers; each > 0. [1] is uniform (today's behaviour).
+   */
+  stiffnessProfile?: number[];
+}
+
+/** A body collider in the rig file: a sphere (no tail) or a capsule, bone space, model units. */
+export interface ColliderRigDesc {
+  bone: string;
+  offset: [number, number, number];
+  tail?: [number, number, number];
+  radius: number;
 }
 
 export interface LimbRigDesc {
@@ -70,6 +94,8 @@ export interface RigDesc {
   /** Lattices; those on a limb's elastic bones stretch, the others only jiggle. */
   lattices: LatticeRigDesc[];
   dynamics?: DynamicsRigDesc;
+  /** Body colliders (issue 10), used with the option `colliders: 'rig'`. */
+  colliders?: ColliderRigDesc[];
 }
 
 export const LATTICE_RIG_DEFAULTS: Omit<LatticeRigDesc, 'bone'> = {

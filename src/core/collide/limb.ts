@@ -1,0 +1,417 @@
+/**
+ * Keeping a reaching limb out of the body (issue 10): the planning pass the
+ * limb's IK calls, the projection of its target, of lattice control points
+ * and of its deformed vertices.
+ *
+ * Design note
+ *
+ * The limb, for collisions, is the chain from the bone above its first
+ * elastic segment (the upper arm of an arm whose forearm stretches) down to
+ * the effector, and every vertex skinned mostly to that bone or below it.
+ * Each chain segment (joint -> next joint; the last one joint -> effector
+ * point) is a capsule whose radius is the 75th percentile of its vertices'
+ * rest distances from it.
+ *
+ * Planning (`resolve`), after the limb's CCD solve: find the first segment,
+ * root to tip, whose capsule overlaps a collider (by more than nothing, with
+ * the margin); turn the chain above it, with a CCD solve of the sub-chain
+ * ending at that segment's far joint, so that the far joint moves out along
+ * the contact normal far enough to clear the contact (divided by the
+ * contact's place along the segment: a contact near the joint needs a larger
+ * turn); lock those joints and solve the rest of the chain toward the target
+ * again; repeat (at most 2 · segments times). A target behind the character
+ * or across its chest thus brings the upper arm around the torso and the
+ * forearm around in front of it, instead of through it. The pose stays a
+ * function of the target (no memory of earlier frames: frame-rate
+ * independent like the solve itself). A segment-collider pair that overlaps
+ * in the rest pose (the upper arm against a rig's chest capsule) is left out,
+ * and so is a collider on a bone of the limb itself.
+ *
+ * Targets inside a collider are moved to its surface (plus the effector's
+ * own radius and the margin) before the solve: the hand comes as close as
+ * the body lets it.
+ *
+ * What planning misses (springs that wobble into the body, a squash that
+ * widens a segment, a contact planning could not clear within its budget)
+ * is projected out: lattice control points (`constrainSprings`, the normal
+ * velocity removed, so a point pressed against a collider rests on it
+ * instead of bouncing: no jitter) and finally the limb's deformed vertices
+ * (`projectVertices`), each moved to the nearest surface point plus the
+ * margin. A vertex inside a collider in the rest pose is never counted or
+ * moved by that collider.
+ *
+ * Cost: see bench/ (the 'reach with colliders' case); nothing here allocates
+ * after construction.
+ */
+import { createChain, solveCCD, type CCDChain, type CCDOptions, type CCDResult } from '../ik/index.ts';
+import { mat4 } from '../math/index.ts';
+import type { Skeleton } from '../skeleton/index.ts';
+import type { SpringSystem } from '../springs/index.ts';
+import { closestParameter, closestSegmentParameters, type Colliders } from './shapes.ts';
+
+/** Fraction of the root segment, from its joint, that planning does not test (see segmentEnds). */
+const ROOT_TRIM = 0.3;
+
+export interface LimbCollisionSetup {
+  skeleton: Skeleton;
+  chain: CCDChain;
+  /** Index in the chain of the first joint that collides (the bone above the first elastic segment). */
+  first: number;
+  /** Vertices of the limb (skinned mostly to chain[first] or below). */
+  vertices: Int32Array;
+  /** Skinned rest positions, world, 3 per vertex. */
+  restPositions: Float32Array;
+  /** Dominant bone per vertex. */
+  dominant: Int32Array;
+  colliders: Colliders;
+  /** World units. */
+  margin: number;
+}
+
+export class LimbCollision {
+  readonly colliders: Colliders;
+  readonly margin: number;
+  /** Chain indices of the segment starts, root to tip. */
+  readonly segments: Int32Array;
+  /** Segment radii, world units at rest. */
+  readonly radii: Float64Array;
+  /** segments x colliders: 1 = ignore the pair (a collider on the limb itself). */
+  readonly segmentSkip: Uint8Array;
+  /** segments x colliders: overlap in the rest pose (world units, >= 0), allowed and not counted. */
+  readonly restOverlap: Float64Array;
+  readonly vertices: Int32Array;
+  /** vertices x colliders: 1 = ignore (inside at rest, or a collider on the limb). */
+  readonly vertexSkip: Uint8Array;
+  /** Largest depth of a limb vertex inside a collider before the last projectVertices(), world units. */
+  depthBefore = 0;
+  /** Contacts planning pushed in the last resolve() (negative: it could not improve and was undone). */
+  pushes = 0;
+
+  private readonly chain: CCDChain;
+  private readonly sub: CCDChain[];
+  private readonly savedWeights: Float64Array;
+  private readonly savedRotations: Float64Array;
+  private readonly sk: Skeleton;
+  private readonly seg = new Float64Array(6);
+  private readonly st = new Float64Array(2);
+  private readonly n = new Float64Array(3);
+  private readonly way = new Float64Array(3);
+  private readonly inv = mat4.create();
+  private readonly tmp = new Float64Array(3);
+  private readonly subResult: CCDResult = { residual: 0, iterations: 0, reached: false };
+  private readonly lo = new Float64Array(3);
+  private readonly hi = new Float64Array(3);
+  private readonly active: Uint8Array;
+
+  constructor(s: LimbCollisionSetup) {
+    const sk = s.skeleton, chain = s.chain, J = chain.joints, C = s.colliders;
+    this.sk = sk; this.chain = chain; this.colliders = C; this.margin = s.margin;
+    const nSeg = J.length - s.first;
+    this.segments = new Int32Array(nSeg);
+    for (let i = 0; i < nSeg; i++) this.segments[i] = s.first + i;
+    this.radii = new Float64Array(nSeg);
+    this.vertices = s.vertices;
+    this.active = new Uint8Array(C.count);
+    // a collider on a bone of the limb (from chain[first] down) is not an obstacle for it
+    const first = J[s.first], end = sk.subtreeEnd[first];
+    const onLimb = (c: number) => C.bones[c] >= first && C.bones[c] < end;
+    // rest geometry
+    sk.resetPose(); sk.updateWorld();
+    C.update(sk.world);
+    const seg = this.seg, st = this.st;
+    this.segmentSkip = new Uint8Array(nSeg * C.count);
+    this.restOverlap = new Float64Array(nSeg * C.count);
+    const dists: number[][] = Array.from({ length: nSeg }, () => []);
+    const segOf = new Map<number, number>();
+    for (let i = 0; i < nSeg; i++) segOf.set(J[this.segments[i]], i);
+    for (let q = 0; q < s.vertices.length; q++) {
+      const v = s.vertices[q];
+      // the segment of the vertex's bone, or of its nearest chain ancestor
+      let b = s.dominant[v];
+      while (b >= 0 && !segOf.has(b)) b = sk.parents[b];
+      if (b < 0) continue;
+      const i = segOf.get(b)!;
+      this.segmentEnds(seg, i, false);
+      const x = s.restPositions[v * 3], y = s.restPositions[v * 3 + 1], z = s.restPositions[v * 3 + 2];
+      const t = closestParameter(seg, 0, 3, x, y, z);
+      dists[i].push(Math.hypot(x - (seg[0] + t * (seg[3] - seg[0])), y - (seg[1] + t * (seg[4] - seg[1])), z - (seg[2] + t * (seg[5] - seg[2]))));
+    }
+    for (let i = 0; i < nSeg; i++) {
+      const d = dists[i].sort((a, b) => a - b);
+      this.radii[i] = d.length ? d[Math.floor(0.75 * (d.length - 1))] : 0;
+      for (let c = 0; c < C.count; c++) {
+        this.segmentSkip[i * C.count + c] = onLimb(c) ? 1 : 0;
+        this.restOverlap[i * C.count + c] = Math.max(0, this.segmentPenetration(i, c));
+      }
+    }
+    this.vertexSkip = new Uint8Array(s.vertices.length * C.count);
+    for (let q = 0; q < s.vertices.length; q++) {
+      const v = s.vertices[q];
+      for (let c = 0; c < C.count; c++) {
+        const d = C.signedDistance(this.n, 0, c, s.restPositions[v * 3], s.restPositions[v * 3 + 1], s.restPositions[v * 3 + 2]);
+        this.vertexSkip[q * C.count + c] = onLimb(c) || d < 0 ? 1 : 0;
+      }
+    }
+    // sub-chains root..segment start, whose effector is the segment's far end (written each use)
+    this.sub = [];
+    for (let i = 0; i < nSeg; i++) {
+      const names = Array.from(J.subarray(0, this.segments[i] + 1), (b) => sk.names[b]);
+      this.sub.push(createChain(sk, names, {
+        limits: chain.limits.slice(0, this.segments[i] + 1),
+        weights: chain.weights.subarray(0, this.segments[i] + 1),
+      }, 'collide: sub-chain'));
+    }
+    this.savedWeights = Float64Array.from(chain.weights);
+    this.savedRotations = new Float64Array(J.length * 4);
+  }
+
+  /** World ends of segment i (current skeleton.world) into out[0..5]. */
+  private segmentEnds(out: Float64Array, i: number, trim = true): void {
+    const sk = this.sk, J = this.chain.joints, k = this.segments[i];
+    const w = sk.world, o = J[k] * 16;
+    out[0] = w[o + 12]; out[1] = w[o + 13]; out[2] = w[o + 14];
+    if (k + 1 < J.length) {
+      const o2 = J[k + 1] * 16;
+      out[3] = w[o2 + 12]; out[4] = w[o2 + 13]; out[5] = w[o2 + 14];
+    } else {
+      const e = this.chain.effectorOffset, x = e[0], y = e[1], z = e[2];
+      out[3] = w[o] * x + w[o + 4] * y + w[o + 8] * z + w[o + 12];
+      out[4] = w[o + 1] * x + w[o + 5] * y + w[o + 9] * z + w[o + 13];
+      out[5] = w[o + 2] * x + w[o + 6] * y + w[o + 10] * z + w[o + 14];
+    }
+    if (i === 0 && trim) {
+      // the root segment pivots on its joint: the part near it hardly moves and sits against
+      // the body at rest; test it from ROOT_TRIM of its length on (its vertices are still projected)
+      for (let a = 0; a < 3; a++) out[a] += ROOT_TRIM * (out[3 + a] - out[a]);
+    }
+  }
+
+  /**
+   * Overlap of segment i's capsule with collider c, world units, including
+   * the margin (> 0: they overlap); st holds (s on the segment, t on the collider),
+   * n the normal from the collider toward the segment.
+   */
+  private segmentPenetration(i: number, c: number): number {
+    const seg = this.seg, W = this.colliders.world, o = c * 6, st = this.st, n = this.n;
+    this.segmentEnds(seg, i);
+    closestSegmentParameters(st, seg[0], seg[1], seg[2], seg[3], seg[4], seg[5], W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    const s = st[0], t = st[1];
+    const px = seg[0] + s * (seg[3] - seg[0]), py = seg[1] + s * (seg[4] - seg[1]), pz = seg[2] + s * (seg[5] - seg[2]);
+    const qx = W[o] + t * (W[o + 3] - W[o]), qy = W[o + 1] + t * (W[o + 4] - W[o + 1]), qz = W[o + 2] + t * (W[o + 5] - W[o + 2]);
+    let dx = px - qx, dy = py - qy, dz = pz - qz;
+    const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
+    if (d > 1e-12) { dx /= d; dy /= d; dz /= d; }
+    else this.colliders.signedDistance(n, 0, c, px, py, pz), dx = n[0], dy = n[1], dz = n[2];
+    n[0] = dx; n[1] = dy; n[2] = dz;
+    return this.radii[i] + this.colliders.radius[c] + this.margin - d;
+  }
+
+  /**
+   * Moves a world target out of the colliders (to the surface plus the
+   * effector segment's radius and the margin). In place; returns how deep it was (0: outside).
+   */
+  projectTarget(target: Float64Array): number {
+    const C = this.colliders, last = this.segments.length - 1;
+    return C.pushOut(target, 0, this.radii[last] + this.margin, this.segmentSkip, last * C.count, this.n);
+  }
+
+  /**
+   * The planning pass (see the design note). Call after the chain's solve,
+   * with skeleton.world up to date for the chain; leaves it up to date.
+   */
+  resolve(target: Float64Array, ccd: CCDOptions, result: CCDResult): void {
+    const C = this.colliders, sk = this.sk, chain = this.chain, J = chain.joints, nSeg = this.segments.length;
+    C.update(sk.world);
+    this.pushes = 0;
+    const firstBone = J[0], end = sk.subtreeEnd[firstBone];
+    const before = this.totalOverlap();
+    if (before === 0) return;
+    const r = sk.localRotations, saved = this.savedRotations;
+    for (let j = 0; j < J.length; j++) for (let a = 0; a < 4; a++) saved[j * 4 + a] = r[J[j] * 4 + a];
+    const savedResidual = result.residual, savedIterations = result.iterations, savedReached = result.reached;
+    for (let iter = 0; iter <= nSeg; iter++) {
+      let hit = -1, hc = -1, pen = 0;
+      for (let i = 0; i < nSeg && hit < 0; i++) {
+        for (let c = 0; c < C.count; c++) {
+          if (this.segmentSkip[i * C.count + c]) continue;
+          const p = this.segmentPenetration(i, c) - this.restOverlap[i * C.count + c];
+          if (p > pen) { pen = p; hit = i; hc = c; }
+        }
+      }
+      if (hit < 0) break;
+      this.pushes++;
+      // recompute the contact of the chosen pair (segmentPenetration left st, n of the last pair tried)
+      pen = this.segmentPenetration(hit, hc) - this.restOverlap[hit * C.count + hc];
+      const s = Math.max(this.st[0], 0.35);
+      const k = this.segments[hit];
+      // far end of the segment, and where it should go
+      const seg = this.seg;
+      const lever = (pen * 1.05) / s;
+      this.way[0] = seg[3] + lever * this.n[0]; this.way[1] = seg[4] + lever * this.n[1]; this.way[2] = seg[5] + lever * this.n[2];
+      // sub-chain root..k with its effector at the far end, in bone J[k]'s space
+      const sub = this.sub[hit], w = sk.world, o = J[k] * 16;
+      mat4.invert(this.inv, w.subarray(o, o + 16));
+      this.tmp[0] = seg[3]; this.tmp[1] = seg[4]; this.tmp[2] = seg[5];
+      mat4.transformPoint(sub.effectorOffset, this.inv, this.tmp);
+      for (let j = 0; j <= k; j++) sub.weights[j] = chain.weights[j];
+      solveCCD(sk, sub, this.way, ccd, this.subResult);
+      // lock root..k, re-aim the rest at the target
+      for (let j = 0; j <= k; j++) chain.weights[j] = 0;
+      solveCCD(sk, chain, target, ccd, result);
+      for (let j = 0; j < J.length; j++) chain.weights[j] = this.savedWeights[j];
+      sk.updateWorld(firstBone, end);
+      C.update(sk.world);
+    }
+    // planning that made things worse (a contact it could not clear) is undone; the projections remain
+    if (this.totalOverlap() >= before) {
+      for (let j = 0; j < J.length; j++) for (let a = 0; a < 4; a++) r[J[j] * 4 + a] = saved[j * 4 + a];
+      sk.updateWorld(firstBone, end);
+      C.update(sk.world);
+      result.residual = savedResidual; result.iterations = savedIterations; result.reached = savedReached;
+      this.pushes = -this.pushes;
+    }
+  }
+
+  /** Sum over segment-collider pairs of the overlap beyond the rest overlap (world units). */
+  private totalOverlap(): number {
+    const C = this.colliders, nc = C.count;
+    let sum = 0;
+    for (let i = 0; i < this.segments.length; i++) {
+      for (let c = 0; c < nc; c++) {
+        if (this.segmentSkip[i * nc + c]) continue;
+        const p = this.segmentPenetration(i, c) - this.restOverlap[i * nc + c];
+        if (p > 0) sum += p;
+      }
+    }
+    return sum;
+  }
+
+  /**
+   * Pushes the limb's deformed vertices (world, 3 per vertex, in place) out
+   * of the colliders; returns the largest depth found before (also kept in
+   * depthBefore). Colliders whose reach does not touch the limb's bounding box
+   * are skipped without visiting the vertices twice.
+   */
+  projectVertices(positions: Float32Array): number {
+    const C = this.colliders, V = this.vertices, lo = this.lo, hi = this.hi, m = this.margin;
+    lo.fill(Infinity); hi.fill(-Infinity);
+    for (let q = 0; q < V.length; q++) {
+      const o = V[q] * 3;
+      for (let a = 0; a < 3; a++) { const x = positions[o + a]; if (x < lo[a]) lo[a] = x; if (x > hi[a]) hi[a] = x; }
+    }
+    let any = false;
+    const W = C.world;
+    for (let c = 0; c < C.count; c++) {
+      const r = C.radius[c] + m, o = c * 6;
+      let hitBox = true;
+      for (let a = 0; a < 3; a++) {
+        const cmin = Math.min(W[o + a], W[o + 3 + a]) - r, cmax = Math.max(W[o + a], W[o + 3 + a]) + r;
+        if (cmax < lo[a] || cmin > hi[a]) hitBox = false;
+      }
+      this.active[c] = hitBox ? 1 : 0;
+      if (hitBox) any = true;
+    }
+    let worst = 0;
+    if (any) {
+      worst = this.projectPass(positions, true);
+      // something was pushed: it may have gone toward a collider the box test left out; once more with all
+      if (worst > 0) this.projectPass(positions, false);
+    }
+    this.depthBefore = worst;
+    return worst;
+  }
+
+  private projectPass(positions: Float32Array, cull: boolean): number {
+    const C = this.colliders, V = this.vertices, m = this.margin, n = this.n, skip = this.vertexSkip, nc = C.count;
+    let worst = 0;
+    for (let q = 0; q < V.length; q++) {
+      const o = V[q] * 3;
+      let x = positions[o], y = positions[o + 1], z = positions[o + 2];
+      // up to 3 passes: out of one capsule may be into its neighbour (a spine's stack of capsules)
+      let moved = false;
+      for (let pass = 0; pass < 3; pass++) {
+        let again = false;
+        for (let c = 0; c < nc; c++) {
+          if ((cull && !this.active[c]) || skip[q * nc + c]) continue;
+          const d = C.signedDistance(n, 0, c, x, y, z);
+          if (d < 0) {
+            if (pass === 0 && -d > worst) worst = -d;
+            x += (m - d) * n[0]; y += (m - d) * n[1]; z += (m - d) * n[2];
+            again = true; moved = true;
+          }
+        }
+        if (!again) break;
+      }
+      if (moved) { positions[o] = x; positions[o + 1] = y; positions[o + 2] = z; }
+    }
+    return worst;
+  }
+
+  /** Largest depth of the limb's vertices inside any collider (world units, >= 0), without moving them. */
+  penetration(positions: Float32Array): number {
+    const C = this.colliders, V = this.vertices, n = this.n, nc = C.count;
+    let worst = 0;
+    for (let q = 0; q < V.length; q++) {
+      const o = V[q] * 3;
+      for (let c = 0; c < nc; c++) {
+        if (this.vertexSkip[q * nc + c]) continue;
+        const d = C.signedDistance(n, 0, c, positions[o], positions[o + 1], positions[o + 2]);
+        if (-d > worst) worst = -d;
+      }
+    }
+    return worst;
+  }
+}
+
+/**
+ * Projects a lattice's spring particles (bone space of the bone whose world
+ * matrix is `world`, 16 numbers) and its packed control points out of the
+ * colliders, with `margin` (world units); `skip` is particles x colliders
+ * (1 = ignore: inside at rest, or on the limb). The inward normal velocity of
+ * a projected particle is removed. `scratch` needs 16 + 9 numbers. Returns
+ * the largest depth found (world units).
+ */
+export function constrainSprings(
+  springs: SpringSystem, cp: Float32Array | Float64Array, world: Float64Array, inv: Float64Array,
+  colliders: Colliders, skip: Uint8Array, margin: number, scratch: Float64Array,
+): number {
+  const nc = colliders.count, X = springs.positions, V = springs.velocities;
+  if (!mat4.invert(inv, world)) return 0;
+  const w = world, p = scratch, n = scratch.subarray(3, 6);
+  let worst = 0;
+  for (let i = 0; i < springs.count; i++) {
+    for (let pass = 0; pass < 2; pass++) {
+      const src = pass === 0 ? X : cp;
+      const j = i * 3, x = src[j], y = src[j + 1], z = src[j + 2];
+      p[0] = w[0] * x + w[4] * y + w[8] * z + w[12];
+      p[1] = w[1] * x + w[5] * y + w[9] * z + w[13];
+      p[2] = w[2] * x + w[6] * y + w[10] * z + w[14];
+      let moved = false;
+      for (let c = 0; c < nc; c++) {
+        if (skip[i * nc + c]) continue;
+        const d = colliders.signedDistance(n, 0, c, p[0], p[1], p[2]);
+        if (d < margin) {
+          if (-d > worst) worst = -d;
+          p[0] += (margin - d) * n[0]; p[1] += (margin - d) * n[1]; p[2] += (margin - d) * n[2];
+          moved = true;
+        }
+      }
+      if (!moved) continue;
+      const bx = inv[0] * p[0] + inv[4] * p[1] + inv[8] * p[2] + inv[12];
+      const by = inv[1] * p[0] + inv[5] * p[1] + inv[9] * p[2] + inv[13];
+      const bz = inv[2] * p[0] + inv[6] * p[1] + inv[10] * p[2] + inv[14];
+      if (pass === 1) { cp[j] = bx; cp[j + 1] = by; cp[j + 2] = bz; continue; }
+      // normal in bone space (direction through the inverse, renormalised); remove the inward velocity
+      let nx = inv[0] * n[0] + inv[4] * n[1] + inv[8] * n[2];
+      let ny = inv[1] * n[0] + inv[5] * n[1] + inv[9] * n[2];
+      let nz = inv[2] * n[0] + inv[6] * n[1] + inv[10] * n[2];
+      const l = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
+      nx /= l; ny /= l; nz /= l;
+      let vx = V[j], vy = V[j + 1], vz = V[j + 2];
+      const vn = vx * nx + vy * ny + vz * nz;
+      if (vn < 0) { vx -= vn * nx; vy -= vn * ny; vz -= vn * nz; }
+      springs.setParticle(i, bx, by, bz, vx, vy, vz);
+    }
+  }
+  return worst;
+}
