@@ -226,6 +226,7 @@ export class LimbCollision {
     const firstBone = J[0], end = sk.subtreeEnd[firstBone];
     const before = this.totalOverlap();
     if (before === 0) return;
+    this.savedWeights.set(chain.weights); // the caller's (it may have locked joints another limb placed)
     const r = sk.localRotations, saved = this.savedRotations;
     for (let j = 0; j < J.length; j++) for (let a = 0; a < 4; a++) saved[j * 4 + a] = r[J[j] * 4 + a];
     const savedResidual = result.residual, savedIterations = result.iterations, savedReached = result.reached;
