@@ -9,12 +9,11 @@
  * elastic segment (the upper arm of an arm whose forearm stretches) down to
  * the effector, and every vertex skinned mostly to that bone or below it.
  * Each chain segment (joint -> next joint; the last one joint -> effector
- * point) is a capsule whose radius is the 75th percentile of its vertices'
- * rest distances from it.
+ * point) is a capsule whose radius is the median of its vertices'
+ * rest distances from it (the median).
  *
  * Planning (`resolve`), after the limb's CCD solve: find the first segment,
- * root to tip, whose capsule overlaps a collider (by more than nothing, with
- * the margin); turn the chain above it, with a CCD solve of the sub-chain
+ * root to tip, whose capsule overlaps a collider more than it does at rest; turn the chain above it, with a CCD solve of the sub-chain
  * ending at that segment's far joint, so that the far joint moves out along
  * the contact normal far enough to clear the contact (divided by the
  * contact's place along the segment: a contact near the joint needs a larger
@@ -27,9 +26,9 @@
  * in the rest pose (the upper arm against a rig's chest capsule) is left out,
  * and so is a collider on a bone of the limb itself.
  *
- * Targets inside a collider are moved to its surface (plus the effector's
- * own radius and the margin) before the solve: the hand comes as close as
- * the body lets it.
+ * A target inside a collider is moved out before the solve (to the surface
+ * plus the effector segment's radius): the hand comes as close as the body
+ * lets it.
  *
  * What planning misses (springs that wobble into the body, a squash that
  * widens a segment, a contact planning could not clear within its budget)
@@ -51,6 +50,11 @@ import { closestParameter, closestSegmentParameters, type Colliders } from './sh
 
 /** Fraction of the root segment, from its joint, that planning does not test (see segmentEnds). */
 const ROOT_TRIM = 0.3;
+/** A segment's capsule radius: this percentile of its vertices' rest distances from it (not the largest:
+ *  planning should act only where the body really is in the way; the projections catch the rest). */
+const PLAN_RADIUS_PERCENTILE = 0.5;
+/** Vertices per segment that planning tests (posed rigidly with the segment, stretched along it). */
+const SAMPLES = 40;
 
 export interface LimbCollisionSetup {
   skeleton: Skeleton;
@@ -91,6 +95,10 @@ export class LimbCollision {
   private readonly sub: CCDChain[];
   private readonly savedWeights: Float64Array;
   private readonly savedRotations: Float64Array;
+  private readonly sampleStart: Int32Array;
+  private readonly sampleTau: Float64Array;
+  private readonly sampleRadial: Float64Array;
+  private readonly sampleSkip: Uint8Array;
   private readonly sk: Skeleton;
   private readonly seg = new Float64Array(6);
   private readonly st = new Float64Array(2);
@@ -122,6 +130,7 @@ export class LimbCollision {
     this.segmentSkip = new Uint8Array(nSeg * C.count);
     this.restOverlap = new Float64Array(nSeg * C.count);
     const dists: number[][] = Array.from({ length: nSeg }, () => []);
+    const members: number[][] = Array.from({ length: nSeg }, () => []);
     const segOf = new Map<number, number>();
     for (let i = 0; i < nSeg; i++) segOf.set(J[this.segments[i]], i);
     for (let q = 0; q < s.vertices.length; q++) {
@@ -131,6 +140,7 @@ export class LimbCollision {
       while (b >= 0 && !segOf.has(b)) b = sk.parents[b];
       if (b < 0) continue;
       const i = segOf.get(b)!;
+      members[i].push(v);
       this.segmentEnds(seg, i, false);
       const x = s.restPositions[v * 3], y = s.restPositions[v * 3 + 1], z = s.restPositions[v * 3 + 2];
       const t = closestParameter(seg, 0, 3, x, y, z);
@@ -138,12 +148,37 @@ export class LimbCollision {
     }
     for (let i = 0; i < nSeg; i++) {
       const d = dists[i].sort((a, b) => a - b);
-      this.radii[i] = d.length ? d[Math.floor(0.75 * (d.length - 1))] : 0;
+      this.radii[i] = d.length ? d[Math.floor(PLAN_RADIUS_PERCENTILE * (d.length - 1))] : 0;
       for (let c = 0; c < C.count; c++) {
         this.segmentSkip[i * C.count + c] = onLimb(c) ? 1 : 0;
         this.restOverlap[i * C.count + c] = Math.max(0, this.segmentPenetration(i, c));
       }
     }
+    // planning samples: up to SAMPLES vertices per segment, as (τ along the segment, radial offset in the bone's space)
+    this.sampleStart = new Int32Array(nSeg + 1);
+    const tau: number[] = [], rad: number[] = [], sskip: number[] = [];
+    for (let i = 0; i < nSeg; i++) {
+      this.sampleStart[i] = tau.length / 1;
+      const m = members[i], step = Math.max(1, Math.floor(m.length / SAMPLES));
+      this.segmentEnds(seg, i, false);
+      const o = J[this.segments[i]] * 16;
+      mat4.invert(this.inv, sk.world.subarray(o, o + 16));
+      const I = this.inv;
+      const sx = seg[3] - seg[0], sy = seg[4] - seg[1], sz = seg[5] - seg[2], sl2 = sx * sx + sy * sy + sz * sz;
+      for (let q = 0; q < m.length; q += step) {
+        const v = m[q], x = s.restPositions[v * 3], y = s.restPositions[v * 3 + 1], z = s.restPositions[v * 3 + 2];
+        const t = sl2 > 0 ? ((x - seg[0]) * sx + (y - seg[1]) * sy + (z - seg[2]) * sz) / sl2 : 0;
+        // radial part, world, then into bone space (a direction)
+        const rx = x - seg[0] - t * sx, ry = y - seg[1] - t * sy, rz = z - seg[2] - t * sz;
+        tau.push(t);
+        rad.push(I[0] * rx + I[4] * ry + I[8] * rz, I[1] * rx + I[5] * ry + I[9] * rz, I[2] * rx + I[6] * ry + I[10] * rz);
+        for (let c = 0; c < C.count; c++) sskip.push(onLimb(c) || C.signedDistance(this.n, 0, c, x, y, z) < 0 ? 1 : 0);
+      }
+    }
+    this.sampleStart[nSeg] = tau.length;
+    this.sampleTau = Float64Array.from(tau);
+    this.sampleRadial = Float64Array.from(rad);
+    this.sampleSkip = Uint8Array.from(sskip);
     this.vertexSkip = new Uint8Array(s.vertices.length * C.count);
     for (let q = 0; q < s.vertices.length; q++) {
       const v = s.vertices[q];
@@ -203,16 +238,48 @@ export class LimbCollision {
     if (d > 1e-12) { dx /= d; dy /= d; dz /= d; }
     else this.colliders.signedDistance(n, 0, c, px, py, pz), dx = n[0], dy = n[1], dz = n[2];
     n[0] = dx; n[1] = dy; n[2] = dz;
-    return this.radii[i] + this.colliders.radius[c] + this.margin - d;
+    return this.radii[i] + this.colliders.radius[c] - d;
   }
 
   /**
-   * Moves a world target out of the colliders (to the surface plus the
-   * effector segment's radius and the margin). In place; returns how deep it was (0: outside).
+   * Depth (> 0: inside, world units) of segment i's deepest planning sample
+   * inside collider c, the samples posed rigidly with the segment and
+   * stretched along it. Leaves the segment's ends in seg, the sample's place
+   * along it in st[0] and the outward normal in n.
+   */
+  private sampleDepth(i: number, c: number): number {
+    const seg = this.seg, sk = this.sk, C = this.colliders, nc = C.count;
+    this.segmentEnds(seg, i, false);
+    const o = this.chain.joints[this.segments[i]] * 16, w = sk.world, R = this.sampleRadial, T = this.sampleTau;
+    const sx = seg[3] - seg[0], sy = seg[4] - seg[1], sz = seg[5] - seg[2];
+    let best = 0, bs = 0, nx = 0, ny = 0, nz = 0;
+    for (let q = this.sampleStart[i]; q < this.sampleStart[i + 1]; q++) {
+      if (this.sampleSkip[q * nc + c]) continue;
+      const t = T[q], rx = R[q * 3], ry = R[q * 3 + 1], rz = R[q * 3 + 2];
+      // near the root joint the skin blends with the body: a rigid sample there says nothing
+      if (i === 0 && t < ROOT_TRIM) continue;
+      const x = seg[0] + t * sx + w[o] * rx + w[o + 4] * ry + w[o + 8] * rz;
+      const y = seg[1] + t * sy + w[o + 1] * rx + w[o + 5] * ry + w[o + 9] * rz;
+      const z = seg[2] + t * sz + w[o + 2] * rx + w[o + 6] * ry + w[o + 10] * rz;
+      const d = -C.signedDistance(this.n, 0, c, x, y, z);
+      if (d > best) { best = d; bs = t; nx = this.n[0]; ny = this.n[1]; nz = this.n[2]; }
+    }
+    this.st[0] = bs < 0 ? 0 : bs > 1 ? 1 : bs;
+    this.n[0] = nx; this.n[1] = ny; this.n[2] = nz;
+    return best;
+  }
+
+  /**
+   * Moves a world target that is inside a collider out of the colliders (to
+   * the surface plus the effector segment's radius). In place; returns how
+   * deep it was (0: outside, not moved).
    */
   projectTarget(target: Float64Array): number {
-    const C = this.colliders, last = this.segments.length - 1;
-    return C.pushOut(target, 0, this.radii[last] + this.margin, this.segmentSkip, last * C.count, this.n);
+    const C = this.colliders, last = this.segments.length - 1, n = this.n, skip = this.segmentSkip;
+    // only a target inside a collider moves (one near the surface is left to planning and the projections)
+    const d = C.depth(target[0], target[1], target[2], skip, last * C.count, n);
+    if (d > 0) C.pushOut(target, 0, this.radii[last], skip, last * C.count, n);
+    return d;
   }
 
   /**
@@ -235,14 +302,14 @@ export class LimbCollision {
       for (let i = 0; i < nSeg && hit < 0; i++) {
         for (let c = 0; c < C.count; c++) {
           if (this.segmentSkip[i * C.count + c]) continue;
-          const p = this.segmentPenetration(i, c) - this.restOverlap[i * C.count + c];
+          const p = this.sampleDepth(i, c);
           if (p > pen) { pen = p; hit = i; hc = c; }
         }
       }
       if (hit < 0) break;
       this.pushes++;
-      // recompute the contact of the chosen pair (segmentPenetration left st, n of the last pair tried)
-      pen = this.segmentPenetration(hit, hc) - this.restOverlap[hit * C.count + hc];
+      // recompute the contact of the chosen pair (sampleDepth left seg, st, n of the last pair tried)
+      pen = this.sampleDepth(hit, hc) + this.margin;
       const s = Math.max(this.st[0], 0.35);
       const k = this.segments[hit];
       // far end of the segment, and where it should go
@@ -280,8 +347,7 @@ export class LimbCollision {
     for (let i = 0; i < this.segments.length; i++) {
       for (let c = 0; c < nc; c++) {
         if (this.segmentSkip[i * nc + c]) continue;
-        const p = this.segmentPenetration(i, c) - this.restOverlap[i * nc + c];
-        if (p > 0) sum += p;
+        sum += this.sampleDepth(i, c);
       }
     }
     return sum;

@@ -1,0 +1,121 @@
+// Issue 10, Must show: for 200 seeded targets around, behind, across and inside
+// the body of the built-in character, CesiumMan and RobotExpressive, no
+// deformed vertex of the reaching limb is deeper than 1% of the model height
+// inside any collider at any frame; for targets the body does not block, the
+// hand gets as close as without colliders.
+//
+// The depth is measured here with this file's own capsule distance, from the
+// colliders' bone-space ends and the skeleton's world matrices (not with the
+// library's projection code). "The reaching limb": the vertices the library
+// assigns to it (LimbCollision.vertices: skinned mostly to the bone above its
+// first elastic segment or below); a vertex already inside a collider in the
+// rest pose is not counted for that collider. "Unblocked": a target for which
+// the run without colliders never brought a limb vertex inside the same
+// colliders (posed the same way).
+import { describe, expect, it } from 'vitest';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
+import { Character } from '../../../src/core/character/index.ts';
+import type { CharacterModel } from '../../../src/core/model.ts';
+import type { RigDesc } from '../../../src/core/rig/types.ts';
+import { loadGltfCharacter } from '../../../src/io/load-character.ts';
+import { HAVE_MODELS, modelPath } from '../../io/models.ts';
+import { rng } from '../../helpers/random.ts';
+
+const TARGETS = 200;
+const FPS = 15, FRAMES = 15;
+
+/** Depth (>= 0) of p inside the capsule a..b of radius r. */
+function depth(px: number, py: number, pz: number, a: number[], b: number[], r: number): number {
+  const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]], dd = d[0] ** 2 + d[1] ** 2 + d[2] ** 2;
+  let t = dd > 0 ? ((px - a[0]) * d[0] + (py - a[1]) * d[1] + (pz - a[2]) * d[2]) / dd : 0;
+  t = Math.max(0, Math.min(1, t));
+  return Math.max(0, r - Math.hypot(px - a[0] - t * d[0], py - a[1] - t * d[1], pz - a[2] - t * d[2]));
+}
+
+/** World capsules of `ref`'s colliders, posed by `ch`'s skeleton. */
+function capsules(ref: Character, ch: Character): { a: number[]; b: number[]; r: number }[] {
+  const C = ref.collision!.colliders, w = ch.skeleton.world;
+  const out = [];
+  for (let i = 0; i < C.count; i++) {
+    const o = C.bones[i] * 16, L = C.local;
+    const tr = (q: number) => [0, 1, 2].map((r) => w[o + r] * L[q] + w[o + 4 + r] * L[q + 1] + w[o + 8 + r] * L[q + 2] + w[o + 12 + r]);
+    const s = Math.max(Math.hypot(w[o], w[o + 1], w[o + 2]), Math.hypot(w[o + 4], w[o + 5], w[o + 6]), Math.hypot(w[o + 8], w[o + 9], w[o + 10]));
+    out.push({ a: tr(i * 6), b: tr(i * 6 + 3), r: C.localRadius[i] * s });
+  }
+  return out;
+}
+
+function limbDepth(ref: Character, ch: Character, limb: number, restInside: Uint8Array[]): number {
+  const caps = capsules(ref, ch), V = ref.collision!.limbs[limb]!.vertices, p = ch.positions;
+  let worst = 0;
+  for (let q = 0; q < V.length; q++) {
+    const v = V[q];
+    for (let c = 0; c < caps.length; c++) {
+      if (restInside[limb][q * caps.length + c]) continue;
+      worst = Math.max(worst, depth(p[v * 3], p[v * 3 + 1], p[v * 3 + 2], caps[c].a, caps[c].b, caps[c].r));
+    }
+  }
+  return worst;
+}
+
+function check(model: CharacterModel, rig: RigDesc, seed: number) {
+  const auto = new Character(model, rig, { colliders: 'auto' });
+  const none = new Character(model, rig, { colliders: 'none' });
+  expect(auto.collision).not.toBeNull();
+  const height = auto.modelHeight;
+  const C = auto.collision!;
+  // rest-inside masks, from the rest output
+  const restInside = C.limbs.map((lc) => {
+    const caps = capsules(auto, auto), m = new Uint8Array(lc ? lc.vertices.length * caps.length : 0);
+    if (lc) lc.vertices.forEach((v, q) => caps.forEach((c, k) => { m[q * caps.length + k] = depth(auto.positions[v * 3], auto.positions[v * 3 + 1], auto.positions[v * 3 + 2], c.a, c.b, c.r) > 0 ? 1 : 0; }));
+    return m;
+  });
+  // targets in the body's box grown by 40% (so around, behind, across, inside)
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < auto.positions.length; i += 3) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], auto.positions[i + a]); hi[a] = Math.max(hi[a], auto.positions[i + a]); }
+  const rand = rng(seed);
+  const arms = C.limbs.map((lc, i) => (lc ? i : -1)).filter((i) => i >= 0);
+  let worst = 0, unblocked = 0, worstGap = 0, noneWorst = 0;
+  for (let t = 0; t < TARGETS; t++) {
+    const target = [0, 1, 2].map((a) => { const m = (hi[a] - lo[a]) * 0.4; return lo[a] - m + rand() * (hi[a] - lo[a] + 2 * m); });
+    const limb = arms[t % arms.length];
+    for (const ch of [auto, none]) { ch.reset(); ch.reach(limb, target); }
+    let noneDepth = 0;
+    for (let f = 0; f < FRAMES; f++) {
+      auto.update(1 / FPS);
+      none.update(1 / FPS);
+      worst = Math.max(worst, limbDepth(auto, auto, limb, restInside));
+      noneDepth = Math.max(noneDepth, limbDepth(auto, none, limb, restInside));
+    }
+    noneWorst = Math.max(noneWorst, noneDepth);
+    if (noneDepth === 0) {
+      unblocked++;
+      const ha = auto.handPosition(new Float64Array(3), limb), hn = none.handPosition(new Float64Array(3), limb);
+      const da = Math.hypot(ha[0] - target[0], ha[1] - target[1], ha[2] - target[2]);
+      const dn = Math.hypot(hn[0] - target[0], hn[1] - target[1], hn[2] - target[2]);
+      worstGap = Math.max(worstGap, da - dn);
+    }
+  }
+  return { worst, height, unblocked, worstGap, noneWorst, colliders: C.colliders.count };
+}
+
+function report(name: string, r: ReturnType<typeof check>): void {
+  console.log(`[reach-around] ${name}: ${r.colliders} colliders, deepest limb vertex ${(r.worst / r.height * 100).toFixed(3)}% of the height ` +
+    `(without colliders ${(r.noneWorst / r.height * 100).toFixed(1)}%); ${r.unblocked}/${TARGETS} unblocked, hand at most ${(r.worstGap / r.height * 100).toFixed(3)}% of the height farther`);
+  expect(r.worst).toBeLessThanOrEqual(0.01 * r.height);
+  expect(r.noneWorst).toBeGreaterThan(0.01 * r.height); // the targets do make the body block: the check can fail
+  expect(r.unblocked).toBeGreaterThan(TARGETS / 10);
+  expect(r.worstGap).toBeLessThanOrEqual(1e-3 * r.height);
+}
+
+describe('the reaching limb stays out of the body', () => {
+  it('built-in character: 200 seeded targets', () => {
+    report('built-in', check(createBuiltinCharacter(), BUILTIN_RIG, 101));
+  }, 300_000);
+  for (const file of ['CesiumMan.glb', 'RobotExpressive.glb']) {
+    it.skipIf(!HAVE_MODELS)(`${file}: 200 seeded targets`, async () => {
+      const src = await loadGltfCharacter(modelPath(file), null);
+      report(file, check(src.model, src.rig, 202));
+    }, 300_000);
+  }
+});
