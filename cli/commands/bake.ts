@@ -18,6 +18,7 @@ import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
 import { parseNumber, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
@@ -38,6 +39,7 @@ options:
   --fps n              frames per second, one animation key per frame (default 60)
   --integrator name    verlet (the paper's) or exact
   --carry path.json    grab and carry along timed points (see 'simulate --help')
+${MOTION_USAGE}
   --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
   --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
@@ -67,6 +69,7 @@ export async function run(args: string[]): Promise<number> {
   if (ext !== '.glb' && ext !== '.gltf') throw new ElasticFFDError('-o', `expected a .glb or .gltf file name, got '${output}'`);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario);
+  const motion = motionOptionsFromFlags(values); // --gravity, --wind, --colliders
   const tolerance = parseNumber(values.tolerance, '--tolerance', BAKE_DEFAULTS.tolerance);
   if (!(tolerance > 0)) throw new ElasticFFDError('--tolerance', `expected a fraction of the model height > 0, got ${tolerance}`);
   const maxTargets = parseNumber(values['max-targets'], '--max-targets', BAKE_DEFAULTS.maxMorphTargets);
@@ -86,7 +89,7 @@ export async function run(args: string[]): Promise<number> {
   let result: ReturnType<typeof bakeScenario>;
   try {
     result = bakeScenario({ ...src, document }, scenario, {
-      character: integrator ? { integrator } : {},
+      character: { ...(integrator ? { integrator } : {}), ...motion },
       tolerance, maxMorphTargets: maxTargets, normals: !values['no-normals'],
       onProgress: (stage, done, total) => progress.update(STAGE_LABEL[stage], done, total),
     });

@@ -6,6 +6,7 @@ import { ElasticFFDError } from '../../src/core/errors.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';
+import { MOTION_FLAGS, MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
 
@@ -23,7 +24,8 @@ options:
   --integrator name    verlet (the paper's) or exact
   --carry path.json    grab and carry: once the hand has the target, carry it along
                        timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
-  --trace out.json     write every frame: time, hand, target, stretch, energy
+${MOTION_USAGE}
+  --trace out.json     write every frame: time, hand, target, stretch, energy, penetration
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
 
@@ -54,6 +56,7 @@ export const SCENARIO_FLAGS = {
   fps: { type: 'string' },
   integrator: { type: 'string' },
   carry: { type: 'string' },
+  ...MOTION_FLAGS, // --gravity, --wind, --colliders (motion-flags.ts)
 } as const;
 
 /** Reads a carry path file ({"points": [...]} or a bare array), naming the file and the point at fault. */
@@ -86,9 +89,10 @@ export async function run(args: string[]): Promise<number> {
   });
   if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
   const scenario = scenarioFromFlags(values);
+  const motion = motionOptionsFromFlags(values);
   const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
-  const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
+  const character = new Character(src.model, src.rig, { ...(values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}), ...motion }, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);

@@ -48,6 +48,8 @@ export interface ScenarioFrame {
   stretch: number[];
   /** Spring energy of the limb's lattices (unit mass). */
   energy: number;
+  /** Largest depth of a reaching limb's deformed vertex inside a collider, world units; 0 without colliders (issue 10). */
+  penetration: number;
   distance: number;
 }
 
@@ -150,6 +152,7 @@ export function runScenario(
       stretch: L.elastic.map((li) => character.lattices[li].currentStretch()),
       energy,
       distance: vec3.distance(hand, tgt),
+      penetration: character.penetration,
     };
     frames.push(f);
     return f;
