@@ -10,6 +10,10 @@
  *   offsets, skeleton, skinning, 3 lattices), the paper's workload. The paper
  *   reports 250 frames/s in 2009 including rendering; the target here is
  *   >= 5,000 updates/s.
+ * - 'reach-update' with params.colliders 'auto' (issue 10): the same reach
+ *   with the body colliders on (fitted, planning, control-point and vertex
+ *   projection), to compare with colliders 'none' measured in the same run
+ *   (the issue asks for <= 1.3x).
  * Time cases report microseconds per update.
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
@@ -60,18 +64,18 @@ function skinningCase(label: string, vertices: number | null): BenchCase {
   };
 }
 
-function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
+function updateCase(name: 'pose-update' | 'reach-update', colliders: 'none' | 'auto' = 'none'): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
   return {
     name,
-    params: { character: 'builtin', lattices: 3 },
+    params: { character: 'builtin', lattices: 3, colliders },
     unit: 'us',
     measure: 'time',
     setup() {
-      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders });
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -98,5 +102,6 @@ export const suite: BenchSuite = {
     ...(ctx.quick ? [] : [skinningCase('random', 100_000)]),
     updateCase('pose-update'),
     updateCase('reach-update'),
+    updateCase('reach-update', 'auto'),
   ],
 };

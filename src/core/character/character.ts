@@ -728,8 +728,17 @@ export class Character {
     const c = this.collision;
     if (!c) return;
     c.colliders.update(this.skeleton.world);
+    const w = this.skeleton.world, st = c.scratch;
     for (let i = 0; i < this.lattices.length; i++) {
       const lat = this.lattices[i];
+      // cull: no collider within reach of the (stretched) bone segment, world units
+      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.hypot(w[o], w[o + 1], w[o + 2]);
+      const qx = w[o] * t[0] * s + w[o + 4] * t[1] * s + w[o + 8] * t[2] * s + w[o + 12];
+      const qy = w[o + 1] * t[0] * s + w[o + 5] * t[1] * s + w[o + 9] * t[2] * s + w[o + 13];
+      const qz = w[o + 2] * t[0] * s + w[o + 6] * t[1] * s + w[o + 10] * t[2] * s + w[o + 14];
+      let near = false;
+      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
+      if (!near) continue;
       const before = lat.changed;
       constrainSprings(lat.springs, lat.volume.controlPoints, this.skeleton.world.subarray(lat.bone * 16, lat.bone * 16 + 16), c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
       lat.changed = before || lat.changed;
@@ -742,10 +751,17 @@ export class Character {
     this.penetration = 0;
     if (!c || !this.options.cpuDeform) return;
     let worst = 0;
-    for (const lc of c.limbs) if (lc) worst = Math.max(worst, lc.projectVertices(this.positions));
+    // reaching limbs, and released ones on their way back (a limb at rest starts outside)
+    for (let i = 0; i < c.limbs.length; i++) {
+      const lc = c.limbs[i], l = this.limbs[i];
+      if (lc && (l.target || l.settling)) worst = Math.max(worst, lc.projectVertices(this.positions));
+    }
     // what is left after the projection (0 unless two colliders enclose a vertex)
     let left = 0;
-    if (worst > 0) { for (const lc of c.limbs) if (lc) left = Math.max(left, lc.penetration(this.positions)); this.outputVersion++; }
+    if (worst > 0) {
+      for (let i = 0; i < c.limbs.length; i++) { const lc = c.limbs[i]; if (lc && (this.limbs[i].target || this.limbs[i].settling)) left = Math.max(left, lc.penetration(this.positions)); }
+      this.outputVersion++;
+    }
     this.penetration = left;
   }
 

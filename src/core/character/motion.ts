@@ -210,6 +210,8 @@ export interface CollisionState {
   limbs: (LimbCollision | null)[];
   /** Per lattice: particles x colliders skip mask (1 = ignore). */
   latticeSkip: Uint8Array[];
+  /** Per lattice: 1.5 x the farthest rest control point from its bone segment, bone-space units (the culling bound). */
+  latticeReach: Float64Array;
   /** World units. */
   margin: number;
   scratch: Float64Array;
@@ -287,5 +289,14 @@ export function buildCollision(b: CollisionBuild): CollisionState | null {
     }
     return skip;
   });
-  return { colliders, limbs, latticeSkip, margin, scratch: new Float64Array(32), inv: new Float64Array(16) };
+  const latticeReach = Float64Array.from(b.lattices, (lat) => {
+    const r = lat.restControlPoints, L = lat.length, d = lat.dir; // bone space
+    let far = 0;
+    for (let c = 0; c < r.length; c += 3) {
+      const t = Math.min(L, Math.max(0, r[c] * d[0] + r[c + 1] * d[1] + r[c + 2] * d[2]));
+      far = Math.max(far, Math.hypot(r[c] - t * d[0], r[c + 1] - t * d[1], r[c + 2] - t * d[2]), -Math.min(0, r[c] * d[0] + r[c + 1] * d[1] + r[c + 2] * d[2]));
+    }
+    return 1.5 * far; // along the bone, the (stretched) segment itself covers it
+  });
+  return { colliders, limbs, latticeSkip, latticeReach, margin, scratch: new Float64Array(32), inv: new Float64Array(16) };
 }

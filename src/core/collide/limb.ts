@@ -55,6 +55,12 @@ const ROOT_TRIM = 0.3;
 const PLAN_RADIUS_PERCENTILE = 0.5;
 /** Vertices per segment that planning tests (posed rigidly with the segment, stretched along it). */
 const SAMPLES = 40;
+/**
+ * How far past its farthest rest vertex a segment's deformed vertices may be
+ * (a wobble, a squash): the culling bound. A collider farther than that from
+ * every segment is not looked at, by planning or by the vertex projection.
+ */
+const REACH_SLACK = 1.5;
 
 export interface LimbCollisionSetup {
   skeleton: Skeleton;
@@ -79,6 +85,8 @@ export class LimbCollision {
   readonly segments: Int32Array;
   /** Segment radii, world units at rest. */
   readonly radii: Float64Array;
+  /** Per segment: REACH_SLACK x the farthest rest distance of its vertices (world units): nothing of it is farther. */
+  readonly reach: Float64Array;
   /** segments x colliders: 1 = ignore the pair (a collider on the limb itself). */
   readonly segmentSkip: Uint8Array;
   /** segments x colliders: overlap in the rest pose (world units, >= 0), allowed and not counted. */
@@ -118,6 +126,7 @@ export class LimbCollision {
     this.segments = new Int32Array(nSeg);
     for (let i = 0; i < nSeg; i++) this.segments[i] = s.first + i;
     this.radii = new Float64Array(nSeg);
+    this.reach = new Float64Array(nSeg);
     this.vertices = s.vertices;
     this.active = new Uint8Array(C.count);
     // a collider on a bone of the limb (from chain[first] down) is not an obstacle for it
@@ -149,6 +158,7 @@ export class LimbCollision {
     for (let i = 0; i < nSeg; i++) {
       const d = dists[i].sort((a, b) => a - b);
       this.radii[i] = d.length ? d[Math.floor(PLAN_RADIUS_PERCENTILE * (d.length - 1))] : 0;
+      this.reach[i] = d.length ? REACH_SLACK * d[d.length - 1] : 0;
       for (let c = 0; c < C.count; c++) {
         this.segmentSkip[i * C.count + c] = onLimb(c) ? 1 : 0;
         this.restOverlap[i * C.count + c] = Math.max(0, this.segmentPenetration(i, c));
@@ -242,6 +252,22 @@ export class LimbCollision {
   }
 
   /**
+   * True when collider c comes within the culling bound of segment i
+   * (segment-to-axis distance < collider radius + reach[i] + margin).
+   */
+  private near(i: number, c: number): boolean {
+    const seg = this.seg, W = this.colliders.world, o = c * 6, st = this.st;
+    this.segmentEnds(seg, i, false);
+    closestSegmentParameters(st, seg[0], seg[1], seg[2], seg[3], seg[4], seg[5], W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    const s = st[0], t = st[1];
+    const dx = seg[0] + s * (seg[3] - seg[0]) - (W[o] + t * (W[o + 3] - W[o]));
+    const dy = seg[1] + s * (seg[4] - seg[1]) - (W[o + 1] + t * (W[o + 4] - W[o + 1]));
+    const dz = seg[2] + s * (seg[5] - seg[2]) - (W[o + 2] + t * (W[o + 5] - W[o + 2]));
+    const r = this.colliders.radius[c] + this.reach[i] + this.margin;
+    return dx * dx + dy * dy + dz * dz < r * r;
+  }
+
+  /**
    * Depth (> 0: inside, world units) of segment i's deepest planning sample
    * inside collider c, the samples posed rigidly with the segment and
    * stretched along it. Leaves the segment's ends in seg, the sample's place
@@ -249,6 +275,7 @@ export class LimbCollision {
    */
   private sampleDepth(i: number, c: number): number {
     const seg = this.seg, sk = this.sk, C = this.colliders, nc = C.count;
+    if (!this.near(i, c)) { this.st[0] = 0; return 0; }
     this.segmentEnds(seg, i, false);
     const o = this.chain.joints[this.segments[i]] * 16, w = sk.world, R = this.sampleRadial, T = this.sampleTau;
     const sx = seg[3] - seg[0], sy = seg[4] - seg[1], sz = seg[5] - seg[2];
@@ -356,8 +383,8 @@ export class LimbCollision {
   /**
    * Pushes the limb's deformed vertices (world, 3 per vertex, in place) out
    * of the colliders; returns the largest depth found before (also kept in
-   * depthBefore). Colliders whose reach does not touch the limb's bounding box
-   * are skipped without visiting the vertices twice.
+   * depthBefore). Colliders that miss the limb's bounding box, or are farther
+   * from every segment than its culling bound, are not looked at.
    */
   projectVertices(positions: Float32Array): number {
     const C = this.colliders, V = this.vertices, lo = this.lo, hi = this.hi, m = this.margin;
@@ -375,8 +402,10 @@ export class LimbCollision {
         const cmin = Math.min(W[o + a], W[o + 3 + a]) - r, cmax = Math.max(W[o + a], W[o + 3 + a]) + r;
         if (cmax < lo[a] || cmin > hi[a]) hitBox = false;
       }
-      this.active[c] = hitBox ? 1 : 0;
-      if (hitBox) any = true;
+      let close = false;
+      for (let i = 0; hitBox && !close && i < this.segments.length; i++) close = this.near(i, c);
+      this.active[c] = hitBox && close ? 1 : 0;
+      if (hitBox && close) any = true;
     }
     let worst = 0;
     if (any) {

@@ -186,6 +186,21 @@ export class Colliders {
     return worst;
   }
 
+  /**
+   * True when collider i comes within `reach` of the world segment p..q
+   * (axis-to-segment distance < radius + reach).
+   */
+  near(i: number, px: number, py: number, pz: number, qx: number, qy: number, qz: number, reach: number, st: Float64Array): boolean {
+    const W = this.world, o = i * 6;
+    closestSegmentParameters(st, px, py, pz, qx, qy, qz, W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    const s = st[0], t = st[1];
+    const dx = px + s * (qx - px) - (W[o] + t * (W[o + 3] - W[o]));
+    const dy = py + s * (qy - py) - (W[o + 1] + t * (W[o + 4] - W[o + 1]));
+    const dz = pz + s * (qz - pz) - (W[o + 2] + t * (W[o + 5] - W[o + 2]));
+    const r = this.radius[i] + reach;
+    return dx * dx + dy * dy + dz * dz < r * r;
+  }
+
   /** Largest depth (world units, >= 0) of world point (x, y, z) inside any collider not skipped. */
   depth(x: number, y: number, z: number, skip: Uint8Array | null, skipOffset: number, n: Float64Array): number {
     let worst = 0;
