@@ -17,6 +17,7 @@
  *   rigid attachments, weight normalisation) is in `model-builder.ts`, shared
  *   with the three.js path.
  */
+import { readVrmColliders } from './vrm-colliders.ts';
 import { readFile, realpath } from 'node:fs/promises';
 import { basename, dirname, extname, isAbsolute, relative, resolve, sep } from 'node:path';
 import { Accessor, Document, NodeIO, Primitive } from '@gltf-transform/core';
@@ -39,8 +40,10 @@ export interface GltfLoadResult {
 
 /** Reads and converts a skinned glTF file. Throws `ElasticFFDError` naming the file (and accessor/node) on bad input. */
 export async function loadGltf(path: string): Promise<GltfLoadResult> {
-  const { document, warnings } = await readGltfDocument(path);
+  const { document, warnings, json } = await readGltfDocument(path);
   const { model, report } = modelFromDocument(document, path, { warnings });
+  const colliders = readVrmColliders(json, model.skeleton.names, path, report.warnings); // VRMC_springBone (issue 10)
+  if (colliders.length) model.colliders = colliders;
   return { model, report, document };
 }
 
@@ -48,7 +51,7 @@ export async function loadGltf(path: string): Promise<GltfLoadResult> {
  * Reads a glTF document safely (URIs checked before reading, see the design
  * note). `warnings` collects gltf-transform's own warnings and missing images.
  */
-export async function readGltfDocument(path: string): Promise<{ document: Document; warnings: string[] }> {
+export async function readGltfDocument(path: string): Promise<{ document: Document; warnings: string[]; json: unknown }> {
   const file = path;
   let bytes: Uint8Array;
   try {
@@ -112,9 +115,10 @@ export async function readGltfDocument(path: string): Promise<{ document: Docume
   }
 
   const io = new NodeIO().setLogger(collectingLogger(warnings));
+  const original = structuredClone(json); // the reader may edit it; extensions it does not know are read from this
   try {
     const document = await io.readJSON({ json: gltf as never, resources: resources as Record<string, Uint8Array<ArrayBuffer>> });
-    return { document, warnings };
+    return { document, warnings, json: original };
   } catch (err) {
     throw new ElasticFFDError(file, `not a valid glTF 2.0 file: ${(err as Error).message}`);
   }
