@@ -11,6 +11,7 @@ import { checkGltfBytes } from './gltf-check.ts';
 import { createInspector, type Inspector } from './inspect.ts';
 import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
+import { ForcesUI } from './forces.ts';
 import { parseParams } from './params.ts';
 import { createStage } from './stage.ts';
 
@@ -105,8 +106,9 @@ function start(): void {
     else message.show('Nothing to load: drop a .glb file.', 'error');
   });
 
+  let gui: ReturnType<typeof createPanel> | null = null;
   if (params.ui) {
-    createPanel(app, {
+    gui = createPanel(app, {
       pickFile: () => input.click(),
       builtin: () => {
         const gpu = app.display.gpu;
@@ -118,6 +120,11 @@ function start(): void {
     });
   }
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
+  // ---- gravity, wind, pokes and colliders (issue 10: forces.ts)
+  const forces = new ForcesUI(app, gui);
+  const panelRefresh = app.onCharacterChanged;
+  app.onCharacterChanged = () => { panelRefresh?.(); forces.apply(); };
+  forces.apply();
 
   // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag
   const canvas = stage.renderer.domElement;
@@ -129,7 +136,7 @@ function start(): void {
     if (!down || e.pointerId !== down.id) return;
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
     down = null;
-    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY);
+    if (moved < CLICK_SLOP_PX && !(e.shiftKey && forces.pokeAt(e.clientX, e.clientY))) app.clickAt(e.clientX, e.clientY);
   });
   canvas.addEventListener('pointercancel', () => (down = null));
 
@@ -154,6 +161,7 @@ function start(): void {
     if (failed) return;
     try {
       app.frame(now);
+      forces.update();
       status.ready = true;
     } catch (e) {
       failed = true;
