@@ -13,11 +13,11 @@ import { join } from 'node:path';
 const root = join(import.meta.dirname, '../../..');
 
 describe('Character.update allocation', () => {
-  it('heap grows by less than 512 bytes per frame over 10,000 reaching frames', () => {
+  for (const [label, opts] of [['', '{}'], [' with gravity, gusty wind and colliders (issue 10)', "{ gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' }"]]) it(`heap grows by less than 512 bytes per frame over 10,000 reaching frames${label}`, () => {
     const script = `
       import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
       import { Character } from './src/core/character/index.ts';
-      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, ${opts});
       const root = ch.chainRoot([0, 0, 0], 0);
       const r = ch.restReach(0) * 1.6;
       let t = 0;
