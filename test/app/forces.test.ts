@@ -1,0 +1,45 @@
+/**
+ * The app's "Forces" folder (issue 10, app/forces.ts) in Chromium: the gravity
+ * and wind toggles reach the Character's options, the colliders toggle turns
+ * the body colliders on, "show colliders" draws them (more triangles drawn),
+ * and a shift-click on the character pokes it without an error.
+ */
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { browserAvailable, openApp, screenshot, state, waitForState, type Session } from '../helpers/browser.ts';
+import type { AppState } from '../../app/inspect.ts';
+
+const d = browserAvailable ? describe : describe.skip;
+
+d('app: forces and colliders', () => {
+  let s: Session;
+  beforeAll(async () => { s = await openApp('?dt=0.05&aa=0'); }, 180_000);
+  afterAll(async () => { await s?.close(); });
+
+  it('gravity, wind and colliders toggles set the options; colliders are drawn; shift-click pokes', async () => {
+    const p = s.page;
+    const box = (name: string) => p.getByRole('checkbox', { name, exact: true });
+    await box('gravity').click();
+    let st = await waitForState<AppState>(p, (x) => (x.options.gravity as number[])[1] === -9.81, 'gravity on');
+    expect(st.options.gravity).toEqual([0, -9.81, 0]);
+    await box('wind').click();
+    st = await waitForState<AppState>(p, (x) => (x.options.wind as number[])[0] > 0, 'wind on');
+    expect(st.options.colliders).toBe('none');
+    await box('body colliders').click();
+    st = await waitForState<AppState>(p, (x) => x.options.colliders === 'auto', 'colliders on');
+    const before = (await waitForState<AppState>(p, (x) => x.frames > st.frames + 2, 'frames')).render.triangles;
+    await box('show colliders').click();
+    const f0 = (await state<AppState>(p)).frames;
+    const shown = await waitForState<AppState>(p, (x) => x.frames > f0 + 2, 'frames with colliders shown');
+    expect(shown.render.triangles).toBeGreaterThan(before);
+    await screenshot(p, 'app-colliders');
+    // a shift-click in the middle of the view (the character's body)
+    await p.keyboard.down('Shift');
+    await p.mouse.click(st.viewport.width / 2, st.viewport.height / 2);
+    await p.keyboard.up('Shift');
+    const f1 = (await state<AppState>(p)).frames;
+    const after = await waitForState<AppState>(p, (x) => x.frames > f1 + 5, 'frames after the poke');
+    expect(after.limbs.every((l) => l.target === null)).toBe(true); // a poke is not a reach
+    expect(after.limbs.every((l) => l.hand.every(Number.isFinite))).toBe(true);
+    expect(s.errors).toEqual([]);
+  }, 180_000);
+});
