@@ -61,6 +61,8 @@ const SAMPLES = 40;
  * every segment is not looked at, by planning or by the vertex projection.
  */
 const REACH_SLACK = 1.5;
+/** Projection passes per vertex: out of one capsule may be into its neighbour (the crease between a torso and a head); alternating converges there. */
+const VERTEX_PASSES = 8;
 
 export interface LimbCollisionSetup {
   skeleton: Skeleton;
@@ -423,9 +425,9 @@ export class LimbCollision {
     for (let q = 0; q < V.length; q++) {
       const o = V[q] * 3;
       let x = positions[o], y = positions[o + 1], z = positions[o + 2];
-      // up to 3 passes: out of one capsule may be into its neighbour (a spine's stack of capsules)
+      // up to VERTEX_PASSES passes: out of one capsule may be into its neighbour (a spine's stack of capsules)
       let moved = false;
-      for (let pass = 0; pass < 3; pass++) {
+      for (let pass = 0; pass < VERTEX_PASSES; pass++) {
         let again = false;
         for (let c = 0; c < nc; c++) {
           if ((cull && !this.active[c]) || skip[q * nc + c]) continue;
