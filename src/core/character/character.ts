@@ -23,6 +23,12 @@
  *   6. skinning  linear blend skinning of all vertices (positions, normals);
  *   7. lattices  each bone lattice deforms its selected vertices in bone space;
  *   8. output    `positions` and `normals`, world space.
+ * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
+ * on, step 2 aims at the target moved out of the body and ends with the
+ * planning pass around it; step 3 starts by writing gravity and wind into the
+ * springs (nothing when both are zero); after step 5 the lattices' control
+ * points are projected out of the colliders, and after step 7 the reaching
+ * limbs' vertices (`penetration` is what is left).
  * (The issue's order puts springs after the offsets; measuring the offsets on
  * the control points after this frame's spring step keeps offsets and
  * deformation consistent in the same frame, one frame less of lag.)
