@@ -75,19 +75,21 @@ function check(model: CharacterModel, rig: RigDesc, seed: number) {
   for (let i = 0; i < auto.positions.length; i += 3) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], auto.positions[i + a]); hi[a] = Math.max(hi[a], auto.positions[i + a]); }
   const rand = rng(seed);
   const arms = C.limbs.map((lc, i) => (lc ? i : -1)).filter((i) => i >= 0);
-  let worst = 0, unblocked = 0, worstGap = 0, noneWorst = 0;
+  let worst = 0, unblocked = 0, worstGap = 0, noneWorst = 0, planned = 0, noneMean = 0;
   for (let t = 0; t < TARGETS; t++) {
     const target = [0, 1, 2].map((a) => { const m = (hi[a] - lo[a]) * 0.4; return lo[a] - m + rand() * (hi[a] - lo[a] + 2 * m); });
     const limb = arms[t % arms.length];
     for (const ch of [auto, none]) { ch.reset(); ch.reach(limb, target); }
-    let noneDepth = 0;
+    let noneDepth = 0, plannedDepth = 0;
     for (let f = 0; f < FRAMES; f++) {
       auto.update(1 / FPS);
       none.update(1 / FPS);
       worst = Math.max(worst, limbDepth(auto, auto, limb, restInside));
+      plannedDepth = Math.max(plannedDepth, C.limbs[limb]!.depthBefore); // what planning left to the vertex projection
       noneDepth = Math.max(noneDepth, limbDepth(auto, none, limb, restInside));
     }
     noneWorst = Math.max(noneWorst, noneDepth);
+    planned += plannedDepth / TARGETS; noneMean += noneDepth / TARGETS;
     if (noneDepth === 0) {
       unblocked++;
       const ha = auto.handPosition(new Float64Array(3), limb), hn = none.handPosition(new Float64Array(3), limb);
@@ -96,14 +98,15 @@ function check(model: CharacterModel, rig: RigDesc, seed: number) {
       worstGap = Math.max(worstGap, da - dn);
     }
   }
-  return { worst, height, unblocked, worstGap, noneWorst, colliders: C.colliders.count };
+  return { worst, height, unblocked, worstGap, noneWorst, planned, noneMean, colliders: C.colliders.count };
 }
 
 function report(name: string, r: ReturnType<typeof check>): void {
   console.log(`[reach-around] ${name}: ${r.colliders} colliders, deepest limb vertex ${(r.worst / r.height * 100).toFixed(3)}% of the height ` +
-    `(without colliders ${(r.noneWorst / r.height * 100).toFixed(1)}%); ${r.unblocked}/${TARGETS} unblocked, hand at most ${(r.worstGap / r.height * 100).toFixed(3)}% of the height farther`);
+    `(without colliders ${(r.noneWorst / r.height * 100).toFixed(1)}%; per target, mean deepest ${(r.noneMean / r.height * 100).toFixed(2)}% without colliders, ${(r.planned / r.height * 100).toFixed(2)}% in the planned pose before the vertex projection); ${r.unblocked}/${TARGETS} unblocked, hand at most ${(r.worstGap / r.height * 100).toFixed(3)}% of the height farther`);
   expect(r.worst).toBeLessThanOrEqual(0.01 * r.height);
   expect(r.noneWorst).toBeGreaterThan(0.01 * r.height); // the targets do make the body block: the check can fail
+  expect(r.planned).toBeLessThan(r.noneMean); // on average, planning takes the limb out of the body before the projection does
   expect(r.unblocked).toBeGreaterThan(TARGETS / 10);
   expect(r.worstGap).toBeLessThanOrEqual(1e-3 * r.height);
 }
