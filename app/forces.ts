@@ -90,13 +90,16 @@ export class ForcesUI {
 
   /**
    * Shift-click: pokes the character where the view ray passes nearest to
-   * one of its vertices (within 3% of the model height). Returns true when
-   * something was poked.
+   * one of its vertices (within 3% of the model height), unless the ray hits
+   * one of the app's objects (that shift-click sends both arms). Returns true
+   * when something was poked.
    */
   pokeAt(clientX: number, clientY: number): boolean {
     const c = this.app.character, el = this.app.stage.renderer.domElement, rect = el.getBoundingClientRect();
     this.ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
     this.ray.setFromCamera(this.ndc, this.app.stage.camera);
+    // an object in front of the character keeps the click (shift-click on an object sends both arms)
+    if (this.ray.intersectObjects(this.app.objects.map((x) => x.group), true).length > 0) return false;
     const o = this.ray.ray.origin, d = this.ray.ray.direction, p = c.positions;
     let best = -1, bestT = Infinity;
     const tol = 0.03 * c.modelHeight;

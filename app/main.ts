@@ -5,6 +5,7 @@
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../src/core/builtin/index.ts';
 import { Character } from '../src/core/character/index.ts';
+import { initWasmKernels } from '../src/core/wasm/runtime.ts';
 import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
@@ -14,6 +15,7 @@ import { createPanel } from './panel.ts';
 import { ForcesUI } from './forces.ts';
 import { parseParams } from './params.ts';
 import { createStage } from './stage.ts';
+import { RigEditor } from './editor.ts';
 
 declare global {
   interface Window {
@@ -31,7 +33,12 @@ function describe(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
 
-function start(): void {
+async function start(): Promise<void> {
+  // The WebAssembly SIMD kernels: Chromium's main thread refuses to compile
+  // them synchronously, so the jobs would run the JS kernels until this has
+  // resolved. Where WebAssembly SIMD is missing it resolves to null and the
+  // JS kernels run (src/core/wasm/runtime.ts).
+  await initWasmKernels().catch(() => null);
   let stage;
   try {
     stage = createStage(container, params.antialias);
@@ -107,6 +114,7 @@ function start(): void {
   });
 
   let gui: ReturnType<typeof createPanel> | null = null;
+  let editor: RigEditor | null = null;
   if (params.ui) {
     gui = createPanel(app, {
       pickFile: () => input.click(),
@@ -118,7 +126,12 @@ function start(): void {
       bake: () => void baker.bake(),
       bakeSettings: baker.settings,
     });
+    editor = new RigEditor(app, { notice: (text, kind) => message.show(text, kind) });
+    const panelRefresh = app.onCharacterChanged;
+    const ed = editor;
+    app.onCharacterChanged = () => { panelRefresh?.(); ed.sync(); };
   }
+  app.editor = editor;
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
   // ---- gravity, wind, pokes and colliders (issue 10: forces.ts)
   const forces = new ForcesUI(app, gui);
@@ -126,19 +139,35 @@ function start(): void {
   app.onCharacterChanged = () => { panelRefresh?.(); forces.apply(); };
   forces.apply();
 
-  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag
+  // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag,
+  // or, starting on an object a hand holds, a carry (the arm follows the pointer).
+  // Shift-click sends both arms (shift-click on the character pokes it). While the rig editor paints, the pointer paints.
   const canvas = stage.renderer.domElement;
-  let down: { x: number; y: number; id: number } | null = null;
+  let down: { x: number; y: number; id: number; carry: boolean } | null = null;
   canvas.addEventListener('pointerdown', (e) => {
-    if (e.button === 0) down = { x: e.clientX, y: e.clientY, id: e.pointerId };
+    if (e.button !== 0) return;
+    if (editor?.pointerDown(e)) return;
+    const carry = app.startDrag(e.clientX, e.clientY);
+    if (carry) stage.controls.enabled = false;
+    down = { x: e.clientX, y: e.clientY, id: e.pointerId, carry };
+  });
+  canvas.addEventListener('pointermove', (e) => {
+    if (editor?.pointerMove(e)) return;
+    if (down?.carry && e.pointerId === down.id) app.dragTo(e.clientX, e.clientY);
   });
   canvas.addEventListener('pointerup', (e) => {
+    if (editor?.pointerUp(e)) return;
     if (!down || e.pointerId !== down.id) return;
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
+    if (down.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
     down = null;
-    if (moved < CLICK_SLOP_PX && !(e.shiftKey && forces.pokeAt(e.clientX, e.clientY))) app.clickAt(e.clientX, e.clientY);
+    // shift-click on the character itself (no object in front) pokes it (forces.ts); elsewhere it sends both arms
+    if (moved < CLICK_SLOP_PX && !(e.shiftKey && forces.pokeAt(e.clientX, e.clientY))) app.clickAt(e.clientX, e.clientY, e.shiftKey);
   });
-  canvas.addEventListener('pointercancel', () => (down = null));
+  canvas.addEventListener('pointercancel', () => {
+    if (down?.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
+    down = null;
+  });
 
   // ---- resize and high-DPI
   const onResize = () => stage.resize();
@@ -171,4 +200,4 @@ function start(): void {
   });
 }
 
-start();
+void start();

@@ -14,7 +14,9 @@
  *   with the body colliders on (fitted, planning, control-point and vertex
  *   projection), to compare with colliders 'none' measured in the same run
  *   (the issue asks for <= 1.3x).
- * Time cases report microseconds per update.
+ * Time cases report microseconds per update. `path`: the kernels of
+ * skinning and the lattices, 'wasm' (WebAssembly SIMD) or 'js' (the
+ * Character's / SkinningJob's `kernel` option).
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
@@ -23,13 +25,13 @@ import { Skeleton } from '../../src/core/skeleton/index.ts';
 import { quat } from '../../src/core/math/index.ts';
 import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
 
-function skinningCase(label: string, vertices: number | null): BenchCase {
+function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js'): BenchCase {
   let job: SkinningJob | null = null;
   const model = createBuiltinCharacter();
   const n = vertices ?? model.mesh.positions.length / 3;
   return {
     name: 'skinning',
-    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true },
+    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true, path: kernel },
     unit: 'verts/s',
     work: n,
     setup() {
@@ -53,29 +55,31 @@ function skinningCase(label: string, vertices: number | null): BenchCase {
           for (let s = 0; s < 4; s++) weights[v * 8 + s] /= sum;
         }
       }
-      job = new SkinningJob();
+      job = new SkinningJob({ kernel });
       job.skinMatrices = sk.skinMatrices;
       job.positionsIn = positions; job.normalsIn = normals; job.joints = joints; job.weights = weights;
       job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
       job.validate();
+      job.run();
+      this.params.path = job.lastPath!;
     },
     run() { job!.run(); },
     teardown() { job = null; },
   };
 }
 
-function updateCase(name: 'pose-update' | 'reach-update', colliders: 'none' | 'auto' = 'none'): BenchCase {
+function updateCase(name: 'pose-update' | 'reach-update', kernel: 'wasm' | 'js', colliders: 'none' | 'auto' = 'none'): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
   return {
     name,
-    params: { character: 'builtin', lattices: 3, colliders },
+    params: { character: 'builtin', lattices: 3, path: kernel, colliders },
     unit: 'us',
     measure: 'time',
     setup() {
-      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders });
+      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel, colliders });
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -97,11 +101,11 @@ function updateCase(name: 'pose-update' | 'reach-update', colliders: 'none' | 'a
 export const suite: BenchSuite = {
   name: 'character',
   description: 'skinning alone, and the full per-frame update of the built-in character',
-  cases: (ctx) => [
-    skinningCase('builtin', null),
-    ...(ctx.quick ? [] : [skinningCase('random', 100_000)]),
-    updateCase('pose-update'),
-    updateCase('reach-update'),
-    updateCase('reach-update', 'auto'),
-  ],
+  cases: (ctx) => (['js', 'wasm'] as const).flatMap((k) => [
+    skinningCase('builtin', null, k),
+    ...(ctx.quick ? [] : [skinningCase('random', 100_000, k)]),
+    updateCase('pose-update', k),
+    updateCase('reach-update', k),
+    updateCase('reach-update', k, 'auto'),
+  ]),
 };

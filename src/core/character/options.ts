@@ -1,4 +1,5 @@
 import type { Degree3 } from '../rig/types.ts';
+import type { KernelChoice } from '../wasm/runtime.ts';
 import { MOTION_DEFAULTS, type MotionOptions } from './motion.ts';
 
 /**
@@ -57,6 +58,12 @@ export interface CharacterOptions extends MotionOptions {
   cpuDeform: boolean;
   /** Time scale (slow motion < 1). */
   timeScale: number;
+  /**
+   * CPU kernels of skinning and the lattices: 'wasm' (WebAssembly SIMD,
+   * float32 arithmetic, where the engine has it; else the JS kernels) or 'js'
+   * (float64 arithmetic). See src/core/wasm.
+   */
+  kernel: KernelChoice;
 }
 
 export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
@@ -80,5 +87,6 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   sleepEnergy: 1e-6,
   cpuDeform: true,
   timeScale: 1,
+  kernel: 'wasm',
   ...MOTION_DEFAULTS, // gravity, wind, per-lattice dynamics, colliders (motion.ts)
 } as CharacterOptions);
