@@ -9,7 +9,10 @@ import { mat4, vec3 } from '../../../src/core/math/index.ts';
 
 const model = createBuiltinCharacter();
 
-/** The 'golden' run: recorded on main at 4ae22e1 (before gravity, wind and colliders existed) with the same script. */
+/**
+ * The 'golden' run: recorded with the same script on main, before gravity, wind and colliders
+ * existed: the JS kernel at 4ae22e1 (unchanged at 5005b2b), the WebAssembly kernel at 5005b2b.
+ */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
   const root = ch.chainRoot(new Float64Array(3), 0);
@@ -38,8 +41,10 @@ function farTarget(ch: Character, limb: number): number[] {
 
 describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
-    expect(goldenRun({ integrator: 'verlet' })).toEqual([-1768224799, 637700.136847407]);
-    expect(goldenRun({ integrator: 'exact', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1176613070, 637723.6101295839]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([-1768224799, 637700.136847407]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1176613070, 637723.6101295839]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-846937148, 637700.1358976236]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-1781089965, 637723.6091360766]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {
