@@ -32,9 +32,12 @@ d('app: forces and colliders', () => {
     const shown = await waitForState<AppState>(p, (x) => x.frames > f0 + 2, 'frames with colliders shown');
     expect(shown.render.triangles).toBeGreaterThan(before);
     await screenshot(p, 'app-colliders');
-    // a shift-click in the middle of the view (the character's body)
+    // a shift-click on an arm, 70% of the way from its shoulder to its hand (the forearm)
+    const arm = st.limbs.find((l) => l.arm)!;
+    const onArm = arm.chainRoot.map((r, a) => r + 0.7 * (arm.hand[a] - r)) as [number, number, number];
+    const [x, y] = await p.evaluate((q) => (window as any).elasticFFD.screenOf(q), onArm);
     await p.keyboard.down('Shift');
-    await p.mouse.click(st.viewport.width / 2, st.viewport.height / 2);
+    await p.mouse.click(x, y);
     await p.keyboard.up('Shift');
     const f1 = (await state<AppState>(p)).frames;
     const after = await waitForState<AppState>(p, (x) => x.frames > f1 + 5, 'frames after the poke');

@@ -752,7 +752,7 @@ export class Character {
       for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
       if (!near) continue;
       const before = lat.changed;
-      constrainSprings(lat.springs, lat.volume.controlPoints, this.skeleton.world.subarray(lat.bone * 16, lat.bone * 16 + 16), c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
       lat.changed = before || lat.changed;
     }
   }

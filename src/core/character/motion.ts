@@ -141,8 +141,7 @@ export class MotionForces {
       const gust = o.windGust > 0 ? 1 + o.windGust * gustNoise(time + li * 0.37, o.windGustFrequency, o.windSeed) : 1;
       const ax = (g[0] + w[0] * gust) * scale, ay = (g[1] + w[1] * gust) * scale, az = (g[2] + w[2] * gust) * scale;
       // world direction -> bone space: the inverse of the world matrix's 3x3
-      const m = world.subarray(lat.bone * 16, lat.bone * 16 + 16);
-      invert3(this.inv, m);
+      invert3(this.inv, world, lat.bone * 16);
       const I = this.inv;
       lat.setForce(I[0] * ax + I[3] * ay + I[6] * az, I[1] * ax + I[4] * ay + I[7] * az, I[2] * ax + I[5] * ay + I[8] * az);
     }
@@ -170,9 +169,9 @@ export class MotionForces {
       if (d < bestD) { bestD = d; best = li; }
     }
     if (best < 0) return -1;
-    const lat = lattices[best], o = lat.bone * 16, m = world.subarray(o, o + 16);
+    const lat = lattices[best], m = lat.world;
     const R = lat.length * Math.hypot(m[0], m[1], m[2]);
-    invert3(this.inv, m);
+    invert3(this.inv, m, 0);
     const I = this.inv;
     const bx = I[0] * impulse[0] + I[3] * impulse[1] + I[6] * impulse[2];
     const by = I[1] * impulse[0] + I[4] * impulse[1] + I[7] * impulse[2];
@@ -191,9 +190,9 @@ export class MotionForces {
   }
 }
 
-/** out (9, column-major 3x3) = inverse of the upper 3x3 of the 4x4 m; identity when singular. */
-function invert3(out: Float64Array, m: ArrayLike<number>): void {
-  const a00 = m[0], a01 = m[1], a02 = m[2], a10 = m[4], a11 = m[5], a12 = m[6], a20 = m[8], a21 = m[9], a22 = m[10];
+/** out (9, column-major 3x3) = inverse of the upper 3x3 of the 4x4 at m[o..o+15]; identity when singular. */
+function invert3(out: Float64Array, m: ArrayLike<number>, o: number): void {
+  const a00 = m[o], a01 = m[o + 1], a02 = m[o + 2], a10 = m[o + 4], a11 = m[o + 5], a12 = m[o + 6], a20 = m[o + 8], a21 = m[o + 9], a22 = m[o + 10];
   const b01 = a22 * a11 - a12 * a21, b11 = -a22 * a10 + a12 * a20, b21 = a21 * a10 - a11 * a20;
   const det = a00 * b01 + a01 * b11 + a02 * b21;
   if (!det) { out.fill(0); out[0] = 1; out[4] = 1; out[8] = 1; return; }

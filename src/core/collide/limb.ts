@@ -104,6 +104,8 @@ export class LimbCollision {
   private readonly chain: CCDChain;
   private readonly sub: CCDChain[];
   private readonly savedWeights: Float64Array;
+  /** Per chain joint, its world matrix (views of skeleton.world made once: no allocation per frame). */
+  private readonly jointWorld: Float64Array[];
   private readonly savedRotations: Float64Array;
   private readonly sampleStart: Int32Array;
   private readonly sampleTau: Float64Array;
@@ -209,6 +211,7 @@ export class LimbCollision {
       }, 'collide: sub-chain'));
     }
     this.savedWeights = Float64Array.from(chain.weights);
+    this.jointWorld = Array.from(J, (b) => sk.world.subarray(b * 16, b * 16 + 16));
     this.savedRotations = new Float64Array(J.length * 4);
   }
 
@@ -346,8 +349,8 @@ export class LimbCollision {
       const lever = (pen * 1.05) / s;
       this.way[0] = seg[3] + lever * this.n[0]; this.way[1] = seg[4] + lever * this.n[1]; this.way[2] = seg[5] + lever * this.n[2];
       // sub-chain root..k with its effector at the far end, in bone J[k]'s space
-      const sub = this.sub[hit], w = sk.world, o = J[k] * 16;
-      mat4.invert(this.inv, w.subarray(o, o + 16));
+      const sub = this.sub[hit];
+      mat4.invert(this.inv, this.jointWorld[k]);
       this.tmp[0] = seg[3]; this.tmp[1] = seg[4]; this.tmp[2] = seg[5];
       mat4.transformPoint(sub.effectorOffset, this.inv, this.tmp);
       for (let j = 0; j <= k; j++) sub.weights[j] = chain.weights[j];
@@ -475,7 +478,7 @@ export function constrainSprings(
 ): number {
   const nc = colliders.count, X = springs.positions, V = springs.velocities;
   if (!mat4.invert(inv, world)) return 0;
-  const w = world, p = scratch, n = scratch.subarray(3, 6);
+  const w = world, p = scratch, n = scratch; // n: scratch[3..5]
   let worst = 0;
   for (let i = 0; i < springs.count; i++) {
     for (let pass = 0; pass < 2; pass++) {
@@ -487,10 +490,10 @@ export function constrainSprings(
       let moved = false;
       for (let c = 0; c < nc; c++) {
         if (skip[i * nc + c]) continue;
-        const d = colliders.signedDistance(n, 0, c, p[0], p[1], p[2]);
+        const d = colliders.signedDistance(n, 3, c, p[0], p[1], p[2]);
         if (d < margin) {
           if (-d > worst) worst = -d;
-          p[0] += (margin - d) * n[0]; p[1] += (margin - d) * n[1]; p[2] += (margin - d) * n[2];
+          p[0] += (margin - d) * n[3]; p[1] += (margin - d) * n[4]; p[2] += (margin - d) * n[5];
           moved = true;
         }
       }
@@ -500,9 +503,9 @@ export function constrainSprings(
       const bz = inv[2] * p[0] + inv[6] * p[1] + inv[10] * p[2] + inv[14];
       if (pass === 1) { cp[j] = bx; cp[j + 1] = by; cp[j + 2] = bz; continue; }
       // normal in bone space (direction through the inverse, renormalised); remove the inward velocity
-      let nx = inv[0] * n[0] + inv[4] * n[1] + inv[8] * n[2];
-      let ny = inv[1] * n[0] + inv[5] * n[1] + inv[9] * n[2];
-      let nz = inv[2] * n[0] + inv[6] * n[1] + inv[10] * n[2];
+      let nx = inv[0] * n[3] + inv[4] * n[4] + inv[8] * n[5];
+      let ny = inv[1] * n[3] + inv[5] * n[4] + inv[9] * n[5];
+      let nz = inv[2] * n[3] + inv[6] * n[4] + inv[10] * n[5];
       const l = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
       nx /= l; ny /= l; nz /= l;
       let vx = V[j], vy = V[j + 1], vz = V[j + 2];

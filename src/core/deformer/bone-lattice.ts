@@ -295,6 +295,11 @@ export class BoneLattice {
     return steps;
   }
 
+  /** This bone's world matrix (a view of skeleton.world, made once): bone space to world. */
+  get world(): Float64Array {
+    return this.worldView;
+  }
+
   /** Number of control-point layers along the bone (degree along it + 1). */
   get layers(): number {
     return this.volume.degree[0] + 1;
