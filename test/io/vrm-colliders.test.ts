@@ -8,7 +8,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
-import { bakeToGLB } from '../../src/io/bake.ts';
+import { bakeToGLB } from '../../src/bake/bake.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 
 let dir: string, glb: Uint8Array;

@@ -8,6 +8,8 @@
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
 import type { Character } from './character.ts';
+import { SCENARIO_OPTIONS } from '../options/scenario.ts';
+import { checkOptions, defaultsOf, type SameKeys } from '../options/schema.ts';
 import { chooseLimb } from './reaching.ts';
 
 export interface ScenarioOptions {
@@ -38,7 +40,12 @@ export interface CarryPoint {
 /** Most points a carry path may have. */
 export const MAX_CARRY_POINTS = 10_000;
 
-export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+true satisfies SameKeys<typeof SCENARIO_OPTIONS, Omit<ScenarioOptions, 'path'>>;
+/** From the options schema (src/core/options/scenario.ts); the target has no default. */
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = (() => {
+  const { target: _none, ...rest } = defaultsOf<Omit<ScenarioOptions, 'path'>>(SCENARIO_OPTIONS);
+  return Object.freeze(rest);
+})();
 
 export interface ScenarioFrame {
   time: number;
@@ -75,13 +82,10 @@ export interface ScenarioSummary {
   frames: number;
 }
 
+/** Throws ElasticFFDError naming `scenario.<field>` (the CLI maps fields to its flags: cli/options.ts). */
 export function validateScenario(o: ScenarioOptions): void {
-  if (!o.target || o.target.length !== 3 || o.target.some((v) => !Number.isFinite(v))) {
-    throw new ElasticFFDError('--reach', `expected three finite numbers x,y,z, got ${JSON.stringify(o.target)}`);
-  }
-  if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
-  if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
-  if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  // the carry path is checked by its own function below (a list, not a table option)
+  checkOptions<Omit<ScenarioOptions, 'path'>>('scenario', SCENARIO_OPTIONS, o, {});
   if (o.path !== undefined) validateCarryPath(o.path, 'scenario.path');
 }
 
@@ -127,7 +131,7 @@ export function runScenario(
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
   const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
-  if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
+  if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
   const n = Math.round(options.duration * options.fps);
