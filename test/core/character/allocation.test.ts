@@ -42,5 +42,5 @@ describe('Character.update allocation', () => {
     const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
     const { growth } = JSON.parse(out.trim().split('\n').pop()!);
     expect(growth / 10000).toBeLessThan(bound);
-  });
+  }, 180_000); // 13,000 frames in a child process, on shared cores
 });
