@@ -3,6 +3,7 @@
  * (documented in docs/app.md). `state()` returns a fresh plain-data snapshot;
  * nothing in it is live, and nothing on the object changes the app.
  */
+import type { ChartState } from './overlay.ts';
 import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
@@ -27,6 +28,12 @@ export interface LimbState {
   chainRoot: V3;
   restReach: number;
   maxReach: number;
+  /**
+   * Each joint of the limb's IK chain, root to effector: bone name, world
+   * position (this frame's skeleton, hierarchy offsets included) and its
+   * screen position (CSS px, viewport; NaN behind the camera).
+   */
+  joints: { name: string; world: V3; screen: [number, number] }[];
 }
 
 export interface ObjectState {
@@ -83,6 +90,8 @@ export interface AppState {
   message: { text: string; kind: string | null } | null;
   /** The last bake of the panel's "download scenario as .glb" (a copy), or null before the first. */
   lastBake: BakeState | null;
+  /** The chart (overlay.ts): its samples over the window shown, and its stretch axis. */
+  chart: ChartState;
   /** The rig editor (editor.ts), or null without the panel. */
   editor: EditorState | null;
   /** Which limb a click sends ('auto' or a role). */
@@ -114,6 +123,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
+          chart: app.overlay.chartState(),
           lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice, kernels: wasmKernels() ? 'wasm' : 'js',
         };
       }
@@ -145,6 +155,10 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           chainRoot: v3(c.chainRoot(root, i)),
           restReach: c.restReach(i),
           maxReach: c.maxReach(i),
+          joints: Array.from(l.chain.joints, (b) => {
+            const w = v3(c.skeleton.jointPosition(hand, b));
+            return { name: c.skeleton.names[b], world: w, screen: app.screenOf(w) };
+          }),
         })),
         objects: app.objects.map((o) => ({
           name: o.spec.name,
@@ -163,6 +177,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,
+        chart: app.overlay.chartState(),
         editor: app.editor?.state() ?? null,
         limbChoice: app.limbChoice,
         kernels: wasmKernels() ? 'wasm' : 'js',

@@ -160,9 +160,10 @@ describe('teleport', () => {
     b.moveBy(100, 0, 0);
     expect(Array.from(b.limbs[0].target!)).toEqual([t[0] + 100, t[1], t[2]]);
     // same motion, shifted: the springs live in bone space and the jiggle
-    // lattice takes the jump for a teleport, not an acceleration. Within 3e-5 m
-    // (float32 output at 100 m is ~8e-6); without the teleport detection the
-    // neck would get a kick of ~1.7e-4 m here.
+    // lattice takes the jump for a teleport, not an acceleration. Within 4e-5 m
+    // (float32 output at 100 m is ~8e-6 an ulp; the degree-4 lattices of the
+    // default rig measured 3.3e-5, degree 3 under 3e-5); without the teleport
+    // detection the neck would get a kick of ~1.7e-4 m here.
     let worst = 0;
     for (let i = 0; i < 6; i++) {
       a.update(1 / 60); b.update(1 / 60);
@@ -170,7 +171,7 @@ describe('teleport', () => {
         worst = Math.max(worst, Math.abs(b.positions[v * 3] - a.positions[v * 3] - 100), Math.abs(b.positions[v * 3 + 1] - a.positions[v * 3 + 1]), Math.abs(b.positions[v * 3 + 2] - a.positions[v * 3 + 2]));
       }
     }
-    expect(worst).toBeLessThan(3e-5);
+    expect(worst).toBeLessThan(4e-5);
   });
 });
 

@@ -55,16 +55,14 @@ describe('a vertex list covering only the elbow half of the forearm', () => {
 });
 
 describe('rig checks', () => {
-  it('the built-in rig: no warning but the wrist band seam', () => {
-    // The wrist ring (weighted part to the hand, part to the forearm) lies past
-    // the box end once the hand's offset moves it, so it misses its share of
-    // the lattice: the step ring of issue 11.
-    const w = base.rigWarnings();
-    expect(w.map((x) => x.code)).toEqual(['seam-cut', 'seam-cut']);
-    for (const x of w) {
-      const lat = base.lattices[Number(/\[(\d+)\]/.exec(x.where)![1])];
-      expect(lat.vertexTau(x.vertex!)).toBeGreaterThan(0.95);
-    }
+  it('the built-in rig: no warning (the wrist band seam of issue 11 is closed)', () => {
+    // The wrist ring (weighted part to the hand, part to the forearm) used to
+    // reach the lattice already moved by its share of the hand's offset, past
+    // the box end, and missed its share of the stretch: the step ring of issue
+    // 11, which this check found as two seam cuts. BoneLattice.deform() now
+    // takes that offset out before the lattice: the seam check, measuring the
+    // deformed mesh, finds nothing.
+    expect(base.rigWarnings()).toEqual([]);
   });
 
   it('degree 1 along an elastic bone with volume preservation: low-degree', () => {
