@@ -11,7 +11,8 @@ const model = createBuiltinCharacter();
 
 /**
  * The 'golden' run: recorded with the same script on main, before gravity, wind and colliders
- * existed: the JS kernel at 4ae22e1 (unchanged at 5005b2b), the WebAssembly kernel at 5005b2b.
+ * existed (the script run on main's tree without this branch's changes): main at 245f68e
+ * (the built-in character changed since 4ae22e1, where the JS kernel gave -1768224799, 637700.136847407).
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
@@ -41,10 +42,10 @@ function farTarget(ch: Character, limb: number): number[] {
 
 describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
-    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([-1768224799, 637700.136847407]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1176613070, 637723.6101295839]);
-    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-846937148, 637700.1358976236]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-1781089965, 637723.6091360766]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([1693448010, 639319.679402241]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1287961025, 639344.2576456395]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([928752642, 639319.6777823294]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([1110118209, 639344.2559477368]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {
