@@ -18,6 +18,7 @@ import { createProgress } from '../progress.ts';
 import { BAKE_FLAG_GROUP, CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
 import { characterFromFlags, describeStretch, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
 import { modelFileArg, parseCommandArgs } from '../args.ts';
+import { MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
@@ -34,6 +35,7 @@ options:
 ${helpLines(SCENARIO_FLAG_GROUP)}
 ${helpLines(CHARACTER_FLAGS)}
   --carry path.json    grab and carry along timed points (see 'simulate --help')
+${MOTION_USAGE}
 ${helpLines(BAKE_FLAG_GROUP)}
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
   --json               print the summary as JSON`;
@@ -58,7 +60,7 @@ export async function run(args: string[]): Promise<number> {
   if (ext !== '.glb' && ext !== '.gltf') throw new ElasticFFDError('-o', `expected a .glb or .gltf file name, got '${output}'`);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario);
-  const character = characterFromFlags(values);
+  const character = { ...characterFromFlags(values), ...motionOptionsFromFlags(values) }; // + --gravity, --wind, --colliders
   const bake = readFlags(BAKE_FLAG_GROUP, values) as Partial<BakeOptions>;
 
   // ---- the character

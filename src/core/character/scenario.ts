@@ -57,6 +57,8 @@ export interface ScenarioFrame {
   planned: number;
   /** Spring energy of the limb's lattices (unit mass). */
   energy: number;
+  /** Largest depth of a reaching limb's deformed vertex inside a collider, world units; 0 without colliders (issue 10). */
+  penetration: number;
   distance: number;
 }
 
@@ -166,6 +168,7 @@ export function runScenario(
       planned: L.stretchTarget,
       energy,
       distance: vec3.distance(hand, tgt),
+      penetration: character.penetration,
     };
     frames.push(f);
     return f;
