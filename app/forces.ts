@@ -11,7 +11,7 @@
  */
 import * as THREE from 'three';
 import type GUI from 'lil-gui';
-import type { Character } from '../src/core/character/index.ts';
+import type { Character } from 'elastic-ffd/core';
 import type { ElasticApp } from './app.ts';
 
 export interface ForceSettings {

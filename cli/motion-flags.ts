@@ -3,8 +3,7 @@
  * --gravity, --wind, --colliders. Defaults, units and checks come from the
  * library (MOTION_DEFAULTS, Character's option checks).
  */
-import { MOTION_DEFAULTS, REFERENCE_HEIGHT, type MotionOptions } from '../src/core/character/index.ts';
-import { ElasticFFDError } from '../src/core/errors.ts';
+import { ElasticFFDError, MOTION_DEFAULTS, REFERENCE_HEIGHT, type MotionOptions } from 'elastic-ffd/core';
 
 export const MOTION_FLAGS = {
   gravity: { type: 'string' },

@@ -7,12 +7,13 @@
 // esbuild (a devDependency) bundles cli/main.ts and what it imports from src/
 // and bench/ as ES modules for Node 20, one chunk per sub-command and shared
 // chunks (`splitting`), so `elastic-ffd --help` loads main.js alone and a
-// command loads only its own code. Packages (@gltf-transform/core) stay
-// imports, resolved from node_modules at run time. Written to a temporary
+// command loads only its own code. The package's own entries
+// (elastic-ffd/core, ...) are bundled; its dependencies (@gltf-transform/core)
+// stay imports, resolved from node_modules at run time. Written to a temporary
 // folder next to dist/cli and renamed into place, so that a failed build
 // leaves the previous one whole. Takes ~0.1 s of CPU.
 import { build } from 'esbuild';
-import { existsSync, renameSync, rmSync } from 'node:fs';
+import { existsSync, readFileSync, renameSync, rmSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -20,6 +21,8 @@ const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const out = join(root, 'dist', 'cli');
 const tmp = `${out}.tmp-${process.pid}`;
 const quiet = process.argv.includes('--quiet');
+const pkg = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8'));
+const externals = [...Object.keys(pkg.dependencies ?? {}), ...Object.keys(pkg.peerDependencies ?? {}), ...Object.keys(pkg.devDependencies ?? {})].flatMap((n) => [n, `${n}/*`]);
 
 try {
   await build({
@@ -31,7 +34,9 @@ try {
     format: 'esm',
     platform: 'node',
     target: 'node20',
-    packages: 'external',
+    // The package's own entries (elastic-ffd/core, /io, ...) are bundled; its
+    // dependencies stay imports (resolved from node_modules at run time).
+    external: externals,
     legalComments: 'none',
     logLevel: 'warning',
   });
