@@ -42,8 +42,9 @@ d('authoring in the app (Chromium)', () => {
 
   /** The message bar may cover the middle of the scene: dismiss it (a click on it does) before clicking there. */
   async function clearMessage(): Promise<void> {
+    // An info message hides itself after a few seconds: it may be gone before the click lands.
     const m = s.page.locator('#message');
-    if (await m.isVisible()) await m.click();
+    if (await m.isVisible()) await m.click({ timeout: 2000 }).catch(() => {});
   }
   const select = (name: string, value: string) => s.page.getByRole('combobox', { name }).selectOption(value);
   const button = (name: string) => s.page.getByRole('button', { name, exact: true }).click();
