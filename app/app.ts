@@ -58,6 +58,9 @@ export interface DisplayOptions {
 /** Which view draws the character: `CharacterMesh` (CPU skinning + FFD) or `GPUCharacterMesh` (vertex shader). */
 export type RenderPath = 'cpu' | 'gpu';
 
+/** Longest simulation step between chart samples, seconds (a drawn frame may hold several). */
+export const SIM_STEP = 1 / 60;
+
 /** A click is a pointer that moved less than this between down and up (CSS px). */
 export const CLICK_SLOP_PX = 5;
 
@@ -128,6 +131,8 @@ export class ElasticApp {
   readonly grabber = new Grabber();
   /** Called after a new character is installed (the panel rebuilds its lattice controls). */
   onCharacterChanged: (() => void) | null = null;
+  /** Called each frame after the simulation and the views, before the render (labels follow the objects). */
+  onFrameDrawn: (() => void) | null = null;
 
   private pendingSteps = 0;
   private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '', path: 'cpu' };
@@ -459,38 +464,105 @@ export class ElasticApp {
     this.scenario = { target: [...p], limb, what: 'ground' };
   }
 
+  /** What is under client (CSS px) coordinates: an object, else a point of the ground, else nothing. Acts on nothing. */
+  pick(clientX: number, clientY: number): { object: SceneObject } | { ground: THREE.Vector3 } | null {
+    const o = this.objectAt(clientX, clientY); // also casts the pointer's ray
+    if (o) return { object: o };
+    const g = this.raycaster.intersectObject(this.stage.ground, false)[0];
+    return g ? { ground: g.point.clone() } : null;
+  }
+
   /** Handles a click at client (CSS px) coordinates: picks an object (both arms with `both`), else the ground. */
   clickAt(clientX: number, clientY: number, both = false): string {
-    const o = this.objectAt(clientX, clientY);
-    if (o) {
-      this.clickObject(o, both);
-      return o.spec.name;
+    const p = this.pick(clientX, clientY);
+    if (p && 'object' in p) {
+      this.clickObject(p.object, both);
+      return p.object.spec.name;
     }
-    const g = this.raycaster.intersectObject(this.stage.ground, false)[0];
-    if (g) {
-      this.clickGround(g.point);
+    if (p && 'ground' in p) {
+      this.clickGround(p.ground);
       return 'ground';
     }
     return 'none';
+  }
+
+  /**
+   * Advances the simulation by `dt` seconds in steps of at most SIM_STEP, each
+   * sampled into the chart: on a slow renderer (a drawn frame every 0.25 s)
+   * the release, the squash and the rebound are all simulated and charted,
+   * and the springs never lose time to their sub-step cap (maxSubSteps x
+   * fixedStep = 1/15 s per update).
+   */
+  private simulate(dt: number): void {
+    const c = this.character;
+    const n = Math.max(1, Math.ceil(dt / SIM_STEP - 1e-9));
+    for (let k = 0; k < n; k++) {
+      c.update(dt / n);
+      if (k < n - 1) this.sampleChart();
+    }
+  }
+
+  /** One chart sample of the focused limb: its stretch and the hand's distance to its target. */
+  private sampleChart(): void {
+    const c = this.character, f = this.focusLimb, limb = c.limbs[f];
+    let dist = NaN;
+    if (limb && limb.target) {
+      const h = c.handPosition(this.tmp2, f);
+      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
+    }
+    this.overlay.maxStretch = c.options.maxStretch;
+    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
   }
 
   /** One frame: simulation (unless paused), views, overlay, render. `now` in ms (requestAnimationFrame time). */
   frame(now: number): void {
     const realDt = this.lastNow < 0 ? 1 / 60 : Math.max(0, (now - this.lastNow) / 1000);
     this.lastNow = now;
-    this.frames++;
     this.frameMs += (Math.min(realDt, 1) * 1000 - this.frameMs) * 0.1;
+    this.simulateFrame(Math.min(realDt, MAX_FRAME_DT));
+    this.draw(now);
+  }
+
+  /**
+   * Runs `frames` frames at once as the frame loop would run them (the
+   * simulation advances unless paused; a pending single step is taken, one per
+   * frame), drawing none of them: the next drawn frame shows the result. A
+   * frame's step is `fixedDt`, else 1/60 s (there is no real frame time to
+   * pass). This is what `window.elasticFFD.advance` calls: the browser tests
+   * drive simulated time with it (and Playwright's clock, which stops the loop)
+   * instead of waiting for frames on the wall clock.
+   */
+  advance(frames: number): void {
+    for (let i = 0; i < frames; i++) this.simulateFrame(1 / 60);
+  }
+
+  /**
+   * The per-frame work that is not drawing: the simulation step, the chart's
+   * sample, the damped camera. `realDt` (s, capped) is the step when there is
+   * no fixed step and no single step.
+   */
+  private simulateFrame(realDt: number): void {
+    this.frames++;
     const c = this.character;
     const stepping = this.pendingSteps > 0;
     if (!this.paused || stepping) {
-      const dt = this.fixedDt ?? (stepping ? 1 / 60 : Math.min(realDt, MAX_FRAME_DT));
+      const dt = this.fixedDt ?? (stepping ? 1 / 60 : realDt);
       if (stepping) this.pendingSteps--;
       const t0 = performance.now();
-      c.update(dt);
+      this.simulate(dt);
       const t1 = performance.now();
       this.updateMs += (t1 - t0 - this.updateMs) * 0.1;
       this.grabber.frame(c, dt * c.options.timeScale);
     }
+    // The chart takes a sample per frame, drawn or not (simulate() adds one per extra sub-step).
+    this.sampleChart();
+    // The orbit controls are damped: the camera moves on a little each frame after a drag.
+    this.stage.controls.update();
+  }
+
+  /** The drawing part of one frame: views, helpers, overlay, render. `now` in ms. */
+  private draw(now: number): void {
+    const c = this.character;
     if (this.view instanceof GPUCharacterMesh) {
       try {
         this.view.update(); // a lattice rebuild (degree, selection) re-lays the textures here, and may be refused
@@ -505,16 +577,7 @@ export class ElasticApp {
     if (this.boneHelper.visible) this.boneHelper.update();
     if (this.targetHelper.object.visible) this.targetHelper.update();
     for (const o of this.objects) styleSceneObject(o, now / 1000);
-
-    const f = this.focusLimb;
-    const limb = c.limbs[f];
-    let dist = NaN;
-    if (limb && limb.target) {
-      const h = c.handPosition(this.tmp2, f);
-      dist = Math.hypot(h[0] - limb.target[0], h[1] - limb.target[1], h[2] - limb.target[2]);
-    }
-    this.overlay.maxStretch = c.options.maxStretch;
-    this.overlay.push(c.simTime, limb ? limb.stretch : 1, dist);
+    this.onFrameDrawn?.();
     const st = this.stats;
     st.fps = 1000 / Math.max(1e-3, this.frameMs);
     st.frameMs = this.frameMs;
@@ -527,7 +590,6 @@ export class ElasticApp {
     st.characterName = this.characterName;
     st.path = this.renderPath;
     this.overlay.update(st, now);
-    this.stage.controls.update();
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }
 

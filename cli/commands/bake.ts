@@ -8,7 +8,6 @@
  * `writeFileAtomic`: on any error nothing is written.
  */
 import { extname } from 'node:path';
-import { parseArgs } from 'node:util';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
 import { validateScenario, ElasticFFDError } from 'elastic-ffd/core';
@@ -18,7 +17,9 @@ import { writeFileAtomic } from '../formats/atomic.ts';
 import { createProgress } from '../progress.ts';
 import { GLTF_LIMITS } from 'elastic-ffd/io';
 import { BAKE_FLAG_GROUP, CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
-import { characterFromFlags, maxVerticesFromFlags, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { characterFromFlags, describeStretch, maxVerticesFromFlags, SCENARIO_FLAGS, scenarioFromFlags } from './simulate.ts';
+import { modelFileArg, parseCommandArgs } from '../args.ts';
+import { MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd bake [model.glb | model.gltf | --builtin] --reach x,y,z -o out.glb [options]
 
@@ -36,6 +37,7 @@ ${helpLines(SCENARIO_FLAG_GROUP)}
 ${helpLines(CHARACTER_FLAGS)}
   --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --carry path.json    grab and carry along timed points (see 'simulate --help')
+${MOTION_USAGE}
 ${helpLines(BAKE_FLAG_GROUP)}
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
   --json               print the summary as JSON`;
@@ -45,18 +47,15 @@ const quietLogger: ILogger = { debug: () => {}, info: () => {}, warn: () => {}, 
 const STAGE_LABEL: Record<BakeStage, string> = { simulate: 'simulating', basis: 'morph basis', document: 'building glTF' };
 
 export async function run(args: string[]): Promise<number> {
-  const { values, positionals } = parseArgs({
-    args, allowPositionals: true,
-    options: {
-      ...SCENARIO_FLAGS,
-      output: { type: 'string', short: 'o' },
-      ...parseArgsOptions(BAKE_FLAG_GROUP),
-      'no-normals': { type: 'boolean' },
-      json: { type: 'boolean' },
-    },
-  });
+  const { values, positionals } = parseCommandArgs(args, {
+    ...SCENARIO_FLAGS,
+    output: { type: 'string', short: 'o' },
+    ...parseArgsOptions(BAKE_FLAG_GROUP),
+    'no-normals': { type: 'boolean' },
+    json: { type: 'boolean' },
+  } as const);
   // ---- everything about the command line, before reading anything
-  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const modelFile = modelFileArg(positionals, values.builtin as boolean | undefined, args);
   const output = values.output;
   if (!output) throw new ElasticFFDError('-o', 'is required: the .glb or .gltf file to write');
   const ext = extname(output).toLowerCase();
@@ -64,11 +63,11 @@ export async function run(args: string[]): Promise<number> {
   const scenario = scenarioFromFlags(values);
   const maxVertices = maxVerticesFromFlags(values);
   validateScenario(scenario);
-  const character = characterFromFlags(values);
+  const character = { ...characterFromFlags(values), ...motionOptionsFromFlags(values) }; // + --gravity, --wind, --colliders
   const bake = readFlags(BAKE_FLAG_GROUP, values) as Partial<BakeOptions>;
 
   // ---- the character
-  const file = values.builtin ? null : (positionals[0] ?? null);
+  const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null, maxVertices);
   const document: Document | null = src.document;
 
@@ -102,9 +101,13 @@ export async function run(args: string[]): Promise<number> {
   for (const d of stats.dropped) console.log(`  ${d}`);
   if (!stats.morphConverged) console.log(`warning: ${stats.morphTargets} morph targets (--max-targets) leave an error of ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`);
   const reached = summary.reached ? `reached the target (closest ${summary.closest.toPrecision(3)})` : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
+  // measured error first, then the tolerance, and which side of it the error is
+  const accuracy = stats.morphError <= stats.morphTolerance
+    ? `morph error ${fmt(stats.morphError)}, within the tolerance ${fmt(stats.morphTolerance)}`
+    : `morph error ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`;
   console.log(
-    `${src.label}, ${summary.limb}: ${reached}, peak stretch ${summary.peakStretch.toFixed(3)}; ` +
-    `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (error ${fmt(stats.morphError)} <= ${fmt(stats.morphTolerance)}); ` +
+    `${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, scenario.duration > scenario.hold)}; ` +
+    `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (${accuracy}); ` +
     `${bytes.length.toLocaleString('en-US')} bytes to ${output} in ${(ms / 1000).toFixed(2)} s`,
   );
   return 0;

@@ -7,7 +7,7 @@
  * left as they are (see cli/formats/obj.ts). The output is written atomically:
  * on any error there is no output file.
  */
-import { parseArgs } from 'node:util';
+import { parseCommandArgs } from '../args.ts';
 import { FFDJob, parseLattice, ElasticFFDError } from 'elastic-ffd/core';
 import { parseJsonInput, readTextInput } from 'elastic-ffd/io';
 import { writeFileAtomic } from '../formats/atomic.ts';
@@ -36,12 +36,9 @@ export async function readTextFile(path: string, what: string, keepBom = false):
 export async function run(args: string[]): Promise<number> {
   let values: { lattice?: string; in?: string; out?: string; precision?: string };
   try {
-    ({ values } = parseArgs({
-      args,
-      options: { lattice: { type: 'string' }, in: { type: 'string' }, out: { type: 'string' }, precision: { type: 'string' } },
-      strict: true,
-      allowPositionals: false,
-    }));
+    const parsed = parseCommandArgs(args, { lattice: { type: 'string' }, in: { type: 'string' }, out: { type: 'string' }, precision: { type: 'string' } } as const);
+    if (parsed.positionals.length) throw new ElasticFFDError('arguments', `unexpected argument '${parsed.positionals[0]}' (the input is given with --in)`);
+    values = parsed.values;
   } catch (err) {
     console.error(`elastic-ffd deform: ${(err as Error).message}\n\n${usage}`);
     return 2;

@@ -1,11 +1,12 @@
-import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
-import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioFrame, type ScenarioOptions, ElasticFFDError } from 'elastic-ffd/core';
+import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioFrame, type ScenarioOptions, type ScenarioSummary, ElasticFFDError } from 'elastic-ffd/core';
 import { fsReason, parseJsonInput, GLTF_LIMITS } from 'elastic-ffd/io';
+import { modelFileArg, parseCommandArgs } from '../args.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFilesAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';
 import { CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
+import { MOTION_FLAGS, MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
 
@@ -20,7 +21,8 @@ ${helpLines(CHARACTER_FLAGS)}
   --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --carry path.json    grab and carry: once the hand has the target, carry it along
                        timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
-  --trace out.json     write every frame: time, hand, target, stretch, energy
+${MOTION_USAGE}
+  --trace out.json     write every frame: time, hand, target, stretch, energy, penetration
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
 
@@ -31,6 +33,7 @@ export const SCENARIO_FLAGS = {
   ...parseArgsOptions(SCENARIO_FLAG_GROUP, CHARACTER_FLAGS),
   'max-vertices': { type: 'string' },
   carry: { type: 'string' },
+  ...MOTION_FLAGS, // --gravity, --wind, --colliders (motion-flags.ts)
 } as const;
 
 /** Reads a carry path file ({"points": [...]} or a bare array), naming the file and the point at fault. */
@@ -57,16 +60,32 @@ export function characterFromFlags(values: Record<string, string | boolean | und
   return readFlags(CHARACTER_FLAGS, values) as Partial<CharacterOptions>;
 }
 
+/**
+ * The stretch figures of a summary, each named for what it is: the measured
+ * peak, the largest stretch the IK planned (bounded by maxStretch) and, when
+ * the peak is above the plan, that the springs swung past it; the squash after
+ * release and how far below rest length it went.
+ */
+export function describeStretch(s: ScenarioSummary, released: boolean): string {
+  const f = (x: number) => x.toFixed(3);
+  const plan = s.plannedStretch >= s.maxStretch - 5e-4 ? `planned ${f(s.plannedStretch)}, the max stretch` : `planned ${f(s.plannedStretch)}, max stretch ${s.maxStretch}`;
+  const swing = s.peakStretch > s.plannedStretch + 5e-4 ? `; the springs swing ${f(s.peakStretch - s.plannedStretch)} past the plan` : '';
+  let text = `peak stretch ${f(s.peakStretch)} (measured; ${plan}${swing})`;
+  if (released) {
+    text += s.undershoot >= 5e-4
+      ? `; after release squash ${f(s.squash)} (undershoot ${f(s.undershoot)} below rest length)`
+      : '; after release no squash below rest length';
+  }
+  return text;
+}
+
 export async function run(args: string[]): Promise<number> {
-  const { values, positionals } = parseArgs({
-    args, allowPositionals: true,
-    options: { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } },
-  });
-  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const { values, positionals } = parseCommandArgs(args, { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } } as const);
+  const modelFile = modelFileArg(positionals, values.builtin as boolean | undefined, args);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario); // the work cap and the ranges, before the model is read
-  const options = characterFromFlags(values);
-  const file = values.builtin ? null : (positionals[0] ?? null);
+  const options = { ...characterFromFlags(values), ...motionOptionsFromFlags(values) }; // + --gravity, --wind, --colliders
+  const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null, maxVerticesFromFlags(values));
   const character = new Character(src.model, src.rig, options, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
@@ -104,7 +123,8 @@ export async function run(args: string[]): Promise<number> {
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
     const carried = summary.carryDistance === null ? '' : `; carried it, hand within ${summary.carryDistance.toPrecision(3)} of it`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    const released = scenario.duration > scenario.hold;
+    console.log(`${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, released)}; overshoot ${summary.overshoot.toFixed(3)} above the stretch at release${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

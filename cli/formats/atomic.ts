@@ -3,11 +3,25 @@
  * same folder (same file system, so the rename is atomic), is flushed, and
  * is renamed over the target. A reader never sees a half-written file, and
  * on any error the temporary file is removed and the target is untouched.
+ * Errors name the path the user gave, never the hidden temporary file.
  */
 import { open, rename, unlink } from 'node:fs/promises';
 import { basename, dirname, join } from 'node:path';
 import { ElasticFFDError } from 'elastic-ffd/core';
-import { fsReason } from 'elastic-ffd/io';
+
+/** Why a file system write failed, in words (the user's path, not the temporary one). */
+export function writeErrorMessage(path: string, err: unknown): string {
+  const code = (err as NodeJS.ErrnoException)?.code;
+  switch (code) {
+    case 'ENOENT': return `cannot write: the folder '${dirname(path)}' does not exist`;
+    case 'ENOTDIR': return `cannot write: '${dirname(path)}' is not a folder`;
+    case 'EACCES': case 'EPERM': return 'cannot write: permission denied';
+    case 'EISDIR': return 'cannot write: it is a folder';
+    case 'ENOSPC': return 'cannot write: no space left on the device';
+    case 'EROFS': return 'cannot write: the file system is read-only';
+    default: return `cannot write${code ? ` (${code})` : ''}`;
+  }
+}
 
 let counter = 0;
 
@@ -33,9 +47,7 @@ export async function writeFileAtomic(path: string, data: string | Uint8Array): 
   } catch (err) {
     if (handle) await handle.close().catch(() => undefined);
     await unlink(tmp).catch(() => undefined);
-    const code = (err as NodeJS.ErrnoException).code;
-    const reason = code === 'ENOENT' ? `the folder '${dirname(path)}' does not exist` : fsReason(err, path);
-    throw new ElasticFFDError(path, `cannot write the file: ${reason}`);
+    throw new ElasticFFDError(path, writeErrorMessage(path, err));
   }
 }
 
@@ -56,9 +68,7 @@ export async function writeFilesAtomic(files: readonly { path: string; data: str
         await handle.writeFile(f.data);
         await handle.sync();
       } catch (err) {
-        const code = (err as NodeJS.ErrnoException).code;
-        const reason = code === 'ENOENT' ? `the folder '${dirname(f.path)}' does not exist` : fsReason(err, f.path);
-        throw new ElasticFFDError(f.path, `cannot write the file: ${reason}`);
+        throw new ElasticFFDError(f.path, writeErrorMessage(f.path, err));
       } finally {
         if (handle) await handle.close().catch(() => undefined);
       }
@@ -67,7 +77,7 @@ export async function writeFilesAtomic(files: readonly { path: string; data: str
       try {
         await rename(temps[i], files[i].path);
       } catch (err) {
-        throw new ElasticFFDError(files[i].path, `cannot write the file: ${fsReason(err, files[i].path)}`);
+        throw new ElasticFFDError(files[i].path, writeErrorMessage(files[i].path, err));
       }
     }
   } catch (err) {

@@ -27,3 +27,4 @@ export { buildCharacterModel, computeNormals, type SceneDesc, type SceneNode, ty
 export { AUTORIG_DEFAULTS, classifyBoneName, type AutoRigOptions } from './rig/autorig.ts';
 export { resolveBoneName, threeSanitizeName } from './rig/rigfile.ts';
 export { formatVertexList } from './rig/vertex-list.ts';
+export { bufferReadError, checkRequiredExtensions, externalBuffers } from './scene/gltf-json.ts';

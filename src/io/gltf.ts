@@ -17,6 +17,7 @@
  *   rigid attachments, weight normalisation) is in `model-builder.ts`, shared
  *   with the three.js path.
  */
+import { readVrmColliders } from './vrm-colliders.ts';
 import { readFile, realpath } from 'node:fs/promises';
 import { basename, dirname, extname, isAbsolute, relative, resolve, sep } from 'node:path';
 import { Accessor, Document, NodeIO, Primitive } from '@gltf-transform/core';
@@ -31,6 +32,7 @@ import type { LoadReport } from '../core/scene/report.ts';
 import { checkGltf, parseJson, resolveGltfLimits, splitGlb } from './gltf-check.ts';
 import type { GltfLimits } from './gltf-check.ts';
 import { fsReason } from './input.ts';
+import { bufferReadError, checkRequiredExtensions } from '../core/scene/gltf-json.ts';
 
 export type { LoadReport, LoadedPart } from '../core/scene/report.ts';
 
@@ -43,10 +45,12 @@ export interface GltfLoadResult {
 
 /** Reads and converts a skinned glTF file. Throws `ElasticFFDError` naming the file (and accessor/node) on bad input. */
 export async function loadGltf(path: string, limits: Partial<GltfLimits> = {}): Promise<GltfLoadResult> {
-  const { document, warnings } = await readGltfDocument(path, limits);
+  const { document, warnings, json } = await readGltfDocument(path, limits);
   try {
     const { model, report } = modelFromDocument(document, path, { warnings });
     new Skeleton(model.skeleton, `${path}: skeleton`); // its checks (invertible matrices, order) name the file
+    const colliders = readVrmColliders(json, model.skeleton.names, path, report.warnings); // VRMC_springBone (issue 10)
+    if (colliders.length) model.colliders = colliders;
     return { model, report, document };
   } catch (err) {
     // the core's checks (skeleton, skin) name the model, not the file: put the file in front
@@ -61,7 +65,7 @@ export async function loadGltf(path: string, limits: Partial<GltfLimits> = {}): 
  * Reads a glTF document safely (URIs checked before reading, see the design
  * note). `warnings` collects gltf-transform's own warnings and missing images.
  */
-export async function readGltfDocument(path: string, limits: Partial<GltfLimits> = {}): Promise<{ document: Document; warnings: string[] }> {
+export async function readGltfDocument(path: string, limits: Partial<GltfLimits> = {}): Promise<{ document: Document; warnings: string[]; json: unknown }> {
   const checkLimits = resolveGltfLimits(limits);
   const file = path;
   let bytes: Uint8Array;
@@ -85,6 +89,8 @@ export async function readGltfDocument(path: string, limits: Partial<GltfLimits>
     json = parseJson(text, file);
   }
   checkGltfJson(json, file);
+  // gltf-transform's core reader is used without extensions: none can be decoded
+  checkRequiredExtensions(json, file, []);
   const gltf = json as GltfJson;
 
   // Resources: refuse unsafe URIs before reading anything.
@@ -99,7 +105,9 @@ export async function readGltfDocument(path: string, limits: Partial<GltfLimits>
     try {
       resources[uri] = await readFile(full);
     } catch (err) {
-      throw new ElasticFFDError(where, `cannot read buffer '${uri}': ${fsReason(err, full)}`);
+      // the same words as the app's loader (src/core/scene/gltf-json.ts), the reason in ours (never Node's text)
+      const e = err as NodeJS.ErrnoException;
+      throw bufferReadError(file, i, uri, e.code === 'ENOENT' ? `no such file beside ${basename(file)}` : fsReason(err, full));
     }
     const want = buffers[i].byteLength;
     if (typeof want === 'number' && resources[uri].byteLength < want) {
@@ -126,9 +134,10 @@ export async function readGltfDocument(path: string, limits: Partial<GltfLimits>
   checkGltf(gltf, file, { glbBin, resources, fileBytes: bytes.length }, checkLimits);
 
   const io = new NodeIO().setLogger(collectingLogger(warnings));
+  const original = structuredClone(json); // the reader may edit it; extensions it does not know are read from this
   try {
     const document = await io.readJSON({ json: gltf as never, resources: resources as Record<string, Uint8Array<ArrayBuffer>> });
-    return { document, warnings };
+    return { document, warnings, json: original };
   } catch (err) {
     // The pre-pass should leave gltf-transform nothing to refuse: reaching here is a gap in it.
     throw new ElasticFFDError(file, `internal error: the file passed elastic-ffd's checks but gltf-transform could not read it; please report this with the file`);

@@ -90,7 +90,7 @@ describe('work caps and outputs', () => {
     const r = await runCli(['simulate', '--builtin', '--reach', '0.5,1.4,0.3', '--duration', '0.2', '--fps', '30',
       '--trace', join(out, 't.json'), '--plot', join(out, 'nowhere', 'p.svg')]);
     expect(r.code).toBe(1);
-    expect(r.err).toMatch(/nowhere\/p\.svg: cannot write the file: the folder '.*nowhere' does not exist/);
+    expect(r.err).toMatch(/nowhere\/p\.svg: cannot write: the folder '.*nowhere' does not exist/);
     expect(r.err).not.toMatch(/\.tmp/);
     expect(readdirSync(out)).toEqual([]);
     const ok = await runCli(['simulate', '--builtin', '--reach', '0.5,1.4,0.3', '--duration', '0.2', '--fps', '30', '--trace', join(out, 't.json'), '--plot', join(out, 'p.svg')]);
@@ -101,7 +101,7 @@ describe('work caps and outputs', () => {
     const target = join(dir, 'missing', 'o.json');
     const r = await runCli(['deform', '--lattice', file('l.json', LATTICE), '--in', file('p.json', '[[0.5,0.5,0.5]]'), '--out', target]);
     expect(r.code).toBe(1);
-    expect(r.err).toBe(`elastic-ffd deform: ${target}: cannot write the file: the folder '${join(dir, 'missing')}' does not exist`);
+    expect(r.err).toBe(`elastic-ffd deform: ${target}: cannot write: the folder '${join(dir, 'missing')}' does not exist`);
     expect(existsSync(join(dir, 'missing'))).toBe(false);
   });
 });

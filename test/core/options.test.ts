@@ -47,7 +47,7 @@ describe('options schema', () => {
     const o = { ...CHARACTER_DEFAULTS };
     const fails = (patch: object) => {
       try {
-        checkOptions('options', CHARACTER_OPTIONS, { ...o, ...patch }, patch);
+        checkOptions('options', CHARACTER_OPTIONS as never, { ...o, ...patch }, patch); // (the motion options are checked apart: motion.ts)
       } catch (e) {
         expect(e).toBeInstanceOf(ElasticFFDError);
         return (e as Error).message;

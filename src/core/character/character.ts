@@ -23,6 +23,12 @@
  *   6. skinning  linear blend skinning of all vertices (positions, normals);
  *   7. lattices  each bone lattice deforms its selected vertices in bone space;
  *   8. output    `positions` and `normals`, world space.
+ * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
+ * on, step 2 aims at the target moved out of the body and ends with the
+ * planning pass around it; step 3 starts by writing gravity and wind into the
+ * springs (nothing when both are zero); after step 5 the lattices' control
+ * points are projected out of the colliders, and after step 7 the reaching
+ * limbs' vertices (`penetration` is what is left).
  * (The issue's order puts springs after the offsets; measuring the offsets on
  * the control points after this frame's spring step keeps offsets and
  * deformation consistent in the same frame, one frame less of lag.)
@@ -43,6 +49,8 @@ import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
 import { checkRig, type RigWarning, type SeamProbe } from '../rig/check.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
+import { constrainSprings } from '../collide/index.ts';
+import { MOTION_DEFAULTS, MotionForces, type MotionOptions, REFERENCE_HEIGHT, buildCollision, checkMotionOptions, latticeDynamicsFor, type CollisionState } from './motion.ts';
 import { CHARACTER_OPTIONS } from '../options/character.ts';
 import { checkOptions } from '../options/schema.ts';
 import { checkVerletStability, springOptionsOf } from '../springs/springs.ts';
@@ -60,7 +68,10 @@ export interface Limb {
   target: Float64Array | null;
   /** Where the IK aims this frame (moves toward target). */
   readonly ikTarget: Float64Array;
-  /** Largest current stretch ratio of its elastic segments (1 = rest). */
+  /**
+   * Current stretch ratio of its elastic segments (1 = rest): the ratio of the
+   * segment farthest from 1, so the squash after a release reads below 1.
+   */
   stretch: number;
   /** Stretch the IK asked for this frame. */
   stretchTarget: number;
@@ -126,6 +137,15 @@ export class Character {
   private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
   private readonly childrenOf: Int32Array[];
   private readonly vertexLists: Map<string, ArrayLike<number>>;
+  // --- secondary motion and colliders (issue 10; motion.ts) ---
+  /** Rest height of the model (largest extent of its rest-pose bounding box), world units. */
+  readonly modelHeight: number;
+  /** Colliders and each limb's collision state; null when options.colliders is 'none' (or none were found). */
+  collision: CollisionState | null = null;
+  /** Largest depth of a reaching limb's deformed vertex inside a collider in the last output, world units (0 without colliders). */
+  penetration = 0;
+  private readonly forces = new MotionForces();
+  private readonly planTarget = new Float64Array(3);
 
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
@@ -202,6 +222,32 @@ export class Character {
     this.skeleton.updateWorld();
     this.measureLimbs();
     this.runSkinAndLattices();
+    this.modelHeight = restHeight(this.restSkinned());
+    this.buildCollision();
+  }
+
+  /** The rest pose's skinned world positions (a new array; the pose is restored after). */
+  private restSkinned(): Float32Array {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = new Float32Array(this.positions.length);
+    sk.resetPose(); sk.offsets.fill(0); sk.updateWorld();
+    this.skinning.positionsOut = rest; this.skinning.normalsOut = new Float32Array(rest.length);
+    this.skinning.run();
+    this.skinning.positionsOut = this.positions; this.skinning.normalsOut = this.normals;
+    restore();
+    return rest;
+  }
+
+  /** (Re)builds the colliders for options.colliders at the rest pose (issue 10; motion.ts). */
+  private buildCollision(): void {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = this.options.colliders !== 'none' ? this.restSkinned() : this.positions;
+    this.collision = buildCollision({
+      mode: this.options.colliders, skeleton: sk, mesh: this.mesh, rig: this.rig, fileColliders: this.model.colliders ?? [],
+      restPositions: rest, height: this.modelHeight, marginFraction: this.options.collisionMargin,
+      limbs: this.limbs.map((l) => ({ chain: l.chain, elasticBones: l.elastic.map((li) => this.lattices[li].bone) })), lattices: this.lattices,
+    });
+    restore();
   }
 
   // ---------------------------------------------------------------- building
@@ -238,11 +284,13 @@ export class Character {
         selection = { mode: 'list' };
       }
       const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
+      const dyn = latticeDynamicsFor(desc.bone, this.rig, o); // per-lattice dynamics (issue 10)
       const lat = new BoneLattice(sk, this.mesh, {
         bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-        springs: springOptionsOf(o),
+        springs: { ...springOptionsOf(o), frequency: dyn.frequency, dampingRatio: dyn.dampingRatio },
         inertia: o.inertia,
       }, where);
+      if (dyn.stiffnessProfile.some((m) => m !== 1)) lat.setStiffnessProfile(dyn.stiffnessProfile);
       lat.job.count = this.vertexCount;
       lat.job.positionsIn = this.positions; lat.job.positionsOut = this.positions;
       lat.job.normalsIn = this.normals; lat.job.normalsOut = this.normals;
@@ -334,13 +382,37 @@ export class Character {
       const stretch = this.lattices.map((l) => l.stretchTarget);
       this.buildLattices();
       this.lattices.forEach((l, i) => { l.setStretchTarget(stretch[i] ?? 1, this.exponent()); l.snapToTargets(); });
+      this.buildCollision();
       return;
     }
     for (const l of this.lattices) {
-      l.springs.setOptions(springOptionsOf(next));
+      const dyn = latticeDynamicsFor(l.boneName, this.rig, next);
+      l.springs.setOptions({ ...springOptionsOf(next), frequency: dyn.frequency, dampingRatio: dyn.dampingRatio });
+      if (JSON.stringify(before.stiffnessProfile) !== JSON.stringify(next.stiffnessProfile) || JSON.stringify(before.latticeDynamics) !== JSON.stringify(next.latticeDynamics)) {
+        l.setStiffnessProfile(dyn.stiffnessProfile);
+      }
       l.inertia = next.inertia;
       l.springs.wake();
     }
+    if (before.colliders !== next.colliders || before.collisionMargin !== next.collisionMargin) this.buildCollision();
+  }
+
+  /**
+   * A poke (issue 10): the lattice nearest to `point` (world) gets the
+   * velocity change `impulse` (world units/s) on its control points, with a
+   * falloff (motion.ts). Returns the lattice's index, -1 when there is none.
+   */
+  poke(point: ArrayLike<number>, impulse: ArrayLike<number>): number {
+    for (let a = 0; a < 3; a++) {
+      if (!Number.isFinite(point[a])) throw new ElasticFFDError('poke: point', `expected three finite numbers, got [${Array.from(point).join(', ')}]`);
+      if (!Number.isFinite(impulse[a])) throw new ElasticFFDError('poke: impulse', `expected three finite numbers, got [${Array.from(impulse).join(', ')}]`);
+    }
+    return this.forces.poke(this.lattices, this.skeleton.world, point, impulse);
+  }
+
+  /** World scale of gravity and wind (options.forceUnits). */
+  get forceScale(): number {
+    return this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1;
   }
 
   limbIndex(limb: number | string): number {
@@ -467,7 +539,7 @@ export class Character {
   reset(): void {
     for (const l of this.limbs) { l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; }
     this.skeleton.resetPose();
-    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); }
+    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); l.childOffset = 0; }
     this.skeleton.updateWorld();
     this.runSkinAndLattices();
   }
@@ -504,22 +576,28 @@ export class Character {
       for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
     }
 
-    // 3. springs
+    // 3. springs (gravity and wind first: issue 10, motion.ts)
+    this.forces.write(this.lattices, sk.world, this.simTime, o, this.forceScale);
     for (const lat of this.lattices) lat.stepSprings(h);
 
     // 4-5. hierarchy offsets from the lattices' far ends, then the skeleton
     this.applyOffsets();
     sk.updateWorld();
     for (const lat of this.lattices) lat.trackInertia(h);
+    this.constrainLattices();
 
     // 6-8. skinning and lattices
     this.runSkinAndLattices();
+    this.projectLimbs();
 
     // stretch readout and events
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured by applyOffsets this frame
+      for (const li of limb.elastic) { // measured by applyOffsets this frame
+        const lat = this.lattices[li], r = (lat.length + lat.tailOffset) / lat.length;
+        if (Math.abs(r - 1) > Math.abs(s - 1)) s = r;
+      }
       limb.stretch = s;
       if (limb.target && !limb.reached) {
         this.handPosition(this.v, i);
@@ -549,6 +627,7 @@ export class Character {
   }
 
   private setChildOffsets(lat: BoneLattice, d: number): void {
+    lat.childOffset = d;
     const off = this.skeleton.offsets, kids = this.childrenOf[lat.bone];
     for (let c = 0; c < kids.length; c++) {
       const k = kids[c] * 3;
@@ -572,6 +651,10 @@ export class Character {
     const first = limb.chain.joints[0];
     const end = sk.subtreeEnd[first];
     let lambda = 1;
+    // colliders (issue 10): aim at the target moved out of the body
+    const lc = this.collision?.limbs[this.limbs.indexOf(limb)] ?? null;
+    const aim = lc ? this.planTarget : limb.ikTarget;
+
     if (o.ikFromRest) {
       // Restart from the rest pose (joints another limb solved this frame excepted):
       // the pose is then a function of the target alone, the same at any frame rate.
@@ -588,9 +671,11 @@ export class Character {
     // Starting there instead of at rest length saves one solve for far targets.
     this.setPlannedOffsets(limb, 1);
     sk.updateWorld(first, end);
+    // (the colliders where this frame's solve starts from: the pose is still a function of the target)
+    if (lc) { this.collision!.colliders.update(sk.world); aim.set(limb.ikTarget); lc.projectTarget(aim); }
     if (limb.elasticLength > 0) {
       sk.jointPosition(this.v, limb.chain.joints[limb.ownRoot]);
-      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
+      const lack = vec3.distance(this.v, aim) - limb.restReachLength;
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
         this.setPlannedOffsets(limb, lambda);
@@ -602,14 +687,15 @@ export class Character {
     // hand off its target after it was placed.
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame, jj = limb.chain.joints;
     for (let i = 0; i < jj.length; i++) { saved[i] = jw[i]; if (done[jj[i]]) jw[i] = 0; }
-    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.setPlannedOffsets(limb, lambda);
       sk.updateWorld(first, end);
-      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     }
+    if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts), with the same joints locked
     for (let i = 0; i < jj.length; i++) jw[i] = saved[i];
     limb.residual = this.ccdResult.residual;
     limb.stretchTarget = lambda;
@@ -670,6 +756,48 @@ export class Character {
     this.outputVersion++;
   }
 
+  /** Lattice control points out of the colliders (issue 10; collide/limb.ts). */
+  private constrainLattices(): void {
+    const c = this.collision;
+    if (!c) return;
+    c.colliders.update(this.skeleton.world);
+    const w = this.skeleton.world, st = c.scratch;
+    for (let i = 0; i < this.lattices.length; i++) {
+      const lat = this.lattices[i];
+      // cull: no collider within reach of the (stretched) bone segment, world units
+      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.hypot(w[o], w[o + 1], w[o + 2]);
+      const qx = w[o] * t[0] * s + w[o + 4] * t[1] * s + w[o + 8] * t[2] * s + w[o + 12];
+      const qy = w[o + 1] * t[0] * s + w[o + 5] * t[1] * s + w[o + 9] * t[2] * s + w[o + 13];
+      const qz = w[o + 2] * t[0] * s + w[o + 6] * t[1] * s + w[o + 10] * t[2] * s + w[o + 14];
+      let near = false;
+      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
+      if (!near) continue;
+      const before = lat.changed;
+      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      lat.changed = before || lat.changed;
+    }
+  }
+
+  /** The reaching limbs' deformed vertices out of the colliders; sets `penetration` (issue 10). */
+  private projectLimbs(): void {
+    const c = this.collision;
+    this.penetration = 0;
+    if (!c || !this.options.cpuDeform) return;
+    let worst = 0;
+    // reaching limbs, and released ones on their way back (a limb at rest starts outside)
+    for (let i = 0; i < c.limbs.length; i++) {
+      const lc = c.limbs[i], l = this.limbs[i];
+      if (lc && (l.target || l.settling)) worst = Math.max(worst, lc.projectVertices(this.positions));
+    }
+    // what is left after the projection (0 unless two colliders enclose a vertex)
+    let left = 0;
+    if (worst > 0) {
+      for (let i = 0; i < c.limbs.length; i++) { const lc = c.limbs[i]; if (lc && (this.limbs[i].target || this.limbs[i].settling)) left = Math.max(left, lc.penetration(this.positions)); }
+      this.outputVersion++;
+    }
+    this.penetration = left;
+  }
+
   private emit(event: CharacterEvent, limb: number): void {
     for (const cb of this.listeners[event]) cb(limb);
   }
@@ -699,9 +827,26 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   return out;
 }
 
-/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). */
+/** Saves the skeleton's pose (local TRS and offsets); the returned function puts it back and updates the world. */
+function savePose(sk: Skeleton): () => void {
+  const t = Float64Array.from(sk.localTranslations), r = Float64Array.from(sk.localRotations), sc = Float64Array.from(sk.localScales), off = Float64Array.from(sk.offsets);
+  return () => { sk.localTranslations.set(t); sk.localRotations.set(r); sk.localScales.set(sc); sk.offsets.set(off); sk.updateWorld(); };
+}
+
+/** Largest extent of the bounding box of world positions (3 per vertex). */
+function restHeight(p: Float32Array): number {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < p.length; i += 3) for (let a = 0; a < 3; a++) { if (p[i + a] < lo[a]) lo[a] = p[i + a]; if (p[i + a] > hi[a]) hi[a] = p[i + a]; }
+  const h = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  return h > 0 ? h : 1;
+}
+
+/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). The motion options are checked by checkMotionOptions (motion.ts). */
 export function resolveOptions(o: CharacterOptions, changed: object = o): CharacterOptions {
-  checkOptions('options', CHARACTER_OPTIONS, o, changed);
+  checkMotionOptions(o); // gravity, wind, per-lattice dynamics, colliders (motion.ts)
+  const rest: Record<string, unknown> = {};
+  for (const [k, v] of Object.entries(changed)) if (!(k in MOTION_DEFAULTS)) rest[k] = v;
+  checkOptions<Omit<CharacterOptions, keyof MotionOptions>>('options', CHARACTER_OPTIONS, o, rest);
   checkVerletStability(o, changed);
   return o;
 }

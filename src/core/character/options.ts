@@ -3,6 +3,7 @@ import { defaultsOf, type SameKeys } from '../options/schema.ts';
 import type { SpringOptions } from '../springs/springs.ts';
 import type { Degree3 } from '../rig/types.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
+import { MOTION_DEFAULTS, type MotionOptions } from './motion.ts';
 
 /**
  * Options of a `Character`, shared by the library, the web app's panel and the
@@ -10,11 +11,13 @@ import type { KernelChoice } from '../wasm/runtime.ts';
  * bone or limb length), so the same options suit a 1.6 m human and a
  * 79-unit fox.
  */
-export interface CharacterOptions extends SpringOptions {
+export interface CharacterOptions extends SpringOptions, MotionOptions {
   // frequency, dampingRatio, integrator, fixedStep, maxSubSteps, sleepEnergy:
-  // the springs' options (SpringOptions), the same for every lattice. The
+  // the springs' options (SpringOptions), the same for every lattice (unless
+  // latticeDynamics or the rig's lattices[].dynamics say otherwise). The
   // springs' lengthScale is the lattice's bone length: they sleep when their
   // energy falls below sleepEnergy · (bone length)².
+  // gravity, wind, ..., colliders: MotionOptions (motion.ts), checked there (not in the schema table).
   /** Largest stretch of an elastic segment, ratio of its rest length (>= 1). */
   maxStretch: number;
   /** Squash and stretch: thin a stretched segment so its volume is kept. */
@@ -59,6 +62,8 @@ export interface CharacterOptions extends SpringOptions {
 // The table of these options (type, default, range, unit, doc) is the schema's
 // (src/core/options/character.ts): the defaults, the checks, the CLI flags, the
 // panel and the docs table come from it. A key missing there is a compile error.
-true satisfies SameKeys<typeof CHARACTER_OPTIONS, CharacterOptions>;
+// The motion options (gravity, wind, colliders, per-lattice dynamics: arrays and
+// records the table has no type for) are MOTION_DEFAULTS and checkMotionOptions (motion.ts).
+true satisfies SameKeys<typeof CHARACTER_OPTIONS, Omit<CharacterOptions, keyof MotionOptions>>;
 
-export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = defaultsOf<CharacterOptions>(CHARACTER_OPTIONS);
+export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({ ...defaultsOf<Omit<CharacterOptions, keyof MotionOptions>>(CHARACTER_OPTIONS), ...MOTION_DEFAULTS }) as Readonly<CharacterOptions>;

@@ -1,7 +1,7 @@
 /**
  * The GPU path in a real browser: headless Chromium, WebGL2 on SwiftShader
  * (IEEE float32 arithmetic in software). One Vite server for this folder's
- * page, one browser, one page (test/three/gpu/page.ts does the drawing and
+ * page, the run's shared browser (test/helpers/browser.ts), one page (test/three/gpu/page.ts does the drawing and
  * returns plain data; the assertions are here).
  *
  * Checks:
@@ -21,11 +21,10 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import type { ViteDevServer } from 'vite';
-import { browserAvailable, launchBrowser, outputDir, root } from '../../helpers/browser.ts';
+import { browserAvailable, outputDir, root, sharedBrowser } from '../../helpers/browser.ts';
 
 const d = browserAvailable ? describe : describe.skip;
 
@@ -70,7 +69,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
       configFile: false,
       root: import.meta.dirname,
       logLevel: 'error',
-      cacheDir: join(tmpdir(), 'elastic-ffd-gpu-test-vite'),
+      cacheDir: join(root, '.vite', 'gpu-test'), // this checkout's own (git-ignored): not shared with other checkouts
       // three is served as the ES modules it ships (no pre-bundling, no reload on discovery)
       optimizeDeps: { noDiscovery: true, include: [] },
       server: { host: '127.0.0.1', port: 0, hmr: false, watch: null, fs: { allow: [root] } },
@@ -78,7 +77,7 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
     await server.listen();
     const address = server.httpServer!.address();
     const port = typeof address === 'object' && address ? address.port : 0;
-    browser = await launchBrowser();
+    browser = await sharedBrowser(); // the run's shared Chromium (its own context here)
     page = await browser.newPage({ viewport: { width: 320, height: 240 } });
     page.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
     page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
