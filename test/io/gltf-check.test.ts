@@ -53,7 +53,7 @@ const EXPECT: Record<string, [RegExp, RegExp]> = {
   'scale 1e30 chain': [/nodes\[\d+\]( '[^']*')?\.scale\[0\]$/, /within ±1000000000/],
   'index off the end': [/(\]|')\.(bufferView|buffer|mesh|skin|inverseBindMatrices|attributes\.POSITION)$/, /expected an index into/],
   'byteStride odd': [/bufferViews\[\d+\]\.byteStride$/, /stride/],
-  'extensionsRequired': [/extensionsRequired$/, /KHR_draco_mesh_compression/],
+  'extensionsRequired': [/extensionsRequired\[0\]$/, /KHR_draco_mesh_compression/],
 };
 
 describe.skipIf(!HAVE_MODELS)('glTF pre-pass: the classes of issue 15 on RiggedFigure.glb', () => {
