@@ -1,7 +1,9 @@
 // The deform pool (src/core/parallel, Node adapter src/parallel/node.ts): the
 // vertices split over worker threads give the same positions and normals, bit
 // for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
-// and release; small characters stay on the calling thread; options are checked.
+// and release (the lattice shift of issue 11 included); small characters stay
+// on the calling thread; the character's kernel option is followed; options are
+// checked.
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
@@ -71,6 +73,20 @@ describe('deform pool', () => {
     reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
     for (let f = 0; f < 60; f++) { reference.update(1 / 60); small.update(1 / 60); pool.update(); }
     expect(differing(pool, reference)).toBe(0);
+  });
+
+  it('the pool runs the character\'s kernel option (js, then wasm after setOptions): the same output as a reference on the same kernel', async () => {
+    const model = createBuiltinCharacter();
+    const reference = new Character(model, BUILTIN_RIG, { kernel: 'js' });
+    const small = new Character(model, BUILTIN_RIG, { cpuDeform: false, kernel: 'js' });
+    const pool = await createNodeDeformPool(small, { workers: 2 });
+    pools.push(pool);
+    reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
+    for (let f = 0; f < 80; f++) {
+      if (f === 40) { reference.setOptions({ kernel: 'wasm' }); small.setOptions({ kernel: 'wasm' }); }
+      reference.update(1 / 60); small.update(1 / 60); pool.update();
+      expect(differing(pool, reference), `frame ${f}`).toBe(0);
+    }
   });
 
   it('bad options and a rebuilt lattice set are refused in the project\'s words', async () => {

@@ -9,19 +9,29 @@
  * the lattice's selected vertices that fall in its range (the selection is
  * ascending: a binary search gives the slice; its blend weights are the same
  * slice). A vertex is skinned and deformed by one part, in the same order as
- * `Character` does it (skin, then lattice 0, 1, ...), with the same kernels,
- * and the parts never write one another's vertices: the result equals the
- * single-thread output bit for bit.
+ * `Character` does it (skin, then lattice 0, 1, ...), with the same kernels
+ * (the character's `kernel` option, read each update) and the same lattice
+ * shift as `BoneLattice.deform` (the hierarchy offset taken out of the
+ * vertices bound partly to the bone's descendants before the lattice and put
+ * back after, on the kept float64 skinned position), and the parts never write
+ * one another's vertices: the result equals the single-thread output bit for
+ * bit.
  *
  * Memory. The rest positions, normals and skin influences are copied once into
  * SharedArrayBuffers; the outputs (`positions`, `normals`) are shared too.
  * Each `update()` copies what moved from the Character: the skin matrices
  * (16 per bone), and per lattice its control points, its bone's world matrix
- * and inverse, and whether it is at rest.
+ * and inverse, its shift vector (world space) and childOffset, and whether it
+ * is at rest. Each lattice's per-vertex shift weights W_d are shared once.
+ *
+ * Not done here: the colliders' vertex projection of a reaching limb
+ * (`colliders` option, default 'none'); with colliders on, the pool's output
+ * lacks that push.
  *
  * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
  * counts the worker parts still running, [STOP] ends the workers, [READY]
- * counts the workers that finished their setup. The calling thread runs part
+ * counts the workers that finished their setup, [KERNEL] is the kernel choice
+ * (0 'wasm', 1 'js'). The calling thread runs part
  * 0 itself and then waits for [LEFT] to reach 0 (`Atomics.wait`: allowed on
  * Node's main thread and in workers, not on a browser page's main thread).
  * Nothing is allocated per frame.
@@ -34,6 +44,7 @@ import type { Character } from '../character/index.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { mat4 } from '../math/index.ts';
 import { SkinningJob } from '../skinning/index.ts';
+import type { KernelChoice } from '../wasm/runtime.ts';
 
 export interface DeformPoolOptions {
   /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
@@ -73,7 +84,8 @@ function lowerBound(a: ArrayLike<number>, v: number): number {
   return lo;
 }
 
-const GEN = 0, LEFT = 1, STOP = 2, READY = 3;
+const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4;
+const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
 /** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
 export interface DeformShared {
@@ -96,18 +108,38 @@ export interface DeformShared {
     axes: number[];
     precision: 'f32' | 'f64';
     controlPoints: SharedArrayBuffer;
-    /** Bone world matrix (16) then its inverse (16). */
+    /**
+     * Float64: bone world matrix (16), its inverse (16), then the lattice
+     * shift: (sx, sy, sz) world space and childOffset (BoneLattice.deform).
+     */
     matrices: SharedArrayBuffer;
     indices: SharedArrayBuffer;
     blend: SharedArrayBuffer | null;
+    /** Float32 per selected vertex: W_d, its skin weight on the bone's descendants (BoneLattice.shiftWeight). */
+    shiftWeight: SharedArrayBuffer;
   }[];
+}
+
+/** Per lattice, a part's lattice shift: its slice's vertices with W_d > 0 (BoneLattice.deform). */
+interface PartShift {
+  /** The shift (sx, sy, sz, childOffset): a view of the shared matrices. */
+  shift: Float64Array;
+  /** Per shifted vertex: its position index (3 v) and W_d. */
+  at: Uint32Array;
+  weight: Float32Array;
+  /** Per shifted vertex: skinned position, then as shifted (float32) (scratch). */
+  keep: Float64Array;
 }
 
 /** One part's jobs over the shared arrays: the calling thread's and each worker's. */
 export class DeformPart {
   private readonly skin = new SkinningJob();
   private readonly ffd: FFDJob[] = [];
+  private readonly shifts: PartShift[] = [];
   private readonly atRest: Int32Array;
+  private readonly control: Int32Array;
+  private readonly positions: Float32Array;
+  private kernel: KernelChoice;
 
   constructor(shared: DeformShared, part: number) {
     const n = shared.vertexCount;
@@ -121,17 +153,24 @@ export class DeformPart {
     sk.positionsOut = new Float32Array(shared.positionsOut, 12 * s, 3 * (e - s));
     sk.normalsOut = new Float32Array(shared.normalsOut, 12 * s, 3 * (e - s));
     sk.count = e - s;
+    this.control = new Int32Array(shared.control);
+    this.kernel = KERNELS[Atomics.load(this.control, KERNEL)];
+    sk.kernel = this.kernel;
     sk.validate();
     this.atRest = new Int32Array(shared.latticeAtRest);
     const positions = new Float32Array(shared.positionsOut), normals = new Float32Array(shared.normalsOut);
+    this.positions = positions;
     shared.lattices.forEach((l, i) => {
       const all = new Uint32Array(l.indices);
       const lo = lowerBound(all, s), hi = lowerBound(all, e);
       const volume = createVolume({ degree: l.degree, origin: l.origin, size: l.size, axes: l.axes, precision: l.precision }, `DeformPart: lattice ${i}`);
       const cp = l.precision === 'f32' ? new Float32Array(l.controlPoints) : new Float64Array(l.controlPoints);
-      const job = new FFDJob({ precision: l.precision });
+      const job = new FFDJob({ precision: l.precision, kernel: this.kernel });
       job.volume = { ...volume, controlPoints: cp };
       const m = new Float64Array(l.matrices);
+      const wd = new Float32Array(l.shiftWeight), at: number[] = [], weight: number[] = [];
+      for (let q = lo; q < hi; q++) if (wd[q] > 0) { at.push(3 * all[q]); weight.push(wd[q]); }
+      this.shifts.push({ shift: m.subarray(32, 36), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
       job.fromVolume = m.subarray(0, 16);
       job.toVolume = m.subarray(16, 32);
       job.indices = all.subarray(lo, hi);
@@ -144,8 +183,43 @@ export class DeformPart {
   }
 
   run(): void {
+    const kernel = KERNELS[Atomics.load(this.control, KERNEL)];
+    if (kernel !== this.kernel) {
+      // the character's kernel option changed: validate() packs the weights for 'wasm' (once, not per frame)
+      this.kernel = kernel;
+      this.skin.kernel = kernel;
+      this.skin.validate();
+      for (const job of this.ffd) job.kernel = kernel;
+    }
     this.skin.run();
-    for (let l = 0; l < this.ffd.length; l++) if (this.atRest[l] === 0 && this.ffd[l].indices!.length > 0) this.ffd[l].run();
+    for (let l = 0; l < this.ffd.length; l++) if (this.atRest[l] === 0 && this.ffd[l].indices!.length > 0) this.deform(l);
+  }
+
+  /**
+   * Lattice l on this part's slice, with BoneLattice.deform's arithmetic: the
+   * vertices with W_d > 0 are moved by -W_d (sx, sy, sz) before the job (their
+   * float64 skinned position kept) and get the lattice's displacement added to
+   * the kept position after (one float32 rounding).
+   */
+  private deform(l: number): void {
+    const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
+    const d = sh.shift[3];
+    if (d === 0 || at.length === 0) { job.run(); return; }
+    const positions = this.positions, wd = sh.weight, keep = sh.keep;
+    const sx = sh.shift[0], sy = sh.shift[1], sz = sh.shift[2];
+    for (let i = 0; i < at.length; i++) {
+      const v = at[i], k = wd[i], o = i * 6;
+      keep[o] = positions[v]; keep[o + 1] = positions[v + 1]; keep[o + 2] = positions[v + 2];
+      positions[v] = keep[o] - k * sx; positions[v + 1] = keep[o + 1] - k * sy; positions[v + 2] = keep[o + 2] - k * sz;
+      keep[o + 3] = positions[v]; keep[o + 4] = positions[v + 1]; keep[o + 5] = positions[v + 2]; // as stored (float32)
+    }
+    job.run();
+    for (let i = 0; i < at.length; i++) {
+      const v = at[i], o = i * 6;
+      positions[v] = keep[o] + (positions[v] - keep[o + 3]);
+      positions[v + 1] = keep[o + 1] + (positions[v + 1] - keep[o + 4]);
+      positions[v + 2] = keep[o + 2] + (positions[v + 2] - keep[o + 5]);
+    }
   }
 }
 
@@ -202,8 +276,8 @@ export class DeformPool {
   private readonly workers: PoolWorker[] = [];
   private readonly skin: Float64Array;
   private readonly cps: (Float32Array | Float64Array)[];
-  /** Per lattice: its bone's world matrix and the inverse (views of the shared matrices). */
-  private readonly mats: { world: Float64Array; inverse: Float64Array }[];
+  /** Per lattice: its bone's world matrix, the inverse and the shift (sx, sy, sz, childOffset) (views of the shared matrices). */
+  private readonly mats: { world: Float64Array; inverse: Float64Array; shift: Float64Array }[];
   private readonly atRest: Int32Array;
   private readonly lattices: readonly unknown[];
 
@@ -225,7 +299,7 @@ export class DeformPool {
       const v = l.volume;
       const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
       const cp = precision === 'f32' ? sharedCopy(v.controlPoints as Float32Array, Float32Array) : sharedCopy(v.controlPoints as Float64Array, Float64Array);
-      const matrices = new SharedArrayBuffer(32 * 8);
+      const matrices = new SharedArrayBuffer(36 * 8);
       return {
         desc: {
           degree: [v.degree[0], v.degree[1], v.degree[2]] as [number, number, number],
@@ -233,8 +307,9 @@ export class DeformPool {
           controlPoints: cp.buffer, matrices,
           indices: sharedCopy(l.selection.indices, Uint32Array).buffer,
           blend: l.selection.blend ? sharedCopy(l.selection.blend, Float32Array).buffer : null,
+          shiftWeight: sharedCopy(l.shiftWeight, Float32Array).buffer,
         },
-        cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), inverse: new Float64Array(matrices, 128, 16) },
+        cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), inverse: new Float64Array(matrices, 128, 16), shift: new Float64Array(matrices, 256, 4) },
       };
     });
     this.cps = lat.map((l) => l.cp);
@@ -242,13 +317,14 @@ export class DeformPool {
     const atRest = new SharedArrayBuffer(4 * Math.max(1, lat.length));
     this.atRest = new Int32Array(atRest);
     this.shared = {
-      control: new SharedArrayBuffer(16), vertexCount: n, parts: this.parts,
+      control: new SharedArrayBuffer(20), vertexCount: n, parts: this.parts,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
       joints: sharedCopy(character.skinJoints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
       skinMatrices: skin.buffer, positionsOut: out.buffer, normalsOut: outN.buffer, latticeAtRest: atRest,
       lattices: lat.map((l) => l.desc),
     };
     this.control = new Int32Array(this.shared.control);
+    Atomics.store(this.control, KERNEL, KERNELS.indexOf(character.options.kernel));
     this.own = new DeformPart(this.shared, 0);
     for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
   }
@@ -263,6 +339,7 @@ export class DeformPool {
     const c = this.character;
     if (c.lattices !== this.lattices) throw new ElasticFFDError('DeformPool.update', 'the character rebuilt its lattices (new degree or selection): make a new pool');
     this.skin.set(c.skeleton.skinMatrices);
+    Atomics.store(this.control, KERNEL, KERNELS.indexOf(c.options.kernel));
     const lats = c.lattices;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l];
@@ -273,6 +350,12 @@ export class DeformPool {
       const w = c.skeleton.world, o = 16 * lat.bone;
       for (let i = 0; i < 16; i++) m.world[i] = w[o + i];
       if (!mat4.invert(m.inverse, m.world)) throw new ElasticFFDError(`bone '${lat.boneName}'`, 'world matrix is singular');
+      // the lattice shift, as BoneLattice.deform computes it: world3x3 * (childOffset dir)
+      const d = lat.childOffset, dir = lat.dir, wm = m.world, sh = m.shift;
+      sh[0] = d * (wm[0] * dir[0] + wm[4] * dir[1] + wm[8] * dir[2]);
+      sh[1] = d * (wm[1] * dir[0] + wm[5] * dir[1] + wm[9] * dir[2]);
+      sh[2] = d * (wm[2] * dir[0] + wm[6] * dir[1] + wm[10] * dir[2]);
+      sh[3] = d;
     }
     const ctl = this.control, workers = this.parts - 1;
     if (workers > 0) {
