@@ -460,7 +460,7 @@ export class BoneLattice {
     // the skeleton gives it is added unchanged. (Measured on the built-in
     // character at stretch 2.5: the largest ring-to-ring radius jump at the
     // wrist went from 27% of the forearm radius to the smooth profile's own;
-    // test/core/deformer/wrist-profile.test.ts.)
+    // test/core/character/wrist-profile.test.ts.)
     const d = this.childOffset, shifted = this.shifted;
     if (d === 0 || shifted.length === 0) return job.run();
     const sx = d * (world[0] * this.dir[0] + world[4] * this.dir[1] + world[8] * this.dir[2]);
