@@ -1,94 +1,81 @@
 /**
- * The elastic character: owns the per-frame update and every buffer it needs.
+ * The elastic character: owns the pose buffers and runs the per-frame jobs.
+ *
+ * Poses as data (the layout of ozz-animation's runtime). The skeleton's rest
+ * description (model.skeleton, and the rest arrays of `skeleton`) is never
+ * written. The Character owns these buffers, each written by one step:
+ *   animatedPose     local TRS the clip gives (ClipPlayer: sampling job, and a
+ *                    blend job during a cross-fade), or the caller's own pose
+ *                    (`setInputPose`, e.g. from three.js AnimationMixer);
+ *   pose             the IK-corrected local pose (the skeleton's local
+ *                    buffers): a copy of animatedPose that the limb planner
+ *                    corrects on the reaching chains;
+ *   plannedOffsets   hierarchy offsets the planner assumes for the stretch it
+ *                    plans (3 per bone);
+ *   measuredOffsets  hierarchy offsets measured on the lattices after the
+ *                    spring step (HierarchyOffsetsJob);
+ *   skeleton.world / skeleton.skinMatrices   model (world) and skin matrices;
+ *   positions / normals, deformJob.skinnedPositions   the deformed output
+ *                    (DeformJob: skinning, then the lattices) and plain
+ *                    skinning of the lattice vertices (for the bake).
  *
  * One frame, `update(dt)`, in this order:
- *   1. targets   each reaching limb's IK target moves toward its goal;
- *   2. IK        CCD orients the chain, planning with the stretched lengths it
- *                will need: a solve at rest length, then the residual is
- *                turned into a stretch of the elastic segments (clamped to
- *                maxStretch) and the chain is solved again with it. Each
- *                frame's solve starts from the rest pose (`ikFromRest`), so
- *                the pose is a function of the target alone: measured on the
- *                built-in character, hand paths at 30 and 144 fps differ by
- *                < 1 mm, against 7 mm when CCD is warm-started from the
- *                previous frame (it then converges along a path that depends
- *                on the frame rate);
- *   3. springs   the stretched lattice is the springs' target; the control
- *                points move toward it (fixed internal step);
- *   4. hierarchy offsets  each elastic bone's children are translated along
- *                the bone by the current stretch of the lattice's far end
- *                (paper 3.1), read from the same control points that deform
- *                the mesh, so the forearm and the hand meet without a gap;
- *   5. skeleton  one forward loop: world and skin matrices;
- *   6. skinning  linear blend skinning of all vertices (positions, normals);
- *   7. lattices  each bone lattice deforms its selected vertices in bone space;
- *   8. output    `positions` and `normals`, world space.
- * (The issue's order puts springs after the offsets; measuring the offsets on
- * the control points after this frame's spring step keeps offsets and
- * deformation consistent in the same frame, one frame less of lag.)
+ *   1. sample      the clip clock advances; animatedPose, then pose = animatedPose;
+ *   2. local-to-model  every bone's world and skin matrix, once (with last
+ *                  frame's measured offsets);
+ *   3. IK          LimbPlanner: per limb the fade weight, the IK target, the
+ *                  CCD solve with planned stretch, the blend with the
+ *                  animation (planner.ts); only the chain's subtree is
+ *                  recomputed while it solves;
+ *   4. springs     each lattice's targets (stretch map of the planned stretch)
+ *                  and its spring step (`stepLattices`, one call);
+ *   5. hierarchy offsets  measured from the control points that deform the
+ *                  mesh (paper 3.1), so forearm and hand meet without a gap;
+ *   6. local-to-model  again only for the subtrees below lattice bones (the
+ *                  only bones the offsets move); jiggle lattices track the
+ *                  bones' acceleration (the animation's motion included);
+ *   7. deform      skinning, then each lattice in its bone's space (DeformJob);
+ *   8. readout     stretch, 'reached' / 'settled' events.
+ * (Offsets are measured after this frame's spring step, so offsets and
+ * deformation agree in the same frame: one frame less of lag than measuring
+ * them before.)
  *
  * Nothing is allocated in `update()` in steady state: every scratch vector is
- * created in the constructor. `test/core/character/character.test.ts` counts
- * heap growth over 10,000 frames.
+ * created in the constructor; play() prepares a clip once.
+ * `test/core/character/allocation.test.ts` counts heap growth over 10,000
+ * frames, also animated and reaching.
  */
+import type { AnimationClip } from '../anim/clip.ts';
+import { copyLocalPose, createLocalPose, type LocalPose } from '../anim/pose.ts';
 import { ElasticFFDError } from '../errors.ts';
-import { createChain, effectorPosition, solveCCD, type CCDChain, type CCDResult, type JointLimit } from '../ik/index.ts';
-import { quat, vec3 } from '../math/index.ts';
+import { effectorPosition } from '../ik/index.ts';
+import { vec3 } from '../math/index.ts';
 import type { CharacterModel, SkinnedMeshDesc } from '../model.ts';
-import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, type SelectionDesc } from '../rig/types.ts';
+import type { RigDesc } from '../rig/types.ts';
 import { Skeleton } from '../skeleton/index.ts';
 import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
-import { BoneLattice } from '../deformer/bone-lattice.ts';
-import { selectVertices } from '../deformer/selection.ts';
+import type { BoneLattice } from '../deformer/bone-lattice.ts';
+import { DeformJob } from '../deformer/deform.ts';
+import { HierarchyOffsetsJob, childrenLists, offsetRanges } from '../deformer/offsets.ts';
+import { buildLattices } from './lattices.ts';
+import { attachLattices, createLimbs, measureLimbs, type Limb } from './limb.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
+import { ClipPlayer, type PlayOptions } from './player.ts';
+import { LimbPlanner, stretchEffector } from './planner.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
-
-/** Runtime state of one reaching limb. */
-export interface Limb {
-  readonly name: string;
-  /** IK chain bone indices, root .. effector. */
-  readonly chain: CCDChain;
-  /** Elastic lattices of this limb (indices into Character.lattices). */
-  readonly elastic: number[];
-  /** The goal the user set (world space), or null. */
-  target: Float64Array | null;
-  /** Where the IK aims this frame (moves toward target). */
-  readonly ikTarget: Float64Array;
-  /** Largest current stretch ratio of its elastic segments (1 = rest). */
-  stretch: number;
-  /** Stretch the IK asked for this frame. */
-  stretchTarget: number;
-  /** Residual distance of the last IK solve (world units). */
-  residual: number;
-  reached: boolean;
-  settling: boolean;
-  /** Rest reach: chain root to effector, straight, world units at rest. */
-  restReachLength: number;
-  /** Sum of the rest lengths of the elastic segments, world units. */
-  elasticLength: number;
-  /**
-   * Index in the chain of the limb's own root: the first joint no other limb
-   * shares (the shoulder of an arm whose chain starts at the spine). Reach is
-   * measured from there; the shared joints only lean.
-   */
-  ownRoot: number;
-  /** Per chain joint: 1 if another limb's chain has it too. */
-  shared: Uint8Array;
-  /** Effector point at rest, in the effector bone's space (chain.effectorOffset is this, stretched). */
-  baseEffector: Float64Array;
-  /** Lattice index when the effector bone itself stretches (a one-bone limb), else -1. */
-  effectorLattice: number;
-}
+export type { Limb } from './limb.ts';
+export type { PlayOptions } from './player.ts';
 
 export class Character {
   readonly model: CharacterModel;
   readonly rig: RigDesc;
+  /** Rest description (read-only) and the working pose buffers the jobs read and write (see the module note). */
   readonly skeleton: Skeleton;
   /** World-space output, 3 per vertex, model.mesh order. Owned here; a renderer may share it. */
   readonly positions: Float32Array;
   readonly normals: Float32Array;
-  readonly limbs: Limb[] = [];
+  readonly limbs: Limb[];
   lattices: BoneLattice[] = [];
   readonly vertexCount: number;
   /** Vertices whose skin weights were renormalised on load. */
@@ -100,26 +87,37 @@ export class Character {
    */
   readonly skinJoints: Uint16Array;
   readonly skinWeights: Float32Array;
+  /** The model's clips (model.clips, or none). */
+  readonly clips: readonly AnimationClip[];
+  /** The animated local pose of this frame (the clip's, the input pose, or rest). */
+  readonly animatedPose: LocalPose;
+  /** The IK-corrected local pose: views of skeleton.localTranslations / localRotations / localScales. */
+  readonly pose: LocalPose;
+  /** Hierarchy offsets the IK planned with this frame (3 per bone). */
+  readonly plannedOffsets: Float64Array;
+  /** Hierarchy offsets measured on the lattices this frame (3 per bone); what skeleton.offsets holds between frames. */
+  readonly measuredOffsets: Float64Array;
+  /** The CPU deform step (skinning + lattices) writing `positions`/`normals`; `keepSkinned` also keeps plain skinning. */
+  readonly deformJob = new DeformJob();
   options: CharacterOptions;
   simTime = 0;
   /** Incremented whenever positions/normals are rewritten (a renderer uploads only then). */
   outputVersion = 0;
-  private dirty = true;
-  private readonly lastSkin: Float64Array;
 
   private readonly mesh: SkinnedMeshDesc;
   private readonly skinning = new SkinningJob();
   private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
-  private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
-  private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
   private readonly v = new Float64Array(3);
   private readonly w = new Float64Array(3);
-  private readonly q = new Float64Array(4);
-  private readonly restPose: Float64Array;
-  private readonly latticeOfBone: Int32Array;
-  private readonly solvedThisFrame: Uint8Array;
-  private readonly childrenOf: Int32Array[];
+  private readonly children: Int32Array[];
   private readonly vertexLists: Map<string, ArrayLike<number>>;
+  private readonly player: ClipPlayer;
+  private readonly planner: LimbPlanner;
+  private readonly offsetsJob = new HierarchyOffsetsJob();
+  private ranges: Int32Array = new Int32Array(0);
+  private inputPose: LocalPose | null = null;
+  /** Bones of any limb's chain (the joints the planner resets to the rest pose when nothing animates). */
+  private readonly chainBones: Int32Array;
 
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
@@ -145,126 +143,46 @@ export class Character {
     sj.positionsOut = this.positions; sj.normalsOut = this.normals;
     sj.count = this.vertexCount;
     sj.validate();
+    this.deformJob.skinning = sj;
+    this.deformJob.positions = this.positions;
+    this.deformJob.normals = this.normals;
 
-    this.restPose = Float64Array.from(sk.restRotations);
-    this.lastSkin = new Float64Array(sk.skinMatrices.length);
-    const kids: number[][] = Array.from({ length: sk.count }, () => []);
-    for (let b = 0; b < sk.count; b++) if (sk.parents[b] >= 0) kids[sk.parents[b]].push(b);
-    this.childrenOf = kids.map((k) => Int32Array.from(k));
-    this.latticeOfBone = new Int32Array(sk.count).fill(-1);
-    this.solvedThisFrame = new Uint8Array(sk.count);
+    this.pose = { translations: sk.localTranslations, rotations: sk.localRotations, scales: sk.localScales };
+    this.animatedPose = createLocalPose(model.skeleton);
+    copyLocalPose(this.animatedPose, { translations: sk.restTranslations, rotations: sk.restRotations, scales: sk.restScales });
+    this.measuredOffsets = sk.offsets;
+    this.plannedOffsets = new Float64Array(sk.offsets.length);
+    this.clips = model.clips ?? [];
+    this.player = new ClipPlayer(model.skeleton, this.clips, this.animatedPose);
+    this.children = childrenLists(sk.parents);
+    this.planner = new LimbPlanner(sk, this.children, this.plannedOffsets);
+    this.offsetsJob.children = this.children;
+    this.offsetsJob.offsets = this.measuredOffsets;
 
-    // Limbs
-    const shared = new Map<number, number>();
-    for (const limb of rig.limbs) for (const n of limb.chain) { const b = sk.boneIndex(n); shared.set(b, (shared.get(b) ?? 0) + 1); }
-    rig.limbs.forEach((desc, li) => {
-      const where = `rig: limbs[${li}]`;
-      const limits: (JointLimit | null)[] = desc.chain.map((n) => (rig.limits?.[n] as JointLimit | undefined) ?? null);
-      const weights = desc.chain.map((n) => ((shared.get(sk.boneIndex(n)) ?? 0) > 1 ? 0.25 : 1));
-      // Joints shared by several limbs (spine, chest) lean only a little unless the rig limits them.
-      desc.chain.forEach((n, i) => {
-        if (!limits[i] && (shared.get(sk.boneIndex(n)) ?? 0) > 1) limits[i] = { kind: 'cone', maxAngle: 0.3 } as JointLimit;
-      });
-      const chain = createChain(sk, desc.chain, { limits, weights }, where);
-      const eff = chain.joints[chain.joints.length - 1];
-      if (desc.effectorOffset) chain.effectorOffset.set(desc.effectorOffset);
-      else { sk.localTail(this.v, eff); vec3.scale(chain.effectorOffset, this.v, 0.5); }
-      for (const n of desc.elastic) if (!desc.chain.includes(n)) throw new ElasticFFDError(`${where}.elastic`, `bone '${n}' is not in the chain`);
-      const sharedMask = Uint8Array.from(desc.chain.map((n) => ((shared.get(sk.boneIndex(n)) ?? 0) > 1 ? 1 : 0)));
-      let ownRoot = sharedMask.indexOf(0);
-      if (ownRoot < 0 || ownRoot >= desc.chain.length - 1) ownRoot = 0;
-      this.limbs.push({
-        name: desc.name, chain, elastic: [], target: null, ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1,
-        residual: 0, reached: false, settling: false, restReachLength: 0, elasticLength: 0, ownRoot, shared: sharedMask,
-        baseEffector: Float64Array.from(chain.effectorOffset), effectorLattice: -1,
-      });
-    });
-    this.buildLattices();
+    this.limbs = createLimbs(sk, rig);
+    const chainBones = new Set<number>();
+    for (const l of this.limbs) for (const b of l.chain.joints) chainBones.add(b);
+    this.chainBones = Int32Array.from([...chainBones].sort((a, b) => a - b));
+    this.installLattices();
     this.skeleton.resetPose();
     this.skeleton.updateWorld();
-    this.measureLimbs();
-    this.runSkinAndLattices();
+    measureLimbs(this.limbs, sk, this.lattices);
+    this.deform(true);
   }
 
   // ---------------------------------------------------------------- building
 
-  private latticeDescs(): { desc: LatticeRigDesc; elastic: boolean }[] {
+  private installLattices(): void {
     const sk = this.skeleton;
-    const elasticBones = new Set<string>();
-    for (const l of this.rig.limbs) for (const n of l.elastic) elasticBones.add(n);
-    const out: { desc: LatticeRigDesc; elastic: boolean }[] = [];
-    const seen = new Set<string>();
-    for (const d of this.rig.lattices) {
-      sk.requireBone(d.bone, 'rig: lattices');
-      if (seen.has(d.bone)) throw new ElasticFFDError('rig: lattices', `two lattices on bone '${d.bone}'`);
-      seen.add(d.bone);
-      out.push({ desc: { ...LATTICE_RIG_DEFAULTS, ...d }, elastic: elasticBones.has(d.bone) });
-    }
-    for (const b of elasticBones) if (!seen.has(b)) out.push({ desc: { ...LATTICE_RIG_DEFAULTS, bone: b }, elastic: true });
-    return out;
-  }
-
-  private buildLattices(): void {
-    const sk = this.skeleton, o = this.options;
-    this.latticeOfBone.fill(-1);
-    for (const limb of this.limbs) limb.elastic.length = 0;
-    const lattices: BoneLattice[] = [];
-    this.latticeDescs().forEach(({ desc, elastic }, i) => {
-      const where = `rig: lattices[${i}] (bone '${desc.bone}')`;
-      const bone = sk.requireBone(desc.bone, where);
-      let selection: SelectionDesc = desc.selection;
-      let list: ArrayLike<number> | null = this.vertexLists.get(desc.bone) ?? null;
-      if (o.selection === 'weights' && selection.mode !== 'weights') selection = { ...LATTICE_RIG_DEFAULTS.selection } as SelectionDesc;
-      if (o.selection === 'list' && selection.mode !== 'list') {
-        if (!list) list = selectVertices(this.mesh, bone, sk.subtreeEnd, { mode: 'weights', threshold: 0.5, includeDescendants: false }, null, where).indices;
-        selection = { mode: 'list' };
-      }
-      const sel = selectVertices(this.mesh, bone, sk.subtreeEnd, selection, list, where);
-      const lat = new BoneLattice(sk, this.mesh, {
-        bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-        springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
-        inertia: o.inertia,
-      }, where);
-      lat.job.count = this.vertexCount;
-      lat.job.positionsIn = this.positions; lat.job.positionsOut = this.positions;
-      lat.job.normalsIn = this.normals; lat.job.normalsOut = this.normals;
-      lat.job.fromVolume = sk.world.subarray(bone * 16, bone * 16 + 16);
-      lat.job.validate();
-      this.latticeOfBone[bone] = lattices.length;
-      lattices.push(lat);
-    });
-    this.lattices = lattices;
-    this.dirty = true;
-    this.limbs.forEach((limb, li) => {
-      for (const n of this.rig.limbs[li].elastic) limb.elastic.push(this.latticeOfBone[sk.boneIndex(n)]);
-      const eff = limb.chain.joints[limb.chain.joints.length - 1];
-      limb.effectorLattice = limb.elastic.includes(this.latticeOfBone[eff]) ? this.latticeOfBone[eff] : -1;
-    });
-  }
-
-  /** Rest reach and elastic length of each limb, world units, from the rest pose. */
-  private measureLimbs(): void {
-    const sk = this.skeleton;
-    for (const limb of this.limbs) {
-      const j = limb.chain.joints;
-      let reach = 0;
-      for (let i = limb.ownRoot + 1; i < j.length; i++) reach += vec3.distance(sk.jointPosition(this.v, j[i - 1]), sk.jointPosition(this.w, j[i]));
-      sk.jointPosition(this.v, j[j.length - 1]);
-      effectorPosition(this.w, sk, limb.chain);
-      reach += vec3.distance(this.v, this.w);
-      limb.restReachLength = reach;
-      let el = 0;
-      for (const li of limb.elastic) el += this.worldLength(this.lattices[li]);
-      limb.elasticLength = el;
-    }
-  }
-
-  private worldLength(lat: BoneLattice): number {
-    const m = this.skeleton.world, o = lat.bone * 16, t = lat.tail;
-    const x = m[o] * t[0] + m[o + 4] * t[1] + m[o + 8] * t[2];
-    const y = m[o + 1] * t[0] + m[o + 5] * t[1] + m[o + 9] * t[2];
-    const z = m[o + 2] * t[0] + m[o + 6] * t[1] + m[o + 10] * t[2];
-    return Math.hypot(x, y, z);
+    const built = buildLattices(sk, this.mesh, this.rig, this.options, this.vertexLists, this.positions, this.normals);
+    this.lattices = built.lattices;
+    attachLattices(this.limbs, sk, this.rig, built.latticeOfBone);
+    this.planner.lattices = this.lattices;
+    this.offsetsJob.lattices = this.lattices;
+    this.offsetsJob.validate();
+    this.ranges = offsetRanges(this.lattices, this.children, sk.subtreeEnd);
+    this.deformJob.lattices = this.lattices;
+    this.deformJob.validate();
   }
 
   // ---------------------------------------------------------------- public API
@@ -281,11 +199,11 @@ export class Character {
     const before = this.options;
     const next = resolveOptions({ ...before, ...partial });
     this.options = next;
-    if (next.cpuDeform && !before.cpuDeform) this.dirty = true; // the output went stale meanwhile
+    if (next.cpuDeform && !before.cpuDeform) this.deformJob.force = true; // the output went stale meanwhile
     const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
     if (rebuild) {
       const stretch = this.lattices.map((l) => l.stretchTarget);
-      this.buildLattices();
+      this.installLattices();
       this.lattices.forEach((l, i) => { l.setStretchTarget(stretch[i] ?? 1, this.exponent()); l.snapToTargets(); });
       return;
     }
@@ -386,24 +304,88 @@ export class Character {
     for (const l of this.lattices) { l.snapToTargets(); l.resetInertia(); }
   }
 
+  // ---------------------------------------------------------------- animation
+
+  /**
+   * Plays one of the model's clips (by name or index) from `options.time`
+   * (default 0), cross-fading from what played before (or from the rest pose)
+   * over `options.crossFade` seconds (default: the crossFade option). Throws,
+   * listing the valid clips, for an unknown one. The reach layers on top.
+   */
+  play(clip: string | number, options: PlayOptions = {}): void {
+    this.player.play(clip, options, { speed: this.options.clipSpeed, crossFade: this.options.crossFade });
+  }
+
+  /** Stops the clip: the pose returns to rest over `crossFade` seconds (default: the crossFade option). */
+  stop(crossFade = this.options.crossFade): void {
+    this.player.stop(crossFade);
+  }
+
+  /** Freezes the clip's clock (the reach, springs and events go on). */
+  pause(): void { this.player.paused = true; }
+  resume(): void { this.player.paused = false; }
+  get paused(): boolean { return this.player.paused; }
+
+  /** Moves the clip's clock to `time` seconds (looping clips wrap). Applied by the next update() or refresh(). */
+  seek(time: number): void { this.player.seek(time); }
+
+  /** Clip playback speed (1 = authored; 0 holds; negative plays backwards). */
+  setClipSpeed(speed: number): void {
+    if (!Number.isFinite(speed)) throw new ElasticFFDError('clipSpeed', `expected a finite number, got ${speed}`);
+    this.player.speed = speed;
+  }
+  get clipSpeed(): number { return this.player.speed; }
+
+  /** Name of the playing clip, or null. */
+  get clip(): string | null { return this.player.currentName; }
+  /** Index of the playing clip in `clips`, -1 for none. */
+  get clipIndex(): number { return this.player.current; }
+  /** Clock of the playing clip, seconds (not wrapped). */
+  get clipTime(): number { return this.player.time; }
+
+  /** Index of a clip by name or index; throws listing the valid ones. */
+  findClip(clip: string | number): number { return this.player.clipIndex(clip); }
+
+  /**
+   * Drives the animation from the caller's pose instead of a clip (three.js
+   * AnimationMixer, a network feed...): each update() copies `pose` (local
+   * TRS, 3/4/3 per bone in this skeleton's order) as the animated pose. null
+   * goes back to the clip player. The caller writes the pose before update().
+   */
+  setInputPose(pose: LocalPose | null): void {
+    if (pose) {
+      const n = this.skeleton.count;
+      const check = (f: keyof LocalPose, per: number): void => {
+        const a = pose[f];
+        if (!(a instanceof Float64Array) || a.length !== per * n) throw new ElasticFFDError(`setInputPose: pose.${f}`, `expected a Float64Array of ${per * n} values (${per} per bone for ${n} bones), got ${a instanceof Float64Array ? `a length of ${a.length}` : String(a)}`);
+      };
+      check('translations', 3); check('rotations', 4); check('scales', 3);
+    }
+    this.inputPose = pose;
+  }
+
   /**
    * Recomputes the output (offsets, skeleton, skinning, lattices) from the
    * current pose and control points without advancing time: after editing the
    * pose or a lattice by hand, or while paused.
    */
   refresh(): void {
-    this.applyOffsets();
+    this.measureOffsets();
     this.skeleton.updateWorld();
-    this.runSkinAndLattices(true);
+    this.deform(true);
   }
 
-  /** Back to the rest pose, goals cleared, springs at rest. */
+  /** Goals cleared, springs at rest, the pose back to the animation's (the rest pose when nothing plays). */
   reset(): void {
-    for (const l of this.limbs) { l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; }
+    for (const l of this.limbs) {
+      l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; l.solvedStretch = 1;
+      l.weight = 0; l.fade = 0; l.hasSolution = false;
+    }
     this.skeleton.resetPose();
+    if (this.animating()) { this.sampleAnimation(); copyLocalPose(this.pose, this.animatedPose); }
     for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); }
     this.skeleton.updateWorld();
-    this.runSkinAndLattices();
+    this.deform(true);
   }
 
   /**
@@ -420,40 +402,48 @@ export class Character {
     const sk = this.skeleton;
     const exponent = this.exponent();
 
-    // The caller may have moved the root (rootMatrix) or posed bones since the
-    // last frame: bring every world matrix up to date before planning (1-2 µs).
-    sk.updateWorld();
-
-    // 1-2. targets and IK
-    this.solvedThisFrame.fill(0);
-    for (let i = 0; i < this.limbs.length; i++) {
-      const limb = this.limbs[i];
-      if (limb.target) {
-        vec3.lerp(limb.ikTarget, limb.ikTarget, limb.target, 1 - Math.exp(-o.reachSpeed * ease));
-        this.solveLimb(limb);
-      } else {
-        this.relax(limb, 1 - Math.exp(-o.releaseSpeed * ease));
-        limb.stretchTarget = 1;
-      }
-      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
+    // 1. sample: the IK-corrected pose starts from the animated one
+    this.player.advance(h);
+    if (this.animating()) {
+      this.sampleAnimation();
+      copyLocalPose(this.pose, this.animatedPose);
+    } else {
+      // Nothing animates: the chains start from rest (other bones keep what the caller posed).
+      const r = sk.localRotations, rest = sk.restRotations, cb = this.chainBones;
+      for (let i = 0; i < cb.length; i++) { const q = cb[i] * 4; r[q] = rest[q]; r[q + 1] = rest[q + 1]; r[q + 2] = rest[q + 2]; r[q + 3] = rest[q + 3]; }
     }
 
-    // 3. springs
-    for (const lat of this.lattices) lat.stepSprings(h);
-
-    // 4-5. hierarchy offsets from the lattices' far ends, then the skeleton
-    this.applyOffsets();
+    // 2. local-to-model, once for every bone (the caller may also have moved rootMatrix)
+    sk.offsets = this.measuredOffsets;
     sk.updateWorld();
+
+    // 3. IK corrections, planned with the planned offsets
+    this.plannedOffsets.set(this.measuredOffsets);
+    sk.offsets = this.plannedOffsets;
+    this.planner.run(this.limbs, o, h, ease);
+    sk.offsets = this.measuredOffsets;
+
+    // 4. springs
+    for (let i = 0; i < this.limbs.length; i++) {
+      const limb = this.limbs[i];
+      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
+    }
+    this.stepLattices(h);
+
+    // 5-6. measured hierarchy offsets, then the subtrees they move
+    this.measureOffsets();
+    const R = this.ranges;
+    for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1]);
     for (const lat of this.lattices) lat.trackInertia(h);
 
-    // 6-8. skinning and lattices
-    this.runSkinAndLattices();
+    // 7. skinning and lattices
+    this.deform(false);
 
-    // stretch readout and events
+    // 8. stretch readout and events
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured by applyOffsets this frame
+      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured this frame
       limb.stretch = s;
       if (limb.target && !limb.reached) {
         this.handPosition(this.v, i);
@@ -465,155 +455,52 @@ export class Character {
 
   // ---------------------------------------------------------------- internals
 
+  /**
+   * The lattices' spring step: every lattice's control points advance by h
+   * seconds toward their targets. One call, so that forces added to the
+   * springs (gravity, wind, colliders) have one place to hook in.
+   */
+  private stepLattices(h: number): void {
+    for (const lat of this.lattices) lat.stepSprings(h);
+  }
+
+  /** A clip plays (or fades out) or an input pose drives the animation. */
+  private animating(): boolean {
+    return this.inputPose !== null || this.player.current >= 0 || this.player.fading;
+  }
+
+  private sampleAnimation(): void {
+    if (this.inputPose) copyLocalPose(this.animatedPose, this.inputPose);
+    else this.player.sample();
+  }
+
   private exponent(): number {
     return this.options.volumePreservation ? Math.min(0, Math.max(-1, this.options.volumeExponent)) : 0;
   }
 
-  /** Writes the children offsets for stretch factor lambda of the limb's elastic bones (planning). */
-  private setPlannedOffsets(limb: Limb, lambda: number): void {
-    for (const li of limb.elastic) this.setChildOffsets(this.lattices[li], (lambda - 1) * this.lattices[li].length);
-    if (limb.effectorLattice >= 0) this.stretchEffector(limb, lambda - 1);
-  }
-
-  /** A limb whose effector bone stretches: its effector point moves with the stretch (fraction `f` of the bone length). */
-  private stretchEffector(limb: Limb, f: number): void {
-    const lat = this.lattices[limb.effectorLattice], b = limb.baseEffector, d = lat.dir, e = limb.chain.effectorOffset;
-    const a = f * (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
-    e[0] = b[0] + a * d[0]; e[1] = b[1] + a * d[1]; e[2] = b[2] + a * d[2];
-  }
-
-  private setChildOffsets(lat: BoneLattice, d: number): void {
-    const off = this.skeleton.offsets, kids = this.childrenOf[lat.bone];
-    for (let c = 0; c < kids.length; c++) {
-      const k = kids[c] * 3;
-      off[k] = d * lat.dir[0]; off[k + 1] = d * lat.dir[1]; off[k + 2] = d * lat.dir[2];
-    }
-  }
-
-  private applyOffsets(): void {
-    for (const lat of this.lattices) this.setChildOffsets(lat, lat.measureTail());
+  /** The hierarchy offsets job (into measuredOffsets), and the effector point of limbs whose effector bone stretches. */
+  private measureOffsets(): void {
+    this.offsetsJob.run();
     for (const limb of this.limbs) {
-      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; this.stretchEffector(limb, lat.tailOffset / lat.length); }
+      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; stretchEffector(limb, lat, lat.tailOffset / lat.length); }
     }
-  }
-
-  private solveLimb(limb: Limb): void {
-    const sk = this.skeleton, o = this.options;
-    const tol = o.ikTolerance * limb.restReachLength;
-    const ccd = this.ccdOptions;
-    ccd.iterations = o.ikIterations;
-    ccd.tolerance = tol;
-    const first = limb.chain.joints[0];
-    const end = sk.subtreeEnd[first];
-    let lambda = 1;
-    if (o.ikFromRest) {
-      // Restart from the rest pose (joints another limb solved this frame excepted):
-      // the pose is then a function of the target alone, the same at any frame rate.
-      const j = limb.chain.joints, r = sk.localRotations, rest = this.restPose, done = this.solvedThisFrame;
-      for (let i = 0; i < j.length; i++) {
-        const b = j[i];
-        if (done[b]) continue;
-        const q = b * 4;
-        r[q] = rest[q]; r[q + 1] = rest[q + 1]; r[q + 2] = rest[q + 2]; r[q + 3] = rest[q + 3];
-      }
-    }
-    // First guess of the stretch: what the straight limb lacks to reach (the
-    // body's lean may cover some of it; the refinements correct the guess).
-    // Starting there instead of at rest length saves one solve for far targets.
-    this.setPlannedOffsets(limb, 1);
-    sk.updateWorld(first, end);
-    if (limb.elasticLength > 0) {
-      sk.jointPosition(this.v, limb.chain.joints[limb.ownRoot]);
-      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
-      if (lack > 0) {
-        lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
-        this.setPlannedOffsets(limb, lambda);
-        sk.updateWorld(first, end);
-      }
-    }
-    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
-    // Up to two refinements: the residual becomes extra length along the elastic bones.
-    for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
-      lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
-      this.setPlannedOffsets(limb, lambda);
-      sk.updateWorld(first, end);
-      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
-    }
-    limb.residual = this.ccdResult.residual;
-    limb.stretchTarget = lambda;
-    const j = limb.chain.joints;
-    for (let i = 0; i < j.length; i++) this.solvedThisFrame[j[i]] = 1;
-  }
-
-  /** Turns a released chain back toward its rest rotations by fraction t (not the joints a reaching limb shares). */
-  private relax(limb: Limb, t: number): void {
-    const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, q = this.q;
-    for (let i = 0; i < j.length; i++) {
-      if (limb.shared[i] && this.usedByReachingLimb(j[i])) continue;
-      const o = j[i] * 4;
-      q[0] = r[o]; q[1] = r[o + 1]; q[2] = r[o + 2]; q[3] = r[o + 3];
-      slerpInto(q, q, this.restPose, o, t);
-      r[o] = q[0]; r[o + 1] = q[1]; r[o + 2] = q[2]; r[o + 3] = q[3];
-    }
-  }
-
-  private usedByReachingLimb(bone: number): boolean {
-    for (let k = 0; k < this.limbs.length; k++) {
-      const other = this.limbs[k];
-      if (!other.target) continue;
-      const j = other.chain.joints;
-      for (let i = 0; i < j.length; i++) if (j[i] === bone) return true;
-    }
-    return false;
   }
 
   private limbAtRest(limb: Limb): boolean {
-    const r = this.skeleton.localRotations, j = limb.chain.joints;
-    for (let i = 0; i < j.length; i++) {
-      if (limb.shared[i] && this.usedByReachingLimb(j[i])) continue;
-      const o = j[i] * 4;
-      const d = Math.abs(r[o] * this.restPose[o] + r[o + 1] * this.restPose[o + 1] + r[o + 2] * this.restPose[o + 2] + r[o + 3] * this.restPose[o + 3]);
-      if (d < 1 - 1e-8) return false;
-    }
+    if (limb.weight > 0) return false;
     for (const li of limb.elastic) if (!this.lattices[li].springs.sleeping) return false;
     return true;
   }
 
-  /**
-   * Skinning, then each lattice that is not at rest. Updates only what
-   * changed: when no skin matrix and no control point moved since the last
-   * call (an idle character), the output is already right and nothing runs;
-   * a lattice exactly at rest is the identity and is skipped.
-   */
-  private runSkinAndLattices(force = false): void {
+  private deform(force: boolean): void {
     if (!this.options.cpuDeform && !force) return;
-    const m = this.skeleton.skinMatrices, last = this.lastSkin;
-    let changed = force || this.dirty;
-    for (let i = 0; i < m.length; i++) if (m[i] !== last[i]) { changed = true; last[i] = m[i]; }
-    for (const lat of this.lattices) if (lat.changed) changed = true;
-    if (!changed) return;
-    this.dirty = false;
-    this.skinning.run();
-    for (const lat of this.lattices) if (!lat.atRest) lat.deform(this.positions, this.normals, this.vertexCount);
-    this.outputVersion++;
+    if (force) this.deformJob.force = true;
+    if (this.deformJob.run()) this.outputVersion++;
   }
 
   private emit(event: CharacterEvent, limb: number): void {
     for (const cb of this.listeners[event]) cb(limb);
   }
-}
-
-/** out = slerp(a, rest[o..o+4], t) without allocating. */
-function slerpInto(out: Float64Array, a: Float64Array, rest: Float64Array, o: number, t: number): void {
-  let bx = rest[o], by = rest[o + 1], bz = rest[o + 2], bw = rest[o + 3];
-  let c = a[0] * bx + a[1] * by + a[2] * bz + a[3] * bw;
-  if (c < 0) { c = -c; bx = -bx; by = -by; bz = -bz; bw = -bw; }
-  let s0 = 1 - t, s1 = t;
-  if (c < 1 - 1e-9) { const om = Math.acos(Math.min(1, c)), so = Math.sin(om); s0 = Math.sin((1 - t) * om) / so; s1 = Math.sin(t * om) / so; }
-  out[0] = s0 * a[0] + s1 * bx; out[1] = s0 * a[1] + s1 * by; out[2] = s0 * a[2] + s1 * bz; out[3] = s0 * a[3] + s1 * bw;
-  quat.normalize(out, out);
-  // Close enough: snap, so that a released limb reaches its rest pose exactly and can settle.
-  if (c > 1 - 1e-10) { out[0] = rest[o]; out[1] = rest[o + 1]; out[2] = rest[o + 2]; out[3] = rest[o + 3]; }
 }
 
 function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
@@ -629,7 +516,7 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
 
 /** Validates options, naming the one at fault. */
 export function resolveOptions(o: CharacterOptions): CharacterOptions {
-  const positive = ['frequency', 'fixedStep', 'reachSpeed', 'releaseSpeed', 'timeScale'] as const;
+  const positive = ['frequency', 'fixedStep', 'reachSpeed', 'timeScale'] as const;
   for (const k of positive) if (!(o[k] > 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number > 0, got ${o[k]}`);
   if (!(o.dampingRatio >= 0) || !Number.isFinite(o.dampingRatio)) throw new ElasticFFDError('options.dampingRatio', `expected a finite number >= 0, got ${o.dampingRatio}`);
   if (!(o.maxStretch >= 1) || !Number.isFinite(o.maxStretch)) throw new ElasticFFDError('options.maxStretch', `expected a finite number >= 1, got ${o.maxStretch}`);
@@ -642,6 +529,11 @@ export function resolveOptions(o: CharacterOptions): CharacterOptions {
       throw new ElasticFFDError('options.degree', `expected three integers 1..8, got ${JSON.stringify(o.degree)}`);
     }
   }
+  for (const k of ['reachFadeIn', 'reachFadeOut', 'crossFade'] as const) {
+    if (!(o[k] >= 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number of seconds >= 0, got ${o[k]}`);
+  }
+  if (o.reachEasing !== 'linear' && o.reachEasing !== 'smoothstep') throw new ElasticFFDError('options.reachEasing', `expected 'linear' or 'smoothstep', got ${JSON.stringify(o.reachEasing)}`);
+  if (!Number.isFinite(o.clipSpeed)) throw new ElasticFFDError('options.clipSpeed', `expected a finite number, got ${o.clipSpeed}`);
   if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
   return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
 }

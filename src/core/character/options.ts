@@ -29,8 +29,20 @@ export interface CharacterOptions {
   selection: 'rig' | 'weights' | 'list';
   /** How fast the IK target travels from the hand to the goal, 1/s (exponential approach). */
   reachSpeed: number;
-  /** How fast a released chain turns back to its rest pose, 1/s. */
-  releaseSpeed: number;
+  /**
+   * Layering of the reach on the animation: each limb's IK weight fades from
+   * 0 to 1 over `reachFadeIn` seconds after a reach starts, and back to 0 over
+   * `reachFadeOut` after a release (the arm goes back to the clip, or to the
+   * rest pose when nothing plays, while the lattice springs back). 0 = a cut.
+   */
+  reachFadeIn: number;
+  reachFadeOut: number;
+  /** Shape of the fade: 'linear', or 'smoothstep' (3u² - 2u³: no kink at either end). */
+  reachEasing: 'linear' | 'smoothstep';
+  /** Cross-fade between the previous and the next clip when `play()` gives none, seconds. */
+  crossFade: number;
+  /** Playback speed of clips when `play()` gives none (1 = authored speed; negative plays backwards). */
+  clipSpeed: number;
   /** CCD iterations per solve and tolerance (ratio of the limb's rest reach). */
   ikIterations: number;
   ikTolerance: number;
@@ -70,7 +82,11 @@ export const CHARACTER_DEFAULTS: Readonly<CharacterOptions> = Object.freeze({
   degree: null,
   selection: 'rig',
   reachSpeed: 10,
-  releaseSpeed: 6,
+  reachFadeIn: 0.25,
+  reachFadeOut: 0.25,
+  reachEasing: 'smoothstep',
+  crossFade: 0.25,
+  clipSpeed: 1,
   ikIterations: 12,
   ikTolerance: 1e-4,
   ikFromRest: true,

@@ -131,9 +131,13 @@ export class Skeleton {
   readonly localRotations: Float64Array;
   /** Current pose scale: 3 per bone. */
   readonly localScales: Float64Array;
-  /** Extra translation of each bone's joint, in its parent's bone space, added to its local translation: how the
-   *  hierarchy of deformations (paper 3.1) moves the children of a stretched bone. Zero by default. */
-  readonly offsets: Float64Array;
+  /**
+   * Extra translation of each bone's joint, in its parent's bone space, added to its local translation: how the
+   * hierarchy of deformations (paper 3.1) moves the children of a stretched bone. Zero by default. This is the
+   * offsets buffer updateWorld and CCD read: its owner may point it at another buffer of 3 per bone (a Character
+   * points it at its planned offsets while the IK plans and at the measured ones otherwise).
+   */
+  offsets: Float64Array;
   /** World transform above the roots (16, column-major); identity unless the desc gives one. */
   readonly rootMatrix: Float64Array;
   /** Model (bind) space to bone space at bind: 16 per bone. */
@@ -290,6 +294,7 @@ export class Skeleton {
       throw new ElasticFFDError(`${this.where}.updateWorld`, `expected 0 <= first <= end <= ${this.count} (integers), got first ${first}, end ${end}`);
     }
     const lt = this.localTranslations, lr = this.localRotations, ls = this.localScales, off = this.offsets;
+    if (off.length !== 3 * this.count) throw new ElasticFFDError(`${this.where}.offsets`, `expected ${3 * this.count} values (3 per bone), got ${off.length}`);
     const parents = this.parents, world = this.world, root = this.rootMatrix;
     for (let i = first; i < end; i++) {
       const o3 = 3 * i, o4 = 4 * i, o = 16 * i;

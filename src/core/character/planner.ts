@@ -1,0 +1,199 @@
+/**
+ * The limb planner: per reaching limb, the IK corrections of one frame,
+ * layered on the pose it is given.
+ *
+ * Input: the pose in the skeleton's local buffers (`localRotations` holds the
+ * animated pose, or for a joint another limb solved earlier this frame that
+ * limb's result), world matrices up to date for it, the planned-offsets
+ * buffer (`skeleton.offsets` points at it while this runs), the limb's goal.
+ * Output: the chain joints' local rotations (the corrected pose), the planned
+ * offsets of the limb's elastic bones' children, the world matrices of the
+ * chain's subtree, and per limb `ikTarget`, `weight`, `stretchTarget`,
+ * `residual`, `ikRotations`. Nothing else is touched: the lattices, the
+ * measured offsets and every other bone are the caller's.
+ *
+ * Planning (why): CCD orients the chain with the stretched lengths it will
+ * need: a first guess of the stretch from the straight limb's lack of reach,
+ * a solve, then up to two refinements turning the residual into extra length
+ * of the elastic segments (clamped to maxStretch). With `ikFromRest` (the
+ * default) each frame's solve starts from the pose given (the animation, or
+ * the rest pose), so the result is a function of the target and the clip time
+ * alone: measured on the built-in character, hand paths at 30 and 144 fps
+ * differ by < 1 mm, against 7 mm when CCD is warm-started from the previous
+ * frame (it then converges along a path that depends on the frame rate).
+ *
+ * Layering: the limb's weight w (0..1, eased from a linear fade of
+ * `reachFadeIn` / `reachFadeOut` seconds) blends each chain joint between the
+ * pose given and the IK solution, R = slerp(R_given, R_ik, w), and the stretch
+ * target is 1 + w (lambda - 1). After a release the last solution is kept and
+ * faded out against the pose given (the clip takes the arm back) while the
+ * stretch target drops to 1 at once (the lattice springs back). Joints a
+ * reaching limb shares are left to that limb.
+ */
+import { solveCCD, type CCDResult } from '../ik/index.ts';
+import { vec3 } from '../math/index.ts';
+import type { Skeleton } from '../skeleton/index.ts';
+import type { BoneLattice } from '../deformer/bone-lattice.ts';
+import { writeChildOffsets } from '../deformer/offsets.ts';
+import type { Limb } from './limb.ts';
+import type { CharacterOptions } from './options.ts';
+
+export class LimbPlanner {
+  skeleton: Skeleton;
+  lattices: readonly BoneLattice[] = [];
+  children: Int32Array[];
+  /** Planned offsets (3 per bone): skeleton.offsets must be this buffer while run() plans. */
+  planned: Float64Array;
+  private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
+  private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
+  private readonly v = new Float64Array(3);
+  private readonly solvedThisFrame: Uint8Array;
+
+  constructor(skeleton: Skeleton, children: Int32Array[], planned: Float64Array) {
+    this.skeleton = skeleton;
+    this.children = children;
+    this.planned = planned;
+    this.solvedThisFrame = new Uint8Array(skeleton.count);
+  }
+
+  /**
+   * One frame for every limb: fades, targets, solves, blends. `h` is the
+   * simulated time step (s), `ease` the step the target easing uses (capped).
+   */
+  run(limbs: readonly Limb[], o: CharacterOptions, h: number, ease: number): void {
+    this.solvedThisFrame.fill(0);
+    for (let i = 0; i < limbs.length; i++) {
+      const limb = limbs[i];
+      // the fade: linear phase, eased weight
+      if (limb.target) limb.fade = o.reachFadeIn > 0 ? Math.min(1, limb.fade + h / o.reachFadeIn) : 1;
+      else limb.fade = o.reachFadeOut > 0 ? Math.max(0, limb.fade - h / o.reachFadeOut) : 0;
+      const u = limb.fade;
+      limb.weight = o.reachEasing === 'smoothstep' ? u * u * (3 - 2 * u) : u;
+      this.saveStart(limb);
+      if (limb.target) {
+        vec3.lerp(limb.ikTarget, limb.ikTarget, limb.target, 1 - Math.exp(-o.reachSpeed * ease));
+        this.solve(limb, o);
+        this.readChain(limb, limb.ikRotations);
+        limb.hasSolution = true;
+        limb.stretchTarget = 1 + limb.weight * (limb.solvedStretch - 1);
+        if (limb.weight < 1) this.blend(limb, limb.ikRotations, limbs, false);
+      } else {
+        limb.stretchTarget = 1;
+        if (limb.weight > 0 && limb.hasSolution) this.blend(limb, limb.ikRotations, limbs, true);
+      }
+    }
+  }
+
+  /** Chain rotations of the pose given, before this limb touches it. */
+  private saveStart(limb: Limb): void {
+    this.readChain(limb, limb.startRotations);
+  }
+
+  private readChain(limb: Limb, out: Float64Array): void {
+    const j = limb.chain.joints, r = this.skeleton.localRotations;
+    for (let i = 0; i < j.length; i++) {
+      const s = j[i] * 4, d = i * 4;
+      out[d] = r[s]; out[d + 1] = r[s + 1]; out[d + 2] = r[s + 2]; out[d + 3] = r[s + 3];
+    }
+  }
+
+  /**
+   * pose = slerp(start, ik, weight) on the chain, then the chain's subtree world
+   * matrices. `release`: joints a reaching limb uses are left to it.
+   */
+  private blend(limb: Limb, ik: Float64Array, limbs: readonly Limb[], release: boolean): void {
+    const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, a = limb.startRotations, w = limb.weight;
+    for (let i = 0; i < j.length; i++) {
+      if (release && limb.shared[i] && usedByReachingLimb(limbs, j[i])) continue;
+      slerpAt(r, j[i] * 4, a, i * 4, ik, i * 4, w);
+    }
+    const first = j[0];
+    sk.updateWorld(first, sk.subtreeEnd[first]);
+  }
+
+  /** Writes the children offsets for stretch factor lambda of the limb's elastic bones. */
+  private setPlannedOffsets(limb: Limb, lambda: number): void {
+    for (const li of limb.elastic) { const lat = this.lattices[li]; writeChildOffsets(this.planned, lat, this.children[lat.bone], (lambda - 1) * lat.length); }
+    if (limb.effectorLattice >= 0) stretchEffector(limb, this.lattices[limb.effectorLattice], lambda - 1);
+  }
+
+  private solve(limb: Limb, o: CharacterOptions): void {
+    const sk = this.skeleton;
+    const tol = o.ikTolerance * limb.restReachLength;
+    const ccd = this.ccdOptions;
+    ccd.iterations = o.ikIterations;
+    ccd.tolerance = tol;
+    const j = limb.chain.joints;
+    const first = j[0];
+    const end = sk.subtreeEnd[first];
+    if (!o.ikFromRest && limb.hasSolution) {
+      // warm start from the last solution (joints another limb solved this frame excepted)
+      const r = sk.localRotations, ik = limb.ikRotations, done = this.solvedThisFrame;
+      for (let i = 0; i < j.length; i++) {
+        if (done[j[i]]) continue;
+        const q = j[i] * 4, s = i * 4;
+        r[q] = ik[s]; r[q + 1] = ik[s + 1]; r[q + 2] = ik[s + 2]; r[q + 3] = ik[s + 3];
+      }
+    }
+    // First guess of the stretch: what the straight limb lacks to reach (the
+    // body's lean may cover some of it; the refinements correct the guess).
+    // Starting there instead of at rest length saves one solve for far targets.
+    let lambda = 1;
+    this.setPlannedOffsets(limb, 1);
+    sk.updateWorld(first, end);
+    if (limb.elasticLength > 0) {
+      sk.jointPosition(this.v, j[limb.ownRoot]);
+      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
+      if (lack > 0) {
+        lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
+        this.setPlannedOffsets(limb, lambda);
+        sk.updateWorld(first, end);
+      }
+    }
+    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    // Up to two refinements: the residual becomes extra length along the elastic bones.
+    for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
+      lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
+      this.setPlannedOffsets(limb, lambda);
+      sk.updateWorld(first, end);
+      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    }
+    limb.residual = this.ccdResult.residual;
+    limb.solvedStretch = lambda;
+    for (let i = 0; i < j.length; i++) this.solvedThisFrame[j[i]] = 1;
+  }
+}
+
+/** A limb whose effector bone stretches: its effector point moves with the stretch (fraction `f` of the bone length). */
+export function stretchEffector(limb: Limb, lat: BoneLattice, f: number): void {
+  const b = limb.baseEffector, d = lat.dir, e = limb.chain.effectorOffset;
+  const a = f * (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
+  e[0] = b[0] + a * d[0]; e[1] = b[1] + a * d[1]; e[2] = b[2] + a * d[2];
+}
+
+export function usedByReachingLimb(limbs: readonly Limb[], bone: number): boolean {
+  for (let k = 0; k < limbs.length; k++) {
+    const other = limbs[k];
+    if (!other.target) continue;
+    const j = other.chain.joints;
+    for (let i = 0; i < j.length; i++) if (j[i] === bone) return true;
+  }
+  return false;
+}
+
+/** out[o..o+4] = slerp(a[ao..], b[bo..], t), shortest arc, normalised; t = 1 copies b exactly, t = 0 copies a. */
+export function slerpAt(out: Float64Array, o: number, a: Float64Array, ao: number, b: Float64Array, bo: number, t: number): void {
+  const ax = a[ao], ay = a[ao + 1], az = a[ao + 2], aw = a[ao + 3];
+  let bx = b[bo], by = b[bo + 1], bz = b[bo + 2], bw = b[bo + 3];
+  if (t >= 1) { out[o] = bx; out[o + 1] = by; out[o + 2] = bz; out[o + 3] = bw; return; }
+  if (t <= 0) { out[o] = ax; out[o + 1] = ay; out[o + 2] = az; out[o + 3] = aw; return; }
+  let c = ax * bx + ay * by + az * bz + aw * bw;
+  if (c < 0) { c = -c; bx = -bx; by = -by; bz = -bz; bw = -bw; }
+  let s0 = 1 - t, s1 = t;
+  const sin2 = 1 - c * c;
+  if (sin2 > 1e-12) { const s = Math.sqrt(sin2), om = Math.atan2(s, c); s0 = Math.sin((1 - t) * om) / s; s1 = Math.sin(t * om) / s; }
+  let x = s0 * ax + s1 * bx, y = s0 * ay + s1 * by, z = s0 * az + s1 * bz, w = s0 * aw + s1 * bw;
+  const l = Math.sqrt(x * x + y * y + z * z + w * w);
+  x /= l; y /= l; z /= l; w /= l;
+  out[o] = x; out[o + 1] = y; out[o + 2] = z; out[o + 3] = w;
+}
