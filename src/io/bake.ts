@@ -23,8 +23,8 @@
  *
  * Morph targets (design note)
  * - The lattice deformation of a frame is the Character's final world
- *   position minus plain linear-blend skinning of the same pose (a
- *   `SkinningJob` run here on `skeleton.skinMatrices`). glTF applies morph
+ *   position minus plain linear-blend skinning of the same pose (the
+ *   Character's deform step keeps it: `deformJob.skinnedPositions`). glTF applies morph
  *   targets before skinning, so the world offset d becomes the bind-space
  *   offset x = M^-1 d through the vertex's blended skinning matrix
  *   M = sum_j w_j * skinMatrix_j (3x3 part): skinning p + x gives
@@ -72,7 +72,6 @@ import { mat4 } from '../core/math/index.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import type { RigDesc } from '../core/rig/types.ts';
-import { SkinningJob } from '../core/skinning/skinning.ts';
 import { invert3, largestSingularValue3, reducedBasis, type ReducedBasis } from './bake-basis.ts';
 import { copyMaterials } from './bake-materials.ts';
 
@@ -194,11 +193,10 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   // Skin weights exactly as the Character skins with (normalised on load).
   const joints = character.skinJoints;
   const weights = character.skinWeights;
-  const plain = new Float32Array(N * 3);
-  const sj = new SkinningJob();
-  sj.skinMatrices = sk.skinMatrices; sj.positionsIn = mesh.positions; sj.joints = joints; sj.weights = weights;
-  sj.positionsOut = plain; sj.count = N;
-  sj.validate();
+  // Plain skinning of the lattice vertices, as the Character's deform step computes it on the way.
+  character.deformJob.keepSkinned = true;
+  character.refresh();
+  const plain = character.deformJob.skinnedPositions;
 
   // Height: rest y extent of the output (at construction the lattices are at rest).
   let yMin = Infinity, yMax = -Infinity, ext = 0;
@@ -212,9 +210,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const tol = o.tolerance * (height > 0 ? height : 1);
 
   // Candidate vertices: those some lattice deforms (everything else is plain skinning exactly).
-  const cand = new Set<number>();
-  for (const l of character.lattices) for (const v of l.selection.indices) cand.add(v);
-  const dv = Int32Array.from([...cand].sort((a, b) => a - b));
+  const dv = character.deformJob.latticeVertices;
   const D = dv.length;
 
   const F = Math.round(scenario.duration * scenario.fps) + 1;
@@ -245,7 +241,6 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
       prevQ[b * 4] = x; prevQ[b * 4 + 1] = y; prevQ[b * 4 + 2] = z; prevQ[b * 4 + 3] = w;
       rot[t4] = x; rot[t4 + 1] = y; rot[t4 + 2] = z; rot[t4 + 3] = w;
     }
-    sj.run();
     const P = character.positions, Nw = character.normals, S = sk.skinMatrices;
     for (let k = 0; k < D; k++) {
       const v = dv[k];
@@ -647,7 +642,7 @@ function positionError(pb: Float64Array, W: Float64Array, offs: Float64Array, ke
 }
 
 /** Worst angle (degrees) between the reconstructed and the simulated bind-space normal direction, over every candidate vertex. */
-function normalAngleError(nb: Float64Array, W: Float64Array, nrms: Float64Array, keep: number[], D: number, F: number, r: number, rest: Float32Array, dv: Int32Array): number {
+function normalAngleError(nb: Float64Array, W: Float64Array, nrms: Float64Array, keep: number[], D: number, F: number, r: number, rest: Float32Array, dv: ArrayLike<number>): number {
   const R = keep.length * 3;
   const kept = new Int32Array(D).fill(-1);
   keep.forEach((k, i) => { kept[k] = i; });

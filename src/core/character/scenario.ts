@@ -3,7 +3,8 @@
  * time 0 and held for `hold` seconds, then released; the run lasts `duration`
  * seconds in all, at `fps` frames per second. Shared by `elastic-ffd simulate`,
  * `elastic-ffd bake` and the web app's download button, so they all play the
- * same motion.
+ * same motion. With `clip`, the reach is layered on that clip of the model,
+ * played from `clipTime` (looping) for the whole run.
  */
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
@@ -20,9 +21,13 @@ export interface ScenarioOptions {
   duration: number;
   /** Frames per second of the run (the springs sub-step at their own fixed step). */
   fps: number;
+  /** Clip (name or index in the model's clips) the reach is layered on; null: none (the rest pose). */
+  clip?: string | number | null;
+  /** Clip time at frame 0, seconds. */
+  clipTime?: number;
 }
 
-export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60 });
+export const SCENARIO_DEFAULTS: Readonly<Omit<ScenarioOptions, 'target'>> = Object.freeze({ limb: null, hold: 1.5, duration: 4, fps: 60, clip: null, clipTime: 0 });
 
 export interface ScenarioFrame {
   time: number;
@@ -58,6 +63,7 @@ export function validateScenario(o: ScenarioOptions): void {
   if (!(o.hold >= 0) || !Number.isFinite(o.hold)) throw new ElasticFFDError('--hold', `expected a duration >= 0 s, got ${o.hold}`);
   if (!(o.duration >= 0) || !Number.isFinite(o.duration)) throw new ElasticFFDError('--duration', `expected a duration >= 0 s, got ${o.duration}`);
   if (!(o.fps > 0) || !Number.isFinite(o.fps) || o.fps > 10000) throw new ElasticFFDError('--fps', `expected frames per second in (0, 10000], got ${o.fps}`);
+  if (o.clipTime !== undefined && !Number.isFinite(o.clipTime)) throw new ElasticFFDError('--clip-time', `expected a time in seconds, got ${o.clipTime}`);
 }
 
 /**
@@ -71,6 +77,11 @@ export function runScenario(
   onFrame?: (frame: ScenarioFrame, index: number) => void,
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
+  if (options.clip !== undefined && options.clip !== null) {
+    // the clip's pose at clipTime is frame 0 (update(0) samples it and advances nothing)
+    character.play(options.clip, { time: options.clipTime ?? 0, crossFade: 0, loop: true });
+    character.update(0);
+  }
   const limb = options.limb === null ? character.nearestLimb(options.target) : character.limbIndex(options.limb);
   if (limb < 0) throw new ElasticFFDError('--limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
