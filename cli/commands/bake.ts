@@ -12,6 +12,7 @@ import { parseArgs } from 'node:util';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
 import { validateScenario } from '../../src/core/character/scenario.ts';
+import { findClipIndex } from '../../src/core/character/player.ts';
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import { BAKE_DEFAULTS, bakeScenario, type BakeStage } from '../../src/io/bake.ts';
 import { loadCharacterSource } from '../character-source.ts';
@@ -37,6 +38,9 @@ options:
   --duration s         seconds in all (default 4)
   --fps n              frames per second, one animation key per frame (default 60)
   --integrator name    verlet (the paper's) or exact
+  --clip name|index    layer the reach on this clip of the model (looping); every clip of
+                       the model is written too, unchanged (default: no clip under the reach)
+  --clip-time s        clip time at the start of the run (default 0)
   --tolerance f        largest morph error, fraction of the model height (default ${BAKE_DEFAULTS.tolerance})
   --max-targets n      most morph targets (default ${BAKE_DEFAULTS.maxMorphTargets})
   --no-normals         do not bake normal deltas (smaller file, rest-pose shading of the stretch)
@@ -77,6 +81,7 @@ export async function run(args: string[]): Promise<number> {
   const file = values.builtin ? null : (positionals[0] ?? null);
   const src = await loadCharacterSource(file, values.rig ?? null);
   const document: Document | null = src.document;
+  if (scenario.clip != null) scenario.clip = findClipIndex(src.model.clips ?? [], scenario.clip, '--clip'); // refused, listing the valid ones
 
   // ---- bake
   const progress = createProgress(process.stderr);
@@ -109,7 +114,7 @@ export async function run(args: string[]): Promise<number> {
   if (!stats.morphConverged) console.log(`warning: ${stats.morphTargets} morph targets (--max-targets) leave an error of ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`);
   const reached = summary.reached ? `reached the target (closest ${summary.closest.toPrecision(3)})` : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
   console.log(
-    `${src.label}, ${summary.limb}: ${reached}, peak stretch ${summary.peakStretch.toFixed(3)}; ` +
+    `${src.label}, ${summary.limb}${scenario.clip != null ? ` on clip "${src.model.clips![scenario.clip as number].name}"` : ''}: ${reached}, peak stretch ${summary.peakStretch.toFixed(3)}; ` +
     `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (error ${fmt(stats.morphError)} <= ${fmt(stats.morphTolerance)}); ` +
     `${bytes.length.toLocaleString('en-US')} bytes to ${output} in ${(ms / 1000).toFixed(2)} s`,
   );

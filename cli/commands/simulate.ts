@@ -20,6 +20,8 @@ options:
   --duration s         seconds in all (default ${SCENARIO_DEFAULTS.duration})
   --fps n              frames per second (default ${SCENARIO_DEFAULTS.fps})
   --integrator name    verlet (the paper's) or exact
+  --clip name|index    layer the reach on this clip of the model (looping; default: none)
+  --clip-time s        clip time at the start of the run (default 0)
   --trace out.json     write every frame: time, hand, target, stretch, energy
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
@@ -50,6 +52,8 @@ export const SCENARIO_FLAGS = {
   duration: { type: 'string' },
   fps: { type: 'string' },
   integrator: { type: 'string' },
+  clip: { type: 'string' },
+  'clip-time': { type: 'string' },
 } as const;
 
 export function scenarioFromFlags(values: Record<string, string | boolean | undefined>): ScenarioOptions {
@@ -59,6 +63,8 @@ export function scenarioFromFlags(values: Record<string, string | boolean | unde
     hold: parseNumber(values.hold as string | undefined, '--hold', SCENARIO_DEFAULTS.hold),
     duration: parseNumber(values.duration as string | undefined, '--duration', SCENARIO_DEFAULTS.duration),
     fps: parseNumber(values.fps as string | undefined, '--fps', SCENARIO_DEFAULTS.fps),
+    clip: (values.clip as string | undefined) ?? null,
+    clipTime: parseNumber(values['clip-time'] as string | undefined, '--clip-time', 0),
   };
 }
 
@@ -73,12 +79,13 @@ export async function run(args: string[]): Promise<number> {
   const src = await loadCharacterSource(file, values.rig ?? null);
   const character = new Character(src.model, src.rig, values.integrator ? { integrator: values.integrator as 'verlet' | 'exact' } : {}, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
+  if (scenario.clip != null) scenario.clip = character.findClip(scenario.clip, '--clip'); // unknown clip: refused, listing the valid ones
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);
   const ms = performance.now() - t0;
 
   if (values.trace) {
-    const trace = { source: src.label, limb: summary.limb, fps: scenario.fps, hold: scenario.hold, summary, frames };
+    const trace = { source: src.label, limb: summary.limb, clip: character.clip, fps: scenario.fps, hold: scenario.hold, summary, frames };
     await writeFileAtomic(values.trace, JSON.stringify(trace) + '\n');
   }
   if (values.plot) {
@@ -94,14 +101,15 @@ export async function run(args: string[]): Promise<number> {
     await writeFileAtomic(values.plot, svg);
   }
   if (values.json) {
-    console.log(JSON.stringify({ source: src.label, ...summary, wallMs: ms }));
+    console.log(JSON.stringify({ source: src.label, clip: character.clip, ...summary, wallMs: ms }));
   } else {
     for (const n of src.notes) console.log(n);
     const reached = summary.reached
       ? `reached the target (closest ${summary.closest.toPrecision(3)}, at release ${summary.distanceAtRelease.toPrecision(3)})`
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    const on = character.clip === null ? '' : ` on clip "${character.clip}"`;
+    console.log(`${src.label}, ${summary.limb}${on}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

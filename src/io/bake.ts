@@ -15,6 +15,9 @@
  *   positions, normals, TEXCOORD_0, COLOR_0, the Character's normalised skin
  *   weights (up to 8: JOINTS_0/1), one primitive per material group (see
  *   "Vertex layout" below).
+ * - Animations: first `reach` (the scenario; `reach (elastic-ffd)` if a clip
+ *   has that name), then every clip of the model unchanged, by name (same key
+ *   times, values and interpolation, on the same joint nodes).
  * - Animation `reach`, LINEAR, a key at every simulated frame (time i / fps):
  *   per joint node translation (local translation + `skeleton.offsets`, the
  *   hierarchy-of-deformations stretch), rotation (kept in one hemisphere from
@@ -436,7 +439,7 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     const copied = copyMaterials(doc, source.document, usedMaterials);
     materials = copied.materials;
     dropped.push(...copied.dropped);
-    dropped.push(...sourceDrops(source.document));
+    dropped.push(...sourceDrops(source.document, model.clips));
   }
   const hasColor = !!mesh.colors;
   let fallback: Material | null = null;
@@ -518,8 +521,11 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
   const meshNode = doc.createNode(name).setMesh(gmesh).setSkin(skin);
   scene.addChild(meshNode);
 
-  // --- animation
-  const anim = doc.createAnimation('reach');
+  // --- animation: the scenario (layered on its clip, when it has one)
+  const clips = model.clips ?? [];
+  let reachName = 'reach';
+  while (clips.some((c) => c.name === reachName)) reachName = `${reachName} (elastic-ffd)`;
+  const anim = doc.createAnimation(reachName);
   const times = new Float32Array(F);
   for (let f = 0; f < F; f++) times[f] = f / baked.fps;
   const input = acc('time', 'SCALAR', times);
@@ -545,15 +551,29 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     channel(n, 'translation', acc(`${n.getName()} translation`, 'VEC3', t));
   });
   if (r > 0) channel(meshNode, 'weights', acc('morph weights', 'SCALAR', Float32Array.from(baked.morphWeights)));
+
+  // --- the model's own clips, unchanged (same keys and interpolation, by name), each its own animation
+  for (const clip of clips) {
+    const a = doc.createAnimation(clip.name);
+    clip.channels.forEach((c, k) => {
+      const type = c.path === 'rotation' ? 'VEC4' : 'VEC3';
+      const sampler = doc.createAnimationSampler()
+        .setInput(acc(`${clip.name} ${k} time`, 'SCALAR', Float32Array.from(c.times)))
+        .setOutput(acc(`${clip.name} ${k} ${c.path}`, type, Float32Array.from(c.values)))
+        .setInterpolation(c.interpolation);
+      a.addSampler(sampler).addChannel(doc.createAnimationChannel().setTargetNode(jointNodes[c.bone]).setTargetPath(c.path).setSampler(sampler));
+    });
+  }
   return { document: doc, layout, dropped };
 }
 
 /** What the loaded model never had from the source document (the loader ignores them). */
-function sourceDrops(src: Document): string[] {
+function sourceDrops(src: Document, clips: readonly { name: string }[] | undefined): string[] {
   const root = src.getRoot();
   const out: string[] = [];
-  const anims = root.listAnimations();
-  if (anims.length) out.push(`${anims.length} animation(s) of the source (${anims.map((a, i) => a.getName() || `#${i}`).join(', ')}): not carried (the bake has its own)`);
+  const carried = new Set((clips ?? []).map((c) => c.name));
+  const anims = root.listAnimations().map((a, i) => a.getName() || `clip${i}`).filter((n) => !carried.has(n));
+  if (anims.length) out.push(`${anims.length} animation(s) of the source (${anims.join(', ')}): not carried (the model has no clip of that name)`);
   let morphs = 0, uv1 = 0, tangents = 0;
   for (const m of root.listMeshes()) for (const p of m.listPrimitives()) {
     if (p.listTargets().length) morphs++;

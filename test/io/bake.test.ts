@@ -81,8 +81,10 @@ async function playback(bytes: Uint8Array, result: BakeResult, stripTextures = f
   });
   expect(meshes.length).toBe(result.layout.length);
   const mixer = new THREE.AnimationMixer(gltf.scene);
-  expect(gltf.animations.length).toBe(1);
+  // the scenario first, then every clip of the model
+  expect(gltf.animations.length).toBe(1 + result.character.clips.length);
   const clip = gltf.animations[0];
+  expect(clip.name.startsWith('reach')).toBe(true);
   // play once and hold the last key: a looping action wraps the end time back to frame 0
   const action = mixer.clipAction(clip).setLoop(THREE.LoopOnce, 1);
   action.clampWhenFinished = true;

@@ -344,7 +344,7 @@ export class Character {
   get clipTime(): number { return this.player.time; }
 
   /** Index of a clip by name or index; throws listing the valid ones. */
-  findClip(clip: string | number): number { return this.player.clipIndex(clip); }
+  findClip(clip: string | number, where = 'clip'): number { return this.player.clipIndex(clip, where); }
 
   /**
    * Drives the animation from the caller's pose instead of a clip (three.js
@@ -432,6 +432,7 @@ export class Character {
 
     // 5-6. measured hierarchy offsets, then the subtrees they move
     this.measureOffsets();
+    this.planner.correct(this.limbs, o);
     const R = this.ranges;
     for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1]);
     for (const lat of this.lattices) lat.trackInertia(h);

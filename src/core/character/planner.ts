@@ -84,6 +84,27 @@ export class LimbPlanner {
     }
   }
 
+  /**
+   * After the spring step: each limb at full weight re-aims its chain with
+   * the lengths the lattices really have now (`skeleton.offsets` must be the
+   * measured offsets). The springs lag the planned stretch while the
+   * animation moves the shoulder (a walk); re-aiming covers the part of that
+   * lag a bend or a lean can, so the hand stays on the target. Rotations only;
+   * the stretch target stays as planned.
+   */
+  correct(limbs: readonly Limb[], o: CharacterOptions): void {
+    const ccd = this.ccdOptions;
+    for (let i = 0; i < limbs.length; i++) {
+      const limb = limbs[i];
+      if (!limb.target || limb.weight < 1) continue;
+      ccd.iterations = 4 * o.ikIterations;
+      ccd.tolerance = o.ikTolerance * limb.restReachLength;
+      solveCCD(this.skeleton, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      limb.residual = this.ccdResult.residual;
+      this.readChain(limb, limb.ikRotations);
+    }
+  }
+
   /** Chain rotations of the pose given, before this limb touches it. */
   private saveStart(limb: Limb): void {
     this.readChain(limb, limb.startRotations);

@@ -60,16 +60,7 @@ export class ClipPlayer {
 
   /** The clip's index from its name or index; throws naming the valid ones. */
   clipIndex(clip: string | number, where = 'clip'): number {
-    const n = this.clips.length;
-    const list = n === 0 ? 'the model has no clips' : `clips: ${this.clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
-    if (typeof clip === 'number') {
-      if (Number.isInteger(clip) && clip >= 0 && clip < n) return clip;
-      throw new ElasticFFDError(where, `no clip with index ${clip} (${list})`);
-    }
-    const i = this.clips.findIndex((c) => c.name === clip);
-    if (i >= 0) return i;
-    if (/^\d+$/.test(clip) && Number(clip) < n) return Number(clip);
-    throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${list})`);
+    return findClipIndex(this.clips, clip, where);
   }
 
   /** Name of the playing clip, or null. */
@@ -147,4 +138,22 @@ export class ClipPlayer {
     this.a.output = this.output; this.b.output = this.scratch;
     if (this.b.clip) this.b.validate();
   }
+}
+
+/**
+ * Index of `clip` in `clips`: a name, an index, or a string of digits naming
+ * an index (for command lines; a clip named so wins). Throws ElasticFFDError
+ * at `where` listing the valid clips.
+ */
+export function findClipIndex(clips: readonly AnimationClip[], clip: string | number, where = 'clip'): number {
+  const n = clips.length;
+  const list = n === 0 ? 'the model has no clips' : `clips: ${clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
+  if (typeof clip === 'number') {
+    if (Number.isInteger(clip) && clip >= 0 && clip < n) return clip;
+    throw new ElasticFFDError(where, `no clip with index ${clip} (${list})`);
+  }
+  const i = clips.findIndex((c) => c.name === clip);
+  if (i >= 0) return i;
+  if (/^\d+$/.test(clip) && Number(clip) < n) return Number(clip);
+  throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${list})`);
 }
