@@ -116,6 +116,7 @@ export class Character {
   private readonly offsetsJob = new HierarchyOffsetsJob();
   private ranges: Int32Array = new Int32Array(0);
   private inputPose: LocalPose | null = null;
+  private wasAnimating = false;
   /** Bones of any limb's chain (the joints the planner resets to the rest pose when nothing animates). */
   private readonly chainBones: Int32Array;
 
@@ -404,9 +405,11 @@ export class Character {
 
     // 1. sample: the IK-corrected pose starts from the animated one
     this.player.advance(h);
-    if (this.animating()) {
+    const animating = this.animating();
+    if (animating || this.wasAnimating) { // (once more after a fade to rest ends: the pose lands on rest)
       this.sampleAnimation();
       copyLocalPose(this.pose, this.animatedPose);
+      this.wasAnimating = animating;
     } else {
       // Nothing animates: the chains start from rest (other bones keep what the caller posed).
       const r = sk.localRotations, rest = sk.restRotations, cb = this.chainBones;

@@ -67,6 +67,9 @@ export class LimbPlanner {
       // the fade: linear phase, eased weight
       if (limb.target) limb.fade = o.reachFadeIn > 0 ? Math.min(1, limb.fade + h / o.reachFadeIn) : 1;
       else limb.fade = o.reachFadeOut > 0 ? Math.max(0, limb.fade - h / o.reachFadeOut) : 0;
+      // snap rounding (15 steps of 1/60 s over 0.25 s sum to 1 - 1e-16): the ends are exact
+      if (limb.fade > 1 - 1e-9) limb.fade = 1;
+      if (limb.fade < 1e-9) limb.fade = 0;
       const u = limb.fade;
       limb.weight = o.reachEasing === 'smoothstep' ? u * u * (3 - 2 * u) : u;
       this.saveStart(limb);

@@ -12,32 +12,53 @@ import { join } from 'node:path';
 
 const root = join(import.meta.dirname, '../../..');
 
+function growthPerFrame(setup: string, perFrame: string): number {
+  const script = `
+    import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+    import { Character } from './src/core/character/index.ts';
+    import { swingClip } from './test/helpers/swing-clip.ts';
+    ${setup}
+    const root = ch.chainRoot([0, 0, 0], 0);
+    const r = ch.restReach(0) * 1.6;
+    let t = 0;
+    const target = new Float64Array(3);
+    const step = () => {
+      t += 1 / 60;
+      // a moving target keeps IK, stretch and springs busy every frame
+      target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
+      ${perFrame}
+      ch.update(1 / 60);
+    };
+    for (let i = 0; i < 3000; i++) step();
+    globalThis.gc();
+    const before = process.memoryUsage().heapUsed;
+    for (let i = 0; i < 10000; i++) step();
+    const after = process.memoryUsage().heapUsed;
+    console.log(JSON.stringify({ growth: after - before }));
+  `;
+  const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const { growth } = JSON.parse(out.trim().split('\n').pop()!);
+  console.log(`[allocation] heap growth ${(growth / 10000).toFixed(0)} B per frame`);
+  return growth / 10000;
+}
+
 describe('Character.update allocation', () => {
   it('heap grows by less than 512 bytes per frame over 10,000 reaching frames', () => {
-    const script = `
-      import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
-      import { Character } from './src/core/character/index.ts';
-      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
-      const root = ch.chainRoot([0, 0, 0], 0);
-      const r = ch.restReach(0) * 1.6;
-      let t = 0;
-      const target = new Float64Array(3);
-      const step = () => {
-        t += 1 / 60;
-        // a moving target keeps IK, stretch and springs busy every frame
-        target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
-        ch.reach(0, target);
-        ch.update(1 / 60);
-      };
-      for (let i = 0; i < 3000; i++) step();
-      globalThis.gc();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < 10000; i++) step();
-      const after = process.memoryUsage().heapUsed;
-      console.log(JSON.stringify({ growth: after - before }));
-    `;
-    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-    const { growth } = JSON.parse(out.trim().split('\n').pop()!);
-    expect(growth / 10000).toBeLessThan(512);
+    expect(growthPerFrame('const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);', 'ch.reach(0, target);')).toBeLessThan(512);
+  });
+
+  it('the same for an animated character reaching, releasing and reaching again while its clip plays (and cross-fades)', () => {
+    const setup = `
+      const base = createBuiltinCharacter();
+      const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
+      const ch = new Character(model, BUILTIN_RIG);
+      ch.play('a');
+      let frame = 0;`;
+    // every 2 s a release (the fade-out and spring-back run), every 5 s a cross-fade to the other clip
+    const perFrame = `
+      frame++;
+      if (frame % 120 < 90) ch.reach(0, target); else ch.reach(0, null);
+      if (frame % 300 === 0) ch.play(frame % 600 === 0 ? 'a' : 'b');`;
+    expect(growthPerFrame(setup, perFrame)).toBeLessThan(512);
   });
 });
