@@ -476,7 +476,52 @@ describe.skipIf(!HAVE_MODELS)('bake: the real models (shared/models)', () => {
         expect(prims[0].getAttribute('TEXCOORD_0')).not.toBeNull();
         expect(prims[0].getMaterial()!.getBaseColorTexture()).toBe(tex);
       }
-      expect(result.stats.dropped.some((d) => /animation\(s\) of the source/.test(d))).toBe(true);
+      // the source's animations are carried (as the model's clips), so none is reported dropped
+      expect(src.model.clips!.length).toBe(document.getRoot().listAnimations().length);
+      expect(result.stats.dropped.some((d) => /animation\(s\) of the source/.test(d))).toBe(false);
+    }
+  });
+
+  it('the reach layered on a clip: CesiumMan on its walk. Every source animation is in the file by name with the same keys, after the scenario; 0 validator errors; three.js playback within 1 mm (scaled) of the live run at every frame', async () => {
+    for (const file of ['CesiumMan.glb', 'RobotExpressive.glb']) {
+      const path = modelPath(file);
+      const src = await loadGltfCharacter(path, null);
+      const { document } = await readGltfDocument(path);
+      const source: BakeSource = { model: src.model, rig: src.rig, vertexLists: src.vertexLists, document };
+      const walk = file === 'CesiumMan.glb' ? 0 : src.model.clips!.findIndex((c) => c.name === 'Walking');
+      expect(walk).toBeGreaterThanOrEqual(0);
+      const scenario: ScenarioOptions = { target: targetBeyond(src.model, src.rig, 0, 1.25), limb: 0, ...SHORT, clip: walk, clipTime: 0.3 };
+      const result = bakeScenario(source, scenario);
+      const bytes = await writeGlb(result);
+      const v = await validate(bytes);
+      expect(v.errors, v.codes.join('\n')).toBe(0);
+      // the animations: the scenario first, then each source animation by name, keys unchanged
+      const out = result.document.getRoot().listAnimations();
+      expect(out.map((a) => a.getName())).toEqual(['reach', ...src.model.clips!.map((c) => c.name)]);
+      let compared = 0;
+      for (const [i, a] of document.getRoot().listAnimations().entries()) {
+        const name = a.getName() || `clip${i}`; // the loader's name for an unnamed animation
+        const baked = out.find((b) => b.getName() === name)!;
+        expect(baked, name).toBeTruthy();
+        for (const ch of a.listChannels()) {
+          const node = ch.getTargetNode()!.getName(), path = ch.getTargetPath();
+          if (!src.model.skeleton.names.includes(node) || path === 'weights') continue; // not a joint of the model: folded by the loader
+          const bc = baked.listChannels().find((c) => c.getTargetNode()!.getName() === node && c.getTargetPath() === path);
+          expect(bc, `${a.getName()} ${node} ${path}`).toBeTruthy();
+          const sa = ch.getSampler()!, sb = bc!.getSampler()!;
+          expect(sb.getInterpolation()).toBe(sa.getInterpolation());
+          expect(Array.from(sb.getInput()!.getArray()!)).toEqual(Array.from(sa.getInput()!.getArray()!));
+          expect(Array.from(sb.getOutput()!.getArray()!)).toEqual(Array.from(sa.getOutput()!.getArray()!));
+          compared++;
+        }
+      }
+      expect(compared).toBeGreaterThan(10);
+      const tol = tolerance(src.model);
+      const check = await checkPlayback(bytes, result, liveRun(source, scenario), file === 'CesiumMan.glb');
+      console.log(`[bake] ${file} on clip ${src.model.clips![walk].name}: ${compared} source channels identical; hand ${check.hand.toExponential(1)}, vertices ${check.vertex.toExponential(1)} (tolerance ${tol.toExponential(1)})`);
+      expect(check.hand).toBeLessThan(tol);
+      expect(check.vertex).toBeLessThan(tol);
+      expect(result.summary.reached).toBe(true);
     }
   });
 
