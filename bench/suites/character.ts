@@ -10,6 +10,11 @@
  *   offsets, skeleton, skinning, 3 lattices), the paper's workload. The paper
  *   reports 250 frames/s in 2009 including rendering; the target here is
  *   >= 5,000 updates/s.
+ * - 'walk-reach-update': the same reach while the built-in character plays
+ *   its `walk` clip: sampling, the IK layered on the animated pose, every
+ *   bone moving (so every vertex is skinned every frame, and the jiggle
+ *   lattices feel the walk). Issue 9 asks for <= 1.2x 'reach-update' in the
+ *   same run.
  * Time cases report microseconds per update.
  */
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
@@ -60,7 +65,7 @@ function skinningCase(label: string, vertices: number | null): BenchCase {
   };
 }
 
-function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
+function updateCase(name: 'pose-update' | 'reach-update' | 'walk-reach-update'): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
@@ -72,6 +77,11 @@ function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
     measure: 'time',
     setup() {
       ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+      if (name === 'walk-reach-update') {
+        if (!ch.clips.some((c) => c.name === 'walk')) throw new Error(`the built-in character has no 'walk' clip (clips: ${ch.clips.map((c) => c.name).join(', ') || 'none'})`);
+        ch.play('walk', { crossFade: 0 });
+        this.params.clip = 'walk';
+      }
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -80,7 +90,7 @@ function updateCase(name: 'pose-update' | 'reach-update'): BenchCase {
     run() {
       const c = ch!;
       t += 1 / 60;
-      if (name === 'reach-update') {
+      if (name !== 'pose-update') {
         target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
         c.reach(0, target);
       }
@@ -98,5 +108,6 @@ export const suite: BenchSuite = {
     ...(ctx.quick ? [] : [skinningCase('random', 100_000)]),
     updateCase('pose-update'),
     updateCase('reach-update'),
+    updateCase('walk-reach-update'),
   ],
 };

@@ -100,8 +100,9 @@ export class LimbPlanner {
     for (let i = 0; i < limbs.length; i++) {
       const limb = limbs[i];
       if (!limb.target || limb.weight < 1) continue;
+      // up to 4x the planning iterations (a nearly straight arm converges slowly), to a tenth of the 'reached' distance
       ccd.iterations = 4 * o.ikIterations;
-      ccd.tolerance = o.ikTolerance * limb.restReachLength;
+      ccd.tolerance = Math.max(o.ikTolerance, 0.1 * o.reachedTolerance) * limb.restReachLength;
       solveCCD(this.skeleton, limb.chain, limb.ikTarget, ccd, this.ccdResult);
       limb.residual = this.ccdResult.residual;
       this.readChain(limb, limb.ikRotations);

@@ -138,11 +138,13 @@ describe('the reach layered on a clip', () => {
     expect(maxDiff(ch.positions, twin.positions)).toBeLessThan((1e-3 * height(twin)) / 1.8);
   });
 
-  it('30 vs 144 fps: the hand paths agree within 1% of the stretch while animated', () => {
+  it('30 vs 144 fps: the hand paths agree within 1% of the stretch while animated (the built-in walk)', () => {
+    const walk = model.clips!.findIndex((c) => c.name === 'walk');
+    expect(walk).toBeGreaterThanOrEqual(0);
     const traj = (fps: number) => {
       const ch = make();
       const t = targetBeyond(ch, 0, 1.5);
-      const { frames } = runScenario(ch, { limb: 0, target: t, hold: 1.5, duration: 3, fps, clip: SWING, clipTime: 0.2 });
+      const { frames } = runScenario(ch, { limb: 0, target: t, hold: 1.5, duration: 3, fps, clip: walk, clipTime: 0.2 });
       return { frames, stretchLength: (Math.max(...frames.map((f) => Math.max(...f.stretch))) - 1) * ch.limbs[0].elasticLength };
     };
     const ref = traj(144), other = traj(30);
@@ -154,7 +156,7 @@ describe('the reach layered on a clip', () => {
       expect(Math.abs(a.time - b.time)).toBeLessThan(1e-9);
       worst = Math.max(worst, vec3.distance(a.hand, b.hand));
     }
-    console.log(`[layering] 30 vs 144 fps on the swing clip: worst hand distance ${worst.toExponential(2)} (1% of the stretch: ${(0.01 * ref.stretchLength).toExponential(2)})`);
+    console.log(`[layering] 30 vs 144 fps on the built-in walk: worst hand distance ${worst.toExponential(2)} (1% of the stretch: ${(0.01 * ref.stretchLength).toExponential(2)})`);
     expect(worst).toBeLessThan(0.01 * ref.stretchLength);
   });
 
