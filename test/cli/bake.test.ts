@@ -82,6 +82,27 @@ describe('elastic-ffd bake: output', () => {
     expect(doc.getRoot().listAnimations()[0].listSamplers()[0].getInput()!.getCount()).toBe(11);
   });
 
+  it('--clip walk --clip-time 0.5: the reach on the walk, then the model\'s three clips unchanged, by name; validates', async () => {
+    const out = join(dir, 'walk.glb');
+    const r = await capture(['bake', ...REACH, ...SHORT, '--clip', 'walk', '--clip-time', '0.5', '-o', out]);
+    expect(r.err).toBe('');
+    expect(r.code).toBe(0);
+    expect(r.out).toMatch(/arm\.[LR] on clip "walk": /);
+    const bytes = new Uint8Array(readFileSync(out));
+    expect((await validateBytes(bytes)).issues.numErrors).toBe(0);
+    const doc = await new NodeIO().readBinary(bytes);
+    const anims = doc.getRoot().listAnimations();
+    expect(anims.map((a) => a.getName())).toEqual(['reach', 'idle', 'walk', 'wave']);
+    const { createBuiltinCharacter } = await import('../../src/core/builtin/index.ts');
+    const walk = createBuiltinCharacter().clips!.find((c) => c.name === 'walk')!;
+    const baked = anims[2];
+    expect(baked.listChannels().length).toBe(walk.channels.length);
+    baked.listChannels().forEach((c, k) => {
+      expect(Array.from(c.getSampler()!.getInput()!.getArray()!)).toEqual(Array.from(walk.channels[k].times));
+      expect(Array.from(c.getSampler()!.getOutput()!.getArray()!)).toEqual(Array.from(walk.channels[k].values));
+    });
+  });
+
   it('writes a single-file .gltf (data embedded) that validates, and --json gives the stats', async () => {
     const out = join(dir, 'builtin.gltf');
     const r = await capture(['bake', '--builtin', ...REACH, ...SHORT, '-o', out, '--json']);
@@ -126,6 +147,9 @@ describe('elastic-ffd bake: bad input leaves no file', () => {
     ['a rig naming a bone that is not there (glTF)', () => ['bake', input, '--rig', join(dir, 'bad-rig.json'), ...REACH, '-o', join(dir, 'out.glb')], /no-such-bone/],
     ['a rig naming a bone that is not there (built-in)', () => ['bake', '--builtin', '--rig', join(dir, 'bad-rig.json'), ...REACH, '-o', join(dir, 'out.glb')], /no-such-bone/],
     ['an unknown limb', () => ['bake', ...REACH, '--limb', 'tail', ...SHORT, '-o', join(dir, 'out.glb')], /unknown limb "tail"/],
+    ['an unknown clip: refused with the valid ones', () => ['bake', ...REACH, '--clip', 'moonwalk', ...SHORT, '-o', join(dir, 'out.glb')], /--clip: no clip named "moonwalk" \(clips: 0 "idle", 1 "walk", 2 "wave"\)/],
+    ['a clip index out of range', () => ['bake', ...REACH, '--clip', '7', ...SHORT, '-o', join(dir, 'out.glb')], /--clip: no clip named "7" \(clips: 0 "idle"/],
+    ['a non-finite --clip-time', () => ['bake', ...REACH, '--clip', 'walk', '--clip-time', 'soon', ...SHORT, '-o', join(dir, 'out.glb')], /--clip-time: expected a number/],
   ];
   for (const [what, argv, message] of cases) {
     it(what, async () => {

@@ -26,6 +26,21 @@ beforeAll(() => { dir = mkdtempSync(join(tmpdir(), 'effd-sim-')); });
 afterAll(() => { rmSync(dir, { recursive: true, force: true }); });
 
 describe('elastic-ffd simulate', () => {
+  it('--clip layers the reach on a clip (by name or index); an unknown clip is refused with the valid ones', async () => {
+    const trace = join(dir, 'walk-trace.json');
+    const a = await capture(['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--duration', '2', '--fps', '30', '--clip', 'walk', '--clip-time', '0.25', '--trace', trace, '--json']);
+    expect(a.code).toBe(0);
+    const j = JSON.parse(a.out.trim().split('\n').pop()!);
+    expect(j.clip).toBe('walk');
+    expect(j.reached).toBe(true);
+    expect(JSON.parse(readFileSync(trace, 'utf8')).clip).toBe('walk');
+    const b = await capture(['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--duration', '2', '--fps', '30', '--clip', '1', '--clip-time', '0.25', '--json']);
+    expect(JSON.parse(b.out.trim().split('\n').pop()!).closest).toBe(j.closest); // index 1 is "walk"
+    const c = await capture(['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--clip', 'moonwalk']);
+    expect(c.code).toBe(1);
+    expect(c.err).toMatch(/--clip: no clip named "moonwalk" \(clips: 0 "idle", 1 "walk", 2 "wave"\)/);
+  });
+
   it('runs the scenario and writes a trace and a plot that agree with the summary', async () => {
     const trace = join(dir, 'trace.json'), plot = join(dir, 'plot.svg');
     const { code, out } = await capture(['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--hold', '1.5', '--duration', '3', '--fps', '30', '--trace', trace, '--plot', plot, '--json']);
