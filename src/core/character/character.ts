@@ -49,7 +49,7 @@ import type { AnimationClip } from '../anim/clip.ts';
 import { copyLocalPose, createLocalPose, type LocalPose } from '../anim/pose.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { effectorPosition } from '../ik/index.ts';
-import { vec3 } from '../math/index.ts';
+import { mat4, vec3 } from '../math/index.ts';
 import type { CharacterModel, SkinnedMeshDesc } from '../model.ts';
 import type { RigDesc } from '../rig/types.ts';
 import { Skeleton } from '../skeleton/index.ts';
@@ -109,6 +109,10 @@ export class Character {
   private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
   private readonly v = new Float64Array(3);
   private readonly w = new Float64Array(3);
+  private readonly q4 = new Float64Array(4);
+  private readonly m4a = new Float64Array(16);
+  private readonly m4b = new Float64Array(16);
+  private readonly pathScratch: Int32Array;
   private readonly children: Int32Array[];
   private readonly vertexLists: Map<string, ArrayLike<number>>;
   private readonly player: ClipPlayer;
@@ -160,6 +164,7 @@ export class Character {
     this.offsetsJob.children = this.children;
     this.offsetsJob.offsets = this.measuredOffsets;
 
+    this.pathScratch = new Int32Array(sk.count);
     this.limbs = createLimbs(sk, rig);
     const chainBones = new Set<number>();
     for (const l of this.limbs) for (const b of l.chain.joints) chainBones.add(b);
@@ -257,6 +262,38 @@ export class Character {
   /** World position of the limb's effector (the hand). */
   handPosition<T extends Float64Array | number[]>(out: T, limb: number): T {
     effectorPosition(out, this.skeleton, this.limbs[limb].chain);
+    return out;
+  }
+
+  /**
+   * Where the animation alone has the limb's hand this frame (world space):
+   * the effector of the animated pose, without the IK corrections and the
+   * stretch: where a released arm goes back to. With no animation, the rest
+   * pose's. Allocates nothing.
+   */
+  animatedHandPosition<T extends Float64Array | number[]>(out: T, limb: number): T {
+    const sk = this.skeleton, l = this.limbs[limb], j = l.chain.joints;
+    const first = j[0], eff = j[j.length - 1];
+    const path = this.pathScratch;
+    let n = 0;
+    for (let b = eff; ; b = sk.parents[b]) { path[n++] = b; if (b === first) break; }
+    const m = this.m4a, tmp = this.m4b, pose = this.animating() ? this.animatedPose : null;
+    const p = sk.parents[first];
+    if (p >= 0) m.set(sk.world.subarray(16 * p, 16 * p + 16)); else m.set(sk.rootMatrix);
+    for (let k = n - 1; k >= 0; k--) {
+      const b = path[k];
+      const T = pose ? pose.translations : sk.restTranslations, R = pose ? pose.rotations : sk.restRotations, S = pose ? pose.scales : sk.restScales;
+      const t = this.v, q = this.q4, sc = this.w;
+      t[0] = T[3 * b]; t[1] = T[3 * b + 1]; t[2] = T[3 * b + 2];
+      q[0] = R[4 * b]; q[1] = R[4 * b + 1]; q[2] = R[4 * b + 2]; q[3] = R[4 * b + 3];
+      sc[0] = S[3 * b]; sc[1] = S[3 * b + 1]; sc[2] = S[3 * b + 2];
+      mat4.fromRotationTranslationScale(tmp, q, t, sc);
+      mat4.multiply(m, m, tmp);
+    }
+    const e = l.baseEffector;
+    out[0] = m[0] * e[0] + m[4] * e[1] + m[8] * e[2] + m[12];
+    out[1] = m[1] * e[0] + m[5] * e[1] + m[9] * e[2] + m[13];
+    out[2] = m[2] * e[0] + m[6] * e[1] + m[10] * e[2] + m[14];
     return out;
   }
 

@@ -56,6 +56,10 @@ describe('playing clips', () => {
     }
     expect(ch.clip).toBe('swing');
     expect(ch.clipTime).toBeCloseTo(50 / 30, 12);
+    // with no reach the hand is where the animation has it
+    for (let l = 0; l < ch.limbs.length; l++) {
+      expect(vec3.distance(ch.animatedHandPosition(new Float64Array(3), l), ch.handPosition(new Float64Array(3), l))).toBeLessThan(1e-6); // float32 lattice at rest: ~1e-8
+    }
   });
 
   it('an input pose (as three.js AnimationMixer would give) drives the same output as the clip', () => {
@@ -133,6 +137,8 @@ describe('the reach layered on a clip', () => {
     expect(ch.limbs[limb].weight).toBe(0);
     const j = ch.limbs[limb].chain.joints;
     for (const b of j) for (let c = 0; c < 4; c++) expect(ch.pose.rotations[b * 4 + c]).toBe(twin.pose.rotations[b * 4 + c]);
+    // while reaching, the animated hand is the twin's hand (the clip's), not the IK'd one
+    expect(vec3.distance(ch.animatedHandPosition(new Float64Array(3), limb), twin.handPosition(new Float64Array(3), limb))).toBeLessThan(1e-6);
     // while the lattice springs back: 3 s later the whole mesh is on the clip's pose
     for (let i = 0; i < 180; i++) { ch.update(1 / 60); twin.update(1 / 60); }
     expect(maxDiff(ch.positions, twin.positions)).toBeLessThan((1e-3 * height(twin)) / 1.8);
