@@ -207,7 +207,19 @@ export class ElasticApp {
     this.overlay.maxStretch = character.options.maxStretch;
     this.overlay.maxDistance = this.arms.length ? character.maxReach(this.arms[0]) : this.height;
     if (this.display.gpu) this.setRenderPath('gpu');
+    this.playDefaultClip();
     this.onCharacterChanged?.();
+  }
+
+  /**
+   * The character's own motion from the start: its idle clip (a clip named
+   * 'idle', any case: the built-in character's, RobotExpressive's 'Idle'),
+   * else none. Clicks then reach on top of it (the clip picker changes it).
+   */
+  playDefaultClip(): void {
+    const c = this.character;
+    const idle = c.clips.findIndex((k) => k.name.toLowerCase() === 'idle');
+    if (idle >= 0) c.play(idle, { crossFade: 0 });
   }
 
   /**

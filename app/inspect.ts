@@ -19,8 +19,10 @@ export interface LimbState {
   target: V3 | null;
   /** Largest stretch ratio of the limb's elastic segments (1 = rest). */
   stretch: number;
-  /** Hand position in the rest pose (where a released arm comes back to). */
+  /** Where a released arm comes back to: the hand of the rest pose, or with a clip playing, where the clip has it now. */
   restHand: V3;
+  /** IK weight 0..1 (the reach fades in and out over the layering options' times). */
+  weight: number;
   /** Chain root, reach at rest length and at full stretch (Character.chainRoot / restReach / maxReach). */
   chainRoot: V3;
   restReach: number;
@@ -76,6 +78,8 @@ export interface AppState {
   message: { text: string; kind: string | null } | null;
   /** The last bake of the panel's "download scenario as .glb" (a copy), or null before the first. */
   lastBake: BakeState | null;
+  /** The character's clips and what plays (Character.clip / clipTime / clipSpeed / paused). */
+  animation: { clips: string[]; clip: string | null; time: number; speed: number; paused: boolean };
 }
 
 export interface Inspector {
@@ -99,6 +103,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
           lastBake: baker?.snapshot() ?? null,
+          animation: { clips: [], clip: null, time: 0, speed: 1, paused: false },
         };
       }
       const info = app.stage.renderer.info.render;
@@ -125,7 +130,8 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           hand: v3(c.handPosition(hand, i)),
           target: l.target ? v3(l.target) : null,
           stretch: l.stretch,
-          restHand: app.restHands[i] ? [...app.restHands[i]] : v3(c.handPosition(hand, i)),
+          restHand: c.clipIndex >= 0 ? v3(c.animatedHandPosition(hand, i)) : app.restHands[i] ? [...app.restHands[i]] : v3(c.handPosition(hand, i)),
+          weight: l.weight,
           chainRoot: v3(c.chainRoot(root, i)),
           restReach: c.restReach(i),
           maxReach: c.maxReach(i),
@@ -145,6 +151,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         viewport: { width: canvas.clientWidth, height: canvas.clientHeight, pixelRatio: app.stage.renderer.getPixelRatio() },
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,
+        animation: { clips: c.clips.map((k) => k.name), clip: c.clip, time: c.clipTime, speed: c.clipSpeed, paused: c.paused },
       };
     },
   });

@@ -2,13 +2,14 @@
  * The control panel (lil-gui): dynamics (frequency, damping, integrator,
  * maximum stretch, volume preservation), lattices (degree per axis: rebuilds
  * them; vertex selection mode), display toggles, time (slow motion, pause,
- * single step, reset; the GPU path toggle), loading a .glb file, and baking the current scenario
+ * single step, reset; the GPU path toggle), the clip picker (clip-panel.ts), loading a .glb file, and baking the current scenario
  * to a .glb download (bake.ts).
  */
 import GUI from 'lil-gui';
 import type { CharacterOptions } from '../src/core/character/index.ts';
 import type { ElasticApp } from './app.ts';
 import type { BakeSettings } from './bake.ts';
+import { addClipFolder } from './clip-panel.ts';
 
 export interface PanelHooks {
   /** Opens the file picker. */
@@ -71,6 +72,8 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
   time.add({ release: () => app.releaseAll() }, 'release').name('release all');
   time.add({ reset: () => { app.releaseAll(); app.character.reset(); } }, 'reset').name('reset pose');
 
+  const refreshClips = addClipFolder(gui, app);
+
   const file = gui.addFolder('Character');
   file.add(hooks, 'pickFile').name('load .glb file…');
   file.add(hooks, 'builtin').name('built-in character');
@@ -97,6 +100,7 @@ export function createPanel(app: ElasticApp, hooks: PanelHooks): GUI {
     ui.across1 = dg[1];
     ui.across2 = dg[2];
     for (const c of [cFreq, cDamp, cInt, cMax, cVol, cAlong, cA1, cA2, cSel, cSlow]) c.updateDisplay();
+    refreshClips();
   };
   refresh();
   app.onCharacterChanged = refresh;

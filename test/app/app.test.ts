@@ -287,8 +287,9 @@ d('web app in Chromium', () => {
     expect(sc.limb).toBe(limb);
     expect(dist(sc.target, gem.position)).toBeLessThan(1e-6 * scale);
     expect([sc.hold, sc.duration, sc.fps]).toEqual([1, 3, 30]);
-    // One animation with a key per frame (3 s at 30 fps: 91 keys, 0 to 3 s), bone channels and morph weights.
-    expect(json.animations!.length).toBe(1);
+    // The scenario's animation first, with a key per frame (3 s at 30 fps: 91 keys, 0 to 3 s), bone channels
+    // and morph weights; then the built-in character's own clips, unchanged.
+    expect(json.animations!.map((a) => a.name)).toEqual(['reach', ...st.animation.clips]);
     const anim = json.animations![0];
     const input = json.accessors[anim.samplers[0].input];
     expect(input.count).toBe(3 * 30 + 1);
@@ -503,6 +504,35 @@ d('web app in Chromium', () => {
     await waitForState<AppState>(s.page, (x) => x.frames > st.frames + 5, 'more frames');
   });
 
+  it('the built-in character plays its idle; the clip picker lists every clip, plays the one picked, and a click reaches on top of it', async () => {
+    const p = s.page;
+    const st0 = await state<AppState>(p);
+    expect(st0.animation.clips).toEqual(['idle', 'walk', 'wave']);
+    expect(st0.animation.clip).toBe('idle');
+    const picker = p.locator('#clip-panel select');
+    expect(await picker.locator('option').allTextContents()).toEqual(['(none: rest pose)', 'idle', 'walk', 'wave']);
+    await picker.selectOption('walk');
+    const w0 = await waitForState<AppState>(p, (x) => x.animation.clip === 'walk' && x.animation.time > 0.5, 'walking');
+    // simulated time moves the clip's clock; a quarter of a second later the hands are elsewhere
+    const w1 = await waitForState<AppState>(p, (x) => x.simTime > w0.simTime + 0.25, 'a quarter second of walk');
+    expect(w1.animation.time).toBeGreaterThan(w0.animation.time);
+    expect(dist(w1.limbs[0].hand, w0.limbs[0].hand)).toBeGreaterThan(1e-3 * scale);
+    // a click while walking: the far gem is reached and held on top of the walk
+    await clickObject('gem');
+    const held = await waitForState<AppState>(p, (x) => object(x, 'gem').held, 'the gem held while walking', 90_000);
+    const gem = object(held, 'gem');
+    const limb = held.limbs.find((l) => l.name === gem.targetedBy)!;
+    expect(limb.weight).toBe(1);
+    expect(held.animation.clip).toBe('walk');
+    const later = await waitForState<AppState>(p, (x) => x.simTime > held.simTime + 1, 'a second of holding while walking');
+    expect(dist(later.limbs.find((l) => l.name === limb.name)!.hand, gem.position)).toBeLessThan(0.02 * scale);
+    // released, the arm goes back to the walk (restHand: where the clip has the hand)
+    await clickGround();
+    await waitAtRest(limb.name, `${limb.name} back on the walk`);
+    await picker.selectOption('idle');
+    await waitForState<AppState>(p, (x) => x.animation.clip === 'idle', 'idle again');
+  });
+
   const cesium = join(MODELS_DIR, 'CesiumMan.glb');
   (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('a real .glb (CesiumMan) loads, is auto-rigged, and reaches like the built-in one', async () => {
     await s.page.setInputFiles('#file-input', cesium);
@@ -534,7 +564,7 @@ d('web app in Chromium', () => {
     expect((await validateBytes(bytes, { maxIssues: 20 })).issues.numErrors).toBe(0);
     const json = glbJson(bytes);
     expect(json.extras!.elasticFFD!.scenario.limb).toBe(limb.name);
-    expect(json.animations!.length).toBe(1);
+    expect(json.animations!.length).toBe(1 + baked.animation.clips.length); // the scenario, then CesiumMan's own clip
     expect(json.meshes[0].primitives[0].targets!.length).toBeGreaterThan(0);
     const mat = json.materials![json.meshes[0].primitives[0].material!];
     expect(mat.pbrMetallicRoughness?.baseColorTexture).toBeDefined();
