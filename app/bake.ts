@@ -133,8 +133,8 @@ export class BakeController {
       vertexLists: app.source.vertexLists,
       // cpuDeform: the bake reads the deformed vertices (the live character may run without them on the GPU path).
       options: { ...c.options, timeScale: 1, cpuDeform: true },
-      // the reach layered on the clip playing now, from where it is (the file also carries every clip unchanged)
-      scenario: { target: [...sc.target], limb, hold: s.hold, duration: s.duration, fps: s.fps, clip: c.clipIndex >= 0 ? c.clipIndex : null, clipTime: c.clipTime },
+      // the reach layered on the clip playing now, from the clip's start (the same file for the same click; the file also carries every clip unchanged)
+      scenario: { target: [...sc.target], limb, hold: s.hold, duration: s.duration, fps: s.fps, clip: c.clipIndex >= 0 ? c.clipIndex : null, clipTime: 0 },
       label: app.characterName,
       file: app.source.file,
     };
