@@ -3,7 +3,8 @@
  * made of, and a rig description to start from. Prints the meshes (each merged
  * primitive and its vertex range: vertex-list files use these indices), the
  * skins, the bones as a tree with how many vertices each one mostly moves, the
- * loader's warnings and skipped parts, the limbs the auto-rigger found, and the
+ * loader's warnings and skipped parts, the model's animation clips (name,
+ * duration, channels, animated joints), the limbs the auto-rigger found, and the
  * suggested rig JSON (copy it into a rig file, edit, pass it with --rig).
  * With `--rig rig.json` the given rig file is checked against the model
  * instead and printed with its defaults filled in.
@@ -18,13 +19,15 @@ import type { AutoRigOptions } from '../../src/core/rig/autorig.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { Character } from '../../src/core/character/index.ts';
+import type { RigWarning } from '../../src/core/rig/check.ts';
 import type { LoadReport } from '../../src/core/scene/report.ts';
 import { readRigFile } from '../../src/io/rig-io.ts';
+import { clipBones } from '../../src/core/anim/clip.ts';
 
 export const usage = `usage: elastic-ffd inspect [model.glb | model.gltf | --builtin] [options]
 
-Prints the meshes, skins, bones (as a tree), vertex counts, the limbs found by
-the auto-rigger and a suggested rig description (JSON for a rig file).
+Prints the meshes, skins, bones (as a tree), vertex counts, the animation clips
+(name, duration, channels, animated joints), the limbs found by the auto-rigger and a suggested rig description (JSON for a rig file).
 With no file, inspects the built-in character.
 
 options:
@@ -46,12 +49,7 @@ export interface BoneLine {
   position: [number, number, number];
 }
 
-/**
- * One line of lattice information: how many vertices a lattice deforms.
- * ---- LATTICE INFO HOOK -------------------------------------------------------
- * Filled in by `latticeInfo` below; the deformer module (src/core/deformer)
- * is the one that knows how a lattice selects and fits its vertices.
- */
+/** One line of lattice information: how many vertices a lattice deforms, its kind, degree and box. */
 export interface LatticeInfo {
   bone: string;
   /** Vertices the lattice deforms (selected by its rule). */
@@ -61,14 +59,13 @@ export interface LatticeInfo {
 }
 
 /**
- * ---- LATTICE INFO HOOK: to be completed by the deformer module's author. ----
- * Return one `LatticeInfo` per lattice of `rig` (in `rig.lattices` order), or
- * null while this is not wired in; `inspect` prints "not available" then.
+ * One `LatticeInfo` per lattice the character builds (the rig's, then those
+ * added for elastic bones), and the rig checks' warnings, from a Character
+ * built as at run time (its lattices fitted, its vertices selected).
  */
-export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] | null {
-  // Build the character: its lattices are fitted and select their vertices exactly as at run time.
+export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[] } {
   const ch = new Character(model, rig);
-  return ch.lattices.map((l) => {
+  const lattices = ch.lattices.map((l) => {
     const d = l.volume.degree, sz = l.volume.size;
     return {
       bone: l.boneName,
@@ -76,6 +73,36 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): LatticeInfo[] 
       detail: `${l.elastic ? 'elastic' : 'jiggle'}, degree ${d.join('x')} (${(d[0] + 1) * (d[1] + 1) * (d[2] + 1)} control points), box ${Array.from(sz, (v) => v.toPrecision(3)).join(' x ')} (bone space)`,
     };
   });
+  return { lattices, warnings: ch.rigWarnings() };
+}
+
+/** One animation clip of the model. */
+export interface ClipLine {
+  /** Index in the model's clips (what `--clip INDEX` takes). */
+  index: number;
+  name: string;
+  /** Seconds. */
+  duration: number;
+  /** Channels (one per animated joint and path: translation, rotation, scale). */
+  channels: number;
+  /** Names of the joints the clip animates, in bone order. */
+  joints: string[];
+  /** Interpolations used, each once (STEP, LINEAR, CUBICSPLINE). */
+  interpolations: string[];
+  /** Key times, summed over channels. */
+  keys: number;
+}
+
+export function clipLines(model: CharacterModel): ClipLine[] {
+  return (model.clips ?? []).map((c, index) => ({
+    index,
+    name: c.name,
+    duration: c.duration,
+    channels: c.channels.length,
+    joints: clipBones(c).map((b) => model.skeleton.names[b]),
+    interpolations: [...new Set(c.channels.map((ch) => ch.interpolation))],
+    keys: c.channels.reduce((a, ch) => a + ch.times.length, 0),
+  }));
 }
 
 export interface InspectResult {
@@ -85,11 +112,15 @@ export interface InspectResult {
   triangles: number;
   report: LoadReport | null;
   bones: BoneLine[];
+  /** The model's animation clips (glTF animations, the built-in character's clips). */
+  clips: ClipLine[];
   found: string[];
   rig: RigDesc;
   /** 'auto' (auto-rigged), 'builtin' (the built-in character's rig) or the rig file's path. */
   rigSource: string;
-  lattices: LatticeInfo[] | null;
+  lattices: LatticeInfo[];
+  /** The rig checks' warnings (src/core/rig/check.ts): the rig runs, but something will look wrong. */
+  rigWarnings: RigWarning[];
 }
 
 /** Everything `inspect` prints, as data (the CLI formats it; tests read it). */
@@ -115,6 +146,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     rig = auto.rig;
     rigSource = 'auto';
   }
+  const built = latticeInfo(model, rig);
   return {
     name: model.name,
     source: file ?? 'built-in character',
@@ -122,10 +154,12 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     triangles: model.mesh.indices.length / 3,
     report,
     bones: boneLines(model),
+    clips: clipLines(model),
     found: auto.found,
     rig,
     rigSource,
-    lattices: latticeInfo(model, rig),
+    lattices: built.lattices,
+    rigWarnings: built.warnings,
   };
 }
 
@@ -187,10 +221,16 @@ function formatText(r: InspectResult): string {
     out.push('', 'warnings:', ...(rep.warnings.length ? rep.warnings.map((w) => `  - ${w}`) : ['  (none)']));
     out.push('', 'skipped (not elastic):', ...(rep.skipped.length ? rep.skipped.map((w) => `  - ${w}`) : ['  (none)']));
   }
+  out.push('', `clips (${r.clips.length}):`);
+  if (!r.clips.length) out.push('  (none)');
+  const nameWidth = Math.max(0, ...r.clips.map((c) => c.name.length));
+  for (const c of r.clips) {
+    out.push(`  ${String(c.index).padStart(2)} ${c.name.padEnd(nameWidth)}  ${c.duration.toFixed(3)} s  ${String(c.channels).padStart(3)} channels (${c.interpolations.join(', ') || 'none'})  ${c.joints.length} joints: ${c.joints.join(', ') || '(none)'}`);
+  }
   out.push('', 'auto-rig found:', ...r.found.map((f) => `  ${f}`));
   out.push('', 'lattices:');
-  if (r.lattices) for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
-  else out.push(`  ${r.rig.lattices.map((l) => l.bone).join(', ') || '(none)'} (vertex counts per lattice: not available yet)`);
+  for (const l of r.lattices) out.push(`  ${l.bone}: ${l.vertices} vertices${l.detail ? `  ${l.detail}` : ''}`);
+  out.push('', 'rig checks:', ...(r.rigWarnings.length ? r.rigWarnings.map((w) => `  - ${w.where}: ${w.message}`) : ['  (no warnings)']));
   const title = r.rigSource === 'auto'
     ? 'suggested rig description (save as rig.json, edit, pass with --rig):'
     : r.rigSource === 'builtin' ? "the built-in character's rig:" : `rig file ${r.rigSource} (checked, defaults filled in):`;

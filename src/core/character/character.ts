@@ -57,8 +57,9 @@ import { SkinningJob, normalizeSkinWeights } from '../skinning/index.ts';
 import type { BoneLattice } from '../deformer/bone-lattice.ts';
 import { DeformJob } from '../deformer/deform.ts';
 import { HierarchyOffsetsJob, childrenLists, offsetRanges } from '../deformer/offsets.ts';
+import { checkRig, type RigWarning, type SeamProbe } from '../rig/check.ts';
 import { buildLattices } from './lattices.ts';
-import { attachLattices, createLimbs, measureLimbs, type Limb } from './limb.ts';
+import { attachLattices, createLimbs, measureLimbs, worldLength, type Limb } from './limb.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { ClipPlayer, type PlayOptions } from './player.ts';
 import { LimbPlanner, stretchEffector } from './planner.ts';
@@ -193,6 +194,30 @@ export class Character {
 
   // ---------------------------------------------------------------- public API
 
+  /**
+   * Warnings about the rig as built (src/core/rig/check.ts): the rig runs,
+   * but something will look wrong. The seam test deforms a probe copy of this
+   * character (same model, rig, options and vertex lists) with each elastic
+   * lattice held at the probe stretch in turn; this character is not touched.
+   */
+  rigWarnings(probeStretch = Math.min(2, this.options.maxStretch)): RigWarning[] {
+    const probes: (SeamProbe | null)[] = this.lattices.map(() => null);
+    if (probeStretch > 1) {
+      const probe = new Character(this.model, this.rig, { ...this.options, cpuDeform: true }, this.vertexLists);
+      const rest = Float32Array.from(probe.positions);
+      probe.lattices.forEach((lat, i) => {
+        if (!lat.elastic) return;
+        lat.setStretchTarget(probeStretch, probe.exponent());
+        lat.snapToTargets();
+        probe.refresh();
+        probes[i] = { rest, stretched: Float32Array.from(probe.positions), lambda: probeStretch, extra: (probeStretch - 1) * worldLength(probe.skeleton, lat) };
+        lat.setStretchTarget(1, 0);
+        lat.snapToTargets();
+      });
+    }
+    return checkRig({ mesh: this.mesh, vertexCount: this.vertexCount, lattices: this.lattices, limbs: this.limbs, volumePreservation: this.options.volumePreservation, probes });
+  }
+
   /** Sum over lattices of the vertices each deforms (a vertex in two lattices counts twice). */
   get deformedVertexCount(): number {
     let n = 0;
@@ -246,6 +271,25 @@ export class Character {
     vec3.set(l.target, target[0], target[1], target[2]);
     l.reached = false;
     l.settling = false;
+  }
+
+  /**
+   * Moves the goal of a limb that is reaching, without starting the reach
+   * over: `reached` stays as it is (a carried object, a dragged target), and
+   * once reached the IK aims at the new goal at once.
+   * A limb that is not reaching starts to, as with reach().
+   */
+  moveTarget(limb: number | string, target: ArrayLike<number>): void {
+    const i = this.limbIndex(limb);
+    const l = this.limbs[i];
+    if (!l.target) { this.reach(i, target); return; }
+    if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
+      throw new ElasticFFDError('target', `expected three finite numbers, got [${Array.from(target as ArrayLike<number>).join(', ')}]`);
+    }
+    vec3.set(l.target, target[0], target[1], target[2]);
+    // The hand holds what it reached: its IK target follows the object
+    // directly instead of easing toward it (only the springs may lag).
+    if (l.reached) vec3.copy(l.ikTarget, l.target);
   }
 
   /** The limb whose chain root is nearest to `target` (ties: the first). */

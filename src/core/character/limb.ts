@@ -117,7 +117,8 @@ export function measureLimbs(limbs: Limb[], sk: Skeleton, lattices: readonly Bon
   }
 }
 
-function worldLength(sk: Skeleton, lat: BoneLattice): number {
+/** The lattice bone's rest tail length in world units (its bone's world matrix now). */
+export function worldLength(sk: Skeleton, lat: BoneLattice): number {
   const m = sk.world, o = lat.bone * 16, t = lat.tail;
   const x = m[o] * t[0] + m[o + 4] * t[1] + m[o + 8] * t[2];
   const y = m[o + 1] * t[0] + m[o + 5] * t[1] + m[o + 9] * t[2];

@@ -48,12 +48,14 @@ export class LimbPlanner {
   private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
   private readonly v = new Float64Array(3);
   private readonly solvedThisFrame: Uint8Array;
+  private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
 
   constructor(skeleton: Skeleton, children: Int32Array[], planned: Float64Array) {
     this.skeleton = skeleton;
     this.children = children;
     this.planned = planned;
     this.solvedThisFrame = new Uint8Array(skeleton.count);
+    this.savedWeights = new Float64Array(skeleton.count);
   }
 
   /**
@@ -103,7 +105,11 @@ export class LimbPlanner {
       // up to 4x the planning iterations (a nearly straight arm converges slowly), to a tenth of the 'reached' distance
       ccd.iterations = 4 * o.ikIterations;
       ccd.tolerance = Math.max(o.ikTolerance, 0.1 * o.reachedTolerance) * limb.restReachLength;
+      // joints another reaching limb uses stay as they are (its hand is placed)
+      const j = limb.chain.joints, jw = limb.chain.weights, saved = this.savedWeights;
+      for (let k = 0; k < j.length; k++) { saved[k] = jw[k]; if (limb.shared[k] && usedByOtherReachingLimb(limbs, limb, j[k])) jw[k] = 0; }
       solveCCD(this.skeleton, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      for (let k = 0; k < j.length; k++) jw[k] = saved[k];
       limb.residual = this.ccdResult.residual;
       this.readChain(limb, limb.ikRotations);
     }
@@ -175,6 +181,11 @@ export class LimbPlanner {
         sk.updateWorld(first, end);
       }
     }
+    // Joints another limb solved this frame (the spine under two reaching
+    // arms) are locked for this solve: turning them would move that limb's
+    // hand off its target after it was placed.
+    const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
+    for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
     solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
@@ -183,6 +194,7 @@ export class LimbPlanner {
       sk.updateWorld(first, end);
       solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
     }
+    for (let i = 0; i < j.length; i++) jw[i] = saved[i];
     limb.residual = this.ccdResult.residual;
     limb.solvedStretch = lambda;
     for (let i = 0; i < j.length; i++) this.solvedThisFrame[j[i]] = 1;
@@ -200,6 +212,16 @@ export function usedByReachingLimb(limbs: readonly Limb[], bone: number): boolea
   for (let k = 0; k < limbs.length; k++) {
     const other = limbs[k];
     if (!other.target) continue;
+    const j = other.chain.joints;
+    for (let i = 0; i < j.length; i++) if (j[i] === bone) return true;
+  }
+  return false;
+}
+
+function usedByOtherReachingLimb(limbs: readonly Limb[], self: Limb, bone: number): boolean {
+  for (let k = 0; k < limbs.length; k++) {
+    const other = limbs[k];
+    if (other === self || !other.target) continue;
     const j = other.chain.joints;
     for (let i = 0; i < j.length; i++) if (j[i] === bone) return true;
   }
