@@ -45,7 +45,7 @@ function growthPerFrame(setup: string, perFrame: string): number {
 describe('Character.update allocation', () => {
   it('heap grows by less than 512 bytes per frame over 10,000 reaching frames', () => {
     expect(growthPerFrame('const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);', 'ch.reach(0, target);')).toBeLessThan(512);
-  });
+  }, 180_000); // 13,000 frames in a child process: a minute on a loaded 2-core machine
 
   it('the same for an animated character reaching, releasing and reaching again while its clip plays (and cross-fades)', () => {
     const setup = `
@@ -60,5 +60,5 @@ describe('Character.update allocation', () => {
       if (frame % 120 < 90) ch.reach(0, target); else ch.reach(0, null);
       if (frame % 300 === 0) ch.play(frame % 600 === 0 ? 'a' : 'b');`;
     expect(growthPerFrame(setup, perFrame)).toBeLessThan(512);
-  });
+  }, 180_000);
 });
