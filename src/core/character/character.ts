@@ -367,8 +367,8 @@ export class Character {
   /**
    * Moves the whole character by (dx, dy, dz), world units, in one frame: the
    * root transform, and the goals and IK targets of reaching limbs with it.
-   * The springs live in bone space and the jiggle lattices take the jump for a
-   * teleport, so nothing whips.
+   * The springs live in bone space and the lattices' motion history (their
+   * inertia) moves with the character, so nothing whips and no velocity is lost.
    */
   moveBy(dx: number, dy: number, dz: number): void {
     if (!(Number.isFinite(dx) && Number.isFinite(dy) && Number.isFinite(dz))) throw new ElasticFFDError('moveBy', `expected three finite numbers, got ${dx}, ${dy}, ${dz}`);
@@ -378,6 +378,7 @@ export class Character {
       l.ikTarget[0] += dx; l.ikTarget[1] += dy; l.ikTarget[2] += dz;
       if (l.target) { l.target[0] += dx; l.target[1] += dy; l.target[2] += dz; }
     }
+    for (const lat of this.lattices) lat.moveHistory(dx, dy, dz);
     this.skeleton.updateWorld();
   }
 

@@ -18,11 +18,13 @@
  * (`SpringSystem`) in bone space, pulled toward target control points: the
  * rest grid, or the lattice of the stretch map (stretch.ts) for an elastic
  * segment. Because the springs live in bone space, moving or rotating the
- * character carries them along rigidly: no whiplash on a teleport. Jiggle
- * lattices (not on a reaching chain) get their secondary motion from an
- * inertial shift of their targets instead (the bone's acceleration, in bone
- * space, divided by the spring stiffness: the static deflection a real spring
- * would show), weighted to vanish at the joint.
+ * character carries them along rigidly: no whiplash on a teleport. The
+ * secondary motion comes from an inertial shift of the targets instead (the
+ * bone's acceleration, in bone space, divided by the spring stiffness: the
+ * static deflection a real spring would show), weighted to vanish at the
+ * joint: all of it for jiggle lattices (not on a reaching chain), only the
+ * part across the bone for elastic ones (it vanishes at the tail too, so the
+ * stretch, the hierarchy offsets and the hand are not moved by it).
  *
  * Control points are kept in one packed Float32Array (`volume.controlPoints`),
  * the buffer the CPU kernel reads and a GPU shader can read as it is.
@@ -86,8 +88,10 @@ export class BoneLattice {
   private readonly interp: LatticeInterpolator;
   private readonly bindPositions: Float32Array; // model.mesh positions (bind space), shared
   private readonly bindToBone: Float64Array; // the bone's inverse bind matrix (a view)
-  private readonly worldView: Float64Array;
-  private readonly blended: Float64Array; // interpolated spring state (scratch) // this bone's 16 entries of skeleton.world (a view made once)
+  private readonly worldView: Float64Array; // this bone's 16 entries of skeleton.world (a view made once)
+  private readonly blended: Float64Array; // interpolated spring state (scratch)
+  /** Spring targets of the stretch map alone (bone space), before the inertial shift. */
+  private readonly baseTargets: Float64Array;
   private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
   private readonly restTau: Float64Array; // axial parameter τ of each rest control point
   private readonly toBone = mat4.create();
@@ -163,6 +167,7 @@ export class BoneLattice {
     this.springs = new SpringSystem(cpCount, setup.springs, this.length);
     this.targetControlPoints = this.springs.targets;
     this.blended = new Float64Array(cpCount * 3);
+    this.baseTargets = Float64Array.from(this.restControlPoints);
     for (let i = 0; i < cpCount * 3; i++) this.springs.targets[i] = this.restControlPoints[i];
     this.springs.reset();
 
@@ -208,24 +213,37 @@ export class BoneLattice {
     if (step) this.springs.jumpTargets();
   }
 
+  /** The stretch map's targets (rest grid or fit) into `baseTargets`, then the targets. */
   private writeTargets(): void {
-    const targets = this.springs.targets;
+    const base = this.baseTargets;
     if (this.stretchTarget === 1 && this.squash === 0) {
-      for (let i = 0; i < targets.length; i++) targets[i] = this.restControlPoints[i];
+      for (let i = 0; i < base.length; i++) base[i] = this.restControlPoints[i];
     } else {
-      this.interp.fit(targets, this.volume, this.stretchMap);
+      this.interp.fit(base, this.volume, this.stretchMap);
     }
-    if (!this.elastic && this.inertia > 0) this.applyInertialShift();
+    this.applyTargets();
+  }
+
+  /** targets = baseTargets + the inertial shift (cheap: no refit when only the shift changed). */
+  private applyTargets(): void {
+    const targets = this.springs.targets, base = this.baseTargets;
+    for (let i = 0; i < targets.length; i++) targets[i] = base[i];
+    if (this.inertia > 0) this.applyInertialShift();
     this.springs.targetsChanged();
   }
 
   /**
-   * Jiggle lattices: tracks the bone's world acceleration (finite differences
-   * over frames) and shifts the targets by -a/k in bone space, weighted by the
-   * control point's place along the bone (0 at the joint). Called once per frame.
+   * Tracks the bone's world acceleration (finite differences over frames)
+   * and shifts the targets by -a/k in bone space, weighted by the control
+   * point's place along the bone (0 at the joint): the static deflection a
+   * real spring would show. Jiggle lattices take all of it; elastic lattices
+   * (on a reaching limb) only its part across the bone, whose weight
+   * 4 tau (1 - tau) vanishes at both ends, so a swinging arm gives the forearm
+   * a little wobble while its tail, the hierarchy offsets and the hand stay
+   * where the stretch puts them. Called once per frame.
    */
   trackInertia(dt: number): void {
-    if (this.elastic || this.inertia <= 0 || !(dt > 1e-4)) return;
+    if (this.inertia <= 0 || !(dt > 1e-4)) return;
     const w = this.worldView;
     const px = w[12], py = w[13], pz = w[14];
     // A jump of more than twice the bone's length in one frame is a teleport,
@@ -253,10 +271,16 @@ export class BoneLattice {
     // never more than a quarter of the bone length (a teleport or a hitch is not a force)
     const m = vec3.length(this.tmp2), cap = 0.25 * this.length;
     if (m > cap) vec3.scale(this.tmp2, this.tmp2, cap / m);
+    if (this.elastic) { const a = vec3.dot(this.tmp2, this.dir); for (let c = 0; c < 3; c++) this.tmp2[c] -= a * this.dir[c]; }
     if (vec3.distance(this.tmp2, this.shift) > 1e-6 * this.length) {
       vec3.copy(this.shift, this.tmp2);
-      this.writeTargets();
+      this.applyTargets();
     }
+  }
+
+  /** The character was moved by (dx, dy, dz) world units in one step: the motion history moves with it (no kick, no lost velocity). */
+  moveHistory(dx: number, dy: number, dz: number): void {
+    this.lastPos[0] += dx; this.lastPos[1] += dy; this.lastPos[2] += dz;
   }
 
   /** Forget the motion history (after a teleport). */

@@ -173,6 +173,22 @@ describe('the reach layered on a clip', () => {
     const jiggle = ch.lattices.filter((l) => !l.elastic);
     expect(jiggle.length).toBeGreaterThan(0);
     expect(jiggle.some((l) => !l.atRest)).toBe(true);
+    // the swinging upper arm shakes the elastic forearm across the bone, not along it:
+    // its tail (the hierarchy offset, the hand) stays put
+    const fore = ch.lattices.filter((l) => l.elastic);
+    expect(fore.length).toBe(2);
+    let across = 0, along = 0;
+    for (let i = 0; i < 60; i++) {
+      ch.update(1 / 60);
+      for (const l of fore) {
+        const cp = l.volume.controlPoints, rest = l.restControlPoints;
+        for (let k = 0; k < cp.length; k++) across = Math.max(across, Math.abs(cp[k] - rest[k]) / l.length);
+        along = Math.max(along, Math.abs(l.tailOffset) / l.length);
+      }
+    }
+    console.log(`[layering] forearm wobble on the swing clip: control points up to ${across.toExponential(2)} of the bone length, tail ${along.toExponential(2)}`);
+    expect(across).toBeGreaterThan(1e-3);
+    expect(along).toBeLessThan(1e-2 * across);
   });
 });
 
