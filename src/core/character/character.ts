@@ -148,6 +148,7 @@ export class Character {
     sj.joints = this.mesh.joints; sj.weights = this.mesh.weights;
     sj.positionsOut = this.positions; sj.normalsOut = this.normals;
     sj.count = this.vertexCount;
+    sj.kernel = this.options.kernel;
     sj.validate();
     this.deformJob.skinning = sj;
     this.deformJob.positions = this.positions;
@@ -231,6 +232,10 @@ export class Character {
     const next = resolveOptions({ ...before, ...partial });
     this.options = next;
     if (next.cpuDeform && !before.cpuDeform) this.deformJob.force = true; // the output went stale meanwhile
+    if (next.kernel !== before.kernel) {
+      this.skinning.kernel = next.kernel; this.skinning.validate(); // validate() packs the weights for 'wasm'
+      for (const l of this.lattices) l.job.kernel = next.kernel;
+    }
     const rebuild = JSON.stringify(before.degree) !== JSON.stringify(next.degree) || before.selection !== next.selection;
     if (rebuild) {
       const stretch = this.lattices.map((l) => l.stretchTarget);
@@ -621,5 +626,6 @@ export function resolveOptions(o: CharacterOptions): CharacterOptions {
   if (o.reachEasing !== 'linear' && o.reachEasing !== 'smoothstep') throw new ElasticFFDError('options.reachEasing', `expected 'linear' or 'smoothstep', got ${JSON.stringify(o.reachEasing)}`);
   if (!Number.isFinite(o.clipSpeed)) throw new ElasticFFDError('options.clipSpeed', `expected a finite number, got ${o.clipSpeed}`);
   if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
+  if (o.kernel !== 'wasm' && o.kernel !== 'js') throw new ElasticFFDError('options.kernel', `expected 'wasm' or 'js', got ${JSON.stringify(o.kernel)}`);
   return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
 }

@@ -68,6 +68,7 @@ export function buildLattices(
     lat.job.positionsIn = positions; lat.job.positionsOut = positions;
     lat.job.normalsIn = normals; lat.job.normalsOut = normals;
     lat.job.fromVolume = sk.world.subarray(bone * 16, bone * 16 + 16);
+    lat.job.kernel = o.kernel;
     lat.job.validate();
     latticeOfBone[bone] = lattices.length;
     lattices.push(lat);
