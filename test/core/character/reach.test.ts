@@ -170,7 +170,9 @@ describe('teleport', () => {
         worst = Math.max(worst, Math.abs(b.positions[v * 3] - a.positions[v * 3] - 100), Math.abs(b.positions[v * 3 + 1] - a.positions[v * 3 + 1]), Math.abs(b.positions[v * 3 + 2] - a.positions[v * 3 + 2]));
       }
     }
-    expect(worst).toBeLessThan(3e-5);
+    // With the WASM kernel (float32 arithmetic, about 4 ulps at 100 m) measured 2.9e-5 m, and 3.2e-5 m
+    // since the elastic forearms also feel the bone's acceleration (JS kernel: 1.1e-5 m either way).
+    expect(worst).toBeLessThan(5e-5);
   });
 });
 
