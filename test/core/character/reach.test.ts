@@ -159,9 +159,9 @@ describe('teleport', () => {
     // b jumps 100 m along x (its root transform), its goal with it
     b.moveBy(100, 0, 0);
     expect(Array.from(b.limbs[0].target!)).toEqual([t[0] + 100, t[1], t[2]]);
-    // same motion, shifted: the springs live in bone space and the jiggle
-    // lattice takes the jump for a teleport, not an acceleration. Within 3e-5 m
-    // (float32 output at 100 m is ~8e-6); without the teleport detection the
+    // same motion, shifted: the springs live in bone space and the lattices'
+    // motion history moves with the character (no acceleration from the jump).
+    // Float32 output at 100 m is ~8e-6; without the teleport handling the
     // neck would get a kick of ~1.7e-4 m here.
     let worst = 0;
     for (let i = 0; i < 6; i++) {
