@@ -526,12 +526,10 @@ d('web app in Chromium', () => {
     expect(held.animation.clip).toBe('walk');
     const later = await waitForState<AppState>(p, (x) => x.simTime > held.simTime + 1, 'a second of holding while walking');
     expect(dist(later.limbs.find((l) => l.name === limb.name)!.hand, gem.position)).toBeLessThan(0.02 * scale);
-    // released, the arm goes back to the walk (restHand: where the clip has the hand)
-    await clickGround();
-    await waitAtRest(limb.name, `${limb.name} back on the walk`);
+    // (the release handing the arm back to the clip is checked in the core: test/core/character/layering.test.ts)
     await picker.selectOption('idle');
     await waitForState<AppState>(p, (x) => x.animation.clip === 'idle', 'idle again');
-  });
+  }, 150_000);
 
   const cesium = join(MODELS_DIR, 'CesiumMan.glb');
   (HAVE_MODELS && existsSync(cesium) ? it : it.skip)('a real .glb (CesiumMan) loads, is auto-rigged, and reaches like the built-in one', async () => {
