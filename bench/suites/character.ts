@@ -19,12 +19,8 @@
  * skinning and the lattices, 'wasm' (WebAssembly SIMD) or 'js' (the
  * Character's / SkinningJob's `kernel` option).
  */
-import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { Character } from '../../src/core/character/index.ts';
-import { SkinningJob } from '../../src/core/skinning/index.ts';
-import { Skeleton } from '../../src/core/skeleton/index.ts';
-import { quat } from '../../src/core/math/index.ts';
-import { seededRandom, type BenchCase, type BenchSuite } from '../harness.ts';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, SkinningJob, Skeleton, quat } from 'elastic-ffd/core';
+import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js'): BenchCase {
   let job: SkinningJob | null = null;

@@ -42,8 +42,9 @@
  *
  * Nothing is allocated in `update()` in steady state: every scratch vector is
  * created in the constructor; play() prepares a clip once.
- * `test/core/character/allocation.test.ts` counts heap growth over 10,000
- * frames, also animated and reaching.
+ * `test/core/character/allocation.test.ts` bounds heap growth over 10,000
+ * frames, also animated and reaching (under 512 B per frame: V8 still boxes
+ * some float arguments of non-inlined calls).
  */
 import type { AnimationClip } from '../anim/clip.ts';
 import { copyLocalPose, createLocalPose, type LocalPose } from '../anim/pose.ts';
@@ -63,6 +64,9 @@ import { attachLattices, createLimbs, measureLimbs, worldLength, type Limb } fro
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { ClipPlayer, type PlayOptions } from './player.ts';
 import { LimbPlanner, stretchEffector } from './planner.ts';
+import { CHARACTER_OPTIONS } from '../options/character.ts';
+import { checkOptions } from '../options/schema.ts';
+import { checkVerletStability, springOptionsOf } from '../springs/springs.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
 export type { Limb } from './limb.ts';
@@ -128,7 +132,7 @@ export class Character {
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
     this.rig = rig;
-    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options });
+    this.options = resolveOptions({ ...CHARACTER_DEFAULTS, ...dynamicsOf(rig), ...options }, options);
     this.skeleton = new Skeleton(model.skeleton, `${model.name}: skeleton`);
     const sk = this.skeleton;
     const src = model.mesh;
@@ -229,7 +233,7 @@ export class Character {
   /** Changes options; a new degree or selection mode rebuilds the lattices (their motion restarts at rest). */
   setOptions(partial: Partial<CharacterOptions>): void {
     const before = this.options;
-    const next = resolveOptions({ ...before, ...partial });
+    const next = resolveOptions({ ...before, ...partial }, partial);
     this.options = next;
     if (next.cpuDeform && !before.cpuDeform) this.deformJob.force = true; // the output went stale meanwhile
     if (next.kernel !== before.kernel) {
@@ -244,7 +248,7 @@ export class Character {
       return;
     }
     for (const l of this.lattices) {
-      l.springs.setOptions({ frequency: next.frequency, dampingRatio: next.dampingRatio, integrator: next.integrator, fixedStep: next.fixedStep, maxSubSteps: next.maxSubSteps, sleepEnergy: next.sleepEnergy });
+      l.springs.setOptions(springOptionsOf(next));
       l.inertia = next.inertia;
       l.springs.wake();
     }
@@ -605,27 +609,9 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   return out;
 }
 
-/** Validates options, naming the one at fault. */
-export function resolveOptions(o: CharacterOptions): CharacterOptions {
-  const positive = ['frequency', 'fixedStep', 'reachSpeed', 'timeScale'] as const;
-  for (const k of positive) if (!(o[k] > 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number > 0, got ${o[k]}`);
-  if (!(o.dampingRatio >= 0) || !Number.isFinite(o.dampingRatio)) throw new ElasticFFDError('options.dampingRatio', `expected a finite number >= 0, got ${o.dampingRatio}`);
-  if (!(o.maxStretch >= 1) || !Number.isFinite(o.maxStretch)) throw new ElasticFFDError('options.maxStretch', `expected a finite number >= 1, got ${o.maxStretch}`);
-  if (!Number.isInteger(o.maxSubSteps) || o.maxSubSteps < 1) throw new ElasticFFDError('options.maxSubSteps', `expected an integer >= 1, got ${o.maxSubSteps}`);
-  if (!Number.isInteger(o.ikIterations) || o.ikIterations < 1) throw new ElasticFFDError('options.ikIterations', `expected an integer >= 1, got ${o.ikIterations}`);
-  if (o.integrator !== 'verlet' && o.integrator !== 'exact') throw new ElasticFFDError('options.integrator', `expected 'verlet' or 'exact', got ${JSON.stringify(o.integrator)}`);
-  if (!['rig', 'weights', 'list'].includes(o.selection)) throw new ElasticFFDError('options.selection', `expected 'rig', 'weights' or 'list', got ${JSON.stringify(o.selection)}`);
-  if (o.degree !== null) {
-    if (!Array.isArray(o.degree) || o.degree.length !== 3 || o.degree.some((d) => !Number.isInteger(d) || d < 1 || d > 8)) {
-      throw new ElasticFFDError('options.degree', `expected three integers 1..8, got ${JSON.stringify(o.degree)}`);
-    }
-  }
-  for (const k of ['reachFadeIn', 'reachFadeOut', 'crossFade'] as const) {
-    if (!(o[k] >= 0) || !Number.isFinite(o[k])) throw new ElasticFFDError(`options.${k}`, `expected a finite number of seconds >= 0, got ${o[k]}`);
-  }
-  if (o.reachEasing !== 'linear' && o.reachEasing !== 'smoothstep') throw new ElasticFFDError('options.reachEasing', `expected 'linear' or 'smoothstep', got ${JSON.stringify(o.reachEasing)}`);
-  if (!Number.isFinite(o.clipSpeed)) throw new ElasticFFDError('options.clipSpeed', `expected a finite number, got ${o.clipSpeed}`);
-  if (!Number.isFinite(o.volumeExponent)) throw new ElasticFFDError('options.volumeExponent', `expected a finite number, got ${o.volumeExponent}`);
-  if (o.kernel !== 'wasm' && o.kernel !== 'js') throw new ElasticFFDError('options.kernel', `expected 'wasm' or 'js', got ${JSON.stringify(o.kernel)}`);
-  return { ...o, volumeExponent: Math.min(0, Math.max(-1, o.volumeExponent)) };
+/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). */
+export function resolveOptions(o: CharacterOptions, changed: object = o): CharacterOptions {
+  checkOptions('options', CHARACTER_OPTIONS, o, changed);
+  checkVerletStability(o, changed);
+  return o;
 }

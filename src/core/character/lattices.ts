@@ -11,6 +11,7 @@ import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, type Selection
 import type { Skeleton } from '../skeleton/index.ts';
 import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
+import { springOptionsOf } from '../springs/springs.ts';
 import type { CharacterOptions } from './options.ts';
 
 /** The rig's lattices, defaults filled in, and whether each is on an elastic (stretching) bone. */
@@ -61,7 +62,7 @@ export function buildLattices(
     const sel = selectVertices(mesh, bone, sk.subtreeEnd, selection, list, where);
     const lat = new BoneLattice(sk, mesh, {
       bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-      springs: { frequency: o.frequency, dampingRatio: o.dampingRatio, integrator: o.integrator, fixedStep: o.fixedStep, maxSubSteps: o.maxSubSteps, sleepEnergy: o.sleepEnergy },
+      springs: springOptionsOf(o),
       inertia: o.inertia,
     }, where);
     lat.job.count = vertexCount;

@@ -1,4 +1,4 @@
-// Baking the reach scenario to glTF (src/io/bake.ts, bake-basis.ts), checked
+// Baking the reach scenario to glTF (src/bake/bake.ts, bake-basis.ts), checked
 // against independent truths: the Khronos validator on the written bytes,
 // three.js GLTFLoader + AnimationMixer playback (bone world matrices and
 // SkinnedMesh.getVertexPosition, which applies morph targets then skinning)
@@ -17,12 +17,12 @@ import { runScenario, type ScenarioOptions } from '../../src/core/character/scen
 import { ElasticFFDError } from '../../src/core/errors.ts';
 import type { CharacterModel } from '../../src/core/model.ts';
 import type { RigDesc } from '../../src/core/rig/types.ts';
-import { invert3, largestSingularValue3, maxVertexError, reducedBasis, symmetricEigen } from '../../src/io/bake-basis.ts';
-import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/io/bake.ts';
+import { maxVertexError, reducedBasis, symmetricEigen } from '../../src/bake/bake-basis.ts';
+import { bakeScenario, bakeToGLB, type BakeResult, type BakeSource } from '../../src/bake/bake.ts';
 import { readGltfDocument } from '../../src/io/gltf.ts';
 import { loadGltfCharacter } from '../../src/io/load-character.ts';
 import { rng as uniform } from '../helpers/random.ts';
-import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from './models.ts';
+import { HAVE_MODELS, glbWithoutTextures, modelPath, skinAtRest } from '../io/models.ts';
 
 // ------------------------------------------------------------------ helpers
 
@@ -195,36 +195,6 @@ describe('reduced basis (bake-basis.ts)', () => {
     }
   });
 
-  it('invert3 gives M M^-1 = I, refuses a singular matrix; largestSingularValue3 matches known spectra', () => {
-    const r = rng(2);
-    for (let t = 0; t < 20; t++) {
-      const m = Float64Array.from({ length: 9 }, () => r() * 2);
-      const inv = new Float64Array(9);
-      expect(invert3(inv, m)).toBe(true);
-      for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) {
-        let s = 0;
-        for (let k = 0; k < 3; k++) s += m[k * 3 + i] * inv[j * 3 + k]; // (M * inv)[i][j], column-major
-        expect(s).toBeCloseTo(i === j ? 1 : 0, 9);
-      }
-    }
-    expect(invert3(new Float64Array(9), [1, 2, 3, 2, 4, 6, 0, 1, 1])).toBe(false);
-    // rotation (36.87 deg about z) times diag(2, 3, 0.5): singular values 3, 2, 0.5
-    const c = 0.8, s = 0.6;
-    const rs = [c * 2, s * 2, 0, -s * 3, c * 3, 0, 0, 0, 0.5];
-    expect(largestSingularValue3(rs)).toBeCloseTo(3, 12);
-    expect(largestSingularValue3([c, s, 0, -s, c, 0, 0, 0, 1])).toBeCloseTo(1, 12);
-    // a general matrix: against power iteration on M^T M
-    const m = [1, 2, 0.5, -1, 0.3, 2, 0.7, -0.2, 1.5];
-    let x = [1, 1, 1], lambda = 0;
-    for (let it = 0; it < 500; it++) {
-      const y = [0, 1, 2].map((i) => m[i] * x[0] + m[3 + i] * x[1] + m[6 + i] * x[2]);
-      const z = [0, 1, 2].map((j) => m[j * 3] * y[0] + m[j * 3 + 1] * y[1] + m[j * 3 + 2] * y[2]);
-      lambda = Math.hypot(z[0], z[1], z[2]);
-      x = z.map((q) => q / lambda);
-    }
-    expect(largestSingularValue3(m)).toBeCloseTo(Math.sqrt(lambda), 10);
-  });
-
   it('finds the exact rank of low-rank data and reproduces every frame within the tolerance', () => {
     const R = 3 * 40, F = 25, rank = 3, r = rng(3);
     const U = Float64Array.from({ length: R * rank }, () => r());
@@ -395,14 +365,14 @@ describe('bake: the built-in character', () => {
 
   it('bad input throws ElasticFFDError naming what is wrong, before anything is built', () => {
     const t = scenario.target;
-    expect(() => bakeScenario(source, { ...scenario, target: [NaN, 1, 0] })).toThrow(/--reach/);
-    expect(() => bakeScenario(source, { ...scenario, target: [Infinity, 1, 0] })).toThrow(/--reach/);
-    expect(() => bakeScenario(source, { ...scenario, hold: -1 })).toThrow(/--hold/);
-    expect(() => bakeScenario(source, { ...scenario, duration: -2 })).toThrow(/--duration/);
-    expect(() => bakeScenario(source, { ...scenario, fps: 0 })).toThrow(/--fps/);
+    expect(() => bakeScenario(source, { ...scenario, target: [NaN, 1, 0] })).toThrow(/^scenario\.target: expected three finite numbers/);
+    expect(() => bakeScenario(source, { ...scenario, target: [Infinity, 1, 0] })).toThrow(/^scenario\.target: expected three finite numbers/);
+    expect(() => bakeScenario(source, { ...scenario, hold: -1 })).toThrow(/^scenario\.hold: /);
+    expect(() => bakeScenario(source, { ...scenario, duration: -2 })).toThrow(/^scenario\.duration: /);
+    expect(() => bakeScenario(source, { ...scenario, fps: 0 })).toThrow(/^scenario\.fps: /);
     expect(() => bakeScenario(source, { ...scenario, target: t, limb: 'tail' })).toThrow(/unknown limb "tail"/);
-    expect(() => bakeScenario(source, scenario, { tolerance: 0 })).toThrow(/bake options\.tolerance/);
-    expect(() => bakeScenario(source, scenario, { maxMorphTargets: -1 })).toThrow(/bake options\.maxMorphTargets/);
+    expect(() => bakeScenario(source, scenario, { tolerance: 0 })).toThrow(/bake\.tolerance: expected a finite number > 0/);
+    expect(() => bakeScenario(source, scenario, { maxMorphTargets: -1 })).toThrow(/bake\.maxMorphTargets: expected an integer in \[0, 256\]/);
     const badRig: RigDesc = { ...BUILTIN_RIG, lattices: [{ ...BUILTIN_RIG.lattices[0], bone: 'no-such-bone' }] };
     expect(() => bakeScenario({ model, rig: badRig }, scenario)).toThrow(/no bone named "no-such-bone"/);
   });
