@@ -3,6 +3,7 @@
  * (documented in docs/app.md). `state()` returns a fresh plain-data snapshot;
  * nothing in it is live, and nothing on the object changes the app.
  */
+import type { ChartState } from './overlay.ts';
 import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
@@ -29,6 +30,12 @@ export interface LimbState {
   chainRoot: V3;
   restReach: number;
   maxReach: number;
+  /**
+   * Each joint of the limb's IK chain, root to effector: bone name, world
+   * position (this frame's skeleton, hierarchy offsets included) and its
+   * screen position (CSS px, viewport; NaN behind the camera).
+   */
+  joints: { name: string; world: V3; screen: [number, number] }[];
 }
 
 export interface ObjectState {
@@ -87,6 +94,8 @@ export interface AppState {
   lastBake: BakeState | null;
   /** The character's clips and what plays (Character.clip / clipTime / clipSpeed / paused). */
   animation: { clips: string[]; clip: string | null; time: number; speed: number; paused: boolean };
+  /** The chart (overlay.ts): its samples over the window shown, and its stretch axis. */
+  chart: ChartState;
   /** The rig editor (editor.ts), or null without the panel. */
   editor: EditorState | null;
   /** Which limb a click sends ('auto' or a role). */
@@ -118,6 +127,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           frames: app.frames, vertices: 0, deformedVertices: 0, lattices: 0, latticePoints: 0, display: { ...app.display }, options: {}, limbs: [], objects: [],
           timings: { frameMs: app.frameMs, updateMs: app.updateMs, fps: 1000 / app.frameMs }, render: { calls: 0, triangles: 0, lines: 0, points: 0, path: app.renderPath, gpuError: app.gpuError },
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
+          chart: app.overlay.chartState(),
           lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice, kernels: wasmKernels() ? 'wasm' : 'js',
           animation: { clips: [], clip: null, time: 0, speed: 1, paused: false },
         };
@@ -151,6 +161,10 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           chainRoot: v3(c.chainRoot(root, i)),
           restReach: c.restReach(i),
           maxReach: c.maxReach(i),
+          joints: Array.from(l.chain.joints, (b) => {
+            const w = v3(c.skeleton.jointPosition(hand, b));
+            return { name: c.skeleton.names[b], world: w, screen: app.screenOf(w) };
+          }),
         })),
         objects: app.objects.map((o) => ({
           name: o.spec.name,
@@ -170,6 +184,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         message: message.text ? { text: message.text, kind: message.kind } : null,
         lastBake: baker?.snapshot() ?? null,
         animation: { clips: c.clips.map((k) => k.name), clip: c.clip, time: c.clipTime, speed: c.clipSpeed, paused: c.paused },
+        chart: app.overlay.chartState(),
         editor: app.editor?.state() ?? null,
         limbChoice: app.limbChoice,
         kernels: wasmKernels() ? 'wasm' : 'js',

@@ -8,6 +8,8 @@ import { CLICK_SLOP_PX, ElasticApp } from './app.ts';
 import { BakeController } from './bake.ts';
 import { checkGltfBytes } from './gltf-check.ts';
 import { createInspector, type Inspector } from './inspect.ts';
+import { ObjectLabels } from './labels.ts';
+import { RenderQuality, isSoftwareRenderer } from './quality.ts';
 import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
 import { parseParams } from './params.ts';
@@ -38,7 +40,12 @@ async function start(): Promise<void> {
   await initWasmKernels().catch(() => null);
   let stage;
   try {
-    stage = createStage(container, params.antialias);
+    // A software renderer (SwiftShader, llvmpipe) draws 1-5 fps at 1280x800 with
+    // antialiasing: start without it there (quality.ts), unless ?aa= says otherwise.
+    // ?aa= given: the drawing quality is as asked, fixed (no adaptation either; the browser tests use it).
+    const fixedQuality = new URLSearchParams(location.search).has('aa');
+    const aa = fixedQuality ? params.antialias : params.antialias && !isSoftwareRenderer();
+    stage = createStage(container, aa);
   } catch (e) {
     message.show(`WebGL2 is not available in this browser: ${describe(e)}`, 'error');
     return;
@@ -158,6 +165,13 @@ async function start(): Promise<void> {
     if (down?.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
     down = null;
   });
+
+  // ---- labels, hover and the cursor: what a click will do (labels.ts)
+  const labels = new ObjectLabels(document.body, app);
+  const quality = new URLSearchParams(location.search).has('aa') ? null : new RenderQuality(stage);
+  app.onFrameDrawn = () => { labels.update(); quality?.frame(performance.now()); };
+  canvas.addEventListener('pointermove', (e) => { if (!down) labels.pointer(canvas, e.clientX, e.clientY); });
+  canvas.addEventListener('pointerleave', () => labels.leave(canvas));
 
   // ---- resize and high-DPI
   const onResize = () => stage.resize();

@@ -1,6 +1,6 @@
-import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
-import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioOptions, ElasticFFDError } from 'elastic-ffd/core';
+import { Character, type CharacterOptions, runScenario, SCENARIO_DEFAULTS, validateCarryPath, validateScenario, type CarryPoint, type ScenarioOptions, type ScenarioSummary, ElasticFFDError } from 'elastic-ffd/core';
+import { modelFileArg, parseCommandArgs } from '../args.ts';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';
@@ -55,16 +55,32 @@ export function characterFromFlags(values: Record<string, string | boolean | und
   return readFlags(CHARACTER_FLAGS, values) as Partial<CharacterOptions>;
 }
 
+/**
+ * The stretch figures of a summary, each named for what it is: the measured
+ * peak, the largest stretch the IK planned (bounded by maxStretch) and, when
+ * the peak is above the plan, that the springs swung past it; the squash after
+ * release and how far below rest length it went.
+ */
+export function describeStretch(s: ScenarioSummary, released: boolean): string {
+  const f = (x: number) => x.toFixed(3);
+  const plan = s.plannedStretch >= s.maxStretch - 5e-4 ? `planned ${f(s.plannedStretch)}, the max stretch` : `planned ${f(s.plannedStretch)}, max stretch ${s.maxStretch}`;
+  const swing = s.peakStretch > s.plannedStretch + 5e-4 ? `; the springs swing ${f(s.peakStretch - s.plannedStretch)} past the plan` : '';
+  let text = `peak stretch ${f(s.peakStretch)} (measured; ${plan}${swing})`;
+  if (released) {
+    text += s.undershoot >= 5e-4
+      ? `; after release squash ${f(s.squash)} (undershoot ${f(s.undershoot)} below rest length)`
+      : '; after release no squash below rest length';
+  }
+  return text;
+}
+
 export async function run(args: string[]): Promise<number> {
-  const { values, positionals } = parseArgs({
-    args, allowPositionals: true,
-    options: { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } },
-  });
-  if (positionals.length > 1) throw new ElasticFFDError('arguments', `expected at most one model file, got ${positionals.join(' ')}`);
+  const { values, positionals } = parseCommandArgs(args, { ...SCENARIO_FLAGS, trace: { type: 'string' }, plot: { type: 'string' }, json: { type: 'boolean' } } as const);
+  const modelFile = modelFileArg(positionals, values.builtin as boolean | undefined, args);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario);
   const options = characterFromFlags(values);
-  const file = values.builtin ? null : (positionals[0] ?? null);
+  const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null);
   const character = new Character(src.model, src.rig, options, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
@@ -99,7 +115,8 @@ export async function run(args: string[]): Promise<number> {
     const carried = summary.carryDistance === null ? '' : `; carried it, hand within ${summary.carryDistance.toPrecision(3)} of it`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
     const on = character.clip === null ? '' : ` on clip "${character.clip}"`;
-    console.log(`${src.label}, ${summary.limb}${on}: ${reached}; peak stretch ${summary.peakStretch.toFixed(3)}, overshoot ${summary.overshoot.toFixed(3)}${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    const released = scenario.duration > scenario.hold;
+    console.log(`${src.label}, ${summary.limb}${on}: ${reached}; ${describeStretch(summary, released)}; overshoot ${summary.overshoot.toFixed(3)} above the stretch at release${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

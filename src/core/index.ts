@@ -23,6 +23,7 @@ export { formatRig } from './rig/rig-format.ts';
 export { checkRig, SEAM_GAP, type RigWarning, type RigWarningCode, type RigCheckInput, type CheckedLattice, type SeamProbe } from './rig/check.ts';
 export { parseVertexList } from './rig/vertex-list.ts';
 export * from './scene/report.ts';
+export { bufferReadError, checkRequiredExtensions, externalBuffers } from './scene/gltf-json.ts';
 export { buildCharacterModel, computeNormals, type SceneDesc, type SceneNode, type ScenePrimitive, type SceneSkin } from './scene/model-builder.ts';
 export { AUTORIG_DEFAULTS, classifyBoneName, type AutoRigOptions } from './rig/autorig.ts';
 export { resolveBoneName, threeSanitizeName } from './rig/rigfile.ts';

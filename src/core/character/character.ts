@@ -475,7 +475,7 @@ export class Character {
     }
     this.skeleton.resetPose();
     if (this.animating()) { this.sampleAnimation(); copyLocalPose(this.pose, this.animatedPose); }
-    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); }
+    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); l.childOffset = 0; }
     this.skeleton.updateWorld();
     this.deform(true);
   }
@@ -538,7 +538,10 @@ export class Character {
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { const lat = this.lattices[li]; s = Math.max(s, (lat.length + lat.tailOffset) / lat.length); } // measured this frame
+      for (const li of limb.elastic) { // measured this frame; the ratio farthest from 1 (a squash reads below 1)
+        const lat = this.lattices[li], r = (lat.length + lat.tailOffset) / lat.length;
+        if (Math.abs(r - 1) > Math.abs(s - 1)) s = r;
+      }
       limb.stretch = s;
       if (limb.target && !limb.reached) {
         this.handPosition(this.v, i);

@@ -21,7 +21,10 @@ export interface Limb {
   target: Float64Array | null;
   /** Where the IK aims this frame (moves toward target). */
   readonly ikTarget: Float64Array;
-  /** Largest current stretch ratio of its elastic segments (1 = rest). */
+  /**
+   * Current stretch ratio of its elastic segments (1 = rest): the ratio of the
+   * segment farthest from 1, so the squash after a release reads below 1.
+   */
   stretch: number;
   /** Stretch the lattices are asked for this frame: 1 + weight (solvedStretch - 1). */
   stretchTarget: number;

@@ -55,7 +55,10 @@ export function offsetRanges(lattices: readonly BoneLattice[], children: Int32Ar
  * Input: `lattices` (their packed control points, after the spring step),
  * `children` (per bone). Output: `offsets` (3 per bone); each lattice's
  * `tailOffset` is also refreshed (BoneLattice.measureTail), the displacement
- * the stretch readout and the effector stretch read for the rest of the frame.
+ * the stretch readout and the effector stretch read for the rest of the frame,
+ * and so is its `childOffset` (the offset its children carry this frame, which
+ * BoneLattice.deform takes out of each vertex before the lattice and puts back
+ * after).
  */
 export class HierarchyOffsetsJob {
   lattices: readonly BoneLattice[] = [];
@@ -75,7 +78,9 @@ export class HierarchyOffsetsJob {
     const out = this.offsets!, lats = this.lattices;
     for (let i = 0; i < lats.length; i++) {
       const lat = lats[i];
-      writeChildOffsets(out, lat, this.children[lat.bone], lat.measureTail());
+      const d = lat.measureTail();
+      lat.childOffset = d; // the lattice takes it out of the vertices it deforms (BoneLattice.deform)
+      writeChildOffsets(out, lat, this.children[lat.bone], d);
     }
   }
 }
