@@ -12,6 +12,7 @@ import { ObjectLabels } from './labels.ts';
 import { RenderQuality, isSoftwareRenderer } from './quality.ts';
 import { MessageBar, Overlay } from './overlay.ts';
 import { createPanel } from './panel.ts';
+import { ForcesUI } from './forces.ts';
 import { parseParams } from './params.ts';
 import { createStage } from './stage.ts';
 import { RigEditor } from './editor.ts';
@@ -117,9 +118,10 @@ async function start(): Promise<void> {
     else message.show('Nothing to load: drop a .glb file.', 'error');
   });
 
+  let gui: ReturnType<typeof createPanel> | null = null;
   let editor: RigEditor | null = null;
   if (params.ui) {
-    createPanel(app, {
+    gui = createPanel(app, {
       pickFile: () => input.click(),
       builtin: () => {
         const gpu = app.display.gpu;
@@ -136,10 +138,15 @@ async function start(): Promise<void> {
   }
   app.editor = editor;
   window.addEventListener('elastic-ffd:error', (e) => message.show(String((e as CustomEvent).detail), 'error'));
+  // ---- gravity, wind, pokes and colliders (issue 10: forces.ts)
+  const forces = new ForcesUI(app, gui);
+  const panelRefresh = app.onCharacterChanged;
+  app.onCharacterChanged = () => { panelRefresh?.(); forces.apply(); };
+  forces.apply();
 
   // ---- picking: a click is a pointer that moved < CLICK_SLOP_PX; more is an orbit drag,
   // or, starting on an object a hand holds, a carry (the arm follows the pointer).
-  // Shift-click sends both arms. While the rig editor paints, the pointer paints.
+  // Shift-click sends both arms (shift-click on the character pokes it). While the rig editor paints, the pointer paints.
   const canvas = stage.renderer.domElement;
   let down: { x: number; y: number; id: number; carry: boolean } | null = null;
   canvas.addEventListener('pointerdown', (e) => {
@@ -159,7 +166,8 @@ async function start(): Promise<void> {
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
     if (down.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
     down = null;
-    if (moved < CLICK_SLOP_PX) app.clickAt(e.clientX, e.clientY, e.shiftKey);
+    // shift-click on the character itself (no object in front) pokes it (forces.ts); elsewhere it sends both arms
+    if (moved < CLICK_SLOP_PX && !(e.shiftKey && forces.pokeAt(e.clientX, e.clientY))) app.clickAt(e.clientX, e.clientY, e.shiftKey);
   });
   canvas.addEventListener('pointercancel', () => {
     if (down?.carry) { app.grabber.endDrag(); stage.controls.enabled = true; }
@@ -194,6 +202,7 @@ async function start(): Promise<void> {
     if (failed) return;
     try {
       app.frame(now);
+      forces.update();
       status.ready = true;
     } catch (e) {
       failed = true;

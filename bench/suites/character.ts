@@ -15,6 +15,10 @@
  *   bone moving (so every vertex is skinned every frame, and the jiggle
  *   lattices feel the walk). Issue 9 asks for <= 1.2x 'reach-update' in the
  *   same run.
+ * - 'reach-update' with params.colliders 'auto' (issue 10): the same reach
+ *   with the body colliders on (fitted, planning, control-point and vertex
+ *   projection), to compare with colliders 'none' measured in the same run
+ *   (the issue asks for <= 1.3x).
  * Time cases report microseconds per update. `path`: the kernels of
  * skinning and the lattices, 'wasm' (WebAssembly SIMD) or 'js' (the
  * Character's / SkinningJob's `kernel` option).
@@ -65,18 +69,18 @@ function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | '
   };
 }
 
-function updateCase(name: 'pose-update' | 'reach-update' | 'walk-reach-update', kernel: 'wasm' | 'js'): BenchCase {
+function updateCase(name: 'pose-update' | 'reach-update' | 'walk-reach-update', kernel: 'wasm' | 'js', colliders: 'none' | 'auto' = 'none'): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
   return {
     name,
-    params: { character: 'builtin', lattices: 3, path: kernel },
+    params: { character: 'builtin', lattices: 3, path: kernel, colliders },
     unit: 'us',
     measure: 'time',
     setup() {
-      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel });
+      ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel, colliders });
       if (name === 'walk-reach-update') {
         if (!ch.clips.some((c) => c.name === 'walk')) throw new Error(`the built-in character has no 'walk' clip (clips: ${ch.clips.map((c) => c.name).join(', ') || 'none'})`);
         ch.play('walk', { crossFade: 0 });
@@ -109,5 +113,6 @@ export const suite: BenchSuite = {
     updateCase('pose-update', k),
     updateCase('reach-update', k),
     updateCase('walk-reach-update', k),
+    updateCase('reach-update', k, 'auto'),
   ]),
 };

@@ -5,6 +5,7 @@ import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
 import { lineChartSVG } from '../svg-plot.ts';
 import { CHARACTER_FLAGS, SCENARIO_FLAG_GROUP, helpLines, parseArgsOptions, readFlags } from '../options.ts';
+import { MOTION_FLAGS, MOTION_USAGE, motionOptionsFromFlags } from '../motion-flags.ts';
 
 export const usage = `usage: elastic-ffd simulate [--builtin | model.glb] --reach x,y,z [options]
 
@@ -18,7 +19,8 @@ ${helpLines(SCENARIO_FLAG_GROUP)}
 ${helpLines(CHARACTER_FLAGS)}
   --carry path.json    grab and carry: once the hand has the target, carry it along
                        timed points {"points": [{"time": s, "target": [x, y, z]}, ...]}
-  --trace out.json     write every frame: time, hand, target, stretch, energy
+${MOTION_USAGE}
+  --trace out.json     write every frame: time, hand, target, stretch, energy, penetration
   --plot out.svg       draw stretch and hand distance over time
   --json               print the summary as JSON`;
 
@@ -28,6 +30,7 @@ export const SCENARIO_FLAGS = {
   rig: { type: 'string' },
   ...parseArgsOptions(SCENARIO_FLAG_GROUP, CHARACTER_FLAGS),
   carry: { type: 'string' },
+  ...MOTION_FLAGS, // --gravity, --wind, --colliders (motion-flags.ts)
 } as const;
 
 /** Reads a carry path file ({"points": [...]} or a bare array), naming the file and the point at fault. */
@@ -79,7 +82,7 @@ export async function run(args: string[]): Promise<number> {
   const modelFile = modelFileArg(positionals, values.builtin as boolean | undefined, args);
   const scenario = scenarioFromFlags(values);
   validateScenario(scenario);
-  const options = characterFromFlags(values);
+  const options = { ...characterFromFlags(values), ...motionOptionsFromFlags(values) }; // + --gravity, --wind, --colliders
   const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null);
   const character = new Character(src.model, src.rig, options, src.vertexLists);

@@ -36,6 +36,12 @@
  *                  bones' acceleration (the animation's motion included);
  *   7. deform      skinning, then each lattice in its bone's space (DeformJob);
  *   8. readout     stretch, 'reached' / 'settled' events.
+ * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
+ * on, step 3 aims at the target moved out of the body and ends with the
+ * planning pass around it (planner.ts); step 4 starts by writing gravity and
+ * wind into the springs (nothing when both are zero); after step 6 the
+ * lattices' control points are projected out of the colliders, and after
+ * step 7 the reaching limbs' vertices (`penetration` is what is left).
  * (Offsets are measured after this frame's spring step, so offsets and
  * deformation agree in the same frame: one frame less of lag than measuring
  * them before.)
@@ -59,14 +65,16 @@ import type { BoneLattice } from '../deformer/bone-lattice.ts';
 import { DeformJob } from '../deformer/deform.ts';
 import { HierarchyOffsetsJob, childrenLists, offsetRanges } from '../deformer/offsets.ts';
 import { checkRig, type RigWarning, type SeamProbe } from '../rig/check.ts';
-import { buildLattices } from './lattices.ts';
+import { buildLattices, latticeSpringOptions } from './lattices.ts';
 import { attachLattices, createLimbs, measureLimbs, worldLength, type Limb } from './limb.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { ClipPlayer, type PlayOptions } from './player.ts';
 import { LimbPlanner, stretchEffector } from './planner.ts';
+import { constrainSprings } from '../collide/index.ts';
+import { MOTION_DEFAULTS, MotionForces, type MotionOptions, REFERENCE_HEIGHT, buildCollision, checkMotionOptions, latticeDynamicsFor, type CollisionState } from './motion.ts';
 import { CHARACTER_OPTIONS } from '../options/character.ts';
 import { checkOptions } from '../options/schema.ts';
-import { checkVerletStability, springOptionsOf } from '../springs/springs.ts';
+import { checkVerletStability } from '../springs/springs.ts';
 
 export type CharacterEvent = 'reached' | 'released' | 'settled';
 export type { Limb } from './limb.ts';
@@ -128,6 +136,14 @@ export class Character {
   private wasAnimating = false;
   /** Bones of any limb's chain (the joints the planner resets to the rest pose when nothing animates). */
   private readonly chainBones: Int32Array;
+  // --- secondary motion and colliders (issue 10; motion.ts) ---
+  /** Rest height of the model (largest extent of its rest-pose bounding box), world units. */
+  readonly modelHeight: number;
+  /** Colliders and each limb's collision state; null when options.colliders is 'none' (or none were found). */
+  collision: CollisionState | null = null;
+  /** Largest depth of a reaching limb's deformed vertex inside a collider in the last output, world units (0 without colliders). */
+  penetration = 0;
+  private readonly forces = new MotionForces();
 
   constructor(model: CharacterModel, rig: RigDesc, options: Partial<CharacterOptions> = {}, vertexLists: Map<string, ArrayLike<number>> = new Map()) {
     this.model = model;
@@ -180,6 +196,33 @@ export class Character {
     this.skeleton.updateWorld();
     measureLimbs(this.limbs, sk, this.lattices);
     this.deform(true);
+    this.modelHeight = restHeight(this.restSkinned());
+    this.buildCollision();
+  }
+
+  /** The rest pose's skinned world positions (a new array; the pose is restored after). */
+  private restSkinned(): Float32Array {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = new Float32Array(this.positions.length);
+    sk.resetPose(); sk.offsets.fill(0); sk.updateWorld();
+    this.skinning.positionsOut = rest; this.skinning.normalsOut = new Float32Array(rest.length);
+    this.skinning.run();
+    this.skinning.positionsOut = this.positions; this.skinning.normalsOut = this.normals;
+    restore();
+    return rest;
+  }
+
+  /** (Re)builds the colliders for options.colliders at the rest pose (issue 10; motion.ts); the planner plans with them. */
+  private buildCollision(): void {
+    const sk = this.skeleton, restore = savePose(sk);
+    const rest = this.options.colliders !== 'none' ? this.restSkinned() : this.positions;
+    this.collision = buildCollision({
+      mode: this.options.colliders, skeleton: sk, mesh: this.mesh, rig: this.rig, fileColliders: this.model.colliders ?? [],
+      restPositions: rest, height: this.modelHeight, marginFraction: this.options.collisionMargin,
+      limbs: this.limbs.map((l) => ({ chain: l.chain, elasticBones: l.elastic.map((li) => this.lattices[li].bone) })), lattices: this.lattices,
+    });
+    this.planner.collision = this.collision;
+    restore();
   }
 
   // ---------------------------------------------------------------- building
@@ -245,13 +288,36 @@ export class Character {
       const stretch = this.lattices.map((l) => l.stretchTarget);
       this.installLattices();
       this.lattices.forEach((l, i) => { l.setStretchTarget(stretch[i] ?? 1, this.exponent()); l.snapToTargets(); });
+      this.buildCollision();
       return;
     }
+    const profileChanged = JSON.stringify(before.stiffnessProfile) !== JSON.stringify(next.stiffnessProfile) || JSON.stringify(before.latticeDynamics) !== JSON.stringify(next.latticeDynamics);
     for (const l of this.lattices) {
-      l.springs.setOptions(springOptionsOf(next));
+      const dyn = latticeDynamicsFor(l.boneName, this.rig, next); // per-lattice dynamics (issue 10)
+      l.springs.setOptions(latticeSpringOptions(next, dyn));
+      if (profileChanged) l.setStiffnessProfile(dyn.stiffnessProfile);
       l.inertia = next.inertia;
       l.springs.wake();
     }
+    if (before.colliders !== next.colliders || before.collisionMargin !== next.collisionMargin) this.buildCollision();
+  }
+
+  /**
+   * A poke (issue 10): the lattice nearest to `point` (world) gets the
+   * velocity change `impulse` (world units/s) on its control points, with a
+   * falloff (motion.ts). Returns the lattice's index, -1 when there is none.
+   */
+  poke(point: ArrayLike<number>, impulse: ArrayLike<number>): number {
+    for (let a = 0; a < 3; a++) {
+      if (!Number.isFinite(point[a])) throw new ElasticFFDError('poke: point', `expected three finite numbers, got [${Array.from(point).join(', ')}]`);
+      if (!Number.isFinite(impulse[a])) throw new ElasticFFDError('poke: impulse', `expected three finite numbers, got [${Array.from(impulse).join(', ')}]`);
+    }
+    return this.forces.poke(this.lattices, this.skeleton.world, point, impulse);
+  }
+
+  /** World scale of gravity and wind (options.forceUnits). */
+  get forceScale(): number {
+    return this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1;
   }
 
   limbIndex(limb: number | string): number {
@@ -530,9 +596,11 @@ export class Character {
     const R = this.ranges;
     for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1]);
     for (const lat of this.lattices) lat.trackInertia(h);
+    this.constrainLattices(); // control points out of the colliders (issue 10)
 
-    // 7. skinning and lattices
+    // 7. skinning and lattices, then the reaching limbs' vertices out of the colliders (issue 10)
     this.deform(false);
+    this.projectLimbs();
 
     // 8. stretch readout and events
     for (let i = 0; i < this.limbs.length; i++) {
@@ -555,11 +623,54 @@ export class Character {
 
   /**
    * The lattices' spring step: every lattice's control points advance by h
-   * seconds toward their targets. One call, so that forces added to the
-   * springs (gravity, wind, colliders) have one place to hook in.
+   * seconds toward their targets. Gravity and wind are written into the
+   * springs first (issue 10, motion.ts; nothing when both are zero).
    */
   private stepLattices(h: number): void {
+    this.forces.write(this.lattices, this.skeleton.world, this.simTime, this.options, this.forceScale);
     for (const lat of this.lattices) lat.stepSprings(h);
+  }
+
+  /** Lattice control points out of the colliders (issue 10; collide/limb.ts). */
+  private constrainLattices(): void {
+    const c = this.collision;
+    if (!c) return;
+    c.colliders.update(this.skeleton.world);
+    const w = this.skeleton.world, st = c.scratch;
+    for (let i = 0; i < this.lattices.length; i++) {
+      const lat = this.lattices[i];
+      // cull: no collider within reach of the (stretched) bone segment, world units
+      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.hypot(w[o], w[o + 1], w[o + 2]);
+      const qx = w[o] * t[0] * s + w[o + 4] * t[1] * s + w[o + 8] * t[2] * s + w[o + 12];
+      const qy = w[o + 1] * t[0] * s + w[o + 5] * t[1] * s + w[o + 9] * t[2] * s + w[o + 13];
+      const qz = w[o + 2] * t[0] * s + w[o + 6] * t[1] * s + w[o + 10] * t[2] * s + w[o + 14];
+      let near = false;
+      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
+      if (!near) continue;
+      const before = lat.changed;
+      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      lat.changed = before || lat.changed;
+    }
+  }
+
+  /** The reaching limbs' deformed vertices out of the colliders; sets `penetration` (issue 10). */
+  private projectLimbs(): void {
+    const c = this.collision;
+    this.penetration = 0;
+    if (!c || !this.options.cpuDeform) return;
+    let worst = 0;
+    // reaching limbs, and released ones on their way back (a limb at rest starts outside)
+    for (let i = 0; i < c.limbs.length; i++) {
+      const lc = c.limbs[i], l = this.limbs[i];
+      if (lc && (l.target || l.settling)) worst = Math.max(worst, lc.projectVertices(this.positions));
+    }
+    // what is left after the projection (0 unless two colliders enclose a vertex)
+    let left = 0;
+    if (worst > 0) {
+      for (let i = 0; i < c.limbs.length; i++) { const lc = c.limbs[i]; if (lc && (this.limbs[i].target || this.limbs[i].settling)) left = Math.max(left, lc.penetration(this.positions)); }
+      this.outputVersion++;
+    }
+    this.penetration = left;
   }
 
   /** A clip plays (or fades out) or an input pose drives the animation. */
@@ -612,9 +723,26 @@ function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   return out;
 }
 
-/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). */
+/** Saves the skeleton's pose (local TRS and offsets); the returned function puts it back and updates the world. */
+function savePose(sk: Skeleton): () => void {
+  const t = Float64Array.from(sk.localTranslations), r = Float64Array.from(sk.localRotations), sc = Float64Array.from(sk.localScales), off = Float64Array.from(sk.offsets);
+  return () => { sk.localTranslations.set(t); sk.localRotations.set(r); sk.localScales.set(sc); sk.offsets.set(off); sk.updateWorld(); };
+}
+
+/** Largest extent of the bounding box of world positions (3 per vertex). */
+function restHeight(p: Float32Array): number {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < p.length; i += 3) for (let a = 0; a < 3; a++) { if (p[i + a] < lo[a]) lo[a] = p[i + a]; if (p[i + a] > hi[a]) hi[a] = p[i + a]; }
+  const h = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  return h > 0 ? h : 1;
+}
+
+/** Validates options against the schema (src/core/options/character.ts), naming the one at fault (`options.<name>`); `changed`: the keys the caller gave (an unknown one is refused). The motion options are checked by checkMotionOptions (motion.ts). */
 export function resolveOptions(o: CharacterOptions, changed: object = o): CharacterOptions {
-  checkOptions('options', CHARACTER_OPTIONS, o, changed);
+  checkMotionOptions(o); // gravity, wind, per-lattice dynamics, colliders (motion.ts)
+  const rest: Record<string, unknown> = {};
+  for (const [k, v] of Object.entries(changed)) if (!(k in MOTION_DEFAULTS)) rest[k] = v;
+  checkOptions<Omit<CharacterOptions, keyof MotionOptions>>('options', CHARACTER_OPTIONS, o, rest);
   checkVerletStability(o, changed);
   return o;
 }

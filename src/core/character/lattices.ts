@@ -11,8 +11,14 @@ import { LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, type Selection
 import type { Skeleton } from '../skeleton/index.ts';
 import { BoneLattice } from '../deformer/bone-lattice.ts';
 import { selectVertices } from '../deformer/selection.ts';
-import { springOptionsOf } from '../springs/springs.ts';
+import { springOptionsOf, type SpringOptions } from '../springs/springs.ts';
+import { latticeDynamicsFor } from './motion.ts';
 import type { CharacterOptions } from './options.ts';
+
+/** A lattice's spring settings: the options' springs with its own frequency and damping ratio (per-lattice dynamics, issue 10; motion.ts). */
+export function latticeSpringOptions(o: CharacterOptions, dyn: { frequency: number; dampingRatio: number }): SpringOptions {
+  return { ...springOptionsOf(o), frequency: dyn.frequency, dampingRatio: dyn.dampingRatio };
+}
 
 /** The rig's lattices, defaults filled in, and whether each is on an elastic (stretching) bone. */
 export function latticeDescs(skeleton: Skeleton, rig: RigDesc): { desc: LatticeRigDesc; elastic: boolean }[] {
@@ -60,11 +66,13 @@ export function buildLattices(
       selection = { mode: 'list' };
     }
     const sel = selectVertices(mesh, bone, sk.subtreeEnd, selection, list, where);
+    const dyn = latticeDynamicsFor(desc.bone, rig, o); // per-lattice dynamics and stiffness profile (issue 10)
     const lat = new BoneLattice(sk, mesh, {
       bone, degree: o.degree ?? desc.degree, padding: desc.padding, selection: sel, elastic,
-      springs: springOptionsOf(o),
+      springs: latticeSpringOptions(o, dyn),
       inertia: o.inertia,
     }, where);
+    if (dyn.stiffnessProfile.some((m) => m !== 1)) lat.setStiffnessProfile(dyn.stiffnessProfile);
     lat.job.count = vertexCount;
     lat.job.positionsIn = positions; lat.job.positionsOut = positions;
     lat.job.normalsIn = normals; lat.job.normalsOut = normals;

@@ -29,6 +29,12 @@
  * faded out against the pose given (the clip takes the arm back) while the
  * stretch target drops to 1 at once (the lattice springs back). Joints a
  * reaching limb shares are left to that limb.
+ *
+ * Colliders (issue 10; src/core/collide, motion.ts): with `collision` set,
+ * the solve aims at the target moved out of the body (projected where the
+ * solve starts from, so the pose is still a function of the target) and ends
+ * with the planning pass around the colliders (collide/limb.ts), with the
+ * same joints locked; the correction after the spring step does the same.
  */
 import { solveCCD, type CCDResult } from '../ik/index.ts';
 import { vec3 } from '../math/index.ts';
@@ -37,6 +43,8 @@ import type { BoneLattice } from '../deformer/bone-lattice.ts';
 import { writeChildOffsets } from '../deformer/offsets.ts';
 import type { Limb } from './limb.ts';
 import type { CharacterOptions } from './options.ts';
+import type { CollisionState } from './motion.ts';
+import type { LimbCollision } from '../collide/index.ts';
 
 export class LimbPlanner {
   skeleton: Skeleton;
@@ -44,6 +52,9 @@ export class LimbPlanner {
   children: Int32Array[];
   /** Planned offsets (3 per bone): skeleton.offsets must be this buffer while run() plans. */
   planned: Float64Array;
+  /** Colliders and each limb's collision state (issue 10), null without colliders; limb i of run()/correct() is collision.limbs[i]. */
+  collision: CollisionState | null = null;
+  private readonly planTarget = new Float64Array(3);
   private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
   private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
   private readonly v = new Float64Array(3);
@@ -77,7 +88,7 @@ export class LimbPlanner {
       this.saveStart(limb);
       if (limb.target) {
         vec3.lerp(limb.ikTarget, limb.ikTarget, limb.target, 1 - Math.exp(-o.reachSpeed * ease));
-        this.solve(limb, o);
+        this.solve(limb, i, o);
         this.readChain(limb, limb.ikRotations);
         limb.hasSolution = true;
         limb.stretchTarget = 1 + limb.weight * (limb.solvedStretch - 1);
@@ -108,7 +119,9 @@ export class LimbPlanner {
       // joints another reaching limb uses stay as they are (its hand is placed)
       const j = limb.chain.joints, jw = limb.chain.weights, saved = this.savedWeights;
       for (let k = 0; k < j.length; k++) { saved[k] = jw[k]; if (limb.shared[k] && usedByOtherReachingLimb(limbs, limb, j[k])) jw[k] = 0; }
-      solveCCD(this.skeleton, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      const lc = this.collision?.limbs[i] ?? null, aim = this.aimOf(limb, lc);
+      solveCCD(this.skeleton, limb.chain, aim, ccd, this.ccdResult);
+      if (lc) lc.resolve(aim, ccd, this.ccdResult); // around the body again (issue 10)
       for (let k = 0; k < j.length; k++) jw[k] = saved[k];
       limb.residual = this.ccdResult.residual;
       this.readChain(limb, limb.ikRotations);
@@ -148,7 +161,17 @@ export class LimbPlanner {
     if (limb.effectorLattice >= 0) stretchEffector(limb, this.lattices[limb.effectorLattice], lambda - 1);
   }
 
-  private solve(limb: Limb, o: CharacterOptions): void {
+  /** What the chain aims at: the IK target, or with colliders (issue 10) the IK target moved out of them for the current pose. */
+  private aimOf(limb: Limb, lc: LimbCollision | null): Float64Array {
+    if (!lc) return limb.ikTarget;
+    const aim = this.planTarget;
+    this.collision!.colliders.update(this.skeleton.world);
+    aim.set(limb.ikTarget);
+    lc.projectTarget(aim);
+    return aim;
+  }
+
+  private solve(limb: Limb, index: number, o: CharacterOptions): void {
     const sk = this.skeleton;
     const tol = o.ikTolerance * limb.restReachLength;
     const ccd = this.ccdOptions;
@@ -172,9 +195,12 @@ export class LimbPlanner {
     let lambda = 1;
     this.setPlannedOffsets(limb, 1);
     sk.updateWorld(first, end);
+    // colliders (issue 10): aim at the target moved out of the body, where this frame's solve starts from
+    const lc = this.collision?.limbs[index] ?? null;
+    const aim = this.aimOf(limb, lc);
     if (limb.elasticLength > 0) {
       sk.jointPosition(this.v, j[limb.ownRoot]);
-      const lack = vec3.distance(this.v, limb.ikTarget) - limb.restReachLength;
+      const lack = vec3.distance(this.v, aim) - limb.restReachLength;
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
         this.setPlannedOffsets(limb, lambda);
@@ -186,14 +212,15 @@ export class LimbPlanner {
     // hand off its target after it was placed.
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
     for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
-    solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.setPlannedOffsets(limb, lambda);
       sk.updateWorld(first, end);
-      solveCCD(sk, limb.chain, limb.ikTarget, ccd, this.ccdResult);
+      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     }
+    if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts), with the same joints locked
     for (let i = 0; i < j.length; i++) jw[i] = saved[i];
     limb.residual = this.ccdResult.residual;
     limb.solvedStretch = lambda;

@@ -43,8 +43,11 @@ function growthPerFrame(setup: string, perFrame: string): number {
 }
 
 describe('Character.update allocation', () => {
-  it('heap grows by less than 512 bytes per frame over 10,000 reaching frames', () => {
-    expect(growthPerFrame('const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);', 'ch.reach(0, target);')).toBeLessThan(512);
+  // With colliders, the target circling behind the body makes planning run up to 8 more CCD
+  // solves a frame (~30 B of float boxes each, ccd.ts) and thousands of distance evaluations:
+  // measured 550-750 B a frame, no buffer (one would be kilobytes). Bound: 1 kB.
+  for (const [label, opts, bound] of [['', '{}', 512], [' with gravity, gusty wind and colliders (issue 10)', "{ gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' }", 1024]] as const) it(`heap grows by less than ${bound} bytes per frame over 10,000 reaching frames${label}`, () => {
+    expect(growthPerFrame(`const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, ${opts});`, 'ch.reach(0, target);')).toBeLessThan(bound);
   }, 180_000); // 13,000 frames in a child process: a minute on a loaded 2-core machine
 
   it('the same for an animated character reaching, releasing and reaching again while its clip plays (and cross-fades)', () => {
