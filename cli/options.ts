@@ -19,7 +19,7 @@ const withFlags = (table: Readonly<Record<string, OptionSpec>>): string[] => Obj
 
 /** The Character's options a command line may set (those with a flag in the schema). */
 export const CHARACTER_FLAGS: FlagGroup = { prefix: 'options', table: CHARACTER_OPTIONS, keys: withFlags(CHARACTER_OPTIONS) };
-export const SCENARIO_FLAG_GROUP: FlagGroup = { prefix: 'scenario', table: SCENARIO_OPTIONS, keys: ['target', 'limb', 'hold', 'duration', 'fps', 'maxFrames'] };
+export const SCENARIO_FLAG_GROUP: FlagGroup = { prefix: 'scenario', table: SCENARIO_OPTIONS, keys: ['target', 'limb', 'hold', 'duration', 'fps', 'maxFrames', 'clip', 'clipTime'] };
 export const BAKE_FLAG_GROUP: FlagGroup = { prefix: 'bake', table: BAKE_OPTIONS, keys: withFlags(BAKE_OPTIONS) };
 
 const flagOf = (g: FlagGroup, k: string): string => flagName(k, g.table[k]) as string;

@@ -10,7 +10,7 @@
 import { extname } from 'node:path';
 import { Format, NodeIO } from '@gltf-transform/core';
 import type { Document, ILogger } from '@gltf-transform/core';
-import { validateScenario, ElasticFFDError } from 'elastic-ffd/core';
+import { validateScenario, findClipIndex, ElasticFFDError } from 'elastic-ffd/core';
 import { bakeScenario, type BakeOptions, type BakeStage } from 'elastic-ffd/bake';
 import { loadCharacterSource } from '../character-source.ts';
 import { writeFileAtomic } from '../formats/atomic.ts';
@@ -34,6 +34,8 @@ options:
   --builtin            the built-in character (default when no file is given)
   --rig rig.json       rig description (default: the built-in rig, or auto-rig for a glTF)
 ${helpLines(SCENARIO_FLAG_GROUP)}
+                       (with --clip the reach is layered on that clip; every clip of the
+                       model is written too, unchanged)
 ${helpLines(CHARACTER_FLAGS)}
   --max-vertices n     most vertices of a glTF model (default ${GLTF_LIMITS.maxVertices})
   --carry path.json    grab and carry along timed points (see 'simulate --help')
@@ -70,6 +72,7 @@ export async function run(args: string[]): Promise<number> {
   const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null, maxVertices);
   const document: Document | null = src.document;
+  if (scenario.clip != null) scenario.clip = findClipIndex(src.model.clips ?? [], scenario.clip, '--clip'); // refused, listing the valid ones
 
   // ---- bake
   const progress = createProgress(process.stderr);
@@ -106,7 +109,7 @@ export async function run(args: string[]): Promise<number> {
     ? `morph error ${fmt(stats.morphError)}, within the tolerance ${fmt(stats.morphTolerance)}`
     : `morph error ${fmt(stats.morphError)}, above the tolerance ${fmt(stats.morphTolerance)}`;
   console.log(
-    `${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, scenario.duration > scenario.hold)}; ` +
+    `${src.label}, ${summary.limb}${scenario.clip != null ? ` on clip "${src.model.clips![scenario.clip as number].name}"` : ''}: ${reached}; ${describeStretch(summary, scenario.duration > scenario.hold)}; ` +
     `${stats.frames} frames, ${stats.joints} joints, ${stats.morphTargets} morph targets (${accuracy}); ` +
     `${bytes.length.toLocaleString('en-US')} bytes to ${output} in ${(ms / 1000).toFixed(2)} s`,
   );

@@ -89,6 +89,7 @@ export async function run(args: string[]): Promise<number> {
   const src = await loadCharacterSource(file, values.rig ?? null, maxVerticesFromFlags(values));
   const character = new Character(src.model, src.rig, options, src.vertexLists);
   if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
+  if (scenario.clip != null) scenario.clip = character.findClip(scenario.clip, '--clip'); // unknown clip: refused, listing the valid ones
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);
   const ms = performance.now() - t0;
@@ -97,7 +98,7 @@ export async function run(args: string[]): Promise<number> {
   checkFiniteFrames(frames);
   const outputs: { path: string; data: string }[] = [];
   if (values.trace) {
-    const trace = { source: src.label, limb: summary.limb, fps: scenario.fps, hold: scenario.hold, summary, frames };
+    const trace = { source: src.label, limb: summary.limb, clip: character.clip, fps: scenario.fps, hold: scenario.hold, summary, frames };
     outputs.push({ path: values.trace, data: JSON.stringify(trace) + '\n' });
   }
   if (values.plot) {
@@ -115,7 +116,7 @@ export async function run(args: string[]): Promise<number> {
   }
   await writeFilesAtomic(outputs);
   if (values.json) {
-    console.log(JSON.stringify({ source: src.label, ...summary, wallMs: ms }));
+    console.log(JSON.stringify({ source: src.label, clip: character.clip, ...summary, wallMs: ms }));
   } else {
     for (const n of src.notes) console.log(n);
     const reached = summary.reached
@@ -123,8 +124,9 @@ export async function run(args: string[]): Promise<number> {
       : `did not reach the target (closest ${summary.closest.toPrecision(3)})`;
     const carried = summary.carryDistance === null ? '' : `; carried it, hand within ${summary.carryDistance.toPrecision(3)} of it`;
     const settle = summary.settleTime === null ? 'not settled within the run' : `settled ${summary.settleTime.toFixed(2)} s after release`;
+    const on = character.clip === null ? '' : ` on clip "${character.clip}"`;
     const released = scenario.duration > scenario.hold;
-    console.log(`${src.label}, ${summary.limb}: ${reached}; ${describeStretch(summary, released)}; overshoot ${summary.overshoot.toFixed(3)} above the stretch at release${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
+    console.log(`${src.label}, ${summary.limb}${on}: ${reached}; ${describeStretch(summary, released)}; overshoot ${summary.overshoot.toFixed(3)} above the stretch at release${carried}; ${settle}; ${summary.frames} frames in ${ms.toFixed(0)} ms`);
   }
   return 0;
 }

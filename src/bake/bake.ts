@@ -15,6 +15,9 @@
  *   positions, normals, TEXCOORD_0, COLOR_0, the Character's normalised skin
  *   weights (up to 8: JOINTS_0/1), one primitive per material group (see
  *   "Vertex layout" below).
+ * - Animations: first `reach` (the scenario; `reach (elastic-ffd)` if a clip
+ *   has that name), then every clip of the model unchanged, by name (same key
+ *   times, values and interpolation, on the same joint nodes).
  * - Animation `reach`, LINEAR, a key at every simulated frame (time i / fps):
  *   per joint node translation (local translation + `skeleton.offsets`, the
  *   hierarchy-of-deformations stretch), rotation (kept in one hemisphere from
@@ -23,8 +26,8 @@
  *
  * Morph targets (design note)
  * - The lattice deformation of a frame is the Character's final world
- *   position minus plain linear-blend skinning of the same pose (a
- *   `SkinningJob` run here on `skeleton.skinMatrices`). glTF applies morph
+ *   position minus plain linear-blend skinning of the same pose (the
+ *   Character's deform step keeps it: `deformJob.skinnedPositions`). glTF applies morph
  *   targets before skinning, so the world offset d becomes the bind-space
  *   offset x = M^-1 d through the vertex's blended skinning matrix
  *   M = sum_j w_j * skinMatrix_j (3x3 part): skinning p + x gives
@@ -72,7 +75,6 @@ import { mat4 } from '../core/math/index.ts';
 import type { CharacterModel } from '../core/model.ts';
 import { MAX_INFLUENCES } from '../core/model.ts';
 import type { RigDesc } from '../core/rig/types.ts';
-import { SkinningJob } from '../core/skinning/skinning.ts';
 import { BAKE_OPTIONS } from '../core/options/bake.ts';
 import { checkOption, defaultsOf, type SameKeys } from '../core/options/schema.ts';
 import { invert as invert3, largestSingularValue as largestSingularValue3 } from '../core/math/mat3.ts';
@@ -196,11 +198,10 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   // Skin weights exactly as the Character skins with (normalised on load).
   const joints = character.skinJoints;
   const weights = character.skinWeights;
-  const plain = new Float32Array(N * 3);
-  const sj = new SkinningJob();
-  sj.skinMatrices = sk.skinMatrices; sj.positionsIn = mesh.positions; sj.joints = joints; sj.weights = weights;
-  sj.positionsOut = plain; sj.count = N;
-  sj.validate();
+  // Plain skinning of the lattice vertices, as the Character's deform step computes it on the way.
+  character.deformJob.keepSkinned = true;
+  character.refresh();
+  const plain = character.deformJob.skinnedPositions;
 
   // Height: rest y extent of the output (at construction the lattices are at rest).
   let yMin = Infinity, yMax = -Infinity, ext = 0;
@@ -214,9 +215,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const tol = o.tolerance * (height > 0 ? height : 1);
 
   // Candidate vertices: those some lattice deforms (everything else is plain skinning exactly).
-  const cand = new Set<number>();
-  for (const l of character.lattices) for (const v of l.selection.indices) cand.add(v);
-  const dv = Int32Array.from([...cand].sort((a, b) => a - b));
+  const dv = character.deformJob.latticeVertices;
   const D = dv.length;
 
   const F = Math.round(scenario.duration * scenario.fps) + 1;
@@ -252,7 +251,6 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
       prevQ[b * 4] = x; prevQ[b * 4 + 1] = y; prevQ[b * 4 + 2] = z; prevQ[b * 4 + 3] = w;
       rot[t4] = x; rot[t4 + 1] = y; rot[t4 + 2] = z; rot[t4 + 3] = w;
     }
-    sj.run();
     const P = character.positions, Nw = character.normals, S = sk.skinMatrices;
     for (let k = 0; k < D; k++) {
       const v = dv[k];
@@ -448,7 +446,7 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     const copied = copyMaterials(doc, source.document, usedMaterials);
     materials = copied.materials;
     dropped.push(...copied.dropped);
-    dropped.push(...sourceDrops(source.document));
+    dropped.push(...sourceDrops(source.document, model.clips));
   }
   const hasColor = !!mesh.colors;
   let fallback: Material | null = null;
@@ -530,8 +528,11 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
   const meshNode = doc.createNode(name).setMesh(gmesh).setSkin(skin);
   scene.addChild(meshNode);
 
-  // --- animation
-  const anim = doc.createAnimation('reach');
+  // --- animation: the scenario (layered on its clip, when it has one)
+  const clips = model.clips ?? [];
+  let reachName = 'reach';
+  while (clips.some((c) => c.name === reachName)) reachName = `${reachName} (elastic-ffd)`;
+  const anim = doc.createAnimation(reachName);
   const times = new Float32Array(F);
   for (let f = 0; f < F; f++) times[f] = f / baked.fps;
   const input = acc('time', 'SCALAR', times);
@@ -557,15 +558,29 @@ function buildDocument(source: BakeSource, character: Character, baked: Baked): 
     channel(n, 'translation', acc(`${n.getName()} translation`, 'VEC3', t));
   });
   if (r > 0) channel(meshNode, 'weights', acc('morph weights', 'SCALAR', Float32Array.from(baked.morphWeights)));
+
+  // --- the model's own clips, unchanged (same keys and interpolation, by name), each its own animation
+  for (const clip of clips) {
+    const a = doc.createAnimation(clip.name);
+    clip.channels.forEach((c, k) => {
+      const type = c.path === 'rotation' ? 'VEC4' : 'VEC3';
+      const sampler = doc.createAnimationSampler()
+        .setInput(acc(`${clip.name} ${k} time`, 'SCALAR', Float32Array.from(c.times)))
+        .setOutput(acc(`${clip.name} ${k} ${c.path}`, type, Float32Array.from(c.values)))
+        .setInterpolation(c.interpolation);
+      a.addSampler(sampler).addChannel(doc.createAnimationChannel().setTargetNode(jointNodes[c.bone]).setTargetPath(c.path).setSampler(sampler));
+    });
+  }
   return { document: doc, layout, dropped };
 }
 
 /** What the loaded model never had from the source document (the loader ignores them). */
-function sourceDrops(src: Document): string[] {
+function sourceDrops(src: Document, clips: readonly { name: string }[] | undefined): string[] {
   const root = src.getRoot();
   const out: string[] = [];
-  const anims = root.listAnimations();
-  if (anims.length) out.push(`${anims.length} animation(s) of the source (${anims.map((a, i) => a.getName() || `#${i}`).join(', ')}): not carried (the bake has its own)`);
+  const carried = new Set((clips ?? []).map((c) => c.name));
+  const anims = root.listAnimations().map((a, i) => a.getName() || `clip${i}`).filter((n) => !carried.has(n));
+  if (anims.length) out.push(`${anims.length} animation(s) of the source (${anims.join(', ')}): not carried (the model has no clip of that name)`);
   let morphs = 0, uv1 = 0, tangents = 0;
   for (const m of root.listMeshes()) for (const p of m.listPrimitives()) {
     if (p.listTargets().length) morphs++;
@@ -654,7 +669,7 @@ function positionError(pb: Float64Array, W: Float64Array, offs: Float64Array, ke
 }
 
 /** Worst angle (degrees) between the reconstructed and the simulated bind-space normal direction, over every candidate vertex. */
-function normalAngleError(nb: Float64Array, W: Float64Array, nrms: Float64Array, keep: number[], D: number, F: number, r: number, rest: Float32Array, dv: Int32Array): number {
+function normalAngleError(nb: Float64Array, W: Float64Array, nrms: Float64Array, keep: number[], D: number, F: number, r: number, rest: Float32Array, dv: ArrayLike<number>): number {
   const R = keep.length * 3;
   const kept = new Int32Array(D).fill(-1);
   keep.forEach((k, i) => { kept[k] = i; });

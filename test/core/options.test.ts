@@ -39,7 +39,7 @@ describe('options schema', () => {
     for (const [k, s] of Object.entries(CHARACTER_OPTIONS)) expect(CHARACTER_DEFAULTS[k as keyof typeof CHARACTER_DEFAULTS], k).toEqual(s.default);
     expect(CHARACTER_DEFAULTS.ikIterations).toBe(CCD_DEFAULTS.iterations);
     expect(CCD_DEFAULTS).toEqual({ iterations: CCD_OPTIONS.iterations.default, tolerance: CCD_OPTIONS.tolerance.default });
-    expect(SCENARIO_DEFAULTS).toEqual({ limb: null, hold: SCENARIO_OPTIONS.hold.default, duration: SCENARIO_OPTIONS.duration.default, fps: SCENARIO_OPTIONS.fps.default, maxFrames: SCENARIO_OPTIONS.maxFrames.default });
+    expect(SCENARIO_DEFAULTS).toEqual({ limb: null, hold: SCENARIO_OPTIONS.hold.default, duration: SCENARIO_OPTIONS.duration.default, fps: SCENARIO_OPTIONS.fps.default, maxFrames: SCENARIO_OPTIONS.maxFrames.default, clip: null, clipTime: SCENARIO_OPTIONS.clipTime.default });
     for (const [k, s] of Object.entries(BAKE_OPTIONS)) expect(BAKE_DEFAULTS[k as keyof typeof BAKE_DEFAULTS], k).toBe(s.default);
   });
 

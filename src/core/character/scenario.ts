@@ -3,7 +3,8 @@
  * time 0 and held for `hold` seconds, then released; the run lasts `duration`
  * seconds in all, at `fps` frames per second. Shared by `elastic-ffd simulate`,
  * `elastic-ffd bake` and the web app's download button, so they all play the
- * same motion.
+ * same motion. With `clip`, the reach is layered on that clip of the model,
+ * played from `clipTime` (looping) for the whole run.
  */
 import { ElasticFFDError } from '../errors.ts';
 import { vec3 } from '../math/index.ts';
@@ -32,6 +33,10 @@ export interface ScenarioOptions {
   fps: number;
   /** Most frames (round(duration x fps)) a run may ask for; the CLI's --max-frames (absent: SCENARIO_MAX_FRAMES, the schema's default). */
   maxFrames?: number;
+  /** Clip (name or index in the model's clips) the reach is layered on; null: none (the rest pose). */
+  clip?: string | number | null;
+  /** Clip time at frame 0, seconds. */
+  clipTime?: number;
 }
 
 /**
@@ -65,7 +70,7 @@ export interface ScenarioFrame {
   target: [number, number, number] | null;
   /** One stretch ratio per elastic segment of the limb (measured: the springs' state). */
   stretch: number[];
-  /** The stretch the IK planned this frame (the springs' target; 1 after release; <= maxStretch). */
+  /** The stretch the IK planned this frame (the springs' target; 1 once a release has faded out, reachFadeOut; <= maxStretch). */
   planned: number;
   /** Spring energy of the limb's lattices (unit mass). */
   energy: number;
@@ -107,9 +112,10 @@ export interface ScenarioSummary {
 
 /** Throws ElasticFFDError naming `scenario.<field>` (the CLI maps fields to its flags: cli/options.ts). */
 export function validateScenario(o: ScenarioOptions): void {
-  // the carry path is checked by its own function below (a list, not a table option); maxFrames may be left out (the default cap)
+  // the carry path is checked by its own function below (a list, not a table option); maxFrames,
+  // clip and clipTime may be left out (the default cap, no clip, from 0 s): checked as their defaults
   const max = o.maxFrames ?? SCENARIO_MAX_FRAMES;
-  checkOptions<Omit<ScenarioOptions, 'path'>>('scenario', SCENARIO_OPTIONS, { ...o, maxFrames: max }, {});
+  checkOptions<Omit<ScenarioOptions, 'path'>>('scenario', SCENARIO_OPTIONS, { ...o, maxFrames: max, clip: o.clip ?? null, clipTime: o.clipTime ?? 0 }, {});
   if (o.target.some((v) => Math.abs(v) > SCENARIO_MAX_COORDINATE)) {
     throw new ElasticFFDError('scenario.target', `expected coordinates within ±${SCENARIO_MAX_COORDINATE} (model units), got ${o.target.join(',')}`);
   }
@@ -162,6 +168,11 @@ export function runScenario(
   onFrame?: (frame: ScenarioFrame, index: number) => void,
 ): { frames: ScenarioFrame[]; summary: ScenarioSummary } {
   validateScenario(options);
+  if (options.clip !== undefined && options.clip !== null) {
+    // the clip's pose at clipTime is frame 0 (update(0) samples it and advances nothing)
+    character.play(options.clip, { time: options.clipTime ?? 0, crossFade: 0, loop: true });
+    character.update(0);
+  }
   const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
   if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];

@@ -10,6 +10,7 @@ import { SPRING_OPTIONS } from './springs.ts';
 import { KERNEL_CHOICES, type KernelChoice } from '../wasm/runtime.ts';
 
 export const SELECTIONS = ['rig', 'weights', 'list'] as const;
+export const REACH_EASINGS = ['smoothstep', 'linear'] as const;
 
 export const CHARACTER_OPTIONS = {
   ...SPRING_OPTIONS,
@@ -28,7 +29,23 @@ export const CHARACTER_OPTIONS = {
     doc: "the rig's, by skin weights, or by vertex lists (the rig's lists, else a hard 0/1 list from weights >= 0.5)",
   } as EnumSpec<(typeof SELECTIONS)[number]>,
   reachSpeed: { type: 'number', default: 10, min: 0, minOpen: true, unit: '1/s', flag: false, doc: 'how fast the IK target travels from the hand to the goal (exponential approach)' } as NumberSpec,
-  releaseSpeed: { type: 'number', default: 6, min: 0, minOpen: true, unit: '1/s', flag: false, doc: 'how fast a released chain turns back to its rest pose' } as NumberSpec,
+  reachFadeIn: {
+    type: 'number', default: 0.25, min: 0, unit: 's', flag: false, label: 'reach fade in', ui: { min: 0, max: 1, step: 0.05 },
+    doc: "seconds over which a limb's IK weight fades from 0 to 1 after a reach starts (the reach is layered on the clip); 0: a cut",
+  } as NumberSpec,
+  reachFadeOut: {
+    type: 'number', default: 0.25, min: 0, unit: 's', flag: false, label: 'reach fade out', ui: { min: 0, max: 1, step: 0.05 },
+    doc: 'seconds over which the IK weight fades back to 0 after a release (the arm goes back to the clip, or to the rest pose when nothing plays); 0: a cut',
+  } as NumberSpec,
+  reachEasing: {
+    type: 'enum', default: 'smoothstep', values: REACH_EASINGS, flag: false, label: 'reach easing',
+    doc: "shape of the fade: 'smoothstep' (3u² - 2u³: no kink at either end) or 'linear'",
+  } as EnumSpec<(typeof REACH_EASINGS)[number]>,
+  crossFade: { type: 'number', default: 0.25, min: 0, unit: 's', flag: false, label: 'cross-fade', doc: 'cross-fade between the previous and the next clip when play() gives none' } as NumberSpec,
+  clipSpeed: {
+    type: 'number', default: 1, unit: '', flag: false, label: 'clip speed', ui: { min: -2, max: 2, step: 0.05 },
+    doc: 'playback speed of clips when play() gives none (1 = authored speed; negative plays backwards)',
+  } as NumberSpec,
   ikIterations: { ...CCD_OPTIONS.iterations, min: 1, flag: false, doc: 'CCD iterations per solve' } as NumberSpec,
   ikTolerance: { type: 'number', default: 1e-4, min: 0, unit: "ratio of the limb's rest reach", flag: false, doc: 'CCD tolerance' } as NumberSpec,
   ikFromRest: {

@@ -13,6 +13,12 @@ const model = createBuiltinCharacter();
  * The 'golden' run: recorded with the same script on main, before gravity, wind and colliders
  * existed (the script run on main's tree without this branch's changes): main at 245f68e
  * (the built-in character changed since 4ae22e1, where the JS kernel gave -1768224799, 637700.136847407).
+ * Re-recorded for the merge into pose (issue 9): pose's pipeline (the reach fade-in/out weight, the IK
+ * layered on the animated pose, the re-aim after the offsets) moves the hands differently from main's,
+ * so the values are those of pose at aa3f894, before the forces were merged in (the same script,
+ * without the motion options); the merged tree reproduces all four bit for bit with gravity/wind 0.
+ * (main at 245f68e gave 1693448010, 639319.679402241 / -1287961025, 639344.2576456395 /
+ * 928752642, 639319.6777823294 / 1110118209, 639344.2559477368.)
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
@@ -42,10 +48,10 @@ function farTarget(ch: Character, limb: number): number[] {
 
 describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
-    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([1693448010, 639319.679402241]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1287961025, 639344.2576456395]);
-    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([928752642, 639319.6777823294]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([1110118209, 639344.2559477368]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([-1599535418, 638053.2689598722]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1036284655, 638080.8539530298]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([1837671536, 638053.2730505422]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-1598483956, 638080.8588330135]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {

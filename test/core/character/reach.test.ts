@@ -159,11 +159,10 @@ describe('teleport', () => {
     // b jumps 100 m along x (its root transform), its goal with it
     b.moveBy(100, 0, 0);
     expect(Array.from(b.limbs[0].target!)).toEqual([t[0] + 100, t[1], t[2]]);
-    // same motion, shifted: the springs live in bone space and the jiggle
-    // lattice takes the jump for a teleport, not an acceleration. Within 4e-5 m
-    // (float32 output at 100 m is ~8e-6 an ulp; the degree-4 lattices of the
-    // default rig measured 3.3e-5, degree 3 under 3e-5); without the teleport
-    // detection the neck would get a kick of ~1.7e-4 m here.
+    // same motion, shifted: the springs live in bone space and the lattices'
+    // motion history moves with the character (no acceleration from the jump).
+    // Float32 output at 100 m is ~8e-6 an ulp; without the teleport handling
+    // the neck would get a kick of ~1.7e-4 m here.
     let worst = 0;
     for (let i = 0; i < 6; i++) {
       a.update(1 / 60); b.update(1 / 60);
@@ -171,6 +170,9 @@ describe('teleport', () => {
         worst = Math.max(worst, Math.abs(b.positions[v * 3] - a.positions[v * 3] - 100), Math.abs(b.positions[v * 3 + 1] - a.positions[v * 3 + 1]), Math.abs(b.positions[v * 3 + 2] - a.positions[v * 3 + 2]));
       }
     }
+    // With the WASM kernel (float32 arithmetic, about 4 ulps at 100 m) measured 2.9e-5 m, and 3.2e-5 m
+    // since the elastic forearms also feel the bone's acceleration (JS kernel: 1.1e-5 m either way);
+    // the degree-4 lattices of the default rig measured 3.3e-5.
     expect(worst).toBeLessThan(4e-5);
   });
 });
