@@ -48,7 +48,7 @@ describe('deform pool', () => {
     const target = new Float64Array(3);
     reference.handPosition(target, limb);
     target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
-    let stretched = 1;
+    let stretched = 1, staleWhileHeld = 0;
     for (let f = 0; f < 240; f++) {
       if (f === 5) { reference.reach(limb, target); split.reach(limb, target); }
       if (f === 120) { reference.reach(limb, null); split.reach(limb, null); }
@@ -57,10 +57,13 @@ describe('deform pool', () => {
       pool.update();
       stretched = Math.max(stretched, reference.limbs[limb].stretch);
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
+      if (f === 100) staleWhileHeld = differing(split, reference);
     }
     expect(stretched).toBeGreaterThan(1.3); // the lattices really worked
     // The core's own arrays were not written (cpuDeform: false): the pool's output is its own.
-    expect(differing(split, reference)).toBeGreaterThan(0);
+    // (Checked while the arm is held: after the release the reference is back on the rest pose,
+    // which the stale arrays still hold.)
+    expect(staleWhileHeld).toBeGreaterThan(0);
   });
 
   it('a character below minVertices stays on the calling thread (one part, no worker) with the same output', async () => {
