@@ -66,7 +66,8 @@ describe('Character.update allocation', () => {
     // profiles, forces) was merged, 620-700 after (swapping src/core/springs/springs.ts alone
     // makes the difference); where that code allocates on lattices a clip keeps moving is not
     // found yet (an open item of issue 9/10). Bound: 1 kB, like the colliders case above, so a
-    // per-frame buffer of control points (>= 1.5 kB for a 4x3x3 lattice) still fails it.
+    // per-frame Float64Array of one lattice's control points (45 x 3 x 8 B = 1,080 B for the default
+    // [4, 2, 2] lattice) still fails it.
     expect(growthPerFrame(setup, perFrame)).toBeLessThan(1024);
   }, 180_000);
 });
