@@ -6,24 +6,9 @@
  * of a vector that were given with spaces instead of commas).
  */
 import { parseArgs, type ParseArgsConfig } from 'node:util';
-import { ElasticFFDError } from 'elastic-ffd/core';
+import { ElasticFFDError, editDistance } from 'elastic-ffd/core';
 
 type Options = NonNullable<ParseArgsConfig['options']>;
-
-/** Edit distance (Levenshtein), small strings. */
-export function editDistance(a: string, b: string): number {
-  const d = Array.from({ length: b.length + 1 }, (_, j) => j);
-  for (let i = 1; i <= a.length; i++) {
-    let prev = d[0];
-    d[0] = i;
-    for (let j = 1; j <= b.length; j++) {
-      const t = d[j];
-      d[j] = Math.min(d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] === b[j - 1] ? 0 : 1));
-      prev = t;
-    }
-  }
-  return d[b.length];
-}
 
 /** The known flag nearest to `given` (`--reech` -> `--reach`), or null when none is close. */
 export function suggestFlag(given: string, options: Options): string | null {

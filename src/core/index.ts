@@ -26,5 +26,5 @@ export * from './scene/report.ts';
 export { bufferReadError, checkRequiredExtensions, externalBuffers } from './scene/gltf-json.ts';
 export { buildCharacterModel, computeNormals, type SceneDesc, type SceneNode, type ScenePrimitive, type SceneSkin } from './scene/model-builder.ts';
 export { AUTORIG_DEFAULTS, classifyBoneName, type AutoRigOptions } from './rig/autorig.ts';
-export { resolveBoneName, threeSanitizeName } from './rig/rigfile.ts';
+export { resolveBoneName, threeSanitizeName, editDistance } from './rig/rigfile.ts';
 export { formatVertexList } from './rig/vertex-list.ts';

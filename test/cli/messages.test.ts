@@ -6,7 +6,8 @@ import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { main } from '../../cli/main.ts';
-import { editDistance, suggestFlag } from '../../cli/args.ts';
+import { suggestFlag } from '../../cli/args.ts';
+import { editDistance } from '../../src/core/rig/rigfile.ts';
 import { suggestTargets } from '../../cli/commands/inspect.ts';
 import { loadCharacterSource } from '../../cli/character-source.ts';
 import { Character, CHARACTER_DEFAULTS } from '../../src/core/character/index.ts';

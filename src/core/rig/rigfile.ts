@@ -96,7 +96,8 @@ export function unknownBoneMessage(name: string, names: readonly string[]): stri
   return `unknown bone '${name}' (${hint ? `${hint.trim()} ` : ''}bones: ${shown})`;
 }
 
-function editDistance(a: string, b: string): number {
+/** Edit distance (Levenshtein) of two short strings: the 'did you mean' of bone names and CLI flags. */
+export function editDistance(a: string, b: string): number {
   const prev = new Array<number>(b.length + 1);
   for (let j = 0; j <= b.length; j++) prev[j] = j;
   for (let i = 1; i <= a.length; i++) {
