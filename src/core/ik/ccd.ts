@@ -117,10 +117,10 @@ export interface CreateChainOptions {
 
 const EPS = 1e-12;
 
-// Math.hypot is several times slower than sqrt of the sum in V8; these run in the solver's inner loop.
-function len3(x: number, y: number, z: number): number {
-  return Math.sqrt(x * x + y * y + z * z);
-}
+// Lengths are written out as Math.sqrt of the sum: Math.hypot is several times slower in V8 and
+// is never inlined (its arguments and result are boxed, 16 B each), and a helper such as
+// len3(x, y, z) boxes them too wherever the inliner's budget has run out (it had, in stepJoint:
+// ~7 kB a frame; test/core/character/allocation.test.ts).
 /** Normalises q in place; a zero quaternion becomes the identity. */
 function qnormalize(q: Quat): Quat {
   const l = Math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
@@ -135,7 +135,7 @@ function tuple(where: string, a: unknown): [number, number, number] {
   if (!v || v.length !== 3 || !Number.isFinite(v[0]) || !Number.isFinite(v[1]) || !Number.isFinite(v[2])) {
     throw new ElasticFFDError(where, `expected 3 finite numbers, got ${v ? Array.from(v as ArrayLike<number>).join(', ') : v}`);
   }
-  const l = len3(v[0], v[1], v[2]);
+  const l = Math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   if (!(l > EPS)) throw new ElasticFFDError(where, 'expected a non-zero axis');
   return [v[0] / l, v[1] / l, v[2] / l];
 }
@@ -145,7 +145,7 @@ function defaultConeAxis(out: Vec3, skeleton: Skeleton, bone: number): Vec3 {
   skeleton.localTail(out, bone);
   const s = skeleton.restScales, o = 3 * bone;
   const x = out[0] * s[o], y = out[1] * s[o + 1], z = out[2] * s[o + 2];
-  const l = len3(x, y, z);
+  const l = Math.sqrt(x * x + y * y + z * z);
   if (!(l > EPS)) throw new ElasticFFDError(`${skeleton.where} bone ${bone} "${skeleton.names[bone]}"`, 'the bone direction vanishes under its rest scale');
   out[0] = x / l; out[1] = y / l; out[2] = z / l;
   return out;
@@ -284,11 +284,11 @@ export function effectorPosition(out: Vec3, skeleton: Skeleton, chain: CCDChain)
 // ---- module-level scratch (the solver is synchronous and not re-entrant) ----
 let pathBuf = new Int32Array(64);   // bones joints[0] .. effector, in depth-first (parent before child) order
 let posBuf = new Int32Array(16);    // posBuf[k] = index in pathBuf of chain joint k
+const checkedOptions = new Float64Array([NaN, NaN]); // the iterations and tolerance last checked
 const sP = new Float64Array(16), sInv = new Float64Array(16);
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
-const sId = quat.create();
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
 function buildPath(skeleton: Skeleton, joints: Int32Array): number {
@@ -310,28 +310,35 @@ function buildPath(skeleton: Skeleton, joints: Int32Array): number {
   return len;
 }
 
-/** Angle (radians, -pi..pi) of the rotation q about unit axis a: its twist about a. */
-function twistAngle(q: Float64Array, a: Float64Array | number[]): number {
-  let s = q[0] * a[0] + q[1] * a[1] + q[2] * a[2], w = q[3];
-  if (w < 0) { s = -s; w = -w; }
-  return 2 * Math.atan2(s, w);
-}
+// The twist of a rotation q about a unit axis a (radians, -pi..pi) is 2 atan2(q.xyz . a, q.w)
+// with q taken with q.w >= 0; written out where it is needed (a float result is boxed where the
+// call is not inlined).
 
-/** Clamps the rotation d (rest local frame) into a cone about unit axis c, in place. */
-function projectCone(d: Float64Array, c: Float64Array | number[], maxAngle: number, maxTwist: number | undefined): void {
+/**
+ * Clamps the rotation d (rest local frame) into the cone of `limit` about unit axis c, in place.
+ * Takes the limit, not its angles: a float argument of a call V8 does not inline is boxed (16 B).
+ */
+function projectCone(d: Float64Array, c: Float64Array, limit: Extract<JointLimit, { kind: 'cone' }>): void {
+  const maxAngle = limit.maxAngle, maxTwist = limit.maxTwist;
   if (d[3] < 0) { d[0] = -d[0]; d[1] = -d[1]; d[2] = -d[2]; d[3] = -d[3]; }
   const p = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
   qnormalize(quat.set(sTw, c[0] * p, c[1] * p, c[2] * p, d[3])); // twist (identity when undefined)
   quat.multiply(sQ, d, quat.conjugate(sQ, sTw)); // swing = d * twist^-1
   if (sQ[3] < 0) { sQ[0] = -sQ[0]; sQ[1] = -sQ[1]; sQ[2] = -sQ[2]; sQ[3] = -sQ[3]; }
-  const sv = len3(sQ[0], sQ[1], sQ[2]);
+  const sv = Math.sqrt(sQ[0] * sQ[0] + sQ[1] * sQ[1] + sQ[2] * sQ[2]);
   if (2 * Math.atan2(sv, sQ[3]) > maxAngle) {
     const k = Math.sin(maxAngle / 2) / sv;
     sQ[0] *= k; sQ[1] *= k; sQ[2] *= k; sQ[3] = Math.cos(maxAngle / 2);
   }
   if (maxTwist !== undefined) {
-    const t = twistAngle(sTw, c);
-    if (Math.abs(t) > maxTwist) quat.setAxisAngle(sTw, c, t > 0 ? maxTwist : -maxTwist);
+    // twistAngle(sTw, c) and setAxisAngle, written out (a float result or argument of a call is boxed)
+    let ts = sTw[0] * c[0] + sTw[1] * c[1] + sTw[2] * c[2], tw = sTw[3];
+    if (tw < 0) { ts = -ts; tw = -tw; }
+    const t = 2 * Math.atan2(ts, tw);
+    if (Math.abs(t) > maxTwist) {
+      const h = 0.5 * (t > 0 ? maxTwist : -maxTwist), sh = Math.sin(h);
+      sTw[0] = c[0] * sh; sTw[1] = c[1] * sh; sTw[2] = c[2] * sh; sTw[3] = Math.cos(h);
+    }
   }
   quat.multiply(d, sQ, sTw);
 }
@@ -339,12 +346,33 @@ function projectCone(d: Float64Array, c: Float64Array | number[], maxAngle: numb
 /** Clamps the rotation in sR (bone j, rest rotation in sRest) into a cone limit, in place. */
 function clampCone(skeleton: Skeleton, limit: Extract<JointLimit, { kind: 'cone' }>, j: number): void {
   if (limit.axis !== undefined) {
-    const a = limit.axis, al = len3(a[0], a[1], a[2]) || 1;
+    const a = limit.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
     sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
   } else defaultConeAxis(sC, skeleton, j);
   quat.multiply(sD, quat.conjugate(sD, sRest), sR); // D = rest^-1 R
-  projectCone(sD, sC, limit.maxAngle, limit.maxTwist);
+  projectCone(sD, sC, limit);
   quat.multiply(sR, sRest, sD);
+}
+
+/**
+ * q = slerp(identity, q, w) for a unit quaternion q (quat.slerp with a = identity),
+ * in place. Its float argument is boxed where V8 does not inline the call, so
+ * stepJoint passes the weight's index instead (chain.weights[k]).
+ */
+function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): void {
+  const t = weights[k];
+  let x = q[0], y = q[1], z = q[2], c = q[3];
+  if (c < 0) { c = -c; x = -x; y = -y; z = -z; }
+  let s0 = 1 - t, s1 = t;
+  if (c < 1 - 1e-9) {
+    const om = Math.acos(c), so = Math.sin(om);
+    s0 = Math.sin((1 - t) * om) / so; s1 = Math.sin(t * om) / so;
+  }
+  x *= s1; y *= s1; z *= s1; c = s0 + s1 * c;
+  const l = Math.sqrt(x * x + y * y + z * z + c * c);
+  if (!(l > 0)) { q[0] = 0; q[1] = 0; q[2] = 0; q[3] = 1; return; }
+  const il = 1 / l;
+  q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
 /** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */
@@ -373,30 +401,34 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
 
   if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
     const h = limit.axis;
-    const hl = len3(h[0], h[1], h[2]) || 1;
+    const hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
     sAxis[0] = h[0] / hl; sAxis[1] = h[1] / hl; sAxis[2] = h[2] / hl;
     quat.rotateVec3(sHp, sRest, sAxis); // hinge axis in parent space
     const da = sA[0] * sHp[0] + sA[1] * sHp[1] + sA[2] * sHp[2];
     const db = sB[0] * sHp[0] + sB[1] * sHp[1] + sB[2] * sHp[2];
     for (let c = 0; c < 3; c++) { sA[c] -= da * sHp[c]; sB[c] -= db * sHp[c]; }
     let phi = 0;
-    if (len3(sA[0], sA[1], sA[2]) > EPS && len3(sB[0], sB[1], sB[2]) > EPS) {
+    if (sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2] > EPS * EPS && sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2] > EPS * EPS) {
       const cx = sA[1] * sB[2] - sA[2] * sB[1], cy = sA[2] * sB[0] - sA[0] * sB[2], cz = sA[0] * sB[1] - sA[1] * sB[0];
       phi = Math.atan2(cx * sHp[0] + cy * sHp[1] + cz * sHp[2], sA[0] * sB[0] + sA[1] * sB[1] + sA[2] * sB[2]);
     }
     quat.multiply(sD, quat.conjugate(sD, sRest), sR); // current D = rest^-1 R
-    let theta = twistAngle(sD, sAxis) + w * phi;
+    // twistAngle(sD, sAxis), written out (its float result would be boxed where V8 does not inline it)
+    let ts = sD[0] * sAxis[0] + sD[1] * sAxis[1] + sD[2] * sAxis[2], tw = sD[3];
+    if (tw < 0) { ts = -ts; tw = -tw; }
+    let theta = 2 * Math.atan2(ts, tw) + w * phi;
     if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
       if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
     } else theta = Math.min(limit.max, Math.max(limit.min, theta));
-    quat.setAxisAngle(sD, sAxis, theta);
+    const hh = 0.5 * theta, sh = Math.sin(hh); // quat.setAxisAngle(sD, sAxis, theta)
+    sD[0] = sAxis[0] * sh; sD[1] = sAxis[1] * sh; sD[2] = sAxis[2] * sh; sD[3] = Math.cos(hh);
     quat.multiply(sR, sRest, sD);
   } else {
-    const la = len3(sA[0], sA[1], sA[2]), lb = len3(sB[0], sB[1], sB[2]);
+    const la = Math.sqrt(sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2]), lb = Math.sqrt(sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2]);
     if (la > EPS && lb > EPS) {
       for (let c = 0; c < 3; c++) { sA[c] /= la; sB[c] /= lb; }
       quat.fromUnitVectors(sQ, sA, sB);
-      if (w < 1) quat.slerp(sQ, sId, sQ, w);
+      if (w < 1) slerpFromIdentity(sQ, chain.weights, k);
       quat.multiply(sR, sQ, sR);
     }
     if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
@@ -418,13 +450,14 @@ function straightOvershoot(skeleton: Skeleton, chain: CCDChain, target: Vec3): b
   const rx = w[r + 12], ry = w[r + 13], rz = w[r + 14];
   effectorPosition(sE, skeleton, chain);
   const ux = sE[0] - rx, uy = sE[1] - ry, uz = sE[2] - rz;
-  const l = len3(ux, uy, uz);
-  if (!(l > EPS) || !(len3(target[0] - rx, target[1] - ry, target[2] - rz) < l)) return false;
+  const l = Math.sqrt(ux * ux + uy * uy + uz * uz);
+  const tx = target[0] - rx, ty = target[1] - ry, tz = target[2] - rz;
+  if (!(l > EPS) || !(Math.sqrt(tx * tx + ty * ty + tz * tz) < l)) return false;
   for (let k = 1; k < J.length; k++) {
     const o = 16 * J[k];
     const px = w[o + 12] - rx, py = w[o + 13] - ry, pz = w[o + 14] - rz;
     const cx = py * uz - pz * uy, cy = pz * ux - px * uz, cz = px * uy - py * ux;
-    if (len3(cx, cy, cz) / l > 1e-7 * l) return false;
+    if (Math.sqrt(cx * cx + cy * cy + cz * cz) / l > 1e-7 * l) return false;
   }
   sAxis[0] = ux; sAxis[1] = uy; sAxis[2] = uz; // the chain's direction, for bendJoint
   return true;
@@ -442,10 +475,12 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
   const limit = chain.limits[k];
   if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
-    const h = limit.axis, hl = len3(h[0], h[1], h[2]) || 1;
+    const h = limit.axis, hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
     sHp[0] = h[0] / hl; sHp[1] = h[1] / hl; sHp[2] = h[2] / hl;
     quat.multiply(sD, quat.conjugate(sD, sRest), sR);
-    const t = twistAngle(sD, sHp);
+    let ts = sD[0] * sHp[0] + sD[1] * sHp[1] + sD[2] * sHp[2], tw = sD[3];
+    if (tw < 0) { ts = -ts; tw = -tw; }
+    const t = 2 * Math.atan2(ts, tw); // the twist of sD about sHp
     const theta = t + UNBEND_ANGLE <= limit.max ? t + UNBEND_ANGLE : Math.max(limit.min, t - UNBEND_ANGLE);
     quat.multiply(sR, sRest, quat.setAxisAngle(sD, sHp, theta));
   } else {
@@ -479,8 +514,12 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
   const { iterations, tolerance } = options;
-  checkOption('solveCCD: options.iterations', CCD_OPTIONS.iterations, iterations);
-  checkOption('solveCCD: options.tolerance', CCD_OPTIONS.tolerance, tolerance);
+  // checked when they differ from the last solve's (passing a float to checkOption boxes it: 16 B a solve)
+  if (iterations !== checkedOptions[0] || tolerance !== checkedOptions[1]) {
+    checkOption('solveCCD: options.iterations', CCD_OPTIONS.iterations, iterations);
+    checkOption('solveCCD: options.tolerance', CCD_OPTIONS.tolerance, tolerance);
+    checkedOptions[0] = iterations; checkedOptions[1] = tolerance;
+  }
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = buildPath(skeleton, J);
@@ -488,7 +527,8 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   for (let i = 0; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
 
   effectorPosition(sE, skeleton, chain);
-  let residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+  let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
+  let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
   let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
     for (let k = n - 1; k >= 0; k--) {
@@ -498,7 +538,8 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     it++;
     effectorPosition(sE, skeleton, chain);
     const prev = residual;
-    residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+    ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     // A straight chain pointing through a target nearer than its tip is a fixed point of CCD
     // (every joint already points at it): bend it once, then descend from there (if a sweep is left).
     if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance && straightOvershoot(skeleton, chain, target)) {
@@ -508,7 +549,8 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
         for (let i = posBuf[k]; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
       }
       effectorPosition(sE, skeleton, chain);
-      residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
+      ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     }
   }
   const root = J[0];

@@ -105,9 +105,10 @@ export function getAxis(out: Vec3, m: Mat4, c: number): Vec3 {
  */
 export function decompose(outT: Vec3, outR: Quat, outS: Vec3, m: Mat4): void {
   outT[0] = m[12]; outT[1] = m[13]; outT[2] = m[14];
-  let sx = Math.hypot(m[0], m[1], m[2]);
-  const sy = Math.hypot(m[4], m[5], m[6]);
-  const sz = Math.hypot(m[8], m[9], m[10]);
+  // sqrt of the sums, not Math.hypot (V8 boxes its arguments: allocation per call)
+  let sx = Math.sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  const sy = Math.sqrt(m[4] * m[4] + m[5] * m[5] + m[6] * m[6]);
+  const sz = Math.sqrt(m[8] * m[8] + m[9] * m[9] + m[10] * m[10]);
   const det = m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]);
   if (det < 0) sx = -sx;
   outS[0] = sx; outS[1] = sy; outS[2] = sz;
@@ -129,7 +130,7 @@ export function decompose(outT: Vec3, outR: Quat, outS: Vec3, m: Mat4): void {
     const s = Math.sqrt(1 + r22 - r00 - r11) * 2;
     outR[3] = (r10 - r01) / s; outR[0] = (r02 + r20) / s; outR[1] = (r12 + r21) / s; outR[2] = 0.25 * s;
   }
-  const l = Math.hypot(outR[0], outR[1], outR[2], outR[3]) || 1;
+  const l = Math.sqrt(outR[0] * outR[0] + outR[1] * outR[1] + outR[2] * outR[2] + outR[3] * outR[3]) || 1;
   outR[0] /= l; outR[1] /= l; outR[2] /= l; outR[3] /= l;
 }
 export function isFiniteMat(m: Mat4): boolean {

@@ -33,10 +33,11 @@ export function conjugate(out: Quat, a: Quat): Quat {
 }
 /** Normalises a; a zero quaternion becomes the identity (no NaN). */
 export function normalize(out: Quat, a: Quat): Quat {
-  const l = Math.hypot(a[0], a[1], a[2], a[3]);
+  const x = a[0], y = a[1], z = a[2], w = a[3];
+  const l = Math.sqrt(x * x + y * y + z * z + w * w); // not Math.hypot: V8 does not inline it and boxes its arguments and result (16 B each)
   if (!(l > 0)) return identity(out);
   const s = 1 / l;
-  out[0] = a[0] * s; out[1] = a[1] * s; out[2] = a[2] * s; out[3] = a[3] * s;
+  out[0] = x * s; out[1] = y * s; out[2] = z * s; out[3] = w * s;
   return out;
 }
 export function dot(a: Quat, b: Quat): number {
@@ -63,7 +64,7 @@ export function fromUnitVectors(out: Quat, a: Vec3, b: Vec3): Quat {
     // half turn about any axis perpendicular to a
     let x = 0, y = -a[2], z = a[1];
     if (Math.abs(a[0]) > Math.abs(a[2])) { x = -a[1]; y = a[0]; z = 0; }
-    const l = Math.hypot(x, y, z) || 1;
+    const l = Math.sqrt(x * x + y * y + z * z) || 1;
     return set(out, x / l, y / l, z / l, 0);
   }
   const cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
@@ -85,6 +86,6 @@ export function slerp(out: Quat, a: Quat, b: Quat, t: number): Quat {
 }
 /** Angle of the rotation, in radians, in [0, pi]. */
 export function angle(q: Quat): number {
-  const s = Math.hypot(q[0], q[1], q[2]);
+  const s = Math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   return 2 * Math.atan2(s, Math.abs(q[3]));
 }

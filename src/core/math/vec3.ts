@@ -32,15 +32,22 @@ export function cross(out: Vec3, a: Vec3, b: Vec3): Vec3 {
   out[0] = ay * bz - az * by; out[1] = az * bx - ax * bz; out[2] = ax * by - ay * bx;
   return out;
 }
+// Math.sqrt of the sum, not Math.hypot: V8 (Node 20) does not inline Math.hypot and
+// boxes its arguments and result (16 B each per call; the allocation test,
+// test/core/character/allocation.test.ts, found them). Lengths here are model units,
+// far from the 1e154 where the squares overflow.
 export function length(a: Vec3): number {
-  return Math.hypot(a[0], a[1], a[2]);
+  const x = a[0], y = a[1], z = a[2];
+  return Math.sqrt(x * x + y * y + z * z);
 }
 export function distance(a: Vec3, b: Vec3): number {
-  return Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  const x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+  return Math.sqrt(x * x + y * y + z * z);
 }
 /** Normalises a; a zero vector stays zero (no NaN). */
 export function normalize(out: Vec3, a: Vec3): Vec3 {
-  const l = Math.hypot(a[0], a[1], a[2]);
+  const x = a[0], y = a[1], z = a[2];
+  const l = Math.sqrt(x * x + y * y + z * z);
   const s = l > 0 ? 1 / l : 0;
   out[0] = a[0] * s; out[1] = a[1] * s; out[2] = a[2] * s;
   return out;
