@@ -121,6 +121,10 @@ export class Character {
   private readonly skinning = new SkinningJob();
   private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
   private readonly v = new Float64Array(3);
+  // this frame's simulated step h and easing step (s), for the per-frame steps: a typed array, not
+  // float arguments, which V8 boxes (16 B each) where it does not inline the call
+  private readonly clock = new Float64Array(2);
+  private readonly motionClock = new Float64Array(2); // the forces' world time (s) and scale
   private readonly w = new Float64Array(3);
   private readonly q4 = new Float64Array(4);
   private readonly m4a = new Float64Array(16);
@@ -568,10 +572,14 @@ export class Character {
     const ease = Math.min(h, 0.1);
     this.simTime += h;
     const sk = this.skeleton;
-    const exponent = this.exponent();
+    // this.exponent(), written out: a float returned by a call V8 does not inline is boxed (16 B)
+    const exponent = o.volumePreservation ? Math.min(0, Math.max(-1, o.volumeExponent)) : 0;
+
+    const clock = this.clock;
+    clock[0] = h; clock[1] = ease;
 
     // 1. sample: the IK-corrected pose starts from the animated one
-    this.player.advance(h);
+    this.player.advance(clock);
     const animating = this.animating();
     if (animating || this.wasAnimating) { // (once more after a fade to rest ends: the pose lands on rest)
       this.sampleAnimation();
@@ -590,22 +598,22 @@ export class Character {
     // 3. IK corrections, planned with the planned offsets
     this.plannedOffsets.set(this.measuredOffsets);
     sk.offsets = this.plannedOffsets;
-    this.planner.run(this.limbs, o, h, ease);
+    this.planner.run(this.limbs, o, clock);
     sk.offsets = this.measuredOffsets;
 
     // 4. springs
     for (let i = 0; i < this.limbs.length; i++) {
-      const limb = this.limbs[i];
-      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
+      const limb = this.limbs[i], el = limb.elastic;
+      for (let e = 0; e < el.length; e++) this.lattices[el[e]].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
     }
-    this.stepLattices(h);
+    this.stepLattices();
 
     // 5-6. measured hierarchy offsets, then the subtrees they move
     this.measureOffsets();
     this.planner.correct(this.limbs, o);
     const R = this.ranges;
     for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1]);
-    for (const lat of this.lattices) lat.trackInertia(h);
+    for (let i = 0; i < this.lattices.length; i++) this.lattices[i].trackInertia(clock);
     this.constrainLattices(); // control points out of the colliders (issue 10)
 
     // 7. skinning and lattices, then the reaching limbs' vertices out of the colliders (issue 10)
@@ -616,14 +624,15 @@ export class Character {
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { // measured this frame; the ratio farthest from 1 (a squash reads below 1)
-        const lat = this.lattices[li], r = (lat.length + lat.tailOffset) / lat.length;
+      for (let e = 0; e < limb.elastic.length; e++) { // measured this frame; the ratio farthest from 1 (a squash reads below 1)
+        const lat = this.lattices[limb.elastic[e]], r = (lat.length + lat.tailOffset) / lat.length;
         if (Math.abs(r - 1) > Math.abs(s - 1)) s = r;
       }
       limb.stretch = s;
       if (limb.target && !limb.reached) {
-        this.handPosition(this.v, i);
-        if (vec3.distance(this.v, limb.target) <= o.reachedTolerance * limb.restReachLength) { limb.reached = true; this.emit('reached', i); }
+        const v = this.handPosition(this.v, i), g = limb.target, dx = v[0] - g[0], dy = v[1] - g[1], dz = v[2] - g[2];
+        // vec3.distance written out: its float result is boxed (16 B) where V8 does not inline it
+        if (Math.sqrt(dx * dx + dy * dy + dz * dz) <= o.reachedTolerance * limb.restReachLength) { limb.reached = true; this.emit('reached', i); }
       }
       if (limb.settling && this.limbAtRest(limb)) { limb.settling = false; this.emit('settled', i); }
     }
@@ -636,9 +645,11 @@ export class Character {
    * seconds toward their targets. Gravity and wind are written into the
    * springs first (issue 10, motion.ts; nothing when both are zero).
    */
-  private stepLattices(h: number): void {
-    this.forces.write(this.lattices, this.skeleton.world, this.simTime, this.options, this.forceScale);
-    for (const lat of this.lattices) lat.stepSprings(h);
+  private stepLattices(): void {
+    const mc = this.motionClock;
+    mc[0] = this.simTime; mc[1] = this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1; // this.forceScale
+    this.forces.write(this.lattices, this.skeleton.world, this.options, mc);
+    for (let i = 0; i < this.lattices.length; i++) this.lattices[i].stepSprings(this.clock);
   }
 
   /** Lattice control points out of the colliders (issue 10; collide/limb.ts). */

@@ -104,46 +104,72 @@ export function latticeDynamicsFor(bone: string, rig: RigDesc, o: MotionOptions 
   };
 }
 
-function hash(i: number, seed: number): number {
+// The noise works through a scratch array and returns int32 hashes: a float argument or
+// result of a call V8 does not inline is boxed (16 B; the allocation test found ~100 B a
+// frame here with wind on), an int32 is not.
+
+/** 32 hash bits of (i, seed), as an int32 (the unit value is ((h >>> 0) / 2^32) * 2 - 1). */
+function hashBits(i: number, seed: number): number {
   let h = Math.imul(i ^ Math.imul(seed, 0x9e3779b1), 0x85ebca6b);
   h ^= h >>> 13; h = Math.imul(h, 0xc2b2ae35); h ^= h >>> 16;
-  return ((h >>> 0) / 4294967296) * 2 - 1;
+  return h | 0;
 }
 
-function valueNoise(t: number, seed: number): number {
-  const i = Math.floor(t), f = t - i, u = 0.5 - 0.5 * Math.cos(Math.PI * f);
-  return hash(i, seed) * (1 - u) + hash(i + 1, seed) * u;
+/** s[3] = gust noise at time s[0] (s), frequency s[1] (Hz), seed s[2]: two octaves of value noise. */
+function gustInto(s: Float64Array): void {
+  const hz = s[1], seed = s[2];
+  let n = 0;
+  for (let octave = 0; octave < 2; octave++) {
+    const t = octave === 0 ? s[0] * hz : s[0] * hz * 2.7 + 17.3, sd = octave === 0 ? seed : seed + 7919;
+    const i = Math.floor(t), f = t - i, u = 0.5 - 0.5 * Math.cos(Math.PI * f);
+    const h0 = ((hashBits(i, sd) >>> 0) / 4294967296) * 2 - 1, h1 = ((hashBits(i + 1, sd) >>> 0) / 4294967296) * 2 - 1;
+    n += (octave === 0 ? 2 / 3 : 1 / 3) * (h0 * (1 - u) + h1 * u);
+  }
+  s[3] = n;
 }
+
+const gustScratch = new Float64Array(4);
 
 /** Seeded smooth gust noise in [-1, 1] at time t (s), frequency hz. */
 export function gustNoise(t: number, hz: number, seed: number): number {
-  return (2 / 3) * valueNoise(t * hz, seed) + (1 / 3) * valueNoise(t * hz * 2.7 + 17.3, seed + 7919);
+  gustScratch[0] = t; gustScratch[1] = hz; gustScratch[2] = seed;
+  gustInto(gustScratch);
+  return gustScratch[3];
 }
 
 /** Runtime of the forces: scratch and the last state written (so zero forces are written once, then skipped). */
 export class MotionForces {
   private readonly a = new Float64Array(3);
   private readonly inv = new Float64Array(16);
+  private readonly gust = new Float64Array(4); // gustInto's time, frequency, seed, result
   private active = false;
 
   /**
-   * Writes each lattice's spring forces for world time `time` (s): gravity +
-   * wind in world units/s² (`scale` applied), into bone space. Skips all work
-   * while the forces are and were zero.
+   * Writes each lattice's spring forces for world time `clock[0]` (s): gravity +
+   * wind in world units/s² (times the scale `clock[1]`), into bone space. Skips
+   * all work while the forces are and were zero. (Times in a typed array, not
+   * float arguments: V8 boxes those where it does not inline the call.)
    */
-  write(lattices: readonly BoneLattice[], world: Float64Array, time: number, o: MotionOptions, scale: number): void {
+  write(lattices: readonly BoneLattice[], world: Float64Array, o: MotionOptions, clock: Float64Array): void {
     const g = o.gravity, w = o.wind;
     const on = g[0] !== 0 || g[1] !== 0 || g[2] !== 0 || w[0] !== 0 || w[1] !== 0 || w[2] !== 0;
     if (!on && !this.active) return;
     this.active = on;
+    const time = clock[0], scale = clock[1], G = this.gust, a = this.a;
     for (let li = 0; li < lattices.length; li++) {
       const lat = lattices[li];
-      const gust = o.windGust > 0 ? 1 + o.windGust * gustNoise(time + li * 0.37, o.windGustFrequency, o.windSeed) : 1;
+      let gust = 1;
+      if (o.windGust > 0) {
+        G[0] = time + li * 0.37; G[1] = o.windGustFrequency; G[2] = o.windSeed;
+        gustInto(G);
+        gust = 1 + o.windGust * G[3];
+      }
       const ax = (g[0] + w[0] * gust) * scale, ay = (g[1] + w[1] * gust) * scale, az = (g[2] + w[2] * gust) * scale;
       // world direction -> bone space: the inverse of the world matrix's 3x3
       invert3(this.inv, world, lat.bone * 16);
       const I = this.inv;
-      lat.setForce(I[0] * ax + I[3] * ay + I[6] * az, I[1] * ax + I[4] * ay + I[7] * az, I[2] * ax + I[5] * ay + I[8] * az);
+      a[0] = I[0] * ax + I[3] * ay + I[6] * az; a[1] = I[1] * ax + I[4] * ay + I[7] * az; a[2] = I[2] * ax + I[5] * ay + I[8] * az;
+      lat.setForce(a);
     }
   }
 

@@ -36,15 +36,25 @@
  * with the planning pass around the colliders (collide/limb.ts), with the
  * same joints locked; the correction after the spring step does the same.
  */
-import { solveCCD, type CCDResult } from '../ik/index.ts';
+import { solveCCD, type CCDOptions, type CCDResult } from '../ik/index.ts';
 import { vec3 } from '../math/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import type { BoneLattice } from '../deformer/bone-lattice.ts';
-import { writeChildOffsets } from '../deformer/offsets.ts';
 import type { Limb } from './limb.ts';
 import type { CharacterOptions } from './options.ts';
 import type { CollisionState } from './motion.ts';
 import type { LimbCollision } from '../collide/index.ts';
+
+/**
+ * The solver options the planner rewrites per limb. A class, not a literal: the
+ * literal's tolerance field was tagged in the optimized code, so every store of
+ * a new tolerance allocated a 16 B number (test/core/character/allocation.test.ts);
+ * a class field initialised with a double stays an unboxed, in-place double.
+ */
+class PlannerCCDOptions implements CCDOptions {
+  iterations = 12;
+  tolerance = 1e-4;
+}
 
 export class LimbPlanner {
   skeleton: Skeleton;
@@ -56,8 +66,9 @@ export class LimbPlanner {
   collision: CollisionState | null = null;
   private readonly planTarget = new Float64Array(3);
   private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
-  private readonly ccdOptions = { iterations: 12, tolerance: 1e-4 };
+  private readonly ccdOptions = new PlannerCCDOptions();
   private readonly v = new Float64Array(3);
+  private readonly stretch = new Float64Array(1); // setPlannedOffsets' stretch factor
   private readonly solvedThisFrame: Uint8Array;
   private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
 
@@ -70,10 +81,13 @@ export class LimbPlanner {
   }
 
   /**
-   * One frame for every limb: fades, targets, solves, blends. `h` is the
-   * simulated time step (s), `ease` the step the target easing uses (capped).
+   * One frame for every limb: fades, targets, solves, blends. `clock[0]` is
+   * the simulated time step h (s), `clock[1]` the step the target easing uses
+   * (capped): in a typed array, not float arguments, which V8 boxes (16 B
+   * each) where it does not inline the call.
    */
-  run(limbs: readonly Limb[], o: CharacterOptions, h: number, ease: number): void {
+  run(limbs: readonly Limb[], o: CharacterOptions, clock: Float64Array): void {
+    const h = clock[0], ease = clock[1];
     this.solvedThisFrame.fill(0);
     for (let i = 0; i < limbs.length; i++) {
       const limb = limbs[i];
@@ -155,10 +169,23 @@ export class LimbPlanner {
     sk.updateWorld(first, sk.subtreeEnd[first]);
   }
 
-  /** Writes the children offsets for stretch factor lambda of the limb's elastic bones. */
-  private setPlannedOffsets(limb: Limb, lambda: number): void {
-    for (const li of limb.elastic) { const lat = this.lattices[li]; writeChildOffsets(this.planned, lat, this.children[lat.bone], (lambda - 1) * lat.length); }
-    if (limb.effectorLattice >= 0) stretchEffector(limb, this.lattices[limb.effectorLattice], lambda - 1);
+  /**
+   * Writes the children offsets for stretch factor lambda (this.stretch[0], not
+   * an argument: V8 boxes a float argument of a call it does not inline, 16 B)
+   * of the limb's elastic bones. writeChildOffsets and stretchEffector written
+   * out, for the same reason.
+   */
+  private setPlannedOffsets(limb: Limb): void {
+    const f = this.stretch[0] - 1, out = this.planned, el = limb.elastic;
+    for (let e = 0; e < el.length; e++) {
+      const lat = this.lattices[el[e]], kids = this.children[lat.bone], dir = lat.dir, d = f * lat.length;
+      for (let c = 0; c < kids.length; c++) { const k = kids[c] * 3; out[k] = d * dir[0]; out[k + 1] = d * dir[1]; out[k + 2] = d * dir[2]; }
+    }
+    if (limb.effectorLattice >= 0) {
+      const b = limb.baseEffector, dir = this.lattices[limb.effectorLattice].dir, ef = limb.chain.effectorOffset;
+      const a = f * (b[0] * dir[0] + b[1] * dir[1] + b[2] * dir[2]);
+      ef[0] = b[0] + a * dir[0]; ef[1] = b[1] + a * dir[1]; ef[2] = b[2] + a * dir[2];
+    }
   }
 
   /** What the chain aims at: the IK target, or with colliders (issue 10) the IK target moved out of them for the current pose. */
@@ -193,17 +220,20 @@ export class LimbPlanner {
     // body's lean may cover some of it; the refinements correct the guess).
     // Starting there instead of at rest length saves one solve for far targets.
     let lambda = 1;
-    this.setPlannedOffsets(limb, 1);
+    this.stretch[0] = 1; this.setPlannedOffsets(limb);
     sk.updateWorld(first, end);
     // colliders (issue 10): aim at the target moved out of the body, where this frame's solve starts from
     const lc = this.collision?.limbs[index] ?? null;
     const aim = this.aimOf(limb, lc);
     if (limb.elasticLength > 0) {
-      sk.jointPosition(this.v, j[limb.ownRoot]);
-      const lack = vec3.distance(this.v, aim) - limb.restReachLength;
+      // the distance from the limb's own root joint to the aim, written out (sk.jointPosition's
+      // stores go through a polymorphic store there, and vec3.distance's float result is boxed
+      // where it is not inlined)
+      const w = sk.world, r = 16 * j[limb.ownRoot], dx = w[r + 12] - aim[0], dy = w[r + 13] - aim[1], dz = w[r + 14] - aim[2];
+      const lack = Math.sqrt(dx * dx + dy * dy + dz * dz) - limb.restReachLength;
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
-        this.setPlannedOffsets(limb, lambda);
+        this.stretch[0] = lambda; this.setPlannedOffsets(limb);
         sk.updateWorld(first, end);
       }
     }
@@ -216,7 +246,7 @@ export class LimbPlanner {
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
-      this.setPlannedOffsets(limb, lambda);
+      this.stretch[0] = lambda; this.setPlannedOffsets(limb);
       sk.updateWorld(first, end);
       solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
     }

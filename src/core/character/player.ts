@@ -1,7 +1,7 @@
 /**
  * Clip playback for a Character: which of the model's clips plays, its clock
  * (speed, loop, pause, seek) and the cross-fade from the previous clip. Each
- * frame `advance(dt)` moves the clocks and `sample(out)` writes the animated
+ * frame `advance(clock)` moves the clocks and `sample(out)` writes the animated
  * local pose: the sampling job (src/core/anim) on the current clip, and while
  * a cross-fade runs a second sampling job on the previous clip and a blend
  * job between the two. With no clip playing the output is the rest pose.
@@ -104,8 +104,13 @@ export class ClipPlayer {
     this.time = time;
   }
 
-  /** Moves the clocks by dt seconds (scaled by each clip's speed; the cross-fade in plain seconds). */
-  advance(dt: number): void {
+  /**
+   * Moves the clocks by dt = `clock[0]` seconds (scaled by each clip's speed;
+   * the cross-fade in plain seconds). dt comes in a typed array, not as a float
+   * argument, which V8 boxes (16 B) where it does not inline the call.
+   */
+  advance(clock: Float64Array): void {
+    const dt = clock[0];
     if (!this.paused) this.time += this.speed * dt;
     if (this.fading) { this.prevTime += this.prevSpeed * dt; this.fadeTime += dt; }
   }

@@ -284,40 +284,50 @@ export class BoneLattice {
    * (on a reaching limb) only its part across the bone, whose weight
    * 4 tau (1 - tau) vanishes at both ends, so a swinging arm gives the forearm
    * a little wobble while its tail, the hierarchy offsets and the hand stay
-   * where the stretch puts them. Called once per frame.
+   * where the stretch puts them. Called once per frame; `clock[0]` is the
+   * frame's step dt (s), in a typed array because V8 boxes a float argument
+   * of a call it does not inline (16 B).
    */
-  trackInertia(dt: number): void {
+  trackInertia(clock: Float64Array): void {
+    const dt = clock[0];
     if (this.inertia <= 0 || !(dt > 1e-4)) return;
-    const w = this.worldView;
+    // Written out without Math.hypot or vec3 helpers taking or returning floats: V8 does not
+    // inline Math.hypot and, past its inlining budget, boxes every float argument and result
+    // (16 B each; ~600 B a frame here, found by test/core/character/allocation.test.ts).
+    const w = this.worldView, lp = this.lastPos, lv = this.lastVel, t2 = this.tmp2;
     const px = w[12], py = w[13], pz = w[14];
     // A jump of more than twice the bone's length in one frame is a teleport,
     // not a motion: forget the history instead of kicking the springs.
     if (this.history > 0) {
-      const jump = Math.hypot(px - this.lastPos[0], py - this.lastPos[1], pz - this.lastPos[2]);
-      const len = this.length * Math.hypot(w[0], w[1], w[2]); // bone length in world units (scale of axis 0)
+      const jx = px - lp[0], jy = py - lp[1], jz = pz - lp[2];
+      const jump = Math.sqrt(jx * jx + jy * jy + jz * jz);
+      const len = this.length * Math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]); // bone length in world units (scale of axis 0)
       if (jump > 2 * len) this.history = 0;
     }
-    const vx = (px - this.lastPos[0]) / dt, vy = (py - this.lastPos[1]) / dt, vz = (pz - this.lastPos[2]) / dt;
+    const vx = (px - lp[0]) / dt, vy = (py - lp[1]) / dt, vz = (pz - lp[2]) / dt;
     let ax = 0, ay = 0, az = 0;
     if (this.history >= 2) {
-      ax = (vx - this.lastVel[0]) / dt; ay = (vy - this.lastVel[1]) / dt; az = (vz - this.lastVel[2]) / dt;
+      ax = (vx - lv[0]) / dt; ay = (vy - lv[1]) / dt; az = (vz - lv[2]) / dt;
     }
     this.history = Math.min(this.history + 1, 2);
-    vec3.set(this.lastPos, px, py, pz);
-    vec3.set(this.lastVel, vx, vy, vz);
+    lp[0] = px; lp[1] = py; lp[2] = pz;
+    lv[0] = vx; lv[1] = vy; lv[2] = vz;
     // world acceleration -> bone space direction (inverse of the rotation-scale block)
     const inv = this.toBone;
     mat4.invert(inv, w);
-    vec3.set(this.tmp2, ax, ay, az);
-    mat4.transformDirection(this.tmp2, inv, this.tmp2);
+    t2[0] = ax; t2[1] = ay; t2[2] = az;
+    mat4.transformDirection(t2, inv, t2);
     const k = (2 * Math.PI * this.springs.options.frequency) ** 2;
-    vec3.scale(this.tmp2, this.tmp2, -this.inertia / k);
+    let f = -this.inertia / k;
     // never more than a quarter of the bone length (a teleport or a hitch is not a force)
-    const m = vec3.length(this.tmp2), cap = 0.25 * this.length;
-    if (m > cap) vec3.scale(this.tmp2, this.tmp2, cap / m);
-    if (this.elastic) { const a = vec3.dot(this.tmp2, this.dir); for (let c = 0; c < 3; c++) this.tmp2[c] -= a * this.dir[c]; }
-    if (vec3.distance(this.tmp2, this.shift) > 1e-6 * this.length) {
-      vec3.copy(this.shift, this.tmp2);
+    const m = Math.sqrt(t2[0] * t2[0] + t2[1] * t2[1] + t2[2] * t2[2]) * Math.abs(f), cap = 0.25 * this.length;
+    if (m > cap) f *= cap / m;
+    t2[0] *= f; t2[1] *= f; t2[2] *= f;
+    const d = this.dir;
+    if (this.elastic) { const a = t2[0] * d[0] + t2[1] * d[1] + t2[2] * d[2]; for (let c = 0; c < 3; c++) t2[c] -= a * d[c]; }
+    const s = this.shift, dx = t2[0] - s[0], dy = t2[1] - s[1], dz = t2[2] - s[2];
+    if (Math.sqrt(dx * dx + dy * dy + dz * dz) > 1e-6 * this.length) {
+      s[0] = t2[0]; s[1] = t2[1]; s[2] = t2[2];
       this.applyTargets();
     }
   }
@@ -335,7 +345,7 @@ export class BoneLattice {
 
   private applyInertialShift(): void {
     const targets = this.springs.targets, tau = this.restTau, s = this.shift, d = this.dir;
-    const sa = vec3.dot(s, d);
+    const sa = s[0] * d[0] + s[1] * d[1] + s[2] * d[2];
     for (let c = 0; c < tau.length; c++) {
       const t = Math.min(1, Math.max(0, tau[c]));
       const lateral = 4 * t * (1 - t), axial = t;
@@ -344,12 +354,14 @@ export class BoneLattice {
   }
 
   /**
-   * Advances the springs by dt seconds and copies their state into the packed
-   * control points: the state interpolated to the caller's clock (previous +
-   * alpha (positions - previous)), so the motion is the same at any frame rate.
+   * Advances the springs by dt = `clock[0]` seconds and copies their state into
+   * the packed control points: the state interpolated to the caller's clock
+   * (previous + alpha (positions - previous)), so the motion is the same at any
+   * frame rate. (dt in a typed array, not a float argument: V8 boxes those, 16 B,
+   * where it does not inline the call.)
    */
-  stepSprings(dt: number): number {
-    const steps = this.springs.advance(dt);
+  stepSprings(clock: Float64Array): number {
+    const steps = this.springs.advance(clock[0]);
     const cp = this.volume.controlPoints, x = this.springs.interpolate(this.blended), rest = this.restControlPoints;
     let changed = false, atRest = true;
     for (let i = 0; i < cp.length; i++) {
@@ -411,10 +423,12 @@ export class BoneLattice {
 
   /**
    * Sets the springs' external acceleration from a bone-space acceleration
-   * (ax, ay, az; bone-space units/s²), weighted per control point by its
-   * mobility. Wakes the springs when it matters.
+   * `a` (3: bone-space units/s²; an array, not three float arguments, which
+   * V8 boxes where it does not inline the call), weighted per control point
+   * by its mobility. Wakes the springs when it matters.
    */
-  setForce(ax: number, ay: number, az: number): void {
+  setForce(a: Float64Array): void {
+    const ax = a[0], ay = a[1], az = a[2];
     const f = this.springs.forces, d = this.dir, tau = this.restTau;
     const sa = ax * d[0] + ay * d[1] + az * d[2];
     const lx = ax - sa * d[0], ly = ay - sa * d[1], lz = az - sa * d[2];

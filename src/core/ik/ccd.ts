@@ -284,7 +284,12 @@ export function effectorPosition(out: Vec3, skeleton: Skeleton, chain: CCDChain)
 // ---- module-level scratch (the solver is synchronous and not re-entrant) ----
 let pathBuf = new Int32Array(64);   // bones joints[0] .. effector, in depth-first (parent before child) order
 let posBuf = new Int32Array(16);    // posBuf[k] = index in pathBuf of chain joint k
-const checkedOptions = new Float64Array([NaN, NaN]); // the iterations and tolerance last checked
+// (iterations, tolerance) pairs already checked, round-robin: a caller such as the Character's
+// planner alternates a few (per limb, planning and correction); checking each solve passes the
+// float to checkOption, which V8 boxes (16 B a solve) where it does not inline it
+const CHECKED = 16;
+const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
+let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
@@ -514,11 +519,13 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
   const { iterations, tolerance } = options;
-  // checked when they differ from the last solve's (passing a float to checkOption boxes it: 16 B a solve)
-  if (iterations !== checkedOptions[0] || tolerance !== checkedOptions[1]) {
+  let checked = false;
+  for (let i = 0; i < 2 * CHECKED && !checked; i += 2) checked = checkedOptions[i] === iterations && checkedOptions[i + 1] === tolerance;
+  if (!checked) {
     checkOption('solveCCD: options.iterations', CCD_OPTIONS.iterations, iterations);
     checkOption('solveCCD: options.tolerance', CCD_OPTIONS.tolerance, tolerance);
-    checkedOptions[0] = iterations; checkedOptions[1] = tolerance;
+    checkedOptions[checkedNext] = iterations; checkedOptions[checkedNext + 1] = tolerance;
+    checkedNext = (checkedNext + 2) % (2 * CHECKED);
   }
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');

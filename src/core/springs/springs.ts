@@ -256,6 +256,9 @@ export class SpringSystem {
   // cached per-step-size coefficients
   private exH = Number.NaN;
   private readonly mx = new Float64Array(4);
+  // integrate()'s step h and pending time (s): passed in this array, not as arguments, because
+  // V8 boxes a float argument of a call it does not inline (16 B each; the allocation test)
+  private readonly stepTimes = new Float64Array(2);
   private vH = Number.NaN;
   // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
   private readonly pk: Float64Array;
@@ -476,7 +479,8 @@ export class SpringSystem {
     else if (!this.targetsMoved()) return;
     else this.wake();
     this.simTargets.set(this.targets);
-    this.integrate(1, h, h);
+    this.stepTimes[0] = h; this.stepTimes[1] = h;
+    this.integrate(1);
   }
 
   /**
@@ -515,7 +519,8 @@ export class SpringSystem {
     this.acc = acc;
     this.alpha = Math.min(acc / h, 1);
     if (n > 0) {
-      this.integrate(n, h, pending);
+      this.stepTimes[0] = h; this.stepTimes[1] = pending;
+      this.integrate(n);
       if (o.sleepEnergy > 0 && this.energy() < o.sleepEnergy * this.scale * this.scale) {
         this.rest();
         this.asleep = true;
@@ -629,9 +634,11 @@ export class SpringSystem {
 
   /**
    * n sub-steps of h; the target of sub-step i moves linearly from
-   * simTargets + u(i-1) (targets - simTargets) to u(i), u(i) = i h / pending.
+   * simTargets + u(i-1) (targets - simTargets) to u(i), u(i) = i h / pending
+   * (h and pending: stepTimes[0] and [1]).
    */
-  private integrate(n: number, h: number, pending: number): void {
+  private integrate(n: number): void {
+    const h = this.stepTimes[0], pending = this.stepTimes[1];
     const x = this.positions, p = this.previous, v = this.velocities, t = this.targets, f = this.simTargets;
     const len = x.length;
     const invP = 1 / pending;

@@ -153,12 +153,13 @@ describe('wind', () => {
       const wd = w0 * Math.sqrt(1 - zeta * zeta);
       const ymax = (2 * fmax) / (zeta * w0 * wd), vmax = (2 * fmax) / (zeta * w0 * Math.sqrt(1 - zeta * zeta));
       const bound = 0.5 * lat.springs.count * 3 * (vmax * vmax + k * ymax * ymax);
-      let worst = 0, time = 0;
+      let worst = 0;
+      const clock = Float64Array.of(0, ch.forceScale), step = Float64Array.of(dt); // world time (s) and force scale; the step (s)
       const x = lat.springs.positions, v = lat.springs.velocities, t = lat.springs.targets;
       for (let f = 0; f < 100_000; f++) {
-        time += dt;
-        forces.write([lat], ch.skeleton.world, time, opts, ch.forceScale);
-        lat.stepSprings(dt);
+        clock[0] += dt;
+        forces.write([lat], ch.skeleton.world, opts, clock);
+        lat.stepSprings(step);
         if (f % 16 === 0) {
           let e = 0;
           for (let j = 0; j < x.length; j++) { const y = x[j] - t[j]; e += 0.5 * (v[j] * v[j] + k * y * y); }
