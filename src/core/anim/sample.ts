@@ -118,6 +118,9 @@ function isSkeletonDesc(r: SkeletonDesc | LocalPose): r is SkeletonDesc {
   return (r as SkeletonDesc).restTranslations !== undefined;
 }
 
+const POSE_FIELDS: readonly (keyof LocalPose)[] = ['translations', 'rotations', 'scales'];
+const POSE_FIELD_SIZES: readonly number[] = [3, 4, 3];
+
 /**
  * Writes every bone's local TRS at `time` of `clip` into `output`: sampled
  * for the animated (bone, path) pairs, the rest pose for the others. Fill the
@@ -167,8 +170,8 @@ export class SamplingJob {
     if (!rr || rr.length !== 4 * bones) throw new ElasticFFDError(`${W}.rest.${desc ? 'restRotations' : 'rotations'}`, `expected ${4 * bones} values (4 per bone for ${bones} bones), got ${rr ? rr.length : 'none'}`);
     if (!rs || rs.length !== 3 * bones) throw new ElasticFFDError(`${W}.rest.${desc ? 'restScales' : 'scales'}`, `expected ${3 * bones} values (3 per bone for ${bones} bones), got ${rs ? rs.length : 'none'}`);
     if (!output) throw new ElasticFFDError(`${W}.output`, 'expected a LocalPose, got null');
-    const lens: [keyof LocalPose, number][] = [['translations', 3], ['rotations', 4], ['scales', 3]];
-    for (const [f, per] of lens) {
+    for (let k = 0; k < POSE_FIELDS.length; k++) {
+      const f = POSE_FIELDS[k], per = POSE_FIELD_SIZES[k];
       const a = output[f];
       if (!(a instanceof Float64Array) || a.length !== per * bones) throw new ElasticFFDError(`${W}.output.${f}`, `expected a Float64Array of ${per * bones} values (${per} per bone for ${bones} bones), got ${a instanceof Float64Array ? `a length of ${a.length}` : String(a)}`);
     }
@@ -177,7 +180,10 @@ export class SamplingJob {
     }
     if (!clip) throw new ElasticFFDError(`${W}.clip`, 'expected an AnimationClip, got null');
     if (!Number.isFinite(this.time)) throw new ElasticFFDError(`${W}.time`, `expected a finite number of seconds, got ${this.time}`);
-    const p = prepareClip(clip, bones, `${W}.clip`);
+    // The clip is prepared again only when the clip or the rest pose changed (a new output, as
+    // when ClipPlayer swaps its samplers on play(), needs only the checks above): play() of a
+    // clip prepared before allocates nothing.
+    const p = clip === this.checkedClip && rest === this.checkedRest && this.prep !== null ? this.prep : prepareClip(clip, bones, `${W}.clip`);
     this.prep = p;
     this.restT = rt; this.restR = rr; this.restS = rs;
     if (this.cursors.length < clip.channels.length) this.cursors = new Int32Array(clip.channels.length);

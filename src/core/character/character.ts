@@ -69,7 +69,7 @@ import { buildLattices, latticeSpringOptions } from './lattices.ts';
 import { attachLattices, createLimbs, measureLimbs, worldLength, type Limb } from './limb.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { ClipPlayer, type PlayOptions } from './player.ts';
-import { LimbPlanner, stretchEffector } from './planner.ts';
+import { LimbPlanner } from './planner.ts';
 import { constrainSprings } from '../collide/index.ts';
 import { MOTION_DEFAULTS, MotionForces, type MotionOptions, REFERENCE_HEIGHT, buildCollision, checkMotionOptions, latticeDynamicsFor, type CollisionState } from './motion.ts';
 import { CHARACTER_OPTIONS } from '../options/character.ts';
@@ -354,10 +354,11 @@ export class Character {
       throw new ElasticFFDError('target', `expected three finite numbers, got [${Array.from(target as ArrayLike<number>).join(', ')}]`);
     }
     if (!l.target) {
-      l.target = new Float64Array(3);
+      l.target = l.goal;
       this.handPosition(l.ikTarget, i);
     }
-    vec3.set(l.target, target[0], target[1], target[2]);
+    const g = l.target; // (not vec3.set: its float arguments are boxed where V8 does not inline it)
+    g[0] = target[0]; g[1] = target[1]; g[2] = target[2];
     l.reached = false;
     l.settling = false;
   }
@@ -484,8 +485,8 @@ export class Character {
    * over `options.crossFade` seconds (default: the crossFade option). Throws,
    * listing the valid clips, for an unknown one. The reach layers on top.
    */
-  play(clip: string | number, options: PlayOptions = {}): void {
-    this.player.play(clip, options, { speed: this.options.clipSpeed, crossFade: this.options.crossFade });
+  play(clip: string | number, options: PlayOptions = NO_PLAY_OPTIONS): void {
+    this.player.play(clip, options, this.options); // (no object made per call: play() runs during playback)
   }
 
   /** Stops the clip: the pose returns to rest over `crossFade` seconds (default: the crossFade option). */
@@ -711,14 +712,20 @@ export class Character {
   /** The hierarchy offsets job (into measuredOffsets), and the effector point of limbs whose effector bone stretches. */
   private measureOffsets(): void {
     this.offsetsJob.run();
-    for (const limb of this.limbs) {
-      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; stretchEffector(limb, lat, lat.tailOffset / lat.length); }
+    for (let i = 0; i < this.limbs.length; i++) {
+      const limb = this.limbs[i];
+      if (limb.effectorLattice < 0) continue;
+      // stretchEffector(limb, lat, lat.tailOffset / lat.length), written out: its float argument is
+      // boxed (16 B) where V8 does not inline the call
+      const lat = this.lattices[limb.effectorLattice], b = limb.baseEffector, d = lat.dir, e = limb.chain.effectorOffset;
+      const a = (lat.tailOffset / lat.length) * (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
+      e[0] = b[0] + a * d[0]; e[1] = b[1] + a * d[1]; e[2] = b[2] + a * d[2];
     }
   }
 
   private limbAtRest(limb: Limb): boolean {
     if (limb.weight > 0) return false;
-    for (const li of limb.elastic) if (!this.lattices[li].springs.sleeping) return false;
+    for (let e = 0; e < limb.elastic.length; e++) if (!this.lattices[limb.elastic[e]].springs.sleeping) return false;
     return true;
   }
 
@@ -729,9 +736,12 @@ export class Character {
   }
 
   private emit(event: CharacterEvent, limb: number): void {
-    for (const cb of this.listeners[event]) cb(limb);
+    const cbs = this.listeners[event];
+    for (let k = 0; k < cbs.length; k++) cbs[k](limb);
   }
 }
+
+const NO_PLAY_OPTIONS: PlayOptions = Object.freeze({});
 
 function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   const d = rig.dynamics ?? {};

@@ -17,8 +17,10 @@ export interface Limb {
   readonly chain: CCDChain;
   /** Elastic lattices of this limb (indices into Character.lattices). */
   readonly elastic: number[];
-  /** The goal the user set (world space), or null. */
+  /** The goal the user set (world space), or null. While reaching it is `goal`. */
   target: Float64Array | null;
+  /** The buffer `target` points at while the limb reaches (made once: a reach allocates nothing). */
+  readonly goal: Float64Array;
   /** Where the IK aims this frame (moves toward target). */
   readonly ikTarget: Float64Array;
   /**
@@ -85,7 +87,7 @@ export function createLimbs(sk: Skeleton, rig: RigDesc): Limb[] {
     if (ownRoot < 0 || ownRoot >= desc.chain.length - 1) ownRoot = 0;
     const n = chain.joints.length;
     return {
-      name: desc.name, chain, elastic: [], target: null, ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1, solvedStretch: 1,
+      name: desc.name, chain, elastic: [], target: null, goal: new Float64Array(3), ikTarget: new Float64Array(3), stretch: 1, stretchTarget: 1, solvedStretch: 1,
       residual: 0, weight: 0, fade: 0, ikRotations: new Float64Array(4 * n), startRotations: new Float64Array(4 * n), hasSolution: false,
       reached: false, settling: false, restReachLength: 0, elasticLength: 0, ownRoot, shared: sharedMask,
       baseEffector: Float64Array.from(chain.effectorOffset), effectorLattice: -1,

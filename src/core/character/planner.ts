@@ -68,7 +68,7 @@ export class LimbPlanner {
   private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
   private readonly ccdOptions = new PlannerCCDOptions();
   private readonly v = new Float64Array(3);
-  private readonly stretch = new Float64Array(1); // setPlannedOffsets' stretch factor
+  private readonly stretch = new Float64Array(1); // setPlannedOffsets' stretch factor, blend's weight
   private readonly solvedThisFrame: Uint8Array;
   private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
 
@@ -160,7 +160,8 @@ export class LimbPlanner {
    * matrices. `release`: joints a reaching limb uses are left to it.
    */
   private blend(limb: Limb, ik: Float64Array, limbs: readonly Limb[], release: boolean): void {
-    const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, a = limb.startRotations, w = limb.weight;
+    const sk = this.skeleton, j = limb.chain.joints, r = sk.localRotations, a = limb.startRotations, w = this.stretch;
+    w[0] = limb.weight;
     for (let i = 0; i < j.length; i++) {
       if (release && limb.shared[i] && usedByReachingLimb(limbs, j[i])) continue;
       slerpAt(r, j[i] * 4, a, i * 4, ik, i * 4, w);
@@ -285,8 +286,12 @@ function usedByOtherReachingLimb(limbs: readonly Limb[], self: Limb, bone: numbe
   return false;
 }
 
-/** out[o..o+4] = slerp(a[ao..], b[bo..], t), shortest arc, normalised; t = 1 copies b exactly, t = 0 copies a. */
-export function slerpAt(out: Float64Array, o: number, a: Float64Array, ao: number, b: Float64Array, bo: number, t: number): void {
+/**
+ * out[o..o+4] = slerp(a[ao..], b[bo..], t), shortest arc, normalised; t = 1 copies b exactly, t = 0 copies a.
+ * t = `weight[0]`: an array, not a float argument, which V8 boxes (16 B) where it does not inline the call.
+ */
+export function slerpAt(out: Float64Array, o: number, a: Float64Array, ao: number, b: Float64Array, bo: number, weight: Float64Array): void {
+  const t = weight[0];
   const ax = a[ao], ay = a[ao + 1], az = a[ao + 2], aw = a[ao + 3];
   let bx = b[bo], by = b[bo + 1], bz = b[bo + 2], bw = b[bo + 3];
   if (t >= 1) { out[o] = bx; out[o + 1] = by; out[o + 2] = bz; out[o + 3] = bw; return; }

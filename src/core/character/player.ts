@@ -73,9 +73,10 @@ export class ClipPlayer {
     return this.fadeTime < this.fadeDuration;
   }
 
-  play(clip: string | number, options: PlayOptions, defaults: { speed: number; crossFade: number }): void {
+  /** `defaults`: the speed and cross-fade when `options` gives none (the Character's options). */
+  play(clip: string | number, options: PlayOptions, defaults: { readonly clipSpeed: number; readonly crossFade: number }): void {
     const i = this.clipIndex(clip);
-    const speed = options.speed ?? defaults.speed, fade = options.crossFade ?? defaults.crossFade, time = options.time ?? 0;
+    const speed = options.speed ?? defaults.clipSpeed, fade = options.crossFade ?? defaults.crossFade, time = options.time ?? 0;
     if (!Number.isFinite(speed)) throw new ElasticFFDError('play.speed', `expected a finite number, got ${speed}`);
     if (!(fade >= 0) || !Number.isFinite(fade)) throw new ElasticFFDError('play.crossFade', `expected a finite number of seconds >= 0, got ${fade}`);
     if (!Number.isFinite(time)) throw new ElasticFFDError('play.time', `expected a finite number of seconds, got ${time}`);
@@ -152,13 +153,16 @@ export class ClipPlayer {
  */
 export function findClipIndex(clips: readonly AnimationClip[], clip: string | number, where = 'clip'): number {
   const n = clips.length;
-  const list = n === 0 ? 'the model has no clips' : `clips: ${clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
+  // (no closure, and the list of clips only for the error: play() runs during playback)
   if (typeof clip === 'number') {
     if (Number.isInteger(clip) && clip >= 0 && clip < n) return clip;
-    throw new ElasticFFDError(where, `no clip with index ${clip} (${list})`);
+    throw new ElasticFFDError(where, `no clip with index ${clip} (${clipList(clips)})`);
   }
-  const i = clips.findIndex((c) => c.name === clip);
-  if (i >= 0) return i;
+  for (let i = 0; i < n; i++) if (clips[i].name === clip) return i;
   if (/^\d+$/.test(clip) && Number(clip) < n) return Number(clip);
-  throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${list})`);
+  throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${clipList(clips)})`);
+}
+
+function clipList(clips: readonly AnimationClip[]): string {
+  return clips.length === 0 ? 'the model has no clips' : `clips: ${clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
 }

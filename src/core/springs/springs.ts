@@ -259,6 +259,7 @@ export class SpringSystem {
   // integrate()'s step h and pending time (s): passed in this array, not as arguments, because
   // V8 boxes a float argument of a call it does not inline (16 B each; the allocation test)
   private readonly stepTimes = new Float64Array(2);
+  private readonly energyOut = new Float64Array(1);
   private vH = Number.NaN;
   // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
   private readonly pk: Float64Array;
@@ -521,7 +522,8 @@ export class SpringSystem {
     if (n > 0) {
       this.stepTimes[0] = h; this.stepTimes[1] = pending;
       this.integrate(n);
-      if (o.sleepEnergy > 0 && this.energy() < o.sleepEnergy * this.scale * this.scale) {
+      // (computeEnergy into energyOut: energy()'s float result is boxed where V8 does not inline it)
+      if (o.sleepEnergy > 0 && (this.computeEnergy(), this.energyOut[0] < o.sleepEnergy * this.scale * this.scale)) {
         this.rest();
         this.asleep = true;
         this.fellAsleep = true;
@@ -532,6 +534,12 @@ export class SpringSystem {
 
   /** Kinetic + spring potential energy relative to `targets`, unit mass, summed over particles (units²/s²). */
   energy(): number {
+    this.computeEnergy();
+    return this.energyOut[0];
+  }
+
+  /** energy() into energyOut[0]. */
+  private computeEnergy(): void {
     const x = this.positions, v = this.velocities, t = this.targets, k = this.k;
     let kin = 0, pot = 0;
     if (this.uniform && !this.hasForces) {
@@ -540,7 +548,8 @@ export class SpringSystem {
         kin += v[j] * v[j];
         pot += y * y;
       }
-      return 0.5 * (kin + k * pot);
+      this.energyOut[0] = 0.5 * (kin + k * pot);
+      return;
     }
     // relative to the equilibrium T + F/k_i, each particle with its own k_i
     const f = this.forces, pk = this.pk, ik = this.pInvK;
@@ -554,7 +563,7 @@ export class SpringSystem {
       }
       pot += pk[i] * p;
     }
-    return 0.5 * (kin + pot);
+    this.energyOut[0] = 0.5 * (kin + pot);
   }
 
   /**
