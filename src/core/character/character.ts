@@ -125,6 +125,7 @@ export class Character {
   // float arguments, which V8 boxes (16 B each) where it does not inline the call
   private readonly clock = new Float64Array(2);
   private readonly motionClock = new Float64Array(2); // the forces' world time (s) and scale
+  private readonly segment = new Float64Array(7); // constrainLattices: a bone segment and a reach
   private readonly w = new Float64Array(3);
   private readonly q4 = new Float64Array(4);
   private readonly m4a = new Float64Array(16);
@@ -662,15 +663,18 @@ export class Character {
     for (let i = 0; i < this.lattices.length; i++) {
       const lat = this.lattices[i];
       // cull: no collider within reach of the (stretched) bone segment, world units
-      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.hypot(w[o], w[o + 1], w[o + 2]);
+      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.sqrt(w[o] * w[o] + w[o + 1] * w[o + 1] + w[o + 2] * w[o + 2]);
       const qx = w[o] * t[0] * s + w[o + 4] * t[1] * s + w[o + 8] * t[2] * s + w[o + 12];
       const qy = w[o + 1] * t[0] * s + w[o + 5] * t[1] * s + w[o + 9] * t[2] * s + w[o + 13];
       const qz = w[o + 2] * t[0] * s + w[o + 6] * t[1] * s + w[o + 10] * t[2] * s + w[o + 14];
       let near = false;
-      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
+      const pq = this.segment; // the bone segment and the reach: nearAt takes arrays (float arguments are boxed where V8 does not inline)
+      pq[0] = w[o + 12]; pq[1] = w[o + 13]; pq[2] = w[o + 14]; pq[3] = qx; pq[4] = qy; pq[5] = qz; pq[6] = c.latticeReach[i] * scale + c.margin;
+      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.nearAt(k, pq, st);
       if (!near) continue;
       const before = lat.changed;
-      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      c.scratch[7] = c.margin;
+      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.scratch);
       lat.changed = before || lat.changed;
     }
   }
@@ -684,7 +688,7 @@ export class Character {
     // reaching limbs, and released ones on their way back (a limb at rest starts outside)
     for (let i = 0; i < c.limbs.length; i++) {
       const lc = c.limbs[i], l = this.limbs[i];
-      if (lc && (l.target || l.settling)) worst = Math.max(worst, lc.projectVertices(this.positions));
+      if (lc && (l.target || l.settling)) { lc.projectVertices(this.positions); worst = Math.max(worst, lc.depthBefore); }
     }
     // what is left after the projection (0 unless two colliders enclose a vertex)
     let left = 0;

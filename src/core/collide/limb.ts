@@ -46,7 +46,7 @@ import { createChain, solveCCD, type CCDChain, type CCDOptions, type CCDResult }
 import { mat4 } from '../math/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import type { SpringSystem } from '../springs/index.ts';
-import { closestParameter, closestSegmentParameters, type Colliders } from './shapes.ts';
+import { closestParameter, closestSegmentParametersAt, type Colliders } from './shapes.ts';
 
 /** Fraction of the root segment, from its joint, that planning does not test (see segmentEnds). */
 const ROOT_TRIM = 0.3;
@@ -114,7 +114,9 @@ export class LimbCollision {
   private readonly sk: Skeleton;
   private readonly seg = new Float64Array(6);
   private readonly st = new Float64Array(2);
-  private readonly n = new Float64Array(3);
+  private readonly n = new Float64Array(4); // a normal, and distanceAt's distance in [3]
+  private readonly pt = new Float64Array(3);
+  private readonly depthOut = new Float64Array(1); // sampleDepthInto's depth // a point for distanceAt (float arguments are boxed where V8 does not inline)
   private readonly way = new Float64Array(3);
   private readonly inv = mat4.create();
   private readonly tmp = new Float64Array(3);
@@ -244,7 +246,7 @@ export class LimbCollision {
   private segmentPenetration(i: number, c: number): number {
     const seg = this.seg, W = this.colliders.world, o = c * 6, st = this.st, n = this.n;
     this.segmentEnds(seg, i);
-    closestSegmentParameters(st, seg[0], seg[1], seg[2], seg[3], seg[4], seg[5], W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    closestSegmentParametersAt(st, seg, 0, W, o);
     const s = st[0], t = st[1];
     const px = seg[0] + s * (seg[3] - seg[0]), py = seg[1] + s * (seg[4] - seg[1]), pz = seg[2] + s * (seg[5] - seg[2]);
     const qx = W[o] + t * (W[o + 3] - W[o]), qy = W[o + 1] + t * (W[o + 4] - W[o + 1]), qz = W[o + 2] + t * (W[o + 5] - W[o + 2]);
@@ -263,7 +265,7 @@ export class LimbCollision {
   private near(i: number, c: number): boolean {
     const seg = this.seg, W = this.colliders.world, o = c * 6, st = this.st;
     this.segmentEnds(seg, i, false);
-    closestSegmentParameters(st, seg[0], seg[1], seg[2], seg[3], seg[4], seg[5], W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    closestSegmentParametersAt(st, seg, 0, W, o);
     const s = st[0], t = st[1];
     const dx = seg[0] + s * (seg[3] - seg[0]) - (W[o] + t * (W[o + 3] - W[o]));
     const dy = seg[1] + s * (seg[4] - seg[1]) - (W[o + 1] + t * (W[o + 4] - W[o + 1]));
@@ -278,9 +280,10 @@ export class LimbCollision {
    * stretched along it. Leaves the segment's ends in seg, the sample's place
    * along it in st[0] and the outward normal in n.
    */
-  private sampleDepth(i: number, c: number): number {
+  /** sampleDepth's depth into depthOut[0] (not returned: V8 boxes a float result where it does not inline the call). */
+  private sampleDepthInto(i: number, c: number): void {
     const seg = this.seg, sk = this.sk, C = this.colliders, nc = C.count;
-    if (!this.near(i, c)) { this.st[0] = 0; return 0; }
+    if (!this.near(i, c)) { this.st[0] = 0; this.depthOut[0] = 0; return; }
     this.segmentEnds(seg, i, false);
     const o = this.chain.joints[this.segments[i]] * 16, w = sk.world, R = this.sampleRadial, T = this.sampleTau;
     const sx = seg[3] - seg[0], sy = seg[4] - seg[1], sz = seg[5] - seg[2];
@@ -293,12 +296,15 @@ export class LimbCollision {
       const x = seg[0] + t * sx + w[o] * rx + w[o + 4] * ry + w[o + 8] * rz;
       const y = seg[1] + t * sy + w[o + 1] * rx + w[o + 5] * ry + w[o + 9] * rz;
       const z = seg[2] + t * sz + w[o + 2] * rx + w[o + 6] * ry + w[o + 10] * rz;
-      const d = -C.signedDistance(this.n, 0, c, x, y, z);
+      const pt = this.pt;
+      pt[0] = x; pt[1] = y; pt[2] = z;
+      C.distanceAt(this.n, 0, c, pt, 0);
+      const d = -this.n[3];
       if (d > best) { best = d; bs = t; nx = this.n[0]; ny = this.n[1]; nz = this.n[2]; }
     }
     this.st[0] = bs < 0 ? 0 : bs > 1 ? 1 : bs;
     this.n[0] = nx; this.n[1] = ny; this.n[2] = nz;
-    return best;
+    this.depthOut[0] = best;
   }
 
   /**
@@ -309,8 +315,10 @@ export class LimbCollision {
   projectTarget(target: Float64Array): number {
     const C = this.colliders, last = this.segments.length - 1, n = this.n, skip = this.segmentSkip;
     // only a target inside a collider moves (one near the surface is left to planning and the projections)
-    const d = C.depth(target[0], target[1], target[2], skip, last * C.count, n);
-    if (d > 0) C.pushOut(target, 0, this.radii[last], skip, last * C.count, n);
+    C.depthAt(target, 0, skip, last * C.count);
+    const d = C.result[5];
+    if (d > 0) { C.result[4] = this.radii[last]; C.pushOutAt(target, 0, skip, last * C.count); }
+    n[0] = C.result[0]; n[1] = C.result[1]; n[2] = C.result[2];
     return d;
   }
 
@@ -334,14 +342,16 @@ export class LimbCollision {
       for (let i = 0; i < nSeg && hit < 0; i++) {
         for (let c = 0; c < C.count; c++) {
           if (this.segmentSkip[i * C.count + c]) continue;
-          const p = this.sampleDepth(i, c);
+          this.sampleDepthInto(i, c);
+          const p = this.depthOut[0];
           if (p > pen) { pen = p; hit = i; hc = c; }
         }
       }
       if (hit < 0) break;
       this.pushes++;
       // recompute the contact of the chosen pair (sampleDepth left seg, st, n of the last pair tried)
-      pen = this.sampleDepth(hit, hc) + this.margin;
+      this.sampleDepthInto(hit, hc);
+      pen = this.depthOut[0] + this.margin;
       const s = Math.max(this.st[0], 0.35);
       const k = this.segments[hit];
       // far end of the segment, and where it should go
@@ -379,7 +389,8 @@ export class LimbCollision {
     for (let i = 0; i < this.segments.length; i++) {
       for (let c = 0; c < nc; c++) {
         if (this.segmentSkip[i * nc + c]) continue;
-        sum += this.sampleDepth(i, c);
+        this.sampleDepthInto(i, c);
+        sum += this.depthOut[0];
       }
     }
     return sum;
@@ -387,11 +398,11 @@ export class LimbCollision {
 
   /**
    * Pushes the limb's deformed vertices (world, 3 per vertex, in place) out
-   * of the colliders; returns the largest depth found before (also kept in
-   * depthBefore). Colliders that miss the limb's bounding box, or are farther
+   * of the colliders; the largest depth found before goes to depthBefore
+   * (not returned: V8 boxes a float result where it does not inline the call). Colliders that miss the limb's bounding box, or are farther
    * from every segment than its culling bound, are not looked at.
    */
-  projectVertices(positions: Float32Array): number {
+  projectVertices(positions: Float32Array): void {
     const C = this.colliders, V = this.vertices, lo = this.lo, hi = this.hi, m = this.margin;
     lo.fill(Infinity); hi.fill(-Infinity);
     for (let q = 0; q < V.length; q++) {
@@ -418,12 +429,11 @@ export class LimbCollision {
       // something was pushed: it may have gone toward a collider the box test left out; once more with all
       if (worst > 0) this.projectPass(positions, false);
     }
-    this.depthBefore = worst;
-    return worst;
+    this.depthBefore = worst; // (the result: not returned, V8 boxes a float result where it does not inline the call)
   }
 
   private projectPass(positions: Float32Array, cull: boolean): number {
-    const C = this.colliders, V = this.vertices, m = this.margin, n = this.n, skip = this.vertexSkip, nc = C.count;
+    const C = this.colliders, V = this.vertices, m = this.margin, n = this.n, skip = this.vertexSkip, nc = C.count, pt = this.pt;
     let worst = 0;
     for (let q = 0; q < V.length; q++) {
       const o = V[q] * 3;
@@ -434,7 +444,9 @@ export class LimbCollision {
         let again = false;
         for (let c = 0; c < nc; c++) {
           if ((cull && !this.active[c]) || skip[q * nc + c]) continue;
-          const d = C.signedDistance(n, 0, c, x, y, z);
+          pt[0] = x; pt[1] = y; pt[2] = z;
+          C.distanceAt(n, 0, c, pt, 0);
+          const d = n[3];
           if (d < 0) {
             if (pass === 0 && -d > worst) worst = -d;
             x += (m - d) * n[0]; y += (m - d) * n[1]; z += (m - d) * n[2];
@@ -450,13 +462,15 @@ export class LimbCollision {
 
   /** Largest depth of the limb's vertices inside any collider (world units, >= 0), without moving them. */
   penetration(positions: Float32Array): number {
-    const C = this.colliders, V = this.vertices, n = this.n, nc = C.count;
+    const C = this.colliders, V = this.vertices, n = this.n, nc = C.count, pt = this.pt;
     let worst = 0;
     for (let q = 0; q < V.length; q++) {
       const o = V[q] * 3;
+      pt[0] = positions[o]; pt[1] = positions[o + 1]; pt[2] = positions[o + 2];
       for (let c = 0; c < nc; c++) {
         if (this.vertexSkip[q * nc + c]) continue;
-        const d = C.signedDistance(n, 0, c, positions[o], positions[o + 1], positions[o + 2]);
+        C.distanceAt(n, 0, c, pt, 0);
+        const d = n[3];
         if (-d > worst) worst = -d;
       }
     }
@@ -467,15 +481,18 @@ export class LimbCollision {
 /**
  * Projects a lattice's spring particles (bone space of the bone whose world
  * matrix is `world`, 16 numbers) and its packed control points out of the
- * colliders, with `margin` (world units); `skip` is particles x colliders
+ * colliders, with the margin `scratch[7]` (world units; in an array, not a float
+ * argument, which V8 boxes where it does not inline the call); `skip` is particles x colliders
  * (1 = ignore: inside at rest, or on the limb). The inward normal velocity of
- * a projected particle is removed. `scratch` needs 16 + 9 numbers. Returns
+ * a projected particle is removed. `scratch` needs 16 + 9 numbers ([0..2] a
+ * point, [3..6] a normal and distance). Returns
  * the largest depth found (world units).
  */
 export function constrainSprings(
   springs: SpringSystem, cp: Float32Array | Float64Array, world: Float64Array, inv: Float64Array,
-  colliders: Colliders, skip: Uint8Array, margin: number, scratch: Float64Array,
+  colliders: Colliders, skip: Uint8Array, scratch: Float64Array,
 ): number {
+  const margin = scratch[7];
   const nc = colliders.count, X = springs.positions, V = springs.velocities;
   if (!mat4.invert(inv, world)) return 0;
   const w = world, p = scratch, n = scratch; // n: scratch[3..5]
@@ -490,7 +507,8 @@ export function constrainSprings(
       let moved = false;
       for (let c = 0; c < nc; c++) {
         if (skip[i * nc + c]) continue;
-        const d = colliders.signedDistance(n, 3, c, p[0], p[1], p[2]);
+        colliders.distanceAt(n, 3, c, p, 0);
+        const d = n[6];
         if (d < margin) {
           if (-d > worst) worst = -d;
           p[0] += (margin - d) * n[3]; p[1] += (margin - d) * n[4]; p[2] += (margin - d) * n[5];

@@ -15,7 +15,12 @@
  * (deterministic, never NaN).
  *
  * Everything here allocates nothing per call; flat Float64Arrays, offsets in
- * multiples of 3 (gl-matrix style `out` first where there is an output).
+ * multiples of 3 (gl-matrix style `out` first where there is an output). The
+ * per-frame paths use the array forms (closestSegmentParametersAt,
+ * distanceAt, nearAt, depthAt): V8 boxes every float argument and result of a
+ * call it does not inline (16 B each), and the float forms (kept for callers
+ * off the frame) cost ~300 kB a frame with colliders on (issue 14's
+ * allocation test, test/core/character/allocation.test.ts).
  */
 import { ElasticFFDError } from '../errors.ts';
 
@@ -53,6 +58,17 @@ export function closestSegmentParameters(
   p0x: number, p0y: number, p0z: number, p1x: number, p1y: number, p1z: number,
   q0x: number, q0y: number, q0z: number, q1x: number, q1y: number, q1z: number,
 ): Float64Array {
+  const s = segScratch;
+  s[0] = p0x; s[1] = p0y; s[2] = p0z; s[3] = p1x; s[4] = p1y; s[5] = p1z;
+  s[6] = q0x; s[7] = q0y; s[8] = q0z; s[9] = q1x; s[10] = q1y; s[11] = q1z;
+  return closestSegmentParametersAt(out, s, 0, s, 6);
+}
+const segScratch = new Float64Array(12);
+
+/** closestSegmentParameters with the segments' ends in arrays: p0 p1 at p[po..po+5], q0 q1 at q[qo..qo+5]. */
+export function closestSegmentParametersAt(out: Float64Array, p: Float64Array, po: number, q: Float64Array, qo: number): Float64Array {
+  const p0x = p[po], p0y = p[po + 1], p0z = p[po + 2], p1x = p[po + 3], p1y = p[po + 4], p1z = p[po + 5];
+  const q0x = q[qo], q0y = q[qo + 1], q0z = q[qo + 2], q1x = q[qo + 3], q1y = q[qo + 4], q1z = q[qo + 5];
   const d1x = p1x - p0x, d1y = p1y - p0y, d1z = p1z - p0z;
   const d2x = q1x - q0x, d2y = q1y - q0y, d2z = q1z - q0z;
   const rx = p0x - q0x, ry = p0y - q0y, rz = p0z - q0z;
@@ -97,6 +113,14 @@ export class Colliders {
   readonly world: Float64Array;
   /** World radius (output of update()). */
   readonly radius: Float64Array;
+  /** Scratch of the float forms: a point; a segment and reach. */
+  private readonly point = new Float64Array(3);
+  private readonly segment = new Float64Array(7);
+  /**
+   * Output of distanceAt (normal 0..2, distance 3) for the float forms, and of
+   * pushOutAt/depthAt: [4] pushOutAt's margin (in), [5] the depth (out).
+   */
+  readonly result = new Float64Array(6);
 
   constructor(descs: readonly ColliderDesc[], boneIndex: (name: string, where: string) => number, where = 'colliders') {
     this.count = descs.length;
@@ -131,9 +155,9 @@ export class Colliders {
         W[q + 1] = world[o + 1] * x + world[o + 5] * y + world[o + 9] * z + world[o + 13];
         W[q + 2] = world[o + 2] * x + world[o + 6] * y + world[o + 10] * z + world[o + 14];
       }
-      const sx = Math.hypot(world[o], world[o + 1], world[o + 2]);
-      const sy = Math.hypot(world[o + 4], world[o + 5], world[o + 6]);
-      const sz = Math.hypot(world[o + 8], world[o + 9], world[o + 10]);
+      const sx = Math.sqrt(world[o] * world[o] + world[o + 1] * world[o + 1] + world[o + 2] * world[o + 2]);
+      const sy = Math.sqrt(world[o + 4] * world[o + 4] + world[o + 5] * world[o + 5] + world[o + 6] * world[o + 6]);
+      const sz = Math.sqrt(world[o + 8] * world[o + 8] + world[o + 9] * world[o + 9] + world[o + 10] * world[o + 10]);
       this.radius[i] = this.localRadius[i] * Math.max(sx, sy, sz);
     }
   }
@@ -143,8 +167,26 @@ export class Colliders {
    * world units; the outward unit normal goes to n[no..no+2].
    */
   signedDistance(n: Float64Array, no: number, i: number, x: number, y: number, z: number): number {
-    const W = this.world, o = i * 6;
-    const t = closestParameter(W, o, o + 3, x, y, z);
+    const p = this.point, r = this.result;
+    p[0] = x; p[1] = y; p[2] = z;
+    this.distanceAt(r, 0, i, p, 0);
+    n[no] = r[0]; n[no + 1] = r[1]; n[no + 2] = r[2];
+    return r[3];
+  }
+
+  /**
+   * signedDistance of the world point p[po..po+2] to collider i: the outward
+   * unit normal to out[oo..oo+2], the signed distance (world units, negative
+   * inside) to out[oo + 3].
+   */
+  distanceAt(out: Float64Array, oo: number, i: number, p: Float64Array, po: number): void {
+    const W = this.world, o = i * 6, x = p[po], y = p[po + 1], z = p[po + 2];
+    // closestParameter(W, o, o + 3, x, y, z), written out
+    const ax0 = W[o], ay0 = W[o + 1], az0 = W[o + 2];
+    const ex = W[o + 3] - ax0, ey = W[o + 4] - ay0, ez = W[o + 5] - az0;
+    const ee = ex * ex + ey * ey + ez * ez;
+    let t = ee > 0 ? ((x - ax0) * ex + (y - ay0) * ey + (z - az0) * ez) / ee : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
     const cx = W[o] + t * (W[o + 3] - W[o]), cy = W[o + 1] + t * (W[o + 4] - W[o + 1]), cz = W[o + 2] + t * (W[o + 5] - W[o + 2]);
     let dx = x - cx, dy = y - cy, dz = z - cz;
     const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
@@ -152,12 +194,11 @@ export class Colliders {
     else {
       // on the axis: any direction perpendicular to it (fixed, so repeatable)
       const ax = W[o + 3] - W[o], ay = W[o + 4] - W[o + 1], az = W[o + 5] - W[o + 2];
-      if (Math.abs(ax) < 0.9 * Math.hypot(ax, ay, az) || (ax === 0 && ay === 0 && az === 0)) { dx = 0; dy = az; dz = -ay; if (dy === 0 && dz === 0) { dx = 1; dy = 0; dz = 0; } }
+      if (Math.abs(ax) < 0.9 * Math.sqrt(ax * ax + ay * ay + az * az) || (ax === 0 && ay === 0 && az === 0)) { dx = 0; dy = az; dz = -ay; if (dy === 0 && dz === 0) { dx = 1; dy = 0; dz = 0; } }
       else { dx = -az; dy = 0; dz = ax; }
-      const m = Math.hypot(dx, dy, dz); dx /= m; dy /= m; dz /= m;
+      const m = Math.sqrt(dx * dx + dy * dy + dz * dz); dx /= m; dy /= m; dz /= m;
     }
-    n[no] = dx; n[no + 1] = dy; n[no + 2] = dz;
-    return d - this.radius[i];
+    out[oo] = dx; out[oo + 1] = dy; out[oo + 2] = dz; out[oo + 3] = d - this.radius[i];
   }
 
   /**
@@ -168,22 +209,32 @@ export class Colliders {
    * collider into a neighbour comes out of both where they do not enclose it.
    */
   pushOut(p: Float64Array, po: number, margin: number, skip: Uint8Array | null, skipOffset: number, n: Float64Array): number {
+    this.result[4] = margin;
+    this.pushOutAt(p, po, skip, skipOffset);
+    n[0] = this.result[0]; n[1] = this.result[1]; n[2] = this.result[2];
+    return this.result[5];
+  }
+
+  /** pushOut with the margin in result[4]; the depth goes to result[5] (the last normal to result[0..2]). */
+  pushOutAt(p: Float64Array, po: number, skip: Uint8Array | null, skipOffset: number): void {
+    const r = this.result, margin = r[4];
     let worst = 0;
     for (let pass = 0; pass < 2; pass++) {
       let moved = false;
       for (let i = 0; i < this.count; i++) {
         if (skip && skip[skipOffset + i]) continue;
-        const s = this.signedDistance(n, 0, i, p[po], p[po + 1], p[po + 2]);
+        this.distanceAt(r, 0, i, p, po);
+        const s = r[3];
         if (s < margin) {
           if (pass === 0 && -s > worst) worst = -s;
           const m = margin - s;
-          p[po] += m * n[0]; p[po + 1] += m * n[1]; p[po + 2] += m * n[2];
+          p[po] += m * r[0]; p[po + 1] += m * r[1]; p[po + 2] += m * r[2];
           moved = true;
         }
       }
       if (!moved) break;
     }
-    return worst;
+    r[5] = worst;
   }
 
   /**
@@ -191,8 +242,16 @@ export class Colliders {
    * (axis-to-segment distance < radius + reach).
    */
   near(i: number, px: number, py: number, pz: number, qx: number, qy: number, qz: number, reach: number, st: Float64Array): boolean {
+    const pq = this.segment;
+    pq[0] = px; pq[1] = py; pq[2] = pz; pq[3] = qx; pq[4] = qy; pq[5] = qz; pq[6] = reach;
+    return this.nearAt(i, pq, st);
+  }
+
+  /** near() with the segment p..q and the reach in pq[0..6] (p, q, reach). */
+  nearAt(i: number, pq: Float64Array, st: Float64Array): boolean {
     const W = this.world, o = i * 6;
-    closestSegmentParameters(st, px, py, pz, qx, qy, qz, W[o], W[o + 1], W[o + 2], W[o + 3], W[o + 4], W[o + 5]);
+    const px = pq[0], py = pq[1], pz = pq[2], qx = pq[3], qy = pq[4], qz = pq[5], reach = pq[6];
+    closestSegmentParametersAt(st, pq, 0, W, o);
     const s = st[0], t = st[1];
     const dx = px + s * (qx - px) - (W[o] + t * (W[o + 3] - W[o]));
     const dy = py + s * (qy - py) - (W[o + 1] + t * (W[o + 4] - W[o + 1]));
@@ -203,12 +262,22 @@ export class Colliders {
 
   /** Largest depth (world units, >= 0) of world point (x, y, z) inside any collider not skipped. */
   depth(x: number, y: number, z: number, skip: Uint8Array | null, skipOffset: number, n: Float64Array): number {
+    const p = this.point;
+    p[0] = x; p[1] = y; p[2] = z;
+    this.depthAt(p, 0, skip, skipOffset);
+    n[0] = this.result[0]; n[1] = this.result[1]; n[2] = this.result[2];
+    return this.result[5];
+  }
+
+  /** depth() of the point p[po..po+2], into result[5] (the last normal in result[0..2]). */
+  depthAt(p: Float64Array, po: number, skip: Uint8Array | null, skipOffset: number): void {
+    const r = this.result;
     let worst = 0;
     for (let i = 0; i < this.count; i++) {
       if (skip && skip[skipOffset + i]) continue;
-      const s = this.signedDistance(n, 0, i, x, y, z);
-      if (-s > worst) worst = -s;
+      this.distanceAt(r, 0, i, p, po);
+      if (-r[3] > worst) worst = -r[3];
     }
-    return worst;
+    r[5] = worst;
   }
 }

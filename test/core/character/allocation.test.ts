@@ -1,73 +1,127 @@
-// Nothing is allocated per frame in steady state: run 10,000 frames in a child
-// Node process whose young generation is large enough that no garbage
-// collection happens during the measurement, so every allocated byte shows in
-// heapUsed. By design update() creates no object, array, typed array or
-// closure; what V8 still allocates are 16-byte boxes for floating-point
-// arguments passed across non-inlined calls (measured: ~150-250 B per frame).
-// The bound, 512 B per frame, is far below one vertex-sized buffer (tens of kB
-// for this character) or a handful of objects per lattice per frame.
+// Nothing is allocated per frame in steady state (issue 14): Character.update
+// with the WASM and the JS kernels, plain reaching, an animated character
+// reaching, releasing and cross-fading, and reaching with gravity, gusty wind
+// and colliders.
+//
+// Method. Each case runs in a child Node process whose young generation is
+// fixed at 128 MB (--min- and --max-semi-space-size), so a window of frames
+// that allocates less than that runs without a garbage collection and every
+// byte allocated in it shows in heapUsed; v8.GCProfiler counts the
+// collections in the window and a window with one does not count (an
+// allocation large enough to cause one fails the test). After a warm-up of
+// 8,000 frames for V8 to optimise the per-frame code (interpreted code boxes
+// every float it computes), one full collection and 2,000 more frames, three
+// consecutive windows of 3,000 frames are measured and the smallest growth
+// counts: a late tier-up or a deoptimisation that lands in one window is a
+// one-time event (seen: the JS skinning kernel deoptimised once, 5 kB a frame
+// for that window), an allocation per frame shows in all three. The bound, 2 B
+// a frame averaged over 3,000 frames, is under what a single 16-byte object per
+// frame (a boxed float) gives: the planted-allocation case below shows that the
+// method sees one.
+//
+// The allocations found with this method (and V8's sampling heap profiler,
+// HeapProfiler.startSampling, and --trace-turbo graphs of the per-frame
+// functions) were all boxed floats and small objects in code V8 had not
+// inlined: Math.hypot (never inlined: its arguments and result are boxed), float
+// arguments and results of helpers past the inliner's budget (len3, twistAngle,
+// vec3.distance, energy(), ...), stores into object fields V8 keeps tagged, a
+// closure or a literal per call, a Float64Array per reach. Before the fixes
+// this case measured ~98 kB a frame (plain reaching) and ~400 kB with colliders;
+// the old heapUsed test read 220-900 B because the young generation was not
+// fixed and collections ran during its window.
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 
 const root = join(import.meta.dirname, '../../..');
+const WARM = 8_000, SETTLE = 2_000, WINDOW = 3_000, BOUND = 2;
 
-function growthPerFrame(setup: string, perFrame: string): number {
+type Case = 'plain' | 'animated' | 'motion';
+
+function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: number; windows: number[]; gcs: number[]; paths: string } {
+  const setup = {
+    plain: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}' });`,
+    motion: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
+    animated: `
+      const base = createBuiltinCharacter();
+      const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
+      const ch = new Character(model, BUILTIN_RIG, { kernel: '${kernel}' });
+      ch.play('a');`,
+  }[kind];
+  // animated: every 2 s a release (the fade-out and spring-back run), every 5 s a cross-fade to the other clip
+  const frameCode = kind === 'animated'
+    ? `if (frame % 120 < 90) ch.reach(0, target); else ch.reach(0, null);
+       if (frame % 300 === 0) ch.play(frame % 600 === 0 ? 'a' : 'b');`
+    : 'ch.reach(0, target);';
   const script = `
+    import v8 from 'node:v8';
     import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
     import { Character } from './src/core/character/index.ts';
     import { swingClip } from './test/helpers/swing-clip.ts';
     ${setup}
     const root = ch.chainRoot([0, 0, 0], 0);
     const r = ch.restReach(0) * 1.6;
-    let t = 0;
+    const clock = new Float64Array(1); // (a float in a closure variable would be boxed each frame)
     const target = new Float64Array(3);
+    const sink = ['']; // the planted allocation: a float stored in an array of tagged elements is a 16 B number
+    let frame = 0;
     const step = () => {
-      t += 1 / 60;
-      // a moving target keeps IK, stretch and springs busy every frame
+      frame++;
+      const t = (clock[0] += 1 / 60);
+      // a moving target keeps IK, stretch and springs busy every frame (it circles behind the body: with colliders the planning runs around it)
       target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
-      ${perFrame}
+      ${frameCode}
+      ${plant ? 'sink[0] = t;' : ''}
       ch.update(1 / 60);
     };
-    for (let i = 0; i < 3000; i++) step();
+    for (let i = 0; i < ${WARM}; i++) step();
+    // one full collection, then frames again: a full collection can deoptimise code (weak
+    // references), and the code must be optimised again before the windows
     globalThis.gc();
-    const before = process.memoryUsage().heapUsed;
-    for (let i = 0; i < 10000; i++) step();
-    const after = process.memoryUsage().heapUsed;
-    console.log(JSON.stringify({ growth: after - before }));
+    for (let i = 0; i < ${SETTLE}; i++) step();
+    const windows = [], gcs = [];
+    for (let w = 0; w < 3; w++) {
+      const gc = new v8.GCProfiler();
+      gc.start();
+      const before = process.memoryUsage().heapUsed;
+      for (let i = 0; i < ${WINDOW}; i++) step();
+      const after = process.memoryUsage().heapUsed;
+      gcs.push(gc.stop().statistics.length);
+      windows.push((after - before) / ${WINDOW});
+    }
+    // which kernels ran: the skinning job's, then each lattice's FFD job's
+    const paths = [ch.skinning.lastPath, ...ch.lattices.map((l) => l.job.lastPath)].join(',');
+    console.log(JSON.stringify({ windows, gcs, paths }));
   `;
-  const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-  const { growth } = JSON.parse(out.trim().split('\n').pop()!);
-  console.log(`[allocation] heap growth ${(growth / 10000).toFixed(0)} B per frame`);
-  return growth / 10000;
+  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const { windows, gcs, paths } = JSON.parse(out.trim().split('\n').pop()!);
+  const clean = windows.filter((_: number, i: number) => gcs[i] === 0);
+  const perFrame = clean.length > 0 ? Math.min(...clean) : Infinity;
+  console.log(`[allocation] ${kind} ${kernel}${plant ? ' (planted)' : ''}: ${windows.map((w: number) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
+  return { perFrame, windows, gcs, paths };
 }
 
-describe('Character.update allocation', () => {
-  // With colliders, the target circling behind the body makes planning run up to 8 more CCD
-  // solves a frame (~30 B of float boxes each, ccd.ts) and thousands of distance evaluations:
-  // measured 550-750 B a frame, no buffer (one would be kilobytes). Bound: 1 kB.
-  for (const [label, opts, bound] of [['', '{}', 512], [' with gravity, gusty wind and colliders (issue 10)', "{ gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' }", 1024]] as const) it(`heap grows by less than ${bound} bytes per frame over 10,000 reaching frames${label}`, () => {
-    expect(growthPerFrame(`const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, ${opts});`, 'ch.reach(0, target);')).toBeLessThan(bound);
-  }, 180_000); // 13,000 frames in a child process: a minute on a loaded 2-core machine
+describe('Character.update allocates nothing per frame in steady state (issue 14)', () => {
+  const cases: [Case, string][] = [
+    ['plain', 'reaching'],
+    ['animated', 'animated, reaching, releasing and cross-fading'],
+    ['motion', 'reaching with gravity, gusty wind and colliders'],
+  ];
+  for (const kernel of ['wasm', 'js'] as const) {
+    for (const [kind, label] of cases) {
+      it(`${label}, ${kernel} kernels: < ${BOUND} B a frame (a 16 B object a frame is 16)`, () => {
+        const m = measure(kind, kernel);
+        const [skin, ...ffd] = m.paths.split(',');
+        expect(skin).toBe(kernel);
+        expect(ffd).toContain(kernel === 'wasm' ? 'wasm' : 'generated');
+        expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
+      }, 240_000); // 19,000 frames in a child process: up to a minute on a loaded 2-core machine
+    }
+  }
 
-  it('the same for an animated character reaching, releasing and reaching again while its clip plays (and cross-fades)', () => {
-    const setup = `
-      const base = createBuiltinCharacter();
-      const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
-      const ch = new Character(model, BUILTIN_RIG);
-      ch.play('a');
-      let frame = 0;`;
-    // every 2 s a release (the fade-out and spring-back run), every 5 s a cross-fade to the other clip
-    const perFrame = `
-      frame++;
-      if (frame % 120 < 90) ch.reach(0, target); else ch.reach(0, null);
-      if (frame % 300 === 0) ch.play(frame % 600 === 0 ? 'a' : 'b');`;
-    // Measured 220-290 B a frame before the per-particle spring code of issue 10 (stiffness
-    // profiles, forces) was merged, 620-700 after (swapping src/core/springs/springs.ts alone
-    // makes the difference); where that code allocates on lattices a clip keeps moving is not
-    // found yet (an open item of issue 9/10). Bound: 1 kB, like the colliders case above, so a
-    // per-frame Float64Array of one lattice's control points (45 x 3 x 8 B = 1,080 B for the default
-    // [4, 2, 2] lattice) still fails it.
-    expect(growthPerFrame(setup, perFrame)).toBeLessThan(1024);
-  }, 180_000);
+  it('the measurement sees one 16-byte number allocated per frame (planted)', () => {
+    const m = measure('plain', 'wasm', true);
+    expect(m.perFrame).toBeGreaterThanOrEqual(16);
+    expect(m.perFrame).toBeLessThan(64); // the plant, not some other allocation
+  }, 240_000);
 });

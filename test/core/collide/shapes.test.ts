@@ -59,7 +59,8 @@ describe('constrainSprings', () => {
       for (let f = 0; f < 600; f++) {
         s.advance(1 / 60);
         s.interpolate(cp);
-        constrainSprings(s, cp, world, inv, c, skip, margin, scratch);
+        scratch[7] = margin;
+        constrainSprings(s, cp, world, inv, c, skip, scratch);
         const d = Math.hypot(s.positions[0], s.positions[1] + 0.5, s.positions[2]) - 0.4;
         expect(d).toBeGreaterThanOrEqual(margin - 1e-12);
         expect(Math.hypot(cp[0], cp[1] + 0.5, cp[2]) - 0.4).toBeGreaterThanOrEqual(margin - 1e-9);
