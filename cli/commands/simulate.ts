@@ -88,7 +88,7 @@ export async function run(args: string[]): Promise<number> {
   const file = modelFile;
   const src = await loadCharacterSource(file, values.rig ?? null, maxVerticesFromFlags(values));
   const character = new Character(src.model, src.rig, options, src.vertexLists);
-  if (scenario.limb !== null) character.limbIndex(scenario.limb); // unknown limb: error before running
+  if (scenario.limb !== null) character.limbIndex(scenario.limb, 'scenario.limb'); // unknown limb: error before running (shown as --limb)
   if (scenario.clip != null) scenario.clip = character.findClip(scenario.clip, '--clip'); // unknown clip: refused, listing the valid ones
   const t0 = performance.now();
   const { frames, summary } = runScenario(character, scenario);

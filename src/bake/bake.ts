@@ -188,7 +188,7 @@ export function bakeScenario(source: BakeSource, scenario: ScenarioOptions, opti
   const { model, rig } = source;
   // The bake reads the CPU output (positions) every frame: cpuDeform is forced on.
   const character = new Character(model, rig, { ...o.character, cpuDeform: true }, source.vertexLists ?? new Map());
-  if (scenario.limb !== null) character.limbIndex(scenario.limb);
+  if (scenario.limb !== null) character.limbIndex(scenario.limb, 'scenario.limb'); // (the CLI shows it as --limb)
   else if (character.limbs.length === 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach (the rig has no limbs)');
   const sk = character.skeleton;
   const B = sk.count;

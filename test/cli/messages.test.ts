@@ -65,6 +65,11 @@ describe('argument errors', () => {
     ['--reach without a value', ['simulate', '--reach'], 1, 'elastic-ffd simulate: --reach: needs a value'],
     ['a value given to a switch', ['simulate', '--reach', '1,1,1', '--json=yes'], 1, 'elastic-ffd simulate: --json: takes no value'],
     ['no --reach at all', ['simulate'], 1, 'elastic-ffd simulate: --reach: is required (three finite numbers x,y,z)'],
+    // the core names the field the limb came from (scenario.limb), which the CLI maps to its flag
+    ['simulate: an unknown --limb', ['simulate', '--builtin', '--reach', '0.9,1.2,0.4', '--limb', 'tail'], 1,
+      'elastic-ffd simulate: --limb: unknown limb "tail" (limbs: arm.L, arm.R)'],
+    ['bake: an unknown --limb', ['bake', '--builtin', '--reach', '0.9,1.2,0.4', '--limb', 'tail', '-o', 'OUT'], 1,
+      'elastic-ffd bake: --limb: unknown limb "tail" (limbs: arm.L, arm.R)'],
   ];
   for (const [what, argv, code, message] of cases) {
     it(what, async () => {

@@ -335,10 +335,13 @@ export class Character {
     return this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1;
   }
 
-  limbIndex(limb: number | string): number {
-    const i = typeof limb === 'number' ? limb : this.limbs.findIndex((l) => l.name === limb);
+  /** A limb's index from its name or index; throws an ElasticFFDError naming `where` (the field the limb came from). */
+  limbIndex(limb: number | string, where = 'limb'): number {
+    let i = -1;
+    if (typeof limb === 'number') i = limb;
+    else for (let k = 0; k < this.limbs.length && i < 0; k++) if (this.limbs[k].name === limb) i = k; // (no closure: reach() calls this each frame)
     if (!(i >= 0 && i < this.limbs.length)) {
-      throw new ElasticFFDError('limb', `unknown limb ${JSON.stringify(limb)} (limbs: ${this.limbs.map((l) => l.name).join(', ') || 'none'})`);
+      throw new ElasticFFDError(where, `unknown limb ${JSON.stringify(limb)} (limbs: ${this.limbs.map((l) => l.name).join(', ') || 'none'})`);
     }
     return i;
   }

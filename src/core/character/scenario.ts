@@ -173,7 +173,7 @@ export function runScenario(
     character.play(options.clip, { time: options.clipTime ?? 0, crossFade: 0, loop: true });
     character.update(0);
   }
-  const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb);
+  const limb = options.limb === null ? chooseLimb(character, options.target) : character.limbIndex(options.limb, 'scenario.limb');
   if (limb < 0) throw new ElasticFFDError('scenario.limb', 'the character has no limb that can reach');
   const L = character.limbs[limb];
   const dt = 1 / options.fps;
