@@ -1,4 +1,5 @@
 import { defineConfig } from 'vitest/config';
+import SlowestFirst from './test/helpers/sequencer.ts';
 
 export default defineConfig({
   test: {
@@ -12,5 +13,15 @@ export default defineConfig({
     // fighting each other for them.
     fileParallelism: true,
     maxWorkers: 2,
+    // The two workers (child processes) each run many files and keep the
+    // modules they imported (src/, three.js, glTF-Transform) instead of a fresh
+    // process and module graph per file: no test mocks a module or relies on a
+    // fresh one, and those that patch a global (console spies) restore it.
+    // Measured on the 44 core/io/three unit files (CPU of `npx vitest run`,
+    // /usr/bin/time): 46.2 s isolated, 25.6 s not, the same 611 tests passing.
+    isolate: false,
+    // The slowest files first (test/helpers/sequencer.ts): a long file that
+    // starts last runs alone at the end, on one core.
+    sequence: { sequencer: SlowestFirst },
   },
 });
