@@ -3,15 +3,16 @@
  * lattice degree, paint a selection, save the rig, reload it, reach with it;
  * the saved file is the CLI's rig: same lattices from `inspect --rig`), a
  * two-hand reach of the large ball, and grab / carry / release of an object
- * with real mouse drags. The page runs with a fixed simulated step per drawn
- * frame (`?dt=0.05`), so nothing depends on how fast SwiftShader draws.
+ * with real mouse drags. The page runs with a fixed simulated step per
+ * frame (`?dt=0.05`) and is driven (Playwright's clock paused; the waits and
+ * `step` run its frames), so nothing depends on how fast SwiftShader draws.
  * Distances scale with the character: 2 cm on a 1.6 m character.
  */
 import { afterAll, beforeAll, describe, expect, it, vi } from 'vitest';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { browserAvailable, openApp, screenshot, state, waitForState, type Session } from '../helpers/browser.ts';
+import { browserAvailable, openApp, screenshot, state, step, waitForState, type Session } from '../helpers/browser.ts';
 import type { AppState } from '../../app/inspect.ts';
 import { main } from '../../cli/main.ts';
 import { createBuiltinCharacter } from '../../src/core/builtin/index.ts';
@@ -28,11 +29,12 @@ d('authoring in the app (Chromium)', () => {
 
   beforeAll(async () => {
     dir = mkdtempSync(join(tmpdir(), 'effd-author-'));
-    s = await openApp('?dt=0.05&aa=0');
+    s = await openApp('?dt=0.05&aa=0', undefined, { driven: true });
     const st = await state<AppState>(s.page);
     scale = st.height / 1.6;
     expect(st.kernels).toBe('wasm'); // main.ts compiles the WebAssembly SIMD kernels before the first character
     await s.page.locator('#rig-editor > .lil-title').click(); // open the editor's panel
+    await step(s.page, 3); // lil-gui opens a folder over two animation frames (the page's, paused but for step)
   }, 180_000);
 
   afterAll(async () => {
@@ -42,7 +44,7 @@ d('authoring in the app (Chromium)', () => {
 
   /** The message bar may cover the middle of the scene: dismiss it (a click on it does) before clicking there. */
   async function clearMessage(): Promise<void> {
-    // An info message hides itself after a few seconds: it may be gone before the click lands.
+    // An info message hides itself after 5 s of page time (a driven page's clock moves 16 ms a drawn frame).
     const m = s.page.locator('#message');
     if (await m.isVisible()) await m.click({ timeout: 2000 }).catch(() => {});
   }
@@ -124,6 +126,8 @@ d('authoring in the app (Chromium)', () => {
 
   it('reaches the large ball with both hands, each at its side, both arms stretched', async () => {
     await button('built-in character');
+    // a frame drawn with the new objects: the click picks what the last drawn frame placed (a driven page draws only when stepped)
+    await step(s.page, 1);
     let st = await waitForState<AppState>(s.page, (x) => x.objects.some((o) => o.name === 'ball') && x.limbs.every((l) => l.target === null), 'the ball on its stand');
     const ball = st.objects.find((o) => o.name === 'ball')!;
     await clearMessage();
@@ -157,7 +161,7 @@ d('authoring in the app (Chromium)', () => {
     let worst = 0;
     for (let k = 1; k <= 12; k++) {
       await s.page.mouse.move(start[0] - 6 * k, start[1] + 3 * k);
-      const x = await state<AppState>(s.page);
+      const x = await step<AppState>(s.page, 2); // two frames (0.1 s) of the carry after each move
       const o = x.objects.find((q) => q.name === 'gem')!;
       const h = x.limbs.find((q) => q.name === limb)!.hand;
       worst = Math.max(worst, dist(h, o.current));

@@ -12,7 +12,8 @@ const d = browserAvailable ? describe : describe.skip;
 
 d('app: forces and colliders', () => {
   let s: Session;
-  beforeAll(async () => { s = await openApp('?dt=0.05&aa=0'); }, 180_000);
+  // driven: the page's clock is paused, the waits run its frames (simulated time only)
+  beforeAll(async () => { s = await openApp('?dt=0.05&aa=0', undefined, { driven: true }); }, 180_000);
   afterAll(async () => { await s?.close(); });
 
   it('gravity, wind and colliders toggles set the options; colliders are drawn; shift-click pokes', async () => {

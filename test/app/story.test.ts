@@ -1,7 +1,9 @@
 /**
  * Issue 11 in the browser (Chromium, WebGL2 on SwiftShader): the default view
  * tells the story. One page at 1280x800 with `?dt=0.05&aa=0` (a fixed
- * simulated step per frame: simulated time only, whatever SwiftShader's speed).
+ * simulated step per frame), driven: Playwright's clock is paused and the
+ * waits run frames themselves (test/helpers/browser.ts), so what the tests
+ * see is in simulated time only, whatever SwiftShader's speed or the load.
  * - the default view: objects beside the character (none on screen over the
  *   torso), labelled near / stretch / out of reach, a cursor and a hint that
  *   say what a click does; screenshot test-output/story-default-view.png;
@@ -29,7 +31,7 @@ function forearmOnScreen(l: LimbState): number {
 d('issue 11: the scene tells the story', () => {
   let s: Session;
   beforeAll(async () => {
-    s = await openApp('?dt=0.05&aa=0', { width: 1280, height: 800 });
+    s = await openApp('?dt=0.05&aa=0', { width: 1280, height: 800 }, { driven: true });
     await waitForState<AppState>(s.page, (x) => x.ready && x.frames > 2 && x.objects.length > 0, 'the app drawing the built-in character');
   }, 180_000);
   afterAll(async () => { await s?.close(); });

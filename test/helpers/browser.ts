@@ -306,7 +306,9 @@ export interface WaitOptions {
  * Reads `window.elasticFFD.state()` until `predicate(state)` holds (the
  * predicate runs in Node) and returns that state. On a driven page the first
  * poll is the current state, and `framesPerPoll` frames run between polls
- * (`step`) up to `maxFrames`; otherwise it polls the running page every 200 ms.
+ * (`step`) up to `maxFrames` (none while the page is loading a file: its
+ * state says `loading`, and the wait polls it without running frames);
+ * otherwise it polls the running page every 200 ms.
  * The fourth argument may be the wall-clock timeout (ms) alone, as before.
  */
 export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, options: number | WaitOptions = {}): Promise<T> {
@@ -321,7 +323,14 @@ export async function waitForState<T = any>(page: Page, predicate: (s: T) => boo
   for (;;) {
     if (predicate(last)) return last;
     if (Date.now() - t0 > timeoutMs || (driven && ran >= maxFrames)) break;
-    if (driven) {
+    if (driven && (last as { loading?: unknown }).loading === true) {
+      // A file being loaded (the page reads it and imports the loader from the
+      // server: work outside the page's clock, done when it is done): no frames
+      // run and none are counted until it is in, so a slow machine cannot use
+      // up the frame budget of the wait that follows it.
+      await new Promise((r) => setTimeout(r, 50));
+      last = await state<T>(page);
+    } else if (driven) {
       last = await step<T>(page, perPoll);
       ran += perPoll;
     } else {
