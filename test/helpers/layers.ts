@@ -63,6 +63,15 @@ export function layerOf(rel: string): Layer {
  * `type X` (TypeScript and esbuild erase those).
  */
 export function valueImportsOf(text: string): string[] {
+  // The same text always has the same imports: parsed once per run (the cycle
+  // check and its four planted variants read the same ~200 files).
+  let out = valueImportsCache.get(text);
+  if (!out) valueImportsCache.set(text, (out = parseValueImports(text)));
+  return [...out];
+}
+const valueImportsCache = new Map<string, readonly string[]>();
+
+function parseValueImports(text: string): string[] {
   const sf = ts.createSourceFile('x.ts', text, ts.ScriptTarget.ES2022, true);
   const out: string[] = [];
   const visit = (n: ts.Node): void => {
