@@ -26,10 +26,12 @@ const FPS = 15, FRAMES = 15;
 
 /** Depth (>= 0) of p inside the capsule a..b of radius r. */
 function depth(px: number, py: number, pz: number, a: number[], b: number[], r: number): number {
-  const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]], dd = d[0] ** 2 + d[1] ** 2 + d[2] ** 2;
-  let t = dd > 0 ? ((px - a[0]) * d[0] + (py - a[1]) * d[1] + (pz - a[2]) * d[2]) / dd : 0;
+  // (scalars and a square root, not an array and Math.hypot: this runs ~10^8 times in the file)
+  const dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2], dd = dx * dx + dy * dy + dz * dz;
+  let t = dd > 0 ? ((px - a[0]) * dx + (py - a[1]) * dy + (pz - a[2]) * dz) / dd : 0;
   t = Math.max(0, Math.min(1, t));
-  return Math.max(0, r - Math.hypot(px - a[0] - t * d[0], py - a[1] - t * d[1], pz - a[2] - t * d[2]));
+  const ex = px - a[0] - t * dx, ey = py - a[1] - t * dy, ez = pz - a[2] - t * dz;
+  return Math.max(0, r - Math.sqrt(ex * ex + ey * ey + ez * ez));
 }
 
 /** World capsules of `ref`'s colliders, posed by `ch`'s skeleton. */
