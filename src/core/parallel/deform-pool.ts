@@ -32,8 +32,10 @@
  * counts the worker parts still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'). The calling thread runs part
- * 0 itself and then waits for [LEFT] to reach 0 (`Atomics.wait`: allowed on
- * Node's main thread and in workers, not on a browser page's main thread).
+ * 0 itself and then waits for [LEFT] to reach 0: `wait: 'block'` with
+ * `Atomics.wait` (allowed on Node's main thread and in workers), `wait:
+ * 'spin'` polling `Atomics.load` (a browser page's main thread, where
+ * `Atomics.wait` throws; app/deform-pool.ts says why spinning, measured).
  * Nothing is allocated per frame.
  *
  * Small characters stay on the calling thread: below `minVertices` (or with
@@ -51,11 +53,22 @@ export interface DeformPoolOptions {
   workers?: number;
   /** Characters with fewer vertices than this stay on the calling thread. */
   minVertices?: number;
+  /**
+   * How the calling thread waits for the workers: 'block' (`Atomics.wait`:
+   * Node, a worker) or 'spin' (polls `Atomics.load`: a browser page's main
+   * thread, where `Atomics.wait` is not allowed; gives up with an error after
+   * `SPIN_LIMIT_MS` of `Date.now()` time, a worker that died).
+   */
+  wait?: 'block' | 'spin';
 }
+
+/** 'spin': the longest the calling thread spins for the workers before `update()` throws, ms. */
+export const SPIN_LIMIT_MS = 5000;
 
 export const DEFORM_POOL_DEFAULTS: Readonly<Required<DeformPoolOptions>> = Object.freeze({
   workers: 2,
   minVertices: 50_000,
+  wait: 'block',
 });
 
 /** The one place pool options are completed and checked. */
@@ -63,6 +76,7 @@ export function resolveDeformPoolOptions(o: DeformPoolOptions): Required<DeformP
   const r = { ...DEFORM_POOL_DEFAULTS, ...o };
   if (!Number.isInteger(r.workers) || r.workers < 0 || r.workers > 64) throw new ElasticFFDError('DeformPoolOptions.workers', `expected an integer 0..64, got ${r.workers}`);
   if (!(r.minVertices >= 0)) throw new ElasticFFDError('DeformPoolOptions.minVertices', `expected a number >= 0, got ${r.minVertices}`);
+  if (r.wait !== 'block' && r.wait !== 'spin') throw new ElasticFFDError('DeformPoolOptions.wait', `expected 'block' or 'spin', got ${JSON.stringify(r.wait)}`);
   return r;
 }
 
@@ -231,12 +245,22 @@ export interface PoolWorker {
 /** Starts a worker that calls `runDeformWorker(shared, part)` (the adapter's worker script). */
 export type StartWorker = (shared: DeformShared, part: number) => PoolWorker;
 
+/** Optional calls of the worker loop (an adapter's or a measurement's); neither is needed to run the pool. */
+export interface DeformWorkerHooks {
+  /** After the part is set up and counted in [READY] (a browser adapter posts a message: its page cannot block on [READY]). */
+  ready?: () => void;
+  /** After each frame's part ran, before it is counted done (the worker-path allocation test reads its heap here). */
+  frame?: () => void;
+}
+
 /** The worker side: sets up its part, says it is ready, then runs a part per generation until told to stop. Blocks its thread. */
-export function runDeformWorker(shared: DeformShared, part: number): void {
+export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
   const job = new DeformPart(shared, part);
   Atomics.add(control, READY, 1);
   Atomics.notify(control, READY);
+  hooks.ready?.();
+  const frame = hooks.frame ?? null;
   let seen = Atomics.load(control, GEN);
   for (;;) {
     Atomics.wait(control, GEN, seen);
@@ -245,6 +269,7 @@ export function runDeformWorker(shared: DeformShared, part: number): void {
     if (g === seen) continue;
     seen = g;
     job.run();
+    if (frame !== null) frame();
     if (Atomics.sub(control, LEFT, 1) === 1) Atomics.notify(control, LEFT);
   }
 }
@@ -357,15 +382,31 @@ export class DeformPool {
       sh[2] = d * (wm[2] * dir[0] + wm[6] * dir[1] + wm[10] * dir[2]);
       sh[3] = d;
     }
-    const ctl = this.control, workers = this.parts - 1;
+    const ctl = this.control, workers = this.parts - 1, spin = this.options.wait === 'spin';
     if (workers > 0) {
-      for (let r = Atomics.load(ctl, READY); r < workers; r = Atomics.load(ctl, READY)) Atomics.wait(ctl, READY, r);
+      if (spin) this.spinUntil(READY, workers);
+      else for (let r = Atomics.load(ctl, READY); r < workers; r = Atomics.load(ctl, READY)) Atomics.wait(ctl, READY, r);
       Atomics.store(ctl, LEFT, workers);
       Atomics.add(ctl, GEN, 1);
       Atomics.notify(ctl, GEN);
     }
     this.own.run();
-    if (workers > 0) for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
+    if (workers > 0) {
+      if (spin) this.spinUntil(LEFT, 0);
+      else for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
+    }
+  }
+
+  /** 'spin': polls control[index] until it equals `value`; throws after SPIN_LIMIT_MS (checked every 4,096 polls). */
+  private spinUntil(index: number, value: number): void {
+    const ctl = this.control;
+    if (Atomics.load(ctl, index) === value) return;
+    const t0 = Date.now();
+    for (let i = 1; Atomics.load(ctl, index) !== value; i++) {
+      if ((i & 4095) === 0 && Date.now() - t0 > SPIN_LIMIT_MS) {
+        throw new ElasticFFDError('DeformPool.update', `the worker threads did not ${index === READY ? 'start' : 'finish the frame'} within ${SPIN_LIMIT_MS} ms (a worker failed or was stopped)`);
+      }
+    }
   }
 
   /** Stops the workers. */
