@@ -1,0 +1,119 @@
+// The worker path allocates nothing per frame in steady state (issue 14): a
+// character deformed by the pool (src/core/parallel/deform-pool.ts) on 2
+// worker_threads and the calling thread, reaching for a moving target, in a
+// child Node process. Measured per isolate with V8's sampling heap profiler
+// (node:inspector; objects collected by either garbage collector counted, so
+// nothing hides in a scavenge): on the main thread the bytes allocated under
+// DeformPool.update (the pool's copying and part 0), and in each worker every
+// byte its isolate allocates, read from the pool's own worker loop through
+// its `frame` hook (test/helpers/pool-alloc-worker.ts).
+//
+// Why not heap growth: test/core/character/allocation.test.ts reads heapUsed
+// with --max-semi-space-size=512, but that flag caps the young generation, it
+// does not size it; V8 starts it at a few MB and scavenges when it is full
+// (--trace-gc shows scavenges every ~8 MB in such a run), so allocation
+// between scavenges is not seen. With --min-semi-space-size=512 too, the same
+// child measures Character.update at ~98 kB a frame (CCD float boxes: Math.hypot,
+// stepJoint, quat.fromUnitVectors, slerp, as this profiler attributes them),
+// which is why the whole frame is printed here but bounded only for the pool.
+//
+// Bound: 64 B a frame (the WASM paths' bound, test/core/wasm/allocation.test.ts)
+// for the pool on the main thread and for each worker. A planted
+// Float64Array(16) per frame in each worker (~200 B) is seen failing it.
+import { describe, expect, it } from 'vitest';
+import { execFileSync } from 'node:child_process';
+import { join } from 'node:path';
+
+const root = join(import.meta.dirname, '../..');
+const WARM = 2000, FRAMES = 3000, INTERVAL = 256;
+
+interface Measured {
+  /** Main thread, bytes over FRAMES frames: under DeformPool.update, and the whole frame (Character.update too). */
+  pool: number;
+  frame: number;
+  /** Per worker part, bytes its isolate allocated over the same FRAMES frames. */
+  workers: { part: number; bytes: number }[];
+  parts: number;
+  kernel: string;
+}
+
+function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
+  const script = `
+    import { createRequire } from 'node:module';
+    import { Session } from 'node:inspector';
+    import { pathToFileURL } from 'node:url';
+    import { Worker } from 'node:worker_threads';
+    import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+    import { Character } from './src/core/character/index.ts';
+    import { DeformPool } from './src/core/parallel/deform-pool.ts';
+    const WARM = ${WARM}, FRAMES = ${FRAMES};
+    const ch = new Character(createBuiltinCharacter({ forearmRings: 60 }), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}' });
+    // node.ts's way of starting a worker from the TypeScript sources, with the measuring worker script
+    const tsx = pathToFileURL(createRequire(import.meta.url).resolve('tsx/esm/api').replace(/\\.cjs$/, '.mjs')).href;
+    const entry = pathToFileURL('./test/helpers/pool-alloc-worker.ts').href;
+    const reports = [], errors = [];
+    const pool = new DeformPool(ch, (shared, part) => {
+      const w = new Worker('import(' + JSON.stringify(tsx) + ').then((t) => { t.register(); return import(' + JSON.stringify(entry) + '); });', {
+        eval: true, workerData: { shared, part, warm: WARM, frames: FRAMES, plant: ${plant}, interval: ${INTERVAL} } });
+      w.on('message', (m) => reports.push(m));
+      w.on('error', (e) => errors.push(e));
+      return w;
+    }, { workers: 2, minVertices: 0 });
+    while (!pool.ready) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
+    const root = ch.chainRoot([0, 0, 0], 0);
+    const r = ch.restReach(0) * 1.6;
+    const target = new Float64Array(3);
+    let t = 0;
+    const frame = () => {
+      t += 1 / 60;
+      // a moving target keeps IK, stretch, springs and every lattice busy each frame
+      target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
+      ch.reach(0, target);
+      ch.update(1 / 60);
+      pool.update();
+    };
+    // frame k of the main thread is pool generation k of the workers: both sample frames WARM+1 .. WARM+FRAMES
+    for (let i = 0; i < WARM; i++) frame();
+    const s = new Session();
+    s.connect();
+    s.post('HeapProfiler.startSampling', { samplingInterval: ${INTERVAL}, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
+    for (let i = 0; i < FRAMES; i++) frame();
+    let profile = null;
+    s.post('HeapProfiler.stopSampling', (e, res) => { if (e) throw e; profile = res.profile; });
+    let poolBytes = 0, frameBytes = 0;
+    const walk = (n, inPool) => {
+      const here = inPool || (n.callFrame.functionName === 'update' && n.callFrame.url.endsWith('deform-pool.ts'));
+      frameBytes += n.selfSize;
+      if (here) poolBytes += n.selfSize;
+      for (const c of n.children) walk(c, here);
+    };
+    walk(profile.head, false);
+    while (reports.length < pool.parts - 1) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
+    pool.close();
+    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes })), parts: pool.parts, kernel: ch.options.kernel }));
+  `;
+  const out = execFileSync(process.execPath, ['--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const m = JSON.parse(out.trim().split('\n').pop()!) as Measured;
+  const per = (b: number) => (b / FRAMES).toFixed(1);
+  console.log(`[worker allocation] ${kernel}${plant ? ` (planted Float64Array(${plant}) per frame in each worker)` : ''}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame`);
+  return m;
+}
+
+describe('worker path: allocation per frame', () => {
+  for (const kernel of ['wasm', 'js'] as const) {
+    it(`${kernel} kernels: each worker allocates less than 64 B a frame, and so does DeformPool.update on the main thread (${FRAMES} sampled frames)`, () => {
+      const m = measure(kernel);
+      expect(m.parts).toBe(3);
+      expect(m.kernel).toBe(kernel);
+      expect(m.workers.map((w) => w.part).sort()).toEqual([1, 2]);
+      for (const w of m.workers) expect(w.bytes / FRAMES, `worker part ${w.part}: ${w.bytes} bytes over ${FRAMES} frames`).toBeLessThan(64);
+      expect(m.pool / FRAMES, `main thread under DeformPool.update: ${m.pool} bytes over ${FRAMES} frames`).toBeLessThan(64);
+      expect(m.frame).toBeGreaterThan(m.pool); // the attribution is a part of what the main thread allocated
+    }, 240_000);
+  }
+
+  it('the measurement sees a planted allocation in a worker: a Float64Array(16) per frame fails the 64 B bound', () => {
+    const m = measure('wasm', 16);
+    for (const w of m.workers) expect(w.bytes / FRAMES, `worker part ${w.part}`).toBeGreaterThanOrEqual(64);
+  }, 240_000);
+});
