@@ -32,9 +32,20 @@
  * (a shader the driver refuses, a vertex in more lattices than the shader
  * handles, now or after a lattice rebuild) keeps or puts back the CPU view
  * and says why through `onNotice`.
+ *
+ * Worker threads (deform-pool.ts). On the CPU path a character of at least
+ * the pool's `minVertices` (50,000) is skinned and deformed by the deform
+ * pool on module workers when the page is cross-origin isolated (`?pool=`
+ * chooses; `?workers=` sets their number): the core runs with `cpuDeform:
+ * false` and the CPU view draws the pool's output (`PoolView`), bit for bit
+ * what the core would have written. The workers start in the background; the
+ * page's thread deforms until they are ready, and again whenever the pool
+ * cannot be used (not isolated, a worker failed; `deform.reason` and a notice
+ * say why) or must be rebuilt (a lattice rebuild: degree, selection).
+ * Smaller characters stay on the page's thread. `deform` says which runs.
  */
 import * as THREE from 'three';
-import { Character, chooseLimb, limbRole, twoHandGrip, type LimbRole, type RigDesc } from 'elastic-ffd/core';
+import { Character, chooseLimb, limbRole, twoHandGrip, DEFORM_POOL_DEFAULTS, type LimbRole, type RigDesc } from 'elastic-ffd/core';
 import { CharacterMesh, GPUCharacterMesh, LatticeHelper, BoneHelper, TargetHelper } from 'elastic-ffd/three';
 import { largeObject, placeObjects, type ArmReach } from './objects.ts';
 import { armReach, findArms } from './arms.ts';
@@ -44,6 +55,29 @@ import { MAX_FRAME_DT } from './params.ts';
 import { Grabber } from './grab.ts';
 import type { RigEditor } from './editor.ts';
 import type { Overlay, OverlayStats } from './overlay.ts';
+import { createBrowserDeformPool, defaultWorkers, poolUnavailable, PoolView } from './deform-pool.ts';
+
+/** Which thread(s) skin and deform the character on the CPU path (AppState.deform). */
+export interface DeformState {
+  /** 'pool': split over `parts` threads (the page's and module workers); 'starting': the workers are being set up (the page's thread deforms meanwhile); 'single': the page's thread. */
+  path: 'pool' | 'starting' | 'single';
+  /** Threads that deform: 1 + worker threads while the pool runs, else 1. */
+  parts: number;
+  /** Worker threads asked for (besides the page's). */
+  workers: number;
+  /** ?pool= ('auto': characters of at least minVertices, when the page is cross-origin isolated). */
+  choice: 'auto' | 'on' | 'off';
+  /** Characters with fewer vertices stay on the page's thread ('auto'). */
+  minVertices: number;
+  /** Why a character the pool would take is deformed on the page's thread (not isolated, a worker failed), else null. */
+  reason: string | null;
+  crossOriginIsolated: boolean;
+  /** The kernels each worker runs ('wasm' once it compiled the module), in part order. */
+  workerKernels: ('wasm' | 'js')[];
+  /** Pool runs so far for this character, and the last one's time, ms. */
+  runs: number;
+  lastMs: number;
+}
 
 export interface DisplayOptions {
   lattices: boolean;
@@ -133,9 +167,18 @@ export class ElasticApp {
   onCharacterChanged: (() => void) | null = null;
   /** Called each frame after the simulation and the views, before the render (labels follow the objects). */
   onFrameDrawn: (() => void) | null = null;
+  /** ?pool= and ?workers= (set before the first character). */
+  poolChoice: 'auto' | 'on' | 'off' = 'auto';
+  poolWorkers: number | null = null;
+  /** Which thread(s) deform (see the design note on top). */
+  readonly deform: DeformState = { path: 'single', parts: 1, workers: 0, choice: 'auto', minVertices: DEFORM_POOL_DEFAULTS.minVertices, reason: null, crossOriginIsolated: false, workerKernels: [], runs: 0, lastMs: 0 };
+  /** The pool's output as the CPU view draws it, while the pool runs. */
+  poolView: PoolView | null = null;
+  /** Bumped whenever a pool is started or dropped: a pool that becomes ready for an older request is closed. */
+  private poolRequest = 0;
 
   private pendingSteps = 0;
-  private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '', path: 'cpu' };
+  private readonly stats: OverlayStats = { fps: 0, frameMs: 0, updateMs: 0, vertices: 0, deformedVertices: 0, lattices: 0, simTime: 0, paused: false, characterName: '', path: 'cpu', deformThreads: 1, deformNote: null };
   private lastNow = -1;
   private readonly raycaster = new THREE.Raycaster();
   private readonly ndc = new THREE.Vector2();
@@ -218,8 +261,73 @@ export class ElasticApp {
     this.overlay.maxStretch = character.options.maxStretch;
     this.overlay.maxDistance = this.arms.length ? character.maxReach(this.arms[0]) : this.height;
     if (this.display.gpu) this.setRenderPath('gpu');
+    this.startPool();
     this.playDefaultClip();
     this.onCharacterChanged?.();
+  }
+
+  /** The positions the character is drawn with: the pool's output while it runs, else the core's. */
+  get drawnPositions(): Float32Array {
+    return this.poolView?.positions ?? this.character.positions;
+  }
+
+  /**
+   * Starts the deform pool for the current character when it qualifies
+   * (DeformState); the page's thread deforms until the workers are ready.
+   * Drops the previous character's pool first.
+   */
+  private startPool(): void {
+    this.dropPool();
+    const c = this.character, d = this.deform;
+    d.choice = this.poolChoice;
+    d.workers = this.poolWorkers ?? defaultWorkers();
+    d.minVertices = this.poolChoice === 'on' ? 0 : DEFORM_POOL_DEFAULTS.minVertices;
+    d.crossOriginIsolated = (globalThis as { crossOriginIsolated?: boolean }).crossOriginIsolated === true;
+    d.reason = null;
+    d.workerKernels = [];
+    d.runs = 0;
+    d.lastMs = 0;
+    if (this.poolChoice === 'off' || c.vertexCount < d.minVertices) return;
+    const why = poolUnavailable();
+    if (why) {
+      d.reason = why;
+      this.onNotice?.(`${c.vertexCount} vertices on one thread: ${why}.`, 'info');
+      return;
+    }
+    const request = ++this.poolRequest;
+    d.path = 'starting';
+    const lost = (message: string) => {
+      if (request !== this.poolRequest) return;
+      this.dropPool();
+      d.reason = `the worker threads failed: ${message}`;
+      if (this.renderPath === 'cpu') this.installCPUView();
+      this.onNotice?.(`${c.vertexCount} vertices on one thread: ${d.reason}`, 'error');
+    };
+    createBrowserDeformPool(c, d.workers, d.minVertices, lost).then(
+      ({ pool, kernels }) => {
+        if (request !== this.poolRequest || this.character !== c) { pool.close(); return; }
+        d.workerKernels = kernels;
+        this.poolView = new PoolView(c, pool);
+        d.path = 'pool';
+        d.parts = pool.parts;
+        if (this.renderPath === 'cpu') this.installCPUView();
+      },
+      (e: unknown) => {
+        if (request !== this.poolRequest) return;
+        d.path = 'single';
+        d.reason = `the worker threads failed: ${e instanceof Error ? e.message : String(e)}`;
+        this.onNotice?.(`${c.vertexCount} vertices on one thread: ${d.reason}`, 'error');
+      },
+    );
+  }
+
+  /** Closes the pool (if any); the page's thread deforms again when the CPU view is (re)installed. */
+  private dropPool(): void {
+    this.poolRequest++;
+    this.poolView?.pool.close();
+    this.poolView = null;
+    this.deform.path = 'single';
+    this.deform.parts = 1;
   }
 
   /**
@@ -298,9 +406,15 @@ export class ElasticApp {
   /** The CPU view in place of the current one (the core deforms again: its stale output is recomputed now, also while paused). */
   private installCPUView(): void {
     const c = this.character;
-    c.setOptions({ cpuDeform: true });
-    c.refresh();
-    const view = new CharacterMesh(c, this.materials ?? undefined);
+    const pv = this.poolView?.current ? this.poolView : null; // a pool for rebuilt lattices is replaced in draw()
+    if (pv) {
+      c.setOptions({ cpuDeform: false }); // the pool deforms (PoolView)
+      pv.update();
+    } else {
+      c.setOptions({ cpuDeform: true });
+      c.refresh();
+    }
+    const view = new CharacterMesh(pv ?? c, this.materials ?? undefined);
     this.view.dispose();
     this.view = view;
     this.stage.scene.add(view.mesh);
@@ -583,7 +697,26 @@ export class ElasticApp {
         this.refuseGPU(e, 'stopped');
       }
     }
-    if (this.view instanceof CharacterMesh) this.view.sync();
+    if (this.view instanceof CharacterMesh) {
+      const pv = this.poolView;
+      if (pv && !pv.current) {
+        // the lattices were rebuilt (degree, selection): the page's thread deforms until a new pool is ready
+        this.dropPool();
+        this.installCPUView();
+        this.startPool();
+      } else if (pv && this.view.source === pv) {
+        try {
+          if (pv.update()) { this.deform.runs = pv.runs; this.deform.lastMs = pv.lastMs; }
+        } catch (e) {
+          // a worker died (the pool's spin gave up): back to the page's thread, saying why
+          this.dropPool();
+          this.deform.reason = `the worker threads failed: ${e instanceof Error ? e.message : String(e)}`;
+          this.installCPUView();
+          this.onNotice?.(`${c.vertexCount} vertices on one thread: ${this.deform.reason}`, 'error');
+        }
+      }
+      this.view.sync();
+    }
     this.editor?.frame();
     if (this.latticeHelper.visible) this.latticeHelper.update();
     if (this.boneHelper.visible) this.boneHelper.update();
@@ -601,6 +734,8 @@ export class ElasticApp {
     st.paused = this.paused;
     st.characterName = this.characterName;
     st.path = this.renderPath;
+    st.deformThreads = this.deform.parts;
+    st.deformNote = this.deform.path === 'starting' ? 'starting workers' : this.deform.reason ? (this.deform.crossOriginIsolated ? 'workers failed' : 'page not cross-origin isolated') : null;
     this.overlay.update(st, now);
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }

@@ -100,7 +100,7 @@ export class ForcesUI {
     this.ray.setFromCamera(this.ndc, this.app.stage.camera);
     // an object in front of the character keeps the click (shift-click on an object sends both arms)
     if (this.ray.intersectObjects(this.app.objects.map((x) => x.group), true).length > 0) return false;
-    const o = this.ray.ray.origin, d = this.ray.ray.direction, p = c.positions;
+    const o = this.ray.ray.origin, d = this.ray.ray.direction, p = this.app.drawnPositions; // the pool's output while it deforms
     let best = -1, bestT = Infinity;
     const tol = 0.03 * c.modelHeight;
     for (let v = 0; v < p.length; v += 3) {

@@ -9,6 +9,7 @@ import type { ElasticApp } from './app.ts';
 import type { BakeController, BakeState } from './bake.ts';
 import type { MessageBar } from './overlay.ts';
 import type { EditorState } from './editor.ts';
+import type { DeformState } from './app.ts';
 import { wasmKernels } from 'elastic-ffd/core';
 
 type V3 = [number, number, number];
@@ -103,6 +104,19 @@ export interface AppState {
   limbChoice: string;
   /** The kernels skinning and the lattices run on: 'wasm' once the WebAssembly SIMD module is compiled (main.ts waits for it), else 'js'. */
   kernels: 'wasm' | 'js';
+  /** Which thread(s) skin and deform on the CPU path: the deform pool on module workers, or the page's thread, and why (app.ts DeformState). */
+  deform: DeformState;
+}
+
+/** What `deformCheck()` found. */
+export interface DeformCheck {
+  /** Threads the pool splits the vertices over. */
+  parts: number;
+  vertices: number;
+  /** Vertices whose position or normal differs in any bit from the single-thread output. */
+  differing: number;
+  /** Largest difference of a coordinate, model units (0 when bit for bit equal). */
+  maxDiff: number;
 }
 
 export interface Inspector {
@@ -117,6 +131,15 @@ export interface Inspector {
   advance(frames: number): AppState;
   /** Screen position (CSS px, viewport) of a world point; NaN when behind the camera. Reads only. */
   screenOf(p: [number, number, number]): [number, number];
+  /**
+   * While the deform pool runs (state().deform.path 'pool'): brings its
+   * output up to the current pose (the pool runs if the pose moved since its
+   * last run), then runs the character's own single-thread deform step (its
+   * DeformJob, forced) into the core's positions/normals, which nothing reads
+   * while the pool deforms, and compares the two bit for bit. null when the
+   * pool does not run.
+   */
+  deformCheck(): DeformCheck | null;
 }
 
 const v3 = (a: ArrayLike<number>): V3 => [a[0], a[1], a[2]];
@@ -132,6 +155,27 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
       return inspector.state();
     },
     screenOf: (p: [number, number, number]) => app.screenOf(p),
+    deformCheck(): DeformCheck | null {
+      const pv = app.poolView;
+      if (!pv || !pv.current || app.deform.path !== 'pool') return null;
+      pv.update();
+      const c = app.character;
+      c.deformJob.force = true;
+      c.deformJob.run();
+      const pa = pv.positions, na = pv.normals, pb = c.positions, nb = c.normals;
+      const ua = new Uint32Array(pa.buffer, pa.byteOffset, pa.length), ub = new Uint32Array(pb.buffer, pb.byteOffset, pb.length);
+      const va = new Uint32Array(na.buffer, na.byteOffset, na.length), vb = new Uint32Array(nb.buffer, nb.byteOffset, nb.length);
+      let differing = 0, maxDiff = 0;
+      for (let i = 0; i < ua.length; i += 3) {
+        let d = false;
+        for (let k = i; k < i + 3; k++) {
+          if (ua[k] !== ub[k] || va[k] !== vb[k]) d = true;
+          maxDiff = Math.max(maxDiff, Math.abs(pa[k] - pb[k]));
+        }
+        if (d) differing++;
+      }
+      return { parts: pv.pool.parts, vertices: ua.length / 3, differing, maxDiff };
+    },
     state(): AppState {
       const c = app.character;
       if (!c) {
@@ -142,6 +186,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
           viewport: { width: innerWidth, height: innerHeight, pixelRatio: 1 }, message: message.text ? { text: message.text, kind: message.kind } : null,
           chart: app.overlay.chartState(),
           lastBake: baker?.snapshot() ?? null, editor: null, limbChoice: app.limbChoice, kernels: wasmKernels() ? 'wasm' : 'js',
+          deform: { ...app.deform, workerKernels: [...app.deform.workerKernels] },
           animation: { clips: [], clip: null, time: 0, speed: 1, paused: false },
         };
       }
@@ -201,6 +246,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         editor: app.editor?.state() ?? null,
         limbChoice: app.limbChoice,
         kernels: wasmKernels() ? 'wasm' : 'js',
+        deform: { ...app.deform, workerKernels: [...app.deform.workerKernels] },
       };
     },
   });

@@ -56,13 +56,24 @@ async function start(): Promise<void> {
   app.fixedDt = params.fixedDt;
   app.paused = params.paused;
   app.display.gpu = params.gpu; // setCharacter then tries the GPU path
+  app.poolChoice = params.pool; // worker threads for big characters (deform-pool.ts)
+  app.poolWorkers = params.workers;
   app.onNotice = (text, kind) => message.show(text, kind);
   const baker = new BakeController(app, message);
   const inspector = createInspector(app, message, status, baker);
   Object.defineProperty(window, 'elasticFFD', { value: inspector, writable: false, configurable: false, enumerable: true });
 
+  // ?segments= / ?forearmRings=: the built-in mesh's density (createBuiltinCharacter checks them)
+  let builtinOptions = params.builtin;
   const loadBuiltin = () => {
-    const model = createBuiltinCharacter();
+    let model;
+    try {
+      model = createBuiltinCharacter(builtinOptions);
+    } catch (e) {
+      message.show(`${describe(e)}; using the default built-in character`, 'error');
+      builtinOptions = {};
+      model = createBuiltinCharacter();
+    }
     app.setCharacter(new Character(model, BUILTIN_RIG), 'built-in character');
   };
   loadBuiltin();

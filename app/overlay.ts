@@ -17,6 +17,9 @@ export interface OverlayStats {
   characterName: string;
   /** Which view draws the character: 'cpu' (CharacterMesh) or 'gpu' (vertex shader). */
   path: 'cpu' | 'gpu';
+  /** CPU path: threads that skin and deform (1: the page's; more: the deform pool), and why one when the pool would take it (or null). */
+  deformThreads: number;
+  deformNote: string | null;
 }
 
 const SAMPLES = 600;
@@ -116,6 +119,7 @@ export class Overlay {
         `${stats.fps.toFixed(0).padStart(3)} fps   frame ${stats.frameMs.toFixed(1)} ms\n` +
         `update ${stats.updateMs.toFixed(2)} ms   ${stats.path === 'gpu' ? 'GPU' : 'CPU'} path${stats.paused ? '   PAUSED' : ''}\n` +
         `deformed ${stats.deformedVertices} / ${stats.vertices} vertices, ${stats.lattices} lattices\n` +
+        (stats.path === 'cpu' ? `deform on ${stats.deformThreads > 1 ? `${stats.deformThreads} threads (worker pool)` : '1 thread'}${stats.deformNote ? ` (${stats.deformNote})` : ''}\n` : '') +
         `sim time ${stats.simTime.toFixed(2)} s`;
     }
     if (now - this.lastDraw > 66) {

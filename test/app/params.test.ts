@@ -7,9 +7,19 @@ describe('parseParams', () => {
   it('reads dt, paused, ui, aa, gpu and model', () => {
     const { params, errors } = parseParams('?dt=0.05&paused=1&ui=0&aa=0&gpu=1&model=/m.glb');
     expect(errors).toEqual([]);
-    expect(params).toEqual({ fixedDt: 0.05, paused: true, ui: false, antialias: false, gpu: true, model: '/m.glb' });
-    expect(parseParams('').params).toEqual({ fixedDt: null, paused: false, ui: true, antialias: true, gpu: false, model: null });
+    expect(params).toEqual({ fixedDt: 0.05, paused: true, ui: false, antialias: false, gpu: true, model: '/m.glb', builtin: {}, pool: 'auto', workers: null });
+    expect(parseParams('').params).toEqual({ fixedDt: null, paused: false, ui: true, antialias: true, gpu: false, model: null, builtin: {}, pool: 'auto', workers: null });
     for (const off of ['0', 'false', 'no']) expect(parseParams(`?gpu=${off}`).params.gpu).toBe(false);
+  });
+
+  it('reads the built-in mesh density, pool and workers; refuses a bad pool or workers, and says so', () => {
+    const { params, errors } = parseParams('?segments=96&forearmRings=240&pool=on&workers=3');
+    expect(errors).toEqual([]);
+    expect([params.builtin, params.pool, params.workers]).toEqual([{ segments: 96, forearmRings: 240 }, 'on', 3]);
+    expect(parseParams('?pool=0').params.pool).toBe('off');
+    const bad = parseParams('?pool=maybe&workers=0');
+    expect([bad.params.pool, bad.params.workers]).toEqual(['auto', null]);
+    expect(bad.errors).toEqual(['?pool=maybe: expected auto, on or off; using auto', '?workers=0: expected an integer 1..16; using the default']);
   });
 
   it('refuses a dt that is not a positive number up to MAX_FRAME_DT, and says so', () => {

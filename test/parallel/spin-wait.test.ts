@@ -7,6 +7,7 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/inde
 import { Character } from '../../src/core/character/index.ts';
 import { DeformPool } from '../../src/core/parallel/deform-pool.ts';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
+import { startTsWorker } from '../helpers/ts-worker.ts';
 
 const pools: DeformPool[] = [];
 afterAll(() => pools.forEach((p) => p.close()));
@@ -35,6 +36,26 @@ describe("deform pool, wait: 'spin'", () => {
       moved = Math.max(moved, reference.limbs[limb].stretch);
     }
     expect(moved).toBeGreaterThan(1.2); // the arm stretched: the lattices worked
+  });
+
+  it('a worker whose setup ends just after it counts as ready (its ready hook takes 200 ms) still runs the first frame', async () => {
+    // The browser adapter posts 'ready' from that hook and its page starts the first frame at
+    // once; a worker that read the generation only after announcing itself missed that frame
+    // and the page spun until SPIN_LIMIT_MS (seen: 'did not finish the frame within 5000 ms').
+    const model = createBuiltinCharacter();
+    const reference = new Character(model, BUILTIN_RIG);
+    const split = new Character(model, BUILTIN_RIG, { cpuDeform: false });
+    const pool = new DeformPool(split, (shared, part) => startTsWorker(new URL('../helpers/pool-slow-ready-worker.ts', import.meta.url), { shared, part }), { workers: 1, minVertices: 0, wait: 'spin' });
+    pools.push(pool);
+    while (!pool.ready) await new Promise((r) => setImmediate(r)); // counted as ready: the hook's nap starts now
+    reference.reach(0, [0.9, 1.3, 0.5]); split.reach(0, [0.9, 1.3, 0.5]);
+    for (let f = 0; f < 10; f++) {
+      reference.update(1 / 60); split.update(1 / 60);
+      pool.update(); // throws after SPIN_LIMIT_MS if the worker missed a frame
+    }
+    let differ = 0;
+    for (let i = 0; i < pool.positions.length; i++) if (pool.positions[i] !== reference.positions[i]) differ++;
+    expect(differ).toBe(0);
   });
 
   it('a wait other than block or spin is refused in the project\'s words', () => {

@@ -257,11 +257,14 @@ export interface DeformWorkerHooks {
 export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
   const job = new DeformPart(shared, part);
+  // The generation is read before this part counts as ready: the calling thread starts the
+  // first frame (bumps [GEN]) only once every part is ready, so a worker reading it later could
+  // take the first frame's generation for the one it has seen and never run that frame.
+  let seen = Atomics.load(control, GEN);
   Atomics.add(control, READY, 1);
   Atomics.notify(control, READY);
   hooks.ready?.();
   const frame = hooks.frame ?? null;
-  let seen = Atomics.load(control, GEN);
   for (;;) {
     Atomics.wait(control, GEN, seen);
     if (Atomics.load(control, STOP) !== 0) return;
