@@ -1,0 +1,123 @@
+/**
+ * The app's worker threads (app/deform-pool.ts) in Chromium: a built-in
+ * character of 74,482 vertices (`?segments=96&forearmRings=240`, above the
+ * pool's minVertices of 50,000) on a cross-origin isolated page is skinned and
+ * deformed by the deform pool on module workers (here 2 workers and the page's
+ * thread), and what the pool writes equals, bit for bit, the single-thread
+ * output of the same pose (the character's own DeformJob: `deformCheck()`) all
+ * through a reach; the WASM kernels run inside the workers. The same page
+ * served without COOP/COEP (the document's headers stripped by a route) is not
+ * isolated: it deforms on one thread and says why (state().deform.reason, the
+ * notice), and the reach still works. The default built-in (2,682 vertices)
+ * stays on the page's thread.
+ *
+ * Driven (test/helpers/browser.ts): Playwright's clock is paused and frames run
+ * only through `step` / `waitForState` (simulated frames); the workers start
+ * on their own (their 'ready' message is no timer), polled by frames.
+ */
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { Page } from 'playwright-core';
+import { browserAvailable, openApp, state, step, waitForState, type AppPage, type Session } from '../helpers/browser.ts';
+import type { AppState, DeformCheck } from '../../app/inspect.ts';
+
+const BIG = '?segments=96&forearmRings=240&dt=0.0166667&aa=0&ui=0';
+const VIEW = { width: 480, height: 360 };
+
+const d = browserAvailable ? describe : describe.skip;
+
+const deformCheck = (page: Page) => page.evaluate(() => (window as unknown as { elasticFFD: { deformCheck(): DeformCheck | null } }).elasticFFD.deformCheck());
+
+/** Clicks the object that needs the most stretch and returns the limb sent to it. */
+async function reachFar(page: Page): Promise<string> {
+  const st = await state<AppState>(page);
+  const o = st.objects.filter((x) => x.kind === 'stretch').sort((a, b) => b.plannedStretch - a.plannedStretch)[0];
+  await page.mouse.click(o.screen[0], o.screen[1]);
+  const after = await step<AppState>(page, 1);
+  const limb = after.objects.find((x) => x.name === o.name)!.targetedBy;
+  if (!limb) throw new Error(`the click on ${o.name} sent no limb`);
+  return limb;
+}
+
+d('worker threads in the app (deform pool on module workers)', { timeout: 240_000 }, () => {
+  let s: Session;
+
+  beforeAll(async () => {
+    s = await openApp(`${BIG}&workers=2`, VIEW, { driven: true });
+  }, 180_000);
+
+  afterAll(async () => {
+    await s?.close();
+  });
+
+  it('a 74,482-vertex character on an isolated page is deformed on 3 threads, bit for bit the single-thread output through a reach', async () => {
+    const p = s.page;
+    expect(await p.evaluate(() => crossOriginIsolated)).toBe(true);
+    const ready = await waitForState<AppState>(p, (x) => x.deform.path !== 'starting', 'the pool workers to start', { framesPerPoll: 1, maxFrames: 200 });
+    expect(ready.vertices).toBe(74_482);
+    expect(ready.deform).toMatchObject({ path: 'pool', parts: 3, workers: 2, reason: null, crossOriginIsolated: true, minVertices: 50_000 });
+    // the workers compiled and run the WebAssembly kernels, as the page does
+    expect(ready.kernels).toBe('wasm');
+    expect(ready.deform.workerKernels).toEqual(['wasm', 'wasm']);
+    const limb = await reachFar(p);
+    let stretch = 1;
+    for (let k = 0; k < 6; k++) {
+      const st = await step<AppState>(p, 8);
+      stretch = Math.max(stretch, st.limbs.find((l) => l.name === limb)!.stretch);
+      const check = await deformCheck(p);
+      expect(check, `after ${st.frames} frames`).toEqual({ parts: 3, vertices: 74_482, differing: 0, maxDiff: 0 });
+    }
+    expect(stretch).toBeGreaterThan(1.3); // the lattices deformed: the comparison covers them
+    const st = await state<AppState>(p);
+    expect(st.deform.runs).toBeGreaterThan(0); // the drawn frames ran the pool
+    expect(st.render.path).toBe('cpu');
+    expect(s.errors).toEqual([]);
+  });
+
+  it('the same page without COOP/COEP is not cross-origin isolated: one thread, the reason in state and a notice, and the reach still works', async () => {
+    let page: AppPage | null = null;
+    try {
+      page = await s.openPage(BIG, {
+        driven: true,
+        // serve the document without its isolation headers
+        beforeLoad: (pg) => pg.route((u) => u.pathname === '/', async (route) => {
+          const r = await route.fetch();
+          const headers = { ...r.headers() };
+          delete headers['cross-origin-opener-policy'];
+          delete headers['cross-origin-embedder-policy'];
+          await route.fulfill({ response: r, headers });
+        }),
+      });
+      const p = page.page;
+      expect(await p.evaluate(() => crossOriginIsolated)).toBe(false);
+      const st = await state<AppState>(p);
+      expect(st.vertices).toBe(74_482);
+      expect(st.deform).toMatchObject({ path: 'single', parts: 1, crossOriginIsolated: false });
+      expect(st.deform.reason).toMatch(/not cross-origin isolated .*Cross-Origin-Opener-Policy: same-origin.*Cross-Origin-Embedder-Policy: require-corp/);
+      expect(st.message?.text).toMatch(/^74482 vertices on one thread: the page is not cross-origin isolated/);
+      expect(await deformCheck(p)).toBeNull();
+      const limb = await reachFar(p);
+      let stretch = 1;
+      for (let k = 0; k < 4; k++) stretch = Math.max(stretch, (await step<AppState>(p, 8)).limbs.find((l) => l.name === limb)!.stretch);
+      expect(stretch).toBeGreaterThan(1.3);
+      expect((await state<AppState>(p)).deform.path).toBe('single');
+      // A document fulfilled by a route is refused the dev server's WebSocket (Vite's client logs
+      // it: Chromium's local-network checks); nothing else may fail.
+      expect(page.errors.filter((e) => !/WebSocket|\[vite\]/.test(e))).toEqual([]);
+    } finally {
+      await page?.close();
+    }
+  });
+
+  it('the default built-in character (2,682 vertices) stays on the page\'s thread, with no reason to give', async () => {
+    let page: AppPage | null = null;
+    try {
+      page = await s.openPage('?dt=0.0166667&aa=0&ui=0', { driven: true });
+      const st = await step<AppState>(page.page, 2);
+      expect(st.vertices).toBe(2682);
+      expect(st.deform).toMatchObject({ path: 'single', parts: 1, reason: null, crossOriginIsolated: true, minVertices: 50_000 });
+      expect(await deformCheck(page.page)).toBeNull();
+    } finally {
+      await page?.close();
+    }
+  });
+});
