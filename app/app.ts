@@ -57,6 +57,9 @@ import type { RigEditor } from './editor.ts';
 import type { Overlay, OverlayStats } from './overlay.ts';
 import { createBrowserDeformPool, defaultWorkers, poolUnavailable, PoolView } from './deform-pool.ts';
 
+/** DeformState.reason while the body colliders are on. */
+export const POOL_COLLIDERS = 'the body colliders are on: they push the reaching limb\'s vertices out, which the worker threads do not do';
+
 /** Which thread(s) skin and deform the character on the CPU path (AppState.deform). */
 export interface DeformState {
   /** 'pool': split over `parts` threads (the page's and module workers); 'starting': the workers are being set up (the page's thread deforms meanwhile); 'single': the page's thread. */
@@ -288,6 +291,7 @@ export class ElasticApp {
     d.runs = 0;
     d.lastMs = 0;
     if (this.poolChoice === 'off' || c.vertexCount < d.minVertices) return;
+    if (c.options.colliders !== 'none') { d.reason = POOL_COLLIDERS; return; }
     const why = poolUnavailable();
     if (why) {
       d.reason = why;
@@ -699,7 +703,15 @@ export class ElasticApp {
     }
     if (this.view instanceof CharacterMesh) {
       const pv = this.poolView;
-      if (pv && !pv.current) {
+      const colliders = c.options.colliders !== 'none';
+      if (pv && colliders) {
+        // the body colliders push the reaching limb's vertices out, which the pool does not do
+        this.dropPool();
+        this.installCPUView();
+        this.deform.reason = POOL_COLLIDERS;
+      } else if (!pv && this.deform.reason === POOL_COLLIDERS && !colliders) {
+        this.startPool(); // colliders off again
+      } else if (pv && !pv.current) {
         // the lattices were rebuilt (degree, selection): the page's thread deforms until a new pool is ready
         this.dropPool();
         this.installCPUView();
@@ -735,7 +747,8 @@ export class ElasticApp {
     st.characterName = this.characterName;
     st.path = this.renderPath;
     st.deformThreads = this.deform.parts;
-    st.deformNote = this.deform.path === 'starting' ? 'starting workers' : this.deform.reason ? (this.deform.crossOriginIsolated ? 'workers failed' : 'page not cross-origin isolated') : null;
+    const d = this.deform;
+    st.deformNote = d.path === 'starting' ? 'starting workers' : !d.reason ? null : d.reason === POOL_COLLIDERS ? 'body colliders on' : !d.crossOriginIsolated ? 'page not cross-origin isolated' : 'workers failed';
     this.overlay.update(st, now);
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }

@@ -135,8 +135,8 @@ export class PoolView {
     return this.character.lattices === this.lattices;
   }
 
-  /** Runs the pool if the character's pose, lattices or options moved since its last run; returns true when it ran. */
-  update(): boolean {
+  /** Runs the pool if the character's pose, lattices or options moved since its last run (or `force`); returns true when it ran. */
+  update(force = false): boolean {
     const c = this.character;
     let moved = this.lastOptions !== c.options;
     const skin = c.skeleton.skinMatrices, s = this.skinSnap;
@@ -148,7 +148,7 @@ export class PoolView {
       const cp = lats[l].volume.controlPoints, snap = this.cpSnaps[l];
       for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { moved = true; snap[i] = cp[i]; }
     }
-    if (!moved) return false;
+    if (!moved && !force) return false;
     this.lastOptions = c.options;
     const t0 = performance.now();
     this.pool.update();

@@ -117,6 +117,9 @@ export interface DeformCheck {
   differing: number;
   /** Largest difference of a coordinate, model units (0 when bit for bit equal). */
   maxDiff: number;
+  /** Wall time of this call's pool run and of the single-thread run, ms (performance.now: 0 under a paused test clock). */
+  poolMs: number;
+  singleMs: number;
 }
 
 export interface Inspector {
@@ -132,9 +135,8 @@ export interface Inspector {
   /** Screen position (CSS px, viewport) of a world point; NaN when behind the camera. Reads only. */
   screenOf(p: [number, number, number]): [number, number];
   /**
-   * While the deform pool runs (state().deform.path 'pool'): brings its
-   * output up to the current pose (the pool runs if the pose moved since its
-   * last run), then runs the character's own single-thread deform step (its
+   * While the deform pool runs (state().deform.path 'pool'): runs it on the
+   * current pose, then runs the character's own single-thread deform step (its
    * DeformJob, forced) into the core's positions/normals, which nothing reads
    * while the pool deforms, and compares the two bit for bit. null when the
    * pool does not run.
@@ -158,10 +160,13 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
     deformCheck(): DeformCheck | null {
       const pv = app.poolView;
       if (!pv || !pv.current || app.deform.path !== 'pool') return null;
-      pv.update();
+      const t0 = performance.now();
+      pv.update(true);
+      const t1 = performance.now();
       const c = app.character;
       c.deformJob.force = true;
       c.deformJob.run();
+      const t2 = performance.now();
       const pa = pv.positions, na = pv.normals, pb = c.positions, nb = c.normals;
       const ua = new Uint32Array(pa.buffer, pa.byteOffset, pa.length), ub = new Uint32Array(pb.buffer, pb.byteOffset, pb.length);
       const va = new Uint32Array(na.buffer, na.byteOffset, na.length), vb = new Uint32Array(nb.buffer, nb.byteOffset, nb.length);
@@ -174,7 +179,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         }
         if (d) differing++;
       }
-      return { parts: pv.pool.parts, vertices: ua.length / 3, differing, maxDiff };
+      return { parts: pv.pool.parts, vertices: ua.length / 3, differing, maxDiff, poolMs: t1 - t0, singleMs: t2 - t1 };
     },
     state(): AppState {
       const c = app.character;

@@ -8,8 +8,9 @@
  * through a reach; the WASM kernels run inside the workers. The same page
  * served without COOP/COEP (the document's headers stripped by a route) is not
  * isolated: it deforms on one thread and says why (state().deform.reason, the
- * notice), and the reach still works. The default built-in (2,682 vertices)
- * stays on the page's thread.
+ * notice), and the reach still works. The body colliders (which the pool does
+ * not do) send it to one thread and back; a lattice rebuild gets a new pool.
+ * The default built-in (2,682 vertices) stays on the page's thread.
  *
  * Driven (test/helpers/browser.ts): Playwright's clock is paused and frames run
  * only through `step` / `waitForState` (simulated frames); the workers start
@@ -64,7 +65,7 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       const st = await step<AppState>(p, 8);
       stretch = Math.max(stretch, st.limbs.find((l) => l.name === limb)!.stretch);
       const check = await deformCheck(p);
-      expect(check, `after ${st.frames} frames`).toEqual({ parts: 3, vertices: 74_482, differing: 0, maxDiff: 0 });
+      expect(check, `after ${st.frames} frames`).toMatchObject({ parts: 3, vertices: 74_482, differing: 0, maxDiff: 0 });
     }
     expect(stretch).toBeGreaterThan(1.3); // the lattices deformed: the comparison covers them
     const st = await state<AppState>(p);
@@ -79,13 +80,13 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       page = await s.openPage(BIG, {
         driven: true,
         // serve the document without its isolation headers
-        beforeLoad: (pg) => pg.route((u) => u.pathname === '/', async (route) => {
+        beforeLoad: async (pg) => { await pg.route((u) => u.pathname === '/', async (route) => {
           const r = await route.fetch();
           const headers = { ...r.headers() };
           delete headers['cross-origin-opener-policy'];
           delete headers['cross-origin-embedder-policy'];
           await route.fulfill({ response: r, headers });
-        }),
+        }); },
       });
       const p = page.page;
       expect(await p.evaluate(() => crossOriginIsolated)).toBe(false);
@@ -103,6 +104,35 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       // A document fulfilled by a route is refused the dev server's WebSocket (Vite's client logs
       // it: Chromium's local-network checks); nothing else may fail.
       expect(page.errors.filter((e) => !/WebSocket|\[vite\]/.test(e))).toEqual([]);
+    } finally {
+      await page?.close();
+    }
+  });
+
+  it('with the panel: body colliders on send the deformation back to one thread (the pool does not push vertices out) and off again to the pool; a lattice rebuild gets a new pool, still bit for bit', async () => {
+    let page: AppPage | null = null;
+    try {
+      page = await s.openPage(BIG.replace('&ui=0', '&workers=1'), { driven: true, viewport: { width: 900, height: 560 } });
+      const p = page.page;
+      const wait = (pred: (x: AppState) => boolean, what: string) => waitForState<AppState>(p, pred, what, { framesPerPoll: 1, maxFrames: 200 });
+      await wait((x) => x.deform.path === 'pool', 'the pool');
+      const box = p.getByRole('checkbox', { name: 'body colliders', exact: true });
+      await box.click();
+      let st = await wait((x) => x.options.colliders === 'auto' && x.deform.path === 'single', 'colliders on, one thread');
+      expect(st.deform.reason).toMatch(/body colliders are on/);
+      expect(await deformCheck(p)).toBeNull();
+      await box.click();
+      st = await wait((x) => x.options.colliders === 'none' && x.deform.path === 'pool', 'colliders off, the pool again');
+      expect(st.deform).toMatchObject({ parts: 2, reason: null });
+      // a new degree along the bone rebuilds the lattices: the old pool cannot serve them
+      const along = p.getByRole('textbox', { name: 'degree along bone' });
+      await along.fill('5');
+      await along.press('Enter');
+      st = await wait((x) => (x.options.degree as number[] | null)?.[0] === 5 && x.deform.path === 'pool', 'lattices rebuilt, a new pool');
+      await reachFar(p);
+      await step(p, 20);
+      expect(await deformCheck(p)).toMatchObject({ parts: 2, vertices: 74_482, differing: 0, maxDiff: 0 });
+      expect(page.errors).toEqual([]);
     } finally {
       await page?.close();
     }
