@@ -24,17 +24,31 @@
  *   main thread still waits for the coordinator's result before it draws
  *   (the same problem one hop later, plus a copy of the inspector's state
  *   across threads), and it means moving the whole app state off the page.
- * Measured (headless Chromium 131 on this machine's 2 shared, loaded AMD EPYC
- * cores, the built-in character at `?segments=96&forearmRings=240`, 74,482
- * vertices, reaching; test/app/pool-measure.ts): see docs/app.md, "Worker
- * threads". Spinning was kept: its cost is the wait itself, which any of the
- * three pays somewhere, and it keeps the frame synchronous.
+ * Measured (`npx tsx test/app/pool-measure.ts`: headless Chromium 156 on this
+ * machine's 2 AMD EPYC cores, shared with other work at a load average of
+ * 12-18, so read the ratios; medians of 200 interleaved rounds, 4 samples
+ * from 2 runs):
+ * a worker doing ~2 ms of work while the page waits at once: spin 7.7-10.1 ms
+ * a round, waitAsync 3.9-5.1 ms (the spinning thread takes a core from the
+ * worker it waits for when the machine has no free core); the page doing
+ * ~2 ms of its own first, as part 0 does: spin 7.5-10.3 ms, waitAsync
+ * 6.2-8.7 ms. On the app's 74,482-vertex character reaching, on the same
+ * loaded machine, the pool itself did not pay (3 runs): 1 worker 0.64-0.96x
+ * the single thread's speed, 2 workers 0.34-0.82x (bit for bit equal in
+ * every run). So where cores are free the spin lasts only the parts' imbalance
+ * (the same size each), and where they are not the pool does not help with
+ * either wait. Spinning was kept for the synchronous frame; the pool starts
+ * at most hardwareConcurrency - 1 workers by default (1 on 2 cores) so that
+ * the page's own threads never outnumber the cores; an asynchronous frame
+ * (waitAsync) is the thing to measure on a quiet multi-core machine with the
+ * same script before changing it.
  *
  * When the pool runs: the app calls `PoolView.update()` in each drawn frame;
  * it runs the pool only when the skin matrices, a lattice's control points or
  * rest state, or the options moved since its last run, so that the view's
  * `outputVersion` moves only then (CharacterMesh uploads nothing for a still
- * character). Nothing is allocated per frame.
+ * character). It makes no object per frame (the pool's own allocation is
+ * measured in Node: test/parallel/worker-allocation.test.ts).
  */
 import { DEFORM_POOL_DEFAULTS, DeformPool, type Character, type DeformShared } from 'elastic-ffd/core';
 import type { DeformWorkerMessage } from './deform-worker.ts';

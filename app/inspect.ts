@@ -3,6 +3,9 @@
  * in docs/app.md). `state()` returns a fresh plain-data snapshot; nothing in it
  * is live. The one thing on it that changes the app is `advance(frames)`, the
  * test driver: it runs frames of the simulation at once (ElasticApp.advance).
+ * `deformCheck()` (while the deform pool runs) reruns the pool and the
+ * single-thread deform step on the current pose and compares them; it writes
+ * the core's own positions, which nothing reads while the pool deforms.
  */
 import type { ChartState } from './overlay.ts';
 import type { ElasticApp } from './app.ts';
