@@ -109,7 +109,7 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
     }
   });
 
-  it('with the panel: body colliders on send the deformation back to one thread (the pool does not push vertices out) and off again to the pool; a lattice rebuild gets a new pool, still bit for bit', async () => {
+  it('with the panel: body colliders on send the deformation back to one thread (the pool does not push vertices out) and off again to the pool; a lattice rebuild gets a new pool, still bit for bit; GPU path and back', async () => {
     let page: AppPage | null = null;
     try {
       page = await s.openPage(BIG.replace('&ui=0', '&workers=1'), { driven: true, viewport: { width: 900, height: 560 } });
@@ -132,6 +132,19 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       await reachFar(p);
       await step(p, 20);
       expect(await deformCheck(p)).toMatchObject({ parts: 2, vertices: 74_482, differing: 0, maxDiff: 0 });
+      // the GPU path draws from the vertex shader (the pool idles); back on the CPU path the pool draws again
+      const gpu = p.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
+      await gpu.click();
+      st = await wait((x) => x.render.path === 'gpu', 'the GPU path');
+      expect(st.options.cpuDeform).toBe(false);
+      await gpu.click();
+      st = await wait((x) => x.render.path === 'cpu', 'the CPU path again');
+      expect(st.deform.path).toBe('pool');
+      expect(st.options.cpuDeform).toBe(false); // the pool deforms, not the core
+      const runs = st.deform.runs;
+      st = await step<AppState>(p, 5);
+      expect(st.deform.runs).toBeGreaterThan(runs); // the drawn frames run the pool again
+      expect(await deformCheck(p)).toMatchObject({ parts: 2, differing: 0 });
       expect(page.errors).toEqual([]);
     } finally {
       await page?.close();
