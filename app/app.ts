@@ -80,6 +80,8 @@ export interface DeformState {
   /** Pool runs so far for this character, and the last one's time, ms. */
   runs: number;
   lastMs: number;
+  /** Pools started so far on this page (a lattice rebuild or a new character starts one). */
+  started: number;
 }
 
 export interface DisplayOptions {
@@ -174,7 +176,7 @@ export class ElasticApp {
   poolChoice: 'auto' | 'on' | 'off' = 'auto';
   poolWorkers: number | null = null;
   /** Which thread(s) deform (see the design note on top). */
-  readonly deform: DeformState = { path: 'single', parts: 1, workers: 0, choice: 'auto', minVertices: DEFORM_POOL_DEFAULTS.minVertices, reason: null, crossOriginIsolated: false, workerKernels: [], runs: 0, lastMs: 0 };
+  readonly deform: DeformState = { path: 'single', parts: 1, workers: 0, choice: 'auto', minVertices: DEFORM_POOL_DEFAULTS.minVertices, reason: null, crossOriginIsolated: false, workerKernels: [], runs: 0, lastMs: 0, started: 0 };
   /** The pool's output as the CPU view draws it, while the pool runs. */
   poolView: PoolView | null = null;
   /** Bumped whenever a pool is started or dropped: a pool that becomes ready for an older request is closed. */
@@ -300,6 +302,7 @@ export class ElasticApp {
     }
     const request = ++this.poolRequest;
     d.path = 'starting';
+    d.started++;
     const lost = (message: string) => {
       if (request !== this.poolRequest) return;
       this.dropPool();

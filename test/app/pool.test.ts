@@ -22,7 +22,6 @@ import { browserAvailable, openApp, state, step, waitForState, type AppPage, typ
 import type { AppState, DeformCheck } from '../../app/inspect.ts';
 
 const BIG = '?segments=96&forearmRings=240&dt=0.0166667&aa=0&ui=0';
-const VIEW = { width: 480, height: 360 };
 
 const d = browserAvailable ? describe : describe.skip;
 
@@ -43,7 +42,8 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
   let s: Session;
 
   beforeAll(async () => {
-    s = await openApp(`${BIG}&workers=2`, VIEW, { driven: true });
+    // one page for the pool's tests (with the panel, for the colliders, degree and GPU toggles)
+    s = await openApp(`${BIG.replace('&ui=0', '')}&workers=2`, { width: 900, height: 560 }, { driven: true });
   }, 180_000);
 
   afterAll(async () => {
@@ -79,6 +79,7 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
     try {
       page = await s.openPage(BIG, {
         driven: true,
+        viewport: { width: 480, height: 360 },
         // serve the document without its isolation headers
         beforeLoad: async (pg) => { await pg.route((u) => u.pathname === '/', async (route) => {
           const r = await route.fetch();
@@ -110,10 +111,8 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
   });
 
   it('with the panel: body colliders on send the deformation back to one thread (the pool does not push vertices out) and off again to the pool; a lattice rebuild gets a new pool, still bit for bit; GPU path and back', async () => {
-    let page: AppPage | null = null;
-    try {
-      page = await s.openPage(BIG.replace('&ui=0', '&workers=1'), { driven: true, viewport: { width: 900, height: 560 } });
-      const p = page.page;
+    const p = s.page;
+    {
       const wait = (pred: (x: AppState) => boolean, what: string) => waitForState<AppState>(p, pred, what, { framesPerPoll: 1, maxFrames: 200 });
       await wait((x) => x.deform.path === 'pool', 'the pool');
       const box = p.getByRole('checkbox', { name: 'body colliders', exact: true });
@@ -123,15 +122,16 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       expect(await deformCheck(p)).toBeNull();
       await box.click();
       st = await wait((x) => x.options.colliders === 'none' && x.deform.path === 'pool', 'colliders off, the pool again');
-      expect(st.deform).toMatchObject({ parts: 2, reason: null });
+      expect(st.deform).toMatchObject({ parts: 3, reason: null });
       // a new degree along the bone rebuilds the lattices: the old pool cannot serve them
+      const started = st.deform.started;
       const along = p.getByRole('textbox', { name: 'degree along bone' });
       await along.fill('5');
       await along.press('Enter');
-      st = await wait((x) => (x.options.degree as number[] | null)?.[0] === 5 && x.deform.path === 'pool', 'lattices rebuilt, a new pool');
-      await reachFar(p);
+      st = await wait((x) => (x.options.degree as number[] | null)?.[0] === 5 && x.deform.started > started && x.deform.path === 'pool', 'lattices rebuilt, a new pool');
+      if (!st.limbs.some((l) => l.target)) await reachFar(p); // (the first test's reach goes on, when it ran)
       await step(p, 20);
-      expect(await deformCheck(p)).toMatchObject({ parts: 2, vertices: 74_482, differing: 0, maxDiff: 0 });
+      expect(await deformCheck(p)).toMatchObject({ parts: 3, vertices: 74_482, differing: 0, maxDiff: 0 });
       // the GPU path draws from the vertex shader (the pool idles); back on the CPU path the pool draws again
       const gpu = p.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
       await gpu.click();
@@ -144,17 +144,15 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       const runs = st.deform.runs;
       st = await step<AppState>(p, 5);
       expect(st.deform.runs).toBeGreaterThan(runs); // the drawn frames run the pool again
-      expect(await deformCheck(p)).toMatchObject({ parts: 2, differing: 0 });
-      expect(page.errors).toEqual([]);
-    } finally {
-      await page?.close();
+      expect(await deformCheck(p)).toMatchObject({ parts: 3, differing: 0 });
+      expect(s.errors).toEqual([]);
     }
   });
 
   it('the default built-in character (2,682 vertices) stays on the page\'s thread, with no reason to give', async () => {
     let page: AppPage | null = null;
     try {
-      page = await s.openPage('?dt=0.0166667&aa=0&ui=0', { driven: true });
+      page = await s.openPage('?dt=0.0166667&aa=0&ui=0', { driven: true, viewport: { width: 480, height: 360 } });
       const st = await step<AppState>(page.page, 2);
       expect(st.vertices).toBe(2682);
       expect(st.deform).toMatchObject({ path: 'single', parts: 1, reason: null, crossOriginIsolated: true, minVertices: 50_000 });
