@@ -35,7 +35,11 @@
  * 6.2-8.7 ms. On the app's 74,482-vertex character reaching, on the same
  * loaded machine, the pool itself did not pay (3 runs): 1 worker 0.64-0.96x
  * the single thread's speed, 2 workers 0.34-0.82x (bit for bit equal in
- * every run). So where cores are free the spin lasts only the parts' imbalance
+ * every run). The same in Node (`npx tsx test/parallel/spin-measure.ts N`,
+ * load 16, medians of 300 interleaved frames of that character): 2 threads,
+ * block 17.9-18.1 ms a frame, spin 17.9-18.0, single thread 17.5-17.7;
+ * 3 threads on the 2 cores, block 16.3, spin 19.6, single 13.9. So where
+ * cores are free the spin lasts only the parts' imbalance
  * (the same size each), and where they are not the pool does not help with
  * either wait. Spinning was kept for the synchronous frame; the pool starts
  * at most hardwareConcurrency - 1 workers by default (1 on 2 cores) so that
