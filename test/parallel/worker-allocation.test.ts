@@ -13,9 +13,10 @@
 // does not size it; V8 starts it at a few MB and scavenges when it is full
 // (--trace-gc shows scavenges every ~8 MB in such a run), so allocation
 // between scavenges is not seen. With --min-semi-space-size=512 too, the same
-// child measures Character.update at ~98 kB a frame (CCD float boxes: Math.hypot,
-// stepJoint, quat.fromUnitVectors, slerp, as this profiler attributes them),
-// which is why the whole frame is printed here but bounded only for the pool.
+// child measured Character.update at ~98 kB a frame on 2026-12-18 (CCD float
+// boxes: Math.hypot, stepJoint, quat.fromUnitVectors, slerp, as this profiler
+// attributes them; the main path's allocation is another test's), which is why
+// the whole frame is printed here but bounded only for the pool.
 //
 // Bound: 64 B a frame (the WASM paths' bound, test/core/wasm/allocation.test.ts)
 // for the pool on the main thread and for each worker. A planted
