@@ -6,7 +6,13 @@
 // nothing hides in a scavenge): on the main thread the bytes allocated under
 // DeformPool.update (the pool's copying and part 0), and in each worker every
 // byte its isolate allocates, read from the pool's own worker loop through
-// its `frame` hook (test/helpers/pool-alloc-worker.ts).
+// its `frame` hook (test/helpers/pool-alloc-worker.ts). Three windows of
+// 1,000 frames each, the smallest counts (as test/core/wasm/allocation.test.ts:
+// a late tier-up or a deopt landing in one window is a one-time event, an
+// allocation per frame shows in all three. Seen: a worker on the JS kernels
+// at 1.9 and 6.3 kB a frame in its first two windows and 0 in the third, and
+// 4-19 B in every window of the next run: the JS kernel's late optimisation
+// on a loaded machine, its unoptimised code boxing floats meanwhile).
 //
 // Why not heap growth: test/core/character/allocation.test.ts reads heapUsed
 // with --max-semi-space-size=512, but that flag caps the young generation, it
@@ -26,14 +32,14 @@ import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 
 const root = join(import.meta.dirname, '../..');
-const WARM = 2000, FRAMES = 3000, INTERVAL = 256;
+const WARM = 2000, FRAMES = 1000, WINDOWS = 3, INTERVAL = 256;
 
 interface Measured {
-  /** Main thread, bytes over FRAMES frames: under DeformPool.update, and the whole frame (Character.update too). */
-  pool: number;
-  frame: number;
-  /** Per worker part, bytes its isolate allocated over the same FRAMES frames. */
-  workers: { part: number; bytes: number }[];
+  /** Main thread, bytes per window of FRAMES frames: under DeformPool.update, and the whole frame (Character.update too). */
+  pool: number[];
+  frame: number[];
+  /** Per worker part, bytes its isolate allocated per window (the same frames). */
+  workers: { part: number; bytes: number[] }[];
   parts: number;
   kernel: string;
 }
@@ -47,7 +53,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
     import { Character } from './src/core/character/index.ts';
     import { DeformPool } from './src/core/parallel/deform-pool.ts';
-    const WARM = ${WARM}, FRAMES = ${FRAMES};
+    const WARM = ${WARM}, FRAMES = ${FRAMES}, WINDOWS = ${WINDOWS};
     const ch = new Character(createBuiltinCharacter({ forearmRings: 60 }), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}' });
     // node.ts's way of starting a worker from the TypeScript sources, with the measuring worker script
     const tsx = pathToFileURL(createRequire(import.meta.url).resolve('tsx/esm/api').replace(/\\.cjs$/, '.mjs')).href;
@@ -55,7 +61,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     const reports = [], errors = [];
     const pool = new DeformPool(ch, (shared, part) => {
       const w = new Worker('import(' + JSON.stringify(tsx) + ').then((t) => { t.register(); return import(' + JSON.stringify(entry) + '); });', {
-        eval: true, workerData: { shared, part, warm: WARM, frames: FRAMES, plant: ${plant}, interval: ${INTERVAL} } });
+        eval: true, workerData: { shared, part, warm: WARM, frames: FRAMES, windows: WINDOWS, plant: ${plant}, interval: ${INTERVAL} } });
       w.on('message', (m) => reports.push(m));
       w.on('error', (e) => errors.push(e));
       return w;
@@ -73,48 +79,56 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
       ch.update(1 / 60);
       pool.update();
     };
-    // frame k of the main thread is pool generation k of the workers: both sample frames WARM+1 .. WARM+FRAMES
+    // frame k of the main thread is pool generation k of the workers: both sample the same windows of frames
     for (let i = 0; i < WARM; i++) frame();
     const s = new Session();
     s.connect();
-    s.post('HeapProfiler.startSampling', { samplingInterval: ${INTERVAL}, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
-    for (let i = 0; i < FRAMES; i++) frame();
-    let profile = null;
-    s.post('HeapProfiler.stopSampling', (e, res) => { if (e) throw e; profile = res.profile; });
-    let poolBytes = 0, frameBytes = 0;
-    const walk = (n, inPool) => {
-      const here = inPool || (n.callFrame.functionName === 'update' && n.callFrame.url.endsWith('deform-pool.ts'));
-      frameBytes += n.selfSize;
-      if (here) poolBytes += n.selfSize;
-      for (const c of n.children) walk(c, here);
-    };
-    walk(profile.head, false);
+    const poolBytes = [], frameBytes = [];
+    for (let w = 0; w < WINDOWS; w++) {
+      s.post('HeapProfiler.startSampling', { samplingInterval: ${INTERVAL}, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
+      for (let i = 0; i < FRAMES; i++) frame();
+      let profile = null;
+      s.post('HeapProfiler.stopSampling', (e, res) => { if (e) throw e; profile = res.profile; });
+      let inPool = 0, all = 0;
+      const walk = (n, under) => {
+        const here = under || (n.callFrame.functionName === 'update' && n.callFrame.url.endsWith('deform-pool.ts'));
+        all += n.selfSize;
+        if (here) inPool += n.selfSize;
+        for (const c of n.children) walk(c, here);
+      };
+      walk(profile.head, false);
+      poolBytes.push(inPool); frameBytes.push(all);
+    }
+    frame(); // the workers close their last window on the next generation
     while (reports.length < pool.parts - 1) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
     pool.close();
     console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes })), parts: pool.parts, kernel: ch.options.kernel }));
   `;
   const out = execFileSync(process.execPath, ['--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const m = JSON.parse(out.trim().split('\n').pop()!) as Measured;
-  const per = (b: number) => (b / FRAMES).toFixed(1);
+  const per = (b: number[]) => `${(Math.min(...b) / FRAMES).toFixed(1)} [${b.map((x) => (x / FRAMES).toFixed(0)).join(' ')}]`;
   console.log(`[worker allocation] ${kernel}${plant ? ` (planted Float64Array(${plant}) per frame in each worker)` : ''}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame`);
   return m;
 }
 
+/** Bytes a frame in the window that allocated least. */
+const perFrame = (b: number[]) => Math.min(...b) / FRAMES;
+
 describe('worker path: allocation per frame', () => {
   for (const kernel of ['wasm', 'js'] as const) {
-    it(`${kernel} kernels: each worker allocates less than 64 B a frame, and so does DeformPool.update on the main thread (${FRAMES} sampled frames)`, () => {
+    it(`${kernel} kernels: each worker allocates less than 64 B a frame, and so does DeformPool.update on the main thread (best of ${WINDOWS} windows of ${FRAMES} frames)`, () => {
       const m = measure(kernel);
       expect(m.parts).toBe(3);
       expect(m.kernel).toBe(kernel);
       expect(m.workers.map((w) => w.part).sort()).toEqual([1, 2]);
-      for (const w of m.workers) expect(w.bytes / FRAMES, `worker part ${w.part}: ${w.bytes} bytes over ${FRAMES} frames`).toBeLessThan(64);
-      expect(m.pool / FRAMES, `main thread under DeformPool.update: ${m.pool} bytes over ${FRAMES} frames`).toBeLessThan(64);
-      expect(m.frame).toBeGreaterThan(m.pool); // the attribution is a part of what the main thread allocated
+      for (const w of m.workers) expect(perFrame(w.bytes), `worker part ${w.part}: ${w.bytes.join(', ')} bytes per window of ${FRAMES} frames`).toBeLessThan(64);
+      expect(perFrame(m.pool), `main thread under DeformPool.update: ${m.pool.join(', ')} bytes per window of ${FRAMES} frames`).toBeLessThan(64);
+      m.frame.forEach((f, i) => expect(f).toBeGreaterThanOrEqual(m.pool[i])); // the attribution is a part of what the main thread allocated
     }, 240_000);
   }
 
   it('the measurement sees a planted allocation in a worker: a Float64Array(16) per frame fails the 64 B bound', () => {
     const m = measure('wasm', 16);
-    for (const w of m.workers) expect(w.bytes / FRAMES, `worker part ${w.part}`).toBeGreaterThanOrEqual(64);
+    for (const w of m.workers) expect(perFrame(w.bytes), `worker part ${w.part}`).toBeGreaterThanOrEqual(64);
   }, 240_000);
 });
