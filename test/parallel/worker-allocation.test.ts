@@ -11,8 +11,9 @@
 // a late tier-up or a deopt landing in one window is a one-time event, an
 // allocation per frame shows in all three. Seen: a worker on the JS kernels
 // at 1.9 and 6.3 kB a frame in its first two windows and 0 in the third, and
-// 4-19 B in every window of the next run: the JS kernel's late optimisation
-// on a loaded machine, its unoptimised code boxing floats meanwhile).
+// 4-19 B in every window of the next run; most likely the JS kernel
+// optimised late on the loaded machine, its unoptimised code boxing floats
+// meanwhile: not verified).
 //
 // Why not heap growth: test/core/character/allocation.test.ts reads heapUsed
 // with --max-semi-space-size=512, but that flag caps the young generation, it
