@@ -7,9 +7,11 @@
  * run (measured: typecheck started at 527 s of a 617 s run).
  *
  * SLOW: the files that take the longest, in seconds of wall time in one
- * `npx vitest run` on the 2-core AMD EPYC (load 8-15, 2026-12-18, the JSON
- * reporter's per-file start/end): only the order matters, the numbers are
- * there to say why. Files not listed (new ones included) follow in vitest's
+ * `npx vitest run` from a clean clone on the 2-core AMD EPYC (load 9-13,
+ * 2026-12-18 09:14 UTC, the JSON reporter's per-file start and end; the two
+ * test/parallel and test/app/pool files of issue 14's worker pool measured
+ * alone at load 13 after they were merged): only the order matters, the
+ * numbers say why. Files not listed (new ones included) follow in vitest's
  * own order (its results cache, else larger files first). Keep a file that
  * takes more than ~10 s listed here.
  */
@@ -17,26 +19,27 @@ import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
-  'test/core/character/allocation.test.ts': 145,
-  'test/core/collide/reach-around.test.ts': 103,
-  'test/app/app.test.ts': 89,
+  'test/core/character/allocation.test.ts': 188,
+  'test/core/collide/reach-around.test.ts': 127,
+  'test/app/app.test.ts': 92,
   'test/typecheck.test.ts': 82,
-  'test/app/authoring.test.ts': 56,
-  'test/app/story.test.ts': 48,
-  'test/core/character/motion.test.ts': 42,
-  'test/bake/bake.test.ts': 38,
-  'test/architecture.test.ts': 32,
-  'test/fuzz/fuzz.test.ts': 24,
+  'test/parallel/worker-allocation.test.ts': 77,
+  'test/core/character/motion.test.ts': 47,
+  'test/bake/bake.test.ts': 36,
+  'test/fuzz/fuzz.test.ts': 33,
+  'test/app/pool.test.ts': 31,
+  'test/core/springs/energy.test.ts': 24,
   'test/core/wasm/build.test.ts': 22,
-  'test/cli/messages.test.ts': 22,
-  'test/cli/bake.test.ts': 17,
-  'test/cli/inspect.test.ts': 16,
-  'test/core/wasm/allocation.test.ts': 15,
-  'test/three/animation.test.ts': 15,
-  'test/three/gpu/reference.test.ts': 14,
-  'test/core/springs/energy.test.ts': 13,
-  'test/public-entries.test.ts': 11,
-  'test/three/gpu/pack.test.ts': 10,
+  'test/core/wasm/allocation.test.ts': 22,
+  'test/cli/messages.test.ts': 20,
+  'test/app/authoring.test.ts': 18,
+  'test/architecture.test.ts': 18,
+  'test/core/builtin/mesh.test.ts': 16,
+  'test/three/animation.test.ts': 16,
+  'test/core/character/reach.test.ts': 12,
+  'test/app/story.test.ts': 12,
+  'test/core/wasm/ffd.test.ts': 12,
+  'test/core/character/layering.test.ts': 12,
 };
 
 export default class SlowestFirst extends BaseSequencer {
