@@ -7,17 +7,30 @@
  * The JavaScript side (runtime.ts) owns the memory layout: it copies the
  * per-frame inputs into linear memory, calls a kernel, copies the outputs back.
  *
- * Design note (numbers: docs/wasm.md, `npm run bench -- --filter path=`).
+ * Design note (numbers: docs/wasm.md, `npm run bench -- --filter path=`;
+ * kernel-only A/B of two binaries: scripts/wasm-ab.mjs).
  * - FFD: four vertices per call of the core, one per SIMD lane (structure of
  *   arrays after a 3x4 transpose of the xyz stream). Each control point's
  *   displacement is splatted from memory and multiply-added into the four
- *   lanes. With four vertices per instruction the Bernstein form costs the
- *   same as Horner on the power basis (one multiply-add per coefficient per
- *   axis either way; the basis itself is ~3 lerps per degree per axis), so
- *   we use Bernstein everywhere: it is stable in float32 at every degree
- *   (Horner on monomials loses ~5e-4 of the box at degree 5, measured in
- *   shared/notes/performance.md), and one algorithm serves all 512 degree
- *   triples. See "Specialisations" below for which degrees get unrolled code.
+ *   lanes. Bernstein on the two outer axes everywhere (stable in float32 at
+ *   every degree: Horner on monomials in all three axes loses ~5e-4 of the
+ *   box at degree 5, shared/notes/performance.md); one algorithm serves all
+ *   512 degree triples. See "Specialisations" below for which degrees get
+ *   constant-degree code, and the power form of their innermost axis.
+ * - What the time goes to, measured (session 3, kernel alone, 100k
+ *   vertices, tricubic positions, AMD EPYC): the innermost sum (3 splat
+ *   loads and 3 multiply-adds per control point, 192 of each per 4 vertices,
+ *   no FMA in SIMD128 without relaxed SIMD) is most of it. What paid:
+ *   sums that start from their first product instead of 0 (+10%), bases
+ *   from powers for constant degrees (+5%), the innermost axis in power
+ *   form by Horner (+13%), each specialisation its own function (inlined
+ *   together they slowed each other by up to 30%). What did not (slower,
+ *   kept out): 8 vertices an iteration sharing the splats (16 vector
+ *   registers on x64: spills; 21-26 against 29-35 M/s), full unrolling
+ *   (clang hoists ~200 addresses out of the vertex loop into locals: 14-20
+ *   M/s), displacements stored pre-splatted as 4 floats (no gain: V8 does
+ *   not fold the load into the multiply), contracting the largest axis
+ *   first for 4,2,2 (fewer multiply-adds, slower: 44 against 49 M/s).
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -138,6 +151,50 @@ INLINE void basisd(f4 *B, f4 *dB, int d, f4 x) {
   B[d] = mul(x, prev);
 }
 
+/* C(n, k); constant-folded where n and k are constants. */
+INLINE int binom(int n, int k) {
+  int c = 1;
+  for (int i = 0; i < k; i++) c = c * (n - i) / (i + 1);
+  return c;
+}
+
+/* x^i (1-x)^(d-i) from the powers xp, yp (index 0 is 1: no multiply). */
+INLINE f4 bterm(const int d, const int i, const f4 *xp, const f4 *yp) {
+  if (d == 0) return splat(1.0f);
+  if (i == 0) return yp[d];
+  if (i == d) return xp[d];
+  return mul(xp[i], yp[d - i]);
+}
+INLINE f4 scale(const int c, f4 v) { return c == 1 ? v : mul(v, splat((float)c)); }
+
+/*
+ * Constant-degree bases from powers: B_i = C(d,i) x^i (1-x)^(d-i), and
+ * dB_i = d (B^{d-1}_{i-1} - B^{d-1}_i). About 4d operations against the
+ * triangular recurrence's 1.5 d^2 (d = 3: 9 against 21); as accurate in
+ * float32 (products of positive factors). Only where d is a compile-time
+ * constant (the binomials fold).
+ */
+INLINE void powers(const int d, f4 x, f4 *xp, f4 *yp) {
+  f4 x1 = sub(splat(1.0f), x);
+  xp[1] = x; yp[1] = x1;
+  for (int i = 2; i <= d; i++) { xp[i] = mul(xp[i - 1], x); yp[i] = mul(yp[i - 1], x1); }
+}
+INLINE void basisp(f4 *B, const int d, f4 x) {
+  f4 xp[MAXD + 1], yp[MAXD + 1];
+  powers(d, x, xp, yp);
+  for (int i = 0; i <= d; i++) B[i] = scale(binom(d, i), bterm(d, i, xp, yp));
+}
+INLINE void basispd(f4 *B, f4 *dB, const int d, f4 x) {
+  f4 xp[MAXD + 1], yp[MAXD + 1];
+  powers(d, x, xp, yp);
+  for (int i = 0; i <= d; i++) B[i] = scale(binom(d, i), bterm(d, i, xp, yp));
+  f4 E[MAXD + 1]; /* E_j = d C(d-1, j) x^j (1-x)^(d-1-j) */
+  for (int j = 0; j < d; j++) E[j] = scale(d * binom(d - 1, j), bterm(d - 1, j, xp, yp));
+  dB[0] = wasm_f32x4_neg(E[0]);
+  for (int i = 1; i < d; i++) dB[i] = sub(E[i - 1], E[i]);
+  dB[d] = E[d - 1];
+}
+
 INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
   f4 m = wasm_v128_and(wasm_f32x4_ge(s, lo), wasm_f32x4_le(s, hi));
   m = wasm_v128_and(m, wasm_v128_and(wasm_f32x4_ge(t, lo), wasm_f32x4_le(t, hi)));
@@ -148,7 +205,7 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
  * Four vertices: p (12 floats in, 12 out), optional n (12 in, 12 out), w (4 blend weights or null).
  * Returns the inside mask as a 4-bit number.
  */
-INLINE int ffd4(const int L, const int M, const int N, const int normals, int flags,
+INLINE int ffd4(const int L, const int M, const int N, const int normals, const int SPEC, const int H, int flags,
                 const float *P, const float *D,
                 const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
   f4 x, y, z;
@@ -182,50 +239,98 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, int fl
   u = wasm_v128_bitselect(u, zero, in);
   f4 bs[MAXD + 1], bt[MAXD + 1], bu[MAXD + 1];
   f4 ds[MAXD + 1], dt[MAXD + 1], du[MAXD + 1];
-  f4 dx = zero, dy = zero, dz = zero;
-  f4 sx = zero, sy = zero, sz = zero, tx = zero, ty = zero, tz = zero, ux = zero, uy = zero, uz = zero;
+  f4 dx, dy, dz, sx, sy, sz, tx, ty, tz, ux, uy, uz;
+  /*
+   * Sums start from their first product (an add of 0 is not free in IEEE
+   * arithmetic: the compiler keeps it). With H the innermost axis is in power
+   * form (ffd_f32 converted D along k): Horner in u, no basis for u.
+   */
   if (!normals) {
-    basis(bs, L, s); basis(bt, M, t); basis(bu, N, u);
+    if (SPEC) { basisp(bs, L, s); basisp(bt, M, t); if (!H) basisp(bu, N, u); }
+    else { basis(bs, L, s); basis(bt, M, t); basis(bu, N, u); }
     const float *p = D;
     for (int i = 0; i <= L; i++) {
-      f4 ex = zero, ey = zero, ez = zero;
+      f4 ex, ey, ez;
       for (int j = 0; j <= M; j++) {
-        f4 cx = zero, cy = zero, cz = zero;
-        for (int k = 0; k <= N; k++) {
-          f4 b = bu[k];
-          cx = madd(cx, b, lds(p)); cy = madd(cy, b, lds(p + 1)); cz = madd(cz, b, lds(p + 2));
-          p += 3;
+        f4 cx, cy, cz;
+        if (H) {
+          const float *h = p + 3 * N;
+          cx = lds(h); cy = lds(h + 1); cz = lds(h + 2);
+          for (int k = N - 1; k >= 0; k--) {
+            h -= 3;
+            cx = madd(lds(h), cx, u); cy = madd(lds(h + 1), cy, u); cz = madd(lds(h + 2), cz, u);
+          }
+        } else {
+          f4 b = bu[0];
+          cx = mul(b, lds(p)); cy = mul(b, lds(p + 1)); cz = mul(b, lds(p + 2));
+          for (int k = 1; k <= N; k++) {
+            b = bu[k];
+            cx = madd(cx, b, lds(p + 3 * k)); cy = madd(cy, b, lds(p + 3 * k + 1)); cz = madd(cz, b, lds(p + 3 * k + 2));
+          }
         }
+        p += 3 * (N + 1);
         f4 b = bt[j];
-        ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz);
+        if (j == 0) { ex = mul(b, cx); ey = mul(b, cy); ez = mul(b, cz); }
+        else { ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz); }
       }
       f4 b = bs[i];
-      dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez);
+      if (i == 0) { dx = mul(b, ex); dy = mul(b, ey); dz = mul(b, ez); }
+      else { dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez); }
     }
   } else {
-    basisd(bs, ds, L, s); basisd(bt, dt, M, t); basisd(bu, du, N, u);
+    if (SPEC) { basispd(bs, ds, L, s); basispd(bt, dt, M, t); if (!H) basispd(bu, du, N, u); }
+    else { basisd(bs, ds, L, s); basisd(bt, dt, M, t); basisd(bu, du, N, u); }
     const float *p = D;
     for (int i = 0; i <= L; i++) {
-      f4 ex = zero, ey = zero, ez = zero, etx = zero, ety = zero, etz = zero, eux = zero, euy = zero, euz = zero;
+      f4 ex, ey, ez, etx, ety, etz, eux, euy, euz;
       for (int j = 0; j <= M; j++) {
-        f4 cx = zero, cy = zero, cz = zero, cux = zero, cuy = zero, cuz = zero;
-        for (int k = 0; k <= N; k++) {
-          f4 b = bu[k], d = du[k];
+        f4 cx, cy, cz, cux, cuy, cuz;
+        if (H) {
+          /* Horner with the derivative: c' = c' u + c (before c = c u + a_k) */
+          const float *h = p + 3 * N;
+          cx = lds(h); cy = lds(h + 1); cz = lds(h + 2);
+          cux = cx; cuy = cy; cuz = cz;
+          for (int k = N - 1; k >= 0; k--) {
+            h -= 3;
+            if (k != N - 1) { cux = madd(cx, cux, u); cuy = madd(cy, cuy, u); cuz = madd(cz, cuz, u); }
+            cx = madd(lds(h), cx, u); cy = madd(lds(h + 1), cy, u); cz = madd(lds(h + 2), cz, u);
+          }
+        } else {
+          f4 b = bu[0], d = du[0];
           f4 px = lds(p), py = lds(p + 1), pz = lds(p + 2);
-          cx = madd(cx, b, px); cy = madd(cy, b, py); cz = madd(cz, b, pz);
-          cux = madd(cux, d, px); cuy = madd(cuy, d, py); cuz = madd(cuz, d, pz);
-          p += 3;
+          cx = mul(b, px); cy = mul(b, py); cz = mul(b, pz);
+          cux = mul(d, px); cuy = mul(d, py); cuz = mul(d, pz);
+          for (int k = 1; k <= N; k++) {
+            b = bu[k]; d = du[k];
+            px = lds(p + 3 * k); py = lds(p + 3 * k + 1); pz = lds(p + 3 * k + 2);
+            cx = madd(cx, b, px); cy = madd(cy, b, py); cz = madd(cz, b, pz);
+            cux = madd(cux, d, px); cuy = madd(cuy, d, py); cuz = madd(cuz, d, pz);
+          }
         }
+        p += 3 * (N + 1);
         f4 b = bt[j], d = dt[j];
-        ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz);
-        etx = madd(etx, d, cx); ety = madd(ety, d, cy); etz = madd(etz, d, cz);
-        eux = madd(eux, b, cux); euy = madd(euy, b, cuy); euz = madd(euz, b, cuz);
+        if (j == 0) {
+          ex = mul(b, cx); ey = mul(b, cy); ez = mul(b, cz);
+          etx = mul(d, cx); ety = mul(d, cy); etz = mul(d, cz);
+          eux = mul(b, cux); euy = mul(b, cuy); euz = mul(b, cuz);
+        } else {
+          ex = madd(ex, b, cx); ey = madd(ey, b, cy); ez = madd(ez, b, cz);
+          etx = madd(etx, d, cx); ety = madd(ety, d, cy); etz = madd(etz, d, cz);
+          eux = madd(eux, b, cux); euy = madd(euy, b, cuy); euz = madd(euz, b, cuz);
+        }
       }
       f4 b = bs[i], d = ds[i];
-      dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez);
-      sx = madd(sx, d, ex); sy = madd(sy, d, ey); sz = madd(sz, d, ez);
-      tx = madd(tx, b, etx); ty = madd(ty, b, ety); tz = madd(tz, b, etz);
-      ux = madd(ux, b, eux); uy = madd(uy, b, euy); uz = madd(uz, b, euz);
+      if (i == 0) {
+        dx = mul(b, ex); dy = mul(b, ey); dz = mul(b, ez);
+        sx = mul(d, ex); sy = mul(d, ey); sz = mul(d, ez);
+        tx = mul(b, etx); ty = mul(b, ety); tz = mul(b, etz);
+        ux = mul(b, eux); uy = mul(b, euy); uz = mul(b, euz);
+      } else {
+        dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez);
+        sx = madd(sx, d, ex); sy = madd(sy, d, ey); sz = madd(sz, d, ez);
+        tx = madd(tx, b, etx); ty = madd(ty, b, ety); tz = madd(tz, b, etz);
+        ux = madd(ux, b, eux); uy = madd(uy, b, euy); uz = madd(uz, b, euz);
+      }
     }
   }
   f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq) : splat(1.0f);
@@ -299,7 +404,7 @@ INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
  * of the arrays, gathered and scattered by lane; the tail repeats lane 0
  * (which then stores the same result to the same place).
  */
-INLINE int ffd_batch(const int L, const int M, const int N, const int normals, int flags,
+INLINE int ffd_batch(const int L, const int M, const int N, const int normals, const int SPEC, const int H, int flags,
                      const float *P, const float *D,
                      const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count,
                      const uint32_t *idx, uint32_t base) {
@@ -335,7 +440,7 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, i
       for (int i = 0; i < 4; i++) tw[i] = blend && i < n ? blend[q + i] : (blend ? blend[q] : 1.0f);
       a = tp; b = tp; c = tn; d = tn; w = tw;
     }
-    inside += popcount4(ffd4(L, M, N, normals, flags, P, D, a, b, c, d, w, x) & ((1 << n) - 1));
+    inside += popcount4(ffd4(L, M, N, normals, SPEC, H, flags, P, D, a, b, c, d, w, x) & ((1 << n) - 1));
     if (tail) {
       for (int i = 0; i < 3 * n; i++) { pout[3 * q + i] = tp[i]; if (normals) nout[3 * q + i] = tn[i]; }
     }
@@ -344,26 +449,66 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, i
 }
 
 /*
- * Specialisations. Fully constant degrees for the common lattices (3,3,3;
- * 3,2,2, the rig default; 2,2,2; 1,1,1); otherwise the innermost degree n is
- * a constant (8 instantiations: the innermost sum, 3 multiply-adds per
- * control point, is unrolled with its basis in registers) and l, m are loop
- * bounds.
+ * The innermost axis in power form, for specialisations whose innermost
+ * degree is at most HORNER_MAX_N: the coefficients along k of each (i, j,
+ * axis) row, a_p = C(n,p) sum_{k<=p} (-1)^(p-k) C(p,k) D_k, into a static
+ * buffer once per call ((l+1)(m+1) rows, a few hundred flops). The kernel
+ * then sums the innermost axis by Horner: n multiply-adds per row and
+ * coordinate instead of n+1 products and n adds, no basis for u and four
+ * fewer live vectors (measured: tricubic positions 39 -> 44 M verts/s,
+ * 4,2,2 47 -> 53). The coefficients are at most C(n,p) 2^p times the
+ * largest displacement (12x at n = 3): float32 rounding of the sum stays
+ * below 1e-6 of the box in the tests; higher degrees keep Bernstein.
+ */
+#define HORNER_MAX_N 3
+static float powerD[(MAXD + 1) * (MAXD + 1) * (HORNER_MAX_N + 1) * 3];
+
+static const float *power_inner(int l, int m, int n, const float *D) {
+  int rows = (l + 1) * (m + 1), stride = 3 * (n + 1);
+  for (int r = 0; r < rows; r++) {
+    for (int a = 0; a < 3; a++) {
+      const float *d = D + r * stride + a;
+      float *h = powerD + r * stride + a;
+      for (int p = 0; p <= n; p++) {
+        float acc = 0.0f;
+        for (int k = 0; k <= p; k++) {
+          float c = (float)binom(p, k);
+          acc += ((p - k) & 1) ? -c * d[3 * k] : c * d[3 * k];
+        }
+        h[3 * p] = (float)binom(n, p) * acc;
+      }
+    }
+  }
+  return powerD;
+}
+
+/*
+ * Specialisations. Fully constant degrees for the common lattices (4,2,2,
+ * the default since issue 11; 3,3,3; 3,2,2; 2,2,2; 1,1,1): constant-degree
+ * bases from powers and, as their innermost degree is at most 3, the
+ * innermost axis in power form (HORNER_MAX_N below). Otherwise the innermost
+ * degree n is a constant (8 instantiations: the innermost sum, 3
+ * multiply-adds per control point, is unrolled with its basis in registers)
+ * and l, m are loop bounds. Each is its own WebAssembly function (noinline):
+ * inlined into one function, the engine's register allocation of the
+ * largest function slowed every path (measured 39 -> 27 M verts/s tricubic
+ * when a fifth specialisation was inlined next to the others).
  */
 #define FFD_SPECIAL(L, M, N) \
-  static int ffd_##L##M##N(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(L, M, N, 1, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
-                   : ffd_batch(L, M, N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+  __attribute__((noinline)) static int ffd_##L##M##N(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
+    return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
+FFD_SPECIAL(4, 2, 2)
 FFD_SPECIAL(3, 3, 3)
 FFD_SPECIAL(3, 2, 2)
 FFD_SPECIAL(2, 2, 2)
 FFD_SPECIAL(1, 1, 1)
 
 #define FFD_INNER(N) \
-  static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(l, m, N, 1, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
-                   : ffd_batch(l, m, N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+  __attribute__((noinline)) static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
+    return normals ? ffd_batch(l, m, N, 1, 0, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(l, m, N, 0, 0, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
 FFD_INNER(1) FFD_INNER(2) FFD_INNER(3) FFD_INNER(4) FFD_INNER(5) FFD_INNER(6) FFD_INNER(7) FFD_INNER(8)
 
@@ -380,10 +525,12 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
             const uint32_t *idx, uint32_t base) {
   int normals = nin != 0 && nout != 0;
   if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
-  if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
-  if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
-  if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
-  if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
+  if (count <= 0) return 0;
+  if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
+  if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
   switch (n) {
     case 1: return ffd_n1(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
     case 2: return ffd_n2(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);

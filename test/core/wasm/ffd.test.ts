@@ -102,6 +102,39 @@ describe('WebAssembly FFD kernel', () => {
     expect(worstN).toBeLessThan(1e-6);
   });
 
+  it('specialised degrees (4,2,2 3,3,3 3,2,2 2,2,2 1,1,1: power bases, innermost axis by Horner) within 1e-6 in every mode', () => {
+    // positions and normals; contiguous and listed; blend and bone matrices; the
+    // full displacement amplitude (0.25 of the box: the largest power-form
+    // coefficients, up to 12x the displacement at degree 3) for positions
+    const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
+    const inv = mat4.invert(mat4.create(), bone) as Float64Array;
+    let worstP = 0, worstN = 0, worstPfull = 0;
+    for (const degree of [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2], [1, 1, 1]] as Degree3[]) {
+      const full = randomVolume(degree, 31 + degree[0]);
+      const pts = randomPoints(full, 403, 17);
+      const a = runBoth(full, pts.p, pts.nrm);
+      expect(a.wasm.inside).toBe(a.js.inside);
+      worstPfull = Math.max(worstPfull, maxDiff(a.wasm.pos, a.js.pos));
+      const v = randomVolume(degree, 61 + degree[0], 0.3 * Math.min(...SIZE) / Math.max(...degree));
+      const { p, nrm } = randomPoints(v, 403, 23);
+      const world = p.slice(), tmp = new Float64Array(3);
+      for (let q = 0; q < 403; q++) { tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); world.set(tmp, q * 3); }
+      const idx = new Uint32Array(Array.from({ length: 403 }, (_, q) => q).filter((q) => q % 4 !== 2));
+      const blend = new Float32Array(idx.length).map((_, q) => 0.2 + 0.8 * ((q * 7919) % 101) / 100);
+      for (const s of [{ normals: true }, { normals: true, indices: idx, blend, to: inv, from: bone, inPlace: true }, { indices: idx, blend }] as Setup[]) {
+        const { js, wasm } = runBoth(v, s.to ? world : p, nrm, s);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        worstP = Math.max(worstP, maxDiff(wasm.pos, js.pos));
+        if (s.normals) worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+    }
+    // measured: 1.2e-7, 2.4e-7 and 1.8e-7 (a 2e-5 error planted in one power-form coefficient: 9.8e-6, 3.7e-6, 2.1e-5)
+    expect(worstPfull / BOX).toBeLessThan(1e-6);
+    expect(worstP / BOX).toBeLessThan(1e-6);
+    expect(worstN).toBeLessThan(1e-6);
+  });
+
   it('agrees with the float64 textbook within 1e-6 of the box size on sampled degrees (every degree on every axis)', () => {
     let worst = 0;
     for (const [q, degree] of sampleDegrees(5).entries()) {
