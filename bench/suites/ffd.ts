@@ -7,23 +7,29 @@
  * are the rest grid moved by up to 15% of the box (seeded).
  * `path`: 'wasm' (the WebAssembly SIMD kernel, FFDJob kernel 'wasm') or 'js'
  * (the JS kernels; `jsKernel` says which: 'generated' or 'generic'), for
- * f32; f64 is always JS. 'wasm-kernel' (4x4x4 only): the kernel call alone,
+ * f32; f64 is always JS. 'wasm-kernel': the kernel call alone,
  * without copying the vertices into and out of linear memory (their cost
  * is the difference to 'wasm').
  * Extra 4x4x4 cases: with normals, and in the deformers' configuration
  * (a third of 300k vertices by index, blend weights, bone matrices, in place,
  * normals). In place, each run first restores the selected vertices' input
  * positions and normals (as skinning rewrites them every frame); that copy
- * is timed too (about 1% of the case).
+ * is timed too (about 1% of the case; not in 'wasm-kernel').
+ * 5x3x3 (degree [4, 2, 2], the lattices' default since issue 11): plain,
+ * normals and deformer, JS and WASM, and the kernel alone (plain; not the
+ * deformer configuration: in place, a replay would deform its own output
+ * again; scripts/wasm-ab.mjs times that kernel alone).
  */
 import { FFDJob, createVolume, mat4 } from 'elastic-ffd/core';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 interface Prepared { job: FFDJob; reset: (() => void) | null }
 
-function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer', kernel: 'wasm' | 'js'): Prepared {
-  const r = seededRandom(1000 + degree);
-  const volume = createVolume({ degree: [degree, degree, degree], origin: [-0.5, 0, -0.5], size: [1, 2, 1], precision });
+type Degrees = [number, number, number];
+
+function makeJob(points: number, degree: Degrees, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer', kernel: 'wasm' | 'js'): Prepared {
+  const r = seededRandom(1000 + degree[0] + (degree[1] !== degree[0] ? 100 * degree[1] + 10 * degree[2] : 0));
+  const volume = createVolume({ degree, origin: [-0.5, 0, -0.5], size: [1, 2, 1], precision });
   for (let i = 0; i < volume.controlPoints.length; i++) volume.controlPoints[i] += (r() - 0.5) * 0.3;
   const total = extra === 'deformer' ? points * 3 : points;
   const Arr = precision === 'f32' ? Float32Array : Float64Array;
@@ -74,13 +80,13 @@ function makeJob(points: number, degree: number, precision: 'f32' | 'f64', extra
   };
 }
 
-function ffdCase(points: number, degree: number, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain', kernel: 'wasm' | 'js' | 'wasm-kernel' = 'js'): BenchCase {
+function ffdCase(points: number, deg: number | Degrees, precision: 'f32' | 'f64', extra: 'plain' | 'normals' | 'deformer' = 'plain', kernel: 'wasm' | 'js' | 'wasm-kernel' = 'js'): BenchCase {
   let job: FFDJob | null = null;
   let reset: (() => void) | null = null;
-  const d = degree + 1;
+  const degree: Degrees = typeof deg === 'number' ? [deg, deg, deg] : deg;
   const c: BenchCase = {
     name: 'ffd',
-    params: { lattice: `${d}x${d}x${d}`, precision, vertices: points, ...(extra !== 'plain' ? { config: extra } : {}), path: kernel },
+    params: { lattice: degree.map((x) => x + 1).join('x'), precision, vertices: points, ...(extra !== 'plain' ? { config: extra } : {}), path: kernel },
     unit: 'verts/s',
     work: points,
     setup() {
@@ -122,6 +128,11 @@ export const suite: BenchSuite = {
       cases.push(ffdCase(100_000, 3, 'f32', 'deformer', kernel));
     }
     cases.push(ffdCase(100_000, 3, 'f32', 'normals', 'wasm-kernel'));
+    // the default lattice degree [4, 2, 2] (5x3x3 control points): the Character's configuration is 'deformer'
+    for (const kernel of ['js', 'wasm'] as const) {
+      for (const extra of ['plain', 'normals', 'deformer'] as const) cases.push(ffdCase(100_000, [4, 2, 2], 'f32', extra, kernel));
+    }
+    cases.push(ffdCase(100_000, [4, 2, 2], 'f32', 'plain', 'wasm-kernel'));
     return cases;
   },
 };
