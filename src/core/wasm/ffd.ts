@@ -8,17 +8,34 @@
  * displacement (3 per control point) | positions in | positions out (only
  * when not in place) | normals in | normals out (same) | indices | blend.
  *
+ * Chunks (design note): a run is cut into chunks of WASM_FFD_CHUNK processed
+ * vertices; each chunk is copied in, deformed and copied out before the
+ * next, so the copy out reads what the kernel just wrote (in cache) and the
+ * scratch region stays small (~100 KB a chunk for positions: L2-sized) instead of
+ * the whole mesh going to memory and back. Measured (interleaved in one
+ * process, CPU time, AMD EPYC, 100k processed vertices, chunk against one
+ * piece): the deformers' configuration (a third of 300k vertices listed,
+ * normals, in place) +15% (3,3,3: 12.5 -> 14.4 M verts/s) and +10-20%
+ * (4,2,2: 12.8 -> 14.0-15.4); contiguous positions -1% at 100k and 1M
+ * (39.3 -> 38.7, 37.6 -> 37.2: the whole arrays' memcpy was already cheap
+ * there). Not in place and contiguous, the output is no longer copied in
+ * (the kernel writes every vertex). The chunks' subarray views are cached
+ * per chunk (ViewSlots), rebuilt only when an array or a chunk's range
+ * changes: allocation-free while a job's arrays and list stay the same.
+ *
  * Listed vertices (`indices`), two ways, chosen per run:
  * - span (the usual case: a lattice's selection is a few runs of the mesh):
- *   the index range lo..hi of the list is copied with TypedArray.set (a
- *   memcpy), the kernel gathers and scatters by index inside linear memory,
- *   and the range is copied back. Not in place, the output range is copied in
- *   first, so vertices in the range but not listed come back unchanged.
+ *   each chunk's index range lo..hi of the list is copied with
+ *   TypedArray.set (a memcpy), the kernel gathers and scatters by index
+ *   inside linear memory, and the range is copied back. Not in place, the
+ *   output range is copied in first, so vertices in the range but not
+ *   listed come back unchanged. An unsorted list, whose chunks' ranges
+ *   overlap by more than a quarter of the whole range, runs as one chunk.
  * - gather: when the range is more than 4x the list, JS loops copy the listed
  *   vertices into compact arrays and back (memcpy of the range would cost more).
  */
 import { P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO } from '../bezier/kernels.ts';
-import { ViewCache, type WasmKernels } from './runtime.ts';
+import type { WasmKernels } from './runtime.ts';
 
 /** Offsets (floats) of kernels.c's FFD parameter block. */
 const F_TO = 0, F_FROM = 12, F_ORIGIN = 24, F_AXES = 27, F_INVSIZE = 36, F_S = 39, F_COF_TO = 48, F_COF_FROM = 57, F_SIGN = 66, F_LO = 67, F_HI = 68, F_LENGTH = 72;
@@ -28,39 +45,73 @@ const SPAN_RATIO = 4;
 
 const align16 = (b: number): number => (b + 15) & ~15;
 
-/** A cached `subarray(start, start + len)` of a caller's array (rebuilt when the array, start or length changes). */
-class SubView {
-  private src: Float32Array | null = null;
-  private start = -1;
-  private len = -1;
-  private view: Float32Array | null = null;
-  get(a: Float32Array, start: number, len: number): Float32Array {
+/**
+ * Cached views, one per slot (a chunk of a run): `subarray` of a caller's
+ * array, or a Float32Array on linear memory; rebuilt only when the array
+ * (or the memory's buffer), the start or the length of that slot changes.
+ * Allocation-free while a job's chunks stay the same from run to run.
+ */
+class ViewSlots {
+  private readonly src: (Float32Array | ArrayBuffer | null)[] = [];
+  private readonly start: number[] = [];
+  private readonly len: number[] = [];
+  private readonly views: (Float32Array | null)[] = [];
+  private grow(slot: number): void {
+    while (this.views.length <= slot) { this.src.push(null); this.start.push(-1); this.len.push(-1); this.views.push(null); }
+  }
+  /** a.subarray(start, start + len) (a itself when that is all of it). */
+  sub(slot: number, a: Float32Array, start: number, len: number): Float32Array {
     if (start === 0 && len === a.length) return a;
-    if (a !== this.src || start !== this.start || len !== this.len || this.view === null) {
-      this.view = a.subarray(start, start + len);
-      this.src = a; this.start = start; this.len = len;
+    if (slot >= this.views.length) this.grow(slot);
+    if (this.src[slot] !== a || this.start[slot] !== start || this.len[slot] !== len) {
+      this.views[slot] = a.subarray(start, start + len);
+      this.src[slot] = a; this.start[slot] = start; this.len[slot] = len;
     }
-    return this.view;
+    return this.views[slot] as Float32Array;
+  }
+  /** len floats of linear memory at byte offset ptr. */
+  mem(slot: number, k: WasmKernels, ptr: number, len: number): Float32Array {
+    const b = k.exports.memory.buffer;
+    if (slot >= this.views.length) this.grow(slot);
+    if (this.src[slot] !== b || this.start[slot] !== ptr || this.len[slot] !== len) {
+      this.views[slot] = new Float32Array(b, ptr, len);
+      this.src[slot] = b; this.start[slot] = ptr; this.len[slot] = len;
+    }
+    return this.views[slot] as Float32Array;
   }
 }
 
+/**
+ * Vertices per chunk: each chunk's vertices are copied in, deformed and
+ * copied out while they are in cache (see the design note above).
+ */
+export const WASM_FFD_CHUNK = 8192;
+
 export class WasmFFDRunner {
-  private readonly posView = new ViewCache(Float32Array);
-  private readonly nrmView = new ViewCache(Float32Array);
-  private readonly pinSub = new SubView();
-  private readonly poutSub = new SubView();
-  private readonly ninSub = new SubView();
-  private readonly noutSub = new SubView();
+  private readonly pinV = new ViewSlots();
+  private readonly poutV = new ViewSlots();
+  private readonly ninV = new ViewSlots();
+  private readonly noutV = new ViewSlots();
+  private readonly posMem = new ViewSlots();
+  private readonly nrmMem = new ViewSlots();
+  /** Per chunk: first and last vertex of its range (span mode). */
+  private chunkLo = new Int32Array(0);
+  private chunkHi = new Int32Array(0);
   /** Output of run(): 'all', 'span' or 'gather' (tests, bench). */
   lastMode: 'all' | 'span' | 'gather' = 'all';
+  /** Output of run(): how many kernel calls (chunks) it made (tests). */
+  lastChunks = 0;
+  /** Vertices per chunk (WASM_FFD_CHUNK; tests and bench may change it). */
+  chunk = WASM_FFD_CHUNK;
   /** The last kernel call's arguments (replayKernel). */
   private readonly lastArgs = new Int32Array(14);
   private lastKernels: WasmKernels | null = null;
 
   /**
-   * Calls the kernel again on what the last run left in linear memory, with
-   * no copies in or out (bench: the copies' share of a run). Positions in
-   * place are then deformed twice; only for timing.
+   * Calls the kernel again on what the last run left in linear memory (its
+   * last chunk), with no copies in or out (bench: the copies' share of a
+   * run, with chunk set to at least the vertex count). Positions in place
+   * are then deformed twice; only for timing.
    */
   replayKernel(): number {
     const a = this.lastArgs, k = this.lastKernels;
@@ -81,16 +132,34 @@ export class WasmFFDRunner {
     const processed = idx !== null ? idx.length : count;
     if (processed === 0) return 0;
     const normals = nin !== null && nout !== null;
-    // which vertices are copied: all, the index range lo..hi, or the listed ones (compact)
-    let lo = 0, hi = count - 1;
+    const CH = Math.max(4, this.chunk | 0);
+    const chunks = Math.ceil(processed / CH);
+    // which vertices are copied: all, index ranges (whole list or per chunk), or the listed ones (compact)
+    let lo = 0, hi = count - 1, rows = Math.min(processed, CH), chunked = chunks > 1;
+    let mode: 'all' | 'span' | 'gather' = 'all';
     if (idx !== null) {
+      if (this.chunkLo.length < chunks) { this.chunkLo = new Int32Array(chunks); this.chunkHi = new Int32Array(chunks); }
+      const cLo = this.chunkLo, cHi = this.chunkHi;
       lo = 0x7fffffff; hi = 0;
-      for (let q = 0; q < processed; q++) { const v = idx[q]; if (v < lo) lo = v; if (v > hi) hi = v; }
+      let sum = 0, widest = 0;
+      for (let c = 0; c < chunks; c++) {
+        let a = 0x7fffffff, b = 0;
+        for (let q = c * CH, e = Math.min(processed, q + CH); q < e; q++) { const v = idx[q]; if (v < a) a = v; if (v > b) b = v; }
+        cLo[c] = a; cHi[c] = b;
+        if (a < lo) lo = a;
+        if (b > hi) hi = b;
+        sum += b - a + 1;
+        if (b - a + 1 > widest) widest = b - a + 1;
+      }
+      const span = hi - lo + 1;
+      mode = span <= SPAN_RATIO * processed + 64 ? 'span' : 'gather';
+      // chunks whose ranges overlap much (an unsorted list) would copy the same vertices again: one chunk then
+      chunked = mode === 'span' && chunks > 1 && sum <= span + (span >> 2);
+      if (mode === 'span' && !chunked) { cLo[0] = lo; cHi[0] = hi; }
+      rows = mode === 'gather' ? processed : chunked ? widest : span;
     }
-    const span = hi - lo + 1;
-    const mode = idx === null ? 'all' : span <= SPAN_RATIO * processed + 64 ? 'span' : 'gather';
     this.lastMode = mode;
-    const rows = mode === 'gather' ? processed : span;
+    const calls = mode === 'gather' || (idx !== null && !chunked) ? 1 : chunks;
     const separateP = mode !== 'gather' && pout !== pin, separateN = normals && mode !== 'gather' && nout !== nin;
     const ncp3 = (l + 1) * (m + 1) * (n + 1) * 3;
     const bytesP = F_LENGTH * 4, bytesD = align16(ncp3 * 4), bytesV = align16(rows * 12 + 16);
@@ -117,15 +186,14 @@ export class WasmFFDRunner {
     F[o + F_SIGN] = P[P_SIGN]; F[o + F_LO] = P[P_LO]; F[o + F_HI] = P[P_HI];
     o = pD >> 2;
     for (let i = 0; i < ncp3; i++) F[o + i] = D[i];
-    // vertices in
+    if (mode === 'span') k.u32.set(idx as Uint32Array | Int32Array, pIdx >> 2);
+    if (blend !== null) F.set(blend, pBlend >> 2);
+    const flags = (transform ? FLAG_TRANSFORM : 0) | (blend !== null ? FLAG_BLEND : 0);
+    const la = this.lastArgs;
+    this.lastKernels = k;
+    this.lastChunks = calls;
     const fp = pPin >> 2, fn = pNin >> 2;
-    if (mode !== 'gather') {
-      F.set(this.pinSub.get(pin, lo * 3, span * 3), fp);
-      if (separateP) F.set(this.poutSub.get(pout, lo * 3, span * 3), pPout >> 2);
-      if (normals) F.set(this.ninSub.get(nin as Float32Array, lo * 3, span * 3), fn);
-      if (separateN) F.set(this.noutSub.get(nout as Float32Array, lo * 3, span * 3), pNout >> 2);
-      if (mode === 'span') k.u32.set(idx as Uint32Array | Int32Array, pIdx >> 2);
-    } else {
+    if (mode === 'gather') {
       const ix = idx as Uint32Array | Int32Array;
       for (let q = 0; q < processed; q++) {
         const s = ix[q] * 3, d = fp + q * 3;
@@ -138,20 +206,10 @@ export class WasmFFDRunner {
           F[d] = ni[s]; F[d + 1] = ni[s + 1]; F[d + 2] = ni[s + 2];
         }
       }
-    }
-    if (blend !== null) F.set(blend, pBlend >> 2);
-    const flags = (transform ? FLAG_TRANSFORM : 0) | (blend !== null ? FLAG_BLEND : 0);
-    const la = this.lastArgs;
-    la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = pPout;
-    la[8] = pNin; la[9] = pNout; la[10] = pBlend; la[11] = processed; la[12] = pIdx; la[13] = mode === 'span' ? lo : 0;
-    this.lastKernels = k;
-    const inside = k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pBlend, processed, pIdx, la[13]);
-    // vertices out
-    if (mode !== 'gather') {
-      pout.set(this.posView.get(k, pPout, span * 3), lo * 3);
-      if (normals) (nout as Float32Array).set(this.nrmView.get(k, pNout, span * 3), lo * 3);
-    } else {
-      const G = k.f32, ix = idx as Uint32Array | Int32Array;
+      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = pPout;
+      la[8] = pNin; la[9] = pNout; la[10] = pBlend; la[11] = processed; la[12] = 0; la[13] = 0;
+      const inside = k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pBlend, processed, 0, 0);
+      const G = k.f32;
       for (let q = 0; q < processed; q++) {
         const d = ix[q] * 3, s = fp + q * 3;
         pout[d] = G[s]; pout[d + 1] = G[s + 1]; pout[d + 2] = G[s + 2];
@@ -163,6 +221,25 @@ export class WasmFFDRunner {
           no[d] = G[s]; no[d + 1] = G[s + 1]; no[d + 2] = G[s + 2];
         }
       }
+      return inside;
+    }
+    let inside = 0;
+    for (let c = 0; c < calls; c++) {
+      // this chunk: listed q0..q1-1 (or vertices q0..q1-1), copied range a..b
+      const q0 = idx === null ? c * CH : chunked ? c * CH : 0;
+      const q1 = idx === null ? Math.min(processed, q0 + CH) : chunked ? Math.min(processed, q0 + CH) : processed;
+      const a = idx === null ? q0 : this.chunkLo[c], len3 = 3 * ((idx === null ? q1 - 1 : this.chunkHi[c]) - a + 1);
+      F.set(this.pinV.sub(c, pin, a * 3, len3), fp);
+      // not in place, listed: the range's unlisted vertices come back as they were (all: the kernel writes every vertex)
+      if (separateP && idx !== null) F.set(this.poutV.sub(c, pout, a * 3, len3), pPout >> 2);
+      if (normals) F.set(this.ninV.sub(c, nin as Float32Array, a * 3, len3), fn);
+      if (separateN && idx !== null) F.set(this.noutV.sub(c, nout as Float32Array, a * 3, len3), pNout >> 2);
+      const pI = idx !== null ? pIdx + q0 * 4 : 0, pB = blend !== null ? pBlend + q0 * 4 : 0;
+      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = pPout;
+      la[8] = pNin; la[9] = pNout; la[10] = pB; la[11] = q1 - q0; la[12] = pI; la[13] = idx !== null ? a : 0;
+      inside += k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pB, q1 - q0, pI, la[13]);
+      pout.set(this.posMem.mem(c, k, pPout, len3), a * 3);
+      if (normals) (nout as Float32Array).set(this.nrmMem.mem(c, k, pNout, len3), a * 3);
     }
     return inside;
   }

@@ -1,6 +1,6 @@
 // The WebAssembly paths allocate nothing per frame in steady state: FFDJob
 // (tricubic, normals; and the deformer configuration with indices, blend and
-// matrices) and SkinningJob (4 influences, normals; full and subset mode with
+// matrices; both in several chunks) and SkinningJob (4 influences, normals; full and subset mode with
 // SkinDirtyTracker), windows of 5,000 frames in a child Node process whose young
 // generation is large enough that no garbage collection happens during the
 // measurement, so every allocated byte shows in heapUsed (as
@@ -41,6 +41,8 @@ describe('WebAssembly paths: allocation per frame', () => {
       s2.skinMatrices = skin; s2.positionsIn = pos; s2.normalsIn = nrm; s2.joints = J; s2.weights = W;
       s2.positionsOut = new Float32Array(N * 3); s2.normalsOut = new Float32Array(N * 3); s2.count = N;
       s2.indices = t.vertices; s2.validate();
+      // several chunks per run (copy in, deform, copy out each: src/core/wasm/ffd.ts), contiguous and listed
+      f.run(); g.run(); f.wasm.chunk = 256; g.wasm.chunk = 128;
       let frame = 0;
       const step = () => {
         frame++;
@@ -50,7 +52,7 @@ describe('WebAssembly paths: allocation per frame', () => {
         t.markChangedMatrices(skin); s2.indexCount = t.collect(); s2.run();
       };
       for (let i = 0; i < 3000; i++) step();
-      const paths = [f.lastPath, g.lastPath, s.lastPath, s2.lastPath].join(',');
+      const paths = [f.lastPath, g.lastPath, s.lastPath, s2.lastPath].join(',') + ' chunks ' + f.wasm.lastChunks + ',' + g.wasm.lastChunks;
       // three windows, the smallest growth counts: a background compile of a
       // late tier-up that lands in one window (seen on a loaded machine) is a
       // one-time event, an allocation per frame shows in all three
@@ -65,7 +67,7 @@ describe('WebAssembly paths: allocation per frame', () => {
     `;
     const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
     const { growth, growths, paths } = JSON.parse(out.trim().split('\n').pop()!);
-    expect(paths).toBe('wasm,wasm,wasm,wasm');
+    expect(paths).toBe('wasm,wasm,wasm,wasm chunks 4,4');
     expect(growth / 5000, `heap growth per window of 5,000 frames: ${growths.join(', ')} bytes`).toBeLessThan(64);
   }, 180_000);
 });

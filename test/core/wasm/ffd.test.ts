@@ -194,6 +194,43 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
+  it('chunked runs (copy in, deform, copy out per chunk) give the one-chunk result bit for bit, in every mode', () => {
+    const v = randomVolume([4, 2, 2], 14, 0.05);
+    const { p, nrm } = randomPoints(v, 3001, 6);
+    const r = rng(9);
+    const sorted = new Uint32Array(Array.from({ length: 3001 }, (_, q) => q).filter(() => r() < 0.5));
+    const unsorted = sorted.slice().reverse();
+    for (let i = 0; i < unsorted.length; i += 7) { const j = Math.floor(r() * unsorted.length); const t = unsorted[i]; unsorted[i] = unsorted[j]; unsorted[j] = t; }
+    type Runner = { chunk: number; lastChunks: number; lastMode: string };
+    for (const idx of [null, sorted, unsorted]) {
+      for (const inPlace of [false, true]) {
+        for (const normals of [false, true]) {
+          const out = [1e9, 18].map((chunk) => {
+            const j = new FFDJob({ kernel: 'wasm' });
+            j.volume = v; j.count = 3001; j.indices = idx;
+            j.positionsIn = p.slice(); j.positionsOut = inPlace ? j.positionsIn : new Float32Array(p.length).fill(7);
+            if (normals) { j.normalsIn = nrm.slice(); j.normalsOut = inPlace ? j.normalsIn : new Float32Array(p.length).fill(7); }
+            j.blend = idx !== null ? new Float32Array(idx.length).map((_, q) => 0.3 + 0.6 * (q % 5) / 4) : null;
+            j.validate();
+            j.run(); // creates the runner
+            const w = (j as unknown as { wasm: Runner }).wasm;
+            w.chunk = chunk;
+            j.positionsIn.set(p);
+            if (normals) j.normalsIn!.set(nrm);
+            j.run();
+            return { pos: j.positionsOut as Float32Array, nrm: j.normalsOut as Float32Array | null, chunks: w.lastChunks, mode: w.lastMode };
+          });
+          expect(out[0].chunks).toBe(1);
+          // sorted lists and all vertices in chunks of 18; an unsorted list's chunks overlap: one chunk
+          expect(out[1].chunks).toBe(idx === unsorted ? 1 : Math.ceil((idx ?? p).length / (idx ? 1 : 3) / 18));
+          expect(out[1].mode).toBe(idx === null ? 'all' : 'span');
+          expect(Array.from(out[1].pos)).toEqual(Array.from(out[0].pos));
+          if (normals) expect(Array.from(out[1].nrm!)).toEqual(Array.from(out[0].nrm!));
+        }
+      }
+    }
+  });
+
   it('vertex counts that are not a multiple of 4 (the padded tail) and zero', () => {
     const v = randomVolume([3, 3, 3], 3);
     for (const n of [0, 1, 2, 3, 5, 6, 7]) {
