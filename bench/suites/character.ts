@@ -2,7 +2,9 @@
  * The character pipeline, one core:
  * - 'skinning': linear blend skinning alone (SkinningJob, positions + normals),
  *   vertices per second, on the built-in character and on a 100k-vertex mesh
- *   with 4 influences per vertex over the built-in skeleton;
+ *   with 4 influences per vertex over the built-in skeleton, all of them and
+ *   (subset=third, SkinningJob.indices: the dirty-skinning mode) a third of
+ *   them in runs of 500;
  * - 'pose-update': one full pose update of the built-in character at rest
  *   targets (IK not active: skeleton, springs asleep, skinning, 3 lattices);
  * - 'reach-update': one full update while reaching a moving target beyond
@@ -26,15 +28,18 @@
 import { BUILTIN_RIG, createBuiltinCharacter, Character, SkinningJob, Skeleton, quat } from 'elastic-ffd/core';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
-function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js'): BenchCase {
+function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js', subset = false): BenchCase {
   let job: SkinningJob | null = null;
   const model = createBuiltinCharacter();
   const n = vertices ?? model.mesh.positions.length / 3;
+  // subset mode: a third of the vertices, in runs of 500 (as a limb's vertices in a mesh)
+  const list: number[] = [];
+  if (subset) for (let v = 0; v < n; v++) if (Math.floor(v / 500) % 3 === 0) list.push(v);
   return {
     name: 'skinning',
-    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true, path: kernel },
+    params: { mesh: label, vertices: n, influences: vertices ? 4 : 2, normals: true, ...(subset ? { subset: 'third' } : {}), path: kernel },
     unit: 'verts/s',
-    work: n,
+    work: subset ? list.length : n,
     setup() {
       const sk = new Skeleton(model.skeleton);
       const r = seededRandom(7);
@@ -60,6 +65,7 @@ function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | '
       job.skinMatrices = sk.skinMatrices;
       job.positionsIn = positions; job.normalsIn = normals; job.joints = joints; job.weights = weights;
       job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
+      if (subset) job.indices = Uint32Array.from(list);
       job.validate();
       job.run();
       this.params.path = job.lastPath!;
@@ -109,7 +115,7 @@ export const suite: BenchSuite = {
   description: 'skinning alone, and the full per-frame update of the built-in character',
   cases: (ctx) => (['js', 'wasm'] as const).flatMap((k) => [
     skinningCase('builtin', null, k),
-    ...(ctx.quick ? [] : [skinningCase('random', 100_000, k)]),
+    ...(ctx.quick ? [] : [skinningCase('random', 100_000, k), skinningCase('random', 100_000, k, true)]),
     updateCase('pose-update', k),
     updateCase('reach-update', k),
     updateCase('walk-reach-update', k),

@@ -35,7 +35,7 @@
  *   vertices into compact arrays and back (memcpy of the range would cost more).
  */
 import { P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO } from '../bezier/kernels.ts';
-import type { WasmKernels } from './runtime.ts';
+import { ViewSlots, type WasmKernels } from './runtime.ts';
 
 /** Offsets (floats) of kernels.c's FFD parameter block. */
 const F_TO = 0, F_FROM = 12, F_ORIGIN = 24, F_AXES = 27, F_INVSIZE = 36, F_S = 39, F_COF_TO = 48, F_COF_FROM = 57, F_SIGN = 66, F_LO = 67, F_HI = 68, F_LENGTH = 72;
@@ -44,42 +44,6 @@ const FLAG_TRANSFORM = 1, FLAG_BLEND = 2;
 const SPAN_RATIO = 4;
 
 const align16 = (b: number): number => (b + 15) & ~15;
-
-/**
- * Cached views, one per slot (a chunk of a run): `subarray` of a caller's
- * array, or a Float32Array on linear memory; rebuilt only when the array
- * (or the memory's buffer), the start or the length of that slot changes.
- * Allocation-free while a job's chunks stay the same from run to run.
- */
-class ViewSlots {
-  private readonly src: (Float32Array | ArrayBuffer | null)[] = [];
-  private readonly start: number[] = [];
-  private readonly len: number[] = [];
-  private readonly views: (Float32Array | null)[] = [];
-  private grow(slot: number): void {
-    while (this.views.length <= slot) { this.src.push(null); this.start.push(-1); this.len.push(-1); this.views.push(null); }
-  }
-  /** a.subarray(start, start + len) (a itself when that is all of it). */
-  sub(slot: number, a: Float32Array, start: number, len: number): Float32Array {
-    if (start === 0 && len === a.length) return a;
-    if (slot >= this.views.length) this.grow(slot);
-    if (this.src[slot] !== a || this.start[slot] !== start || this.len[slot] !== len) {
-      this.views[slot] = a.subarray(start, start + len);
-      this.src[slot] = a; this.start[slot] = start; this.len[slot] = len;
-    }
-    return this.views[slot] as Float32Array;
-  }
-  /** len floats of linear memory at byte offset ptr. */
-  mem(slot: number, k: WasmKernels, ptr: number, len: number): Float32Array {
-    const b = k.exports.memory.buffer;
-    if (slot >= this.views.length) this.grow(slot);
-    if (this.src[slot] !== b || this.start[slot] !== ptr || this.len[slot] !== len) {
-      this.views[slot] = new Float32Array(b, ptr, len);
-      this.src[slot] = b; this.start[slot] = ptr; this.len[slot] = len;
-    }
-    return this.views[slot] as Float32Array;
-  }
-}
 
 /**
  * Vertices per chunk: each chunk's vertices are copied in, deformed and

@@ -605,6 +605,18 @@ INLINE void skin_batch(const int S, const float *mats, const uint16_t *J, const 
   }
 }
 
+/* Listed vertices whose data sits in blocks of 2^shift vertices: vertex v at block slot table[v >> shift]. */
+INLINE void skin_blocks(const int S, const float *mats, const uint16_t *J, const float *W,
+                        const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
+                        const uint32_t *table, int shift) {
+  uint32_t mask = (1u << shift) - 1;
+  for (int q = 0; q < count; q++) {
+    uint32_t v = idx[q];
+    uint32_t a = 3 * ((table[v >> shift] << shift) | (v & mask));
+    skin1(S, mats, J + S * v, W + S * v, pin + a, pout + a, nin ? nin + a : 0, nout + a);
+  }
+}
+
 /*
  * Skins `count` vertices. mats: 16 floats per bone (column-major 4x4, 16-byte
  * aligned). J, W: `slots` joints (u16) and weights (f32) per vertex, zero
@@ -624,5 +636,28 @@ void skin_f32(int slots, const float *mats, const uint16_t *J, const float *W,
     case 6: skin_batch(6, mats, J, W, pin, pout, nin, nout, idx, count); break;
     case 7: skin_batch(7, mats, J, W, pin, pout, nin, nout, idx, count); break;
     default: skin_batch(8, mats, J, W, pin, pout, nin, nout, idx, count); break;
+  }
+}
+
+/*
+ * skin_f32 for the listed vertices idx[0..count-1] (joints and weights by
+ * vertex number as there) whose positions and normals, in and out, are
+ * blocks of 2^shift vertices copied into linear memory: vertex v is vertex
+ * v & (2^shift - 1) of block slot table[v >> shift] (runtime: SkinningJob's
+ * subset mode, wasm/skinning.ts). Outputs are written in place there.
+ */
+EXPORT(skin_f32_blocks)
+void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const float *W,
+                     const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
+                     const uint32_t *table, int shift) {
+  switch (slots) {
+    case 1: skin_blocks(1, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 2: skin_blocks(2, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 3: skin_blocks(3, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 4: skin_blocks(4, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 5: skin_blocks(5, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 6: skin_blocks(6, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    case 7: skin_blocks(7, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
+    default: skin_blocks(8, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
   }
 }

@@ -79,6 +79,42 @@ export class ViewCache<T extends Float32Array | Uint32Array | Uint16Array> {
   }
 }
 
+/**
+ * Cached views, one per slot (a chunk of a run): `subarray` of a caller's
+ * array, or a Float32Array on linear memory; rebuilt only when the array
+ * (or the memory's buffer), the start or the length of that slot changes.
+ * Allocation-free while a job's chunks stay the same from run to run.
+ */
+export class ViewSlots {
+  private readonly src: (Float32Array | ArrayBuffer | null)[] = [];
+  private readonly start: number[] = [];
+  private readonly len: number[] = [];
+  private readonly views: (Float32Array | null)[] = [];
+  private grow(slot: number): void {
+    while (this.views.length <= slot) { this.src.push(null); this.start.push(-1); this.len.push(-1); this.views.push(null); }
+  }
+  /** a.subarray(start, start + len) (a itself when that is all of it). */
+  sub(slot: number, a: Float32Array, start: number, len: number): Float32Array {
+    if (start === 0 && len === a.length) return a;
+    if (slot >= this.views.length) this.grow(slot);
+    if (this.src[slot] !== a || this.start[slot] !== start || this.len[slot] !== len) {
+      this.views[slot] = a.subarray(start, start + len);
+      this.src[slot] = a; this.start[slot] = start; this.len[slot] = len;
+    }
+    return this.views[slot] as Float32Array;
+  }
+  /** len floats of linear memory at byte offset ptr. */
+  mem(slot: number, k: WasmKernels, ptr: number, len: number): Float32Array {
+    const b = k.exports.memory.buffer;
+    if (slot >= this.views.length) this.grow(slot);
+    if (this.src[slot] !== b || this.start[slot] !== ptr || this.len[slot] !== len) {
+      this.views[slot] = new Float32Array(b, ptr, len);
+      this.src[slot] = b; this.start[slot] = ptr; this.len[slot] = len;
+    }
+    return this.views[slot] as Float32Array;
+  }
+}
+
 /** The instantiated kernels and their linear memory. One per thread (module-level singleton). */
 export class WasmKernels {
   readonly exports: WasmKernelExports;

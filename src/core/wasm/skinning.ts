@@ -8,12 +8,15 @@
  *   weight at all gets weight 1 on that identity (it stays where it is, as
  *   in the JS kernel).
  * - run(): per frame: skin matrices (float64 -> float32, plus the identity),
- *   positions and normals (of the listed vertices, compact) into the shared
- *   scratch region, the kernel, the outputs back. Allocation-free once the
- *   cached views exist.
+ *   positions and normals into the shared scratch region, the kernel, the
+ *   outputs back: all vertices by memcpy; listed vertices (subset mode) by
+ *   the blocks that hold them (runBlocks: memcpy of 256-vertex blocks,
+ *   skin_f32_blocks), or, for a sparse list, by JS loops (compact).
+ *   Allocation-free once the cached views exist (per block: created the
+ *   first time a block is touched).
  */
 import { ElasticFFDError } from '../errors.ts';
-import { ViewCache, type WasmKernels } from './runtime.ts';
+import { ViewCache, ViewSlots, type WasmKernels } from './runtime.ts';
 
 const align16 = (b: number): number => (b + 15) & ~15;
 
@@ -29,6 +32,11 @@ class HeadView {
   }
 }
 
+/** Subset mode: vertex blocks of 2^BLOCK_SHIFT vertices (3 KB of positions; measured 256 ~ 128 > 512 > 1024 a block: 31.7, 32.0, 29-31, 27 M verts/s). */
+const BLOCK_SHIFT = 8, BLOCK = 1 << BLOCK_SHIFT;
+/** Blocks are copied while their vertices are at most this many times the listed ones (else the JS gather). */
+const BLOCK_RATIO = 4;
+
 export class WasmSkinRunner {
   /** The packed joints/weights block (0: none), its kernels instance and what it was packed for. */
   private readonly cell = { ptr: 0 };
@@ -42,6 +50,19 @@ export class WasmSkinRunner {
   private readonly nrmOut = new ViewCache(Float32Array);
   private readonly pinHead = new HeadView();
   private readonly ninHead = new HeadView();
+  // subset mode, blocks: per block a stamp (touched this run), its slot; the touched blocks in order
+  private mark = new Uint32Array(0);
+  private slotOf = new Int32Array(0);
+  private blocks = new Int32Array(0);
+  private stamp = 0;
+  private readonly pinB = new ViewSlots();
+  private readonly ninB = new ViewSlots();
+  private readonly poutB = new ViewSlots();
+  private readonly noutB = new ViewSlots();
+  private readonly posMemB = new ViewSlots();
+  private readonly nrmMemB = new ViewSlots();
+  /** Output of run(): 'all', 'blocks' or 'gather' (tests, bench). */
+  lastMode: 'all' | 'blocks' | 'gather' = 'all';
 
   /** Packs slots 0..slots-1 of `count` vertices. `holder` frees the block when collected. */
   pack(k: WasmKernels, holder: object, joints: Uint16Array, weights: Float32Array, count: number, slots: number, bones: number): void {
@@ -78,6 +99,8 @@ export class WasmSkinRunner {
     if (processed === 0) return;
     const bones = this.packedBones;
     const normals = nin !== null && nout !== null;
+    if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals)) return;
+    this.lastMode = idx !== null ? 'gather' : 'all';
     const bytesM = (bones + 1) * 64, bytesV = align16(processed * 12 + 16), bytesI = idx !== null ? align16(processed * 4) : 0;
     const base = k.scratch(bytesM + bytesV * (normals ? 4 : 2) + bytesI);
     const pM = base, pPin = pM + bytesM, pPout = pPin + bytesV;
@@ -119,6 +142,68 @@ export class WasmSkinRunner {
         if (normals) { no[d] = G[gn + s]; no[d + 1] = G[gn + s + 1]; no[d + 2] = G[gn + s + 2]; }
       }
     }
+  }
+
+  /**
+   * Subset mode by blocks (design note in docs/wasm.md): the blocks of
+   * BLOCK vertices that hold listed vertices are copied in (positions and
+   * normals, in and out: unlisted vertices of a block come back as they
+   * were) with TypedArray.set through per-block views cached once per block,
+   * skin_f32_blocks skins the listed ones in place there, and the blocks are
+   * copied back. Measured against the JS gather loops it replaces (a third
+   * of 100k vertices in runs of 500, 4 influences, normals, CPU time,
+   * interleaved, AMD EPYC; bench `skinning mesh=random subset=third`):
+   * 22-24 -> 30-31 M verts/s (the JS kernel 14.5; all vertices by WASM
+   * 47-50: the JS gather loops cost more than the kernel). Returns false (nothing done) where the touched blocks hold more than
+   * BLOCK_RATIO times the listed vertices: the JS gather then.
+   */
+  private runBlocks(
+    k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
+    count: number, idx: Uint32Array, processed: number, normals: boolean,
+  ): boolean {
+    const nb = (count + BLOCK - 1) >> BLOCK_SHIFT;
+    if (this.mark.length < nb) { this.mark = new Uint32Array(nb); this.slotOf = new Int32Array(nb); this.blocks = new Int32Array(nb); this.stamp = 0; }
+    if (this.stamp === 0xffffffff) { this.mark.fill(0); this.stamp = 0; }
+    const stamp = ++this.stamp, mark = this.mark, slotOf = this.slotOf, blocks = this.blocks;
+    let ns = 0;
+    for (let q = 0; q < processed; q++) {
+      const v = idx[q];
+      if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
+      const b = v >> BLOCK_SHIFT;
+      if (mark[b] !== stamp) { mark[b] = stamp; slotOf[b] = ns; blocks[ns++] = b; }
+    }
+    if (ns * BLOCK > BLOCK_RATIO * processed + 2 * BLOCK) return false;
+    this.lastMode = 'blocks';
+    const bones = this.packedBones;
+    const bytesM = (bones + 1) * 64, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = ns * BLOCK * 12;
+    const base = k.scratch(bytesM + bytesT + bytesI + bytesV * (normals ? 4 : 2));
+    const pM = base, pT = pM + bytesM, pIdx = pT + bytesT, pPin = pIdx + bytesI, pPout = pPin + bytesV;
+    const pNin = normals ? pPout + bytesV : 0, pNout = normals ? pNin + bytesV : 0;
+    const F = k.f32, U32 = k.u32;
+    const fm = pM >> 2;
+    for (let i = 0; i < bones * 16; i++) F[fm + i] = mats[i];
+    const fi = fm + bones * 16;
+    for (let i = 0; i < 16; i++) F[fi + i] = (i % 5 === 0) ? 1 : 0;
+    const ut = pT >> 2, ui = pIdx >> 2;
+    for (let q = 0; q < processed; q++) U32[ui + q] = idx[q];
+    for (let s = 0; s < ns; s++) {
+      const b = blocks[s], start = b * BLOCK * 3, len = Math.min(BLOCK, count - b * BLOCK) * 3, at = s * BLOCK * 3;
+      U32[ut + b] = s;
+      F.set(this.pinB.sub(b, pin, start, len), (pPin >> 2) + at);
+      F.set(this.poutB.sub(b, pout, start, len), (pPout >> 2) + at);
+      if (normals) {
+        F.set(this.ninB.sub(b, nin as Float32Array, start, len), (pNin >> 2) + at);
+        F.set(this.noutB.sub(b, nout as Float32Array, start, len), (pNout >> 2) + at);
+      }
+    }
+    k.exports.skin_f32_blocks(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed, pT, BLOCK_SHIFT);
+    for (let s = 0; s < ns; s++) {
+      const b = blocks[s], start = b * BLOCK * 3, len = Math.min(BLOCK, count - b * BLOCK) * 3, at = s * BLOCK * 12;
+      const key = 2 * s + (len === BLOCK * 3 ? 0 : 1); // the mesh's last (short) block has its own view
+      pout.set(this.posMemB.mem(key, k, pPout + at, len), start);
+      if (normals) (nout as Float32Array).set(this.nrmMemB.mem(key, k, pNout + at, len), start);
+    }
+    return true;
   }
 
   /** Whether pack() ran for this instance and these sizes. */

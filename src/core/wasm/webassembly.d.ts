@@ -14,6 +14,7 @@ export interface WasmKernelExports {
   readonly __heap_base: { readonly value: number };
   ffd_f32(l: number, m: number, n: number, flags: number, P: number, D: number, pin: number, pout: number, nin: number, nout: number, blend: number, count: number, idx: number, base: number): number;
   skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number): void;
+  skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, shift: number): void;
 }
 
 /** The part of the WebAssembly namespace object used (validate, sync and async compile, instantiate). */

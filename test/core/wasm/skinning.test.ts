@@ -130,6 +130,31 @@ describe('SkinningJob subset mode', () => {
     });
   }
 
+  it("wasm: both subset copies, 'blocks' (runs of the mesh, the short last block) and 'gather' (a sparse list), equal full skinning; no other vertex written", () => {
+    const bones = 13, count = 5000, mesh = randomMesh(count, bones, 4, 21), skin = randomSkin(bones, 21);
+    const full = makeJob('wasm', mesh, skin, true); full.run();
+    const runs: number[] = [];
+    for (let v = 4990; v < count; v++) runs.push(v); // in the mesh's last, short block (5000 = 19 * 256 + 136)
+    for (let v = 700; v < 1900; v++) if (v % 5 !== 0) runs.push(v);
+    const sparse = [4999, 3, 1777, 250, 4000, 12, 2500, 3333];
+    for (const [list, mode] of [[runs, 'blocks'], [sparse, 'gather']] as const) {
+      const sub = makeJob('wasm', mesh, skin, true);
+      sub.positionsOut!.fill(5); sub.normalsOut!.fill(5);
+      sub.indices = Uint32Array.from(list); sub.validate();
+      for (let frame = 0; frame < 2; frame++) { // twice: the cached block views
+        sub.run();
+        expect((sub as unknown as { wasm: { lastMode: string } }).wasm.lastMode).toBe(mode);
+        const listed = new Set(list);
+        for (let v = 0; v < count; v++) {
+          for (let a = 0; a < 3; a++) {
+            expect(sub.positionsOut![3 * v + a]).toBe(listed.has(v) ? full.positionsOut![3 * v + a] : 5);
+            expect(sub.normalsOut![3 * v + a]).toBe(listed.has(v) ? full.normalsOut![3 * v + a] : 5);
+          }
+        }
+      }
+    }
+  });
+
   it('rejects an index out of range and a bad indexCount, naming the field', () => {
     const mesh = randomMesh(10, 3, 2, 1), skin = randomSkin(3, 1);
     for (const kernel of ['js', 'wasm'] as const) {
