@@ -449,16 +449,20 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
 }
 
 /*
- * The innermost axis in power form, for specialisations whose innermost
- * degree is at most HORNER_MAX_N: the coefficients along k of each (i, j,
- * axis) row, a_p = C(n,p) sum_{k<=p} (-1)^(p-k) C(p,k) D_k, into a static
- * buffer once per call ((l+1)(m+1) rows, a few hundred flops). The kernel
- * then sums the innermost axis by Horner: n multiply-adds per row and
+ * The innermost axis in power form, for every triple whose innermost degree
+ * is at most HORNER_MAX_N (specialised or not): the coefficients along k of
+ * each (i, j, axis) row, a_p = C(n,p) sum_{k<=p} (-1)^(p-k) C(p,k) D_k, into
+ * a static buffer once per call ((l+1)(m+1) rows, a few hundred flops). The
+ * kernel then sums the innermost axis by Horner: n multiply-adds per row and
  * coordinate instead of n+1 products and n adds, no basis for u and four
- * fewer live vectors (measured: tricubic positions 39 -> 44 M verts/s,
- * 4,2,2 47 -> 53). The coefficients are at most C(n,p) 2^p times the
- * largest displacement (12x at n = 3): float32 rounding of the sum stays
- * below 1e-6 of the box in the tests; higher degrees keep Bernstein.
+ * fewer live vectors. Measured (scripts/wasm-ab.mjs, 100k vertices, AMD
+ * EPYC, against the session-2 binary / without Horner): specialised
+ * tricubic positions 39 -> 44 M verts/s, 4,2,2 47 -> 53; generic 5,3,3
+ * 22.5 -> 25.2 (normals 9.6 -> 12.8), 6,2,3 22.9 -> 27.9 (9.5 -> 13.8). The
+ * coefficients are at most C(n,p) 2^p times the largest displacement (12x
+ * at n = 3): float32 rounding stays at 1.2e-7 of the box against the JS
+ * kernel over all 512 triples at displacements of 0.25 of the box (the
+ * test's bound is 1e-6); higher innermost degrees keep Bernstein.
  */
 #define HORNER_MAX_N 3
 static float powerD[(MAXD + 1) * (MAXD + 1) * (HORNER_MAX_N + 1) * 3];
@@ -485,8 +489,9 @@ static const float *power_inner(int l, int m, int n, const float *D) {
 /*
  * Specialisations. Fully constant degrees for the common lattices (4,2,2,
  * the default since issue 11; 3,3,3; 3,2,2; 2,2,2; 1,1,1): constant-degree
- * bases from powers and, as their innermost degree is at most 3, the
- * innermost axis in power form (HORNER_MAX_N below). Otherwise the innermost
+ * bases from powers, unrolled sums (measured against the generic path on
+ * the same triple: 4,2,2 56 against 41 M verts/s, normals 22 against 17;
+ * 3,3,3 46 against 33, normals 22 against 13). Otherwise the innermost
  * degree n is a constant (8 instantiations: the innermost sum, 3
  * multiply-adds per control point, is unrolled with its basis in registers)
  * and l, m are loop bounds. Each is its own WebAssembly function (noinline):
@@ -507,8 +512,8 @@ FFD_SPECIAL(1, 1, 1)
 
 #define FFD_INNER(N) \
   __attribute__((noinline)) static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(l, m, N, 1, 0, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
-                   : ffd_batch(l, m, N, 0, 0, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+    return normals ? ffd_batch(l, m, N, 1, 0, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(l, m, N, 0, 0, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
 FFD_INNER(1) FFD_INNER(2) FFD_INNER(3) FFD_INNER(4) FFD_INNER(5) FFD_INNER(6) FFD_INNER(7) FFD_INNER(8)
 
@@ -531,6 +536,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
   if (l == 2 && m == 2 && n == 2) return ffd_222(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
   if (l == 1 && m == 1 && n == 1) return ffd_111(normals, flags, P, power_inner(l, m, n, D), pin, pout, nin, nout, blend, count, idx, base);
+  if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
   switch (n) {
     case 1: return ffd_n1(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
     case 2: return ffd_n2(l, m, normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
