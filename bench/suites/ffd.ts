@@ -94,6 +94,10 @@ function ffdCase(points: number, deg: number | Degrees, precision: 'f32' | 'f64'
       job.run();
       if (kernel === 'wasm-kernel') {
         if (job.lastPath !== 'wasm') throw new Error('wasm-kernel case: WebAssembly SIMD unavailable');
+        // one chunk holding every vertex: the replayed kernel call is the whole run's work
+        const w = (job as unknown as { wasm: { chunk: number } }).wasm;
+        w.chunk = points;
+        job.run();
         c.params.path = 'wasm-kernel';
         return;
       }
