@@ -19,8 +19,9 @@
  *   element type works.
  *   With `kernel: 'wasm'` (the default) and Float32Array positions/normals
  *   the f32 path runs the WebAssembly SIMD kernel instead (src/core/wasm:
- *   Bernstein in float32 arithmetic, four vertices per instruction; within
- *   1e-6 of the box size of the JS kernel, tested on every degree).
+ *   float32 arithmetic, four vertices per instruction, Bernstein with the
+ *   innermost axis of degree <= 3 by Horner; within 1e-6 of the box size of
+ *   the JS kernel, tested on every degree).
  * - 'f64': reference grade. Factored Bernstein sums, float64 throughout.
  * The JS kernels compute in float64 (JS arithmetic); see kernels.ts for the design note.
  *

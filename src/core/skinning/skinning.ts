@@ -20,8 +20,9 @@
  *   8 influences ~14 M either way.
  * - The WebAssembly SIMD kernel (kernel 'wasm', the default; src/core/wasm,
  *   docs/wasm.md) does the same per vertex in float32 with the matrix
- *   columns as vectors: 2.6x this JS kernel at 4 influences with normals in
- *   one `npm run bench -- --cpu --filter "skinning mesh=random"` run.
+ *   columns as vectors: 3.0x this JS kernel at 4 influences with normals
+ *   (2.0x in subset mode, a third of the vertices listed) in one `npm run
+ *   bench -- --cpu --filter "skinning mesh=random"` run.
  *
  * Spaces: inputs are model (bind) space, `skinMatrices` (Skeleton.skinMatrices:
  * world * inverseBind, 16 per bone) map model space to world space, so outputs
