@@ -102,6 +102,39 @@ describe('WebAssembly FFD kernel', () => {
     expect(worstN).toBeLessThan(1e-6);
   });
 
+  it('specialised degrees (4,2,2 3,3,3 3,2,2 2,2,2 1,1,1: power bases, innermost axis by Horner) within 1e-6 in every mode', () => {
+    // positions and normals; contiguous and listed; blend and bone matrices; the
+    // full displacement amplitude (0.25 of the box: the largest power-form
+    // coefficients, up to 12x the displacement at degree 3) for positions
+    const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
+    const inv = mat4.invert(mat4.create(), bone) as Float64Array;
+    let worstP = 0, worstN = 0, worstPfull = 0;
+    for (const degree of [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2], [1, 1, 1]] as Degree3[]) {
+      const full = randomVolume(degree, 31 + degree[0]);
+      const pts = randomPoints(full, 403, 17);
+      const a = runBoth(full, pts.p, pts.nrm);
+      expect(a.wasm.inside).toBe(a.js.inside);
+      worstPfull = Math.max(worstPfull, maxDiff(a.wasm.pos, a.js.pos));
+      const v = randomVolume(degree, 61 + degree[0], 0.3 * Math.min(...SIZE) / Math.max(...degree));
+      const { p, nrm } = randomPoints(v, 403, 23);
+      const world = p.slice(), tmp = new Float64Array(3);
+      for (let q = 0; q < 403; q++) { tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); world.set(tmp, q * 3); }
+      const idx = new Uint32Array(Array.from({ length: 403 }, (_, q) => q).filter((q) => q % 4 !== 2));
+      const blend = new Float32Array(idx.length).map((_, q) => 0.2 + 0.8 * ((q * 7919) % 101) / 100);
+      for (const s of [{ normals: true }, { normals: true, indices: idx, blend, to: inv, from: bone, inPlace: true }, { indices: idx, blend }] as Setup[]) {
+        const { js, wasm } = runBoth(v, s.to ? world : p, nrm, s);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        worstP = Math.max(worstP, maxDiff(wasm.pos, js.pos));
+        if (s.normals) worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+    }
+    // measured: 1.2e-7, 2.4e-7 and 1.8e-7 (a 2e-5 error planted in one power-form coefficient: 9.8e-6, 3.7e-6, 2.1e-5)
+    expect(worstPfull / BOX).toBeLessThan(1e-6);
+    expect(worstP / BOX).toBeLessThan(1e-6);
+    expect(worstN).toBeLessThan(1e-6);
+  });
+
   it('agrees with the float64 textbook within 1e-6 of the box size on sampled degrees (every degree on every axis)', () => {
     let worst = 0;
     for (const [q, degree] of sampleDegrees(5).entries()) {
@@ -157,6 +190,43 @@ describe('WebAssembly FFD kernel', () => {
         expect(wasm.inside).toBe(js.inside);
         expect(maxDiff(wasm.pos, js.pos) / BOX).toBeLessThan(1e-6);
         expect(maxDiff(wasm.nrm!, js.nrm!)).toBeLessThan(1e-6);
+      }
+    }
+  });
+
+  it('chunked runs (copy in, deform, copy out per chunk) give the one-chunk result bit for bit, in every mode', () => {
+    const v = randomVolume([4, 2, 2], 14, 0.05);
+    const { p, nrm } = randomPoints(v, 3001, 6);
+    const r = rng(9);
+    const sorted = new Uint32Array(Array.from({ length: 3001 }, (_, q) => q).filter(() => r() < 0.5));
+    const unsorted = sorted.slice().reverse();
+    for (let i = 0; i < unsorted.length; i += 7) { const j = Math.floor(r() * unsorted.length); const t = unsorted[i]; unsorted[i] = unsorted[j]; unsorted[j] = t; }
+    type Runner = { chunk: number; lastChunks: number; lastMode: string };
+    for (const idx of [null, sorted, unsorted]) {
+      for (const inPlace of [false, true]) {
+        for (const normals of [false, true]) {
+          const out = [1e9, 18].map((chunk) => {
+            const j = new FFDJob({ kernel: 'wasm' });
+            j.volume = v; j.count = 3001; j.indices = idx;
+            j.positionsIn = p.slice(); j.positionsOut = inPlace ? j.positionsIn : new Float32Array(p.length).fill(7);
+            if (normals) { j.normalsIn = nrm.slice(); j.normalsOut = inPlace ? j.normalsIn : new Float32Array(p.length).fill(7); }
+            j.blend = idx !== null ? new Float32Array(idx.length).map((_, q) => 0.3 + 0.6 * (q % 5) / 4) : null;
+            j.validate();
+            j.run(); // creates the runner
+            const w = (j as unknown as { wasm: Runner }).wasm;
+            w.chunk = chunk;
+            j.positionsIn.set(p);
+            if (normals) j.normalsIn!.set(nrm);
+            j.run();
+            return { pos: j.positionsOut as Float32Array, nrm: j.normalsOut as Float32Array | null, chunks: w.lastChunks, mode: w.lastMode };
+          });
+          expect(out[0].chunks).toBe(1);
+          // sorted lists and all vertices in chunks of 18; an unsorted list's chunks overlap: one chunk
+          expect(out[1].chunks).toBe(idx === unsorted ? 1 : Math.ceil((idx ?? p).length / (idx ? 1 : 3) / 18));
+          expect(out[1].mode).toBe(idx === null ? 'all' : 'span');
+          expect(Array.from(out[1].pos)).toEqual(Array.from(out[0].pos));
+          if (normals) expect(Array.from(out[1].nrm!)).toEqual(Array.from(out[0].nrm!));
+        }
       }
     }
   });
