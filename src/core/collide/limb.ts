@@ -116,7 +116,11 @@ export class LimbCollision {
   private readonly st = new Float64Array(2);
   private readonly n = new Float64Array(4); // a normal, and distanceAt's distance in [3]
   private readonly pt = new Float64Array(3);
-  private readonly depthOut = new Float64Array(1); // sampleDepthInto's depth // a point for distanceAt (float arguments are boxed where V8 does not inline)
+  // results written, not returned (V8 boxes a float result where it does not inline the call):
+  // [0] sampleDepthInto's depth, [1] totalOverlapInto's sum, [2] projectPass's largest depth
+  private readonly depthOut = new Float64Array(3);
+  /** How deep the last projectTarget() found its target (world units; 0: outside). */
+  targetDepth = 0; // a point for distanceAt (float arguments are boxed where V8 does not inline)
   private readonly way = new Float64Array(3);
   private readonly inv = mat4.create();
   private readonly tmp = new Float64Array(3);
@@ -309,17 +313,18 @@ export class LimbCollision {
 
   /**
    * Moves a world target that is inside a collider out of the colliders (to
-   * the surface plus the effector segment's radius). In place; returns how
-   * deep it was (0: outside, not moved).
+   * the surface plus the effector segment's radius). In place; how deep it
+   * was (0: outside, not moved) goes to `targetDepth` (not returned: V8 boxes
+   * a float result where it does not inline the call).
    */
-  projectTarget(target: Float64Array): number {
+  projectTarget(target: Float64Array): void {
     const C = this.colliders, last = this.segments.length - 1, n = this.n, skip = this.segmentSkip;
     // only a target inside a collider moves (one near the surface is left to planning and the projections)
     C.depthAt(target, 0, skip, last * C.count);
     const d = C.result[5];
     if (d > 0) { C.result[4] = this.radii[last]; C.pushOutAt(target, 0, skip, last * C.count); }
     n[0] = C.result[0]; n[1] = C.result[1]; n[2] = C.result[2];
-    return d;
+    this.targetDepth = d;
   }
 
   /**
@@ -331,7 +336,8 @@ export class LimbCollision {
     C.update(sk.world);
     this.pushes = 0;
     const firstBone = J[0], end = sk.subtreeEnd[firstBone];
-    const before = this.totalOverlap();
+    this.totalOverlapInto();
+    const before = this.depthOut[1];
     if (before === 0) return;
     this.savedWeights.set(chain.weights); // the caller's (it may have locked joints another limb placed)
     const r = sk.localRotations, saved = this.savedRotations;
@@ -373,7 +379,8 @@ export class LimbCollision {
       C.update(sk.world);
     }
     // planning that made things worse (a contact it could not clear) is undone; the projections remain
-    if (this.totalOverlap() >= before) {
+    this.totalOverlapInto();
+    if (this.depthOut[1] >= before) {
       for (let j = 0; j < J.length; j++) for (let a = 0; a < 4; a++) r[J[j] * 4 + a] = saved[j * 4 + a];
       sk.updateWorld(firstBone, end);
       C.update(sk.world);
@@ -383,7 +390,7 @@ export class LimbCollision {
   }
 
   /** Sum over segment-collider pairs of the overlap beyond the rest overlap (world units). */
-  private totalOverlap(): number {
+  private totalOverlapInto(): void {
     const C = this.colliders, nc = C.count;
     let sum = 0;
     for (let i = 0; i < this.segments.length; i++) {
@@ -393,7 +400,7 @@ export class LimbCollision {
         sum += this.depthOut[0];
       }
     }
-    return sum;
+    this.depthOut[1] = sum;
   }
 
   /**
@@ -425,14 +432,15 @@ export class LimbCollision {
     }
     let worst = 0;
     if (any) {
-      worst = this.projectPass(positions, true);
+      this.projectPass(positions, true);
+      worst = this.depthOut[2];
       // something was pushed: it may have gone toward a collider the box test left out; once more with all
       if (worst > 0) this.projectPass(positions, false);
     }
     this.depthBefore = worst; // (the result: not returned, V8 boxes a float result where it does not inline the call)
   }
 
-  private projectPass(positions: Float32Array, cull: boolean): number {
+  private projectPass(positions: Float32Array, cull: boolean): void {
     const C = this.colliders, V = this.vertices, m = this.margin, n = this.n, skip = this.vertexSkip, nc = C.count, pt = this.pt;
     let worst = 0;
     for (let q = 0; q < V.length; q++) {
@@ -457,7 +465,7 @@ export class LimbCollision {
       }
       if (moved) { positions[o] = x; positions[o + 1] = y; positions[o + 2] = z; }
     }
-    return worst;
+    this.depthOut[2] = worst;
   }
 
   /** Largest depth of the limb's vertices inside any collider (world units, >= 0), without moving them. */
@@ -485,16 +493,17 @@ export class LimbCollision {
  * argument, which V8 boxes where it does not inline the call); `skip` is particles x colliders
  * (1 = ignore: inside at rest, or on the limb). The inward normal velocity of
  * a projected particle is removed. `scratch` needs 16 + 9 numbers ([0..2] a
- * point, [3..6] a normal and distance). Returns
- * the largest depth found (world units).
+ * point, [3..6] a normal and distance, [7] the margin); the largest depth
+ * found (world units) goes to scratch[8] (not returned: V8 boxes a float
+ * result where it does not inline the call).
  */
 export function constrainSprings(
   springs: SpringSystem, cp: Float32Array | Float64Array, world: Float64Array, inv: Float64Array,
   colliders: Colliders, skip: Uint8Array, scratch: Float64Array,
-): number {
+): void {
   const margin = scratch[7];
   const nc = colliders.count, X = springs.positions, V = springs.velocities;
-  if (!mat4.invert(inv, world)) return 0;
+  if (!mat4.invert(inv, world)) { scratch[8] = 0; return; }
   const w = world, p = scratch, n = scratch; // n: scratch[3..5]
   let worst = 0;
   for (let i = 0; i < springs.count; i++) {
@@ -532,5 +541,5 @@ export function constrainSprings(
       springs.setParticle(i, bx, by, bz, vx, vy, vz);
     }
   }
-  return worst;
+  scratch[8] = worst;
 }
