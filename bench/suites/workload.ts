@@ -1,8 +1,8 @@
 /**
  * Whole-character workloads of issue 14, milliseconds per update, one core:
- * - 'paper-workload': the built-in character with `forearmRings: 60` (each
- *   forearm lattice and the neck lattice about 1,500 vertices; the record's
- *   `lattice*` params give the counts), reaching a moving target beyond plain
+ * - 'paper-workload': the built-in character with `forearmRings: 60` and
+ *   `headRings: 5` (each forearm lattice 1,488 vertices, the neck lattice
+ *   1,585; the record's `lattice*` params give the counts), reaching a moving target beyond plain
  *   reach (`phase: 'reach-update'`), and skinning all its vertices once
  *   (`phase: 'skinning'`, same mesh, same path) for the ratio the issue asks
  *   (reach-update <= 1.5x skinning). Goal: <= 0.2 ms per update.
@@ -19,7 +19,7 @@ import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 type Kernel = 'wasm' | 'js';
 
 function paperModel(): CharacterModel {
-  return createBuiltinCharacter({ forearmRings: 60 });
+  return createBuiltinCharacter({ forearmRings: 60, headRings: 5 });
 }
 
 /** The synthetic 1M-vertex model (see the file comment). */

@@ -35,6 +35,14 @@ export interface BuiltinOptions {
   forearmRings: number;
   /** How far the arms hang below horizontal at rest, radians, 0 (T-pose) .. 75 degrees. */
   armAngle: number;
+  /**
+   * Ring density of the body from the neck joint up (the neck and the head,
+   * what the neck lattice selects), times that of the rest of the body.
+   * Integer, 1..16; 1 (default) keeps the default character. Issue 14's
+   * `paper-workload` uses 5 with `forearmRings: 60`: three lattices of about
+   * 1,500 vertices each.
+   */
+  headRings: number;
 }
 
 /** Defaults: 2,682 vertices, 5,328 triangles (the paper's model: 2,552 and 4,895). */
@@ -42,6 +50,7 @@ export const BUILTIN_DEFAULTS: Readonly<BuiltinOptions> = Object.freeze({
   segments: 24,
   forearmRings: 20,
   armAngle: (35 * Math.PI) / 180,
+  headRings: 1,
 });
 
 function resolveOptions(options: Partial<BuiltinOptions> | undefined): BuiltinOptions {
@@ -56,7 +65,7 @@ function resolveOptions(options: Partial<BuiltinOptions> | undefined): BuiltinOp
     if (value === undefined) continue;
     (o as Record<string, unknown>)[key] = value;
   }
-  const int = (key: 'segments' | 'forearmRings', lo: number, hi: number) => {
+  const int = (key: 'segments' | 'forearmRings' | 'headRings', lo: number, hi: number) => {
     const v = o[key];
     if (typeof v !== 'number' || !Number.isInteger(v) || v < lo || v > hi) {
       throw new ElasticFFDError(`builtin options.${key}`, `expected an integer in ${lo}..${hi}, got ${String(v)}`);
@@ -64,6 +73,7 @@ function resolveOptions(options: Partial<BuiltinOptions> | undefined): BuiltinOp
   };
   int('segments', 8, 128);
   int('forearmRings', 2, 256);
+  int('headRings', 1, 16);
   const a = o.armAngle;
   if (typeof a !== 'number' || !Number.isFinite(a) || a < 0 || a > (75 * Math.PI) / 180) {
     throw new ElasticFFDError('builtin options.armAngle', `expected radians in 0..${((75 * Math.PI) / 180).toFixed(4)} (0..75 degrees), got ${String(a)}`);
@@ -76,7 +86,7 @@ export function createBuiltinCharacterWithParts(options?: Partial<BuiltinOptions
   const o = resolveOptions(options);
   const joints = builtinJoints(o.armAngle);
   const skeleton = buildSkeleton(joints);
-  const b = buildParts(joints, partCounts(o.segments, o.forearmRings));
+  const b = buildParts(joints, partCounts(o.segments, o.forearmRings, o.headRings));
   const model: CharacterModel = {
     name: 'builtin',
     skeleton,

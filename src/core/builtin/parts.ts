@@ -58,9 +58,11 @@ export interface PartCounts {
   eyeRings: number;
   /** Target ring spacing on the body's meridian, metres. */
   bodySpacing: number;
+  /** The body's meridian from the neck joint up (neck and head) has this many times as many rings (1: the same spacing). */
+  headRingDensity: number;
 }
 
-export function partCounts(segments: number, forearmRings: number): PartCounts {
+export function partCounts(segments: number, forearmRings: number, headRingDensity = 1): PartCounts {
   const sixth = Math.max(3, Math.round(segments / 6));
   return {
     segments,
@@ -76,6 +78,7 @@ export function partCounts(segments: number, forearmRings: number): PartCounts {
     shoeRings: sixth,
     eyeRings: Math.max(5, Math.round(segments / 5)),
     bodySpacing: 0.96 / segments,
+    headRingDensity,
   };
 }
 
@@ -197,8 +200,10 @@ function catmullRom(p0: V3, p1: V3, p2: V3, p3: V3, t: number): V3 {
  * Body rings: every key point except the poles is a ring, and each key
  * interval is subdivided so that rings are about `spacing` apart along the
  * meridian. Phantom keys mirrored through the axis make the poles round.
+ * Key intervals that start at or above `denseFromY` (the neck and the head)
+ * are subdivided `density` times as finely.
  */
-function bodyRings(spacing: number): V3[] {
+function bodyRings(spacing: number, denseFromY = Infinity, density = 1): V3[] {
   const k = bodyKeys();
   const ext: V3[] = [[k[1][0], -k[1][1], -k[1][2]], ...k, [k[k.length - 2][0], -k[k.length - 2][1], -k[k.length - 2][2]]];
   const out: V3[] = [];
@@ -206,7 +211,7 @@ function bodyRings(spacing: number): V3[] {
     const p0 = ext[i], p1 = ext[i + 1], p2 = ext[i + 2], p3 = ext[i + 3];
     // meridian length in the (height, radius) plane, radius = the larger half-axis change
     const len = Math.hypot(p2[0] - p1[0], Math.max(Math.abs(p2[1] - p1[1]), Math.abs(p2[2] - p1[2])));
-    const n = Math.max(1, Math.round(len / spacing));
+    const n = Math.max(1, Math.round((len * (p1[0] >= denseFromY ? density : 1)) / spacing));
     for (let s = i === 0 ? 1 : 0; s < n; s++) out.push(catmullRom(p0, p1, p2, p3, s / n));
   }
   return out;
@@ -225,7 +230,7 @@ function bodyTube(j: BuiltinJoints, c: PartCounts): TubeSpec {
   };
   const half = chain.slice(1).map((n, i) => bandHalfWidth(boneLength(j, chain[i]), boneLength(j, n), radiusAt(j.head[n][1])));
   const inf = (y: number) => chainInfluence(y, bones, joints, half);
-  const rings: RingSpec[] = bodyRings(c.bodySpacing).map(([y, rx, rz]) => ({
+  const rings: RingSpec[] = bodyRings(c.bodySpacing, j.head.neck[1], c.headRingDensity).map(([y, rx, rz]) => ({
     centre: [0, y, 0], u: [0, 0, 1], v: [1, 0, 0], ru: rz, rv: rx, exponent: 2, influence: inf(y),
   }));
   const C = BUILTIN_COLORS;
