@@ -181,6 +181,7 @@ export class Character {
     sj.kernel = this.options.kernel;
     sj.validate();
     this.deformJob.skinning = sj;
+    this.deformJob.skeleton = this.skeleton;
     this.deformJob.positions = this.positions;
     this.deformJob.normals = this.normals;
 
@@ -679,6 +680,8 @@ export class Character {
     if (worst > 0) {
       for (let i = 0; i < c.limbs.length; i++) { const lc = c.limbs[i]; if (lc && (this.limbs[i].target || this.limbs[i].settling)) left = Math.max(left, lc.penetration(this.positions)); }
       this.outputVersion++;
+      // the output was written after the deform step: it is no longer what its inputs give (the step keeps unmoved vertices)
+      this.deformJob.force = true;
     }
     this.penetration = left;
   }

@@ -1,31 +1,78 @@
 /**
- * The CPU deform step as a job: linear blend skinning of every vertex, then
- * each bone lattice on its selected vertices (in its bone's space), into one
- * world-space output. The Character runs it each frame; the three.js CPU view
+ * The CPU deform step as a job: linear blend skinning, then each bone lattice
+ * on its selected vertices (in its bone's space), into one world-space
+ * output. The Character runs it each frame; the three.js CPU view
  * (src/three/character-mesh.ts) uploads its output, and the bake
- * (src/io/bake.ts) reads both its output and `skinnedPositions`/
- * `skinnedNormals` (plain skinning, before the lattices) instead of skinning a
- * second time.
+ * (src/bake/bake.ts) reads both its output and `skinnedPositions`/
+ * `skinnedNormals` (plain skinning of the lattice vertices) instead of
+ * skinning a second time.
  *
  * Inputs: `skinning` (a validated SkinningJob whose outputs are `positions`/
  * `normals`: skin matrices, bind-space positions/normals, joints, weights),
- * `lattices` (their control points and their bones' world matrices, as of
- * this frame). Outputs: `positions`, `normals` (world space, 3 per vertex),
- * and with `keepSkinned` the plain-skinning values of the vertices some
- * lattice deforms (`latticeVertices`) in `skinnedPositions`/`skinnedNormals`;
- * every other vertex's plain skinning is its output itself.
+ * `skeleton` (whose skinMatrices the skinning reads: its local pose gives the
+ * lattices' relative matrices), `lattices` (their control points, childOffset
+ * and their bones' world matrices, as of this frame). Outputs: `positions`,
+ * `normals` (world space, 3 per vertex), and with `keepSkinned` the
+ * plain-skinning values of the vertices some lattice deforms
+ * (`latticeVertices`) in `skinnedPositions`/`skinnedNormals`; every other
+ * vertex's plain skinning is its output itself.
  *
- * Only what changed runs: when no skin matrix and no control point changed
- * since the last run (an idle, unanimated character) the output is already
- * right and `run()` returns false; a lattice exactly at rest is the identity
- * and is skipped. Allocates nothing.
+ * Design note: work only where something moved (issue 14).
+ * - The output is a pure function of this frame's inputs, computed so that a
+ *   part whose inputs are the same numbers as last frame's needs no work:
+ *   keeping last frame's value *is* recomputing it, bit for bit (`reuse:
+ *   false` recomputes everything each run; the tests compare the two every
+ *   frame, exactly).
+ * - A vertex no lattice deforms is plain skinning of its bones' skin
+ *   matrices: it is skinned again only when one of them changed.
+ *   SkinDirtyTracker (bone -> vertices, made once in validate()) lists them:
+ *   O(bones) to compare the matrices, O(influences of the moved bones) to
+ *   list; nothing proportional to the mesh (SkinningJob subset mode).
+ * - A lattice's vertices are skinned in the lattice bone's space with the
+ *   relative matrices R_b = W_l^-1 W_b IBM_b, computed from the local pose of
+ *   the bones on the tree path between the lattice's bone and b only
+ *   (lattice-space.ts): a lean of the spine, a moveBy or a teleport of the
+ *   whole character leave them the same numbers. The lattice's result in
+ *   bone space (skinning, the hierarchy-offset shift, the FFD with normals)
+ *   is kept per lattice and recomputed only when its control points, its
+ *   childOffset or a path bone's local pose (translation, offset, rotation,
+ *   scale) changed; the output is W_l times the kept result (one matrix per
+ *   vertex: the position, and the normal through cof(W_l)), written when
+ *   W_l or the result changed. A lattice exactly at rest skips the FFD (the
+ *   identity).
+ * - One SkinningJob skins both kinds in one subset run: its palette holds
+ *   the skin matrices (block 0) and each lattice's relative matrices (block
+ *   l + 1); the joints of a lattice's vertices point into their block.
+ * - Two lattices that share a vertex would chain (the second deforms the
+ *   first's output): then validate() picks `path = 'world'`, the earlier
+ *   design (everything skinned and every lattice not at rest deformed in
+ *   world space whenever a skin matrix or control point changed).
+ * - Arithmetic. Against the world-space path (skin in world space, FFD
+ *   through W_l^-1 and W_l) the result differs by float32 rounding only
+ *   (the bone-space skinning is exact algebra: W_l R_b = W_b IBM_b): the
+ *   tests bound it by 8 float32 ulps of the larger of the vertex's distance
+ *   from the origin and the lattice's size (test/core/deformer/deform.test.ts).
+ * - Measured (`npm run -s bench -- --json --cpu --filter workload`, AMD EPYC
+ *   2 shared cores, CPU time): see docs/design.md (the deform step) for the
+ *   figures of the same run: paper-workload reach-update, wasm, and the
+ *   million case.
+ * Allocates nothing in run().
  */
 import { ElasticFFDError } from '../errors.ts';
-import type { SkinningJob } from '../skinning/index.ts';
+import { FFDJob } from '../bezier/index.ts';
+import type { Skeleton } from '../skeleton/index.ts';
+import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
+import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
+import { LatticeSpace, shiftBack, shiftOut, toWorld } from './lattice-space.ts';
+
+/** A subset longer than this fraction of the mesh is skinned as the whole mesh (measured: the subset gather costs more). */
+export const FULL_FRACTION = 1 / 3;
 
 export class DeformJob {
   skinning: SkinningJob | null = null;
+  /** The skeleton whose skinMatrices the skinning reads (the 'bone' path reads its local pose). */
+  skeleton: Skeleton | null = null;
   lattices: readonly BoneLattice[] = [];
   positions: Float32Array | null = null;
   normals: Float32Array | null = null;
@@ -36,9 +83,32 @@ export class DeformJob {
   skinnedNormals: Float32Array = new Float32Array(0);
   /** Union of the lattices' selected vertices, ascending (set by `validate`). */
   latticeVertices: Uint32Array = new Uint32Array(0);
-  /** Run even if nothing changed (the next run only). */
+  /** Recompute everything on the next run only (after the outputs were written by someone else, or went stale). */
   force = true;
-  private lastSkin: Float64Array = new Float64Array(0);
+  /** true (default): only what moved (see the design note); false: every run recomputes everything, the same numbers. */
+  reuse = true;
+  /** true (default): the 'bone' path where it applies; false: always the 'world' path (the earlier arithmetic). Read by validate(). */
+  boneSpace = true;
+  /** 'bone' (the lattices in their bones' space, results kept) or 'world' (boneSpace false, or lattices that share vertices); set by validate(). */
+  path: 'bone' | 'world' = 'bone';
+  /** Output of run(): vertices skinned (either kind), lattices whose FFD ran, lattices whose vertices were written. */
+  skinnedVertices = 0;
+  deformedLattices = 0;
+  writtenLattices = 0;
+
+  private tracker: SkinDirtyTracker | null = null;
+  private readonly job = new SkinningJob();
+  private palette = new Float64Array(0);
+  private spaces: LatticeSpace[] = [];
+  private ffd: FFDJob[] = [];
+  private cpSnap: Float32Array[] = [];
+  private childSnap = new Float64Array(0);
+  private worldSnap = new Float64Array(0);
+  private shiftAt: Uint32Array[] = [];
+  private shiftW: Float32Array[] = [];
+  private keep: Float64Array[] = [];
+  private flags = new Uint8Array(0); // per lattice: 1 result recomputed, 2 written
+  private kernel: KernelChoice = 'wasm';
 
   /** Checks the wiring and sizes the buffers; call after changing inputs or lattices. */
   validate(): void {
@@ -46,32 +116,177 @@ export class DeformJob {
     if (!sj) throw new ElasticFFDError('DeformJob.skinning', 'expected a SkinningJob');
     if (!this.positions || sj.positionsOut !== this.positions) throw new ElasticFFDError('DeformJob.positions', 'expected the skinning job to write this buffer (skinning.positionsOut)');
     if (!this.normals || sj.normalsOut !== this.normals) throw new ElasticFFDError('DeformJob.normals', 'expected the skinning job to write this buffer (skinning.normalsOut)');
+    const sk = this.skeleton;
+    if (!sk || sk.skinMatrices !== sj.skinMatrices) throw new ElasticFFDError('DeformJob.skeleton', 'expected the skeleton whose skinMatrices the skinning job reads');
     sj.validate();
-    const n = sj.count;
-    this.lattices.forEach((l, i) => {
+    const n = sj.count, B = sk.count, lats = this.lattices;
+    lats.forEach((l, i) => {
       const idx = l.selection.indices;
       if (idx.length > 0 && idx[idx.length - 1] >= n) throw new ElasticFFDError(`DeformJob.lattices[${i}]`, `selects vertex ${idx[idx.length - 1]} of a ${n}-vertex mesh`);
     });
     if (this.skinnedPositions.length !== 3 * n) { this.skinnedPositions = new Float32Array(3 * n); this.skinnedNormals = new Float32Array(3 * n); }
-    const mark = new Uint8Array(n);
-    for (const l of this.lattices) for (const v of l.selection.indices) mark[v] = 1;
+    const owner = new Int32Array(n).fill(-1);
+    let shared = false;
+    lats.forEach((l, i) => { for (const v of l.selection.indices) { if (owner[v] >= 0) shared = true; owner[v] = i; } });
     let k = 0;
-    for (let v = 0; v < n; v++) k += mark[v];
+    for (let v = 0; v < n; v++) if (owner[v] >= 0) k++;
     this.latticeVertices = new Uint32Array(k);
     k = 0;
-    for (let v = 0; v < n; v++) if (mark[v]) this.latticeVertices[k++] = v;
-    if (this.lastSkin.length !== sj.skinMatrices!.length) this.lastSkin = new Float64Array(sj.skinMatrices!.length);
+    for (let v = 0; v < n; v++) if (owner[v] >= 0) this.latticeVertices[k++] = v;
+    this.path = !this.boneSpace || shared || (lats.length + 1) * B > 65535 ? 'world' : 'bone';
+    const joints = sj.joints!, weights = sj.weights!;
+    const exclude = new Uint8Array(n);
+    if (this.path === 'bone') for (let v = 0; v < n; v++) exclude[v] = owner[v] >= 0 ? 1 : 0;
+    this.tracker = new SkinDirtyTracker(joints, weights, n, B, exclude);
+    this.kernel = sj.kernel;
+    this.flags = new Uint8Array(lats.length);
     this.force = true;
+    if (this.path === 'world') return;
+
+    // one palette: the skin matrices, then each lattice's relative matrices; the lattice vertices' joints point into their block
+    this.palette = new Float64Array(16 * B * (lats.length + 1));
+    const remapped = Uint16Array.from(joints.subarray(0, 8 * n));
+    for (let v = 0; v < n; v++) if (owner[v] >= 0) for (let s = 0; s < 8; s++) remapped[8 * v + s] += (owner[v] + 1) * B;
+    const job = this.job;
+    job.skinMatrices = this.palette;
+    job.positionsIn = sj.positionsIn; job.normalsIn = sj.normalsIn;
+    job.joints = remapped; job.weights = weights;
+    job.positionsOut = this.positions; job.normalsOut = this.normals;
+    job.count = n;
+    job.indices = this.tracker.vertices; job.indexCount = 0;
+    job.kernel = this.kernel;
+    job.validate();
+    this.boneP = new Float32Array(3 * n);
+    this.boneN = new Float32Array(3 * n);
+    this.spaces = lats.map((l) => new LatticeSpace(sk, l.bone, l.selection.indices, joints, weights));
+    this.ffd = lats.map((l) => {
+      const f = new FFDJob({ precision: 'f32', kernel: this.kernel });
+      f.volume = l.volume;
+      f.indices = l.selection.indices; f.blend = l.selection.blend;
+      f.positionsIn = this.positions; f.positionsOut = this.boneP;
+      f.normalsIn = this.normals; f.normalsOut = this.boneN;
+      f.count = n;
+      f.validate();
+      return f;
+    });
+    this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
+    this.childSnap = new Float64Array(lats.length);
+    this.worldSnap = new Float64Array(16 * lats.length);
+    this.shiftAt = []; this.shiftW = []; this.keep = [];
+    for (const l of lats) {
+      const at: number[] = [], w: number[] = [];
+      l.selection.indices.forEach((v, q) => { if (l.shiftWeight[q] > 0) { at.push(3 * v); w.push(l.shiftWeight[q]); } });
+      this.shiftAt.push(Uint32Array.from(at)); this.shiftW.push(Float32Array.from(w)); this.keep.push(new Float64Array(6 * at.length));
+    }
   }
 
-  /** Deforms when something changed (or `force`); returns true when the output was rewritten. */
+  /** Follows the skinning job's kernel (validate() packs the weights for 'wasm': once per switch, not per frame). */
+  private followKernel(kernel: KernelChoice): void {
+    this.kernel = kernel;
+    this.force = true;
+    if (this.path === 'world') return;
+    this.job.kernel = kernel;
+    this.job.validate();
+    for (const f of this.ffd) f.kernel = kernel;
+  }
+
+  /** Deforms what changed (everything when `force` or not `reuse`); returns true when some output was rewritten. */
   run(): boolean {
     const sj = this.skinning!;
-    const m = sj.skinMatrices!, last = this.lastSkin;
-    let changed = this.force;
-    for (let i = 0; i < m.length; i++) if (m[i] !== last[i]) { changed = true; last[i] = m[i]; }
+    if (sj.kernel !== this.kernel) this.followKernel(sj.kernel);
+    return this.path === 'bone' ? this.runBone() : this.runWorld();
+  }
+
+  private runBone(): boolean {
+    const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lats = this.lattices;
+    const all = this.force || !this.reuse;
+    this.force = false;
+    const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
+    const moved = tr.markChangedMatrices(S);
+    if (all) tr.markAll();
+    for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
+    let n = tr.collect();
+    const flags = this.flags, W = sk.world;
+    let written = 0;
+    for (let l = 0; l < lats.length; l++) {
+      const lat = lats[l];
+      let dirty = this.spaces[l].changed(sk) || all;
+      const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
+      for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
+      if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
+      let out = dirty;
+      const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
+      for (let i = 0; i < 16; i++) if (W[o + i] !== ws[so + i]) { out = true; ws[so + i] = W[o + i]; }
+      flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
+      if (dirty) {
+        this.spaces[l].write(pal, 16 * B * (l + 1), sk);
+        n = tr.addVertices(lat.selection.indices);
+      }
+    }
+    // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
+    // then all of them, and every lattice's vertices are written again from their kept results.
+    const job = this.job, full = n > FULL_FRACTION * sj.count;
+    job.indices = full ? null : tr.vertices;
+    job.indexCount = full ? -1 : n;
+    this.skinnedVertices = full ? sj.count : n;
+    if (n > 0) job.run();
+    const P = this.positions!, N = this.normals!;
+    let deformed = 0;
+    const bp = this.boneP, bn = this.boneN;
+    for (let l = 0; l < lats.length; l++) {
+      if ((flags[l] & 1) === 0) continue;
+      const lat = lats[l], idx = lat.selection.indices;
+      if (!lat.atRest) {
+        // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
+        const at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
+        if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], d * dir[0], d * dir[1], d * dir[2]);
+        this.ffd[l].run();
+        if (shifted) shiftBack(bp, at, this.keep[l]);
+        deformed++;
+      } else {
+        for (let q = 0; q < idx.length; q++) {
+          const v = 3 * idx[q];
+          bp[v] = P[v]; bp[v + 1] = P[v + 1]; bp[v + 2] = P[v + 2];
+          bn[v] = N[v]; bn[v + 1] = N[v + 1]; bn[v + 2] = N[v + 2];
+        }
+      }
+    }
+    for (let l = 0; l < lats.length; l++) {
+      if ((flags[l] & 2) === 0 && !full) continue;
+      const lat = lats[l], idx = lat.selection.indices;
+      toWorld(lat.world, idx, 0, idx.length, bp, bn, false, P, N);
+      written++;
+    }
+    this.deformedLattices = deformed;
+    this.writtenLattices = written;
+    if (this.keepSkinned && (moved > 0 || all)) this.skinPlain();
+    return n > 0 || written > 0;
+  }
+
+  /** Kept results of the lattice vertices, bone space, 3 per vertex (full-size, indexed like the mesh; the lattices are disjoint). */
+  private boneP = new Float32Array(0);
+  private boneN = new Float32Array(0);
+
+  /** Plain skinning of the lattice vertices into skinnedPositions/skinnedNormals (the skinning job in subset mode, put back after). */
+  private skinPlain(): void {
+    const sj = this.skinning!;
+    sj.positionsOut = this.skinnedPositions; sj.normalsOut = this.skinnedNormals;
+    sj.indices = this.latticeVertices; sj.indexCount = -1;
+    try { sj.run(); } finally {
+      sj.positionsOut = this.positions; sj.normalsOut = this.normals;
+      sj.indices = null;
+    }
+  }
+
+  /** The world-space path (lattices sharing vertices): everything when a skin matrix or control point changed. */
+  private runWorld(): boolean {
+    const sj = this.skinning!, tr = this.tracker!;
+    let changed = this.force || !this.reuse;
+    if (tr.markChangedMatrices(sj.skinMatrices!) > 0) changed = true;
+    tr.collect(); // clears the marks
     const lats = this.lattices;
     for (let i = 0; i < lats.length; i++) if (lats[i].changed) changed = true;
+    this.skinnedVertices = 0; this.deformedLattices = 0; this.writtenLattices = 0;
     if (!changed) return false;
     this.force = false;
     sj.run();
@@ -85,7 +300,9 @@ export class DeformJob {
       }
     }
     const count = sj.count;
-    for (let i = 0; i < lats.length; i++) if (!lats[i].atRest) lats[i].deform(P, N, count);
+    this.skinnedVertices = count;
+    for (let i = 0; i < lats.length; i++) if (!lats[i].atRest) { lats[i].deform(P, N, count); this.deformedLattices++; }
+    this.writtenLattices = this.deformedLattices;
     return true;
   }
 }

@@ -5,24 +5,35 @@
  * one (src/parallel/node.ts: worker_threads). See docs/design.md.
  *
  * Split. The vertices are cut into `parts` contiguous ranges of (nearly) equal
- * size. Part k skins its range, then runs each lattice that is not at rest on
- * the lattice's selected vertices that fall in its range (the selection is
- * ascending: a binary search gives the slice; its blend weights are the same
- * slice). A vertex is skinned and deformed by one part, in the same order as
- * `Character` does it (skin, then lattice 0, 1, ...), with the same kernels
- * (the character's `kernel` option, read each update) and the same lattice
- * shift as `BoneLattice.deform` (the hierarchy offset taken out of the
- * vertices bound partly to the bone's descendants before the lattice and put
- * back after, on the kept float64 skinned position), and the parts never write
- * one another's vertices: the result equals the single-thread output bit for
- * bit.
+ * size. Each part does, on its range, what the Character's deform step does
+ * (src/core/deformer/deform.ts, the 'bone' path), with the same functions
+ * and kernels (the character's `kernel` option, read each update): one
+ * SkinningJob over a palette of the skin matrices and each lattice's relative
+ * matrices (computed once per update on the calling thread by the lattices'
+ * LatticeSpace), then for each lattice that must be recomputed its slice of
+ * the selection (the selection is ascending: a binary search gives the slice;
+ * its blend weights are the same slice): the hierarchy-offset shift, the FFD
+ * in bone space into the kept bone-space results, the shift back; then W_l
+ * times the kept result for the lattices whose bone moved. The output is a
+ * pure function of the update's inputs, so it equals the single-thread
+ * output bit for bit, whichever parts skipped what.
  *
- * Memory. The rest positions, normals and skin influences are copied once into
- * SharedArrayBuffers; the outputs (`positions`, `normals`) are shared too.
+ * Work only where something moved, as the deform step: the calling thread
+ * decides per lattice (LatticeSpace.changed: its path bones' local pose; its
+ * control points; childOffset; its bone's world matrix) and shares the
+ * decision ([latticeFlags]: 1 recompute, 2 write); each part keeps its own
+ * SkinDirtyTracker over its range (lattice vertices excluded) and skins only
+ * the vertices of the bones whose skin matrix changed, plus the slices of the
+ * lattices to recompute (all of its range when that list is long).
+ *
+ * Memory. The rest positions, normals and skin influences (joints remapped
+ * into the palette) are copied once into SharedArrayBuffers; the outputs
+ * (`positions`, `normals`) and the kept bone-space results are shared too.
  * Each `update()` copies what moved from the Character: the skin matrices
- * (16 per bone), and per lattice its control points, its bone's world matrix
- * and inverse, its shift vector (world space) and childOffset, and whether it
- * is at rest. Each lattice's per-vertex shift weights W_d are shared once.
+ * (16 per bone) and the relative matrices of the lattices to recompute into
+ * the palette, and per lattice its control points, its bone's world matrix,
+ * its shift vector (bone space) and childOffset, and whether it is at rest.
+ * Each lattice's per-vertex shift weights W_d are shared once.
  *
  * Not done here: the colliders' vertex projection of a reaching limb
  * (`colliders` option, default 'none'); with colliders on, the pool's output
@@ -31,7 +42,8 @@
  * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
  * counts the worker parts still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
- * (0 'wasm', 1 'js'). The calling thread runs part
+ * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
+ * update, a kernel switch). The calling thread runs part
  * 0 itself and then waits for [LEFT] to reach 0 (`Atomics.wait`: allowed on
  * Node's main thread and in workers, not on a browser page's main thread).
  * Nothing is allocated per frame.
@@ -41,9 +53,10 @@
  */
 import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
+import { FULL_FRACTION } from '../deformer/deform.ts';
+import { LatticeSpace, shiftBack, shiftOut, toWorld } from '../deformer/lattice-space.ts';
 import { ElasticFFDError } from '../errors.ts';
-import { mat4 } from '../math/index.ts';
-import { SkinningJob } from '../skinning/index.ts';
+import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 
 export interface DeformPoolOptions {
@@ -84,23 +97,31 @@ function lowerBound(a: ArrayLike<number>, v: number): number {
   return lo;
 }
 
-const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4;
+const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5;
 const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
 /** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
 export interface DeformShared {
   control: SharedArrayBuffer;
   vertexCount: number;
+  boneCount: number;
   parts: number;
   positionsIn: SharedArrayBuffer;
   normalsIn: SharedArrayBuffer;
+  /** 8 per vertex, a lattice vertex's pointing into its lattice's palette block (l + 1) * boneCount + b. */
   joints: SharedArrayBuffer;
   weights: SharedArrayBuffer;
-  skinMatrices: SharedArrayBuffer;
+  /** Float64, 16 per bone per block: block 0 the skin matrices, block l + 1 lattice l's relative matrices. */
+  palette: SharedArrayBuffer;
   positionsOut: SharedArrayBuffer;
   normalsOut: SharedArrayBuffer;
-  /** Int32 per lattice: 1 while it is at rest (skipped). */
+  /** Float32, 3 per vertex: the lattice vertices' kept results, bone space. */
+  boneP: SharedArrayBuffer;
+  boneN: SharedArrayBuffer;
+  /** Int32 per lattice: 1 while it is at rest (no FFD). */
   latticeAtRest: SharedArrayBuffer;
+  /** Int32 per lattice: bit 0 recompute its result, bit 1 write its vertices (W_l times the result). */
+  latticeFlags: SharedArrayBuffer;
   lattices: {
     degree: [number, number, number];
     origin: number[];
@@ -109,8 +130,8 @@ export interface DeformShared {
     precision: 'f32' | 'f64';
     controlPoints: SharedArrayBuffer;
     /**
-     * Float64: bone world matrix (16), its inverse (16), then the lattice
-     * shift: (sx, sy, sz) world space and childOffset (BoneLattice.deform).
+     * Float64: bone world matrix (16), then the lattice shift: (sx, sy, sz)
+     * = childOffset dir, bone space, and childOffset (BoneLattice.deform).
      */
     matrices: SharedArrayBuffer;
     indices: SharedArrayBuffer;
@@ -122,7 +143,7 @@ export interface DeformShared {
 
 /** Per lattice, a part's lattice shift: its slice's vertices with W_d > 0 (BoneLattice.deform). */
 interface PartShift {
-  /** The shift (sx, sy, sz, childOffset): a view of the shared matrices. */
+  /** The shift (sx, sy, sz, childOffset), bone space: a view of the shared matrices. */
   shift: Float64Array;
   /** Per shifted vertex: its position index (3 v) and W_d. */
   at: Uint32Array;
@@ -134,18 +155,32 @@ interface PartShift {
 /** One part's jobs over the shared arrays: the calling thread's and each worker's. */
 export class DeformPart {
   private readonly skin = new SkinningJob();
+  private readonly tracker: SkinDirtyTracker;
+  private readonly skinMatrices: Float64Array;
   private readonly ffd: FFDJob[] = [];
   private readonly shifts: PartShift[] = [];
+  /** Per lattice: the whole selection, this part's slice [lo, hi) of it, and the slice as range-local indices. */
+  private readonly all: Uint32Array[] = [];
+  private readonly slice: Int32Array;
+  private readonly local: Uint32Array[] = [];
+  private readonly world: Float64Array[] = [];
   private readonly atRest: Int32Array;
+  private readonly flags: Int32Array;
   private readonly control: Int32Array;
   private readonly positions: Float32Array;
+  private readonly normals: Float32Array;
+  private readonly boneP: Float32Array;
+  private readonly boneN: Float32Array;
+  private readonly size: number;
   private kernel: KernelChoice;
 
   constructor(shared: DeformShared, part: number) {
-    const n = shared.vertexCount;
+    const n = shared.vertexCount, B = shared.boneCount;
     const [s, e] = partRange([0, 0], n, shared.parts, part);
+    this.size = e - s;
     const sk = this.skin;
-    sk.skinMatrices = new Float64Array(shared.skinMatrices);
+    sk.skinMatrices = new Float64Array(shared.palette);
+    this.skinMatrices = new Float64Array(shared.palette, 0, 16 * B);
     sk.positionsIn = new Float32Array(shared.positionsIn, 12 * s, 3 * (e - s));
     sk.normalsIn = new Float32Array(shared.normalsIn, 12 * s, 3 * (e - s));
     sk.joints = new Uint16Array(shared.joints, 16 * s, 8 * (e - s));
@@ -158,68 +193,87 @@ export class DeformPart {
     sk.kernel = this.kernel;
     sk.validate();
     this.atRest = new Int32Array(shared.latticeAtRest);
+    this.flags = new Int32Array(shared.latticeFlags);
     const positions = new Float32Array(shared.positionsOut), normals = new Float32Array(shared.normalsOut);
-    this.positions = positions;
+    this.positions = positions; this.normals = normals;
+    this.boneP = new Float32Array(shared.boneP); this.boneN = new Float32Array(shared.boneN);
+    this.slice = new Int32Array(2 * shared.lattices.length);
+    const exclude = new Uint8Array(e - s);
     shared.lattices.forEach((l, i) => {
       const all = new Uint32Array(l.indices);
       const lo = lowerBound(all, s), hi = lowerBound(all, e);
+      this.all.push(all);
+      this.slice[2 * i] = lo; this.slice[2 * i + 1] = hi;
+      const local = new Uint32Array(hi - lo);
+      for (let q = lo; q < hi; q++) { local[q - lo] = all[q] - s; exclude[all[q] - s] = 1; }
+      this.local.push(local);
       const volume = createVolume({ degree: l.degree, origin: l.origin, size: l.size, axes: l.axes, precision: l.precision }, `DeformPart: lattice ${i}`);
       const cp = l.precision === 'f32' ? new Float32Array(l.controlPoints) : new Float64Array(l.controlPoints);
       const job = new FFDJob({ precision: l.precision, kernel: this.kernel });
       job.volume = { ...volume, controlPoints: cp };
       const m = new Float64Array(l.matrices);
+      this.world.push(m.subarray(0, 16));
       const wd = new Float32Array(l.shiftWeight), at: number[] = [], weight: number[] = [];
       for (let q = lo; q < hi; q++) if (wd[q] > 0) { at.push(3 * all[q]); weight.push(wd[q]); }
-      this.shifts.push({ shift: m.subarray(32, 36), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
-      job.fromVolume = m.subarray(0, 16);
-      job.toVolume = m.subarray(16, 32);
+      this.shifts.push({ shift: m.subarray(16, 20), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
       job.indices = all.subarray(lo, hi);
       job.blend = l.blend ? new Float32Array(l.blend).subarray(lo, hi) : null;
-      job.positionsIn = positions; job.positionsOut = positions;
-      job.normalsIn = normals; job.normalsOut = normals;
+      job.positionsIn = positions; job.positionsOut = this.boneP;
+      job.normalsIn = normals; job.normalsOut = this.boneN;
       job.count = n;
       this.ffd.push(job);
     });
+    this.tracker = new SkinDirtyTracker(sk.joints, sk.weights, e - s, B, exclude);
   }
 
   run(): void {
     const kernel = KERNELS[Atomics.load(this.control, KERNEL)];
+    let force = Atomics.load(this.control, FORCE) !== 0;
     if (kernel !== this.kernel) {
       // the character's kernel option changed: validate() packs the weights for 'wasm' (once, not per frame)
       this.kernel = kernel;
       this.skin.kernel = kernel;
       this.skin.validate();
       for (const job of this.ffd) job.kernel = kernel;
+      force = true;
     }
-    this.skin.run();
-    for (let l = 0; l < this.ffd.length; l++) if (this.atRest[l] === 0 && this.ffd[l].indices!.length > 0) this.deform(l);
+    const tr = this.tracker, flags = this.flags, L = this.ffd.length;
+    tr.markChangedMatrices(this.skinMatrices);
+    if (force) tr.markAll();
+    let n = tr.collect();
+    for (let l = 0; l < L; l++) if ((flags[l] & 1) !== 0) n = tr.addVertices(this.local[l]);
+    const skin = this.skin, full = force || n > FULL_FRACTION * this.size;
+    skin.indices = full ? null : tr.vertices;
+    skin.indexCount = full ? -1 : n;
+    if (n > 0 || full) skin.run();
+    const P = this.positions, N = this.normals, bp = this.boneP, bn = this.boneN;
+    for (let l = 0; l < L; l++) {
+      const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
+      if ((flags[l] & 1) === 0 || lo === hi) continue;
+      if (this.atRest[l] === 0) this.deform(l);
+      else {
+        const all = this.all[l];
+        for (let q = lo; q < hi; q++) {
+          const v = 3 * all[q];
+          bp[v] = P[v]; bp[v + 1] = P[v + 1]; bp[v + 2] = P[v + 2];
+          bn[v] = N[v]; bn[v + 1] = N[v + 1]; bn[v + 2] = N[v + 2];
+        }
+      }
+    }
+    for (let l = 0; l < L; l++) {
+      const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
+      if (((flags[l] & 2) === 0 && !full) || lo === hi) continue;
+      toWorld(this.world[l], this.all[l], lo, hi, bp, bn, false, P, N);
+    }
   }
 
-  /**
-   * Lattice l on this part's slice, with BoneLattice.deform's arithmetic: the
-   * vertices with W_d > 0 are moved by -W_d (sx, sy, sz) before the job (their
-   * float64 skinned position kept) and get the lattice's displacement added to
-   * the kept position after (one float32 rounding).
-   */
+  /** Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, FFD into the kept results, shift back). */
   private deform(l: number): void {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
-    const d = sh.shift[3];
-    if (d === 0 || at.length === 0) { job.run(); return; }
-    const positions = this.positions, wd = sh.weight, keep = sh.keep;
-    const sx = sh.shift[0], sy = sh.shift[1], sz = sh.shift[2];
-    for (let i = 0; i < at.length; i++) {
-      const v = at[i], k = wd[i], o = i * 6;
-      keep[o] = positions[v]; keep[o + 1] = positions[v + 1]; keep[o + 2] = positions[v + 2];
-      positions[v] = keep[o] - k * sx; positions[v + 1] = keep[o + 1] - k * sy; positions[v + 2] = keep[o + 2] - k * sz;
-      keep[o + 3] = positions[v]; keep[o + 4] = positions[v + 1]; keep[o + 5] = positions[v + 2]; // as stored (float32)
-    }
+    const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
+    if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift[0], sh.shift[1], sh.shift[2]);
     job.run();
-    for (let i = 0; i < at.length; i++) {
-      const v = at[i], o = i * 6;
-      positions[v] = keep[o] + (positions[v] - keep[o + 3]);
-      positions[v + 1] = keep[o + 1] + (positions[v + 1] - keep[o + 4]);
-      positions[v + 2] = keep[o + 2] + (positions[v + 2] - keep[o + 5]);
-    }
+    if (shifted) shiftBack(this.boneP, at, sh.keep);
   }
 }
 
@@ -274,32 +328,41 @@ export class DeformPool {
   private readonly control: Int32Array;
   private readonly own: DeformPart;
   private readonly workers: PoolWorker[] = [];
-  private readonly skin: Float64Array;
+  private readonly palette: Float64Array;
   private readonly cps: (Float32Array | Float64Array)[];
-  /** Per lattice: its bone's world matrix, the inverse and the shift (sx, sy, sz, childOffset) (views of the shared matrices). */
-  private readonly mats: { world: Float64Array; inverse: Float64Array; shift: Float64Array }[];
+  /** Per lattice: its bone's world matrix and the shift (sx, sy, sz, childOffset), bone space (views of the shared matrices). */
+  private readonly mats: { world: Float64Array; shift: Float64Array }[];
+  private readonly spaces: LatticeSpace[];
   private readonly atRest: Int32Array;
+  private readonly flags: Int32Array;
   private readonly lattices: readonly unknown[];
+  private force = true;
+  private kernel: KernelChoice;
 
   constructor(character: Character, startWorker: StartWorker | null, options: DeformPoolOptions = {}) {
     this.options = Object.freeze(resolveDeformPoolOptions(options));
     this.character = character;
-    const n = character.vertexCount;
+    if (character.deformJob.path !== 'bone') throw new ElasticFFDError('DeformPool', "the character's lattices share vertices (its deform step's 'world' path): the pool splits only the bone-space path");
+    const n = character.vertexCount, sk = character.skeleton, B = sk.count, L = character.lattices.length;
     const threads = startWorker && n >= this.options.minVertices ? this.options.workers : 0;
     this.parts = 1 + threads;
     const mesh = character.model.mesh;
     const pos = sharedCopy(mesh.positions, Float32Array), nrm = sharedCopy(mesh.normals, Float32Array);
     const out = sharedCopy(character.positions, Float32Array), outN = sharedCopy(character.normals, Float32Array);
-    const skin = sharedCopy(character.skeleton.skinMatrices, Float64Array);
+    const palette = new SharedArrayBuffer(8 * 16 * B * (L + 1));
+    this.palette = new Float64Array(palette);
     this.positions = out.view;
     this.normals = outN.view;
-    this.skin = skin.view;
     this.lattices = character.lattices;
+    // the deform step's joints: a lattice vertex's point into its lattice's palette block
+    const joints = Uint16Array.from(character.skinJoints.subarray(0, 8 * n));
+    character.lattices.forEach((l, i) => { for (const v of l.selection.indices) for (let k = 0; k < 8; k++) joints[8 * v + k] += (i + 1) * B; });
+    this.spaces = character.lattices.map((l) => new LatticeSpace(sk, l.bone, l.selection.indices, character.skinJoints, character.skinWeights));
     const lat = character.lattices.map((l) => {
       const v = l.volume;
       const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
       const cp = precision === 'f32' ? sharedCopy(v.controlPoints as Float32Array, Float32Array) : sharedCopy(v.controlPoints as Float64Array, Float64Array);
-      const matrices = new SharedArrayBuffer(36 * 8);
+      const matrices = new SharedArrayBuffer(20 * 8);
       return {
         desc: {
           degree: [v.degree[0], v.degree[1], v.degree[2]] as [number, number, number],
@@ -309,22 +372,26 @@ export class DeformPool {
           blend: l.selection.blend ? sharedCopy(l.selection.blend, Float32Array).buffer : null,
           shiftWeight: sharedCopy(l.shiftWeight, Float32Array).buffer,
         },
-        cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), inverse: new Float64Array(matrices, 128, 16), shift: new Float64Array(matrices, 256, 4) },
+        cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), shift: new Float64Array(matrices, 128, 4) },
       };
     });
     this.cps = lat.map((l) => l.cp);
     this.mats = lat.map((l) => l.mats);
-    const atRest = new SharedArrayBuffer(4 * Math.max(1, lat.length));
+    const atRest = new SharedArrayBuffer(4 * Math.max(1, L)), flags = new SharedArrayBuffer(4 * Math.max(1, L));
     this.atRest = new Int32Array(atRest);
+    this.flags = new Int32Array(flags);
     this.shared = {
-      control: new SharedArrayBuffer(20), vertexCount: n, parts: this.parts,
+      control: new SharedArrayBuffer(24), vertexCount: n, boneCount: B, parts: this.parts,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
-      joints: sharedCopy(character.skinJoints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
-      skinMatrices: skin.buffer, positionsOut: out.buffer, normalsOut: outN.buffer, latticeAtRest: atRest,
+      joints: sharedCopy(joints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
+      palette, positionsOut: out.buffer, normalsOut: outN.buffer,
+      boneP: new SharedArrayBuffer(12 * Math.max(1, n)), boneN: new SharedArrayBuffer(12 * Math.max(1, n)),
+      latticeAtRest: atRest, latticeFlags: flags,
       lattices: lat.map((l) => l.desc),
     };
     this.control = new Int32Array(this.shared.control);
-    Atomics.store(this.control, KERNEL, KERNELS.indexOf(character.options.kernel));
+    this.kernel = character.options.kernel;
+    Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     this.own = new DeformPart(this.shared, 0);
     for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
   }
@@ -334,29 +401,41 @@ export class DeformPool {
     return Atomics.load(this.control, READY) === this.parts - 1;
   }
 
-  /** Skinning + lattices of the character's current pose into `positions` / `normals`, split over the parts. */
+  /** Redo every vertex on the next update (after writing `positions`/`normals` by hand). */
+  invalidate(): void { this.force = true; }
+
+  /**
+   * Skinning + lattices of the character's current pose into `positions` /
+   * `normals`, split over the parts; only what moved (see the module note).
+   */
   update(): void {
     const c = this.character;
     if (c.lattices !== this.lattices) throw new ElasticFFDError('DeformPool.update', 'the character rebuilt its lattices (new degree or selection): make a new pool');
-    this.skin.set(c.skeleton.skinMatrices);
-    Atomics.store(this.control, KERNEL, KERNELS.indexOf(c.options.kernel));
-    const lats = c.lattices;
+    const sk = c.skeleton, S = sk.skinMatrices, pal = this.palette, B = sk.count;
+    for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
+    if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
+    Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
+    const force = this.force;
+    Atomics.store(this.control, FORCE, force ? 1 : 0);
+    const lats = c.lattices, W = sk.world;
     for (let l = 0; l < lats.length; l++) {
-      const lat = lats[l];
+      const lat = lats[l], m = this.mats[l];
+      let dirty = this.spaces[l].changed(sk) || force;
+      const cp = lat.volume.controlPoints, snap = this.cps[l];
+      for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
+      const d = lat.childOffset, dir = lat.dir, sh = m.shift;
+      if (d !== sh[3]) { dirty = true; sh[3] = d; }
+      let out = dirty;
+      const o = 16 * lat.bone;
+      for (let i = 0; i < 16; i++) if (W[o + i] !== m.world[i]) { out = true; m.world[i] = W[o + i]; }
+      if (dirty) {
+        this.spaces[l].write(pal, 16 * B * (l + 1), sk);
+        sh[0] = d * dir[0]; sh[1] = d * dir[1]; sh[2] = d * dir[2];
+      }
       this.atRest[l] = lat.atRest ? 1 : 0;
-      if (lat.atRest) continue;
-      this.cps[l].set(lat.volume.controlPoints);
-      const m = this.mats[l];
-      const w = c.skeleton.world, o = 16 * lat.bone;
-      for (let i = 0; i < 16; i++) m.world[i] = w[o + i];
-      if (!mat4.invert(m.inverse, m.world)) throw new ElasticFFDError(`bone '${lat.boneName}'`, 'world matrix is singular');
-      // the lattice shift, as BoneLattice.deform computes it: world3x3 * (childOffset dir)
-      const d = lat.childOffset, dir = lat.dir, wm = m.world, sh = m.shift;
-      sh[0] = d * (wm[0] * dir[0] + wm[4] * dir[1] + wm[8] * dir[2]);
-      sh[1] = d * (wm[1] * dir[0] + wm[5] * dir[1] + wm[9] * dir[2]);
-      sh[2] = d * (wm[2] * dir[0] + wm[6] * dir[1] + wm[10] * dir[2]);
-      sh[3] = d;
+      this.flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
     }
+    this.force = false;
     const ctl = this.control, workers = this.parts - 1;
     if (workers > 0) {
       for (let r = Atomics.load(ctl, READY); r < workers; r = Atomics.load(ctl, READY)) Atomics.wait(ctl, READY, r);

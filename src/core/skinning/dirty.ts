@@ -13,7 +13,10 @@
  * A vertex not listed keeps last frame's skinned output (SkinningJob subset
  * mode: `job.indices = tracker.vertices; job.indexCount = tracker.collect()`).
  * `addVertices` appends vertices to redo for other reasons (a lattice that
- * deforms the skinned output in place).
+ * deforms the skinned output in place). Vertices marked in `exclude` belong
+ * to no bone's row: collect() never lists them, only addVertices does (the
+ * deform step excludes the lattice vertices, which it skins for another
+ * reason: their lattice's result moved).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { MAX_INFLUENCES } from '../model.ts';
@@ -35,16 +38,18 @@ export class SkinDirtyTracker {
   private readonly snapshot: Float64Array;
   private hasSnapshot = false;
 
-  /** joints/weights: 8 slots per vertex (as SkinningJob); vertices with no weight belong to no bone (never listed). */
-  constructor(joints: Uint16Array, weights: Float32Array, vertexCount: number, boneCount: number) {
+  /** joints/weights: 8 slots per vertex (as SkinningJob); vertices with no weight, or with exclude[v] !== 0, belong to no bone (never listed by collect()). */
+  constructor(joints: Uint16Array, weights: Float32Array, vertexCount: number, boneCount: number, exclude: Uint8Array | null = null) {
     if (!Number.isInteger(vertexCount) || vertexCount < 0) throw new ElasticFFDError('SkinDirtyTracker.vertexCount', `expected an integer >= 0, got ${vertexCount}`);
     if (!Number.isInteger(boneCount) || boneCount < 1) throw new ElasticFFDError('SkinDirtyTracker.boneCount', `expected a positive integer, got ${boneCount}`);
     const S = MAX_INFLUENCES;
     if (joints.length < vertexCount * S || weights.length < vertexCount * S) throw new ElasticFFDError('SkinDirtyTracker.joints', `expected ${S} joints and weights per vertex (${vertexCount * S})`);
+    if (exclude !== null && exclude.length < vertexCount) throw new ElasticFFDError('SkinDirtyTracker.exclude', `expected one flag per vertex (${vertexCount}), got ${exclude.length}`);
     this.vertexCount = vertexCount;
     this.boneCount = boneCount;
     const start = new Uint32Array(boneCount + 1);
     for (let v = 0; v < vertexCount; v++) {
+      if (exclude !== null && exclude[v] !== 0) continue;
       for (let s = 0; s < S; s++) {
         const k = v * S + s;
         if (!(weights[k] > 0)) continue;
@@ -60,6 +65,7 @@ export class SkinDirtyTracker {
     const verts = new Uint32Array(start[boneCount]);
     const fill = start.slice(0, boneCount);
     for (let v = 0; v < vertexCount; v++) {
+      if (exclude !== null && exclude[v] !== 0) continue;
       for (let s = 0; s < S; s++) {
         const k = v * S + s;
         if (!(weights[k] > 0)) continue;

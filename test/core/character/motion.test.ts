@@ -19,9 +19,15 @@ const model = createBuiltinCharacter();
  * without the motion options); the merged tree reproduces all four bit for bit with gravity/wind 0.
  * (main at 245f68e gave 1693448010, 639319.679402241 / -1287961025, 639344.2576456395 /
  * 928752642, 639319.6777823294 / 1110118209, 639344.2559477368.)
+ * The deform step runs its world-space path here (`deformJob.boneSpace = false`), the arithmetic these
+ * were recorded with: the default bone-space path (issue 14, deform.ts) gives the same motion and an
+ * output within float32 rounding of it (test/core/deformer/deform.test.ts), which moves some of the
+ * hashed 1e-6 roundings.
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
+  ch.deformJob.boneSpace = false;
+  ch.deformJob.validate();
   const root = ch.chainRoot(new Float64Array(3), 0);
   ch.reach(0, [root[0] + 0.9, root[1] + 0.2, root[2] + 0.5]);
   let h = 0, sum = 0;

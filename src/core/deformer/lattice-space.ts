@@ -1,0 +1,207 @@
+/**
+ * A lattice's vertices in its bone's space, for the deform step's reuse of
+ * last frame's result (deform.ts; the worker pool does the same arithmetic).
+ *
+ * A vertex v that lattice l deforms is skinned with the *relative* skin
+ * matrices R_b = W_l^-1 W_b IBM_b of its influencing bones b (W: world
+ * matrices, IBM: inverse bind): that is its skinned position in the lattice
+ * bone's space, the space the lattice lives in. R_b is computed from the local
+ * pose alone, along the tree path between l and b (through their lowest
+ * common ancestor a):
+ *   R_b = (L_u1 ... L_l)^-1 (L_d1 ... L_b) IBM_b
+ * (L_i: bone i's local matrix with its hierarchy offset; u1 .. l the path from
+ * a's child down to l, d1 .. b from a's child down to b). Bones above a,
+ * the root matrix and everything else that moves l and b together cancel
+ * exactly: R_b is a function of the path bones' local translation, offset,
+ * rotation and scale only, bit for bit. So when the spine leans, the
+ * other arm's relative matrices are the same numbers as last frame, and so is
+ * the lattice's result in bone space.
+ *
+ * `changed()` compares those path bones' local values with the ones of the
+ * last call (13 numbers a bone); `write()` fills the lattice's block of the
+ * palette. Allocation-free after construction.
+ */
+import { ElasticFFDError } from '../errors.ts';
+import { mat4 } from '../math/index.ts';
+import type { Skeleton } from '../skeleton/index.ts';
+
+/** Local matrix of bone i (translation + offset, rotation with the 2/|q|^2 form, scale) into out[o..o+16), as Skeleton.updateWorld builds it. */
+export function localMatrix(out: Float64Array, o: number, sk: Skeleton, i: number): void {
+  const lt = sk.localTranslations, lr = sk.localRotations, ls = sk.localScales, off = sk.offsets;
+  const o3 = 3 * i, o4 = 4 * i;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  out[o] = (1 - (yy + zz)) * sx; out[o + 1] = (xy + wz) * sx; out[o + 2] = (xz - wy) * sx; out[o + 3] = 0;
+  out[o + 4] = (xy - wz) * sy; out[o + 5] = (1 - (xx + zz)) * sy; out[o + 6] = (yz + wx) * sy; out[o + 7] = 0;
+  out[o + 8] = (xz + wy) * sz; out[o + 9] = (yz - wx) * sz; out[o + 10] = (1 - (xx + yy)) * sz; out[o + 11] = 0;
+  out[o + 12] = lt[o3] + off[o3]; out[o + 13] = lt[o3 + 1] + off[o3 + 1]; out[o + 14] = lt[o3 + 2] + off[o3 + 2]; out[o + 15] = 1;
+}
+
+/** Values per path bone in the snapshot: local translation 3, offset 3, rotation 4, scale 3. */
+const KEY = 13;
+
+export class LatticeSpace {
+  /** The lattice's bone. */
+  readonly bone: number;
+  /** Bones weighted (> 0) in the lattice's selected vertices, ascending. */
+  readonly bones: Int32Array;
+  /** Bones whose local pose enters some R_b (the union of the paths), ascending. */
+  readonly pathBones: Int32Array;
+  // per influencing bone k: up path [upStart[k], upStart[k+1]) in `up` (top-down: a's child first, l last), down path likewise
+  private readonly upStart: Int32Array;
+  private readonly up: Int32Array;
+  private readonly downStart: Int32Array;
+  private readonly down: Int32Array;
+  private readonly snap: Float64Array;
+  private hasSnap = false;
+  private readonly name: string;
+  private readonly mUp = new Float64Array(16);
+  private readonly mDown = new Float64Array(16);
+  private readonly mL = new Float64Array(16);
+
+  /** `indices`: the lattice's selected vertices; joints/weights 8 per vertex. */
+  constructor(sk: Skeleton, bone: number, indices: Uint32Array, joints: Uint16Array, weights: Float32Array) {
+    this.bone = bone;
+    this.name = sk.names[bone];
+    const used = new Uint8Array(sk.count);
+    for (let q = 0; q < indices.length; q++) {
+      const v = indices[q];
+      for (let s = 0; s < 8; s++) if (weights[v * 8 + s] > 0) used[joints[v * 8 + s]] = 1;
+    }
+    const bones: number[] = [];
+    for (let b = 0; b < sk.count; b++) if (used[b]) bones.push(b);
+    this.bones = Int32Array.from(bones);
+    const ancestors = (b: number): number[] => { const a: number[] = []; for (let i = b; i >= 0; i = sk.parents[i]) a.push(i); return a; };
+    const lUp = ancestors(bone); // l, parent(l), ..., root
+    const upS = [0], downS = [0], up: number[] = [], down: number[] = [], path = new Set<number>();
+    for (const b of bones) {
+      const bUp = ancestors(b);
+      const inL = new Set(lUp);
+      let k = 0;
+      while (k < bUp.length && !inL.has(bUp[k])) k++;
+      const a = k < bUp.length ? bUp[k] : -1; // lowest common ancestor (-1: none, the root matrix)
+      const dn = bUp.slice(0, k).reverse(); // a's child .. b
+      const ai = a < 0 ? lUp.length : lUp.indexOf(a);
+      const u = lUp.slice(0, ai).reverse(); // a's child .. l
+      up.push(...u); down.push(...dn);
+      upS.push(up.length); downS.push(down.length);
+      for (const i of u) path.add(i);
+      for (const i of dn) path.add(i);
+    }
+    this.upStart = Int32Array.from(upS); this.up = Int32Array.from(up);
+    this.downStart = Int32Array.from(downS); this.down = Int32Array.from(down);
+    this.pathBones = Int32Array.from([...path].sort((x, y) => x - y));
+    this.snap = new Float64Array(KEY * this.pathBones.length);
+  }
+
+  /** Forgets the snapshot: the next changed() is true. */
+  invalidate(): void { this.hasSnap = false; }
+
+  /**
+   * True when a path bone's local translation, offset, rotation or scale
+   * differs (exactly) from the last call's, or on the first call; remembers
+   * the current values. O(path bones).
+   */
+  changed(sk: Skeleton): boolean {
+    const pb = this.pathBones, s = this.snap, lt = sk.localTranslations, lr = sk.localRotations, ls = sk.localScales, off = sk.offsets;
+    let changed = !this.hasSnap;
+    for (let k = 0; k < pb.length; k++) {
+      const i = pb[k], o = KEY * k, o3 = 3 * i, o4 = 4 * i;
+      const a0 = lt[o3], a1 = lt[o3 + 1], a2 = lt[o3 + 2], b0 = off[o3], b1 = off[o3 + 1], b2 = off[o3 + 2];
+      const r0 = lr[o4], r1 = lr[o4 + 1], r2 = lr[o4 + 2], r3 = lr[o4 + 3], c0 = ls[o3], c1 = ls[o3 + 1], c2 = ls[o3 + 2];
+      if (s[o] !== a0 || s[o + 1] !== a1 || s[o + 2] !== a2 || s[o + 3] !== b0 || s[o + 4] !== b1 || s[o + 5] !== b2
+        || s[o + 6] !== r0 || s[o + 7] !== r1 || s[o + 8] !== r2 || s[o + 9] !== r3 || s[o + 10] !== c0 || s[o + 11] !== c1 || s[o + 12] !== c2) {
+        changed = true;
+        s[o] = a0; s[o + 1] = a1; s[o + 2] = a2; s[o + 3] = b0; s[o + 4] = b1; s[o + 5] = b2;
+        s[o + 6] = r0; s[o + 7] = r1; s[o + 8] = r2; s[o + 9] = r3; s[o + 10] = c0; s[o + 11] = c1; s[o + 12] = c2;
+      }
+    }
+    this.hasSnap = true;
+    return changed;
+  }
+
+  /**
+   * Writes R_b (16 numbers, column-major) of every influencing bone b at
+   * palette[base + 16 b ..]; entries of other bones are left as they are.
+   * Allocation-free.
+   */
+  write(palette: Float64Array, base: number, sk: Skeleton): void {
+    const ibm = sk.inverseBindMatrices, U = this.mUp, D = this.mDown, L = this.mL;
+    for (let k = 0; k < this.bones.length; k++) {
+      const b = this.bones[k];
+      mat4.identity(U);
+      for (let p = this.upStart[k]; p < this.upStart[k + 1]; p++) { localMatrix(L, 0, sk, this.up[p]); mat4.multiply(U, U, L); }
+      mat4.identity(D);
+      for (let p = this.downStart[k]; p < this.downStart[k + 1]; p++) { localMatrix(L, 0, sk, this.down[p]); mat4.multiply(D, D, L); }
+      if (this.upStart[k + 1] > this.upStart[k] && mat4.invert(U, U) === null) throw new ElasticFFDError(`bone '${this.name}'`, 'local matrix is singular (a zero scale on the path to a bone its vertices are weighted to)');
+      mat4.multiply(D, U, D);
+      for (let i = 0; i < 16; i++) L[i] = ibm[16 * b + i];
+      mat4.multiply(D, D, L);
+      const o = base + 16 * b;
+      for (let i = 0; i < 16; i++) palette[o + i] = D[i];
+    }
+  }
+}
+
+/**
+ * The per-vertex arithmetic both the deform step and the worker pool use for
+ * one lattice's vertices (so that their outputs agree bit for bit):
+ * `shiftOut` takes the hierarchy offset out of the bone-space skinned
+ * positions of the vertices bound partly to the bone's descendants
+ * (BoneLattice.deform's reason; here in bone space: W_d childOffset dir),
+ * keeping their float32 values before and after in `keep` (6 per shifted
+ * vertex); `shiftBack` adds the lattice's displacement to the kept position
+ * (one rounding); `toWorld` writes W q and normalize(cof(W) n) sign(det W).
+ */
+export function shiftOut(P: Float32Array, at: Uint32Array, weight: Float32Array, keep: Float64Array, dx: number, dy: number, dz: number): void {
+  for (let i = 0; i < at.length; i++) {
+    const v = at[i], k = weight[i], o = i * 6;
+    keep[o] = P[v]; keep[o + 1] = P[v + 1]; keep[o + 2] = P[v + 2];
+    P[v] = keep[o] - k * dx; P[v + 1] = keep[o + 1] - k * dy; P[v + 2] = keep[o + 2] - k * dz;
+    keep[o + 3] = P[v]; keep[o + 4] = P[v + 1]; keep[o + 5] = P[v + 2]; // as stored (float32)
+  }
+}
+
+export function shiftBack(P: Float32Array, at: Uint32Array, keep: Float64Array): void {
+  for (let i = 0; i < at.length; i++) {
+    const v = at[i], o = i * 6;
+    P[v] = keep[o] + (P[v] - keep[o + 3]);
+    P[v + 1] = keep[o + 1] + (P[v + 1] - keep[o + 4]);
+    P[v + 2] = keep[o + 2] + (P[v + 2] - keep[o + 5]);
+  }
+}
+
+/**
+ * World output of vertices from bone space: for q in [q0, q1), vertex
+ * idx[q]: P = W p, N = normalize(cof(W) n) sign(det W), with p, n read from
+ * `srcP`/`srcN` at 3 q (compact, `compact` true) or at 3 idx[q]. In place when
+ * srcP is P and not compact. Allocation-free.
+ */
+export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: number, srcP: Float32Array, srcN: Float32Array, compact: boolean, P: Float32Array, N: Float32Array): void {
+  // two loops: one with both needs more live values than registers (measured 2.3x slower)
+  const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10], m12 = W[12], m13 = W[13], m14 = W[14];
+  for (let q = q0; q < q1; q++) {
+    const o = 3 * idx[q], s = compact ? 3 * q : o;
+    const x = srcP[s], y = srcP[s + 1], z = srcP[s + 2];
+    P[o] = m0 * x + m4 * y + m8 * z + m12;
+    P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
+    P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
+  }
+  const a0 = m5 * m10 - m6 * m9, a1 = m6 * m8 - m4 * m10, a2 = m4 * m9 - m5 * m8;
+  const b0 = m9 * m2 - m10 * m1, b1 = m10 * m0 - m8 * m2, b2 = m8 * m1 - m9 * m0;
+  const c0 = m1 * m6 - m2 * m5, c1 = m2 * m4 - m0 * m6, c2 = m0 * m5 - m1 * m4;
+  const sign = m0 * a0 + m1 * a1 + m2 * a2 < 0 ? -1 : 1;
+  for (let q = q0; q < q1; q++) {
+    const o = 3 * idx[q], s = compact ? 3 * q : o;
+    const nx = srcN[s], ny = srcN[s + 1], nz = srcN[s + 2];
+    const rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
+    const l = Math.sqrt(rx * rx + ry * ry + rz * rz);
+    const k = l > 0 ? sign / l : 1;
+    N[o] = rx * k; N[o + 1] = ry * k; N[o + 2] = rz * k;
+  }
+}
