@@ -91,7 +91,14 @@ export class DeformJob {
   boneSpace = true;
   /** 'bone' (the lattices in their bones' space, results kept) or 'world' (boneSpace false, or lattices that share vertices); set by validate(). */
   path: 'bone' | 'world' = 'bone';
-  /** Output of run(): vertices skinned (either kind), lattices whose FFD ran, lattices whose vertices were written. */
+  /**
+   * A list of vertices to skin longer than this fraction of the mesh is done
+   * as the whole mesh (the same numbers per vertex; the subset's gather costs
+   * more than skinning the rest). 1 or more: always the list.
+   */
+  fullFraction = FULL_FRACTION;
+  /** Output of run(): vertices that needed skinning (either kind), vertices skinned (all of them on a full run), lattices whose FFD ran, lattices whose vertices were written. */
+  dirtyVertices = 0;
   skinnedVertices = 0;
   deformedLattices = 0;
   writtenLattices = 0;
@@ -225,9 +232,10 @@ export class DeformJob {
     }
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice's vertices are written again from their kept results.
-    const job = this.job, full = n > FULL_FRACTION * sj.count;
+    const job = this.job, full = n > this.fullFraction * sj.count;
     job.indices = full ? null : tr.vertices;
     job.indexCount = full ? -1 : n;
+    this.dirtyVertices = n;
     this.skinnedVertices = full ? sj.count : n;
     if (n > 0) job.run();
     const P = this.positions!, N = this.normals!;
@@ -286,7 +294,7 @@ export class DeformJob {
     tr.collect(); // clears the marks
     const lats = this.lattices;
     for (let i = 0; i < lats.length; i++) if (lats[i].changed) changed = true;
-    this.skinnedVertices = 0; this.deformedLattices = 0; this.writtenLattices = 0;
+    this.skinnedVertices = 0; this.dirtyVertices = 0; this.deformedLattices = 0; this.writtenLattices = 0;
     if (!changed) return false;
     this.force = false;
     sj.run();
@@ -300,7 +308,7 @@ export class DeformJob {
       }
     }
     const count = sj.count;
-    this.skinnedVertices = count;
+    this.skinnedVertices = count; this.dirtyVertices = count;
     for (let i = 0; i < lats.length; i++) if (!lats[i].atRest) { lats[i].deform(P, N, count); this.deformedLattices++; }
     this.writtenLattices = this.deformedLattices;
     return true;
