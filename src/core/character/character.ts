@@ -34,7 +34,10 @@
  *   6. local-to-model  again only for the subtrees below lattice bones (the
  *                  only bones the offsets move); jiggle lattices track the
  *                  bones' acceleration (the animation's motion included);
- *   7. deform      skinning, then each lattice in its bone's space (DeformJob);
+ *   7. deform      skinning, then each lattice in its bone's space (DeformJob:
+ *                  only the vertices whose bones moved are skinned again, a
+ *                  lattice's bone-space result is kept while its control points
+ *                  and its bones' local pose are unchanged; deform.ts);
  *   8. readout     stretch, 'reached' / 'settled' events.
  * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
  * on, step 3 aims at the target moved out of the body and ends with the

@@ -38,8 +38,10 @@
  *   childOffset or a path bone's local pose (translation, offset, rotation,
  *   scale) changed; the output is W_l times the kept result (one matrix per
  *   vertex: the position, and the normal through cof(W_l)), written when
- *   W_l or the result changed. A lattice exactly at rest skips the FFD (the
- *   identity).
+ *   W_l or the result changed. A lattice exactly at rest is the identity: its
+ *   vertices are plain skinning (its palette block holds the skin matrices),
+ *   re-skinned when one of their bones moves (a second tracker over the
+ *   lattice vertices), exactly what the GPU path and the bake assume.
  * - One SkinningJob skins both kinds in one subset run: its palette holds
  *   the skin matrices (block 0) and each lattice's relative matrices (block
  *   l + 1); the joints of a lattice's vertices point into their block.
@@ -104,6 +106,10 @@ export class DeformJob {
   writtenLattices = 0;
 
   private tracker: SkinDirtyTracker | null = null;
+  /** Rows of the lattice vertices only (the others excluded): those of lattices at rest are plain skinning. */
+  private latticeTracker: SkinDirtyTracker | null = null;
+  private owner = new Int32Array(0);
+  private wasRest = new Uint8Array(0);
   private readonly job = new SkinningJob();
   private palette = new Float64Array(0);
   private spaces: LatticeSpace[] = [];
@@ -145,6 +151,10 @@ export class DeformJob {
     const exclude = new Uint8Array(n);
     if (this.path === 'bone') for (let v = 0; v < n; v++) exclude[v] = owner[v] >= 0 ? 1 : 0;
     this.tracker = new SkinDirtyTracker(joints, weights, n, B, exclude);
+    for (let v = 0; v < n; v++) exclude[v] = exclude[v] === 0 ? 1 : 0;
+    this.latticeTracker = new SkinDirtyTracker(joints, weights, n, B, exclude);
+    this.owner = owner;
+    this.wasRest = new Uint8Array(lats.length);
     this.kernel = sj.kernel;
     this.flags = new Uint8Array(lats.length);
     this.force = true;
@@ -205,31 +215,46 @@ export class DeformJob {
   }
 
   private runBone(): boolean {
-    const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lats = this.lattices;
+    const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
     const all = this.force || !this.reuse;
     this.force = false;
     const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
     const moved = tr.markChangedMatrices(S);
-    if (all) tr.markAll();
+    lt.markChangedMatrices(S);
+    if (all) { tr.markAll(); lt.markAll(); }
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     let n = tr.collect();
-    const flags = this.flags, W = sk.world;
+    const flags = this.flags, W = sk.world, wasRest = this.wasRest;
     let written = 0;
     for (let l = 0; l < lats.length; l++) {
-      const lat = lats[l];
-      let dirty = this.spaces[l].changed(sk) || all;
+      const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
+      let dirty = space.changed(sk) || all;
       const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
       for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
       if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
       let out = dirty;
       const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
       for (let i = 0; i < 16; i++) if (W[o + i] !== ws[so + i]) { out = true; ws[so + i] = W[o + i]; }
+      if (lat.atRest) {
+        // the identity: its vertices are plain skinning (the skin matrices in its block), redone when their bones move
+        space.copy(pal, base, S);
+        if (wasRest[l] === 0 || all) n = tr.addVertices(lat.selection.indices);
+        wasRest[l] = 1;
+        flags[l] = 0;
+        continue;
+      }
+      if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
       flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
       if (dirty) {
-        this.spaces[l].write(pal, 16 * B * (l + 1), sk);
+        space.write(pal, base, sk);
         n = tr.addVertices(lat.selection.indices);
       }
     }
+    // the vertices of lattices at rest whose bones moved
+    const m = lt.collect(), lv = lt.vertices, owner = this.owner;
+    let k = 0;
+    for (let q = 0; q < m; q++) { const v = lv[q]; if (lats[owner[v]].atRest) lv[k++] = v; }
+    if (k > 0) n = tr.addVertices(lv, k);
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice's vertices are written again from their kept results.
     const job = this.job, full = n > this.fullFraction * sj.count;
@@ -243,25 +268,17 @@ export class DeformJob {
     const bp = this.boneP, bn = this.boneN;
     for (let l = 0; l < lats.length; l++) {
       if ((flags[l] & 1) === 0) continue;
-      const lat = lats[l], idx = lat.selection.indices;
-      if (!lat.atRest) {
-        // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
-        const at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
-        if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], d * dir[0], d * dir[1], d * dir[2]);
-        this.ffd[l].run();
-        if (shifted) shiftBack(bp, at, this.keep[l]);
-        deformed++;
-      } else {
-        for (let q = 0; q < idx.length; q++) {
-          const v = 3 * idx[q];
-          bp[v] = P[v]; bp[v + 1] = P[v + 1]; bp[v + 2] = P[v + 2];
-          bn[v] = N[v]; bn[v + 1] = N[v + 1]; bn[v + 2] = N[v + 2];
-        }
-      }
+      // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
+      const lat = lats[l], at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
+      if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], d * dir[0], d * dir[1], d * dir[2]);
+      this.ffd[l].run();
+      if (shifted) shiftBack(bp, at, this.keep[l]);
+      deformed++;
     }
     for (let l = 0; l < lats.length; l++) {
-      if ((flags[l] & 2) === 0 && !full) continue;
-      const lat = lats[l], idx = lat.selection.indices;
+      const lat = lats[l];
+      if (((flags[l] & 2) === 0 && !full) || lat.atRest) continue;
+      const idx = lat.selection.indices;
       toWorld(lat.world, idx, 0, idx.length, bp, bn, false, P, N);
       written++;
     }

@@ -125,6 +125,14 @@ export class LatticeSpace {
     return changed;
   }
 
+  /** Copies the skin matrices S_b of the influencing bones to palette[base + 16 b ..] (a lattice at rest: its vertices are plain skinning). */
+  copy(palette: Float64Array, base: number, S: Float64Array): void {
+    for (let k = 0; k < this.bones.length; k++) {
+      const o = 16 * this.bones[k];
+      for (let i = 0; i < 16; i++) palette[base + o + i] = S[o + i];
+    }
+  }
+
   /**
    * Writes R_b (16 numbers, column-major) of every influencing bone b at
    * palette[base + 16 b ..]; entries of other bones are left as they are.

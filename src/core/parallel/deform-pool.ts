@@ -120,7 +120,7 @@ export interface DeformShared {
   boneN: SharedArrayBuffer;
   /** Int32 per lattice: 1 while it is at rest (no FFD). */
   latticeAtRest: SharedArrayBuffer;
-  /** Int32 per lattice: bit 0 recompute its result, bit 1 write its vertices (W_l times the result). */
+  /** Int32 per lattice: bit 0 recompute its result, bit 1 write its vertices (W_l times the result), bit 2 (at rest) skin all its vertices. */
   latticeFlags: SharedArrayBuffer;
   lattices: {
     degree: [number, number, number];
@@ -156,6 +156,9 @@ interface PartShift {
 export class DeformPart {
   private readonly skin = new SkinningJob();
   private readonly tracker: SkinDirtyTracker;
+  /** Rows of this range's lattice vertices only; `owner`: each range vertex's lattice, -1 none. */
+  private readonly latticeTracker: SkinDirtyTracker;
+  private readonly owner: Int32Array;
   private readonly skinMatrices: Float64Array;
   private readonly ffd: FFDJob[] = [];
   private readonly shifts: PartShift[] = [];
@@ -199,13 +202,14 @@ export class DeformPart {
     this.boneP = new Float32Array(shared.boneP); this.boneN = new Float32Array(shared.boneN);
     this.slice = new Int32Array(2 * shared.lattices.length);
     const exclude = new Uint8Array(e - s);
+    this.owner = new Int32Array(e - s).fill(-1);
     shared.lattices.forEach((l, i) => {
       const all = new Uint32Array(l.indices);
       const lo = lowerBound(all, s), hi = lowerBound(all, e);
       this.all.push(all);
       this.slice[2 * i] = lo; this.slice[2 * i + 1] = hi;
       const local = new Uint32Array(hi - lo);
-      for (let q = lo; q < hi; q++) { local[q - lo] = all[q] - s; exclude[all[q] - s] = 1; }
+      for (let q = lo; q < hi; q++) { local[q - lo] = all[q] - s; exclude[all[q] - s] = 1; this.owner[all[q] - s] = i; }
       this.local.push(local);
       const volume = createVolume({ degree: l.degree, origin: l.origin, size: l.size, axes: l.axes, precision: l.precision }, `DeformPart: lattice ${i}`);
       const cp = l.precision === 'f32' ? new Float32Array(l.controlPoints) : new Float64Array(l.controlPoints);
@@ -223,7 +227,10 @@ export class DeformPart {
       job.count = n;
       this.ffd.push(job);
     });
-    this.tracker = new SkinDirtyTracker(sk.joints, sk.weights, e - s, B, exclude);
+    const bones = sk.joints.map((j) => j % B); // the palette joints back to bone indices (once)
+    this.tracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
+    for (let v = 0; v < e - s; v++) exclude[v] = exclude[v] === 0 ? 1 : 0;
+    this.latticeTracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
   }
 
   run(): void {
@@ -237,11 +244,17 @@ export class DeformPart {
       for (const job of this.ffd) job.kernel = kernel;
       force = true;
     }
-    const tr = this.tracker, flags = this.flags, L = this.ffd.length;
+    const tr = this.tracker, lt = this.latticeTracker, flags = this.flags, L = this.ffd.length, atRest = this.atRest;
     tr.markChangedMatrices(this.skinMatrices);
-    if (force) tr.markAll();
+    lt.markChangedMatrices(this.skinMatrices);
+    if (force) { tr.markAll(); lt.markAll(); }
     let n = tr.collect();
-    for (let l = 0; l < L; l++) if ((flags[l] & 1) !== 0) n = tr.addVertices(this.local[l]);
+    for (let l = 0; l < L; l++) if ((flags[l] & 5) !== 0) n = tr.addVertices(this.local[l]);
+    // the vertices of lattices at rest whose bones moved (plain skinning)
+    const m = lt.collect(), lv = lt.vertices, owner = this.owner;
+    let k = 0;
+    for (let q = 0; q < m; q++) { const v = lv[q]; if (atRest[owner[v]] !== 0) lv[k++] = v; }
+    if (k > 0) n = tr.addVertices(lv, k);
     const skin = this.skin, full = force || n > FULL_FRACTION * this.size;
     skin.indices = full ? null : tr.vertices;
     skin.indexCount = full ? -1 : n;
@@ -250,19 +263,11 @@ export class DeformPart {
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
       if ((flags[l] & 1) === 0 || lo === hi) continue;
-      if (this.atRest[l] === 0) this.deform(l);
-      else {
-        const all = this.all[l];
-        for (let q = lo; q < hi; q++) {
-          const v = 3 * all[q];
-          bp[v] = P[v]; bp[v + 1] = P[v + 1]; bp[v + 2] = P[v + 2];
-          bn[v] = N[v]; bn[v + 1] = N[v + 1]; bn[v + 2] = N[v + 2];
-        }
-      }
+      this.deform(l);
     }
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
-      if (((flags[l] & 2) === 0 && !full) || lo === hi) continue;
+      if (((flags[l] & 2) === 0 && !full) || lo === hi || atRest[l] !== 0) continue;
       toWorld(this.world[l], this.all[l], lo, hi, bp, bn, false, P, N);
     }
   }
@@ -428,11 +433,18 @@ export class DeformPool {
       let out = dirty;
       const o = 16 * lat.bone;
       for (let i = 0; i < 16; i++) if (W[o + i] !== m.world[i]) { out = true; m.world[i] = W[o + i]; }
+      const wasRest = this.atRest[l] !== 0;
+      this.atRest[l] = lat.atRest ? 1 : 0;
+      if (lat.atRest) { // plain skinning (the deform step's rule): the skin matrices in its block, all its vertices when it just came to rest
+        this.spaces[l].copy(pal, 16 * B * (l + 1), S);
+        this.flags[l] = !wasRest || force ? 4 : 0;
+        continue;
+      }
+      if (wasRest) { dirty = true; out = true; }
       if (dirty) {
         this.spaces[l].write(pal, 16 * B * (l + 1), sk);
         sh[0] = d * dir[0]; sh[1] = d * dir[1]; sh[2] = d * dir[2];
       }
-      this.atRest[l] = lat.atRest ? 1 : 0;
       this.flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
     }
     this.force = false;
