@@ -94,12 +94,13 @@ export class DeformJob {
   /** 'bone' (the lattices in their bones' space, results kept) or 'world' (boneSpace false, or lattices that share vertices); set by validate(). */
   path: 'bone' | 'world' = 'bone';
   /**
-   * A list of vertices to skin longer than this fraction of the mesh is done
-   * as the whole mesh (the same numbers per vertex; the subset's gather costs
-   * more than skinning the rest). 1 or more: always the list.
+   * When the moved bones' vertex rows hold more entries than this fraction of
+   * the mesh, the whole mesh is skinned (the same numbers per vertex; the
+   * subset's gather costs more than skinning the rest), and every lattice not
+   * at rest is written again. 1 or more: always the list (but for `force`).
    */
   fullFraction = FULL_FRACTION;
-  /** Output of run(): vertices that needed skinning (either kind), vertices skinned (all of them on a full run), lattices whose FFD ran, lattices whose vertices were written. */
+  /** Output of run(): vertices skinned (either kind; all of them on a full run, so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
   dirtyVertices = 0;
   skinnedVertices = 0;
   deformedLattices = 0;
@@ -223,9 +224,8 @@ export class DeformJob {
     lt.markChangedMatrices(S);
     if (all) { tr.markAll(); lt.markAll(); }
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
-    let n = tr.collect();
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
-    let written = 0;
+    let written = 0, extra = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       let dirty = space.changed(sk) || all;
@@ -238,30 +238,33 @@ export class DeformJob {
       if (lat.atRest) {
         // the identity: its vertices are plain skinning (the skin matrices in its block), redone when their bones move
         space.copy(pal, base, S);
-        if (wasRest[l] === 0 || all) n = tr.addVertices(lat.selection.indices);
+        flags[l] = wasRest[l] === 0 || all ? 4 : 0; // 4: all its vertices (it just came to rest)
         wasRest[l] = 1;
-        flags[l] = 0;
-        continue;
+      } else {
+        if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
+        flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
+        if (dirty) space.write(pal, base, sk);
       }
-      if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
-      flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
-      if (dirty) {
-        space.write(pal, base, sk);
-        n = tr.addVertices(lat.selection.indices);
-      }
+      if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
     }
-    // the vertices of lattices at rest whose bones moved
-    const m = lt.collect(), lv = lt.vertices, owner = this.owner;
-    let k = 0;
-    for (let q = 0; q < m; q++) { const v = lv[q]; if (lats[owner[v]].atRest) lv[k++] = v; }
-    if (k > 0) n = tr.addVertices(lv, k);
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
-    // then all of them, and every lattice's vertices are written again from their kept results.
-    const job = this.job, full = n > this.fullFraction * sj.count;
+    // then all of them, and every lattice not at rest is written again from its kept result.
+    const count = sj.count, full = all || tr.pending() + lt.pending() + extra > this.fullFraction * count;
+    let n = count;
+    if (full) { tr.clear(); lt.clear(); } else {
+      n = tr.collect();
+      for (let l = 0; l < lats.length; l++) if ((flags[l] & 5) !== 0) n = tr.addVertices(lats[l].selection.indices);
+      // the vertices of lattices at rest whose bones moved
+      const m = lt.collect(), lv = lt.vertices, owner = this.owner;
+      let k = 0;
+      for (let q = 0; q < m; q++) { const v = lv[q]; if (lats[owner[v]].atRest) lv[k++] = v; }
+      if (k > 0) n = tr.addVertices(lv, k);
+    }
+    const job = this.job;
     job.indices = full ? null : tr.vertices;
     job.indexCount = full ? -1 : n;
     this.dirtyVertices = n;
-    this.skinnedVertices = full ? sj.count : n;
+    this.skinnedVertices = n;
     if (n > 0) job.run();
     const P = this.positions!, N = this.normals!;
     let deformed = 0;
@@ -279,7 +282,7 @@ export class DeformJob {
       const lat = lats[l];
       if (((flags[l] & 2) === 0 && !full) || lat.atRest) continue;
       const idx = lat.selection.indices;
-      toWorld(lat.world, idx, 0, idx.length, bp, bn, false, P, N);
+      toWorld(lat.world, idx, 0, idx.length, bp, bn, P, N);
       written++;
     }
     this.deformedLattices = deformed;

@@ -186,27 +186,42 @@ export function shiftBack(P: Float32Array, at: Uint32Array, keep: Float64Array):
 
 /**
  * World output of vertices from bone space: for q in [q0, q1), vertex
- * idx[q]: P = W p, N = normalize(cof(W) n) sign(det W), with p, n read from
- * `srcP`/`srcN` at 3 q (compact, `compact` true) or at 3 idx[q]. In place when
- * srcP is P and not compact. Allocation-free.
+ * v = idx[q]: P = W p, N = normalize(cof(W) n) sign(det W), with p, n read
+ * from `srcP`/`srcN` at 3 v. When W's 3x3 block is a similarity (orthogonal
+ * columns of one length, to 1e-12), cof(W) sign(det W) / |cof(W) column| is
+ * applied instead of normalising each vertex (the kept normals are unit).
+ * Allocation-free.
  */
-export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: number, srcP: Float32Array, srcN: Float32Array, compact: boolean, P: Float32Array, N: Float32Array): void {
+export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
   // two loops: one with both needs more live values than registers (measured 2.3x slower)
   const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10], m12 = W[12], m13 = W[13], m14 = W[14];
   for (let q = q0; q < q1; q++) {
-    const o = 3 * idx[q], s = compact ? 3 * q : o;
-    const x = srcP[s], y = srcP[s + 1], z = srcP[s + 2];
+    const o = 3 * idx[q];
+    const x = srcP[o], y = srcP[o + 1], z = srcP[o + 2];
     P[o] = m0 * x + m4 * y + m8 * z + m12;
     P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
     P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
   }
-  const a0 = m5 * m10 - m6 * m9, a1 = m6 * m8 - m4 * m10, a2 = m4 * m9 - m5 * m8;
-  const b0 = m9 * m2 - m10 * m1, b1 = m10 * m0 - m8 * m2, b2 = m8 * m1 - m9 * m0;
-  const c0 = m1 * m6 - m2 * m5, c1 = m2 * m4 - m0 * m6, c2 = m0 * m5 - m1 * m4;
+  let a0 = m5 * m10 - m6 * m9, a1 = m6 * m8 - m4 * m10, a2 = m4 * m9 - m5 * m8;
+  let b0 = m9 * m2 - m10 * m1, b1 = m10 * m0 - m8 * m2, b2 = m8 * m1 - m9 * m0;
+  let c0 = m1 * m6 - m2 * m5, c1 = m2 * m4 - m0 * m6, c2 = m0 * m5 - m1 * m4;
   const sign = m0 * a0 + m1 * a1 + m2 * a2 < 0 ? -1 : 1;
+  const l0 = m0 * m0 + m1 * m1 + m2 * m2, l1 = m4 * m4 + m5 * m5 + m6 * m6, l2 = m8 * m8 + m9 * m9 + m10 * m10;
+  const e = 1e-12 * l0;
+  if (l0 > 0 && Math.abs(l1 - l0) <= e && Math.abs(l2 - l0) <= e
+    && Math.abs(m0 * m4 + m1 * m5 + m2 * m6) <= e && Math.abs(m0 * m8 + m1 * m9 + m2 * m10) <= e && Math.abs(m4 * m8 + m5 * m9 + m6 * m10) <= e) {
+    const k = sign / Math.sqrt(a0 * a0 + a1 * a1 + a2 * a2);
+    a0 *= k; a1 *= k; a2 *= k; b0 *= k; b1 *= k; b2 *= k; c0 *= k; c1 *= k; c2 *= k;
+    for (let q = q0; q < q1; q++) {
+      const o = 3 * idx[q];
+      const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
+      N[o] = a0 * nx + b0 * ny + c0 * nz; N[o + 1] = a1 * nx + b1 * ny + c1 * nz; N[o + 2] = a2 * nx + b2 * ny + c2 * nz;
+    }
+    return;
+  }
   for (let q = q0; q < q1; q++) {
-    const o = 3 * idx[q], s = compact ? 3 * q : o;
-    const nx = srcN[s], ny = srcN[s + 1], nz = srcN[s + 2];
+    const o = 3 * idx[q];
+    const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
     const rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
     const l = Math.sqrt(rx * rx + ry * ry + rz * rz);
     const k = l > 0 ? sign / l : 1;

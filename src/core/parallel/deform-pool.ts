@@ -247,18 +247,23 @@ export class DeformPart {
     const tr = this.tracker, lt = this.latticeTracker, flags = this.flags, L = this.ffd.length, atRest = this.atRest;
     tr.markChangedMatrices(this.skinMatrices);
     lt.markChangedMatrices(this.skinMatrices);
-    if (force) { tr.markAll(); lt.markAll(); }
-    let n = tr.collect();
-    for (let l = 0; l < L; l++) if ((flags[l] & 5) !== 0) n = tr.addVertices(this.local[l]);
-    // the vertices of lattices at rest whose bones moved (plain skinning)
-    const m = lt.collect(), lv = lt.vertices, owner = this.owner;
-    let k = 0;
-    for (let q = 0; q < m; q++) { const v = lv[q]; if (atRest[owner[v]] !== 0) lv[k++] = v; }
-    if (k > 0) n = tr.addVertices(lv, k);
-    const skin = this.skin, full = force || n > FULL_FRACTION * this.size;
+    let extra = 0;
+    for (let l = 0; l < L; l++) if ((flags[l] & 5) !== 0) extra += this.local[l].length;
+    const full = force || tr.pending() + lt.pending() + extra > FULL_FRACTION * this.size;
+    let n = this.size;
+    if (full) { tr.clear(); lt.clear(); } else {
+      n = tr.collect();
+      for (let l = 0; l < L; l++) if ((flags[l] & 5) !== 0) n = tr.addVertices(this.local[l]);
+      // the vertices of lattices at rest whose bones moved (plain skinning)
+      const m = lt.collect(), lv = lt.vertices, owner = this.owner;
+      let k = 0;
+      for (let q = 0; q < m; q++) { const v = lv[q]; if (atRest[owner[v]] !== 0) lv[k++] = v; }
+      if (k > 0) n = tr.addVertices(lv, k);
+    }
+    const skin = this.skin;
     skin.indices = full ? null : tr.vertices;
     skin.indexCount = full ? -1 : n;
-    if (n > 0 || full) skin.run();
+    if (n > 0) skin.run();
     const P = this.positions, N = this.normals, bp = this.boneP, bn = this.boneN;
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
@@ -268,7 +273,7 @@ export class DeformPart {
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
       if (((flags[l] & 2) === 0 && !full) || lo === hi || atRest[l] !== 0) continue;
-      toWorld(this.world[l], this.all[l], lo, hi, bp, bn, false, P, N);
+      toWorld(this.world[l], this.all[l], lo, hi, bp, bn, P, N);
     }
   }
 

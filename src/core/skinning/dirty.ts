@@ -116,6 +116,30 @@ export class SkinDirtyTracker {
     return this.markedCount;
   }
 
+  /**
+   * How many entries collect() would go through now: the row lengths of the
+   * marked bones summed (an upper bound of the vertices it lists). O(marked bones).
+   */
+  pending(): number {
+    let k = 0;
+    for (let i = 0; i < this.markedCount; i++) { const b = this.markedList[i]; k += this.boneStart[b + 1] - this.boneStart[b]; }
+    return k;
+  }
+
+  /** Clears the marks without listing (the caller redoes every vertex anyway). */
+  clear(): void {
+    for (let i = 0; i < this.markedCount; i++) this.marked[this.markedList[i]] = 0;
+    this.markedCount = 0;
+    this.collectNone();
+  }
+
+  private collectNone(): void {
+    let f = this.frame + 1;
+    if (f === 0xffffffff) { this.stamp.fill(0); f = 1; }
+    this.frame = f;
+    this.listed = 0;
+  }
+
   /** Forgets the matrix snapshot: the next markChangedMatrices marks every bone. */
   invalidate(): void { this.hasSnapshot = false; }
 

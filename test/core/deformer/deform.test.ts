@@ -198,6 +198,7 @@ describe('deform step: only what moved, the same output', () => {
 
   it('saves work: an idle character rewrites nothing; a held reach of one arm re-skins the arm and what the lean moves, not the legs', () => {
     const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    ch.deformJob.fullFraction = 2; // the list itself, never the whole mesh (dirtyVertices counts exactly)
     for (let f = 0; f < 30; f++) ch.update(1 / 60);
     const v0 = ch.outputVersion;
     for (let f = 0; f < 60; f++) { ch.update(1 / 60); expect(ch.deformJob.dirtyVertices).toBe(0); }
