@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { SkinningJob, normalizeSkinWeights } from '../../../src/core/skinning/index.ts';
+import { SkinDirtyTracker, SkinningJob, normalizeSkinWeights } from '../../../src/core/skinning/index.ts';
 import { Skeleton } from '../../../src/core/skeleton/index.ts';
 import { ElasticFFDError } from '../../../src/core/errors.ts';
 import { mat4, vec3 } from '../../../src/core/math/index.ts';
@@ -268,5 +268,33 @@ describe('normalizeSkinWeights', () => {
   it('rejects arrays that are not 8 per vertex', () => {
     expect(errorOf(() => normalizeSkinWeights(new Uint16Array(12), new Float32Array(12), 2)).where).toBe('mesh.weights');
     expect(errorOf(() => normalizeSkinWeights(new Uint16Array(8), new Float32Array(16), 2)).where).toBe('mesh.joints');
+  });
+});
+
+describe('SkinDirtyTracker: excluded vertices, pending, clear (the deform step\'s use)', () => {
+  // 6 vertices: 0,1 on bone 0; 2,3 on bone 1; 4 on bones 0 and 1; 5 on bone 2
+  const J = new Uint16Array(6 * 8), Wt = new Float32Array(6 * 8);
+  const bind = (v: number, bones: number[]) => bones.forEach((b, s) => { J[v * 8 + s] = b; Wt[v * 8 + s] = 1 / bones.length; });
+  bind(0, [0]); bind(1, [0]); bind(2, [1]); bind(3, [1]); bind(4, [0, 1]); bind(5, [2]);
+  const listed = (t: SkinDirtyTracker, n: number) => Array.from(t.vertices.subarray(0, n)).sort((a, b) => a - b);
+
+  it('an excluded vertex belongs to no row: collect() never lists it, addVertices does (once)', () => {
+    const t = new SkinDirtyTracker(J, Wt, 6, 3, Uint8Array.from([0, 1, 0, 0, 1, 0]));
+    t.markBone(0); t.markBone(1);
+    expect(listed(t, t.collect())).toEqual([0, 2, 3]);
+    t.markBone(0);
+    t.collect();
+    expect(listed(t, t.addVertices([1, 0, 1]))).toEqual([0, 1]);
+    expect(() => new SkinDirtyTracker(J, Wt, 6, 3, new Uint8Array(5))).toThrow(/SkinDirtyTracker\.exclude: expected one flag per vertex \(6\)/);
+  });
+
+  it('pending() is the marked rows\' length (an upper bound of collect()); clear() drops the marks and lists nothing', () => {
+    const t = new SkinDirtyTracker(J, Wt, 6, 3);
+    t.markBone(0); t.markBone(1);
+    expect(t.pending()).toBe(6); // rows 0: {0,1,4}, 1: {2,3,4}
+    t.clear();
+    expect(t.pending()).toBe(0);
+    expect(t.collect()).toBe(0);
+    expect(t.addVertices([5])).toBe(1); // a fresh frame after clear()
   });
 });
