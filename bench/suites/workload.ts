@@ -18,12 +18,12 @@ import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 type Kernel = 'wasm' | 'js';
 
-function paperModel(): CharacterModel {
+export function paperModel(): CharacterModel {
   return createBuiltinCharacter({ forearmRings: 60, headRings: 5 });
 }
 
 /** The synthetic 1M-vertex model (see the file comment). */
-function millionModel(): CharacterModel {
+export function millionModel(): CharacterModel {
   const base = createBuiltinCharacter();
   const probe = new Character(base, BUILTIN_RIG);
   const sets = probe.lattices.map((l) => Array.from(l.selection.indices));

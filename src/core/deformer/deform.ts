@@ -54,10 +54,26 @@
  *   (the bone-space skinning is exact algebra: W_l R_b = W_b IBM_b): the
  *   tests bound it by 8 float32 ulps of the larger of the vertex's distance
  *   from the origin and the lattice's size (test/core/deformer/deform.test.ts).
- * - Measured (`npm run -s bench -- --json --cpu --filter workload`, AMD EPYC
- *   2 shared cores, CPU time): see docs/design.md (the deform step) for the
- *   figures of the same run: paper-workload reach-update, wasm, and the
- *   million case.
+ * - What it cost: per lattice vertex one matrix (position) and one cofactor
+ *   (normal) a frame while its bone moves (`toWorld`, JS, ~20 ns a vertex on
+ *   the loaded machine, about a third of a WASM FFD of the same vertex), the
+ *   kept results (24 bytes a vertex), a palette of (lattices + 1) x bones
+ *   matrices, and a second packed copy of the joints and weights in
+ *   WebAssembly memory (the palette's joints).
+ * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
+ *   re-measures on a quiet machine). A/B in one process, interleaved frame
+ *   by frame (`npx tsx scripts/deform-ab.ts paper|million`): paper-workload
+ *   reach, 5,802 vertices, 0.61 ms per update on this path against 0.70 ms on
+ *   the world path (0.87x; 2.09 lattice FFDs a frame instead of 3: the other
+ *   forearm and the neck are rigid with the lean but their springs are woken
+ *   by the inertial shift in about half the frames); million reach 49.1 vs
+ *   51.1 ms (0.96x: there every lattice moves every frame and the lean
+ *   re-skins more than a third of the mesh, so the whole mesh is skinned).
+ *   `npm run -s bench -- --json --cpu --filter workload` (same session):
+ *   paper-workload reach-update wasm 0.73 ms, skinning all 5,802 vertices
+ *   0.090 ms (8.1x); js 1.14 / 0.24 ms; million reach-update wasm 47.9 ms,
+ *   js 97.8 ms. With `inertia: 0` (the other lattices stay at rest) the same
+ *   reach takes 0.43 ms: the woken springs and their FFDs are most of the rest.
  * Allocates nothing in run().
  */
 import { ElasticFFDError } from '../errors.ts';
