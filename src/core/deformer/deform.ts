@@ -307,6 +307,18 @@ export class DeformJob {
     return n > 0 || written > 0;
   }
 
+  /** The kernel the last skinning ran on ('js' | 'wasm'; null before any): the palette job's on the 'bone' path, else the skinning job's. */
+  get skinningPath(): 'js' | 'wasm' | null {
+    return this.path === 'bone' ? this.job.lastPath : this.skinning?.lastPath ?? null;
+  }
+
+  /** The kernel the lattices' FFD last ran on (the first lattice that ran one; null if none did yet). */
+  get ffdPath(): string | null {
+    const jobs: readonly FFDJob[] = this.path === 'bone' ? this.ffd : this.lattices.map((l) => l.job);
+    for (const j of jobs) if (j.lastPath !== null) return j.lastPath;
+    return null;
+  }
+
   /** Kept results of the lattice vertices, bone space, 3 per vertex (full-size, indexed like the mesh; the lattices are disjoint). */
   private boneP = new Float32Array(0);
   private boneN = new Float32Array(0);

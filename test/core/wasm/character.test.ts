@@ -28,9 +28,9 @@ describe("Character option 'kernel'", () => {
     expect(moved).toBeGreaterThan(0.05); // the arm really moved
     expect(e).toBeLessThan(1.7e-5); // ~1e-5 of a 1.7 m character
     expect(en).toBeLessThan(1e-4); // unit normals
-    expect((a as unknown as { skinning: { lastPath: string } }).skinning.lastPath).toBe('wasm');
-    expect(a.lattices.some((l) => l.job.lastPath === 'wasm')).toBe(true);
-    expect((b as unknown as { skinning: { lastPath: string } }).skinning.lastPath).toBe('js');
+    expect(a.deformJob.skinningPath).toBe('wasm');
+    expect(a.deformJob.ffdPath).toBe('wasm');
+    expect(b.deformJob.skinningPath).toBe('js');
   });
 
   it('setOptions switches the kernel; a bad value throws naming options.kernel', () => {
@@ -38,7 +38,7 @@ describe("Character option 'kernel'", () => {
     reachFrames(ch, 3);
     ch.setOptions({ kernel: 'wasm' });
     reachFrames(ch, 3);
-    expect((ch as unknown as { skinning: { lastPath: string } }).skinning.lastPath).toBe('wasm');
+    expect(ch.deformJob.skinningPath).toBe('wasm');
     expect(() => ch.setOptions({ kernel: 'gpu' as never })).toThrow(/options\.kernel: expected one of 'wasm', 'js'/);
   });
 });
