@@ -3,7 +3,8 @@
 // for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
 // and release (the lattice shift of issue 11 included); small characters stay
 // on the calling thread; the character's kernel option is followed; options are
-// checked.
+// checked; the pool follows what moved (a dropped control-point change in its decisions, planted
+// once, fails the "following what moved" test at the first jiggling frame).
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
@@ -90,6 +91,30 @@ describe('deform pool', () => {
       reference.update(1 / 60); small.update(1 / 60); pool.update();
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
     }
+  });
+
+  it('following what moved (its own trackers, the calling thread\'s per-lattice decisions): bit for bit through idle frames, a moveBy walk, a far move + teleport, a clip and a hand-edited lattice', async () => {
+    const model = createBuiltinCharacter();
+    const reference = new Character(model, BUILTIN_RIG);
+    const split = new Character(model, BUILTIN_RIG, { cpuDeform: false });
+    const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0 });
+    pools.push(pool);
+    const both = (f: (c: Character) => void): void => { f(reference); f(split); };
+    let idle = 0;
+    for (let f = 0; f < 200; f++) {
+      if (f === 10) both((c) => c.reach(0, [0.9, 1.3, 0.5]));
+      if (f > 40 && f < 60) both((c) => c.moveBy(0.01, 0, 0));
+      if (f === 70) both((c) => { c.moveBy(50, 0, -20); c.teleport(); });
+      if (f === 90) both((c) => c.reach(0, null));
+      if (f === 120) both((c) => c.play('wave', { crossFade: 0 }));
+      if (f === 150) both((c) => c.stop(0));
+      if (f === 180) both((c) => { const cp = c.lattices[2].volume.controlPoints; cp[5] += 0.005; c.refresh(); });
+      both((c) => c.update(1 / 60));
+      pool.update();
+      if (reference.deformJob.dirtyVertices === 0 && reference.deformJob.writtenLattices === 0) idle++;
+      expect(differing(pool, reference), `frame ${f}`).toBe(0);
+    }
+    expect(idle).toBeGreaterThan(0); // some frames had nothing to redo
   });
 
   it('bad options and a rebuilt lattice set are refused in the project\'s words', async () => {
