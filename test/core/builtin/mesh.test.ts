@@ -93,7 +93,7 @@ describe('builtin mesh', () => {
   });
 
   it('stays watertight at other resolutions', () => {
-    for (const o of [{ segments: 8, forearmRings: 2 }, { segments: 33, forearmRings: 41, armAngle: 0 }]) {
+    for (const o of [{ segments: 8, forearmRings: 2 }, { segments: 33, forearmRings: 41, armAngle: 0 }, { forearmRings: 60, headRings: 5 }]) {
       const r = createBuiltinCharacterWithParts(o);
       checkTopology(r.model, r.parts.length);
     }
@@ -282,12 +282,32 @@ describe('builtin mesh', () => {
     expect(a.skeleton.names).toEqual(b.skeleton.names);
   });
 
+  it('headRings: 1 is the default mesh bit for bit; 5 gives the body above the neck joint about 5x the rings (issue 14\'s paper workload: a ~1,500-vertex neck lattice)', () => {
+    const d = createBuiltinCharacter(), one = createBuiltinCharacter({ headRings: 1 });
+    expect(one.mesh.positions).toEqual(d.mesh.positions);
+    expect(one.mesh.indices).toEqual(d.mesh.indices);
+    const neckY = restWorld(d.skeleton)[d.skeleton.names.indexOf('neck')][13];
+    // body vertices above the neck joint (the part's vertex range)
+    const above = (r: ReturnType<typeof createBuiltinCharacterWithParts>) => {
+      const b = r.parts.find((p) => p.name === 'body')!;
+      let k = 0;
+      for (let v = b.firstVertex; v < b.firstVertex + b.vertexCount; v++) if (r.model.mesh.positions[3 * v + 1] > neckY + 0.01) k++;
+      return k;
+    };
+    const n1 = above(createBuiltinCharacterWithParts()), n5 = above(createBuiltinCharacterWithParts({ headRings: 5 }));
+    // each key interval's ring count is rounded: about 5x (measured 5.98 at the default 24 segments)
+    expect(n5 / n1).toBeGreaterThan(4.5);
+    expect(n5 / n1).toBeLessThan(6.5);
+  });
+
   it('rejects bad options with an ElasticFFDError naming the option', () => {
     const bad: [Partial<BuiltinOptions> | Record<string, unknown>, string][] = [
       [{ segments: 7 }, 'options.segments'],
       [{ segments: 24.5 }, 'options.segments'],
       [{ segments: Number.NaN }, 'options.segments'],
       [{ forearmRings: 0 }, 'options.forearmRings'],
+      [{ headRings: 0 }, 'options.headRings'],
+      [{ headRings: 2.5 }, 'options.headRings'],
       [{ armAngle: -0.1 }, 'options.armAngle'],
       [{ armAngle: 2 }, 'options.armAngle'],
       [{ armAngle: '0.5' }, 'options.armAngle'],
