@@ -84,8 +84,14 @@ import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, shiftBack, shiftOut, toWorld } from './lattice-space.ts';
 
-/** A subset longer than this fraction of the mesh is skinned as the whole mesh (measured: the subset gather costs more). */
-export const FULL_FRACTION = 1 / 3;
+/**
+ * Per kernel: a list longer than this fraction of the mesh is skinned as the
+ * whole mesh. Measured (a quarter of the 5,802-vertex paper-workload mesh
+ * listed, the loaded 2-core machine): the WASM kernel's listed vertex costs
+ * 3.0x one of a whole-mesh run (its gather and scatter are JS loops), the JS
+ * kernel's 1.0x (so: never, but for `force`).
+ */
+export const FULL_FRACTION: Readonly<Record<KernelChoice, number>> = Object.freeze({ wasm: 1 / 3, js: 1 });
 
 export class DeformJob {
   skinning: SkinningJob | null = null;
@@ -113,9 +119,10 @@ export class DeformJob {
    * When the moved bones' vertex rows hold more entries than this fraction of
    * the mesh, the whole mesh is skinned (the same numbers per vertex; the
    * subset's gather costs more than skinning the rest), and every lattice not
-   * at rest is written again. 1 or more: always the list (but for `force`).
+   * at rest is written again. null (default): FULL_FRACTION of the kernel;
+   * 1 or more: always the list (but for `force`).
    */
-  fullFraction = FULL_FRACTION;
+  fullFraction: number | null = null;
   /** Output of run(): vertices skinned (either kind; all of them on a full run, so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
   dirtyVertices = 0;
   skinnedVertices = 0;
@@ -265,7 +272,7 @@ export class DeformJob {
     }
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice not at rest is written again from its kept result.
-    const count = sj.count, full = all || tr.pending() + lt.pending() + extra > this.fullFraction * count;
+    const count = sj.count, full = all || tr.pending() + lt.pending() + extra > (this.fullFraction ?? FULL_FRACTION[this.kernel]) * count;
     let n = count;
     if (full) { tr.clear(); lt.clear(); } else {
       n = tr.collect();

@@ -249,7 +249,7 @@ export class DeformPart {
     lt.markChangedMatrices(this.skinMatrices);
     let extra = 0;
     for (let l = 0; l < L; l++) if ((flags[l] & 5) !== 0) extra += this.local[l].length;
-    const full = force || tr.pending() + lt.pending() + extra > FULL_FRACTION * this.size;
+    const full = force || tr.pending() + lt.pending() + extra > FULL_FRACTION[this.kernel] * this.size;
     let n = this.size;
     if (full) { tr.clear(); lt.clear(); } else {
       n = tr.collect();
