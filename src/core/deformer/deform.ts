@@ -27,12 +27,15 @@
  *   matrices: it is skinned again only when one of them changed.
  *   SkinDirtyTracker (bone -> vertices, made once in validate()) lists them:
  *   O(bones) to compare the matrices, O(influences of the moved bones) to
- *   list; nothing proportional to the mesh (SkinningJob subset mode).
+ *   list; no scan of the mesh (SkinningJob subset mode; a list longer than
+ *   FULL_FRACTION of the mesh is skinned as the whole mesh instead, the same
+ *   numbers, cheaper than the subset's gather).
  * - A lattice's vertices are skinned in the lattice bone's space with the
  *   relative matrices R_b = W_l^-1 W_b IBM_b, computed from the local pose of
  *   the bones on the tree path between the lattice's bone and b only
  *   (lattice-space.ts): a lean of the spine, a moveBy or a teleport of the
- *   whole character leave them the same numbers. The lattice's result in
+ *   whole character leave them the same numbers (a teleport still moves the
+ *   control points). The lattice's result in
  *   bone space (skinning, the hierarchy-offset shift, the FFD with normals)
  *   is kept per lattice and recomputed only when its control points, its
  *   childOffset or a path bone's local pose (translation, offset, rotation,
@@ -42,7 +45,7 @@
  *   vertices are plain skinning (its palette block holds the skin matrices),
  *   re-skinned when one of their bones moves (a second tracker over the
  *   lattice vertices), exactly what the GPU path and the bake assume.
- * - One SkinningJob skins both kinds in one subset run: its palette holds
+ * - One SkinningJob skins both kinds in one run: its palette holds
  *   the skin matrices (block 0) and each lattice's relative matrices (block
  *   l + 1); the joints of a lattice's vertices point into their block.
  * - Two lattices that share a vertex would chain (the second deforms the
@@ -52,12 +55,16 @@
  * - Arithmetic. Against the world-space path (skin in world space, FFD
  *   through W_l^-1 and W_l) the result differs by float32 rounding only
  *   (the bone-space skinning is exact algebra: W_l R_b = W_b IBM_b): the
- *   tests bound it by 8 float32 ulps of the larger of the vertex's distance
- *   from the origin and the lattice's size (test/core/deformer/deform.test.ts).
+ *   test bounds positions by 16 float32 ulps of the larger of the vertex's
+ *   distance from the origin and the lattice's size (worst measured: 0.55 of
+ *   that), normals by 64 ulps times the larger of 1 and that distance over
+ *   the lattice's size (the world path rounds the bone-space point at world
+ *   magnitude: it is the less exact one far from the origin)
+ *   (test/core/deformer/deform.test.ts).
  * - What it cost: per lattice vertex one matrix (position) and one cofactor
  *   (normal) a frame while its bone moves (`toWorld`, JS, ~20 ns a vertex on
  *   the loaded machine, about a third of a WASM FFD of the same vertex), the
- *   kept results (24 bytes a vertex), a palette of (lattices + 1) x bones
+ *   kept results (24 bytes a mesh vertex: full-size arrays), a palette of (lattices + 1) x bones
  *   matrices, and a second packed copy of the joints and weights in
  *   WebAssembly memory (the palette's joints).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
