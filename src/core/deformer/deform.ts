@@ -29,7 +29,7 @@
  *   O(bones) to compare the matrices, O(influences of the moved bones) to
  *   list; no scan of the mesh (SkinningJob subset mode; a list longer than
  *   FULL_FRACTION of the mesh is skinned as the whole mesh instead, the same
- *   numbers, cheaper than the subset's gather).
+ *   numbers, cheaper than the subset's copies).
  * - A lattice's vertices are skinned in the lattice bone's space with the
  *   relative matrices R_b = W_l^-1 W_b IBM_b, computed from the local pose of
  *   the bones on the tree path between the lattice's bone and b only
@@ -68,19 +68,21 @@
  *   matrices, and a second packed copy of the joints and weights in
  *   WebAssembly memory (the palette's joints).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
- *   re-measures on a quiet machine). A/B in one process, interleaved frame
- *   by frame (`npx tsx scripts/deform-ab.ts paper|million`): paper-workload
- *   reach, 5,802 vertices, 0.61 ms per update on this path against 0.70 ms on
- *   the world path (0.87x; 2.09 lattice FFDs a frame instead of 3: the other
- *   forearm and the neck are rigid with the lean but their springs are woken
- *   by the inertial shift in about half the frames); million reach 49.1 vs
- *   51.1 ms (0.96x: there every lattice moves every frame and the lean
- *   re-skins more than a third of the mesh, so the whole mesh is skinned).
+ *   re-measures on a quiet machine), after main's WASM work (4,2,2 FFD
+ *   kernel, block subset skinning) was merged. A/B in one process,
+ *   interleaved frame by frame (`npx tsx scripts/deform-ab.ts paper|million`):
+ *   paper-workload reach, 5,802 vertices, 0.74 ms per update on this path
+ *   against 0.80 ms on the world path (0.93x; 0.87x before that merge; 2.09
+ *   lattice FFDs a frame instead of 3: the other forearm and the neck are
+ *   rigid with the lean but their springs are woken by the inertial shift in
+ *   about half the frames); million reach 48.6 vs 54.9 ms (0.89x: there every
+ *   lattice moves every frame and the whole mesh is skinned).
  *   `npm run -s bench -- --json --cpu --filter workload` (same session):
- *   paper-workload reach-update wasm 0.73 ms, skinning all 5,802 vertices
- *   0.090 ms (8.1x); js 1.14 / 0.24 ms; million reach-update wasm 47.9 ms,
- *   js 97.8 ms. With `inertia: 0` (the other lattices stay at rest) the same
- *   reach takes 0.43 ms: the woken springs and their FFDs are most of the rest.
+ *   paper-workload reach-update wasm 0.88 ms, skinning all 5,802 vertices
+ *   0.098 ms (9x); js 1.40 / 0.24 ms; million reach-update wasm 43.9 ms,
+ *   js 108 ms (before the merge, a quieter minute: 0.73 / 0.090 / 47.9 ms).
+ *   With `inertia: 0` (the other lattices stay at rest) the paper reach took
+ *   0.43 ms against 0.64: the woken springs and their FFDs are most of the rest.
  * Allocates nothing in run().
  */
 import { ElasticFFDError } from '../errors.ts';
@@ -93,12 +95,15 @@ import { LatticeSpace, shiftBack, shiftOut, toWorld } from './lattice-space.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
- * whole mesh. Measured (a quarter of the 5,802-vertex paper-workload mesh
- * listed, the loaded 2-core machine): the WASM kernel's listed vertex costs
- * 3.0x one of a whole-mesh run (its gather and scatter are JS loops), the JS
- * kernel's 1.0x (so: never, but for `force`).
+ * whole mesh. Measured (every 4th vertex of the 5,802-vertex paper-workload
+ * mesh listed, so every 256-vertex block of the WASM subset copy touched;
+ * the loaded 2-core machine; /tmp probe, not kept): the WASM kernel's listed
+ * vertex costs 1.37x one of a whole-mesh run (3.0x before its block copies),
+ * break-even at 0.73 of the mesh, less scattered lists cost less; the JS
+ * kernel's 0.94-1.0x (so: never, but for `force`). In the paper-workload
+ * reach 1/3 and 2/3 measured the same.
  */
-export const FULL_FRACTION: Readonly<Record<KernelChoice, number>> = Object.freeze({ wasm: 1 / 3, js: 1 });
+export const FULL_FRACTION: Readonly<Record<KernelChoice, number>> = Object.freeze({ wasm: 2 / 3, js: 1 });
 
 export class DeformJob {
   skinning: SkinningJob | null = null;
