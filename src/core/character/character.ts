@@ -34,7 +34,10 @@
  *   6. local-to-model  again only for the subtrees below lattice bones (the
  *                  only bones the offsets move); jiggle lattices track the
  *                  bones' acceleration (the animation's motion included);
- *   7. deform      skinning, then each lattice in its bone's space (DeformJob);
+ *   7. deform      skinning, then each lattice in its bone's space (DeformJob:
+ *                  only the vertices whose bones moved are skinned again, a
+ *                  lattice's bone-space result is kept while its control points
+ *                  and its bones' local pose are unchanged; deform.ts);
  *   8. readout     stretch, 'reached' / 'settled' events.
  * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
  * on, step 3 aims at the target moved out of the body and ends with the
@@ -186,6 +189,7 @@ export class Character {
     sj.kernel = this.options.kernel;
     sj.validate();
     this.deformJob.skinning = sj;
+    this.deformJob.skeleton = this.skeleton;
     this.deformJob.positions = this.positions;
     this.deformJob.normals = this.normals;
 
@@ -698,6 +702,8 @@ export class Character {
     if (worst > 0) {
       for (let i = 0; i < c.limbs.length; i++) { const lc = c.limbs[i]; if (lc && (this.limbs[i].target || this.limbs[i].settling)) left = Math.max(left, lc.penetration(this.positions)); }
       this.outputVersion++;
+      // the output was written after the deform step: it is no longer what its inputs give (the step keeps unmoved vertices)
+      this.deformJob.force = true;
     }
     this.penetration = left;
   }
