@@ -150,6 +150,7 @@ export class DeformJob {
   private palette = new Float64Array(0);
   private spaces: LatticeSpace[] = [];
   private ffd: FFDJob[] = [];
+  private readonly shiftVec = new Float64Array(3); // shiftOut's shift (a typed array: float arguments are boxed where not inlined)
   private cpSnap: Float32Array[] = [];
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
@@ -284,7 +285,9 @@ export class DeformJob {
     }
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice not at rest is written again from its kept result.
-    const count = sj.count, full = all || tr.pending() + lt.pending() + extra > (this.fullFraction ?? FULL_FRACTION[this.kernel]) * count;
+    // (the fraction without `??`: the merged value was a tagged phi, a 16 B number boxed each frame)
+    const count = sj.count, pend = all ? 0 : tr.pending() + lt.pending() + extra;
+    const full = all || (this.fullFraction === null ? pend > FULL_FRACTION[this.kernel] * count : pend > this.fullFraction * count);
     let n = count;
     if (full) { tr.clear(); lt.clear(); } else {
       n = tr.collect();
@@ -308,7 +311,11 @@ export class DeformJob {
       if ((flags[l] & 1) === 0) continue;
       // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
       const lat = lats[l], at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
-      if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], d * dir[0], d * dir[1], d * dir[2]);
+      if (shifted) {
+        const sv = this.shiftVec;
+        sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
+        shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
+      }
       this.ffd[l].run();
       if (shifted) shiftBack(bp, at, this.keep[l]);
       deformed++;

@@ -166,7 +166,9 @@ export class LatticeSpace {
  * vertex); `shiftBack` adds the lattice's displacement to the kept position
  * (one rounding); `toWorld` writes W q and normalize(cof(W) n) sign(det W).
  */
-export function shiftOut(P: Float32Array, at: Uint32Array, weight: Float32Array, keep: Float64Array, dx: number, dy: number, dz: number): void {
+export function shiftOut(P: Float32Array, at: Uint32Array, weight: Float32Array, keep: Float64Array, shift: Float64Array): void {
+  // the shift (dx, dy, dz) in an array: V8 boxes float arguments (16 B each) where it does not inline the call
+  const dx = shift[0], dy = shift[1], dz = shift[2];
   for (let i = 0; i < at.length; i++) {
     const v = at[i], k = weight[i], o = i * 6;
     keep[o] = P[v]; keep[o + 1] = P[v + 1]; keep[o + 2] = P[v + 2];

@@ -295,7 +295,7 @@ export class DeformPart {
   private deform(l: number): void {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
     const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
-    if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift[0], sh.shift[1], sh.shift[2]);
+    if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
     job.run();
     if (shifted) shiftBack(this.boneP, at, sh.keep);
   }

@@ -89,8 +89,8 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: 
       gcs.push(gc.stop().statistics.length);
       windows.push((after - before) / ${WINDOW});
     }
-    // which kernels ran: the skinning job's, then each lattice's FFD job's
-    const paths = [ch.skinning.lastPath, ...ch.lattices.map((l) => l.job.lastPath)].join(',');
+    // which kernels ran: the deform step's skinning, then its lattices' FFD
+    const paths = [ch.deformJob.skinningPath, ch.deformJob.ffdPath].join(',');
     console.log(JSON.stringify({ windows, gcs, paths }));
   `;
   const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
