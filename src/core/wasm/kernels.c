@@ -396,6 +396,88 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
   return bits;
 }
 
+/*
+ * Eight vertices (two groups of four) sharing each control point's splat:
+ * positions only, constant degrees with the innermost axis in power form.
+ * Same arithmetic, in the same order, per lane as ffd4 (bit-identical
+ * results). Returns the inside count.
+ */
+INLINE int ffd8(const int L, const int M, const int N, int flags, const float *P, const float *D,
+                const float *pin, float *pout, const float *wq, const uint32_t *ix) {
+  f4 x[2], y[2], z[2], qx[2], qy[2], qz[2], s[2], t[2], u[2], in[2];
+  int bits[2];
+  const int transform = flags & FLAG_TRANSFORM;
+  for (int g = 0; g < 2; g++) {
+    const float *pg = ix ? pin : pin + 12 * g;
+    const uint32_t *xg = ix ? ix + 4 * g : 0;
+    ld3(pg, xg, &x[g], &y[g], &z[g]);
+    qx[g] = x[g]; qy[g] = y[g]; qz[g] = z[g];
+    if (transform) {
+      qx[g] = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x[g]), lds(P + F_TO + 3), y[g]), lds(P + F_TO + 6), z[g]);
+      qy[g] = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x[g]), lds(P + F_TO + 4), y[g]), lds(P + F_TO + 7), z[g]);
+      qz[g] = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x[g]), lds(P + F_TO + 5), y[g]), lds(P + F_TO + 8), z[g]);
+    }
+    f4 rx = sub(qx[g], lds(P + F_ORIGIN)), ry = sub(qy[g], lds(P + F_ORIGIN + 1)), rz = sub(qz[g], lds(P + F_ORIGIN + 2));
+    s[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
+    t[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
+    u[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
+    in[g] = inside_mask(s[g], t[g], u[g], lds(P + F_LO), lds(P + F_HI));
+    bits[g] = wasm_i32x4_bitmask(in[g]);
+  }
+  if ((bits[0] | bits[1]) == 0) {
+    if (pout != pin) for (int g = 0; g < 2; g++) st3(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, x[g], y[g], z[g]);
+    return 0;
+  }
+  f4 zero = wasm_f32x4_const_splat(0.0f);
+  f4 bs[2][MAXD + 1], bt[2][MAXD + 1];
+  for (int g = 0; g < 2; g++) {
+    s[g] = wasm_v128_bitselect(s[g], zero, in[g]);
+    t[g] = wasm_v128_bitselect(t[g], zero, in[g]);
+    u[g] = wasm_v128_bitselect(u[g], zero, in[g]);
+    basisp(bs[g], L, s[g]); basisp(bt[g], M, t[g]);
+  }
+  f4 dx[2], dy[2], dz[2];
+  const float *p = D;
+  for (int i = 0; i <= L; i++) {
+    f4 ex[2], ey[2], ez[2];
+    for (int j = 0; j <= M; j++) {
+      /* one coordinate at a time (few live vectors: 16 registers on x64) */
+      f4 *e[3] = { ex, ey, ez };
+      for (int a = 0; a < 3; a++) {
+        f4 c[2];
+        f4 v = lds(p + 3 * N + a);
+        c[0] = v; c[1] = v;
+        for (int k = N - 1; k >= 0; k--) {
+          v = lds(p + 3 * k + a);
+          for (int g = 0; g < 2; g++) c[g] = madd(v, c[g], u[g]);
+        }
+        for (int g = 0; g < 2; g++) e[a][g] = j == 0 ? mul(bt[g][j], c[g]) : madd(e[a][g], bt[g][j], c[g]);
+      }
+      p += 3 * (N + 1);
+    }
+    for (int g = 0; g < 2; g++) {
+      f4 b = bs[g][i];
+      if (i == 0) { dx[g] = mul(b, ex[g]); dy[g] = mul(b, ey[g]); dz[g] = mul(b, ez[g]); }
+      else { dx[g] = madd(dx[g], b, ex[g]); dy[g] = madd(dy[g], b, ey[g]); dz[g] = madd(dz[g], b, ez[g]); }
+    }
+  }
+  for (int g = 0; g < 2; g++) {
+    f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq + 4 * g) : splat(1.0f);
+    f4 X = madd(qx[g], w, dx[g]), Y = madd(qy[g], w, dy[g]), Z = madd(qz[g], w, dz[g]);
+    if (transform) {
+      f4 ox = madd(madd(madd(lds(P + F_FROM + 9), lds(P + F_FROM + 0), X), lds(P + F_FROM + 3), Y), lds(P + F_FROM + 6), Z);
+      f4 oy = madd(madd(madd(lds(P + F_FROM + 10), lds(P + F_FROM + 1), X), lds(P + F_FROM + 4), Y), lds(P + F_FROM + 7), Z);
+      f4 oz = madd(madd(madd(lds(P + F_FROM + 11), lds(P + F_FROM + 2), X), lds(P + F_FROM + 5), Y), lds(P + F_FROM + 8), Z);
+      X = ox; Y = oy; Z = oz;
+    }
+    X = wasm_v128_bitselect(X, x[g], in[g]);
+    Y = wasm_v128_bitselect(Y, y[g], in[g]);
+    Z = wasm_v128_bitselect(Z, z[g], in[g]);
+    st3(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, X, Y, Z);
+  }
+  return __builtin_popcount((unsigned)bits[0]) + __builtin_popcount((unsigned)bits[1]);
+}
+
 INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
 
 /*
@@ -404,15 +486,29 @@ INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
  * of the arrays, gathered and scattered by lane; the tail repeats lane 0
  * (which then stores the same result to the same place).
  */
-INLINE int ffd_batch(const int L, const int M, const int N, const int normals, const int SPEC, const int H, int flags,
+INLINE int ffd_batch(const int L, const int M, const int N, const int normals, const int SPEC, const int H, const int G2, int flags,
                      const float *P, const float *D,
                      const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count,
                      const uint32_t *idx, uint32_t base) {
   int inside = 0;
+  int q0 = 0;
+  if (G2 && !normals) {
+    /* full groups of 8 (two of 4 sharing the splats); the rest below */
+    uint32_t ix8[8];
+    float tw8[8];
+    for (; q0 + 8 <= count; q0 += 8) {
+      if (idx) {
+        for (int i = 0; i < 8; i++) { ix8[i] = 3 * (idx[q0 + i] - base); tw8[i] = blend ? blend[q0 + i] : 1.0f; }
+        inside += ffd8(L, M, N, flags, P, D, pin, pout, tw8, ix8);
+      } else {
+        inside += ffd8(L, M, N, flags, P, D, pin + 3 * q0, pout + 3 * q0, blend ? blend + q0 : 0, 0);
+      }
+    }
+  }
   uint32_t ix[4];
   float tp[12], tn[12], tw[4];
   /* one call site of ffd4 (inlined once per instantiation: half the code of one per mode) */
-  for (int q = 0; q < count; q += 4) {
+  for (int q = q0; q < count; q += 4) {
     int n = count - q < 4 ? count - q : 4;
     const float *a = pin, *c = nin, *w = 0;
     float *b = pout, *d = nout;
@@ -499,21 +595,21 @@ static const float *power_inner(int l, int m, int n, const float *D) {
  * largest function slowed every path (measured 39 -> 27 M verts/s tricubic
  * when a fifth specialisation was inlined next to the others).
  */
-#define FFD_SPECIAL(L, M, N) \
+#define FFD_SPECIAL(L, M, N, G2) \
   __attribute__((noinline)) static int ffd_##L##M##N(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
-                   : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+    return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, G2, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
-FFD_SPECIAL(4, 2, 2)
-FFD_SPECIAL(3, 3, 3)
-FFD_SPECIAL(3, 2, 2)
-FFD_SPECIAL(2, 2, 2)
-FFD_SPECIAL(1, 1, 1)
+FFD_SPECIAL(4, 2, 2, 1)
+FFD_SPECIAL(3, 3, 3, 1)
+FFD_SPECIAL(3, 2, 2, 1)
+FFD_SPECIAL(2, 2, 2, 1)
+FFD_SPECIAL(1, 1, 1, 1)
 
 #define FFD_INNER(N) \
   __attribute__((noinline)) static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(l, m, N, 1, 0, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
-                   : ffd_batch(l, m, N, 0, 0, N <= HORNER_MAX_N, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
+    return normals ? ffd_batch(l, m, N, 1, 0, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+                   : ffd_batch(l, m, N, 0, 0, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
 FFD_INNER(1) FFD_INNER(2) FFD_INNER(3) FFD_INNER(4) FFD_INNER(5) FFD_INNER(6) FFD_INNER(7) FFD_INNER(8)
 
