@@ -25,12 +25,38 @@
  *   from powers for constant degrees (+5%), the innermost axis in power
  *   form by Horner (+13%), each specialisation its own function (inlined
  *   together they slowed each other by up to 30%). What did not (slower,
- *   kept out): 8 vertices an iteration sharing the splats (16 vector
- *   registers on x64: spills; 21-26 against 29-35 M/s), full unrolling
+ *   kept out): 8 vertices an iteration sharing the splats before the
+ *   innermost axis was in power form (16 vector registers on x64: spills;
+ *   21-26 against 29-35 M/s; with Horner it pays, see ffd8), full unrolling
  *   (clang hoists ~200 addresses out of the vertex loop into locals: 14-20
  *   M/s), displacements stored pre-splatted as 4 floats (no gain: V8 does
  *   not fold the load into the multiply), contracting the largest axis
  *   first for 4,2,2 (fewer multiply-adds, slower: 44 against 49 M/s).
+ * - What bounds it in V8 (Node 20.20, read with `node --print-wasm-code
+ *   scripts/wasm-ab.mjs src/core/wasm/kernels.wasm -- 3 3 3 pos 20000`):
+ *   TurboFan lowers `v128.load32_splat offset=K` as a load from (memory
+ *   start + K) + index and hoists that pure (start + K) out of the loop, so
+ *   each distinct offset is one more loop-invariant address held in a
+ *   register or spilled. The 3,3,3 kernel keeps its i and j loops rolled
+ *   (clang's choice; D is the constant power-form buffer there) and V8
+ *   unrolls the j loop: a lea, a splat load, a multiply and an add per
+ *   control point and coordinate, few spills. Every way of exposing all 192
+ *   splats as offsets from one base lost (kernel alone, 3,3,3 positions,
+ *   100k, M verts/s against the kept binary in the same run): full unrolling
+ *   with an opaque base (an empty asm barrier on the pointer: clean wasm,
+ *   V8 hoists the 192 start + K) 14 against 39; the base read through a
+ *   volatile each group (V8 then schedules the splats far ahead: 1,800
+ *   spill slots touched) 16 against 41; row loads with lane shuffles kept
+ *   past LLVM by an asm barrier on the vector 37.5 against 39.5; clang's
+ *   -mllvm -disable-lsr 39 against 44; -O2 36 against 39. What paid: eight
+ *   vertices per iteration on the specialised positions path (ffd8: two
+ *   groups of four share each splat and its address, one coordinate at a
+ *   time): tricubic 42-45 -> 47-50 M verts/s, 3,2,2 +6%, 2,2,2 +4%
+ *   (docs/wasm.md, Measured). Not for 1,1,1 (+1-3%, its normals maybe
+ *   -2% in noise) nor 4,2,2: its positions gained 5-9%
+ *   but its normals, compiled into the same function, lost 3% (21.7
+ *   against 22.3, three interleaved rounds), and the Character runs 4,2,2
+ *   with normals; split into two functions, every path lost 5-10%.
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -398,9 +424,15 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
 
 /*
  * Eight vertices (two groups of four) sharing each control point's splat:
- * positions only, constant degrees with the innermost axis in power form.
- * Same arithmetic, in the same order, per lane as ffd4 (bit-identical
- * results). Returns the inside count.
+ * positions only, constant degrees with the innermost axis in power form
+ * (3,3,3, 3,2,2, 2,2,2: G2 in FFD_SPECIAL; ffd_batch runs full
+ * groups of 8 here and the rest through ffd4). The same arithmetic in the same order per lane as ffd4:
+ * bit-identical results (scripts/wasm-ab.mjs prints max |dp| 0 against the
+ * 4-vertex binary). The earlier 8-vertex attempt (note above: 21-26 against
+ * 29-35 M/s) predates the power-form innermost axis; with Horner in u a row
+ * needs per group only u, t's basis and the partial sums, and one
+ * coordinate at a time keeps most of it in registers (V8 still spills a
+ * few vectors per row). Returns the inside count.
  */
 INLINE int ffd8(const int L, const int M, const int N, int flags, const float *P, const float *D,
                 const float *pin, float *pout, const float *wq, const uint32_t *ix) {
@@ -600,11 +632,11 @@ static const float *power_inner(int l, int m, int n, const float *D) {
     return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
                    : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, G2, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
-FFD_SPECIAL(4, 2, 2, 1)
+FFD_SPECIAL(4, 2, 2, 0)
 FFD_SPECIAL(3, 3, 3, 1)
 FFD_SPECIAL(3, 2, 2, 1)
 FFD_SPECIAL(2, 2, 2, 1)
-FFD_SPECIAL(1, 1, 1, 1)
+FFD_SPECIAL(1, 1, 1, 0)
 
 #define FFD_INNER(N) \
   __attribute__((noinline)) static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \

@@ -231,7 +231,7 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
-  it('specialised positions in groups of 8 (two groups of four sharing the splats): every mode, counts around multiples of 8, groups wholly outside', () => {
+  it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 8 sharing the splats, 4,2,2 1,1,1 in fours): every mode, counts around multiples of 8, groups wholly outside', () => {
     const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
     const inv = mat4.invert(mat4.create(), bone) as Float64Array;
     let worst = 0;
