@@ -21,6 +21,14 @@
  *   a 100-bone chain, world and skin matrices both, ~5.5 µs (~18 M bones/s);
  *   the same loop written with `subarray` views and `mat4` calls took ~10x as
  *   long, and unrolling the row loop by hand gained nothing measurable.
+ * - One bone's world matrix is its own function (`boneWorld`), the skin
+ *   matrices a second loop after the world loop (same arithmetic, same bits):
+ *   measured on bench `paper-workload` (WASM path; separate processes
+ *   alternated, `node --import tsx` on a copy of the bench loop, AMD EPYC 2
+ *   shared cores, load 5-12) 0.76-0.86 ms -> 0.61-0.65 ms per update, the
+ *   whole frame. That lets callers that only read world matrices in between
+ *   (CCD's path updates, `updateWorldPath`; the Character's IK, `skin` false)
+ *   skip the skin matrices and compute them once (`updateSkinMatrices`).
  *
  * Spaces: a bone's local transform T_i^F is relative to its parent's bone
  * space (the root's parent is `rootMatrix`); world[i] = T_parent^W * T_i^F maps
@@ -54,6 +62,37 @@ function mulAt(out: Float64Array, oo: number, a: Float64Array, ao: number, b: Fl
     out[o + 1] = a01 * b0 + a11 * b1 + a21 * b2 + a31 * b3;
     out[o + 2] = a02 * b0 + a12 * b1 + a22 * b2 + a32 * b3;
     out[o + 3] = a03 * b0 + a13 * b1 + a23 * b2 + a33 * b3;
+  }
+}
+
+/**
+ * world[i] = world[parent] (or root) * T(lt + off) * R(q) * S for one bone
+ * (flat column-major, affine: the bottom row is 0 0 0 1). The quaternion
+ * enters with the `2 / |q|^2` form (see the design note).
+ */
+function boneWorld(i: number, lt: Float64Array, lr: Float64Array, ls: Float64Array, off: Float64Array, parents: Int32Array, world: Float64Array, root: Float64Array): void {
+  const o3 = 3 * i, o4 = 4 * i, o = 16 * i;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  // local matrix columns (affine: the bottom row is 0 0 0 1)
+  const l0 = (1 - (yy + zz)) * sx, l1 = (xy + wz) * sx, l2 = (xz - wy) * sx;
+  const l4 = (xy - wz) * sy, l5 = (1 - (xx + zz)) * sy, l6 = (yz + wx) * sy;
+  const l8 = (xz + wy) * sz, l9 = (yz - wx) * sz, l10 = (1 - (xx + yy)) * sz;
+  const l12 = lt[o3] + off[o3], l13 = lt[o3 + 1] + off[o3 + 1], l14 = lt[o3 + 2] + off[o3 + 2];
+  const p = parents[i];
+  const P = p < 0 ? root : world;
+  const po = p < 0 ? 0 : 16 * p;
+  for (let r = 0; r < 4; r++) {
+    const p0 = P[po + r], p1 = P[po + 4 + r], p2 = P[po + 8 + r], p3 = P[po + 12 + r];
+    world[o + r] = p0 * l0 + p1 * l1 + p2 * l2;
+    world[o + 4 + r] = p0 * l4 + p1 * l5 + p2 * l6;
+    world[o + 8 + r] = p0 * l8 + p1 * l9 + p2 * l10;
+    world[o + 12 + r] = p0 * l12 + p1 * l13 + p2 * l14 + p3;
   }
 }
 
@@ -286,42 +325,55 @@ export class Skeleton {
   /**
    * One forward loop over bones [first, end) (default all): world[i] =
    * world[parent] (or rootMatrix) * T(localTranslation + offset) * R * S, and
-   * skinMatrices[i] = world[i] * inverseBind[i]. The parents of bones in the
-   * range that lie before `first` must be up to date. Allocates nothing.
+   * (unless `skin` is false) skinMatrices[i] = world[i] * inverseBind[i]. The
+   * parents of bones in the range that lie before `first` must be up to date.
+   * With `skin` false the range's skin matrices are left as they were (stale)
+   * until `updateSkinMatrices` covers them: for a caller that moves bones
+   * several times in a frame and reads only world matrices in between (the
+   * IK). Allocates nothing.
    */
-  updateWorld(first = 0, end = this.count): void {
+  updateWorld(first = 0, end = this.count, skin = true): void {
     if (!(Number.isInteger(first) && Number.isInteger(end) && first >= 0 && first <= end && end <= this.count)) {
       throw new ElasticFFDError(`${this.where}.updateWorld`, `expected 0 <= first <= end <= ${this.count} (integers), got first ${first}, end ${end}`);
     }
-    const lt = this.localTranslations, lr = this.localRotations, ls = this.localScales, off = this.offsets;
+    const off = this.offsets;
     if (off.length !== 3 * this.count) throw new ElasticFFDError(`${this.where}.offsets`, `expected ${3 * this.count} values (3 per bone), got ${off.length}`);
+    const lt = this.localTranslations, lr = this.localRotations, ls = this.localScales;
     const parents = this.parents, world = this.world, root = this.rootMatrix;
-    for (let i = first; i < end; i++) {
-      const o3 = 3 * i, o4 = 4 * i, o = 16 * i;
-      const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-      const nq = x * x + y * y + z * z + w * w;
-      const s = nq > 0 ? 2 / nq : 0;
-      const xs = x * s, ys = y * s, zs = z * s;
-      const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-      const wx = w * xs, wy = w * ys, wz = w * zs;
-      const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-      // local matrix columns (affine: the bottom row is 0 0 0 1)
-      const l0 = (1 - (yy + zz)) * sx, l1 = (xy + wz) * sx, l2 = (xz - wy) * sx;
-      const l4 = (xy - wz) * sy, l5 = (1 - (xx + zz)) * sy, l6 = (yz + wx) * sy;
-      const l8 = (xz + wy) * sz, l9 = (yz - wx) * sz, l10 = (1 - (xx + yy)) * sz;
-      const l12 = lt[o3] + off[o3], l13 = lt[o3 + 1] + off[o3 + 1], l14 = lt[o3 + 2] + off[o3 + 2];
-      const p = parents[i];
-      const P = p < 0 ? root : world;
-      const po = p < 0 ? 0 : 16 * p;
-      for (let r = 0; r < 4; r++) {
-        const p0 = P[po + r], p1 = P[po + 4 + r], p2 = P[po + 8 + r], p3 = P[po + 12 + r];
-        world[o + r] = p0 * l0 + p1 * l1 + p2 * l2;
-        world[o + 4 + r] = p0 * l4 + p1 * l5 + p2 * l6;
-        world[o + 8 + r] = p0 * l8 + p1 * l9 + p2 * l10;
-        world[o + 12 + r] = p0 * l12 + p1 * l13 + p2 * l14 + p3;
-      }
-      mulAt(this.skinMatrices, o, world, o, this.inverseBindMatrices, o);
+    for (let i = first; i < end; i++) boneWorld(i, lt, lr, ls, off, parents, world, root);
+    if (skin) for (let i = first; i < end; i++) mulAt(this.skinMatrices, 16 * i, world, 16 * i, this.inverseBindMatrices, 16 * i);
+  }
+
+  /**
+   * World matrices only, of the bones path[from], .., path[to-1] in that order
+   * (default the whole list): each bone's parent must come earlier in the
+   * list or be up to date already (a chain's path from its root joint to its
+   * effector, parent before child). Skin matrices are left as they were (see
+   * updateWorld's `skin`). One call for a path instead of one call per bone
+   * (CCD updates the path below each joint it turns). Allocates nothing.
+   */
+  updateWorldPath(path: Int32Array, from = 0, to = path.length): void {
+    if (!(Number.isInteger(from) && Number.isInteger(to) && from >= 0 && from <= to && to <= path.length)) {
+      throw new ElasticFFDError(`${this.where}.updateWorldPath`, `expected 0 <= from <= to <= ${path.length} (integers), got from ${from}, to ${to}`);
     }
+    const off = this.offsets, n = this.count;
+    if (off.length !== 3 * n) throw new ElasticFFDError(`${this.where}.offsets`, `expected ${3 * n} values (3 per bone), got ${off.length}`);
+    const lt = this.localTranslations, lr = this.localRotations, ls = this.localScales;
+    const parents = this.parents, world = this.world, root = this.rootMatrix;
+    for (let k = from; k < to; k++) {
+      const i = path[k];
+      if (!(i >= 0 && i < n)) throw new ElasticFFDError(`${this.where}.updateWorldPath: path[${k}]`, `expected a bone index 0..${n - 1}, got ${i}`);
+      boneWorld(i, lt, lr, ls, off, parents, world, root);
+    }
+  }
+
+  /** skinMatrices[i] = world[i] * inverseBind[i] for bones [first, end) (default all), from the world matrices as they are. Allocates nothing. */
+  updateSkinMatrices(first = 0, end = this.count): void {
+    if (!(Number.isInteger(first) && Number.isInteger(end) && first >= 0 && first <= end && end <= this.count)) {
+      throw new ElasticFFDError(`${this.where}.updateSkinMatrices`, `expected 0 <= first <= end <= ${this.count} (integers), got first ${first}, end ${end}`);
+    }
+    const world = this.world, skin = this.skinMatrices, ibm = this.inverseBindMatrices;
+    for (let i = first; i < end; i++) mulAt(skin, 16 * i, world, 16 * i, ibm, 16 * i);
   }
 
   /** Local pose := rest, offsets := 0. Does not update `world` (call updateWorld). */

@@ -84,6 +84,33 @@ describe('Skeleton forward kinematics', () => {
     expect(Array.from(b.skinMatrices)).toEqual(Array.from(a.skinMatrices));
   });
 
+  it('updates world matrices only (skin false, a path) and the skin matrices later, exactly as a full update does', () => {
+    const a = new Skeleton(makeDesc(TREE)), b = new Skeleton(makeDesc(TREE)), c = new Skeleton(makeDesc(TREE));
+    const staleB = Array.from(b.skinMatrices);
+    for (const sk of [a, b, c]) {
+      for (let i = 0; i < sk.count; i++) { sk.localRotations.set(axisAngle([1, 2, 3 + i], 0.3 + 0.1 * i), 4 * i); sk.offsets.set([0.01 * i, 0, 0.02], 3 * i); }
+      sk.localScales.set([1.2, 0.9, 1], 3 * 2);
+    }
+    a.updateWorld();
+    b.updateWorld(0, b.count, false);
+    expect(Array.from(b.world)).toEqual(Array.from(a.world));
+    expect(Array.from(b.skinMatrices)).toEqual(staleB); // left as they were
+    b.updateSkinMatrices();
+    expect(Array.from(b.skinMatrices)).toEqual(Array.from(a.skinMatrices));
+    // a root-to-leaf path (parent before child) gives the same world matrices on that path, nothing else written
+    const path: number[] = [];
+    for (let i = c.count - 1; i >= 0; i = c.parents[i]) path.unshift(i);
+    const before = Float64Array.from(c.world);
+    c.updateWorldPath(Int32Array.from(path));
+    for (let i = 0; i < c.count; i++) {
+      const want = path.includes(i) ? a.world : before;
+      expect(Array.from(c.world.subarray(16 * i, 16 * i + 16)), `bone ${i}`).toEqual(Array.from(want.subarray(16 * i, 16 * i + 16)));
+    }
+    expect(errorOf(() => c.updateWorldPath(Int32Array.of(0, 99))).where).toBe('skeleton.updateWorldPath: path[1]');
+    expect(errorOf(() => c.updateWorldPath(Int32Array.of(0), 0, 2)).where).toBe('skeleton.updateWorldPath');
+    expect(errorOf(() => c.updateSkinMatrices(2, 1)).where).toBe('skeleton.updateSkinMatrices');
+  });
+
   it('treats a non-unit rotation as its normalised rotation and a zero one as the identity', () => {
     const sk = new Skeleton(makeDesc(ARM));
     const q = axisAngle([0, 1, 0], 1.1);
