@@ -22,8 +22,14 @@
  *   rotation that satisfies the limit, so no iteration count can violate it.
  * - The weight scales the step's angle (slerp from identity): 1 turns the
  *   joint all the way each iteration, 0 locks it.
- * - Between steps only the bones on the path joint -> effector are updated;
- *   the whole subtree of the chain's root is updated once at the end.
+ * - Between steps only the bones on the path joint -> effector are updated,
+ *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
+ *   skin matrices during the solve); the whole subtree of the chain's root is
+ *   updated once at the end (its skin matrices too unless the caller defers
+ *   them). Measured on bench `paper-workload` (WASM path; separate processes
+ *   alternated, AMD EPYC 2 shared cores, load 12-17): 0.73-0.81 ms -> 0.53-0.58
+ *   ms per update, the whole frame, same output bits (the per-bone calls also
+ *   skinned every path bone, ~700 skin matrices a frame for 19 bones).
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
@@ -469,12 +475,16 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * Rotates the chain's joints (skeleton.localRotations) so that the effector
  * approaches `target` (world space, model units). Expects skeleton.world to be
  * up to date for the ancestors of the chain's root; leaves world and
- * skinMatrices up to date for the whole subtree of the chain's root. Stops
+ * skinMatrices up to date for the whole subtree of the chain's root
+ * (`skinMatrices` false: world only, the subtree's skin matrices left for the
+ * caller's Skeleton.updateSkinMatrices: the Character skins once per frame
+ * after several solves). Between steps only world matrices of the path are
+ * recomputed (nothing reads skin matrices during the solve). Stops
  * when the effector is within `tolerance` or after `iterations` sweeps; an
  * effector already within tolerance changes nothing. Allocates nothing when
  * `result` is given (the scratch is module-level). Never writes NaN.
  */
-export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
+export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, skinMatrices = true): CCDResult {
   if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
@@ -485,7 +495,7 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = buildPath(skeleton, J);
   // the caller may have posed the chain since the last update
-  for (let i = 0; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
+  skeleton.updateWorldPath(pathBuf, 0, len);
 
   effectorPosition(sE, skeleton, chain);
   let residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
@@ -493,7 +503,7 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   while (it < iterations && !(residual <= tolerance)) {
     for (let k = n - 1; k >= 0; k--) {
       if (!stepJoint(skeleton, chain, k, target)) continue;
-      for (let i = posBuf[k]; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
+      skeleton.updateWorldPath(pathBuf, posBuf[k], len);
     }
     it++;
     effectorPosition(sE, skeleton, chain);
@@ -505,14 +515,14 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
       bent = true;
       for (let k = 1; k < n; k++) {
         if (!bendJoint(skeleton, chain, k)) continue;
-        for (let i = posBuf[k]; i < len; i++) skeleton.updateWorld(pathBuf[i], pathBuf[i] + 1);
+        skeleton.updateWorldPath(pathBuf, posBuf[k], len);
       }
       effectorPosition(sE, skeleton, chain);
       residual = len3(sE[0] - target[0], sE[1] - target[1], sE[2] - target[2]);
     }
   }
   const root = J[0];
-  skeleton.updateWorld(root, skeleton.subtreeEnd[root]);
+  skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
   const r = result ?? { residual: 0, iterations: 0, reached: false };
   r.residual = residual; r.iterations = it; r.reached = residual <= tolerance;
   return r;

@@ -145,6 +145,21 @@ describe('solveCCD reaching', () => {
     }
   });
 
+  it('with skinMatrices false leaves the same world matrices and pose, and the skin matrices to updateSkinMatrices', () => {
+    const a = new Skeleton(makeDesc(TREE)), b = new Skeleton(makeDesc(TREE));
+    const names = ['thigh.L', 'shin.L', 'foot.L'], target = [0.6, 0.35, 0.3];
+    const ca = createChain(a, names, { effectorOffset: [0.15, -0.02, 0] }), cb = createChain(b, names, { effectorOffset: [0.15, -0.02, 0] });
+    const stale = Array.from(b.skinMatrices);
+    const ra = solveCCD(a, ca, target, { iterations: 50, tolerance: 1e-7 });
+    const rb = solveCCD(b, cb, target, { iterations: 50, tolerance: 1e-7 }, undefined, false);
+    expect(rb).toEqual(ra);
+    expect(Array.from(b.localRotations)).toEqual(Array.from(a.localRotations));
+    expect(Array.from(b.world)).toEqual(Array.from(a.world));
+    expect(Array.from(b.skinMatrices)).toEqual(stale); // not written
+    b.updateSkinMatrices();
+    expect(Array.from(b.skinMatrices)).toEqual(Array.from(a.skinMatrices));
+  });
+
   it('changes nothing when the effector is already on the target', () => {
     const { sk, chain } = arm();
     sk.localRotations.set(axisAngle([0, 0, 1], 0.3), 4);
