@@ -21,8 +21,8 @@
  *
  * One frame, `update(dt)`, in this order:
  *   1. sample      the clip clock advances; animatedPose, then pose = animatedPose;
- *   2. local-to-model  every bone's world and skin matrix, once (with last
- *                  frame's measured offsets);
+ *   2. local-to-model  every bone's world matrix, once (with last frame's
+ *                  measured offsets); steps 2-6 write world matrices only;
  *   3. IK          LimbPlanner: per limb the fade weight, the IK target, the
  *                  CCD solve with planned stretch, the blend with the
  *                  animation (planner.ts); only the chain's subtree is
@@ -32,8 +32,10 @@
  *   5. hierarchy offsets  measured from the control points that deform the
  *                  mesh (paper 3.1), so forearm and hand meet without a gap;
  *   6. local-to-model  again only for the subtrees below lattice bones (the
- *                  only bones the offsets move); jiggle lattices track the
- *                  bones' acceleration (the animation's motion included);
+ *                  only bones the offsets move), then every skin matrix once
+ *                  (world x inverse bind; the IK's many partial updates skip
+ *                  them); jiggle lattices track the bones' acceleration (the
+ *                  animation's motion included);
  *   7. deform      skinning, then each lattice in its bone's space (DeformJob);
  *   8. readout     stretch, 'reached' / 'settled' events.
  * Secondary motion (issue 10, motion.ts and src/core/collide): with colliders
@@ -583,9 +585,10 @@ export class Character {
       for (let i = 0; i < cb.length; i++) { const q = cb[i] * 4; r[q] = rest[q]; r[q + 1] = rest[q + 1]; r[q + 2] = rest[q + 2]; r[q + 3] = rest[q + 3]; }
     }
 
-    // 2. local-to-model, once for every bone (the caller may also have moved rootMatrix)
+    // 2. local-to-model, once for every bone (the caller may also have moved rootMatrix);
+    // world matrices only until step 6: nothing reads a skin matrix before the deform
     sk.offsets = this.measuredOffsets;
-    sk.updateWorld();
+    sk.updateWorld(0, sk.count, false);
 
     // 3. IK corrections, planned with the planned offsets
     this.plannedOffsets.set(this.measuredOffsets);
@@ -604,7 +607,8 @@ export class Character {
     this.measureOffsets();
     this.planner.correct(this.limbs, o);
     const R = this.ranges;
-    for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1]);
+    for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1], false);
+    sk.updateSkinMatrices(); // once per frame, every bone (steps 2-6 wrote world matrices only)
     for (const lat of this.lattices) lat.trackInertia(h);
     this.constrainLattices(); // control points out of the colliders (issue 10)
 

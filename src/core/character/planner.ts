@@ -8,9 +8,11 @@
  * buffer (`skeleton.offsets` points at it while this runs), the limb's goal.
  * Output: the chain joints' local rotations (the corrected pose), the planned
  * offsets of the limb's elastic bones' children, the world matrices of the
- * chain's subtree, and per limb `ikTarget`, `weight`, `stretchTarget`,
- * `residual`, `ikRotations`. Nothing else is touched: the lattices, the
- * measured offsets and every other bone are the caller's.
+ * chain's subtree (world only: the skin matrices are the caller's, the
+ * Character computes them once per frame after the IK), and per limb
+ * `ikTarget`, `weight`, `stretchTarget`, `residual`, `ikRotations`. Nothing
+ * else is touched: the lattices, the measured offsets and every other bone
+ * are the caller's.
  *
  * Planning (why): CCD orients the chain with the stretched lengths it will
  * need: a first guess of the stretch from the straight limb's lack of reach,
@@ -120,7 +122,7 @@ export class LimbPlanner {
       const j = limb.chain.joints, jw = limb.chain.weights, saved = this.savedWeights;
       for (let k = 0; k < j.length; k++) { saved[k] = jw[k]; if (limb.shared[k] && usedByOtherReachingLimb(limbs, limb, j[k])) jw[k] = 0; }
       const lc = this.collision?.limbs[i] ?? null, aim = this.aimOf(limb, lc);
-      solveCCD(this.skeleton, limb.chain, aim, ccd, this.ccdResult);
+      solveCCD(this.skeleton, limb.chain, aim, ccd, this.ccdResult, false);
       if (lc) lc.resolve(aim, ccd, this.ccdResult); // around the body again (issue 10)
       for (let k = 0; k < j.length; k++) jw[k] = saved[k];
       limb.residual = this.ccdResult.residual;
@@ -152,7 +154,7 @@ export class LimbPlanner {
       slerpAt(r, j[i] * 4, a, i * 4, ik, i * 4, w);
     }
     const first = j[0];
-    sk.updateWorld(first, sk.subtreeEnd[first]);
+    sk.updateWorld(first, sk.subtreeEnd[first], false);
   }
 
   /** Writes the children offsets for stretch factor lambda of the limb's elastic bones. */
@@ -194,7 +196,7 @@ export class LimbPlanner {
     // Starting there instead of at rest length saves one solve for far targets.
     let lambda = 1;
     this.setPlannedOffsets(limb, 1);
-    sk.updateWorld(first, end);
+    sk.updateWorld(first, end, false);
     // colliders (issue 10): aim at the target moved out of the body, where this frame's solve starts from
     const lc = this.collision?.limbs[index] ?? null;
     const aim = this.aimOf(limb, lc);
@@ -204,7 +206,7 @@ export class LimbPlanner {
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
         this.setPlannedOffsets(limb, lambda);
-        sk.updateWorld(first, end);
+        sk.updateWorld(first, end, false);
       }
     }
     // Joints another limb solved this frame (the spine under two reaching
@@ -212,13 +214,13 @@ export class LimbPlanner {
     // hand off its target after it was placed.
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
     for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
-    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
+    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult, false);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.setPlannedOffsets(limb, lambda);
-      sk.updateWorld(first, end);
-      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult);
+      sk.updateWorld(first, end, false);
+      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult, false);
     }
     if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts), with the same joints locked
     for (let i = 0; i < j.length; i++) jw[i] = saved[i];
