@@ -26,10 +26,9 @@
  *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
  *   skin matrices during the solve); the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
- *   them). Measured on bench `paper-workload` (WASM path; separate processes
- *   alternated, AMD EPYC 2 shared cores, load 12-17): 0.73-0.81 ms -> 0.53-0.58
- *   ms per update, the whole frame, same output bits (the per-bone calls also
- *   skinned every path bone, ~700 skin matrices a frame for 19 bones).
+ *   them). The per-bone calls before this skinned every path bone: ~700 skin
+ *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
+ *   saved, measured).
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that

@@ -22,13 +22,17 @@
  *   the same loop written with `subarray` views and `mat4` calls took ~10x as
  *   long, and unrolling the row loop by hand gained nothing measurable.
  * - One bone's world matrix is its own function (`boneWorld`), the skin
- *   matrices a second loop after the world loop (same arithmetic, same bits):
- *   measured on bench `paper-workload` (WASM path; separate processes
- *   alternated, `node --import tsx` on a copy of the bench loop, AMD EPYC 2
- *   shared cores, load 5-12) 0.76-0.86 ms -> 0.61-0.65 ms per update, the
- *   whole frame. That lets callers that only read world matrices in between
- *   (CCD's path updates, `updateWorldPath`; the Character's IK, `skin` false)
- *   skip the skin matrices and compute them once (`updateSkinMatrices`).
+ *   matrices a second loop after the world loop (same arithmetic, same bits),
+ *   so that callers that only read world matrices in between (CCD's path
+ *   updates, `updateWorldPath`; the Character's IK, `skin` false) skip the
+ *   skin matrices and compute them once (`updateSkinMatrices`). Measured with
+ *   the three changes together (this, ccd.ts, the Character's one skin pass):
+ *   CPU time inside the IK (LimbPlanner run + correct) of the bench
+ *   `paper-workload` loop, WASM path, 0.21 -> 0.17 ms per update; the whole
+ *   update 0.60 -> 0.585 ms, within the noise (`node --import tsx
+ *   scripts/time-ik.mjs <src>` on the two versions, separate processes
+ *   alternated, 4-6 each, medians; AMD EPYC, 2 shared cores, load ~13; the
+ *   output hashes are equal: same bits).
  *
  * Spaces: a bone's local transform T_i^F is relative to its parent's bone
  * space (the root's parent is `rootMatrix`); world[i] = T_parent^W * T_i^F maps
