@@ -358,7 +358,7 @@ export class SpringSystem {
     X[j] = x; X[j + 1] = y; X[j + 2] = z;
     V[j] = vx; V[j + 1] = vy; V[j + 2] = vz;
     if (this.asleep) { this.asleep = false; this.pendingWoke = true; }
-    if (this.prevH === this.prevH) this.rebuildPreviousOf(i, this.prevH);
+    if (this.prevH === this.prevH) this.rebuildPreviousOf(i);
   }
 
   /** The options in force (frozen; change them with setOptions). */
@@ -626,13 +626,19 @@ export class SpringSystem {
       const den = 1 + 0.5 * this.c * h, halfHK = 0.5 * h * this.k;
       for (let j = 0; j < x.length; j++) p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - t[j]));
     } else {
-      for (let i = 0; i < this.count; i++) this.rebuildPreviousOf(i, h);
+      this.prevH = h;
+      for (let i = 0; i < this.count; i++) this.rebuildPreviousOf(i);
     }
     this.prevH = h;
   }
 
-  /** rebuildPrevious for particle i, with its own k_i, c_i and equilibrium simTargets + F/k_i. */
-  private rebuildPreviousOf(i: number, h: number): void {
+  /**
+   * rebuildPrevious for particle i, with its own k_i, c_i and equilibrium simTargets + F/k_i, for the
+   * step h = prevH (a field, not a float argument: V8 boxes those where it does not inline the call,
+   * 16 B each; setParticle calls this per projected particle with colliders).
+   */
+  private rebuildPreviousOf(i: number): void {
+    const h = this.prevH;
     const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets, f = this.forces;
     const den = 1 + 0.5 * this.pc[i] * h, halfHK = 0.5 * h * this.pk[i], ik = this.pInvK[i];
     for (let a = 0; a < 3; a++) {
