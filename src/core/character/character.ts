@@ -74,7 +74,7 @@ import { buildLattices, latticeSpringOptions } from './lattices.ts';
 import { attachLattices, createLimbs, measureLimbs, worldLength, type Limb } from './limb.ts';
 import { CHARACTER_DEFAULTS, type CharacterOptions } from './options.ts';
 import { ClipPlayer, type PlayOptions } from './player.ts';
-import { LimbPlanner, stretchEffector } from './planner.ts';
+import { LimbPlanner } from './planner.ts';
 import { constrainSprings } from '../collide/index.ts';
 import { MOTION_DEFAULTS, MotionForces, type MotionOptions, REFERENCE_HEIGHT, buildCollision, checkMotionOptions, latticeDynamicsFor, type CollisionState } from './motion.ts';
 import { CHARACTER_OPTIONS } from '../options/character.ts';
@@ -126,6 +126,11 @@ export class Character {
   private readonly skinning = new SkinningJob();
   private readonly listeners: Record<CharacterEvent, ((limb: number) => void)[]> = { reached: [], released: [], settled: [] };
   private readonly v = new Float64Array(3);
+  // this frame's simulated step h and easing step (s), for the per-frame steps: a typed array, not
+  // float arguments, which V8 boxes (16 B each) where it does not inline the call
+  private readonly clock = new Float64Array(2);
+  private readonly motionClock = new Float64Array(2); // the forces' world time (s) and scale
+  private readonly segment = new Float64Array(7); // constrainLattices: a bone segment and a reach
   private readonly w = new Float64Array(3);
   private readonly q4 = new Float64Array(4);
   private readonly m4a = new Float64Array(16);
@@ -336,10 +341,13 @@ export class Character {
     return this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1;
   }
 
-  limbIndex(limb: number | string): number {
-    const i = typeof limb === 'number' ? limb : this.limbs.findIndex((l) => l.name === limb);
+  /** A limb's index from its name or index; throws an ElasticFFDError naming `where` (the field the limb came from). */
+  limbIndex(limb: number | string, where = 'limb'): number {
+    let i = -1;
+    if (typeof limb === 'number') i = limb;
+    else for (let k = 0; k < this.limbs.length && i < 0; k++) if (this.limbs[k].name === limb) i = k; // (no closure: reach() calls this each frame)
     if (!(i >= 0 && i < this.limbs.length)) {
-      throw new ElasticFFDError('limb', `unknown limb ${JSON.stringify(limb)} (limbs: ${this.limbs.map((l) => l.name).join(', ') || 'none'})`);
+      throw new ElasticFFDError(where, `unknown limb ${JSON.stringify(limb)} (limbs: ${this.limbs.map((l) => l.name).join(', ') || 'none'})`);
     }
     return i;
   }
@@ -356,10 +364,11 @@ export class Character {
       throw new ElasticFFDError('target', `expected three finite numbers, got [${Array.from(target as ArrayLike<number>).join(', ')}]`);
     }
     if (!l.target) {
-      l.target = new Float64Array(3);
+      l.target = l.goal;
       this.handPosition(l.ikTarget, i);
     }
-    vec3.set(l.target, target[0], target[1], target[2]);
+    const g = l.target; // (not vec3.set: its float arguments are boxed where V8 does not inline it)
+    g[0] = target[0]; g[1] = target[1]; g[2] = target[2];
     l.reached = false;
     l.settling = false;
   }
@@ -486,8 +495,8 @@ export class Character {
    * over `options.crossFade` seconds (default: the crossFade option). Throws,
    * listing the valid clips, for an unknown one. The reach layers on top.
    */
-  play(clip: string | number, options: PlayOptions = {}): void {
-    this.player.play(clip, options, { speed: this.options.clipSpeed, crossFade: this.options.crossFade });
+  play(clip: string | number, options: PlayOptions = NO_PLAY_OPTIONS): void {
+    this.player.play(clip, options, this.options); // (no object made per call: play() runs during playback)
   }
 
   /** Stops the clip: the pose returns to rest over `crossFade` seconds (default: the crossFade option). */
@@ -574,10 +583,14 @@ export class Character {
     const ease = Math.min(h, 0.1);
     this.simTime += h;
     const sk = this.skeleton;
-    const exponent = this.exponent();
+    // this.exponent(), written out: a float returned by a call V8 does not inline is boxed (16 B)
+    const exponent = o.volumePreservation ? Math.min(0, Math.max(-1, o.volumeExponent)) : 0;
+
+    const clock = this.clock;
+    clock[0] = h; clock[1] = ease;
 
     // 1. sample: the IK-corrected pose starts from the animated one
-    this.player.advance(h);
+    this.player.advance(clock);
     const animating = this.animating();
     if (animating || this.wasAnimating) { // (once more after a fade to rest ends: the pose lands on rest)
       this.sampleAnimation();
@@ -597,15 +610,15 @@ export class Character {
     // 3. IK corrections, planned with the planned offsets
     this.plannedOffsets.set(this.measuredOffsets);
     sk.offsets = this.plannedOffsets;
-    this.planner.run(this.limbs, o, h, ease);
+    this.planner.run(this.limbs, o, clock);
     sk.offsets = this.measuredOffsets;
 
     // 4. springs
     for (let i = 0; i < this.limbs.length; i++) {
-      const limb = this.limbs[i];
-      for (const li of limb.elastic) this.lattices[li].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
+      const limb = this.limbs[i], el = limb.elastic;
+      for (let e = 0; e < el.length; e++) this.lattices[el[e]].setStretchTarget(limb.stretchTarget, exponent, !limb.target);
     }
-    this.stepLattices(h);
+    this.stepLattices();
 
     // 5-6. measured hierarchy offsets, then the subtrees they move
     this.measureOffsets();
@@ -613,7 +626,7 @@ export class Character {
     const R = this.ranges;
     for (let k = 0; k < R.length; k += 2) sk.updateWorld(R[k], R[k + 1], false);
     sk.updateSkinMatrices(); // once per frame, every bone (steps 2-6 wrote world matrices only)
-    for (const lat of this.lattices) lat.trackInertia(h);
+    for (let i = 0; i < this.lattices.length; i++) this.lattices[i].trackInertia(clock);
     this.constrainLattices(); // control points out of the colliders (issue 10)
 
     // 7. skinning and lattices, then the reaching limbs' vertices out of the colliders (issue 10)
@@ -624,14 +637,15 @@ export class Character {
     for (let i = 0; i < this.limbs.length; i++) {
       const limb = this.limbs[i];
       let s = 1;
-      for (const li of limb.elastic) { // measured this frame; the ratio farthest from 1 (a squash reads below 1)
-        const lat = this.lattices[li], r = (lat.length + lat.tailOffset) / lat.length;
+      for (let e = 0; e < limb.elastic.length; e++) { // measured this frame; the ratio farthest from 1 (a squash reads below 1)
+        const lat = this.lattices[limb.elastic[e]], r = (lat.length + lat.tailOffset) / lat.length;
         if (Math.abs(r - 1) > Math.abs(s - 1)) s = r;
       }
       limb.stretch = s;
       if (limb.target && !limb.reached) {
-        this.handPosition(this.v, i);
-        if (vec3.distance(this.v, limb.target) <= o.reachedTolerance * limb.restReachLength) { limb.reached = true; this.emit('reached', i); }
+        const v = this.handPosition(this.v, i), g = limb.target, dx = v[0] - g[0], dy = v[1] - g[1], dz = v[2] - g[2];
+        // vec3.distance written out: its float result is boxed (16 B) where V8 does not inline it
+        if (Math.sqrt(dx * dx + dy * dy + dz * dz) <= o.reachedTolerance * limb.restReachLength) { limb.reached = true; this.emit('reached', i); }
       }
       if (limb.settling && this.limbAtRest(limb)) { limb.settling = false; this.emit('settled', i); }
     }
@@ -644,9 +658,11 @@ export class Character {
    * seconds toward their targets. Gravity and wind are written into the
    * springs first (issue 10, motion.ts; nothing when both are zero).
    */
-  private stepLattices(h: number): void {
-    this.forces.write(this.lattices, this.skeleton.world, this.simTime, this.options, this.forceScale);
-    for (const lat of this.lattices) lat.stepSprings(h);
+  private stepLattices(): void {
+    const mc = this.motionClock;
+    mc[0] = this.simTime; mc[1] = this.options.forceUnits === 'model' ? this.modelHeight / REFERENCE_HEIGHT : 1; // this.forceScale
+    this.forces.write(this.lattices, this.skeleton.world, this.options, mc);
+    for (let i = 0; i < this.lattices.length; i++) this.lattices[i].stepSprings(this.clock);
   }
 
   /** Lattice control points out of the colliders (issue 10; collide/limb.ts). */
@@ -658,15 +674,18 @@ export class Character {
     for (let i = 0; i < this.lattices.length; i++) {
       const lat = this.lattices[i];
       // cull: no collider within reach of the (stretched) bone segment, world units
-      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.hypot(w[o], w[o + 1], w[o + 2]);
+      const o = lat.bone * 16, t = lat.tail, s = 1 + Math.max(0, lat.tailOffset) / lat.length, scale = Math.sqrt(w[o] * w[o] + w[o + 1] * w[o + 1] + w[o + 2] * w[o + 2]);
       const qx = w[o] * t[0] * s + w[o + 4] * t[1] * s + w[o + 8] * t[2] * s + w[o + 12];
       const qy = w[o + 1] * t[0] * s + w[o + 5] * t[1] * s + w[o + 9] * t[2] * s + w[o + 13];
       const qz = w[o + 2] * t[0] * s + w[o + 6] * t[1] * s + w[o + 10] * t[2] * s + w[o + 14];
       let near = false;
-      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.near(k, w[o + 12], w[o + 13], w[o + 14], qx, qy, qz, c.latticeReach[i] * scale + c.margin, st);
+      const pq = this.segment; // the bone segment and the reach: nearAt takes arrays (float arguments are boxed where V8 does not inline)
+      pq[0] = w[o + 12]; pq[1] = w[o + 13]; pq[2] = w[o + 14]; pq[3] = qx; pq[4] = qy; pq[5] = qz; pq[6] = c.latticeReach[i] * scale + c.margin;
+      for (let k = 0; k < c.colliders.count && !near; k++) near = c.colliders.nearAt(k, pq, st);
       if (!near) continue;
       const before = lat.changed;
-      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.margin, c.scratch);
+      c.scratch[7] = c.margin;
+      constrainSprings(lat.springs, lat.volume.controlPoints, lat.world, c.inv, c.colliders, c.latticeSkip[i], c.scratch);
       lat.changed = before || lat.changed;
     }
   }
@@ -680,7 +699,7 @@ export class Character {
     // reaching limbs, and released ones on their way back (a limb at rest starts outside)
     for (let i = 0; i < c.limbs.length; i++) {
       const lc = c.limbs[i], l = this.limbs[i];
-      if (lc && (l.target || l.settling)) worst = Math.max(worst, lc.projectVertices(this.positions));
+      if (lc && (l.target || l.settling)) { lc.projectVertices(this.positions); worst = Math.max(worst, lc.depthBefore); }
     }
     // what is left after the projection (0 unless two colliders enclose a vertex)
     let left = 0;
@@ -710,14 +729,20 @@ export class Character {
   /** The hierarchy offsets job (into measuredOffsets), and the effector point of limbs whose effector bone stretches. */
   private measureOffsets(): void {
     this.offsetsJob.run();
-    for (const limb of this.limbs) {
-      if (limb.effectorLattice >= 0) { const lat = this.lattices[limb.effectorLattice]; stretchEffector(limb, lat, lat.tailOffset / lat.length); }
+    for (let i = 0; i < this.limbs.length; i++) {
+      const limb = this.limbs[i];
+      if (limb.effectorLattice < 0) continue;
+      // stretchEffector(limb, lat, lat.tailOffset / lat.length), written out: its float argument is
+      // boxed (16 B) where V8 does not inline the call
+      const lat = this.lattices[limb.effectorLattice], b = limb.baseEffector, d = lat.dir, e = limb.chain.effectorOffset;
+      const a = (lat.tailOffset / lat.length) * (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]);
+      e[0] = b[0] + a * d[0]; e[1] = b[1] + a * d[1]; e[2] = b[2] + a * d[2];
     }
   }
 
   private limbAtRest(limb: Limb): boolean {
     if (limb.weight > 0) return false;
-    for (const li of limb.elastic) if (!this.lattices[li].springs.sleeping) return false;
+    for (let e = 0; e < limb.elastic.length; e++) if (!this.lattices[limb.elastic[e]].springs.sleeping) return false;
     return true;
   }
 
@@ -728,9 +753,12 @@ export class Character {
   }
 
   private emit(event: CharacterEvent, limb: number): void {
-    for (const cb of this.listeners[event]) cb(limb);
+    const cbs = this.listeners[event];
+    for (let k = 0; k < cbs.length; k++) cbs[k](limb);
   }
 }
+
+const NO_PLAY_OPTIONS: PlayOptions = Object.freeze({});
 
 function dynamicsOf(rig: RigDesc): Partial<CharacterOptions> {
   const d = rig.dynamics ?? {};

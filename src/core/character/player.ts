@@ -1,7 +1,7 @@
 /**
  * Clip playback for a Character: which of the model's clips plays, its clock
  * (speed, loop, pause, seek) and the cross-fade from the previous clip. Each
- * frame `advance(dt)` moves the clocks and `sample(out)` writes the animated
+ * frame `advance(clock)` moves the clocks and `sample(out)` writes the animated
  * local pose: the sampling job (src/core/anim) on the current clip, and while
  * a cross-fade runs a second sampling job on the previous clip and a blend
  * job between the two. With no clip playing the output is the rest pose.
@@ -73,9 +73,10 @@ export class ClipPlayer {
     return this.fadeTime < this.fadeDuration;
   }
 
-  play(clip: string | number, options: PlayOptions, defaults: { speed: number; crossFade: number }): void {
+  /** `defaults`: the speed and cross-fade when `options` gives none (the Character's options). */
+  play(clip: string | number, options: PlayOptions, defaults: { readonly clipSpeed: number; readonly crossFade: number }): void {
     const i = this.clipIndex(clip);
-    const speed = options.speed ?? defaults.speed, fade = options.crossFade ?? defaults.crossFade, time = options.time ?? 0;
+    const speed = options.speed ?? defaults.clipSpeed, fade = options.crossFade ?? defaults.crossFade, time = options.time ?? 0;
     if (!Number.isFinite(speed)) throw new ElasticFFDError('play.speed', `expected a finite number, got ${speed}`);
     if (!(fade >= 0) || !Number.isFinite(fade)) throw new ElasticFFDError('play.crossFade', `expected a finite number of seconds >= 0, got ${fade}`);
     if (!Number.isFinite(time)) throw new ElasticFFDError('play.time', `expected a finite number of seconds, got ${time}`);
@@ -104,8 +105,13 @@ export class ClipPlayer {
     this.time = time;
   }
 
-  /** Moves the clocks by dt seconds (scaled by each clip's speed; the cross-fade in plain seconds). */
-  advance(dt: number): void {
+  /**
+   * Moves the clocks by dt = `clock[0]` seconds (scaled by each clip's speed;
+   * the cross-fade in plain seconds). dt comes in a typed array, not as a float
+   * argument, which V8 boxes (16 B) where it does not inline the call.
+   */
+  advance(clock: Float64Array): void {
+    const dt = clock[0];
     if (!this.paused) this.time += this.speed * dt;
     if (this.fading) { this.prevTime += this.prevSpeed * dt; this.fadeTime += dt; }
   }
@@ -147,13 +153,16 @@ export class ClipPlayer {
  */
 export function findClipIndex(clips: readonly AnimationClip[], clip: string | number, where = 'clip'): number {
   const n = clips.length;
-  const list = n === 0 ? 'the model has no clips' : `clips: ${clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
+  // (no closure, and the list of clips only for the error: play() runs during playback)
   if (typeof clip === 'number') {
     if (Number.isInteger(clip) && clip >= 0 && clip < n) return clip;
-    throw new ElasticFFDError(where, `no clip with index ${clip} (${list})`);
+    throw new ElasticFFDError(where, `no clip with index ${clip} (${clipList(clips)})`);
   }
-  const i = clips.findIndex((c) => c.name === clip);
-  if (i >= 0) return i;
+  for (let i = 0; i < n; i++) if (clips[i].name === clip) return i;
   if (/^\d+$/.test(clip) && Number(clip) < n) return Number(clip);
-  throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${list})`);
+  throw new ElasticFFDError(where, `no clip named ${JSON.stringify(clip)} (${clipList(clips)})`);
+}
+
+function clipList(clips: readonly AnimationClip[]): string {
+  return clips.length === 0 ? 'the model has no clips' : `clips: ${clips.map((c, i) => `${i} "${c.name}"`).join(', ')}`;
 }

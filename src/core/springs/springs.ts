@@ -256,6 +256,10 @@ export class SpringSystem {
   // cached per-step-size coefficients
   private exH = Number.NaN;
   private readonly mx = new Float64Array(4);
+  // integrate()'s step h and pending time (s): passed in this array, not as arguments, because
+  // V8 boxes a float argument of a call it does not inline (16 B each; the allocation test)
+  private readonly stepTimes = new Float64Array(2);
+  private readonly energyOut = new Float64Array(1);
   private vH = Number.NaN;
   // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
   private readonly pk: Float64Array;
@@ -354,7 +358,7 @@ export class SpringSystem {
     X[j] = x; X[j + 1] = y; X[j + 2] = z;
     V[j] = vx; V[j + 1] = vy; V[j + 2] = vz;
     if (this.asleep) { this.asleep = false; this.pendingWoke = true; }
-    if (this.prevH === this.prevH) this.rebuildPreviousOf(i, this.prevH);
+    if (this.prevH === this.prevH) this.rebuildPreviousOf(i);
   }
 
   /** The options in force (frozen; change them with setOptions). */
@@ -476,7 +480,8 @@ export class SpringSystem {
     else if (!this.targetsMoved()) return;
     else this.wake();
     this.simTargets.set(this.targets);
-    this.integrate(1, h, h);
+    this.stepTimes[0] = h; this.stepTimes[1] = h;
+    this.integrate(1);
   }
 
   /**
@@ -515,8 +520,10 @@ export class SpringSystem {
     this.acc = acc;
     this.alpha = Math.min(acc / h, 1);
     if (n > 0) {
-      this.integrate(n, h, pending);
-      if (o.sleepEnergy > 0 && this.energy() < o.sleepEnergy * this.scale * this.scale) {
+      this.stepTimes[0] = h; this.stepTimes[1] = pending;
+      this.integrate(n);
+      // (computeEnergy into energyOut: energy()'s float result is boxed where V8 does not inline it)
+      if (o.sleepEnergy > 0 && (this.computeEnergy(), this.energyOut[0] < o.sleepEnergy * this.scale * this.scale)) {
         this.rest();
         this.asleep = true;
         this.fellAsleep = true;
@@ -527,6 +534,12 @@ export class SpringSystem {
 
   /** Kinetic + spring potential energy relative to `targets`, unit mass, summed over particles (units²/s²). */
   energy(): number {
+    this.computeEnergy();
+    return this.energyOut[0];
+  }
+
+  /** energy() into energyOut[0]. */
+  private computeEnergy(): void {
     const x = this.positions, v = this.velocities, t = this.targets, k = this.k;
     let kin = 0, pot = 0;
     if (this.uniform && !this.hasForces) {
@@ -535,7 +548,8 @@ export class SpringSystem {
         kin += v[j] * v[j];
         pot += y * y;
       }
-      return 0.5 * (kin + k * pot);
+      this.energyOut[0] = 0.5 * (kin + k * pot);
+      return;
     }
     // relative to the equilibrium T + F/k_i, each particle with its own k_i
     const f = this.forces, pk = this.pk, ik = this.pInvK;
@@ -549,7 +563,7 @@ export class SpringSystem {
       }
       pot += pk[i] * p;
     }
-    return 0.5 * (kin + pot);
+    this.energyOut[0] = 0.5 * (kin + pot);
   }
 
   /**
@@ -612,13 +626,19 @@ export class SpringSystem {
       const den = 1 + 0.5 * this.c * h, halfHK = 0.5 * h * this.k;
       for (let j = 0; j < x.length; j++) p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - t[j]));
     } else {
-      for (let i = 0; i < this.count; i++) this.rebuildPreviousOf(i, h);
+      this.prevH = h;
+      for (let i = 0; i < this.count; i++) this.rebuildPreviousOf(i);
     }
     this.prevH = h;
   }
 
-  /** rebuildPrevious for particle i, with its own k_i, c_i and equilibrium simTargets + F/k_i. */
-  private rebuildPreviousOf(i: number, h: number): void {
+  /**
+   * rebuildPrevious for particle i, with its own k_i, c_i and equilibrium simTargets + F/k_i, for the
+   * step h = prevH (a field, not a float argument: V8 boxes those where it does not inline the call,
+   * 16 B each; setParticle calls this per projected particle with colliders).
+   */
+  private rebuildPreviousOf(i: number): void {
+    const h = this.prevH;
     const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets, f = this.forces;
     const den = 1 + 0.5 * this.pc[i] * h, halfHK = 0.5 * h * this.pk[i], ik = this.pInvK[i];
     for (let a = 0; a < 3; a++) {
@@ -629,9 +649,11 @@ export class SpringSystem {
 
   /**
    * n sub-steps of h; the target of sub-step i moves linearly from
-   * simTargets + u(i-1) (targets - simTargets) to u(i), u(i) = i h / pending.
+   * simTargets + u(i-1) (targets - simTargets) to u(i), u(i) = i h / pending
+   * (h and pending: stepTimes[0] and [1]).
    */
-  private integrate(n: number, h: number, pending: number): void {
+  private integrate(n: number): void {
+    const h = this.stepTimes[0], pending = this.stepTimes[1];
     const x = this.positions, p = this.previous, v = this.velocities, t = this.targets, f = this.simTargets;
     const len = x.length;
     const invP = 1 / pending;
