@@ -538,8 +538,11 @@ export function constrainSprings(
       let vx = V[j], vy = V[j + 1], vz = V[j + 2];
       const vn = vx * nx + vy * ny + vz * nz;
       if (vn < 0) { vx -= vn * nx; vy -= vn * ny; vz -= vn * nz; }
-      springs.setParticle(i, bx, by, bz, vx, vy, vz);
+      X[j] = bx; X[j + 1] = by; X[j + 2] = bz;
+      V[j] = vx; V[j + 1] = vy; V[j + 2] = vz;
+      springs.touch(i); // (not setParticle: see SpringSystem.touch)
     }
   }
+  springs.commitTouched();
   scratch[8] = worst;
 }

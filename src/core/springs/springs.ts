@@ -248,6 +248,9 @@ export class SpringSystem {
   private scale: number;
   private asleep = false;
   private pendingWoke = false;
+  /** Particles written in place since the last commitTouched() (touch), and how many. */
+  private readonly touched: Int32Array;
+  private touchedCount = 0;
   private acc = 0;
   private k = 0;
   private c = 0;
@@ -280,6 +283,7 @@ export class SpringSystem {
     this.count = count;
     this.positions = new Float64Array(count * 3);
     this.previous = new Float64Array(count * 3);
+    this.touched = new Int32Array(count);
     this.velocities = new Float64Array(count * 3);
     this.targets = new Float64Array(count * 3);
     this.simTargets = new Float64Array(count * 3);
@@ -359,6 +363,39 @@ export class SpringSystem {
     V[j] = vx; V[j + 1] = vy; V[j + 2] = vz;
     if (this.asleep) { this.asleep = false; this.pendingWoke = true; }
     if (this.prevH === this.prevH) this.rebuildPreviousOf(i);
+  }
+
+  /**
+   * For a per-frame caller that writes `positions`/`velocities` of a few
+   * particles in place (the colliders' projection, collide/limb.ts): touch(i)
+   * after writing particle i (at most once per particle between commits), then
+   * commitTouched() once, every frame, even when nothing was touched. The
+   * commit does what setParticle does after its writes (wake, Verlet's
+   * previous position for those particles). Why not setParticle: a call made
+   * a few times a frame stays unoptimised in V8, and unoptimised code boxes
+   * every float it computes (~20 B a frame measured with colliders,
+   * test/core/character/allocation.test.ts); touch() computes no float, and
+   * commitTouched(), called every frame, is optimised.
+   */
+  touch(i: number): void {
+    if (this.touchedCount < this.touched.length) this.touched[this.touchedCount++] = i;
+  }
+
+  /** Applies the particles touch()ed since the last commit (see touch). */
+  commitTouched(): void {
+    const n = this.touchedCount;
+    if (n === 0) return;
+    this.touchedCount = 0;
+    if (this.asleep) { this.asleep = false; this.pendingWoke = true; }
+    const h = this.prevH;
+    if (h !== h) return;
+    // rebuildPreviousOf, written out here: a call from this rarely taken loop would not be inlined
+    const x = this.positions, v = this.velocities, p = this.previous, t = this.simTargets, f = this.forces;
+    for (let q = 0; q < n; q++) {
+      const i = this.touched[q];
+      const den = 1 + 0.5 * this.pc[i] * h, halfHK = 0.5 * h * this.pk[i], ik = this.pInvK[i];
+      for (let j = i * 3; j < i * 3 + 3; j++) p[j] = x[j] - h * (v[j] * den + halfHK * (x[j] - (t[j] + f[j] * ik)));
+    }
   }
 
   /** The options in force (frozen; change them with setOptions). */

@@ -23,6 +23,10 @@ const model = createBuiltinCharacter();
  * were recorded with: the default bone-space path (issue 14, deform.ts) gives the same motion and an
  * output within float32 rounding of it (test/core/deformer/deform.test.ts), which moves some of the
  * hashed 1e-6 roundings.
+ * The two WASM lines were re-recorded after issue 14's kernel work (merge 8490e88: power-form bases and
+ * Horner on the innermost axis change the kernel's float32 roundings, which moves these hashes; the old
+ * kernel gave 1837671536, 638053.2730505422 / -1598483956, 638080.8588330135). The JS kernel's arithmetic
+ * did not change, and its two lines still match the recording from before the forces existed.
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
@@ -56,8 +60,8 @@ describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
     expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([-1599535418, 638053.2689598722]);
     expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1036284655, 638080.8539530298]);
-    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([1837671536, 638053.2730505422]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-1598483956, 638080.8588330135]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-1711052685, 638053.2730238275]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-109826772, 638080.8588260815]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {
