@@ -9,13 +9,13 @@
 // byte allocated in it shows in heapUsed; v8.GCProfiler counts the
 // collections in the window and a window with one does not count (an
 // allocation large enough to cause one fails the test). After a warm-up of
-// 8,000 frames for V8 to optimise the per-frame code (interpreted code boxes
-// every float it computes), one full collection and 2,000 more frames, three
-// consecutive windows of 3,000 frames are measured and the smallest growth
+// 5,000 frames for V8 to optimise the per-frame code (interpreted code boxes
+// every float it computes), one full collection and 3,000 more frames, three
+// consecutive windows of 2,000 frames are measured and the smallest growth
 // counts: a late tier-up or a deoptimisation that lands in one window is a
 // one-time event (seen: the JS skinning kernel deoptimised once, 5 kB a frame
 // for that window), an allocation per frame shows in all three. The bound, 2 B
-// a frame averaged over 3,000 frames, is under what a single 16-byte object per
+// a frame averaged over 2,000 frames, is under what a single 16-byte object per
 // frame (a boxed float) gives: the planted-allocation case below shows that the
 // method sees one.
 //
@@ -34,7 +34,7 @@ import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 
 const root = join(import.meta.dirname, '../../..');
-const WARM = 8_000, SETTLE = 2_000, WINDOW = 3_000, BOUND = 2;
+const WARM = 5_000, SETTLE = 3_000, WINDOW = 2_000, BOUND = 2;
 
 type Case = 'plain' | 'animated' | 'motion';
 
