@@ -28,6 +28,20 @@
 import { BUILTIN_RIG, createBuiltinCharacter, Character, SkinningJob, Skeleton, quat } from 'elastic-ffd/core';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
+/** A validated SkinningJob over `count` vertices of `mesh` into fresh outputs (all of them, or `indices`). */
+export function skinningJob(
+  kernel: 'wasm' | 'js', skinMatrices: Float64Array,
+  mesh: { positions: Float32Array; normals: Float32Array; joints: Uint16Array; weights: Float32Array }, count: number, indices: Uint32Array | null = null,
+): SkinningJob {
+  const job = new SkinningJob({ kernel });
+  job.skinMatrices = skinMatrices;
+  job.positionsIn = mesh.positions; job.normalsIn = mesh.normals; job.joints = mesh.joints; job.weights = mesh.weights;
+  job.positionsOut = new Float32Array(count * 3); job.normalsOut = new Float32Array(count * 3); job.count = count;
+  if (indices) job.indices = indices;
+  job.validate();
+  return job;
+}
+
 function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | 'js', subset = false): BenchCase {
   let job: SkinningJob | null = null;
   const model = createBuiltinCharacter();
@@ -61,12 +75,7 @@ function skinningCase(label: string, vertices: number | null, kernel: 'wasm' | '
           for (let s = 0; s < 4; s++) weights[v * 8 + s] /= sum;
         }
       }
-      job = new SkinningJob({ kernel });
-      job.skinMatrices = sk.skinMatrices;
-      job.positionsIn = positions; job.normalsIn = normals; job.joints = joints; job.weights = weights;
-      job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
-      if (subset) job.indices = Uint32Array.from(list);
-      job.validate();
+      job = skinningJob(kernel, sk.skinMatrices, { positions, normals, joints, weights }, n, subset ? Uint32Array.from(list) : null);
       job.run();
       this.params.path = job.lastPath!;
     },

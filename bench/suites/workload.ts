@@ -13,7 +13,8 @@
  *   lattice deforms ~100k vertices. Reaching. Goal: <= 20 ms per update.
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
-import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, SkinningJob } from 'elastic-ffd/core';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type SkinningJob } from 'elastic-ffd/core';
+import { skinningJob } from './character.ts';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
 type Kernel = 'wasm' | 'js';
@@ -88,12 +89,7 @@ function skinAllCase(name: 'paper-workload', kernel: Kernel, make: () => Charact
       const model = make();
       const ch = new Character(model, BUILTIN_RIG, { kernel });
       const n = ch.vertexCount;
-      job = new SkinningJob({ kernel });
-      job.skinMatrices = ch.skeleton.skinMatrices;
-      job.positionsIn = model.mesh.positions; job.normalsIn = model.mesh.normals;
-      job.joints = ch.skinJoints; job.weights = ch.skinWeights;
-      job.positionsOut = new Float32Array(n * 3); job.normalsOut = new Float32Array(n * 3); job.count = n;
-      job.validate();
+      job = skinningJob(kernel, ch.skeleton.skinMatrices, { positions: model.mesh.positions, normals: model.mesh.normals, joints: ch.skinJoints, weights: ch.skinWeights }, n);
       this.params.vertices = n;
     },
     run() { job!.run(); },

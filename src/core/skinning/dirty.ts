@@ -47,33 +47,21 @@ export class SkinDirtyTracker {
     if (exclude !== null && exclude.length < vertexCount) throw new ElasticFFDError('SkinDirtyTracker.exclude', `expected one flag per vertex (${vertexCount}), got ${exclude.length}`);
     this.vertexCount = vertexCount;
     this.boneCount = boneCount;
+    // bone -> vertices in two passes over the same (vertex, distinct bone) pairs: count, then fill
     const start = new Uint32Array(boneCount + 1);
+    const bones = new Int32Array(S);
     for (let v = 0; v < vertexCount; v++) {
       if (exclude !== null && exclude[v] !== 0) continue;
-      for (let s = 0; s < S; s++) {
-        const k = v * S + s;
-        if (!(weights[k] > 0)) continue;
-        const b = joints[k];
-        if (b >= boneCount) throw new ElasticFFDError(`SkinDirtyTracker.joints[${v}][${s}]`, `vertex ${v}, slot ${s}: expected a joint index 0..${boneCount - 1}, got ${b}`);
-        // a vertex listing the same bone in two slots counts once
-        let dup = false;
-        for (let t = 0; t < s; t++) if (weights[v * S + t] > 0 && joints[v * S + t] === b) { dup = true; break; }
-        if (!dup) start[b + 1]++;
-      }
+      const nb = distinctBones(bones, joints, weights, v, boneCount);
+      for (let q = 0; q < nb; q++) start[bones[q] + 1]++;
     }
     for (let b = 0; b < boneCount; b++) start[b + 1] += start[b];
     const verts = new Uint32Array(start[boneCount]);
     const fill = start.slice(0, boneCount);
     for (let v = 0; v < vertexCount; v++) {
       if (exclude !== null && exclude[v] !== 0) continue;
-      for (let s = 0; s < S; s++) {
-        const k = v * S + s;
-        if (!(weights[k] > 0)) continue;
-        const b = joints[k];
-        let dup = false;
-        for (let t = 0; t < s; t++) if (weights[v * S + t] > 0 && joints[v * S + t] === b) { dup = true; break; }
-        if (!dup) verts[fill[b]++] = v;
-      }
+      const nb = distinctBones(bones, joints, weights, v, boneCount);
+      for (let q = 0; q < nb; q++) verts[fill[bones[q]]++] = v;
     }
     this.boneStart = start;
     this.boneVertices = verts;
@@ -186,4 +174,24 @@ export class SkinDirtyTracker {
     this.listed = n;
     return n;
   }
+}
+
+/**
+ * The bones vertex v has a weight > 0 on, each once (a bone listed in two
+ * slots counts once), into out[0..]; returns how many. Checks each index
+ * against boneCount (the error names the vertex and slot).
+ */
+function distinctBones(out: Int32Array, joints: Uint16Array, weights: Float32Array, v: number, boneCount: number): number {
+  const S = MAX_INFLUENCES;
+  let n = 0;
+  for (let s = 0; s < S; s++) {
+    const k = v * S + s;
+    if (!(weights[k] > 0)) continue;
+    const b = joints[k];
+    if (b >= boneCount) throw new ElasticFFDError(`SkinDirtyTracker.joints[${v}][${s}]`, `vertex ${v}, slot ${s}: expected a joint index 0..${boneCount - 1}, got ${b}`);
+    let dup = false;
+    for (let t = 0; t < n; t++) if (out[t] === b) { dup = true; break; }
+    if (!dup) out[n++] = b;
+  }
+  return n;
 }
