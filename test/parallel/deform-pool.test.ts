@@ -1,13 +1,14 @@
 // The deform pool (src/core/parallel, Node adapter src/parallel/node.ts): the
 // vertices split over worker threads give the same positions and normals, bit
 // for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
-// and release (the lattice shift of issue 11 included); small characters stay
+// and release (the lattice shift of issue 11 included), with the default deform tolerance and with 0
+// (the pool makes the deform step's per-lattice decisions); small characters stay
 // on the calling thread; the character's kernel option is followed; options are
 // checked; the pool follows what moved (a dropped control-point change in its decisions, planted
 // once, fails the "following what moved" test at the first jiggling frame).
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
-import { Character } from '../../src/core/character/index.ts';
+import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
 import { DeformPool, partRange } from '../../src/core/parallel/deform-pool.ts';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
 
@@ -38,10 +39,14 @@ describe('deform pool', () => {
     }
   });
 
-  it('split over 2 worker threads and the calling one: the same output as the single-thread Character, bit for bit, every frame of a reach, hold and release', async () => {
+  // deformTolerance: the default (1e-5 of the height: the pool makes the deform step's decisions, so a
+  // lattice whose control points stay within it keeps its result in both; checked: the reference skipped
+  // FFDs that an exact twin ran) and 0 (exact).
+  it.each([[CHARACTER_DEFAULTS.deformTolerance], [0]])('split over 2 worker threads and the calling one: the same output as the single-thread Character, bit for bit, every frame of a reach, hold and release (deformTolerance %s)', async (tol) => {
     const model = createBuiltinCharacter({ forearmRings: 60 });
-    const reference = new Character(model, BUILTIN_RIG);
-    const split = new Character(model, BUILTIN_RIG, { cpuDeform: false });
+    const reference = new Character(model, BUILTIN_RIG, { deformTolerance: tol });
+    const exact = new Character(model, BUILTIN_RIG, { deformTolerance: 0 });
+    const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
     const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0 });
     pools.push(pool);
     expect(pool.parts).toBe(3);
@@ -49,13 +54,15 @@ describe('deform pool', () => {
     const target = new Float64Array(3);
     reference.handPosition(target, limb);
     target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
-    let stretched = 1, staleWhileHeld = 0;
+    let stretched = 1, staleWhileHeld = 0, ffds = 0, exactFFDs = 0;
     for (let f = 0; f < 240; f++) {
-      if (f === 5) { reference.reach(limb, target); split.reach(limb, target); }
-      if (f === 120) { reference.reach(limb, null); split.reach(limb, null); }
+      if (f === 5) for (const c of [reference, exact, split]) c.reach(limb, target);
+      if (f === 120) for (const c of [reference, exact, split]) c.reach(limb, null);
       reference.update(1 / 60);
+      exact.update(1 / 60);
       split.update(1 / 60);
       pool.update();
+      ffds += reference.deformJob.deformedLattices; exactFFDs += exact.deformJob.deformedLattices;
       stretched = Math.max(stretched, reference.limbs[limb].stretch);
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
       if (f === 100) staleWhileHeld = differing(split, reference);
@@ -65,6 +72,8 @@ describe('deform pool', () => {
     // (Checked while the arm is held: after the release the reference is back on the rest pose,
     // which the stale arrays still hold.)
     expect(staleWhileHeld).toBeGreaterThan(0);
+    if (tol > 0) expect(ffds).toBeLessThan(exactFFDs - 20); // the tolerance did skip FFDs (the pool too: the same output)
+    else expect(ffds).toBe(exactFFDs);
   });
 
   it('a character below minVertices stays on the calling thread (one part, no worker) with the same output', async () => {

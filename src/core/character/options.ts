@@ -54,6 +54,17 @@ export interface CharacterOptions extends SpringOptions, MotionOptions {
   /** Secondary motion of jiggle lattices: fraction of the bone's acceleration they feel (0..1). */
   inertia: number;
   /**
+   * Deform tolerance of the CPU deform step, ratio of the model height
+   * (`modelHeight`; 1e-5: 18 um on a 1.8 m character): a lattice's FFD (and
+   * the re-skinning of its vertices) is skipped while each of its control
+   * points is within this distance, in world space, of where it was at the
+   * lattice's last FFD and nothing else of it changed; every output position
+   * is then within this distance of the exact deform (the GPU path and the
+   * 'world' path are exact). 0: exactly the deform of this frame's control
+   * points. See src/core/deformer/deform.ts.
+   */
+  deformTolerance: number;
+  /**
    * Compute skinning and lattices on the CPU into `positions`/`normals`
    * (default). False when a GPU view (src/three/gpu) deforms the mesh in its
    * vertex shader from the skeleton and the lattices: update() then still runs

@@ -91,7 +91,7 @@ import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
-import { LatticeSpace, shiftBack, shiftOut, toWorld } from './lattice-space.ts';
+import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from './lattice-space.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -123,6 +123,17 @@ export class DeformJob {
   force = true;
   /** true (default): only what moved (see the design note); false: every run recomputes everything, the same numbers. */
   reuse = true;
+  /**
+   * Deform tolerance, world units (>= 0; the Character sets it from its
+   * `deformTolerance` option times its height). 0: a lattice is deformed
+   * again whenever a control point changed at all. Above 0: while every
+   * control point is within this distance (world space, through this frame's
+   * W_l) of its value at the lattice's last FFD and nothing else of the
+   * lattice changed, its kept result stands: every output position within
+   * this distance of the exact one (see the design note). Read each run; the
+   * 'world' path ignores it.
+   */
+  tolerance = 0;
   /** true (default): the 'bone' path where it applies; false: always the 'world' path (the earlier arithmetic). Read by validate(). */
   boneSpace = true;
   /** 'bone' (the lattices in their bones' space, results kept) or 'world' (boneSpace false, or lattices that share vertices); set by validate(). */
@@ -150,6 +161,7 @@ export class DeformJob {
   private palette = new Float64Array(0);
   private spaces: LatticeSpace[] = [];
   private ffd: FFDJob[] = [];
+  private readonly tol = new Float64Array(1); // the tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined)
   private readonly shiftVec = new Float64Array(3); // shiftOut's shift (a typed array: float arguments are boxed where not inlined)
   private cpSnap: Float32Array[] = [];
   private childSnap = new Float64Array(0);
@@ -169,6 +181,7 @@ export class DeformJob {
     const sk = this.skeleton;
     if (!sk || sk.skinMatrices !== sj.skinMatrices) throw new ElasticFFDError('DeformJob.skeleton', 'expected the skeleton whose skinMatrices the skinning job reads');
     sj.validate();
+    if (!(this.tolerance >= 0 && this.tolerance < Infinity)) throw new ElasticFFDError('DeformJob.tolerance', `expected a finite number >= 0 (world units), got ${this.tolerance}`);
     const n = sj.count, B = sk.count, lats = this.lattices;
     lats.forEach((l, i) => {
       const idx = l.selection.indices;
@@ -261,12 +274,15 @@ export class DeformJob {
     if (all) { tr.markAll(); lt.markAll(); }
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
+    const tol = this.tol, exact = !(this.tolerance > 0);
+    tol[0] = this.tolerance;
     let written = 0, extra = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       let dirty = space.changed(sk) || all;
       const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
-      for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
+      // tolerance 0: any change of a control point (the snapshot follows them exactly, as before the tolerance existed)
+      if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
       if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
       let out = dirty;
       const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
@@ -278,6 +294,12 @@ export class DeformJob {
         wasRest[l] = 1;
       } else {
         if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
+        if (!exact) {
+          // tolerance > 0: the snapshot is the control points of the last FFD; within the tolerance of it
+          // (world space, this frame's W_l) the kept result stands (see the design note's bound)
+          if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
+          if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+        }
         flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
         if (dirty) space.write(pal, base, sk);
       }

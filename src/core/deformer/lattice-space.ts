@@ -157,6 +157,28 @@ export class LatticeSpace {
 }
 
 /**
+ * The deform tolerance's test (deform.ts; the worker pool makes the same
+ * call, so their decisions agree): true when every control point i is within
+ * `tol` of its snapshot in world space, |A (cp_i - snap_i)| <= tol, where A
+ * is the 3x3 block of the lattice bone's world matrix at W[o..o+16) (bone
+ * space to world, column-major) and `snap` holds the control points as of
+ * the lattice's last FFD (bone space, 3 a point). False at the first point
+ * beyond (a NaN is beyond). `tol` in tol[0], world units (a typed array:
+ * V8 boxes a float argument, 16 B, where it does not inline the call).
+ * Allocation-free.
+ */
+export function withinTolerance(W: Float64Array, o: number, cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
+  const m0 = W[o], m1 = W[o + 1], m2 = W[o + 2], m4 = W[o + 4], m5 = W[o + 5], m6 = W[o + 6], m8 = W[o + 8], m9 = W[o + 9], m10 = W[o + 10];
+  const t2 = tol[0] * tol[0];
+  for (let i = 0; i < cp.length; i += 3) {
+    const x = cp[i] - snap[i], y = cp[i + 1] - snap[i + 1], z = cp[i + 2] - snap[i + 2];
+    const wx = m0 * x + m4 * y + m8 * z, wy = m1 * x + m5 * y + m9 * z, wz = m2 * x + m6 * y + m10 * z;
+    if (!(wx * wx + wy * wy + wz * wz <= t2)) return false;
+  }
+  return true;
+}
+
+/**
  * The per-vertex arithmetic both the deform step and the worker pool use for
  * one lattice's vertices (so that their outputs agree bit for bit):
  * `shiftOut` takes the hierarchy offset out of the bone-space skinned

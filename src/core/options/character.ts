@@ -54,6 +54,10 @@ export const CHARACTER_OPTIONS = {
   } as BooleanSpec,
   reachedTolerance: { type: 'number', default: 0.02, min: 0, unit: "ratio of the limb's rest reach", flag: false, doc: "the 'reached' event fires when the hand is this close to the goal" } as NumberSpec,
   inertia: { type: 'number', default: 0.6, min: 0, max: 1, unit: '', flag: false, doc: "fraction of the bone's acceleration that jiggle lattices feel" } as NumberSpec,
+  deformTolerance: {
+    type: 'number', default: 1e-5, min: 0, max: 1e-3, unit: 'ratio of the model height', flag: false, label: 'deform tolerance',
+    doc: "a lattice's FFD is redone only when a control point moved more than this since its last one (world space); every CPU-deformed vertex stays within it of the exact result; 0: exact",
+  } as NumberSpec,
   cpuDeform: {
     type: 'boolean', default: true, flag: false,
     doc: 'skin and deform on the CPU into positions/normals; false when a GPU view (src/three/gpu) deforms in its vertex shader',

@@ -20,7 +20,8 @@
  *
  * Work only where something moved, as the deform step: the calling thread
  * decides per lattice (LatticeSpace.changed: its path bones' local pose; its
- * control points; childOffset; its bone's world matrix) and shares the
+ * control points, exactly or within the deform tolerance as the deform step
+ * does; childOffset; its bone's world matrix) and shares the
  * decision ([latticeFlags]: 1 recompute, 2 write); each part keeps its own
  * SkinDirtyTracker over its range (lattice vertices excluded) and skins only
  * the vertices of the bones whose skin matrix changed, plus the slices of the
@@ -56,7 +57,7 @@
 import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
 import { FULL_FRACTION } from '../deformer/deform.ts';
-import { LatticeSpace, shiftBack, shiftOut, toWorld } from '../deformer/lattice-space.ts';
+import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from '../deformer/lattice-space.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
@@ -376,6 +377,7 @@ export class DeformPool {
   private readonly lattices: readonly unknown[];
   private force = true;
   private kernel: KernelChoice;
+  private readonly tol = new Float64Array(1);
 
   constructor(character: Character, startWorker: StartWorker | null, options: DeformPoolOptions = {}) {
     this.options = Object.freeze(resolveDeformPoolOptions(options));
@@ -455,12 +457,13 @@ export class DeformPool {
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     const force = this.force;
     Atomics.store(this.control, FORCE, force ? 1 : 0);
-    const lats = c.lattices, W = sk.world;
+    const lats = c.lattices, W = sk.world, tol = this.tol, exact = !(c.deformJob.tolerance > 0);
+    tol[0] = c.deformJob.tolerance; // the deform step's tolerance, world units (the same decisions: deform.ts)
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], m = this.mats[l];
       let dirty = this.spaces[l].changed(sk) || force;
-      const cp = lat.volume.controlPoints, snap = this.cps[l];
-      for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
+      const cp = lat.volume.controlPoints, snap = this.cps[l]; // snap: the shared control points the parts' FFD reads
+      if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
       const d = lat.childOffset, dir = lat.dir, sh = m.shift;
       if (d !== sh[3]) { dirty = true; sh[3] = d; }
       let out = dirty;
@@ -474,6 +477,10 @@ export class DeformPool {
         continue;
       }
       if (wasRest) { dirty = true; out = true; }
+      if (!exact) { // tolerance > 0: the shared control points are those of the last FFD (deform.ts)
+        if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
+        if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+      }
       if (dirty) {
         this.spaces[l].write(pal, 16 * B * (l + 1), sk);
         sh[0] = d * dir[0]; sh[1] = d * dir[1]; sh[2] = d * dir[2];

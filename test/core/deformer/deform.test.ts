@@ -1,7 +1,7 @@
 // The deform step's "work only where something moved" (issue 14; src/core/deformer/deform.ts):
 // - every frame of a long scenario (reach with a moving target, a clip, an input pose, moveBy,
 //   a far move + teleport, a kernel switch, cpuDeform off and on, release, a hand-edited lattice +
-//   refresh, reset), the default character's output equals, bit for bit, that of a twin that
+//   refresh, reset), the default character's output (deformTolerance 0) equals, bit for bit, that of a twin that
 //   recomputes everything every frame (`reuse: false`): keeping last frame's value is recomputing it;
 // - and it is within float32 rounding of an independent world-space computation from the same state
 //   (plain SkinningJob of every vertex, then BoneLattice.deform of each lattice not at rest: the
@@ -114,9 +114,13 @@ function scenario(chs: Character[], check: (frame: number) => void, clip: number
   }
 }
 
-/** The default character, and one that recomputes everything each frame; `subset`: the first never skins the whole mesh for a long list. */
+/**
+ * The default character with deformTolerance 0 (exact: the deform tolerance keeps results that differ
+ * within it, test/core/deformer/tolerance.test.ts), and one that recomputes everything each frame;
+ * `subset`: the first never skins the whole mesh for a long list.
+ */
 function twins(model: CharacterModel, rig: RigDesc, subset = false): [Character, Character] {
-  const a = new Character(model, rig), b = new Character(model, rig);
+  const a = new Character(model, rig, { deformTolerance: 0 }), b = new Character(model, rig, { deformTolerance: 0 });
   b.deformJob.reuse = false;
   if (subset) a.deformJob.fullFraction = 2;
   expect(a.deformJob.path).toBe('bone');

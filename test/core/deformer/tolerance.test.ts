@@ -1,0 +1,209 @@
+// The deform tolerance (src/core/deformer/deform.ts, Character option `deformTolerance`): a lattice whose
+// control points stay within eps (world space) of their values at its last FFD keeps its result. Checked
+// every frame of a long scenario (a reach with a moving target, a clip, a walk by moveBy, a release, the
+// lattices settling) against an exact twin (`deformTolerance: 0`) run through the same calls:
+// - the physics is untouched: both twins' control points are the same numbers every frame;
+// - a vertex no lattice deforms is the same number (plain skinning of the same matrices);
+// - a lattice vertex's position is within eps of the exact one (the Bézier volume's displacement is a
+//   convex combination of its control points' displacements: Bernstein bases >= 0 summing to 1, blend
+//   weights in [0, 1]), plus float32 rounding (16 ulps of the larger of the vertex's distance from the
+//   origin and its lattice's size: both twins round their own FFD);
+// - its normal within the bound derived in the design note: with e = |J - I|_F (J the exact map's
+//   Jacobian, bounded from the control points' forward differences against the rest grid) and
+//   d = 2 eps_bone sqrt(sum_a (n_a / size_a)^2) (the Jacobian's change: each column a is a convex
+//   combination of n_a (P_i+1 - P_i) / size_a, which moves by at most 2 eps_bone n_a / size_a),
+//   |dn| <= 2 (2 sqrt(3) (1 + e) d + d^2) / (1 - e)^2 in bone space (asserted where e <= 1/2: the
+//   near-rest lattices the tolerance is for; the others are counted), times 1 through a similarity W_l
+//   (2 kappa(W_l) otherwise), plus 64 ulps;
+// - the tolerance did skip work (fewer FFDs than the twin) and left a difference (the test is not vacuous);
+// - planted once: a snapshot that follows the control points every frame (the drift is never seen)
+//   breaks the position bound.
+// Built-in character and CesiumMan (skipped with a notice without the models).
+import { describe, expect, it } from 'vitest';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
+import { Character } from '../../../src/core/character/index.ts';
+import type { BoneLattice } from '../../../src/core/deformer/bone-lattice.ts';
+import type { CharacterModel } from '../../../src/core/model.ts';
+import type { RigDesc } from '../../../src/core/rig/types.ts';
+import { autoRig } from '../../../src/core/rig/autorig.ts';
+import { loadGltf } from '../../../src/io/gltf.ts';
+import { HAVE_MODELS, modelPath } from '../../io/models.ts';
+
+const ULP = 2 ** -24;
+
+/** Singular values of the 3x3 block of a column-major 4x4 matrix, descending (eigenvalues of A^T A, trigonometric form). */
+function singularValues(W: ArrayLike<number>): [number, number, number] {
+  const a = [[W[0], W[4], W[8]], [W[1], W[5], W[9]], [W[2], W[6], W[10]]];
+  const m = [0, 1, 2].map((i) => [0, 1, 2].map((j) => a[0][i] * a[0][j] + a[1][i] * a[1][j] + a[2][i] * a[2][j]));
+  const p1 = m[0][1] ** 2 + m[0][2] ** 2 + m[1][2] ** 2, q = (m[0][0] + m[1][1] + m[2][2]) / 3;
+  let ev: number[];
+  if (p1 === 0) ev = [m[0][0], m[1][1], m[2][2]].sort((x, y) => y - x);
+  else {
+    const p2 = (m[0][0] - q) ** 2 + (m[1][1] - q) ** 2 + (m[2][2] - q) ** 2 + 2 * p1, p = Math.sqrt(p2 / 6);
+    const b = m.map((r, i) => r.map((x, j) => (x - (i === j ? q : 0)) / p));
+    const det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    const phi = Math.acos(Math.min(1, Math.max(-1, det / 2))) / 3;
+    const e1 = q + 2 * p * Math.cos(phi), e3 = q + 2 * p * Math.cos(phi + (2 * Math.PI) / 3);
+    ev = [e1, 3 * q - e1 - e3, e3];
+  }
+  return ev.map((x) => Math.sqrt(Math.max(0, x))) as [number, number, number];
+}
+
+/**
+ * Upper bound on |J - I|_F over the lattice's box (any blend weight): column a of the volume map's
+ * Jacobian is a convex combination of n_a (P_i+1 - P_i) / size_a along axis a, which is axis_a on the rest
+ * grid; so |column a - axis_a| <= n_a / size_a max |dP_i+1 - dP_i| (dP = P - rest).
+ */
+function jacobianOffset(lat: BoneLattice): number {
+  const v = lat.volume, [l, m, n] = v.degree, cp = v.controlPoints, rest = lat.restControlPoints;
+  const at = (i: number, j: number, k: number): number => ((i * (m + 1) + j) * (n + 1) + k) * 3;
+  const worst = [0, 0, 0];
+  for (let i = 0; i <= l; i++) for (let j = 0; j <= m; j++) for (let k = 0; k <= n; k++) {
+    const o = at(i, j, k);
+    const steps: [number, number][] = [[0, i < l ? at(i + 1, j, k) : -1], [1, j < m ? at(i, j + 1, k) : -1], [2, k < n ? at(i, j, k + 1) : -1]];
+    for (const [a, o2] of steps) {
+      if (o2 < 0) continue;
+      let s = 0;
+      for (let c = 0; c < 3; c++) s += ((cp[o2 + c] - rest[o2 + c]) - (cp[o + c] - rest[o + c])) ** 2;
+      worst[a] = Math.max(worst[a], Math.sqrt(s));
+    }
+  }
+  const deg = v.degree, size = v.size;
+  // + the rest grid's own float32 rounding (its differences are axis_a only to ~1e-7 relative)
+  return Math.hypot(...[0, 1, 2].map((a) => (deg[a] / size[a]) * worst[a])) + 1e-6;
+}
+
+interface Stats { frames: number; skippedFFDs: number; pos: number; posAbs: number; nrm: number; nrmAbs: number; unchecked: number }
+
+/** Compares the tolerant character `t` with its exact twin `x` (the same calls); accumulates into s. */
+function check(t: Character, x: Character, eps: number, s: Stats, f: number): void {
+  s.frames++;
+  s.skippedFFDs += x.deformJob.deformedLattices - t.deformJob.deformedLattices;
+  for (let l = 0; l < x.lattices.length; l++) {
+    const a = t.lattices[l].volume.controlPoints, b = x.lattices[l].volume.controlPoints;
+    for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) throw new Error(`frame ${f}: lattice ${l}'s control points differ between the twins (the tolerance touched the physics)`);
+  }
+  const inLattice = new Int32Array(x.vertexCount).fill(-1);
+  x.lattices.forEach((lat, l) => { for (const v of lat.selection.indices) inLattice[v] = l; });
+  const per = x.lattices.map((lat) => {
+    const sv = singularValues(lat.world), e = jacobianOffset(lat), v = lat.volume;
+    const epsBone = eps / sv[2];
+    const d = 2 * epsBone * Math.hypot(...[0, 1, 2].map((a) => v.degree[a] / v.size[a]));
+    const similar = sv[0] - sv[2] <= 1e-9 * sv[0];
+    const nb = e <= 0.5 ? ((similar ? 1 : 2 * (sv[0] / sv[2])) * 2 * (2 * Math.sqrt(3) * (1 + e) * d + d * d)) / (1 - e) ** 2 : Infinity;
+    return { size: Math.max(...v.size) * sv[0], nb, atRest: lat.atRest };
+  });
+  const P = t.positions, N = t.normals, Q = x.positions, M = x.normals;
+  for (let vtx = 0; vtx < x.vertexCount; vtx++) {
+    const o = 3 * vtx, l = inLattice[vtx];
+    if (l < 0) {
+      for (let c = 0; c < 3; c++) if (P[o + c] !== Q[o + c] || N[o + c] !== M[o + c]) throw new Error(`frame ${f}: vertex ${vtx} (no lattice) differs`);
+      continue;
+    }
+    const dp = Math.hypot(P[o] - Q[o], P[o + 1] - Q[o + 1], P[o + 2] - Q[o + 2]);
+    const dn = Math.hypot(N[o] - M[o], N[o + 1] - M[o + 1], N[o + 2] - M[o + 2]);
+    const r = Math.hypot(Q[o], Q[o + 1], Q[o + 2]);
+    const pb = eps + 16 * ULP * Math.max(r, per[l].size);
+    s.pos = Math.max(s.pos, dp / pb); s.posAbs = Math.max(s.posAbs, dp);
+    s.nrmAbs = Math.max(s.nrmAbs, dn);
+    if (per[l].nb === Infinity) { if (dn > 64 * ULP) s.unchecked++; continue; }
+    s.nrm = Math.max(s.nrm, dn / (per[l].nb + 64 * ULP));
+  }
+}
+
+/** The long scenario on [tolerant, exact] twins, `after` each frame. */
+function scenario(chs: Character[], clip: number | null, after: (f: number) => void): void {
+  const a = chs[0];
+  const all = (fn: (c: Character) => void): void => { for (const c of chs) fn(c); };
+  const root = a.chainRoot(new Float64Array(3), 0), far = a.maxReach(0) * 0.9, target = new Float64Array(3);
+  for (let f = 0; f < 600; f++) {
+    if (f === 10) all((c) => c.reach(0, [root[0] + far * 0.7, root[1] + far * 0.2, root[2] + far * 0.6]));
+    if (f > 10 && f < 150) {
+      const t = f / 60;
+      target[0] = root[0] + far * (0.7 + 0.1 * Math.cos(3 * t)); target[1] = root[1] + far * 0.2 * Math.sin(2 * t); target[2] = root[2] + far * 0.6;
+      all((c) => c.moveTarget(0, target));
+    }
+    if (f === 200 && clip !== null) all((c) => c.play(clip, { crossFade: 0.2 }));
+    if (f > 220 && f < 260) all((c) => c.moveBy(0.004, 0, -0.002));
+    if (f === 300) all((c) => c.reach(0, null));
+    if (f === 420) all((c) => c.stop(0.3));
+    all((c) => c.update(1 / 60));
+    after(f);
+  }
+}
+
+function twins(model: CharacterModel, rig: RigDesc, tol: number): [Character, Character] {
+  const t = new Character(model, rig, { deformTolerance: tol }), x = new Character(model, rig, { deformTolerance: 0 });
+  expect(t.deformJob.path).toBe('bone');
+  expect(t.deformJob.tolerance).toBeCloseTo(tol * t.modelHeight, 15);
+  return [t, x];
+}
+
+function run(model: CharacterModel, rig: RigDesc, clip: number | null, tol: number): Stats {
+  const [t, x] = twins(model, rig, tol);
+  const eps = t.deformJob.tolerance;
+  const s: Stats = { frames: 0, skippedFFDs: 0, pos: 0, posAbs: 0, nrm: 0, nrmAbs: 0, unchecked: 0 };
+  scenario([t, x], clip, (f) => check(t, x, eps, s, f));
+  console.log(`${model.name}, deformTolerance ${tol} (${(eps * 1e6).toFixed(1)} um): ${s.skippedFFDs} FFDs skipped in ${s.frames} frames; worst position ${(s.posAbs * 1e6).toFixed(2)} um = ${s.pos.toFixed(3)} of its bound, normal ${s.nrmAbs.toExponential(2)} = ${s.nrm.toFixed(3)} of its bound; normals not bounded (stretched lattice) but different: ${s.unchecked}`);
+  return s;
+}
+
+/** `saves`: the tolerance must have skipped FFDs and left a difference (not vacuous). */
+function expectBounded(s: Stats, saves: boolean): void {
+  expect(s.frames).toBe(600);
+  if (saves) {
+    expect(s.skippedFFDs).toBeGreaterThan(50); // the tolerance did save work
+    expect(s.posAbs).toBeGreaterThan(0); // and the kept results did differ from the exact ones
+  }
+  expect(s.pos).toBeLessThanOrEqual(1);
+  expect(s.nrm).toBeLessThanOrEqual(1);
+}
+
+describe('deform tolerance: within eps of the exact deform, every frame', () => {
+  it('built-in character: the default (1e-5 of the height) and 1e-4', () => {
+    for (const tol of [1e-5, 1e-4]) expectBounded(run(createBuiltinCharacter(), BUILTIN_RIG, 1, tol), true);
+  });
+
+  // CesiumMan's two arm lattices: whenever their control points move, so do the hierarchy offsets of the
+  // bones below them (measured from those control points), which are on their LatticeSpace path: an exact
+  // change, always recomputed (measured: no FFD skipped; see the design note). The bounds still hold.
+  it.skipIf(!HAVE_MODELS)('CesiumMan (auto-rig, its walk): the default and 1e-4', async () => {
+    const { model } = await loadGltf(modelPath('CesiumMan.glb'));
+    const rig = autoRig(model).rig;
+    for (const tol of [1e-5, 1e-4]) expectBounded(run(model, rig, 0, tol), false);
+  });
+
+  it('planted: a snapshot that follows the control points every frame breaks the position bound', () => {
+    const [t, x] = twins(createBuiltinCharacter(), BUILTIN_RIG, 1e-4);
+    const eps = t.deformJob.tolerance;
+    const snaps = (t.deformJob as unknown as { cpSnap: Float32Array[] }).cpSnap;
+    let worst = 0;
+    scenario([t, x], 1, (f) => {
+      const s: Stats = { frames: 0, skippedFFDs: 0, pos: 0, posAbs: 0, nrm: 0, nrmAbs: 0, unchecked: 0 };
+      check(t, x, eps, s, f);
+      worst = Math.max(worst, s.pos);
+      t.lattices.forEach((l, i) => snaps[i].set(l.volume.controlPoints)); // the planted bug
+    });
+    expect(worst).toBeGreaterThan(1);
+  });
+
+  it('tolerance 0 is the exact deform: bit for bit the full recompute (reuse: false)', () => {
+    const a = new Character(createBuiltinCharacter(), BUILTIN_RIG, { deformTolerance: 0 }), b = new Character(createBuiltinCharacter(), BUILTIN_RIG, { deformTolerance: 0 });
+    b.deformJob.reuse = false;
+    let bad = 0;
+    scenario([a, b], 1, () => { for (let i = 0; i < a.positions.length; i++) if (a.positions[i] !== b.positions[i] || a.normals[i] !== b.normals[i]) bad++; });
+    expect(bad).toBe(0);
+  });
+
+  it('a bad value is refused naming the option; setOptions changes the tolerance (world units: ratio times the height)', () => {
+    expect(() => new Character(createBuiltinCharacter(), BUILTIN_RIG, { deformTolerance: -1e-6 })).toThrow(/options\.deformTolerance/);
+    expect(() => new Character(createBuiltinCharacter(), BUILTIN_RIG, { deformTolerance: Number.NaN })).toThrow(/options\.deformTolerance/);
+    expect(() => new Character(createBuiltinCharacter(), BUILTIN_RIG, { deformTolerance: 0.5 })).toThrow(/options\.deformTolerance/);
+    const c = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    expect(c.options.deformTolerance).toBe(1e-5);
+    expect(c.deformJob.tolerance).toBe(1e-5 * c.modelHeight);
+    c.setOptions({ deformTolerance: 0 });
+    expect(c.deformJob.tolerance).toBe(0);
+    expect(() => c.setOptions({ deformTolerance: -1 })).toThrow(/options\.deformTolerance/);
+  });
+});
