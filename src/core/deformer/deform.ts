@@ -83,6 +83,61 @@
  *   js 108 ms (before the merge, a quieter minute: 0.73 / 0.090 / 47.9 ms).
  *   With `inertia: 0` (the other lattices stay at rest) the paper reach took
  *   0.43 ms against 0.64: the woken springs and their FFDs are most of the rest.
+ * - Deform tolerance (`tolerance`, world units; the Character's
+ *   `deformTolerance` option times its rest height). Measured on the
+ *   paper-workload reach: the other forearm's and the neck's springs are
+ *   woken by the inertial shift of the lean and move their control points by
+ *   micrometres (forearm.R median 1.1e-6 m a frame, max 1.2e-5, on a 1.6 m
+ *   character), and each such frame cost a full FFD with normals of ~1,500
+ *   vertices. With a tolerance eps > 0 the job keeps, per lattice, its
+ *   control points as of its last FFD (`cpSnap`) and skips the FFD (and so
+ *   the re-skinning of its vertices: they are listed only for a lattice
+ *   recomputed) while |A (cp_i - snap_i)| <= eps for every control point i
+ *   (A: the 3x3 block of this frame's W_l, so eps is a world distance
+ *   whatever W_l's scale; `withinTolerance`, lattice-space.ts) and nothing
+ *   else of the lattice changed: its path (LatticeSpace), childOffset,
+ *   coming to rest or waking, `force`, `reuse: false` recompute as before.
+ *   Tolerance 0 is the exact test above, bit for bit (the snapshot follows
+ *   every change), and what every bit-identity test runs with.
+ *   Why it is bounded: the volume's map is q + w (sum_i B_i(u) P_i - q) with
+ *   Bernstein bases B_i >= 0 summing to 1 and w in [0, 1] (a point outside
+ *   the box is left as it is), so the kept result differs from this frame's
+ *   by w sum_i B_i (snap_i - cp_i): a convex combination, at most eps in world
+ *   space after A. Positions: within eps of the exact deform (plus float32
+ *   rounding). Normals: each column a of the map's Jacobian is a convex
+ *   combination of n_a (P_i+1 - P_i) / size_a along axis a (n_a the degree),
+ *   which moves by at most 2 n_a eps_b / size_a (eps_b = eps / sigma_min(A),
+ *   bone space), so |dJ|_F <= d = 2 eps_b sqrt(sum_a (n_a / size_a)^2); with
+ *   e = |J - I|_F (< 1) the unit normal normalize(cof(J) n) moves by at most
+ *   2 (2 sqrt(3) (1 + e) d + d^2) / (1 - e)^2, times 1 through a similarity
+ *   W_l (2 kappa(W_l) otherwise). For the built-in forearm (degree 4,2,2,
+ *   about 0.3 x 0.1 x 0.1 m) and eps = 16 um, d ~ 1e-3 and the bound ~ 7e-3;
+ *   measured at most 1e-4 (test/core/deformer/tolerance.test.ts checks both
+ *   bounds every frame of a reach, clip, walk and release against an exact
+ *   twin, on the built-in character and CesiumMan; a snapshot refreshed every
+ *   frame, planted, breaks the position bound).
+ *   The default, 1e-5 of the height: 16 um on the 1.6 m built-in, 18 um on a
+ *   1.8 m human, 0.01 pixel when the whole character fills a 1080-pixel-high
+ *   view (it takes a close-up 100x that to show one pixel), and a normal
+ *   turned by < 1e-4 rad measured (a Lambert shade change < 1e-4, far below
+ *   one 8-bit level). The GPU path (its shader reads the control points) and
+ *   the 'world' path are exact; the bake and the CLI run the Character, so
+ *   they get the default.
+ *   What it does not catch: a lattice whose own control points move the
+ *   hierarchy offsets of the bones below it (HierarchyOffsetsJob measures
+ *   them from those control points) has a path change in the same frames,
+ *   exact, so it is recomputed: the paper-workload neck (the head's offset,
+ *   which moves by < 2e-7 m, changes in 46% of the frames, the same ones as
+ *   its control points) and both arm lattices of CesiumMan (no FFD skipped
+ *   there). Bounding that too (the relative matrices then move by a
+ *   translation only; the FFD's Lipschitz constant from the forward
+ *   differences) is left for later.
+ *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
+ *   frame by frame in one process: `npx tsx scripts/deform-ab.ts paper
+ *   --tolerance 0,1e-5`, two runs): 0.674 / 0.553 ms per update against
+ *   0.748 / 0.621 with tolerance 0 (0.90x, 0.89x); 1.49 lattice FFDs a frame
+ *   instead of 2.09 (forearm.R in 3% of the frames instead of 62%; the neck
+ *   still 46%). Million: no change (every lattice moves each frame).
  * Allocates nothing in run().
  */
 import { ElasticFFDError } from '../errors.ts';
