@@ -146,7 +146,7 @@ import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
-import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from './lattice-space.ts';
+import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, withinTolerance } from './lattice-space.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -219,6 +219,9 @@ export class DeformJob {
   private readonly tol = new Float64Array(1); // the tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined)
   private readonly shiftVec = new Float64Array(3); // shiftOut's shift (a typed array: float arguments are boxed where not inlined)
   private cpSnap: Float32Array[] = [];
+  /** Per lattice: its selection as runs of consecutive vertices (pairs [v0, v1)), and the most numbers (2 a run) for which toWorldRange is used. */
+  private runs: Uint32Array[] = [];
+  private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
   private shiftAt: Uint32Array[] = [];
@@ -291,6 +294,9 @@ export class DeformJob {
       f.validate();
       return f;
     });
+    this.runs = lats.map((l) => selectionRuns(l.selection.indices));
+    // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
+    this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
@@ -400,8 +406,10 @@ export class DeformJob {
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l];
       if (((flags[l] & 2) === 0 && !full) || lat.atRest) continue;
-      const idx = lat.selection.indices;
-      toWorld(lat.world, idx, 0, idx.length, bp, bn, P, N);
+      // W_l times the kept result, run by run of consecutive vertices (toWorldRange: no index loads, the same bits)
+      const runs = this.runs[l], Wl = lat.world;
+      if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
+      else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
       written++;
     }
     this.deformedLattices = deformed;

@@ -209,6 +209,35 @@ export function shiftBack(P: Float32Array, at: Uint32Array, keep: Float64Array):
 }
 
 /**
+ * The normal matrix of toWorld / toWorldRange into c[0..9) (columns a, b, c:
+ * cof(W)'s rows as the loops use them); returns true when W's 3x3 block is a
+ * similarity (orthogonal columns of one length, to 1e-12): then c is already
+ * cof(W) sign(det W) / |cof(W) column| and the loops apply it without
+ * normalising each vertex (the kept normals are unit); else c is cof(W) and
+ * c[9] = sign(det W). One place for both loops: their outputs agree bit for bit.
+ */
+function normalMatrix(W: Float64Array, c: Float64Array): boolean {
+  const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10];
+  let a0 = m5 * m10 - m6 * m9, a1 = m6 * m8 - m4 * m10, a2 = m4 * m9 - m5 * m8;
+  let b0 = m9 * m2 - m10 * m1, b1 = m10 * m0 - m8 * m2, b2 = m8 * m1 - m9 * m0;
+  let c0 = m1 * m6 - m2 * m5, c1 = m2 * m4 - m0 * m6, c2 = m0 * m5 - m1 * m4;
+  const sign = m0 * a0 + m1 * a1 + m2 * a2 < 0 ? -1 : 1;
+  const l0 = m0 * m0 + m1 * m1 + m2 * m2, l1 = m4 * m4 + m5 * m5 + m6 * m6, l2 = m8 * m8 + m9 * m9 + m10 * m10;
+  const e = 1e-12 * l0;
+  const similar = l0 > 0 && Math.abs(l1 - l0) <= e && Math.abs(l2 - l0) <= e
+    && Math.abs(m0 * m4 + m1 * m5 + m2 * m6) <= e && Math.abs(m0 * m8 + m1 * m9 + m2 * m10) <= e && Math.abs(m4 * m8 + m5 * m9 + m6 * m10) <= e;
+  if (similar) {
+    const k = sign / Math.sqrt(a0 * a0 + a1 * a1 + a2 * a2);
+    a0 *= k; a1 *= k; a2 *= k; b0 *= k; b1 *= k; b2 *= k; c0 *= k; c1 *= k; c2 *= k;
+  }
+  c[0] = a0; c[1] = a1; c[2] = a2; c[3] = b0; c[4] = b1; c[5] = b2; c[6] = c0; c[7] = c1; c[8] = c2; c[9] = sign;
+  return similar;
+}
+
+/** toWorld's normal matrix (module scratch: the loops are single-threaded, as the rest of this file). */
+const NM = new Float64Array(10);
+
+/**
  * World output of vertices from bone space: for q in [q0, q1), vertex
  * v = idx[q]: P = W p, N = normalize(cof(W) n) sign(det W), with p, n read
  * from `srcP`/`srcN` at 3 v. When W's 3x3 block is a similarity (orthogonal
@@ -226,16 +255,9 @@ export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: numbe
     P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
     P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
   }
-  let a0 = m5 * m10 - m6 * m9, a1 = m6 * m8 - m4 * m10, a2 = m4 * m9 - m5 * m8;
-  let b0 = m9 * m2 - m10 * m1, b1 = m10 * m0 - m8 * m2, b2 = m8 * m1 - m9 * m0;
-  let c0 = m1 * m6 - m2 * m5, c1 = m2 * m4 - m0 * m6, c2 = m0 * m5 - m1 * m4;
-  const sign = m0 * a0 + m1 * a1 + m2 * a2 < 0 ? -1 : 1;
-  const l0 = m0 * m0 + m1 * m1 + m2 * m2, l1 = m4 * m4 + m5 * m5 + m6 * m6, l2 = m8 * m8 + m9 * m9 + m10 * m10;
-  const e = 1e-12 * l0;
-  if (l0 > 0 && Math.abs(l1 - l0) <= e && Math.abs(l2 - l0) <= e
-    && Math.abs(m0 * m4 + m1 * m5 + m2 * m6) <= e && Math.abs(m0 * m8 + m1 * m9 + m2 * m10) <= e && Math.abs(m4 * m8 + m5 * m9 + m6 * m10) <= e) {
-    const k = sign / Math.sqrt(a0 * a0 + a1 * a1 + a2 * a2);
-    a0 *= k; a1 *= k; a2 *= k; b0 *= k; b1 *= k; b2 *= k; c0 *= k; c1 *= k; c2 *= k;
+  const c = NM, similar = normalMatrix(W, c);
+  const a0 = c[0], a1 = c[1], a2 = c[2], b0 = c[3], b1 = c[4], b2 = c[5], c0 = c[6], c1 = c[7], c2 = c[8], sign = c[9];
+  if (similar) {
     for (let q = q0; q < q1; q++) {
       const o = 3 * idx[q];
       const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
@@ -251,4 +273,49 @@ export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: numbe
     const k = l > 0 ? sign / l : 1;
     N[o] = rx * k; N[o + 1] = ry * k; N[o + 2] = rz * k;
   }
+}
+
+/**
+ * toWorld over the contiguous vertices [v0, v1) (no index array: a lattice's
+ * selection is a few runs of consecutive vertices on the built-in and
+ * synthetic meshes; `selectionRuns` finds them). The same arithmetic per
+ * vertex, so the same bits. Measured (paper-workload forearm, 1,488 vertices,
+ * a rotation W, /tmp probe): 10.0 ns a vertex against 13.7 indexed.
+ * Allocation-free.
+ */
+export function toWorldRange(W: Float64Array, v0: number, v1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
+  const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10], m12 = W[12], m13 = W[13], m14 = W[14];
+  const e = 3 * v1;
+  for (let o = 3 * v0; o < e; o += 3) {
+    const x = srcP[o], y = srcP[o + 1], z = srcP[o + 2];
+    P[o] = m0 * x + m4 * y + m8 * z + m12;
+    P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
+    P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
+  }
+  const c = NM, similar = normalMatrix(W, c);
+  const a0 = c[0], a1 = c[1], a2 = c[2], b0 = c[3], b1 = c[4], b2 = c[5], c0 = c[6], c1 = c[7], c2 = c[8], sign = c[9];
+  if (similar) {
+    for (let o = 3 * v0; o < e; o += 3) {
+      const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
+      N[o] = a0 * nx + b0 * ny + c0 * nz; N[o + 1] = a1 * nx + b1 * ny + c1 * nz; N[o + 2] = a2 * nx + b2 * ny + c2 * nz;
+    }
+    return;
+  }
+  for (let o = 3 * v0; o < e; o += 3) {
+    const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
+    const rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
+    const l = Math.sqrt(rx * rx + ry * ry + rz * rz);
+    const k = l > 0 ? sign / l : 1;
+    N[o] = rx * k; N[o + 1] = ry * k; N[o + 2] = rz * k;
+  }
+}
+
+/** The runs of consecutive vertices of an ascending selection, as pairs [v0, v1) (2 numbers a run). */
+export function selectionRuns(idx: Uint32Array): Uint32Array {
+  const runs: number[] = [];
+  for (let q = 0; q < idx.length; q++) {
+    if (q > 0 && idx[q] === idx[q - 1] + 1) runs[runs.length - 1] = idx[q] + 1;
+    else runs.push(idx[q], idx[q] + 1);
+  }
+  return Uint32Array.from(runs);
 }
