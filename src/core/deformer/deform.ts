@@ -63,7 +63,10 @@
  *   (test/core/deformer/deform.test.ts).
  * - What it cost: per lattice vertex one matrix (position) and one cofactor
  *   (normal) a frame while its bone moves (`toWorld`, JS, ~20 ns a vertex on
- *   the loaded machine, about a third of a WASM FFD of the same vertex), the
+ *   the loaded machine, about a third of a WASM FFD of the same vertex; run
+ *   by run of consecutive vertices since, `toWorldRange`: the same bits, no
+ *   index loads, measured 0.97-0.98x the paper-workload reach update with the
+ *   indexed loop, interleaved in one process on the loaded machine), the
  *   kept results (24 bytes a mesh vertex: full-size arrays), a palette of (lattices + 1) x bones
  *   matrices, and a second packed copy of the joints and weights in
  *   WebAssembly memory (the palette's joints).
