@@ -114,8 +114,8 @@
  *   e = |J - I|_F (< 1) the unit normal normalize(cof(J) n) moves by at most
  *   2 (2 sqrt(3) (1 + e) d + d^2) / (1 - e)^2, times 1 through a similarity
  *   W_l (2 kappa(W_l) otherwise). For the built-in forearm (degree 4,2,2,
- *   about 0.3 x 0.1 x 0.1 m) and eps = 16 um, d ~ 1e-3 and the bound ~ 7e-3;
- *   measured at most 1e-4 (test/core/deformer/tolerance.test.ts checks both
+ *   0.30 x 0.13 x 0.13 m) and eps = 16 um, d = 8.1e-4 and the bound 5.6e-3
+ *   near rest; measured at most 1e-4 (test/core/deformer/tolerance.test.ts checks both
  *   bounds every frame of a reach, clip, walk and release against an exact
  *   twin, on the built-in character and CesiumMan; a snapshot refreshed every
  *   frame, planted, breaks the position bound).

@@ -17,8 +17,10 @@
 //   (2 kappa(W_l) otherwise), plus 64 ulps;
 // - the tolerance did skip work (fewer FFDs than the twin) and left a difference (the test is not vacuous);
 // - planted once: a snapshot that follows the control points every frame (the drift is never seen)
-//   breaks the position bound.
-// Built-in character and CesiumMan (skipped with a notice without the models).
+//   breaks the position bound (kept as a test); a check in bone space instead of world space (no W_l),
+//   planted once on the built-in scaled by 3, broke it (2.0x the bound).
+// Built-in character (also scaled by 3 through a root matrix) and CesiumMan (skipped with a notice without
+// the models).
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
@@ -162,6 +164,17 @@ function expectBounded(s: Stats, saves: boolean): void {
 describe('deform tolerance: within eps of the exact deform, every frame', () => {
   it('built-in character: the default (1e-5 of the height) and 1e-4', () => {
     for (const tol of [1e-5, 1e-4]) expectBounded(run(createBuiltinCharacter(), BUILTIN_RIG, 1, tol), true);
+  });
+
+  // W_l with a scale (the model's root matrix scales it by 3): the test runs in world units (eps = 1e-5
+  // of the 3x height); a check in bone space would allow 3 eps (planted once: the position bound failed).
+  it('built-in character scaled by 3 (a root matrix): the tolerance is a world distance', () => {
+    const model = createBuiltinCharacter();
+    const root = new Float64Array(16);
+    root[0] = root[5] = root[10] = 3; root[15] = 1; root[12] = 0.5; // scale 3, moved 0.5 along x
+    const scaled: CharacterModel = { ...model, skeleton: { ...model.skeleton, rootMatrix: root } };
+    const s = run(scaled, BUILTIN_RIG, 1, 1e-4);
+    expectBounded(s, true);
   });
 
   // CesiumMan's two arm lattices: whenever their control points move, so do the hierarchy offsets of the
