@@ -38,7 +38,7 @@
  * with the planning pass around the colliders (collide/limb.ts), with the
  * same joints locked; the correction after the spring step does the same.
  */
-import { solveCCD, type CCDOptions, type CCDResult } from '../ik/index.ts';
+import { solveCCD, solveCCDPath, type CCDOptions, type CCDResult } from '../ik/index.ts';
 import { vec3 } from '../math/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import type { BoneLattice } from '../deformer/bone-lattice.ts';
@@ -191,6 +191,19 @@ export class LimbPlanner {
     }
   }
 
+  /**
+   * True when the planned offsets setPlannedOffsets writes (the children of the limb's elastic bones)
+   * can move bone b: b is one of those children or below one. A few comparisons per elastic bone.
+   */
+  private offsetMovesBone(limb: Limb, b: number): boolean {
+    const el = limb.elastic, end = this.skeleton.subtreeEnd;
+    for (let e = 0; e < el.length; e++) {
+      const kids = this.children[this.lattices[el[e]].bone];
+      for (let c = 0; c < kids.length; c++) if (b >= kids[c] && b < end[kids[c]]) return true;
+    }
+    return false;
+  }
+
   /** What the chain aims at: the IK target, or with colliders (issue 10) the IK target moved out of them for the current pose. */
   private aimOf(limb: Limb, lc: LimbCollision | null): Float64Array {
     if (!lc) return limb.ikTarget;
@@ -210,7 +223,8 @@ export class LimbPlanner {
     const j = limb.chain.joints;
     const first = j[0];
     const end = sk.subtreeEnd[first];
-    if (!o.ikFromRest && limb.hasSolution) {
+    const warm = !o.ikFromRest && limb.hasSolution;
+    if (warm) {
       // warm start from the last solution (joints another limb solved this frame excepted)
       const r = sk.localRotations, ik = limb.ikRotations, done = this.solvedThisFrame;
       for (let i = 0; i < j.length; i++) {
@@ -222,11 +236,19 @@ export class LimbPlanner {
     // First guess of the stretch: what the straight limb lacks to reach (the
     // body's lean may cover some of it; the refinements correct the guess).
     // Starting there instead of at rest length saves one solve for far targets.
+    // World matrices (why so few updates): the planned offsets written here move only the children
+    // of the limb's elastic bones, all in the chain's subtree. Each solve below recomputes the
+    // chain's path first (solveCCDPath) and nothing reads the rest of the subtree until the solves
+    // are done, so the subtree is updated once, after them (the same bits as an update after each
+    // offset change and each solve: 60 of the ~750 bone matrices a frame of the bench's
+    // paper-workload reach). Before the first solve only the colliders and the limb's own root
+    // joint are read: the subtree is updated there only when one of them can have moved (a warm
+    // start rewrote the chain's rotations, colliders read the body, an offset moves the root joint).
     let lambda = 1;
     this.stretch[0] = 1; this.setPlannedOffsets(limb);
-    sk.updateWorld(first, end, false);
     // colliders (issue 10): aim at the target moved out of the body, where this frame's solve starts from
     const lc = this.collision?.limbs[index] ?? null;
+    if (warm || lc || this.offsetMovesBone(limb, j[limb.ownRoot])) sk.updateWorld(first, end, false);
     const aim = this.aimOf(limb, lc);
     if (limb.elasticLength > 0) {
       // the distance from the limb's own root joint to the aim, written out (sk.jointPosition's
@@ -237,7 +259,6 @@ export class LimbPlanner {
       if (lack > 0) {
         lambda = Math.min(o.maxStretch, 1 + (0.9 * lack) / limb.elasticLength);
         this.stretch[0] = lambda; this.setPlannedOffsets(limb);
-        sk.updateWorld(first, end, false);
       }
     }
     // Joints another limb solved this frame (the spine under two reaching
@@ -245,14 +266,14 @@ export class LimbPlanner {
     // hand off its target after it was placed.
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
     for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
-    solveCCD(sk, limb.chain, aim, ccd, this.ccdResult, false);
+    solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
     // Up to two refinements: the residual becomes extra length along the elastic bones.
     for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.stretch[0] = lambda; this.setPlannedOffsets(limb);
-      sk.updateWorld(first, end, false);
-      solveCCD(sk, limb.chain, aim, ccd, this.ccdResult, false);
+      solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
     }
+    sk.updateWorld(first, end, false); // the chain's subtree, once (see above)
     if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts), with the same joints locked
     for (let i = 0; i < j.length; i++) jw[i] = saved[i];
     limb.residual = this.ccdResult.residual;

@@ -296,6 +296,9 @@ const CHECKED = 16;
 const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
 let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
+// inverse of the world matrix above chain joint 0 during one solve: 0 not computed yet, 1 in sRootInv, 2 singular
+const sRootInv = new Float64Array(16);
+let rootInv = 0;
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
@@ -385,19 +388,31 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
   q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
+/** out = inverse of the world matrix of bone j's parent (rootMatrix for a root); false (out untouched) when singular. */
+function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolean {
+  const p = skeleton.parents[j];
+  const P = p < 0 ? skeleton.rootMatrix : skeleton.world, po = p < 0 ? 0 : 16 * p;
+  for (let i = 0; i < 16; i++) sP[i] = P[po + i];
+  return mat4.invert(out, sP) !== null;
+}
+
 /** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */
 function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
   const w = chain.weights[k];
   if (!(w > 0)) return false;
   const j = chain.joints[k];
-  const p = skeleton.parents[j];
-  const P = p < 0 ? skeleton.rootMatrix : skeleton.world, po = p < 0 ? 0 : 16 * p;
-  for (let i = 0; i < 16; i++) sP[i] = P[po + i];
-  if (mat4.invert(sInv, sP) === null) return false; // a zero scale above the joint: nothing to aim
+  let inv = sInv;
+  if (k === 0) {
+    // The root joint's parent is not on the path: its world matrix, and so its inverse, holds
+    // for the whole solve (computed at the first step that needs it; the same bits each time).
+    if (rootInv === 0) rootInv = parentInverse(sRootInv, skeleton, j) ? 1 : 2;
+    if (rootInv === 2) return false;
+    inv = sRootInv;
+  } else if (!parentInverse(sInv, skeleton, j)) return false; // a zero scale above the joint: nothing to aim
   // effector, target and the joint, in the parent's bone space
   effectorPosition(sE, skeleton, chain);
-  mat4.transformPoint(sE, sInv, sE);
-  mat4.transformPoint(sT, sInv, target);
+  mat4.transformPoint(sE, inv, sE);
+  mat4.transformPoint(sT, inv, target);
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
   sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
@@ -524,6 +539,28 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * `result` is given (the scratch is module-level). Never writes NaN.
  */
 export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, skinMatrices = true): CCDResult {
+  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  const root = chain.joints[0];
+  skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
+  return r;
+}
+
+/**
+ * solveCCD without its last step: on return only the world matrices of the
+ * path joints[0] .. effector (the bones between included) are up to date for
+ * the new pose; the rest of the root joint's subtree, and every skin matrix
+ * of it, is stale until the caller updates it (Skeleton.updateWorld(root,
+ * subtreeEnd[root])). For a caller that solves the same chain several times
+ * in a row, changing only offsets of path bones or of their descendants in
+ * between (the Character's planner: a solve per stretch refinement): it
+ * updates the subtree once, after the last solve, with the same bits.
+ */
+export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+}
+
+/** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
+function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult): CCDResult {
   if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
@@ -541,6 +578,7 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   const len = buildPath(skeleton, J);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
+  rootInv = 0;
 
   effectorPosition(sE, skeleton, chain);
   let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
@@ -569,9 +607,6 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     }
   }
-  const root = J[0];
-  skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
-  const r = result ?? { residual: 0, iterations: 0, reached: false };
   r.residual = residual; r.iterations = it; r.reached = residual <= tolerance;
   return r;
 }

@@ -193,3 +193,26 @@ describe('cpuDeform: false (a GPU view deforms the mesh)', () => {
     expect(Array.from(gpu.positions)).toEqual(Array.from(cpu.positions));
   });
 });
+
+describe("the planner's world-matrix updates (issue 14: the chain's subtree once per solve sequence)", () => {
+  it('skipping the update before the first solve changes no bit (rest or warm start, with colliders, both arms), and nothing is left stale', () => {
+    for (const o of [{}, { ikFromRest: false }, { colliders: 'auto' as const }]) {
+      const a = make(o), b = make(o);
+      // b: the subtree update before each first solve always runs (what the planner did before it was skipped)
+      (b as unknown as { planner: { offsetMovesBone: () => boolean } }).planner.offsetMovesBone = () => true;
+      const t0 = targetAt(a, 0, 1.6), t1 = targetAt(a, 1, 1.5); // both need stretch: the first guess reads the limb's own root joint
+      for (let i = 0; i < 90; i++) {
+        for (const ch of [a, b]) {
+          if (i === 0) { ch.reach(0, t0); ch.reach(1, t1); }
+          if (i === 60) ch.reach(1, null);
+          ch.update(1 / 60);
+        }
+        expect(Array.from(a.skeleton.world)).toEqual(Array.from(b.skeleton.world));
+      }
+      expect(Array.from(a.positions)).toEqual(Array.from(b.positions));
+      const world = Array.from(a.skeleton.world);
+      a.skeleton.updateWorld();
+      expect(Array.from(a.skeleton.world)).toEqual(world); // every world matrix up to date after update()
+    }
+  });
+});

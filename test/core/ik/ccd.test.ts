@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { CCD_DEFAULTS, createChain, effectorPosition, solveCCD, validateChain, type CCDChain, type JointLimit } from '../../../src/core/ik/index.ts';
+import { CCD_DEFAULTS, createChain, effectorPosition, solveCCD, solveCCDPath, validateChain, type CCDChain, type JointLimit } from '../../../src/core/ik/index.ts';
 import { Skeleton } from '../../../src/core/skeleton/index.ts';
 import { ElasticFFDError } from '../../../src/core/errors.ts';
 import { mat4, quat, vec3 } from '../../../src/core/math/index.ts';
@@ -158,6 +158,30 @@ describe('solveCCD reaching', () => {
     expect(Array.from(b.skinMatrices)).toEqual(stale); // not written
     b.updateSkinMatrices();
     expect(Array.from(b.skinMatrices)).toEqual(Array.from(a.skinMatrices));
+  });
+
+  it('solveCCDPath: the same pose and path world matrices as solveCCD, the rest of the subtree left stale; a later subtree update gives the same bits', () => {
+    const a = new Skeleton(makeDesc(TREE)), b = new Skeleton(makeDesc(TREE));
+    const names = ['thigh.L', 'shin.L', 'foot.L'], target = [0.6, 0.35, 0.3];
+    const ca = createChain(a, names, { effectorOffset: [0.15, -0.02, 0] }), cb = createChain(b, names, { effectorOffset: [0.15, -0.02, 0] });
+    const root = a.boneIndex('thigh.L'), end = a.subtreeEnd[root];
+    const staleWorld = Array.from(b.world);
+    // two solves in a row with an offset changed in between (the planner's stretch refinement)
+    for (const [sk, solve] of [[a, (): unknown => solveCCD(a, ca, target, { iterations: 3, tolerance: 1e-9 }, undefined, false)], [b, (): unknown => solveCCDPath(b, cb, target, { iterations: 3, tolerance: 1e-9 })]] as const) {
+      const r1 = solve();
+      sk.offsets[3 * sk.boneIndex('foot.L')] = 0.05;
+      const r2 = solve();
+      expect(r1).toBeDefined(); expect(r2).toBeDefined();
+    }
+    expect(Array.from(b.localRotations)).toEqual(Array.from(a.localRotations));
+    const path = names.map((n) => a.boneIndex(n));
+    for (const i of path) expect(Array.from(b.world.subarray(16 * i, 16 * i + 16))).toEqual(Array.from(a.world.subarray(16 * i, 16 * i + 16)));
+    const offPath = [];
+    for (let i = root; i < end; i++) if (!path.includes(i)) offPath.push(i);
+    expect(offPath.length).toBeGreaterThan(0); // the toes hang below the effector bone
+    for (const i of offPath) expect(Array.from(b.world.subarray(16 * i, 16 * i + 16))).toEqual(staleWorld.slice(16 * i, 16 * i + 16)); // not written
+    b.updateWorld(root, end, false);
+    expect(Array.from(b.world)).toEqual(Array.from(a.world));
   });
 
   it('changes nothing when the effector is already on the target', () => {
