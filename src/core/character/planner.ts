@@ -16,8 +16,19 @@
  *
  * Planning (why): CCD orients the chain with the stretched lengths it will
  * need: a first guess of the stretch from the straight limb's lack of reach,
- * a solve, then up to two refinements turning the residual into extra length
- * of the elastic segments (clamped to maxStretch). With `ikFromRest` (the
+ * a solve, then up to three refinements turning the residual into extra
+ * length of the elastic segments (clamped to maxStretch), each followed by a
+ * short solve of ikIterations / 6 (2 of the default 12) from where the last
+ * one stopped. Why short: after the first solve most of the residual is
+ * length the limb lacks, and CCD near full extension removes the rest slowly
+ * (about 13% per sweep, measured on the bench's paper-workload reach), while
+ * a refinement removes it at once. Up to two refinements of a full
+ * ikIterations solve each ran 29.2 CCD sweeps a frame there (plan and
+ * correction); three of 2 run 19.9, the plan still reaches ikTolerance every
+ * frame, the hand's distance to the IK target after the correction is the
+ * same (mean 1.11e-3, max 1.38e-3 m), the planned stretch moves by at most
+ * 0.009 (of ~1.64) and the output by at most 3.4 mm (/tmp probe, 2,000
+ * frames, the bench's target path). With `ikFromRest` (the
  * default) each frame's solve starts from the pose given (the animation, or
  * the rest pose), so the result is a function of the target and the clip time
  * alone: measured on the built-in character, hand paths at 30 and 144 fps
@@ -46,6 +57,11 @@ import type { Limb } from './limb.ts';
 import type { CharacterOptions } from './options.ts';
 import type { CollisionState } from './motion.ts';
 import type { LimbCollision } from '../collide/index.ts';
+
+/** Most stretch refinements per plan (each: the residual becomes length, then a short solve). */
+const REFINEMENTS = 3;
+/** Iterations of a refinement's solve, as a fraction of ikIterations (rounded up: 2 of the default 12). */
+const REFINE_FRACTION = 1 / 6;
 
 /**
  * The solver options the planner rewrites per limb. A class, not a literal: the
@@ -267,12 +283,15 @@ export class LimbPlanner {
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
     for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
     solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
-    // Up to two refinements: the residual becomes extra length along the elastic bones.
-    for (let pass = 0; pass < 2 && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
+    // Up to REFINEMENTS refinements: the residual becomes extra length along the elastic bones,
+    // each followed by a short solve (REFINE_FRACTION of ikIterations; see the note on top).
+    ccd.iterations = Math.max(1, Math.ceil(o.ikIterations * REFINE_FRACTION));
+    for (let pass = 0; pass < REFINEMENTS && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.stretch[0] = lambda; this.setPlannedOffsets(limb);
       solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
     }
+    ccd.iterations = o.ikIterations;
     sk.updateWorld(first, end, false); // the chain's subtree, once (see above)
     if (lc) lc.resolve(aim, ccd, this.ccdResult); // plan around the body (collide/limb.ts), with the same joints locked
     for (let i = 0; i < j.length; i++) jw[i] = saved[i];

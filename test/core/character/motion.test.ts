@@ -27,6 +27,11 @@ const model = createBuiltinCharacter();
  * Horner on the innermost axis change the kernel's float32 roundings, which moves these hashes; the old
  * kernel gave 1837671536, 638053.2730505422 / -1598483956, 638080.8588330135). The JS kernel's arithmetic
  * did not change, and its two lines still match the recording from before the forces existed.
+ * All four re-recorded for issue 14's planner change (branch s4-ccd, planner.ts: the stretch
+ * refinements' solves run ikIterations / 6 sweeps, up to 3 of them, instead of 2 of ikIterations): the
+ * planned stretch, hence the pose, moves by up to ~0.01 of the stretch; the forces' code is untouched. The
+ * tree before it (dbecb84) reproduced the four values above it bit for bit: -1599535418, 638053.2689598722
+ * / -1036284655, 638080.8539530298 / -1711052685, 638053.2730238275 / -109826772, 638080.8588260815.
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
@@ -58,10 +63,10 @@ function farTarget(ch: Character, limb: number): number[] {
 
 describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
-    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([-1599535418, 638053.2689598722]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-1036284655, 638080.8539530298]);
-    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-1711052685, 638053.2730238275]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-109826772, 638080.8588260815]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([227292629, 637925.632701162]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-817704602, 637953.4334924752]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-1212439002, 637925.6393058975]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([1586635544, 637953.4403612264]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {
