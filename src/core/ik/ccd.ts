@@ -26,9 +26,19 @@
  *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
  *   skin matrices during the solve); the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
- *   them). The per-bone calls before this skinned every path bone: ~700 skin
+ *   them; `solveCCDPath` leaves that to a caller that solves the chain again
+ *   right after, as the Character's planner does per stretch refinement). The
+ *   per-bone calls before this skinned every path bone: ~700 skin
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
+ * - The inverse of each joint's parent matrix (the step's change of space) is
+ *   mat4.invert's arithmetic read in place, only the 12 entries a point
+ *   transform reads; the root joint's parent is not on the path, so its
+ *   inverse is computed once per solve. Caching the path bones' local
+ *   matrices between steps (a step turns one joint: 6 instead of 21
+ *   quaternion-to-matrix conversions a sweep of the built-in's arm) gave the
+ *   same bits but measured 6% slower in the IK (two calls a step instead of
+ *   one; scripts/ik-ab.mjs), and was left out.
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
