@@ -26,9 +26,19 @@
  *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
  *   skin matrices during the solve); the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
- *   them). The per-bone calls before this skinned every path bone: ~700 skin
+ *   them; `solveCCDPath` leaves that to a caller that solves the chain again
+ *   right after, as the Character's planner does per stretch refinement). The
+ *   per-bone calls before this skinned every path bone: ~700 skin
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
+ * - The inverse of each joint's parent matrix (the step's change of space) is
+ *   mat4.invert's arithmetic read in place, only the 12 entries a point
+ *   transform reads; the root joint's parent is not on the path, so its
+ *   inverse is computed once per solve. Caching the path bones' local
+ *   matrices between steps (a step turns one joint: 6 instead of 21
+ *   quaternion-to-matrix conversions a sweep of the built-in's arm) gave the
+ *   same bits but measured 6% slower in the IK (two calls a step instead of
+ *   one; scripts/ik-ab.mjs), and was left out.
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
@@ -296,6 +306,9 @@ const CHECKED = 16;
 const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
 let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
+// inverse of the world matrix above chain joint 0 during one solve: 0 not computed yet, 1 in sRootInv, 2 singular
+const sRootInv = new Float64Array(16);
+let rootInv = 0;
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
@@ -385,19 +398,58 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
   q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
+/**
+ * out = inverse of the world matrix of bone j's parent (rootMatrix for a root), read in place;
+ * false (out untouched) when singular. mat4.invert's arithmetic, bit for bit, but only the 12
+ * entries mat4.transformPoint reads (the bottom row out[3], out[7], out[11], out[15] is left as
+ * it was), and no copy of the matrix first.
+ */
+function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolean {
+  const p = skeleton.parents[j];
+  const a = p < 0 ? skeleton.rootMatrix : skeleton.world, o = p < 0 ? 0 : 16 * p;
+  const a00 = a[o], a01 = a[o + 1], a02 = a[o + 2], a03 = a[o + 3];
+  const a10 = a[o + 4], a11 = a[o + 5], a12 = a[o + 6], a13 = a[o + 7];
+  const a20 = a[o + 8], a21 = a[o + 9], a22 = a[o + 10], a23 = a[o + 11];
+  const a30 = a[o + 12], a31 = a[o + 13], a32 = a[o + 14], a33 = a[o + 15];
+  const b00 = a00 * a11 - a01 * a10, b01 = a00 * a12 - a02 * a10, b02 = a00 * a13 - a03 * a10;
+  const b03 = a01 * a12 - a02 * a11, b04 = a01 * a13 - a03 * a11, b05 = a02 * a13 - a03 * a12;
+  const b06 = a20 * a31 - a21 * a30, b07 = a20 * a32 - a22 * a30, b08 = a20 * a33 - a23 * a30;
+  const b09 = a21 * a32 - a22 * a31, b10 = a21 * a33 - a23 * a31, b11 = a22 * a33 - a23 * a32;
+  let det = b00 * b11 - b01 * b10 + b02 * b09 + b03 * b08 - b04 * b07 + b05 * b06;
+  if (!det || !Number.isFinite(det)) return false;
+  det = 1 / det;
+  out[0] = (a11 * b11 - a12 * b10 + a13 * b09) * det;
+  out[1] = (a02 * b10 - a01 * b11 - a03 * b09) * det;
+  out[2] = (a31 * b05 - a32 * b04 + a33 * b03) * det;
+  out[4] = (a12 * b08 - a10 * b11 - a13 * b07) * det;
+  out[5] = (a00 * b11 - a02 * b08 + a03 * b07) * det;
+  out[6] = (a32 * b02 - a30 * b05 - a33 * b01) * det;
+  out[8] = (a10 * b10 - a11 * b08 + a13 * b06) * det;
+  out[9] = (a01 * b08 - a00 * b10 - a03 * b06) * det;
+  out[10] = (a30 * b04 - a31 * b02 + a33 * b00) * det;
+  out[12] = (a11 * b07 - a10 * b09 - a12 * b06) * det;
+  out[13] = (a00 * b09 - a01 * b07 + a02 * b06) * det;
+  out[14] = (a31 * b01 - a30 * b03 - a32 * b00) * det;
+  return true;
+}
+
 /** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */
 function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
   const w = chain.weights[k];
   if (!(w > 0)) return false;
   const j = chain.joints[k];
-  const p = skeleton.parents[j];
-  const P = p < 0 ? skeleton.rootMatrix : skeleton.world, po = p < 0 ? 0 : 16 * p;
-  for (let i = 0; i < 16; i++) sP[i] = P[po + i];
-  if (mat4.invert(sInv, sP) === null) return false; // a zero scale above the joint: nothing to aim
+  let inv = sInv;
+  if (k === 0) {
+    // The root joint's parent is not on the path: its world matrix, and so its inverse, holds
+    // for the whole solve (computed at the first step that needs it; the same bits each time).
+    if (rootInv === 0) rootInv = parentInverse(sRootInv, skeleton, j) ? 1 : 2;
+    if (rootInv === 2) return false;
+    inv = sRootInv;
+  } else if (!parentInverse(sInv, skeleton, j)) return false; // a zero scale above the joint: nothing to aim
   // effector, target and the joint, in the parent's bone space
   effectorPosition(sE, skeleton, chain);
-  mat4.transformPoint(sE, sInv, sE);
-  mat4.transformPoint(sT, sInv, target);
+  mat4.transformPoint(sE, inv, sE);
+  mat4.transformPoint(sT, inv, target);
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
   sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
@@ -524,6 +576,28 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * `result` is given (the scratch is module-level). Never writes NaN.
  */
 export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, skinMatrices = true): CCDResult {
+  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  const root = chain.joints[0];
+  skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
+  return r;
+}
+
+/**
+ * solveCCD without its last step: on return only the world matrices of the
+ * path joints[0] .. effector (the bones between included) are up to date for
+ * the new pose; the rest of the root joint's subtree, and every skin matrix
+ * of it, is stale until the caller updates it (Skeleton.updateWorld(root,
+ * subtreeEnd[root])). For a caller that solves the same chain several times
+ * in a row, changing only offsets of path bones or of their descendants in
+ * between (the Character's planner: a solve per stretch refinement): it
+ * updates the subtree once, after the last solve, with the same bits.
+ */
+export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+}
+
+/** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
+function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult): CCDResult {
   if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
@@ -541,6 +615,7 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
   const len = buildPath(skeleton, J);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
+  rootInv = 0;
 
   effectorPosition(sE, skeleton, chain);
   let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
@@ -569,9 +644,6 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
     residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     }
   }
-  const root = J[0];
-  skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
-  const r = result ?? { residual: 0, iterations: 0, reached: false };
   r.residual = residual; r.iterations = it; r.reached = residual <= tolerance;
   return r;
 }
