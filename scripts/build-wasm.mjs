@@ -1,13 +1,14 @@
 #!/usr/bin/env node
 /**
- * `npm run build:wasm`: compiles src/core/wasm/kernels.c to kernels.wasm with
- * clang-16 (Debian: `apt-get install clang-16 lld-16`) and regenerates
- * kernels-wasm.ts (the same bytes as base64, which is what src/core loads:
- * no file system or fetch in the core). Deterministic: same compiler, same
- * bytes (no debug info, no paths in the output).
+ * `npm run build:wasm`: writes src/core/wasm/ffd-sums.s (hand-scheduled
+ * WebAssembly text from scripts/ffd-sums.mjs), compiles it with kernels.c to
+ * kernels.wasm with clang-16 (Debian: `apt-get install clang-16 lld-16`) and
+ * regenerates kernels-wasm.ts (the same bytes as base64, which is what src/core
+ * loads: no file system or fetch in the core). Deterministic: same compiler,
+ * same bytes (no debug info, no paths in the output).
  *
- *   node scripts/build-wasm.mjs            build and write both files
- *   node scripts/build-wasm.mjs --check    build into a temp dir and exit 1 if the committed files differ
+ *   node scripts/build-wasm.mjs            build and write the three files
+ *   node scripts/build-wasm.mjs --check    build into a temp dir and exit 1 if a committed file differs
  *   CLANG=/path/to/clang-16 ...            another clang 16 binary
  */
 import { execFileSync } from 'node:child_process';
@@ -15,10 +16,12 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { ffdSumsAssembly } from './ffd-sums.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const dir = join(root, 'src/core/wasm');
 export const SOURCE = join(dir, 'kernels.c');
+export const ASM = join(dir, 'ffd-sums.s');
 export const WASM = join(dir, 'kernels.wasm');
 export const TS = join(dir, 'kernels-wasm.ts');
 export const CLANG_FLAGS = [
@@ -38,10 +41,11 @@ export function findClang() {
   return null;
 }
 
-/** Compiles into `outWasm`; returns the bytes. */
-export function compile(clang, outWasm) {
-  // cwd = the source's folder and a relative source path: nothing machine-specific reaches the output
-  execFileSync(clang, [...CLANG_FLAGS, '-o', outWasm, 'kernels.c'], { cwd: dir, stdio: ['ignore', 'inherit', 'inherit'] });
+/** Compiles kernels.c and `asmDir`/ffd-sums.s into `outWasm`; returns the bytes. */
+export function compile(clang, outWasm, asmDir = dir) {
+  // cwd = the sources' folder and relative paths: nothing machine-specific reaches the output
+  execFileSync(clang, [...CLANG_FLAGS, '-o', outWasm, 'kernels.c', asmDir === dir ? 'ffd-sums.s' : join(asmDir, 'ffd-sums.s')],
+    { cwd: dir, stdio: ['ignore', 'inherit', 'inherit'] });
   return readFileSync(outWasm);
 }
 
@@ -68,19 +72,23 @@ function main() {
   }
   const tmp = mkdtempSync(join(tmpdir(), 'elastic-ffd-wasm-'));
   try {
-    const bytes = compile(clang, join(tmp, 'kernels.wasm'));
+    const asm = ffdSumsAssembly();
+    writeFileSync(join(tmp, 'ffd-sums.s'), asm);
+    const bytes = compile(clang, join(tmp, 'kernels.wasm'), tmp);
     const ts = tsModule(bytes);
     if (check) {
       let ok = true;
+      try { if (readFileSync(ASM, 'utf8') !== asm) ok = false; } catch { ok = false; }
       try { if (!readFileSync(WASM).equals(bytes)) ok = false; } catch { ok = false; }
       try { if (readFileSync(TS, 'utf8') !== ts) ok = false; } catch { ok = false; }
-      if (!ok) { console.error('build-wasm: src/core/wasm/kernels.wasm or kernels-wasm.ts is out of date: run npm run build:wasm'); process.exit(1); }
+      if (!ok) { console.error('build-wasm: src/core/wasm/ffd-sums.s, kernels.wasm or kernels-wasm.ts is out of date: run npm run build:wasm'); process.exit(1); }
       console.log(`build-wasm: up to date (${bytes.length} bytes)`);
       return;
     }
+    writeFileSync(ASM, asm);
     writeFileSync(WASM, bytes);
     writeFileSync(TS, ts);
-    console.log(`build-wasm: wrote src/core/wasm/kernels.wasm (${bytes.length} bytes) and kernels-wasm.ts`);
+    console.log(`build-wasm: wrote src/core/wasm/ffd-sums.s, kernels.wasm (${bytes.length} bytes) and kernels-wasm.ts`);
   } finally {
     rmSync(tmp, { recursive: true, force: true });
   }

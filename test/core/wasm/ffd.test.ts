@@ -231,16 +231,16 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
-  it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 8 sharing the splats, 4,2,2 1,1,1 in fours): every mode, counts around multiples of 8, groups wholly outside', () => {
+  it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 12 sharing the control points\' loads, 4,2,2 1,1,1 in fours): every mode, counts around multiples of 12, groups wholly outside', () => {
     const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
     const inv = mat4.invert(mat4.create(), bone) as Float64Array;
     let worst = 0;
     for (const degree of [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2], [1, 1, 1]] as Degree3[]) {
       const v = randomVolume(degree, 71 + degree[0], 0.3 * Math.min(...SIZE) / Math.max(...degree));
-      for (const n of [8, 9, 12, 13, 15, 16, 43]) {
+      for (const n of [11, 12, 13, 16, 23, 24, 25, 27, 43]) {
         const { p, nrm } = randomPoints(v, n, 5 + n);
-        // vertices 0..3 and 8..15 far outside: a group of four and a group of eight wholly outside
-        for (let q = 0; q < n; q++) if (q < 4 || (q >= 8 && q < 16)) p[q * 3] = v.origin[0] - 10 - q;
+        // vertices 0..3 and 12..23 far outside: a group of four and a group of twelve wholly outside
+        for (let q = 0; q < n; q++) if (q < 4 || (q >= 12 && q < 24)) p[q * 3] = v.origin[0] - 10 - q;
         const world = p.slice(), tmp = new Float64Array(3);
         for (let q = 0; q < n; q++) { tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); world.set(tmp, q * 3); }
         const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 5 !== 3));
@@ -251,8 +251,8 @@ describe('WebAssembly FFD kernel', () => {
           expect(wasm.j.lastPath).toBe('wasm');
           expect(wasm.inside).toBe(js.inside);
           worst = Math.max(worst, maxDiff(wasm.pos, js.pos));
-          for (let q = 0; q < Math.min(n, 16); q++) {
-            if (q >= 4 && q < 8) continue;
+          for (let q = 0; q < Math.min(n, 24); q++) {
+            if (q >= 4 && q < 12) continue;
             const listed = !s.indices || s.indices.includes(q);
             const want = listed ? src : (s.inPlace ? src : null);
             for (let a = 0; a < 3; a++) expect(wasm.pos[q * 3 + a]).toBe(want ? want[q * 3 + a] : 7);

@@ -1,0 +1,95 @@
+/**
+ * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
+ * kernel's positions path (kernels.c, ffdg) for the constant degree triples
+ * 3,3,3, 3,2,2 and 2,2,2, as hand-scheduled WebAssembly text that clang's
+ * integrated assembler turns into functions of the same module
+ * (scripts/build-wasm.mjs writes the file from here and links it with
+ * kernels.c; `--check` fails when the committed file differs).
+ *
+ * Why not C (measured numbers: docs/wasm.md). V8's TurboFan (Node 20) places
+ * every memory access in WebAssembly order but each pure operation just
+ * before its first use, and hoists the address of a `load offset=K` out of a
+ * loop. C compiled by clang gave either a loop whose splat addresses V8
+ * hoists (one register or spill slot per control point) or, fully unrolled,
+ * a body where all 192 splat loads come first and their values are spilled.
+ * Here every function is loop-free (nothing to hoist: offsets fold into the
+ * addressing mode), and each row of the sum ends in a store of its partial
+ * sums (to scratch slots of O), which pins the row's arithmetic between its
+ * loads and the next row's: V8 allocates the whole function without a spill.
+ * The displacements come pre-splatted (4 copies a float, `v128.load`: the
+ * offset folds into the address, no lea per load as `load32_splat` needs).
+ *
+ * Function `ffd_sums_LMN(D4, B, O)` (i32 addresses in linear memory), G groups
+ * of 4 vertices (G = FFD_GROUPS of kernels.c):
+ *   D4: the innermost axis in power form, pre-splatted: v128 at
+ *       ((i*(M+1)+j)*(N+1)+k)*3+axis;
+ *   B:  u[G] (innermost coordinate), bs[G][L+1], bt[G][M+1] (Bernstein bases);
+ *   O:  out dx[G], dy[G], dz[G]; then G scratch vectors (the row pins).
+ * Per lane the same operations in the same order as ffd4's Horner path
+ * (c = a_N; c = a_k + c u; e = bt_0 c | e + bt_j c; d = bs_0 e | d + bs_i e):
+ * bit-identical results (scripts/wasm-ab.mjs prints max |dp| 0 against the
+ * 4-vertex kernel).
+ */
+
+export const FFD_SUMS_TRIPLES = [[3, 3, 3], [3, 2, 2], [2, 2, 2]];
+export const FFD_SUMS_GROUPS = 3;
+
+/** The text of one function (WebAssembly assembly as clang 16's assembler reads it). */
+export function sumsFunction(L, M, N, G) {
+  const name = `ffd_sums_${L}${M}${N}`;
+  const out = [];
+  const e = (s) => out.push('\t' + s);
+  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1] (one row's coefficients), e[G], c (temporary)
+  const U = (g) => 3 + g, A = (k) => 3 + G + k, E = (g) => 3 + G + (N + 1) + g, C = 3 + G + (N + 1) + G;
+  const nlocals = G + (N + 1) + G + 1;
+  // byte offsets
+  const BS = (g, i) => 16 * (G + g * (L + 1) + i), BT = (g, j) => 16 * (G + G * (L + 1) + g * (M + 1) + j);
+  const OUT = (a, g) => 16 * (a * G + g), PIN = (g) => 16 * (3 * G + g);
+  out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
+  e(`.functype\t${name} (i32, i32, i32) -> ()`);
+  e(`.local\t${Array(nlocals).fill('v128').join(', ')}`);
+  for (let g = 0; g < G; g++) { e('local.get\t1'); e(`v128.load\t${16 * g}`); e(`local.set\t${U(g)}`); }
+  for (let a = 0; a < 3; a++) {
+    for (let i = 0; i <= L; i++) {
+      for (let j = 0; j <= M; j++) {
+        const row = (i * (M + 1) + j) * (N + 1) * 3;
+        for (let k = N; k >= 0; k--) { e('local.get\t0'); e(`v128.load\t${16 * (row + 3 * k + a)}`); e(`local.set\t${A(k)}`); }
+        for (let g = 0; g < G; g++) {
+          // Horner: a_0 + u (a_1 + u (... + u a_N)), i.e. c = a_k + c u from c = a_N
+          for (let k = 0; k < N; k++) e(`local.get\t${A(k)}`);
+          e(`local.get\t${A(N)}`);
+          for (let k = N - 1; k >= 0; k--) { e(`local.get\t${U(g)}`); e('f32x4.mul'); e('f32x4.add'); }
+          if (j === 0) { e('local.get\t1'); e(`v128.load\t${BT(g, j)}`); e('f32x4.mul'); e(`local.set\t${E(g)}`); }
+          else {
+            e(`local.set\t${C}`); e(`local.get\t${E(g)}`);
+            e('local.get\t1'); e(`v128.load\t${BT(g, j)}`); e(`local.get\t${C}`); e('f32x4.mul'); e('f32x4.add');
+            e(`local.set\t${E(g)}`);
+          }
+        }
+        // the row's pins (the last row of an i-block is pinned by the store of d below)
+        if (j < M) for (let g = 0; g < G; g++) { e('local.get\t2'); e(`local.get\t${E(g)}`); e(`v128.store\t${PIN(g)}`); }
+      }
+      // d = bs_0 e, or d + bs_i e, accumulated in O
+      for (let g = 0; g < G; g++) {
+        e('local.get\t2');
+        if (i === 0) { e('local.get\t1'); e(`v128.load\t${BS(g, i)}`); e(`local.get\t${E(g)}`); e('f32x4.mul'); }
+        else {
+          e('local.get\t2'); e(`v128.load\t${OUT(a, g)}`);
+          e('local.get\t1'); e(`v128.load\t${BS(g, i)}`); e(`local.get\t${E(g)}`); e('f32x4.mul'); e('f32x4.add');
+        }
+        e(`v128.store\t${OUT(a, g)}`);
+      }
+    }
+  }
+  e('end_function');
+  return out.join('\n') + '\n';
+}
+
+/** The whole file. */
+export function ffdSumsAssembly() {
+  let s = '# Generated by scripts/ffd-sums.mjs (npm run build:wasm). Do not edit.\n\t.text\n\t.file\t"ffd-sums.s"\n';
+  for (const [l, m, n] of FFD_SUMS_TRIPLES) s += sumsFunction(l, m, n, FFD_SUMS_GROUPS);
+  // the features the object uses, as clang writes them for C (the linker checks them)
+  s += '\t.section\t.custom_section.target_features,"",@\n\t.int8\t1\n\t.int8\t43\n\t.int8\t7\n\t.ascii\t"simd128"\n';
+  return s;
+}
