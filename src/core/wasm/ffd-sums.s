@@ -4095,6 +4095,1050 @@ ffd_sums_333:
 	f32x4.add
 	v128.store	128
 	end_function
+	.section	.text.ffd_pos_333,"",@
+	.hidden	ffd_pos_333
+	.globl	ffd_pos_333
+	.type	ffd_pos_333,@function
+ffd_pos_333:
+	.functype	ffd_pos_333 (i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0
+	local.set	8
+	local.get	2
+	v128.load	16
+	local.set	9
+	local.get	2
+	v128.load	32
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	624
+	local.get	4
+	local.get	12
+	v128.store	640
+	local.get	4
+	local.get	13
+	v128.store	656
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	816
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	832
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	848
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	768
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	0
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	48
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	64
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	80
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	96
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	240
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	256
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	272
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	local.get	18
+	f32x4.mul
+	v128.store	288
+	local.get	2
+	v128.load	48
+	local.set	8
+	local.get	2
+	v128.load	64
+	local.set	9
+	local.get	2
+	v128.load	80
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	672
+	local.get	4
+	local.get	12
+	v128.store	688
+	local.get	4
+	local.get	13
+	v128.store	704
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	816
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	832
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	848
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	784
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	16
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	112
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	128
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	144
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	160
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	304
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	320
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	336
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	local.get	18
+	f32x4.mul
+	v128.store	352
+	local.get	2
+	v128.load	96
+	local.set	8
+	local.get	2
+	v128.load	112
+	local.set	9
+	local.get	2
+	v128.load	128
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	720
+	local.get	4
+	local.get	12
+	v128.store	736
+	local.get	4
+	local.get	13
+	v128.store	752
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	816
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	832
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	848
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	800
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	32
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	176
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	192
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	208
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	224
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	368
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	384
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	400
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	local.get	18
+	f32x4.mul
+	v128.store	416
+	block
+	local.get	5
+	br_if	0
+	block
+	local.get	2
+	local.get	3
+	i32.eq
+	br_if	0
+	local.get	3
+	local.get	2
+	v128.load	0
+	v128.store	0
+	local.get	3
+	local.get	2
+	v128.load	16
+	v128.store	16
+	local.get	3
+	local.get	2
+	v128.load	32
+	v128.store	32
+	local.get	3
+	local.get	2
+	v128.load	48
+	v128.store	48
+	local.get	3
+	local.get	2
+	v128.load	64
+	v128.store	64
+	local.get	3
+	local.get	2
+	v128.load	80
+	v128.store	80
+	local.get	3
+	local.get	2
+	v128.load	96
+	v128.store	96
+	local.get	3
+	local.get	2
+	v128.load	112
+	v128.store	112
+	local.get	3
+	local.get	2
+	v128.load	128
+	v128.store	128
+	end_block
+	i32.const	0
+	return
+	end_block
+	local.get	1
+	local.get	4
+	local.get	4
+	i32.const	432
+	i32.add
+	call	ffd_sums_333
+	local.get	4
+	v128.load	624
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	432
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	768
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	640
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	480
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	768
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	656
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	528
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	768
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32
+	local.get	4
+	v128.load	672
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	448
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	784
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	688
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	496
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	784
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	704
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	544
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	784
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	48
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	64
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	80
+	local.get	4
+	v128.load	720
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	464
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	800
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	736
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	512
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	800
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	752
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	560
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	800
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	96
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	112
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	128
+	local.get	6
+	end_function
 	.section	.text.ffd_sums_322,"",@
 	.hidden	ffd_sums_322
 	.globl	ffd_sums_322
@@ -6641,6 +7685,987 @@ ffd_sums_322:
 	f32x4.add
 	v128.store	128
 	end_function
+	.section	.text.ffd_pos_322,"",@
+	.hidden	ffd_pos_322
+	.globl	ffd_pos_322
+	.type	ffd_pos_322,@function
+ffd_pos_322:
+	.functype	ffd_pos_322 (i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0
+	local.set	8
+	local.get	2
+	v128.load	16
+	local.set	9
+	local.get	2
+	v128.load	32
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	576
+	local.get	4
+	local.get	12
+	v128.store	592
+	local.get	4
+	local.get	13
+	v128.store	608
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	768
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	784
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	800
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	720
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	0
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	48
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	64
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	80
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	96
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	240
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	256
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	272
+	local.get	2
+	v128.load	48
+	local.set	8
+	local.get	2
+	v128.load	64
+	local.set	9
+	local.get	2
+	v128.load	80
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	624
+	local.get	4
+	local.get	12
+	v128.store	640
+	local.get	4
+	local.get	13
+	v128.store	656
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	768
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	784
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	800
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	736
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	16
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	112
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	128
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	144
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	160
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	288
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	304
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	320
+	local.get	2
+	v128.load	96
+	local.set	8
+	local.get	2
+	v128.load	112
+	local.set	9
+	local.get	2
+	v128.load	128
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	672
+	local.get	4
+	local.get	12
+	v128.store	688
+	local.get	4
+	local.get	13
+	v128.store	704
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	768
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	784
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	800
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	752
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	32
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	176
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	192
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	208
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	local.get	17
+	f32x4.mul
+	v128.store	224
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	336
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	352
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	368
+	block
+	local.get	5
+	br_if	0
+	block
+	local.get	2
+	local.get	3
+	i32.eq
+	br_if	0
+	local.get	3
+	local.get	2
+	v128.load	0
+	v128.store	0
+	local.get	3
+	local.get	2
+	v128.load	16
+	v128.store	16
+	local.get	3
+	local.get	2
+	v128.load	32
+	v128.store	32
+	local.get	3
+	local.get	2
+	v128.load	48
+	v128.store	48
+	local.get	3
+	local.get	2
+	v128.load	64
+	v128.store	64
+	local.get	3
+	local.get	2
+	v128.load	80
+	v128.store	80
+	local.get	3
+	local.get	2
+	v128.load	96
+	v128.store	96
+	local.get	3
+	local.get	2
+	v128.load	112
+	v128.store	112
+	local.get	3
+	local.get	2
+	v128.load	128
+	v128.store	128
+	end_block
+	i32.const	0
+	return
+	end_block
+	local.get	1
+	local.get	4
+	local.get	4
+	i32.const	384
+	i32.add
+	call	ffd_sums_322
+	local.get	4
+	v128.load	576
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	384
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	720
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	592
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	432
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	720
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	608
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	480
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	720
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32
+	local.get	4
+	v128.load	624
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	400
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	736
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	640
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	448
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	736
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	656
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	496
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	736
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	48
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	64
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	80
+	local.get	4
+	v128.load	672
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	416
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	752
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	688
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	464
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	752
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	704
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	512
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	752
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	96
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	112
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	128
+	local.get	6
+	end_function
 	.section	.text.ffd_sums_222,"",@
 	.hidden	ffd_sums_222
 	.globl	ffd_sums_222
@@ -8547,6 +10572,924 @@ ffd_sums_222:
 	f32x4.mul
 	f32x4.add
 	v128.store	128
+	end_function
+	.section	.text.ffd_pos_222,"",@
+	.hidden	ffd_pos_222
+	.globl	ffd_pos_222
+	.type	ffd_pos_222,@function
+ffd_pos_222:
+	.functype	ffd_pos_222 (i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0
+	local.set	8
+	local.get	2
+	v128.load	16
+	local.set	9
+	local.get	2
+	v128.load	32
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	528
+	local.get	4
+	local.get	12
+	v128.store	544
+	local.get	4
+	local.get	13
+	v128.store	560
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	720
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	736
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	752
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	672
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	0
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	48
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	64
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.store	80
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	192
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	208
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	224
+	local.get	2
+	v128.load	48
+	local.set	8
+	local.get	2
+	v128.load	64
+	local.set	9
+	local.get	2
+	v128.load	80
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	576
+	local.get	4
+	local.get	12
+	v128.store	592
+	local.get	4
+	local.get	13
+	v128.store	608
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	720
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	736
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	752
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	688
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	16
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	96
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	112
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.store	128
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	240
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	256
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	272
+	local.get	2
+	v128.load	96
+	local.set	8
+	local.get	2
+	v128.load	112
+	local.set	9
+	local.get	2
+	v128.load	128
+	local.set	10
+	local.get	8
+	local.get	9
+	local.get	10
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	11
+	local.get	8
+	local.get	9
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	9
+	local.get	10
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	12
+	local.get	8
+	local.get	9
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	10
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	13
+	local.get	4
+	local.get	11
+	v128.store	624
+	local.get	4
+	local.get	12
+	v128.store	640
+	local.get	4
+	local.get	13
+	v128.store	656
+	local.get	11
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	14
+	local.get	12
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	15
+	local.get	13
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	16
+	local.get	14
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	17
+	local.get	4
+	local.get	17
+	v128.store	720
+	local.get	14
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	18
+	local.get	4
+	local.get	18
+	v128.store	736
+	local.get	14
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	15
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	16
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	752
+	local.get	17
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	17
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	18
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	18
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	19
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	19
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	20
+	local.get	4
+	local.get	20
+	v128.store	704
+	local.get	20
+	i32x4.bitmask
+	local.set	7
+	local.get	5
+	local.get	7
+	i32.or
+	local.set	5
+	local.get	6
+	local.get	7
+	i32.popcnt
+	i32.add
+	local.set	6
+	local.get	17
+	local.get	20
+	v128.and
+	local.set	17
+	local.get	18
+	local.get	20
+	v128.and
+	local.set	18
+	local.get	19
+	local.get	20
+	v128.and
+	local.set	19
+	local.get	4
+	local.get	19
+	v128.store	32
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.store	144
+	local.get	4
+	local.get	17
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	17
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	160
+	local.get	4
+	local.get	17
+	local.get	17
+	f32x4.mul
+	v128.store	176
+	local.get	4
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.store	288
+	local.get	4
+	local.get	18
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	18
+	f32x4.sub
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	304
+	local.get	4
+	local.get	18
+	local.get	18
+	f32x4.mul
+	v128.store	320
+	block
+	local.get	5
+	br_if	0
+	block
+	local.get	2
+	local.get	3
+	i32.eq
+	br_if	0
+	local.get	3
+	local.get	2
+	v128.load	0
+	v128.store	0
+	local.get	3
+	local.get	2
+	v128.load	16
+	v128.store	16
+	local.get	3
+	local.get	2
+	v128.load	32
+	v128.store	32
+	local.get	3
+	local.get	2
+	v128.load	48
+	v128.store	48
+	local.get	3
+	local.get	2
+	v128.load	64
+	v128.store	64
+	local.get	3
+	local.get	2
+	v128.load	80
+	v128.store	80
+	local.get	3
+	local.get	2
+	v128.load	96
+	v128.store	96
+	local.get	3
+	local.get	2
+	v128.load	112
+	v128.store	112
+	local.get	3
+	local.get	2
+	v128.load	128
+	v128.store	128
+	end_block
+	i32.const	0
+	return
+	end_block
+	local.get	1
+	local.get	4
+	local.get	4
+	i32.const	336
+	i32.add
+	call	ffd_sums_222
+	local.get	4
+	v128.load	528
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	336
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	672
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	544
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	384
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	672
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	560
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	432
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	672
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32
+	local.get	4
+	v128.load	576
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	352
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	688
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	592
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	400
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	688
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	608
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	448
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	688
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	48
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	64
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	80
+	local.get	4
+	v128.load	624
+	local.set	11
+	local.get	11
+	local.get	4
+	v128.load	368
+	f32x4.add
+	local.get	11
+	local.get	4
+	v128.load	704
+	v128.bitselect
+	local.set	23
+	local.get	4
+	v128.load	640
+	local.set	12
+	local.get	12
+	local.get	4
+	v128.load	416
+	f32x4.add
+	local.get	12
+	local.get	4
+	v128.load	704
+	v128.bitselect
+	local.set	24
+	local.get	4
+	v128.load	656
+	local.set	13
+	local.get	13
+	local.get	4
+	v128.load	464
+	f32x4.add
+	local.get	13
+	local.get	4
+	v128.load	704
+	v128.bitselect
+	local.set	25
+	local.get	3
+	local.get	23
+	local.get	24
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	25
+	local.get	23
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	96
+	local.get	3
+	local.get	24
+	local.get	25
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	23
+	local.get	24
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	112
+	local.get	3
+	local.get	25
+	local.get	23
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	24
+	local.get	25
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	128
+	local.get	6
 	end_function
 	.section	.custom_section.target_features,"",@
 	.int8	1

@@ -445,6 +445,18 @@ void ffd_sums_322(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sums_222(const f4 *D4, const f4 *B, f4 *O);
 /* the power-form displacements (powerD, below) with each float splatted to 4 lanes (3,3,3 at most) */
 static f4 powerD4[4 * 4 * 4 * 3];
+/*
+ * The plain case (contiguous, no bone matrices, no blend weights) of ffdg as
+ * a whole in hand-scheduled WebAssembly (ffd-sums.s): ffd_pos_LMN(P4, powerD4,
+ * pin, pout, scratch), P4 the parameters it reads, pre-splatted (origin 3,
+ * axes 9, 1/size 3, lo, hi), scratch (B, O, pins) as ffd-sums.mjs lays it out.
+ */
+int ffd_pos_333(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
+int ffd_pos_322(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
+int ffd_pos_222(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
+enum { P4_LENGTH = 17, POS_SCRATCH = FFD_GROUPS * (3 + 3 + 3) + 8 * FFD_GROUPS + 3 };
+static f4 paramP4[P4_LENGTH];
+static f4 posScratch[POS_SCRATCH];
 
 INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P,
                 const float *pin, float *pout, const float *wq, const uint32_t *ix) {
@@ -453,6 +465,7 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   int bits[G];
   const int transform = flags & FLAG_TRANSFORM;
   int any = 0;
+#pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
     const float *pg = ix ? pin : pin + 12 * g;
     const uint32_t *xg = ix ? ix + 4 * g : 0;
@@ -477,12 +490,12 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   }
   /* B = u[G], bs[G][L+1], bt[G][M+1]; O = dx[G], dy[G], dz[G] and G scratch vectors (see ffd-sums.mjs) */
   f4 B[G * (3 + L + M)], O[4 * G];
-  f4 zero = wasm_f32x4_const_splat(0.0f);
+#pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
-    /* outside lanes evaluate at 0 (finite; their result is discarded) */
-    s[g] = wasm_v128_bitselect(s[g], zero, in[g]);
-    t[g] = wasm_v128_bitselect(t[g], zero, in[g]);
-    B[g] = wasm_v128_bitselect(u[g], zero, in[g]);
+    /* outside lanes evaluate at 0 (finite; their result is discarded): bitselect(s, 0, in) is s & in */
+    s[g] = wasm_v128_and(s[g], in[g]);
+    t[g] = wasm_v128_and(t[g], in[g]);
+    B[g] = wasm_v128_and(u[g], in[g]);
     basisp(B + G + g * (L + 1), L, s[g]);
     basisp(B + G + G * (L + 1) + g * (M + 1), M, t[g]);
   }
@@ -490,6 +503,7 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   else if (L == 3 && M == 2 && N == 2) ffd_sums_322(powerD4, B, O);
   else ffd_sums_222(powerD4, B, O);
   int count = 0;
+#pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
     f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq + 4 * g) : splat(1.0f);
     f4 X = madd(qx[g], w, O[g]), Y = madd(qy[g], w, O[G + g]), Z = madd(qz[g], w, O[2 * G + g]);
@@ -527,6 +541,13 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
     enum { V = 4 * FFD_GROUPS };
     uint32_t ixg[V];
     float twg[V];
+    if (!idx && !(flags & (FLAG_TRANSFORM | FLAG_BLEND))) {
+      for (; q0 + V <= count; q0 += V) {
+        if (L == 3 && M == 3 && N == 3) inside += ffd_pos_333(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
+        else if (L == 3 && M == 2 && N == 2) inside += ffd_pos_322(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
+        else inside += ffd_pos_222(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
+      }
+    }
     for (; q0 + V <= count; q0 += V) {
       if (idx) {
         for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
@@ -614,8 +635,13 @@ static const float *power_inner(int l, int m, int n, const float *D) {
 }
 
 /* powerD4 from powerD (ffdg's sums load whole vectors: no lea per load, see ffd-sums.mjs) */
-static void power_splat(int l, int m, int n) {
+static void power_splat(int l, int m, int n, const float *P) {
   for (int i = 0, e = (l + 1) * (m + 1) * (n + 1) * 3; i < e; i++) powerD4[i] = wasm_v128_load32_splat(powerD + i);
+  static const int from[P4_LENGTH] = {
+    F_ORIGIN, F_ORIGIN + 1, F_ORIGIN + 2, F_AXES, F_AXES + 1, F_AXES + 2, F_AXES + 3, F_AXES + 4, F_AXES + 5,
+    F_AXES + 6, F_AXES + 7, F_AXES + 8, F_INVSIZE, F_INVSIZE + 1, F_INVSIZE + 2, F_LO, F_HI,
+  };
+  for (int i = 0; i < P4_LENGTH; i++) paramP4[i] = wasm_v128_load32_splat(P + from[i]);
 }
 
 /*
@@ -665,7 +691,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
   /* the 12-vertex positions path (ffdg) reads powerD4, splatted from powerD */
-  if (!normals && ((l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2))) power_splat(l, m, n);
+  if (!normals && ((l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2))) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
