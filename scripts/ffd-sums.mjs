@@ -31,7 +31,7 @@
  * 4-vertex kernel).
  */
 
-export const FFD_SUMS_TRIPLES = [[3, 3, 3], [3, 2, 2], [2, 2, 2]];
+export const FFD_SUMS_TRIPLES = [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]];
 export const FFD_SUMS_GROUPS = 3;
 
 /** The text of one function (WebAssembly assembly as clang 16's assembler reads it). */

@@ -444,13 +444,14 @@ void ffd_sums_333(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sums_322(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sums_222(const f4 *D4, const f4 *B, f4 *O);
 /* the power-form displacements (powerD, below) with each float splatted to 4 lanes (3,3,3 at most) */
-static f4 powerD4[4 * 4 * 4 * 3];
+static f4 powerD4[4 * 4 * 4 * 3]; /* 3,3,3 and 4,2,2 (135) at most */
 /*
  * The plain case (contiguous, no bone matrices, no blend weights) of ffdg as
  * a whole in hand-scheduled WebAssembly (ffd-sums.s): ffd_pos_LMN(P4, powerD4,
  * pin, pout, scratch), P4 the parameters it reads, pre-splatted (origin 3,
  * axes 9, 1/size 3, lo, hi), scratch (B, O, pins) as ffd-sums.mjs lays it out.
  */
+int ffd_pos_422(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_333(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_322(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_222(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
@@ -543,12 +544,13 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
     float twg[V];
     if (!idx && !(flags & (FLAG_TRANSFORM | FLAG_BLEND))) {
       for (; q0 + V <= count; q0 += V) {
-        if (L == 3 && M == 3 && N == 3) inside += ffd_pos_333(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
+        if (L == 4 && M == 2 && N == 2) inside += ffd_pos_422(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
+        else if (L == 3 && M == 3 && N == 3) inside += ffd_pos_333(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
         else if (L == 3 && M == 2 && N == 2) inside += ffd_pos_322(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
         else inside += ffd_pos_222(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, posScratch);
       }
     }
-    for (; q0 + V <= count; q0 += V) {
+    for (; G2 == 1 && q0 + V <= count; q0 += V) {
       if (idx) {
         for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
         inside += ffdg(L, M, N, flags, P, pin, pout, twg, ixg);
@@ -662,7 +664,7 @@ static void power_splat(int l, int m, int n, const float *P) {
     return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
                    : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, G2, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
-FFD_SPECIAL(4, 2, 2, 0)
+FFD_SPECIAL(4, 2, 2, 2)
 FFD_SPECIAL(3, 3, 3, 1)
 FFD_SPECIAL(3, 2, 2, 1)
 FFD_SPECIAL(2, 2, 2, 1)
@@ -691,7 +693,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
   /* the 12-vertex positions path (ffdg) reads powerD4, splatted from powerD */
-  if (!normals && ((l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2))) power_splat(l, m, n, P);
+  if (!normals && ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2))) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);

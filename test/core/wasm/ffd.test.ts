@@ -231,7 +231,7 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
-  it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 12 sharing the control points\' loads, 4,2,2 1,1,1 in fours): every mode, counts around multiples of 12, groups wholly outside', () => {
+  it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 12 sharing the control points\' loads, 4,2,2 so when plain, otherwise and 1,1,1 in fours): every mode, counts around multiples of 12, groups wholly outside', () => {
     const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
     const inv = mat4.invert(mat4.create(), bone) as Float64Array;
     let worst = 0;
