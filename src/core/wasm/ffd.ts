@@ -19,7 +19,9 @@
  * (4,2,2: 12.8 -> 14.0-15.4); contiguous positions -1% at 100k and 1M
  * (39.3 -> 38.7, 37.6 -> 37.2: the whole arrays' memcpy was already cheap
  * there). Not in place and contiguous, the output is no longer copied in
- * (the kernel writes every vertex). The chunks' subarray views are cached
+ * (the kernel writes every vertex), and with several chunks the kernel
+ * deforms each chunk in place in linear memory (one region instead of
+ * two). The chunks' subarray views are cached
  * per chunk (ViewSlots), rebuilt only when an array or a chunk's range
  * changes: allocation-free while a job's arrays and list stay the same.
  *
@@ -124,7 +126,12 @@ export class WasmFFDRunner {
     }
     this.lastMode = mode;
     const calls = mode === 'gather' || (idx !== null && !chunked) ? 1 : chunks;
-    const separateP = mode !== 'gather' && pout !== pin, separateN = normals && mode !== 'gather' && nout !== nin;
+    // Not in place: a separate output region in linear memory, except contiguous runs of several chunks, which the
+    // kernel deforms in place there (it reads each vertex before writing it): half the chunk's footprint in cache,
+    // measured +1-4% at 100k (tricubic positions). Listed (span): the range's unlisted vertices need the output's own
+    // values; one chunk: replayKernel (bench) must not deform its own output again.
+    const inPlaceMem = mode === 'all' && calls > 1;
+    const separateP = mode !== 'gather' && pout !== pin && !inPlaceMem, separateN = normals && mode !== 'gather' && nout !== nin && !inPlaceMem;
     const ncp3 = (l + 1) * (m + 1) * (n + 1) * 3;
     const bytesP = F_LENGTH * 4, bytesD = align16(ncp3 * 4), bytesV = align16(rows * 12 + 16);
     const bytesI = mode === 'span' ? align16(processed * 4) : 0, bytesB = blend !== null ? align16(processed * 4) : 0;
