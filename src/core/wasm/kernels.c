@@ -57,6 +57,16 @@
  *   but its normals, compiled into the same function, lost 3% (21.7
  *   against 22.3, three interleaved rounds), and the Character runs 4,2,2
  *   with normals; split into two functions, every path lost 5-10%.
+ * - Session 4 (what replaced ffd8): twelve vertices per step (ffdg), the
+ *   sums over the control points, and for the plain case (contiguous, no
+ *   bone matrices, no blend) the whole step, in hand-scheduled WebAssembly
+ *   (ffd-sums.s from scripts/ffd-sums.mjs: loop-free functions, each row's
+ *   partial sums stored to pin its arithmetic, pre-splatted operands):
+ *   no spill in V8's code; bit-identical. Kernel alone, same runs as the
+ *   session-3 binary: tricubic 43 -> 52-54 M verts/s, 4,2,2 (its plain
+ *   positions now take the same step; normals unchanged) 40-42 -> 53-61,
+ *   3,2,2 54 -> 84, 2,2,2 59 -> 97 (docs/wasm.md, "Hand-scheduled
+ *   WebAssembly").
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
