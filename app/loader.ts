@@ -33,7 +33,8 @@ export async function characterFromFile(bytes: ArrayBuffer, fileName: string): P
     throw new Error(`${fileName}: three.js could not read it as glTF: ${e instanceof Error ? e.message : String(e)}`);
   }
   const associations = gltf.parser.associations as unknown as Map<unknown, ThreeAssociation>;
-  const { model, report } = modelFromThree(gltf.scene, name, { associations, file: fileName });
+  // json: the file's VRMC_springBone colliders (issue 10), read by the same parser as the Node loader
+  const { model, report } = modelFromThree(gltf.scene, name, { associations, file: fileName, json: gltf.parser.json });
   const rigged = autoRig(model);
   const character = new Character(model, rigged.rig);
   const notes = [...report.skipped];

@@ -17,7 +17,6 @@
  *   rigid attachments, weight normalisation) is in `model-builder.ts`, shared
  *   with the three.js path.
  */
-import { readVrmColliders } from './vrm-colliders.ts';
 import { readFile, realpath } from 'node:fs/promises';
 import { basename, dirname, extname, isAbsolute, relative, resolve, sep } from 'node:path';
 import { Accessor, Document, NodeIO, Primitive } from '@gltf-transform/core';
@@ -47,10 +46,9 @@ export interface GltfLoadResult {
 export async function loadGltf(path: string, limits: Partial<GltfLimits> = {}): Promise<GltfLoadResult> {
   const { document, warnings, json } = await readGltfDocument(path, limits);
   try {
-    const { model, report } = modelFromDocument(document, path, { warnings });
+    // json: VRMC_springBone colliders (issue 10), read by the builder (src/core/scene/vrm-colliders.ts)
+    const { model, report } = modelFromDocument(document, path, { warnings, json });
     new Skeleton(model.skeleton, `${path}: skeleton`); // its checks (invertible matrices, order) name the file
-    const colliders = readVrmColliders(json, model.skeleton.names, path, report.warnings); // VRMC_springBone (issue 10)
-    if (colliders.length) model.colliders = colliders;
     return { model, report, document };
   } catch (err) {
     // the core's checks (skeleton, skin) name the model, not the file: put the file in front
@@ -226,7 +224,7 @@ const MODE_NAMES = ['POINTS', 'LINES', 'LINE_LOOP', 'LINE_STRIP', 'TRIANGLES', '
  * `file` names the source in messages; the model is named after its base name.
  */
 export function modelFromDocument(
-  doc: Document, file: string, options: { name?: string; warnings?: string[] } = {},
+  doc: Document, file: string, options: { name?: string; warnings?: string[]; json?: unknown } = {},
 ): { model: CharacterModel; report: LoadReport } {
   const root = doc.getRoot();
   const gNodes = root.listNodes();
@@ -349,6 +347,8 @@ export function modelFromDocument(
     nodes, roots, skins, primitives,
     counts: { meshes: root.listMeshes().length, primitives: primitiveCount, skins: root.listSkins().length },
     warnings, skipped, animations,
+    // the file's JSON (gltf-transform drops unknown extensions); node i here is the JSON's nodes[i]
+    json: options.json,
   };
   return buildCharacterModel(desc);
 }

@@ -18,6 +18,7 @@
  * Pass GLTFLoader's `parser.associations` to name unnamed joints
  * `joint_<glTF node index>` and to number meshes and materials as the file
  * does, exactly as the Node loader; without it, traversal order is used.
+ * Pass `parser.json` too to read the file's VRMC_springBone colliders.
  */
 import type { AnimationClip as ThreeAnimationClip, BufferAttribute, BufferGeometry, InterleavedBufferAttribute, Material, Mesh, Object3D, Skeleton, SkinnedMesh } from 'three';
 import { InterpolateDiscrete, InterpolateLinear, PropertyBinding } from 'three';
@@ -49,6 +50,14 @@ export interface ModelFromThreeOptions {
    * `threeAnimations` for how tracks are matched to bones). Absent: no clips.
    */
   animations?: readonly ThreeAnimationClip[];
+  /**
+   * GLTFLoader's `gltf.parser.json` (the file's glTF JSON): its VRMC_springBone
+   * colliders become `model.colliders`, read by the same parser as the Node
+   * loader (src/core/scene/vrm-colliders.ts) and matched to bones by glTF node
+   * index, so it needs `associations` too (without them a warning says the
+   * colliders were not read).
+   */
+  json?: unknown;
 }
 
 type Attr = BufferAttribute | InterleavedBufferAttribute;
@@ -193,8 +202,14 @@ export function modelFromThree(root: Object3D, name: string, options: ModelFromT
   if (detached) warnings.push(`${detached} skinned mesh(es) in detached bind mode: loaded with their bind matrix as if attached`);
   if (skins.length) warnings.push('three.js: at most 4 influences per vertex (GLTFLoader reads JOINTS_0/WEIGHTS_0 only)');
 
+  let json = options.json;
+  if (json !== undefined && !assoc) {
+    const ext = (json as { extensions?: { VRMC_springBone?: unknown } } | null)?.extensions?.VRMC_springBone;
+    if (ext !== undefined) warnings.push('extensions.VRMC_springBone: colliders not read (pass GLTFLoader\'s parser.associations to match them to bones)');
+    json = undefined;
+  }
   const desc: SceneDesc = {
-    file, name, nodes, roots: [0], skins, primitives,
+    file, name, nodes, roots: [0], skins, primitives, json,
     counts: { meshes: meshCount, primitives: meshCount, skins: skins.length },
     warnings, skipped,
     animations: options.animations ? threeAnimations(options.animations, objects, root, file, warnings) : undefined,

@@ -46,6 +46,7 @@ import { MAX_INFLUENCES } from '../model.ts';
 import { normalizeSkinWeights } from '../skinning/skinning.ts';
 import type { LoadedPart, LoadReport } from './report.ts';
 import { buildClips, type SceneAnimation } from './clip-builder.ts';
+import { readVrmColliders } from './vrm-colliders.ts';
 
 export type { SceneAnimation, SceneChannel } from './clip-builder.ts';
 
@@ -119,6 +120,12 @@ export interface SceneDesc {
   skipped: string[];
   /** The source's animations, as read (clip-builder.ts turns them into `CharacterModel.clips`). */
   animations?: SceneAnimation[];
+  /**
+   * The file's glTF JSON, when the reader has it and `SceneNode.index` is the
+   * glTF node index: its VRMC_springBone colliders become `CharacterModel.colliders`
+   * (vrm-colliders.ts). Absent: no colliders are read.
+   */
+  json?: unknown;
 }
 
 /** Entry tolerance when checking that two skins' IBMs differ by one common transform. */
@@ -397,6 +404,11 @@ export function buildCharacterModel(scene: SceneDesc): { model: CharacterModel; 
   skeleton.tails = computeTails(scene, boneNodes, boneOfNode, skeleton, mesh, worldInv);
 
   const model: CharacterModel = { name: scene.name, skeleton, mesh };
+  if (scene.json !== undefined) {
+    // VRMC_springBone (issue 10): matched to bones by glTF node index, the same on both routes
+    const colliders = readVrmColliders(scene.json, boneNodes.map((n) => nodes[n].index), names, file, warnings);
+    if (colliders.length) model.colliders = colliders;
+  }
   if (scene.animations && scene.animations.length) {
     model.clips = buildClips(scene.animations, {
       parents: nodes.map((n) => n.parent),
