@@ -117,6 +117,67 @@ describe('deform pool', () => {
     expect(idle).toBeGreaterThan(0); // some frames had nothing to redo
   });
 
+  // The colliders' final vertex push (issue 10) in the pool: each part pushes its range's
+  // reaching-limb vertices with the single thread's functions and decisions (pool-collide.ts).
+  // Targets across the chest and behind the back make the arm press into the body, so the push
+  // really moves vertices (depthBefore > 0 on many frames); the forearm's 60 rings put the arm's
+  // vertices on all three parts. A pool that skips its push (planted once: the collide.run call in
+  // DeformPart.run commented out) fails at the first pushed frame.
+  for (const wait of ['block', 'spin'] as const) {
+    it(`body colliders on (wait: '${wait}'): each part pushes its reaching-limb vertices out, bit for bit the single thread, through reaches into the body, a release and a second arm`, async () => {
+      const model = createBuiltinCharacter({ forearmRings: 60 });
+      const reference = new Character(model, BUILTIN_RIG, { colliders: 'auto' });
+      const split = new Character(model, BUILTIN_RIG, { colliders: 'auto', cpuDeform: false });
+      const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0, wait });
+      pools.push(pool);
+      expect(pool.parts).toBe(3);
+      const left = reference.limbs.findIndex((l) => l.name === 'arm.L'), right = reference.limbs.findIndex((l) => l.name === 'arm.R');
+      // the left arm's collision vertices lie on more than one part (so the barriers' merged decisions matter)
+      const V = reference.collision!.limbs[left]!.vertices, n = reference.vertexCount;
+      const partOf = (v: number) => [0, 1, 2].find((k) => { const [s, e] = partRange([0, 0], n, 3, k); return v >= s && v < e; });
+      expect(new Set(Array.from(V, partOf)).size).toBeGreaterThan(1);
+      const hand = new Float64Array(3);
+      reference.handPosition(hand, left);
+      const offsets = [[-0.5, 0.1, -0.1], [-0.6, 0.2, 0.2], [-0.3, -0.2, -0.3]];
+      let pushedFrames = 0, deepest = 0;
+      for (let f = 0; f < 330; f++) {
+        if (f % 80 === 5 && f < 240) {
+          const d = offsets[(f / 80) | 0], t = [hand[0] + d[0], hand[1] + d[1], hand[2] + d[2]];
+          reference.reach(left, t); split.reach(left, t);
+        }
+        if (f === 200) { reference.reach(right, [-hand[0] + 0.5, hand[1], hand[2] + 0.1]); split.reach(right, [-hand[0] + 0.5, hand[1], hand[2] + 0.1]); }
+        if (f === 250) { reference.reach(left, null); split.reach(left, null); }
+        reference.update(1 / 60);
+        split.update(1 / 60);
+        pool.update();
+        // the single thread's depth before its push: the largest over its reaching limbs
+        let before = 0;
+        for (let i = 0; i < reference.limbs.length; i++) {
+          const l = reference.limbs[i], lc = reference.collision!.limbs[i];
+          if (lc && (l.target || l.settling)) before = Math.max(before, lc.depthBefore);
+        }
+        if (before > 0) pushedFrames++;
+        deepest = Math.max(deepest, before);
+        expect(differing(pool, reference), `frame ${f}`).toBe(0);
+        expect(pool.depthBefore, `frame ${f}`).toBe(before);
+        expect(pool.penetration, `frame ${f}`).toBe(reference.penetration);
+      }
+      expect(pushedFrames).toBeGreaterThanOrEqual(10); // the push really ran (14 frames when written)
+      expect(deepest).toBeGreaterThan(0.005 * reference.modelHeight);
+    });
+  }
+
+  it('colliders toggled on a character with a pool: the pool refuses to run (a new pool is needed), in the project\'s words', () => {
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false });
+    const pool = new DeformPool(ch, null);
+    ch.setOptions({ colliders: 'auto' });
+    expect(() => pool.update()).toThrow(/DeformPool\.update: the character rebuilt its colliders/);
+    const withColliders = new DeformPool(ch, null);
+    withColliders.update();
+    ch.setOptions({ colliders: 'none' });
+    expect(() => withColliders.update()).toThrow(/rebuilt its colliders/);
+  });
+
   it('bad options and a rebuilt lattice set are refused in the project\'s words', async () => {
     const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false });
     expect(() => new DeformPool(ch, null, { workers: -1 })).toThrow(/DeformPoolOptions\.workers: expected an integer 0\.\.64, got -1/);

@@ -43,9 +43,11 @@ interface Measured {
   workers: { part: number; bytes: number[] }[];
   parts: number;
   kernel: string;
+  /** With colliders: frames (of the measured windows) in which the pool's push moved a vertex. */
+  pushed: number;
 }
 
-function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
+function measure(kernel: 'wasm' | 'js', plant = 0, colliders: 'none' | 'auto' = 'none'): Measured {
   const script = `
     import { createRequire } from 'node:module';
     import { Session } from 'node:inspector';
@@ -55,7 +57,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     import { Character } from './src/core/character/index.ts';
     import { DeformPool } from './src/core/parallel/deform-pool.ts';
     const WARM = ${WARM}, FRAMES = ${FRAMES}, WINDOWS = ${WINDOWS};
-    const ch = new Character(createBuiltinCharacter({ forearmRings: 60 }), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}' });
+    const ch = new Character(createBuiltinCharacter({ forearmRings: 60 }), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}', colliders: '${colliders}' });
     // node.ts's way of starting a worker from the TypeScript sources, with the measuring worker script
     const tsx = pathToFileURL(createRequire(import.meta.url).resolve('tsx/esm/api').replace(/\\.cjs$/, '.mjs')).href;
     const entry = pathToFileURL('./test/helpers/pool-alloc-worker.ts').href;
@@ -71,7 +73,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     const root = ch.chainRoot([0, 0, 0], 0);
     const r = ch.restReach(0) * 1.6;
     const target = new Float64Array(3);
-    let t = 0;
+    let t = 0, pushed = 0, counting = false;
     const frame = () => {
       t += 1 / 60;
       // a moving target keeps IK, stretch, springs and every lattice busy each frame
@@ -79,11 +81,13 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
       ch.reach(0, target);
       ch.update(1 / 60);
       pool.update();
+      if (counting && pool.depthBefore > 0) pushed++;
     };
     // frame k of the main thread is pool generation k of the workers: both sample the same windows of frames
     for (let i = 0; i < WARM; i++) frame();
     const s = new Session();
     s.connect();
+    counting = true;
     const poolBytes = [], frameBytes = [];
     for (let w = 0; w < WINDOWS; w++) {
       s.post('HeapProfiler.startSampling', { samplingInterval: ${INTERVAL}, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
@@ -103,12 +107,12 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     frame(); // the workers close their last window on the next generation
     while (reports.length < pool.parts - 1) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
     pool.close();
-    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes })), parts: pool.parts, kernel: ch.options.kernel }));
+    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes })), parts: pool.parts, kernel: ch.options.kernel, pushed }));
   `;
   const out = execFileSync(process.execPath, ['--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const m = JSON.parse(out.trim().split('\n').pop()!) as Measured;
   const per = (b: number[]) => `${(Math.min(...b) / FRAMES).toFixed(1)} [${b.map((x) => (x / FRAMES).toFixed(0)).join(' ')}]`;
-  console.log(`[worker allocation] ${kernel}${plant ? ` (planted Float64Array(${plant}) per frame in each worker)` : ''}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame`);
+  console.log(`[worker allocation] ${kernel}${colliders !== 'none' ? ` colliders ${colliders} (push in ${m.pushed} of the measured frames)` : ''}${plant ? ` (planted Float64Array(${plant}) per frame in each worker)` : ''}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame`);
   return m;
 }
 
@@ -127,6 +131,17 @@ describe('worker path: allocation per frame', () => {
       m.frame.forEach((f, i) => expect(f).toBeGreaterThanOrEqual(m.pool[i])); // the attribution is a part of what the main thread allocated
     }, 240_000);
   }
+
+  // The colliders' vertex push in every part (src/core/parallel/pool-collide.ts): its barriers,
+  // box merge and projection allocate nothing either. The circling target takes the hand behind
+  // and across the body, so the push runs in the measured frames (counted, and required).
+  it(`wasm kernels, body colliders on: each worker and DeformPool.update allocate less than 64 B a frame, with the push running (best of ${WINDOWS} windows of ${FRAMES} frames)`, () => {
+    const m = measure('wasm', 0, 'auto');
+    expect(m.parts).toBe(3);
+    expect(m.pushed).toBeGreaterThan(0);
+    for (const w of m.workers) expect(perFrame(w.bytes), `worker part ${w.part}: ${w.bytes.join(', ')} bytes per window of ${FRAMES} frames`).toBeLessThan(64);
+    expect(perFrame(m.pool), `main thread under DeformPool.update: ${m.pool.join(', ')} bytes per window of ${FRAMES} frames`).toBeLessThan(64);
+  }, 240_000);
 
   it('the measurement sees a planted allocation in a worker: a Float64Array(16) per frame fails the 64 B bound', () => {
     const m = measure('wasm', 16);

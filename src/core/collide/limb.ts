@@ -125,8 +125,10 @@ export class LimbCollision {
   private readonly inv = mat4.create();
   private readonly tmp = new Float64Array(3);
   private readonly subResult: CCDResult = { residual: 0, iterations: 0, reached: false };
-  private readonly lo = new Float64Array(3);
-  private readonly hi = new Float64Array(3);
+  /** The limb's box (lo 0..2, hi 3..5) and the margin [6], for projectVertices. */
+  private readonly box = new Float64Array(7);
+  /** projectLimbRange's scratch. */
+  private readonly scratch = new Float64Array(9);
   private readonly active: Uint8Array;
 
   constructor(s: LimbCollisionSetup) {
@@ -408,23 +410,19 @@ export class LimbCollision {
    * of the colliders; the largest depth found before goes to depthBefore
    * (not returned: V8 boxes a float result where it does not inline the call). Colliders that miss the limb's bounding box, or are farther
    * from every segment than its culling bound, are not looked at.
+   * The deform pool (src/core/parallel/pool-collide.ts) does the same on each
+   * part's vertices with the same functions (limbBox, colliderHitsBox,
+   * nearMask, projectLimbRange) and the same global decisions, so its output
+   * is this one bit for bit.
    */
   projectVertices(positions: Float32Array): void {
-    const C = this.colliders, V = this.vertices, lo = this.lo, hi = this.hi, m = this.margin;
-    lo.fill(Infinity); hi.fill(-Infinity);
-    for (let q = 0; q < V.length; q++) {
-      const o = V[q] * 3;
-      for (let a = 0; a < 3; a++) { const x = positions[o + a]; if (x < lo[a]) lo[a] = x; if (x > hi[a]) hi[a] = x; }
-    }
+    const C = this.colliders, V = this.vertices, box = this.box;
+    resetBox(box);
+    limbBox(box, positions, V, 0, V.length);
+    box[6] = this.margin;
     let any = false;
-    const W = C.world;
     for (let c = 0; c < C.count; c++) {
-      const r = C.radius[c] + m, o = c * 6;
-      let hitBox = true;
-      for (let a = 0; a < 3; a++) {
-        const cmin = Math.min(W[o + a], W[o + 3 + a]) - r, cmax = Math.max(W[o + a], W[o + 3 + a]) + r;
-        if (cmax < lo[a] || cmin > hi[a]) hitBox = false;
-      }
+      const hitBox = colliderHitsBox(C, c, box);
       let close = false;
       for (let i = 0; hitBox && !close && i < this.segments.length; i++) close = this.near(i, c);
       this.active[c] = hitBox && close ? 1 : 0;
@@ -440,50 +438,120 @@ export class LimbCollision {
     this.depthBefore = worst; // (the result: not returned, V8 boxes a float result where it does not inline the call)
   }
 
-  private projectPass(positions: Float32Array, cull: boolean): void {
-    const C = this.colliders, V = this.vertices, m = this.margin, n = this.n, skip = this.vertexSkip, nc = C.count, pt = this.pt;
-    let worst = 0;
-    for (let q = 0; q < V.length; q++) {
-      const o = V[q] * 3;
-      let x = positions[o], y = positions[o + 1], z = positions[o + 2];
-      // up to VERTEX_PASSES passes: out of one capsule may be into its neighbour (a spine's stack of capsules)
-      let moved = false;
-      for (let pass = 0; pass < VERTEX_PASSES; pass++) {
-        let again = false;
-        for (let c = 0; c < nc; c++) {
-          if ((cull && !this.active[c]) || skip[q * nc + c]) continue;
-          pt[0] = x; pt[1] = y; pt[2] = z;
-          C.distanceAt(n, 0, c, pt, 0);
-          const d = n[3];
-          if (d < 0) {
-            if (pass === 0 && -d > worst) worst = -d;
-            x += (m - d) * n[0]; y += (m - d) * n[1]; z += (m - d) * n[2];
-            again = true; moved = true;
-          }
-        }
-        if (!again) break;
-      }
-      if (moved) { positions[o] = x; positions[o + 1] = y; positions[o + 2] = z; }
+  /**
+   * out[c] = 1 when collider c is within the culling bound of some segment of
+   * the limb (current skeleton.world and colliders.world), else 0: the
+   * vertex-independent half of projectVertices' collider culling.
+   */
+  nearMask(out: Uint8Array, offset = 0): void {
+    const C = this.colliders;
+    for (let c = 0; c < C.count; c++) {
+      let close = false;
+      for (let i = 0; !close && i < this.segments.length; i++) close = this.near(i, c);
+      out[offset + c] = close ? 1 : 0;
     }
-    this.depthOut[2] = worst;
+  }
+
+  private projectPass(positions: Float32Array, cull: boolean): void {
+    const s = this.scratch;
+    s[7] = this.margin;
+    projectLimbRange(positions, this.vertices, 0, this.vertices.length, this.colliders, cull ? this.active : null, this.vertexSkip, s);
+    this.depthOut[2] = s[8];
   }
 
   /** Largest depth of the limb's vertices inside any collider (world units, >= 0), without moving them. */
   penetration(positions: Float32Array): number {
-    const C = this.colliders, V = this.vertices, n = this.n, nc = C.count, pt = this.pt;
-    let worst = 0;
-    for (let q = 0; q < V.length; q++) {
-      const o = V[q] * 3;
-      pt[0] = positions[o]; pt[1] = positions[o + 1]; pt[2] = positions[o + 2];
-      for (let c = 0; c < nc; c++) {
-        if (this.vertexSkip[q * nc + c]) continue;
-        C.distanceAt(n, 0, c, pt, 0);
-        const d = n[3];
-        if (-d > worst) worst = -d;
-      }
-    }
-    return worst;
+    const s = this.scratch;
+    limbPenetrationRange(positions, this.vertices, 0, this.vertices.length, this.colliders, this.vertexSkip, s);
+    return s[8];
   }
+}
+
+/** A box that holds nothing: box[0..2] (lo) +Infinity, box[3..5] (hi) -Infinity. */
+export function resetBox(box: Float64Array): void {
+  box[0] = box[1] = box[2] = Infinity;
+  box[3] = box[4] = box[5] = -Infinity;
+}
+
+/**
+ * Grows box (lo [0..2], hi [3..5]) by the world positions of vertices V[q],
+ * q in [qlo, qhi). Min and max are exact, so boxes of parts merged give the
+ * box of the whole, bit for bit.
+ */
+export function limbBox(box: Float64Array, positions: Float32Array, V: Int32Array, qlo: number, qhi: number): void {
+  for (let q = qlo; q < qhi; q++) {
+    const o = V[q] * 3;
+    for (let a = 0; a < 3; a++) { const x = positions[o + a]; if (x < box[a]) box[a] = x; if (x > box[3 + a]) box[3 + a] = x; }
+  }
+}
+
+/** True when collider c's bounding box, grown by its radius and the margin box[6], meets the box box[0..5]. */
+export function colliderHitsBox(C: Colliders, c: number, box: Float64Array): boolean {
+  const W = C.world, r = C.radius[c] + box[6], o = c * 6;
+  let hitBox = true;
+  for (let a = 0; a < 3; a++) {
+    const cmin = Math.min(W[o + a], W[o + 3 + a]) - r, cmax = Math.max(W[o + a], W[o + 3 + a]) + r;
+    if (cmax < box[a] || cmin > box[3 + a]) hitBox = false;
+  }
+  return hitBox;
+}
+
+/**
+ * One projection pass of a limb's vertices V[q], q in [qlo, qhi) (world, in
+ * place in `positions`): each moved to the margin outside every collider it
+ * is inside, up to VERTEX_PASSES times round the colliders. `active` (null:
+ * all) leaves out the colliders culled for this frame, `skip` is vertices x
+ * colliders (1: ignore). `s`: [0..3] scratch (a normal, a distance), [4..6]
+ * scratch (a point), [7] the margin (world units, in), [8] the largest depth a
+ * vertex was inside before it moved (out). Each vertex depends only on its
+ * own position, so parts of V projected apart give the whole bit for bit.
+ */
+export function projectLimbRange(
+  positions: Float32Array, V: Int32Array, qlo: number, qhi: number, C: Colliders,
+  active: Uint8Array | null, skip: Uint8Array, s: Float64Array,
+): void {
+  const m = s[7], nc = C.count;
+  let worst = 0;
+  for (let q = qlo; q < qhi; q++) {
+    const o = V[q] * 3;
+    let x = positions[o], y = positions[o + 1], z = positions[o + 2];
+    // up to VERTEX_PASSES passes: out of one capsule may be into its neighbour (a spine's stack of capsules)
+    let moved = false;
+    for (let pass = 0; pass < VERTEX_PASSES; pass++) {
+      let again = false;
+      for (let c = 0; c < nc; c++) {
+        if ((active !== null && !active[c]) || skip[q * nc + c]) continue;
+        s[4] = x; s[5] = y; s[6] = z;
+        C.distanceAt(s, 0, c, s, 4);
+        const d = s[3];
+        if (d < 0) {
+          if (pass === 0 && -d > worst) worst = -d;
+          x += (m - d) * s[0]; y += (m - d) * s[1]; z += (m - d) * s[2];
+          again = true; moved = true;
+        }
+      }
+      if (!again) break;
+    }
+    if (moved) { positions[o] = x; positions[o + 1] = y; positions[o + 2] = z; }
+  }
+  s[8] = worst;
+}
+
+/** Largest depth (world units, >= 0) of vertices V[q], q in [qlo, qhi), inside a collider not skipped, into s[8] (s as projectLimbRange's). */
+export function limbPenetrationRange(positions: Float32Array, V: Int32Array, qlo: number, qhi: number, C: Colliders, skip: Uint8Array, s: Float64Array): void {
+  const nc = C.count;
+  let worst = 0;
+  for (let q = qlo; q < qhi; q++) {
+    const o = V[q] * 3;
+    s[4] = positions[o]; s[5] = positions[o + 1]; s[6] = positions[o + 2];
+    for (let c = 0; c < nc; c++) {
+      if (skip[q * nc + c]) continue;
+      C.distanceAt(s, 0, c, s, 4);
+      const d = s[3];
+      if (-d > worst) worst = -d;
+    }
+  }
+  s[8] = worst;
 }
 
 /**

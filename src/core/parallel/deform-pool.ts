@@ -35,9 +35,10 @@
  * its shift vector (bone space) and childOffset, and whether it is at rest.
  * Each lattice's per-vertex shift weights W_d are shared once.
  *
- * Not done here: the colliders' vertex projection of a reaching limb
- * (`colliders` option, default 'none'); with colliders on, the pool's output
- * lacks that push.
+ * The colliders' push of the reaching limbs' vertices (`colliders` option,
+ * issue 10) is done by each part on its range after the above, with the
+ * single thread's functions and decisions (pool-collide.ts: two barriers per
+ * reaching limb), so it too is bit for bit the single thread's.
  *
  * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
  * counts the worker parts still running, [STOP] ends the workers, [READY]
@@ -60,6 +61,7 @@ import { LatticeSpace, shiftBack, shiftOut, toWorld } from '../deformer/lattice-
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
+import { PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
   /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
@@ -153,6 +155,8 @@ export interface DeformShared {
     /** Float32 per selected vertex: W_d, its skin weight on the bone's descendants (BoneLattice.shiftWeight). */
     shiftWeight: SharedArrayBuffer;
   }[];
+  /** The colliders' vertex push (pool-collide.ts); null when the character has no colliders. */
+  collide?: PoolCollideShared | null;
 }
 
 /** Per lattice, a part's lattice shift: its slice's vertices with W_d > 0 (BoneLattice.deform). */
@@ -190,8 +194,11 @@ export class DeformPart {
   private readonly boneN: Float32Array;
   private readonly size: number;
   private kernel: KernelChoice;
+  /** The colliders' push on this part's vertices (null: no colliders). */
+  readonly collide: PartCollide | null;
 
-  constructor(shared: DeformShared, part: number) {
+  /** `wait`: how this thread waits in the colliders' barriers (a worker 'block'; the calling thread the pool's option). */
+  constructor(shared: DeformShared, part: number, wait: 'block' | 'spin' = 'block') {
     const n = shared.vertexCount, B = shared.boneCount;
     const [s, e] = partRange([0, 0], n, shared.parts, part);
     this.size = e - s;
@@ -245,6 +252,7 @@ export class DeformPart {
     this.tracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
     for (let v = 0; v < e - s; v++) exclude[v] = exclude[v] === 0 ? 1 : 0;
     this.latticeTracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
+    this.collide = shared.collide ? new PartCollide(shared.collide, part, s, e, wait, SPIN_LIMIT_MS) : null;
   }
 
   run(): void {
@@ -289,6 +297,7 @@ export class DeformPart {
       if (((flags[l] & 2) === 0 && !full) || lo === hi || atRest[l] !== 0) continue;
       toWorld(this.world[l], this.all[l], lo, hi, bp, bn, P, N);
     }
+    if (this.collide !== null) this.collide.run(P); // the reaching limbs' vertices out of the colliders (issue 10)
   }
 
   /** Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, FFD into the kept results, shift back). */
@@ -376,6 +385,8 @@ export class DeformPool {
   private readonly lattices: readonly unknown[];
   private force = true;
   private kernel: KernelChoice;
+  /** The colliders' vertex push (null: the character has no colliders). */
+  private readonly collide: PoolCollide | null;
 
   constructor(character: Character, startWorker: StartWorker | null, options: DeformPoolOptions = {}) {
     this.options = Object.freeze(resolveDeformPoolOptions(options));
@@ -418,6 +429,7 @@ export class DeformPool {
     const atRest = new SharedArrayBuffer(4 * Math.max(1, L)), flags = new SharedArrayBuffer(4 * Math.max(1, L));
     this.atRest = new Int32Array(atRest);
     this.flags = new Int32Array(flags);
+    this.collide = character.collision ? new PoolCollide(character, character.collision, this.parts) : null;
     this.shared = {
       control: new SharedArrayBuffer(24), vertexCount: n, boneCount: B, parts: this.parts,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
@@ -426,11 +438,12 @@ export class DeformPool {
       boneP: new SharedArrayBuffer(12 * Math.max(1, n)), boneN: new SharedArrayBuffer(12 * Math.max(1, n)),
       latticeAtRest: atRest, latticeFlags: flags,
       lattices: lat.map((l) => l.desc),
+      collide: this.collide ? this.collide.shared : null,
     };
     this.control = new Int32Array(this.shared.control);
     this.kernel = character.options.kernel;
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
-    this.own = new DeformPart(this.shared, 0);
+    this.own = new DeformPart(this.shared, 0, this.options.wait);
     for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
   }
 
@@ -438,6 +451,12 @@ export class DeformPool {
   get ready(): boolean {
     return Atomics.load(this.control, READY) === this.parts - 1;
   }
+
+  /** Largest depth of a reaching-limb vertex inside a collider after the last update's push (world units; Character.penetration of the single thread); 0 without colliders. */
+  get penetration(): number { return this.collide ? this.collide.penetration : 0; }
+
+  /** The same before the push (the largest LimbCollision.depthBefore over the reaching limbs). */
+  get depthBefore(): number { return this.collide ? this.collide.depthBefore : 0; }
 
   /** Redo every vertex on the next update (after writing `positions`/`normals` by hand). */
   invalidate(): void { this.force = true; }
@@ -449,6 +468,7 @@ export class DeformPool {
   update(): void {
     const c = this.character;
     if (c.lattices !== this.lattices) throw new ElasticFFDError('DeformPool.update', 'the character rebuilt its lattices (new degree or selection): make a new pool');
+    if (c.collision !== (this.collide ? this.collide.state : null)) throw new ElasticFFDError('DeformPool.update', 'the character rebuilt its colliders (colliders or collisionMargin option): make a new pool');
     const sk = c.skeleton, S = sk.skinMatrices, pal = this.palette, B = sk.count;
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
@@ -481,6 +501,7 @@ export class DeformPool {
       this.flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
     }
     this.force = false;
+    if (this.collide !== null) this.collide.prepare(c);
     const ctl = this.control, workers = this.parts - 1, spin = this.options.wait === 'spin';
     if (workers > 0) {
       if (spin) this.spinUntil(READY, workers);
@@ -494,6 +515,8 @@ export class DeformPool {
       if (spin) this.spinUntil(LEFT, 0);
       else for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
     }
+    // the push wrote after the deform: the output is no longer a function of what the parts skip, so redo every vertex next time (the single thread's deformJob.force)
+    if (this.collide !== null && this.collide.finish(this.own.collide!)) this.force = true;
   }
 
   /** 'spin': polls control[index] until it equals `value`; throws after SPIN_LIMIT_MS (checked every 4,096 polls). */
@@ -511,6 +534,7 @@ export class DeformPool {
   /** Stops the workers. */
   close(): void {
     Atomics.store(this.control, STOP, 1);
+    if (this.collide !== null) this.collide.release();
     Atomics.add(this.control, GEN, 1);
     Atomics.notify(this.control, GEN);
     for (const w of this.workers) w.terminate();
