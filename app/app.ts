@@ -41,7 +41,9 @@
  * what the core would have written. The workers start in the background; the
  * page's thread deforms until they are ready, and again whenever the pool
  * cannot be used (not isolated, a worker failed; `deform.reason` and a notice
- * say why) or must be rebuilt (a lattice rebuild: degree, selection).
+ * say why) or must be rebuilt (a lattice rebuild: degree, selection; the
+ * colliders toggled or their margin changed). The body colliders' push of the
+ * reaching limbs' vertices runs in the pool too.
  * Smaller characters stay on the page's thread. `deform` says which runs.
  */
 import * as THREE from 'three';
@@ -56,9 +58,6 @@ import { Grabber } from './grab.ts';
 import type { RigEditor } from './editor.ts';
 import type { Overlay, OverlayStats } from './overlay.ts';
 import { createBrowserDeformPool, defaultWorkers, poolUnavailable, PoolView } from './deform-pool.ts';
-
-/** DeformState.reason while the body colliders are on. */
-export const POOL_COLLIDERS = 'the body colliders are on: they push the reaching limb\'s vertices out, which the worker threads do not do';
 
 /** Which thread(s) skin and deform the character on the CPU path (AppState.deform). */
 export interface DeformState {
@@ -293,7 +292,6 @@ export class ElasticApp {
     d.runs = 0;
     d.lastMs = 0;
     if (this.poolChoice === 'off' || c.vertexCount < d.minVertices) return;
-    if (c.options.colliders !== 'none') { d.reason = POOL_COLLIDERS; return; }
     const why = poolUnavailable();
     if (why) {
       d.reason = why;
@@ -706,16 +704,10 @@ export class ElasticApp {
     }
     if (this.view instanceof CharacterMesh) {
       const pv = this.poolView;
-      const colliders = c.options.colliders !== 'none';
-      if (pv && colliders) {
-        // the body colliders push the reaching limb's vertices out, which the pool does not do
-        this.dropPool();
-        this.installCPUView();
-        this.deform.reason = POOL_COLLIDERS;
-      } else if (!pv && this.deform.reason === POOL_COLLIDERS && !colliders) {
-        this.startPool(); // colliders off again
-      } else if (pv && !pv.current) {
-        // the lattices were rebuilt (degree, selection): the page's thread deforms until a new pool is ready
+      if (pv && !pv.current) {
+        // the lattices or the colliders were rebuilt (degree, selection; colliders on/off, margin):
+        // the page's thread deforms until a new pool is ready (the pool pushes the reaching limbs'
+        // vertices out of the colliders in its workers too, bit for bit the page's thread)
         this.dropPool();
         this.installCPUView();
         this.startPool();
@@ -751,7 +743,7 @@ export class ElasticApp {
     st.path = this.renderPath;
     st.deformThreads = this.deform.parts;
     const d = this.deform;
-    st.deformNote = d.path === 'starting' ? 'starting workers' : !d.reason ? null : d.reason === POOL_COLLIDERS ? 'body colliders on' : !d.crossOriginIsolated ? 'page not cross-origin isolated' : 'workers failed';
+    st.deformNote = d.path === 'starting' ? 'starting workers' : !d.reason ? null : !d.crossOriginIsolated ? 'page not cross-origin isolated' : 'workers failed';
     this.overlay.update(st, now);
     this.stage.renderer.render(this.stage.scene, this.stage.camera);
   }

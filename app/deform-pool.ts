@@ -49,7 +49,8 @@
  *
  * When the pool runs: the app calls `PoolView.update()` in each drawn frame;
  * it runs the pool only when the skin matrices, a lattice's control points or
- * rest state, or the options moved since its last run, so that the view's
+ * rest state, the options, or (with colliders) which limbs are pushed out of
+ * them moved since its last run, so that the view's
  * `outputVersion` moves only then (CharacterMesh uploads nothing for a still
  * character). It makes no object per frame (the pool's own allocation is
  * measured in Node: test/parallel/worker-allocation.test.ts).
@@ -120,8 +121,9 @@ export function createBrowserDeformPool(character: Character, workers: number, m
 export class PoolView {
   readonly character: Character;
   readonly pool: DeformPool;
-  /** The lattices the pool was made for (a rebuild needs a new pool). */
+  /** The lattices and colliders the pool was made for (a rebuild needs a new pool). */
   readonly lattices: Character['lattices'];
+  readonly collision: Character['collision'];
   outputVersion = 0;
   /** Milliseconds of the last pool run (performance.now), and runs so far. */
   lastMs = 0;
@@ -129,15 +131,19 @@ export class PoolView {
   private readonly skinSnap: Float64Array;
   private readonly cpSnaps: Float64Array[];
   private readonly restSnap: Uint8Array;
+  /** Per limb: 1 while the colliders push its vertices out (reaching or settling). */
+  private readonly pushSnap: Uint8Array;
   private lastOptions: object | null = null;
 
   constructor(character: Character, pool: DeformPool) {
     this.character = character;
     this.pool = pool;
     this.lattices = character.lattices;
+    this.collision = character.collision;
     this.skinSnap = new Float64Array(character.skeleton.skinMatrices.length);
     this.cpSnaps = character.lattices.map((l) => new Float64Array(l.volume.controlPoints.length));
     this.restSnap = new Uint8Array(character.lattices.length);
+    this.pushSnap = new Uint8Array(character.limbs.length);
   }
 
   get model() { return this.character.model; }
@@ -148,9 +154,9 @@ export class PoolView {
   get positions(): Float32Array { return this.pool.positions; }
   get normals(): Float32Array { return this.pool.normals; }
 
-  /** True while the character still has the lattices this pool was made for. */
+  /** True while the character still has the lattices and colliders this pool was made for. */
   get current(): boolean {
-    return this.character.lattices === this.lattices;
+    return this.character.lattices === this.lattices && this.character.collision === this.collision;
   }
 
   /** Runs the pool if the character's pose, lattices or options moved since its last run (or `force`); returns true when it ran. */
@@ -165,6 +171,13 @@ export class PoolView {
       if (rest !== this.restSnap[l]) { moved = true; this.restSnap[l] = rest; }
       const cp = lats[l].volume.controlPoints, snap = this.cpSnaps[l];
       for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { moved = true; snap[i] = cp[i]; }
+    }
+    if (c.collision) {
+      // the colliders' push starts or stops with a limb's reach (and its settling back)
+      for (let i = 0; i < c.limbs.length; i++) {
+        const l = c.limbs[i], on = l.target || l.settling ? 1 : 0;
+        if (on !== this.pushSnap[i]) { moved = true; this.pushSnap[i] = on; }
+      }
     }
     if (!moved && !force) return false;
     this.lastOptions = c.options;

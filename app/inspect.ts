@@ -4,7 +4,7 @@
  * is live. The one thing on it that changes the app is `advance(frames)`, the
  * test driver: it runs frames of the simulation at once (ElasticApp.advance).
  * `deformCheck()` (while the deform pool runs) reruns the pool and the
- * single-thread deform step on the current pose and compares them; it writes
+ * single-thread deform step (and the colliders' vertex push) on the current pose and compares them; it writes
  * the core's own positions, which nothing reads while the pool deforms.
  */
 import type { ChartState } from './overlay.ts';
@@ -169,6 +169,9 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
       const c = app.character;
       c.deformJob.force = true;
       c.deformJob.run();
+      // then, as Character.update does on one thread, the reaching limbs' vertices out of the body colliders
+      const col = c.collision;
+      if (col) for (let i = 0; i < col.limbs.length; i++) { const lc = col.limbs[i], l = c.limbs[i]; if (lc && (l.target || l.settling)) lc.projectVertices(c.positions); }
       const t2 = performance.now();
       const pa = pv.positions, na = pv.normals, pb = c.positions, nb = c.normals;
       const ua = new Uint32Array(pa.buffer, pa.byteOffset, pa.length), ub = new Uint32Array(pb.buffer, pb.byteOffset, pb.length);

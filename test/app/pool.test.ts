@@ -8,8 +8,9 @@
  * through a reach; the WASM kernels run inside the workers. The same page
  * served without COOP/COEP (the document's headers stripped by a route) is not
  * isolated: it deforms on one thread and says why (state().deform.reason, the
- * notice), and the reach still works. The body colliders (which the pool does
- * not do) send it to one thread and back; a lattice rebuild gets a new pool.
+ * notice), and the reach still works. The body colliders toggled on get a new
+ * pool that pushes the reaching limb's vertices out in its workers, still bit
+ * for bit; a lattice rebuild gets a new pool.
  * The default built-in (2,682 vertices) stays on the page's thread.
  *
  * Driven (test/helpers/browser.ts): Playwright's clock is paused and frames run
@@ -110,21 +111,29 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
     }
   });
 
-  it('with the panel: body colliders on send the deformation back to one thread (the pool does not push vertices out) and off again to the pool; a lattice rebuild gets a new pool, still bit for bit; GPU path and back', async () => {
+  it('with the panel: body colliders on get a new pool (the workers push the reaching limb out of the colliders), bit for bit, and off again; a lattice rebuild gets a new pool, still bit for bit; GPU path and back', async () => {
     const p = s.page;
     {
       const wait = (pred: (x: AppState) => boolean, what: string) => waitForState<AppState>(p, pred, what, { framesPerPoll: 1, maxFrames: 200 });
       await wait((x) => x.deform.path === 'pool', 'the pool');
       const box = p.getByRole('checkbox', { name: 'body colliders', exact: true });
+      let started = (await state<AppState>(p)).deform.started;
       await box.click();
-      let st = await wait((x) => x.options.colliders === 'auto' && x.deform.path === 'single', 'colliders on, one thread');
-      expect(st.deform.reason).toMatch(/body colliders are on/);
-      expect(await deformCheck(p)).toBeNull();
+      let st = await wait((x) => x.options.colliders === 'auto' && x.deform.started > started && x.deform.path === 'pool', 'colliders on, a new pool');
+      expect(st.deform).toMatchObject({ parts: 3, reason: null });
+      const limb = await reachFar(p);
+      for (let k = 0; k < 3; k++) {
+        await step(p, 8);
+        // the pool's output (its workers' push included) against the page's thread (deform step, then the push)
+        expect(await deformCheck(p)).toMatchObject({ parts: 3, vertices: 74_482, differing: 0, maxDiff: 0 });
+      }
+      expect((await state<AppState>(p)).limbs.find((l) => l.name === limb)!.target).not.toBeNull();
+      started = (await state<AppState>(p)).deform.started;
       await box.click();
-      st = await wait((x) => x.options.colliders === 'none' && x.deform.path === 'pool', 'colliders off, the pool again');
+      st = await wait((x) => x.options.colliders === 'none' && x.deform.started > started && x.deform.path === 'pool', 'colliders off, a new pool');
       expect(st.deform).toMatchObject({ parts: 3, reason: null });
       // a new degree along the bone rebuilds the lattices: the old pool cannot serve them
-      const started = st.deform.started;
+      started = st.deform.started;
       const along = p.getByRole('textbox', { name: 'degree along bone' });
       await along.fill('5');
       await along.press('Enter');
