@@ -27,8 +27,12 @@
  *   hit the bind pose, so `mesh.raycast` does nothing (pick with the CPU
  *   positions or `readBack`).
  * - `update()` allocates nothing (see GPUDeformPack); a rebuild of the
- *   core's lattices (new degree or selection) replaces the membership
- *   attributes and the lattice textures once.
+ *   core's lattices (new degree or selection) or of its colliders replaces
+ *   the membership attributes and the lattice textures once.
+ * - Body colliders (issue 10): the shader pushes the vertices of a reaching
+ *   limb out of them (shader.ts `effdPush`), from uniforms (at most
+ *   GPU_MAX_COLLIDERS colliders) and one attribute (the vertex's limb and
+ *   the colliders it ignores).
  */
 import * as THREE from 'three';
 import { ElasticFFDError } from '../../core/errors.ts';
@@ -86,6 +90,12 @@ export class GPUCharacterMesh {
       effdSkin: { value: pack.skinTexture },
       effdFrames: { value: pack.frameTexture },
       effdPoints: { value: pack.pointTexture },
+      // the body colliders' push (issue 10; shader.ts effdPush): count 0 = none
+      effdColliderA: { value: pack.colliderA },
+      effdColliderB: { value: pack.colliderB },
+      effdColliderCount: { value: pack.colliderCount },
+      effdCollideMargin: { value: pack.collideMargin },
+      effdLimbsOn: { value: pack.limbsOn },
     };
 
     const g = new THREE.BufferGeometry();
@@ -142,6 +152,7 @@ export class GPUCharacterMesh {
     g.setAttribute('effdLattices', new THREE.BufferAttribute(pack.latticeIds, K));
     g.setAttribute('effdLatticeBlend', new THREE.BufferAttribute(pack.latticeBlend, K));
     g.setAttribute('effdLatticeShift', new THREE.BufferAttribute(pack.latticeShift, K));
+    g.setAttribute('effdCollide', new THREE.BufferAttribute(pack.collide, 2));
     this.uniforms.effdFrames.value = pack.frameTexture;
     this.uniforms.effdPoints.value = pack.pointTexture;
     this.layoutVersion = pack.layoutVersion;
@@ -170,8 +181,12 @@ export class GPUCharacterMesh {
    * (pack.ts). Allocates nothing unless the core rebuilt its lattices.
    */
   update(): number {
-    const flags = this.pack.update();
-    if (flags & UPLOAD_LAYOUT || this.layoutVersion !== this.pack.layoutVersion) this.bindLayout();
+    const pack = this.pack, flags = pack.update();
+    if (flags & UPLOAD_LAYOUT || this.layoutVersion !== pack.layoutVersion) this.bindLayout();
+    const u = this.uniforms; // numbers (the collider arrays are updated in place)
+    u.effdColliderCount.value = pack.colliderCount;
+    u.effdCollideMargin.value = pack.collideMargin;
+    u.effdLimbsOn.value = pack.limbsOn;
     return flags;
   }
 

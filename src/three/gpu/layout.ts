@@ -35,6 +35,16 @@ export { MAX_DEGREE } from '../../core/bezier/bernstein.ts';
 
 /** Lattices one vertex can belong to on the GPU path (two vec4 attributes). */
 export const GPU_MAX_LATTICES_PER_VERTEX = 4;
+/**
+ * Most body colliders the GPU path pushes a reaching limb's vertices out of
+ * (issue 10): two uniform vec4 arrays of this size; a vertex's ignored
+ * colliders are bits of one float attribute (exact up to 24 bits).
+ */
+export const GPU_MAX_COLLIDERS = 16;
+/** Most reaching limbs with colliders (bits of one int uniform, indices in one float attribute). */
+export const GPU_MAX_COLLIDE_LIMBS = 24;
+/** Projection rounds per vertex: VERTEX_PASSES of src/core/collide/limb.ts. */
+export const GPU_COLLIDE_PASSES = 8;
 /** Texels per bone in the skin texture. */
 export const SKIN_TEXELS = 4;
 
@@ -109,6 +119,29 @@ export interface GPUCharacterView {
   readonly skinWeights?: Float32Array;
   /** Vertices whose weights were renormalised (with skinJoints/skinWeights). */
   readonly renormalizedWeights?: number;
+  /**
+   * The body colliders and each limb's colliding vertices (a core
+   * `Character`'s `collision`, issue 10): the shader pushes a reaching limb's
+   * vertices out of them, as Character.update does on the CPU. Absent or
+   * null: no push.
+   */
+  readonly collision?: GPUCollisionView | null;
+  /** The limbs, for which are pushed this frame (reaching: `target`, or `settling` back). */
+  readonly limbs?: readonly { readonly target: unknown; readonly settling: boolean }[];
+}
+
+/** What the GPU path reads of the core's CollisionState. */
+export interface GPUCollisionView {
+  readonly colliders: {
+    readonly count: number;
+    /** World ends, 6 per collider (a then b), and world radii (after Colliders.update). */
+    readonly world: Float64Array;
+    readonly radius: Float64Array;
+  };
+  /** Per limb (limbs order): its colliding vertices and their vertices x colliders skip mask (1: ignore), or null. */
+  readonly limbs: readonly ({ readonly vertices: Int32Array; readonly vertexSkip: Uint8Array } | null)[];
+  /** World units. */
+  readonly margin: number;
 }
 
 /**
@@ -139,4 +172,17 @@ export interface GPUDeformInputs {
   readonly frames: Float32Array;
   /** Point texture data (LatticePack.data). */
   readonly points: Float32Array;
+  /**
+   * The colliders' push (absent: none). 2 per vertex: 1 + the index of the
+   * limb it belongs to (0: none), the colliders it ignores (bit c).
+   */
+  readonly collide?: Float32Array;
+  /** GPU_MAX_COLLIDERS x vec4: world end a and world radius; then world end b (w 0). */
+  readonly colliderA?: Float32Array;
+  readonly colliderB?: Float32Array;
+  readonly colliderCount?: number;
+  /** World units (float32). */
+  readonly collideMargin?: number;
+  /** Bit k: limb k is pushed this frame. */
+  readonly limbsOn?: number;
 }

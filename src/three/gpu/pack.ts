@@ -37,7 +37,8 @@ import { LatticePack } from '../lattice-pack.ts';
 import { latticePointCount } from '../lattice-layout.ts';
 import {
   F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX, SKIN_TEXELS,
-  type GPUCharacterView, type GPUDeformInputs, type GPULatticeView,
+  GPU_MAX_COLLIDERS, GPU_MAX_COLLIDE_LIMBS,
+  type GPUCharacterView, type GPUCollisionView, type GPUDeformInputs, type GPULatticeView,
 } from './layout.ts';
 
 export interface GPUDeformPackOptions {
@@ -53,6 +54,8 @@ export const UPLOAD_FRAMES = 2;
 export const UPLOAD_POINTS = 4;
 /** The lattices were rebuilt: new membership attributes and textures. */
 export const UPLOAD_LAYOUT = 8;
+/** The colliders' uniforms changed (world ends, radii, margin, which limbs are pushed). */
+export const UPLOAD_COLLIDERS = 16;
 
 const fround = Math.fround;
 
@@ -96,6 +99,14 @@ export class GPUDeformPack implements GPUDeformInputs {
   lastUploads = 0;
   /** Largest number of lattices one vertex belongs to. */
   maxLatticesPerVertex = 0;
+  /** The colliders' push (layout.ts, GPUDeformInputs): per vertex limb and ignored colliders; uniforms. */
+  collide!: Float32Array;
+  readonly colliderA = new Float32Array(4 * GPU_MAX_COLLIDERS);
+  readonly colliderB = new Float32Array(4 * GPU_MAX_COLLIDERS);
+  colliderCount = 0;
+  collideMargin = 0;
+  limbsOn = 0;
+  private collision: GPUCollisionView | null = null;
 
   private readonly character: GPUCharacterView;
   private lattices: GPULatticeView[] = [];
@@ -143,6 +154,73 @@ export class GPUDeformPack implements GPUDeformInputs {
     this.skinTexture = dataTexture(this.skin, sw, sh, 'elastic-ffd skin matrices');
     this.rebuild();
     this.update();
+  }
+
+  /** True when the character's collision state is not the one packed (colliders toggled, a new margin). */
+  collisionChanged(): boolean {
+    return (this.character.collision ?? null) !== this.collision;
+  }
+
+  /**
+   * The per-vertex part of the colliders' push: 1 + the vertex's limb (0:
+   * none), the colliders it ignores as bits (allocates; once per collision state).
+   */
+  private rebuildCollide(): void {
+    const n = this.vertexCount, col = this.character.collision ?? null;
+    const out = new Float32Array(2 * n);
+    if (col) {
+      const nc = col.colliders.count;
+      if (nc > GPU_MAX_COLLIDERS) throw new ElasticFFDError('collision.colliders', `${nc} body colliders, more than the ${GPU_MAX_COLLIDERS} the GPU path pushes vertices out of; use CharacterMesh (the CPU path) with them`);
+      col.limbs.forEach((lc, k) => {
+        if (!lc) return;
+        if (k >= GPU_MAX_COLLIDE_LIMBS) throw new ElasticFFDError(`collision.limbs[${k}]`, `more than ${GPU_MAX_COLLIDE_LIMBS} limbs with colliders, the most the GPU path handles`);
+        const V = lc.vertices;
+        for (let q = 0; q < V.length; q++) {
+          const v = V[q];
+          if (out[2 * v] !== 0) throw new ElasticFFDError(`collision.limbs[${k}].vertices[${q}]`, `vertex ${v} also belongs to limb ${out[2 * v] - 1}: the GPU path pushes a vertex for one limb only; use CharacterMesh (the CPU path)`);
+          let bits = 0;
+          for (let c = 0; c < nc; c++) if (lc.vertexSkip[q * nc + c]) bits |= 1 << c;
+          out[2 * v] = k + 1;
+          out[2 * v + 1] = bits;
+        }
+      });
+    }
+    this.collide = out;
+    this.collision = col;
+  }
+
+  /** Copies the colliders' world ends and radii, the margin and the pushed limbs (float32); true when one changed. */
+  private updateColliders(): boolean {
+    const col = this.collision, A = this.colliderA, B = this.colliderB;
+    let changed = false;
+    const nc = col ? col.colliders.count : 0;
+    if (nc !== this.colliderCount) { this.colliderCount = nc; changed = true; }
+    if (!col) {
+      if (this.limbsOn !== 0) { this.limbsOn = 0; changed = true; }
+      return changed;
+    }
+    const W = col.colliders.world, R = col.colliders.radius;
+    for (let c = 0; c < nc; c++) {
+      for (let a = 0; a < 3; a++) {
+        const x = fround(W[6 * c + a]), y = fround(W[6 * c + 3 + a]);
+        if (x !== A[4 * c + a]) { A[4 * c + a] = x; changed = true; }
+        if (y !== B[4 * c + a]) { B[4 * c + a] = y; changed = true; }
+      }
+      const r = fround(R[c]);
+      if (r !== A[4 * c + 3]) { A[4 * c + 3] = r; changed = true; }
+    }
+    const m = fround(col.margin);
+    if (m !== this.collideMargin) { this.collideMargin = m; changed = true; }
+    let on = 0;
+    const limbs = this.character.limbs;
+    if (limbs) {
+      for (let k = 0; k < col.limbs.length && k < GPU_MAX_COLLIDE_LIMBS; k++) {
+        const l = limbs[k];
+        if (col.limbs[k] && l && (l.target || l.settling)) on |= 1 << k;
+      }
+    }
+    if (on !== this.limbsOn) { this.limbsOn = on; changed = true; }
+    return changed;
   }
 
   /** Control points of every lattice, LatticePack layout (the point texture's data). */
@@ -216,6 +294,7 @@ export class GPUDeformPack implements GPUDeformInputs {
     this.latticePack?.dispose();
     this.latticePack = new LatticePack(lattices, this.options.textureWidth);
     this.latticePack.texture.name = 'elastic-ffd lattice control points';
+    this.rebuildCollide();
     this.layoutVersion++;
   }
 
@@ -227,10 +306,11 @@ export class GPUDeformPack implements GPUDeformInputs {
    */
   update(): number {
     let flags = 0;
-    if (this.latticesChanged()) {
+    if (this.latticesChanged() || this.collisionChanged()) {
       this.rebuild();
       flags |= UPLOAD_LAYOUT;
     }
+    if (this.updateColliders()) flags |= UPLOAD_COLLIDERS;
     // skin matrices: model (bind) space -> world space
     const m = this.character.skeleton.skinMatrices, s = this.skin;
     let skinChanged = false;

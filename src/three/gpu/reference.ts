@@ -1,7 +1,7 @@
 /**
  * The CPU reference of the GPU deformation: `effdDeform()` of shader.ts in
  * TypeScript, line by line, the way three.js's `SkinnedMesh.applyBoneTransform`
- * mirrors its skinning chunk. Same inputs (the uploaded arrays, GPUDeformInputs),
+ * mirrors its skinning chunk (the colliders' push included). Same inputs (the uploaded arrays, GPUDeformInputs),
  * same order of operations, same basis recurrence, and float32 arithmetic:
  * every operation is rounded with Math.fround, which is exact IEEE binary32
  * (a product or sum of two float32 values is exact or once-rounded in float64,
@@ -16,7 +16,7 @@
  */
 import {
   F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
-  type GPUDeformInputs,
+  GPU_COLLIDE_PASSES, GPU_MAX_COLLIDERS, type GPUDeformInputs,
 } from './layout.ts';
 
 const f = Math.fround;
@@ -175,6 +175,54 @@ function lattice(inp: GPUDeformInputs, L: number, w: number, wd: number): void {
   }
 }
 
+const TINY = f(1e-12), NINE_TENTHS = f(0.9);
+
+/** effdAxisPerp: a unit vector perpendicular to the axis (ex, ey, ez), into PUSH[0..2]. */
+function axisPerp(ex: number, ey: number, ez: number): void {
+  let qx: number, qy: number, qz: number;
+  if (Math.abs(ex) < f(NINE_TENTHS * f(Math.sqrt(dot3(ex, ey, ez, ex, ey, ez)))) || (ex === 0 && ey === 0 && ez === 0)) {
+    qx = 0; qy = ez; qz = f(-ey);
+    if (qy === 0 && qz === 0) { qx = 1; qy = 0; qz = 0; }
+  } else { qx = f(-ez); qy = 0; qz = ex; }
+  const l = f(Math.sqrt(dot3(qx, qy, qz, qx, qy, qz)));
+  PUSH[0] = f(qx / l); PUSH[1] = f(qy / l); PUSH[2] = f(qz / l);
+}
+const PUSH = new Float32Array(3);
+
+/** effdPush: the body colliders' push of vertex v's position PN[0..2] (world space), in place. */
+function push(inp: GPUDeformInputs, v: number): void {
+  const col = inp.collide, A = inp.colliderA, B = inp.colliderB;
+  if (!col || !A || !B) return;
+  const limb = col[2 * v] - 1, count = inp.colliderCount ?? 0;
+  if (limb < 0 || count === 0 || (((inp.limbsOn ?? 0) >> limb) & 1) === 0) return;
+  const skip = col[2 * v + 1], m = f(inp.collideMargin ?? 0);
+  let px = PN[0], py = PN[1], pz = PN[2];
+  for (let pass = 0; pass < GPU_COLLIDE_PASSES; pass++) {
+    let again = false;
+    for (let c = 0; c < GPU_MAX_COLLIDERS; c++) {
+      if (c >= count) break;
+      if (((skip >> c) & 1) !== 0) continue;
+      const ax = A[4 * c], ay = A[4 * c + 1], az = A[4 * c + 2], radius = A[4 * c + 3];
+      const ex = f(B[4 * c] - ax), ey = f(B[4 * c + 1] - ay), ez = f(B[4 * c + 2] - az);
+      const ee = dot3(ex, ey, ez, ex, ey, ez);
+      const rx = f(px - ax), ry = f(py - ay), rz = f(pz - az);
+      let t = ee > 0 ? f(dot3(rx, ry, rz, ex, ey, ez) / ee) : 0;
+      t = t < 0 ? 0 : t > 1 ? 1 : t;
+      const dx = f(px - f(ax + f(t * ex))), dy = f(py - f(ay + f(t * ey))), dz = f(pz - f(az + f(t * ez)));
+      const len = f(Math.sqrt(dot3(dx, dy, dz, dx, dy, dz)));
+      const dist = f(len - radius);
+      if (dist < 0) {
+        if (len > TINY) { PUSH[0] = f(dx / len); PUSH[1] = f(dy / len); PUSH[2] = f(dz / len); } else axisPerp(ex, ey, ez);
+        const k = f(m - dist);
+        px = f(px + f(k * PUSH[0])); py = f(py + f(k * PUSH[1])); pz = f(pz + f(k * PUSH[2]));
+        again = true;
+      }
+    }
+    if (!again) break;
+  }
+  PN[0] = px; PN[1] = py; PN[2] = pz;
+}
+
 /**
  * The GPU's result for one vertex: out[0..2] = world-space position (model
  * units), out[3..5] = world-space unit normal. Returns out.
@@ -211,6 +259,7 @@ export function gpuReferenceVertex<T extends Float32Array | Float64Array | numbe
     if (id < 0) break;
     lattice(inputs, id, bl[K * vertex + k], sw[K * vertex + k]);
   }
+  push(inputs, vertex);
   for (let i = 0; i < 6; i++) out[i] = PN[i];
   return out;
 }

@@ -12,6 +12,16 @@
  *     q' = q + w (X - q), p' = T q'; normals by the blended Jacobian
  *     J_w = I + w (dX/dq - I): n' = normalize(cof(T) cof(J_w) cof(T^-1) n),
  *     times the sign of det J_w (and of det T det T^-1).
+ *   - then, for a vertex of a limb that is reaching (or settling back), the
+ *     body colliders' push (issue 10) as projectLimbRange in
+ *     src/core/collide/limb.ts: up to GPU_COLLIDE_PASSES rounds over the
+ *     colliders it does not ignore, each moving it to the margin outside the
+ *     capsule it is inside. The CPU first culls colliders by the whole
+ *     limb's box and its segments, and adds a second round with every
+ *     collider when anything moved; a vertex shader sees one vertex, so here
+ *     every collider is looked at (the box cull never leaves out a collider a
+ *     vertex is in; the segment cull may, and the CPU's second round then
+ *     takes it: the same result except when nothing else moved).
  * `gpuReferenceVertex` (reference.ts) is this code in TypeScript, line by
  * line, in float32; the tests compare the two (Chromium, SwiftShader) and the
  * reference with the core (Node).
@@ -30,6 +40,7 @@
 import { ElasticFFDError } from '../../core/errors.ts';
 import {
   F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_SHIFT, F_TO, FRAME_TEXELS, GPU_INSIDE_HI, GPU_INSIDE_LO, MAX_DEGREE, GPU_MAX_LATTICES_PER_VERTEX,
+  GPU_COLLIDE_PASSES, GPU_MAX_COLLIDERS,
 } from './layout.ts';
 
 export interface DeformChunkOptions {
@@ -71,6 +82,13 @@ in vec4 effdWeights1;
 in vec4 effdLattices;     // lattice ids, ascending (the core's order); -1 after the last
 in vec4 effdLatticeBlend; // w per lattice: p' = p + w (F(p) - p)
 in vec4 effdLatticeShift; // W_d per lattice: weight on the lattice bone's descendants
+#define EFFD_MAX_COLLIDERS ${GPU_MAX_COLLIDERS}
+uniform vec4 effdColliderA[EFFD_MAX_COLLIDERS]; // body colliders: world end a (xyz), world radius (w)
+uniform vec4 effdColliderB[EFFD_MAX_COLLIDERS]; // world end b (xyz)
+uniform int effdColliderCount;                  // 0: no push
+uniform float effdCollideMargin;                // world units
+uniform int effdLimbsOn;                        // bit k: limb k is pushed this frame
+in vec2 effdCollide; // x: 1 + the limb of the vertex (0: none), y: the colliders it ignores (bit c)
 
 vec3 effdPosition; // world space, model units
 vec3 effdNormal;   // world space, unit
@@ -203,6 +221,47 @@ void effdLattice(int L, float w, float wd, inout vec3 p, inout vec3 n) {
 #endif
 }
 
+// A unit vector perpendicular to the axis e (Colliders.distanceAt, a point on the axis: fixed, so repeatable).
+vec3 effdAxisPerp(vec3 e) {
+  vec3 q;
+  if (abs(e.x) < 0.9 * sqrt(e.x * e.x + e.y * e.y + e.z * e.z) || (e.x == 0.0 && e.y == 0.0 && e.z == 0.0)) {
+    q = vec3(0.0, e.z, -e.y);
+    if (q.y == 0.0 && q.z == 0.0) q = vec3(1.0, 0.0, 0.0);
+  } else q = vec3(-e.z, 0.0, e.x);
+  float l = sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  return q / l;
+}
+
+// The body colliders' push of a reaching limb's vertex p (world space), in place (projectLimbRange).
+void effdPush(inout vec3 p) {
+  int limb = int(effdCollide.x + 0.5) - 1;
+  if (limb < 0 || effdColliderCount == 0 || ((effdLimbsOn >> limb) & 1) == 0) return;
+  int skip = int(effdCollide.y + 0.5);
+  float m = effdCollideMargin;
+  for (int pass = 0; pass < ${GPU_COLLIDE_PASSES}; pass++) {
+    bool again = false;
+    for (int c = 0; c < EFFD_MAX_COLLIDERS; c++) {
+      if (c >= effdColliderCount) break;
+      if (((skip >> c) & 1) != 0) continue;
+      vec4 A = effdColliderA[c];
+      vec3 e = effdColliderB[c].xyz - A.xyz;
+      float ee = e.x * e.x + e.y * e.y + e.z * e.z;
+      vec3 r = p - A.xyz;
+      float t = ee > 0.0 ? (r.x * e.x + r.y * e.y + r.z * e.z) / ee : 0.0;
+      t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+      vec3 d = p - (A.xyz + t * e);
+      float len = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      float dist = len - A.w; // signed distance to the capsule, < 0 inside
+      if (dist < 0.0) {
+        vec3 nrm = len > 1e-12 ? d / len : effdAxisPerp(e);
+        p += (m - dist) * nrm;
+        again = true;
+      }
+    }
+    if (!again) break;
+  }
+}
+
 void effdDeform() {
   vec3 pos = vec3(position); // bind space
   vec3 m0 = vec3(0.0), m1 = vec3(0.0), m2 = vec3(0.0), m3 = vec3(0.0);
@@ -237,6 +296,7 @@ void effdDeform() {
     if (id < 0.0) break;
     effdLattice(int(id), effdLatticeBlend[k], effdLatticeShift[k], p, n);
   }
+  effdPush(p);
   effdPosition = p;
   effdNormal = n;
 }

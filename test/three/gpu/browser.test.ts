@@ -37,6 +37,7 @@ interface Result {
   info: { webgl2: boolean; renderer: string };
   errors: { good: ErrorInfo | null; broken: ErrorInfo | null; material: ErrorInfo | null };
   cases: DeformCase[];
+  push: DeformCase & { depthBefore: number; colliders: number };
   image: { pixels: number; covered: number; differing: number; maxDiff: number; meanDiff: number; compileError: ErrorInfo | null };
 }
 
@@ -117,6 +118,18 @@ d('GPU path in Chromium (WebGL2, SwiftShader)', () => {
     expect(result.cases[1].maxLatticesPerVertex).toBe(3);
     expect(result.cases[1].degrees.every((dg) => dg[0] === 8)).toBe(true);
     expect(result.cases.map((c) => c.influences)).toEqual([4, 4, 8]);
+  });
+
+  it('body colliders (issue 10): the shader pushes the reaching arm out of them as gpuReferenceVertex and the core do', () => {
+    const c = result.push, h = heightOf(c.cpuP);
+    expect(c.colliders).toBeGreaterThan(0);
+    expect(c.depthBefore).toBeGreaterThan(0.005); // the core's push moved vertices (metres)
+    const pRef = maxDist(c.gpuP, c.refP), pCpu = maxDist(c.gpuP, c.cpuP), nRef = maxDist(c.gpuN, c.refN);
+    console.log(`[gpu test] ${c.name}: ${c.colliders} colliders, depth before the push ${c.depthBefore.toExponential(2)} m; GPU vs reference: positions ${pRef.max.toExponential(2)}, normals ${nRef.max.toExponential(2)}; GPU vs core: positions ${pCpu.max.toExponential(2)}`);
+    expect(pRef.max, `positions, vertex ${pRef.at}`).toBeLessThan(1e-4 * h);
+    expect(nRef.max, `normals, vertex ${nRef.at}`).toBeLessThan(1e-4);
+    expect(pCpu.max, `positions vs core, vertex ${pCpu.at}`).toBeLessThan(1e-4 * h);
+    expect(pCpu.max).toBeLessThan(0.1 * c.depthBefore); // a shader without the push would be off by about the depth
   });
 
   it('the patched material draws the same image as the CPU CharacterMesh (shadow included)', () => {

@@ -10,7 +10,7 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/i
 import { Character } from '../../../src/core/character/character.ts';
 import { ElasticFFDError } from '../../../src/core/errors.ts';
 import { F_AXES, F_COF_FROM, F_COF_TO, F_FROM, F_ORIGIN, F_TO, FRAME_TEXELS, GPU_MAX_LATTICES_PER_VERTEX, type GPUCharacterView, type GPULatticeView } from '../../../src/three/gpu/layout.ts';
-import { GPUDeformPack, UPLOAD_FRAMES, UPLOAD_LAYOUT, UPLOAD_POINTS, UPLOAD_SKIN } from '../../../src/three/gpu/pack.ts';
+import { GPUDeformPack, UPLOAD_COLLIDERS, UPLOAD_FRAMES, UPLOAD_LAYOUT, UPLOAD_POINTS, UPLOAD_SKIN } from '../../../src/three/gpu/pack.ts';
 import { root } from '../../helpers/browser.ts';
 import { overlappingRig } from './rigs.ts';
 import { stretchPose } from './poses.ts';
@@ -187,6 +187,60 @@ describe('GPUDeformPack.update uploads only what changed', () => {
     const { growth, flags } = JSON.parse(out.trim().split('\n').pop()!);
     expect(flags).toBe(UPLOAD_SKIN | UPLOAD_FRAMES | UPLOAD_POINTS); // the changing path was exercised
     expect(growth / 10000).toBeLessThan(64); // measured: ~3 B per update
+  });
+});
+
+describe('GPUDeformPack with body colliders (issue 10)', () => {
+  it('packs each limb vertex\'s limb and ignored colliders, the colliders and the pushed limbs; a colliders rebuild re-lays', () => {
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+    ch.reach(0, [1.2, 1.3, 0.5]);
+    ch.update(1 / 60);
+    const pack = new GPUDeformPack(ch);
+    const col = ch.collision!, nc = col.colliders.count, lc = col.limbs[0]!;
+    expect(pack.colliderCount).toBe(nc);
+    expect(pack.limbsOn).toBe(1); // limb 0 reaches
+    for (let q = 0; q < lc.vertices.length; q += 37) {
+      const v = lc.vertices[q];
+      expect(pack.collide[2 * v]).toBe(1);
+      let bits = 0;
+      for (let c = 0; c < nc; c++) if (lc.vertexSkip[q * nc + c]) bits |= 1 << c;
+      expect(pack.collide[2 * v + 1]).toBe(bits);
+    }
+    for (let c = 0; c < nc; c++) {
+      expect(pack.colliderA[4 * c + 3]).toBe(Math.fround(col.colliders.radius[c]));
+      expect(pack.colliderB[4 * c + 1]).toBe(Math.fround(col.colliders.world[6 * c + 4]));
+    }
+    const layout = pack.layoutVersion;
+    ch.setOptions({ colliders: 'none' });
+    expect(pack.update() & UPLOAD_LAYOUT).toBe(UPLOAD_LAYOUT);
+    expect(pack.layoutVersion).toBe(layout + 1);
+    expect(pack.colliderCount).toBe(0);
+    expect(pack.collide.every((x) => x === 0)).toBe(true);
+  });
+
+  it('allocates nothing per update with colliders moving (10,000 updates, child process, no GC)', () => {
+    const script = `
+      import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+      import { Character } from './src/core/character/index.ts';
+      import { GPUDeformPack } from './src/three/gpu/pack.ts';
+      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+      ch.reach(0, [1.2, 1.3, 0.5]);
+      for (let i = 0; i < 30; i++) ch.update(1 / 60);
+      const pack = new GPUDeformPack(ch);
+      const W = ch.collision.colliders.world, R = ch.collision.colliders.radius, l = ch.limbs[1];
+      let flags = 0;
+      const step = (i) => { const d = (i & 1) ? 1e-3 : -1e-3; W[0] += d; R[1] += d; l.settling = (i & 2) !== 0; flags |= pack.update(); };
+      for (let i = 0; i < 3000; i++) step(i);
+      globalThis.gc();
+      const before = process.memoryUsage().heapUsed;
+      for (let i = 0; i < 10000; i++) step(i);
+      const after = process.memoryUsage().heapUsed;
+      console.log(JSON.stringify({ growth: after - before, flags }));
+    `;
+    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+    const { growth, flags } = JSON.parse(out.trim().split('\n').pop()!);
+    expect(flags & UPLOAD_COLLIDERS).toBe(UPLOAD_COLLIDERS); // the colliders' path was exercised
+    expect(growth / 10000).toBeLessThan(64);
   });
 });
 

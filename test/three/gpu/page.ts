@@ -5,7 +5,8 @@
  * and returns, as plain data, what the shader computed (read back from a
  * float render target), what gpuReferenceVertex computes from the same
  * uploaded arrays, and the core's CPU output; plus a CPU-vs-GPU image
- * comparison and the shader error checks. The assertions are in the test.
+ * comparison and the shader error checks; and a pose whose reaching arm the
+ * body colliders push out. The assertions are in the test.
  */
 import * as THREE from 'three';
 import { Character } from '../../../src/core/character/character.ts';
@@ -13,7 +14,7 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/i
 import { CharacterMesh } from '../../../src/three/character-mesh.ts';
 import { GPUCharacterMesh, checkDeformShader, gpuReferenceDeform, standaloneVertexShader } from '../../../src/three/gpu/index.ts';
 import { overlappingRig, spreadWeights } from './rigs.ts';
-import { stretchPose } from './poses.ts';
+import { pushPose, stretchPose } from './poses.ts';
 
 interface ErrorInfo { name: string; where: string; message: string }
 function errorInfo(e: unknown): ErrorInfo {
@@ -158,8 +159,12 @@ async function run() {
     deformCase(renderer, 'overlapping lattices, degree [8, 2, 3]', overlapping),
     deformCase(renderer, 'eight influences per vertex', eight),
   ];
+  // the body colliders' push (issue 10): the left arm pressed into the torso
+  const pushed = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+  const limb = pushPose(pushed);
+  const push = { ...deformCase(renderer, 'left arm pushed out of the body colliders', pushed), depthBefore: pushed.collision!.limbs[limb]!.depthBefore, colliders: pushed.collision!.colliders.count };
   const image = imageCase(renderer);
-  return { info, errors, cases, image };
+  return { info, errors, cases, push, image };
 }
 
 (window as unknown as { gpuTest: unknown }).gpuTest = { run, ready: true };

@@ -25,7 +25,7 @@ import { bernsteinBasisAndDerivative } from '../../../src/core/bezier/bernstein.
 import type { GPUDeformInputs } from '../../../src/three/gpu/layout.ts';
 import { HAVE_MODELS, modelPath } from '../../io/models.ts';
 import { overlappingRig, spreadWeights } from './rigs.ts';
-import { stretchPose } from './poses.ts';
+import { pushPose, stretchPose } from './poses.ts';
 
 /** Largest world-space extent of each lattice's box (its bone's current world matrix applied to the axes). */
 function worldBoxSizes(ch: Character): number[] {
@@ -116,6 +116,36 @@ describe('gpuReferenceVertex against the core CPU path', () => {
     expect(e.moved).toBeGreaterThan(0.3 * arm); // the lattices did deform the mesh
     for (let i = 0; i < 90; i++) ch.update(1 / 60);
     expectAgreement(ch, 'held');
+  });
+
+  it('body colliders (issue 10): the reaching arm pressed into the body is pushed out as the core pushes it (a reference without the push is off by about the depth)', () => {
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+    const limb = pushPose(ch);
+    const depth = ch.collision!.limbs[limb]!.depthBefore;
+    expect(depth).toBeGreaterThan(0.005); // the core's push really moved vertices (metres)
+    expectAgreement(ch, 'pushed out of the colliders');
+    // the same inputs with no limb pushed: the reference is then off the core by more than the depth
+    const pack = new GPUDeformPack(ch);
+    expect(pack.colliderCount).toBe(ch.collision!.colliders.count);
+    expect(pack.limbsOn).toBe(1 << limb);
+    const n = ch.vertexCount, P = new Float32Array(3 * n), N = new Float32Array(3 * n);
+    const noPush: GPUDeformInputs = {
+      bindPositions: pack.bindPositions, bindNormals: pack.bindNormals, joints: pack.joints, weights: pack.weights, influences: pack.influences,
+      latticeIds: pack.latticeIds, latticeBlend: pack.latticeBlend, latticeShift: pack.latticeShift, skin: pack.skin, frames: pack.frames, points: pack.points,
+      collide: pack.collide, colliderA: pack.colliderA, colliderB: pack.colliderB, colliderCount: pack.colliderCount, collideMargin: pack.collideMargin, limbsOn: 0,
+    };
+    gpuReferenceDeform(P, N, noPush);
+    let off = 0;
+    for (let v = 0; v < n; v++) off = Math.max(off, Math.hypot(P[3 * v] - ch.positions[3 * v], P[3 * v + 1] - ch.positions[3 * v + 1], P[3 * v + 2] - ch.positions[3 * v + 2]));
+    expect(off).toBeGreaterThan(depth);
+    pack.dispose();
+  });
+
+  it('body colliders: more than the GPU path handles is refused in the project\'s words', () => {
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+    const fake = { ...ch, model: ch.model, skeleton: ch.skeleton, lattices: ch.lattices, skinJoints: ch.skinJoints, skinWeights: ch.skinWeights, limbs: ch.limbs,
+      collision: { ...ch.collision!, colliders: { count: 17, world: new Float64Array(6 * 17), radius: new Float64Array(17) } } };
+    expect(() => new GPUDeformPack(fake)).toThrow(/collision\.colliders: 17 body colliders, more than the 16 the GPU path pushes vertices out of/);
   });
 
   it('after setOptions: degree [4, 4, 4] and list selection (w = 1), rebuilt lattices', () => {
