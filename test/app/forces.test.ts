@@ -2,6 +2,7 @@
  * The app's "Forces" folder (issue 10, app/forces.ts) in Chromium: the gravity
  * and wind toggles reach the Character's options, the colliders toggle turns
  * the body colliders on, "show colliders" draws them (more triangles drawn),
+ * the GPU path runs with them on (and off again) without a refusal,
  * and a shift-click on the character pokes it without an error.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -44,6 +45,17 @@ d('app: forces and colliders', () => {
     const after = await waitForState<AppState>(p, (x) => x.frames > f1 + 5, 'frames after the poke');
     expect(after.limbs.every((l) => l.target === null)).toBe(true); // a poke is not a reach
     expect(after.limbs.every((l) => l.hand.every(Number.isFinite))).toBe(true);
+    // the GPU path keeps the colliders (its vertex shader pushes the reaching arm out: docs/gpu.md)
+    const gpu = p.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
+    await gpu.click();
+    const g = await waitForState<AppState>(p, (x) => x.render.path === 'gpu', 'the GPU path with the colliders on');
+    expect(g.render.gpuError).toBeNull();
+    expect(g.options.colliders).toBe('auto');
+    await box('body colliders').click(); // a colliders rebuild on the GPU path re-lays its attribute, no refusal
+    const off = await waitForState<AppState>(p, (x) => x.options.colliders === 'none' && x.frames > g.frames + 2, 'colliders off on the GPU path');
+    expect(off.render).toMatchObject({ path: 'gpu', gpuError: null });
+    await gpu.click();
+    await waitForState<AppState>(p, (x) => x.render.path === 'cpu', 'the CPU path again');
     expect(s.errors).toEqual([]);
   }, 180_000);
 });
