@@ -19,12 +19,13 @@ export function stretchPose(ch: Character, frames = 40): void {
 
 /**
  * The left arm (limb 'arm.L') sent across and into the body (its rest hand
- * moved by (-0.5, 0.1, -0.1) m), then 12 frames of 1/60 s: on the built-in
+ * moved by (-0.5, 0.1, -0.1) m), then 14 frames of 1/60 s: on the built-in
  * character with `colliders: 'auto'` the forearm then presses into the torso
- * and the colliders' final push moves its vertices (depthBefore ~1 cm).
+ * and the colliders' final push moves its vertices (depthBefore 1.1 cm
+ * after the merge of s4-ccd; 1.3 cm before it at 12 frames).
  * Deterministic.
  */
-export function pushPose(ch: Character, frames = 12): number {
+export function pushPose(ch: Character, frames = 14): number {
   const limb = ch.limbs.findIndex((l) => l.name === 'arm.L');
   const hand = ch.handPosition(new Float64Array(3), limb);
   ch.reach(limb, [hand[0] - 0.5, hand[1] + 0.1, hand[2] - 0.1]);
