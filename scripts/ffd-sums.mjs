@@ -1,0 +1,198 @@
+/**
+ * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
+ * kernel's positions path (kernels.c, ffdg) for the constant degree triples
+ * 3,3,3, 3,2,2 and 2,2,2, as hand-scheduled WebAssembly text that clang's
+ * integrated assembler turns into functions of the same module
+ * (scripts/build-wasm.mjs writes the file from here and links it with
+ * kernels.c; `--check` fails when the committed file differs).
+ *
+ * Why not C (measured numbers: docs/wasm.md). V8's TurboFan (Node 20) places
+ * every memory access in WebAssembly order but each pure operation just
+ * before its first use, and hoists the address of a `load offset=K` out of a
+ * loop. C compiled by clang gave either a loop whose splat addresses V8
+ * hoists (one register or spill slot per control point) or, fully unrolled,
+ * a body where all 192 splat loads come first and their values are spilled.
+ * Here every function is loop-free (nothing to hoist: offsets fold into the
+ * addressing mode), and each row of the sum ends in a store of its partial
+ * sums (to scratch slots of O), which pins the row's arithmetic between its
+ * loads and the next row's: V8 allocates the whole function without a spill.
+ * The displacements come pre-splatted (4 copies a float, `v128.load`: the
+ * offset folds into the address, no lea per load as `load32_splat` needs).
+ *
+ * Function `ffd_sums_LMN(D4, B, O)` (i32 addresses in linear memory), G groups
+ * of 4 vertices (G = FFD_GROUPS of kernels.c):
+ *   D4: the innermost axis in power form, pre-splatted: v128 at
+ *       ((i*(M+1)+j)*(N+1)+k)*3+axis;
+ *   B:  u[G] (innermost coordinate), bs[G][L+1], bt[G][M+1] (Bernstein bases);
+ *   O:  out dx[G], dy[G], dz[G]; then G scratch vectors (the row pins).
+ * Per lane the same operations in the same order as ffd4's Horner path
+ * (c = a_N; c = a_k + c u; e = bt_0 c | e + bt_j c; d = bs_0 e | d + bs_i e):
+ * bit-identical results (scripts/wasm-ab.mjs prints max |dp| 0 against the
+ * 4-vertex kernel).
+ */
+
+export const FFD_SUMS_TRIPLES = [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]];
+export const FFD_SUMS_GROUPS = 3;
+
+/** The text of one function (WebAssembly assembly as clang 16's assembler reads it). */
+export function sumsFunction(L, M, N, G) {
+  const name = `ffd_sums_${L}${M}${N}`;
+  const out = [];
+  const e = (s) => out.push('\t' + s);
+  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1] (one row's coefficients), e[G], c (temporary)
+  const U = (g) => 3 + g, A = (k) => 3 + G + k, E = (g) => 3 + G + (N + 1) + g, C = 3 + G + (N + 1) + G;
+  const nlocals = G + (N + 1) + G + 1;
+  // byte offsets
+  const BS = (g, i) => 16 * (G + g * (L + 1) + i), BT = (g, j) => 16 * (G + G * (L + 1) + g * (M + 1) + j);
+  const OUT = (a, g) => 16 * (a * G + g), PIN = (g) => 16 * (3 * G + g);
+  out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
+  e(`.functype\t${name} (i32, i32, i32) -> ()`);
+  e(`.local\t${Array(nlocals).fill('v128').join(', ')}`);
+  for (let g = 0; g < G; g++) { e('local.get\t1'); e(`v128.load\t${16 * g}`); e(`local.set\t${U(g)}`); }
+  for (let a = 0; a < 3; a++) {
+    for (let i = 0; i <= L; i++) {
+      for (let j = 0; j <= M; j++) {
+        const row = (i * (M + 1) + j) * (N + 1) * 3;
+        for (let k = N; k >= 0; k--) { e('local.get\t0'); e(`v128.load\t${16 * (row + 3 * k + a)}`); e(`local.set\t${A(k)}`); }
+        for (let g = 0; g < G; g++) {
+          // Horner: a_0 + u (a_1 + u (... + u a_N)), i.e. c = a_k + c u from c = a_N
+          for (let k = 0; k < N; k++) e(`local.get\t${A(k)}`);
+          e(`local.get\t${A(N)}`);
+          for (let k = N - 1; k >= 0; k--) { e(`local.get\t${U(g)}`); e('f32x4.mul'); e('f32x4.add'); }
+          if (j === 0) { e('local.get\t1'); e(`v128.load\t${BT(g, j)}`); e('f32x4.mul'); e(`local.set\t${E(g)}`); }
+          else {
+            e(`local.set\t${C}`); e(`local.get\t${E(g)}`);
+            e('local.get\t1'); e(`v128.load\t${BT(g, j)}`); e(`local.get\t${C}`); e('f32x4.mul'); e('f32x4.add');
+            e(`local.set\t${E(g)}`);
+          }
+        }
+        // the row's pins (the last row of an i-block is pinned by the store of d below)
+        if (j < M) for (let g = 0; g < G; g++) { e('local.get\t2'); e(`local.get\t${E(g)}`); e(`v128.store\t${PIN(g)}`); }
+      }
+      // d = bs_0 e, or d + bs_i e, accumulated in O
+      for (let g = 0; g < G; g++) {
+        e('local.get\t2');
+        if (i === 0) { e('local.get\t1'); e(`v128.load\t${BS(g, i)}`); e(`local.get\t${E(g)}`); e('f32x4.mul'); }
+        else {
+          e('local.get\t2'); e(`v128.load\t${OUT(a, g)}`);
+          e('local.get\t1'); e(`v128.load\t${BS(g, i)}`); e(`local.get\t${E(g)}`); e('f32x4.mul'); e('f32x4.add');
+        }
+        e(`v128.store\t${OUT(a, g)}`);
+      }
+    }
+  }
+  e('end_function');
+  return out.join('\n') + '\n';
+}
+
+/** The whole file. */
+export function ffdSumsAssembly() {
+  let s = '# Generated by scripts/ffd-sums.mjs (npm run build:wasm). Do not edit.\n\t.text\n\t.file\t"ffd-sums.s"\n';
+  for (const [l, m, n] of FFD_SUMS_TRIPLES) s += sumsFunction(l, m, n, FFD_SUMS_GROUPS) + stepFunction(l, m, n, FFD_SUMS_GROUPS);
+  // the features the object uses, as clang writes them for C (the linker checks them)
+  s += '\t.section\t.custom_section.target_features,"",@\n\t.int8\t1\n\t.int8\t43\n\t.int8\t7\n\t.ascii\t"simd128"\n';
+  return s;
+}
+
+/** i8x16.shuffle operand for a 4-lane shuffle (lanes 0..3 of the first operand, 4..7 of the second). */
+const shuf = (...lanes) => 'i8x16.shuffle\t' + lanes.flatMap((l) => [4 * l, 4 * l + 1, 4 * l + 2, 4 * l + 3]).join(', ');
+
+/** Offsets (bytes) in the pre-splatted parameter block P4 (kernels.c fills it from P). */
+export const P4 = { ORIGIN: 0, AXES: 3, INVSIZE: 12, LO: 15, HI: 16, LENGTH: 17 };
+
+/** Size (vectors) of the scratch block a step function needs. */
+export const stepScratch = (L, M, G) => G * (3 + L + M) + 4 * G + 3 * G + G + 3;
+
+/**
+ * The whole 12-vertex positions step for contiguous vertices, no bone
+ * matrices, no blend weights (the plain case; kernels.c's ffdg, C, serves
+ * the others): `ffd_pos_LMN(P4, D4, pin, pout, S) -> inside count`. The
+ * same operations per lane as ffdg (bit-identical); loop-free, each
+ * group's values pinned by stores into the scratch block S as in the sums;
+ * transposes built from two-operand shuffles of two lanes each (one shufps
+ * each in V8, where clang's shuffles of ld3/st3 become two or three
+ * instructions each).
+ */
+export function stepFunction(L, M, N, G) {
+  const name = `ffd_pos_${L}${M}${N}`;
+  const out = [];
+  const e = (...s) => { for (const x of s) out.push('\t' + x); };
+  // params: 0 P4, 1 D4, 2 pin, 3 pout, 4 S. locals: i32 any, i32 count, i32 bits; v128 a, b, c, x, y, z, rx, ry, rz, s, t, u, m, t1, t2, X, Y, Z
+  const ANY = 5, CNT = 6, BITS = 7;
+  const V = { a: 8, b: 9, c: 10, x: 11, y: 12, z: 13, rx: 14, ry: 15, rz: 16, s: 17, t: 18, u: 19, m: 20, t1: 21, t2: 22, X: 23, Y: 24, Z: 25 };
+  const nB = G * (3 + L + M);
+  const BOFF = 0, OOFF = 16 * nB, XOFF = OOFF + 16 * 4 * G, MOFF = XOFF + 16 * 3 * G, TOFF = MOFF + 16 * G;
+  const BS = (g, i) => BOFF + 16 * (G + g * (L + 1) + i), BT = (g, j) => BOFF + 16 * (G + G * (L + 1) + g * (M + 1) + j);
+  const P = (k) => 16 * k;
+  const get = (v) => `local.get\t${typeof v === 'number' ? v : V[v]}`, set = (v) => `local.set\t${V[v]}`;
+  const ldP = (k) => ['local.get\t0', `v128.load\t${P(k)}`];
+  const stS = (off, v) => ['local.get\t4', get(v), `v128.store\t${off}`];
+  const ONE = 'v128.const\t0x1p0, 0x1p0, 0x1p0, 0x1p0';
+  const konst = (c) => `v128.const\t${Array(4).fill(c === 2 ? '0x1p1' : c === 3 ? '0x1.8p1' : c === 4 ? '0x1p2' : c === 6 ? '0x1.8p2' : String(c)).join(', ')}`;
+  const binom = (n, k) => { let c = 1; for (let i = 0; i < k; i++) c = c * (n - i) / (i + 1); return c; };
+  /* Bernstein basis of degree d at local v (kernels.c basisp), stored at off(i) */
+  const bases = (d, v, off) => {
+    // xp[1] = v, yp[1] = 1 - v, xp[i] = xp[i-1] v, yp[i] = yp[i-1] (1 - v); B_i = C(d,i) xp[i] yp[d-i]
+    const xp = (i) => { const r = [get(v)]; for (let k = 2; k <= i; k++) r.push(get(v), 'f32x4.mul'); return r; };
+    const y1 = [ONE, get(v), 'f32x4.sub'];
+    const yp = (i) => { const r = [...y1]; for (let k = 2; k <= i; k++) r.push(...y1, 'f32x4.mul'); return r; };
+    for (let i = 0; i <= d; i++) {
+      let term;
+      if (i === 0) term = yp(d);
+      else if (i === d) term = xp(d);
+      else term = [...xp(i), ...yp(d - i), 'f32x4.mul'];
+      const c = binom(d, i);
+      if (c !== 1) term = [...term, konst(c), 'f32x4.mul'];
+      e('local.get\t4', ...term, `v128.store\t${off(i)}`);
+    }
+  };
+  out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
+  e(`.functype\t${name} (i32, i32, i32, i32, i32) -> (i32)`);
+  e(`.local\ti32, i32, i32, ${Array(Object.keys(V).length).fill('v128').join(', ')}`);
+  for (let g = 0; g < G; g++) {
+    // xyz of 4 vertices: a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3
+    for (const [k, v] of [[0, 'a'], [1, 'b'], [2, 'c']]) e('local.get\t2', `v128.load\t${48 * g + 16 * k}`, set(v));
+    e(get('a'), get('b'), get('c'), shuf(2, 2, 5, 5), shuf(0, 3, 4, 6), set('x'));           // a0 a3 b2 c1
+    e(get('a'), get('b'), shuf(1, 1, 4, 4), get('b'), get('c'), shuf(3, 3, 6, 6), shuf(0, 2, 4, 6), set('y')); // a1 b0 b3 c2
+    e(get('a'), get('b'), shuf(2, 2, 5, 5), get('c'), shuf(0, 2, 4, 7), set('z'));           // a2 b1 c0 c3
+    e(...stS(XOFF + 16 * (3 * g), 'x'), ...stS(XOFF + 16 * (3 * g + 1), 'y'), ...stS(XOFF + 16 * (3 * g + 2), 'z'));
+    // r = q - origin; s = ((rx A0 + ry A1) + rz A2) / size, t, u the same with the other axes
+    e(get('x'), ...ldP(P4.ORIGIN), 'f32x4.sub', set('rx'), get('y'), ...ldP(P4.ORIGIN + 1), 'f32x4.sub', set('ry'), get('z'), ...ldP(P4.ORIGIN + 2), 'f32x4.sub', set('rz'));
+    for (const [a, v] of [[0, 's'], [1, 't'], [2, 'u']]) {
+      e(get('rx'), ...ldP(P4.AXES + 3 * a), 'f32x4.mul', get('ry'), ...ldP(P4.AXES + 3 * a + 1), 'f32x4.mul', 'f32x4.add',
+        get('rz'), ...ldP(P4.AXES + 3 * a + 2), 'f32x4.mul', 'f32x4.add', ...ldP(P4.INVSIZE + a), 'f32x4.mul', set(v));
+      e(...stS(TOFF + 16 * a, v));
+    }
+    // inside: lo <= s, t, u <= hi (kernels.c inside_mask)
+    const within = (v) => [get(v), ...ldP(P4.LO), 'f32x4.ge', get(v), ...ldP(P4.HI), 'f32x4.le', 'v128.and'];
+    e(...within('s'), ...within('t'), 'v128.and', ...within('u'), 'v128.and', set('m'));
+    e(...stS(MOFF + 16 * g, 'm'));
+    e(get('m'), 'i32x4.bitmask', `local.set\t${BITS}`);
+    e(`local.get\t${ANY}`, `local.get\t${BITS}`, 'i32.or', `local.set\t${ANY}`);
+    e(`local.get\t${CNT}`, `local.get\t${BITS}`, 'i32.popcnt', 'i32.add', `local.set\t${CNT}`);
+    // outside lanes evaluate at 0: s & m etc.; u to B, the bases of s and t to B
+    for (const v of ['s', 't', 'u']) e(get(v), get('m'), 'v128.and', set(v));
+    e(...stS(BOFF + 16 * g, 'u'));
+    bases(L, 's', (i) => BS(g, i));
+    bases(M, 't', (j) => BT(g, j));
+  }
+  // every vertex outside: unchanged (copied when not in place)
+  e('block', `local.get\t${ANY}`, 'br_if\t0');
+  e('block', 'local.get\t2', 'local.get\t3', 'i32.eq', 'br_if\t0');
+  for (let k = 0; k < 3 * G; k++) e('local.get\t3', 'local.get\t2', `v128.load\t${16 * k}`, `v128.store\t${16 * k}`);
+  e('end_block', 'i32.const\t0', 'return', 'end_block');
+  e('local.get\t1', 'local.get\t4', 'local.get\t4', `i32.const\t${OOFF}`, 'i32.add', `call\tffd_sums_${L}${M}${N}`);
+  for (let g = 0; g < G; g++) {
+    // X = q + 1 d (the weight 1 of ffdg: 1 d is d), kept only inside: bitselect(X, x, m)
+    for (const [a, v, W] of [[0, 'x', 'X'], [1, 'y', 'Y'], [2, 'z', 'Z']]) {
+      e('local.get\t4', `v128.load\t${XOFF + 16 * (3 * g + a)}`, set(v));
+      e(get(v), 'local.get\t4', `v128.load\t${OOFF + 16 * (a * G + g)}`, 'f32x4.add', get(v), 'local.get\t4', `v128.load\t${MOFF + 16 * g}`, 'v128.bitselect', set(W));
+    }
+    // back to xyz: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+    e('local.get\t3', get('X'), get('Y'), shuf(0, 0, 4, 4), get('Z'), get('X'), shuf(0, 0, 5, 5), shuf(0, 2, 4, 6), `v128.store\t${48 * g}`);
+    e('local.get\t3', get('Y'), get('Z'), shuf(1, 1, 5, 5), get('X'), get('Y'), shuf(2, 2, 6, 6), shuf(0, 2, 4, 6), `v128.store\t${48 * g + 16}`);
+    e('local.get\t3', get('Z'), get('X'), shuf(2, 2, 7, 7), get('Y'), get('Z'), shuf(3, 3, 7, 7), shuf(0, 2, 4, 6), `v128.store\t${48 * g + 32}`);
+  }
+  e(`local.get\t${CNT}`, 'end_function');
+  return out.join('\n') + '\n';
+}
