@@ -141,7 +141,8 @@
  *   0.748 / 0.621 with tolerance 0 (0.90x, 0.89x); 1.49 lattice FFDs a frame
  *   instead of 2.09 (forearm.R in 3% of the frames instead of 62%; the neck
  *   still 46%); after main's IK work (s4-ccd) was merged: 0.588 / 0.747
- *   against 0.674 / 0.857 ms (0.87x). Million: no change (every lattice
+ *   against 0.674 / 0.857 ms (0.87x); after s4-wat's FFD sums too: 0.746 /
+ *   0.757 against 0.838 / 0.856 (0.89x, 0.88x). Million: no change (every lattice
  *   moves each frame).
  * Allocates nothing in run().
  */
