@@ -113,8 +113,13 @@ function same(a: View, b: View): boolean {
  *
  * Kernel 'wasm': validate() packs the used slots of joints and weights into
  * WebAssembly memory (as it already fixes `usedSlots`: call validate() again
- * after changing joints, weights, count or the bone count); run() copies the
- * matrices, positions and normals in and the results out. Before validate(),
+ * after changing joints, weights, count or the bone count). The first run()
+ * copies `positionsIn`/`normalsIn` (bind-space rest data) into WebAssembly
+ * memory and later runs reuse that copy while the same arrays are set (a
+ * different array, count or validate() makes a fresh copy): after writing new
+ * values into the same input arrays, call `inputsChanged()`. A job in place
+ * (positionsOut = positionsIn, or normalsOut = normalsIn) copies its inputs
+ * every run. Per run: the matrices in, the results out. Before validate(),
  * or where WebAssembly SIMD is missing, run() uses the JS kernel (`lastPath`).
  */
 export class SkinningJob {
@@ -194,6 +199,16 @@ export class SkinningJob {
       if (this.wasm === null) this.wasm = new WasmSkinRunner();
       this.wasm.pack(wk, this, j, w, count, used, bones);
     }
+  }
+
+  /**
+   * Tell the job that the values in `positionsIn`/`normalsIn` changed (same
+   * arrays, written in place): the 'wasm' kernel's copy of them is made again
+   * at the next run(). Not needed after assigning other arrays, changing
+   * `count` or calling validate(); nor for the 'js' kernel (harmless).
+   */
+  inputsChanged(): void {
+    this.wasm?.inputsChanged();
   }
 
   private checkIndices(): number {

@@ -677,7 +677,35 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   }
 }
 
-/* ---- Linear blend skinning ---- */
+/* ---- Linear blend skinning ----
+ *
+ * Design note (session 4; numbers: docs/wasm.md "Skinning", measured with
+ * scripts/skin-ab.mjs, kernel alone, two binaries interleaved in one process).
+ * - Blend: the four columns of M = sum_s w_s S_j(s) as vectors, four vector
+ *   multiply-adds per slot from c = 0; transform by M; normals by the
+ *   cofactor columns (c1 x c2, c2 x c0, c0 x c1), det, sqrt, divide (as the
+ *   JS SkinningJob).
+ * - Single-influence fast path: per run, skin_prep computes for every matrix
+ *   (bones + the identity) the columns as the blend makes them for weight 1
+ *   (0 + 1 * col = 0 + col: exact, a -0 becomes +0 as in the blend), their
+ *   cofactor columns and det with the same operations, into a table; a
+ *   vertex that pack() marked single (one nonzero weight, exactly 1; its
+ *   joint in slot 0) reads its bone's entry instead of blending and crossing.
+ *   Bit-identical to the blend: with the other slots at weight 0 on the
+ *   identity, c + 0 * I = c (c holds no -0). 67% of the built-in rig's
+ *   vertices.
+ * - Vertices are taken in chunks of SKIN_CHUNK; each chunk is split (no
+ *   branch) into its single and its blended vertices, each list run by a loop
+ *   without a per-vertex branch (the million bench's vertices are a random
+ *   mix: a per-vertex branch mispredicts there). The split also resolves
+ *   where each vertex's input and output are (all vertices; a compact list;
+ *   256-vertex blocks), so the loops do not depend on the mode.
+ * - Normals four vertices at a time: |r|^2 of four vertices by a 4x4
+ *   transpose and two vector adds, one vector sqrt and one vector divide for
+ *   four (each correctly rounded IEEE, the same operations per lane as the
+ *   scalar (x + y) + z, sqrtf and divide: bit-identical), the
+ *   "l > 0 && det != 0" test per lane by a mask.
+ */
 
 INLINE f4 cross3(f4 a, f4 b) {
   f4 a_yzx = wasm_i32x4_shuffle(a, a, 1, 2, 0, 3), a_zxy = wasm_i32x4_shuffle(a, a, 2, 0, 1, 3);
@@ -694,9 +722,68 @@ INLINE void store3(float *p, f4 v) {
 INLINE f4 load3(const float *p) {
   return wasm_v128_load32_lane(p + 2, wasm_v128_load64_zero(p), 2);
 }
+INLINE f4 lane(f4 v, int i) {
+  switch (i) {
+    case 0: return wasm_i32x4_shuffle(v, v, 0, 0, 0, 0);
+    case 1: return wasm_i32x4_shuffle(v, v, 1, 1, 1, 1);
+    case 2: return wasm_i32x4_shuffle(v, v, 2, 2, 2, 2);
+    default: return wasm_i32x4_shuffle(v, v, 3, 3, 3, 3);
+  }
+}
 
-INLINE void skin1(const int S, const float *mats, const uint16_t *J, const float *W,
-                  const float *pin, float *pout, const float *nin, float *nout) {
+/* Table entry of one matrix: c0..c3 (as blended with weight 1), cofactor columns a, b, c, det (lane 0 of the 8th vector). */
+enum { SKIN_ENTRY = 32 };
+
+EXPORT(skin_prep)
+void skin_prep(const float *mats, int count, float *table) {
+  const f4 z = wasm_f32x4_const_splat(0.0f);
+  for (int j = 0; j < count; j++) {
+    const float *b = mats + 16 * j;
+    float *e = table + SKIN_ENTRY * j;
+    f4 c0 = add(z, wasm_v128_load(b)), c1 = add(z, wasm_v128_load(b + 4));
+    f4 c2 = add(z, wasm_v128_load(b + 8)), c3 = add(z, wasm_v128_load(b + 12));
+    f4 a = cross3(c1, c2), bb = cross3(c2, c0), c = cross3(c0, c1);
+    wasm_v128_store(e, c0); wasm_v128_store(e + 4, c1); wasm_v128_store(e + 8, c2); wasm_v128_store(e + 12, c3);
+    wasm_v128_store(e + 16, a); wasm_v128_store(e + 20, bb); wasm_v128_store(e + 24, c);
+    wasm_v128_store(e + 28, splat(hsum3(mul(c0, a))));
+  }
+}
+
+INLINE void transform(f4 c0, f4 c1, f4 c2, f4 c3, const float *pin, float *pout) {
+  f4 p = load3(pin);
+  store3(pout, madd(madd(madd(c3, c0, lane(p, 0)), c1, lane(p, 1)), c2, lane(p, 2)));
+}
+/* r = a nx + b ny + c nz (SkinningJob: rx = a0 nx + b0 ny + c0 nz); n: the input normal */
+INLINE f4 cofn(f4 a, f4 b, f4 c, f4 n) {
+  return madd(madd(mul(a, lane(n, 0)), b, lane(n, 1)), c, lane(n, 2));
+}
+INLINE void finish1(f4 r, float det, f4 n, float *nout) {
+  float l = __builtin_sqrtf(hsum3(mul(r, r)));
+  if (l > 0.0f && det != 0.0f) store3(nout, mul(r, splat((det < 0.0f ? -1.0f : 1.0f) / l)));
+  else store3(nout, n);
+}
+/* finish1 for four vertices: the same operations per lane */
+INLINE void finish4(f4 det, f4 r0, f4 r1, f4 r2, f4 r3, f4 n0, f4 n1, f4 n2, f4 n3,
+                    float *o0, float *o1, float *o2, float *o3) {
+  f4 s0 = mul(r0, r0), s1 = mul(r1, r1), s2 = mul(r2, r2), s3 = mul(r3, r3);
+  f4 t0 = wasm_i32x4_shuffle(s0, s1, 0, 4, 1, 5), t1 = wasm_i32x4_shuffle(s2, s3, 0, 4, 1, 5);
+  f4 t2 = wasm_i32x4_shuffle(s0, s1, 2, 6, 2, 6), t3 = wasm_i32x4_shuffle(s2, s3, 2, 6, 2, 6);
+  f4 x = wasm_i32x4_shuffle(t0, t1, 0, 1, 4, 5), y = wasm_i32x4_shuffle(t0, t1, 2, 3, 6, 7);
+  f4 zz = wasm_i32x4_shuffle(t2, t3, 0, 1, 4, 5);
+  f4 l = wasm_f32x4_sqrt(add(add(x, y), zz));
+  const f4 z = wasm_f32x4_const_splat(0.0f);
+  f4 sg = wasm_v128_bitselect(wasm_f32x4_const_splat(-1.0f), wasm_f32x4_const_splat(1.0f), wasm_f32x4_lt(det, z));
+  f4 k = wasm_f32x4_div(sg, l);
+  f4 ok = wasm_v128_and(wasm_f32x4_gt(l, z), wasm_f32x4_ne(det, z));
+  store3(o0, wasm_v128_bitselect(mul(r0, lane(k, 0)), n0, lane(ok, 0)));
+  store3(o1, wasm_v128_bitselect(mul(r1, lane(k, 1)), n1, lane(ok, 1)));
+  store3(o2, wasm_v128_bitselect(mul(r2, lane(k, 2)), n2, lane(ok, 2)));
+  store3(o3, wasm_v128_bitselect(mul(r3, lane(k, 3)), n3, lane(ok, 3)));
+}
+
+/* One vertex's front half: position written; with normals, r, det and n returned. */
+INLINE void front_blend(const int S, const float *mats, const uint16_t *J, const float *W, const float *pin, float *pout,
+                        const float *nin, f4 *r, float *det, f4 *n) {
   f4 c0 = wasm_f32x4_const_splat(0.0f), c1 = c0, c2 = c0, c3 = c0;
   for (int s = 0; s < S; s++) {
     const float *b = mats + 16 * J[s];
@@ -706,92 +793,109 @@ INLINE void skin1(const int S, const float *mats, const uint16_t *J, const float
     c2 = madd(c2, w, wasm_v128_load(b + 8));
     c3 = madd(c3, w, wasm_v128_load(b + 12));
   }
-  f4 p = load3(pin);
-  f4 px = wasm_i32x4_shuffle(p, p, 0, 0, 0, 0), py = wasm_i32x4_shuffle(p, p, 1, 1, 1, 1), pz = wasm_i32x4_shuffle(p, p, 2, 2, 2, 2);
-  store3(pout, madd(madd(madd(c3, c0, px), c1, py), c2, pz));
+  transform(c0, c1, c2, c3, pin, pout);
   if (nin) {
     f4 a = cross3(c1, c2), b = cross3(c2, c0), c = cross3(c0, c1);
-    float det = hsum3(mul(c0, a));
-    /* cofactor matrix with columns a, b, c: r = a nx + b ny + c nz (SkinningJob: rx = a0 nx + b0 ny + c0 nz) */
-    f4 n = load3(nin);
-    f4 nx = wasm_i32x4_shuffle(n, n, 0, 0, 0, 0), ny = wasm_i32x4_shuffle(n, n, 1, 1, 1, 1), nz = wasm_i32x4_shuffle(n, n, 2, 2, 2, 2);
-    f4 r = madd(madd(mul(a, nx), b, ny), c, nz);
-    float l = __builtin_sqrtf(hsum3(mul(r, r)));
-    if (l > 0.0f && det != 0.0f) {
-      store3(nout, mul(r, splat((det < 0.0f ? -1.0f : 1.0f) / l)));
-    } else {
-      store3(nout, n);
-    }
+    *det = hsum3(mul(c0, a));
+    *n = load3(nin);
+    *r = cofn(a, b, c, *n);
+  }
+}
+INLINE void front_single(const float *e, const float *pin, float *pout, const float *nin, f4 *r, float *det, f4 *n) {
+  transform(wasm_v128_load(e), wasm_v128_load(e + 4), wasm_v128_load(e + 8), wasm_v128_load(e + 12), pin, pout);
+  if (nin) {
+    *det = e[28];
+    *n = load3(nin);
+    *r = cofn(wasm_v128_load(e + 16), wasm_v128_load(e + 20), wasm_v128_load(e + 24), *n);
   }
 }
 
-INLINE void skin_batch(const int S, const float *mats, const uint16_t *J, const float *W,
-                       const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count) {
-  if (idx) {
-    for (int q = 0; q < count; q++) {
-      uint32_t v = idx[q];
-      skin1(S, mats, J + S * v, W + S * v, pin + 3 * q, pout + 3 * q, nin ? nin + 3 * q : 0, nout + 3 * q);
+/* Vertex q of a run: v = idx ? idx[q] : q; its input at pin + IN(q), output at pout + OUT(q) (floats). */
+#define OFF(mode, q, v) ((mode) == 0 ? 3 * (v) : (mode) == 1 ? 3 * (q) : 3 * ((btab[(v) >> shift] << shift) | ((v) & mask)))
+
+INLINE void front(const int S, const float *mats, const float *table, const uint8_t *kind, const uint16_t *J, const float *W,
+                  uint32_t v, const float *pin, float *pout, const float *nin, f4 *r, float *det, f4 *n) {
+  if (table && kind[v]) front_single(table + SKIN_ENTRY * J[S * v], pin, pout, nin, r, det, n);
+  else front_blend(S, mats, J + S * v, W + S * v, pin, pout, nin, r, det, n);
+}
+
+/*
+ * Skins `count` vertices: q = 0..count-1 is vertex v = idx ? idx[q] : q;
+ * outputs by mode om: 0 by vertex number (3v), 1 compact (3q), 2 blocks
+ * (vertex v & mask of block slot btab[v >> shift]); inputs by vertex number
+ * where inFull, else as the outputs.
+ */
+INLINE void skin_all(const int S, const int inFull, const int om, const float *mats, const float *table, const uint8_t *kind,
+                     const uint16_t *J, const float *W, const float *pin, float *pout, const float *nin, float *nout,
+                     const uint32_t *idx, int count, const uint32_t *btab, int shift) {
+  const uint32_t mask = (1u << shift) - 1;
+  int q = 0;
+#define V(q) (idx ? idx[q] : (uint32_t)(q))
+#define FRONT(q, R, D, N) do { uint32_t q_ = (q), v_ = V(q_), o_ = OFF(om, q_, v_), i_ = inFull ? 3 * v_ : o_; \
+    front(S, mats, table, kind, J, W, v_, pin + i_, pout + o_, nin ? nin + i_ : 0, R, D, N); } while (0)
+  if (nin) {
+    for (; q + 4 <= count; q += 4) {
+      f4 r0, r1, r2, r3, n0, n1, n2, n3;
+      float d0, d1, d2, d3;
+      FRONT(q, &r0, &d0, &n0); FRONT(q + 1, &r1, &d1, &n1); FRONT(q + 2, &r2, &d2, &n2); FRONT(q + 3, &r3, &d3, &n3);
+      uint32_t v0 = V(q), v1 = V(q + 1), v2 = V(q + 2), v3 = V(q + 3);
+      finish4(wasm_f32x4_make(d0, d1, d2, d3), r0, r1, r2, r3, n0, n1, n2, n3,
+              nout + OFF(om, q, v0), nout + OFF(om, q + 1, v1), nout + OFF(om, q + 2, v2), nout + OFF(om, q + 3, v3));
     }
+    for (; q < count; q++) { f4 r, nn; float d; FRONT(q, &r, &d, &nn); uint32_t v = V(q); finish1(r, d, nn, nout + OFF(om, q, v)); }
   } else {
-    for (int q = 0; q < count; q++) {
-      skin1(S, mats, J + S * q, W + S * q, pin + 3 * q, pout + 3 * q, nin ? nin + 3 * q : 0, nout + 3 * q);
-    }
+    for (; q < count; q++) { f4 r, nn; float d; FRONT(q, &r, &d, &nn); }
   }
+#undef FRONT
+#undef V
 }
 
-/* Listed vertices whose data sits in blocks of 2^shift vertices: vertex v at block slot table[v >> shift]. */
-INLINE void skin_blocks(const int S, const float *mats, const uint16_t *J, const float *W,
-                        const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
-                        const uint32_t *table, int shift) {
-  uint32_t mask = (1u << shift) - 1;
-  for (int q = 0; q < count; q++) {
-    uint32_t v = idx[q];
-    uint32_t a = 3 * ((table[v >> shift] << shift) | (v & mask));
-    skin1(S, mats, J + S * v, W + S * v, pin + a, pout + a, nin ? nin + a : 0, nout + a);
-  }
-}
+/* Constant slot counts 1..4 (the loops unrolled); 5..8 share one loop over `slots` (rare meshes). */
+#define SKIN_SWITCH(CALL) switch (slots) { \
+    case 1: CALL(1); break; case 2: CALL(2); break; case 3: CALL(3); break; case 4: CALL(4); break; \
+    default: CALL(slots); break; }
 
 /*
  * Skins `count` vertices. mats: 16 floats per bone (column-major 4x4, 16-byte
  * aligned). J, W: `slots` joints (u16) and weights (f32) per vertex, zero
- * weights pointing at a valid bone (runtime.ts packs them so). pin/nin: 3 floats
- * per processed vertex (compact); pout/nout likewise. idx: vertex numbers of
- * the processed vertices (for J and W), or 0 for 0..count-1. nin 0: no normals.
+ * weights pointing at a valid bone (runtime.ts packs them so). idx: vertex
+ * numbers of the processed vertices (for J and W), or 0 for 0..count-1.
+ * pin/nin: 3 floats per vertex, by vertex number when inFull or idx is 0,
+ * else per processed vertex (compact); pout/nout: compact when idx is set,
+ * else by vertex number. nin 0: no normals. table: skin_prep's table of the
+ * matrices and kind: 1 per single-influence vertex (its joint in slot 0,
+ * weight 1), 0 otherwise; table 0: every vertex blended.
  */
 EXPORT(skin_f32)
 void skin_f32(int slots, const float *mats, const uint16_t *J, const float *W,
-              const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count) {
-  switch (slots) {
-    case 1: skin_batch(1, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 2: skin_batch(2, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 3: skin_batch(3, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 4: skin_batch(4, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 5: skin_batch(5, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 6: skin_batch(6, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    case 7: skin_batch(7, mats, J, W, pin, pout, nin, nout, idx, count); break;
-    default: skin_batch(8, mats, J, W, pin, pout, nin, nout, idx, count); break;
+              const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
+              const float *table, const uint8_t *kind, int inFull) {
+  if (!kind) table = 0;
+  if (!idx) {
+#define SKIN_CALL(S) skin_all(S, 0, 0, mats, table, kind, J, W, pin, pout, nin, nout, 0, count, 0, 0)
+    SKIN_SWITCH(SKIN_CALL)
+#undef SKIN_CALL
+  } else {
+#define SKIN_CALL(S) skin_all(S, inFull, 1, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, 0, 0)
+    SKIN_SWITCH(SKIN_CALL)
+#undef SKIN_CALL
   }
 }
 
 /*
  * skin_f32 for the listed vertices idx[0..count-1] (joints and weights by
- * vertex number as there) whose positions and normals, in and out, are
- * blocks of 2^shift vertices copied into linear memory: vertex v is vertex
- * v & (2^shift - 1) of block slot table[v >> shift] (runtime: SkinningJob's
- * subset mode, wasm/skinning.ts). Outputs are written in place there.
+ * vertex number as there) whose outputs (and inputs, unless inFull: then by
+ * vertex number) are blocks of 2^shift vertices copied into linear memory:
+ * vertex v is vertex v & (2^shift - 1) of block slot btab[v >> shift]
+ * (runtime: SkinningJob's subset mode, wasm/skinning.ts). Outputs are
+ * written in place there.
  */
 EXPORT(skin_f32_blocks)
 void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const float *W,
                      const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
-                     const uint32_t *table, int shift) {
-  switch (slots) {
-    case 1: skin_blocks(1, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 2: skin_blocks(2, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 3: skin_blocks(3, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 4: skin_blocks(4, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 5: skin_blocks(5, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 6: skin_blocks(6, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    case 7: skin_blocks(7, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-    default: skin_blocks(8, mats, J, W, pin, pout, nin, nout, idx, count, table, shift); break;
-  }
+                     const uint32_t *btab, int shift, const float *table, const uint8_t *kind, int inFull) {
+  if (!kind) table = 0;
+#define SKIN_CALL(S) skin_all(S, inFull, 2, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift)
+  SKIN_SWITCH(SKIN_CALL)
+#undef SKIN_CALL
 }

@@ -127,6 +127,7 @@ export class WasmKernels {
   private f32view: Float32Array | null = null;
   private u16view: Uint16Array | null = null;
   private u32view: Uint32Array | null = null;
+  private u8view: Uint8Array | null = null;
   private readonly registry: { register(o: object, v: { ptr: number }): void } | null;
 
   constructor(exports: WasmKernelExports) {
@@ -143,12 +144,14 @@ export class WasmKernels {
       this.f32view = new Float32Array(b);
       this.u16view = new Uint16Array(b);
       this.u32view = new Uint32Array(b);
+      this.u8view = new Uint8Array(b);
     }
   }
   /** Whole-memory views (valid until the next allocation that grows the memory). */
   get f32(): Float32Array { this.refresh(); return this.f32view as Float32Array; }
   get u16(): Uint16Array { this.refresh(); return this.u16view as Uint16Array; }
   get u32(): Uint32Array { this.refresh(); return this.u32view as Uint32Array; }
+  get u8(): Uint8Array { this.refresh(); return this.u8view as Uint8Array; }
 
   private ensureMemory(end: number): void {
     const have = this.exports.memory.buffer.byteLength;

@@ -43,6 +43,16 @@ export class WasmSkinRunner {
   private owner: WasmKernels | null = null;
   private jPtr = 0;
   private wPtr = 0;
+  /** kind per vertex (u8): 1 single influence of weight 1 (its joint in slot 0) */
+  private kPtr = 0;
+  private singles = 0;
+  /** The resident bind-space inputs (positions, then normals at resStride bytes) and what they are a copy of. */
+  private readonly res = { ptr: 0 };
+  private resBytes = 0;
+  private resStride = 0;
+  private resPin: Float32Array | null = null;
+  private resNin: Float32Array | null = null;
+  private resCount = -1;
   packedCount = -1;
   packedSlots = 0;
   packedBones = 0;
@@ -64,27 +74,75 @@ export class WasmSkinRunner {
   /** Output of run(): 'all', 'blocks' or 'gather' (tests, bench). */
   lastMode: 'all' | 'blocks' | 'gather' = 'all';
 
-  /** Packs slots 0..slots-1 of `count` vertices. `holder` frees the block when collected. */
+  /** Packs slots 0..slots-1 of `count` vertices. `holder` frees the blocks when collected. */
   pack(k: WasmKernels, holder: object, joints: Uint16Array, weights: Float32Array, count: number, slots: number, bones: number): void {
     const S = Math.max(1, slots);
-    const bytesJ = align16(count * S * 2 + 16), bytesW = align16(count * S * 4 + 16);
+    const bytesJ = align16(count * S * 2 + 16), bytesW = align16(count * S * 4 + 16), bytesK = align16(count + 16);
     if (this.cell.ptr !== 0 && this.owner === k) k.free(this.cell.ptr);
-    if (this.owner !== k) k.freeWith(holder, this.cell);
-    this.cell.ptr = k.alloc(bytesJ + bytesW);
+    if (this.res.ptr !== 0 && this.owner === k) k.free(this.res.ptr);
+    this.res.ptr = 0; this.resPin = null; this.resNin = null;
+    if (this.owner !== k) { k.freeWith(holder, this.cell); k.freeWith(holder, this.res); }
+    this.cell.ptr = k.alloc(bytesJ + bytesW + bytesK);
     this.owner = k;
-    this.jPtr = this.cell.ptr; this.wPtr = this.cell.ptr + bytesJ;
-    const U = k.u16, F = k.f32;
-    const jo = this.jPtr >> 1, wo = this.wPtr >> 2;
+    this.jPtr = this.cell.ptr; this.wPtr = this.cell.ptr + bytesJ; this.kPtr = this.wPtr + bytesW;
+    const U = k.u16, F = k.f32, K = k.u8;
+    const jo = this.jPtr >> 1, wo = this.wPtr >> 2, ko = this.kPtr;
+    let singles = 0;
     for (let v = 0; v < count; v++) {
-      let any = false;
+      let used = 0, one = -1;
       for (let s = 0; s < S; s++) {
         const w = s < slots ? weights[v * 8 + s] : 0;
         const d = v * S + s;
-        if (w > 0) { U[jo + d] = joints[v * 8 + s]; F[wo + d] = w; any = true; } else { U[jo + d] = bones; F[wo + d] = 0; }
+        if (w > 0) { U[jo + d] = joints[v * 8 + s]; F[wo + d] = w; used++; if (w === 1) one = s; } else { U[jo + d] = bones; F[wo + d] = 0; }
       }
-      if (!any) F[wo + v * S] = 1; // slot 0 already points at the identity
+      if (used === 0) { F[wo + v * S] = 1; one = 0; used = 1; } // slot 0 already points at the identity
+      // single influence of weight 1: its joint into slot 0 (the blend's result is the same bits; kernels.c skin_prep)
+      if (used === 1 && one >= 0) {
+        const j = U[jo + v * S + one];
+        U[jo + v * S + one] = bones; F[wo + v * S + one] = 0;
+        U[jo + v * S] = j; F[wo + v * S] = 1;
+        K[ko + v] = 1; singles++;
+      } else K[ko + v] = 0;
     }
-    this.packedCount = count; this.packedSlots = S; this.packedBones = bones;
+    this.packedCount = count; this.packedSlots = S; this.packedBones = bones; this.singles = singles;
+  }
+
+  /** Forget the resident copy of the bind-space inputs (the next run copies them again). */
+  inputsChanged(): void { this.resPin = null; this.resNin = null; }
+
+  /**
+   * The resident copy of pin (and nin) in linear memory, made on first use
+   * and kept while the same arrays (and count) come back: bind-space rest
+   * data, constant for a job (SkinningJob.inputsChanged() after writing into
+   * them). 0 where the job runs in place (its inputs are last frame's outputs).
+   */
+  private resident(k: WasmKernels, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null, count: number): number {
+    if (pin === pout || (nin !== null && nin === nout)) return 0;
+    if (this.res.ptr !== 0 && this.resPin === pin && this.resNin === nin && this.resCount === count) return this.res.ptr;
+    const bytesV = align16(count * 12 + 16);
+    const need = bytesV * (nin !== null ? 2 : 1);
+    if (this.res.ptr === 0 || this.resBytes < need) {
+      if (this.res.ptr !== 0) k.free(this.res.ptr);
+      this.res.ptr = k.alloc(need); this.resBytes = need;
+    }
+    const F = k.f32;
+    F.set(this.pinHead.get(pin, 3 * count), this.res.ptr >> 2);
+    if (nin !== null) F.set(this.ninHead.get(nin, 3 * count), (this.res.ptr + bytesV) >> 2);
+    this.resPin = pin; this.resNin = nin; this.resCount = count; this.resStride = bytesV;
+    return this.res.ptr;
+  }
+
+  /** Matrices (float64 -> float32) and the identity at pM; the single-influence table at pT where worth it (returns pT or 0). */
+  private matrices(k: WasmKernels, mats: Float64Array, pM: number, pT: number, processed: number): number {
+    const F = k.f32, bones = this.packedBones;
+    const fm = pM >> 2;
+    for (let i = 0; i < bones * 16; i++) F[fm + i] = mats[i];
+    const fi = fm + bones * 16;
+    for (let i = 0; i < 16; i++) F[fi + i] = (i % 5 === 0) ? 1 : 0;
+    // the table costs about one blended vertex per matrix
+    if (this.singles === 0 || processed < bones + 1) return 0;
+    k.exports.skin_prep(pM, bones + 1, pT);
+    return pT;
   }
 
   /**
@@ -99,36 +157,49 @@ export class WasmSkinRunner {
     if (processed === 0) return;
     const bones = this.packedBones;
     const normals = nin !== null && nout !== null;
-    if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals)) return;
+    const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
+    if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
     this.lastMode = idx !== null ? 'gather' : 'all';
-    const bytesM = (bones + 1) * 64, bytesV = align16(processed * 12 + 16), bytesI = idx !== null ? align16(processed * 4) : 0;
-    const base = k.scratch(bytesM + bytesV * (normals ? 4 : 2) + bytesI);
-    const pM = base, pPin = pM + bytesM, pPout = pPin + bytesV;
-    const pNin = normals ? pPout + bytesV : 0, pNout = normals ? pNin + bytesV : 0;
-    const pIdx = idx !== null ? pPout + bytesV * (normals ? 3 : 1) : 0;
+    // inputs: resident (by vertex number), else copied here (all: by vertex number; gather: compact)
+    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(processed * 12 + 16), bytesI = idx !== null ? align16(processed * 4) : 0;
+    const base = k.scratch(bytesM + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
+    const pM = base, pT = pM + bytesM, pPout = pT + bytesT;
+    const pNout = normals ? pPout + bytesV : 0;
+    let at = pPout + bytesV * (normals ? 2 : 1);
+    const pPin = res !== 0 ? res : at;
+    if (res === 0) at += bytesV;
+    const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : at;
+    if (res === 0 && normals) at += bytesV;
+    const pIdx = idx !== null ? at : 0;
+    const table = this.matrices(k, mats, pM, pT, processed);
     const F = k.f32, U32 = k.u32;
-    // skin matrices, then the identity
-    const fm = pM >> 2;
-    for (let i = 0; i < bones * 16; i++) F[fm + i] = mats[i];
-    const fi = fm + bones * 16;
-    for (let i = 0; i < 16; i++) F[fi + i] = (i % 5 === 0) ? 1 : 0;
     const fp = pPin >> 2, fn = pNin >> 2;
     if (idx === null) {
-      F.set(this.pinHead.get(pin, 3 * count), fp);
-      if (normals) F.set(this.ninHead.get(nin as Float32Array, 3 * count), fn);
+      if (res === 0) {
+        F.set(this.pinHead.get(pin, 3 * count), fp);
+        if (normals) F.set(this.ninHead.get(nin as Float32Array, 3 * count), fn);
+      }
     } else {
       const ui = pIdx >> 2;
       const ni = nin as Float32Array;
-      for (let q = 0; q < processed; q++) {
-        const v = idx[q];
-        if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
-        U32[ui + q] = v;
-        const s = v * 3, d = q * 3;
-        F[fp + d] = pin[s]; F[fp + d + 1] = pin[s + 1]; F[fp + d + 2] = pin[s + 2];
-        if (normals) { F[fn + d] = ni[s]; F[fn + d + 1] = ni[s + 1]; F[fn + d + 2] = ni[s + 2]; }
+      if (res !== 0) {
+        for (let q = 0; q < processed; q++) {
+          const v = idx[q];
+          if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
+          U32[ui + q] = v;
+        }
+      } else {
+        for (let q = 0; q < processed; q++) {
+          const v = idx[q];
+          if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
+          U32[ui + q] = v;
+          const s = v * 3, d = q * 3;
+          F[fp + d] = pin[s]; F[fp + d + 1] = pin[s + 1]; F[fp + d + 2] = pin[s + 2];
+          if (normals) { F[fn + d] = ni[s]; F[fn + d + 1] = ni[s + 1]; F[fn + d + 2] = ni[s + 2]; }
+        }
       }
     }
-    k.exports.skin_f32(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed);
+    k.exports.skin_f32(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed, table, this.kPtr, res !== 0 ? 1 : 0);
     if (idx === null) {
       pout.set(this.posOut.get(k, pPout, 3 * count));
       if (normals) (nout as Float32Array).set(this.nrmOut.get(k, pNout, 3 * count));
@@ -146,20 +217,21 @@ export class WasmSkinRunner {
 
   /**
    * Subset mode by blocks (design note in docs/wasm.md): the blocks of
-   * BLOCK vertices that hold listed vertices are copied in (positions and
-   * normals, in and out: unlisted vertices of a block come back as they
-   * were) with TypedArray.set through per-block views cached once per block,
-   * skin_f32_blocks skins the listed ones in place there, and the blocks are
-   * copied back. Measured against the JS gather loops it replaces (a third
-   * of 100k vertices in runs of 500, 4 influences, normals, CPU time,
-   * interleaved, AMD EPYC; bench `skinning mesh=random subset=third`):
-   * 22-24 -> 30-31 M verts/s (the JS kernel 14.5; all vertices by WASM
-   * 47-50: the JS gather loops cost more than the kernel). Returns false (nothing done) where the touched blocks hold more than
-   * BLOCK_RATIO times the listed vertices: the JS gather then.
+   * BLOCK vertices that hold listed vertices are copied in (outputs; the
+   * inputs too unless resident: unlisted vertices of a block come back as
+   * they were) with TypedArray.set through per-block views cached once per
+   * block, skin_f32_blocks skins the listed ones in place there, and the
+   * blocks are copied back. Measured against the JS gather loops it replaces
+   * (a third of 100k vertices in runs of 500, 4 influences, normals, CPU
+   * time, interleaved, AMD EPYC; bench `skinning mesh=random subset=third`):
+   * 22-24 -> 30-31 M verts/s (session 3, inputs copied too; the JS kernel
+   * 14.5; all vertices by WASM 47-50: the JS gather loops cost more than the
+   * kernel). Returns false (nothing done) where the touched blocks hold more
+   * than BLOCK_RATIO times the listed vertices: the JS gather then.
    */
   private runBlocks(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
-    count: number, idx: Uint32Array, processed: number, normals: boolean,
+    count: number, idx: Uint32Array, processed: number, normals: boolean, res: number,
   ): boolean {
     const nb = (count + BLOCK - 1) >> BLOCK_SHIFT;
     if (this.mark.length < nb) { this.mark = new Uint32Array(nb); this.slotOf = new Int32Array(nb); this.blocks = new Int32Array(nb); this.stamp = 0; }
@@ -175,28 +247,27 @@ export class WasmSkinRunner {
     if (ns * BLOCK > BLOCK_RATIO * processed + 2 * BLOCK) return false;
     this.lastMode = 'blocks';
     const bones = this.packedBones;
-    const bytesM = (bones + 1) * 64, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = ns * BLOCK * 12;
-    const base = k.scratch(bytesM + bytesT + bytesI + bytesV * (normals ? 4 : 2));
-    const pM = base, pT = pM + bytesM, pIdx = pT + bytesT, pPin = pIdx + bytesI, pPout = pPin + bytesV;
-    const pNin = normals ? pPout + bytesV : 0, pNout = normals ? pNin + bytesV : 0;
+    const bytesM = (bones + 1) * 64, bytesTb = (bones + 1) * 128, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = ns * BLOCK * 12;
+    const base = k.scratch(bytesM + bytesTb + bytesT + bytesI + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1));
+    const pM = base, pTb = pM + bytesM, pT = pTb + bytesTb, pIdx = pT + bytesT, pPout = pIdx + bytesI;
+    const pNout = normals ? pPout + bytesV : 0;
+    const pPin = res !== 0 ? res : pPout + bytesV * (normals ? 2 : 1);
+    const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : pPin + bytesV;
+    const table = this.matrices(k, mats, pM, pTb, processed);
     const F = k.f32, U32 = k.u32;
-    const fm = pM >> 2;
-    for (let i = 0; i < bones * 16; i++) F[fm + i] = mats[i];
-    const fi = fm + bones * 16;
-    for (let i = 0; i < 16; i++) F[fi + i] = (i % 5 === 0) ? 1 : 0;
     const ut = pT >> 2, ui = pIdx >> 2;
     for (let q = 0; q < processed; q++) U32[ui + q] = idx[q];
     for (let s = 0; s < ns; s++) {
       const b = blocks[s], start = b * BLOCK * 3, len = Math.min(BLOCK, count - b * BLOCK) * 3, at = s * BLOCK * 3;
       U32[ut + b] = s;
-      F.set(this.pinB.sub(b, pin, start, len), (pPin >> 2) + at);
       F.set(this.poutB.sub(b, pout, start, len), (pPout >> 2) + at);
-      if (normals) {
-        F.set(this.ninB.sub(b, nin as Float32Array, start, len), (pNin >> 2) + at);
-        F.set(this.noutB.sub(b, nout as Float32Array, start, len), (pNout >> 2) + at);
+      if (normals) F.set(this.noutB.sub(b, nout as Float32Array, start, len), (pNout >> 2) + at);
+      if (res === 0) {
+        F.set(this.pinB.sub(b, pin, start, len), (pPin >> 2) + at);
+        if (normals) F.set(this.ninB.sub(b, nin as Float32Array, start, len), (pNin >> 2) + at);
       }
     }
-    k.exports.skin_f32_blocks(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed, pT, BLOCK_SHIFT);
+    k.exports.skin_f32_blocks(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed, pT, BLOCK_SHIFT, table, this.kPtr, res !== 0 ? 1 : 0);
     for (let s = 0; s < ns; s++) {
       const b = blocks[s], start = b * BLOCK * 3, len = Math.min(BLOCK, count - b * BLOCK) * 3, at = s * BLOCK * 12;
       const key = 2 * s + (len === BLOCK * 3 ? 0 : 1); // the mesh's last (short) block has its own view

@@ -13,8 +13,9 @@ export interface WasmKernelExports {
   readonly memory: WasmMemoryLike;
   readonly __heap_base: { readonly value: number };
   ffd_f32(l: number, m: number, n: number, flags: number, P: number, D: number, pin: number, pout: number, nin: number, nout: number, blend: number, count: number, idx: number, base: number): number;
-  skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number): void;
-  skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, shift: number): void;
+  skin_prep(mats: number, count: number, table: number): void;
+  skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, kind: number, inFull: number): void;
+  skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, btab: number, shift: number, table: number, kind: number, inFull: number): void;
 }
 
 /** The part of the WebAssembly namespace object used (validate, sync and async compile, instantiate). */
