@@ -91,6 +91,93 @@ describe('WebAssembly skinning kernel', () => {
     expect(maxDiff(w2.normalsOut!, ref.normalsOut!)).toBeLessThan(1e-6);
   });
 
+  it('is bit for bit the float32 blend (single-influence table, blended vertices, the weightless one; 1..8 influences)', () => {
+    // The kernel's operations, emulated in float32 with Math.fround (each +, *, /, sqrt of float32 values
+    // rounded once: exact in float64 first, so fround gives the correctly rounded float32, as WebAssembly):
+    // c = 0 + w0 S0 + w1 S1 ... over the nonzero weights in slot order, then the transform, the cofactor
+    // columns, det, r, |r| and r * (sign(det) / |r|). A single-influence vertex (weight 1) goes through the
+    // per-run bone table in the kernel: the same bits are its claim (kernels.c, skin_prep).
+    const f = Math.fround;
+    const bones = 17, skin = randomSkin(bones, 5);
+    for (const k of [1, 2, 3, 4, 8]) {
+      const mesh = randomMesh(401, bones, k, 40 + k);
+      const w = makeJob('wasm', mesh, skin, true); w.run();
+      let singles = 0;
+      for (let v = 0; v < mesh.count; v++) {
+        const c = new Array<number>(16).fill(0);
+        let used = 0, any = false;
+        for (let s = 0; s < 8; s++) {
+          const wt = mesh.weights[8 * v + s];
+          if (wt === 0) continue;
+          used++; any = true;
+          for (let i = 0; i < 16; i++) c[i] = f(c[i] + f(wt * f(skin[16 * mesh.joints[8 * v + s] + i])));
+        }
+        if (!any) for (let i = 0; i < 16; i++) c[i] = i % 5 === 0 ? 1 : 0;
+        if (used === 1) singles++;
+        const col = (j: number, i: number): number => c[4 * j + i];
+        const p = [0, 1, 2].map((a) => mesh.positions[3 * v + a]);
+        for (let i = 0; i < 3; i++) {
+          const x = f(f(f(col(3, i) + f(col(0, i) * p[0])) + f(col(1, i) * p[1])) + f(col(2, i) * p[2]));
+          expect(Object.is(w.positionsOut![3 * v + i], x)).toBe(true);
+        }
+        const cross = (a: number, b: number): number[] => [0, 1, 2].map((i) => f(f(col(a, (i + 1) % 3) * col(b, (i + 2) % 3)) - f(col(a, (i + 2) % 3) * col(b, (i + 1) % 3))));
+        const A = cross(1, 2), B = cross(2, 0), C = cross(0, 1);
+        const det = f(f(f(col(0, 0) * A[0]) + f(col(0, 1) * A[1])) + f(col(0, 2) * A[2]));
+        const n = [0, 1, 2].map((a) => mesh.normals[3 * v + a]);
+        const r = [0, 1, 2].map((i) => f(f(f(A[i] * n[0]) + f(B[i] * n[1])) + f(C[i] * n[2])));
+        const l = f(Math.sqrt(f(f(f(r[0] * r[0]) + f(r[1] * r[1])) + f(r[2] * r[2]))));
+        const kk = f((det < 0 ? -1 : 1) / l);
+        for (let i = 0; i < 3; i++) {
+          const x = l > 0 && det !== 0 ? f(r[i] * kk) : n[i];
+          expect(Object.is(w.normalsOut![3 * v + i], x)).toBe(true);
+        }
+      }
+      if (k <= 3) expect(singles).toBeGreaterThanOrEqual(k === 1 ? 400 : 10); // the fast path is exercised (4+ slots: rarely a single)
+    }
+  });
+
+  it('keeps the bind-space inputs in WebAssembly memory: new arrays, validate() and inputsChanged() are picked up; in place copies every run', () => {
+    const bones = 12, skin = randomSkin(bones, 8);
+    const a = randomMesh(900, bones, 2, 31), b = randomMesh(900, bones, 2, 32);
+    const mesh = { ...a, positions: a.positions.slice(), normals: a.normals.slice() };
+    const w = makeJob('wasm', mesh, skin, true), js = makeJob('js', mesh, skin, true);
+    const check = (): void => {
+      js.run(); w.run();
+      expect(maxDiff(w.positionsOut!, js.positionsOut!) / 4).toBeLessThan(1e-6);
+      expect(maxDiff(w.normalsOut!, js.normalsOut!)).toBeLessThan(1e-6);
+    };
+    check();
+    // other arrays: a fresh copy
+    w.positionsIn = js.positionsIn = b.positions; w.normalsIn = js.normalsIn = b.normals;
+    check();
+    // the same arrays written in place: the kept copy stays until inputsChanged()
+    const before = w.positionsOut!.slice();
+    b.positions.set(a.positions); b.normals.set(a.normals);
+    w.run();
+    expect(Array.from(w.positionsOut!)).toEqual(Array.from(before));
+    w.inputsChanged();
+    check();
+    b.positions.reverse(); w.validate();
+    check();
+    // subset modes ('blocks', 'gather') read the kept copy too
+    const runs = Array.from({ length: 600 }, (_, q) => q + 150), sparse = [899, 5, 444, 300];
+    for (const list of [runs, sparse]) {
+      b.positions.reverse(); w.inputsChanged();
+      w.indices = js.indices = Uint32Array.from(list);
+      check();
+    }
+    // in place: the inputs are last run's outputs, copied each run
+    const ip = makeJob('wasm', a, skin, true, true), ipjs = makeJob('js', a, skin, true, true);
+    for (const list of [null, runs, sparse]) {
+      ip.indices = ipjs.indices = list === null ? null : Uint32Array.from(list);
+      for (let frame = 0; frame < 2; frame++) {
+        ip.run(); ipjs.run();
+        expect(maxDiff(ip.positionsOut!, ipjs.positionsOut!)).toBeLessThan(1e-4); // compounded: 6 runs in place
+        expect(maxDiff(ip.normalsOut!, ipjs.normalsOut!)).toBeLessThan(1e-5);
+      }
+    }
+  });
+
   it('falls back to the JS kernel without WebAssembly (and before validate())', () => {
     const bones = 5, mesh = randomMesh(40, bones, 3, 4), skin = randomSkin(bones, 4);
     const ref = makeJob('js', mesh, skin, true); ref.run();
