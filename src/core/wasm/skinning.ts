@@ -16,7 +16,7 @@
  *   first time a block is touched).
  */
 import { ElasticFFDError } from '../errors.ts';
-import { ViewCache, ViewSlots, type WasmKernels } from './runtime.ts';
+import { ViewSlots, type WasmKernels } from './runtime.ts';
 
 const align16 = (b: number): number => (b + 15) & ~15;
 
@@ -34,6 +34,8 @@ class HeadView {
 
 /** Subset mode: vertex blocks of 2^BLOCK_SHIFT vertices (3 KB of positions; measured 256 ~ 128 > 512 > 1024 a block: 31.7, 32.0, 29-31, 27 M verts/s). */
 const BLOCK_SHIFT = 8, BLOCK = 1 << BLOCK_SHIFT;
+/** Vertices per chunk of a run over all vertices (written to scratch and copied out while in cache). */
+export const SKIN_CHUNK = 8192;
 /** Blocks are copied while their vertices are at most this many times the listed ones (else the JS gather). */
 const BLOCK_RATIO = 4;
 
@@ -56,8 +58,6 @@ export class WasmSkinRunner {
   packedCount = -1;
   packedSlots = 0;
   packedBones = 0;
-  private readonly posOut = new ViewCache(Float32Array);
-  private readonly nrmOut = new ViewCache(Float32Array);
   private readonly pinHead = new HeadView();
   private readonly ninHead = new HeadView();
   // subset mode, blocks: per block a stamp (touched this run), its slot; the touched blocks in order
@@ -70,7 +70,14 @@ export class WasmSkinRunner {
   private readonly poutB = new ViewSlots();
   private readonly noutB = new ViewSlots();
   private readonly posMemB = new ViewSlots();
+  // all vertices, per chunk: the caller's inputs (in place), the scratch outputs (full chunk: 0, the short last one: 1)
+  private readonly pinC = new ViewSlots();
+  private readonly ninC = new ViewSlots();
+  private readonly posMemC = new ViewSlots();
+  private readonly nrmMemC = new ViewSlots();
   private readonly nrmMemB = new ViewSlots();
+  /** Vertices per chunk of a run over all vertices (SKIN_CHUNK; tests and A/B scripts may change it). */
+  chunk = SKIN_CHUNK;
   /** Output of run(): 'all', 'blocks' or 'gather' (tests, bench). */
   lastMode: 'all' | 'blocks' | 'gather' = 'all';
 
@@ -159,9 +166,11 @@ export class WasmSkinRunner {
     const normals = nin !== null && nout !== null;
     const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
     if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
-    this.lastMode = idx !== null ? 'gather' : 'all';
-    // inputs: resident (by vertex number), else copied here (all: by vertex number; gather: compact)
-    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(processed * 12 + 16), bytesI = idx !== null ? align16(processed * 4) : 0;
+    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res); return; }
+    // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
+    this.lastMode = 'gather';
+    const list = idx as Uint32Array;
+    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(processed * 12 + 16), bytesI = align16(processed * 4);
     const base = k.scratch(bytesM + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
     const pM = base, pT = pM + bytesM, pPout = pT + bytesT;
     const pNout = normals ? pPout + bytesV : 0;
@@ -170,48 +179,67 @@ export class WasmSkinRunner {
     if (res === 0) at += bytesV;
     const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : at;
     if (res === 0 && normals) at += bytesV;
-    const pIdx = idx !== null ? at : 0;
+    const pIdx = at;
     const table = this.matrices(k, mats, pM, pT, processed);
     const F = k.f32, U32 = k.u32;
-    const fp = pPin >> 2, fn = pNin >> 2;
-    if (idx === null) {
+    const fp = pPin >> 2, fn = pNin >> 2, ui = pIdx >> 2;
+    const ni = nin as Float32Array;
+    for (let q = 0; q < processed; q++) {
+      const v = list[q];
+      if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
+      U32[ui + q] = v;
       if (res === 0) {
-        F.set(this.pinHead.get(pin, 3 * count), fp);
-        if (normals) F.set(this.ninHead.get(nin as Float32Array, 3 * count), fn);
-      }
-    } else {
-      const ui = pIdx >> 2;
-      const ni = nin as Float32Array;
-      if (res !== 0) {
-        for (let q = 0; q < processed; q++) {
-          const v = idx[q];
-          if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
-          U32[ui + q] = v;
-        }
-      } else {
-        for (let q = 0; q < processed; q++) {
-          const v = idx[q];
-          if (!(v < count)) throw new ElasticFFDError(`SkinningJob.indices[${q}]`, `expected a vertex index 0..${count - 1}, got ${v}`);
-          U32[ui + q] = v;
-          const s = v * 3, d = q * 3;
-          F[fp + d] = pin[s]; F[fp + d + 1] = pin[s + 1]; F[fp + d + 2] = pin[s + 2];
-          if (normals) { F[fn + d] = ni[s]; F[fn + d + 1] = ni[s + 1]; F[fn + d + 2] = ni[s + 2]; }
-        }
+        const s = v * 3, d = q * 3;
+        F[fp + d] = pin[s]; F[fp + d + 1] = pin[s + 1]; F[fp + d + 2] = pin[s + 2];
+        if (normals) { F[fn + d] = ni[s]; F[fn + d + 1] = ni[s + 1]; F[fn + d + 2] = ni[s + 2]; }
       }
     }
     k.exports.skin_f32(this.packedSlots, pM, this.jPtr, this.wPtr, pPin, pPout, pNin, pNout, pIdx, processed, table, this.kPtr, res !== 0 ? 1 : 0);
-    if (idx === null) {
-      pout.set(this.posOut.get(k, pPout, 3 * count));
-      if (normals) (nout as Float32Array).set(this.nrmOut.get(k, pNout, 3 * count));
-    } else {
-      const G = k.f32;
-      const go = pPout >> 2, gn = pNout >> 2;
-      const no = nout as Float32Array;
-      for (let q = 0; q < processed; q++) {
-        const d = idx[q] * 3, s = q * 3;
-        pout[d] = G[go + s]; pout[d + 1] = G[go + s + 1]; pout[d + 2] = G[go + s + 2];
-        if (normals) { no[d] = G[gn + s]; no[d + 1] = G[gn + s + 1]; no[d + 2] = G[gn + s + 2]; }
+    const G = k.f32;
+    const go = pPout >> 2, gn = pNout >> 2;
+    const no = nout as Float32Array;
+    for (let q = 0; q < processed; q++) {
+      const d = list[q] * 3, s = q * 3;
+      pout[d] = G[go + s]; pout[d + 1] = G[go + s + 1]; pout[d + 2] = G[go + s + 2];
+      if (normals) { no[d] = G[gn + s]; no[d + 1] = G[gn + s + 1]; no[d + 2] = G[gn + s + 2]; }
+    }
+  }
+
+  /**
+   * All vertices, in chunks of `chunk` vertices (SKIN_CHUNK): each chunk's
+   * outputs are written to the scratch region and copied out while they are
+   * still in cache (the inputs read from the resident copy, or copied in per
+   * chunk for a job in place). Measured against one pass over the whole mesh
+   * (docs/wasm.md, "Skinning"): see the design note there.
+   */
+  private runAll(
+    k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
+    count: number, normals: boolean, res: number,
+  ): void {
+    this.lastMode = 'all';
+    const bones = this.packedBones, C = Math.min(this.chunk, count);
+    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(C * 12 + 16);
+    const base = k.scratch(bytesM + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1));
+    const pM = base, pT = pM + bytesM, pPout = pT + bytesT;
+    const pNout = normals ? pPout + bytesV : 0;
+    const at = pPout + bytesV * (normals ? 2 : 1);
+    const table = this.matrices(k, mats, pM, pT, count);
+    const S = this.packedSlots, ex = k.exports;
+    for (let c = 0, start = 0; start < count; c++, start += C) {
+      const len = Math.min(C, count - start), key = len === C ? 0 : 1;
+      let pPin: number, pNin = 0;
+      if (res !== 0) {
+        pPin = res + 12 * start;
+        if (normals) pNin = res + this.resStride + 12 * start;
+      } else {
+        pPin = at; pNin = normals ? at + bytesV : 0;
+        const F = k.f32;
+        F.set(this.pinC.sub(c, pin, 3 * start, 3 * len), pPin >> 2);
+        if (normals) F.set(this.ninC.sub(c, nin as Float32Array, 3 * start, 3 * len), pNin >> 2);
       }
+      ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
+      pout.set(this.posMemC.mem(key, k, pPout, 3 * len), 3 * start);
+      if (normals) (nout as Float32Array).set(this.nrmMemC.mem(key, k, pNout, 3 * len), 3 * start);
     }
   }
 

@@ -178,6 +178,21 @@ describe('WebAssembly skinning kernel', () => {
     }
   });
 
+  it('all vertices in chunks (the last one short) give the bits of one pass, resident inputs and in place', () => {
+    const bones = 10, skin = randomSkin(bones, 6), mesh = randomMesh(1000, bones, 2, 61);
+    const chunkOf = (j: SkinningJob): { chunk: number; lastMode: string } => (j as unknown as { wasm: { chunk: number; lastMode: string } }).wasm;
+    for (const inPlace of [false, true]) {
+      const one = makeJob('wasm', mesh, skin, true, inPlace), cut = makeJob('wasm', mesh, skin, true, inPlace);
+      chunkOf(cut).chunk = 97; // 10 full chunks and one of 30
+      for (let frame = 0; frame < 2; frame++) {
+        one.run(); cut.run();
+        expect(chunkOf(cut).lastMode).toBe('all');
+        expect(Array.from(cut.positionsOut!)).toEqual(Array.from(one.positionsOut!));
+        expect(Array.from(cut.normalsOut!)).toEqual(Array.from(one.normalsOut!));
+      }
+    }
+  });
+
   it('falls back to the JS kernel without WebAssembly (and before validate())', () => {
     const bones = 5, mesh = randomMesh(40, bones, 3, 4), skin = randomSkin(bones, 4);
     const ref = makeJob('js', mesh, skin, true); ref.run();
