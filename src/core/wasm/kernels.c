@@ -60,9 +60,11 @@
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
- * - Skinning: one vertex at a time with the skin matrix columns as vectors
- *   (M = Σ w S_j is four vector multiply-adds per influence), normals by the
- *   cofactor matrix (c1×c2, c2×c0, c0×c1) as the JS SkinningJob.
+ * - Skinning: the skin matrix columns as vectors (M = Σ w S_j is four vector
+ *   multiply-adds per influence), normals by the cofactor matrix (c1×c2,
+ *   c2×c0, c0×c1) as the JS SkinningJob; single-influence vertices from a
+ *   per-run bone table, normals finished four at a time (design note at
+ *   "Linear blend skinning" below).
  */
 #include <wasm_simd128.h>
 #include <stdint.h>

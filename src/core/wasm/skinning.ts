@@ -1,19 +1,30 @@
 /**
- * SkinningJob's WebAssembly path (kernels.c skin_f32).
+ * SkinningJob's WebAssembly path (kernels.c skin_f32, skin_f32_blocks, skin_prep).
  * - pack(): once, at SkinningJob.validate(): the used slots of joints and
  *   weights go into a block of linear memory owned by the job (u16 joints,
- *   f32 weights, `slots` per vertex). A zero-weight slot points at an extra
- *   identity matrix after the bones (so the kernel needs no branch and never
- *   reads a joint index that validate() did not check); a vertex with no
- *   weight at all gets weight 1 on that identity (it stays where it is, as
- *   in the JS kernel).
- * - run(): per frame: skin matrices (float64 -> float32, plus the identity),
- *   positions and normals into the shared scratch region, the kernel, the
- *   outputs back: all vertices by memcpy; listed vertices (subset mode) by
- *   the blocks that hold them (runBlocks: memcpy of 256-vertex blocks,
- *   skin_f32_blocks), or, for a sparse list, by JS loops (compact).
- *   Allocation-free once the cached views exist (per block: created the
- *   first time a block is touched).
+ *   f32 weights, `slots` per vertex, then one u8 kind per vertex). A
+ *   zero-weight slot points at an extra identity matrix after the bones (so
+ *   the kernel needs no branch and never reads a joint index that validate()
+ *   did not check); a vertex with no weight at all gets weight 1 on that
+ *   identity (it stays where it is, as in the JS kernel). A vertex with one
+ *   nonzero weight, exactly 1 (67% of the built-in rig's), is kind 1 with its
+ *   joint moved into slot 0: the kernel reads its bone's entry of a per-run
+ *   table (skin_prep: the matrix as the blend makes it, its cofactor columns,
+ *   det) instead of blending; the same bits (kernels.c design note).
+ * - The bind-space inputs (positionsIn, normalsIn) are copied into linear
+ *   memory once (resident(): on the first run, again when the arrays or the
+ *   count change, after validate() or SkinningJob.inputsChanged()), so a
+ *   frame copies only the matrices in and the outputs out. Not for a job in
+ *   place (its inputs are last frame's outputs): those are copied each run.
+ *   Cost: 24 bytes of linear memory a vertex (with normals) per job.
+ * - run(): per frame: skin matrices (float64 -> float32, plus the identity)
+ *   into the shared scratch region, the table where there are single
+ *   vertices, the kernel, the outputs back: all vertices in chunks of
+ *   SKIN_CHUNK (runAll: each chunk's outputs copied out while in cache);
+ *   listed vertices (subset mode) by the blocks that hold them (runBlocks:
+ *   memcpy of 256-vertex output blocks, skin_f32_blocks), or, for a sparse
+ *   list, by JS loops (compact). Allocation-free once the cached views exist
+ *   (per chunk, per block: created the first time one is touched).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { ViewSlots, type WasmKernels } from './runtime.ts';
