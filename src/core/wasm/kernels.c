@@ -852,10 +852,29 @@ INLINE void skin_all(const int S, const int inFull, const int om, const float *m
 #undef V
 }
 
-/* Constant slot counts 1..4 (the loops unrolled); 5..8 share one loop over `slots` (rare meshes). */
-#define SKIN_SWITCH(CALL) switch (slots) { \
-    case 1: CALL(1); break; case 2: CALL(2); break; case 3: CALL(3); break; case 4: CALL(4); break; \
-    default: CALL(slots); break; }
+/*
+ * One WebAssembly function per slot count and output mode (as the FFD
+ * specialisations: inlined into one export, V8's register allocation of the
+ * huge function slowed every path; measured here too: positions only, all
+ * vertices, 135 against 170-180 M verts/s). Constant slot counts 1..4 (the
+ * loops unrolled); 5..8 share one loop over `slots` (rare meshes).
+ */
+#define NOINLINE static __attribute__((noinline))
+#define SKIN_ARGS const float *mats, const float *table, const uint8_t *kind, const uint16_t *J, const float *W, \
+    const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count, const uint32_t *btab, int shift, int inFull
+#define SKIN_PASS mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift, inFull
+#define SKIN_VARIANTS(NAME, OM) \
+  NOINLINE void NAME##1(SKIN_ARGS) { skin_all(1, OM == 0 ? 0 : inFull, OM, mats, table, kind, J, W, pin, pout, nin, nout, OM == 0 ? 0 : idx, count, btab, shift); } \
+  NOINLINE void NAME##2(SKIN_ARGS) { skin_all(2, OM == 0 ? 0 : inFull, OM, mats, table, kind, J, W, pin, pout, nin, nout, OM == 0 ? 0 : idx, count, btab, shift); } \
+  NOINLINE void NAME##3(SKIN_ARGS) { skin_all(3, OM == 0 ? 0 : inFull, OM, mats, table, kind, J, W, pin, pout, nin, nout, OM == 0 ? 0 : idx, count, btab, shift); } \
+  NOINLINE void NAME##4(SKIN_ARGS) { skin_all(4, OM == 0 ? 0 : inFull, OM, mats, table, kind, J, W, pin, pout, nin, nout, OM == 0 ? 0 : idx, count, btab, shift); } \
+  NOINLINE void NAME##n(int slots, SKIN_ARGS) { skin_all(slots, OM == 0 ? 0 : inFull, OM, mats, table, kind, J, W, pin, pout, nin, nout, OM == 0 ? 0 : idx, count, btab, shift); } \
+  static void NAME(int slots, SKIN_ARGS) { switch (slots) { \
+    case 1: NAME##1(SKIN_PASS); break; case 2: NAME##2(SKIN_PASS); break; case 3: NAME##3(SKIN_PASS); break; \
+    case 4: NAME##4(SKIN_PASS); break; default: NAME##n(slots, SKIN_PASS); break; } }
+SKIN_VARIANTS(skin_full, 0)
+SKIN_VARIANTS(skin_list, 1)
+SKIN_VARIANTS(skin_blk, 2)
 
 /*
  * Skins `count` vertices. mats: 16 floats per bone (column-major 4x4, 16-byte
@@ -873,15 +892,8 @@ void skin_f32(int slots, const float *mats, const uint16_t *J, const float *W,
               const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
               const float *table, const uint8_t *kind, int inFull) {
   if (!kind) table = 0;
-  if (!idx) {
-#define SKIN_CALL(S) skin_all(S, 0, 0, mats, table, kind, J, W, pin, pout, nin, nout, 0, count, 0, 0)
-    SKIN_SWITCH(SKIN_CALL)
-#undef SKIN_CALL
-  } else {
-#define SKIN_CALL(S) skin_all(S, inFull, 1, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, 0, 0)
-    SKIN_SWITCH(SKIN_CALL)
-#undef SKIN_CALL
-  }
+  if (!idx) skin_full(slots, mats, table, kind, J, W, pin, pout, nin, nout, 0, count, 0, 0, 0);
+  else skin_list(slots, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, 0, 0, inFull);
 }
 
 /*
@@ -897,7 +909,5 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
                      const float *pin, float *pout, const float *nin, float *nout, const uint32_t *idx, int count,
                      const uint32_t *btab, int shift, const float *table, const uint8_t *kind, int inFull) {
   if (!kind) table = 0;
-#define SKIN_CALL(S) skin_all(S, inFull, 2, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift)
-  SKIN_SWITCH(SKIN_CALL)
-#undef SKIN_CALL
+  skin_blk(slots, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift, inFull);
 }
