@@ -20,9 +20,12 @@
  *   8 influences ~14 M either way.
  * - The WebAssembly SIMD kernel (kernel 'wasm', the default; src/core/wasm,
  *   docs/wasm.md) does the same per vertex in float32 with the matrix
- *   columns as vectors: 3.0x this JS kernel at 4 influences with normals
- *   (2.0x in subset mode, a third of the vertices listed) in one `npm run
- *   bench -- --cpu --filter "skinning mesh=random"` run.
+ *   columns as vectors (a single-influence vertex from a per-run bone
+ *   table, the same bits), and keeps the bind-space inputs in WebAssembly
+ *   memory (see inputsChanged()): 3.0x this JS kernel at 4 influences with
+ *   normals (2.0x in subset mode, a third of the vertices listed) in one
+ *   `npm run bench -- --cpu --filter "skinning mesh=random"` run (session
+ *   3); session 4: 3.5x on the built-in character (docs/wasm.md).
  *
  * Spaces: inputs are model (bind) space, `skinMatrices` (Skeleton.skinMatrices:
  * world * inverseBind, 16 per bone) map model space to world space, so outputs
