@@ -63,7 +63,10 @@
  *   (test/core/deformer/deform.test.ts).
  * - What it cost: per lattice vertex one matrix (position) and one cofactor
  *   (normal) a frame while its bone moves (`toWorld`, JS, ~20 ns a vertex on
- *   the loaded machine, about a third of a WASM FFD of the same vertex), the
+ *   the loaded machine, about a third of a WASM FFD of the same vertex; run
+ *   by run of consecutive vertices since, `toWorldRange`: the same bits, no
+ *   index loads, measured 0.97-0.98x the paper-workload reach update with the
+ *   indexed loop, interleaved in one process on the loaded machine), the
  *   kept results (24 bytes a mesh vertex: full-size arrays), a palette of (lattices + 1) x bones
  *   matrices, and a second packed copy of the joints and weights in
  *   WebAssembly memory (the palette's joints).
@@ -83,6 +86,64 @@
  *   js 108 ms (before the merge, a quieter minute: 0.73 / 0.090 / 47.9 ms).
  *   With `inertia: 0` (the other lattices stay at rest) the paper reach took
  *   0.43 ms against 0.64: the woken springs and their FFDs are most of the rest.
+ * - Deform tolerance (`tolerance`, world units; the Character's
+ *   `deformTolerance` option times its rest height). Measured on the
+ *   paper-workload reach: the other forearm's and the neck's springs are
+ *   woken by the inertial shift of the lean and move their control points by
+ *   micrometres (forearm.R median 1.1e-6 m a frame, max 1.2e-5, on a 1.6 m
+ *   character), and each such frame cost a full FFD with normals of ~1,500
+ *   vertices. With a tolerance eps > 0 the job keeps, per lattice, its
+ *   control points as of its last FFD (`cpSnap`) and skips the FFD (and so
+ *   the re-skinning of its vertices: they are listed only for a lattice
+ *   recomputed) while |A (cp_i - snap_i)| <= eps for every control point i
+ *   (A: the 3x3 block of this frame's W_l, so eps is a world distance
+ *   whatever W_l's scale; `withinTolerance`, lattice-space.ts) and nothing
+ *   else of the lattice changed: its path (LatticeSpace), childOffset,
+ *   coming to rest or waking, `force`, `reuse: false` recompute as before.
+ *   Tolerance 0 is the exact test above, bit for bit (the snapshot follows
+ *   every change), and what every bit-identity test runs with.
+ *   Why it is bounded: the volume's map is q + w (sum_i B_i(u) P_i - q) with
+ *   Bernstein bases B_i >= 0 summing to 1 and w in [0, 1] (a point outside
+ *   the box is left as it is), so the kept result differs from this frame's
+ *   by w sum_i B_i (snap_i - cp_i): a convex combination, at most eps in world
+ *   space after A. Positions: within eps of the exact deform (plus float32
+ *   rounding). Normals: each column a of the map's Jacobian is a convex
+ *   combination of n_a (P_i+1 - P_i) / size_a along axis a (n_a the degree),
+ *   which moves by at most 2 n_a eps_b / size_a (eps_b = eps / sigma_min(A),
+ *   bone space), so |dJ|_F <= d = 2 eps_b sqrt(sum_a (n_a / size_a)^2); with
+ *   e = |J - I|_F (< 1) the unit normal normalize(cof(J) n) moves by at most
+ *   2 (2 sqrt(3) (1 + e) d + d^2) / (1 - e)^2, times 1 through a similarity
+ *   W_l (2 kappa(W_l) otherwise). For the built-in forearm (degree 4,2,2,
+ *   0.30 x 0.13 x 0.13 m) and eps = 16 um, d = 8.1e-4 and the bound 5.6e-3
+ *   near rest; measured at most 1e-4 (test/core/deformer/tolerance.test.ts checks both
+ *   bounds every frame of a reach, clip, walk and release against an exact
+ *   twin, on the built-in character and CesiumMan; a snapshot refreshed every
+ *   frame, planted, breaks the position bound).
+ *   The default, 1e-5 of the height: 16 um on the 1.6 m built-in, 18 um on a
+ *   1.8 m human, 0.01 pixel when the whole character fills a 1080-pixel-high
+ *   view (it takes a close-up 100x that to show one pixel), and a normal
+ *   turned by < 1e-4 rad measured (a Lambert shade change < 1e-4, far below
+ *   one 8-bit level). The GPU path (its shader reads the control points) and
+ *   the 'world' path are exact; the bake and the CLI run the Character, so
+ *   they get the default.
+ *   What it does not catch: a lattice whose own control points move the
+ *   hierarchy offsets of the bones below it (HierarchyOffsetsJob measures
+ *   them from those control points) has a path change in the same frames,
+ *   exact, so it is recomputed: the paper-workload neck (the head's offset,
+ *   which moves by < 2e-7 m, changes in 46% of the frames, the same ones as
+ *   its control points) and both arm lattices of CesiumMan (no FFD skipped
+ *   there). Bounding that too (the relative matrices then move by a
+ *   translation only; the FFD's Lipschitz constant from the forward
+ *   differences) is left for later.
+ *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
+ *   frame by frame in one process: `npx tsx scripts/deform-ab.ts paper
+ *   --tolerance 0,1e-5`, two runs): 0.674 / 0.553 ms per update against
+ *   0.748 / 0.621 with tolerance 0 (0.90x, 0.89x); 1.49 lattice FFDs a frame
+ *   instead of 2.09 (forearm.R in 3% of the frames instead of 62%; the neck
+ *   still 46%); after main's IK work (s4-ccd) was merged: 0.588 / 0.747
+ *   against 0.674 / 0.857 ms (0.87x); after s4-wat's FFD sums too: 0.746 /
+ *   0.757 against 0.838 / 0.856 (0.89x, 0.88x). Million: no change (every lattice
+ *   moves each frame).
  * Allocates nothing in run().
  */
 import { ElasticFFDError } from '../errors.ts';
@@ -91,7 +152,7 @@ import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
-import { LatticeSpace, shiftBack, shiftOut, toWorld } from './lattice-space.ts';
+import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, withinTolerance } from './lattice-space.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -123,6 +184,17 @@ export class DeformJob {
   force = true;
   /** true (default): only what moved (see the design note); false: every run recomputes everything, the same numbers. */
   reuse = true;
+  /**
+   * Deform tolerance, world units (>= 0; the Character sets it from its
+   * `deformTolerance` option times its height). 0: a lattice is deformed
+   * again whenever a control point changed at all. Above 0: while every
+   * control point is within this distance (world space, through this frame's
+   * W_l) of its value at the lattice's last FFD and nothing else of the
+   * lattice changed, its kept result stands: every output position within
+   * this distance of the exact one (see the design note). Read each run; the
+   * 'world' path ignores it.
+   */
+  tolerance = 0;
   /** true (default): the 'bone' path where it applies; false: always the 'world' path (the earlier arithmetic). Read by validate(). */
   boneSpace = true;
   /** 'bone' (the lattices in their bones' space, results kept) or 'world' (boneSpace false, or lattices that share vertices); set by validate(). */
@@ -150,8 +222,12 @@ export class DeformJob {
   private palette = new Float64Array(0);
   private spaces: LatticeSpace[] = [];
   private ffd: FFDJob[] = [];
+  private readonly tol = new Float64Array(1); // the tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined)
   private readonly shiftVec = new Float64Array(3); // shiftOut's shift (a typed array: float arguments are boxed where not inlined)
   private cpSnap: Float32Array[] = [];
+  /** Per lattice: its selection as runs of consecutive vertices (pairs [v0, v1)), and the most numbers (2 a run) for which toWorldRange is used. */
+  private runs: Uint32Array[] = [];
+  private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
   private shiftAt: Uint32Array[] = [];
@@ -169,6 +245,7 @@ export class DeformJob {
     const sk = this.skeleton;
     if (!sk || sk.skinMatrices !== sj.skinMatrices) throw new ElasticFFDError('DeformJob.skeleton', 'expected the skeleton whose skinMatrices the skinning job reads');
     sj.validate();
+    if (!(this.tolerance >= 0 && this.tolerance < Infinity)) throw new ElasticFFDError('DeformJob.tolerance', `expected a finite number >= 0 (world units), got ${this.tolerance}`);
     const n = sj.count, B = sk.count, lats = this.lattices;
     lats.forEach((l, i) => {
       const idx = l.selection.indices;
@@ -223,6 +300,9 @@ export class DeformJob {
       f.validate();
       return f;
     });
+    this.runs = lats.map((l) => selectionRuns(l.selection.indices));
+    // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
+    this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
@@ -261,12 +341,15 @@ export class DeformJob {
     if (all) { tr.markAll(); lt.markAll(); }
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
+    const tol = this.tol, exact = !(this.tolerance > 0);
+    tol[0] = this.tolerance;
     let written = 0, extra = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       let dirty = space.changed(sk) || all;
       const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
-      for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
+      // tolerance 0: any change of a control point (the snapshot follows them exactly, as before the tolerance existed)
+      if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
       if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
       let out = dirty;
       const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
@@ -278,6 +361,12 @@ export class DeformJob {
         wasRest[l] = 1;
       } else {
         if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
+        if (!exact) {
+          // tolerance > 0: the snapshot is the control points of the last FFD; within the tolerance of it
+          // (world space, this frame's W_l) the kept result stands (see the design note's bound)
+          if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
+          if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+        }
         flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
         if (dirty) space.write(pal, base, sk);
       }
@@ -323,8 +412,10 @@ export class DeformJob {
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l];
       if (((flags[l] & 2) === 0 && !full) || lat.atRest) continue;
-      const idx = lat.selection.indices;
-      toWorld(lat.world, idx, 0, idx.length, bp, bn, P, N);
+      // W_l times the kept result, run by run of consecutive vertices (toWorldRange: no index loads, the same bits)
+      const runs = this.runs[l], Wl = lat.world;
+      if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
+      else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
       written++;
     }
     this.deformedLattices = deformed;
