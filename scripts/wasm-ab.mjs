@@ -3,7 +3,7 @@
  * Kernel-only A/B timing of kernels.c builds: ffd_f32 of each binary on the
  * same data in its own linear memory, rounds interleaved in one process
  * (a shared, loaded machine: compare the binaries of one run, not runs),
- * CPU time (process.cpuUsage), median of 7 rounds. Prints the largest output
+ * CPU time (process.cpuUsage), median of ROUNDS rounds (default 7). Prints the largest output
  * difference of each binary against the first.
  *
  *   git show HEAD~1:src/core/wasm/kernels.wasm > /tmp/old.wasm
@@ -63,8 +63,11 @@ for (let k = 1; k < S.length; k++) {
 }
 const best = S.map(() => []);
 const reps = Math.max(3, Math.round(3e6 / count));
-for (let round = 0; round < 7; round++) for (let k = 0; k < S.length; k++) {
+const ROUNDS = Number(process.env.ROUNDS ?? 7);
+for (let round = 0; round < ROUNDS; round++) for (let k = 0; k < S.length; k++) {
   const t0 = process.cpuUsage(); for (let i = 0; i < reps; i++) S[k].call(); const t = process.cpuUsage(t0);
   best[k].push(count * reps / ((t.user + t.system) * 1e-6) / 1e6);
 }
-for (let k = 0; k < S.length; k++) { const b = best[k].sort((a, b) => a - b); console.log(`${files[k].padEnd(16)} ${l},${m},${n} ${mode} ${count}: median ${b[3].toFixed(1)} M/s (max ${b[6].toFixed(1)})`); }
+// rates: the median, the p90 of the rates (the 90th percentile, a fast round) and the max
+const at = (b, f) => b[Math.min(b.length - 1, Math.floor(f * b.length))];
+for (let k = 0; k < S.length; k++) { const b = best[k].sort((a, b) => a - b); console.log(`${files[k].padEnd(16)} ${l},${m},${n} ${mode} ${count}: median ${at(b, 0.5).toFixed(1)} M/s (p90 ${at(b, 0.9).toFixed(1)}, max ${b[b.length - 1].toFixed(1)})`); }

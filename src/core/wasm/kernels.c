@@ -240,6 +240,76 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
 }
 
 /*
+ * The end of one group of four vertices: the position (q + w d, bone
+ * matrices, kept only inside) and with normals the blended Jacobian's
+ * cofactor applied to the normal, normalised (ffd4 and ffdgn).
+ */
+INLINE void ffd_finish(const int normals, const int transform, const float *P, f4 x, f4 y, f4 z, f4 qx, f4 qy, f4 qz, f4 in, f4 w,
+                       f4 dx, f4 dy, f4 dz, f4 sx, f4 sy, f4 sz, f4 tx, f4 ty, f4 tz, f4 ux, f4 uy, f4 uz,
+                       const float *nin, float *nout, float *pout, const uint32_t *ix) {
+  f4 zero = wasm_f32x4_const_splat(0.0f);
+  f4 X = madd(qx, w, dx), Y = madd(qy, w, dy), Z = madd(qz, w, dz);
+  if (transform) {
+    f4 ox = madd(madd(madd(lds(P + F_FROM + 9), lds(P + F_FROM + 0), X), lds(P + F_FROM + 3), Y), lds(P + F_FROM + 6), Z);
+    f4 oy = madd(madd(madd(lds(P + F_FROM + 10), lds(P + F_FROM + 1), X), lds(P + F_FROM + 4), Y), lds(P + F_FROM + 7), Z);
+    f4 oz = madd(madd(madd(lds(P + F_FROM + 11), lds(P + F_FROM + 2), X), lds(P + F_FROM + 5), Y), lds(P + F_FROM + 8), Z);
+    X = ox; Y = oy; Z = oz;
+  }
+  X = wasm_v128_bitselect(X, x, in);
+  Y = wasm_v128_bitselect(Y, y, in);
+  Z = wasm_v128_bitselect(Z, z, in);
+  st3(pout, ix, X, Y, Z);
+  if (normals) {
+    f4 one = splat(1.0f);
+    f4 S0 = lds(P + F_S + 0), S1 = lds(P + F_S + 1), S2 = lds(P + F_S + 2);
+    f4 S3 = lds(P + F_S + 3), S4 = lds(P + F_S + 4), S5 = lds(P + F_S + 5);
+    f4 S6 = lds(P + F_S + 6), S7 = lds(P + F_S + 7), S8 = lds(P + F_S + 8);
+    /* Jw = I + w [dD/ds dD/dt dD/du] S (volume space) */
+    f4 J00 = madd(one, w, madd(madd(mul(sx, S0), tx, S3), ux, S6));
+    f4 J01 = mul(w, madd(madd(mul(sx, S1), tx, S4), ux, S7));
+    f4 J02 = mul(w, madd(madd(mul(sx, S2), tx, S5), ux, S8));
+    f4 J10 = mul(w, madd(madd(mul(sy, S0), ty, S3), uy, S6));
+    f4 J11 = madd(one, w, madd(madd(mul(sy, S1), ty, S4), uy, S7));
+    f4 J12 = mul(w, madd(madd(mul(sy, S2), ty, S5), uy, S8));
+    f4 J20 = mul(w, madd(madd(mul(sz, S0), tz, S3), uz, S6));
+    f4 J21 = mul(w, madd(madd(mul(sz, S1), tz, S4), uz, S7));
+    f4 J22 = madd(one, w, madd(madd(mul(sz, S2), tz, S5), uz, S8));
+    f4 K00 = sub(mul(J11, J22), mul(J12, J21)), K01 = sub(mul(J12, J20), mul(J10, J22)), K02 = sub(mul(J10, J21), mul(J11, J20));
+    f4 K10 = sub(mul(J02, J21), mul(J01, J22)), K11 = sub(mul(J00, J22), mul(J02, J20)), K12 = sub(mul(J01, J20), mul(J00, J21));
+    f4 K20 = sub(mul(J01, J12), mul(J02, J11)), K21 = sub(mul(J02, J10), mul(J00, J12)), K22 = sub(mul(J00, J11), mul(J01, J10));
+    f4 det = madd(madd(mul(J00, K00), J01, K01), J02, K02);
+    f4 nx0, ny0, nz0;
+    ld3(nin, ix, &nx0, &ny0, &nz0);
+    f4 n1x = nx0, n1y = ny0, n1z = nz0;
+    if (transform) {
+      const float *A = P + F_COF_TO;
+      n1x = madd(madd(mul(lds(A + 0), nx0), lds(A + 3), ny0), lds(A + 6), nz0);
+      n1y = madd(madd(mul(lds(A + 1), nx0), lds(A + 4), ny0), lds(A + 7), nz0);
+      n1z = madd(madd(mul(lds(A + 2), nx0), lds(A + 5), ny0), lds(A + 8), nz0);
+    }
+    f4 n2x = madd(madd(mul(K00, n1x), K01, n1y), K02, n1z);
+    f4 n2y = madd(madd(mul(K10, n1x), K11, n1y), K12, n1z);
+    f4 n2z = madd(madd(mul(K20, n1x), K21, n1y), K22, n1z);
+    if (transform) {
+      const float *B = P + F_COF_FROM;
+      f4 mx = madd(madd(mul(lds(B + 0), n2x), lds(B + 3), n2y), lds(B + 6), n2z);
+      f4 my = madd(madd(mul(lds(B + 1), n2x), lds(B + 4), n2y), lds(B + 7), n2z);
+      f4 mz = madd(madd(mul(lds(B + 2), n2x), lds(B + 5), n2y), lds(B + 8), n2z);
+      n2x = mx; n2y = my; n2z = mz;
+    }
+    f4 len = wasm_f32x4_sqrt(madd(madd(mul(n2x, n2x), n2y, n2y), n2z, n2z));
+    f4 sgn = lds(P + F_SIGN);
+    f4 sg = wasm_v128_bitselect(wasm_f32x4_neg(sgn), sgn, wasm_f32x4_lt(det, zero));
+    f4 k = wasm_f32x4_div(sg, len);
+    f4 ok = wasm_v128_and(in, wasm_v128_and(wasm_f32x4_gt(len, zero), wasm_f32x4_lt(len, splat(__builtin_inff()))));
+    f4 ox = wasm_v128_bitselect(mul(n2x, k), nx0, ok);
+    f4 oy = wasm_v128_bitselect(mul(n2y, k), ny0, ok);
+    f4 oz = wasm_v128_bitselect(mul(n2z, k), nz0, ok);
+    st3(nout, ix, ox, oy, oz);
+  }
+}
+
+/*
  * Four vertices: p (12 floats in, 12 out), optional n (12 in, 12 out), w (4 blend weights or null).
  * Returns the inside mask as a 4-bit number.
  */
@@ -372,65 +442,7 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
     }
   }
   f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq) : splat(1.0f);
-  f4 X = madd(qx, w, dx), Y = madd(qy, w, dy), Z = madd(qz, w, dz);
-  if (transform) {
-    f4 ox = madd(madd(madd(lds(P + F_FROM + 9), lds(P + F_FROM + 0), X), lds(P + F_FROM + 3), Y), lds(P + F_FROM + 6), Z);
-    f4 oy = madd(madd(madd(lds(P + F_FROM + 10), lds(P + F_FROM + 1), X), lds(P + F_FROM + 4), Y), lds(P + F_FROM + 7), Z);
-    f4 oz = madd(madd(madd(lds(P + F_FROM + 11), lds(P + F_FROM + 2), X), lds(P + F_FROM + 5), Y), lds(P + F_FROM + 8), Z);
-    X = ox; Y = oy; Z = oz;
-  }
-  X = wasm_v128_bitselect(X, x, in);
-  Y = wasm_v128_bitselect(Y, y, in);
-  Z = wasm_v128_bitselect(Z, z, in);
-  st3(pout, ix, X, Y, Z);
-  if (normals) {
-    f4 one = splat(1.0f);
-    f4 S0 = lds(P + F_S + 0), S1 = lds(P + F_S + 1), S2 = lds(P + F_S + 2);
-    f4 S3 = lds(P + F_S + 3), S4 = lds(P + F_S + 4), S5 = lds(P + F_S + 5);
-    f4 S6 = lds(P + F_S + 6), S7 = lds(P + F_S + 7), S8 = lds(P + F_S + 8);
-    /* Jw = I + w [dD/ds dD/dt dD/du] S (volume space) */
-    f4 J00 = madd(one, w, madd(madd(mul(sx, S0), tx, S3), ux, S6));
-    f4 J01 = mul(w, madd(madd(mul(sx, S1), tx, S4), ux, S7));
-    f4 J02 = mul(w, madd(madd(mul(sx, S2), tx, S5), ux, S8));
-    f4 J10 = mul(w, madd(madd(mul(sy, S0), ty, S3), uy, S6));
-    f4 J11 = madd(one, w, madd(madd(mul(sy, S1), ty, S4), uy, S7));
-    f4 J12 = mul(w, madd(madd(mul(sy, S2), ty, S5), uy, S8));
-    f4 J20 = mul(w, madd(madd(mul(sz, S0), tz, S3), uz, S6));
-    f4 J21 = mul(w, madd(madd(mul(sz, S1), tz, S4), uz, S7));
-    f4 J22 = madd(one, w, madd(madd(mul(sz, S2), tz, S5), uz, S8));
-    f4 K00 = sub(mul(J11, J22), mul(J12, J21)), K01 = sub(mul(J12, J20), mul(J10, J22)), K02 = sub(mul(J10, J21), mul(J11, J20));
-    f4 K10 = sub(mul(J02, J21), mul(J01, J22)), K11 = sub(mul(J00, J22), mul(J02, J20)), K12 = sub(mul(J01, J20), mul(J00, J21));
-    f4 K20 = sub(mul(J01, J12), mul(J02, J11)), K21 = sub(mul(J02, J10), mul(J00, J12)), K22 = sub(mul(J00, J11), mul(J01, J10));
-    f4 det = madd(madd(mul(J00, K00), J01, K01), J02, K02);
-    f4 nx0, ny0, nz0;
-    ld3(nin, ix, &nx0, &ny0, &nz0);
-    f4 n1x = nx0, n1y = ny0, n1z = nz0;
-    if (transform) {
-      const float *A = P + F_COF_TO;
-      n1x = madd(madd(mul(lds(A + 0), nx0), lds(A + 3), ny0), lds(A + 6), nz0);
-      n1y = madd(madd(mul(lds(A + 1), nx0), lds(A + 4), ny0), lds(A + 7), nz0);
-      n1z = madd(madd(mul(lds(A + 2), nx0), lds(A + 5), ny0), lds(A + 8), nz0);
-    }
-    f4 n2x = madd(madd(mul(K00, n1x), K01, n1y), K02, n1z);
-    f4 n2y = madd(madd(mul(K10, n1x), K11, n1y), K12, n1z);
-    f4 n2z = madd(madd(mul(K20, n1x), K21, n1y), K22, n1z);
-    if (transform) {
-      const float *B = P + F_COF_FROM;
-      f4 mx = madd(madd(mul(lds(B + 0), n2x), lds(B + 3), n2y), lds(B + 6), n2z);
-      f4 my = madd(madd(mul(lds(B + 1), n2x), lds(B + 4), n2y), lds(B + 7), n2z);
-      f4 mz = madd(madd(mul(lds(B + 2), n2x), lds(B + 5), n2y), lds(B + 8), n2z);
-      n2x = mx; n2y = my; n2z = mz;
-    }
-    f4 len = wasm_f32x4_sqrt(madd(madd(mul(n2x, n2x), n2y, n2y), n2z, n2z));
-    f4 sgn = lds(P + F_SIGN);
-    f4 sg = wasm_v128_bitselect(wasm_f32x4_neg(sgn), sgn, wasm_f32x4_lt(det, zero));
-    f4 k = wasm_f32x4_div(sg, len);
-    f4 ok = wasm_v128_and(in, wasm_v128_and(wasm_f32x4_gt(len, zero), wasm_f32x4_lt(len, splat(__builtin_inff()))));
-    f4 ox = wasm_v128_bitselect(mul(n2x, k), nx0, ok);
-    f4 oy = wasm_v128_bitselect(mul(n2y, k), ny0, ok);
-    f4 oz = wasm_v128_bitselect(mul(n2z, k), nz0, ok);
-    st3(nout, ix, ox, oy, oz);
-  }
+  ffd_finish(normals, transform, P, x, y, z, qx, qy, qz, in, w, dx, dy, dz, sx, sy, sz, tx, ty, tz, ux, uy, uz, nin, nout, pout, ix);
   return bits;
 }
 
@@ -535,6 +547,85 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   return count;
 }
 
+/*
+ * The normals path of 4,2,2 and 3,3,3 by FFD_GROUPS_N groups of four
+ * vertices: coordinates, inside test, bases and their derivatives in C, the
+ * sums (position and the three partial derivatives) in hand-scheduled
+ * WebAssembly (ffd_sumsn_LMN in ffd-sums.s; the same arithmetic in the same
+ * order per lane as ffd4's Horner path), the rest per group by ffd_finish
+ * as ffd4: bit-identical (scripts/wasm-ab.mjs nrm and def: max |dp| |dn| 0).
+ * Every flag and addressing mode (listed vertices, blend weights, bone
+ * matrices). Returns the inside count.
+ */
+#define FFD_GROUPS_N 1
+void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
+void ffd_sumsn_333(const f4 *D4, const f4 *B, f4 *O);
+
+INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *P,
+                 const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
+  enum { G = FFD_GROUPS_N };
+  f4 x[G], y[G], z[G], qx[G], qy[G], qz[G], s[G], t[G], u[G], in[G];
+  int bits[G];
+  const int transform = flags & FLAG_TRANSFORM;
+  int any = 0;
+#pragma clang loop unroll(full)
+  for (int g = 0; g < G; g++) {
+    const float *pg = ix ? pin : pin + 12 * g;
+    const uint32_t *xg = ix ? ix + 4 * g : 0;
+    ld3(pg, xg, &x[g], &y[g], &z[g]);
+    qx[g] = x[g]; qy[g] = y[g]; qz[g] = z[g];
+    if (transform) {
+      qx[g] = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x[g]), lds(P + F_TO + 3), y[g]), lds(P + F_TO + 6), z[g]);
+      qy[g] = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x[g]), lds(P + F_TO + 4), y[g]), lds(P + F_TO + 7), z[g]);
+      qz[g] = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x[g]), lds(P + F_TO + 5), y[g]), lds(P + F_TO + 8), z[g]);
+    }
+    f4 rx = sub(qx[g], lds(P + F_ORIGIN)), ry = sub(qy[g], lds(P + F_ORIGIN + 1)), rz = sub(qz[g], lds(P + F_ORIGIN + 2));
+    s[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
+    t[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
+    u[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
+    in[g] = inside_mask(s[g], t[g], u[g], lds(P + F_LO), lds(P + F_HI));
+    bits[g] = wasm_i32x4_bitmask(in[g]);
+    any |= bits[g];
+  }
+  if (any == 0) {
+#pragma clang loop unroll(full)
+    for (int g = 0; g < G; g++) {
+      const uint32_t *xg = ix ? ix + 4 * g : 0;
+      if (pout != pin) st3(ix ? pout : pout + 12 * g, xg, x[g], y[g], z[g]);
+      if (nout != nin) {
+        f4 a, b, c;
+        ld3(ix ? nin : nin + 12 * g, xg, &a, &b, &c);
+        st3(ix ? nout : nout + 12 * g, xg, a, b, c);
+      }
+    }
+    return 0;
+  }
+  /* B = u[G], bs[G][L+1], ds[G][L+1], bt[G][M+1], dt[G][M+1]; O = 12 sums per group and 3G pins (see ffd-sums.mjs) */
+  f4 B[G * (1 + 2 * (L + 1) + 2 * (M + 1))], O[15 * G];
+#pragma clang loop unroll(full)
+  for (int g = 0; g < G; g++) {
+    /* outside lanes evaluate at 0 (finite; their result is discarded): bitselect(s, 0, in) is s & in */
+    B[g] = wasm_v128_and(u[g], in[g]);
+    basispd(B + G + g * (L + 1), B + G + G * (L + 1) + g * (L + 1), L, wasm_v128_and(s[g], in[g]));
+    basispd(B + G + 2 * G * (L + 1) + g * (M + 1), B + G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1), M, wasm_v128_and(t[g], in[g]));
+  }
+  if (L == 4 && M == 2 && N == 2) ffd_sumsn_422(powerD4, B, O);
+  else ffd_sumsn_333(powerD4, B, O);
+  int count = 0;
+#define SUM(q, a) O[(3 * (q) + (a)) * G + g]
+#pragma clang loop unroll(full)
+  for (int g = 0; g < G; g++) {
+    f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq + 4 * g) : splat(1.0f);
+    const uint32_t *xg = ix ? ix + 4 * g : 0;
+    ffd_finish(1, transform, P, x[g], y[g], z[g], qx[g], qy[g], qz[g], in[g], w,
+               SUM(0, 0), SUM(0, 1), SUM(0, 2), SUM(1, 0), SUM(1, 1), SUM(1, 2), SUM(2, 0), SUM(2, 1), SUM(2, 2), SUM(3, 0), SUM(3, 1), SUM(3, 2),
+               ix ? nin : nin + 12 * g, ix ? nout : nout + 12 * g, ix ? pout : pout + 12 * g, xg);
+    count += __builtin_popcount((unsigned)bits[g]);
+  }
+#undef SUM
+  return count;
+}
+
 INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
 
 /*
@@ -568,6 +659,20 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
         inside += ffdg(L, M, N, flags, P, pin, pout, twg, ixg);
       } else {
         inside += ffdg(L, M, N, flags, P, pin + 3 * q0, pout + 3 * q0, blend ? blend + q0 : 0, 0);
+      }
+    }
+  }
+  if (G2 && normals) {
+    /* full groups of 4 * FFD_GROUPS_N through ffdgn; the rest below */
+    enum { V = 4 * FFD_GROUPS_N };
+    uint32_t ixg[V];
+    float twg[V];
+    for (; q0 + V <= count; q0 += V) {
+      if (idx) {
+        for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
+        inside += ffdgn(L, M, N, flags, P, pin, pout, nin, nout, twg, ixg);
+      } else {
+        inside += ffdgn(L, M, N, flags, P, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, blend ? blend + q0 : 0, 0);
       }
     }
   }
@@ -671,16 +776,16 @@ static void power_splat(int l, int m, int n, const float *P) {
  * largest function slowed every path (measured 39 -> 27 M verts/s tricubic
  * when a fifth specialisation was inlined next to the others).
  */
-#define FFD_SPECIAL(L, M, N, G2) \
+#define FFD_SPECIAL(L, M, N, G2, GN) \
   __attribute__((noinline)) static int ffd_##L##M##N(int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
-    return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, 0, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
+    return normals ? ffd_batch(L, M, N, 1, 1, N <= HORNER_MAX_N, GN, flags, P, D, pin, pout, nin, nout, blend, count, idx, base) \
                    : ffd_batch(L, M, N, 0, 1, N <= HORNER_MAX_N, G2, flags, P, D, pin, pout, nin, nout, blend, count, idx, base); \
   }
-FFD_SPECIAL(4, 2, 2, 2)
-FFD_SPECIAL(3, 3, 3, 1)
-FFD_SPECIAL(3, 2, 2, 1)
-FFD_SPECIAL(2, 2, 2, 1)
-FFD_SPECIAL(1, 1, 1, 0)
+FFD_SPECIAL(4, 2, 2, 2, 1)
+FFD_SPECIAL(3, 3, 3, 1, 1)
+FFD_SPECIAL(3, 2, 2, 1, 0)
+FFD_SPECIAL(2, 2, 2, 1, 0)
+FFD_SPECIAL(1, 1, 1, 0, 0)
 
 #define FFD_INNER(N) \
   __attribute__((noinline)) static int ffd_n##N(int l, int m, int normals, int flags, const float *P, const float *D, const float *pin, float *pout, const float *nin, float *nout, const float *blend, int count, const uint32_t *idx, uint32_t base) { \
@@ -705,7 +810,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
   /* the 12-vertex positions path (ffdg) reads powerD4, splatted from powerD */
-  if (!normals && ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2))) power_splat(l, m, n, P);
+  if (((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3)) || (!normals && ((l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)))) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
