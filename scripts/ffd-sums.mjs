@@ -1,7 +1,9 @@
 /**
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
  * kernel's positions path (kernels.c, ffdg) for the constant degree triples
- * 3,3,3, 3,2,2 and 2,2,2, as hand-scheduled WebAssembly text that clang's
+ * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (ffdgn: the sums
+ * and their three partial derivatives) for 4,2,2 and 3,3,3 (sumsNormalsFunction),
+ * as hand-scheduled WebAssembly text that clang's
  * integrated assembler turns into functions of the same module
  * (scripts/build-wasm.mjs writes the file from here and links it with
  * kernels.c; `--check` fails when the committed file differs).

@@ -67,6 +67,13 @@
  *   positions now take the same step; normals unchanged) 40-42 -> 53-61,
  *   3,2,2 54 -> 84, 2,2,2 59 -> 97 (docs/wasm.md, "Hand-scheduled
  *   WebAssembly").
+ * - Session 4, normals (ffdgn): the sums of 4,2,2 and 3,3,3 with normals
+ *   (position and the three partial derivatives) in hand-scheduled
+ *   WebAssembly too (ffd_sumsn_LMN), one group of four vertices per call
+ *   (two or three groups sharing the loads were slower: 16 vector
+ *   registers), C around them; bit-identical. Kernel alone at 4,2,2 with
+ *   the Character's configuration (listed, blend, normals) +12-31% median
+ *   (docs/wasm.md, "Normals, session 4").
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -809,7 +816,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
-  /* the 12-vertex positions path (ffdg) reads powerD4, splatted from powerD */
+  /* the 12-vertex positions path (ffdg, ffd_pos_LMN) and the normals sums (ffdgn) read powerD4, splatted from powerD */
   if (((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3)) || (!normals && ((l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)))) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
