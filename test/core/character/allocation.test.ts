@@ -19,6 +19,27 @@
 // frame (a boxed float) gives: the planted-allocation case below shows that the
 // method sees one.
 //
+// The character. Each case runs on a smaller built-in character than the
+// default (SMALL: 746 vertices instead of 2,682: 8 vertices a ring instead of
+// 24, 2 forearm rings instead of 20), because what allocates is code, not
+// vertex count: every per-frame function runs on any number of vertices, and
+// an allocation per vertex would only show more. It has the same structure
+// (the first test checks it against the default character): the same deform
+// path, kernels, three lattices on the same bones at the same degrees, each
+// with vertices and with vertices shifted by the child offset, the same
+// colliders, limbs with vertices to project, and the same influence counts
+// per vertex. Measured (`/usr/bin/time npx vitest run` of this file, the
+// 2-core AMD EPYC at load 5-9, the two versions one after the other): 87.0 s
+// CPU before, 57.9 s after. Not 3.6x (the vertex ratio): most of a frame is
+// the CCD solve (the target is out of reach, so every frame runs all its
+// iterations; a --cpu-prof of the plain case: stepJoint, boneWorld and
+// projectCone ~40%), which does not depend on the vertex count. The warm-up stays as it was:
+// with --trace-opt, TurboFan still finishes optimising per-frame functions
+// until frame ~4,300 of the plain case (the same frame on both characters:
+// V8 counts calls and loop iterations, and the per-vertex loops are not the
+// late ones), and the animated JS case, after the full collection at frame
+// 5,000, deoptimised trackInertia at ~7,300 and optimised it again by ~7,700.
+//
 // The allocations found with this method (and V8's sampling heap profiler,
 // HeapProfiler.startSampling, and --trace-turbo graphs of the per-frame
 // functions) were all boxed floats and small objects in code V8 had not
@@ -32,18 +53,22 @@
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
+import { Character } from '../../../src/core/character/index.ts';
 
 const root = join(import.meta.dirname, '../../..');
 const WARM = 5_000, SETTLE = 3_000, WINDOW = 2_000, BOUND = 2;
+/** The smaller built-in character the cases run on (see above). */
+const SMALL = { segments: 8, forearmRings: 2 };
 
 type Case = 'plain' | 'animated' | 'motion';
 
 function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: number; windows: number[]; gcs: number[]; paths: string } {
   const setup = {
-    plain: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}' });`,
-    motion: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
+    plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
+    motion: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
     animated: `
-      const base = createBuiltinCharacter();
+      const base = createBuiltinCharacter(${JSON.stringify(SMALL)});
       const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
       const ch = new Character(model, BUILTIN_RIG, { kernel: '${kernel}' });
       ch.play('a');`,
@@ -101,7 +126,40 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: 
   return { perFrame, windows, gcs, paths };
 }
 
+/** What decides which per-frame code runs, for a character with colliders, gravity and wind after 5 frames of reaching. */
+function structure(options: Partial<typeof SMALL>, kernel: 'wasm' | 'js') {
+  const ch = new Character(createBuiltinCharacter(options), BUILTIN_RIG, { kernel, gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });
+  const target = new Float64Array([0.5, 1.2, 0.3]);
+  for (let i = 0; i < 5; i++) { ch.reach(0, target); ch.update(1 / 60); }
+  const k = ch.skinWeights.length / ch.vertexCount, counts = new Set<number>();
+  for (let v = 0; v < ch.vertexCount; v++) {
+    let c = 0;
+    for (let j = 0; j < k; j++) if (ch.skinWeights[v * k + j] > 0) c++;
+    counts.add(c);
+  }
+  const dj = ch.deformJob;
+  return {
+    deform: [dj.path, dj.skinningPath, dj.ffdPath, dj.deformedLattices, dj.writtenLattices],
+    lattices: ch.lattices.map((l) => ({
+      bone: l.boneName, elastic: l.elastic, degree: [...l.volume.degree], extendedToTail: l.boxExtendedToTail,
+      hasVertices: l.selection.indices.length > 0, hasShifted: l.shiftWeight.some((w) => w > 0),
+    })),
+    colliders: ch.collision?.colliders.count,
+    limbsWithVertices: ch.collision?.limbs.map((lc) => (lc ? lc.vertices.length > 0 : null)),
+    influencesPerVertex: [...counts].sort(),
+    vertices: ch.vertexCount,
+  };
+}
+
 describe('Character.update allocates nothing per frame in steady state (issue 14)', () => {
+  it('the smaller character the cases run on has the default one\'s structure (lattices, kernels, paths, colliders, influences)', () => {
+    for (const kernel of ['wasm', 'js'] as const) {
+      const small = structure(SMALL, kernel), full = structure({}, kernel);
+      expect(small.vertices).toBeLessThan(full.vertices / 3);
+      expect({ ...small, vertices: 0 }).toEqual({ ...full, vertices: 0 });
+    }
+  });
+
   const cases: [Case, string][] = [
     ['plain', 'reaching'],
     ['animated', 'animated, reaching, releasing and cross-fading'],
@@ -115,7 +173,7 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
         expect(skin).toBe(kernel);
         expect(ffd).toContain(kernel === 'wasm' ? 'wasm' : 'generated');
         expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
-      }, 240_000); // 19,000 frames in a child process: up to a minute on a loaded 2-core machine
+      }, 240_000); // 14,000 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
     }
   }
 
