@@ -7,39 +7,38 @@
  * run (measured: typecheck started at 527 s of a 617 s run).
  *
  * SLOW: the files that take the longest, in seconds of wall time in one
- * `npx vitest run` from a clean clone on the 2-core AMD EPYC (load 9-13,
- * 2026-12-18 09:14 UTC, the JSON reporter's per-file start and end; the two
- * test/parallel and test/app/pool files of issue 14's worker pool measured
- * alone at load 13 after they were merged): only the order matters, the
- * numbers say why. Files not listed (new ones included) follow in vitest's
- * own order (its results cache, else larger files first). Keep a file that
- * takes more than ~10 s listed here.
+ * clean-clone `bash .ci/run` on the 2-core AMD EPYC with the machine
+ * otherwise quiet (a run of main at dbecb84, 2026-12-18 10:44 UTC,
+ * vitest 199.6 s; the JSON reporter's per-file start and end), except the
+ * allocation test, measured since on a smaller character: its 103 s times
+ * 57.9 / 87.0, its CPU after / before in the same minute (its header says
+ * how). Only the order matters, the numbers say why. Files not listed (new
+ * ones included) follow in vitest's own order (its results cache, else
+ * larger files first). Keep a file that takes more than ~4 s listed here.
  */
 import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
-  'test/core/character/allocation.test.ts': 188,
-  'test/core/collide/reach-around.test.ts': 127,
-  'test/app/app.test.ts': 92,
-  'test/typecheck.test.ts': 82,
-  'test/parallel/worker-allocation.test.ts': 77,
-  'test/core/character/motion.test.ts': 47,
-  'test/bake/bake.test.ts': 36,
-  'test/fuzz/fuzz.test.ts': 33,
-  'test/app/pool.test.ts': 31,
-  'test/core/springs/energy.test.ts': 24,
-  'test/core/wasm/build.test.ts': 22,
-  'test/core/wasm/allocation.test.ts': 22,
-  'test/cli/messages.test.ts': 20,
-  'test/app/authoring.test.ts': 18,
-  'test/architecture.test.ts': 18,
-  'test/core/builtin/mesh.test.ts': 16,
-  'test/three/animation.test.ts': 16,
-  'test/core/character/reach.test.ts': 12,
-  'test/app/story.test.ts': 12,
-  'test/core/wasm/ffd.test.ts': 12,
-  'test/core/character/layering.test.ts': 12,
+  'test/core/character/allocation.test.ts': 69,
+  'test/app/app.test.ts': 37,
+  'test/typecheck.test.ts': 23,
+  'test/app/pool.test.ts': 23,
+  'test/parallel/worker-allocation.test.ts': 22,
+  'test/core/character/motion.test.ts': 13,
+  'test/core/wasm/build.test.ts': 10,
+  'test/app/authoring.test.ts': 10,
+  'test/core/wasm/allocation.test.ts': 9,
+  'test/architecture.test.ts': 9,
+  'test/core/collide/reach-around.test.ts': 8,
+  'test/core/springs/energy.test.ts': 7,
+  'test/fuzz/fuzz.test.ts': 5,
+  'test/core/deformer/deform.test.ts': 5,
+  'test/parallel/deform-pool.test.ts': 5,
+  'test/core/builtin/mesh.test.ts': 4,
+  'test/bake/bake.test.ts': 4,
+  'test/app/story.test.ts': 4,
+  'test/cli/messages.test.ts': 4,
 };
 
 export default class SlowestFirst extends BaseSequencer {

@@ -17,7 +17,8 @@
 // for that window), an allocation per frame shows in all three. The bound, 2 B
 // a frame averaged over 2,000 frames, is under what a single 16-byte object per
 // frame (a boxed float) gives: the planted-allocation case below shows that the
-// method sees one.
+// method sees one (on the smaller character below: 16.9, 16.1, 16.1 B a
+// frame in its three windows).
 //
 // The character. Each case runs on a smaller built-in character than the
 // default (SMALL: 746 vertices instead of 2,682: 8 vertices a ring instead of
