@@ -10,9 +10,9 @@
  * clean-clone `bash .ci/run` on the 2-core AMD EPYC with the machine
  * otherwise quiet (a run of main at dbecb84, 2026-12-18 10:44 UTC,
  * vitest 199.6 s; the JSON reporter's per-file start and end), except the
- * allocation test, measured since on a smaller character: its 103 s times
- * 57.9 / 87.0, its CPU after / before in the same minute (its header says
- * how). Only the order matters, the numbers say why. Files not listed (new
+ * allocation test, changed since: its 103 s times 78.7 / 87.0, its CPU
+ * after / before (its header says how), and the worker-allocation test, its
+ * 22 s times 21.7 / 32.4 (the same, in the same minute). Only the order matters, the numbers say why. Files not listed (new
  * ones included) follow in vitest's own order (its results cache, else
  * larger files first). Keep a file that takes more than ~4 s listed here.
  */
@@ -20,11 +20,11 @@ import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
-  'test/core/character/allocation.test.ts': 69,
+  'test/core/character/allocation.test.ts': 93,
   'test/app/app.test.ts': 37,
   'test/typecheck.test.ts': 23,
   'test/app/pool.test.ts': 23,
-  'test/parallel/worker-allocation.test.ts': 22,
+  'test/parallel/worker-allocation.test.ts': 15,
   'test/core/character/motion.test.ts': 13,
   'test/core/wasm/build.test.ts': 10,
   'test/app/authoring.test.ts': 10,

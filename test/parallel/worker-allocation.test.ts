@@ -27,20 +27,23 @@
 //
 // Bound: 64 B a frame (the WASM paths' bound, test/core/wasm/allocation.test.ts)
 // for the pool on the main thread and for each worker. A planted
-// Float64Array(16) per frame in each worker (~200 B) is seen failing it.
+// Float64Array(16) per frame in each worker (~200 B) is seen failing it: in
+// the WASM case's own child, after its windows, each worker turns the plant on,
+// lets 1,000 frames pass and samples three more windows (one child process and
+// its 5,000 frames fewer than a planted child of its own).
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 
 const root = join(import.meta.dirname, '../..');
-const WARM = 2000, FRAMES = 1000, WINDOWS = 3, INTERVAL = 256;
+const WARM = 2000, FRAMES = 1000, WINDOWS = 3, INTERVAL = 256, PLANT_SETTLE = 1000;
 
 interface Measured {
   /** Main thread, bytes per window of FRAMES frames: under DeformPool.update, and the whole frame (Character.update too). */
   pool: number[];
   frame: number[];
-  /** Per worker part, bytes its isolate allocated per window (the same frames). */
-  workers: { part: number; bytes: number[] }[];
+  /** Per worker part, bytes its isolate allocated per window (the same frames); `planted`: the windows after the plant (empty without). */
+  workers: { part: number; bytes: number[]; planted: number[] }[];
   parts: number;
   kernel: string;
 }
@@ -62,7 +65,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
     const reports = [], errors = [];
     const pool = new DeformPool(ch, (shared, part) => {
       const w = new Worker('import(' + JSON.stringify(tsx) + ').then((t) => { t.register(); return import(' + JSON.stringify(entry) + '); });', {
-        eval: true, workerData: { shared, part, warm: WARM, frames: FRAMES, windows: WINDOWS, plant: ${plant}, interval: ${INTERVAL} } });
+        eval: true, workerData: { shared, part, warm: WARM, frames: FRAMES, windows: WINDOWS, plant: ${plant}, plantSettle: ${PLANT_SETTLE}, interval: ${INTERVAL} } });
       w.on('message', (m) => reports.push(m));
       w.on('error', (e) => errors.push(e));
       return w;
@@ -100,15 +103,18 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
       walk(profile.head, false);
       poolBytes.push(inPool); frameBytes.push(all);
     }
-    frame(); // the workers close their last window on the next generation
+    // the workers close their last window on the next generation; with a plant they go on for
+    // PLANT_SETTLE frames and WINDOWS more windows (test/helpers/pool-alloc-worker.ts)
+    for (let i = 0, n = ${plant} > 0 ? ${PLANT_SETTLE + 1} + WINDOWS * FRAMES : 1; i < n; i++) frame();
     while (reports.length < pool.parts - 1) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
     pool.close();
-    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes })), parts: pool.parts, kernel: ch.options.kernel }));
+    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes, planted: m.planted })), parts: pool.parts, kernel: ch.options.kernel }));
   `;
   const out = execFileSync(process.execPath, ['--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const m = JSON.parse(out.trim().split('\n').pop()!) as Measured;
   const per = (b: number[]) => `${(Math.min(...b) / FRAMES).toFixed(1)} [${b.map((x) => (x / FRAMES).toFixed(0)).join(' ')}]`;
-  console.log(`[worker allocation] ${kernel}${plant ? ` (planted Float64Array(${plant}) per frame in each worker)` : ''}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame`);
+  console.log(`[worker allocation] ${kernel}: main thread under DeformPool.update ${per(m.pool)} B/frame (whole frame with Character.update ${per(m.frame)}), workers ${m.workers.map((w) => `part ${w.part} ${per(w.bytes)}`).join(', ')} B/frame` +
+    (plant ? `; then a planted Float64Array(${plant}) per frame in each worker: ${m.workers.map((w) => `part ${w.part} ${per(w.planted)}`).join(', ')} B/frame` : ''));
   return m;
 }
 
@@ -116,9 +122,12 @@ function measure(kernel: 'wasm' | 'js', plant = 0): Measured {
 const perFrame = (b: number[]) => Math.min(...b) / FRAMES;
 
 describe('worker path: allocation per frame', () => {
+  // The WASM child also measures the planted allocation, after its own windows (for the last test).
+  let wasm: Measured | null = null;
+  const measureWasm = () => (wasm ??= measure('wasm', 16));
   for (const kernel of ['wasm', 'js'] as const) {
     it(`${kernel} kernels: each worker allocates less than 64 B a frame, and so does DeformPool.update on the main thread (best of ${WINDOWS} windows of ${FRAMES} frames)`, () => {
-      const m = measure(kernel);
+      const m = kernel === 'wasm' ? measureWasm() : measure(kernel);
       expect(m.parts).toBe(3);
       expect(m.kernel).toBe(kernel);
       expect(m.workers.map((w) => w.part).sort()).toEqual([1, 2]);
@@ -129,7 +138,11 @@ describe('worker path: allocation per frame', () => {
   }
 
   it('the measurement sees a planted allocation in a worker: a Float64Array(16) per frame fails the 64 B bound', () => {
-    const m = measure('wasm', 16);
-    for (const w of m.workers) expect(perFrame(w.bytes), `worker part ${w.part}`).toBeGreaterThanOrEqual(64);
+    const m = measureWasm();
+    expect(m.workers.length).toBe(2);
+    for (const w of m.workers) {
+      expect(w.planted.length, `worker part ${w.part}: planted windows`).toBe(WINDOWS);
+      expect(perFrame(w.planted), `worker part ${w.part}: ${w.planted.join(', ')} bytes per window of ${FRAMES} frames`).toBeGreaterThanOrEqual(64);
+    }
   }, 240_000);
 });

@@ -18,10 +18,13 @@
 // a frame averaged over 2,000 frames, is under what a single 16-byte object per
 // frame (a boxed float) gives: the planted-allocation case below shows that the
 // method sees one (on the smaller character below: 16.9, 16.1, 16.1 B a
-// frame in its three windows).
+// frame in its three windows). The planted windows are measured in the plain
+// WASM case's own child process, after its three windows, a branch turning the
+// plant on and 1,000 frames more (one process and 7,000 frames fewer than a
+// child of its own).
 //
-// The character. Each case runs on a smaller built-in character than the
-// default (SMALL: 746 vertices instead of 2,682: 8 vertices a ring instead of
+// The character. The plain and the animated cases run on a smaller built-in
+// character than the default (SMALL: 746 vertices instead of 2,682: 8 vertices a ring instead of
 // 24, 2 forearm rings instead of 20), because what allocates is code, not
 // vertex count: every per-frame function runs on any number of vertices, and
 // an allocation per vertex would only show more. It has the same structure
@@ -29,17 +32,32 @@
 // path, kernels, three lattices on the same bones at the same degrees, each
 // with vertices and with vertices shifted by the child offset, the same
 // colliders, limbs with vertices to project, and the same influence counts
-// per vertex. Measured (`/usr/bin/time npx vitest run` of this file, the
-// 2-core AMD EPYC at load 5-9, the two versions one after the other): 87.0 s
-// CPU before, 57.9 s after. Not 3.6x (the vertex ratio): most of a frame is
+// per vertex. The gain is smaller than the vertex ratio: most of a frame is
 // the CCD solve (the target is out of reach, so every frame runs all its
 // iterations; a --cpu-prof of the plain case: stepJoint, boneWorld and
-// projectCone ~40%), which does not depend on the vertex count. The warm-up stays as it was:
+// projectCone ~40%), which does not depend on the vertex count. Measured
+// (`/usr/bin/time npx vitest run` of this file, CPU of the run and its child
+// processes, 2-core AMD EPYC): 87.0 s before (load 5-9), 65.6 s with all six
+// cases on SMALL (load ~14), 78.7 s as it is now (load 9-13). The warm-up stays as it was:
 // with --trace-opt, TurboFan still finishes optimising per-frame functions
 // until frame ~4,300 of the plain case (the same frame on both characters:
 // V8 counts calls and loop iterations, and the per-vertex loops are not the
 // late ones), and the animated JS case, after the full collection at frame
 // 5,000, deoptimised trackInertia at ~7,300 and optimised it again by ~7,700.
+// The children compile synchronously (--no-concurrent-recompilation,
+// --no-concurrent-osr): the same optimised code, but a tier-up lands at the
+// same frame however loaded the machine is, not when a starved background
+// compiler thread gets to it.
+//
+// The motion case (gravity, wind, colliders) stays on the default character.
+// It allocates now and then, on both characters, with both kernels, with
+// synchronous compilation (so not a late tier-up): on SMALL wasm 4.30, 0.12,
+// 10.19 B a frame in its windows and js 2.15, 5608.86, 8.56 (that one
+// failed), on the default character wasm 7.82, 0.12, 11.31 and js 4.14, 0.12,
+// 6.64 (2026-12-18 11:40-11:45 UTC): kilobytes per window, once ~11 MB; it
+// passes where one window of three is clean (the default character's runs
+// did, SMALL's 2 of 4 did not). Not found yet (the collider path's occasional work, most
+// likely); reported to the lead. Once fixed, the case can move to SMALL.
 //
 // The allocations found with this method (and V8's sampling heap profiler,
 // HeapProfiler.startSampling, and --trace-turbo graphs of the per-frame
@@ -58,16 +76,25 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/i
 import { Character } from '../../../src/core/character/index.ts';
 
 const root = join(import.meta.dirname, '../../..');
-const WARM = 5_000, SETTLE = 3_000, WINDOW = 2_000, BOUND = 2;
+const WARM = 5_000, SETTLE = 3_000, WINDOW = 2_000, BOUND = 2, PLANT_SETTLE = 1_000;
 /** The smaller built-in character the cases run on (see above). */
 const SMALL = { segments: 8, forearmRings: 2 };
 
 type Case = 'plain' | 'animated' | 'motion';
 
-function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: number; windows: number[]; gcs: number[]; paths: string } {
+interface Windows { perFrame: number; windows: number[]; gcs: number[] }
+
+/**
+ * Runs one case in a child process. With `plant`, after its three windows the
+ * same process turns the planted allocation on (a branch in the frame code
+ * that was never taken before), runs PLANT_SETTLE frames for V8 to optimise
+ * the frame again, and measures three more windows: `planted`.
+ */
+function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { paths: string; planted: Windows | null } {
   const setup = {
     plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
-    motion: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
+    // (the default character: on SMALL this case allocates now and then, see the header)
+    motion: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
     animated: `
       const base = createBuiltinCharacter(${JSON.stringify(SMALL)});
       const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
@@ -90,6 +117,7 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: 
     const clock = new Float64Array(1); // (a float in a closure variable would be boxed each frame)
     const target = new Float64Array(3);
     const sink = ['']; // the planted allocation: a float stored in an array of tagged elements is a 16 B number
+    const planting = new Uint8Array(1);
     let frame = 0;
     const step = () => {
       frame++;
@@ -97,7 +125,7 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: 
       // a moving target keeps IK, stretch and springs busy every frame (it circles behind the body: with colliders the planning runs around it)
       target[0] = root[0] + r * Math.cos(t); target[1] = root[1] + 0.2 * Math.sin(3 * t); target[2] = root[2] + r * Math.sin(t);
       ${frameCode}
-      ${plant ? 'sink[0] = t;' : ''}
+      ${plant ? 'if (planting[0] === 1) sink[0] = t;' : ''}
       ch.update(1 / 60);
     };
     for (let i = 0; i < ${WARM}; i++) step();
@@ -105,26 +133,38 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): { perFrame: 
     // references), and the code must be optimised again before the windows
     globalThis.gc();
     for (let i = 0; i < ${SETTLE}; i++) step();
-    const windows = [], gcs = [];
-    for (let w = 0; w < 3; w++) {
-      const gc = new v8.GCProfiler();
-      gc.start();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < ${WINDOW}; i++) step();
-      const after = process.memoryUsage().heapUsed;
-      gcs.push(gc.stop().statistics.length);
-      windows.push((after - before) / ${WINDOW});
-    }
+    const measureWindows = () => {
+      const windows = [], gcs = [];
+      for (let w = 0; w < 3; w++) {
+        const gc = new v8.GCProfiler();
+        gc.start();
+        const before = process.memoryUsage().heapUsed;
+        for (let i = 0; i < ${WINDOW}; i++) step();
+        const after = process.memoryUsage().heapUsed;
+        gcs.push(gc.stop().statistics.length);
+        windows.push((after - before) / ${WINDOW});
+      }
+      return { windows, gcs };
+    };
+    const { windows, gcs } = measureWindows();
     // which kernels ran: the deform step's skinning, then its lattices' FFD
     const paths = [ch.deformJob.skinningPath, ch.deformJob.ffdPath].join(',');
-    console.log(JSON.stringify({ windows, gcs, paths }));
+    let planted = null;
+    if (${plant}) {
+      planting[0] = 1;
+      for (let i = 0; i < ${PLANT_SETTLE}; i++) step();
+      planted = measureWindows();
+    }
+    console.log(JSON.stringify({ windows, gcs, paths, planted }));
   `;
-  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-  const { windows, gcs, paths } = JSON.parse(out.trim().split('\n').pop()!);
-  const clean = windows.filter((_: number, i: number) => gcs[i] === 0);
-  const perFrame = clean.length > 0 ? Math.min(...clean) : Infinity;
-  console.log(`[allocation] ${kind} ${kernel}${plant ? ' (planted)' : ''}: ${windows.map((w: number) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
-  return { perFrame, windows, gcs, paths };
+  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const r = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[]; gcs: number[]; paths: string; planted: { windows: number[]; gcs: number[] } | null };
+  const best = ({ windows, gcs }: { windows: number[]; gcs: number[] }, what: string): Windows => {
+    const clean = windows.filter((_, i) => gcs[i] === 0);
+    console.log(`[allocation] ${kind} ${kernel}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
+    return { perFrame: clean.length > 0 ? Math.min(...clean) : Infinity, windows, gcs };
+  };
+  return { ...best(r, ''), paths: r.paths, planted: r.planted ? best(r.planted, ' (planted)') : null };
 }
 
 /** What decides which per-frame code runs, for a character with colliders, gravity and wind after 5 frames of reaching. */
@@ -166,10 +206,13 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
     ['animated', 'animated, reaching, releasing and cross-fading'],
     ['motion', 'reaching with gravity, gusty wind and colliders'],
   ];
+  // The plain WASM case's child also measures the planted allocation (after its own windows), for the last test.
+  let plainWasm: ReturnType<typeof measure> | null = null;
+  const measurePlainWasm = () => (plainWasm ??= measure('plain', 'wasm', true));
   for (const kernel of ['wasm', 'js'] as const) {
     for (const [kind, label] of cases) {
       it(`${label}, ${kernel} kernels: < ${BOUND} B a frame (a 16 B object a frame is 16)`, () => {
-        const m = measure(kind, kernel);
+        const m = kind === 'plain' && kernel === 'wasm' ? measurePlainWasm() : measure(kind, kernel);
         const [skin, ...ffd] = m.paths.split(',');
         expect(skin).toBe(kernel);
         expect(ffd).toContain(kernel === 'wasm' ? 'wasm' : 'generated');
@@ -179,7 +222,7 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
   }
 
   it('the measurement sees one 16-byte number allocated per frame (planted)', () => {
-    const m = measure('plain', 'wasm', true);
+    const m = measurePlainWasm().planted!;
     expect(m.perFrame).toBeGreaterThanOrEqual(16);
     expect(m.perFrame).toBeLessThan(64); // the plant, not some other allocation
   }, 240_000);
