@@ -28,10 +28,14 @@ const d = browserAvailable ? describe : describe.skip;
 
 const deformCheck = (page: Page) => page.evaluate(() => (window as unknown as { elasticFFD: { deformCheck(): DeformCheck | null } }).elasticFFD.deformCheck());
 
-/** Clicks the object that needs the most stretch and returns the limb sent to it. */
+/**
+ * Clicks the object that needs the most stretch among those no limb reaches for
+ * (a click on a targeted one lets it go) and returns the limb sent to it.
+ */
 async function reachFar(page: Page): Promise<string> {
   const st = await state<AppState>(page);
-  const o = st.objects.filter((x) => x.kind === 'stretch').sort((a, b) => b.plannedStretch - a.plannedStretch)[0];
+  const o = st.objects.filter((x) => x.kind === 'stretch' && !x.targetedBy).sort((a, b) => b.plannedStretch - a.plannedStretch)[0];
+  if (!o) throw new Error('no object left to reach for');
   await page.mouse.click(o.screen[0], o.screen[1]);
   const after = await step<AppState>(page, 1);
   const limb = after.objects.find((x) => x.name === o.name)!.targetedBy;
