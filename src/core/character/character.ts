@@ -53,9 +53,13 @@
  *
  * Nothing is allocated in `update()` in steady state: every scratch vector is
  * created in the constructor; play() prepares a clip once.
- * `test/core/character/allocation.test.ts` bounds heap growth over 10,000
- * frames, also animated and reaching (under 512 B per frame: V8 still boxes
- * some float arguments of non-inlined calls).
+ * `test/core/character/allocation.test.ts` measures it with a fixed young
+ * generation (no collection inside a window): after warming up, the best of
+ * three windows of 2,000 frames must stay under 2 B a frame (one boxed float
+ * a frame reads 16), plain reaching, animated and cross-fading, and with
+ * gravity, wind and colliders, on both kernels. A float argument or result
+ * of a call V8 does not inline is boxed (16 B): per-frame code passes
+ * numbers in typed arrays instead (docs/design.md).
  */
 import type { AnimationClip } from '../anim/clip.ts';
 import { copyLocalPose, createLocalPose, type LocalPose } from '../anim/pose.ts';
