@@ -2,7 +2,7 @@
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
  * kernel's positions path (kernels.c, ffdg) for the constant degree triples
  * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (ffdgn: the sums
- * and their three partial derivatives) for 4,2,2 and 3,3,3 (sumsNormalsFunction),
+ * and their three partial derivatives) for the same triples (sumsNormalsFunction),
  * as hand-scheduled WebAssembly text that clang's
  * integrated assembler turns into functions of the same module
  * (scripts/build-wasm.mjs writes the file from here and links it with
@@ -88,7 +88,7 @@ export function sumsFunction(L, M, N, G) {
 }
 
 /** The triples with hand-scheduled normals sums (ffd_sumsn_LMN) and their group count. */
-export const FFD_SUMSN_TRIPLES = [[4, 2, 2], [3, 3, 3]];
+export const FFD_SUMSN_TRIPLES = [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]];
 export const FFD_SUMSN_GROUPS = 1;
 
 /**

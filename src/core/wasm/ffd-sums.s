@@ -22648,6 +22648,4240 @@ ffd_sumsn_333:
 	f32x4.add
 	v128.store	176
 	end_function
+	.section	.text.ffd_sumsn_322,"",@
+	.hidden	ffd_sumsn_322
+	.globl	ffd_sumsn_322
+	.type	ffd_sumsn_322,@function
+ffd_sumsn_322:
+	.functype	ffd_sumsn_322 (i32, i32, i32) -> ()
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	1
+	v128.load	0
+	local.set	3
+	local.get	0
+	v128.load	96
+	local.set	6
+	local.get	0
+	v128.load	48
+	local.set	5
+	local.get	0
+	v128.load	0
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	240
+	local.set	6
+	local.get	0
+	v128.load	192
+	local.set	5
+	local.get	0
+	v128.load	144
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	384
+	local.set	6
+	local.get	0
+	v128.load	336
+	local.set	5
+	local.get	0
+	v128.load	288
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	0
+	local.get	2
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	v128.store	48
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	96
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	144
+	local.get	0
+	v128.load	528
+	local.set	6
+	local.get	0
+	v128.load	480
+	local.set	5
+	local.get	0
+	v128.load	432
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	672
+	local.set	6
+	local.get	0
+	v128.load	624
+	local.set	5
+	local.get	0
+	v128.load	576
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	816
+	local.set	6
+	local.get	0
+	v128.load	768
+	local.set	5
+	local.get	0
+	v128.load	720
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	0
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	0
+	local.get	2
+	local.get	2
+	v128.load	48
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	48
+	local.get	2
+	local.get	2
+	v128.load	96
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	96
+	local.get	2
+	local.get	2
+	v128.load	144
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	144
+	local.get	0
+	v128.load	960
+	local.set	6
+	local.get	0
+	v128.load	912
+	local.set	5
+	local.get	0
+	v128.load	864
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1104
+	local.set	6
+	local.get	0
+	v128.load	1056
+	local.set	5
+	local.get	0
+	v128.load	1008
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1248
+	local.set	6
+	local.get	0
+	v128.load	1200
+	local.set	5
+	local.get	0
+	v128.load	1152
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	0
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	0
+	local.get	2
+	local.get	2
+	v128.load	48
+	local.get	1
+	v128.load	112
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	48
+	local.get	2
+	local.get	2
+	v128.load	96
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	96
+	local.get	2
+	local.get	2
+	v128.load	144
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	144
+	local.get	0
+	v128.load	1392
+	local.set	6
+	local.get	0
+	v128.load	1344
+	local.set	5
+	local.get	0
+	v128.load	1296
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1536
+	local.set	6
+	local.get	0
+	v128.load	1488
+	local.set	5
+	local.get	0
+	v128.load	1440
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1680
+	local.set	6
+	local.get	0
+	v128.load	1632
+	local.set	5
+	local.get	0
+	v128.load	1584
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	0
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	0
+	local.get	2
+	local.get	2
+	v128.load	48
+	local.get	1
+	v128.load	128
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	48
+	local.get	2
+	local.get	2
+	v128.load	96
+	local.get	1
+	v128.load	64
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	96
+	local.get	2
+	local.get	2
+	v128.load	144
+	local.get	1
+	v128.load	64
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	144
+	local.get	0
+	v128.load	112
+	local.set	6
+	local.get	0
+	v128.load	64
+	local.set	5
+	local.get	0
+	v128.load	16
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	256
+	local.set	6
+	local.get	0
+	v128.load	208
+	local.set	5
+	local.get	0
+	v128.load	160
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	400
+	local.set	6
+	local.get	0
+	v128.load	352
+	local.set	5
+	local.get	0
+	v128.load	304
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	16
+	local.get	2
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	v128.store	64
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	112
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	160
+	local.get	0
+	v128.load	544
+	local.set	6
+	local.get	0
+	v128.load	496
+	local.set	5
+	local.get	0
+	v128.load	448
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	688
+	local.set	6
+	local.get	0
+	v128.load	640
+	local.set	5
+	local.get	0
+	v128.load	592
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	832
+	local.set	6
+	local.get	0
+	v128.load	784
+	local.set	5
+	local.get	0
+	v128.load	736
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	16
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	16
+	local.get	2
+	local.get	2
+	v128.load	64
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	64
+	local.get	2
+	local.get	2
+	v128.load	112
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	112
+	local.get	2
+	local.get	2
+	v128.load	160
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	160
+	local.get	0
+	v128.load	976
+	local.set	6
+	local.get	0
+	v128.load	928
+	local.set	5
+	local.get	0
+	v128.load	880
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1120
+	local.set	6
+	local.get	0
+	v128.load	1072
+	local.set	5
+	local.get	0
+	v128.load	1024
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1264
+	local.set	6
+	local.get	0
+	v128.load	1216
+	local.set	5
+	local.get	0
+	v128.load	1168
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	16
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	16
+	local.get	2
+	local.get	2
+	v128.load	64
+	local.get	1
+	v128.load	112
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	64
+	local.get	2
+	local.get	2
+	v128.load	112
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	112
+	local.get	2
+	local.get	2
+	v128.load	160
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	160
+	local.get	0
+	v128.load	1408
+	local.set	6
+	local.get	0
+	v128.load	1360
+	local.set	5
+	local.get	0
+	v128.load	1312
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1552
+	local.set	6
+	local.get	0
+	v128.load	1504
+	local.set	5
+	local.get	0
+	v128.load	1456
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1696
+	local.set	6
+	local.get	0
+	v128.load	1648
+	local.set	5
+	local.get	0
+	v128.load	1600
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	16
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	16
+	local.get	2
+	local.get	2
+	v128.load	64
+	local.get	1
+	v128.load	128
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	64
+	local.get	2
+	local.get	2
+	v128.load	112
+	local.get	1
+	v128.load	64
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	112
+	local.get	2
+	local.get	2
+	v128.load	160
+	local.get	1
+	v128.load	64
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	160
+	local.get	0
+	v128.load	128
+	local.set	6
+	local.get	0
+	v128.load	80
+	local.set	5
+	local.get	0
+	v128.load	32
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	272
+	local.set	6
+	local.get	0
+	v128.load	224
+	local.set	5
+	local.get	0
+	v128.load	176
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	416
+	local.set	6
+	local.get	0
+	v128.load	368
+	local.set	5
+	local.get	0
+	v128.load	320
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	32
+	local.get	2
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	v128.store	80
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	128
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	176
+	local.get	0
+	v128.load	560
+	local.set	6
+	local.get	0
+	v128.load	512
+	local.set	5
+	local.get	0
+	v128.load	464
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	704
+	local.set	6
+	local.get	0
+	v128.load	656
+	local.set	5
+	local.get	0
+	v128.load	608
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	848
+	local.set	6
+	local.get	0
+	v128.load	800
+	local.set	5
+	local.get	0
+	v128.load	752
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	32
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	32
+	local.get	2
+	local.get	2
+	v128.load	80
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	80
+	local.get	2
+	local.get	2
+	v128.load	128
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	128
+	local.get	2
+	local.get	2
+	v128.load	176
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	176
+	local.get	0
+	v128.load	992
+	local.set	6
+	local.get	0
+	v128.load	944
+	local.set	5
+	local.get	0
+	v128.load	896
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1136
+	local.set	6
+	local.get	0
+	v128.load	1088
+	local.set	5
+	local.get	0
+	v128.load	1040
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1280
+	local.set	6
+	local.get	0
+	v128.load	1232
+	local.set	5
+	local.get	0
+	v128.load	1184
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	32
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	32
+	local.get	2
+	local.get	2
+	v128.load	80
+	local.get	1
+	v128.load	112
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	80
+	local.get	2
+	local.get	2
+	v128.load	128
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	128
+	local.get	2
+	local.get	2
+	v128.load	176
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	176
+	local.get	0
+	v128.load	1424
+	local.set	6
+	local.get	0
+	v128.load	1376
+	local.set	5
+	local.get	0
+	v128.load	1328
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1568
+	local.set	6
+	local.get	0
+	v128.load	1520
+	local.set	5
+	local.get	0
+	v128.load	1472
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	208
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	160
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1712
+	local.set	6
+	local.get	0
+	v128.load	1664
+	local.set	5
+	local.get	0
+	v128.load	1616
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	224
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	176
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	32
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	32
+	local.get	2
+	local.get	2
+	v128.load	80
+	local.get	1
+	v128.load	128
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	80
+	local.get	2
+	local.get	2
+	v128.load	128
+	local.get	1
+	v128.load	64
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	128
+	local.get	2
+	local.get	2
+	v128.load	176
+	local.get	1
+	v128.load	64
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	176
+	end_function
+	.section	.text.ffd_sumsn_222,"",@
+	.hidden	ffd_sumsn_222
+	.globl	ffd_sumsn_222
+	.type	ffd_sumsn_222,@function
+ffd_sumsn_222:
+	.functype	ffd_sumsn_222 (i32, i32, i32) -> ()
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	1
+	v128.load	0
+	local.set	3
+	local.get	0
+	v128.load	96
+	local.set	6
+	local.get	0
+	v128.load	48
+	local.set	5
+	local.get	0
+	v128.load	0
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	240
+	local.set	6
+	local.get	0
+	v128.load	192
+	local.set	5
+	local.get	0
+	v128.load	144
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	384
+	local.set	6
+	local.get	0
+	v128.load	336
+	local.set	5
+	local.get	0
+	v128.load	288
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	0
+	local.get	2
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	v128.store	48
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	96
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	144
+	local.get	0
+	v128.load	528
+	local.set	6
+	local.get	0
+	v128.load	480
+	local.set	5
+	local.get	0
+	v128.load	432
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	672
+	local.set	6
+	local.get	0
+	v128.load	624
+	local.set	5
+	local.get	0
+	v128.load	576
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	816
+	local.set	6
+	local.get	0
+	v128.load	768
+	local.set	5
+	local.get	0
+	v128.load	720
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	0
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	0
+	local.get	2
+	local.get	2
+	v128.load	48
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	48
+	local.get	2
+	local.get	2
+	v128.load	96
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	96
+	local.get	2
+	local.get	2
+	v128.load	144
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	144
+	local.get	0
+	v128.load	960
+	local.set	6
+	local.get	0
+	v128.load	912
+	local.set	5
+	local.get	0
+	v128.load	864
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1104
+	local.set	6
+	local.get	0
+	v128.load	1056
+	local.set	5
+	local.get	0
+	v128.load	1008
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1248
+	local.set	6
+	local.get	0
+	v128.load	1200
+	local.set	5
+	local.get	0
+	v128.load	1152
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	0
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	0
+	local.get	2
+	local.get	2
+	v128.load	48
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	48
+	local.get	2
+	local.get	2
+	v128.load	96
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	96
+	local.get	2
+	local.get	2
+	v128.load	144
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	144
+	local.get	0
+	v128.load	112
+	local.set	6
+	local.get	0
+	v128.load	64
+	local.set	5
+	local.get	0
+	v128.load	16
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	256
+	local.set	6
+	local.get	0
+	v128.load	208
+	local.set	5
+	local.get	0
+	v128.load	160
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	400
+	local.set	6
+	local.get	0
+	v128.load	352
+	local.set	5
+	local.get	0
+	v128.load	304
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	16
+	local.get	2
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	v128.store	64
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	112
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	160
+	local.get	0
+	v128.load	544
+	local.set	6
+	local.get	0
+	v128.load	496
+	local.set	5
+	local.get	0
+	v128.load	448
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	688
+	local.set	6
+	local.get	0
+	v128.load	640
+	local.set	5
+	local.get	0
+	v128.load	592
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	832
+	local.set	6
+	local.get	0
+	v128.load	784
+	local.set	5
+	local.get	0
+	v128.load	736
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	16
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	16
+	local.get	2
+	local.get	2
+	v128.load	64
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	64
+	local.get	2
+	local.get	2
+	v128.load	112
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	112
+	local.get	2
+	local.get	2
+	v128.load	160
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	160
+	local.get	0
+	v128.load	976
+	local.set	6
+	local.get	0
+	v128.load	928
+	local.set	5
+	local.get	0
+	v128.load	880
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1120
+	local.set	6
+	local.get	0
+	v128.load	1072
+	local.set	5
+	local.get	0
+	v128.load	1024
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1264
+	local.set	6
+	local.get	0
+	v128.load	1216
+	local.set	5
+	local.get	0
+	v128.load	1168
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	16
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	16
+	local.get	2
+	local.get	2
+	v128.load	64
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	64
+	local.get	2
+	local.get	2
+	v128.load	112
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	112
+	local.get	2
+	local.get	2
+	v128.load	160
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	160
+	local.get	0
+	v128.load	128
+	local.set	6
+	local.get	0
+	v128.load	80
+	local.set	5
+	local.get	0
+	v128.load	32
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	272
+	local.set	6
+	local.get	0
+	v128.load	224
+	local.set	5
+	local.get	0
+	v128.load	176
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	416
+	local.set	6
+	local.get	0
+	v128.load	368
+	local.set	5
+	local.get	0
+	v128.load	320
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	7
+	f32x4.mul
+	v128.store	32
+	local.get	2
+	local.get	1
+	v128.load	64
+	local.get	7
+	f32x4.mul
+	v128.store	80
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	8
+	f32x4.mul
+	v128.store	128
+	local.get	2
+	local.get	1
+	v128.load	16
+	local.get	9
+	f32x4.mul
+	v128.store	176
+	local.get	0
+	v128.load	560
+	local.set	6
+	local.get	0
+	v128.load	512
+	local.set	5
+	local.get	0
+	v128.load	464
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	704
+	local.set	6
+	local.get	0
+	v128.load	656
+	local.set	5
+	local.get	0
+	v128.load	608
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	848
+	local.set	6
+	local.get	0
+	v128.load	800
+	local.set	5
+	local.get	0
+	v128.load	752
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	32
+	local.get	1
+	v128.load	32
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	32
+	local.get	2
+	local.get	2
+	v128.load	80
+	local.get	1
+	v128.load	80
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	80
+	local.get	2
+	local.get	2
+	v128.load	128
+	local.get	1
+	v128.load	32
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	128
+	local.get	2
+	local.get	2
+	v128.load	176
+	local.get	1
+	v128.load	32
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	176
+	local.get	0
+	v128.load	992
+	local.set	6
+	local.get	0
+	v128.load	944
+	local.set	5
+	local.get	0
+	v128.load	896
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	1
+	v128.load	112
+	local.get	10
+	f32x4.mul
+	local.set	7
+	local.get	1
+	v128.load	160
+	local.get	10
+	f32x4.mul
+	local.set	8
+	local.get	1
+	v128.load	112
+	local.get	11
+	f32x4.mul
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1136
+	local.set	6
+	local.get	0
+	v128.load	1088
+	local.set	5
+	local.get	0
+	v128.load	1040
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	128
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	176
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	128
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	7
+	v128.store	192
+	local.get	2
+	local.get	8
+	v128.store	208
+	local.get	2
+	local.get	9
+	v128.store	224
+	local.get	0
+	v128.load	1280
+	local.set	6
+	local.get	0
+	v128.load	1232
+	local.set	5
+	local.get	0
+	v128.load	1184
+	local.set	4
+	local.get	6
+	local.set	10
+	local.get	6
+	local.set	11
+	local.get	5
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	10
+	local.get	11
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	11
+	local.get	4
+	local.get	10
+	local.get	3
+	f32x4.mul
+	f32x4.add
+	local.set	10
+	local.get	7
+	local.get	1
+	v128.load	144
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	7
+	local.get	8
+	local.get	1
+	v128.load	192
+	local.get	10
+	f32x4.mul
+	f32x4.add
+	local.set	8
+	local.get	9
+	local.get	1
+	v128.load	144
+	local.get	11
+	f32x4.mul
+	f32x4.add
+	local.set	9
+	local.get	2
+	local.get	2
+	v128.load	32
+	local.get	1
+	v128.load	48
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	32
+	local.get	2
+	local.get	2
+	v128.load	80
+	local.get	1
+	v128.load	96
+	local.get	7
+	f32x4.mul
+	f32x4.add
+	v128.store	80
+	local.get	2
+	local.get	2
+	v128.load	128
+	local.get	1
+	v128.load	48
+	local.get	8
+	f32x4.mul
+	f32x4.add
+	v128.store	128
+	local.get	2
+	local.get	2
+	v128.load	176
+	local.get	1
+	v128.load	48
+	local.get	9
+	f32x4.mul
+	f32x4.add
+	v128.store	176
+	end_function
 	.section	.custom_section.target_features,"",@
 	.int8	1
 	.int8	43

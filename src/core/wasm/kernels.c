@@ -67,7 +67,7 @@
  *   positions now take the same step; normals unchanged) 40-42 -> 53-61,
  *   3,2,2 54 -> 84, 2,2,2 59 -> 97 (docs/wasm.md, "Hand-scheduled
  *   WebAssembly").
- * - Session 4, normals (ffdgn): the sums of 4,2,2 and 3,3,3 with normals
+ * - Session 4, normals (ffdgn): the sums of 4,2,2, 3,3,3, 3,2,2, 2,2,2 with normals
  *   (position and the three partial derivatives) in hand-scheduled
  *   WebAssembly too (ffd_sumsn_LMN), one group of four vertices per call
  *   (two or three groups sharing the loads were slower: 16 vector
@@ -555,7 +555,7 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
 }
 
 /*
- * The normals path of 4,2,2 and 3,3,3 by FFD_GROUPS_N groups of four
+ * The normals path of 4,2,2, 3,3,3, 3,2,2 and 2,2,2 by FFD_GROUPS_N groups of four
  * vertices: coordinates, inside test, bases and their derivatives in C, the
  * sums (position and the three partial derivatives) in hand-scheduled
  * WebAssembly (ffd_sumsn_LMN in ffd-sums.s; the same arithmetic in the same
@@ -567,6 +567,8 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
 #define FFD_GROUPS_N 1
 void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_333(const f4 *D4, const f4 *B, f4 *O);
+void ffd_sumsn_322(const f4 *D4, const f4 *B, f4 *O);
+void ffd_sumsn_222(const f4 *D4, const f4 *B, f4 *O);
 
 INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *P,
                  const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
@@ -617,7 +619,9 @@ INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *
     basispd(B + G + 2 * G * (L + 1) + g * (M + 1), B + G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1), M, wasm_v128_and(t[g], in[g]));
   }
   if (L == 4 && M == 2 && N == 2) ffd_sumsn_422(powerD4, B, O);
-  else ffd_sumsn_333(powerD4, B, O);
+  else if (L == 3 && M == 3 && N == 3) ffd_sumsn_333(powerD4, B, O);
+  else if (L == 3 && M == 2 && N == 2) ffd_sumsn_322(powerD4, B, O);
+  else ffd_sumsn_222(powerD4, B, O);
   int count = 0;
 #define SUM(q, a) O[(3 * (q) + (a)) * G + g]
 #pragma clang loop unroll(full)
@@ -790,8 +794,8 @@ static void power_splat(int l, int m, int n, const float *P) {
   }
 FFD_SPECIAL(4, 2, 2, 2, 1)
 FFD_SPECIAL(3, 3, 3, 1, 1)
-FFD_SPECIAL(3, 2, 2, 1, 0)
-FFD_SPECIAL(2, 2, 2, 1, 0)
+FFD_SPECIAL(3, 2, 2, 1, 1)
+FFD_SPECIAL(2, 2, 2, 1, 1)
 FFD_SPECIAL(1, 1, 1, 0, 0)
 
 #define FFD_INNER(N) \
@@ -817,7 +821,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
   /* the 12-vertex positions path (ffdg, ffd_pos_LMN) and the normals sums (ffdgn) read powerD4, splatted from powerD */
-  if (((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3)) || (!normals && ((l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)))) power_splat(l, m, n, P);
+  if ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
