@@ -1,7 +1,9 @@
 /**
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
  * kernel's positions path (kernels.c, ffdg) for the constant degree triples
- * 3,3,3, 3,2,2 and 2,2,2, as hand-scheduled WebAssembly text that clang's
+ * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (ffdgn: the sums
+ * and their three partial derivatives) for the same triples (sumsNormalsFunction),
+ * as hand-scheduled WebAssembly text that clang's
  * integrated assembler turns into functions of the same module
  * (scripts/build-wasm.mjs writes the file from here and links it with
  * kernels.c; `--check` fails when the committed file differs).
@@ -85,10 +87,82 @@ export function sumsFunction(L, M, N, G) {
   return out.join('\n') + '\n';
 }
 
+/** The triples with hand-scheduled normals sums (ffd_sumsn_LMN) and their group count. */
+export const FFD_SUMSN_TRIPLES = [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]];
+export const FFD_SUMSN_GROUPS = 1;
+
+/**
+ * The sums of the normals path: `ffd_sumsn_LMN(D4, B, O)`, G groups of 4
+ * vertices, the position sum and its three partial derivatives (kernels.c
+ * ffdgn, the C around it: coordinates, inside test, bases, Jacobian,
+ * cofactor, normalisation, blend weights, bone matrices).
+ *   D4: as ffd_sums_LMN (the innermost axis in power form, pre-splatted);
+ *   B:  u[G], bs[G][L+1], ds[G][L+1], bt[G][M+1], dt[G][M+1] (Bernstein
+ *       bases and their derivatives);
+ *   O:  out (q*3+axis)*G+g for q = 0 d, 1 d/ds, 2 d/dt, 3 d/du; then 3G
+ *       scratch vectors (the row pins of e, e_t, e_u).
+ * Per lane the same operations in the same order as ffd4's normals Horner
+ * path: c = a_N, c_u = c; for k = N-1..0: (k < N-1) c_u = c + c_u u,
+ * c = a_k + c u; e = bt_0 c, e_t = dt_0 c, e_u = bt_0 c_u | e + bt_j c, ...;
+ * d = bs_0 e, d_s = ds_0 e, d_t = bs_0 e_t, d_u = bs_0 e_u | d + bs_i e, ...
+ */
+export function sumsNormalsFunction(L, M, N, G) {
+  const name = `ffd_sumsn_${L}${M}${N}`;
+  const out = [];
+  const e = (...s) => { for (const x of s) out.push('\t' + x); };
+  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1], e[G][3] (e, e_t, e_u), c, c_u
+  const U = (g) => 3 + g, A = (k) => 3 + G + k, E = (g, r) => 3 + G + (N + 1) + 3 * g + r;
+  const C = 3 + G + (N + 1) + 3 * G, CU = C + 1;
+  const nlocals = G + (N + 1) + 3 * G + 2;
+  const BS = (g, i) => 16 * (G + g * (L + 1) + i), DS = (g, i) => 16 * (G + G * (L + 1) + g * (L + 1) + i);
+  const BT = (g, j) => 16 * (G + 2 * G * (L + 1) + g * (M + 1) + j), DT = (g, j) => 16 * (G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1) + j);
+  const OUT = (q, a, g) => 16 * ((3 * q + a) * G + g), PIN = (g, r) => 16 * (12 * G + 3 * g + r);
+  out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
+  e(`.functype\t${name} (i32, i32, i32) -> ()`);
+  e(`.local\t${Array(nlocals).fill('v128').join(', ')}`);
+  for (let g = 0; g < G; g++) e('local.get\t1', `v128.load\t${16 * g}`, `local.set\t${U(g)}`);
+  const ldB = (off) => ['local.get\t1', `v128.load\t${off}`];
+  for (let a = 0; a < 3; a++) {
+    for (let i = 0; i <= L; i++) {
+      for (let j = 0; j <= M; j++) {
+        const row = (i * (M + 1) + j) * (N + 1) * 3;
+        for (let k = N; k >= 0; k--) e('local.get\t0', `v128.load\t${16 * (row + 3 * k + a)}`, `local.set\t${A(k)}`);
+        for (let g = 0; g < G; g++) {
+          // Horner with the derivative (c_u before c at each step)
+          e(`local.get\t${A(N)}`, `local.set\t${C}`, `local.get\t${A(N)}`, `local.set\t${CU}`);
+          for (let k = N - 1; k >= 0; k--) {
+            if (k !== N - 1) e(`local.get\t${C}`, `local.get\t${CU}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${CU}`);
+            e(`local.get\t${A(k)}`, `local.get\t${C}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${C}`);
+          }
+          // e (bt c), e_t (dt c), e_u (bt c_u)
+          for (const [r, basis, v] of [[0, BT, C], [1, DT, C], [2, BT, CU]]) {
+            if (j === 0) e(...ldB(basis(g, j)), `local.get\t${v}`, 'f32x4.mul', `local.set\t${E(g, r)}`);
+            else e(`local.get\t${E(g, r)}`, ...ldB(basis(g, j)), `local.get\t${v}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, r)}`);
+          }
+        }
+        // the row's pins (the last row of an i-block is pinned by the stores of the sums below)
+        if (j < M) for (let g = 0; g < G; g++) for (let r = 0; r < 3; r++) e('local.get\t2', `local.get\t${E(g, r)}`, `v128.store\t${PIN(g, r)}`);
+      }
+      // d = bs e, d_s = ds e, d_t = bs e_t, d_u = bs e_u (first product, then accumulated in O)
+      for (let g = 0; g < G; g++) {
+        for (const [q, basis, r] of [[0, BS, 0], [1, DS, 0], [2, BS, 1], [3, BS, 2]]) {
+          e('local.get\t2');
+          if (i === 0) e(...ldB(basis(g, i)), `local.get\t${E(g, r)}`, 'f32x4.mul');
+          else e('local.get\t2', `v128.load\t${OUT(q, a, g)}`, ...ldB(basis(g, i)), `local.get\t${E(g, r)}`, 'f32x4.mul', 'f32x4.add');
+          e(`v128.store\t${OUT(q, a, g)}`);
+        }
+      }
+    }
+  }
+  e('end_function');
+  return out.join('\n') + '\n';
+}
+
 /** The whole file. */
 export function ffdSumsAssembly() {
   let s = '# Generated by scripts/ffd-sums.mjs (npm run build:wasm). Do not edit.\n\t.text\n\t.file\t"ffd-sums.s"\n';
   for (const [l, m, n] of FFD_SUMS_TRIPLES) s += sumsFunction(l, m, n, FFD_SUMS_GROUPS) + stepFunction(l, m, n, FFD_SUMS_GROUPS);
+  for (const [l, m, n] of FFD_SUMSN_TRIPLES) s += sumsNormalsFunction(l, m, n, FFD_SUMSN_GROUPS);
   // the features the object uses, as clang writes them for C (the linker checks them)
   s += '\t.section\t.custom_section.target_features,"",@\n\t.int8\t1\n\t.int8\t43\n\t.int8\t7\n\t.ascii\t"simd128"\n';
   return s;
