@@ -7,12 +7,9 @@
  * run (measured: typecheck started at 527 s of a 617 s run).
  *
  * SLOW: the files that take the longest, in seconds of wall time in one
- * clean-clone `bash .ci/run` on the 2-core AMD EPYC with the machine
- * otherwise quiet (a run of main at dbecb84, 2026-12-18 10:44 UTC,
- * vitest 199.6 s; the JSON reporter's per-file start and end), except the
- * allocation test, changed since: its 103 s times 78.7 / 87.0, its CPU
- * after / before (its header says how), and the worker-allocation test, its
- * 22 s times 21.7 / 32.4 (the same, in the same minute). Only the order matters, the numbers say why. Files not listed (new
+ * clean-clone `bash .ci/run` on the 2-core AMD EPYC with no other work
+ * on the machine (a run of main at 1d6508f, 2026-12-18 12:24 UTC, vitest
+ * 216.5 s; the default reporter's per-file times). Only the order matters, the numbers say why. Files not listed (new
  * ones included) follow in vitest's own order (its results cache, else
  * larger files first). Keep a file that takes more than ~4 s listed here.
  */
@@ -20,25 +17,28 @@ import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
-  'test/core/character/allocation.test.ts': 93,
-  'test/app/app.test.ts': 37,
-  'test/typecheck.test.ts': 23,
-  'test/app/pool.test.ts': 23,
-  'test/parallel/worker-allocation.test.ts': 15,
-  'test/core/character/motion.test.ts': 13,
-  'test/core/wasm/build.test.ts': 10,
-  'test/app/authoring.test.ts': 10,
-  'test/core/wasm/allocation.test.ts': 9,
-  'test/architecture.test.ts': 9,
-  'test/core/collide/reach-around.test.ts': 8,
-  'test/core/springs/energy.test.ts': 7,
-  'test/fuzz/fuzz.test.ts': 5,
-  'test/core/deformer/deform.test.ts': 5,
-  'test/parallel/deform-pool.test.ts': 5,
-  'test/core/builtin/mesh.test.ts': 4,
-  'test/bake/bake.test.ts': 4,
-  'test/app/story.test.ts': 4,
-  'test/cli/messages.test.ts': 4,
+  'test/core/character/allocation.test.ts': 72,
+  'test/app/app.test.ts': 53,
+  'test/parallel/worker-allocation.test.ts': 36,
+  'test/app/pool.test.ts': 29,
+  'test/typecheck.test.ts': 21,
+  'test/app/authoring.test.ts': 17,
+  'test/core/collide/reach-around.test.ts': 16,
+  'test/bake/bake.test.ts': 12,
+  'test/core/deformer/deform.test.ts': 12,
+  'test/parallel/deform-pool.test.ts': 12,
+  'test/core/character/motion.test.ts': 11,
+  'test/app/story.test.ts': 11,
+  'test/app/forces.test.ts': 9,
+  'test/three/gpu/browser.test.ts': 9,
+  'test/core/wasm/build.test.ts': 7,
+  'test/fuzz/fuzz.test.ts': 7,
+  'test/cli/messages.test.ts': 6,
+  'test/core/deformer/tolerance.test.ts': 6,
+  'test/architecture.test.ts': 6,
+  'test/core/builtin/mesh.test.ts': 5,
+  'test/parallel/spin-wait.test.ts': 5,
+  'test/three/gpu/pack.test.ts': 4,
 };
 
 export default class SlowestFirst extends BaseSequencer {
