@@ -32,8 +32,7 @@
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
  * - The inverse of each joint's parent matrix (the step's change of space) is
- *   mat4.invert's arithmetic read in place, only the 12 entries a point
- *   transform reads; the root joint's parent is not on the path, so its
+ *   read in place (mat4.invertAt on Skeleton.world, no copy); the root joint's parent is not on the path, so its
  *   inverse is computed once per solve. Caching the path bones' local
  *   matrices between steps (a step turns one joint: 6 instead of 21
  *   quaternion-to-matrix conversions a sweep of the built-in's arm) gave the
@@ -398,39 +397,10 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
   q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
-/**
- * out = inverse of the world matrix of bone j's parent (rootMatrix for a root), read in place;
- * false (out untouched) when singular. mat4.invert's arithmetic, bit for bit, but only the 12
- * entries mat4.transformPoint reads (the bottom row out[3], out[7], out[11], out[15] is left as
- * it was), and no copy of the matrix first.
- */
+/** out = inverse of the world matrix of bone j's parent (rootMatrix for a root), read in place; false (out untouched) when singular. */
 function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolean {
   const p = skeleton.parents[j];
-  const a = p < 0 ? skeleton.rootMatrix : skeleton.world, o = p < 0 ? 0 : 16 * p;
-  const a00 = a[o], a01 = a[o + 1], a02 = a[o + 2], a03 = a[o + 3];
-  const a10 = a[o + 4], a11 = a[o + 5], a12 = a[o + 6], a13 = a[o + 7];
-  const a20 = a[o + 8], a21 = a[o + 9], a22 = a[o + 10], a23 = a[o + 11];
-  const a30 = a[o + 12], a31 = a[o + 13], a32 = a[o + 14], a33 = a[o + 15];
-  const b00 = a00 * a11 - a01 * a10, b01 = a00 * a12 - a02 * a10, b02 = a00 * a13 - a03 * a10;
-  const b03 = a01 * a12 - a02 * a11, b04 = a01 * a13 - a03 * a11, b05 = a02 * a13 - a03 * a12;
-  const b06 = a20 * a31 - a21 * a30, b07 = a20 * a32 - a22 * a30, b08 = a20 * a33 - a23 * a30;
-  const b09 = a21 * a32 - a22 * a31, b10 = a21 * a33 - a23 * a31, b11 = a22 * a33 - a23 * a32;
-  let det = b00 * b11 - b01 * b10 + b02 * b09 + b03 * b08 - b04 * b07 + b05 * b06;
-  if (!det || !Number.isFinite(det)) return false;
-  det = 1 / det;
-  out[0] = (a11 * b11 - a12 * b10 + a13 * b09) * det;
-  out[1] = (a02 * b10 - a01 * b11 - a03 * b09) * det;
-  out[2] = (a31 * b05 - a32 * b04 + a33 * b03) * det;
-  out[4] = (a12 * b08 - a10 * b11 - a13 * b07) * det;
-  out[5] = (a00 * b11 - a02 * b08 + a03 * b07) * det;
-  out[6] = (a32 * b02 - a30 * b05 - a33 * b01) * det;
-  out[8] = (a10 * b10 - a11 * b08 + a13 * b06) * det;
-  out[9] = (a01 * b08 - a00 * b10 - a03 * b06) * det;
-  out[10] = (a30 * b04 - a31 * b02 + a33 * b00) * det;
-  out[12] = (a11 * b07 - a10 * b09 - a12 * b06) * det;
-  out[13] = (a00 * b09 - a01 * b07 + a02 * b06) * det;
-  out[14] = (a31 * b01 - a30 * b03 - a32 * b00) * det;
-  return true;
+  return (p < 0 ? mat4.invertAt(out, skeleton.rootMatrix, 0) : mat4.invertAt(out, skeleton.world, 16 * p)) !== null;
 }
 
 /** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */

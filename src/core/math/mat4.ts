@@ -31,10 +31,18 @@ export function multiply(out: Mat4, a: Mat4, b: Mat4): Mat4 {
 }
 /** General inverse. Returns null (out untouched) when a is singular. */
 export function invert(out: Mat4, a: Mat4): Mat4 | null {
-  const a00 = a[0], a01 = a[1], a02 = a[2], a03 = a[3];
-  const a10 = a[4], a11 = a[5], a12 = a[6], a13 = a[7];
-  const a20 = a[8], a21 = a[9], a22 = a[10], a23 = a[11];
-  const a30 = a[12], a31 = a[13], a32 = a[14], a33 = a[15];
+  return invertAt(out, a, 0);
+}
+/**
+ * out = inverse of the matrix a[o .. o + 16) (a packed array of matrices, such
+ * as Skeleton.world, read in place; alias-safe). Returns null (out untouched)
+ * when it is singular.
+ */
+export function invertAt(out: Mat4, a: Mat4, o: number): Mat4 | null {
+  const a00 = a[o], a01 = a[o + 1], a02 = a[o + 2], a03 = a[o + 3];
+  const a10 = a[o + 4], a11 = a[o + 5], a12 = a[o + 6], a13 = a[o + 7];
+  const a20 = a[o + 8], a21 = a[o + 9], a22 = a[o + 10], a23 = a[o + 11];
+  const a30 = a[o + 12], a31 = a[o + 13], a32 = a[o + 14], a33 = a[o + 15];
   const b00 = a00 * a11 - a01 * a10, b01 = a00 * a12 - a02 * a10, b02 = a00 * a13 - a03 * a10;
   const b03 = a01 * a12 - a02 * a11, b04 = a01 * a13 - a03 * a11, b05 = a02 * a13 - a03 * a12;
   const b06 = a20 * a31 - a21 * a30, b07 = a20 * a32 - a22 * a30, b08 = a20 * a33 - a23 * a30;

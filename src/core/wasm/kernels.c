@@ -247,6 +247,29 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
 }
 
 /*
+ * Four vertices in: loads p (from p, or at ix), applies the F_TO bone matrix
+ * when `transform`, and writes the point used (q), the volume coordinates
+ * (s, t, u) and the inside mask; returns the mask's 4-bit number. The one
+ * prologue of ffd4, ffdg and ffdgn (inlined: the same instructions in each).
+ */
+INLINE int ffd_coords(const int transform, const float *P, const float *p, const uint32_t *ix,
+                      f4 *x, f4 *y, f4 *z, f4 *qx, f4 *qy, f4 *qz, f4 *s, f4 *t, f4 *u, f4 *in) {
+  ld3(p, ix, x, y, z);
+  *qx = *x; *qy = *y; *qz = *z;
+  if (transform) {
+    *qx = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), *x), lds(P + F_TO + 3), *y), lds(P + F_TO + 6), *z);
+    *qy = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), *x), lds(P + F_TO + 4), *y), lds(P + F_TO + 7), *z);
+    *qz = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), *x), lds(P + F_TO + 5), *y), lds(P + F_TO + 8), *z);
+  }
+  f4 rx = sub(*qx, lds(P + F_ORIGIN)), ry = sub(*qy, lds(P + F_ORIGIN + 1)), rz = sub(*qz, lds(P + F_ORIGIN + 2));
+  *s = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
+  *t = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
+  *u = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
+  *in = inside_mask(*s, *t, *u, lds(P + F_LO), lds(P + F_HI));
+  return wasm_i32x4_bitmask(*in);
+}
+
+/*
  * The end of one group of four vertices: the position (q + w d, bone
  * matrices, kept only inside) and with normals the blended Jacobian's
  * cofactor applied to the normal, normalised (ffd4 and ffdgn).
@@ -323,21 +346,9 @@ INLINE void ffd_finish(const int normals, const int transform, const float *P, f
 INLINE int ffd4(const int L, const int M, const int N, const int normals, const int SPEC, const int H, int flags,
                 const float *P, const float *D,
                 const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
-  f4 x, y, z;
-  ld3(pin, ix, &x, &y, &z);
-  f4 qx = x, qy = y, qz = z;
+  f4 x, y, z, qx, qy, qz, s, t, u, in;
   const int transform = flags & FLAG_TRANSFORM;
-  if (transform) {
-    qx = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x), lds(P + F_TO + 3), y), lds(P + F_TO + 6), z);
-    qy = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x), lds(P + F_TO + 4), y), lds(P + F_TO + 7), z);
-    qz = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x), lds(P + F_TO + 5), y), lds(P + F_TO + 8), z);
-  }
-  f4 rx = sub(qx, lds(P + F_ORIGIN)), ry = sub(qy, lds(P + F_ORIGIN + 1)), rz = sub(qz, lds(P + F_ORIGIN + 2));
-  f4 s = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
-  f4 t = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
-  f4 u = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
-  f4 in = inside_mask(s, t, u, lds(P + F_LO), lds(P + F_HI));
-  int bits = wasm_i32x4_bitmask(in);
+  int bits = ffd_coords(transform, P, pin, ix, &x, &y, &z, &qx, &qy, &qz, &s, &t, &u, &in);
   if (bits == 0) {
     if (pout != pin) st3(pout, ix, x, y, z);
     if (normals && nout != nin) {
@@ -499,21 +510,8 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   int any = 0;
 #pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
-    const float *pg = ix ? pin : pin + 12 * g;
-    const uint32_t *xg = ix ? ix + 4 * g : 0;
-    ld3(pg, xg, &x[g], &y[g], &z[g]);
-    qx[g] = x[g]; qy[g] = y[g]; qz[g] = z[g];
-    if (transform) {
-      qx[g] = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x[g]), lds(P + F_TO + 3), y[g]), lds(P + F_TO + 6), z[g]);
-      qy[g] = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x[g]), lds(P + F_TO + 4), y[g]), lds(P + F_TO + 7), z[g]);
-      qz[g] = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x[g]), lds(P + F_TO + 5), y[g]), lds(P + F_TO + 8), z[g]);
-    }
-    f4 rx = sub(qx[g], lds(P + F_ORIGIN)), ry = sub(qy[g], lds(P + F_ORIGIN + 1)), rz = sub(qz[g], lds(P + F_ORIGIN + 2));
-    s[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
-    t[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
-    u[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
-    in[g] = inside_mask(s[g], t[g], u[g], lds(P + F_LO), lds(P + F_HI));
-    bits[g] = wasm_i32x4_bitmask(in[g]);
+    bits[g] = ffd_coords(transform, P, ix ? pin : pin + 12 * g, ix ? ix + 4 * g : 0,
+                         &x[g], &y[g], &z[g], &qx[g], &qy[g], &qz[g], &s[g], &t[g], &u[g], &in[g]);
     any |= bits[g];
   }
   if (any == 0) {
@@ -579,21 +577,8 @@ INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *
   int any = 0;
 #pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
-    const float *pg = ix ? pin : pin + 12 * g;
-    const uint32_t *xg = ix ? ix + 4 * g : 0;
-    ld3(pg, xg, &x[g], &y[g], &z[g]);
-    qx[g] = x[g]; qy[g] = y[g]; qz[g] = z[g];
-    if (transform) {
-      qx[g] = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), x[g]), lds(P + F_TO + 3), y[g]), lds(P + F_TO + 6), z[g]);
-      qy[g] = madd(madd(madd(lds(P + F_TO + 10), lds(P + F_TO + 1), x[g]), lds(P + F_TO + 4), y[g]), lds(P + F_TO + 7), z[g]);
-      qz[g] = madd(madd(madd(lds(P + F_TO + 11), lds(P + F_TO + 2), x[g]), lds(P + F_TO + 5), y[g]), lds(P + F_TO + 8), z[g]);
-    }
-    f4 rx = sub(qx[g], lds(P + F_ORIGIN)), ry = sub(qy[g], lds(P + F_ORIGIN + 1)), rz = sub(qz[g], lds(P + F_ORIGIN + 2));
-    s[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 0)), ry, lds(P + F_AXES + 1)), rz, lds(P + F_AXES + 2)), lds(P + F_INVSIZE + 0));
-    t[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 3)), ry, lds(P + F_AXES + 4)), rz, lds(P + F_AXES + 5)), lds(P + F_INVSIZE + 1));
-    u[g] = mul(madd(madd(mul(rx, lds(P + F_AXES + 6)), ry, lds(P + F_AXES + 7)), rz, lds(P + F_AXES + 8)), lds(P + F_INVSIZE + 2));
-    in[g] = inside_mask(s[g], t[g], u[g], lds(P + F_LO), lds(P + F_HI));
-    bits[g] = wasm_i32x4_bitmask(in[g]);
+    bits[g] = ffd_coords(transform, P, ix ? pin : pin + 12 * g, ix ? ix + 4 * g : 0,
+                         &x[g], &y[g], &z[g], &qx[g], &qy[g], &qz[g], &s[g], &t[g], &u[g], &in[g]);
     any |= bits[g];
   }
   if (any == 0) {
