@@ -22,9 +22,22 @@
  *   rotation that satisfies the limit, so no iteration count can violate it.
  * - The weight scales the step's angle (slerp from identity): 1 turns the
  *   joint all the way each iteration, 0 locks it.
- * - Between steps only the bones on the path joint -> effector are updated,
- *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
- *   skin matrices during the solve); the whole subtree of the chain's root is
+ * - Within a sweep no world matrix is recomputed: a step at joint k reads the
+ *   world matrix of k's parent, which no step of the sweep has moved yet (the
+ *   sweep runs effector -> root), and the effector, which each step moves.
+ *   So the effector is carried from step to step (moveEffector: in the
+ *   parent's space it is J + R S x, so a turn R0 -> R1 moves it to
+ *   J + R1 R0^-1 (E - J)), and the path's world matrices are recomputed once
+ *   after the sweep, from the lowest joint turned, in one
+ *   `Skeleton.updateWorldPath` call: 6 bone matrices a sweep of the built-in's
+ *   6-joint arm instead of 21. The carried effector is the point the matrices
+ *   give up to rounding (a test checks a plain CCD sweep that rebuilds the
+ *   matrices after every step within 1e-12; the paper-workload output moved
+ *   by at most one float32 ulp, the planned stretch by 4e-15). Measured
+ *   (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`, one
+ *   process, interleaved, CPU time, AMD EPYC 2 shared cores): the IK's cost
+ *   0.80x, the whole update 0.96x.
+ * - Nothing reads skin matrices during the solve; the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
  *   them; `solveCCDPath` leaves that to a caller that solves the chain again
  *   right after, as the Character's planner does per stretch refinement). The
@@ -310,6 +323,8 @@ const sRootInv = new Float64Array(16);
 let rootInv = 0;
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
+// sEw: the effector in world space during a sweep (descend sets it from the matrices, moveEffector moves it)
+const sEw = new Float64Array(3), sR0 = new Float64Array(4);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
@@ -416,9 +431,8 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
     if (rootInv === 2) return false;
     inv = sRootInv;
   } else if (!parentInverse(sInv, skeleton, j)) return false; // a zero scale above the joint: nothing to aim
-  // effector, target and the joint, in the parent's bone space
-  effectorPosition(sE, skeleton, chain);
-  mat4.transformPoint(sE, inv, sE);
+  // effector (sEw: tracked by descend, see moveEffector), target and the joint, in the parent's bone space
+  mat4.transformPoint(sE, inv, sEw);
   mat4.transformPoint(sT, inv, target);
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
@@ -427,6 +441,7 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
 
   const lr = skeleton.localRotations, o4 = 4 * j;
   qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
+  sR0[0] = sR[0]; sR0[1] = sR[1]; sR0[2] = sR[2]; sR0[3] = sR[3]; // the rotation before the step, for moveEffector
   const rr = skeleton.restRotations;
   quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
   const limit = chain.limits[k];
@@ -467,7 +482,35 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
   }
   qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
+  moveEffector(skeleton, j);
   return true;
+}
+
+/**
+ * sEw (the effector, world space) after stepJoint turned bone j from sR0 to sR: in the
+ * parent's space the effector is J + R S x (x in bone j's space, J the joint), so it moves to
+ * J + R1 R0^-1 (sE - J), then back to world space through the parent's world matrix (which the
+ * step did not change). Mathematically the point the path's world matrices give after the turn;
+ * it differs from it only by rounding (~1e-16 relative, and descend recomputes it from the
+ * matrices after every sweep). The joint J is read again from the pose, not passed (a float argument
+ * is boxed where V8 does not inline the call).
+ */
+function moveEffector(skeleton: Skeleton, j: number): void {
+  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
+  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+  // u = R0^-1 (sE - J), v = R1 u (quat.rotateVec3 written out twice: conj(R0), then R1)
+  let qx = -sR0[0], qy = -sR0[1], qz = -sR0[2], qw = sR0[3];
+  let vx = sE[0] - jx, vy = sE[1] - jy, vz = sE[2] - jz;
+  let tx = 2 * (qy * vz - qz * vy), ty = 2 * (qz * vx - qx * vz), tz = 2 * (qx * vy - qy * vx);
+  let ux = vx + qw * tx + (qy * tz - qz * ty), uy = vy + qw * ty + (qz * tx - qx * tz), uz = vz + qw * tz + (qx * ty - qy * tx);
+  qx = sR[0]; qy = sR[1]; qz = sR[2]; qw = sR[3];
+  tx = 2 * (qy * uz - qz * uy); ty = 2 * (qz * ux - qx * uz); tz = 2 * (qx * uy - qy * ux);
+  vx = ux + qw * tx + (qy * tz - qz * ty) + jx; vy = uy + qw * ty + (qz * tx - qx * tz) + jy; vz = uz + qw * tz + (qx * ty - qy * tx) + jz;
+  const p = skeleton.parents[j];
+  const P = p < 0 ? skeleton.rootMatrix : skeleton.world, o = p < 0 ? 0 : 16 * p;
+  sEw[0] = P[o] * vx + P[o + 4] * vy + P[o + 8] * vz + P[o + 12];
+  sEw[1] = P[o + 1] * vx + P[o + 5] * vy + P[o + 9] * vz + P[o + 13];
+  sEw[2] = P[o + 2] * vx + P[o + 6] * vy + P[o + 10] * vz + P[o + 14];
 }
 
 /** Angle (radians) of the bend applied to each joint below the root when the chain is stuck straight. */
@@ -592,10 +635,14 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
   let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
-    for (let k = n - 1; k >= 0; k--) {
-      if (!stepJoint(skeleton, chain, k, target)) continue;
-      skeleton.updateWorldPath(pathBuf, posBuf[k], len);
-    }
+    // One sweep. A step at joint k reads the world matrix of k's parent, which no step of this
+    // sweep has moved yet (the sweep runs effector -> root), and the effector, which each step
+    // moves: so the effector is tracked (sEw, moveEffector) and the path's world matrices are
+    // recomputed once, after the sweep, from the lowest joint turned (see the note on top).
+    sEw[0] = sE[0]; sEw[1] = sE[1]; sEw[2] = sE[2];
+    let low = -1;
+    for (let k = n - 1; k >= 0; k--) if (stepJoint(skeleton, chain, k, target)) low = k;
+    if (low >= 0) skeleton.updateWorldPath(pathBuf, posBuf[low], len);
     it++;
     effectorPosition(sE, skeleton, chain);
     const prev = residual;

@@ -184,6 +184,49 @@ describe('solveCCD reaching', () => {
     expect(Array.from(b.world)).toEqual(Array.from(a.world));
   });
 
+  it('each step sees the effector the world matrices give after the steps before it (a plain CCD sweep recomputing them after every step, written here)', () => {
+    // The solver moves a tracked effector after each step instead of recomputing the path's world
+    // matrices (ccd.ts, moveEffector): the same point up to rounding. The reference below is plain
+    // CCD in the parent's space, with the matrices rebuilt after every step: free joints (weight 1
+    // and 0.5), a non-uniform scale above the chain and on a chain bone, offsets, and a chain that
+    // skips a bone (its parent is then not the joint before it).
+    const root = mat4.fromRotationTranslationScale(mat4.create(), axisAngle([1, 1, 0], 0.5), [1, 2, 3], [1, 2, 0.5]) as Float64Array;
+    const r = rand(77);
+    let worst = 0;
+    for (const names of [['hips', 'thigh.L', 'shin.L', 'foot.L'], ['hips', 'thigh.L', 'foot.L']]) {
+      for (let trial = 0; trial < 6; trial++) {
+        const sk = [new Skeleton(makeDesc(TREE, root)), new Skeleton(makeDesc(TREE, root))];
+        const weights = names.map((_, k) => (k === 1 ? 0.5 : 1));
+        const chains = sk.map((s) => createChain(s, names, { effectorOffset: [0.15, -0.02, 0.03], weights }));
+        const target = [r() * 2 - 1, r() * 4, r() * 6 - 1];
+        for (const s of sk) {
+          s.localScales.set([1.3, 0.7, 1.1], 3 * s.boneIndex('shin.L'));
+          s.offsets.set([0.05, 0.01, 0], 3 * s.boneIndex('foot.L'));
+          s.updateWorld();
+        }
+        const sweeps = 1 + (trial % 3);
+        solveCCD(sk[0], chains[0], target, { iterations: sweeps, tolerance: 0 });
+        const s = sk[1], J = chains[1].joints, inv = mat4.create(), e = vec3.create(), t = vec3.create(), q = quat.create(), id = quat.create();
+        for (let it = 0; it < sweeps; it++) {
+          for (let k = J.length - 1; k >= 0; k--) {
+            const j = J[k], p = s.parents[j];
+            s.updateWorld();
+            mat4.invert(inv, p < 0 ? s.rootMatrix : s.world.subarray(16 * p, 16 * p + 16));
+            const jt = vec3.add(vec3.create(), vec3.fromFlat(vec3.create(), s.localTranslations, j), vec3.fromFlat(vec3.create(), s.offsets, j));
+            vec3.normalize(e, vec3.sub(e, mat4.transformPoint(e, inv, effectorByMatrices(s, chains[1])), jt));
+            vec3.normalize(t, vec3.sub(t, mat4.transformPoint(t, inv, target), jt));
+            quat.slerp(q, id, quat.fromUnitVectors(q, e, t), weights[k]);
+            const rq = s.localRotations.subarray(4 * j, 4 * j + 4);
+            quat.normalize(rq, quat.multiply(rq, q, quat.normalize(rq, rq)));
+          }
+        }
+        for (const j of J) for (let c = 0; c < 4; c++) worst = Math.max(worst, Math.abs(sk[0].localRotations[4 * j + c] - s.localRotations[4 * j + c]));
+        expect(Array.from(sk[0].localRotations).every(Number.isFinite)).toBe(true);
+      }
+    }
+    expect(worst).toBeLessThan(1e-12);
+  });
+
   it('changes nothing when the effector is already on the target', () => {
     const { sk, chain } = arm();
     sk.localRotations.set(axisAngle([0, 0, 1], 0.3), 4);
