@@ -22,21 +22,28 @@
  *   rotation that satisfies the limit, so no iteration count can violate it.
  * - The weight scales the step's angle (slerp from identity): 1 turns the
  *   joint all the way each iteration, 0 locks it.
- * - Within a sweep no world matrix is recomputed: a step at joint k reads the
- *   world matrix of k's parent, which no step of the sweep has moved yet (the
- *   sweep runs effector -> root), and the effector, which each step moves.
- *   So the effector is carried from step to step (moveEffector: in the
- *   parent's space it is J + R S x, so a turn R0 -> R1 moves it to
- *   J + R1 R0^-1 (E - J)), and the path's world matrices are recomputed once
- *   after the sweep, from the lowest joint turned, in one
- *   `Skeleton.updateWorldPath` call: 6 bone matrices a sweep of the built-in's
- *   6-joint arm instead of 21. The carried effector is the point the matrices
- *   give up to rounding (a test checks a plain CCD sweep that rebuilds the
- *   matrices after every step within 1e-12; the paper-workload output moved
- *   by at most one float32 ulp, the planned stretch by 4e-15). Measured
- *   (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`, one
- *   process, interleaved, CPU time, AMD EPYC 2 shared cores): the IK's cost
- *   0.80x, the whole update 0.96x.
+ * - Within a sweep no world matrix is recomputed and no matrix is inverted
+ *   but one: a step at joint k reads the world matrix of k's parent, which
+ *   no step of the sweep has moved yet (the sweep runs effector -> root), and
+ *   the effector, which each step moves. So the sweep takes the effector and
+ *   the target into the parent space of its first joint (one inverse), each
+ *   step moves the effector with its turn (moveEffector: in the parent's
+ *   space it is J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)),
+ *   and both points go up to the next joint's parent space through the local
+ *   matrices of the bones between (carryUp), which are not turned yet either.
+ *   The path's world matrices are recomputed once after the sweep, from the
+ *   lowest joint turned, in one `Skeleton.updateWorldPath` call. A sweep of
+ *   the built-in's 6-joint arm computes 6 bone matrices and 1 inverse instead
+ *   of 21 and 5. The carried points are the ones the matrices give up to
+ *   rounding (a test checks the solver against plain CCD rebuilding the
+ *   matrices after every step: within 1e-12 in the quaternions; two planted
+ *   bugs failed). Paper workload: the planned stretch moved by at most 4e-15,
+ *   the hand by 2e-15 m, the vertices by at most one float32 ulp; the golden
+ *   hashes of test/core/character/motion.test.ts did not change.
+ *   Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
+ *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~5):
+ *   the IK's cost 0.80x with the carried effector alone, 0.77x with the
+ *   carried target too; the whole update 0.95x.
  * - Nothing reads skin matrices during the solve; the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
  *   them; `solveCCDPath` leaves that to a caller that solves the chain again
@@ -44,13 +51,17 @@
  *   per-bone calls before this skinned every path bone: ~700 skin
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
- * - The inverse of each joint's parent matrix (the step's change of space) is
- *   read in place (mat4.invertAt on Skeleton.world, no copy); the root joint's parent is not on the path, so its
- *   inverse is computed once per solve. Caching the path bones' local
- *   matrices between steps (a step turns one joint: 6 instead of 21
- *   quaternion-to-matrix conversions a sweep of the built-in's arm) gave the
- *   same bits but measured 6% slower in the IK (two calls a step instead of
- *   one; scripts/ik-ab.mjs), and was left out.
+ * - Before that (to dbe9c7d) each step inverted its parent's world matrix
+ *   and the path below the turned joint was recomputed after every step
+ *   (21 bone matrices a sweep); caching the path bones' local matrices
+ *   between steps then gave the same bits but measured 6% slower in the IK.
+ *   A stagnation stop (end the sweeps when one improves the residual by less
+ *   than a threshold) was measured and left out: on the paper workload the
+ *   plan's first solve still removes ~10% of its residual a sweep at sweep 12
+ *   (the limb straightening toward an unreachable target converges linearly,
+ *   it does not stall), so a threshold tied to the tolerance stops no sweep
+ *   (0 of 19.9 a frame), and one at the solve's own tolerance stops only
+ *   correct()'s (2.1 a frame) by leaving the hand farther from the target.
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
@@ -318,13 +329,12 @@ const CHECKED = 16;
 const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
 let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
-// inverse of the world matrix above chain joint 0 during one solve: 0 not computed yet, 1 in sRootInv, 2 singular
-const sRootInv = new Float64Array(16);
-let rootInv = 0;
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
-// sEw: the effector in world space during a sweep (descend sets it from the matrices, moveEffector moves it)
-const sEw = new Float64Array(3), sR0 = new Float64Array(4);
+// sR0: a joint's rotation before its step (moveEffector)
+const sR0 = new Float64Array(4);
+// sEw: the effector in world space at the start of a sweep (from the matrices)
+const sEw = new Float64Array(3);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
@@ -418,22 +428,15 @@ function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolea
   return (p < 0 ? mat4.invertAt(out, skeleton.rootMatrix, 0) : mat4.invertAt(out, skeleton.world, 16 * p)) !== null;
 }
 
-/** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */
-function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
+/**
+ * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
+ * it (moveEffector). sE and sT hold the effector and the target in the joint's parent space
+ * (descend puts them there). Returns false when nothing was written.
+ */
+function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   const w = chain.weights[k];
   if (!(w > 0)) return false;
   const j = chain.joints[k];
-  let inv = sInv;
-  if (k === 0) {
-    // The root joint's parent is not on the path: its world matrix, and so its inverse, holds
-    // for the whole solve (computed at the first step that needs it; the same bits each time).
-    if (rootInv === 0) rootInv = parentInverse(sRootInv, skeleton, j) ? 1 : 2;
-    if (rootInv === 2) return false;
-    inv = sRootInv;
-  } else if (!parentInverse(sInv, skeleton, j)) return false; // a zero scale above the joint: nothing to aim
-  // effector (sEw: tracked by descend, see moveEffector), target and the joint, in the parent's bone space
-  mat4.transformPoint(sE, inv, sEw);
-  mat4.transformPoint(sT, inv, target);
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
   sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
@@ -487,13 +490,12 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
 }
 
 /**
- * sEw (the effector, world space) after stepJoint turned bone j from sR0 to sR: in the
- * parent's space the effector is J + R S x (x in bone j's space, J the joint), so it moves to
- * J + R1 R0^-1 (sE - J), then back to world space through the parent's world matrix (which the
- * step did not change). Mathematically the point the path's world matrices give after the turn;
- * it differs from it only by rounding (~1e-16 relative, and descend recomputes it from the
- * matrices after every sweep). The joint J is read again from the pose, not passed (a float argument
- * is boxed where V8 does not inline the call).
+ * sE (the effector, in bone j's parent space) after stepJoint turned bone j from sR0 to sR: there
+ * the effector is J + R S x (x in bone j's space, J the joint), so it moves to J + R1 R0^-1 (sE - J).
+ * Mathematically the point the path's world matrices give after the turn (taken into that space);
+ * it differs only by rounding (~1e-16 relative; descend starts each sweep from the matrices). The
+ * joint J is read again from the pose, not passed (a float argument is boxed where V8 does not
+ * inline the call).
  */
 function moveEffector(skeleton: Skeleton, j: number): void {
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
@@ -505,12 +507,39 @@ function moveEffector(skeleton: Skeleton, j: number): void {
   let ux = vx + qw * tx + (qy * tz - qz * ty), uy = vy + qw * ty + (qz * tx - qx * tz), uz = vz + qw * tz + (qx * ty - qy * tx);
   qx = sR[0]; qy = sR[1]; qz = sR[2]; qw = sR[3];
   tx = 2 * (qy * uz - qz * uy); ty = 2 * (qz * ux - qx * uz); tz = 2 * (qx * uy - qy * ux);
-  vx = ux + qw * tx + (qy * tz - qz * ty) + jx; vy = uy + qw * ty + (qz * tx - qx * tz) + jy; vz = uz + qw * tz + (qx * ty - qy * tx) + jz;
-  const p = skeleton.parents[j];
-  const P = p < 0 ? skeleton.rootMatrix : skeleton.world, o = p < 0 ? 0 : 16 * p;
-  sEw[0] = P[o] * vx + P[o + 4] * vy + P[o + 8] * vz + P[o + 12];
-  sEw[1] = P[o + 1] * vx + P[o + 5] * vy + P[o + 9] * vz + P[o + 13];
-  sEw[2] = P[o + 2] * vx + P[o + 6] * vy + P[o + 10] * vz + P[o + 14];
+  sE[0] = ux + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = uy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = uz + qw * tz + (qx * ty - qy * tx) + jz;
+}
+
+/**
+ * sE and sT from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the
+ * local matrix boneWorld builds (the same `2 / |q|^2` form), applied to the two points.
+ */
+function carryUp(skeleton: Skeleton, b: number): void {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
+  const o3 = 3 * b, o4 = 4 * b;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  const l0 = (1 - (yy + zz)) * sx, l1 = (xy + wz) * sx, l2 = (xz - wy) * sx;
+  const l4 = (xy - wz) * sy, l5 = (1 - (xx + zz)) * sy, l6 = (yz + wx) * sy;
+  const l8 = (xz + wy) * sz, l9 = (yz - wx) * sz, l10 = (1 - (xx + yy)) * sz;
+  const l12 = lt[o3] + off[o3], l13 = lt[o3 + 1] + off[o3 + 1], l14 = lt[o3 + 2] + off[o3 + 2];
+  let px = sE[0], py = sE[1], pz = sE[2];
+  sE[0] = l0 * px + l4 * py + l8 * pz + l12; sE[1] = l1 * px + l5 * py + l9 * pz + l13; sE[2] = l2 * px + l6 * py + l10 * pz + l14;
+  px = sT[0]; py = sT[1]; pz = sT[2];
+  sT[0] = l0 * px + l4 * py + l8 * pz + l12; sT[1] = l1 * px + l5 * py + l9 * pz + l13; sT[2] = l2 * px + l6 * py + l10 * pz + l14;
+}
+
+/** sE, sT := the effector (world, sEw) and the target taken into chain joint k's parent space through the inverse of the parent's world matrix; false when it is singular (a zero scale above the joint: nothing to aim). */
+function intoParentSpace(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
+  if (!parentInverse(sInv, skeleton, chain.joints[k])) return false;
+  mat4.transformPoint(sE, sInv, sEw);
+  mat4.transformPoint(sT, sInv, target);
+  return true;
 }
 
 /** Angle (radians) of the bend applied to each joint below the root when the chain is stuck straight. */
@@ -628,20 +657,27 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   const len = buildPath(skeleton, J);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
-  rootInv = 0;
 
   effectorPosition(sE, skeleton, chain);
   let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
   let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
   let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
-    // One sweep. A step at joint k reads the world matrix of k's parent, which no step of this
-    // sweep has moved yet (the sweep runs effector -> root), and the effector, which each step
-    // moves: so the effector is tracked (sEw, moveEffector) and the path's world matrices are
-    // recomputed once, after the sweep, from the lowest joint turned (see the note on top).
+    // One sweep, in the joints' parent spaces (see the note on top): the effector and the target
+    // are taken into the parent space of the first joint through its parent's inverse world
+    // matrix, each step turns its joint and moves the effector with it (stepJoint, moveEffector),
+    // and both go up to the next joint's parent space through the local matrices of the bones
+    // between (carryUp: those bones are not turned yet in this sweep). The path's world matrices
+    // are recomputed once, after the sweep, from the lowest joint turned.
     sEw[0] = sE[0]; sEw[1] = sE[1]; sEw[2] = sE[2];
-    let low = -1;
-    for (let k = n - 1; k >= 0; k--) if (stepJoint(skeleton, chain, k, target)) low = k;
+    let low = -1, have = false;
+    for (let k = n - 1; k >= 0; k--) {
+      // (a singular parent matrix skips the step, and the next joint tries its own parent)
+      if (!have) have = intoParentSpace(skeleton, chain, k, target);
+      if (!have) continue;
+      if (stepJoint(skeleton, chain, k)) low = k;
+      if (k > 0) for (let q = posBuf[k] - 1; q >= posBuf[k - 1]; q--) carryUp(skeleton, pathBuf[q]);
+    }
     if (low >= 0) skeleton.updateWorldPath(pathBuf, posBuf[low], len);
     it++;
     effectorPosition(sE, skeleton, chain);
