@@ -361,6 +361,34 @@ describe('solveCCD robustness', () => {
     }
   }
 
+  it('a zero scale on a chain bone: the joints below it (a singular parent matrix) are not turned, the ones above still aim, no NaN', () => {
+    // fore scaled to 0: the hand's parent matrix is singular and the whole hand collapses onto the
+    // elbow, so the hand is left alone, the elbow's own step has nothing to aim (the effector is on
+    // its joint) and the shoulder points the elbow at the target
+    const sk = new Skeleton(makeDesc(ARM));
+    const chain = createChain(sk, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0] });
+    sk.localScales.set([0, 0, 0], 3 * 1);
+    sk.localRotations.set(axisAngle([0, 1, 0], 0.4), 4 * 2);
+    sk.updateWorld();
+    const before = Array.from(sk.localRotations);
+    const target = [0.3, 1.2, 0.4];
+    solveCCD(sk, chain, target, { iterations: 20, tolerance: 1e-9 });
+    expect(allFinite(sk)).toBe(true);
+    expect(Array.from(sk.localRotations.subarray(4, 12))).toEqual(before.slice(4, 12)); // fore and hand as they were
+    const elbow = sk.jointPosition(vec3.create(), 1);
+    expect(vec3.distance(vec3.normalize(elbow, elbow), vec3.normalize(vec3.create(), target))).toBeLessThan(1e-9);
+    // the chain's root scaled to 0: everything collapses onto the root joint, nothing to aim, nothing turned
+    const sk2 = new Skeleton(makeDesc(ARM));
+    const chain2 = createChain(sk2, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0] });
+    sk2.localScales.set([0, 0, 0], 0);
+    sk2.updateWorld();
+    const before2 = Array.from(sk2.localRotations);
+    const res = solveCCD(sk2, chain2, target, { iterations: 20, tolerance: 1e-9 });
+    expect(allFinite(sk2)).toBe(true);
+    expect(Array.from(sk2.localRotations)).toEqual(before2);
+    expect(res.residual).toBeCloseTo(vec3.length(target), 12);
+  });
+
   it('is deterministic over a sequence of random targets', () => {
     const runs: number[][] = [];
     for (let rep = 0; rep < 2; rep++) {
