@@ -333,9 +333,32 @@ const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
 // sR0: a joint's rotation before its step (moveEffector)
 const sR0 = new Float64Array(4);
+// the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
+let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
 // sEw: the effector in world space at the start of a sweep (from the matrices)
 const sEw = new Float64Array(3);
-const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
+const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4);
+
+/**
+ * Fills the solve's joint table for the chain, what a step needs of each joint's limit that no
+ * step changes, once per solve instead of once per step: a cone's unit axis (without one: the
+ * bone direction; the same arithmetic as before, so the same bits) and the sine and cosine of
+ * half its maxAngle (clampCone).
+ */
+function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
+  const n = chain.joints.length;
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); }
+  for (let k = 0; k < n; k++) {
+    const L = chain.limits[k];
+    if (L === null || L === undefined || L.kind !== 'cone') continue;
+    if (L.axis !== undefined) {
+      const a = L.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
+      sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
+    } else defaultConeAxis(sC, skeleton, chain.joints[k]);
+    jAxis[3 * k] = sC[0]; jAxis[3 * k + 1] = sC[1]; jAxis[3 * k + 2] = sC[2];
+    jHalf[2 * k] = Math.sin(L.maxAngle / 2); jHalf[2 * k + 1] = Math.cos(L.maxAngle / 2);
+  }
+}
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
 function buildPath(skeleton: Skeleton, joints: Int32Array): number {
@@ -362,43 +385,64 @@ function buildPath(skeleton: Skeleton, joints: Int32Array): number {
 // call is not inlined).
 
 /**
- * Clamps the rotation d (rest local frame) into the cone of `limit` about unit axis c, in place.
- * Takes the limit, not its angles: a float argument of a call V8 does not inline is boxed (16 B).
+ * Clamps the rotation in sR (chain joint k, rest rotation in sRest) into its cone limit, in place:
+ * D = rest^-1 R split into twist (about the unit cone axis c, from the solve's joint table) and
+ * swing = D twist^-1, the swing angle clamped to maxAngle and the twist to maxTwist when given,
+ * then R = rest * swing * twist. The quaternion products are written out in locals (quat.multiply's
+ * and qnormalize's arithmetic, term for term, so the same bits as the calls): with the calls and
+ * their scratch arrays, this clamp was a quarter of a solve's time (a throwaway probe, /tmp).
  */
-function projectCone(d: Float64Array, c: Float64Array, limit: Extract<JointLimit, { kind: 'cone' }>): void {
-  const maxAngle = limit.maxAngle, maxTwist = limit.maxTwist;
-  if (d[3] < 0) { d[0] = -d[0]; d[1] = -d[1]; d[2] = -d[2]; d[3] = -d[3]; }
-  const p = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
-  qnormalize(quat.set(sTw, c[0] * p, c[1] * p, c[2] * p, d[3])); // twist (identity when undefined)
-  quat.multiply(sQ, d, quat.conjugate(sQ, sTw)); // swing = d * twist^-1
-  if (sQ[3] < 0) { sQ[0] = -sQ[0]; sQ[1] = -sQ[1]; sQ[2] = -sQ[2]; sQ[3] = -sQ[3]; }
-  const sv = Math.sqrt(sQ[0] * sQ[0] + sQ[1] * sQ[1] + sQ[2] * sQ[2]);
-  if (2 * Math.atan2(sv, sQ[3]) > maxAngle) {
-    const k = Math.sin(maxAngle / 2) / sv;
-    sQ[0] *= k; sQ[1] *= k; sQ[2] *= k; sQ[3] = Math.cos(maxAngle / 2);
+function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): void {
+  const cx = jAxis[3 * k], cy = jAxis[3 * k + 1], cz = jAxis[3 * k + 2];
+  const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+  const ex = sRest[0], ey = sRest[1], ez = sRest[2], ew = sRest[3];
+  // D = conj(rest) * R
+  const ax = -ex, ay = -ey, az = -ez, aw = ew;
+  let dx = aw * rx + ax * rw + ay * rz - az * ry;
+  let dy = aw * ry - ax * rz + ay * rw + az * rx;
+  let dz = aw * rz + ax * ry - ay * rx + az * rw;
+  let dw = aw * rw - ax * rx - ay * ry - az * rz;
+  if (dw < 0) { dx = -dx; dy = -dy; dz = -dz; dw = -dw; }
+  // twist: (c p, w) normalised (a zero one becomes the identity)
+  const p = dx * cx + dy * cy + dz * cz;
+  let tx = cx * p, ty = cy * p, tz = cz * p, tw = dw;
+  const tl = Math.sqrt(tx * tx + ty * ty + tz * tz + tw * tw);
+  if (!(tl > 0)) { tx = 0; ty = 0; tz = 0; tw = 1; } else { const q = 1 / tl; tx *= q; ty *= q; tz *= q; tw *= q; }
+  // swing = D * conj(twist)
+  const bx = -tx, by = -ty, bz = -tz, bw = tw;
+  let sx = dw * bx + dx * bw + dy * bz - dz * by;
+  let sy = dw * by - dx * bz + dy * bw + dz * bx;
+  let sz = dw * bz + dx * by - dy * bx + dz * bw;
+  let sw = dw * bw - dx * bx - dy * by - dz * bz;
+  if (sw < 0) { sx = -sx; sy = -sy; sz = -sz; sw = -sw; }
+  const sv = Math.sqrt(sx * sx + sy * sy + sz * sz);
+  // the swing angle 2 atan2(sv, sw) > maxAngle, as sv cos(maxAngle/2) > sw sin(maxAngle/2) (both
+  // halves in 0..pi/2, sv >= 0, sw >= 0), the sine and cosine from the solve's joint table: no atan2
+  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
+  if (sv * ch > sw * sh) {
+    const f = sh / sv;
+    sx *= f; sy *= f; sz *= f; sw = ch;
   }
+  const maxTwist = limit.maxTwist;
   if (maxTwist !== undefined) {
-    // twistAngle(sTw, c) and setAxisAngle, written out (a float result or argument of a call is boxed)
-    let ts = sTw[0] * c[0] + sTw[1] * c[1] + sTw[2] * c[2], tw = sTw[3];
-    if (tw < 0) { ts = -ts; tw = -tw; }
-    const t = 2 * Math.atan2(ts, tw);
+    let ts = tx * cx + ty * cy + tz * cz, tc = tw;
+    if (tc < 0) { ts = -ts; tc = -tc; }
+    const t = 2 * Math.atan2(ts, tc);
     if (Math.abs(t) > maxTwist) {
-      const h = 0.5 * (t > 0 ? maxTwist : -maxTwist), sh = Math.sin(h);
-      sTw[0] = c[0] * sh; sTw[1] = c[1] * sh; sTw[2] = c[2] * sh; sTw[3] = Math.cos(h);
+      const h = 0.5 * (t > 0 ? maxTwist : -maxTwist), s = Math.sin(h);
+      tx = cx * s; ty = cy * s; tz = cz * s; tw = Math.cos(h);
     }
   }
-  quat.multiply(d, sQ, sTw);
-}
-
-/** Clamps the rotation in sR (bone j, rest rotation in sRest) into a cone limit, in place. */
-function clampCone(skeleton: Skeleton, limit: Extract<JointLimit, { kind: 'cone' }>, j: number): void {
-  if (limit.axis !== undefined) {
-    const a = limit.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
-    sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
-  } else defaultConeAxis(sC, skeleton, j);
-  quat.multiply(sD, quat.conjugate(sD, sRest), sR); // D = rest^-1 R
-  projectCone(sD, sC, limit);
-  quat.multiply(sR, sRest, sD);
+  // D = swing * twist
+  dx = sw * tx + sx * tw + sy * tz - sz * ty;
+  dy = sw * ty - sx * tz + sy * tw + sz * tx;
+  dz = sw * tz + sx * ty - sy * tx + sz * tw;
+  dw = sw * tw - sx * tx - sy * ty - sz * tz;
+  // R = rest * D
+  sR[0] = ew * dx + ex * dw + ey * dz - ez * dy;
+  sR[1] = ew * dy - ex * dz + ey * dw + ez * dx;
+  sR[2] = ew * dz + ex * dy - ey * dx + ez * dw;
+  sR[3] = ew * dw - ex * dx - ey * dy - ez * dz;
 }
 
 /**
@@ -476,12 +520,29 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   } else {
     const la = Math.sqrt(sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2]), lb = Math.sqrt(sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2]);
     if (la > EPS && lb > EPS) {
-      for (let c = 0; c < 3; c++) { sA[c] /= la; sB[c] /= lb; }
-      quat.fromUnitVectors(sQ, sA, sB);
+      const ax = sA[0] / la, ay = sA[1] / la, az = sA[2] / la, bx = sB[0] / lb, by = sB[1] / lb, bz = sB[2] / lb;
+      // quat.fromUnitVectors(sQ, a, b), written out (the same arithmetic)
+      const dd = ax * bx + ay * by + az * bz;
+      if (dd < -1 + 1e-12) {
+        // half turn about an axis perpendicular to a
+        let x = 0, y = -az, z = ay;
+        if (Math.abs(ax) > Math.abs(az)) { x = -ay; y = ax; z = 0; }
+        const l = Math.sqrt(x * x + y * y + z * z) || 1;
+        sQ[0] = x / l; sQ[1] = y / l; sQ[2] = z / l; sQ[3] = 0;
+      } else {
+        const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx, cw = 1 + dd;
+        const l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+        if (!(l > 0)) { sQ[0] = 0; sQ[1] = 0; sQ[2] = 0; sQ[3] = 1; } else { const q = 1 / l; sQ[0] = cx * q; sQ[1] = cy * q; sQ[2] = cz * q; sQ[3] = cw * q; }
+      }
       if (w < 1) slerpFromIdentity(sQ, chain.weights, k);
-      quat.multiply(sR, sQ, sR);
+      // R = q * R (quat.multiply written out)
+      const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3], rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+      sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
+      sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
+      sR[2] = qw * rz + qx * ry - qy * rx + qz * rw;
+      sR[3] = qw * rw - qx * rx - qy * ry - qz * rz;
     }
-    if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
+    if (limit !== null && limit !== undefined) clampCone(limit, k);
   }
   qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
@@ -597,7 +658,7 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
     mat4.transformDirection(sHp, sInv, sHp);
     vec3.normalize(sHp, sHp); // (once per solve at most)
     quat.multiply(sR, quat.setAxisAngle(sQ, sHp, UNBEND_ANGLE), sR);
-    if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
+    if (limit !== null && limit !== undefined) clampCone(limit, k);
   }
   qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
@@ -655,6 +716,7 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = buildPath(skeleton, J);
+  prepareJoints(skeleton, chain);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
 
