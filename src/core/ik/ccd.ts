@@ -22,28 +22,59 @@
  *   rotation that satisfies the limit, so no iteration count can violate it.
  * - The weight scales the step's angle (slerp from identity): 1 turns the
  *   joint all the way each iteration, 0 locks it.
- * - Within a sweep no world matrix is recomputed and no matrix is inverted
- *   but one: a step at joint k reads the world matrix of k's parent, which
- *   no step of the sweep has moved yet (the sweep runs effector -> root), and
- *   the effector, which each step moves. So the sweep takes the effector and
- *   the target into the parent space of its first joint (one inverse), each
- *   step moves the effector with its turn (moveEffector: in the parent's
- *   space it is J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)),
- *   and both points go up to the next joint's parent space through the local
- *   matrices of the bones between (carryUp), which are not turned yet either.
- *   The path's world matrices are recomputed once after the sweep, from the
- *   lowest joint turned, in one `Skeleton.updateWorldPath` call. A sweep of
- *   the built-in's 6-joint arm computes 6 bone matrices and 1 inverse instead
- *   of 21 and 5. The carried points are the ones the matrices give up to
- *   rounding (a test checks the solver against plain CCD rebuilding the
- *   matrices after every step: within 1e-12 in the quaternions; two planted
- *   bugs failed). Paper workload: the planned stretch moved by at most 4e-15,
- *   the hand by 2e-15 m, the vertices by at most one float32 ulp; the golden
- *   hashes of test/core/character/motion.test.ts did not change.
- *   Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
- *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~5):
- *   the IK's cost 0.80x with the carried effector alone, 0.77x with the
- *   carried target too; the whole update 0.95x.
+ * - A sweep reads no world matrix below the chain's root and inverts none:
+ *   a step at joint k needs the effector and the target in k's parent space,
+ *   and within a sweep (effector -> root) no joint above k has turned yet.
+ *   So the sweep first takes the target down the path, from the root joint's
+ *   parent space (its world matrix is constant during a solve; one inverse
+ *   per solve) through the inverse local matrices S^-1 R^T (p - t) of the
+ *   path bones (carryDown), keeping it per joint; then it takes the effector
+ *   up from its bone through the local matrices (carryUp), each step moving
+ *   it with its turn (moveEffector: in the parent's space the effector is
+ *   J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)). The
+ *   residual is the effector taken to world space through the root joint's
+ *   parent matrix. The path's world matrices are recomputed once per solve,
+ *   at the end (solveCCD leaves them to its subtree update), and before the
+ *   straight-chain check below, which reads them. A bone with a zero scale
+ *   stops the target's way down: the joints below it are not turned (their
+ *   parent's world matrix is singular), as before.
+ *   Before (to dbe9c7d) each step inverted its parent's world matrix and the
+ *   path below the turned joint was recomputed after it: 21 bone matrices
+ *   and 5 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
+ *   carryDown and 5 carryUp, each a quaternion-to-rotation and a point). The
+ *   carried points equal the matrices' up to rounding: a test checks the
+ *   solver against plain CCD rebuilding the matrices after every step (within
+ *   1e-12 in the quaternions; three planted bugs failed); over 3000 random
+ *   chains (hinges, cones with twist limits, weights, scales) the rotations
+ *   and world matrices differ from dbe9c7d's by at most 1.2e-12. Paper
+ *   workload, 3000 frames: the planned stretch moved by at most 6e-15, the
+ *   hand by 1e-15 m, the vertices by at most 2e-9; the golden hashes of
+ *   test/core/character/motion.test.ts did not change. (Caching the path
+ *   bones' local matrices between steps had measured 6% slower then.)
+ * - The cone clamp (clampCone) and the cone step's quaternion products are
+ *   written out in locals, the same arithmetic term for term as the
+ *   quat.multiply / qnormalize calls they replace (the same bits over the
+ *   3000 random chains): with the calls and their scratch arrays the clamp
+ *   was a quarter of a solve (a throwaway probe that skipped it). The cone
+ *   axes and sin/cos of half maxAngle are computed once per solve
+ *   (prepareJoints), and the swing test is sv cos(m/2) > w sin(m/2) instead
+ *   of 2 atan2(sv, w) > m (it can differ only where the swing is within
+ *   rounding of the limit, where both branches give the same rotation to
+ *   rounding).
+ * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
+ *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
+ *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
+ *   effector alone, 0.77x with the target carried too, 0.65x with the
+ *   clamp in locals, 0.63-0.64x with the world-free sweep (two runs, load
+ *   ~11); the whole update 0.91-0.92x. Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
+ *   refinements, 3.6 in correct(); /tmp probe counting descend's sweeps).
+ * - A stagnation stop (end the sweeps when one improves the residual by less
+ *   than a threshold) was measured and left out: on the paper workload the
+ *   plan's first solve still removes ~10% of its residual a sweep at sweep 12
+ *   (the limb straightening toward an unreachable target converges linearly,
+ *   it does not stall), so a threshold tied to the tolerance stops no sweep
+ *   (0 of 19.9 a frame), and one at the solve's own tolerance stops only
+ *   correct()'s (2.1 a frame) by leaving the hand farther from the target.
  * - Nothing reads skin matrices during the solve; the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
  *   them; `solveCCDPath` leaves that to a caller that solves the chain again
@@ -51,17 +82,6 @@
  *   per-bone calls before this skinned every path bone: ~700 skin
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
- * - Before that (to dbe9c7d) each step inverted its parent's world matrix
- *   and the path below the turned joint was recomputed after every step
- *   (21 bone matrices a sweep); caching the path bones' local matrices
- *   between steps then gave the same bits but measured 6% slower in the IK.
- *   A stagnation stop (end the sweeps when one improves the residual by less
- *   than a threshold) was measured and left out: on the paper workload the
- *   plan's first solve still removes ~10% of its residual a sweep at sweep 12
- *   (the limb straightening toward an unreachable target converges linearly,
- *   it does not stall), so a threshold tied to the tolerance stops no sweep
- *   (0 of 19.9 a frame), and one at the solve's own tolerance stops only
- *   correct()'s (2.1 a frame) by leaving the hand farther from the target.
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
@@ -335,8 +355,10 @@ const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Ar
 const sR0 = new Float64Array(4);
 // the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
 let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
-// sEw: the effector in world space at the start of a sweep (from the matrices)
-const sEw = new Float64Array(3);
+// the inverse of the world matrix above chain joint 0 (constant during a solve), and the target in
+// each chain joint's parent space, 3 per joint (descend's downward pass)
+const sRootInv = new Float64Array(16);
+let tBuf = new Float64Array(48);
 const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4);
 
 /**
@@ -347,7 +369,7 @@ const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Arr
  */
 function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
   const n = chain.joints.length;
-  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); }
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); }
   for (let k = 0; k < n; k++) {
     const L = chain.limits[k];
     if (L === null || L === undefined || L.kind !== 'cone') continue;
@@ -466,11 +488,6 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
   q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
-/** out = inverse of the world matrix of bone j's parent (rootMatrix for a root), read in place; false (out untouched) when singular. */
-function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolean {
-  const p = skeleton.parents[j];
-  return (p < 0 ? mat4.invertAt(out, skeleton.rootMatrix, 0) : mat4.invertAt(out, skeleton.world, 16 * p)) !== null;
-}
 
 /**
  * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
@@ -572,8 +589,8 @@ function moveEffector(skeleton: Skeleton, j: number): void {
 }
 
 /**
- * sE and sT from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the
- * local matrix boneWorld builds (the same `2 / |q|^2` form), applied to the two points.
+ * sE from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the local
+ * matrix boneWorld builds (the same `2 / |q|^2` form).
  */
 function carryUp(skeleton: Skeleton, b: number): void {
   const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
@@ -585,21 +602,32 @@ function carryUp(skeleton: Skeleton, b: number): void {
   const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
   const wx = w * xs, wy = w * ys, wz = w * zs;
   const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  const l0 = (1 - (yy + zz)) * sx, l1 = (xy + wz) * sx, l2 = (xz - wy) * sx;
-  const l4 = (xy - wz) * sy, l5 = (1 - (xx + zz)) * sy, l6 = (yz + wx) * sy;
-  const l8 = (xz + wy) * sz, l9 = (yz - wx) * sz, l10 = (1 - (xx + yy)) * sz;
-  const l12 = lt[o3] + off[o3], l13 = lt[o3 + 1] + off[o3 + 1], l14 = lt[o3 + 2] + off[o3 + 2];
-  let px = sE[0], py = sE[1], pz = sE[2];
-  sE[0] = l0 * px + l4 * py + l8 * pz + l12; sE[1] = l1 * px + l5 * py + l9 * pz + l13; sE[2] = l2 * px + l6 * py + l10 * pz + l14;
-  px = sT[0]; py = sT[1]; pz = sT[2];
-  sT[0] = l0 * px + l4 * py + l8 * pz + l12; sT[1] = l1 * px + l5 * py + l9 * pz + l13; sT[2] = l2 * px + l6 * py + l10 * pz + l14;
+  const px = sE[0] * sx, py = sE[1] * sy, pz = sE[2] * sz;
+  sE[0] = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+  sE[1] = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+  sE[2] = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
 }
 
-/** sE, sT := the effector (world, sEw) and the target taken into chain joint k's parent space through the inverse of the parent's world matrix; false when it is singular (a zero scale above the joint: nothing to aim). */
-function intoParentSpace(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
-  if (!parentInverse(sInv, skeleton, chain.joints[k])) return false;
-  mat4.transformPoint(sE, sInv, sEw);
-  mat4.transformPoint(sT, sInv, target);
+/**
+ * sT from bone b's parent space into b's own: p <- L_b^-1 p = S^-1 R^T (p - (lt + off)), R from
+ * the `2 / |q|^2` form (a rotation for any non-zero q, so R^T is its inverse). False, sT
+ * untouched, when a scale component of b is 0 (L_b is singular: nothing below b can aim).
+ */
+function carryDown(skeleton: Skeleton, b: number): boolean {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
+  const o3 = 3 * b, o4 = 4 * b;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  if (!(sx !== 0 && sy !== 0 && sz !== 0)) return false;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const px = sT[0] - (lt[o3] + off[o3]), py = sT[1] - (lt[o3 + 1] + off[o3 + 1]), pz = sT[2] - (lt[o3 + 2] + off[o3 + 2]);
+  sT[0] = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
+  sT[1] = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
+  sT[2] = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
   return true;
 }
 
@@ -679,7 +707,7 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * `result` is given (the scratch is module-level). Never writes NaN.
  */
 export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, skinMatrices = true): CCDResult {
-  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, false);
   const root = chain.joints[0];
   skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
   return r;
@@ -696,11 +724,11 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
  * updates the subtree once, after the last solve, with the same bits.
  */
 export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
-  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, true);
 }
 
 /** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
-function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult): CCDResult {
+function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult, pathWorld: boolean): CCDResult {
   if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
@@ -723,42 +751,65 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   effectorPosition(sE, skeleton, chain);
   let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
   let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
-  let it = 0, bent = false;
+  // the world matrix above the chain's root joint (no step moves it) and its inverse
+  const p0 = skeleton.parents[J[0]];
+  const P = p0 < 0 ? skeleton.rootMatrix : skeleton.world, po = p0 < 0 ? 0 : 16 * p0;
+  const rootOk = mat4.invertAt(sRootInv, P, po) !== null;
+  let it = 0, bent = false, stale = false;
   while (it < iterations && !(residual <= tolerance)) {
-    // One sweep, in the joints' parent spaces (see the note on top): the effector and the target
-    // are taken into the parent space of the first joint through its parent's inverse world
-    // matrix, each step turns its joint and moves the effector with it (stepJoint, moveEffector),
-    // and both go up to the next joint's parent space through the local matrices of the bones
-    // between (carryUp: those bones are not turned yet in this sweep). The path's world matrices
-    // are recomputed once, after the sweep, from the lowest joint turned.
-    sEw[0] = sE[0]; sEw[1] = sE[1]; sEw[2] = sE[2];
-    let low = -1, have = false;
+    // One sweep, in the joints' parent spaces, with no world matrix (see the note on top).
+    // Down: the target into each joint's parent space, from the root's through the inverse local
+    // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
+    let top = -1;
+    if (rootOk) {
+      mat4.transformPoint(sT, sRootInv, target);
+      tBuf[0] = sT[0]; tBuf[1] = sT[1]; tBuf[2] = sT[2]; top = 0;
+      for (let k = 1; k < n; k++) {
+        let q = posBuf[k - 1];
+        while (q < posBuf[k] && carryDown(skeleton, pathBuf[q])) q++;
+        if (q < posBuf[k]) break; // a zero scale: the joints below it have nothing to aim with
+        tBuf[3 * k] = sT[0]; tBuf[3 * k + 1] = sT[1]; tBuf[3 * k + 2] = sT[2]; top = k;
+      }
+    }
+    // Up: the effector from its bone into the parent spaces, each step turning its joint and
+    // moving the effector with it (stepJoint, moveEffector), then through the local matrices of
+    // the bones up to the next joint (carryUp: not turned yet either).
+    const eo = chain.effectorOffset;
+    sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
+    carryUp(skeleton, pathBuf[len - 1]);
     for (let k = n - 1; k >= 0; k--) {
-      // (a singular parent matrix skips the step, and the next joint tries its own parent)
-      if (!have) have = intoParentSpace(skeleton, chain, k, target);
-      if (!have) continue;
-      if (stepJoint(skeleton, chain, k)) low = k;
+      if (k <= top) {
+        sT[0] = tBuf[3 * k]; sT[1] = tBuf[3 * k + 1]; sT[2] = tBuf[3 * k + 2];
+        if (stepJoint(skeleton, chain, k)) stale = true;
+      }
       if (k > 0) for (let q = posBuf[k] - 1; q >= posBuf[k - 1]; q--) carryUp(skeleton, pathBuf[q]);
     }
-    if (low >= 0) skeleton.updateWorldPath(pathBuf, posBuf[low], len);
     it++;
-    effectorPosition(sE, skeleton, chain);
+    // the effector in world space, through the world matrix above the root joint
+    const x = sE[0], y = sE[1], z = sE[2];
+    ex = P[po] * x + P[po + 4] * y + P[po + 8] * z + P[po + 12] - target[0];
+    ey = P[po + 1] * x + P[po + 5] * y + P[po + 9] * z + P[po + 13] - target[1];
+    ez = P[po + 2] * x + P[po + 6] * y + P[po + 10] * z + P[po + 14] - target[2];
     const prev = residual;
-    ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
     residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     // A straight chain pointing through a target nearer than its tip is a fixed point of CCD
     // (every joint already points at it): bend it once, then descend from there (if a sweep is left).
-    if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance && straightOvershoot(skeleton, chain, target)) {
-      bent = true;
-      for (let k = 1; k < n; k++) {
-        if (!bendJoint(skeleton, chain, k)) continue;
-        skeleton.updateWorldPath(pathBuf, posBuf[k], len);
+    if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance) {
+      if (stale) { skeleton.updateWorldPath(pathBuf, 0, len); stale = false; } // straightOvershoot and bendJoint read them
+      if (straightOvershoot(skeleton, chain, target)) {
+        bent = true;
+        for (let k = 1; k < n; k++) {
+          if (!bendJoint(skeleton, chain, k)) continue;
+          skeleton.updateWorldPath(pathBuf, posBuf[k], len);
+        }
+        effectorPosition(sE, skeleton, chain);
+        ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+        residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
       }
-      effectorPosition(sE, skeleton, chain);
-      ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
-    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     }
   }
+  // the path's world matrices, once (unless the caller updates the subtree right after: solveCCD)
+  if (stale && pathWorld) skeleton.updateWorldPath(pathBuf, 0, len);
   r.residual = residual; r.iterations = it; r.reached = residual <= tolerance;
   return r;
 }
