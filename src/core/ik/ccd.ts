@@ -700,8 +700,8 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * skinMatrices up to date for the whole subtree of the chain's root
  * (`skinMatrices` false: world only, the subtree's skin matrices left for the
  * caller's Skeleton.updateSkinMatrices: the Character skins once per frame
- * after several solves). Between steps only world matrices of the path are
- * recomputed (nothing reads skin matrices during the solve). Stops
+ * after several solves). The sweeps work in the joints' parent spaces and
+ * recompute no world matrix (see the design note on top). Stops
  * when the effector is within `tolerance` or after `iterations` sweeps; an
  * effector already within tolerance changes nothing. Allocates nothing when
  * `result` is given (the scratch is module-level). Never writes NaN.
