@@ -44,9 +44,14 @@
  *   carryDown and 5 carryUp, each a quaternion-to-rotation and a point). The
  *   carried points equal the matrices' up to rounding: a test checks the
  *   solver against plain CCD rebuilding the matrices after every step (within
- *   1e-12 in the quaternions; three planted bugs failed); over 3000 random
- *   chains (hinges, cones with twist limits, weights, scales) the rotations
- *   and world matrices differ from dbe9c7d's by at most 1.2e-12. Paper
+ *   1e-12 in the quaternions; three planted bugs failed). Over 3000 random
+ *   5-bone chains (hinges, cones with twist limits, weights, scales; 4
+ *   solves each, a /tmp probe) the rotations and world matrices differ from
+ *   dbe9c7d's by at most 1.2e-12; with offsets and every other chain
+ *   skipping a bone, by at most 2.7e-10 but in 2 chains (2e-8 and 4e-3)
+ *   whose solves are that sensitive in dbe9c7d itself: nudging the target by
+ *   1e-15 moves its result by 1e-10 at most and in those two by 2e-8 and
+ *   2e-2. Paper
  *   workload, 3000 frames: the planned stretch moved by at most 6e-15, the
  *   hand by 1e-15 m, the vertices by at most 2e-9; the golden hashes of
  *   test/core/character/motion.test.ts did not change. (Caching the path
