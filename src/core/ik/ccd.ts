@@ -65,7 +65,9 @@
  *   (prepareJoints), and the swing test is sv cos(m/2) > w sin(m/2) instead
  *   of 2 atan2(sv, w) > m (it can differ only where the swing is within
  *   rounding of the limit, where both branches give the same rotation to
- *   rounding).
+ *   rounding). The same for the hinge step (its axis in parent space once
+ *   per solve, its products in locals: the same bits) measured no gain in
+ *   ik-ab (1.01x, one hinge in six joints) and was left out.
  * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
  *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
  *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
