@@ -237,6 +237,25 @@ function normalMatrix(W: Float64Array, c: Float64Array): boolean {
 /** toWorld's normal matrix (module scratch: the loops are single-threaded, as the rest of this file). */
 const NM = new Float64Array(10);
 
+/** Length of worldParams' output (doubles). */
+export const WORLD_PARAMS = 22;
+
+/**
+ * toWorldRange's numbers for the WebAssembly kernel (kernels.c world_f32):
+ * out[0..12) = W's 3x3 columns and translation (m0 m1 m2 m4 m5 m6 m8 m9 m10
+ * m12 m13 m14, bone space -> world, column-major W), out[12..22) =
+ * normalMatrix(W) (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign). Returns normalMatrix's
+ * `similar`. The same function the JS loops use: the kernel applies the same
+ * numbers. Allocation-free.
+ */
+export function worldParams(W: Float64Array, out: Float64Array): boolean {
+  out[0] = W[0]; out[1] = W[1]; out[2] = W[2]; out[3] = W[4]; out[4] = W[5]; out[5] = W[6];
+  out[6] = W[8]; out[7] = W[9]; out[8] = W[10]; out[9] = W[12]; out[10] = W[13]; out[11] = W[14];
+  const similar = normalMatrix(W, NM);
+  for (let i = 0; i < 10; i++) out[12 + i] = NM[i];
+  return similar;
+}
+
 /**
  * World output of vertices from bone space: for q in [q0, q1), vertex
  * v = idx[q]: P = W p, N = normalize(cof(W) n) sign(det W), with p, n read
@@ -275,16 +294,31 @@ export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: numbe
   }
 }
 
+/** toWorldRange's parameters (module scratch, as NM). */
+const WP = new Float64Array(WORLD_PARAMS);
+
 /**
  * toWorld over the contiguous vertices [v0, v1) (no index array: a lattice's
  * selection is a few runs of consecutive vertices on the built-in and
  * synthetic meshes; `selectionRuns` finds them). The same arithmetic per
  * vertex, so the same bits. Measured (paper-workload forearm, 1,488 vertices,
- * a rotation W, /tmp probe): 10.0 ns a vertex against 13.7 indexed.
+ * a rotation W, /tmp probe): 10.0 ns a vertex against 13.7 indexed. The
+ * WebAssembly kernel (kernels.c world_f32, src/core/wasm/world.ts) does the
+ * same arithmetic on worldParams' numbers: the same bits again.
  * Allocation-free.
  */
 export function toWorldRange(W: Float64Array, v0: number, v1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
-  const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10], m12 = W[12], m13 = W[13], m14 = W[14];
+  toWorldRangeParams(WP, worldParams(W, WP), v0, v1, srcP, srcN, P, N);
+}
+
+/**
+ * toWorldRange from worldParams' numbers M (22; `similar` its result): P =
+ * W p, N = C n (renormalised with sign(det W) unless similar). The JS
+ * reference of the WebAssembly kernel (its tests give it crafted M too).
+ * Allocation-free.
+ */
+export function toWorldRangeParams(M: Float64Array, similar: boolean, v0: number, v1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
+  const m0 = M[0], m1 = M[1], m2 = M[2], m4 = M[3], m5 = M[4], m6 = M[5], m8 = M[6], m9 = M[7], m10 = M[8], m12 = M[9], m13 = M[10], m14 = M[11];
   const e = 3 * v1;
   for (let o = 3 * v0; o < e; o += 3) {
     const x = srcP[o], y = srcP[o + 1], z = srcP[o + 2];
@@ -292,8 +326,7 @@ export function toWorldRange(W: Float64Array, v0: number, v1: number, srcP: Floa
     P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
     P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
   }
-  const c = NM, similar = normalMatrix(W, c);
-  const a0 = c[0], a1 = c[1], a2 = c[2], b0 = c[3], b1 = c[4], b2 = c[5], c0 = c[6], c1 = c[7], c2 = c[8], sign = c[9];
+  const a0 = M[12], a1 = M[13], a2 = M[14], b0 = M[15], b1 = M[16], b2 = M[17], c0 = M[18], c1 = M[19], c2 = M[20], sign = M[21];
   if (similar) {
     for (let o = 3 * v0; o < e; o += 3) {
       const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];

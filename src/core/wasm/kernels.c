@@ -1056,3 +1056,101 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
   if (!kind) table = 0;
   skin_blk(slots, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift, inFull);
 }
+
+/* ---- Bone space to world (the deform step's kept lattice results) ----
+ *
+ * world_f32: lattice-space.ts toWorldRange in WebAssembly, bit for bit.
+ * For `count` consecutive vertices: P = W p (positions, the lattice bone's
+ * space -> world) and N = C n (normals through the normal matrix C), each
+ * row summed as the JS does, ((m_x x + m_y y) + m_z z) + t, in float64 from
+ * the float32 inputs, rounded once to float32 at the store. M: 22 doubles,
+ * W's 3x3 columns and translation (m0 m1 m2 m4 m5 m6 m8 m9 m10 m12 m13 m14)
+ * then normalMatrix()'s output (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign: computed in
+ * JS, so the same numbers). similar != 0: N = C n (C already normalised);
+ * else N = r k with r = C n, l = sqrt((rx rx + ry ry) + rz rz),
+ * k = l > 0 ? sign / l : 1 (a NaN l gives 1, as in JS).
+ * Why the same bits: WebAssembly has no fused multiply-add (f64x2.mul and
+ * f64x2.add are each correctly rounded, as JS's * and +), promote_low is
+ * exact, demote_f64x2_zero rounds to nearest even as a Float32Array store,
+ * f64x2.sqrt and f64x2.div are correctly rounded as Math.sqrt and /; and
+ * contraction is off below (clang would otherwise be allowed to fuse).
+ * Two vertices per step, one per f64x2 lane (x, y, z of the two from two
+ * loads and three shuffles); an odd last vertex by the scalar code.
+ */
+#pragma clang fp contract(off)
+typedef v128_t d2;
+INLINE d2 dsplat(double x) { return wasm_f64x2_splat(x); }
+/* x, y, z of vertices p[0..3) and p[3..6) as float64 pairs (lane = vertex) */
+INLINE void load3x2(const float *p, d2 *x, d2 *y, d2 *z) {
+  f4 a = wasm_v128_load(p), b = wasm_v128_load64_zero(p + 4); /* x0 y0 z0 x1 | y1 z1 */
+  *x = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, a, 0, 3, 0, 3));
+  *y = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, b, 1, 4, 1, 4));
+  *z = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, b, 2, 5, 2, 5));
+}
+INLINE void store3x2(float *p, d2 x, d2 y, d2 z) {
+  f4 fx = wasm_f32x4_demote_f64x2_zero(x), fy = wasm_f32x4_demote_f64x2_zero(y), fz = wasm_f32x4_demote_f64x2_zero(z);
+  f4 t = wasm_i32x4_shuffle(fx, fy, 0, 4, 1, 5);               /* x0 y0 x1 y1 */
+  wasm_v128_store(p, wasm_i32x4_shuffle(t, fz, 0, 1, 4, 2));   /* x0 y0 z0 x1 */
+  wasm_v128_store64_lane(p + 4, wasm_i32x4_shuffle(t, fz, 3, 5, 3, 5), 0); /* y1 z1 */
+}
+/* ((cx x + cy y) + cz z) per lane */
+INLINE d2 row3(d2 cx, d2 cy, d2 cz, d2 x, d2 y, d2 z) {
+  return wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(cx, x), wasm_f64x2_mul(cy, y)), wasm_f64x2_mul(cz, z));
+}
+
+EXPORT(world_f32)
+void world_f32(const double *M, int similar, const float *pin, const float *nin, float *pout, float *nout, int count) {
+  const double m0 = M[0], m1 = M[1], m2 = M[2], m4 = M[3], m5 = M[4], m6 = M[5], m8 = M[6], m9 = M[7], m10 = M[8];
+  const double m12 = M[9], m13 = M[10], m14 = M[11];
+  const double a0 = M[12], a1 = M[13], a2 = M[14], b0 = M[15], b1 = M[16], b2 = M[17], c0 = M[18], c1 = M[19], c2 = M[20], sign = M[21];
+  const int pairs = count >> 1, tail = count & 1;
+  {
+    const d2 M0 = dsplat(m0), M1 = dsplat(m1), M2 = dsplat(m2), M4 = dsplat(m4), M5 = dsplat(m5), M6 = dsplat(m6);
+    const d2 M8 = dsplat(m8), M9 = dsplat(m9), M10 = dsplat(m10), M12 = dsplat(m12), M13 = dsplat(m13), M14 = dsplat(m14);
+    for (int i = 0; i < pairs; i++) {
+      d2 x, y, z;
+      load3x2(pin + 6 * i, &x, &y, &z);
+      store3x2(pout + 6 * i,
+               wasm_f64x2_add(row3(M0, M4, M8, x, y, z), M12),
+               wasm_f64x2_add(row3(M1, M5, M9, x, y, z), M13),
+               wasm_f64x2_add(row3(M2, M6, M10, x, y, z), M14));
+    }
+  }
+  if (tail) {
+    const float *p = pin + 6 * pairs;
+    float *o = pout + 6 * pairs;
+    const double x = p[0], y = p[1], z = p[2];
+    o[0] = (float)(m0 * x + m4 * y + m8 * z + m12);
+    o[1] = (float)(m1 * x + m5 * y + m9 * z + m13);
+    o[2] = (float)(m2 * x + m6 * y + m10 * z + m14);
+  }
+  const d2 A0 = dsplat(a0), A1 = dsplat(a1), A2 = dsplat(a2), B0 = dsplat(b0), B1 = dsplat(b1), B2 = dsplat(b2);
+  const d2 C0 = dsplat(c0), C1 = dsplat(c1), C2 = dsplat(c2);
+  if (similar) {
+    for (int i = 0; i < pairs; i++) {
+      d2 x, y, z;
+      load3x2(nin + 6 * i, &x, &y, &z);
+      store3x2(nout + 6 * i, row3(A0, B0, C0, x, y, z), row3(A1, B1, C1, x, y, z), row3(A2, B2, C2, x, y, z));
+    }
+  } else {
+    const d2 S = dsplat(sign), ONE = dsplat(1.0), ZERO = dsplat(0.0);
+    for (int i = 0; i < pairs; i++) {
+      d2 x, y, z;
+      load3x2(nin + 6 * i, &x, &y, &z);
+      const d2 rx = row3(A0, B0, C0, x, y, z), ry = row3(A1, B1, C1, x, y, z), rz = row3(A2, B2, C2, x, y, z);
+      const d2 l = wasm_f64x2_sqrt(row3(rx, ry, rz, rx, ry, rz));
+      const d2 k = wasm_v128_bitselect(wasm_f64x2_div(S, l), ONE, wasm_f64x2_gt(l, ZERO));
+      store3x2(nout + 6 * i, wasm_f64x2_mul(rx, k), wasm_f64x2_mul(ry, k), wasm_f64x2_mul(rz, k));
+    }
+  }
+  if (tail) {
+    const float *p = nin + 6 * pairs;
+    float *o = nout + 6 * pairs;
+    const double nx = p[0], ny = p[1], nz = p[2];
+    const double rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
+    if (similar) { o[0] = (float)rx; o[1] = (float)ry; o[2] = (float)rz; return; }
+    const double l = __builtin_sqrt(rx * rx + ry * ry + rz * rz);
+    const double k = l > 0 ? sign / l : 1;
+    o[0] = (float)(rx * k); o[1] = (float)(ry * k); o[2] = (float)(rz * k);
+  }
+}

@@ -128,6 +128,7 @@ export class WasmKernels {
   private u16view: Uint16Array | null = null;
   private u32view: Uint32Array | null = null;
   private u8view: Uint8Array | null = null;
+  private f64view: Float64Array | null = null;
   private readonly registry: { register(o: object, v: { ptr: number }): void } | null;
 
   constructor(exports: WasmKernelExports) {
@@ -145,6 +146,7 @@ export class WasmKernels {
       this.u16view = new Uint16Array(b);
       this.u32view = new Uint32Array(b);
       this.u8view = new Uint8Array(b);
+      this.f64view = new Float64Array(b);
     }
   }
   /** Whole-memory views (valid until the next allocation that grows the memory). */
@@ -152,6 +154,7 @@ export class WasmKernels {
   get u16(): Uint16Array { this.refresh(); return this.u16view as Uint16Array; }
   get u32(): Uint32Array { this.refresh(); return this.u32view as Uint32Array; }
   get u8(): Uint8Array { this.refresh(); return this.u8view as Uint8Array; }
+  get f64(): Float64Array { this.refresh(); return this.f64view as Float64Array; }
 
   private ensureMemory(end: number): void {
     const have = this.exports.memory.buffer.byteLength;

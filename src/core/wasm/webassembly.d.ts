@@ -16,6 +16,7 @@ export interface WasmKernelExports {
   skin_prep(mats: number, count: number, table: number): void;
   skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, kind: number, inFull: number): void;
   skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, btab: number, shift: number, table: number, kind: number, inFull: number): void;
+  world_f32(M: number, similar: number, pin: number, nin: number, pout: number, nout: number, count: number): void;
 }
 
 /** The part of the WebAssembly namespace object used (validate, sync and async compile, instantiate). */
