@@ -47,7 +47,8 @@ function matrices(r: () => number): { name: string; W: Float64Array }[] {
   // rank 2 (z column 0): cof(W) n = 0 for normals in the xy plane, the l == 0 branch
   const D = Float64Array.from([1, 0.2, 0, 0, -0.3, 1, 0, 0, 0, 0, 0, 0, 1, 2, 3, 1]);
   out.push({ name: 'rank 2', W: D });
-  out.push({ name: 'identity', W: mat4.identity(new Float64Array(16)) });
+  const I = new Float64Array(16); mat4.identity(I);
+  out.push({ name: 'identity', W: I });
   return out;
 }
 
