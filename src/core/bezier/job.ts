@@ -41,7 +41,7 @@ import {
 } from './kernels.ts';
 import { cofactor as cofactor3 } from '../math/mat3.ts';
 import { FFD_INSIDE_TOLERANCE, controlPointCount, restGrid, validateVolume, type BezierVolume } from './volume.ts';
-import { WasmFFDRunner } from '../wasm/ffd.ts';
+import { WasmFFDRunner, type WasmOutput } from '../wasm/ffd.ts';
 import { KERNEL_CHOICES, wasmKernels, type KernelChoice } from '../wasm/runtime.ts';
 
 export interface FFDOptions {
@@ -92,6 +92,15 @@ export class FFDJob {
   fromVolume: Float64Array | null = null;
   /** Optional weight per processed vertex in [0, 1]: blend[q] for indices[q], or for vertex q when no indices. */
   blend: Float32Array | null = null;
+  /**
+   * Optional, with `indices`: when the WebAssembly path runs (lastPath
+   * 'wasm'), the output goes to these blocks of linear memory instead of
+   * positionsOut/normalsOut (listed vertex v at byte positions + 12 (v - base),
+   * normals likewise; see WasmOutput), with no copy out: the deform step keeps
+   * its lattices' results there (DeformJob). The JS paths ignore it and write
+   * positionsOut/normalsOut as always.
+   */
+  wasmOutput: WasmOutput | null = null;
   precision: 'f64' | 'f32';
   /** Inside tolerance, local units (see FFD_INSIDE_TOLERANCE). */
   tolerance: number;
@@ -292,7 +301,7 @@ export class FFDJob {
         this.prepare(volume, false);
         if (this.wasm === null) this.wasm = new WasmFFDRunner();
         const inside = this.wasm.run(wk, l, m, n, this.params, this.disp, pin, pout, this.count, idx, this.blend,
-          nin as Float32Array | null, nout as Float32Array | null, v.transform);
+          nin as Float32Array | null, nout as Float32Array | null, v.transform, idx !== null ? this.wasmOutput : null);
         this.insideCount = inside;
         this.lastPath = 'wasm';
         return inside;

@@ -150,9 +150,11 @@ import { ElasticFFDError } from '../errors.ts';
 import { FFDJob } from '../bezier/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
-import type { KernelChoice } from '../wasm/runtime.ts';
+import type { WasmOutput } from '../wasm/ffd.ts';
+import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
+import { WasmWorldRunner } from '../wasm/world.ts';
 import type { BoneLattice } from './bone-lattice.ts';
-import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, withinTolerance } from './lattice-space.ts';
+import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -235,6 +237,22 @@ export class DeformJob {
   private keep: Float64Array[] = [];
   private flags = new Uint8Array(0); // per lattice: 1 result recomputed, 2 written
   private kernel: KernelChoice = 'wasm';
+  // Kept results resident in WebAssembly memory (kernel 'wasm', lattices whose selection is runs: see the design note)
+  /** Per lattice: 1 when its kept result lives in linear memory on the 'wasm' kernel (its selection goes by runs). */
+  private residentOk = new Uint8Array(0);
+  /** Per lattice: its block in linear memory (vertex v at positions/normals + 12 (v - base); valid while resCell.ptr != 0). */
+  private wout: WasmOutput[] = [];
+  /** Per lattice: shiftAt relative to its block (3 (v - base)). */
+  private shiftAtRes: Uint32Array[] = [];
+  private resBytes = 0;
+  /** The one block of all lattices' kept results (0: none yet); freed with the job or at the next validate(). */
+  private resCell = { ptr: 0 };
+  private resKernels: WasmKernels | null = null;
+  /** Where the kept results of the residentOk lattices are now: true in linear memory, false in boneP/boneN. */
+  private residentNow = false;
+  private readonly world = new WasmWorldRunner();
+  private readonly wp = new Float64Array(WORLD_PARAMS);
+  private readonly resView = new ViewSlots();
 
   /** Checks the wiring and sizes the buffers; call after changing inputs or lattices. */
   validate(): void {
@@ -272,6 +290,7 @@ export class DeformJob {
     this.kernel = sj.kernel;
     this.flags = new Uint8Array(lats.length);
     this.force = true;
+    this.freeResident(); this.resBytes = 0; this.residentNow = false;
     if (this.path === 'world') return;
 
     // one palette: the skin matrices, then each lattice's relative matrices; the lattice vertices' joints point into their block
@@ -303,6 +322,18 @@ export class DeformJob {
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
     // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
+    // those lattices keep their results in linear memory on the 'wasm' kernel (range layout [first, last] of the selection)
+    this.residentOk = Uint8Array.from(lats.map((l, i) => (l.selection.indices.length > 0 && this.runs[i].length <= this.runLimit[i] ? 1 : 0)));
+    let bytes = 0;
+    this.wout = lats.map((l, i) => {
+      const idx = l.selection.indices, o: WasmOutput = { positions: bytes, normals: 0, base: idx.length > 0 ? idx[0] : 0 };
+      if (this.residentOk[i] === 0) return o;
+      const span = 12 * (idx[idx.length - 1] - idx[0] + 1), a = (span + 15) & ~15;
+      o.normals = bytes + a; bytes += 2 * a; // offsets until the block exists (ensureResident adds its address)
+      return o;
+    });
+    this.resBytes = bytes;
+    this.residentNow = false;
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
@@ -312,6 +343,22 @@ export class DeformJob {
       l.selection.indices.forEach((v, q) => { if (l.shiftWeight[q] > 0) { at.push(3 * v); w.push(l.shiftWeight[q]); } });
       this.shiftAt.push(Uint32Array.from(at)); this.shiftW.push(Float32Array.from(w)); this.keep.push(new Float64Array(6 * at.length));
     }
+    this.shiftAtRes = lats.map((l, i) => Uint32Array.from(this.shiftAt[i], (o) => o - 3 * this.wout[i].base));
+    if (this.kernel === 'wasm') { const wk = wasmKernels(); if (wk !== null) this.ensureResident(wk); }
+  }
+
+  /** The linear-memory block of the kept results (once per validate(); a later one only if WebAssembly became available later). */
+  private ensureResident(wk: WasmKernels): void {
+    if (this.resCell.ptr !== 0 || this.resBytes === 0) return;
+    const ptr = wk.alloc(this.resBytes), cell = { ptr };
+    wk.freeWith(this, cell);
+    this.resCell = cell; this.resKernels = wk;
+    for (let i = 0; i < this.wout.length; i++) if (this.residentOk[i] !== 0) { this.wout[i].positions += ptr; this.wout[i].normals += ptr; }
+  }
+
+  private freeResident(): void {
+    if (this.resCell.ptr !== 0 && this.resKernels !== null) this.resKernels.free(this.resCell.ptr);
+    this.resCell.ptr = 0; // the finalizer then frees nothing
   }
 
   /** Follows the skinning job's kernel (validate() packs the weights for 'wasm': once per switch, not per frame). */
@@ -333,6 +380,11 @@ export class DeformJob {
 
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
+    // the kept results in linear memory on the 'wasm' kernel (where it runs); when that changes, everything is recomputed
+    const wk = this.kernel === 'wasm' && this.resBytes > 0 ? wasmKernels() : null;
+    if (wk !== null) this.ensureResident(wk);
+    const res = wk !== null;
+    if (res !== this.residentNow) { this.residentNow = res; this.force = true; }
     const all = this.force || !this.reuse;
     this.force = false;
     const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
@@ -405,8 +457,14 @@ export class DeformJob {
         sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
         shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
       }
-      this.ffd[l].run();
-      if (shifted) shiftBack(bp, at, this.keep[l]);
+      // resident: the FFD writes the kept result into the lattice's block of linear memory (no copy out)
+      const f = this.ffd[l], inMem = res && this.residentOk[l] !== 0, wo = this.wout[l];
+      f.wasmOutput = inMem ? wo : null;
+      f.run();
+      if (shifted) {
+        if (inMem) shiftBack(this.resView.mem(l, wk as WasmKernels, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], this.keep[l]);
+        else shiftBack(bp, at, this.keep[l]);
+      }
       deformed++;
     }
     for (let l = 0; l < lats.length; l++) {
@@ -414,7 +472,11 @@ export class DeformJob {
       if (((flags[l] & 2) === 0 && !full) || lat.atRest) continue;
       // W_l times the kept result, run by run of consecutive vertices (toWorldRange: no index loads, the same bits)
       const runs = this.runs[l], Wl = lat.world;
-      if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
+      if (res && this.residentOk[l] !== 0) {
+        // WebAssembly (kernels.c world_f32): the same bits as toWorldRange, from the block the FFD wrote
+        const wo = this.wout[l], wp = this.wp;
+        this.world.run(wk as WasmKernels, wp, worldParams(Wl, wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
+      } else if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
       else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
       written++;
     }

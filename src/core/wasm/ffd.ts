@@ -53,6 +53,19 @@ const align16 = (b: number): number => (b + 15) & ~15;
  */
 export const WASM_FFD_CHUNK = 8192;
 
+/**
+ * Where a run's output goes when it stays in linear memory (FFDJob.wasmOutput;
+ * the deform step's kept lattice results): listed vertex v at byte
+ * `positions + 12 (v - base)` and `normals + 12 (v - base)` (3 float32 each),
+ * blocks the caller owns (WasmKernels.alloc), covering the list's index range
+ * [base, max]. Vertices of the range that are not listed are not written.
+ */
+export interface WasmOutput {
+  positions: number;
+  normals: number;
+  base: number;
+}
+
 export class WasmFFDRunner {
   private readonly pinV = new ViewSlots();
   private readonly poutV = new ViewSlots();
@@ -94,6 +107,7 @@ export class WasmFFDRunner {
     k: WasmKernels, l: number, m: number, n: number, P: Float64Array, D: Float64Array,
     pin: Float32Array, pout: Float32Array, count: number, idx: Uint32Array | Int32Array | null,
     blend: Float32Array | null, nin: Float32Array | null, nout: Float32Array | null, transform: boolean,
+    out: WasmOutput | null = null,
   ): number {
     const processed = idx !== null ? idx.length : count;
     if (processed === 0) return 0;
@@ -118,7 +132,8 @@ export class WasmFFDRunner {
         if (b - a + 1 > widest) widest = b - a + 1;
       }
       const span = hi - lo + 1;
-      mode = span <= SPAN_RATIO * processed + 64 ? 'span' : 'gather';
+      // output in linear memory (`out`): always the span way (the kernel scatters into the caller's block by index)
+      mode = out !== null || span <= SPAN_RATIO * processed + 64 ? 'span' : 'gather';
       // chunks whose ranges overlap much (an unsorted list) would copy the same vertices again: one chunk then
       chunked = mode === 'span' && chunks > 1 && sum <= span + (span >> 2);
       if (mode === 'span' && !chunked) { cLo[0] = lo; cHi[0] = hi; }
@@ -131,7 +146,10 @@ export class WasmFFDRunner {
     // measured +1-4% at 100k (tricubic positions). Listed (span): the range's unlisted vertices need the output's own
     // values; one chunk: replayKernel (bench) must not deform its own output again.
     const inPlaceMem = mode === 'all' && calls > 1;
-    const separateP = mode !== 'gather' && pout !== pin && !inPlaceMem, separateN = normals && mode !== 'gather' && nout !== nin && !inPlaceMem;
+    // `out`: the kernel writes the caller's block (nothing of pout/nout is copied in or out)
+    const resident = out !== null && idx !== null;
+    const separateP = !resident && mode !== 'gather' && pout !== pin && !inPlaceMem;
+    const separateN = !resident && normals && mode !== 'gather' && nout !== nin && !inPlaceMem;
     const ncp3 = (l + 1) * (m + 1) * (n + 1) * 3;
     const bytesP = F_LENGTH * 4, bytesD = align16(ncp3 * 4), bytesV = align16(rows * 12 + 16);
     const bytesI = mode === 'span' ? align16(processed * 4) : 0, bytesB = blend !== null ? align16(processed * 4) : 0;
@@ -206,9 +224,13 @@ export class WasmFFDRunner {
       if (normals) F.set(this.ninV.sub(c, nin as Float32Array, a * 3, len3), fn);
       if (separateN && idx !== null) F.set(this.noutV.sub(c, nout as Float32Array, a * 3, len3), pNout >> 2);
       const pI = idx !== null ? pIdx + q0 * 4 : 0, pB = blend !== null ? pBlend + q0 * 4 : 0;
-      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = pPout;
-      la[8] = pNin; la[9] = pNout; la[10] = pB; la[11] = q1 - q0; la[12] = pI; la[13] = idx !== null ? a : 0;
-      inside += k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, pPout, pNin, pNout, pB, q1 - q0, pI, la[13]);
+      // resident: vertex v of this chunk (base a) at out + 12 (v - out.base)
+      const po = resident ? (out as WasmOutput).positions + 12 * (a - (out as WasmOutput).base) : pPout;
+      const no = resident && normals ? (out as WasmOutput).normals + 12 * (a - (out as WasmOutput).base) : pNout;
+      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = po;
+      la[8] = pNin; la[9] = no; la[10] = pB; la[11] = q1 - q0; la[12] = pI; la[13] = idx !== null ? a : 0;
+      inside += k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, po, pNin, no, pB, q1 - q0, pI, la[13]);
+      if (resident) continue;
       pout.set(this.posMem.mem(c, k, pPout, len3), a * 3);
       if (normals) (nout as Float32Array).set(this.nrmMem.mem(c, k, pNout, len3), a * 3);
     }
