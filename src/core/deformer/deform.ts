@@ -250,7 +250,8 @@ export class DeformJob {
   private resKernels: WasmKernels | null = null;
   /** Where the kept results of the residentOk lattices are now: true in linear memory, false in boneP/boneN. */
   private residentNow = false;
-  private readonly world = new WasmWorldRunner();
+  /** Per lattice (each caches the views of its own pieces: shared, the lengths would change from lattice to lattice and rebuild them). */
+  private world: WasmWorldRunner[] = [];
   private readonly wp = new Float64Array(WORLD_PARAMS);
   private readonly resView = new ViewSlots();
 
@@ -334,6 +335,7 @@ export class DeformJob {
     });
     this.resBytes = bytes;
     this.residentNow = false;
+    this.world = lats.map(() => new WasmWorldRunner());
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
@@ -475,7 +477,7 @@ export class DeformJob {
       if (res && this.residentOk[l] !== 0) {
         // WebAssembly (kernels.c world_f32): the same bits as toWorldRange, from the block the FFD wrote
         const wo = this.wout[l], wp = this.wp;
-        this.world.run(wk as WasmKernels, wp, worldParams(Wl, wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
+        this.world[l].run(wk as WasmKernels, wp, worldParams(Wl, wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
       } else if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
       else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
       written++;

@@ -13,7 +13,8 @@
  * kernel to the shared scratch region and copied to P, N (world space, 3
  * float32 a vertex, the Character's outputs) at 3 v0 .. with TypedArray.set
  * while it is in cache. Views are cached per piece (ViewSlots): no
- * allocation while the runs and the memory stay the same.
+ * allocation while the runs and the memory stay the same (one runner per
+ * lattice: pieces of another length would rebuild the views).
  */
 import { ViewSlots, type WasmKernels } from './runtime.ts';
 
