@@ -209,6 +209,17 @@ export class DeformJob {
    * 1 or more: always the list (but for `force`).
    */
   fullFraction: number | null = null;
+  /**
+   * true (default): on the 'wasm' kernel (where WebAssembly SIMD runs) the
+   * kept results of the lattices whose selection is runs of consecutive
+   * vertices stay in WebAssembly memory: the FFD writes them there and
+   * kernels.c world_f32 writes them to world space from there. false: in JS
+   * arrays, written by toWorldRange (the earlier data flow). The same bits
+   * either way; read each run (a change recomputes everything once).
+   */
+  residentResults = true;
+  /** Output of run(): the kernel of the last write of a lattice to world space ('wasm': world_f32; 'js': toWorldRange/toWorld); null before any. */
+  worldPath: 'wasm' | 'js' | null = null;
   /** Output of run(): vertices skinned (either kind; all of them on a full run, so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
   dirtyVertices = 0;
   skinnedVertices = 0;
@@ -383,7 +394,7 @@ export class DeformJob {
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
     // the kept results in linear memory on the 'wasm' kernel (where it runs); when that changes, everything is recomputed
-    const wk = this.kernel === 'wasm' && this.resBytes > 0 ? wasmKernels() : null;
+    const wk = this.kernel === 'wasm' && this.resBytes > 0 && this.residentResults ? wasmKernels() : null;
     if (wk !== null) this.ensureResident(wk);
     const res = wk !== null;
     if (res !== this.residentNow) { this.residentNow = res; this.force = true; }
@@ -478,8 +489,12 @@ export class DeformJob {
         // WebAssembly (kernels.c world_f32): the same bits as toWorldRange, from the block the FFD wrote
         const wo = this.wout[l], wp = this.wp;
         this.world[l].run(wk as WasmKernels, wp, worldParams(Wl, wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
-      } else if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
-      else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
+        this.worldPath = 'wasm';
+      } else {
+        if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
+        else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
+        this.worldPath = 'js';
+      }
       written++;
     }
     this.deformedLattices = deformed;

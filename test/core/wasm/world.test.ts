@@ -11,7 +11,13 @@
 // (1 + 2^-24, 2^-53, ...), where another order of a sum often rounds differently: it failed with the
 // reordered sum ((a0 nx + c0 nz) + b0 ny) planted in the kernel's similarity loop (64 floats of the
 // first case differ) and with (m0 x + (m4 y + m8 z)) + m12 planted in its positions loop (4 floats).
+// Third: the Character with its kept results resident in WebAssembly memory against the same with them in
+// JS arrays (DeformJob.residentResults false), every frame (seen to fail with the resident path's
+// hierarchy-offset shift back dropped: 898,005 floats differ).
 import { describe, expect, it } from 'vitest';
+import { paperModel } from '../../../bench/suites/workload.ts';
+import { BUILTIN_RIG } from '../../../src/core/builtin/index.ts';
+import { Character } from '../../../src/core/character/index.ts';
 import { toWorldRange, toWorldRangeParams, WORLD_PARAMS, worldParams } from '../../../src/core/deformer/lattice-space.ts';
 import { mat4 } from '../../../src/core/math/index.ts';
 import { wasmKernels } from '../../../src/core/wasm/runtime.ts';
@@ -125,5 +131,30 @@ describe.skipIf(k === null)('world_f32 (WebAssembly toWorldRange)', () => {
     }
     kk.free(block);
     expect(floats).toBe(60 * 3 * n);
+  });
+
+  it('the deform step with the kept results in WebAssembly memory (FFD output there, world_f32) gives the same bits as with them in JS arrays (toWorldRange), every frame of a paper-workload reach, switching in the middle', () => {
+    const model = paperModel();
+    const a = new Character(model, BUILTIN_RIG, { kernel: 'wasm' }), b = new Character(model, BUILTIN_RIG, { kernel: 'wasm' });
+    b.deformJob.residentResults = false;
+    const root = a.chainRoot(new Float64Array(3), 0), radius = 0.5 * (a.restReach(0) + a.maxReach(0)), target = new Float64Array(3);
+    let t = 0, frames = 0, written = 0, differ = 0;
+    for (let f = 0; f < 240; f++) {
+      if (f === 120) { a.deformJob.residentResults = false; b.deformJob.residentResults = true; }
+      t += 1 / 60;
+      target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+      for (const c of [a, b]) { c.reach(0, target); c.update(1 / 60); }
+      const [r, j] = f < 120 ? [a, b] : [b, a];
+      expect(r.deformJob.worldPath).toBe('wasm');
+      expect(j.deformJob.worldPath).toBe('js');
+      written += a.deformJob.writtenLattices;
+      for (const key of ['positions', 'normals'] as const) {
+        const x = new Uint32Array(a[key].buffer, a[key].byteOffset, a[key].length), y = new Uint32Array(b[key].buffer, b[key].byteOffset, b[key].length);
+        for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) differ++;
+      }
+      frames++;
+    }
+    expect(differ).toBe(0);
+    expect(written).toBeGreaterThan(2 * frames); // the three lattices are written nearly every frame (the lean moves their bones)
   });
 });
