@@ -70,6 +70,25 @@
  *   kept results (24 bytes a mesh vertex: full-size arrays), a palette of (lattices + 1) x bones
  *   matrices, and a second packed copy of the joints and weights in
  *   WebAssembly memory (the palette's joints).
+ * - Kept results in WebAssembly memory (session 5). On the 'wasm' kernel a
+ *   lattice whose selection is runs of consecutive vertices (the toWorldRange
+ *   case) keeps its result in a block of linear memory owned by the job
+ *   (vertex v of the selection's range [first, last] at 12 (v - first) bytes,
+ *   positions and normals, bone space; 24 bytes a vertex of the range, made in
+ *   validate()): the FFD writes it there (FFDJob.wasmOutput: no copy out of
+ *   the FFD, no copy of the old output in), the hierarchy-offset shift back
+ *   runs on a view of it, and kernels.c world_f32 (src/core/wasm/world.ts)
+ *   writes W_l times it to P, N: float64 in the JS's order, the same bits as
+ *   toWorldRange (test/core/wasm/world.test.ts). Only pointers are kept; the
+ *   views are re-made when the memory grew. The JS arrays (boneP, boneN) and
+ *   loops stay for the 'js' kernel, scattered selections, engines without
+ *   WebAssembly SIMD and `residentResults = false`; a change of where the
+ *   results live recomputes everything once. Measured (AMD EPYC, 2 shared
+ *   cores, load ~7, CPU time, interleaved frame by frame in one process
+ *   against main dbe9c7d: `npx tsx scripts/world-ab.ts paper,million`, both
+ *   import orders): paper-workload reach 0.909 / 0.893 of the old update,
+ *   million 0.934 / 0.981; the write alone 4.7-5.5 against 10 ns a vertex
+ *   (rotation W; `npx tsx scripts/world-bench.ts`).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
  *   re-measures on a quiet machine), after main's WASM work (4,2,2 FFD
  *   kernel, block subset skinning) was merged. A/B in one process,
