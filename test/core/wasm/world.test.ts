@@ -133,14 +133,20 @@ describe.skipIf(k === null)('world_f32 (WebAssembly toWorldRange)', () => {
     expect(floats).toBe(60 * 3 * n);
   });
 
-  it('the deform step with the kept results in WebAssembly memory (FFD output there, world_f32) gives the same bits as with them in JS arrays (toWorldRange), every frame of a paper-workload reach, switching in the middle', () => {
+  it('the deform step with the kept results in WebAssembly memory (FFD output there, world_f32) gives the same bits as with them in JS arrays (toWorldRange), every frame of a paper-workload reach, switching in the middle, the memory grown under it', () => {
     const model = paperModel();
     const a = new Character(model, BUILTIN_RIG, { kernel: 'wasm' }), b = new Character(model, BUILTIN_RIG, { kernel: 'wasm' });
     b.deformJob.residentResults = false;
     const root = a.chainRoot(new Float64Array(3), 0), radius = 0.5 * (a.restReach(0) + a.maxReach(0)), target = new Float64Array(3);
-    let t = 0, frames = 0, written = 0, differ = 0;
+    let t = 0, frames = 0, written = 0, differ = 0, grown = 0;
     for (let f = 0; f < 240; f++) {
       if (f === 120) { a.deformJob.residentResults = false; b.deformJob.residentResults = true; }
+      if (f === 60 || f === 180) {
+        // linear memory grows (every view of the old buffer detaches): the job keeps only pointers, its views are re-made
+        const kk = k!, before = kk.memoryBytes;
+        grown = kk.alloc(kk.memoryBytes);
+        expect(kk.memoryBytes).toBeGreaterThan(before);
+      }
       t += 1 / 60;
       target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
       for (const c of [a, b]) { c.reach(0, target); c.update(1 / 60); }
@@ -155,6 +161,7 @@ describe.skipIf(k === null)('world_f32 (WebAssembly toWorldRange)', () => {
       frames++;
     }
     expect(differ).toBe(0);
+    expect(grown).toBeGreaterThan(0);
     expect(written).toBeGreaterThan(2 * frames); // the three lattices are written nearly every frame (the lean moves their bones)
   });
 });
