@@ -231,6 +231,57 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
+  // seen to fail with each chunk after the first written one vertex off in the block (3,282 floats differ)
+  it('wasmOutput (the output left in linear memory, no copy out): the listed vertices bit for bit the copy-out result, chunked or not, sorted or not, with normals or not', () => {
+    const k = wasmKernels()!;
+    const v = randomVolume([4, 2, 2], 15, 0.05);
+    const n = 3001;
+    const { p, nrm } = randomPoints(v, n, 8);
+    const r = rng(10);
+    const sorted = new Uint32Array(Array.from({ length: n - 40 }, (_, q) => q + 20).filter(() => r() < 0.6));
+    const unsorted = sorted.slice().reverse();
+    type Runner = { chunk: number; lastChunks: number };
+    let cases = 0;
+    for (const idx of [sorted, unsorted]) {
+      const lo = sorted[0], span = sorted[sorted.length - 1] - lo + 1;
+      for (const normals of [false, true]) {
+        for (const chunk of [1e9, 18]) {
+          const make = (): FFDJob => {
+            const j = new FFDJob({ kernel: 'wasm' });
+            j.volume = v; j.count = n; j.indices = idx;
+            j.positionsIn = p; j.positionsOut = new Float32Array(p.length).fill(7);
+            if (normals) { j.normalsIn = nrm; j.normalsOut = new Float32Array(p.length).fill(7); }
+            j.blend = new Float32Array(idx.length).map((_, q) => 0.3 + 0.6 * (q % 5) / 4);
+            j.validate();
+            j.run();
+            (j as unknown as { wasm: Runner }).wasm.chunk = chunk;
+            return j;
+          };
+          const ref = make(), res = make();
+          ref.run();
+          const block = k.alloc(24 * span);
+          res.wasmOutput = { positions: block, normals: normals ? block + 12 * span : 0, base: lo };
+          const before = Array.from(res.positionsOut!);
+          res.run();
+          expect(Array.from(res.positionsOut!)).toEqual(before); // positionsOut untouched
+          const F = k.f32, P = ref.positionsOut as Float32Array, N = ref.normalsOut as Float32Array | null;
+          let diff = 0;
+          for (const x of idx) {
+            for (let c = 0; c < 3; c++) {
+              if (!Object.is(F[(block >> 2) + 3 * (x - lo) + c], P[3 * x + c])) diff++;
+              if (N && !Object.is(F[((block + 12 * span) >> 2) + 3 * (x - lo) + c], N[3 * x + c])) diff++;
+            }
+          }
+          expect(diff).toBe(0);
+          if (chunk === 18 && idx === sorted) expect((res as unknown as { wasm: Runner }).wasm.lastChunks).toBe(Math.ceil(idx.length / 18));
+          k.free(block);
+          cases++;
+        }
+      }
+    }
+    expect(cases).toBe(8);
+  });
+
   it('specialised positions (3,3,3 3,2,2 2,2,2 in groups of 12 sharing the control points\' loads, 4,2,2 so when plain, otherwise and 1,1,1 in fours): every mode, counts around multiples of 12, groups wholly outside', () => {
     const bone = mat4.fromRotationTranslationScale(mat4.create(), [0, 0, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1, 1, 1]) as Float64Array;
     const inv = mat4.invert(mat4.create(), bone) as Float64Array;
