@@ -88,15 +88,16 @@ describe('deform pool', () => {
     expect(differing(pool, reference)).toBe(0);
   });
 
-  it('the pool runs the character\'s kernel option (js, then wasm after setOptions): the same output as a reference on the same kernel', async () => {
+  it('the pool runs the character\'s kernel option (js, then wasm after setOptions, then js again: its kept results into WebAssembly memory and back): the same output as a reference on the same kernel', async () => {
     const model = createBuiltinCharacter();
     const reference = new Character(model, BUILTIN_RIG, { kernel: 'js' });
     const small = new Character(model, BUILTIN_RIG, { cpuDeform: false, kernel: 'js' });
     const pool = await createNodeDeformPool(small, { workers: 2 });
     pools.push(pool);
     reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
-    for (let f = 0; f < 80; f++) {
+    for (let f = 0; f < 110; f++) {
       if (f === 40) { reference.setOptions({ kernel: 'wasm' }); small.setOptions({ kernel: 'wasm' }); }
+      if (f === 80) { reference.setOptions({ kernel: 'js' }); small.setOptions({ kernel: 'js' }); }
       reference.update(1 / 60); small.update(1 / 60); pool.update();
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
     }

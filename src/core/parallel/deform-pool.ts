@@ -34,7 +34,13 @@
  * (16 per bone) and the relative matrices of the lattices to recompute into
  * the palette, and per lattice its control points, its bone's world matrix,
  * its shift vector (bone space) and childOffset, and whether it is at rest.
- * Each lattice's per-vertex shift weights W_d are shared once.
+ * Each lattice's per-vertex shift weights W_d are shared once. On the 'wasm'
+ * kernel a part whose slice of a (float32) lattice is runs of consecutive
+ * vertices keeps that slice's kept results in its own thread's WebAssembly
+ * memory instead (as DeformJob: the FFD writes them there, FFDJob.wasmOutput,
+ * and kernels.c world_f32 writes W_l times them to the shared outputs: the
+ * same bits as the JS toWorld); when that changes (a kernel switch,
+ * WebAssembly compiled later) moveResults() copies them over, run by run.
  *
  * The colliders' push of the reaching limbs' vertices (`colliders` option,
  * issue 10) is done by each part on its range after the above, with the
@@ -58,10 +64,12 @@
 import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
 import { FULL_FRACTION } from '../deformer/deform.ts';
-import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from '../deformer/lattice-space.ts';
+import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, WORLD_PARAMS, withinTolerance, worldParams } from '../deformer/lattice-space.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
-import type { KernelChoice } from '../wasm/runtime.ts';
+import type { WasmOutput } from '../wasm/ffd.ts';
+import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
+import { WasmWorldRunner } from '../wasm/world.ts';
 import { PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
@@ -197,6 +205,21 @@ export class DeformPart {
   private kernel: KernelChoice;
   /** The colliders' push on this part's vertices (null: no colliders). */
   readonly collide: PartCollide | null;
+  // The kept results of a slice that is runs of consecutive vertices stay in this thread's WebAssembly memory on the
+  // 'wasm' kernel (as DeformJob's: the FFD writes them there, world_f32 reads them; the same bits as toWorld)
+  /** Per lattice: this slice's runs (pairs [v0, v1)); 1 when it is resident on the 'wasm' kernel. */
+  private readonly runs: Uint32Array[] = [];
+  private readonly residentOk: Uint8Array;
+  /** Per lattice: its block (vertex v of the slice's range at 12 (v - base) bytes, positions then normals), offsets until allocated. */
+  private readonly wout: WasmOutput[] = [];
+  private readonly shiftAtRes: Uint32Array[] = [];
+  private readonly worldRun: WasmWorldRunner[] = [];
+  private readonly resView = new ViewSlots();
+  private readonly wp = new Float64Array(WORLD_PARAMS);
+  private resBytes = 0;
+  private resPtr = 0;
+  /** Where the residentOk slices' kept results are now: true in linear memory, false in boneP/boneN. */
+  private residentNow = false;
 
   /** `wait`: how this thread waits in the colliders' barriers (a worker 'block'; the calling thread the pool's option). */
   constructor(shared: DeformShared, part: number, wait: 'block' | 'spin' = 'block') {
@@ -254,6 +277,46 @@ export class DeformPart {
     for (let v = 0; v < e - s; v++) exclude[v] = exclude[v] === 0 ? 1 : 0;
     this.latticeTracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
     this.collide = shared.collide ? new PartCollide(shared.collide, part, s, e, wait, SPIN_LIMIT_MS) : null;
+    this.residentOk = new Uint8Array(shared.lattices.length);
+    let bytes = 0;
+    for (let l = 0; l < shared.lattices.length; l++) {
+      const lo = this.slice[2 * l], hi = this.slice[2 * l + 1], all = this.all[l];
+      const runs = hi > lo ? selectionRuns(all.subarray(lo, hi)) : new Uint32Array(0);
+      this.runs.push(runs);
+      // runs of 16 vertices or more on average (DeformJob's rule for toWorldRange), float32 lattices (the WebAssembly FFD's)
+      const ok = hi > lo && runs.length <= Math.floor((hi - lo) / 8) && shared.lattices[l].precision === 'f32';
+      this.residentOk[l] = ok ? 1 : 0;
+      const base = hi > lo ? all[lo] : 0, o: WasmOutput = { positions: bytes, normals: bytes, base };
+      if (ok) { const a = (12 * (all[hi - 1] - base + 1) + 15) & ~15; o.normals = bytes + a; bytes += 2 * a; }
+      this.wout.push(o);
+      this.shiftAtRes.push(Uint32Array.from(this.shifts[l].at, (x) => x - 3 * base));
+      this.worldRun.push(new WasmWorldRunner());
+    }
+    this.resBytes = bytes;
+  }
+
+  /**
+   * The kept results go to (resident) or come back from linear memory, run by run (a kernel switch, or
+   * WebAssembly compiled later): the same numbers, so nothing needs recomputing. Not per frame.
+   */
+  private moveResults(wk: WasmKernels, toMemory: boolean): void {
+    if (this.resPtr === 0) {
+      const ptr = wk.alloc(this.resBytes);
+      wk.freeWith(this, { ptr });
+      this.resPtr = ptr;
+      for (let l = 0; l < this.wout.length; l++) if (this.residentOk[l] !== 0) { this.wout[l].positions += ptr; this.wout[l].normals += ptr; }
+    }
+    for (let l = 0; l < this.wout.length; l++) {
+      if (this.residentOk[l] === 0) continue;
+      const wo = this.wout[l], runs = this.runs[l], F = wk.f32;
+      for (let r = 0; r < runs.length; r += 2) {
+        const a = 3 * runs[r], b = 3 * runs[r + 1], o = 3 * (runs[r] - wo.base);
+        for (const [mem, arr] of [[wo.positions, this.boneP], [wo.normals, this.boneN]] as const) {
+          if (toMemory) F.set(arr.subarray(a, b), (mem >> 2) + o);
+          else arr.set(F.subarray((mem >> 2) + o, (mem >> 2) + o + b - a), a);
+        }
+      }
+    }
   }
 
   run(): void {
@@ -288,26 +351,41 @@ export class DeformPart {
     skin.indexCount = full ? -1 : n;
     if (n > 0) skin.run();
     const P = this.positions, N = this.normals, bp = this.boneP, bn = this.boneN;
+    // kept results in linear memory on the 'wasm' kernel (where it runs); moved there or back when that changes
+    const wk = this.kernel === 'wasm' && this.resBytes > 0 ? wasmKernels() : null;
+    if ((wk !== null) !== this.residentNow) {
+      const k = wk ?? wasmKernels();
+      if (k !== null) this.moveResults(k, wk !== null);
+      this.residentNow = wk !== null;
+    }
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
       if ((flags[l] & 1) === 0 || lo === hi) continue;
-      this.deform(l);
+      this.deform(l, wk);
     }
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
       if (((flags[l] & 2) === 0 && !full) || lo === hi || atRest[l] !== 0) continue;
-      toWorld(this.world[l], this.all[l], lo, hi, bp, bn, P, N);
+      if (wk !== null && this.residentOk[l] !== 0) {
+        const wo = this.wout[l], runs = this.runs[l], wp = this.wp;
+        this.worldRun[l].run(wk, wp, worldParams(this.world[l], wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
+      } else toWorld(this.world[l], this.all[l], lo, hi, bp, bn, P, N);
     }
     if (this.collide !== null) this.collide.run(P); // the reaching limbs' vertices out of the colliders (issue 10)
   }
 
   /** Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, FFD into the kept results, shift back). */
-  private deform(l: number): void {
+  private deform(l: number, wk: WasmKernels | null): void {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
     const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
     if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
+    const inMem = wk !== null && this.residentOk[l] !== 0, wo = this.wout[l];
+    job.wasmOutput = inMem ? wo : null;
     job.run();
-    if (shifted) shiftBack(this.boneP, at, sh.keep);
+    if (shifted) {
+      if (inMem) shiftBack(this.resView.mem(l, wk, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], sh.keep);
+      else shiftBack(this.boneP, at, sh.keep);
+    }
   }
 }
 
