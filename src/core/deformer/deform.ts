@@ -84,11 +84,11 @@
  *   loops stay for the 'js' kernel, scattered selections, engines without
  *   WebAssembly SIMD and `residentResults = false`; a change of where the
  *   results live recomputes everything once. Measured (AMD EPYC, 2 shared
- *   cores, load ~7, CPU time, interleaved frame by frame in one process
- *   against main dbe9c7d: `npx tsx scripts/world-ab.ts paper,million`, both
- *   import orders): paper-workload reach 0.909 / 0.893 of the old update,
- *   million 0.934 / 0.981; the write alone 4.7-5.5 against 10 ns a vertex
- *   (rotation W; `npx tsx scripts/world-bench.ts`).
+ *   cores, load 9-11, CPU time, interleaved frame by frame in one process
+ *   against main dbe9c7d: `npx tsx scripts/world-ab.ts paper,million`, two
+ *   runs in each import order): paper-workload reach 0.90-0.94 of the old
+ *   update, million 0.90-0.94; the write alone 4.7-5.5 against 10 ns a
+ *   vertex (rotation W; `npx tsx scripts/world-bench.ts`).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
  *   re-measures on a quiet machine), after main's WASM work (4,2,2 FFD
  *   kernel, block subset skinning) was merged. A/B in one process,
