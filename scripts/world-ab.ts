@@ -6,7 +6,8 @@
 // space to world").
 //   mkdir -p /tmp/old && git archive <commit> src | tar -x -C /tmp/old
 //   A=/tmp/old/src/core/index.ts B=$PWD/src/core/index.ts npx tsx scripts/world-ab.ts [paper,million]
-// then again with A and B swapped (the tree imported first is measured a few % differently).
+// then again with A and B swapped (the tree imported first is measured a few % differently). KERNEL=js: the
+// Character's 'js' kernel (the JS toWorldRange on both sides).
 import { millionModel, paperModel } from '../bench/suites/workload.ts';
 
 const A = process.env.A, B = process.env.B ?? new URL('../src/core/index.ts', import.meta.url).pathname;
@@ -16,7 +17,7 @@ const CA = await import(A), CB = await import(B);
 
 for (const which of cases) {
   const model = which === 'million' ? millionModel() : paperModel();
-  const chs = [CA, CB].map((C) => new C.Character(model, C.BUILTIN_RIG, { kernel: 'wasm' }));
+  const chs = [CA, CB].map((C) => new C.Character(model, C.BUILTIN_RIG, { kernel: process.env.KERNEL === 'js' ? 'js' : 'wasm' }));
   const root = chs[0].chainRoot(new Float64Array(3), 0);
   const radius = 0.5 * (chs[0].restReach(0) + chs[0].maxReach(0));
   const target = new Float64Array(3);
