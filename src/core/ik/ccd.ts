@@ -73,7 +73,8 @@
  *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
  *   effector alone, 0.77x with the target carried too, 0.65x with the
  *   clamp in locals, 0.63-0.64x with the world-free sweep (two runs, load
- *   ~11); the whole update 0.91-0.92x. Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
+ *   ~11); the whole update 0.91-0.92x. On main at 27c07a8 against its own
+ *   src (the same command): the IK 0.58-0.60x, the whole update 0.91x. Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
  *   refinements, 3.6 in correct(); /tmp probe counting descend's sweeps).
  * - A stagnation stop (end the sweeps when one improves the residual by less
  *   than a threshold) was measured and left out: on the paper workload the
