@@ -74,8 +74,12 @@
  *   effector alone, 0.77x with the target carried too, 0.65x with the
  *   clamp in locals, 0.63-0.64x with the world-free sweep (two runs, load
  *   ~11); the whole update 0.91-0.92x. On main at 27c07a8 against its own
- *   src (the same command): the IK 0.58-0.60x, the whole update 0.91x. Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
- *   refinements, 3.6 in correct(); /tmp probe counting descend's sweeps).
+ *   src (the same command): the IK 0.58-0.60x, the whole update 0.91x.
+ *   Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
+ *   refinements, 3.6 in correct(); a /tmp probe counting descend's sweeps).
+ *   One solve alone (a /tmp probe: the built-in's 6-joint arm from its pose
+ *   at rest, 12 sweeps toward a target beyond its reach, separate processes
+ *   alternated, load ~5): 23.5-24.3 us against 42.7-44.0 at dbe9c7d.
  * - A stagnation stop (end the sweeps when one improves the residual by less
  *   than a threshold) was measured and left out: on the paper workload the
  *   plan's first solve still removes ~10% of its residual a sweep at sweep 12
@@ -112,7 +116,7 @@
  *   cores under a load average of ~7, so an upper bound): a 3-joint arm with
  *   cone/hinge limits and a 20-bone hand below it, 16 iterations (an
  *   unreachable target, so all of them run): ~21 µs per solve (16 was the
- *   default then; 12 now). No object or
+ *   default then; 12 now; before the sweeps above). No object or
  *   array is allocated; V8 still boxes some float arguments and results of
  *   non-inlined calls (~30 bytes per solve, measured with heapUsed).
  */
