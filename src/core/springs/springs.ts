@@ -708,19 +708,28 @@ export class SpringSystem {
         this.vH = h;
       }
       if (this.prevH !== h) this.rebuildPrevious(h);
+      // Particle by particle, all n sub-steps of one coordinate in registers (each coordinate's
+      // recurrence is independent of the others: the same operations in the same order as
+      // sub-step by sub-step, so the same bits). Its equilibrium fj and the frame's target
+      // change dT are read once; the velocity estimate, which no sub-step reads, is made once
+      // after the last one.
       const invH = 1 / h;
-      for (let s = 1; s <= n; s++) {
-        const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let i = 0; i < cnt; i++) {
-          const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
-          for (let j = i * 3, e = j + 3; j < e; j++) {
-            const fj = f[j] + fo[j] * ik, dT = t[j] - f[j];
-            const xj = x[j];
-            const xn = xj + lam * (xj - p[j]) - bk * (xj - (fj + u0 * dT));
-            p[j] = xj;
-            x[j] = xn;
-            v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + u1 * dT))) * invDen;
+      const uA = (n - 1) * h * invP, uB = Math.min(1, n * h * invP); // the last sub-step's u0, u1
+      for (let i = 0; i < cnt; i++) {
+        const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
+        for (let j = i * 3, e = j + 3; j < e; j++) {
+          const fj = f[j] + fo[j] * ik, dT = t[j] - f[j];
+          let xj = x[j], pj = p[j];
+          for (let s = 1; s < n; s++) {
+            const u0 = (s - 1) * h * invP;
+            const xn = xj + lam * (xj - pj) - bk * (xj - (fj + u0 * dT));
+            pj = xj;
+            xj = xn;
           }
+          const xn = xj + lam * (xj - pj) - bk * (xj - (fj + uA * dT));
+          p[j] = xj;
+          x[j] = xn;
+          v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + uB * dT))) * invDen;
         }
       }
     } else {
@@ -733,21 +742,23 @@ export class SpringSystem {
         }
         this.exH = h;
       }
+      // particle by particle, the sub-steps of one coordinate in registers (as for Verlet: same bits)
       const invH = 1 / h;
-      for (let s = 1; s <= n; s++) {
-        const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let i = 0; i < cnt; i++) {
-          const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i];
-          for (let j = i * 3, e = j + 3; j < e; j++) {
-            const fj = f[j], dT = t[j] - fj, sh = fo[j] * ik;
+      for (let i = 0; i < cnt; i++) {
+        const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i];
+        for (let j = i * 3, e = j + 3; j < e; j++) {
+          const fj = f[j], dT = t[j] - fj, sh = fo[j] * ik;
+          let xj = x[j], vj = v[j], pj = p[j];
+          for (let s = 1; s <= n; s++) {
+            const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
             const t0 = fj + u0 * dT, t1 = fj + u1 * dT;
             const slope = (t1 - t0) * invH, shift = cOverK * slope;
-            const xj = x[j];
-            const e0 = xj - (t0 + sh) + shift, ev = v[j] - slope;
-            p[j] = xj;
-            x[j] = m00 * e0 + m01 * ev + (t1 + sh) - shift;
-            v[j] = m10 * e0 + m11 * ev + slope;
+            const e0 = xj - (t0 + sh) + shift, ev = vj - slope;
+            pj = xj;
+            xj = m00 * e0 + m01 * ev + (t1 + sh) - shift;
+            vj = m10 * e0 + m11 * ev + slope;
           }
+          p[j] = pj; x[j] = xj; v[j] = vj;
         }
       }
       this.prevH = h;
