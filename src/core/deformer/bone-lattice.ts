@@ -30,6 +30,7 @@
  * the buffer the CPU kernel reads and a GPU shader can read as it is.
  */
 import { createVolume, FFDJob, evaluatePoint, type BezierVolume } from '../bezier/index.ts';
+import { restGrid } from '../bezier/volume.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { mat4, vec3 } from '../math/index.ts';
 import type { SkinnedMeshDesc } from '../model.ts';
@@ -38,7 +39,7 @@ import type { Skeleton } from '../skeleton/index.ts';
 import { SpringSystem, type SpringOptions } from '../springs/index.ts';
 import { LatticeInterpolator } from './interpolate.ts';
 import type { VertexSelection } from './selection.ts';
-import { squashCoefficient, squashMoments, stretchPoint, type SquashMoments } from './stretch.ts';
+import { squashBump, squashCoefficient, squashMoments, type SquashMoments } from './stretch.ts';
 
 export interface BoneLatticeSetup {
   bone: number;
@@ -107,10 +108,22 @@ export class BoneLattice {
   private readonly bindPositions: Float32Array; // model.mesh positions (bind space), shared
   private readonly bindToBone: Float64Array; // the bone's inverse bind matrix (a view)
   private readonly worldView: Float64Array; // this bone's 16 entries of skeleton.world (a view made once)
-  private readonly blended: Float64Array; // interpolated spring state (scratch)
   /** Spring targets of the stretch map alone (bone space), before the inertial shift. */
   private readonly baseTargets: Float64Array;
-  private readonly stretchMap: (out: Float64Array, p: Float64Array) => void;
+  /**
+   * The stretch map's terms at the fit's nodes (the rest grid, bone space),
+   * which do not depend on the stretch: per node its axial coordinate a = p·dir,
+   * radial part r = p - a dir (3) and squash bump b(u) (stretch.ts). Per frame
+   * F(p) = λ a dir + (1 - c b) r is then 3 products and sums a coordinate,
+   * the same operations stretchPoint does on them (same bits).
+   */
+  private readonly nodeAxial: Float64Array;
+  private readonly nodeRadial: Float64Array;
+  private readonly nodeBump: Float64Array;
+  private readonly samples: Float64Array; // F at the nodes (scratch)
+  /** Per control point: the inertial shift's weights 4τ(1-τ) across the bone and τ along it (τ clamped to [0, 1]). */
+  private readonly wLateral: Float64Array;
+  private readonly wAxial: Float64Array;
   /**
    * The squash profile's range along dir, bone space: the axial extent of the
    * selected vertices at rest, widened to hold [0, length] (stretch.ts).
@@ -206,11 +219,28 @@ export class BoneLattice {
     const [a0, a1] = this.squashRange;
     this.smoothSquash = setup.degree[0] >= 4;
     this.moments = squashMoments(-a0 / (a1 - a0), (this.length - a0) / (a1 - a0), this.smoothSquash);
-    this.stretchMap = (out, q) => { stretchPoint(out, q, this.dir, this.length, this.stretchTarget, this.squash, a0, a1, this.smoothSquash); };
+    // the stretch map at the fit's nodes, its stretch-independent terms (see nodeAxial)
+    const nodes = restGrid(new Float64Array(cpCount * 3), this.volume.degree, this.volume.origin, this.volume.axes, this.volume.size);
+    this.nodeAxial = new Float64Array(cpCount);
+    this.nodeRadial = new Float64Array(cpCount * 3);
+    this.nodeBump = new Float64Array(cpCount);
+    this.samples = new Float64Array(cpCount * 3);
+    for (let c = 0; c < cpCount; c++) {
+      const d = this.dir, x = nodes[c * 3], y = nodes[c * 3 + 1], z = nodes[c * 3 + 2];
+      const a = x * d[0] + y * d[1] + z * d[2];
+      this.nodeAxial[c] = a;
+      this.nodeRadial[c * 3] = x - a * d[0]; this.nodeRadial[c * 3 + 1] = y - a * d[1]; this.nodeRadial[c * 3 + 2] = z - a * d[2];
+      this.nodeBump[c] = squashBump((a - a0) / (a1 - a0), this.smoothSquash);
+    }
+    this.wLateral = new Float64Array(cpCount);
+    this.wAxial = new Float64Array(cpCount);
+    for (let c = 0; c < cpCount; c++) {
+      const t = Math.min(1, Math.max(0, this.restTau[c]));
+      this.wLateral[c] = 4 * t * (1 - t); this.wAxial[c] = t;
+    }
     // Settle threshold relative to the bone's length: the same motion sleeps at any model scale.
     this.springs = new SpringSystem(cpCount, setup.springs, this.length);
     this.targetControlPoints = this.springs.targets;
-    this.blended = new Float64Array(cpCount * 3);
     this.baseTargets = Float64Array.from(this.restControlPoints);
     for (let i = 0; i < cpCount * 3; i++) this.springs.targets[i] = this.restControlPoints[i];
     this.springs.reset();
@@ -263,16 +293,24 @@ export class BoneLattice {
     if (this.stretchTarget === 1 && this.squash === 0) {
       for (let i = 0; i < base.length; i++) base[i] = this.restControlPoints[i];
     } else {
-      this.interp.fit(base, this.volume, this.stretchMap);
+      // stretchPoint at every node (stretch.ts), from the terms computed once (nodeAxial)
+      const lambda = this.stretchTarget, c = this.squash, d = this.dir, d0 = d[0], d1 = d[1], d2 = d[2];
+      const A = this.nodeAxial, R = this.nodeRadial, b = this.nodeBump, S = this.samples;
+      for (let q = 0; q < A.length; q++) {
+        const s = c === 0 ? 1 : 1 - c * b[q], la = lambda * A[q], o = q * 3;
+        S[o] = la * d0 + s * R[o];
+        S[o + 1] = la * d1 + s * R[o + 1];
+        S[o + 2] = la * d2 + s * R[o + 2];
+      }
+      this.interp.fitSamples(base, S);
     }
     this.applyTargets();
   }
 
   /** targets = baseTargets + the inertial shift (cheap: no refit when only the shift changed). */
   private applyTargets(): void {
-    const targets = this.springs.targets, base = this.baseTargets;
-    for (let i = 0; i < targets.length; i++) targets[i] = base[i];
     if (this.inertia > 0) this.applyInertialShift();
+    else this.springs.targets.set(this.baseTargets);
     this.springs.targetsChanged();
   }
 
@@ -343,13 +381,17 @@ export class BoneLattice {
     this.shift.fill(0);
   }
 
+  /** targets = baseTargets + the inertial shift, weighted per control point (wLateral, wAxial). */
   private applyInertialShift(): void {
-    const targets = this.springs.targets, tau = this.restTau, s = this.shift, d = this.dir;
-    const sa = s[0] * d[0] + s[1] * d[1] + s[2] * d[2];
-    for (let c = 0; c < tau.length; c++) {
-      const t = Math.min(1, Math.max(0, tau[c]));
-      const lateral = 4 * t * (1 - t), axial = t;
-      for (let a = 0; a < 3; a++) targets[c * 3 + a] += lateral * (s[a] - sa * d[a]) + axial * sa * d[a];
+    const targets = this.springs.targets, base = this.baseTargets, wl = this.wLateral, wa = this.wAxial, s = this.shift, d = this.dir;
+    const d0 = d[0], d1 = d[1], d2 = d[2];
+    const sa = s[0] * d0 + s[1] * d1 + s[2] * d2;
+    const l0 = s[0] - sa * d0, l1 = s[1] - sa * d1, l2 = s[2] - sa * d2; // the shift across the bone
+    for (let c = 0; c < wl.length; c++) {
+      const lateral = wl[c], as = wa[c] * sa, o = c * 3;
+      targets[o] = base[o] + (lateral * l0 + as * d0);
+      targets[o + 1] = base[o + 1] + (lateral * l1 + as * d1);
+      targets[o + 2] = base[o + 2] + (lateral * l2 + as * d2);
     }
   }
 
@@ -361,14 +403,15 @@ export class BoneLattice {
    * where it does not inline the call.)
    */
   stepSprings(clock: Float64Array): number {
-    const steps = this.springs.advance(clock[0]);
-    const cp = this.volume.controlPoints, x = this.springs.interpolate(this.blended), rest = this.restControlPoints;
+    const sp = this.springs, steps = sp.advance(clock[0]);
+    // springs.interpolate() written into the packed control points in the same pass (same bits)
+    const cp = this.volume.controlPoints, x = sp.positions, p = sp.previous, alpha = sp.alpha, rest = this.restControlPoints;
     let changed = false, atRest = true;
     for (let i = 0; i < cp.length; i++) {
-      const before = cp[i];
-      cp[i] = x[i];
-      if (cp[i] !== before) changed = true;
-      if (cp[i] !== rest[i]) atRest = false;
+      const y = Math.fround(p[i] + alpha * (x[i] - p[i])); // as stored in the Float32Array
+      if (y !== cp[i]) changed = true;
+      cp[i] = y;
+      if (y !== rest[i]) atRest = false;
     }
     this.changed = changed;
     this.atRest = atRest;
@@ -429,15 +472,14 @@ export class BoneLattice {
    */
   setForce(a: Float64Array): void {
     const ax = a[0], ay = a[1], az = a[2];
-    const f = this.springs.forces, d = this.dir, tau = this.restTau;
+    const f = this.springs.forces, d = this.dir, wL = this.wLateral, wA = this.wAxial;
     const sa = ax * d[0] + ay * d[1] + az * d[2];
     const lx = ax - sa * d[0], ly = ay - sa * d[1], lz = az - sa * d[2];
-    for (let c = 0; c < tau.length; c++) {
-      const t = Math.min(1, Math.max(0, tau[c]));
-      const wl = 4 * t * (1 - t), wa = t;
-      f[c * 3] = wl * lx + wa * sa * d[0];
-      f[c * 3 + 1] = wl * ly + wa * sa * d[1];
-      f[c * 3 + 2] = wl * lz + wa * sa * d[2];
+    for (let c = 0; c < wL.length; c++) {
+      const wl = wL[c], was = wA[c] * sa; // the mobility weights (mobility())
+      f[c * 3] = wl * lx + was * d[0];
+      f[c * 3 + 1] = wl * ly + was * d[1];
+      f[c * 3 + 2] = wl * lz + was * d[2];
     }
     this.springs.forcesChanged();
   }

@@ -66,6 +66,46 @@ export interface LatticeFrame {
 }
 
 /**
+ * The nonzero entries of a collocation inverse, row by row in column order:
+ * row r's are e = start[r] .. start[r+1]-1, at column col[e], value w[e]. The
+ * first and last rows are (1, 0, ..., 0) and (0, ..., 0, 1) (a Bézier curve
+ * passes through its end points), and degree 2's middle row is dense: over a
+ * 5x3x3 lattice the three passes sum 909 products instead of 1,485.
+ */
+interface SparseRows { start: Int32Array; col: Int32Array; w: Float64Array }
+
+function sparseRows(n: number): SparseRows {
+  const inv = bernsteinCollocationInverse(n), N = n + 1;
+  const start = new Int32Array(N + 1), col: number[] = [], w: number[] = [];
+  for (let r = 0; r < N; r++) {
+    for (let c = 0; c < N; c++) if (inv[r * N + c] !== 0) { col.push(c); w.push(inv[r * N + c]); }
+    start[r + 1] = col.length;
+  }
+  return { start, col: Int32Array.from(col), w: Float64Array.from(w) };
+}
+
+/**
+ * One pass of the tensor solve along an axis: for the line of points starting
+ * at number b with stride S (numbers), dst[b + r S + a] = sum over the row's
+ * nonzero entries of w · src[b + col S + a] (a = 0..2), accumulated from 0 in
+ * column order. Skipping the exact zeros leaves every sum bitwise what the
+ * dense sum gives (each skipped term is a signed zero added to a sum that
+ * started at +0), for finite samples.
+ */
+function solveLine(src: Float64Array, dst: Float32Array | Float64Array, b: number, S: number, rows: SparseRows): void {
+  const st = rows.start, cols = rows.col, ws = rows.w, N = st.length - 1;
+  for (let r = 0; r < N; r++) {
+    let a0 = 0, a1 = 0, a2 = 0;
+    for (let e = st[r], end = st[r + 1]; e < end; e++) {
+      const w = ws[e], q = b + cols[e] * S;
+      a0 += w * src[q]; a1 += w * src[q + 1]; a2 += w * src[q + 2];
+    }
+    const o = b + r * S;
+    dst[o] = a0; dst[o + 1] = a1; dst[o + 2] = a2;
+  }
+}
+
+/**
  * Fitter of control points to a map F, owning its scratch (allocated once per
  * lattice size, reused every call).
  */
@@ -74,6 +114,9 @@ export class LatticeInterpolator {
   private readonly tmp: Float64Array;
   private readonly p = new Float64Array(3);
   private readonly q = new Float64Array(3);
+  private readonly rowsL: SparseRows;
+  private readonly rowsM: SparseRows;
+  private readonly rowsN: SparseRows;
   readonly l: number;
   readonly m: number;
   readonly n: number;
@@ -83,7 +126,7 @@ export class LatticeInterpolator {
     const count = (this.l + 1) * (this.m + 1) * (this.n + 1) * 3;
     this.values = new Float64Array(count);
     this.tmp = new Float64Array(count);
-    bernsteinCollocationInverse(this.l); bernsteinCollocationInverse(this.m); bernsteinCollocationInverse(this.n);
+    this.rowsL = sparseRows(this.l); this.rowsM = sparseRows(this.m); this.rowsN = sparseRows(this.n);
   }
 
   /**
@@ -93,7 +136,7 @@ export class LatticeInterpolator {
    * space and must not keep references to its arguments.
    */
   fit(out: Float32Array | Float64Array, frame: LatticeFrame, map: (out: Float64Array, p: Float64Array) => void): void {
-    const { l, m, n, values, tmp, p, q } = this;
+    const { l, m, n, values, p, q } = this;
     // the parameter nodes are the rest grid of the frame; map each in place
     restGrid(values, frame.degree, frame.origin, frame.axes, frame.size);
     const count = (l + 1) * (m + 1) * (n + 1);
@@ -102,29 +145,26 @@ export class LatticeInterpolator {
       map(q, p);
       values[o] = q[0]; values[o + 1] = q[1]; values[o + 2] = q[2];
     }
-    // Apply A_l^-1 along i, A_m^-1 along j, A_n^-1 along k (each pass a small matrix product).
-    const Il = bernsteinCollocationInverse(l), Im = bernsteinCollocationInverse(m), In = bernsteinCollocationInverse(n);
+    this.fitSamples(out, values);
+  }
+
+  /**
+   * The solve of `fit` alone, for a caller that evaluates F at the nodes
+   * itself (the per-frame stretch targets, bone-lattice.ts: the nodes are
+   * computed once there): `samples` holds F at the node (i/l, j/m, k/n) of
+   * the frame's rest grid (`restGrid`, same layout as `out`); it is not
+   * modified. The same bits as `fit` with a map giving those samples.
+   */
+  fitSamples(out: Float32Array | Float64Array, samples: Float64Array): void {
+    const { l, m, n, values, tmp } = this;
+    if (samples.length < values.length) throw new ElasticFFDError('samples', `expected ${values.length} numbers, got ${samples.length}`);
+    // Apply A_n^-1 along k, A_m^-1 along j, A_l^-1 along i (each pass a small matrix product over lines of points).
     const M = m + 1, N = n + 1, L = l + 1;
-    // pass 1 (k): values -> tmp
-    for (let i = 0; i < L; i++) for (let j = 0; j < M; j++) {
-      const base = (i * M + j) * N;
-      for (let kk = 0; kk < N; kk++) for (let a = 0; a < 3; a++) {
-        let acc = 0;
-        for (let r = 0; r < N; r++) acc += In[kk * N + r] * values[(base + r) * 3 + a];
-        tmp[(base + kk) * 3 + a] = acc;
-      }
-    }
-    // pass 2 (j): tmp -> values
-    for (let i = 0; i < L; i++) for (let k = 0; k < N; k++) for (let jj = 0; jj < M; jj++) for (let a = 0; a < 3; a++) {
-      let acc = 0;
-      for (let r = 0; r < M; r++) acc += Im[jj * M + r] * tmp[((i * M + r) * N + k) * 3 + a];
-      values[((i * M + jj) * N + k) * 3 + a] = acc;
-    }
-    // pass 3 (i): values -> out
-    for (let j = 0; j < M; j++) for (let k = 0; k < N; k++) for (let ii = 0; ii < L; ii++) for (let a = 0; a < 3; a++) {
-      let acc = 0;
-      for (let r = 0; r < L; r++) acc += Il[ii * L + r] * values[((r * M + j) * N + k) * 3 + a];
-      out[((ii * M + j) * N + k) * 3 + a] = acc;
-    }
+    // pass 1 (k, stride 3): samples -> tmp
+    for (let i = 0; i < L; i++) for (let j = 0; j < M; j++) solveLine(samples, tmp, (i * M + j) * N * 3, 3, this.rowsN);
+    // pass 2 (j, stride N*3): tmp -> values
+    for (let i = 0; i < L; i++) for (let k = 0; k < N; k++) solveLine(tmp, values, (i * M * N + k) * 3, N * 3, this.rowsM);
+    // pass 3 (i, stride M*N*3): values -> out
+    for (let j = 0; j < M; j++) for (let k = 0; k < N; k++) solveLine(values, out, (j * N + k) * 3, M * N * 3, this.rowsL);
   }
 }
