@@ -179,6 +179,16 @@ export function dampedOscillatorTransition<T extends { [i: number]: number }>(ou
   return out;
 }
 
+/**
+ * Throws naming the first non-finite target. The per-frame check, a loop over one
+ * Float64Array: errors.ts's assertFiniteArray takes any ArrayLike and, fed many
+ * array types by its callers, reads them through a polymorphic access (measured:
+ * ~0.2% of the paper workload's update for the 2-3 checks a frame, 0.05% this way).
+ */
+function checkTargets(t: Float64Array): void {
+  for (let j = 0; j < t.length; j++) if (!Number.isFinite(t[j])) assertFiniteArray('targets', t, 3);
+}
+
 function shift3(p: Float64Array, dx: number, dy: number, dz: number): void {
   for (let j = 0; j < p.length; j += 3) { p[j] += dx; p[j + 1] += dy; p[j + 2] += dz; }
 }
@@ -263,6 +273,8 @@ export class SpringSystem {
   // V8 boxes a float argument of a call it does not inline (16 B each; the allocation test)
   private readonly stepTimes = new Float64Array(2);
   private readonly energyOut = new Float64Array(1);
+  /** energyOut holds the energy of the state the last integrate() left (its Verlet loop sums it on the way). */
+  private energyFresh = false;
   private vH = Number.NaN;
   // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
   private readonly pk: Float64Array;
@@ -473,7 +485,7 @@ export class SpringSystem {
 
   /** Call after writing targets: wakes a sleeping system if they moved beyond the sleep threshold. */
   targetsChanged(): void {
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (this.targetsMoved()) this.wake();
   }
 
@@ -513,7 +525,7 @@ export class SpringSystem {
     if (this.opts.integrator === 'verlet' && !(Math.sqrt(kMax) * h < 2)) {
       throw new ElasticFFDError('h', `Verlet is unstable when ω·h >= 2 (ω = ${Math.sqrt(kMax)} rad/s, h = ${h} s); use the 'exact' integrator`);
     }
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (!this.targetsMoved()) return;
     else this.wake();
     this.simTargets.set(this.targets);
@@ -532,7 +544,7 @@ export class SpringSystem {
       throw new ElasticFFDError('dt', `expected a finite frame time >= 0 in seconds, got ${String(dt)}`);
     }
     // asleep, the one pass over the targets both checks them and looks for a move
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (!this.targetsMoved()) {
       this.fellAsleep = false; this.droppedTime = 0; this.alpha = 0;
       this.wokeUp = this.pendingWoke; this.pendingWoke = false;
@@ -559,11 +571,15 @@ export class SpringSystem {
     if (n > 0) {
       this.stepTimes[0] = h; this.stepTimes[1] = pending;
       this.integrate(n);
-      // (computeEnergy into energyOut: energy()'s float result is boxed where V8 does not inline it)
-      if (o.sleepEnergy > 0 && (this.computeEnergy(), this.energyOut[0] < o.sleepEnergy * this.scale * this.scale)) {
-        this.rest();
-        this.asleep = true;
-        this.fellAsleep = true;
+      // The energy into energyOut (energy()'s float result is boxed where V8 does not inline it):
+      // integrate() summed it on the way for uniform springs without forces, else computeEnergy().
+      if (o.sleepEnergy > 0) {
+        if (!this.energyFresh) this.computeEnergy();
+        if (this.energyOut[0] < o.sleepEnergy * this.scale * this.scale) {
+          this.rest();
+          this.asleep = true;
+          this.fellAsleep = true;
+        }
       }
     }
     return n;
@@ -695,6 +711,7 @@ export class SpringSystem {
     const len = x.length;
     const invP = 1 / pending;
     const cf = this.pCoef, fo = this.forces, ikp = this.pInvK, cnt = this.count;
+    this.energyFresh = false;
     if (this.opts.integrator === 'verlet') {
       if (this.vH !== h) {
         // per particle: lam = 1 - d = exp(-c_i h), bk = (1 - d/2) k_i h², k_i h / 2, 1 / (1 + c_i h / 2)
@@ -715,6 +732,7 @@ export class SpringSystem {
       // after the last one.
       const invH = 1 / h;
       const uA = (n - 1) * h * invP, uB = Math.min(1, n * h * invP); // the last sub-step's u0, u1
+      let kin = 0, pot = 0; // computeEnergy()'s sums, in its order (used when its uniform form applies)
       for (let i = 0; i < cnt; i++) {
         const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
         for (let j = i * 3, e = j + 3; j < e; j++) {
@@ -729,9 +747,13 @@ export class SpringSystem {
           const xn = xj + lam * (xj - pj) - bk * (xj - (fj + uA * dT));
           p[j] = xj;
           x[j] = xn;
-          v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + uB * dT))) * invDen;
+          const vj = ((xn - xj) * invH - halfHK * (xn - (fj + uB * dT))) * invDen, y = xn - t[j];
+          v[j] = vj;
+          kin += vj * vj;
+          pot += y * y;
         }
       }
+      if (this.uniform && !this.hasForces) { this.energyOut[0] = 0.5 * (kin + this.k * pot); this.energyFresh = true; }
     } else {
       if (this.exH !== h) {
         const m = this.mx;
