@@ -180,13 +180,17 @@ export function dampedOscillatorTransition<T extends { [i: number]: number }>(ou
 }
 
 /**
- * Throws naming the first non-finite target. The per-frame check, a loop over one
- * Float64Array: errors.ts's assertFiniteArray takes any ArrayLike and, fed many
- * array types by its callers, reads them through a polymorphic access (measured:
- * ~0.2% of the paper workload's update for the 2-3 checks a frame, 0.05% this way).
+ * Throws naming the first non-finite target. The per-frame check (2-3 a frame
+ * on a reaching lattice): t·0 summed is 0 for finite values and NaN as soon as
+ * one is not. errors.ts's assertFiniteArray takes any ArrayLike and, fed many
+ * array types by its callers, reads them through a polymorphic access; measured
+ * on 135 numbers (Node 20, /tmp probe, 1e6 calls): 725 ns there, 225 ns for the
+ * same loop over a Float64Array, 142 ns this way.
  */
 function checkTargets(t: Float64Array): void {
-  for (let j = 0; j < t.length; j++) if (!Number.isFinite(t[j])) assertFiniteArray('targets', t, 3);
+  let z = 0;
+  for (let j = 0; j < t.length; j++) z += t[j] * 0;
+  if (z !== 0) assertFiniteArray('targets', t, 3);
 }
 
 function shift3(p: Float64Array, dx: number, dy: number, dz: number): void {
