@@ -729,33 +729,42 @@ export class SpringSystem {
         this.vH = h;
       }
       if (this.prevH !== h) this.rebuildPrevious(h);
-      // Particle by particle, all n sub-steps of one coordinate in registers (each coordinate's
-      // recurrence is independent of the others: the same operations in the same order as
-      // sub-step by sub-step, so the same bits). Its equilibrium fj and the frame's target
-      // change dT are read once; the velocity estimate, which no sub-step reads, is made once
-      // after the last one.
+      // Particle by particle, all n sub-steps of its three coordinates in registers (each
+      // coordinate's recurrence is independent of the others: the same operations in the same
+      // order as sub-step by sub-step over all particles, so the same bits; the three chains
+      // interleaved, as each step depends on the one before). The equilibrium f and the frame's
+      // target change dT are read once; the velocity estimate, which no sub-step reads, is made
+      // once after the last one.
       const invH = 1 / h;
       const uA = (n - 1) * h * invP, uB = Math.min(1, n * h * invP); // the last sub-step's u0, u1
       let kin = 0, pot = 0; // computeEnergy()'s sums, in its order (used when its uniform form applies)
       for (let i = 0; i < cnt; i++) {
-        const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
-        for (let j = i * 3, e = j + 3; j < e; j++) {
-          const fj = f[j] + fo[j] * ik, dT = t[j] - f[j];
-          let xj = x[j], pj = p[j];
-          for (let s = 1; s < n; s++) {
-            const u0 = (s - 1) * h * invP;
-            const xn = xj + lam * (xj - pj) - bk * (xj - (fj + u0 * dT));
-            pj = xj;
-            xj = xn;
-          }
-          const xn = xj + lam * (xj - pj) - bk * (xj - (fj + uA * dT));
-          p[j] = xj;
-          x[j] = xn;
-          const vj = ((xn - xj) * invH - halfHK * (xn - (fj + uB * dT))) * invDen, y = xn - t[j];
-          v[j] = vj;
-          kin += vj * vj;
-          pot += y * y;
+        const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i], j = i * 3;
+        const f0 = f[j] + fo[j] * ik, f1 = f[j + 1] + fo[j + 1] * ik, f2 = f[j + 2] + fo[j + 2] * ik;
+        const T0 = t[j], T1 = t[j + 1], T2 = t[j + 2];
+        const d0 = T0 - f[j], d1 = T1 - f[j + 1], d2 = T2 - f[j + 2];
+        let x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], p0 = p[j], p1 = p[j + 1], p2 = p[j + 2];
+        for (let s = 1; s < n; s++) {
+          const u0 = (s - 1) * h * invP;
+          const y0 = x0 + lam * (x0 - p0) - bk * (x0 - (f0 + u0 * d0));
+          const y1 = x1 + lam * (x1 - p1) - bk * (x1 - (f1 + u0 * d1));
+          const y2 = x2 + lam * (x2 - p2) - bk * (x2 - (f2 + u0 * d2));
+          p0 = x0; p1 = x1; p2 = x2;
+          x0 = y0; x1 = y1; x2 = y2;
         }
+        const y0 = x0 + lam * (x0 - p0) - bk * (x0 - (f0 + uA * d0));
+        const y1 = x1 + lam * (x1 - p1) - bk * (x1 - (f1 + uA * d1));
+        const y2 = x2 + lam * (x2 - p2) - bk * (x2 - (f2 + uA * d2));
+        p[j] = x0; p[j + 1] = x1; p[j + 2] = x2;
+        x[j] = y0; x[j + 1] = y1; x[j + 2] = y2;
+        const v0 = ((y0 - x0) * invH - halfHK * (y0 - (f0 + uB * d0))) * invDen;
+        const v1 = ((y1 - x1) * invH - halfHK * (y1 - (f1 + uB * d1))) * invDen;
+        const v2 = ((y2 - x2) * invH - halfHK * (y2 - (f2 + uB * d2))) * invDen;
+        v[j] = v0; v[j + 1] = v1; v[j + 2] = v2;
+        const e0 = y0 - T0, e1 = y1 - T1, e2 = y2 - T2;
+        kin += v0 * v0; pot += e0 * e0;
+        kin += v1 * v1; pot += e1 * e1;
+        kin += v2 * v2; pot += e2 * e2;
       }
       if (this.uniform && !this.hasForces) { this.energyOut[0] = 0.5 * (kin + this.k * pot); this.energyFresh = true; }
     } else {
@@ -768,24 +777,33 @@ export class SpringSystem {
         }
         this.exH = h;
       }
-      // particle by particle, the sub-steps of one coordinate in registers (as for Verlet: same bits)
+      // particle by particle, the sub-steps of its three coordinates in registers (as for Verlet: same bits)
       const invH = 1 / h;
       for (let i = 0; i < cnt; i++) {
-        const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i];
-        for (let j = i * 3, e = j + 3; j < e; j++) {
-          const fj = f[j], dT = t[j] - fj, sh = fo[j] * ik;
-          let xj = x[j], vj = v[j], pj = p[j];
-          for (let s = 1; s <= n; s++) {
-            const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-            const t0 = fj + u0 * dT, t1 = fj + u1 * dT;
-            const slope = (t1 - t0) * invH, shift = cOverK * slope;
-            const e0 = xj - (t0 + sh) + shift, ev = vj - slope;
-            pj = xj;
-            xj = m00 * e0 + m01 * ev + (t1 + sh) - shift;
-            vj = m10 * e0 + m11 * ev + slope;
-          }
-          p[j] = pj; x[j] = xj; v[j] = vj;
+        const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i], j = i * 3;
+        const f0 = f[j], f1 = f[j + 1], f2 = f[j + 2];
+        const d0 = t[j] - f0, d1 = t[j + 1] - f1, d2 = t[j + 2] - f2;
+        const h0 = fo[j] * ik, h1 = fo[j + 1] * ik, h2 = fo[j + 2] * ik;
+        let x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], v0 = v[j], v1 = v[j + 1], v2 = v[j + 2], p0 = p[j], p1 = p[j + 1], p2 = p[j + 2];
+        for (let s = 1; s <= n; s++) {
+          const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
+          const a0 = f0 + u0 * d0, b0 = f0 + u1 * d0, sl0 = (b0 - a0) * invH, sh0 = cOverK * sl0;
+          const a1 = f1 + u0 * d1, b1 = f1 + u1 * d1, sl1 = (b1 - a1) * invH, sh1 = cOverK * sl1;
+          const a2 = f2 + u0 * d2, b2 = f2 + u1 * d2, sl2 = (b2 - a2) * invH, sh2 = cOverK * sl2;
+          const e0 = x0 - (a0 + h0) + sh0, w0 = v0 - sl0;
+          const e1 = x1 - (a1 + h1) + sh1, w1 = v1 - sl1;
+          const e2 = x2 - (a2 + h2) + sh2, w2 = v2 - sl2;
+          p0 = x0; p1 = x1; p2 = x2;
+          x0 = m00 * e0 + m01 * w0 + (b0 + h0) - sh0;
+          x1 = m00 * e1 + m01 * w1 + (b1 + h1) - sh1;
+          x2 = m00 * e2 + m01 * w2 + (b2 + h2) - sh2;
+          v0 = m10 * e0 + m11 * w0 + sl0;
+          v1 = m10 * e1 + m11 * w1 + sl1;
+          v2 = m10 * e2 + m11 * w2 + sl2;
         }
+        p[j] = p0; p[j + 1] = p1; p[j + 2] = p2;
+        x[j] = x0; x[j + 1] = x1; x[j + 2] = x2;
+        v[j] = v0; v[j + 1] = v1; v[j + 2] = v2;
       }
       this.prevH = h;
     }
