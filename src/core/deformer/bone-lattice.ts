@@ -404,15 +404,23 @@ export class BoneLattice {
    */
   stepSprings(clock: Float64Array): number {
     const sp = this.springs, steps = sp.advance(clock[0]);
-    // springs.interpolate() written into the packed control points in the same pass (same bits)
-    const cp = this.volume.controlPoints, x = sp.positions, p = sp.previous, alpha = sp.alpha, rest = this.restControlPoints;
-    let changed = false, atRest = true;
-    for (let i = 0; i < cp.length; i++) {
+    // springs.interpolate() written into the packed control points in the same pass (same bits),
+    // comparing with the values before and the rest grid only until each answer is known
+    // (a moving lattice knows both at its first numbers; /tmp probe, 135 numbers: 0.33 us against 0.48-0.57)
+    const cp = this.volume.controlPoints, x = sp.positions, p = sp.previous, alpha = sp.alpha, rest = this.restControlPoints, n = cp.length;
+    let changed = false, atRest = true, i = 0;
+    for (; i < n && !changed; i++) {
       const y = Math.fround(p[i] + alpha * (x[i] - p[i])); // as stored in the Float32Array
       if (y !== cp[i]) changed = true;
       cp[i] = y;
       if (y !== rest[i]) atRest = false;
     }
+    for (; i < n && atRest; i++) {
+      const y = Math.fround(p[i] + alpha * (x[i] - p[i]));
+      cp[i] = y;
+      if (y !== rest[i]) atRest = false;
+    }
+    for (; i < n; i++) cp[i] = p[i] + alpha * (x[i] - p[i]);
     this.changed = changed;
     this.atRest = atRest;
     return steps;

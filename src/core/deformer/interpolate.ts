@@ -10,8 +10,15 @@
  * lattice degree on every axis is then reproduced exactly (to rounding), which
  * is what the stretch map is for lattices of degree >= 2 along the bone; any
  * other map is interpolated at the nodes. Cost per lattice: one F evaluation
- * per control point and three passes of (d+1)-term sums: a few microseconds for
- * a 4x3x3 lattice, done only when the stretch changes.
+ * per control point and three passes of sums over each row's nonzero entries
+ * (the first and last rows of every inverse are unit rows), done only when the
+ * stretch changes: every frame on a reaching arm. A caller that evaluates F at
+ * the nodes itself passes the samples (`fitSamples`; the bone lattice keeps the
+ * stretch map's node terms, bone-lattice.ts). Measured (AMD EPYC, 2 shared
+ * cores, load ~7, /tmp probe: BoneLattice.setStretchTarget on the paper
+ * workload's 5x3x3 forearm, refitting each call, with its inertial shift and
+ * target check; blocks of 2000 calls alternating with 8fd9b6d, both import
+ * orders): 2.48 / 2.39 us against 7.31 / 7.17 (0.34x, 0.33x), same bits.
  */
 import { ElasticFFDError } from '../errors.ts';
 import { MAX_DEGREE } from '../bezier/bernstein.ts';

@@ -65,6 +65,22 @@
  * (1/240 s, 2.5 Hz, ζ 0.25, 2 s): literal eq. 3 1.35e-2 of the amplitude
  * (ratio 2.07 when halving h), this scheme 5.4e-4 (ratio 4.00).
  *
+ * The loop (issue 14, session 5). `integrate` runs particle by particle: the n
+ * sub-steps of a frame for its three coordinates in registers, the three
+ * independent recurrences interleaved (each step of one coordinate waits on
+ * the one before, so one chain alone is latency-bound); the equilibrium and
+ * the frame's target change are read once per coordinate, and Verlet's
+ * velocity estimate (no sub-step reads it) and the sleep test's energy are
+ * made once, after the last sub-step. Each coordinate sees the same operations
+ * in the same order as the sub-step-major loop it replaced: the same bits
+ * (0 values differing in an interleaved A/B of whole Characters over 7
+ * variants: default, exact, gravity + gusty wind, a stiffness profile, mixed
+ * frame rates with releases, pokes, colliders). Measured (AMD EPYC, 2 shared
+ * cores, load ~7-9, /tmp probe: advance(1/60) of 45 particles, 4 sub-steps,
+ * targets written each frame, blocks of 1000 calls alternating with the
+ * previous tree 8fd9b6d, both import orders): Verlet 1.67 / 1.77 us against
+ * 4.69 / 4.62 (0.36x, 0.38x), exact 3.13 against 4.66 us (0.67x).
+ *
  * Forces and stiffness per particle (issue 10). `forces` holds an external
  * acceleration per particle (caller's space and units per s², unit mass:
  * gravity, wind), held constant over a frame. A constant force F on a spring
