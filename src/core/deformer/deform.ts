@@ -153,6 +153,7 @@ import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, withinTolerance } from './lattice-space.ts';
+import { OffsetBound, faceMargin, offsetBones } from './offset-bound.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -234,6 +235,15 @@ export class DeformJob {
   private shiftW: Float32Array[] = [];
   private keep: Float64Array[] = [];
   private flags = new Uint8Array(0); // per lattice: 1 result recomputed, 2 written
+  // tolerance > 0, per lattice (offset-bound.ts): the bound of a translation of its relative matrices, this frame's
+  // relative matrices (16 per bone, computed when its path changed), 1 while those are current, 1 while its path
+  // changed since its last FFD; and the tolerance of the last run (a change recomputes everything)
+  private bounds: OffsetBound[] = [];
+  private fresh: Float64Array[] = [];
+  private freshOk = new Uint8Array(0);
+  private drift = new Uint8Array(0);
+  private readonly ds = new Float64Array(3);
+  private lastTolerance = 0;
   private kernel: KernelChoice = 'wasm';
 
   /** Checks the wiring and sizes the buffers; call after changing inputs or lattices. */
@@ -305,6 +315,11 @@ export class DeformJob {
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
+    const movable = offsetBones(sk.parents, lats.map((l) => l.bone));
+    this.bounds = lats.map((l, i) => new OffsetBound(sk, l.bone, this.spaces[i].bones, l.selection.indices, joints, weights, l.shiftWeight, movable, l.volume, l.restControlPoints, sj.positionsIn!));
+    this.fresh = lats.map(() => new Float64Array(16 * B));
+    this.freshOk = new Uint8Array(lats.length);
+    this.drift = new Uint8Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
     this.shiftAt = []; this.shiftW = []; this.keep = [];
     for (const l of lats) {
@@ -333,8 +348,10 @@ export class DeformJob {
 
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
-    const all = this.force || !this.reuse;
+    // a new tolerance: every kept result is recomputed (a tolerant one may be off by up to the old tolerance)
+    const all = this.force || !this.reuse || this.tolerance !== this.lastTolerance;
     this.force = false;
+    this.lastTolerance = this.tolerance;
     const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
     const moved = tr.markChangedMatrices(S);
     lt.markChangedMatrices(S);
@@ -346,11 +363,14 @@ export class DeformJob {
     let written = 0, extra = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
-      let dirty = space.changed(sk) || all;
+      const pathChanged = space.changed(sk);
+      // tolerance 0: any change of the path; above: a change the offset bound does not cover (below)
+      let dirty = (exact && pathChanged) || all;
+      if (pathChanged || exact) this.freshOk[l] = 0;
       const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
       // tolerance 0: any change of a control point (the snapshot follows them exactly, as before the tolerance existed)
       if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
-      if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
+      if (exact && lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
       let out = dirty;
       const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
       for (let i = 0; i < 16; i++) if (W[o + i] !== ws[so + i]) { out = true; ws[so + i] = W[o + i]; }
@@ -362,13 +382,33 @@ export class DeformJob {
       } else {
         if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
         if (!exact) {
-          // tolerance > 0: the snapshot is the control points of the last FFD; within the tolerance of it
-          // (world space, this frame's W_l) the kept result stands (see the design note's bound)
-          if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
-          if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+          // tolerance > 0: the snapshot is the control points, childOffset and relative matrices of the last FFD;
+          // within the tolerance of it (world space, this frame's W_l) the kept result stands: the control points
+          // alone (withinTolerance), or with a translation of the relative matrices / the shift (OffsetBound: its
+          // share of the tolerance, the rest for the control points; see the design notes)
+          if (pathChanged) this.drift[l] = 1;
+          if (!dirty) {
+            const d = lat.childOffset, d0 = this.childSnap[l], dir = lat.dir, ds = this.ds;
+            ds[0] = d * dir[0] - d0 * dir[0]; ds[1] = d * dir[1] - d0 * dir[1]; ds[2] = d * dir[2] - d0 * dir[2];
+            if (this.drift[l] === 0 && ds[0] === 0 && ds[1] === 0 && ds[2] === 0) {
+              if (!withinTolerance(W, o, cp, snap, tol)) dirty = true;
+            } else {
+              const fresh = this.fresh[l];
+              if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
+              if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true;
+            }
+          }
+          if (dirty) {
+            for (let i = 0; i < cp.length; i++) snap[i] = cp[i];
+            this.childSnap[l] = lat.childOffset;
+            this.drift[l] = 0;
+            this.bounds[l].refit();
+            out = true;
+          }
         }
         flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
-        if (dirty) space.write(pal, base, sk);
+        // this frame's relative matrices: computed above (the same function, the same bits) or now
+        if (dirty) { if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk); }
       }
       if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
     }
@@ -405,6 +445,8 @@ export class DeformJob {
         sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
         shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
       }
+      // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
+      if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
       this.ffd[l].run();
       if (shifted) shiftBack(bp, at, this.keep[l]);
       deformed++;
