@@ -2,7 +2,8 @@
 // vertices split over worker threads give the same positions and normals, bit
 // for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
 // and release (the lattice shift of issue 11 included), with the default deform tolerance and with 0
-// (the pool makes the deform step's per-lattice decisions); small characters stay
+// (the pool makes the deform step's per-lattice decisions, the offset bound's included: its parts measure the
+// FFD inputs' margins); small characters stay
 // on the calling thread; the character's kernel option is followed; options are
 // checked; the pool follows what moved (a dropped control-point change in its decisions, planted
 // once, fails the "following what moved" test at the first jiggling frame).
@@ -54,7 +55,7 @@ describe('deform pool', () => {
     const target = new Float64Array(3);
     reference.handPosition(target, limb);
     target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
-    let stretched = 1, staleWhileHeld = 0, ffds = 0, exactFFDs = 0;
+    let stretched = 1, staleWhileHeld = 0, ffds = 0, exactFFDs = 0, keptByOffset = 0;
     for (let f = 0; f < 240; f++) {
       if (f === 5) for (const c of [reference, exact, split]) c.reach(limb, target);
       if (f === 120) for (const c of [reference, exact, split]) c.reach(limb, null);
@@ -62,7 +63,7 @@ describe('deform pool', () => {
       exact.update(1 / 60);
       split.update(1 / 60);
       pool.update();
-      ffds += reference.deformJob.deformedLattices; exactFFDs += exact.deformJob.deformedLattices;
+      ffds += reference.deformJob.deformedLattices; exactFFDs += exact.deformJob.deformedLattices; keptByOffset += reference.deformJob.keptByOffset;
       stretched = Math.max(stretched, reference.limbs[limb].stretch);
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
       if (f === 100) staleWhileHeld = differing(split, reference);
@@ -72,7 +73,10 @@ describe('deform pool', () => {
     // (Checked while the arm is held: after the release the reference is back on the rest pose,
     // which the stale arrays still hold.)
     expect(staleWhileHeld).toBeGreaterThan(0);
-    if (tol > 0) expect(ffds).toBeLessThan(exactFFDs - 20); // the tolerance did skip FFDs (the pool too: the same output)
+    if (tol > 0) {
+      expect(ffds).toBeLessThan(exactFFDs - 20); // the tolerance did skip FFDs (the pool too: the same output)
+      expect(keptByOffset).toBeGreaterThan(20); // some through a hierarchy-offset change (the offset bound: the pool's margins and decisions too)
+    }
     else expect(ffds).toBe(exactFFDs);
   });
 

@@ -305,7 +305,7 @@ export class Character {
     const next = resolveOptions({ ...before, ...partial }, partial);
     this.options = next;
     if (next.cpuDeform && !before.cpuDeform) this.deformJob.force = true; // the output went stale meanwhile
-    this.deformJob.tolerance = next.deformTolerance * this.modelHeight; // world units (the kept results stay valid: each is its snapshot's exact deform)
+    this.deformJob.tolerance = next.deformTolerance * this.modelHeight; // world units (a new value recomputes every kept result: deform.ts)
     if (next.kernel !== before.kernel) {
       this.skinning.kernel = next.kernel; this.skinning.validate(); // validate() packs the weights for 'wasm'
       for (const l of this.lattices) l.job.kernel = next.kernel;

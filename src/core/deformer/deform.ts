@@ -213,6 +213,8 @@ export class DeformJob {
   skinnedVertices = 0;
   deformedLattices = 0;
   writtenLattices = 0;
+  /** Output of run(): lattices whose kept result stood though their relative matrices or shift moved by a translation (the offset bound; tolerance > 0). */
+  keptByOffset = 0;
 
   private tracker: SkinDirtyTracker | null = null;
   /** Rows of the lattice vertices only (the others excluded): those of lattices at rest are plain skinning. */
@@ -360,7 +362,7 @@ export class DeformJob {
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
     const tol = this.tol, exact = !(this.tolerance > 0);
     tol[0] = this.tolerance;
-    let written = 0, extra = 0;
+    let written = 0, extra = 0, kept = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       const pathChanged = space.changed(sk);
@@ -395,7 +397,7 @@ export class DeformJob {
             } else {
               const fresh = this.fresh[l];
               if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
-              if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true;
+              if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true; else kept++;
             }
           }
           if (dirty) {
@@ -462,6 +464,7 @@ export class DeformJob {
     }
     this.deformedLattices = deformed;
     this.writtenLattices = written;
+    this.keptByOffset = kept;
     if (this.keepSkinned && (moved > 0 || all)) this.skinPlain();
     return n > 0 || written > 0;
   }

@@ -45,7 +45,9 @@
  * counts the worker parts still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
- * update, a kernel switch). The calling thread runs part
+ * update, a kernel switch), [TOLERANT] 1 when the deform tolerance is above 0
+ * (each part then measures its FFD inputs' margin to the box faces for the
+ * offset bound, offset-bound.ts, into [margins]). The calling thread runs part
  * 0 itself and then waits for [LEFT] to reach 0: `wait: 'block'` with
  * `Atomics.wait` (allowed on Node's main thread and in workers), `wait:
  * 'spin'` polling `Atomics.load` (a browser page's main thread, where
@@ -59,6 +61,7 @@ import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
 import { FULL_FRACTION } from '../deformer/deform.ts';
 import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from '../deformer/lattice-space.ts';
+import { OffsetBound, faceMargin, offsetBones } from '../deformer/offset-bound.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
@@ -114,7 +117,7 @@ function lowerBound(a: ArrayLike<number>, v: number): number {
   return lo;
 }
 
-const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5;
+const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5, TOLERANT = 6;
 const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
 /** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
@@ -155,7 +158,11 @@ export interface DeformShared {
     blend: SharedArrayBuffer | null;
     /** Float32 per selected vertex: W_d, its skin weight on the bone's descendants (BoneLattice.shiftWeight). */
     shiftWeight: SharedArrayBuffer;
+    /** Uint32, ascending: 3 v of the vertices whose FFD input a translation of the relative matrices moves (OffsetBound.sensitive). */
+    sensitive: SharedArrayBuffer;
   }[];
+  /** Float64, 2 per part per lattice (lattice-major): faceMargin of the part's FFD inputs at the lattice's last FFD (min distance, max radius). */
+  margins: SharedArrayBuffer;
   /** The colliders' vertex push (pool-collide.ts); null when the character has no colliders. */
   collide?: PoolCollideShared | null;
 }
@@ -195,6 +202,9 @@ export class DeformPart {
   private readonly boneN: Float32Array;
   private readonly size: number;
   private kernel: KernelChoice;
+  /** Per lattice: its sensitive vertices in this part's range and this part's margin slot (offset-bound.ts). */
+  private readonly sensitive: Uint32Array[] = [];
+  private readonly margin: Float64Array[] = [];
   /** The colliders' push on this part's vertices (null: no colliders). */
   readonly collide: PartCollide | null;
 
@@ -242,6 +252,9 @@ export class DeformPart {
       const wd = new Float32Array(l.shiftWeight), at: number[] = [], weight: number[] = [];
       for (let q = lo; q < hi; q++) if (wd[q] > 0) { at.push(3 * all[q]); weight.push(wd[q]); }
       this.shifts.push({ shift: m.subarray(16, 20), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
+      const sens = new Uint32Array(l.sensitive);
+      this.sensitive.push(sens.subarray(lowerBound(sens, 3 * s), lowerBound(sens, 3 * e)));
+      this.margin.push(new Float64Array(shared.margins, 16 * (i * shared.parts + part), 2));
       job.indices = all.subarray(lo, hi);
       job.blend = l.blend ? new Float32Array(l.blend).subarray(lo, hi) : null;
       job.positionsIn = positions; job.positionsOut = this.boneP;
@@ -306,6 +319,8 @@ export class DeformPart {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
     const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
     if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
+    // tolerance > 0: the margin of this FFD's inputs against the box faces (the deform step's, on this slice)
+    if (Atomics.load(this.control, TOLERANT) !== 0) faceMargin(this.margin[l], this.positions, this.sensitive[l], job.volume!);
     job.run();
     if (shifted) shiftBack(this.boneP, at, sh.keep);
   }
@@ -381,6 +396,14 @@ export class DeformPool {
   /** Per lattice: its bone's world matrix and the shift (sx, sy, sz, childOffset), bone space (views of the shared matrices). */
   private readonly mats: { world: Float64Array; shift: Float64Array }[];
   private readonly spaces: LatticeSpace[];
+  /** The deform step's offset-bound state, per lattice (deform.ts: the same decisions on the same numbers). */
+  private readonly bounds: OffsetBound[];
+  private readonly fresh: Float64Array[];
+  private readonly freshOk: Uint8Array;
+  private readonly drift: Uint8Array;
+  private readonly ds = new Float64Array(3);
+  private readonly margins: Float64Array;
+  private lastTolerance = 0;
   private readonly atRest: Int32Array;
   private readonly flags: Int32Array;
   private readonly lattices: readonly unknown[];
@@ -410,7 +433,15 @@ export class DeformPool {
     const joints = Uint16Array.from(character.skinJoints.subarray(0, 8 * n));
     character.lattices.forEach((l, i) => { for (const v of l.selection.indices) for (let k = 0; k < 8; k++) joints[8 * v + k] += (i + 1) * B; });
     this.spaces = character.lattices.map((l) => new LatticeSpace(sk, l.bone, l.selection.indices, character.skinJoints, character.skinWeights));
-    const lat = character.lattices.map((l) => {
+    const movable = offsetBones(sk.parents, character.lattices.map((l) => l.bone));
+    this.bounds = character.lattices.map((l, i) => new OffsetBound(sk, l.bone, this.spaces[i].bones, l.selection.indices, character.skinJoints, character.skinWeights, l.shiftWeight, movable, l.volume, l.restControlPoints, mesh.positions));
+    this.fresh = character.lattices.map(() => new Float64Array(16 * B));
+    this.freshOk = new Uint8Array(L);
+    this.drift = new Uint8Array(L);
+    const margins = new SharedArrayBuffer(16 * Math.max(1, L * this.parts));
+    this.margins = new Float64Array(margins);
+    for (let i = 0; i < this.margins.length; i += 2) { this.margins[i] = Infinity; this.margins[i + 1] = 0; } // a part without the lattice's vertices
+    const lat = character.lattices.map((l, i) => {
       const v = l.volume;
       const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
       const cp = precision === 'f32' ? sharedCopy(v.controlPoints as Float32Array, Float32Array) : sharedCopy(v.controlPoints as Float64Array, Float64Array);
@@ -423,6 +454,7 @@ export class DeformPool {
           indices: sharedCopy(l.selection.indices, Uint32Array).buffer,
           blend: l.selection.blend ? sharedCopy(l.selection.blend, Float32Array).buffer : null,
           shiftWeight: sharedCopy(l.shiftWeight, Float32Array).buffer,
+          sensitive: sharedCopy(this.bounds[i].sensitive, Uint32Array).buffer,
         },
         cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), shift: new Float64Array(matrices, 128, 4) },
       };
@@ -434,13 +466,14 @@ export class DeformPool {
     this.flags = new Int32Array(flags);
     this.collide = character.collision ? new PoolCollide(character, character.collision, this.parts) : null;
     this.shared = {
-      control: new SharedArrayBuffer(24), vertexCount: n, boneCount: B, parts: this.parts,
+      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, parts: this.parts,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
       joints: sharedCopy(joints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
       palette, positionsOut: out.buffer, normalsOut: outN.buffer,
       boneP: new SharedArrayBuffer(12 * Math.max(1, n)), boneN: new SharedArrayBuffer(12 * Math.max(1, n)),
       latticeAtRest: atRest, latticeFlags: flags,
       lattices: lat.map((l) => l.desc),
+      margins,
       collide: this.collide ? this.collide.shared : null,
     };
     this.control = new Int32Array(this.shared.control);
@@ -476,34 +509,51 @@ export class DeformPool {
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
-    const force = this.force;
+    const tolerance = c.deformJob.tolerance, exact = !(tolerance > 0);
+    // a new tolerance: every kept result is recomputed (the deform step's rule)
+    const force = this.force || tolerance !== this.lastTolerance;
+    this.lastTolerance = tolerance;
     Atomics.store(this.control, FORCE, force ? 1 : 0);
-    const lats = c.lattices, W = sk.world, tol = this.tol, exact = !(c.deformJob.tolerance > 0);
-    tol[0] = c.deformJob.tolerance; // the deform step's tolerance, world units (the same decisions: deform.ts)
+    Atomics.store(this.control, TOLERANT, exact ? 0 : 1);
+    const lats = c.lattices, W = sk.world, tol = this.tol;
+    tol[0] = tolerance; // the deform step's tolerance, world units (the same decisions: deform.ts)
     for (let l = 0; l < lats.length; l++) {
-      const lat = lats[l], m = this.mats[l];
-      let dirty = this.spaces[l].changed(sk) || force;
+      const lat = lats[l], m = this.mats[l], space = this.spaces[l], base = 16 * B * (l + 1);
+      const pathChanged = space.changed(sk);
+      let dirty = (exact && pathChanged) || force;
+      if (pathChanged || exact) this.freshOk[l] = 0;
       const cp = lat.volume.controlPoints, snap = this.cps[l]; // snap: the shared control points the parts' FFD reads
       if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
       const d = lat.childOffset, dir = lat.dir, sh = m.shift;
-      if (d !== sh[3]) { dirty = true; sh[3] = d; }
+      if (exact && d !== sh[3]) { dirty = true; sh[3] = d; }
       let out = dirty;
       const o = 16 * lat.bone;
       for (let i = 0; i < 16; i++) if (W[o + i] !== m.world[i]) { out = true; m.world[i] = W[o + i]; }
       const wasRest = this.atRest[l] !== 0;
       this.atRest[l] = lat.atRest ? 1 : 0;
       if (lat.atRest) { // plain skinning (the deform step's rule): the skin matrices in its block, all its vertices when it just came to rest
-        this.spaces[l].copy(pal, 16 * B * (l + 1), S);
+        space.copy(pal, base, S);
         this.flags[l] = !wasRest || force ? 4 : 0;
         continue;
       }
       if (wasRest) { dirty = true; out = true; }
-      if (!exact) { // tolerance > 0: the shared control points are those of the last FFD (deform.ts)
-        if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
-        if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+      if (!exact) { // tolerance > 0: the shared control points and sh[3] are those of the last FFD (deform.ts)
+        if (pathChanged) this.drift[l] = 1;
+        if (!dirty) {
+          const d0 = sh[3], ds = this.ds;
+          ds[0] = d * dir[0] - d0 * dir[0]; ds[1] = d * dir[1] - d0 * dir[1]; ds[2] = d * dir[2] - d0 * dir[2];
+          if (this.drift[l] === 0 && ds[0] === 0 && ds[1] === 0 && ds[2] === 0) {
+            if (!withinTolerance(W, o, cp, snap, tol)) dirty = true;
+          } else {
+            const fresh = this.fresh[l];
+            if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
+            if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true;
+          }
+        }
+        if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; sh[3] = d; this.drift[l] = 0; this.bounds[l].refit(); out = true; }
       }
       if (dirty) {
-        this.spaces[l].write(pal, 16 * B * (l + 1), sk);
+        if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk);
         sh[0] = d * dir[0]; sh[1] = d * dir[1]; sh[2] = d * dir[2];
       }
       this.flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
@@ -522,6 +572,17 @@ export class DeformPool {
     if (workers > 0) {
       if (spin) this.spinUntil(LEFT, 0);
       else for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
+    }
+    // the margins of this frame's FFDs over the parts (min distance, max radius: the same numbers as one pass)
+    if (!exact) {
+      const mg = this.margins, P = this.parts;
+      for (let l = 0; l < lats.length; l++) {
+        if ((this.flags[l] & 1) === 0) continue;
+        const out = this.bounds[l].margin;
+        let a = Infinity, r = 0;
+        for (let k = 0; k < P; k++) { const q = 2 * (l * P + k); if (!(mg[q] >= a)) a = mg[q]; if (mg[q + 1] > r) r = mg[q + 1]; }
+        out[0] = a; out[1] = r;
+      }
     }
     // the push wrote after the deform: the output is no longer a function of what the parts skip, so redo every vertex next time (the single thread's deformJob.force)
     if (this.collide !== null && this.collide.finish(this.own.collide!)) this.force = true;

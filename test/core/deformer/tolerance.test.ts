@@ -21,10 +21,28 @@
 //   planted once on the built-in scaled by 3, broke it (2.0x the bound).
 // Built-in character (also scaled by 3 through a root matrix) and CesiumMan (skipped with a notice without
 // the models).
+// The offset bound (src/core/deformer/offset-bound.ts): a lattice is kept through a translation of its relative
+// matrices (the hierarchy offset its own control points give its children) while that translation's share plus
+// the control points' drift stays within eps:
+// - the scenarios above run with it (CesiumMan's arm lattices now skip FFDs too);
+// - the paper workload (forearmRings 60, headRings 5): the neck, re-deformed in 45% of the frames by the exact
+//   path test, is re-deformed in well under 10% (counted in the run, against the exact twin's count), every
+//   frame within the bounds;
+// - an offset-only drift (the neck's control points frozen off rest, the head's offset moved by eps/25 a frame):
+//   the kept error reaches > 0.9 of eps and never passes it; the bound with its translation term dropped
+//   (planted here, kept as a test) lets the error pass eps; planted once in the source: the share 10x too small
+//   (off * 0.1) failed this test (no recompute in 200 frames, worst 7.4 of the bound; the paper-workload test
+//   still passed: there the share is tiny), and the margin guard removed failed the test below that sets a
+//   zero margin (5 recomputes instead of 10);
+// - a rotation of a path bone, an input on a box face (margin 0) and an unknown margin are recomputed;
+// - faceMargin against hand-computed distances.
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
 import type { BoneLattice } from '../../../src/core/deformer/bone-lattice.ts';
+import { withinTolerance } from '../../../src/core/deformer/lattice-space.ts';
+import { faceMargin, type OffsetBound } from '../../../src/core/deformer/offset-bound.ts';
+import { createVolume } from '../../../src/core/bezier/index.ts';
 import type { CharacterModel } from '../../../src/core/model.ts';
 import type { RigDesc } from '../../../src/core/rig/types.ts';
 import { autoRig } from '../../../src/core/rig/autorig.ts';
@@ -218,5 +236,135 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
     c.setOptions({ deformTolerance: 0 });
     expect(c.deformJob.tolerance).toBe(0);
     expect(() => c.setOptions({ deformTolerance: -1 })).toThrow(/options\.deformTolerance/);
+  });
+
+  it('paper workload (forearmRings 60, headRings 5): the neck is re-deformed in well under 45% of the frames, within the bounds every frame', () => {
+    const model = createBuiltinCharacter({ forearmRings: 60, headRings: 5 });
+    const [t, x] = twins(model, BUILTIN_RIG, 1e-5);
+    const eps = t.deformJob.tolerance, neck = t.lattices.findIndex((l) => l.boneName === 'neck');
+    expect(neck).toBeGreaterThanOrEqual(0);
+    const root = t.chainRoot(new Float64Array(3), 0), radius = 0.5 * (t.restReach(0) + t.maxReach(0)), target = new Float64Array(3);
+    const s: Stats = { frames: 0, skippedFFDs: 0, pos: 0, posAbs: 0, nrm: 0, nrmAbs: 0, unchecked: 0 };
+    const flags = (c: Character): Uint8Array => (c.deformJob as unknown as { flags: Uint8Array }).flags;
+    let tNeck = 0, xNeck = 0, kept = 0, time = 0;
+    const N = 1500;
+    for (let f = 0; f < 300 + N; f++) {
+      time += 1 / 60;
+      target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(time)); target[1] = root[1] + 0.1 * Math.sin(2 * time); target[2] = root[2] + radius * 0.5;
+      for (const c of [t, x]) { c.reach(0, target); c.update(1 / 60); }
+      if (f < 300) continue;
+      check(t, x, eps, s, f);
+      if (flags(t)[neck] & 1) tNeck++;
+      if (flags(x)[neck] & 1) xNeck++;
+      kept += t.deformJob.keptByOffset;
+    }
+    console.log(`paper workload, ${N} frames: neck re-deformed in ${(tNeck / N * 100).toFixed(1)}% of the frames (exact twin ${(xNeck / N * 100).toFixed(1)}%), ${kept} lattice-frames kept through an offset change; worst position ${s.pos.toFixed(3)} of its bound, normal ${s.nrm.toFixed(3)}`);
+    expect(xNeck / N).toBeGreaterThan(0.3); // the exact path test re-deforms it (measured 45%)
+    expect(tNeck / N).toBeLessThan(0.1);
+    expect(kept).toBeGreaterThan(0.3 * N);
+    expect(s.pos).toBeLessThanOrEqual(1);
+    expect(s.nrm).toBeLessThanOrEqual(1);
+    expect(s.unchecked).toBe(0);
+  });
+
+  /**
+   * Offset-only drift on [tolerant, exact] twins: the neck's control points frozen off rest (a bend), the head's
+   * hierarchy offset (and the neck's childOffset) moved by `step` along the neck each frame, the deform step run
+   * directly. `plant(t)` may patch the tolerant twin. Returns the worst position ratio, the frames kept and recomputed.
+   */
+  function offsetDrift(steps: number, stepOf: (eps: number) => number, plant?: (t: Character, neck: number) => void, before?: (t: Character, f: number, neck: number) => void): { s: Stats; kept: number; redone: number; eps: number } {
+    const [t, x] = twins(createBuiltinCharacter({ headRings: 5 }), BUILTIN_RIG, 1e-5);
+    const eps = t.deformJob.tolerance, neck = t.lattices.findIndex((l) => l.boneName === 'neck'), head = t.skeleton.names.indexOf('head');
+    expect(t.skeleton.parents[head]).toBe(t.lattices[neck].bone);
+    for (const c of [t, x]) c.update(1 / 60);
+    plant?.(t, neck);
+    const s: Stats = { frames: 0, skippedFFDs: 0, pos: 0, posAbs: 0, nrm: 0, nrmAbs: 0, unchecked: 0 };
+    let kept = 0, redone = 0;
+    const step = stepOf(eps);
+    for (let f = 0; f < steps; f++) {
+      for (const c of [t, x]) {
+        const lat = c.lattices[neck], cp = lat.volume.controlPoints, rest = lat.restControlPoints, sk = c.skeleton;
+        if (f === 0) {
+          // a bend across the neck growing along it (0.3 mm at the top): off rest, so the FFD matters
+          for (let i = 0; i < cp.length; i += 3) { const tau = Math.max(0, (rest[i] * lat.dir[0] + rest[i + 1] * lat.dir[1] + rest[i + 2] * lat.dir[2]) / lat.length); cp[i] = rest[i] + 3e-4 * tau * tau; cp[i + 2] = rest[i + 2] - 2e-4 * tau; }
+          lat.atRest = false; lat.changed = true;
+        }
+        lat.childOffset += step;
+        for (let k = 0; k < 3; k++) sk.offsets[3 * head + k] = lat.childOffset * lat.dir[k];
+        sk.updateWorld();
+      }
+      before?.(t, f, neck);
+      for (const c of [t, x]) c.deformJob.run();
+      if (f > 0) {
+        kept += t.deformJob.keptByOffset;
+        if (t.deformJob.deformedLattices > 0) redone++;
+        check(t, x, eps, s, f);
+      }
+    }
+    return { s, kept, redone, eps };
+  }
+
+  it('offset-only drift: the kept error comes close to eps and never passes it; the neck is recomputed when it would', () => {
+    const { s, kept, redone, eps } = offsetDrift(200, (e) => e / 25);
+    console.log(`offset drift: ${kept} frames kept, ${redone} recomputed; worst position ${(s.posAbs * 1e6).toFixed(2)} um = ${s.pos.toFixed(3)} of its bound, normal ${s.nrm.toFixed(3)}`);
+    expect(kept).toBeGreaterThan(150);
+    expect(redone).toBeGreaterThan(4); // every ~25 frames
+    // the bound is tight here: the head's vertices move with the offset (measured 0.96 eps before a recompute;
+    // the share's rounding slack, 64 float32 ulps of the skinning's magnitude through L, takes 0.04 eps)
+    expect(s.posAbs).toBeGreaterThan(0.9 * eps);
+    expect(s.pos).toBeLessThanOrEqual(1);
+    expect(s.nrm).toBeLessThanOrEqual(1);
+  });
+
+  it('planted: the bound without its translation term (the control points alone) lets the error pass eps', () => {
+    const { s } = offsetDrift(100, (eps) => eps / 25, (t, neck) => {
+      const b = (t.deformJob as unknown as { bounds: OffsetBound[] }).bounds[neck];
+      b.keep = (W, o, _fresh, _pal, _base, _ds, cp, snap, tol) => withinTolerance(W, o, cp, snap, tol); // the planted bug
+    });
+    expect(s.pos).toBeGreaterThan(2);
+  });
+
+  it('recomputed: a rotation of a path bone, an input on a box face (margin 0), an unknown margin', () => {
+    // margin 0 before every third frame (an FFD input on a face plane: a crossing cannot be excluded)
+    let zeroed = 0;
+    const face = offsetDrift(30, (eps) => eps / 100, undefined, (t, f, neck) => {
+      if (f % 3 !== 1) return;
+      (t.deformJob as unknown as { bounds: OffsetBound[] }).bounds[neck].margin[0] = f % 2 === 0 ? 0 : -1;
+      zeroed++;
+    });
+    expect(zeroed).toBe(10);
+    expect(face.redone).toBeGreaterThanOrEqual(10);
+    expect(face.s.pos).toBeLessThanOrEqual(1);
+    // a rotation of the head (its relative matrix's 3x3 block changes): the neck's FFD runs again
+    const [t] = twins(createBuiltinCharacter(), BUILTIN_RIG, 1e-5);
+    const neck = t.lattices.findIndex((l) => l.boneName === 'neck'), head = t.skeleton.names.indexOf('head'), lat = t.lattices[neck];
+    t.update(1 / 60);
+    lat.volume.controlPoints[lat.volume.controlPoints.length - 1] += 1e-4; lat.atRest = false;
+    t.deformJob.run();
+    expect(t.deformJob.deformedLattices).toBe(1);
+    t.deformJob.run();
+    expect(t.deformJob.deformedLattices).toBe(0);
+    const r = t.skeleton.localRotations, q = 4 * head, a = 1e-7; // a tiny turn about x
+    const x0 = r[q], w0 = r[q + 3];
+    r[q] = x0 * Math.cos(a) + w0 * Math.sin(a); r[q + 3] = w0 * Math.cos(a) - x0 * Math.sin(a);
+    t.skeleton.updateWorld();
+    t.deformJob.run();
+    expect(t.deformJob.deformedLattices).toBe(1);
+  });
+
+  it('faceMargin: the distance to the nearest face plane and the largest radius, against hand-computed values', () => {
+    const volume = createVolume({ degree: [2, 2, 2], origin: [1, 0, 0], size: [1, 2, 3], precision: 'f32' }, 'test');
+    const out = new Float64Array(2);
+    const P = Float32Array.from([1.5, 1, 1.5, 1.125, 1, 1.5, 0.75, 1, 1.5, 1.5, 1, 3.0625]);
+    faceMargin(out, P, Uint32Array.of(0), volume);
+    expect(out[0]).toBe(0.5); expect(out[1]).toBeCloseTo(Math.hypot(1.5, 1, 1.5), 12);
+    faceMargin(out, P, Uint32Array.of(0, 3), volume);
+    expect(out[0]).toBe(0.125);
+    faceMargin(out, P, Uint32Array.of(0, 6), volume); // outside by 0.25 along the first axis
+    expect(out[0]).toBe(0.25);
+    faceMargin(out, P, Uint32Array.of(0, 9), volume); // outside by 0.0625 past the far face of the third
+    expect(out[0]).toBe(0.0625); expect(out[1]).toBeCloseTo(Math.hypot(1.5, 1, 3.0625), 12);
+    faceMargin(out, P, new Uint32Array(0), volume);
+    expect(out[0]).toBe(Infinity); expect(out[1]).toBe(0);
   });
 });
