@@ -93,8 +93,15 @@ export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, 
     const v = at[i], x = P[v], y = P[v + 1], z = P[v + 2];
     const rx = x - ox, ry = y - oy, rz = z - oz;
     const c0 = rx * a0 + ry * a1 + rz * a2, c1 = rx * a3 + ry * a4 + rz * a5, c2 = rx * a6 + ry * a7 + rz * a8;
-    const d = Math.min(Math.abs(c0), Math.abs(c0 - s0), Math.abs(c1), Math.abs(c1 - s1), Math.abs(c2), Math.abs(c2 - s2));
-    if (!(d >= m)) m = d; // a NaN makes the margin NaN: no bound
+    // written out (no Math.min of six): the distances to the six face planes, a NaN makes the margin NaN (no bound)
+    const e0 = c0 < 0 ? -c0 : c0, f0 = c0 < s0 ? s0 - c0 : c0 - s0, e1 = c1 < 0 ? -c1 : c1, f1 = c1 < s1 ? s1 - c1 : c1 - s1;
+    const e2 = c2 < 0 ? -c2 : c2, f2 = c2 < s2 ? s2 - c2 : c2 - s2;
+    if (!(e0 >= m)) m = e0;
+    if (!(f0 >= m)) m = f0;
+    if (!(e1 >= m)) m = e1;
+    if (!(f1 >= m)) m = f1;
+    if (!(e2 >= m)) m = e2;
+    if (!(f2 >= m)) m = f2;
     const q = x * x + y * y + z * z;
     if (q > r2) r2 = q;
   }
