@@ -58,10 +58,12 @@ export interface CharacterOptions extends SpringOptions, MotionOptions {
    * (`modelHeight`; 1e-5: 18 um on a 1.8 m character): a lattice's FFD (and
    * the re-skinning of its vertices) is skipped while each of its control
    * points is within this distance, in world space, of where it was at the
-   * lattice's last FFD and nothing else of it changed; every output position
-   * is then within this distance of the exact deform (the GPU path and the
-   * 'world' path are exact). 0: exactly the deform of this frame's control
-   * points. See src/core/deformer/deform.ts.
+   * lattice's last FFD, less the share a translation of its relative matrices
+   * since then uses (the hierarchy offsets its control points give its
+   * children: src/core/deformer/offset-bound.ts), and nothing else of it
+   * changed; every output position is then within this distance of the exact
+   * deform (the GPU path and the 'world' path are exact). 0: exactly the
+   * deform of this frame's control points. See src/core/deformer/deform.ts.
    */
   deformTolerance: number;
   /**

@@ -56,7 +56,7 @@ export const CHARACTER_OPTIONS = {
   inertia: { type: 'number', default: 0.6, min: 0, max: 1, unit: '', flag: false, doc: "fraction of the bone's acceleration that jiggle lattices feel" } as NumberSpec,
   deformTolerance: {
     type: 'number', default: 1e-5, min: 0, max: 1e-3, unit: 'ratio of the model height', flag: false, label: 'deform tolerance',
-    doc: "a lattice's FFD is redone only when a control point moved more than this since its last one (world space); every CPU-deformed vertex stays within it of the exact result; 0: exact",
+    doc: "a lattice's FFD is redone only when what moved since its last one passes this: its control points (world space), plus a bound of what a translation of its bones' relative matrices (the hierarchy offsets) moves; every CPU-deformed vertex stays within it of the exact result; 0: exact",
   } as NumberSpec,
   cpuDeform: {
     type: 'boolean', default: true, flag: false,
