@@ -37,13 +37,18 @@
  * (the offset is the first translation on the path to every descendant) and
  * delta is rounding only: the shift takes out what the offset put in.
  * - Box faces: D^ jumps where a point leaves the box (the map is the identity
- *   outside). At each FFD the job measures the inputs' margin m, the smallest
- *   distance of an input to a face plane (extended), over the vertices whose
- *   input can move this way (weighted to a bone whose path holds a
- *   hierarchy-offset bone, a child of a lattice bone; every other vertex's
- *   relative matrices must be the same numbers, checked, so its input is the
- *   same number). With delta + r < m no input crosses a plane: in and in' are
- *   both inside (the segment too: the box is convex) or both outside.
+ *   outside). The inputs' margin m is the smallest distance of an input to a
+ *   face plane (extended), over the vertices whose input can move this way
+ *   (weighted to a bone whose path holds a hierarchy-offset bone, a child of a
+ *   lattice bone; every other vertex's relative matrices must be the same
+ *   numbers, checked, so its input is the same number). The inputs are not
+ *   kept, but the results are: y_v = out_v - W_v s = in_v + w_v D^(in_v), and
+ *   |w D^| <= M, the snapshot's largest control-point displacement from rest
+ *   (a convex combination again), so m >= margin(y) - M: measured from the
+ *   kept bone-space results once per FFD, when a frame first needs it (none
+ *   on the frames of an FFD, none at all for a lattice recomputed every
+ *   frame). With delta + 2r < m no input crosses a plane: in and in' are both
+ *   inside (the segment too: the box is convex) or both outside.
  * - Positions. (1) <= Smax max_b |A t_b|; (2) <= max_i |A (P_i - P^_i)| (the
  *   existing tolerance: a convex combination); (3) <= |A|_F L delta, L the
  *   Lipschitz constant of D^ inside the box: d D^/d u_a is a convex
@@ -63,13 +68,18 @@
  *   and every control point is within eps - off of its snapshot (world,
  *   withinTolerance). Then every position is within eps of the exact one and
  *   every normal within the existing normal bound of eps (plus rounding).
+ *   Cheap rejections first: a changed 3x3 block, then (1) alone against eps
+ *   with the control points in eps - (1), before L, H and the margin.
  * What it costs: per lattice per frame while such a change is pending, the
  * relative matrices once (LatticeSpace.write into a scratch block, copied into
  * the palette when the lattice is recomputed instead of computed twice) and a
- * few operations per bone; L and H once per FFD (O(control points), only when
- * asked); the margin at each FFD, one pass over the vertices that can move
- * this way (3 dot products a vertex; 168 of the 1,488 of a paper-workload
- * forearm, 1,405 of the neck's 1,585). Allocation-free after construction.
+ * few operations per bone; L, H, M and the margin once per FFD, only when
+ * asked (O(control points), and one pass over the vertices that can move this
+ * way: 168 of the 1,488 of a paper-workload forearm, 1,405 of the neck's
+ * 1,585; ~7 ns a vertex on the loaded 2-core machine, /tmp probe). What it
+ * does not cover: a lattice displaced from rest by about its inputs' distance
+ * to the faces (a stretched forearm held still: M ~ the stretch) gets no
+ * margin and is recomputed as before. Allocation-free after construction.
  */
 import type { BezierVolume } from '../bezier/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
@@ -79,18 +89,19 @@ import { withinTolerance } from './lattice-space.ts';
 const ROUND = 2 ** -18;
 
 /**
- * The margin of FFD inputs at `at` (3 v, bone-space positions P, as the FFD
- * reads them) against `volume`'s face planes: out[0] = min over them of the
- * distance to the nearest plane (|u_a| or |1 - u_a| times size_a, any a),
- * out[1] = max |p|. Both combine over parts by min / max (the pool). Allocation-free.
+ * The margin of points y_i = P[at_i ..] - w_i s (3 v, bone space; w: `weight`
+ * aligned with `at`, s: `shift`, 3) against `volume`'s face planes: out[0] =
+ * min over them of the distance to the nearest plane (|u_a| or |1 - u_a|
+ * times size_a, any a; NaN when a point is), out[1] = max |y|.
+ * Allocation-free.
  */
-export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, volume: BezierVolume): void {
+export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, weight: Float32Array, shift: Float64Array, volume: BezierVolume): void {
   const o = volume.origin, ax = volume.axes, sz = volume.size;
-  const ox = o[0], oy = o[1], oz = o[2], s0 = sz[0], s1 = sz[1], s2 = sz[2];
+  const ox = o[0], oy = o[1], oz = o[2], s0 = sz[0], s1 = sz[1], s2 = sz[2], sx = shift[0], sy = shift[1], sz2 = shift[2];
   const a0 = ax[0], a1 = ax[1], a2 = ax[2], a3 = ax[3], a4 = ax[4], a5 = ax[5], a6 = ax[6], a7 = ax[7], a8 = ax[8];
   let m = Infinity, r2 = 0;
   for (let i = 0; i < at.length; i++) {
-    const v = at[i], x = P[v], y = P[v + 1], z = P[v + 2];
+    const v = at[i], w = weight[i], x = P[v] - w * sx, y = P[v + 1] - w * sy, z = P[v + 2] - w * sz2;
     const rx = x - ox, ry = y - oy, rz = z - oz;
     const c0 = rx * a0 + ry * a1 + rz * a2, c1 = rx * a3 + ry * a4 + rz * a5, c2 = rx * a6 + ry * a7 + rz * a8;
     // written out (no Math.min of six): the distances to the six face planes, a NaN makes the margin NaN (no bound)
@@ -117,10 +128,12 @@ export function offsetBones(parents: Int32Array, latticeBones: readonly number[]
 }
 
 export class OffsetBound {
-  /** Position indices (3 v) of the lattice vertices whose FFD input can move by a translation of their relative matrices (faceMargin's set). */
+  /** Position indices (3 v) of the lattice vertices whose FFD input can move by a translation of their relative matrices (the margin's set), and their W_v. */
   readonly sensitive: Uint32Array;
-  /** The FFD inputs' margin and radius at the last FFD (faceMargin; -1: unknown, no bound). */
-  readonly margin = Float64Array.of(-1, 0);
+  private readonly sensitiveW: Float32Array;
+  /** The margin of the last FFD's inputs (bone space: the smallest distance to a face plane, less the slack) and their radius bound; valid while `measured`. */
+  readonly margin = new Float64Array(2);
+  private measured = false;
   /** The lattice's influencing bones (LatticeSpace.bones) and per bone: 1 may translate, 2 a descendant of the lattice bone. */
   private readonly bones: Int32Array;
   private readonly kind: Uint8Array;
@@ -135,6 +148,8 @@ export class OffsetBound {
   private L = 0;
   private H = 0;
   private rSkin = 0;
+  /** The snapshot's largest control-point displacement from rest (bone space): bounds |w D^| anywhere. */
+  private M = 0;
   private fitted = false;
   /** fit()'s stencils (offsets into the control points) and its maxima (scratch). */
   private readonly fStencil: Int32Array;
@@ -167,7 +182,7 @@ export class OffsetBound {
       kindOf[b] = (moves ? 1 : 0) | (b > bone && b < end ? 2 : 0);
     }
     this.kind = Uint8Array.from(bones, (b) => kindOf[b]);
-    const sens: number[] = [];
+    const sens: number[] = [], sensW: number[] = [];
     let sMax = 0, epsW = 0, bindR = 0;
     for (let q = 0; q < indices.length; q++) {
       const v = indices[q];
@@ -180,12 +195,13 @@ export class OffsetBound {
         if ((kindOf[j] & 2) !== 0) sumD += w;
         if ((kindOf[j] & 1) !== 0) moves = true;
       }
-      if (moves) sens.push(3 * v);
+      if (moves) { sens.push(3 * v); sensW.push(shiftWeight[q]); }
       sMax = Math.max(sMax, sum);
       epsW = Math.max(epsW, Math.abs(sumD - shiftWeight[q]));
       bindR = Math.max(bindR, Math.hypot(bind[3 * v], bind[3 * v + 1], bind[3 * v + 2]));
     }
     this.sensitive = Uint32Array.from(sens);
+    this.sensitiveW = Float32Array.from(sensW);
     this.sMax = sMax; this.epsW = epsW; this.bindR = bindR;
     const dg = volume.degree, sz = volume.size, o = volume.origin, ax = volume.axes;
     this.K = Math.hypot(dg[0] / sz[0], dg[1] / sz[1], dg[2] / sz[2]);
@@ -213,7 +229,7 @@ export class OffsetBound {
   }
 
   /** A new FFD ran with control points `snap` and relative matrices pal[base ..]: forget the constants fitted to the previous one. */
-  refit(): void { this.fitted = false; this.margin[0] = -1; }
+  refit(): void { this.fitted = false; this.measured = false; }
 
   /** L, H (the snapshot's) and the skinning magnitude; O(control points). Allocation-free. */
   private fit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
@@ -233,6 +249,12 @@ export class OffsetBound {
       const f = Math.sqrt(x * x + y * y + z * z), g = gs[q];
       if (f > mx[g]) mx[g] = f;
     }
+    let M2 = 0;
+    for (let i = 0; i < snap.length; i += 3) {
+      const x = snap[i] - R[i], y = snap[i + 1] - R[i + 1], z = snap[i + 2] - R[i + 2], q = x * x + y * y + z * z;
+      if (q > M2) M2 = q;
+    }
+    this.M = Math.sqrt(M2);
     const dg = this.volume.degree, sz = this.volume.size;
     const n0 = dg[0], n1 = dg[1], n2 = dg[2], s0 = sz[0], s1 = sz[1], s2 = sz[2];
     const l0 = n0 * mx[0] / s0, l1 = n1 * mx[1] / s1, l2 = n2 * mx[2] / s2;
@@ -261,17 +283,19 @@ export class OffsetBound {
    * may have changed since its last FFD: true when its kept result stands,
    * i.e. the translation's share `used[0]` (world units; see the design note)
    * is bounded and every control point is within tol[0] - used[0] of its
-   * snapshot (withinTolerance). False (used[0] = Infinity) when a 3x3 block
-   * changed, a bone that must not move did, an input could cross a box face
-   * or the margin is unknown. `fresh`: this frame's R'_b at fresh[16 b ..];
-   * `pal[base + 16 b ..]`: the kept R_b; `ds` (3): this frame's shift minus
-   * the kept one, bone space; `snap`: the control points of the last FFD,
-   * `cp` this frame's; W[o..o+16): the lattice bone's world matrix; tol[0]:
-   * eps, world units. Allocation-free.
+   * snapshot (withinTolerance). False when a 3x3 block changed, a bone that
+   * must not move did, an input could cross a box face, or the control points
+   * leave no room. `fresh`: this frame's R'_b at fresh[16 b ..];
+   * `pal[base + 16 b ..]`: the kept R_b; `shift` (3): the kept shift, `ds`
+   * (3): this frame's minus the kept one, bone space; `boneP`: the kept
+   * bone-space results (3 per mesh vertex; their margin to the box faces is
+   * measured here once per FFD, when first needed); `snap`: the control
+   * points of the last FFD, `cp` this frame's; W[o..o+16): the lattice bone's
+   * world matrix; tol[0]: eps, world units. Allocation-free.
    */
-  keep(W: Float64Array, o: number, fresh: Float64Array, pal: Float64Array, base: number, ds: Float64Array,
-    cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
-    const used = this.used, rest = this.tolRest;
+  keep(W: Float64Array, o: number, fresh: Float64Array, pal: Float64Array, base: number, shift: Float64Array, ds: Float64Array,
+    boneP: Float32Array, cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
+    const used = this.used, rest = this.tolRest, eps = tol[0];
     used[0] = Infinity;
     const m0 = W[o], m1 = W[o + 1], m2 = W[o + 2], m4 = W[o + 4], m5 = W[o + 5], m6 = W[o + 6], m8 = W[o + 8], m9 = W[o + 9], m10 = W[o + 10];
     const dx = ds[0], dy = ds[1], dz = ds[2];
@@ -294,24 +318,32 @@ export class OffsetBound {
       const u2 = ux * ux + uy * uy + uz * uz;
       if (u2 > tau2) tau2 = u2;
     }
-    let off = 0;
-    if (!moved) off = 0; // the same matrices and shift: the same inputs, bit for bit
-    else if (this.sensitive.length === 0) off = this.sMax * Math.sqrt(at2); // no input can move (nor cross a face)
-    else {
-      const mg = this.margin;
-      if (!(mg[0] >= 0)) return false;
-      if (!this.fitted) this.fit(snap, pal, base);
-      const R = Math.max(this.rBox, mg[1], this.rSkin), r = ROUND * R;
-      const delta = this.sMax * Math.sqrt(tau2) + this.epsW * Math.sqrt(dx * dx + dy * dy + dz * dz) + r;
-      if (!(delta + r < mg[0])) return false;
-      const c0 = m0 * m0 + m1 * m1 + m2 * m2, c1 = m4 * m4 + m5 * m5 + m6 * m6, c2 = m8 * m8 + m9 * m9 + m10 * m10;
-      const offPos = this.sMax * Math.sqrt(at2) + Math.sqrt(c0 + c1 + c2) * this.L * delta;
-      const offNrm = (this.H * delta * Math.sqrt(Math.min(c0, c1, c2))) / (2 * this.K);
-      off = offPos > offNrm ? offPos : offNrm;
+    if (!moved) { used[0] = 0; return withinTolerance(W, o, cp, snap, tol); } // the same matrices and shift: the same inputs, bit for bit
+    // (1), the skinning's translation; the control points must fit in what is left (a cheap rejection before the margin)
+    const t1 = this.sMax * Math.sqrt(at2);
+    if (!(t1 <= eps)) return false;
+    rest[0] = eps - t1;
+    if (!withinTolerance(W, o, cp, snap, rest)) return false;
+    if (this.sensitive.length === 0) { used[0] = t1; return true; } // no input can move (nor cross a face)
+    if (!this.fitted) this.fit(snap, pal, base);
+    const mg = this.margin;
+    if (!this.measured) {
+      // the kept result y = out - W_v s is within M (|w D^|) of the FFD's input: the inputs' margin is at least y's less M
+      faceMargin(mg, boneP, this.sensitive, this.sensitiveW, shift, this.volume);
+      mg[0] -= this.M; mg[1] += this.M;
+      this.measured = true;
     }
+    const R = Math.max(this.rBox, mg[1], this.rSkin), r = ROUND * R;
+    const delta = this.sMax * Math.sqrt(tau2) + this.epsW * Math.sqrt(dx * dx + dy * dy + dz * dz) + r;
+    // r once more: the rounding between the kept result and the input it came from
+    if (!(delta + 2 * r < mg[0])) return false;
+    const c0 = m0 * m0 + m1 * m1 + m2 * m2, c1 = m4 * m4 + m5 * m5 + m6 * m6, c2 = m8 * m8 + m9 * m9 + m10 * m10;
+    const offPos = t1 + Math.sqrt(c0 + c1 + c2) * this.L * delta;
+    const offNrm = (this.H * delta * Math.sqrt(Math.min(c0, c1, c2))) / (2 * this.K);
+    const off = offPos > offNrm ? offPos : offNrm;
     used[0] = off;
-    if (!(off <= tol[0])) return false;
-    rest[0] = tol[0] - off;
+    if (!(off <= eps)) return false;
+    rest[0] = eps - off;
     return withinTolerance(W, o, cp, snap, rest);
   }
 }
