@@ -2,8 +2,8 @@
 // vertices split over worker threads give the same positions and normals, bit
 // for bit, as the single-thread Character (cpuDeform: true) over a reach, hold
 // and release (the lattice shift of issue 11 included), with the default deform tolerance and with 0
-// (the pool makes the deform step's per-lattice decisions, the offset bound's included: its parts measure the
-// FFD inputs' margins); small characters stay
+// (the pool makes the deform step's per-lattice decisions, the offset bound's included: it reads the margin
+// from the shared kept results; a stale relative-matrix scratch in its decisions, planted once, failed at frame 7); small characters stay
 // on the calling thread; the character's kernel option is followed; options are
 // checked; the pool follows what moved (a dropped control-point change in its decisions, planted
 // once, fails the "following what moved" test at the first jiggling frame).

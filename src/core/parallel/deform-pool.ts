@@ -21,7 +21,9 @@
  * Work only where something moved, as the deform step: the calling thread
  * decides per lattice (LatticeSpace.changed: its path bones' local pose; its
  * control points, exactly or within the deform tolerance as the deform step
- * does; childOffset; its bone's world matrix) and shares the
+ * does, with the same OffsetBound for a translation of its relative matrices,
+ * offset-bound.ts, reading the shared kept results; childOffset; its bone's
+ * world matrix) and shares the
  * decision ([latticeFlags]: 1 recompute, 2 write); each part keeps its own
  * SkinDirtyTracker over its range (lattice vertices excluded) and skins only
  * the vertices of the bones whose skin matrix changed, plus the slices of the
