@@ -98,7 +98,8 @@
  *   recomputed) while |A (cp_i - snap_i)| <= eps for every control point i
  *   (A: the 3x3 block of this frame's W_l, so eps is a world distance
  *   whatever W_l's scale; `withinTolerance`, lattice-space.ts) and nothing
- *   else of the lattice changed: its path (LatticeSpace), childOffset,
+ *   else of the lattice changed (but a translation of its relative matrices,
+ *   below): its path (LatticeSpace), childOffset,
  *   coming to rest or waking, `force`, `reuse: false` recompute as before.
  *   Tolerance 0 is the exact test above, bit for bit (the snapshot follows
  *   every change), and what every bit-identity test runs with.
@@ -126,15 +127,39 @@
  *   one 8-bit level). The GPU path (its shader reads the control points) and
  *   the 'world' path are exact; the bake and the CLI run the Character, so
  *   they get the default.
- *   What it does not catch: a lattice whose own control points move the
- *   hierarchy offsets of the bones below it (HierarchyOffsetsJob measures
- *   them from those control points) has a path change in the same frames,
- *   exact, so it is recomputed: the paper-workload neck (the head's offset,
- *   which moves by < 2e-7 m, changes in 46% of the frames, the same ones as
- *   its control points) and both arm lattices of CesiumMan (no FFD skipped
- *   there). Bounding that too (the relative matrices then move by a
- *   translation only; the FFD's Lipschitz constant from the forward
- *   differences) is left for later.
+ *   A translation of the relative matrices (offset-bound.ts has the
+ *   maths). A lattice whose own control points move the hierarchy offsets of
+ *   the bones below it (HierarchyOffsetsJob measures them from those control
+ *   points) has a path change in the same frames: the paper-workload neck
+ *   (the head's offset, < 2e-7 m a frame, in 45% of the frames) and
+ *   CesiumMan's arm lattices were recomputed for it. Such a change moves the
+ *   relative matrices by a translation only (checked: the 3x3 blocks are the
+ *   same numbers); OffsetBound bounds what it moves the kept outputs by (the
+ *   skinning's translation; the FFD's input, which the hierarchy-offset
+ *   shift takes it out of, through the displacement's Lipschitz constant; an
+ *   input's margin to the box faces, so that none crosses one; the
+ *   Jacobian's change for the normals) and charges that share against eps,
+ *   the control points getting what is left: the same position and normal
+ *   bounds as above. The snapshot is then the control points, childOffset
+ *   and relative matrices of the last FFD; `fresh` holds this frame's
+ *   relative matrices once the path changed (computed once a change,
+ *   copied into the palette when the lattice is recomputed). Any other path
+ *   change (a rotation, a scale, a translation of a bone that carries no
+ *   hierarchy offset) recomputes, and so does a new tolerance
+ *   (`lastTolerance`: a kept result is only within the old one).
+ *   Measured (AMD EPYC, 2 shared cores, load ~10, CPU time, interleaved
+ *   frame by frame in one process, both orders: `npx tsx
+ *   scripts/deform-ab.ts paper --tolerance 0,1e-5` and `1e-5,0`): 0.309 /
+ *   0.313 ms per update against 0.408 / 0.413 with tolerance 0 (0.76x both
+ *   orders); 1.02 lattice FFDs a frame instead of 2.08 (the neck in 0% of
+ *   the frames instead of 45%, forearm.R 2%). Against the tree before it
+ *   (dbe9c7d), one process, rounds interleaved, both import orders
+ *   (`A=<old>/src/core/index.ts B=src/core/index.ts ROUNDS=15
+ *   CASES=reach-paper,reach-million npx tsx scripts/skin-job-ab.ts`):
+ *   paper reach 0.644 / 0.639x, million 0.975 / 0.994x (the first 90
+ *   frames, where its neck still moves beyond eps; /work/team/million.mts,
+ *   frames 30-130: 1.93 FFDs a frame instead of 2.38).
+ *   Before the offset bound:
  *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
  *   frame by frame in one process: `npx tsx scripts/deform-ab.ts paper
  *   --tolerance 0,1e-5`, two runs): 0.674 / 0.553 ms per update against
@@ -190,10 +215,11 @@ export class DeformJob {
    * `deformTolerance` option times its height). 0: a lattice is deformed
    * again whenever a control point changed at all. Above 0: while every
    * control point is within this distance (world space, through this frame's
-   * W_l) of its value at the lattice's last FFD and nothing else of the
-   * lattice changed, its kept result stands: every output position within
-   * this distance of the exact one (see the design note). Read each run; the
-   * 'world' path ignores it.
+   * W_l) of its value at the lattice's last FFD, less the share of a
+   * translation of its relative matrices since (OffsetBound), and nothing else
+   * of the lattice changed, its kept result stands: every output position
+   * within this distance of the exact one (see the design note). Read each
+   * run (a new value recomputes every kept result); the 'world' path ignores it.
    */
   tolerance = 0;
   /** true (default): the 'bone' path where it applies; false: always the 'world' path (the earlier arithmetic). Read by validate(). */
