@@ -178,7 +178,7 @@ import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, withinTolerance } from './lattice-space.ts';
-import { OffsetBound, offsetBones } from './offset-bound.ts';
+import { OffsetBound, faceMargin, offsetBones } from './offset-bound.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -271,7 +271,6 @@ export class DeformJob {
   private freshOk = new Uint8Array(0);
   private drift = new Uint8Array(0);
   private readonly ds = new Float64Array(3);
-  private readonly shift0 = new Float64Array(3);
   private lastTolerance = 0;
   private kernel: KernelChoice = 'wasm';
 
@@ -417,28 +416,29 @@ export class DeformJob {
           // share of the tolerance, the rest for the control points; see the design notes)
           if (pathChanged) this.drift[l] = 1;
           if (!dirty) {
-            const d = lat.childOffset, d0 = this.childSnap[l], dir = lat.dir, ds = this.ds, s0 = this.shift0;
-            s0[0] = d0 * dir[0]; s0[1] = d0 * dir[1]; s0[2] = d0 * dir[2]; // the kept shift (as shiftOut had it)
-            ds[0] = d * dir[0] - s0[0]; ds[1] = d * dir[1] - s0[1]; ds[2] = d * dir[2] - s0[2];
+            const d = lat.childOffset, d0 = this.childSnap[l], dir = lat.dir, ds = this.ds;
+            ds[0] = d * dir[0] - d0 * dir[0]; ds[1] = d * dir[1] - d0 * dir[1]; ds[2] = d * dir[2] - d0 * dir[2];
             if (this.drift[l] === 0 && ds[0] === 0 && ds[1] === 0 && ds[2] === 0) {
               if (!withinTolerance(W, o, cp, snap, tol)) dirty = true;
             } else {
               const fresh = this.fresh[l];
               if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
-              if (!this.bounds[l].keep(W, o, fresh, pal, base, s0, ds, this.boneP, cp, snap, tol)) dirty = true; else kept++;
+              if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true; else kept++;
             }
           }
           if (dirty) {
             for (let i = 0; i < cp.length; i++) snap[i] = cp[i];
             this.childSnap[l] = lat.childOffset;
             this.drift[l] = 0;
-            this.bounds[l].refit();
             out = true;
           }
         }
         flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
         // this frame's relative matrices: computed above (the same function, the same bits) or now
-        if (dirty) { if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk); }
+        if (dirty) {
+          if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk);
+          if (!exact) this.bounds[l].refit(snap, pal, base); // the bound's constants for this FFD (its margin: below)
+        }
       }
       if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
     }
@@ -475,6 +475,8 @@ export class DeformJob {
         sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
         shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
       }
+      // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
+      if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
       this.ffd[l].run();
       if (shifted) shiftBack(bp, at, this.keep[l]);
       deformed++;

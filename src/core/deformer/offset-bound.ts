@@ -41,14 +41,10 @@
  *   face plane (extended), over the vertices whose input can move this way
  *   (weighted to a bone whose path holds a hierarchy-offset bone, a child of a
  *   lattice bone; every other vertex's relative matrices must be the same
- *   numbers, checked, so its input is the same number). The inputs are not
- *   kept, but the results are: y_v = out_v - W_v s = in_v + w_v D^(in_v), and
- *   |w D^| <= M, the snapshot's largest control-point displacement from rest
- *   (a convex combination again), so m >= margin(y) - M: measured from the
- *   kept bone-space results once per FFD, when a frame first needs it (none
- *   on the frames of an FFD, none at all for a lattice recomputed every
- *   frame). With delta + 2r < m no input crosses a plane: in and in' are both
- *   inside (the segment too: the box is convex) or both outside.
+ *   numbers, checked, so its input is the same number), measured at each FFD
+ *   from its inputs (faceMargin; the pool's parts each on their slice, then
+ *   the min). With delta + r < m no input crosses a plane: in and in' are
+ *   both inside (the segment too: the box is convex) or both outside.
  * - Positions. (1) <= Smax max_b |A t_b|; (2) <= max_i |A (P_i - P^_i)| (the
  *   existing tolerance: a convex combination); (3) <= |A|_F L delta, L the
  *   Lipschitz constant of D^ inside the box: d D^/d u_a is a convex
@@ -73,13 +69,14 @@
  * What it costs: per lattice per frame while such a change is pending, the
  * relative matrices once (LatticeSpace.write into a scratch block, copied into
  * the palette when the lattice is recomputed instead of computed twice) and a
- * few operations per bone; L, H, M and the margin once per FFD, only when
- * asked (O(control points), and one pass over the vertices that can move this
- * way: 168 of the 1,488 of a paper-workload forearm, 1,405 of the neck's
- * 1,585; ~7 ns a vertex on the loaded 2-core machine, /tmp probe). What it
- * does not cover: a lattice displaced from rest by about its inputs' distance
- * to the faces (a stretched forearm held still: M ~ the stretch) gets no
- * margin and is recomputed as before. Allocation-free after construction.
+ * few operations per bone; L, H and the margin at each FFD (O(control
+ * points), and one pass over the vertices that can move this way: 168 of the
+ * 1,488 of a paper-workload forearm, 1,405 of the neck's 1,585; ~7 ns a
+ * vertex on the loaded 2-core machine, /tmp probe). Measured lazily instead
+ * (when a frame first needs them, from the kept results), the two ran
+ * unoptimised for thousands of frames (called rarely) and allocated ~700 B a
+ * frame there (test/core/character/allocation.test.ts's animated case, frames
+ * 8,000-12,000): so at every FFD. Allocation-free after construction.
  */
 import type { BezierVolume } from '../bezier/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
@@ -89,19 +86,19 @@ import { withinTolerance } from './lattice-space.ts';
 const ROUND = 2 ** -18;
 
 /**
- * The margin of points y_i = P[at_i ..] - w_i s (3 v, bone space; w: `weight`
- * aligned with `at`, s: `shift`, 3) against `volume`'s face planes: out[0] =
- * min over them of the distance to the nearest plane (|u_a| or |1 - u_a|
- * times size_a, any a; NaN when a point is), out[1] = max |y|.
- * Allocation-free.
+ * The margin of FFD inputs at `at` (3 v, bone-space positions P, as the FFD
+ * reads them) against `volume`'s face planes: out[0] = min over them of the
+ * distance to the nearest plane (|u_a| or |1 - u_a| times size_a, any a; NaN
+ * when a point is), out[1] = max |p|. Both combine over parts by min / max
+ * (the pool). Allocation-free.
  */
-export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, weight: Float32Array, shift: Float64Array, volume: BezierVolume): void {
+export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, volume: BezierVolume): void {
   const o = volume.origin, ax = volume.axes, sz = volume.size;
-  const ox = o[0], oy = o[1], oz = o[2], s0 = sz[0], s1 = sz[1], s2 = sz[2], sx = shift[0], sy = shift[1], sz2 = shift[2];
+  const ox = o[0], oy = o[1], oz = o[2], s0 = sz[0], s1 = sz[1], s2 = sz[2];
   const a0 = ax[0], a1 = ax[1], a2 = ax[2], a3 = ax[3], a4 = ax[4], a5 = ax[5], a6 = ax[6], a7 = ax[7], a8 = ax[8];
   let m = Infinity, r2 = 0;
   for (let i = 0; i < at.length; i++) {
-    const v = at[i], w = weight[i], x = P[v] - w * sx, y = P[v + 1] - w * sy, z = P[v + 2] - w * sz2;
+    const v = at[i], x = P[v], y = P[v + 1], z = P[v + 2];
     const rx = x - ox, ry = y - oy, rz = z - oz;
     const c0 = rx * a0 + ry * a1 + rz * a2, c1 = rx * a3 + ry * a4 + rz * a5, c2 = rx * a6 + ry * a7 + rz * a8;
     // written out (no Math.min of six): the distances to the six face planes, a NaN makes the margin NaN (no bound)
@@ -128,12 +125,10 @@ export function offsetBones(parents: Int32Array, latticeBones: readonly number[]
 }
 
 export class OffsetBound {
-  /** Position indices (3 v) of the lattice vertices whose FFD input can move by a translation of their relative matrices (the margin's set), and their W_v. */
+  /** Position indices (3 v) of the lattice vertices whose FFD input can move by a translation of their relative matrices (faceMargin's set). */
   readonly sensitive: Uint32Array;
-  private readonly sensitiveW: Float32Array;
-  /** The margin of the last FFD's inputs (bone space: the smallest distance to a face plane, less the slack) and their radius bound; valid while `measured`. */
-  readonly margin = new Float64Array(2);
-  private measured = false;
+  /** The last FFD's inputs' margin to the box faces and their radius (faceMargin, written by the FFD's caller; -1: not measured, no bound). */
+  readonly margin = Float64Array.of(-1, 0);
   /** The lattice's influencing bones (LatticeSpace.bones) and per bone: 1 may translate, 2 a descendant of the lattice bone. */
   private readonly bones: Int32Array;
   private readonly kind: Uint8Array;
@@ -148,9 +143,6 @@ export class OffsetBound {
   private L = 0;
   private H = 0;
   private rSkin = 0;
-  /** The snapshot's largest control-point displacement from rest (bone space): bounds |w D^| anywhere. */
-  private M = 0;
-  private fitted = false;
   /** fit()'s stencils (offsets into the control points) and its maxima (scratch). */
   private readonly fStencil: Int32Array;
   private readonly gStencil: Int32Array;
@@ -182,7 +174,7 @@ export class OffsetBound {
       kindOf[b] = (moves ? 1 : 0) | (b > bone && b < end ? 2 : 0);
     }
     this.kind = Uint8Array.from(bones, (b) => kindOf[b]);
-    const sens: number[] = [], sensW: number[] = [];
+    const sens: number[] = [];
     let sMax = 0, epsW = 0, bindR = 0;
     for (let q = 0; q < indices.length; q++) {
       const v = indices[q];
@@ -195,13 +187,12 @@ export class OffsetBound {
         if ((kindOf[j] & 2) !== 0) sumD += w;
         if ((kindOf[j] & 1) !== 0) moves = true;
       }
-      if (moves) { sens.push(3 * v); sensW.push(shiftWeight[q]); }
+      if (moves) sens.push(3 * v);
       sMax = Math.max(sMax, sum);
       epsW = Math.max(epsW, Math.abs(sumD - shiftWeight[q]));
       bindR = Math.max(bindR, Math.hypot(bind[3 * v], bind[3 * v + 1], bind[3 * v + 2]));
     }
     this.sensitive = Uint32Array.from(sens);
-    this.sensitiveW = Float32Array.from(sensW);
     this.sMax = sMax; this.epsW = epsW; this.bindR = bindR;
     const dg = volume.degree, sz = volume.size, o = volume.origin, ax = volume.axes;
     this.K = Math.hypot(dg[0] / sz[0], dg[1] / sz[1], dg[2] / sz[2]);
@@ -228,8 +219,13 @@ export class OffsetBound {
     this.gStencil = Int32Array.from(g);
   }
 
-  /** A new FFD ran with control points `snap` and relative matrices pal[base ..]: forget the constants fitted to the previous one. */
-  refit(): void { this.fitted = false; this.measured = false; }
+  /**
+   * A new FFD runs with control points `snap` and relative matrices
+   * pal[base ..]: the constants fitted to them (every FFD, not when first
+   * needed: a path first taken late runs unoptimised for a while, and boxes
+   * its floats); its caller then measures the margin (faceMargin). O(control points).
+   */
+  refit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void { this.fit(snap, pal, base); this.margin[0] = -1; }
 
   /** L, H (the snapshot's) and the skinning magnitude; O(control points). Allocation-free. */
   private fit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
@@ -249,12 +245,6 @@ export class OffsetBound {
       const f = Math.sqrt(x * x + y * y + z * z), g = gs[q];
       if (f > mx[g]) mx[g] = f;
     }
-    let M2 = 0;
-    for (let i = 0; i < snap.length; i += 3) {
-      const x = snap[i] - R[i], y = snap[i + 1] - R[i + 1], z = snap[i + 2] - R[i + 2], q = x * x + y * y + z * z;
-      if (q > M2) M2 = q;
-    }
-    this.M = Math.sqrt(M2);
     const dg = this.volume.degree, sz = this.volume.size;
     const n0 = dg[0], n1 = dg[1], n2 = dg[2], s0 = sz[0], s1 = sz[1], s2 = sz[2];
     const l0 = n0 * mx[0] / s0, l1 = n1 * mx[1] / s1, l2 = n2 * mx[2] / s2;
@@ -275,7 +265,6 @@ export class OffsetBound {
       if (e > rs) rs = e;
     }
     this.rSkin = rs;
-    this.fitted = true;
   }
 
   /**
@@ -286,15 +275,13 @@ export class OffsetBound {
    * snapshot (withinTolerance). False when a 3x3 block changed, a bone that
    * must not move did, an input could cross a box face, or the control points
    * leave no room. `fresh`: this frame's R'_b at fresh[16 b ..];
-   * `pal[base + 16 b ..]`: the kept R_b; `shift` (3): the kept shift, `ds`
-   * (3): this frame's minus the kept one, bone space; `boneP`: the kept
-   * bone-space results (3 per mesh vertex; their margin to the box faces is
-   * measured here once per FFD, when first needed); `snap`: the control
+   * `pal[base + 16 b ..]`: the kept R_b; `ds` (3): this frame's shift minus
+   * the kept one, bone space; `snap`: the control
    * points of the last FFD, `cp` this frame's; W[o..o+16): the lattice bone's
    * world matrix; tol[0]: eps, world units. Allocation-free.
    */
-  keep(W: Float64Array, o: number, fresh: Float64Array, pal: Float64Array, base: number, shift: Float64Array, ds: Float64Array,
-    boneP: Float32Array, cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
+  keep(W: Float64Array, o: number, fresh: Float64Array, pal: Float64Array, base: number, ds: Float64Array,
+    cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
     const used = this.used, rest = this.tolRest, eps = tol[0];
     used[0] = Infinity;
     const m0 = W[o], m1 = W[o + 1], m2 = W[o + 2], m4 = W[o + 4], m5 = W[o + 5], m6 = W[o + 6], m8 = W[o + 8], m9 = W[o + 9], m10 = W[o + 10];
@@ -325,18 +312,12 @@ export class OffsetBound {
     rest[0] = eps - t1;
     if (!withinTolerance(W, o, cp, snap, rest)) return false;
     if (this.sensitive.length === 0) { used[0] = t1; return true; } // no input can move (nor cross a face)
-    if (!this.fitted) this.fit(snap, pal, base);
     const mg = this.margin;
-    if (!this.measured) {
-      // the kept result y = out - W_v s is within M (|w D^|) of the FFD's input: the inputs' margin is at least y's less M
-      faceMargin(mg, boneP, this.sensitive, this.sensitiveW, shift, this.volume);
-      mg[0] -= this.M; mg[1] += this.M;
-      this.measured = true;
-    }
+    if (!(mg[0] >= 0)) return false; // not measured (the tolerance was 0 at the last FFD)
     const R = Math.max(this.rBox, mg[1], this.rSkin), r = ROUND * R;
     const delta = this.sMax * Math.sqrt(tau2) + this.epsW * Math.sqrt(dx * dx + dy * dy + dz * dz) + r;
-    // r once more: the rounding between the kept result and the input it came from
-    if (!(delta + 2 * r < mg[0])) return false;
+    // r once more: the kernel's own rounding of the box coordinates, both frames
+    if (!(delta + r < mg[0])) return false;
     const c0 = m0 * m0 + m1 * m1 + m2 * m2, c1 = m4 * m4 + m5 * m5 + m6 * m6, c2 = m8 * m8 + m9 * m9 + m10 * m10;
     const offPos = t1 + Math.sqrt(c0 + c1 + c2) * this.L * delta;
     const offNrm = (this.H * delta * Math.sqrt(Math.min(c0, c1, c2))) / (2 * this.K);

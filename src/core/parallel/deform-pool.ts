@@ -22,8 +22,8 @@
  * decides per lattice (LatticeSpace.changed: its path bones' local pose; its
  * control points, exactly or within the deform tolerance as the deform step
  * does, with the same OffsetBound for a translation of its relative matrices,
- * offset-bound.ts, reading the shared kept results; childOffset; its bone's
- * world matrix) and shares the
+ * offset-bound.ts, and the parts' margins of the FFD inputs; childOffset; its
+ * bone's world matrix) and shares the
  * decision ([latticeFlags]: 1 recompute, 2 write); each part keeps its own
  * SkinDirtyTracker over its range (lattice vertices excluded) and skins only
  * the vertices of the bones whose skin matrix changed, plus the slices of the
@@ -47,7 +47,9 @@
  * counts the worker parts still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
- * update, a kernel switch). The calling thread runs part
+ * update, a kernel switch), [TOLERANT] 1 when the deform tolerance is above 0
+ * (each part then measures its FFD inputs' margin to the box faces for the
+ * offset bound, offset-bound.ts, into [margins]). The calling thread runs part
  * 0 itself and then waits for [LEFT] to reach 0: `wait: 'block'` with
  * `Atomics.wait` (allowed on Node's main thread and in workers), `wait:
  * 'spin'` polling `Atomics.load` (a browser page's main thread, where
@@ -61,7 +63,7 @@ import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
 import { FULL_FRACTION } from '../deformer/deform.ts';
 import { LatticeSpace, shiftBack, shiftOut, toWorld, withinTolerance } from '../deformer/lattice-space.ts';
-import { OffsetBound, offsetBones } from '../deformer/offset-bound.ts';
+import { OffsetBound, faceMargin, offsetBones } from '../deformer/offset-bound.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { KernelChoice } from '../wasm/runtime.ts';
@@ -117,7 +119,7 @@ function lowerBound(a: ArrayLike<number>, v: number): number {
   return lo;
 }
 
-const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5;
+const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5, TOLERANT = 6;
 const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
 /** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
@@ -158,7 +160,11 @@ export interface DeformShared {
     blend: SharedArrayBuffer | null;
     /** Float32 per selected vertex: W_d, its skin weight on the bone's descendants (BoneLattice.shiftWeight). */
     shiftWeight: SharedArrayBuffer;
+    /** Uint32, ascending: 3 v of the vertices whose FFD input a translation of the relative matrices moves (OffsetBound.sensitive). */
+    sensitive: SharedArrayBuffer;
   }[];
+  /** Float64, 2 per part per lattice (lattice-major): faceMargin of the part's FFD inputs at the lattice's last FFD (min distance, max radius). */
+  margins: SharedArrayBuffer;
   /** The colliders' vertex push (pool-collide.ts); null when the character has no colliders. */
   collide?: PoolCollideShared | null;
 }
@@ -198,6 +204,9 @@ export class DeformPart {
   private readonly boneN: Float32Array;
   private readonly size: number;
   private kernel: KernelChoice;
+  /** Per lattice: its sensitive vertices in this part's range and this part's margin slot (offset-bound.ts). */
+  private readonly sensitive: Uint32Array[] = [];
+  private readonly margin: Float64Array[] = [];
   /** The colliders' push on this part's vertices (null: no colliders). */
   readonly collide: PartCollide | null;
 
@@ -245,6 +254,9 @@ export class DeformPart {
       const wd = new Float32Array(l.shiftWeight), at: number[] = [], weight: number[] = [];
       for (let q = lo; q < hi; q++) if (wd[q] > 0) { at.push(3 * all[q]); weight.push(wd[q]); }
       this.shifts.push({ shift: m.subarray(16, 20), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
+      const sens = new Uint32Array(l.sensitive);
+      this.sensitive.push(sens.subarray(lowerBound(sens, 3 * s), lowerBound(sens, 3 * e)));
+      this.margin.push(new Float64Array(shared.margins, 16 * (i * shared.parts + part), 2));
       job.indices = all.subarray(lo, hi);
       job.blend = l.blend ? new Float32Array(l.blend).subarray(lo, hi) : null;
       job.positionsIn = positions; job.positionsOut = this.boneP;
@@ -309,6 +321,8 @@ export class DeformPart {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
     const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
     if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
+    // tolerance > 0: the margin of this FFD's inputs against the box faces (the deform step's, on this slice)
+    if (Atomics.load(this.control, TOLERANT) !== 0) faceMargin(this.margin[l], this.positions, this.sensitive[l], job.volume!);
     job.run();
     if (shifted) shiftBack(this.boneP, at, sh.keep);
   }
@@ -390,8 +404,8 @@ export class DeformPool {
   private readonly freshOk: Uint8Array;
   private readonly drift: Uint8Array;
   private readonly ds = new Float64Array(3);
-  /** The kept bone-space results (a view of the shared boneP): the offset bound reads their margin to the box faces. */
-  private readonly boneP: Float32Array;
+  /** The parts' margins (DeformShared.margins). */
+  private readonly margins: Float64Array;
   private lastTolerance = 0;
   private readonly atRest: Int32Array;
   private readonly flags: Int32Array;
@@ -427,8 +441,10 @@ export class DeformPool {
     this.fresh = character.lattices.map(() => new Float64Array(16 * B));
     this.freshOk = new Uint8Array(L);
     this.drift = new Uint8Array(L);
-
-    const lat = character.lattices.map((l) => {
+    const margins = new SharedArrayBuffer(16 * Math.max(1, L * this.parts));
+    this.margins = new Float64Array(margins);
+    for (let i = 0; i < this.margins.length; i += 2) { this.margins[i] = Infinity; this.margins[i + 1] = 0; } // a part without the lattice's vertices
+    const lat = character.lattices.map((l, i) => {
       const v = l.volume;
       const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
       const cp = precision === 'f32' ? sharedCopy(v.controlPoints as Float32Array, Float32Array) : sharedCopy(v.controlPoints as Float64Array, Float64Array);
@@ -441,6 +457,7 @@ export class DeformPool {
           indices: sharedCopy(l.selection.indices, Uint32Array).buffer,
           blend: l.selection.blend ? sharedCopy(l.selection.blend, Float32Array).buffer : null,
           shiftWeight: sharedCopy(l.shiftWeight, Float32Array).buffer,
+          sensitive: sharedCopy(this.bounds[i].sensitive, Uint32Array).buffer,
         },
         cp: cp.view, mats: { world: new Float64Array(matrices, 0, 16), shift: new Float64Array(matrices, 128, 4) },
       };
@@ -452,17 +469,17 @@ export class DeformPool {
     this.flags = new Int32Array(flags);
     this.collide = character.collision ? new PoolCollide(character, character.collision, this.parts) : null;
     this.shared = {
-      control: new SharedArrayBuffer(24), vertexCount: n, boneCount: B, parts: this.parts,
+      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, parts: this.parts,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
       joints: sharedCopy(joints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
       palette, positionsOut: out.buffer, normalsOut: outN.buffer,
       boneP: new SharedArrayBuffer(12 * Math.max(1, n)), boneN: new SharedArrayBuffer(12 * Math.max(1, n)),
       latticeAtRest: atRest, latticeFlags: flags,
       lattices: lat.map((l) => l.desc),
+      margins,
       collide: this.collide ? this.collide.shared : null,
     };
     this.control = new Int32Array(this.shared.control);
-    this.boneP = new Float32Array(this.shared.boneP);
     this.kernel = character.options.kernel;
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     this.own = new DeformPart(this.shared, 0, this.options.wait);
@@ -500,6 +517,7 @@ export class DeformPool {
     const force = this.force || tolerance !== this.lastTolerance;
     this.lastTolerance = tolerance;
     Atomics.store(this.control, FORCE, force ? 1 : 0);
+    Atomics.store(this.control, TOLERANT, exact ? 0 : 1);
     const lats = c.lattices, W = sk.world, tol = this.tol;
     tol[0] = tolerance; // the deform step's tolerance, world units (the same decisions: deform.ts)
     for (let l = 0; l < lats.length; l++) {
@@ -532,13 +550,14 @@ export class DeformPool {
           } else {
             const fresh = this.fresh[l];
             if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
-            if (!this.bounds[l].keep(W, o, fresh, pal, base, sh, ds, this.boneP, cp, snap, tol)) dirty = true;
+            if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true;
           }
         }
-        if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; sh[3] = d; this.drift[l] = 0; this.bounds[l].refit(); out = true; }
+        if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; sh[3] = d; this.drift[l] = 0; out = true; }
       }
       if (dirty) {
         if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk);
+        if (!exact) this.bounds[l].refit(snap, pal, base); // the bound's constants for this FFD (its margin: the parts')
         sh[0] = d * dir[0]; sh[1] = d * dir[1]; sh[2] = d * dir[2];
       }
       this.flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
@@ -557,6 +576,17 @@ export class DeformPool {
     if (workers > 0) {
       if (spin) this.spinUntil(LEFT, 0);
       else for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
+    }
+    // the margins of this frame's FFDs over the parts (min distance, max radius: the same numbers as one pass)
+    if (!exact) {
+      const mg = this.margins, P = this.parts;
+      for (let l = 0; l < lats.length; l++) {
+        if ((this.flags[l] & 1) === 0) continue;
+        const out = this.bounds[l].margin;
+        let a = Infinity, r = 0;
+        for (let k = 0; k < P; k++) { const q = 2 * (l * P + k); if (!(mg[q] >= a)) a = mg[q]; if (mg[q + 1] > r) r = mg[q + 1]; }
+        out[0] = a; out[1] = r;
+      }
     }
     // the push wrote after the deform: the output is no longer a function of what the parts skip, so redo every vertex next time (the single thread's deformJob.force)
     if (this.collide !== null && this.collide.finish(this.own.collide!)) this.force = true;

@@ -34,7 +34,7 @@
 //   (its skinning-translation term times 0.1) failed this test (no recompute in 200 frames, worst 7.4 of the bound; the paper-workload test
 //   still passed: there the share is tiny), and the margin guard removed failed the test below that sets a
 //   zero margin (5 recomputes instead of 10);
-// - a rotation of a path bone and an input on a box face (margin <= 0) are recomputed;
+// - a rotation of a path bone, an input on a box face (margin 0) and an unmeasured margin are recomputed;
 // - faceMargin against hand-computed distances.
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
@@ -319,16 +319,16 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
   it('planted: the bound without its translation term (the control points alone) lets the error pass eps', () => {
     const { s } = offsetDrift(100, (eps) => eps / 25, (t, neck) => {
       const b = (t.deformJob as unknown as { bounds: OffsetBound[] }).bounds[neck];
-      b.keep = (W, o, _fresh, _pal, _base, _shift, _ds, _boneP, cp, snap, tol) => withinTolerance(W, o, cp, snap, tol); // the planted bug
+      b.keep = (W, o, _fresh, _pal, _base, _ds, cp, snap, tol) => withinTolerance(W, o, cp, snap, tol); // the planted bug
     });
     expect(s.pos).toBeGreaterThan(2);
   });
 
-  it('recomputed: a rotation of a path bone, an input on a box face (margin 0 or below)', () => {
-    // margin 0 or below before every third frame (an FFD input on a face plane: a crossing cannot be excluded)
+  it('recomputed: a rotation of a path bone, an input on a box face (margin 0), an unmeasured margin', () => {
+    // margin 0 (an FFD input on a face plane: a crossing cannot be excluded) or -1 (not measured) before every third frame
     let zeroed = 0;
     const face = offsetDrift(30, (eps) => eps / 100, undefined, (t, f, neck) => {
-      if (f % 3 !== 2) return; // (the frame after a recompute measures the margin; this one finds it set)
+      if (f % 3 !== 1) return;
       (t.deformJob as unknown as { bounds: OffsetBound[] }).bounds[neck].margin[0] = f % 2 === 0 ? 0 : -1;
       zeroed++;
     });
@@ -354,21 +354,17 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
 
   it('faceMargin: the distance to the nearest face plane and the largest radius, against hand-computed values', () => {
     const volume = createVolume({ degree: [2, 2, 2], origin: [1, 0, 0], size: [1, 2, 3], precision: 'f32' }, 'test');
-    const out = new Float64Array(2), none = new Float64Array(3);
+    const out = new Float64Array(2);
     const P = Float32Array.from([1.5, 1, 1.5, 1.125, 1, 1.5, 0.75, 1, 1.5, 1.5, 1, 3.0625]);
-    const w = (...x: number[]): Float32Array => Float32Array.from(x);
-    faceMargin(out, P, Uint32Array.of(0), w(0), none, volume);
+    faceMargin(out, P, Uint32Array.of(0), volume);
     expect(out[0]).toBe(0.5); expect(out[1]).toBeCloseTo(Math.hypot(1.5, 1, 1.5), 12);
-    faceMargin(out, P, Uint32Array.of(0, 3), w(0, 0), none, volume);
+    faceMargin(out, P, Uint32Array.of(0, 3), volume);
     expect(out[0]).toBe(0.125);
-    faceMargin(out, P, Uint32Array.of(0, 6), w(0, 0), none, volume); // outside by 0.25 along the first axis
+    faceMargin(out, P, Uint32Array.of(0, 6), volume); // outside by 0.25 along the first axis
     expect(out[0]).toBe(0.25);
-    faceMargin(out, P, Uint32Array.of(0, 9), w(0, 0), none, volume); // outside by 0.0625 past the far face of the third
+    faceMargin(out, P, Uint32Array.of(0, 9), volume); // outside by 0.0625 past the far face of the third
     expect(out[0]).toBe(0.0625); expect(out[1]).toBeCloseTo(Math.hypot(1.5, 1, 3.0625), 12);
-    // the shift taken out: y = p - w s (the second point, weight 0.5, shift 0.25 along the first axis: 1.0 from the origin, 0 to the face)
-    faceMargin(out, P, Uint32Array.of(0, 3), w(1, 0.5), Float64Array.of(0.25, 0, 0), volume);
-    expect(out[0]).toBe(0);
-    faceMargin(out, P, new Uint32Array(0), w(), none, volume);
+    faceMargin(out, P, new Uint32Array(0), volume);
     expect(out[0]).toBe(Infinity); expect(out[1]).toBe(0);
   });
 });
