@@ -64,8 +64,6 @@
  *   and every control point is within eps - off of its snapshot (world,
  *   withinTolerance). Then every position is within eps of the exact one and
  *   every normal within the existing normal bound of eps (plus rounding).
- *   Cheap rejections first: a changed 3x3 block, then (1) alone against eps
- *   with the control points in eps - (1), before L, H and the margin.
  * What it costs: per lattice per frame while such a change is pending, the
  * relative matrices once (LatticeSpace.write into a scratch block, copied into
  * the palette when the lattice is recomputed instead of computed twice) and a
@@ -305,26 +303,26 @@ export class OffsetBound {
       const u2 = ux * ux + uy * uy + uz * uz;
       if (u2 > tau2) tau2 = u2;
     }
-    if (!moved) { used[0] = 0; return withinTolerance(W, o, cp, snap, tol); } // the same matrices and shift: the same inputs, bit for bit
-    // (1), the skinning's translation; the control points must fit in what is left (a cheap rejection before the margin)
-    const t1 = this.sMax * Math.sqrt(at2);
-    if (!(t1 <= eps)) return false;
-    rest[0] = eps - t1;
-    if (!withinTolerance(W, o, cp, snap, rest)) return false;
-    if (this.sensitive.length === 0) { used[0] = t1; return true; } // no input can move (nor cross a face)
-    const mg = this.margin;
-    if (!(mg[0] >= 0)) return false; // not measured (the tolerance was 0 at the last FFD)
-    const R = Math.max(this.rBox, mg[1], this.rSkin), r = ROUND * R;
+    // Every term is computed on every call and the cases are selected at the end: a branch first taken late
+    // (thousands of frames in) deoptimises this function for want of type feedback, and it then runs
+    // unoptimised, boxing its floats, until V8 optimises it again (measured: ~880 B a frame over 2,000 frames
+    // of the allocation test's plain case when the margin's branch came late).
+    const t1 = this.sMax * Math.sqrt(at2); // (1), the skinning's translation
+    const mg = this.margin, R = Math.max(this.rBox, mg[1], this.rSkin), r = ROUND * R;
     const delta = this.sMax * Math.sqrt(tau2) + this.epsW * Math.sqrt(dx * dx + dy * dy + dz * dz) + r;
-    // r once more: the kernel's own rounding of the box coordinates, both frames
-    if (!(delta + r < mg[0])) return false;
     const c0 = m0 * m0 + m1 * m1 + m2 * m2, c1 = m4 * m4 + m5 * m5 + m6 * m6, c2 = m8 * m8 + m9 * m9 + m10 * m10;
     const offPos = t1 + Math.sqrt(c0 + c1 + c2) * this.L * delta;
     const offNrm = (this.H * delta * Math.sqrt(Math.min(c0, c1, c2))) / (2 * this.K);
-    const off = offPos > offNrm ? offPos : offNrm;
+    // no input crosses a face plane (delta + r: the kernel's own rounding of the box coordinates, both frames;
+    // false when the margin was not measured, -1, or is NaN)
+    const clear = delta + r < mg[0];
+    const off = !moved ? 0 // the same matrices and shift: the same inputs, bit for bit
+      : this.sensitive.length === 0 ? t1 // no input can move (nor cross a face)
+        : clear ? (offPos > offNrm ? offPos : offNrm) : Infinity;
     used[0] = off;
-    if (!(off <= eps)) return false;
-    rest[0] = eps - off;
-    return withinTolerance(W, o, cp, snap, rest);
+    const fits = off <= eps;
+    rest[0] = fits ? eps - off : 0; // (withinTolerance squares it: never negative)
+    const within = withinTolerance(W, o, cp, snap, rest);
+    return fits && within;
   }
 }
