@@ -149,15 +149,16 @@
  *   (`lastTolerance`: a kept result is only within the old one).
  *   Measured (AMD EPYC, 2 shared cores, load ~10, CPU time, interleaved
  *   frame by frame in one process, both orders: `npx tsx
- *   scripts/deform-ab.ts paper --tolerance 0,1e-5` and `1e-5,0`): 0.309 /
- *   0.313 ms per update against 0.408 / 0.413 with tolerance 0 (0.76x both
+ *   scripts/deform-ab.ts paper --tolerance 0,1e-5` and `1e-5,0`): 0.327 /
+ *   0.312 ms per update against 0.425 / 0.405 with tolerance 0 (0.77x both
  *   orders); 1.02 lattice FFDs a frame instead of 2.08 (the neck in 0% of
  *   the frames instead of 45%, forearm.R 2%). Against the tree before it
  *   (dbe9c7d), one process, rounds interleaved, both import orders
  *   (`A=<old>/src/core/index.ts B=src/core/index.ts ROUNDS=15
  *   CASES=reach-paper,reach-million npx tsx scripts/skin-job-ab.ts`):
- *   paper reach 0.644 / 0.639x, million 0.975 / 0.994x (the first 90
- *   frames, where its neck still moves beyond eps; /work/team/million.mts,
+ *   paper reach 0.658 / 0.647x, million 1.007 / 1.029x (no gain: the first
+ *   90 frames, where its neck still moves beyond eps, and the margin scans
+ *   cost ~1%; /work/team/million.mts,
  *   frames 30-130: 1.93 FFDs a frame instead of 2.38).
  *   Before the offset bound:
  *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
