@@ -196,8 +196,10 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
   });
 
   // CesiumMan's two arm lattices: whenever their control points move, so do the hierarchy offsets of the
-  // bones below them (measured from those control points), which are on their LatticeSpace path: an exact
-  // change, always recomputed (measured: no FFD skipped; see the design note). The bounds still hold.
+  // bones below them (measured from those control points), which are on their LatticeSpace path. Before the
+  // offset bound that exact change always recomputed them (no FFD skipped); now 42 (1e-5) and 87 (1e-4) of
+  // them are skipped in the 600 frames (measured; the 'saves' threshold of 50 is not asserted here). The
+  // bounds hold.
   it.skipIf(!HAVE_MODELS)('CesiumMan (auto-rig, its walk): the default and 1e-4', async () => {
     const { model } = await loadGltf(modelPath('CesiumMan.glb'));
     const rig = autoRig(model).rig;
