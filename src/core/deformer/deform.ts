@@ -175,10 +175,12 @@
  *   (dbe9c7d), one process, rounds interleaved, both import orders
  *   (`A=<old>/src/core/index.ts B=src/core/index.ts ROUNDS=15
  *   CASES=reach-paper,reach-million npx tsx scripts/skin-job-ab.ts`):
- *   paper reach 0.658 / 0.647x, million 1.007 / 1.029x (no gain: the first
- *   90 frames, where its neck still moves beyond eps, and the margin scans
- *   cost ~1%; /work/team/million.mts,
- *   frames 30-130: 1.93 FFDs a frame instead of 2.38).
+ *   paper reach 0.658 / 0.647x, million 1.007 / 1.029x; after merging main
+ *   (8fd9b6d: s5-world, s5-ik), against it: paper 0.748 / 0.758x, million
+ *   1.026 / 1.036x (no gain there: in the first 90 frames the script
+ *   measures its neck still moves beyond eps, and the margin scans, ~93k
+ *   vertices a frame at ~7 ns, cost ~2%; /work/team/million.mts, frames
+ *   30-130: 1.93 FFDs a frame instead of 2.38).
  *   Before the offset bound:
  *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
  *   frame by frame in one process: `npx tsx scripts/deform-ab.ts paper
