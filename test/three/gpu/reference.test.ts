@@ -14,6 +14,11 @@
  * (RiggedSimple, 9 m tall) and 5e-7 m on the built-in character. Normals
  * (unit): 1e-5; measured at most 1.7e-6 (a product of three 3x3 cofactor
  * matrices and a normalisation in float32).
+ *
+ * The core runs with `deformTolerance: 0` (EXACT): the shader is the exact
+ * deform of this frame's inputs, and the CPU path's tolerance (a lattice's
+ * kept result within 1e-5 of the height, 16 um, tested against an exact twin
+ * in test/core/deformer/tolerance.test.ts) is above this file's 3 um.
  */
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
@@ -25,6 +30,9 @@ import { bernsteinBasisAndDerivative } from '../../../src/core/bezier/bernstein.
 import type { GPUDeformInputs } from '../../../src/three/gpu/layout.ts';
 import { HAVE_MODELS, modelPath } from '../../io/models.ts';
 import { overlappingRig, spreadWeights } from './rigs.ts';
+
+/** The core's exact deform (no deform tolerance: see above). */
+const EXACT = { deformTolerance: 0 } as const;
 import { pushPose, stretchPose } from './poses.ts';
 
 /** Largest world-space extent of each lattice's box (its bone's current world matrix applied to the axes). */
@@ -100,7 +108,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('at rest: the lattices are skipped, positions are exact', () => {
-    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, EXACT);
     const e = expectAgreement(ch, 'rest');
     expect(ch.lattices.every((l) => l.atRest)).toBe(true);
     expect(e.moved).toBe(0);
@@ -108,7 +116,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('built-in character, both arms stretching (springs moving), then held', () => {
-    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, EXACT);
     stretchPose(ch);
     const arm = ch.lattices[0].length; // forearm, metres
     const e = expectAgreement(ch, 'stretching');
@@ -119,7 +127,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('body colliders (issue 10): the reaching arm pressed into the body is pushed out as the core pushes it (a reference without the push is off by about the depth)', () => {
-    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { ...EXACT, colliders: 'auto' });
     const limb = pushPose(ch);
     const depth = ch.collision!.limbs[limb]!.depthBefore;
     expect(depth).toBeGreaterThan(0.005); // the core's push really moved vertices (metres)
@@ -142,14 +150,14 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('body colliders: more than the GPU path handles is refused in the project\'s words', () => {
-    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { ...EXACT, colliders: 'auto' });
     const fake = { ...ch, model: ch.model, skeleton: ch.skeleton, lattices: ch.lattices, skinJoints: ch.skinJoints, skinWeights: ch.skinWeights, limbs: ch.limbs,
       collision: { ...ch.collision!, colliders: { count: 17, world: new Float64Array(6 * 17), radius: new Float64Array(17) } } };
     expect(() => new GPUDeformPack(fake)).toThrow(/collision\.colliders: 17 body colliders, more than the 16 the GPU path pushes vertices out of/);
   });
 
   it('after setOptions: degree [4, 4, 4] and list selection (w = 1), rebuilt lattices', () => {
-    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, EXACT);
     ch.setOptions({ degree: [4, 4, 4], selection: 'list' });
     stretchPose(ch, 60);
     const e = expectAgreement(ch, 'degree 4,4,4 list');
@@ -157,7 +165,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('up to three lattices per vertex, degree 8 along the bone, applied in the core order', () => {
-    const ch = new Character(createBuiltinCharacter(), overlappingRig(), { degree: [8, 2, 3] });
+    const ch = new Character(createBuiltinCharacter(), overlappingRig(), { ...EXACT, degree: [8, 2, 3] });
     stretchPose(ch);
     const pack = new GPUDeformPack(ch);
     expect(pack.maxLatticesPerVertex).toBe(3);
@@ -166,7 +174,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   });
 
   it('eight influences per vertex (slots 4..7 used)', () => {
-    const ch = new Character(spreadWeights(createBuiltinCharacter()), BUILTIN_RIG);
+    const ch = new Character(spreadWeights(createBuiltinCharacter()), BUILTIN_RIG, EXACT);
     stretchPose(ch);
     const pack = new GPUDeformPack(ch);
     expect(pack.influences).toBe(8);
@@ -177,7 +185,7 @@ describe('gpuReferenceVertex against the core CPU path', () => {
   it.skipIf(!HAVE_MODELS)('the shared glTF characters, auto-rigged, both arms stretched', async () => {
     for (const file of ['CesiumMan.glb', 'RiggedFigure.glb', 'RiggedSimple.glb', 'SimpleSkin.glb', 'RobotExpressive.glb', 'BrainStem.glb']) {
       const src = await loadGltfCharacter(modelPath(file), null);
-      const ch = new Character(src.model, src.rig, {}, src.vertexLists);
+      const ch = new Character(src.model, src.rig, EXACT, src.vertexLists);
       stretchPose(ch);
       const e = expectAgreement(ch, file);
       expect(e.moved, file).toBeGreaterThan(100 * e.tolAt);
