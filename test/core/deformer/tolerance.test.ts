@@ -354,6 +354,26 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
     expect(t.deformJob.deformedLattices).toBe(1);
   });
 
+  // (The job's own rule, a new tolerance recomputes everything, is not isolated here: removed, planted once, this
+  // still passed, since the drifted childOffset and the woken control points differ from their snapshots too.)
+  it('after setOptions({ deformTolerance: 0 }) the output is the exact twin\'s, bit for bit, though results were kept through offset changes', () => {
+    const model = createBuiltinCharacter({ forearmRings: 60, headRings: 5 });
+    const [t, x] = twins(model, BUILTIN_RIG, 1e-4);
+    const root = t.chainRoot(new Float64Array(3), 0), radius = 0.5 * (t.restReach(0) + t.maxReach(0)), target = new Float64Array(3);
+    let kept = 0, time = 0, bad = -1;
+    for (let f = 0; f < 400; f++) {
+      time += 1 / 60;
+      target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(time)); target[1] = root[1] + 0.1 * Math.sin(2 * time); target[2] = root[2] + radius * 0.5;
+      // (both: setOptions also wakes the springs; the twin's tolerance stays 0, its kept results are exact)
+      if (f === 300) for (const c of [t, x]) c.setOptions({ deformTolerance: 0 });
+      for (const c of [t, x]) { c.reach(0, target); c.update(1 / 60); }
+      if (f < 300) { kept += t.deformJob.keptByOffset; continue; }
+      if (bad < 0) for (let i = 0; i < x.positions.length; i++) if (t.positions[i] !== x.positions[i] || t.normals[i] !== x.normals[i]) { bad = f; break; }
+    }
+    expect(kept).toBeGreaterThan(100); // results were kept through offset changes before the switch
+    expect(bad).toBe(-1);
+  });
+
   it('faceMargin: the distance to the nearest face plane and the largest radius, against hand-computed values', () => {
     const volume = createVolume({ degree: [2, 2, 2], origin: [1, 0, 0], size: [1, 2, 3], precision: 'f32' }, 'test');
     const out = new Float64Array(2);
