@@ -35,6 +35,8 @@
 //   still passed: there the share is tiny), and the margin guard removed failed the test below that sets a
 //   zero margin (5 recomputes instead of 10);
 // - a rotation of a path bone, an input on a box face (margin 0) and an unmeasured margin are recomputed;
+// - a translation that stopped moving still counts (the head's offset alone moved, then held while the control
+//   points drift along it): planted once, the drift flag dropped (deform.ts) broke the position bound (1.27);
 // - faceMargin against hand-computed distances.
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
@@ -324,6 +326,37 @@ describe('deform tolerance: within eps of the exact deform, every frame', () => 
       b.keep = (W, o, _fresh, _pal, _base, _ds, cp, snap, tol) => withinTolerance(W, o, cp, snap, tol); // the planted bug
     });
     expect(s.pos).toBeGreaterThan(2);
+  });
+
+  it('a translation that stops moving still counts: the head\'s offset alone moved, then held while the control points drift', () => {
+    const [t, x] = twins(createBuiltinCharacter({ headRings: 5 }), BUILTIN_RIG, 1e-5);
+    const eps = t.deformJob.tolerance, neck = t.lattices.findIndex((l) => l.boneName === 'neck'), head = t.skeleton.names.indexOf('head');
+    for (const c of [t, x]) c.update(1 / 60);
+    const s: Stats = { frames: 0, skippedFFDs: 0, pos: 0, posAbs: 0, nrm: 0, nrmAbs: 0, unchecked: 0 };
+    let kept = 0, redoneLate = 0;
+    for (let f = 0; f < 60; f++) {
+      for (const c of [t, x]) {
+        const lat = c.lattices[neck], cp = lat.volume.controlPoints, rest = lat.restControlPoints, sk = c.skeleton;
+        if (f === 0) {
+          for (let i = 0; i < cp.length; i += 3) { const tau = Math.min(1, Math.max(0, (rest[i] * lat.dir[0] + rest[i + 1] * lat.dir[1] + rest[i + 2] * lat.dir[2]) / lat.length)); cp[i] = rest[i] + 3e-4 * tau * tau; }
+          lat.atRest = false; lat.changed = true;
+        }
+        // frames 1-20: the head's offset alone (not the lattice's childOffset: not taken out by the shift), 0.6 eps in all;
+        // then held, and the control points drift by up to 0.8 eps: together past eps, so the neck must be recomputed
+        if (f >= 1 && f <= 20) sk.offsets[3 * head] += 0.03 * eps;
+        if (f > 20) for (let i = 0; i < cp.length; i += 3) cp[i] += 0.02 * eps; // (along the offset: the two add up)
+        sk.updateWorld();
+      }
+      for (const c of [t, x]) c.deformJob.run();
+      if (f === 0) continue;
+      kept += t.deformJob.keptByOffset;
+      if (f > 20 && t.deformJob.deformedLattices > 0) redoneLate++;
+      check(t, x, eps, s, f);
+    }
+    expect(s.pos).toBeLessThanOrEqual(1); // (the drift flag dropped, planted once: 1.27 of the bound)
+    expect(s.nrm).toBeLessThanOrEqual(1);
+    expect(kept).toBeGreaterThan(20);
+    expect(redoneLate).toBeGreaterThan(0);
   });
 
   it('recomputed: a rotation of a path bone, an input on a box face (margin 0), an unmeasured margin', () => {
