@@ -189,6 +189,15 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
     expect(s.errors).toEqual([]);
   });
 
+  // (moved from test/app/pool.test.ts, which opened a page of its own for it: this page is the
+  // same default built-in character on the same isolated server with the default workers option)
+  it('the default built-in character (2,682 vertices) stays on the page\'s thread, with no reason to give', async () => {
+    const st = await step<AppState>(s.page, 2);
+    expect(st.vertices).toBe(2682);
+    expect(st.deform).toMatchObject({ path: 'single', parts: 1, reason: null, crossOriginIsolated: true, minVertices: 50_000 });
+    expect(await s.page.evaluate(() => (window as unknown as { elasticFFD: { deformCheck(): unknown } }).elasticFFD.deformCheck())).toBeNull();
+  });
+
   it('the Bake folder starts at the scenario defaults; with no target yet the button says so and downloads nothing', async () => {
     const p = s.page;
     // lil-gui number controllers are a text box and a slider, named by their label.

@@ -11,7 +11,8 @@
  * notice), and the reach still works. The body colliders toggled on get a new
  * pool that pushes the reaching limb's vertices out in its workers, still bit
  * for bit; a lattice rebuild gets a new pool.
- * The default built-in (2,682 vertices) stays on the page's thread.
+ * The default built-in (2,682 vertices) staying on the page's thread is checked
+ * on test/app/app.test.ts's page (the same character and server, no page of its own).
  *
  * Driven (test/helpers/browser.ts): Playwright's clock is paused and frames run
  * only through `step` / `waitForState` (simulated frames); the workers start
@@ -159,19 +160,6 @@ d('worker threads in the app (deform pool on module workers)', { timeout: 240_00
       expect(st.deform.runs).toBeGreaterThan(runs); // the drawn frames run the pool again
       expect(await deformCheck(p)).toMatchObject({ parts: 3, differing: 0 });
       expect(s.errors).toEqual([]);
-    }
-  });
-
-  it('the default built-in character (2,682 vertices) stays on the page\'s thread, with no reason to give', async () => {
-    let page: AppPage | null = null;
-    try {
-      page = await s.openPage('?dt=0.0166667&aa=0&ui=0', { driven: true, viewport: { width: 480, height: 360 } });
-      const st = await step<AppState>(page.page, 2);
-      expect(st.vertices).toBe(2682);
-      expect(st.deform).toMatchObject({ path: 'single', parts: 1, reason: null, crossOriginIsolated: true, minVertices: 50_000 });
-      expect(await deformCheck(page.page)).toBeNull();
-    } finally {
-      await page?.close();
     }
   });
 });
