@@ -55,7 +55,7 @@
  * created in the constructor; play() prepares a clip once.
  * `test/core/character/allocation.test.ts` measures it with a fixed young
  * generation (no collection inside a window): after warming up, the best of
- * three windows of 2,000 frames must stay under 2 B a frame (one boxed float
+ * three windows of 1,000 frames must stay under 2 B a frame (one boxed float
  * a frame reads 16), plain reaching, animated and cross-fading, and with
  * gravity, wind and colliders, on both kernels. A float argument or result
  * of a call V8 does not inline is boxed (16 B): per-frame code passes
