@@ -16,6 +16,9 @@
  * image for image: the same paused pose screenshotted on both (the page's own
  * overlay elements hidden), compared pixel by pixel.
  *
+ * The Forces folder (gravity, wind, body colliders, a poke) runs last on the
+ * main page, on the built-in character (issue 10, app/forces.ts).
+ *
  * The Bake folder's downloads are captured with Playwright and checked with
  * the Khronos glTF validator and by reading the GLB's JSON chunk. The paused
  * tab coming back runs on a second page (real frame times: the frame time the
@@ -635,6 +638,61 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
     await gpuToggle().click();
     await waitForState<AppState>(p, (x) => x.render.path === 'cpu' && x.options.cpuDeform === true, 'back on the CPU path');
   }, 240_000);
+
+  // The Forces folder (issue 10, app/forces.ts), on this page once the tests above are done with it (it
+  // had a page of its own in test/app/forces.test.ts): the built-in character again (through the panel's
+  // own button when CesiumMan is loaded), no message over the view, gravity, wind and colliders off as at
+  // the start (no test above touches them), and it runs last on this page, so what it turns on stays.
+  it('the Forces folder: gravity, wind and colliders toggles set the options; colliders are drawn; shift-click pokes', async () => {
+    const p = s.page;
+    const errorsBefore = s.errors.length; // (the bad-file tests above logged theirs on purpose)
+    if (!/built-in/.test((await state<AppState>(p)).characterName)) {
+      await p.getByRole('button', { name: 'built-in character' }).click();
+      await waitForState<AppState>(p, (x) => /built-in/.test(x.characterName) && !x.loading, 'the built-in character');
+    }
+    const st0 = await state<AppState>(p);
+    if (st0.message) await p.locator('#message').click();
+    expect(st0.options).toMatchObject({ gravity: [0, 0, 0], colliders: 'none' });
+    expect(st0.render.path).toBe('cpu');
+    const box = (name: string) => p.getByRole('checkbox', { name, exact: true });
+    await box('gravity').click();
+    let st = await waitForState<AppState>(p, (x) => (x.options.gravity as number[])[1] === -9.81, 'gravity on');
+    expect(st.options.gravity).toEqual([0, -9.81, 0]);
+    await box('wind').click();
+    st = await waitForState<AppState>(p, (x) => (x.options.wind as number[])[0] > 0, 'wind on');
+    expect(st.options.colliders).toBe('none');
+    await box('body colliders').click();
+    st = await waitForState<AppState>(p, (x) => x.options.colliders === 'auto', 'colliders on');
+    const before = (await waitForState<AppState>(p, (x) => x.frames > st.frames + 2, 'frames')).render.triangles;
+    await box('show colliders').click();
+    const f0 = (await state<AppState>(p)).frames;
+    const shown = await waitForState<AppState>(p, (x) => x.frames > f0 + 2, 'frames with colliders shown');
+    expect(shown.render.triangles).toBeGreaterThan(before);
+    await screenshot(p, 'app-colliders');
+    // a shift-click on an arm, 70% of the way from its shoulder to its hand (the forearm)
+    const arm = st.limbs.find((l) => l.arm)!;
+    const onArm = arm.chainRoot.map((r, a) => r + 0.7 * (arm.hand[a] - r)) as [number, number, number];
+    const [x, y] = await p.evaluate((q) => (window as any).elasticFFD.screenOf(q), onArm);
+    await p.keyboard.down('Shift');
+    await p.mouse.click(x, y);
+    await p.keyboard.up('Shift');
+    const f1 = (await state<AppState>(p)).frames;
+    const after = await waitForState<AppState>(p, (x) => x.frames > f1 + 5, 'frames after the poke');
+    expect(after.limbs.every((l) => l.target === null)).toBe(true); // a poke is not a reach
+    expect(after.limbs.every((l) => l.hand.every(Number.isFinite))).toBe(true);
+    // the GPU path keeps the colliders (its vertex shader pushes the reaching arm out: docs/gpu.md)
+    const gpu = p.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
+    await gpu.click();
+    const g = await waitForState<AppState>(p, (x) => x.render.path === 'gpu', 'the GPU path with the colliders on');
+    expect(g.render.gpuError).toBeNull();
+    expect(g.options.colliders).toBe('auto');
+    await box('body colliders').click(); // a colliders rebuild on the GPU path re-lays its attribute, no refusal
+    const off = await waitForState<AppState>(p, (x) => x.options.colliders === 'none' && x.frames > g.frames + 2, 'colliders off on the GPU path');
+    expect(off.render).toMatchObject({ path: 'gpu', gpuError: null });
+    await gpu.click();
+    await waitForState<AppState>(p, (x) => x.render.path === 'cpu', 'the CPU path again');
+    expect(s.errors.slice(errorsBefore)).toEqual([]);
+  }, 180_000);
 
   it('without module workers the bake runs on the page and downloads the same kind of file (on the GPU path, ?gpu=1)', async () => {
     // A page where Worker does not exist (as in an old or locked-down browser), started
