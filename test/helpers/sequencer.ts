@@ -7,28 +7,29 @@
  * run (measured: typecheck started at 527 s of a 617 s run).
  *
  * SLOW: the files that take the longest, in seconds of wall time in one
- * `npx vitest run --reporter=json` of this worktree on the 2-core AMD EPYC
- * (s5-suite at 62aa8d2, 2026-12-18 13:43 UTC, vitest 413 s: the
- * machine shared with other engineers' work, load average 8-12, so the
- * seconds are long and noisy, e.g. reach-around 66 s here and 26 s in a run
- * at load 4-7 an hour earlier; the order is what counts). The JSON
- * reporter's file time is its tests' time: a browser file's beforeAll (its
- * page open, ~5-7 s of CPU) comes on top. app.test.ts has since taken in the
- * Forces folder's test (2-3 s alone). Only the order matters, the numbers
- * say why. Files not listed (new ones included) follow in vitest's own order
- * (its results cache, else larger files first). Keep a file that takes more
- * than ~4 s listed here.
+ * `npx vitest run` of this worktree on the 2-core AMD EPYC (s5-suite at
+ * 62aa8d2, 2026-12-18 13:43 UTC, vitest 413 s; the default reporter's
+ * per-file times, which count a file's hooks, e.g. a browser file's page
+ * open in beforeAll; the JSON reporter's count its tests only). The machine
+ * was shared with other engineers' work, load average 8-12, so the seconds
+ * are long and noisy (reach-around 66 s here, 26 s in a run at load 4-7 an
+ * hour earlier): the order is what counts. app.test.ts has since taken in
+ * the Forces folder's test (forces.test.ts, 9.5 s with its own page open).
+ * The numbers say why. Files not listed (new ones
+ * included) follow in vitest's own order (its results cache, else larger
+ * files first). Keep a file that takes more than ~4 s listed here.
  */
 import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
   'test/core/character/allocation.test.ts': 119,
+  'test/app/app.test.ts': 98,
   'test/typecheck.test.ts': 83,
-  'test/app/app.test.ts': 82,
   'test/core/collide/reach-around.test.ts': 66,
   'test/parallel/worker-allocation.test.ts': 41,
-  'test/app/pool.test.ts': 26,
+  'test/app/pool.test.ts': 39,
+  'test/app/authoring.test.ts': 29,
   'test/core/character/motion.test.ts': 25,
   'test/bake/bake.test.ts': 24,
   'test/cli/messages.test.ts': 21,
@@ -37,17 +38,18 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/core/wasm/build.test.ts': 19,
   'test/core/deformer/deform.test.ts': 18,
   'test/core/springs/energy.test.ts': 17,
-  'test/app/authoring.test.ts': 17,
   'test/architecture.test.ts': 17,
   'test/three/animation.test.ts': 13,
+  'test/app/story.test.ts': 13,
+  'test/three/gpu/browser.test.ts': 13,
   'test/core/wasm/allocation.test.ts': 10,
   'test/core/deformer/tolerance.test.ts': 8,
   'test/public-entries.test.ts': 7,
   'test/three/gpu/pack.test.ts': 6,
   'test/cli/bake.test.ts': 6,
-  'test/app/story.test.ts': 5,
   'test/core/wasm/skinning.test.ts': 5,
   'test/core/character/reach.test.ts': 5,
+  'test/io/vrm-colliders.test.ts': 4,
 };
 
 export default class SlowestFirst extends BaseSequencer {
