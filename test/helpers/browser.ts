@@ -12,7 +12,8 @@
  * `sharedBrowser` call launches its own.
  *
  * Simulated time: an app page opened with `driven: true` is *driven*. Playwright's clock is
- * installed before the app loads and paused once it draws, so nothing runs by
+ * installed before the app loads and paused at its load event (the app's first frames then
+ * run on the paused clock, 16 ms of page time each), so nothing runs by
  * itself (no frames, no timers); the test moves the page on with `step(page,
  * n)` (n frames of the app's loop, `window.elasticFFD.advance` for all but the
  * last, which the loop draws) and `waitForState`, which steps a few frames
@@ -149,7 +150,7 @@ export interface PageOptions {
   /**
    * Drive simulated time (default false, for the tests written against the
    * running page; test/app/app.test.ts opts in): Playwright's clock is installed
-   * before the app loads and paused once it draws three frames; from then on
+   * before the app loads and paused at its load event (its first four frames run on the paused clock); from then on
    * frames and timers run only when the test says (`step`, `waitForState`,
    * `page.clock.runFor` / `fastForward`). With false the page runs on the
    * wall clock (its own frame loop) and `waitForState` polls it.
@@ -220,10 +221,27 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
     page.on('framenavigated', (f) => {
       if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
     });
-    await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
     if (driven) {
+      // Paused at the load event, before the app's first frame: from there page time moves
+      // only by the frames run here (16 ms each) until the app is ready and has drawn three
+      // frames, so a loaded machine's slow first frames (shader compiles, a 74,482-vertex
+      // deform on one thread) use up none of it. (Paused after three frames drawn on the wall
+      // clock, the info notice a page shows at load, which clears itself after 5 s of page
+      // time, was seen gone by the first test's first look on the pool's unisolated page.)
+      // The app's asynchronous start (modules, WebAssembly, files) runs in real time: while it
+      // is not ready, 50 ms of wall time pass between frames.
       await pauseClock(page);
       drivenPages.add(page);
+      const t0 = Date.now();
+      for (;;) {
+        const st = await page.evaluate(() => { const x = (window as any).elasticFFD?.state(); return x ? { ready: x.ready as boolean, frames: x.frames as number } : null; });
+        if (st?.ready && st.frames > 3) break;
+        if (Date.now() - t0 > 90_000) throw new Error(`openAppPage: the app not ready with 3 frames drawn after 90 s (last state: ${JSON.stringify(st)})`);
+        await loopFrame(page);
+        if (!st?.ready) await new Promise((r) => setTimeout(r, 50));
+      }
+    } else {
+      await page.waitForFunction(() => (window as any).elasticFFD?.state().ready === true && (window as any).elasticFFD.state().frames > 3, null, { timeout: 90_000, polling: 250 });
     }
     return { context, page, errors, close: () => context.close().catch(() => {}) };
   } catch (e) {

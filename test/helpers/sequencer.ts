@@ -50,6 +50,8 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/core/wasm/skinning.test.ts': 5,
   'test/core/character/reach.test.ts': 5,
   'test/io/vrm-colliders.test.ts': 4,
+  // merged from main after that run: 5.8 s alone (`npx vitest run` of it, load 6)
+  'test/core/wasm/world.test.ts': 6,
 };
 
 export default class SlowestFirst extends BaseSequencer {
