@@ -1,6 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { LatticeInterpolator, bernsteinCollocationInverse } from '../../../src/core/deformer/interpolate.ts';
 import { MAX_SQUASH, squashCoefficient, squashProfile, stretchPoint } from '../../../src/core/deformer/stretch.ts';
+import { restGrid } from '../../../src/core/bezier/volume.ts';
+import { BUILTIN_RIG, Character, createBuiltinCharacter } from '../../../src/core/index.ts';
 
 function binom(n: number, k: number): number {
   let r = 1;
@@ -64,6 +66,66 @@ describe('Bernstein interpolation', () => {
         for (let a = 0; a < 3; a++) expect(got[a]).toBeCloseTo(want[a], 10);
       }
     }
+  });
+});
+
+describe('the fit as the lattices run it every frame (issue 14: sparse passes, node terms kept)', () => {
+  // The dense three-pass solve every row of every inverse (the code before session 5), as the reference:
+  // the fit skips the inverses' exact zeros, which must leave every sum the same bits.
+  function denseFit(values: Float64Array, [l, m, n]: number[]): Float64Array {
+    const Il = bernsteinCollocationInverse(l), Im = bernsteinCollocationInverse(m), In = bernsteinCollocationInverse(n);
+    const L = l + 1, M = m + 1, N = n + 1, v = Float64Array.from(values), tmp = new Float64Array(v.length), out = new Float64Array(v.length);
+    for (let i = 0; i < L; i++) for (let j = 0; j < M; j++) for (let kk = 0; kk < N; kk++) for (let a = 0; a < 3; a++) {
+      let acc = 0;
+      for (let r = 0; r < N; r++) acc += In[kk * N + r] * v[((i * M + j) * N + r) * 3 + a];
+      tmp[((i * M + j) * N + kk) * 3 + a] = acc;
+    }
+    for (let i = 0; i < L; i++) for (let k = 0; k < N; k++) for (let jj = 0; jj < M; jj++) for (let a = 0; a < 3; a++) {
+      let acc = 0;
+      for (let r = 0; r < M; r++) acc += Im[jj * M + r] * tmp[((i * M + r) * N + k) * 3 + a];
+      v[((i * M + jj) * N + k) * 3 + a] = acc;
+    }
+    for (let j = 0; j < M; j++) for (let k = 0; k < N; k++) for (let ii = 0; ii < L; ii++) for (let a = 0; a < 3; a++) {
+      let acc = 0;
+      for (let r = 0; r < L; r++) acc += Il[ii * L + r] * v[((r * M + j) * N + k) * 3 + a];
+      out[((ii * M + j) * N + k) * 3 + a] = acc;
+    }
+    return out;
+  }
+
+  it('fitSamples is bit for bit the dense solve, every degree 1..8 per axis, with signed zeros among the samples', () => {
+    const rand = rng(14);
+    for (let l = 1; l <= 8; l++) for (const [m, n] of [[1, 1], [2, 2], [3, 5], [8, 4], [l, 9 - l]]) {
+      const deg = [l, m, n], count = (l + 1) * (m + 1) * (n + 1) * 3, samples = new Float64Array(count);
+      for (let i = 0; i < count; i++) { const r = rand(); samples[i] = r < 0.1 ? -0 : r < 0.2 ? 0 : (rand() - 0.5) * 10 ** Math.floor(rand() * 6 - 3); }
+      const got = new Float64Array(count);
+      new LatticeInterpolator(deg).fitSamples(got, samples);
+      const want = denseFit(samples, deg);
+      let differing = 0;
+      for (let i = 0; i < count; i++) if (!Object.is(got[i], want[i])) differing++;
+      expect(differing, `degree ${deg}`).toBe(0);
+    }
+  });
+
+  it("a bone lattice's stretch targets are bit for bit the fit of stretchPoint at its rest grid (the node terms it keeps)", () => {
+    const ch = new Character(createBuiltinCharacter({ forearmRings: 8 }), BUILTIN_RIG, { kernel: 'js' });
+    for (const lat of ch.lattices.filter((l) => l.elastic)) {
+      lat.inertia = 0; // the targets are then the stretch map's fit alone
+      for (const [lambda, e] of [[1.37, -0.5], [0.8, -0.5], [2.5, -1], [1.6, 0]]) {
+        lat.setStretchTarget(lambda, e);
+        const [a0, a1] = lat.squashRange, want = new Float64Array(lat.springs.targets.length);
+        new LatticeInterpolator(lat.volume.degree).fit(want, lat.volume, (o, p) => {
+          stretchPoint(o, p, lat.dir, lat.length, lat.stretchTarget, lat.squash, a0, a1, lat.smoothSquash);
+        });
+        let differing = 0;
+        for (let i = 0; i < want.length; i++) if (!Object.is(lat.springs.targets[i], want[i])) differing++;
+        expect(differing, `${lat.boneName} stretch ${lambda}`).toBe(0);
+        expect(lat.squash === 0).toBe(e === 0);
+      }
+    }
+    // (the grid the fit maps is the volume's rest grid)
+    const lat = ch.lattices[0], grid = restGrid(new Float64Array(lat.restControlPoints.length), lat.volume.degree, lat.volume.origin, lat.volume.axes, lat.volume.size);
+    for (let i = 0; i < grid.length; i++) expect(Math.fround(grid[i])).toBe(lat.restControlPoints[i]);
   });
 });
 
