@@ -24,37 +24,63 @@ import { rng } from '../../helpers/random.ts';
 const TARGETS = 200;
 const FPS = 15, FRAMES = 15;
 
-/** Depth (>= 0) of p inside the capsule a..b of radius r. */
-function depth(px: number, py: number, pz: number, a: number[], b: number[], r: number): number {
-  // (scalars and a square root, not an array and Math.hypot: this runs ~10^8 times in the file)
-  const dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2], dd = dx * dx + dy * dy + dz * dz;
-  let t = dd > 0 ? ((px - a[0]) * dx + (py - a[1]) * dy + (pz - a[2]) * dz) / dd : 0;
+/** Numbers per capsule in a `capsulesInto` array: end a (3), end b (3), radius, world. */
+const CAP = 7;
+
+/** Depth (>= 0) of p inside capsule c of `caps` (a..b, radius r). */
+function depth(px: number, py: number, pz: number, caps: Float64Array, c: number): number {
+  // (scalars and a square root, not an array and Math.hypot: this runs ~10^7 times in the file)
+  const o = c * CAP, ax = caps[o], ay = caps[o + 1], az = caps[o + 2], r = caps[o + 6];
+  const dx = caps[o + 3] - ax, dy = caps[o + 4] - ay, dz = caps[o + 5] - az, dd = dx * dx + dy * dy + dz * dz;
+  let t = dd > 0 ? ((px - ax) * dx + (py - ay) * dy + (pz - az) * dz) / dd : 0;
   t = Math.max(0, Math.min(1, t));
-  const ex = px - a[0] - t * dx, ey = py - a[1] - t * dy, ez = pz - a[2] - t * dz;
+  const ex = px - ax - t * dx, ey = py - ay - t * dy, ez = pz - az - t * dz;
   return Math.max(0, r - Math.sqrt(ex * ex + ey * ey + ez * ez));
 }
 
-/** World capsules of `ref`'s colliders, posed by `ch`'s skeleton. */
-function capsules(ref: Character, ch: Character): { a: number[]; b: number[]; r: number }[] {
-  const C = ref.collision!.colliders, w = ch.skeleton.world;
-  const out = [];
+/** World capsules of `ref`'s colliders, posed by `ch`'s skeleton, into `out` (CAP numbers each). */
+function capsulesInto(out: Float64Array, ref: Character, ch: Character): Float64Array {
+  const C = ref.collision!.colliders, w = ch.skeleton.world, L = C.local;
   for (let i = 0; i < C.count; i++) {
-    const o = C.bones[i] * 16, L = C.local;
-    const tr = (q: number) => [0, 1, 2].map((r) => w[o + r] * L[q] + w[o + 4 + r] * L[q + 1] + w[o + 8 + r] * L[q + 2] + w[o + 12 + r]);
+    const o = C.bones[i] * 16;
+    for (let e = 0; e < 2; e++) {
+      const q = i * 6 + e * 3;
+      for (let r = 0; r < 3; r++) out[i * CAP + e * 3 + r] = w[o + r] * L[q] + w[o + 4 + r] * L[q + 1] + w[o + 8 + r] * L[q + 2] + w[o + 12 + r];
+    }
     const s = Math.max(Math.hypot(w[o], w[o + 1], w[o + 2]), Math.hypot(w[o + 4], w[o + 5], w[o + 6]), Math.hypot(w[o + 8], w[o + 9], w[o + 10]));
-    out.push({ a: tr(i * 6), b: tr(i * 6 + 3), r: C.localRadius[i] * s });
+    out[i * CAP + 6] = C.localRadius[i] * s;
   }
   return out;
 }
 
-function limbDepth(ref: Character, ch: Character, limb: number, restInside: Uint8Array[]): number {
-  const caps = capsules(ref, ch), V = ref.collision!.limbs[limb]!.vertices, p = ch.positions;
-  let worst = 0;
+/**
+ * The deepest vertex of limb `limb` of `ch` (its deformed positions) inside `ref`'s colliders posed by
+ * `ch`'s skeleton, skipping the pairs marked in `restInside`. Exactly the maximum of `depth` over all
+ * pairs: a pair is left out only where `depth` is 0 for certain, the vertex outside the capsule's box
+ * (segment box grown by the radius and a margin far above the rounding of `depth`); a NaN position
+ * fails every box test and reaches the maximum. `caps`: scratch of CAP numbers per collider.
+ */
+function limbDepth(ref: Character, ch: Character, limb: number, restInside: Uint8Array[], caps: Float64Array): number {
+  const n = ref.collision!.colliders.count, V = ref.collision!.limbs[limb]!.vertices, p = ch.positions, mask = restInside[limb];
+  capsulesInto(caps, ref, ch);
+  let x0 = Infinity, y0 = Infinity, z0 = Infinity, x1 = -Infinity, y1 = -Infinity, z1 = -Infinity;
   for (let q = 0; q < V.length; q++) {
-    const v = V[q];
-    for (let c = 0; c < caps.length; c++) {
-      if (restInside[limb][q * caps.length + c]) continue;
-      worst = Math.max(worst, depth(p[v * 3], p[v * 3 + 1], p[v * 3 + 2], caps[c].a, caps[c].b, caps[c].r));
+    const v = V[q] * 3, px = p[v], py = p[v + 1], pz = p[v + 2];
+    x0 = Math.min(x0, px); y0 = Math.min(y0, py); z0 = Math.min(z0, pz);
+    x1 = Math.max(x1, px); y1 = Math.max(y1, py); z1 = Math.max(z1, pz);
+  }
+  let worst = 0;
+  for (let c = 0; c < n; c++) {
+    const o = c * CAP, g = caps[o + 6] * (1 + 1e-6) + 1e-9;
+    const lx = Math.min(caps[o], caps[o + 3]) - g, hx = Math.max(caps[o], caps[o + 3]) + g;
+    const ly = Math.min(caps[o + 1], caps[o + 4]) - g, hy = Math.max(caps[o + 1], caps[o + 4]) + g;
+    const lz = Math.min(caps[o + 2], caps[o + 5]) - g, hz = Math.max(caps[o + 2], caps[o + 5]) + g;
+    if (x1 < lx || x0 > hx || y1 < ly || y0 > hy || z1 < lz || z0 > hz) continue; // the whole limb outside (NaN: not skipped)
+    for (let q = 0; q < V.length; q++) {
+      if (mask[q * n + c]) continue;
+      const v = V[q] * 3, px = p[v], py = p[v + 1], pz = p[v + 2];
+      if (px < lx || px > hx || py < ly || py > hy || pz < lz || pz > hz) continue;
+      worst = Math.max(worst, depth(px, py, pz, caps, c));
     }
   }
   return worst;
@@ -67,9 +93,10 @@ function check(model: CharacterModel, rig: RigDesc, seed: number) {
   const height = auto.modelHeight;
   const C = auto.collision!;
   // rest-inside masks, from the rest output
+  const n = C.colliders.count, caps = capsulesInto(new Float64Array(n * CAP), auto, auto);
   const restInside = C.limbs.map((lc) => {
-    const caps = capsules(auto, auto), m = new Uint8Array(lc ? lc.vertices.length * caps.length : 0);
-    if (lc) lc.vertices.forEach((v, q) => caps.forEach((c, k) => { m[q * caps.length + k] = depth(auto.positions[v * 3], auto.positions[v * 3 + 1], auto.positions[v * 3 + 2], c.a, c.b, c.r) > 0 ? 1 : 0; }));
+    const m = new Uint8Array(lc ? lc.vertices.length * n : 0);
+    if (lc) lc.vertices.forEach((v, q) => { for (let k = 0; k < n; k++) m[q * n + k] = depth(auto.positions[v * 3], auto.positions[v * 3 + 1], auto.positions[v * 3 + 2], caps, k) > 0 ? 1 : 0; });
     return m;
   });
   // targets in the body's box grown by 40% (so around, behind, across, inside)
@@ -86,9 +113,9 @@ function check(model: CharacterModel, rig: RigDesc, seed: number) {
     for (let f = 0; f < FRAMES; f++) {
       auto.update(1 / FPS);
       none.update(1 / FPS);
-      worst = Math.max(worst, limbDepth(auto, auto, limb, restInside));
+      worst = Math.max(worst, limbDepth(auto, auto, limb, restInside, caps));
       plannedDepth = Math.max(plannedDepth, C.limbs[limb]!.depthBefore); // what planning left to the vertex projection
-      noneDepth = Math.max(noneDepth, limbDepth(auto, none, limb, restInside));
+      noneDepth = Math.max(noneDepth, limbDepth(auto, none, limb, restInside, caps));
     }
     noneWorst = Math.max(noneWorst, noneDepth);
     planned += plannedDepth / TARGETS; noneMean += noneDepth / TARGETS;
