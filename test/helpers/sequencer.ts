@@ -26,7 +26,8 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/core/character/allocation.test.ts': 119,
   'test/app/app.test.ts': 98,
   'test/typecheck.test.ts': 83,
-  'test/core/collide/reach-around.test.ts': 66,
+  // (its checker made cheaper since, ac12ee9: 6% less CPU for the file alone, 13.1 -> 12.3 s; still fourth)
+  'test/core/collide/reach-around.test.ts': 62,
   'test/parallel/worker-allocation.test.ts': 41,
   'test/app/pool.test.ts': 39,
   'test/app/authoring.test.ts': 29,
