@@ -117,7 +117,8 @@
  *   recomputed) while |A (cp_i - snap_i)| <= eps for every control point i
  *   (A: the 3x3 block of this frame's W_l, so eps is a world distance
  *   whatever W_l's scale; `withinTolerance`, lattice-space.ts) and nothing
- *   else of the lattice changed: its path (LatticeSpace), childOffset,
+ *   else of the lattice changed (but a translation of its relative matrices,
+ *   below): its path (LatticeSpace), childOffset,
  *   coming to rest or waking, `force`, `reuse: false` recompute as before.
  *   Tolerance 0 is the exact test above, bit for bit (the snapshot follows
  *   every change), and what every bit-identity test runs with.
@@ -145,15 +146,42 @@
  *   one 8-bit level). The GPU path (its shader reads the control points) and
  *   the 'world' path are exact; the bake and the CLI run the Character, so
  *   they get the default.
- *   What it does not catch: a lattice whose own control points move the
- *   hierarchy offsets of the bones below it (HierarchyOffsetsJob measures
- *   them from those control points) has a path change in the same frames,
- *   exact, so it is recomputed: the paper-workload neck (the head's offset,
- *   which moves by < 2e-7 m, changes in 46% of the frames, the same ones as
- *   its control points) and both arm lattices of CesiumMan (no FFD skipped
- *   there). Bounding that too (the relative matrices then move by a
- *   translation only; the FFD's Lipschitz constant from the forward
- *   differences) is left for later.
+ *   A translation of the relative matrices (offset-bound.ts has the
+ *   maths). A lattice whose own control points move the hierarchy offsets of
+ *   the bones below it (HierarchyOffsetsJob measures them from those control
+ *   points) has a path change in the same frames: the paper-workload neck
+ *   (the head's offset, < 2e-7 m a frame, in 45% of the frames) and
+ *   CesiumMan's arm lattices were recomputed for it. Such a change moves the
+ *   relative matrices by a translation only (checked: the 3x3 blocks are the
+ *   same numbers); OffsetBound bounds what it moves the kept outputs by (the
+ *   skinning's translation; the FFD's input, which the hierarchy-offset
+ *   shift takes it out of, through the displacement's Lipschitz constant; an
+ *   input's margin to the box faces, so that none crosses one; the
+ *   Jacobian's change for the normals) and charges that share against eps,
+ *   the control points getting what is left: the same position and normal
+ *   bounds as above. The snapshot is then the control points, childOffset
+ *   and relative matrices of the last FFD; `fresh` holds this frame's
+ *   relative matrices once the path changed (computed once a change,
+ *   copied into the palette when the lattice is recomputed). Any other path
+ *   change (a rotation, a scale, a translation of a bone that carries no
+ *   hierarchy offset) recomputes, and so does a new tolerance
+ *   (`lastTolerance`: a kept result is only within the old one).
+ *   Measured (AMD EPYC, 2 shared cores, load ~10, CPU time, interleaved
+ *   frame by frame in one process, both orders: `npx tsx
+ *   scripts/deform-ab.ts paper --tolerance 0,1e-5` and `1e-5,0`): 0.327 /
+ *   0.312 ms per update against 0.425 / 0.405 with tolerance 0 (0.77x both
+ *   orders); 1.02 lattice FFDs a frame instead of 2.08 (the neck in 0% of
+ *   the frames instead of 45%, forearm.R 2%). Against the tree before it
+ *   (dbe9c7d), one process, rounds interleaved, both import orders
+ *   (`A=<old>/src/core/index.ts B=src/core/index.ts ROUNDS=15
+ *   CASES=reach-paper,reach-million npx tsx scripts/skin-job-ab.ts`):
+ *   paper reach 0.658 / 0.647x, million 1.007 / 1.029x; after merging main
+ *   (8fd9b6d: s5-world, s5-ik), against it: paper 0.748 / 0.758x, million
+ *   1.026 / 1.036x (no gain there: in the first 90 frames the script
+ *   measures its neck still moves beyond eps, and the margin scans, ~93k
+ *   vertices a frame at ~7 ns, cost ~2%; /work/team/million.mts, frames
+ *   30-130: 1.93 FFDs a frame instead of 2.38).
+ *   Before the offset bound:
  *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
  *   frame by frame in one process: `npx tsx scripts/deform-ab.ts paper
  *   --tolerance 0,1e-5`, two runs): 0.674 / 0.553 ms per update against
@@ -174,6 +202,7 @@ import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../
 import { WasmWorldRunner } from '../wasm/world.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
+import { OffsetBound, faceMargin, offsetBones } from './offset-bound.ts';
 
 /**
  * Per kernel: a list longer than this fraction of the mesh is skinned as the
@@ -210,10 +239,11 @@ export class DeformJob {
    * `deformTolerance` option times its height). 0: a lattice is deformed
    * again whenever a control point changed at all. Above 0: while every
    * control point is within this distance (world space, through this frame's
-   * W_l) of its value at the lattice's last FFD and nothing else of the
-   * lattice changed, its kept result stands: every output position within
-   * this distance of the exact one (see the design note). Read each run; the
-   * 'world' path ignores it.
+   * W_l) of its value at the lattice's last FFD, less the share of a
+   * translation of its relative matrices since (OffsetBound), and nothing else
+   * of the lattice changed, its kept result stands: every output position
+   * within this distance of the exact one (see the design note). Read each
+   * run (a new value recomputes every kept result); the 'world' path ignores it.
    */
   tolerance = 0;
   /** true (default): the 'bone' path where it applies; false: always the 'world' path (the earlier arithmetic). Read by validate(). */
@@ -244,6 +274,8 @@ export class DeformJob {
   skinnedVertices = 0;
   deformedLattices = 0;
   writtenLattices = 0;
+  /** Output of run(): lattices whose kept result stood though their relative matrices or shift moved by a translation (the offset bound; tolerance > 0). */
+  keptByOffset = 0;
 
   private tracker: SkinDirtyTracker | null = null;
   /** Rows of the lattice vertices only (the others excluded): those of lattices at rest are plain skinning. */
@@ -266,6 +298,15 @@ export class DeformJob {
   private shiftW: Float32Array[] = [];
   private keep: Float64Array[] = [];
   private flags = new Uint8Array(0); // per lattice: 1 result recomputed, 2 written
+  // tolerance > 0, per lattice (offset-bound.ts): the bound of a translation of its relative matrices, this frame's
+  // relative matrices (16 per bone, computed when its path changed), 1 while those are current, 1 while its path
+  // changed since its last FFD; and the tolerance of the last run (a change recomputes everything)
+  private bounds: OffsetBound[] = [];
+  private fresh: Float64Array[] = [];
+  private freshOk = new Uint8Array(0);
+  private drift = new Uint8Array(0);
+  private readonly ds = new Float64Array(3);
+  private lastTolerance = 0;
   private kernel: KernelChoice = 'wasm';
   // Kept results resident in WebAssembly memory (kernel 'wasm', lattices whose selection is runs: see the design note)
   /** Per lattice: 1 when its kept result lives in linear memory on the 'wasm' kernel (its selection goes by runs). */
@@ -368,6 +409,11 @@ export class DeformJob {
     this.world = lats.map(() => new WasmWorldRunner());
     this.cpSnap = lats.map((l) => new Float32Array(l.volume.controlPoints.length));
     this.childSnap = new Float64Array(lats.length);
+    const movable = offsetBones(sk.parents, lats.map((l) => l.bone));
+    this.bounds = lats.map((l, i) => new OffsetBound(sk, l.bone, this.spaces[i].bones, l.selection.indices, joints, weights, l.shiftWeight, movable, l.volume, l.restControlPoints, sj.positionsIn!));
+    this.fresh = lats.map(() => new Float64Array(16 * B));
+    this.freshOk = new Uint8Array(lats.length);
+    this.drift = new Uint8Array(lats.length);
     this.worldSnap = new Float64Array(16 * lats.length);
     this.shiftAt = []; this.shiftW = []; this.keep = [];
     for (const l of lats) {
@@ -417,8 +463,10 @@ export class DeformJob {
     if (wk !== null) this.ensureResident(wk);
     const res = wk !== null;
     if (res !== this.residentNow) { this.residentNow = res; this.force = true; }
-    const all = this.force || !this.reuse;
+    // a new tolerance: every kept result is recomputed (a tolerant one may be off by up to the old tolerance)
+    const all = this.force || !this.reuse || this.tolerance !== this.lastTolerance;
     this.force = false;
+    this.lastTolerance = this.tolerance;
     const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
     const moved = tr.markChangedMatrices(S);
     lt.markChangedMatrices(S);
@@ -427,14 +475,17 @@ export class DeformJob {
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
     const tol = this.tol, exact = !(this.tolerance > 0);
     tol[0] = this.tolerance;
-    let written = 0, extra = 0;
+    let written = 0, extra = 0, kept = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
-      let dirty = space.changed(sk) || all;
+      const pathChanged = space.changed(sk);
+      // tolerance 0: any change of the path; above: a change the offset bound does not cover (below)
+      let dirty = (exact && pathChanged) || all;
+      if (pathChanged || exact) this.freshOk[l] = 0;
       const cp = lat.volume.controlPoints, snap = this.cpSnap[l];
       // tolerance 0: any change of a control point (the snapshot follows them exactly, as before the tolerance existed)
       if (exact) for (let i = 0; i < cp.length; i++) if (cp[i] !== snap[i]) { dirty = true; snap[i] = cp[i]; }
-      if (lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
+      if (exact && lat.childOffset !== this.childSnap[l]) { dirty = true; this.childSnap[l] = lat.childOffset; }
       let out = dirty;
       const ws = this.worldSnap, o = 16 * lat.bone, so = 16 * l;
       for (let i = 0; i < 16; i++) if (W[o + i] !== ws[so + i]) { out = true; ws[so + i] = W[o + i]; }
@@ -446,13 +497,35 @@ export class DeformJob {
       } else {
         if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
         if (!exact) {
-          // tolerance > 0: the snapshot is the control points of the last FFD; within the tolerance of it
-          // (world space, this frame's W_l) the kept result stands (see the design note's bound)
-          if (!dirty && !withinTolerance(W, o, cp, snap, tol)) dirty = true;
-          if (dirty) { for (let i = 0; i < cp.length; i++) snap[i] = cp[i]; out = true; }
+          // tolerance > 0: the snapshot is the control points, childOffset and relative matrices of the last FFD;
+          // within the tolerance of it (world space, this frame's W_l) the kept result stands: the control points
+          // alone (withinTolerance), or with a translation of the relative matrices / the shift (OffsetBound: its
+          // share of the tolerance, the rest for the control points; see the design notes)
+          if (pathChanged) this.drift[l] = 1;
+          if (!dirty) {
+            const d = lat.childOffset, d0 = this.childSnap[l], dir = lat.dir, ds = this.ds;
+            ds[0] = d * dir[0] - d0 * dir[0]; ds[1] = d * dir[1] - d0 * dir[1]; ds[2] = d * dir[2] - d0 * dir[2];
+            if (this.drift[l] === 0 && ds[0] === 0 && ds[1] === 0 && ds[2] === 0) {
+              if (!withinTolerance(W, o, cp, snap, tol)) dirty = true;
+            } else {
+              const fresh = this.fresh[l];
+              if (this.freshOk[l] === 0) { space.write(fresh, 0, sk); this.freshOk[l] = 1; }
+              if (!this.bounds[l].keep(W, o, fresh, pal, base, ds, cp, snap, tol)) dirty = true; else kept++;
+            }
+          }
+          if (dirty) {
+            for (let i = 0; i < cp.length; i++) snap[i] = cp[i];
+            this.childSnap[l] = lat.childOffset;
+            this.drift[l] = 0;
+            out = true;
+          }
         }
         flags[l] = (dirty ? 1 : 0) | (out ? 2 : 0);
-        if (dirty) space.write(pal, base, sk);
+        // this frame's relative matrices: computed above (the same function, the same bits) or now
+        if (dirty) {
+          if (this.freshOk[l] !== 0) space.copy(pal, base, this.fresh[l]); else space.write(pal, base, sk);
+          if (!exact) this.bounds[l].refit(snap, pal, base); // the bound's constants for this FFD (its margin: below)
+        }
       }
       if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
     }
@@ -489,6 +562,8 @@ export class DeformJob {
         sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
         shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
       }
+      // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
+      if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
       // resident: the FFD writes the kept result into the lattice's block of linear memory (no copy out)
       const f = this.ffd[l], inMem = res && this.residentOk[l] !== 0, wo = this.wout[l];
       f.wasmOutput = inMem ? wo : null;
@@ -518,6 +593,7 @@ export class DeformJob {
     }
     this.deformedLattices = deformed;
     this.writtenLattices = written;
+    this.keptByOffset = kept;
     if (this.keepSkinned && (moved > 0 || all)) this.skinPlain();
     return n > 0 || written > 0;
   }
