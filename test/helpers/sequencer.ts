@@ -26,7 +26,7 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/core/character/allocation.test.ts': 119,
   'test/app/app.test.ts': 98,
   'test/typecheck.test.ts': 83,
-  // (its checker made cheaper since, ac12ee9: 6% less CPU for the file alone, 13.1 -> 12.3 s; still fourth)
+  // (its checker made cheaper since, ac12ee9: 3% less CPU for the file alone, 12.6 -> 12.2 s in an A/B run; still fourth)
   'test/core/collide/reach-around.test.ts': 62,
   'test/parallel/worker-allocation.test.ts': 41,
   'test/app/pool.test.ts': 39,
