@@ -24,7 +24,7 @@ import { rng } from '../../helpers/random.ts';
 const TARGETS = 200;
 const FPS = 15, FRAMES = 15;
 
-/** Numbers per capsule in a `capsulesInto` array: end a (3), end b (3), radius, world. */
+/** Numbers per capsule in a `capsulesInto` array: end a (3), end b (3), radius; world space. */
 const CAP = 7;
 
 /** Depth (>= 0) of p inside capsule c of `caps` (a..b, radius r). */
@@ -57,25 +57,28 @@ function capsulesInto(out: Float64Array, ref: Character, ch: Character): Float64
  * The deepest vertex of limb `limb` of `ch` (its deformed positions) inside `ref`'s colliders posed by
  * `ch`'s skeleton, skipping the pairs marked in `restInside`. Exactly the maximum of `depth` over all
  * pairs: a pair is left out only where `depth` is 0 for certain, the vertex outside the capsule's box
- * (segment box grown by the radius and a margin far above the rounding of `depth`); a NaN position
- * fails every box test and reaches the maximum. `caps`: scratch of CAP numbers per collider.
+ * (segment box grown by the radius and a margin far above the rounding of `depth`). A NaN anywhere in
+ * the limb turns the box tests off, so that it reaches the maximum as before. `caps`: scratch of CAP
+ * numbers per collider.
  */
 function limbDepth(ref: Character, ch: Character, limb: number, restInside: Uint8Array[], caps: Float64Array): number {
   const n = ref.collision!.colliders.count, V = ref.collision!.limbs[limb]!.vertices, p = ch.positions, mask = restInside[limb];
   capsulesInto(caps, ref, ch);
-  let x0 = Infinity, y0 = Infinity, z0 = Infinity, x1 = -Infinity, y1 = -Infinity, z1 = -Infinity;
+  let x0 = Infinity, y0 = Infinity, z0 = Infinity, x1 = -Infinity, y1 = -Infinity, z1 = -Infinity, nan = 0;
   for (let q = 0; q < V.length; q++) {
     const v = V[q] * 3, px = p[v], py = p[v + 1], pz = p[v + 2];
     x0 = Math.min(x0, px); y0 = Math.min(y0, py); z0 = Math.min(z0, pz);
     x1 = Math.max(x1, px); y1 = Math.max(y1, py); z1 = Math.max(z1, pz);
+    if (px !== px || py !== py || pz !== pz) nan = 1;
   }
+  if (nan) x0 = y0 = z0 = -Infinity, x1 = y1 = z1 = Infinity; // no box skips a pair
   let worst = 0;
   for (let c = 0; c < n; c++) {
-    const o = c * CAP, g = caps[o + 6] * (1 + 1e-6) + 1e-9;
+    const o = c * CAP, g = nan ? Infinity : caps[o + 6] * (1 + 1e-6) + 1e-9;
     const lx = Math.min(caps[o], caps[o + 3]) - g, hx = Math.max(caps[o], caps[o + 3]) + g;
     const ly = Math.min(caps[o + 1], caps[o + 4]) - g, hy = Math.max(caps[o + 1], caps[o + 4]) + g;
     const lz = Math.min(caps[o + 2], caps[o + 5]) - g, hz = Math.max(caps[o + 2], caps[o + 5]) + g;
-    if (x1 < lx || x0 > hx || y1 < ly || y0 > hy || z1 < lz || z0 > hz) continue; // the whole limb outside (NaN: not skipped)
+    if (x1 < lx || x0 > hx || y1 < ly || y0 > hy || z1 < lz || z0 > hz) continue; // the whole limb outside
     for (let q = 0; q < V.length; q++) {
       if (mask[q * n + c]) continue;
       const v = V[q] * 3, px = p[v], py = p[v + 1], pz = p[v + 2];
