@@ -497,7 +497,7 @@ int ffd_pos_422(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S
 int ffd_pos_333(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_322(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_222(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
-enum { P4_LENGTH = 17, POS_SCRATCH = FFD_GROUPS * (3 + 3 + 3) + 8 * FFD_GROUPS + 3 };
+enum { P4_LENGTH = 27, POS_SCRATCH = FFD_GROUPS * (3 + 3 + 3) + 8 * FFD_GROUPS + 3 };
 static f4 paramP4[P4_LENGTH];
 static f4 posScratch[POS_SCRATCH];
 
@@ -567,6 +567,25 @@ void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_333(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_322(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_222(const f4 *D4, const f4 *B, f4 *O);
+
+/*
+ * The whole normals step of four vertices without bone matrices (the
+ * Character's configuration) in hand-scheduled WebAssembly (ffd-sums.s,
+ * ffd-sums.mjs normalsStepFunction): ffd_nrmi_LMN(paramP4, powerD4, pin,
+ * pout, nin, nout, W, IX, base, S) for vertices IX[0..3] - base, ffd_nrm_LMN
+ * (..., W, S) for four consecutive ones; W the four blend weights (ones4
+ * without blend). The same operations per lane as ffdgn: bit-identical.
+ */
+#define NRM_DECL(L, M, N) \
+  int ffd_nrmi_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, const uint32_t *IX, uint32_t base, f4 *S); \
+  int ffd_nrm_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, f4 *S);
+NRM_DECL(4, 2, 2) NRM_DECL(3, 3, 3) NRM_DECL(3, 2, 2) NRM_DECL(2, 2, 2)
+enum { NRM_SCRATCH = 1 + 2 * 5 + 2 * 4 + 15 + 4 + 9 + 3 + 4 }; /* normalsStepScratch of ffd-sums.mjs at the largest L + M (4,2,2 and 3,3,3) */
+static f4 nrmScratch[NRM_SCRATCH];
+static const float ones4[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+#define NRM_STEP(L, M, N, ...) \
+  ((L) == 4 && (M) == 2 && (N) == 2 ? ffd_nrm##__VA_ARGS__##_422 : (L) == 3 && (M) == 3 && (N) == 3 ? ffd_nrm##__VA_ARGS__##_333 \
+   : (L) == 3 && (M) == 2 && (N) == 2 ? ffd_nrm##__VA_ARGS__##_322 : ffd_nrm##__VA_ARGS__##_222)
 
 INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *P,
                  const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
@@ -663,6 +682,15 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
     enum { V = 4 * FFD_GROUPS_N };
     uint32_t ixg[V];
     float twg[V];
+    if (!(flags & FLAG_TRANSFORM)) {
+      if (idx) {
+        for (; q0 + 4 <= count; q0 += 4)
+          inside += NRM_STEP(L, M, N, i)(paramP4, powerD4, pin, pout, nin, nout, blend ? blend + q0 : ones4, idx + q0, base, nrmScratch);
+      } else {
+        for (; q0 + 4 <= count; q0 += 4)
+          inside += NRM_STEP(L, M, N)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, blend ? blend + q0 : ones4, nrmScratch);
+      }
+    }
     for (; q0 + V <= count; q0 += V) {
       if (idx) {
         for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
@@ -755,6 +783,7 @@ static void power_splat(int l, int m, int n, const float *P) {
   static const int from[P4_LENGTH] = {
     F_ORIGIN, F_ORIGIN + 1, F_ORIGIN + 2, F_AXES, F_AXES + 1, F_AXES + 2, F_AXES + 3, F_AXES + 4, F_AXES + 5,
     F_AXES + 6, F_AXES + 7, F_AXES + 8, F_INVSIZE, F_INVSIZE + 1, F_INVSIZE + 2, F_LO, F_HI,
+    F_S, F_S + 1, F_S + 2, F_S + 3, F_S + 4, F_S + 5, F_S + 6, F_S + 7, F_S + 8, F_SIGN,
   };
   for (int i = 0; i < P4_LENGTH; i++) paramP4[i] = wasm_v128_load32_splat(P + from[i]);
 }
