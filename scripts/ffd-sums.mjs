@@ -414,8 +414,10 @@ export function normalsStepFunction(L, M, N, listed) {
   // Jw = I + w [d_s d_t d_u] S: J_rc = (r == c ? 1 + : ) w ((s_r S_c + t_r S_{3+c}) + u_r S_{6+c}), stored
   const J = (r, c) => JOFF + 16 * (3 * r + c);
   for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) {
-    const inner = [S, `v128.load\t${SUM(1, r)}`, ...ldP(P4.S + c), 'f32x4.mul', S, `v128.load\t${SUM(2, r)}`, ...ldP(P4.S + 3 + c), 'f32x4.mul', 'f32x4.add',
-      S, `v128.load\t${SUM(3, r)}`, ...ldP(P4.S + 6 + c), 'f32x4.mul', 'f32x4.add'];
+    // row r's three sums loaded once (a, b, c), its three J from them
+    if (c === 0) e(S, `v128.load\t${SUM(1, r)}`, set('a'), S, `v128.load\t${SUM(2, r)}`, set('b'), S, `v128.load\t${SUM(3, r)}`, set('c'));
+    const inner = [get('a'), ...ldP(P4.S + c), 'f32x4.mul', get('b'), ...ldP(P4.S + 3 + c), 'f32x4.mul', 'f32x4.add',
+      get('c'), ...ldP(P4.S + 6 + c), 'f32x4.mul', 'f32x4.add'];
     if (r === c) e(S, ONE, get('w'), ...inner, 'f32x4.mul', 'f32x4.add', `v128.store\t${J(r, c)}`);
     else e(S, get('w'), ...inner, 'f32x4.mul', `v128.store\t${J(r, c)}`);
   }
@@ -429,7 +431,12 @@ export function normalsStepFunction(L, M, N, listed) {
   ];
   const mv = ['mx', 'my', 'mz'];
   for (let r = 0; r < 3; r++) {
-    K[r].forEach(([a, b, c, d, f, g, h, k], col) => e(...ldJ(a, b), ...ldJ(c, d), 'f32x4.mul', ...ldJ(f, g), ...ldJ(h, k), 'f32x4.mul', 'f32x4.sub', set(`k${col}`)));
+    // the two other rows of J loaded once (p1..p3, q1..q3)
+    const [ra, rb] = [0, 1, 2].filter((x) => x !== r);
+    for (let c = 0; c < 3; c++) e(...ldJ(ra, c), set(`p${c + 1}`));
+    for (let c = 0; c < 3; c++) e(...ldJ(rb, c), set(`q${c + 1}`));
+    const gJ = (row, c) => get(`${row === ra ? 'p' : 'q'}${c + 1}`);
+    K[r].forEach(([a, b, c, d, f, g, h, k], col) => e(gJ(a, b), gJ(c, d), 'f32x4.mul', gJ(f, g), gJ(h, k), 'f32x4.mul', 'f32x4.sub', set(`k${col}`)));
     if (r === 0) {
       e(...ldJ(0, 0), get('k0'), 'f32x4.mul', ...ldJ(0, 1), get('k1'), 'f32x4.mul', 'f32x4.add', ...ldJ(0, 2), get('k2'), 'f32x4.mul', 'f32x4.add', set('det'));
       e(S, get('det'), `v128.store\t${PINS + 48}`);

@@ -19271,21 +19271,27 @@ ffd_nrmi_422:
 	local.get	52
 	v128.store32_lane	8:p2align=2, 3
 	local.get	9
+	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -19295,19 +19301,16 @@ ffd_nrmi_422:
 	v128.store	576
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -19316,19 +19319,16 @@ ffd_nrmi_422:
 	v128.store	592
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -19336,20 +19336,26 @@ ffd_nrmi_422:
 	f32x4.mul
 	v128.store	608
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	336
+	local.set	15
+	local.get	9
+	v128.load	384
+	local.set	16
+	local.get	9
+	v128.load	432
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -19359,19 +19365,16 @@ ffd_nrmi_422:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	336
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -19381,19 +19384,16 @@ ffd_nrmi_422:
 	v128.store	640
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	336
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -19401,20 +19401,26 @@ ffd_nrmi_422:
 	f32x4.mul
 	v128.store	656
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	352
+	local.set	15
+	local.get	9
+	v128.load	400
+	local.set	16
+	local.get	9
+	v128.load	448
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -19423,19 +19429,16 @@ ffd_nrmi_422:
 	v128.store	672
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -19445,19 +19448,16 @@ ffd_nrmi_422:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -19535,38 +19535,44 @@ ffd_nrmi_422:
 	v128.load32_lane	8:p2align=2, 3
 	local.set	41
 	local.get	9
-	v128.load	640
+	v128.load	624
+	local.set	29
 	local.get	9
-	v128.load	704
-	f32x4.mul
+	v128.load	640
+	local.set	30
 	local.get	9
 	v128.load	656
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
 	local.get	9
 	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	656
-	local.get	9
-	v128.load	672
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	624
-	local.get	9
-	v128.load	704
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	624
-	local.get	9
-	v128.load	688
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	640
-	local.get	9
-	v128.load	672
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -19604,38 +19610,44 @@ ffd_nrmi_422:
 	local.get	46
 	v128.store	720
 	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	688
-	f32x4.mul
+	v128.load	576
+	local.set	29
 	local.get	9
 	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
 	local.get	9
 	v128.load	704
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	704
+	local.get	29
+	local.get	36
 	f32x4.mul
-	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	672
+	local.get	31
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	672
+	local.get	30
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	688
+	local.get	29
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -19655,38 +19667,44 @@ ffd_nrmi_422:
 	local.get	47
 	v128.store	736
 	local.get	9
-	v128.load	592
+	v128.load	576
+	local.set	29
 	local.get	9
-	v128.load	656
-	f32x4.mul
+	v128.load	592
+	local.set	30
 	local.get	9
 	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	624
+	local.set	34
 	local.get	9
 	v128.load	640
+	local.set	35
+	local.get	9
+	v128.load	656
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	624
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	656
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	640
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	624
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -20222,21 +20240,27 @@ ffd_nrm_422:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
 	v128.store	32:p2align=2
 	local.get	7
+	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -20246,19 +20270,16 @@ ffd_nrm_422:
 	v128.store	576
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -20267,19 +20288,16 @@ ffd_nrm_422:
 	v128.store	592
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -20287,20 +20305,26 @@ ffd_nrm_422:
 	f32x4.mul
 	v128.store	608
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	336
+	local.set	13
+	local.get	7
+	v128.load	384
+	local.set	14
+	local.get	7
+	v128.load	432
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -20310,19 +20334,16 @@ ffd_nrm_422:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	336
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -20332,19 +20353,16 @@ ffd_nrm_422:
 	v128.store	640
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	336
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -20352,20 +20370,26 @@ ffd_nrm_422:
 	f32x4.mul
 	v128.store	656
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	352
+	local.set	13
+	local.get	7
+	v128.load	400
+	local.set	14
+	local.get	7
+	v128.load	448
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -20374,19 +20398,16 @@ ffd_nrm_422:
 	v128.store	672
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	352
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -20396,19 +20417,16 @@ ffd_nrm_422:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	352
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -20446,38 +20464,44 @@ ffd_nrm_422:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
 	local.set	39
 	local.get	7
-	v128.load	640
+	v128.load	624
+	local.set	27
 	local.get	7
-	v128.load	704
-	f32x4.mul
+	v128.load	640
+	local.set	28
 	local.get	7
 	v128.load	656
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
 	local.get	7
 	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	656
-	local.get	7
-	v128.load	672
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	624
-	local.get	7
-	v128.load	704
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	624
-	local.get	7
-	v128.load	688
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	640
-	local.get	7
-	v128.load	672
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -20515,38 +20539,44 @@ ffd_nrm_422:
 	local.get	44
 	v128.store	720
 	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	688
-	f32x4.mul
+	v128.load	576
+	local.set	27
 	local.get	7
 	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
 	local.get	7
 	v128.load	704
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	704
+	local.get	27
+	local.get	34
 	f32x4.mul
-	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	672
+	local.get	29
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	672
+	local.get	28
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	688
+	local.get	27
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -20566,38 +20596,44 @@ ffd_nrm_422:
 	local.get	45
 	v128.store	736
 	local.get	7
-	v128.load	592
+	v128.load	576
+	local.set	27
 	local.get	7
-	v128.load	656
-	f32x4.mul
+	v128.load	592
+	local.set	28
 	local.get	7
 	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	624
+	local.set	32
 	local.get	7
 	v128.load	640
+	local.set	33
+	local.get	7
+	v128.load	656
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	624
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	656
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	640
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	624
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -25076,21 +25112,27 @@ ffd_nrmi_333:
 	local.get	52
 	v128.store32_lane	8:p2align=2, 3
 	local.get	9
+	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -25100,19 +25142,16 @@ ffd_nrmi_333:
 	v128.store	576
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -25121,19 +25160,16 @@ ffd_nrmi_333:
 	v128.store	592
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -25141,20 +25177,26 @@ ffd_nrmi_333:
 	f32x4.mul
 	v128.store	608
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	336
+	local.set	15
+	local.get	9
+	v128.load	384
+	local.set	16
+	local.get	9
+	v128.load	432
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -25164,19 +25206,16 @@ ffd_nrmi_333:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	336
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -25186,19 +25225,16 @@ ffd_nrmi_333:
 	v128.store	640
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	336
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	384
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	432
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -25206,20 +25242,26 @@ ffd_nrmi_333:
 	f32x4.mul
 	v128.store	656
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	352
+	local.set	15
+	local.get	9
+	v128.load	400
+	local.set	16
+	local.get	9
+	v128.load	448
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -25228,19 +25270,16 @@ ffd_nrmi_333:
 	v128.store	672
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -25250,19 +25289,16 @@ ffd_nrmi_333:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	400
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	448
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -25340,38 +25376,44 @@ ffd_nrmi_333:
 	v128.load32_lane	8:p2align=2, 3
 	local.set	41
 	local.get	9
-	v128.load	640
+	v128.load	624
+	local.set	29
 	local.get	9
-	v128.load	704
-	f32x4.mul
+	v128.load	640
+	local.set	30
 	local.get	9
 	v128.load	656
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
 	local.get	9
 	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	656
-	local.get	9
-	v128.load	672
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	624
-	local.get	9
-	v128.load	704
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	624
-	local.get	9
-	v128.load	688
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	640
-	local.get	9
-	v128.load	672
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -25409,38 +25451,44 @@ ffd_nrmi_333:
 	local.get	46
 	v128.store	720
 	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	688
-	f32x4.mul
+	v128.load	576
+	local.set	29
 	local.get	9
 	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
 	local.get	9
 	v128.load	704
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	704
+	local.get	29
+	local.get	36
 	f32x4.mul
-	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	672
+	local.get	31
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	672
+	local.get	30
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	688
+	local.get	29
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -25460,38 +25508,44 @@ ffd_nrmi_333:
 	local.get	47
 	v128.store	736
 	local.get	9
-	v128.load	592
+	v128.load	576
+	local.set	29
 	local.get	9
-	v128.load	656
-	f32x4.mul
+	v128.load	592
+	local.set	30
 	local.get	9
 	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	624
+	local.set	34
 	local.get	9
 	v128.load	640
+	local.set	35
+	local.get	9
+	v128.load	656
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	624
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	656
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	640
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	624
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -26027,21 +26081,27 @@ ffd_nrm_333:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
 	v128.store	32:p2align=2
 	local.get	7
+	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -26051,19 +26111,16 @@ ffd_nrm_333:
 	v128.store	576
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -26072,19 +26129,16 @@ ffd_nrm_333:
 	v128.store	592
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -26092,20 +26146,26 @@ ffd_nrm_333:
 	f32x4.mul
 	v128.store	608
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	336
+	local.set	13
+	local.get	7
+	v128.load	384
+	local.set	14
+	local.get	7
+	v128.load	432
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -26115,19 +26175,16 @@ ffd_nrm_333:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	336
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -26137,19 +26194,16 @@ ffd_nrm_333:
 	v128.store	640
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	336
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	384
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	432
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -26157,20 +26211,26 @@ ffd_nrm_333:
 	f32x4.mul
 	v128.store	656
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	352
+	local.set	13
+	local.get	7
+	v128.load	400
+	local.set	14
+	local.get	7
+	v128.load	448
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -26179,19 +26239,16 @@ ffd_nrm_333:
 	v128.store	672
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	352
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -26201,19 +26258,16 @@ ffd_nrm_333:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	352
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	400
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	448
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -26251,38 +26305,44 @@ ffd_nrm_333:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
 	local.set	39
 	local.get	7
-	v128.load	640
+	v128.load	624
+	local.set	27
 	local.get	7
-	v128.load	704
-	f32x4.mul
+	v128.load	640
+	local.set	28
 	local.get	7
 	v128.load	656
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
 	local.get	7
 	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	656
-	local.get	7
-	v128.load	672
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	624
-	local.get	7
-	v128.load	704
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	624
-	local.get	7
-	v128.load	688
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	640
-	local.get	7
-	v128.load	672
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -26320,38 +26380,44 @@ ffd_nrm_333:
 	local.get	44
 	v128.store	720
 	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	688
-	f32x4.mul
+	v128.load	576
+	local.set	27
 	local.get	7
 	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
 	local.get	7
 	v128.load	704
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	704
+	local.get	27
+	local.get	34
 	f32x4.mul
-	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	672
+	local.get	29
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	672
+	local.get	28
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	688
+	local.get	27
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -26371,38 +26437,44 @@ ffd_nrm_333:
 	local.get	45
 	v128.store	736
 	local.get	7
-	v128.load	592
+	v128.load	576
+	local.set	27
 	local.get	7
-	v128.load	656
-	f32x4.mul
+	v128.load	592
+	local.set	28
 	local.get	7
 	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	624
+	local.set	32
 	local.get	7
 	v128.load	640
+	local.set	33
+	local.get	7
+	v128.load	656
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	624
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	656
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	640
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	624
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -29403,21 +29475,27 @@ ffd_nrmi_322:
 	local.get	52
 	v128.store32_lane	8:p2align=2, 3
 	local.get	9
+	v128.load	288
+	local.set	15
+	local.get	9
+	v128.load	336
+	local.set	16
+	local.get	9
+	v128.load	384
+	local.set	17
+	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	288
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -29427,19 +29505,16 @@ ffd_nrmi_322:
 	v128.store	544
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	288
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -29448,19 +29523,16 @@ ffd_nrmi_322:
 	v128.store	560
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	288
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -29468,20 +29540,26 @@ ffd_nrmi_322:
 	f32x4.mul
 	v128.store	576
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	304
+	local.set	15
+	local.get	9
+	v128.load	352
+	local.set	16
+	local.get	9
+	v128.load	400
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	352
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	400
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -29491,19 +29569,16 @@ ffd_nrmi_322:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	304
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	352
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	400
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -29513,19 +29588,16 @@ ffd_nrmi_322:
 	v128.store	608
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	304
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	352
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	400
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -29533,20 +29605,26 @@ ffd_nrmi_322:
 	f32x4.mul
 	v128.store	624
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -29555,19 +29633,16 @@ ffd_nrmi_322:
 	v128.store	640
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -29577,19 +29652,16 @@ ffd_nrmi_322:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	320
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	368
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	416
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -29667,38 +29739,44 @@ ffd_nrmi_322:
 	v128.load32_lane	8:p2align=2, 3
 	local.set	41
 	local.get	9
-	v128.load	608
+	v128.load	592
+	local.set	29
 	local.get	9
-	v128.load	672
-	f32x4.mul
+	v128.load	608
+	local.set	30
 	local.get	9
 	v128.load	624
+	local.set	31
+	local.get	9
+	v128.load	640
+	local.set	34
 	local.get	9
 	v128.load	656
+	local.set	35
+	local.get	9
+	v128.load	672
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	624
-	local.get	9
-	v128.load	640
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	672
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	656
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	608
-	local.get	9
-	v128.load	640
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -29736,38 +29814,44 @@ ffd_nrmi_322:
 	local.get	46
 	v128.store	688
 	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	656
-	f32x4.mul
+	v128.load	544
+	local.set	29
 	local.get	9
 	v128.load	560
+	local.set	30
+	local.get	9
+	v128.load	576
+	local.set	31
+	local.get	9
+	v128.load	640
+	local.set	34
+	local.get	9
+	v128.load	656
+	local.set	35
 	local.get	9
 	v128.load	672
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	672
+	local.get	29
+	local.get	36
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	640
+	local.get	31
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	560
-	local.get	9
-	v128.load	640
+	local.get	30
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	656
+	local.get	29
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -29787,38 +29871,44 @@ ffd_nrmi_322:
 	local.get	47
 	v128.store	704
 	local.get	9
-	v128.load	560
+	v128.load	544
+	local.set	29
 	local.get	9
-	v128.load	624
-	f32x4.mul
+	v128.load	560
+	local.set	30
 	local.get	9
 	v128.load	576
+	local.set	31
+	local.get	9
+	v128.load	592
+	local.set	34
 	local.get	9
 	v128.load	608
+	local.set	35
+	local.get	9
+	v128.load	624
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	592
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	624
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	608
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	560
-	local.get	9
-	v128.load	592
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -30328,21 +30418,27 @@ ffd_nrm_322:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
 	v128.store	32:p2align=2
 	local.get	7
+	v128.load	288
+	local.set	13
+	local.get	7
+	v128.load	336
+	local.set	14
+	local.get	7
+	v128.load	384
+	local.set	15
+	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	288
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -30352,19 +30448,16 @@ ffd_nrm_322:
 	v128.store	544
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	288
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -30373,19 +30466,16 @@ ffd_nrm_322:
 	v128.store	560
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	288
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -30393,20 +30483,26 @@ ffd_nrm_322:
 	f32x4.mul
 	v128.store	576
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	304
+	local.set	13
+	local.get	7
+	v128.load	352
+	local.set	14
+	local.get	7
+	v128.load	400
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	352
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	400
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -30416,19 +30512,16 @@ ffd_nrm_322:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	304
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	352
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	400
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -30438,19 +30531,16 @@ ffd_nrm_322:
 	v128.store	608
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	304
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	352
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	400
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -30458,20 +30548,26 @@ ffd_nrm_322:
 	f32x4.mul
 	v128.store	624
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -30480,19 +30576,16 @@ ffd_nrm_322:
 	v128.store	640
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -30502,19 +30595,16 @@ ffd_nrm_322:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	320
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	368
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	416
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -30552,38 +30642,44 @@ ffd_nrm_322:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
 	local.set	39
 	local.get	7
-	v128.load	608
+	v128.load	592
+	local.set	27
 	local.get	7
-	v128.load	672
-	f32x4.mul
+	v128.load	608
+	local.set	28
 	local.get	7
 	v128.load	624
+	local.set	29
+	local.get	7
+	v128.load	640
+	local.set	32
 	local.get	7
 	v128.load	656
+	local.set	33
+	local.get	7
+	v128.load	672
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	624
-	local.get	7
-	v128.load	640
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	672
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	656
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	608
-	local.get	7
-	v128.load	640
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -30621,38 +30717,44 @@ ffd_nrm_322:
 	local.get	44
 	v128.store	688
 	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	656
-	f32x4.mul
+	v128.load	544
+	local.set	27
 	local.get	7
 	v128.load	560
+	local.set	28
+	local.get	7
+	v128.load	576
+	local.set	29
+	local.get	7
+	v128.load	640
+	local.set	32
+	local.get	7
+	v128.load	656
+	local.set	33
 	local.get	7
 	v128.load	672
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	672
+	local.get	27
+	local.get	34
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	640
+	local.get	29
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	560
-	local.get	7
-	v128.load	640
+	local.get	28
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	656
+	local.get	27
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -30672,38 +30774,44 @@ ffd_nrm_322:
 	local.get	45
 	v128.store	704
 	local.get	7
-	v128.load	560
+	v128.load	544
+	local.set	27
 	local.get	7
-	v128.load	624
-	f32x4.mul
+	v128.load	560
+	local.set	28
 	local.get	7
 	v128.load	576
+	local.set	29
+	local.get	7
+	v128.load	592
+	local.set	32
 	local.get	7
 	v128.load	608
+	local.set	33
+	local.get	7
+	v128.load	624
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	592
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	624
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	608
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	560
-	local.get	7
-	v128.load	592
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -33066,21 +33174,27 @@ ffd_nrmi_222:
 	local.get	52
 	v128.store32_lane	8:p2align=2, 3
 	local.get	9
+	v128.load	256
+	local.set	15
+	local.get	9
+	v128.load	304
+	local.set	16
+	local.get	9
+	v128.load	352
+	local.set	17
+	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	256
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	304
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	352
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -33090,19 +33204,16 @@ ffd_nrmi_222:
 	v128.store	512
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	256
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	304
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	352
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -33111,19 +33222,16 @@ ffd_nrmi_222:
 	v128.store	528
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	256
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	304
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	352
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -33131,20 +33239,26 @@ ffd_nrmi_222:
 	f32x4.mul
 	v128.store	544
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	272
+	local.set	15
+	local.get	9
+	v128.load	320
+	local.set	16
+	local.get	9
+	v128.load	368
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	320
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	368
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -33154,19 +33268,16 @@ ffd_nrmi_222:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	272
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	320
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	368
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -33176,19 +33287,16 @@ ffd_nrmi_222:
 	v128.store	576
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	272
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	320
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	368
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -33196,20 +33304,26 @@ ffd_nrmi_222:
 	f32x4.mul
 	v128.store	592
 	local.get	9
-	local.get	28
-	local.get	9
 	v128.load	288
+	local.set	15
+	local.get	9
+	v128.load	336
+	local.set	16
+	local.get	9
+	v128.load	384
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -33218,19 +33332,16 @@ ffd_nrmi_222:
 	v128.store	608
 	local.get	9
 	local.get	28
-	local.get	9
-	v128.load	288
+	local.get	15
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -33240,19 +33351,16 @@ ffd_nrmi_222:
 	local.get	9
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	28
-	local.get	9
-	v128.load	288
+	local.get	15
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	9
-	v128.load	336
+	local.get	16
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	9
-	v128.load	384
+	local.get	17
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -33330,38 +33438,44 @@ ffd_nrmi_222:
 	v128.load32_lane	8:p2align=2, 3
 	local.set	41
 	local.get	9
-	v128.load	576
+	v128.load	560
+	local.set	29
 	local.get	9
-	v128.load	640
-	f32x4.mul
+	v128.load	576
+	local.set	30
 	local.get	9
 	v128.load	592
+	local.set	31
+	local.get	9
+	v128.load	608
+	local.set	34
 	local.get	9
 	v128.load	624
+	local.set	35
+	local.get	9
+	v128.load	640
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	592
-	local.get	9
-	v128.load	608
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	560
-	local.get	9
-	v128.load	640
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	560
-	local.get	9
-	v128.load	624
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	576
-	local.get	9
-	v128.load	608
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -33399,38 +33513,44 @@ ffd_nrmi_222:
 	local.get	46
 	v128.store	656
 	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	624
-	f32x4.mul
+	v128.load	512
+	local.set	29
 	local.get	9
 	v128.load	528
+	local.set	30
+	local.get	9
+	v128.load	544
+	local.set	31
+	local.get	9
+	v128.load	608
+	local.set	34
+	local.get	9
+	v128.load	624
+	local.set	35
 	local.get	9
 	v128.load	640
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	512
-	local.get	9
-	v128.load	640
+	local.get	29
+	local.get	36
 	f32x4.mul
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	608
+	local.get	31
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	528
-	local.get	9
-	v128.load	608
+	local.get	30
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	512
-	local.get	9
-	v128.load	624
+	local.get	29
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -33450,38 +33570,44 @@ ffd_nrmi_222:
 	local.get	47
 	v128.store	672
 	local.get	9
-	v128.load	528
+	v128.load	512
+	local.set	29
 	local.get	9
-	v128.load	592
-	f32x4.mul
+	v128.load	528
+	local.set	30
 	local.get	9
 	v128.load	544
+	local.set	31
+	local.get	9
+	v128.load	560
+	local.set	34
 	local.get	9
 	v128.load	576
+	local.set	35
+	local.get	9
+	v128.load	592
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
 	f32x4.mul
 	f32x4.sub
 	local.set	42
-	local.get	9
-	v128.load	544
-	local.get	9
-	v128.load	560
+	local.get	31
+	local.get	34
 	f32x4.mul
-	local.get	9
-	v128.load	512
-	local.get	9
-	v128.load	592
+	local.get	29
+	local.get	36
 	f32x4.mul
 	f32x4.sub
 	local.set	43
-	local.get	9
-	v128.load	512
-	local.get	9
-	v128.load	576
+	local.get	29
+	local.get	35
 	f32x4.mul
-	local.get	9
-	v128.load	528
-	local.get	9
-	v128.load	560
+	local.get	30
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	44
@@ -33965,21 +34091,27 @@ ffd_nrm_222:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
 	v128.store	32:p2align=2
 	local.get	7
+	v128.load	256
+	local.set	13
+	local.get	7
+	v128.load	304
+	local.set	14
+	local.get	7
+	v128.load	352
+	local.set	15
+	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	256
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	304
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -33989,19 +34121,16 @@ ffd_nrm_222:
 	v128.store	512
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	256
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	304
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -34010,19 +34139,16 @@ ffd_nrm_222:
 	v128.store	528
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	256
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	304
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	352
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -34030,20 +34156,26 @@ ffd_nrm_222:
 	f32x4.mul
 	v128.store	544
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	272
+	local.set	13
+	local.get	7
+	v128.load	320
+	local.set	14
+	local.get	7
+	v128.load	368
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	320
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	368
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -34053,19 +34185,16 @@ ffd_nrm_222:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	272
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	320
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	368
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -34075,19 +34204,16 @@ ffd_nrm_222:
 	v128.store	576
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	272
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	320
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	368
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -34095,20 +34221,26 @@ ffd_nrm_222:
 	f32x4.mul
 	v128.store	592
 	local.get	7
-	local.get	26
-	local.get	7
 	v128.load	288
+	local.set	13
+	local.get	7
+	v128.load	336
+	local.set	14
+	local.get	7
+	v128.load	384
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
 	local.get	0
 	v128.load	272
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	320
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	368
 	f32x4.mul
@@ -34117,19 +34249,16 @@ ffd_nrm_222:
 	v128.store	608
 	local.get	7
 	local.get	26
-	local.get	7
-	v128.load	288
+	local.get	13
 	local.get	0
 	v128.load	288
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	336
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	384
 	f32x4.mul
@@ -34139,19 +34268,16 @@ ffd_nrm_222:
 	local.get	7
 	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
 	local.get	26
-	local.get	7
-	v128.load	288
+	local.get	13
 	local.get	0
 	v128.load	304
 	f32x4.mul
-	local.get	7
-	v128.load	336
+	local.get	14
 	local.get	0
 	v128.load	352
 	f32x4.mul
 	f32x4.add
-	local.get	7
-	v128.load	384
+	local.get	15
 	local.get	0
 	v128.load	400
 	f32x4.mul
@@ -34189,38 +34315,44 @@ ffd_nrm_222:
 	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
 	local.set	39
 	local.get	7
-	v128.load	576
+	v128.load	560
+	local.set	27
 	local.get	7
-	v128.load	640
-	f32x4.mul
+	v128.load	576
+	local.set	28
 	local.get	7
 	v128.load	592
+	local.set	29
+	local.get	7
+	v128.load	608
+	local.set	32
 	local.get	7
 	v128.load	624
+	local.set	33
+	local.get	7
+	v128.load	640
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	592
-	local.get	7
-	v128.load	608
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	560
-	local.get	7
-	v128.load	640
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	560
-	local.get	7
-	v128.load	624
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	576
-	local.get	7
-	v128.load	608
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -34258,38 +34390,44 @@ ffd_nrm_222:
 	local.get	44
 	v128.store	656
 	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	624
-	f32x4.mul
+	v128.load	512
+	local.set	27
 	local.get	7
 	v128.load	528
+	local.set	28
+	local.get	7
+	v128.load	544
+	local.set	29
+	local.get	7
+	v128.load	608
+	local.set	32
+	local.get	7
+	v128.load	624
+	local.set	33
 	local.get	7
 	v128.load	640
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	512
-	local.get	7
-	v128.load	640
+	local.get	27
+	local.get	34
 	f32x4.mul
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	608
+	local.get	29
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	528
-	local.get	7
-	v128.load	608
+	local.get	28
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	512
-	local.get	7
-	v128.load	624
+	local.get	27
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	42
@@ -34309,38 +34447,44 @@ ffd_nrm_222:
 	local.get	45
 	v128.store	672
 	local.get	7
-	v128.load	528
+	v128.load	512
+	local.set	27
 	local.get	7
-	v128.load	592
-	f32x4.mul
+	v128.load	528
+	local.set	28
 	local.get	7
 	v128.load	544
+	local.set	29
+	local.get	7
+	v128.load	560
+	local.set	32
 	local.get	7
 	v128.load	576
+	local.set	33
+	local.get	7
+	v128.load	592
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
 	f32x4.mul
 	f32x4.sub
 	local.set	40
-	local.get	7
-	v128.load	544
-	local.get	7
-	v128.load	560
+	local.get	29
+	local.get	32
 	f32x4.mul
-	local.get	7
-	v128.load	512
-	local.get	7
-	v128.load	592
+	local.get	27
+	local.get	34
 	f32x4.mul
 	f32x4.sub
 	local.set	41
-	local.get	7
-	v128.load	512
-	local.get	7
-	v128.load	576
+	local.get	27
+	local.get	33
 	f32x4.mul
-	local.get	7
-	v128.load	528
-	local.get	7
-	v128.load	560
+	local.get	28
+	local.get	32
 	f32x4.mul
 	f32x4.sub
 	local.set	42
