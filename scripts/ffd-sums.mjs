@@ -2,7 +2,9 @@
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
  * kernel's positions path (kernels.c, ffdg) for the constant degree triples
  * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (ffdgn: the sums
- * and their three partial derivatives) for the same triples (sumsNormalsFunction),
+ * and their three partial derivatives) for the same triples (sumsNormalsFunction)
+ * and the whole normals step around them without bone matrices
+ * (normalsStepFunction: ffd_nrm_LMN, ffd_nrmi_LMN, session 5),
  * as hand-scheduled WebAssembly text that clang's
  * integrated assembler turns into functions of the same module
  * (scripts/build-wasm.mjs writes the file from here and links it with

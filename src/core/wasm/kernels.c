@@ -74,6 +74,15 @@
  *   registers), C around them; bit-identical. Kernel alone at 4,2,2 with
  *   the Character's configuration (listed, blend, normals) +12-31% median
  *   (docs/wasm.md, "Normals, session 4").
+ * - Session 5, the normals step: without bone matrices (the Character's
+ *   lattices) the C around those sums (coordinates, bases, Jacobian,
+ *   cofactor, normalisation) is hand-scheduled WebAssembly too
+ *   (ffd_nrmi_LMN listed, ffd_nrm_LMN contiguous): in C, V8 hoisted the
+ *   addresses of the 27 splatted parameters out of the vertex loop and
+ *   spilled their values (~330 stack accesses in the two normals loops).
+ *   Bit-identical; kernel alone, listed with blend and normals, 4,2,2 1,500
+ *   vertices 24.4 -> 27.7 M verts/s, the paper workload ~0.96 of its
+ *   update (docs/wasm.md, "The normals step, session 5").
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -560,7 +569,8 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
  * order per lane as ffd4's Horner path), the rest per group by ffd_finish
  * as ffd4: bit-identical (scripts/wasm-ab.mjs nrm and def: max |dp| |dn| 0).
  * Every flag and addressing mode (listed vertices, blend weights, bone
- * matrices). Returns the inside count.
+ * matrices); ffd_batch runs it only with bone matrices (without, the whole
+ * step is ffd_nrm[i]_LMN below). Returns the inside count.
  */
 #define FFD_GROUPS_N 1
 void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
@@ -570,8 +580,8 @@ void ffd_sumsn_222(const f4 *D4, const f4 *B, f4 *O);
 
 /*
  * The whole normals step of four vertices without bone matrices (the
- * Character's configuration) in hand-scheduled WebAssembly (ffd-sums.s,
- * ffd-sums.mjs normalsStepFunction): ffd_nrmi_LMN(paramP4, powerD4, pin,
+ * Character's configuration; ffdgn below serves the case with them) in
+ * hand-scheduled WebAssembly (ffd-sums.s, ffd-sums.mjs normalsStepFunction): ffd_nrmi_LMN(paramP4, powerD4, pin,
  * pout, nin, nout, W, IX, base, S) for vertices IX[0..3] - base, ffd_nrm_LMN
  * (..., W, S) for four consecutive ones; W the four blend weights (ones4
  * without blend). The same operations per lane as ffdgn: bit-identical.
