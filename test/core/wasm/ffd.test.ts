@@ -177,6 +177,35 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
+  it('normals step without bone matrices (hand-scheduled ffd_nrm[i]_LMN) gives the bits of the C path (ffdgn, identity bone matrices): 4,2,2 3,3,3 3,2,2 2,2,2, listed or not, blend or not, in place or not, groups wholly outside', () => {
+    // Independent of the step's code: ffdgn (C, kernels.c) runs where there are bone matrices; with the identity
+    // (exact in float32) its transforms change no bit of a nonzero value (1 x + 0 y + 0 z = x), so both must agree.
+    const I = mat4.create() as Float64Array;
+    const bits = (a: Float32Array) => Array.from(new Uint32Array(a.buffer, a.byteOffset, a.length));
+    let cases = 0;
+    for (const degree of [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]] as Degree3[]) {
+      const v = randomVolume(degree, 11, 0.3 * Math.min(...SIZE) / Math.max(...degree));
+      for (const n of [203, 8]) {
+        const { p, nrm } = randomPoints(v, n, degree[0] + n);
+        // the first group of four wholly outside (the C returns early there; the step keeps the inputs by masks)
+        for (let q = 0; q < 4; q++) p[q * 3] += 10 * SIZE[0];
+        const r = rng(n);
+        const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 5 !== 2));
+        for (const listed of [false, true]) for (const withBlend of [false, true]) for (const inPlace of [false, true]) {
+          const blend = withBlend ? new Float32Array(listed ? idx.length : n).map(() => 0.2 + 0.8 * r()) : null;
+          const s: Setup = { normals: true, indices: listed ? idx : null, blend, inPlace };
+          const a = runBoth(v, p, nrm, s).wasm, b = runBoth(v, p, nrm, { ...s, to: I, from: I }).wasm;
+          expect(a.j.lastPath).toBe('wasm');
+          expect(a.inside).toBe(b.inside);
+          expect(bits(a.pos)).toEqual(bits(b.pos));
+          expect(bits(a.nrm!)).toEqual(bits(b.nrm!));
+          cases++;
+        }
+      }
+    }
+    expect(cases).toBe(64);
+  });
+
   it("listed vertices both ways: 'span' (memcpy of the index range) and 'gather' (a sparse list), in place and not", () => {
     const v = randomVolume([3, 2, 2], 12, 0.05);
     const { p, nrm } = randomPoints(v, 5000, 4);
