@@ -166,7 +166,7 @@ export function ffdSumsAssembly() {
   for (const [l, m, n] of FFD_SUMS_TRIPLES) s += sumsFunction(l, m, n, FFD_SUMS_GROUPS) + stepFunction(l, m, n, FFD_SUMS_GROUPS);
   for (const [l, m, n] of FFD_SUMSN_TRIPLES) {
     s += sumsNormalsFunction(l, m, n, FFD_SUMSN_GROUPS);
-    s += normalsStepFunction(l, m, n, true) + normalsStepFunction(l, m, n, false);
+    for (const transform of [false, true]) s += normalsStepFunction(l, m, n, true, transform) + normalsStepFunction(l, m, n, false, transform);
   }
   // the features the object uses, as clang writes them for C (the linker checks them)
   s += '\t.section\t.custom_section.target_features,"",@\n\t.int8\t1\n\t.int8\t43\n\t.int8\t7\n\t.ascii\t"simd128"\n';
@@ -177,7 +177,7 @@ export function ffdSumsAssembly() {
 const shuf = (...lanes) => 'i8x16.shuffle\t' + lanes.flatMap((l) => [4 * l, 4 * l + 1, 4 * l + 2, 4 * l + 3]).join(', ');
 
 /** Offsets (bytes) in the pre-splatted parameter block P4 (kernels.c fills it from P). */
-export const P4 = { ORIGIN: 0, AXES: 3, INVSIZE: 12, LO: 15, HI: 16, S: 17, SIGN: 26, LENGTH: 27 };
+export const P4 = { ORIGIN: 0, AXES: 3, INVSIZE: 12, LO: 15, HI: 16, S: 17, SIGN: 26, TO: 27, FROM: 39, COF_TO: 51, COF_FROM: 60, LENGTH: 69 };
 
 /** Size (vectors) of the scratch block a step function needs. */
 export const stepScratch = (L, M, G) => G * (3 + L + M) + 4 * G + 3 * G + G + 3;
@@ -285,8 +285,8 @@ const hexf = (c) => {
 };
 const vconst = (c) => `v128.const\t${Array(4).fill(hexf(c)).join(', ')}`;
 
-/** Size (vectors) of the scratch block a normals step needs (B, O with the sums' pins, x y z, mask, J, the cofactor rows' pins, s t u det). */
-export const normalsStepScratch = (L, M) => 1 + 2 * (L + 1) + 2 * (M + 1) + 15 + 4 + 9 + 3 + 4;
+/** Size (vectors) of the scratch block a normals step needs (B, O with the sums' pins, x y z, mask, J, the cofactor rows' pins, s t u det, q and n0 with bone matrices). */
+export const normalsStepScratch = (L, M) => 1 + 2 * (L + 1) + 2 * (M + 1) + 15 + 4 + 9 + 3 + 4 + 6;
 
 /**
  * The whole normals step of four vertices without bone matrices (the
@@ -308,8 +308,8 @@ export const normalsStepScratch = (L, M) => 1 + 2 * (L + 1) + 2 * (M + 1) + 15 +
  * where keeping them live would exceed the 16 vector registers (the sums
  * and the Jacobian are stored, then read by each use).
  */
-export function normalsStepFunction(L, M, N, listed) {
-  const name = `ffd_nrm${listed ? 'i' : ''}_${L}${M}${N}`;
+export function normalsStepFunction(L, M, N, listed, transform = false) {
+  const name = `ffd_nrm${listed ? 'i' : ''}${transform ? 't' : ''}_${L}${M}${N}`;
   const out = [];
   const e = (...s) => { for (const x of s) out.push('\t' + x); };
   // params: 0 P4, 1 D4, 2 pin, 3 pout, 4 nin, 5 nout, 6 W, listed: 7 IX, 8 base, then S
@@ -318,7 +318,7 @@ export function normalsStepFunction(L, M, N, listed) {
   // i32 locals: the four vertices' byte offsets (listed), bits; v128 locals
   const OFF = (i) => nParams + i, BITS = nParams + 4;
   const vnames = ['a', 'b', 'c', 'x', 'y', 'z', 'rx', 'ry', 'rz', 's', 't', 'u', 'm', 'w', 'p1', 'p2', 'p3', 'p4', 'p5', 'q1', 'q2', 'q3', 'q4', 'q5',
-    'nx', 'ny', 'nz', 'k0', 'k1', 'k2', 'det', 'mx', 'my', 'mz', 'len', 'X', 'Y', 'Z'];
+    'nx', 'ny', 'nz', 'k0', 'k1', 'k2', 'det', 'mx', 'my', 'mz', 'len', 'X', 'Y', 'Z', ...(transform ? ['qx', 'qy', 'qz'] : [])];
   const V = {}; vnames.forEach((v, i) => { V[v] = nParams + 5 + i; });
   const get = (v) => `local.get\t${typeof v === 'number' ? v : V[v]}`, set = (v) => `local.set\t${V[v]}`;
   const ldP = (k) => ['local.get\t0', `v128.load\t${16 * k}`];
@@ -327,7 +327,12 @@ export function normalsStepFunction(L, M, N, listed) {
   const BS = (i) => 16 * (1 + i), DS = (i) => 16 * (1 + (L + 1) + i);
   const BT = (j) => 16 * (1 + 2 * (L + 1) + j), DT = (j) => 16 * (1 + 2 * (L + 1) + (M + 1) + j);
   const OOFF = 16 * nB, SUM = (q, a) => OOFF + 16 * (3 * q + a);
-  const XOFF = OOFF + 16 * 15, MOFF = XOFF + 16 * 3, JOFF = MOFF + 16, PINS = JOFF + 16 * 12;
+  const XOFF = OOFF + 16 * 15, MOFF = XOFF + 16 * 3, JOFF = MOFF + 16, PINS = JOFF + 16 * 12, QOFF = PINS + 16 * 4, NOFF = QOFF + 16 * 3;
+  // the point used: q = x, or with bone matrices q = F_TO x (kept at QOFF)
+  const Q = transform ? ['qx', 'qy', 'qz'] : ['x', 'y', 'z'], QMEM = transform ? QOFF : XOFF;
+  // an affine or linear map of three locals, kernels.c's order: ((c + m0 a) + m3 b) + m6 c | (m0 a + m3 b) + m6 c
+  const affine = (base, k, [a, b, c]) => [...ldP(base + 9 + k), ...ldP(base + k), get(a), 'f32x4.mul', 'f32x4.add', ...ldP(base + 3 + k), get(b), 'f32x4.mul', 'f32x4.add', ...ldP(base + 6 + k), get(c), 'f32x4.mul', 'f32x4.add'];
+  const linear = (base, k, [a, b, c]) => [...ldP(base + k), get(a), 'f32x4.mul', ...ldP(base + 3 + k), get(b), 'f32x4.mul', 'f32x4.add', ...ldP(base + 6 + k), get(c), 'f32x4.mul', 'f32x4.add'];
   const ONE = vconst(1);
   const binom = (n, k) => { let c = 1; for (let i = 0; i < k; i++) c = c * (n - i) / (i + 1); return c; };
   out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
@@ -366,8 +371,9 @@ export function normalsStepFunction(L, M, N, listed) {
   }
   gather(2, 'x', 'y', 'z');
   e(S, get('x'), `v128.store\t${XOFF}`, S, get('y'), `v128.store\t${XOFF + 16}`, S, get('z'), `v128.store\t${XOFF + 32}`);
+  if (transform) for (let a = 0; a < 3; a++) e(...affine(P4.TO, a, ['x', 'y', 'z']), set(Q[a]), S, get(Q[a]), `v128.store\t${QOFF + 16 * a}`);
   // ffd_coords: r = q - origin; s = ((rx A0 + ry A1) + rz A2) / size (times 1/size), t, u likewise; inside mask
-  e(get('x'), ...ldP(P4.ORIGIN), 'f32x4.sub', set('rx'), get('y'), ...ldP(P4.ORIGIN + 1), 'f32x4.sub', set('ry'), get('z'), ...ldP(P4.ORIGIN + 2), 'f32x4.sub', set('rz'));
+  e(get(Q[0]), ...ldP(P4.ORIGIN), 'f32x4.sub', set('rx'), get(Q[1]), ...ldP(P4.ORIGIN + 1), 'f32x4.sub', set('ry'), get(Q[2]), ...ldP(P4.ORIGIN + 2), 'f32x4.sub', set('rz'));
   for (const [a, v] of [[0, 's'], [1, 't'], [2, 'u']]) {
     e(get('rx'), ...ldP(P4.AXES + 3 * a), 'f32x4.mul', get('ry'), ...ldP(P4.AXES + 3 * a + 1), 'f32x4.mul', 'f32x4.add',
       get('rz'), ...ldP(P4.AXES + 3 * a + 2), 'f32x4.mul', 'f32x4.add', ...ldP(P4.INVSIZE + a), 'f32x4.mul', set(v));
@@ -408,9 +414,16 @@ export function normalsStepFunction(L, M, N, listed) {
   // ffd_finish (no transform): X = q + w d, kept only inside
   e('local.get\t6', 'v128.load\t0:p2align=2', set('w'));
   e(S, `v128.load\t${MOFF}`, set('m'));
-  for (const [a, v, W] of [[0, 'x', 'X'], [1, 'y', 'Y'], [2, 'z', 'Z']]) {
-    e(S, `v128.load\t${XOFF + 16 * a}`, set(v));
-    e(get(v), get('w'), S, `v128.load\t${SUM(0, a)}`, 'f32x4.mul', 'f32x4.add', get(v), get('m'), 'v128.bitselect', set(W));
+  if (!transform) {
+    for (const [a, v, W] of [[0, 'x', 'X'], [1, 'y', 'Y'], [2, 'z', 'Z']]) {
+      e(S, `v128.load\t${XOFF + 16 * a}`, set(v));
+      e(get(v), get('w'), S, `v128.load\t${SUM(0, a)}`, 'f32x4.mul', 'f32x4.add', get(v), get('m'), 'v128.bitselect', set(W));
+    }
+  } else {
+    // X = q + w d, then F_FROM X, kept only inside
+    for (const [a, W] of [[0, 'X'], [1, 'Y'], [2, 'Z']]) e(S, `v128.load\t${QOFF + 16 * a}`, get('w'), S, `v128.load\t${SUM(0, a)}`, 'f32x4.mul', 'f32x4.add', set(W));
+    for (const [a, v] of [[0, 'qx'], [1, 'qy'], [2, 'qz']]) e(...affine(P4.FROM, a, ['X', 'Y', 'Z']), set(v));
+    for (const [a, v, W] of [[0, 'qx', 'X'], [1, 'qy', 'Y'], [2, 'qz', 'Z']]) e(get(v), S, `v128.load\t${XOFF + 16 * a}`, get('m'), 'v128.bitselect', set(W));
   }
   scatter(3, 'X', 'Y', 'Z');
   // Jw = I + w [d_s d_t d_u] S: J_rc = (r == c ? 1 + : ) w ((s_r S_c + t_r S_{3+c}) + u_r S_{6+c}), stored
@@ -424,6 +437,12 @@ export function normalsStepFunction(L, M, N, listed) {
     else e(S, get('w'), ...inner, 'f32x4.mul', `v128.store\t${J(r, c)}`);
   }
   gather(4, 'nx', 'ny', 'nz');
+  if (transform) {
+    // n1 = cofactor(F_TO) n0 (n0 kept at NOFF for the outside lanes)
+    e(S, get('nx'), `v128.store\t${NOFF}`, S, get('ny'), `v128.store\t${NOFF + 16}`, S, get('nz'), `v128.store\t${NOFF + 32}`);
+    for (const [a, v] of [[0, 'X'], [1, 'Y'], [2, 'Z']]) e(...linear(P4.COF_TO, a, ['nx', 'ny', 'nz']), set(v));
+    e(get('X'), set('nx'), get('Y'), set('ny'), get('Z'), set('nz'));
+  }
   // cofactor rows K_r0..K_r2 (kernels.c ffd_finish's order), n2_r = (K_r0 n_x + K_r1 n_y) + K_r2 n_z; det from row 0
   const ldJ = (r, c) => [S, `v128.load\t${J(r, c)}`];
   const K = [
@@ -446,6 +465,12 @@ export function normalsStepFunction(L, M, N, listed) {
     e(get('k0'), get('nx'), 'f32x4.mul', get('k1'), get('ny'), 'f32x4.mul', 'f32x4.add', get('k2'), get('nz'), 'f32x4.mul', 'f32x4.add', set(mv[r]));
     // pin the row (its loads would otherwise all come first, spilled)
     e(S, get(mv[r]), `v128.store\t${JOFF + 16 * (9 + r)}`);
+  }
+  if (transform) {
+    // m = cofactor(F_FROM) n2
+    for (const [a, v] of [[0, 'X'], [1, 'Y'], [2, 'Z']]) e(...linear(P4.COF_FROM, a, ['mx', 'my', 'mz']), set(v));
+    e(get('X'), set('mx'), get('Y'), set('my'), get('Z'), set('mz'));
+    e(S, `v128.load\t${NOFF}`, set('nx'), S, `v128.load\t${NOFF + 16}`, set('ny'), S, `v128.load\t${NOFF + 32}`, set('nz'));
   }
   // len = sqrt((x x + y y) + z z); k = sign / len (sign negated where det < 0); ok = inside, 0 < len < inf
   e(get('mx'), get('mx'), 'f32x4.mul', get('my'), get('my'), 'f32x4.mul', 'f32x4.add', get('mz'), get('mz'), 'f32x4.mul', 'f32x4.add', 'f32x4.sqrt', set('len'));

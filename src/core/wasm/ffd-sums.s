@@ -20739,6 +20739,2452 @@ ffd_nrm_422:
 	local.get	12
 	i32.popcnt
 	end_function
+	.section	.text.ffd_nrmit_422,"",@
+	.hidden	ffd_nrmit_422
+	.globl	ffd_nrmit_422
+	.type	ffd_nrmit_422,@function
+ffd_nrmit_422:
+	.functype	ffd_nrmit_422 (i32, i32, i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	7
+	i32.load	0
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	10
+	local.get	7
+	i32.load	4
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	11
+	local.get	7
+	i32.load	8
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	12
+	local.get	7
+	i32.load	12
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	13
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	18
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 1
+	local.set	18
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 2
+	local.set	18
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 3
+	local.set	18
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	19
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 1
+	local.set	19
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 2
+	local.set	19
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 3
+	local.set	19
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	20
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 1
+	local.set	20
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 2
+	local.set	20
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 3
+	local.set	20
+	local.get	9
+	local.get	18
+	v128.store	512
+	local.get	9
+	local.get	19
+	v128.store	528
+	local.get	9
+	local.get	20
+	v128.store	544
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	9
+	local.get	53
+	v128.store	832
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	9
+	local.get	54
+	v128.store	848
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	9
+	local.get	55
+	v128.store	864
+	local.get	53
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	21
+	local.get	54
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	22
+	local.get	55
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	23
+	local.get	21
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	24
+	local.get	9
+	local.get	24
+	v128.store	768
+	local.get	21
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	25
+	local.get	9
+	local.get	25
+	v128.store	784
+	local.get	21
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	26
+	local.get	9
+	local.get	26
+	v128.store	800
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	25
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	25
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	26
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	26
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	27
+	local.get	9
+	local.get	27
+	v128.store	560
+	local.get	27
+	i32x4.bitmask
+	local.set	14
+	local.get	9
+	local.get	26
+	local.get	27
+	v128.and
+	v128.store	0
+	local.get	24
+	local.get	27
+	v128.and
+	local.set	24
+	local.get	24
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	24
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	24
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	30
+	local.get	24
+	f32x4.mul
+	local.set	31
+	local.get	35
+	local.get	34
+	f32x4.mul
+	local.set	36
+	local.get	31
+	local.get	24
+	f32x4.mul
+	local.set	32
+	local.get	36
+	local.get	34
+	f32x4.mul
+	local.set	37
+	local.get	9
+	local.get	37
+	v128.store	16
+	local.get	9
+	local.get	29
+	local.get	36
+	f32x4.mul
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	v128.store	32
+	local.get	9
+	local.get	30
+	local.get	35
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	v128.store	48
+	local.get	9
+	local.get	31
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	v128.store	64
+	local.get	9
+	local.get	32
+	v128.store	80
+	local.get	36
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	local.set	15
+	local.get	29
+	local.get	35
+	f32x4.mul
+	v128.const	0x1.8p3, 0x1.8p3, 0x1.8p3, 0x1.8p3
+	f32x4.mul
+	local.set	16
+	local.get	30
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p3, 0x1.8p3, 0x1.8p3, 0x1.8p3
+	f32x4.mul
+	local.set	17
+	local.get	31
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	local.set	28
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	96
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	112
+	local.get	9
+	local.get	16
+	local.get	17
+	f32x4.sub
+	v128.store	128
+	local.get	9
+	local.get	17
+	local.get	28
+	f32x4.sub
+	v128.store	144
+	local.get	9
+	local.get	28
+	v128.store	160
+	local.get	25
+	local.get	27
+	v128.and
+	local.set	25
+	local.get	25
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	25
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	25
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	9
+	local.get	35
+	v128.store	176
+	local.get	9
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	192
+	local.get	9
+	local.get	30
+	v128.store	208
+	local.get	34
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	16
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	224
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	240
+	local.get	9
+	local.get	16
+	v128.store	256
+	local.get	1
+	local.get	9
+	local.get	9
+	i32.const	272
+	i32.add
+	call	ffd_sumsn_422
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	28
+	local.get	9
+	v128.load	560
+	local.set	27
+	local.get	9
+	v128.load	832
+	local.get	28
+	local.get	9
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	9
+	v128.load	848
+	local.get	28
+	local.get	9
+	v128.load	288
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	9
+	v128.load	864
+	local.get	28
+	local.get	9
+	v128.load	304
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	53
+	local.get	9
+	v128.load	512
+	local.get	27
+	v128.bitselect
+	local.set	50
+	local.get	54
+	local.get	9
+	v128.load	528
+	local.get	27
+	v128.bitselect
+	local.set	51
+	local.get	55
+	local.get	9
+	v128.load	544
+	local.get	27
+	v128.bitselect
+	local.set	52
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 3
+	local.get	9
+	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	9
+	v128.load	336
+	local.set	15
+	local.get	9
+	v128.load	384
+	local.set	16
+	local.get	9
+	v128.load	432
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	9
+	v128.load	352
+	local.set	15
+	local.get	9
+	v128.load	400
+	local.set	16
+	local.get	9
+	v128.load	448
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	672
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	688
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	704
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	39
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 1
+	local.set	39
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 2
+	local.set	39
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 3
+	local.set	39
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	40
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 1
+	local.set	40
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 2
+	local.set	40
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 3
+	local.set	40
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	41
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 1
+	local.set	41
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 2
+	local.set	41
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 3
+	local.set	41
+	local.get	9
+	local.get	39
+	v128.store	880
+	local.get	9
+	local.get	40
+	v128.store	896
+	local.get	9
+	local.get	41
+	v128.store	912
+	local.get	0
+	v128.load	816
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	832
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	848
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	39
+	local.get	51
+	local.set	40
+	local.get	52
+	local.set	41
+	local.get	9
+	v128.load	624
+	local.set	29
+	local.get	9
+	v128.load	640
+	local.set	30
+	local.get	9
+	v128.load	656
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	9
+	v128.load	576
+	local.get	42
+	f32x4.mul
+	local.get	9
+	v128.load	592
+	local.get	43
+	f32x4.mul
+	f32x4.add
+	local.get	9
+	v128.load	608
+	local.get	44
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	9
+	local.get	45
+	v128.store	816
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	9
+	local.get	46
+	v128.store	720
+	local.get	9
+	v128.load	576
+	local.set	29
+	local.get	9
+	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	29
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	30
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	47
+	local.get	9
+	local.get	47
+	v128.store	736
+	local.get	9
+	v128.load	576
+	local.set	29
+	local.get	9
+	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	624
+	local.set	34
+	local.get	9
+	v128.load	640
+	local.set	35
+	local.get	9
+	v128.load	656
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	9
+	local.get	48
+	v128.store	752
+	local.get	0
+	v128.load	960
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	976
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	992
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	46
+	local.get	51
+	local.set	47
+	local.get	52
+	local.set	48
+	local.get	9
+	v128.load	880
+	local.set	39
+	local.get	9
+	v128.load	896
+	local.set	40
+	local.get	9
+	v128.load	912
+	local.set	41
+	local.get	46
+	local.get	46
+	f32x4.mul
+	local.get	47
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	48
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	49
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	9
+	v128.load	816
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	49
+	f32x4.div
+	local.set	15
+	local.get	27
+	local.get	49
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	49
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	27
+	local.get	46
+	local.get	15
+	f32x4.mul
+	local.get	39
+	local.get	27
+	v128.bitselect
+	local.set	46
+	local.get	47
+	local.get	15
+	f32x4.mul
+	local.get	40
+	local.get	27
+	v128.bitselect
+	local.set	47
+	local.get	48
+	local.get	15
+	f32x4.mul
+	local.get	41
+	local.get	27
+	v128.bitselect
+	local.set	48
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 3
+	local.get	14
+	i32.popcnt
+	end_function
+	.section	.text.ffd_nrmt_422,"",@
+	.hidden	ffd_nrmt_422
+	.globl	ffd_nrmt_422
+	.type	ffd_nrmt_422,@function
+ffd_nrmt_422:
+	.functype	ffd_nrmt_422 (i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	2
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	2
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	16
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	17
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	18
+	local.get	7
+	local.get	16
+	v128.store	512
+	local.get	7
+	local.get	17
+	v128.store	528
+	local.get	7
+	local.get	18
+	v128.store	544
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	7
+	local.get	51
+	v128.store	832
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	7
+	local.get	52
+	v128.store	848
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	7
+	local.get	53
+	v128.store	864
+	local.get	51
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	19
+	local.get	52
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	20
+	local.get	53
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	21
+	local.get	19
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	22
+	local.get	7
+	local.get	22
+	v128.store	768
+	local.get	19
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	23
+	local.get	7
+	local.get	23
+	v128.store	784
+	local.get	19
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	24
+	local.get	7
+	local.get	24
+	v128.store	800
+	local.get	22
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	22
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	23
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	23
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	25
+	local.get	7
+	local.get	25
+	v128.store	560
+	local.get	25
+	i32x4.bitmask
+	local.set	12
+	local.get	7
+	local.get	24
+	local.get	25
+	v128.and
+	v128.store	0
+	local.get	22
+	local.get	25
+	v128.and
+	local.set	22
+	local.get	22
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	22
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	22
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	28
+	local.get	22
+	f32x4.mul
+	local.set	29
+	local.get	33
+	local.get	32
+	f32x4.mul
+	local.set	34
+	local.get	29
+	local.get	22
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	32
+	f32x4.mul
+	local.set	35
+	local.get	7
+	local.get	35
+	v128.store	16
+	local.get	7
+	local.get	27
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	v128.store	32
+	local.get	7
+	local.get	28
+	local.get	33
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	v128.store	48
+	local.get	7
+	local.get	29
+	local.get	32
+	f32x4.mul
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	v128.store	64
+	local.get	7
+	local.get	30
+	v128.store	80
+	local.get	34
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	local.set	13
+	local.get	27
+	local.get	33
+	f32x4.mul
+	v128.const	0x1.8p3, 0x1.8p3, 0x1.8p3, 0x1.8p3
+	f32x4.mul
+	local.set	14
+	local.get	28
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p3, 0x1.8p3, 0x1.8p3, 0x1.8p3
+	f32x4.mul
+	local.set	15
+	local.get	29
+	v128.const	0x1p2, 0x1p2, 0x1p2, 0x1p2
+	f32x4.mul
+	local.set	26
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	96
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	112
+	local.get	7
+	local.get	14
+	local.get	15
+	f32x4.sub
+	v128.store	128
+	local.get	7
+	local.get	15
+	local.get	26
+	f32x4.sub
+	v128.store	144
+	local.get	7
+	local.get	26
+	v128.store	160
+	local.get	23
+	local.get	25
+	v128.and
+	local.set	23
+	local.get	23
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	23
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	23
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	7
+	local.get	33
+	v128.store	176
+	local.get	7
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	192
+	local.get	7
+	local.get	28
+	v128.store	208
+	local.get	32
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	14
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	224
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	240
+	local.get	7
+	local.get	14
+	v128.store	256
+	local.get	1
+	local.get	7
+	local.get	7
+	i32.const	272
+	i32.add
+	call	ffd_sumsn_422
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	26
+	local.get	7
+	v128.load	560
+	local.set	25
+	local.get	7
+	v128.load	832
+	local.get	26
+	local.get	7
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	7
+	v128.load	848
+	local.get	26
+	local.get	7
+	v128.load	288
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	7
+	v128.load	864
+	local.get	26
+	local.get	7
+	v128.load	304
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	51
+	local.get	7
+	v128.load	512
+	local.get	25
+	v128.bitselect
+	local.set	48
+	local.get	52
+	local.get	7
+	v128.load	528
+	local.get	25
+	v128.bitselect
+	local.set	49
+	local.get	53
+	local.get	7
+	v128.load	544
+	local.get	25
+	v128.bitselect
+	local.set	50
+	local.get	3
+	local.get	48
+	local.get	49
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	50
+	local.get	48
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	3
+	local.get	49
+	local.get	50
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	48
+	local.get	49
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	3
+	local.get	50
+	local.get	48
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	49
+	local.get	50
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	7
+	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	7
+	v128.load	336
+	local.set	13
+	local.get	7
+	v128.load	384
+	local.set	14
+	local.get	7
+	v128.load	432
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	7
+	v128.load	352
+	local.set	13
+	local.get	7
+	v128.load	400
+	local.set	14
+	local.get	7
+	v128.load	448
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	672
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	688
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	704
+	local.get	4
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	4
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	4
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	37
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	38
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	39
+	local.get	7
+	local.get	37
+	v128.store	880
+	local.get	7
+	local.get	38
+	v128.store	896
+	local.get	7
+	local.get	39
+	v128.store	912
+	local.get	0
+	v128.load	816
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	832
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	848
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	37
+	local.get	49
+	local.set	38
+	local.get	50
+	local.set	39
+	local.get	7
+	v128.load	624
+	local.set	27
+	local.get	7
+	v128.load	640
+	local.set	28
+	local.get	7
+	v128.load	656
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	7
+	v128.load	576
+	local.get	40
+	f32x4.mul
+	local.get	7
+	v128.load	592
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.get	7
+	v128.load	608
+	local.get	42
+	f32x4.mul
+	f32x4.add
+	local.set	43
+	local.get	7
+	local.get	43
+	v128.store	816
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	44
+	local.get	7
+	local.get	44
+	v128.store	720
+	local.get	7
+	v128.load	576
+	local.set	27
+	local.get	7
+	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	27
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	28
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	7
+	local.get	45
+	v128.store	736
+	local.get	7
+	v128.load	576
+	local.set	27
+	local.get	7
+	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	624
+	local.set	32
+	local.get	7
+	v128.load	640
+	local.set	33
+	local.get	7
+	v128.load	656
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	7
+	local.get	46
+	v128.store	752
+	local.get	0
+	v128.load	960
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	976
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	992
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	44
+	local.get	49
+	local.set	45
+	local.get	50
+	local.set	46
+	local.get	7
+	v128.load	880
+	local.set	37
+	local.get	7
+	v128.load	896
+	local.set	38
+	local.get	7
+	v128.load	912
+	local.set	39
+	local.get	44
+	local.get	44
+	f32x4.mul
+	local.get	45
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	46
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	47
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	7
+	v128.load	816
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	47
+	f32x4.div
+	local.set	13
+	local.get	25
+	local.get	47
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	47
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	25
+	local.get	44
+	local.get	13
+	f32x4.mul
+	local.get	37
+	local.get	25
+	v128.bitselect
+	local.set	44
+	local.get	45
+	local.get	13
+	f32x4.mul
+	local.get	38
+	local.get	25
+	v128.bitselect
+	local.set	45
+	local.get	46
+	local.get	13
+	f32x4.mul
+	local.get	39
+	local.get	25
+	v128.bitselect
+	local.set	46
+	local.get	5
+	local.get	44
+	local.get	45
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	46
+	local.get	44
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	5
+	local.get	45
+	local.get	46
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	44
+	local.get	45
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	5
+	local.get	46
+	local.get	44
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	45
+	local.get	46
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	12
+	i32.popcnt
+	end_function
 	.section	.text.ffd_sumsn_333,"",@
 	.hidden	ffd_sumsn_333
 	.globl	ffd_sumsn_333
@@ -26580,6 +29026,2452 @@ ffd_nrm_333:
 	local.get	12
 	i32.popcnt
 	end_function
+	.section	.text.ffd_nrmit_333,"",@
+	.hidden	ffd_nrmit_333
+	.globl	ffd_nrmit_333
+	.type	ffd_nrmit_333,@function
+ffd_nrmit_333:
+	.functype	ffd_nrmit_333 (i32, i32, i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	7
+	i32.load	0
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	10
+	local.get	7
+	i32.load	4
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	11
+	local.get	7
+	i32.load	8
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	12
+	local.get	7
+	i32.load	12
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	13
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	18
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 1
+	local.set	18
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 2
+	local.set	18
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 3
+	local.set	18
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	19
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 1
+	local.set	19
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 2
+	local.set	19
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 3
+	local.set	19
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	20
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 1
+	local.set	20
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 2
+	local.set	20
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 3
+	local.set	20
+	local.get	9
+	local.get	18
+	v128.store	512
+	local.get	9
+	local.get	19
+	v128.store	528
+	local.get	9
+	local.get	20
+	v128.store	544
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	9
+	local.get	53
+	v128.store	832
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	9
+	local.get	54
+	v128.store	848
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	9
+	local.get	55
+	v128.store	864
+	local.get	53
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	21
+	local.get	54
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	22
+	local.get	55
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	23
+	local.get	21
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	24
+	local.get	9
+	local.get	24
+	v128.store	768
+	local.get	21
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	25
+	local.get	9
+	local.get	25
+	v128.store	784
+	local.get	21
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	26
+	local.get	9
+	local.get	26
+	v128.store	800
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	25
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	25
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	26
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	26
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	27
+	local.get	9
+	local.get	27
+	v128.store	560
+	local.get	27
+	i32x4.bitmask
+	local.set	14
+	local.get	9
+	local.get	26
+	local.get	27
+	v128.and
+	v128.store	0
+	local.get	24
+	local.get	27
+	v128.and
+	local.set	24
+	local.get	24
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	24
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	24
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	30
+	local.get	24
+	f32x4.mul
+	local.set	31
+	local.get	35
+	local.get	34
+	f32x4.mul
+	local.set	36
+	local.get	9
+	local.get	36
+	v128.store	16
+	local.get	9
+	local.get	29
+	local.get	35
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	32
+	local.get	9
+	local.get	30
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	48
+	local.get	9
+	local.get	31
+	v128.store	64
+	local.get	35
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	16
+	local.get	30
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	17
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	80
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	96
+	local.get	9
+	local.get	16
+	local.get	17
+	f32x4.sub
+	v128.store	112
+	local.get	9
+	local.get	17
+	v128.store	128
+	local.get	25
+	local.get	27
+	v128.and
+	local.set	25
+	local.get	25
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	25
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	25
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	30
+	local.get	25
+	f32x4.mul
+	local.set	31
+	local.get	35
+	local.get	34
+	f32x4.mul
+	local.set	36
+	local.get	9
+	local.get	36
+	v128.store	144
+	local.get	9
+	local.get	29
+	local.get	35
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	160
+	local.get	9
+	local.get	30
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	176
+	local.get	9
+	local.get	31
+	v128.store	192
+	local.get	35
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	16
+	local.get	30
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	17
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	208
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	224
+	local.get	9
+	local.get	16
+	local.get	17
+	f32x4.sub
+	v128.store	240
+	local.get	9
+	local.get	17
+	v128.store	256
+	local.get	1
+	local.get	9
+	local.get	9
+	i32.const	272
+	i32.add
+	call	ffd_sumsn_333
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	28
+	local.get	9
+	v128.load	560
+	local.set	27
+	local.get	9
+	v128.load	832
+	local.get	28
+	local.get	9
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	9
+	v128.load	848
+	local.get	28
+	local.get	9
+	v128.load	288
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	9
+	v128.load	864
+	local.get	28
+	local.get	9
+	v128.load	304
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	53
+	local.get	9
+	v128.load	512
+	local.get	27
+	v128.bitselect
+	local.set	50
+	local.get	54
+	local.get	9
+	v128.load	528
+	local.get	27
+	v128.bitselect
+	local.set	51
+	local.get	55
+	local.get	9
+	v128.load	544
+	local.get	27
+	v128.bitselect
+	local.set	52
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 3
+	local.get	9
+	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	9
+	v128.load	336
+	local.set	15
+	local.get	9
+	v128.load	384
+	local.set	16
+	local.get	9
+	v128.load	432
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	9
+	v128.load	352
+	local.set	15
+	local.get	9
+	v128.load	400
+	local.set	16
+	local.get	9
+	v128.load	448
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	672
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	688
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	704
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	39
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 1
+	local.set	39
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 2
+	local.set	39
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 3
+	local.set	39
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	40
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 1
+	local.set	40
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 2
+	local.set	40
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 3
+	local.set	40
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	41
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 1
+	local.set	41
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 2
+	local.set	41
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 3
+	local.set	41
+	local.get	9
+	local.get	39
+	v128.store	880
+	local.get	9
+	local.get	40
+	v128.store	896
+	local.get	9
+	local.get	41
+	v128.store	912
+	local.get	0
+	v128.load	816
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	832
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	848
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	39
+	local.get	51
+	local.set	40
+	local.get	52
+	local.set	41
+	local.get	9
+	v128.load	624
+	local.set	29
+	local.get	9
+	v128.load	640
+	local.set	30
+	local.get	9
+	v128.load	656
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	9
+	v128.load	576
+	local.get	42
+	f32x4.mul
+	local.get	9
+	v128.load	592
+	local.get	43
+	f32x4.mul
+	f32x4.add
+	local.get	9
+	v128.load	608
+	local.get	44
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	9
+	local.get	45
+	v128.store	816
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	9
+	local.get	46
+	v128.store	720
+	local.get	9
+	v128.load	576
+	local.set	29
+	local.get	9
+	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	672
+	local.set	34
+	local.get	9
+	v128.load	688
+	local.set	35
+	local.get	9
+	v128.load	704
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	29
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	30
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	47
+	local.get	9
+	local.get	47
+	v128.store	736
+	local.get	9
+	v128.load	576
+	local.set	29
+	local.get	9
+	v128.load	592
+	local.set	30
+	local.get	9
+	v128.load	608
+	local.set	31
+	local.get	9
+	v128.load	624
+	local.set	34
+	local.get	9
+	v128.load	640
+	local.set	35
+	local.get	9
+	v128.load	656
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	9
+	local.get	48
+	v128.store	752
+	local.get	0
+	v128.load	960
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	976
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	992
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	46
+	local.get	51
+	local.set	47
+	local.get	52
+	local.set	48
+	local.get	9
+	v128.load	880
+	local.set	39
+	local.get	9
+	v128.load	896
+	local.set	40
+	local.get	9
+	v128.load	912
+	local.set	41
+	local.get	46
+	local.get	46
+	f32x4.mul
+	local.get	47
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	48
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	49
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	9
+	v128.load	816
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	49
+	f32x4.div
+	local.set	15
+	local.get	27
+	local.get	49
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	49
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	27
+	local.get	46
+	local.get	15
+	f32x4.mul
+	local.get	39
+	local.get	27
+	v128.bitselect
+	local.set	46
+	local.get	47
+	local.get	15
+	f32x4.mul
+	local.get	40
+	local.get	27
+	v128.bitselect
+	local.set	47
+	local.get	48
+	local.get	15
+	f32x4.mul
+	local.get	41
+	local.get	27
+	v128.bitselect
+	local.set	48
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 3
+	local.get	14
+	i32.popcnt
+	end_function
+	.section	.text.ffd_nrmt_333,"",@
+	.hidden	ffd_nrmt_333
+	.globl	ffd_nrmt_333
+	.type	ffd_nrmt_333,@function
+ffd_nrmt_333:
+	.functype	ffd_nrmt_333 (i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	2
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	2
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	16
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	17
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	18
+	local.get	7
+	local.get	16
+	v128.store	512
+	local.get	7
+	local.get	17
+	v128.store	528
+	local.get	7
+	local.get	18
+	v128.store	544
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	7
+	local.get	51
+	v128.store	832
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	7
+	local.get	52
+	v128.store	848
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	7
+	local.get	53
+	v128.store	864
+	local.get	51
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	19
+	local.get	52
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	20
+	local.get	53
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	21
+	local.get	19
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	22
+	local.get	7
+	local.get	22
+	v128.store	768
+	local.get	19
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	23
+	local.get	7
+	local.get	23
+	v128.store	784
+	local.get	19
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	24
+	local.get	7
+	local.get	24
+	v128.store	800
+	local.get	22
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	22
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	23
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	23
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	25
+	local.get	7
+	local.get	25
+	v128.store	560
+	local.get	25
+	i32x4.bitmask
+	local.set	12
+	local.get	7
+	local.get	24
+	local.get	25
+	v128.and
+	v128.store	0
+	local.get	22
+	local.get	25
+	v128.and
+	local.set	22
+	local.get	22
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	22
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	22
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	28
+	local.get	22
+	f32x4.mul
+	local.set	29
+	local.get	33
+	local.get	32
+	f32x4.mul
+	local.set	34
+	local.get	7
+	local.get	34
+	v128.store	16
+	local.get	7
+	local.get	27
+	local.get	33
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	32
+	local.get	7
+	local.get	28
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	48
+	local.get	7
+	local.get	29
+	v128.store	64
+	local.get	33
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	14
+	local.get	28
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	80
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	96
+	local.get	7
+	local.get	14
+	local.get	15
+	f32x4.sub
+	v128.store	112
+	local.get	7
+	local.get	15
+	v128.store	128
+	local.get	23
+	local.get	25
+	v128.and
+	local.set	23
+	local.get	23
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	23
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	23
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	28
+	local.get	23
+	f32x4.mul
+	local.set	29
+	local.get	33
+	local.get	32
+	f32x4.mul
+	local.set	34
+	local.get	7
+	local.get	34
+	v128.store	144
+	local.get	7
+	local.get	27
+	local.get	33
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	160
+	local.get	7
+	local.get	28
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	176
+	local.get	7
+	local.get	29
+	v128.store	192
+	local.get	33
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	14
+	local.get	28
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	208
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	224
+	local.get	7
+	local.get	14
+	local.get	15
+	f32x4.sub
+	v128.store	240
+	local.get	7
+	local.get	15
+	v128.store	256
+	local.get	1
+	local.get	7
+	local.get	7
+	i32.const	272
+	i32.add
+	call	ffd_sumsn_333
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	26
+	local.get	7
+	v128.load	560
+	local.set	25
+	local.get	7
+	v128.load	832
+	local.get	26
+	local.get	7
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	7
+	v128.load	848
+	local.get	26
+	local.get	7
+	v128.load	288
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	7
+	v128.load	864
+	local.get	26
+	local.get	7
+	v128.load	304
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	51
+	local.get	7
+	v128.load	512
+	local.get	25
+	v128.bitselect
+	local.set	48
+	local.get	52
+	local.get	7
+	v128.load	528
+	local.get	25
+	v128.bitselect
+	local.set	49
+	local.get	53
+	local.get	7
+	v128.load	544
+	local.get	25
+	v128.bitselect
+	local.set	50
+	local.get	3
+	local.get	48
+	local.get	49
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	50
+	local.get	48
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	3
+	local.get	49
+	local.get	50
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	48
+	local.get	49
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	3
+	local.get	50
+	local.get	48
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	49
+	local.get	50
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	7
+	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	7
+	v128.load	336
+	local.set	13
+	local.get	7
+	v128.load	384
+	local.set	14
+	local.get	7
+	v128.load	432
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	7
+	v128.load	352
+	local.set	13
+	local.get	7
+	v128.load	400
+	local.set	14
+	local.get	7
+	v128.load	448
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	672
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	688
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	704
+	local.get	4
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	4
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	4
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	37
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	38
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	39
+	local.get	7
+	local.get	37
+	v128.store	880
+	local.get	7
+	local.get	38
+	v128.store	896
+	local.get	7
+	local.get	39
+	v128.store	912
+	local.get	0
+	v128.load	816
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	832
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	848
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	37
+	local.get	49
+	local.set	38
+	local.get	50
+	local.set	39
+	local.get	7
+	v128.load	624
+	local.set	27
+	local.get	7
+	v128.load	640
+	local.set	28
+	local.get	7
+	v128.load	656
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	7
+	v128.load	576
+	local.get	40
+	f32x4.mul
+	local.get	7
+	v128.load	592
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.get	7
+	v128.load	608
+	local.get	42
+	f32x4.mul
+	f32x4.add
+	local.set	43
+	local.get	7
+	local.get	43
+	v128.store	816
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	44
+	local.get	7
+	local.get	44
+	v128.store	720
+	local.get	7
+	v128.load	576
+	local.set	27
+	local.get	7
+	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	672
+	local.set	32
+	local.get	7
+	v128.load	688
+	local.set	33
+	local.get	7
+	v128.load	704
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	27
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	28
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	7
+	local.get	45
+	v128.store	736
+	local.get	7
+	v128.load	576
+	local.set	27
+	local.get	7
+	v128.load	592
+	local.set	28
+	local.get	7
+	v128.load	608
+	local.set	29
+	local.get	7
+	v128.load	624
+	local.set	32
+	local.get	7
+	v128.load	640
+	local.set	33
+	local.get	7
+	v128.load	656
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	7
+	local.get	46
+	v128.store	752
+	local.get	0
+	v128.load	960
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	976
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	992
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	44
+	local.get	49
+	local.set	45
+	local.get	50
+	local.set	46
+	local.get	7
+	v128.load	880
+	local.set	37
+	local.get	7
+	v128.load	896
+	local.set	38
+	local.get	7
+	v128.load	912
+	local.set	39
+	local.get	44
+	local.get	44
+	f32x4.mul
+	local.get	45
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	46
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	47
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	7
+	v128.load	816
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	47
+	f32x4.div
+	local.set	13
+	local.get	25
+	local.get	47
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	47
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	25
+	local.get	44
+	local.get	13
+	f32x4.mul
+	local.get	37
+	local.get	25
+	v128.bitselect
+	local.set	44
+	local.get	45
+	local.get	13
+	f32x4.mul
+	local.get	38
+	local.get	25
+	v128.bitselect
+	local.set	45
+	local.get	46
+	local.get	13
+	f32x4.mul
+	local.get	39
+	local.get	25
+	v128.bitselect
+	local.set	46
+	local.get	5
+	local.get	44
+	local.get	45
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	46
+	local.get	44
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	5
+	local.get	45
+	local.get	46
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	44
+	local.get	45
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	5
+	local.get	46
+	local.get	44
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	45
+	local.get	46
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	12
+	i32.popcnt
+	end_function
 	.section	.text.ffd_sumsn_322,"",@
 	.hidden	ffd_sumsn_322
 	.globl	ffd_sumsn_322
@@ -30917,6 +35809,2400 @@ ffd_nrm_322:
 	local.get	12
 	i32.popcnt
 	end_function
+	.section	.text.ffd_nrmit_322,"",@
+	.hidden	ffd_nrmit_322
+	.globl	ffd_nrmit_322
+	.type	ffd_nrmit_322,@function
+ffd_nrmit_322:
+	.functype	ffd_nrmit_322 (i32, i32, i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	7
+	i32.load	0
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	10
+	local.get	7
+	i32.load	4
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	11
+	local.get	7
+	i32.load	8
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	12
+	local.get	7
+	i32.load	12
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	13
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	18
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 1
+	local.set	18
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 2
+	local.set	18
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 3
+	local.set	18
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	19
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 1
+	local.set	19
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 2
+	local.set	19
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 3
+	local.set	19
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	20
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 1
+	local.set	20
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 2
+	local.set	20
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 3
+	local.set	20
+	local.get	9
+	local.get	18
+	v128.store	480
+	local.get	9
+	local.get	19
+	v128.store	496
+	local.get	9
+	local.get	20
+	v128.store	512
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	9
+	local.get	53
+	v128.store	800
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	9
+	local.get	54
+	v128.store	816
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	9
+	local.get	55
+	v128.store	832
+	local.get	53
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	21
+	local.get	54
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	22
+	local.get	55
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	23
+	local.get	21
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	24
+	local.get	9
+	local.get	24
+	v128.store	736
+	local.get	21
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	25
+	local.get	9
+	local.get	25
+	v128.store	752
+	local.get	21
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	26
+	local.get	9
+	local.get	26
+	v128.store	768
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	25
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	25
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	26
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	26
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	27
+	local.get	9
+	local.get	27
+	v128.store	528
+	local.get	27
+	i32x4.bitmask
+	local.set	14
+	local.get	9
+	local.get	26
+	local.get	27
+	v128.and
+	v128.store	0
+	local.get	24
+	local.get	27
+	v128.and
+	local.set	24
+	local.get	24
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	24
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	24
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	30
+	local.get	24
+	f32x4.mul
+	local.set	31
+	local.get	35
+	local.get	34
+	f32x4.mul
+	local.set	36
+	local.get	9
+	local.get	36
+	v128.store	16
+	local.get	9
+	local.get	29
+	local.get	35
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	32
+	local.get	9
+	local.get	30
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	48
+	local.get	9
+	local.get	31
+	v128.store	64
+	local.get	35
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	16
+	local.get	30
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	17
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	80
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	96
+	local.get	9
+	local.get	16
+	local.get	17
+	f32x4.sub
+	v128.store	112
+	local.get	9
+	local.get	17
+	v128.store	128
+	local.get	25
+	local.get	27
+	v128.and
+	local.set	25
+	local.get	25
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	25
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	25
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	9
+	local.get	35
+	v128.store	144
+	local.get	9
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	160
+	local.get	9
+	local.get	30
+	v128.store	176
+	local.get	34
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	16
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	192
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	208
+	local.get	9
+	local.get	16
+	v128.store	224
+	local.get	1
+	local.get	9
+	local.get	9
+	i32.const	240
+	i32.add
+	call	ffd_sumsn_322
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	28
+	local.get	9
+	v128.load	528
+	local.set	27
+	local.get	9
+	v128.load	800
+	local.get	28
+	local.get	9
+	v128.load	240
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	9
+	v128.load	816
+	local.get	28
+	local.get	9
+	v128.load	256
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	9
+	v128.load	832
+	local.get	28
+	local.get	9
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	53
+	local.get	9
+	v128.load	480
+	local.get	27
+	v128.bitselect
+	local.set	50
+	local.get	54
+	local.get	9
+	v128.load	496
+	local.get	27
+	v128.bitselect
+	local.set	51
+	local.get	55
+	local.get	9
+	v128.load	512
+	local.get	27
+	v128.bitselect
+	local.set	52
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 3
+	local.get	9
+	v128.load	288
+	local.set	15
+	local.get	9
+	v128.load	336
+	local.set	16
+	local.get	9
+	v128.load	384
+	local.set	17
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	544
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	560
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	576
+	local.get	9
+	v128.load	304
+	local.set	15
+	local.get	9
+	v128.load	352
+	local.set	16
+	local.get	9
+	v128.load	400
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	608
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	9
+	v128.load	320
+	local.set	15
+	local.get	9
+	v128.load	368
+	local.set	16
+	local.get	9
+	v128.load	416
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	640
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	672
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	39
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 1
+	local.set	39
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 2
+	local.set	39
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 3
+	local.set	39
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	40
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 1
+	local.set	40
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 2
+	local.set	40
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 3
+	local.set	40
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	41
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 1
+	local.set	41
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 2
+	local.set	41
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 3
+	local.set	41
+	local.get	9
+	local.get	39
+	v128.store	848
+	local.get	9
+	local.get	40
+	v128.store	864
+	local.get	9
+	local.get	41
+	v128.store	880
+	local.get	0
+	v128.load	816
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	832
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	848
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	39
+	local.get	51
+	local.set	40
+	local.get	52
+	local.set	41
+	local.get	9
+	v128.load	592
+	local.set	29
+	local.get	9
+	v128.load	608
+	local.set	30
+	local.get	9
+	v128.load	624
+	local.set	31
+	local.get	9
+	v128.load	640
+	local.set	34
+	local.get	9
+	v128.load	656
+	local.set	35
+	local.get	9
+	v128.load	672
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	9
+	v128.load	544
+	local.get	42
+	f32x4.mul
+	local.get	9
+	v128.load	560
+	local.get	43
+	f32x4.mul
+	f32x4.add
+	local.get	9
+	v128.load	576
+	local.get	44
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	9
+	local.get	45
+	v128.store	784
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	9
+	local.get	46
+	v128.store	688
+	local.get	9
+	v128.load	544
+	local.set	29
+	local.get	9
+	v128.load	560
+	local.set	30
+	local.get	9
+	v128.load	576
+	local.set	31
+	local.get	9
+	v128.load	640
+	local.set	34
+	local.get	9
+	v128.load	656
+	local.set	35
+	local.get	9
+	v128.load	672
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	29
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	30
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	47
+	local.get	9
+	local.get	47
+	v128.store	704
+	local.get	9
+	v128.load	544
+	local.set	29
+	local.get	9
+	v128.load	560
+	local.set	30
+	local.get	9
+	v128.load	576
+	local.set	31
+	local.get	9
+	v128.load	592
+	local.set	34
+	local.get	9
+	v128.load	608
+	local.set	35
+	local.get	9
+	v128.load	624
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	9
+	local.get	48
+	v128.store	720
+	local.get	0
+	v128.load	960
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	976
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	992
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	46
+	local.get	51
+	local.set	47
+	local.get	52
+	local.set	48
+	local.get	9
+	v128.load	848
+	local.set	39
+	local.get	9
+	v128.load	864
+	local.set	40
+	local.get	9
+	v128.load	880
+	local.set	41
+	local.get	46
+	local.get	46
+	f32x4.mul
+	local.get	47
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	48
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	49
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	9
+	v128.load	784
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	49
+	f32x4.div
+	local.set	15
+	local.get	27
+	local.get	49
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	49
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	27
+	local.get	46
+	local.get	15
+	f32x4.mul
+	local.get	39
+	local.get	27
+	v128.bitselect
+	local.set	46
+	local.get	47
+	local.get	15
+	f32x4.mul
+	local.get	40
+	local.get	27
+	v128.bitselect
+	local.set	47
+	local.get	48
+	local.get	15
+	f32x4.mul
+	local.get	41
+	local.get	27
+	v128.bitselect
+	local.set	48
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 3
+	local.get	14
+	i32.popcnt
+	end_function
+	.section	.text.ffd_nrmt_322,"",@
+	.hidden	ffd_nrmt_322
+	.globl	ffd_nrmt_322
+	.type	ffd_nrmt_322,@function
+ffd_nrmt_322:
+	.functype	ffd_nrmt_322 (i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	2
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	2
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	16
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	17
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	18
+	local.get	7
+	local.get	16
+	v128.store	480
+	local.get	7
+	local.get	17
+	v128.store	496
+	local.get	7
+	local.get	18
+	v128.store	512
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	7
+	local.get	51
+	v128.store	800
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	7
+	local.get	52
+	v128.store	816
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	7
+	local.get	53
+	v128.store	832
+	local.get	51
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	19
+	local.get	52
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	20
+	local.get	53
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	21
+	local.get	19
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	22
+	local.get	7
+	local.get	22
+	v128.store	736
+	local.get	19
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	23
+	local.get	7
+	local.get	23
+	v128.store	752
+	local.get	19
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	24
+	local.get	7
+	local.get	24
+	v128.store	768
+	local.get	22
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	22
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	23
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	23
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	25
+	local.get	7
+	local.get	25
+	v128.store	528
+	local.get	25
+	i32x4.bitmask
+	local.set	12
+	local.get	7
+	local.get	24
+	local.get	25
+	v128.and
+	v128.store	0
+	local.get	22
+	local.get	25
+	v128.and
+	local.set	22
+	local.get	22
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	22
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	22
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	28
+	local.get	22
+	f32x4.mul
+	local.set	29
+	local.get	33
+	local.get	32
+	f32x4.mul
+	local.set	34
+	local.get	7
+	local.get	34
+	v128.store	16
+	local.get	7
+	local.get	27
+	local.get	33
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	32
+	local.get	7
+	local.get	28
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	v128.store	48
+	local.get	7
+	local.get	29
+	v128.store	64
+	local.get	33
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1.8p2, 0x1.8p2, 0x1.8p2, 0x1.8p2
+	f32x4.mul
+	local.set	14
+	local.get	28
+	v128.const	0x1.8p1, 0x1.8p1, 0x1.8p1, 0x1.8p1
+	f32x4.mul
+	local.set	15
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	80
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	96
+	local.get	7
+	local.get	14
+	local.get	15
+	f32x4.sub
+	v128.store	112
+	local.get	7
+	local.get	15
+	v128.store	128
+	local.get	23
+	local.get	25
+	v128.and
+	local.set	23
+	local.get	23
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	23
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	23
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	7
+	local.get	33
+	v128.store	144
+	local.get	7
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	160
+	local.get	7
+	local.get	28
+	v128.store	176
+	local.get	32
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	14
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	192
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	208
+	local.get	7
+	local.get	14
+	v128.store	224
+	local.get	1
+	local.get	7
+	local.get	7
+	i32.const	240
+	i32.add
+	call	ffd_sumsn_322
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	26
+	local.get	7
+	v128.load	528
+	local.set	25
+	local.get	7
+	v128.load	800
+	local.get	26
+	local.get	7
+	v128.load	240
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	7
+	v128.load	816
+	local.get	26
+	local.get	7
+	v128.load	256
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	7
+	v128.load	832
+	local.get	26
+	local.get	7
+	v128.load	272
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	51
+	local.get	7
+	v128.load	480
+	local.get	25
+	v128.bitselect
+	local.set	48
+	local.get	52
+	local.get	7
+	v128.load	496
+	local.get	25
+	v128.bitselect
+	local.set	49
+	local.get	53
+	local.get	7
+	v128.load	512
+	local.get	25
+	v128.bitselect
+	local.set	50
+	local.get	3
+	local.get	48
+	local.get	49
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	50
+	local.get	48
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	3
+	local.get	49
+	local.get	50
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	48
+	local.get	49
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	3
+	local.get	50
+	local.get	48
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	49
+	local.get	50
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	7
+	v128.load	288
+	local.set	13
+	local.get	7
+	v128.load	336
+	local.set	14
+	local.get	7
+	v128.load	384
+	local.set	15
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	544
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	560
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	576
+	local.get	7
+	v128.load	304
+	local.set	13
+	local.get	7
+	v128.load	352
+	local.set	14
+	local.get	7
+	v128.load	400
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	608
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	7
+	v128.load	320
+	local.set	13
+	local.get	7
+	v128.load	368
+	local.set	14
+	local.get	7
+	v128.load	416
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	640
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	656
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	672
+	local.get	4
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	4
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	4
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	37
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	38
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	39
+	local.get	7
+	local.get	37
+	v128.store	848
+	local.get	7
+	local.get	38
+	v128.store	864
+	local.get	7
+	local.get	39
+	v128.store	880
+	local.get	0
+	v128.load	816
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	832
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	848
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	37
+	local.get	49
+	local.set	38
+	local.get	50
+	local.set	39
+	local.get	7
+	v128.load	592
+	local.set	27
+	local.get	7
+	v128.load	608
+	local.set	28
+	local.get	7
+	v128.load	624
+	local.set	29
+	local.get	7
+	v128.load	640
+	local.set	32
+	local.get	7
+	v128.load	656
+	local.set	33
+	local.get	7
+	v128.load	672
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	7
+	v128.load	544
+	local.get	40
+	f32x4.mul
+	local.get	7
+	v128.load	560
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.get	7
+	v128.load	576
+	local.get	42
+	f32x4.mul
+	f32x4.add
+	local.set	43
+	local.get	7
+	local.get	43
+	v128.store	784
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	44
+	local.get	7
+	local.get	44
+	v128.store	688
+	local.get	7
+	v128.load	544
+	local.set	27
+	local.get	7
+	v128.load	560
+	local.set	28
+	local.get	7
+	v128.load	576
+	local.set	29
+	local.get	7
+	v128.load	640
+	local.set	32
+	local.get	7
+	v128.load	656
+	local.set	33
+	local.get	7
+	v128.load	672
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	27
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	28
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	7
+	local.get	45
+	v128.store	704
+	local.get	7
+	v128.load	544
+	local.set	27
+	local.get	7
+	v128.load	560
+	local.set	28
+	local.get	7
+	v128.load	576
+	local.set	29
+	local.get	7
+	v128.load	592
+	local.set	32
+	local.get	7
+	v128.load	608
+	local.set	33
+	local.get	7
+	v128.load	624
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	7
+	local.get	46
+	v128.store	720
+	local.get	0
+	v128.load	960
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	976
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	992
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	44
+	local.get	49
+	local.set	45
+	local.get	50
+	local.set	46
+	local.get	7
+	v128.load	848
+	local.set	37
+	local.get	7
+	v128.load	864
+	local.set	38
+	local.get	7
+	v128.load	880
+	local.set	39
+	local.get	44
+	local.get	44
+	f32x4.mul
+	local.get	45
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	46
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	47
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	7
+	v128.load	784
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	47
+	f32x4.div
+	local.set	13
+	local.get	25
+	local.get	47
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	47
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	25
+	local.get	44
+	local.get	13
+	f32x4.mul
+	local.get	37
+	local.get	25
+	v128.bitselect
+	local.set	44
+	local.get	45
+	local.get	13
+	f32x4.mul
+	local.get	38
+	local.get	25
+	v128.bitselect
+	local.set	45
+	local.get	46
+	local.get	13
+	f32x4.mul
+	local.get	39
+	local.get	25
+	v128.bitselect
+	local.set	46
+	local.get	5
+	local.get	44
+	local.get	45
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	46
+	local.get	44
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	5
+	local.get	45
+	local.get	46
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	44
+	local.get	45
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	5
+	local.get	46
+	local.get	44
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	45
+	local.get	46
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	12
+	i32.popcnt
+	end_function
 	.section	.text.ffd_sumsn_222,"",@
 	.hidden	ffd_sumsn_222
 	.globl	ffd_sumsn_222
@@ -34503,6 +41789,2348 @@ ffd_nrm_222:
 	local.get	7
 	local.get	46
 	v128.store	688
+	local.get	44
+	local.get	44
+	f32x4.mul
+	local.get	45
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	46
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	47
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	7
+	v128.load	752
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	47
+	f32x4.div
+	local.set	13
+	local.get	25
+	local.get	47
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	47
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	25
+	local.get	44
+	local.get	13
+	f32x4.mul
+	local.get	37
+	local.get	25
+	v128.bitselect
+	local.set	44
+	local.get	45
+	local.get	13
+	f32x4.mul
+	local.get	38
+	local.get	25
+	v128.bitselect
+	local.set	45
+	local.get	46
+	local.get	13
+	f32x4.mul
+	local.get	39
+	local.get	25
+	v128.bitselect
+	local.set	46
+	local.get	5
+	local.get	44
+	local.get	45
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	46
+	local.get	44
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	5
+	local.get	45
+	local.get	46
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	44
+	local.get	45
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	5
+	local.get	46
+	local.get	44
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	45
+	local.get	46
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	12
+	i32.popcnt
+	end_function
+	.section	.text.ffd_nrmit_222,"",@
+	.hidden	ffd_nrmit_222
+	.globl	ffd_nrmit_222
+	.type	ffd_nrmit_222,@function
+ffd_nrmit_222:
+	.functype	ffd_nrmit_222 (i32, i32, i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	7
+	i32.load	0
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	10
+	local.get	7
+	i32.load	4
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	11
+	local.get	7
+	i32.load	8
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	12
+	local.get	7
+	i32.load	12
+	local.get	8
+	i32.sub
+	i32.const	12
+	i32.mul
+	local.set	13
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	18
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 1
+	local.set	18
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 2
+	local.set	18
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	18
+	v128.load32_lane	0:p2align=2, 3
+	local.set	18
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	19
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 1
+	local.set	19
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 2
+	local.set	19
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	19
+	v128.load32_lane	4:p2align=2, 3
+	local.set	19
+	local.get	10
+	local.get	2
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	20
+	local.get	11
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 1
+	local.set	20
+	local.get	12
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 2
+	local.set	20
+	local.get	13
+	local.get	2
+	i32.add
+	local.get	20
+	v128.load32_lane	8:p2align=2, 3
+	local.set	20
+	local.get	9
+	local.get	18
+	v128.store	448
+	local.get	9
+	local.get	19
+	v128.store	464
+	local.get	9
+	local.get	20
+	v128.store	480
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	9
+	local.get	53
+	v128.store	768
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	9
+	local.get	54
+	v128.store	784
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	19
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	20
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	9
+	local.get	55
+	v128.store	800
+	local.get	53
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	21
+	local.get	54
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	22
+	local.get	55
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	23
+	local.get	21
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	24
+	local.get	9
+	local.get	24
+	v128.store	704
+	local.get	21
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	25
+	local.get	9
+	local.get	25
+	v128.store	720
+	local.get	21
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	22
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	23
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	26
+	local.get	9
+	local.get	26
+	v128.store	736
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	25
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	25
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	26
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	26
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	27
+	local.get	9
+	local.get	27
+	v128.store	496
+	local.get	27
+	i32x4.bitmask
+	local.set	14
+	local.get	9
+	local.get	26
+	local.get	27
+	v128.and
+	v128.store	0
+	local.get	24
+	local.get	27
+	v128.and
+	local.set	24
+	local.get	24
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	24
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	24
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	9
+	local.get	35
+	v128.store	16
+	local.get	9
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	32
+	local.get	9
+	local.get	30
+	v128.store	48
+	local.get	34
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	16
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	64
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	80
+	local.get	9
+	local.get	16
+	v128.store	96
+	local.get	25
+	local.get	27
+	v128.and
+	local.set	25
+	local.get	25
+	local.set	29
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	25
+	f32x4.sub
+	local.set	34
+	local.get	29
+	local.get	25
+	f32x4.mul
+	local.set	30
+	local.get	34
+	local.get	34
+	f32x4.mul
+	local.set	35
+	local.get	9
+	local.get	35
+	v128.store	112
+	local.get	9
+	local.get	29
+	local.get	34
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	128
+	local.get	9
+	local.get	30
+	v128.store	144
+	local.get	34
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	15
+	local.get	29
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	16
+	local.get	9
+	local.get	15
+	f32x4.neg
+	v128.store	160
+	local.get	9
+	local.get	15
+	local.get	16
+	f32x4.sub
+	v128.store	176
+	local.get	9
+	local.get	16
+	v128.store	192
+	local.get	1
+	local.get	9
+	local.get	9
+	i32.const	208
+	i32.add
+	call	ffd_sumsn_222
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	28
+	local.get	9
+	v128.load	496
+	local.set	27
+	local.get	9
+	v128.load	768
+	local.get	28
+	local.get	9
+	v128.load	208
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	9
+	v128.load	784
+	local.get	28
+	local.get	9
+	v128.load	224
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	9
+	v128.load	800
+	local.get	28
+	local.get	9
+	v128.load	240
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	54
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	51
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	52
+	f32x4.mul
+	f32x4.add
+	local.set	55
+	local.get	53
+	local.get	9
+	v128.load	448
+	local.get	27
+	v128.bitselect
+	local.set	50
+	local.get	54
+	local.get	9
+	v128.load	464
+	local.get	27
+	v128.bitselect
+	local.set	51
+	local.get	55
+	local.get	9
+	v128.load	480
+	local.get	27
+	v128.bitselect
+	local.set	52
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	50
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	51
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	3
+	i32.add
+	local.get	52
+	v128.store32_lane	8:p2align=2, 3
+	local.get	9
+	v128.load	256
+	local.set	15
+	local.get	9
+	v128.load	304
+	local.set	16
+	local.get	9
+	v128.load	352
+	local.set	17
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	512
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	528
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	544
+	local.get	9
+	v128.load	272
+	local.set	15
+	local.get	9
+	v128.load	320
+	local.set	16
+	local.get	9
+	v128.load	368
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	560
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	9
+	v128.load	288
+	local.set	15
+	local.get	9
+	v128.load	336
+	local.set	16
+	local.get	9
+	v128.load	384
+	local.set	17
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	9
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	9
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	28
+	local.get	15
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	16
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	17
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	0:p2align=2
+	local.set	39
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 1
+	local.set	39
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 2
+	local.set	39
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	39
+	v128.load32_lane	0:p2align=2, 3
+	local.set	39
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	4:p2align=2
+	local.set	40
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 1
+	local.set	40
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 2
+	local.set	40
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	40
+	v128.load32_lane	4:p2align=2, 3
+	local.set	40
+	local.get	10
+	local.get	4
+	i32.add
+	v128.load32_zero	8:p2align=2
+	local.set	41
+	local.get	11
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 1
+	local.set	41
+	local.get	12
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 2
+	local.set	41
+	local.get	13
+	local.get	4
+	i32.add
+	local.get	41
+	v128.load32_lane	8:p2align=2, 3
+	local.set	41
+	local.get	9
+	local.get	39
+	v128.store	816
+	local.get	9
+	local.get	40
+	v128.store	832
+	local.get	9
+	local.get	41
+	v128.store	848
+	local.get	0
+	v128.load	816
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	832
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	848
+	local.get	39
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	39
+	local.get	51
+	local.set	40
+	local.get	52
+	local.set	41
+	local.get	9
+	v128.load	560
+	local.set	29
+	local.get	9
+	v128.load	576
+	local.set	30
+	local.get	9
+	v128.load	592
+	local.set	31
+	local.get	9
+	v128.load	608
+	local.set	34
+	local.get	9
+	v128.load	624
+	local.set	35
+	local.get	9
+	v128.load	640
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	9
+	v128.load	512
+	local.get	42
+	f32x4.mul
+	local.get	9
+	v128.load	528
+	local.get	43
+	f32x4.mul
+	f32x4.add
+	local.get	9
+	v128.load	544
+	local.get	44
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	9
+	local.get	45
+	v128.store	752
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	9
+	local.get	46
+	v128.store	656
+	local.get	9
+	v128.load	512
+	local.set	29
+	local.get	9
+	v128.load	528
+	local.set	30
+	local.get	9
+	v128.load	544
+	local.set	31
+	local.get	9
+	v128.load	608
+	local.set	34
+	local.get	9
+	v128.load	624
+	local.set	35
+	local.get	9
+	v128.load	640
+	local.set	36
+	local.get	31
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	29
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	30
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	47
+	local.get	9
+	local.get	47
+	v128.store	672
+	local.get	9
+	v128.load	512
+	local.set	29
+	local.get	9
+	v128.load	528
+	local.set	30
+	local.get	9
+	v128.load	544
+	local.set	31
+	local.get	9
+	v128.load	560
+	local.set	34
+	local.get	9
+	v128.load	576
+	local.set	35
+	local.get	9
+	v128.load	592
+	local.set	36
+	local.get	30
+	local.get	36
+	f32x4.mul
+	local.get	31
+	local.get	35
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	31
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	36
+	f32x4.mul
+	f32x4.sub
+	local.set	43
+	local.get	29
+	local.get	35
+	f32x4.mul
+	local.get	30
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	44
+	local.get	42
+	local.get	39
+	f32x4.mul
+	local.get	43
+	local.get	40
+	f32x4.mul
+	f32x4.add
+	local.get	44
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	9
+	local.get	48
+	v128.store	688
+	local.get	0
+	v128.load	960
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	976
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	992
+	local.get	46
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	50
+	local.set	46
+	local.get	51
+	local.set	47
+	local.get	52
+	local.set	48
+	local.get	9
+	v128.load	816
+	local.set	39
+	local.get	9
+	v128.load	832
+	local.set	40
+	local.get	9
+	v128.load	848
+	local.set	41
+	local.get	46
+	local.get	46
+	f32x4.mul
+	local.get	47
+	local.get	47
+	f32x4.mul
+	f32x4.add
+	local.get	48
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	f32x4.sqrt
+	local.set	49
+	local.get	0
+	v128.load	416
+	f32x4.neg
+	local.get	0
+	v128.load	416
+	local.get	9
+	v128.load	752
+	v128.const	0, 0, 0, 0
+	f32x4.lt
+	v128.bitselect
+	local.get	49
+	f32x4.div
+	local.set	15
+	local.get	27
+	local.get	49
+	v128.const	0, 0, 0, 0
+	f32x4.gt
+	local.get	49
+	v128.const	infinity, infinity, infinity, infinity
+	f32x4.lt
+	v128.and
+	v128.and
+	local.set	27
+	local.get	46
+	local.get	15
+	f32x4.mul
+	local.get	39
+	local.get	27
+	v128.bitselect
+	local.set	46
+	local.get	47
+	local.get	15
+	f32x4.mul
+	local.get	40
+	local.get	27
+	v128.bitselect
+	local.set	47
+	local.get	48
+	local.get	15
+	f32x4.mul
+	local.get	41
+	local.get	27
+	v128.bitselect
+	local.set	48
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 0
+	local.get	10
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 0
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 1
+	local.get	11
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 1
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 2
+	local.get	12
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 2
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	46
+	v128.store32_lane	0:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	47
+	v128.store32_lane	4:p2align=2, 3
+	local.get	13
+	local.get	5
+	i32.add
+	local.get	48
+	v128.store32_lane	8:p2align=2, 3
+	local.get	14
+	i32.popcnt
+	end_function
+	.section	.text.ffd_nrmt_222,"",@
+	.hidden	ffd_nrmt_222
+	.globl	ffd_nrmt_222
+	.type	ffd_nrmt_222,@function
+ffd_nrmt_222:
+	.functype	ffd_nrmt_222 (i32, i32, i32, i32, i32, i32, i32, i32) -> (i32)
+	.local	i32, i32, i32, i32, i32, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	local.get	2
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	2
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	2
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	16
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	17
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	18
+	local.get	7
+	local.get	16
+	v128.store	448
+	local.get	7
+	local.get	17
+	v128.store	464
+	local.get	7
+	local.get	18
+	v128.store	480
+	local.get	0
+	v128.load	576
+	local.get	0
+	v128.load	432
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	480
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	528
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	7
+	local.get	51
+	v128.store	768
+	local.get	0
+	v128.load	592
+	local.get	0
+	v128.load	448
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	496
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	544
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	7
+	local.get	52
+	v128.store	784
+	local.get	0
+	v128.load	608
+	local.get	0
+	v128.load	464
+	local.get	16
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	512
+	local.get	17
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	560
+	local.get	18
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	7
+	local.get	53
+	v128.store	800
+	local.get	51
+	local.get	0
+	v128.load	0
+	f32x4.sub
+	local.set	19
+	local.get	52
+	local.get	0
+	v128.load	16
+	f32x4.sub
+	local.set	20
+	local.get	53
+	local.get	0
+	v128.load	32
+	f32x4.sub
+	local.set	21
+	local.get	19
+	local.get	0
+	v128.load	48
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	64
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	80
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	192
+	f32x4.mul
+	local.set	22
+	local.get	7
+	local.get	22
+	v128.store	704
+	local.get	19
+	local.get	0
+	v128.load	96
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	112
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	128
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	208
+	f32x4.mul
+	local.set	23
+	local.get	7
+	local.get	23
+	v128.store	720
+	local.get	19
+	local.get	0
+	v128.load	144
+	f32x4.mul
+	local.get	20
+	local.get	0
+	v128.load	160
+	f32x4.mul
+	f32x4.add
+	local.get	21
+	local.get	0
+	v128.load	176
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	224
+	f32x4.mul
+	local.set	24
+	local.get	7
+	local.get	24
+	v128.store	736
+	local.get	22
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	22
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	local.get	23
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	23
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.get	24
+	local.get	0
+	v128.load	240
+	f32x4.ge
+	local.get	24
+	local.get	0
+	v128.load	256
+	f32x4.le
+	v128.and
+	v128.and
+	local.set	25
+	local.get	7
+	local.get	25
+	v128.store	496
+	local.get	25
+	i32x4.bitmask
+	local.set	12
+	local.get	7
+	local.get	24
+	local.get	25
+	v128.and
+	v128.store	0
+	local.get	22
+	local.get	25
+	v128.and
+	local.set	22
+	local.get	22
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	22
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	22
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	7
+	local.get	33
+	v128.store	16
+	local.get	7
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	32
+	local.get	7
+	local.get	28
+	v128.store	48
+	local.get	32
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	14
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	64
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	80
+	local.get	7
+	local.get	14
+	v128.store	96
+	local.get	23
+	local.get	25
+	v128.and
+	local.set	23
+	local.get	23
+	local.set	27
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	23
+	f32x4.sub
+	local.set	32
+	local.get	27
+	local.get	23
+	f32x4.mul
+	local.set	28
+	local.get	32
+	local.get	32
+	f32x4.mul
+	local.set	33
+	local.get	7
+	local.get	33
+	v128.store	112
+	local.get	7
+	local.get	27
+	local.get	32
+	f32x4.mul
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	v128.store	128
+	local.get	7
+	local.get	28
+	v128.store	144
+	local.get	32
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	13
+	local.get	27
+	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
+	f32x4.mul
+	local.set	14
+	local.get	7
+	local.get	13
+	f32x4.neg
+	v128.store	160
+	local.get	7
+	local.get	13
+	local.get	14
+	f32x4.sub
+	v128.store	176
+	local.get	7
+	local.get	14
+	v128.store	192
+	local.get	1
+	local.get	7
+	local.get	7
+	i32.const	208
+	i32.add
+	call	ffd_sumsn_222
+	local.get	6
+	v128.load	0:p2align=2
+	local.set	26
+	local.get	7
+	v128.load	496
+	local.set	25
+	local.get	7
+	v128.load	768
+	local.get	26
+	local.get	7
+	v128.load	208
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	7
+	v128.load	784
+	local.get	26
+	local.get	7
+	v128.load	224
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	7
+	v128.load	800
+	local.get	26
+	local.get	7
+	v128.load	240
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	0
+	v128.load	768
+	local.get	0
+	v128.load	624
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	672
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	720
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	51
+	local.get	0
+	v128.load	784
+	local.get	0
+	v128.load	640
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	688
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	736
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	52
+	local.get	0
+	v128.load	800
+	local.get	0
+	v128.load	656
+	local.get	48
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	704
+	local.get	49
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	752
+	local.get	50
+	f32x4.mul
+	f32x4.add
+	local.set	53
+	local.get	51
+	local.get	7
+	v128.load	448
+	local.get	25
+	v128.bitselect
+	local.set	48
+	local.get	52
+	local.get	7
+	v128.load	464
+	local.get	25
+	v128.bitselect
+	local.set	49
+	local.get	53
+	local.get	7
+	v128.load	480
+	local.get	25
+	v128.bitselect
+	local.set	50
+	local.get	3
+	local.get	48
+	local.get	49
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	50
+	local.get	48
+	i8x16.shuffle	0, 1, 2, 3, 0, 1, 2, 3, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	0:p2align=2
+	local.get	3
+	local.get	49
+	local.get	50
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	48
+	local.get	49
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	16:p2align=2
+	local.get	3
+	local.get	50
+	local.get	48
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 28, 29, 30, 31, 28, 29, 30, 31
+	local.get	49
+	local.get	50
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 28, 29, 30, 31, 28, 29, 30, 31
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	v128.store	32:p2align=2
+	local.get	7
+	v128.load	256
+	local.set	13
+	local.get	7
+	v128.load	304
+	local.set	14
+	local.get	7
+	v128.load	352
+	local.set	15
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	512
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	528
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	544
+	local.get	7
+	v128.load	272
+	local.set	13
+	local.get	7
+	v128.load	320
+	local.set	14
+	local.get	7
+	v128.load	368
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	560
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	576
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	592
+	local.get	7
+	v128.load	288
+	local.set	13
+	local.get	7
+	v128.load	336
+	local.set	14
+	local.get	7
+	v128.load	384
+	local.set	15
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	272
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	320
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	368
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	608
+	local.get	7
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	288
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	336
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	384
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	v128.store	624
+	local.get	7
+	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
+	local.get	26
+	local.get	13
+	local.get	0
+	v128.load	304
+	f32x4.mul
+	local.get	14
+	local.get	0
+	v128.load	352
+	f32x4.mul
+	f32x4.add
+	local.get	15
+	local.get	0
+	v128.load	400
+	f32x4.mul
+	f32x4.add
+	f32x4.mul
+	f32x4.add
+	v128.store	640
+	local.get	4
+	v128.load	0:p2align=2
+	local.set	13
+	local.get	4
+	v128.load	16:p2align=2
+	local.set	14
+	local.get	4
+	v128.load	32:p2align=2
+	local.set	15
+	local.get	13
+	local.get	14
+	local.get	15
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	i8x16.shuffle	0, 1, 2, 3, 12, 13, 14, 15, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	37
+	local.get	13
+	local.get	14
+	i8x16.shuffle	4, 5, 6, 7, 4, 5, 6, 7, 16, 17, 18, 19, 16, 17, 18, 19
+	local.get	14
+	local.get	15
+	i8x16.shuffle	12, 13, 14, 15, 12, 13, 14, 15, 24, 25, 26, 27, 24, 25, 26, 27
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27
+	local.set	38
+	local.get	13
+	local.get	14
+	i8x16.shuffle	8, 9, 10, 11, 8, 9, 10, 11, 20, 21, 22, 23, 20, 21, 22, 23
+	local.get	15
+	i8x16.shuffle	0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 28, 29, 30, 31
+	local.set	39
+	local.get	7
+	local.get	37
+	v128.store	816
+	local.get	7
+	local.get	38
+	v128.store	832
+	local.get	7
+	local.get	39
+	v128.store	848
+	local.get	0
+	v128.load	816
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	864
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	912
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	832
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	880
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	928
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	848
+	local.get	37
+	f32x4.mul
+	local.get	0
+	v128.load	896
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	944
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	37
+	local.get	49
+	local.set	38
+	local.get	50
+	local.set	39
+	local.get	7
+	v128.load	560
+	local.set	27
+	local.get	7
+	v128.load	576
+	local.set	28
+	local.get	7
+	v128.load	592
+	local.set	29
+	local.get	7
+	v128.load	608
+	local.set	32
+	local.get	7
+	v128.load	624
+	local.set	33
+	local.get	7
+	v128.load	640
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	7
+	v128.load	512
+	local.get	40
+	f32x4.mul
+	local.get	7
+	v128.load	528
+	local.get	41
+	f32x4.mul
+	f32x4.add
+	local.get	7
+	v128.load	544
+	local.get	42
+	f32x4.mul
+	f32x4.add
+	local.set	43
+	local.get	7
+	local.get	43
+	v128.store	752
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	44
+	local.get	7
+	local.get	44
+	v128.store	656
+	local.get	7
+	v128.load	512
+	local.set	27
+	local.get	7
+	v128.load	528
+	local.set	28
+	local.get	7
+	v128.load	544
+	local.set	29
+	local.get	7
+	v128.load	608
+	local.set	32
+	local.get	7
+	v128.load	624
+	local.set	33
+	local.get	7
+	v128.load	640
+	local.set	34
+	local.get	29
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	27
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	28
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	45
+	local.get	7
+	local.get	45
+	v128.store	672
+	local.get	7
+	v128.load	512
+	local.set	27
+	local.get	7
+	v128.load	528
+	local.set	28
+	local.get	7
+	v128.load	544
+	local.set	29
+	local.get	7
+	v128.load	560
+	local.set	32
+	local.get	7
+	v128.load	576
+	local.set	33
+	local.get	7
+	v128.load	592
+	local.set	34
+	local.get	28
+	local.get	34
+	f32x4.mul
+	local.get	29
+	local.get	33
+	f32x4.mul
+	f32x4.sub
+	local.set	40
+	local.get	29
+	local.get	32
+	f32x4.mul
+	local.get	27
+	local.get	34
+	f32x4.mul
+	f32x4.sub
+	local.set	41
+	local.get	27
+	local.get	33
+	f32x4.mul
+	local.get	28
+	local.get	32
+	f32x4.mul
+	f32x4.sub
+	local.set	42
+	local.get	40
+	local.get	37
+	f32x4.mul
+	local.get	41
+	local.get	38
+	f32x4.mul
+	f32x4.add
+	local.get	42
+	local.get	39
+	f32x4.mul
+	f32x4.add
+	local.set	46
+	local.get	7
+	local.get	46
+	v128.store	688
+	local.get	0
+	v128.load	960
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1008
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1056
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	48
+	local.get	0
+	v128.load	976
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1024
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1072
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	49
+	local.get	0
+	v128.load	992
+	local.get	44
+	f32x4.mul
+	local.get	0
+	v128.load	1040
+	local.get	45
+	f32x4.mul
+	f32x4.add
+	local.get	0
+	v128.load	1088
+	local.get	46
+	f32x4.mul
+	f32x4.add
+	local.set	50
+	local.get	48
+	local.set	44
+	local.get	49
+	local.set	45
+	local.get	50
+	local.set	46
+	local.get	7
+	v128.load	816
+	local.set	37
+	local.get	7
+	v128.load	832
+	local.set	38
+	local.get	7
+	v128.load	848
+	local.set	39
 	local.get	44
 	local.get	44
 	f32x4.mul

@@ -74,15 +74,16 @@
  *   registers), C around them; bit-identical. Kernel alone at 4,2,2 with
  *   the Character's configuration (listed, blend, normals) +12-31% median
  *   (docs/wasm.md, "Normals, session 4").
- * - Session 5, the normals step: without bone matrices (the Character's
- *   lattices) the C around those sums (coordinates, bases, Jacobian,
- *   cofactor, normalisation) is hand-scheduled WebAssembly too
- *   (ffd_nrmi_LMN listed, ffd_nrm_LMN contiguous): in C, V8 hoisted the
- *   addresses of the 27 splatted parameters out of the vertex loop and
- *   spilled their values (~330 stack accesses in the two normals loops).
- *   Bit-identical; kernel alone, listed with blend and normals, 4,2,2 1,500
- *   vertices 24.4 -> 27.7 M verts/s, the paper workload ~0.96 of its
- *   update (docs/wasm.md, "The normals step, session 5").
+ * - Session 5, the normals step: the C around those sums (coordinates,
+ *   bases, Jacobian, cofactor, normalisation; session 4's ffdgn) is
+ *   hand-scheduled WebAssembly too (ffd_nrmi_LMN listed, ffd_nrm_LMN
+ *   contiguous, ffd_nrmit_LMN / ffd_nrmt_LMN with bone matrices): in C, V8
+ *   hoisted the addresses of the 27 splatted parameters out of the vertex
+ *   loop and spilled their values (~330 stack accesses in the two normals
+ *   loops). Bit-identical; kernel alone, listed with blend and normals
+ *   (the Character's lattices), 4,2,2 1,500 vertices 24.4 -> 27.7 M
+ *   verts/s, with bone matrices 23.6 -> 25.2, the paper workload ~0.96 of
+ *   its update (docs/wasm.md, "The normals step, session 5").
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -259,7 +260,7 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
  * Four vertices in: loads p (from p, or at ix), applies the F_TO bone matrix
  * when `transform`, and writes the point used (q), the volume coordinates
  * (s, t, u) and the inside mask; returns the mask's 4-bit number. The one
- * prologue of ffd4, ffdg and ffdgn (inlined: the same instructions in each).
+ * prologue of ffd4 and ffdg (inlined: the same instructions in each).
  */
 INLINE int ffd_coords(const int transform, const float *P, const float *p, const uint32_t *ix,
                       f4 *x, f4 *y, f4 *z, f4 *qx, f4 *qy, f4 *qz, f4 *s, f4 *t, f4 *u, f4 *in) {
@@ -281,7 +282,7 @@ INLINE int ffd_coords(const int transform, const float *P, const float *p, const
 /*
  * The end of one group of four vertices: the position (q + w d, bone
  * matrices, kept only inside) and with normals the blended Jacobian's
- * cofactor applied to the normal, normalised (ffd4 and ffdgn).
+ * cofactor applied to the normal, normalised (ffd4).
  */
 INLINE void ffd_finish(const int normals, const int transform, const float *P, f4 x, f4 y, f4 z, f4 qx, f4 qy, f4 qz, f4 in, f4 w,
                        f4 dx, f4 dy, f4 dz, f4 sx, f4 sy, f4 sz, f4 tx, f4 ty, f4 tz, f4 ux, f4 uy, f4 uz,
@@ -506,7 +507,7 @@ int ffd_pos_422(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S
 int ffd_pos_333(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_322(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
 int ffd_pos_222(const f4 *P4, const f4 *D4, const float *pin, float *pout, f4 *S);
-enum { P4_LENGTH = 27, POS_SCRATCH = FFD_GROUPS * (3 + 3 + 3) + 8 * FFD_GROUPS + 3 };
+enum { P4_LENGTH = 69, POS_SCRATCH = FFD_GROUPS * (3 + 3 + 3) + 8 * FFD_GROUPS + 3 };
 static f4 paramP4[P4_LENGTH];
 static f4 posScratch[POS_SCRATCH];
 
@@ -562,94 +563,44 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
 }
 
 /*
- * The normals path of 4,2,2, 3,3,3, 3,2,2 and 2,2,2 by FFD_GROUPS_N groups of four
- * vertices: coordinates, inside test, bases and their derivatives in C, the
- * sums (position and the three partial derivatives) in hand-scheduled
- * WebAssembly (ffd_sumsn_LMN in ffd-sums.s; the same arithmetic in the same
- * order per lane as ffd4's Horner path), the rest per group by ffd_finish
- * as ffd4: bit-identical (scripts/wasm-ab.mjs nrm and def: max |dp| |dn| 0).
- * Every flag and addressing mode (listed vertices, blend weights, bone
- * matrices); ffd_batch runs it only with bone matrices (without, the whole
- * step is ffd_nrm[i]_LMN below). Returns the inside count.
+ * The sums of the normals path of 4,2,2, 3,3,3, 3,2,2 and 2,2,2 (position and
+ * the three partial derivatives) in hand-scheduled WebAssembly (ffd_sumsn_LMN
+ * in ffd-sums.s; the same arithmetic in the same order per lane as ffd4's
+ * Horner path), called by the normals steps below.
  */
-#define FFD_GROUPS_N 1
 void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_333(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_322(const f4 *D4, const f4 *B, f4 *O);
 void ffd_sumsn_222(const f4 *D4, const f4 *B, f4 *O);
 
 /*
- * The whole normals step of four vertices without bone matrices (the
- * Character's configuration; ffdgn below serves the case with them) in
- * hand-scheduled WebAssembly (ffd-sums.s, ffd-sums.mjs normalsStepFunction): ffd_nrmi_LMN(paramP4, powerD4, pin,
+ * The whole normals step of four vertices in hand-scheduled WebAssembly
+ * (ffd-sums.s, ffd-sums.mjs normalsStepFunction; session 5): coordinates,
+ * inside test, bases and derivatives, the sums (ffd_sumsn_LMN), position,
+ * Jacobian, cofactor, normalisation. ffd_nrmi_LMN(paramP4, powerD4, pin,
  * pout, nin, nout, W, IX, base, S) for vertices IX[0..3] - base, ffd_nrm_LMN
  * (..., W, S) for four consecutive ones; W the four blend weights (ones4
- * without blend). The same operations per lane as ffdgn: bit-identical.
+ * without blend); ffd_nrmit_LMN and ffd_nrmt_LMN the same with the bone
+ * matrices (F_TO, F_FROM and their cofactors). The same operations per lane
+ * as ffd4 (ffd_coords, basispd, ffd_finish): bit-identical
+ * (test/core/wasm/ffd.test.ts checks it against ffd4 vertex by vertex). The
+ * C version (session 4's ffdgn: ffd_coords, basispd, ffd_finish around the
+ * same sums) spilled: V8 hoisted the addresses of the ~27 (~69 with bone
+ * matrices) splatted parameters out of the vertex loop and kept their values
+ * on the stack (docs/wasm.md, "The normals step, session 5").
  */
 #define NRM_DECL(L, M, N) \
   int ffd_nrmi_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, const uint32_t *IX, uint32_t base, f4 *S); \
-  int ffd_nrm_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, f4 *S);
+  int ffd_nrm_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, f4 *S); \
+  int ffd_nrmit_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, const uint32_t *IX, uint32_t base, f4 *S); \
+  int ffd_nrmt_##L##M##N(const f4 *P4, const f4 *D4, const float *pin, float *pout, const float *nin, float *nout, const float *W, f4 *S);
 NRM_DECL(4, 2, 2) NRM_DECL(3, 3, 3) NRM_DECL(3, 2, 2) NRM_DECL(2, 2, 2)
-enum { NRM_SCRATCH = 1 + 2 * 5 + 2 * 4 + 15 + 4 + 9 + 3 + 4 }; /* normalsStepScratch of ffd-sums.mjs at the largest L + M (4,2,2 and 3,3,3) */
+enum { NRM_SCRATCH = 1 + 2 * 5 + 2 * 4 + 15 + 4 + 9 + 3 + 4 + 6 }; /* normalsStepScratch of ffd-sums.mjs at the largest L + M (4,2,2 and 3,3,3) */
 static f4 nrmScratch[NRM_SCRATCH];
 static const float ones4[4] = {1.0f, 1.0f, 1.0f, 1.0f};
 #define NRM_STEP(L, M, N, ...) \
   ((L) == 4 && (M) == 2 && (N) == 2 ? ffd_nrm##__VA_ARGS__##_422 : (L) == 3 && (M) == 3 && (N) == 3 ? ffd_nrm##__VA_ARGS__##_333 \
    : (L) == 3 && (M) == 2 && (N) == 2 ? ffd_nrm##__VA_ARGS__##_322 : ffd_nrm##__VA_ARGS__##_222)
-
-INLINE int ffdgn(const int L, const int M, const int N, int flags, const float *P,
-                 const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
-  enum { G = FFD_GROUPS_N };
-  f4 x[G], y[G], z[G], qx[G], qy[G], qz[G], s[G], t[G], u[G], in[G];
-  int bits[G];
-  const int transform = flags & FLAG_TRANSFORM;
-  int any = 0;
-#pragma clang loop unroll(full)
-  for (int g = 0; g < G; g++) {
-    bits[g] = ffd_coords(transform, P, ix ? pin : pin + 12 * g, ix ? ix + 4 * g : 0,
-                         &x[g], &y[g], &z[g], &qx[g], &qy[g], &qz[g], &s[g], &t[g], &u[g], &in[g]);
-    any |= bits[g];
-  }
-  if (any == 0) {
-#pragma clang loop unroll(full)
-    for (int g = 0; g < G; g++) {
-      const uint32_t *xg = ix ? ix + 4 * g : 0;
-      if (pout != pin) st3(ix ? pout : pout + 12 * g, xg, x[g], y[g], z[g]);
-      if (nout != nin) {
-        f4 a, b, c;
-        ld3(ix ? nin : nin + 12 * g, xg, &a, &b, &c);
-        st3(ix ? nout : nout + 12 * g, xg, a, b, c);
-      }
-    }
-    return 0;
-  }
-  /* B = u[G], bs[G][L+1], ds[G][L+1], bt[G][M+1], dt[G][M+1]; O = 12 sums per group and 3G pins (see ffd-sums.mjs) */
-  f4 B[G * (1 + 2 * (L + 1) + 2 * (M + 1))], O[15 * G];
-#pragma clang loop unroll(full)
-  for (int g = 0; g < G; g++) {
-    /* outside lanes evaluate at 0 (finite; their result is discarded): bitselect(s, 0, in) is s & in */
-    B[g] = wasm_v128_and(u[g], in[g]);
-    basispd(B + G + g * (L + 1), B + G + G * (L + 1) + g * (L + 1), L, wasm_v128_and(s[g], in[g]));
-    basispd(B + G + 2 * G * (L + 1) + g * (M + 1), B + G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1), M, wasm_v128_and(t[g], in[g]));
-  }
-  if (L == 4 && M == 2 && N == 2) ffd_sumsn_422(powerD4, B, O);
-  else if (L == 3 && M == 3 && N == 3) ffd_sumsn_333(powerD4, B, O);
-  else if (L == 3 && M == 2 && N == 2) ffd_sumsn_322(powerD4, B, O);
-  else ffd_sumsn_222(powerD4, B, O);
-  int count = 0;
-#define SUM(q, a) O[(3 * (q) + (a)) * G + g]
-#pragma clang loop unroll(full)
-  for (int g = 0; g < G; g++) {
-    f4 w = (flags & FLAG_BLEND) ? wasm_v128_load(wq + 4 * g) : splat(1.0f);
-    const uint32_t *xg = ix ? ix + 4 * g : 0;
-    ffd_finish(1, transform, P, x[g], y[g], z[g], qx[g], qy[g], qz[g], in[g], w,
-               SUM(0, 0), SUM(0, 1), SUM(0, 2), SUM(1, 0), SUM(1, 1), SUM(1, 2), SUM(2, 0), SUM(2, 1), SUM(2, 2), SUM(3, 0), SUM(3, 1), SUM(3, 2),
-               ix ? nin : nin + 12 * g, ix ? nout : nout + 12 * g, ix ? pout : pout + 12 * g, xg);
-    count += __builtin_popcount((unsigned)bits[g]);
-  }
-#undef SUM
-  return count;
-}
 
 INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
 
@@ -688,25 +639,24 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
     }
   }
   if (G2 && normals) {
-    /* full groups of 4 * FFD_GROUPS_N through ffdgn; the rest below */
-    enum { V = 4 * FFD_GROUPS_N };
-    uint32_t ixg[V];
-    float twg[V];
+    /* full groups of 4 through the normals steps; the rest below */
+    const float *w1 = blend ? blend : ones4;
+    const int wstep = blend ? 1 : 0;
     if (!(flags & FLAG_TRANSFORM)) {
       if (idx) {
         for (; q0 + 4 <= count; q0 += 4)
-          inside += NRM_STEP(L, M, N, i)(paramP4, powerD4, pin, pout, nin, nout, blend ? blend + q0 : ones4, idx + q0, base, nrmScratch);
+          inside += NRM_STEP(L, M, N, i)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
       } else {
         for (; q0 + 4 <= count; q0 += 4)
-          inside += NRM_STEP(L, M, N)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, blend ? blend + q0 : ones4, nrmScratch);
+          inside += NRM_STEP(L, M, N)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, w1 + wstep * q0, nrmScratch);
       }
-    }
-    for (; q0 + V <= count; q0 += V) {
+    } else {
       if (idx) {
-        for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
-        inside += ffdgn(L, M, N, flags, P, pin, pout, nin, nout, twg, ixg);
+        for (; q0 + 4 <= count; q0 += 4)
+          inside += NRM_STEP(L, M, N, it)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
       } else {
-        inside += ffdgn(L, M, N, flags, P, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, blend ? blend + q0 : 0, 0);
+        for (; q0 + 4 <= count; q0 += 4)
+          inside += NRM_STEP(L, M, N, t)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, w1 + wstep * q0, nrmScratch);
       }
     }
   }
@@ -794,6 +744,10 @@ static void power_splat(int l, int m, int n, const float *P) {
     F_ORIGIN, F_ORIGIN + 1, F_ORIGIN + 2, F_AXES, F_AXES + 1, F_AXES + 2, F_AXES + 3, F_AXES + 4, F_AXES + 5,
     F_AXES + 6, F_AXES + 7, F_AXES + 8, F_INVSIZE, F_INVSIZE + 1, F_INVSIZE + 2, F_LO, F_HI,
     F_S, F_S + 1, F_S + 2, F_S + 3, F_S + 4, F_S + 5, F_S + 6, F_S + 7, F_S + 8, F_SIGN,
+    F_TO, F_TO + 1, F_TO + 2, F_TO + 3, F_TO + 4, F_TO + 5, F_TO + 6, F_TO + 7, F_TO + 8, F_TO + 9, F_TO + 10, F_TO + 11,
+    F_FROM, F_FROM + 1, F_FROM + 2, F_FROM + 3, F_FROM + 4, F_FROM + 5, F_FROM + 6, F_FROM + 7, F_FROM + 8, F_FROM + 9, F_FROM + 10, F_FROM + 11,
+    F_COF_TO, F_COF_TO + 1, F_COF_TO + 2, F_COF_TO + 3, F_COF_TO + 4, F_COF_TO + 5, F_COF_TO + 6, F_COF_TO + 7, F_COF_TO + 8,
+    F_COF_FROM, F_COF_FROM + 1, F_COF_FROM + 2, F_COF_FROM + 3, F_COF_FROM + 4, F_COF_FROM + 5, F_COF_FROM + 6, F_COF_FROM + 7, F_COF_FROM + 8,
   };
   for (int i = 0; i < P4_LENGTH; i++) paramP4[i] = wasm_v128_load32_splat(P + from[i]);
 }
@@ -844,7 +798,7 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
-  /* the 12-vertex positions path (ffdg, ffd_pos_LMN) and the normals sums (ffdgn) read powerD4, splatted from powerD */
+  /* the 12-vertex positions path (ffdg, ffd_pos_LMN) and the normals steps (ffd_nrm*_LMN) read powerD4, splatted from powerD, and paramP4 */
   if ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)) power_splat(l, m, n, P);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);

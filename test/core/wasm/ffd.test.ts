@@ -177,30 +177,45 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
-  it('normals step without bone matrices (hand-scheduled ffd_nrm[i]_LMN) gives the bits of the C path (ffdgn, identity bone matrices): 4,2,2 3,3,3 3,2,2 2,2,2, listed or not, blend or not, in place or not, groups wholly outside', () => {
-    // Independent of the step's code: ffdgn (C, kernels.c) runs where there are bone matrices; with the identity
-    // (exact in float32) its transforms change no bit of a nonzero value (1 x + 0 y + 0 z = x), so both must agree.
-    const I = mat4.create() as Float64Array;
-    const bits = (a: Float32Array) => Array.from(new Uint32Array(a.buffer, a.byteOffset, a.length));
+  it('normals steps (hand-scheduled ffd_nrm*_LMN, 4 vertices) give the bits of the C path (ffd4) vertex by vertex: 4,2,2 3,3,3 3,2,2 2,2,2, listed or not, blend or not, bone matrices or not, in place or not, a group wholly outside', () => {
+    // The reference is independent of the steps' code: one vertex per run goes through kernels.c's ffd4 (the tail
+    // path, C: ffd_coords, basispd, ffd_finish around the same power-form sums), whose lanes compute what the steps' do.
+    const bits = (a: ArrayLike<number>) => Array.from(new Uint32Array(Float32Array.from(a).buffer));
+    // a rotation about a general axis and a non-uniform scale: no zero entries (each term of each product counts)
+    const h = Math.sin(0.35) / Math.sqrt(3 * 3 + 2 * 2 + 1);
+    const bone = mat4.fromRotationTranslationScale(mat4.create(), [3 * h, -2 * h, h, Math.cos(0.35)], [0.3, 1, -0.2], [1.1, 0.9, 1.2]) as Float64Array;
+    const inv = mat4.invert(mat4.create(), bone) as Float64Array;
     let cases = 0;
     for (const degree of [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]] as Degree3[]) {
       const v = randomVolume(degree, 11, 0.3 * Math.min(...SIZE) / Math.max(...degree));
-      for (const n of [203, 8]) {
-        const { p, nrm } = randomPoints(v, n, degree[0] + n);
-        // the first group of four wholly outside (the C returns early there; the step keeps the inputs by masks)
-        for (let q = 0; q < 4; q++) p[q * 3] += 10 * SIZE[0];
-        const r = rng(n);
-        const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 5 !== 2));
-        for (const listed of [false, true]) for (const withBlend of [false, true]) for (const inPlace of [false, true]) {
-          const blend = withBlend ? new Float32Array(listed ? idx.length : n).map(() => 0.2 + 0.8 * r()) : null;
-          const s: Setup = { normals: true, indices: listed ? idx : null, blend, inPlace };
-          const a = runBoth(v, p, nrm, s).wasm, b = runBoth(v, p, nrm, { ...s, to: I, from: I }).wasm;
-          expect(a.j.lastPath).toBe('wasm');
-          expect(a.inside).toBe(b.inside);
-          expect(bits(a.pos)).toEqual(bits(b.pos));
-          expect(bits(a.nrm!)).toEqual(bits(b.nrm!));
-          cases++;
+      const n = 41;
+      const { p, nrm } = randomPoints(v, n, degree[0] + 3 * degree[1]);
+      for (let q = 0; q < 4; q++) p[q * 3] += 10 * SIZE[0]; // the first group of four wholly outside (the C returns early there)
+      const r = rng(n);
+      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 5 !== 2));
+      for (const listed of [false, true]) for (const withBlend of [false, true]) for (const matrices of [false, true]) for (const inPlace of [false, true]) {
+        const count = listed ? idx.length : n;
+        const blend = withBlend ? new Float32Array(count).map(() => 0.2 + 0.8 * r()) : null;
+        const s: Setup = { normals: true, indices: listed ? idx : null, blend, inPlace, to: matrices ? inv : null, from: matrices ? bone : null };
+        const all = runBoth(v, p, nrm, s).wasm;
+        expect(all.j.lastPath).toBe('wasm');
+        // vertex by vertex (count 1: the C tail path)
+        const one = new FFDJob({ kernel: 'wasm' });
+        one.volume = v; one.toVolume = s.to ?? null; one.fromVolume = s.from ?? null;
+        let inside = 0;
+        for (let q = 0; q < count; q++) {
+          const vi = listed ? idx[q] : q, pi = p.slice(vi * 3, vi * 3 + 3), ni = nrm.slice(vi * 3, vi * 3 + 3);
+          one.count = 1; one.positionsIn = pi; one.normalsIn = ni;
+          one.positionsOut = inPlace ? pi : new Float32Array(3); one.normalsOut = inPlace ? ni : new Float32Array(3);
+          one.blend = blend ? blend.subarray(q, q + 1) : null;
+          one.validate();
+          inside += one.run();
+          expect(one.lastPath).toBe('wasm');
+          expect(bits(all.pos.subarray(vi * 3, vi * 3 + 3))).toEqual(bits(one.positionsOut as Float32Array));
+          expect(bits(all.nrm!.subarray(vi * 3, vi * 3 + 3))).toEqual(bits(one.normalsOut as Float32Array));
         }
+        expect(all.inside).toBe(inside);
+        cases++;
       }
     }
     expect(cases).toBe(64);
