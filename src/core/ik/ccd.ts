@@ -22,22 +22,78 @@
  *   rotation that satisfies the limit, so no iteration count can violate it.
  * - The weight scales the step's angle (slerp from identity): 1 turns the
  *   joint all the way each iteration, 0 locks it.
- * - Between steps only the bones on the path joint -> effector are updated,
- *   world matrices only, in one `Skeleton.updateWorldPath` call (nothing reads
- *   skin matrices during the solve); the whole subtree of the chain's root is
+ * - A sweep reads no world matrix below the chain's root and inverts none:
+ *   a step at joint k needs the effector and the target in k's parent space,
+ *   and within a sweep (effector -> root) no joint above k has turned yet.
+ *   So the sweep first takes the target down the path, from the root joint's
+ *   parent space (its world matrix is constant during a solve; one inverse
+ *   per solve) through the inverse local matrices S^-1 R^T (p - t) of the
+ *   path bones (carryDown), keeping it per joint; then it takes the effector
+ *   up from its bone through the local matrices (carryUp), each step moving
+ *   it with its turn (moveEffector: in the parent's space the effector is
+ *   J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)). The
+ *   residual is the effector taken to world space through the root joint's
+ *   parent matrix. The path's world matrices are recomputed once per solve,
+ *   at the end (solveCCD leaves them to its subtree update), and before the
+ *   straight-chain check below, which reads them. A bone with a zero scale
+ *   stops the target's way down: the joints below it are not turned (their
+ *   parent's world matrix is singular), as before.
+ *   Before (to dbe9c7d) each step inverted its parent's world matrix and the
+ *   path below the turned joint was recomputed after it: 21 bone matrices
+ *   and 5 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
+ *   carryDown and 5 carryUp, each a quaternion-to-rotation and a point). The
+ *   carried points equal the matrices' up to rounding: a test checks the
+ *   solver against plain CCD rebuilding the matrices after every step (within
+ *   1e-12 in the quaternions; three planted bugs failed). Over 3000 random
+ *   5-bone chains (hinges, cones with twist limits, weights, scales; 4
+ *   solves each, a /tmp probe) the rotations and world matrices differ from
+ *   dbe9c7d's by at most 1.2e-12; with offsets and every other chain
+ *   skipping a bone, by at most 2.7e-10 but in 2 chains (2e-8 and 4e-3)
+ *   whose solves are that sensitive in dbe9c7d itself: nudging the target by
+ *   1e-15 moves its result by 1e-10 at most and in those two by 2e-8 and
+ *   2e-2. Paper
+ *   workload, 3000 frames: the planned stretch moved by at most 6e-15, the
+ *   hand by 1e-15 m, the vertices by at most 2e-9; the golden hashes of
+ *   test/core/character/motion.test.ts did not change. (Caching the path
+ *   bones' local matrices between steps had measured 6% slower then.)
+ * - The cone clamp (clampCone) and the cone step's quaternion products are
+ *   written out in locals, the same arithmetic term for term as the
+ *   quat.multiply / qnormalize calls they replace (the same bits over the
+ *   3000 random chains): with the calls and their scratch arrays the clamp
+ *   was a quarter of a solve (a throwaway probe that skipped it). The cone
+ *   axes and sin/cos of half maxAngle are computed once per solve
+ *   (prepareJoints), and the swing test is sv cos(m/2) > w sin(m/2) instead
+ *   of 2 atan2(sv, w) > m (it can differ only where the swing is within
+ *   rounding of the limit, where both branches give the same rotation to
+ *   rounding). The same for the hinge step (its axis in parent space once
+ *   per solve, its products in locals: the same bits) measured no gain in
+ *   ik-ab (1.01x, one hinge in six joints) and was left out.
+ * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
+ *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
+ *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
+ *   effector alone, 0.77x with the target carried too, 0.65x with the
+ *   clamp in locals, 0.63-0.64x with the world-free sweep (two runs, load
+ *   ~11); the whole update 0.91-0.92x. On main at 27c07a8 against its own
+ *   src (the same command): the IK 0.58-0.60x, the whole update 0.91x.
+ *   Sweeps a frame are unchanged (19.8: the plan's 12 + 4.2 in the
+ *   refinements, 3.6 in correct(); a /tmp probe counting descend's sweeps).
+ *   One solve alone (a /tmp probe: the built-in's 6-joint arm from its pose
+ *   at rest, 12 sweeps toward a target beyond its reach, separate processes
+ *   alternated, load ~5): 23.5-24.3 us against 42.7-44.0 at dbe9c7d.
+ * - A stagnation stop (end the sweeps when one improves the residual by less
+ *   than a threshold) was measured and left out: on the paper workload the
+ *   plan's first solve still removes ~10% of its residual a sweep at sweep 12
+ *   (the limb straightening toward an unreachable target converges linearly,
+ *   it does not stall), so a threshold tied to the tolerance stops no sweep
+ *   (0 of 19.9 a frame), and one at the solve's own tolerance stops only
+ *   correct()'s (2.1 a frame) by leaving the hand farther from the target.
+ * - Nothing reads skin matrices during the solve; the whole subtree of the chain's root is
  *   updated once at the end (its skin matrices too unless the caller defers
  *   them; `solveCCDPath` leaves that to a caller that solves the chain again
  *   right after, as the Character's planner does per stretch refinement). The
  *   per-bone calls before this skinned every path bone: ~700 skin
  *   matrices a frame for the built-in's 19 bones (see skeleton.ts for what it
  *   saved, measured).
- * - The inverse of each joint's parent matrix (the step's change of space) is
- *   read in place (mat4.invertAt on Skeleton.world, no copy); the root joint's parent is not on the path, so its
- *   inverse is computed once per solve. Caching the path bones' local
- *   matrices between steps (a step turns one joint: 6 instead of 21
- *   quaternion-to-matrix conversions a sweep of the built-in's arm) gave the
- *   same bits but measured 6% slower in the IK (two calls a step instead of
- *   one; scripts/ik-ab.mjs), and was left out.
  * - A straight chain pointing through a target nearer than its tip (a rest
  *   pose in line with the target) is a fixed point of plain CCD: every joint
  *   already points at the target. When a sweep makes no progress in that
@@ -60,7 +116,7 @@
  *   cores under a load average of ~7, so an upper bound): a 3-joint arm with
  *   cone/hinge limits and a 20-bone hand below it, 16 iterations (an
  *   unreachable target, so all of them run): ~21 µs per solve (16 was the
- *   default then; 12 now). No object or
+ *   default then; 12 now; before the sweeps above). No object or
  *   array is allocated; V8 still boxes some float arguments and results of
  *   non-inlined calls (~30 bytes per solve, measured with heapUsed).
  */
@@ -305,12 +361,38 @@ const CHECKED = 16;
 const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
 let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
-// inverse of the world matrix above chain joint 0 during one solve: 0 not computed yet, 1 in sRootInv, 2 singular
-const sRootInv = new Float64Array(16);
-let rootInv = 0;
 const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
-const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4), sTw = new Float64Array(4);
+// sR0: a joint's rotation before its step (moveEffector)
+const sR0 = new Float64Array(4);
+// the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
+let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
+// the inverse of the world matrix above chain joint 0 (constant during a solve), and the target in
+// each chain joint's parent space, 3 per joint (descend's downward pass)
+const sRootInv = new Float64Array(16);
+let tBuf = new Float64Array(48);
+const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Array(4), sD = new Float64Array(4);
+
+/**
+ * Fills the solve's joint table for the chain, what a step needs of each joint's limit that no
+ * step changes, once per solve instead of once per step: a cone's unit axis (without one: the
+ * bone direction; the same arithmetic as before, so the same bits) and the sine and cosine of
+ * half its maxAngle (clampCone).
+ */
+function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
+  const n = chain.joints.length;
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); }
+  for (let k = 0; k < n; k++) {
+    const L = chain.limits[k];
+    if (L === null || L === undefined || L.kind !== 'cone') continue;
+    if (L.axis !== undefined) {
+      const a = L.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
+      sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
+    } else defaultConeAxis(sC, skeleton, chain.joints[k]);
+    jAxis[3 * k] = sC[0]; jAxis[3 * k + 1] = sC[1]; jAxis[3 * k + 2] = sC[2];
+    jHalf[2 * k] = Math.sin(L.maxAngle / 2); jHalf[2 * k + 1] = Math.cos(L.maxAngle / 2);
+  }
+}
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
 function buildPath(skeleton: Skeleton, joints: Int32Array): number {
@@ -337,43 +419,64 @@ function buildPath(skeleton: Skeleton, joints: Int32Array): number {
 // call is not inlined).
 
 /**
- * Clamps the rotation d (rest local frame) into the cone of `limit` about unit axis c, in place.
- * Takes the limit, not its angles: a float argument of a call V8 does not inline is boxed (16 B).
+ * Clamps the rotation in sR (chain joint k, rest rotation in sRest) into its cone limit, in place:
+ * D = rest^-1 R split into twist (about the unit cone axis c, from the solve's joint table) and
+ * swing = D twist^-1, the swing angle clamped to maxAngle and the twist to maxTwist when given,
+ * then R = rest * swing * twist. The quaternion products are written out in locals (quat.multiply's
+ * and qnormalize's arithmetic, term for term, so the same bits as the calls): with the calls and
+ * their scratch arrays, this clamp was a quarter of a solve's time (a throwaway probe, /tmp).
  */
-function projectCone(d: Float64Array, c: Float64Array, limit: Extract<JointLimit, { kind: 'cone' }>): void {
-  const maxAngle = limit.maxAngle, maxTwist = limit.maxTwist;
-  if (d[3] < 0) { d[0] = -d[0]; d[1] = -d[1]; d[2] = -d[2]; d[3] = -d[3]; }
-  const p = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
-  qnormalize(quat.set(sTw, c[0] * p, c[1] * p, c[2] * p, d[3])); // twist (identity when undefined)
-  quat.multiply(sQ, d, quat.conjugate(sQ, sTw)); // swing = d * twist^-1
-  if (sQ[3] < 0) { sQ[0] = -sQ[0]; sQ[1] = -sQ[1]; sQ[2] = -sQ[2]; sQ[3] = -sQ[3]; }
-  const sv = Math.sqrt(sQ[0] * sQ[0] + sQ[1] * sQ[1] + sQ[2] * sQ[2]);
-  if (2 * Math.atan2(sv, sQ[3]) > maxAngle) {
-    const k = Math.sin(maxAngle / 2) / sv;
-    sQ[0] *= k; sQ[1] *= k; sQ[2] *= k; sQ[3] = Math.cos(maxAngle / 2);
+function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): void {
+  const cx = jAxis[3 * k], cy = jAxis[3 * k + 1], cz = jAxis[3 * k + 2];
+  const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+  const ex = sRest[0], ey = sRest[1], ez = sRest[2], ew = sRest[3];
+  // D = conj(rest) * R
+  const ax = -ex, ay = -ey, az = -ez, aw = ew;
+  let dx = aw * rx + ax * rw + ay * rz - az * ry;
+  let dy = aw * ry - ax * rz + ay * rw + az * rx;
+  let dz = aw * rz + ax * ry - ay * rx + az * rw;
+  let dw = aw * rw - ax * rx - ay * ry - az * rz;
+  if (dw < 0) { dx = -dx; dy = -dy; dz = -dz; dw = -dw; }
+  // twist: (c p, w) normalised (a zero one becomes the identity)
+  const p = dx * cx + dy * cy + dz * cz;
+  let tx = cx * p, ty = cy * p, tz = cz * p, tw = dw;
+  const tl = Math.sqrt(tx * tx + ty * ty + tz * tz + tw * tw);
+  if (!(tl > 0)) { tx = 0; ty = 0; tz = 0; tw = 1; } else { const q = 1 / tl; tx *= q; ty *= q; tz *= q; tw *= q; }
+  // swing = D * conj(twist)
+  const bx = -tx, by = -ty, bz = -tz, bw = tw;
+  let sx = dw * bx + dx * bw + dy * bz - dz * by;
+  let sy = dw * by - dx * bz + dy * bw + dz * bx;
+  let sz = dw * bz + dx * by - dy * bx + dz * bw;
+  let sw = dw * bw - dx * bx - dy * by - dz * bz;
+  if (sw < 0) { sx = -sx; sy = -sy; sz = -sz; sw = -sw; }
+  const sv = Math.sqrt(sx * sx + sy * sy + sz * sz);
+  // the swing angle 2 atan2(sv, sw) > maxAngle, as sv cos(maxAngle/2) > sw sin(maxAngle/2) (both
+  // halves in 0..pi/2, sv >= 0, sw >= 0), the sine and cosine from the solve's joint table: no atan2
+  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
+  if (sv * ch > sw * sh) {
+    const f = sh / sv;
+    sx *= f; sy *= f; sz *= f; sw = ch;
   }
+  const maxTwist = limit.maxTwist;
   if (maxTwist !== undefined) {
-    // twistAngle(sTw, c) and setAxisAngle, written out (a float result or argument of a call is boxed)
-    let ts = sTw[0] * c[0] + sTw[1] * c[1] + sTw[2] * c[2], tw = sTw[3];
-    if (tw < 0) { ts = -ts; tw = -tw; }
-    const t = 2 * Math.atan2(ts, tw);
+    let ts = tx * cx + ty * cy + tz * cz, tc = tw;
+    if (tc < 0) { ts = -ts; tc = -tc; }
+    const t = 2 * Math.atan2(ts, tc);
     if (Math.abs(t) > maxTwist) {
-      const h = 0.5 * (t > 0 ? maxTwist : -maxTwist), sh = Math.sin(h);
-      sTw[0] = c[0] * sh; sTw[1] = c[1] * sh; sTw[2] = c[2] * sh; sTw[3] = Math.cos(h);
+      const h = 0.5 * (t > 0 ? maxTwist : -maxTwist), s = Math.sin(h);
+      tx = cx * s; ty = cy * s; tz = cz * s; tw = Math.cos(h);
     }
   }
-  quat.multiply(d, sQ, sTw);
-}
-
-/** Clamps the rotation in sR (bone j, rest rotation in sRest) into a cone limit, in place. */
-function clampCone(skeleton: Skeleton, limit: Extract<JointLimit, { kind: 'cone' }>, j: number): void {
-  if (limit.axis !== undefined) {
-    const a = limit.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
-    sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
-  } else defaultConeAxis(sC, skeleton, j);
-  quat.multiply(sD, quat.conjugate(sD, sRest), sR); // D = rest^-1 R
-  projectCone(sD, sC, limit);
-  quat.multiply(sR, sRest, sD);
+  // D = swing * twist
+  dx = sw * tx + sx * tw + sy * tz - sz * ty;
+  dy = sw * ty - sx * tz + sy * tw + sz * tx;
+  dz = sw * tz + sx * ty - sy * tx + sz * tw;
+  dw = sw * tw - sx * tx - sy * ty - sz * tz;
+  // R = rest * D
+  sR[0] = ew * dx + ex * dw + ey * dz - ez * dy;
+  sR[1] = ew * dy - ex * dz + ey * dw + ez * dx;
+  sR[2] = ew * dz + ex * dy - ey * dx + ez * dw;
+  sR[3] = ew * dw - ex * dx - ey * dy - ez * dz;
 }
 
 /**
@@ -397,29 +500,16 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
   q[0] = x * il; q[1] = y * il; q[2] = z * il; q[3] = c * il;
 }
 
-/** out = inverse of the world matrix of bone j's parent (rootMatrix for a root), read in place; false (out untouched) when singular. */
-function parentInverse(out: Float64Array, skeleton: Skeleton, j: number): boolean {
-  const p = skeleton.parents[j];
-  return (p < 0 ? mat4.invertAt(out, skeleton.rootMatrix, 0) : mat4.invertAt(out, skeleton.world, 16 * p)) !== null;
-}
 
-/** One CCD step at chain joint k: writes skeleton.localRotations of that bone. Returns false when nothing was written. */
-function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3): boolean {
+/**
+ * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
+ * it (moveEffector). sE and sT hold the effector and the target in the joint's parent space
+ * (descend puts them there). Returns false when nothing was written.
+ */
+function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   const w = chain.weights[k];
   if (!(w > 0)) return false;
   const j = chain.joints[k];
-  let inv = sInv;
-  if (k === 0) {
-    // The root joint's parent is not on the path: its world matrix, and so its inverse, holds
-    // for the whole solve (computed at the first step that needs it; the same bits each time).
-    if (rootInv === 0) rootInv = parentInverse(sRootInv, skeleton, j) ? 1 : 2;
-    if (rootInv === 2) return false;
-    inv = sRootInv;
-  } else if (!parentInverse(sInv, skeleton, j)) return false; // a zero scale above the joint: nothing to aim
-  // effector, target and the joint, in the parent's bone space
-  effectorPosition(sE, skeleton, chain);
-  mat4.transformPoint(sE, inv, sE);
-  mat4.transformPoint(sT, inv, target);
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
   sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
@@ -427,6 +517,7 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
 
   const lr = skeleton.localRotations, o4 = 4 * j;
   qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
+  sR0[0] = sR[0]; sR0[1] = sR[1]; sR0[2] = sR[2]; sR0[3] = sR[3]; // the rotation before the step, for moveEffector
   const rr = skeleton.restRotations;
   quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
   const limit = chain.limits[k];
@@ -458,15 +549,97 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number, target: Vec3)
   } else {
     const la = Math.sqrt(sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2]), lb = Math.sqrt(sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2]);
     if (la > EPS && lb > EPS) {
-      for (let c = 0; c < 3; c++) { sA[c] /= la; sB[c] /= lb; }
-      quat.fromUnitVectors(sQ, sA, sB);
+      const ax = sA[0] / la, ay = sA[1] / la, az = sA[2] / la, bx = sB[0] / lb, by = sB[1] / lb, bz = sB[2] / lb;
+      // quat.fromUnitVectors(sQ, a, b), written out (the same arithmetic)
+      const dd = ax * bx + ay * by + az * bz;
+      if (dd < -1 + 1e-12) {
+        // half turn about an axis perpendicular to a
+        let x = 0, y = -az, z = ay;
+        if (Math.abs(ax) > Math.abs(az)) { x = -ay; y = ax; z = 0; }
+        const l = Math.sqrt(x * x + y * y + z * z) || 1;
+        sQ[0] = x / l; sQ[1] = y / l; sQ[2] = z / l; sQ[3] = 0;
+      } else {
+        const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx, cw = 1 + dd;
+        const l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+        if (!(l > 0)) { sQ[0] = 0; sQ[1] = 0; sQ[2] = 0; sQ[3] = 1; } else { const q = 1 / l; sQ[0] = cx * q; sQ[1] = cy * q; sQ[2] = cz * q; sQ[3] = cw * q; }
+      }
       if (w < 1) slerpFromIdentity(sQ, chain.weights, k);
-      quat.multiply(sR, sQ, sR);
+      // R = q * R (quat.multiply written out)
+      const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3], rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+      sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
+      sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
+      sR[2] = qw * rz + qx * ry - qy * rx + qz * rw;
+      sR[3] = qw * rw - qx * rx - qy * ry - qz * rz;
     }
-    if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
+    if (limit !== null && limit !== undefined) clampCone(limit, k);
   }
   qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
+  moveEffector(skeleton, j);
+  return true;
+}
+
+/**
+ * sE (the effector, in bone j's parent space) after stepJoint turned bone j from sR0 to sR: there
+ * the effector is J + R S x (x in bone j's space, J the joint), so it moves to J + R1 R0^-1 (sE - J).
+ * Mathematically the point the path's world matrices give after the turn (taken into that space);
+ * it differs only by rounding (~1e-16 relative; descend starts each sweep from the matrices). The
+ * joint J is read again from the pose, not passed (a float argument is boxed where V8 does not
+ * inline the call).
+ */
+function moveEffector(skeleton: Skeleton, j: number): void {
+  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
+  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+  // u = R0^-1 (sE - J), v = R1 u (quat.rotateVec3 written out twice: conj(R0), then R1)
+  let qx = -sR0[0], qy = -sR0[1], qz = -sR0[2], qw = sR0[3];
+  let vx = sE[0] - jx, vy = sE[1] - jy, vz = sE[2] - jz;
+  let tx = 2 * (qy * vz - qz * vy), ty = 2 * (qz * vx - qx * vz), tz = 2 * (qx * vy - qy * vx);
+  let ux = vx + qw * tx + (qy * tz - qz * ty), uy = vy + qw * ty + (qz * tx - qx * tz), uz = vz + qw * tz + (qx * ty - qy * tx);
+  qx = sR[0]; qy = sR[1]; qz = sR[2]; qw = sR[3];
+  tx = 2 * (qy * uz - qz * uy); ty = 2 * (qz * ux - qx * uz); tz = 2 * (qx * uy - qy * ux);
+  sE[0] = ux + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = uy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = uz + qw * tz + (qx * ty - qy * tx) + jz;
+}
+
+/**
+ * sE from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the local
+ * matrix boneWorld builds (the same `2 / |q|^2` form).
+ */
+function carryUp(skeleton: Skeleton, b: number): void {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
+  const o3 = 3 * b, o4 = 4 * b;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  const px = sE[0] * sx, py = sE[1] * sy, pz = sE[2] * sz;
+  sE[0] = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+  sE[1] = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+  sE[2] = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+}
+
+/**
+ * sT from bone b's parent space into b's own: p <- L_b^-1 p = S^-1 R^T (p - (lt + off)), R from
+ * the `2 / |q|^2` form (a rotation for any non-zero q, so R^T is its inverse). False, sT
+ * untouched, when a scale component of b is 0 (L_b is singular: nothing below b can aim).
+ */
+function carryDown(skeleton: Skeleton, b: number): boolean {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
+  const o3 = 3 * b, o4 = 4 * b;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  if (!(sx !== 0 && sy !== 0 && sz !== 0)) return false;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const px = sT[0] - (lt[o3] + off[o3]), py = sT[1] - (lt[o3 + 1] + off[o3 + 1]), pz = sT[2] - (lt[o3 + 2] + off[o3 + 2]);
+  sT[0] = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
+  sT[1] = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
+  sT[2] = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
   return true;
 }
 
@@ -525,7 +698,7 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
     mat4.transformDirection(sHp, sInv, sHp);
     vec3.normalize(sHp, sHp); // (once per solve at most)
     quat.multiply(sR, quat.setAxisAngle(sQ, sHp, UNBEND_ANGLE), sR);
-    if (limit !== null && limit !== undefined) clampCone(skeleton, limit, j);
+    if (limit !== null && limit !== undefined) clampCone(limit, k);
   }
   qnormalize(sR);
   lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
@@ -539,14 +712,14 @@ function bendJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
  * skinMatrices up to date for the whole subtree of the chain's root
  * (`skinMatrices` false: world only, the subtree's skin matrices left for the
  * caller's Skeleton.updateSkinMatrices: the Character skins once per frame
- * after several solves). Between steps only world matrices of the path are
- * recomputed (nothing reads skin matrices during the solve). Stops
+ * after several solves). The sweeps work in the joints' parent spaces and
+ * recompute no world matrix (see the design note on top). Stops
  * when the effector is within `tolerance` or after `iterations` sweeps; an
  * effector already within tolerance changes nothing. Allocates nothing when
  * `result` is given (the scratch is module-level). Never writes NaN.
  */
 export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, skinMatrices = true): CCDResult {
-  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  const r = descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, false);
   const root = chain.joints[0];
   skeleton.updateWorld(root, skeleton.subtreeEnd[root], skinMatrices);
   return r;
@@ -563,11 +736,11 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
  * updates the subtree once, after the last solve, with the same bits.
  */
 export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
-  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false });
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, true);
 }
 
 /** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
-function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult): CCDResult {
+function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions, r: CCDResult, pathWorld: boolean): CCDResult {
   if (!(Number.isFinite(target[0]) && Number.isFinite(target[1]) && Number.isFinite(target[2]))) {
     throw new ElasticFFDError('solveCCD: target', `expected 3 finite numbers (world space), got ${target[0]}, ${target[1]}, ${target[2]}`);
   }
@@ -583,37 +756,72 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = buildPath(skeleton, J);
+  prepareJoints(skeleton, chain);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
-  rootInv = 0;
 
   effectorPosition(sE, skeleton, chain);
   let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
   let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
-  let it = 0, bent = false;
+  // the world matrix above the chain's root joint (no step moves it) and its inverse
+  const p0 = skeleton.parents[J[0]];
+  const P = p0 < 0 ? skeleton.rootMatrix : skeleton.world, po = p0 < 0 ? 0 : 16 * p0;
+  const rootOk = mat4.invertAt(sRootInv, P, po) !== null;
+  let it = 0, bent = false, stale = false;
   while (it < iterations && !(residual <= tolerance)) {
+    // One sweep, in the joints' parent spaces, with no world matrix (see the note on top).
+    // Down: the target into each joint's parent space, from the root's through the inverse local
+    // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
+    let top = -1;
+    if (rootOk) {
+      mat4.transformPoint(sT, sRootInv, target);
+      tBuf[0] = sT[0]; tBuf[1] = sT[1]; tBuf[2] = sT[2]; top = 0;
+      for (let k = 1; k < n; k++) {
+        let q = posBuf[k - 1];
+        while (q < posBuf[k] && carryDown(skeleton, pathBuf[q])) q++;
+        if (q < posBuf[k]) break; // a zero scale: the joints below it have nothing to aim with
+        tBuf[3 * k] = sT[0]; tBuf[3 * k + 1] = sT[1]; tBuf[3 * k + 2] = sT[2]; top = k;
+      }
+    }
+    // Up: the effector from its bone into the parent spaces, each step turning its joint and
+    // moving the effector with it (stepJoint, moveEffector), then through the local matrices of
+    // the bones up to the next joint (carryUp: not turned yet either).
+    const eo = chain.effectorOffset;
+    sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
+    carryUp(skeleton, pathBuf[len - 1]);
     for (let k = n - 1; k >= 0; k--) {
-      if (!stepJoint(skeleton, chain, k, target)) continue;
-      skeleton.updateWorldPath(pathBuf, posBuf[k], len);
+      if (k <= top) {
+        sT[0] = tBuf[3 * k]; sT[1] = tBuf[3 * k + 1]; sT[2] = tBuf[3 * k + 2];
+        if (stepJoint(skeleton, chain, k)) stale = true;
+      }
+      if (k > 0) for (let q = posBuf[k] - 1; q >= posBuf[k - 1]; q--) carryUp(skeleton, pathBuf[q]);
     }
     it++;
-    effectorPosition(sE, skeleton, chain);
+    // the effector in world space, through the world matrix above the root joint
+    const x = sE[0], y = sE[1], z = sE[2];
+    ex = P[po] * x + P[po + 4] * y + P[po + 8] * z + P[po + 12] - target[0];
+    ey = P[po + 1] * x + P[po + 5] * y + P[po + 9] * z + P[po + 13] - target[1];
+    ez = P[po + 2] * x + P[po + 6] * y + P[po + 10] * z + P[po + 14] - target[2];
     const prev = residual;
-    ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
     residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     // A straight chain pointing through a target nearer than its tip is a fixed point of CCD
     // (every joint already points at it): bend it once, then descend from there (if a sweep is left).
-    if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance && straightOvershoot(skeleton, chain, target)) {
-      bent = true;
-      for (let k = 1; k < n; k++) {
-        if (!bendJoint(skeleton, chain, k)) continue;
-        skeleton.updateWorldPath(pathBuf, posBuf[k], len);
+    if (!bent && it < iterations && !(residual < prev * (1 - 1e-9)) && residual > tolerance) {
+      if (stale) { skeleton.updateWorldPath(pathBuf, 0, len); stale = false; } // straightOvershoot and bendJoint read them
+      if (straightOvershoot(skeleton, chain, target)) {
+        bent = true;
+        for (let k = 1; k < n; k++) {
+          if (!bendJoint(skeleton, chain, k)) continue;
+          skeleton.updateWorldPath(pathBuf, posBuf[k], len);
+        }
+        effectorPosition(sE, skeleton, chain);
+        ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+        residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
       }
-      effectorPosition(sE, skeleton, chain);
-      ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
-    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
     }
   }
+  // the path's world matrices, once (unless the caller updates the subtree right after: solveCCD)
+  if (stale && pathWorld) skeleton.updateWorldPath(pathBuf, 0, len);
   r.residual = residual; r.iterations = it; r.reached = residual <= tolerance;
   return r;
 }
