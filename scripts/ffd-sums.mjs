@@ -1,7 +1,7 @@
 /**
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
  * kernel's positions path (kernels.c, ffdg) for the constant degree triples
- * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (ffdgn: the sums
+ * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (the sums
  * and their three partial derivatives) for the same triples (sumsNormalsFunction)
  * and the whole normals step around them without bone matrices
  * (normalsStepFunction: ffd_nrm_LMN, ffd_nrmi_LMN, session 5),
@@ -95,9 +95,9 @@ export const FFD_SUMSN_GROUPS = 1;
 
 /**
  * The sums of the normals path: `ffd_sumsn_LMN(D4, B, O)`, G groups of 4
- * vertices, the position sum and its three partial derivatives (kernels.c
- * ffdgn, the C around it: coordinates, inside test, bases, Jacobian,
- * cofactor, normalisation, blend weights, bone matrices).
+ * vertices, the position sum and its three partial derivatives (called by
+ * the normals steps, normalsStepFunction below: coordinates, inside test,
+ * bases, Jacobian, cofactor, normalisation, blend weights, bone matrices).
  *   D4: as ffd_sums_LMN (the innermost axis in power form, pre-splatted);
  *   B:  u[G], bs[G][L+1], ds[G][L+1], bt[G][M+1], dt[G][M+1] (Bernstein
  *       bases and their derivatives);
@@ -289,8 +289,10 @@ const vconst = (c) => `v128.const\t${Array(4).fill(hexf(c)).join(', ')}`;
 export const normalsStepScratch = (L, M) => 1 + 2 * (L + 1) + 2 * (M + 1) + 15 + 4 + 9 + 3 + 4 + 6;
 
 /**
- * The whole normals step of four vertices without bone matrices (the
- * Character's lattices: bone space, listed vertices, blend weights):
+ * The whole normals step of four vertices (the Character's lattices: bone
+ * space, listed vertices, blend weights; with `transform` the bone matrices
+ * too, ffd_nrmit_LMN and ffd_nrmt_LMN: F_TO applied to the point, F_FROM to
+ * the result, their cofactors to the normal):
  * `ffd_nrmi_LMN(P4, D4, pin, pout, nin, nout, W, IX, base, S) -> inside count`
  * (listed: vertex IX[i] - base of the arrays, i < 4, gathered and scattered
  * by lane) and `ffd_nrm_LMN(P4, D4, pin, pout, nin, nout, W, S)` (four
@@ -298,10 +300,11 @@ export const normalsStepScratch = (L, M) => 1 + 2 * (L + 1) + 2 * (M + 1) + 15 +
  * coordinates, inside test, Bernstein bases and derivatives, the call of
  * ffd_sumsn_LMN, the Jacobian's cofactor applied to the normal and the
  * normalisation: the same operations per lane in the same order as kernels.c
- * (ffdgn's ffd_coords, basispd and ffd_finish without `transform`), so
- * bit-identical; every lane is evaluated (outside lanes at 0, their input
- * kept by the masks: what the C's early return for four outside vertices
- * stores too). Why: the C version (kernels.c ffdgn) kept ~40 splatted
+ * (ffd4's ffd_coords, basispd and ffd_finish), so bit-identical
+ * (test/core/wasm/ffd.test.ts compares with ffd4 vertex by vertex); every
+ * lane is evaluated (outside lanes at 0, their input kept by the masks: what
+ * the C's early return for four outside vertices stores too). Why: the C
+ * version (session 4's ffdgn in kernels.c, now removed) kept ~27 splatted
  * parameters and their hoisted addresses live across its vertex loop,
  * spilled; here nothing is live across groups, the parameters are
  * pre-splatted loads with folded offsets, values are reloaded from memory
