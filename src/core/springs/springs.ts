@@ -65,6 +65,22 @@
  * (1/240 s, 2.5 Hz, ζ 0.25, 2 s): literal eq. 3 1.35e-2 of the amplitude
  * (ratio 2.07 when halving h), this scheme 5.4e-4 (ratio 4.00).
  *
+ * The loop (issue 14, session 5). `integrate` runs particle by particle: the n
+ * sub-steps of a frame for its three coordinates in registers, the three
+ * independent recurrences interleaved (each step of one coordinate waits on
+ * the one before, so one chain alone is latency-bound); the equilibrium and
+ * the frame's target change are read once per coordinate, and Verlet's
+ * velocity estimate (no sub-step reads it) and the sleep test's energy are
+ * made once, after the last sub-step. Each coordinate sees the same operations
+ * in the same order as the sub-step-major loop it replaced: the same bits
+ * (0 values differing in an interleaved A/B of whole Characters over 7
+ * variants: default, exact, gravity + gusty wind, a stiffness profile, mixed
+ * frame rates with releases, pokes, colliders). Measured (AMD EPYC, 2 shared
+ * cores, load ~7-9, /tmp probe: advance(1/60) of 45 particles, 4 sub-steps,
+ * targets written each frame, blocks of 1000 calls alternating with the
+ * previous tree 8fd9b6d, both import orders): Verlet 1.67 / 1.77 us against
+ * 4.69 / 4.62 (0.36x, 0.38x), exact 3.13 against 4.66 us (0.67x).
+ *
  * Forces and stiffness per particle (issue 10). `forces` holds an external
  * acceleration per particle (caller's space and units per s², unit mass:
  * gravity, wind), held constant over a frame. A constant force F on a spring
@@ -179,6 +195,20 @@ export function dampedOscillatorTransition<T extends { [i: number]: number }>(ou
   return out;
 }
 
+/**
+ * Throws naming the first non-finite target. The per-frame check (2-3 a frame
+ * on a reaching lattice): t·0 summed is 0 for finite values and NaN as soon as
+ * one is not. errors.ts's assertFiniteArray takes any ArrayLike and, fed many
+ * array types by its callers, reads them through a polymorphic access; measured
+ * on 135 numbers (Node 20, /tmp probe, 1e6 calls): 725 ns there, 225 ns for the
+ * same loop over a Float64Array, 142 ns this way.
+ */
+function checkTargets(t: Float64Array): void {
+  let z = 0;
+  for (let j = 0; j < t.length; j++) z += t[j] * 0;
+  if (z !== 0) assertFiniteArray('targets', t, 3);
+}
+
 function shift3(p: Float64Array, dx: number, dy: number, dz: number): void {
   for (let j = 0; j < p.length; j += 3) { p[j] += dx; p[j + 1] += dy; p[j + 2] += dz; }
 }
@@ -263,6 +293,8 @@ export class SpringSystem {
   // V8 boxes a float argument of a call it does not inline (16 B each; the allocation test)
   private readonly stepTimes = new Float64Array(2);
   private readonly energyOut = new Float64Array(1);
+  /** energyOut holds the energy of the state the last integrate() left (its Verlet loop sums it on the way). */
+  private energyFresh = false;
   private vH = Number.NaN;
   // per particle: k_i, c_i, 1/k_i and the per-step coefficients (Verlet: lam, bk, halfHK, invDen; exact: m00..m11, c/k)
   private readonly pk: Float64Array;
@@ -473,7 +505,7 @@ export class SpringSystem {
 
   /** Call after writing targets: wakes a sleeping system if they moved beyond the sleep threshold. */
   targetsChanged(): void {
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (this.targetsMoved()) this.wake();
   }
 
@@ -513,7 +545,7 @@ export class SpringSystem {
     if (this.opts.integrator === 'verlet' && !(Math.sqrt(kMax) * h < 2)) {
       throw new ElasticFFDError('h', `Verlet is unstable when ω·h >= 2 (ω = ${Math.sqrt(kMax)} rad/s, h = ${h} s); use the 'exact' integrator`);
     }
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (!this.targetsMoved()) return;
     else this.wake();
     this.simTargets.set(this.targets);
@@ -532,7 +564,7 @@ export class SpringSystem {
       throw new ElasticFFDError('dt', `expected a finite frame time >= 0 in seconds, got ${String(dt)}`);
     }
     // asleep, the one pass over the targets both checks them and looks for a move
-    if (!this.asleep) assertFiniteArray('targets', this.targets, 3);
+    if (!this.asleep) checkTargets(this.targets);
     else if (!this.targetsMoved()) {
       this.fellAsleep = false; this.droppedTime = 0; this.alpha = 0;
       this.wokeUp = this.pendingWoke; this.pendingWoke = false;
@@ -559,11 +591,15 @@ export class SpringSystem {
     if (n > 0) {
       this.stepTimes[0] = h; this.stepTimes[1] = pending;
       this.integrate(n);
-      // (computeEnergy into energyOut: energy()'s float result is boxed where V8 does not inline it)
-      if (o.sleepEnergy > 0 && (this.computeEnergy(), this.energyOut[0] < o.sleepEnergy * this.scale * this.scale)) {
-        this.rest();
-        this.asleep = true;
-        this.fellAsleep = true;
+      // The energy into energyOut (energy()'s float result is boxed where V8 does not inline it):
+      // integrate() summed it on the way for uniform springs without forces, else computeEnergy().
+      if (o.sleepEnergy > 0) {
+        if (!this.energyFresh) this.computeEnergy();
+        if (this.energyOut[0] < o.sleepEnergy * this.scale * this.scale) {
+          this.rest();
+          this.asleep = true;
+          this.fellAsleep = true;
+        }
       }
     }
     return n;
@@ -695,6 +731,7 @@ export class SpringSystem {
     const len = x.length;
     const invP = 1 / pending;
     const cf = this.pCoef, fo = this.forces, ikp = this.pInvK, cnt = this.count;
+    this.energyFresh = false;
     if (this.opts.integrator === 'verlet') {
       if (this.vH !== h) {
         // per particle: lam = 1 - d = exp(-c_i h), bk = (1 - d/2) k_i h², k_i h / 2, 1 / (1 + c_i h / 2)
@@ -708,21 +745,44 @@ export class SpringSystem {
         this.vH = h;
       }
       if (this.prevH !== h) this.rebuildPrevious(h);
+      // Particle by particle, all n sub-steps of its three coordinates in registers (each
+      // coordinate's recurrence is independent of the others: the same operations in the same
+      // order as sub-step by sub-step over all particles, so the same bits; the three chains
+      // interleaved, as each step depends on the one before). The equilibrium f and the frame's
+      // target change dT are read once; the velocity estimate, which no sub-step reads, is made
+      // once after the last one.
       const invH = 1 / h;
-      for (let s = 1; s <= n; s++) {
-        const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let i = 0; i < cnt; i++) {
-          const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i];
-          for (let j = i * 3, e = j + 3; j < e; j++) {
-            const fj = f[j] + fo[j] * ik, dT = t[j] - f[j];
-            const xj = x[j];
-            const xn = xj + lam * (xj - p[j]) - bk * (xj - (fj + u0 * dT));
-            p[j] = xj;
-            x[j] = xn;
-            v[j] = ((xn - xj) * invH - halfHK * (xn - (fj + u1 * dT))) * invDen;
-          }
+      const uA = (n - 1) * h * invP, uB = Math.min(1, n * h * invP); // the last sub-step's u0, u1
+      let kin = 0, pot = 0; // computeEnergy()'s sums, in its order (used when its uniform form applies)
+      for (let i = 0; i < cnt; i++) {
+        const o = i * 5, lam = cf[o], bk = cf[o + 1], halfHK = cf[o + 2], invDen = cf[o + 3], ik = ikp[i], j = i * 3;
+        const f0 = f[j] + fo[j] * ik, f1 = f[j + 1] + fo[j + 1] * ik, f2 = f[j + 2] + fo[j + 2] * ik;
+        const T0 = t[j], T1 = t[j + 1], T2 = t[j + 2];
+        const d0 = T0 - f[j], d1 = T1 - f[j + 1], d2 = T2 - f[j + 2];
+        let x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], p0 = p[j], p1 = p[j + 1], p2 = p[j + 2];
+        for (let s = 1; s < n; s++) {
+          const u0 = (s - 1) * h * invP;
+          const y0 = x0 + lam * (x0 - p0) - bk * (x0 - (f0 + u0 * d0));
+          const y1 = x1 + lam * (x1 - p1) - bk * (x1 - (f1 + u0 * d1));
+          const y2 = x2 + lam * (x2 - p2) - bk * (x2 - (f2 + u0 * d2));
+          p0 = x0; p1 = x1; p2 = x2;
+          x0 = y0; x1 = y1; x2 = y2;
         }
+        const y0 = x0 + lam * (x0 - p0) - bk * (x0 - (f0 + uA * d0));
+        const y1 = x1 + lam * (x1 - p1) - bk * (x1 - (f1 + uA * d1));
+        const y2 = x2 + lam * (x2 - p2) - bk * (x2 - (f2 + uA * d2));
+        p[j] = x0; p[j + 1] = x1; p[j + 2] = x2;
+        x[j] = y0; x[j + 1] = y1; x[j + 2] = y2;
+        const v0 = ((y0 - x0) * invH - halfHK * (y0 - (f0 + uB * d0))) * invDen;
+        const v1 = ((y1 - x1) * invH - halfHK * (y1 - (f1 + uB * d1))) * invDen;
+        const v2 = ((y2 - x2) * invH - halfHK * (y2 - (f2 + uB * d2))) * invDen;
+        v[j] = v0; v[j + 1] = v1; v[j + 2] = v2;
+        const e0 = y0 - T0, e1 = y1 - T1, e2 = y2 - T2;
+        kin += v0 * v0; pot += e0 * e0;
+        kin += v1 * v1; pot += e1 * e1;
+        kin += v2 * v2; pot += e2 * e2;
       }
+      if (this.uniform && !this.hasForces) { this.energyOut[0] = 0.5 * (kin + this.k * pot); this.energyFresh = true; }
     } else {
       if (this.exH !== h) {
         const m = this.mx;
@@ -733,22 +793,33 @@ export class SpringSystem {
         }
         this.exH = h;
       }
+      // particle by particle, the sub-steps of its three coordinates in registers (as for Verlet: same bits)
       const invH = 1 / h;
-      for (let s = 1; s <= n; s++) {
-        const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
-        for (let i = 0; i < cnt; i++) {
-          const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i];
-          for (let j = i * 3, e = j + 3; j < e; j++) {
-            const fj = f[j], dT = t[j] - fj, sh = fo[j] * ik;
-            const t0 = fj + u0 * dT, t1 = fj + u1 * dT;
-            const slope = (t1 - t0) * invH, shift = cOverK * slope;
-            const xj = x[j];
-            const e0 = xj - (t0 + sh) + shift, ev = v[j] - slope;
-            p[j] = xj;
-            x[j] = m00 * e0 + m01 * ev + (t1 + sh) - shift;
-            v[j] = m10 * e0 + m11 * ev + slope;
-          }
+      for (let i = 0; i < cnt; i++) {
+        const o = i * 5, m00 = cf[o], m01 = cf[o + 1], m10 = cf[o + 2], m11 = cf[o + 3], cOverK = cf[o + 4], ik = ikp[i], j = i * 3;
+        const f0 = f[j], f1 = f[j + 1], f2 = f[j + 2];
+        const d0 = t[j] - f0, d1 = t[j + 1] - f1, d2 = t[j + 2] - f2;
+        const h0 = fo[j] * ik, h1 = fo[j + 1] * ik, h2 = fo[j + 2] * ik;
+        let x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], v0 = v[j], v1 = v[j + 1], v2 = v[j + 2], p0 = p[j], p1 = p[j + 1], p2 = p[j + 2];
+        for (let s = 1; s <= n; s++) {
+          const u0 = (s - 1) * h * invP, u1 = Math.min(1, s * h * invP);
+          const a0 = f0 + u0 * d0, b0 = f0 + u1 * d0, sl0 = (b0 - a0) * invH, sh0 = cOverK * sl0;
+          const a1 = f1 + u0 * d1, b1 = f1 + u1 * d1, sl1 = (b1 - a1) * invH, sh1 = cOverK * sl1;
+          const a2 = f2 + u0 * d2, b2 = f2 + u1 * d2, sl2 = (b2 - a2) * invH, sh2 = cOverK * sl2;
+          const e0 = x0 - (a0 + h0) + sh0, w0 = v0 - sl0;
+          const e1 = x1 - (a1 + h1) + sh1, w1 = v1 - sl1;
+          const e2 = x2 - (a2 + h2) + sh2, w2 = v2 - sl2;
+          p0 = x0; p1 = x1; p2 = x2;
+          x0 = m00 * e0 + m01 * w0 + (b0 + h0) - sh0;
+          x1 = m00 * e1 + m01 * w1 + (b1 + h1) - sh1;
+          x2 = m00 * e2 + m01 * w2 + (b2 + h2) - sh2;
+          v0 = m10 * e0 + m11 * w0 + sl0;
+          v1 = m10 * e1 + m11 * w1 + sl1;
+          v2 = m10 * e2 + m11 * w2 + sl2;
         }
+        p[j] = p0; p[j + 1] = p1; p[j + 2] = p2;
+        x[j] = x0; x[j + 1] = x1; x[j + 2] = x2;
+        v[j] = v0; v[j + 1] = v1; v[j + 2] = v2;
       }
       this.prevH = h;
     }
