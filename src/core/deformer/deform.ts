@@ -48,6 +48,17 @@
  * - One SkinningJob skins both kinds in one run: its palette holds
  *   the skin matrices (block 0) and each lattice's relative matrices (block
  *   l + 1); the joints of a lattice's vertices point into their block.
+ * - A full run on 'wasm' leaves out the vertices of the lattices kept this
+ *   frame (SkinningJob.skip, their runs of consecutive vertices): their
+ *   bone-space skinning would be thrown away, since a full run writes every
+ *   lattice not at rest from its kept result over whatever is there. The
+ *   full-or-list choice weighs the list against the rest of the mesh. On the
+ *   paper workload (a spine lean: a full run every frame) 2,760 vertices a
+ *   frame are skinned instead of 5,802; measured new/old 0.90 and 0.90
+ *   (`A=<old>/src/core/index.ts B=src/core/index.ts npx tsx
+ *   scripts/world-ab.ts paper`, both orders, block medians, 0 output floats
+ *   differing; AMD EPYC, 2 cores, 14:33 UTC, session 5). The million case:
+ *   no change measured (its neck re-deforms most frames).
  * - Two lattices that share a vertex would chain (the second deforms the
  *   first's output): then validate() picks `path = 'world'`, the earlier
  *   design (everything skinned and every lattice not at rest deformed in
@@ -269,7 +280,7 @@ export class DeformJob {
   residentResults = true;
   /** Output of run(): the kernel of the last write of a lattice to world space ('wasm': world_f32; 'js': toWorldRange/toWorld); null before any. */
   worldPath: 'wasm' | 'js' | null = null;
-  /** Output of run(): vertices skinned (either kind; all of them on a full run, so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
+  /** Output of run(): vertices skinned (either kind; on a full run all of them but, on 'wasm', the kept lattices' (SkinningJob.skip), so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
   dirtyVertices = 0;
   skinnedVertices = 0;
   deformedLattices = 0;
@@ -291,6 +302,8 @@ export class DeformJob {
   private cpSnap: Float32Array[] = [];
   /** Per lattice: its selection as runs of consecutive vertices (pairs [v0, v1)), and the most numbers (2 a run) for which toWorldRange is used. */
   private runs: Uint32Array[] = [];
+  /** A full run's skipped ranges (SkinningJob.skip): the runs of the lattices kept this frame, ascending (room for all runs). */
+  private skipBuf = new Uint32Array(0);
   private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
@@ -392,6 +405,7 @@ export class DeformJob {
       return f;
     });
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
+    this.skipBuf = new Uint32Array(this.runs.reduce((a, r) => a + r.length, 0));
     // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     // those lattices keep their results in linear memory on the 'wasm' kernel (range layout [first, last] of the selection)
@@ -456,6 +470,28 @@ export class DeformJob {
     return this.path === 'bone' ? this.runBone() : this.runWorld();
   }
 
+  /**
+   * The runs of consecutive vertices of the lattices not at rest whose FFD does not run this frame
+   * (flags bit 1 clear), ascending, into skipBuf; returns how many. Lattices share no vertex on the
+   * bone path, so the runs are disjoint. Allocation-free.
+   */
+  private keptRuns(flags: Uint8Array): number {
+    const lats = this.lattices, out = this.skipBuf;
+    let n = 0;
+    for (let l = 0; l < lats.length; l++) {
+      if (lats[l].atRest || (flags[l] & 1) !== 0) continue;
+      const runs = this.runs[l];
+      for (let r = 0; r < runs.length; r += 2) {
+        // insertion by start (a few runs a lattice)
+        let q = n;
+        while (q > 0 && out[2 * q - 2] > runs[r]) { out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; q--; }
+        out[2 * q] = runs[r]; out[2 * q + 1] = runs[r + 1];
+        n++;
+      }
+    }
+    return n;
+  }
+
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
     // the kept results in linear memory on the 'wasm' kernel (where it runs); when that changes, everything is recomputed
@@ -475,7 +511,7 @@ export class DeformJob {
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
     const tol = this.tol, exact = !(this.tolerance > 0);
     tol[0] = this.tolerance;
-    let written = 0, extra = 0, kept = 0;
+    let written = 0, extra = 0, kept = 0, anyRest = false, keptVerts = 0;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       const pathChanged = space.changed(sk);
@@ -494,6 +530,7 @@ export class DeformJob {
         space.copy(pal, base, S);
         flags[l] = wasRest[l] === 0 || all ? 4 : 0; // 4: all its vertices (it just came to rest)
         wasRest[l] = 1;
+        anyRest = true;
       } else {
         if (wasRest[l] !== 0) { dirty = true; out = true; wasRest[l] = 0; }
         if (!exact) {
@@ -528,25 +565,34 @@ export class DeformJob {
         }
       }
       if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
+      else if (!lat.atRest) keptVerts += lat.vertexCount;
     }
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice not at rest is written again from its kept result.
     // (the fraction without `??`: the merged value was a tagged phi, a 16 B number boxed each frame)
     const count = sj.count, pend = all ? 0 : tr.pending() + lt.pending() + extra;
-    const full = all || (this.fullFraction === null ? pend > FULL_FRACTION[this.kernel] * count : pend > this.fullFraction * count);
-    let n = count;
+    // (on 'wasm' a full run leaves out the kept lattices' vertices, `skip` below: it costs the rest of the mesh)
+    const costAll = this.kernel === 'wasm' ? count - keptVerts : count;
+    const full = all || (this.fullFraction === null ? pend > FULL_FRACTION[this.kernel] * costAll : pend > this.fullFraction * count);
+    let n = costAll;
     if (full) { tr.clear(); lt.clear(); } else {
       n = tr.collect();
       for (let l = 0; l < lats.length; l++) if ((flags[l] & 5) !== 0) n = tr.addVertices(lats[l].selection.indices);
       // the vertices of lattices at rest whose bones moved
-      const m = lt.collect(), lv = lt.vertices, owner = this.owner;
-      let k = 0;
-      for (let q = 0; q < m; q++) { const v = lv[q]; if (lats[owner[v]].atRest) lv[k++] = v; }
-      if (k > 0) n = tr.addVertices(lv, k);
+      if (anyRest) {
+        const m = lt.collect(), lv = lt.vertices, owner = this.owner;
+        let k = 0;
+        for (let q = 0; q < m; q++) { const v = lv[q]; if (lats[owner[v]].atRest) lv[k++] = v; }
+        if (k > 0) n = tr.addVertices(lv, k);
+      } else lt.clear();
     }
     const job = this.job;
     job.indices = full ? null : tr.vertices;
     job.indexCount = full ? -1 : n;
+    // a full run leaves out the vertices of the lattices kept this frame (their bone-space skinning would be
+    // thrown away: every lattice not at rest is written from its kept result below, over whatever is there)
+    job.skip = this.skipBuf;
+    job.skipCount = full && this.kernel === 'wasm' ? this.keptRuns(flags) : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();

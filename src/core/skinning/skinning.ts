@@ -146,6 +146,16 @@ export class SkinningJob {
   indices: Uint32Array | null = null;
   /** How many of `indices` to skin; -1 (default): all of them. */
   indexCount = -1;
+  /**
+   * Full runs on the 'wasm' kernel: the vertex ranges [skip[2i], skip[2i+1]), i < skipCount
+   * (ascending, disjoint, within 0..count), are not skinned, and their outputs after run() are
+   * unspecified: for a caller that overwrites them after the run (DeformJob: the vertices of
+   * lattices whose kept results it writes to world space the same frame). Ignored in subset mode
+   * and by the 'js' kernel (which skins them).
+   */
+  skip: Uint32Array | null = null;
+  /** How many ranges of `skip` apply (0: none). */
+  skipCount = 0;
   /** 'wasm' or 'js' (SkinningOptions.kernel). */
   kernel: KernelChoice;
   /** Output of run(): the kernel that ran. */
@@ -214,6 +224,20 @@ export class SkinningJob {
     this.wasm?.inputsChanged();
   }
 
+  /** The ranges of `skip` that apply (checked: ascending, disjoint, within 0..count). O(skipCount). */
+  private checkSkip(): number {
+    const r = this.skip, n = this.skipCount;
+    if (n === 0) return 0;
+    if (!(r instanceof Uint32Array) || !Number.isInteger(n) || n < 0 || 2 * n > r.length) throw new ElasticFFDError('SkinningJob.skipCount', `expected 0 or an integer up to skip.length / 2 with skip a Uint32Array, got ${n}`);
+    let end = 0;
+    for (let i = 0; i < n; i++) {
+      const a = r[2 * i], b = r[2 * i + 1];
+      if (!(a >= end && b >= a && b <= this.count)) throw new ElasticFFDError(`SkinningJob.skip[${2 * i}]`, `expected ascending disjoint ranges within 0..${this.count}, got [${a}, ${b}) after ${end}`);
+      end = b;
+    }
+    return n;
+  }
+
   private checkIndices(): number {
     const idx = this.indices;
     if (idx === null) return this.count;
@@ -250,7 +274,8 @@ export class SkinningJob {
     if (this.kernel === 'wasm' && this.wasm !== null) {
       const wk = wasmKernels();
       if (wk !== null && this.wasm.packedFor(wk, count, M.length / 16)) {
-        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n);
+        const sk = idx === null ? this.checkSkip() : 0;
+        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n, this.skip, sk);
         this.lastPath = 'wasm';
         return;
       }

@@ -169,7 +169,7 @@ export class WasmSkinRunner {
    */
   run(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
-    count: number, idx: Uint32Array | null, n: number,
+    count: number, idx: Uint32Array | null, n: number, skip: Uint32Array | null = null, skipCount = 0,
   ): void {
     const processed = idx !== null ? n : count;
     if (processed === 0) return;
@@ -177,7 +177,7 @@ export class WasmSkinRunner {
     const normals = nin !== null && nout !== null;
     const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
     if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
-    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res); return; }
+    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount); return; }
     // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
     this.lastMode = 'gather';
     const list = idx as Uint32Array;
@@ -221,11 +221,14 @@ export class WasmSkinRunner {
    * outputs are written to the scratch region and copied out while they are
    * still in cache (the inputs read from the resident copy, or copied in per
    * chunk for a job in place). Measured against one pass over the whole mesh
-   * (docs/wasm.md, "Skinning"): see the design note there.
+   * (docs/wasm.md, "Skinning"): see the design note there. The `skip` ranges
+   * (SkinningJob.skip) are left out of each chunk's kernel calls; the chunk
+   * is still copied out whole (the same cached views), so those vertices get
+   * whatever the scratch held: the caller overwrites them.
    */
   private runAll(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
-    count: number, normals: boolean, res: number,
+    count: number, normals: boolean, res: number, skip: Uint32Array | null, skipCount: number,
   ): void {
     this.lastMode = 'all';
     const bones = this.packedBones, C = Math.min(this.chunk, count);
@@ -236,6 +239,7 @@ export class WasmSkinRunner {
     const at = pPout + bytesV * (normals ? 2 : 1);
     const table = this.matrices(k, mats, pM, pT, count);
     const S = this.packedSlots, ex = k.exports;
+    let r = 0; // the first skip range that ends after this chunk's start
     for (let c = 0, start = 0; start < count; c++, start += C) {
       const len = Math.min(C, count - start), key = len === C ? 0 : 1;
       let pPin: number, pNin = 0;
@@ -248,7 +252,22 @@ export class WasmSkinRunner {
         F.set(this.pinC.sub(c, pin, 3 * start, 3 * len), pPin >> 2);
         if (normals) F.set(this.ninC.sub(c, nin as Float32Array, 3 * start, 3 * len), pNin >> 2);
       }
-      ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
+      if (skipCount === 0) ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
+      else {
+        // the gaps between the skipped ranges that meet [start, end)
+        const end = start + len;
+        while (r < skipCount && (skip as Uint32Array)[2 * r + 1] <= start) r++;
+        let a = start;
+        for (let q = r; a < end; q++) {
+          const s0 = q < skipCount ? Math.min((skip as Uint32Array)[2 * q], end) : end;
+          if (s0 > a) {
+            const o = 12 * (a - start);
+            ex.skin_f32(S, pM, this.jPtr + 2 * S * a, this.wPtr + 4 * S * a, pPin + o, pPout + o, normals ? pNin + o : 0, normals ? pNout + o : 0, 0, s0 - a, table, this.kPtr + a, 0);
+          }
+          if (q >= skipCount) break;
+          a = Math.max(a, (skip as Uint32Array)[2 * q + 1]);
+        }
+      }
       pout.set(this.posMemC.mem(key, k, pPout, 3 * len), 3 * start);
       if (normals) (nout as Float32Array).set(this.nrmMemC.mem(key, k, pNout, 3 * len), 3 * start);
     }

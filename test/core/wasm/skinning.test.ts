@@ -348,3 +348,61 @@ describe('SkinDirtyTracker', () => {
     }
   });
 });
+
+describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
+  // ranges at the mesh's ends, inside a chunk, across the 8,192-vertex chunk boundary, one vertex, adjacent ranges
+  const RANGES = [0, 5, 100, 8190, 8190, 8200, 12000, 12001, 15000, 16384, 19990, 20000];
+  it('every vertex outside the ranges is the full run\'s bit for bit; the ranges are not skinned', () => {
+    const bones = 19, skin = randomSkin(bones, 5);
+    for (const k of [1, 2, 4]) {
+      const mesh = randomMesh(20000, bones, k, 40 + k);
+      const full = makeJob('wasm', mesh, skin, true), part = makeJob('wasm', mesh, skin, true);
+      part.positionsOut!.fill(NaN); part.normalsOut!.fill(NaN);
+      part.skip = Uint32Array.from(RANGES); part.skipCount = RANGES.length / 2;
+      part.run();
+      full.run(); // after: the scratch the skipped vertices are copied from holds other vertices' values
+      expect(part.lastPath).toBe('wasm');
+      const inRange = new Uint8Array(mesh.count);
+      for (let i = 0; i < RANGES.length; i += 2) inRange.fill(1, RANGES[i], RANGES[i + 1]);
+      let differ = 0, skinnedInRange = 0;
+      for (let v = 0; v < mesh.count; v++) {
+        let same = true;
+        for (let a = 0; a < 3; a++) {
+          if (!Object.is(part.positionsOut![3 * v + a], full.positionsOut![3 * v + a])) same = false;
+          if (!Object.is(part.normalsOut![3 * v + a], full.normalsOut![3 * v + a])) same = false;
+        }
+        if (inRange[v] === 0 && !same) differ++;
+        if (inRange[v] === 1 && same) skinnedInRange++;
+      }
+      expect(differ).toBe(0);
+      // a range's vertices come out as whatever the shared scratch held (other vertices' values), not their own
+      // skinning (all but a few that a stale value could match)
+      expect(skinnedInRange).toBeLessThan(10);
+    }
+  });
+
+  it('the JS kernel skins every vertex (skip is a WebAssembly full-run saving only); subset mode ignores it', () => {
+    const bones = 7, skin = randomSkin(bones, 8), mesh = randomMesh(300, bones, 2, 9);
+    const full = makeJob('js', mesh, skin, true), part = makeJob('js', mesh, skin, true);
+    part.skip = Uint32Array.from([10, 200]); part.skipCount = 1;
+    full.run(); part.run();
+    expect(Array.from(part.positionsOut!)).toEqual(Array.from(full.positionsOut!));
+    const w = makeJob('wasm', mesh, skin, true), ref = makeJob('wasm', mesh, skin, true);
+    w.skip = Uint32Array.from([0, 300]); w.skipCount = 1;
+    w.indices = Uint32Array.from([3, 50, 150]); ref.indices = w.indices;
+    w.run(); ref.run();
+    for (const v of [3, 50, 150]) for (let a = 0; a < 3; a++) expect(w.positionsOut![3 * v + a]).toBe(ref.positionsOut![3 * v + a]);
+  });
+
+  it('ranges out of order, overlapping or past the mesh: an error naming the range', () => {
+    const bones = 5, skin = randomSkin(bones, 2), mesh = randomMesh(100, bones, 2, 3);
+    for (const [r, where] of [[[0, 10, 5, 20], 'skip[2]'], [[20, 10], 'skip[0]'], [[90, 101], 'skip[0]']] as const) {
+      const j = makeJob('wasm', mesh, skin, true);
+      j.skip = Uint32Array.from(r); j.skipCount = r.length / 2;
+      expect(() => j.run()).toThrow(where);
+    }
+    const j = makeJob('wasm', mesh, skin, true);
+    j.skip = Uint32Array.from([0, 10]); j.skipCount = 2;
+    expect(() => j.run()).toThrow('SkinningJob.skipCount');
+  });
+});
