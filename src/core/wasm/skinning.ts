@@ -305,12 +305,16 @@ export class WasmSkinRunner {
     if (ns * BLOCK > BLOCK_RATIO * processed + 2 * BLOCK) return false;
     this.lastMode = 'blocks';
     const bones = this.packedBones;
-    const bytesM = (bones + 1) * 64, bytesTb = (bones + 1) * 128, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = ns * BLOCK * 12;
-    const base = k.scratch(bytesM + bytesTb + bytesT + bytesI + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1));
-    const pM = base, pTb = pM + bytesM, pT = pTb + bytesTb, pIdx = pT + bytesT, pPout = pIdx + bytesI;
+    // the block regions sized for every block of the mesh and the index list last: the blocks' addresses
+    // do not move with the list's length or the blocks touched, so the cached views of them stay valid
+    // (sized by this run's blocks, a list of another length moved them: a view made again, 20 B a frame)
+    const bytesM = (bones + 1) * 64, bytesTb = (bones + 1) * 128, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = nb * BLOCK * 12;
+    const base = k.scratch(bytesM + bytesTb + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
+    const pM = base, pTb = pM + bytesM, pT = pTb + bytesTb, pPout = pT + bytesT;
     const pNout = normals ? pPout + bytesV : 0;
     const pPin = res !== 0 ? res : pPout + bytesV * (normals ? 2 : 1);
     const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : pPin + bytesV;
+    const pIdx = pPout + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1);
     const table = this.matrices(k, mats, pM, pTb, processed);
     const F = k.f32, U32 = k.u32;
     const ut = pT >> 2, ui = pIdx >> 2;

@@ -1,7 +1,7 @@
 // The WebAssembly paths allocate nothing per frame in steady state: FFDJob
 // (tricubic, normals; and the deformer configuration with indices, blend and
 // matrices; both in several chunks) and SkinningJob (4 influences, normals; full and subset mode with
-// SkinDirtyTracker), windows of 5,000 frames in a child Node process whose young
+// SkinDirtyTracker, lists of changing length), windows of 5,000 frames in a child Node process whose young
 // generation is large enough that no garbage collection happens during the
 // measurement, so every allocated byte shows in heapUsed (as
 // test/core/character/allocation.test.ts).
@@ -48,6 +48,8 @@ describe('WebAssembly paths: allocation per frame', () => {
         frame++;
         vol.controlPoints[5] = 0.01 * Math.sin(frame);
         skin[(frame % B) * 16 + 12] = 0.01 * Math.cos(frame);
+        // every other frame a second bone: the subset's list changes length (block views must not move with it)
+        if (frame % 2 === 0) skin[((frame + 3) % B) * 16 + 13] = 0.01 * Math.sin(frame);
         f.run(); g.run(); s.run();
         t.markChangedMatrices(skin); s2.indexCount = t.collect(); s2.run();
       };
