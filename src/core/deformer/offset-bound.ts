@@ -232,7 +232,7 @@ export class OffsetBound {
     for (let q = 0; q < fs.length; q += 3) {
       const a = fs[q + 1], b = fs[q + 2];
       const x = (snap[a] - R[a]) - (snap[b] - R[b]), y = (snap[a + 1] - R[a + 1]) - (snap[b + 1] - R[b + 1]), z = (snap[a + 2] - R[a + 2]) - (snap[b + 2] - R[b + 2]);
-      const f = Math.sqrt(x * x + y * y + z * z), g = fs[q];
+      const f = x * x + y * y + z * z, g = fs[q];
       if (f > mx[g]) mx[g] = f;
     }
     for (let q = 0; q < gs.length; q += 5) {
@@ -240,9 +240,12 @@ export class OffsetBound {
       const x = ((snap[ab] - R[ab]) - (snap[a] - R[a])) - ((snap[b] - R[b]) - (snap[o] - R[o]));
       const y = ((snap[ab + 1] - R[ab + 1]) - (snap[a + 1] - R[a + 1])) - ((snap[b + 1] - R[b + 1]) - (snap[o + 1] - R[o + 1]));
       const z = ((snap[ab + 2] - R[ab + 2]) - (snap[a + 2] - R[a + 2])) - ((snap[b + 2] - R[b + 2]) - (snap[o + 2] - R[o + 2]));
-      const f = Math.sqrt(x * x + y * y + z * z), g = gs[q];
+      const f = x * x + y * y + z * z, g = gs[q];
       if (f > mx[g]) mx[g] = f;
     }
+    // the maxima of the squared lengths, then one square root a group: the same numbers as the maximum
+    // of the lengths (the square root is correctly rounded and monotonic), 9 square roots instead of one a stencil
+    for (let g = 0; g < 9; g++) mx[g] = Math.sqrt(mx[g]);
     const dg = this.volume.degree, sz = this.volume.size;
     const n0 = dg[0], n1 = dg[1], n2 = dg[2], s0 = sz[0], s1 = sz[1], s2 = sz[2];
     const l0 = n0 * mx[0] / s0, l1 = n1 * mx[1] / s1, l2 = n2 * mx[2] / s2;
