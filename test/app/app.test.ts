@@ -673,12 +673,15 @@ d('web app in Chromium', { timeout: 240_000 }, () => {
     const arm = st.limbs.find((l) => l.arm)!;
     const onArm = arm.chainRoot.map((r, a) => r + 0.7 * (arm.hand[a] - r)) as [number, number, number];
     const [x, y] = await p.evaluate((q) => (window as any).elasticFFD.screenOf(q), onArm);
+    // (the targets the limbs hold now: without ../shared/models the page still has the built-in character of
+    // the tests above, a limb holding what it reached for; with them it is a fresh one, no targets)
+    const targetsBefore = (await state<AppState>(p)).limbs.map((l) => l.target);
     await p.keyboard.down('Shift');
     await p.mouse.click(x, y);
     await p.keyboard.up('Shift');
     const f1 = (await state<AppState>(p)).frames;
     const after = await waitForState<AppState>(p, (x) => x.frames > f1 + 5, 'frames after the poke');
-    expect(after.limbs.every((l) => l.target === null)).toBe(true); // a poke is not a reach
+    expect(after.limbs.map((l) => l.target)).toEqual(targetsBefore); // a poke is not a reach: no limb's target changes
     expect(after.limbs.every((l) => l.hand.every(Number.isFinite))).toBe(true);
     // the GPU path keeps the colliders (its vertex shader pushes the reaching arm out: docs/gpu.md)
     const gpu = p.getByRole('checkbox', { name: 'GPU path (vertex shader)' });
