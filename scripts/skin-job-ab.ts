@@ -1,7 +1,8 @@
 // A/B of two source trees' cores in one process (issue 14, skinning; docs/wasm.md "Skinning, session 4"):
 // each tree's own SkinningJob / Character on the same workloads as bench/suites/workload.ts, rounds
 // interleaved (order alternating), CPU time per run, medians; prints how many output floats differ (0: bit-identical).
-//   git archive main src | tar -x -C /tmp/base         # the tree to compare against
+//   git archive main src | tar -x -C /tmp/base && cp package.json tsconfig.json /tmp/base/   # the tree to compare against
+//   (without the package.json beside it tsx loads that tree as CommonJS: ~1.4x slower than itself)
 //   A=/tmp/base/src/core/index.ts B=$PWD/src/core/index.ts ROUNDS=11 npx tsx scripts/skin-job-ab.ts
 // CASES (comma-separated): skin-paper (SkinningJob, all 5,802 vertices of the paper model), skin-million (all 1M),
 // reach-paper, reach-million (the Character's reach update). Run it twice with A and B swapped: the first

@@ -4,7 +4,9 @@
 // per-block ratios; checks that both trees' outputs (positions and normals) are the same bits.
 // Written for the WebAssembly write of the kept lattice results to world space (docs/wasm.md, "Bone
 // space to world").
-//   mkdir -p /tmp/old && git archive <commit> src | tar -x -C /tmp/old
+//   mkdir -p /tmp/old && git archive <commit> src | tar -x -C /tmp/old && cp package.json tsconfig.json /tmp/old/
+//   (the package.json beside it makes tsx load the old tree as ES modules; without it, as CommonJS, the old
+//   tree measured ~1.4x slower than itself)
 //   A=/tmp/old/src/core/index.ts B=$PWD/src/core/index.ts npx tsx scripts/world-ab.ts [paper,million]
 // then again with A and B swapped (the tree imported first is measured a few % differently). KERNEL=js: the
 // Character's 'js' kernel (the JS toWorldRange on both sides).
