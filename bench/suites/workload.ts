@@ -10,7 +10,8 @@
  *   built-in skeleton and rig: 100,000 copies of the vertices of each of the
  *   three lattices' selections and 700,000 of the rest, each a copy of a
  *   built-in vertex (same joints and weights) moved by up to 1 mm, so each
- *   lattice deforms ~100k vertices. Reaching. Goal: <= 20 ms per update.
+ *   lattice deforms ~100k vertices. Reaching (`phase: 'reach-update'`, after 120 frames of the
+ *   reach, as for the paper case; `phase: 'reach-onset'`: its first frames). Goal: <= 20 ms per update.
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
 import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type SkinningJob } from 'elastic-ffd/core';
@@ -50,14 +51,28 @@ export function millionModel(): CharacterModel {
   return { name: 'million', skeleton: base.skeleton, mesh: { positions, normals, joints, weights, indices: new Uint32Array(0) } };
 }
 
-function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel): BenchCase {
+/**
+ * Reaching a moving target, per update. `settle` frames of the reach run in setup(), before the
+ * harness's warm-up: the paper case's warm-up (300 ms) is already ~1,400 frames of it, but a
+ * million-vertex frame takes ~30 ms, so without them its runs would all fall in the reach's first
+ * second, while the lattices' springs are still settling and every lattice is re-deformed (measured:
+ * 2.4-2.7 FFDs a frame in frames 0-100, 1.0 from frame 100 on). 'reach-update' settles 120 frames
+ * (2 s); 'reach-onset' (million only) measures those first frames.
+ */
+function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel, settle = 120): BenchCase {
   let ch: Character | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
+  const step = (c: Character): void => {
+    t += 1 / 60;
+    target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+    c.reach(0, target);
+    c.update(1 / 60);
+  };
   return {
     name,
-    params: { phase: 'reach-update', path: kernel },
+    params: { phase: settle > 0 ? 'reach-update' : 'reach-onset', path: kernel },
     unit: 'ms',
     measure: 'time',
     setup() {
@@ -66,14 +81,10 @@ function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () 
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
       ch.lattices.forEach((l, i) => { this.params[`lattice${i}`] = l.vertexCount; });
+      t = 0;
+      for (let i = 0; i < settle; i++) step(ch);
     },
-    run() {
-      const c = ch!;
-      t += 1 / 60;
-      target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
-      c.reach(0, target);
-      c.update(1 / 60);
-    },
+    run() { step(ch!); },
     teardown() { ch = null; },
   };
 }
@@ -103,6 +114,6 @@ export const suite: BenchSuite = {
   cases: (ctx) => (['js', 'wasm'] as const).flatMap((k) => [
     reachCase('paper-workload', k, paperModel),
     skinAllCase('paper-workload', k, paperModel),
-    ...(ctx.quick ? [] : [reachCase('million', k, millionModel)]),
+    ...(ctx.quick ? [] : [reachCase('million', k, millionModel), reachCase('million', k, millionModel, 0)]),
   ]),
 };
