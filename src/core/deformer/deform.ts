@@ -190,7 +190,7 @@
  *   (8fd9b6d: s5-world, s5-ik), against it: paper 0.748 / 0.758x, million
  *   1.026 / 1.036x (no gain there: in the first 90 frames the script
  *   measures its neck still moves beyond eps, and the margin scans, ~93k
- *   vertices a frame at ~7 ns, cost ~2%; /work/team/million.mts, frames
+ *   vertices a frame at ~7 ns, cost ~2%; `scripts/workload-probe.ts million`, frames
  *   30-130: 1.93 FFDs a frame instead of 2.38).
  *   Before the offset bound:
  *   Measured (AMD EPYC, 2 shared cores, load ~11, CPU time, interleaved
