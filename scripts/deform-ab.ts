@@ -5,7 +5,7 @@
 // changed). `--tolerance A,B`: both on the bone path, `deformTolerance` A against B (ratios of the height).
 //   npx tsx scripts/deform-ab.ts paper|million [--inertia 0] [--tolerance 0,1e-5]
 import { BUILTIN_RIG, Character } from '../src/core/index.ts';
-import { millionModel, paperModel } from '../bench/suites/workload.ts';
+import { millionModel, paperModel, workloadTarget } from '../bench/suites/workload.ts';
 
 const which = process.argv[2] === 'million' ? 'million' : 'paper';
 const k = process.argv.indexOf('--inertia');
@@ -29,7 +29,7 @@ const cpu = [0, 0], ffd = [0, 0], skinned = [0, 0], full = [0, 0], written = [0,
 let t = 0;
 for (let i = 0; i < warm + N; i++) {
   t += 1 / 60;
-  target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+  workloadTarget(target, root, radius, t);
   // alternate which one runs first (the cache state the other left)
   for (let q = 0; q < 2; q++) {
     const j = (i + q) & 1, c = chs[j];

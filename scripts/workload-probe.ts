@@ -4,7 +4,7 @@
 //   npx tsx scripts/workload-probe.ts million        # the 1M-vertex model: 30 frames, then N (100)
 //   node --cpu-prof --cpu-prof-dir=/tmp/prof --import tsx scripts/workload-probe.ts paper   # a CPU profile
 // Env: K=js (the JS kernels), N (frames measured), WARM (frames before), WT=<tree> (another checkout's src).
-import { millionModel, paperModel } from '../bench/suites/workload.ts';
+import { millionModel, paperModel, workloadTarget } from '../bench/suites/workload.ts';
 
 const which = process.argv[2] === 'million' ? 'million' : 'paper';
 const core = await import((process.env.WT ?? new URL('..', import.meta.url).pathname) + '/src/core/index.ts');
@@ -16,7 +16,7 @@ const target = new Float64Array(3);
 let t = 0;
 const step = (): void => {
   t += 1 / 60;
-  target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+  workloadTarget(target, root, radius, t);
   ch.reach(0, target);
   ch.update(1 / 60);
 };

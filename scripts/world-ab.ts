@@ -1,7 +1,8 @@
 // A/B of two source trees' Character in one process, interleaved frame by frame (the order alternating
 // each frame), on the reach of bench/suites/workload.ts (paper-workload and million models, kernel
 // 'wasm'): CPU time per update (process.cpuUsage around each update), totals and the median of
-// per-block ratios; checks that both trees' outputs (positions and normals) are the same bits.
+// per-block ratios; checks that both trees' outputs (positions and normals) are the same bits at the first and
+// last measured frames.
 // Written for the WebAssembly write of the kept lattice results to world space (docs/wasm.md, "Bone
 // space to world").
 //   mkdir -p /tmp/old && git archive <commit> src | tar -x -C /tmp/old && cp package.json tsconfig.json /tmp/old/
@@ -10,7 +11,7 @@
 //   A=/tmp/old/src/core/index.ts B=$PWD/src/core/index.ts npx tsx scripts/world-ab.ts [paper,million]
 // then again with A and B swapped (the tree imported first is measured a few % differently). KERNEL=js: the
 // Character's 'js' kernel (the JS toWorldRange on both sides).
-import { millionModel, paperModel } from '../bench/suites/workload.ts';
+import { millionModel, paperModel, workloadTarget } from '../bench/suites/workload.ts';
 
 const A = process.env.A, B = process.env.B ?? new URL('../src/core/index.ts', import.meta.url).pathname;
 if (!A) throw new Error('set A (and B) to the src/core/index.ts of the two trees');
@@ -29,7 +30,7 @@ for (const which of cases) {
   let diff = 0, t = 0;
   for (let i = 0; i < warm + N; i++) {
     t += 1 / 60;
-    target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+    workloadTarget(target, root, radius, t);
     for (let q = 0; q < 2; q++) {
       const j = (i + q) & 1, c = chs[j];
       c.reach(0, target);

@@ -59,6 +59,16 @@ export function millionModel(): CharacterModel {
  * 2.4-2.7 FFDs a frame in frames 0-100, 1.0 from frame 100 on). 'reach-update' settles 120 frames
  * (2 s); 'reach-onset' (million only) measures those first frames.
  */
+/**
+ * The workload's moving target at time t (seconds) into `out`: beyond plain reach ahead of the chain's
+ * root (radius: the midpoint of the rest and the stretched reach), circling slowly. The bench cases,
+ * scripts/workload-probe.ts and the A/B scripts of scripts/ reach for it. Returns out.
+ */
+export function workloadTarget(out: Float64Array, root: ArrayLike<number>, radius: number, t: number): Float64Array {
+  out[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); out[1] = root[1] + 0.1 * Math.sin(2 * t); out[2] = root[2] + radius * 0.5;
+  return out;
+}
+
 function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel, settle = 120): BenchCase {
   let ch: Character | null = null;
   let t = 0;
@@ -66,7 +76,7 @@ function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () 
   let root: Float64Array, radius = 0;
   const step = (c: Character): void => {
     t += 1 / 60;
-    target[0] = root[0] + radius * (0.8 + 0.1 * Math.cos(t)); target[1] = root[1] + 0.1 * Math.sin(2 * t); target[2] = root[2] + radius * 0.5;
+    workloadTarget(target, root, radius, t);
     c.reach(0, target);
     c.update(1 / 60);
   };
