@@ -23,24 +23,7 @@
  */
 import { ElasticFFDError } from '../errors.ts';
 import { mat4 } from '../math/index.ts';
-import type { Skeleton } from '../skeleton/index.ts';
-
-/** Local matrix of bone i (translation + offset, rotation with the 2/|q|^2 form, scale) into out[o..o+16), as Skeleton.updateWorld builds it. */
-export function localMatrix(out: Float64Array, o: number, sk: Skeleton, i: number): void {
-  const lt = sk.localTranslations, lr = sk.localRotations, ls = sk.localScales, off = sk.offsets;
-  const o3 = 3 * i, o4 = 4 * i;
-  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-  const nq = x * x + y * y + z * z + w * w;
-  const s = nq > 0 ? 2 / nq : 0;
-  const xs = x * s, ys = y * s, zs = z * s;
-  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-  const wx = w * xs, wy = w * ys, wz = w * zs;
-  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  out[o] = (1 - (yy + zz)) * sx; out[o + 1] = (xy + wz) * sx; out[o + 2] = (xz - wy) * sx; out[o + 3] = 0;
-  out[o + 4] = (xy - wz) * sy; out[o + 5] = (1 - (xx + zz)) * sy; out[o + 6] = (yz + wx) * sy; out[o + 7] = 0;
-  out[o + 8] = (xz + wy) * sz; out[o + 9] = (yz - wx) * sz; out[o + 10] = (1 - (xx + yy)) * sz; out[o + 11] = 0;
-  out[o + 12] = lt[o3] + off[o3]; out[o + 13] = lt[o3 + 1] + off[o3 + 1]; out[o + 14] = lt[o3 + 2] + off[o3 + 2]; out[o + 15] = 1;
-}
+import { localMatrix, type Skeleton } from '../skeleton/skeleton.ts';
 
 /** Values per path bone in the snapshot: local translation 3, offset 3, rotation 4, scale 3. */
 const KEY = 13;

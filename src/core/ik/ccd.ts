@@ -602,7 +602,8 @@ function moveEffector(skeleton: Skeleton, j: number): void {
 
 /**
  * sE from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the local
- * matrix boneWorld builds (the same `2 / |q|^2` form).
+ * matrix boneWorld builds (the same `2 / |q|^2` form; inline, as there: skeleton.ts localMatrix says
+ * what the call cost when measured).
  */
 function carryUp(skeleton: Skeleton, b: number): void {
   const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;

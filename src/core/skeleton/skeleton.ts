@@ -70,6 +70,30 @@ function mulAt(out: Float64Array, oo: number, a: Float64Array, ao: number, b: Fl
 }
 
 /**
+ * The local matrix T(lt + off) R(q) S of bone i of `sk` (its local pose) into out[o..o+16) (column-major, affine), the
+ * quaternion with the `2 / |q|^2` form, for the lattices' relative matrices
+ * (deformer/lattice-space.ts). boneWorld below and the CCD's carryUp (ik/ccd.ts) write the same
+ * arithmetic inline: through this function (a scratch matrix written and read back) the IK
+ * measured 1.115x and the paper-workload update 1.01-1.06x (`node --import tsx scripts/ik-ab.mjs`,
+ * scripts/world-ab.ts paper, both orders; session 5). Allocation-free.
+ */
+export function localMatrix(out: Float64Array, o: number, sk: Skeleton, i: number): void {
+  const lt = sk.localTranslations, lr = sk.localRotations, ls = sk.localScales, off = sk.offsets;
+  const o3 = 3 * i, o4 = 4 * i;
+  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+  const nq = x * x + y * y + z * z + w * w;
+  const s = nq > 0 ? 2 / nq : 0;
+  const xs = x * s, ys = y * s, zs = z * s;
+  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+  const wx = w * xs, wy = w * ys, wz = w * zs;
+  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+  out[o] = (1 - (yy + zz)) * sx; out[o + 1] = (xy + wz) * sx; out[o + 2] = (xz - wy) * sx; out[o + 3] = 0;
+  out[o + 4] = (xy - wz) * sy; out[o + 5] = (1 - (xx + zz)) * sy; out[o + 6] = (yz + wx) * sy; out[o + 7] = 0;
+  out[o + 8] = (xz + wy) * sz; out[o + 9] = (yz - wx) * sz; out[o + 10] = (1 - (xx + yy)) * sz; out[o + 11] = 0;
+  out[o + 12] = lt[o3] + off[o3]; out[o + 13] = lt[o3 + 1] + off[o3 + 1]; out[o + 14] = lt[o3 + 2] + off[o3 + 2]; out[o + 15] = 1;
+}
+
+/**
  * world[i] = world[parent] (or root) * T(lt + off) * R(q) * S for one bone
  * (flat column-major, affine: the bottom row is 0 0 0 1). The quaternion
  * enters with the `2 / |q|^2` form (see the design note).
