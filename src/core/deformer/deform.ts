@@ -212,7 +212,7 @@ import type { WasmOutput } from '../wasm/ffd.ts';
 import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
 import type { BoneLattice } from './bone-lattice.ts';
-import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRange, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
+import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRangeParams, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
 import { OffsetBound, faceMargin, offsetBones } from './offset-bound.ts';
 
 /**
@@ -435,7 +435,7 @@ export class DeformJob {
       l.selection.indices.forEach((v, q) => { if (l.shiftWeight[q] > 0) { at.push(3 * v); w.push(l.shiftWeight[q]); } });
       this.shiftAt.push(Uint32Array.from(at)); this.shiftW.push(Float32Array.from(w)); this.keep.push(new Float64Array(6 * at.length));
     }
-    this.shiftAtRes = lats.map((l, i) => Uint32Array.from(this.shiftAt[i], (o) => o - 3 * this.wout[i].base));
+    this.shiftAtRes = this.shiftAt.map((at, i) => Uint32Array.from(at, (o) => o - 3 * this.wout[i].base));
     if (this.kernel === 'wasm') { const wk = wasmKernels(); if (wk !== null) this.ensureResident(wk); }
   }
 
@@ -631,8 +631,11 @@ export class DeformJob {
         this.world[l].run(wk as WasmKernels, wp, worldParams(Wl, wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
         this.worldPath = 'wasm';
       } else {
-        if (runs.length <= this.runLimit[l]) for (let r = 0; r < runs.length; r += 2) toWorldRange(Wl, runs[r], runs[r + 1], bp, bn, P, N);
-        else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
+        if (runs.length <= this.runLimit[l]) {
+          // W_l's numbers once for all runs (toWorldRange would remake them each run: the same numbers)
+          const wp = this.wp, similar = worldParams(Wl, wp);
+          for (let r = 0; r < runs.length; r += 2) toWorldRangeParams(wp, similar, runs[r], runs[r + 1], bp, bn, P, N);
+        } else { const idx = lat.selection.indices; toWorld(Wl, idx, 0, idx.length, bp, bn, P, N); }
         this.worldPath = 'js';
       }
       written++;
