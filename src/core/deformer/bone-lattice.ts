@@ -132,7 +132,6 @@ export class BoneLattice {
   /** The smooth (degree-4) squash bump, or the quadratic one on a lattice of degree < 4 along the bone. */
   readonly smoothSquash: boolean;
   private readonly moments: SquashMoments;
-  private readonly restTau: Float64Array; // axial parameter τ of each rest control point
   private readonly toBone = mat4.create();
   private readonly tmp = new Float64Array(3);
   private readonly tmp2 = new Float64Array(3);
@@ -197,9 +196,9 @@ export class BoneLattice {
     this.volume = createVolume({ degree: setup.degree, origin, size, axes, precision: 'f32' }, where);
     const cpCount = this.volume.controlPoints.length / 3;
     this.restControlPoints = Float32Array.from(this.volume.controlPoints);
-    this.restTau = new Float64Array(cpCount);
+    const restTau = new Float64Array(cpCount); // axial parameter τ of each rest control point (wLateral, wAxial below)
     for (let c = 0; c < cpCount; c++) {
-      this.restTau[c] = (this.restControlPoints[c * 3] * e0[0] + this.restControlPoints[c * 3 + 1] * e0[1] + this.restControlPoints[c * 3 + 2] * e0[2]) / this.length;
+      restTau[c] = (this.restControlPoints[c * 3] * e0[0] + this.restControlPoints[c * 3 + 1] * e0[1] + this.restControlPoints[c * 3 + 2] * e0[2]) / this.length;
     }
     // W_d per selected vertex: the wrist band of a forearm is bound partly to the hand.
     this.shiftBones = Int32Array.of(bone + 1, skeleton.subtreeEnd[bone]);
@@ -235,7 +234,7 @@ export class BoneLattice {
     this.wLateral = new Float64Array(cpCount);
     this.wAxial = new Float64Array(cpCount);
     for (let c = 0; c < cpCount; c++) {
-      const t = Math.min(1, Math.max(0, this.restTau[c]));
+      const t = Math.min(1, Math.max(0, restTau[c]));
       this.wLateral[c] = 4 * t * (1 - t); this.wAxial[c] = t;
     }
     // Settle threshold relative to the bone's length: the same motion sleeps at any model scale.
@@ -442,7 +441,7 @@ export class BoneLattice {
    * interpolated over the lattice's layers ([1] or null: uniform, today's).
    */
   setStiffnessProfile(profile: readonly number[] | null): void {
-    const n = this.layers, cpCount = this.restTau.length, scale = new Float64Array(cpCount);
+    const n = this.layers, cpCount = this.wAxial.length, scale = new Float64Array(cpCount);
     const [l, m, k] = this.volume.degree;
     for (let i = 0; i <= l; i++) {
       let s = 1;
@@ -468,8 +467,7 @@ export class BoneLattice {
    * joints stay put and the limb bows between them.
    */
   mobility(c: number, lateral: boolean): number {
-    const t = Math.min(1, Math.max(0, this.restTau[c]));
-    return lateral ? 4 * t * (1 - t) : t;
+    return lateral ? this.wLateral[c] : this.wAxial[c];
   }
 
   /**
