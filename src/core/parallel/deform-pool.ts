@@ -75,7 +75,7 @@ import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
 import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
-import { PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
+import { lowerBound, PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
   /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
@@ -114,17 +114,6 @@ export function partRange(out: Int32Array | number[], count: number, parts: numb
   out[0] = Math.floor((count * k) / parts);
   out[1] = Math.floor((count * (k + 1)) / parts);
   return out;
-}
-
-/** First position in ascending `a` whose value is >= v. */
-function lowerBound(a: ArrayLike<number>, v: number): number {
-  let lo = 0, hi = a.length;
-  while (lo < hi) {
-    const mid = (lo + hi) >> 1;
-    if (a[mid] < v) lo = mid + 1;
-    else hi = mid;
-  }
-  return lo;
 }
 
 const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5, TOLERANT = 6;

@@ -74,8 +74,8 @@ function sharedBytes(n: number): SharedArrayBuffer {
   return new SharedArrayBuffer(Math.max(8, n));
 }
 
-/** First position in ascending `a` whose value is >= v. */
-function lowerBound(a: Int32Array, v: number): number {
+/** First position in ascending `a` whose value is >= v (also deform-pool.ts's, at construction). */
+export function lowerBound(a: ArrayLike<number>, v: number): number {
   let lo = 0, hi = a.length;
   while (lo < hi) {
     const mid = (lo + hi) >> 1;
