@@ -566,12 +566,10 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
  * The sums of the normals path of 4,2,2, 3,3,3, 3,2,2 and 2,2,2 (position and
  * the three partial derivatives) in hand-scheduled WebAssembly (ffd_sumsn_LMN
  * in ffd-sums.s; the same arithmetic in the same order per lane as ffd4's
- * Horner path), called by the normals steps below.
+ * Horner path), called only by the normals steps below (in ffd-sums.s too:
+ * nothing here calls them, so nothing here declares them; likewise
+ * ffd_sums_422, which only ffd_pos_422 calls).
  */
-void ffd_sumsn_422(const f4 *D4, const f4 *B, f4 *O);
-void ffd_sumsn_333(const f4 *D4, const f4 *B, f4 *O);
-void ffd_sumsn_322(const f4 *D4, const f4 *B, f4 *O);
-void ffd_sumsn_222(const f4 *D4, const f4 *B, f4 *O);
 
 /*
  * The whole normals step of four vertices in hand-scheduled WebAssembly
