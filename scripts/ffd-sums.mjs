@@ -1,10 +1,13 @@
 /**
  * Generator of src/core/wasm/ffd-sums.s: the control-point sums of the FFD
- * kernel's positions path (kernels.c, ffdg) for the constant degree triples
- * 4,2,2, 3,3,3, 3,2,2 and 2,2,2, and of its normals path (the sums
- * and their three partial derivatives) for the same triples (sumsNormalsFunction)
- * and the whole normals step around them without bone matrices
- * (normalsStepFunction: ffd_nrm_LMN, ffd_nrmi_LMN, session 5),
+ * kernel's positions path (sumsFunction: ffd_sums_LMN, called by kernels.c's
+ * ffdg) for the constant degree triples 4,2,2, 3,3,3, 3,2,2 and 2,2,2, the
+ * whole plain 12-vertex positions step around them (stepFunction:
+ * ffd_pos_LMN), the sums of its normals path (the sums and their three
+ * partial derivatives) for the same triples (sumsNormalsFunction:
+ * ffd_sumsn_LMN) and the whole normals step around them, without and with
+ * bone matrices (normalsStepFunction: ffd_nrm_LMN, ffd_nrmi_LMN,
+ * ffd_nrmt_LMN, ffd_nrmit_LMN; session 5),
  * as hand-scheduled WebAssembly text that clang's
  * integrated assembler turns into functions of the same module
  * (scripts/build-wasm.mjs writes the file from here and links it with
