@@ -18,7 +18,7 @@
  * - No per-frame allocation: per-frame data goes to one shared scratch
  *   region (runs are synchronous, so all jobs of a thread can share it),
  *   laid out the same way every frame, and each job caches the typed-array
- *   views it copies through (ViewCache), rebuilt only when the memory grows
+ *   views it copies through (ViewSlots), rebuilt only when the memory grows
  *   (growth detaches every view of the old buffer: views are checked against
  *   `memory.buffer` before use) or a size changes.
  * - Linear memory only grows (WebAssembly cannot shrink it): the high-water
@@ -61,23 +61,6 @@ export function decodeBase64(s: string): Uint8Array {
 }
 
 const PAGE = 65536;
-
-/** A typed-array view of linear memory, rebuilt only when the memory grew or (ptr, length) changed. */
-export class ViewCache<T extends Float32Array | Uint32Array | Uint16Array> {
-  private buf: ArrayBuffer | null = null;
-  private ptr = -1;
-  private len = -1;
-  private view: T | null = null;
-  constructor(private readonly Ctor: new (b: ArrayBuffer, byteOffset: number, length: number) => T) {}
-  get(k: WasmKernels, ptr: number, length: number): T {
-    const b = k.exports.memory.buffer;
-    if (b !== this.buf || ptr !== this.ptr || length !== this.len || this.view === null) {
-      this.view = new this.Ctor(b, ptr, length);
-      this.buf = b; this.ptr = ptr; this.len = length;
-    }
-    return this.view;
-  }
-}
 
 /**
  * Cached views, one per slot (a chunk of a run): `subarray` of a caller's
