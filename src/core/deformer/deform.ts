@@ -572,7 +572,9 @@ export class DeformJob {
     // (the fraction without `??`: the merged value was a tagged phi, a 16 B number boxed each frame)
     const count = sj.count, pend = all ? 0 : tr.pending() + lt.pending() + extra;
     // (on 'wasm' a full run leaves out the kept lattices' vertices, `skip` below: it costs the rest of the mesh)
-    const costAll = this.kernel === 'wasm' ? count - keptVerts : count;
+    // (where the WebAssembly skinning runs: the JS kernel, and the 'wasm' kernel's JS fallback, skin the skipped ranges too)
+    const skips = this.kernel === 'wasm' && wasmKernels() !== null;
+    const costAll = skips ? count - keptVerts : count;
     const full = all || (this.fullFraction === null ? pend > FULL_FRACTION[this.kernel] * costAll : pend > this.fullFraction * count);
     let n = costAll;
     if (full) { tr.clear(); lt.clear(); } else {
@@ -592,7 +594,7 @@ export class DeformJob {
     // a full run leaves out the vertices of the lattices kept this frame (their bone-space skinning would be
     // thrown away: every lattice not at rest is written from its kept result below, over whatever is there)
     job.skip = this.skipBuf;
-    job.skipCount = full && this.kernel === 'wasm' ? this.keptRuns(flags) : 0;
+    job.skipCount = full && skips ? this.keptRuns(flags) : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
