@@ -52,14 +52,6 @@ export function millionModel(): CharacterModel {
 }
 
 /**
- * Reaching a moving target, per update. `settle` frames of the reach run in setup(), before the
- * harness's warm-up: the paper case's warm-up (300 ms) is already ~1,400 frames of it, but a
- * million-vertex frame takes ~30 ms, so without them its runs would all fall in the reach's first
- * second, while the lattices' springs are still settling and every lattice is re-deformed (measured:
- * 2.4-2.7 FFDs a frame in frames 0-100, 1.0 from frame 100 on). 'reach-update' settles 120 frames
- * (2 s); 'reach-onset' (million only) measures those first frames.
- */
-/**
  * The workload's moving target at time t (seconds) into `out`: beyond plain reach ahead of the chain's
  * root (radius: the midpoint of the rest and the stretched reach), circling slowly. The bench cases,
  * scripts/workload-probe.ts and the A/B scripts of scripts/ reach for it. Returns out.
@@ -69,6 +61,14 @@ export function workloadTarget(out: Float64Array, root: ArrayLike<number>, radiu
   return out;
 }
 
+/**
+ * Reaching a moving target, per update. `settle` frames of the reach run in setup(), before the
+ * harness's warm-up: the paper case's warm-up (300 ms) is already ~1,400 frames of it, but a
+ * million-vertex frame takes ~30 ms, so without them its runs would all fall in the reach's first
+ * second, while the lattices' springs are still settling and every lattice is re-deformed (measured:
+ * 2.4-2.7 FFDs a frame in frames 0-100, 1.0 from frame 100 on). 'reach-update' settles 120 frames
+ * (2 s); 'reach-onset' (million only) measures those first frames.
+ */
 function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel, settle = 120): BenchCase {
   let ch: Character | null = null;
   let t = 0;
