@@ -23,7 +23,7 @@
  */
 import GUI, { type Controller } from 'lil-gui';
 import * as THREE from 'three';
-import { Character, formatRig, parseRig, LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, formatVertexList, parseVertexList } from 'elastic-ffd/core';
+import { formatRig, parseRig, LATTICE_RIG_DEFAULTS, type LatticeRigDesc, type RigDesc, formatVertexList, parseVertexList } from 'elastic-ffd/core';
 import type { ElasticApp } from './app.ts';
 
 export interface EditorHooks {

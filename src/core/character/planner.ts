@@ -85,7 +85,6 @@ export class LimbPlanner {
   private readonly planTarget = new Float64Array(3);
   private readonly ccdResult: CCDResult = { residual: 0, iterations: 0, reached: false };
   private readonly ccdOptions = new PlannerCCDOptions();
-  private readonly v = new Float64Array(3);
   private readonly stretch = new Float64Array(1); // setPlannedOffsets' stretch factor, blend's weight
   private readonly solvedThisFrame: Uint8Array;
   private readonly savedWeights: Float64Array; // scratch: one chain's CCD weights while shared joints are locked
