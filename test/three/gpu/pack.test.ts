@@ -164,27 +164,10 @@ describe('GPUDeformPack.update uploads only what changed', () => {
   });
 
   it('allocates nothing per update (10,000 updates with changing inputs, child process, no GC)', () => {
-    const script = `
-      import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
-      import { Character } from './src/core/character/index.ts';
-      import { GPUDeformPack } from './src/three/gpu/pack.ts';
-      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
-      ch.reach(0, [1.2, 1.3, 0.5]);
-      for (let i = 0; i < 30; i++) ch.update(1 / 60);
-      const pack = new GPUDeformPack(ch);
-      // change a skin matrix, a bone world matrix and a control point in place each time (no core work, no allocation there)
+    // change a skin matrix, a bone world matrix and a control point in place each time (no core work, no allocation there)
+    const { growth, flags } = packUpdateGrowth('', `
       const m = ch.skeleton.skinMatrices, w = ch.skeleton.world, cp = ch.lattices[0].volume.controlPoints, b = 16 * ch.lattices[0].bone;
-      let flags = 0;
-      const step = (i) => { const d = (i & 1) ? 1e-3 : -1e-3; m[12] += d; w[b + 12] += d; cp[5] += d; flags |= pack.update(); };
-      for (let i = 0; i < 3000; i++) step(i);
-      globalThis.gc();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < 10000; i++) step(i);
-      const after = process.memoryUsage().heapUsed;
-      console.log(JSON.stringify({ growth: after - before, flags }));
-    `;
-    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-    const { growth, flags } = JSON.parse(out.trim().split('\n').pop()!);
+      const step = (i) => { const d = (i & 1) ? 1e-3 : -1e-3; m[12] += d; w[b + 12] += d; cp[5] += d; flags |= pack.update(); };`);
     expect(flags).toBe(UPLOAD_SKIN | UPLOAD_FRAMES | UPLOAD_POINTS); // the changing path was exercised
     expect(growth / 10000).toBeLessThan(64); // measured: ~3 B per update
   });
@@ -219,30 +202,41 @@ describe('GPUDeformPack with body colliders (issue 10)', () => {
   });
 
   it('allocates nothing per update with colliders moving (10,000 updates, child process, no GC)', () => {
-    const script = `
-      import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
-      import { Character } from './src/core/character/index.ts';
-      import { GPUDeformPack } from './src/three/gpu/pack.ts';
-      const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { colliders: 'auto' });
-      ch.reach(0, [1.2, 1.3, 0.5]);
-      for (let i = 0; i < 30; i++) ch.update(1 / 60);
-      const pack = new GPUDeformPack(ch);
+    const { growth, flags } = packUpdateGrowth(", { colliders: 'auto' }", `
       const W = ch.collision.colliders.world, R = ch.collision.colliders.radius, l = ch.limbs[1];
-      let flags = 0;
-      const step = (i) => { const d = (i & 1) ? 1e-3 : -1e-3; W[0] += d; R[1] += d; l.settling = (i & 2) !== 0; flags |= pack.update(); };
-      for (let i = 0; i < 3000; i++) step(i);
-      globalThis.gc();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < 10000; i++) step(i);
-      const after = process.memoryUsage().heapUsed;
-      console.log(JSON.stringify({ growth: after - before, flags }));
-    `;
-    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-    const { growth, flags } = JSON.parse(out.trim().split('\n').pop()!);
+      const step = (i) => { const d = (i & 1) ? 1e-3 : -1e-3; W[0] += d; R[1] += d; l.settling = (i & 2) !== 0; flags |= pack.update(); };`);
     expect(flags & UPLOAD_COLLIDERS).toBe(UPLOAD_COLLIDERS); // the colliders' path was exercised
     expect(growth / 10000).toBeLessThan(64);
   });
 });
+
+/**
+ * Heap growth (bytes) over 10,000 GPUDeformPack.update() calls in a child process (--expose-gc),
+ * after 3,000 warm-up calls and a GC: the built-in character (`options`: source text of the Character
+ * options argument) after 30 frames of a reach; `steps`: source defining step(i), which changes the
+ * inputs and ORs pack.update()'s result into `flags`.
+ */
+function packUpdateGrowth(options: string, steps: string): { growth: number; flags: number } {
+  const script = `
+    import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+    import { Character } from './src/core/character/index.ts';
+    import { GPUDeformPack } from './src/three/gpu/pack.ts';
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG${options});
+    ch.reach(0, [1.2, 1.3, 0.5]);
+    for (let i = 0; i < 30; i++) ch.update(1 / 60);
+    const pack = new GPUDeformPack(ch);
+    let flags = 0;
+    ${steps}
+    for (let i = 0; i < 3000; i++) step(i);
+    globalThis.gc();
+    const before = process.memoryUsage().heapUsed;
+    for (let i = 0; i < 10000; i++) step(i);
+    const after = process.memoryUsage().heapUsed;
+    console.log(JSON.stringify({ growth: after - before, flags }));
+  `;
+  const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  return JSON.parse(out.trim().split('\n').pop()!);
+}
 
 describe('GPUDeformPack input checks', () => {
   const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG);
