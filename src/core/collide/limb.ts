@@ -62,7 +62,7 @@ const SAMPLES = 40;
  */
 const REACH_SLACK = 1.5;
 /** Projection passes per vertex: out of one capsule may be into its neighbour (the crease between a torso and a head); alternating converges there. */
-const VERTEX_PASSES = 8;
+export const VERTEX_PASSES = 8;
 
 export interface LimbCollisionSetup {
   skeleton: Skeleton;

@@ -29,6 +29,7 @@
  *                [first point texel, l, m, n], control points [x, y, z, 1] in bone space.
  */
 import type { CharacterModel } from '../../core/model.ts';
+import { VERTEX_PASSES } from '../../core/collide/limb.ts';
 
 /** Highest Bézier degree per axis the shader evaluates: the core's one MAX_DEGREE. */
 export { MAX_DEGREE } from '../../core/bezier/bernstein.ts';
@@ -43,8 +44,8 @@ export const GPU_MAX_LATTICES_PER_VERTEX = 4;
 export const GPU_MAX_COLLIDERS = 16;
 /** Most reaching limbs with colliders (bits of one int uniform, indices in one float attribute). */
 export const GPU_MAX_COLLIDE_LIMBS = 24;
-/** Projection rounds per vertex: VERTEX_PASSES of src/core/collide/limb.ts. */
-export const GPU_COLLIDE_PASSES = 8;
+/** Projection rounds per vertex: the core's VERTEX_PASSES (src/core/collide/limb.ts), so the GPU push runs the CPU's. */
+export const GPU_COLLIDE_PASSES = VERTEX_PASSES;
 /** Texels per bone in the skin texture. */
 export const SKIN_TEXELS = 4;
 
