@@ -40,8 +40,9 @@
  *   parent's world matrix is singular), as before.
  *   Before (to dbe9c7d) each step inverted its parent's world matrix and the
  *   path below the turned joint was recomputed after it: 21 bone matrices
- *   and 5 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
- *   carryDown and 5 carryUp, each a quaternion-to-rotation and a point). The
+ *   and 6 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
+ *   carryDown and 6 carryUp, each a quaternion-to-rotation and a point;
+ *   counted with a /tmp copy of this file, 1 and 12 sweeps). The
  *   carried points equal the matrices' up to rounding: a test checks the
  *   solver against plain CCD rebuilding the matrices after every step (within
  *   1e-12 in the quaternions; three planted bugs failed). Over 3000 random
