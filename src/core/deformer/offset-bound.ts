@@ -145,7 +145,8 @@ export class OffsetBound {
   private readonly fStencil: Int32Array;
   private readonly gStencil: Int32Array;
   private readonly mx = new Float64Array(9);
-  /** keep()'s tolerance left for the control points (scratch: withinTolerance's argument). */
+  /** keep()'s outputs: the translation's share of the tolerance (world units; Infinity: not bounded), and what was left for the control points (scratch). */
+  readonly used = Float64Array.of(0);
   private readonly tolRest = new Float64Array(1);
 
   /**
@@ -270,8 +271,8 @@ export class OffsetBound {
   /**
    * The tolerance's decision for a lattice whose relative matrices or shift
    * may have changed since its last FFD: true when its kept result stands,
-   * i.e. the translation's share `off` (world units; see the design note)
-   * is bounded and every control point is within tol[0] - off of its
+   * i.e. the translation's share `used[0]` (world units; see the design note)
+   * is bounded and every control point is within tol[0] - used[0] of its
    * snapshot (withinTolerance). False when a 3x3 block changed, a bone that
    * must not move did, an input could cross a box face, or the control points
    * leave no room. `fresh`: this frame's R'_b at fresh[16 b ..];
@@ -282,7 +283,8 @@ export class OffsetBound {
    */
   keep(W: Float64Array, o: number, fresh: Float64Array, pal: Float64Array, base: number, ds: Float64Array,
     cp: Float32Array | Float64Array, snap: Float32Array | Float64Array, tol: Float64Array): boolean {
-    const rest = this.tolRest, eps = tol[0];
+    const used = this.used, rest = this.tolRest, eps = tol[0];
+    used[0] = Infinity;
     const m0 = W[o], m1 = W[o + 1], m2 = W[o + 2], m4 = W[o + 4], m5 = W[o + 5], m6 = W[o + 6], m8 = W[o + 8], m9 = W[o + 9], m10 = W[o + 10];
     const dx = ds[0], dy = ds[1], dz = ds[2];
     const bones = this.bones, kind = this.kind;
@@ -317,10 +319,10 @@ export class OffsetBound {
     // no input crosses a face plane (delta + r: the kernel's own rounding of the box coordinates, both frames;
     // false when the margin was not measured, -1, or is NaN)
     const clear = delta + r < mg[0];
-    // the translation's share of the tolerance (world units; Infinity: not bounded)
     const off = !moved ? 0 // the same matrices and shift: the same inputs, bit for bit
       : this.sensitive.length === 0 ? t1 // no input can move (nor cross a face)
         : clear ? (offPos > offNrm ? offPos : offNrm) : Infinity;
+    used[0] = off;
     const fits = off <= eps;
     rest[0] = fits ? eps - off : 0; // (withinTolerance squares it: never negative)
     const within = withinTolerance(W, o, cp, snap, rest);
