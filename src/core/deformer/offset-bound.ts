@@ -145,7 +145,11 @@ export class OffsetBound {
   private readonly fStencil: Int32Array;
   private readonly gStencil: Int32Array;
   private readonly mx = new Float64Array(9);
-  /** keep()'s outputs: the translation's share of the tolerance (world units; Infinity: not bounded), and what was left for the control points (scratch). */
+  /**
+   * keep()'s outputs: the translation's share of the tolerance (world units; Infinity: not bounded), and what was left for the control points (scratch).
+   * (`used` has no reader in the library; without its float64 store `off` in keep() became a tagged value, a 16 B number
+   * boxed each frame: the allocation test read 16.2 B a frame in every case)
+   */
   readonly used = Float64Array.of(0);
   private readonly tolRest = new Float64Array(1);
 
