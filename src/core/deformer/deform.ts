@@ -504,8 +504,10 @@ export class DeformJob {
     this.force = false;
     this.lastTolerance = this.tolerance;
     const S = sj.skinMatrices!, pal = this.palette, B = sk.count;
+    // one comparison of the skin matrices for both trackers (their marks are cleared at the end of every run, so
+    // the lattice tracker's are exactly the bones the other marks: the same as its own comparison would give)
     const moved = tr.markChangedMatrices(S);
-    lt.markChangedMatrices(S);
+    lt.markLike(tr);
     if (all) { tr.markAll(); lt.markAll(); }
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;

@@ -105,6 +105,18 @@ export class SkinDirtyTracker {
   }
 
   /**
+   * Marks the bones `other` has marked now (for a second tracker over the same
+   * bones and skin matrices, e.g. another set of vertices: one
+   * markChangedMatrices comparison serves both; this tracker's own snapshot is
+   * then not updated, so it must not be given to markChangedMatrices later).
+   * O(marked bones of `other`).
+   */
+  markLike(other: SkinDirtyTracker): void {
+    if (other.boneCount !== this.boneCount) throw new ElasticFFDError('SkinDirtyTracker.markLike', `expected a tracker over ${this.boneCount} bones, got ${other.boneCount}`);
+    for (let i = 0; i < other.markedCount; i++) this.markBone(other.markedList[i]);
+  }
+
+  /**
    * How many entries collect() would go through now: the row lengths of the
    * marked bones summed (an upper bound of the vertices it lists). O(marked bones).
    */

@@ -297,4 +297,20 @@ describe('SkinDirtyTracker: excluded vertices, pending, clear (the deform step\'
     expect(t.collect()).toBe(0);
     expect(t.addVertices([5])).toBe(1); // a fresh frame after clear()
   });
+
+  it('markLike() marks what another tracker\'s markChangedMatrices marked: the lists equal its own comparison\'s', () => {
+    // three trackers over the same bones: `a` compares, `b` copies a's marks, `c` compares too (the truth for b)
+    const ex = Uint8Array.from([1, 0, 1, 0, 0, 1]);
+    const a = new SkinDirtyTracker(J, Wt, 6, 3), b = new SkinDirtyTracker(J, Wt, 6, 3, ex), c = new SkinDirtyTracker(J, Wt, 6, 3, ex);
+    const S = new Float64Array(48);
+    for (let f = 0; f < 4; f++) {
+      if (f === 1) S[16 * 1 + 12] = 0.5; // bone 1 moves
+      if (f === 3) { S[16 * 0 + 5] = 2; S[16 * 2 + 13] = -1; } // bones 0 and 2
+      a.markChangedMatrices(S); b.markLike(a); c.markChangedMatrices(S);
+      expect(b.pending()).toBe(c.pending());
+      expect(listed(b, b.collect())).toEqual(listed(c, c.collect()));
+      a.collect();
+    }
+    expect(() => b.markLike(new SkinDirtyTracker(J, Wt, 6, 4))).toThrow(/SkinDirtyTracker\.markLike: expected a tracker over 3 bones, got 4/);
+  });
 });
