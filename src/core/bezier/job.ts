@@ -80,7 +80,11 @@ export class FFDJob {
   positionsOut: Float32Array | Float64Array | null = null;
   /** Vertex count of the arrays (each holds exactly 3 * count numbers). */
   count = 0;
-  /** Optional subset of vertices (each < count, each at most once); only those are read and written. */
+  /**
+   * Optional subset of vertices (each < count, each at most once); only those are read and written.
+   * After changing its values in place, call validate() again (the 'wasm' path keeps the list's index
+   * ranges from its first run until then).
+   */
   indices: Uint32Array | Int32Array | null = null;
   /** Optional, 3 per vertex, same space as positionsIn; deformed with the blended Jacobian. */
   normalsIn: Float32Array | Float64Array | null = null;
@@ -189,6 +193,7 @@ export class FFDJob {
    * setting the job up or changing its arrays; run() only repeats the O(1) checks.
    */
   validate(): void {
+    this.wasm?.forget(); // (the index ranges of the list: recomputed at the next run)
     this.checkShapes();
     validateVolume(this.volume as BezierVolume, 'FFDJob.volume');
     const count = this.count;

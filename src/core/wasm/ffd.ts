@@ -35,6 +35,9 @@
  *   overlap by more than a quarter of the whole range, runs as one chunk.
  * - gather: when the range is more than 4x the list, JS loops copy the listed
  *   vertices into compact arrays and back (memcpy of the range would cost more).
+ * The list's index ranges (per chunk, and the whole) are found by one scan of
+ * the list, kept for later runs of the same list, length and chunk size until
+ * FFDJob.validate() (a list's values are fixed until then).
  */
 import { P_AXES, P_COF_FROM, P_COF_TO, P_FROM, P_HI, P_LO, P_ORIGIN, P_S, P_SIGN, P_SIZE, P_TO } from '../bezier/kernels.ts';
 import { ViewSlots, type WasmKernels } from './runtime.ts';
@@ -76,6 +79,19 @@ export class WasmFFDRunner {
   /** Per chunk: first and last vertex of its range (span mode). */
   private chunkLo = new Int32Array(0);
   private chunkHi = new Int32Array(0);
+  /**
+   * What chunkLo/chunkHi and the scan's results below were computed for: the list (by identity), its length and
+   * the chunk size (null: nothing yet). A list's values are fixed until FFDJob.validate() (which calls forget()),
+   * so the O(listed) scan for the index ranges runs once per list, not per run (a paper-workload forearm: 1,488
+   * indices scanned each FFD).
+   */
+  private scanIdx: Uint32Array | Int32Array | null = null;
+  private scanN = -1;
+  private scanCH = -1;
+  private scanLo = 0;
+  private scanHi = 0;
+  private scanSum = 0;
+  private scanWidest = 0;
   /** Output of run(): 'all', 'span' or 'gather' (tests, bench). */
   lastMode: 'all' | 'span' | 'gather' = 'all';
   /** Output of run(): how many kernel calls (chunks) it made (tests). */
@@ -97,6 +113,9 @@ export class WasmFFDRunner {
     if (k === null) return 0;
     return k.exports.ffd_f32(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13]);
   }
+
+  /** Forget the index ranges kept from an earlier run (the list's values may have changed: FFDJob.validate()). */
+  forget(): void { this.scanIdx = null; }
 
   /**
    * One run. P: FFDJob's float64 parameter block (bezier/kernels.ts layout);
@@ -120,23 +139,28 @@ export class WasmFFDRunner {
     if (idx !== null) {
       if (this.chunkLo.length < chunks) { this.chunkLo = new Int32Array(chunks); this.chunkHi = new Int32Array(chunks); }
       const cLo = this.chunkLo, cHi = this.chunkHi;
-      lo = 0x7fffffff; hi = 0;
       let sum = 0, widest = 0;
-      for (let c = 0; c < chunks; c++) {
-        let a = 0x7fffffff, b = 0;
-        for (let q = c * CH, e = Math.min(processed, q + CH); q < e; q++) { const v = idx[q]; if (v < a) a = v; if (v > b) b = v; }
-        cLo[c] = a; cHi[c] = b;
-        if (a < lo) lo = a;
-        if (b > hi) hi = b;
-        sum += b - a + 1;
-        if (b - a + 1 > widest) widest = b - a + 1;
+      if (idx === this.scanIdx && processed === this.scanN && CH === this.scanCH) {
+        lo = this.scanLo; hi = this.scanHi; sum = this.scanSum; widest = this.scanWidest;
+      } else {
+        lo = 0x7fffffff; hi = 0;
+        for (let c = 0; c < chunks; c++) {
+          let a = 0x7fffffff, b = 0;
+          for (let q = c * CH, e = Math.min(processed, q + CH); q < e; q++) { const v = idx[q]; if (v < a) a = v; if (v > b) b = v; }
+          cLo[c] = a; cHi[c] = b;
+          if (a < lo) lo = a;
+          if (b > hi) hi = b;
+          sum += b - a + 1;
+          if (b - a + 1 > widest) widest = b - a + 1;
+        }
+        this.scanIdx = idx; this.scanN = processed; this.scanCH = CH;
+        this.scanLo = lo; this.scanHi = hi; this.scanSum = sum; this.scanWidest = widest;
       }
       const span = hi - lo + 1;
       // output in linear memory (`out`): always the span way (the kernel scatters into the caller's block by index)
       mode = out !== null || span <= SPAN_RATIO * processed + 64 ? 'span' : 'gather';
       // chunks whose ranges overlap much (an unsorted list) would copy the same vertices again: one chunk then
       chunked = mode === 'span' && chunks > 1 && sum <= span + (span >> 2);
-      if (mode === 'span' && !chunked) { cLo[0] = lo; cHi[0] = hi; }
       rows = mode === 'gather' ? processed : chunked ? widest : span;
     }
     this.lastMode = mode;
@@ -217,7 +241,8 @@ export class WasmFFDRunner {
       // this chunk: listed q0..q1-1 (or vertices q0..q1-1), copied range a..b
       const q0 = idx === null ? c * CH : chunked ? c * CH : 0;
       const q1 = idx === null ? Math.min(processed, q0 + CH) : chunked ? Math.min(processed, q0 + CH) : processed;
-      const a = idx === null ? q0 : this.chunkLo[c], len3 = 3 * ((idx === null ? q1 - 1 : this.chunkHi[c]) - a + 1);
+      // (listed, one chunk: the whole range lo..hi; chunkLo/chunkHi keep the per-chunk ranges for the next run)
+      const a = idx === null ? q0 : chunked ? this.chunkLo[c] : lo, len3 = 3 * ((idx === null ? q1 - 1 : chunked ? this.chunkHi[c] : hi) - a + 1);
       F.set(this.pinV.sub(c, pin, a * 3, len3), fp);
       // not in place, listed: the range's unlisted vertices come back as they were (all: the kernel writes every vertex)
       if (separateP && idx !== null) F.set(this.poutV.sub(c, pout, a * 3, len3), pPout >> 2);

@@ -275,6 +275,39 @@ describe('WebAssembly FFD kernel', () => {
     }
   });
 
+  // the runner keeps a list's index ranges from its first run until validate(); seen to fail with forget() left out
+  // of validate() (the second list's vertices past the first list's range were not deformed)
+  it('indices changed in place, then validate(): the run deforms the new list, as a fresh job does', () => {
+    const v = randomVolume([4, 2, 2], 16, 0.05);
+    const { p, nrm } = randomPoints(v, 2000, 9);
+    const run = (j: FFDJob) => { (j.positionsIn as Float32Array).set(p); (j.normalsIn as Float32Array).set(nrm); j.run(); return [Array.from(j.positionsOut!), Array.from(j.normalsOut!)]; };
+    const make = (idx: Uint32Array) => {
+      const j = new FFDJob({ kernel: 'wasm' });
+      j.volume = v; j.count = 2000; j.indices = idx;
+      j.positionsIn = p.slice(); j.positionsOut = j.positionsIn; j.normalsIn = nrm.slice(); j.normalsOut = j.normalsIn;
+      j.validate();
+      return j;
+    };
+    const idx = new Uint32Array(Array.from({ length: 600 }, (_, q) => 100 + 2 * q)); // 100 .. 1298
+    for (const chunk of [1e9, 64]) {
+      const j = make(idx);
+      (j as unknown as { wasm: { chunk: number } | null }).wasm = null;
+      run(j);
+      (j as unknown as { wasm: { chunk: number } }).wasm.chunk = chunk;
+      run(j);
+      idx.forEach((_, q) => { idx[q] = 700 + 2 * q; }); // 700 .. 1898: the same list, other values
+      j.validate();
+      const got = run(j);
+      expect((j as unknown as { wasm: { lastMode: string } }).wasm.lastMode).toBe('span');
+      const fresh = make(idx.slice());
+      (fresh as unknown as { wasm: { chunk: number } | null }).wasm = null;
+      run(fresh);
+      (fresh as unknown as { wasm: { chunk: number } }).wasm.chunk = chunk;
+      expect(got).toEqual(run(fresh));
+      idx.forEach((_, q) => { idx[q] = 100 + 2 * q; });
+    }
+  });
+
   // seen to fail with each chunk after the first written one vertex off in the block (3,282 floats differ)
   it('wasmOutput (the output left in linear memory, no copy out): the listed vertices bit for bit the copy-out result, chunked or not, sorted or not, with normals or not', () => {
     const k = wasmKernels()!;
