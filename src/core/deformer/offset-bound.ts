@@ -145,6 +145,8 @@ export class OffsetBound {
   private readonly fStencil: Int32Array;
   private readonly gStencil: Int32Array;
   private readonly mx = new Float64Array(9);
+  /** fit()'s snapshot minus rest grid, per control-point coordinate (scratch: each difference once, not once per stencil that reads it). */
+  private readonly dif: Float64Array;
   /**
    * keep()'s outputs: the translation's share of the tolerance (world units; Infinity: not bounded), and what was left for the control points (scratch).
    * (`used` has no reader in the library; without its float64 store `off` in keep() became a tagged value, a 16 B number
@@ -219,6 +221,7 @@ export class OffsetBound {
     }
     this.fStencil = Int32Array.from(f);
     this.gStencil = Int32Array.from(g);
+    this.dif = new Float64Array(rest.length);
   }
 
   /**
@@ -231,19 +234,22 @@ export class OffsetBound {
 
   /** L, H (the snapshot's) and the skinning magnitude; O(control points). Allocation-free. */
   private fit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
-    const R = this.rest, mx = this.mx, fs = this.fStencil, gs = this.gStencil;
+    const R = this.rest, mx = this.mx, fs = this.fStencil, gs = this.gStencil, D = this.dif;
     mx.fill(0);
+    // D = snap - rest once (float64: the same numbers each stencil computed for itself before; 135 subtractions
+    // instead of ~1,200 with their loads on a degree 4,2,2 lattice)
+    for (let i = 0; i < D.length; i++) D[i] = snap[i] - R[i];
     for (let q = 0; q < fs.length; q += 3) {
       const a = fs[q + 1], b = fs[q + 2];
-      const x = (snap[a] - R[a]) - (snap[b] - R[b]), y = (snap[a + 1] - R[a + 1]) - (snap[b + 1] - R[b + 1]), z = (snap[a + 2] - R[a + 2]) - (snap[b + 2] - R[b + 2]);
+      const x = D[a] - D[b], y = D[a + 1] - D[b + 1], z = D[a + 2] - D[b + 2];
       const f = x * x + y * y + z * z, g = fs[q];
       if (f > mx[g]) mx[g] = f;
     }
     for (let q = 0; q < gs.length; q += 5) {
       const ab = gs[q + 1], a = gs[q + 2], b = gs[q + 3], o = gs[q + 4];
-      const x = ((snap[ab] - R[ab]) - (snap[a] - R[a])) - ((snap[b] - R[b]) - (snap[o] - R[o]));
-      const y = ((snap[ab + 1] - R[ab + 1]) - (snap[a + 1] - R[a + 1])) - ((snap[b + 1] - R[b + 1]) - (snap[o + 1] - R[o + 1]));
-      const z = ((snap[ab + 2] - R[ab + 2]) - (snap[a + 2] - R[a + 2])) - ((snap[b + 2] - R[b + 2]) - (snap[o + 2] - R[o + 2]));
+      const x = (D[ab] - D[a]) - (D[b] - D[o]);
+      const y = (D[ab + 1] - D[a + 1]) - (D[b + 1] - D[o + 1]);
+      const z = (D[ab + 2] - D[a + 2]) - (D[b + 2] - D[o + 2]);
       const f = x * x + y * y + z * z, g = gs[q];
       if (f > mx[g]) mx[g] = f;
     }
