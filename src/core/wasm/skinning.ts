@@ -43,6 +43,29 @@ class HeadView {
   }
 }
 
+const MEM_VIEWS = 64;
+/**
+ * Views of linear memory keyed by (byte offset, length), up to MEM_VIEWS of them (then all are dropped and made
+ * again): for copies whose ranges come from a small set that recurs from frame to frame (runAll's gaps between
+ * skipped ranges: a few configurations, one per set of kept lattices), so that going back to an earlier one makes
+ * no view. All are dropped when the memory grew (its old buffer's views are detached).
+ */
+class MemViews {
+  private buffer: ArrayBuffer | null = null;
+  private readonly ptr = new Int32Array(MEM_VIEWS);
+  private readonly len = new Int32Array(MEM_VIEWS);
+  private readonly views: (Float32Array | null)[] = new Array<Float32Array | null>(MEM_VIEWS).fill(null);
+  private n = 0;
+  get(k: WasmKernels, ptr: number, len: number): Float32Array {
+    const b = k.exports.memory.buffer;
+    if (b !== this.buffer) { this.buffer = b; this.n = 0; }
+    for (let i = 0; i < this.n; i++) if (this.ptr[i] === ptr && this.len[i] === len) return this.views[i] as Float32Array;
+    if (this.n === MEM_VIEWS) this.n = 0;
+    const v = new Float32Array(b, ptr, len), i = this.n++;
+    this.ptr[i] = ptr; this.len[i] = len; this.views[i] = v;
+    return v;
+  }
+}
 /** Subset mode: vertex blocks of 2^BLOCK_SHIFT vertices (3 KB of positions; measured 256 ~ 128 > 512 > 1024 a block: 31.7, 32.0, 29-31, 27 M verts/s). */
 const BLOCK_SHIFT = 8, BLOCK = 1 << BLOCK_SHIFT;
 /** Vertices per chunk of a run over all vertices (written to scratch and copied out while in cache). */
@@ -87,6 +110,9 @@ export class WasmSkinRunner {
   private readonly posMemC = new ViewSlots();
   private readonly nrmMemC = new ViewSlots();
   private readonly nrmMemB = new ViewSlots();
+  // all vertices with skipped ranges: the gaps' outputs (scratch) and the caller's arrays' views of them
+  private readonly posGap = new MemViews();
+  private readonly nrmGap = new MemViews();
   /** Vertices per chunk of a run over all vertices (SKIN_CHUNK; tests and A/B scripts may change it). */
   chunk = SKIN_CHUNK;
   /** Output of run(): 'all', 'blocks' or 'gather' (tests, bench). */
@@ -222,9 +248,11 @@ export class WasmSkinRunner {
    * still in cache (the inputs read from the resident copy, or copied in per
    * chunk for a job in place). Measured against one pass over the whole mesh
    * (docs/wasm.md, "Skinning"): see the design note there. The `skip` ranges
-   * (SkinningJob.skip) are left out of each chunk's kernel calls; the chunk
-   * is still copied out whole (the same cached views), so those vertices get
-   * whatever the scratch held: the caller overwrites them.
+   * (SkinningJob.skip) are left out of each chunk's kernel calls and its
+   * copies out: each gap between them is copied (through views kept per
+   * range, MemViews), the skipped vertices' outputs stay as they were (the
+   * caller overwrites them). Copying the chunk whole instead (one cached view)
+   * copied the paper workload's 5,802 vertices a frame for 2,761 skinned.
    */
   private runAll(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
@@ -252,9 +280,13 @@ export class WasmSkinRunner {
         F.set(this.pinC.sub(c, pin, 3 * start, 3 * len), pPin >> 2);
         if (normals) F.set(this.ninC.sub(c, nin as Float32Array, 3 * start, 3 * len), pNin >> 2);
       }
-      if (skipCount === 0) ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
-      else {
-        // the gaps between the skipped ranges that meet [start, end)
+      if (skipCount === 0) {
+        ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
+        pout.set(this.posMemC.mem(key, k, pPout, 3 * len), 3 * start);
+        if (normals) (nout as Float32Array).set(this.nrmMemC.mem(key, k, pNout, 3 * len), 3 * start);
+      } else {
+        // the gaps between the skipped ranges that meet [start, end), each skinned and copied out (the skipped
+        // vertices' outputs are left as they were)
         const end = start + len;
         while (r < skipCount && (skip as Uint32Array)[2 * r + 1] <= start) r++;
         let a = start;
@@ -263,13 +295,13 @@ export class WasmSkinRunner {
           if (s0 > a) {
             const o = 12 * (a - start);
             ex.skin_f32(S, pM, this.jPtr + 2 * S * a, this.wPtr + 4 * S * a, pPin + o, pPout + o, normals ? pNin + o : 0, normals ? pNout + o : 0, 0, s0 - a, table, this.kPtr + a, 0);
+            pout.set(this.posGap.get(k, pPout + o, 3 * (s0 - a)), 3 * a);
+            if (normals) (nout as Float32Array).set(this.nrmGap.get(k, pNout + o, 3 * (s0 - a)), 3 * a);
           }
           if (q >= skipCount) break;
           a = Math.max(a, (skip as Uint32Array)[2 * q + 1]);
         }
       }
-      pout.set(this.posMemC.mem(key, k, pPout, 3 * len), 3 * start);
-      if (normals) (nout as Float32Array).set(this.nrmMemC.mem(key, k, pNout, 3 * len), 3 * start);
     }
   }
 
