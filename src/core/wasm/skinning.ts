@@ -1,8 +1,9 @@
 /**
  * SkinningJob's WebAssembly path (kernels.c skin_f32, skin_f32_blocks, skin_prep).
  * - pack(): once, at SkinningJob.validate(): the used slots of joints and
- *   weights go into a block of linear memory owned by the job (u16 joints,
- *   f32 weights, `slots` per vertex, then one u8 kind per vertex). A
+ *   weights go into a block of linear memory owned by the job (after room
+ *   for the bones' float32 matrices and an identity: u16 joints, f32
+ *   weights, `slots` per vertex, then one u8 kind per vertex). A
  *   zero-weight slot points at an extra identity matrix after the bones (so
  *   the kernel needs no branch and never reads a joint index that validate()
  *   did not check); a vertex with no weight at all gets weight 1 on that
@@ -17,8 +18,9 @@
  *   frame copies only the matrices in and the outputs out. Not for a job in
  *   place (its inputs are last frame's outputs): those are copied each run.
  *   Cost: 24 bytes of linear memory a vertex (with normals) per job.
- * - run(): per frame: skin matrices (float64 -> float32, plus the identity)
- *   into the shared scratch region, the table where there are single
+ * - run(): per frame: the skin matrices the vertices read (float64 ->
+ *   float32) into the packed block (its identity and the unread bones' zeros
+ *   written once, by pack()), the table (scratch) where there are single
  *   vertices, the kernel, the outputs back: all vertices in chunks of
  *   SKIN_CHUNK (runAll: each chunk's outputs copied out while in cache);
  *   listed vertices (subset mode) by the blocks that hold them (runBlocks:
@@ -77,6 +79,10 @@ export class WasmSkinRunner {
   /** The packed joints/weights block (0: none), its kernels instance and what it was packed for. */
   private readonly cell = { ptr: 0 };
   private owner: WasmKernels | null = null;
+  /** The float32 matrices (packedBones, then the identity), in the packed block: only the usedBones' are written per run. */
+  private mPtr = 0;
+  /** The bones some packed vertex has a weight on, ascending (the only matrices the kernels read). */
+  private usedBones = new Int32Array(0);
   private jPtr = 0;
   private wPtr = 0;
   /** kind per vertex (u8): 1 single influence of weight 1 (its joint in slot 0) */
@@ -121,15 +127,20 @@ export class WasmSkinRunner {
   /** Packs slots 0..slots-1 of `count` vertices. `holder` frees the blocks when collected. */
   pack(k: WasmKernels, holder: object, joints: Uint16Array, weights: Float32Array, count: number, slots: number, bones: number): void {
     const S = Math.max(1, slots);
-    const bytesJ = align16(count * S * 2 + 16), bytesW = align16(count * S * 4 + 16), bytesK = align16(count + 16);
+    const bytesM = (bones + 1) * 64, bytesJ = align16(count * S * 2 + 16), bytesW = align16(count * S * 4 + 16), bytesK = align16(count + 16);
     if (this.cell.ptr !== 0 && this.owner === k) k.free(this.cell.ptr);
     if (this.res.ptr !== 0 && this.owner === k) k.free(this.res.ptr);
     this.res.ptr = 0; this.resPin = null; this.resNin = null;
     if (this.owner !== k) { k.freeWith(holder, this.cell); k.freeWith(holder, this.res); }
-    this.cell.ptr = k.alloc(bytesJ + bytesW + bytesK);
+    this.cell.ptr = k.alloc(bytesM + bytesJ + bytesW + bytesK);
     this.owner = k;
-    this.jPtr = this.cell.ptr; this.wPtr = this.cell.ptr + bytesJ; this.kPtr = this.wPtr + bytesW;
+    this.mPtr = this.cell.ptr; this.jPtr = this.mPtr + bytesM; this.wPtr = this.jPtr + bytesJ; this.kPtr = this.wPtr + bytesW;
     const U = k.u16, F = k.f32, K = k.u8;
+    // the matrices: zeros (bones no vertex reads), the identity after the bones (zero-weight slots point at it)
+    const fm = this.mPtr >> 2;
+    F.fill(0, fm, fm + bones * 16);
+    for (let i = 0; i < 16; i++) F[fm + bones * 16 + i] = (i % 5 === 0) ? 1 : 0;
+    const usedBone = new Uint8Array(bones);
     const jo = this.jPtr >> 1, wo = this.wPtr >> 2, ko = this.kPtr;
     let singles = 0;
     for (let v = 0; v < count; v++) {
@@ -137,7 +148,7 @@ export class WasmSkinRunner {
       for (let s = 0; s < S; s++) {
         const w = s < slots ? weights[v * 8 + s] : 0;
         const d = v * S + s;
-        if (w > 0) { U[jo + d] = joints[v * 8 + s]; F[wo + d] = w; used++; if (w === 1) one = s; } else { U[jo + d] = bones; F[wo + d] = 0; }
+        if (w > 0) { U[jo + d] = joints[v * 8 + s]; F[wo + d] = w; used++; if (w === 1) one = s; usedBone[joints[v * 8 + s]] = 1; } else { U[jo + d] = bones; F[wo + d] = 0; }
       }
       if (used === 0) { F[wo + v * S] = 1; one = 0; used = 1; } // slot 0 already points at the identity
       // single influence of weight 1: its joint into slot 0 (the blend's result is the same bits; kernels.c skin_prep)
@@ -149,6 +160,9 @@ export class WasmSkinRunner {
       } else K[ko + v] = 0;
     }
     this.packedCount = count; this.packedSlots = S; this.packedBones = bones; this.singles = singles;
+    const ub: number[] = [];
+    for (let b = 0; b < bones; b++) if (usedBone[b] !== 0) ub.push(b);
+    this.usedBones = Int32Array.from(ub);
   }
 
   /** Forget the resident copy of the bind-space inputs (the next run copies them again). */
@@ -176,16 +190,22 @@ export class WasmSkinRunner {
     return this.res.ptr;
   }
 
-  /** Matrices (float64 -> float32) and the identity at pM; the single-influence table at pT where worth it (returns pT or 0). */
-  private matrices(k: WasmKernels, mats: Float64Array, pM: number, pT: number, processed: number): number {
-    const F = k.f32, bones = this.packedBones;
-    const fm = pM >> 2;
-    for (let i = 0; i < bones * 16; i++) F[fm + i] = mats[i];
-    const fi = fm + bones * 16;
-    for (let i = 0; i < 16; i++) F[fi + i] = (i % 5 === 0) ? 1 : 0;
+  /**
+   * The matrices the packed vertices read (usedBones, float64 -> float32) into the packed block at mPtr (the
+   * others stay zero, the identity after them was written by pack()); the single-influence table at pT where
+   * worth it (returns pT or 0). Before (session 6) every bone's matrix and the identity went into the scratch
+   * region each run: the deform step's palette is 4 blocks of 19 bones of which its vertices read 28.
+   */
+  private matrices(k: WasmKernels, mats: Float64Array, pT: number, processed: number): number {
+    const F = k.f32, bones = this.packedBones, ub = this.usedBones;
+    const fm = this.mPtr >> 2;
+    for (let q = 0; q < ub.length; q++) {
+      const o = 16 * ub[q];
+      for (let i = 0; i < 16; i++) F[fm + o + i] = mats[o + i];
+    }
     // the table costs about one blended vertex per matrix
     if (this.singles === 0 || processed < bones + 1) return 0;
-    k.exports.skin_prep(pM, bones + 1, pT);
+    k.exports.skin_prep(this.mPtr, bones + 1, pT);
     return pT;
   }
 
@@ -207,9 +227,9 @@ export class WasmSkinRunner {
     // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
     this.lastMode = 'gather';
     const list = idx as Uint32Array;
-    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(processed * 12 + 16), bytesI = align16(processed * 4);
-    const base = k.scratch(bytesM + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
-    const pM = base, pT = pM + bytesM, pPout = pT + bytesT;
+    const bytesT = (bones + 1) * 128, bytesV = align16(processed * 12 + 16), bytesI = align16(processed * 4);
+    const base = k.scratch(bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
+    const pM = this.mPtr, pT = base, pPout = pT + bytesT;
     const pNout = normals ? pPout + bytesV : 0;
     let at = pPout + bytesV * (normals ? 2 : 1);
     const pPin = res !== 0 ? res : at;
@@ -217,7 +237,7 @@ export class WasmSkinRunner {
     const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : at;
     if (res === 0 && normals) at += bytesV;
     const pIdx = at;
-    const table = this.matrices(k, mats, pM, pT, processed);
+    const table = this.matrices(k, mats, pT, processed);
     const F = k.f32, U32 = k.u32;
     const fp = pPin >> 2, fn = pNin >> 2, ui = pIdx >> 2;
     const ni = nin as Float32Array;
@@ -260,12 +280,12 @@ export class WasmSkinRunner {
   ): void {
     this.lastMode = 'all';
     const bones = this.packedBones, C = Math.min(this.chunk, count);
-    const bytesM = (bones + 1) * 64, bytesT = (bones + 1) * 128, bytesV = align16(C * 12 + 16);
-    const base = k.scratch(bytesM + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1));
-    const pM = base, pT = pM + bytesM, pPout = pT + bytesT;
+    const bytesT = (bones + 1) * 128, bytesV = align16(C * 12 + 16);
+    const base = k.scratch(bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1));
+    const pM = this.mPtr, pT = base, pPout = pT + bytesT;
     const pNout = normals ? pPout + bytesV : 0;
     const at = pPout + bytesV * (normals ? 2 : 1);
-    const table = this.matrices(k, mats, pM, pT, count);
+    const table = this.matrices(k, mats, pT, count);
     const S = this.packedSlots, ex = k.exports;
     let r = 0; // the first skip range that ends after this chunk's start
     for (let c = 0, start = 0; start < count; c++, start += C) {
@@ -340,14 +360,14 @@ export class WasmSkinRunner {
     // the block regions sized for every block of the mesh and the index list last: the blocks' addresses
     // do not move with the list's length or the blocks touched, so the cached views of them stay valid
     // (sized by this run's blocks, a list of another length moved them: a view made again, 20 B a frame)
-    const bytesM = (bones + 1) * 64, bytesTb = (bones + 1) * 128, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = nb * BLOCK * 12;
-    const base = k.scratch(bytesM + bytesTb + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
-    const pM = base, pTb = pM + bytesM, pT = pTb + bytesTb, pPout = pT + bytesT;
+    const bytesTb = (bones + 1) * 128, bytesT = align16(nb * 4), bytesI = align16(processed * 4), bytesV = nb * BLOCK * 12;
+    const base = k.scratch(bytesTb + bytesT + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1) + bytesI);
+    const pM = this.mPtr, pTb = base, pT = pTb + bytesTb, pPout = pT + bytesT;
     const pNout = normals ? pPout + bytesV : 0;
     const pPin = res !== 0 ? res : pPout + bytesV * (normals ? 2 : 1);
     const pNin = !normals ? 0 : res !== 0 ? res + this.resStride : pPin + bytesV;
     const pIdx = pPout + bytesV * (res !== 0 ? 1 : 2) * (normals ? 2 : 1);
-    const table = this.matrices(k, mats, pM, pTb, processed);
+    const table = this.matrices(k, mats, pTb, processed);
     const F = k.f32, U32 = k.u32;
     const ut = pT >> 2, ui = pIdx >> 2;
     for (let q = 0; q < processed; q++) U32[ui + q] = idx[q];
