@@ -32,7 +32,7 @@ const fns: Record<string, (W: Float64Array) => void> = {
   'wasm (resident, copy out)': (W) => runner.run(k, M, worldParams(W, M), runs, 2, blk, srcN, 0, P, N),
   'wasm kernel alone': (W) => {
     const sim = worldParams(W, M);
-    k.f64.set(M, out >> 3);
+    k.f32.set(M, out >> 2); // the kernel reads float32 parameters (world.ts)
     k.exports.world_f32(out, sim ? 1 : 0, blk, srcN, out + 256, out + 256 + 12 * n, n);
   },
   'wasm, copy in + out': (W) => { k.f32.set(bp, blk >> 2); k.f32.set(bn, srcN >> 2); runner.run(k, M, worldParams(W, M), runs, 2, blk, srcN, 0, P, N); },

@@ -169,7 +169,8 @@ export function withinTolerance(W: Float64Array, o: number, cp: Float32Array | F
  * (BoneLattice.deform's reason; here in bone space: W_d childOffset dir),
  * keeping their float32 values before and after in `keep` (6 per shifted
  * vertex); `shiftBack` adds the lattice's displacement to the kept position
- * (one rounding); `toWorld` writes W q and normalize(cof(W) n) sign(det W).
+ * (one rounding); `toWorld` writes W q and normalize(cof(W) n) sign(det W)
+ * (float32 arithmetic, see there).
  */
 export function shiftOut(P: Float32Array, at: Uint32Array, weight: Float32Array, keep: Float64Array, shift: Float64Array): void {
   // the shift (dx, dy, dz) in an array: V8 boxes float arguments (16 B each) where it does not inline the call
@@ -227,9 +228,9 @@ export const WORLD_PARAMS = 22;
  * toWorldRange's numbers for the WebAssembly kernel (kernels.c world_f32):
  * out[0..12) = W's 3x3 columns and translation (m0 m1 m2 m4 m5 m6 m8 m9 m10
  * m12 m13 m14, bone space -> world, column-major W), out[12..22) =
- * normalMatrix(W) (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign). Returns normalMatrix's
- * `similar`. The same function the JS loops use: the kernel applies the same
- * numbers. Allocation-free.
+ * normalMatrix(W) (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign), float64. Returns
+ * normalMatrix's `similar`. The same function the JS loops use: they and the
+ * kernel apply the same numbers, rounded to float32. Allocation-free.
  */
 export function worldParams(W: Float64Array, out: Float64Array): boolean {
   out[0] = W[0]; out[1] = W[1]; out[2] = W[2]; out[3] = W[4]; out[4] = W[5]; out[5] = W[6];
@@ -245,34 +246,50 @@ export function worldParams(W: Float64Array, out: Float64Array): boolean {
  * from `srcP`/`srcN` at 3 v. When W's 3x3 block is a similarity (orthogonal
  * columns of one length, to 1e-12), cof(W) sign(det W) / |cof(W) column| is
  * applied instead of normalising each vertex (the kept normals are unit).
- * Allocation-free.
+ * Float32 arithmetic: W's and the normal matrix's numbers (float64) are
+ * rounded to float32 once, then every product, sum, sqrt and quotient is
+ * rounded to float32 (Math.fround; the last one by the Float32Array
+ * store), each row summed ((m_x x + m_y y) + m_z z) + t. Math.fround of the
+ * float64 result of +, *, / or sqrt of float32 numbers is the correctly
+ * rounded float32 result, so this is the arithmetic of an f32x4 SIMD kernel
+ * without fused multiply-add: kernels.c world_f32 (src/core/wasm/world.ts)
+ * gives the same bits, four vertices a step (session 6; before, float64
+ * arithmetic here and f64x2 there, two vertices a step, one rounding at the
+ * store). What it costs in accuracy, measured against that float64 version:
+ * docs/wasm.md, "Bone space to world". Allocation-free.
  */
 export function toWorld(W: Float64Array, idx: Uint32Array, q0: number, q1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
   // two loops: one with both needs more live values than registers (measured 2.3x slower)
-  const m0 = W[0], m1 = W[1], m2 = W[2], m4 = W[4], m5 = W[5], m6 = W[6], m8 = W[8], m9 = W[9], m10 = W[10], m12 = W[12], m13 = W[13], m14 = W[14];
+  const fr = Math.fround;
+  const m0 = fr(W[0]), m1 = fr(W[1]), m2 = fr(W[2]), m4 = fr(W[4]), m5 = fr(W[5]), m6 = fr(W[6]);
+  const m8 = fr(W[8]), m9 = fr(W[9]), m10 = fr(W[10]), m12 = fr(W[12]), m13 = fr(W[13]), m14 = fr(W[14]);
   for (let q = q0; q < q1; q++) {
     const o = 3 * idx[q];
     const x = srcP[o], y = srcP[o + 1], z = srcP[o + 2];
-    P[o] = m0 * x + m4 * y + m8 * z + m12;
-    P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
-    P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
+    P[o] = Math.fround(Math.fround(Math.fround(m0 * x) + Math.fround(m4 * y)) + Math.fround(m8 * z)) + m12;
+    P[o + 1] = Math.fround(Math.fround(Math.fround(m1 * x) + Math.fround(m5 * y)) + Math.fround(m9 * z)) + m13;
+    P[o + 2] = Math.fround(Math.fround(Math.fround(m2 * x) + Math.fround(m6 * y)) + Math.fround(m10 * z)) + m14;
   }
   const c = NM, similar = normalMatrix(W, c);
-  const a0 = c[0], a1 = c[1], a2 = c[2], b0 = c[3], b1 = c[4], b2 = c[5], c0 = c[6], c1 = c[7], c2 = c[8], sign = c[9];
+  const a0 = fr(c[0]), a1 = fr(c[1]), a2 = fr(c[2]), b0 = fr(c[3]), b1 = fr(c[4]), b2 = fr(c[5]), c0 = fr(c[6]), c1 = fr(c[7]), c2 = fr(c[8]), sign = c[9];
   if (similar) {
     for (let q = q0; q < q1; q++) {
       const o = 3 * idx[q];
       const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
-      N[o] = a0 * nx + b0 * ny + c0 * nz; N[o + 1] = a1 * nx + b1 * ny + c1 * nz; N[o + 2] = a2 * nx + b2 * ny + c2 * nz;
+      N[o] = Math.fround(Math.fround(a0 * nx) + Math.fround(b0 * ny)) + Math.fround(c0 * nz);
+      N[o + 1] = Math.fround(Math.fround(a1 * nx) + Math.fround(b1 * ny)) + Math.fround(c1 * nz);
+      N[o + 2] = Math.fround(Math.fround(a2 * nx) + Math.fround(b2 * ny)) + Math.fround(c2 * nz);
     }
     return;
   }
   for (let q = q0; q < q1; q++) {
     const o = 3 * idx[q];
     const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
-    const rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
-    const l = Math.sqrt(rx * rx + ry * ry + rz * rz);
-    const k = l > 0 ? sign / l : 1;
+    const rx = Math.fround(Math.fround(Math.fround(a0 * nx) + Math.fround(b0 * ny)) + Math.fround(c0 * nz));
+    const ry = Math.fround(Math.fround(Math.fround(a1 * nx) + Math.fround(b1 * ny)) + Math.fround(c1 * nz));
+    const rz = Math.fround(Math.fround(Math.fround(a2 * nx) + Math.fround(b2 * ny)) + Math.fround(c2 * nz));
+    const l = Math.fround(Math.sqrt(Math.fround(Math.fround(Math.fround(rx * rx) + Math.fround(ry * ry)) + Math.fround(rz * rz))));
+    const k = l > 0 ? Math.fround(sign / l) : 1;
     N[o] = rx * k; N[o + 1] = ry * k; N[o + 2] = rz * k;
   }
 }
@@ -285,10 +302,10 @@ const WP = new Float64Array(WORLD_PARAMS);
  * selection is a few runs of consecutive vertices on the built-in and
  * synthetic meshes; `selectionRuns` finds them). The same arithmetic per
  * vertex, so the same bits. Measured (paper-workload forearm, 1,488 vertices,
- * a rotation W, /tmp probe): 10.0 ns a vertex against 13.7 indexed. The
- * WebAssembly kernel (kernels.c world_f32, src/core/wasm/world.ts) does the
- * same arithmetic on worldParams' numbers: the same bits again.
- * Allocation-free.
+ * a rotation W, /tmp probe, session 5 when it computed in float64): 10.0 ns a
+ * vertex against 13.7 indexed. The WebAssembly kernel (kernels.c world_f32,
+ * src/core/wasm/world.ts) does the same float32 arithmetic on worldParams'
+ * numbers: the same bits again. Allocation-free.
  */
 export function toWorldRange(W: Float64Array, v0: number, v1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
   toWorldRangeParams(WP, worldParams(W, WP), v0, v1, srcP, srcN, P, N);
@@ -296,32 +313,40 @@ export function toWorldRange(W: Float64Array, v0: number, v1: number, srcP: Floa
 
 /**
  * toWorldRange from worldParams' numbers M (22; `similar` its result): P =
- * W p, N = C n (renormalised with sign(det W) unless similar). The JS
- * reference of the WebAssembly kernel (its tests give it crafted M too).
- * Allocation-free.
+ * W p, N = C n (renormalised with sign(det W) unless similar), in toWorld's
+ * float32 arithmetic (M rounded to float32 first, as world.ts hands it to the
+ * kernel). The JS reference of the WebAssembly kernel (its tests give it
+ * crafted M too). Allocation-free.
  */
 export function toWorldRangeParams(M: Float64Array, similar: boolean, v0: number, v1: number, srcP: Float32Array, srcN: Float32Array, P: Float32Array, N: Float32Array): void {
-  const m0 = M[0], m1 = M[1], m2 = M[2], m4 = M[3], m5 = M[4], m6 = M[5], m8 = M[6], m9 = M[7], m10 = M[8], m12 = M[9], m13 = M[10], m14 = M[11];
+  const fr = Math.fround;
+  const m0 = fr(M[0]), m1 = fr(M[1]), m2 = fr(M[2]), m4 = fr(M[3]), m5 = fr(M[4]), m6 = fr(M[5]);
+  const m8 = fr(M[6]), m9 = fr(M[7]), m10 = fr(M[8]), m12 = fr(M[9]), m13 = fr(M[10]), m14 = fr(M[11]);
   const e = 3 * v1;
   for (let o = 3 * v0; o < e; o += 3) {
     const x = srcP[o], y = srcP[o + 1], z = srcP[o + 2];
-    P[o] = m0 * x + m4 * y + m8 * z + m12;
-    P[o + 1] = m1 * x + m5 * y + m9 * z + m13;
-    P[o + 2] = m2 * x + m6 * y + m10 * z + m14;
+    P[o] = Math.fround(Math.fround(Math.fround(m0 * x) + Math.fround(m4 * y)) + Math.fround(m8 * z)) + m12;
+    P[o + 1] = Math.fround(Math.fround(Math.fround(m1 * x) + Math.fround(m5 * y)) + Math.fround(m9 * z)) + m13;
+    P[o + 2] = Math.fround(Math.fround(Math.fround(m2 * x) + Math.fround(m6 * y)) + Math.fround(m10 * z)) + m14;
   }
-  const a0 = M[12], a1 = M[13], a2 = M[14], b0 = M[15], b1 = M[16], b2 = M[17], c0 = M[18], c1 = M[19], c2 = M[20], sign = M[21];
+  const a0 = fr(M[12]), a1 = fr(M[13]), a2 = fr(M[14]), b0 = fr(M[15]), b1 = fr(M[16]), b2 = fr(M[17]);
+  const c0 = fr(M[18]), c1 = fr(M[19]), c2 = fr(M[20]), sign = M[21];
   if (similar) {
     for (let o = 3 * v0; o < e; o += 3) {
       const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
-      N[o] = a0 * nx + b0 * ny + c0 * nz; N[o + 1] = a1 * nx + b1 * ny + c1 * nz; N[o + 2] = a2 * nx + b2 * ny + c2 * nz;
+      N[o] = Math.fround(Math.fround(a0 * nx) + Math.fround(b0 * ny)) + Math.fround(c0 * nz);
+      N[o + 1] = Math.fround(Math.fround(a1 * nx) + Math.fround(b1 * ny)) + Math.fround(c1 * nz);
+      N[o + 2] = Math.fround(Math.fround(a2 * nx) + Math.fround(b2 * ny)) + Math.fround(c2 * nz);
     }
     return;
   }
   for (let o = 3 * v0; o < e; o += 3) {
     const nx = srcN[o], ny = srcN[o + 1], nz = srcN[o + 2];
-    const rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
-    const l = Math.sqrt(rx * rx + ry * ry + rz * rz);
-    const k = l > 0 ? sign / l : 1;
+    const rx = Math.fround(Math.fround(Math.fround(a0 * nx) + Math.fround(b0 * ny)) + Math.fround(c0 * nz));
+    const ry = Math.fround(Math.fround(Math.fround(a1 * nx) + Math.fround(b1 * ny)) + Math.fround(c1 * nz));
+    const rz = Math.fround(Math.fround(Math.fround(a2 * nx) + Math.fround(b2 * ny)) + Math.fround(c2 * nz));
+    const l = Math.fround(Math.sqrt(Math.fround(Math.fround(Math.fround(rx * rx) + Math.fround(ry * ry)) + Math.fround(rz * rz))));
+    const k = l > 0 ? Math.fround(sign / l) : 1;
     N[o] = rx * k; N[o + 1] = ry * k; N[o + 2] = rz * k;
   }
 }

@@ -1052,96 +1052,114 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
  *
  * world_f32: lattice-space.ts toWorldRange in WebAssembly, bit for bit.
  * For `count` consecutive vertices: P = W p (positions, the lattice bone's
- * space -> world) and N = C n (normals through the normal matrix C), each
- * row summed as the JS does, ((m_x x + m_y y) + m_z z) + t, in float64 from
- * the float32 inputs, rounded once to float32 at the store. M: 22 doubles,
- * W's 3x3 columns and translation (m0 m1 m2 m4 m5 m6 m8 m9 m10 m12 m13 m14)
- * then normalMatrix()'s output (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign: computed in
- * JS, so the same numbers). similar != 0: N = C n (C already normalised);
- * else N = r k with r = C n, l = sqrt((rx rx + ry ry) + rz rz),
+ * space -> world) and N = C n (normals through the normal matrix C), in
+ * float32 arithmetic, each row summed as the JS does,
+ * ((m_x x + m_y y) + m_z z) + t, every product and sum rounded to float32
+ * (the JS rounds each with Math.fround). M: 22 float32, W's 3x3 columns and
+ * translation (m0 m1 m2 m4 m5 m6 m8 m9 m10 m12 m13 m14) then
+ * normalMatrix()'s output (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign), worldParams'
+ * float64 numbers rounded to float32 (world.ts writes them through a
+ * Float32Array, as Math.fround). similar != 0: N = C n (C already
+ * normalised); else N = r k with r = C n, l = sqrt((rx rx + ry ry) + rz rz),
  * k = l > 0 ? sign / l : 1 (a NaN l gives 1, as in JS).
- * Why the same bits: WebAssembly has no fused multiply-add (f64x2.mul and
- * f64x2.add are each correctly rounded, as JS's * and +), promote_low is
- * exact, demote_f64x2_zero rounds to nearest even as a Float32Array store,
- * f64x2.sqrt and f64x2.div are correctly rounded as Math.sqrt and /; and
+ * Why the same bits: WebAssembly has no fused multiply-add, and f32x4.mul,
+ * add, div and sqrt are each correctly rounded to float32; so is the JS's
+ * Math.fround of the float64 result of +, *, / or sqrt of float32 inputs
+ * (float64 has more than 2 * 24 + 2 bits: the double rounding is exact);
  * contraction is off below (clang would otherwise be allowed to fuse).
- * Two vertices per step, one per f64x2 lane (x, y, z of the two from two
- * loads and three shuffles); an odd last vertex by the scalar code.
+ * Four vertices per step, one per f32x4 lane; a last 1-3 by the scalar
+ * float code.
+ * Why float32 (session 6; before, f64x2: float64 arithmetic from the
+ * float32 inputs, one rounding at the store): twice the vertices per
+ * operation and no promote/demote; kernel alone 4.6 -> 2.2 ns a vertex
+ * (rotation W), 7.2 -> 3.2 (renormalised normals), `npx tsx
+ * scripts/world-bench.ts 1488`. What it costs: a few float32 roundings
+ * instead of one, up to ~2 ulps of the output's magnitude (docs/wasm.md,
+ * "Bone space to world"). What did not pay: f64x2 four vertices a step
+ * through these transposes (4.67 against 4.56 ns: the float64 arithmetic
+ * bounds it), the FFD's load3x4/store3x4 here (2.9 against 2.2 ns: V8
+ * lowers most of their shuffles to a vpshufd and a vpblendw each; these take
+ * two lanes of one input then two of the other, one vshufps each; read with
+ * `node --print-wasm-code`).
  */
 #pragma clang fp contract(off)
-typedef v128_t d2;
-INLINE d2 dsplat(double x) { return wasm_f64x2_splat(x); }
-/* x, y, z of vertices p[0..3) and p[3..6) as float64 pairs (lane = vertex) */
-INLINE void load3x2(const float *p, d2 *x, d2 *y, d2 *z) {
-  f4 a = wasm_v128_load(p), b = wasm_v128_load64_zero(p + 4); /* x0 y0 z0 x1 | y1 z1 */
-  *x = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, a, 0, 3, 0, 3));
-  *y = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, b, 1, 4, 1, 4));
-  *z = wasm_f64x2_promote_low_f32x4(wasm_i32x4_shuffle(a, b, 2, 5, 2, 5));
+/* xyz of 4 consecutive vertices <-> x, y, z vectors, by shuffles of the form
+ * (two lanes of u, two of v): one x64 shufps each in V8. */
+INLINE void load3x4w(const float *p, f4 *x, f4 *y, f4 *z) {
+  f4 a = wasm_v128_load(p), b = wasm_v128_load(p + 4), c = wasm_v128_load(p + 8);
+  /* a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3 */
+  f4 t = wasm_i32x4_shuffle(b, c, 2, 2, 5, 5);            /* x2 x2 x3 x3 */
+  *x = wasm_i32x4_shuffle(a, t, 0, 3, 4, 6);
+  f4 u = wasm_i32x4_shuffle(a, b, 1, 1, 4, 4);            /* y0 y0 y1 y1 */
+  f4 v = wasm_i32x4_shuffle(b, c, 3, 3, 6, 6);            /* y2 y2 y3 y3 */
+  *y = wasm_i32x4_shuffle(u, v, 0, 2, 4, 6);
+  f4 w = wasm_i32x4_shuffle(a, b, 2, 2, 5, 5);            /* z0 z0 z1 z1 */
+  *z = wasm_i32x4_shuffle(w, c, 0, 2, 4, 7);
 }
-INLINE void store3x2(float *p, d2 x, d2 y, d2 z) {
-  f4 fx = wasm_f32x4_demote_f64x2_zero(x), fy = wasm_f32x4_demote_f64x2_zero(y), fz = wasm_f32x4_demote_f64x2_zero(z);
-  f4 t = wasm_i32x4_shuffle(fx, fy, 0, 4, 1, 5);               /* x0 y0 x1 y1 */
-  wasm_v128_store(p, wasm_i32x4_shuffle(t, fz, 0, 1, 4, 2));   /* x0 y0 z0 x1 */
-  wasm_v128_store64_lane(p + 4, wasm_i32x4_shuffle(t, fz, 3, 5, 3, 5), 0); /* y1 z1 */
+INLINE void store3x4w(float *p, f4 x, f4 y, f4 z) {
+  f4 p0 = wasm_i32x4_shuffle(x, y, 0, 0, 4, 4), q0 = wasm_i32x4_shuffle(z, x, 0, 0, 5, 5); /* x0 x0 y0 y0, z0 z0 x1 x1 */
+  wasm_v128_store(p, wasm_i32x4_shuffle(p0, q0, 0, 2, 4, 6));
+  f4 p1 = wasm_i32x4_shuffle(y, z, 1, 1, 5, 5), q1 = wasm_i32x4_shuffle(x, y, 2, 2, 6, 6); /* y1 y1 z1 z1, x2 x2 y2 y2 */
+  wasm_v128_store(p + 4, wasm_i32x4_shuffle(p1, q1, 0, 2, 4, 6));
+  f4 p2 = wasm_i32x4_shuffle(z, x, 2, 2, 7, 7), q2 = wasm_i32x4_shuffle(y, z, 3, 3, 7, 7); /* z2 z2 x3 x3, y3 y3 z3 z3 */
+  wasm_v128_store(p + 8, wasm_i32x4_shuffle(p2, q2, 0, 2, 4, 6));
 }
-/* ((cx x + cy y) + cz z) per lane */
-INLINE d2 row3(d2 cx, d2 cy, d2 cz, d2 x, d2 y, d2 z) {
-  return wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(cx, x), wasm_f64x2_mul(cy, y)), wasm_f64x2_mul(cz, z));
+/* ((cx x + cy y) + cz z) per lane, float32 */
+INLINE f4 row3(f4 cx, f4 cy, f4 cz, f4 x, f4 y, f4 z) {
+  return add(add(mul(cx, x), mul(cy, y)), mul(cz, z));
 }
 
 EXPORT(world_f32)
-void world_f32(const double *M, int similar, const float *pin, const float *nin, float *pout, float *nout, int count) {
-  const double m0 = M[0], m1 = M[1], m2 = M[2], m4 = M[3], m5 = M[4], m6 = M[5], m8 = M[6], m9 = M[7], m10 = M[8];
-  const double m12 = M[9], m13 = M[10], m14 = M[11];
-  const double a0 = M[12], a1 = M[13], a2 = M[14], b0 = M[15], b1 = M[16], b2 = M[17], c0 = M[18], c1 = M[19], c2 = M[20], sign = M[21];
-  const int pairs = count >> 1, tail = count & 1;
+void world_f32(const float *M, int similar, const float *pin, const float *nin, float *pout, float *nout, int count) {
+  const float m0 = M[0], m1 = M[1], m2 = M[2], m4 = M[3], m5 = M[4], m6 = M[5], m8 = M[6], m9 = M[7], m10 = M[8];
+  const float m12 = M[9], m13 = M[10], m14 = M[11];
+  const float a0 = M[12], a1 = M[13], a2 = M[14], b0 = M[15], b1 = M[16], b2 = M[17], c0 = M[18], c1 = M[19], c2 = M[20], sign = M[21];
+  const int quads = count >> 2;
   {
-    const d2 M0 = dsplat(m0), M1 = dsplat(m1), M2 = dsplat(m2), M4 = dsplat(m4), M5 = dsplat(m5), M6 = dsplat(m6);
-    const d2 M8 = dsplat(m8), M9 = dsplat(m9), M10 = dsplat(m10), M12 = dsplat(m12), M13 = dsplat(m13), M14 = dsplat(m14);
-    for (int i = 0; i < pairs; i++) {
-      d2 x, y, z;
-      load3x2(pin + 6 * i, &x, &y, &z);
-      store3x2(pout + 6 * i,
-               wasm_f64x2_add(row3(M0, M4, M8, x, y, z), M12),
-               wasm_f64x2_add(row3(M1, M5, M9, x, y, z), M13),
-               wasm_f64x2_add(row3(M2, M6, M10, x, y, z), M14));
+    const f4 M0 = splat(m0), M1 = splat(m1), M2 = splat(m2), M4 = splat(m4), M5 = splat(m5), M6 = splat(m6);
+    const f4 M8 = splat(m8), M9 = splat(m9), M10 = splat(m10), M12 = splat(m12), M13 = splat(m13), M14 = splat(m14);
+    for (int i = 0; i < quads; i++) {
+      f4 x, y, z;
+      load3x4w(pin + 12 * i, &x, &y, &z);
+      store3x4w(pout + 12 * i, add(row3(M0, M4, M8, x, y, z), M12), add(row3(M1, M5, M9, x, y, z), M13),
+                add(row3(M2, M6, M10, x, y, z), M14));
     }
   }
-  if (tail) {
-    const float *p = pin + 6 * pairs;
-    float *o = pout + 6 * pairs;
-    const double x = p[0], y = p[1], z = p[2];
-    o[0] = (float)(m0 * x + m4 * y + m8 * z + m12);
-    o[1] = (float)(m1 * x + m5 * y + m9 * z + m13);
-    o[2] = (float)(m2 * x + m6 * y + m10 * z + m14);
+  for (int v = 4 * quads; v < count; v++) {
+    const float *p = pin + 3 * v;
+    float *o = pout + 3 * v;
+    const float x = p[0], y = p[1], z = p[2];
+    o[0] = m0 * x + m4 * y + m8 * z + m12;
+    o[1] = m1 * x + m5 * y + m9 * z + m13;
+    o[2] = m2 * x + m6 * y + m10 * z + m14;
   }
-  const d2 A0 = dsplat(a0), A1 = dsplat(a1), A2 = dsplat(a2), B0 = dsplat(b0), B1 = dsplat(b1), B2 = dsplat(b2);
-  const d2 C0 = dsplat(c0), C1 = dsplat(c1), C2 = dsplat(c2);
+  const f4 A0 = splat(a0), A1 = splat(a1), A2 = splat(a2), B0 = splat(b0), B1 = splat(b1), B2 = splat(b2);
+  const f4 C0 = splat(c0), C1 = splat(c1), C2 = splat(c2);
   if (similar) {
-    for (int i = 0; i < pairs; i++) {
-      d2 x, y, z;
-      load3x2(nin + 6 * i, &x, &y, &z);
-      store3x2(nout + 6 * i, row3(A0, B0, C0, x, y, z), row3(A1, B1, C1, x, y, z), row3(A2, B2, C2, x, y, z));
+    for (int i = 0; i < quads; i++) {
+      f4 x, y, z;
+      load3x4w(nin + 12 * i, &x, &y, &z);
+      store3x4w(nout + 12 * i, row3(A0, B0, C0, x, y, z), row3(A1, B1, C1, x, y, z), row3(A2, B2, C2, x, y, z));
     }
   } else {
-    const d2 S = dsplat(sign), ONE = dsplat(1.0), ZERO = dsplat(0.0);
-    for (int i = 0; i < pairs; i++) {
-      d2 x, y, z;
-      load3x2(nin + 6 * i, &x, &y, &z);
-      const d2 rx = row3(A0, B0, C0, x, y, z), ry = row3(A1, B1, C1, x, y, z), rz = row3(A2, B2, C2, x, y, z);
-      const d2 l = wasm_f64x2_sqrt(row3(rx, ry, rz, rx, ry, rz));
-      const d2 k = wasm_v128_bitselect(wasm_f64x2_div(S, l), ONE, wasm_f64x2_gt(l, ZERO));
-      store3x2(nout + 6 * i, wasm_f64x2_mul(rx, k), wasm_f64x2_mul(ry, k), wasm_f64x2_mul(rz, k));
+    const f4 S = splat(sign), ONE = splat(1.0f), ZERO = splat(0.0f);
+    for (int i = 0; i < quads; i++) {
+      f4 x, y, z;
+      load3x4w(nin + 12 * i, &x, &y, &z);
+      const f4 rx = row3(A0, B0, C0, x, y, z), ry = row3(A1, B1, C1, x, y, z), rz = row3(A2, B2, C2, x, y, z);
+      const f4 l = wasm_f32x4_sqrt(row3(rx, ry, rz, rx, ry, rz));
+      const f4 k = wasm_v128_bitselect(wasm_f32x4_div(S, l), ONE, wasm_f32x4_gt(l, ZERO));
+      store3x4w(nout + 12 * i, mul(rx, k), mul(ry, k), mul(rz, k));
     }
   }
-  if (tail) {
-    const float *p = nin + 6 * pairs;
-    float *o = nout + 6 * pairs;
-    const double nx = p[0], ny = p[1], nz = p[2];
-    const double rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
-    if (similar) { o[0] = (float)rx; o[1] = (float)ry; o[2] = (float)rz; return; }
-    const double l = __builtin_sqrt(rx * rx + ry * ry + rz * rz);
-    const double k = l > 0 ? sign / l : 1;
-    o[0] = (float)(rx * k); o[1] = (float)(ry * k); o[2] = (float)(rz * k);
+  for (int v = 4 * quads; v < count; v++) {
+    const float *p = nin + 3 * v;
+    float *o = nout + 3 * v;
+    const float nx = p[0], ny = p[1], nz = p[2];
+    const float rx = a0 * nx + b0 * ny + c0 * nz, ry = a1 * nx + b1 * ny + c1 * nz, rz = a2 * nx + b2 * ny + c2 * nz;
+    if (similar) { o[0] = rx; o[1] = ry; o[2] = rz; continue; }
+    const float l = __builtin_sqrtf(rx * rx + ry * ry + rz * rz);
+    const float k = l > 0 ? sign / l : 1;
+    o[0] = rx * k; o[1] = ry * k; o[2] = rz * k;
   }
 }

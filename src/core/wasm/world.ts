@@ -1,8 +1,9 @@
 /**
  * The deform step's write of a lattice's kept result to world space in
  * WebAssembly (kernels.c world_f32): lattice-space.ts toWorldRange, the same
- * bits (float64 arithmetic in the same order from the float32 inputs, one
- * rounding to float32; see the kernel's note), on kept results that are
+ * bits (float32 arithmetic in the same order, every operation rounded to
+ * float32; f32x4, four vertices a step; see the kernel's note), on kept
+ * results that are
  * resident in linear memory (DeformJob keeps them there on the 'wasm' kernel:
  * the FFD writes them there, FFDJob.wasmOutput), so nothing is copied in.
  *
@@ -20,7 +21,7 @@ import { ViewSlots, type WasmKernels } from './runtime.ts';
 
 /** Vertices per kernel call (the scratch holds 24 bytes a vertex: 196 KB). */
 export const WORLD_CHUNK = 8192;
-/** Doubles of the parameter block (lattice-space.ts worldParams). */
+/** Numbers of the parameter block (lattice-space.ts worldParams; float32 in linear memory). */
 const PARAMS = 22;
 
 export class WasmWorldRunner {
@@ -30,17 +31,18 @@ export class WasmWorldRunner {
   /**
    * World output of the runs (pairs [v0, v1) in runs[0..runCount)): P = W p,
    * N = the normal matrix times n (renormalised unless `similar`). M: the 22
-   * numbers of worldParams(W). Allocation-free.
+   * numbers of worldParams(W) (float64; written to the kernel as float32, the
+   * rounding the JS reference makes with Math.fround). Allocation-free.
    */
   run(k: WasmKernels, M: Float64Array, similar: boolean, runs: Uint32Array, runCount: number,
     srcP: number, srcN: number, base: number, P: Float32Array, N: Float32Array): void {
     let most = 0;
     for (let r = 0; r < runCount; r += 2) most = Math.max(most, Math.min(WORLD_CHUNK, runs[r + 1] - runs[r]));
     if (most === 0) return;
-    const bytesM = PARAMS * 8, bytesV = (most * 12 + 15) & ~15;
+    const bytesM = 96, bytesV = (most * 12 + 15) & ~15; // PARAMS float32, rounded up to 16 bytes
     const pM = k.scratch(bytesM + 2 * bytesV), pP = pM + bytesM, pN = pP + bytesV;
-    const F = k.f64;
-    for (let i = 0; i < PARAMS; i++) F[(pM >> 3) + i] = M[i];
+    const F = k.f32;
+    for (let i = 0; i < PARAMS; i++) F[(pM >> 2) + i] = M[i];
     const sim = similar ? 1 : 0, fx = k.exports.world_f32;
     let slot = 0;
     for (let r = 0; r < runCount; r += 2) {
