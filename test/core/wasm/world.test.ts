@@ -1,17 +1,26 @@
 // The WebAssembly write of kept lattice results to world space (kernels.c world_f32 through
-// src/core/wasm/world.ts) against lattice-space.ts toWorldRange, the JS it replaces: every output
-// float bit for bit (the kernel does the JS's float64 arithmetic in the same order, one rounding to
-// float32), over many random W: rotations with uniform scale (the similarity shortcut, det > 0 and
-// mirrored det < 0), non-uniform scale, shear and mirror (per-vertex renormalisation), a rank-2 W
-// (normals with |cof(W) n| = 0: the l == 0 branch) and zero normals; runs of odd and even length
-// (the kernel's scalar tail) and one longer than a kernel chunk. Random W alone hardly tell the order
-// of a float64 sum once rounded to float32 (a reordered sum planted in the kernel passed them: the
-// float64 results differ by an ulp of 2^-52, which moves the float32 rounding about once in 2^29), so
-// the second case crafts the 22 parameters and the inputs from values at float32 rounding ties
-// (1 + 2^-24, 2^-53, ...), where another order of a sum often rounds differently: it failed with the
-// reordered sum ((a0 nx + c0 nz) + b0 ny) planted in the kernel's similarity loop (64 floats of the
-// first case differ) and with (m0 x + (m4 y + m8 z)) + m12 planted in its positions loop (4 floats).
-// Third: the Character with its kept results resident in WebAssembly memory against the same with them in
+// src/core/wasm/world.ts) against lattice-space.ts toWorldRange, its JS reference: every output float bit
+// for bit (both compute in float32, every product, sum, sqrt and quotient rounded to float32, in the same
+// order: f32x4 lanes in the kernel, Math.fround in the JS), over many random W: rotations with uniform
+// scale (the similarity shortcut, det > 0 and mirrored det < 0), non-uniform scale, shear and mirror
+// (per-vertex renormalisation), a rank-2 W (normals with |cof(W) n| = 0: the l == 0 branch) and zero
+// normals; runs of length 1 to 3 mod 4 (the kernel's scalar tail) and one longer than a kernel chunk.
+// The second case crafts the 22 parameters and the inputs from values at float32 rounding ties
+// (1 + 2^-24 rounds to 1, 2^-24 + 2^-24 + 1 does not; (1 + 2^-23)^2 is inexact), where another order of
+// a sum often rounds differently (random W in float64 arithmetic hardly told the order of a sum; in
+// float32 they do too). Planted and seen to fail, floats differing in the first failing W of the random
+// case / the crafted case: the reordered sum ((a0 nx + c0 nz) + b0 ny) in the kernel's similarity loop
+// 2,420 / 335; (m0 x + (m4 y + m8 z)) + m12 in its positions loop 1,386 / 676; the JS reference in
+// float64 (the session-5 arithmetic, the kernel float32) 20,080 / 1,318 (and 2,360,028 in the fourth
+// case).
+// Third: accuracy. The float32 arithmetic against the float64 W p and C n (C from the float64
+// parameters; what session 5 computed, rounded once): positions within 5 u S of it (u = 2^-24, S =
+// |m_x x| + |m_y y| + |m_z z| + |t|: one rounding of each parameter, of each product and of each of the
+// three sums, first order), normals within 4 u T of C n (similarity; T = sum of |c n| of the row) or
+// within 4.5 u + 4 u |T| / l of C n / l (renormalised; |T| over the three rows, l = |C n|); the worst
+// ratio to the bound is printed (0.64 positions, 0.73 / 0.36 normals). A bias of 2^-20 of the
+// translation planted in the JS (16 float32 ulps of it) fails it: 3.48 of the bound.
+// Fourth: the Character with its kept results resident in WebAssembly memory against the same with them in
 // JS arrays (DeformJob.residentResults false), every frame (seen to fail with the resident path's
 // hierarchy-offset shift back dropped: 898,005 floats differ).
 import { describe, expect, it } from 'vitest';
@@ -104,15 +113,16 @@ describe.skipIf(k === null)('world_f32 (WebAssembly toWorldRange)', () => {
   it('equals toWorldRangeParams bit for bit on crafted parameters at float32 rounding ties (any other order of a sum shows)', () => {
     const kk = k!;
     const r = rng(41);
-    const ties = [1 + 2 ** -24, 1 + 3 * 2 ** -24, 2 ** -53, 3 * 2 ** -54, 2 ** -52, 2 ** -30, 1.5, 0.75, 0, 1];
+    // float32 numbers whose sums and products land on float32 rounding ties or inexact products
+    const ties = [1, 1 + 2 ** -23, 1 + 3 * 2 ** -23, 2 ** -24, 3 * 2 ** -25, 2 ** -23, 2 ** -12, 1 + 2 ** -12, 1.5, 0.75, 0];
     const pick = (a: readonly number[]): number => (r() < 0.5 ? -1 : 1) * a[Math.floor(r() * a.length)];
-    const inputs = [1, 2, 0.5, 1 + 2 ** -23, 4];
+    const inputs = [1, 2, 0.5, 1 + 2 ** -23, 1 - 2 ** -24, 4];
     const n = 4001;
     const bp = new Float32Array(3 * n), bn = new Float32Array(3 * n);
     for (let i = 0; i < 3 * n; i++) { bp[i] = pick(inputs); bn[i] = pick(inputs); }
     const block = kk.alloc(24 * n), srcP = block, srcN = block + 12 * n;
     kk.f32.set(bp, srcP >> 2); kk.f32.set(bn, srcN >> 2);
-    const runs = Uint32Array.from([0, 1000, 1000, 2001, 2001, n]);
+    const runs = Uint32Array.from([0, 1003, 1003, 2005, 2005, 3006, 3006, n]); // lengths 3, 2, 1 and 3 mod 4: every tail
     const runner = new WasmWorldRunner(), M = new Float64Array(WORLD_PARAMS);
     let floats = 0;
     for (let c = 0; c < 60; c++) {
@@ -131,6 +141,54 @@ describe.skipIf(k === null)('world_f32 (WebAssembly toWorldRange)', () => {
     }
     kk.free(block);
     expect(floats).toBe(60 * 3 * n);
+  });
+
+  it('is within float32 rounding of the float64 W p and C n (normalised unless a similarity): positions 5 u S, normals 4 u T or 4.5 u + 4 u |T| / l', () => {
+    const r = rng(23), u = 2 ** -24;
+    const n = 3000, bp = new Float32Array(3 * n), bn = new Float32Array(3 * n);
+    for (let i = 0; i < 3 * n; i++) bp[i] = 4 * (r() - 0.5);
+    for (let v = 0; v < n; v++) {
+      const x = r() - 0.5, y = r() - 0.5, z = r() - 0.5, l = Math.hypot(x, y, z);
+      bn[3 * v] = x / l; bn[3 * v + 1] = y / l; bn[3 * v + 2] = z / l;
+    }
+    const M = new Float64Array(WORLD_PARAMS), P = new Float32Array(3 * n), N = new Float32Array(3 * n);
+    let worstP = 0, worstN = 0, worstNS = 0, maxP = 0, maxN = 0;
+    for (const { W } of matrices(r)) {
+      const similar = worldParams(W, M);
+      toWorldRange(W, 0, n, bp, bn, P, N);
+      for (let v = 0; v < n; v++) {
+        const o = 3 * v, x = bp[o], y = bp[o + 1], z = bp[o + 2], nx = bn[o], ny = bn[o + 1], nz = bn[o + 2];
+        const rc = [0, 0, 0], T = [0, 0, 0];
+        for (let c = 0; c < 3; c++) {
+          const px = M[c] * x, py = M[3 + c] * y, pz = M[6 + c] * z, t = M[9 + c];
+          const S = Math.abs(px) + Math.abs(py) + Math.abs(pz) + Math.abs(t);
+          const e = Math.abs(P[o + c] - (px + py + pz + t));
+          maxP = Math.max(maxP, e);
+          if (S > 0) worstP = Math.max(worstP, e / (5 * u * S));
+          else expect(P[o + c]).toBe(0);
+          const qx = M[12 + c] * nx, qy = M[15 + c] * ny, qz = M[18 + c] * nz;
+          rc[c] = qx + qy + qz; T[c] = Math.abs(qx) + Math.abs(qy) + Math.abs(qz);
+        }
+        const l = Math.hypot(rc[0], rc[1], rc[2]), lt = Math.hypot(T[0], T[1], T[2]);
+        for (let c = 0; c < 3; c++) {
+          if (similar) {
+            const e = Math.abs(N[o + c] - rc[c]);
+            maxN = Math.max(maxN, e);
+            if (T[c] > 0) worstNS = Math.max(worstNS, e / (4 * u * T[c]));
+          } else if (l > 1e3 * u * lt) { // not the l == 0 branch nor within rounding of it
+            const e = Math.abs(N[o + c] - M[21] * rc[c] / l);
+            maxN = Math.max(maxN, e);
+            worstN = Math.max(worstN, e / (4.5 * u + 4 * u * lt / l));
+          }
+        }
+      }
+    }
+    console.log(`float32 world write against float64: positions ${worstP.toFixed(3)} of the bound (largest ${maxP.toExponential(2)}), `
+      + `normals ${worstNS.toFixed(3)} (similarity) / ${worstN.toFixed(3)} (renormalised) of theirs (largest ${maxN.toExponential(2)})`);
+    expect(worstP).toBeLessThanOrEqual(1);
+    expect(worstNS).toBeLessThanOrEqual(1);
+    expect(worstN).toBeLessThanOrEqual(1);
+    expect(worstP).toBeGreaterThan(0.05); // the bound is not vacuous: the float32 roundings show
   });
 
   it('the deform step with the kept results in WebAssembly memory (FFD output there, world_f32) gives the same bits as with them in JS arrays (toWorldRange), every frame of a paper-workload reach, switching in the middle, the memory grown under it', () => {
