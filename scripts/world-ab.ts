@@ -10,7 +10,11 @@
 //   tree measured ~1.4x slower than itself)
 //   A=/tmp/old/src/core/index.ts B=$PWD/src/core/index.ts npx tsx scripts/world-ab.ts [paper,million]
 // then again with A and B swapped (the tree imported first is measured a few % differently). KERNEL=js: the
-// Character's 'js' kernel (the JS toWorldRange on both sides).
+// Character's 'js' kernel (the JS toWorldRange on both sides). Where the trees' arithmetic differs on
+// purpose (session 6: the write in float32 instead of float64), the outputs are not the same bits: the
+// line also gives the largest difference, positions and normals, absolute and in units u = 2^-24 of the
+// vertex's largest coordinate (positions) or of 1 (normals); DIFF=all compares every measured frame
+// (outside the timed update) instead of the first and last.
 import { millionModel, paperModel, workloadTarget } from '../bench/suites/workload.ts';
 
 const A = process.env.A, B = process.env.B ?? new URL('../src/core/index.ts', import.meta.url).pathname;
@@ -28,6 +32,7 @@ for (const which of cases) {
   const block = which === 'million' ? 6 : 200;
   const cpu = [0, 0], blk = [0, 0], ratios: number[] = [];
   let diff = 0, t = 0;
+  const most = { positions: 0, normals: 0 }, mostU = { positions: 0, normals: 0 }, every = process.env.DIFF === 'all';
   for (let i = 0; i < warm + N; i++) {
     t += 1 / 60;
     workloadTarget(target, root, radius, t);
@@ -40,15 +45,22 @@ for (const which of cases) {
       if (i >= warm) { cpu[j] += u.user + u.system; blk[j] += u.user + u.system; }
     }
     if (i >= warm && (i - warm + 1) % block === 0) { ratios.push(blk[1] / blk[0]); blk[0] = 0; blk[1] = 0; }
-    if (i === warm || i === warm + N - 1) {
+    if (i === warm || i === warm + N - 1 || (every && i > warm)) {
       for (const key of ['positions', 'normals'] as const) {
         const a = chs[0][key] as Float32Array, b = chs[1][key] as Float32Array;
-        for (let k = 0; k < a.length; k++) if (!Object.is(a[k], b[k])) diff++;
+        for (let k = 0; k < a.length; k++) {
+          if (Object.is(a[k], b[k])) continue;
+          diff++;
+          const v = k - (k % 3), d = Math.abs(a[k] - b[k]);
+          const scale = key === 'normals' ? 1 : Math.max(Math.abs(a[v]), Math.abs(a[v + 1]), Math.abs(a[v + 2]));
+          most[key] = Math.max(most[key], d); mostU[key] = Math.max(mostU[key], d / (2 ** -24 * scale));
+        }
       }
     }
   }
   ratios.sort((x, y) => x - y);
   const ms = (j: number): string => (cpu[j] / 1000 / N).toFixed(4);
   console.log(`${which} (${chs[0].vertexCount} vertices, ${N} frames): CPU ms per update A ${ms(0)} B ${ms(1)}, B/A ${(cpu[1] / cpu[0]).toFixed(3)}`
-    + ` (median of ${ratios.length} blocks ${ratios[ratios.length >> 1].toFixed(3)}, quartiles ${ratios[ratios.length >> 2].toFixed(3)}-${ratios[(3 * ratios.length) >> 2].toFixed(3)}); output floats differing: ${diff}`);
+    + ` (median of ${ratios.length} blocks ${ratios[ratios.length >> 1].toFixed(3)}, quartiles ${ratios[ratios.length >> 2].toFixed(3)}-${ratios[(3 * ratios.length) >> 2].toFixed(3)}); output floats differing: ${diff}`
+    + (diff > 0 ? ` (${every ? 'every measured frame' : 'first and last frames'}; largest: positions ${most.positions.toExponential(2)} = ${mostU.positions.toFixed(1)} u, normals ${most.normals.toExponential(2)} = ${mostU.normals.toFixed(1)} u)` : ''));
 }
