@@ -1054,8 +1054,8 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
  * For `count` consecutive vertices: P = W p (positions, the lattice bone's
  * space -> world) and N = C n (normals through the normal matrix C), in
  * float32 arithmetic, each row summed as the JS does,
- * ((m_x x + m_y y) + m_z z) + t, every product and sum rounded to float32
- * (the JS rounds each with Math.fround). M: 22 float32, W's 3x3 columns and
+ * ((m_x x + m_y y) + m_z z) + t, every product, sum, sqrt and quotient
+ * rounded to float32 (the JS rounds each with Math.fround). M: 22 float32, W's 3x3 columns and
  * translation (m0 m1 m2 m4 m5 m6 m8 m9 m10 m12 m13 m14) then
  * normalMatrix()'s output (a0 a1 a2 b0 b1 b2 c0 c1 c2 sign), worldParams'
  * float64 numbers rounded to float32 (world.ts writes them through a
@@ -1065,19 +1065,20 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
  * Why the same bits: WebAssembly has no fused multiply-add, and f32x4.mul,
  * add, div and sqrt are each correctly rounded to float32; so is the JS's
  * Math.fround of the float64 result of +, *, / or sqrt of float32 inputs
- * (float64 has more than 2 * 24 + 2 bits: the double rounding is exact);
+ * (float64 has at least 2 * 24 + 2 bits: rounding twice gives the
+ * once-rounded result);
  * contraction is off below (clang would otherwise be allowed to fuse).
  * Four vertices per step, one per f32x4 lane; a last 1-3 by the scalar
  * float code.
  * Why float32 (session 6; before, f64x2: float64 arithmetic from the
  * float32 inputs, one rounding at the store): twice the vertices per
  * operation and no promote/demote; kernel alone 4.6 -> 2.2 ns a vertex
- * (rotation W), 7.2 -> 3.2 (renormalised normals), `npx tsx
- * scripts/world-bench.ts 1488`. What it costs: a few float32 roundings
- * instead of one, up to ~2 ulps of the output's magnitude (docs/wasm.md,
- * "Bone space to world"). What did not pay: f64x2 four vertices a step
- * through these transposes (4.67 against 4.56 ns: the float64 arithmetic
- * bounds it), the FFD's load3x4/store3x4 here (2.9 against 2.2 ns: V8
+ * (rotation W), 7.2 -> 3.3 (renormalised normals; the old and the new
+ * binary interleaved in one process, docs/wasm.md "Bone space to world in
+ * float32"). What it costs: several float32 roundings instead of one, up to
+ * ~2 ulps of the output's magnitude (same place). What did not pay: f64x2
+ * four vertices a step through these transposes (4.67 against 4.56 ns:
+ * the float64 arithmetic bounds it), the FFD's load3x4/store3x4 here (2.9 against 2.2 ns: V8
  * lowers most of their shuffles to a vpshufd and a vpblendw each; these take
  * two lanes of one input then two of the other, one vshufps each; read with
  * `node --print-wasm-code`).
