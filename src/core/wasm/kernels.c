@@ -1081,7 +1081,8 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
  * the float64 arithmetic bounds it), the FFD's load3x4/store3x4 here (2.9 against 2.2 ns: V8
  * lowers most of their shuffles to a vpshufd and a vpblendw each; these take
  * two lanes of one input then two of the other, one vshufps each; read with
- * `node --print-wasm-code`).
+ * `node --print-wasm-code`), one loop for positions and normals (similarity
+ * W: 2.37 against 2.22 ns; 21 constant vectors for 16 registers).
  */
 #pragma clang fp contract(off)
 /* xyz of 4 consecutive vertices <-> x, y, z vectors, by shuffles of the form
