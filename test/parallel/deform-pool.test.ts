@@ -10,7 +10,7 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
-import { DeformPool, partRange } from '../../src/core/parallel/deform-pool.ts';
+import { DeformPool, partRange, POOL_SEGMENTS, poolRanges } from '../../src/core/parallel/deform-pool.ts';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
 
 const pools: DeformPool[] = [];
@@ -38,6 +38,49 @@ describe('deform pool', () => {
       }
       expect(next).toBe(n);
     }
+  });
+
+  it("poolRanges: each thread's ranges ascending and disjoint, all together every vertex once; every thread the same share (to a vertex a segment) of each lattice and of the rest when they lie in blocks", () => {
+    const block = (a: number, n: number) => Uint32Array.from({ length: n }, (_, i) => a + i);
+    const scattered = Uint32Array.from({ length: 300 }, (_, i) => 7 * i + 3); // short runs: gathered into mixed segments
+    const cases: [number, Uint32Array[], number][] = [
+      [1_000_000, [block(0, 100_000), block(100_000, 100_000), block(200_000, 100_000)], 2],
+      [1_000_000, [block(0, 100_000), block(100_000, 100_000), block(200_000, 100_000)], 3],
+      [50_000, [block(20_000, 5_000), block(45_000, 5_000)], 4],
+      [2_682, [scattered], 3],
+      [10, [], 4],
+      [0, [], 2],
+      [5, [block(0, 5)], 1],
+    ];
+    for (const [n, sels, T] of cases) {
+      const r = poolRanges(n, sels, T);
+      expect(r.length).toBe(T);
+      const seen = new Uint8Array(n);
+      for (const rr of r) {
+        for (let i = 0; i < rr.length; i += 2) {
+          expect(rr[i]).toBeLessThanOrEqual(rr[i + 1]);
+          if (i > 0) expect(rr[i]).toBeGreaterThan(rr[i - 1]); // ascending, not adjacent (adjacent ones are merged)
+          for (let v = rr[i]; v < rr[i + 1]; v++) seen[v]++;
+        }
+      }
+      expect(seen.every((k) => k === 1), `${n} vertices, ${T} threads`).toBe(true);
+      if (T === 1) expect(r[0]).toEqual([0, n]);
+    }
+    // blocks: thread t's share of each class (lattice l, or none) is the class's size / T (to within a vertex a segment, fewer than POOL_SEGMENTS here)
+    for (const [n, sels, T] of cases.slice(0, 3)) {
+      const cls = new Int32Array(n).fill(-1);
+      sels.forEach((s, l) => s.forEach((v) => { cls[v] = l; }));
+      const sizes = new Array(sels.length + 1).fill(0);
+      cls.forEach((c) => sizes[c + 1]++);
+      for (const rr of poolRanges(n, sels, T)) {
+        const share = new Array(sels.length + 1).fill(0);
+        for (let i = 0; i < rr.length; i += 2) for (let v = rr[i]; v < rr[i + 1]; v++) share[cls[v] + 1]++;
+        share.forEach((k, c) => expect(Math.abs(k - sizes[c] / T), `class ${c - 1}`).toBeLessThanOrEqual(POOL_SEGMENTS));
+      }
+    }
+    // the equal contiguous split gave one thread every lattice vertex (the design note's case)
+    const [s0, e0] = partRange([0, 0], 1_000_000, 2, 0);
+    expect(s0).toBe(0); expect(e0).toBeGreaterThan(300_000);
   });
 
   // deformTolerance: the default (1e-5 of the height: the pool makes the deform step's decisions, so a

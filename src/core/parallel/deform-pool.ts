@@ -4,8 +4,10 @@
  * JavaScript); the thread itself comes from an adapter that knows how to start
  * one (src/parallel/node.ts: worker_threads). See docs/design.md.
  *
- * Split. The vertices are cut into `parts` contiguous ranges of (nearly) equal
- * size. Each part does, on its range, what the Character's deform step does
+ * Split. The vertices are cut into ranges, each thread (`parts` of them, the
+ * calling one included) getting the same share of every lattice's vertices and
+ * of the rest (poolRanges: its design note says why, measured). Each range is
+ * a DeformPart, and each does, on its range, what the Character's deform step does
  * (src/core/deformer/deform.ts, the 'bone' path), with the same functions
  * and kernels (the character's `kernel` option, read each update): one
  * SkinningJob over a palette of the skin matrices and each lattice's relative
@@ -116,6 +118,64 @@ export function partRange(out: Int32Array | number[], count: number, parts: numb
   return out;
 }
 
+/**
+ * Most segments poolRanges cuts the vertices into before splitting each over
+ * the threads (a thread runs one DeformPart per piece: its fixed cost, the
+ * trackers' bone pass and the per-lattice setup, is paid per piece).
+ */
+export const POOL_SEGMENTS = 16;
+
+/**
+ * The pool's split of `count` vertices over `threads`: per thread, its vertex
+ * ranges as pairs [start, end) (ascending, disjoint, together covering every
+ * vertex once). Design note: why not one contiguous range per thread. A
+ * lattice's vertices cost several times a plain vertex while it deforms (the
+ * FFD with normals, then the world write) and less than one while it is kept
+ * (the world write only; skinning skips them), and which lattices deform
+ * changes from frame to frame. Real meshes keep a limb's vertices together
+ * (the 1M-vertex bench character has its three lattices' 300k vertices
+ * first), so with equal contiguous ranges one thread got every lattice:
+ * measured on `million` reaching (scripts/pool-probe.ts), the calling
+ * thread's part took 12.9 ms of a 12.9 ms update with 1 worker (the worker's
+ * part finished well before). So the vertices are first cut into segments
+ * where the class of a vertex (which lattice it is in, or none) changes, runs
+ * shorter than count / POOL_SEGMENTS merged with their neighbours, and each
+ * segment is split into `threads` nearly equal pieces, piece t for thread t:
+ * every thread gets the same share of every lattice and of the rest,
+ * whichever deform. `selections`: the lattices' ascending vertex indices
+ * (disjoint: the pool refuses shared vertices).
+ */
+export function poolRanges(count: number, selections: readonly ArrayLike<number>[], threads: number): number[][] {
+  const out: number[][] = Array.from({ length: threads }, () => []);
+  if (threads <= 1 || count === 0) { if (count > 0 || threads >= 1) out[0].push(0, count); return out; }
+  const cls = new Int32Array(count).fill(-1);
+  selections.forEach((sel, l) => { for (let q = 0; q < sel.length; q++) cls[sel[q]] = l; });
+  const min = Math.max(1, Math.floor(count / POOL_SEGMENTS));
+  const cuts: number[] = [0];
+  let start = 0; // the open segment's start
+  for (let v = 0; v < count;) {
+    let e = v + 1;
+    while (e < count && cls[e] === cls[v]) e++;
+    // a long run of one class is a segment of its own (closing the open one); short runs gather
+    if (e - v >= min) { if (v > start) cuts.push(v); cuts.push(e); start = e; }
+    else if (e - start >= min) { cuts.push(e); start = e; }
+    v = e;
+  }
+  if (cuts[cuts.length - 1] !== count) cuts.push(count);
+  const r = [0, 0];
+  for (let i = 0; i + 1 < cuts.length; i++) {
+    const a = cuts[i], n = cuts[i + 1] - a;
+    for (let t = 0; t < threads; t++) {
+      partRange(r, n, threads, t);
+      if (r[1] <= r[0]) continue;
+      const o = out[t];
+      if (o.length > 0 && o[o.length - 1] === a + r[0]) o[o.length - 1] = a + r[1]; // adjacent: one range
+      else o.push(a + r[0], a + r[1]);
+    }
+  }
+  return out;
+}
+
 const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5, TOLERANT = 6;
 const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
@@ -124,7 +184,10 @@ export interface DeformShared {
   control: SharedArrayBuffer;
   vertexCount: number;
   boneCount: number;
+  /** Threads, the calling one included. */
   parts: number;
+  /** Per thread, its vertex ranges as pairs [start, end) (poolRanges); each is one DeformPart, numbered in this order over the threads (its margin slot). */
+  ranges: number[][];
   positionsIn: SharedArrayBuffer;
   normalsIn: SharedArrayBuffer;
   /** 8 per vertex, a lattice vertex's pointing into its lattice's palette block (l + 1) * boneCount + b. */
@@ -160,7 +223,7 @@ export interface DeformShared {
     /** Uint32, ascending: 3 v of the vertices whose FFD input a translation of the relative matrices moves (OffsetBound.sensitive). */
     sensitive: SharedArrayBuffer;
   }[];
-  /** Float64, 2 per part per lattice (lattice-major): faceMargin of the part's FFD inputs at the lattice's last FFD (min distance, max radius). */
+  /** Float64, 2 per range per lattice (lattice-major, ranges numbered as in `ranges`): faceMargin of the range's FFD inputs at the lattice's last FFD (min distance, max radius). */
   margins: SharedArrayBuffer;
   /** The colliders' vertex push (pool-collide.ts); null when the character has no colliders. */
   collide?: PoolCollideShared | null;
@@ -177,7 +240,7 @@ interface PartShift {
   keep: Float64Array;
 }
 
-/** One part's jobs over the shared arrays: the calling thread's and each worker's. */
+/** The jobs of one vertex range over the shared arrays (a thread runs one per range: DeformThread). */
 export class DeformPart {
   private readonly skin = new SkinningJob();
   private readonly tracker: SkinDirtyTracker;
@@ -204,8 +267,6 @@ export class DeformPart {
   /** Per lattice: its sensitive vertices in this part's range and this part's margin slot (offset-bound.ts). */
   private readonly sensitive: Uint32Array[] = [];
   private readonly margin: Float64Array[] = [];
-  /** The colliders' push on this part's vertices (null: no colliders). */
-  readonly collide: PartCollide | null;
   // The kept results of a slice that is runs of consecutive vertices stay in this thread's WebAssembly memory on the
   // 'wasm' kernel (as DeformJob's: the FFD writes them there, world_f32 reads them; the same bits as toWorld)
   /** Per lattice: this slice's runs (pairs [v0, v1)); 1 when it is resident on the 'wasm' kernel. */
@@ -222,10 +283,9 @@ export class DeformPart {
   /** Where the residentOk slices' kept results are now: true in linear memory, false in boneP/boneN. */
   private residentNow = false;
 
-  /** `wait`: how this thread waits in the colliders' barriers (a worker 'block'; the calling thread the pool's option). */
-  constructor(shared: DeformShared, part: number, wait: 'block' | 'spin' = 'block') {
+  /** The vertices [s, e); `slot`: the range's number over all threads' ranges (its margin slot). */
+  constructor(shared: DeformShared, slot: number, s: number, e: number) {
     const n = shared.vertexCount, B = shared.boneCount;
-    const [s, e] = partRange([0, 0], n, shared.parts, part);
     this.size = e - s;
     const sk = this.skin;
     sk.skinMatrices = new Float64Array(shared.palette);
@@ -268,7 +328,7 @@ export class DeformPart {
       this.shifts.push({ shift: m.subarray(16, 20), at: Uint32Array.from(at), weight: Float32Array.from(weight), keep: new Float64Array(6 * at.length) });
       const sens = new Uint32Array(l.sensitive);
       this.sensitive.push(sens.subarray(lowerBound(sens, 3 * s), lowerBound(sens, 3 * e)));
-      this.margin.push(new Float64Array(shared.margins, 16 * (i * shared.parts + part), 2));
+      this.margin.push(new Float64Array(shared.margins, 16 * (i * slots(shared) + slot), 2));
       job.indices = all.subarray(lo, hi);
       job.blend = l.blend ? new Float32Array(l.blend).subarray(lo, hi) : null;
       job.positionsIn = positions; job.positionsOut = this.boneP;
@@ -280,7 +340,6 @@ export class DeformPart {
     this.tracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
     for (let v = 0; v < e - s; v++) exclude[v] = exclude[v] === 0 ? 1 : 0;
     this.latticeTracker = new SkinDirtyTracker(bones, sk.weights, e - s, B, exclude);
-    this.collide = shared.collide ? new PartCollide(shared.collide, part, s, e, wait, SPIN_LIMIT_MS) : null;
     this.residentOk = new Uint8Array(shared.lattices.length);
     let bytes = 0;
     for (let l = 0; l < shared.lattices.length; l++) {
@@ -375,7 +434,6 @@ export class DeformPart {
         this.worldRun[l].run(wk, wp, worldParams(this.world[l], wp), runs, runs.length, wo.positions, wo.normals, wo.base, P, N);
       } else toWorld(this.world[l], this.all[l], lo, hi, bp, bn, P, N);
     }
-    if (this.collide !== null) this.collide.run(P); // the reaching limbs' vertices out of the colliders (issue 10)
   }
 
   /** Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, FFD into the kept results, shift back). */
@@ -392,6 +450,37 @@ export class DeformPart {
       if (inMem) shiftBack(this.resView.mem(l, wk, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], sh.keep);
       else shiftBack(this.boneP, at, sh.keep);
     }
+  }
+}
+
+/** The number of ranges over all threads (the margin slots). */
+function slots(shared: DeformShared): number {
+  let k = 0;
+  for (const r of shared.ranges) k += r.length >> 1;
+  return k;
+}
+
+/** One thread's share of a frame: a DeformPart per range of its own (DeformShared.ranges), then the colliders' push on its vertices. */
+export class DeformThread {
+  private readonly parts: DeformPart[] = [];
+  /** The colliders' push on this thread's vertices (null: no colliders). */
+  readonly collide: PartCollide | null;
+  private readonly positions: Float32Array;
+
+  /** `wait`: how this thread waits in the colliders' barriers (a worker 'block'; the calling thread the pool's option). */
+  constructor(shared: DeformShared, thread: number, wait: 'block' | 'spin' = 'block') {
+    let slot = 0;
+    for (let t = 0; t < thread; t++) slot += shared.ranges[t].length >> 1;
+    const r = shared.ranges[thread];
+    for (let i = 0; i < r.length; i += 2) this.parts.push(new DeformPart(shared, slot++, r[i], r[i + 1]));
+    this.collide = shared.collide ? new PartCollide(shared.collide, thread, r, wait, SPIN_LIMIT_MS) : null;
+    this.positions = new Float32Array(shared.positionsOut);
+  }
+
+  run(): void {
+    const parts = this.parts;
+    for (let i = 0; i < parts.length; i++) parts[i].run();
+    if (this.collide !== null) this.collide.run(this.positions); // the reaching limbs' vertices out of the colliders (issue 10)
   }
 }
 
@@ -414,7 +503,7 @@ export interface DeformWorkerHooks {
 /** The worker side: sets up its part, says it is ready, then runs a part per generation until told to stop. Blocks its thread. */
 export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
-  const job = new DeformPart(shared, part);
+  const job = new DeformThread(shared, part);
   // The generation is read before this part counts as ready: the calling thread starts the
   // first frame (bumps [GEN]) only once every part is ready, so a worker reading it later could
   // take the first frame's generation for the one it has seen and never run that frame.
@@ -458,7 +547,7 @@ export class DeformPool {
   private readonly character: Character;
   private readonly shared: DeformShared;
   private readonly control: Int32Array;
-  private readonly own: DeformPart;
+  private readonly own: DeformThread;
   private readonly workers: PoolWorker[] = [];
   private readonly palette: Float64Array;
   private readonly cps: (Float32Array | Float64Array)[];
@@ -471,8 +560,9 @@ export class DeformPool {
   private readonly freshOk: Uint8Array;
   private readonly drift: Uint8Array;
   private readonly ds = new Float64Array(3);
-  /** The parts' margins (DeformShared.margins). */
+  /** The ranges' margins (DeformShared.margins) and how many ranges there are over the threads. */
   private readonly margins: Float64Array;
+  private readonly rangeCount: number;
   private lastTolerance = 0;
   private readonly atRest: Int32Array;
   private readonly flags: Int32Array;
@@ -508,9 +598,12 @@ export class DeformPool {
     this.fresh = character.lattices.map(() => new Float64Array(16 * B));
     this.freshOk = new Uint8Array(L);
     this.drift = new Uint8Array(L);
-    const margins = new SharedArrayBuffer(16 * Math.max(1, L * this.parts));
+    const ranges = poolRanges(n, character.lattices.map((l) => l.selection.indices), this.parts);
+    const nRanges = ranges.reduce((a, r) => a + (r.length >> 1), 0);
+    const margins = new SharedArrayBuffer(16 * Math.max(1, L * nRanges));
     this.margins = new Float64Array(margins);
-    for (let i = 0; i < this.margins.length; i += 2) { this.margins[i] = Infinity; this.margins[i + 1] = 0; } // a part without the lattice's vertices
+    this.rangeCount = nRanges;
+    for (let i = 0; i < this.margins.length; i += 2) { this.margins[i] = Infinity; this.margins[i + 1] = 0; } // a range without the lattice's vertices
     const lat = character.lattices.map((l, i) => {
       const v = l.volume;
       const precision: 'f32' | 'f64' = v.controlPoints instanceof Float32Array ? 'f32' : 'f64';
@@ -536,7 +629,7 @@ export class DeformPool {
     this.flags = new Int32Array(flags);
     this.collide = character.collision ? new PoolCollide(character, character.collision, this.parts) : null;
     this.shared = {
-      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, parts: this.parts,
+      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, parts: this.parts, ranges,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
       joints: sharedCopy(joints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
       palette, positionsOut: out.buffer, normalsOut: outN.buffer,
@@ -549,7 +642,7 @@ export class DeformPool {
     this.control = new Int32Array(this.shared.control);
     this.kernel = character.options.kernel;
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
-    this.own = new DeformPart(this.shared, 0, this.options.wait);
+    this.own = new DeformThread(this.shared, 0, this.options.wait);
     for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
   }
 
@@ -646,12 +739,12 @@ export class DeformPool {
     }
     // the margins of this frame's FFDs over the parts (min distance, max radius: the same numbers as one pass)
     if (!exact) {
-      const mg = this.margins, P = this.parts;
+      const mg = this.margins, R = this.rangeCount;
       for (let l = 0; l < lats.length; l++) {
         if ((this.flags[l] & 1) === 0) continue;
         const out = this.bounds[l].margin;
         let a = Infinity, r = 0;
-        for (let k = 0; k < P; k++) { const q = 2 * (l * P + k); if (!(mg[q] >= a)) a = mg[q]; if (mg[q + 1] > r) r = mg[q + 1]; }
+        for (let k = 0; k < R; k++) { const q = 2 * (l * R + k); if (!(mg[q] >= a)) a = mg[q]; if (mg[q + 1] > r) r = mg[q + 1]; }
         out[0] = a; out[1] = r;
       }
     }

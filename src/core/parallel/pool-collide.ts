@@ -174,8 +174,9 @@ export class PartCollide {
   private readonly spinLimitMs: number;
   private readonly V: Int32Array[] = [];
   private readonly skip: Uint8Array[] = [];
-  /** Per limb entry: this part's slice [qlo, qhi) of its vertices. */
+  /** Per limb entry, per range of this part: the range's slice [qlo, qhi) of the limb's vertices (2 * ranges numbers an entry). */
   private readonly slice: Int32Array;
+  private readonly ranges: number;
   private readonly on: Int32Array;
   private readonly near: Uint8Array;
   private readonly boxes: Float64Array;
@@ -187,8 +188,8 @@ export class PartCollide {
   private readonly active: Uint8Array;
   private readonly s = new Float64Array(9);
 
-  /** `start`..`end`: the part's vertex range; `wait`: how this thread waits in a barrier (workers 'block'). */
-  constructor(shared: PoolCollideShared, part: number, start: number, end: number, wait: 'block' | 'spin', spinLimitMs: number) {
+  /** `ranges`: the part's (thread's) vertex ranges, pairs [start, end); `wait`: how this thread waits in a barrier (workers 'block'). */
+  constructor(shared: PoolCollideShared, part: number, ranges: readonly number[], wait: 'block' | 'spin', spinLimitMs: number) {
     const byName = new Map<string, number>();
     shared.descs.forEach((d, i) => byName.set(d.bone, shared.bones[i]));
     this.C = new Colliders(shared.descs, (name) => byName.get(name)!, 'DeformPool: colliders');
@@ -197,12 +198,14 @@ export class PartCollide {
     this.part = part; this.parts = shared.parts;
     this.control = new Int32Array(shared.control);
     this.spin = wait === 'spin'; this.spinLimitMs = spinLimitMs;
-    this.slice = new Int32Array(2 * shared.limbs.length);
+    const R = ranges.length >> 1;
+    this.ranges = R;
+    this.slice = new Int32Array(2 * R * shared.limbs.length);
     shared.limbs.forEach((l, k) => {
       const V = new Int32Array(l.vertices, 0, l.count);
       this.V.push(V);
       this.skip.push(new Uint8Array(l.skip));
-      this.slice[2 * k] = lowerBound(V, start); this.slice[2 * k + 1] = lowerBound(V, end);
+      for (let j = 0; j < R; j++) { this.slice[2 * (k * R + j)] = lowerBound(V, ranges[2 * j]); this.slice[2 * (k * R + j) + 1] = lowerBound(V, ranges[2 * j + 1]); }
     });
     this.on = new Int32Array(shared.on);
     this.near = new Uint8Array(shared.near);
@@ -219,14 +222,14 @@ export class PartCollide {
     const C = this.C, nc = C.count, W = this.world, CW = C.world, CR = C.radius;
     for (let i = 0; i < 6 * nc; i++) CW[i] = W[i];
     for (let c = 0; c < nc; c++) CR[c] = W[6 * nc + c];
-    const on = this.on, box = this.box, m = this.merged, boxes = this.boxes, P = this.parts, s = this.s, active = this.active;
+    const on = this.on, box = this.box, m = this.merged, boxes = this.boxes, P = this.parts, s = this.s, active = this.active, R = this.ranges, sl = this.slice;
     let pushed = false, deepest = 0;
     for (let k = 0; k < this.V.length; k++) {
       if (on[k] === 0) continue;
-      const V = this.V[k], qlo = this.slice[2 * k], qhi = this.slice[2 * k + 1], skip = this.skip[k];
+      const V = this.V[k], skip = this.skip[k], q0 = 2 * k * R, q1 = q0 + 2 * R;
       // 1. this part's box of the limb
       resetBox(box);
-      limbBox(box, positions, V, qlo, qhi);
+      for (let q = q0; q < q1; q += 2) limbBox(box, positions, V, sl[q], sl[q + 1]);
       const o = 6 * this.part;
       for (let a = 0; a < 6; a++) boxes[o + a] = box[a];
       this.barrier();
@@ -247,13 +250,13 @@ export class PartCollide {
         if (a) any = true;
       }
       let first = 0;
-      if (any) { projectLimbRange(positions, V, qlo, qhi, C, active, skip, s); first = s[8]; }
+      if (any) for (let q = q0; q < q1; q += 2) { projectLimbRange(positions, V, sl[q], sl[q + 1], C, active, skip, s); if (s[8] > first) first = s[8]; }
       this.depth[this.part] = first;
       this.barrier();
       // 3. the limb's first-pass depth (the largest over the parts): a second pass with every collider
       let worst = 0;
       for (let p = 0; p < P; p++) if (this.depth[p] > worst) worst = this.depth[p];
-      if (worst > 0) projectLimbRange(positions, V, qlo, qhi, C, null, skip, s);
+      if (worst > 0) for (let q = q0; q < q1; q += 2) projectLimbRange(positions, V, sl[q], sl[q + 1], C, null, skip, s);
       if (worst > deepest) deepest = worst;
       if (worst > 0) pushed = true;
       // the next limb's barrier 1 keeps [depth] from being overwritten before every part read it:
@@ -263,8 +266,10 @@ export class PartCollide {
     if (pushed) {
       for (let k = 0; k < this.V.length; k++) {
         if (on[k] === 0) continue;
-        limbPenetrationRange(positions, this.V[k], this.slice[2 * k], this.slice[2 * k + 1], C, this.skip[k], s);
-        if (s[8] > left) left = s[8];
+        for (let q = 2 * k * R; q < 2 * (k + 1) * R; q += 2) {
+          limbPenetrationRange(positions, this.V[k], sl[q], sl[q + 1], C, this.skip[k], s);
+          if (s[8] > left) left = s[8];
+        }
       }
     }
     this.left[this.part] = left;
