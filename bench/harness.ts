@@ -51,8 +51,11 @@ export interface BenchRecord {
   min: number;
   max: number;
   suite: string;
-  /** Present with --cpu: the clock was this process's CPU time, not the wall clock. */
-  clock?: 'cpu';
+  /**
+   * Present with --cpu: 'cpu', the clock was this process's CPU time, not the wall clock; 'wall', the
+   * case runs on several threads and was timed by the wall clock all the same (BenchCase.clock).
+   */
+  clock?: 'cpu' | 'wall';
 }
 
 export interface BenchOptions {
@@ -100,7 +103,8 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
   try {
     const time = c.measure === 'time';
     const work = c.work ?? 1;
-    const now = o.clock === 'cpu' ? cpuNow : () => performance.now();
+    const cpu = o.clock === 'cpu' && c.clock !== 'wall';
+    const now = cpu ? cpuNow : () => performance.now();
     let t0 = performance.now();
     let calls = 0;
     while (calls < 3 || performance.now() - t0 < o.warmupMs) { c.run(); calls++; }
@@ -116,7 +120,7 @@ export async function measureCase(c: BenchCase, suite: string, o: BenchOptions):
     }
     return {
       name: c.name, params: { ...c.params }, median: median(values), unit: c.unit, runs: values.length,
-      min: Math.min(...values), max: Math.max(...values), suite, ...(o.clock === 'cpu' ? { clock: 'cpu' as const } : {}),
+      min: Math.min(...values), max: Math.max(...values), suite, ...(o.clock === 'cpu' ? { clock: cpu ? 'cpu' as const : 'wall' as const } : {}),
     };
   } finally {
     await c.teardown?.();
@@ -158,7 +162,8 @@ several runs) and prints a table, or with --json one JSON array of records
   --filter S         only cases whose label contains S (label: "name key=value ...")
   --quick            fewer, smaller cases and shorter runs
   --runs N           timed runs per case (default ${BENCH_DEFAULTS.runs}; --quick ${QUICK.runs})
-  --cpu              time by this process's CPU time instead of the wall clock (a shared, loaded machine)`;
+  --cpu              time by this process's CPU time instead of the wall clock (a shared, loaded machine);
+                     cases on several threads (workers=N) keep the wall clock, and their records say so`;
 
 /** The whole `bench` command. Returns the exit code. */
 export async function benchMain(argv: string[]): Promise<number> {
@@ -178,7 +183,7 @@ export async function benchMain(argv: string[]): Promise<number> {
       const rec = await measureCase(c, suite.name, o);
       records.push(rec);
       const spread = rec.median > 0 ? ` (${formatValue(rec.min)}..${formatValue(rec.max)}, ${rec.runs} runs)` : '';
-      progress(`  ${caseLabel(rec).padEnd(64)} ${formatValue(rec.median).padStart(10)} ${rec.unit}${spread}`);
+      progress(`  ${caseLabel(rec).padEnd(64)} ${formatValue(rec.median).padStart(10)} ${rec.unit}${spread}${rec.clock === 'wall' ? ', wall clock' : ''}`);
     }
   }
   if (records.length === 0) { console.error(`bench: no case matches '${o.filter}'`); return 1; }

@@ -18,6 +18,11 @@ export interface BenchCase {
   unit: string;
   /** Default 'throughput'. */
   measure?: 'throughput' | 'time';
+  /**
+   * 'wall': timed by the wall clock even under --cpu. For a case whose work runs on several threads
+   * (the deform pool's workers): CPU time would add the threads' times up.
+   */
+  clock?: 'wall';
   /** Work units per run() call (throughput only), e.g. vertices. */
   work?: number;
   setup?(): void | Promise<void>;

@@ -27,7 +27,8 @@ const externals = [...Object.keys(pkg.dependencies ?? {}), ...Object.keys(pkg.pe
 try {
   await build({
     absWorkingDir: root,
-    entryPoints: ['cli/main.ts'],
+    // the deform pool's worker script (src/parallel/node.ts starts ./node-worker.js next to its chunk: `bench` runs the pool)
+    entryPoints: { main: 'cli/main.ts', 'node-worker': 'src/parallel/node-worker.ts' },
     outdir: tmp,
     bundle: true,
     splitting: true,

@@ -40,7 +40,7 @@ describe('architecture', () => {
     expect(checkLayers(root)).toEqual([]);
   });
 
-  it('app/, cli/ and bench/ use the public entries (elastic-ffd/core, /three, /io, /bake), no deep path into src/', () => {
+  it('app/, cli/ and bench/ use the public entries (elastic-ffd/core, /three, /io, /bake, /parallel), no deep path into src/', () => {
     expect(deepImports(root)).toEqual([]);
   });
 
@@ -89,6 +89,8 @@ describe('architecture', () => {
       ['bench reaches app', 'bench/bad.ts', "import '../app/main.ts';\n", /bench: .*reaches app/],
       ['the bake imports Node', 'src/bake/bad.ts', "import { readFile } from 'node:fs/promises';\n", /bake: .*'node:fs\/promises': package not allowed/],
       ['the bake reaches io', 'src/bake/bad.ts', "export * from '../io/gltf.ts';\n", /bake: .*reaches io/],
+      ['the thread adapters reach three', 'src/parallel/bad.ts', "export * from '../three/mesh.ts';\n", /parallel: .*reaches three/],
+      ['the thread adapters import a package', 'src/parallel/bad.ts', "import { Document } from '@gltf-transform/core';\nexport { Document };\n", /parallel: .*package not allowed/],
       ['app reaches io (Node) through the package entry', 'app/bad.ts', "export * from 'elastic-ffd/io';\n", /app: app\/bad\.ts -> 'elastic-ffd\/io': reaches io/],
       ['an import that does not resolve', 'src/core/bad.ts', "import './missing.ts';\n", /cannot be resolved/],
     ])('%s', (_name, path, text, expected) => {

@@ -9,6 +9,7 @@ import { join } from 'node:path';
 import * as bake from 'elastic-ffd/bake';
 import * as core from 'elastic-ffd/core';
 import * as io from 'elastic-ffd/io';
+import * as parallel from 'elastic-ffd/parallel';
 import * as three from 'elastic-ffd/three';
 import { HAVE_MODELS, modelPath } from './io/models.ts';
 
@@ -39,8 +40,8 @@ function runModule(name: string, text: string): { status: number | null; out: st
 }
 
 describe('public entries', () => {
-  it('package.json exports core, three, io and bake, each to a file that exists', () => {
-    expect(Object.keys(pkg.exports).sort()).toEqual(['./bake', './core', './io', './three']);
+  it('package.json exports core, three, io, bake and parallel, each to a file that exists', () => {
+    expect(Object.keys(pkg.exports).sort()).toEqual(['./bake', './core', './io', './parallel', './three']);
     for (const target of Object.values(pkg.exports)) expect(existsSync(join(root, target)), target).toBe(true);
   });
 
@@ -51,6 +52,26 @@ describe('public entries', () => {
     for (const k of ['CharacterMesh', 'GPUCharacterMesh', 'LatticeHelper', 'BoneHelper', 'TargetHelper', 'modelFromThree', 'gpuReferenceVertex']) expect(three, k).toHaveProperty(k);
     for (const k of ['loadGltfCharacter', 'readRigFile']) expect(io, k).toHaveProperty(k);
     for (const k of ['bakeScenario', 'bakeToGLB', 'BAKE_DEFAULTS']) expect(bake, k).toHaveProperty(k);
+    expect(parallel).toHaveProperty('createNodeDeformPool');
+  });
+
+  it('elastic-ffd/parallel: a pool made through the entry (1 worker thread) gives the single-thread output, bit for bit', async () => {
+    const model = core.createBuiltinCharacter();
+    const single = new core.Character(model, core.BUILTIN_RIG), split = new core.Character(model, core.BUILTIN_RIG, { cpuDeform: false });
+    const pool = await parallel.createNodeDeformPool(split, { workers: 1, minVertices: 0 });
+    try {
+      expect(pool.parts).toBe(2);
+      const target = single.handPosition(new Float64Array(3), 0);
+      target[0] += 0.3; target[1] += 0.3;
+      for (const c of [single, split]) c.reach(0, target);
+      for (let f = 0; f < 30; f++) {
+        single.update(1 / 60); split.update(1 / 60); pool.update();
+      }
+      expect(Buffer.from(pool.positions.buffer, 0, pool.positions.byteLength).equals(Buffer.from(single.positions.buffer, single.positions.byteOffset, single.positions.byteLength))).toBe(true);
+      expect(Buffer.from(pool.normals.buffer, 0, pool.normals.byteLength).equals(Buffer.from(single.normals.buffer, single.normals.byteOffset, single.normals.byteLength))).toBe(true);
+    } finally {
+      pool.close();
+    }
   });
 
   it("the README's examples import only the public entries", () => {

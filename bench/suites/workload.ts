@@ -12,9 +12,14 @@
  *   built-in vertex (same joints and weights) moved by up to 1 mm, so each
  *   lattice deforms ~100k vertices. Reaching (`phase: 'reach-update'`, after 120 frames of the
  *   reach, as for the paper case; `phase: 'reach-onset'`: its first frames). Goal: <= 20 ms per update.
+ *   With `workers: N`: the same reach with skinning and lattices on the deform pool, N worker
+ *   threads besides the calling one (which runs its own share: N + 1 threads in all; Node's
+ *   worker_threads, `elastic-ffd/parallel`), per update (Character.update + DeformPool.update), timed
+ *   by the wall clock even under --cpu (CPU time would add the threads up). Goal: <= 12 ms with 2.
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
-import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type SkinningJob } from 'elastic-ffd/core';
+import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type DeformPool, type SkinningJob } from 'elastic-ffd/core';
+import { createNodeDeformPool } from 'elastic-ffd/parallel';
 import { skinningJob } from './character.ts';
 import { seededRandom, type BenchCase, type BenchSuite } from '../suite.ts';
 
@@ -69,8 +74,8 @@ export function workloadTarget(out: Float64Array, root: ArrayLike<number>, radiu
  * 2.4-2.7 FFDs a frame in frames 0-100, 1.0 from frame 100 on). 'reach-update' settles 120 frames
  * (2 s); 'reach-onset' (million only) measures those first frames.
  */
-function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel, settle = 120): BenchCase {
-  let ch: Character | null = null;
+function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () => CharacterModel, settle = 120, workers = 0): BenchCase {
+  let ch: Character | null = null, pool: DeformPool | null = null;
   let t = 0;
   const target = new Float64Array(3);
   let root: Float64Array, radius = 0;
@@ -79,14 +84,17 @@ function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () 
     workloadTarget(target, root, radius, t);
     c.reach(0, target);
     c.update(1 / 60);
+    if (pool !== null) pool.update();
   };
   return {
     name,
-    params: { phase: settle > 0 ? 'reach-update' : 'reach-onset', path: kernel },
+    params: { phase: settle > 0 ? 'reach-update' : 'reach-onset', path: kernel, ...(workers > 0 ? { workers } : {}) },
     unit: 'ms',
     measure: 'time',
-    setup() {
-      ch = new Character(make(), BUILTIN_RIG, { kernel });
+    ...(workers > 0 ? { clock: 'wall' as const } : {}),
+    async setup() {
+      ch = new Character(make(), BUILTIN_RIG, { kernel, cpuDeform: workers === 0 });
+      if (workers > 0) pool = await createNodeDeformPool(ch, { workers, minVertices: 0 });
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -95,7 +103,7 @@ function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () 
       for (let i = 0; i < settle; i++) step(ch);
     },
     run() { step(ch!); },
-    teardown() { ch = null; },
+    teardown() { pool?.close(); pool = null; ch = null; },
   };
 }
 
@@ -125,5 +133,6 @@ export const suite: BenchSuite = {
     reachCase('paper-workload', k, paperModel),
     skinAllCase('paper-workload', k, paperModel),
     ...(ctx.quick ? [] : [reachCase('million', k, millionModel), reachCase('million', k, millionModel, 0)]),
+    ...(ctx.quick || k === 'js' ? [] : [1, 2].flatMap((w) => [reachCase('million', k, millionModel, 120, w), reachCase('million', k, millionModel, 0, w)])),
   ]),
 };

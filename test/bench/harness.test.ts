@@ -29,6 +29,17 @@ describe('bench harness', () => {
     expect('clock' in wall).toBe(false);
   });
 
+  it("--cpu: a case on several threads (clock: 'wall') keeps the wall clock, and its record says so", async () => {
+    // run() blocks 3 ms in Atomics.wait: 3 ms or more of wall time, next to no CPU time
+    const cell = new Int32Array(new SharedArrayBuffer(4));
+    const c: BenchCase = { name: 'toy', params: {}, unit: 'ms', measure: 'time', clock: 'wall', run() { Atomics.wait(cell, 0, 0, 3); } };
+    const rec = await measureCase(c, 'toys', { ...BENCH_DEFAULTS, runs: 3, minRunMs: 3, warmupMs: 1, clock: 'cpu' });
+    expect(rec.clock).toBe('wall');
+    expect(rec.median).toBeGreaterThanOrEqual(3); // a lower bound only: the wall clock can run longer, never shorter
+    const plain = await measureCase({ ...c, clock: undefined }, 'toys', { ...BENCH_DEFAULTS, runs: 3, minRunMs: 1, warmupMs: 1, clock: 'cpu' });
+    expect(plain.clock).toBe('cpu');
+  });
+
   it('measures a case: setup once, warm-up, runs, teardown; median between min and max', async () => {
     const calls = { setup: 0, run: 0, teardown: 0 };
     const c: BenchCase = {

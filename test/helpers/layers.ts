@@ -12,7 +12,7 @@ import { builtinModules } from 'node:module';
 import { dirname, join, relative, resolve } from 'node:path';
 import ts from 'typescript';
 
-export type Layer = 'core' | 'three' | 'io' | 'bake' | 'app' | 'cli' | 'bench' | 'test' | 'scripts' | 'other';
+export type Layer = 'core' | 'three' | 'io' | 'bake' | 'parallel' | 'app' | 'cli' | 'bench' | 'test' | 'scripts' | 'other';
 
 export interface LayerRule {
   /** Folders (layers) this layer's files may reach, transitively. */
@@ -37,10 +37,12 @@ export function projectRules(pkgJson: { dependencies?: Record<string, string> })
     io: { reach: ['core', 'io'], pkg: (s) => isNodeBuiltin(s) || deps.has(pkgName(s)) },
     // bake: the core and gltf-transform, nothing of Node (it runs in the browser too).
     bake: { reach: ['core', 'bake'], pkg: (s) => !isNodeBuiltin(s) && deps.has(pkgName(s)) },
+    // parallel: the deform pool's thread adapters (Node's worker_threads): the core and Node, no package.
+    parallel: { reach: ['core', 'parallel'], pkg: (s) => isNodeBuiltin(s) },
     // app runs in the browser: nothing of Node (so not src/io), nothing of cli/ or bench/.
     app: { reach: ['core', 'three', 'bake', 'app'], pkg: (s) => !isNodeBuiltin(s) },
-    cli: { reach: ['core', 'three', 'io', 'bake', 'cli', 'bench'], pkg: () => true },
-    bench: { reach: ['core', 'three', 'io', 'bake', 'bench'], pkg: () => true },
+    cli: { reach: ['core', 'three', 'io', 'bake', 'parallel', 'cli', 'bench'], pkg: () => true },
+    bench: { reach: ['core', 'three', 'io', 'bake', 'parallel', 'bench'], pkg: () => true },
   };
 }
 
@@ -53,6 +55,7 @@ export function layerOf(rel: string): Layer {
   if (r.startsWith('src/three/')) return 'three';
   if (r.startsWith('src/io/')) return 'io';
   if (r.startsWith('src/bake/')) return 'bake';
+  if (r.startsWith('src/parallel/')) return 'parallel';
   for (const l of ['app', 'cli', 'bench', 'test', 'scripts'] as const) if (r.startsWith(`${l}/`)) return l;
   return 'other';
 }
@@ -242,7 +245,7 @@ export function importCycles(root: string, opts: CheckOptions = {}): string[][] 
 
 /**
  * Imports of app/, cli/ and bench/ that reach into src/ by a path instead of
- * the package's public entries (`elastic-ffd/core`, `/three`, `/io`, `/bake`):
+ * the package's public entries (`elastic-ffd/core`, `/three`, `/io`, `/bake`, `/parallel`):
  * what a user of the package cannot write is not used by its own front ends.
  */
 export function deepImports(root: string, opts: CheckOptions = {}): string[] {
