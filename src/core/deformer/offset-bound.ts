@@ -141,12 +141,17 @@ export class OffsetBound {
   private L = 0;
   private H = 0;
   private rSkin = 0;
-  /** fit()'s stencils (offsets into the control points) and its maxima (scratch). */
+  /**
+   * fit()'s stencils and its maxima (scratch): first differences (group, two offsets into the control points, and
+   * where fit() keeps the difference in `fd`), second differences (group, two offsets into `fd`: a second
+   * difference is the difference of two first ones, the same float64 numbers as from the control points).
+   */
   private readonly fStencil: Int32Array;
   private readonly gStencil: Int32Array;
   private readonly mx = new Float64Array(9);
-  /** fit()'s snapshot minus rest grid, per control-point coordinate (scratch: each difference once, not once per stencil that reads it). */
+  /** fit()'s snapshot minus rest grid, per control-point coordinate, and its first differences, 3 a stencil (scratch: each difference made once). */
   private readonly dif: Float64Array;
+  private readonly fd: Float64Array;
   /**
    * keep()'s outputs: the translation's share of the tolerance (world units; Infinity: not bounded), and what was left for the control points (scratch).
    * (`used` has no reader in the library; without its float64 store `off` in keep() became a tagged value, a 16 B number
@@ -209,19 +214,26 @@ export class OffsetBound {
     this.rBox = rBox;
     // the control-point stencils of fit(): first differences per axis (group a), second differences (groups 3..8: 00, 11, 22, 01, 02, 12)
     const n0 = dg[0], n1 = dg[1], n2 = dg[2], st = [3 * (n1 + 1) * (n2 + 1), 3 * (n2 + 1), 3];
+    // The second difference along (a, b) at p, (D[p+sa+sb] - D[p+sa]) - (D[p+sb] - D[p]), is the first difference
+    // along b at p+sa minus the one at p: those two first differences' numbers, so fit() subtracts them.
     const f: number[] = [], g: number[] = [];
+    const fdAt = new Map<number, number>(); // axis b and control point offset p -> the first difference's place in fd
     const pairs: [number, number, number][] = [[0, 0, 3], [1, 1, 4], [2, 2, 5], [0, 1, 6], [0, 2, 7], [1, 2, 8]];
     for (let i = 0; i <= n0; i++) for (let j = 0; j <= n1; j++) for (let k = 0; k <= n2; k++) {
       const idx = [i, j, k], p = i * st[0] + j * st[1] + k * st[2];
-      for (let a = 0; a < 3; a++) if (idx[a] < dg[a]) f.push(a, p + st[a], p);
+      for (let a = 0; a < 3; a++) if (idx[a] < dg[a]) { fdAt.set(a * rest.length + p, f.length / 4 * 3); f.push(a, p + st[a], p, f.length / 4 * 3); }
+    }
+    for (let i = 0; i <= n0; i++) for (let j = 0; j <= n1; j++) for (let k = 0; k <= n2; k++) {
+      const idx = [i, j, k], p = i * st[0] + j * st[1] + k * st[2];
       for (const [a, b, grp] of pairs) {
         const ea = [0, 0, 0], eb = [0, 0, 0]; ea[a]++; eb[b]++;
-        if (idx.every((x, c) => x + ea[c] + eb[c] <= dg[c])) g.push(grp, p + st[a] + st[b], p + st[a], p + st[b], p);
+        if (idx.every((x, c) => x + ea[c] + eb[c] <= dg[c])) g.push(grp, fdAt.get(b * rest.length + p + st[a])!, fdAt.get(b * rest.length + p)!);
       }
     }
     this.fStencil = Int32Array.from(f);
     this.gStencil = Int32Array.from(g);
     this.dif = new Float64Array(rest.length);
+    this.fd = new Float64Array(3 * (f.length / 4));
   }
 
   /**
@@ -234,22 +246,22 @@ export class OffsetBound {
 
   /** L, H (the snapshot's) and the skinning magnitude; O(control points). Allocation-free. */
   private fit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
-    const R = this.rest, mx = this.mx, fs = this.fStencil, gs = this.gStencil, D = this.dif;
+    const R = this.rest, mx = this.mx, fs = this.fStencil, gs = this.gStencil, D = this.dif, E = this.fd;
     mx.fill(0);
-    // D = snap - rest once (float64: the same numbers each stencil computed for itself before; 135 subtractions
-    // instead of ~1,200 with their loads on a degree 4,2,2 lattice)
+    // D = snap - rest once, the first differences of D once (kept in E), the second differences from E (float64:
+    // the same numbers each stencil computed from the control points before; a degree 4,2,2 lattice: 135
+    // subtractions, then 96 and 125 stencils of 3, instead of ~1,200 subtractions with their loads)
     for (let i = 0; i < D.length; i++) D[i] = snap[i] - R[i];
-    for (let q = 0; q < fs.length; q += 3) {
-      const a = fs[q + 1], b = fs[q + 2];
+    for (let q = 0; q < fs.length; q += 4) {
+      const a = fs[q + 1], b = fs[q + 2], e = fs[q + 3];
       const x = D[a] - D[b], y = D[a + 1] - D[b + 1], z = D[a + 2] - D[b + 2];
+      E[e] = x; E[e + 1] = y; E[e + 2] = z;
       const f = x * x + y * y + z * z, g = fs[q];
       if (f > mx[g]) mx[g] = f;
     }
-    for (let q = 0; q < gs.length; q += 5) {
-      const ab = gs[q + 1], a = gs[q + 2], b = gs[q + 3], o = gs[q + 4];
-      const x = (D[ab] - D[a]) - (D[b] - D[o]);
-      const y = (D[ab + 1] - D[a + 1]) - (D[b + 1] - D[o + 1]);
-      const z = (D[ab + 2] - D[a + 2]) - (D[b + 2] - D[o + 2]);
+    for (let q = 0; q < gs.length; q += 3) {
+      const a = gs[q + 1], b = gs[q + 2];
+      const x = E[a] - E[b], y = E[a + 1] - E[b + 1], z = E[a + 2] - E[b + 2];
       const f = x * x + y * y + z * z, g = gs[q];
       if (f > mx[g]) mx[g] = f;
     }
