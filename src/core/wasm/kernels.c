@@ -127,24 +127,29 @@ INLINE f4 sub(f4 a, f4 b) { return wasm_f32x4_sub(a, b); }
 INLINE f4 mul(f4 a, f4 b) { return wasm_f32x4_mul(a, b); }
 INLINE f4 madd(f4 acc, f4 a, f4 b) { return wasm_f32x4_add(acc, wasm_f32x4_mul(a, b)); }
 
-/* xyz of 4 consecutive vertices (12 floats) -> x, y, z vectors, and back. */
+/* xyz of 4 consecutive vertices (12 floats) -> x, y, z vectors, and back, by
+ * shuffles of the form (two lanes of u, then two of v): one x64 shufps each in
+ * V8 (session 6; the former transposes' shuffles were mostly a pshufd and a
+ * pblendw each: world_f32 2.9 -> 2.2 ns a vertex, the C FFD paths: docs/wasm.md
+ * "One-shuffle transposes"). Shuffles move bits: the outputs are the same. */
 INLINE void load3x4(const float *p, f4 *x, f4 *y, f4 *z) {
   f4 a = wasm_v128_load(p), b = wasm_v128_load(p + 4), c = wasm_v128_load(p + 8);
-  f4 xab = wasm_i32x4_shuffle(a, b, 0, 3, 6, 7);
-  f4 yab = wasm_i32x4_shuffle(a, b, 1, 4, 7, 7);
-  f4 zab = wasm_i32x4_shuffle(a, b, 2, 5, 5, 5);
-  *x = wasm_i32x4_shuffle(xab, c, 0, 1, 2, 5);
-  *y = wasm_i32x4_shuffle(yab, c, 0, 1, 2, 6);
-  *z = wasm_i32x4_shuffle(zab, c, 0, 1, 4, 7);
+  /* a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3 */
+  f4 t = wasm_i32x4_shuffle(b, c, 2, 2, 5, 5);            /* x2 x2 x3 x3 */
+  *x = wasm_i32x4_shuffle(a, t, 0, 3, 4, 6);
+  f4 u = wasm_i32x4_shuffle(a, b, 1, 1, 4, 4);            /* y0 y0 y1 y1 */
+  f4 v = wasm_i32x4_shuffle(b, c, 3, 3, 6, 6);            /* y2 y2 y3 y3 */
+  *y = wasm_i32x4_shuffle(u, v, 0, 2, 4, 6);
+  f4 w = wasm_i32x4_shuffle(a, b, 2, 2, 5, 5);            /* z0 z0 z1 z1 */
+  *z = wasm_i32x4_shuffle(w, c, 0, 2, 4, 7);
 }
 INLINE void store3x4(float *p, f4 x, f4 y, f4 z) {
-  f4 xy = wasm_i32x4_shuffle(x, y, 0, 4, 1, 5);
-  f4 a = wasm_i32x4_shuffle(xy, z, 0, 1, 4, 2);
-  f4 yz = wasm_i32x4_shuffle(y, z, 1, 5, 2, 6);
-  f4 b = wasm_i32x4_shuffle(yz, x, 0, 1, 6, 2);
-  f4 t = wasm_i32x4_shuffle(x, y, 3, 7, 3, 7);
-  f4 c = wasm_i32x4_shuffle(z, t, 2, 4, 5, 3);
-  wasm_v128_store(p, a); wasm_v128_store(p + 4, b); wasm_v128_store(p + 8, c);
+  f4 p0 = wasm_i32x4_shuffle(x, y, 0, 0, 4, 4), q0 = wasm_i32x4_shuffle(z, x, 0, 0, 5, 5); /* x0 x0 y0 y0, z0 z0 x1 x1 */
+  wasm_v128_store(p, wasm_i32x4_shuffle(p0, q0, 0, 2, 4, 6));
+  f4 p1 = wasm_i32x4_shuffle(y, z, 1, 1, 5, 5), q1 = wasm_i32x4_shuffle(x, y, 2, 2, 6, 6); /* y1 y1 z1 z1, x2 x2 y2 y2 */
+  wasm_v128_store(p + 4, wasm_i32x4_shuffle(p1, q1, 0, 2, 4, 6));
+  f4 p2 = wasm_i32x4_shuffle(z, x, 2, 2, 7, 7), q2 = wasm_i32x4_shuffle(y, z, 3, 3, 7, 7); /* z2 z2 x3 x3, y3 y3 z3 z3 */
+  wasm_v128_store(p + 8, wasm_i32x4_shuffle(p2, q2, 0, 2, 4, 6));
 }
 
 /* The same for 4 vertices listed by ix (float offsets of their x; gather / scatter by lane). */
@@ -161,6 +166,31 @@ INLINE void store3x4i(float *p, const uint32_t *ix, f4 x, f4 y, f4 z) {
   c[0] = wasm_f32x4_extract_lane(x, 2); c[1] = wasm_f32x4_extract_lane(y, 2); c[2] = wasm_f32x4_extract_lane(z, 2);
   d[0] = wasm_f32x4_extract_lane(x, 3); d[1] = wasm_f32x4_extract_lane(y, 3); d[2] = wasm_f32x4_extract_lane(z, 3);
 }
+/* The former transposes (V8: mostly a pshufd and a pblendw per shuffle), kept
+ * for ffdg only: there the one-shuffle forms in its contiguous instance slowed
+ * the listed instance compiled into the same function (kernel alone, listed
+ * positions with blend, 100k: 3,3,3 47.8 against 45.3 M verts/s, 3,2,2 61.4
+ * against 58.7; with these there 47.7 and 61.5: scripts/wasm-ab.mjs, session 6). */
+INLINE void load3x4b(const float *p, f4 *x, f4 *y, f4 *z) {
+  f4 a = wasm_v128_load(p), b = wasm_v128_load(p + 4), c = wasm_v128_load(p + 8);
+  f4 xab = wasm_i32x4_shuffle(a, b, 0, 3, 6, 7);
+  f4 yab = wasm_i32x4_shuffle(a, b, 1, 4, 7, 7);
+  f4 zab = wasm_i32x4_shuffle(a, b, 2, 5, 5, 5);
+  *x = wasm_i32x4_shuffle(xab, c, 0, 1, 2, 5);
+  *y = wasm_i32x4_shuffle(yab, c, 0, 1, 2, 6);
+  *z = wasm_i32x4_shuffle(zab, c, 0, 1, 4, 7);
+}
+INLINE void store3x4b(float *p, f4 x, f4 y, f4 z) {
+  f4 xy = wasm_i32x4_shuffle(x, y, 0, 4, 1, 5);
+  f4 a = wasm_i32x4_shuffle(xy, z, 0, 1, 4, 2);
+  f4 yz = wasm_i32x4_shuffle(y, z, 1, 5, 2, 6);
+  f4 b = wasm_i32x4_shuffle(yz, x, 0, 1, 6, 2);
+  f4 t = wasm_i32x4_shuffle(x, y, 3, 7, 3, 7);
+  f4 c = wasm_i32x4_shuffle(z, t, 2, 4, 5, 3);
+  wasm_v128_store(p, a); wasm_v128_store(p + 4, b); wasm_v128_store(p + 8, c);
+}
+INLINE void ld3b(const float *p, const uint32_t *ix, f4 *x, f4 *y, f4 *z) { if (ix) load3x4i(p, ix, x, y, z); else load3x4b(p, x, y, z); }
+INLINE void st3b(float *p, const uint32_t *ix, f4 x, f4 y, f4 z) { if (ix) store3x4i(p, ix, x, y, z); else store3x4b(p, x, y, z); }
 INLINE void ld3(const float *p, const uint32_t *ix, f4 *x, f4 *y, f4 *z) { if (ix) load3x4i(p, ix, x, y, z); else load3x4(p, x, y, z); }
 INLINE void st3(float *p, const uint32_t *ix, f4 x, f4 y, f4 z) { if (ix) store3x4i(p, ix, x, y, z); else store3x4(p, x, y, z); }
 
@@ -257,14 +287,14 @@ INLINE f4 inside_mask(f4 s, f4 t, f4 u, f4 lo, f4 hi) {
 }
 
 /*
- * Four vertices in: loads p (from p, or at ix), applies the F_TO bone matrix
+ * Four vertices in: loads p (from p, or at ix; bt: by ld3b), applies the F_TO bone matrix
  * when `transform`, and writes the point used (q), the volume coordinates
  * (s, t, u) and the inside mask; returns the mask's 4-bit number. The one
  * prologue of ffd4 and ffdg (inlined: the same instructions in each).
  */
-INLINE int ffd_coords(const int transform, const float *P, const float *p, const uint32_t *ix,
+INLINE int ffd_coords(const int bt, const int transform, const float *P, const float *p, const uint32_t *ix,
                       f4 *x, f4 *y, f4 *z, f4 *qx, f4 *qy, f4 *qz, f4 *s, f4 *t, f4 *u, f4 *in) {
-  ld3(p, ix, x, y, z);
+  if (bt) ld3b(p, ix, x, y, z); else ld3(p, ix, x, y, z);
   *qx = *x; *qy = *y; *qz = *z;
   if (transform) {
     *qx = madd(madd(madd(lds(P + F_TO + 9), lds(P + F_TO + 0), *x), lds(P + F_TO + 3), *y), lds(P + F_TO + 6), *z);
@@ -358,7 +388,7 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
                 const float *pin, float *pout, const float *nin, float *nout, const float *wq, const uint32_t *ix) {
   f4 x, y, z, qx, qy, qz, s, t, u, in;
   const int transform = flags & FLAG_TRANSFORM;
-  int bits = ffd_coords(transform, P, pin, ix, &x, &y, &z, &qx, &qy, &qz, &s, &t, &u, &in);
+  int bits = ffd_coords(0, transform, P, pin, ix, &x, &y, &z, &qx, &qy, &qz, &s, &t, &u, &in);
   if (bits == 0) {
     if (pout != pin) st3(pout, ix, x, y, z);
     if (normals && nout != nin) {
@@ -520,12 +550,12 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
   int any = 0;
 #pragma clang loop unroll(full)
   for (int g = 0; g < G; g++) {
-    bits[g] = ffd_coords(transform, P, ix ? pin : pin + 12 * g, ix ? ix + 4 * g : 0,
+    bits[g] = ffd_coords(1, transform, P, ix ? pin : pin + 12 * g, ix ? ix + 4 * g : 0,
                          &x[g], &y[g], &z[g], &qx[g], &qy[g], &qz[g], &s[g], &t[g], &u[g], &in[g]);
     any |= bits[g];
   }
   if (any == 0) {
-    if (pout != pin) for (int g = 0; g < G; g++) st3(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, x[g], y[g], z[g]);
+    if (pout != pin) for (int g = 0; g < G; g++) st3b(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, x[g], y[g], z[g]);
     return 0;
   }
   /* B = u[G], bs[G][L+1], bt[G][M+1]; O = dx[G], dy[G], dz[G] and G scratch vectors (see ffd-sums.mjs) */
@@ -556,7 +586,7 @@ INLINE int ffdg(const int L, const int M, const int N, int flags, const float *P
     X = wasm_v128_bitselect(X, x[g], in[g]);
     Y = wasm_v128_bitselect(Y, y[g], in[g]);
     Z = wasm_v128_bitselect(Z, z[g], in[g]);
-    st3(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, X, Y, Z);
+    st3b(ix ? pout : pout + 12 * g, ix ? ix + 4 * g : 0, X, Y, Z);
     count += __builtin_popcount((unsigned)bits[g]);
   }
   return count;
@@ -1078,34 +1108,15 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
  * float32"). What it costs: several float32 roundings instead of one, up to
  * ~2 ulps of the output's magnitude (same place). What did not pay: f64x2
  * four vertices a step through these transposes (4.67 against 4.56 ns:
- * the float64 arithmetic bounds it), the FFD's load3x4/store3x4 here (2.9 against 2.2 ns: V8
- * lowers most of their shuffles to a vpshufd and a vpblendw each; these take
- * two lanes of one input then two of the other, one vshufps each; read with
+ * the float64 arithmetic bounds it), the FFD's former transposes here
+ * (load3x4b/store3x4b now; 2.9 against 2.2 ns: V8 lowers most of their
+ * shuffles to a vpshufd and a vpblendw each; load3x4/store3x4 take two lanes
+ * of one input then two of the other, one vshufps each; read with
  * `node --print-wasm-code`), one loop for positions and normals (similarity
  * W: 2.37 against 2.22 ns; 21 constant vectors for 16 registers).
  */
 #pragma clang fp contract(off)
-/* xyz of 4 consecutive vertices <-> x, y, z vectors, by shuffles of the form
- * (two lanes of u, two of v): one x64 shufps each in V8. */
-INLINE void load3x4w(const float *p, f4 *x, f4 *y, f4 *z) {
-  f4 a = wasm_v128_load(p), b = wasm_v128_load(p + 4), c = wasm_v128_load(p + 8);
-  /* a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3 */
-  f4 t = wasm_i32x4_shuffle(b, c, 2, 2, 5, 5);            /* x2 x2 x3 x3 */
-  *x = wasm_i32x4_shuffle(a, t, 0, 3, 4, 6);
-  f4 u = wasm_i32x4_shuffle(a, b, 1, 1, 4, 4);            /* y0 y0 y1 y1 */
-  f4 v = wasm_i32x4_shuffle(b, c, 3, 3, 6, 6);            /* y2 y2 y3 y3 */
-  *y = wasm_i32x4_shuffle(u, v, 0, 2, 4, 6);
-  f4 w = wasm_i32x4_shuffle(a, b, 2, 2, 5, 5);            /* z0 z0 z1 z1 */
-  *z = wasm_i32x4_shuffle(w, c, 0, 2, 4, 7);
-}
-INLINE void store3x4w(float *p, f4 x, f4 y, f4 z) {
-  f4 p0 = wasm_i32x4_shuffle(x, y, 0, 0, 4, 4), q0 = wasm_i32x4_shuffle(z, x, 0, 0, 5, 5); /* x0 x0 y0 y0, z0 z0 x1 x1 */
-  wasm_v128_store(p, wasm_i32x4_shuffle(p0, q0, 0, 2, 4, 6));
-  f4 p1 = wasm_i32x4_shuffle(y, z, 1, 1, 5, 5), q1 = wasm_i32x4_shuffle(x, y, 2, 2, 6, 6); /* y1 y1 z1 z1, x2 x2 y2 y2 */
-  wasm_v128_store(p + 4, wasm_i32x4_shuffle(p1, q1, 0, 2, 4, 6));
-  f4 p2 = wasm_i32x4_shuffle(z, x, 2, 2, 7, 7), q2 = wasm_i32x4_shuffle(y, z, 3, 3, 7, 7); /* z2 z2 x3 x3, y3 y3 z3 z3 */
-  wasm_v128_store(p + 8, wasm_i32x4_shuffle(p2, q2, 0, 2, 4, 6));
-}
+/* the transposes: load3x4 / store3x4 (one shufps per shuffle in V8) */
 /* ((cx x + cy y) + cz z) per lane, float32 */
 INLINE f4 row3(f4 cx, f4 cy, f4 cz, f4 x, f4 y, f4 z) {
   return add(add(mul(cx, x), mul(cy, y)), mul(cz, z));
@@ -1122,8 +1133,8 @@ void world_f32(const float *M, int similar, const float *pin, const float *nin, 
     const f4 M8 = splat(m8), M9 = splat(m9), M10 = splat(m10), M12 = splat(m12), M13 = splat(m13), M14 = splat(m14);
     for (int i = 0; i < quads; i++) {
       f4 x, y, z;
-      load3x4w(pin + 12 * i, &x, &y, &z);
-      store3x4w(pout + 12 * i, add(row3(M0, M4, M8, x, y, z), M12), add(row3(M1, M5, M9, x, y, z), M13),
+      load3x4(pin + 12 * i, &x, &y, &z);
+      store3x4(pout + 12 * i, add(row3(M0, M4, M8, x, y, z), M12), add(row3(M1, M5, M9, x, y, z), M13),
                 add(row3(M2, M6, M10, x, y, z), M14));
     }
   }
@@ -1140,18 +1151,18 @@ void world_f32(const float *M, int similar, const float *pin, const float *nin, 
   if (similar) {
     for (int i = 0; i < quads; i++) {
       f4 x, y, z;
-      load3x4w(nin + 12 * i, &x, &y, &z);
-      store3x4w(nout + 12 * i, row3(A0, B0, C0, x, y, z), row3(A1, B1, C1, x, y, z), row3(A2, B2, C2, x, y, z));
+      load3x4(nin + 12 * i, &x, &y, &z);
+      store3x4(nout + 12 * i, row3(A0, B0, C0, x, y, z), row3(A1, B1, C1, x, y, z), row3(A2, B2, C2, x, y, z));
     }
   } else {
     const f4 S = splat(sign), ONE = splat(1.0f), ZERO = splat(0.0f);
     for (int i = 0; i < quads; i++) {
       f4 x, y, z;
-      load3x4w(nin + 12 * i, &x, &y, &z);
+      load3x4(nin + 12 * i, &x, &y, &z);
       const f4 rx = row3(A0, B0, C0, x, y, z), ry = row3(A1, B1, C1, x, y, z), rz = row3(A2, B2, C2, x, y, z);
       const f4 l = wasm_f32x4_sqrt(row3(rx, ry, rz, rx, ry, rz));
       const f4 k = wasm_v128_bitselect(wasm_f32x4_div(S, l), ONE, wasm_f32x4_gt(l, ZERO));
-      store3x4w(nout + 12 * i, mul(rx, k), mul(ry, k), mul(rz, k));
+      store3x4(nout + 12 * i, mul(rx, k), mul(ry, k), mul(rz, k));
     }
   }
   for (int v = 4 * quads; v < count; v++) {
