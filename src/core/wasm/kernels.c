@@ -935,9 +935,9 @@ INLINE void finish4(f4 det, f4 r0, f4 r1, f4 r2, f4 r3, f4 n0, f4 n1, f4 n2, f4 
                     float *o0, float *o1, float *o2, float *o3) {
   f4 s0 = mul(r0, r0), s1 = mul(r1, r1), s2 = mul(r2, r2), s3 = mul(r3, r3);
   f4 t0 = wasm_i32x4_shuffle(s0, s1, 0, 4, 1, 5), t1 = wasm_i32x4_shuffle(s2, s3, 0, 4, 1, 5);
-  f4 t2 = wasm_i32x4_shuffle(s0, s1, 2, 6, 2, 6), t3 = wasm_i32x4_shuffle(s2, s3, 2, 6, 2, 6);
+  f4 t2 = wasm_i32x4_shuffle(s0, s1, 2, 2, 6, 6), t3 = wasm_i32x4_shuffle(s2, s3, 2, 2, 6, 6);
   f4 x = wasm_i32x4_shuffle(t0, t1, 0, 1, 4, 5), y = wasm_i32x4_shuffle(t0, t1, 2, 3, 6, 7);
-  f4 zz = wasm_i32x4_shuffle(t2, t3, 0, 1, 4, 5);
+  f4 zz = wasm_i32x4_shuffle(t2, t3, 0, 2, 4, 6);
   f4 l = wasm_f32x4_sqrt(add(add(x, y), zz));
   const f4 z = wasm_f32x4_const_splat(0.0f);
   f4 sg = wasm_v128_bitselect(wasm_f32x4_const_splat(-1.0f), wasm_f32x4_const_splat(1.0f), wasm_f32x4_lt(det, z));
