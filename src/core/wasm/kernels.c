@@ -930,15 +930,23 @@ INLINE void finish1(f4 r, float det, f4 n, float *nout) {
   if (l > 0.0f && det != 0.0f) store3(nout, mul(r, splat((det < 0.0f ? -1.0f : 1.0f) / l)));
   else store3(nout, n);
 }
-/* finish1 for four vertices: the same operations per lane */
-INLINE void finish4(f4 det, f4 r0, f4 r1, f4 r2, f4 r3, f4 n0, f4 n1, f4 n2, f4 n3,
-                    float *o0, float *o1, float *o2, float *o3) {
-  f4 s0 = mul(r0, r0), s1 = mul(r1, r1), s2 = mul(r2, r2), s3 = mul(r3, r3);
+/* (x + y) + z of four vectors s0..s3, one per lane (hsum3 of each: the same
+ * operations per lane), by a transpose of shufps-able shuffles (one
+ * instruction each in V8) */
+INLINE f4 sum3x4(f4 s0, f4 s1, f4 s2, f4 s3) {
   f4 t0 = wasm_i32x4_shuffle(s0, s1, 0, 4, 1, 5), t1 = wasm_i32x4_shuffle(s2, s3, 0, 4, 1, 5);
   f4 t2 = wasm_i32x4_shuffle(s0, s1, 2, 2, 6, 6), t3 = wasm_i32x4_shuffle(s2, s3, 2, 2, 6, 6);
   f4 x = wasm_i32x4_shuffle(t0, t1, 0, 1, 4, 5), y = wasm_i32x4_shuffle(t0, t1, 2, 3, 6, 7);
   f4 zz = wasm_i32x4_shuffle(t2, t3, 0, 2, 4, 6);
-  f4 l = wasm_f32x4_sqrt(add(add(x, y), zz));
+  return add(add(x, y), zz);
+}
+/* finish1 for four vertices: the same operations per lane; g0..g3: each
+ * vertex's det as the vector whose hsum3 it is (c0 * a blended, (det, 0, 0)
+ * single: det + 0 + 0 is det but for a -0, which compares as det does) */
+INLINE void finish4(f4 g0, f4 g1, f4 g2, f4 g3, f4 r0, f4 r1, f4 r2, f4 r3, f4 n0, f4 n1, f4 n2, f4 n3,
+                    float *o0, float *o1, float *o2, float *o3) {
+  f4 det = sum3x4(g0, g1, g2, g3);
+  f4 l = wasm_f32x4_sqrt(sum3x4(mul(r0, r0), mul(r1, r1), mul(r2, r2), mul(r3, r3)));
   const f4 z = wasm_f32x4_const_splat(0.0f);
   f4 sg = wasm_v128_bitselect(wasm_f32x4_const_splat(-1.0f), wasm_f32x4_const_splat(1.0f), wasm_f32x4_lt(det, z));
   f4 k = wasm_f32x4_div(sg, l);
@@ -949,9 +957,9 @@ INLINE void finish4(f4 det, f4 r0, f4 r1, f4 r2, f4 r3, f4 n0, f4 n1, f4 n2, f4 
   store3(o3, wasm_v128_bitselect(mul(r3, lane(k, 3)), n3, lane(ok, 3)));
 }
 
-/* One vertex's front half: position written; with normals, r, det and n returned. */
+/* One vertex's front half: position written; with normals, r, det (as a vector g, det = hsum3(g): finish4) and n returned. */
 INLINE void front_blend(const int S, const float *mats, const uint16_t *J, const float *W, const float *pin, float *pout,
-                        const float *nin, f4 *r, float *det, f4 *n) {
+                        const float *nin, f4 *r, f4 *det, f4 *n) {
   f4 c0 = wasm_f32x4_const_splat(0.0f), c1 = c0, c2 = c0, c3 = c0;
   for (int s = 0; s < S; s++) {
     const float *b = mats + 16 * J[s];
@@ -964,15 +972,15 @@ INLINE void front_blend(const int S, const float *mats, const uint16_t *J, const
   transform(c0, c1, c2, c3, pin, pout);
   if (nin) {
     f4 a = cross3(c1, c2), b = cross3(c2, c0), c = cross3(c0, c1);
-    *det = hsum3(mul(c0, a));
+    *det = mul(c0, a);
     *n = load3(nin);
     *r = cofn(a, b, c, *n);
   }
 }
-INLINE void front_single(const float *e, const float *pin, float *pout, const float *nin, f4 *r, float *det, f4 *n) {
+INLINE void front_single(const float *e, const float *pin, float *pout, const float *nin, f4 *r, f4 *det, f4 *n) {
   transform(wasm_v128_load(e), wasm_v128_load(e + 4), wasm_v128_load(e + 8), wasm_v128_load(e + 12), pin, pout);
   if (nin) {
-    *det = e[28];
+    *det = wasm_v128_load32_zero(e + 28);
     *n = load3(nin);
     *r = cofn(wasm_v128_load(e + 16), wasm_v128_load(e + 20), wasm_v128_load(e + 24), *n);
   }
@@ -982,7 +990,7 @@ INLINE void front_single(const float *e, const float *pin, float *pout, const fl
 #define OFF(mode, q, v) ((mode) == 0 ? 3 * (v) : (mode) == 1 ? 3 * (q) : 3 * ((btab[(v) >> shift] << shift) | ((v) & mask)))
 
 INLINE void front(const int S, const float *mats, const float *table, const uint8_t *kind, const uint16_t *J, const float *W,
-                  uint32_t v, const float *pin, float *pout, const float *nin, f4 *r, float *det, f4 *n) {
+                  uint32_t v, const float *pin, float *pout, const float *nin, f4 *r, f4 *det, f4 *n) {
   if (table && kind[v]) front_single(table + SKIN_ENTRY * J[S * v], pin, pout, nin, r, det, n);
   else front_blend(S, mats, J + S * v, W + S * v, pin, pout, nin, r, det, n);
 }
@@ -1003,16 +1011,15 @@ INLINE void skin_all(const int S, const int inFull, const int om, const float *m
     front(S, mats, table, kind, J, W, v_, pin + i_, pout + o_, nin ? nin + i_ : 0, R, D, N); } while (0)
   if (nin) {
     for (; q + 4 <= count; q += 4) {
-      f4 r0, r1, r2, r3, n0, n1, n2, n3;
-      float d0, d1, d2, d3;
+      f4 r0, r1, r2, r3, n0, n1, n2, n3, d0, d1, d2, d3;
       FRONT(q, &r0, &d0, &n0); FRONT(q + 1, &r1, &d1, &n1); FRONT(q + 2, &r2, &d2, &n2); FRONT(q + 3, &r3, &d3, &n3);
       uint32_t v0 = V(q), v1 = V(q + 1), v2 = V(q + 2), v3 = V(q + 3);
-      finish4(wasm_f32x4_make(d0, d1, d2, d3), r0, r1, r2, r3, n0, n1, n2, n3,
+      finish4(d0, d1, d2, d3, r0, r1, r2, r3, n0, n1, n2, n3,
               nout + OFF(om, q, v0), nout + OFF(om, q + 1, v1), nout + OFF(om, q + 2, v2), nout + OFF(om, q + 3, v3));
     }
-    for (; q < count; q++) { f4 r, nn; float d; FRONT(q, &r, &d, &nn); uint32_t v = V(q); finish1(r, d, nn, nout + OFF(om, q, v)); }
+    for (; q < count; q++) { f4 r, nn, d; FRONT(q, &r, &d, &nn); uint32_t v = V(q); finish1(r, hsum3(d), nn, nout + OFF(om, q, v)); }
   } else {
-    for (; q < count; q++) { f4 r, nn; float d; FRONT(q, &r, &d, &nn); }
+    for (; q < count; q++) { f4 r, nn, d; FRONT(q, &r, &d, &nn); }
   }
 #undef FRONT
 #undef V

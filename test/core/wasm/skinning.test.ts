@@ -98,8 +98,16 @@ describe('WebAssembly skinning kernel', () => {
     // columns, det, r, |r| and r * (sign(det) / |r|). A single-influence vertex (weight 1) goes through the
     // per-run bone table in the kernel: the same bits are its claim (kernels.c, skin_prep).
     const f = Math.fround;
-    const bones = 17, skin = randomSkin(bones, 5);
-    for (const k of [1, 2, 3, 4, 8]) {
+    const bones = 17, plain = randomSkin(bones, 5);
+    // and with mirrored bones (det < 0: every third, column 0 negated) and singular ones (det 0, +0 or -0:
+    // every fifth, column 2 zero; the normal comes back unchanged), the sign and zero tests of each lane
+    const odd = plain.slice();
+    for (let b = 0; b < bones; b++) {
+      if (b % 3 === 1) for (let i = 0; i < 3; i++) odd[16 * b + i] = -odd[16 * b + i];
+      if (b % 5 === 2) for (let i = 8; i < 11; i++) odd[16 * b + i] = 0;
+    }
+    let mirrored = 0, singular = 0;
+    for (const [skin, k] of [1, 2, 3, 4, 8].flatMap((k) => [[plain, k], [odd, k]] as const)) {
       const mesh = randomMesh(401, bones, k, 40 + k);
       const w = makeJob('wasm', mesh, skin, true); w.run();
       let singles = 0;
@@ -123,6 +131,8 @@ describe('WebAssembly skinning kernel', () => {
         const cross = (a: number, b: number): number[] => [0, 1, 2].map((i) => f(f(col(a, (i + 1) % 3) * col(b, (i + 2) % 3)) - f(col(a, (i + 2) % 3) * col(b, (i + 1) % 3))));
         const A = cross(1, 2), B = cross(2, 0), C = cross(0, 1);
         const det = f(f(f(col(0, 0) * A[0]) + f(col(0, 1) * A[1])) + f(col(0, 2) * A[2]));
+        if (det < 0) mirrored++;
+        if (det === 0) singular++;
         const n = [0, 1, 2].map((a) => mesh.normals[3 * v + a]);
         const r = [0, 1, 2].map((i) => f(f(f(A[i] * n[0]) + f(B[i] * n[1])) + f(C[i] * n[2])));
         const l = f(Math.sqrt(f(f(f(r[0] * r[0]) + f(r[1] * r[1])) + f(r[2] * r[2]))));
@@ -134,6 +144,8 @@ describe('WebAssembly skinning kernel', () => {
       }
       if (k <= 3) expect(singles).toBeGreaterThanOrEqual(k === 1 ? 400 : 10); // the fast path is exercised (4+ slots: rarely a single)
     }
+    expect(mirrored).toBeGreaterThan(100);
+    expect(singular).toBeGreaterThan(50);
   });
 
   it('keeps the bind-space inputs in WebAssembly memory: new arrays, validate() and inputsChanged() are picked up; in place copies every run', () => {
