@@ -101,6 +101,15 @@ export class FFDJob {
    * positionsOut/normalsOut as always.
    */
   wasmOutput: WasmOutput | null = null;
+  /**
+   * Optional, with `indices` and `wasmOutput`: when the WebAssembly path
+   * runs, the inputs are read from these blocks of linear memory (same
+   * layout as wasmOutput) instead of being copied in from
+   * positionsIn/normalsIn (the deform step copies its lattices' inputs there
+   * once and shifts them there: DeformJob). The JS paths ignore it and read
+   * positionsIn/normalsIn, which the caller must then hold the same inputs.
+   */
+  wasmInput: WasmOutput | null = null;
   precision: 'f64' | 'f32';
   /** Inside tolerance, local units (see FFD_INSIDE_TOLERANCE). */
   tolerance: number;
@@ -301,7 +310,8 @@ export class FFDJob {
         this.prepare(volume, false);
         if (this.wasm === null) this.wasm = new WasmFFDRunner();
         const inside = this.wasm.run(wk, l, m, n, this.params, this.disp, pin, pout, this.count, idx, this.blend,
-          nin as Float32Array | null, nout as Float32Array | null, v.transform, idx !== null ? this.wasmOutput : null);
+          nin as Float32Array | null, nout as Float32Array | null, v.transform, idx !== null ? this.wasmOutput : null,
+          idx !== null && this.wasmOutput !== null ? this.wasmInput : null);
         this.insideCount = inside;
         this.lastPath = 'wasm';
         return inside;

@@ -209,7 +209,7 @@ import { FFDJob } from '../bezier/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
-import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
+import { wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRangeParams, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
@@ -328,6 +328,21 @@ export class DeformJob {
   private wout: WasmOutput[] = [];
   /** Per lattice: shiftAt relative to its block (3 (v - base)). */
   private shiftAtRes: Uint32Array[] = [];
+  /**
+   * Per residentOk lattice: its FFD inputs' block in linear memory (the same layout as wout; FFDJob.wasmInput), where
+   * this frame's bone-space skinning of its range is copied, shifted (kernels.c shift_out) and measured (face_margin);
+   * and the byte offsets there of shiftAtRes (u32), shiftW (f32), the kept values (6 f32 a shifted vertex: shift_out,
+   * shift_back) and the OffsetBound's sensitive set relative to the block (u32). Offsets until ensureResident adds the
+   * block's address.
+   */
+  private win: WasmOutput[] = [];
+  private shAt = new Int32Array(0);
+  private shW = new Int32Array(0);
+  private shKeep = new Int32Array(0);
+  private sensAt = new Int32Array(0);
+  /** Per lattice: the views of the mesh's outputs over its range, which the input block is copied from (made in validate()). */
+  private inSrcP: Float32Array[] = [];
+  private inSrcN: Float32Array[] = [];
   private resBytes = 0;
   /** The one block of all lattices' kept results (0: none yet); freed with the job or at the next validate(). */
   private resCell = { ptr: 0 };
@@ -337,7 +352,6 @@ export class DeformJob {
   /** Per lattice (each caches the views of its own pieces: shared, the lengths would change from lattice to lattice and rebuild them). */
   private world: WasmWorldRunner[] = [];
   private readonly wp = new Float64Array(WORLD_PARAMS);
-  private readonly resView = new ViewSlots();
 
   /** Checks the wiring and sizes the buffers; call after changing inputs or lattices. */
   validate(): void {
@@ -436,6 +450,25 @@ export class DeformJob {
       this.shiftAt.push(Uint32Array.from(at)); this.shiftW.push(Float32Array.from(w)); this.keep.push(new Float64Array(6 * at.length));
     }
     this.shiftAtRes = this.shiftAt.map((at, i) => Uint32Array.from(at, (o) => o - 3 * this.wout[i].base));
+    // the resident lattices' input blocks and shift data, after the kept results in the same block
+    let bytes2 = this.resBytes;
+    const L = lats.length, P = this.positions, N = this.normals;
+    this.shAt = new Int32Array(L); this.shW = new Int32Array(L); this.shKeep = new Int32Array(L); this.sensAt = new Int32Array(L);
+    this.inSrcP = []; this.inSrcN = [];
+    this.win = lats.map((l, i) => {
+      const o: WasmOutput = { positions: 0, normals: 0, base: this.wout[i].base };
+      if (this.residentOk[i] === 0) { this.inSrcP.push(P.subarray(0, 0)); this.inSrcN.push(N.subarray(0, 0)); return o; }
+      const idx = l.selection.indices, first = idx[0], last = idx[idx.length - 1];
+      this.inSrcP.push(P.subarray(3 * first, 3 * (last + 1))); this.inSrcN.push(N.subarray(3 * first, 3 * (last + 1)));
+      const a = (12 * (last - first + 1) + 15) & ~15, ns = this.shiftAt[i].length, nz = this.bounds[i].sensitive.length;
+      o.positions = bytes2; o.normals = bytes2 + a; bytes2 += 2 * a;
+      this.shAt[i] = bytes2; bytes2 += (4 * ns + 15) & ~15;
+      this.shW[i] = bytes2; bytes2 += (4 * ns + 15) & ~15;
+      this.shKeep[i] = bytes2; bytes2 += (24 * ns + 15) & ~15;
+      this.sensAt[i] = bytes2; bytes2 += (4 * nz + 15) & ~15;
+      return o;
+    });
+    this.resBytes = bytes2;
     if (this.kernel === 'wasm') { const wk = wasmKernels(); if (wk !== null) this.ensureResident(wk); }
   }
 
@@ -445,7 +478,17 @@ export class DeformJob {
     const ptr = wk.alloc(this.resBytes), cell = { ptr };
     wk.freeWith(this, cell);
     this.resCell = cell; this.resKernels = wk;
-    for (let i = 0; i < this.wout.length; i++) if (this.residentOk[i] !== 0) { this.wout[i].positions += ptr; this.wout[i].normals += ptr; }
+    for (let i = 0; i < this.wout.length; i++) {
+      if (this.residentOk[i] === 0) continue;
+      this.wout[i].positions += ptr; this.wout[i].normals += ptr;
+      this.win[i].positions += ptr; this.win[i].normals += ptr;
+      this.shAt[i] += ptr; this.shW[i] += ptr; this.shKeep[i] += ptr; this.sensAt[i] += ptr;
+      // the constant lists (the kept values are written by each shift_out)
+      const base3 = 3 * this.wout[i].base, sens = this.bounds[i].sensitive, U = wk.u32;
+      U.set(this.shiftAtRes[i], this.shAt[i] >> 2);
+      wk.f32.set(this.shiftW[i], this.shW[i] >> 2);
+      for (let q = 0; q < sens.length; q++) U[(this.sensAt[i] >> 2) + q] = sens[q] - base3;
+    }
   }
 
   private freeResident(): void {
@@ -605,19 +648,37 @@ export class DeformJob {
       if ((flags[l] & 1) === 0) continue;
       // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
       const lat = lats[l], at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
-      if (shifted) {
-        const sv = this.shiftVec;
-        sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
-        shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
-      }
-      // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
-      if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
-      // resident: the FFD writes the kept result into the lattice's block of linear memory (no copy out)
       const f = this.ffd[l], inMem = res && this.residentOk[l] !== 0, wo = this.wout[l];
+      const sv = this.shiftVec;
+      if (shifted) { sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2]; }
+      if (inMem) {
+        // resident: the inputs (the range's bone-space skinning) copied once into the lattice's input block, shifted
+        // and measured there (kernels.c shift_out, face_margin: the same bits as the JS loops below), read there by
+        // the FFD (FFDJob.wasmInput), which writes the kept result into the output block (no copy in or out)
+        const k = wk as WasmKernels, wi = this.win[l];
+        k.f32.set(this.inSrcP[l], wi.positions >> 2);
+        k.f32.set(this.inSrcN[l], wi.normals >> 2);
+        const pS = k.scratch(24 * 8), F64 = k.f64, s8 = pS >> 3, ex = k.exports;
+        if (shifted) { F64[s8] = sv[0]; F64[s8 + 1] = sv[1]; F64[s8 + 2] = sv[2]; ex.shift_out(wi.positions, this.shAt[l], this.shW[l], this.shKeep[l], at.length, pS); }
+        if (!exact) {
+          const b = this.bounds[l], vol = lat.volume, o = vol.origin, ax = vol.axes, sz = vol.size;
+          for (let i = 0; i < 3; i++) { F64[s8 + 3 + i] = o[i]; F64[s8 + 15 + i] = sz[i]; }
+          for (let i = 0; i < 9; i++) F64[s8 + 6 + i] = ax[i];
+          ex.face_margin(pS + 18 * 8, wi.positions, this.sensAt[l], b.sensitive.length, pS + 3 * 8);
+          const g = k.f64; // (the same view: face_margin allocates nothing)
+          b.margin[0] = g[s8 + 18]; b.margin[1] = g[s8 + 19];
+        }
+        f.wasmInput = wi;
+      } else {
+        if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
+        // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
+        if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
+        f.wasmInput = null;
+      }
       f.wasmOutput = inMem ? wo : null;
       f.run();
       if (shifted) {
-        if (inMem) shiftBack(this.resView.mem(l, wk as WasmKernels, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], this.keep[l]);
+        if (inMem) (wk as WasmKernels).exports.shift_back(wo.positions, this.shAt[l], this.shKeep[l], at.length);
         else shiftBack(bp, at, this.keep[l]);
       }
       deformed++;

@@ -59,6 +59,8 @@ export const WASM_FFD_CHUNK = 8192;
  * `positions + 12 (v - base)` and `normals + 12 (v - base)` (3 float32 each),
  * blocks the caller owns (WasmKernels.alloc), covering the list's index range
  * [base, max]. Vertices of the range that are not listed are not written.
+ * The same layout describes a run's inputs in linear memory (FFDJob.wasmInput:
+ * read there instead of copied in from pin/nin).
  */
 export interface WasmOutput {
   positions: number;
@@ -107,7 +109,7 @@ export class WasmFFDRunner {
     k: WasmKernels, l: number, m: number, n: number, P: Float64Array, D: Float64Array,
     pin: Float32Array, pout: Float32Array, count: number, idx: Uint32Array | Int32Array | null,
     blend: Float32Array | null, nin: Float32Array | null, nout: Float32Array | null, transform: boolean,
-    out: WasmOutput | null = null,
+    out: WasmOutput | null = null, inp: WasmOutput | null = null,
   ): number {
     const processed = idx !== null ? idx.length : count;
     if (processed === 0) return 0;
@@ -148,6 +150,8 @@ export class WasmFFDRunner {
     const inPlaceMem = mode === 'all' && calls > 1;
     // `out`: the kernel writes the caller's block (nothing of pout/nout is copied in or out)
     const resident = out !== null && idx !== null;
+    // `inp` (with `out`): the inputs are read from the caller's blocks (nothing of pin/nin is copied in)
+    const inMem = resident && inp !== null;
     const separateP = !resident && mode !== 'gather' && pout !== pin && !inPlaceMem;
     const separateN = !resident && normals && mode !== 'gather' && nout !== nin && !inPlaceMem;
     const ncp3 = (l + 1) * (m + 1) * (n + 1) * 3;
@@ -218,18 +222,20 @@ export class WasmFFDRunner {
       const q0 = idx === null ? c * CH : chunked ? c * CH : 0;
       const q1 = idx === null ? Math.min(processed, q0 + CH) : chunked ? Math.min(processed, q0 + CH) : processed;
       const a = idx === null ? q0 : this.chunkLo[c], len3 = 3 * ((idx === null ? q1 - 1 : this.chunkHi[c]) - a + 1);
-      F.set(this.pinV.sub(c, pin, a * 3, len3), fp);
+      if (!inMem) F.set(this.pinV.sub(c, pin, a * 3, len3), fp);
       // not in place, listed: the range's unlisted vertices come back as they were (all: the kernel writes every vertex)
       if (separateP && idx !== null) F.set(this.poutV.sub(c, pout, a * 3, len3), pPout >> 2);
-      if (normals) F.set(this.ninV.sub(c, nin as Float32Array, a * 3, len3), fn);
+      if (normals && !inMem) F.set(this.ninV.sub(c, nin as Float32Array, a * 3, len3), fn);
       if (separateN && idx !== null) F.set(this.noutV.sub(c, nout as Float32Array, a * 3, len3), pNout >> 2);
       const pI = idx !== null ? pIdx + q0 * 4 : 0, pB = blend !== null ? pBlend + q0 * 4 : 0;
       // resident: vertex v of this chunk (base a) at out + 12 (v - out.base)
       const po = resident ? (out as WasmOutput).positions + 12 * (a - (out as WasmOutput).base) : pPout;
       const no = resident && normals ? (out as WasmOutput).normals + 12 * (a - (out as WasmOutput).base) : pNout;
-      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pPin; la[7] = po;
-      la[8] = pNin; la[9] = no; la[10] = pB; la[11] = q1 - q0; la[12] = pI; la[13] = idx !== null ? a : 0;
-      inside += k.exports.ffd_f32(l, m, n, flags, pP, pD, pPin, po, pNin, no, pB, q1 - q0, pI, la[13]);
+      const pi = inMem ? (inp as WasmOutput).positions + 12 * (a - (inp as WasmOutput).base) : pPin;
+      const ni = inMem && normals ? (inp as WasmOutput).normals + 12 * (a - (inp as WasmOutput).base) : pNin;
+      la[0] = l; la[1] = m; la[2] = n; la[3] = flags; la[4] = pP; la[5] = pD; la[6] = pi; la[7] = po;
+      la[8] = ni; la[9] = no; la[10] = pB; la[11] = q1 - q0; la[12] = pI; la[13] = idx !== null ? a : 0;
+      inside += k.exports.ffd_f32(l, m, n, flags, pP, pD, pi, po, ni, no, pB, q1 - q0, pI, la[13]);
       if (resident) continue;
       pout.set(this.posMem.mem(c, k, pPout, len3), a * 3);
       if (normals) (nout as Float32Array).set(this.nrmMem.mem(c, k, pNout, len3), a * 3);

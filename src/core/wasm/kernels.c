@@ -1145,3 +1145,68 @@ void world_f32(const double *M, int similar, const float *pin, const float *nin,
     o[0] = (float)(rx * k); o[1] = (float)(ry * k); o[2] = (float)(rz * k);
   }
 }
+
+/* ---- The hierarchy-offset shift and the face margin (the deform step's FFD inputs) ----
+ *
+ * lattice-space.ts shiftOut / shiftBack and offset-bound.ts faceMargin in
+ * WebAssembly, bit for bit, on a lattice's FFD inputs and kept results when
+ * both live in linear memory (DeformJob on the 'wasm' kernel: the inputs are
+ * copied there once, FFDJob.wasmInput). float64 arithmetic from the float32
+ * values in the JS's order, one rounding to float32 at each store (fp
+ * contract is off above: no fusing). Index lists are float offsets (3 v) into
+ * the block, as the JS's `at`; `keep` holds 6 floats per shifted vertex (the
+ * value before and after the shift, both float32 numbers: the JS keeps them
+ * in a Float64Array, the same numbers).
+ * Why: in the million case's onset (three lattices re-deformed a frame,
+ * 107k shifted vertices) the three JS loops cost 3.5 ms a frame (12, 9 and
+ * 12 ns a vertex on the loaded AMD EPYC), about 12% of the update.
+ */
+/* P[at] -= w d (d: shift[0..3)), keeping the values before and after */
+EXPORT(shift_out)
+void shift_out(float *P, const uint32_t *at, const float *w, float *keep, int count, const double *shift) {
+  const double dx = shift[0], dy = shift[1], dz = shift[2];
+  for (int i = 0; i < count; i++) {
+    float *p = P + at[i], *k = keep + 6 * i;
+    const double x = p[0], y = p[1], z = p[2], wi = w[i];
+    const float sx = (float)(x - wi * dx), sy = (float)(y - wi * dy), sz = (float)(z - wi * dz);
+    k[0] = p[0]; k[1] = p[1]; k[2] = p[2];
+    p[0] = sx; p[1] = sy; p[2] = sz;
+    k[3] = sx; k[4] = sy; k[5] = sz;
+  }
+}
+/* P[at] = before + (P[at] - after) (the FFD's displacement added to the unshifted position) */
+EXPORT(shift_back)
+void shift_back(float *P, const uint32_t *at, const float *keep, int count) {
+  for (int i = 0; i < count; i++) {
+    float *p = P + at[i];
+    const float *k = keep + 6 * i;
+    p[0] = (float)((double)k[0] + ((double)p[0] - (double)k[3]));
+    p[1] = (float)((double)k[1] + ((double)p[1] - (double)k[4]));
+    p[2] = (float)((double)k[2] + ((double)p[2] - (double)k[5]));
+  }
+}
+/* out[0]: the least distance of P[at] to the box's six face planes (V: origin 3, axes 9, size 3), out[1]: the largest |P| */
+EXPORT(face_margin)
+void face_margin(double *out, const float *P, const uint32_t *at, int count, const double *V) {
+  const double ox = V[0], oy = V[1], oz = V[2];
+  const double a0 = V[3], a1 = V[4], a2 = V[5], a3 = V[6], a4 = V[7], a5 = V[8], a6 = V[9], a7 = V[10], a8 = V[11];
+  const double s0 = V[12], s1 = V[13], s2 = V[14];
+  double m = __builtin_inf(), r2 = 0;
+  for (int i = 0; i < count; i++) {
+    const float *p = P + at[i];
+    const double x = p[0], y = p[1], z = p[2];
+    const double rx = x - ox, ry = y - oy, rz = z - oz;
+    const double c0 = rx * a0 + ry * a1 + rz * a2, c1 = rx * a3 + ry * a4 + rz * a5, c2 = rx * a6 + ry * a7 + rz * a8;
+    const double e0 = c0 < 0 ? -c0 : c0, f0 = c0 < s0 ? s0 - c0 : c0 - s0, e1 = c1 < 0 ? -c1 : c1, f1 = c1 < s1 ? s1 - c1 : c1 - s1;
+    const double e2 = c2 < 0 ? -c2 : c2, f2 = c2 < s2 ? s2 - c2 : c2 - s2;
+    if (!(e0 >= m)) m = e0;
+    if (!(f0 >= m)) m = f0;
+    if (!(e1 >= m)) m = e1;
+    if (!(f1 >= m)) m = f1;
+    if (!(e2 >= m)) m = e2;
+    if (!(f2 >= m)) m = f2;
+    const double q = x * x + y * y + z * z;
+    if (q > r2) r2 = q;
+  }
+  out[0] = m; out[1] = __builtin_sqrt(r2);
+}

@@ -17,6 +17,9 @@ export interface WasmKernelExports {
   skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, kind: number, inFull: number): void;
   skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, btab: number, shift: number, table: number, kind: number, inFull: number): void;
   world_f32(M: number, similar: number, pin: number, nin: number, pout: number, nout: number, count: number): void;
+  shift_out(P: number, at: number, w: number, keep: number, count: number, shift: number): void;
+  shift_back(P: number, at: number, keep: number, count: number): void;
+  face_margin(out: number, P: number, at: number, count: number, V: number): void;
 }
 
 /** The part of the WebAssembly namespace object used (validate, sync and async compile, instantiate). */
