@@ -304,6 +304,8 @@ export class DeformJob {
   private runs: Uint32Array[] = [];
   /** A full run's skipped ranges (SkinningJob.skip): the runs of the lattices kept this frame, ascending (room for all runs). */
   private skipBuf = new Uint32Array(0);
+  /** Per range of skipBuf: where it is skinned instead (SkinningJob.skipTo: a resident lattice's input block; 0: not skinned). */
+  private skipTo = new Int32Array(0);
   private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
@@ -420,6 +422,7 @@ export class DeformJob {
     });
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
     this.skipBuf = new Uint32Array(this.runs.reduce((a, r) => a + r.length, 0));
+    this.skipTo = new Int32Array(this.skipBuf.length);
     // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     // those lattices keep their results in linear memory on the 'wasm' kernel (range layout [first, last] of the selection)
@@ -515,20 +518,26 @@ export class DeformJob {
 
   /**
    * The runs of consecutive vertices of the lattices not at rest whose FFD does not run this frame
-   * (flags bit 1 clear), ascending, into skipBuf; returns how many. Lattices share no vertex on the
-   * bone path, so the runs are disjoint. Allocation-free.
+   * (flags bit 1 clear), ascending, into skipBuf (skipTo 0: not skinned); with `redirect`, also the
+   * runs of the resident lattices whose FFD runs, with their input block's addresses in skipTo
+   * (skinned there: SkinningJob.skipTo). Returns how many. Lattices share no vertex on the bone
+   * path, so the runs are disjoint. Allocation-free.
    */
-  private keptRuns(flags: Uint8Array): number {
-    const lats = this.lattices, out = this.skipBuf;
+  private keptRuns(flags: Uint8Array, redirect: boolean): number {
+    const lats = this.lattices, out = this.skipBuf, to = this.skipTo;
     let n = 0;
     for (let l = 0; l < lats.length; l++) {
-      if (lats[l].atRest || (flags[l] & 1) !== 0) continue;
-      const runs = this.runs[l];
+      const into = redirect && (flags[l] & 1) !== 0 && this.residentOk[l] !== 0;
+      if (lats[l].atRest || ((flags[l] & 1) !== 0 && !into)) continue;
+      const runs = this.runs[l], wi = this.win[l];
       for (let r = 0; r < runs.length; r += 2) {
         // insertion by start (a few runs a lattice)
         let q = n;
-        while (q > 0 && out[2 * q - 2] > runs[r]) { out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; q--; }
+        while (q > 0 && out[2 * q - 2] > runs[r]) {
+          out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; to[2 * q] = to[2 * q - 2]; to[2 * q + 1] = to[2 * q - 1]; q--;
+        }
         out[2 * q] = runs[r]; out[2 * q + 1] = runs[r + 1];
+        to[2 * q] = into ? wi.positions + 12 * (runs[r] - wi.base) : 0; to[2 * q + 1] = into ? wi.normals + 12 * (runs[r] - wi.base) : 0;
         n++;
       }
     }
@@ -636,11 +645,15 @@ export class DeformJob {
     job.indexCount = full ? -1 : n;
     // a full run leaves out the vertices of the lattices kept this frame (their bone-space skinning would be
     // thrown away: every lattice not at rest is written from its kept result below, over whatever is there)
+    // and skins those of the resident lattices re-deformed this frame straight into their FFD's input block (skipTo)
     job.skip = this.skipBuf;
-    job.skipCount = full && skips ? this.keptRuns(flags) : 0;
+    job.skipTo = this.skipTo;
+    job.skipCount = full && skips ? this.keptRuns(flags, res) : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
+    // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), the inputs are copied below
+    const redirected = full && skips && res && n > 0 && job.lastPath === 'wasm';
     const P = this.positions!, N = this.normals!;
     let deformed = 0;
     const bp = this.boneP, bn = this.boneN;
@@ -652,12 +665,12 @@ export class DeformJob {
       const sv = this.shiftVec;
       if (shifted) { sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2]; }
       if (inMem) {
-        // resident: the inputs (the range's bone-space skinning) copied once into the lattice's input block, shifted
-        // and measured there (kernels.c shift_out, face_margin: the same bits as the JS loops below), read there by
-        // the FFD (FFDJob.wasmInput), which writes the kept result into the output block (no copy in or out)
+        // resident: the inputs (the lattice's bone-space skinning) in its input block (a full run skinned them there;
+        // else copied from P once), shifted and measured there (kernels.c shift_out, face_margin: the same bits as the
+        // JS loops below), read there by the FFD (FFDJob.wasmInput), which writes the kept result into the output
+        // block (no copy in or out)
         const k = wk as WasmKernels, wi = this.win[l];
-        k.f32.set(this.inSrcP[l], wi.positions >> 2);
-        k.f32.set(this.inSrcN[l], wi.normals >> 2);
+        if (!redirected) { k.f32.set(this.inSrcP[l], wi.positions >> 2); k.f32.set(this.inSrcN[l], wi.normals >> 2); }
         const pS = k.scratch(24 * 8), F64 = k.f64, s8 = pS >> 3, ex = k.exports;
         if (shifted) { F64[s8] = sv[0]; F64[s8 + 1] = sv[1]; F64[s8 + 2] = sv[2]; ex.shift_out(wi.positions, this.shAt[l], this.shW[l], this.shKeep[l], at.length, pS); }
         if (!exact) {

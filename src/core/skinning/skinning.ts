@@ -156,6 +156,17 @@ export class SkinningJob {
   skip: Uint32Array | null = null;
   /** How many ranges of `skip` apply (0: none). */
   skipCount = 0;
+  /**
+   * Optional, with `skip` on the 'wasm' kernel: per range i, byte addresses in the WebAssembly
+   * kernels' linear memory (skipTo[2i] positions, skipTo[2i+1] normals) where that range is
+   * skinned instead of into positionsOut/normalsOut (vertex v of the range at
+   * skipTo[2i] + 12 (v - skip[2i]), 3 float32; positionsOut/normalsOut there unspecified as for a
+   * skipped range); 0: the range is not skinned. Only where the WebAssembly skinning ran
+   * (lastPath 'wasm'): the JS kernels ignore it (and skip) and skin every vertex into the outputs.
+   * For DeformJob: the vertices of the lattices whose FFD runs this frame go straight to their
+   * FFD's input block (FFDJob.wasmInput), not to the outputs and back. Checked to lie in memory.
+   */
+  skipTo: Int32Array | null = null;
   /** 'wasm' or 'js' (SkinningOptions.kernel). */
   kernel: KernelChoice;
   /** Output of run(): the kernel that ran. */
@@ -238,6 +249,21 @@ export class SkinningJob {
     return n;
   }
 
+  /** skipTo for the first n ranges (checked: integers, 4-byte aligned, each range's block within the memory's `bytes`). O(n). */
+  private checkSkipTo(n: number, bytes: number, normals: boolean): Int32Array {
+    const t = this.skipTo as Int32Array, r = this.skip as Uint32Array;
+    if (!(t instanceof Int32Array) || t.length < 2 * n) throw new ElasticFFDError('SkinningJob.skipTo', `expected null or an Int32Array of at least 2 skipCount (${2 * n}) addresses`);
+    for (let i = 0; i < n; i++) {
+      const len = 12 * (r[2 * i + 1] - r[2 * i]);
+      for (let c = 0; c < (normals ? 2 : 1); c++) {
+        const p = t[2 * i + c];
+        if (p !== 0 && !(p > 0 && (p & 3) === 0 && p + len <= bytes)) throw new ElasticFFDError(`SkinningJob.skipTo[${2 * i + c}]`, `expected 0 or a 4-byte aligned address whose ${len} bytes lie in linear memory (${bytes} bytes), got ${p}`);
+      }
+      if (normals && (t[2 * i] === 0) !== (t[2 * i + 1] === 0)) throw new ElasticFFDError(`SkinningJob.skipTo[${2 * i}]`, 'expected both addresses of a range (positions, normals) or neither');
+    }
+    return t;
+  }
+
   private checkIndices(): number {
     const idx = this.indices;
     if (idx === null) return this.count;
@@ -275,7 +301,8 @@ export class SkinningJob {
       const wk = wasmKernels();
       if (wk !== null && this.wasm.packedFor(wk, count, M.length / 16)) {
         const sk = idx === null ? this.checkSkip() : 0;
-        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n, this.skip, sk);
+        const to = sk > 0 && this.skipTo !== null ? this.checkSkipTo(sk, wk.memoryBytes, doNormals) : null;
+        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n, this.skip, sk, to);
         this.lastPath = 'wasm';
         return;
       }

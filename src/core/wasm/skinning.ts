@@ -170,6 +170,7 @@ export class WasmSkinRunner {
   run(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
     count: number, idx: Uint32Array | null, n: number, skip: Uint32Array | null = null, skipCount = 0,
+    skipTo: Int32Array | null = null,
   ): void {
     const processed = idx !== null ? n : count;
     if (processed === 0) return;
@@ -177,7 +178,7 @@ export class WasmSkinRunner {
     const normals = nin !== null && nout !== null;
     const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
     if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
-    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount); return; }
+    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount, skipTo); return; }
     // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
     this.lastMode = 'gather';
     const list = idx as Uint32Array;
@@ -224,11 +225,15 @@ export class WasmSkinRunner {
    * (docs/wasm.md, "Skinning"): see the design note there. The `skip` ranges
    * (SkinningJob.skip) are left out of each chunk's kernel calls; the chunk
    * is still copied out whole (the same cached views), so those vertices get
-   * whatever the scratch held: the caller overwrites them.
+   * whatever the scratch held: the caller overwrites them. A chunk that lies
+   * wholly in skip ranges is not copied out (nothing of it is needed). Where
+   * `skipTo` gives a range addresses, its vertices are skinned there (the
+   * same kernel call as for the outputs, writing that block instead of the
+   * scratch).
    */
   private runAll(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
-    count: number, normals: boolean, res: number, skip: Uint32Array | null, skipCount: number,
+    count: number, normals: boolean, res: number, skip: Uint32Array | null, skipCount: number, skipTo: Int32Array | null,
   ): void {
     this.lastMode = 'all';
     const bones = this.packedBones, C = Math.min(this.chunk, count);
@@ -252,22 +257,31 @@ export class WasmSkinRunner {
         F.set(this.pinC.sub(c, pin, 3 * start, 3 * len), pPin >> 2);
         if (normals) F.set(this.ninC.sub(c, nin as Float32Array, 3 * start, 3 * len), pNin >> 2);
       }
+      let gaps = len;
       if (skipCount === 0) ex.skin_f32(S, pM, this.jPtr + 2 * S * start, this.wPtr + 4 * S * start, pPin, pPout, pNin, pNout, 0, len, table, this.kPtr + start, 0);
       else {
-        // the gaps between the skipped ranges that meet [start, end)
-        const end = start + len;
-        while (r < skipCount && (skip as Uint32Array)[2 * r + 1] <= start) r++;
+        // the gaps between the skipped ranges that meet [start, end); the ranges' parts here with addresses (skipTo) there
+        const end = start + len, sk = skip as Uint32Array;
+        while (r < skipCount && sk[2 * r + 1] <= start) r++;
         let a = start;
+        gaps = 0;
         for (let q = r; a < end; q++) {
-          const s0 = q < skipCount ? Math.min((skip as Uint32Array)[2 * q], end) : end;
+          const s0 = q < skipCount ? Math.min(sk[2 * q], end) : end;
           if (s0 > a) {
             const o = 12 * (a - start);
             ex.skin_f32(S, pM, this.jPtr + 2 * S * a, this.wPtr + 4 * S * a, pPin + o, pPout + o, normals ? pNin + o : 0, normals ? pNout + o : 0, 0, s0 - a, table, this.kPtr + a, 0);
+            gaps += s0 - a;
           }
           if (q >= skipCount) break;
-          a = Math.max(a, (skip as Uint32Array)[2 * q + 1]);
+          const lo = Math.max(sk[2 * q], start), hi = Math.min(sk[2 * q + 1], end);
+          if (skipTo !== null && skipTo[2 * q] !== 0 && hi > lo) {
+            const o = 12 * (lo - start), d = 12 * (lo - sk[2 * q]);
+            ex.skin_f32(S, pM, this.jPtr + 2 * S * lo, this.wPtr + 4 * S * lo, pPin + o, skipTo[2 * q] + d, normals ? pNin + o : 0, normals ? skipTo[2 * q + 1] + d : 0, 0, hi - lo, table, this.kPtr + lo, 0);
+          }
+          a = Math.max(a, sk[2 * q + 1]);
         }
       }
+      if (gaps === 0) continue; // wholly in skip ranges: nothing of this chunk is wanted in the outputs
       pout.set(this.posMemC.mem(key, k, pPout, 3 * len), 3 * start);
       if (normals) (nout as Float32Array).set(this.nrmMemC.mem(key, k, pNout, 3 * len), 3 * start);
     }

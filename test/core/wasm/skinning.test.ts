@@ -3,7 +3,7 @@
 // subset mode against full skinning, and SkinDirtyTracker against a scan.
 import { afterEach, describe, expect, it } from 'vitest';
 import { SkinDirtyTracker, SkinningJob } from '../../../src/core/skinning/index.ts';
-import { resetWasmKernelsForTesting } from '../../../src/core/wasm/runtime.ts';
+import { resetWasmKernelsForTesting, wasmKernels } from '../../../src/core/wasm/runtime.ts';
 import { rng } from '../../helpers/random.ts';
 
 interface Mesh { positions: Float32Array; normals: Float32Array; joints: Uint16Array; weights: Float32Array; count: number }
@@ -392,6 +392,61 @@ describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
     w.indices = Uint32Array.from([3, 50, 150]); ref.indices = w.indices;
     w.run(); ref.run();
     for (const v of [3, 50, 150]) for (let a = 0; a < 3; a++) expect(w.positionsOut![3 * v + a]).toBe(ref.positionsOut![3 * v + a]);
+  });
+
+  it('skipTo: a range with addresses is skinned into those blocks of linear memory, bit for bit the full run\'s outputs; the rest as with skip; a chunk wholly in ranges is not copied out', () => {
+    const bones = 19, skin = randomSkin(bones, 6), k = wasmKernels()!;
+    // chunk 2 ([16384, 24576)) lies wholly in two ranges (one redirected, one skipped), a redirected range crosses a chunk boundary
+    const R = [0, 5, 100, 8190, 8190, 8200, 12000, 20000, 20000, 24576, 29990, 30000], to = [false, true, false, true, false, true];
+    for (const [kk, normals] of [[1, true], [2, true], [4, true], [2, false]] as const) {
+      const mesh = randomMesh(30000, bones, kk, 60 + kk);
+      const full = makeJob('wasm', mesh, skin, normals), part = makeJob('wasm', mesh, skin, normals);
+      part.positionsOut!.fill(NaN); part.normalsOut?.fill(NaN);
+      part.skip = Uint32Array.from(R); part.skipCount = R.length / 2;
+      const addr = new Int32Array(R.length), blocks: number[] = [];
+      for (let i = 0; i < R.length; i += 2) {
+        if (!to[i / 2]) continue;
+        const bytes = 12 * (R[i + 1] - R[i]), p = k.alloc(bytes), q = normals ? k.alloc(bytes) : 0;
+        addr[i] = p; addr[i + 1] = q; blocks.push(p, q);
+      }
+      part.skipTo = addr;
+      part.run(); full.run();
+      expect(part.lastPath).toBe('wasm');
+      const inRange = new Uint8Array(mesh.count);
+      for (let i = 0; i < R.length; i += 2) inRange.fill(1 + i / 2, R[i], R[i + 1]);
+      let differ = 0, redirected = 0, untouched = 0;
+      const F = k.f32;
+      for (let v = 0; v < mesh.count; v++) {
+        const r = inRange[v] - 1;
+        for (let a = 0; a < 3; a++) {
+          const fp = full.positionsOut![3 * v + a], fn = normals ? full.normalsOut![3 * v + a] : 0;
+          if (r < 0) {
+            if (!Object.is(part.positionsOut![3 * v + a], fp)) differ++;
+            if (normals && !Object.is(part.normalsOut![3 * v + a], fn)) differ++;
+          } else if (to[r]) {
+            const o = 3 * (v - R[2 * r]) + a;
+            if (!Object.is(F[(addr[2 * r] >> 2) + o], fp)) differ++; else redirected++;
+            if (normals && !Object.is(F[(addr[2 * r + 1] >> 2) + o], fn)) differ++;
+          }
+          if (v >= 16384 && v < 24576 && Number.isNaN(part.positionsOut![3 * v + a])) untouched++;
+        }
+      }
+      expect(differ).toBe(0);
+      expect(redirected).toBe(3 * (8090 + 8000 + 10)); // [100, 8190), [12000, 20000), [29990, 30000)
+      expect(untouched).toBe(3 * 8192); // chunk 2 not copied out: the outputs hold what they held
+      for (const b of blocks) if (b !== 0) k.free(b);
+    }
+  });
+
+  it('skipTo: an address that is not 4-byte aligned or whose block passes the memory\'s end, or a range with one address of two: an error naming it', () => {
+    const bones = 5, skin = randomSkin(bones, 2), mesh = randomMesh(100, bones, 2, 3), k = wasmKernels()!;
+    const ok = k.alloc(12 * 100);
+    for (const [a, where] of [[[ok + 2, ok], 'skipTo[0]'], [[ok, k.memoryBytes - 8], 'skipTo[1]'], [[ok, 0], 'skipTo[0]'], [[-4, 0], 'skipTo[0]']] as const) {
+      const j = makeJob('wasm', mesh, skin, true);
+      j.skip = Uint32Array.from([10, 20]); j.skipCount = 1; j.skipTo = Int32Array.from(a);
+      expect(() => j.run()).toThrow(where);
+    }
+    k.free(ok);
   });
 
   it('ranges out of order, overlapping or past the mesh: an error naming the range', () => {
