@@ -1186,8 +1186,7 @@ void shift_back(float *P, const uint32_t *at, const float *keep, int count) {
   }
 }
 /* out[0]: the least distance of P[at] to the box's six face planes (V: origin 3, axes 9, size 3), out[1]: the largest |P| */
-EXPORT(face_margin)
-void face_margin(double *out, const float *P, const uint32_t *at, int count, const double *V) {
+NOINLINE void face_margin_seq(double *out, const float *P, const uint32_t *at, int count, const double *V) {
   const double ox = V[0], oy = V[1], oz = V[2];
   const double a0 = V[3], a1 = V[4], a2 = V[5], a3 = V[6], a4 = V[7], a5 = V[8], a6 = V[9], a7 = V[10], a8 = V[11];
   const double s0 = V[12], s1 = V[13], s2 = V[14];
@@ -1209,4 +1208,63 @@ void face_margin(double *out, const float *P, const uint32_t *at, int count, con
     if (q > r2) r2 = q;
   }
   out[0] = m; out[1] = __builtin_sqrt(r2);
+}
+/*
+ * face_margin_seq's chain (`if (!(e >= m)) m = e`, six a vertex, each waiting for the last) measured
+ * 5.9 ns a vertex. The same numbers, two vertices a step in f64x2 lanes: per vertex the least of its
+ * six distances (pmin, no wait on m), then one select per lane against that lane's m, the two lanes
+ * joined at the end. Equal numbers have equal bits but for +0 and -0, and only a NaN makes the
+ * chain's result depend on the order (it resets m: the next distance replaces it), so where a
+ * coordinate in the box's frame was NaN (or a size is) or the least distance is 0 the sequential
+ * loop runs again (its result stands). The largest |P|^2 likewise per lane (q > r2: a NaN q is passed over, as there).
+ */
+EXPORT(face_margin)
+void face_margin(double *out, const float *P, const uint32_t *at, int count, const double *V) {
+  /* a NaN size would make a distance NaN with the coordinates not (pmin passes over it, the chain does not) */
+  if (V[12] != V[12] || V[13] != V[13] || V[14] != V[14]) { face_margin_seq(out, P, at, count, V); return; }
+  const d2 OX = dsplat(V[0]), OY = dsplat(V[1]), OZ = dsplat(V[2]);
+  const d2 A0 = dsplat(V[3]), A1 = dsplat(V[4]), A2 = dsplat(V[5]), A3 = dsplat(V[6]), A4 = dsplat(V[7]), A5 = dsplat(V[8]);
+  const d2 A6 = dsplat(V[9]), A7 = dsplat(V[10]), A8 = dsplat(V[11]), S0 = dsplat(V[12]), S1 = dsplat(V[13]), S2 = dsplat(V[14]);
+  const d2 Z = dsplat(0.0);
+  d2 m = dsplat(__builtin_inf()), r2 = Z, nan = wasm_i64x2_splat(0);
+  int i = 0;
+  for (; i + 2 <= count; i += 2) {
+    const float *p = P + at[i], *q = P + at[i + 1];
+    const d2 x = wasm_f64x2_make(p[0], q[0]), y = wasm_f64x2_make(p[1], q[1]), z = wasm_f64x2_make(p[2], q[2]);
+    const d2 rx = wasm_f64x2_sub(x, OX), ry = wasm_f64x2_sub(y, OY), rz = wasm_f64x2_sub(z, OZ);
+    const d2 c0 = row3(A0, A1, A2, rx, ry, rz), c1 = row3(A3, A4, A5, rx, ry, rz), c2 = row3(A6, A7, A8, rx, ry, rz);
+    nan = wasm_v128_or(nan, wasm_v128_or(wasm_f64x2_ne(c0, c0), wasm_v128_or(wasm_f64x2_ne(c1, c1), wasm_f64x2_ne(c2, c2))));
+    /* |c| and |s - c| (the scalar code's two-sided forms give these numbers, up to the sign of a zero) */
+    const d2 e0 = wasm_f64x2_abs(c0), f0 = wasm_f64x2_abs(wasm_f64x2_sub(S0, c0));
+    const d2 e1 = wasm_f64x2_abs(c1), f1 = wasm_f64x2_abs(wasm_f64x2_sub(S1, c1));
+    const d2 e2 = wasm_f64x2_abs(c2), f2 = wasm_f64x2_abs(wasm_f64x2_sub(S2, c2));
+    const d2 d = wasm_f64x2_pmin(wasm_f64x2_pmin(wasm_f64x2_pmin(e0, f0), wasm_f64x2_pmin(e1, f1)), wasm_f64x2_pmin(e2, f2));
+    m = wasm_f64x2_pmin(m, d);
+    const d2 qq = wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(x, x), wasm_f64x2_mul(y, y)), wasm_f64x2_mul(z, z));
+    r2 = wasm_v128_bitselect(qq, r2, wasm_f64x2_gt(qq, r2));
+  }
+  double mm = wasm_f64x2_extract_lane(m, 0), m1 = wasm_f64x2_extract_lane(m, 1);
+  double rr = wasm_f64x2_extract_lane(r2, 0), r1 = wasm_f64x2_extract_lane(r2, 1);
+  if (m1 < mm) mm = m1;
+  if (r1 > rr) rr = r1;
+  int bad = wasm_v128_any_true(nan);
+  for (; i < count; i++) {
+    const float *p = P + at[i];
+    const double x = p[0], y = p[1], z = p[2];
+    const double rx = x - V[0], ry = y - V[1], rz = z - V[2];
+    const double c0 = rx * V[3] + ry * V[4] + rz * V[5], c1 = rx * V[6] + ry * V[7] + rz * V[8], c2 = rx * V[9] + ry * V[10] + rz * V[11];
+    if (c0 != c0 || c1 != c1 || c2 != c2) bad = 1;
+    const double e0 = __builtin_fabs(c0), f0 = __builtin_fabs(V[12] - c0), e1 = __builtin_fabs(c1), f1 = __builtin_fabs(V[13] - c1);
+    const double e2 = __builtin_fabs(c2), f2 = __builtin_fabs(V[14] - c2);
+    double d = e0 < f0 ? e0 : f0;
+    if (e1 < d) d = e1;
+    if (f1 < d) d = f1;
+    if (e2 < d) d = e2;
+    if (f2 < d) d = f2;
+    if (d < mm) mm = d;
+    const double q = x * x + y * y + z * z;
+    if (q > rr) rr = q;
+  }
+  if (bad || mm == 0) { face_margin_seq(out, P, at, count, V); return; }
+  out[0] = mm; out[1] = __builtin_sqrt(rr);
 }

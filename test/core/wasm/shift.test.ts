@@ -13,7 +13,8 @@
 //   an empty set (Infinity, 0). Boxes with random rotations (an axis-aligned one hides a reordered sum).
 // Seen to fail, each planted in kernels.c: shiftBack's sum reordered (above); the shift rounded in float32
 // ((float)x - (float)(w dx)); a margin row summed rx a0 + (ry a1 + rz a2); the chain as `if (e < m)`
-// (the NaN case).
+// (the NaN case); face_margin's two-lane loop without its fall back to the chain on a NaN (the NaN case)
+// or on a zero margin (the signed zeros: order 0,1,2 gave +0 against the chain's -0).
 // The deform step itself, resident against JS arrays every frame: test/core/wasm/world.test.ts.
 import { describe, expect, it } from 'vitest';
 import { shiftBack, shiftOut } from '../../../src/core/deformer/lattice-space.ts';
@@ -151,7 +152,23 @@ describe.skipIf(k === null)('kernels.c shift_out / shift_back / face_margin agai
         tried++;
       }
     }
-    for (const p of [pP, pAt, pV, pO]) kk.free(p);
     expect(tried).toBe(30 * cases.length);
+    // signed zeros: the chain keeps the first of -0 and +0 (they compare equal); points exactly on the faces of the
+    // unit box at the origin: (-0, -0.1, -0.1) has c0 = -0 (a distance -0), (0, 0.5, 0.5) has +0, (0.5, 0.5, 0.5) none
+    const unit = createVolume({ degree: [1, 1, 1], origin: [0, 0, 0], size: [1, 1, 1] });
+    const Z = Float32Array.of(0.5, 0.5, 0.5, -0, -0.1, -0.1, 0, 0.5, 0.5, 0.5, 0.5, 0.5);
+    for (const order of [[0, 1, 2], [0, 2, 1], [1, 2, 0], [2, 1, 0], [0, 1, 2, 3], [3, 2, 1, 0]]) {
+      const at = Uint32Array.from(order, (v) => 3 * v), js = new Float64Array(2);
+      faceMargin(js, Z, at, unit);
+      kk.f32.set(Z, pP >> 2); kk.u32.set(at, pAt >> 2);
+      const F = kk.f64, v = pV >> 3;
+      for (let i = 0; i < 3; i++) { F[v + i] = unit.origin[i]; F[v + 12 + i] = unit.size[i]; }
+      for (let i = 0; i < 9; i++) F[v + 3 + i] = unit.axes[i];
+      kk.exports.face_margin(pO, pP, pAt, at.length, pV);
+      const wa = kk.f64[pO >> 3];
+      expect(js[0] === 0).toBe(true); // -0 or +0 by the order
+      expect(Object.is(wa, js[0]), `order ${order}: ${Object.is(wa, -0) ? '-0' : '+0'} against ${Object.is(js[0], -0) ? '-0' : '+0'}`).toBe(true);
+    }
+    for (const p of [pP, pAt, pV, pO]) kk.free(p);
   });
 });
