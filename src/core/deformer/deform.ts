@@ -88,7 +88,8 @@
  *   positions and normals, bone space; 24 bytes a vertex of the range, made in
  *   validate()): the FFD writes it there (FFDJob.wasmOutput: no copy out of
  *   the FFD, no copy of the old output in), the hierarchy-offset shift back
- *   runs on a view of it, and kernels.c world_f32 (src/core/wasm/world.ts)
+ *   runs on it (kernels.c shift_back since session 6; a view of it before),
+ *   and kernels.c world_f32 (src/core/wasm/world.ts)
  *   writes W_l times it to P, N: float64 in the JS's order, the same bits as
  *   toWorldRange (test/core/wasm/world.test.ts). Only pointers are kept; the
  *   views are re-made when the memory grew. The JS arrays (boneP, boneN) and
@@ -100,6 +101,22 @@
  *   runs in each import order): paper-workload reach 0.90-0.94 of the old
  *   update, million 0.90-0.94; the write alone 4.7-5.5 against 10 ns a
  *   vertex (rotation W; `npx tsx scripts/world-bench.ts`).
+ * - FFD inputs in WebAssembly memory too (session 6). A resident lattice also
+ *   has an input block (the same layout: FFDJob.wasmInput), where a full
+ *   skinning run on 'wasm' skins its vertices directly when its FFD runs this
+ *   frame (SkinningJob.skipTo: they no longer go to P and are copied back;
+ *   a list run or the JS fallback skins them into P, copied in once), the
+ *   hierarchy-offset shift and the OffsetBound's face margin run there
+ *   (kernels.c shift_out, face_margin; the kept values for shift_back in the
+ *   same block), and the FFD reads them there (no copy in). The same bits as
+ *   the JS loops (test/core/wasm/shift.test.ts; the pool keeps the JS).
+ *   Why: the million reach's onset (its first ~100 frames, three lattices
+ *   re-deformed a frame: their springs really move, 2-1600 eps a frame, so
+ *   no tolerance keeps them) spent 3.5 ms a frame in the JS shiftOut,
+ *   faceMargin and shiftBack over 107k shifted vertices (12, 12, 9 ns a
+ *   vertex) and ~1.5 ms copying the lattices' 300k skinned vertices out to P
+ *   and back (docs/wasm.md "The million onset, session 6": the whole
+ *   breakdown and the A/B).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
  *   re-measures on a quiet machine), after main's WASM work (4,2,2 FFD
  *   kernel, block subset skinning) was merged. A/B in one process,

@@ -832,12 +832,15 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
  *   Bit-identical to the blend: with the other slots at weight 0 on the
  *   identity, c + 0 * I = c (c holds no -0). 67% of the built-in rig's
  *   vertices.
- * - Vertices are taken in chunks of SKIN_CHUNK; each chunk is split (no
- *   branch) into its single and its blended vertices, each list run by a loop
- *   without a per-vertex branch (the million bench's vertices are a random
- *   mix: a per-vertex branch mispredicts there). The split also resolves
- *   where each vertex's input and output are (all vertices; a compact list;
- *   256-vertex blocks), so the loops do not depend on the mode.
+ * - The kind is a per-vertex branch (front()). A split of each chunk into
+ *   its single and blended vertices, each list run without a branch, was
+ *   tried and dropped (the list indirection cost more than the mispredicts
+ *   on the million bench's random mix; docs/wasm.md "Tried and dropped"; an
+ *   earlier version of this note described the split as if it were kept).
+ *   Measured session 6 (`node scripts/skin-ab.mjs <wasm> -- rig nrm random
+ *   100000` against `runs`): 108.8 against 112-113 M verts/s, so the
+ *   mispredicts cost ~4% there. Each output mode (all vertices; a compact
+ *   list; 256-vertex blocks) is its own function (OFF below).
  * - Normals four vertices at a time: |r|^2 of four vertices by a 4x4
  *   transpose and two vector adds, one vector sqrt and one vector divide for
  *   four (each correctly rounded IEEE, the same operations per lane as the
