@@ -102,7 +102,9 @@
  *   update, million 0.90-0.94; the write alone 4.7-5.5 against 10 ns a
  *   vertex (rotation W; `npx tsx scripts/world-bench.ts`).
  * - FFD inputs in WebAssembly memory too (session 6). A resident lattice also
- *   has an input block (the same layout: FFDJob.wasmInput), where a full
+ *   has an input block (the same layout: FFDJob.wasmInput; 24 bytes a vertex
+ *   of the range, and 32 a shifted vertex for its index, weight and kept
+ *   values, 4 a sensitive one for the margin's list), where a full
  *   skinning run on 'wasm' skins its vertices directly when its FFD runs this
  *   frame (SkinningJob.skipTo: they no longer go to P and are copied back;
  *   a list run or the JS fallback skins them into P, copied in once), the
