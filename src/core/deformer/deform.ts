@@ -351,7 +351,8 @@ export class DeformJob {
   private shiftAtRes: Uint32Array[] = [];
   /**
    * Per residentOk lattice: its FFD inputs' block in linear memory (the same layout as wout; FFDJob.wasmInput), where
-   * this frame's bone-space skinning of its range is copied, shifted (kernels.c shift_out) and measured (face_margin);
+   * this frame's bone-space skinning of its vertices is written (a full run: SkinningJob.skipTo) or copied (from P),
+   * shifted (kernels.c shift_out) and measured (face_margin);
    * and the byte offsets there of shiftAtRes (u32), shiftW (f32), the kept values (6 f32 a shifted vertex: shift_out,
    * shift_back) and the OffsetBound's sensitive set relative to the block (u32). Offsets until ensureResident adds the
    * block's address.
