@@ -90,7 +90,8 @@
  *   the FFD, no copy of the old output in), the hierarchy-offset shift back
  *   runs on it (kernels.c shift_back since session 6; a view of it before),
  *   and kernels.c world_f32 (src/core/wasm/world.ts)
- *   writes W_l times it to P, N: float64 in the JS's order, the same bits as
+ *   writes W_l times it to P, N: in the JS's order (float64 in session 5,
+ *   float32 since session 6: docs/wasm.md), the same bits as
  *   toWorldRange (test/core/wasm/world.test.ts). Only pointers are kept; the
  *   views are re-made when the memory grew. The JS arrays (boneP, boneN) and
  *   loops stay for the 'js' kernel, scattered selections, engines without
