@@ -88,8 +88,10 @@
  *   positions and normals, bone space; 24 bytes a vertex of the range, made in
  *   validate()): the FFD writes it there (FFDJob.wasmOutput: no copy out of
  *   the FFD, no copy of the old output in), the hierarchy-offset shift back
- *   runs on a view of it, and kernels.c world_f32 (src/core/wasm/world.ts)
- *   writes W_l times it to P, N: float64 in the JS's order, the same bits as
+ *   runs on it (kernels.c shift_back since session 6; a view of it before),
+ *   and kernels.c world_f32 (src/core/wasm/world.ts)
+ *   writes W_l times it to P, N: in the JS's order (float64 in session 5,
+ *   float32 since session 6: docs/wasm.md), the same bits as
  *   toWorldRange (test/core/wasm/world.test.ts). Only pointers are kept; the
  *   views are re-made when the memory grew. The JS arrays (boneP, boneN) and
  *   loops stay for the 'js' kernel, scattered selections, engines without
@@ -100,6 +102,24 @@
  *   runs in each import order): paper-workload reach 0.90-0.94 of the old
  *   update, million 0.90-0.94; the write alone 4.7-5.5 against 10 ns a
  *   vertex (rotation W; `npx tsx scripts/world-bench.ts`).
+ * - FFD inputs in WebAssembly memory too (session 6). A resident lattice also
+ *   has an input block (the same layout: FFDJob.wasmInput; 24 bytes a vertex
+ *   of the range, and 32 a shifted vertex for its index, weight and kept
+ *   values, 4 a sensitive one for the margin's list), where a full
+ *   skinning run on 'wasm' skins its vertices directly when its FFD runs this
+ *   frame (SkinningJob.skipTo: they no longer go to P and are copied back;
+ *   a list run or the JS fallback skins them into P, copied in once), the
+ *   hierarchy-offset shift and the OffsetBound's face margin run there
+ *   (kernels.c shift_out, face_margin; the kept values for shift_back in the
+ *   same block), and the FFD reads them there (no copy in). The same bits as
+ *   the JS loops (test/core/wasm/shift.test.ts; the pool keeps the JS).
+ *   Why: the million reach's onset (its first ~100 frames, three lattices
+ *   re-deformed a frame: their springs really move, 2-1600 eps a frame, so
+ *   no tolerance keeps them) spent 3.5 ms a frame in the JS shiftOut,
+ *   faceMargin and shiftBack over 107k shifted vertices (12, 12, 9 ns a
+ *   vertex) and ~1.5 ms copying the lattices' 300k skinned vertices out to P
+ *   and back (docs/wasm.md "The million onset, session 6": the whole
+ *   breakdown and the A/B).
  * - Measured (AMD EPYC, 2 shared cores, load 10-13, CPU time; the lead
  *   re-measures on a quiet machine), after main's WASM work (4,2,2 FFD
  *   kernel, block subset skinning) was merged. A/B in one process,
@@ -209,7 +229,7 @@ import { FFDJob } from '../bezier/index.ts';
 import type { Skeleton } from '../skeleton/index.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
-import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
+import { wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, toWorldRangeParams, WORLD_PARAMS, withinTolerance, worldParams } from './lattice-space.ts';
@@ -304,6 +324,8 @@ export class DeformJob {
   private runs: Uint32Array[] = [];
   /** A full run's skipped ranges (SkinningJob.skip): the runs of the lattices kept this frame, ascending (room for all runs). */
   private skipBuf = new Uint32Array(0);
+  /** Per range of skipBuf: where it is skinned instead (SkinningJob.skipTo: a resident lattice's input block; 0: not skinned). */
+  private skipTo = new Int32Array(0);
   private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
@@ -328,6 +350,22 @@ export class DeformJob {
   private wout: WasmOutput[] = [];
   /** Per lattice: shiftAt relative to its block (3 (v - base)). */
   private shiftAtRes: Uint32Array[] = [];
+  /**
+   * Per residentOk lattice: its FFD inputs' block in linear memory (the same layout as wout; FFDJob.wasmInput), where
+   * this frame's bone-space skinning of its vertices is written (a full run: SkinningJob.skipTo) or copied (from P),
+   * shifted (kernels.c shift_out) and measured (face_margin);
+   * and the byte offsets there of shiftAtRes (u32), shiftW (f32), the kept values (6 f32 a shifted vertex: shift_out,
+   * shift_back) and the OffsetBound's sensitive set relative to the block (u32). Offsets until ensureResident adds the
+   * block's address.
+   */
+  private win: WasmOutput[] = [];
+  private shAt = new Int32Array(0);
+  private shW = new Int32Array(0);
+  private shKeep = new Int32Array(0);
+  private sensAt = new Int32Array(0);
+  /** Per lattice: the views of the mesh's outputs over its range, which the input block is copied from (made in validate()). */
+  private inSrcP: Float32Array[] = [];
+  private inSrcN: Float32Array[] = [];
   private resBytes = 0;
   /** The one block of all lattices' kept results (0: none yet); freed with the job or at the next validate(). */
   private resCell = { ptr: 0 };
@@ -337,7 +375,6 @@ export class DeformJob {
   /** Per lattice (each caches the views of its own pieces: shared, the lengths would change from lattice to lattice and rebuild them). */
   private world: WasmWorldRunner[] = [];
   private readonly wp = new Float64Array(WORLD_PARAMS);
-  private readonly resView = new ViewSlots();
 
   /** Checks the wiring and sizes the buffers; call after changing inputs or lattices. */
   validate(): void {
@@ -406,6 +443,7 @@ export class DeformJob {
     });
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
     this.skipBuf = new Uint32Array(this.runs.reduce((a, r) => a + r.length, 0));
+    this.skipTo = new Int32Array(this.skipBuf.length);
     // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     // those lattices keep their results in linear memory on the 'wasm' kernel (range layout [first, last] of the selection)
@@ -436,6 +474,25 @@ export class DeformJob {
       this.shiftAt.push(Uint32Array.from(at)); this.shiftW.push(Float32Array.from(w)); this.keep.push(new Float64Array(6 * at.length));
     }
     this.shiftAtRes = this.shiftAt.map((at, i) => Uint32Array.from(at, (o) => o - 3 * this.wout[i].base));
+    // the resident lattices' input blocks and shift data, after the kept results in the same block
+    let bytes2 = this.resBytes;
+    const L = lats.length, P = this.positions, N = this.normals;
+    this.shAt = new Int32Array(L); this.shW = new Int32Array(L); this.shKeep = new Int32Array(L); this.sensAt = new Int32Array(L);
+    this.inSrcP = []; this.inSrcN = [];
+    this.win = lats.map((l, i) => {
+      const o: WasmOutput = { positions: 0, normals: 0, base: this.wout[i].base };
+      if (this.residentOk[i] === 0) { this.inSrcP.push(P.subarray(0, 0)); this.inSrcN.push(N.subarray(0, 0)); return o; }
+      const idx = l.selection.indices, first = idx[0], last = idx[idx.length - 1];
+      this.inSrcP.push(P.subarray(3 * first, 3 * (last + 1))); this.inSrcN.push(N.subarray(3 * first, 3 * (last + 1)));
+      const a = (12 * (last - first + 1) + 15) & ~15, ns = this.shiftAt[i].length, nz = this.bounds[i].sensitive.length;
+      o.positions = bytes2; o.normals = bytes2 + a; bytes2 += 2 * a;
+      this.shAt[i] = bytes2; bytes2 += (4 * ns + 15) & ~15;
+      this.shW[i] = bytes2; bytes2 += (4 * ns + 15) & ~15;
+      this.shKeep[i] = bytes2; bytes2 += (24 * ns + 15) & ~15;
+      this.sensAt[i] = bytes2; bytes2 += (4 * nz + 15) & ~15;
+      return o;
+    });
+    this.resBytes = bytes2;
     if (this.kernel === 'wasm') { const wk = wasmKernels(); if (wk !== null) this.ensureResident(wk); }
   }
 
@@ -445,7 +502,17 @@ export class DeformJob {
     const ptr = wk.alloc(this.resBytes), cell = { ptr };
     wk.freeWith(this, cell);
     this.resCell = cell; this.resKernels = wk;
-    for (let i = 0; i < this.wout.length; i++) if (this.residentOk[i] !== 0) { this.wout[i].positions += ptr; this.wout[i].normals += ptr; }
+    for (let i = 0; i < this.wout.length; i++) {
+      if (this.residentOk[i] === 0) continue;
+      this.wout[i].positions += ptr; this.wout[i].normals += ptr;
+      this.win[i].positions += ptr; this.win[i].normals += ptr;
+      this.shAt[i] += ptr; this.shW[i] += ptr; this.shKeep[i] += ptr; this.sensAt[i] += ptr;
+      // the constant lists (the kept values are written by each shift_out)
+      const base3 = 3 * this.wout[i].base, sens = this.bounds[i].sensitive, U = wk.u32;
+      U.set(this.shiftAtRes[i], this.shAt[i] >> 2);
+      wk.f32.set(this.shiftW[i], this.shW[i] >> 2);
+      for (let q = 0; q < sens.length; q++) U[(this.sensAt[i] >> 2) + q] = sens[q] - base3;
+    }
   }
 
   private freeResident(): void {
@@ -472,20 +539,26 @@ export class DeformJob {
 
   /**
    * The runs of consecutive vertices of the lattices not at rest whose FFD does not run this frame
-   * (flags bit 1 clear), ascending, into skipBuf; returns how many. Lattices share no vertex on the
-   * bone path, so the runs are disjoint. Allocation-free.
+   * (flags bit 1 clear), ascending, into skipBuf (skipTo 0: not skinned); with `redirect`, also the
+   * runs of the resident lattices whose FFD runs, with their input block's addresses in skipTo
+   * (skinned there: SkinningJob.skipTo). Returns how many. Lattices share no vertex on the bone
+   * path, so the runs are disjoint. Allocation-free.
    */
-  private keptRuns(flags: Uint8Array): number {
-    const lats = this.lattices, out = this.skipBuf;
+  private keptRuns(flags: Uint8Array, redirect: boolean): number {
+    const lats = this.lattices, out = this.skipBuf, to = this.skipTo;
     let n = 0;
     for (let l = 0; l < lats.length; l++) {
-      if (lats[l].atRest || (flags[l] & 1) !== 0) continue;
-      const runs = this.runs[l];
+      const into = redirect && (flags[l] & 1) !== 0 && this.residentOk[l] !== 0;
+      if (lats[l].atRest || ((flags[l] & 1) !== 0 && !into)) continue;
+      const runs = this.runs[l], wi = this.win[l];
       for (let r = 0; r < runs.length; r += 2) {
         // insertion by start (a few runs a lattice)
         let q = n;
-        while (q > 0 && out[2 * q - 2] > runs[r]) { out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; q--; }
+        while (q > 0 && out[2 * q - 2] > runs[r]) {
+          out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; to[2 * q] = to[2 * q - 2]; to[2 * q + 1] = to[2 * q - 1]; q--;
+        }
         out[2 * q] = runs[r]; out[2 * q + 1] = runs[r + 1];
+        to[2 * q] = into ? wi.positions + 12 * (runs[r] - wi.base) : 0; to[2 * q + 1] = into ? wi.normals + 12 * (runs[r] - wi.base) : 0;
         n++;
       }
     }
@@ -593,11 +666,15 @@ export class DeformJob {
     job.indexCount = full ? -1 : n;
     // a full run leaves out the vertices of the lattices kept this frame (their bone-space skinning would be
     // thrown away: every lattice not at rest is written from its kept result below, over whatever is there)
+    // and skins those of the resident lattices re-deformed this frame straight into their FFD's input block (skipTo)
     job.skip = this.skipBuf;
-    job.skipCount = full && skips ? this.keptRuns(flags) : 0;
+    job.skipTo = this.skipTo;
+    job.skipCount = full && skips ? this.keptRuns(flags, res) : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
+    // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), the inputs are copied below
+    const redirected = full && skips && res && n > 0 && job.lastPath === 'wasm';
     const P = this.positions!, N = this.normals!;
     let deformed = 0;
     const bp = this.boneP, bn = this.boneN;
@@ -605,19 +682,37 @@ export class DeformJob {
       if ((flags[l] & 1) === 0) continue;
       // FFD in bone space: P (this frame's bone-space skinning, scratch) -> boneP (kept)
       const lat = lats[l], at = this.shiftAt[l], d = lat.childOffset, dir = lat.dir, shifted = d !== 0 && at.length > 0;
-      if (shifted) {
-        const sv = this.shiftVec;
-        sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2];
-        shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
-      }
-      // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
-      if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
-      // resident: the FFD writes the kept result into the lattice's block of linear memory (no copy out)
       const f = this.ffd[l], inMem = res && this.residentOk[l] !== 0, wo = this.wout[l];
+      const sv = this.shiftVec;
+      if (shifted) { sv[0] = d * dir[0]; sv[1] = d * dir[1]; sv[2] = d * dir[2]; }
+      if (inMem) {
+        // resident: the inputs (the lattice's bone-space skinning) in its input block (a full run skinned them there;
+        // else copied from P once), shifted and measured there (kernels.c shift_out, face_margin: the same bits as the
+        // JS loops below), read there by the FFD (FFDJob.wasmInput), which writes the kept result into the output
+        // block (no copy in or out)
+        const k = wk as WasmKernels, wi = this.win[l];
+        if (!redirected) { k.f32.set(this.inSrcP[l], wi.positions >> 2); k.f32.set(this.inSrcN[l], wi.normals >> 2); }
+        const pS = k.scratch(24 * 8), F64 = k.f64, s8 = pS >> 3, ex = k.exports;
+        if (shifted) { F64[s8] = sv[0]; F64[s8 + 1] = sv[1]; F64[s8 + 2] = sv[2]; ex.shift_out(wi.positions, this.shAt[l], this.shW[l], this.shKeep[l], at.length, pS); }
+        if (!exact) {
+          const b = this.bounds[l], vol = lat.volume, o = vol.origin, ax = vol.axes, sz = vol.size;
+          for (let i = 0; i < 3; i++) { F64[s8 + 3 + i] = o[i]; F64[s8 + 15 + i] = sz[i]; }
+          for (let i = 0; i < 9; i++) F64[s8 + 6 + i] = ax[i];
+          ex.face_margin(pS + 18 * 8, wi.positions, this.sensAt[l], b.sensitive.length, pS + 3 * 8);
+          const g = k.f64; // (the same view: face_margin allocates nothing)
+          b.margin[0] = g[s8 + 18]; b.margin[1] = g[s8 + 19];
+        }
+        f.wasmInput = wi;
+      } else {
+        if (shifted) shiftOut(P, at, this.shiftW[l], this.keep[l], sv);
+        // tolerance > 0: the margin of this FFD's inputs against the box faces (OffsetBound)
+        if (!exact) { const b = this.bounds[l]; faceMargin(b.margin, P, b.sensitive, lat.volume); }
+        f.wasmInput = null;
+      }
       f.wasmOutput = inMem ? wo : null;
       f.run();
       if (shifted) {
-        if (inMem) shiftBack(this.resView.mem(l, wk as WasmKernels, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], this.keep[l]);
+        if (inMem) (wk as WasmKernels).exports.shift_back(wo.positions, this.shAt[l], this.shKeep[l], at.length);
         else shiftBack(bp, at, this.keep[l]);
       }
       deformed++;
