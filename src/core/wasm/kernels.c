@@ -862,12 +862,15 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
  *   Bit-identical to the blend: with the other slots at weight 0 on the
  *   identity, c + 0 * I = c (c holds no -0). 67% of the built-in rig's
  *   vertices.
- * - Vertices are taken in chunks of SKIN_CHUNK; each chunk is split (no
- *   branch) into its single and its blended vertices, each list run by a loop
- *   without a per-vertex branch (the million bench's vertices are a random
- *   mix: a per-vertex branch mispredicts there). The split also resolves
- *   where each vertex's input and output are (all vertices; a compact list;
- *   256-vertex blocks), so the loops do not depend on the mode.
+ * - The kind is a per-vertex branch (front()). A split of each chunk into
+ *   its single and blended vertices, each list run without a branch, was
+ *   tried and dropped (the list indirection cost more than the mispredicts
+ *   on the million bench's random mix; docs/wasm.md "Tried and dropped"; an
+ *   earlier version of this note described the split as if it were kept).
+ *   Measured session 6 (`node scripts/skin-ab.mjs <wasm> -- rig nrm random
+ *   100000` against `runs`): 108.8 against 112-113 M verts/s, so the
+ *   mispredicts cost ~4% there. Each output mode (all vertices; a compact
+ *   list; 256-vertex blocks) is its own function (OFF below).
  * - Normals four vertices at a time: |r|^2 of four vertices by a 4x4
  *   transpose and two vector adds, one vector sqrt and one vector divide for
  *   four (each correctly rounded IEEE, the same operations per lane as the
@@ -1182,4 +1185,134 @@ void world_f32(const float *M, int similar, const float *pin, const float *nin, 
     const float k = l > 0 ? sign / l : 1;
     o[0] = rx * k; o[1] = ry * k; o[2] = rz * k;
   }
+}
+
+/* ---- The hierarchy-offset shift and the face margin (the deform step's FFD inputs) ----
+ *
+ * lattice-space.ts shiftOut / shiftBack and offset-bound.ts faceMargin in
+ * WebAssembly, bit for bit, on a lattice's FFD inputs and kept results when
+ * both live in linear memory (DeformJob on the 'wasm' kernel: the inputs are
+ * copied there once, FFDJob.wasmInput). float64 arithmetic from the float32
+ * values in the JS's order, one rounding to float32 at each store (fp
+ * contract is off above: no fusing). Index lists are float offsets (3 v) into
+ * the block, as the JS's `at`; `keep` holds 6 floats per shifted vertex (the
+ * value before and after the shift, both float32 numbers: the JS keeps them
+ * in a Float64Array, the same numbers).
+ * Why: in the million case's onset (three lattices re-deformed a frame,
+ * 107k shifted vertices) the three JS loops cost 3.5 ms a frame (12, 9 and
+ * 12 ns a vertex on the loaded AMD EPYC), about 12% of the update.
+ */
+/* P[at] -= w d (d: shift[0..3)), keeping the values before and after */
+EXPORT(shift_out)
+void shift_out(float *P, const uint32_t *at, const float *w, float *keep, int count, const double *shift) {
+  const double dx = shift[0], dy = shift[1], dz = shift[2];
+  for (int i = 0; i < count; i++) {
+    float *p = P + at[i], *k = keep + 6 * i;
+    const double x = p[0], y = p[1], z = p[2], wi = w[i];
+    const float sx = (float)(x - wi * dx), sy = (float)(y - wi * dy), sz = (float)(z - wi * dz);
+    k[0] = p[0]; k[1] = p[1]; k[2] = p[2];
+    p[0] = sx; p[1] = sy; p[2] = sz;
+    k[3] = sx; k[4] = sy; k[5] = sz;
+  }
+}
+/* P[at] = before + (P[at] - after) (the FFD's displacement added to the unshifted position) */
+EXPORT(shift_back)
+void shift_back(float *P, const uint32_t *at, const float *keep, int count) {
+  for (int i = 0; i < count; i++) {
+    float *p = P + at[i];
+    const float *k = keep + 6 * i;
+    p[0] = (float)((double)k[0] + ((double)p[0] - (double)k[3]));
+    p[1] = (float)((double)k[1] + ((double)p[1] - (double)k[4]));
+    p[2] = (float)((double)k[2] + ((double)p[2] - (double)k[5]));
+  }
+}
+/* out[0]: the least distance of P[at] to the box's six face planes (V: origin 3, axes 9, size 3), out[1]: the largest |P| */
+NOINLINE void face_margin_seq(double *out, const float *P, const uint32_t *at, int count, const double *V) {
+  const double ox = V[0], oy = V[1], oz = V[2];
+  const double a0 = V[3], a1 = V[4], a2 = V[5], a3 = V[6], a4 = V[7], a5 = V[8], a6 = V[9], a7 = V[10], a8 = V[11];
+  const double s0 = V[12], s1 = V[13], s2 = V[14];
+  double m = __builtin_inf(), r2 = 0;
+  for (int i = 0; i < count; i++) {
+    const float *p = P + at[i];
+    const double x = p[0], y = p[1], z = p[2];
+    const double rx = x - ox, ry = y - oy, rz = z - oz;
+    const double c0 = rx * a0 + ry * a1 + rz * a2, c1 = rx * a3 + ry * a4 + rz * a5, c2 = rx * a6 + ry * a7 + rz * a8;
+    const double e0 = c0 < 0 ? -c0 : c0, f0 = c0 < s0 ? s0 - c0 : c0 - s0, e1 = c1 < 0 ? -c1 : c1, f1 = c1 < s1 ? s1 - c1 : c1 - s1;
+    const double e2 = c2 < 0 ? -c2 : c2, f2 = c2 < s2 ? s2 - c2 : c2 - s2;
+    if (!(e0 >= m)) m = e0;
+    if (!(f0 >= m)) m = f0;
+    if (!(e1 >= m)) m = e1;
+    if (!(f1 >= m)) m = f1;
+    if (!(e2 >= m)) m = e2;
+    if (!(f2 >= m)) m = f2;
+    const double q = x * x + y * y + z * z;
+    if (q > r2) r2 = q;
+  }
+  out[0] = m; out[1] = __builtin_sqrt(r2);
+}
+/* float64 pairs for face_margin (f64x2: one vertex a lane) */
+typedef v128_t dv2;
+INLINE dv2 dvsplat(double x) { return wasm_f64x2_splat(x); }
+/* ((cx x + cy y) + cz z) per lane, float64 */
+INLINE dv2 dvrow3(dv2 cx, dv2 cy, dv2 cz, dv2 x, dv2 y, dv2 z) {
+  return wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(cx, x), wasm_f64x2_mul(cy, y)), wasm_f64x2_mul(cz, z));
+}
+/*
+ * face_margin_seq's chain (`if (!(e >= m)) m = e`, six a vertex, each waiting for the last) measured
+ * 5.9 ns a vertex. The same numbers, two vertices a step in f64x2 lanes: per vertex the least of its
+ * six distances (pmin, no wait on m), then one select per lane against that lane's m, the two lanes
+ * joined at the end. Equal numbers have equal bits but for +0 and -0, and only a NaN makes the
+ * chain's result depend on the order (it resets m: the next distance replaces it), so where a
+ * coordinate in the box's frame was NaN (or a size is) or the least distance is 0 the sequential
+ * loop runs again (its result stands). The largest |P|^2 likewise per lane (q > r2: a NaN q is passed over, as there).
+ */
+EXPORT(face_margin)
+void face_margin(double *out, const float *P, const uint32_t *at, int count, const double *V) {
+  /* a NaN size would make a distance NaN with the coordinates not (pmin passes over it, the chain does not) */
+  if (V[12] != V[12] || V[13] != V[13] || V[14] != V[14]) { face_margin_seq(out, P, at, count, V); return; }
+  const dv2 OX = dvsplat(V[0]), OY = dvsplat(V[1]), OZ = dvsplat(V[2]);
+  const dv2 A0 = dvsplat(V[3]), A1 = dvsplat(V[4]), A2 = dvsplat(V[5]), A3 = dvsplat(V[6]), A4 = dvsplat(V[7]), A5 = dvsplat(V[8]);
+  const dv2 A6 = dvsplat(V[9]), A7 = dvsplat(V[10]), A8 = dvsplat(V[11]), S0 = dvsplat(V[12]), S1 = dvsplat(V[13]), S2 = dvsplat(V[14]);
+  const dv2 Z = dvsplat(0.0);
+  dv2 m = dvsplat(__builtin_inf()), r2 = Z, nan = wasm_i64x2_splat(0);
+  int i = 0;
+  for (; i + 2 <= count; i += 2) {
+    const float *p = P + at[i], *q = P + at[i + 1];
+    const dv2 x = wasm_f64x2_make(p[0], q[0]), y = wasm_f64x2_make(p[1], q[1]), z = wasm_f64x2_make(p[2], q[2]);
+    const dv2 rx = wasm_f64x2_sub(x, OX), ry = wasm_f64x2_sub(y, OY), rz = wasm_f64x2_sub(z, OZ);
+    const dv2 c0 = dvrow3(A0, A1, A2, rx, ry, rz), c1 = dvrow3(A3, A4, A5, rx, ry, rz), c2 = dvrow3(A6, A7, A8, rx, ry, rz);
+    nan = wasm_v128_or(nan, wasm_v128_or(wasm_f64x2_ne(c0, c0), wasm_v128_or(wasm_f64x2_ne(c1, c1), wasm_f64x2_ne(c2, c2))));
+    /* |c| and |s - c| (the scalar code's two-sided forms give these numbers, up to the sign of a zero) */
+    const dv2 e0 = wasm_f64x2_abs(c0), f0 = wasm_f64x2_abs(wasm_f64x2_sub(S0, c0));
+    const dv2 e1 = wasm_f64x2_abs(c1), f1 = wasm_f64x2_abs(wasm_f64x2_sub(S1, c1));
+    const dv2 e2 = wasm_f64x2_abs(c2), f2 = wasm_f64x2_abs(wasm_f64x2_sub(S2, c2));
+    const dv2 d = wasm_f64x2_pmin(wasm_f64x2_pmin(wasm_f64x2_pmin(e0, f0), wasm_f64x2_pmin(e1, f1)), wasm_f64x2_pmin(e2, f2));
+    m = wasm_f64x2_pmin(m, d);
+    const dv2 qq = wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(x, x), wasm_f64x2_mul(y, y)), wasm_f64x2_mul(z, z));
+    r2 = wasm_v128_bitselect(qq, r2, wasm_f64x2_gt(qq, r2));
+  }
+  double mm = wasm_f64x2_extract_lane(m, 0), m1 = wasm_f64x2_extract_lane(m, 1);
+  double rr = wasm_f64x2_extract_lane(r2, 0), r1 = wasm_f64x2_extract_lane(r2, 1);
+  if (m1 < mm) mm = m1;
+  if (r1 > rr) rr = r1;
+  int bad = wasm_v128_any_true(nan);
+  for (; i < count; i++) {
+    const float *p = P + at[i];
+    const double x = p[0], y = p[1], z = p[2];
+    const double rx = x - V[0], ry = y - V[1], rz = z - V[2];
+    const double c0 = rx * V[3] + ry * V[4] + rz * V[5], c1 = rx * V[6] + ry * V[7] + rz * V[8], c2 = rx * V[9] + ry * V[10] + rz * V[11];
+    if (c0 != c0 || c1 != c1 || c2 != c2) bad = 1;
+    const double e0 = __builtin_fabs(c0), f0 = __builtin_fabs(V[12] - c0), e1 = __builtin_fabs(c1), f1 = __builtin_fabs(V[13] - c1);
+    const double e2 = __builtin_fabs(c2), f2 = __builtin_fabs(V[14] - c2);
+    double d = e0 < f0 ? e0 : f0;
+    if (e1 < d) d = e1;
+    if (f1 < d) d = f1;
+    if (e2 < d) d = e2;
+    if (f2 < d) d = f2;
+    if (d < mm) mm = d;
+    const double q = x * x + y * y + z * z;
+    if (q > rr) rr = q;
+  }
+  if (bad || mm == 0) { face_margin_seq(out, P, at, count, V); return; }
+  out[0] = mm; out[1] = __builtin_sqrt(rr);
 }
