@@ -875,7 +875,11 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
  *   transpose and two vector adds, one vector sqrt and one vector divide for
  *   four (each correctly rounded IEEE, the same operations per lane as the
  *   scalar (x + y) + z, sqrtf and divide: bit-identical), the
- *   "l > 0 && det != 0" test per lane by a mask.
+ *   "l > 0 && det != 0" test per lane by a mask. The four dets by the same
+ *   transpose (sum3x4, shufps-able shuffles only; session 6: before, 3 lane
+ *   extracts and 2 scalar adds a vertex and an f32x4_make; 4 influences,
+ *   normals, 100k: 62.6 -> 65.3 M verts/s, the rig mix unchanged; docs/wasm.md
+ *   "One-shuffle transposes").
  */
 
 INLINE f4 cross3(f4 a, f4 b) {
