@@ -368,6 +368,8 @@ const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Ar
 const sR0 = new Float64Array(4);
 // the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
 let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
+// per chain joint with a hinge limit, 16: its axis in the parent's space (3, and a pad), u (4), v (4), E (4) (prepareJoints)
+let jHinge = new Float64Array(256);
 // the inverse of the world matrix above chain joint 0 (constant during a solve), and the target in
 // each chain joint's parent space, 3 per joint (descend's downward pass)
 const sRootInv = new Float64Array(16);
@@ -382,10 +384,30 @@ const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Arr
  */
 function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
   const n = chain.joints.length;
-  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); }
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); jHinge = new Float64Array(32 * n); }
+  const rr = skeleton.restRotations;
   for (let k = 0; k < n; k++) {
     const L = chain.limits[k];
-    if (L === null || L === undefined || L.kind !== 'cone') continue;
+    if (L === null || L === undefined) continue;
+    if (L.kind === 'hinge') {
+      // the unit hinge axis a, the rest rotation E = (e, ew), a in the parent's space (E a), and
+      // the two 4-vectors that make the twist of D = E^-1 R about a, and E * (a sin, cos), linear:
+      // D.xyz . a = u . R with u = (ew a - a x e, -e . a), D.w = E . R, and
+      // E (a s, c) = s v + c E with v = (ew a + e x a, -e . a)
+      const h = L.axis, hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
+      const ax = h[0] / hl, ay = h[1] / hl, az = h[2] / hl, o4 = 4 * chain.joints[k], o = 16 * k;
+      const ex = rr[o4], ey = rr[o4 + 1], ez = rr[o4 + 2], ew = rr[o4 + 3];
+      const cx = ay * ez - az * ey, cy = az * ex - ax * ez, cz = ax * ey - ay * ex; // a x e
+      const ea = ex * ax + ey * ay + ez * az;
+      quat.set(sRest, ex, ey, ez, ew); sAxis[0] = ax; sAxis[1] = ay; sAxis[2] = az;
+      quat.rotateVec3(sHp, sRest, sAxis);
+      jHinge[o] = sHp[0]; jHinge[o + 1] = sHp[1]; jHinge[o + 2] = sHp[2];
+      jHinge[o + 4] = ew * ax - cx; jHinge[o + 5] = ew * ay - cy; jHinge[o + 6] = ew * az - cz; jHinge[o + 7] = -ea;
+      jHinge[o + 8] = ew * ax + cx; jHinge[o + 9] = ew * ay + cy; jHinge[o + 10] = ew * az + cz; jHinge[o + 11] = -ea;
+      jHinge[o + 12] = ex; jHinge[o + 13] = ey; jHinge[o + 14] = ez; jHinge[o + 15] = ew;
+      continue;
+    }
+    if (L.kind !== 'cone') continue;
     if (L.axis !== undefined) {
       const a = L.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
       sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
@@ -427,7 +449,7 @@ function buildPath(skeleton: Skeleton, joints: Int32Array): number {
  * and qnormalize's arithmetic, term for term, so the same bits as the calls): with the calls and
  * their scratch arrays, this clamp was a quarter of a solve's time (a throwaway probe, /tmp).
  */
-function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): void {
+function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): boolean {
   const cx = jAxis[3 * k], cy = jAxis[3 * k + 1], cz = jAxis[3 * k + 2];
   const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
   const ex = sRest[0], ey = sRest[1], ez = sRest[2], ew = sRest[3];
@@ -436,6 +458,16 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   let dx = aw * rx + ax * rw + ay * rz - az * ry;
   let dy = aw * ry - ax * rz + ay * rw + az * rx;
   let dz = aw * rz + ax * ry - ay * rx + az * rw;
+  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
+  const maxTwist = limit.maxTwist;
+  // Inside the cone (no twist limit): R stays as it is. For a unit D = swing * twist (swing about an
+  // axis perpendicular to c), |D.xyz|^2 - (D.xyz . c)^2 = sin^2(swing / 2): the swing is within
+  // maxAngle when that is at most sin^2(maxAngle / 2). The test below then says the same up to
+  // rounding at the limit itself, where both give the same rotation to rounding.
+  if (maxTwist === undefined) {
+    const p = dx * cx + dy * cy + dz * cz;
+    if (dx * dx + dy * dy + dz * dz - p * p <= sh * sh) return false;
+  }
   let dw = aw * rw - ax * rx - ay * ry - az * rz;
   if (dw < 0) { dx = -dx; dy = -dy; dz = -dz; dw = -dw; }
   // twist: (c p, w) normalised (a zero one becomes the identity)
@@ -453,12 +485,10 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   const sv = Math.sqrt(sx * sx + sy * sy + sz * sz);
   // the swing angle 2 atan2(sv, sw) > maxAngle, as sv cos(maxAngle/2) > sw sin(maxAngle/2) (both
   // halves in 0..pi/2, sv >= 0, sw >= 0), the sine and cosine from the solve's joint table: no atan2
-  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
   if (sv * ch > sw * sh) {
     const f = sh / sv;
     sx *= f; sy *= f; sz *= f; sw = ch;
   }
-  const maxTwist = limit.maxTwist;
   if (maxTwist !== undefined) {
     let ts = tx * cx + ty * cy + tz * cz, tc = tw;
     if (tc < 0) { ts = -ts; tc = -tc; }
@@ -478,6 +508,7 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   sR[1] = ew * dy - ex * dz + ey * dw + ez * dx;
   sR[2] = ew * dz + ex * dy - ey * dx + ez * dw;
   sR[3] = ew * dw - ex * dx - ey * dy - ez * dz;
+  return true;
 }
 
 /**
@@ -511,73 +542,115 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   const w = chain.weights[k];
   if (!(w > 0)) return false;
   const j = chain.joints[k];
-  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
-  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-  sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
-  sB[0] = sT[0] - jx; sB[1] = sT[1] - jy; sB[2] = sT[2] - jz;
-
-  const lr = skeleton.localRotations, o4 = 4 * j;
-  qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
-  sR0[0] = sR[0]; sR0[1] = sR[1]; sR0[2] = sR[2]; sR0[3] = sR[3]; // the rotation before the step, for moveEffector
-  const rr = skeleton.restRotations;
-  quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
+  const lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
+  // R0 = the rotation before the step, normalised (qnormalize's arithmetic), into sR and sR0 (moveEffector)
+  let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
+  const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
+  if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
+  sR[0] = rx; sR[1] = ry; sR[2] = rz; sR[3] = rw;
+  sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw;
+  sRest[0] = rr[o4]; sRest[1] = rr[o4 + 1]; sRest[2] = rr[o4 + 2]; sRest[3] = rr[o4 + 3];
   const limit = chain.limits[k];
-
+  // how the effector moves: by R1 R0^-1 (moveEffector; a hinge, or a cone the limit rewrote), by
+  // the step's q alone (turnEffector), or not at all
+  let general = false, turned = false;
   if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
-    const h = limit.axis;
-    const hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
-    sAxis[0] = h[0] / hl; sAxis[1] = h[1] / hl; sAxis[2] = h[2] / hl;
-    quat.rotateVec3(sHp, sRest, sAxis); // hinge axis in parent space
-    const da = sA[0] * sHp[0] + sA[1] * sHp[1] + sA[2] * sHp[2];
-    const db = sB[0] * sHp[0] + sB[1] * sHp[1] + sB[2] * sHp[2];
-    for (let c = 0; c < 3; c++) { sA[c] -= da * sHp[c]; sB[c] -= db * sHp[c]; }
-    let phi = 0;
-    if (sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2] > EPS * EPS && sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2] > EPS * EPS) {
-      const cx = sA[1] * sB[2] - sA[2] * sB[1], cy = sA[2] * sB[0] - sA[0] * sB[2], cz = sA[0] * sB[1] - sA[1] * sB[0];
-      phi = Math.atan2(cx * sHp[0] + cy * sHp[1] + cz * sHp[2], sA[0] * sB[0] + sA[1] * sB[1] + sA[2] * sB[2]);
-    }
-    quat.multiply(sD, quat.conjugate(sD, sRest), sR); // current D = rest^-1 R
-    // twistAngle(sD, sAxis), written out (its float result would be boxed where V8 does not inline it)
-    let ts = sD[0] * sAxis[0] + sD[1] * sAxis[1] + sD[2] * sAxis[2], tw = sD[3];
-    if (tw < 0) { ts = -ts; tw = -tw; }
-    let theta = 2 * Math.atan2(ts, tw) + w * phi;
-    if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
-      if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
-    } else theta = Math.min(limit.max, Math.max(limit.min, theta));
-    const hh = 0.5 * theta, sh = Math.sin(hh); // quat.setAxisAngle(sD, sAxis, theta)
-    sD[0] = sAxis[0] * sh; sD[1] = sAxis[1] * sh; sD[2] = sAxis[2] * sh; sD[3] = Math.cos(hh);
-    quat.multiply(sR, sRest, sD);
+    stepHinge(skeleton, chain, k);
+    general = true;
   } else {
-    const la = Math.sqrt(sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2]), lb = Math.sqrt(sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2]);
-    if (la > EPS && lb > EPS) {
-      const ax = sA[0] / la, ay = sA[1] / la, az = sA[2] / la, bx = sB[0] / lb, by = sB[1] / lb, bz = sB[2] / lb;
-      // quat.fromUnitVectors(sQ, a, b), written out (the same arithmetic)
-      const dd = ax * bx + ay * by + az * bz;
-      if (dd < -1 + 1e-12) {
-        // half turn about an axis perpendicular to a
-        let x = 0, y = -az, z = ay;
-        if (Math.abs(ax) > Math.abs(az)) { x = -ay; y = ax; z = 0; }
+    const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
+    const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+    const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz, tx = sT[0] - jx, ty = sT[1] - jy, tz = sT[2] - jz;
+    const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
+    if (na > EPS * EPS && nb > EPS * EPS) {
+      // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
+      // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
+      let qx = 0, qy = 0, qz = 0, qw = 1;
+      const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
+      if (dd < (-1 + 1e-12) * lab) {
+        // half turn about an axis perpendicular to e
+        let x = 0, y = -ez, z = ey;
+        if (Math.abs(ex) > Math.abs(ez)) { x = -ey; y = ex; z = 0; }
         const l = Math.sqrt(x * x + y * y + z * z) || 1;
-        sQ[0] = x / l; sQ[1] = y / l; sQ[2] = z / l; sQ[3] = 0;
+        qx = x / l; qy = y / l; qz = z / l; qw = 0;
       } else {
-        const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx, cw = 1 + dd;
+        const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx, cw = lab + dd;
         const l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
-        if (!(l > 0)) { sQ[0] = 0; sQ[1] = 0; sQ[2] = 0; sQ[3] = 1; } else { const q = 1 / l; sQ[0] = cx * q; sQ[1] = cy * q; sQ[2] = cz * q; sQ[3] = cw * q; }
+        if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
       }
-      if (w < 1) slerpFromIdentity(sQ, chain.weights, k);
-      // R = q * R (quat.multiply written out)
-      const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3], rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+      if (w < 1) {
+        sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
+        slerpFromIdentity(sQ, chain.weights, k);
+        qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
+      } else { sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw; }
+      // R = q * R0 (quat.multiply written out)
       sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
       sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
       sR[2] = qw * rz + qx * ry - qy * rx + qz * rw;
       sR[3] = qw * rw - qx * rx - qy * ry - qz * rz;
+      turned = true;
     }
-    if (limit !== null && limit !== undefined) clampCone(limit, k);
+    if (limit !== null && limit !== undefined && clampCone(limit, k)) general = true;
   }
-  qnormalize(sR);
-  lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
-  moveEffector(skeleton, j);
+  // qnormalize(sR), written out, into the pose
+  let x = sR[0], y = sR[1], z = sR[2], c = sR[3];
+  const l = Math.sqrt(x * x + y * y + z * z + c * c);
+  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+  sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+  if (general) moveEffector(skeleton, j);
+  else if (turned) turnEffector(skeleton, j);
+  // else: R is R0 normalised again, the effector stays (up to rounding)
   return true;
+}
+
+/**
+ * stepJoint at a hinge (chain joint k; sR holds R0, sRest the rest rotation): the step as a
+ * rotation about the hinge axis, the angle clamped to the range, into sR.
+ */
+function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
+  const limit = chain.limits[k] as Extract<JointLimit, { kind: 'hinge' }>, w = chain.weights[k];
+  const j = chain.joints[k], lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j, o = 16 * k;
+  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+  const hx = jHinge[o], hy = jHinge[o + 1], hz = jHinge[o + 2]; // the hinge axis in parent space
+  // effector and target about the joint, projected onto the plane of rotation
+  let ax = sE[0] - jx, ay = sE[1] - jy, az = sE[2] - jz, bx = sT[0] - jx, by = sT[1] - jy, bz = sT[2] - jz;
+  const da = ax * hx + ay * hy + az * hz, db = bx * hx + by * hy + bz * hz;
+  ax -= da * hx; ay -= da * hy; az -= da * hz; bx -= db * hx; by -= db * hy; bz -= db * hz;
+  let phi = 0;
+  if (ax * ax + ay * ay + az * az > EPS * EPS && bx * bx + by * by + bz * bz > EPS * EPS) {
+    const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+    phi = Math.atan2(cx * hx + cy * hy + cz * hz, ax * bx + ay * by + az * bz);
+  }
+  // the current hinge angle: the twist of D = rest^-1 R about the axis, 2 atan2(D.xyz . a, D.w), from the table
+  const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+  let ts = jHinge[o + 4] * rx + jHinge[o + 5] * ry + jHinge[o + 6] * rz + jHinge[o + 7] * rw;
+  let tw = jHinge[o + 12] * rx + jHinge[o + 13] * ry + jHinge[o + 14] * rz + jHinge[o + 15] * rw;
+  if (tw < 0) { ts = -ts; tw = -tw; }
+  let theta = 2 * Math.atan2(ts, tw) + w * phi;
+  if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
+    if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
+  } else theta = Math.min(limit.max, Math.max(limit.min, theta));
+  // R = rest * (a sin(theta / 2), cos(theta / 2)) = sin v + cos E, from the table
+  const hh = 0.5 * theta, sh = Math.sin(hh), ch = Math.cos(hh);
+  sR[0] = sh * jHinge[o + 8] + ch * jHinge[o + 12];
+  sR[1] = sh * jHinge[o + 9] + ch * jHinge[o + 13];
+  sR[2] = sh * jHinge[o + 10] + ch * jHinge[o + 14];
+  sR[3] = sh * jHinge[o + 11] + ch * jHinge[o + 15];
+}
+
+/**
+ * sE after a cone or free step that the limit left as it was: R1 = q R0 (q in sQ, unit), so in the
+ * parent's space the effector moves to J + q (sE - J) (moveEffector's R1 R0^-1 is q up to
+ * rounding). quat.rotateVec3 written out; the joint J read again from the pose, as in moveEffector.
+ */
+function turnEffector(skeleton: Skeleton, j: number): void {
+  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
+  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+  const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3];
+  const vx = sE[0] - jx, vy = sE[1] - jy, vz = sE[2] - jz;
+  const tx = 2 * (qy * vz - qz * vy), ty = 2 * (qz * vx - qx * vz), tz = 2 * (qx * vy - qy * vx);
+  sE[0] = vx + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = vy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = vz + qw * tz + (qx * ty - qy * tx) + jz;
 }
 
 /**
