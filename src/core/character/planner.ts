@@ -281,14 +281,14 @@ export class LimbPlanner {
     // hand off its target after it was placed.
     const jw = limb.chain.weights, saved = this.savedWeights, done = this.solvedThisFrame;
     for (let i = 0; i < j.length; i++) { saved[i] = jw[i]; if (done[j[i]]) jw[i] = 0; }
-    solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
+    solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult, false);
     // Up to REFINEMENTS refinements: the residual becomes extra length along the elastic bones,
     // each followed by a short solve (REFINE_FRACTION of ikIterations; see the note on top).
     ccd.iterations = Math.max(1, Math.ceil(o.ikIterations * REFINE_FRACTION));
     for (let pass = 0; pass < REFINEMENTS && this.ccdResult.residual > tol && limb.elasticLength > 0 && lambda < o.maxStretch; pass++) {
       lambda = Math.min(o.maxStretch, lambda + this.ccdResult.residual / limb.elasticLength);
       this.stretch[0] = lambda; this.setPlannedOffsets(limb);
-      solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult);
+      solveCCDPath(sk, limb.chain, aim, ccd, this.ccdResult, false);
     }
     ccd.iterations = o.ikIterations;
     sk.updateWorld(first, end, false); // the chain's subtree, once (see above)

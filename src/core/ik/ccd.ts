@@ -417,6 +417,46 @@ function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
   }
 }
 
+// What the tables above were last filled for (prepare): the skeleton (its parents and rest data are
+// immutable), the joints, and per joint the limit object and the fields prepareJoints read of it
+let pSkeleton: Skeleton | null = null, pN = 0, pLen = 0;
+let pJoints = new Int32Array(16), pAxisSet = new Uint8Array(16), pVals = new Float64Array(64);
+const pLimits: (JointLimit | null | undefined)[] = [], pKinds: (string | null)[] = [];
+
+/**
+ * buildPath and prepareJoints, unless they were last run for the same skeleton, joints and limit
+ * values: the Character's planner solves the same chain again per stretch refinement (4 solves a
+ * frame, each rebuilding the same path and tables). Returns the path length.
+ */
+function prepare(skeleton: Skeleton, chain: CCDChain): number {
+  const J = chain.joints, L = chain.limits, n = J.length;
+  let same = skeleton === pSkeleton && n === pN;
+  for (let k = 0; same && k < n; k++) {
+    const l = L[k];
+    if (J[k] !== pJoints[k] || l !== pLimits[k]) { same = false; break; }
+    if (l === null || l === undefined) continue;
+    if (l.kind !== pKinds[k]) { same = false; break; }
+    const a = l.axis, v = 4 * k;
+    if (a === undefined) { if (pAxisSet[k] !== 0) same = false; } else if (pAxisSet[k] !== 1 || a[0] !== pVals[v] || a[1] !== pVals[v + 1] || a[2] !== pVals[v + 2]) same = false;
+    if (l.kind === 'cone' && l.maxAngle !== pVals[v + 3]) same = false;
+  }
+  if (same) return pLen;
+  pSkeleton = null; // (until the tables are complete: buildPath or prepareJoints may throw)
+  const len = buildPath(skeleton, J);
+  prepareJoints(skeleton, chain);
+  if (pJoints.length < n) { pJoints = new Int32Array(2 * n); pAxisSet = new Uint8Array(2 * n); pVals = new Float64Array(8 * n); }
+  for (let k = 0; k < n; k++) {
+    const l = L[k], v = 4 * k;
+    pJoints[k] = J[k]; pLimits[k] = l; pKinds[k] = l ? l.kind : null; pAxisSet[k] = 0;
+    if (l === null || l === undefined) continue;
+    const a = l.axis;
+    if (a !== undefined) { pAxisSet[k] = 1; pVals[v] = a[0]; pVals[v + 1] = a[1]; pVals[v + 2] = a[2]; }
+    if (l.kind === 'cone') pVals[v + 3] = l.maxAngle;
+  }
+  pSkeleton = skeleton; pN = n; pLen = len;
+  return len;
+}
+
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
 function buildPath(skeleton: Skeleton, joints: Int32Array): number {
   const n = joints.length;
@@ -809,9 +849,14 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
  * in a row, changing only offsets of path bones or of their descendants in
  * between (the Character's planner: a solve per stretch refinement): it
  * updates the subtree once, after the last solve, with the same bits.
+ * `pathWorld` false leaves the path's world matrices stale too (only the
+ * local rotations are written), for a caller that reads no world matrix of
+ * the subtree before its own update of it: each solve recomputes the path it
+ * reads at its start (the planner: 24 of the ~750 bone matrices a frame of
+ * the bench's paper-workload reach).
  */
-export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
-  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, true);
+export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, pathWorld = true): CCDResult {
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, pathWorld);
 }
 
 /** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
@@ -830,8 +875,7 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   }
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
-  const len = buildPath(skeleton, J);
-  prepareJoints(skeleton, chain);
+  const len = prepare(skeleton, chain);
   // the caller may have posed the chain since the last update
   skeleton.updateWorldPath(pathBuf, 0, len);
 

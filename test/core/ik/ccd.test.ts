@@ -314,6 +314,47 @@ describe('solveCCD limits', () => {
     checkLimits(sk, chain);
   });
 
+  it('sees a limit changed in place between two solves of the same chain (the per-solve tables follow the values, not the objects)', () => {
+    // The solver keeps the tables of the chain it last prepared (ccd.ts, prepare) while the skeleton,
+    // joints, limit objects and their values stay the same. Here one value at a time changes in the
+    // same object; the second solve must equal a fresh chain built with the new values.
+    type Cone = Extract<JointLimit, { kind: 'cone' }>;
+    type Hinge = Extract<JointLimit, { kind: 'hinge' }>;
+    const changes: [string, (L: JointLimit[]) => void][] = [
+      ['a cone axis', (L) => { (L[0] as Cone).axis!.splice(0, 3, 0, 0.6, 0.8); }],
+      ['a cone maxAngle', (L) => { (L[2] as Cone).maxAngle = 0.15; }],
+      ['a default cone axis', (L) => { (L[2] as Cone).axis!.splice(0, 3, 0, 0, 1); }],
+      ['a hinge axis', (L) => { (L[1] as Hinge).axis.splice(0, 3, 0, 1, 0); }],
+      ['a limit kind', (L) => { Object.assign(L[0], { kind: 'hinge', min: -0.5, max: 0.5 }); }],
+      ['the limit object', (L) => { L[2] = { kind: 'cone', maxAngle: 0.1, axis: [1, 0, 0] }; }],
+    ];
+    for (const [what, change] of changes) {
+      const a = new Skeleton(makeDesc(ARM)), b = new Skeleton(makeDesc(ARM));
+      const ca = createChain(a, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], limits: [shoulder, elbow, wrist] });
+      const target = [0.4, 1.2, 0.9], opts = { iterations: 6, tolerance: 0 };
+      solveCCD(a, ca, target, opts);
+      change(ca.limits as JointLimit[]);
+      a.resetPose(); a.updateWorld();
+      solveCCD(a, ca, target, opts);
+      const cb = createChain(b, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], limits: ca.limits.map((L) => structuredClone(L)) });
+      solveCCD(b, cb, target, opts);
+      expect(Array.from(a.localRotations), what).toEqual(Array.from(b.localRotations));
+      checkLimits(a, ca);
+    }
+  });
+
+  it('sees the joints of a chain changed in place between two solves', () => {
+    const a = new Skeleton(makeDesc(TREE)), b = new Skeleton(makeDesc(TREE));
+    const ca = createChain(a, ['thigh.L', 'shin.L'], { effectorOffset: [0.3, 0, 0] });
+    const target = [0.3, 0.2, 0.4], opts = { iterations: 4, tolerance: 0 };
+    solveCCD(a, ca, target, opts);
+    b.localRotations.set(a.localRotations); b.updateWorld(); // the pose after the first solve, on another skeleton
+    ca.joints.set([a.boneIndex('thigh.R'), a.boneIndex('shin.R')]);
+    solveCCD(a, ca, target, opts);
+    solveCCD(b, createChain(b, ['thigh.R', 'shin.R'], { effectorOffset: [0.3, 0, 0] }), target, opts);
+    expect(Array.from(a.localRotations)).toEqual(Array.from(b.localRotations));
+  });
+
   it('reaches a planar target with two hinges (analytically reachable)', () => {
     const sk = new Skeleton(makeDesc(ARM));
     const chain = createChain(sk, ['upper', 'fore'], {
