@@ -613,16 +613,26 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
         if (Math.abs(ex) > Math.abs(ez)) { x = -ey; y = ex; z = 0; }
         const l = Math.sqrt(x * x + y * y + z * z) || 1;
         qx = x / l; qy = y / l; qz = z / l; qw = 0;
+        if (w < 1) {
+          sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
+          slerpFromIdentity(sQ, chain.weights, k);
+          qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
+        }
       } else {
-        const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx, cw = lab + dd;
-        const l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
-        if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
+        const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
+        if (w < 1) {
+          // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
+          const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
+          if (lc > 0) {
+            const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
+            qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
+          }
+        } else {
+          const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+          if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
+        }
       }
-      if (w < 1) {
-        sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
-        slerpFromIdentity(sQ, chain.weights, k);
-        qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
-      } else { sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw; }
+      sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
       // R = q * R0 (quat.multiply written out)
       sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
       sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
