@@ -886,17 +886,31 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
   const len = prepare(skeleton, chain);
-  // the caller may have posed the chain since the last update
-  skeleton.updateWorldPath(pathBuf, 0, len);
-
-  effectorPosition(sE, skeleton, chain);
-  let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
-  let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  if (skeleton.offsets.length !== 3 * skeleton.count) throw new ElasticFFDError(`${skeleton.where}.offsets`, `expected ${3 * skeleton.count} values (3 per bone), got ${skeleton.offsets.length}`);
   // the world matrix above the chain's root joint (no step moves it) and its inverse
   const p0 = skeleton.parents[J[0]];
   const P = p0 < 0 ? skeleton.rootMatrix : skeleton.world, po = p0 < 0 ? 0 : 16 * p0;
   const rootOk = mat4.invertAt(sRootInv, P, po) !== null;
-  let it = 0, bent = false, stale = false;
+  // The effector as the pose stands (the caller may have posed the chain or changed offsets since
+  // the last update), without the path's world matrices: carried up the path's local matrices into
+  // the root joint's parent space, then through P, as after a sweep. Only when that is within the
+  // tolerance (no sweep would run) are the matrices updated and the effector read from them, as
+  // before: the residual reported then is theirs (0 for a target on the effector's world point).
+  const eo = chain.effectorOffset;
+  sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
+  for (let q = len - 1; q >= 0; q--) carryUp(skeleton, pathBuf[q]);
+  let ex = P[po] * sE[0] + P[po + 4] * sE[1] + P[po + 8] * sE[2] + P[po + 12] - target[0];
+  let ey = P[po + 1] * sE[0] + P[po + 5] * sE[1] + P[po + 9] * sE[2] + P[po + 13] - target[1];
+  let ez = P[po + 2] * sE[0] + P[po + 6] * sE[1] + P[po + 10] * sE[2] + P[po + 14] - target[2];
+  let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  let stale = true; // the path's world matrices are not known to be this pose's
+  if (residual <= tolerance || iterations === 0) {
+    skeleton.updateWorldPath(pathBuf, 0, len); stale = false;
+    effectorPosition(sE, skeleton, chain);
+    ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  }
+  let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
     // One sweep, in the joints' parent spaces, with no world matrix (see the note on top).
     // Down: the target into each joint's parent space, from the root's through the inverse local
