@@ -768,6 +768,77 @@ function carryDown(skeleton: Skeleton, b: number): boolean {
   return true;
 }
 
+/**
+ * One sweep, in the joints' parent spaces, with no world matrix (see the note on top); sE ends as
+ * the effector in the root joint's parent space. True when a step wrote a rotation. carryDown and
+ * carryUp written out in the loops (the same arithmetic: the calls were not inlined, their
+ * bytecode is over V8's inlining limit).
+ */
+function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean, target: Vec3): boolean {
+  const n = chain.joints.length, path = pathBuf, pos = posBuf, tb = tBuf;
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
+  // Down: the target into each joint's parent space, from the root's through the inverse local
+  // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
+  let top = -1;
+  if (rootOk) {
+    const m = sRootInv, gx = target[0], gy = target[1], gz = target[2];
+    let tx = m[0] * gx + m[4] * gy + m[8] * gz + m[12];
+    let ty = m[1] * gx + m[5] * gy + m[9] * gz + m[13];
+    let tz = m[2] * gx + m[6] * gy + m[10] * gz + m[14];
+    tb[0] = tx; tb[1] = ty; tb[2] = tz; top = 0;
+    down: for (let k = 1; k < n; k++) {
+      for (let q = pos[k - 1]; q < pos[k]; q++) {
+        // carryDown: p <- S^-1 R^T (p - (lt + off)); a zero scale stops the way down (the joints
+        // below it have nothing to aim with)
+        const o3 = 3 * path[q], o4 = 4 * path[q];
+        const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+        if (!(sx !== 0 && sy !== 0 && sz !== 0)) break down;
+        const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+        const nq = x * x + y * y + z * z + w * w;
+        const s = nq > 0 ? 2 / nq : 0;
+        const xs = x * s, ys = y * s, zs = z * s;
+        const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+        const wx = w * xs, wy = w * ys, wz = w * zs;
+        const px = tx - (lt[o3] + off[o3]), py = ty - (lt[o3 + 1] + off[o3 + 1]), pz = tz - (lt[o3 + 2] + off[o3 + 2]);
+        tx = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
+        ty = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
+        tz = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
+      }
+      tb[3 * k] = tx; tb[3 * k + 1] = ty; tb[3 * k + 2] = tz; top = k;
+    }
+  }
+  // Up: the effector from its bone through the local matrices of the path bones (carryUp: not
+  // turned yet this sweep), and at each joint (once it is in the joint's parent space) the step,
+  // turning the joint and moving the effector with it (stepJoint: moveEffector, turnEffector).
+  const eo = chain.effectorOffset;
+  let ex = eo[0], ey = eo[1], ez = eo[2], k = n - 1, wrote = false;
+  for (let q = len - 1; q >= 0; q--) {
+    // carryUp: p <- T(lt + off) R S p
+    const o3 = 3 * path[q], o4 = 4 * path[q];
+    const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+    const nq = x * x + y * y + z * z + w * w;
+    const s = nq > 0 ? 2 / nq : 0;
+    const xs = x * s, ys = y * s, zs = z * s;
+    const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+    const wx = w * xs, wy = w * ys, wz = w * zs;
+    const px = ex * ls[o3], py = ey * ls[o3 + 1], pz = ez * ls[o3 + 2];
+    ex = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+    ey = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+    ez = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+    if (q === pos[k]) {
+      if (k <= top) {
+        sE[0] = ex; sE[1] = ey; sE[2] = ez;
+        sT[0] = tb[3 * k]; sT[1] = tb[3 * k + 1]; sT[2] = tb[3 * k + 2];
+        if (stepJoint(skeleton, chain, k)) wrote = true;
+        ex = sE[0]; ey = sE[1]; ez = sE[2];
+      }
+      k--;
+    }
+  }
+  sE[0] = ex; sE[1] = ey; sE[2] = ez;
+  return wrote;
+}
+
 /** Angle (radians) of the bend applied to each joint below the root when the chain is stuck straight. */
 const UNBEND_ANGLE = 0.1;
 
@@ -912,33 +983,7 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   }
   let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
-    // One sweep, in the joints' parent spaces, with no world matrix (see the note on top).
-    // Down: the target into each joint's parent space, from the root's through the inverse local
-    // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
-    let top = -1;
-    if (rootOk) {
-      mat4.transformPoint(sT, sRootInv, target);
-      tBuf[0] = sT[0]; tBuf[1] = sT[1]; tBuf[2] = sT[2]; top = 0;
-      for (let k = 1; k < n; k++) {
-        let q = posBuf[k - 1];
-        while (q < posBuf[k] && carryDown(skeleton, pathBuf[q])) q++;
-        if (q < posBuf[k]) break; // a zero scale: the joints below it have nothing to aim with
-        tBuf[3 * k] = sT[0]; tBuf[3 * k + 1] = sT[1]; tBuf[3 * k + 2] = sT[2]; top = k;
-      }
-    }
-    // Up: the effector from its bone into the parent spaces, each step turning its joint and
-    // moving the effector with it (stepJoint, moveEffector), then through the local matrices of
-    // the bones up to the next joint (carryUp: not turned yet either).
-    const eo = chain.effectorOffset;
-    sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
-    carryUp(skeleton, pathBuf[len - 1]);
-    for (let k = n - 1; k >= 0; k--) {
-      if (k <= top) {
-        sT[0] = tBuf[3 * k]; sT[1] = tBuf[3 * k + 1]; sT[2] = tBuf[3 * k + 2];
-        if (stepJoint(skeleton, chain, k)) stale = true;
-      }
-      if (k > 0) for (let q = posBuf[k] - 1; q >= posBuf[k - 1]; q--) carryUp(skeleton, pathBuf[q]);
-    }
+    if (sweep(skeleton, chain, len, rootOk, target)) stale = true;
     it++;
     // the effector in world space, through the world matrix above the root joint
     const x = sE[0], y = sE[1], z = sE[2];
