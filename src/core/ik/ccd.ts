@@ -575,14 +575,15 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
 
 /**
  * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
- * it (moveEffector). sE and sT hold the effector and the target in the joint's parent space
- * (descend puts them there). Returns false when nothing was written.
+ * it. sE and sT hold the effector and the target in the joint's parent space (descend puts them
+ * there). Returns false when nothing was written. A hinge: stepHinge, then moveEffector; any
+ * other joint: stepCone.
  */
 function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
-  const w = chain.weights[k];
-  if (!(w > 0)) return false;
-  const j = chain.joints[k];
-  const lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
+  if (!(chain.weights[k] > 0)) return false;
+  const limit = chain.limits[k];
+  if (limit === null || limit === undefined || limit.kind !== 'hinge') { stepCone(skeleton, chain, k); return true; }
+  const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
   // R0 = the rotation before the step, normalised (qnormalize's arithmetic), into sR and sR0 (moveEffector)
   let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
   const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
@@ -590,68 +591,99 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   sR[0] = rx; sR[1] = ry; sR[2] = rz; sR[3] = rw;
   sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw;
   sRest[0] = rr[o4]; sRest[1] = rr[o4 + 1]; sRest[2] = rr[o4 + 2]; sRest[3] = rr[o4 + 3];
-  const limit = chain.limits[k];
-  // how the effector moves: by R1 R0^-1 (moveEffector; a hinge, or a cone the limit rewrote), by
-  // the step's q alone (turnEffector), or not at all
-  let general = false, turned = false;
-  if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
-    stepHinge(skeleton, chain, k);
-    general = true;
-  } else {
-    const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
-    const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-    const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz, tx = sT[0] - jx, ty = sT[1] - jy, tz = sT[2] - jz;
-    const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
-    if (na > EPS * EPS && nb > EPS * EPS) {
-      // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
-      // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
-      let qx = 0, qy = 0, qz = 0, qw = 1;
-      const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
-      if (dd < (-1 + 1e-12) * lab) {
-        // half turn about an axis perpendicular to e
-        let x = 0, y = -ez, z = ey;
-        if (Math.abs(ex) > Math.abs(ez)) { x = -ey; y = ex; z = 0; }
-        const l = Math.sqrt(x * x + y * y + z * z) || 1;
-        qx = x / l; qy = y / l; qz = z / l; qw = 0;
-        if (w < 1) {
-          sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
-          slerpFromIdentity(sQ, chain.weights, k);
-          qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
-        }
-      } else {
-        const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
-        if (w < 1) {
-          // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
-          const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
-          if (lc > 0) {
-            const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
-            qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
-          }
-        } else {
-          const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
-          if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
-        }
-      }
-      sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
-      // R = q * R0 (quat.multiply written out)
-      sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
-      sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
-      sR[2] = qw * rz + qx * ry - qy * rx + qz * rw;
-      sR[3] = qw * rw - qx * rx - qy * ry - qz * rz;
-      turned = true;
-    }
-    if (limit !== null && limit !== undefined && clampCone(limit, k)) general = true;
-  }
+  stepHinge(skeleton, chain, k);
   // qnormalize(sR), written out, into the pose
   let x = sR[0], y = sR[1], z = sR[2], c = sR[3];
   const l = Math.sqrt(x * x + y * y + z * z + c * c);
   if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
   sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
   lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
-  if (general) moveEffector(skeleton, j);
-  else if (turned) turnEffector(skeleton, j);
-  // else: R is R0 normalised again, the effector stays (up to rounding)
+  moveEffector(skeleton, j);
   return true;
+}
+
+/**
+ * stepJoint at a cone or free joint of weight > 0 (chain joint k), in locals: R1 = q R0 with q
+ * the turn taking e = E - J toward t = T - J (slerped by the weight), the cone clamp where R1 is
+ * outside the cone (clampCone; its swing test written out here first, the same test), the
+ * effector moved by q (R1 R0^-1 is q, up to rounding) or, after a clamp, by R1 R0^-1 (moveEffector).
+ */
+function stepCone(skeleton: Skeleton, chain: CCDChain, k: number): void {
+  const w = chain.weights[k], j = chain.joints[k], limit = chain.limits[k] as Extract<JointLimit, { kind: 'cone' }> | null | undefined;
+  const lr = skeleton.localRotations, o4 = 4 * j;
+  // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
+  let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
+  const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
+  if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
+  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
+  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+  const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz, tx = sT[0] - jx, ty = sT[1] - jy, tz = sT[2] - jz;
+  const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
+  let x = rx, y = ry, z = rz, c = rw; // R1
+  let qx = 0, qy = 0, qz = 0, qw = 1, turned = false;
+  if (na > EPS * EPS && nb > EPS * EPS) {
+    // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
+    // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
+    const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
+    if (dd < (-1 + 1e-12) * lab) {
+      // half turn about an axis perpendicular to e
+      let hx = 0, hy = -ez, hz = ey;
+      if (Math.abs(ex) > Math.abs(ez)) { hx = -ey; hy = ex; hz = 0; }
+      const l = Math.sqrt(hx * hx + hy * hy + hz * hz) || 1;
+      qx = hx / l; qy = hy / l; qz = hz / l; qw = 0;
+      if (w < 1) {
+        sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
+        slerpFromIdentity(sQ, chain.weights, k);
+        qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
+      }
+    } else {
+      const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
+      if (w < 1) {
+        // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
+        const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
+        if (lc > 0) {
+          const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
+          qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
+        }
+      } else {
+        const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+        if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
+      }
+    }
+    // R1 = q * R0 (quat.multiply written out)
+    x = qw * rx + qx * rw + qy * rz - qz * ry;
+    y = qw * ry - qx * rz + qy * rw + qz * rx;
+    z = qw * rz + qx * ry - qy * rx + qz * rw;
+    c = qw * rw - qx * rx - qy * ry - qz * rz;
+    turned = true;
+  }
+  let clamped = false;
+  if (limit !== null && limit !== undefined) {
+    // clampCone's swing test (see there): D = rest^-1 R1, inside when |D.xyz|^2 - (D.xyz . axis)^2 <= sin^2(maxAngle / 2)
+    const rr = skeleton.restRotations, ax = -rr[o4], ay = -rr[o4 + 1], az = -rr[o4 + 2], aw = rr[o4 + 3];
+    const dx = aw * x + ax * c + ay * z - az * y, dy = aw * y - ax * z + ay * c + az * x, dz = aw * z + ax * y - ay * x + az * c;
+    const p = dx * jAxis[3 * k] + dy * jAxis[3 * k + 1] + dz * jAxis[3 * k + 2], sh = jHalf[2 * k];
+    if (limit.maxTwist !== undefined || dx * dx + dy * dy + dz * dz - p * p > sh * sh) {
+      sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+      sRest[0] = -ax; sRest[1] = -ay; sRest[2] = -az; sRest[3] = aw;
+      if (clampCone(limit, k)) { clamped = true; x = sR[0]; y = sR[1]; z = sR[2]; c = sR[3]; }
+    }
+  }
+  // qnormalize(R1), written out, into the pose
+  const l = Math.sqrt(x * x + y * y + z * z + c * c);
+  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+  if (clamped) {
+    sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw; sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+    moveEffector(skeleton, j);
+  } else if (turned) {
+    // E <- J + q (E - J) (quat.rotateVec3 written out)
+    const vtx = 2 * (qy * ez - qz * ey), vty = 2 * (qz * ex - qx * ez), vtz = 2 * (qx * ey - qy * ex);
+    sE[0] = ex + qw * vtx + (qy * vtz - qz * vty) + jx;
+    sE[1] = ey + qw * vty + (qz * vtx - qx * vtz) + jy;
+    sE[2] = ez + qw * vtz + (qx * vty - qy * vtx) + jz;
+  }
+  // else: R is R0 normalised again, the effector stays (up to rounding)
 }
 
 /**
@@ -687,20 +719,6 @@ function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
   sR[1] = sh * jHinge[o + 9] + ch * jHinge[o + 13];
   sR[2] = sh * jHinge[o + 10] + ch * jHinge[o + 14];
   sR[3] = sh * jHinge[o + 11] + ch * jHinge[o + 15];
-}
-
-/**
- * sE after a cone or free step that the limit left as it was: R1 = q R0 (q in sQ, unit), so in the
- * parent's space the effector moves to J + q (sE - J) (moveEffector's R1 R0^-1 is q up to
- * rounding). quat.rotateVec3 written out; the joint J read again from the pose, as in moveEffector.
- */
-function turnEffector(skeleton: Skeleton, j: number): void {
-  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
-  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-  const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3];
-  const vx = sE[0] - jx, vy = sE[1] - jy, vz = sE[2] - jz;
-  const tx = 2 * (qy * vz - qz * vy), ty = 2 * (qz * vx - qx * vz), tz = 2 * (qx * vy - qy * vx);
-  sE[0] = vx + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = vy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = vz + qw * tz + (qx * ty - qy * tx) + jz;
 }
 
 /**
@@ -809,7 +827,7 @@ function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean
   }
   // Up: the effector from its bone through the local matrices of the path bones (carryUp: not
   // turned yet this sweep), and at each joint (once it is in the joint's parent space) the step,
-  // turning the joint and moving the effector with it (stepJoint: moveEffector, turnEffector).
+  // turning the joint and moving the effector with it (stepJoint).
   const eo = chain.effectorOffset;
   let ex = eo[0], ey = eo[1], ez = eo[2], k = n - 1, wrote = false;
   for (let q = len - 1; q >= 0; q--) {
