@@ -638,7 +638,19 @@ function stepCone(skeleton: Skeleton, chain: CCDChain, k: number): void {
       }
     } else {
       const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
-      if (w < 1) {
+      // a weight 2^-m (m <= 4; the Character's shared joints have 1/4): m halvings of the turn
+      let w2 = w, m = 0;
+      while (w2 < 1 && m < 4) { w2 *= 2; m++; } // (exact: w2 is 1 for w = 2^-m)
+      if (w < 1 && w2 === 1) {
+        // slerp(identity, q, 1/2) = (q + 1) / |q + 1| for q.w >= 0: with q unnormalised, (c, cw) of
+        // length L, the half turn is (c, cw + L), m times, then normalised (the same rotation as
+        // slerp's, up to rounding)
+        const c2 = cx * cx + cy * cy + cz * cz;
+        let cw = lab + dd;
+        for (let i = 0; i < m; i++) cw += Math.sqrt(c2 + cw * cw);
+        const q = 1 / Math.sqrt(c2 + cw * cw);
+        qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q;
+      } else if (w < 1) {
         // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
         const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
         if (lc > 0) {
