@@ -190,7 +190,7 @@ const EPS = 1e-12;
 
 // Lengths are written out as Math.sqrt of the sum: Math.hypot is several times slower in V8 and
 // is never inlined (its arguments and result are boxed, 16 B each), and a helper such as
-// len3(x, y, z) boxes them too wherever the inliner's budget has run out (it had, in stepJoint:
+// len3(x, y, z) boxes them too wherever the inliner's budget has run out (it had, in the step:
 // ~7 kB a frame; test/core/character/allocation.test.ts).
 /** Normalises q in place; a zero quaternion becomes the identity. */
 function qnormalize(q: Quat): Quat {
@@ -384,7 +384,8 @@ const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Arr
  */
 function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
   const n = chain.joints.length;
-  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); jHinge = new Float64Array(32 * n); }
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); jHinge = new Float64Array(32 * n); pCones = new Int32Array(2 * n); pMax = new Float64Array(2 * n); }
+  pConeCount = 0;
   const rr = skeleton.restRotations;
   for (let k = 0; k < n; k++) {
     const L = chain.limits[k];
@@ -413,14 +414,17 @@ function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
       sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
     } else defaultConeAxis(sC, skeleton, chain.joints[k]);
     jAxis[3 * k] = sC[0]; jAxis[3 * k + 1] = sC[1]; jAxis[3 * k + 2] = sC[2];
-    jHalf[2 * k] = Math.sin(L.maxAngle / 2); jHalf[2 * k + 1] = Math.cos(L.maxAngle / 2);
+    const m = L.maxAngle;
+    jHalf[2 * k] = Math.sin(m / 2); jHalf[2 * k + 1] = Math.cos(m / 2);
+    pCones[pConeCount] = k; pMax[pConeCount] = m; pConeCount++; // (prepare's cache key)
   }
 }
 
 // What the tables above were last filled for (prepare): the skeleton (its parents and rest data are
 // immutable), the joints, and per joint the limit object and the fields prepareJoints read of it
 let pSkeleton: Skeleton | null = null, pN = 0, pLen = 0;
-let pJoints = new Int32Array(16), pAxisSet = new Uint8Array(16), pVals = new Float64Array(64);
+let pJoints = new Int32Array(16), pAxisSet = new Uint8Array(16), pVals = new Float64Array(48);
+let pCones = new Int32Array(16), pMax = new Float64Array(16), pConeCount = 0; // the cone joints and their maxAngle
 const pLimits: (JointLimit | null | undefined)[] = [], pKinds: (string | null)[] = [];
 
 /**
@@ -436,22 +440,27 @@ function prepare(skeleton: Skeleton, chain: CCDChain): number {
     if (J[k] !== pJoints[k] || l !== pLimits[k]) { same = false; break; }
     if (l === null || l === undefined) continue;
     if (l.kind !== pKinds[k]) { same = false; break; }
-    const a = l.axis, v = 4 * k;
+    const a = l.axis, v = 3 * k;
     if (a === undefined) { if (pAxisSet[k] !== 0) same = false; } else if (pAxisSet[k] !== 1 || a[0] !== pVals[v] || a[1] !== pVals[v + 1] || a[2] !== pVals[v + 2]) same = false;
-    if (l.kind === 'cone' && l.maxAngle !== pVals[v + 3]) same = false;
+  }
+  // the cones' maxAngle in a loop of their own (the kinds are the same as above): read where the
+  // kind is checked, the load also took the hinge's map, undefined there, and boxed the number
+  // (80 B a solve of the built-in's arm; test/core/character/allocation.test.ts)
+  for (let i = 0; same && i < pConeCount; i++) {
+    const k = pCones[i];
+    if ((L[k] as Extract<JointLimit, { kind: 'cone' }>).maxAngle !== pMax[i]) same = false;
   }
   if (same) return pLen;
   pSkeleton = null; // (until the tables are complete: buildPath or prepareJoints may throw)
   const len = buildPath(skeleton, J);
   prepareJoints(skeleton, chain);
-  if (pJoints.length < n) { pJoints = new Int32Array(2 * n); pAxisSet = new Uint8Array(2 * n); pVals = new Float64Array(8 * n); }
+  if (pJoints.length < n) { pJoints = new Int32Array(2 * n); pAxisSet = new Uint8Array(2 * n); pVals = new Float64Array(6 * n); }
   for (let k = 0; k < n; k++) {
-    const l = L[k], v = 4 * k;
+    const l = L[k], v = 3 * k;
     pJoints[k] = J[k]; pLimits[k] = l; pKinds[k] = l ? l.kind : null; pAxisSet[k] = 0;
     if (l === null || l === undefined) continue;
     const a = l.axis;
     if (a !== undefined) { pAxisSet[k] = 1; pVals[v] = a[0]; pVals[v + 1] = a[1]; pVals[v + 2] = a[2]; }
-    if (l.kind === 'cone') pVals[v + 3] = l.maxAngle;
   }
   pSkeleton = skeleton; pN = n; pLen = len;
   return len;
@@ -554,7 +563,7 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): boo
 /**
  * q = slerp(identity, q, w) for a unit quaternion q (quat.slerp with a = identity),
  * in place. Its float argument is boxed where V8 does not inline the call, so
- * stepJoint passes the weight's index instead (chain.weights[k]).
+ * the step passes the weight's index instead (chain.weights[k]).
  */
 function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): void {
   const t = weights[k];
@@ -574,15 +583,11 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
 
 
 /**
- * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
- * it. sE and sT hold the effector and the target in the joint's parent space (descend puts them
- * there). Returns false when nothing was written. A hinge: stepHinge, then moveEffector; any
- * other joint: stepCone.
+ * One CCD step at chain joint k, a hinge of weight > 0 (the sweep does the other joints' steps in
+ * its loop): writes skeleton.localRotations of that bone, and moves sE with it (moveEffector). sE
+ * and sT hold the effector and the target in the joint's parent space (the sweep puts them there).
  */
-function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
-  if (!(chain.weights[k] > 0)) return false;
-  const limit = chain.limits[k];
-  if (limit === null || limit === undefined || limit.kind !== 'hinge') { stepCone(skeleton, chain, k); return true; }
+function stepHingeJoint(skeleton: Skeleton, chain: CCDChain, k: number): void {
   const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
   // R0 = the rotation before the step, normalised (qnormalize's arithmetic), into sR and sR0 (moveEffector)
   let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
@@ -599,107 +604,10 @@ function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
   sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
   lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
   moveEffector(skeleton, j);
-  return true;
 }
 
 /**
- * stepJoint at a cone or free joint of weight > 0 (chain joint k), in locals: R1 = q R0 with q
- * the turn taking e = E - J toward t = T - J (slerped by the weight), the cone clamp where R1 is
- * outside the cone (clampCone; its swing test written out here first, the same test), the
- * effector moved by q (R1 R0^-1 is q, up to rounding) or, after a clamp, by R1 R0^-1 (moveEffector).
- */
-function stepCone(skeleton: Skeleton, chain: CCDChain, k: number): void {
-  const w = chain.weights[k], j = chain.joints[k], limit = chain.limits[k] as Extract<JointLimit, { kind: 'cone' }> | null | undefined;
-  const lr = skeleton.localRotations, o4 = 4 * j;
-  // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
-  let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
-  const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
-  if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
-  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
-  const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-  const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz, tx = sT[0] - jx, ty = sT[1] - jy, tz = sT[2] - jz;
-  const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
-  let x = rx, y = ry, z = rz, c = rw; // R1
-  let qx = 0, qy = 0, qz = 0, qw = 1, turned = false;
-  if (na > EPS * EPS && nb > EPS * EPS) {
-    // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
-    // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
-    const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
-    if (dd < (-1 + 1e-12) * lab) {
-      // half turn about an axis perpendicular to e
-      let hx = 0, hy = -ez, hz = ey;
-      if (Math.abs(ex) > Math.abs(ez)) { hx = -ey; hy = ex; hz = 0; }
-      const l = Math.sqrt(hx * hx + hy * hy + hz * hz) || 1;
-      qx = hx / l; qy = hy / l; qz = hz / l; qw = 0;
-      if (w < 1) {
-        sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
-        slerpFromIdentity(sQ, chain.weights, k);
-        qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
-      }
-    } else {
-      const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
-      // a weight 2^-m (m <= 4; the Character's shared joints have 1/4): m halvings of the turn
-      let w2 = w, m = 0;
-      while (w2 < 1 && m < 4) { w2 *= 2; m++; } // (exact: w2 is 1 for w = 2^-m)
-      if (w < 1 && w2 === 1) {
-        // slerp(identity, q, 1/2) = (q + 1) / |q + 1| for q.w >= 0: with q unnormalised, (c, cw) of
-        // length L, the half turn is (c, cw + L), m times, then normalised (the same rotation as
-        // slerp's, up to rounding)
-        const c2 = cx * cx + cy * cy + cz * cz;
-        let cw = lab + dd;
-        for (let i = 0; i < m; i++) cw += Math.sqrt(c2 + cw * cw);
-        const q = 1 / Math.sqrt(c2 + cw * cw);
-        qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q;
-      } else if (w < 1) {
-        // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
-        const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
-        if (lc > 0) {
-          const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
-          qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
-        }
-      } else {
-        const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
-        if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
-      }
-    }
-    // R1 = q * R0 (quat.multiply written out)
-    x = qw * rx + qx * rw + qy * rz - qz * ry;
-    y = qw * ry - qx * rz + qy * rw + qz * rx;
-    z = qw * rz + qx * ry - qy * rx + qz * rw;
-    c = qw * rw - qx * rx - qy * ry - qz * rz;
-    turned = true;
-  }
-  let clamped = false;
-  if (limit !== null && limit !== undefined) {
-    // clampCone's swing test (see there): D = rest^-1 R1, inside when |D.xyz|^2 - (D.xyz . axis)^2 <= sin^2(maxAngle / 2)
-    const rr = skeleton.restRotations, ax = -rr[o4], ay = -rr[o4 + 1], az = -rr[o4 + 2], aw = rr[o4 + 3];
-    const dx = aw * x + ax * c + ay * z - az * y, dy = aw * y - ax * z + ay * c + az * x, dz = aw * z + ax * y - ay * x + az * c;
-    const p = dx * jAxis[3 * k] + dy * jAxis[3 * k + 1] + dz * jAxis[3 * k + 2], sh = jHalf[2 * k];
-    if (limit.maxTwist !== undefined || dx * dx + dy * dy + dz * dz - p * p > sh * sh) {
-      sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
-      sRest[0] = -ax; sRest[1] = -ay; sRest[2] = -az; sRest[3] = aw;
-      if (clampCone(limit, k)) { clamped = true; x = sR[0]; y = sR[1]; z = sR[2]; c = sR[3]; }
-    }
-  }
-  // qnormalize(R1), written out, into the pose
-  const l = Math.sqrt(x * x + y * y + z * z + c * c);
-  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
-  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
-  if (clamped) {
-    sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw; sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
-    moveEffector(skeleton, j);
-  } else if (turned) {
-    // E <- J + q (E - J) (quat.rotateVec3 written out)
-    const vtx = 2 * (qy * ez - qz * ey), vty = 2 * (qz * ex - qx * ez), vtz = 2 * (qx * ey - qy * ex);
-    sE[0] = ex + qw * vtx + (qy * vtz - qz * vty) + jx;
-    sE[1] = ey + qw * vty + (qz * vtx - qx * vtz) + jy;
-    sE[2] = ez + qw * vtz + (qx * vty - qy * vtx) + jz;
-  }
-  // else: R is R0 normalised again, the effector stays (up to rounding)
-}
-
-/**
- * stepJoint at a hinge (chain joint k; sR holds R0, sRest the rest rotation): the step as a
+ * stepHingeJoint's rotation (chain joint k; sR holds R0, sRest the rest rotation): the step as a
  * rotation about the hinge axis, the angle clamped to the range, into sR.
  */
 function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
@@ -734,7 +642,7 @@ function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
 }
 
 /**
- * sE (the effector, in bone j's parent space) after stepJoint turned bone j from sR0 to sR: there
+ * sE (the effector, in bone j's parent space) after a step turned bone j from sR0 to sR: there
  * the effector is J + R S x (x in bone j's space, J the joint), so it moves to J + R1 R0^-1 (sE - J).
  * Mathematically the point the path's world matrices give after the turn (taken into that space);
  * it differs only by rounding (~1e-16 relative; descend starts each sweep from the matrices). The
@@ -805,7 +713,8 @@ function carryDown(skeleton: Skeleton, b: number): boolean {
  * bytecode is over V8's inlining limit).
  */
 function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean, target: Vec3): boolean {
-  const n = chain.joints.length, path = pathBuf, pos = posBuf, tb = tBuf;
+  const J = chain.joints, n = J.length, wts = chain.weights, lims = chain.limits, path = pathBuf, pos = posBuf, tb = tBuf;
+  const rr = skeleton.restRotations;
   const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
   // Down: the target into each joint's parent space, from the root's through the inverse local
   // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
@@ -839,9 +748,9 @@ function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean
   }
   // Up: the effector from its bone through the local matrices of the path bones (carryUp: not
   // turned yet this sweep), and at each joint (once it is in the joint's parent space) the step,
-  // turning the joint and moving the effector with it (stepJoint).
+  // turning the joint and moving the effector with it.
   const eo = chain.effectorOffset;
-  let ex = eo[0], ey = eo[1], ez = eo[2], k = n - 1, wrote = false;
+  let fx = eo[0], fy = eo[1], fz = eo[2], k = n - 1, wrote = false;
   for (let q = len - 1; q >= 0; q--) {
     // carryUp: p <- T(lt + off) R S p
     const o3 = 3 * path[q], o4 = 4 * path[q];
@@ -851,21 +760,116 @@ function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean
     const xs = x * s, ys = y * s, zs = z * s;
     const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
     const wx = w * xs, wy = w * ys, wz = w * zs;
-    const px = ex * ls[o3], py = ey * ls[o3 + 1], pz = ez * ls[o3 + 2];
-    ex = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
-    ey = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
-    ez = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+    const px = fx * ls[o3], py = fy * ls[o3 + 1], pz = fz * ls[o3 + 2];
+    fx = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+    fy = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+    fz = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
     if (q === pos[k]) {
-      if (k <= top) {
-        sE[0] = ex; sE[1] = ey; sE[2] = ez;
+      const lim = lims[k];
+      if (k <= top && wts[k] > 0 && lim !== null && lim !== undefined && lim.kind === 'hinge') {
+        sE[0] = fx; sE[1] = fy; sE[2] = fz;
         sT[0] = tb[3 * k]; sT[1] = tb[3 * k + 1]; sT[2] = tb[3 * k + 2];
-        if (stepJoint(skeleton, chain, k)) wrote = true;
-        ex = sE[0]; ey = sE[1]; ez = sE[2];
+        stepHingeJoint(skeleton, chain, k);
+        fx = sE[0]; fy = sE[1]; fz = sE[2];
+        wrote = true;
+      } else if (k <= top && wts[k] > 0) {
+        // The step at a cone or free joint, in locals: R1 = q R0 with q the turn taking e = E - J
+        // toward t = T - J (slerped by the weight), the cone clamp where R1 is outside the cone
+        // (clampCone; its swing test written out here first, the same test), the effector moved by
+        // q (R1 R0^-1 is q, up to rounding) or, after a clamp, by R1 R0^-1 (moveEffector).
+        const w = wts[k], j = J[k], limit = lim as Extract<JointLimit, { kind: 'cone' }> | null | undefined; // (o3, o4: this bone's)
+        // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
+        let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
+        const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
+        if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
+        const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+        const ex = fx - jx, ey = fy - jy, ez = fz - jz, tx = tb[3 * k] - jx, ty = tb[3 * k + 1] - jy, tz = tb[3 * k + 2] - jz;
+        const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
+        let x = rx, y = ry, z = rz, c = rw; // R1
+        let qx = 0, qy = 0, qz = 0, qw = 1, turned = false;
+        if (na > EPS * EPS && nb > EPS * EPS) {
+          // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
+          // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
+          const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
+          if (dd < (-1 + 1e-12) * lab) {
+            // half turn about an axis perpendicular to e
+            let hx = 0, hy = -ez, hz = ey;
+            if (Math.abs(ex) > Math.abs(ez)) { hx = -ey; hy = ex; hz = 0; }
+            const l = Math.sqrt(hx * hx + hy * hy + hz * hz) || 1;
+            qx = hx / l; qy = hy / l; qz = hz / l; qw = 0;
+            if (w < 1) {
+              sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
+              slerpFromIdentity(sQ, wts, k);
+              qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
+            }
+          } else {
+            const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
+            // a weight 2^-m (m <= 4; the Character's shared joints have 1/4): m halvings of the turn
+            let w2 = w, m = 0;
+            while (w2 < 1 && m < 4) { w2 *= 2; m++; } // (exact: w2 is 1 for w = 2^-m)
+            if (w < 1 && w2 === 1) {
+              // slerp(identity, q, 1/2) = (q + 1) / |q + 1| for q.w >= 0: with q unnormalised, (c, cw) of
+              // length L, the half turn is (c, cw + L), m times, then normalised (the same rotation as
+              // slerp's, up to rounding)
+              const c2 = cx * cx + cy * cy + cz * cz;
+              let cw = lab + dd;
+              for (let i = 0; i < m; i++) cw += Math.sqrt(c2 + cw * cw);
+              const q = 1 / Math.sqrt(c2 + cw * cw);
+              qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q;
+            } else if (w < 1) {
+              // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
+              const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
+              if (lc > 0) {
+                const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
+                qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
+              }
+            } else {
+              const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+              if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
+            }
+          }
+          // R1 = q * R0 (quat.multiply written out)
+          x = qw * rx + qx * rw + qy * rz - qz * ry;
+          y = qw * ry - qx * rz + qy * rw + qz * rx;
+          z = qw * rz + qx * ry - qy * rx + qz * rw;
+          c = qw * rw - qx * rx - qy * ry - qz * rz;
+          turned = true;
+        }
+        let clamped = false;
+        if (limit !== null && limit !== undefined) {
+          // clampCone's swing test (see there): D = rest^-1 R1, inside when |D.xyz|^2 - (D.xyz . axis)^2 <= sin^2(maxAngle / 2)
+          const ax = -rr[o4], ay = -rr[o4 + 1], az = -rr[o4 + 2], aw = rr[o4 + 3];
+          const dx = aw * x + ax * c + ay * z - az * y, dy = aw * y - ax * z + ay * c + az * x, dz = aw * z + ax * y - ay * x + az * c;
+          const p = dx * jAxis[3 * k] + dy * jAxis[3 * k + 1] + dz * jAxis[3 * k + 2], sh = jHalf[2 * k];
+          if (limit.maxTwist !== undefined || dx * dx + dy * dy + dz * dz - p * p > sh * sh) {
+            sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+            sRest[0] = -ax; sRest[1] = -ay; sRest[2] = -az; sRest[3] = aw;
+            if (clampCone(limit, k)) { clamped = true; x = sR[0]; y = sR[1]; z = sR[2]; c = sR[3]; }
+          }
+        }
+        // qnormalize(R1), written out, into the pose
+        const l = Math.sqrt(x * x + y * y + z * z + c * c);
+        if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+        lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+        if (clamped) {
+          sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw; sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+          sE[0] = fx; sE[1] = fy; sE[2] = fz;
+          moveEffector(skeleton, j);
+          fx = sE[0]; fy = sE[1]; fz = sE[2];
+        } else if (turned) {
+          // E <- J + q (E - J) (quat.rotateVec3 written out)
+          const vtx = 2 * (qy * ez - qz * ey), vty = 2 * (qz * ex - qx * ez), vtz = 2 * (qx * ey - qy * ex);
+          fx = ex + qw * vtx + (qy * vtz - qz * vty) + jx;
+          fy = ey + qw * vty + (qz * vtx - qx * vtz) + jy;
+          fz = ez + qw * vtz + (qx * vty - qy * vtx) + jz;
+        }
+        // else: R is R0 normalised again, the effector stays (up to rounding)
+        wrote = true;
       }
       k--;
     }
   }
-  sE[0] = ex; sE[1] = ey; sE[2] = ez;
+  sE[0] = fx; sE[1] = fy; sE[2] = fz;
   return wrote;
 }
 
