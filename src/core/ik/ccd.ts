@@ -584,39 +584,25 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
 
 /**
  * One CCD step at chain joint k, a hinge of weight > 0 (the sweep does the other joints' steps in
- * its loop): writes skeleton.localRotations of that bone, and moves sE with it (moveEffector). sE
- * and sT hold the effector and the target in the joint's parent space (the sweep puts them there).
+ * its loop): the step as a rotation about the hinge axis (its axis in parent space and the twist
+ * and rotation as linear forms of R, from the solve's hinge table, prepareJoints), the angle
+ * clamped to the range; writes skeleton.localRotations of that bone and moves sE with it
+ * (moveEffector's arithmetic, in locals). sE and sT hold the effector and the target in the
+ * joint's parent space (the sweep puts them there).
  */
 function stepHingeJoint(skeleton: Skeleton, chain: CCDChain, k: number): void {
-  const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, rr = skeleton.restRotations;
-  // R0 = the rotation before the step, normalised (qnormalize's arithmetic), into sR and sR0 (moveEffector)
+  const limit = chain.limits[k] as Extract<JointLimit, { kind: 'hinge' }>, w = chain.weights[k];
+  const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, o = 16 * k;
+  // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
   let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
   const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
   if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
-  sR[0] = rx; sR[1] = ry; sR[2] = rz; sR[3] = rw;
-  sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw;
-  sRest[0] = rr[o4]; sRest[1] = rr[o4 + 1]; sRest[2] = rr[o4 + 2]; sRest[3] = rr[o4 + 3];
-  stepHinge(skeleton, chain, k);
-  // qnormalize(sR), written out, into the pose
-  let x = sR[0], y = sR[1], z = sR[2], c = sR[3];
-  const l = Math.sqrt(x * x + y * y + z * z + c * c);
-  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
-  sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
-  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
-  moveEffector(skeleton, j);
-}
-
-/**
- * stepHingeJoint's rotation (chain joint k; sR holds R0, sRest the rest rotation): the step as a
- * rotation about the hinge axis, the angle clamped to the range, into sR.
- */
-function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
-  const limit = chain.limits[k] as Extract<JointLimit, { kind: 'hinge' }>, w = chain.weights[k];
-  const j = chain.joints[k], lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j, o = 16 * k;
+  const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-  const hx = jHinge[o], hy = jHinge[o + 1], hz = jHinge[o + 2]; // the hinge axis in parent space
+  const hx = jHinge[o], hy = jHinge[o + 1], hz = jHinge[o + 2]; // the hinge axis in parent space (prepareJoints)
   // effector and target about the joint, projected onto the plane of rotation
-  let ax = sE[0] - jx, ay = sE[1] - jy, az = sE[2] - jz, bx = sT[0] - jx, by = sT[1] - jy, bz = sT[2] - jz;
+  const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz;
+  let ax = ex, ay = ey, az = ez, bx = sT[0] - jx, by = sT[1] - jy, bz = sT[2] - jz;
   const da = ax * hx + ay * hy + az * hz, db = bx * hx + by * hy + bz * hz;
   ax -= da * hx; ay -= da * hy; az -= da * hz; bx -= db * hx; by -= db * hy; bz -= db * hz;
   let phi = 0;
@@ -624,8 +610,7 @@ function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
     const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
     phi = Math.atan2(cx * hx + cy * hy + cz * hz, ax * bx + ay * by + az * bz);
   }
-  // the current hinge angle: the twist of D = rest^-1 R about the axis, 2 atan2(D.xyz . a, D.w), from the table
-  const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
+  // the current hinge angle: the twist of D = rest^-1 R0 about the axis, 2 atan2(D.xyz . a, D.w), from the table
   let ts = jHinge[o + 4] * rx + jHinge[o + 5] * ry + jHinge[o + 6] * rz + jHinge[o + 7] * rw;
   let tw = jHinge[o + 12] * rx + jHinge[o + 13] * ry + jHinge[o + 14] * rz + jHinge[o + 15] * rw;
   if (tw < 0) { ts = -ts; tw = -tw; }
@@ -633,12 +618,22 @@ function stepHinge(skeleton: Skeleton, chain: CCDChain, k: number): void {
   if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
     if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
   } else theta = Math.min(limit.max, Math.max(limit.min, theta));
-  // R = rest * (a sin(theta / 2), cos(theta / 2)) = sin v + cos E, from the table
+  // R1 = rest * (a sin(theta / 2), cos(theta / 2)) = sin v + cos E, from the table, normalised into the pose
   const hh = 0.5 * theta, sh = Math.sin(hh), ch = Math.cos(hh);
-  sR[0] = sh * jHinge[o + 8] + ch * jHinge[o + 12];
-  sR[1] = sh * jHinge[o + 9] + ch * jHinge[o + 13];
-  sR[2] = sh * jHinge[o + 10] + ch * jHinge[o + 14];
-  sR[3] = sh * jHinge[o + 11] + ch * jHinge[o + 15];
+  let x = sh * jHinge[o + 8] + ch * jHinge[o + 12];
+  let y = sh * jHinge[o + 9] + ch * jHinge[o + 13];
+  let z = sh * jHinge[o + 10] + ch * jHinge[o + 14];
+  let c = sh * jHinge[o + 11] + ch * jHinge[o + 15];
+  const l = Math.sqrt(x * x + y * y + z * z + c * c);
+  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+  // moveEffector in locals: E <- J + R1 R0^-1 (E - J)
+  let qx = -rx, qy = -ry, qz = -rz, qw = rw;
+  let tx = 2 * (qy * ez - qz * ey), ty = 2 * (qz * ex - qx * ez), tz = 2 * (qx * ey - qy * ex);
+  const ux = ex + qw * tx + (qy * tz - qz * ty), uy = ey + qw * ty + (qz * tx - qx * tz), uz = ez + qw * tz + (qx * ty - qy * tx);
+  qx = x; qy = y; qz = z; qw = c;
+  tx = 2 * (qy * uz - qz * uy); ty = 2 * (qz * ux - qx * uz); tz = 2 * (qx * uy - qy * ux);
+  sE[0] = ux + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = uy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = uz + qw * tz + (qx * ty - qy * tx) + jz;
 }
 
 /**
