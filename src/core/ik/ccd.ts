@@ -658,47 +658,29 @@ function moveEffector(skeleton: Skeleton, j: number): void {
 }
 
 /**
- * sE from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the local
- * matrix boneWorld builds (the same `2 / |q|^2` form; inline, as there: skeleton.ts localMatrix says
- * what the call cost when measured).
+ * sE = the chain's effector point carried from its bone's space up the whole path into the root
+ * joint's parent space: p <- L_b p with L_b = T(lt + off) R(q) S for each path bone, the local
+ * matrix boneWorld builds (the same `2 / |q|^2` form; written out as there: skeleton.ts
+ * localMatrix says what the call cost when measured; the sweep's loop does the same).
  */
-function carryUp(skeleton: Skeleton, b: number): void {
-  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
-  const o3 = 3 * b, o4 = 4 * b;
-  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-  const nq = x * x + y * y + z * z + w * w;
-  const s = nq > 0 ? 2 / nq : 0;
-  const xs = x * s, ys = y * s, zs = z * s;
-  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-  const wx = w * xs, wy = w * ys, wz = w * zs;
-  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  const px = sE[0] * sx, py = sE[1] * sy, pz = sE[2] * sz;
-  sE[0] = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
-  sE[1] = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
-  sE[2] = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
-}
-
-/**
- * sT from bone b's parent space into b's own: p <- L_b^-1 p = S^-1 R^T (p - (lt + off)), R from
- * the `2 / |q|^2` form (a rotation for any non-zero q, so R^T is its inverse). False, sT
- * untouched, when a scale component of b is 0 (L_b is singular: nothing below b can aim).
- */
-function carryDown(skeleton: Skeleton, b: number): boolean {
-  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
-  const o3 = 3 * b, o4 = 4 * b;
-  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  if (!(sx !== 0 && sy !== 0 && sz !== 0)) return false;
-  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-  const nq = x * x + y * y + z * z + w * w;
-  const s = nq > 0 ? 2 / nq : 0;
-  const xs = x * s, ys = y * s, zs = z * s;
-  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-  const wx = w * xs, wy = w * ys, wz = w * zs;
-  const px = sT[0] - (lt[o3] + off[o3]), py = sT[1] - (lt[o3 + 1] + off[o3 + 1]), pz = sT[2] - (lt[o3 + 2] + off[o3 + 2]);
-  sT[0] = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
-  sT[1] = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
-  sT[2] = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
-  return true;
+function carryPathUp(skeleton: Skeleton, chain: CCDChain, len: number): void {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets, path = pathBuf;
+  const eo = chain.effectorOffset;
+  let fx = eo[0], fy = eo[1], fz = eo[2];
+  for (let q = len - 1; q >= 0; q--) {
+    const o3 = 3 * path[q], o4 = 4 * path[q];
+    const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+    const nq = x * x + y * y + z * z + w * w;
+    const s = nq > 0 ? 2 / nq : 0;
+    const xs = x * s, ys = y * s, zs = z * s;
+    const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+    const wx = w * xs, wy = w * ys, wz = w * zs;
+    const px = fx * ls[o3], py = fy * ls[o3 + 1], pz = fz * ls[o3 + 2];
+    fx = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+    fy = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+    fz = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+  }
+  sE[0] = fx; sE[1] = fy; sE[2] = fz;
 }
 
 /**
@@ -996,9 +978,7 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   // the root joint's parent space, then through P, as after a sweep. Only when that is within the
   // tolerance (no sweep would run) are the matrices updated and the effector read from them, as
   // before: the residual reported then is theirs (0 for a target on the effector's world point).
-  const eo = chain.effectorOffset;
-  sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
-  for (let q = len - 1; q >= 0; q--) carryUp(skeleton, pathBuf[q]);
+  carryPathUp(skeleton, chain, len);
   let ex = P[po] * sE[0] + P[po + 4] * sE[1] + P[po + 8] * sE[2] + P[po + 12] - target[0];
   let ey = P[po + 1] * sE[0] + P[po + 5] * sE[1] + P[po + 9] * sE[2] + P[po + 13] - target[1];
   let ez = P[po + 2] * sE[0] + P[po + 6] * sE[1] + P[po + 10] * sE[2] + P[po + 14] - target[2];
