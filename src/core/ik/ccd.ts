@@ -368,7 +368,7 @@ const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Ar
 const sR0 = new Float64Array(4);
 // the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
 let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
-// per chain joint with a hinge limit, 16: its axis in the parent's space (3, and a pad), u (4), v (4), E (4) (prepareJoints)
+// per chain joint with a hinge limit, 16: its axis in the parent's space (3, and a pad), u (4), a pad (4), E (4) (prepareJoints)
 let jHinge = new Float64Array(256);
 // the inverse of the world matrix above chain joint 0 (constant during a solve), and the target in
 // each chain joint's parent space, 3 per joint (descend's downward pass)
@@ -391,10 +391,9 @@ function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
     const L = chain.limits[k];
     if (L === null || L === undefined) continue;
     if (L.kind === 'hinge') {
-      // the unit hinge axis a, the rest rotation E = (e, ew), a in the parent's space (E a), and
-      // the two 4-vectors that make the twist of D = E^-1 R about a, and E * (a sin, cos), linear:
-      // D.xyz . a = u . R with u = (ew a - a x e, -e . a), D.w = E . R, and
-      // E (a s, c) = s v + c E with v = (ew a + e x a, -e . a)
+      // the unit hinge axis a, the rest rotation E = (e, ew), a in the parent's space (E a), and one
+      // 4-vector u = (ew a - a x e, -e . a) that makes both the twist of D = E^-1 R about a and
+      // E * (a sin, cos) linear: D.xyz . a = u . R, D.w = E . R, E (a s, c) = s u + c E
       const h = L.axis, hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
       const ax = h[0] / hl, ay = h[1] / hl, az = h[2] / hl, o4 = 4 * chain.joints[k], o = 16 * k;
       const ex = rr[o4], ey = rr[o4 + 1], ez = rr[o4 + 2], ew = rr[o4 + 3];
@@ -404,7 +403,6 @@ function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
       quat.rotateVec3(sHp, sRest, sAxis);
       jHinge[o] = sHp[0]; jHinge[o + 1] = sHp[1]; jHinge[o + 2] = sHp[2];
       jHinge[o + 4] = ew * ax - cx; jHinge[o + 5] = ew * ay - cy; jHinge[o + 6] = ew * az - cz; jHinge[o + 7] = -ea;
-      jHinge[o + 8] = ew * ax + cx; jHinge[o + 9] = ew * ay + cy; jHinge[o + 10] = ew * az + cz; jHinge[o + 11] = -ea;
       jHinge[o + 12] = ex; jHinge[o + 13] = ey; jHinge[o + 14] = ez; jHinge[o + 15] = ew;
       continue;
     }
@@ -618,12 +616,12 @@ function stepHingeJoint(skeleton: Skeleton, chain: CCDChain, k: number): void {
   if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
     if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
   } else theta = Math.min(limit.max, Math.max(limit.min, theta));
-  // R1 = rest * (a sin(theta / 2), cos(theta / 2)) = sin v + cos E, from the table, normalised into the pose
+  // R1 = rest * (a sin(theta / 2), cos(theta / 2)) = sin u + cos E, from the table, normalised into the pose
   const hh = 0.5 * theta, sh = Math.sin(hh), ch = Math.cos(hh);
-  let x = sh * jHinge[o + 8] + ch * jHinge[o + 12];
-  let y = sh * jHinge[o + 9] + ch * jHinge[o + 13];
-  let z = sh * jHinge[o + 10] + ch * jHinge[o + 14];
-  let c = sh * jHinge[o + 11] + ch * jHinge[o + 15];
+  let x = sh * jHinge[o + 4] + ch * jHinge[o + 12];
+  let y = sh * jHinge[o + 5] + ch * jHinge[o + 13];
+  let z = sh * jHinge[o + 6] + ch * jHinge[o + 14];
+  let c = sh * jHinge[o + 7] + ch * jHinge[o + 15];
   const l = Math.sqrt(x * x + y * y + z * z + c * c);
   if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
   lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;

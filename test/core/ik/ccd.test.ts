@@ -303,6 +303,19 @@ describe('solveCCD limits', () => {
     }
   });
 
+  it('never violates the limits of joints whose rest rotation is not about their limit axis', () => {
+    // The hinge step works from per-solve linear forms of the rest rotation and the axis (ccd.ts,
+    // prepareJoints); with identity rest rotations (ARM) a wrong sign in them cancels out, here not.
+    const bent: BoneSpec[] = ARM.map((b, i) => ({ ...b, r: axisAngle(i === 1 ? [0.3, 1, 0.2] : [1, 0.4, -0.6], 0.4 + 0.3 * i) }));
+    const sk = new Skeleton(makeDesc(bent));
+    const chain = createChain(sk, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], limits: [shoulder, elbow, wrist], weights: [1, 0.25, 0.8] });
+    const r = rand(32);
+    for (let t = 0; t < 100; t++) {
+      solveCCD(sk, chain, [4 * r() - 2, 4 * r() - 2, 4 * r() - 2], { iterations: 1 + Math.floor(20 * r()), tolerance: 1e-6 });
+      checkLimits(sk, chain);
+    }
+  });
+
   it('brings a pose that starts outside its limits inside them', () => {
     const sk = new Skeleton(makeDesc(ARM));
     const chain = createChain(sk, ['upper', 'fore', 'hand'], { effectorOffset: [0.2, 0, 0], limits: [shoulder, elbow, wrist] });
