@@ -33,11 +33,16 @@
  *   it with its turn (moveEffector: in the parent's space the effector is
  *   J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)). The
  *   residual is the effector taken to world space through the root joint's
- *   parent matrix. The path's world matrices are recomputed once per solve,
- *   at the end (solveCCD leaves them to its subtree update), and before the
- *   straight-chain check below, which reads them. A bone with a zero scale
- *   stops the target's way down: the joints below it are not turned (their
- *   parent's world matrix is singular), as before.
+ *   parent matrix, and so is the one a solve starts from (the effector
+ *   carried up the whole path, carryPathUp) unless that is within the
+ *   tolerance: then the path's world matrices are updated and the effector
+ *   read from them, as before, so the residual reported for a solve that
+ *   runs no sweep is theirs. Otherwise the path's world matrices are
+ *   recomputed once per solve, at the end (solveCCD leaves them to its
+ *   subtree update, solveCCDPath with pathWorld false to its caller), and
+ *   before the straight-chain check below, which reads them. A bone with a
+ *   zero scale stops the target's way down: the joints below it are not
+ *   turned (their parent's world matrix is singular), as before.
  *   Before (to dbe9c7d) each step inverted its parent's world matrix and the
  *   path below the turned joint was recomputed after it: 21 bone matrices
  *   and 6 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
@@ -68,7 +73,66 @@
  *   rounding of the limit, where both branches give the same rotation to
  *   rounding). The same for the hinge step (its axis in parent space once
  *   per solve, its products in locals: the same bits) measured no gain in
- *   ik-ab (1.01x, one hinge in six joints) and was left out.
+ *   ik-ab (1.01x, one hinge in six joints) and was left out then (session 6
+ *   did it, below).
+ * - Session 6 (issue 14: halve the IK's share of the paper workload; its
+ *   counts: 5 solves a frame, the plan's 12 sweeps, ~2 + 2 + 0.2 in the
+ *   refinements, ~3.6 in correct(), 0 to 9 there, 6 steps a sweep, 118 a
+ *   frame; the cone clamp acted in 1 of ~99 cone steps, the hand's):
+ *   . the cone step tests the swing first, |D.xyz|^2 - (D.xyz . c)^2 <=
+ *     sin^2(maxAngle / 2) (that is sin^2(swing / 2) for a unit D = swing *
+ *     twist), written out in the sweep; inside the cone (no twist limit) R1
+ *     = q R0 stays as it is instead of being split and put together again
+ *     (the same rotation up to rounding), and the effector moves by q
+ *     (R1 R0^-1 is q) instead of moveEffector's two rotations;
+ *   . q from e = E - J and t = T - J without normalising them: (e x t, |e||t|
+ *     + e . t) normalised, one sqrt of |e|^2 |t|^2 instead of two and six
+ *     divisions; a weight < 1 takes q = (n sin(w a/2), cos(w a/2)) with a =
+ *     atan2(|e x t|, e . t) (one atan2, sin, cos instead of slerpFromIdentity's
+ *     acos and three sines), and a weight 2^-m (the Character's shared joints
+ *     have 1/4) halves the unnormalised turn m times, (c, cw) -> (c, cw +
+ *     |(c, cw)|), no trigonometry;
+ *   . the hinge step from a table made once per solve (prepareJoints): the
+ *     axis in the parent's space and u = (ew a - a x e, -e . a) for the rest
+ *     rotation E = (e, ew), so the current twist is 2 atan2(u . R0, E . R0)
+ *     and the new rotation E (a s, c) = s u + c E, in locals;
+ *   . carryDown, carryUp and the cone step written out in the sweep's loop,
+ *     the hinge step in one function in locals: as calls they were not
+ *     inlined (V8's --trace-turbo-inlining: over its bytecode limit);
+ *   . prepare: the path and joint tables kept while the skeleton, the joints
+ *     and the limits (objects, kinds, axes, maxAngle) are those of the last
+ *     solve (the planner solves the same chain 4 times a frame); the start
+ *     of a solve carries the effector instead of recomputing the path's
+ *     world matrices (above); the planner's solveCCDPath calls pass
+ *     pathWorld false (its subtree update follows: 24 bone matrices a frame).
+ *   Tried and dropped: E <- J + t |e| / |t| for a whole unclamped turn
+ *   instead of rotating by q (1.01, 0.99, 1.01 in the one-solve probe
+ *   below); carryDown's rotation matrices kept for the way up (9 floats a
+ *   bone in a typed array: 1.02-1.03x slower); the step's scratch arrays
+ *   as locals of the function (0.99x). Allocation: reading a cone's
+ *   maxAngle after a kind check compiled to a load over the hinge's map
+ *   too (undefined there) and boxed the number, 80 B a solve; prepare reads
+ *   it in a loop over the cones alone (test/core/character/allocation.test.ts
+ *   found it). Results: the same up to rounding: over 3000 random 5-bone
+ *   chains (hinges with rest rotations off their axes, cones with and
+ *   without twist limits, weights 1, 1/2, 1/4, 0.3, 0.8, scales, offsets,
+ *   skipped bones; 4 solves each; a /tmp probe against b35c6d5's src) the
+ *   rotations differ by at most 2.8e-13, the world matrices by 7e-13; on
+ *   the paper workload (ik-ab, 6,000 frames) the vertices by at most
+ *   1.2e-7, the hand's distance to the IK target is the same (mean
+ *   1.12e-3, max 1.38e-3 m), and the motion golden hashes did not change.
+ *   Measured (AMD EPYC, 2 shared cores, load ~5-6, CPU time; against
+ *   b35c6d5's src, `node --import tsx scripts/ik-ab.mjs <old src> src
+ *   6000`, both orders): the IK 0.0483 -> 0.0269 and 0.0503 -> 0.0296 ms a
+ *   frame (0.56x, 0.59x; ik-ab's process.cpuUsage around each planner call
+ *   puts ~2.4 us a frame into both), the whole update 0.91x and 0.83x
+ *   there; `scripts/world-ab.ts paper` both orders 0.95x (median of blocks
+ *   0.93) and 0.88x (0.89). One plan solve (12 sweeps from the frame's
+ *   start pose, a /tmp probe running solveCCDPath alone, both trees in one
+ *   process, both orders): 18.5 -> 9.6 us (0.52x, 0.50x). CPU profile of
+ *   `scripts/workload-probe.ts paper` (summ.py): the self time in ccd.ts
+ *   15.4% of the update (the session's baseline) -> 8.7% and 8.9% (two
+ *   profiles).
  * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
  *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
  *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
