@@ -132,7 +132,10 @@
  *   process, both orders): 18.5 -> 9.6 us (0.52x, 0.50x). CPU profile of
  *   `scripts/workload-probe.ts paper` (summ.py): the self time in ccd.ts
  *   15.4% of the update (the session's baseline) -> 8.7% and 8.9% (two
- *   profiles).
+ *   profiles). After the merge with main at 14efaa2, against its src (load
+ *   ~5): ik-ab the IK 0.0466 -> 0.0256 and 0.0480 -> 0.0280 ms (0.55x,
+ *   0.58x), the whole update 0.89x and 0.91x; world-ab 0.90x and 0.92x
+ *   (medians of blocks 0.90 and 0.90), 0 output floats differing.
  * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
  *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
  *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
