@@ -33,11 +33,16 @@
  *   it with its turn (moveEffector: in the parent's space the effector is
  *   J + R S x, so a turn R0 -> R1 moves it to J + R1 R0^-1 (E - J)). The
  *   residual is the effector taken to world space through the root joint's
- *   parent matrix. The path's world matrices are recomputed once per solve,
- *   at the end (solveCCD leaves them to its subtree update), and before the
- *   straight-chain check below, which reads them. A bone with a zero scale
- *   stops the target's way down: the joints below it are not turned (their
- *   parent's world matrix is singular), as before.
+ *   parent matrix, and so is the one a solve starts from (the effector
+ *   carried up the whole path, carryPathUp) unless that is within the
+ *   tolerance: then the path's world matrices are updated and the effector
+ *   read from them, as before, so the residual reported for a solve that
+ *   runs no sweep is theirs. Otherwise the path's world matrices are
+ *   recomputed once per solve, at the end (solveCCD leaves them to its
+ *   subtree update, solveCCDPath with pathWorld false to its caller), and
+ *   before the straight-chain check below, which reads them. A bone with a
+ *   zero scale stops the target's way down: the joints below it are not
+ *   turned (their parent's world matrix is singular), as before.
  *   Before (to dbe9c7d) each step inverted its parent's world matrix and the
  *   path below the turned joint was recomputed after it: 21 bone matrices
  *   and 6 inverses a sweep of the built-in's 6-joint arm, now 0 and 0 (5
@@ -68,7 +73,69 @@
  *   rounding of the limit, where both branches give the same rotation to
  *   rounding). The same for the hinge step (its axis in parent space once
  *   per solve, its products in locals: the same bits) measured no gain in
- *   ik-ab (1.01x, one hinge in six joints) and was left out.
+ *   ik-ab (1.01x, one hinge in six joints) and was left out then (session 6
+ *   did it, below).
+ * - Session 6 (issue 14: halve the IK's share of the paper workload; its
+ *   counts: 5 solves a frame, the plan's 12 sweeps, ~2 + 2 + 0.2 in the
+ *   refinements, ~3.6 in correct(), 0 to 9 there, 6 steps a sweep, 118 a
+ *   frame; the cone clamp acted in 1 of ~99 cone steps, the hand's):
+ *   . the cone step tests the swing first, |D.xyz|^2 - (D.xyz . c)^2 <=
+ *     sin^2(maxAngle / 2) (that is sin^2(swing / 2) for a unit D = swing *
+ *     twist), written out in the sweep; inside the cone (no twist limit) R1
+ *     = q R0 stays as it is instead of being split and put together again
+ *     (the same rotation up to rounding), and the effector moves by q
+ *     (R1 R0^-1 is q) instead of moveEffector's two rotations;
+ *   . q from e = E - J and t = T - J without normalising them: (e x t, |e||t|
+ *     + e . t) normalised, one sqrt of |e|^2 |t|^2 instead of two and six
+ *     divisions; a weight < 1 takes q = (n sin(w a/2), cos(w a/2)) with a =
+ *     atan2(|e x t|, e . t) (one atan2, sin, cos instead of slerpFromIdentity's
+ *     acos and three sines), and a weight 2^-m (the Character's shared joints
+ *     have 1/4) halves the unnormalised turn m times, (c, cw) -> (c, cw +
+ *     |(c, cw)|), no trigonometry;
+ *   . the hinge step from a table made once per solve (prepareJoints): the
+ *     axis in the parent's space and u = (ew a - a x e, -e . a) for the rest
+ *     rotation E = (e, ew), so the current twist is 2 atan2(u . R0, E . R0)
+ *     and the new rotation E (a s, c) = s u + c E, in locals;
+ *   . carryDown, carryUp and the cone step written out in the sweep's loop,
+ *     the hinge step in one function in locals: as calls they were not
+ *     inlined (V8's --trace-turbo-inlining: over its bytecode limit);
+ *   . prepare: the path and joint tables kept while the skeleton, the joints
+ *     and the limits (objects, kinds, axes, maxAngle) are those of the last
+ *     solve (the planner solves the same chain 4 times a frame); the start
+ *     of a solve carries the effector instead of recomputing the path's
+ *     world matrices (above); the planner's solveCCDPath calls pass
+ *     pathWorld false (its subtree update follows: 24 bone matrices a frame).
+ *   Tried and dropped: E <- J + t |e| / |t| for a whole unclamped turn
+ *   instead of rotating by q (1.01, 0.99, 1.01 in the one-solve probe
+ *   below); carryDown's rotation matrices kept for the way up (9 floats a
+ *   bone in a typed array: 1.02-1.03x slower); the step's scratch arrays
+ *   as locals of the function (0.99x). Allocation: reading a cone's
+ *   maxAngle after a kind check compiled to a load over the hinge's map
+ *   too (undefined there) and boxed the number, 80 B a solve; prepare reads
+ *   it in a loop over the cones alone (test/core/character/allocation.test.ts
+ *   found it). Results: the same up to rounding: over 3000 random 5-bone
+ *   chains (hinges with rest rotations off their axes, cones with and
+ *   without twist limits, weights 1, 1/2, 1/4, 0.3, 0.8, scales, offsets,
+ *   skipped bones; 4 solves each; a /tmp probe against b35c6d5's src) the
+ *   rotations differ by at most 2.8e-13, the world matrices by 7e-13; on
+ *   the paper workload (ik-ab, 6,000 frames) the vertices by at most
+ *   1.2e-7, the hand's distance to the IK target is the same (mean
+ *   1.12e-3, max 1.38e-3 m), and the motion golden hashes did not change.
+ *   Measured (AMD EPYC, 2 shared cores, load ~5-6, CPU time; against
+ *   b35c6d5's src, `node --import tsx scripts/ik-ab.mjs <old src> src
+ *   6000`, both orders): the IK 0.0483 -> 0.0269 and 0.0503 -> 0.0296 ms a
+ *   frame (0.56x, 0.59x; ik-ab's process.cpuUsage around each planner call
+ *   puts ~2.4 us a frame into both), the whole update 0.91x and 0.83x
+ *   there; `scripts/world-ab.ts paper` both orders 0.95x (median of blocks
+ *   0.93) and 0.88x (0.89). One plan solve (12 sweeps from the frame's
+ *   start pose, a /tmp probe running solveCCDPath alone, both trees in one
+ *   process, both orders): 18.5 -> 9.6 us (0.52x, 0.50x). CPU profile of
+ *   `scripts/workload-probe.ts paper` (summ.py): the self time in ccd.ts
+ *   15.4% of the update (the session's baseline) -> 8.7% and 8.9% (two
+ *   profiles). After the merge with main at 14efaa2, against its src (load
+ *   ~5): ik-ab the IK 0.0466 -> 0.0256 and 0.0480 -> 0.0280 ms (0.55x,
+ *   0.58x), the whole update 0.89x and 0.91x; world-ab 0.90x and 0.92x
+ *   (medians of blocks 0.90 and 0.90), 0 output floats differing.
  * - Measured (`node --import tsx scripts/ik-ab.mjs <dbe9c7d src> src 6000`,
  *   one process, interleaved, CPU time, AMD EPYC 2 shared cores, load ~6):
  *   the IK's cost (LimbPlanner run + correct) 0.80x with the carried
@@ -190,7 +257,7 @@ const EPS = 1e-12;
 
 // Lengths are written out as Math.sqrt of the sum: Math.hypot is several times slower in V8 and
 // is never inlined (its arguments and result are boxed, 16 B each), and a helper such as
-// len3(x, y, z) boxes them too wherever the inliner's budget has run out (it had, in stepJoint:
+// len3(x, y, z) boxes them too wherever the inliner's budget has run out (it had, in the step:
 // ~7 kB a frame; test/core/character/allocation.test.ts).
 /** Normalises q in place; a zero quaternion becomes the identity. */
 function qnormalize(q: Quat): Quat {
@@ -368,6 +435,8 @@ const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Ar
 const sR0 = new Float64Array(4);
 // the solve's joint table (prepareJoints): per chain joint with a cone limit, its unit axis (3) and sin, cos of half its maxAngle (2)
 let jAxis = new Float64Array(48), jHalf = new Float64Array(32);
+// per chain joint with a hinge limit, 16: its axis in the parent's space (3, and a pad), u (4), a pad (4), E (4) (prepareJoints)
+let jHinge = new Float64Array(256);
 // the inverse of the world matrix above chain joint 0 (constant during a solve), and the target in
 // each chain joint's parent space, 3 per joint (descend's downward pass)
 const sRootInv = new Float64Array(16);
@@ -382,17 +451,84 @@ const sR = new Float64Array(4), sRest = new Float64Array(4), sQ = new Float64Arr
  */
 function prepareJoints(skeleton: Skeleton, chain: CCDChain): void {
   const n = chain.joints.length;
-  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); }
+  if (jAxis.length < 3 * n) { jAxis = new Float64Array(6 * n); jHalf = new Float64Array(4 * n); tBuf = new Float64Array(6 * n); jHinge = new Float64Array(32 * n); pCones = new Int32Array(2 * n); pMax = new Float64Array(2 * n); }
+  pConeCount = 0;
+  const rr = skeleton.restRotations;
   for (let k = 0; k < n; k++) {
     const L = chain.limits[k];
-    if (L === null || L === undefined || L.kind !== 'cone') continue;
+    if (L === null || L === undefined) continue;
+    if (L.kind === 'hinge') {
+      // the unit hinge axis a, the rest rotation E = (e, ew), a in the parent's space (E a), and one
+      // 4-vector u = (ew a - a x e, -e . a) that makes both the twist of D = E^-1 R about a and
+      // E * (a sin, cos) linear: D.xyz . a = u . R, D.w = E . R, E (a s, c) = s u + c E
+      const h = L.axis, hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
+      const ax = h[0] / hl, ay = h[1] / hl, az = h[2] / hl, o4 = 4 * chain.joints[k], o = 16 * k;
+      const ex = rr[o4], ey = rr[o4 + 1], ez = rr[o4 + 2], ew = rr[o4 + 3];
+      const cx = ay * ez - az * ey, cy = az * ex - ax * ez, cz = ax * ey - ay * ex; // a x e
+      const ea = ex * ax + ey * ay + ez * az;
+      quat.set(sRest, ex, ey, ez, ew); sAxis[0] = ax; sAxis[1] = ay; sAxis[2] = az;
+      quat.rotateVec3(sHp, sRest, sAxis);
+      jHinge[o] = sHp[0]; jHinge[o + 1] = sHp[1]; jHinge[o + 2] = sHp[2];
+      jHinge[o + 4] = ew * ax - cx; jHinge[o + 5] = ew * ay - cy; jHinge[o + 6] = ew * az - cz; jHinge[o + 7] = -ea;
+      jHinge[o + 12] = ex; jHinge[o + 13] = ey; jHinge[o + 14] = ez; jHinge[o + 15] = ew;
+      continue;
+    }
+    if (L.kind !== 'cone') continue;
     if (L.axis !== undefined) {
       const a = L.axis, al = Math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) || 1;
       sC[0] = a[0] / al; sC[1] = a[1] / al; sC[2] = a[2] / al;
     } else defaultConeAxis(sC, skeleton, chain.joints[k]);
     jAxis[3 * k] = sC[0]; jAxis[3 * k + 1] = sC[1]; jAxis[3 * k + 2] = sC[2];
-    jHalf[2 * k] = Math.sin(L.maxAngle / 2); jHalf[2 * k + 1] = Math.cos(L.maxAngle / 2);
+    const m = L.maxAngle;
+    jHalf[2 * k] = Math.sin(m / 2); jHalf[2 * k + 1] = Math.cos(m / 2);
+    pCones[pConeCount] = k; pMax[pConeCount] = m; pConeCount++; // (prepare's cache key)
   }
+}
+
+// What the tables above were last filled for (prepare): the skeleton (its parents and rest data are
+// immutable), the joints, and per joint the limit object and the fields prepareJoints read of it
+let pSkeleton: Skeleton | null = null, pN = 0, pLen = 0;
+let pJoints = new Int32Array(16), pAxisSet = new Uint8Array(16), pVals = new Float64Array(48);
+let pCones = new Int32Array(16), pMax = new Float64Array(16), pConeCount = 0; // the cone joints and their maxAngle
+const pLimits: (JointLimit | null | undefined)[] = [], pKinds: (string | null)[] = [];
+
+/**
+ * buildPath and prepareJoints, unless they were last run for the same skeleton, joints and limit
+ * values: the Character's planner solves the same chain again per stretch refinement (4 solves a
+ * frame, each rebuilding the same path and tables). Returns the path length.
+ */
+function prepare(skeleton: Skeleton, chain: CCDChain): number {
+  const J = chain.joints, L = chain.limits, n = J.length;
+  let same = skeleton === pSkeleton && n === pN;
+  for (let k = 0; same && k < n; k++) {
+    const l = L[k];
+    if (J[k] !== pJoints[k] || l !== pLimits[k]) { same = false; break; }
+    if (l === null || l === undefined) continue;
+    if (l.kind !== pKinds[k]) { same = false; break; }
+    const a = l.axis, v = 3 * k;
+    if (a === undefined) { if (pAxisSet[k] !== 0) same = false; } else if (pAxisSet[k] !== 1 || a[0] !== pVals[v] || a[1] !== pVals[v + 1] || a[2] !== pVals[v + 2]) same = false;
+  }
+  // the cones' maxAngle in a loop of their own (the kinds are the same as above): read where the
+  // kind is checked, the load also took the hinge's map, undefined there, and boxed the number
+  // (80 B a solve of the built-in's arm; test/core/character/allocation.test.ts)
+  for (let i = 0; same && i < pConeCount; i++) {
+    const k = pCones[i];
+    if ((L[k] as Extract<JointLimit, { kind: 'cone' }>).maxAngle !== pMax[i]) same = false;
+  }
+  if (same) return pLen;
+  pSkeleton = null; // (until the tables are complete: buildPath or prepareJoints may throw)
+  const len = buildPath(skeleton, J);
+  prepareJoints(skeleton, chain);
+  if (pJoints.length < n) { pJoints = new Int32Array(2 * n); pAxisSet = new Uint8Array(2 * n); pVals = new Float64Array(6 * n); }
+  for (let k = 0; k < n; k++) {
+    const l = L[k], v = 3 * k;
+    pJoints[k] = J[k]; pLimits[k] = l; pKinds[k] = l ? l.kind : null; pAxisSet[k] = 0;
+    if (l === null || l === undefined) continue;
+    const a = l.axis;
+    if (a !== undefined) { pAxisSet[k] = 1; pVals[v] = a[0]; pVals[v + 1] = a[1]; pVals[v + 2] = a[2]; }
+  }
+  pSkeleton = skeleton; pN = n; pLen = len;
+  return len;
 }
 
 /** Fills pathBuf/posBuf; returns the path length. Throws when a joint is not an ancestor of the next. */
@@ -427,7 +563,7 @@ function buildPath(skeleton: Skeleton, joints: Int32Array): number {
  * and qnormalize's arithmetic, term for term, so the same bits as the calls): with the calls and
  * their scratch arrays, this clamp was a quarter of a solve's time (a throwaway probe, /tmp).
  */
-function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): void {
+function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): boolean {
   const cx = jAxis[3 * k], cy = jAxis[3 * k + 1], cz = jAxis[3 * k + 2];
   const rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
   const ex = sRest[0], ey = sRest[1], ez = sRest[2], ew = sRest[3];
@@ -436,6 +572,16 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   let dx = aw * rx + ax * rw + ay * rz - az * ry;
   let dy = aw * ry - ax * rz + ay * rw + az * rx;
   let dz = aw * rz + ax * ry - ay * rx + az * rw;
+  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
+  const maxTwist = limit.maxTwist;
+  // Inside the cone (no twist limit): R stays as it is. For a unit D = swing * twist (swing about an
+  // axis perpendicular to c), |D.xyz|^2 - (D.xyz . c)^2 = sin^2(swing / 2): the swing is within
+  // maxAngle when that is at most sin^2(maxAngle / 2). The test below then says the same up to
+  // rounding at the limit itself, where both give the same rotation to rounding.
+  if (maxTwist === undefined) {
+    const p = dx * cx + dy * cy + dz * cz;
+    if (dx * dx + dy * dy + dz * dz - p * p <= sh * sh) return false;
+  }
   let dw = aw * rw - ax * rx - ay * ry - az * rz;
   if (dw < 0) { dx = -dx; dy = -dy; dz = -dz; dw = -dw; }
   // twist: (c p, w) normalised (a zero one becomes the identity)
@@ -453,12 +599,10 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   const sv = Math.sqrt(sx * sx + sy * sy + sz * sz);
   // the swing angle 2 atan2(sv, sw) > maxAngle, as sv cos(maxAngle/2) > sw sin(maxAngle/2) (both
   // halves in 0..pi/2, sv >= 0, sw >= 0), the sine and cosine from the solve's joint table: no atan2
-  const sh = jHalf[2 * k], ch = jHalf[2 * k + 1];
   if (sv * ch > sw * sh) {
     const f = sh / sv;
     sx *= f; sy *= f; sz *= f; sw = ch;
   }
-  const maxTwist = limit.maxTwist;
   if (maxTwist !== undefined) {
     let ts = tx * cx + ty * cy + tz * cz, tc = tw;
     if (tc < 0) { ts = -ts; tc = -tc; }
@@ -478,12 +622,13 @@ function clampCone(limit: Extract<JointLimit, { kind: 'cone' }>, k: number): voi
   sR[1] = ew * dy - ex * dz + ey * dw + ez * dx;
   sR[2] = ew * dz + ex * dy - ey * dx + ez * dw;
   sR[3] = ew * dw - ex * dx - ey * dy - ez * dz;
+  return true;
 }
 
 /**
  * q = slerp(identity, q, w) for a unit quaternion q (quat.slerp with a = identity),
  * in place. Its float argument is boxed where V8 does not inline the call, so
- * stepJoint passes the weight's index instead (chain.weights[k]).
+ * the step passes the weight's index instead (chain.weights[k]).
  */
 function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): void {
   const t = weights[k];
@@ -503,85 +648,61 @@ function slerpFromIdentity(q: Float64Array, weights: Float64Array, k: number): v
 
 
 /**
- * One CCD step at chain joint k: writes skeleton.localRotations of that bone, and moves sE with
- * it (moveEffector). sE and sT hold the effector and the target in the joint's parent space
- * (descend puts them there). Returns false when nothing was written.
+ * One CCD step at chain joint k, a hinge of weight > 0 (the sweep does the other joints' steps in
+ * its loop): the step as a rotation about the hinge axis (its axis in parent space and the twist
+ * and rotation as linear forms of R, from the solve's hinge table, prepareJoints), the angle
+ * clamped to the range; writes skeleton.localRotations of that bone and moves sE with it
+ * (moveEffector's arithmetic, in locals). sE and sT hold the effector and the target in the
+ * joint's parent space (the sweep puts them there).
  */
-function stepJoint(skeleton: Skeleton, chain: CCDChain, k: number): boolean {
-  const w = chain.weights[k];
-  if (!(w > 0)) return false;
-  const j = chain.joints[k];
+function stepHingeJoint(skeleton: Skeleton, chain: CCDChain, k: number): void {
+  const limit = chain.limits[k] as Extract<JointLimit, { kind: 'hinge' }>, w = chain.weights[k];
+  const j = chain.joints[k], lr = skeleton.localRotations, o4 = 4 * j, o = 16 * k;
+  // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
+  let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
+  const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
+  if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
   const lt = skeleton.localTranslations, off = skeleton.offsets, o3 = 3 * j;
   const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
-  sA[0] = sE[0] - jx; sA[1] = sE[1] - jy; sA[2] = sE[2] - jz;
-  sB[0] = sT[0] - jx; sB[1] = sT[1] - jy; sB[2] = sT[2] - jz;
-
-  const lr = skeleton.localRotations, o4 = 4 * j;
-  qnormalize(quat.set(sR, lr[o4], lr[o4 + 1], lr[o4 + 2], lr[o4 + 3]));
-  sR0[0] = sR[0]; sR0[1] = sR[1]; sR0[2] = sR[2]; sR0[3] = sR[3]; // the rotation before the step, for moveEffector
-  const rr = skeleton.restRotations;
-  quat.set(sRest, rr[o4], rr[o4 + 1], rr[o4 + 2], rr[o4 + 3]);
-  const limit = chain.limits[k];
-
-  if (limit !== null && limit !== undefined && limit.kind === 'hinge') {
-    const h = limit.axis;
-    const hl = Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) || 1;
-    sAxis[0] = h[0] / hl; sAxis[1] = h[1] / hl; sAxis[2] = h[2] / hl;
-    quat.rotateVec3(sHp, sRest, sAxis); // hinge axis in parent space
-    const da = sA[0] * sHp[0] + sA[1] * sHp[1] + sA[2] * sHp[2];
-    const db = sB[0] * sHp[0] + sB[1] * sHp[1] + sB[2] * sHp[2];
-    for (let c = 0; c < 3; c++) { sA[c] -= da * sHp[c]; sB[c] -= db * sHp[c]; }
-    let phi = 0;
-    if (sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2] > EPS * EPS && sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2] > EPS * EPS) {
-      const cx = sA[1] * sB[2] - sA[2] * sB[1], cy = sA[2] * sB[0] - sA[0] * sB[2], cz = sA[0] * sB[1] - sA[1] * sB[0];
-      phi = Math.atan2(cx * sHp[0] + cy * sHp[1] + cz * sHp[2], sA[0] * sB[0] + sA[1] * sB[1] + sA[2] * sB[2]);
-    }
-    quat.multiply(sD, quat.conjugate(sD, sRest), sR); // current D = rest^-1 R
-    // twistAngle(sD, sAxis), written out (its float result would be boxed where V8 does not inline it)
-    let ts = sD[0] * sAxis[0] + sD[1] * sAxis[1] + sD[2] * sAxis[2], tw = sD[3];
-    if (tw < 0) { ts = -ts; tw = -tw; }
-    let theta = 2 * Math.atan2(ts, tw) + w * phi;
-    if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
-      if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
-    } else theta = Math.min(limit.max, Math.max(limit.min, theta));
-    const hh = 0.5 * theta, sh = Math.sin(hh); // quat.setAxisAngle(sD, sAxis, theta)
-    sD[0] = sAxis[0] * sh; sD[1] = sAxis[1] * sh; sD[2] = sAxis[2] * sh; sD[3] = Math.cos(hh);
-    quat.multiply(sR, sRest, sD);
-  } else {
-    const la = Math.sqrt(sA[0] * sA[0] + sA[1] * sA[1] + sA[2] * sA[2]), lb = Math.sqrt(sB[0] * sB[0] + sB[1] * sB[1] + sB[2] * sB[2]);
-    if (la > EPS && lb > EPS) {
-      const ax = sA[0] / la, ay = sA[1] / la, az = sA[2] / la, bx = sB[0] / lb, by = sB[1] / lb, bz = sB[2] / lb;
-      // quat.fromUnitVectors(sQ, a, b), written out (the same arithmetic)
-      const dd = ax * bx + ay * by + az * bz;
-      if (dd < -1 + 1e-12) {
-        // half turn about an axis perpendicular to a
-        let x = 0, y = -az, z = ay;
-        if (Math.abs(ax) > Math.abs(az)) { x = -ay; y = ax; z = 0; }
-        const l = Math.sqrt(x * x + y * y + z * z) || 1;
-        sQ[0] = x / l; sQ[1] = y / l; sQ[2] = z / l; sQ[3] = 0;
-      } else {
-        const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx, cw = 1 + dd;
-        const l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
-        if (!(l > 0)) { sQ[0] = 0; sQ[1] = 0; sQ[2] = 0; sQ[3] = 1; } else { const q = 1 / l; sQ[0] = cx * q; sQ[1] = cy * q; sQ[2] = cz * q; sQ[3] = cw * q; }
-      }
-      if (w < 1) slerpFromIdentity(sQ, chain.weights, k);
-      // R = q * R (quat.multiply written out)
-      const qx = sQ[0], qy = sQ[1], qz = sQ[2], qw = sQ[3], rx = sR[0], ry = sR[1], rz = sR[2], rw = sR[3];
-      sR[0] = qw * rx + qx * rw + qy * rz - qz * ry;
-      sR[1] = qw * ry - qx * rz + qy * rw + qz * rx;
-      sR[2] = qw * rz + qx * ry - qy * rx + qz * rw;
-      sR[3] = qw * rw - qx * rx - qy * ry - qz * rz;
-    }
-    if (limit !== null && limit !== undefined) clampCone(limit, k);
+  const hx = jHinge[o], hy = jHinge[o + 1], hz = jHinge[o + 2]; // the hinge axis in parent space (prepareJoints)
+  // effector and target about the joint, projected onto the plane of rotation
+  const ex = sE[0] - jx, ey = sE[1] - jy, ez = sE[2] - jz;
+  let ax = ex, ay = ey, az = ez, bx = sT[0] - jx, by = sT[1] - jy, bz = sT[2] - jz;
+  const da = ax * hx + ay * hy + az * hz, db = bx * hx + by * hy + bz * hz;
+  ax -= da * hx; ay -= da * hy; az -= da * hz; bx -= db * hx; by -= db * hy; bz -= db * hz;
+  let phi = 0;
+  if (ax * ax + ay * ay + az * az > EPS * EPS && bx * bx + by * by + bz * bz > EPS * EPS) {
+    const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+    phi = Math.atan2(cx * hx + cy * hy + cz * hz, ax * bx + ay * by + az * bz);
   }
-  qnormalize(sR);
-  lr[o4] = sR[0]; lr[o4 + 1] = sR[1]; lr[o4 + 2] = sR[2]; lr[o4 + 3] = sR[3];
-  moveEffector(skeleton, j);
-  return true;
+  // the current hinge angle: the twist of D = rest^-1 R0 about the axis, 2 atan2(D.xyz . a, D.w), from the table
+  let ts = jHinge[o + 4] * rx + jHinge[o + 5] * ry + jHinge[o + 6] * rz + jHinge[o + 7] * rw;
+  let tw = jHinge[o + 12] * rx + jHinge[o + 13] * ry + jHinge[o + 14] * rz + jHinge[o + 15] * rw;
+  if (tw < 0) { ts = -ts; tw = -tw; }
+  let theta = 2 * Math.atan2(ts, tw) + w * phi;
+  if (limit.max - limit.min >= 2 * Math.PI - 1e-12) {
+    if (theta > Math.PI) theta -= 2 * Math.PI; else if (theta < -Math.PI) theta += 2 * Math.PI;
+  } else theta = Math.min(limit.max, Math.max(limit.min, theta));
+  // R1 = rest * (a sin(theta / 2), cos(theta / 2)) = sin u + cos E, from the table, normalised into the pose
+  const hh = 0.5 * theta, sh = Math.sin(hh), ch = Math.cos(hh);
+  let x = sh * jHinge[o + 4] + ch * jHinge[o + 12];
+  let y = sh * jHinge[o + 5] + ch * jHinge[o + 13];
+  let z = sh * jHinge[o + 6] + ch * jHinge[o + 14];
+  let c = sh * jHinge[o + 7] + ch * jHinge[o + 15];
+  const l = Math.sqrt(x * x + y * y + z * z + c * c);
+  if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+  lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+  // moveEffector in locals: E <- J + R1 R0^-1 (E - J)
+  let qx = -rx, qy = -ry, qz = -rz, qw = rw;
+  let tx = 2 * (qy * ez - qz * ey), ty = 2 * (qz * ex - qx * ez), tz = 2 * (qx * ey - qy * ex);
+  const ux = ex + qw * tx + (qy * tz - qz * ty), uy = ey + qw * ty + (qz * tx - qx * tz), uz = ez + qw * tz + (qx * ty - qy * tx);
+  qx = x; qy = y; qz = z; qw = c;
+  tx = 2 * (qy * uz - qz * uy); ty = 2 * (qz * ux - qx * uz); tz = 2 * (qx * uy - qy * ux);
+  sE[0] = ux + qw * tx + (qy * tz - qz * ty) + jx; sE[1] = uy + qw * ty + (qz * tx - qx * tz) + jy; sE[2] = uz + qw * tz + (qx * ty - qy * tx) + jz;
 }
 
 /**
- * sE (the effector, in bone j's parent space) after stepJoint turned bone j from sR0 to sR: there
+ * sE (the effector, in bone j's parent space) after a step turned bone j from sR0 to sR: there
  * the effector is J + R S x (x in bone j's space, J the joint), so it moves to J + R1 R0^-1 (sE - J).
  * Mathematically the point the path's world matrices give after the turn (taken into that space);
  * it differs only by rounding (~1e-16 relative; descend starts each sweep from the matrices). The
@@ -602,47 +723,196 @@ function moveEffector(skeleton: Skeleton, j: number): void {
 }
 
 /**
- * sE from bone b's space into its parent's: p <- L_b p with L_b = T(lt + off) R(q) S, the local
- * matrix boneWorld builds (the same `2 / |q|^2` form; inline, as there: skeleton.ts localMatrix says
- * what the call cost when measured).
+ * sE = the chain's effector point carried from its bone's space up the whole path into the root
+ * joint's parent space: p <- L_b p with L_b = T(lt + off) R(q) S for each path bone, the local
+ * matrix boneWorld builds (the same `2 / |q|^2` form; written out as there: skeleton.ts
+ * localMatrix says what the call cost when measured; the sweep's loop does the same).
  */
-function carryUp(skeleton: Skeleton, b: number): void {
-  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
-  const o3 = 3 * b, o4 = 4 * b;
-  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-  const nq = x * x + y * y + z * z + w * w;
-  const s = nq > 0 ? 2 / nq : 0;
-  const xs = x * s, ys = y * s, zs = z * s;
-  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-  const wx = w * xs, wy = w * ys, wz = w * zs;
-  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  const px = sE[0] * sx, py = sE[1] * sy, pz = sE[2] * sz;
-  sE[0] = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
-  sE[1] = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
-  sE[2] = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+function carryPathUp(skeleton: Skeleton, chain: CCDChain, len: number): void {
+  const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets, path = pathBuf;
+  const eo = chain.effectorOffset;
+  let fx = eo[0], fy = eo[1], fz = eo[2];
+  for (let q = len - 1; q >= 0; q--) {
+    const o3 = 3 * path[q], o4 = 4 * path[q];
+    const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+    const nq = x * x + y * y + z * z + w * w;
+    const s = nq > 0 ? 2 / nq : 0;
+    const xs = x * s, ys = y * s, zs = z * s;
+    const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+    const wx = w * xs, wy = w * ys, wz = w * zs;
+    const px = fx * ls[o3], py = fy * ls[o3 + 1], pz = fz * ls[o3 + 2];
+    fx = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+    fy = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+    fz = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+  }
+  sE[0] = fx; sE[1] = fy; sE[2] = fz;
 }
 
 /**
- * sT from bone b's parent space into b's own: p <- L_b^-1 p = S^-1 R^T (p - (lt + off)), R from
- * the `2 / |q|^2` form (a rotation for any non-zero q, so R^T is its inverse). False, sT
- * untouched, when a scale component of b is 0 (L_b is singular: nothing below b can aim).
+ * One sweep, in the joints' parent spaces, with no world matrix (see the note on top); sE ends as
+ * the effector in the root joint's parent space. True when a step wrote a rotation. carryDown and
+ * carryUp written out in the loops (the same arithmetic: the calls were not inlined, their
+ * bytecode is over V8's inlining limit).
  */
-function carryDown(skeleton: Skeleton, b: number): boolean {
+function sweep(skeleton: Skeleton, chain: CCDChain, len: number, rootOk: boolean, target: Vec3): boolean {
+  const J = chain.joints, n = J.length, wts = chain.weights, lims = chain.limits, path = pathBuf, pos = posBuf, tb = tBuf;
+  const rr = skeleton.restRotations;
   const lt = skeleton.localTranslations, lr = skeleton.localRotations, ls = skeleton.localScales, off = skeleton.offsets;
-  const o3 = 3 * b, o4 = 4 * b;
-  const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
-  if (!(sx !== 0 && sy !== 0 && sz !== 0)) return false;
-  const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
-  const nq = x * x + y * y + z * z + w * w;
-  const s = nq > 0 ? 2 / nq : 0;
-  const xs = x * s, ys = y * s, zs = z * s;
-  const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
-  const wx = w * xs, wy = w * ys, wz = w * zs;
-  const px = sT[0] - (lt[o3] + off[o3]), py = sT[1] - (lt[o3 + 1] + off[o3 + 1]), pz = sT[2] - (lt[o3 + 2] + off[o3 + 2]);
-  sT[0] = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
-  sT[1] = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
-  sT[2] = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
-  return true;
+  // Down: the target into each joint's parent space, from the root's through the inverse local
+  // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
+  let top = -1;
+  if (rootOk) {
+    const m = sRootInv, gx = target[0], gy = target[1], gz = target[2];
+    let tx = m[0] * gx + m[4] * gy + m[8] * gz + m[12];
+    let ty = m[1] * gx + m[5] * gy + m[9] * gz + m[13];
+    let tz = m[2] * gx + m[6] * gy + m[10] * gz + m[14];
+    tb[0] = tx; tb[1] = ty; tb[2] = tz; top = 0;
+    down: for (let k = 1; k < n; k++) {
+      for (let q = pos[k - 1]; q < pos[k]; q++) {
+        // carryDown: p <- S^-1 R^T (p - (lt + off)); a zero scale stops the way down (the joints
+        // below it have nothing to aim with)
+        const o3 = 3 * path[q], o4 = 4 * path[q];
+        const sx = ls[o3], sy = ls[o3 + 1], sz = ls[o3 + 2];
+        if (!(sx !== 0 && sy !== 0 && sz !== 0)) break down;
+        const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+        const nq = x * x + y * y + z * z + w * w;
+        const s = nq > 0 ? 2 / nq : 0;
+        const xs = x * s, ys = y * s, zs = z * s;
+        const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+        const wx = w * xs, wy = w * ys, wz = w * zs;
+        const px = tx - (lt[o3] + off[o3]), py = ty - (lt[o3 + 1] + off[o3 + 1]), pz = tz - (lt[o3 + 2] + off[o3 + 2]);
+        tx = ((1 - (yy + zz)) * px + (xy + wz) * py + (xz - wy) * pz) / sx;
+        ty = ((xy - wz) * px + (1 - (xx + zz)) * py + (yz + wx) * pz) / sy;
+        tz = ((xz + wy) * px + (yz - wx) * py + (1 - (xx + yy)) * pz) / sz;
+      }
+      tb[3 * k] = tx; tb[3 * k + 1] = ty; tb[3 * k + 2] = tz; top = k;
+    }
+  }
+  // Up: the effector from its bone through the local matrices of the path bones (carryUp: not
+  // turned yet this sweep), and at each joint (once it is in the joint's parent space) the step,
+  // turning the joint and moving the effector with it.
+  const eo = chain.effectorOffset;
+  let fx = eo[0], fy = eo[1], fz = eo[2], k = n - 1, wrote = false;
+  for (let q = len - 1; q >= 0; q--) {
+    // carryUp: p <- T(lt + off) R S p
+    const o3 = 3 * path[q], o4 = 4 * path[q];
+    const x = lr[o4], y = lr[o4 + 1], z = lr[o4 + 2], w = lr[o4 + 3];
+    const nq = x * x + y * y + z * z + w * w;
+    const s = nq > 0 ? 2 / nq : 0;
+    const xs = x * s, ys = y * s, zs = z * s;
+    const xx = x * xs, xy = x * ys, xz = x * zs, yy = y * ys, yz = y * zs, zz = z * zs;
+    const wx = w * xs, wy = w * ys, wz = w * zs;
+    const px = fx * ls[o3], py = fy * ls[o3 + 1], pz = fz * ls[o3 + 2];
+    fx = (1 - (yy + zz)) * px + (xy - wz) * py + (xz + wy) * pz + (lt[o3] + off[o3]);
+    fy = (xy + wz) * px + (1 - (xx + zz)) * py + (yz - wx) * pz + (lt[o3 + 1] + off[o3 + 1]);
+    fz = (xz - wy) * px + (yz + wx) * py + (1 - (xx + yy)) * pz + (lt[o3 + 2] + off[o3 + 2]);
+    if (q === pos[k]) {
+      const lim = lims[k];
+      if (k <= top && wts[k] > 0 && lim !== null && lim !== undefined && lim.kind === 'hinge') {
+        sE[0] = fx; sE[1] = fy; sE[2] = fz;
+        sT[0] = tb[3 * k]; sT[1] = tb[3 * k + 1]; sT[2] = tb[3 * k + 2];
+        stepHingeJoint(skeleton, chain, k);
+        fx = sE[0]; fy = sE[1]; fz = sE[2];
+        wrote = true;
+      } else if (k <= top && wts[k] > 0) {
+        // The step at a cone or free joint, in locals: R1 = q R0 with q the turn taking e = E - J
+        // toward t = T - J (slerped by the weight), the cone clamp where R1 is outside the cone
+        // (clampCone; its swing test written out here first, the same test), the effector moved by
+        // q (R1 R0^-1 is q, up to rounding) or, after a clamp, by R1 R0^-1 (moveEffector).
+        const w = wts[k], j = J[k], limit = lim as Extract<JointLimit, { kind: 'cone' }> | null | undefined; // (o3, o4: this bone's)
+        // R0 = the rotation before the step, normalised (qnormalize's arithmetic)
+        let rx = lr[o4], ry = lr[o4 + 1], rz = lr[o4 + 2], rw = lr[o4 + 3];
+        const rl = Math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw);
+        if (!(rl > 0)) { rx = 0; ry = 0; rz = 0; rw = 1; } else { const q = 1 / rl; rx *= q; ry *= q; rz *= q; rw *= q; }
+        const jx = lt[o3] + off[o3], jy = lt[o3 + 1] + off[o3 + 1], jz = lt[o3 + 2] + off[o3 + 2];
+        const ex = fx - jx, ey = fy - jy, ez = fz - jz, tx = tb[3 * k] - jx, ty = tb[3 * k + 1] - jy, tz = tb[3 * k + 2] - jz;
+        const na = ex * ex + ey * ey + ez * ez, nb = tx * tx + ty * ty + tz * tz;
+        let x = rx, y = ry, z = rz, c = rw; // R1
+        let qx = 0, qy = 0, qz = 0, qw = 1, turned = false;
+        if (na > EPS * EPS && nb > EPS * EPS) {
+          // q = the shortest turn from e to t: (e x t, |e||t| + e.t) normalised, without normalising
+          // e and t first (quat.fromUnitVectors' result for e / |e| and t / |t|, up to rounding)
+          const lab = Math.sqrt(na * nb), dd = ex * tx + ey * ty + ez * tz;
+          if (dd < (-1 + 1e-12) * lab) {
+            // half turn about an axis perpendicular to e
+            let hx = 0, hy = -ez, hz = ey;
+            if (Math.abs(ex) > Math.abs(ez)) { hx = -ey; hy = ex; hz = 0; }
+            const l = Math.sqrt(hx * hx + hy * hy + hz * hz) || 1;
+            qx = hx / l; qy = hy / l; qz = hz / l; qw = 0;
+            if (w < 1) {
+              sQ[0] = qx; sQ[1] = qy; sQ[2] = qz; sQ[3] = qw;
+              slerpFromIdentity(sQ, wts, k);
+              qx = sQ[0]; qy = sQ[1]; qz = sQ[2]; qw = sQ[3];
+            }
+          } else {
+            const cx = ey * tz - ez * ty, cy = ez * tx - ex * tz, cz = ex * ty - ey * tx;
+            // a weight 2^-m (m <= 4; the Character's shared joints have 1/4): m halvings of the turn
+            let w2 = w, m = 0;
+            while (w2 < 1 && m < 4) { w2 *= 2; m++; } // (exact: w2 is 1 for w = 2^-m)
+            if (w < 1 && w2 === 1) {
+              // slerp(identity, q, 1/2) = (q + 1) / |q + 1| for q.w >= 0: with q unnormalised, (c, cw) of
+              // length L, the half turn is (c, cw + L), m times, then normalised (the same rotation as
+              // slerp's, up to rounding)
+              const c2 = cx * cx + cy * cy + cz * cz;
+              let cw = lab + dd;
+              for (let i = 0; i < m; i++) cw += Math.sqrt(c2 + cw * cw);
+              const q = 1 / Math.sqrt(c2 + cw * cw);
+              qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q;
+            } else if (w < 1) {
+              // slerp(identity, q, w) in one: the turn's angle a = atan2(|e x t|, e . t), q = (n sin(w a / 2), cos(w a / 2))
+              const lc = Math.sqrt(cx * cx + cy * cy + cz * cz);
+              if (lc > 0) {
+                const h = 0.5 * w * Math.atan2(lc, dd), f = Math.sin(h) / lc;
+                qx = cx * f; qy = cy * f; qz = cz * f; qw = Math.cos(h);
+              }
+            } else {
+              const cw = lab + dd, l = Math.sqrt(cx * cx + cy * cy + cz * cz + cw * cw);
+              if (l > 0) { const q = 1 / l; qx = cx * q; qy = cy * q; qz = cz * q; qw = cw * q; }
+            }
+          }
+          // R1 = q * R0 (quat.multiply written out)
+          x = qw * rx + qx * rw + qy * rz - qz * ry;
+          y = qw * ry - qx * rz + qy * rw + qz * rx;
+          z = qw * rz + qx * ry - qy * rx + qz * rw;
+          c = qw * rw - qx * rx - qy * ry - qz * rz;
+          turned = true;
+        }
+        let clamped = false;
+        if (limit !== null && limit !== undefined) {
+          // clampCone's swing test (see there): D = rest^-1 R1, inside when |D.xyz|^2 - (D.xyz . axis)^2 <= sin^2(maxAngle / 2)
+          const ax = -rr[o4], ay = -rr[o4 + 1], az = -rr[o4 + 2], aw = rr[o4 + 3];
+          const dx = aw * x + ax * c + ay * z - az * y, dy = aw * y - ax * z + ay * c + az * x, dz = aw * z + ax * y - ay * x + az * c;
+          const p = dx * jAxis[3 * k] + dy * jAxis[3 * k + 1] + dz * jAxis[3 * k + 2], sh = jHalf[2 * k];
+          if (limit.maxTwist !== undefined || dx * dx + dy * dy + dz * dz - p * p > sh * sh) {
+            sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+            sRest[0] = -ax; sRest[1] = -ay; sRest[2] = -az; sRest[3] = aw;
+            if (clampCone(limit, k)) { clamped = true; x = sR[0]; y = sR[1]; z = sR[2]; c = sR[3]; }
+          }
+        }
+        // qnormalize(R1), written out, into the pose
+        const l = Math.sqrt(x * x + y * y + z * z + c * c);
+        if (!(l > 0)) { x = 0; y = 0; z = 0; c = 1; } else { const q = 1 / l; x *= q; y *= q; z *= q; c *= q; }
+        lr[o4] = x; lr[o4 + 1] = y; lr[o4 + 2] = z; lr[o4 + 3] = c;
+        if (clamped) {
+          sR0[0] = rx; sR0[1] = ry; sR0[2] = rz; sR0[3] = rw; sR[0] = x; sR[1] = y; sR[2] = z; sR[3] = c;
+          sE[0] = fx; sE[1] = fy; sE[2] = fz;
+          moveEffector(skeleton, j);
+          fx = sE[0]; fy = sE[1]; fz = sE[2];
+        } else if (turned) {
+          // E <- J + q (E - J) (quat.rotateVec3 written out)
+          const vtx = 2 * (qy * ez - qz * ey), vty = 2 * (qz * ex - qx * ez), vtz = 2 * (qx * ey - qy * ex);
+          fx = ex + qw * vtx + (qy * vtz - qz * vty) + jx;
+          fy = ey + qw * vty + (qz * vtx - qx * vtz) + jy;
+          fz = ez + qw * vtz + (qx * vty - qy * vtx) + jz;
+        }
+        // else: R is R0 normalised again, the effector stays (up to rounding)
+        wrote = true;
+      }
+      k--;
+    }
+  }
+  sE[0] = fx; sE[1] = fy; sE[2] = fz;
+  return wrote;
 }
 
 /** Angle (radians) of the bend applied to each joint below the root when the chain is stuck straight. */
@@ -736,9 +1006,14 @@ export function solveCCD(skeleton: Skeleton, chain: CCDChain, target: Vec3, opti
  * in a row, changing only offsets of path bones or of their descendants in
  * between (the Character's planner: a solve per stretch refinement): it
  * updates the subtree once, after the last solve, with the same bits.
+ * `pathWorld` false leaves the path's world matrices stale too (only the
+ * local rotations are written), for a caller that reads no world matrix of
+ * the subtree before its own update of it: each solve recomputes the path it
+ * reads at its start (the planner: 24 of the ~750 bone matrices a frame of
+ * the bench's paper-workload reach).
  */
-export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult): CCDResult {
-  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, true);
+export function solveCCDPath(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCDOptions = CCD_DEFAULTS, result?: CCDResult, pathWorld = true): CCDResult {
+  return descend(skeleton, chain, target, options, result ?? { residual: 0, iterations: 0, reached: false }, pathWorld);
 }
 
 /** The descent of solveCCD into r: leaves the world matrices of the path up to date (see solveCCDPath). */
@@ -757,47 +1032,32 @@ function descend(skeleton: Skeleton, chain: CCDChain, target: Vec3, options: CCD
   }
   const J = chain.joints, n = J.length;
   if (n === 0 || chain.weights.length !== n || chain.limits.length !== n) throw new ElasticFFDError('solveCCD: chain', 'joints, weights and limits must have one entry per joint (build chains with createChain)');
-  const len = buildPath(skeleton, J);
-  prepareJoints(skeleton, chain);
-  // the caller may have posed the chain since the last update
-  skeleton.updateWorldPath(pathBuf, 0, len);
-
-  effectorPosition(sE, skeleton, chain);
-  let ex = sE[0] - target[0], ey = sE[1] - target[1], ez = sE[2] - target[2];
-  let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  const len = prepare(skeleton, chain);
+  if (skeleton.offsets.length !== 3 * skeleton.count) throw new ElasticFFDError(`${skeleton.where}.offsets`, `expected ${3 * skeleton.count} values (3 per bone), got ${skeleton.offsets.length}`);
   // the world matrix above the chain's root joint (no step moves it) and its inverse
   const p0 = skeleton.parents[J[0]];
   const P = p0 < 0 ? skeleton.rootMatrix : skeleton.world, po = p0 < 0 ? 0 : 16 * p0;
   const rootOk = mat4.invertAt(sRootInv, P, po) !== null;
-  let it = 0, bent = false, stale = false;
+  // The effector as the pose stands (the caller may have posed the chain or changed offsets since
+  // the last update), without the path's world matrices: carried up the path's local matrices into
+  // the root joint's parent space, then through P, as after a sweep. Only when that is within the
+  // tolerance (no sweep would run) are the matrices updated and the effector read from them, as
+  // before: the residual reported then is theirs (0 for a target on the effector's world point).
+  carryPathUp(skeleton, chain, len);
+  let ex = P[po] * sE[0] + P[po + 4] * sE[1] + P[po + 8] * sE[2] + P[po + 12] - target[0];
+  let ey = P[po + 1] * sE[0] + P[po + 5] * sE[1] + P[po + 9] * sE[2] + P[po + 13] - target[1];
+  let ez = P[po + 2] * sE[0] + P[po + 6] * sE[1] + P[po + 10] * sE[2] + P[po + 14] - target[2];
+  let residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  let stale = true; // the path's world matrices are not known to be this pose's
+  if (residual <= tolerance || iterations === 0) {
+    skeleton.updateWorldPath(pathBuf, 0, len); stale = false;
+    effectorPosition(sE, skeleton, chain);
+    ex = sE[0] - target[0]; ey = sE[1] - target[1]; ez = sE[2] - target[2];
+    residual = Math.sqrt(ex * ex + ey * ey + ez * ez);
+  }
+  let it = 0, bent = false;
   while (it < iterations && !(residual <= tolerance)) {
-    // One sweep, in the joints' parent spaces, with no world matrix (see the note on top).
-    // Down: the target into each joint's parent space, from the root's through the inverse local
-    // matrices of the path bones (none turned yet this sweep); top = the last joint it reached.
-    let top = -1;
-    if (rootOk) {
-      mat4.transformPoint(sT, sRootInv, target);
-      tBuf[0] = sT[0]; tBuf[1] = sT[1]; tBuf[2] = sT[2]; top = 0;
-      for (let k = 1; k < n; k++) {
-        let q = posBuf[k - 1];
-        while (q < posBuf[k] && carryDown(skeleton, pathBuf[q])) q++;
-        if (q < posBuf[k]) break; // a zero scale: the joints below it have nothing to aim with
-        tBuf[3 * k] = sT[0]; tBuf[3 * k + 1] = sT[1]; tBuf[3 * k + 2] = sT[2]; top = k;
-      }
-    }
-    // Up: the effector from its bone into the parent spaces, each step turning its joint and
-    // moving the effector with it (stepJoint, moveEffector), then through the local matrices of
-    // the bones up to the next joint (carryUp: not turned yet either).
-    const eo = chain.effectorOffset;
-    sE[0] = eo[0]; sE[1] = eo[1]; sE[2] = eo[2];
-    carryUp(skeleton, pathBuf[len - 1]);
-    for (let k = n - 1; k >= 0; k--) {
-      if (k <= top) {
-        sT[0] = tBuf[3 * k]; sT[1] = tBuf[3 * k + 1]; sT[2] = tBuf[3 * k + 2];
-        if (stepJoint(skeleton, chain, k)) stale = true;
-      }
-      if (k > 0) for (let q = posBuf[k] - 1; q >= posBuf[k - 1]; q--) carryUp(skeleton, pathBuf[q]);
-    }
+    if (sweep(skeleton, chain, len, rootOk, target)) stale = true;
     it++;
     // the effector in world space, through the world matrix above the root joint
     const x = sE[0], y = sE[1], z = sE[2];
