@@ -10,7 +10,7 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
-import { DeformPool, partRange, POOL_SEGMENTS, poolRanges } from '../../src/core/parallel/deform-pool.ts';
+import { DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
 
 const pools: DeformPool[] = [];
@@ -223,6 +223,70 @@ describe('deform pool', () => {
       expect(deepest).toBeGreaterThan(0.005 * reference.modelHeight);
     });
   }
+
+  // The parts' resident slices on the 'wasm' kernel (a slice of runs of >= 16 vertices on average, float32):
+  // their FFD inputs live in the part's thread's linear memory (FFDJob.wasmInput), a full skinning run writes
+  // them there (SkinningJob.skipTo), a list run's are copied there from the shared outputs, and the
+  // hierarchy-offset shift, its undo and the tolerance's face margin run there (kernels.c shift_out,
+  // shift_back, face_margin). The threads run in this process (the pool's startWorker hands it
+  // DeformThreads that the calling thread's run drives), so the parts' counts can be read: each way
+  // really ran. Planted once each: a dropped shift_back on that path failed here at frame 5 (workers 2; and
+  // every bit-for-bit test of this file); inputs of a list run not copied in, here alone (workers 0, frame 153:
+  // the other tests' parts run full runs only); the face margin measured by the JS loop on the shared outputs
+  // (not shifted there) at frame 81 (workers 2, tolerance on; and the reach and collider tests).
+  it.each([[CHARACTER_DEFAULTS.deformTolerance], [0]])("the parts' resident slices run in linear memory on 'wasm' (inputs skinned there or copied in, shift, margin, shift back): bit for bit the single thread over a reach, a kernel switch and back, on 3 threads and on 1 (deformTolerance %s)", (tol) => {
+    const model = createBuiltinCharacter({ forearmRings: 60 });
+    for (const workers of [2, 0]) {
+      const reference = new Character(model, BUILTIN_RIG, { deformTolerance: tol });
+      const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
+      const threads: DeformThread[] = [];
+      let control: Int32Array | null = null;
+      const pool = new DeformPool(split, (shared: DeformShared, part: number) => {
+        threads[part] = new DeformThread(shared, part);
+        control = new Int32Array(shared.control);
+        Atomics.add(control, 3, 1); // [READY]
+        return { terminate() {} };
+      }, { workers, minVertices: 0 });
+      pools.push(pool);
+      expect(pool.parts).toBe(workers + 1);
+      const own = (pool as unknown as { own: DeformThread }).own;
+      threads[0] = own;
+      const ownRun = own.run.bind(own);
+      own.run = () => { ownRun(); for (let k = 1; k < threads.length; k++) threads[k].run(); if (control) Atomics.store(control, 1, 0); }; // [LEFT]
+      const count = () => {
+        let inMem = 0, redirected = 0;
+        for (const t of threads) for (const p of t.parts) { inMem += p.inMemoryDeforms; redirected += p.redirectedDeforms; }
+        return { inMem, redirected };
+      };
+      const limb = reference.limbs.findIndex((l) => l.name === 'arm.L');
+      const target = new Float64Array(3);
+      reference.handPosition(target, limb);
+      target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
+      let atJs = { inMem: 0, redirected: 0 };
+      for (let f = 0; f < 200; f++) {
+        if (f === 5) for (const c of [reference, split]) c.reach(limb, target);
+        if (f === 120) for (const c of [reference, split]) c.reach(limb, null);
+        if (f === 60) { for (const c of [reference, split]) c.setOptions({ kernel: 'js' }); atJs = count(); }
+        if (f === 80) { for (const c of [reference, split]) c.setOptions({ kernel: 'wasm' }); expect(count(), 'no part ran in linear memory on the js kernel').toEqual(atJs); }
+        // a hand-edited lattice on a body at rest: it alone is re-deformed (a list run on one part)
+        // (refresh() forces the reference's deform step: the pool mirrors it with invalidate() and an update, else with a
+        // tolerance the two keep results of different frames' control points)
+        if (f === 190) {
+          for (const c of [reference, split]) { c.lattices[2].volume.controlPoints[5] += 0.005; c.refresh(); }
+          pool.invalidate(); pool.update();
+          expect(differing(pool, reference), `workers ${workers}, the refresh`).toBe(0);
+        }
+        reference.update(1 / 60); split.update(1 / 60); pool.update();
+        expect(differing(pool, reference), `workers ${workers}, frame ${f}`).toBe(0);
+      }
+      const { inMem, redirected } = count();
+      expect(redirected).toBeGreaterThan(0); // full runs skinned the inputs straight into the blocks
+      // list runs copied them in: one part of the whole mesh, with a tolerance (frames where one lattice alone is re-deformed;
+      // exact, the three are re-deformed together: full runs)
+      if (workers === 0 && tol > 0) expect(inMem - redirected).toBeGreaterThan(0);
+      expect(inMem).toBeGreaterThan(atJs.inMem);
+    }
+  });
 
   it('colliders toggled on a character with a pool: the pool refuses to run (a new pool is needed), in the project\'s words', () => {
     const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false });

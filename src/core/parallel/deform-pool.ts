@@ -75,7 +75,7 @@ import { OffsetBound, faceMargin, offsetBones } from '../deformer/offset-bound.t
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
-import { ViewSlots, wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
+import { wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
 import { lowerBound, PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
@@ -275,8 +275,28 @@ export class DeformPart {
   /** Per lattice: its block (vertex v of the slice's range at 12 (v - base) bytes, positions then normals), offsets until allocated. */
   private readonly wout: WasmOutput[] = [];
   private readonly shiftAtRes: Uint32Array[] = [];
+  /**
+   * Per resident lattice: its slice's FFD inputs' block (the same layout as wout; FFDJob.wasmInput), where a full
+   * skinning run on 'wasm' skins the slice (SkinningJob.skipTo) or it is copied from the shared positions/normals
+   * (inSrcP/inSrcN: views over the slice's range), shifted (kernels.c shift_out) and measured (face_margin); and the
+   * addresses there of shiftAtRes (u32), the shift weights (f32), the kept values (6 f32 a shifted vertex) and the
+   * sensitive set relative to the block (u32): DeformJob's layout. Offsets until allocated.
+   */
+  private readonly win: WasmOutput[] = [];
+  private readonly shAt: Int32Array;
+  private readonly shW: Int32Array;
+  private readonly shKeep: Int32Array;
+  private readonly sensAt: Int32Array;
+  private readonly inSrcP: Float32Array[] = [];
+  private readonly inSrcN: Float32Array[] = [];
+  /** A full run's skipped ranges (range-local, ascending; SkinningJob.skip) and where each is skinned instead (skipTo; 0: not skinned). */
+  private readonly skipBuf: Uint32Array;
+  private readonly skipTo: Int32Array;
+  private readonly start: number;
+  /** Counts (tests): deform() calls that ran on the input block in linear memory, and those of them whose inputs the skinning wrote there (skipTo). */
+  inMemoryDeforms = 0;
+  redirectedDeforms = 0;
   private readonly worldRun: WasmWorldRunner[] = [];
-  private readonly resView = new ViewSlots();
   private readonly wp = new Float64Array(WORLD_PARAMS);
   private resBytes = 0;
   private resPtr = 0;
@@ -287,6 +307,7 @@ export class DeformPart {
   constructor(shared: DeformShared, slot: number, s: number, e: number) {
     const n = shared.vertexCount, B = shared.boneCount;
     this.size = e - s;
+    this.start = s;
     const sk = this.skin;
     sk.skinMatrices = new Float64Array(shared.palette);
     this.skinMatrices = new Float64Array(shared.palette, 0, 16 * B);
@@ -355,7 +376,32 @@ export class DeformPart {
       this.shiftAtRes.push(Uint32Array.from(this.shifts[l].at, (x) => x - 3 * base));
       this.worldRun.push(new WasmWorldRunner());
     }
+    // the resident slices' input blocks and shift data, after the kept results (DeformJob's layout)
+    const L = shared.lattices.length;
+    this.shAt = new Int32Array(L); this.shW = new Int32Array(L); this.shKeep = new Int32Array(L); this.sensAt = new Int32Array(L);
+    let runTotal = 0;
+    for (let l = 0; l < L; l++) {
+      runTotal += this.runs[l].length;
+      const o: WasmOutput = { positions: 0, normals: 0, base: this.wout[l].base };
+      this.win.push(o);
+      if (this.residentOk[l] === 0) { this.inSrcP.push(positions.subarray(0, 0)); this.inSrcN.push(normals.subarray(0, 0)); continue; }
+      const lo = this.slice[2 * l], hi = this.slice[2 * l + 1], first = this.all[l][lo], last = this.all[l][hi - 1];
+      this.inSrcP.push(positions.subarray(3 * first, 3 * (last + 1))); this.inSrcN.push(normals.subarray(3 * first, 3 * (last + 1)));
+      const a = (12 * (last - first + 1) + 15) & ~15, ns = this.shifts[l].at.length, sens = this.sensitive[l];
+      for (let q = 0; q < sens.length; q++) {
+        if (sens[q] < 3 * first || sens[q] > 3 * last) throw new ElasticFFDError('DeformPart', `lattice ${l}: a sensitive vertex (${sens[q] / 3}) outside its slice's range [${first}, ${last}]`);
+      }
+      o.positions = bytes; o.normals = bytes + a; bytes += 2 * a;
+      this.shAt[l] = bytes; bytes += (4 * ns + 15) & ~15;
+      this.shW[l] = bytes; bytes += (4 * ns + 15) & ~15;
+      this.shKeep[l] = bytes; bytes += (24 * ns + 15) & ~15;
+      this.sensAt[l] = bytes; bytes += (4 * sens.length + 15) & ~15;
+    }
     this.resBytes = bytes;
+    this.skipBuf = new Uint32Array(runTotal);
+    this.skipTo = new Int32Array(runTotal);
+    sk.skip = this.skipBuf;
+    sk.skipTo = this.skipTo;
   }
 
   /**
@@ -367,7 +413,17 @@ export class DeformPart {
       const ptr = wk.alloc(this.resBytes);
       wk.freeWith(this, { ptr });
       this.resPtr = ptr;
-      for (let l = 0; l < this.wout.length; l++) if (this.residentOk[l] !== 0) { this.wout[l].positions += ptr; this.wout[l].normals += ptr; }
+      for (let l = 0; l < this.wout.length; l++) {
+        if (this.residentOk[l] === 0) continue;
+        this.wout[l].positions += ptr; this.wout[l].normals += ptr;
+        this.win[l].positions += ptr; this.win[l].normals += ptr;
+        this.shAt[l] += ptr; this.shW[l] += ptr; this.shKeep[l] += ptr; this.sensAt[l] += ptr;
+        // the constant lists (the kept values are written by each shift_out)
+        const base3 = 3 * this.wout[l].base, sens = this.sensitive[l], U = wk.u32;
+        U.set(this.shiftAtRes[l], this.shAt[l] >> 2);
+        wk.f32.set(this.shifts[l].weight, this.shW[l] >> 2);
+        for (let q = 0; q < sens.length; q++) U[(this.sensAt[l] >> 2) + q] = sens[q] - base3;
+      }
     }
     for (let l = 0; l < this.wout.length; l++) {
       if (this.residentOk[l] === 0) continue;
@@ -409,22 +465,30 @@ export class DeformPart {
       for (let q = 0; q < m; q++) { const v = lv[q]; if (atRest[owner[v]] !== 0) lv[k++] = v; }
       if (k > 0) n = tr.addVertices(lv, k);
     }
-    const skin = this.skin;
-    skin.indices = full ? null : tr.vertices;
-    skin.indexCount = full ? -1 : n;
-    if (n > 0) skin.run();
-    const P = this.positions, N = this.normals, bp = this.boneP, bn = this.boneN;
-    // kept results in linear memory on the 'wasm' kernel (where it runs); moved there or back when that changes
-    const wk = this.kernel === 'wasm' && this.resBytes > 0 ? wasmKernels() : null;
+    // kept results (and the FFD inputs) in linear memory on the 'wasm' kernel (where it runs); the kept results
+    // moved there or back when that changes
+    const wasmOn = this.kernel === 'wasm' && wasmKernels() !== null;
+    const wk = wasmOn && this.resBytes > 0 ? wasmKernels() : null;
     if ((wk !== null) !== this.residentNow) {
       const k = wk ?? wasmKernels();
       if (k !== null) this.moveResults(k, wk !== null);
       this.residentNow = wk !== null;
     }
+    const skin = this.skin;
+    skin.indices = full ? null : tr.vertices;
+    skin.indexCount = full ? -1 : n;
+    // a full run on 'wasm' leaves out the slices of the lattices kept this frame (written from their kept results
+    // below, over whatever is there) and skins the resident slices re-deformed this frame straight into their FFD
+    // input blocks (SkinningJob.skipTo), as the deform step does
+    skin.skipCount = full && wasmOn ? this.skipRuns(wk !== null) : 0;
+    if (n > 0) skin.run();
+    // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), deform() copies the inputs
+    const redirected = skin.skipCount > 0 && n > 0 && skin.lastPath === 'wasm';
+    const P = this.positions, N = this.normals, bp = this.boneP, bn = this.boneN;
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
       if ((flags[l] & 1) === 0 || lo === hi) continue;
-      this.deform(l, wk);
+      this.deform(l, wk, redirected);
     }
     for (let l = 0; l < L; l++) {
       const lo = this.slice[2 * l], hi = this.slice[2 * l + 1];
@@ -436,18 +500,71 @@ export class DeformPart {
     }
   }
 
-  /** Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, FFD into the kept results, shift back). */
-  private deform(l: number, wk: WasmKernels | null): void {
+  /**
+   * The runs of this part's slices of the lattices not at rest whose FFD does not run this frame (flags bit 0 clear),
+   * range-local and ascending, into skipBuf (skipTo 0: not skinned); with `redirect`, also the runs of the resident
+   * slices whose FFD runs, with their input block's addresses in skipTo (skinned there). Returns how many. The
+   * bone path's lattices share no vertex, so the runs are disjoint. Allocation-free.
+   */
+  private skipRuns(redirect: boolean): number {
+    const out = this.skipBuf, to = this.skipTo, flags = this.flags, s = this.start;
+    let n = 0;
+    for (let l = 0; l < this.ffd.length; l++) {
+      if (this.slice[2 * l] === this.slice[2 * l + 1] || this.atRest[l] !== 0) continue;
+      const into = redirect && (flags[l] & 1) !== 0 && this.residentOk[l] !== 0;
+      if ((flags[l] & 1) !== 0 && !into) continue;
+      const runs = this.runs[l], wi = this.win[l];
+      for (let r = 0; r < runs.length; r += 2) {
+        // insertion by start (a few runs a slice)
+        const a = runs[r] - s;
+        let q = n;
+        while (q > 0 && out[2 * q - 2] > a) {
+          out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; to[2 * q] = to[2 * q - 2]; to[2 * q + 1] = to[2 * q - 1]; q--;
+        }
+        out[2 * q] = a; out[2 * q + 1] = runs[r + 1] - s;
+        to[2 * q] = into ? wi.positions + 12 * (runs[r] - wi.base) : 0; to[2 * q + 1] = into ? wi.normals + 12 * (runs[r] - wi.base) : 0;
+        n++;
+      }
+    }
+    return n;
+  }
+
+  /**
+   * Lattice l on this part's slice, with the deform step's arithmetic (deform.ts: shift out, the margin, FFD into the
+   * kept results, shift back). A resident slice on 'wasm' (wk) does it on its input block in linear memory (filled by
+   * the skinning when `redirected`, else copied from the shared outputs) with kernels.c shift_out, face_margin and
+   * shift_back: the same bits as the JS loops (test/core/wasm/shift.test.ts).
+   */
+  private deform(l: number, wk: WasmKernels | null, redirected: boolean): void {
     const job = this.ffd[l], sh = this.shifts[l], at = sh.at;
     const d = sh.shift[3], shifted = d !== 0 && at.length > 0;
-    if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
-    // tolerance > 0: the margin of this FFD's inputs against the box faces (the deform step's, on this slice)
-    if (Atomics.load(this.control, TOLERANT) !== 0) faceMargin(this.margin[l], this.positions, this.sensitive[l], job.volume!);
+    const tolerant = Atomics.load(this.control, TOLERANT) !== 0;
     const inMem = wk !== null && this.residentOk[l] !== 0, wo = this.wout[l];
+    if (inMem) {
+      const k = wk as WasmKernels, wi = this.win[l];
+      if (!redirected) { k.f32.set(this.inSrcP[l], wi.positions >> 2); k.f32.set(this.inSrcN[l], wi.normals >> 2); }
+      else this.redirectedDeforms++;
+      this.inMemoryDeforms++;
+      const pS = k.scratch(24 * 8), F64 = k.f64, s8 = pS >> 3, ex = k.exports, v = sh.shift;
+      if (shifted) { F64[s8] = v[0]; F64[s8 + 1] = v[1]; F64[s8 + 2] = v[2]; ex.shift_out(wi.positions, this.shAt[l], this.shW[l], this.shKeep[l], at.length, pS); }
+      // tolerance > 0: the margin of this FFD's inputs against the box faces (the deform step's, on this slice)
+      if (tolerant) {
+        const vol = job.volume!, o = vol.origin, ax = vol.axes, sz = vol.size, mg = this.margin[l];
+        for (let i = 0; i < 3; i++) { F64[s8 + 3 + i] = o[i]; F64[s8 + 15 + i] = sz[i]; }
+        for (let i = 0; i < 9; i++) F64[s8 + 6 + i] = ax[i];
+        ex.face_margin(pS + 18 * 8, wi.positions, this.sensAt[l], this.sensitive[l].length, pS + 3 * 8);
+        mg[0] = F64[s8 + 18]; mg[1] = F64[s8 + 19]; // (the same view: face_margin allocates nothing)
+      }
+      job.wasmInput = wi;
+    } else {
+      if (shifted) shiftOut(this.positions, at, sh.weight, sh.keep, sh.shift);
+      if (tolerant) faceMargin(this.margin[l], this.positions, this.sensitive[l], job.volume!);
+      job.wasmInput = null;
+    }
     job.wasmOutput = inMem ? wo : null;
     job.run();
     if (shifted) {
-      if (inMem) shiftBack(this.resView.mem(l, wk, wo.positions, (wo.normals - wo.positions) >> 2), this.shiftAtRes[l], sh.keep);
+      if (inMem) (wk as WasmKernels).exports.shift_back(wo.positions, this.shAt[l], this.shKeep[l], at.length);
       else shiftBack(this.boneP, at, sh.keep);
     }
   }
@@ -462,7 +579,8 @@ function slots(shared: DeformShared): number {
 
 /** One thread's share of a frame: a DeformPart per range of its own (DeformShared.ranges), then the colliders' push on its vertices. */
 export class DeformThread {
-  private readonly parts: DeformPart[] = [];
+  /** Its parts, one per range (read by tests: their counts). */
+  readonly parts: DeformPart[] = [];
   /** The colliders' push on this thread's vertices (null: no colliders). */
   readonly collide: PartCollide | null;
   private readonly positions: Float32Array;
