@@ -112,7 +112,7 @@
  *   hierarchy-offset shift and the OffsetBound's face margin run there
  *   (kernels.c shift_out, face_margin; the kept values for shift_back in the
  *   same block), and the FFD reads them there (no copy in). The same bits as
- *   the JS loops (test/core/wasm/shift.test.ts; the pool keeps the JS).
+ *   the JS loops (test/core/wasm/shift.test.ts; the pool's parts likewise).
  *   Why: the million reach's onset (its first ~100 frames, three lattices
  *   re-deformed a frame: their springs really move, 2-1600 eps a frame, so
  *   no tolerance keeps them) spent 3.5 ms a frame in the JS shiftOut,

@@ -45,6 +45,16 @@
  * and kernels.c world_f32 writes W_l times them to the shared outputs: the
  * same bits as the JS toWorld); when that changes (a kernel switch,
  * WebAssembly compiled later) moveResults() copies them over, run by run.
+ * Such a slice's FFD inputs live there too (as DeformJob's since session 6:
+ * FFDJob.wasmInput, an input block of the same layout): a full skinning run on
+ * 'wasm' skins the slice straight into it when its lattice is re-deformed this
+ * frame (SkinningJob.skipTo; and leaves out the slices of the lattices kept
+ * this frame, which are written from their kept results), a list run or the
+ * JS fallback skins into the shared outputs and the slice is copied in; the
+ * hierarchy-offset shift, the face margin and the shift back run there
+ * (kernels.c shift_out, face_margin, shift_back: the JS loops' bits,
+ * test/core/wasm/shift.test.ts). Other slices and the 'js' kernel keep the
+ * shared arrays and the JS loops.
  *
  * The colliders' push of the reaching limbs' vertices (`colliders` option,
  * issue 10) is done by each part on its range after the above, with the
