@@ -1,5 +1,6 @@
 // Interleaved A/B of the deform pool on `million` reaching, 2 threads: this tree against another (env OLD, a copy of
-// src/ and bench/: `mkdir -p /tmp/pool-old && git archive main src bench | tar -x -C /tmp/pool-old`), frame by frame
+// src/, bench/ and package.json (the bench's `elastic-ffd/core` import resolves through it):
+// `mkdir -p /tmp/pool-old && git archive main src bench package.json | tar -x -C /tmp/pool-old`), frame by frame
 // in one process, outputs compared bit for bit every frame. The threads run in this process one after another (as
 // scripts/pool-balance.ts): CPU time of the update (both threads' work) and of the slower thread (the critical path).
 //   npx tsx scripts/pool-ab.mts [new|old: the tree imported first]   (env WARM: frames before, N: frames measured)
