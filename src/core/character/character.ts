@@ -125,6 +125,8 @@ export class Character {
   simTime = 0;
   /** Incremented whenever positions/normals are rewritten (a renderer uploads only then). */
   outputVersion = 0;
+  /** Incremented by each refresh() (its deform step redoes every vertex: a DeformPool then does too). */
+  refreshCount = 0;
 
   private readonly mesh: SkinnedMeshDesc;
   private readonly skinning = new SkinningJob();
@@ -559,6 +561,7 @@ export class Character {
    * pose or a lattice by hand, or while paused.
    */
   refresh(): void {
+    this.refreshCount++;
     this.measureOffsets();
     this.skeleton.updateWorld();
     this.deform(true);

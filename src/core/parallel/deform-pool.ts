@@ -664,6 +664,9 @@ function sharedCopy<T extends Float32Array | Float64Array | Uint16Array | Uint32
  * one. Run the character with `cpuDeform: false` (it then skips its own
  * skinning and lattices), and call `update()` after each `character.update()`:
  * `positions` / `normals` then hold what the character would have written.
+ * After `character.refresh()` the next `update()` redoes every vertex, as the
+ * refresh's deform step does (Character.refreshCount), so an update right
+ * after a refresh holds what the refresh computed, bit for bit.
  * A lattice rebuild (a new degree or selection) needs a new pool.
  */
 export class DeformPool {
@@ -696,6 +699,8 @@ export class DeformPool {
   private readonly flags: Int32Array;
   private readonly lattices: readonly unknown[];
   private force = true;
+  /** The character's refreshCount at the last update (a refresh forces every vertex, as the deform step's). */
+  private refreshes = 0;
   private kernel: KernelChoice;
   /** The deform tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined). */
   private readonly tol = new Float64Array(1);
@@ -799,6 +804,9 @@ export class DeformPool {
     const sk = c.skeleton, S = sk.skinMatrices, pal = this.palette, B = sk.count;
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
+    // refresh() forced the character's deform step (its kept results are from then): redo every vertex too, so
+    // an update right after a refresh holds what the refresh computed, bit for bit
+    if (c.refreshCount !== this.refreshes) { this.refreshes = c.refreshCount; this.force = true; }
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     const tolerance = c.deformJob.tolerance, exact = !(tolerance > 0);
     // a new tolerance: every kept result is recomputed (the deform step's rule)
