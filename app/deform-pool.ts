@@ -55,7 +55,7 @@
  * character). It makes no object per frame (the pool's own allocation is
  * measured in Node: test/parallel/worker-allocation.test.ts).
  */
-import { DEFORM_POOL_DEFAULTS, DeformPool, type Character, type DeformShared } from 'elastic-ffd/core';
+import { DeformPool, workersFor, type Character, type DeformShared } from 'elastic-ffd/core';
 import type { DeformWorkerMessage } from './deform-worker.ts';
 
 /** Why the pool cannot run on this page, or null when it can. */
@@ -68,10 +68,9 @@ export function poolUnavailable(): string | null {
   return null;
 }
 
-/** Worker threads besides the page's: hardwareConcurrency - 1, at least 1, at most the pool's default (2). */
+/** Worker threads besides the page's: hardwareConcurrency - 1, at least 1, at most the pool's default (2): workersFor. */
 export function defaultWorkers(): number {
-  const cores = (globalThis as { navigator?: { hardwareConcurrency?: number } }).navigator?.hardwareConcurrency ?? 2;
-  return Math.max(1, Math.min(DEFORM_POOL_DEFAULTS.workers, cores - 1));
+  return workersFor((globalThis as { navigator?: { hardwareConcurrency?: number } }).navigator?.hardwareConcurrency ?? 2);
 }
 
 /**

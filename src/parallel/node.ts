@@ -10,9 +10,10 @@
  *   pool.close();
  */
 import { createRequire } from 'node:module';
+import { availableParallelism } from 'node:os';
 import { pathToFileURL } from 'node:url';
 import { Worker } from 'node:worker_threads';
-import { DeformPool, type DeformPoolOptions, type DeformShared } from '../core/parallel/deform-pool.ts';
+import { DeformPool, workersFor, type DeformPoolOptions, type DeformShared } from '../core/parallel/deform-pool.ts';
 import type { Character } from '../core/character/index.ts';
 
 const fromSource = import.meta.url.endsWith('.ts');
@@ -32,8 +33,17 @@ function startNodeWorker(shared: DeformShared, part: number): Worker {
   return w;
 }
 
-/** A DeformPool whose workers are worker_threads; resolves once every worker is set up. */
+/** Worker threads besides the calling one on this machine: os.availableParallelism() - 1, at least 1, at most the pool's default (2): workersFor. */
+export function defaultNodeWorkers(): number {
+  return workersFor(availableParallelism());
+}
+
+/**
+ * A DeformPool whose workers are worker_threads; resolves once every worker is
+ * set up. `options.workers` left out: defaultNodeWorkers().
+ */
 export async function createNodeDeformPool(character: Character, options: DeformPoolOptions = {}): Promise<DeformPool> {
+  if (options.workers === undefined) options = { ...options, workers: defaultNodeWorkers() };
   const errors: Error[] = [];
   const pool = new DeformPool(character, (shared, part) => {
     const w = startNodeWorker(shared, part);

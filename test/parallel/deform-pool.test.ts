@@ -10,7 +10,8 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
-import { DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
+import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
+import { availableParallelism } from 'node:os';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
 
 const pools: DeformPool[] = [];
@@ -81,6 +82,14 @@ describe('deform pool', () => {
     // the equal contiguous split gave one thread every lattice vertex (the design note's case)
     const [s0, e0] = partRange([0, 0], 1_000_000, 2, 0);
     expect(s0).toBe(0); expect(e0).toBeGreaterThan(300_000);
+  });
+
+  it('the default worker count is the cores but one (the calling thread works too), 1 to DEFORM_POOL_DEFAULTS.workers; the Node adapter uses it when workers is left out', async () => {
+    expect([1, 2, 3, 4, 16, NaN].map(workersFor)).toEqual([1, 1, 2, 2, 2, 1]);
+    expect(DEFORM_POOL_DEFAULTS.workers).toBe(2);
+    const pool = await createNodeDeformPool(new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false }), { minVertices: 0 });
+    pools.push(pool);
+    expect(pool.parts).toBe(1 + Math.max(1, Math.min(2, availableParallelism() - 1)));
   });
 
   // deformTolerance: the default (1e-5 of the height: the pool makes the deform step's decisions, so a
