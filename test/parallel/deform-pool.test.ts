@@ -26,6 +26,19 @@ function differing(a: { positions: Float32Array; normals: Float32Array }, b: { p
   return k;
 }
 
+/**
+ * Lattices whose offset-bound margin (OffsetBound.margin: the last FFD's inputs' min distance to the box faces and max
+ * radius) differs between the pool (the min/max over its ranges' margin slots) and the single thread's deform step.
+ */
+function marginsDiffering(pool: DeformPool, reference: Character): number {
+  const a = (pool as unknown as { bounds: { margin: Float64Array }[] }).bounds;
+  const b = (reference.deformJob as unknown as { bounds: { margin: Float64Array }[] }).bounds;
+  expect(a.length).toBe(b.length);
+  let k = 0;
+  for (let l = 0; l < a.length; l++) if (!Object.is(a[l].margin[0], b[l].margin[0]) || !Object.is(a[l].margin[1], b[l].margin[1])) k++;
+  return k;
+}
+
 describe('deform pool', () => {
   it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
@@ -118,6 +131,11 @@ describe('deform pool', () => {
       ffds += reference.deformJob.deformedLattices; exactFFDs += exact.deformJob.deformedLattices; keptByOffset += reference.deformJob.keptByOffset;
       stretched = Math.max(stretched, reference.limbs[limb].stretch);
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
+      // the offset bound's margin, the min/max over the ranges' slots, is the single thread's (planted: every thread
+      // numbering its margin slots from 0 passed every other test of this file; this fails it at frame 5. The in-process
+      // resident test below does not see that plant: its threads run one after another and the builtin's sensitive
+      // vertices lie in one range a lattice)
+      if (tol > 0) expect(marginsDiffering(pool, reference), `frame ${f}: margins`).toBe(0);
       if (f === 100) staleWhileHeld = differing(split, reference);
     }
     expect(stretched).toBeGreaterThan(1.3); // the lattices really worked
@@ -288,6 +306,7 @@ describe('deform pool', () => {
         }
         reference.update(1 / 60); split.update(1 / 60); pool.update();
         expect(differing(pool, reference), `workers ${workers}, frame ${f}`).toBe(0);
+        if (tol > 0) expect(marginsDiffering(pool, reference), `workers ${workers}, frame ${f}: margins`).toBe(0);
       }
       const { inMem, redirected } = count();
       expect(redirected).toBeGreaterThan(0); // full runs skinned the inputs straight into the blocks
