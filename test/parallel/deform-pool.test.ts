@@ -64,6 +64,8 @@ describe('deform pool', () => {
       [2_682, [scattered], 3],
       [10, [], 4],
       [0, [], 2],
+      [0, [], 1],
+      [2, [], 3],
       [5, [block(0, 5)], 1],
     ];
     for (const [n, sels, T] of cases) {
@@ -72,13 +74,13 @@ describe('deform pool', () => {
       const seen = new Uint8Array(n);
       for (const rr of r) {
         for (let i = 0; i < rr.length; i += 2) {
-          expect(rr[i]).toBeLessThanOrEqual(rr[i + 1]);
+          expect(rr[i]).toBeLessThan(rr[i + 1]); // not empty (a DeformPart per range)
           if (i > 0) expect(rr[i]).toBeGreaterThan(rr[i - 1]); // ascending, not adjacent (adjacent ones are merged)
           for (let v = rr[i]; v < rr[i + 1]; v++) seen[v]++;
         }
       }
       expect(seen.every((k) => k === 1), `${n} vertices, ${T} threads`).toBe(true);
-      if (T === 1) expect(r[0]).toEqual([0, n]);
+      if (T === 1) expect(r[0]).toEqual(n > 0 ? [0, n] : []);
     }
     // blocks: thread t's share of each class (lattice l, or none) is the class's size / T (to within a vertex a segment, fewer than POOL_SEGMENTS here)
     for (const [n, sels, T] of cases.slice(0, 3)) {

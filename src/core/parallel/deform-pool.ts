@@ -148,8 +148,8 @@ export const POOL_SEGMENTS = 16;
 
 /**
  * The pool's split of `count` vertices over `threads`: per thread, its vertex
- * ranges as pairs [start, end) (ascending, disjoint, together covering every
- * vertex once). Design note: why not one contiguous range per thread. A
+ * ranges as pairs [start, end) (non-empty, ascending, disjoint, together
+ * covering every vertex once; a thread may get none). Design note: why not one contiguous range per thread. A
  * lattice's vertices cost several times a plain vertex while it deforms (the
  * FFD with normals, then the world write) and less than one while it is kept
  * (the world write only; skinning skips them), and which lattices deform
@@ -168,7 +168,7 @@ export const POOL_SEGMENTS = 16;
  */
 export function poolRanges(count: number, selections: readonly ArrayLike<number>[], threads: number): number[][] {
   const out: number[][] = Array.from({ length: threads }, () => []);
-  if (threads <= 1 || count === 0) { if (count > 0 || threads >= 1) out[0].push(0, count); return out; }
+  if (threads <= 1 || count === 0) { if (threads >= 1 && count > 0) out[0].push(0, count); return out; } // no empty range
   const cls = new Int32Array(count).fill(-1);
   selections.forEach((sel, l) => { for (let q = 0; q < sel.length; q++) cls[sel[q]] = l; });
   const min = Math.max(1, Math.floor(count / POOL_SEGMENTS));
