@@ -1,5 +1,5 @@
 /**
- * Whole-character workloads of issue 14, milliseconds per update, one core:
+ * Whole-character workloads of issue 14, milliseconds per update, one core (the `workers` cases: N + 1 threads):
  * - 'paper-workload': the built-in character with `forearmRings: 60` and
  *   `headRings: 5` (each forearm lattice 1,488 vertices, the neck lattice
  *   1,585; the record's `lattice*` params give the counts), reaching a moving target beyond plain

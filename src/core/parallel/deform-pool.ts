@@ -57,25 +57,29 @@
  * shared arrays and the JS loops.
  *
  * The colliders' push of the reaching limbs' vertices (`colliders` option,
- * issue 10) is done by each part on its range after the above, with the
+ * issue 10) is done by each thread on its ranges after all its parts ran
+ * (DeformThread: one PartCollide a thread), with the
  * single thread's functions and decisions (pool-collide.ts: two barriers per
  * reaching limb), so it too is bit for bit the single thread's.
  *
  * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
- * counts the worker parts still running, [STOP] ends the workers, [READY]
+ * counts the worker threads still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
- * update, a kernel switch), [TOLERANT] 1 when the deform tolerance is above 0
- * (each part then measures its FFD inputs' margin to the box faces for the
- * offset bound, offset-bound.ts, into [margins]). The calling thread runs part
- * 0 itself and then waits for [LEFT] to reach 0: `wait: 'block'` with
+ * update, a kernel switch, a new tolerance, a Character.refresh(), a frame
+ * after the colliders' push, invalidate()), [TOLERANT] 1 when the deform
+ * tolerance is above 0 (each part then measures its FFD inputs' margin to the
+ * box faces for the offset bound, offset-bound.ts, into its slot of
+ * [margins]). The calling thread runs thread 0's parts itself and then waits
+ * for [LEFT] to reach 0: `wait: 'block'` with
  * `Atomics.wait` (allowed on Node's main thread and in workers), `wait:
  * 'spin'` polling `Atomics.load` (a browser page's main thread, where
  * `Atomics.wait` throws; app/deform-pool.ts says why spinning, measured).
  * Nothing is allocated per frame.
  *
  * Small characters stay on the calling thread: below `minVertices` (or with
- * `workers: 0`) there is one part and no worker is started.
+ * `workers: 0`) there is one thread with one range (one part) and no worker
+ * is started.
  */
 import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
@@ -633,13 +637,13 @@ export type StartWorker = (shared: DeformShared, part: number) => PoolWorker;
 
 /** Optional calls of the worker loop (an adapter's or a measurement's); neither is needed to run the pool. */
 export interface DeformWorkerHooks {
-  /** After the part is set up and counted in [READY] (a browser adapter posts a message: its page cannot block on [READY]). */
+  /** After the thread's parts are set up and counted in [READY] (a browser adapter posts a message: its page cannot block on [READY]). */
   ready?: () => void;
-  /** After each frame's part ran, before it is counted done (the worker-path allocation test reads its heap here). */
+  /** After each frame's parts (and colliders' push) ran, before the thread is counted done (the worker-path allocation test reads its heap here). */
   frame?: () => void;
 }
 
-/** The worker side: sets up its part, says it is ready, then runs a part per generation until told to stop. Blocks its thread. */
+/** The worker side: sets up thread `part`'s parts (DeformThread), says it is ready, then runs them once per generation until told to stop. Blocks its thread. */
 export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
   const job = new DeformThread(shared, part);
@@ -683,7 +687,7 @@ function sharedCopy<T extends Float32Array | Float64Array | Uint16Array | Uint32
 export class DeformPool {
   readonly positions: Float32Array;
   readonly normals: Float32Array;
-  /** Parts (threads) the vertices are split over; 1: the calling thread alone. */
+  /** Threads the vertices are split over, the calling one included (each runs a DeformPart per range of its own); 1: the calling thread alone. */
   readonly parts: number;
   readonly options: Readonly<Required<DeformPoolOptions>>;
   private readonly character: Character;

@@ -1,7 +1,8 @@
 /**
  * The colliders' final vertex push (issue 10) in the deform pool: each part
- * pushes its range's reaching-limb vertices out of the body colliders after
- * its skinning and lattices, as `Character.projectLimbs` does on one thread
+ * (here: a thread of the pool, DeformThread, with all of its vertex ranges)
+ * pushes its ranges' reaching-limb vertices out of the body colliders after
+ * their skinning and lattices, as `Character.projectLimbs` does on one thread
  * (`LimbCollision.projectVertices`, src/core/collide/limb.ts).
  *
  * Design note: why the output stays bit for bit the single thread's.
