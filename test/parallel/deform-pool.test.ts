@@ -298,13 +298,20 @@ describe('deform pool', () => {
         if (f === 60) { for (const c of [reference, split]) c.setOptions({ kernel: 'js' }); atJs = count(); }
         if (f === 80) { for (const c of [reference, split]) c.setOptions({ kernel: 'wasm' }); expect(count(), 'no part ran in linear memory on the js kernel').toEqual(atJs); }
         // a hand-edited lattice on a body at rest: it alone is re-deformed (a list run on one part)
-        // (refresh() forces the reference's deform step: the pool's next update sees the character's refreshCount and
+        // (refresh() forces the reference's deform step: the pool's next update sees the character's forcedDeforms and
         // redoes every vertex too, else with a tolerance the two keep results of different frames' control points: 1,488
         // vertices differed a frame later when it did not)
         if (f === 190) {
           for (const c of [reference, split]) { c.lattices[2].volume.controlPoints[5] += 0.005; c.refresh(); }
           pool.update();
           expect(differing(pool, reference), `workers ${workers}, the refresh`).toBe(0);
+        }
+        // reset() forces the deform step too (found in review: with a tolerance 385 vertices differed right after it while
+        // only refresh() was counted)
+        if (f === 100) {
+          for (const c of [reference, split]) c.reset();
+          pool.update();
+          expect(differing(pool, reference), `workers ${workers}, the reset`).toBe(0);
         }
         reference.update(1 / 60); split.update(1 / 60); pool.update();
         expect(differing(pool, reference), `workers ${workers}, frame ${f}`).toBe(0);

@@ -125,8 +125,8 @@ export class Character {
   simTime = 0;
   /** Incremented whenever positions/normals are rewritten (a renderer uploads only then). */
   outputVersion = 0;
-  /** Incremented by each refresh() (its deform step redoes every vertex: a DeformPool then does too). */
-  refreshCount = 0;
+  /** Incremented by each forced deform step (the build, refresh(), reset(): every vertex redone; a DeformPool then redoes every vertex too). */
+  forcedDeforms = 0;
 
   private readonly mesh: SkinnedMeshDesc;
   private readonly skinning = new SkinningJob();
@@ -561,7 +561,6 @@ export class Character {
    * pose or a lattice by hand, or while paused.
    */
   refresh(): void {
-    this.refreshCount++;
     this.measureOffsets();
     this.skeleton.updateWorld();
     this.deform(true);
@@ -757,7 +756,7 @@ export class Character {
 
   private deform(force: boolean): void {
     if (!this.options.cpuDeform && !force) return;
-    if (force) this.deformJob.force = true;
+    if (force) { this.deformJob.force = true; this.forcedDeforms++; }
     if (this.deformJob.run()) this.outputVersion++;
   }
 

@@ -66,7 +66,7 @@
  * counts the worker threads still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
- * update, a kernel switch, a new tolerance, a Character.refresh(), a frame
+ * update, a kernel switch, a new tolerance, a Character.refresh() or reset(), a frame
  * after the colliders' push, invalidate()), [TOLERANT] 1 when the deform
  * tolerance is above 0 (each part then measures its FFD inputs' margin to the
  * box faces for the offset bound, offset-bound.ts, into its slot of
@@ -679,9 +679,9 @@ function sharedCopy<T extends Float32Array | Float64Array | Uint16Array | Uint32
  * one. Run the character with `cpuDeform: false` (it then skips its own
  * skinning and lattices), and call `update()` after each `character.update()`:
  * `positions` / `normals` then hold what the character would have written.
- * After `character.refresh()` the next `update()` redoes every vertex, as the
- * refresh's deform step does (Character.refreshCount), so an update right
- * after a refresh holds what the refresh computed, bit for bit.
+ * After `character.refresh()` or `reset()` the next `update()` redoes every
+ * vertex, as their forced deform step does (Character.forcedDeforms), so an
+ * update right after one holds what it computed, bit for bit.
  * A lattice rebuild (a new degree or selection) needs a new pool.
  */
 export class DeformPool {
@@ -714,8 +714,8 @@ export class DeformPool {
   private readonly flags: Int32Array;
   private readonly lattices: readonly unknown[];
   private force = true;
-  /** The character's refreshCount at the last update (a refresh forces every vertex, as the deform step's). */
-  private refreshes = 0;
+  /** The character's forcedDeforms at the last update (a refresh() or reset() forces every vertex, as its deform step). */
+  private forcedDeforms = 0;
   private kernel: KernelChoice;
   /** The deform tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined). */
   private readonly tol = new Float64Array(1);
@@ -819,9 +819,9 @@ export class DeformPool {
     const sk = c.skeleton, S = sk.skinMatrices, pal = this.palette, B = sk.count;
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
-    // refresh() forced the character's deform step (its kept results are from then): redo every vertex too, so
-    // an update right after a refresh holds what the refresh computed, bit for bit
-    if (c.refreshCount !== this.refreshes) { this.refreshes = c.refreshCount; this.force = true; }
+    // refresh() or reset() forced the character's deform step (its kept results are from then): redo every vertex
+    // too, so an update right after one holds what it computed, bit for bit
+    if (c.forcedDeforms !== this.forcedDeforms) { this.forcedDeforms = c.forcedDeforms; this.force = true; }
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     const tolerance = c.deformJob.tolerance, exact = !(tolerance > 0);
     // a new tolerance: every kept result is recomputed (the deform step's rule)
