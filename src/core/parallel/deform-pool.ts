@@ -160,9 +160,12 @@ export const POOL_SEGMENTS = 16;
  * changes from frame to frame. Real meshes keep a limb's vertices together
  * (the 1M-vertex bench character has its three lattices' 300k vertices
  * first), so with equal contiguous ranges one thread got every lattice:
- * measured on `million` reaching (scripts/pool-probe.ts), the calling
+ * measured on `million` reaching (a probe script, not kept), the calling
  * thread's part took 12.9 ms of a 12.9 ms update with 1 worker (the worker's
- * part finished well before). So the vertices are first cut into segments
+ * part finished well before); with these ranges, scripts/pool-balance.ts 2
+ * (the threads' parts run one after another, CPU time): 9.59 / 9.58 ms a
+ * thread, critical path 9.9 ms against 20.5 ms on one thread (commit
+ * 4ca6c91). So the vertices are first cut into segments
  * where the class of a vertex (which lattice it is in, or none) changes, runs
  * shorter than count / POOL_SEGMENTS merged with their neighbours, and each
  * segment is split into `threads` nearly equal pieces, piece t for thread t:
