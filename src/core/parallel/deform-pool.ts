@@ -120,8 +120,10 @@ export const DEFORM_POOL_DEFAULTS: Readonly<Required<DeformPoolOptions>> = Objec
  * The adapters' default number of worker threads on a machine with `cores`
  * logical cores: cores - 1 (the calling thread runs its share too), at least
  * 1, at most DEFORM_POOL_DEFAULTS.workers. More threads than cores measured
- * slower: `million` reaching on 2 cores, 8.9 ms an update with 1 worker and
- * 12.8 ms with 2 (`npm run -s bench -- --cpu --filter workers=`, wall clock).
+ * slower: `million` reaching on 2 cores (AMD EPYC, shared), 8.9 ms an update
+ * with 1 worker and 12.8 ms with 2 (`npm run -s bench -- --cpu --filter
+ * workers=`, wall clock). (On one core the rule still gives 1 worker: two
+ * threads on that core.)
  */
 export function workersFor(cores: number): number {
   return Math.max(1, Math.min(DEFORM_POOL_DEFAULTS.workers, Math.floor(cores) - 1 || 1));
