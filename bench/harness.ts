@@ -34,7 +34,9 @@
  * stopping early (never below 3 runs) once the case has used maxCaseMs. The
  * record's `median` is the median over runs; `min`/`max` are the extremes.
  * Output: a table, or with --json one JSON array of records
- * {"name","params":{...},"median","unit","runs", ...} (docs: performance.md).
+ * {"name","params":{...},"median","unit","runs", ...} (README, "Benchmark
+ * records"); with --cpu also "clock": 'cpu', or 'wall' for a case on several
+ * threads (BenchCase.clock: CPU time would add the threads up).
  */
 import { SUITES } from './suites/index.ts';
 import type { BenchCase, BenchContext, ParamValue } from './suite.ts';
