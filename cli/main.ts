@@ -2,10 +2,12 @@
  * The `elastic-ffd` command line: a thin dispatcher over the library. Each
  * sub-command lives in cli/commands/<name>.ts and exports
  * `run(args: string[]): Promise<number>` (the exit code) and `usage: string`.
+ * This file imports nothing at its top: `--help` loads this module alone (a
+ * static import of the library's error class or the flag names pulled the
+ * whole core into its start, 1.2 MB of bundle with the kernels' base64:
+ * measured 1.48-1.51x a bare `node -e 0` against 1.5x allowed); the error
+ * path imports what it needs once a command has loaded it anyway.
  */
-import { ElasticFFDError } from 'elastic-ffd/core';
-import { asFlagError } from './options.ts';
-import { messageNamingFile } from './character-source.ts';
 
 const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args: string[]): Promise<number>; usage: string }> }> = {
   deform: { summary: 'deform a point set or mesh (JSON, OBJ, PLY) with a lattice file', load: () => import('./commands/deform.ts') },
@@ -57,6 +59,7 @@ export async function main(argv: string[]): Promise<number> {
   try {
     return await mod.run(rest);
   } catch (thrown) {
+    const [{ ElasticFFDError }, { asFlagError }, { messageNamingFile }] = await Promise.all([import('elastic-ffd/core'), import('./options.ts'), import('./character-source.ts')]);
     // the library names its fields (scenario.target); the user typed flags (--reach)
     const err = asFlagError(thrown);
     if (err instanceof ElasticFFDError || (err instanceof Error && (err as NodeJS.ErrnoException).code)) {

@@ -54,8 +54,9 @@ export interface LatticeInfo {
  * added for elastic bones), and the rig checks' warnings, from a Character
  * built as at run time (its lattices fitted, its vertices selected).
  */
-export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[] } {
-  const ch = new Character(model, rig);
+export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[]; character: Character } {
+  // cpuDeform: false: nothing here reads the mesh (rigWarnings deforms a probe copy of its own)
+  const ch = new Character(model, rig, { cpuDeform: false });
   const lattices = ch.lattices.map((l) => {
     const d = l.volume.degree, sz = l.volume.size;
     return {
@@ -64,7 +65,7 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: La
       detail: `${l.elastic ? 'elastic' : 'jiggle'}, degree ${d.join('x')} (${(d[0] + 1) * (d[1] + 1) * (d[2] + 1)} control points), box ${Array.from(sz, (v) => v.toPrecision(3)).join(' x ')} (bone space)`,
     };
   });
-  return { lattices, warnings: ch.rigWarnings() };
+  return { lattices, warnings: ch.rigWarnings(), character: ch };
 }
 
 /** Suggested `--reach` targets for one limb (world space, model units). */
@@ -95,9 +96,15 @@ export interface LimbTargets {
  */
 const TARGET_DIRS = { near: [0.45, -0.35, 0.82], stretch: [0.75, 0.05, 0.65], outOfReach: [0.35, 0.3, 0.9] } as const;
 
-/** One set of suggested targets per limb of `rig` on `model`. */
-export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?: Map<string, ArrayLike<number>>): LimbTargets[] {
-  const ch = new Character(model, rig, {}, vertexLists);
+/**
+ * One set of suggested targets per limb of `rig` on `model`. `built`: a Character of them at rest, never
+ * updated (latticeInfo's), to read the limbs from instead of building one.
+ */
+export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?: Map<string, ArrayLike<number>>, built?: Character): LimbTargets[] {
+  // cpuDeform: false, here and in the checks: the skeleton, IK and lattices run, the mesh is not skinned
+  // or deformed. The hand does not depend on the mesh (test/cli/inspect.test.ts checks the scenario's
+  // frames are the same bits either way); the deform step was half of inspect's time on CesiumMan.
+  const ch = built ?? new Character(model, rig, { cpuDeform: false }, vertexLists);
   const roots = ch.limbs.map((_, i) => ch.chainRoot([0, 0, 0], i));
   const midX = roots.reduce((a, r) => a + r[0], 0) / Math.max(1, roots.length);
   // three significant digits of the character's size (a limb's reach), not of each coordinate
@@ -108,7 +115,7 @@ export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?
   // ~45 updates): where the body's limits stop the limb short of a 40% stretch,
   // the target comes closer (30%, 20%, 10%) until it is reached.
   const reaches = (limb: string, target: [number, number, number]) => {
-    const c = new Character(model, rig, {}, vertexLists);
+    const c = new Character(model, rig, { cpuDeform: false }, vertexLists);
     return runScenario(c, { limb, target, hold: 1.5, duration: 1.5, fps: 30 }).summary.reached;
   };
   return ch.limbs.map((l, i) => {
@@ -226,7 +233,7 @@ export async function inspectCharacter(file: string | null, opts: { rig?: string
     rigSource,
     lattices: built.lattices,
     rigWarnings: built.warnings,
-    targets: suggestTargets(model, rig),
+    targets: suggestTargets(model, rig, undefined, built.character),
   };
 }
 

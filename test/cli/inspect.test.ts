@@ -7,7 +7,12 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { captureCli } from '../helpers/cli.ts';
 import { boneTree, compactJson, inspectCharacter } from '../../cli/commands/inspect.ts';
-import { BUILTIN_RIG } from '../../src/core/builtin/index.ts';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { Character } from '../../src/core/character/index.ts';
+import { runScenario } from '../../src/core/character/scenario.ts';
+import { autoRig } from '../../src/core/rig/autorig.ts';
+import type { CharacterModel } from '../../src/core/model.ts';
+import type { RigDesc } from '../../src/core/rig/types.ts';
 import { parseRig } from '../../src/core/rig/rigfile.ts';
 import { loadGltf } from '../../src/io/gltf.ts';
 import { HAVE_MODELS, modelPath, modelStats } from '../io/models.ts';
@@ -151,6 +156,30 @@ describe('inspect', () => {
     expect(missing.code).toBe(1);
     expect(missing.err).toMatch(/does-not-exist\.glb: cannot read the file/);
     expect((await capture(['inspect', 'model.obj'])).err).toMatch(/expected a \.glb or \.gltf file/);
+  });
+
+  // inspect's target checks run the reach scenario with cpuDeform: false (no skinning, no lattice FFD): sound
+  // only while the hand, the stretch and the summary do not depend on the mesh. Checked on the built-in
+  // character and the shared models, each limb, a target within reach and one beyond it.
+  it('the reach scenario gives the same frames, bit for bit, without the CPU deform step (what inspect relies on)', async () => {
+    const cases: [string, CharacterModel, RigDesc][] = [['built-in', createBuiltinCharacter(), BUILTIN_RIG]];
+    if (HAVE_MODELS) for (const f of ['CesiumMan.glb', 'RiggedFigure.glb', 'RiggedSimple.glb']) { const { model } = await loadGltf(modelPath(f)); cases.push([f, model, autoRig(model).rig]); }
+    let checked = 0;
+    for (const [name, model, rig] of cases) {
+      const probe = new Character(model, rig);
+      probe.limbs.forEach((l, i) => {
+        for (const far of [0.3, 1.5]) {
+          const h = probe.handPosition([0, 0, 0], i), R = probe.restReach(i);
+          const target: [number, number, number] = [h[0] + far * R, h[1] + 0.1 * R, h[2] + 0.5 * R];
+          const run = (cpuDeform: boolean) => runScenario(new Character(model, rig, { cpuDeform }), { limb: l.name, target, hold: 1, duration: 1.5, fps: 30 });
+          const a = run(true), b = run(false);
+          expect(b.frames, `${name} ${l.name} ${far}`).toEqual(a.frames);
+          expect(b.summary, `${name} ${l.name} ${far}`).toEqual(a.summary);
+          checked++;
+        }
+      });
+    }
+    expect(checked).toBeGreaterThanOrEqual(4);
   });
 
   it('draws a tree and keeps short arrays on one line', () => {
