@@ -146,9 +146,13 @@ export function partRange(out: Int32Array | number[], count: number, parts: numb
 }
 
 /**
- * Most segments poolRanges cuts the vertices into before splitting each over
- * the threads (a thread runs one DeformPart per piece: its fixed cost, the
- * trackers' bone pass and the per-lattice setup, is paid per piece).
+ * poolRanges' segment length: runs of one class shorter than count /
+ * POOL_SEGMENTS vertices are gathered with their neighbours. So about
+ * POOL_SEGMENTS segments of at least that length, and the short ones left
+ * before a long run and at the end: up to about 2 POOL_SEGMENTS + 1 (1,600
+ * vertices as 100 of a lattice, 50 of the rest, repeated: 21). Each segment is
+ * split over the threads, and a thread runs one DeformPart per piece: its fixed
+ * cost, the trackers' bone pass and the per-lattice setup, is paid per piece.
  */
 export const POOL_SEGMENTS = 16;
 
