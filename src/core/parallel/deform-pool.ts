@@ -94,7 +94,11 @@ import { WasmWorldRunner } from '../wasm/world.ts';
 import { lowerBound, PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
-  /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
+  /**
+   * Worker threads besides the calling thread (which runs its own share of the ranges too); 0: the calling thread
+   * alone. Left out: DEFORM_POOL_DEFAULTS.workers (2) here; the adapters (createNodeDeformPool, the app's) use
+   * workersFor(cores) instead.
+   */
   workers?: number;
   /** Characters with fewer vertices than this stay on the calling thread. */
   minVertices?: number;
