@@ -26,6 +26,19 @@ function differing(a: { positions: Float32Array; normals: Float32Array }, b: { p
   return k;
 }
 
+/**
+ * Lattices whose offset-bound margin (OffsetBound.margin: the last FFD's inputs' min distance to the box faces and max
+ * radius) differs between the pool (the min/max over its ranges' margin slots) and the single thread's deform step.
+ */
+function marginsDiffering(pool: DeformPool, reference: Character): number {
+  const a = (pool as unknown as { bounds: { margin: Float64Array }[] }).bounds;
+  const b = (reference.deformJob as unknown as { bounds: { margin: Float64Array }[] }).bounds;
+  expect(a.length).toBe(b.length);
+  let k = 0;
+  for (let l = 0; l < a.length; l++) if (!Object.is(a[l].margin[0], b[l].margin[0]) || !Object.is(a[l].margin[1], b[l].margin[1])) k++;
+  return k;
+}
+
 describe('deform pool', () => {
   it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
@@ -51,6 +64,8 @@ describe('deform pool', () => {
       [2_682, [scattered], 3],
       [10, [], 4],
       [0, [], 2],
+      [0, [], 1],
+      [2, [], 3],
       [5, [block(0, 5)], 1],
     ];
     for (const [n, sels, T] of cases) {
@@ -59,13 +74,13 @@ describe('deform pool', () => {
       const seen = new Uint8Array(n);
       for (const rr of r) {
         for (let i = 0; i < rr.length; i += 2) {
-          expect(rr[i]).toBeLessThanOrEqual(rr[i + 1]);
+          expect(rr[i]).toBeLessThan(rr[i + 1]); // not empty (a DeformPart per range)
           if (i > 0) expect(rr[i]).toBeGreaterThan(rr[i - 1]); // ascending, not adjacent (adjacent ones are merged)
           for (let v = rr[i]; v < rr[i + 1]; v++) seen[v]++;
         }
       }
       expect(seen.every((k) => k === 1), `${n} vertices, ${T} threads`).toBe(true);
-      if (T === 1) expect(r[0]).toEqual([0, n]);
+      if (T === 1) expect(r[0]).toEqual(n > 0 ? [0, n] : []);
     }
     // blocks: thread t's share of each class (lattice l, or none) is the class's size / T (to within a vertex a segment, fewer than POOL_SEGMENTS here)
     for (const [n, sels, T] of cases.slice(0, 3)) {
@@ -118,6 +133,11 @@ describe('deform pool', () => {
       ffds += reference.deformJob.deformedLattices; exactFFDs += exact.deformJob.deformedLattices; keptByOffset += reference.deformJob.keptByOffset;
       stretched = Math.max(stretched, reference.limbs[limb].stretch);
       expect(differing(pool, reference), `frame ${f}`).toBe(0);
+      // the offset bound's margin, the min/max over the ranges' slots, is the single thread's (planted: every thread
+      // numbering its margin slots from 0 passed every other test of this file; this fails it at frame 5. The in-process
+      // resident test below does not see that plant: its threads run one after another and the builtin's sensitive
+      // vertices lie in one range a lattice)
+      if (tol > 0) expect(marginsDiffering(pool, reference), `frame ${f}: margins`).toBe(0);
       if (f === 100) staleWhileHeld = differing(split, reference);
     }
     expect(stretched).toBeGreaterThan(1.3); // the lattices really worked
@@ -278,7 +298,7 @@ describe('deform pool', () => {
         if (f === 60) { for (const c of [reference, split]) c.setOptions({ kernel: 'js' }); atJs = count(); }
         if (f === 80) { for (const c of [reference, split]) c.setOptions({ kernel: 'wasm' }); expect(count(), 'no part ran in linear memory on the js kernel').toEqual(atJs); }
         // a hand-edited lattice on a body at rest: it alone is re-deformed (a list run on one part)
-        // (refresh() forces the reference's deform step: the pool's next update sees the character's refreshCount and
+        // (refresh() forces the reference's deform step: the pool's next update sees the character's forcedDeforms and
         // redoes every vertex too, else with a tolerance the two keep results of different frames' control points: 1,488
         // vertices differed a frame later when it did not)
         if (f === 190) {
@@ -286,8 +306,16 @@ describe('deform pool', () => {
           pool.update();
           expect(differing(pool, reference), `workers ${workers}, the refresh`).toBe(0);
         }
+        // reset() forces the deform step too (found in review: with a tolerance 385 vertices differed right after it while
+        // only refresh() was counted)
+        if (f === 100) {
+          for (const c of [reference, split]) c.reset();
+          pool.update();
+          expect(differing(pool, reference), `workers ${workers}, the reset`).toBe(0);
+        }
         reference.update(1 / 60); split.update(1 / 60); pool.update();
         expect(differing(pool, reference), `workers ${workers}, frame ${f}`).toBe(0);
+        if (tol > 0) expect(marginsDiffering(pool, reference), `workers ${workers}, frame ${f}: margins`).toBe(0);
       }
       const { inMem, redirected } = count();
       expect(redirected).toBeGreaterThan(0); // full runs skinned the inputs straight into the blocks

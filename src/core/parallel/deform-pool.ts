@@ -57,25 +57,29 @@
  * shared arrays and the JS loops.
  *
  * The colliders' push of the reaching limbs' vertices (`colliders` option,
- * issue 10) is done by each part on its range after the above, with the
+ * issue 10) is done by each thread on its ranges after all its parts ran
+ * (DeformThread: one PartCollide a thread), with the
  * single thread's functions and decisions (pool-collide.ts: two barriers per
  * reaching limb), so it too is bit for bit the single thread's.
  *
  * Protocol (control Int32Array): [GEN] is bumped to start a frame, [LEFT]
- * counts the worker parts still running, [STOP] ends the workers, [READY]
+ * counts the worker threads still running, [STOP] ends the workers, [READY]
  * counts the workers that finished their setup, [KERNEL] is the kernel choice
  * (0 'wasm', 1 'js'), [FORCE] 1 when every vertex is to be redone (the first
- * update, a kernel switch), [TOLERANT] 1 when the deform tolerance is above 0
- * (each part then measures its FFD inputs' margin to the box faces for the
- * offset bound, offset-bound.ts, into [margins]). The calling thread runs part
- * 0 itself and then waits for [LEFT] to reach 0: `wait: 'block'` with
+ * update, a kernel switch, a new tolerance, a Character.refresh() or reset(), a frame
+ * after the colliders' push, invalidate()), [TOLERANT] 1 when the deform
+ * tolerance is above 0 (each part then measures its FFD inputs' margin to the
+ * box faces for the offset bound, offset-bound.ts, into its slot of
+ * [margins]). The calling thread runs thread 0's parts itself and then waits
+ * for [LEFT] to reach 0: `wait: 'block'` with
  * `Atomics.wait` (allowed on Node's main thread and in workers), `wait:
  * 'spin'` polling `Atomics.load` (a browser page's main thread, where
  * `Atomics.wait` throws; app/deform-pool.ts says why spinning, measured).
  * Nothing is allocated per frame.
  *
  * Small characters stay on the calling thread: below `minVertices` (or with
- * `workers: 0`) there is one part and no worker is started.
+ * `workers: 0`) there is one thread with one range (one part) and no worker
+ * is started.
  */
 import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
@@ -90,7 +94,11 @@ import { WasmWorldRunner } from '../wasm/world.ts';
 import { lowerBound, PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
-  /** Worker threads besides the calling thread (which runs a part too); 0: the calling thread alone. */
+  /**
+   * Worker threads besides the calling thread (which runs its own share of the ranges too); 0: the calling thread
+   * alone. Left out: DEFORM_POOL_DEFAULTS.workers (2) here; the adapters (createNodeDeformPool, the app's) use
+   * workersFor(cores) instead.
+   */
   workers?: number;
   /** Characters with fewer vertices than this stay on the calling thread. */
   minVertices?: number;
@@ -116,8 +124,10 @@ export const DEFORM_POOL_DEFAULTS: Readonly<Required<DeformPoolOptions>> = Objec
  * The adapters' default number of worker threads on a machine with `cores`
  * logical cores: cores - 1 (the calling thread runs its share too), at least
  * 1, at most DEFORM_POOL_DEFAULTS.workers. More threads than cores measured
- * slower: `million` reaching on 2 cores, 8.9 ms an update with 1 worker and
- * 12.8 ms with 2 (`npm run -s bench -- --cpu --filter workers=`, wall clock).
+ * slower: `million` reaching on 2 cores (AMD EPYC, shared), 8.9 ms an update
+ * with 1 worker and 12.8 ms with 2 (`npm run -s bench -- --cpu --filter
+ * workers=`, wall clock). (On one core the rule still gives 1 worker: two
+ * threads on that core.)
  */
 export function workersFor(cores: number): number {
   return Math.max(1, Math.min(DEFORM_POOL_DEFAULTS.workers, Math.floor(cores) - 1 || 1));
@@ -140,25 +150,32 @@ export function partRange(out: Int32Array | number[], count: number, parts: numb
 }
 
 /**
- * Most segments poolRanges cuts the vertices into before splitting each over
- * the threads (a thread runs one DeformPart per piece: its fixed cost, the
- * trackers' bone pass and the per-lattice setup, is paid per piece).
+ * poolRanges' segment length: runs of one class shorter than count /
+ * POOL_SEGMENTS vertices are gathered with their neighbours. So about
+ * POOL_SEGMENTS segments of at least that length, and the short ones left
+ * before a long run and at the end: up to about 2 POOL_SEGMENTS + 1 (1,600
+ * vertices as 100 of a lattice, 50 of the rest, repeated: 21). Each segment is
+ * split over the threads, and a thread runs one DeformPart per piece: its fixed
+ * cost, the trackers' bone pass and the per-lattice setup, is paid per piece.
  */
 export const POOL_SEGMENTS = 16;
 
 /**
  * The pool's split of `count` vertices over `threads`: per thread, its vertex
- * ranges as pairs [start, end) (ascending, disjoint, together covering every
- * vertex once). Design note: why not one contiguous range per thread. A
+ * ranges as pairs [start, end) (non-empty, ascending, disjoint, together
+ * covering every vertex once; a thread may get none). Design note: why not one contiguous range per thread. A
  * lattice's vertices cost several times a plain vertex while it deforms (the
  * FFD with normals, then the world write) and less than one while it is kept
  * (the world write only; skinning skips them), and which lattices deform
  * changes from frame to frame. Real meshes keep a limb's vertices together
  * (the 1M-vertex bench character has its three lattices' 300k vertices
  * first), so with equal contiguous ranges one thread got every lattice:
- * measured on `million` reaching (scripts/pool-probe.ts), the calling
+ * measured on `million` reaching (a probe script, not kept), the calling
  * thread's part took 12.9 ms of a 12.9 ms update with 1 worker (the worker's
- * part finished well before). So the vertices are first cut into segments
+ * part finished well before); with these ranges, scripts/pool-balance.ts 2
+ * (the threads' parts run one after another, CPU time): 9.59 / 9.58 ms a
+ * thread, critical path 9.9 ms against 20.5 ms on one thread (commit
+ * 4ca6c91). So the vertices are first cut into segments
  * where the class of a vertex (which lattice it is in, or none) changes, runs
  * shorter than count / POOL_SEGMENTS merged with their neighbours, and each
  * segment is split into `threads` nearly equal pieces, piece t for thread t:
@@ -168,7 +185,7 @@ export const POOL_SEGMENTS = 16;
  */
 export function poolRanges(count: number, selections: readonly ArrayLike<number>[], threads: number): number[][] {
   const out: number[][] = Array.from({ length: threads }, () => []);
-  if (threads <= 1 || count === 0) { if (count > 0 || threads >= 1) out[0].push(0, count); return out; }
+  if (threads <= 1 || count === 0) { if (threads >= 1 && count > 0) out[0].push(0, count); return out; } // no empty range
   const cls = new Int32Array(count).fill(-1);
   selections.forEach((sel, l) => { for (let q = 0; q < sel.length; q++) cls[sel[q]] = l; });
   const min = Math.max(1, Math.floor(count / POOL_SEGMENTS));
@@ -633,13 +650,13 @@ export type StartWorker = (shared: DeformShared, part: number) => PoolWorker;
 
 /** Optional calls of the worker loop (an adapter's or a measurement's); neither is needed to run the pool. */
 export interface DeformWorkerHooks {
-  /** After the part is set up and counted in [READY] (a browser adapter posts a message: its page cannot block on [READY]). */
+  /** After the thread's parts are set up and counted in [READY] (a browser adapter posts a message: its page cannot block on [READY]). */
   ready?: () => void;
-  /** After each frame's part ran, before it is counted done (the worker-path allocation test reads its heap here). */
+  /** After each frame's parts (and colliders' push) ran, before the thread is counted done (the worker-path allocation test reads its heap here). */
   frame?: () => void;
 }
 
-/** The worker side: sets up its part, says it is ready, then runs a part per generation until told to stop. Blocks its thread. */
+/** The worker side: sets up thread `part`'s parts (DeformThread), says it is ready, then runs them once per generation until told to stop. Blocks its thread. */
 export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
   const job = new DeformThread(shared, part);
@@ -675,15 +692,15 @@ function sharedCopy<T extends Float32Array | Float64Array | Uint16Array | Uint32
  * one. Run the character with `cpuDeform: false` (it then skips its own
  * skinning and lattices), and call `update()` after each `character.update()`:
  * `positions` / `normals` then hold what the character would have written.
- * After `character.refresh()` the next `update()` redoes every vertex, as the
- * refresh's deform step does (Character.refreshCount), so an update right
- * after a refresh holds what the refresh computed, bit for bit.
+ * After `character.refresh()` or `reset()` the next `update()` redoes every
+ * vertex, as their forced deform step does (Character.forcedDeforms), so an
+ * update right after one holds what it computed, bit for bit.
  * A lattice rebuild (a new degree or selection) needs a new pool.
  */
 export class DeformPool {
   readonly positions: Float32Array;
   readonly normals: Float32Array;
-  /** Parts (threads) the vertices are split over; 1: the calling thread alone. */
+  /** Threads the vertices are split over, the calling one included (each runs a DeformPart per range of its own); 1: the calling thread alone. */
   readonly parts: number;
   readonly options: Readonly<Required<DeformPoolOptions>>;
   private readonly character: Character;
@@ -710,8 +727,8 @@ export class DeformPool {
   private readonly flags: Int32Array;
   private readonly lattices: readonly unknown[];
   private force = true;
-  /** The character's refreshCount at the last update (a refresh forces every vertex, as the deform step's). */
-  private refreshes = 0;
+  /** The character's forcedDeforms at the last update (a refresh() or reset() forces every vertex, as its deform step). */
+  private forcedDeforms = 0;
   private kernel: KernelChoice;
   /** The deform tolerance for withinTolerance (a typed array: a float argument is boxed where not inlined). */
   private readonly tol = new Float64Array(1);
@@ -815,9 +832,9 @@ export class DeformPool {
     const sk = c.skeleton, S = sk.skinMatrices, pal = this.palette, B = sk.count;
     for (let i = 0; i < 16 * B; i++) pal[i] = S[i];
     if (c.options.kernel !== this.kernel) { this.kernel = c.options.kernel; this.force = true; }
-    // refresh() forced the character's deform step (its kept results are from then): redo every vertex too, so
-    // an update right after a refresh holds what the refresh computed, bit for bit
-    if (c.refreshCount !== this.refreshes) { this.refreshes = c.refreshCount; this.force = true; }
+    // refresh() or reset() forced the character's deform step (its kept results are from then): redo every vertex
+    // too, so an update right after one holds what it computed, bit for bit
+    if (c.forcedDeforms !== this.forcedDeforms) { this.forcedDeforms = c.forcedDeforms; this.force = true; }
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     const tolerance = c.deformJob.tolerance, exact = !(tolerance > 0);
     // a new tolerance: every kept result is recomputed (the deform step's rule)
