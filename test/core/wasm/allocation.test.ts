@@ -1,7 +1,7 @@
 // The WebAssembly paths allocate nothing per frame in steady state: FFDJob
 // (tricubic, normals; and the deformer configuration with indices, blend and
 // matrices; both in several chunks) and SkinningJob (4 influences, normals; full and subset mode with
-// SkinDirtyTracker, lists of changing length), windows of 5,000 frames in a child Node process whose young
+// SkinDirtyTracker, lists of changing length; a full run with 100 skipped ranges), windows of 5,000 frames in a child Node process whose young
 // generation is large enough that no garbage collection happens during the
 // measurement, so every allocated byte shows in heapUsed (as
 // test/core/character/allocation.test.ts).
@@ -41,6 +41,13 @@ describe('WebAssembly paths: allocation per frame', () => {
       s2.skinMatrices = skin; s2.positionsIn = pos; s2.normalsIn = nrm; s2.joints = J; s2.weights = W;
       s2.positionsOut = new Float32Array(N * 3); s2.normalsOut = new Float32Array(N * 3); s2.count = N;
       s2.indices = t.vertices; s2.validate();
+      // a full run with 100 skipped ranges (SkinningJob.skip, the deform step's kept lattices): more gaps copied out
+      // a frame than the runner keeps views of (MemViews); seen to fail (~290 B a frame) when they were dropped and
+      // made again once full
+      const s3 = new SkinningJob({ kernel: 'wasm' });
+      s3.skinMatrices = skin; s3.positionsIn = pos; s3.normalsIn = nrm; s3.joints = J; s3.weights = W;
+      s3.positionsOut = new Float32Array(N * 3); s3.normalsOut = new Float32Array(N * 3); s3.count = N; s3.validate();
+      s3.skip = new Uint32Array(200).map((_, i) => 10 * (i >> 1) + (i % 2 === 0 ? 0 : 5)); s3.skipCount = 100;
       // several chunks per run (copy in, deform, copy out each: src/core/wasm/ffd.ts), contiguous and listed
       f.run(); g.run(); f.wasm.chunk = 256; g.wasm.chunk = 128;
       let frame = 0;
@@ -50,11 +57,11 @@ describe('WebAssembly paths: allocation per frame', () => {
         skin[(frame % B) * 16 + 12] = 0.01 * Math.cos(frame);
         // every other frame a second bone: the subset's list changes length (block views must not move with it)
         if (frame % 2 === 0) skin[((frame + 3) % B) * 16 + 13] = 0.01 * Math.sin(frame);
-        f.run(); g.run(); s.run();
+        f.run(); g.run(); s.run(); s3.run();
         t.markChangedMatrices(skin); s2.indexCount = t.collect(); s2.run();
       };
       for (let i = 0; i < 3000; i++) step();
-      const paths = [f.lastPath, g.lastPath, s.lastPath, s2.lastPath].join(',') + ' chunks ' + f.wasm.lastChunks + ',' + g.wasm.lastChunks;
+      const paths = [f.lastPath, g.lastPath, s.lastPath, s2.lastPath, s3.lastPath].join(',') + ' chunks ' + f.wasm.lastChunks + ',' + g.wasm.lastChunks;
       // three windows, the smallest growth counts: a background compile of a
       // late tier-up that lands in one window (seen on a loaded machine) is a
       // one-time event, an allocation per frame shows in all three
@@ -69,7 +76,7 @@ describe('WebAssembly paths: allocation per frame', () => {
     `;
     const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
     const { growth, growths, paths } = JSON.parse(out.trim().split('\n').pop()!);
-    expect(paths).toBe('wasm,wasm,wasm,wasm chunks 4,4');
+    expect(paths).toBe('wasm,wasm,wasm,wasm,wasm chunks 4,4');
     expect(growth / 5000, `heap growth per window of 5,000 frames: ${growths.join(', ')} bytes`).toBeLessThan(64);
   }, 180_000);
 });

@@ -364,18 +364,20 @@ describe('SkinDirtyTracker', () => {
 describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
   // ranges at the mesh's ends, inside a chunk, across the 8,192-vertex chunk boundary, one vertex, adjacent ranges
   const RANGES = [0, 5, 100, 8190, 8190, 8200, 12000, 12001, 15000, 16384, 19990, 20000];
+  // 100 ranges: more gaps copied out than the runner keeps views of (64; the others by a loop: skinning.ts MemViews)
+  const MANY = Array.from({ length: 200 }, (_, i) => 50 + 150 * (i >> 1) + (i % 2 === 0 ? 0 : 9));
   it('every vertex outside the ranges is the full run\'s bit for bit; the ranges are not skinned', () => {
     const bones = 19, skin = randomSkin(bones, 5);
-    for (const k of [1, 2, 4]) {
+    for (const [k, R] of [[1, RANGES], [2, RANGES], [4, RANGES], [2, MANY], [4, MANY]] as const) {
       const mesh = randomMesh(20000, bones, k, 40 + k);
       const full = makeJob('wasm', mesh, skin, true), part = makeJob('wasm', mesh, skin, true);
       part.positionsOut!.fill(NaN); part.normalsOut!.fill(NaN);
-      part.skip = Uint32Array.from(RANGES); part.skipCount = RANGES.length / 2;
-      part.run();
+      part.skip = Uint32Array.from(R); part.skipCount = R.length / 2;
+      part.run(); part.run(); // (the second run: the kept views and the loop)
       full.run(); // after: the scratch the skipped vertices are copied from holds other vertices' values
       expect(part.lastPath).toBe('wasm');
       const inRange = new Uint8Array(mesh.count);
-      for (let i = 0; i < RANGES.length; i += 2) inRange.fill(1, RANGES[i], RANGES[i + 1]);
+      for (let i = 0; i < R.length; i += 2) inRange.fill(1, R[i], R[i + 1]);
       let differ = 0, skinnedInRange = 0;
       for (let v = 0; v < mesh.count; v++) {
         let same = true;
