@@ -429,7 +429,7 @@ const CHECKED = 16;
 const checkedOptions = new Float64Array(2 * CHECKED).fill(NaN);
 let checkedNext = 0;
 const sP = new Float64Array(16), sInv = new Float64Array(16);
-const sE = new Float64Array(3), sT = new Float64Array(3), sA = new Float64Array(3), sB = new Float64Array(3);
+const sE = new Float64Array(3), sT = new Float64Array(3);
 const sAxis = new Float64Array(3), sHp = new Float64Array(3), sC = new Float64Array(3);
 // sR0: a joint's rotation before its step (moveEffector)
 const sR0 = new Float64Array(4);
