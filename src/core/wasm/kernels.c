@@ -1,11 +1,16 @@
 /*
  * elastic-ffd WebAssembly SIMD128 kernels: Bézier FFD (float32, every degree
- * 1..8 per axis, optional normals) and linear blend skinning (1..8
- * influences, optional normals). Built by scripts/build-wasm.mjs
+ * 1..8 per axis, optional normals), linear blend skinning (1..8
+ * influences, optional normals), and the deform step's write of kept results
+ * to world space (world_f32) and its hierarchy-offset shift and face margin
+ * (shift_out, shift_back, face_margin; float64 from float32 values), each
+ * with its note below. Built by scripts/build-wasm.mjs
  * (`npm run build:wasm`) with clang-16:
  *   clang-16 --target=wasm32 -msimd128 -O3 -nostdlib -Wl,--no-entry ...
  * The JavaScript side (runtime.ts) owns the memory layout: it copies the
- * per-frame inputs into linear memory, calls a kernel, copies the outputs back.
+ * per-frame inputs into linear memory, calls a kernel, copies the outputs back
+ * (except what a job keeps resident there: the skinning's bind-space inputs,
+ * the deform step's FFD inputs and kept results; docs/wasm.md "Memory").
  *
  * Design note (numbers: docs/wasm.md, `npm run bench -- --filter path=`;
  * kernel-only A/B of two binaries: scripts/wasm-ab.mjs).
