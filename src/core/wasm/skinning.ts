@@ -47,31 +47,34 @@ class HeadView {
 
 const MEM_VIEWS = 64;
 /**
- * Views of linear memory keyed by (byte offset, length), up to MEM_VIEWS of them: for copies whose ranges come
- * from a small set that recurs from frame to frame (runAll's gaps between skipped ranges: a few configurations,
- * one per set of kept lattices), so that going back to an earlier one makes no view. A range not among them once
- * MEM_VIEWS are kept is copied by a loop, making no view (a mesh whose kept lattices are many runs has more gaps
- * than that each frame: dropping the views and making them again allocated ~290 B a frame with 100 skipped
- * ranges of a 1,000-vertex mesh, test/core/wasm/allocation.test.ts). All are dropped when the memory grew (its old buffer's views are detached).
+ * Views of linear memory keyed by (byte offset from a base, length), up to MEM_VIEWS of them: for copies whose
+ * ranges come from a small set that recurs from frame to frame (runAll's gaps between skipped ranges, from its
+ * chunk's output in scratch: a few configurations, one per set of kept lattices), so that going back to an
+ * earlier one makes no view. A range not among them once MEM_VIEWS are kept is copied by a loop, making no view
+ * (a mesh whose kept lattices are many runs has more gaps than that each frame: dropping the views and making
+ * them again allocated ~290 B a frame with 100 skipped ranges of a 1,000-vertex mesh,
+ * test/core/wasm/allocation.test.ts). All are dropped when the memory grew (its old buffer's views are
+ * detached) or the base moved (the scratch region grew: the kept views would never be asked for again).
  */
 class MemViews {
   private buffer: ArrayBuffer | null = null;
-  private readonly ptr = new Int32Array(MEM_VIEWS);
+  private base = -1;
+  private readonly off = new Int32Array(MEM_VIEWS);
   private readonly len = new Int32Array(MEM_VIEWS);
   private readonly views: (Float32Array | null)[] = new Array<Float32Array | null>(MEM_VIEWS).fill(null);
   private n = 0;
-  /** dst[at .. at + len) = the `len` float32 at byte offset `ptr`. */
-  copyTo(k: WasmKernels, ptr: number, len: number, dst: Float32Array, at: number): void {
+  /** dst[at .. at + len) = the `len` float32 at byte address base + off. */
+  copyTo(k: WasmKernels, base: number, off: number, len: number, dst: Float32Array, at: number): void {
     const b = k.exports.memory.buffer;
-    if (b !== this.buffer) { this.buffer = b; this.n = 0; }
-    for (let i = 0; i < this.n; i++) if (this.ptr[i] === ptr && this.len[i] === len) { dst.set(this.views[i] as Float32Array, at); return; }
+    if (b !== this.buffer || base !== this.base) { this.buffer = b; this.base = base; this.n = 0; }
+    for (let i = 0; i < this.n; i++) if (this.off[i] === off && this.len[i] === len) { dst.set(this.views[i] as Float32Array, at); return; }
     if (this.n < MEM_VIEWS) {
-      const v = new Float32Array(b, ptr, len), i = this.n++;
-      this.ptr[i] = ptr; this.len[i] = len; this.views[i] = v;
+      const v = new Float32Array(b, base + off, len), i = this.n++;
+      this.off[i] = off; this.len[i] = len; this.views[i] = v;
       dst.set(v, at);
       return;
     }
-    const F = k.f32, s = ptr >> 2;
+    const F = k.f32, s = (base + off) >> 2;
     for (let i = 0; i < len; i++) dst[at + i] = F[s + i];
   }
 }
@@ -327,8 +330,8 @@ export class WasmSkinRunner {
           if (s0 > a) {
             const o = 12 * (a - start);
             ex.skin_f32(S, pM, this.jPtr + 2 * S * a, this.wPtr + 4 * S * a, pPin + o, pPout + o, normals ? pNin + o : 0, normals ? pNout + o : 0, 0, s0 - a, table, this.kPtr + a, 0);
-            this.posGap.copyTo(k, pPout + o, 3 * (s0 - a), pout, 3 * a);
-            if (normals) this.nrmGap.copyTo(k, pNout + o, 3 * (s0 - a), nout as Float32Array, 3 * a);
+            this.posGap.copyTo(k, pPout, o, 3 * (s0 - a), pout, 3 * a);
+            if (normals) this.nrmGap.copyTo(k, pNout, o, 3 * (s0 - a), nout as Float32Array, 3 * a);
           }
           if (q >= skipCount) break;
           const lo = Math.max(sk[2 * q], start), hi = Math.min(sk[2 * q + 1], end);

@@ -395,6 +395,36 @@ describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
     }
   });
 
+  it('the gaps\' outputs after the scratch region moved (a larger one asked for) are this run\'s, not copies from the old place', () => {
+    // the kept views of the gaps are relative to the chunk's output in scratch (skinning.ts MemViews): seen to fail
+    // with them kept across the move (the gaps came from where the scratch region was)
+    const bones = 19, skin = randomSkin(bones, 7), k = wasmKernels()!, mesh = randomMesh(20000, bones, 2, 51);
+    const full = makeJob('wasm', mesh, skin, true), part = makeJob('wasm', mesh, skin, true);
+    part.skip = Uint32Array.from(RANGES); part.skipCount = RANGES.length / 2;
+    part.run(); full.run(); // (each job's first run allocates its resident inputs)
+    const size = (k as unknown as { scratchSize: number }).scratchSize, before = k.scratch(0);
+    k.free(k.alloc(4 * size)); // room for a larger scratch region without growing the memory
+    part.run(); // the views of the gaps, in this buffer (a growth above dropped the first run's)
+    const buffer = k.exports.memory.buffer;
+    k.scratch(2 * size); // a larger scratch region: allocated elsewhere (the old one freed)
+    // another skin: the old place still holds the first run's outputs
+    skin.set(randomSkin(bones, 8));
+    part.run(); full.run();
+    expect(k.scratch(0)).not.toBe(before);
+    expect(k.exports.memory.buffer === buffer, 'the memory did not grow since the views were made (that would drop them anyway)').toBe(true);
+    const inRange = new Uint8Array(mesh.count);
+    for (let i = 0; i < RANGES.length; i += 2) inRange.fill(1, RANGES[i], RANGES[i + 1]);
+    let differ = 0;
+    for (let v = 0; v < mesh.count; v++) {
+      if (inRange[v] === 1) continue;
+      for (let a = 0; a < 3; a++) {
+        if (!Object.is(part.positionsOut![3 * v + a], full.positionsOut![3 * v + a])) differ++;
+        if (!Object.is(part.normalsOut![3 * v + a], full.normalsOut![3 * v + a])) differ++;
+      }
+    }
+    expect(differ).toBe(0);
+  });
+
   it('the JS kernel skins every vertex (skip is a WebAssembly full-run saving only); subset mode ignores it', () => {
     const bones = 7, skin = randomSkin(bones, 8), mesh = randomMesh(300, bones, 2, 9);
     const full = makeJob('js', mesh, skin, true), part = makeJob('js', mesh, skin, true);
