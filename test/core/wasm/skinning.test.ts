@@ -364,18 +364,20 @@ describe('SkinDirtyTracker', () => {
 describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
   // ranges at the mesh's ends, inside a chunk, across the 8,192-vertex chunk boundary, one vertex, adjacent ranges
   const RANGES = [0, 5, 100, 8190, 8190, 8200, 12000, 12001, 15000, 16384, 19990, 20000];
+  // 100 ranges: more gaps copied out than the runner keeps views of (64; the others by a loop: skinning.ts MemViews)
+  const MANY = Array.from({ length: 200 }, (_, i) => 50 + 150 * (i >> 1) + (i % 2 === 0 ? 0 : 9));
   it('every vertex outside the ranges is the full run\'s bit for bit; the ranges are not skinned', () => {
     const bones = 19, skin = randomSkin(bones, 5);
-    for (const k of [1, 2, 4]) {
+    for (const [k, R] of [[1, RANGES], [2, RANGES], [4, RANGES], [2, MANY], [4, MANY]] as const) {
       const mesh = randomMesh(20000, bones, k, 40 + k);
       const full = makeJob('wasm', mesh, skin, true), part = makeJob('wasm', mesh, skin, true);
       part.positionsOut!.fill(NaN); part.normalsOut!.fill(NaN);
-      part.skip = Uint32Array.from(RANGES); part.skipCount = RANGES.length / 2;
-      part.run();
+      part.skip = Uint32Array.from(R); part.skipCount = R.length / 2;
+      part.run(); part.run(); // (the second run: the kept views and the loop)
       full.run(); // after: the scratch the skipped vertices are copied from holds other vertices' values
       expect(part.lastPath).toBe('wasm');
       const inRange = new Uint8Array(mesh.count);
-      for (let i = 0; i < RANGES.length; i += 2) inRange.fill(1, RANGES[i], RANGES[i + 1]);
+      for (let i = 0; i < R.length; i += 2) inRange.fill(1, R[i], R[i + 1]);
       let differ = 0, skinnedInRange = 0;
       for (let v = 0; v < mesh.count; v++) {
         let same = true;
@@ -391,6 +393,36 @@ describe('SkinningJob.skip (full runs on the WebAssembly kernel)', () => {
       // skinning (all but a few that a stale value could match)
       expect(skinnedInRange).toBeLessThan(10);
     }
+  });
+
+  it('the gaps\' outputs after the scratch region moved (a larger one asked for) are this run\'s, not copies from the old place', () => {
+    // the kept views of the gaps are relative to the chunk's output in scratch (skinning.ts MemViews): seen to fail
+    // with them kept across the move (the gaps came from where the scratch region was)
+    const bones = 19, skin = randomSkin(bones, 7), k = wasmKernels()!, mesh = randomMesh(20000, bones, 2, 51);
+    const full = makeJob('wasm', mesh, skin, true), part = makeJob('wasm', mesh, skin, true);
+    part.skip = Uint32Array.from(RANGES); part.skipCount = RANGES.length / 2;
+    part.run(); full.run(); // (each job's first run allocates its resident inputs)
+    const size = (k as unknown as { scratchSize: number }).scratchSize, before = k.scratch(0);
+    k.free(k.alloc(4 * size)); // room for a larger scratch region without growing the memory
+    part.run(); // the views of the gaps, in this buffer (a growth above dropped the first run's)
+    const buffer = k.exports.memory.buffer;
+    k.scratch(2 * size); // a larger scratch region: allocated elsewhere (the old one freed)
+    // another skin: the old place still holds the first run's outputs
+    skin.set(randomSkin(bones, 8));
+    part.run(); full.run();
+    expect(k.scratch(0)).not.toBe(before);
+    expect(k.exports.memory.buffer === buffer, 'the memory did not grow since the views were made (that would drop them anyway)').toBe(true);
+    const inRange = new Uint8Array(mesh.count);
+    for (let i = 0; i < RANGES.length; i += 2) inRange.fill(1, RANGES[i], RANGES[i + 1]);
+    let differ = 0;
+    for (let v = 0; v < mesh.count; v++) {
+      if (inRange[v] === 1) continue;
+      for (let a = 0; a < 3; a++) {
+        if (!Object.is(part.positionsOut![3 * v + a], full.positionsOut![3 * v + a])) differ++;
+        if (!Object.is(part.normalsOut![3 * v + a], full.normalsOut![3 * v + a])) differ++;
+      }
+    }
+    expect(differ).toBe(0);
   });
 
   it('the JS kernel skins every vertex (skip is a WebAssembly full-run saving only); subset mode ignores it', () => {
