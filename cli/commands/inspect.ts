@@ -98,7 +98,8 @@ const TARGET_DIRS = { near: [0.45, -0.35, 0.82], stretch: [0.75, 0.05, 0.65], ou
 
 /**
  * One set of suggested targets per limb of `rig` on `model`. `built`: a Character of them at rest, never
- * updated (latticeInfo's), to read the limbs from instead of building one.
+ * updated (latticeInfo's), to read the limbs from and run the checks on instead of building one (it is
+ * left as the last check leaves it).
  */
 export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?: Map<string, ArrayLike<number>>, built?: Character): LimbTargets[] {
   // cpuDeform: false, here and in the checks: the skeleton, IK and lattices run, the mesh is not skinned
@@ -114,12 +115,17 @@ export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?
   // The stretch target is checked with the reach scenario (hold 1.5 s at 30 fps,
   // ~45 updates): where the body's limits stop the limb short of a 40% stretch,
   // the target comes closer (30%, 20%, 10%) until it is reached.
+  // Each check runs on this one character, reset() before it (and its simTime rewound, which a wind's
+  // gusts follow): a reset character runs a scenario as a new one does, bit for bit
+  // (test/core/character/reset.test.ts), without building one per check.
+  const hands = ch.limbs.map((_, i) => ch.handPosition([0, 0, 0], i));
   const reaches = (limb: string, target: [number, number, number]) => {
-    const c = new Character(model, rig, { cpuDeform: false }, vertexLists);
-    return runScenario(c, { limb, target, hold: 1.5, duration: 1.5, fps: 30 }).summary.reached;
+    ch.reset();
+    ch.simTime = 0;
+    return runScenario(ch, { limb, target, hold: 1.5, duration: 1.5, fps: 30 }).summary.reached;
   };
   return ch.limbs.map((l, i) => {
-    const root = roots[i], hand = ch.handPosition([0, 0, 0], i);
+    const root = roots[i], hand = hands[i];
     const rest = ch.restReach(i), max = ch.maxReach(i), ms = ch.options.maxStretch;
     const elastic = ms > 1 ? (max - rest) / (ms - 1) : 0;
     // outward: away from the other limbs' roots, else the side the rest hand lies on

@@ -566,7 +566,14 @@ export class Character {
     this.deform(true);
   }
 
-  /** Goals cleared, springs at rest, the pose back to the animation's (the rest pose when nothing plays). */
+  /**
+   * Goals cleared, springs at rest, the pose back to the animation's (the rest
+   * pose when nothing plays). The limbs, lattices and springs are then in the
+   * state a new character starts in (their motion and step history
+   * forgotten, no hierarchy offset, the effector points at rest): a
+   * scenario after reset() gives a new character's frames, bit for bit
+   * (test/core/character/reset.test.ts). The clip's clock and simTime go on.
+   */
   reset(): void {
     for (const l of this.limbs) {
       l.target = null; l.reached = false; l.settling = false; l.stretch = 1; l.stretchTarget = 1; l.solvedStretch = 1;
@@ -574,7 +581,12 @@ export class Character {
     }
     this.skeleton.resetPose();
     if (this.animating()) { this.sampleAnimation(); copyLocalPose(this.pose, this.animatedPose); }
-    for (const l of this.lattices) { l.setStretchTarget(1, 0); l.snapToTargets(); l.resetInertia(); l.childOffset = 0; }
+    for (const l of this.lattices) l.resetToRest();
+    // the hierarchy offsets and the effector points as a new character has them (no lattice displaced)
+    this.measuredOffsets.fill(0);
+    this.plannedOffsets.fill(0);
+    this.skeleton.offsets = this.measuredOffsets;
+    for (const l of this.limbs) l.chain.effectorOffset.set(l.baseEffector);
     this.skeleton.updateWorld();
     this.deform(true);
   }

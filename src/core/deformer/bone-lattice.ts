@@ -490,9 +490,33 @@ export class BoneLattice {
     this.springs.forcesChanged();
   }
 
+  /**
+   * Back to the state the lattice was built in: no motion history, stretch 1
+   * and no squash (the targets rewritten from the rest grid, with no inertial
+   * shift left in them), the control points on them at rest, the springs with
+   * no force and no step history (SpringSystem.restart()), no child offset (Character.reset(): a scenario after it
+   * runs as on a new character, bit for bit).
+   */
+  resetToRest(): void {
+    this.resetInertia();
+    this.lastPos.fill(0); this.lastVel.fill(0);
+    this.stretchTarget = 1;
+    this.squash = 0;
+    this.writeTargets();
+    this.springs.restart();
+    this.takeSpringPositions();
+    this.childOffset = 0;
+    this.tailOffset = 0;
+  }
+
   /** Puts the control points on their targets at rest (no motion). */
   snapToTargets(): void {
     this.springs.reset();
+    this.takeSpringPositions();
+  }
+
+  /** The control points := the springs' positions (at rest). */
+  private takeSpringPositions(): void {
     const cp = this.volume.controlPoints, x = this.springs.positions, rest = this.restControlPoints;
     let atRest = true;
     for (let i = 0; i < cp.length; i++) { cp[i] = x[i]; if (cp[i] !== rest[i]) atRest = false; }

@@ -487,6 +487,30 @@ export class SpringSystem {
     this.asleep = this.opts.sleepEnergy > 0;
   }
 
+  /**
+   * The state of a new system with the current targets: no external force,
+   * every particle on its target at rest, no pending impulse or wake-up, no
+   * step history (its size, the coefficients made for it, the energy computed
+   * with it): the next advance() runs as a new system's first, bit for bit
+   * (Character.reset()). reset() keeps the forces and the step history (a
+   * teleport's snap: the same motion goes on).
+   */
+  restart(): void {
+    this.forces.fill(0);
+    this.restForces.fill(0);
+    this.hasForces = false;
+    this.touchedCount = 0;
+    this.reset();
+    this.pendingWoke = false;
+    this.wokeUp = false;
+    this.droppedTime = 0;
+    this.prevH = Number.NaN;
+    this.exH = Number.NaN;
+    this.vH = Number.NaN;
+    this.energyFresh = false;
+    this.energyOut[0] = 0;
+  }
+
   /** Moves positions, previous positions and targets together (a teleport): velocities and energy are unchanged. */
   translate(dx: number, dy: number, dz: number): void {
     finite('dx', dx, 'a finite offset'); finite('dy', dy, 'a finite offset'); finite('dz', dz, 'a finite offset');
