@@ -35,7 +35,7 @@ describe('Character.reset()', () => {
       const used = new Character(model, rig, opts);
       if (used.limbs.length < 2) continue;
       for (const [first, then] of [[0, 1], [1, 0]]) {
-        runScenario(used, scenario(used, first, 0.4)); // the other limb reaches (and stretches) first
+        runScenario(used, { ...scenario(used, first, 0.4), hold: 1.5 }); // the other limb reaches first, still stretched at the end
         used.reset();
         const sc = scenario(used, then, 0.4);
         const fresh = runScenario(new Character(model, rig, opts), sc), after = runScenario(used, sc);
