@@ -307,7 +307,9 @@ describe('deform pool', () => {
           expect(differing(pool, reference), `workers ${workers}, the refresh`).toBe(0);
         }
         // reset() forces the deform step too (found in review: with a tolerance 385 vertices differed right after it while
-        // only refresh() was counted)
+        // only refresh() was counted). The reset clears the reach and puts every lattice at rest: the arm reaches again
+        // right after, so that the release at 120 still has one lattice settling alone (the list runs counted below)
+        if (f === 101) for (const c of [reference, split]) c.reach(limb, target);
         if (f === 100) {
           for (const c of [reference, split]) c.reset();
           pool.update();
