@@ -15,7 +15,8 @@
  *   With `workers: N`: the same reach with skinning and lattices on the deform pool, N worker
  *   threads besides the calling one (which runs its own share: N + 1 threads in all; Node's
  *   worker_threads, `elastic-ffd/parallel`), per update (Character.update + DeformPool.update), timed
- *   by the wall clock even under --cpu (CPU time would add the threads up). Goal: <= 12 ms with 2.
+ *   by the wall clock even under --cpu (CPU time would add the threads up). Goal: <= 12 ms with 2 workers (on 2
+ *   cores, 2 threads, `workers: 1`, are what meets it: README "Performance").
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
 import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type DeformPool, type SkinningJob } from 'elastic-ffd/core';
