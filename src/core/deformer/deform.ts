@@ -247,6 +247,49 @@ import { OffsetBound, faceMargin, offsetBones } from './offset-bound.ts';
  */
 export const FULL_FRACTION: Readonly<Record<KernelChoice, number>> = Object.freeze({ wasm: 2 / 3, js: 1 });
 
+/** More segments than this fraction of the mesh (and than 64): segments of one owner only (meshSegments). */
+const SEGMENT_FRACTION = 1 / 16;
+
+/**
+ * The mesh cut into segments for a full run's skip list (DeformJob.segmentSkips): maximal runs of
+ * consecutive vertices with one owner (`owner[v]`: a lattice, or -1) and one set of influencing bones
+ * (weight > 0), so that every vertex of a segment needs skinning again exactly when one does; where that
+ * makes more than max(64, n SEGMENT_FRACTION) segments (a mesh whose vertex order follows no part), runs of
+ * one owner with the union of their vertices' bones (a segment is then skinned when any of them moved).
+ * Per segment: its start (start[s], and start[count] = n), owner, bones (CSR: bones[boneStart[s] ..
+ * boneStart[s + 1]), ascending) and whether some vertex of it has a weight on a descendant of its lattice's
+ * bone (`shifted`: the hierarchy-offset shift rewrites its FFD inputs).
+ */
+function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights: Float32Array, latticeBones: readonly number[], subtreeEnd: Int32Array): {
+  start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array;
+} {
+  const cut = (byBones: boolean): { starts: number[]; bones: number[][] } => {
+    const starts: number[] = [], bones: number[][] = [];
+    let key = '';
+    for (let v = 0; v < n; v++) {
+      const set: number[] = [];
+      for (let s = 0; s < 8; s++) if (weights[8 * v + s] > 0 && !set.includes(joints[8 * v + s])) set.push(joints[8 * v + s]);
+      set.sort((a, b) => a - b);
+      const k = byBones ? `${owner[v]}:${set.join(',')}` : `${owner[v]}`;
+      if (v === 0 || k !== key) { starts.push(v); bones.push([]); key = k; }
+      const u = bones[bones.length - 1];
+      for (const b of set) if (!u.includes(b)) u.push(b);
+    }
+    return { starts, bones };
+  };
+  let c = cut(true);
+  if (c.starts.length > Math.max(64, n * SEGMENT_FRACTION)) c = cut(false);
+  const S = c.starts.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
+  for (let s = 0; s < S; s++) {
+    start[s] = c.starts[s]; own[s] = owner[c.starts[s]];
+    const bs = c.bones[s].sort((a, b) => a - b);
+    if (own[s] >= 0) { const lb = latticeBones[own[s]]; shifted[s] = bs.some((b) => b > lb && b < subtreeEnd[lb]) ? 1 : 0; }
+    flat.push(...bs); boneStart[s + 1] = flat.length;
+  }
+  start[S] = n;
+  return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat) };
+}
+
 export class DeformJob {
   skinning: SkinningJob | null = null;
   /** The skeleton whose skinMatrices the skinning reads (the 'bone' path reads its local pose). */
@@ -322,10 +365,33 @@ export class DeformJob {
   private cpSnap: Float32Array[] = [];
   /** Per lattice: its selection as runs of consecutive vertices (pairs [v0, v1)), and the most numbers (2 a run) for which toWorldRange is used. */
   private runs: Uint32Array[] = [];
-  /** A full run's skipped ranges (SkinningJob.skip): the runs of the lattices kept this frame, ascending (room for all runs). */
+  /** A full run's skipped ranges (SkinningJob.skip, segmentSkips): ascending, merged, room for one a segment. */
   private skipBuf = new Uint32Array(0);
   /** Per range of skipBuf: where it is skinned instead (SkinningJob.skipTo: a resident lattice's input block; 0: not skinned). */
   private skipTo = new Int32Array(0);
+  /**
+   * The mesh cut into segments (validate(), `meshSegments`): runs of consecutive vertices of one owner (a
+   * lattice, or -1) and one set of influencing bones (or, where that makes too many, of one owner, with the
+   * union of their bones): [segStart[s], segStart[s + 1]), its owner, its bones segBones[segBoneStart[s] ..
+   * segBoneStart[s + 1]), and 1 in segShift where some vertex of it is shifted (a weight on a descendant of
+   * its lattice's bone). A full run's skip list is made from them (segmentSkips).
+   */
+  private segStart: Uint32Array = new Uint32Array(1);
+  private segOwner: Int32Array = new Int32Array(0);
+  private segShift: Uint8Array = new Uint8Array(0);
+  private segBoneStart: Int32Array = new Int32Array(1);
+  private segBones: Int32Array = new Int32Array(0);
+  /**
+   * Per resident lattice: 1 while its FFD input block holds, at every vertex that is not shifted, the
+   * bone-space skinning with the relative matrices in `inSnap` (a full 'wasm' run skinned them there, or
+   * kept them as they were where their matrices had not changed); 0 after anything else wrote the block
+   * (a copy from P), while the lattice is at rest, and after validate().
+   */
+  private inValid = new Uint8Array(0);
+  /** Per lattice: its palette block (16 per bone, the bones of its vertices) as of the last skinning into its input block. */
+  private inSnap: Float64Array[] = [];
+  /** Per lattice and bone (l B + b), this run: 1 where the relative matrix differs from inSnap (segmentSkips). */
+  private rChanged = new Uint8Array(0);
   private runLimit = new Uint32Array(0);
   private childSnap = new Float64Array(0);
   private worldSnap = new Float64Array(0);
@@ -442,8 +508,13 @@ export class DeformJob {
       return f;
     });
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
-    this.skipBuf = new Uint32Array(this.runs.reduce((a, r) => a + r.length, 0));
+    const seg = meshSegments(n, owner, joints, weights, lats.map((l) => l.bone), sk.subtreeEnd);
+    this.segStart = seg.start; this.segOwner = seg.owner; this.segShift = seg.shifted; this.segBoneStart = seg.boneStart; this.segBones = seg.bones;
+    this.skipBuf = new Uint32Array(2 * seg.owner.length);
     this.skipTo = new Int32Array(this.skipBuf.length);
+    this.inValid = new Uint8Array(lats.length);
+    this.inSnap = lats.map(() => new Float64Array(16 * B));
+    this.rChanged = new Uint8Array(lats.length * B);
     // runs of 16 vertices or more on average go by toWorldRange, else the indexed loop (a scattered selection)
     this.runLimit = Uint32Array.from(lats.map((l) => Math.floor(l.selection.indices.length / 8)));
     // those lattices keep their results in linear memory on the 'wasm' kernel (range layout [first, last] of the selection)
@@ -538,32 +609,54 @@ export class DeformJob {
   }
 
   /**
-   * The runs of consecutive vertices of the lattices not at rest whose FFD does not run this frame
-   * (flags bit 1 clear), ascending, into skipBuf (skipTo 0: not skinned); with `redirect`, also the
-   * runs of the resident lattices whose FFD runs, with their input block's addresses in skipTo
-   * (skinned there: SkinningJob.skipTo). Returns how many. Lattices share no vertex on the bone
-   * path, so the runs are disjoint. Allocation-free.
+   * A full run's skip list (on 'wasm'), walking the mesh's segments in order: left out (skipTo 0) the
+   * vertices whose output would come out the same numbers, a segment of no lattice or of a lattice at rest
+   * whose bones' skin matrices did not change (`tr` has none of them marked; not `all`, not a lattice that
+   * just came to rest: flags bit 4) and the vertices of the lattices kept this frame (not at rest, flags bit
+   * 1 clear: their bone-space skinning would be thrown away); with `redirect`, the vertices of the resident
+   * lattices whose FFD runs, skinned into their input block (skipTo: its addresses), but for the segments
+   * whose inputs are already there (inValid, not shifted, no bone whose relative matrix changed since:
+   * rChanged), left out too. Adjacent ranges of the same kind are merged. Returns how many ranges;
+   * `walkSkinned` the vertices the run skins. O(segments + their bones), allocation-free.
    */
-  private keptRuns(flags: Uint8Array, redirect: boolean): number {
-    const lats = this.lattices, out = this.skipBuf, to = this.skipTo;
-    let n = 0;
-    for (let l = 0; l < lats.length; l++) {
-      const into = redirect && (flags[l] & 1) !== 0 && this.residentOk[l] !== 0;
-      if (lats[l].atRest || ((flags[l] & 1) !== 0 && !into)) continue;
-      const runs = this.runs[l], wi = this.win[l];
-      for (let r = 0; r < runs.length; r += 2) {
-        // insertion by start (a few runs a lattice)
-        let q = n;
-        while (q > 0 && out[2 * q - 2] > runs[r]) {
-          out[2 * q] = out[2 * q - 2]; out[2 * q + 1] = out[2 * q - 1]; to[2 * q] = to[2 * q - 2]; to[2 * q + 1] = to[2 * q - 1]; q--;
+  private segmentSkips(flags: Uint8Array, redirect: boolean, all: boolean): number {
+    const lats = this.lattices, out = this.skipBuf, to = this.skipTo, tr = this.tracker!, B = this.skeleton!.count;
+    const st = this.segStart, ow = this.segOwner, sh = this.segShift, bs = this.segBoneStart, sb = this.segBones, rc = this.rChanged;
+    let n = 0, skinned = 0;
+    for (let s = 0; s < ow.length; s++) {
+      const a = st[s], b = st[s + 1], l = ow[s];
+      let act = 0; // 0: skinned into the outputs; 1: left out; 2: skinned into the lattice's input block
+      if (l < 0 || lats[l].atRest) {
+        if (!all && (l < 0 || (flags[l] & 4) === 0)) {
+          act = 1;
+          for (let k = bs[s]; k < bs[s + 1]; k++) if (tr.isMarked(sb[k])) { act = 0; break; }
         }
-        out[2 * q] = runs[r]; out[2 * q + 1] = runs[r + 1];
-        to[2 * q] = into ? wi.positions + 12 * (runs[r] - wi.base) : 0; to[2 * q + 1] = into ? wi.normals + 12 * (runs[r] - wi.base) : 0;
-        n++;
+      } else if ((flags[l] & 1) === 0) act = 1;
+      else if (redirect && this.residentOk[l] !== 0) {
+        act = 2;
+        if (!all && this.inValid[l] !== 0 && sh[s] === 0) {
+          act = 1;
+          for (let k = bs[s]; k < bs[s + 1]; k++) if (rc[l * B + sb[k]] !== 0) { act = 2; break; }
+        }
       }
+      if (act !== 1) skinned += b - a;
+      if (act === 0) continue;
+      const wi = act === 2 ? this.win[l] : null;
+      const p = wi !== null ? wi.positions + 12 * (a - wi.base) : 0, q = wi !== null ? wi.normals + 12 * (a - wi.base) : 0;
+      // merged with the range before when it ends here and goes on to the same place (the next addresses of its block)
+      if (n > 0 && out[2 * n - 1] === a && (p === 0 ? to[2 * n - 2] === 0 : to[2 * n - 2] !== 0 && to[2 * n - 2] + 12 * (a - out[2 * n - 2]) === p && to[2 * n - 1] + 12 * (a - out[2 * n - 2]) === q)) {
+        out[2 * n - 1] = b;
+        continue;
+      }
+      out[2 * n] = a; out[2 * n + 1] = b; to[2 * n] = p; to[2 * n + 1] = q;
+      n++;
     }
+    this.walkSkinned = skinned;
     return n;
   }
+
+  /** Output of segmentSkips: the vertices a full run skins with its skip list. */
+  private walkSkinned = 0;
 
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
@@ -586,7 +679,7 @@ export class DeformJob {
     const flags = this.flags, W = sk.world, wasRest = this.wasRest;
     const tol = this.tol, exact = !(this.tolerance > 0);
     tol[0] = this.tolerance;
-    let written = 0, extra = 0, kept = 0, anyRest = false, keptVerts = 0;
+    let written = 0, extra = 0, kept = 0, anyRest = false;
     for (let l = 0; l < lats.length; l++) {
       const lat = lats[l], space = this.spaces[l], base = 16 * B * (l + 1);
       const pathChanged = space.changed(sk);
@@ -640,7 +733,6 @@ export class DeformJob {
         }
       }
       if ((flags[l] & 5) !== 0) extra += lat.vertexCount;
-      else if (!lat.atRest) keptVerts += lat.vertexCount;
     }
     // A long list costs more in the subset gather than skinning every vertex (the same numbers per vertex):
     // then all of them, and every lattice not at rest is written again from its kept result.
@@ -649,7 +741,25 @@ export class DeformJob {
     // (on 'wasm' a full run leaves out the kept lattices' vertices, `skip` below: it costs the rest of the mesh)
     // (where the WebAssembly skinning runs: the JS kernel, and the 'wasm' kernel's JS fallback, skin the skipped ranges too)
     const skips = this.kernel === 'wasm' && wasmKernels() !== null;
-    const costAll = skips ? count - keptVerts : count;
+    // (on 'wasm' a full run's skip list, segmentSkips: made here, before the choice, which weighs what that run skins)
+    let skipCount = 0;
+    if (skips) {
+      // the relative matrices of the resident lattices re-deformed this frame whose inputs are in their block (inValid):
+      // which differ from those the block was skinned with (their segments are skinned again)
+      const rc = this.rChanged;
+      for (let l = 0; l < lats.length; l++) {
+        if ((flags[l] & 1) === 0 || !res || this.residentOk[l] === 0 || this.inValid[l] === 0) continue;
+        const bones = this.spaces[l].bones, snap = this.inSnap[l], base = 16 * B * (l + 1);
+        for (let k = 0; k < bones.length; k++) {
+          const b = bones[k], o = 16 * b;
+          let c = 0;
+          for (let i = 0; i < 16; i++) if (pal[base + o + i] !== snap[o + i]) { c = 1; break; }
+          rc[l * B + b] = c;
+        }
+      }
+      skipCount = this.segmentSkips(flags, res, all);
+    }
+    const costAll = skips ? this.walkSkinned : count;
     const full = all || (this.fullFraction === null ? pend > FULL_FRACTION[this.kernel] * costAll : pend > this.fullFraction * count);
     let n = costAll;
     if (full) { tr.clear(); lt.clear(); } else {
@@ -671,12 +781,23 @@ export class DeformJob {
     // and skins those of the resident lattices re-deformed this frame straight into their FFD's input block (skipTo)
     job.skip = this.skipBuf;
     job.skipTo = this.skipTo;
-    job.skipCount = full && skips ? this.keptRuns(flags, res) : 0;
+    job.skipCount = full ? skipCount : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
     // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), the inputs are copied below
-    const redirected = full && skips && res && n > 0 && job.lastPath === 'wasm';
+    // (a full run that skins nothing: every input of a lattice re-deformed is already in its block, segmentSkips)
+    const redirected = full && skips && res && (n === 0 || job.lastPath === 'wasm');
+    // what the input blocks now hold (segmentSkips' next inValid and inSnap): this run's relative matrices where
+    // the run skinned into them; nothing known where they are copied from P below (or the lattice is at rest)
+    for (let l = 0; l < lats.length; l++) {
+      if (lats[l].atRest) { this.inValid[l] = 0; continue; }
+      if ((flags[l] & 1) === 0 || !res || this.residentOk[l] === 0) continue;
+      this.inValid[l] = redirected ? 1 : 0;
+      if (!redirected) continue;
+      const bones = this.spaces[l].bones, snap = this.inSnap[l], base = 16 * B * (l + 1);
+      for (let k = 0; k < bones.length; k++) { const o = 16 * bones[k]; for (let i = 0; i < 16; i++) snap[o + i] = pal[base + o + i]; }
+    }
     const P = this.positions!, N = this.normals!;
     let deformed = 0;
     const bp = this.boneP, bn = this.boneN;

@@ -78,6 +78,9 @@ export class SkinDirtyTracker {
     if (this.marked[b] === 0) { this.marked[b] = 1; this.markedList[this.markedCount++] = b; }
   }
 
+  /** True while bone `b` is marked (until collect() or clear()); O(1), no checks (the deform step's segment walk). */
+  isMarked(b: number): boolean { return this.marked[b] !== 0; }
+
   /** Marks every bone (the first frame, or after the mesh's outputs were overwritten). */
   markAll(): void {
     for (let b = 0; b < this.boneCount; b++) this.markBone(b);
