@@ -117,10 +117,15 @@ export class BoneLattice {
    * F(p) = λ a dir + (1 - c b) r is then 3 products and sums a coordinate,
    * the same operations stretchPoint does on them (same bits).
    */
-  private readonly nodeAxial: Float64Array;
-  private readonly nodeRadial: Float64Array;
-  private readonly nodeBump: Float64Array;
-  private readonly samples: Float64Array; // F at the nodes (scratch)
+  /**
+   * The fit of the stretch map is linear in its samples, F = lambda (a dir) + r - c (b r) at the nodes,
+   * so it is fitted once per term (the constructor): per frame the targets are lambda fitAxial + fitRadial
+   * - c fitBump, 3 operations a number instead of the three solve passes (writeTargets; the numbers agree
+   * with fitting the samples to float64 rounding, test/core/deformer/interpolate.test.ts).
+   */
+  private readonly fitAxial: Float64Array;
+  private readonly fitRadial: Float64Array;
+  private readonly fitBump: Float64Array;
   /** Per control point: the inertial shift's weights 4τ(1-τ) across the bone and τ along it (τ clamped to [0, 1]). */
   private readonly wLateral: Float64Array;
   private readonly wAxial: Float64Array;
@@ -220,17 +225,14 @@ export class BoneLattice {
     this.moments = squashMoments(-a0 / (a1 - a0), (this.length - a0) / (a1 - a0), this.smoothSquash);
     // the stretch map at the fit's nodes, its stretch-independent terms (see nodeAxial)
     const nodes = restGrid(new Float64Array(cpCount * 3), this.volume.degree, this.volume.origin, this.volume.axes, this.volume.size);
-    this.nodeAxial = new Float64Array(cpCount);
-    this.nodeRadial = new Float64Array(cpCount * 3);
-    this.nodeBump = new Float64Array(cpCount);
-    this.samples = new Float64Array(cpCount * 3);
+    const sA = new Float64Array(cpCount * 3), sR = new Float64Array(cpCount * 3), sB = new Float64Array(cpCount * 3);
     for (let c = 0; c < cpCount; c++) {
       const d = this.dir, x = nodes[c * 3], y = nodes[c * 3 + 1], z = nodes[c * 3 + 2];
-      const a = x * d[0] + y * d[1] + z * d[2];
-      this.nodeAxial[c] = a;
-      this.nodeRadial[c * 3] = x - a * d[0]; this.nodeRadial[c * 3 + 1] = y - a * d[1]; this.nodeRadial[c * 3 + 2] = z - a * d[2];
-      this.nodeBump[c] = squashBump((a - a0) / (a1 - a0), this.smoothSquash);
+      const a = x * d[0] + y * d[1] + z * d[2], b = squashBump((a - a0) / (a1 - a0), this.smoothSquash);
+      for (let k = 0; k < 3; k++) { const r = nodes[c * 3 + k] - a * d[k]; sA[c * 3 + k] = a * d[k]; sR[c * 3 + k] = r; sB[c * 3 + k] = b * r; }
     }
+    this.fitAxial = new Float64Array(cpCount * 3); this.fitRadial = new Float64Array(cpCount * 3); this.fitBump = new Float64Array(cpCount * 3);
+    this.interp.fitSamples(this.fitAxial, sA); this.interp.fitSamples(this.fitRadial, sR); this.interp.fitSamples(this.fitBump, sB);
     this.wLateral = new Float64Array(cpCount);
     this.wAxial = new Float64Array(cpCount);
     for (let c = 0; c < cpCount; c++) {
@@ -292,16 +294,10 @@ export class BoneLattice {
     if (this.stretchTarget === 1 && this.squash === 0) {
       for (let i = 0; i < base.length; i++) base[i] = this.restControlPoints[i];
     } else {
-      // stretchPoint at every node (stretch.ts), from the terms computed once (nodeAxial)
-      const lambda = this.stretchTarget, c = this.squash, d = this.dir, d0 = d[0], d1 = d[1], d2 = d[2];
-      const A = this.nodeAxial, R = this.nodeRadial, b = this.nodeBump, S = this.samples;
-      for (let q = 0; q < A.length; q++) {
-        const s = c === 0 ? 1 : 1 - c * b[q], la = lambda * A[q], o = q * 3;
-        S[o] = la * d0 + s * R[o];
-        S[o + 1] = la * d1 + s * R[o + 1];
-        S[o + 2] = la * d2 + s * R[o + 2];
-      }
-      this.interp.fitSamples(base, S);
+      // the fit of stretchPoint at every node (stretch.ts), from the fits of its terms (fitAxial)
+      const lambda = this.stretchTarget, c = this.squash, A = this.fitAxial, R = this.fitRadial, B = this.fitBump;
+      if (c === 0) for (let i = 0; i < base.length; i++) base[i] = lambda * A[i] + R[i];
+      else for (let i = 0; i < base.length; i++) base[i] = lambda * A[i] + R[i] - c * B[i];
     }
     this.applyTargets();
   }

@@ -13,12 +13,15 @@
  * per control point and three passes of sums over each row's nonzero entries
  * (the first and last rows of every inverse are unit rows), done only when the
  * stretch changes: every frame on a reaching arm. A caller that evaluates F at
- * the nodes itself passes the samples (`fitSamples`; the bone lattice keeps the
- * stretch map's node terms, bone-lattice.ts). Measured (AMD EPYC, 2 shared
+ * the nodes itself passes the samples (`fitSamples`). Measured (AMD EPYC, 2 shared
  * cores, load ~7, /tmp probe: BoneLattice.setStretchTarget on the paper
  * workload's 5x3x3 forearm, refitting each call, with its inertial shift and
  * target check; blocks of 2000 calls alternating with 8fd9b6d, both import
  * orders): 2.48 / 2.39 us against 7.31 / 7.17 (0.34x, 0.33x), same bits.
+ * Since session 7 the bone lattice fits no samples per frame: the fit is
+ * linear in the samples, so it fits each term of the stretch map once
+ * (bone-lattice.ts, `fitAxial`) and combines the three fits per frame (the
+ * same numbers to float64 rounding: at most 2.8e-15 of the bone length).
  */
 import { ElasticFFDError } from '../errors.ts';
 import { MAX_DEGREE } from '../bezier/bernstein.ts';

@@ -107,7 +107,10 @@ describe('the fit as the lattices run it every frame (issue 14: sparse passes, n
     }
   });
 
-  it("a bone lattice's stretch targets are bit for bit the fit of stretchPoint at its rest grid (the node terms it keeps)", () => {
+  // The lattice fits each term of the map once (the fit is linear in the samples: lambda (a dir) + r - c (b r)) and
+  // combines the three fits per frame (session 7): the same numbers as fitting stretchPoint's samples up to float64
+  // rounding, which reassociates the sums (measured: at most 2.8e-15 of the bone length, 12.5 ulps of it).
+  it("a bone lattice's stretch targets are the fit of stretchPoint at its rest grid, to float64 rounding of the box (the fits of the map's terms it keeps)", () => {
     const ch = new Character(createBuiltinCharacter({ forearmRings: 8 }), BUILTIN_RIG, { kernel: 'js' });
     for (const lat of ch.lattices.filter((l) => l.elastic)) {
       lat.inertia = 0; // the targets are then the stretch map's fit alone
@@ -117,9 +120,11 @@ describe('the fit as the lattices run it every frame (issue 14: sparse passes, n
         new LatticeInterpolator(lat.volume.degree).fit(want, lat.volume, (o, p) => {
           stretchPoint(o, p, lat.dir, lat.length, lat.stretchTarget, lat.squash, a0, a1, lat.smoothSquash);
         });
-        let differing = 0;
-        for (let i = 0; i < want.length; i++) if (!Object.is(lat.springs.targets[i], want[i])) differing++;
-        expect(differing, `${lat.boneName} stretch ${lambda}`).toBe(0);
+        // 64 float64 ulps of the stretched box's largest extent (its numbers' magnitude)
+        const bound = 64 * 2 ** -52 * Math.max(1, lambda) * Math.max(...lat.volume.size);
+        let worst = 0;
+        for (let i = 0; i < want.length; i++) worst = Math.max(worst, Math.abs(lat.springs.targets[i] - want[i]));
+        expect(worst, `${lat.boneName} stretch ${lambda}`).toBeLessThanOrEqual(bound);
         expect(lat.squash === 0).toBe(e === 0);
       }
     }
