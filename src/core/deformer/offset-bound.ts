@@ -70,7 +70,9 @@
  * few operations per bone; L, H and the margin at each FFD (O(control
  * points), and one pass over the vertices that can move this way: 168 of the
  * 1,488 of a paper-workload forearm, 1,405 of the neck's 1,585; ~7 ns a
- * vertex on the loaded 2-core machine, /tmp probe). Measured lazily instead
+ * vertex on the loaded 2-core machine, /tmp probe); since session 7 L and H
+ * only at an FFD after a keep() that did not find a 3x3 block changed (the
+ * paper reach's forearm turns every frame: no fit there; `fitted`). Measured lazily instead
  * (when a frame first needs them, from the kept results), the two ran
  * unoptimised for thousands of frames (called rarely) and allocated ~700 B a
  * frame there (test/core/character/allocation.test.ts's animated case, frames
@@ -242,7 +244,23 @@ export class OffsetBound {
    * needed: a path first taken late runs unoptimised for a while, and boxes
    * its floats); its caller then measures the margin (faceMargin). O(control points).
    */
-  refit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void { this.fit(snap, pal, base); this.margin[0] = -1; }
+  refit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
+    this.margin[0] = -1;
+    this.fitted = this.wanted;
+    if (this.wanted) this.fit(snap, pal, base);
+  }
+
+  /**
+   * True when the last refit() fitted the constants (the margin is measured at every FFD still: the worker
+   * pool's tests compare it with the single thread's): refit() skips them while the lattice's relative matrices turn (`wanted` false: the last keep() found a 3x3 block
+   * changed, so no result of this FFD will be kept through a translation either). Session 7: the paper
+   * reach's forearm, re-deformed every frame as its bones turn, had them fitted every frame for nothing
+   * (3.7 us a frame, ~2% of the update; /tmp probe). A keep() that gets past the 3x3 test without them
+   * returns false (the lattice is recomputed, and that FFD fits them: one FFD more where the matrices stop
+   * turning, the decision still the bound's). The worker pool makes the same calls, so the same decisions.
+   */
+  fitted = true;
+  private wanted = true;
 
   /** L, H (the snapshot's) and the skinning magnitude; O(control points). Allocation-free. */
   private fit(snap: Float32Array | Float64Array, pal: Float64Array, base: number): void {
@@ -313,8 +331,9 @@ export class OffsetBound {
     let tau2 = 0, at2 = 0, moved = dx !== 0 || dy !== 0 || dz !== 0;
     for (let k = 0; k < bones.length; k++) {
       const f = 16 * bones[k], p = base + f;
-      for (let c = 0; c < 12; c++) if (fresh[f + c] !== pal[p + c]) return false;
-      if (fresh[f + 15] !== pal[p + 15]) return false;
+      let turned = fresh[f + 15] !== pal[p + 15];
+      for (let c = 0; c < 12; c++) if (fresh[f + c] !== pal[p + c]) turned = true;
+      if (turned) { this.wanted = false; return false; }
       const tx = fresh[f + 12] - pal[p + 12], ty = fresh[f + 13] - pal[p + 13], tz = fresh[f + 14] - pal[p + 14];
       if (tx !== 0 || ty !== 0 || tz !== 0) {
         if ((kind[k] & 1) === 0) return false; // its vertices are not in the margin's set
@@ -328,6 +347,8 @@ export class OffsetBound {
       const u2 = ux * ux + uy * uy + uz * uz;
       if (u2 > tau2) tau2 = u2;
     }
+    // the constants were not fitted at the last FFD (refit, while the matrices turned): recompute, fitting them then
+    if (!this.fitted) { this.wanted = true; return false; }
     // Every term is computed on every call and the cases are selected at the end: a branch first taken late
     // (thousands of frames in) deoptimises this function for want of type feedback, and it then runs
     // unoptimised, boxing its floats, until V8 optimises it again (measured: ~880 B a frame over 2,000 frames
