@@ -263,28 +263,47 @@ const SEGMENT_FRACTION = 1 / 16;
 function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights: Float32Array, latticeBones: readonly number[], subtreeEnd: Int32Array): {
   start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array;
 } {
-  const cut = (byBones: boolean): { starts: number[]; bones: number[][] } => {
-    const starts: number[] = [], bones: number[][] = [];
-    let key = '';
-    for (let v = 0; v < n; v++) {
-      const set: number[] = [];
-      for (let s = 0; s < 8; s++) if (weights[8 * v + s] > 0 && !set.includes(joints[8 * v + s])) set.push(joints[8 * v + s]);
-      set.sort((a, b) => a - b);
-      const k = byBones ? `${owner[v]}:${set.join(',')}` : `${owner[v]}`;
-      if (v === 0 || k !== key) { starts.push(v); bones.push([]); key = k; }
-      const u = bones[bones.length - 1];
-      for (const b of set) if (!u.includes(b)) u.push(b);
+  // vertex v's distinct bones (weight > 0), ascending, into cur[0..return)
+  const cur = new Int32Array(8), prev = new Int32Array(8);
+  const bonesOf = (v: number): number => {
+    let k = 0;
+    for (let s = 0; s < 8; s++) {
+      if (!(weights[8 * v + s] > 0)) continue;
+      const j = joints[8 * v + s];
+      let q = 0;
+      while (q < k && cur[q] < j) q++;
+      if (q < k && cur[q] === j) continue;
+      for (let r = k; r > q; r--) cur[r] = cur[r - 1];
+      cur[q] = j; k++;
     }
-    return { starts, bones };
+    return k;
   };
-  let c = cut(true);
-  if (c.starts.length > Math.max(64, n * SEGMENT_FRACTION)) c = cut(false);
-  const S = c.starts.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
+  // the segments' starts: where the owner changes, or (byBones) the bone set
+  const starts = (byBones: boolean): number[] => {
+    const out: number[] = [];
+    let pk = -1;
+    for (let v = 0; v < n; v++) {
+      const k = byBones ? bonesOf(v) : 0;
+      let same = v > 0 && owner[v] === owner[v - 1] && (!byBones || k === pk);
+      for (let q = 0; same && q < k; q++) if (cur[q] !== prev[q]) same = false;
+      if (!same) out.push(v);
+      if (byBones) { prev.set(cur); pk = k; }
+    }
+    return out;
+  };
+  let st = starts(true);
+  if (st.length > Math.max(64, n * SEGMENT_FRACTION)) st = starts(false);
+  const S = st.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
+  const seen = new Uint8Array(subtreeEnd.length);
   for (let s = 0; s < S; s++) {
-    start[s] = c.starts[s]; own[s] = owner[c.starts[s]];
-    const bs = c.bones[s].sort((a, b) => a - b);
-    if (own[s] >= 0) { const lb = latticeBones[own[s]]; shifted[s] = bs.some((b) => b > lb && b < subtreeEnd[lb]) ? 1 : 0; }
-    flat.push(...bs); boneStart[s + 1] = flat.length;
+    const a = st[s], b = s + 1 < S ? st[s + 1] : n, set: number[] = [];
+    start[s] = a; own[s] = owner[a];
+    for (let v = a; v < b; v++) { const k = bonesOf(v); for (let q = 0; q < k; q++) if (seen[cur[q]] === 0) { seen[cur[q]] = 1; set.push(cur[q]); } }
+    for (const x of set) seen[x] = 0;
+    set.sort((x, y) => x - y);
+    if (own[s] >= 0) { const lb = latticeBones[own[s]]; shifted[s] = set.some((x) => x > lb && x < subtreeEnd[lb]) ? 1 : 0; }
+    for (const x of set) flat.push(x);
+    boneStart[s + 1] = flat.length;
   }
   start[S] = n;
   return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat) };

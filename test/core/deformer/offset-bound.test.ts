@@ -16,11 +16,12 @@ describe('OffsetBound: the constants fitted only while they can be used', () => 
     const sk = ch.skeleton, lat = ch.lattices[0], B = sk.count;
     const bound = (ch.deformJob as unknown as { bounds: OffsetBound[] }).bounds[0];
     const pal = new Float64Array(16 * B);
-    new LatticeSpace(sk, lat.bone, lat.selection.indices, ch.skinJoints, ch.skinWeights).write(pal, 0, sk);
+    const space = new LatticeSpace(sk, lat.bone, lat.selection.indices, ch.skinJoints, ch.skinWeights); // (the bound's bones are its)
+    space.write(pal, 0, sk);
     const snap = Float32Array.from(lat.volume.controlPoints), cp = Float32Array.from(snap);
     const W = sk.world, o = 16 * lat.bone, tol = Float64Array.of(1e-5);
     const moved = Float64Array.of(1e-9, 0, 0), none = new Float64Array(3);
-    const turned = Float64Array.from(pal), b0 = 16 * bound.bones[0];
+    const turned = Float64Array.from(pal), b0 = 16 * space.bones[0];
     turned[b0] *= 1 + 1e-6; // a 3x3 entry of one relative matrix
     const keep = (fresh: Float64Array, ds: Float64Array): boolean => {
       bound.margin[0] = 1; bound.margin[1] = 0; // a margin far from every face (as faceMargin writes it)
