@@ -59,6 +59,27 @@
  *   scripts/world-ab.ts paper`, both orders, block medians, 0 output floats
  *   differing; AMD EPYC, 2 cores, 14:33 UTC, session 5). The million case:
  *   no change measured (its neck re-deforms most frames).
+ * - Session 7: the full run's skip list comes from the mesh's segments
+ *   (`meshSegments`, made in validate(): runs of consecutive vertices of one
+ *   owner and one set of bones; 50 on the paper-workload mesh) and leaves out
+ *   two more kinds of vertex whose skinning would give the same numbers
+ *   (`segmentSkips`): a segment of no lattice (or of a lattice at rest) whose
+ *   bones' skin matrices did not change (the paper reach's legs and hips:
+ *   529 vertices), and a segment of a resident lattice re-deformed this frame
+ *   whose inputs are already in its input block: the block was last written
+ *   by a full 'wasm' run (`inValid`), the segment is not shifted (shift_out
+ *   rewrites those inputs) and none of its bones' relative matrices changed
+ *   since (`inSnap`: compared per bone, 16 numbers; the reaching forearm's
+ *   1,008 vertices on the forearm bone alone, whose R_b = IBM_b never
+ *   changes). The full-or-list choice weighs what that run skins. Paper
+ *   reach: 1,196 vertices skinned a frame instead of 2,761, in 7 skip ranges;
+ *   0 output floats differing from the tree before over 2,000 frames
+ *   (world-ab DIFF=all); the deform test's bit-for-bit comparison with the
+ *   full recompute fails when the relative-matrix test or the skin-matrix
+ *   test is dropped (planted once each). The million model's vertex order
+ *   (random copies) makes more segments than n/16: there the segments are
+ *   the owners' runs (4), the run as before. Measured with the other session
+ *   7 changes below: see docs/design.md, "The deform step" (session 7).
  * - Two lattices that share a vertex would chain (the second deforms the
  *   first's output): then validate() picks `path = 'world'`, the earlier
  *   design (everything skinned and every lattice not at rest deformed in
@@ -362,7 +383,7 @@ export class DeformJob {
   residentResults = true;
   /** Output of run(): the kernel of the last write of a lattice to world space ('wasm': world_f32; 'js': toWorldRange/toWorld); null before any. */
   worldPath: 'wasm' | 'js' | null = null;
-  /** Output of run(): vertices skinned (either kind; on a full run all of them but, on 'wasm', the kept lattices' (SkinningJob.skip), so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
+  /** Output of run(): vertices skinned (either kind; on a full run all of them but, on 'wasm', those of its skip list (SkinningJob.skip, segmentSkips), so `dirtyVertices` counts exactly only with fullFraction >= 1), lattices whose FFD ran, lattices whose vertices were written. */
   dirtyVertices = 0;
   skinnedVertices = 0;
   deformedLattices = 0;
