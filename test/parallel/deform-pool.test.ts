@@ -39,6 +39,27 @@ function marginsDiffering(pool: DeformPool, reference: Character): number {
   return k;
 }
 
+/**
+ * A pool whose worker threads run in this process (its startWorker hands it DeformThreads that the calling thread's
+ * run drives, one after another): their parts' counts can be read.
+ */
+function inProcessPool(split: Character, workers: number): { pool: DeformPool; threads: DeformThread[] } {
+  const threads: DeformThread[] = [];
+  let control: Int32Array | null = null;
+  const pool = new DeformPool(split, (shared: DeformShared, part: number) => {
+    threads[part] = new DeformThread(shared, part);
+    control = new Int32Array(shared.control);
+    Atomics.add(control, 3, 1); // [READY]
+    return { terminate() {} };
+  }, { workers, minVertices: 0 });
+  pools.push(pool);
+  const own = (pool as unknown as { own: DeformThread }).own;
+  threads[0] = own;
+  const ownRun = own.run.bind(own);
+  own.run = () => { ownRun(); for (let k = 1; k < threads.length; k++) threads[k].run(); if (control) Atomics.store(control, 1, 0); }; // [LEFT]
+  return { pool, threads };
+}
+
 describe('deform pool', () => {
   it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
@@ -325,6 +346,48 @@ describe('deform pool', () => {
       // exact, the three are re-deformed together: full runs)
       if (workers === 0 && tol > 0) expect(inMem - redirected).toBeGreaterThan(0);
       expect(inMem).toBeGreaterThan(atJs.inMem);
+    }
+  });
+
+  // NaN FFD inputs (a NaN in a mesh position: its vertex's outputs are NaN, on every path alike). The offset bound's face
+  // margin follows one rule on every path (offset-bound.ts faceMargin, kernels.c face_margin, the pool's joinMargin over
+  // its ranges' slots): a NaN input makes the margin and radius NaN, so a lattice with one is re-deformed rather than
+  // kept through a hierarchy-offset change. Checked for a NaN at the first, a middle and the last of each lattice's
+  // sensitive vertices, on 'wasm' and 'js', on 3 threads (in this process: the margins can be read): the margins equal
+  // the single thread's every frame (Object.is) and are NaN whenever the lattice was measured, the outputs bit for bit
+  // (NaN as NaN). Seen failing before the rule (the chain `if (!(e >= m)) m = e` in all three paths): the NaN last of an
+  // arm lattice gave the single thread NaN and the pool Infinity in 86-87 of 90 frames (a later slot without the
+  // lattice's vertices, Infinity, replaced it: "no face near", the unsafe side); the NaN first or in the middle gave
+  // both a finite margin (the next vertex replaced it).
+  it.each([['wasm'], ['js']] as const)('NaN FFD inputs (kernel %s): the face margin is NaN on the pool and on the single thread alike, every frame; the outputs bit for bit', (kernel) => {
+    const probe = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const sens = (probe.deformJob as unknown as { bounds: { sensitive: Uint32Array }[] }).bounds.map((b) => b.sensitive);
+    expect(sens.length).toBe(3);
+    const limb = probe.limbs.findIndex((l) => l.name === 'arm.L');
+    const target = new Float64Array(3);
+    probe.handPosition(target, limb);
+    target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
+    const same = (a: Float32Array, b: Float32Array): number => { let d = 0; for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) d++; return d; };
+    for (let l = 0; l < sens.length; l++) for (const at of [sens[l][0], sens[l][sens[l].length >> 1], sens[l][sens[l].length - 1]]) {
+      const model = createBuiltinCharacter();
+      model.mesh.positions[at + 1] = NaN;
+      const reference = new Character(model, BUILTIN_RIG, { kernel });
+      const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, kernel });
+      const { pool } = inProcessPool(split, 2);
+      let measured = 0;
+      for (let f = 0; f < 60; f++) {
+        if (f === 3) for (const c of [reference, split]) c.reach(limb, target);
+        if (f === 40) for (const c of [reference, split]) c.reach(limb, null);
+        reference.update(1 / 60); split.update(1 / 60); pool.update();
+        const what = `lattice ${l}, NaN at vertex ${at / 3}, frame ${f}`;
+        expect(same(pool.positions, reference.positions) + same(pool.normals, reference.normals), what).toBe(0);
+        expect(marginsDiffering(pool, reference), `${what}: margins`).toBe(0);
+        const mg = (reference.deformJob as unknown as { bounds: { margin: Float64Array }[] }).bounds[l].margin;
+        if (mg[0] !== -1) { measured++; expect(Number.isNaN(mg[0]) && Number.isNaN(mg[1]), `${what}: margin ${mg[0]}, radius ${mg[1]}`).toBe(true); }
+      }
+      expect(Number.isNaN(reference.positions[at + 1])).toBe(true); // the NaN reached the output (it was an FFD input)
+      expect(measured).toBeGreaterThan(10);
+      pool.close();
     }
   });
 

@@ -86,9 +86,16 @@ const ROUND = 2 ** -18;
 /**
  * The margin of FFD inputs at `at` (3 v, bone-space positions P, as the FFD
  * reads them) against `volume`'s face planes: out[0] = min over them of the
- * distance to the nearest plane (|u_a| or |1 - u_a| times size_a, any a; NaN
- * when a point is), out[1] = max |p|. Both combine over parts by min / max
- * (the pool). Allocation-free.
+ * distance to the nearest plane (|u_a| or |1 - u_a| times size_a, any a),
+ * out[1] = max |p|. Both combine over parts by min / max (the pool:
+ * joinMargin).
+ * NaN rule: when any distance is NaN (a NaN coordinate, or an infinite one
+ * that makes a box coordinate NaN) both outputs are NaN, whatever the order
+ * of the inputs: no bound, so OffsetBound.keep re-deforms the lattice (the
+ * safe side). A plain chain `if (!(e >= m)) m = e` loses a NaN at the next
+ * input, so the single thread (one pass) and the pool (a pass a range, then
+ * their min) gave different margins (session 6's review). kernels.c
+ * face_margin follows the same rule. Allocation-free.
  */
 export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, volume: BezierVolume): void {
   const o = volume.origin, ax = volume.axes, sz = volume.size;
@@ -108,10 +115,30 @@ export function faceMargin(out: Float64Array, P: Float32Array, at: Uint32Array, 
     if (!(f1 >= m)) m = f1;
     if (!(e2 >= m)) m = e2;
     if (!(f2 >= m)) m = f2;
+    // every distance is in [0, Infinity] or NaN: their sum is NaN exactly when one is (the NaN rule above)
+    const d = e0 + f0 + e1 + f1 + e2 + f2;
+    if (d !== d) { out[0] = NaN; out[1] = NaN; return; }
     const q = x * x + y * y + z * z;
     if (q > r2) r2 = q;
   }
   out[0] = m; out[1] = Math.sqrt(r2);
+}
+
+/**
+ * Joins a part's margin (m, r: faceMargin's outputs on its inputs) into
+ * `acc` (m, r over the parts so far; start from Infinity, 0): the same
+ * numbers as faceMargin over all the parts' inputs in one pass, a NaN
+ * included (it stays: faceMargin's NaN rule), up to the sign of a zero
+ * margin (the first zero met stays, and the parts' order need not be the
+ * inputs' order; `delta + r < m` reads -0 and +0 alike). The pool's join of
+ * its ranges' margin slots.
+ */
+export function joinMargin(acc: Float64Array, m: number, r: number): void {
+  const a = acc[0];
+  if (a !== a) return;
+  if (m !== m) { acc[0] = NaN; acc[1] = NaN; return; }
+  if (!(m >= a)) acc[0] = m;
+  if (r > acc[1]) acc[1] = r;
 }
 
 /** 1 for each bone that can carry a hierarchy offset: a child of a lattice bone (HierarchyOffsetsJob writes only those). */

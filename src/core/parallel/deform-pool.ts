@@ -85,7 +85,7 @@ import { createVolume, FFDJob } from '../bezier/index.ts';
 import type { Character } from '../character/index.ts';
 import { FULL_FRACTION } from '../deformer/deform.ts';
 import { LatticeSpace, selectionRuns, shiftBack, shiftOut, toWorld, WORLD_PARAMS, withinTolerance, worldParams } from '../deformer/lattice-space.ts';
-import { OffsetBound, faceMargin, offsetBones } from '../deformer/offset-bound.ts';
+import { OffsetBound, faceMargin, joinMargin, offsetBones } from '../deformer/offset-bound.ts';
 import { ElasticFFDError } from '../errors.ts';
 import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
@@ -901,15 +901,15 @@ export class DeformPool {
       if (spin) this.spinUntil(LEFT, 0);
       else for (let left = Atomics.load(ctl, LEFT); left !== 0; left = Atomics.load(ctl, LEFT)) Atomics.wait(ctl, LEFT, left);
     }
-    // the margins of this frame's FFDs over the parts (min distance, max radius: the same numbers as one pass)
+    // the margins of this frame's FFDs over the parts (min distance, max radius, NaN if any part's is: the same
+    // numbers as one pass, joinMargin)
     if (!exact) {
       const mg = this.margins, R = this.rangeCount;
       for (let l = 0; l < lats.length; l++) {
         if ((this.flags[l] & 1) === 0) continue;
         const out = this.bounds[l].margin;
-        let a = Infinity, r = 0;
-        for (let k = 0; k < R; k++) { const q = 2 * (l * R + k); if (!(mg[q] >= a)) a = mg[q]; if (mg[q + 1] > r) r = mg[q + 1]; }
-        out[0] = a; out[1] = r;
+        out[0] = Infinity; out[1] = 0;
+        for (let k = 0; k < R; k++) { const q = 2 * (l * R + k); joinMargin(out, mg[q], mg[q + 1]); }
       }
     }
     // the push wrote after the deform: the output is no longer a function of what the parts skip, so redo every vertex next time (the single thread's deformJob.force)

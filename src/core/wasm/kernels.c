@@ -1254,6 +1254,9 @@ NOINLINE void face_margin_seq(double *out, const float *P, const uint32_t *at, i
     if (!(f1 >= m)) m = f1;
     if (!(e2 >= m)) m = e2;
     if (!(f2 >= m)) m = f2;
+    /* faceMargin's NaN rule: a NaN distance (each is in [0, inf] or NaN, so their sum tells) makes both outputs NaN */
+    const double d = e0 + f0 + e1 + f1 + e2 + f2;
+    if (d != d) { out[0] = d; out[1] = d; return; }
     const double q = x * x + y * y + z * z;
     if (q > r2) r2 = q;
   }
@@ -1270,15 +1273,15 @@ INLINE dv2 dvrow3(dv2 cx, dv2 cy, dv2 cz, dv2 x, dv2 y, dv2 z) {
  * face_margin_seq's chain (`if (!(e >= m)) m = e`, six a vertex, each waiting for the last) measured
  * 5.9 ns a vertex. The same numbers, two vertices a step in f64x2 lanes: per vertex the least of its
  * six distances (pmin, no wait on m), then one select per lane against that lane's m, the two lanes
- * joined at the end. Equal numbers have equal bits but for +0 and -0, and only a NaN makes the
- * chain's result depend on the order (it resets m: the next distance replaces it), so where a
- * coordinate in the box's frame was NaN (or a size is) or the least distance is 0 the sequential
- * loop runs again (its result stands). The largest |P|^2 likewise per lane (q > r2: a NaN q is passed over, as there).
+ * joined at the end. Equal numbers have equal bits but for +0 and -0, and pmin passes over a NaN
+ * (the chain makes both outputs NaN: faceMargin's NaN rule), so where a coordinate in the box's
+ * frame was NaN (or a size is not finite) or the least distance is 0 the sequential loop runs
+ * again (its result stands). The largest |P|^2 likewise per lane.
  */
 EXPORT(face_margin)
 void face_margin(double *out, const float *P, const uint32_t *at, int count, const double *V) {
-  /* a NaN size would make a distance NaN with the coordinates not (pmin passes over it, the chain does not) */
-  if (V[12] != V[12] || V[13] != V[13] || V[14] != V[14]) { face_margin_seq(out, P, at, count, V); return; }
+  /* a NaN or infinite size could make a distance NaN with the coordinates not (inf - inf): the chain decides */
+  if (!(V[12] - V[12] == 0) || !(V[13] - V[13] == 0) || !(V[14] - V[14] == 0)) { face_margin_seq(out, P, at, count, V); return; }
   const dv2 OX = dvsplat(V[0]), OY = dvsplat(V[1]), OZ = dvsplat(V[2]);
   const dv2 A0 = dvsplat(V[3]), A1 = dvsplat(V[4]), A2 = dvsplat(V[5]), A3 = dvsplat(V[6]), A4 = dvsplat(V[7]), A5 = dvsplat(V[8]);
   const dv2 A6 = dvsplat(V[9]), A7 = dvsplat(V[10]), A8 = dvsplat(V[11]), S0 = dvsplat(V[12]), S1 = dvsplat(V[13]), S2 = dvsplat(V[14]);

@@ -8,9 +8,14 @@
 //   a grid of values at float32 rounding ties and far apart in magnitude (1 + 2^-23, 2^-53, 2^30, ...),
 //   where (before + after') - after rounds differently in a few per cent of the triples: it failed with
 //   that order planted in shift_back's x (513 floats of 600,000).
-// - face_margin keeps faceMargin's comparison chain (`if (!(e >= m)) m = e`), NaN inputs included
-//   (a NaN vertex makes m NaN and the next vertex's first distance replaces it: both do the same), and
-//   an empty set (Infinity, 0). Boxes with random rotations (an axis-aligned one hides a reordered sum).
+// - face_margin keeps faceMargin's comparison chain (`if (!(e >= m)) m = e`) and its NaN rule (a NaN
+//   distance anywhere makes both outputs NaN, whatever the order: a NaN coordinate, an infinite one
+//   on an axis-aligned box, an infinite size), and an empty set (Infinity, 0); both are checked
+//   against a plain min/max of the distances too. Boxes with random rotations (an axis-aligned one
+//   hides a reordered sum). Before the rule both kept the chain's order dependence (a NaN vertex made m
+//   NaN and the next one's first distance replaced it), which the pool's per-range margins did not
+//   share (test/parallel/deform-pool.test.ts); planted back in kernels.c's chain alone, the NaN cases
+//   here fail.
 // Seen to fail, each planted in kernels.c: shiftBack's sum reordered (above); the shift rounded in float32
 // ((float)x - (float)(w dx)); a margin row summed rx a0 + (ry a1 + rz a2); the chain as `if (e < m)`
 // (the NaN case); face_margin's two-lane loop without its fall back to the chain on a NaN (the NaN case)
@@ -128,9 +133,28 @@ describe.skipIf(k === null)('kernels.c shift_out / shift_back / face_margin agai
     const withNaN = P.slice(); withNaN[3 * 17 + 1] = NaN;
     cases.push({ at: Uint32Array.from({ length: 40 }, (_, q) => 3 * q), P: withNaN }); // NaN in the middle
     cases.push({ at: Uint32Array.from({ length: 18 }, (_, q) => 3 * q), P: withNaN }); // NaN last
+    cases.push({ at: Uint32Array.from({ length: 40 }, (_, q) => 3 * (q + 17)), P: withNaN }); // NaN first
+    cases.push({ at: Uint32Array.from({ length: 999 }, (_, q) => 3 * q), P: withNaN }); // the two-lane loop's range
+    const withInf = P.slice(); withInf[3 * 5] = Infinity; // a box coordinate Infinity (rotated) or NaN (axis-aligned: Infinity * 0)
+    cases.push({ at: Uint32Array.from({ length: 40 }, (_, q) => 3 * q), P: withInf });
+    /** The margin by definition: [NaN, NaN] if a distance is NaN, else the least distance and the largest |p|. */
+    const byDefinition = (cs: { at: Uint32Array; P: Float32Array }, vol: { origin: Float64Array; axes: Float64Array; size: Float64Array }): number[] => {
+      let m = Infinity, r2 = 0;
+      for (const v of cs.at) {
+        const x = cs.P[v], y = cs.P[v + 1], z = cs.P[v + 2], rx = x - vol.origin[0], ry = y - vol.origin[1], rz = z - vol.origin[2];
+        for (let a = 0; a < 3; a++) {
+          const c = rx * vol.axes[3 * a] + ry * vol.axes[3 * a + 1] + rz * vol.axes[3 * a + 2];
+          const d = [Math.abs(c), Math.abs(vol.size[a] - c)];
+          if (d.some(Number.isNaN)) return [NaN, NaN];
+          m = Math.min(m, ...d);
+        }
+        r2 = Math.max(r2, x * x + y * y + z * z);
+      }
+      return [m, Math.sqrt(r2)];
+    };
     const pP = kk.alloc(4 * P.length), pAt = kk.alloc(4 * n), pV = kk.alloc(15 * 8), pO = kk.alloc(16);
     let tried = 0;
-    for (let b = 0; b < 30; b++) {
+    for (let b = 0; b < 32; b++) {
       // a random rotation (every axis component nonzero: a reordered sum shows)
       const q = [r() - 0.5, r() - 0.5, r() - 0.5, r() - 0.5], ql = Math.hypot(...q), [x, y, z, w] = q.map((e) => e / ql);
       const axes = [
@@ -138,10 +162,15 @@ describe.skipIf(k === null)('kernels.c shift_out / shift_back / face_margin agai
         2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
         2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y),
       ];
-      const volume = createVolume({ degree: [4, 2, 2], origin: [r() - 1, r() - 1, r() - 1], size: [0.5 + r(), 0.5 + r(), 0.5 + r()], axes });
+      // box 30 axis-aligned (Infinity * 0 = NaN in a box coordinate), box 31 with an infinite size (set after the checks)
+      const volume = createVolume({ degree: [4, 2, 2], origin: [r() - 1, r() - 1, r() - 1], size: [0.5 + r(), 0.5 + r(), 0.5 + r()], axes: b === 30 ? [1, 0, 0, 0, 1, 0, 0, 0, 1] : axes });
+      // (and the infinite point's sign such that its axis-1 coordinate is +Infinity: Infinity - Infinity in that distance only)
+      if (b === 31) { volume.size[1] = Infinity; withInf[3 * 5] = volume.axes[3] > 0 ? Infinity : -Infinity; }
       for (const cs of cases) {
         const js = new Float64Array(2);
         faceMargin(js, cs.P, cs.at, volume);
+        const want = byDefinition(cs, volume);
+        expect((js[0] === want[0] || (js[0] !== js[0] && want[0] !== want[0])) && Object.is(js[1], want[1]), `box ${b}, ${cs.at.length} points: faceMargin ${js[0]} ${js[1]} vs ${want[0]} ${want[1]}`).toBe(true);
         kk.f32.set(cs.P, pP >> 2); kk.u32.set(cs.at, pAt >> 2);
         const F = kk.f64, v = pV >> 3;
         for (let i = 0; i < 3; i++) { F[v + i] = volume.origin[i]; F[v + 12 + i] = volume.size[i]; }
@@ -152,7 +181,7 @@ describe.skipIf(k === null)('kernels.c shift_out / shift_back / face_margin agai
         tried++;
       }
     }
-    expect(tried).toBe(30 * cases.length);
+    expect(tried).toBe(32 * cases.length);
     // signed zeros: the chain keeps the first of -0 and +0 (they compare equal); points exactly on the faces of the
     // unit box at the origin: (-0, -0.1, -0.1) has c0 = -0 (a distance -0), (0, 0.5, 0.5) has +0, (0.5, 0.5, 0.5) none
     const unit = createVolume({ degree: [1, 1, 1], origin: [0, 0, 0], size: [1, 1, 1] });
