@@ -13,6 +13,7 @@ import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts
 import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
 import { availableParallelism } from 'node:os';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
+import type { FFDJob } from '../../src/core/bezier/index.ts';
 
 const pools: DeformPool[] = [];
 afterAll(() => pools.forEach((p) => p.close()));
@@ -346,6 +347,13 @@ describe('deform pool', () => {
       // exact, the three are re-deformed together: full runs)
       if (workers === 0 && tol > 0) expect(inMem - redirected).toBeGreaterThan(0);
       expect(inMem).toBeGreaterThan(atJs.inMem);
+      // the linear-memory blocks the parts and the deform step hand their FFDs (FFDJob.wasmInput / wasmOutput, set before
+      // each run) pass FFDJob.validate()'s checks of them (inside memory, aligned, covering the list, not overlapping)
+      type Jobs = { ffd: FFDJob[] };
+      const jobs = [...threads.flatMap((t) => t.parts.flatMap((p) => (p as unknown as Jobs).ffd)), ...(reference.deformJob as unknown as Jobs).ffd];
+      const resident = jobs.filter((j) => j.wasmOutput !== null);
+      expect(resident.length).toBeGreaterThan(0);
+      for (const j of resident) expect(() => j.validate()).not.toThrow();
     }
   });
 

@@ -231,6 +231,7 @@ export class FFDJob {
         throw new ElasticFFDError(`FFDJob.${name}`, 'expected an affine matrix (bottom row 0, 0, 0, 1; entries 3, 7, 11, 15)');
       }
     }
+    this.checkWasmBlocks();
     const pin = this.positionsIn as PositionArray, pout = this.positionsOut as PositionArray;
     if (pin !== pout && overlaps(pin, pout)) throw new ElasticFFDError('FFDJob.positionsOut', 'overlaps positionsIn without being the same array: use the same array (in place) or separate memory');
     const nin = this.normalsIn, nout = this.normalsOut;
@@ -238,6 +239,59 @@ export class FFDJob {
       if (nin !== nout && overlaps(nin, nout)) throw new ElasticFFDError('FFDJob.normalsOut', 'overlaps normalsIn without being the same array');
       if (overlaps(nout, pin) || overlaps(nout, pout)) throw new ElasticFFDError('FFDJob.normalsOut', 'overlaps the positions');
       if (overlaps(pout, nin)) throw new ElasticFFDError('FFDJob.positionsOut', 'overlaps normalsIn');
+    }
+  }
+
+  /**
+   * validate()'s checks of wasmOutput / wasmInput (O(indices)): each a
+   * {positions, normals, base} of integer byte addresses and a vertex base;
+   * set only with `indices` (and wasmInput only with wasmOutput), as run()
+   * reads them; base at most the least listed vertex; the positions block
+   * (and the normals block, with normals) 4-byte aligned for float32 and,
+   * where the kernels exist, inside linear memory above the module's own
+   * data (__heap_base) and long enough for the list's index range, 12 bytes
+   * a vertex from base to the largest listed one; no two blocks overlapping,
+   * except an input block that is exactly its output block (in place: the
+   * kernel reads each vertex before writing it). Not checked: that a block
+   * is one the caller allocated (WasmKernels.alloc) and stays clear of the
+   * kernels' scratch region, which alloc gives by construction.
+   */
+  private checkWasmBlocks(): void {
+    const out = this.wasmOutput, inp = this.wasmInput, idx = this.indices;
+    if (out === null && inp === null) return;
+    if (inp !== null && out === null) throw new ElasticFFDError('FFDJob.wasmInput', 'set together with wasmOutput (run() reads the inputs from linear memory only when it writes the outputs there): set wasmOutput or leave wasmInput null');
+    if (idx === null) throw new ElasticFFDError('FFDJob.wasmOutput', "needs indices (the blocks cover the list's index range): set indices or leave wasmOutput null");
+    const normals = this.normalsIn !== null;
+    let lo = Infinity, hi = -1;
+    for (let q = 0; q < idx.length; q++) { const v = idx[q]; if (v < lo) lo = v; if (v > hi) hi = v; }
+    const wk = wasmKernels();
+    const memEnd = wk !== null ? wk.exports.memory.buffer.byteLength : Infinity;
+    const heap = wk !== null ? wk.exports.__heap_base.value : 0;
+    // [start, end) byte ranges of the blocks, for the overlap checks: out positions, out normals, in positions, in normals
+    const ranges: [string, number, number][] = [];
+    for (const [name, b] of [['wasmOutput', out], ['wasmInput', inp]] as const) {
+      if (b === null) continue;
+      if (b === undefined || typeof b !== 'object') throw new ElasticFFDError(`FFDJob.${name}`, 'expected {positions, normals, base} (byte addresses in linear memory and a vertex index) or null');
+      if (!Number.isInteger(b.base) || b.base < 0) throw new ElasticFFDError(`FFDJob.${name}.base`, `expected a vertex index (integer >= 0), got ${b.base}`);
+      if (idx.length > 0 && b.base > lo) throw new ElasticFFDError(`FFDJob.${name}.base`, `expected at most the least listed vertex (${lo}): listed vertex v is at positions + 12 (v - base), got ${b.base}`);
+      const bytes = idx.length > 0 ? 12 * (hi - b.base + 1) : 0;
+      for (const f of normals ? (['positions', 'normals'] as const) : (['positions'] as const)) {
+        const a = b[f], at = `FFDJob.${name}.${f}`;
+        if (!Number.isInteger(a) || a < 0) throw new ElasticFFDError(at, `expected a byte address in linear memory (integer >= 0), got ${a}`);
+        if (a % 4 !== 0) throw new ElasticFFDError(at, `expected a 4-byte aligned address (float32), got ${a}`);
+        if (a < heap) throw new ElasticFFDError(at, `expected an address at or above the kernels' own data (__heap_base ${heap}; a block from WasmKernels.alloc), got ${a}`);
+        if (a + bytes > memEnd) throw new ElasticFFDError(at, `the block [${a}, ${a + bytes}) (12 bytes a vertex, vertices ${b.base} to ${hi}) ends past linear memory (${memEnd} bytes)`);
+        ranges.push([`${name}.${f}`, a, a + bytes]);
+      }
+    }
+    for (let i = 0; i < ranges.length; i++) {
+      for (let j = 0; j < i; j++) {
+        const [ni, ai, ei] = ranges[i], [nj, aj, ej] = ranges[j];
+        if (!(ai < ej && aj < ei)) continue;
+        // in place: an input block that is its output block (same address, same base)
+        const inPlace = ni.startsWith('wasmInput') && nj === `wasmOutput.${ni.slice(10)}` && ai === aj && (inp as WasmOutput).base === (out as WasmOutput).base;
+        if (!inPlace) throw new ElasticFFDError(`FFDJob.${ni}`, `the block [${ai}, ${ei}) overlaps ${nj} [${aj}, ${ej})${ni.startsWith('wasmInput') && nj.startsWith('wasmOutput') && ni.slice(10) === nj.slice(11) ? ' without being the same block with the same base (in place)' : ''}`);
+      }
     }
   }
 

@@ -4,6 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { FFDJob, controlPointCount, createVolume, type BezierVolume, type Degree3 } from '../../../src/core/bezier/index.ts';
 import { ElasticFFDError } from '../../../src/core/errors.ts';
 import { mat4 } from '../../../src/core/math/index.ts';
+import { wasmKernels } from '../../../src/core/wasm/runtime.ts';
 import {
   matMul3, normalTransform, randomAxes, restGrid, rng, sampleDegrees, textbookInside, textbookJacobianFD, textbookLocal,
   textbookPoint,
@@ -341,6 +342,68 @@ describe('FFDJob validation', () => {
       expect((err as Error).message).toMatch(message);
     });
   }
+
+  // wasmOutput / wasmInput: byte addresses of blocks in linear memory (listed vertex v at positions + 12 (v - base)),
+  // checked by validate() like the other fields (each case fails on a validate() that does not look at them). A job
+  // listing vertices 1 and 3 of 4, with normals, blocks of 36 bytes (vertices 1..3) from the kernels' own allocator.
+  const wk = wasmKernels();
+  describe.skipIf(wk === null)('the linear-memory blocks (wasmOutput, wasmInput)', () => {
+    const k = wk!;
+    const blocks = Array.from({ length: 4 }, () => k.alloc(64));
+    function resident(j: FFDJob, normals = true): void {
+      j.indices = new Uint32Array([1, 3]);
+      if (normals) { j.normalsIn = new Float64Array(12); j.normalsOut = new Float64Array(12); }
+      j.wasmOutput = { positions: blocks[0], normals: blocks[1], base: 1 };
+      j.wasmInput = { positions: blocks[2], normals: blocks[3], base: 1 };
+    }
+    const heap = k.exports.__heap_base.value;
+    const wasmCases: [string, (j: FFDJob) => void, RegExp, RegExp][] = [
+      ['wasmInput without wasmOutput', (j) => { resident(j); j.wasmOutput = null; }, /^FFDJob\.wasmInput$/, /together with wasmOutput/],
+      ['wasmOutput without indices', (j) => { resident(j); j.indices = null; }, /^FFDJob\.wasmOutput$/, /needs indices/],
+      ['a wasmOutput that is not an object', (j) => { resident(j); (j as { wasmOutput: unknown }).wasmOutput = 7; }, /^FFDJob\.wasmOutput$/, /expected \{positions, normals, base\}/],
+      ['a fractional base', (j) => { resident(j); j.wasmOutput!.base = 0.5; }, /^FFDJob\.wasmOutput\.base$/, /integer >= 0\), got 0\.5/],
+      ['a base past the least listed vertex', (j) => { resident(j); j.wasmInput!.base = 2; }, /^FFDJob\.wasmInput\.base$/, /at most the least listed vertex \(1\).*got 2/],
+      ['a NaN address', (j) => { resident(j); j.wasmOutput!.positions = NaN; }, /^FFDJob\.wasmOutput\.positions$/, /integer >= 0\), got NaN/],
+      ['a misaligned address', (j) => { resident(j); j.wasmInput!.normals += 2; }, /^FFDJob\.wasmInput\.normals$/, /4-byte aligned/],
+      ["an address in the kernels' own data", (j) => { resident(j); j.wasmOutput!.positions = heap - 64; }, /^FFDJob\.wasmOutput\.positions$/, /__heap_base/],
+      ['a block past the end of linear memory (36 bytes for vertices 1..3, 32 left)', (j) => { resident(j); j.wasmOutput!.normals = k.exports.memory.buffer.byteLength - 32; }, /^FFDJob\.wasmOutput\.normals$/, /\(12 bytes a vertex, vertices 1 to 3\) ends past linear memory/],
+      ['the normals block over the positions block', (j) => { resident(j); j.wasmOutput!.normals = blocks[0] + 12; }, /^FFDJob\.wasmOutput\.normals$/, /overlaps wasmOutput\.positions/],
+      ['an input block that overlaps its output block by part', (j) => { resident(j); j.wasmInput!.positions = blocks[0] + 12; }, /^FFDJob\.wasmInput\.positions$/, /overlaps wasmOutput\.positions .*without being the same block/],
+      ['an input block at its output block with another base', (j) => { resident(j); j.wasmInput!.positions = blocks[0] + 12; j.wasmInput!.base = 0; }, /^FFDJob\.wasmInput\.positions$/, /without being the same block with the same base/],
+      ['input normals over the output positions', (j) => { resident(j); j.wasmInput!.normals = blocks[0]; }, /^FFDJob\.wasmInput\.normals$/, /overlaps wasmOutput\.positions/],
+    ];
+    for (const [name, spoil, where, message] of wasmCases) {
+      it(`validate() rejects ${name}`, () => {
+        const j = ready();
+        spoil(j);
+        let err: unknown;
+        try { j.validate(); } catch (e) { err = e; }
+        expect(err).toBeInstanceOf(ElasticFFDError);
+        expect((err as ElasticFFDError).where).toMatch(where);
+        expect((err as Error).message).toMatch(message);
+      });
+    }
+    it('valid blocks pass: separate, in place (the input block is the output block), without normals (their address unread), and the run writes the output block', () => {
+      const v = randomVolume([2, 2, 2], 1, 'f32');
+      const pin = randomPoints(v, 4, 3, 'f32') as Float32Array;
+      const copyOut = new FFDJob({ precision: 'f32' });
+      copyOut.volume = v; copyOut.positionsIn = pin; copyOut.positionsOut = pin.slice(); copyOut.count = 4; copyOut.indices = new Uint32Array([1, 3]);
+      copyOut.validate(); copyOut.run();
+      for (const mode of ['separate', 'in place', 'no normals'] as const) {
+        const j = new FFDJob({ precision: 'f32' });
+        j.volume = v; j.positionsIn = pin; j.positionsOut = pin.slice(); j.count = 4;
+        resident(j, false);
+        if (mode === 'in place') j.wasmInput = { ...j.wasmOutput! };
+        if (mode === 'no normals') { j.wasmOutput!.normals = -1; j.wasmInput!.normals = 0.5; }
+        expect(() => j.validate(), mode).not.toThrow();
+        k.f32.set(pin.subarray(3, 12), j.wasmInput!.positions >> 2); // vertices 1..3 into the input block
+        j.run();
+        expect(j.lastPath).toBe('wasm');
+        const got = k.f32.slice(j.wasmOutput!.positions >> 2, (j.wasmOutput!.positions >> 2) + 9);
+        for (const q of [1, 3]) expect(Array.from(got.subarray(3 * (q - 1), 3 * q)), `${mode}, vertex ${q}`).toEqual(Array.from(copyOut.positionsOut!.subarray(3 * q, 3 * q + 3)));
+      }
+    });
+  });
 
   it('run() rejects a bad shape before writing anything', () => {
     const j = ready();
