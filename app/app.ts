@@ -314,7 +314,7 @@ export class ElasticApp {
         d.workerKernels = kernels;
         this.poolView = new PoolView(c, pool);
         d.path = 'pool';
-        d.parts = pool.parts;
+        d.parts = pool.threads;
         if (this.renderPath === 'cpu') this.installCPUView();
       },
       (e: unknown) => {

@@ -91,7 +91,7 @@ export function createBrowserDeformPool(character: Character, workers: number, m
       pool?.close();
       reject(new Error(message));
     };
-    const done = () => { if (pool && !failed && !resolved && ready === pool.parts - 1) { resolved = true; resolve({ pool, kernels }); } };
+    const done = () => { if (pool && !failed && !resolved && ready === pool.threads - 1) { resolved = true; resolve({ pool, kernels }); } };
     try {
       pool = new DeformPool(character, (shared: DeformShared, part: number) => {
         const w = new Worker(new URL('./deform-worker.ts', import.meta.url), { type: 'module', name: `elastic-ffd deform ${part}` });

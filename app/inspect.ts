@@ -185,7 +185,7 @@ export function createInspector(app: ElasticApp, message: MessageBar, status: { 
         }
         if (d) differing++;
       }
-      return { parts: pv.pool.parts, vertices: ua.length / 3, differing, maxDiff, poolMs: t1 - t0, singleMs: t2 - t1 };
+      return { parts: pv.pool.threads, vertices: ua.length / 3, differing, maxDiff, poolMs: t1 - t0, singleMs: t2 - t1 };
     },
     state(): AppState {
       const c = app.character;

@@ -60,7 +60,8 @@ describe('public entries', () => {
     const single = new core.Character(model, core.BUILTIN_RIG), split = new core.Character(model, core.BUILTIN_RIG, { cpuDeform: false });
     const pool = await parallel.createNodeDeformPool(split, { workers: 1, minVertices: 0 });
     try {
-      expect(pool.parts).toBe(2);
+      expect(pool.threads).toBe(2);
+      expect(pool.parts).toBe(2); // the deprecated old name of threads still answers
       const target = single.handPosition(new Float64Array(3), 0);
       target[0] += 0.3; target[1] += 0.3;
       for (const c of [single, split]) c.reach(0, target);

@@ -28,4 +28,4 @@ export { buildCharacterModel, computeNormals, type SceneDesc, type SceneNode, ty
 export { AUTORIG_DEFAULTS, classifyBoneName, type AutoRigOptions } from './rig/autorig.ts';
 export { resolveBoneName, threeSanitizeName, editDistance } from './rig/rigfile.ts';
 export { formatVertexList } from './rig/vertex-list.ts';
-export { DeformPool, DeformPart, DeformThread, runDeformWorker, resolveDeformPoolOptions, workersFor, partRange, poolRanges, POOL_SEGMENTS, DEFORM_POOL_DEFAULTS, SPIN_LIMIT_MS, type DeformPoolOptions, type DeformShared, type DeformWorkerHooks, type PoolWorker, type StartWorker } from './parallel/deform-pool.ts';
+export { DeformPool, DeformPart, DeformThread, runDeformWorker, resolveDeformPoolOptions, workersFor, splitRange, partRange, poolRanges, POOL_SEGMENTS, DEFORM_POOL_DEFAULTS, SPIN_LIMIT_MS, type DeformPoolOptions, type DeformShared, type DeformWorkerHooks, type PoolWorker, type StartWorker } from './parallel/deform-pool.ts';

@@ -19,8 +19,8 @@ import type { Character } from '../core/character/index.ts';
 const fromSource = import.meta.url.endsWith('.ts');
 const script = new URL(fromSource ? './node-worker.ts' : './node-worker.js', import.meta.url);
 
-function startNodeWorker(shared: DeformShared, part: number): Worker {
-  const options = { workerData: { shared, part }, name: `elastic-ffd deform ${part}` };
+function startNodeWorker(shared: DeformShared, thread: number): Worker {
+  const options = { workerData: { shared, thread }, name: `elastic-ffd deform ${thread}` };
   let w: Worker;
   if (fromSource) {
     // TypeScript sources: the worker registers tsx's loader, then imports its script.
@@ -45,8 +45,8 @@ export function defaultNodeWorkers(): number {
 export async function createNodeDeformPool(character: Character, options: DeformPoolOptions = {}): Promise<DeformPool> {
   if (options.workers === undefined) options = { ...options, workers: defaultNodeWorkers() };
   const errors: Error[] = [];
-  const pool = new DeformPool(character, (shared, part) => {
-    const w = startNodeWorker(shared, part);
+  const pool = new DeformPool(character, (shared, thread) => {
+    const w = startNodeWorker(shared, thread);
     w.on('error', (e) => errors.push(e));
     return w;
   }, options);

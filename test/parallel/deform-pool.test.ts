@@ -10,7 +10,7 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
-import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
+import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, splitRange, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
 import { availableParallelism } from 'node:os';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
 import type { FFDJob } from '../../src/core/bezier/index.ts';
@@ -47,8 +47,8 @@ function marginsDiffering(pool: DeformPool, reference: Character): number {
 function inProcessPool(split: Character, workers: number): { pool: DeformPool; threads: DeformThread[] } {
   const threads: DeformThread[] = [];
   let control: Int32Array | null = null;
-  const pool = new DeformPool(split, (shared: DeformShared, part: number) => {
-    threads[part] = new DeformThread(shared, part);
+  const pool = new DeformPool(split, (shared: DeformShared, thread: number) => {
+    threads[thread] = new DeformThread(shared, thread);
     control = new Int32Array(shared.control);
     Atomics.add(control, 3, 1); // [READY]
     return { terminate() {} };
@@ -62,11 +62,12 @@ function inProcessPool(split: Character, workers: number): { pool: DeformPool; t
 }
 
 describe('deform pool', () => {
-  it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
+  it('splitRange cuts n items into contiguous, covering, nearly equal ranges (partRange: its deprecated old name)', () => {
+    expect(partRange).toBe(splitRange);
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
       let next = 0;
       for (let k = 0; k < parts; k++) {
-        const [s, e] = partRange([0, 0], n, parts, k);
+        const [s, e] = splitRange([0, 0], n, parts, k);
         expect(s).toBe(next);
         expect(e - s).toBeGreaterThanOrEqual(Math.floor(n / parts));
         expect(e - s).toBeLessThanOrEqual(Math.ceil(n / parts));
@@ -117,7 +118,7 @@ describe('deform pool', () => {
       }
     }
     // the equal contiguous split gave one thread every lattice vertex (the design note's case)
-    const [s0, e0] = partRange([0, 0], 1_000_000, 2, 0);
+    const [s0, e0] = splitRange([0, 0], 1_000_000, 2, 0);
     expect(s0).toBe(0); expect(e0).toBeGreaterThan(300_000);
   });
 
@@ -126,7 +127,7 @@ describe('deform pool', () => {
     expect(DEFORM_POOL_DEFAULTS.workers).toBe(2);
     const pool = await createNodeDeformPool(new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false }), { minVertices: 0 });
     pools.push(pool);
-    expect(pool.parts).toBe(1 + Math.max(1, Math.min(2, availableParallelism() - 1)));
+    expect(pool.threads).toBe(1 + Math.max(1, Math.min(2, availableParallelism() - 1)));
   });
 
   // deformTolerance: the default (1e-5 of the height: the pool makes the deform step's decisions, so a
@@ -139,7 +140,7 @@ describe('deform pool', () => {
     const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
     const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0 });
     pools.push(pool);
-    expect(pool.parts).toBe(3);
+    expect(pool.threads).toBe(3);
     const limb = reference.limbs.findIndex((l) => l.name === 'arm.L');
     const target = new Float64Array(3);
     reference.handPosition(target, limb);
@@ -180,7 +181,7 @@ describe('deform pool', () => {
     const small = new Character(model, BUILTIN_RIG, { cpuDeform: false });
     const pool = await createNodeDeformPool(small, { workers: 2 }); // default minVertices 50,000 > 2,682
     pools.push(pool);
-    expect(pool.parts).toBe(1);
+    expect(pool.threads).toBe(1);
     reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
     for (let f = 0; f < 60; f++) { reference.update(1 / 60); small.update(1 / 60); pool.update(); }
     expect(differing(pool, reference)).toBe(0);
@@ -238,11 +239,11 @@ describe('deform pool', () => {
       const split = new Character(model, BUILTIN_RIG, { colliders: 'auto', cpuDeform: false });
       const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0, wait });
       pools.push(pool);
-      expect(pool.parts).toBe(3);
+      expect(pool.threads).toBe(3);
       const left = reference.limbs.findIndex((l) => l.name === 'arm.L'), right = reference.limbs.findIndex((l) => l.name === 'arm.R');
       // the left arm's collision vertices lie on more than one part (so the barriers' merged decisions matter)
       const V = reference.collision!.limbs[left]!.vertices, n = reference.vertexCount;
-      const partOf = (v: number) => [0, 1, 2].find((k) => { const [s, e] = partRange([0, 0], n, 3, k); return v >= s && v < e; });
+      const partOf = (v: number) => [0, 1, 2].find((k) => { const [s, e] = splitRange([0, 0], n, 3, k); return v >= s && v < e; });
       expect(new Set(Array.from(V, partOf)).size).toBeGreaterThan(1);
       const hand = new Float64Array(3);
       reference.handPosition(hand, left);
@@ -292,14 +293,14 @@ describe('deform pool', () => {
       const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
       const threads: DeformThread[] = [];
       let control: Int32Array | null = null;
-      const pool = new DeformPool(split, (shared: DeformShared, part: number) => {
-        threads[part] = new DeformThread(shared, part);
+      const pool = new DeformPool(split, (shared: DeformShared, thread: number) => {
+        threads[thread] = new DeformThread(shared, thread);
         control = new Int32Array(shared.control);
         Atomics.add(control, 3, 1); // [READY]
         return { terminate() {} };
       }, { workers, minVertices: 0 });
       pools.push(pool);
-      expect(pool.parts).toBe(workers + 1);
+      expect(pool.threads).toBe(workers + 1);
       const own = (pool as unknown as { own: DeformThread }).own;
       threads[0] = own;
       const ownRun = own.run.bind(own);

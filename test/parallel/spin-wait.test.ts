@@ -19,7 +19,7 @@ describe("deform pool, wait: 'spin'", () => {
     const split = new Character(model, BUILTIN_RIG, { cpuDeform: false });
     const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0, wait: 'spin' });
     pools.push(pool);
-    expect(pool.parts).toBe(3);
+    expect(pool.threads).toBe(3);
     expect(pool.options.wait).toBe('spin');
     const limb = reference.limbs.findIndex((l) => l.name === 'arm.L');
     const target = new Float64Array(3);

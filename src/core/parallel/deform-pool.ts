@@ -4,7 +4,7 @@
  * JavaScript); the thread itself comes from an adapter that knows how to start
  * one (src/parallel/node.ts: worker_threads). See docs/design.md.
  *
- * Split. The vertices are cut into ranges, each thread (`parts` of them, the
+ * Split. The vertices are cut into ranges, each thread (`threads` of them, the
  * calling one included) getting the same share of every lattice's vertices and
  * of the rest (poolRanges: its design note says why, measured). Each range is
  * a DeformPart, and each does, on its range, what the Character's deform step does
@@ -58,7 +58,7 @@
  *
  * The colliders' push of the reaching limbs' vertices (`colliders` option,
  * issue 10) is done by each thread on its ranges after all its parts ran
- * (DeformThread: one PartCollide a thread), with the
+ * (DeformThread: one ThreadCollide a thread), with the
  * single thread's functions and decisions (pool-collide.ts: two barriers per
  * reaching limb), so it too is bit for bit the single thread's.
  *
@@ -91,7 +91,7 @@ import { SkinDirtyTracker, SkinningJob } from '../skinning/index.ts';
 import type { WasmOutput } from '../wasm/ffd.ts';
 import { wasmKernels, type KernelChoice, type WasmKernels } from '../wasm/runtime.ts';
 import { WasmWorldRunner } from '../wasm/world.ts';
-import { lowerBound, PartCollide, PoolCollide, type PoolCollideShared } from './pool-collide.ts';
+import { lowerBound, PoolCollide, ThreadCollide, type PoolCollideShared } from './pool-collide.ts';
 
 export interface DeformPoolOptions {
   /**
@@ -142,12 +142,18 @@ export function resolveDeformPoolOptions(o: DeformPoolOptions): Required<DeformP
   return r;
 }
 
-/** [start, end) of part k of `count` items cut into `parts` nearly equal contiguous ranges. */
-export function partRange(out: Int32Array | number[], count: number, parts: number, k: number): Int32Array | number[] {
-  out[0] = Math.floor((count * k) / parts);
-  out[1] = Math.floor((count * (k + 1)) / parts);
+/** [start, end) of piece k of `count` items cut into `pieces` nearly equal contiguous ranges (poolRanges: a segment over the threads). */
+export function splitRange(out: Int32Array | number[], count: number, pieces: number, k: number): Int32Array | number[] {
+  out[0] = Math.floor((count * k) / pieces);
+  out[1] = Math.floor((count * (k + 1)) / pieces);
   return out;
 }
+
+/**
+ * @deprecated The old name of splitRange (its pieces are neither threads nor
+ * DeformParts: a thread's piece of each segment, merged with an adjacent one).
+ */
+export const partRange = splitRange;
 
 /**
  * poolRanges' segment length: runs of one class shorter than count /
@@ -204,7 +210,7 @@ export function poolRanges(count: number, selections: readonly ArrayLike<number>
   for (let i = 0; i + 1 < cuts.length; i++) {
     const a = cuts[i], n = cuts[i + 1] - a;
     for (let t = 0; t < threads; t++) {
-      partRange(r, n, threads, t);
+      splitRange(r, n, threads, t);
       if (r[1] <= r[0]) continue;
       const o = out[t];
       if (o.length > 0 && o[o.length - 1] === a + r[0]) o[o.length - 1] = a + r[1]; // adjacent: one range
@@ -217,12 +223,14 @@ export function poolRanges(count: number, selections: readonly ArrayLike<number>
 const GEN = 0, LEFT = 1, STOP = 2, READY = 3, KERNEL = 4, FORCE = 5, TOLERANT = 6;
 const KERNELS: readonly KernelChoice[] = ['wasm', 'js'];
 
-/** Plain data (structured-clonable: SharedArrayBuffers and numbers) a part needs; the same for every part. */
+/** Plain data (structured-clonable: SharedArrayBuffers and numbers) a thread needs; the same for every thread. */
 export interface DeformShared {
   control: SharedArrayBuffer;
   vertexCount: number;
   boneCount: number;
   /** Threads, the calling one included. */
+  threads: number;
+  /** @deprecated The old name of `threads` (the same number; a "part" is one range's DeformPart). */
   parts: number;
   /** Per thread, its vertex ranges as pairs [start, end) (poolRanges); each is one DeformPart, numbered in this order over the threads (its margin slot). */
   ranges: number[][];
@@ -620,7 +628,7 @@ export class DeformThread {
   /** Its parts, one per range (read by tests: their counts). */
   readonly parts: DeformPart[] = [];
   /** The colliders' push on this thread's vertices (null: no colliders). */
-  readonly collide: PartCollide | null;
+  readonly collide: ThreadCollide | null;
   private readonly positions: Float32Array;
 
   /** `wait`: how this thread waits in the colliders' barriers (a worker 'block'; the calling thread the pool's option). */
@@ -629,7 +637,7 @@ export class DeformThread {
     for (let t = 0; t < thread; t++) slot += shared.ranges[t].length >> 1;
     const r = shared.ranges[thread];
     for (let i = 0; i < r.length; i += 2) this.parts.push(new DeformPart(shared, slot++, r[i], r[i + 1]));
-    this.collide = shared.collide ? new PartCollide(shared.collide, thread, r, wait, SPIN_LIMIT_MS) : null;
+    this.collide = shared.collide ? new ThreadCollide(shared.collide, thread, r, wait, SPIN_LIMIT_MS) : null;
     this.positions = new Float32Array(shared.positionsOut);
   }
 
@@ -645,8 +653,8 @@ export interface PoolWorker {
   terminate(): unknown;
 }
 
-/** Starts a worker that calls `runDeformWorker(shared, part)` (the adapter's worker script). */
-export type StartWorker = (shared: DeformShared, part: number) => PoolWorker;
+/** Starts a worker that calls `runDeformWorker(shared, thread)` (the adapter's worker script); `thread`: 1 .. threads - 1 (0 is the calling one). */
+export type StartWorker = (shared: DeformShared, thread: number) => PoolWorker;
 
 /** Optional calls of the worker loop (an adapter's or a measurement's); neither is needed to run the pool. */
 export interface DeformWorkerHooks {
@@ -656,12 +664,12 @@ export interface DeformWorkerHooks {
   frame?: () => void;
 }
 
-/** The worker side: sets up thread `part`'s parts (DeformThread), says it is ready, then runs them once per generation until told to stop. Blocks its thread. */
-export function runDeformWorker(shared: DeformShared, part: number, hooks: DeformWorkerHooks = {}): void {
+/** The worker side: sets up thread `thread`'s parts (DeformThread), says it is ready, then runs them once per generation until told to stop. Blocks its thread. */
+export function runDeformWorker(shared: DeformShared, thread: number, hooks: DeformWorkerHooks = {}): void {
   const control = new Int32Array(shared.control);
-  const job = new DeformThread(shared, part);
-  // The generation is read before this part counts as ready: the calling thread starts the
-  // first frame (bumps [GEN]) only once every part is ready, so a worker reading it later could
+  const job = new DeformThread(shared, thread);
+  // The generation is read before this thread counts as ready: the calling thread starts the
+  // first frame (bumps [GEN]) only once every worker is ready, so a worker reading it later could
   // take the first frame's generation for the one it has seen and never run that frame.
   let seen = Atomics.load(control, GEN);
   Atomics.add(control, READY, 1);
@@ -701,7 +709,9 @@ export class DeformPool {
   readonly positions: Float32Array;
   readonly normals: Float32Array;
   /** Threads the vertices are split over, the calling one included (each runs a DeformPart per range of its own); 1: the calling thread alone. */
-  readonly parts: number;
+  readonly threads: number;
+  /** @deprecated The old name of `threads` (a "part" is one range's DeformPart: DeformThread.parts). */
+  get parts(): number { return this.threads; }
   readonly options: Readonly<Required<DeformPoolOptions>>;
   private readonly character: Character;
   private readonly shared: DeformShared;
@@ -741,7 +751,7 @@ export class DeformPool {
     if (character.deformJob.path !== 'bone') throw new ElasticFFDError('DeformPool', "the character's lattices share vertices (its deform step's 'world' path): the pool splits only the bone-space path");
     const n = character.vertexCount, sk = character.skeleton, B = sk.count, L = character.lattices.length;
     const threads = startWorker && n >= this.options.minVertices ? this.options.workers : 0;
-    this.parts = 1 + threads;
+    this.threads = 1 + threads;
     const mesh = character.model.mesh;
     const pos = sharedCopy(mesh.positions, Float32Array), nrm = sharedCopy(mesh.normals, Float32Array);
     const out = sharedCopy(character.positions, Float32Array), outN = sharedCopy(character.normals, Float32Array);
@@ -759,7 +769,7 @@ export class DeformPool {
     this.fresh = character.lattices.map(() => new Float64Array(16 * B));
     this.freshOk = new Uint8Array(L);
     this.drift = new Uint8Array(L);
-    const ranges = poolRanges(n, character.lattices.map((l) => l.selection.indices), this.parts);
+    const ranges = poolRanges(n, character.lattices.map((l) => l.selection.indices), this.threads);
     const nRanges = ranges.reduce((a, r) => a + (r.length >> 1), 0);
     const margins = new SharedArrayBuffer(16 * Math.max(1, L * nRanges));
     this.margins = new Float64Array(margins);
@@ -788,9 +798,9 @@ export class DeformPool {
     const atRest = new SharedArrayBuffer(4 * Math.max(1, L)), flags = new SharedArrayBuffer(4 * Math.max(1, L));
     this.atRest = new Int32Array(atRest);
     this.flags = new Int32Array(flags);
-    this.collide = character.collision ? new PoolCollide(character, character.collision, this.parts) : null;
+    this.collide = character.collision ? new PoolCollide(character, character.collision, this.threads) : null;
     this.shared = {
-      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, parts: this.parts, ranges,
+      control: new SharedArrayBuffer(28), vertexCount: n, boneCount: B, threads: this.threads, parts: this.threads, ranges,
       positionsIn: pos.buffer, normalsIn: nrm.buffer,
       joints: sharedCopy(joints, Uint16Array).buffer, weights: sharedCopy(character.skinWeights, Float32Array).buffer,
       palette, positionsOut: out.buffer, normalsOut: outN.buffer,
@@ -804,12 +814,12 @@ export class DeformPool {
     this.kernel = character.options.kernel;
     Atomics.store(this.control, KERNEL, KERNELS.indexOf(this.kernel));
     this.own = new DeformThread(this.shared, 0, this.options.wait);
-    for (let k = 1; k < this.parts; k++) this.workers.push(startWorker!(this.shared, k));
+    for (let k = 1; k < this.threads; k++) this.workers.push(startWorker!(this.shared, k));
   }
 
   /** True once every worker finished its setup (`update()` waits for it otherwise). */
   get ready(): boolean {
-    return Atomics.load(this.control, READY) === this.parts - 1;
+    return Atomics.load(this.control, READY) === this.threads - 1;
   }
 
   /** Largest depth of a reaching-limb vertex inside a collider after the last update's push (world units; Character.penetration of the single thread); 0 without colliders. */
@@ -888,7 +898,7 @@ export class DeformPool {
     }
     this.force = false;
     if (this.collide !== null) this.collide.prepare(c);
-    const ctl = this.control, workers = this.parts - 1, spin = this.options.wait === 'spin';
+    const ctl = this.control, workers = this.threads - 1, spin = this.options.wait === 'spin';
     if (workers > 0) {
       if (spin) this.spinUntil(READY, workers);
       else for (let r = Atomics.load(ctl, READY); r < workers; r = Atomics.load(ctl, READY)) Atomics.wait(ctl, READY, r);

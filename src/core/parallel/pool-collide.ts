@@ -1,8 +1,9 @@
 /**
- * The colliders' final vertex push (issue 10) in the deform pool: each part
- * (here: a thread of the pool, DeformThread, with all of its vertex ranges)
- * pushes its ranges' reaching-limb vertices out of the body colliders after
- * their skinning and lattices, as `Character.projectLimbs` does on one thread
+ * The colliders' final vertex push (issue 10) in the deform pool: each thread
+ * of the pool (DeformThread, with all of its vertex ranges; a DeformPart is one
+ * range's skinning and lattices, ThreadCollide one thread's push) pushes its
+ * ranges' reaching-limb vertices out of the body colliders after their
+ * skinning and lattices, as `Character.projectLimbs` does on one thread
  * (`LimbCollision.projectVertices`, src/core/collide/limb.ts).
  *
  * Design note: why the output stays bit for bit the single thread's.
@@ -13,23 +14,23 @@
  * collider runs (some vertex moved in the first), and, across frames, that
  * the next frame redoes every vertex (the push wrote after the deform step,
  * `deformJob.force`). So per reaching limb, in Character.limbs order:
- *   1. each part grows the box by its own limb vertices (`limbBox`: min and
+ *   1. each thread grows the box by its own limb vertices (`limbBox`: min and
  *      max are exact, so the merged box is the whole's), barrier;
- *   2. each part merges the boxes and decides the colliders (`colliderHitsBox`
+ *   2. each thread merges the boxes and decides the colliders (`colliderHitsBox`
  *      and the segments' `nearMask`, computed once by the calling thread
  *      before the frame), pushes its vertices (`projectLimbRange`, the single
  *      thread's function), writes its largest depth, barrier;
- *   3. if any part's depth is > 0, each pushes its vertices again with every
+ *   3. if any thread's depth is > 0, each pushes its vertices again with every
  *      collider.
- * A part touches only its own vertices, so a part that starts the next limb
- * early reads nothing another part is still writing. Then, when something
- * was pushed, each part's remaining depth (`limbPenetrationRange`) for the
+ * A thread touches only its own vertices, so a thread that starts the next limb
+ * early reads nothing another thread is still writing. Then, when something
+ * was pushed, each thread's remaining depth (`limbPenetrationRange`) for the
  * pool's `penetration`, and the pool redoes every vertex on the next update.
  * Cost: two barriers per reaching limb and frame (none when no limb reaches
  * or settles); the calling thread computes the near masks (segments x
  * colliders) before starting the frame. Nothing is allocated per frame.
  *
- * Barrier: [COUNT] counts the parts arrived, the last one resets it and bumps
+ * Barrier: [COUNT] counts the threads arrived, the last one resets it and bumps
  * [GEN]; the others wait for [GEN] to move (workers `Atomics.wait`, the
  * calling thread as the pool's `wait` option says, 'spin' with the pool's
  * spin limit). `close()` bumps [GEN] so that no worker stays in a barrier.
@@ -44,12 +45,13 @@ import { ElasticFFDError } from '../errors.ts';
 
 const COUNT = 0, GEN = 1;
 
-/** What every part needs for the push (structured-clonable: SharedArrayBuffers, numbers, plain data). */
+/** What every thread needs for the push (structured-clonable: SharedArrayBuffers, numbers, plain data). */
 export interface PoolCollideShared {
   /** Int32: [COUNT], [GEN] of the barrier. */
   control: SharedArrayBuffer;
-  parts: number;
-  /** The colliders (plain descs) and their bones, to build each part's own Colliders. */
+  /** Threads, the calling one included. */
+  threads: number;
+  /** The colliders (plain descs) and their bones, to build each thread's own Colliders. */
   descs: ColliderDesc[];
   bones: number[];
   /** World units. */
@@ -62,12 +64,12 @@ export interface PoolCollideShared {
   on: SharedArrayBuffer;
   /** Uint8, entries x colliders, per frame: LimbCollision.nearMask. */
   near: SharedArrayBuffer;
-  /** Float64, 6 per part: each part's box of the current limb. */
+  /** Float64, 6 per thread: each thread's box of the current limb. */
   boxes: SharedArrayBuffer;
-  /** Float64 per part: the current limb's first-pass depth; then, per part, the depth left after the push. */
+  /** Float64 per thread: the current limb's first-pass depth; then, per thread, the depth left after the push. */
   depth: SharedArrayBuffer;
   left: SharedArrayBuffer;
-  /** Int32 [0]: 1 when something was pushed this frame (every part knows it; part 0 writes it). */
+  /** Int32 [0]: 1 when something was pushed this frame (every thread knows it; thread 0 writes it). */
   pushed: SharedArrayBuffer;
 }
 
@@ -102,19 +104,19 @@ export class PoolCollide {
   private readonly control: Int32Array;
   private readonly entries: { limb: number; lc: LimbCollision }[];
 
-  constructor(character: Character, state: CollisionState, parts: number) {
+  constructor(character: Character, state: CollisionState, threads: number) {
     this.state = state;
     const C = state.colliders, nc = C.count;
     this.entries = [];
     state.limbs.forEach((lc, limb) => { if (lc) this.entries.push({ limb, lc }); });
     const world = sharedBytes(8 * 7 * nc), on = sharedBytes(4 * this.entries.length), near = sharedBytes(this.entries.length * nc);
-    const depth = sharedBytes(8 * parts), left = sharedBytes(8 * parts), pushed = sharedBytes(4);
+    const depth = sharedBytes(8 * threads), left = sharedBytes(8 * threads), pushed = sharedBytes(4);
     this.shared = {
-      control: sharedBytes(8), parts,
+      control: sharedBytes(8), threads,
       descs: C.descs.map((d) => ({ ...d, offset: [...d.offset] as [number, number, number], ...(d.tail ? { tail: [...d.tail] as [number, number, number] } : {}) })),
       bones: Array.from(C.bones),
       margin: state.margin,
-      world, on, near, boxes: sharedBytes(8 * 6 * parts), depth, left, pushed,
+      world, on, near, boxes: sharedBytes(8 * 6 * threads), depth, left, pushed,
       limbs: this.entries.map(({ limb, lc }) => {
         const V = lc.vertices;
         for (let q = 1; q < V.length; q++) if (V[q] <= V[q - 1]) throw new ElasticFFDError('DeformPool', `limb ${character.limbs[limb]?.name ?? limb}: its collision vertices are not ascending (internal error)`);
@@ -127,7 +129,7 @@ export class PoolCollide {
     this.world = new Float64Array(world, 0, 7 * nc);
     this.on = new Int32Array(on, 0, this.entries.length);
     this.near = new Uint8Array(near, 0, this.entries.length * nc);
-    this.left = new Float64Array(left, 0, parts);
+    this.left = new Float64Array(left, 0, threads);
     this.pushed = new Int32Array(pushed, 0, 1);
     this.control = new Int32Array(this.shared.control);
   }
@@ -145,10 +147,10 @@ export class PoolCollide {
     }
   }
 
-  /** After the frame (every part done): the depths; true when something was pushed (the pool then redoes every vertex next time). */
-  finish(part0: PartCollide): boolean {
+  /** After the frame (every thread done): the depths; true when something was pushed (the pool then redoes every vertex next time). */
+  finish(thread0: ThreadCollide): boolean {
     const pushed = this.pushed[0] !== 0;
-    this.depthBefore = part0.depthBefore;
+    this.depthBefore = thread0.depthBefore;
     let left = 0;
     if (pushed) for (let k = 0; k < this.left.length; k++) if (this.left[k] > left) left = this.left[k];
     this.penetration = left;
@@ -162,20 +164,20 @@ export class PoolCollide {
   }
 }
 
-/** One part's push: its slice of each limb's vertices, its own Colliders (ends and radii copied each frame). */
-export class PartCollide {
-  /** Largest first-pass depth over the limbs pushed in the last frame (world units; the same in every part). */
+/** One thread's push: its slices (one a range) of each limb's vertices, its own Colliders (ends and radii copied each frame). */
+export class ThreadCollide {
+  /** Largest first-pass depth over the limbs pushed in the last frame (world units; the same in every thread). */
   depthBefore = 0;
   private readonly C: Colliders;
   private readonly world: Float64Array;
-  private readonly part: number;
-  private readonly parts: number;
+  private readonly thread: number;
+  private readonly threads: number;
   private readonly control: Int32Array;
   private readonly spin: boolean;
   private readonly spinLimitMs: number;
   private readonly V: Int32Array[] = [];
   private readonly skip: Uint8Array[] = [];
-  /** Per limb entry, per range of this part: the range's slice [qlo, qhi) of the limb's vertices (2 * ranges numbers an entry). */
+  /** Per limb entry, per range of this thread: the range's slice [qlo, qhi) of the limb's vertices (2 * ranges numbers an entry). */
   private readonly slice: Int32Array;
   private readonly ranges: number;
   private readonly on: Int32Array;
@@ -189,14 +191,14 @@ export class PartCollide {
   private readonly active: Uint8Array;
   private readonly s = new Float64Array(9);
 
-  /** `ranges`: the part's (thread's) vertex ranges, pairs [start, end); `wait`: how this thread waits in a barrier (workers 'block'). */
-  constructor(shared: PoolCollideShared, part: number, ranges: readonly number[], wait: 'block' | 'spin', spinLimitMs: number) {
+  /** `ranges`: the thread's vertex ranges, pairs [start, end); `wait`: how this thread waits in a barrier (workers 'block'). */
+  constructor(shared: PoolCollideShared, thread: number, ranges: readonly number[], wait: 'block' | 'spin', spinLimitMs: number) {
     const byName = new Map<string, number>();
     shared.descs.forEach((d, i) => byName.set(d.bone, shared.bones[i]));
     this.C = new Colliders(shared.descs, (name) => byName.get(name)!, 'DeformPool: colliders');
     const nc = this.C.count;
     this.world = new Float64Array(shared.world, 0, 7 * nc);
-    this.part = part; this.parts = shared.parts;
+    this.thread = thread; this.threads = shared.threads;
     this.control = new Int32Array(shared.control);
     this.spin = wait === 'spin'; this.spinLimitMs = spinLimitMs;
     const R = ranges.length >> 1;
@@ -218,20 +220,20 @@ export class PartCollide {
     this.s[7] = shared.margin;
   }
 
-  /** The push on this part's vertices of `positions` (the pool's whole output, world). Every part calls it every frame. */
+  /** The push on this thread's vertices of `positions` (the pool's whole output, world). Every thread calls it every frame. */
   run(positions: Float32Array): void {
     const C = this.C, nc = C.count, W = this.world, CW = C.world, CR = C.radius;
     for (let i = 0; i < 6 * nc; i++) CW[i] = W[i];
     for (let c = 0; c < nc; c++) CR[c] = W[6 * nc + c];
-    const on = this.on, box = this.box, m = this.merged, boxes = this.boxes, P = this.parts, s = this.s, active = this.active, R = this.ranges, sl = this.slice;
+    const on = this.on, box = this.box, m = this.merged, boxes = this.boxes, P = this.threads, s = this.s, active = this.active, R = this.ranges, sl = this.slice;
     let pushed = false, deepest = 0;
     for (let k = 0; k < this.V.length; k++) {
       if (on[k] === 0) continue;
       const V = this.V[k], skip = this.skip[k], q0 = 2 * k * R, q1 = q0 + 2 * R;
-      // 1. this part's box of the limb
+      // 1. this thread's box of the limb
       resetBox(box);
       for (let q = q0; q < q1; q += 2) limbBox(box, positions, V, sl[q], sl[q + 1]);
-      const o = 6 * this.part;
+      const o = 6 * this.thread;
       for (let a = 0; a < 6; a++) boxes[o + a] = box[a];
       this.barrier();
       // 2. the whole limb's box, the colliders looked at, the first pass
@@ -252,16 +254,16 @@ export class PartCollide {
       }
       let first = 0;
       if (any) for (let q = q0; q < q1; q += 2) { projectLimbRange(positions, V, sl[q], sl[q + 1], C, active, skip, s); if (s[8] > first) first = s[8]; }
-      this.depth[this.part] = first;
+      this.depth[this.thread] = first;
       this.barrier();
-      // 3. the limb's first-pass depth (the largest over the parts): a second pass with every collider
+      // 3. the limb's first-pass depth (the largest over the threads): a second pass with every collider
       let worst = 0;
       for (let p = 0; p < P; p++) if (this.depth[p] > worst) worst = this.depth[p];
       if (worst > 0) for (let q = q0; q < q1; q += 2) projectLimbRange(positions, V, sl[q], sl[q + 1], C, null, skip, s);
       if (worst > deepest) deepest = worst;
       if (worst > 0) pushed = true;
-      // the next limb's barrier 1 keeps [depth] from being overwritten before every part read it:
-      // a part writes depth only after passing that barrier, which the slowest reader must reach first
+      // the next limb's barrier 1 keeps [depth] from being overwritten before every thread read it:
+      // a thread writes depth only after passing that barrier, which the slowest reader must reach first
     }
     let left = 0;
     if (pushed) {
@@ -273,16 +275,16 @@ export class PartCollide {
         }
       }
     }
-    this.left[this.part] = left;
-    if (this.part === 0) this.pushed[0] = pushed ? 1 : 0;
+    this.left[this.thread] = left;
+    if (this.thread === 0) this.pushed[0] = pushed ? 1 : 0;
     this.depthBefore = deepest;
   }
 
   private barrier(): void {
     const ctl = this.control;
-    if (this.parts === 1) return;
+    if (this.threads === 1) return;
     const g = Atomics.load(ctl, GEN);
-    if (Atomics.add(ctl, COUNT, 1) === this.parts - 1) {
+    if (Atomics.add(ctl, COUNT, 1) === this.threads - 1) {
       Atomics.store(ctl, COUNT, 0);
       Atomics.add(ctl, GEN, 1);
       Atomics.notify(ctl, GEN);
