@@ -17,6 +17,12 @@
  *   worker_threads, `elastic-ffd/parallel`), per update (Character.update + DeformPool.update), timed
  *   by the wall clock even under --cpu (CPU time would add the threads up). Goal: <= 12 ms with 2 workers (on 2
  *   cores, 2 threads, `workers: 1`, are what meets it: README "Performance").
+ *   The record's `threads` param: the pool's threads, the calling one included (DeformPool.threads).
+ * - --quick has no million cases; it runs the pool on the paper workload instead (`workers: 1`,
+ *   'wasm'), so that a quick run still starts a worker thread and its script (the built CLI's
+ *   bundled dist/cli/node-worker.js: test/cli/bench.test.ts). A pool on a character this small
+ *   measures the pool's own overhead, not a speed-up (the app and the Node adapter keep
+ *   characters under `minVertices`, 50,000, on the calling thread).
  * `path`: the Character's `kernel` option ('wasm' or 'js').
  */
 import { BUILTIN_RIG, createBuiltinCharacter, Character, type CharacterModel, type DeformPool, type SkinningJob } from 'elastic-ffd/core';
@@ -95,7 +101,7 @@ function reachCase(name: 'paper-workload' | 'million', kernel: Kernel, make: () 
     ...(workers > 0 ? { clock: 'wall' as const } : {}),
     async setup() {
       ch = new Character(make(), BUILTIN_RIG, { kernel, cpuDeform: workers === 0 });
-      if (workers > 0) pool = await createNodeDeformPool(ch, { workers, minVertices: 0 });
+      if (workers > 0) { pool = await createNodeDeformPool(ch, { workers, minVertices: 0 }); this.params.threads = pool.threads; }
       root = ch.chainRoot(new Float64Array(3), 0);
       radius = 0.5 * (ch.restReach(0) + ch.maxReach(0));
       this.params.vertices = ch.vertexCount;
@@ -135,5 +141,6 @@ export const suite: BenchSuite = {
     skinAllCase('paper-workload', k, paperModel),
     ...(ctx.quick ? [] : [reachCase('million', k, millionModel), reachCase('million', k, millionModel, 0)]),
     ...(ctx.quick || k === 'js' ? [] : [1, 2].flatMap((w) => [reachCase('million', k, millionModel, 120, w), reachCase('million', k, millionModel, 0, w)])),
+    ...(ctx.quick && k === 'wasm' ? [reachCase('paper-workload', k, paperModel, 120, 1)] : []),
   ]),
 };

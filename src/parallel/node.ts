@@ -11,9 +11,10 @@
  */
 import { createRequire } from 'node:module';
 import { availableParallelism } from 'node:os';
-import { pathToFileURL } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import { DeformPool, workersFor, type DeformPoolOptions, type DeformShared } from '../core/parallel/deform-pool.ts';
+import { ElasticFFDError } from '../core/errors.ts';
 import type { Character } from '../core/character/index.ts';
 
 const fromSource = import.meta.url.endsWith('.ts');
@@ -51,7 +52,15 @@ export async function createNodeDeformPool(character: Character, options: Deform
     return w;
   }, options);
   while (!pool.ready) {
-    if (errors.length) { pool.close(); throw errors[0]; }
+    if (errors.length) {
+      pool.close();
+      // a build without the worker's script (dist/cli/node-worker.js next to the CLI's chunks): say so, not Node's text
+      const code = (errors[0] as NodeJS.ErrnoException).code;
+      if ((code === 'MODULE_NOT_FOUND' || code === 'ERR_MODULE_NOT_FOUND') && String(errors[0].message).includes(fileURLToPath(script))) {
+        throw new ElasticFFDError('createNodeDeformPool', `a worker thread could not start: its script ${fileURLToPath(script)} is missing (an incomplete build: run 'npm run build')`);
+      }
+      throw errors[0];
+    }
     await new Promise((r) => setImmediate(r));
   }
   return pool;
