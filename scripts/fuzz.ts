@@ -13,7 +13,23 @@ import { Worker } from 'node:worker_threads';
 import { failures, newSimStats, runFuzz, simulationRun, table } from '../test/fuzz/harness.ts';
 import { rng } from '../test/helpers/random.ts';
 
-const { values } = parseArgs({ options: { cases: { type: 'string' }, seed: { type: 'string' }, soak: { type: 'string' }, sim: { type: 'string' }, show: { type: 'string' } } });
+const USAGE = `usage: npm run fuzz -- [--cases N] [--seed S] [--soak STEPS] [--sim RUNS] [--show K]
+
+  --cases N       seeded CLI cases (default 1000), after the shared models as they are
+  --seed S        the seed (default 1; the suite's sample uses 15)
+  --sim RUNS      simulation runs through the Character API (default 200)
+  --soak STEPS    steps of the one long soak run (default 1000000; 0: none)
+  --show K        failures printed of each side (default 20)
+Prints the table of outcomes and every case that breaks the promise; exits 1 if there is one.`;
+let values: Record<string, string | boolean | undefined>;
+try {
+  ({ values } = parseArgs({ options: { cases: { type: 'string' }, seed: { type: 'string' }, soak: { type: 'string' }, sim: { type: 'string' }, show: { type: 'string' }, help: { type: 'boolean', short: 'h' } } }));
+} catch (e) {
+  // parseArgs's own text names the option ("Unknown option '--x'"); not its error class or code
+  console.error(`fuzz: ${String((e as Error).message).replace(/\. To specify a positional argument.*$/s, '')}\n\n${USAGE}`);
+  process.exit(2);
+}
+if (values.help) { console.log(USAGE); process.exit(0); }
 const n = Number(values.cases ?? 1000), seed = Number(values.seed ?? 1), soak = Number(values.soak ?? 1e6), simRuns = Number(values.sim ?? 200), show = Number(values.show ?? 20);
 for (const [k, v] of Object.entries({ cases: n, seed, soak, sim: simRuns, show })) {
   if (!Number.isInteger(v) || v < 0) { console.error(`fuzz: --${k} expects an integer >= 0, got ${v}`); process.exit(2); }

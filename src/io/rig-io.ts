@@ -44,7 +44,18 @@ export async function readRigFile(path: string, skeleton: RigSkeleton, vertexCou
     const at = `${where}: lattices[${i}].selection.file`;
     const full = resourcePath(sel.file, dir, at);
     if (full === null) throw new ElasticFFDError(at, 'expected the path of a vertex-list file, not a data: URI');
-    const list = await readVertexListFile(full, skeleton.names, vertexCount);
+    let list: VertexList;
+    try {
+      list = await readVertexListFile(full, skeleton.names, vertexCount);
+    } catch (e) {
+      // the list file cannot be read (missing, a folder...): the rig's field that names it is at fault, so
+      // name it (an error inside a list that was read names the list file's own field, as it should)
+      const read = `${full}: cannot read the vertex-list file: `;
+      if (e instanceof ElasticFFDError && e.where === full && e.message.startsWith(read)) {
+        throw new ElasticFFDError(at, `cannot read the vertex-list file '${sel.file}' (${full}): ${e.message.slice(read.length)}`);
+      }
+      throw e;
+    }
     const listBone = skeleton.names[list.bone];
     if (listBone !== lattice.bone) {
       throw new ElasticFFDError(at, `the vertex list '${sel.file}' is for bone '${listBone}', but the lattice is on '${lattice.bone}'`);

@@ -5,8 +5,11 @@
 // with finite outputs, or refused naming the file and a field or line, with
 // no exception text, no stack trace and no output left behind.
 import { describe, expect, it } from 'vitest';
-import { existsSync } from 'node:fs';
-import { JS_TEXT, failures, jsonFinite, newSimStats, runFuzz, simulationRun, stretchBound, table } from './harness.ts';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { BUILTIN_RIG } from '../../src/core/builtin/index.ts';
+import { JS_TEXT, failures, jsonFinite, newSimStats, runCase, runFuzz, simulationRun, stretchBound, table } from './harness.ts';
 import { rng } from '../helpers/random.ts';
 import { HAVE_MODELS } from '../io/models.ts';
 
@@ -48,5 +51,34 @@ describe('fuzz sample (seeded)', () => {
     expect(stats.worstStretch).toBeLessThanOrEqual(stats.bound);
     expect(stretchBound(2.5, 1)).toEqual([1 - 0.03, 2.5 + 0.03]); // no overshoot at critical damping
     expect(stretchBound(2.5, 0.4)[1]).toBeCloseTo(1 + 1.5 / (1 - Math.exp(-Math.PI * 0.4 / Math.sqrt(0.84))) + 0.03, 12);
+  });
+});
+
+// Inputs that long runs (`npm run fuzz`) found breaking the promise, each kept here as the harness judges
+// it (outcome 'refused': named, no exception text, no output). Session 7, seeds 1407, 90210 and 31337
+// (1,530 + 8,078 + 4,040 CLI cases and 231 simulation runs): one case.
+describe('fuzz regressions (found by long runs)', () => {
+  it("seed 1407: a rig whose lattices[0].selection.file names a file that is not there ('a'): refused naming rig.json and the field (it named only the missing path)", async () => {
+    const rig = structuredClone(BUILTIN_RIG) as unknown as { lattices: { bone: string; selection: unknown }[] };
+    rig.lattices[0].selection = { mode: 'list', file: 'a' };
+    const list = { bone: rig.lattices[0].bone, vertices: [0, 7, 14] };
+    const root = mkdtempSync(join(tmpdir(), 'elastic-ffd-fuzz-regress-'));
+    try {
+      for (const sim of [false, true]) {
+        const res = await runCase({
+          kind: 'rig / vertex lists -> inspect, simulate', label: `selection.file "a" (${sim ? 'simulate' : 'inspect'})`,
+          files: { 'rig.json': JSON.stringify(rig), 'list.json': JSON.stringify(list) },
+          argv: (d) => sim
+            ? ['simulate', '--builtin', '--rig', join(d, 'rig.json'), '--reach', '0.5,1.4,0.3', '--duration', '0.5', '--fps', '30', '--trace', join(d, 'out', 't.json'), '--json']
+            : ['inspect', '--builtin', '--rig', join(d, 'rig.json'), '--json'],
+          outputs: (d) => (sim ? [join(d, 'out', 't.json')] : []),
+          names: (d) => [join(d, 'rig.json'), join(d, 'list.json'), 'options.', '--limb'],
+        }, root);
+        expect(res.outcome, res.message).toBe('refused');
+        expect(res.message).toMatch(/rig\.json: lattices\[0\]\.selection\.file: cannot read the vertex-list file 'a' \(.*\): no such file or folder/);
+      }
+    } finally {
+      rmSync(root, { recursive: true, force: true });
+    }
   });
 });

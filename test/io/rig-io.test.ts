@@ -55,4 +55,12 @@ describe('readRigFile', () => {
     await rejects(readRigFile(join(dir, 'bad.json'), skeleton, 10), /bad\.json$/, /not valid JSON/);
     await rejects(readVertexListFile(join(dir, 'nolist.json'), skeleton.names, 10), /nolist\.json$/, /cannot read the vertex-list file/);
   });
+
+  it("a list the rig names that cannot be read: the rig file's field is named, with the list's path and why (found by the fuzzer: the message named only the list's path)", async () => {
+    const p = join(dir, 'rig.json');
+    writeFileSync(p, JSON.stringify(rig('lists/none.json')));
+    await rejects(readRigFile(p, skeleton, 10), /rig\.json: lattices\[0\]\.selection\.file$/, /cannot read the vertex-list file 'lists\/none\.json' \(.*lists\/none\.json\): no such file or folder/);
+    writeFileSync(p, JSON.stringify(rig('lists')));
+    await rejects(readRigFile(p, skeleton, 10), /rig\.json: lattices\[0\]\.selection\.file$/, /cannot read the vertex-list file 'lists' \(.*\): it is a folder, not a file/);
+  });
 });
