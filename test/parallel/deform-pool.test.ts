@@ -13,7 +13,8 @@ import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts
 import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, splitRange, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
 import { availableParallelism } from 'node:os';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
-import type { FFDJob } from '../../src/core/bezier/index.ts';
+import { createVolume, type FFDJob } from '../../src/core/bezier/index.ts';
+import { faceMargin, joinMargin } from '../../src/core/deformer/offset-bound.ts';
 
 const pools: DeformPool[] = [];
 afterAll(() => pools.forEach((p) => p.close()));
@@ -62,6 +63,31 @@ function inProcessPool(split: Character, workers: number): { pool: DeformPool; t
 }
 
 describe('deform pool', () => {
+  it("joinMargin over any cut of the inputs into parts gives faceMargin's numbers over all of them in one pass, a NaN in any part included", () => {
+    const volume = createVolume({ degree: [3, 2, 2], origin: [-0.4, 0.1, -0.3], size: [0.9, 1.1, 0.7] });
+    let seed = 7;
+    const r = (): number => { seed = (seed * 16807) % 2147483647; return seed / 2147483647; };
+    const n = 400, P = new Float32Array(3 * n);
+    for (let i = 0; i < P.length; i++) P[i] = 2 * r() - 1;
+    const all = Uint32Array.from({ length: n }, (_, v) => 3 * v);
+    const whole = new Float64Array(2), part = new Float64Array(2), acc = new Float64Array(2);
+    let nanCuts = 0;
+    for (let t = 0; t < 300; t++) {
+      const Q = P.slice();
+      if (t % 3 === 1) Q[3 * Math.floor(r() * n) + Math.floor(r() * 3)] = NaN; // one NaN coordinate, anywhere
+      faceMargin(whole, Q, all, volume);
+      // cut at random places (empty parts included), joined in a random order (the pool's slots are not the vertex order)
+      const cuts = [0, ...Array.from({ length: 1 + Math.floor(r() * 6) }, () => Math.floor(r() * (n + 1))).sort((a, b) => a - b), n];
+      const parts = cuts.slice(1).map((e, k) => all.subarray(cuts[k], e)).sort(() => r() - 0.5);
+      acc[0] = Infinity; acc[1] = 0;
+      for (const at of parts) { faceMargin(part, Q, at, volume); joinMargin(acc, part[0], part[1]); }
+      if (Number.isNaN(whole[0])) nanCuts++;
+      expect(acc[0] === whole[0] || (Number.isNaN(acc[0]) && Number.isNaN(whole[0])), `cut ${t}: ${acc[0]} vs ${whole[0]}`).toBe(true);
+      expect(Object.is(acc[1], whole[1]), `cut ${t}: radius ${acc[1]} vs ${whole[1]}`).toBe(true);
+    }
+    expect(nanCuts).toBe(100);
+  });
+
   it('splitRange cuts n items into contiguous, covering, nearly equal ranges (partRange: its deprecated old name)', () => {
     expect(partRange).toBe(splitRange);
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
