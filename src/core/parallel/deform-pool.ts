@@ -750,8 +750,8 @@ export class DeformPool {
     this.character = character;
     if (character.deformJob.path !== 'bone') throw new ElasticFFDError('DeformPool', "the character's lattices share vertices (its deform step's 'world' path): the pool splits only the bone-space path");
     const n = character.vertexCount, sk = character.skeleton, B = sk.count, L = character.lattices.length;
-    const threads = startWorker && n >= this.options.minVertices ? this.options.workers : 0;
-    this.threads = 1 + threads;
+    const workers = startWorker && n >= this.options.minVertices ? this.options.workers : 0;
+    this.threads = 1 + workers;
     const mesh = character.model.mesh;
     const pos = sharedCopy(mesh.positions, Float32Array), nrm = sharedCopy(mesh.normals, Float32Array);
     const out = sharedCopy(character.positions, Float32Array), outN = sharedCopy(character.normals, Float32Array);
