@@ -11,16 +11,17 @@
  */
 import { createRequire } from 'node:module';
 import { availableParallelism } from 'node:os';
-import { pathToFileURL } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import { DeformPool, workersFor, type DeformPoolOptions, type DeformShared } from '../core/parallel/deform-pool.ts';
+import { ElasticFFDError } from '../core/errors.ts';
 import type { Character } from '../core/character/index.ts';
 
 const fromSource = import.meta.url.endsWith('.ts');
 const script = new URL(fromSource ? './node-worker.ts' : './node-worker.js', import.meta.url);
 
-function startNodeWorker(shared: DeformShared, part: number): Worker {
-  const options = { workerData: { shared, part }, name: `elastic-ffd deform ${part}` };
+function startNodeWorker(shared: DeformShared, thread: number): Worker {
+  const options = { workerData: { shared, thread }, name: `elastic-ffd deform ${thread}` };
   let w: Worker;
   if (fromSource) {
     // TypeScript sources: the worker registers tsx's loader, then imports its script.
@@ -45,13 +46,21 @@ export function defaultNodeWorkers(): number {
 export async function createNodeDeformPool(character: Character, options: DeformPoolOptions = {}): Promise<DeformPool> {
   if (options.workers === undefined) options = { ...options, workers: defaultNodeWorkers() };
   const errors: Error[] = [];
-  const pool = new DeformPool(character, (shared, part) => {
-    const w = startNodeWorker(shared, part);
+  const pool = new DeformPool(character, (shared, thread) => {
+    const w = startNodeWorker(shared, thread);
     w.on('error', (e) => errors.push(e));
     return w;
   }, options);
   while (!pool.ready) {
-    if (errors.length) { pool.close(); throw errors[0]; }
+    if (errors.length) {
+      pool.close();
+      // a build without the worker's script (dist/cli/node-worker.js next to the CLI's chunks): say so, not Node's text
+      const code = (errors[0] as NodeJS.ErrnoException).code;
+      if ((code === 'MODULE_NOT_FOUND' || code === 'ERR_MODULE_NOT_FOUND') && String(errors[0].message).includes(fileURLToPath(script))) {
+        throw new ElasticFFDError('createNodeDeformPool', `a worker thread could not start: its script ${fileURLToPath(script)} is missing (an incomplete build: run 'npm run build')`);
+      }
+      throw errors[0];
+    }
     await new Promise((r) => setImmediate(r));
   }
   return pool;
