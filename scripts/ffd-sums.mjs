@@ -95,6 +95,8 @@ export function sumsFunction(L, M, N, G) {
 /** The triples with hand-scheduled normals sums (ffd_sumsn_LMN) and their group count. */
 export const FFD_SUMSN_TRIPLES = [[4, 2, 2], [3, 3, 3], [3, 2, 2], [2, 2, 2]];
 export const FFD_SUMSN_GROUPS = 1;
+/** Normals sums with the middle axis (t) in power form too (Horner with its derivative) for middle degrees up to this (kernels.c HORNER_MAX_M). */
+export const FFD_HT_MAX_M = 2;
 
 /**
  * The sums of the normals path: `ffd_sumsn_LMN(D4, B, O)`, G groups of 4
@@ -111,33 +113,51 @@ export const FFD_SUMSN_GROUPS = 1;
  * c = a_k + c u; e = bt_0 c, e_t = dt_0 c, e_u = bt_0 c_u | e + bt_j c, ...;
  * d = bs_0 e, d_s = ds_0 e, d_t = bs_0 e_t, d_u = bs_0 e_u | d + bs_i e, ...
  */
-export function sumsNormalsFunction(L, M, N, G) {
+export function sumsNormalsFunction(L, M, N, G, ht = M <= FFD_HT_MAX_M) {
   const name = `ffd_sumsn_${L}${M}${N}`;
   const out = [];
   const e = (...s) => { for (const x of s) out.push('\t' + x); };
-  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1], e[G][3] (e, e_t, e_u), c, c_u
+  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1], e[G][3] (e, e_t, e_u), c, c_u, a_N u, c_M t, t[G] (ht)
   const U = (g) => 3 + g, A = (k) => 3 + G + k, E = (g, r) => 3 + G + (N + 1) + 3 * g + r;
-  const C = 3 + G + (N + 1) + 3 * G, CU = C + 1;
-  const nlocals = G + (N + 1) + 3 * G + 2;
+  const C = 3 + G + (N + 1) + 3 * G, CU = C + 1, PR = C + 2, PT = C + 3, T = (g) => C + 4 + g;
+  const nlocals = G + (N + 1) + 3 * G + 4 + (ht ? G : 0);
   const BS = (g, i) => 16 * (G + g * (L + 1) + i), DS = (g, i) => 16 * (G + G * (L + 1) + g * (L + 1) + i);
   const BT = (g, j) => 16 * (G + 2 * G * (L + 1) + g * (M + 1) + j), DT = (g, j) => 16 * (G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1) + j);
+  const TB = (g) => 16 * (G + 2 * G * (L + 1) + g);
   const OUT = (q, a, g) => 16 * ((3 * q + a) * G + g), PIN = (g, r) => 16 * (12 * G + 3 * g + r);
   out.push(`\t.section\t.text.${name},"",@`, `\t.hidden\t${name}`, `\t.globl\t${name}`, `\t.type\t${name},@function`, `${name}:`);
   e(`.functype\t${name} (i32, i32, i32) -> ()`);
   e(`.local\t${Array(nlocals).fill('v128').join(', ')}`);
   for (let g = 0; g < G; g++) e('local.get\t1', `v128.load\t${16 * g}`, `local.set\t${U(g)}`);
+  if (ht) for (let g = 0; g < G; g++) e('local.get\t1', `v128.load\t${TB(g)}`, `local.set\t${T(g)}`);
   const ldB = (off) => ['local.get\t1', `v128.load\t${off}`];
   for (let a = 0; a < 3; a++) {
     for (let i = 0; i <= L; i++) {
-      for (let j = 0; j <= M; j++) {
+      // Bernstein in t: rows j = 0..M; power form in t (ht): rows j = M..0 (Horner)
+      for (let jj = 0; jj <= M; jj++) {
+        const j = ht ? M - jj : jj;
         const row = (i * (M + 1) + j) * (N + 1) * 3;
         for (let k = N; k >= 0; k--) e('local.get\t0', `v128.load\t${16 * (row + 3 * k + a)}`, `local.set\t${A(k)}`);
         for (let g = 0; g < G; g++) {
-          // Horner with the derivative (c_u before c at each step)
+          // Horner with the derivative (c_u before c at each step); a_N u, the first step's product, serves c_u's first step too
           e(`local.get\t${A(N)}`, `local.set\t${C}`, `local.get\t${A(N)}`, `local.set\t${CU}`);
           for (let k = N - 1; k >= 0; k--) {
-            if (k !== N - 1) e(`local.get\t${C}`, `local.get\t${CU}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${CU}`);
-            e(`local.get\t${A(k)}`, `local.get\t${C}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${C}`);
+            if (k === N - 2) e(`local.get\t${C}`, `local.get\t${PR}`, 'f32x4.add', `local.set\t${CU}`);
+            else if (k !== N - 1) e(`local.get\t${C}`, `local.get\t${CU}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${CU}`);
+            if (k === N - 1) e(`local.get\t${A(k)}`, `local.get\t${C}`, `local.get\t${U(g)}`, 'f32x4.mul', `local.tee\t${PR}`, 'f32x4.add', `local.set\t${C}`);
+            else e(`local.get\t${A(k)}`, `local.get\t${C}`, `local.get\t${U(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${C}`);
+          }
+          if (ht) {
+            // Horner in t with the derivative: from j = M (e = e_t = c, e_u = c_u); then e_t = e + e_t t (j < M-1), e = c + e t, e_u = c_u + e_u t
+            if (j === M) e(`local.get\t${C}`, `local.tee\t${E(g, 0)}`, `local.set\t${E(g, 1)}`, `local.get\t${CU}`, `local.set\t${E(g, 2)}`);
+            else {
+              if (j === M - 2) e(`local.get\t${E(g, 0)}`, `local.get\t${PT}`, 'f32x4.add', `local.set\t${E(g, 1)}`);
+              else if (j < M - 2) e(`local.get\t${E(g, 0)}`, `local.get\t${E(g, 1)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 1)}`);
+              if (j === M - 1 && M >= 2) e(`local.get\t${C}`, `local.get\t${E(g, 0)}`, `local.get\t${T(g)}`, 'f32x4.mul', `local.tee\t${PT}`, 'f32x4.add', `local.set\t${E(g, 0)}`);
+              else e(`local.get\t${C}`, `local.get\t${E(g, 0)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 0)}`);
+              e(`local.get\t${CU}`, `local.get\t${E(g, 2)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 2)}`);
+            }
+            continue;
           }
           // e (bt c), e_t (dt c), e_u (bt c_u)
           for (const [r, basis, v] of [[0, BT, C], [1, DT, C], [2, BT, CU]]) {
@@ -146,7 +166,7 @@ export function sumsNormalsFunction(L, M, N, G) {
           }
         }
         // the row's pins (the last row of an i-block is pinned by the stores of the sums below)
-        if (j < M) for (let g = 0; g < G; g++) for (let r = 0; r < 3; r++) e('local.get\t2', `local.get\t${E(g, r)}`, `v128.store\t${PIN(g, r)}`);
+        if (jj < M) for (let g = 0; g < G; g++) for (let r = 0; r < 3; r++) e('local.get\t2', `local.get\t${E(g, r)}`, `v128.store\t${PIN(g, r)}`);
       }
       // d = bs e, d_s = ds e, d_t = bs e_t, d_u = bs e_u (first product, then accumulated in O)
       for (let g = 0; g < G; g++) {
@@ -415,7 +435,9 @@ export function normalsStepFunction(L, M, N, listed, transform = false) {
   };
   if (L > 4 || M > 4) throw new Error('normalsStepFunction: degrees up to 4');
   basesd(L, 's', BS, DS);
-  basesd(M, 't', BT, DT);
+  // power form in t (M <= FFD_HT_MAX_M): t itself (outside lanes at 0) where its bases would be; else its bases
+  if (M <= FFD_HT_MAX_M) e(S, get('t'), get('m'), 'v128.and', `v128.store\t${BT(0)}`);
+  else basesd(M, 't', BT, DT);
   e('local.get\t1', S, S, `i32.const\t${OOFF}`, 'i32.add', `call\tffd_sumsn_${L}${M}${N}`);
   // ffd_finish (no transform): X = q + w d, kept only inside
   e('local.get\t6', 'v128.load\t0:p2align=2', set('w'));

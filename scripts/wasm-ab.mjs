@@ -12,7 +12,8 @@
  * degrees l m n; mode: pos (positions), nrm (with normals), ipos (listed
  * vertices with blend weights), inrm (listed, blend weights, normals: the
  * Character's bone-space configuration), def (the deformers' configuration: listed
- * third of 3x the vertices, blend weights, bone matrices, normals); count:
+ * third of 3x the vertices, blend weights, bone matrices, normals), rpos / rnrm (ipos / inrm with
+ * the listed vertices one run of consecutive numbers, as the Character's lattice lists); count:
  * processed vertices. Control points moved by up to 0.15 of the box size 2;
  * every vertex inside.
  */
@@ -23,9 +24,10 @@ const mode = argv[sep + 4] ?? 'pos'; const count = Number(argv[sep + 5] ?? 10000
 let seed = 1; const r = () => ((seed = (seed * 1103515245 + 12345) >>> 0) / 4294967296);
 const ncp3 = (l + 1) * (m + 1) * (n + 1) * 3;
 const D = Float32Array.from({ length: ncp3 }, () => (r() - 0.5) * 0.3);
-const total = mode === 'def' || mode === 'inrm' ? count * 3 : count;
+const total = mode === 'def' || mode === 'inrm' || mode === 'rnrm' ? count * 3 : mode === 'rpos' ? count * 3 : count;
 const pos = Float32Array.from({ length: total * 3 }, () => r());
 const idx = Uint32Array.from({ length: count }, (_, q) => q * 3 + Math.floor(r() * 3));
+if (mode === 'rpos' || mode === 'rnrm') for (let q = 0; q < count; q++) idx[q] = count + q;
 const blend = Float32Array.from({ length: count }, () => 0.5 + 0.5 * r());
 function setup(file) {
   const mod = new WebAssembly.Module(readFileSync(file));
@@ -49,8 +51,8 @@ function setup(file) {
   let call;
   if (mode === 'pos') call = () => ex.ffd_f32(l, m, n, 0, pP, pD, pin, pout, 0, 0, 0, count, 0, 0);
   else if (mode === 'nrm') call = () => ex.ffd_f32(l, m, n, 0, pP, pD, pin, pout, nin, nout, 0, count, 0, 0);
-  else if (mode === 'inrm') call = () => ex.ffd_f32(l, m, n, 2, pP, pD, pin, pout, nin, nout, pb, count, pi, 0);
-  else if (mode === 'ipos') call = () => ex.ffd_f32(l, m, n, 2, pP, pD, pin, pout, 0, 0, pb, count, pi, 0);
+  else if (mode === 'inrm' || mode === 'rnrm') call = () => ex.ffd_f32(l, m, n, 2, pP, pD, pin, pout, nin, nout, pb, count, pi, 0);
+  else if (mode === 'ipos' || mode === 'rpos') call = () => ex.ffd_f32(l, m, n, 2, pP, pD, pin, pout, 0, 0, pb, count, pi, 0);
   else call = () => ex.ffd_f32(l, m, n, 3, pP, pD, pin, pout, nin, nout, pb, count, pi, 0);
   return { call, F, pout, nout };
 }

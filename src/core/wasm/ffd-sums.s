@@ -15744,18 +15744,21 @@ ffd_pos_222:
 	.type	ffd_sumsn_422,@function
 ffd_sumsn_422:
 	.functype	ffd_sumsn_422 (i32, i32, i32) -> ()
-	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
 	local.get	1
 	v128.load	0
 	local.set	3
+	local.get	1
+	v128.load	176
+	local.set	14
 	local.get	0
-	v128.load	96
+	v128.load	384
 	local.set	6
 	local.get	0
-	v128.load	48
+	v128.load	336
 	local.set	5
 	local.get	0
-	v128.load	0
+	v128.load	288
 	local.set	4
 	local.get	6
 	local.set	10
@@ -15765,12 +15768,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -15779,20 +15781,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -15820,12 +15812,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -15834,24 +15825,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -15865,13 +15848,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	384
+	v128.load	96
 	local.set	6
 	local.get	0
-	v128.load	336
+	v128.load	48
 	local.set	5
 	local.get	0
-	v128.load	288
+	v128.load	0
 	local.set	4
 	local.get	6
 	local.set	10
@@ -15881,12 +15864,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -15896,23 +15878,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -15941,13 +15918,13 @@ ffd_sumsn_422:
 	f32x4.mul
 	v128.store	144
 	local.get	0
-	v128.load	528
+	v128.load	816
 	local.set	6
 	local.get	0
-	v128.load	480
+	v128.load	768
 	local.set	5
 	local.get	0
-	v128.load	432
+	v128.load	720
 	local.set	4
 	local.get	6
 	local.set	10
@@ -15957,12 +15934,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -15971,20 +15947,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -16012,12 +15978,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16026,24 +15991,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16057,13 +16014,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	816
+	v128.load	528
 	local.set	6
 	local.get	0
-	v128.load	768
+	v128.load	480
 	local.set	5
 	local.get	0
-	v128.load	720
+	v128.load	432
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16073,12 +16030,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16088,23 +16044,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16145,13 +16096,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	960
+	v128.load	1248
 	local.set	6
 	local.get	0
-	v128.load	912
+	v128.load	1200
 	local.set	5
 	local.get	0
-	v128.load	864
+	v128.load	1152
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16161,12 +16112,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16175,20 +16125,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -16216,12 +16156,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16230,24 +16169,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16261,13 +16192,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1248
+	v128.load	960
 	local.set	6
 	local.get	0
-	v128.load	1200
+	v128.load	912
 	local.set	5
 	local.get	0
-	v128.load	1152
+	v128.load	864
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16277,12 +16208,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16292,23 +16222,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16349,13 +16274,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	1392
+	v128.load	1680
 	local.set	6
 	local.get	0
-	v128.load	1344
+	v128.load	1632
 	local.set	5
 	local.get	0
-	v128.load	1296
+	v128.load	1584
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16365,12 +16290,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16379,20 +16303,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -16420,12 +16334,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16434,24 +16347,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16465,13 +16370,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1680
+	v128.load	1392
 	local.set	6
 	local.get	0
-	v128.load	1632
+	v128.load	1344
 	local.set	5
 	local.get	0
-	v128.load	1584
+	v128.load	1296
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16481,12 +16386,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16496,23 +16400,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16553,13 +16452,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	1824
+	v128.load	2112
 	local.set	6
 	local.get	0
-	v128.load	1776
+	v128.load	2064
 	local.set	5
 	local.get	0
-	v128.load	1728
+	v128.load	2016
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16569,12 +16468,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16583,20 +16481,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -16624,12 +16512,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16638,24 +16525,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16669,13 +16548,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	2112
+	v128.load	1824
 	local.set	6
 	local.get	0
-	v128.load	2064
+	v128.load	1776
 	local.set	5
 	local.get	0
-	v128.load	2016
+	v128.load	1728
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16685,12 +16564,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16700,23 +16578,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16757,13 +16630,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	112
+	v128.load	400
 	local.set	6
 	local.get	0
-	v128.load	64
+	v128.load	352
 	local.set	5
 	local.get	0
-	v128.load	16
+	v128.load	304
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16773,12 +16646,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16787,20 +16659,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -16828,12 +16690,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16842,24 +16703,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16873,13 +16726,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	400
+	v128.load	112
 	local.set	6
 	local.get	0
-	v128.load	352
+	v128.load	64
 	local.set	5
 	local.get	0
-	v128.load	304
+	v128.load	16
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16889,12 +16742,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16904,23 +16756,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -16949,13 +16796,13 @@ ffd_sumsn_422:
 	f32x4.mul
 	v128.store	160
 	local.get	0
-	v128.load	544
+	v128.load	832
 	local.set	6
 	local.get	0
-	v128.load	496
+	v128.load	784
 	local.set	5
 	local.get	0
-	v128.load	448
+	v128.load	736
 	local.set	4
 	local.get	6
 	local.set	10
@@ -16965,12 +16812,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -16979,20 +16825,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -17020,12 +16856,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17034,24 +16869,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17065,13 +16892,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	832
+	v128.load	544
 	local.set	6
 	local.get	0
-	v128.load	784
+	v128.load	496
 	local.set	5
 	local.get	0
-	v128.load	736
+	v128.load	448
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17081,12 +16908,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17096,23 +16922,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17153,13 +16974,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	976
+	v128.load	1264
 	local.set	6
 	local.get	0
-	v128.load	928
+	v128.load	1216
 	local.set	5
 	local.get	0
-	v128.load	880
+	v128.load	1168
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17169,12 +16990,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17183,20 +17003,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -17224,12 +17034,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17238,24 +17047,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17269,13 +17070,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1264
+	v128.load	976
 	local.set	6
 	local.get	0
-	v128.load	1216
+	v128.load	928
 	local.set	5
 	local.get	0
-	v128.load	1168
+	v128.load	880
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17285,12 +17086,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17300,23 +17100,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17357,13 +17152,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	1408
+	v128.load	1696
 	local.set	6
 	local.get	0
-	v128.load	1360
+	v128.load	1648
 	local.set	5
 	local.get	0
-	v128.load	1312
+	v128.load	1600
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17373,12 +17168,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17387,20 +17181,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -17428,12 +17212,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17442,24 +17225,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17473,13 +17248,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1696
+	v128.load	1408
 	local.set	6
 	local.get	0
-	v128.load	1648
+	v128.load	1360
 	local.set	5
 	local.get	0
-	v128.load	1600
+	v128.load	1312
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17489,12 +17264,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17504,23 +17278,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17561,13 +17330,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	1840
+	v128.load	2128
 	local.set	6
 	local.get	0
-	v128.load	1792
+	v128.load	2080
 	local.set	5
 	local.get	0
-	v128.load	1744
+	v128.load	2032
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17577,12 +17346,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17591,20 +17359,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -17632,12 +17390,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17646,24 +17403,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17677,13 +17426,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	2128
+	v128.load	1840
 	local.set	6
 	local.get	0
-	v128.load	2080
+	v128.load	1792
 	local.set	5
 	local.get	0
-	v128.load	2032
+	v128.load	1744
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17693,12 +17442,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17708,23 +17456,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17765,13 +17508,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	128
+	v128.load	416
 	local.set	6
 	local.get	0
-	v128.load	80
+	v128.load	368
 	local.set	5
 	local.get	0
-	v128.load	32
+	v128.load	320
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17781,12 +17524,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17795,20 +17537,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -17836,12 +17568,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17850,24 +17581,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17881,13 +17604,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	416
+	v128.load	128
 	local.set	6
 	local.get	0
-	v128.load	368
+	v128.load	80
 	local.set	5
 	local.get	0
-	v128.load	320
+	v128.load	32
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17897,12 +17620,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17912,23 +17634,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -17957,13 +17674,13 @@ ffd_sumsn_422:
 	f32x4.mul
 	v128.store	176
 	local.get	0
-	v128.load	560
+	v128.load	848
 	local.set	6
 	local.get	0
-	v128.load	512
+	v128.load	800
 	local.set	5
 	local.get	0
-	v128.load	464
+	v128.load	752
 	local.set	4
 	local.get	6
 	local.set	10
@@ -17973,12 +17690,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -17987,20 +17703,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -18028,12 +17734,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18042,24 +17747,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18073,13 +17770,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	848
+	v128.load	560
 	local.set	6
 	local.get	0
-	v128.load	800
+	v128.load	512
 	local.set	5
 	local.get	0
-	v128.load	752
+	v128.load	464
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18089,12 +17786,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18104,23 +17800,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18161,13 +17852,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	992
+	v128.load	1280
 	local.set	6
 	local.get	0
-	v128.load	944
+	v128.load	1232
 	local.set	5
 	local.get	0
-	v128.load	896
+	v128.load	1184
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18177,12 +17868,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18191,20 +17881,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -18232,12 +17912,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18246,24 +17925,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18277,13 +17948,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1280
+	v128.load	992
 	local.set	6
 	local.get	0
-	v128.load	1232
+	v128.load	944
 	local.set	5
 	local.get	0
-	v128.load	1184
+	v128.load	896
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18293,12 +17964,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18308,23 +17978,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18365,13 +18030,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	1424
+	v128.load	1712
 	local.set	6
 	local.get	0
-	v128.load	1376
+	v128.load	1664
 	local.set	5
 	local.get	0
-	v128.load	1328
+	v128.load	1616
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18381,12 +18046,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18395,20 +18059,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -18436,12 +18090,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18450,24 +18103,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18481,13 +18126,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1712
+	v128.load	1424
 	local.set	6
 	local.get	0
-	v128.load	1664
+	v128.load	1376
 	local.set	5
 	local.get	0
-	v128.load	1616
+	v128.load	1328
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18497,12 +18142,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18512,23 +18156,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18569,13 +18208,13 @@ ffd_sumsn_422:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	1856
+	v128.load	2144
 	local.set	6
 	local.get	0
-	v128.load	1808
+	v128.load	2096
 	local.set	5
 	local.get	0
-	v128.load	1760
+	v128.load	2048
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18585,12 +18224,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18599,20 +18237,10 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	176
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	176
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -18640,12 +18268,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18654,24 +18281,16 @@ ffd_sumsn_422:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	192
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	240
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	192
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -18685,13 +18304,13 @@ ffd_sumsn_422:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	2144
+	v128.load	1856
 	local.set	6
 	local.get	0
-	v128.load	2096
+	v128.load	1808
 	local.set	5
 	local.get	0
-	v128.load	2048
+	v128.load	1760
 	local.set	4
 	local.get	6
 	local.set	10
@@ -18701,12 +18320,11 @@ ffd_sumsn_422:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -18716,23 +18334,18 @@ ffd_sumsn_422:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	208
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	256
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	208
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -19108,57 +18721,11 @@ ffd_nrmi_422:
 	local.get	9
 	local.get	28
 	v128.store	160
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	176
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	192
-	local.get	9
-	local.get	30
-	v128.store	208
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	224
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	240
-	local.get	9
-	local.get	16
-	v128.store	256
 	local.get	1
 	local.get	9
 	local.get	9
@@ -20110,57 +19677,11 @@ ffd_nrm_422:
 	local.get	7
 	local.get	26
 	v128.store	160
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	176
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	192
-	local.get	7
-	local.get	28
-	v128.store	208
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	224
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	240
-	local.get	7
-	local.get	14
-	v128.store	256
 	local.get	1
 	local.get	7
 	local.get	7
@@ -21137,57 +20658,11 @@ ffd_nrmit_422:
 	local.get	9
 	local.get	28
 	v128.store	160
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	176
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	192
-	local.get	9
-	local.get	30
-	v128.store	208
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	224
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	240
-	local.get	9
-	local.get	16
-	v128.store	256
 	local.get	1
 	local.get	9
 	local.get	9
@@ -22379,57 +21854,11 @@ ffd_nrmt_422:
 	local.get	7
 	local.get	26
 	v128.store	160
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	176
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	192
-	local.get	7
-	local.get	28
-	v128.store	208
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	224
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	240
-	local.get	7
-	local.get	14
-	v128.store	256
 	local.get	1
 	local.get	7
 	local.get	7
@@ -23191,7 +22620,7 @@ ffd_nrmt_422:
 	.type	ffd_sumsn_333,@function
 ffd_sumsn_333:
 	.functype	ffd_sumsn_333 (i32, i32, i32) -> ()
-	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
 	local.get	1
 	v128.load	0
 	local.set	3
@@ -23215,12 +22644,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23285,12 +22713,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23361,12 +22788,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23437,12 +22863,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23528,12 +22953,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23598,12 +23022,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23674,12 +23097,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23750,12 +23172,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23853,12 +23274,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23923,12 +23343,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -23999,12 +23418,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24075,12 +23493,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24178,12 +23595,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24248,12 +23664,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24324,12 +23739,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24400,12 +23814,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24503,12 +23916,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24573,12 +23985,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24649,12 +24060,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24725,12 +24135,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24816,12 +24225,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24886,12 +24294,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -24962,12 +24369,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25038,12 +24444,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25141,12 +24546,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25211,12 +24615,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25287,12 +24690,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25363,12 +24765,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25466,12 +24867,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25536,12 +24936,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25612,12 +25011,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25688,12 +25086,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25791,12 +25188,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25861,12 +25257,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -25937,12 +25332,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26013,12 +25407,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26104,12 +25497,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26174,12 +25566,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26250,12 +25641,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26326,12 +25716,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26429,12 +25818,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26499,12 +25887,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26575,12 +25962,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26651,12 +26037,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26754,12 +26139,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26824,12 +26208,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26900,12 +26283,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -26976,12 +26358,11 @@ ffd_sumsn_333:
 	local.get	11
 	local.get	3
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	11
 	local.get	11
-	local.get	12
-	local.get	3
-	f32x4.mul
+	local.get	13
 	f32x4.add
 	local.set	12
 	local.get	5
@@ -31478,18 +30859,21 @@ ffd_nrmt_333:
 	.type	ffd_sumsn_322,@function
 ffd_sumsn_322:
 	.functype	ffd_sumsn_322 (i32, i32, i32) -> ()
-	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
 	local.get	1
 	v128.load	0
 	local.set	3
+	local.get	1
+	v128.load	144
+	local.set	14
 	local.get	0
-	v128.load	96
+	v128.load	384
 	local.set	6
 	local.get	0
-	v128.load	48
+	v128.load	336
 	local.set	5
 	local.get	0
-	v128.load	0
+	v128.load	288
 	local.set	4
 	local.get	6
 	local.set	10
@@ -31499,12 +30883,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31513,20 +30896,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -31554,12 +30927,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31568,24 +30940,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -31599,13 +30963,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	384
+	v128.load	96
 	local.set	6
 	local.get	0
-	v128.load	336
+	v128.load	48
 	local.set	5
 	local.get	0
-	v128.load	288
+	v128.load	0
 	local.set	4
 	local.get	6
 	local.set	10
@@ -31615,12 +30979,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31630,23 +30993,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -31675,13 +31033,13 @@ ffd_sumsn_322:
 	f32x4.mul
 	v128.store	144
 	local.get	0
-	v128.load	528
+	v128.load	816
 	local.set	6
 	local.get	0
-	v128.load	480
+	v128.load	768
 	local.set	5
 	local.get	0
-	v128.load	432
+	v128.load	720
 	local.set	4
 	local.get	6
 	local.set	10
@@ -31691,12 +31049,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31705,20 +31062,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -31746,12 +31093,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31760,24 +31106,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -31791,13 +31129,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	816
+	v128.load	528
 	local.set	6
 	local.get	0
-	v128.load	768
+	v128.load	480
 	local.set	5
 	local.get	0
-	v128.load	720
+	v128.load	432
 	local.set	4
 	local.get	6
 	local.set	10
@@ -31807,12 +31145,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31822,23 +31159,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -31879,13 +31211,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	960
+	v128.load	1248
 	local.set	6
 	local.get	0
-	v128.load	912
+	v128.load	1200
 	local.set	5
 	local.get	0
-	v128.load	864
+	v128.load	1152
 	local.set	4
 	local.get	6
 	local.set	10
@@ -31895,12 +31227,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31909,20 +31240,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -31950,12 +31271,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -31964,24 +31284,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -31995,13 +31307,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1248
+	v128.load	960
 	local.set	6
 	local.get	0
-	v128.load	1200
+	v128.load	912
 	local.set	5
 	local.get	0
-	v128.load	1152
+	v128.load	864
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32011,12 +31323,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32026,23 +31337,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32083,13 +31389,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	1392
+	v128.load	1680
 	local.set	6
 	local.get	0
-	v128.load	1344
+	v128.load	1632
 	local.set	5
 	local.get	0
-	v128.load	1296
+	v128.load	1584
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32099,12 +31405,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32113,20 +31418,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -32154,12 +31449,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32168,24 +31462,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32199,13 +31485,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1680
+	v128.load	1392
 	local.set	6
 	local.get	0
-	v128.load	1632
+	v128.load	1344
 	local.set	5
 	local.get	0
-	v128.load	1584
+	v128.load	1296
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32215,12 +31501,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32230,23 +31515,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32287,13 +31567,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	112
+	v128.load	400
 	local.set	6
 	local.get	0
-	v128.load	64
+	v128.load	352
 	local.set	5
 	local.get	0
-	v128.load	16
+	v128.load	304
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32303,12 +31583,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32317,20 +31596,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -32358,12 +31627,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32372,24 +31640,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32403,13 +31663,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	400
+	v128.load	112
 	local.set	6
 	local.get	0
-	v128.load	352
+	v128.load	64
 	local.set	5
 	local.get	0
-	v128.load	304
+	v128.load	16
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32419,12 +31679,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32434,23 +31693,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32479,13 +31733,13 @@ ffd_sumsn_322:
 	f32x4.mul
 	v128.store	160
 	local.get	0
-	v128.load	544
+	v128.load	832
 	local.set	6
 	local.get	0
-	v128.load	496
+	v128.load	784
 	local.set	5
 	local.get	0
-	v128.load	448
+	v128.load	736
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32495,12 +31749,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32509,20 +31762,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -32550,12 +31793,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32564,24 +31806,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32595,13 +31829,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	832
+	v128.load	544
 	local.set	6
 	local.get	0
-	v128.load	784
+	v128.load	496
 	local.set	5
 	local.get	0
-	v128.load	736
+	v128.load	448
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32611,12 +31845,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32626,23 +31859,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32683,13 +31911,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	976
+	v128.load	1264
 	local.set	6
 	local.get	0
-	v128.load	928
+	v128.load	1216
 	local.set	5
 	local.get	0
-	v128.load	880
+	v128.load	1168
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32699,12 +31927,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32713,20 +31940,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -32754,12 +31971,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32768,24 +31984,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32799,13 +32007,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1264
+	v128.load	976
 	local.set	6
 	local.get	0
-	v128.load	1216
+	v128.load	928
 	local.set	5
 	local.get	0
-	v128.load	1168
+	v128.load	880
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32815,12 +32023,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32830,23 +32037,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -32887,13 +32089,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	1408
+	v128.load	1696
 	local.set	6
 	local.get	0
-	v128.load	1360
+	v128.load	1648
 	local.set	5
 	local.get	0
-	v128.load	1312
+	v128.load	1600
 	local.set	4
 	local.get	6
 	local.set	10
@@ -32903,12 +32105,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32917,20 +32118,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -32958,12 +32149,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -32972,24 +32162,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33003,13 +32185,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1696
+	v128.load	1408
 	local.set	6
 	local.get	0
-	v128.load	1648
+	v128.load	1360
 	local.set	5
 	local.get	0
-	v128.load	1600
+	v128.load	1312
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33019,12 +32201,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33034,23 +32215,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33091,13 +32267,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	128
+	v128.load	416
 	local.set	6
 	local.get	0
-	v128.load	80
+	v128.load	368
 	local.set	5
 	local.get	0
-	v128.load	32
+	v128.load	320
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33107,12 +32283,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33121,20 +32296,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -33162,12 +32327,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33176,24 +32340,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33207,13 +32363,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	416
+	v128.load	128
 	local.set	6
 	local.get	0
-	v128.load	368
+	v128.load	80
 	local.set	5
 	local.get	0
-	v128.load	320
+	v128.load	32
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33223,12 +32379,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33238,23 +32393,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33283,13 +32433,13 @@ ffd_sumsn_322:
 	f32x4.mul
 	v128.store	176
 	local.get	0
-	v128.load	560
+	v128.load	848
 	local.set	6
 	local.get	0
-	v128.load	512
+	v128.load	800
 	local.set	5
 	local.get	0
-	v128.load	464
+	v128.load	752
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33299,12 +32449,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33313,20 +32462,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -33354,12 +32493,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33368,24 +32506,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33399,13 +32529,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	848
+	v128.load	560
 	local.set	6
 	local.get	0
-	v128.load	800
+	v128.load	512
 	local.set	5
 	local.get	0
-	v128.load	752
+	v128.load	464
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33415,12 +32545,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33430,23 +32559,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33487,13 +32611,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	992
+	v128.load	1280
 	local.set	6
 	local.get	0
-	v128.load	944
+	v128.load	1232
 	local.set	5
 	local.get	0
-	v128.load	896
+	v128.load	1184
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33503,12 +32627,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33517,20 +32640,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -33558,12 +32671,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33572,24 +32684,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33603,13 +32707,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1280
+	v128.load	992
 	local.set	6
 	local.get	0
-	v128.load	1232
+	v128.load	944
 	local.set	5
 	local.get	0
-	v128.load	1184
+	v128.load	896
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33619,12 +32723,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33634,23 +32737,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33691,13 +32789,13 @@ ffd_sumsn_322:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	1424
+	v128.load	1712
 	local.set	6
 	local.get	0
-	v128.load	1376
+	v128.load	1664
 	local.set	5
 	local.get	0
-	v128.load	1328
+	v128.load	1616
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33707,12 +32805,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33721,20 +32818,10 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	144
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	144
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -33762,12 +32849,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33776,24 +32862,16 @@ ffd_sumsn_322:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	160
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	208
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	160
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -33807,13 +32885,13 @@ ffd_sumsn_322:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1712
+	v128.load	1424
 	local.set	6
 	local.get	0
-	v128.load	1664
+	v128.load	1376
 	local.set	5
 	local.get	0
-	v128.load	1616
+	v128.load	1328
 	local.set	4
 	local.get	6
 	local.set	10
@@ -33823,12 +32901,11 @@ ffd_sumsn_322:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -33838,23 +32915,18 @@ ffd_sumsn_322:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	176
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	224
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	176
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -34204,57 +33276,11 @@ ffd_nrmi_322:
 	local.get	9
 	local.get	17
 	v128.store	128
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	144
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	160
-	local.get	9
-	local.get	30
-	v128.store	176
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	192
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	208
-	local.get	9
-	local.get	16
-	v128.store	224
 	local.get	1
 	local.get	9
 	local.get	9
@@ -35180,57 +34206,11 @@ ffd_nrm_322:
 	local.get	7
 	local.get	15
 	v128.store	128
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	144
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	160
-	local.get	7
-	local.get	28
-	v128.store	176
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	192
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	208
-	local.get	7
-	local.get	14
-	v128.store	224
 	local.get	1
 	local.get	7
 	local.get	7
@@ -36181,57 +35161,11 @@ ffd_nrmit_322:
 	local.get	9
 	local.get	17
 	v128.store	128
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	144
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	160
-	local.get	9
-	local.get	30
-	v128.store	176
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	192
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	208
-	local.get	9
-	local.get	16
-	v128.store	224
 	local.get	1
 	local.get	9
 	local.get	9
@@ -37397,57 +36331,11 @@ ffd_nrmt_322:
 	local.get	7
 	local.get	15
 	v128.store	128
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	144
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	160
-	local.get	7
-	local.get	28
-	v128.store	176
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	192
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	208
-	local.get	7
-	local.get	14
-	v128.store	224
 	local.get	1
 	local.get	7
 	local.get	7
@@ -38209,18 +37097,21 @@ ffd_nrmt_322:
 	.type	ffd_sumsn_222,@function
 ffd_sumsn_222:
 	.functype	ffd_sumsn_222 (i32, i32, i32) -> ()
-	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128
+	.local	v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128, v128
 	local.get	1
 	v128.load	0
 	local.set	3
+	local.get	1
+	v128.load	112
+	local.set	14
 	local.get	0
-	v128.load	96
+	v128.load	384
 	local.set	6
 	local.get	0
-	v128.load	48
+	v128.load	336
 	local.set	5
 	local.get	0
-	v128.load	0
+	v128.load	288
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38230,12 +37121,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38244,20 +37134,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -38285,12 +37165,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38299,24 +37178,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38330,13 +37201,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	384
+	v128.load	96
 	local.set	6
 	local.get	0
-	v128.load	336
+	v128.load	48
 	local.set	5
 	local.get	0
-	v128.load	288
+	v128.load	0
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38346,12 +37217,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38361,23 +37231,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38406,13 +37271,13 @@ ffd_sumsn_222:
 	f32x4.mul
 	v128.store	144
 	local.get	0
-	v128.load	528
+	v128.load	816
 	local.set	6
 	local.get	0
-	v128.load	480
+	v128.load	768
 	local.set	5
 	local.get	0
-	v128.load	432
+	v128.load	720
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38422,12 +37287,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38436,20 +37300,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -38477,12 +37331,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38491,24 +37344,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38522,13 +37367,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	816
+	v128.load	528
 	local.set	6
 	local.get	0
-	v128.load	768
+	v128.load	480
 	local.set	5
 	local.get	0
-	v128.load	720
+	v128.load	432
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38538,12 +37383,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38553,23 +37397,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38610,13 +37449,13 @@ ffd_sumsn_222:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	960
+	v128.load	1248
 	local.set	6
 	local.get	0
-	v128.load	912
+	v128.load	1200
 	local.set	5
 	local.get	0
-	v128.load	864
+	v128.load	1152
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38626,12 +37465,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38640,20 +37478,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -38681,12 +37509,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38695,24 +37522,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38726,13 +37545,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1248
+	v128.load	960
 	local.set	6
 	local.get	0
-	v128.load	1200
+	v128.load	912
 	local.set	5
 	local.get	0
-	v128.load	1152
+	v128.load	864
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38742,12 +37561,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38757,23 +37575,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38814,13 +37627,13 @@ ffd_sumsn_222:
 	f32x4.add
 	v128.store	144
 	local.get	0
-	v128.load	112
+	v128.load	400
 	local.set	6
 	local.get	0
-	v128.load	64
+	v128.load	352
 	local.set	5
 	local.get	0
-	v128.load	16
+	v128.load	304
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38830,12 +37643,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38844,20 +37656,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -38885,12 +37687,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38899,24 +37700,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -38930,13 +37723,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	400
+	v128.load	112
 	local.set	6
 	local.get	0
-	v128.load	352
+	v128.load	64
 	local.set	5
 	local.get	0
-	v128.load	304
+	v128.load	16
 	local.set	4
 	local.get	6
 	local.set	10
@@ -38946,12 +37739,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -38961,23 +37753,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39006,13 +37793,13 @@ ffd_sumsn_222:
 	f32x4.mul
 	v128.store	160
 	local.get	0
-	v128.load	544
+	v128.load	832
 	local.set	6
 	local.get	0
-	v128.load	496
+	v128.load	784
 	local.set	5
 	local.get	0
-	v128.load	448
+	v128.load	736
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39022,12 +37809,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39036,20 +37822,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -39077,12 +37853,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39091,24 +37866,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39122,13 +37889,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	832
+	v128.load	544
 	local.set	6
 	local.get	0
-	v128.load	784
+	v128.load	496
 	local.set	5
 	local.get	0
-	v128.load	736
+	v128.load	448
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39138,12 +37905,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39153,23 +37919,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39210,13 +37971,13 @@ ffd_sumsn_222:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	976
+	v128.load	1264
 	local.set	6
 	local.get	0
-	v128.load	928
+	v128.load	1216
 	local.set	5
 	local.get	0
-	v128.load	880
+	v128.load	1168
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39226,12 +37987,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39240,20 +38000,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -39281,12 +38031,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39295,24 +38044,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39326,13 +38067,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1264
+	v128.load	976
 	local.set	6
 	local.get	0
-	v128.load	1216
+	v128.load	928
 	local.set	5
 	local.get	0
-	v128.load	1168
+	v128.load	880
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39342,12 +38083,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39357,23 +38097,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39414,13 +38149,13 @@ ffd_sumsn_222:
 	f32x4.add
 	v128.store	160
 	local.get	0
-	v128.load	128
+	v128.load	416
 	local.set	6
 	local.get	0
-	v128.load	80
+	v128.load	368
 	local.set	5
 	local.get	0
-	v128.load	32
+	v128.load	320
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39430,12 +38165,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39444,20 +38178,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -39485,12 +38209,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39499,24 +38222,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39530,13 +38245,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	416
+	v128.load	128
 	local.set	6
 	local.get	0
-	v128.load	368
+	v128.load	80
 	local.set	5
 	local.get	0
-	v128.load	320
+	v128.load	32
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39546,12 +38261,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39561,23 +38275,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39606,13 +38315,13 @@ ffd_sumsn_222:
 	f32x4.mul
 	v128.store	176
 	local.get	0
-	v128.load	560
+	v128.load	848
 	local.set	6
 	local.get	0
-	v128.load	512
+	v128.load	800
 	local.set	5
 	local.get	0
-	v128.load	464
+	v128.load	752
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39622,12 +38331,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39636,20 +38344,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -39677,12 +38375,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39691,24 +38388,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39722,13 +38411,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	848
+	v128.load	560
 	local.set	6
 	local.get	0
-	v128.load	800
+	v128.load	512
 	local.set	5
 	local.get	0
-	v128.load	752
+	v128.load	464
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39738,12 +38427,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39753,23 +38441,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39810,13 +38493,13 @@ ffd_sumsn_222:
 	f32x4.add
 	v128.store	176
 	local.get	0
-	v128.load	992
+	v128.load	1280
 	local.set	6
 	local.get	0
-	v128.load	944
+	v128.load	1232
 	local.set	5
 	local.get	0
-	v128.load	896
+	v128.load	1184
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39826,12 +38509,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39840,20 +38522,10 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	1
-	v128.load	112
 	local.get	10
-	f32x4.mul
-	local.set	7
-	local.get	1
-	v128.load	160
-	local.get	10
-	f32x4.mul
+	local.tee	7
 	local.set	8
-	local.get	1
-	v128.load	112
 	local.get	11
-	f32x4.mul
 	local.set	9
 	local.get	2
 	local.get	7
@@ -39881,12 +38553,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39895,24 +38566,16 @@ ffd_sumsn_222:
 	f32x4.mul
 	f32x4.add
 	local.set	10
-	local.get	7
-	local.get	1
-	v128.load	128
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
+	local.tee	13
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	176
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	128
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -39926,13 +38589,13 @@ ffd_sumsn_222:
 	local.get	9
 	v128.store	224
 	local.get	0
-	v128.load	1280
+	v128.load	992
 	local.set	6
 	local.get	0
-	v128.load	1232
+	v128.load	944
 	local.set	5
 	local.get	0
-	v128.load	1184
+	v128.load	896
 	local.set	4
 	local.get	6
 	local.set	10
@@ -39942,12 +38605,11 @@ ffd_sumsn_222:
 	local.get	10
 	local.get	3
 	f32x4.mul
+	local.tee	12
 	f32x4.add
 	local.set	10
 	local.get	10
-	local.get	11
-	local.get	3
-	f32x4.mul
+	local.get	12
 	f32x4.add
 	local.set	11
 	local.get	4
@@ -39957,23 +38619,18 @@ ffd_sumsn_222:
 	f32x4.add
 	local.set	10
 	local.get	7
-	local.get	1
-	v128.load	144
+	local.get	13
+	f32x4.add
+	local.set	8
 	local.get	10
+	local.get	7
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	7
-	local.get	8
-	local.get	1
-	v128.load	192
-	local.get	10
-	f32x4.mul
-	f32x4.add
-	local.set	8
-	local.get	9
-	local.get	1
-	v128.load	144
 	local.get	11
+	local.get	9
+	local.get	14
 	f32x4.mul
 	f32x4.add
 	local.set	9
@@ -40297,57 +38954,11 @@ ffd_nrmi_222:
 	local.get	9
 	local.get	16
 	v128.store	96
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	112
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	128
-	local.get	9
-	local.get	30
-	v128.store	144
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	160
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	176
-	local.get	9
-	local.get	16
-	v128.store	192
 	local.get	1
 	local.get	9
 	local.get	9
@@ -41247,57 +39858,11 @@ ffd_nrm_222:
 	local.get	7
 	local.get	14
 	v128.store	96
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	112
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	128
-	local.get	7
-	local.get	28
-	v128.store	144
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	160
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	176
-	local.get	7
-	local.get	14
-	v128.store	192
 	local.get	1
 	local.get	7
 	local.get	7
@@ -42222,57 +40787,11 @@ ffd_nrmit_222:
 	local.get	9
 	local.get	16
 	v128.store	96
+	local.get	9
 	local.get	25
 	local.get	27
 	v128.and
-	local.set	25
-	local.get	25
-	local.set	29
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	25
-	f32x4.sub
-	local.set	34
-	local.get	29
-	local.get	25
-	f32x4.mul
-	local.set	30
-	local.get	34
-	local.get	34
-	f32x4.mul
-	local.set	35
-	local.get	9
-	local.get	35
 	v128.store	112
-	local.get	9
-	local.get	29
-	local.get	34
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	128
-	local.get	9
-	local.get	30
-	v128.store	144
-	local.get	34
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	15
-	local.get	29
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	16
-	local.get	9
-	local.get	15
-	f32x4.neg
-	v128.store	160
-	local.get	9
-	local.get	15
-	local.get	16
-	f32x4.sub
-	v128.store	176
-	local.get	9
-	local.get	16
-	v128.store	192
 	local.get	1
 	local.get	9
 	local.get	9
@@ -43412,57 +41931,11 @@ ffd_nrmt_222:
 	local.get	7
 	local.get	14
 	v128.store	96
+	local.get	7
 	local.get	23
 	local.get	25
 	v128.and
-	local.set	23
-	local.get	23
-	local.set	27
-	v128.const	0x1p0, 0x1p0, 0x1p0, 0x1p0
-	local.get	23
-	f32x4.sub
-	local.set	32
-	local.get	27
-	local.get	23
-	f32x4.mul
-	local.set	28
-	local.get	32
-	local.get	32
-	f32x4.mul
-	local.set	33
-	local.get	7
-	local.get	33
 	v128.store	112
-	local.get	7
-	local.get	27
-	local.get	32
-	f32x4.mul
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	v128.store	128
-	local.get	7
-	local.get	28
-	v128.store	144
-	local.get	32
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	13
-	local.get	27
-	v128.const	0x1p1, 0x1p1, 0x1p1, 0x1p1
-	f32x4.mul
-	local.set	14
-	local.get	7
-	local.get	13
-	f32x4.neg
-	v128.store	160
-	local.get	7
-	local.get	13
-	local.get	14
-	f32x4.sub
-	v128.store	176
-	local.get	7
-	local.get	14
-	v128.store	192
 	local.get	1
 	local.get	7
 	local.get	7

@@ -384,6 +384,9 @@ INLINE void ffd_finish(const int normals, const int transform, const float *P, f
   }
 }
 
+#define HORNER_MAX_N 3
+#define HORNER_MAX_M 2
+
 /*
  * Four vertices: p (12 floats in, 12 out), optional n (12 in, 12 out), w (4 blend weights or null).
  * Returns the inside mask as a 4-bit number.
@@ -449,12 +452,15 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
       else { dx = madd(dx, b, ex); dy = madd(dy, b, ey); dz = madd(dz, b, ez); }
     }
   } else {
-    if (SPEC) { basispd(bs, ds, L, s); basispd(bt, dt, M, t); if (!H) basispd(bu, du, N, u); }
-    else { basisd(bs, ds, L, s); basisd(bt, dt, M, t); basisd(bu, du, N, u); }
-    const float *p = D;
+    if (SPEC) { basispd(bs, ds, L, s); if (!(H && M <= HORNER_MAX_M)) basispd(bt, dt, M, t); if (!H) basispd(bu, du, N, u); }
+    else { basisd(bs, ds, L, s); if (!(H && M <= HORNER_MAX_M)) basisd(bt, dt, M, t); if (!H) basisd(bu, du, N, u); }
+    /* HT: the middle axis in power form too (D from power_mid): Horner in t with its derivative, rows j = M..0 */
+    const int HT = H && M <= HORNER_MAX_M;
     for (int i = 0; i <= L; i++) {
       f4 ex, ey, ez, etx, ety, etz, eux, euy, euz;
-      for (int j = 0; j <= M; j++) {
+      for (int jj = 0; jj <= M; jj++) {
+        const int j = HT ? M - jj : jj;
+        const float *p = D + (i * (M + 1) + j) * 3 * (N + 1);
         f4 cx, cy, cz, cux, cuy, cuz;
         if (H) {
           /* Horner with the derivative: c' = c' u + c (before c = c u + a_k) */
@@ -478,7 +484,16 @@ INLINE int ffd4(const int L, const int M, const int N, const int normals, const 
             cux = madd(cux, d, px); cuy = madd(cuy, d, py); cuz = madd(cuz, d, pz);
           }
         }
-        p += 3 * (N + 1);
+        if (HT) {
+          /* e = c_M, e_t = c_M, e_u = c_u,M; then e_t = e + e_t t (j < M-1), e = c_j + e t, e_u = c_u,j + e_u t */
+          if (j == M) { ex = cx; ey = cy; ez = cz; etx = cx; ety = cy; etz = cz; eux = cux; euy = cuy; euz = cuz; }
+          else {
+            if (j < M - 1) { etx = madd(ex, etx, t); ety = madd(ey, ety, t); etz = madd(ez, etz, t); }
+            ex = madd(cx, ex, t); ey = madd(cy, ey, t); ez = madd(cz, ez, t);
+            eux = madd(cux, eux, t); euy = madd(cuy, euy, t); euz = madd(cuz, euz, t);
+          }
+          continue;
+        }
         f4 b = bt[j], d = dt[j];
         if (j == 0) {
           ex = mul(b, cx); ey = mul(b, cy); ez = mul(b, cz);
@@ -638,6 +653,19 @@ static const float ones4[4] = {1.0f, 1.0f, 1.0f, 1.0f};
 INLINE int popcount4(int bits) { return __builtin_popcount((unsigned)bits); }
 
 /*
+ * Whether listed vertices ix[0..n-1] are n consecutive vertex numbers
+ * (ix[i] = ix[0] + i): then a group runs through the contiguous step at
+ * vertex ix[0] (the same operations per lane as the listed one, no gather
+ * or scatter by lane). The Character's lattice lists are such runs (one run
+ * per lattice in the paper and million models, 3 in the paper's neck).
+ */
+INLINE int run_of(const uint32_t *ix, int n) {
+  int ok = 1;
+  for (int i = 1; i < n; i++) ok &= ix[i] == ix[0] + (uint32_t)i;
+  return ok;
+}
+
+/*
  * Batch driver. Contiguous (idx 0): full groups of 4 straight from the
  * arrays, the tail through a padded copy. Listed (idx): vertex idx[q] - base
  * of the arrays, gathered and scattered by lane; the tail repeats lane 0
@@ -663,9 +691,13 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
       }
     }
     for (; G2 == 1 && q0 + V <= count; q0 += V) {
-      if (idx) {
+      if (idx && !run_of(idx + q0, V)) {
         for (int i = 0; i < V; i++) { ixg[i] = 3 * (idx[q0 + i] - base); twg[i] = blend ? blend[q0 + i] : 1.0f; }
         inside += ffdg(L, M, N, flags, P, pin, pout, twg, ixg);
+      } else if (idx) {
+        /* listed, consecutive vertices: as contiguous (the same operations per lane) */
+        const uint32_t o = 3 * (idx[q0] - base);
+        inside += ffdg(L, M, N, flags, P, pin + o, pout + o, blend ? blend + q0 : 0, 0);
       } else {
         inside += ffdg(L, M, N, flags, P, pin + 3 * q0, pout + 3 * q0, blend ? blend + q0 : 0, 0);
       }
@@ -677,16 +709,24 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
     const int wstep = blend ? 1 : 0;
     if (!(flags & FLAG_TRANSFORM)) {
       if (idx) {
-        for (; q0 + 4 <= count; q0 += 4)
-          inside += NRM_STEP(L, M, N, i)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
+        for (; q0 + 4 <= count; q0 += 4) {
+          if (run_of(idx + q0, 4)) {
+            const uint32_t o = 3 * (idx[q0] - base);
+            inside += NRM_STEP(L, M, N)(paramP4, powerD4, pin + o, pout + o, nin + o, nout + o, w1 + wstep * q0, nrmScratch);
+          } else inside += NRM_STEP(L, M, N, i)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
+        }
       } else {
         for (; q0 + 4 <= count; q0 += 4)
           inside += NRM_STEP(L, M, N)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, w1 + wstep * q0, nrmScratch);
       }
     } else {
       if (idx) {
-        for (; q0 + 4 <= count; q0 += 4)
-          inside += NRM_STEP(L, M, N, it)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
+        for (; q0 + 4 <= count; q0 += 4) {
+          if (run_of(idx + q0, 4)) {
+            const uint32_t o = 3 * (idx[q0] - base);
+            inside += NRM_STEP(L, M, N, t)(paramP4, powerD4, pin + o, pout + o, nin + o, nout + o, w1 + wstep * q0, nrmScratch);
+          } else inside += NRM_STEP(L, M, N, it)(paramP4, powerD4, pin, pout, nin, nout, w1 + wstep * q0, idx + q0, base, nrmScratch);
+        }
       } else {
         for (; q0 + 4 <= count; q0 += 4)
           inside += NRM_STEP(L, M, N, t)(paramP4, powerD4, pin + 3 * q0, pout + 3 * q0, nin + 3 * q0, nout + 3 * q0, w1 + wstep * q0, nrmScratch);
@@ -748,7 +788,6 @@ INLINE int ffd_batch(const int L, const int M, const int N, const int normals, c
  * kernel over all 512 triples at displacements of 0.25 of the box (the
  * test's bound is 1e-6); higher innermost degrees keep Bernstein.
  */
-#define HORNER_MAX_N 3
 static float powerD[(MAXD + 1) * (MAXD + 1) * (HORNER_MAX_N + 1) * 3];
 
 static const float *power_inner(int l, int m, int n, const float *D) {
@@ -770,9 +809,39 @@ static const float *power_inner(int l, int m, int n, const float *D) {
   return powerD;
 }
 
-/* powerD4 from powerD (ffdg's sums load whole vectors: no lea per load, see ffd-sums.mjs) */
-static void power_splat(int l, int m, int n, const float *P) {
-  for (int i = 0, e = (l + 1) * (m + 1) * (n + 1) * 3; i < e; i++) powerD4[i] = wasm_v128_load32_splat(powerD + i);
+/*
+ * The normals path's middle axis in power form too, for middle degrees up to
+ * HORNER_MAX_M: powerD converted along j as power_inner converts along k
+ * (coefficient of t^q u^p). ffd4's normals path and the normals steps
+ * (ffd_sumsn_LMN) then sum t by Horner with its derivative (e_t from the
+ * same recurrence, the first product shared) instead of two Bernstein sums
+ * and their bases. Why only there and only to degree 2: see the design note
+ * on top ("Session 7"); the coefficients grow by at most sum_q C(m,q) 2^q
+ * (9 at m = 2) on top of the innermost axis's.
+ */
+static float powerDt[(MAXD + 1) * (HORNER_MAX_M + 1) * (HORNER_MAX_N + 1) * 3];
+static const float *power_mid(int l, int m, int n) {
+  int stride = 3 * (n + 1);
+  for (int i = 0; i <= l; i++) {
+    for (int c = 0; c < stride; c++) {
+      const float *d = powerD + i * (m + 1) * stride + c;
+      float *h = powerDt + i * (m + 1) * stride + c;
+      for (int q = 0; q <= m; q++) {
+        float acc = 0.0f;
+        for (int j = 0; j <= q; j++) {
+          float b = (float)binom(q, j);
+          acc += ((q - j) & 1) ? -b * d[stride * j] : b * d[stride * j];
+        }
+        h[stride * q] = (float)binom(m, q) * acc;
+      }
+    }
+  }
+  return powerDt;
+}
+
+/* powerD4 from D (powerD, or powerDt for the normals path; ffdg's sums load whole vectors: no lea per load, see ffd-sums.mjs) */
+static void power_splat(int l, int m, int n, const float *P, const float *D) {
+  for (int i = 0, e = (l + 1) * (m + 1) * (n + 1) * 3; i < e; i++) powerD4[i] = wasm_v128_load32_splat(D + i);
   static const int from[P4_LENGTH] = {
     F_ORIGIN, F_ORIGIN + 1, F_ORIGIN + 2, F_AXES, F_AXES + 1, F_AXES + 2, F_AXES + 3, F_AXES + 4, F_AXES + 5,
     F_AXES + 6, F_AXES + 7, F_AXES + 8, F_INVSIZE, F_INVSIZE + 1, F_INVSIZE + 2, F_LO, F_HI,
@@ -831,8 +900,9 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
   if (flags & FLAG_BLEND) { if (!blend) flags &= ~FLAG_BLEND; } else blend = 0;
   if (count <= 0) return 0;
   if (n <= HORNER_MAX_N) D = power_inner(l, m, n, D);
+  if (normals && n <= HORNER_MAX_N && m <= HORNER_MAX_M) D = power_mid(l, m, n);
   /* the 12-vertex positions path (ffdg, ffd_pos_LMN) and the normals steps (ffd_nrm*_LMN) read powerD4, splatted from powerD, and paramP4 */
-  if ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)) power_splat(l, m, n, P);
+  if ((l == 4 && m == 2 && n == 2) || (l == 3 && m == 3 && n == 3) || (l == 3 && m == 2 && n == 2) || (l == 2 && m == 2 && n == 2)) power_splat(l, m, n, P, D);
   if (l == 4 && m == 2 && n == 2) return ffd_422(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 3 && n == 3) return ffd_333(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);
   if (l == 3 && m == 2 && n == 2) return ffd_322(normals, flags, P, D, pin, pout, nin, nout, blend, count, idx, base);

@@ -32,6 +32,12 @@ const model = createBuiltinCharacter();
  * planned stretch, hence the pose, moves by up to ~0.01 of the stretch; the forces' code is untouched. The
  * tree before it (dbecb84) reproduced the four values above it bit for bit: -1599535418, 638053.2689598722
  * / -1036284655, 638080.8539530298 / -1711052685, 638053.2730238275 / -109826772, 638080.8588260815.
+ * The two WASM lines re-recorded for session 7's FFD normals path (branch s7-kern, kernels.c: the middle
+ * axis in power form, summed by Horner with its derivative, for middle degrees up to 2, which the
+ * built-in 4,2,2 lattices take): a different float32 summation order. Against the tree before it
+ * (6c6b681, which gave -1212439002, 637925.6393058975 / 1586635544, 637953.4403612264) over these 240
+ * frames ~19,500 output floats differ, by at most 2.4e-7 m in position (1-2 float32 ulps) and 7.8e-7 in
+ * a normal; the JS lines are unchanged.
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
@@ -65,8 +71,8 @@ describe('gravity', () => {
   it('gravity 0 (and wind 0) is exactly the motion before forces existed', () => {
     expect(goldenRun({ integrator: 'verlet', kernel: 'js' })).toEqual([227292629, 637925.632701162]);
     expect(goldenRun({ integrator: 'exact', kernel: 'js', gravity: [0, 0, 0], wind: [0, 0, 0], windGust: 0.5 })).toEqual([-817704602, 637953.4334924752]);
-    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([-1212439002, 637925.6393058975]);
-    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([1586635544, 637953.4403612264]);
+    expect(goldenRun({ integrator: 'verlet', kernel: 'wasm' })).toEqual([805492107, 637925.6393065787]);
+    expect(goldenRun({ integrator: 'exact', kernel: 'wasm', gravity: [0, 0, 0] })).toEqual([-670372481, 637953.4403688638]);
   });
 
   it('a held, stretched forearm sags by the static deflection F/k of each control point (within 5%), stiffness profile [1, 0.6, 0.3]', () => {

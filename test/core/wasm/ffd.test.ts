@@ -192,7 +192,8 @@ describe('WebAssembly FFD kernel', () => {
       const { p, nrm } = randomPoints(v, n, degree[0] + 3 * degree[1]);
       for (let q = 0; q < 4; q++) p[q * 3] += 10 * SIZE[0]; // the first group of four wholly outside (the C returns early there)
       const r = rng(n);
-      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 5 !== 2));
+      // listed groups of four both ways: runs of consecutive vertices (through the contiguous steps, kernels.c run_of) and not
+      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q % 10 !== 9));
       for (const listed of [false, true]) for (const withBlend of [false, true]) for (const matrices of [false, true]) for (const inPlace of [false, true]) {
         const count = listed ? idx.length : n;
         const blend = withBlend ? new Float32Array(count).map(() => 0.2 + 0.8 * r()) : null;
@@ -219,6 +220,32 @@ describe('WebAssembly FFD kernel', () => {
       }
     }
     expect(cases).toBe(64);
+  });
+
+  it('listed positions in groups of 12 (ffdg; 3,3,3 3,2,2 2,2,2): runs of consecutive vertices (the contiguous instance, run_of) and not give the bits of the C tail path (ffd4) vertex by vertex', () => {
+    const bits = (a: ArrayLike<number>) => Array.from(new Uint32Array(Float32Array.from(a).buffer));
+    for (const degree of [[3, 3, 3], [3, 2, 2], [2, 2, 2]] as Degree3[]) {
+      const v = randomVolume(degree, 13);
+      const n = 80;
+      const { p, nrm } = randomPoints(v, n, 5 + degree[0]);
+      // 0..35 consecutive (three runs of 12), then every other vertex (no run)
+      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q < 36 || q % 2 === 0));
+      const r = rng(3);
+      for (const withBlend of [false, true]) {
+        const blend = withBlend ? new Float32Array(idx.length).map(() => 0.2 + 0.8 * r()) : null;
+        const all = runBoth(v, p, nrm, { indices: idx, blend }).wasm;
+        expect(all.j.lastPath).toBe('wasm');
+        const one = new FFDJob({ kernel: 'wasm' });
+        one.volume = v;
+        for (let q = 0; q < idx.length; q++) {
+          const vi = idx[q];
+          one.count = 1; one.positionsIn = p.slice(vi * 3, vi * 3 + 3); one.positionsOut = new Float32Array(3);
+          one.blend = blend ? blend.subarray(q, q + 1) : null;
+          one.validate(); one.run();
+          expect(bits(all.pos.subarray(vi * 3, vi * 3 + 3))).toEqual(bits(one.positionsOut as Float32Array));
+        }
+      }
+    }
   });
 
   it("listed vertices both ways: 'span' (memcpy of the index range) and 'gather' (a sparse list), in place and not", () => {
