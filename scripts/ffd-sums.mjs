@@ -110,8 +110,13 @@ export const FFD_HT_MAX_M = 2;
  *       scratch vectors (the row pins of e, e_t, e_u).
  * Per lane the same operations in the same order as ffd4's normals Horner
  * path: c = a_N, c_u = c; for k = N-1..0: (k < N-1) c_u = c + c_u u,
- * c = a_k + c u; e = bt_0 c, e_t = dt_0 c, e_u = bt_0 c_u | e + bt_j c, ...;
+ * c = a_k + c u (the product a_N u of k = N-1 computed once: it is c_u u at
+ * k = N-2 too); e = bt_0 c, e_t = dt_0 c, e_u = bt_0 c_u | e + bt_j c, ...;
  * d = bs_0 e, d_s = ds_0 e, d_t = bs_0 e_t, d_u = bs_0 e_u | d + bs_i e, ...
+ * With `ht` (M <= FFD_HT_MAX_M, session 7) D4 is in power form along j too
+ * (kernels.c power_mid) and B holds t (outside lanes 0) where bt would be:
+ * rows j = M..0, e = e_t = c, e_u = c_u at j = M, then (j < M-1) e_t = e +
+ * e_t t, e = c + e t, e_u = c_u + e_u t (the product c_M t shared likewise).
  */
 export function sumsNormalsFunction(L, M, N, G, ht = M <= FFD_HT_MAX_M) {
   const name = `ffd_sumsn_${L}${M}${N}`;

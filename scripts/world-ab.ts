@@ -9,6 +9,8 @@
 //   (the package.json beside it makes tsx load the old tree as ES modules; without it, as CommonJS, the old
 //   tree measured ~1.4x slower than itself)
 //   A=/tmp/old/src/core/index.ts B=$PWD/src/core/index.ts npx tsx scripts/world-ab.ts [paper,million]
+//   (WARM: frames before the measured ones, default 10 million / 300 paper: the million's frames 10-70 are its
+//   reach onset, 2.4-2.7 lattice FFDs a frame; WARM=130 measures its steady reach)
 // then again with A and B swapped (the tree imported first is measured a few % differently). KERNEL=js: the
 // Character's 'js' kernel (the JS toWorldRange on both sides). Where the trees' arithmetic differs on
 // purpose (session 6: the write in float32 instead of float64), the outputs are not the same bits: the
@@ -28,7 +30,7 @@ for (const which of cases) {
   const root = chs[0].chainRoot(new Float64Array(3), 0);
   const radius = 0.5 * (chs[0].restReach(0) + chs[0].maxReach(0));
   const target = new Float64Array(3);
-  const warm = which === 'million' ? 10 : 300, N = Number(process.env.FRAMES ?? (which === 'million' ? 60 : 4000));
+  const warm = Number(process.env.WARM ?? (which === 'million' ? 10 : 300)), N = Number(process.env.FRAMES ?? (which === 'million' ? 60 : 4000));
   const block = which === 'million' ? 6 : 200;
   const cpu = [0, 0], blk = [0, 0], ratios: number[] = [];
   let diff = 0, t = 0;

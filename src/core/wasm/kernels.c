@@ -17,11 +17,13 @@
  * - FFD: four vertices per call of the core, one per SIMD lane (structure of
  *   arrays after a 3x4 transpose of the xyz stream). Each control point's
  *   displacement is splatted from memory and multiply-added into the four
- *   lanes. Bernstein on the two outer axes everywhere (stable in float32 at
- *   every degree: Horner on monomials in all three axes loses ~5e-4 of the
- *   box at degree 5, shared/notes/performance.md); one algorithm serves all
- *   512 degree triples. See "Specialisations" below for which degrees get
- *   constant-degree code, and the power form of their innermost axis.
+ *   lanes. Bernstein on the outermost axis everywhere and on the middle one
+ *   but for the normals path at middle degree <= 2 ("Session 7" below)
+ *   (stable in float32 at every degree: Horner on monomials in all three
+ *   axes loses ~5e-4 of the box at degree 5, shared/notes/performance.md);
+ *   one algorithm serves all 512 degree triples. See "Specialisations" below
+ *   for which degrees get constant-degree code, and the power form of their
+ *   innermost axis.
  * - What the time goes to, measured (session 3, kernel alone, 100k
  *   vertices, tricubic positions, AMD EPYC): the innermost sum (3 splat
  *   loads and 3 multiply-adds per control point, 192 of each per 4 vertices,
@@ -89,6 +91,32 @@
  *   (the Character's lattices), 4,2,2 1,500 vertices 24.4 -> 27.7 M
  *   verts/s, with bone matrices 23.6 -> 25.2, the paper workload ~0.96 of
  *   its update (docs/wasm.md, "The normals step, session 5").
+ * - Session 7, normals: the middle axis (t) in power form too where its
+ *   degree is at most 2 (HORNER_MAX_M; 4,2,2 3,2,2 2,2,2 and the generic
+ *   triples with m <= 2, n <= 3): power_mid converts powerD along j once per
+ *   call, and ffd4's normals path and ffd_sumsn_LMN sum t by Horner with its
+ *   derivative (e_t = e + e_t t before e = c + e t, the first step's product
+ *   c_M t shared; likewise a_N u in the innermost axis) instead of two
+ *   Bernstein sums and their bases: 4,2,2 603 -> 468 arithmetic operations
+ *   per four vertices in the sums, no basis of t. Kernel alone (100k,
+ *   `node scripts/wasm-ab.mjs <main's binary> src/core/wasm/kernels.wasm --
+ *   4 2 2 rnrm 100000`, AMD EPYC, load ~8): listed with blend and normals
+ *   (the Character's configuration) 24.9-26.0 -> 29.9-30.0 M verts/s
+ *   (+15-20%), 3,2,2 normals 28.4 -> 34.8, 2,2,2 34.6 -> 39.9; 3,3,3
+ *   unchanged (its middle degree 3 keeps Bernstein: the power-form
+ *   coefficients grow as sum_q C(m,q) 2^q, 27 at m = 3 on top of the
+ *   innermost axis's 27, against 9 at m = 2). Not bit-identical to the
+ *   session-6 binary (a float32 summation order): against the JS kernel the
+ *   error is unchanged (worst 1.8e-7 of the box at full amplitude over every
+ *   l with m <= 2, n <= 3); the steps and ffd4 still give the same bits
+ *   (test/core/wasm/ffd.test.ts). Listed groups whose four (twelve) vertex
+ *   numbers are consecutive (run_of: every group of the paper's and the
+ *   million's lattice lists) run through the contiguous step instead of
+ *   gathering and scattering by lane, the same bits: +3% (rnrm) on top.
+ *   Tried and not kept: the Jacobian and the box coordinates specialised for
+ *   axis-aligned boxes (one product per J entry): +5% on identity axes, but
+ *   the Character's boxes have permuted axes (s along the bone's y): it
+ *   needs a step per permutation or dynamic offsets; not done.
  * - Like the JS kernels, the lattice is evaluated as its displacement from
  *   rest (D = P - R): at rest a point comes back bit-for-bit and the sums
  *   stay small.
@@ -955,6 +983,19 @@ int ffd_f32(int l, int m, int n, int flags, const float *P, const float *D,
  *   extracts and 2 scalar adds a vertex and an f32x4_make; 4 influences,
  *   normals, 100k: 62.6 -> 65.3 M verts/s, the rig mix unchanged; docs/wasm.md
  *   "One-shuffle transposes").
+ * - Where the time goes (session 7, kernel alone, `node scripts/skin-ab.mjs
+ *   <binaries> -- rig nrm random 1000000`, binaries with parts removed,
+ *   wrong outputs, for the measurement only): 10.0 ns a vertex in all; every
+ *   vertex through the table 7.5, every vertex blended 13.7 (so the branch
+ *   on the kind costs ~0.5); without finish4 (no normalisation) 7.0; without
+ *   its sqrt and divide ~9. 10k vertices (in cache) run as fast as 1M: bound
+ *   by instructions, not memory (~61 bytes a vertex, ~5 ns at 12 GB/s).
+ *   Tried and not kept (no gain, same bits): finish4 without the selects
+ *   when every lane is ok; the input normals reloaded at finish4 instead of
+ *   kept live across the group. Not tried: the normals in SoA (the cofactor
+ *   of four vertices after a transpose of their columns): it costs more
+ *   shuffles than it saves for the 67% of single vertices, whose cofactors
+ *   come from the table.
  */
 
 INLINE f4 cross3(f4 a, f4 b) {
