@@ -10,9 +10,11 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { CHARACTER_DEFAULTS, Character } from '../../src/core/character/index.ts';
-import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
+import { DEFORM_POOL_DEFAULTS, DeformPool, DeformThread, partRange, POOL_SEGMENTS, poolRanges, splitRange, workersFor, type DeformShared } from '../../src/core/parallel/deform-pool.ts';
 import { availableParallelism } from 'node:os';
 import { createNodeDeformPool } from '../../src/parallel/node.ts';
+import { createVolume, type FFDJob } from '../../src/core/bezier/index.ts';
+import { faceMargin, joinMargin } from '../../src/core/deformer/offset-bound.ts';
 
 const pools: DeformPool[] = [];
 afterAll(() => pools.forEach((p) => p.close()));
@@ -39,12 +41,59 @@ function marginsDiffering(pool: DeformPool, reference: Character): number {
   return k;
 }
 
+/**
+ * A pool whose worker threads run in this process (its startWorker hands it DeformThreads that the calling thread's
+ * run drives, one after another): their parts' counts can be read.
+ */
+function inProcessPool(split: Character, workers: number): { pool: DeformPool; threads: DeformThread[] } {
+  const threads: DeformThread[] = [];
+  let control: Int32Array | null = null;
+  const pool = new DeformPool(split, (shared: DeformShared, thread: number) => {
+    threads[thread] = new DeformThread(shared, thread);
+    control = new Int32Array(shared.control);
+    Atomics.add(control, 3, 1); // [READY]
+    return { terminate() {} };
+  }, { workers, minVertices: 0 });
+  pools.push(pool);
+  const own = (pool as unknown as { own: DeformThread }).own;
+  threads[0] = own;
+  const ownRun = own.run.bind(own);
+  own.run = () => { ownRun(); for (let k = 1; k < threads.length; k++) threads[k].run(); if (control) Atomics.store(control, 1, 0); }; // [LEFT]
+  return { pool, threads };
+}
+
 describe('deform pool', () => {
-  it('partRange cuts n items into contiguous, covering, nearly equal ranges', () => {
+  it("joinMargin over any cut of the inputs into parts gives faceMargin's numbers over all of them in one pass, a NaN in any part included", () => {
+    const volume = createVolume({ degree: [3, 2, 2], origin: [-0.4, 0.1, -0.3], size: [0.9, 1.1, 0.7] });
+    let seed = 7;
+    const r = (): number => { seed = (seed * 16807) % 2147483647; return seed / 2147483647; };
+    const n = 400, P = new Float32Array(3 * n);
+    for (let i = 0; i < P.length; i++) P[i] = 2 * r() - 1;
+    const all = Uint32Array.from({ length: n }, (_, v) => 3 * v);
+    const whole = new Float64Array(2), part = new Float64Array(2), acc = new Float64Array(2);
+    let nanCuts = 0;
+    for (let t = 0; t < 300; t++) {
+      const Q = P.slice();
+      if (t % 3 === 1) Q[3 * Math.floor(r() * n) + Math.floor(r() * 3)] = NaN; // one NaN coordinate, anywhere
+      faceMargin(whole, Q, all, volume);
+      // cut at random places (empty parts included), joined in a random order (the pool's slots are not the vertex order)
+      const cuts = [0, ...Array.from({ length: 1 + Math.floor(r() * 6) }, () => Math.floor(r() * (n + 1))).sort((a, b) => a - b), n];
+      const parts = cuts.slice(1).map((e, k) => all.subarray(cuts[k], e)).sort(() => r() - 0.5);
+      acc[0] = Infinity; acc[1] = 0;
+      for (const at of parts) { faceMargin(part, Q, at, volume); joinMargin(acc, part[0], part[1]); }
+      if (Number.isNaN(whole[0])) nanCuts++;
+      expect(acc[0] === whole[0] || (Number.isNaN(acc[0]) && Number.isNaN(whole[0])), `cut ${t}: ${acc[0]} vs ${whole[0]}`).toBe(true);
+      expect(Object.is(acc[1], whole[1]), `cut ${t}: radius ${acc[1]} vs ${whole[1]}`).toBe(true);
+    }
+    expect(nanCuts).toBe(100);
+  });
+
+  it('splitRange cuts n items into contiguous, covering, nearly equal ranges (partRange: its deprecated old name)', () => {
+    expect(partRange).toBe(splitRange);
     for (const [n, parts] of [[10, 3], [2682, 3], [1, 4], [0, 2], [1_000_000, 7]]) {
       let next = 0;
       for (let k = 0; k < parts; k++) {
-        const [s, e] = partRange([0, 0], n, parts, k);
+        const [s, e] = splitRange([0, 0], n, parts, k);
         expect(s).toBe(next);
         expect(e - s).toBeGreaterThanOrEqual(Math.floor(n / parts));
         expect(e - s).toBeLessThanOrEqual(Math.ceil(n / parts));
@@ -95,7 +144,7 @@ describe('deform pool', () => {
       }
     }
     // the equal contiguous split gave one thread every lattice vertex (the design note's case)
-    const [s0, e0] = partRange([0, 0], 1_000_000, 2, 0);
+    const [s0, e0] = splitRange([0, 0], 1_000_000, 2, 0);
     expect(s0).toBe(0); expect(e0).toBeGreaterThan(300_000);
   });
 
@@ -104,7 +153,7 @@ describe('deform pool', () => {
     expect(DEFORM_POOL_DEFAULTS.workers).toBe(2);
     const pool = await createNodeDeformPool(new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false }), { minVertices: 0 });
     pools.push(pool);
-    expect(pool.parts).toBe(1 + Math.max(1, Math.min(2, availableParallelism() - 1)));
+    expect(pool.threads).toBe(1 + Math.max(1, Math.min(2, availableParallelism() - 1)));
   });
 
   // deformTolerance: the default (1e-5 of the height: the pool makes the deform step's decisions, so a
@@ -117,7 +166,7 @@ describe('deform pool', () => {
     const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
     const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0 });
     pools.push(pool);
-    expect(pool.parts).toBe(3);
+    expect(pool.threads).toBe(3);
     const limb = reference.limbs.findIndex((l) => l.name === 'arm.L');
     const target = new Float64Array(3);
     reference.handPosition(target, limb);
@@ -158,7 +207,7 @@ describe('deform pool', () => {
     const small = new Character(model, BUILTIN_RIG, { cpuDeform: false });
     const pool = await createNodeDeformPool(small, { workers: 2 }); // default minVertices 50,000 > 2,682
     pools.push(pool);
-    expect(pool.parts).toBe(1);
+    expect(pool.threads).toBe(1);
     reference.reach(0, [0.9, 1.3, 0.5]); small.reach(0, [0.9, 1.3, 0.5]);
     for (let f = 0; f < 60; f++) { reference.update(1 / 60); small.update(1 / 60); pool.update(); }
     expect(differing(pool, reference)).toBe(0);
@@ -216,11 +265,11 @@ describe('deform pool', () => {
       const split = new Character(model, BUILTIN_RIG, { colliders: 'auto', cpuDeform: false });
       const pool = await createNodeDeformPool(split, { workers: 2, minVertices: 0, wait });
       pools.push(pool);
-      expect(pool.parts).toBe(3);
+      expect(pool.threads).toBe(3);
       const left = reference.limbs.findIndex((l) => l.name === 'arm.L'), right = reference.limbs.findIndex((l) => l.name === 'arm.R');
       // the left arm's collision vertices lie on more than one part (so the barriers' merged decisions matter)
       const V = reference.collision!.limbs[left]!.vertices, n = reference.vertexCount;
-      const partOf = (v: number) => [0, 1, 2].find((k) => { const [s, e] = partRange([0, 0], n, 3, k); return v >= s && v < e; });
+      const partOf = (v: number) => [0, 1, 2].find((k) => { const [s, e] = splitRange([0, 0], n, 3, k); return v >= s && v < e; });
       expect(new Set(Array.from(V, partOf)).size).toBeGreaterThan(1);
       const hand = new Float64Array(3);
       reference.handPosition(hand, left);
@@ -270,14 +319,14 @@ describe('deform pool', () => {
       const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
       const threads: DeformThread[] = [];
       let control: Int32Array | null = null;
-      const pool = new DeformPool(split, (shared: DeformShared, part: number) => {
-        threads[part] = new DeformThread(shared, part);
+      const pool = new DeformPool(split, (shared: DeformShared, thread: number) => {
+        threads[thread] = new DeformThread(shared, thread);
         control = new Int32Array(shared.control);
         Atomics.add(control, 3, 1); // [READY]
         return { terminate() {} };
       }, { workers, minVertices: 0 });
       pools.push(pool);
-      expect(pool.parts).toBe(workers + 1);
+      expect(pool.threads).toBe(workers + 1);
       const own = (pool as unknown as { own: DeformThread }).own;
       threads[0] = own;
       const ownRun = own.run.bind(own);
@@ -325,6 +374,55 @@ describe('deform pool', () => {
       // exact, the three are re-deformed together: full runs)
       if (workers === 0 && tol > 0) expect(inMem - redirected).toBeGreaterThan(0);
       expect(inMem).toBeGreaterThan(atJs.inMem);
+      // the linear-memory blocks the parts and the deform step hand their FFDs (FFDJob.wasmInput / wasmOutput, set before
+      // each run) pass FFDJob.validate()'s checks of them (inside memory, aligned, covering the list, not overlapping)
+      type Jobs = { ffd: FFDJob[] };
+      const jobs = [...threads.flatMap((t) => t.parts.flatMap((p) => (p as unknown as Jobs).ffd)), ...(reference.deformJob as unknown as Jobs).ffd];
+      const resident = jobs.filter((j) => j.wasmOutput !== null);
+      expect(resident.length).toBeGreaterThan(0);
+      for (const j of resident) expect(() => j.validate()).not.toThrow();
+    }
+  });
+
+  // NaN FFD inputs (a NaN in a mesh position: its vertex's outputs are NaN, on every path alike). The offset bound's face
+  // margin follows one rule on every path (offset-bound.ts faceMargin, kernels.c face_margin, the pool's joinMargin over
+  // its ranges' slots): a NaN input makes the margin and radius NaN, so a lattice with one is re-deformed rather than
+  // kept through a hierarchy-offset change. Checked for a NaN at the first, a middle and the last of each lattice's
+  // sensitive vertices, on 'wasm' and 'js', on 3 threads (in this process: the margins can be read): the margins equal
+  // the single thread's every frame (Object.is) and are NaN whenever the lattice was measured, the outputs bit for bit
+  // (NaN as NaN). Seen failing before the rule (the chain `if (!(e >= m)) m = e` in all three paths): the NaN last of an
+  // arm lattice gave the single thread NaN and the pool Infinity in 86-87 of 90 frames (a later slot without the
+  // lattice's vertices, Infinity, replaced it: "no face near", the unsafe side); the NaN first or in the middle gave
+  // both a finite margin (the next vertex replaced it).
+  it.each([['wasm'], ['js']] as const)('NaN FFD inputs (kernel %s): the face margin is NaN on the pool and on the single thread alike, every frame; the outputs bit for bit', (kernel) => {
+    const probe = new Character(createBuiltinCharacter(), BUILTIN_RIG);
+    const sens = (probe.deformJob as unknown as { bounds: { sensitive: Uint32Array }[] }).bounds.map((b) => b.sensitive);
+    expect(sens.length).toBe(3);
+    const limb = probe.limbs.findIndex((l) => l.name === 'arm.L');
+    const target = new Float64Array(3);
+    probe.handPosition(target, limb);
+    target[0] += 0.35; target[1] += 0.45; target[2] += 0.3;
+    const same = (a: Float32Array, b: Float32Array): number => { let d = 0; for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) d++; return d; };
+    for (let l = 0; l < sens.length; l++) for (const at of [sens[l][0], sens[l][sens[l].length >> 1], sens[l][sens[l].length - 1]]) {
+      const model = createBuiltinCharacter();
+      model.mesh.positions[at + 1] = NaN;
+      const reference = new Character(model, BUILTIN_RIG, { kernel });
+      const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, kernel });
+      const { pool } = inProcessPool(split, 2);
+      let measured = 0;
+      for (let f = 0; f < 60; f++) {
+        if (f === 3) for (const c of [reference, split]) c.reach(limb, target);
+        if (f === 40) for (const c of [reference, split]) c.reach(limb, null);
+        reference.update(1 / 60); split.update(1 / 60); pool.update();
+        const what = `lattice ${l}, NaN at vertex ${at / 3}, frame ${f}`;
+        expect(same(pool.positions, reference.positions) + same(pool.normals, reference.normals), what).toBe(0);
+        expect(marginsDiffering(pool, reference), `${what}: margins`).toBe(0);
+        const mg = (reference.deformJob as unknown as { bounds: { margin: Float64Array }[] }).bounds[l].margin;
+        if (mg[0] !== -1) { measured++; expect(Number.isNaN(mg[0]) && Number.isNaN(mg[1]), `${what}: margin ${mg[0]}, radius ${mg[1]}`).toBe(true); }
+      }
+      expect(Number.isNaN(reference.positions[at + 1])).toBe(true); // the NaN reached the output (it was an FFD input)
+      expect(measured).toBeGreaterThan(10);
+      pool.close();
     }
   });
 
