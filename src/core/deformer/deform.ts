@@ -78,8 +78,11 @@
  *   full recompute fails when the relative-matrix test or the skin-matrix
  *   test is dropped (planted once each). The million model's vertex order
  *   (random copies) makes more segments than n/16: there the segments are
- *   the owners' runs (4), the run as before. Measured with the other session
- *   7 changes below: see docs/design.md, "The deform step" (session 7).
+ *   the owners' runs (4), the run as before. Measured together with session
+ *   7's other JS changes (OffsetBound.fitted, the bone lattice's stretch
+ *   targets): the paper reach 0.88-0.92x of the tree before, 0 output floats
+ *   differing (`scripts/world-ab.ts paper`, both orders; docs/design.md,
+ *   "The paper reach's cost by area (session 7)").
  * - Two lattices that share a vertex would chain (the second deforms the
  *   first's output): then validate() picks `path = 'world'`, the earlier
  *   design (everything skinned and every lattice not at rest deformed in
