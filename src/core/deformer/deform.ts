@@ -285,7 +285,7 @@ const SEGMENT_FRACTION = 1 / 16;
  * bone (`shifted`: the hierarchy-offset shift rewrites its FFD inputs).
  */
 function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights: Float32Array, latticeBones: readonly number[], subtreeEnd: Int32Array): {
-  start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array;
+  start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array; classes: VertexClasses | null;
 } {
   // vertex v's distinct bones (weight > 0), ascending, into cur[0..return)
   const cur = new Int32Array(8), prev = new Int32Array(8);
@@ -315,8 +315,37 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
     }
     return out;
   };
-  let st = starts(true);
-  if (st.length > Math.max(64, n * SEGMENT_FRACTION)) st = starts(false);
+  let st = starts(true), classes: VertexClasses | null = null;
+  if (st.length > Math.max(64, n * SEGMENT_FRACTION)) {
+    st = starts(false);
+    // the vertices of no lattice, classed by their set of bones (SkinningJob.mask: skinned where a bone of their class moved)
+    const cls = new Uint16Array(n), byHash = new Map<number, number[]>(), cb: number[] = [], cStart: number[] = [0], cCount: number[] = [], mask: number[] = [];
+    let ok = true;
+    for (let v = 0; v < n && ok; v++) {
+      if (owner[v] >= 0) continue;
+      if (v === 0 || owner[v - 1] >= 0) mask.push(v, v + 1); else mask[mask.length - 1] = v + 1;
+      const k = bonesOf(v);
+      let h = k;
+      for (let q = 0; q < k; q++) h = (Math.imul(h, 0x9e3779b1) + cur[q]) | 0;
+      const list = byHash.get(h) ?? [];
+      let c = -1;
+      for (const x of list) {
+        if (cStart[x + 1] - cStart[x] !== k) continue;
+        let same = true;
+        for (let q = 0; q < k; q++) if (cb[cStart[x] + q] !== cur[q]) { same = false; break; }
+        if (same) { c = x; break; }
+      }
+      if (c < 0) {
+        c = cCount.length;
+        if (c >= 65535) { ok = false; break; }
+        for (let q = 0; q < k; q++) cb.push(cur[q]);
+        cStart.push(cb.length); cCount.push(0);
+        list.push(c); byHash.set(h, list);
+      }
+      cls[v] = c; cCount[c]++;
+    }
+    if (ok && mask.length > 0) classes = { vertexClass: cls, boneStart: Int32Array.from(cStart), bones: Int32Array.from(cb), count: Uint32Array.from(cCount), mask: Uint32Array.from(mask) };
+  }
   const S = st.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
   const seen = new Uint8Array(subtreeEnd.length);
   for (let s = 0; s < S; s++) {
@@ -330,8 +359,15 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
     boneStart[s + 1] = flat.length;
   }
   start[S] = n;
-  return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat) };
+  return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat), classes };
 }
+
+/**
+ * Where the segments are owners' runs (a scattered vertex order), the vertices of no lattice by class: a
+ * class is one set of influencing bones (bones[boneStart[c] .. boneStart[c + 1]), ascending), vertexClass[v]
+ * its vertices' class (0 elsewhere), count[c] how many; mask the ranges of no lattice ([2i, 2i + 1)).
+ */
+interface VertexClasses { vertexClass: Uint16Array; boneStart: Int32Array; bones: Int32Array; count: Uint32Array; mask: Uint32Array }
 
 export class DeformJob {
   skinning: SkinningJob | null = null;
@@ -424,6 +460,20 @@ export class DeformJob {
   private segShift: Uint8Array = new Uint8Array(0);
   private segBoneStart: Int32Array = new Int32Array(1);
   private segBones: Int32Array = new Int32Array(0);
+  /**
+   * Scattered static vertices (the segments are owners' runs; `meshSegments`' classes): the ranges of no
+   * lattice (SkinningJob.mask; maskN of them, 0: none), per vertex its class, per class its bones (CSR) and
+   * vertex count; per run clsSkin (1: skinned, a bone of it moved, `all`, or not clsValid) and clsValid (1
+   * while the skinning job's kept block holds its vertices skinned with the skin matrices as they are now:
+   * set by a masked run, cleared for the classes skinned by any other run).
+   */
+  private maskBuf: Uint32Array = new Uint32Array(0);
+  private maskN = 0;
+  private clsBoneStart: Int32Array = new Int32Array(1);
+  private clsBones: Int32Array = new Int32Array(0);
+  private clsCount: Uint32Array = new Uint32Array(0);
+  private clsSkin = new Uint8Array(0);
+  private clsValid = new Uint8Array(0);
   /**
    * Per resident lattice: 1 while its FFD input block holds, at every vertex that is not shifted, the
    * bone-space skinning with the relative matrices in `inSnap` (a full 'wasm' run skinned them there, or
@@ -553,6 +603,12 @@ export class DeformJob {
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
     const seg = meshSegments(n, owner, joints, weights, lats.map((l) => l.bone), sk.subtreeEnd);
     this.segStart = seg.start; this.segOwner = seg.owner; this.segShift = seg.shifted; this.segBoneStart = seg.boneStart; this.segBones = seg.bones;
+    const cl = seg.classes;
+    this.maskBuf = cl !== null ? cl.mask : new Uint32Array(0); this.maskN = this.maskBuf.length >> 1;
+    this.clsBoneStart = cl !== null ? cl.boneStart : new Int32Array(1); this.clsBones = cl !== null ? cl.bones : new Int32Array(0);
+    this.clsCount = cl !== null ? cl.count : new Uint32Array(0);
+    this.clsSkin = new Uint8Array(this.clsCount.length); this.clsValid = new Uint8Array(this.clsCount.length);
+    job.mask = this.maskBuf; job.maskCount = 0; job.vertexClass = cl !== null ? cl.vertexClass : null; job.classSkin = this.clsSkin;
     this.skipBuf = new Uint32Array(2 * seg.owner.length);
     this.skipTo = new Int32Array(this.skipBuf.length);
     this.inValid = new Uint8Array(lats.length);
@@ -669,7 +725,8 @@ export class DeformJob {
     for (let s = 0; s < ow.length; s++) {
       const a = st[s], b = st[s + 1], l = ow[s];
       let act = 0; // 0: skinned into the outputs; 1: left out; 2: skinned into the lattice's input block
-      if (l < 0 || lats[l].atRest) {
+      if (l < 0 && this.maskN > 0) act = 1; // (a masked range: SkinningJob.mask skins what moved of it)
+      else if (l < 0 || lats[l].atRest) {
         if (!all && (l < 0 || (flags[l] & 4) === 0)) {
           act = 1;
           for (let k = bs[s]; k < bs[s + 1]; k++) if (tr.isMarked(sb[k])) { act = 0; break; }
@@ -694,12 +751,14 @@ export class DeformJob {
       out[2 * n] = a; out[2 * n + 1] = b; to[2 * n] = p; to[2 * n + 1] = q;
       n++;
     }
-    this.walkSkinned = skinned;
+    this.walkSkinned = skinned + (this.maskN > 0 ? this.maskSkinned : 0);
     return n;
   }
 
   /** Output of segmentSkips: the vertices a full run skins with its skip list. */
   private walkSkinned = 0;
+  /** This run's vertices of the classes in clsSkin (runBone). */
+  private maskSkinned = 0;
 
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
@@ -786,6 +845,19 @@ export class DeformJob {
     const skips = this.kernel === 'wasm' && wasmKernels() !== null;
     // (on 'wasm' a full run's skip list, segmentSkips: made here, before the choice, which weighs what that run skins)
     let skipCount = 0;
+    // the classes of the scattered static vertices skinned this run: a bone of theirs moved (the marks, before
+    // they are cleared), `all` (every bone marked), or the kept block does not hold them (clsValid)
+    if (this.maskN > 0) {
+      const cs = this.clsSkin, cv = this.clsValid, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
+      let m = 0;
+      for (let c = 0; c < cs.length; c++) {
+        let k = all || cv[c] === 0 ? 1 : 0;
+        for (let q = cbs[c]; k === 0 && q < cbs[c + 1]; q++) if (tr.isMarked(cb[q])) k = 1;
+        cs[c] = k;
+        if (k !== 0) m += cc[c];
+      }
+      this.maskSkinned = m;
+    }
     if (skips) {
       // the relative matrices of the resident lattices re-deformed this frame whose inputs are in their block (inValid):
       // which differ from those the block was skinned with (their segments are skinned again)
@@ -825,9 +897,16 @@ export class DeformJob {
     job.skip = this.skipBuf;
     job.skipTo = this.skipTo;
     job.skipCount = full ? skipCount : 0;
+    job.maskCount = full && skips ? this.maskN : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
+    // what the kept block of the masked ranges holds now: every class after a masked run (skinned or kept), else
+    // not the classes this run skinned into the outputs (nor, with n 0, skinned nothing: none changed)
+    if (this.maskN > 0) {
+      const cs = this.clsSkin, cv = this.clsValid;
+      if (n > 0 && job.lastMasked) cv.fill(1); else for (let c = 0; c < cs.length; c++) if (cs[c] !== 0) cv[c] = 0;
+    }
     // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), the inputs are copied below
     // (a full run that skins nothing: every input of a lattice re-deformed is already in its block, segmentSkips)
     const redirected = full && skips && res && (n === 0 || job.lastPath === 'wasm');

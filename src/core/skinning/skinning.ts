@@ -167,6 +167,28 @@ export class SkinningJob {
    * FFD's input block (FFDJob.wasmInput), not to the outputs and back. Checked to lie in memory.
    */
   skipTo: Int32Array | null = null;
+  /**
+   * Optional, full runs on the 'wasm' kernel (DeformJob: a mesh whose static vertices are scattered):
+   * in the vertex ranges [mask[2i], mask[2i+1]), i < maskCount (ascending, disjoint; meant to lie in
+   * `skip` ranges, which the run over all vertices then leaves out), a vertex v is skinned only where
+   * classSkin[vertexClass[v]] !== 0 (a class out of classSkin's range is skinned), into a block of
+   * linear memory the job keeps (24 bytes a vertex of the ranges' span), and every vertex of the ranges
+   * is then copied from that block to the outputs: one whose class is not skinned gets the value of the
+   * last masked run that skinned it (every vertex is skinned on the first run after the block was made:
+   * a first masked run, a new span, validate()). The caller keeps that the same numbers as skinning it
+   * now (DeformJob: none of its bones' skin matrices changed since). `lastMasked` says whether it ran;
+   * where it did not (subset mode, the 'js' kernel, the JS fallback, in place) the ranges are skinned as
+   * any other vertex. Checked each run: the ranges (O(maskCount)), vertexClass's length.
+   */
+  mask: Uint32Array | null = null;
+  /** How many ranges of `mask` apply (0: none). */
+  maskCount = 0;
+  /** Per vertex (at least up to the last masked one): its class, an index into classSkin. */
+  vertexClass: Uint16Array | null = null;
+  /** Per class, read each run: 1 skin its masked vertices, 0 keep their last values. */
+  classSkin: Uint8Array | null = null;
+  /** Output of run(): true when the masked ranges went through the kept block (see `mask`). */
+  lastMasked = false;
   /** 'wasm' or 'js' (SkinningOptions.kernel). */
   kernel: KernelChoice;
   /** Output of run(): the kernel that ran. */
@@ -302,12 +324,15 @@ export class SkinningJob {
       if (wk !== null && this.wasm.packedFor(wk, count, M.length / 16)) {
         const sk = idx === null ? this.checkSkip() : 0;
         const to = sk > 0 && this.skipTo !== null ? this.checkSkipTo(sk, wk.memoryBytes, doNormals) : null;
-        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n, this.skip, sk, to);
+        const mk = idx === null && this.mask !== null ? this.maskCount : 0;
+        this.wasm.run(wk, M, P, PO, doNormals ? N : null, doNormals ? NO : null, count, idx, n, this.skip, sk, to, this.mask, mk, this.vertexClass, this.classSkin);
+        this.lastMasked = this.wasm.lastMasked;
         this.lastPath = 'wasm';
         return;
       }
     }
     this.lastPath = 'js';
+    this.lastMasked = false;
     const slots = this.usedSlots;
     const processed = idx === null ? count : n;
     for (let q = 0; q < processed; q++) {

@@ -143,6 +143,9 @@ export class WasmSkinRunner {
     this.res.ptr = 0; this.resPin = null; this.resNin = null;
     if (this.owner !== k) { k.freeWith(holder, this.cell); k.freeWith(holder, this.res); }
     this.cell.ptr = k.alloc(bytesM + bytesJ + bytesW + bytesK);
+    if (this.keep.ptr !== 0 && this.owner === k) k.free(this.keep.ptr);
+    if (this.owner !== k) k.freeWith(holder, this.keep);
+    this.keep.ptr = 0; // (a new packing: the kept block is made again, fresh)
     this.owner = k;
     this.mPtr = this.cell.ptr; this.jPtr = this.mPtr + bytesM; this.wPtr = this.jPtr + bytesJ; this.kPtr = this.wPtr + bytesW;
     const U = k.u16, F = k.f32, K = k.u8;
@@ -226,15 +229,22 @@ export class WasmSkinRunner {
   run(
     k: WasmKernels, mats: Float64Array, pin: Float32Array, pout: Float32Array, nin: Float32Array | null, nout: Float32Array | null,
     count: number, idx: Uint32Array | null, n: number, skip: Uint32Array | null = null, skipCount = 0,
-    skipTo: Int32Array | null = null,
+    skipTo: Int32Array | null = null, mask: Uint32Array | null = null, maskCount = 0, cls: Uint16Array | null = null,
+    skinCls: Uint8Array | null = null,
   ): void {
+    this.lastMasked = false;
     const processed = idx !== null ? n : count;
     if (processed === 0) return;
     const bones = this.packedBones;
     const normals = nin !== null && nout !== null;
     const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
     if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
-    if (idx === null) { this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount, skipTo); return; }
+    if (idx === null) {
+      this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount, skipTo);
+      // (after runAll: its skin_prep table is still in the scratch region, which runMasked extends)
+      if (maskCount > 0 && res !== 0 && cls !== null && skinCls !== null) this.runMasked(k, pout, nout, count, normals, res, mask as Uint32Array, maskCount, cls, skinCls);
+      return;
+    }
     // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
     this.lastMode = 'gather';
     const list = idx as Uint32Array;
@@ -301,6 +311,7 @@ export class WasmSkinRunner {
     const pNout = normals ? pPout + bytesV : 0;
     const at = pPout + bytesV * (normals ? 2 : 1);
     const table = this.matrices(k, mats, pT, count);
+    this.allTable = table; this.allFree = pPout;
     const S = this.packedSlots, ex = k.exports;
     let r = 0; // the first skip range that ends after this chunk's start
     for (let c = 0, start = 0; start < count; c++, start += C) {
@@ -343,6 +354,70 @@ export class WasmSkinRunner {
         }
       }
     }
+  }
+
+  /** runAll's skin_prep table (0: none) and its chunk outputs' scratch address (runMasked reuses both). */
+  private allTable = 0;
+  private allFree = 0;
+  /** The masked ranges' kept outputs (SkinningJob.mask): positions, normals, then the block table; the span they cover. */
+  private readonly keep = { ptr: 0 };
+  private keepLo = 0;
+  private keepN = 0;
+  private keepTab = 0;
+  private keepFresh = true;
+  private readonly posKeep = new ViewSlots();
+  private readonly nrmKeep = new ViewSlots();
+  /** Output of run(): whether the masked ranges were skinned through the kept block (SkinningJob.lastMasked). */
+  lastMasked = false;
+
+  /**
+   * SkinningJob.mask (design note in deform.ts, "Scattered static vertices"): for each masked range, chunk by
+   * chunk (`chunk` vertices, so that each chunk is copied out while in cache), the list of its vertices whose
+   * class is skinned this run (skinCls[cls[v]] !== 0; all of them while the kept block is fresh) is skinned by
+   * skin_f32_blocks into the kept block (one block table: vertex v at its place in the block, inputs by vertex
+   * number from the resident copy), and the whole chunk is copied from there to the outputs. The block spans
+   * the ranges' 256-vertex blocks; made (fresh) when the span changes. Called right after runAll (its table).
+   */
+  private runMasked(
+    k: WasmKernels, pout: Float32Array, nout: Float32Array | null, count: number, normals: boolean, res: number,
+    mask: Uint32Array, maskCount: number, cls: Uint16Array, skinCls: Uint8Array,
+  ): void {
+    let lo = count, hi = 0;
+    for (let i = 0; i < maskCount; i++) {
+      const a = mask[2 * i], b = mask[2 * i + 1];
+      if (!(b >= a && b <= count && a >= hi)) throw new ElasticFFDError(`SkinningJob.mask[${2 * i}]`, `expected ascending disjoint ranges within 0..${count}, got [${a}, ${b}) after ${hi}`);
+      if (a < b) { if (a < lo) lo = a; hi = b; }
+    }
+    if (hi <= lo) return;
+    if (cls.length < hi) throw new ElasticFFDError('SkinningJob.vertexClass', `expected a class for each masked vertex (${hi}), got ${cls.length}`);
+    const lo0 = (lo >> BLOCK_SHIFT) << BLOCK_SHIFT, span = ((hi - lo0 + BLOCK - 1) >> BLOCK_SHIFT) << BLOCK_SHIFT;
+    if (this.keep.ptr === 0 || this.keepLo !== lo0 || this.keepN !== span) {
+      if (this.keep.ptr !== 0) k.free(this.keep.ptr);
+      const nb = (count + BLOCK - 1) >> BLOCK_SHIFT;
+      this.keep.ptr = k.alloc(24 * span + align16(4 * nb));
+      this.keepLo = lo0; this.keepN = span; this.keepTab = this.keep.ptr + 24 * span;
+      const U = k.u32, t = this.keepTab >> 2;
+      for (let b = 0; b < nb; b++) U[t + b] = b >= lo0 >> BLOCK_SHIFT && b < (lo0 + span) >> BLOCK_SHIFT ? b - (lo0 >> BLOCK_SHIFT) : 0;
+      this.keepFresh = true;
+    }
+    const C = this.chunk, fresh = this.keepFresh;
+    const pIdx = this.allFree; // (runAll's chunk outputs, free now: at least 12 C bytes; its table before them stays)
+    const table = this.allTable, kp = this.keep.ptr, kn = kp + 12 * span, ui = pIdx >> 2, S = this.packedSlots;
+    let slot = 0;
+    for (let i = 0; i < maskCount; i++) {
+      const a = mask[2 * i], b = mask[2 * i + 1];
+      for (let s = a; s < b; s += C, slot++) {
+        const e = Math.min(s + C, b), U = k.u32;
+        let n = 0;
+        if (fresh) for (let v = s; v < e; v++) U[ui + n++] = v;
+        else for (let v = s; v < e; v++) if (skinCls[cls[v]] !== 0) U[ui + n++] = v;
+        if (n > 0) k.exports.skin_f32_blocks(S, this.mPtr, this.jPtr, this.wPtr, res, kp, normals ? res + this.resStride : 0, normals ? kn : 0, pIdx, n, this.keepTab, BLOCK_SHIFT, table, this.kPtr, 1);
+        pout.set(this.posKeep.mem(slot, k, kp + 12 * (s - lo0), 3 * (e - s)), 3 * s);
+        if (normals) (nout as Float32Array).set(this.nrmKeep.mem(slot, k, kn + 12 * (s - lo0), 3 * (e - s)), 3 * s);
+      }
+    }
+    this.keepFresh = false;
+    this.lastMasked = true;
   }
 
   /**
