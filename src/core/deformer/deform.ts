@@ -344,7 +344,20 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
       }
       cls[v] = c; cCount[c]++;
     }
-    if (ok && mask.length > 0) classes = { vertexClass: cls, boneStart: Int32Array.from(cStart), bones: Int32Array.from(cb), count: Uint32Array.from(cCount), mask: Uint32Array.from(mask) };
+    if (ok && mask.length > 0) {
+      // numbered in the order of their bone lists (lexicographic): classes of neighbouring bones (a leg's) are
+      // neighbours, so that the classes skinned in a run are a few runs of consecutive classes (SkinningJob.mask)
+      const K = cCount.length, ids = Array.from({ length: K }, (_, c) => c);
+      ids.sort((x, y) => {
+        const a0 = cStart[x], a1 = cStart[x + 1], b0 = cStart[y], b1 = cStart[y + 1];
+        for (let q = 0; q < Math.min(a1 - a0, b1 - b0); q++) if (cb[a0 + q] !== cb[b0 + q]) return cb[a0 + q] - cb[b0 + q];
+        return (a1 - a0) - (b1 - b0);
+      });
+      const rank = new Uint16Array(K), bs = new Int32Array(K + 1), bl: number[] = [], cnt = new Uint32Array(K);
+      ids.forEach((c, r) => { rank[c] = r; for (let q = cStart[c]; q < cStart[c + 1]; q++) bl.push(cb[q]); bs[r + 1] = bl.length; cnt[r] = cCount[c]; });
+      for (let v = 0; v < n; v++) if (owner[v] < 0) cls[v] = rank[cls[v]];
+      classes = { vertexClass: cls, boneStart: bs, bones: Int32Array.from(bl), count: cnt, mask: Uint32Array.from(mask) };
+    }
   }
   const S = st.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
   const seen = new Uint8Array(subtreeEnd.length);
@@ -463,9 +476,7 @@ export class DeformJob {
   /**
    * Scattered static vertices (the segments are owners' runs; `meshSegments`' classes): the ranges of no
    * lattice (SkinningJob.mask; maskN of them, 0: none), per vertex its class, per class its bones (CSR) and
-   * vertex count; per run clsSkin (1: skinned, a bone of it moved, `all`, or not clsValid) and clsValid (1
-   * while the skinning job's kept block holds its vertices skinned with the skin matrices as they are now:
-   * set by a masked run, cleared for the classes skinned by any other run).
+   * vertex count; per run clsSkin (1: skinned: a bone of it moved, or `all`; 0: its outputs are last frame's).
    */
   private maskBuf: Uint32Array = new Uint32Array(0);
   private maskN = 0;
@@ -473,7 +484,6 @@ export class DeformJob {
   private clsBones: Int32Array = new Int32Array(0);
   private clsCount: Uint32Array = new Uint32Array(0);
   private clsSkin = new Uint8Array(0);
-  private clsValid = new Uint8Array(0);
   /**
    * Per resident lattice: 1 while its FFD input block holds, at every vertex that is not shifted, the
    * bone-space skinning with the relative matrices in `inSnap` (a full 'wasm' run skinned them there, or
@@ -607,7 +617,7 @@ export class DeformJob {
     this.maskBuf = cl !== null ? cl.mask : new Uint32Array(0); this.maskN = this.maskBuf.length >> 1;
     this.clsBoneStart = cl !== null ? cl.boneStart : new Int32Array(1); this.clsBones = cl !== null ? cl.bones : new Int32Array(0);
     this.clsCount = cl !== null ? cl.count : new Uint32Array(0);
-    this.clsSkin = new Uint8Array(this.clsCount.length); this.clsValid = new Uint8Array(this.clsCount.length);
+    this.clsSkin = new Uint8Array(this.clsCount.length);
     job.mask = this.maskBuf; job.maskCount = 0; job.vertexClass = cl !== null ? cl.vertexClass : null; job.classSkin = this.clsSkin;
     this.skipBuf = new Uint32Array(2 * seg.owner.length);
     this.skipTo = new Int32Array(this.skipBuf.length);
@@ -846,12 +856,12 @@ export class DeformJob {
     // (on 'wasm' a full run's skip list, segmentSkips: made here, before the choice, which weighs what that run skins)
     let skipCount = 0;
     // the classes of the scattered static vertices skinned this run: a bone of theirs moved (the marks, before
-    // they are cleared), `all` (every bone marked), or the kept block does not hold them (clsValid)
+    // they are cleared), or `all`; the others' outputs are last frame's, which is skinning them now
     if (this.maskN > 0) {
-      const cs = this.clsSkin, cv = this.clsValid, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
+      const cs = this.clsSkin, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
       let m = 0;
       for (let c = 0; c < cs.length; c++) {
-        let k = all || cv[c] === 0 ? 1 : 0;
+        let k = all ? 1 : 0;
         for (let q = cbs[c]; k === 0 && q < cbs[c + 1]; q++) if (tr.isMarked(cb[q])) k = 1;
         cs[c] = k;
         if (k !== 0) m += cc[c];
@@ -901,12 +911,6 @@ export class DeformJob {
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
-    // what the kept block of the masked ranges holds now: every class after a masked run (skinned or kept), else
-    // not the classes this run skinned into the outputs (nor, with n 0, skinned nothing: none changed)
-    if (this.maskN > 0) {
-      const cs = this.clsSkin, cv = this.clsValid;
-      if (n > 0 && job.lastMasked) cv.fill(1); else for (let c = 0; c < cs.length; c++) if (cs[c] !== 0) cv[c] = 0;
-    }
     // where the WebAssembly skinning did not run (its JS fallback skins every vertex into P), the inputs are copied below
     // (a full run that skins nothing: every input of a lattice re-deformed is already in its block, segmentSkips)
     const redirected = full && skips && res && (n === 0 || job.lastPath === 'wasm');

@@ -171,23 +171,22 @@ export class SkinningJob {
    * Optional, full runs on the 'wasm' kernel (DeformJob: a mesh whose static vertices are scattered):
    * in the vertex ranges [mask[2i], mask[2i+1]), i < maskCount (ascending, disjoint; meant to lie in
    * `skip` ranges, which the run over all vertices then leaves out), a vertex v is skinned only where
-   * classSkin[vertexClass[v]] !== 0 (a class out of classSkin's range is skinned), into a block of
-   * linear memory the job keeps (24 bytes a vertex of the ranges' span), and every vertex of the ranges
-   * is then copied from that block to the outputs: one whose class is not skinned gets the value of the
-   * last masked run that skinned it (every vertex is skinned on the first run after the block was made:
-   * a first masked run, a new span, validate()). The caller keeps that the same numbers as skinning it
-   * now (DeformJob: none of its bones' skin matrices changed since). `lastMasked` says whether it ran;
-   * where it did not (subset mode, the 'js' kernel, the JS fallback, in place) the ranges are skinned as
-   * any other vertex. Checked each run: the ranges (O(maskCount)), vertexClass's length.
+   * classSkin[vertexClass[v]] !== 0; the others keep the values their outputs hold (as in subset mode:
+   * the caller's, DeformJob's last frame's, which it keeps the same numbers). `lastMasked` says whether
+   * it ran; where it did not (subset mode, the 'js' kernel, the JS fallback) the ranges are skinned as
+   * any other vertex, but in place (positionsIn === positionsOut) on 'wasm', where they are left out as
+   * the skip ranges they lie in. Checked each run: the ranges (O(maskCount)), vertexClass's length, a
+   * classSkin entry for every class (vertexClass is copied into linear memory once: call
+   * inputsChanged() after writing into it).
    */
   mask: Uint32Array | null = null;
   /** How many ranges of `mask` apply (0: none). */
   maskCount = 0;
-  /** Per vertex (at least up to the last masked one): its class, an index into classSkin. */
+  /** Per vertex (at least up to the last masked one): its class, an index into classSkin (read when copied: see `mask`). */
   vertexClass: Uint16Array | null = null;
-  /** Per class, read each run: 1 skin its masked vertices, 0 keep their last values. */
+  /** Per class, read each run: 1 skin its masked vertices, 0 leave their outputs as they are. */
   classSkin: Uint8Array | null = null;
-  /** Output of run(): true when the masked ranges went through the kept block (see `mask`). */
+  /** Output of run(): true when the masked ranges were skinned by class (see `mask`). */
   lastMasked = false;
   /** 'wasm' or 'js' (SkinningOptions.kernel). */
   kernel: KernelChoice;

@@ -1208,6 +1208,36 @@ void skin_f32_blocks(int slots, const float *mats, const uint16_t *J, const floa
   skin_blk(slots, mats, table, kind, J, W, pin, pout, nin, nout, idx, count, btab, shift, inFull);
 }
 
+/*
+ * skin_f32 for the vertices v of first .. first + count - 1 whose class is
+ * skinned (skin[cls[v]] != 0; cls: one u16 a vertex of the mesh, skin: one
+ * byte a class, each class of the range in it), inputs (pin, nin, J, W, kind)
+ * by vertex number, outputs at pout + 3 (v - first) (and nout): the others'
+ * outputs there are left as they are (SkinningJob.mask: the caller copied
+ * last frame's values in). The list of a group of 256 is made here
+ * (branch-free) and skinned by skin_blk on a one-block table (its
+ * vertex numbers relative to first): the same per-vertex arithmetic as
+ * skin_f32, so the same bits. Returns how many it skinned.
+ */
+EXPORT(skin_f32_masked)
+int skin_f32_masked(int slots, const float *mats, const uint16_t *J, const float *W,
+                    const float *pin, float *pout, const float *nin, float *nout, int first, int count,
+                    const uint16_t *cls, const uint8_t *skin, const float *table, const uint8_t *kind) {
+  static const uint32_t one_block = 0;
+  uint32_t idx[256];
+  if (!kind) table = 0;
+  J += slots * first; W += slots * first; pin += 3 * first; kind += first; cls += first;
+  if (nin) nin += 3 * first;
+  int total = 0;
+  for (int q0 = 0; q0 < count; q0 += 256) {
+    int m = 0, e = count - q0 < 256 ? count : q0 + 256;
+    for (int q = q0; q < e; q++) { idx[m] = (uint32_t)q; m += skin[cls[q]] != 0; }
+    if (m > 0) skin_blk(slots, mats, table, kind, J, W, pin, pout, nin, nout, idx, m, &one_block, 31, 1);
+    total += m;
+  }
+  return total;
+}
+
 /* ---- Bone space to world (the deform step's kept lattice results) ----
  *
  * world_f32: lattice-space.ts toWorldRange in WebAssembly, bit for bit.

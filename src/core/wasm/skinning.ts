@@ -143,9 +143,9 @@ export class WasmSkinRunner {
     this.res.ptr = 0; this.resPin = null; this.resNin = null;
     if (this.owner !== k) { k.freeWith(holder, this.cell); k.freeWith(holder, this.res); }
     this.cell.ptr = k.alloc(bytesM + bytesJ + bytesW + bytesK);
-    if (this.keep.ptr !== 0 && this.owner === k) k.free(this.keep.ptr);
-    if (this.owner !== k) k.freeWith(holder, this.keep);
-    this.keep.ptr = 0; // (a new packing: the kept block is made again, fresh)
+    if (this.cls.ptr !== 0 && this.owner === k) k.free(this.cls.ptr);
+    if (this.owner !== k) k.freeWith(holder, this.cls);
+    this.cls.ptr = 0; this.clsSrc = null; // (copied again at the next masked run)
     this.owner = k;
     this.mPtr = this.cell.ptr; this.jPtr = this.mPtr + bytesM; this.wPtr = this.jPtr + bytesJ; this.kPtr = this.wPtr + bytesW;
     const U = k.u16, F = k.f32, K = k.u8;
@@ -179,7 +179,7 @@ export class WasmSkinRunner {
   }
 
   /** Forget the resident copy of the bind-space inputs (the next run copies them again). */
-  inputsChanged(): void { this.resPin = null; this.resNin = null; }
+  inputsChanged(): void { this.resPin = null; this.resNin = null; this.clsSrc = null; }
 
   /**
    * The resident copy of pin (and nin) in linear memory, made on first use
@@ -311,7 +311,7 @@ export class WasmSkinRunner {
     const pNout = normals ? pPout + bytesV : 0;
     const at = pPout + bytesV * (normals ? 2 : 1);
     const table = this.matrices(k, mats, pT, count);
-    this.allTable = table; this.allFree = pPout;
+    this.allTable = table; this.allFree = pPout; this.allFreeN = normals ? pNout : 0;
     const S = this.packedSlots, ex = k.exports;
     let r = 0; // the first skip range that ends after this chunk's start
     for (let c = 0, start = 0; start < count; c++, start += C) {
@@ -359,64 +359,66 @@ export class WasmSkinRunner {
   /** runAll's skin_prep table (0: none) and its chunk outputs' scratch address (runMasked reuses both). */
   private allTable = 0;
   private allFree = 0;
-  /** The masked ranges' kept outputs (SkinningJob.mask): positions, normals, then the block table; the span they cover. */
-  private readonly keep = { ptr: 0 };
-  private keepLo = 0;
-  private keepN = 0;
-  private keepTab = 0;
-  private keepFresh = true;
-  private readonly posKeep = new ViewSlots();
-  private readonly nrmKeep = new ViewSlots();
-  /** Output of run(): whether the masked ranges were skinned through the kept block (SkinningJob.lastMasked). */
+  private allFreeN = 0;
+  /** SkinningJob.vertexClass in linear memory (u16 a vertex), then room for classSkin (a byte a class); what it is a copy of. */
+  private readonly cls = { ptr: 0 };
+  private clsSrc: Uint16Array | null = null;
+  private clsLen = 0;
+  private clsMax = 0;
+  private clsSkinAt = 0;
+  private clsRoom = 0;
+  private readonly poutM = new ViewSlots();
+  private readonly noutM = new ViewSlots();
+  private readonly posM = new ViewSlots();
+  private readonly nrmM = new ViewSlots();
+  /** Output of run(): whether the masked ranges were skinned by class (SkinningJob.lastMasked). */
   lastMasked = false;
 
   /**
-   * SkinningJob.mask (design note in deform.ts, "Scattered static vertices"): for each masked range, chunk by
-   * chunk (`chunk` vertices, so that each chunk is copied out while in cache), the list of its vertices whose
-   * class is skinned this run (skinCls[cls[v]] !== 0; all of them while the kept block is fresh) is skinned by
-   * skin_f32_blocks into the kept block (one block table: vertex v at its place in the block, inputs by vertex
-   * number from the resident copy), and the whole chunk is copied from there to the outputs. The block spans
-   * the ranges' 256-vertex blocks; made (fresh) when the span changes. Called right after runAll (its table).
+   * SkinningJob.mask (design note in deform.ts, "Scattered static vertices"): each masked range chunk by
+   * chunk (`chunk` vertices): the outputs' chunk copied into runAll's scratch outputs (last frame's values),
+   * kernels.c skin_f32_masked skins there the vertices whose class is skinned (inputs by vertex number from
+   * the resident copy; it lists them itself, branch-free, 256 at a time), and the chunk is copied back. The
+   * classes (vertexClass) are copied into linear memory once (again when the array or its length changes;
+   * SkinningJob.inputsChanged() after writing into it), classSkin each run. Called right after runAll (its
+   * skin_prep table and scratch).
    */
   private runMasked(
     k: WasmKernels, pout: Float32Array, nout: Float32Array | null, count: number, normals: boolean, res: number,
     mask: Uint32Array, maskCount: number, cls: Uint16Array, skinCls: Uint8Array,
   ): void {
-    let lo = count, hi = 0;
+    let hi = 0;
     for (let i = 0; i < maskCount; i++) {
       const a = mask[2 * i], b = mask[2 * i + 1];
       if (!(b >= a && b <= count && a >= hi)) throw new ElasticFFDError(`SkinningJob.mask[${2 * i}]`, `expected ascending disjoint ranges within 0..${count}, got [${a}, ${b}) after ${hi}`);
-      if (a < b) { if (a < lo) lo = a; hi = b; }
+      hi = b;
     }
-    if (hi <= lo) return;
     if (cls.length < hi) throw new ElasticFFDError('SkinningJob.vertexClass', `expected a class for each masked vertex (${hi}), got ${cls.length}`);
-    const lo0 = (lo >> BLOCK_SHIFT) << BLOCK_SHIFT, span = ((hi - lo0 + BLOCK - 1) >> BLOCK_SHIFT) << BLOCK_SHIFT;
-    if (this.keep.ptr === 0 || this.keepLo !== lo0 || this.keepN !== span) {
-      if (this.keep.ptr !== 0) k.free(this.keep.ptr);
-      const nb = (count + BLOCK - 1) >> BLOCK_SHIFT;
-      this.keep.ptr = k.alloc(24 * span + align16(4 * nb));
-      this.keepLo = lo0; this.keepN = span; this.keepTab = this.keep.ptr + 24 * span;
-      const U = k.u32, t = this.keepTab >> 2;
-      for (let b = 0; b < nb; b++) U[t + b] = b >= lo0 >> BLOCK_SHIFT && b < (lo0 + span) >> BLOCK_SHIFT ? b - (lo0 >> BLOCK_SHIFT) : 0;
-      this.keepFresh = true;
+    const K = skinCls.length;
+    if (this.cls.ptr === 0 || this.clsSrc !== cls || this.clsLen !== cls.length || this.clsRoom < K) {
+      if (this.cls.ptr !== 0) k.free(this.cls.ptr);
+      let mx = 0;
+      for (let v = 0; v < cls.length; v++) if (cls[v] > mx) mx = cls[v];
+      const room = Math.max(K, mx + 1), bytesC = align16(2 * cls.length + 16);
+      this.cls.ptr = k.alloc(bytesC + align16(room));
+      k.u16.set(cls, this.cls.ptr >> 1);
+      this.clsSrc = cls; this.clsLen = cls.length; this.clsMax = mx; this.clsSkinAt = this.cls.ptr + bytesC; this.clsRoom = room;
     }
-    const C = this.chunk, fresh = this.keepFresh;
-    const pIdx = this.allFree; // (runAll's chunk outputs, free now: at least 12 C bytes; its table before them stays)
-    const table = this.allTable, kp = this.keep.ptr, kn = kp + 12 * span, ui = pIdx >> 2, S = this.packedSlots;
+    if (K <= this.clsMax) throw new ElasticFFDError('SkinningJob.classSkin', `expected an entry for each class (up to ${this.clsMax}), got ${K}`);
+    k.u8.set(skinCls, this.clsSkinAt);
+    const C = this.chunk, S = this.packedSlots, table = this.allTable, pP = this.allFree, pN = this.allFreeN, ex = k.exports;
+    const pn = normals ? res + this.resStride : 0, F = k.f32;
     let slot = 0;
     for (let i = 0; i < maskCount; i++) {
-      const a = mask[2 * i], b = mask[2 * i + 1];
-      for (let s = a; s < b; s += C, slot++) {
-        const e = Math.min(s + C, b), U = k.u32;
-        let n = 0;
-        if (fresh) for (let v = s; v < e; v++) U[ui + n++] = v;
-        else for (let v = s; v < e; v++) if (skinCls[cls[v]] !== 0) U[ui + n++] = v;
-        if (n > 0) k.exports.skin_f32_blocks(S, this.mPtr, this.jPtr, this.wPtr, res, kp, normals ? res + this.resStride : 0, normals ? kn : 0, pIdx, n, this.keepTab, BLOCK_SHIFT, table, this.kPtr, 1);
-        pout.set(this.posKeep.mem(slot, k, kp + 12 * (s - lo0), 3 * (e - s)), 3 * s);
-        if (normals) (nout as Float32Array).set(this.nrmKeep.mem(slot, k, kn + 12 * (s - lo0), 3 * (e - s)), 3 * s);
+      for (let s = mask[2 * i]; s < mask[2 * i + 1]; s += C, slot++) {
+        const e = Math.min(s + C, mask[2 * i + 1]), len = 3 * (e - s);
+        F.set(this.poutM.sub(slot, pout, 3 * s, len), pP >> 2);
+        if (normals) F.set(this.noutM.sub(slot, nout as Float32Array, 3 * s, len), pN >> 2);
+        ex.skin_f32_masked(S, this.mPtr, this.jPtr, this.wPtr, res, pP, pn, normals ? pN : 0, s, e - s, this.cls.ptr, this.clsSkinAt, table, this.kPtr);
+        pout.set(this.posM.mem(e - s === C ? 0 : 1 + slot, k, pP, len), 3 * s);
+        if (normals) (nout as Float32Array).set(this.nrmM.mem(e - s === C ? 0 : 1 + slot, k, pN, len), 3 * s);
       }
     }
-    this.keepFresh = false;
     this.lastMasked = true;
   }
 

@@ -16,6 +16,7 @@ export interface WasmKernelExports {
   skin_prep(mats: number, count: number, table: number): void;
   skin_f32(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, table: number, kind: number, inFull: number): void;
   skin_f32_blocks(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, idx: number, count: number, btab: number, shift: number, table: number, kind: number, inFull: number): void;
+  skin_f32_masked(slots: number, mats: number, J: number, W: number, pin: number, pout: number, nin: number, nout: number, first: number, count: number, cls: number, skin: number, table: number, kind: number): number;
   world_f32(M: number, similar: number, pin: number, nin: number, pout: number, nout: number, count: number): void;
   shift_out(P: number, at: number, w: number, keep: number, count: number, shift: number): void;
   shift_back(P: number, at: number, keep: number, count: number): void;

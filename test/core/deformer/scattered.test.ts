@@ -1,14 +1,15 @@
 // The deform step's scattered static vertices (session 7, src/core/deformer/deform.ts, "Scattered static
 // vertices"): where the mesh's vertex order follows no part (the bench's `million` model: random copies of the
 // built-in character's vertices), the segments are the owners' runs, and a full run on 'wasm' skins the vertices
-// of no lattice class by class (a class: one set of bones; SkinningJob.mask), those of the classes whose bones
-// did not move keeping their last values. Checked on a small model made as the million one is (three lattices
-// of copies of their own vertices, then copies of the rest, in random order): through a reach with a moving
-// target (the IK chain is spine..hand: the legs' classes do not move), a clip, a kernel switch and back, the
-// release and a reset, and one frame skinned by the list (not the masked run) while a thigh turns, the output equals, bit for bit, a twin's that recomputes everything every frame
-// (`reuse: false`), masked runs happened and skinned fewer vertices than the mesh (not vacuous), and the legs'
-// vertices were left as they were. Planted once each, the comparison fails: a bone's moves never seen by the
-// class test (the first spine bone, which the reach leans); the classes a list run skinned not invalidated.
+// of no lattice class by class (a class: one set of bones; SkinningJob.mask, kernels.c skin_f32_masked), those of
+// the classes whose bones did not move keeping last frame's outputs. Checked on a small model made as the million
+// one is (three lattices of copies of their own vertices, then copies of the rest, in random order): through a
+// reach with a moving target (the IK chain is spine..hand: the legs' classes do not move), a kernel switch and
+// back, one frame skinned by the list (subset mode) while a thigh turns, a clip, the release and a reset, the
+// output equals, bit for bit, a twin's that recomputes everything every frame (`reuse: false`), masked runs
+// happened and skinned fewer vertices than the mesh (not vacuous), and the legs' vertices were left as they were.
+// Planted once, the comparison fails: a bone's moves never seen by the class test (the first spine bone, which
+// the reach leans: its classes' moved vertices are skipped).
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
