@@ -83,6 +83,34 @@
  *   targets): the paper reach 0.88-0.92x of the tree before, 0 output floats
  *   differing (`scripts/world-ab.ts paper`, both orders; docs/design.md,
  *   "The paper reach's cost by area (session 7)").
+ * - Scattered static vertices (session 7, later). Where the segments are
+ *   the owners' runs (the million model: 27 bone sets among its 700k
+ *   vertices of no lattice, in random order), those vertices are classed by
+ *   their set of bones (`meshSegments`' classes, numbered in the order of
+ *   their bone lists, made in validate()), and a full 'wasm' run leaves their
+ *   ranges out of the run over all vertices and skins them class by class
+ *   (SkinningJob.mask, kernels.c skin_f32_masked): a vertex of a class none of
+ *   whose bones' skin matrices changed (`tr` marks, or `all`) keeps its
+ *   output, last frame's, as the subset mode does. Per chunk of 8,192
+ *   vertices the outputs are copied into the chunk scratch, skin_f32_masked
+ *   lists the class's vertices itself (branch-free, 256 at a time: the same
+ *   arithmetic per vertex as a full run, so the same bits) and skins them
+ *   there, and the chunk is copied back. Tried first and measured worse: a
+ *   kept block of the outputs in linear memory (the copy out of 16.8 MB a
+ *   frame from outside the cache: 1.24-1.28x the update), lists sorted by
+ *   class (each class's pass misses the cache: ~32 ms for the region),
+ *   building the list in JS (1.7 ms a frame branch-free, 4.3 with a branch,
+ *   against ~3 ms of skinning saved). Million steady reach: 595k vertices
+ *   skinned a frame instead of 893k (14 of 27 classes, in 2 runs of
+ *   consecutive classes); measured new/old 0.974 and 0.967 (`WARM=130
+ *   A=<main>/src/core/index.ts B=src/core/index.ts npx tsx
+ *   scripts/world-ab.ts million`, both orders, block medians 0.975 / 0.967,
+ *   0 output floats differing; AMD EPYC, 2 shared cores, load ~10, CPU time):
+ *   the skinning saved (~2 ms) less the copy of the chunks in (the outputs
+ *   read once more, ~0.5 ms) and the listing. The paper mesh's segments are
+ *   not affected (no classes). test/core/deformer/scattered.test.ts: a small
+ *   model made as the million is, bit for bit the full recompute every frame;
+ *   fails when one bone's moves are hidden from the class test (planted).
  * - Two lattices that share a vertex would chain (the second deforms the
  *   first's output): then validate() picks `path = 'world'`, the earlier
  *   design (everything skinned and every lattice not at rest deformed in
