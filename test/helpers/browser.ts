@@ -143,8 +143,28 @@ export interface AppPage {
   close(): Promise<void>;
 }
 
+/**
+ * The device pixel ratio of every app page (its context's `deviceScaleFactor`)
+ * unless a page asks for another: 0.5, the lowest the app's own RenderQuality
+ * goes to on a slow renderer (app/quality.ts). Layout, clicks, the app's
+ * screen positions and `viewport` stay in CSS pixels; the canvas draws a
+ * quarter of the pixels, and screenshots are taken at that resolution. A drawn
+ * frame is most of a browser test's CPU time: SwiftShader renders in
+ * Chromium's GPU process, and a driven page's `advance` frames cost little.
+ * Measured (CPU of the GPU process, the built-in character at 1000x700 CSS
+ * px, ?dt=0.05&aa=0, 2-core AMD EPYC, load 7-10, 2026-12-18): 80-115 ms a
+ * drawn frame at ratio 1, 3-6 ms an advance-only frame; at 500x350 (the
+ * pixels of ratio 0.5) 40 ms. The image comparisons (GPU path against CPU
+ * path, test/app/app.test.ts) count differing pixels as a share of the
+ * image, which a sub-pixel shift of the mesh changes by the same share at
+ * any resolution (edge pixels and image both scale with the square).
+ */
+export const PAGE_SCALE = 0.5;
+
 export interface PageOptions {
   viewport?: { width: number; height: number };
+  /** The page's device pixel ratio (default PAGE_SCALE). */
+  deviceScaleFactor?: number;
   /** Runs on the new page before it loads the app (after the clock is installed on a driven page). */
   beforeLoad?: (page: Page) => Promise<void>;
   /**
@@ -205,7 +225,7 @@ export async function step<T = any>(page: Page, frames = 1): Promise<T> {
 }
 
 export async function openAppPage(browser: Browser, url: string, options: PageOptions = {}): Promise<AppPage> {
-  const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, acceptDownloads: true });
+  const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, deviceScaleFactor: options.deviceScaleFactor ?? PAGE_SCALE, acceptDownloads: true });
   try {
     const page = await context.newPage();
     const errors: string[] = [];
