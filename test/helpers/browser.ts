@@ -344,11 +344,19 @@ export interface WaitOptions {
  * Reads `window.elasticFFD.state()` until `predicate(state)` holds (the
  * predicate runs in Node) and returns that state. On a driven page the first
  * poll is the current state, and `framesPerPoll` frames run between polls
- * (`step`) up to `maxFrames` (none while the page is loading a file: its
- * state says `loading`, and the wait polls it without running frames);
+ * (`step`) up to `maxFrames` (none while the page waits on work outside its
+ * clock: a file being loaded, its state says `loading`, or the deform pool's
+ * workers starting, `deform.path` is 'starting'; the wait then polls it
+ * without running frames);
  * otherwise it polls the running page every 200 ms.
  * The fourth argument may be the wall-clock timeout (ms) alone, as before.
  */
+/** The page waits on work outside its clock: a file loading, or the deform pool's workers starting (app/app.ts DeformState). */
+function outsideClock(st: unknown): boolean {
+  const x = st as { loading?: unknown; deform?: { path?: unknown } } | null;
+  return x?.loading === true || x?.deform?.path === 'starting';
+}
+
 export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, options: number | WaitOptions = {}): Promise<T> {
   const o: WaitOptions = typeof options === 'number' ? { timeoutMs: options } : options;
   const timeoutMs = o.timeoutMs ?? 60_000;
@@ -361,11 +369,14 @@ export async function waitForState<T = any>(page: Page, predicate: (s: T) => boo
   for (;;) {
     if (predicate(last)) return last;
     if (Date.now() - t0 > timeoutMs || (driven && ran >= maxFrames)) break;
-    if (driven && (last as { loading?: unknown }).loading === true) {
+    if (driven && outsideClock(last)) {
       // A file being loaded (the page reads it and imports the loader from the
-      // server: work outside the page's clock, done when it is done): no frames
-      // run and none are counted until it is in, so a slow machine cannot use
-      // up the frame budget of the wait that follows it.
+      // server) or the pool's workers starting (modules, WebAssembly, their
+      // 'ready' messages): work outside the page's clock, done when it is done.
+      // No frames run and none are counted until it is in, so a slow machine
+      // cannot use up the frame budget of the wait that follows it, and the
+      // frames that would be drawn meanwhile (a 74,482-vertex character's, on
+      // SwiftShader) do not take the CPU from the workers starting.
       await new Promise((r) => setTimeout(r, 50));
       last = await state<T>(page);
     } else if (driven) {
