@@ -31,9 +31,22 @@
 // the WASM case's own child, after its windows, each worker turns the plant on,
 // lets 1,000 frames pass and samples three more windows (one child process and
 // its 5,000 frames fewer than a planted child of its own).
+//
+// The character: the default built-in (2,682 vertices), reaching; until
+// 2026-12-18 the paper workload's (`forearmRings: 60`, 4,602 vertices). What
+// allocates is code, not vertex count (test/core/character/allocation.test.ts
+// says the same of the single thread), and the pool runs the same code on
+// both: the same parts, one per range, each range of the same lattice or of
+// none, and the same limbs with vertices to push (the first test checks it).
+// The frames cost about half: `npx vitest run` of the JS case alone, 2-core
+// AMD EPYC, load 10-12, 2026-12-18: 17.5 s with the paper workload, 9.0 s
+// with the default (CPU 11.1 and 7.6 s).
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
+import { Character } from '../../src/core/character/index.ts';
+import { poolRanges } from '../../src/core/parallel/deform-pool.ts';
 
 const root = join(import.meta.dirname, '../..');
 const WARM = 2000, FRAMES = 1000, WINDOWS = 3, INTERVAL = 256, PLANT_SETTLE = 1000;
@@ -60,7 +73,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0, colliders: 'none' | 'auto' = 
     import { Character } from './src/core/character/index.ts';
     import { DeformPool } from './src/core/parallel/deform-pool.ts';
     const WARM = ${WARM}, FRAMES = ${FRAMES}, WINDOWS = ${WINDOWS};
-    const ch = new Character(createBuiltinCharacter({ forearmRings: 60 }), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}', colliders: '${colliders}' });
+    const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { cpuDeform: false, kernel: '${kernel}', colliders: '${colliders}' });
     // node.ts's way of starting a worker from the TypeScript sources, with the measuring worker script
     const tsx = pathToFileURL(createRequire(import.meta.url).resolve('tsx/esm/api').replace(/\\.cjs$/, '.mjs')).href;
     const entry = pathToFileURL('./test/helpers/pool-alloc-worker.ts').href;
@@ -125,7 +138,38 @@ function measure(kernel: 'wasm' | 'js', plant = 0, colliders: 'none' | 'auto' = 
 /** Bytes a frame in the window that allocated least. */
 const perFrame = (b: number[]) => Math.min(...b) / FRAMES;
 
+/**
+ * What decides which code the pool runs for a character on 3 threads: the
+ * kinds of range its parts get (one DeformPart a range), as the classes of
+ * their vertices (the lattices they are in, -1 for none), over all threads and
+ * per thread; and which limbs have vertices for the colliders' push.
+ */
+function poolShape(options: { forearmRings?: number }) {
+  const ch = new Character(createBuiltinCharacter(options), BUILTIN_RIG, { cpuDeform: false, colliders: 'auto' });
+  const cls = new Int32Array(ch.vertexCount).fill(-1);
+  ch.lattices.forEach((l, k) => { for (const v of l.selection.indices) cls[v] = k; });
+  const ranges = poolRanges(ch.vertexCount, ch.lattices.map((l) => l.selection.indices), 3);
+  const kinds = ranges.map((r) => {
+    const out = new Set<string>();
+    for (let i = 0; i < r.length; i += 2) out.add([...new Set(cls.subarray(r[i], r[i + 1]))].sort().join('+'));
+    return out;
+  });
+  return {
+    vertices: ch.vertexCount,
+    kinds: [...new Set(kinds.flatMap((k) => [...k]))].sort(),
+    latticesPerThread: kinds.map((k) => ch.lattices.map((_, l) => [...k].some((x) => x.split('+').includes(String(l))))),
+    pushLimbs: ch.collision?.limbs.map((lc) => (lc ? lc.vertices.length > 0 : null)),
+  };
+}
+
 describe('worker path: allocation per frame', () => {
+  it('the default built-in character the cases run on splits like the paper workload (forearmRings 60): the same kinds of part, every thread a share of every lattice, the same limbs to push', () => {
+    const small = poolShape({}), paper = poolShape({ forearmRings: 60 });
+    expect(small.vertices).toBeLessThan(0.6 * paper.vertices);
+    expect(small.latticesPerThread.flat().every(Boolean)).toBe(true);
+    expect({ ...small, vertices: 0 }).toEqual({ ...paper, vertices: 0 });
+  });
+
   // The WASM child also measures the planted allocation, after its own windows (for the last test).
   let wasm: Measured | null = null;
   const measureWasm = () => (wasm ??= measure('wasm', 16));
