@@ -11,22 +11,31 @@
 // allocation large enough to cause one fails the test). After a warm-up of
 // 5,000 frames for V8 to optimise the per-frame code (interpreted code boxes
 // every float it computes), one full collection and 3,000 more frames, three
-// consecutive windows of 1,000 frames are measured and the smallest growth
+// consecutive windows of 500 frames are measured and the smallest growth
 // counts: a late tier-up or a deoptimisation that lands in one window is a
 // one-time event (seen: the JS skinning kernel deoptimised once, 5 kB a frame
 // for that window; and the first window of every case reads 2-200 B a frame,
 // most likely the measuring loop's own on-stack replacement, whose compiled
 // code is allocated on the heap), an allocation per frame shows in all three.
-// The bound, 2 B a frame averaged over 1,000 frames, is under what a single
+// The bound, 2 B a frame averaged over a window, is under what a single
 // 16-byte object per frame (a boxed float) gives: the planted-allocation case
 // below shows that the method sees one (on the smaller character below: 80.9,
 // 21.1, 49.1 B a frame in its three windows, the best 21.1; in a run of the
 // plant alone 87.8, 16.2, 56.7). A clean window reads 0.24 B a frame (0.38 in
 // the animated cases): the ~240 B the measurement itself allocates per
-// window, 8x under the bound. The windows were 2,000 frames until 2026-12-18
-// (clean windows 0.12 B a frame, the plant 16.1-16.9): 1,000 keep both margins
-// and cost 21% fewer frames (CPU of `/usr/bin/time npx vitest run` of this
-// file, 2-core AMD EPYC, load 6-7: 50.5 s user with 2,000, 39.6 s with 1,000).
+// window, 8x under the bound (windows of 1,000 frames). The windows were 2,000
+// frames until 2026-12-18 (clean windows 0.12 B a frame, the plant 16.1-16.9):
+// 1,000 kept both margins and cost 21% fewer frames (CPU of `/usr/bin/time npx
+// vitest run` of this file, 2-core AMD EPYC, load 6-7: 50.5 s user with 2,000,
+// 39.6 s with 1,000). Then 500 (s7-suite, 2026-12-18): a clean window reads
+// 0.48 B a frame (0.58-0.67 animated), 3-4x under the bound, and a planted
+// 16-byte number still reads >= 16 (the last test); 9,500 frames a child
+// instead of 11,000. The tier-ups that land in the windows are one-time events
+// at fixed frames (synchronous compilation, below), and a shorter window holds
+// fewer of them: with 500 the second and the third window were both clean in
+// every case (5000 + 3000 frames before them), with 1,000 often one only
+// (e.g. plain js 4.31, 0.24, 41.02 B a frame). SETTLE stays: with 1,500 the
+// animated cases had one clean window of three.
 // The planted windows are measured in the plain WASM case's own child process,
 // after its three windows, a branch turning the plant on and 1,000 frames more
 // (one process and 5,000 frames fewer than a child of its own).
@@ -84,7 +93,7 @@ import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/i
 import { Character } from '../../../src/core/character/index.ts';
 
 const root = join(import.meta.dirname, '../../..');
-const WARM = 5_000, SETTLE = 3_000, WINDOW = 1_000, BOUND = 2, PLANT_SETTLE = 1_000;
+const WARM = 5_000, SETTLE = 3_000, WINDOW = 500, BOUND = 2, PLANT_SETTLE = 1_000;
 /** The smaller built-in character the cases run on (see above). */
 const SMALL = { segments: 8, forearmRings: 2 };
 
@@ -225,7 +234,7 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
         expect(skin).toBe(kernel);
         expect(ffd).toContain(kernel === 'wasm' ? 'wasm' : 'generated');
         expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
-      }, 240_000); // 11,000 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
+      }, 240_000); // 9,500 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
     }
   }
 
