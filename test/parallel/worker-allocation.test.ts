@@ -7,7 +7,9 @@
 // DeformPool.update (the pool's copying and part 0), and in each worker every
 // byte its isolate allocates, read from the pool's own worker loop through
 // its `frame` hook (test/helpers/pool-alloc-worker.ts). Three windows of
-// 1,000 frames each, the smallest counts (as test/core/wasm/allocation.test.ts:
+// 500 frames each (1,000 until 2026-12-18; at 500 the best windows read
+// 0-4.4 B a frame against the bound of 64 and the plant below 181-182, on
+// the default character), the smallest counts (as test/core/wasm/allocation.test.ts:
 // a late tier-up or a deopt landing in one window is a one-time event, an
 // allocation per frame shows in all three. Seen: a worker on the JS kernels
 // at 1.9 and 6.3 kB a frame in its first two windows and 0 in the third, and
@@ -49,7 +51,7 @@ import { Character } from '../../src/core/character/index.ts';
 import { poolRanges } from '../../src/core/parallel/deform-pool.ts';
 
 const root = join(import.meta.dirname, '../..');
-const WARM = 2000, FRAMES = 1000, WINDOWS = 3, INTERVAL = 256, PLANT_SETTLE = 1000;
+const WARM = 2000, FRAMES = 500, WINDOWS = 3, INTERVAL = 256, PLANT_SETTLE = 1000;
 
 interface Measured {
   /** Main thread, bytes per window of FRAMES frames: under DeformPool.update, and the whole frame (Character.update too). */
