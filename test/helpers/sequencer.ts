@@ -8,43 +8,52 @@
  *
  * SLOW: the files that take the longest, in seconds: the JSON reporter's
  * per-file times (a file's tests, not its hooks: a browser file's page open
- * in beforeAll is not counted) in the clean-clone `.ci/run` of bbd759a
- * (2026-12-18 17:33-17:36 UTC, vitest 164.6 s, the host in a fast phase),
- * with the files s7-suite made cheaper scaled by what they measured in A/B
- * pairs against that code (same phase, one file at a time; the factor in the
- * comment). The order is what counts: a run on a loaded machine takes
- * 1.5-2x as long for every file. Files not listed (new ones included) follow
- * in vitest's own order (its results cache, else larger files first). Keep a
- * file that takes more than ~2.5 s listed here.
+ * in beforeAll is not counted) in a clean-clone `.ci/run` of 8194816
+ * (s7-suite merged with main; 2026-12-18 18:48-18:53 UTC, load 7.5-9.7,
+ * vitest 289.5 s, 1,060 passed). The order is what counts: the host's phases
+ * make every file 1.5-2.5x longer or shorter (the same code's vitest took
+ * 164.6 s and 238 s eight minutes apart). Files not listed (new ones
+ * included) follow in vitest's own order (its results cache, else larger
+ * files first). Keep a file that takes more than ~3 s listed here.
  */
 import { relative } from 'node:path';
 import { BaseSequencer, type TestSpecification } from 'vitest/node';
 
 export const SLOW: Readonly<Record<string, number>> = {
-  'test/core/character/allocation.test.ts': 33, // 38.4 x 0.86 (windows of 500 frames)
-  'test/app/app.test.ts': 30, // 39.3 x 0.75 (device pixel ratio 0.5)
-  'test/typecheck.test.ts': 22.8,
-  'test/parallel/worker-allocation.test.ts': 20, // 27.4 x ~0.75 (default character, windows of 500)
-  'test/core/collide/reach-around.test.ts': 10.6,
-  'test/parallel/deform-pool.test.ts': 10.6,
-  'test/app/pool.test.ts': 10.3, // 19.5 x 0.53 (no frames while the workers start)
-  'test/bake/bake.test.ts': 10.0,
-  'test/app/authoring.test.ts': 8, // 9.2 x 0.86
-  'test/core/wasm/build.test.ts': 7.4,
-  'test/core/deformer/tolerance.test.ts': 6.9,
-  'test/core/deformer/deform.test.ts': 6.8,
-  'test/core/character/motion.test.ts': 6.6,
-  'test/fuzz/fuzz.test.ts': 6.0,
-  'test/core/wasm/allocation.test.ts': 5.2,
-  'test/three/animation.test.ts': 5.0,
-  'test/cli/messages.test.ts': 4.6,
-  'test/architecture.test.ts': 4.0,
-  'test/core/builtin/mesh.test.ts': 3.3,
-  'test/public-entries.test.ts': 3.0,
-  'test/core/springs/energy.test.ts': 2.9,
-  'test/three/gpu/pack.test.ts': 2.9,
-  'test/core/wasm/skinning.test.ts': 2.8,
-  'test/app/story.test.ts': 2.6, // 4.4 x 0.6
+  'test/core/character/allocation.test.ts': 99.0,
+  'test/typecheck.test.ts': 64.7,
+  'test/app/app.test.ts': 51.5,
+  'test/parallel/worker-allocation.test.ts': 42.9,
+  'test/parallel/deform-pool.test.ts': 28.6,
+  'test/bake/bake.test.ts': 27.8,
+  'test/core/collide/reach-around.test.ts': 23.2,
+  'test/core/wasm/build.test.ts': 16.2,
+  'test/app/pool.test.ts': 14.3,
+  'test/core/deformer/tolerance.test.ts': 11.7,
+  'test/app/authoring.test.ts': 10.5,
+  'test/core/wasm/ffd.test.ts': 7.9,
+  'test/cli/bake.test.ts': 6.3,
+  'test/core/deformer/deform.test.ts': 6.1,
+  'test/cli/messages.test.ts': 5.1,
+  'test/io/vrm-colliders.test.ts': 4.8,
+  'test/core/wasm/allocation.test.ts': 4.6,
+  'test/core/character/reset.test.ts': 4.6,
+  'test/cli/build.test.ts': 4.5,
+  'test/core/character/reach.test.ts': 4.4,
+  'test/three/gpu/reference.test.ts': 4.3,
+  'test/fuzz/fuzz.test.ts': 4.2,
+  'test/core/character/motion.test.ts': 4.2,
+  'test/parallel/spin-wait.test.ts': 4.2,
+  'test/architecture.test.ts': 4.1,
+  'test/cli/inspect.test.ts': 3.8,
+  'test/app/serve.test.ts': 3.7,
+  'test/three/animation.test.ts': 3.5,
+  'test/core/builtin/mesh.test.ts': 3.5,
+  'test/app/story.test.ts': 3.4,
+  'test/public-entries.test.ts': 3.3,
+  'test/cli/bench.test.ts': 3.2,
+  'test/core/wasm/world.test.ts': 3.2,
+  'test/three/gpu/pack.test.ts': 3.1,
 };
 
 export default class SlowestFirst extends BaseSequencer {
