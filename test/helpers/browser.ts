@@ -234,7 +234,16 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
       if (m.type() === 'error') errors.push(`console: ${m.text()}`);
     });
     const driven = options.driven ?? false;
-    if (driven) await page.clock.install();
+    if (driven) {
+      // Installed and paused before the document loads: from its first script on, page time
+      // moves only when the harness says. (Paused at the load event instead, page time ran on
+      // the wall clock while a loaded machine loaded the page: the notice the unisolated pool
+      // page shows at start, which clears itself after 5 s of page time, was seen gone by the
+      // test's first look, at load 13-16.)
+      const t0 = Date.now();
+      await page.clock.install({ time: t0 });
+      await page.clock.pauseAt(t0 + 1000);
+    }
     await options.beforeLoad?.(page);
     await page.goto(url, { waitUntil: 'load', timeout: 90_000 });
     // A reload under the tests would lose their state: report it.
@@ -242,7 +251,7 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
       if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
     });
     if (driven) {
-      // Paused at the load event, before the app's first frame: from there page time moves
+      // Paused before the document loaded (above; again here, 50 ms on): from there page time moves
       // only by the frames run here (16 ms each) until the app is ready and has drawn three
       // frames, so a loaded machine's slow first frames (shader compiles, a 74,482-vertex
       // deform on one thread) use up none of it. (Paused after three frames drawn on the wall
