@@ -12,7 +12,7 @@
  * `sharedBrowser` call launches its own.
  *
  * Simulated time: an app page opened with `driven: true` is *driven*. Playwright's clock is
- * installed before the app loads and paused at its load event (the app's first frames then
+ * installed and paused before the app loads (the app's first frames then
  * run on the paused clock, 16 ms of page time each), so nothing runs by
  * itself (no frames, no timers); the test moves the page on with `step(page,
  * n)` (n frames of the app's loop, `window.elasticFFD.advance` for all but the
@@ -170,7 +170,7 @@ export interface PageOptions {
   /**
    * Drive simulated time (default false, for the tests written against the
    * running page; test/app/app.test.ts opts in): Playwright's clock is installed
-   * before the app loads and paused at its load event (its first four frames run on the paused clock); from then on
+   * and paused before the app loads (its first four frames run on the paused clock); from then on
    * frames and timers run only when the test says (`step`, `waitForState`,
    * `page.clock.runFor` / `fastForward`). With false the page runs on the
    * wall clock (its own frame loop) and `waitForState` polls it.
