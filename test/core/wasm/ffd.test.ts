@@ -102,6 +102,47 @@ describe('WebAssembly FFD kernel', () => {
     expect(worstN).toBeLessThan(1e-6);
   });
 
+  it('normals path on both sides of the power form in t (kernels.c HORNER_MAX_M 2, HORNER_MAX_N 3): every l, m 1..3, n 1..4, contiguous and listed with blend, bone matrices, in place', () => {
+    // Session 7 sums the middle axis by Horner (power form) on the normals path only where m <= 2 and
+    // n <= 3: m = 1 (one Horner step, e_t = c_1), m = 2 (the shared product c_2 t) and the Bernstein
+    // neighbours m = 3 and n = 4, specialised or generic (most of these triples are generic: ffd4 alone).
+    // The truth is the JS f32 kernel (float64 arithmetic). Listed groups partly consecutive (kernels.c run_of)
+    // and a tail of 1 (13 listed). Seen to fail with e_t's update planted at j < M (the derivative in t of every
+    // m <= 2 triple wrong) and with power_mid's difference summed to j < q (its last term dropped).
+    const bone = mat4.fromRotationTranslationScale(mat4.create(), [0.2, -0.1, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1.1, 0.9, 1.2]) as Float64Array;
+    const inv = mat4.invert(mat4.create(), bone) as Float64Array;
+    const idx = new Uint32Array([0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12, 14]);
+    const blend = new Float32Array(idx.length).map((_, q) => 0.25 + 0.75 * ((q * 37) % 13) / 12);
+    let worstP = 0, worstN = 0, worstPfull = 0, triples = 0;
+    for (let l = 1; l <= 8; l++) for (let m = 1; m <= 3; m++) for (let n = 1; n <= 4; n++) {
+      const degree: Degree3 = [l, m, n];
+      // positions on the normals path at full amplitude (the largest power-form coefficients)
+      const full = randomVolume(degree, 500 + l * 16 + m * 4 + n);
+      const fp = randomPoints(full, 13, l + 10 * m + 100 * n);
+      const a = runBoth(full, fp.p, fp.nrm, { normals: true });
+      expect(a.wasm.j.lastPath).toBe('wasm');
+      expect(a.wasm.inside).toBe(a.js.inside);
+      worstPfull = Math.max(worstPfull, maxDiff(a.wasm.pos, a.js.pos));
+      // a fold-free lattice for the normals (J^-T n well conditioned)
+      const v = randomVolume(degree, 700 + l * 16 + m * 4 + n, 0.3 * Math.min(...SIZE) / Math.max(...degree));
+      const { p, nrm } = randomPoints(v, 15, l + 10 * m + 100 * n);
+      const world = p.slice(), tmp = new Float64Array(3);
+      for (let q = 0; q < 15; q++) { tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); world.set(tmp, q * 3); }
+      for (const s of [{ normals: true }, { normals: true, indices: idx, blend, to: inv, from: bone, inPlace: true }] as Setup[]) {
+        const { js, wasm } = runBoth(v, s.to ? world : p, nrm, s);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        worstP = Math.max(worstP, maxDiff(wasm.pos, js.pos));
+        worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+      triples++;
+    }
+    expect(triples).toBe(96);
+    expect(worstPfull / BOX).toBeLessThan(1e-6);
+    expect(worstP / BOX).toBeLessThan(1e-6);
+    expect(worstN).toBeLessThan(1e-6);
+  });
+
   it('specialised degrees (4,2,2 3,3,3 3,2,2 2,2,2 1,1,1: power bases, innermost axis by Horner) within 1e-6 in every mode', () => {
     // positions and normals; contiguous and listed; blend and bone matrices; the
     // full displacement amplitude (0.25 of the box: the largest power-form
