@@ -143,6 +143,43 @@ describe('WebAssembly FFD kernel', () => {
     expect(worstN).toBeLessThan(1e-6);
   });
 
+  it('a lattice 1e3 and 1e4 m from the origin: positions within 1 float32 ulp of the coordinate, normals within the coordinate\'s resolution in the box', () => {
+    // The 1e-6-of-the-box bound above holds for boxes near the origin. Far from it the float32 coordinates set the
+    // error, whichever form the sums take: the output is a float32 (1 ulp of 1e4 is 9.8e-4 m, 4.9e-4 of this 2 m
+    // box), and the kernel's box coordinates (x - origin, float32 with the origin rounded to float32) are off by up
+    // to half an ulp of the coordinate, which moves the Jacobian, hence the normals. Measured (session 7, the same
+    // with session 6's binary, so not from the power form in t): normals 1.1-2.7e-5 at 1e3 m, 0.9-2.0e-4 at 1e4 m,
+    // against ~2e-7 near the origin; positions exactly 1 ulp of the coordinate at most. Seen to fail with the box
+    // coordinates planted in ffd4's expanded form (x . a - origin . a, float32: the generic triples' normals 5.4e-4 at
+    // 1e4 m), which every test near the origin passes.
+    const ulp = (x: number) => 2 ** (Math.floor(Math.log2(Math.abs(x))) - 23);
+    for (const off of [1e3, 1e4]) {
+      let worstN = 0;
+      for (const degree of [[4, 2, 2], [3, 2, 2], [2, 2, 2], [5, 2, 3], [3, 3, 3], [2, 5, 1]] as Degree3[]) {
+        const r = rng(off + degree[0] * 100 + degree[1] * 10 + degree[2]);
+        const axes = randomAxes(r), origin = [off + 0.37, -0.7 * off + 0.11, 0.3 * off - 0.2];
+        const rest = restGrid({ degree, origin, axes, size: SIZE });
+        const amp = 0.3 * Math.min(...SIZE) / Math.max(...degree);
+        const v = createVolume({ degree, origin, size: SIZE, axes, controlPoints: rest.map((x) => x + (r() - 0.5) * 2 * amp), precision: 'f32' });
+        // inside, 1% of the box or more from its faces (nearer than ~1 ulp of the coordinate the two kernels' inside
+        // tests can disagree: with points in [-0.1, 1.1] one vertex of 203 at 1e4 m, its normal 0.076 off)
+        const { p, nrm } = randomPoints(v, 203, off % 97 + degree[0]);
+        for (let q = 0; q < 203; q++) {
+          const f = [0, 1, 2].map((a) => (0.01 + 0.98 * r()) * v.size[a]);
+          for (let a = 0; a < 3; a++) p[q * 3 + a] = v.origin[a] + f[0] * v.axes[a] + f[1] * v.axes[3 + a] + f[2] * v.axes[6 + a];
+        }
+        const { js, wasm } = runBoth(v, p, nrm, { normals: true });
+        expect(js.inside).toBe(203);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        for (let i = 0; i < p.length; i++) expect(Math.abs(wasm.pos[i] - js.pos[i])).toBeLessThanOrEqual(ulp(js.pos[i]));
+        worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+      // measured 2.1e-5 and 9.8e-5 (the bounds 5e-5 and 3e-4 are below ulp / smallest size, 6.8e-5 and 1.1e-3)
+      expect(worstN).toBeLessThan(off === 1e3 ? 5e-5 : 3e-4);
+    }
+  });
+
   it('specialised degrees (4,2,2 3,3,3 3,2,2 2,2,2 1,1,1: power bases, innermost axis by Horner) within 1e-6 in every mode', () => {
     // positions and normals; contiguous and listed; blend and bone matrices; the
     // full displacement amplitude (0.25 of the box: the largest power-form
