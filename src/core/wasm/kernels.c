@@ -107,9 +107,11 @@
  *   coefficients grow as sum_q C(m,q) 2^q, 27 at m = 3 on top of the
  *   innermost axis's 27, against 9 at m = 2). Not bit-identical to the
  *   session-6 binary (a float32 summation order): against the JS kernel the
- *   error is unchanged (worst 1.8e-7 of the box at full amplitude over every
- *   l with m <= 2, n <= 3); the steps and ffd4 still give the same bits
- *   (test/core/wasm/ffd.test.ts). Listed groups whose four (twelve) vertex
+ *   worst error is the session-6 binary's (ffd.test.ts "both sides of the
+ *   power form": every l, m 1..3, n 1..4, normals path, positions at full
+ *   amplitude 1.2e-7 of the box, fold-free normals 1.8e-7; on folded
+ *   lattices the normals' difference moved by up to 2.5x, docs/wasm.md); the
+ *   steps and ffd4 still give the same bits (test/core/wasm/ffd.test.ts). Listed groups whose four (twelve) vertex
  *   numbers are consecutive (run_of: every group of the paper's and the
  *   million's lattice lists) run through the contiguous step instead of
  *   gathering and scattering by lane, the same bits: +3% (rnrm) on top.

@@ -35,9 +35,10 @@ const model = createBuiltinCharacter();
  * The two WASM lines re-recorded for session 7's FFD normals path (branch s7-kern, kernels.c: the middle
  * axis in power form, summed by Horner with its derivative, for middle degrees up to 2, which the
  * built-in 4,2,2 lattices take): a different float32 summation order. Against the tree before it
- * (6c6b681, which gave -1212439002, 637925.6393058975 / 1586635544, 637953.4403612264) over these 240
- * frames ~19,500 output floats differ, by at most 2.4e-7 m in position (1-2 float32 ulps) and 7.8e-7 in
- * a normal; the JS lines are unchanged.
+ * (6c6b681, which gave -1212439002, 637925.6393058975 / 1586635544, 637953.4403612264; so does this tree
+ * with only 6c6b681's kernels-wasm.ts) over these 240 frames ~19,500 of the 1.93 M position floats and
+ * ~77,000 of the 1.93 M normal floats differ, positions by at most 2.4e-7 m (absolute: 2 float32 ulps of a
+ * coordinate of 1-2 m) and normals by 7.8e-7; the JS lines are unchanged.
  */
 function goldenRun(o: object): [number, number] {
   const ch = new Character(model, BUILTIN_RIG, o);
