@@ -304,10 +304,14 @@ describe('WebAssembly FFD kernel', () => {
     const bits = (a: ArrayLike<number>) => Array.from(new Uint32Array(Float32Array.from(a).buffer));
     for (const degree of [[3, 3, 3], [3, 2, 2], [2, 2, 2]] as Degree3[]) {
       const v = randomVolume(degree, 13);
-      const n = 80;
+      const n = 120;
       const { p, nrm } = randomPoints(v, n, 5 + degree[0]);
-      // 0..35 consecutive (three runs of 12), then every other vertex (no run)
-      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q < 36 || q % 2 === 0));
+      // 0..35 consecutive (three runs of 12); then two groups consecutive but for one step (36..46, 48: the
+      // last; 50, 51, 53..62: the third), then every other vertex (no run), the last 4 through the tail.
+      // The two partly consecutive groups fail with run_of planted to look at the first two numbers only.
+      const range = (a: number, b: number) => Array.from({ length: b - a }, (_, q) => a + q);
+      const idx = new Uint32Array([...range(0, 36), ...range(36, 47), 48, 50, 51, ...range(53, 63), ...range(64, n).filter((q) => q % 2 === 0)]);
+      expect(idx.length).toBe(7 * 12 + 4);
       const r = rng(3);
       for (const withBlend of [false, true]) {
         const blend = withBlend ? new Float32Array(idx.length).map(() => 0.2 + 0.8 * r()) : null;
