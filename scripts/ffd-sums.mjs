@@ -122,10 +122,12 @@ export function sumsNormalsFunction(L, M, N, G, ht = M <= FFD_HT_MAX_M) {
   const name = `ffd_sumsn_${L}${M}${N}`;
   const out = [];
   const e = (...s) => { for (const x of s) out.push('\t' + x); };
-  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1], e[G][3] (e, e_t, e_u), c, c_u, a_N u, c_M t, t[G] (ht)
+  // locals after the 3 parameters (0 D4, 1 B, 2 O): u[G], a[N+1], e[G][3] (e, e_t, e_u), c, c_u, a_N u, c_M t[G], t[G] (ht).
+  // c_M t is one a group: it lives from row j = M-1 to row j = M-2, across the other groups' sums of row M-1
+  // (a_N u lives within one group's row: one serves all)
   const U = (g) => 3 + g, A = (k) => 3 + G + k, E = (g, r) => 3 + G + (N + 1) + 3 * g + r;
-  const C = 3 + G + (N + 1) + 3 * G, CU = C + 1, PR = C + 2, PT = C + 3, T = (g) => C + 4 + g;
-  const nlocals = G + (N + 1) + 3 * G + 4 + (ht ? G : 0);
+  const C = 3 + G + (N + 1) + 3 * G, CU = C + 1, PR = C + 2, PT = (g) => C + 3 + g, T = (g) => C + 3 + G + g;
+  const nlocals = G + (N + 1) + 3 * G + 3 + G + (ht ? G : 0);
   const BS = (g, i) => 16 * (G + g * (L + 1) + i), DS = (g, i) => 16 * (G + G * (L + 1) + g * (L + 1) + i);
   const BT = (g, j) => 16 * (G + 2 * G * (L + 1) + g * (M + 1) + j), DT = (g, j) => 16 * (G + 2 * G * (L + 1) + G * (M + 1) + g * (M + 1) + j);
   const TB = (g) => 16 * (G + 2 * G * (L + 1) + g);
@@ -156,9 +158,9 @@ export function sumsNormalsFunction(L, M, N, G, ht = M <= FFD_HT_MAX_M) {
             // Horner in t with the derivative: from j = M (e = e_t = c, e_u = c_u); then e_t = e + e_t t (j < M-1), e = c + e t, e_u = c_u + e_u t
             if (j === M) e(`local.get\t${C}`, `local.tee\t${E(g, 0)}`, `local.set\t${E(g, 1)}`, `local.get\t${CU}`, `local.set\t${E(g, 2)}`);
             else {
-              if (j === M - 2) e(`local.get\t${E(g, 0)}`, `local.get\t${PT}`, 'f32x4.add', `local.set\t${E(g, 1)}`);
+              if (j === M - 2) e(`local.get\t${E(g, 0)}`, `local.get\t${PT(g)}`, 'f32x4.add', `local.set\t${E(g, 1)}`);
               else if (j < M - 2) e(`local.get\t${E(g, 0)}`, `local.get\t${E(g, 1)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 1)}`);
-              if (j === M - 1 && M >= 2) e(`local.get\t${C}`, `local.get\t${E(g, 0)}`, `local.get\t${T(g)}`, 'f32x4.mul', `local.tee\t${PT}`, 'f32x4.add', `local.set\t${E(g, 0)}`);
+              if (j === M - 1 && M >= 2) e(`local.get\t${C}`, `local.get\t${E(g, 0)}`, `local.get\t${T(g)}`, 'f32x4.mul', `local.tee\t${PT(g)}`, 'f32x4.add', `local.set\t${E(g, 0)}`);
               else e(`local.get\t${C}`, `local.get\t${E(g, 0)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 0)}`);
               e(`local.get\t${CU}`, `local.get\t${E(g, 2)}`, `local.get\t${T(g)}`, 'f32x4.mul', 'f32x4.add', `local.set\t${E(g, 2)}`);
             }
