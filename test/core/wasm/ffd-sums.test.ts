@@ -37,12 +37,12 @@ describe.skipIf(!clang)('ffd-sums.mjs normals sums over several groups', () => {
     }
     asm += '\t.section\t.custom_section.target_features,"",@\n\t.int8\t1\n\t.int8\t43\n\t.int8\t7\n\t.ascii\t"simd128"\n';
     const dir = mkdtempSync(join(tmpdir(), 'elastic-ffd-sums-'));
-    let bytes: Buffer;
+    let bytes: Uint8Array<ArrayBuffer>;
     try {
       writeFileSync(join(dir, 's.s'), asm);
       const exports = triples.flatMap(([l, m, n]) => GS.map((G) => `-Wl,--export=sn${l}${m}${n}_${G}`));
       execFileSync(clang!, ['--target=wasm32', '-msimd128', '-nostdlib', '-Wl,--no-entry', ...exports, '-o', join(dir, 's.wasm'), join(dir, 's.s')], { stdio: ['ignore', 'ignore', 'inherit'] });
-      bytes = readFileSync(join(dir, 's.wasm'));
+      bytes = new Uint8Array(readFileSync(join(dir, 's.wasm')));
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }
