@@ -111,9 +111,11 @@
  *   power form": every l, m 1..3, n 1..4, normals path, positions at full
  *   amplitude 1.2e-7 of the box, fold-free normals 1.8e-7; on folded
  *   lattices the normals' difference moved by up to 2.5x, docs/wasm.md); the
- *   steps and ffd4 still give the same bits (test/core/wasm/ffd.test.ts). Listed groups whose four (twelve) vertex
- *   numbers are consecutive (run_of: every group of the paper's and the
- *   million's lattice lists) run through the contiguous step instead of
+ *   steps and ffd4 still give the same bits (test/core/wasm/ffd.test.ts).
+ *   Listed groups whose four (twelve) vertex numbers are consecutive
+ *   (run_of: of the Character's lattice lists, selection.indices, in fours
+ *   every group of the million's and all but one of the paper's, 395 of its
+ *   neck's 396) run through the contiguous step instead of
  *   gathering and scattering by lane, the same bits: +3% (rnrm) on top.
  *   Tried and not kept: the Jacobian and the box coordinates specialised for
  *   axis-aligned boxes (one product per J entry): +5% on identity axes, but
