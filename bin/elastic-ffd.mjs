@@ -1,22 +1,37 @@
 #!/usr/bin/env node
-// Entry point of the `elastic-ffd` command: loads the built CLI (dist/cli/main.js,
-// plain JavaScript, built by `npm run build`, which npm's `prepare` runs on
-// `npm ci` / `npm install`). In a checkout that was never built it says how to
-// build it; with ELASTIC_FFD_FROM_SOURCE=1 it runs the TypeScript sources
-// through tsx instead (a devDependency: development only, slower to start).
+// Entry point of the `elastic-ffd` command: runs the built CLI (plain
+// JavaScript in dist/cli/, built by `npm run build`, which npm's `prepare` runs
+// on `npm ci` / `npm install`). `--help` and unknown commands load the
+// dispatcher alone (dist/cli/main.js, a few KB); a command runs the whole CLI
+// as one script (dist/cli/cli.cjs) through V8's code cache (dist/cli/cli.cjs.cache,
+// written next to it after a run; cli/code-cache.ts has the design note;
+// ELASTIC_FFD_CODE_CACHE=0 turns the cache off). In a checkout that was never
+// built it says how to build it; with ELASTIC_FFD_FROM_SOURCE=1 it runs the
+// TypeScript sources through tsx instead (a devDependency: development only,
+// slower to start).
+const argv = process.argv.slice(2);
 const fromSource = process.env.ELASTIC_FFD_FROM_SOURCE === '1';
-let main;
+let main, COMMAND_NAMES;
 if (fromSource) {
   const { register } = await import('tsx/esm/api');
   register();
   ({ main } = await import('../cli/main.ts'));
 } else {
   try {
-    ({ main } = await import('../dist/cli/main.js'));
+    ({ main, COMMAND_NAMES } = await import('../dist/cli/main.js'));
   } catch (e) {
     if (e?.code !== 'ERR_MODULE_NOT_FOUND' || !String(e.message).includes('dist')) throw e;
     console.error("elastic-ffd: the command line is not built (no dist/cli/main.js): run 'npm run build' in the package folder (npm ci does it too)");
     process.exit(1);
   }
 }
-process.exitCode = await main(process.argv.slice(2));
+if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
+  const { loadCachedScript } = await import('../dist/cli/code-cache.js');
+  const file = new URL('../dist/cli/cli.cjs', import.meta.url).pathname;
+  const cli = loadCachedScript(file, process.env.ELASTIC_FFD_CODE_CACHE === '0' ? null : `${file}.cache`);
+  process.exitCode = await cli.exports.main(argv);
+  // what the cache holds: the command, and whether it read a model file (the glTF reader's functions)
+  cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
+} else {
+  process.exitCode = await main(argv);
+}

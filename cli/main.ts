@@ -17,6 +17,9 @@ const COMMANDS: Record<string, { summary: string; load: () => Promise<{ run(args
   bench: { summary: 'run the benchmarks (same as npm run bench)', load: () => import('./commands/bench.ts') },
 };
 
+/** The sub-command names (bin/elastic-ffd.mjs runs these from the one-script build, see scripts/build-cli.mjs). */
+export const COMMAND_NAMES: readonly string[] = Object.keys(COMMANDS);
+
 function help(): string {
   const lines = ['usage: elastic-ffd <command> [options]', '', 'commands:'];
   for (const [name, c] of Object.entries(COMMANDS)) lines.push(`  ${name.padEnd(9)} ${c.summary}`);

@@ -11,9 +11,19 @@
 // (elastic-ffd/core, ...) are bundled; its dependencies (@gltf-transform/core)
 // stay imports, resolved from node_modules at run time. Written to a temporary
 // folder next to dist/cli and renamed into place, so that a failed build
-// leaves the previous one whole. Takes ~0.1 s of CPU.
+// leaves the previous one whole (and no code cache of the old bundle).
+//
+// The commands themselves run from a second build of the same sources:
+// dist/cli/cli.cjs, the whole CLI as one CommonJS script with its
+// dependencies bundled in, which bin/elastic-ffd.mjs runs through V8's code
+// cache (cli/code-cache.ts has the design note: Node 20 caches no ES
+// modules). That script calls no import() (a vm.Script cannot; esbuild turns
+// them into require()), its import.meta.url is its own file URL, it is ASCII
+// (read as latin1, faster than UTF-8), and its first line carries a build id,
+// a hash of its text, that a code cache must match. Takes ~0.3 s of CPU.
 import { build } from 'esbuild';
-import { existsSync, readFileSync, renameSync, rmSync } from 'node:fs';
+import { createHash } from 'node:crypto';
+import { existsSync, readFileSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -28,7 +38,7 @@ try {
   await build({
     absWorkingDir: root,
     // the deform pool's worker script (src/parallel/node.ts starts ./node-worker.js next to its chunk: `bench` runs the pool)
-    entryPoints: { main: 'cli/main.ts', 'node-worker': 'src/parallel/node-worker.ts' },
+    entryPoints: { main: 'cli/main.ts', 'node-worker': 'src/parallel/node-worker.ts', 'code-cache': 'cli/code-cache.ts' },
     outdir: tmp,
     bundle: true,
     splitting: true,
@@ -41,6 +51,32 @@ try {
     legalComments: 'none',
     logLevel: 'warning',
   });
+  const peerAndDev = [...Object.keys(pkg.peerDependencies ?? {}), ...Object.keys(pkg.devDependencies ?? {})].flatMap((n) => [n, `${n}/*`]);
+  const one = await build({
+    absWorkingDir: root,
+    entryPoints: ['cli/main.ts'],
+    outfile: join(tmp, 'cli.cjs'),
+    write: false,
+    bundle: true,
+    format: 'cjs',
+    platform: 'node',
+    target: 'node20',
+    // import('x') -> Promise.resolve().then(() => require('x')): a vm.Script has no import() in Node 20
+    supported: { 'dynamic-import': false },
+    define: { 'import.meta.url': '__elastic_ffd_import_meta_url' },
+    // the dependencies (@gltf-transform/core) are bundled, so that the code cache holds them too
+    external: peerAndDev,
+    charset: 'ascii',
+    legalComments: 'none',
+    logLevel: 'warning',
+  });
+  // charset 'ascii' escapes strings, regular expressions and identifiers; what is left outside ASCII is in comments
+  const body = one.outputFiles[0].text.replace(/[^\x00-\x7f]/g, '?');
+  if (!body.startsWith('"use strict";\n')) throw new Error('the CommonJS build does not start with "use strict"');
+  // after the directive, so that the script stays strict (as its ES module sources are)
+  const text = `"use strict";\nvar __elastic_ffd_import_meta_url = require("node:url").pathToFileURL(__filename).href;\n${body.slice(14)}`;
+  const id = createHash('sha256').update(text).digest('hex').slice(0, 32);
+  writeFileSync(join(tmp, 'cli.cjs'), `// elastic-ffd build ${id}\n${text}`);
   const old = `${out}.old-${process.pid}`;
   if (existsSync(out)) renameSync(out, old);
   renameSync(tmp, out);
