@@ -118,11 +118,16 @@ export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?
   // Each check runs on this one character, reset() before it (and its simTime rewound, which a wind's
   // gusts follow): a reset character runs a scenario as a new one does, bit for bit
   // (test/core/character/reset.test.ts), without building one per check.
+  // The scenario's summary says `reached` when the hand came within the tolerance in any held frame
+  // (closest <= tolerance, src/core/character/scenario.ts), and every frame here is held: the first
+  // such frame settles the answer, so the check stops there (onFrame throws), after ~11 of the 45
+  // frames on every shared model, instead of running the rest (the scenarios were ~90 of inspect's
+  // ~420 ms of CPU on CesiumMan). test/cli/inspect.test.ts compares it with the whole scenario.
   const hands = ch.limbs.map((_, i) => ch.handPosition([0, 0, 0], i));
   const reaches = (limb: string, target: [number, number, number]) => {
     ch.reset();
     ch.simTime = 0;
-    return runScenario(ch, { limb, target, hold: 1.5, duration: 1.5, fps: 30 }).summary.reached;
+    return reachesTarget(ch, limb, target);
   };
   return ch.limbs.map((l, i) => {
     const root = roots[i], hand = hands[i];
@@ -151,6 +156,25 @@ export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?
       stretchReached: !!found,
     };
   });
+}
+
+/** The reach check of `suggestTargets`: its scenario (hold and duration 1.5 s at 30 fps, every frame held). */
+export const TARGET_CHECK = { hold: 1.5, duration: 1.5, fps: 30 } as const;
+
+class Reached extends Error {}
+
+/**
+ * Whether the reach scenario `TARGET_CHECK` on `ch` (from its current state)
+ * reports `summary.reached`, run only up to the first frame that settles it.
+ */
+export function reachesTarget(ch: Character, limb: string, target: [number, number, number]): boolean {
+  const tolerance = ch.options.reachedTolerance * ch.limbs[ch.limbIndex(limb, 'scenario.limb')].restReachLength;
+  try {
+    return runScenario(ch, { limb, target, ...TARGET_CHECK }, (f) => { if (f.target !== null && f.distance <= tolerance) throw new Reached(); }).summary.reached;
+  } catch (e) {
+    if (e instanceof Reached) return true;
+    throw e;
+  }
 }
 
 /** One animation clip of the model. */

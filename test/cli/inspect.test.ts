@@ -6,7 +6,7 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { captureCli } from '../helpers/cli.ts';
-import { boneTree, compactJson, inspectCharacter } from '../../cli/commands/inspect.ts';
+import { boneTree, compactJson, inspectCharacter, reachesTarget, TARGET_CHECK } from '../../cli/commands/inspect.ts';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../src/core/builtin/index.ts';
 import { Character } from '../../src/core/character/index.ts';
 import { runScenario } from '../../src/core/character/scenario.ts';
@@ -180,6 +180,33 @@ describe('inspect', () => {
       });
     }
     expect(checked).toBeGreaterThanOrEqual(4);
+  });
+
+  // inspect's stretch-target check stops at the first frame that settles `summary.reached`: it must give
+  // the whole scenario's answer. Targets swept from well within reach to well beyond it (the answer flips
+  // on the way), on one character reset between runs as inspect does, against a new character's full run.
+  it('the early-stopping reach check gives the full scenario\'s summary.reached, on both sides of the reach', async () => {
+    const cases: [string, CharacterModel, RigDesc][] = [['built-in', createBuiltinCharacter(), BUILTIN_RIG]];
+    if (HAVE_MODELS) for (const f of ['CesiumMan.glb', 'RiggedSimple.glb']) { const { model } = await loadGltf(modelPath(f)); cases.push([f, model, autoRig(model).rig]); }
+    let reached = 0, missed = 0;
+    for (const [name, model, rig] of cases) {
+      const ch = new Character(model, rig, { cpuDeform: false });
+      ch.limbs.forEach((l, i) => {
+        const root = ch.chainRoot([0, 0, 0], i), h = ch.handPosition([0, 0, 0], i);
+        const d = [h[0] - root[0], h[1] - root[1], h[2] - root[2]], n = Math.hypot(d[0], d[1], d[2]);
+        for (let k = 0; k <= 12; k++) {
+          const dist = 0.6 * ch.restReach(i) + (k / 12) * (1.5 * ch.maxReach(i) - 0.6 * ch.restReach(i));
+          const target: [number, number, number] = [root[0] + (dist * d[0]) / n, root[1] + (dist * d[1]) / n + 0.05 * n, root[2] + (dist * d[2]) / n];
+          const full = runScenario(new Character(model, rig, { cpuDeform: false }), { limb: l.name, target, ...TARGET_CHECK }).summary.reached;
+          ch.reset();
+          ch.simTime = 0;
+          expect(reachesTarget(ch, l.name, target), `${name} ${l.name} ${dist}`).toBe(full);
+          if (full) reached++; else missed++;
+        }
+      });
+    }
+    expect(reached).toBeGreaterThan(4);
+    expect(missed).toBeGreaterThan(4);
   });
 
   it('draws a tree and keeps short arrays on one line', () => {
