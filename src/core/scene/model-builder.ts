@@ -528,8 +528,14 @@ function computeTails(
     }
     dirs.set(b, d);
   }
+  // Per vertex: the skin matrix sum_j w_j * (W_j * IBM_j), with each joint's W_j * IBM_j made once
+  // (the same product, so the same bits, as making it per influence: that was ~28 of inspect's ~60 ms
+  // building CesiumMan's model, in a CPU profile of the built CLI).
   const extent = new Map<number, number>();
-  const skin = mat4.create(), wi = mat4.create();
+  const skin = mat4.create();
+  const jointSkin = new Float64Array(B * 16), made = new Uint8Array(B);
+  const dirOf: ([number, number, number] | undefined)[] = new Array(B);
+  for (const [b, d] of dirs) dirOf[b] = d;
   const nv = mesh.positions.length / 3;
   for (let i = 0; i < nv; i++) {
     let best = -1, bw = 0;
@@ -537,20 +543,21 @@ function computeTails(
       const w = mesh.weights[i * MAX_INFLUENCES + s];
       if (w > bw) { bw = w; best = mesh.joints[i * MAX_INFLUENCES + s]; }
     }
-    if (bw < 0.5 || !dirs.has(best)) continue;
+    const d = bw < 0.5 ? undefined : dirOf[best];
+    if (d === undefined) continue;
     // rest world position: sum_j w_j * W_j * IBM_j * p
     for (let k = 0; k < 16; k++) skin[k] = 0;
     for (let s = 0; s < MAX_INFLUENCES; s++) {
       const w = mesh.weights[i * MAX_INFLUENCES + s];
       if (w === 0) continue;
       const j = mesh.joints[i * MAX_INFLUENCES + s];
-      mat4.multiply(wi, nodes[boneNodes[j]].world, skeleton.inverseBindMatrices.subarray(j * 16, j * 16 + 16));
-      for (let k = 0; k < 16; k++) skin[k] += w * wi[k];
+      if (!made[j]) { mat4.multiply(jointSkin.subarray(j * 16, j * 16 + 16), nodes[boneNodes[j]].world, skeleton.inverseBindMatrices.subarray(j * 16, j * 16 + 16)); made[j] = 1; }
+      for (let k = 0; k < 16; k++) skin[k] += w * jointSkin[j * 16 + k];
     }
     v[0] = mesh.positions[i * 3]; v[1] = mesh.positions[i * 3 + 1]; v[2] = mesh.positions[i * 3 + 2];
     mat4.transformPoint(v, skin, v);
-    const h = head(best), d = dirs.get(best)!;
-    const e = (v[0] - h[0]) * d[0] + (v[1] - h[1]) * d[1] + (v[2] - h[2]) * d[2];
+    const hw = nodes[boneNodes[best]].world;
+    const e = (v[0] - hw[12]) * d[0] + (v[1] - hw[13]) * d[1] + (v[2] - hw[14]) * d[2];
     if (e > (extent.get(best) ?? 0)) extent.set(best, e);
   }
   for (const b of need) {
