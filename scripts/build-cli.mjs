@@ -20,7 +20,12 @@
 // modules). That script calls no import() (a vm.Script cannot; esbuild turns
 // them into require()), its import.meta.url is its own file URL, it is ASCII
 // (read as latin1, faster than UTF-8), and its first line carries a build id,
-// a hash of its text, that a code cache must match. Takes ~0.3 s of CPU.
+// a hash of its text, that a code cache must match. In it, the WebAssembly
+// kernels' base64 module (src/core/wasm/kernels-wasm.ts, 0.6 MB of string
+// literals) is replaced by one that reads the same bytes from
+// dist/cli/kernels.wasm, written here from that module's own string: the
+// script and its code cache are ~40% smaller and the string is made natively.
+// Takes ~0.3 s of CPU.
 import { build } from 'esbuild';
 import { createHash } from 'node:crypto';
 import { existsSync, readFileSync, renameSync, rmSync, writeFileSync } from 'node:fs';
@@ -51,6 +56,26 @@ try {
     legalComments: 'none',
     logLevel: 'warning',
   });
+  // the kernels' bytes, from the module the sources use (its exports: exactly KERNELS_WASM_BASE64)
+  const kernelsModule = join(root, 'src', 'core', 'wasm', 'kernels-wasm.ts');
+  const k = await build({ absWorkingDir: root, entryPoints: [kernelsModule], bundle: true, write: false, format: 'cjs', platform: 'neutral', logLevel: 'warning' });
+  const km = { exports: {} };
+  new Function('module', 'exports', k.outputFiles[0].text)(km, km.exports);
+  if (Object.keys(km.exports).join() !== 'KERNELS_WASM_BASE64' || typeof km.exports.KERNELS_WASM_BASE64 !== 'string') {
+    throw new Error(`src/core/wasm/kernels-wasm.ts no longer exports just the string KERNELS_WASM_BASE64 (it exports ${Object.keys(km.exports).join(', ')}): update scripts/build-cli.mjs`);
+  }
+  const wasm = Buffer.from(km.exports.KERNELS_WASM_BASE64, 'base64');
+  if (wasm.toString('base64').replace(/=+$/, '') !== km.exports.KERNELS_WASM_BASE64.replace(/=+$/, '')) throw new Error('src/core/wasm/kernels-wasm.ts: not canonical base64');
+  writeFileSync(join(tmp, 'kernels.wasm'), wasm);
+  const kernelsFromFile = {
+    name: 'kernels-from-file',
+    setup(b) {
+      b.onLoad({ filter: /[\\/]src[\\/]core[\\/]wasm[\\/]kernels-wasm\.ts$/ }, () => ({
+        loader: 'js',
+        contents: 'export const KERNELS_WASM_BASE64 = require("node:fs").readFileSync(require("node:path").join(__dirname, "kernels.wasm")).toString("base64");\n',
+      }));
+    },
+  };
   const peerAndDev = [...Object.keys(pkg.peerDependencies ?? {}), ...Object.keys(pkg.devDependencies ?? {})].flatMap((n) => [n, `${n}/*`]);
   const one = await build({
     absWorkingDir: root,
@@ -66,6 +91,7 @@ try {
     define: { 'import.meta.url': '__elastic_ffd_import_meta_url' },
     // the dependencies (@gltf-transform/core) are bundled, so that the code cache holds them too
     external: peerAndDev,
+    plugins: [kernelsFromFile],
     charset: 'ascii',
     legalComments: 'none',
     logLevel: 'warning',

@@ -6,7 +6,7 @@
 // keys the cache on the bundle's build id, size and time), and the CLI run
 // from the TypeScript sources in this process.
 import { execFile } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, utimesSync, writeFileSync } from 'node:fs';
+import { copyFileSync, cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, utimesSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
@@ -127,6 +127,26 @@ describe('the built CLI through its code cache', () => {
     expect(buildId(text)).toMatch(/^[0-9a-f]{32}$/);
     expect(text.split('\n')[1]).toBe('"use strict";');
     expect(text).not.toMatch(/[^\w$.]import\(\s*["'`]/);
+  });
+
+  it('the bundle reads the kernels from dist/cli/kernels.wasm: the bytes kernels-wasm.ts embeds, no base64 copy in the script', async () => {
+    const { KERNELS_WASM_BASE64 } = await import('../../src/core/wasm/kernels-wasm.ts');
+    const { decodeBase64 } = await import('../../src/core/wasm/runtime.ts');
+    const wasm = readFileSync(join(root, 'dist', 'cli', 'kernels.wasm'));
+    expect(Buffer.from(decodeBase64(KERNELS_WASM_BASE64)).equals(wasm)).toBe(true);
+    const text = readFileSync(join(root, 'dist', 'cli', 'cli.cjs'), 'latin1');
+    expect(text).not.toContain(KERNELS_WASM_BASE64.slice(0, 100));
+    // the script reads that file: without it the command cannot start
+    const copy = mkdtempSync(join(dir, 'nowasm-'));
+    mkdirSync(join(copy, 'bin'));
+    cpSync(join(root, 'dist'), join(copy, 'dist'), { recursive: true });
+    copyFileSync(bin, join(copy, 'bin', 'elastic-ffd.mjs'));
+    const ok = await run(process.execPath, [join(copy, 'bin', 'elastic-ffd.mjs'), 'inspect', '--builtin'], { cwd: copy, env: bare, maxBuffer: 16 << 20 });
+    expect(ok.stdout).toMatch(/built-in character 'builtin'/);
+    rmSync(join(copy, 'dist', 'cli', 'kernels.wasm'));
+    const err = await run(process.execPath, [join(copy, 'bin', 'elastic-ffd.mjs'), 'inspect', '--builtin'], { cwd: copy, env: bare }).then(() => null, (e: { code: number; stderr: string }) => e);
+    expect(err?.code).not.toBe(0);
+    expect(err?.stderr).toMatch(/kernels\.wasm/);
   });
 
   const cases: [string, string[]][] = [['--builtin', ['inspect', '--builtin']]];
