@@ -32,6 +32,13 @@ if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
   process.exitCode = await cli.exports.main(argv);
   // what the cache holds: the command, and whether it read a model file (the glTF reader's functions)
   cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
+  // Exit once stdout and stderr have taken everything written: what node would still do here is
+  // V8's housekeeping, mostly an incremental mark-compact of the heap finished before exit
+  // (10-27 ms between main's end and the exit event on inspect CesiumMan.glb, --trace-gc).
+  let open = 2;
+  const flushed = () => { if (--open === 0) process.exit(); };
+  process.stdout.write('', flushed);
+  process.stderr.write('', flushed);
 } else {
   process.exitCode = await main(argv);
 }
