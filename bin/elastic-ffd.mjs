@@ -26,8 +26,8 @@ if (fromSource) {
   }
 }
 if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
-  const { loadCachedScript } = await import('../dist/cli/code-cache.js');
-  const file = new URL('../dist/cli/cli.cjs', import.meta.url).pathname;
+  const [{ loadCachedScript }, { fileURLToPath }] = await Promise.all([import('../dist/cli/code-cache.js'), import('node:url')]);
+  const file = fileURLToPath(new URL('../dist/cli/cli.cjs', import.meta.url));
   const cli = loadCachedScript(file, process.env.ELASTIC_FFD_CODE_CACHE === '0' ? null : `${file}.cache`);
   process.exitCode = await cli.exports.main(argv);
   // what the cache holds: the command, and whether it read a model file (the glTF reader's functions)

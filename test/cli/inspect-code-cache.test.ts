@@ -137,12 +137,15 @@ describe('the built CLI through its code cache', () => {
     const text = readFileSync(join(root, 'dist', 'cli', 'cli.cjs'), 'latin1');
     expect(text).not.toContain(KERNELS_WASM_BASE64.slice(0, 100));
     // the script reads that file: without it the command cannot start
-    const copy = mkdtempSync(join(dir, 'nowasm-'));
+    // (in a folder whose path has a space and a '%20': the bundle and its cache are found by path, not URL)
+    const copy = mkdtempSync(join(dir, 'no wasm %20-'));
     mkdirSync(join(copy, 'bin'));
     cpSync(join(root, 'dist'), join(copy, 'dist'), { recursive: true });
+    rmSync(join(copy, 'dist', 'cli', 'cli.cjs.cache'), { force: true });
     copyFileSync(bin, join(copy, 'bin', 'elastic-ffd.mjs'));
-    const ok = await run(process.execPath, [join(copy, 'bin', 'elastic-ffd.mjs'), 'inspect', '--builtin'], { cwd: copy, env: bare, maxBuffer: 16 << 20 });
+    const ok = await run(process.execPath, [join(copy, 'bin', 'elastic-ffd.mjs'), 'inspect', '--builtin'], { cwd: copy, maxBuffer: 16 << 20 });
     expect(ok.stdout).toMatch(/built-in character 'builtin'/);
+    expect(header(join(copy, 'dist', 'cli', 'cli.cjs.cache')).workloads).toEqual(['inspect']);
     rmSync(join(copy, 'dist', 'cli', 'kernels.wasm'));
     const err = await run(process.execPath, [join(copy, 'bin', 'elastic-ffd.mjs'), 'inspect', '--builtin'], { cwd: copy, env: bare }).then(() => null, (e: { code: number; stderr: string }) => e);
     expect(err?.code).not.toBe(0);
