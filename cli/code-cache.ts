@@ -3,14 +3,17 @@
  * V8's code cache: Node 20 has no compile cache for ES modules
  * (module.enableCompileCache is Node 22), but `vm.Script` takes `cachedData`,
  * the bytecode of every function a previous run compiled. With it a command
- * skips parsing and compiling the 1.7 MB bundle and every function it calls
+ * skips parsing and compiling the 1.0 MB script and every function it calls
  * lazily.
  *
- * Design note (speed, measured with scripts/time-commands.mjs, see README
- * "The command line and the test suite"):
- * - Why: `inspect CesiumMan.glb` spent about 60 ms of its ~450 ms of CPU
- *   compiling modules (and more compiling its functions lazily as it ran);
- *   the cache takes that to a few ms of deserialising.
+ * Design note (speed; README "The command line and the test suite" has the
+ * figures and commands):
+ * - Why: the command's start compiled its modules (compileSourceTextModule
+ *   was the largest item of a CPU profile of `inspect CesiumMan.glb`, ~37 of
+ *   500 ms) and then each function as it first ran. Measured at 18:39 UTC
+ *   (2026-12-18, the 2-core AMD EPYC, load ~7, median of 11 runs): loading
+ *   the script 24.6 ms without the cache, 11.2 ms with it; the whole
+ *   `inspect CesiumMan.glb` 420 -> 370 ms of CPU (scripts' /usr/bin/time).
  * - Safety: a cache is used only when its header names this exact bundle:
  *   the build id the build wrote on the bundle's first line (a hash of its
  *   text), the bundle's size and modification time, the Node version, V8
@@ -22,9 +25,10 @@
  *   payload crashed node (segmentation fault). So the cache is written and
  *   read with V8's `--verify-snapshot-checksum` switched on around the two
  *   calls (and off again), which makes V8 checksum the payload and reject a
- *   damaged one (test/cli/inspect-code-cache.test.ts plants both). A cache never changes what runs, only whether
- *   V8 compiles it again: the output is the same with and without one
- *   (test/cli/build.test.ts compares them).
+ *   damaged one (test/cli/inspect-code-cache.test.ts plants both). A cache
+ *   never changes what runs, only whether V8 compiles it again: the output is
+ *   the same with and without one (the same test compares them, and with
+ *   the output of the sources).
  * - Writing: after a run that had no usable cache, or ran a kind of work the
  *   cache was not made from (`workload`: the command and whether it read a
  *   model file), the cache is rewritten with what this run compiled, to a

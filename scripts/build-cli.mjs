@@ -6,10 +6,12 @@
 //
 // esbuild (a devDependency) bundles cli/main.ts and what it imports from src/
 // and bench/ as ES modules for Node 20, one chunk per sub-command and shared
-// chunks (`splitting`), so `elastic-ffd --help` loads main.js alone and a
-// command loads only its own code. The package's own entries
-// (elastic-ffd/core, ...) are bundled; its dependencies (@gltf-transform/core)
-// stay imports, resolved from node_modules at run time. Written to a temporary
+// chunks (`splitting`): `elastic-ffd --help` loads main.js alone, the deform
+// pool's worker script (node-worker.js) runs from these chunks, and so does a
+// program that imports dist/cli/main.js and calls main(). The package's own
+// entries (elastic-ffd/core, ...) are bundled; its dependencies
+// (@gltf-transform/core) stay imports, resolved from node_modules at run
+// time. code-cache.js is cli/code-cache.ts for the bin. Written to a temporary
 // folder next to dist/cli and renamed into place, so that a failed build
 // leaves the previous one whole (and no code cache of the old bundle).
 //
@@ -25,7 +27,7 @@
 // literals) is replaced by one that reads the same bytes from
 // dist/cli/kernels.wasm, written here from that module's own string: the
 // script and its code cache are ~40% smaller and the string is made natively.
-// Takes ~0.3 s of CPU.
+// Takes ~0.2 s of CPU (/usr/bin/time, esbuild's process included).
 import { build } from 'esbuild';
 import { createHash } from 'node:crypto';
 import { existsSync, readFileSync, renameSync, rmSync, writeFileSync } from 'node:fs';
