@@ -121,8 +121,9 @@ export function suggestTargets(model: CharacterModel, rig: RigDesc, vertexLists?
   // The scenario's summary says `reached` when the hand came within the tolerance in any held frame
   // (closest <= tolerance, src/core/character/scenario.ts), and every frame here is held: the first
   // such frame settles the answer, so the check stops there (onFrame throws), after ~11 of the 45
-  // frames on every shared model, instead of running the rest (the scenarios were ~90 of inspect's
-  // ~420 ms of CPU on CesiumMan). test/cli/inspect.test.ts compares it with the whole scenario.
+  // frames on every shared model, instead of running the rest (the scenarios were ~90 ms of the
+  // ~500 ms of samples in a CPU profile of inspect CesiumMan.glb, 17:57 UTC).
+  // test/cli/inspect.test.ts compares it with the whole scenario.
   const hands = ch.limbs.map((_, i) => ch.handPosition([0, 0, 0], i));
   const reaches = (limb: string, target: [number, number, number]) => {
     ch.reset();

@@ -529,8 +529,8 @@ function computeTails(
     dirs.set(b, d);
   }
   // Per vertex: the skin matrix sum_j w_j * (W_j * IBM_j), with each joint's W_j * IBM_j made once
-  // (the same product, so the same bits, as making it per influence: that was ~28 of inspect's ~60 ms
-  // building CesiumMan's model, in a CPU profile of the built CLI).
+  // (the same product, so the same bits, as making it per influence: that took ~28 of the ~64 ms of
+  // building CesiumMan's model in a CPU profile of `elastic-ffd inspect`, ~5 ms after).
   const extent = new Map<number, number>();
   const skin = mat4.create();
   const jointSkin = new Float64Array(B * 16), made = new Uint8Array(B);
