@@ -176,6 +176,7 @@ describe('WebAssembly FFD kernel', () => {
         worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
       }
       // measured 2.1e-5 and 9.8e-5 (the bounds 5e-5 and 3e-4 are below ulp / smallest size, 6.8e-5 and 1.1e-3)
+      console.log(`[far] lattice ${off} m from the origin: normals within ${worstN.toExponential(2)} of the JS kernel's`);
       expect(worstN).toBeLessThan(off === 1e3 ? 5e-5 : 3e-4);
     }
   });
