@@ -102,6 +102,85 @@ describe('WebAssembly FFD kernel', () => {
     expect(worstN).toBeLessThan(1e-6);
   });
 
+  it('normals path on both sides of the power form in t (kernels.c HORNER_MAX_M 2, HORNER_MAX_N 3): every l, m 1..3, n 1..4, contiguous and listed with blend, bone matrices, in place', () => {
+    // Session 7 sums the middle axis by Horner (power form) on the normals path only where m <= 2 and
+    // n <= 3: m = 1 (one Horner step, e_t = c_1), m = 2 (the shared product c_2 t) and the Bernstein
+    // neighbours m = 3 and n = 4, specialised or generic (most of these triples are generic: ffd4 alone).
+    // The truth is the JS f32 kernel (float64 arithmetic). Listed groups partly consecutive (kernels.c run_of)
+    // and a tail of 1 (13 listed). Seen to fail with e_t's update planted at j < M (the derivative in t of every
+    // m <= 2 triple wrong) and with power_mid's difference summed to j < q (its last term dropped).
+    const bone = mat4.fromRotationTranslationScale(mat4.create(), [0.2, -0.1, Math.sin(0.3), Math.cos(0.3)], [0.3, 1, -0.2], [1.1, 0.9, 1.2]) as Float64Array;
+    const inv = mat4.invert(mat4.create(), bone) as Float64Array;
+    const idx = new Uint32Array([0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12, 14]);
+    const blend = new Float32Array(idx.length).map((_, q) => 0.25 + 0.75 * ((q * 37) % 13) / 12);
+    let worstP = 0, worstN = 0, worstPfull = 0, triples = 0;
+    for (let l = 1; l <= 8; l++) for (let m = 1; m <= 3; m++) for (let n = 1; n <= 4; n++) {
+      const degree: Degree3 = [l, m, n];
+      // positions on the normals path at full amplitude (the largest power-form coefficients)
+      const full = randomVolume(degree, 500 + l * 16 + m * 4 + n);
+      const fp = randomPoints(full, 13, l + 10 * m + 100 * n);
+      const a = runBoth(full, fp.p, fp.nrm, { normals: true });
+      expect(a.wasm.j.lastPath).toBe('wasm');
+      expect(a.wasm.inside).toBe(a.js.inside);
+      worstPfull = Math.max(worstPfull, maxDiff(a.wasm.pos, a.js.pos));
+      // a fold-free lattice for the normals (J^-T n well conditioned)
+      const v = randomVolume(degree, 700 + l * 16 + m * 4 + n, 0.3 * Math.min(...SIZE) / Math.max(...degree));
+      const { p, nrm } = randomPoints(v, 15, l + 10 * m + 100 * n);
+      const world = p.slice(), tmp = new Float64Array(3);
+      for (let q = 0; q < 15; q++) { tmp.set(p.subarray(q * 3, q * 3 + 3)); mat4.transformPoint(tmp, bone, tmp); world.set(tmp, q * 3); }
+      for (const s of [{ normals: true }, { normals: true, indices: idx, blend, to: inv, from: bone, inPlace: true }] as Setup[]) {
+        const { js, wasm } = runBoth(v, s.to ? world : p, nrm, s);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        worstP = Math.max(worstP, maxDiff(wasm.pos, js.pos));
+        worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+      triples++;
+    }
+    expect(triples).toBe(96);
+    expect(worstPfull / BOX).toBeLessThan(1e-6);
+    expect(worstP / BOX).toBeLessThan(1e-6);
+    expect(worstN).toBeLessThan(1e-6);
+  });
+
+  it('a lattice 1e3 and 1e4 m from the origin: positions within 1 float32 ulp of the coordinate, normals within the coordinate\'s resolution in the box', () => {
+    // The 1e-6-of-the-box bound above holds for boxes near the origin. Far from it the float32 coordinates set the
+    // error, whichever form the sums take: the output is a float32 (1 ulp of 1e4 is 9.8e-4 m, 4.9e-4 of this 2 m
+    // box), and the kernel's box coordinates (x - origin, float32 with the origin rounded to float32) are off by up
+    // to half an ulp of the coordinate, which moves the Jacobian, hence the normals. Measured (session 7, the same
+    // with session 6's binary, so not from the power form in t): normals 1.1-2.7e-5 at 1e3 m, 0.9-2.0e-4 at 1e4 m,
+    // against ~2e-7 near the origin; positions exactly 1 ulp of the coordinate at most. Seen to fail with the box
+    // coordinates planted in ffd4's expanded form (x . a - origin . a, float32: the generic triples' normals 5.4e-4 at
+    // 1e4 m), which every test near the origin passes.
+    const ulp = (x: number) => 2 ** (Math.floor(Math.log2(Math.abs(x))) - 23);
+    for (const off of [1e3, 1e4]) {
+      let worstN = 0;
+      for (const degree of [[4, 2, 2], [3, 2, 2], [2, 2, 2], [5, 2, 3], [3, 3, 3], [2, 5, 1]] as Degree3[]) {
+        const r = rng(off + degree[0] * 100 + degree[1] * 10 + degree[2]);
+        const axes = randomAxes(r), origin = [off + 0.37, -0.7 * off + 0.11, 0.3 * off - 0.2];
+        const rest = restGrid({ degree, origin, axes, size: SIZE });
+        const amp = 0.3 * Math.min(...SIZE) / Math.max(...degree);
+        const v = createVolume({ degree, origin, size: SIZE, axes, controlPoints: rest.map((x) => x + (r() - 0.5) * 2 * amp), precision: 'f32' });
+        // inside, 1% of the box or more from its faces (nearer than ~1 ulp of the coordinate the two kernels' inside
+        // tests can disagree: with points in [-0.1, 1.1] one vertex of 203 at 1e4 m, its normal 0.076 off)
+        const { p, nrm } = randomPoints(v, 203, off % 97 + degree[0]);
+        for (let q = 0; q < 203; q++) {
+          const f = [0, 1, 2].map((a) => (0.01 + 0.98 * r()) * v.size[a]);
+          for (let a = 0; a < 3; a++) p[q * 3 + a] = v.origin[a] + f[0] * v.axes[a] + f[1] * v.axes[3 + a] + f[2] * v.axes[6 + a];
+        }
+        const { js, wasm } = runBoth(v, p, nrm, { normals: true });
+        expect(js.inside).toBe(203);
+        expect(wasm.j.lastPath).toBe('wasm');
+        expect(wasm.inside).toBe(js.inside);
+        for (let i = 0; i < p.length; i++) expect(Math.abs(wasm.pos[i] - js.pos[i])).toBeLessThanOrEqual(ulp(js.pos[i]));
+        worstN = Math.max(worstN, maxDiff(wasm.nrm!, js.nrm!));
+      }
+      // measured 2.1e-5 and 9.8e-5 (the bounds 5e-5 and 3e-4 are below ulp / smallest size, 6.8e-5 and 1.1e-3)
+      console.log(`[far] lattice ${off} m from the origin: normals within ${worstN.toExponential(2)} of the JS kernel's`);
+      expect(worstN).toBeLessThan(off === 1e3 ? 5e-5 : 3e-4);
+    }
+  });
+
   it('specialised degrees (4,2,2 3,3,3 3,2,2 2,2,2 1,1,1: power bases, innermost axis by Horner) within 1e-6 in every mode', () => {
     // positions and normals; contiguous and listed; blend and bone matrices; the
     // full displacement amplitude (0.25 of the box: the largest power-form
@@ -226,10 +305,14 @@ describe('WebAssembly FFD kernel', () => {
     const bits = (a: ArrayLike<number>) => Array.from(new Uint32Array(Float32Array.from(a).buffer));
     for (const degree of [[3, 3, 3], [3, 2, 2], [2, 2, 2]] as Degree3[]) {
       const v = randomVolume(degree, 13);
-      const n = 80;
+      const n = 120;
       const { p, nrm } = randomPoints(v, n, 5 + degree[0]);
-      // 0..35 consecutive (three runs of 12), then every other vertex (no run)
-      const idx = new Uint32Array(Array.from({ length: n }, (_, q) => q).filter((q) => q < 36 || q % 2 === 0));
+      // 0..35 consecutive (three runs of 12); then two groups consecutive but for one step (36..46, 48: the
+      // last; 50, 51, 53..62: the third), then every other vertex (no run), the last 4 through the tail.
+      // The two partly consecutive groups fail with run_of planted to look at the first two numbers only.
+      const range = (a: number, b: number) => Array.from({ length: b - a }, (_, q) => a + q);
+      const idx = new Uint32Array([...range(0, 36), ...range(36, 47), 48, 50, 51, ...range(53, 63), ...range(64, n).filter((q) => q % 2 === 0)]);
+      expect(idx.length).toBe(7 * 12 + 4);
       const r = rng(3);
       for (const withBlend of [false, true]) {
         const blend = withBlend ? new Float32Array(idx.length).map(() => 0.2 + 0.8 * r()) : null;
