@@ -533,10 +533,16 @@ export class BoneLattice {
   /** The last measureTail() result (bone-space units). */
   tailOffset = 0;
 
-  /** tailDisplacement(), kept in `tailOffset` for the rest of the frame. */
-  measureTail(): number {
-    this.tailOffset = this.tailDisplacement();
-    return this.tailOffset;
+  /**
+   * tailDisplacement() into `tailOffset`, for the rest of the frame (per frame: HierarchyOffsetsJob).
+   * It returns nothing and calls nothing that returns a float: V8 passes a float across a call
+   * that it does not inline as a new heap number. Through tsx the call was inlined, but in the
+   * esbuild bundle it was not, and the bundle allocated 16 B per lattice per frame here
+   * (test/core/character/bundle-allocation.test.ts).
+   */
+  measureTail(): void {
+    const q = evaluatePoint(this.tmp, this.volume, this.tail), t = this.tail, d = this.dir;
+    this.tailOffset = (q[0] - t[0]) * d[0] + (q[1] - t[1]) * d[1] + (q[2] - t[2]) * d[2];
   }
 
   /** Current stretch ratio of the segment: deformed length / rest length. */

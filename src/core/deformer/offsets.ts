@@ -15,9 +15,9 @@
 import { ElasticFFDError } from '../errors.ts';
 import type { BoneLattice } from './bone-lattice.ts';
 
-/** out[child] = d * lat.dir for every child of the lattice's bone (bone-space units). Allocates nothing. */
-export function writeChildOffsets(out: Float64Array, lat: BoneLattice, children: Int32Array, d: number): void {
-  const dir = lat.dir;
+/** out[child] = lat.childOffset * lat.dir for every child of the lattice's bone (bone-space units). Allocates nothing. */
+export function writeChildOffsets(out: Float64Array, lat: BoneLattice, children: Int32Array): void {
+  const dir = lat.dir, d = lat.childOffset;
   for (let c = 0; c < children.length; c++) {
     const k = children[c] * 3;
     out[k] = d * dir[0]; out[k + 1] = d * dir[1]; out[k + 2] = d * dir[2];
@@ -78,9 +78,9 @@ export class HierarchyOffsetsJob {
     const out = this.offsets!, lats = this.lattices;
     for (let i = 0; i < lats.length; i++) {
       const lat = lats[i];
-      const d = lat.measureTail();
-      lat.childOffset = d; // the lattice takes it out of the vertices it deforms (BoneLattice.deform)
-      writeChildOffsets(out, lat, this.children[lat.bone], d);
+      lat.measureTail();
+      lat.childOffset = lat.tailOffset; // the lattice takes it out of the vertices it deforms (BoneLattice.deform)
+      writeChildOffsets(out, lat, this.children[lat.bone]);
     }
   }
 }

@@ -1,7 +1,8 @@
 // Nothing is allocated per frame in steady state (issue 14): Character.update
 // with the WASM and the JS kernels, plain reaching, an animated character
 // reaching, releasing and cross-fading, and reaching with gravity, gusty wind
-// and colliders.
+// and colliders; the plain and the animated WASM cases also with the core as
+// an esbuild bundle, the code shape the CLI ships (bundle() below).
 //
 // Method. Each case runs in a child Node process whose young generation is
 // fixed at 128 MB (--min- and --max-semi-space-size), so a window of frames
@@ -88,7 +89,10 @@
 // fixed and collections ran during its window.
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { buildSync } from 'esbuild';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
 
@@ -107,7 +111,7 @@ interface Windows { perFrame: number; windows: number[]; gcs: number[] }
  * that was never taken before), runs PLANT_SETTLE frames for V8 to optimise
  * the frame again, and measures three more windows: `planted`.
  */
-function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { paths: string; planted: Windows | null } {
+function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = false): Windows & { paths: string; planted: Windows | null } {
   const setup = {
     plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
     // (the default character: on SMALL this case allocates now and then, see the header)
@@ -125,9 +129,11 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { 
     : 'ch.reach(0, target);';
   const script = `
     import v8 from 'node:v8';
-    import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+    ${bundled
+      ? `import { BUILTIN_RIG, createBuiltinCharacter, Character, swingClip } from ${JSON.stringify(pathToFileURL(bundle()).href)};`
+      : `import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
     import { Character } from './src/core/character/index.ts';
-    import { swingClip } from './test/helpers/swing-clip.ts';
+    import { swingClip } from './test/helpers/swing-clip.ts';`}
     ${setup}
     const root = ch.chainRoot([0, 0, 0], 0);
     const r = ch.restReach(0) * 1.6;
@@ -174,14 +180,39 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { 
     }
     console.log(JSON.stringify({ windows, gcs, paths, planted }));
   `;
-  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', ...(bundled ? [] : ['--import', 'tsx']), '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const r = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[]; gcs: number[]; paths: string; planted: { windows: number[]; gcs: number[] } | null };
   const best = ({ windows, gcs }: { windows: number[]; gcs: number[] }, what: string): Windows => {
     const clean = windows.filter((_, i) => gcs[i] === 0);
-    console.log(`[allocation] ${kind} ${kernel}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
+    console.log(`[allocation] ${kind} ${kernel}${bundled ? ' (bundled)' : ''}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
     return { perFrame: clean.length > 0 ? Math.min(...clean) : Infinity, windows, gcs };
   };
   return { ...best(r, ''), paths: r.paths, planted: r.planted ? best(r.planted, ' (planted)') : null };
+}
+
+let bundlePath: string | null = null;
+/**
+ * The core as one esbuild bundle (ES2022, as the CLI's build and the app's Vite build target),
+ * built once per run into test-output/. V8 inlines by the code's shape, and a bundle's shape is
+ * not the sources': through tsx BoneLattice.measureTail's float result was inlined away, in the
+ * bundle it was a new 16 B number per lattice per frame (48 B a frame; found by s7-suite,
+ * 2026-12-18, and fixed in src/core/deformer/bone-lattice.ts).
+ */
+function bundle(): string {
+  if (bundlePath) return bundlePath;
+  const dir = join(root, 'test-output');
+  mkdirSync(dir, { recursive: true });
+  const out = join(dir, 'allocation-core.mjs');
+  buildSync({
+    stdin: {
+      contents: `export { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+        export { Character } from './src/core/character/index.ts';
+        export { swingClip } from './test/helpers/swing-clip.ts';`,
+      resolveDir: root, sourcefile: 'allocation-entry.ts', loader: 'ts',
+    },
+    bundle: true, format: 'esm', platform: 'node', target: 'es2022', outfile: out, logLevel: 'warning',
+  });
+  return (bundlePath = out);
 }
 
 /** What decides which per-frame code runs, for a character with colliders, gravity and wind after 5 frames of reaching. */
@@ -236,6 +267,15 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
         expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
       }, 240_000); // 9,500 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
     }
+  }
+
+  // The same code as an esbuild bundle, the shape the CLI ships and a user's bundler makes (see bundle()).
+  for (const kind of ['plain', 'animated'] as const) {
+    it(`${kind === 'plain' ? 'reaching' : 'animated, reaching, releasing and cross-fading'}, wasm kernels, the core bundled by esbuild: < ${BOUND} B a frame`, () => {
+      const m = measure(kind, 'wasm', false, true);
+      expect(m.paths.split(',')[0]).toBe('wasm');
+      expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
+    }, 240_000);
   }
 
   it('the measurement sees one 16-byte number allocated per frame (planted)', () => {
