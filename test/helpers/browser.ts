@@ -12,7 +12,7 @@
  * `sharedBrowser` call launches its own.
  *
  * Simulated time: an app page opened with `driven: true` is *driven*. Playwright's clock is
- * installed before the app loads and paused at its load event (the app's first frames then
+ * installed and paused before the app loads (the app's first frames then
  * run on the paused clock, 16 ms of page time each), so nothing runs by
  * itself (no frames, no timers); the test moves the page on with `step(page,
  * n)` (n frames of the app's loop, `window.elasticFFD.advance` for all but the
@@ -143,14 +143,34 @@ export interface AppPage {
   close(): Promise<void>;
 }
 
+/**
+ * The device pixel ratio of every app page (its context's `deviceScaleFactor`)
+ * unless a page asks for another: 0.5, the lowest the app's own RenderQuality
+ * goes to on a slow renderer (app/quality.ts). Layout, clicks, the app's
+ * screen positions and `viewport` stay in CSS pixels; the canvas draws a
+ * quarter of the pixels, and screenshots are taken at that resolution. A drawn
+ * frame is most of a browser test's CPU time: SwiftShader renders in
+ * Chromium's GPU process, and a driven page's `advance` frames cost little.
+ * Measured (CPU of the GPU process, the built-in character at 1000x700 CSS
+ * px, ?dt=0.05&aa=0, 2-core AMD EPYC, load 7-10, 2026-12-18): 80-115 ms a
+ * drawn frame at ratio 1, 3-6 ms an advance-only frame; at 500x350 (the
+ * pixels of ratio 0.5) 40 ms. The image comparisons (GPU path against CPU
+ * path, test/app/app.test.ts) count differing pixels as a share of the
+ * image, which a sub-pixel shift of the mesh changes by the same share at
+ * any resolution (edge pixels and image both scale with the square).
+ */
+export const PAGE_SCALE = 0.5;
+
 export interface PageOptions {
   viewport?: { width: number; height: number };
+  /** The page's device pixel ratio (default PAGE_SCALE). */
+  deviceScaleFactor?: number;
   /** Runs on the new page before it loads the app (after the clock is installed on a driven page). */
   beforeLoad?: (page: Page) => Promise<void>;
   /**
    * Drive simulated time (default false, for the tests written against the
    * running page; test/app/app.test.ts opts in): Playwright's clock is installed
-   * before the app loads and paused at its load event (its first four frames run on the paused clock); from then on
+   * and paused before the app loads (its first four frames run on the paused clock); from then on
    * frames and timers run only when the test says (`step`, `waitForState`,
    * `page.clock.runFor` / `fastForward`). With false the page runs on the
    * wall clock (its own frame loop) and `waitForState` polls it.
@@ -205,7 +225,7 @@ export async function step<T = any>(page: Page, frames = 1): Promise<T> {
 }
 
 export async function openAppPage(browser: Browser, url: string, options: PageOptions = {}): Promise<AppPage> {
-  const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, acceptDownloads: true });
+  const context = await browser.newContext({ viewport: options.viewport ?? { width: 1000, height: 700 }, deviceScaleFactor: options.deviceScaleFactor ?? PAGE_SCALE, acceptDownloads: true });
   try {
     const page = await context.newPage();
     const errors: string[] = [];
@@ -214,7 +234,16 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
       if (m.type() === 'error') errors.push(`console: ${m.text()}`);
     });
     const driven = options.driven ?? false;
-    if (driven) await page.clock.install();
+    if (driven) {
+      // Installed and paused before the document loads: from its first script on, page time
+      // moves only when the harness says. (Paused at the load event instead, page time ran on
+      // the wall clock while a loaded machine loaded the page: the notice the unisolated pool
+      // page shows at start, which clears itself after 5 s of page time, was seen gone by the
+      // test's first look, at load 13-16.)
+      const t0 = Date.now();
+      await page.clock.install({ time: t0 });
+      await page.clock.pauseAt(t0 + 1000);
+    }
     await options.beforeLoad?.(page);
     await page.goto(url, { waitUntil: 'load', timeout: 90_000 });
     // A reload under the tests would lose their state: report it.
@@ -222,7 +251,7 @@ export async function openAppPage(browser: Browser, url: string, options: PageOp
       if (f === page.mainFrame()) errors.push(`the page navigated or reloaded: ${f.url()}`);
     });
     if (driven) {
-      // Paused at the load event, before the app's first frame: from there page time moves
+      // Paused before the document loaded (above; again here, 50 ms on): from there page time moves
       // only by the frames run here (16 ms each) until the app is ready and has drawn three
       // frames, so a loaded machine's slow first frames (shader compiles, a 74,482-vertex
       // deform on one thread) use up none of it. (Paused after three frames drawn on the wall
@@ -324,11 +353,19 @@ export interface WaitOptions {
  * Reads `window.elasticFFD.state()` until `predicate(state)` holds (the
  * predicate runs in Node) and returns that state. On a driven page the first
  * poll is the current state, and `framesPerPoll` frames run between polls
- * (`step`) up to `maxFrames` (none while the page is loading a file: its
- * state says `loading`, and the wait polls it without running frames);
+ * (`step`) up to `maxFrames` (none while the page waits on work outside its
+ * clock: a file being loaded, its state says `loading`, or the deform pool's
+ * workers starting, `deform.path` is 'starting'; the wait then polls it
+ * without running frames);
  * otherwise it polls the running page every 200 ms.
  * The fourth argument may be the wall-clock timeout (ms) alone, as before.
  */
+/** The page waits on work outside its clock: a file loading, or the deform pool's workers starting (app/app.ts DeformState). */
+function outsideClock(st: unknown): boolean {
+  const x = st as { loading?: unknown; deform?: { path?: unknown } } | null;
+  return x?.loading === true || x?.deform?.path === 'starting';
+}
+
 export async function waitForState<T = any>(page: Page, predicate: (s: T) => boolean, what: string, options: number | WaitOptions = {}): Promise<T> {
   const o: WaitOptions = typeof options === 'number' ? { timeoutMs: options } : options;
   const timeoutMs = o.timeoutMs ?? 60_000;
@@ -341,11 +378,14 @@ export async function waitForState<T = any>(page: Page, predicate: (s: T) => boo
   for (;;) {
     if (predicate(last)) return last;
     if (Date.now() - t0 > timeoutMs || (driven && ran >= maxFrames)) break;
-    if (driven && (last as { loading?: unknown }).loading === true) {
+    if (driven && outsideClock(last)) {
       // A file being loaded (the page reads it and imports the loader from the
-      // server: work outside the page's clock, done when it is done): no frames
-      // run and none are counted until it is in, so a slow machine cannot use
-      // up the frame budget of the wait that follows it.
+      // server) or the pool's workers starting (modules, WebAssembly, their
+      // 'ready' messages): work outside the page's clock, done when it is done.
+      // No frames run and none are counted until it is in, so a slow machine
+      // cannot use up the frame budget of the wait that follows it, and the
+      // frames that would be drawn meanwhile (a 74,482-vertex character's, on
+      // SwiftShader) do not take the CPU from the workers starting.
       await new Promise((r) => setTimeout(r, 50));
       last = await state<T>(page);
     } else if (driven) {
