@@ -86,8 +86,8 @@
  * - Scattered static vertices (session 7, later). Where the segments are
  *   the owners' runs (the million model: 27 bone sets among its 700k
  *   vertices of no lattice, in random order), those vertices are classed by
- *   their set of bones (`meshSegments`' classes, numbered in the order of
- *   their bone lists, made in validate()), and a full 'wasm' run leaves their
+ *   their set of bones (`meshSegments`' classes, made in validate()), and a
+ *   full 'wasm' run leaves their
  *   ranges out of the run over all vertices and skins them class by class
  *   (SkinningJob.mask, kernels.c skin_f32_masked): a vertex of a class none of
  *   whose bones' skin matrices changed (`tr` marks, or `all`) keeps its
@@ -96,13 +96,15 @@
  *   lists the class's vertices itself (branch-free, 256 at a time: the same
  *   arithmetic per vertex as a full run, so the same bits) and skins them
  *   there, and the chunk is copied back. Tried first and measured worse: a
- *   kept block of the outputs in linear memory (the copy out of 16.8 MB a
- *   frame from outside the cache: 1.24-1.28x the update), lists sorted by
- *   class (each class's pass misses the cache: ~32 ms for the region),
- *   building the list in JS (1.7 ms a frame branch-free, 4.3 with a branch,
- *   against ~3 ms of skinning saved). Million steady reach: 595k vertices
- *   skinned a frame instead of 893k (14 of 27 classes, in 2 runs of
- *   consecutive classes); measured new/old 0.974 and 0.967 (`WARM=130
+ *   kept block of the outputs in linear memory (no copy in, but a copy out
+ *   of 16.8 MB a frame from outside the cache: 1.24 and 1.28x the update,
+ *   world-ab as below, one order each), lists sorted by class within each
+ *   chunk with that block (each class's pass over the chunk misses the
+ *   cache: 14-32 ms a frame for the region, wall clock, not interleaved),
+ *   the list made in JS (a standalone loop over 700k: 1.7 ms branch-free,
+ *   4.3 with a branch, against ~3 ms of skinning saved). Million steady reach: 595k vertices
+ *   skinned a frame instead of 893k (14 of its 27 classes); measured
+ *   new/old 0.974 and 0.967 (`WARM=130
  *   A=<main>/src/core/index.ts B=src/core/index.ts npx tsx
  *   scripts/world-ab.ts million`, both orders, block medians 0.975 / 0.967,
  *   0 output floats differing; AMD EPYC, 2 shared cores, load ~10, CPU time):
@@ -372,20 +374,7 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
       }
       cls[v] = c; cCount[c]++;
     }
-    if (ok && mask.length > 0) {
-      // numbered in the order of their bone lists (lexicographic): classes of neighbouring bones (a leg's) are
-      // neighbours, so that the classes skinned in a run are a few runs of consecutive classes (SkinningJob.mask)
-      const K = cCount.length, ids = Array.from({ length: K }, (_, c) => c);
-      ids.sort((x, y) => {
-        const a0 = cStart[x], a1 = cStart[x + 1], b0 = cStart[y], b1 = cStart[y + 1];
-        for (let q = 0; q < Math.min(a1 - a0, b1 - b0); q++) if (cb[a0 + q] !== cb[b0 + q]) return cb[a0 + q] - cb[b0 + q];
-        return (a1 - a0) - (b1 - b0);
-      });
-      const rank = new Uint16Array(K), bs = new Int32Array(K + 1), bl: number[] = [], cnt = new Uint32Array(K);
-      ids.forEach((c, r) => { rank[c] = r; for (let q = cStart[c]; q < cStart[c + 1]; q++) bl.push(cb[q]); bs[r + 1] = bl.length; cnt[r] = cCount[c]; });
-      for (let v = 0; v < n; v++) if (owner[v] < 0) cls[v] = rank[cls[v]];
-      classes = { vertexClass: cls, boneStart: bs, bones: Int32Array.from(bl), count: cnt, mask: Uint32Array.from(mask) };
-    }
+    if (ok && mask.length > 0) classes = { vertexClass: cls, boneStart: Int32Array.from(cStart), bones: Int32Array.from(cb), count: Uint32Array.from(cCount), mask: Uint32Array.from(mask) };
   }
   const S = st.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
   const seen = new Uint8Array(subtreeEnd.length);
