@@ -7,7 +7,8 @@
 // reaching arm's vertices (written after the deform step), an input pose turning one bone (a vertex bound to a
 // moved and an unmoved bone), a pose edited by hand + refresh(), a hand-edited lattice + refresh(), reset(),
 // a lattice's hierarchy offset held while the pose holds, cpuDeform off and on; with the default deform
-// tolerance (its kept results, OffsetBound) and with tolerance 0 (exact). With tolerance 0 also against a twin
+// tolerance (its kept results, OffsetBound) and with tolerance 0 (exact); on the built-in character and on it
+// with its vertices shuffled (meshSegments' fallback to the owners' runs with the union of their bones). With tolerance 0 also against a twin
 // that recomputes everything every frame (`reuse: false`): the pushed vertices of a frame are then redone by the
 // next (Character.projectLimbs forces it; colliders follow the bones, so they cannot move while a left-out
 // vertex's bones stay; that force dropped was NOT seen here: a push of an unchanged configuration is idempotent).
@@ -15,11 +16,25 @@
 // skins fewer vertices than its twin on many frames (the skips happen).
 // Planted once each (src/core/deformer/deform.ts segmentSkips): the static segment test without the marked-bone
 // check (a segment of no lattice always left out) fails at the clip's first frames; the input-block reuse without
-// the relative-matrix check (rChanged) fails at the reach.
+// the relative-matrix check (rChanged) fails at the reach; a segment's bones taken from its first vertex alone
+// (meshSegments) fails only on the shuffled mesh (frame 140), whose segments are the owners' runs.
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, Character, createBuiltinCharacter, wasmKernels } from '../../../src/core/index.ts';
 import { CHARACTER_DEFAULTS } from '../../../src/core/character/options.ts';
 import { copyLocalPose, createLocalPose } from '../../../src/core/anim/pose.ts';
+import type { CharacterModel } from '../../../src/core/model.ts';
+
+/** The built-in character with its vertices in a random (seeded) order: more segments than n/16, so the segments are the owners' runs with the union of their bones (meshSegments' fallback, the million model's case). */
+function shuffled(): CharacterModel {
+  const m = createBuiltinCharacter(), mesh = m.mesh, n = mesh.positions.length / 3;
+  const order = Array.from({ length: n }, (_, i) => i);
+  let seed = 12345;
+  for (let i = n - 1; i > 0; i--) { seed = (seed * 1103515245 + 12345) >>> 0; const j = seed % (i + 1); [order[i], order[j]] = [order[j], order[i]]; }
+  const where = new Uint32Array(n);
+  order.forEach((v, i) => { where[v] = i; });
+  const pick = <T extends Float32Array | Uint16Array>(a: T, k: number): T => { const o = new (a.constructor as new (n: number) => T)(a.length); order.forEach((v, i) => { for (let c = 0; c < k; c++) o[k * i + c] = a[k * v + c]; }); return o; };
+  return { ...m, mesh: { ...mesh, positions: pick(mesh.positions, 3), normals: pick(mesh.normals, 3), joints: pick(mesh.joints, 8), weights: pick(mesh.weights, 8), indices: Uint32Array.from(mesh.indices, (v) => where[v]), uvs: mesh.uvs ? pick(mesh.uvs, 2) : undefined, colors: mesh.colors ? pick(mesh.colors, 3) : undefined } };
+}
 
 type Walk = (flags: Uint8Array, redirect: boolean, all: boolean) => number;
 
@@ -31,10 +46,13 @@ function everythingMoves(ch: Character): void {
 }
 
 describe('the full run skip list against session 6\'s (everything skinned but the kept lattices)', () => {
-  const cases: [number, 'session 6' | 'recompute'][] = [[CHARACTER_DEFAULTS.deformTolerance, 'session 6'], [0, 'session 6'], [0, 'recompute']];
-  for (const [tol, twin] of cases) {
-    it.skipIf(wasmKernels() === null)(`walk-reach, colliders pushing, input pose, pose edit + refresh, lattice edit + refresh, reset (deformTolerance ${tol}, twin: ${twin}): bit for bit every frame`, () => {
-      const model = createBuiltinCharacter();
+  const cases: [number, 'session 6' | 'recompute', 'in order' | 'shuffled'][] = [
+    [CHARACTER_DEFAULTS.deformTolerance, 'session 6', 'in order'], [0, 'session 6', 'in order'], [0, 'recompute', 'in order'],
+    [CHARACTER_DEFAULTS.deformTolerance, 'session 6', 'shuffled'], [0, 'recompute', 'shuffled'],
+  ];
+  for (const [tol, twin, order] of cases) {
+    it.skipIf(wasmKernels() === null)(`walk-reach, colliders pushing, input pose, pose edit + refresh, lattice edit + refresh, reset (deformTolerance ${tol}, twin: ${twin}, vertices ${order}): bit for bit every frame`, () => {
+      const model = order === 'shuffled' ? shuffled() : createBuiltinCharacter();
       const opts = { kernel: 'wasm' as const, colliders: 'auto' as const, deformTolerance: tol };
       const a = new Character(model, BUILTIN_RIG, opts), b = new Character(model, BUILTIN_RIG, opts);
       if (twin === 'session 6') everythingMoves(b); else b.deformJob.reuse = false;
@@ -73,7 +91,14 @@ describe('the full run skip list against session 6\'s (everything skinned but th
         if (a.deformJob.skinnedVertices < b.deformJob.skinnedVertices) fewer++;
       }
       expect(checked).toBeGreaterThan(400);
-      expect(fewer).toBeGreaterThan(50); // the skips happened
+      expect(fewer).toBeGreaterThan(order === 'shuffled' ? 5 : 50); // the skips happened
+      if (order === 'shuffled') { // the segments are the owners' maximal runs (the fallback)
+        const own = (a.deformJob as unknown as { segOwner: Int32Array }).segOwner;
+        let same = 0;
+        for (let q = 1; q < own.length; q++) if (own[q] === own[q - 1]) same++;
+        expect(same).toBe(0);
+        expect(own.length).toBeGreaterThan(64);
+      }
       expect(pushed).toBeGreaterThan(0); // the colliders pushed vertices
     });
   }
