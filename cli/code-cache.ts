@@ -35,6 +35,8 @@
  *   temporary file renamed into place (a concurrent run reads the old or the
  *   new file, never half of one). Any failure (a read-only install, a full
  *   disk) leaves things as they were, silently: the cache is an optimisation.
+ *   The temporary file is opened before the cache is made, so a folder that
+ *   cannot be written costs the failed open, not V8's serialisation (7-20 ms).
  *   It lives only next to the bundle, never in a shared temporary folder (a
  *   planted cache would be planted code).
  * - `ELASTIC_FFD_CODE_CACHE=0` turns it off (no read, no write).
@@ -137,14 +139,25 @@ export function loadCachedScript(file: string, cacheFile: string | null): Cached
     save(workload: string): boolean {
       if (!cacheFile || !want.build || had.includes(workload)) return false;
       const tmp = `${cacheFile}.tmp-${process.pid}`;
+      // the file opened before the cache is made: where it cannot be written (a read-only install) nothing is
+      // serialised for nothing (createCachedData: 7-20 ms for the CLI bundle, test/cli/code-cache-review.test.ts)
+      let fd = -1;
+      try {
+        fd = fs.openSync(tmp, 'w');
+      } catch {
+        return false;
+      }
       try {
         const header = Buffer.from(JSON.stringify({ ...want, workloads: [...had, workload] } satisfies CacheHeader), 'utf8');
         const len = Buffer.alloc(4);
         len.writeUInt32LE(header.length, 0);
-        fs.writeFileSync(tmp, Buffer.concat([len, header, withChecksums(() => script.createCachedData())]));
+        fs.writeFileSync(fd, Buffer.concat([len, header, withChecksums(() => script.createCachedData())]));
+        fs.closeSync(fd);
+        fd = -1;
         fs.renameSync(tmp, cacheFile);
         return true;
       } catch {
+        try { if (fd >= 0) fs.closeSync(fd); } catch { /* closed */ }
         try { fs.rmSync(tmp, { force: true }); } catch { /* nothing to clean */ }
         return false;
       }

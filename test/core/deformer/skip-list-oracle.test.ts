@@ -6,7 +6,7 @@
 // leave a left-out vertex stale: a clip playing under a reach (walk-reach), the body colliders pushing the
 // reaching arm's vertices (written after the deform step), an input pose turning one bone (a vertex bound to a
 // moved and an unmoved bone), a pose edited by hand + refresh(), a hand-edited lattice + refresh(), reset(),
-// a lattice's hierarchy offset held while the pose holds, cpuDeform off and on; with the default deform
+// cpuDeform off and on; with the default deform
 // tolerance (its kept results, OffsetBound) and with tolerance 0 (exact); on the built-in character and on it
 // with its vertices shuffled (meshSegments' fallback to the owners' runs with the union of their bones). With tolerance 0 also against a twin
 // that recomputes everything every frame (`reuse: false`): the pushed vertices of a frame are then redone by the

@@ -1,0 +1,41 @@
+// Review of cli/code-cache.ts (session 7): a cache that cannot be written (a read-only install, a path under a
+// file) costs nothing but the failed open: save() must not serialise the code cache (V8's createCachedData, 7-20 ms
+// for the CLI bundle measured on the shared 2-core EPYC, 19:11 UTC) only to throw it away on every run. Counted
+// in a new node process (V8 finds the text in its own in-memory cache in this one) through the built loader
+// (dist/cli/code-cache.js; run `npm run -s build` first), with vm.Script.prototype.createCachedData wrapped.
+// Seen failing before the fix (1 call on the unwritable path).
+import { execFile } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { promisify } from 'node:util';
+import { afterAll, describe, expect, it } from 'vitest';
+
+const root = join(import.meta.dirname, '..', '..');
+const run = promisify(execFile);
+const dir = mkdtempSync(join(tmpdir(), 'elastic-ffd-cache-review-'));
+afterAll(() => rmSync(dir, { recursive: true, force: true }));
+
+async function load(file: string, cache: string): Promise<{ saved: boolean; serialised: number }> {
+  const loader = pathToFileURL(join(root, 'dist', 'cli', 'code-cache.js')).href;
+  const code = `import vm from 'node:vm';
+let serialised = 0;
+const make = vm.Script.prototype.createCachedData;
+vm.Script.prototype.createCachedData = function () { serialised++; return make.call(this); };
+const { loadCachedScript } = await import(${JSON.stringify(loader)});
+const s = loadCachedScript(${JSON.stringify(file)}, ${JSON.stringify(cache)});
+s.exports.says();
+console.log(JSON.stringify({ saved: s.save('x'), serialised }));`;
+  const { stdout } = await run(process.execPath, ['--input-type=module', '-e', code]);
+  return JSON.parse(stdout);
+}
+
+describe('code cache save()', () => {
+  it('serialises nothing where the cache cannot be written, and still writes where it can', async () => {
+    const file = join(dir, 'a.cjs');
+    writeFileSync(file, `// elastic-ffd build 0123abcd\n"use strict";\nmodule.exports.says = function () { return "A"; };\n`);
+    expect(await load(file, join(dir, 'a.cjs', 'under-a-file', 'cache'))).toEqual({ saved: false, serialised: 0 });
+    expect(await load(file, join(dir, 'a.cjs.cache'))).toEqual({ saved: true, serialised: 1 });
+  });
+});
