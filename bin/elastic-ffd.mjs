@@ -30,8 +30,11 @@ if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
   const file = fileURLToPath(new URL('../dist/cli/cli.cjs', import.meta.url));
   const cli = loadCachedScript(file, process.env.ELASTIC_FFD_CODE_CACHE === '0' ? null : `${file}.cache`);
   process.exitCode = await cli.exports.main(argv);
-  // what the cache holds: the command, and whether it read a model file (the glTF reader's functions)
-  cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
+  // what the cache holds: the command, and whether it read a model file (the glTF reader's functions); written
+  // only after a command that did its work (exit 0, no --help): a cache is not rewritten for a workload it names,
+  // so one made by a usage text or an error path would stand for every later run of that command
+  // (test/cli/code-cache-review.test.ts)
+  if (process.exitCode === 0 && !argv.slice(1).some((a) => a === '--help' || a === '-h')) cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
   // Exit once stdout and stderr have taken everything written: what node would still do here is
   // V8's housekeeping, mostly an incremental mark-compact of the heap finished before exit
   // (10-27 ms between main's end and the exit event on inspect CesiumMan.glb, --trace-gc).

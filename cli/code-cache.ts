@@ -31,7 +31,8 @@
  *   the output of the sources).
  * - Writing: after a run that had no usable cache, or ran a kind of work the
  *   cache was not made from (`workload`: the command and whether it read a
- *   model file), the cache is rewritten with what this run compiled, to a
+ *   model file), and did its work (bin/elastic-ffd.mjs: exit 0, no --help; a
+ *   usage text or an error path would stand for that workload), the cache is rewritten with what this run compiled, to a
  *   temporary file renamed into place (a concurrent run reads the old or the
  *   new file, never half of one). Any failure (a read-only install, a full
  *   disk) leaves things as they were, silently: the cache is an optimisation.

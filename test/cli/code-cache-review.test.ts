@@ -4,8 +4,13 @@
 // in a new node process (V8 finds the text in its own in-memory cache in this one) through the built loader
 // (dist/cli/code-cache.js; run `npm run -s build` first), with vm.Script.prototype.createCachedData wrapped.
 // Seen failing before the fix (1 call on the unwritable path).
+// And bin/elastic-ffd.mjs writes the cache only after a command that did its work (exit 0, no --help): a cache
+// is never rewritten for a workload it already names, so one made by `inspect --help` or by a failed run (the
+// dispatcher, the usage text, the error path: 294-308 KB) stood for every later `inspect` (677 KB when made by a
+// real one: the command's functions compiled again on every run, for good). Seen failing before the fix (the
+// help run wrote the cache).
 import { execFile } from 'node:child_process';
-import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
@@ -37,5 +42,27 @@ describe('code cache save()', () => {
     writeFileSync(file, `// elastic-ffd build 0123abcd\n"use strict";\nmodule.exports.says = function () { return "A"; };\n`);
     expect(await load(file, join(dir, 'a.cjs', 'under-a-file', 'cache'))).toEqual({ saved: false, serialised: 0 });
     expect(await load(file, join(dir, 'a.cjs.cache'))).toEqual({ saved: true, serialised: 1 });
+  });
+});
+
+describe('the bin writes the cache only after a command that did its work', () => {
+  it('not after --help or a failed run; after a real run', async () => {
+    // a copy of the built CLI (the tests of inspect-code-cache.test.ts use the checkout's cache file)
+    const copy = mkdtempSync(join(dir, 'cli-'));
+    mkdirSync(join(copy, 'bin'));
+    cpSync(join(root, 'dist'), join(copy, 'dist'), { recursive: true });
+    const cache = join(copy, 'dist', 'cli', 'cli.cjs.cache');
+    rmSync(cache, { force: true });
+    copyFileSync(join(root, 'bin', 'elastic-ffd.mjs'), join(copy, 'bin', 'elastic-ffd.mjs'));
+    const bin = join(copy, 'bin', 'elastic-ffd.mjs'), opts = { cwd: copy, maxBuffer: 16 << 20 };
+    const help = await run(process.execPath, [bin, 'inspect', '--help'], opts);
+    expect(help.stdout).toMatch(/^usage: elastic-ffd inspect/);
+    expect(existsSync(cache)).toBe(false);
+    const failed = await run(process.execPath, [bin, 'inspect', join(dir, 'missing.glb')], opts).then(() => null, (e: { code: number }) => e);
+    expect(failed?.code).toBe(1);
+    expect(existsSync(cache)).toBe(false);
+    await run(process.execPath, [bin, 'inspect', '--builtin'], opts);
+    const bytes = readFileSync(cache);
+    expect(JSON.parse(bytes.toString('utf8', 4, 4 + bytes.readUInt32LE(0))).workloads).toEqual(['inspect']);
   });
 });
