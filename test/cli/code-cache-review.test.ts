@@ -10,7 +10,7 @@
 // real one: the command's functions compiled again on every run, for good). Seen failing before the fix (the
 // help run wrote the cache).
 import { execFile } from 'node:child_process';
-import { copyFileSync, cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, cpSync, existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
@@ -45,16 +45,25 @@ describe('code cache save()', () => {
   });
 });
 
+/** A copy of the built CLI without a cache (the tests of inspect-code-cache.test.ts use the checkout's cache file). */
+function copyCli(): { bin: string; cache: string; opts: { cwd: string; maxBuffer: number } } {
+  const copy = mkdtempSync(join(dir, 'cli-'));
+  mkdirSync(join(copy, 'bin'));
+  cpSync(join(root, 'dist'), join(copy, 'dist'), { recursive: true });
+  const cache = join(copy, 'dist', 'cli', 'cli.cjs.cache');
+  rmSync(cache, { force: true });
+  copyFileSync(join(root, 'bin', 'elastic-ffd.mjs'), join(copy, 'bin', 'elastic-ffd.mjs'));
+  return { bin: join(copy, 'bin', 'elastic-ffd.mjs'), cache, opts: { cwd: copy, maxBuffer: 16 << 20 } };
+}
+
+const workloads = (cache: string): string[] => {
+  const bytes = readFileSync(cache);
+  return JSON.parse(bytes.toString('utf8', 4, 4 + bytes.readUInt32LE(0))).workloads;
+};
+
 describe('the bin writes the cache only after a command that did its work', () => {
   it('not after --help or a failed run; after a real run', async () => {
-    // a copy of the built CLI (the tests of inspect-code-cache.test.ts use the checkout's cache file)
-    const copy = mkdtempSync(join(dir, 'cli-'));
-    mkdirSync(join(copy, 'bin'));
-    cpSync(join(root, 'dist'), join(copy, 'dist'), { recursive: true });
-    const cache = join(copy, 'dist', 'cli', 'cli.cjs.cache');
-    rmSync(cache, { force: true });
-    copyFileSync(join(root, 'bin', 'elastic-ffd.mjs'), join(copy, 'bin', 'elastic-ffd.mjs'));
-    const bin = join(copy, 'bin', 'elastic-ffd.mjs'), opts = { cwd: copy, maxBuffer: 16 << 20 };
+    const { bin, cache, opts } = copyCli();
     const help = await run(process.execPath, [bin, 'inspect', '--help'], opts);
     expect(help.stdout).toMatch(/^usage: elastic-ffd inspect/);
     expect(existsSync(cache)).toBe(false);
@@ -62,7 +71,36 @@ describe('the bin writes the cache only after a command that did its work', () =
     expect(failed?.code).toBe(1);
     expect(existsSync(cache)).toBe(false);
     await run(process.execPath, [bin, 'inspect', '--builtin'], opts);
-    const bytes = readFileSync(cache);
-    expect(JSON.parse(bytes.toString('utf8', 4, 4 + bytes.readUInt32LE(0))).workloads).toEqual(['inspect']);
+    expect(workloads(cache)).toEqual(['inspect']);
+  });
+});
+
+// Two kinds of trouble the cache must not turn into a changed output or exit code: three commands starting at
+// once on no cache (each writes its own temporary file and renames it into place: the cache left is one whole
+// file that a later run reads), and a cache path that can be neither read nor replaced (a folder there; this
+// suite runs as root, for whom a read-only mode is no obstacle).
+describe('the code cache under concurrent runs and an unusable cache path', () => {
+  it('three runs at once print what a run without the cache prints, and leave one good cache', async () => {
+    const { bin, cache, opts } = copyCli();
+    const want = await run(process.execPath, [bin, 'inspect', '--builtin'], { ...opts, env: { ...process.env, ELASTIC_FFD_CODE_CACHE: '0' } });
+    expect(existsSync(cache)).toBe(false);
+    const got = await Promise.all([0, 1, 2].map(() => run(process.execPath, [bin, 'inspect', '--builtin'], opts)));
+    for (const g of got) { expect(g.stdout).toBe(want.stdout); expect(g.stderr).toBe(''); }
+    expect(workloads(cache)).toEqual(['inspect']);
+    const before = readFileSync(cache);
+    const again = await run(process.execPath, [bin, 'inspect', '--builtin'], opts);
+    expect(again.stdout).toBe(want.stdout);
+    expect(readFileSync(cache).equals(before)).toBe(true); // read, not rewritten: V8 took it
+    expect(readdirSync(join(cache, '..')).filter((f) => f.includes('.tmp-'))).toEqual([]);
+  });
+
+  it('a folder where the cache would be: the same output, exit 0, nothing left behind', async () => {
+    const { bin, cache, opts } = copyCli();
+    const want = await run(process.execPath, [bin, 'inspect', '--builtin'], { ...opts, env: { ...process.env, ELASTIC_FFD_CODE_CACHE: '0' } });
+    mkdirSync(join(cache, 'occupied'), { recursive: true });
+    const got = await run(process.execPath, [bin, 'inspect', '--builtin'], opts);
+    expect(got.stdout).toBe(want.stdout);
+    expect(got.stderr).toBe('');
+    expect(readdirSync(join(cache, '..')).filter((f) => f.includes('.tmp-'))).toEqual([]);
   });
 });
