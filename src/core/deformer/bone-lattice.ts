@@ -111,13 +111,8 @@ export class BoneLattice {
   /** Spring targets of the stretch map alone (bone space), before the inertial shift. */
   private readonly baseTargets: Float64Array;
   /**
-   * The stretch map's terms at the fit's nodes (the rest grid, bone space),
-   * which do not depend on the stretch: per node its axial coordinate a = p·dir,
-   * radial part r = p - a dir (3) and squash bump b(u) (stretch.ts). Per frame
-   * F(p) = λ a dir + (1 - c b) r is then 3 products and sums a coordinate,
-   * the same operations stretchPoint does on them (same bits).
-   */
-  /**
+   * The stretch map's terms at the fit's nodes (the rest grid, bone space) do not depend on the stretch: per
+   * node its axial coordinate a = p·dir, radial part r = p - a dir (3) and squash bump b(u) (stretch.ts).
    * The fit of the stretch map is linear in its samples, F = lambda (a dir) + r - c (b r) at the nodes,
    * so it is fitted once per term (the constructor): per frame the targets are lambda fitAxial + fitRadial
    * - c fitBump, 3 operations a number instead of the three solve passes (writeTargets; the numbers agree
@@ -223,7 +218,7 @@ export class BoneLattice {
     const [a0, a1] = this.squashRange;
     this.smoothSquash = setup.degree[0] >= 4;
     this.moments = squashMoments(-a0 / (a1 - a0), (this.length - a0) / (a1 - a0), this.smoothSquash);
-    // the stretch map at the fit's nodes, its stretch-independent terms (see nodeAxial)
+    // the stretch map at the fit's nodes, its stretch-independent terms, each fitted once (see fitAxial)
     const nodes = restGrid(new Float64Array(cpCount * 3), this.volume.degree, this.volume.origin, this.volume.axes, this.volume.size);
     const sA = new Float64Array(cpCount * 3), sR = new Float64Array(cpCount * 3), sB = new Float64Array(cpCount * 3);
     for (let c = 0; c < cpCount; c++) {
