@@ -23,6 +23,9 @@ import { BUILTIN_RIG, Character, createBuiltinCharacter, wasmKernels } from '../
 import { CHARACTER_DEFAULTS } from '../../../src/core/character/options.ts';
 import { copyLocalPose, createLocalPose } from '../../../src/core/anim/pose.ts';
 import type { CharacterModel } from '../../../src/core/model.ts';
+import { autoRig } from '../../../src/core/rig/autorig.ts';
+import { loadGltf } from '../../../src/io/gltf.ts';
+import { HAVE_MODELS, modelPath } from '../../io/models.ts';
 
 /** The built-in character with its vertices in a random (seeded) order: more segments than n/16, so the segments are the owners' runs with the union of their bones (meshSegments' fallback, the million model's case). */
 function shuffled(): CharacterModel {
@@ -100,6 +103,39 @@ describe('the full run skip list against session 6\'s (everything skinned but th
         expect(own.length).toBeGreaterThan(64);
       }
       expect(pushed).toBeGreaterThan(0); // the colliders pushed vertices
+    });
+  }
+});
+
+// The same comparison on a real model with its own walk (CesiumMan, auto-rig, body colliders; skipped with a
+// notice without the shared models): its clip, a reach across the body, a release, reset().
+describe('the full run skip list on CesiumMan walking', () => {
+  for (const [tol, twin] of [[CHARACTER_DEFAULTS.deformTolerance, 'session 6'], [0, 'recompute']] as const) {
+    it.skipIf(!HAVE_MODELS || wasmKernels() === null)(`its clip, a reach, a release, reset (deformTolerance ${tol}, twin: ${twin}): bit for bit every frame`, async () => {
+      const { model } = await loadGltf(modelPath('CesiumMan.glb'));
+      const rig = autoRig(model).rig, opts = { kernel: 'wasm' as const, colliders: 'auto' as const, deformTolerance: tol };
+      const a = new Character(model, rig, opts), b = new Character(model, rig, opts);
+      if (twin === 'session 6') everythingMoves(b); else b.deformJob.reuse = false;
+      const hand = new Float64Array(3), root = new Float64Array(3);
+      a.handPosition(hand, 0); a.chainRoot(root, 0);
+      let fewer = 0;
+      for (let f = 0; f < 240; f++) {
+        for (const c of [a, b]) {
+          if (f === 5) c.play(0, { crossFade: 0.2 });
+          if (f === 20) c.reach(0, [root[0] + 0.5 * (hand[0] - root[0]), hand[1] + 0.3 * (root[1] - hand[1]), root[2] + 0.4 * (hand[2] - root[2])]);
+          if (f === 120) c.reach(0, null);
+          if (f === 160) c.stop(0);
+          if (f === 200) c.reset();
+          c.update(1 / 60);
+        }
+        let bits = 0;
+        for (let i = 0; i < a.positions.length; i++) if (!Object.is(a.positions[i], b.positions[i]) || !Object.is(a.normals[i], b.normals[i])) bits++;
+        expect(bits, `frame ${f}`).toBe(0);
+        if (a.deformJob.skinnedVertices < b.deformJob.skinnedVertices) fewer++;
+      }
+      // (against session 6's list no frame skins fewer here: the walk moves every bone, and once the clip stops
+      // the runs are list runs, the same for both; that case checks only that nothing changed)
+      if (twin === 'recompute') expect(fewer).toBeGreaterThan(10);
     });
   }
 });
