@@ -1,7 +1,8 @@
 // Nothing is allocated per frame in steady state (issue 14): Character.update
 // with the WASM and the JS kernels, plain reaching, an animated character
 // reaching, releasing and cross-fading, and reaching with gravity, gusty wind
-// and colliders.
+// and colliders; the plain and the animated WASM cases also with the core as
+// an esbuild bundle, the code shape the CLI ships (bundle() below).
 //
 // Method. Each case runs in a child Node process whose young generation is
 // fixed at 128 MB (--min- and --max-semi-space-size), so a window of frames
@@ -11,22 +12,31 @@
 // allocation large enough to cause one fails the test). After a warm-up of
 // 5,000 frames for V8 to optimise the per-frame code (interpreted code boxes
 // every float it computes), one full collection and 3,000 more frames, three
-// consecutive windows of 1,000 frames are measured and the smallest growth
+// consecutive windows of 500 frames are measured and the smallest growth
 // counts: a late tier-up or a deoptimisation that lands in one window is a
 // one-time event (seen: the JS skinning kernel deoptimised once, 5 kB a frame
 // for that window; and the first window of every case reads 2-200 B a frame,
 // most likely the measuring loop's own on-stack replacement, whose compiled
 // code is allocated on the heap), an allocation per frame shows in all three.
-// The bound, 2 B a frame averaged over 1,000 frames, is under what a single
+// The bound, 2 B a frame averaged over a window, is under what a single
 // 16-byte object per frame (a boxed float) gives: the planted-allocation case
 // below shows that the method sees one (on the smaller character below: 80.9,
 // 21.1, 49.1 B a frame in its three windows, the best 21.1; in a run of the
 // plant alone 87.8, 16.2, 56.7). A clean window reads 0.24 B a frame (0.38 in
 // the animated cases): the ~240 B the measurement itself allocates per
-// window, 8x under the bound. The windows were 2,000 frames until 2026-12-18
-// (clean windows 0.12 B a frame, the plant 16.1-16.9): 1,000 keep both margins
-// and cost 21% fewer frames (CPU of `/usr/bin/time npx vitest run` of this
-// file, 2-core AMD EPYC, load 6-7: 50.5 s user with 2,000, 39.6 s with 1,000).
+// window, 8x under the bound (windows of 1,000 frames). The windows were 2,000
+// frames until 2026-12-18 (clean windows 0.12 B a frame, the plant 16.1-16.9):
+// 1,000 kept both margins and cost 21% fewer frames (CPU of `/usr/bin/time npx
+// vitest run` of this file, 2-core AMD EPYC, load 6-7: 50.5 s user with 2,000,
+// 39.6 s with 1,000). Then 500 (s7-suite, 2026-12-18): a clean window reads
+// 0.48 B a frame (0.58-0.67 animated), 3-4x under the bound, and a planted
+// 16-byte number still reads >= 16 (the last test); 9,500 frames a child
+// instead of 11,000. The tier-ups that land in the windows are one-time events
+// at fixed frames (synchronous compilation, below), and a shorter window holds
+// fewer of them: with 500 the second and the third window were both clean in
+// every case (5000 + 3000 frames before them), with 1,000 often one only
+// (e.g. plain js 4.31, 0.24, 41.02 B a frame). SETTLE stays: with 1,500 the
+// animated cases had one clean window of three.
 // The planted windows are measured in the plain WASM case's own child process,
 // after its three windows, a branch turning the plant on and 1,000 frames more
 // (one process and 5,000 frames fewer than a child of its own).
@@ -79,12 +89,15 @@
 // fixed and collections ran during its window.
 import { describe, expect, it } from 'vitest';
 import { execFileSync } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { buildSync } from 'esbuild';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
 
 const root = join(import.meta.dirname, '../../..');
-const WARM = 5_000, SETTLE = 3_000, WINDOW = 1_000, BOUND = 2, PLANT_SETTLE = 1_000;
+const WARM = 5_000, SETTLE = 3_000, WINDOW = 500, BOUND = 2, PLANT_SETTLE = 1_000;
 /** The smaller built-in character the cases run on (see above). */
 const SMALL = { segments: 8, forearmRings: 2 };
 
@@ -98,7 +111,7 @@ interface Windows { perFrame: number; windows: number[]; gcs: number[] }
  * that was never taken before), runs PLANT_SETTLE frames for V8 to optimise
  * the frame again, and measures three more windows: `planted`.
  */
-function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { paths: string; planted: Windows | null } {
+function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = false): Windows & { paths: string; planted: Windows | null } {
   const setup = {
     plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
     // (the default character: on SMALL this case allocates now and then, see the header)
@@ -116,9 +129,11 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { 
     : 'ch.reach(0, target);';
   const script = `
     import v8 from 'node:v8';
-    import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+    ${bundled
+      ? `import { BUILTIN_RIG, createBuiltinCharacter, Character, swingClip } from ${JSON.stringify(pathToFileURL(bundle()).href)};`
+      : `import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
     import { Character } from './src/core/character/index.ts';
-    import { swingClip } from './test/helpers/swing-clip.ts';
+    import { swingClip } from './test/helpers/swing-clip.ts';`}
     ${setup}
     const root = ch.chainRoot([0, 0, 0], 0);
     const r = ch.restReach(0) * 1.6;
@@ -165,14 +180,39 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false): Windows & { 
     }
     console.log(JSON.stringify({ windows, gcs, paths, planted }));
   `;
-  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+  const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', ...(bundled ? [] : ['--import', 'tsx']), '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const r = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[]; gcs: number[]; paths: string; planted: { windows: number[]; gcs: number[] } | null };
   const best = ({ windows, gcs }: { windows: number[]; gcs: number[] }, what: string): Windows => {
     const clean = windows.filter((_, i) => gcs[i] === 0);
-    console.log(`[allocation] ${kind} ${kernel}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
+    console.log(`[allocation] ${kind} ${kernel}${bundled ? ' (bundled)' : ''}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
     return { perFrame: clean.length > 0 ? Math.min(...clean) : Infinity, windows, gcs };
   };
   return { ...best(r, ''), paths: r.paths, planted: r.planted ? best(r.planted, ' (planted)') : null };
+}
+
+let bundlePath: string | null = null;
+/**
+ * The core as one esbuild bundle (ES2022, as the CLI's build and the app's Vite build target),
+ * built once per run into test-output/. V8 inlines by the code's shape, and a bundle's shape is
+ * not the sources': through tsx BoneLattice.measureTail's float result was inlined away, in the
+ * bundle it was a new 16 B number per lattice per frame (48 B a frame; found by s7-suite,
+ * 2026-12-18, and fixed in src/core/deformer/bone-lattice.ts).
+ */
+function bundle(): string {
+  if (bundlePath) return bundlePath;
+  const dir = join(root, 'test-output');
+  mkdirSync(dir, { recursive: true });
+  const out = join(dir, 'allocation-core.mjs');
+  buildSync({
+    stdin: {
+      contents: `export { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
+        export { Character } from './src/core/character/index.ts';
+        export { swingClip } from './test/helpers/swing-clip.ts';`,
+      resolveDir: root, sourcefile: 'allocation-entry.ts', loader: 'ts',
+    },
+    bundle: true, format: 'esm', platform: 'node', target: 'es2022', outfile: out, logLevel: 'warning',
+  });
+  return (bundlePath = out);
 }
 
 /** What decides which per-frame code runs, for a character with colliders, gravity and wind after 5 frames of reaching. */
@@ -225,8 +265,17 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
         expect(skin).toBe(kernel);
         expect(ffd).toContain(kernel === 'wasm' ? 'wasm' : 'generated');
         expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
-      }, 240_000); // 11,000 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
+      }, 240_000); // 9,500 frames in a child process: ~3 s alone, up to a minute on a loaded 2-core machine
     }
+  }
+
+  // The same code as an esbuild bundle, the shape the CLI ships and a user's bundler makes (see bundle()).
+  for (const kind of ['plain', 'animated'] as const) {
+    it(`${kind === 'plain' ? 'reaching' : 'animated, reaching, releasing and cross-fading'}, wasm kernels, the core bundled by esbuild: < ${BOUND} B a frame`, () => {
+      const m = measure(kind, 'wasm', false, true);
+      expect(m.paths.split(',')[0]).toBe('wasm');
+      expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
+    }, 240_000);
   }
 
   it('the measurement sees one 16-byte number allocated per frame (planted)', () => {
