@@ -32,6 +32,8 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/core/deformer/tolerance.test.ts': 11.7,
   'test/app/authoring.test.ts': 10.5,
   'test/core/wasm/ffd.test.ts': 7.9,
+  // (s7-rev2's: vitest's own time for the file run alone, 19:16-19:20 UTC, load ~4-7, not a .ci/run)
+  'test/core/deformer/skip-list-oracle.test.ts': 7.6,
   'test/cli/bake.test.ts': 6.3,
   'test/core/deformer/deform.test.ts': 6.1,
   'test/cli/messages.test.ts': 5.1,
@@ -54,6 +56,7 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/cli/bench.test.ts': 3.2,
   'test/core/wasm/world.test.ts': 3.2,
   'test/three/gpu/pack.test.ts': 3.1,
+  'test/cli/code-cache-review.test.ts': 3.1, // (s7-rev2's, as skip-list-oracle's)
 };
 
 export default class SlowestFirst extends BaseSequencer {
