@@ -38,10 +38,19 @@ if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
   // Exit once stdout and stderr have taken everything written: what node would still do here is
   // V8's housekeeping, mostly an incremental mark-compact of the heap finished before exit
   // (10-27 ms between main's end and the exit event on inspect CesiumMan.glb, --trace-gc).
-  let open = 2;
-  const flushed = () => { if (--open === 0) process.exit(); };
+  // A stream that could not take the output (a full disk: ENOSPC) makes the exit non-zero, with a
+  // line on stderr (when stderr itself still works); a reader that went away (EPIPE: `| head`) is not
+  // an error of ours (test/cli/build.test.ts).
+  let open = 2, stderrOk = true;
+  const flushed = (err) => {
+    if (err && err.code !== 'EPIPE') {
+      process.exitCode = 1;
+      if (stderrOk) process.stderr.write(`elastic-ffd: the output could not be written (${err.code ?? 'write error'}): it is incomplete\n`);
+    }
+    if (--open === 0) process.exit();
+  };
+  process.stderr.write('', (err) => { if (err) stderrOk = false; flushed(err); });
   process.stdout.write('', flushed);
-  process.stderr.write('', flushed);
 } else {
   process.exitCode = await main(argv);
 }

@@ -2,7 +2,7 @@
 // dist/cli/main.js (built by scripts/build-cli.mjs, which npm's `prepare` and
 // the test run's globalSetup run), runs with tsx unavailable, and says how to
 // build it where it was never built. tsx is no runtime dependency.
-import { execFile } from 'node:child_process';
+import { execFile, spawnSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -54,5 +54,15 @@ describe('the built CLI', () => {
     expect(err?.code).toBe(1);
     expect(err?.stderr).toMatch(/the command line is not built \(no dist\/cli\/main\.js\): run 'npm run build'/);
     expect(err?.stdout).toBe('');
+  });
+
+  it('output that cannot be written (a full disk: /dev/full) exits 1 saying so; a reader that closes early (| head) is no error', async () => {
+    if (!existsSync('/dev/full')) { console.warn('[build] no /dev/full here: the full-disk case is skipped'); return; }
+    const full = spawnSync('sh', ['-c', `"${process.execPath}" "${bin}" inspect --builtin > /dev/full`], { cwd: root, encoding: 'utf8' });
+    expect(full.status).toBe(1);
+    expect(full.stderr).toMatch(/^elastic-ffd: the output could not be written \(ENOSPC\): it is incomplete\n$/);
+    const piped = spawnSync('bash', ['-c', `"${process.execPath}" "${bin}" inspect --builtin | head -c 10 >/dev/null; echo "\${PIPESTATUS[0]}"`], { cwd: root, encoding: 'utf8' });
+    expect(piped.stdout.trim()).toBe('0');
+    expect(piped.stderr).toBe('');
   });
 });
