@@ -742,13 +742,28 @@ export class DeformJob {
    * 1 clear: their bone-space skinning would be thrown away); with `redirect`, the vertices of the resident
    * lattices whose FFD runs, skinned into their input block (skipTo: its addresses), but for the segments
    * whose inputs are already there (inValid, not shifted, no bone whose relative matrix changed since:
-   * rChanged), left out too. Adjacent ranges of the same kind are merged. Returns how many ranges;
-   * `walkSkinned` the vertices the run skins. O(segments + their bones), allocation-free.
+   * rChanged), left out too; where there are classes (maskN > 0), the segments of no lattice are left out
+   * and clsSkin set: the classes with a bone marked in `tr`, or all of them with `all` (SkinningJob.mask
+   * skins those). Adjacent ranges of the same kind are merged. Returns how many ranges;
+   * `walkSkinned` the vertices the run skins. O(segments + their bones + classes + theirs), allocation-free.
    */
   private segmentSkips(flags: Uint8Array, redirect: boolean, all: boolean): number {
     const lats = this.lattices, out = this.skipBuf, to = this.skipTo, tr = this.tracker!, B = this.skeleton!.count;
     const st = this.segStart, ow = this.segOwner, sh = this.segShift, bs = this.segBoneStart, sb = this.segBones, rc = this.rChanged;
     let n = 0, skinned = 0;
+    // the classes of the scattered static vertices skinned this run: a bone of theirs moved (the marks, before
+    // they are cleared), or `all`; the others' outputs are last frame's, which is skinning them now
+    if (this.maskN > 0) {
+      const cs = this.clsSkin, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
+      let m = 0;
+      for (let c = 0; c < cs.length; c++) {
+        let k = all ? 1 : 0;
+        for (let q = cbs[c]; k === 0 && q < cbs[c + 1]; q++) if (tr.isMarked(cb[q])) k = 1;
+        cs[c] = k;
+        if (k !== 0) m += cc[c];
+      }
+      this.maskSkinned = m;
+    }
     for (let s = 0; s < ow.length; s++) {
       const a = st[s], b = st[s + 1], l = ow[s];
       let act = 0; // 0: skinned into the outputs; 1: left out; 2: skinned into the lattice's input block
@@ -872,19 +887,6 @@ export class DeformJob {
     const skips = this.kernel === 'wasm' && wasmKernels() !== null;
     // (on 'wasm' a full run's skip list, segmentSkips: made here, before the choice, which weighs what that run skins)
     let skipCount = 0;
-    // the classes of the scattered static vertices skinned this run: a bone of theirs moved (the marks, before
-    // they are cleared), or `all`; the others' outputs are last frame's, which is skinning them now
-    if (this.maskN > 0) {
-      const cs = this.clsSkin, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
-      let m = 0;
-      for (let c = 0; c < cs.length; c++) {
-        let k = all ? 1 : 0;
-        for (let q = cbs[c]; k === 0 && q < cbs[c + 1]; q++) if (tr.isMarked(cb[q])) k = 1;
-        cs[c] = k;
-        if (k !== 0) m += cc[c];
-      }
-      this.maskSkinned = m;
-    }
     if (skips) {
       // the relative matrices of the resident lattices re-deformed this frame whose inputs are in their block (inValid):
       // which differ from those the block was skinned with (their segments are skinned again)
