@@ -107,7 +107,8 @@
  *   new/old 0.974 and 0.967 (`WARM=130
  *   A=<main>/src/core/index.ts B=src/core/index.ts npx tsx
  *   scripts/world-ab.ts million`, both orders, block medians 0.975 / 0.967,
- *   0 output floats differing; AMD EPYC, 2 shared cores, load ~10, CPU time):
+ *   0 output floats differing; AMD EPYC, 2 shared cores, load ~10, CPU time;
+ *   again against main eb80547: block medians 0.962 and 0.979):
  *   the skinning saved (~2 ms) less the copy of the chunks in (the outputs
  *   read once more, ~0.5 ms) and the listing. The paper mesh's segments are
  *   not affected (no classes). test/core/deformer/scattered.test.ts: a small
