@@ -83,6 +83,37 @@
  *   targets): the paper reach 0.88-0.92x of the tree before, 0 output floats
  *   differing (`scripts/world-ab.ts paper`, both orders; docs/design.md,
  *   "The paper reach's cost by area (session 7)").
+ * - Scattered static vertices (session 7, later). Where the segments are
+ *   the owners' runs (the million model: 27 bone sets among its 700k
+ *   vertices of no lattice, in random order), those vertices are classed by
+ *   their set of bones (`meshSegments`' classes, made in validate()), and a
+ *   full 'wasm' run leaves their
+ *   ranges out of the run over all vertices and skins them class by class
+ *   (SkinningJob.mask, kernels.c skin_f32_masked): a vertex of a class none of
+ *   whose bones' skin matrices changed (`tr` marks, or `all`) keeps its
+ *   output, last frame's, as the subset mode does. Per chunk of 8,192
+ *   vertices the outputs are copied into the chunk scratch, skin_f32_masked
+ *   lists the class's vertices itself (branch-free, 256 at a time: the same
+ *   arithmetic per vertex as a full run, so the same bits) and skins them
+ *   there, and the chunk is copied back. Tried first and measured worse: a
+ *   kept block of the outputs in linear memory (no copy in, but a copy out
+ *   of 16.8 MB a frame from outside the cache: 1.24 and 1.28x the update,
+ *   world-ab as below, one order each), lists sorted by class within each
+ *   chunk with that block (each class's pass over the chunk misses the
+ *   cache: 14-32 ms a frame for the region, wall clock, not interleaved),
+ *   the list made in JS (a standalone loop over 700k: 1.7 ms branch-free,
+ *   4.3 with a branch, against ~3 ms of skinning saved). Million steady reach: 595k vertices
+ *   skinned a frame instead of 893k (14 of its 27 classes); measured
+ *   new/old 0.974 and 0.967 (`WARM=130
+ *   A=<main>/src/core/index.ts B=src/core/index.ts npx tsx
+ *   scripts/world-ab.ts million`, both orders, block medians 0.975 / 0.967,
+ *   0 output floats differing; AMD EPYC, 2 shared cores, load ~10, CPU time;
+ *   again against main eb80547: block medians 0.962 and 0.979):
+ *   the skinning saved (~2 ms) less the copy of the chunks in (the outputs
+ *   read once more, ~0.5 ms) and the listing. The paper mesh's segments are
+ *   not affected (no classes). test/core/deformer/scattered.test.ts: a small
+ *   model made as the million is, bit for bit the full recompute every frame;
+ *   fails when one bone's moves are hidden from the class test (planted).
  * - Two lattices that share a vertex would chain (the second deforms the
  *   first's output): then validate() picks `path = 'world'`, the earlier
  *   design (everything skinned and every lattice not at rest deformed in
@@ -285,7 +316,7 @@ const SEGMENT_FRACTION = 1 / 16;
  * bone (`shifted`: the hierarchy-offset shift rewrites its FFD inputs).
  */
 function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights: Float32Array, latticeBones: readonly number[], subtreeEnd: Int32Array): {
-  start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array;
+  start: Uint32Array; owner: Int32Array; shifted: Uint8Array; boneStart: Int32Array; bones: Int32Array; classes: VertexClasses | null;
 } {
   // vertex v's distinct bones (weight > 0), ascending, into cur[0..return)
   const cur = new Int32Array(8), prev = new Int32Array(8);
@@ -315,8 +346,37 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
     }
     return out;
   };
-  let st = starts(true);
-  if (st.length > Math.max(64, n * SEGMENT_FRACTION)) st = starts(false);
+  let st = starts(true), classes: VertexClasses | null = null;
+  if (st.length > Math.max(64, n * SEGMENT_FRACTION)) {
+    st = starts(false);
+    // the vertices of no lattice, classed by their set of bones (SkinningJob.mask: skinned where a bone of their class moved)
+    const cls = new Uint16Array(n), byHash = new Map<number, number[]>(), cb: number[] = [], cStart: number[] = [0], cCount: number[] = [], mask: number[] = [];
+    let ok = true;
+    for (let v = 0; v < n && ok; v++) {
+      if (owner[v] >= 0) continue;
+      if (v === 0 || owner[v - 1] >= 0) mask.push(v, v + 1); else mask[mask.length - 1] = v + 1;
+      const k = bonesOf(v);
+      let h = k;
+      for (let q = 0; q < k; q++) h = (Math.imul(h, 0x9e3779b1) + cur[q]) | 0;
+      const list = byHash.get(h) ?? [];
+      let c = -1;
+      for (const x of list) {
+        if (cStart[x + 1] - cStart[x] !== k) continue;
+        let same = true;
+        for (let q = 0; q < k; q++) if (cb[cStart[x] + q] !== cur[q]) { same = false; break; }
+        if (same) { c = x; break; }
+      }
+      if (c < 0) {
+        c = cCount.length;
+        if (c >= 65535) { ok = false; break; }
+        for (let q = 0; q < k; q++) cb.push(cur[q]);
+        cStart.push(cb.length); cCount.push(0);
+        list.push(c); byHash.set(h, list);
+      }
+      cls[v] = c; cCount[c]++;
+    }
+    if (ok && mask.length > 0) classes = { vertexClass: cls, boneStart: Int32Array.from(cStart), bones: Int32Array.from(cb), count: Uint32Array.from(cCount), mask: Uint32Array.from(mask) };
+  }
   const S = st.length, start = new Uint32Array(S + 1), own = new Int32Array(S), shifted = new Uint8Array(S), boneStart = new Int32Array(S + 1), flat: number[] = [];
   const seen = new Uint8Array(subtreeEnd.length);
   for (let s = 0; s < S; s++) {
@@ -330,8 +390,15 @@ function meshSegments(n: number, owner: Int32Array, joints: Uint16Array, weights
     boneStart[s + 1] = flat.length;
   }
   start[S] = n;
-  return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat) };
+  return { start, owner: own, shifted, boneStart, bones: Int32Array.from(flat), classes };
 }
+
+/**
+ * Where the segments are owners' runs (a scattered vertex order), the vertices of no lattice by class: a
+ * class is one set of influencing bones (bones[boneStart[c] .. boneStart[c + 1]), ascending), vertexClass[v]
+ * its vertices' class (0 elsewhere), count[c] how many; mask the ranges of no lattice ([2i, 2i + 1)).
+ */
+interface VertexClasses { vertexClass: Uint16Array; boneStart: Int32Array; bones: Int32Array; count: Uint32Array; mask: Uint32Array }
 
 export class DeformJob {
   skinning: SkinningJob | null = null;
@@ -424,6 +491,17 @@ export class DeformJob {
   private segShift: Uint8Array = new Uint8Array(0);
   private segBoneStart: Int32Array = new Int32Array(1);
   private segBones: Int32Array = new Int32Array(0);
+  /**
+   * Scattered static vertices (the segments are owners' runs; `meshSegments`' classes): the ranges of no
+   * lattice (SkinningJob.mask; maskN of them, 0: none), per vertex its class, per class its bones (CSR) and
+   * vertex count; per run clsSkin (1: skinned: a bone of it moved, or `all`; 0: its outputs are last frame's).
+   */
+  private maskBuf: Uint32Array = new Uint32Array(0);
+  private maskN = 0;
+  private clsBoneStart: Int32Array = new Int32Array(1);
+  private clsBones: Int32Array = new Int32Array(0);
+  private clsCount: Uint32Array = new Uint32Array(0);
+  private clsSkin = new Uint8Array(0);
   /**
    * Per resident lattice: 1 while its FFD input block holds, at every vertex that is not shifted, the
    * bone-space skinning with the relative matrices in `inSnap` (a full 'wasm' run skinned them there, or
@@ -553,6 +631,12 @@ export class DeformJob {
     this.runs = lats.map((l) => selectionRuns(l.selection.indices));
     const seg = meshSegments(n, owner, joints, weights, lats.map((l) => l.bone), sk.subtreeEnd);
     this.segStart = seg.start; this.segOwner = seg.owner; this.segShift = seg.shifted; this.segBoneStart = seg.boneStart; this.segBones = seg.bones;
+    const cl = seg.classes;
+    this.maskBuf = cl !== null ? cl.mask : new Uint32Array(0); this.maskN = this.maskBuf.length >> 1;
+    this.clsBoneStart = cl !== null ? cl.boneStart : new Int32Array(1); this.clsBones = cl !== null ? cl.bones : new Int32Array(0);
+    this.clsCount = cl !== null ? cl.count : new Uint32Array(0);
+    this.clsSkin = new Uint8Array(this.clsCount.length);
+    job.mask = this.maskBuf; job.maskCount = 0; job.vertexClass = cl !== null ? cl.vertexClass : null; job.classSkin = this.clsSkin;
     this.skipBuf = new Uint32Array(2 * seg.owner.length);
     this.skipTo = new Int32Array(this.skipBuf.length);
     this.inValid = new Uint8Array(lats.length);
@@ -659,17 +743,33 @@ export class DeformJob {
    * 1 clear: their bone-space skinning would be thrown away); with `redirect`, the vertices of the resident
    * lattices whose FFD runs, skinned into their input block (skipTo: its addresses), but for the segments
    * whose inputs are already there (inValid, not shifted, no bone whose relative matrix changed since:
-   * rChanged), left out too. Adjacent ranges of the same kind are merged. Returns how many ranges;
-   * `walkSkinned` the vertices the run skins. O(segments + their bones), allocation-free.
+   * rChanged), left out too; where there are classes (maskN > 0), the segments of no lattice are left out
+   * and clsSkin set: the classes with a bone marked in `tr`, or all of them with `all` (SkinningJob.mask
+   * skins those). Adjacent ranges of the same kind are merged. Returns how many ranges;
+   * `walkSkinned` the vertices the run skins. O(segments + their bones + classes + theirs), allocation-free.
    */
   private segmentSkips(flags: Uint8Array, redirect: boolean, all: boolean): number {
     const lats = this.lattices, out = this.skipBuf, to = this.skipTo, tr = this.tracker!, B = this.skeleton!.count;
     const st = this.segStart, ow = this.segOwner, sh = this.segShift, bs = this.segBoneStart, sb = this.segBones, rc = this.rChanged;
     let n = 0, skinned = 0;
+    // the classes of the scattered static vertices skinned this run: a bone of theirs moved (the marks, before
+    // they are cleared), or `all`; the others' outputs are last frame's, which is skinning them now
+    if (this.maskN > 0) {
+      const cs = this.clsSkin, cbs = this.clsBoneStart, cb = this.clsBones, cc = this.clsCount;
+      let m = 0;
+      for (let c = 0; c < cs.length; c++) {
+        let k = all ? 1 : 0;
+        for (let q = cbs[c]; k === 0 && q < cbs[c + 1]; q++) if (tr.isMarked(cb[q])) k = 1;
+        cs[c] = k;
+        if (k !== 0) m += cc[c];
+      }
+      this.maskSkinned = m;
+    }
     for (let s = 0; s < ow.length; s++) {
       const a = st[s], b = st[s + 1], l = ow[s];
       let act = 0; // 0: skinned into the outputs; 1: left out; 2: skinned into the lattice's input block
-      if (l < 0 || lats[l].atRest) {
+      if (l < 0 && this.maskN > 0) act = 1; // (a masked range: SkinningJob.mask skins what moved of it)
+      else if (l < 0 || lats[l].atRest) {
         if (!all && (l < 0 || (flags[l] & 4) === 0)) {
           act = 1;
           for (let k = bs[s]; k < bs[s + 1]; k++) if (tr.isMarked(sb[k])) { act = 0; break; }
@@ -694,12 +794,14 @@ export class DeformJob {
       out[2 * n] = a; out[2 * n + 1] = b; to[2 * n] = p; to[2 * n + 1] = q;
       n++;
     }
-    this.walkSkinned = skinned;
+    this.walkSkinned = skinned + (this.maskN > 0 ? this.maskSkinned : 0);
     return n;
   }
 
   /** Output of segmentSkips: the vertices a full run skins with its skip list. */
   private walkSkinned = 0;
+  /** This run's vertices of the classes in clsSkin (runBone). */
+  private maskSkinned = 0;
 
   private runBone(): boolean {
     const sj = this.skinning!, sk = this.skeleton!, tr = this.tracker!, lt = this.latticeTracker!, lats = this.lattices;
@@ -825,6 +927,7 @@ export class DeformJob {
     job.skip = this.skipBuf;
     job.skipTo = this.skipTo;
     job.skipCount = full ? skipCount : 0;
+    job.maskCount = full && skips ? this.maskN : 0;
     this.dirtyVertices = n;
     this.skinnedVertices = n;
     if (n > 0) job.run();
