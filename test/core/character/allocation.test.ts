@@ -2,7 +2,10 @@
 // with the WASM and the JS kernels, plain reaching, an animated character
 // reaching, releasing and cross-fading, and reaching with gravity, gusty wind
 // and colliders; the plain and the animated WASM cases also with the core as
-// an esbuild bundle, the code shape the CLI ships (bundle() below).
+// an esbuild bundle, the code shape the CLI ships (bundle() below), and a
+// reach on a mesh in scattered vertex order (the bench's million model's,
+// small), whose full runs skin class by class (SkinningJob.mask): planted, an
+// array a frame in that path reads 56.48 B a frame.
 //
 // Method. Each case runs in a child Node process whose young generation is
 // fixed at 128 MB (--min- and --max-semi-space-size), so a window of frames
@@ -101,7 +104,7 @@ const WARM = 5_000, SETTLE = 3_000, WINDOW = 500, BOUND = 2, PLANT_SETTLE = 1_00
 /** The smaller built-in character the cases run on (see above). */
 const SMALL = { segments: 8, forearmRings: 2 };
 
-type Case = 'plain' | 'animated' | 'motion';
+type Case = 'plain' | 'animated' | 'motion' | 'scattered';
 
 interface Windows { perFrame: number; windows: number[]; gcs: number[] }
 
@@ -111,11 +114,14 @@ interface Windows { perFrame: number; windows: number[]; gcs: number[] }
  * that was never taken before), runs PLANT_SETTLE frames for V8 to optimise
  * the frame again, and measures three more windows: `planted`.
  */
-function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = false): Windows & { paths: string; planted: Windows | null } {
+function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = false): Windows & { paths: string; masked: boolean; planted: Windows | null } {
   const setup = {
     plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
     // (the default character: on SMALL this case allocates now and then, see the header)
     motion: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
+    // the million model's vertex order at 9,000 vertices (test/helpers/scattered-model.ts): full runs skin the
+    // moving bone-set classes through SkinningJob.mask (skin_f32_masked), a path the other cases never take
+    scattered: `const ch = new Character(scatteredModel(1000, 6000), BUILTIN_RIG, { kernel: '${kernel}' });`,
     animated: `
       const base = createBuiltinCharacter(${JSON.stringify(SMALL)});
       const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
@@ -130,10 +136,11 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = fal
   const script = `
     import v8 from 'node:v8';
     ${bundled
-      ? `import { BUILTIN_RIG, createBuiltinCharacter, Character, swingClip } from ${JSON.stringify(pathToFileURL(bundle()).href)};`
+      ? `import { BUILTIN_RIG, createBuiltinCharacter, Character, swingClip, scatteredModel } from ${JSON.stringify(pathToFileURL(bundle()).href)};`
       : `import { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
     import { Character } from './src/core/character/index.ts';
-    import { swingClip } from './test/helpers/swing-clip.ts';`}
+    import { swingClip } from './test/helpers/swing-clip.ts';
+    import { scatteredModel } from './test/helpers/scattered-model.ts';`}
     ${setup}
     const root = ch.chainRoot([0, 0, 0], 0);
     const r = ch.restReach(0) * 1.6;
@@ -172,22 +179,23 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = fal
     const { windows, gcs } = measureWindows();
     // which kernels ran: the deform step's skinning, then its lattices' FFD
     const paths = [ch.deformJob.skinningPath, ch.deformJob.ffdPath].join(',');
+    const masked = ch.deformJob.job.lastMasked; // (the last frame's full run skinned by classes)
     let planted = null;
     if (${plant}) {
       planting[0] = 1;
       for (let i = 0; i < ${PLANT_SETTLE}; i++) step();
       planted = measureWindows();
     }
-    console.log(JSON.stringify({ windows, gcs, paths, planted }));
+    console.log(JSON.stringify({ windows, gcs, paths, planted, masked }));
   `;
   const out = execFileSync(process.execPath, ['--expose-gc', '--min-semi-space-size=128', '--max-semi-space-size=128', '--no-concurrent-recompilation', '--no-concurrent-osr', ...(bundled ? [] : ['--import', 'tsx']), '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-  const r = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[]; gcs: number[]; paths: string; planted: { windows: number[]; gcs: number[] } | null };
+  const r = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[]; gcs: number[]; paths: string; masked: boolean; planted: { windows: number[]; gcs: number[] } | null };
   const best = ({ windows, gcs }: { windows: number[]; gcs: number[] }, what: string): Windows => {
     const clean = windows.filter((_, i) => gcs[i] === 0);
     console.log(`[allocation] ${kind} ${kernel}${bundled ? ' (bundled)' : ''}${what}: ${windows.map((w) => w.toFixed(2)).join(', ')} B/frame in 3 windows of ${WINDOW} frames (GCs: ${gcs.join(', ')})`);
     return { perFrame: clean.length > 0 ? Math.min(...clean) : Infinity, windows, gcs };
   };
-  return { ...best(r, ''), paths: r.paths, planted: r.planted ? best(r.planted, ' (planted)') : null };
+  return { ...best(r, ''), paths: r.paths, masked: r.masked, planted: r.planted ? best(r.planted, ' (planted)') : null };
 }
 
 let bundlePath: string | null = null;
@@ -207,7 +215,8 @@ function bundle(): string {
     stdin: {
       contents: `export { BUILTIN_RIG, createBuiltinCharacter } from './src/core/builtin/index.ts';
         export { Character } from './src/core/character/index.ts';
-        export { swingClip } from './test/helpers/swing-clip.ts';`,
+        export { swingClip } from './test/helpers/swing-clip.ts';
+        export { scatteredModel } from './test/helpers/scattered-model.ts';`,
       resolveDir: root, sourcefile: 'allocation-entry.ts', loader: 'ts',
     },
     bundle: true, format: 'esm', platform: 'node', target: 'es2022', outfile: out, logLevel: 'warning',
@@ -277,6 +286,12 @@ describe('Character.update allocates nothing per frame in steady state (issue 14
       expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
     }, 240_000);
   }
+
+  it(`reaching on a mesh in scattered order (full runs skinned class by class), wasm kernels, bundled: < ${BOUND} B a frame`, () => {
+    const m = measure('scattered', 'wasm', false, true);
+    expect(m.masked).toBe(true);
+    expect(m.perFrame, `B/frame in windows of ${WINDOW} frames: ${m.windows.join(', ')}; GCs: ${m.gcs.join(', ')}`).toBeLessThan(BOUND);
+  }, 240_000);
 
   it('the measurement sees one 16-byte number allocated per frame (planted)', () => {
     const m = measurePlainWasm().planted!;
