@@ -55,7 +55,10 @@ export interface LatticeInfo {
  * built as at run time (its lattices fitted, its vertices selected).
  */
 export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[]; character: Character } {
-  // cpuDeform: false: nothing here reads the mesh (rigWarnings deforms a probe copy of its own)
+  // cpuDeform: false: nothing here reads the mesh. The rig checks' seam test deforms this character as
+  // its probe (rigWarnings' inPlace: it was built for this, nothing has run on it), instead of building a
+  // second one (~10% of the CPU profile of inspect CesiumMan.glb), and leaves it reset(); the test
+  // compares the warnings with those of a probe copy on every shared model.
   const ch = new Character(model, rig, { cpuDeform: false });
   const lattices = ch.lattices.map((l) => {
     const d = l.volume.degree, sz = l.volume.size;
@@ -65,7 +68,7 @@ export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: La
       detail: `${l.elastic ? 'elastic' : 'jiggle'}, degree ${d.join('x')} (${(d[0] + 1) * (d[1] + 1) * (d[2] + 1)} control points), box ${Array.from(sz, (v) => v.toPrecision(3)).join(' x ')} (bone space)`,
     };
   });
-  return { lattices, warnings: ch.rigWarnings(), character: ch };
+  return { lattices, warnings: ch.rigWarnings(undefined, true), character: ch };
 }
 
 /** Suggested `--reach` targets for one limb (world space, model units). */

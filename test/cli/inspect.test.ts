@@ -209,6 +209,38 @@ describe('inspect', () => {
     expect(missed).toBeGreaterThan(4);
   });
 
+  // inspect's rig checks deform the character it built for the listing as their probe (rigWarnings'
+  // inPlace) instead of a copy: the warnings must be the copy's, and the character must be left as a new
+  // one (the suggested targets read it and run the reach checks on it). The half-forearm vertex list
+  // (issue 12) gives warnings that come from the probe (seam-cut); the shared models their auto rigs.
+  it('the rig checks probing the character in place give the probe copy\'s warnings and leave it as new', async () => {
+    const b = createBuiltinCharacter();
+    const lat = new Character(b, BUILTIN_RIG).lattices.find((l) => l.boneName === 'forearm.L')!;
+    const half = Array.from(lat.selection.indices).filter((v) => lat.vertexTau(v) < 0.5);
+    const halfRig: RigDesc = { ...BUILTIN_RIG, lattices: BUILTIN_RIG.lattices.map((l) => (l.bone === 'forearm.L' ? { ...l, selection: { mode: 'list' as const } } : l)) };
+    const cases: [string, CharacterModel, RigDesc, Map<string, ArrayLike<number>>][] = [
+      ['built-in', b, BUILTIN_RIG, new Map()], ['built-in, half forearm', b, halfRig, new Map([['forearm.L', half]])],
+    ];
+    if (HAVE_MODELS) for (const f of ['CesiumMan.glb', 'RiggedFigure.glb', 'RiggedSimple.glb', 'BrainStem.glb', 'RobotExpressive.glb', 'SimpleSkin.glb']) { const { model } = await loadGltf(modelPath(f)); cases.push([f, model, autoRig(model).rig, new Map()]); }
+    let seams = 0;
+    for (const [name, model, rig, lists] of cases) {
+      const copy = new Character(model, rig, { cpuDeform: false }, lists).rigWarnings();
+      const ch = new Character(model, rig, { cpuDeform: false }, lists);
+      expect(ch.rigWarnings(undefined, true), name).toEqual(copy);
+      seams += copy.filter((w) => w.code === 'seam-cut').length;
+      // left as new: what suggestTargets reads, and a reach scenario's frames
+      const fresh = new Character(model, rig, { cpuDeform: false }, lists);
+      ch.limbs.forEach((l, i) => {
+        expect(ch.handPosition([0, 0, 0], i), `${name} ${l.name}`).toEqual(fresh.handPosition([0, 0, 0], i));
+        expect(ch.chainRoot([0, 0, 0], i), `${name} ${l.name}`).toEqual(fresh.chainRoot([0, 0, 0], i));
+        const h = fresh.handPosition([0, 0, 0], i), R = fresh.restReach(i);
+        const target: [number, number, number] = [h[0] + 0.3 * R, h[1] + 0.1 * R, h[2] + 0.5 * R];
+        if (i === 0) expect(runScenario(ch, { limb: l.name, target, ...TARGET_CHECK }).frames, `${name} ${l.name}`).toEqual(runScenario(fresh, { limb: l.name, target, ...TARGET_CHECK }).frames);
+      });
+    }
+    expect(seams).toBeGreaterThan(0);
+  });
+
   it('draws a tree and keeps short arrays on one line', () => {
     const lines = boneTree([
       { index: 0, name: 'a', parent: -1, depth: 0, vertices: 1, position: [0, 0, 0] },

@@ -275,11 +275,22 @@ export class Character {
    * but something will look wrong. The seam test deforms a probe copy of this
    * character (same model, rig, options and vertex lists) with each elastic
    * lattice held at the probe stretch in turn; this character is not touched.
+   *
+   * `inPlace`: deform this character as the probe instead of a new copy, for a
+   * caller that built it for the purpose and has run nothing on it yet (no
+   * update, pose, option or lattice change since it was built): the same
+   * warnings, without building a second character (~10% of `elastic-ffd
+   * inspect CesiumMan.glb`'s CPU profile). It is left reset() (a new
+   * character's state, test/core/character/reset.test.ts). The same because
+   * the probe starts as this one stands when built: both ran the same
+   * constructor (cpuDeform changes nothing in it) and each step below
+   * (refresh()) forces the deform step whatever cpuDeform says.
+   * test/cli/inspect.test.ts compares the two on every shared model.
    */
-  rigWarnings(probeStretch = Math.min(2, this.options.maxStretch)): RigWarning[] {
+  rigWarnings(probeStretch = Math.min(2, this.options.maxStretch), inPlace = false): RigWarning[] {
     const probes: (SeamProbe | null)[] = this.lattices.map(() => null);
     if (probeStretch > 1) {
-      const probe = new Character(this.model, this.rig, { ...this.options, cpuDeform: true }, this.vertexLists);
+      const probe = inPlace ? this : new Character(this.model, this.rig, { ...this.options, cpuDeform: true }, this.vertexLists);
       const rest = Float32Array.from(probe.positions);
       probe.lattices.forEach((lat, i) => {
         if (!lat.elastic) return;
@@ -290,6 +301,7 @@ export class Character {
         lat.setStretchTarget(1, 0);
         lat.snapToTargets();
       });
+      if (inPlace) this.reset();
     }
     return checkRig({ mesh: this.mesh, vertexCount: this.vertexCount, lattices: this.lattices, limbs: this.limbs, volumePreservation: this.options.volumePreservation, probes });
   }
