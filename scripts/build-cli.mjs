@@ -74,7 +74,17 @@ try {
     setup(b) {
       b.onLoad({ filter: /[\\/]src[\\/]core[\\/]wasm[\\/]kernels-wasm\.ts$/ }, () => ({
         loader: 'js',
-        contents: 'export const KERNELS_WASM_BASE64 = require("node:fs").readFileSync(require("node:path").join(__dirname, "kernels.wasm")).toString("base64");\n',
+        // The runtime takes the bytes from the source set here (src/core/wasm/module-source.ts), read on
+        // the kernels' first use; the string is never read. statSync: a missing file stops the script at
+        // its start, naming the file, as before (not a silent fall back to the JS kernels).
+        resolveDir: join(root, 'src', 'core', 'wasm'),
+        contents: [
+          'import { setKernelsModuleSource } from "./module-source.ts";',
+          'const file = require("node:path").join(__dirname, "kernels.wasm");',
+          'require("node:fs").statSync(file);',
+          'setKernelsModuleSource(() => require("node:fs").readFileSync(file));',
+          'export const KERNELS_WASM_BASE64 = "";',
+        ].join('\n'),
       }));
     },
   };

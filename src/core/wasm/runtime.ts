@@ -36,6 +36,7 @@
  */
 import type { WasmKernelExports, WebAssemblyLike } from './webassembly.d.ts';
 import { KERNELS_WASM_BASE64 } from './kernels-wasm.ts';
+import { kernelsModuleSource } from './module-source.ts';
 
 /** Which kernels a job uses: 'wasm' (WebAssembly SIMD, where available; the default) or 'js'. */
 export type KernelChoice = 'wasm' | 'js';
@@ -210,8 +211,12 @@ function webAssembly(): WebAssemblyLike | null {
 }
 
 let bytesCache: Uint8Array | null = null;
+/** The module's bytes: from the source a host set (module-source.ts), else decoded from the embedded base64. */
 function moduleBytes(): Uint8Array {
-  if (bytesCache === null) bytesCache = decodeBase64(KERNELS_WASM_BASE64);
+  if (bytesCache === null) {
+    const source = kernelsModuleSource();
+    bytesCache = source !== null ? source() : decodeBase64(KERNELS_WASM_BASE64);
+  }
   return bytesCache;
 }
 
