@@ -530,9 +530,13 @@ function computeTails(
   }
   // Per vertex: the skin matrix sum_j w_j * (W_j * IBM_j), with each joint's W_j * IBM_j made once
   // (the same product, so the same bits, as making it per influence: that took ~28 of the ~64 ms of
-  // building CesiumMan's model in a CPU profile of `elastic-ffd inspect`, ~5 ms after).
+  // building CesiumMan's model in a CPU profile of `elastic-ffd inspect`, ~5 ms after). Only the 12
+  // entries mat4.transformPoint reads are summed, in scalars, and the point transformed as it does
+  // (the same operations in the same order, so the same bits): this loop runs once, mostly before V8
+  // optimises it, where each array access and each boxed float counted (the 16-entry sum in a
+  // Float64Array allocated ~6 MB of heap numbers of inspect CesiumMan.glb's ~47 MB; 5 CPU profiles,
+  // 19:12 UTC, showed computeTails at ~6% of the samples).
   const extent = new Map<number, number>();
-  const skin = mat4.create();
   const jointSkin = new Float64Array(B * 16), made = new Uint8Array(B);
   const dirOf: ([number, number, number] | undefined)[] = new Array(B);
   for (const [b, d] of dirs) dirOf[b] = d;
@@ -545,19 +549,22 @@ function computeTails(
     }
     const d = bw < 0.5 ? undefined : dirOf[best];
     if (d === undefined) continue;
-    // rest world position: sum_j w_j * W_j * IBM_j * p
-    for (let k = 0; k < 16; k++) skin[k] = 0;
+    // rest world position: sum_j w_j * W_j * IBM_j * p (s<row><col>: the skin matrix, column-major m[col * 4 + row])
+    let s00 = 0, s10 = 0, s20 = 0, s01 = 0, s11 = 0, s21 = 0, s02 = 0, s12 = 0, s22 = 0, s03 = 0, s13 = 0, s23 = 0;
     for (let s = 0; s < MAX_INFLUENCES; s++) {
       const w = mesh.weights[i * MAX_INFLUENCES + s];
       if (w === 0) continue;
       const j = mesh.joints[i * MAX_INFLUENCES + s];
       if (!made[j]) { mat4.multiply(jointSkin.subarray(j * 16, j * 16 + 16), nodes[boneNodes[j]].world, skeleton.inverseBindMatrices.subarray(j * 16, j * 16 + 16)); made[j] = 1; }
-      for (let k = 0; k < 16; k++) skin[k] += w * jointSkin[j * 16 + k];
+      const o = j * 16;
+      s00 += w * jointSkin[o]; s10 += w * jointSkin[o + 1]; s20 += w * jointSkin[o + 2];
+      s01 += w * jointSkin[o + 4]; s11 += w * jointSkin[o + 5]; s21 += w * jointSkin[o + 6];
+      s02 += w * jointSkin[o + 8]; s12 += w * jointSkin[o + 9]; s22 += w * jointSkin[o + 10];
+      s03 += w * jointSkin[o + 12]; s13 += w * jointSkin[o + 13]; s23 += w * jointSkin[o + 14];
     }
-    v[0] = mesh.positions[i * 3]; v[1] = mesh.positions[i * 3 + 1]; v[2] = mesh.positions[i * 3 + 2];
-    mat4.transformPoint(v, skin, v);
+    const px = mesh.positions[i * 3], py = mesh.positions[i * 3 + 1], pz = mesh.positions[i * 3 + 2];
     const hw = nodes[boneNodes[best]].world;
-    const e = (v[0] - hw[12]) * d[0] + (v[1] - hw[13]) * d[1] + (v[2] - hw[14]) * d[2];
+    const e = (s00 * px + s01 * py + s02 * pz + s03 - hw[12]) * d[0] + (s10 * px + s11 * py + s12 * pz + s13 - hw[13]) * d[1] + (s20 * px + s21 * py + s22 * pz + s23 - hw[14]) * d[2];
     if (e > (extent.get(best) ?? 0)) extent.set(best, e);
   }
   for (const b of need) {
