@@ -24,9 +24,11 @@
 // (read as latin1, faster than UTF-8), and its first line carries a build id,
 // a hash of its text, that a code cache must match. In it, the WebAssembly
 // kernels' base64 module (src/core/wasm/kernels-wasm.ts, 0.6 MB of string
-// literals) is replaced by one that reads the same bytes from
-// dist/cli/kernels.wasm, written here from that module's own string: the
-// script and its code cache are ~40% smaller and the string is made natively.
+// literals) is replaced by one that hands the runtime a reader of the same
+// bytes in dist/cli/kernels.wasm (src/core/wasm/module-source.ts), written
+// here from that module's own string: the script and its code cache are ~40%
+// smaller, and the bytes are read when the kernels are first used, neither
+// made into base64 at the start nor decoded back in JavaScript.
 // Takes ~0.2 s of CPU (/usr/bin/time, esbuild's process included).
 import { build } from 'esbuild';
 import { createHash } from 'node:crypto';

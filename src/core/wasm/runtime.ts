@@ -26,6 +26,10 @@
  *   weights) are freed when their job is garbage-collected
  *   (FinalizationRegistry) and reused by later allocations of a fitting size.
  *
+ * The module's bytes: the embedded base64, decoded here on first use, unless
+ * a host set a source of the bytes themselves (module-source.ts; the CLI's
+ * one-script build reads dist/cli/kernels.wasm).
+ *
  * Availability: `wasmKernels()` compiles synchronously on first use; where
  * the engine refuses that (Chromium's main thread refuses synchronous
  * compilation of modules over 4 KB) it returns null until
