@@ -57,8 +57,9 @@ export interface LatticeInfo {
 export function latticeInfo(model: CharacterModel, rig: RigDesc): { lattices: LatticeInfo[]; warnings: RigWarning[]; character: Character } {
   // cpuDeform: false: nothing here reads the mesh. The rig checks' seam test deforms this character as
   // its probe (rigWarnings' inPlace: it was built for this, nothing has run on it), instead of building a
-  // second one (~10% of the CPU profile of inspect CesiumMan.glb), and leaves it reset(); the test
-  // compares the warnings with those of a probe copy on every shared model.
+  // second one (rigWarnings 11.8% -> 5.1% of the samples of 5 CPU profiles of inspect CesiumMan.glb),
+  // and leaves it reset(); test/cli/inspect.test.ts compares the warnings with a probe copy's on the
+  // built-in character and six shared models.
   const ch = new Character(model, rig, { cpuDeform: false });
   const lattices = ch.lattices.map((l) => {
     const d = l.volume.degree, sz = l.volume.size;

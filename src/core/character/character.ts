@@ -279,13 +279,14 @@ export class Character {
    * `inPlace`: deform this character as the probe instead of a new copy, for a
    * caller that built it for the purpose and has run nothing on it yet (no
    * update, pose, option or lattice change since it was built): the same
-   * warnings, without building a second character (~10% of `elastic-ffd
-   * inspect CesiumMan.glb`'s CPU profile). It is left reset() (a new
-   * character's state, test/core/character/reset.test.ts). The same because
-   * the probe starts as this one stands when built: both ran the same
-   * constructor (cpuDeform changes nothing in it) and each step below
-   * (refresh()) forces the deform step whatever cpuDeform says.
-   * test/cli/inspect.test.ts compares the two on every shared model.
+   * warnings, without building a second character (rigWarnings took 11.8% of
+   * the samples of 5 CPU profiles of `elastic-ffd inspect CesiumMan.glb`, 5.1%
+   * after). It is left reset() (a new character's state,
+   * test/core/character/reset.test.ts). The same because the probe starts as
+   * this one stands when built: both ran the same constructor (cpuDeform
+   * changes nothing in it) and each step below (refresh()) forces the deform
+   * step whatever cpuDeform says. test/cli/inspect.test.ts compares the two on
+   * the built-in character and six shared models.
    */
   rigWarnings(probeStretch = Math.min(2, this.options.maxStretch), inPlace = false): RigWarning[] {
     const probes: (SeamProbe | null)[] = this.lattices.map(() => null);

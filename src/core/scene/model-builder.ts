@@ -533,9 +533,10 @@ function computeTails(
   // building CesiumMan's model in a CPU profile of `elastic-ffd inspect`, ~5 ms after). Only the 12
   // entries mat4.transformPoint reads are summed, in scalars, and the point transformed as it does
   // (the same operations in the same order, so the same bits): this loop runs once, mostly before V8
-  // optimises it, where each array access and each boxed float counted (the 16-entry sum in a
-  // Float64Array allocated ~6 MB of heap numbers of inspect CesiumMan.glb's ~47 MB; 5 CPU profiles,
-  // 19:12 UTC, showed computeTails at ~6% of the samples).
+  // optimises it, where each array access and each boxed float counts: on inspect CesiumMan.glb the
+  // 16-entry sum in a Float64Array took ~3% of the samples of 5 CPU profiles in computeTails and ~2%
+  // more inlined into its caller (19:06 UTC), and allocated ~7.2 MB of heap numbers (of ~47 MB in all;
+  // ~5.0 MB after: a sampling heap profile that keeps collected objects, 19:12 UTC).
   const extent = new Map<number, number>();
   const jointSkin = new Float64Array(B * 16), made = new Uint8Array(B);
   const dirOf: ([number, number, number] | undefined)[] = new Array(B);
