@@ -593,6 +593,23 @@ export function checkGltf(json: unknown, file: string, src: GltfBufferSource, li
   accessorInfo.forEach((info, i) => {
     if (info.comp !== 5126) return;
     const check = (bytes: Uint8Array, base: number, stride: number, n: number, label: (e: number) => number) => {
+      // Aligned data on a little-endian host (the usual case: glTF aligns accessors to 4 bytes) is read
+      // through a Float32Array, the same values in the same order as DataView.getFloat32(.., true), which
+      // was ~1.5% of inspect CesiumMan.glb's CPU profile (a call per float in code that runs once).
+      // test/io/gltf-check.test.ts's NaN in a GLB's POSITION takes this path (a plant that skips the
+      // check here fails it), test/io/gltf-errors.test.ts's nan.gltf (a data: URI) the DataView one.
+      const end = n > 0 ? base + (n - 1) * stride + info.comps * 4 : base;
+      if (LITTLE_ENDIAN && n > 0 && (bytes.byteOffset + base) % 4 === 0 && stride % 4 === 0 && end <= bytes.byteLength) {
+        const f = new Float32Array(bytes.buffer, bytes.byteOffset + base, (end - base) / 4), step = stride / 4, comps = info.comps;
+        for (let e = 0; e < n; e++) {
+          const at = e * step;
+          for (let c = 0; c < comps; c++) {
+            const x = f[at + c];
+            if (!(Math.abs(x) <= M)) fail(`${accessorLabel(i)}[${label(e)}][${c}]`, Number.isFinite(x) ? `expected a value within ±${M}, got ${x}` : `expected a finite number, got ${x}`);
+          }
+        }
+        return;
+      }
       const dv = new DataView(bytes.buffer, bytes.byteOffset);
       for (let e = 0; e < n; e++) {
         const at = base + e * stride;
@@ -613,6 +630,9 @@ export function checkGltf(json: unknown, file: string, src: GltfBufferSource, li
     }
   });
 }
+
+/** Whether this host stores floats little-endian (glTF's byte order): then a Float32Array reads glTF floats as they are. */
+const LITTLE_ENDIAN = new Uint8Array(new Float32Array([1]).buffer)[3] === 0x3f;
 
 /** Decodes a base64 data: URI (the only encoding glTF buffers use). */
 function decodeDataUri(uri: string, where: string): Uint8Array {
