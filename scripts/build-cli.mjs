@@ -24,9 +24,11 @@
 // (read as latin1, faster than UTF-8), and its first line carries a build id,
 // a hash of its text, that a code cache must match. In it, the WebAssembly
 // kernels' base64 module (src/core/wasm/kernels-wasm.ts, 0.6 MB of string
-// literals) is replaced by one that reads the same bytes from
-// dist/cli/kernels.wasm, written here from that module's own string: the
-// script and its code cache are ~40% smaller and the string is made natively.
+// literals) is replaced by one that hands the runtime a reader of the same
+// bytes in dist/cli/kernels.wasm (src/core/wasm/module-source.ts), written
+// here from that module's own string: the script and its code cache are ~40%
+// smaller, and the bytes are read when the kernels are first used, neither
+// made into base64 at the start nor decoded back in JavaScript.
 // Takes ~0.2 s of CPU (/usr/bin/time, esbuild's process included).
 import { build } from 'esbuild';
 import { createHash } from 'node:crypto';
@@ -74,7 +76,17 @@ try {
     setup(b) {
       b.onLoad({ filter: /[\\/]src[\\/]core[\\/]wasm[\\/]kernels-wasm\.ts$/ }, () => ({
         loader: 'js',
-        contents: 'export const KERNELS_WASM_BASE64 = require("node:fs").readFileSync(require("node:path").join(__dirname, "kernels.wasm")).toString("base64");\n',
+        // The runtime takes the bytes from the source set here (src/core/wasm/module-source.ts), read on
+        // the kernels' first use; the string is never read. statSync: a missing file stops the script at
+        // its start, naming the file, as before (not a silent fall back to the JS kernels).
+        resolveDir: join(root, 'src', 'core', 'wasm'),
+        contents: [
+          'import { setKernelsModuleSource } from "./module-source.ts";',
+          'const file = require("node:path").join(__dirname, "kernels.wasm");',
+          'require("node:fs").statSync(file);',
+          'setKernelsModuleSource(() => require("node:fs").readFileSync(file));',
+          'export const KERNELS_WASM_BASE64 = "";',
+        ].join('\n'),
       }));
     },
   };

@@ -26,6 +26,10 @@
  *   weights) are freed when their job is garbage-collected
  *   (FinalizationRegistry) and reused by later allocations of a fitting size.
  *
+ * The module's bytes: the embedded base64, decoded here on first use, unless
+ * a host set a source of the bytes themselves (module-source.ts; the CLI's
+ * one-script build reads dist/cli/kernels.wasm).
+ *
  * Availability: `wasmKernels()` compiles synchronously on first use; where
  * the engine refuses that (Chromium's main thread refuses synchronous
  * compilation of modules over 4 KB) it returns null until
@@ -36,6 +40,7 @@
  */
 import type { WasmKernelExports, WebAssemblyLike } from './webassembly.d.ts';
 import { KERNELS_WASM_BASE64 } from './kernels-wasm.ts';
+import { kernelsModuleSource } from './module-source.ts';
 
 /** Which kernels a job uses: 'wasm' (WebAssembly SIMD, where available; the default) or 'js'. */
 export type KernelChoice = 'wasm' | 'js';
@@ -210,8 +215,12 @@ function webAssembly(): WebAssemblyLike | null {
 }
 
 let bytesCache: Uint8Array | null = null;
+/** The module's bytes: from the source a host set (module-source.ts), else decoded from the embedded base64. */
 function moduleBytes(): Uint8Array {
-  if (bytesCache === null) bytesCache = decodeBase64(KERNELS_WASM_BASE64);
+  if (bytesCache === null) {
+    const source = kernelsModuleSource();
+    bytesCache = source !== null ? source() : decodeBase64(KERNELS_WASM_BASE64);
+  }
   return bytesCache;
 }
 
