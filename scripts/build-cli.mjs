@@ -77,14 +77,22 @@ try {
       b.onLoad({ filter: /[\\/]src[\\/]core[\\/]wasm[\\/]kernels-wasm\.ts$/ }, () => ({
         loader: 'js',
         // The runtime takes the bytes from the source set here (src/core/wasm/module-source.ts), read on
-        // the kernels' first use; the string is never read. statSync: a missing file stops the script at
-        // its start, naming the file, as before (not a silent fall back to the JS kernels).
+        // the kernels' first use; the string is never read. statSync: a missing file, or one of another
+        // size than the one written here (a truncated copy), stops the script at its start with a line on
+        // stderr naming the file, exit 1 (not a silent fall back to the JS kernels: a module that does
+        // not validate reads there as an engine without SIMD; nor a Node stack trace:
+        // test/cli/kernels-file-review.test.ts).
         resolveDir: join(root, 'src', 'core', 'wasm'),
         contents: [
           'import { setKernelsModuleSource } from "./module-source.ts";',
-          'const file = require("node:path").join(__dirname, "kernels.wasm");',
-          'require("node:fs").statSync(file);',
-          'setKernelsModuleSource(() => require("node:fs").readFileSync(file));',
+          'const fs = require("node:fs"), file = require("node:path").join(__dirname, "kernels.wasm");',
+          'let size = -1;',
+          'try { size = fs.statSync(file).size; } catch {}',
+          `if (size !== ${wasm.length}) {`,
+          `  process.stderr.write("elastic-ffd: " + file + ": " + (size < 0 ? "not found" : size + " bytes, expected ${wasm.length}") + " (the WebAssembly kernels of the built command line): run 'npm run build' in the package folder\\n");`,
+          '  process.exit(1);',
+          '}',
+          'setKernelsModuleSource(() => fs.readFileSync(file));',
           'export const KERNELS_WASM_BASE64 = "";',
         ].join('\n'),
       }));
