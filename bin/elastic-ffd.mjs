@@ -35,22 +35,23 @@ if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
   // so one made by a usage text or an error path would stand for every later run of that command
   // (test/cli/code-cache-review.test.ts)
   if (process.exitCode === 0 && !argv.slice(1).some((a) => a === '--help' || a === '-h')) cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
-  // Exit once stdout and stderr have taken everything written: what node would still do here is
-  // V8's housekeeping, mostly an incremental mark-compact of the heap finished before exit
-  // (10-27 ms between main's end and the exit event on inspect CesiumMan.glb, --trace-gc).
-  // A stream that could not take the output (a full disk: ENOSPC) makes the exit non-zero, with a
-  // line on stderr (when stderr itself still works); a reader that went away (EPIPE: `| head`) is not
-  // an error of ours (test/cli/build.test.ts).
-  let open = 2, stderrOk = true;
-  const flushed = (err) => {
-    if (err && err.code !== 'EPIPE') {
-      process.exitCode = 1;
-      if (stderrOk) process.stderr.write(`elastic-ffd: the output could not be written (${err.code ?? 'write error'}): it is incomplete\n`);
-    }
-    if (--open === 0) process.exit();
-  };
-  process.stderr.write('', (err) => { if (err) stderrOk = false; flushed(err); });
-  process.stdout.write('', flushed);
 } else {
   process.exitCode = await main(argv);
 }
+// Exit once stdout and stderr have taken everything written: what node would still do here is
+// V8's housekeeping, mostly an incremental mark-compact of the heap finished before exit
+// (10-27 ms between main's end and the exit event on inspect CesiumMan.glb, --trace-gc).
+// A stream that could not take the output (a full disk: ENOSPC) makes the exit non-zero, with a
+// line on stderr (when stderr itself still works); a reader that went away (EPIPE: `| head`) is not
+// an error of ours (test/cli/build.test.ts). Also after --help, no command or an unknown one (the
+// dispatcher alone), and from the sources.
+let open = 2, stderrOk = true;
+const flushed = (err) => {
+  if (err && err.code !== 'EPIPE') {
+    process.exitCode = 1;
+    if (stderrOk) process.stderr.write(`elastic-ffd: the output could not be written (${err.code ?? 'write error'}): it is incomplete\n`);
+  }
+  if (--open === 0) process.exit();
+};
+process.stderr.write('', (err) => { if (err) stderrOk = false; flushed(err); });
+process.stdout.write('', flushed);

@@ -533,7 +533,7 @@ export class BoneLattice {
    * It returns nothing and calls nothing that returns a float: V8 passes a float across a call
    * that it does not inline as a new heap number. Through tsx the call was inlined, but in the
    * esbuild bundle it was not, and the bundle allocated 16 B per lattice per frame here
-   * (test/core/character/bundle-allocation.test.ts).
+   * (test/core/character/allocation.test.ts, its cases through an esbuild bundle of the core).
    */
   measureTail(): void {
     const q = evaluatePoint(this.tmp, this.volume, this.tail), t = this.tail, d = this.dir;
