@@ -3,7 +3,7 @@
 // and options. Checked: the warnings equal the probe copy's; right after, positions, normals, the skeleton's
 // world matrices, each lattice's control points and the hierarchy offsets equal bit for bit; then a scenario
 // (a reach with a moving target, a poke, the release: springs, IK, offsets and the deform step's kept state in
-// play) gives the same positions every frame; with the default options and with cpuDeform: false (inspect's).
+// play) gives the same positions every frame; with the default options, with cpuDeform: false (inspect's), and with colliders and gravity.
 import { describe, expect, it } from 'vitest';
 import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character, type CharacterOptions } from '../../../src/core/character/index.ts';
@@ -53,7 +53,7 @@ function scenario(a: Character, b: Character): number {
       if (f === 60) c.reach(limb, null);
       c.update(1 / 30);
     }
-    if (!same(a.positions, b.positions) || !same(a.normals, b.normals)) bad++;
+    if (!same(a.positions, b.positions) || !same(a.normals, b.normals) || !Object.is(a.penetration, b.penetration)) bad++;
   }
   return bad;
 }
@@ -67,7 +67,7 @@ async function cases(): Promise<[string, CharacterModel, RigDesc][]> {
 
 describe('rigWarnings(_, inPlace) leaves a new character (review)', async () => {
   const all = await cases();
-  const opts: [string, Partial<CharacterOptions>][] = [['defaults', {}], ['cpuDeform: false', { cpuDeform: false }]];
+  const opts: [string, Partial<CharacterOptions>][] = [['defaults', {}], ['cpuDeform: false', { cpuDeform: false }], ['colliders auto, gravity', { colliders: 'auto', gravity: [0, -9.8, 0] }]];
   for (const [name, model, rig] of all) {
     for (const [on, o] of opts) {
       it(`${name}, ${on}`, () => {
