@@ -67,6 +67,16 @@ describe('checkGltf float check, aligned and not (review)', () => {
       expect(a).toBe(d);
     });
   }
+  it('the interleaved view alone, ending at the buffer\'s last byte: a NaN in its last float found on both paths', () => {
+    const { json, bin } = gltf([{ acc: 1, e: COUNT - 1, c: 2, x: NaN }]);
+    const j = json as { buffers: { byteLength: number }[]; bufferViews: unknown[]; accessors: unknown[]; meshes: { primitives: { attributes: Record<string, number> }[] }[] };
+    j.buffers[0].byteLength = 24 * COUNT; j.bufferViews.length = 1; j.accessors.length = 2;
+    delete j.meshes[0].primitives[0].attributes.COLOR_0;
+    const b = bin.slice(0, 24 * COUNT);
+    const a = message(json, b, false);
+    expect(a).toMatch(/accessors\[1\][^)]*\)\[4\]\[2\].*finite/);
+    expect(message(json, b, true)).toBe(a);
+  });
   it('a sparse accessor\'s bad value: named by its index in the accessor', () => {
     const { json, bin } = gltf([]);
     new DataView(bin.buffer).setFloat32(24 * COUNT + 4 + 4, NaN, true);
