@@ -175,8 +175,9 @@ export class SkinningJob {
    * the caller's, DeformJob's last frame's, which it keeps the same numbers). `lastMasked` says whether
    * it ran; where it did not (subset mode, the 'js' kernel, the JS fallback) the ranges are skinned as
    * any other vertex, but in place (positionsIn === positionsOut) on 'wasm', where they are left out as
-   * the skip ranges they lie in. Checked each run: the ranges (O(maskCount)), vertexClass's length, a
-   * classSkin entry for every class (vertexClass is copied into linear memory once: call
+   * the skip ranges they lie in. Checked on each run that masks (not on the others: the 'js' kernel,
+   * in place, subset mode), before any output is written: the ranges (O(maskCount)), vertexClass's
+   * length, a classSkin entry for every class (vertexClass is copied into linear memory once: call
    * inputsChanged() after writing into it).
    */
   mask: Uint32Array | null = null;

@@ -240,9 +240,11 @@ export class WasmSkinRunner {
     const res = this.resident(k, pin, pout, normals ? nin : null, normals ? nout : null, count);
     if (idx !== null && this.runBlocks(k, mats, pin, pout, nin, nout, count, idx, processed, normals, res)) return;
     if (idx === null) {
+      // the mask checked (and the classes copied) before any output is written: a bad one throws with the outputs as they were
+      const masked = maskCount > 0 && res !== 0 && cls !== null && skinCls !== null && this.prepareMask(k, count, mask as Uint32Array, maskCount, cls, skinCls);
       this.runAll(k, mats, pin, pout, nin, nout, count, normals, res, skip, skipCount, skipTo);
       // (after runAll: its skin_prep table is still in the scratch region, which runMasked extends)
-      if (maskCount > 0 && res !== 0 && cls !== null && skinCls !== null) this.runMasked(k, pout, nout, count, normals, res, mask as Uint32Array, maskCount, cls, skinCls);
+      if (masked) this.runMasked(k, pout, nout, normals, res, mask as Uint32Array, maskCount);
       return;
     }
     // a sparse list: joints/weights by vertex number, inputs resident (by vertex number) or gathered here (compact), outputs compact
@@ -375,18 +377,11 @@ export class WasmSkinRunner {
   lastMasked = false;
 
   /**
-   * SkinningJob.mask (design note in deform.ts, "Scattered static vertices"): each masked range chunk by
-   * chunk (`chunk` vertices): the outputs' chunk copied into runAll's scratch outputs (last frame's values),
-   * kernels.c skin_f32_masked skins there the vertices whose class is skinned (inputs by vertex number from
-   * the resident copy; it lists them itself, branch-free, 256 at a time), and the chunk is copied back. The
-   * classes (vertexClass) are copied into linear memory once (again when the array or its length changes;
-   * SkinningJob.inputsChanged() after writing into it), classSkin each run. Called right after runAll (its
-   * skin_prep table and scratch).
+   * runMasked's checks, before runAll writes anything: the ranges, vertexClass's length, a classSkin entry for
+   * each class; vertexClass copied into linear memory where it is new (see runMasked), classSkin each run.
+   * Returns true (it throws otherwise).
    */
-  private runMasked(
-    k: WasmKernels, pout: Float32Array, nout: Float32Array | null, count: number, normals: boolean, res: number,
-    mask: Uint32Array, maskCount: number, cls: Uint16Array, skinCls: Uint8Array,
-  ): void {
+  private prepareMask(k: WasmKernels, count: number, mask: Uint32Array, maskCount: number, cls: Uint16Array, skinCls: Uint8Array): boolean {
     let hi = 0;
     for (let i = 0; i < maskCount; i++) {
       const a = mask[2 * i], b = mask[2 * i + 1];
@@ -406,6 +401,21 @@ export class WasmSkinRunner {
     }
     if (K <= this.clsMax) throw new ElasticFFDError('SkinningJob.classSkin', `expected an entry for each class (up to ${this.clsMax}), got ${K}`);
     k.u8.set(skinCls, this.clsSkinAt);
+    return true;
+  }
+
+  /**
+   * SkinningJob.mask (design note in deform.ts, "Scattered static vertices"): each masked range chunk by
+   * chunk (`chunk` vertices): the outputs' chunk copied into runAll's scratch outputs (last frame's values),
+   * kernels.c skin_f32_masked skins there the vertices whose class is skinned (inputs by vertex number from
+   * the resident copy; it lists them itself, branch-free, 256 at a time), and the chunk is copied back. The
+   * classes (vertexClass) are copied into linear memory once (again when the array or its length changes;
+   * SkinningJob.inputsChanged() after writing into it), classSkin each run. Called right after runAll (its
+   * skin_prep table and scratch), after prepareMask before it.
+   */
+  private runMasked(
+    k: WasmKernels, pout: Float32Array, nout: Float32Array | null, normals: boolean, res: number, mask: Uint32Array, maskCount: number,
+  ): void {
     const C = this.chunk, S = this.packedSlots, table = this.allTable, pP = this.allFree, pN = this.allFreeN, ex = k.exports;
     const pn = normals ? res + this.resStride : 0, F = k.f32;
     let slot = 0;

@@ -105,6 +105,10 @@ describe('SkinningJob.mask (review)', () => {
     j.mask = MASK; j.maskCount = MASK.length >> 1; j.vertexClass = m.cls; j.classSkin = new Uint8Array(CLASSES - 1);
     expect(() => j.run()).toThrow(ElasticFFDError);
     expect(() => j.run()).toThrow(/SkinningJob\.classSkin/);
+    // thrown before any output was written (the run over the other vertices included)
+    j.positionsOut!.fill(SENTINEL);
+    expect(() => j.run()).toThrow(/SkinningJob\.classSkin/);
+    expect(j.positionsOut!.every((x) => x === SENTINEL)).toBe(true);
     j.classSkin = new Uint8Array(CLASSES);
     j.vertexClass = m.cls.subarray(0, N - 1);
     expect(() => j.run()).toThrow(/SkinningJob\.vertexClass/);
