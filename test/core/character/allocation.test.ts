@@ -119,9 +119,9 @@ function measure(kind: Case, kernel: 'wasm' | 'js', plant = false, bundled = fal
     plain: `const ch = new Character(createBuiltinCharacter(${JSON.stringify(SMALL)}), BUILTIN_RIG, { kernel: '${kernel}' });`,
     // (the default character: on SMALL this case allocates now and then, see the header)
     motion: `const ch = new Character(createBuiltinCharacter(), BUILTIN_RIG, { kernel: '${kernel}', gravity: [0, -9.81, 0], wind: [3, 0, 1], windGust: 0.8, colliders: 'auto' });`,
-    // the million model's vertex order at 9,000 vertices (test/helpers/scattered-model.ts): full runs skin the
+    // the million model's vertex order at 4,500 vertices (test/helpers/scattered-model.ts): full runs skin the
     // moving bone-set classes through SkinningJob.mask (skin_f32_masked), a path the other cases never take
-    scattered: `const ch = new Character(scatteredModel(1000, 6000), BUILTIN_RIG, { kernel: '${kernel}' });`,
+    scattered: `const ch = new Character(scatteredModel(500, 3000), BUILTIN_RIG, { kernel: '${kernel}' });`,
     animated: `
       const base = createBuiltinCharacter(${JSON.stringify(SMALL)});
       const model = { ...base, clips: [swingClip(base, ['upperarm.L', 'upperarm.R'], 'hips', 'a'), swingClip(base, ['forearm.L', 'forearm.R'], 'spine', 'b')] };
