@@ -33,7 +33,7 @@ if (!fromSource && COMMAND_NAMES.includes(argv[0])) {
   // what the cache holds: the command, and whether it read a model file (the glTF reader's functions); written
   // only after a command that did its work (exit 0, no --help): a cache is not rewritten for a workload it names,
   // so one made by a usage text or an error path would stand for every later run of that command
-  // (test/cli/code-cache-review.test.ts)
+  // (test/cli/code-cache.test.ts)
   if (process.exitCode === 0 && !argv.slice(1).some((a) => a === '--help' || a === '-h')) cli.save(`${argv[0]}${argv.some((a) => /\.(glb|gltf)$/i.test(a)) ? ' model' : ''}`);
 } else {
   process.exitCode = await main(argv);

@@ -141,7 +141,7 @@ export function loadCachedScript(file: string, cacheFile: string | null): Cached
       if (!cacheFile || !want.build || had.includes(workload)) return false;
       const tmp = `${cacheFile}.tmp-${process.pid}`;
       // the file opened before the cache is made: where it cannot be written (a read-only install) nothing is
-      // serialised for nothing (createCachedData: 7-20 ms for the CLI bundle, test/cli/code-cache-review.test.ts)
+      // serialised for nothing (createCachedData: 7-20 ms for the CLI bundle, test/cli/code-cache.test.ts)
       let fd = -1;
       try {
         fd = fs.openSync(tmp, 'w');

@@ -81,7 +81,7 @@ try {
         // size than the one written here (a truncated copy), stops the script at its start with a line on
         // stderr naming the file, exit 1 (not a silent fall back to the JS kernels: a module that does
         // not validate reads there as an engine without SIMD; nor a Node stack trace:
-        // test/cli/kernels-file-review.test.ts).
+        // test/cli/kernels-file.test.ts).
         resolveDir: join(root, 'src', 'core', 'wasm'),
         contents: [
           'import { setKernelsModuleSource } from "./module-source.ts";',

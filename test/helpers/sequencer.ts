@@ -56,7 +56,7 @@ export const SLOW: Readonly<Record<string, number>> = {
   'test/cli/bench.test.ts': 3.2,
   'test/core/wasm/world.test.ts': 3.2,
   'test/three/gpu/pack.test.ts': 3.1,
-  'test/cli/code-cache-review.test.ts': 3.1, // (s7-rev2's, as skip-list-oracle's)
+  'test/cli/code-cache.test.ts': 3.1, // (s7-rev2's, as skip-list-oracle's)
 };
 
 export default class SlowestFirst extends BaseSequencer {

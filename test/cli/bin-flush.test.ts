@@ -13,7 +13,7 @@ const bin = join(root, 'bin', 'elastic-ffd.mjs');
 describe('bin: output that cannot be written, dispatcher paths (review)', () => {
   for (const args of ['--help', '']) {
     it(`elastic-ffd ${args || '(no arguments)'} > /dev/full: exit 1 saying so; | head: exit 0`, () => {
-      if (!existsSync('/dev/full')) { console.warn('[bin-flush-review] no /dev/full here: skipped'); return; }
+      if (!existsSync('/dev/full')) { console.warn('[bin-flush] no /dev/full here: skipped'); return; }
       const full = spawnSync('sh', ['-c', `"${process.execPath}" "${bin}" ${args} > /dev/full`], { cwd: root, encoding: 'utf8' });
       expect(full.stderr).toMatch(/^elastic-ffd: the output could not be written \(ENOSPC\): it is incomplete\n$/);
       expect(full.status).toBe(1);

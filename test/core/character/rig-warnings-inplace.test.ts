@@ -61,7 +61,7 @@ function scenario(a: Character, b: Character): number {
 async function cases(): Promise<[string, CharacterModel, RigDesc][]> {
   const out: [string, CharacterModel, RigDesc][] = [['built-in', createBuiltinCharacter(), BUILTIN_RIG]];
   if (HAVE_MODELS) for (const f of ['CesiumMan.glb', 'BrainStem.glb']) { const { model } = await loadGltf(modelPath(f)); out.push([f, model, autoRig(model).rig]); }
-  else console.log('rig-warnings-inplace-review: /work/shared/models absent: the built-in character only');
+  else console.log('rig-warnings-inplace: the shared models are absent (test/io/models.ts): the built-in character only');
   return out;
 }
 
