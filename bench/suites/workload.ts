@@ -38,14 +38,24 @@ export function paperModel(): CharacterModel {
 
 /** The synthetic 1M-vertex model (see the file comment). */
 export function millionModel(): CharacterModel {
+  return scatteredModel(100_000, 700_000, 'million');
+}
+
+/**
+ * The million model's construction at any size: each of the built-in character's three lattices'
+ * vertex sets copied `perLattice` times, then `rest` copies of its other vertices, each copy a
+ * random pick of its set (jittered by up to 1 mm), so that the vertex order follows no part.
+ * Tests use it small (test/core/deformer/scattered.test.ts, the allocation test).
+ */
+export function scatteredModel(perLattice: number, rest: number, name = 'scattered'): CharacterModel {
   const base = createBuiltinCharacter();
   const probe = new Character(base, BUILTIN_RIG);
   const sets = probe.lattices.map((l) => Array.from(l.selection.indices));
   const inAny = new Uint8Array(probe.vertexCount);
   for (const s of sets) for (const v of s) inAny[v] = 1;
-  const rest: number[] = [];
-  for (let v = 0; v < probe.vertexCount; v++) if (!inAny[v]) rest.push(v);
-  const plan: Array<[number[], number]> = [...sets.map((s) => [s, 100_000] as [number[], number]), [rest, 1_000_000 - 100_000 * sets.length]];
+  const others: number[] = [];
+  for (let v = 0; v < probe.vertexCount; v++) if (!inAny[v]) others.push(v);
+  const plan: Array<[number[], number]> = [...sets.map((s) => [s, perLattice] as [number[], number]), [others, rest]];
   const N = plan.reduce((a, [, n]) => a + n, 0);
   const m = base.mesh;
   const positions = new Float32Array(N * 3), normals = new Float32Array(N * 3);
@@ -60,7 +70,7 @@ export function millionModel(): CharacterModel {
       weights.set(m.weights.subarray(v * 8, v * 8 + 8), o * 8);
     }
   }
-  return { name: 'million', skeleton: base.skeleton, mesh: { positions, normals, joints, weights, indices: new Uint32Array(0) } };
+  return { name, skeleton: base.skeleton, mesh: { positions, normals, joints, weights, indices: new Uint32Array(0) } };
 }
 
 /**

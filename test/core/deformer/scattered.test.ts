@@ -11,7 +11,7 @@
 // Planted once, the comparison fails: a bone's moves never seen by the class test (the first spine bone, which
 // the reach leans: its classes' moved vertices are skipped).
 import { describe, expect, it } from 'vitest';
-import { BUILTIN_RIG } from '../../../src/core/builtin/index.ts';
+import { BUILTIN_RIG, createBuiltinCharacter } from '../../../src/core/builtin/index.ts';
 import { Character } from '../../../src/core/character/index.ts';
 import { copyLocalPose, createLocalPose } from '../../../src/core/anim/pose.ts';
 import { SkinDirtyTracker } from '../../../src/core/skinning/index.ts';
@@ -19,7 +19,7 @@ import { wasmKernels } from '../../../src/core/wasm/runtime.ts';
 import { scatteredModel } from '../../helpers/scattered-model.ts';
 
 describe('scattered static vertices', () => {
-  const model = scatteredModel(1500, 12000);
+  const model = { ...scatteredModel(1500, 12000), clips: createBuiltinCharacter().clips }; // (the built-in's clips: the scenario plays one)
   const make = (reuse: boolean): Character => {
     const ch = new Character(model, BUILTIN_RIG, { kernel: 'wasm', deformTolerance: 0 });
     ch.deformJob.reuse = reuse;
