@@ -281,8 +281,10 @@ export class Character {
    * update, pose, option or lattice change since it was built): the same
    * warnings, without building a second character (rigWarnings took 11.8% of
    * the samples of 5 CPU profiles of `elastic-ffd inspect CesiumMan.glb`, 5.1%
-   * after). It is left reset() (a new character's state,
-   * test/core/character/reset.test.ts). The same because the probe starts as
+   * after). It is left reset(): a new character's state (reset.test.ts,
+   * rig-warnings-inplace.test.ts), but for the `forcedDeforms` count, which
+   * counts the probe's forced steps too (the deform pool compares it with its
+   * own count, never with a new character's). The same because the probe starts as
    * this one stands when built: both ran the same constructor (cpuDeform
    * changes nothing in it) and each step below (refresh()) forces the deform
    * step whatever cpuDeform says. test/cli/inspect.test.ts compares the two on
