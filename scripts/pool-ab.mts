@@ -16,7 +16,7 @@ for (const k of order) {
   const wl = await import(`${r}/bench/suites/workload.ts`);
   const ch = new core.Character(wl.millionModel(), core.BUILTIN_RIG, { cpuDeform: false });
   const fakes: any[] = []; let control: Int32Array | null = null;
-  const pool = new core.DeformPool(ch, (shared: any, part: number) => { fakes[part] = new core.DeformThread(shared, part); control = new Int32Array(shared.control); Atomics.add(control, 3, 1); return { terminate() {} }; }, { workers: 1, minVertices: 0 });
+  const pool = new core.DeformPool(ch, (shared: any, thread: number) => { fakes[thread] = new core.DeformThread(shared, thread); control = new Int32Array(shared.control); Atomics.add(control, 3, 1); return { terminate() {} }; }, { workers: 1, minVertices: 0 });
   const own = pool.own; const ownRun = own.run.bind(own);
   const s: Side = { ch, pool, ms: [], crit: [] };
   const cpu = () => { const u = process.cpuUsage(); return (u.user + u.system) / 1000; };

@@ -10,8 +10,8 @@ const threads = Number(process.argv[2] ?? 2), which = process.argv[3] ?? 'millio
 const ch = new Character(which === 'paper' ? paperModel() : millionModel(), BUILTIN_RIG, { cpuDeform: false });
 const fakes: DeformThread[] = [];
 let control: Int32Array | null = null;
-const pool = new DeformPool(ch, (shared: DeformShared, part: number) => {
-  fakes[part] = new DeformThread(shared, part);
+const pool = new DeformPool(ch, (shared: DeformShared, thread: number) => {
+  fakes[thread] = new DeformThread(shared, thread);
   control = new Int32Array(shared.control);
   Atomics.add(control, 3, 1); // [READY]
   return { terminate() {} };

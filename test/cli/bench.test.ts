@@ -18,18 +18,12 @@ import { cpSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
 import { describe, expect, it } from 'vitest';
+import { NO_TSX } from '../helpers/no-tsx.ts';
 
 const root = join(import.meta.dirname, '..', '..');
 const bin = join(root, 'bin', 'elastic-ffd.mjs');
 const run = promisify(execFile);
 
-/** A module hook (node --import) under which any import of tsx fails, as where it is not installed (as in build.test.ts). */
-const NO_TSX =
-  'data:text/javascript,' +
-  encodeURIComponent(
-    `import { register } from 'node:module';
-register('data:text/javascript,' + encodeURIComponent("export async function resolve(s, c, next) { if (/^tsx(\\\\/|$)/.test(s)) throw Object.assign(new Error('tsx is not installed here'), { code: 'ERR_MODULE_NOT_FOUND' }); return next(s, c); }"));`,
-  );
 
 describe('the built CLI: bench', () => {
   it("runs a deform-pool case (--quick --filter workers=, one timed run): its record says workers=1, threads=2 and clock 'wall' under --cpu", { timeout: 120_000 }, async () => {

@@ -8,6 +8,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
 import { afterAll, describe, expect, it } from 'vitest';
+import { NO_TSX } from '../helpers/no-tsx.ts';
 
 const root = join(import.meta.dirname, '..', '..');
 const bin = join(root, 'bin', 'elastic-ffd.mjs');
@@ -15,13 +16,6 @@ const run = promisify(execFile);
 const dir = mkdtempSync(join(tmpdir(), 'elastic-ffd-build-'));
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
-/** A module hook (node --import) under which any import of tsx fails, as where it is not installed. */
-const NO_TSX =
-  'data:text/javascript,' +
-  encodeURIComponent(
-    `import { register } from 'node:module';
-register('data:text/javascript,' + encodeURIComponent("export async function resolve(s, c, next) { if (/^tsx(\\\\/|$)/.test(s)) throw Object.assign(new Error('tsx is not installed here'), { code: 'ERR_MODULE_NOT_FOUND' }); return next(s, c); }"));`,
-  );
 
 describe('the built CLI', () => {
   it('package.json: tsx only a devDependency; prepare builds the CLI; dist/ is shipped and git-ignored', () => {

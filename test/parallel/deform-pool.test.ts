@@ -317,20 +317,8 @@ describe('deform pool', () => {
     for (const workers of [2, 0]) {
       const reference = new Character(model, BUILTIN_RIG, { deformTolerance: tol });
       const split = new Character(model, BUILTIN_RIG, { cpuDeform: false, deformTolerance: tol });
-      const threads: DeformThread[] = [];
-      let control: Int32Array | null = null;
-      const pool = new DeformPool(split, (shared: DeformShared, thread: number) => {
-        threads[thread] = new DeformThread(shared, thread);
-        control = new Int32Array(shared.control);
-        Atomics.add(control, 3, 1); // [READY]
-        return { terminate() {} };
-      }, { workers, minVertices: 0 });
-      pools.push(pool);
+      const { pool, threads } = inProcessPool(split, workers);
       expect(pool.threads).toBe(workers + 1);
-      const own = (pool as unknown as { own: DeformThread }).own;
-      threads[0] = own;
-      const ownRun = own.run.bind(own);
-      own.run = () => { ownRun(); for (let k = 1; k < threads.length; k++) threads[k].run(); if (control) Atomics.store(control, 1, 0); }; // [LEFT]
       const count = () => {
         let inMem = 0, redirected = 0;
         for (const t of threads) for (const p of t.parts) { inMem += p.inMemoryDeforms; redirected += p.redirectedDeforms; }

@@ -127,7 +127,7 @@ function measure(kernel: 'wasm' | 'js', plant = 0, colliders: 'none' | 'auto' = 
     for (let i = 0, n = ${plant} > 0 ? ${PLANT_SETTLE + 1} + WINDOWS * FRAMES : 1; i < n; i++) frame();
     while (reports.length < pool.parts - 1) { if (errors.length) throw errors[0]; await new Promise((r) => setImmediate(r)); }
     pool.close();
-    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes, planted: m.planted })), parts: pool.parts, kernel: ch.options.kernel, pushed }));
+    console.log(JSON.stringify({ pool: poolBytes, frame: frameBytes, workers: reports.map((m) => ({ part: m.part, bytes: m.bytes, planted: m.planted })), parts: pool.threads, kernel: ch.options.kernel, pushed }));
   `;
   const out = execFileSync(process.execPath, ['--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
   const m = JSON.parse(out.trim().split('\n').pop()!) as Measured;

@@ -310,6 +310,20 @@ describe('FFDJob validation', () => {
     const j = job(v, new Float64Array(12), 'f32');
     return j;
   }
+  /** One test per case: the ready job, spoiled, fails validate() with an ElasticFFDError whose field and message match. */
+  function rejects(list: [string, (j: FFDJob) => void, RegExp, RegExp][]): void {
+    for (const [name, spoil, where, message] of list) {
+      it(`validate() rejects ${name}`, () => {
+        const j = ready();
+        spoil(j);
+        let err: unknown;
+        try { j.validate(); } catch (e) { err = e; }
+        expect(err).toBeInstanceOf(ElasticFFDError);
+        expect((err as ElasticFFDError).where).toMatch(where);
+        expect((err as Error).message).toMatch(message);
+      });
+    }
+  }
   const cases: [string, (j: FFDJob) => void, RegExp, RegExp][] = [
     ['no volume', (j) => { j.volume = null; }, /FFDJob\.volume/, /BezierVolume/],
     ['wrong control point count', (j) => { j.volume!.controlPoints = new Float64Array(26 * 3); }, /FFDJob\.volume\.controlPoints/, /81 numbers for degree \[2, 2, 2\]/],
@@ -331,17 +345,7 @@ describe('FFDJob validation', () => {
     ['non-orthonormal volume axes', (j) => { j.volume!.axes[0] = 2; }, /FFDJob\.volume\.axes/, /orthonormal/],
     ['bad precision', (j) => { (j as { precision: string }).precision = 'f16'; }, /FFDJob\.precision/, /'f32' or 'f64'/],
   ];
-  for (const [name, spoil, where, message] of cases) {
-    it(`validate() rejects ${name}`, () => {
-      const j = ready();
-      spoil(j);
-      let err: unknown;
-      try { j.validate(); } catch (e) { err = e; }
-      expect(err).toBeInstanceOf(ElasticFFDError);
-      expect((err as ElasticFFDError).where).toMatch(where);
-      expect((err as Error).message).toMatch(message);
-    });
-  }
+  rejects(cases);
 
   // wasmOutput / wasmInput: byte addresses of blocks in linear memory (listed vertex v at positions + 12 (v - base)),
   // checked by validate() like the other fields (each case fails on a validate() that does not look at them). A job
@@ -372,17 +376,7 @@ describe('FFDJob validation', () => {
       ['an input block at its output block with another base', (j) => { resident(j); j.wasmInput!.positions = blocks[0] + 12; j.wasmInput!.base = 0; }, /^FFDJob\.wasmInput\.positions$/, /without being the same block with the same base/],
       ['input normals over the output positions', (j) => { resident(j); j.wasmInput!.normals = blocks[0]; }, /^FFDJob\.wasmInput\.normals$/, /overlaps wasmOutput\.positions/],
     ];
-    for (const [name, spoil, where, message] of wasmCases) {
-      it(`validate() rejects ${name}`, () => {
-        const j = ready();
-        spoil(j);
-        let err: unknown;
-        try { j.validate(); } catch (e) { err = e; }
-        expect(err).toBeInstanceOf(ElasticFFDError);
-        expect((err as ElasticFFDError).where).toMatch(where);
-        expect((err as Error).message).toMatch(message);
-      });
-    }
+    rejects(wasmCases);
     it('valid blocks pass: separate, in place (the input block is the output block), without normals (their address unread), and the run writes the output block', () => {
       const v = randomVolume([2, 2, 2], 1, 'f32');
       const pin = randomPoints(v, 4, 3, 'f32') as Float32Array;
