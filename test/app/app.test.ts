@@ -35,7 +35,7 @@ import type { AppState, ObjectState } from '../../app/inspect.ts';
 import { MAX_FRAME_DT } from '../../app/params.ts';
 import { SCENARIO_DEFAULTS } from '../../src/core/character/scenario.ts';
 
-/** The Khronos validator (npm gltf-validator ships no type declarations), loaded as test/io/bake.test.ts does. */
+/** The Khronos validator (npm gltf-validator ships no type declarations), loaded as test/bake/bake.test.ts does. */
 interface ValidatorReport { issues: { numErrors: number; numWarnings: number; messages: { code: string; pointer: string; severity: number; message: string }[] } }
 const { validateBytes } = createRequire(import.meta.url)('gltf-validator') as { validateBytes(data: Uint8Array, options?: { maxIssues?: number }): Promise<ValidatorReport> };
 
