@@ -308,23 +308,29 @@ describe('allocation', () => {
       s2.clip = clip; s2.rest = sk; s2.output = createLocalPose(sk);
       bl.a = s1.output; bl.b = s2.output; bl.output = createLocalPose(sk);
       s1.validate(); s2.validate(); bl.validate();
-      let t = 0;
+      const clock = new Float64Array(1); // (a float in a closure variable is a new 16 B number each frame: it read 16.0 B a frame)
       const step = () => {
-        t += 1 / 60;
+        const t = (clock[0] += 1 / 60);
         s1.time = t; s1.run();
         s2.time = 1.7 * t + 0.3; s2.run();
         bl.weight = 0.5 + 0.5 * Math.sin(t); bl.run();
       };
       for (let i = 0; i < 3000; i++) step();
       globalThis.gc();
-      const before = process.memoryUsage().heapUsed;
-      for (let i = 0; i < 10000; i++) step();
-      const after = process.memoryUsage().heapUsed;
-      console.log(JSON.stringify({ growth: after - before, bones: n }));
-      console.error('sample/blend heap growth per frame', (after - before) / 10000);
+      const windows = [];
+      for (let w = 0; w < 3; w++) {
+        const before = process.memoryUsage().heapUsed;
+        for (let i = 0; i < 10000; i++) step();
+        windows.push((process.memoryUsage().heapUsed - before) / 10000);
+      }
+      console.log(JSON.stringify({ windows, bones: n }));
+      console.error('sample/blend heap growth per frame in 3 windows', windows.join(', '));
     `;
-    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
-    const { growth } = JSON.parse(out.trim().split('\n').pop()!);
-    expect(growth / 10000).toBeLessThan(64);
+    // Synchronous compilation and the best of three windows, as in test/core/character/allocation.test.ts:
+    // with one window and background compilers, a late tier-up landed in the window once on a loaded
+    // clean-clone run (148.7 B a frame, 2026-12-18 20:08 UTC); an allocation per frame shows in every window.
+    const out = execFileSync(process.execPath, ['--expose-gc', '--max-semi-space-size=512', '--no-concurrent-recompilation', '--no-concurrent-osr', '--import', 'tsx', '--input-type=module', '-e', script], { cwd: root, encoding: 'utf8' });
+    const { windows } = JSON.parse(out.trim().split('\n').pop()!) as { windows: number[] };
+    expect(Math.min(...windows), `B/frame in 3 windows of 10,000 frames: ${windows.join(', ')}`).toBeLessThan(64);
   });
 });
